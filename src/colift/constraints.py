@@ -1,0 +1,289 @@
+"""Linear stage constraints in ``(u, x) = (s̈, ṡ²)``.
+
+Two representations:
+
+- :class:`BoxRows`: ``lo(x) ≤ A u + Bx x + C + D η ≤ hi(x)``, the natural form of
+  joint torques (eq. 21) and of the ``[limits]`` of the scenario. The bounds are
+  affine in ``x`` (they are constant unless viscous friction is linearised).
+- :class:`Rows`: one-sided rows ``gu u + gx x + g0 ≤ 0``, what the MVC and the
+  reachability analysis consume.
+
+A box becomes rows either with ``η`` fixed (:func:`fix_eta`, strategies ``none`` and
+``fuzzy``) or with ``η`` eliminated exactly (:func:`eliminate_eta`, strategy
+``optimal``): ``∃η: y₀ + Dη ∈ [lo, hi]`` holds iff ``y₀`` lies in the zonotope
+``[lo, hi] + range(D)``, whose facets are, for each set ``T`` of ``k + 1`` rows, the
+combination ``ν_T`` of those rows that cancels ``D`` (a generalised cross product).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+
+from .problem import Problem
+
+__all__ = [
+    "BoxRows",
+    "Rows",
+    "eliminate_eta",
+    "fix_eta",
+    "limit_boxes",
+    "torque_box",
+    "x_interval",
+]
+
+#: ``|gu|`` below this fraction of the row's scale marks a zero-inertia row.
+ZERO_INERTIA_TOL = 1e-10
+
+
+@dataclass(frozen=True)
+class Rows:
+    """One-sided rows ``gu·s̈ + gx·ṡ² + g0 ≤ 0``, each of shape (N, m)."""
+
+    gu: np.ndarray
+    gx: np.ndarray
+    g0: np.ndarray
+
+    @property
+    def m(self) -> int:
+        return int(self.gu.shape[1])
+
+    @staticmethod
+    def stack(*parts: Rows) -> Rows:
+        return Rows(
+            gu=np.concatenate([p.gu for p in parts], axis=1),
+            gx=np.concatenate([p.gx for p in parts], axis=1),
+            g0=np.concatenate([p.g0 for p in parts], axis=1),
+        )
+
+    def slack(self, u: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """``−(gu u + gx x + g0)``: non-negative where satisfied, (N, m)."""
+        return -(self.gu * u[:, None] + self.gx * x[:, None] + self.g0)
+
+
+@dataclass(frozen=True)
+class BoxRows:
+    """``mid(x) − rad(x) ≤ A u + Bx x + C + D η ≤ mid(x) + rad(x)``.
+
+    ``mid = mid0 + mid1 x`` and ``rad = rad0 + rad1 x``. Arrays are (N, m); ``D`` is
+    (N, m, k). ``labels`` names each row (e.g. ``"left.joint2"``).
+    """
+
+    A: np.ndarray
+    Bx: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    mid0: np.ndarray
+    mid1: np.ndarray
+    rad0: np.ndarray
+    rad1: np.ndarray
+    labels: tuple[str, ...]
+
+    @staticmethod
+    def stack(*parts: BoxRows) -> BoxRows:
+        cat = {
+            f: np.concatenate([getattr(p, f) for p in parts], axis=1)
+            for f in ("A", "Bx", "C", "D", "mid0", "mid1", "rad0", "rad1")
+        }
+        return BoxRows(**cat, labels=tuple(lab for p in parts for lab in p.labels))
+
+    def select(self, cols: slice | np.ndarray) -> BoxRows:
+        """The sub-box of the given rows."""
+        labels = tuple(np.asarray(self.labels, dtype=object)[cols].tolist())
+        return BoxRows(self.A[:, cols], self.Bx[:, cols], self.C[:, cols], self.D[:, cols],
+                       self.mid0[:, cols], self.mid1[:, cols], self.rad0[:, cols],
+                       self.rad1[:, cols], labels)
+
+    def value(self, u: np.ndarray, x: np.ndarray, eta: np.ndarray | None) -> np.ndarray:
+        """``A u + Bx x + C (+ D η)`` per row, (N, m)."""
+        y = self.A * u[:, None] + self.Bx * x[:, None] + self.C
+        if eta is not None:
+            y = y + np.einsum("nmk,nk->nm", self.D, eta)
+        return y
+
+    def bounds(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(lo, hi)`` at ``ṡ² = x``, (N, m)."""
+        mid = self.mid0 + self.mid1 * x[:, None]
+        rad = self.rad0 + self.rad1 * x[:, None]
+        return mid - rad, mid + rad
+
+
+def torque_box(pb: Problem, x_lin: np.ndarray | None = None) -> BoxRows:
+    """Joint-torque rows of every robot, ``|τ| ≤ U`` (eq. 22).
+
+    With viscous friction ``r ṡ`` the rows are not linear in ``x = ṡ²``. colift
+    treats them conservatively: on ``[0, X]`` (``X = x_lin``, per grid point) the
+    chord ``x/√X`` bounds ``√x`` from below and the tangent at ``X``,
+    ``(X + x)/(2√X)``, from above; each side of the torque limit uses the bound
+    that is worse for it. Both bounds are exact at ``x = X``. The caller adds the
+    row ``x ≤ X``.
+    """
+    N, n, _ = pb.a.shape
+    m = 3 * n
+    U = np.broadcast_to(pb.limits.reshape(1, m), (N, m))
+    labels = tuple(f"{rob.name}.joint{j + 1}" for rob in pb.scenario.robots for j in range(3))
+    A = pb.a.reshape(N, m)
+    Bx = pb.b.reshape(N, m)
+    C = pb.c.reshape(N, m)
+    D = pb.d.reshape(N, m, -1)
+    zeros = np.zeros((N, m))
+    if x_lin is None or not pb.has_friction:
+        return BoxRows(A, Bx, C, D, zeros, zeros.copy(), U.copy(), zeros.copy(), labels)
+    r = pb.r.reshape(N, m)
+    rX = np.sqrt(np.maximum(x_lin, 1e-12))[:, None]
+    rp, rm = np.maximum(r, 0.0), np.minimum(r, 0.0)
+    hi0 = U - rp * rX / 2
+    hi1 = -(rp / (2 * rX) + rm / rX)
+    lo0 = -U - rm * rX / 2
+    lo1 = -(rp / rX + rm / (2 * rX))
+    return BoxRows(A, Bx, C, D, (hi0 + lo0) / 2, (hi1 + lo1) / 2, (hi0 - lo0) / 2,
+                   (hi1 - lo1) / 2, labels)
+
+
+def limit_boxes(pb: Problem) -> BoxRows | None:
+    """Rows of the scenario's finite ``[limits]``, or ``None`` if it sets none.
+
+    - ``internal_force``/``internal_moment`` bound ``|fx|, |fy|`` / ``|n|`` of each
+      robot's internal wrench ``B_i η``;
+    - ``grasp_force``/``grasp_moment`` bound the total grasp wrench
+      ``W⁺_i F₀ + B_i η``.
+    """
+    lim = pb.scenario.limits
+    gm, fw = pb.grasp, pb.wrench
+    N = pb.N
+    parts = []
+    for i, rob in enumerate(pb.scenario.robots):
+        Wp = gm.Wpinv[:, 3 * i : 3 * i + 3, :]
+        Bi = gm.B[:, 3 * i : 3 * i + 3, :]
+        for comp, (cname, internal_v, grasp_v) in enumerate(
+            [("fx", lim.internal_force, lim.grasp_force),
+             ("fy", lim.internal_force, lim.grasp_force),
+             ("n", lim.internal_moment, lim.grasp_moment)]
+        ):
+            for kind, v in (("internal", internal_v), ("grasp", grasp_v)):
+                if not np.isfinite(v):
+                    continue
+                if kind == "internal":
+                    A = np.zeros((N, 1))
+                    Bx = np.zeros((N, 1))
+                    C = np.zeros((N, 1))
+                else:
+                    A = np.einsum("nk,nk->n", Wp[:, comp], fw.A0)[:, None]
+                    Bx = np.einsum("nk,nk->n", Wp[:, comp], fw.B0)[:, None]
+                    C = np.einsum("nk,nk->n", Wp[:, comp], fw.C0)[:, None]
+                z = np.zeros((N, 1))
+                parts.append(BoxRows(A, Bx, C, Bi[:, comp][:, None, :], z, z, z + v, z,
+                                     (f"{rob.name}.{kind}_{cname}",)))
+    return BoxRows.stack(*parts) if parts else None
+
+
+def _box_to_rows(y_u: np.ndarray, y_x: np.ndarray, y_0: np.ndarray, mid0: np.ndarray,
+                 mid1: np.ndarray, rad0: np.ndarray, rad1: np.ndarray) -> Rows:
+    """``|y − mid| ≤ rad`` with everything affine in (u, x), as two one-sided rows."""
+    up = Rows(gu=y_u, gx=y_x - mid1 - rad1, g0=y_0 - mid0 - rad0)
+    dn = Rows(gu=-y_u, gx=-(y_x - mid1) - rad1, g0=-(y_0 - mid0) - rad0)
+    return Rows.stack(up, dn)
+
+
+def fix_eta(box: BoxRows, eta: np.ndarray | None) -> Rows:
+    """Rows with the internal-wrench coordinates fixed (``None`` = zero), (N, 2m)."""
+    C = box.C if eta is None else box.C + np.einsum("nmk,nk->nm", box.D, eta)
+    return _box_to_rows(box.A, box.Bx, C, box.mid0, box.mid1, box.rad0, box.rad1)
+
+
+def eliminate_eta(box: BoxRows) -> Rows:
+    """Exact projection of ``{(u, x, η): box}`` onto ``(u, x)``.
+
+    For every set ``T`` of ``k + 1`` rows, ``ν_T`` with ``ν_Tᵀ D_T = 0`` (signed
+    ``k × k`` minors) gives the facet pair ``|ν_Tᵀ(y₀ − mid)_T| ≤ Σ |ν_T| rad_T``.
+    Sets whose ``D_T`` has rank below ``k`` carry no facet and are dropped. The
+    number of rows is ``2·C(m, k + 1)``.
+    """
+    N, m, k = box.D.shape
+    subsets = np.array(list(combinations(range(m), k + 1)))  # (S, k+1)
+    DT = box.D[:, subsets, :]  # (N, S, k+1, k)
+    nu = np.empty(DT.shape[:3])
+    for l in range(k + 1):
+        keep = [j for j in range(k + 1) if j != l]
+        nu[:, :, l] = (-1.0) ** l * np.linalg.det(DT[:, :, keep, :])
+    norm = np.linalg.norm(nu, axis=2, keepdims=True)
+    scale = np.linalg.norm(box.D, axis=(1, 2))[:, None, None] ** k + 1e-300
+    good = norm > 1e-9 * scale
+    nu = np.where(good, nu / np.where(good, norm, 1.0), 0.0)
+    nu_abs = np.abs(nu)
+
+    def comb(arr: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        return np.einsum("nst,nst->ns", weights, arr[:, subsets])
+
+    rows = _box_to_rows(
+        comb(box.A, nu), comb(box.Bx, nu), comb(box.C, nu), comb(box.mid0, nu),
+        comb(box.mid1, nu), comb(box.rad0, nu_abs), comb(box.rad1, nu_abs),
+    )
+    # a row whose radius alone can go negative makes the box empty: keep rad ≥ 0
+    nonneg = Rows(gu=np.zeros((N, m)), gx=-box.rad1, g0=-box.rad0)
+    return Rows.stack(rows, nonneg)
+
+
+def _lines(rows: Rows) -> tuple[np.ndarray, ...]:
+    """Split rows into bounds on ``u`` that are affine in ``x``, and x-only rows.
+
+    Returns ``(lp, lq, up, uq, zx, z0)``: lower bounds ``u ≥ lp + lq x``, upper bounds
+    ``u ≤ up + uq x`` (``∓inf`` where a row is not of that kind), and zero-inertia
+    rows ``zx x + z0 ≤ 0`` (zeros elsewhere).
+    """
+    gu, gx, g0 = rows.gu, rows.gx, rows.g0
+    scale = np.abs(gx) + np.abs(g0) + 1.0
+    zero = np.abs(gu) <= ZERO_INERTIA_TOL * scale
+    safe = np.where(zero, 1.0, gu)
+    p = -g0 / safe
+    q = -gx / safe
+    upper = (gu > 0) & ~zero
+    lower = (gu < 0) & ~zero
+    lp = np.where(lower, p, -np.inf)
+    lq = np.where(lower, q, 0.0)
+    up = np.where(upper, p, np.inf)
+    uq = np.where(upper, q, 0.0)
+    zx = np.where(zero, gx, 0.0)
+    z0 = np.where(zero, g0, 0.0)
+    return lp, lq, up, uq, zx, z0
+
+
+def _halflines(alpha: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds on x from ``alpha x ≤ beta`` (elementwise). Returns (lower, upper)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = beta / alpha
+    upper = np.where(alpha > 0, ratio, np.inf)
+    lower = np.where(alpha < 0, ratio, -np.inf)
+    # alpha == 0: feasible iff beta >= 0
+    bad = (alpha == 0) & (beta < 0)
+    lower = np.where(bad, np.inf, lower)
+    upper = np.where(np.isnan(upper), np.inf, upper)
+    lower = np.where(np.isnan(lower), -np.inf, lower)
+    return lower, upper
+
+
+def x_interval(rows: Rows, chunk: int = 256) -> tuple[np.ndarray, np.ndarray]:
+    """The exact set of admissible ``x = ṡ² ≥ 0`` at each grid point (eq. 24).
+
+    ``x`` is admissible when some ``u`` satisfies every row. Every pair (lower bound on
+    ``u``, upper bound on ``u``) and every zero-inertia row gives a half-line in ``x``;
+    their intersection is an interval. Returns ``(xmin, xmax)``, shape (N,), with
+    ``xmax = inf`` where nothing bounds ``ṡ`` and ``xmin > xmax`` where no speed is
+    admissible.
+    """
+    lp, lq, up, uq, zx, z0 = _lines(rows)
+    N = lp.shape[0]
+    xmin = np.zeros(N)
+    xmax = np.full(N, np.inf)
+    for lo in range(0, N, chunk):
+        sl = slice(lo, lo + chunk)
+        # pair (j lower, k upper): lp_j + lq_j x <= up_k + uq_k x
+        alpha = lq[sl, :, None] - uq[sl, None, :]
+        beta = up[sl, None, :] - lp[sl, :, None]
+        lo_b, hi_b = _halflines(alpha, beta)
+        zl, zh = _halflines(zx[sl], -z0[sl])
+        xmin[sl] = np.maximum(np.maximum(lo_b.max(axis=(1, 2)), zl.max(axis=1)), 0.0)
+        xmax[sl] = np.minimum(hi_b.min(axis=(1, 2)), zh.min(axis=1))
+    return xmin, xmax

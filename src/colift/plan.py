@@ -1,0 +1,237 @@
+"""From a scenario to a time-optimal plan: the front door of the library."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .constraints import BoxRows, Rows, eliminate_eta, fix_eta, torque_box, x_interval
+from .dynamics import inverse_dynamics
+from .errors import InfeasibleProblemError
+from .problem import Problem, build_problem
+from .scenario import Scenario
+from .strategies import Strategy, get_strategy
+from .topp import Profile, SwitchingPoint, reachability, switching_points, traversal_times
+
+__all__ = ["PlanResult", "check_holdable", "mvc_of", "plan", "recompute_torques"]
+
+#: a joint whose |τ|/U reaches this along the plan is reported as binding
+BINDING = 1.0 - 1e-6
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """A plan and everything measured along it.
+
+    Arrays over the grid have ``N`` rows; ``sddot`` has ``N − 1`` (one per interval).
+    Per-robot arrays are stacked robot-first: ``torques[i]`` is robot ``i``'s (N, 3).
+    """
+
+    scenario: Scenario
+    strategy: str
+    status: str
+    message: str
+    s_fail: float | None
+    s: np.ndarray
+    sdot: np.ndarray
+    sddot: np.ndarray
+    t: np.ndarray
+    traversal_time: float | None
+    mvc_common: np.ndarray
+    mvc_robots: dict[str, np.ndarray]
+    mvc_capped: np.ndarray
+    q: np.ndarray
+    torques: np.ndarray
+    wrenches: np.ndarray
+    internal: np.ndarray
+    eta: np.ndarray
+    switching: tuple[SwitchingPoint, ...]
+    limit_checks: dict[str, dict[str, Any]]
+    timings: dict[str, float]
+    extras: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def torque_use(self) -> np.ndarray:
+        """``|τ| / U`` along the plan, (n, N, 3)."""
+        U = np.array([r.torque_limits for r in self.scenario.robots])
+        return np.abs(self.torques) / U[:, None, :]
+
+    def binding_joints(self) -> list[str]:
+        """Joints that reach their torque limit somewhere on the plan."""
+        if not self.ok:
+            return []
+        peak = self.torque_use().max(axis=1)
+        return [f"{r.name}.joint{j + 1}" for i, r in enumerate(self.scenario.robots)
+                for j in range(3) if peak[i, j] >= BINDING]
+
+
+def mvc_of(rows: Rows, cap: float) -> tuple[np.ndarray, np.ndarray]:
+    """MVC ``ṡ_max(s)`` of some rows, capped at ``cap`` [1/s]; and where capped."""
+    xmin, xmax = x_interval(rows)
+    capped = xmax >= cap * cap
+    mvc = np.sqrt(np.clip(xmax, 0.0, cap * cap))
+    return np.where(xmin > xmax, 0.0, mvc), capped
+
+
+def check_holdable(pb: Problem, box: BoxRows) -> None:
+    """Raise if no load distribution at all holds the panel at rest somewhere.
+
+    Static holding is ``|G + Jᵀ(W⁺C₀ + Bη)| ≤ U`` for some ``η``; with ``η`` eliminated
+    this is ``g0 ≤ 0`` of the projected rows at ``(s̈, ṡ²) = (0, 0)``.
+    """
+    tol = 1e-9 * float(np.max(pb.limits))
+    if np.all(fix_eta(box, None).g0 <= tol):
+        return  # the pseudo-inverse split already holds it everywhere
+    viol = eliminate_eta(box).g0.max(axis=1)
+    bad = np.flatnonzero(viol > tol)
+    if bad.size:
+        i = int(bad[0])
+        raise InfeasibleProblemError(
+            f"scenario: the robots cannot hold the panel at rest at s={pb.s[i]:.6g} with any "
+            "load distribution (gravity torques exceed torque_limits)"
+        )
+
+
+def recompute_torques(pb: Problem, u: np.ndarray, x: np.ndarray,
+                      eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Joint torques from ``(q, q̇, q̈, F)`` by fresh inverse dynamics, and the wrenches.
+
+    ``q̇ = q′ṡ``, ``q̈ = q′s̈ + q″ṡ²``, ``F = W⁺F₀ + Bη``, ``τ = ID(q, q̇, q̈) + R_visc q̇ + JᵀF``.
+    Returns ``(torques (n, N, 3), F (N, 3n))``.
+    """
+    sd = np.sqrt(np.maximum(x, 0.0))
+    F0 = pb.wrench.at(u, x)
+    F = np.einsum("nij,nj->ni", pb.grasp.Wpinv, F0) + np.einsum("nij,nj->ni", pb.grasp.B, eta)
+    out = []
+    for i, (jp, arm) in enumerate(zip(pb.joints, pb.arms, strict=True)):
+        qd = jp.dq * sd[:, None]
+        qdd = jp.dq * u[:, None] + jp.ddq * x[:, None]
+        tau = inverse_dynamics(arm, jp.q, qd, qdd) + arm.friction * qd
+        tau += np.einsum("nji,nj->ni", jp.J, F[:, 3 * i : 3 * i + 3])
+        out.append(tau)
+    return np.stack(out), F
+
+
+def _last_u(rows: Rows, x_last: float, u_prev: float) -> float:
+    """An admissible ``s̈`` at the last grid point, as close to ``u_prev`` as allowed."""
+    gu, gx, g0 = rows.gu[-1], rows.gx[-1], rows.g0[-1]
+    rhs = -(gx * x_last + g0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        b = rhs / gu
+    hi = np.min(b[gu > 0], initial=np.inf)
+    lo = np.max(b[gu < 0], initial=-np.inf)
+    if lo > hi:
+        return u_prev
+    return float(np.clip(u_prev, lo, hi))
+
+
+def _limit_checks(pb: Problem, F: np.ndarray, F_int: np.ndarray,
+                  enforced: bool) -> dict[str, dict[str, Any]]:
+    lim = pb.scenario.limits
+    out: dict[str, dict[str, Any]] = {}
+    spec = [("internal_force", F_int, (0, 1)), ("internal_moment", F_int, (2,)),
+            ("grasp_force", F, (0, 1)), ("grasp_moment", F, (2,))]
+    n = len(pb.scenario.robots)
+    for name, arr, comps in spec:
+        v = getattr(lim, name)
+        a = arr.reshape(arr.shape[0], n, 3)[:, :, list(comps)]
+        peak = float(np.max(np.abs(a))) if a.size else 0.0
+        ok = bool(peak <= v * (1 + 1e-6) + 1e-9)
+        out[name] = {"limit": v if np.isfinite(v) else None, "peak": peak,
+                     "enforced": enforced and bool(np.isfinite(v)), "satisfied": ok}
+    return out
+
+
+def plan(sc: Scenario, strategy: str | Strategy = "none", *,
+         problem: Problem | None = None) -> PlanResult:
+    """Plan the time-optimal rest-to-rest motion of ``sc`` with a load-distribution strategy.
+
+    Never raises for an infeasible profile: the result has ``status="infeasible"``
+    and ``s_fail``. Raises :class:`InfeasibleProblemError` when no load distribution
+    can hold the panel at rest, and kinematics errors for unreachable poses.
+    """
+    t_start = time.perf_counter()
+    strat = get_strategy(strategy) if isinstance(strategy, str) else strategy
+    pb = problem if problem is not None else build_problem(sc)
+    timings = dict(pb.timings)
+    cap = sc.planner.mvc_cap
+
+    t0 = time.perf_counter()
+    box = torque_box(pb)
+    check_holdable(pb, box)
+    strat.prepare(pb)
+    timings["strategy"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    rows = strat.stage_rows(pb, box)
+    extra_rows: list[Rows] = []
+    if pb.has_friction:
+        # conservative friction: linearise on [0, X] with X = frictionless MVC²
+        _, xmax0 = x_interval(rows)
+        X = np.minimum(xmax0, cap * cap)
+        box = torque_box(pb, np.maximum(X, 1e-12))
+        rows = strat.stage_rows(pb, box)
+        z = np.zeros((pb.N, 1))
+        extra_rows.append(Rows(gu=z, gx=z + 1.0, g0=-X[:, None]))
+        rows = Rows.stack(rows, *extra_rows)
+    interval = x_interval(rows)
+    timings["mvc"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    prof: Profile = reachability(rows, pb.s, x_start=sc.planner.start_speed ** 2,
+                                 x_end=sc.planner.end_speed ** 2, x_cap=cap * cap,
+                                 interval=interval)
+    timings["topp"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    mvc_common = np.sqrt(np.clip(prof.xmax, 0.0, None))
+    mvc_common = np.where(prof.xmin > prof.xmax, 0.0, mvc_common)
+    N = pb.N
+    n = len(sc.robots)
+    k = pb.d.shape[-1]
+    if prof.status == "ok":
+        u_full = np.append(prof.u, _last_u(rows, float(prof.x[-1]), float(prof.u[-1])))
+        eta = strat.internal(pb, box, u_full, prof.x)
+        torques, F = recompute_torques(pb, u_full, prof.x, eta)
+        F_int = np.einsum("nij,nj->ni", pb.grasp.B, eta)
+        t = traversal_times(pb.s, prof.x)
+        T: float | None = float(t[-1])
+    else:
+        u_full = np.zeros(N)
+        eta = np.zeros((N, k))
+        torques = np.zeros((n, N, 3))
+        F = np.zeros((N, 3 * n))
+        F_int = np.zeros((N, 3 * n))
+        t = np.full(N, np.nan)
+        T = None
+    # per-robot MVCs under the internal wrench the plan uses
+    eta_r = strat.plan_eta(pb)
+    if eta_r is None:
+        eta_r = eta
+    mvc_robots = {}
+    for i, rob in enumerate(sc.robots):
+        sub = box.select(slice(3 * i, 3 * i + 3))
+        r_rows = fix_eta(sub, eta_r)
+        if extra_rows:
+            r_rows = Rows.stack(r_rows, *extra_rows)
+        mvc_robots[rob.name] = mvc_of(r_rows, cap)[0]
+    checks = _limit_checks(pb, F, F_int, strat.enforces_limits) if prof.status == "ok" else {}
+    timings["evaluate"] = time.perf_counter() - t0
+    timings["total"] = time.perf_counter() - t_start
+    return PlanResult(
+        scenario=sc, strategy=strat.name, status=prof.status, message=prof.message,
+        s_fail=prof.s_fail, s=pb.s, sdot=np.sqrt(np.maximum(prof.x, 0.0)),
+        sddot=prof.u.copy(), t=t, traversal_time=T, mvc_common=mvc_common,
+        mvc_robots=mvc_robots, mvc_capped=prof.capped,
+        q=np.stack([jp.q for jp in pb.joints]), torques=torques,
+        wrenches=F.reshape(N, n, 3).transpose(1, 0, 2),
+        internal=F_int.reshape(N, n, 3).transpose(1, 0, 2), eta=eta,
+        switching=tuple(switching_points(pb.s, prof)), limit_checks=checks,
+        timings=timings, extras=strat.extras(),
+    )

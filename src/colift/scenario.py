@@ -1,0 +1,365 @@
+"""Scenario files: schema, validation and the immutable :class:`Scenario`.
+
+A scenario is a TOML file (schema in the README). :func:`load_scenario` accepts
+the name of an embedded scenario (``"paper"``) or a path. Unknown fields are an
+error, not a warning: a misspelt optional field would otherwise be silently
+replaced by its default.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from .errors import ScenarioError
+
+__all__ = [
+    "EMBEDDED",
+    "Limits",
+    "PanelPath",
+    "Planner",
+    "Robot",
+    "Scenario",
+    "embedded_names",
+    "load_scenario",
+    "scenario_from_dict",
+    "scenario_to_toml",
+]
+
+EMBEDDED = "colift.scenarios"
+N_LINKS = 3
+N_ROBOTS = 2
+
+
+@dataclass(frozen=True)
+class Robot:
+    """One planar 3R arm. Lengths [m], masses [kg], inertias [kg·m²], torques [N·m]."""
+
+    name: str
+    base: tuple[float, float]
+    link_lengths: tuple[float, ...]
+    link_masses: tuple[float, ...]
+    link_com: tuple[float, ...]
+    link_inertia: tuple[float, ...]
+    torque_limits: tuple[float, ...]
+    friction: tuple[float, ...]
+    grasp: tuple[float, float]
+    grasp_angle: float
+    elbow: int
+
+
+@dataclass(frozen=True)
+class PanelPath:
+    """The panel COM path ``X_o(s) = (x, y, θ)``, ``s ∈ [0, 1]``."""
+
+    kind: str  # "line" | "spline"
+    waypoints: tuple[tuple[float, float, float], ...]
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Optional panel-protection and gripper limits (``inf`` = none)."""
+
+    internal_force: float = math.inf
+    internal_moment: float = math.inf
+    grasp_force: float = math.inf
+    grasp_moment: float = math.inf
+
+    def any(self) -> bool:
+        return any(math.isfinite(v) for v in self.as_dict().values())
+
+    def as_dict(self) -> dict[str, float]:
+        return {
+            "internal_force": self.internal_force,
+            "internal_moment": self.internal_moment,
+            "grasp_force": self.grasp_force,
+            "grasp_moment": self.grasp_moment,
+        }
+
+
+@dataclass(frozen=True)
+class Planner:
+    """Planner settings: boundary speeds [1/s] and the MVC cap [1/s]."""
+
+    start_speed: float = 0.0
+    end_speed: float = 0.0
+    mvc_cap: float = 100.0
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated, immutable scenario."""
+
+    name: str
+    gravity: float
+    grid_points: int
+    mass: float
+    inertia: float
+    path: PanelPath
+    robots: tuple[Robot, ...]
+    limits: Limits = field(default_factory=Limits)
+    planner: Planner = field(default_factory=Planner)
+
+    def with_grid(self, points: int) -> Scenario:
+        """A copy with another number of grid points."""
+        _int(points, "grid.points", minimum=3)
+        return replace(self, grid_points=int(points))
+
+    def with_limits(self, **kwargs: float) -> Scenario:
+        """A copy with some ``[limits]`` fields replaced."""
+        merged = self.limits.as_dict() | kwargs
+        return replace(self, limits=_limits(merged, "limits"))
+
+    @property
+    def robot_names(self) -> tuple[str, ...]:
+        return tuple(r.name for r in self.robots)
+
+
+# ---------------------------------------------------------------- validation helpers
+
+
+def _float(value: Any, name: str, *, positive: bool = False, nonneg: bool = False,
+            allow_inf: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ScenarioError(name, f"expected a number, got {value!r}")
+    v = float(value)
+    if math.isnan(v) or (math.isinf(v) and not allow_inf):
+        raise ScenarioError(name, f"must be finite, got {value!r}")
+    if positive and not v > 0:
+        raise ScenarioError(name, f"must be positive, got {value!r}")
+    if nonneg and v < 0:
+        raise ScenarioError(name, f"must not be negative, got {value!r}")
+    return v
+
+
+def _int(value: Any, name: str, *, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ScenarioError(name, f"expected an integer, got {value!r}")
+    if value < minimum:
+        raise ScenarioError(name, f"must be at least {minimum}, got {value!r}")
+    return value
+
+
+def _vector(value: Any, name: str, length: int, **kw: bool) -> tuple[float, ...]:
+    if not isinstance(value, list | tuple):
+        raise ScenarioError(name, f"expected a list of {length} numbers, got {value!r}")
+    if len(value) != length:
+        raise ScenarioError(name, f"expected {length} values, got {len(value)}: {value!r}")
+    return tuple(_float(v, f"{name}[{i}]", **kw) for i, v in enumerate(value))
+
+
+def _table(value: Any, name: str) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise ScenarioError(name, f"expected a table, got {value!r}")
+    return value
+
+
+def _check_keys(table: dict[str, Any], name: str, allowed: set[str], required: set[str]) -> None:
+    prefix = f"{name}." if name else ""
+    for key in table:
+        if key not in allowed:
+            raise ScenarioError(
+                f"{prefix}{key}", f"unknown field (allowed: {', '.join(sorted(allowed))})"
+            )
+    for key in sorted(required):
+        if key not in table:
+            raise ScenarioError(f"{prefix}{key}", "missing required field")
+
+
+_TOP = {"name", "gravity", "grid", "object", "path", "robots", "limits", "planner"}
+_ROBOT_REQ = {"name", "base", "link_lengths", "link_masses", "torque_limits", "grasp",
+              "grasp_angle", "elbow"}
+_ROBOT_OPT = {"link_com", "link_inertia", "friction"}
+_LIMITS = set(Limits().as_dict())
+
+
+def _robot(raw: Any, name: str) -> Robot:
+    t = _table(raw, name)
+    _check_keys(t, name, _ROBOT_REQ | _ROBOT_OPT, _ROBOT_REQ)
+    if not isinstance(t["name"], str) or not t["name"]:
+        raise ScenarioError(f"{name}.name", f"expected a non-empty string, got {t['name']!r}")
+    lengths = _vector(t["link_lengths"], f"{name}.link_lengths", N_LINKS, positive=True)
+    masses = _vector(t["link_masses"], f"{name}.link_masses", N_LINKS, positive=True)
+    if "link_com" in t:
+        com = _vector(t["link_com"], f"{name}.link_com", N_LINKS)
+    else:
+        com = tuple(0.5 * L for L in lengths)
+    if "link_inertia" in t:
+        inertia = _vector(t["link_inertia"], f"{name}.link_inertia", N_LINKS, positive=True)
+    else:
+        inertia = tuple(m * L * L / 12.0 for m, L in zip(masses, lengths, strict=True))
+    friction = (
+        _vector(t["friction"], f"{name}.friction", N_LINKS, nonneg=True)
+        if "friction" in t
+        else (0.0,) * N_LINKS
+    )
+    elbow = t["elbow"]
+    if isinstance(elbow, bool) or elbow not in (1, -1):
+        raise ScenarioError(f"{name}.elbow", f"must be 1 or -1, got {elbow!r}")
+    base = _vector(t["base"], f"{name}.base", 2)
+    grasp = _vector(t["grasp"], f"{name}.grasp", 2)
+    return Robot(
+        name=t["name"],
+        base=(base[0], base[1]),
+        link_lengths=lengths,
+        link_masses=masses,
+        link_com=com,
+        link_inertia=inertia,
+        torque_limits=_vector(t["torque_limits"], f"{name}.torque_limits", N_LINKS,
+                              positive=True),
+        friction=friction,
+        grasp=(grasp[0], grasp[1]),
+        grasp_angle=_float(t["grasp_angle"], f"{name}.grasp_angle"),
+        elbow=int(elbow),
+    )
+
+
+def _path(raw: Any) -> PanelPath:
+    t = _table(raw, "path")
+    kind = t.get("kind")
+    if kind == "line":
+        _check_keys(t, "path", {"kind", "start", "end"}, {"kind", "start", "end"})
+        pts = (_vector(t["start"], "path.start", 3), _vector(t["end"], "path.end", 3))
+    elif kind == "spline":
+        _check_keys(t, "path", {"kind", "waypoints"}, {"kind", "waypoints"})
+        wps = t["waypoints"]
+        if not isinstance(wps, list) or len(wps) < 2:
+            raise ScenarioError("path.waypoints", f"expected at least 2 waypoints, got {wps!r}")
+        pts = tuple(_vector(w, f"path.waypoints[{i}]", 3) for i, w in enumerate(wps))
+    else:
+        raise ScenarioError("path.kind", f"must be 'line' or 'spline', got {kind!r}")
+    return PanelPath(kind=kind, waypoints=tuple((p[0], p[1], p[2]) for p in pts))
+
+
+def _limits(raw: Any, name: str) -> Limits:
+    t = _table(raw, name)
+    _check_keys(t, name, _LIMITS, set())
+    return Limits(**{k: _float(v, f"{name}.{k}", positive=True, allow_inf=True)
+                     for k, v in t.items()})
+
+
+def _planner(raw: Any) -> Planner:
+    t = _table(raw, "planner")
+    _check_keys(t, "planner", {"start_speed", "end_speed", "mvc_cap"}, set())
+    return Planner(
+        start_speed=_float(t.get("start_speed", 0.0), "planner.start_speed", nonneg=True),
+        end_speed=_float(t.get("end_speed", 0.0), "planner.end_speed", nonneg=True),
+        mvc_cap=_float(t.get("mvc_cap", 100.0), "planner.mvc_cap", positive=True),
+    )
+
+
+def scenario_from_dict(data: dict[str, Any], default_name: str = "scenario") -> Scenario:
+    """Validate a parsed TOML document into a :class:`Scenario`.
+
+    Raises
+    ------
+    ScenarioError
+        Naming the first offending field and its value.
+    """
+    data = _table(data, "scenario")
+    _check_keys(data, "", _TOP, {"object", "path", "robots"})
+    name = data.get("name", default_name)
+    if not isinstance(name, str) or not name:
+        raise ScenarioError("name", f"expected a non-empty string, got {name!r}")
+    grid = _table(data.get("grid", {}), "grid")
+    _check_keys(grid, "grid", {"points"}, set())
+    obj = _table(data["object"], "object")
+    _check_keys(obj, "object", {"mass", "inertia"}, {"mass", "inertia"})
+    robots_raw = data["robots"]
+    if not isinstance(robots_raw, list):
+        raise ScenarioError("robots", f"expected an array of tables, got {robots_raw!r}")
+    if len(robots_raw) != N_ROBOTS:
+        raise ScenarioError(
+            "robots", f"exactly {N_ROBOTS} robots are supported, got {len(robots_raw)}"
+        )
+    robots = tuple(_robot(r, f"robots[{i}]") for i, r in enumerate(robots_raw))
+    names = [r.name for r in robots]
+    if len(set(names)) != len(names):
+        raise ScenarioError("robots.name", f"robot names must be unique, got {names!r}")
+    return Scenario(
+        name=name,
+        gravity=_float(data.get("gravity", 9.81), "gravity", nonneg=True),
+        grid_points=_int(grid.get("points", 1001), "grid.points", minimum=3),
+        mass=_float(obj["mass"], "object.mass", positive=True),
+        inertia=_float(obj["inertia"], "object.inertia", positive=True),
+        path=_path(data["path"]),
+        robots=robots,
+        limits=_limits(data.get("limits", {}), "limits"),
+        planner=_planner(data.get("planner", {})),
+    )
+
+
+def embedded_names() -> list[str]:
+    """Names of the scenarios shipped inside the package."""
+    root = resources.files(EMBEDDED)
+    return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
+
+
+def load_scenario(source: str | Path) -> Scenario:
+    """Load an embedded scenario by name (``"paper"``) or a TOML file by path."""
+    text: str
+    src = str(source)
+    if not src.endswith(".toml") and src in embedded_names():
+        text = resources.files(EMBEDDED).joinpath(f"{src}.toml").read_text(encoding="utf-8")
+        default_name = src
+    else:
+        p = Path(src)
+        try:
+            text = p.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            hint = f" (embedded scenarios: {', '.join(embedded_names())})"
+            raise ScenarioError("scenario", f"cannot read {src!r}: {exc}{hint}") from None
+        default_name = p.stem
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError("scenario", f"{src!r} is not valid TOML: {exc}") from None
+    return scenario_from_dict(data, default_name=default_name)
+
+
+# ---------------------------------------------------------------- TOML output
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} as TOML")
+
+
+def scenario_to_toml(sc: Scenario) -> str:
+    """The resolved scenario, every default filled in, as TOML text."""
+    lines = [f"name = {_toml_value(sc.name)}", f"gravity = {_toml_value(sc.gravity)}", ""]
+    lines += ["[grid]", f"points = {sc.grid_points}", ""]
+    lines += ["[object]", f"mass = {_toml_value(sc.mass)}",
+              f"inertia = {_toml_value(sc.inertia)}", ""]
+    lines += ["[path]", f"kind = {_toml_value(sc.path.kind)}"]
+    if sc.path.kind == "line":
+        lines += [f"start = {_toml_value(sc.path.waypoints[0])}",
+                  f"end = {_toml_value(sc.path.waypoints[1])}"]
+    else:
+        lines += ["waypoints = " + _toml_value(sc.path.waypoints)]
+    lines += ["", "[planner]"]
+    lines += [f"{k} = {_toml_value(getattr(sc.planner, k))}"
+              for k in ("start_speed", "end_speed", "mvc_cap")]
+    lines += ["", "[limits]"]
+    lines += [f"{k} = {_toml_value(v)}" for k, v in sc.limits.as_dict().items()]
+    for r in sc.robots:
+        lines += ["", "[[robots]]"]
+        for k in ("name", "base", "link_lengths", "link_masses", "link_com", "link_inertia",
+                  "torque_limits", "friction", "grasp", "grasp_angle", "elbow"):
+            lines.append(f"{k} = {_toml_value(getattr(r, k))}")
+    return "\n".join(lines) + "\n"

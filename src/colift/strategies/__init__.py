@@ -1,0 +1,36 @@
+"""Load-distribution strategies: how the internal wrench ``F_int = B η`` is chosen.
+
+A strategy turns the box rows of the torques (and limits) into one-sided stage
+rows in ``(s̈, ṡ²)`` for the reachability analysis, and afterwards picks ``η``
+along the profile it allowed. See :class:`Strategy`.
+"""
+
+from __future__ import annotations
+
+from ..errors import StrategyError
+from .base import Strategy
+from .none import NoneStrategy
+
+__all__ = ["STRATEGIES", "Strategy", "get_strategy", "strategy_names"]
+
+STRATEGIES: dict[str, type[Strategy]] = {"none": NoneStrategy}
+
+
+def strategy_names() -> list[str]:
+    return list(STRATEGIES)
+
+
+def get_strategy(name: str) -> Strategy:
+    """The strategy called ``name``.
+
+    Raises
+    ------
+    StrategyError
+        Listing the strategies that exist.
+    """
+    try:
+        return STRATEGIES[name]()
+    except KeyError:
+        raise StrategyError(
+            f"strategy: unknown strategy {name!r} (choose from: {', '.join(STRATEGIES)})"
+        ) from None

@@ -1,0 +1,43 @@
+"""The interface every load-distribution strategy implements."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..constraints import BoxRows, Rows
+from ..problem import Problem
+
+__all__ = ["Strategy"]
+
+
+class Strategy:
+    """How ``η`` (internal-wrench coordinates, ``F_int = B η``) is chosen.
+
+    Subclasses set :attr:`name` and implement :meth:`stage_rows` and :meth:`internal`.
+    :meth:`prepare` runs once before planning and may store per-scenario state.
+    """
+
+    name: ClassVar[str] = ""
+    #: whether the scenario's ``[limits]`` become planning rows (else only checked)
+    enforces_limits: ClassVar[bool] = False
+
+    def prepare(self, pb: Problem) -> None:  # noqa: B027 - optional hook
+        """Per-scenario precomputation (default: nothing)."""
+
+    def stage_rows(self, pb: Problem, box: BoxRows) -> Rows:
+        """One-sided rows in ``(s̈, ṡ²)`` that the profile must satisfy."""
+        raise NotImplementedError
+
+    def internal(self, pb: Problem, box: BoxRows, u: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """``η`` at every grid point for the final profile, (N, k)."""
+        raise NotImplementedError
+
+    def plan_eta(self, pb: Problem) -> np.ndarray | None:
+        """A fixed ``η(s)`` if the strategy has one, for the per-robot MVCs."""
+        return None
+
+    def extras(self) -> dict[str, Any]:
+        """Strategy-specific output for the result JSON."""
+        return {}

@@ -1,0 +1,244 @@
+"""Time-optimal path parameterisation by reachability analysis (TOPP-RA).
+
+Collocation on the grid: the rows of stage ``i`` act on ``(u_i, x_i)`` and
+``x_{i+1} = x_i + 2Δ u_i``. Backward pass: controllable sets ``K_i = [lo_i, hi_i]``.
+Forward pass: at each stage the greedy (largest) ``u_i`` that keeps ``x_{i+1}`` in
+``K_{i+1}``.
+
+Each stage is a 2-variable LP. Because every row bounds ``u`` by a line in ``x``, the
+LP reduces to intersecting half-lines in ``x``: every pair (lower bound on ``u``,
+upper bound on ``u``) gives one. The pairs among the rows themselves do not depend
+on ``K_{i+1}`` and are computed for the whole grid at once (:func:`x_interval`); only
+the pairs with the two rows of ``x_{i+1} ∈ K_{i+1}`` remain in the sequential loop.
+The result is the exact LP optimum at every stage, with no ṡ sampling.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from .constraints import Rows, _lines, x_interval
+
+__all__ = ["Profile", "SwitchingPoint", "reachability", "switching_points", "traversal_times"]
+
+Status = Literal["ok", "infeasible"]
+
+
+@dataclass(frozen=True)
+class SwitchingPoint:
+    s: float
+    kind: str  # "accel_to_brake" | "brake_to_accel" | "mvc_touch"
+
+
+@dataclass(frozen=True)
+class Profile:
+    """A time-optimal profile (or the reason there is none).
+
+    Attributes
+    ----------
+    x
+        ``ṡ²`` at the grid points, (N,) [1/s²]; zeros when infeasible.
+    u
+        ``s̈`` on each interval, (N − 1,) [1/s²].
+    K_lo, K_hi
+        Controllable sets, (N,); NaN below the point where controllability was lost.
+    xmin, xmax
+        Admissible ``ṡ²`` at each point (the MVC squared is ``xmax``), capped.
+    capped
+        Points where nothing but the cap bounds ``ṡ``, (N,) bool.
+    """
+
+    status: Status
+    message: str
+    s_fail: float | None
+    x: np.ndarray
+    u: np.ndarray
+    K_lo: np.ndarray
+    K_hi: np.ndarray
+    xmin: np.ndarray
+    xmax: np.ndarray
+    capped: np.ndarray
+
+
+def traversal_times(s: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``t(s)`` from ``ṡ² = x`` with the trapezoid-in-ṡ rule ``Δt = 2Δs/(ṡ_i + ṡ_{i+1})``."""
+    sd = np.sqrt(np.maximum(x, 0.0))
+    ds = np.diff(s)
+    den = sd[:-1] + sd[1:]
+    with np.errstate(divide="ignore"):
+        dt = np.where(den > 0, 2.0 * ds / np.where(den > 0, den, 1.0), np.inf)
+    return np.concatenate([[0.0], np.cumsum(dt)])
+
+
+def _tol(v: float) -> float:
+    return 1e-9 * max(1.0, abs(v))
+
+
+def reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: float = 0.0,
+                 x_cap: float = 1e4,
+                 interval: tuple[np.ndarray, np.ndarray] | None = None) -> Profile:
+    """Rest-to-rest (or given boundary speeds) TOPP-RA on one-sided stage rows.
+
+    Parameters
+    ----------
+    rows
+        ``gu u + gx x + g0 ≤ 0`` at each grid point, (N, m).
+    s
+        The uniform grid, (N,).
+    x_start, x_end
+        ``ṡ²`` at ``s = 0`` and ``s = 1`` [1/s²].
+    x_cap
+        Upper bound on ``ṡ²`` where nothing else bounds it [1/s²].
+    interval
+        ``x_interval(rows)`` if the caller has it already.
+    """
+    N = s.shape[0]
+    delta = float(s[1] - s[0])
+    h2 = 1.0 / (2.0 * delta)
+    xmin, xmax_raw = x_interval(rows) if interval is None else interval
+    capped = xmax_raw >= x_cap
+    xmax = np.minimum(xmax_raw, x_cap)
+    lp, lq, up, uq, _, _ = _lines(rows)
+    nan = np.full(N, np.nan)
+
+    def fail(msg: str, i: int, K_lo: np.ndarray, K_hi: np.ndarray) -> Profile:
+        return Profile("infeasible", msg, float(s[i]), np.zeros(N), np.zeros(N - 1), K_lo,
+                       K_hi, xmin, xmax, capped)
+
+    empty = np.flatnonzero(xmin > xmax + 1e-9 * np.maximum(1.0, np.abs(xmax)))
+    if empty.size:
+        i = int(empty[0])
+        return fail(f"no admissible speed at s={s[i]:.6g}: the torque limits cannot be met "
+                    "at any ṡ", i, nan.copy(), nan.copy())
+
+    # Stage bounds from the pairs with x_{i+1} ≤ hi (group 1, lower lines) and with
+    # x_{i+1} ≥ lo (group 2, upper lines); each is (coef_h·hi + coef_l·lo + const)
+    # after dividing by alpha. Inactive entries are ±inf constants.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a1 = lq + h2  # (lq + 1/2Δ) x <= hi/2Δ - lp
+        a2 = -h2 - uq  # (-1/2Δ - uq) x <= up - lo/2Δ
+        v1 = np.isfinite(lp)
+        v2 = np.isfinite(up)
+        ch1 = np.where(v1 & (a1 != 0), h2 / np.where(a1 != 0, a1, 1.0), 0.0)
+        d1 = np.where(v1 & (a1 != 0), -lp / np.where(a1 != 0, a1, 1.0), 0.0)
+        cl2 = np.where(v2 & (a2 != 0), -h2 / np.where(a2 != 0, a2, 1.0), 0.0)
+        d2 = np.where(v2 & (a2 != 0), up / np.where(a2 != 0, a2, 1.0), 0.0)
+    up1 = v1 & (a1 > 0)
+    lo1 = v1 & (a1 < 0)
+    up2 = v2 & (a2 > 0)
+    lo2 = v2 & (a2 < 0)
+    # upper candidates: x <= ch*hi + cl*lo + d
+    U_ch = np.concatenate([np.where(up1, ch1, 0.0), np.zeros_like(ch1)], axis=1)
+    U_cl = np.concatenate([np.zeros_like(cl2), np.where(up2, cl2, 0.0)], axis=1)
+    U_d = np.concatenate([np.where(up1, d1, np.inf), np.where(up2, d2, np.inf)], axis=1)
+    L_ch = np.concatenate([np.where(lo1, ch1, 0.0), np.zeros_like(ch1)], axis=1)
+    L_cl = np.concatenate([np.zeros_like(cl2), np.where(lo2, cl2, 0.0)], axis=1)
+    L_d = np.concatenate([np.where(lo1, d1, -np.inf), np.where(lo2, d2, -np.inf)], axis=1)
+    # alpha == 0 entries: feasible iff beta >= 0; beta depends on hi/lo, checked below
+    z1 = v1 & (a1 == 0)
+    z2 = v2 & (a2 == 0)
+    has_zero = bool(z1.any() or z2.any())
+
+    # keep only columns that are active somewhere, to shorten the Python loops
+    def compact(*arrs: np.ndarray, active: np.ndarray) -> list[list[tuple[float, ...]]]:
+        cols = np.flatnonzero(active.any(axis=0))
+        lists = [a[:, cols].tolist() for a in arrs]
+        return [list(zip(*rows, strict=True)) for rows in zip(*lists, strict=True)]
+
+    U_list = compact(U_ch, U_cl, U_d, active=np.isfinite(U_d))
+    L_list = compact(L_ch, L_cl, L_d, active=np.isfinite(L_d))
+    xmin_l = xmin.tolist()
+    xmax_l = xmax.tolist()
+
+    K_lo = nan.copy()
+    K_hi = nan.copy()
+    if not (xmin_l[-1] - _tol(x_end) <= x_end <= xmax_l[-1] + _tol(x_end)):
+        return fail(f"end speed ṡ={np.sqrt(x_end):.6g} is not admissible at s=1 "
+                    f"(MVC there is {np.sqrt(xmax_l[-1]):.6g})", N - 1, K_lo, K_hi)
+    K_lo[-1] = K_hi[-1] = x_end
+    klo, khi = x_end, x_end
+    for i in range(N - 2, -1, -1):
+        hi = xmax_l[i]
+        for ch, cl, d in U_list[i]:
+            v = ch * khi + cl * klo + d
+            if v < hi:
+                hi = v
+        lo = xmin_l[i]
+        for ch, cl, d in L_list[i]:
+            v = ch * khi + cl * klo + d
+            if v > lo:
+                lo = v
+        if has_zero:
+            if np.any(z1[i] & (khi * h2 - lp[i] < 0)) or np.any(z2[i] & (up[i] - klo * h2 < 0)):
+                lo, hi = 1.0, 0.0
+        if lo > hi + _tol(hi):
+            return fail(f"controllability lost at s={s[i]:.6g}: no admissible s̈ reaches the "
+                        "controllable set ahead", i, K_lo, K_hi)
+        if lo > hi:
+            lo = hi
+        klo, khi = max(lo, 0.0), hi
+        K_lo[i], K_hi[i] = klo, khi
+
+    if not (K_lo[0] - _tol(x_start) <= x_start <= K_hi[0] + _tol(x_start)):
+        return fail(f"start speed ṡ={np.sqrt(x_start):.6g} is not controllable "
+                    f"(controllable ṡ at s=0 is [{np.sqrt(K_lo[0]):.6g}, "
+                    f"{np.sqrt(K_hi[0]):.6g}])", 0, K_lo, K_hi)
+
+    # forward greedy pass
+    up_rows = compact(uq, up, active=np.isfinite(up))
+    lo_rows = compact(lq, lp, active=np.isfinite(lp))
+    Kl = K_lo.tolist()
+    Kh = K_hi.tolist()
+    x = np.empty(N)
+    u = np.empty(N - 1)
+    xi = min(max(x_start, Kl[0]), Kh[0])
+    x[0] = xi
+    for i in range(N - 1):
+        u_hi = (Kh[i + 1] - xi) * h2
+        for q_, p_ in up_rows[i]:
+            v = p_ + q_ * xi
+            if v < u_hi:
+                u_hi = v
+        u_lo = (Kl[i + 1] - xi) * h2
+        for q_, p_ in lo_rows[i]:
+            v = p_ + q_ * xi
+            if v > u_lo:
+                u_lo = v
+        ui = u_hi if u_hi >= u_lo else u_lo  # equal up to round-off when u_hi < u_lo
+        xn = xi + 2.0 * delta * ui
+        xn = min(max(xn, Kl[i + 1], 0.0), Kh[i + 1])
+        u[i] = (xn - xi) * h2
+        x[i + 1] = xn
+        xi = xn
+
+    t = traversal_times(s, x)
+    if not np.isfinite(t[-1]):
+        k = int(np.flatnonzero(~np.isfinite(t))[0]) - 1
+        return fail(f"the panel cannot leave rest near s={s[k]:.6g} (ṡ = 0 on consecutive "
+                    "grid points)", k, K_lo, K_hi)
+    return Profile("ok", "time-optimal profile found", None, x, u, K_lo, K_hi, xmin, xmax,
+                   capped)
+
+
+def switching_points(s: np.ndarray, prof: Profile, rel: float = 1e-6) -> list[SwitchingPoint]:
+    """Where ``s̈`` changes sign and where ``ṡ²`` touches the MVC (one entry per contact)."""
+    out: list[SwitchingPoint] = []
+    if prof.status != "ok":
+        return out
+    u = prof.u
+    thr = rel * max(1.0, float(np.max(np.abs(u))))
+    sign = np.where(u > thr, 1, np.where(u < -thr, -1, 0))
+    nz = np.flatnonzero(sign)
+    for a, b in zip(nz[:-1], nz[1:], strict=True):
+        if sign[a] != sign[b]:
+            kind = "accel_to_brake" if sign[a] > 0 else "brake_to_accel"
+            out.append(SwitchingPoint(float(s[b]), kind))
+    touch = (prof.x >= (1.0 - rel) * prof.xmax) & (prof.xmax > 0) & ~prof.capped
+    idx = np.flatnonzero(touch)
+    if idx.size:
+        starts = idx[np.concatenate([[True], np.diff(idx) > 1])]
+        out.extend(SwitchingPoint(float(s[i]), "mvc_touch") for i in starts)
+    return sorted(out, key=lambda p: p.s)
