@@ -94,25 +94,25 @@ def inverse_kinematics(robot: Robot, X: np.ndarray, s: np.ndarray) -> np.ndarray
     wx = X[:, 0] - L3 * np.cos(X[:, 2]) - robot.base[0]
     wy = X[:, 1] - L3 * np.sin(X[:, 2]) - robot.base[1]
     c2 = (wx**2 + wy**2 - L1**2 - L2**2) / (2.0 * L1 * L2)
-    bad = np.flatnonzero(np.abs(c2) > 1.0 + _REACH_TOL)
-    if bad.size:
+    unreach = np.abs(c2) > 1.0 + _REACH_TOL
+    s2 = robot.elbow * np.sqrt(1.0 - np.clip(c2, -1.0, 1.0) ** 2)
+    sing = np.abs(s2) < SINGULAR_TOL
+    bad = np.flatnonzero(unreach | sing)
+    if bad.size:  # report the first offending point along the path
         k = bad[0]
-        dist = float(np.hypot(wx[k], wy[k]))
-        raise UnreachablePoseError(
-            robot.name, float(s[k]),
-            f"wrist point at distance {dist:.4g} m from the base is outside the reachable "
-            f"annulus [{abs(L1 - L2):.4g}, {L1 + L2:.4g}] m",
-        )
-    c2 = np.clip(c2, -1.0, 1.0)
-    s2 = robot.elbow * np.sqrt(1.0 - c2**2)
-    sing = np.flatnonzero(np.abs(s2) < SINGULAR_TOL)
-    if sing.size:
-        k = sing[0]
+        if unreach[k]:
+            dist = float(np.hypot(wx[k], wy[k]))
+            raise UnreachablePoseError(
+                robot.name, float(s[k]),
+                f"wrist point at distance {dist:.4g} m from the base is outside the reachable "
+                f"annulus [{abs(L1 - L2):.4g}, {L1 + L2:.4g}] m",
+            )
         raise SingularPoseError(
             robot.name, float(s[k]),
             f"singular pose, |sin q2| = {abs(float(s2[k])):.3g} < {SINGULAR_TOL} "
             "(arm fully stretched or folded)",
         )
+    c2 = np.clip(c2, -1.0, 1.0)
     q2 = np.arctan2(s2, c2)
     q1 = np.arctan2(wy, wx) - np.arctan2(L2 * s2, L1 + L2 * c2)
     q3 = X[:, 2] - q1 - q2

@@ -26,7 +26,8 @@ BINDING = 1.0 - 1e-6
 class PlanResult:
     """A plan and everything measured along it.
 
-    Arrays over the grid have ``N`` rows; ``sddot`` has ``N − 1`` (one per interval).
+    Arrays over the grid have ``N`` rows; ``sddot`` has ``N − 1`` (one per interval);
+    ``sddot_end`` is the admissible ``s̈`` used for the torques at the last point.
     Per-robot arrays are stacked robot-first: ``torques[i]`` is robot ``i``'s (N, 3).
     """
 
@@ -38,6 +39,7 @@ class PlanResult:
     s: np.ndarray
     sdot: np.ndarray
     sddot: np.ndarray
+    sddot_end: float
     t: np.ndarray
     traversal_time: float | None
     mvc_common: np.ndarray
@@ -227,7 +229,7 @@ def plan(sc: Scenario, strategy: str | Strategy = "none", *,
     return PlanResult(
         scenario=sc, strategy=strat.name, status=prof.status, message=prof.message,
         s_fail=prof.s_fail, s=pb.s, sdot=np.sqrt(np.maximum(prof.x, 0.0)),
-        sddot=prof.u.copy(), t=t, traversal_time=T, mvc_common=mvc_common,
+        sddot=prof.u.copy(), sddot_end=float(u_full[-1]), t=t, traversal_time=T, mvc_common=mvc_common,
         mvc_robots=mvc_robots, mvc_capped=prof.capped,
         q=np.stack([jp.q for jp in pb.joints]), torques=torques,
         wrenches=F.reshape(N, n, 3).transpose(1, 0, 2),

@@ -15,6 +15,7 @@ The result is the exact LP optimum at every stage, with no ṡ sampling.
 
 from __future__ import annotations
 
+import gc
 from dataclasses import dataclass
 from typing import Literal
 
@@ -80,6 +81,24 @@ def _tol(v: float) -> float:
 def reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: float = 0.0,
                  x_cap: float = 1e4,
                  interval: tuple[np.ndarray, np.ndarray] | None = None) -> Profile:
+    """Rest-to-rest (or given boundary speeds) TOPP-RA; parameters as :func:`_reachability`.
+
+    The cyclic garbage collector is paused meanwhile: the loops build many small lists
+    that it would otherwise scan over and over, which costs more than the work.
+    """
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        return _reachability(rows, s, x_start=x_start, x_end=x_end, x_cap=x_cap,
+                             interval=interval)
+    finally:
+        if was:
+            gc.enable()
+
+
+def _reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: float = 0.0,
+                 x_cap: float = 1e4,
+                 interval: tuple[np.ndarray, np.ndarray] | None = None) -> Profile:
     """Rest-to-rest (or given boundary speeds) TOPP-RA on one-sided stage rows.
 
     Parameters
@@ -143,13 +162,12 @@ def reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: floa
     has_zero = bool(z1.any() or z2.any())
 
     # keep only columns that are active somewhere, to shorten the Python loops
-    def compact(*arrs: np.ndarray, active: np.ndarray) -> list[list[tuple[float, ...]]]:
+    def compact(*arrs: np.ndarray, active: np.ndarray) -> list[list[list[float]]]:
         cols = np.flatnonzero(active.any(axis=0))
-        lists = [a[:, cols].tolist() for a in arrs]
-        return [list(zip(*rows, strict=True)) for rows in zip(*lists, strict=True)]
+        return [a[:, cols].tolist() for a in arrs]
 
-    U_list = compact(U_ch, U_cl, U_d, active=np.isfinite(U_d))
-    L_list = compact(L_ch, L_cl, L_d, active=np.isfinite(L_d))
+    Uh, Ul, Ud = compact(U_ch, U_cl, U_d, active=np.isfinite(U_d))
+    Lh, Ll, Ld = compact(L_ch, L_cl, L_d, active=np.isfinite(L_d))
     xmin_l = xmin.tolist()
     xmax_l = xmax.tolist()
 
@@ -162,12 +180,12 @@ def reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: floa
     klo, khi = x_end, x_end
     for i in range(N - 2, -1, -1):
         hi = xmax_l[i]
-        for ch, cl, d in U_list[i]:
+        for ch, cl, d in zip(Uh[i], Ul[i], Ud[i]):
             v = ch * khi + cl * klo + d
             if v < hi:
                 hi = v
         lo = xmin_l[i]
-        for ch, cl, d in L_list[i]:
+        for ch, cl, d in zip(Lh[i], Ll[i], Ld[i]):
             v = ch * khi + cl * klo + d
             if v > lo:
                 lo = v
@@ -188,8 +206,8 @@ def reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: floa
                     f"{np.sqrt(K_hi[0]):.6g}])", 0, K_lo, K_hi)
 
     # forward greedy pass
-    up_rows = compact(uq, up, active=np.isfinite(up))
-    lo_rows = compact(lq, lp, active=np.isfinite(lp))
+    uq_l, up_l = compact(uq, up, active=np.isfinite(up))
+    lq_l, lp_l = compact(lq, lp, active=np.isfinite(lp))
     Kl = K_lo.tolist()
     Kh = K_hi.tolist()
     x = np.empty(N)
@@ -198,12 +216,12 @@ def reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: floa
     x[0] = xi
     for i in range(N - 1):
         u_hi = (Kh[i + 1] - xi) * h2
-        for q_, p_ in up_rows[i]:
+        for q_, p_ in zip(uq_l[i], up_l[i]):
             v = p_ + q_ * xi
             if v < u_hi:
                 u_hi = v
         u_lo = (Kl[i + 1] - xi) * h2
-        for q_, p_ in lo_rows[i]:
+        for q_, p_ in zip(lq_l[i], lp_l[i]):
             v = p_ + q_ * xi
             if v > u_lo:
                 u_lo = v

@@ -1,0 +1,147 @@
+"""The ``colift`` command: a thin ``main(argv)`` over the library.
+
+Every :class:`~colift.errors.ColiftError` becomes one line on stderr and exit
+status 2; an infeasible plan is reported, written, and exits with status 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from .errors import ColiftError
+from .plan import PlanResult, plan
+from .result_io import result_to_dict, write_json
+from .scenario import Scenario, load_scenario, scenario_to_toml
+from .strategies import strategy_names
+
+__all__ = ["main"]
+
+EXIT_OK, EXIT_FAILED, EXIT_ERROR = 0, 1, 2
+
+
+class _ArgumentParser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, no usage dump
+        raise ColiftError(f"{self.prog}: {message}")
+
+
+def _strategy(value: str) -> str:
+    if value not in strategy_names():
+        raise argparse.ArgumentTypeError(
+            f"unknown strategy {value!r} (choose from: {', '.join(strategy_names())})"
+        )
+    return value
+
+
+def _grid(value: str) -> int:
+    try:
+        n = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"grid must be an integer, got {value!r}") from None
+    if n < 3:
+        raise argparse.ArgumentTypeError(f"grid must be at least 3, got {n}")
+    return n
+
+
+def _load(name: str, grid: int | None) -> Scenario:
+    sc = load_scenario(name)
+    return sc.with_grid(grid) if grid is not None else sc
+
+
+def _fmt_ms(sec: float) -> str:
+    return f"{sec * 1e3:.1f} ms"
+
+
+def summary(res: PlanResult) -> str:
+    """The short human summary printed by ``colift plan``."""
+    sc = res.scenario
+    lines = [f"colift plan: scenario {sc.name!r}, strategy {res.strategy!r}, "
+             f"{res.s.shape[0]} grid points",
+             f"  status          {res.status}" + ("" if res.ok else f" — {res.message}")]
+    if res.ok:
+        lines.append(f"  traversal time  {res.traversal_time:.4f} s")
+    mv = "  ".join(f"{k} {v.mean():.3f}" for k, v in res.mvc_robots.items())
+    lines.append(f"  mean MVC [1/s]  {mv}  common {res.mvc_common.mean():.3f}")
+    ncap = int(np.count_nonzero(res.mvc_capped))
+    if ncap:
+        lines.append(f"  MVC capped      at {ncap} points (nothing bounds ṡ there; "
+                     f"cap {sc.planner.mvc_cap:g} 1/s)")
+    if res.ok:
+        lines.append(f"  binding joints  {', '.join(res.binding_joints()) or '(none)'}")
+        sw = ", ".join(f"{p.kind}@{p.s:.3f}" for p in res.switching) or "(none)"
+        lines.append(f"  switching       {sw}")
+        broken = [k for k, v in res.limit_checks.items()
+                  if v["limit"] is not None and not v["satisfied"]]
+        set_ = [k for k, v in res.limit_checks.items() if v["limit"] is not None]
+        if set_:
+            lines.append("  limits          " + ("VIOLATED: " + ", ".join(broken) if broken
+                                                 else "all satisfied: " + ", ".join(set_)))
+    tm = res.timings
+    stages = ", ".join(f"{k} {tm[k] * 1e3:.1f}" for k in
+                       ("kinematics", "dynamics", "mvc", "topp") if k in tm)
+    lines.append(f"  compute time    {_fmt_ms(tm['total'])} ({stages} ms)")
+    return "\n".join(lines)
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    sc = _load(args.scenario, args.grid)
+    res = plan(sc, args.strategy)
+    print(summary(res))
+    if args.output:
+        write_json(args.output, result_to_dict(res))
+        print(f"  wrote           {args.output}")
+    return EXIT_OK if res.ok else EXIT_FAILED
+
+
+def _cmd_scenario_show(args: argparse.Namespace) -> int:
+    sys.stdout.write(scenario_to_toml(load_scenario(args.scenario)))
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    p = _ArgumentParser(prog="colift", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"colift {__version__}")
+    p.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_ArgumentParser)
+
+    pp = sub.add_parser("plan", help="plan the time-optimal motion of a scenario")
+    pp.add_argument("scenario", help="embedded scenario name (e.g. paper) or a TOML path")
+    pp.add_argument("--strategy", type=_strategy, default="none",
+                    help=f"load distribution: {', '.join(strategy_names())} (default none)")
+    pp.add_argument("--grid", type=_grid, default=None, help="grid points (default: scenario)")
+    pp.add_argument("--output", "-o", default=None, help="write the result JSON here")
+    pp.set_defaults(func=_cmd_plan)
+
+    ps = sub.add_parser("scenario", help="inspect scenarios")
+    ssub = ps.add_subparsers(dest="scenario_command", required=True,
+                             parser_class=_ArgumentParser)
+    show = ssub.add_parser("show", help="print the resolved scenario as TOML")
+    show.add_argument("scenario")
+    show.set_defaults(func=_cmd_scenario_show)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the exit status (0 ok, 1 plan failed, 2 bad input)."""
+    try:
+        args = build_parser().parse_args(argv)
+        logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                            format="colift: %(message)s")
+        func: Callable[[argparse.Namespace], int] = args.func
+        return func(args)
+    except ColiftError as exc:
+        print(f"colift: error: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+    except KeyboardInterrupt:
+        print("colift: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,39 @@
+"""Grasp-map identities: W W⁺ = I, W B = 0, orthonormal smooth B, wrenches sum to F₀."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from colift import plan
+
+
+def test_grasp_identities(paper_problem):
+    gm = paper_problem.grasp
+    eye3 = np.eye(3)
+    assert np.allclose(gm.W @ gm.Wpinv, eye3, atol=1e-12)
+    assert np.allclose(gm.W @ gm.B, 0.0, atol=1e-12)
+    assert np.allclose(np.swapaxes(gm.B, 1, 2) @ gm.B, np.eye(3), atol=1e-12)
+    assert np.allclose(gm.P @ gm.B, gm.B, atol=1e-12)
+    # smooth in s: neighbouring bases differ by O(Δ)
+    step = np.linalg.norm(np.diff(gm.B, axis=0), axis=(1, 2))
+    assert step.max() < 20 * paper_problem.delta
+
+
+def test_grasp_matrix_structure(paper_problem):
+    """Moment row: −r_y fx + r_x fy + n for each robot, r = R(θ) p."""
+    pb = paper_problem
+    th = pb.path.X[:, 2]
+    for i, rob in enumerate(pb.scenario.robots):
+        rx = np.cos(th) * rob.grasp[0] - np.sin(th) * rob.grasp[1]
+        ry = np.sin(th) * rob.grasp[0] + np.cos(th) * rob.grasp[1]
+        assert np.allclose(pb.grasp.W[:, 2, 3 * i], -ry)
+        assert np.allclose(pb.grasp.W[:, 2, 3 * i + 1], rx)
+
+
+def test_wrenches_sum_to_panel_wrench(paper, paper_problem):
+    res = plan(paper, "none", problem=paper_problem)
+    F0 = paper_problem.wrench.at(np.append(res.sddot, res.sddot_end), res.sdot**2)
+    total = np.einsum("nij,nj->ni", paper_problem.grasp.W,
+                      res.wrenches.transpose(1, 0, 2).reshape(paper_problem.N, -1))
+    assert np.allclose(total, F0, rtol=1e-10, atol=1e-8)
+    assert np.allclose(res.internal, 0.0)

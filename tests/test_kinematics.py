@@ -1,0 +1,101 @@
+"""Kinematics against finite differences and against Pinocchio's frame Jacobian."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import variant
+
+from colift import SingularPoseError, UnreachablePoseError, scenario_from_dict
+from colift.dynamics import TOOL_FRAME, build_model
+from colift.kinematics import forward_kinematics, grasp_path, joint_path, tool_jacobian
+from colift.path import sample_path
+
+
+def _fk_pose(robot, q):
+    pts = forward_kinematics(robot, q)
+    return np.column_stack([pts[:, -1, :], q.sum(axis=1)])
+
+
+@pytest.mark.parametrize("fixture", ["paper", "spline_scenario"])
+def test_ik_reproduces_grasp_pose(request, fixture):
+    sc = request.getfixturevalue(fixture)
+    ps = sample_path(sc.path, np.linspace(0, 1, 201))
+    for rob in sc.robots:
+        jp = joint_path(rob, ps)
+        pose = _fk_pose(rob, jp.q)
+        assert np.allclose(pose[:, :2], jp.X[:, :2], atol=1e-12)
+        assert np.allclose(np.angle(np.exp(1j * (pose[:, 2] - jp.X[:, 2]))), 0, atol=1e-12)
+        assert np.all(np.sign(np.sin(jp.q[:, 1])) == rob.elbow)
+
+
+def test_jacobian_finite_differences(paper):
+    rng = np.random.default_rng(0)
+    rob = paper.robots[0]
+    q = rng.uniform(-2, 2, size=(20, 3))
+    J = tool_jacobian(rob, q)
+    h = 1e-6
+    for j in range(3):
+        dq = np.zeros(3)
+        dq[j] = h
+        fd = (_fk_pose(rob, q + dq) - _fk_pose(rob, q - dq)) / (2 * h)
+        assert np.allclose(J[:, :, j], fd, atol=1e-8)
+
+
+def test_jacobian_matches_pinocchio(paper):
+    rob = paper.robots[1]
+    model = build_model(rob, paper.gravity)
+    data = model.createData()
+    fid = model.getFrameId(TOOL_FRAME)
+    rng = np.random.default_rng(1)
+    for q in rng.uniform(-2, 2, size=(10, 3)):
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        Jp = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        ours = tool_jacobian(rob, q[None])[0]
+        assert np.allclose(ours, Jp[[0, 1, 5], :], atol=1e-12)
+        assert np.allclose(data.oMf[fid].translation[:2], forward_kinematics(rob, q)[0, -1])
+
+
+@pytest.mark.parametrize("fixture", ["paper", "spline_scenario"])
+def test_path_derivatives_finite_differences(request, fixture):
+    """q′ and q″ against central differences of the IK along s."""
+    sc = request.getfixturevalue(fixture)
+    s = np.linspace(0.05, 0.95, 37)
+    h = 1e-4
+    for rob in sc.robots:
+        jp = joint_path(rob, sample_path(sc.path, s))
+        jp_p = joint_path(rob, sample_path(sc.path, s + h))
+        jp_m = joint_path(rob, sample_path(sc.path, s - h))
+        dq_fd = (jp_p.q - jp_m.q) / (2 * h)
+        ddq_fd = (jp_p.q - 2 * jp.q + jp_m.q) / h**2
+        assert np.allclose(jp.dq, dq_fd, atol=1e-6)
+        assert np.allclose(jp.ddq, ddq_fd, atol=1e-4)
+        X, dX, ddX = grasp_path(rob, sample_path(sc.path, s))
+        Xp, _, _ = grasp_path(rob, sample_path(sc.path, s + h))
+        Xm, _, _ = grasp_path(rob, sample_path(sc.path, s - h))
+        assert np.allclose(dX, (Xp - Xm) / (2 * h), atol=1e-7)
+        assert np.allclose(ddX, (Xp - 2 * X + Xm) / h**2, atol=1e-4)
+
+
+def test_unreachable_pose_names_robot_and_s():
+    sc = scenario_from_dict(variant(**{"path.end": [1.2, 4.0, 0.0]}))
+    ps = sample_path(sc.path, np.linspace(0, 1, 101))
+    with pytest.raises(UnreachablePoseError) as ei:
+        joint_path(sc.robots[0], ps)
+    assert ei.value.robot == "left"
+    assert 0 < ei.value.s <= 1
+    assert "robot 'left' at s=" in str(ei.value)
+
+
+def test_singular_pose_detected():
+    # put the left wrist exactly at full stretch at s = 0
+    d = variant()
+    d["robots"][0]["base"] = [1.2 - 0.5 - 0.25 - 3.0, 1.2]
+    sc = scenario_from_dict(d)
+    ps = sample_path(sc.path, np.linspace(0, 1, 11))
+    with pytest.raises(SingularPoseError) as ei:
+        joint_path(sc.robots[0], ps)
+    assert ei.value.s == 0.0
+    assert "singular" in str(ei.value)

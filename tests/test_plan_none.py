@@ -1,0 +1,157 @@
+"""The `none` plan: reference numbers, recomputed torques, toppra agreement."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from conftest import rng_scenario_dict, variant
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+from oracles import toppra_time
+
+from colift import ColiftError, InfeasibleProblemError, plan, scenario_from_dict
+from colift.constraints import fix_eta, torque_box
+from colift.problem import build_problem
+from colift.scenario import Planner
+
+
+@pytest.fixture(scope="module")
+def paper_plan(paper, paper_problem):
+    return plan(paper, "none", problem=paper_problem)
+
+
+def test_paper_reference_numbers(paper_plan):
+    """design.md §6: T = 0.7330 s, mean MVCs 9.18 / 5.50, common 5.49 (1001 points)."""
+    r = paper_plan
+    assert r.status == "ok"
+    assert r.traversal_time == pytest.approx(0.7330, rel=5e-3)
+    assert r.mvc_robots["left"].mean() == pytest.approx(9.18, rel=1e-2)
+    assert r.mvc_robots["right"].mean() == pytest.approx(5.50, rel=1e-2)
+    assert r.mvc_common.mean() == pytest.approx(5.49, rel=1e-2)
+    assert np.all(r.mvc_common <= np.minimum(r.mvc_robots["left"], r.mvc_robots["right"]) + 1e-9)
+
+
+def test_profile_is_under_the_mvc_and_rest_to_rest(paper_plan):
+    r = paper_plan
+    assert r.sdot[0] == 0.0 and r.sdot[-1] == 0.0
+    assert np.all(r.sdot <= r.mvc_common * (1 + 1e-9) + 1e-12)
+    assert np.all(np.diff(r.t) > 0)
+    assert r.t[-1] == pytest.approx(r.traversal_time)
+    assert np.isfinite(r.sddot).all() and r.sddot.shape == (r.s.shape[0] - 1,)
+
+
+def test_recomputed_torques_within_limits_and_binding(paper_plan):
+    use = paper_plan.torque_use()
+    assert use.max() <= 1 + 1e-6
+    # every interval has some joint at its limit or the profile sits on the boundary
+    assert paper_plan.binding_joints()
+    per_point = use.max(axis=(0, 2))
+    assert np.mean(per_point > 1 - 1e-6) > 0.9
+
+
+def test_switching_points_reported(paper_plan):
+    kinds = {p.kind for p in paper_plan.switching}
+    assert "accel_to_brake" in kinds
+    sp = [p.s for p in paper_plan.switching if p.kind == "accel_to_brake"][0]
+    # it is where s̈ changes sign
+    i = int(round(sp * (paper_plan.s.shape[0] - 1)))
+    assert paper_plan.sddot[i - 1] > 0 > paper_plan.sddot[i + 1]
+
+
+def test_matches_toppra_on_paper(paper_problem, paper_plan):
+    rows = fix_eta(torque_box(paper_problem), None)
+    T = toppra_time(rows, paper_problem.s)
+    assert T == pytest.approx(paper_plan.traversal_time, rel=1e-3)
+
+
+@given(seed=st.integers(0, 10_000))
+@settings(max_examples=12)
+def test_matches_toppra_on_random_scenarios(seed):
+    try:
+        sc = scenario_from_dict(rng_scenario_dict(seed, points=121))
+        pb = build_problem(sc)
+        res = plan(sc, "none", problem=pb)
+    except ColiftError:
+        assume(False)
+        return
+    assume(res.status == "ok")
+    T = toppra_time(fix_eta(torque_box(pb), None), pb.s)
+    assert T is not None
+    assert T == pytest.approx(res.traversal_time, rel=1e-3)
+    assert res.torque_use().max() <= 1 + 1e-6
+
+
+def test_spline_path_plans(spline_scenario):
+    res = plan(spline_scenario, "none")
+    assert res.status == "ok"
+    assert res.torque_use().max() <= 1 + 1e-6
+    pb = build_problem(spline_scenario)
+    T = toppra_time(fix_eta(torque_box(pb), None), pb.s)
+    assert T == pytest.approx(res.traversal_time, rel=1e-3)
+
+
+def test_viscous_friction_is_conservative(paper):
+    fr = (15.0, 10.0, 2.0)
+    sc = dataclasses.replace(paper, robots=tuple(dataclasses.replace(r, friction=fr)
+                                                 for r in paper.robots)).with_grid(301)
+    res = plan(sc, "none")
+    assert res.status == "ok"
+    # torques recomputed with the true r·ṡ term stay within their limits
+    assert res.torque_use().max() <= 1 + 1e-6
+    base = plan(paper.with_grid(301), "none")
+    assert res.traversal_time > base.traversal_time
+
+
+def test_start_and_end_speed(paper):
+    sc = dataclasses.replace(paper.with_grid(301), planner=Planner(start_speed=1.0,
+                                                                   end_speed=0.5))
+    res = plan(sc, "none")
+    assert res.status == "ok"
+    assert res.sdot[0] == pytest.approx(1.0) and res.sdot[-1] == pytest.approx(0.5)
+    pb = build_problem(sc)
+    T = toppra_time(fix_eta(torque_box(pb), None), pb.s, 1.0, 0.25)
+    assert T == pytest.approx(res.traversal_time, rel=1e-3)
+
+
+def test_uncontrollable_start_is_infeasible_not_a_crash(paper):
+    sc = dataclasses.replace(paper.with_grid(201), planner=Planner(start_speed=50.0))
+    res = plan(sc, "none")
+    assert res.status == "infeasible"
+    assert res.s_fail == 0.0
+    assert res.traversal_time is None
+    assert "start speed" in res.message
+    assert np.isfinite(res.sdot).all()
+
+
+def test_weak_shoulder_is_infeasible_with_location(paper):
+    """Right shoulder limit below its ζ = 0 static torque, but the panel is still holdable
+    with an internal wrench: `none` reports where controllability is lost, never crashes."""
+    sc = paper.with_grid(201)
+    pb = build_problem(sc)
+    lim = list(sc.robots[1].torque_limits)
+    lim[0] = 0.95 * float(np.abs(pb.c[:, 1, 0]).max())
+    weak = dataclasses.replace(sc.robots[1], torque_limits=tuple(lim))
+    res = plan(dataclasses.replace(sc, robots=(sc.robots[0], weak)), "none")
+    assert res.status == "infeasible"
+    assert res.s_fail is not None and 0.5 < res.s_fail <= 1.0
+    assert "controllability lost" in res.message
+    assert res.traversal_time is None and np.isfinite(res.mvc_common).all()
+
+
+def test_cannot_hold_panel_at_rest_is_an_error():
+    d = variant(**{"object.mass": 400.0, "grid.points": 101})
+    with pytest.raises(InfeasibleProblemError, match="cannot hold the panel at rest"):
+        plan(scenario_from_dict(d), "none")
+
+
+def test_cap_flags_unbounded_points():
+    """A panel that only turns about the midpoint of its grasps: the common MVC can be
+    unbounded nowhere, but a robot-free direction is flagged when it is."""
+    d = variant(**{"grid.points": 101, "path.end": [1.2, 1.2, 0.0]})
+    d["path"]["end"] = [1.2000001, 1.2, 0.0]
+    res = plan(scenario_from_dict(d), "none")
+    assert res.status == "ok"
+    assert res.mvc_capped.any()
+    assert res.mvc_common.max() <= 100.0 + 1e-9

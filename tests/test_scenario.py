@@ -1,0 +1,93 @@
+"""Scenario loading and validation: every bad input names its field and value."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+
+import pytest
+from conftest import DELETE, paper_dict, variant
+
+from colift import ScenarioError, load_scenario, scenario_from_dict
+from colift.scenario import embedded_names, scenario_to_toml
+
+
+def test_paper_is_embedded_and_matches_table1(paper):
+    assert "paper" in embedded_names()
+    assert paper.name == "paper"
+    assert paper.grid_points == 1001
+    for r in paper.robots:
+        assert r.link_lengths == (1.6, 1.4, 0.25)
+        assert r.link_masses == (7.0, 5.0, 3.0)
+        # defaults: uniform rods
+        assert r.link_com == pytest.approx((0.8, 0.7, 0.125))
+        assert r.link_inertia == pytest.approx(tuple(m * L * L / 12 for m, L in
+                                                     zip(r.link_masses, r.link_lengths)))
+    assert math.isinf(paper.limits.internal_force)
+
+
+def test_show_roundtrips(paper):
+    text = scenario_to_toml(paper)
+    again = scenario_from_dict(tomllib.loads(text))
+    assert again == paper
+
+
+def test_load_from_path(tmp_path):
+    p = tmp_path / "cell.toml"
+    p.write_text(scenario_to_toml(load_scenario("paper")))
+    sc = load_scenario(p)
+    assert sc.robots[1].name == "right"
+
+
+BAD = [
+    ({"robots[0].link_lengths": [1.6, 1.4]}, "robots[0].link_lengths", "expected 3 values"),
+    ({"robots[1].torque_limits": [500.0, -1.0, 80.0]}, "robots[1].torque_limits[1]", "positive"),
+    ({"object.mass": 0.0}, "object.mass", "positive"),
+    ({"object.mass": float("nan")}, "object.mass", "finite"),
+    ({"object.inertia": float("inf")}, "object.inertia", "finite"),
+    ({"robots[0].base": [0.0, float("nan")]}, "robots[0].base[1]", "finite"),
+    ({"robots[0].link_masses": [7.0, 0.0, 3.0]}, "robots[0].link_masses[1]", "positive"),
+    ({"robots[0].elbow": 0}, "robots[0].elbow", "1 or -1"),
+    ({"robots[0].grasp_angle": "zero"}, "robots[0].grasp_angle", "expected a number"),
+    ({"object.mass": DELETE}, "object.mass", "missing"),
+    ({"robots[0].torque_limits": DELETE}, "robots[0].torque_limits", "missing"),
+    ({"object.colour": "red"}, "object.colour", "unknown field"),
+    ({"robots[0].payload": 1.0}, "robots[0].payload", "unknown field"),
+    ({"path.kind": "circle"}, "path.kind", "'line' or 'spline'"),
+    ({"grid.points": 2}, "grid.points", "at least 3"),
+    ({"limits.internal_force": -5.0}, "limits.internal_force", "positive"),
+    ({"planner.mvc_cap": 0.0}, "planner.mvc_cap", "positive"),
+]
+
+
+@pytest.mark.parametrize("changes, field, text", BAD)
+def test_bad_fields_name_field_and_value(changes, field, text):
+    with pytest.raises(ScenarioError) as ei:
+        scenario_from_dict(variant(**changes))
+    assert ei.value.field == field
+    assert text in str(ei.value)
+
+
+@pytest.mark.parametrize("count", [1, 3])
+def test_exactly_two_robots(count):
+    d = paper_dict()
+    d["robots"] = (d["robots"] * 2)[:count]
+    with pytest.raises(ScenarioError, match="exactly 2 robots"):
+        scenario_from_dict(d)
+
+
+def test_duplicate_robot_names():
+    with pytest.raises(ScenarioError, match="unique"):
+        scenario_from_dict(variant(**{"robots[1].name": "left"}))
+
+
+def test_unreadable_toml(tmp_path):
+    p = tmp_path / "broken.toml"
+    p.write_text("name = 'x'\n[object\nmass = 1\n")
+    with pytest.raises(ScenarioError, match="not valid TOML"):
+        load_scenario(p)
+
+
+def test_missing_file_lists_embedded():
+    with pytest.raises(ScenarioError, match="embedded scenarios: paper"):
+        load_scenario("/no/such/file.toml")
