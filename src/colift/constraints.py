@@ -193,6 +193,21 @@ def fix_eta(box: BoxRows, eta: np.ndarray | None) -> Rows:
     return _box_to_rows(box.A, box.Bx, C, box.mid0, box.mid1, box.rad0, box.rad1)
 
 
+def _det(M: np.ndarray) -> np.ndarray:
+    """Determinants of stacked square matrices; explicit for sizes up to 3."""
+    n = M.shape[-1]
+    if n == 1:
+        return M[..., 0, 0]
+    if n == 2:
+        return M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0]
+    if n == 3:
+        a, b, c = M[..., 0, 0], M[..., 0, 1], M[..., 0, 2]
+        d, e, f = M[..., 1, 0], M[..., 1, 1], M[..., 1, 2]
+        g, h, i = M[..., 2, 0], M[..., 2, 1], M[..., 2, 2]
+        return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    return np.linalg.det(M)
+
+
 def eliminate_eta(box: BoxRows) -> Rows:
     """Exact projection of ``{(u, x, η): box}`` onto ``(u, x)``.
 
@@ -207,7 +222,7 @@ def eliminate_eta(box: BoxRows) -> Rows:
     nu = np.empty(DT.shape[:3])
     for l in range(k + 1):
         keep = [j for j in range(k + 1) if j != l]
-        nu[:, :, l] = (-1.0) ** l * np.linalg.det(DT[:, :, keep, :])
+        nu[:, :, l] = (-1.0) ** l * _det(DT[:, :, keep, :])
     norm = np.linalg.norm(nu, axis=2, keepdims=True)
     scale = np.linalg.norm(box.D, axis=(1, 2))[:, None, None] ** k + 1e-300
     good = norm > 1e-9 * scale
@@ -221,7 +236,9 @@ def eliminate_eta(box: BoxRows) -> Rows:
         comb(box.A, nu), comb(box.Bx, nu), comb(box.C, nu), comb(box.mid0, nu),
         comb(box.mid1, nu), comb(box.rad0, nu_abs), comb(box.rad1, nu_abs),
     )
-    # a row whose radius alone can go negative makes the box empty: keep rad ≥ 0
+    if not np.any(box.rad1):
+        return rows
+    # a radius that shrinks with x (friction) empties the box where it turns negative
     nonneg = Rows(gu=np.zeros((N, m)), gx=-box.rad1, g0=-box.rad0)
     return Rows.stack(rows, nonneg)
 
@@ -230,8 +247,8 @@ def _lines(rows: Rows) -> tuple[np.ndarray, ...]:
     """Split rows into bounds on ``u`` that are affine in ``x``, and x-only rows.
 
     Returns ``(lp, lq, up, uq, zx, z0)``: lower bounds ``u ≥ lp + lq x``, upper bounds
-    ``u ≤ up + uq x`` (``∓inf`` where a row is not of that kind), and zero-inertia
-    rows ``zx x + z0 ≤ 0`` (zeros elsewhere).
+    ``u ≤ up + uq x``, and zero-inertia rows ``zx x + z0 ≤ 0``, each packed to as few
+    columns as the grid needs; unused entries are inactive (``∓inf``, zeros).
     """
     gu, gx, g0 = rows.gu, rows.gx, rows.g0
     scale = np.abs(gx) + np.abs(g0) + 1.0
@@ -241,12 +258,18 @@ def _lines(rows: Rows) -> tuple[np.ndarray, ...]:
     q = -gx / safe
     upper = (gu > 0) & ~zero
     lower = (gu < 0) & ~zero
-    lp = np.where(lower, p, -np.inf)
-    lq = np.where(lower, q, 0.0)
-    up = np.where(upper, p, np.inf)
-    uq = np.where(upper, q, 0.0)
-    zx = np.where(zero, gx, 0.0)
-    z0 = np.where(zero, g0, 0.0)
+
+    def packed(mask: np.ndarray, *pairs: tuple[np.ndarray, float]) -> list[np.ndarray]:
+        # per point, move the rows of this kind to the front; keep as many columns as
+        # the point with the most of them needs (the rest are inactive fill values)
+        width = int(mask.sum(axis=1).max(initial=0))
+        order = np.argsort(~mask, axis=1, kind="stable")[:, :width]
+        keep = np.take_along_axis(mask, order, axis=1)
+        return [np.where(keep, np.take_along_axis(a, order, axis=1), fill) for a, fill in pairs]
+
+    lp, lq = packed(lower, (p, -np.inf), (q, 0.0))
+    up, uq = packed(upper, (p, np.inf), (q, 0.0))
+    zx, z0 = packed(zero, (gx, 0.0), (g0, 0.0))
     return lp, lq, up, uq, zx, z0
 
 
@@ -284,6 +307,8 @@ def x_interval(rows: Rows, chunk: int = 256) -> tuple[np.ndarray, np.ndarray]:
         beta = up[sl, None, :] - lp[sl, :, None]
         lo_b, hi_b = _halflines(alpha, beta)
         zl, zh = _halflines(zx[sl], -z0[sl])
-        xmin[sl] = np.maximum(np.maximum(lo_b.max(axis=(1, 2)), zl.max(axis=1)), 0.0)
-        xmax[sl] = np.minimum(hi_b.min(axis=(1, 2)), zh.min(axis=1))
+        xmin[sl] = np.maximum(np.maximum(lo_b.max(axis=(1, 2), initial=0.0),
+                                         zl.max(axis=1, initial=0.0)), 0.0)
+        xmax[sl] = np.minimum(hi_b.min(axis=(1, 2), initial=np.inf),
+                              zh.min(axis=1, initial=np.inf))
     return xmin, xmax

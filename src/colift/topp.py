@@ -120,7 +120,7 @@ def _reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: flo
     xmin, xmax_raw = x_interval(rows) if interval is None else interval
     capped = xmax_raw >= x_cap
     xmax = np.minimum(xmax_raw, x_cap)
-    lp, lq, up, uq, _, _ = _lines(rows)
+    lp, lq, up, uq, zx, z0 = _lines(rows)
     nan = np.full(N, np.nan)
 
     def fail(msg: str, i: int, K_lo: np.ndarray, K_hi: np.ndarray) -> Profile:
@@ -150,11 +150,12 @@ def _reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: flo
     up2 = v2 & (a2 > 0)
     lo2 = v2 & (a2 < 0)
     # upper candidates: x <= ch*hi + cl*lo + d
-    U_ch = np.concatenate([np.where(up1, ch1, 0.0), np.zeros_like(ch1)], axis=1)
-    U_cl = np.concatenate([np.zeros_like(cl2), np.where(up2, cl2, 0.0)], axis=1)
+    z_1, z_2 = np.zeros_like(ch1), np.zeros_like(cl2)
+    U_ch = np.concatenate([np.where(up1, ch1, 0.0), z_2], axis=1)
+    U_cl = np.concatenate([z_1, np.where(up2, cl2, 0.0)], axis=1)
     U_d = np.concatenate([np.where(up1, d1, np.inf), np.where(up2, d2, np.inf)], axis=1)
-    L_ch = np.concatenate([np.where(lo1, ch1, 0.0), np.zeros_like(ch1)], axis=1)
-    L_cl = np.concatenate([np.zeros_like(cl2), np.where(lo2, cl2, 0.0)], axis=1)
+    L_ch = np.concatenate([np.where(lo1, ch1, 0.0), z_2], axis=1)
+    L_cl = np.concatenate([z_1, np.where(lo2, cl2, 0.0)], axis=1)
     L_d = np.concatenate([np.where(lo1, d1, -np.inf), np.where(lo2, d2, -np.inf)], axis=1)
     # alpha == 0 entries: feasible iff beta >= 0; beta depends on hi/lo, checked below
     z1 = v1 & (a1 == 0)

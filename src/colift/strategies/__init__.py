@@ -10,10 +10,11 @@ from __future__ import annotations
 from ..errors import StrategyError
 from .base import Strategy
 from .none import NoneStrategy
+from .optimal import OptimalStrategy
 
 __all__ = ["STRATEGIES", "Strategy", "get_strategy", "strategy_names"]
 
-STRATEGIES: dict[str, type[Strategy]] = {"none": NoneStrategy}
+STRATEGIES: dict[str, type[Strategy]] = {"none": NoneStrategy, "optimal": OptimalStrategy}
 
 
 def strategy_names() -> list[str]:

@@ -1,0 +1,118 @@
+"""Strategy ``optimal``: the exact time optimum over all load distributions.
+
+Every joint torque, and every ``[limits]`` row, is linear in ``(s̈, ṡ², η)``. So each
+TOPP-RA stage stays an LP with ``η`` free. colift solves those LPs exactly by
+eliminating ``η`` first (:func:`~colift.constraints.eliminate_eta`, a zonotope
+projection): the projected rows in ``(s̈, ṡ²)`` hold iff some ``η`` satisfies the
+original ones. The backward controllable sets, the forward greedy pass and the MVC
+are then those of the LPs with ``η`` free, with no approximation.
+
+Along the final profile ``(s̈_i, ṡ²_i)`` is fixed and ``η_i`` is chosen by a second,
+tiny QP per point: the smallest internal wrench ``‖Bη‖ = ‖η‖`` among the ``η`` that
+satisfy every row. That choice cannot change the traversal time (the profile is
+already fixed) and makes ``η(s)`` continuous instead of jumping between LP vertices.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+import daqp
+import numpy as np
+from scipy.optimize import linprog
+
+from ..constraints import BoxRows, Rows, eliminate_eta, limit_boxes
+from ..problem import Problem
+from .base import Strategy
+
+__all__ = ["OptimalStrategy", "min_norm_eta"]
+
+log = logging.getLogger(__name__)
+
+#: relative slack on each row while recovering η, absorbing LP round-off
+ETA_SLACK = 1e-10
+_BIG = 1e30
+
+
+def full_box(pb: Problem, box: BoxRows) -> BoxRows:
+    """Torque rows plus the scenario's finite ``[limits]`` rows."""
+    lim = limit_boxes(pb)
+    return box if lim is None else BoxRows.stack(box, lim)
+
+
+def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, float]:
+    """``argmin ‖η‖`` subject to every row of ``box`` at each ``(u_i, x_i)``.
+
+    Returns ``(η (N, k), worst relative row violation)``; the violation is 0 up to
+    round-off when ``(u, x)`` satisfies the projected rows.
+    """
+    N, m, k = box.D.shape
+    y0 = box.value(u, x, None)
+    lo, hi = box.bounds(x)
+    scale = np.maximum(np.abs(lo), np.abs(hi))
+    scale = np.where(np.isfinite(scale), scale, 1.0)
+    slack = ETA_SLACK * np.maximum(scale, 1.0)
+    bl = np.where(np.isfinite(lo), lo - y0 - slack, -_BIG)
+    bu = np.where(np.isfinite(hi), hi - y0 + slack, _BIG)
+    H = np.eye(k)
+    f = np.zeros(k)
+    sense = np.zeros(m, dtype=np.int32)
+    eta = np.zeros((N, k))
+    worst = 0.0
+    for i in range(N):
+        A = np.ascontiguousarray(box.D[i])
+        sol, _, flag, _ = daqp.solve(H, f, A, np.ascontiguousarray(bu[i]),
+                                     np.ascontiguousarray(bl[i]), sense)
+        if flag < 1:
+            sol = _least_violation(A, bl[i], bu[i])
+        eta[i] = sol
+    y = y0 + np.einsum("nmk,nk->nm", box.D, eta)
+    viol = np.maximum(lo - y, y - hi) / np.maximum(scale, 1.0)
+    worst = float(np.max(viol, initial=0.0))
+    return eta, max(worst, 0.0)
+
+
+def _least_violation(A: np.ndarray, bl: np.ndarray, bu: np.ndarray) -> np.ndarray:
+    """``η`` minimising the largest row violation (LP), for the rare QP failure."""
+    m, k = A.shape
+    c = np.zeros(k + 1)
+    c[-1] = 1.0
+    ones = np.ones((m, 1))
+    A_ub = np.vstack([np.hstack([A, -ones]), np.hstack([-A, -ones])])
+    b_ub = np.concatenate([bu, -bl])
+    res = linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=[(None, None)] * k + [(0, None)],
+                  method="highs")
+    log.warning("η recovery fell back to least violation (%.3g)", res.x[-1] if res.success
+                else float("nan"))
+    return res.x[:k] if res.success else np.zeros(k)
+
+
+class OptimalStrategy(Strategy):
+    """Internal wrenches chosen jointly with the profile: the exact optimum."""
+
+    name = "optimal"
+    enforces_limits = True
+
+    def __init__(self) -> None:
+        self._violation = 0.0
+        self._rows = 0
+
+    def stage_rows(self, pb: Problem, box: BoxRows) -> Rows:
+        rows = eliminate_eta(full_box(pb, box))
+        self._rows = rows.m
+        return rows
+
+    def internal(self, pb: Problem, box: BoxRows, u: np.ndarray, x: np.ndarray) -> np.ndarray:
+        eta, self._violation = min_norm_eta(full_box(pb, box), u, x)
+        return eta
+
+    def extras(self) -> dict[str, Any]:
+        return {
+            "method": "exact elimination of η (zonotope facets), then TOPP-RA on (s̈, ṡ²)",
+            "eta_choice": "per point, min ‖η‖ (= smallest internal wrench) subject to all "
+                          "rows, by QP (daqp); the profile is fixed first, so the time is "
+                          "unchanged",
+            "projected_rows": self._rows,
+            "eta_max_relative_violation": self._violation,
+        }
