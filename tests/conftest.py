@@ -64,7 +64,8 @@ def spline_scenario():
     d = variant()
     d["name"] = "spline-s"
     d["path"] = {"kind": "spline",
-                 "waypoints": [[1.2, 1.2, 0.0], [1.35, 1.6, 0.3], [1.1, 2.0, 0.6], [1.2, 2.2, 0.785]]}
+                 "waypoints": [[1.2, 1.2, 0.0], [1.35, 1.6, 0.3], [1.1, 2.0, 0.6],
+                               [1.2, 2.2, 0.785]]}
     d["grid"] = {"points": 401}
     return scenario_from_dict(d)
 

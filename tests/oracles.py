@@ -27,3 +27,47 @@ def toppra_time(rows, s: np.ndarray, x_start: float = 0.0, x_end: float = 0.0) -
     if sd is None:
         return None
     return float(np.sum(2 * np.diff(s) / (sd[:-1] + sd[1:])))
+
+
+def verscheure_time(box, s: np.ndarray, x_start: float = 0.0, x_end: float = 0.0,
+                    eta_free: bool = True) -> float | None:
+    """Convex time-optimal solve (Verscheure et al. 2009) with cvxpy + Clarabel.
+
+    minimise Σ 2Δ/(√x_k + √x_{k+1}) subject to the same box rows at every grid point
+    (collocation, ``x_{k+1} = x_k + 2Δ u_k``), with ``η`` a free variable per point.
+    """
+    import cvxpy as cp
+
+    N, m, k = box.D.shape
+    delta = float(s[1] - s[0])
+    x = cp.Variable(N, nonneg=True)
+    u = cp.Variable(N)
+    cons = [x[1:] == x[:-1] + 2 * delta * u[:-1], x[0] == x_start, x[-1] == x_end]
+    eta = cp.Variable((N, k)) if eta_free else None
+    seen: list[int] = []
+    for j in range(m):
+        stack = np.column_stack([box.A[:, j], box.Bx[:, j], box.C[:, j], box.D[:, j, :]])
+        if any(np.allclose(stack, sg * np.column_stack([box.A[:, i], box.Bx[:, i], box.C[:, i],
+                                                       box.D[:, i, :]]), atol=1e-12)
+               and np.allclose(box.rad0[:, j], box.rad0[:, i]) for i in seen for sg in (1, -1)):
+            continue  # the same row twice (equal and opposite internal forces)
+        seen.append(j)
+        rad0, rad1 = box.rad0[:, j], box.rad1[:, j]
+        if not np.all(np.isfinite(rad0)):
+            continue
+        y = cp.multiply(box.A[:, j], u) + cp.multiply(box.Bx[:, j], x) + box.C[:, j]
+        if eta is not None:
+            y = y + cp.sum(cp.multiply(box.D[:, j, :], eta), axis=1)
+        mid = box.mid0[:, j] + cp.multiply(box.mid1[:, j], x)
+        rad = rad0 + cp.multiply(rad1, x)
+        if not np.any(rad0) and not np.any(rad1):
+            # a zero limit: Clarabel fails on the equality (or on ±0 pairs); give it
+            # 1 µN of room, far below the 0.5 % time tolerance of the comparison
+            rad = 1e-6
+        cons += [y - mid <= rad, mid - y <= rad]
+    obj = cp.sum(2 * delta * cp.inv_pos(cp.sqrt(x[:-1]) + cp.sqrt(x[1:])))
+    prob = cp.Problem(cp.Minimize(obj), cons)
+    prob.solve(solver=cp.CLARABEL)
+    if prob.status not in ("optimal", "optimal_inaccurate"):
+        return None
+    return float(prob.value)

@@ -21,8 +21,8 @@ def test_paper_is_embedded_and_matches_table1(paper):
         assert r.link_masses == (7.0, 5.0, 3.0)
         # defaults: uniform rods
         assert r.link_com == pytest.approx((0.8, 0.7, 0.125))
-        assert r.link_inertia == pytest.approx(tuple(m * L * L / 12 for m, L in
-                                                     zip(r.link_masses, r.link_lengths)))
+        rods = tuple(m * L * L / 12 for m, L in zip(r.link_masses, r.link_lengths, strict=True))
+        assert r.link_inertia == pytest.approx(rods)
     assert math.isinf(paper.limits.internal_force)
 
 
@@ -55,7 +55,8 @@ BAD = [
     ({"robots[0].payload": 1.0}, "robots[0].payload", "unknown field"),
     ({"path.kind": "circle"}, "path.kind", "'line' or 'spline'"),
     ({"grid.points": 2}, "grid.points", "at least 3"),
-    ({"limits.internal_force": -5.0}, "limits.internal_force", "positive"),
+    ({"limits.internal_force": -5.0}, "limits.internal_force", "not be negative"),
+    ({"limits.grasp_force": float("nan")}, "limits.grasp_force", "finite"),
     ({"planner.mvc_cap": 0.0}, "planner.mvc_cap", "positive"),
 ]
 

@@ -7,15 +7,18 @@ status 2; an infeasible plan is reported, written, and exits with status 1.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import logging
+import math
 import sys
 from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from .analysis import compare, fmt_limit, tradeoff
 from .errors import ColiftError
 from .plan import PlanResult, plan
-from .result_io import result_to_dict, write_json
+from .result_io import atomic_write_text, result_to_dict, write_json
 from .scenario import Scenario, load_scenario, scenario_to_toml
 from .strategies import strategy_names
 
@@ -102,6 +105,73 @@ def _cmd_scenario_show(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _floats(value: str) -> list[float]:
+    out = []
+    for part in value.split(","):
+        try:
+            v = float(part)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {part!r}"
+                                             ) from None
+        if math.isnan(v) or v < 0:
+            raise argparse.ArgumentTypeError(f"limits must be >= 0 or inf, got {part!r}")
+        out.append(v)
+    return out
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    sc = _load(args.scenario, args.grid)
+    rows, _ = compare(sc)
+    head = (f"{'strategy':<9} {'status':<10} {'T [s]':>8} {'speed-up':>8} {'MVC area':>9} "
+            f"{'int F [N]':>10} {'int n [N·m]':>11} {'torque %':>8} {'time [ms]':>9}")
+    print(f"colift compare: scenario {sc.name!r}, {sc.grid_points} grid points")
+    print(head)
+    print("-" * len(head))
+    for r in rows:
+        T = f"{r.traversal_time:.4f}" if r.traversal_time is not None else "-"
+        sp = f"{r.speedup:.3f}x" if r.speedup is not None else "-"
+        print(f"{r.strategy:<9} {r.status:<10} {T:>8} {sp:>8} {r.mvc_area:>9.3f} "
+              f"{r.peak_internal_force:>10.1f} {r.peak_internal_moment:>11.1f} "
+              f"{r.peak_torque_use:>8.1f} {r.compute_time * 1e3:>9.1f}")
+    for r in rows:
+        if r.speedup is not None and r.speedup < 1.0:
+            print(f"note: {r.strategy!r} is SLOWER than 'none' on this scenario "
+                  f"({r.traversal_time:.4f} s against {rows[0].traversal_time:.4f} s)")
+        if r.status != "ok":
+            print(f"note: {r.strategy!r} failed: {r.message}")
+    if args.output:
+        write_json(args.output, {"scenario": sc.name, "grid": sc.grid_points,
+                                 "rows": [dataclasses.asdict(r) for r in rows]})
+        print(f"wrote {args.output}")
+    return EXIT_OK if all(r.status == "ok" for r in rows) else EXIT_FAILED
+
+
+def _cmd_tradeoff(args: argparse.Namespace) -> int:
+    sc = _load(args.scenario, args.grid)
+    pts = tradeoff(sc, args.internal_force)
+    print(f"colift tradeoff: scenario {sc.name!r}, strategy 'optimal', "
+          f"{sc.grid_points} grid points")
+    head = f"{'internal_force [N]':>18} {'status':<10} {'T [s]':>8} {'peak int F [N]':>14}"
+    print(head)
+    print("-" * len(head))
+    for p in pts:
+        T = f"{p.traversal_time:.4f}" if p.traversal_time is not None else "-"
+        print(f"{fmt_limit(p.internal_force):>18} {p.status:<10} {T:>8} "
+              f"{p.peak_internal_force:>14.1f}")
+    base = args.output or f"{sc.name}-tradeoff"
+    csv = ["internal_force_N,status,traversal_time_s,peak_internal_force_N,"
+           "peak_internal_moment_Nm"]
+    csv += [f"{fmt_limit(p.internal_force)},{p.status},"
+            f"{'' if p.traversal_time is None else repr(p.traversal_time)},"
+            f"{p.peak_internal_force!r},{p.peak_internal_moment!r}" for p in pts]
+    atomic_write_text(f"{base}.csv", "\n".join(csv) + "\n")
+    write_json(f"{base}.json", {"scenario": sc.name, "grid": sc.grid_points,
+                                "strategy": "optimal",
+                                "points": [dataclasses.asdict(p) for p in pts]})
+    print(f"wrote {base}.csv and {base}.json")
+    return EXIT_OK if all(p.status == "ok" for p in pts) else EXIT_FAILED
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -117,6 +187,21 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("--grid", type=_grid, default=None, help="grid points (default: scenario)")
     pp.add_argument("--output", "-o", default=None, help="write the result JSON here")
     pp.set_defaults(func=_cmd_plan)
+
+    pc = sub.add_parser("compare", help="one table row per strategy")
+    pc.add_argument("scenario")
+    pc.add_argument("--grid", type=_grid, default=None)
+    pc.add_argument("--output", "-o", default=None, help="write the table as JSON")
+    pc.set_defaults(func=_cmd_compare)
+
+    pt = sub.add_parser("tradeoff", help="traversal time against the internal-force limit")
+    pt.add_argument("scenario")
+    pt.add_argument("--internal-force", type=_floats, default=[0, 25, 50, 100, 200, math.inf],
+                    help="comma-separated limits [N] (default 0,25,50,100,200,inf)")
+    pt.add_argument("--grid", type=_grid, default=None)
+    pt.add_argument("--output", "-o", default=None,
+                    help="basename of the .csv and .json written (default SCENARIO-tradeoff)")
+    pt.set_defaults(func=_cmd_tradeoff)
 
     ps = sub.add_parser("scenario", help="inspect scenarios")
     ssub = ps.add_subparsers(dest="scenario_command", required=True,

@@ -27,6 +27,7 @@ from .problem import Problem
 __all__ = [
     "BoxRows",
     "Rows",
+    "dedup",
     "eliminate_eta",
     "fix_eta",
     "limit_boxes",
@@ -208,23 +209,49 @@ def _det(M: np.ndarray) -> np.ndarray:
     return np.linalg.det(M)
 
 
-def eliminate_eta(box: BoxRows) -> Rows:
+def dedup(box: BoxRows) -> BoxRows:
+    """Drop rows that repeat another row (up to sign) at every grid point.
+
+    Two robots' internal forces are equal and opposite, so ``|f1x| ≤ F`` and
+    ``|f2x| ≤ F`` are one constraint; keeping both would only multiply the facets.
+    """
+    N, m, k = box.D.shape
+    sig = np.concatenate([box.A[..., None], box.Bx[..., None], box.C[..., None], box.D,
+                          box.mid0[..., None], box.mid1[..., None]], axis=2)  # (N, m, k+5)
+    rad = np.stack([box.rad0, box.rad1], axis=2)
+    keep: list[int] = []
+    for j in range(m):
+        dup = False
+        for i in keep:
+            for sgn in (1.0, -1.0):
+                if np.allclose(sig[:, j], sgn * sig[:, i], rtol=1e-12, atol=1e-12) and \
+                        np.allclose(rad[:, j], rad[:, i], rtol=1e-12, atol=1e-12):
+                    dup = True
+        if not dup:
+            keep.append(j)
+    return box if len(keep) == m else box.select(np.array(keep))
+
+
+def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
     """Exact projection of ``{(u, x, η): box}`` onto ``(u, x)``.
 
     For every set ``T`` of ``k + 1`` rows, ``ν_T`` with ``ν_Tᵀ D_T = 0`` (signed
     ``k × k`` minors) gives the facet pair ``|ν_Tᵀ(y₀ − mid)_T| ≤ Σ |ν_T| rad_T``.
-    Sets whose ``D_T`` has rank below ``k`` carry no facet and are dropped. The
-    number of rows is ``2·C(m, k + 1)``.
+    Sets whose ``D_T`` has rank below ``k`` carry no facet and are dropped. Repeated
+    rows are removed first (:func:`dedup`); the number of rows is ``2·C(m, k + 1)``.
     """
+    box = dedup(box)
     N, m, k = box.D.shape
     subsets = np.array(list(combinations(range(m), k + 1)))  # (S, k+1)
-    DT = box.D[:, subsets, :]  # (N, S, k+1, k)
-    nu = np.empty(DT.shape[:3])
-    for l in range(k + 1):
-        keep = [j for j in range(k + 1) if j != l]
-        nu[:, :, l] = (-1.0) ** l * _det(DT[:, :, keep, :])
-    norm = np.linalg.norm(nu, axis=2, keepdims=True)
+    nu = np.empty((N, subsets.shape[0], k + 1))
     scale = np.linalg.norm(box.D, axis=(1, 2))[:, None, None] ** k + 1e-300
+    for lo in range(0, N, chunk):
+        sl = slice(lo, lo + chunk)
+        DT = box.D[sl][:, subsets, :]  # (n, S, k+1, k)
+        for col in range(k + 1):
+            keep = [j for j in range(k + 1) if j != col]
+            nu[sl, :, col] = (-1.0) ** col * _det(DT[:, :, keep, :])
+    norm = np.linalg.norm(nu, axis=2, keepdims=True)
     good = norm > 1e-9 * scale
     nu = np.where(good, nu / np.where(good, norm, 1.0), 0.0)
     nu_abs = np.abs(nu)
@@ -279,36 +306,71 @@ def _halflines(alpha: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray, np.ndar
         ratio = beta / alpha
     upper = np.where(alpha > 0, ratio, np.inf)
     lower = np.where(alpha < 0, ratio, -np.inf)
-    # alpha == 0: feasible iff beta >= 0
-    bad = (alpha == 0) & (beta < 0)
+    bad = (alpha == 0) & (beta < 0)  # alpha == 0: feasible iff beta >= 0
     lower = np.where(bad, np.inf, lower)
     upper = np.where(np.isnan(upper), np.inf, upper)
     lower = np.where(np.isnan(lower), -np.inf, lower)
     return lower, upper
 
 
-def x_interval(rows: Rows, chunk: int = 256) -> tuple[np.ndarray, np.ndarray]:
+def _gap(lp: np.ndarray, lq: np.ndarray, up: np.ndarray, uq: np.ndarray, x: np.ndarray
+         ) -> tuple[np.ndarray, np.ndarray]:
+    """``φ(x) = min_k(up + uq x) − max_j(lp + lq x)`` and the slope of its active piece."""
+    U = up + uq * x[:, None]
+    L = lp + lq * x[:, None]
+    ku = np.argmin(U, axis=1)[:, None] if U.shape[1] else None
+    kl = np.argmax(L, axis=1)[:, None] if L.shape[1] else None
+    Uv = np.take_along_axis(U, ku, 1)[:, 0] if ku is not None else np.full(x.shape, np.inf)
+    Lv = np.take_along_axis(L, kl, 1)[:, 0] if kl is not None else np.full(x.shape, -np.inf)
+    su = np.take_along_axis(uq, ku, 1)[:, 0] if ku is not None else np.zeros(x.shape)
+    sl = np.take_along_axis(lq, kl, 1)[:, 0] if kl is not None else np.zeros(x.shape)
+    with np.errstate(invalid="ignore"):
+        phi = Uv - Lv
+    return np.where(np.isnan(phi), np.inf, phi), su - sl
+
+
+def x_interval(rows: Rows, x_cap: float = 1e12, max_iter: int = 200
+               ) -> tuple[np.ndarray, np.ndarray]:
     """The exact set of admissible ``x = ṡ² ≥ 0`` at each grid point (eq. 24).
 
-    ``x`` is admissible when some ``u`` satisfies every row. Every pair (lower bound on
-    ``u``, upper bound on ``u``) and every zero-inertia row gives a half-line in ``x``;
-    their intersection is an interval. Returns ``(xmin, xmax)``, shape (N,), with
-    ``xmax = inf`` where nothing bounds ``ṡ`` and ``xmin > xmax`` where no speed is
-    admissible.
+    ``x`` is admissible when some ``u`` satisfies every row, i.e. when
+    ``φ(x) = min(upper bounds on u) − max(lower bounds on u) ≥ 0`` and the zero-inertia
+    rows hold. ``φ`` is concave and piecewise linear, so Newton's method from the right
+    end (and from the left end) lands on its outermost roots exactly after finitely
+    many pieces: each step solves the active (lower, upper) pair in closed form, which
+    is the LP's optimal vertex. Vectorised over the grid.
+
+    Returns ``(xmin, xmax)``, shape (N,), with ``xmax = x_cap`` where nothing below the
+    cap bounds ``ṡ²``, and ``xmin > xmax`` where no speed is admissible.
     """
     lp, lq, up, uq, zx, z0 = _lines(rows)
     N = lp.shape[0]
-    xmin = np.zeros(N)
-    xmax = np.full(N, np.inf)
-    for lo in range(0, N, chunk):
-        sl = slice(lo, lo + chunk)
-        # pair (j lower, k upper): lp_j + lq_j x <= up_k + uq_k x
-        alpha = lq[sl, :, None] - uq[sl, None, :]
-        beta = up[sl, None, :] - lp[sl, :, None]
-        lo_b, hi_b = _halflines(alpha, beta)
-        zl, zh = _halflines(zx[sl], -z0[sl])
-        xmin[sl] = np.maximum(np.maximum(lo_b.max(axis=(1, 2), initial=0.0),
-                                         zl.max(axis=1, initial=0.0)), 0.0)
-        xmax[sl] = np.minimum(hi_b.min(axis=(1, 2), initial=np.inf),
-                              zh.min(axis=1, initial=np.inf))
+    zl, zh = _halflines(zx, -z0)
+    lo0 = np.maximum(zl.max(axis=1, initial=0.0), 0.0)
+    hi0 = np.minimum(zh.min(axis=1, initial=np.inf), x_cap)
+
+    def newton(x: np.ndarray, direction: float) -> np.ndarray:
+        x = x.copy()
+        dead = np.zeros(N, dtype=bool)
+        for _ in range(max_iter):
+            phi, slope = _gap(lp, lq, up, uq, x)
+            tol = 1e-12 * (1.0 + np.abs(x) * np.abs(slope))
+            todo = (phi < -tol) & ~dead
+            if not todo.any():
+                break
+            # moving against the slope's direction cannot help: nothing is admissible
+            wrong = todo & (slope * direction <= 0)
+            dead |= wrong
+            step = todo & ~wrong
+            with np.errstate(divide="ignore", invalid="ignore"):
+                x = np.where(step, x - phi / np.where(step, slope, 1.0), x)
+        else:  # pragma: no cover - finite for piecewise-linear φ
+            raise RuntimeError("x_interval: Newton iteration did not terminate")
+        return np.where(dead, np.nan, x)
+
+    xmax = newton(hi0, -1.0)
+    xmin = newton(lo0, +1.0)
+    empty = np.isnan(xmax) | np.isnan(xmin) | (lo0 > hi0)
+    xmax = np.where(empty, 0.0, xmax)
+    xmin = np.where(empty, np.inf, xmin)
     return xmin, xmax

@@ -75,7 +75,7 @@ class PlanResult:
 
 def mvc_of(rows: Rows, cap: float) -> tuple[np.ndarray, np.ndarray]:
     """MVC ``ṡ_max(s)`` of some rows, capped at ``cap`` [1/s]; and where capped."""
-    xmin, xmax = x_interval(rows)
+    xmin, xmax = x_interval(rows, cap * cap)
     capped = xmax >= cap * cap
     mvc = np.sqrt(np.clip(xmax, 0.0, cap * cap))
     return np.where(xmin > xmax, 0.0, mvc), capped
@@ -175,14 +175,14 @@ def plan(sc: Scenario, strategy: str | Strategy = "none", *,
     extra_rows: list[Rows] = []
     if pb.has_friction:
         # conservative friction: linearise on [0, X] with X = frictionless MVC²
-        _, xmax0 = x_interval(rows)
+        _, xmax0 = x_interval(rows, cap * cap)
         X = np.minimum(xmax0, cap * cap)
         box = torque_box(pb, np.maximum(X, 1e-12))
         rows = strat.stage_rows(pb, box)
         z = np.zeros((pb.N, 1))
         extra_rows.append(Rows(gu=z, gx=z + 1.0, g0=-X[:, None]))
         rows = Rows.stack(rows, *extra_rows)
-    interval = x_interval(rows)
+    interval = x_interval(rows, cap * cap)
     timings["mvc"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
@@ -229,7 +229,8 @@ def plan(sc: Scenario, strategy: str | Strategy = "none", *,
     return PlanResult(
         scenario=sc, strategy=strat.name, status=prof.status, message=prof.message,
         s_fail=prof.s_fail, s=pb.s, sdot=np.sqrt(np.maximum(prof.x, 0.0)),
-        sddot=prof.u.copy(), sddot_end=float(u_full[-1]), t=t, traversal_time=T, mvc_common=mvc_common,
+        sddot=prof.u.copy(), sddot_end=float(u_full[-1]), t=t, traversal_time=T,
+        mvc_common=mvc_common,
         mvc_robots=mvc_robots, mvc_capped=prof.capped,
         q=np.stack([jp.q for jp in pb.joints]), torques=torques,
         wrenches=F.reshape(N, n, 3).transpose(1, 0, 2),

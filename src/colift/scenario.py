@@ -238,7 +238,7 @@ def _path(raw: Any) -> PanelPath:
 def _limits(raw: Any, name: str) -> Limits:
     t = _table(raw, name)
     _check_keys(t, name, _LIMITS, set())
-    return Limits(**{k: _float(v, f"{name}.{k}", positive=True, allow_inf=True)
+    return Limits(**{k: _float(v, f"{name}.{k}", nonneg=True, allow_inf=True)
                      for k, v in t.items()})
 
 

@@ -74,6 +74,48 @@ def traversal_times(s: np.ndarray, x: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(dt)])
 
 
+#: above this many active columns a stage is evaluated with numpy instead of floats
+WIDE = 48
+
+
+def _lowest(a, b, c, h: float, g: float) -> float:  # noqa: ANN001 - list or ndarray
+    """``min(a·h + b·l + c)`` over one stage's columns (``b`` may be None)."""
+    if isinstance(c, np.ndarray):
+        v = a * h + c if b is None else a * h + b * g + c
+        return float(v.min(initial=np.inf))
+    best = np.inf
+    if b is None:
+        for a_, c_ in zip(a, c, strict=True):
+            v = a_ * h + c_
+            if v < best:
+                best = v
+    else:
+        for a_, b_, c_ in zip(a, b, c, strict=True):
+            v = a_ * h + b_ * g + c_
+            if v < best:
+                best = v
+    return best
+
+
+def _highest(a, b, c, h: float, g: float) -> float:  # noqa: ANN001 - list or ndarray
+    """``max(a·h + b·l + c)`` over one stage's columns (``b`` may be None)."""
+    if isinstance(c, np.ndarray):
+        v = a * h + c if b is None else a * h + b * g + c
+        return float(v.max(initial=-np.inf))
+    best = -np.inf
+    if b is None:
+        for a_, c_ in zip(a, c, strict=True):
+            v = a_ * h + c_
+            if v > best:
+                best = v
+    else:
+        for a_, b_, c_ in zip(a, b, c, strict=True):
+            v = a_ * h + b_ * g + c_
+            if v > best:
+                best = v
+    return best
+
+
 def _tol(v: float) -> float:
     return 1e-9 * max(1.0, abs(v))
 
@@ -117,7 +159,7 @@ def _reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: flo
     N = s.shape[0]
     delta = float(s[1] - s[0])
     h2 = 1.0 / (2.0 * delta)
-    xmin, xmax_raw = x_interval(rows) if interval is None else interval
+    xmin, xmax_raw = x_interval(rows, x_cap) if interval is None else interval
     capped = xmax_raw >= x_cap
     xmax = np.minimum(xmax_raw, x_cap)
     lp, lq, up, uq, zx, z0 = _lines(rows)
@@ -162,10 +204,12 @@ def _reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: flo
     z2 = v2 & (a2 == 0)
     has_zero = bool(z1.any() or z2.any())
 
-    # keep only columns that are active somewhere, to shorten the Python loops
-    def compact(*arrs: np.ndarray, active: np.ndarray) -> list[list[list[float]]]:
+    # keep only columns that are active somewhere, to shorten the loops; narrow rows
+    # run as plain Python floats (cheaper than numpy calls), wide ones as numpy
+    def compact(*arrs: np.ndarray, active: np.ndarray) -> list:
         cols = np.flatnonzero(active.any(axis=0))
-        return [a[:, cols].tolist() for a in arrs]
+        wide = cols.size > WIDE
+        return [a[:, cols] if wide else a[:, cols].tolist() for a in arrs]
 
     Uh, Ul, Ud = compact(U_ch, U_cl, U_d, active=np.isfinite(U_d))
     Lh, Ll, Ld = compact(L_ch, L_cl, L_d, active=np.isfinite(L_d))
@@ -180,16 +224,8 @@ def _reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: flo
     K_lo[-1] = K_hi[-1] = x_end
     klo, khi = x_end, x_end
     for i in range(N - 2, -1, -1):
-        hi = xmax_l[i]
-        for ch, cl, d in zip(Uh[i], Ul[i], Ud[i]):
-            v = ch * khi + cl * klo + d
-            if v < hi:
-                hi = v
-        lo = xmin_l[i]
-        for ch, cl, d in zip(Lh[i], Ll[i], Ld[i]):
-            v = ch * khi + cl * klo + d
-            if v > lo:
-                lo = v
+        hi = min(xmax_l[i], _lowest(Uh[i], Ul[i], Ud[i], khi, klo))
+        lo = max(xmin_l[i], _highest(Lh[i], Ll[i], Ld[i], khi, klo))
         if has_zero:
             if np.any(z1[i] & (khi * h2 - lp[i] < 0)) or np.any(z2[i] & (up[i] - klo * h2 < 0)):
                 lo, hi = 1.0, 0.0
@@ -216,16 +252,8 @@ def _reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: flo
     xi = min(max(x_start, Kl[0]), Kh[0])
     x[0] = xi
     for i in range(N - 1):
-        u_hi = (Kh[i + 1] - xi) * h2
-        for q_, p_ in zip(uq_l[i], up_l[i]):
-            v = p_ + q_ * xi
-            if v < u_hi:
-                u_hi = v
-        u_lo = (Kl[i + 1] - xi) * h2
-        for q_, p_ in zip(lq_l[i], lp_l[i]):
-            v = p_ + q_ * xi
-            if v > u_lo:
-                u_lo = v
+        u_hi = min((Kh[i + 1] - xi) * h2, _lowest(uq_l[i], None, up_l[i], xi, 0.0))
+        u_lo = max((Kl[i + 1] - xi) * h2, _highest(lq_l[i], None, lp_l[i], xi, 0.0))
         ui = u_hi if u_hi >= u_lo else u_lo  # equal up to round-off when u_hi < u_lo
         xn = xi + 2.0 * delta * ui
         xn = min(max(xn, Kl[i + 1], 0.0), Kh[i + 1])

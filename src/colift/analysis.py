@@ -1,0 +1,99 @@
+"""Comparisons across strategies and the time / internal-force trade-off."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .plan import PlanResult, plan
+from .problem import build_problem
+from .scenario import Scenario
+from .strategies import strategy_names
+
+__all__ = ["CompareRow", "TradeoffPoint", "compare", "compare_row", "mvc_area", "tradeoff"]
+
+
+def mvc_area(s: np.ndarray, mvc: np.ndarray) -> float:
+    """``∫ MVC ds`` by the trapezoid rule [1/s]."""
+    return float(np.sum(0.5 * (mvc[1:] + mvc[:-1]) * np.diff(s)))
+
+
+@dataclass(frozen=True)
+class CompareRow:
+    """One strategy's line in ``colift compare``."""
+
+    strategy: str
+    status: str
+    traversal_time: float | None
+    speedup: float | None  # T_none / T
+    mvc_area: float
+    peak_internal_force: float  # [N], max |fx|, |fy| over robots
+    peak_internal_moment: float  # [N·m]
+    peak_torque_use: float  # [%] of the limit
+    compute_time: float  # [s]
+    message: str
+
+
+def compare_row(res: PlanResult, t_none: float | None, compute_time: float) -> CompareRow:
+    T = res.traversal_time
+    speedup = t_none / T if (T and t_none) else None
+    return CompareRow(
+        strategy=res.strategy, status=res.status, traversal_time=T, speedup=speedup,
+        mvc_area=mvc_area(res.s, res.mvc_common),
+        peak_internal_force=float(np.abs(res.internal[:, :, :2]).max()) if res.ok else 0.0,
+        peak_internal_moment=float(np.abs(res.internal[:, :, 2]).max()) if res.ok else 0.0,
+        peak_torque_use=100.0 * float(res.torque_use().max()) if res.ok else 0.0,
+        compute_time=compute_time, message=res.message,
+    )
+
+
+def compare(sc: Scenario, strategies: Sequence[str] | None = None
+            ) -> tuple[list[CompareRow], dict[str, PlanResult]]:
+    """Plan ``sc`` with every strategy (default: all that exist) and tabulate them."""
+    names = list(strategies) if strategies is not None else strategy_names()
+    if "none" not in names:
+        names = ["none", *names]
+    results: dict[str, PlanResult] = {}
+    times: dict[str, float] = {}
+    for name in names:
+        t0 = time.perf_counter()
+        results[name] = plan(sc, name)
+        times[name] = time.perf_counter() - t0
+    t_none = results["none"].traversal_time
+    rows = [compare_row(results[n], t_none, times[n]) for n in names]
+    return rows, results
+
+
+@dataclass(frozen=True)
+class TradeoffPoint:
+    """Traversal time of the ``optimal`` plan under one internal-force limit."""
+
+    internal_force: float  # [N]; inf = unlimited
+    status: str
+    traversal_time: float | None
+    peak_internal_force: float
+    peak_internal_moment: float
+
+
+def tradeoff(sc: Scenario, internal_forces: Sequence[float]) -> list[TradeoffPoint]:
+    """``T_optimal`` against the ``internal_force`` limit (other limits as in ``sc``)."""
+    pb = build_problem(sc)
+    out = []
+    for v in internal_forces:
+        sc_v = sc.with_limits(internal_force=float(v))
+        res = plan(sc_v, "optimal", problem=dataclasses.replace(pb, scenario=sc_v))
+        out.append(TradeoffPoint(
+            internal_force=float(v), status=res.status, traversal_time=res.traversal_time,
+            peak_internal_force=float(np.abs(res.internal[:, :, :2]).max()) if res.ok else 0.0,
+            peak_internal_moment=float(np.abs(res.internal[:, :, 2]).max()) if res.ok else 0.0,
+        ))
+    return out
+
+
+def fmt_limit(v: float) -> str:
+    return "inf" if math.isinf(v) else f"{v:g}"

@@ -1,0 +1,192 @@
+"""Strategy `optimal`: reference time, an independent convex solve, limits, properties."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import rng_scenario_dict
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+from oracles import verscheure_time
+
+from colift import ColiftError, plan, scenario_from_dict
+from colift.analysis import tradeoff
+from colift.constraints import BoxRows, limit_boxes, torque_box, x_interval
+from colift.problem import build_problem
+from colift.strategies.optimal import OptimalStrategy
+
+
+@pytest.fixture(scope="module")
+def opt_plan(paper, paper_problem):
+    return plan(paper, "optimal", problem=paper_problem)
+
+
+def test_paper_reference_time(opt_plan):
+    """design.md §6: exact optimal internal forces, no limits: 0.4776 s."""
+    assert opt_plan.status == "ok"
+    assert opt_plan.traversal_time == pytest.approx(0.4776, rel=5e-3)
+
+
+def _check_plan_invariants(res, pb):
+    assert res.status == "ok"
+    assert res.torque_use().max() <= 1 + 1e-6
+    F = res.wrenches.transpose(1, 0, 2).reshape(pb.N, -1)
+    F0 = pb.wrench.at(np.append(res.sddot, res.sddot_end), res.sdot**2)
+    WF = np.einsum("nij,nj->ni", pb.grasp.W, F)
+    assert np.allclose(WF, F0, rtol=1e-8, atol=1e-8 * np.abs(F0).max())
+    # internal part lies in null(W) and is what the JSON reports
+    assert np.allclose(np.einsum("nij,nj->ni", pb.grasp.W,
+                                 res.internal.transpose(1, 0, 2).reshape(pb.N, -1)), 0,
+                       atol=1e-8)
+    for name, chk in res.limit_checks.items():
+        if chk["limit"] is not None:
+            assert chk["satisfied"], name
+            assert chk["peak"] <= chk["limit"] * (1 + 1e-6) + 1e-9
+
+
+def test_optimal_plan_invariants(opt_plan, paper_problem):
+    _check_plan_invariants(opt_plan, paper_problem)
+    assert opt_plan.mvc_common.mean() > 2 * 5.49  # the common MVC more than doubles
+
+
+def test_min_norm_eta_keeps_time_and_beats_a_vertex_choice(opt_plan, paper_problem):
+    """η is chosen after the profile, so the time is the LP time; min ‖η‖ varies less
+    along s than an arbitrary LP vertex (scipy HiGHS) at the same profile."""
+    from scipy.optimize import linprog
+
+    box = torque_box(paper_problem)
+    u = np.append(opt_plan.sddot, opt_plan.sddot_end)
+    x = opt_plan.sdot**2
+    y = box.value(u, x, opt_plan.eta)
+    lo, hi = box.bounds(x)
+    tol = 1e-6 * np.abs(hi)
+    assert np.all(y <= hi + tol) and np.all(y >= lo - tol)
+    y0 = box.value(u, x, None)
+    vertex = np.empty_like(opt_plan.eta)
+    for i in range(paper_problem.N):
+        A = box.D[i]
+        sl = 1e-9 * np.abs(hi[i])
+        res = linprog(np.array([1.0, -1.0, 0.5]), A_ub=np.vstack([A, -A]),
+                      b_ub=np.concatenate([hi[i] - y0[i] + sl, y0[i] - lo[i] + sl]),
+                      bounds=[(None, None)] * 3, method="highs")
+        assert res.status == 0
+        vertex[i] = res.x
+
+    def tv(e):
+        return np.abs(np.diff(e, axis=0)).sum()
+
+    assert tv(opt_plan.eta) < tv(vertex)
+    assert np.all(np.linalg.norm(opt_plan.eta, axis=1)
+                  <= np.linalg.norm(vertex, axis=1) * (1 + 1e-6) + 1e-4)
+
+
+def test_mvc_is_the_lp_with_eta_free(paper_problem):
+    """The projected MVC equals max ṡ² over (s̈, η) by an independent LP (scipy HiGHS)."""
+    from scipy.optimize import linprog
+
+    box = torque_box(paper_problem)
+    rows = OptimalStrategy().stage_rows(paper_problem, box)
+    _, xmax = x_interval(rows, 1e4)
+    for i in range(0, paper_problem.N, 100):
+        k = box.D.shape[2]
+        # variables (u, x, η): maximise x s.t. lo <= A u + Bx x + C + D η <= hi
+        M = np.hstack([box.A[i][:, None], box.Bx[i][:, None], box.D[i]])
+        lo, hi = box.bounds(np.zeros(paper_problem.N))
+        A_ub = np.vstack([M, -M])
+        b_ub = np.concatenate([hi[i] - box.C[i], box.C[i] - lo[i]])
+        c = np.zeros(2 + k)
+        c[1] = -1.0
+        res = linprog(c, A_ub=A_ub, b_ub=b_ub,
+                      bounds=[(None, None), (0, 1e4)] + [(None, None)] * k, method="highs")
+        assert res.status == 0
+        assert xmax[i] == pytest.approx(res.x[1], rel=1e-6, abs=1e-9)
+
+
+def _cvx_box(pb):
+    box = torque_box(pb)
+    lim = limit_boxes(pb)
+    return box if lim is None else BoxRows.stack(box, lim)
+
+
+def test_matches_convex_solve_on_paper_small_grid(paper):
+    sc = paper.with_grid(61)
+    pb = build_problem(sc)
+    res = plan(sc, "optimal", problem=pb)
+    T = verscheure_time(_cvx_box(pb), pb.s)
+    assert T == pytest.approx(res.traversal_time, rel=5e-3)
+
+
+def _random_plan(seed, limit=None, points=41):
+    try:
+        sc = scenario_from_dict(rng_scenario_dict(seed, points=points))
+        if limit is not None:
+            sc = sc.with_limits(internal_force=limit)
+        pb = build_problem(sc)
+        res = plan(sc, "optimal", problem=pb)
+    except ColiftError:
+        return None
+    return sc, pb, res
+
+
+@given(seed=st.integers(0, 10_000))
+@settings(max_examples=6)
+def test_matches_convex_solve_on_random_scenarios(seed):
+    out = _random_plan(seed)
+    assume(out is not None and out[2].status == "ok")
+    sc, pb, res = out
+    _check_plan_invariants(res, pb)
+    T = verscheure_time(_cvx_box(pb), pb.s)
+    assert T is not None
+    assert T == pytest.approx(res.traversal_time, rel=5e-3)
+
+
+@given(seed=st.integers(0, 10_000), limit=st.sampled_from([0.0, 20.0, 60.0, 150.0]))
+@settings(max_examples=6)
+def test_matches_convex_solve_with_internal_force_limits(seed, limit):
+    out = _random_plan(seed, limit)
+    assume(out is not None and out[2].status == "ok")
+    sc, pb, res = out
+    _check_plan_invariants(res, pb)
+    T = verscheure_time(_cvx_box(pb), pb.s)
+    assert T is not None
+    assert T == pytest.approx(res.traversal_time, rel=5e-3)
+
+
+@given(seed=st.integers(0, 10_000))
+@settings(max_examples=10)
+def test_optimal_never_slower_than_none(seed):
+    try:
+        sc = scenario_from_dict(rng_scenario_dict(seed, points=101))
+        pb = build_problem(sc)
+        r_none = plan(sc, "none", problem=pb)
+        r_opt = plan(sc, "optimal", problem=pb)
+    except ColiftError:
+        assume(False)
+        return
+    assert r_opt.status == "ok"  # holdable at rest => optimal always finds a plan
+    if r_none.status == "ok":
+        assert r_opt.traversal_time <= r_none.traversal_time * (1 + 1e-9)
+
+
+def test_time_falls_monotonically_with_internal_force_limit(paper):
+    pts = tradeoff(paper.with_grid(201), [0.0, 25.0, 50.0, 100.0, 200.0, float("inf")])
+    T = [p.traversal_time for p in pts]
+    assert all(p.status == "ok" for p in pts)
+    assert all(a >= b * (1 - 1e-9) for a, b in zip(T, T[1:], strict=False))
+    assert T[0] > T[-1]
+    for p in pts[:-1]:
+        assert p.peak_internal_force <= p.internal_force * (1 + 1e-6) + 1e-9
+
+
+def test_all_limits_enforced_and_none_only_checks(paper):
+    sc = paper.with_grid(101).with_limits(internal_force=100.0, internal_moment=100.0,
+                                           grasp_force=400.0, grasp_moment=200.0)
+    pb = build_problem(sc)
+    res = plan(sc, "optimal", problem=pb)
+    _check_plan_invariants(res, pb)
+    assert all(c["enforced"] for c in res.limit_checks.values())
+    r_none = plan(sc, "none", problem=pb)
+    assert not any(c["enforced"] for c in r_none.limit_checks.values())
+    # `none` carries its pseudo-inverse share: grasp force exceeds 400 N at its peak?
+    assert r_none.limit_checks["grasp_force"]["peak"] == pytest.approx(
+        float(np.abs(r_none.wrenches[:, :, :2]).max()))
