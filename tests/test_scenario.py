@@ -90,5 +90,21 @@ def test_unreadable_toml(tmp_path):
 
 
 def test_missing_file_lists_embedded():
-    with pytest.raises(ScenarioError, match="embedded scenarios: paper"):
+    with pytest.raises(ScenarioError, match="embedded scenarios: asym, curve, paper"):
         load_scenario("/no/such/file.toml")
+
+
+@pytest.mark.parametrize("name", ["paper", "curve", "asym"])
+def test_embedded_scenarios_load(name):
+    assert load_scenario(name).name == name
+
+
+def test_fuzzy_table_is_validated():
+    with pytest.raises(ScenarioError, match="fuzzy.accumulate"):
+        scenario_from_dict(variant(**{"fuzzy.accumulate": "mean"}))
+    with pytest.raises(ScenarioError, match="fuzzy.elements"):
+        scenario_from_dict(variant(**{"fuzzy.elements": [1, 2]}))
+    with pytest.raises(ScenarioError, match="fuzzy.colour"):
+        scenario_from_dict(variant(**{"fuzzy.colour": 1}))
+    sc = scenario_from_dict(variant(**{"fuzzy.max_iter": 5, "fuzzy.zeta_scale": 50.0}))
+    assert sc.fuzzy.max_iter == 5 and sc.fuzzy.zeta_scale == 50.0

@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from .analysis import compare, fmt_limit, tradeoff
+from .analysis import compare, fmt_limit, mvc_area, tradeoff
 from .errors import ColiftError
 from .plan import PlanResult, plan
 from .result_io import atomic_write_text, result_to_dict, write_json
@@ -83,11 +83,37 @@ def summary(res: PlanResult) -> str:
         if set_:
             lines.append("  limits          " + ("VIOLATED: " + ", ".join(broken) if broken
                                                  else "all satisfied: " + ", ".join(set_)))
+    if res.strategy == "fuzzy" and res.extras:
+        lines.extend(_fuzzy_lines(res))
     tm = res.timings
     stages = ", ".join(f"{k} {tm[k] * 1e3:.1f}" for k in
                        ("kinematics", "dynamics", "mvc", "topp") if k in tm)
     lines.append(f"  compute time    {_fmt_ms(tm['total'])} ({stages} ms)")
     return "\n".join(lines)
+
+
+def _fuzzy_lines(res: PlanResult) -> list[str]:
+    """What the fuzzy method achieved, said plainly."""
+    x = res.extras
+    eb, ea = x["mean_abs_e_before"], x["mean_abs_e_after"]
+    it = np.asarray(x["iterations"])
+    capped = sum(1 for v in x["stopped_by"] if v == "iteration_cap")
+    out = [f"  fuzzy |e|       mean {eb:.3f} -> {ea:.3f} 1/s "
+           f"({100 * (ea - eb) / eb:+.1f} %); iterations {it.min()}-{it.max()}, "
+           f"{capped} of {it.size} points stopped by the cap, not the tolerance"]
+    area0 = mvc_area(res.s, np.asarray(x["mvc_before"]["common"]))
+    area1 = mvc_area(res.s, res.mvc_common)
+    out.append(f"  fuzzy MVC area  {area0:.3f} -> {area1:.3f} 1/s "
+               f"({100 * (area1 / area0 - 1):+.1f} %)")
+    T0 = x.get("traversal_time_none")
+    if res.ok and T0:
+        verdict = "SLOWER than" if res.traversal_time > T0 else "faster than"
+        out.append(f"  fuzzy vs none   {res.traversal_time:.4f} s vs {T0:.4f} s: "
+                   f"{verdict} the pseudo-inverse split")
+    if capped:
+        out.append("  note            the rules did not equalise the two MVCs (|e| above the "
+                   "tolerance) with ζ1 and ζ7 alone")
+    return out
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:

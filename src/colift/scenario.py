@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -19,6 +19,7 @@ from .errors import ScenarioError
 
 __all__ = [
     "EMBEDDED",
+    "FuzzyParams",
     "Limits",
     "PanelPath",
     "Planner",
@@ -91,6 +92,49 @@ class Planner:
 
 
 @dataclass(frozen=True)
+class FuzzyParams:
+    """The choices the paper leaves open (README, "Fuzzy parameters", justifies each).
+
+    Attributes
+    ----------
+    position_scale
+        ``P1y − P2y`` is divided by this [m]; ``None`` = the grasp separation
+        ``|p1 − p2|`` (the largest altitude difference the panel can produce).
+    e_scale
+        ``e`` is divided by this [1/s]; ``None`` = the mean common MVC of ``none``.
+    de_scale
+        ``de/ds`` is divided by this [1/s per unit s]; ``None`` = ``e_scale`` (a change
+        of one mean MVC along the whole path saturates).
+    zeta_scale
+        Output unit [N]; ``None`` = the panel's weight ``m g``.
+    accumulate
+        ``"sum"``: the velocity rule's ``Δζ`` adds up over iterations (error descent);
+        ``"last"``: only the last iteration's ``Δζ`` is added to ``ζ_s``.
+    velocity_clip
+        ``|Σ Δζ| ≤ velocity_clip · zeta_scale``.
+    tol
+        Stop where ``|e| ≤ tol · e_scale``.
+    max_iter
+        Iteration cap of steps 7–12.
+    elements
+        The ζ elements driven, in the paper's numbering (1 = f1x, 7 = f2x).
+    hold_margin
+        Fraction of each torque limit kept free at rest (design.md §5).
+    """
+
+    position_scale: float | None = None
+    e_scale: float | None = None
+    de_scale: float | None = None
+    zeta_scale: float | None = None
+    accumulate: str = "sum"
+    velocity_clip: float = 1.0
+    tol: float = 0.02
+    max_iter: int = 20
+    elements: tuple[int, ...] = (1, 7)
+    hold_margin: float = 0.1
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A validated, immutable scenario."""
 
@@ -103,6 +147,7 @@ class Scenario:
     robots: tuple[Robot, ...]
     limits: Limits = field(default_factory=Limits)
     planner: Planner = field(default_factory=Planner)
+    fuzzy: FuzzyParams = field(default_factory=FuzzyParams)
 
     def with_grid(self, points: int) -> Scenario:
         """A copy with another number of grid points."""
@@ -170,7 +215,7 @@ def _check_keys(table: dict[str, Any], name: str, allowed: set[str], required: s
             raise ScenarioError(f"{prefix}{key}", "missing required field")
 
 
-_TOP = {"name", "gravity", "grid", "object", "path", "robots", "limits", "planner"}
+_TOP = {"name", "gravity", "grid", "object", "path", "robots", "limits", "planner", "fuzzy"}
 _ROBOT_REQ = {"name", "base", "link_lengths", "link_masses", "torque_limits", "grasp",
               "grasp_angle", "elbow"}
 _ROBOT_OPT = {"link_com", "link_inertia", "friction"}
@@ -252,6 +297,35 @@ def _planner(raw: Any) -> Planner:
     )
 
 
+def _fuzzy(raw: Any) -> FuzzyParams:
+    t = _table(raw, "fuzzy")
+    allowed = {f.name for f in fields(FuzzyParams)}
+    _check_keys(t, "fuzzy", allowed, set())
+    kw: dict[str, Any] = {}
+    for key in ("position_scale", "e_scale", "de_scale", "zeta_scale"):
+        if key in t:
+            kw[key] = _float(t[key], f"fuzzy.{key}", positive=True)
+    for key in ("velocity_clip", "tol", "hold_margin"):
+        if key in t:
+            kw[key] = _float(t[key], f"fuzzy.{key}", nonneg=True)
+    if "hold_margin" in kw and kw["hold_margin"] >= 1:
+        raise ScenarioError("fuzzy.hold_margin", f"must be below 1, got {kw['hold_margin']!r}")
+    if "accumulate" in t:
+        if t["accumulate"] not in ("sum", "last"):
+            raise ScenarioError("fuzzy.accumulate",
+                                f"must be 'sum' or 'last', got {t['accumulate']!r}")
+        kw["accumulate"] = t["accumulate"]
+    if "max_iter" in t:
+        kw["max_iter"] = _int(t["max_iter"], "fuzzy.max_iter", minimum=1)
+    if "elements" in t:
+        el = t["elements"]
+        if not isinstance(el, list) or not el or any(v not in (1, 7) for v in el):
+            raise ScenarioError("fuzzy.elements",
+                                f"must be a non-empty list drawn from [1, 7], got {el!r}")
+        kw["elements"] = tuple(int(v) for v in el)
+    return FuzzyParams(**kw)
+
+
 def scenario_from_dict(data: dict[str, Any], default_name: str = "scenario") -> Scenario:
     """Validate a parsed TOML document into a :class:`Scenario`.
 
@@ -290,6 +364,7 @@ def scenario_from_dict(data: dict[str, Any], default_name: str = "scenario") -> 
         robots=robots,
         limits=_limits(data.get("limits", {}), "limits"),
         planner=_planner(data.get("planner", {})),
+        fuzzy=_fuzzy(data.get("fuzzy", {})),
     )
 
 
@@ -357,6 +432,11 @@ def scenario_to_toml(sc: Scenario) -> str:
               for k in ("start_speed", "end_speed", "mvc_cap")]
     lines += ["", "[limits]"]
     lines += [f"{k} = {_toml_value(v)}" for k, v in sc.limits.as_dict().items()]
+    lines += ["", "[fuzzy]  # unset scales are derived from the scenario (README)"]
+    for f in fields(FuzzyParams):
+        v = getattr(sc.fuzzy, f.name)
+        if v is not None:
+            lines.append(f"{f.name} = {_toml_value(list(v) if isinstance(v, tuple) else v)}")
     for r in sc.robots:
         lines += ["", "[[robots]]"]
         for k in ("name", "base", "link_lengths", "link_masses", "link_com", "link_inertia",

@@ -9,12 +9,17 @@ from __future__ import annotations
 
 from ..errors import StrategyError
 from .base import Strategy
+from .fuzzy import FuzzyStrategy
 from .none import NoneStrategy
 from .optimal import OptimalStrategy
 
 __all__ = ["STRATEGIES", "Strategy", "get_strategy", "strategy_names"]
 
-STRATEGIES: dict[str, type[Strategy]] = {"none": NoneStrategy, "optimal": OptimalStrategy}
+STRATEGIES: dict[str, type[Strategy]] = {
+    "none": NoneStrategy,
+    "optimal": OptimalStrategy,
+    "fuzzy": FuzzyStrategy,
+}
 
 
 def strategy_names() -> list[str]:

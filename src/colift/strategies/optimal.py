@@ -41,11 +41,14 @@ def full_box(pb: Problem, box: BoxRows) -> BoxRows:
     return box if lim is None else BoxRows.stack(box, lim)
 
 
-def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, float]:
+def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray
+                 ) -> tuple[np.ndarray, float, int]:
     """``argmin ‖η‖`` subject to every row of ``box`` at each ``(u_i, x_i)``.
 
-    Returns ``(η (N, k), worst relative row violation)``; the violation is 0 up to
-    round-off when ``(u, x)`` satisfies the projected rows.
+    Returns ``(η (N, k), worst relative row violation, fallbacks)``. The violation is 0
+    up to round-off when ``(u, x)`` satisfies the projected rows. Where daqp reports
+    failure (the feasible set of η can be a single point on the boundary), the point
+    falls back to the least-violation LP (HiGHS); ``fallbacks`` counts those points.
     """
     N, m, k = box.D.shape
     y0 = box.value(u, x, None)
@@ -59,18 +62,19 @@ def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray
     f = np.zeros(k)
     sense = np.zeros(m, dtype=np.int32)
     eta = np.zeros((N, k))
-    worst = 0.0
+    fallbacks = 0
     for i in range(N):
         A = np.ascontiguousarray(box.D[i])
         sol, _, flag, _ = daqp.solve(H, f, A, np.ascontiguousarray(bu[i]),
                                      np.ascontiguousarray(bl[i]), sense)
         if flag < 1:
             sol = _least_violation(A, bl[i], bu[i])
+            fallbacks += 1
         eta[i] = sol
     y = y0 + np.einsum("nmk,nk->nm", box.D, eta)
     viol = np.maximum(lo - y, y - hi) / np.maximum(scale, 1.0)
     worst = float(np.max(viol, initial=0.0))
-    return eta, max(worst, 0.0)
+    return eta, max(worst, 0.0), fallbacks
 
 
 def _least_violation(A: np.ndarray, bl: np.ndarray, bu: np.ndarray) -> np.ndarray:
@@ -83,8 +87,8 @@ def _least_violation(A: np.ndarray, bl: np.ndarray, bu: np.ndarray) -> np.ndarra
     b_ub = np.concatenate([bu, -bl])
     res = linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=[(None, None)] * k + [(0, None)],
                   method="highs")
-    log.warning("η recovery fell back to least violation (%.3g)", res.x[-1] if res.success
-                else float("nan"))
+    log.debug("η recovery fell back to least violation (%.3g)", res.x[-1] if res.success
+              else float("nan"))
     return res.x[:k] if res.success else np.zeros(k)
 
 
@@ -97,6 +101,7 @@ class OptimalStrategy(Strategy):
     def __init__(self) -> None:
         self._violation = 0.0
         self._rows = 0
+        self._fallbacks = 0
 
     def stage_rows(self, pb: Problem, box: BoxRows) -> Rows:
         rows = eliminate_eta(full_box(pb, box))
@@ -104,7 +109,7 @@ class OptimalStrategy(Strategy):
         return rows
 
     def internal(self, pb: Problem, box: BoxRows, u: np.ndarray, x: np.ndarray) -> np.ndarray:
-        eta, self._violation = min_norm_eta(full_box(pb, box), u, x)
+        eta, self._violation, self._fallbacks = min_norm_eta(full_box(pb, box), u, x)
         return eta
 
     def extras(self) -> dict[str, Any]:
@@ -115,4 +120,5 @@ class OptimalStrategy(Strategy):
                           "unchanged",
             "projected_rows": self._rows,
             "eta_max_relative_violation": self._violation,
+            "eta_lp_fallbacks": self._fallbacks,
         }

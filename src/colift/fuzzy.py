@@ -1,0 +1,146 @@
+"""A vectorised Mamdani fuzzy engine (max–min inference, centre of gravity).
+
+Five terms ``NB NS ZE PS PB`` evenly spaced on the normalised universe ``[−1, 1]``:
+triangles of half-width 0.5 centred at −1, −0.5, 0, 0.5, 1, with shoulders (the
+outer terms stay at 1 beyond their centre). Inputs outside ``[−1, 1]`` saturate.
+AND is min, implication is min (clipping), aggregation is max, and the crisp output
+is the centroid of the aggregated set. By default that centroid is integrated
+exactly: on each half-unit cell only two output terms overlap, so the clipped and
+aggregated set is linear between at most seven known breakpoints. A sampled output
+universe can be given instead (trapezoid integration of the samples).
+
+One call evaluates every grid point at once: inputs of shape (N,) give (N,).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "TERMS",
+    "RuleTable",
+    "centroid",
+    "infer",
+    "memberships",
+    "output_universe",
+    "rule_strengths",
+]
+
+TERMS = ("NB", "NS", "ZE", "PS", "PB")
+CENTRES = np.linspace(-1.0, 1.0, 5)
+HALF_WIDTH = 0.5
+
+
+@dataclass(frozen=True)
+class RuleTable:
+    """``table[r][c]`` is the output term for row term ``r`` AND column term ``c``.
+
+    Rows are the first input, columns the second, both in the order ``TERMS``.
+    """
+
+    name: str
+    row_input: str
+    col_input: str
+    output: str
+    table: tuple[tuple[str, ...], ...]
+
+    def indices(self) -> np.ndarray:
+        """The table as term indices, (5, 5)."""
+        return np.array([[TERMS.index(t) for t in row] for row in self.table])
+
+
+def memberships(v: np.ndarray) -> np.ndarray:
+    """Membership of each value in the five terms, shape (..., 5). Saturates at ±1."""
+    v = np.clip(np.asarray(v, dtype=float), -1.0, 1.0)
+    mu = np.clip(1.0 - np.abs(v[..., None] - CENTRES) / HALF_WIDTH, 0.0, 1.0)
+    mu[..., 0] = np.where(v <= CENTRES[0], 1.0, mu[..., 0])
+    mu[..., -1] = np.where(v >= CENTRES[-1], 1.0, mu[..., -1])
+    return mu
+
+
+def output_universe(points: int = 2001) -> np.ndarray:
+    """The sampled output universe ``[−1, 1]``."""
+    return np.linspace(-1.0, 1.0, points)
+
+
+def centroid(z: np.ndarray, mu: np.ndarray) -> np.ndarray:
+    """Centre of gravity of the piecewise-linear set ``mu(z)``, (N, Z) → (N,).
+
+    Each segment is a trapezoid; its area and first moment are integrated exactly.
+    A set of zero area (no rule fired) defuzzifies to 0.
+    """
+    dz = np.diff(z)
+    y0, y1 = mu[:, :-1], mu[:, 1:]
+    area = 0.5 * (y0 + y1) * dz
+    # ∫ z·y over [z0, z1] for linear y: dz·(z0(2y0 + y1) + z1(y0 + 2y1))/6
+    moment = dz * (z[:-1] * (2 * y0 + y1) + z[1:] * (y0 + 2 * y1)) / 6.0
+    A = area.sum(axis=1)
+    Mo = moment.sum(axis=1)
+    return np.where(A > 0, Mo / np.where(A > 0, A, 1.0), 0.0)
+
+
+def _exact_centroid(strength: np.ndarray) -> np.ndarray:
+    """Exact centre of gravity of ``max_o min(strength_o, T_o(z))`` on ``[−1, 1]``.
+
+    ``strength`` is (N, 5). On cell ``j`` (``z = c_j + 0.5 t``, ``t ∈ [0, 1]``) only
+    terms ``j`` (falling, ``1 − t``) and ``j + 1`` (rising, ``t``) are non-zero; the set
+    ``max(min(s_j, 1 − t), min(s_{j+1}, t))`` is linear between the breakpoints
+    ``{0, 1, ½, s_j, 1 − s_j, s_{j+1}, 1 − s_{j+1}}``.
+    """
+    N = strength.shape[0]
+    area = np.zeros(N)
+    moment = np.zeros(N)
+    for j in range(4):
+        a = strength[:, j : j + 1]
+        b = strength[:, j + 1 : j + 2]
+        half = np.full((N, 1), 0.5)
+        tb = np.concatenate([np.zeros((N, 1)), np.ones((N, 1)), half, a, 1 - a, b, 1 - b],
+                            axis=1)
+        tb = np.sort(np.clip(tb, 0.0, 1.0), axis=1)
+        y = np.maximum(np.minimum(a, 1 - tb), np.minimum(b, tb))
+        z = CENTRES[j] + HALF_WIDTH * tb
+        dz = np.diff(z, axis=1)
+        y0, y1 = y[:, :-1], y[:, 1:]
+        area += np.sum(0.5 * (y0 + y1) * dz, axis=1)
+        moment += np.sum(dz * (z[:, :-1] * (2 * y0 + y1) + z[:, 1:] * (y0 + 2 * y1)) / 6.0,
+                         axis=1)
+    return np.where(area > 0, moment / np.where(area > 0, area, 1.0), 0.0)
+
+
+def rule_strengths(rules: RuleTable, row_value: np.ndarray, col_value: np.ndarray
+                   ) -> np.ndarray:
+    """Activation of each output term, (N, 5): max over its rules of min of inputs."""
+    mu_r = memberships(row_value)  # (N, 5)
+    mu_c = memberships(col_value)
+    fire = np.minimum(mu_r[:, :, None], mu_c[:, None, :])  # (N, 5, 5): AND = min
+    idx = rules.indices()
+    return np.stack([np.max(np.where(idx == o, fire, 0.0), axis=(1, 2)) for o in range(5)],
+                    axis=1)
+
+
+def infer(rules: RuleTable, row_value: np.ndarray, col_value: np.ndarray,
+          z: np.ndarray | None = None) -> np.ndarray:
+    """Mamdani inference of one rule table at every point.
+
+    Parameters
+    ----------
+    rules
+        The rule table.
+    row_value, col_value
+        Normalised inputs (rows, columns of the table), shape (N,).
+    z
+        A sampled output universe; ``None`` (default) integrates the centroid exactly.
+
+    Returns
+    -------
+    np.ndarray
+        The crisp, normalised output in ``[−1, 1]``, shape (N,).
+    """
+    strength = rule_strengths(rules, np.atleast_1d(row_value), np.atleast_1d(col_value))
+    if z is None:
+        return _exact_centroid(strength)
+    mu_out = memberships(z)  # (Z, 5)
+    agg = np.max(np.minimum(strength[:, None, :], mu_out[None, :, :]), axis=2)  # (N, Z)
+    return centroid(z, agg)

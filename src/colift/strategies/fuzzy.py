@@ -1,0 +1,187 @@
+"""Strategy ``fuzzy``: the paper's fuzzy-logic load distribution (§4.2–4.4, Fig. 5, 8).
+
+The algorithm of §4.4, vectorised over the grid (each ``s`` iterates on its own):
+
+- Steps 4–6: ``F₀``, ``F = W⁺F₀ + (I − W⁺W)ζ`` and eq. (21) with ``ζ = 0``.
+- Step 7: each robot's MVC (eq. 24) under the current ``ζ``; ``e = ṡ₁max − ṡ₂max``.
+- Step 8: where ``|e| ≤ tol`` the point is done.
+- Steps 9–11: static rule ``ζ_s = FIS(e, P1y − P2y)``, velocity rule
+  ``Δζ = FIS(de/ds, e)``; ``ζ = ζ_s + Σ Δζ`` (max–min inference, centroid).
+- Step 12: rebuild eq. (21) with the new ``ζ`` and go to step 7, up to ``max_iter``.
+
+In the planar case ζ1 is ``f1x`` (element 0) and ζ7 is ``f2x`` (element 3). What the
+paper leaves open is a named parameter of :class:`FuzzyParams`. Static holdability
+(design.md §5) is enforced by scaling ζ back towards 0 wherever it would leave less
+than ``hold_margin`` of any torque limit free at rest.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from ..constraints import BoxRows, Rows, fix_eta, x_interval
+from ..errors import StrategyError
+from ..fuzzy import infer
+from ..fuzzy_rules import ZETA1_STATIC, ZETA1_VELOCITY, ZETA7_STATIC, ZETA7_VELOCITY
+from ..problem import Problem
+from ..scenario import FuzzyParams
+from .base import Strategy
+
+__all__ = ["FuzzyParams", "FuzzyStrategy", "holdable_scale"]
+
+
+#: the paper's ζ numbering (spatial, 12 elements) → planar index (f1x, f1y, n1, f2x, f2y, n2)
+_PLANAR = {1: 0, 2: 1, 6: 2, 7: 3, 8: 4, 12: 5}
+_TABLES = {1: (ZETA1_STATIC, ZETA1_VELOCITY), 7: (ZETA7_STATIC, ZETA7_VELOCITY)}
+
+
+def holdable_scale(box: BoxRows, eta: np.ndarray, margin: float) -> np.ndarray:
+    """Largest ``λ ∈ [0, 1]`` per point with ``|τ_rest(λη)| ≤ (1 − margin) U``.
+
+    ``τ_rest = c + λ d·η`` is linear in ``λ``. Where even ``λ = 0`` breaks the margin,
+    the margin is dropped there (plain holdability); where ``λ = 0`` is not holdable at
+    all, 0 is returned and the plan will say so.
+    """
+    c = box.C  # (N, m): torques at rest with η = 0
+    d = np.einsum("nmk,nk->nm", box.D, eta)
+    U = box.rad0
+
+    def lam_max(bound: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        ok0 = np.all(np.abs(c) <= bound, axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            up = np.where(d > 0, (bound - c) / d, np.where(d < 0, (-bound - c) / d, np.inf))
+        return ok0, np.clip(np.min(up, axis=1), 0.0, 1.0)
+
+    ok_m, lam_m = lam_max((1.0 - margin) * U)
+    ok_0, lam_0 = lam_max(U)
+    return np.where(ok_m, lam_m, np.where(ok_0, lam_0, 0.0))
+
+
+class FuzzyStrategy(Strategy):
+    """The paper's Mamdani load distribution, faithful to Fig. 8."""
+
+    name = "fuzzy"
+
+    def __init__(self, params: FuzzyParams | None = None) -> None:
+        self._given = params
+        self.params = params or FuzzyParams()
+        self._out: dict[str, Any] = {}
+        self._eta: np.ndarray | None = None
+
+    # -- helpers ---------------------------------------------------------------------
+    @staticmethod
+    def _robot_mvcs(box: BoxRows, eta: np.ndarray | None, cap: float) -> np.ndarray:
+        """Each robot's MVC under ``eta`` (step 7, eq. 24), (n, N)."""
+        n = box.A.shape[1] // 3
+        out = []
+        for i in range(n):
+            xmin, xmax = x_interval(fix_eta(box.select(slice(3 * i, 3 * i + 3)), eta),
+                                    cap * cap)
+            out.append(np.where(xmin > xmax, 0.0, np.sqrt(np.clip(xmax, 0.0, None))))
+        return np.array(out)
+
+    def prepare(self, pb: Problem) -> None:
+        from ..constraints import torque_box
+        from ..topp import reachability, traversal_times
+
+        sc = pb.scenario
+        p = self.params = self._given or sc.fuzzy
+        cap = sc.planner.mvc_cap
+        for el in p.elements:
+            if el not in _TABLES:
+                raise StrategyError(f"fuzzy.elements: the paper gives rule tables only for "
+                                    f"ζ1 and ζ7, got {el}")
+        box = torque_box(pb)
+        mvc0 = self._robot_mvcs(box, None, cap)
+        rows0 = fix_eta(box, None)
+        xmin0, xmax0 = x_interval(rows0, cap * cap)
+        common0 = np.where(xmin0 > xmax0, 0.0, np.sqrt(np.clip(xmax0, 0.0, None)))
+        prof0 = reachability(rows0, pb.s, x_start=sc.planner.start_speed**2,
+                             x_end=sc.planner.end_speed**2, x_cap=cap * cap)
+        T_none = float(traversal_times(pb.s, prof0.x)[-1]) if prof0.status == "ok" else None
+
+        g = np.asarray(sc.robots[0].grasp) - np.asarray(sc.robots[1].grasp)
+        pos_scale = p.position_scale or float(np.hypot(*g))
+        e_scale = p.e_scale or float(np.mean(common0))
+        de_scale = p.de_scale or e_scale
+        z_scale = p.zeta_scale or sc.mass * sc.gravity
+        dp = (pb.joints[0].X[:, 1] - pb.joints[1].X[:, 1]) / pos_scale  # P1y − P2y
+
+        N = pb.N
+        B = pb.grasp.B  # (N, 6, k): η = Bᵀ ζ gives B η = (I − W⁺W) ζ
+        zeta = np.zeros((N, B.shape[1]))
+        vel_acc = np.zeros((N, len(p.elements)))
+        e = mvc0[0] - mvc0[1]
+        e_before = e.copy()
+        iters = np.zeros(N, dtype=int)
+        done = np.abs(e) <= p.tol * e_scale
+        lam = np.ones(N)
+        eta = np.zeros((N, B.shape[2]))
+        for _ in range(p.max_iter):
+            if done.all():
+                break
+            active = ~done
+            en = e / e_scale
+            den = np.gradient(e, pb.s) / de_scale
+            new = zeta.copy()
+            for j, el in enumerate(p.elements):
+                static_t, vel_t = _TABLES[el]
+                z_s = infer(static_t, en, dp)  # rows: e, columns: position difference
+                dz = infer(vel_t, den, en)  # rows: de/ds, columns: e
+                acc = vel_acc[:, j] + dz if p.accumulate == "sum" else dz
+                acc = np.clip(acc, -p.velocity_clip, p.velocity_clip)
+                vel_acc[:, j] = np.where(active, acc, vel_acc[:, j])
+                new[:, _PLANAR[el]] = np.where(active, (z_s + vel_acc[:, j]) * z_scale,
+                                               zeta[:, _PLANAR[el]])
+            eta_new = np.einsum("nij,ni->nj", B, new)
+            lam_new = holdable_scale(box, eta_new, p.hold_margin)
+            zeta = np.where(active[:, None], new * lam_new[:, None], zeta)
+            lam = np.where(active, lam_new, lam)
+            eta = np.einsum("nij,ni->nj", B, zeta)
+            iters += active
+            mvc = self._robot_mvcs(box, eta, cap)
+            e = np.where(active, mvc[0] - mvc[1], e)
+            done |= np.abs(e) <= p.tol * e_scale
+        mvc = self._robot_mvcs(box, eta, cap)
+        e_after = mvc[0] - mvc[1]
+        self._eta = eta
+        names = [r.name for r in sc.robots]
+        self._out = {
+            "params": {**dataclasses.asdict(p), "position_scale_used": pos_scale,
+                       "e_scale_used": e_scale, "de_scale_used": de_scale,
+                       "zeta_scale_used": z_scale},
+            "zeta": zeta,
+            "zeta_elements_driven": list(p.elements),
+            "e_before": e_before,
+            "e_after": e_after,
+            "iterations": iters,
+            "stopped_by": np.where(np.abs(e_after) <= p.tol * e_scale, "tolerance",
+                                   "iteration_cap").tolist(),
+            "hold_scale": lam,
+            "mvc_before": {"common": common0, "robots": dict(zip(names, mvc0, strict=True))},
+            "traversal_time_none": T_none,
+            "mean_abs_e_before": float(np.mean(np.abs(e_before))),
+            "mean_abs_e_after": float(np.mean(np.abs(e_after))),
+        }
+
+    # -- Strategy interface -------------------------------------------------------------
+    def _fixed_eta(self, pb: Problem) -> np.ndarray:
+        if self._eta is None:
+            self.prepare(pb)
+        assert self._eta is not None
+        return self._eta
+
+    def stage_rows(self, pb: Problem, box: BoxRows) -> Rows:
+        return fix_eta(box, self._fixed_eta(pb))
+
+    def internal(self, pb: Problem, box: BoxRows, u: np.ndarray, x: np.ndarray) -> np.ndarray:
+        return self._fixed_eta(pb)
+
+    def plan_eta(self, pb: Problem) -> np.ndarray:
+        return self._fixed_eta(pb)
+
+    def extras(self) -> dict[str, Any]:
+        return self._out

@@ -1,0 +1,118 @@
+"""Strategy `fuzzy`: the §4.4 algorithm, holdability, honesty properties."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from conftest import rng_scenario_dict
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from colift import ColiftError, plan, scenario_from_dict
+from colift.cli import main
+from colift.constraints import fix_eta, torque_box
+from colift.problem import build_problem
+from colift.strategies.fuzzy import FuzzyParams, FuzzyStrategy, holdable_scale
+
+
+@pytest.fixture(scope="module")
+def fuzzy_plan(paper, paper_problem):
+    return plan(paper, "fuzzy", problem=paper_problem)
+
+
+def test_fuzzy_plan_records_everything(fuzzy_plan, paper_problem):
+    r = fuzzy_plan
+    assert r.status == "ok"
+    x = r.extras
+    N = paper_problem.N
+    zeta = np.asarray(x["zeta"])
+    assert zeta.shape == (N, 6)
+    # only ζ1 (f1x) and ζ7 (f2x) are driven
+    assert np.all(zeta[:, [1, 2, 4, 5]] == 0.0) and np.any(zeta[:, [0, 3]] != 0.0)
+    assert len(x["e_before"]) == N and len(x["e_after"]) == N
+    assert set(x["stopped_by"]) <= {"tolerance", "iteration_cap"}
+    assert np.all(np.asarray(x["iterations"]) <= x["params"]["max_iter"])
+    # e before is the ζ = 0 MVC difference, after the one under the plan's ζ
+    e_before = x["mvc_before"]["robots"]["left"] - x["mvc_before"]["robots"]["right"]
+    assert np.allclose(x["e_before"], e_before)
+    assert np.allclose(x["e_after"], r.mvc_robots["left"] - r.mvc_robots["right"])
+    # the internal wrench is the projection (I − W⁺W) ζ of eq. (17)
+    Fint = np.einsum("nij,nj->ni", paper_problem.grasp.P, zeta)
+    assert np.allclose(r.internal.transpose(1, 0, 2).reshape(N, -1), Fint, atol=1e-9)
+    assert r.torque_use().max() <= 1 + 1e-6
+
+
+def test_fuzzy_is_holdable_at_rest_with_margin(fuzzy_plan, paper_problem):
+    """design.md §5: at every s the panel can be held at rest under the fuzzy ζ."""
+    box = torque_box(paper_problem)
+    rows = fix_eta(box, fuzzy_plan.eta)
+    assert np.all(rows.g0 <= 1e-9)  # (s̈, ṡ²) = (0, 0) satisfies every row
+    tau_rest = box.C + np.einsum("nmk,nk->nm", box.D, fuzzy_plan.eta)
+    assert np.all(np.abs(tau_rest) <= box.rad0 * (1 + 1e-12))
+
+
+def test_holdability_limits_an_oversized_zeta(paper):
+    """A ζ far too large for rest is scaled back, and the plan stays feasible."""
+    sc = paper.with_grid(201)
+    pb = build_problem(sc)
+    big = FuzzyStrategy(FuzzyParams(zeta_scale=5000.0))
+    res = plan(sc, big, problem=pb)
+    lam = np.asarray(res.extras["hold_scale"])
+    assert lam.min() < 1.0  # the limiter acted
+    assert res.status == "ok"
+    box = torque_box(pb)
+    tau_rest = box.C + np.einsum("nmk,nk->nm", box.D, res.eta)
+    assert np.all(np.abs(tau_rest) <= box.rad0 * (1 + 1e-9))
+
+
+def test_holdable_scale_is_the_largest_feasible_factor(paper_problem):
+    box = torque_box(paper_problem)
+    rng = np.random.default_rng(2)
+    eta = rng.normal(scale=2000.0, size=(paper_problem.N, 3))
+    lam = holdable_scale(box, eta, 0.1)
+    tau = box.C + lam[:, None] * np.einsum("nmk,nk->nm", box.D, eta)
+    assert np.all(np.abs(tau) <= 0.9 * box.rad0 + 1e-9)
+    tau_more = box.C + (lam[:, None] + 1e-6) * np.einsum("nmk,nk->nm", box.D, eta)
+    tight = lam < 1.0
+    assert np.all(np.any(np.abs(tau_more[tight]) > 0.9 * box.rad0[tight], axis=1))
+
+
+def test_fuzzy_vs_none_is_reported_honestly(fuzzy_plan, capsys):
+    T0 = fuzzy_plan.extras["traversal_time_none"]
+    assert T0 == pytest.approx(0.7330, rel=5e-3)
+    assert main(["plan", "paper", "--strategy", "fuzzy", "--grid", "1001"]) == 0
+    out = capsys.readouterr().out
+    word = "SLOWER than" if fuzzy_plan.traversal_time > T0 else "faster than"
+    assert word in out
+
+
+def test_json_carries_fuzzy_data(tmp_path):
+    out = tmp_path / "f.json"
+    assert main(["plan", "paper", "--strategy", "fuzzy", "--grid", "201", "-o", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    sd = doc["strategy_data"]
+    for key in ("zeta", "e_before", "e_after", "iterations", "stopped_by", "mvc_before",
+                "params", "traversal_time_none"):
+        assert key in sd
+    for key in ("position_scale", "e_scale", "de_scale", "zeta_scale", "accumulate", "tol",
+                "max_iter", "elements", "hold_margin"):
+        assert key in sd["params"]
+    assert doc["traversal_time"] > 0
+
+
+@given(seed=st.integers(0, 10_000))
+@settings(max_examples=8)
+def test_fuzzy_never_faster_than_optimal(seed):
+    try:
+        sc = scenario_from_dict(rng_scenario_dict(seed, points=101))
+        pb = build_problem(sc)
+        r_opt = plan(sc, "optimal", problem=pb)
+        r_fz = plan(sc, "fuzzy", problem=pb)
+    except ColiftError:
+        assume(False)
+        return
+    assume(r_fz.status == "ok")
+    assert r_opt.status == "ok"
+    assert r_opt.traversal_time <= r_fz.traversal_time * (1 + 1e-9)
