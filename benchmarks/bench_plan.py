@@ -52,6 +52,7 @@ def main() -> None:
     print(f"scenario {base.name!r}; best of {args.repeat}; ratio = whole plan / toppra TOPP")
     print(header)
     print("-" * len(header))
+    per_iter: list[tuple[int, int, float, float]] = []
     for N in grids:
         sc = base.with_grid(N)
         pb = build_problem(sc)
@@ -65,6 +66,18 @@ def main() -> None:
                   f"{tm['strategy'] * 1e3:>8.2f} {tm['mvc'] * 1e3:>7.2f} "
                   f"{tm['topp'] * 1e3:>8.2f} {t_plan * 1e3:>8.2f} {t_toppra * 1e3:>9.2f} "
                   f"{t_plan / t_toppra:>6.2f} {T:>8.4f} {T_ref:>8.4f}")
+            if name == "fuzzy":
+                it = int(np.max(res.extras["iterations"]))
+                per_iter.append((N, it, tm["strategy"] / max(it, 1), t_plan))
+    _print_fuzzy(per_iter)
+
+
+def _print_fuzzy(per_iter: list[tuple[int, int, float, float]]) -> None:
+    if per_iter:
+        print("\nfuzzy: strategy stage (§4.4 iterations) per iteration, and the whole plan")
+        print(f"{'N':>6} {'iterations':>10} {'ms/iter':>8} {'plan ms':>8}")
+        for N, it, per, tot in per_iter:
+            print(f"{N:>6} {it:>10} {per * 1e3:>8.2f} {tot * 1e3:>8.2f}")
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ import numpy as np
 from .analysis import compare, fmt_limit, mvc_area, tradeoff
 from .errors import ColiftError
 from .plan import PlanResult, plan
-from .result_io import atomic_write_text, result_to_dict, write_json
+from .result_io import atomic_write_text, read_result, result_to_dict, write_json
 from .scenario import Scenario, load_scenario, scenario_to_toml
 from .strategies import strategy_names
 
@@ -120,10 +120,53 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     sc = _load(args.scenario, args.grid)
     res = plan(sc, args.strategy)
     print(summary(res))
+    doc = result_to_dict(res)
     if args.output:
-        write_json(args.output, result_to_dict(res))
+        write_json(args.output, doc)
         print(f"  wrote           {args.output}")
-    return EXIT_OK if res.ok else EXIT_FAILED
+    if not res.ok:
+        return EXIT_FAILED
+    if args.simulate:
+        return _run_simulation(doc, args.feedback, None)
+    return EXIT_OK
+
+
+def sim_report(sim) -> str:  # noqa: ANN001 - SimResult, imported lazily
+    """The verdict table printed by ``colift simulate``."""
+    lines = [f"colift simulate: MuJoCo {__import__('mujoco').__version__}, feedback "
+             f"{sim.settings.feedback!r}, timestep {sim.settings.timestep * 1e3:g} ms",
+             f"  {'check':<30} {'value':>12} {'limit':>10}  verdict"]
+    for name, c in sim.checks.items():
+        lim = "-" if c["limit"] is None else f"{c['limit']:.6g}"
+        verdict = ("ok" if c["ok"] else "FAIL") if c["limit"] is not None else "(reported)"
+        extra = f"  ({c['saturated_steps']} saturated steps)" if "saturated_steps" in c else ""
+        lines.append(f"  {name:<30} {c['value']:>12.6g} {lim:>10}  {verdict}{extra}")
+    f = sim.final_state
+    lines.append(f"  final state at t={f['t']:.4f} s: position error {f['position_error_mm']:.3f} "
+                 f"mm, angle error {f['angle_error_deg']:.4f}°, panel speed "
+                 f"{f['panel_speed_mm_s']:.2f} mm/s, weld residual {f['weld_residual_mm']:.4f} mm")
+    lines.append("  verdict: " + ("PASS" if sim.passed else "FAIL"))
+    return "\n".join(lines)
+
+
+def _run_simulation(doc: dict, feedback: str, output: str | None,
+                    time_scale: float = 1.0) -> int:
+    from .simulate import SimSettings, simulate
+
+    sim = simulate(doc, SimSettings(feedback=feedback, time_scale=time_scale))
+    print(sim_report(sim))
+    if output:
+        write_json(output, {"passed": sim.passed, "checks": sim.checks,
+                            "final_state": sim.final_state,
+                            "settings": dataclasses.asdict(sim.settings),
+                            "series": sim.series})
+        print(f"  wrote {output}")
+    return EXIT_OK if sim.passed else EXIT_FAILED
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    doc = read_result(args.result)
+    return _run_simulation(doc, args.feedback, args.output, args.time_scale)
 
 
 def _cmd_scenario_show(args: argparse.Namespace) -> int:
@@ -212,7 +255,19 @@ def build_parser() -> argparse.ArgumentParser:
                     help=f"load distribution: {', '.join(strategy_names())} (default none)")
     pp.add_argument("--grid", type=_grid, default=None, help="grid points (default: scenario)")
     pp.add_argument("--output", "-o", default=None, help="write the result JSON here")
+    pp.add_argument("--simulate", action="store_true",
+                    help="verify the plan in MuJoCo right away (exit 1 if it fails)")
+    pp.add_argument("--feedback", choices=["none", "pd"], default="none",
+                    help="with --simulate: joint PD feedback (default none)")
     pp.set_defaults(func=_cmd_plan)
+
+    pm = sub.add_parser("simulate", help="replay a plan in MuJoCo and judge it")
+    pm.add_argument("result", help="a result JSON written by `colift plan --output`")
+    pm.add_argument("--feedback", choices=["none", "pd"], default="none")
+    pm.add_argument("--output", "-o", default=None, help="write the verdict and time series")
+    pm.add_argument("--time-scale", type=float, default=1.0,
+                    help="replay the same torques this many times faster (negative control)")
+    pm.set_defaults(func=_cmd_simulate)
 
     pc = sub.add_parser("compare", help="one table row per strategy")
     pc.add_argument("scenario")

@@ -1,0 +1,297 @@
+"""Independent verification of a plan in MuJoCo (≥ 4.0.1).
+
+The scenario becomes an MJCF model: each arm a chain of hinge joints with the
+scenario's link masses, COMs and inertias; the panel a body with slide-x, slide-y and
+hinge-z joints; each tool site equality-welded to the panel's grasp site. The plan's
+joint torques are replayed as motor commands, interpolated linearly in time, with
+optional joint PD feedback about the planned ``q(t)``. MuJoCo's own dynamics (not
+Pinocchio, not colift's coefficients) then move the closed chain, and colift measures
+how far the panel strays from ``X_o(s(t))``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import mujoco
+import numpy as np
+
+from .errors import ColiftError, ResultFileError
+from .kinematics import joint_path
+from .path import sample_path
+from .result_io import scenario_of
+from .scenario import Scenario
+
+__all__ = ["SimSettings", "SimResult", "Thresholds", "build_mjcf", "simulate"]
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """Simulation settings (README, "Simulation", gives the reasons).
+
+    ``solref``/``solimp`` make the welds stiff: a time constant of 1 ms (the smallest
+    ``refsafe`` allows at a 0.5 ms step) and an impedance near 1.
+    """
+
+    timestep: float = 5e-4
+    solref: tuple[float, float] = (0.001, 1.0)
+    solimp: tuple[float, float, float, float, float] = (0.99, 0.999, 0.0001, 0.5, 2.0)
+    feedback: Literal["none", "pd"] = "none"
+    kp: tuple[float, float, float] = (8000.0, 6000.0, 600.0)  # [N·m/rad]
+    kd: tuple[float, float, float] = (300.0, 200.0, 20.0)  # [N·m·s/rad]
+    time_scale: float = 1.0  # >1 replays the same torques faster (a negative control)
+    record_every: int = 4
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """Pass/fail limits of the verdict."""
+
+    position_mm: float
+    angle_deg: float
+    torque_overshoot: float = 1e-6  # requested |τ|/U may exceed 1 by this much
+
+    @staticmethod
+    def for_feedback(feedback: str) -> Thresholds:
+        return Thresholds(5.0, 0.5) if feedback == "none" else Thresholds(1.0, 0.1, 0.05)
+
+
+@dataclass(frozen=True)
+class SimResult:
+    """Verdict and time series of one replay."""
+
+    passed: bool
+    checks: dict[str, dict[str, Any]]
+    final_state: dict[str, float]
+    series: dict[str, Any] = field(repr=False)
+    settings: SimSettings = field(default_factory=SimSettings)
+
+
+def _fmt(v: float) -> str:
+    return f"{v:.10g}"
+
+
+def build_mjcf(sc: Scenario, q0: list[np.ndarray], X0: np.ndarray,
+               settings: SimSettings) -> str:
+    """MJCF text for the scenario, starting from joint angles ``q0`` and panel pose ``X0``."""
+    g = sc.gravity
+    sr = " ".join(_fmt(v) for v in settings.solref)
+    si = " ".join(_fmt(v) for v in settings.solimp)
+    parts = [
+        f'<mujoco model="colift_{sc.name}">',
+        '  <compiler angle="radian" autolimits="true"/>',
+        f'  <option timestep="{_fmt(settings.timestep)}" gravity="0 {_fmt(-g)} 0" '
+        'integrator="implicitfast" jacobian="dense">',
+        '    <flag contact="disable"/>',
+        "  </option>",
+        "  <worldbody>",
+    ]
+    for rob in sc.robots:
+        indent = "    "
+        closers = []
+        for k in range(3):
+            pos = (f"{_fmt(rob.base[0])} {_fmt(rob.base[1])} 0" if k == 0
+                   else f"{_fmt(rob.link_lengths[k - 1])} 0 0")
+            izz = rob.link_inertia[k]
+            L = rob.link_lengths[k]
+            parts += [
+                f'{indent}<body name="{rob.name}_link{k + 1}" pos="{pos}">',
+                f'{indent}  <joint name="{rob.name}_joint{k + 1}" type="hinge" axis="0 0 1" '
+                f'damping="{_fmt(rob.friction[k])}"/>',
+                f'{indent}  <inertial pos="{_fmt(rob.link_com[k])} 0 0" '
+                f'mass="{_fmt(rob.link_masses[k])}" '
+                f'diaginertia="{_fmt(1e-3 * izz)} {_fmt(izz)} {_fmt(izz)}"/>',
+                f'{indent}  <geom type="capsule" fromto="0 0 0 {_fmt(L)} 0 0" size="0.03" '
+                'contype="0" conaffinity="0" mass="0"/>',
+            ]
+            closers.append(f"{indent}</body>")
+            indent += "  "
+        tool = _fmt(rob.link_lengths[2])
+        parts.append(f'{indent}<site name="{rob.name}_tool" pos="{tool} 0 0"/>')
+        parts += list(reversed(closers))
+    half = 0.5 * max(abs(r.grasp[0]) for r in sc.robots) + 0.5 * max(
+        abs(r.grasp[0]) for r in sc.robots)
+    parts += [
+        '    <body name="panel" pos="0 0 0">',
+        '      <joint name="panel_x" type="slide" axis="1 0 0"/>',
+        '      <joint name="panel_y" type="slide" axis="0 1 0"/>',
+        '      <joint name="panel_theta" type="hinge" axis="0 0 1"/>',
+        f'      <inertial pos="0 0 0" mass="{_fmt(sc.mass)}" '
+        f'diaginertia="{_fmt(sc.inertia)} {_fmt(sc.inertia)} {_fmt(sc.inertia)}"/>',
+        f'      <geom type="box" size="{_fmt(half)} 0.01 0.01" contype="0" conaffinity="0" '
+        'mass="0"/>',
+    ]
+    for rob in sc.robots:
+        c, s = math.cos(rob.grasp_angle / 2), math.sin(rob.grasp_angle / 2)
+        parts.append(f'      <site name="{rob.name}_grasp" pos="{_fmt(rob.grasp[0])} '
+                     f'{_fmt(rob.grasp[1])} 0" quat="{_fmt(c)} 0 0 {_fmt(s)}"/>')
+    parts += ["    </body>", "  </worldbody>", "  <equality>"]
+    for rob in sc.robots:
+        parts.append(f'    <weld name="{rob.name}_weld" site1="{rob.name}_tool" '
+                     f'site2="{rob.name}_grasp" solref="{sr}" solimp="{si}"/>')
+    parts += ["  </equality>", "  <actuator>"]
+    for rob in sc.robots:
+        for k in range(3):
+            U = rob.torque_limits[k]
+            parts.append(f'    <motor name="{rob.name}_motor{k + 1}" '
+                         f'joint="{rob.name}_joint{k + 1}" '
+                         f'ctrlrange="{_fmt(-U)} {_fmt(U)}" gear="1"/>')
+    parts += ["  </actuator>", "</mujoco>"]
+    return "\n".join(parts) + "\n"
+
+
+def _array(doc: dict[str, Any], key: str, names: list[str]) -> np.ndarray:
+    try:
+        return np.array([doc[key][n] for n in names], dtype=float)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ResultFileError(f"result.{key}: missing or malformed ({exc})") from None
+
+
+def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimResult:
+    """Replay a plan (a result document, as written by ``colift plan``) in MuJoCo."""
+    st = settings or SimSettings()
+    if doc.get("status") != "ok":
+        raise ColiftError(f"result.status: only feasible plans can be simulated, got "
+                          f"{doc.get('status')!r} ({doc.get('message', '')})")
+    sc = scenario_of(doc)
+    names = [r.name for r in sc.robots]
+    t_plan = np.asarray(doc["t"], dtype=float) / st.time_scale
+    s_grid = np.asarray(doc["s"], dtype=float)
+    sdot = np.asarray(doc["sdot"], dtype=float) * st.time_scale
+    if not (np.all(np.isfinite(t_plan)) and np.all(np.diff(t_plan) > 0)):
+        raise ResultFileError("result.t: must be finite and increasing")
+    tau_plan = _array(doc, "torques", names)  # (n, N, 3)
+    F_int_plan = _array(doc, "internal_wrenches", names)
+    q_plan = _array(doc, "q", names)
+    ps = sample_path(sc.path, s_grid)
+    dq_plan = np.stack([joint_path(r, ps).dq for r in sc.robots])  # (n, N, 3)
+    T = float(t_plan[-1])
+
+    model = mujoco.MjModel.from_xml_string(build_mjcf(sc, list(q_plan[:, 0]), ps.X[0], st))
+    data = mujoco.MjData(model)
+    jq = [[model.joint(f"{n}_joint{k + 1}").qposadr[0] for k in range(3)] for n in names]
+    jv = [[model.joint(f"{n}_joint{k + 1}").dofadr[0] for k in range(3)] for n in names]
+    pq = [model.joint(j).qposadr[0] for j in ("panel_x", "panel_y", "panel_theta")]
+    pv = [model.joint(j).dofadr[0] for j in ("panel_x", "panel_y", "panel_theta")]
+    for i in range(len(names)):
+        data.qpos[jq[i]] = q_plan[i, 0]
+    data.qpos[pq] = ps.X[0]
+    mujoco.mj_forward(model, data)
+    U = np.array([r.torque_limits for r in sc.robots])
+    kp, kd = np.asarray(st.kp), np.asarray(st.kd)
+    weld_ids = [model.equality(f"{n}_weld").id for n in names]
+    grasp = np.array([r.grasp for r in sc.robots])
+
+    steps = int(math.ceil(T / st.timestep))
+    rec: dict[str, list[Any]] = {k: [] for k in (
+        "t", "s_ref", "panel", "panel_ref", "tau_req", "F_sim", "F_int_sim", "F_int_plan")}
+    max_req = 0.0
+    sat_steps = 0
+    for step in range(steps + 1):
+        t = min(step * st.timestep, T)
+        tau = np.stack([[np.interp(t, t_plan, tau_plan[i, :, k]) for k in range(3)]
+                        for i in range(len(names))])
+        if st.feedback == "pd":
+            sd_t = np.interp(t, t_plan, sdot)
+            for i in range(len(names)):
+                qr = np.array([np.interp(t, t_plan, q_plan[i, :, k]) for k in range(3)])
+                vr = np.array([np.interp(t, t_plan, dq_plan[i, :, k]) for k in range(3)]) * sd_t
+                tau[i] += kp * (qr - data.qpos[jq[i]]) + kd * (vr - data.qvel[jv[i]])
+        use = np.abs(tau) / U
+        max_req = max(max_req, float(use.max()))
+        sat_steps += int(np.any(use > 1.0 + 1e-9))
+        data.ctrl[:] = tau.ravel()
+        if step % st.record_every == 0 or step == steps:
+            mujoco.mj_forward(model, data)  # constraint forces under this ctrl
+            s_ref = float(np.interp(t, t_plan, s_grid))
+            ref = sample_path(sc.path, np.array([s_ref])).X[0]
+            pose = data.qpos[pq].copy()
+            F = _weld_wrenches(model, data, weld_ids, pv, pose, grasp)
+            rec["t"].append(t)
+            rec["s_ref"].append(s_ref)
+            rec["panel"].append(pose)
+            rec["panel_ref"].append(ref)
+            rec["tau_req"].append(tau.copy())
+            rec["F_sim"].append(F)
+            rec["F_int_sim"].append(_internal_part(F, pose, grasp))
+            rec["F_int_plan"].append(np.stack(
+                [[np.interp(t, t_plan, F_int_plan[i, :, k]) for k in range(3)]
+                 for i in range(len(names))]))
+        if step < steps:
+            mujoco.mj_step(model, data)
+
+    panel = np.array(rec["panel"])
+    ref = np.array(rec["panel_ref"])
+    pos_err = np.linalg.norm(panel[:, :2] - ref[:, :2], axis=1) * 1e3
+    ang_err = np.degrees(np.abs(np.angle(np.exp(1j * (panel[:, 2] - ref[:, 2])))))
+    Fi_sim = np.array(rec["F_int_sim"])
+    Fi_plan = np.array(rec["F_int_plan"])
+    force_dev = float(np.abs(Fi_sim[..., :2] - Fi_plan[..., :2]).max())
+    moment_dev = float(np.abs(Fi_sim[..., 2] - Fi_plan[..., 2]).max())
+    thr = Thresholds.for_feedback(st.feedback)
+    checks = {
+        "panel_position_error_mm": {"value": float(pos_err.max()), "limit": thr.position_mm,
+                                    "ok": bool(pos_err.max() <= thr.position_mm)},
+        "panel_angle_error_deg": {"value": float(ang_err.max()), "limit": thr.angle_deg,
+                                  "ok": bool(ang_err.max() <= thr.angle_deg)},
+        "requested_torque_use": {"value": max_req, "limit": 1.0 + thr.torque_overshoot,
+                                 "ok": bool(max_req <= 1.0 + thr.torque_overshoot),
+                                 "saturated_steps": sat_steps},
+        "internal_force_deviation_N": {"value": force_dev, "limit": None, "ok": True},
+        "internal_moment_deviation_Nm": {"value": moment_dev, "limit": None, "ok": True},
+    }
+    final = {
+        "t": float(rec["t"][-1]),
+        "position_error_mm": float(pos_err[-1]),
+        "angle_error_deg": float(ang_err[-1]),
+        "panel_speed_mm_s": float(np.linalg.norm(data.qvel[pv][:2]) * 1e3),
+        "weld_residual_mm": float(_weld_residual(model, data, names) * 1e3),
+    }
+    series = {k: np.asarray(v) for k, v in rec.items()}
+    series["position_error_mm"] = pos_err
+    series["angle_error_deg"] = ang_err
+    passed = all(c["ok"] for c in checks.values())
+    return SimResult(passed=passed, checks=checks, final_state=final, series=series,
+                     settings=st)
+
+
+def _weld_wrenches(model: mujoco.MjModel, data: mujoco.MjData, weld_ids: list[int],
+                   pv: list[int], pose: np.ndarray, grasp: np.ndarray) -> np.ndarray:
+    """Wrench ``(fx, fy, n)`` each weld applies to the panel at its grasp point, (n, 3).
+
+    From ``efc_force``: the weld rows' generalised force on the panel's three joints is
+    ``(Fx, Fy, moment about the COM)``; ``n = M_com − r × f``.
+    """
+    J = data.efc_J.reshape(data.nefc, model.nv)
+    out = []
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    for k, eid in enumerate(weld_ids):
+        rows = np.flatnonzero((data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+                              & (data.efc_id == eid))
+        Q = J[rows][:, pv].T @ data.efc_force[rows]
+        rx = c * grasp[k, 0] - s * grasp[k, 1]
+        ry = s * grasp[k, 0] + c * grasp[k, 1]
+        out.append([Q[0], Q[1], Q[2] - (rx * Q[1] - ry * Q[0])])
+    return np.array(out)
+
+
+def _internal_part(F: np.ndarray, pose: np.ndarray, grasp: np.ndarray) -> np.ndarray:
+    """``(I − W⁺W) F`` for the stacked wrenches at the panel pose, (n, 3)."""
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    n = F.shape[0]
+    W = np.zeros((3, 3 * n))
+    for i in range(n):
+        rx = c * grasp[i, 0] - s * grasp[i, 1]
+        ry = s * grasp[i, 0] + c * grasp[i, 1]
+        W[:2, 3 * i : 3 * i + 2] = np.eye(2)
+        W[2, 3 * i : 3 * i + 3] = (-ry, rx, 1.0)
+    f = F.ravel()
+    return (f - np.linalg.pinv(W) @ (W @ f)).reshape(n, 3)
+
+
+def _weld_residual(model: mujoco.MjModel, data: mujoco.MjData, names: list[str]) -> float:
+    """Largest distance between a tool site and its grasp site [m]."""
+    return max(float(np.linalg.norm(data.site(f"{n}_tool").xpos - data.site(f"{n}_grasp").xpos))
+               for n in names)
