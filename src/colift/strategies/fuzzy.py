@@ -13,6 +13,10 @@ In the planar case ζ1 is ``f1x`` (element 0) and ζ7 is ``f2x`` (element 3). Wh
 paper leaves open is a named parameter of :class:`FuzzyParams`. Static holdability
 (design.md §5) is enforced by scaling ζ back towards 0 wherever it would leave less
 than ``hold_margin`` of any torque limit free at rest.
+
+The iteration evaluates the per-robot MVCs without viscous friction; the "before"
+curves reported (``mvc_before``) are those of the ``none`` plan and the "after" curves
+those of the fuzzy plan, both with the planner's conservative friction treatment.
 """
 
 from __future__ import annotations
@@ -85,7 +89,7 @@ class FuzzyStrategy(Strategy):
 
     def prepare(self, pb: Problem) -> None:
         from ..constraints import torque_box
-        from ..topp import reachability, traversal_times
+        from ..plan import plan
 
         sc = pb.scenario
         p = self.params = self._given or sc.fuzzy
@@ -94,14 +98,12 @@ class FuzzyStrategy(Strategy):
             if el not in _TABLES:
                 raise StrategyError(f"fuzzy.elements: the paper gives rule tables only for "
                                     f"ζ1 and ζ7, got {el}")
+        # the reference: the `none` plan (its MVCs are the "before" curves, Fig. 3)
+        ref = plan(sc, "none", problem=pb)
+        common0 = ref.mvc_common
+        T_none = ref.traversal_time
         box = torque_box(pb)
         mvc0 = self._robot_mvcs(box, None, cap)
-        rows0 = fix_eta(box, None)
-        xmin0, xmax0 = x_interval(rows0, cap * cap)
-        common0 = np.where(xmin0 > xmax0, 0.0, np.sqrt(np.clip(xmax0, 0.0, None)))
-        prof0 = reachability(rows0, pb.s, x_start=sc.planner.start_speed**2,
-                             x_end=sc.planner.end_speed**2, x_cap=cap * cap)
-        T_none = float(traversal_times(pb.s, prof0.x)[-1]) if prof0.status == "ok" else None
 
         g = np.asarray(sc.robots[0].grasp) - np.asarray(sc.robots[1].grasp)
         pos_scale = p.position_scale or float(np.hypot(*g))
@@ -148,7 +150,6 @@ class FuzzyStrategy(Strategy):
         mvc = self._robot_mvcs(box, eta, cap)
         e_after = mvc[0] - mvc[1]
         self._eta = eta
-        names = [r.name for r in sc.robots]
         self._out = {
             "params": {**dataclasses.asdict(p), "position_scale_used": pos_scale,
                        "e_scale_used": e_scale, "de_scale_used": de_scale,
@@ -161,7 +162,7 @@ class FuzzyStrategy(Strategy):
             "stopped_by": np.where(np.abs(e_after) <= p.tol * e_scale, "tolerance",
                                    "iteration_cap").tolist(),
             "hold_scale": lam,
-            "mvc_before": {"common": common0, "robots": dict(zip(names, mvc0, strict=True))},
+            "mvc_before": {"common": common0, "robots": ref.mvc_robots},
             "traversal_time_none": T_none,
             "mean_abs_e_before": float(np.mean(np.abs(e_before))),
             "mean_abs_e_after": float(np.mean(np.abs(e_after))),
