@@ -241,6 +241,45 @@ def _cmd_tradeoff(args: argparse.Namespace) -> int:
     return EXIT_OK if all(p.status == "ok" for p in pts) else EXIT_FAILED
 
 
+def _fps(value: str) -> float:
+    try:
+        v = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"fps must be a number, got {value!r}") from None
+    if not (v > 0 and math.isfinite(v)):
+        raise argparse.ArgumentTypeError(f"fps must be positive, got {value!r}")
+    return v
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from .plot import write_figures
+
+    doc = read_result(args.result)
+    paths = write_figures(doc, args.out)
+    print(f"wrote {len(paths)} files to {args.out}: "
+          + ", ".join(sorted({p.stem for p in paths})))
+    return EXIT_OK
+
+
+def _cmd_animate(args: argparse.Namespace) -> int:
+    from .animate import animation_gif
+    from .result_io import atomic_write_bytes
+
+    doc = read_result(args.result)
+    atomic_write_bytes(args.out, animation_gif(doc, fps=args.fps))
+    print(f"wrote {args.out}")
+    return EXIT_OK
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from .report import build_report
+
+    sc = _load(args.scenario, args.grid)
+    atomic_write_text(args.out, build_report(sc, fps=args.fps))
+    print(f"wrote {args.out}")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -283,6 +322,24 @@ def build_parser() -> argparse.ArgumentParser:
     pt.add_argument("--output", "-o", default=None,
                     help="basename of the .csv and .json written (default SCENARIO-tradeoff)")
     pt.set_defaults(func=_cmd_tradeoff)
+
+    pl = sub.add_parser("plot", help="figures of a result (PNG and SVG)")
+    pl.add_argument("result")
+    pl.add_argument("--out", required=True, help="output directory")
+    pl.set_defaults(func=_cmd_plot)
+
+    pa = sub.add_parser("animate", help="a real-time GIF of the motion")
+    pa.add_argument("result")
+    pa.add_argument("--out", default="motion.gif")
+    pa.add_argument("--fps", type=_fps, default=25.0, help="frame rate (default 25)")
+    pa.set_defaults(func=_cmd_animate)
+
+    pr = sub.add_parser("report", help="one self-contained HTML page for a scenario")
+    pr.add_argument("scenario")
+    pr.add_argument("--out", default="report.html")
+    pr.add_argument("--grid", type=_grid, default=None)
+    pr.add_argument("--fps", type=_fps, default=20.0)
+    pr.set_defaults(func=_cmd_report)
 
     ps = sub.add_parser("scenario", help="inspect scenarios")
     ssub = ps.add_subparsers(dest="scenario_command", required=True,

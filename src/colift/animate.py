@@ -1,0 +1,93 @@
+"""A real-time GIF of the arms carrying the panel along a plan (matplotlib + pillow)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+
+from .errors import ColiftError  # noqa: E402
+from .kinematics import forward_kinematics  # noqa: E402
+from .path import sample_path  # noqa: E402
+from .plot import ROBOT_COLORS  # noqa: E402
+from .result_io import scenario_of  # noqa: E402
+
+__all__ = ["animation_gif"]
+
+
+def animation_gif(doc: dict[str, Any], fps: float = 25.0, hold: float = 0.5) -> bytes:
+    """GIF bytes of the motion in real time: frame ``k`` shows ``t = k·d``, for ``d``.
+
+    GIF frame delays are whole hundredths of a second, so ``d = round(100/fps)/100`` s
+    (exactly ``1/fps`` for 10, 20, 25, 50 fps): the clock of the animation is then the
+    plan's clock. ``hold`` seconds of the final pose are appended.
+    """
+    if doc.get("status") != "ok":
+        raise ColiftError(f"result.status: only feasible plans can be animated, got "
+                          f"{doc.get('status')!r}")
+    if not fps > 0 or not np.isfinite(fps):
+        raise ColiftError(f"fps: must be a positive number, got {fps!r}")
+    sc = scenario_of(doc)
+    names = [r.name for r in sc.robots]
+    t = np.asarray(doc["t"], dtype=float)
+    s = np.asarray(doc["s"], dtype=float)
+    q = {n: np.asarray(doc["q"][n]) for n in names}
+    T = float(t[-1])
+    d = max(1, round(100.0 / fps)) / 100.0
+    frames = np.arange(0.0, T + hold + 1e-12, d)
+    X = sample_path(sc.path, s).X
+
+    fig, ax = plt.subplots(figsize=(6.4, 5.4), layout="constrained")
+    pts_all = [forward_kinematics(r, q[r.name]) for r in sc.robots]
+    allxy = np.concatenate([p.reshape(-1, 2) for p in pts_all] + [X[:, :2]])
+    lo, hi = allxy.min(axis=0) - 0.3, allxy.max(axis=0) + 0.3
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(min(lo[1], -0.1), hi[1])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m] (altitude)")
+    ax.grid(alpha=0.3)
+    ax.plot(X[:, 0], X[:, 1], color="#999999", ls="--", lw=1, label="panel COM path")
+    arms = [ax.plot([], [], "-o", color=ROBOT_COLORS[i], lw=4, ms=5, label=n)[0]
+            for i, n in enumerate(names)]
+    for i, r in enumerate(sc.robots):
+        ax.plot(*r.base, "s", color=ROBOT_COLORS[i], ms=10)
+    panel, = ax.plot([], [], color="#444444", lw=7, solid_capstyle="butt", label="panel")
+    com, = ax.plot([], [], "x", color="black", ms=8)
+    clock = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=11,
+                    family="monospace")
+    ax.set_title(f"{doc['scenario']!r}, strategy {doc['strategy']!r}, "
+                 f"T = {T:.3f} s (real time)")
+    ax.legend(loc="lower right", fontsize=8)
+    half = 0.5 * (max(abs(r.grasp[0]) for r in sc.robots) * 2 + 0.3)
+
+    def draw(k: int) -> list[Any]:
+        tk = min(frames[k], T)
+        sk = float(np.interp(tk, t, s))
+        for i, n in enumerate(names):
+            qk = np.array([np.interp(tk, t, q[n][:, j]) for j in range(3)])
+            p = forward_kinematics(sc.robots[i], qk)[0]
+            arms[i].set_data(p[:, 0], p[:, 1])
+        x, y, th = sample_path(sc.path, np.array([sk])).X[0]
+        d = np.array([np.cos(th), np.sin(th)]) * half
+        panel.set_data([x - d[0], x + d[0]], [y - d[1], y + d[1]])
+        com.set_data([x], [y])
+        clock.set_text(f"t = {frames[k]:6.3f} s\ns = {sk:6.3f}")
+        return [*arms, panel, com, clock]
+
+    anim = FuncAnimation(fig, draw, frames=len(frames), blit=False)
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "motion.gif"
+        anim.save(path, writer=PillowWriter(fps=1.0 / d))
+        data = path.read_bytes()
+    plt.close(fig)
+    return data

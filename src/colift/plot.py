@@ -1,0 +1,285 @@
+"""Figures of a plan (matplotlib). Only the CLI, the report and users import this.
+
+Every function takes a result document (the JSON of ``colift plan``) and returns a
+:class:`matplotlib.figure.Figure`; :func:`write_figures` saves them as PNG and SVG.
+Each robot keeps one colour in every figure (:data:`ROBOT_COLORS`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")  # no display: figures are files
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from .fuzzy import TERMS, memberships  # noqa: E402
+from .fuzzy_rules import FIG8  # noqa: E402
+
+__all__ = ["ROBOT_COLORS", "figures_for", "write_figures"]
+
+ROBOT_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd")
+COMMON_COLOR = "#222222"
+TERM_COLORS = {"NB": "#2166ac", "NS": "#92c5de", "ZE": "#f7f7f7", "PS": "#f4a582",
+               "PB": "#b2182b"}
+
+
+def _names(doc: dict[str, Any]) -> list[str]:
+    return list(doc["torques"])
+
+
+def _none_reference(doc: dict[str, Any]) -> dict[str, Any] | None:
+    """MVCs of the ``none`` strategy for the same scenario (the paper's Fig. 3)."""
+    if doc["strategy"] == "none":
+        return None
+    data = doc.get("strategy_data", {})
+    if "mvc_before" in data:
+        return data["mvc_before"]
+    from .plan import plan
+    from .result_io import scenario_of
+
+    sc = scenario_of(doc)
+    if sc.grid_points != doc["grid"]:
+        sc = sc.with_grid(int(doc["grid"]))
+    ref = plan(sc, "none")
+    return {"common": ref.mvc_common.tolist(),
+            "robots": {k: v.tolist() for k, v in ref.mvc_robots.items()}}
+
+
+def fig_mvc(doc: dict[str, Any]) -> Figure:
+    """Per-robot and common MVCs (Fig. 3); for other strategies also ``none`` (Fig. 7)."""
+    s = np.asarray(doc["s"])
+    fig, ax = plt.subplots(figsize=(8, 5.6), layout="constrained")
+    ref = _none_reference(doc)
+    strat = doc["strategy"]
+    for i, name in enumerate(_names(doc)):
+        c = ROBOT_COLORS[i % len(ROBOT_COLORS)]
+        label = (f"{name} robot MVC, η fixed to the plan's" if strat == "optimal"
+                 else f"{name} robot MVC ({strat})")
+        ax.plot(s, doc["mvc"]["robots"][name], color=c, lw=1.2 if strat == "optimal" else 1.8,
+                label=label)
+        if ref is not None:
+            ax.plot(s, ref["robots"][name], color=c, lw=1.2, ls="--", alpha=0.8,
+                    label=f"{name} robot MVC (none)")
+    ax.plot(s, doc["mvc"]["common"], color=COMMON_COLOR, lw=2.4,
+            label=f"common MVC ({strat}{', η free at every ṡ' if strat == 'optimal' else ''})")
+    if ref is not None:
+        ax.plot(s, ref["common"], color=COMMON_COLOR, lw=1.4, ls="--",
+                label="common MVC (none)")
+        ax.fill_between(s, ref["common"], doc["mvc"]["common"], color="#fdae61", alpha=0.3,
+                        label="change of the common MVC")
+    ax.set_xlabel("path parameter s [-]")
+    ax.set_ylabel("maximum velocity ṡ_max [1/s]")
+    ax.set_title(f"Maximum velocity curves — scenario {doc['scenario']!r}, "
+                 f"strategy {doc['strategy']!r}")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    fig.legend(fontsize=8, ncol=2, loc="outside lower center")
+    return fig
+
+
+def fig_phase(doc: dict[str, Any]) -> Figure:
+    """Phase plane: the MVCs, the time-optimal ṡ(s) and its switching points."""
+    s = np.asarray(doc["s"])
+    fig, ax = plt.subplots(figsize=(8, 4.8), layout="constrained")
+    for i, name in enumerate(_names(doc)):
+        ax.plot(s, doc["mvc"]["robots"][name], color=ROBOT_COLORS[i], lw=1, alpha=0.6,
+                label=f"{name} robot MVC")
+    ax.plot(s, doc["mvc"]["common"], color=COMMON_COLOR, lw=1.8, label="common MVC")
+    ax.plot(s, doc["sdot"], color="#ff7f0e", lw=2.4, label="time-optimal ṡ(s)")
+    marks = {"accel_to_brake": ("v", "accelerate → brake"),
+             "brake_to_accel": ("^", "brake → accelerate"),
+             "mvc_touch": ("o", "touches the MVC")}
+    sdot = np.asarray(doc["sdot"])
+    for kind, (m, label) in marks.items():
+        pts = [p["s"] for p in doc["switching_points"] if p["kind"] == kind]
+        if pts:
+            ax.plot(pts, np.interp(pts, s, sdot), m, ms=9, color="#111111", ls="none",
+                    label=label)
+    T = doc.get("traversal_time")
+    title = f"Phase plane — {doc['strategy']!r}"
+    title += f", traversal time {T:.4f} s" if T else f" ({doc['status']})"
+    ax.set_title(title)
+    ax.set_xlabel("path parameter s [-]")
+    ax.set_ylabel("path velocity ṡ [1/s]")
+    top = float(np.max(doc["mvc"]["common"])) if len(doc["mvc"]["common"]) else 1.0
+    ax.set_ylim(0, 1.15 * max(top, float(sdot.max(initial=0.0)), 1e-9))
+    ax.set_xlim(0, 1)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    return fig
+
+
+def fig_torques(doc: dict[str, Any]) -> Figure:
+    """Joint torques against time with their limits; each panel shows the peak use."""
+    names = _names(doc)
+    t = np.asarray(doc["t"])
+    fig, axes = plt.subplots(len(names), 3, figsize=(11, 3.3 * len(names)), sharex=True,
+                             layout="constrained", squeeze=False)
+    for i, name in enumerate(names):
+        tau = np.asarray(doc["torques"][name])
+        U = np.asarray(doc["torque_limits"][name])
+        for j in range(3):
+            ax = axes[i, j]
+            use = float(np.max(np.abs(tau[:, j])) / U[j]) if tau.size else 0.0
+            ax.axhline(U[j], color="#555555", ls="--", lw=1)
+            ax.axhline(-U[j], color="#555555", ls="--", lw=1)
+            ax.fill_between(t, -U[j], U[j], color="#eeeeee", zorder=0)
+            ax.plot(t, tau[:, j], color=ROBOT_COLORS[i], lw=1.8)
+            binding = use >= 1 - 1e-6
+            ax.set_title(f"{name} joint {j + 1}" + (" — binding" if binding else "")
+                         + f"\npeak |τ| = {100 * use:.1f} % of {U[j]:g} N·m", fontsize=9,
+                         fontweight="bold" if binding else "normal")
+            ax.set_ylabel("torque τ [N·m]")
+            ax.set_ylim(-1.15 * U[j], 1.15 * U[j])
+            ax.grid(alpha=0.3)
+            ax.set_xlabel("time t [s]")
+    fig.suptitle(f"Joint torques along the plan — strategy {doc['strategy']!r} "
+                 "(dashed: limits)")
+    return fig
+
+
+def fig_wrenches(doc: dict[str, Any]) -> Figure:
+    """Total grasp wrenches and their internal parts against s, with any limits."""
+    names = _names(doc)
+    s = np.asarray(doc["s"])
+    lim = doc.get("limits", {})
+    fig, axes = plt.subplots(2, 3, figsize=(11, 6), sharex=True, layout="constrained")
+    comps = ("fx [N]", "fy [N]", "n [N·m]")
+    for row, (key, label) in enumerate((("wrenches", "grasp wrench"),
+                                        ("internal_wrenches", "internal wrench"))):
+        for j in range(3):
+            ax = axes[row, j]
+            for i, name in enumerate(names):
+                w = np.asarray(doc[key][name])
+                ax.plot(s, w[:, j], color=ROBOT_COLORS[i], lw=1.6, label=name)
+            kind = "grasp" if row == 0 else "internal"
+            lname = f"{kind}_{'moment' if j == 2 else 'force'}"
+            v = lim.get(lname, {}).get("limit")
+            if v is not None:
+                ax.axhline(v, color="#555555", ls="--", lw=1, label=f"{lname} limit")
+                ax.axhline(-v, color="#555555", ls="--", lw=1)
+            ax.set_title(f"{label}: {comps[j].split()[0]}", fontsize=10)
+            ax.set_ylabel(f"{comps[j]}")
+            ax.grid(alpha=0.3)
+            ax.set_xlabel("path parameter s [-]")
+            if j == 0:
+                ax.legend(fontsize=8)
+    fig.suptitle(f"Wrenches the robots exert on the panel — strategy {doc['strategy']!r}")
+    return fig
+
+
+def fig_fuzzy(doc: dict[str, Any]) -> Figure:
+    """For ``fuzzy``: e(s) before and after, and ζ(s)."""
+    s = np.asarray(doc["s"])
+    data = doc["strategy_data"]
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6.4), sharex=True, layout="constrained")
+    a1.plot(s, data["e_before"], color="#777777", lw=1.6, ls="--", label="before (ζ = 0)")
+    a1.plot(s, data["e_after"], color="#ff7f0e", lw=2, label="after the fuzzy iteration")
+    tol = data["params"]["tol"] * data["params"]["e_scale_used"]
+    a1.axhspan(-tol, tol, color="#2ca02c", alpha=0.2, label="tolerance")
+    a1.axhline(0, color="black", lw=0.8)
+    a1.set_ylabel("e = ṡ₁max − ṡ₂max [1/s]")
+    a1.set_xlabel("path parameter s [-]")
+    a1.set_title("MVC difference between the robots")
+    a1.grid(alpha=0.3)
+    a1.legend(fontsize=8)
+    zeta = np.asarray(data["zeta"])
+    labels = {1: ("ζ1 = f1x", 0), 7: ("ζ7 = f2x", 3)}
+    for k, el in enumerate(data["zeta_elements_driven"]):
+        lab, col = labels[el]
+        a2.plot(s, zeta[:, col], color=ROBOT_COLORS[k], lw=1.8, label=lab)
+    a2.set_ylabel("ζ [N]")
+    a2.set_xlabel("path parameter s [-]")
+    a2.set_title("Fuzzy ζ along the path")
+    a2.grid(alpha=0.3)
+    a2.legend(fontsize=8)
+    return fig
+
+
+def fig_fuzzy_sets() -> Figure:
+    """The five membership functions on the normalised universe."""
+    v = np.linspace(-1.2, 1.2, 961)
+    mu = memberships(v)
+    fig, ax = plt.subplots(figsize=(7, 3.2), layout="constrained")
+    for k, term in enumerate(TERMS):
+        ax.plot(v, mu[:, k], lw=2, label=term, color=TERM_COLORS[term] if term != "ZE"
+                else "#555555")
+    ax.axvspan(-1.2, -1, color="#eeeeee")
+    ax.axvspan(1, 1.2, color="#eeeeee")
+    ax.set_xlabel("normalised input or output [-] (saturates outside [−1, 1])")
+    ax.set_ylabel("membership μ [-]")
+    ax.set_title("Fuzzy sets NB NS ZE PS PB")
+    ax.set_ylim(-0.02, 1.08)
+    ax.grid(alpha=0.3)
+    ax.legend(ncol=5, fontsize=8, loc="upper center")
+    return fig
+
+
+def fig_rules() -> Figure:
+    """The four rule tables of Fig. 8 as labelled grids."""
+    fig, axes = plt.subplots(2, 2, figsize=(9, 8.4), layout="constrained")
+    order = ("zeta1_static", "zeta1_velocity", "zeta7_static", "zeta7_velocity")
+    val = {t: k for k, t in enumerate(TERMS)}
+    from matplotlib.colors import ListedColormap
+
+    cmap = ListedColormap([TERM_COLORS[t] for t in TERMS])
+    for ax, name in zip(axes.ravel(), order, strict=True):
+        tab = FIG8[name]
+        grid = np.array([[val[c] for c in row] for row in tab.table])
+        ax.imshow(grid, cmap=cmap, vmin=-0.5, vmax=4.5)
+        for r in range(5):
+            for c in range(5):
+                term = tab.table[r][c]
+                ax.text(c, r, term, ha="center", va="center", fontsize=11,
+                        color="white" if term in ("NB", "PB") else "black")
+        ax.set_xticks(range(5), TERMS)
+        ax.set_yticks(range(5), TERMS)
+        ax.set_xlabel(tab.col_input)
+        ax.set_ylabel(tab.row_input)
+        ax.set_title(f"{tab.output} ({name.split('_')[1]} rule)")
+    fig.suptitle("Fuzzy rule tables of Fig. 8 (row AND column → output)")
+    return fig
+
+
+def figures_for(doc: dict[str, Any]) -> dict[str, Figure]:
+    """Every figure that applies to this result, by file stem."""
+    figs = {"mvc": fig_mvc(doc), "phase": fig_phase(doc)}
+    if doc["status"] == "ok":
+        figs["torques"] = fig_torques(doc)
+        figs["wrenches"] = fig_wrenches(doc)
+    if doc["strategy"] == "fuzzy" and "strategy_data" in doc:
+        figs["fuzzy"] = fig_fuzzy(doc)
+        figs["fuzzy_sets"] = fig_fuzzy_sets()
+        figs["fuzzy_rules"] = fig_rules()
+    return figs
+
+
+def write_figures(doc: dict[str, Any], out_dir: str | Path, prefix: str = "") -> list[Path]:
+    """Save every figure as PNG and SVG in ``out_dir``; returns the paths written."""
+    from .result_io import atomic_write_bytes
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for stem, fig in figures_for(doc).items():
+        for ext in ("png", "svg"):
+            p = out / f"{prefix}{stem}.{ext}"
+            atomic_write_bytes(p, figure_bytes(fig, ext))
+            paths.append(p)
+        plt.close(fig)
+    return paths
+
+
+def figure_bytes(fig: Figure, fmt: str = "png") -> bytes:
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, dpi=110)
+    return buf.getvalue()

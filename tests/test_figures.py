@@ -1,0 +1,119 @@
+"""Figures, animation and the HTML report, checked as a person would see them."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from colift import load_scenario, plan
+from colift.cli import main
+from colift.plot import figures_for
+from colift.result_io import result_to_dict
+from colift.strategies import strategy_names
+
+
+@pytest.fixture(scope="module")
+def docs():
+    sc = load_scenario("paper").with_grid(201)
+    return {name: result_to_dict(plan(sc, name)) for name in strategy_names()}
+
+
+@pytest.mark.parametrize("strategy", ["none", "optimal", "fuzzy"])
+def test_every_axis_has_labels_with_units(docs, strategy):
+    import matplotlib.pyplot as plt
+
+    figs = figures_for(docs[strategy])
+    expected = {"mvc", "phase", "torques", "wrenches"}
+    if strategy == "fuzzy":
+        expected |= {"fuzzy", "fuzzy_sets", "fuzzy_rules"}
+    assert set(figs) == expected
+    for stem, fig in figs.items():
+        for ax in fig.axes:
+            if stem == "fuzzy_rules":  # term grids: labels are the paper's axis names
+                assert ax.get_xlabel() and ax.get_ylabel()
+                continue
+            assert "[" in ax.get_xlabel() and "]" in ax.get_xlabel(), (stem, ax.get_xlabel())
+            assert "[" in ax.get_ylabel() and "]" in ax.get_ylabel(), (stem, ax.get_ylabel())
+        plt.close(fig)
+
+
+def test_optimal_mvc_figure_shows_the_none_reference(docs):
+    import matplotlib.pyplot as plt
+
+    fig = figures_for(docs["optimal"])["mvc"]
+    labels = [line.get_label() for line in fig.axes[0].get_lines()]
+    assert "common MVC (none)" in labels
+    plt.close(fig)
+
+
+def test_cli_plot_writes_png_and_svg(tmp_path, docs):
+    src = tmp_path / "fuzzy.json"
+    src.write_text(json.dumps(docs["fuzzy"]))
+    out = tmp_path / "figs"
+    assert main(["plot", str(src), "--out", str(out)]) == 0
+    for stem in ("mvc", "phase", "torques", "wrenches", "fuzzy", "fuzzy_sets", "fuzzy_rules"):
+        png = Image.open(out / f"{stem}.png")
+        assert png.size[0] > 400 and png.size[1] > 200
+        assert (out / f"{stem}.svg").read_text().lstrip().startswith("<?xml")
+
+
+def test_cli_animate_real_time(tmp_path, docs):
+    src = tmp_path / "opt.json"
+    src.write_text(json.dumps(docs["optimal"]))
+    gif = tmp_path / "motion.gif"
+    assert main(["animate", str(src), "--out", str(gif), "--fps", "12"]) == 0
+    im = Image.open(gif)
+    T = docs["optimal"]["traversal_time"]
+    d = 0.08  # GIF delays are in 1/100 s: 12 fps becomes 80 ms frames, each 80 ms of plan
+    assert im.n_frames == len(np.arange(0.0, T + 0.5 + 1e-12, d))
+    assert im.info.get("duration") == pytest.approx(1000 * d, abs=0.5)
+    assert main(["animate", str(src), "--out", str(gif), "--fps", "0"]) == 2
+
+
+def _chromium() -> str | None:
+    return shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def test_report_in_headless_chromium(tmp_path):
+    exe = _chromium()
+    if exe is None:
+        if os.environ.get("COLIFT_REQUIRE_BROWSER"):
+            pytest.fail("chromium is required (COLIFT_REQUIRE_BROWSER) but not installed")
+        pytest.skip("chromium not installed (.ci/run installs it)")
+    from playwright.sync_api import sync_playwright
+
+    out = tmp_path / "report.html"
+    assert main(["report", "paper", "--grid", "201", "--fps", "10", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "src=\"http" not in text and "src='http" not in text  # self-contained
+    for needle in ("Strategies compared", "Trade-off", "Strategy fuzzy", "Resolved scenario"):
+        assert needle in text
+    errors: list[str] = []
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=exe, args=[
+            "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+            "--disable-component-update", "--disable-sync", "--no-first-run"])
+        page = browser.new_page(viewport={"width": 1280, "height": 900})
+        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(out.as_uri())
+        page.wait_for_load_state("load")
+        images = page.evaluate(
+            "() => Array.from(document.images).map(i => [i.alt, i.complete, i.naturalWidth])")
+        shot = Path(os.environ.get("COLIFT_SCREENSHOT_DIR", tmp_path)) / "report.png"
+        page.screenshot(path=str(shot), full_page=True)
+        browser.close()
+    assert errors == []
+    # figures of three strategies, their animations, the trade-off curve
+    assert len(images) >= 4 * 3 + 3 + 3 + 1
+    assert all(done and width > 0 for _, done, width in images), images
+    alts = [a for a, _, _ in images]
+    assert "trade-off curve" in alts and "fuzzy animation" in alts
+    assert Image.open(io.BytesIO(shot.read_bytes())).size[0] == 1280
