@@ -87,3 +87,19 @@ def rng_scenario_dict(seed: int, points: int = 151) -> dict[str, Any]:
         r["torque_limits"] = [float(v * rng.uniform(0.8, 1.6)) for v in r["torque_limits"]]
         r["link_masses"] = [float(v * rng.uniform(0.6, 1.4)) for v in r["link_masses"]]
     return d
+
+
+def random_plans(seed: int, strategies: tuple[str, ...], points: int = 101,
+                 internal_force: float | None = None):
+    """``(scenario, problem, {strategy: result})`` for a random cell, or ``None`` when the
+    random cell is bad input (unreachable, not holdable): hypothesis callers ``assume``."""
+    from colift import ColiftError, plan
+
+    try:
+        sc = scenario_from_dict(rng_scenario_dict(seed, points=points))
+        if internal_force is not None:
+            sc = sc.with_limits(internal_force=internal_force)
+        pb = build_problem(sc)
+        return sc, pb, {name: plan(sc, name, problem=pb) for name in strategies}
+    except ColiftError:
+        return None

@@ -6,11 +6,11 @@ import json
 
 import numpy as np
 import pytest
-from conftest import rng_scenario_dict
+from conftest import random_plans
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from colift import ColiftError, plan, scenario_from_dict
+from colift import plan
 from colift.cli import main
 from colift.constraints import fix_eta, torque_box
 from colift.problem import build_problem
@@ -105,14 +105,8 @@ def test_json_carries_fuzzy_data(tmp_path):
 @given(seed=st.integers(0, 10_000))
 @settings(max_examples=8)
 def test_fuzzy_never_faster_than_optimal(seed):
-    try:
-        sc = scenario_from_dict(rng_scenario_dict(seed, points=101))
-        pb = build_problem(sc)
-        r_opt = plan(sc, "optimal", problem=pb)
-        r_fz = plan(sc, "fuzzy", problem=pb)
-    except ColiftError:
-        assume(False)
-        return
-    assume(r_fz.status == "ok")
-    assert r_opt.status == "ok"
-    assert r_opt.traversal_time <= r_fz.traversal_time * (1 + 1e-9)
+    out = random_plans(seed, ("optimal", "fuzzy"))
+    assume(out is not None and out[2]["fuzzy"].status == "ok")
+    r = out[2]
+    assert r["optimal"].status == "ok"
+    assert r["optimal"].traversal_time <= r["fuzzy"].traversal_time * (1 + 1e-9)

@@ -6,12 +6,12 @@ import dataclasses
 
 import numpy as np
 import pytest
-from conftest import rng_scenario_dict, variant
+from conftest import random_plans, variant
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from oracles import toppra_time
 
-from colift import ColiftError, InfeasibleProblemError, plan, scenario_from_dict
+from colift import InfeasibleProblemError, plan, scenario_from_dict
 from colift.constraints import fix_eta, torque_box
 from colift.problem import build_problem
 from colift.scenario import Planner
@@ -69,18 +69,13 @@ def test_matches_toppra_on_paper(paper_problem, paper_plan):
 @given(seed=st.integers(0, 10_000))
 @settings(max_examples=12)
 def test_matches_toppra_on_random_scenarios(seed):
-    try:
-        sc = scenario_from_dict(rng_scenario_dict(seed, points=121))
-        pb = build_problem(sc)
-        res = plan(sc, "none", problem=pb)
-    except ColiftError:
-        assume(False)
-        return
-    assume(res.status == "ok")
+    out = random_plans(seed, ("none",), points=121)
+    assume(out is not None and out[2]["none"].status == "ok")
+    _, pb, r = out
     T = toppra_time(fix_eta(torque_box(pb), None), pb.s)
     assert T is not None
-    assert T == pytest.approx(res.traversal_time, rel=1e-3)
-    assert res.torque_use().max() <= 1 + 1e-6
+    assert T == pytest.approx(r["none"].traversal_time, rel=1e-3)
+    assert r["none"].torque_use().max() <= 1 + 1e-6
 
 
 def test_spline_path_plans(spline_scenario):

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import rng_scenario_dict
+from conftest import random_plans
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from oracles import verscheure_time
 
-from colift import ColiftError, plan, scenario_from_dict
+from colift import plan
 from colift.analysis import tradeoff
 from colift.constraints import BoxRows, limit_boxes, torque_box, x_interval
 from colift.problem import build_problem
@@ -116,56 +116,37 @@ def test_matches_convex_solve_on_paper_small_grid(paper):
     assert T == pytest.approx(res.traversal_time, rel=5e-3)
 
 
-def _random_plan(seed, limit=None, points=41):
-    try:
-        sc = scenario_from_dict(rng_scenario_dict(seed, points=points))
-        if limit is not None:
-            sc = sc.with_limits(internal_force=limit)
-        pb = build_problem(sc)
-        res = plan(sc, "optimal", problem=pb)
-    except ColiftError:
-        return None
-    return sc, pb, res
+def _assert_matches_convex(seed, limit):
+    out = random_plans(seed, ("optimal",), points=41, internal_force=limit)
+    assume(out is not None and out[2]["optimal"].status == "ok")
+    _, pb, res = out
+    _check_plan_invariants(res["optimal"], pb)
+    T = verscheure_time(_cvx_box(pb), pb.s)
+    assert T is not None
+    assert T == pytest.approx(res["optimal"].traversal_time, rel=5e-3)
 
 
 @given(seed=st.integers(0, 10_000))
 @settings(max_examples=6)
 def test_matches_convex_solve_on_random_scenarios(seed):
-    out = _random_plan(seed)
-    assume(out is not None and out[2].status == "ok")
-    sc, pb, res = out
-    _check_plan_invariants(res, pb)
-    T = verscheure_time(_cvx_box(pb), pb.s)
-    assert T is not None
-    assert T == pytest.approx(res.traversal_time, rel=5e-3)
+    _assert_matches_convex(seed, None)
 
 
 @given(seed=st.integers(0, 10_000), limit=st.sampled_from([0.0, 20.0, 60.0, 150.0]))
 @settings(max_examples=6)
 def test_matches_convex_solve_with_internal_force_limits(seed, limit):
-    out = _random_plan(seed, limit)
-    assume(out is not None and out[2].status == "ok")
-    sc, pb, res = out
-    _check_plan_invariants(res, pb)
-    T = verscheure_time(_cvx_box(pb), pb.s)
-    assert T is not None
-    assert T == pytest.approx(res.traversal_time, rel=5e-3)
+    _assert_matches_convex(seed, limit)
 
 
 @given(seed=st.integers(0, 10_000))
 @settings(max_examples=10)
 def test_optimal_never_slower_than_none(seed):
-    try:
-        sc = scenario_from_dict(rng_scenario_dict(seed, points=101))
-        pb = build_problem(sc)
-        r_none = plan(sc, "none", problem=pb)
-        r_opt = plan(sc, "optimal", problem=pb)
-    except ColiftError:
-        assume(False)
-        return
-    assert r_opt.status == "ok"  # holdable at rest => optimal always finds a plan
-    if r_none.status == "ok":
-        assert r_opt.traversal_time <= r_none.traversal_time * (1 + 1e-9)
+    out = random_plans(seed, ("none", "optimal"))
+    assume(out is not None)
+    r = out[2]
+    assert r["optimal"].status == "ok"  # holdable at rest => optimal always finds a plan
+    if r["none"].status == "ok":
+        assert r["optimal"].traversal_time <= r["none"].traversal_time * (1 + 1e-9)
 
 
 def test_time_falls_monotonically_with_internal_force_limit(paper):
