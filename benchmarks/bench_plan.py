@@ -28,11 +28,14 @@ from colift.strategies import strategy_names  # noqa: E402
 
 
 def best_of(fn, repeat: int) -> tuple[float, object]:
+    """Best wall time of ``repeat`` calls, and the result of that fastest call."""
     best, out = np.inf, None
     for _ in range(repeat):
         t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
+        res = fn()
+        el = time.perf_counter() - t0
+        if el < best:
+            best, out = el, res
     return best, out
 
 

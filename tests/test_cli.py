@@ -73,6 +73,9 @@ def _bad(tmp_path, name, text):
          "robot 'left' at s="),
         (lambda tp: _write_toml(tp / "heavy.toml", variant(**{"object.mass": 400.0})),
          "cannot hold the panel at rest"),
+        (lambda tp: _write_toml(tp / "stretched.toml",
+                                variant(**{"robots[0].base": [1.2 - 0.5 - 0.25 - 3.0, 1.2]})),
+         "singular pose"),
     ],
 )
 def test_bad_input_one_line_nonzero_no_output(tmp_path, capsys, make, needle):

@@ -87,7 +87,8 @@ def animation_gif(doc: dict[str, Any], fps: float = 25.0, hold: float = 0.5) -> 
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "motion.gif"
-        anim.save(path, writer=PillowWriter(fps=1.0 / d))
+        # PillowWriter only uses fps for the frame delay (1000/fps ms): a float is fine
+        anim.save(path, writer=PillowWriter(fps=1.0 / d))  # type: ignore[arg-type]
         data = path.read_bytes()
     plt.close(fig)
     return data

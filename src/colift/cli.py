@@ -12,6 +12,7 @@ import logging
 import math
 import sys
 from collections.abc import Callable, Sequence
+from typing import Literal, NoReturn, cast
 
 import numpy as np
 
@@ -28,7 +29,7 @@ EXIT_OK, EXIT_FAILED, EXIT_ERROR = 0, 1, 2
 
 
 class _ArgumentParser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, no usage dump
+    def error(self, message: str) -> NoReturn:  # one line, no usage dump
         raise ColiftError(f"{self.prog}: {message}")
 
 
@@ -153,7 +154,8 @@ def _run_simulation(doc: dict, feedback: str, output: str | None,
                     time_scale: float = 1.0) -> int:
     from .simulate import SimSettings, simulate
 
-    sim = simulate(doc, SimSettings(feedback=feedback, time_scale=time_scale))
+    fb = cast(Literal["none", "pd"], feedback)
+    sim = simulate(doc, SimSettings(feedback=fb, time_scale=time_scale))
     print(sim_report(sim))
     if output:
         write_json(output, {"passed": sim.passed, "checks": sim.checks,

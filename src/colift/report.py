@@ -43,14 +43,15 @@ def _tradeoff_png(sc: Scenario) -> tuple[bytes, list[Any]]:
     import matplotlib.pyplot as plt
 
     pts = tradeoff(sc, TRADEOFF_LIMITS)
-    finite = [p for p in pts if math.isfinite(p.internal_force) and p.traversal_time]
+    finite = [(p.internal_force, p.traversal_time) for p in pts
+              if math.isfinite(p.internal_force) and p.traversal_time is not None]
     fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
-    ax.plot([p.internal_force for p in finite], [p.traversal_time for p in finite], "o-",
+    ax.plot([f for f, _ in finite], [T for _, T in finite], "o-",
             color="#1f77b4", lw=2, label="optimal, internal-force limit")
-    inf = [p for p in pts if not math.isfinite(p.internal_force) and p.traversal_time]
+    inf = [p.traversal_time for p in pts
+           if not math.isfinite(p.internal_force) and p.traversal_time is not None]
     if inf:
-        ax.axhline(inf[0].traversal_time, color="#2ca02c", ls="--",
-                   label=f"no limit: {inf[0].traversal_time:.4f} s")
+        ax.axhline(inf[0], color="#2ca02c", ls="--", label=f"no limit: {inf[0]:.4f} s")
     ax.set_xlabel("internal_force limit [N] (|fx|, |fy| of each robot's internal wrench)")
     ax.set_ylabel("traversal time T [s]")
     ax.set_title("How hard may the grippers squeeze? Time against internal-force limit")

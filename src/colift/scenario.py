@@ -266,6 +266,7 @@ def _robot(raw: Any, name: str) -> Robot:
 def _path(raw: Any) -> PanelPath:
     t = _table(raw, "path")
     kind = t.get("kind")
+    pts: tuple[tuple[float, ...], ...]
     if kind == "line":
         _check_keys(t, "path", {"kind", "start", "end"}, {"kind", "start", "end"})
         pts = (_vector(t["start"], "path.start", 3), _vector(t["end"], "path.end", 3))

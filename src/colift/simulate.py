@@ -231,7 +231,7 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
     force_dev = float(np.abs(Fi_sim[..., :2] - Fi_plan[..., :2]).max())
     moment_dev = float(np.abs(Fi_sim[..., 2] - Fi_plan[..., 2]).max())
     thr = Thresholds.for_feedback(st.feedback)
-    checks = {
+    checks: dict[str, dict[str, Any]] = {
         "panel_position_error_mm": {"value": float(pos_err.max()), "limit": thr.position_mm,
                                     "ok": bool(pos_err.max() <= thr.position_mm)},
         "panel_angle_error_deg": {"value": float(ang_err.max()), "limit": thr.angle_deg,
