@@ -1,0 +1,95 @@
+"""Random bad input never escapes as a traceback: exit 0, 1 or 2, one line on error."""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+
+import pytest
+from conftest import paper_dict
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from colift.cli import main
+from colift.scenario import scenario_from_dict, scenario_to_toml
+
+BAD_VALUES = st.one_of(
+    st.none(), st.booleans(), st.text(max_size=5),
+    st.floats(allow_nan=True, allow_infinity=True), st.integers(-5, 5),
+    st.lists(st.floats(allow_nan=True, allow_infinity=True, width=32), max_size=4),
+    st.dictionaries(st.text(max_size=3), st.integers(), max_size=2),
+)
+
+
+def _paths(d, prefix=()):
+    if isinstance(d, dict):
+        for k, v in d.items():
+            yield prefix + (k,)
+            yield from _paths(v, prefix + (k,))
+    elif isinstance(d, list):
+        for i, v in enumerate(d):
+            yield prefix + (i,)
+            yield from _paths(v, prefix + (i,))
+
+
+PATHS = list(_paths(paper_dict()))
+
+
+def _set(d, path, value):
+    node = d
+    for p in path[:-1]:
+        node = node[p]
+    node[path[-1]] = value
+
+
+@given(path=st.sampled_from(PATHS), value=BAD_VALUES)
+@settings(max_examples=150)
+def test_mutated_scenarios_fail_cleanly(path, value):
+    from colift import ColiftError
+
+    d = copy.deepcopy(paper_dict())
+    _set(d, path, value)
+    try:
+        scenario_from_dict(d)
+    except ColiftError as exc:
+        msg = str(exc)
+        assert "\n" not in msg and msg
+
+
+@pytest.mark.parametrize("text", ["", "[[robots]]\n", "name = 1\n", "\x00\x01",
+                                  "[object]\nmass = 'heavy'\n", "grid = 5\n"])
+def test_garbage_files_exit_2(tmp_path, capsys, text):
+    p = tmp_path / "g.toml"
+    p.write_text(text)
+    out = tmp_path / "o.json"
+    assert main(["plan", str(p), "--output", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("colift: error:") and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+@given(mass=st.floats(1.0, 300.0), lim=st.floats(20.0, 900.0), dy=st.floats(-1.5, 2.5))
+@settings(max_examples=25)
+def test_physical_extremes_give_an_exit_code_not_a_crash(tmp_path_factory, mass, lim, dy):
+    d = paper_dict()
+    d["grid"] = {"points": 31}
+    d["object"]["mass"] = mass
+    d["robots"][1]["torque_limits"][1] = lim
+    d["path"]["end"][1] = 1.2 + dy
+    try:
+        text = scenario_to_toml(scenario_from_dict(d))
+    except Exception:  # noqa: BLE001 - scenario_from_dict must accept these physical values
+        pytest.fail("valid numbers rejected")
+    p = tmp_path_factory.mktemp("x") / "s.toml"
+    p.write_text(text)
+    out = p.with_suffix(".json")
+    code = main(["plan", str(p), "--strategy", "optimal", "--output", str(out)])
+    assert code in (0, 1, 2)
+    if code in (0, 1):
+        doc = json.loads(out.read_text())
+        assert doc["status"] == ("ok" if code == 0 else "infeasible")
+        if code == 0:
+            assert math.isfinite(doc["traversal_time"])
+    else:
+        assert not out.exists()
