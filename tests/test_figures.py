@@ -64,6 +64,18 @@ def test_cli_plot_writes_png_and_svg(tmp_path, docs):
         assert (out / f"{stem}.svg").read_text().lstrip().startswith("<?xml")
 
 
+def test_cli_plot_and_animate_bad_paths(tmp_path, docs, capsys):
+    src = tmp_path / "none.json"
+    src.write_text(json.dumps(docs["none"]))
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    assert main(["plot", str(src), "--out", str(blocker / "sub")]) == 2
+    assert main(["animate", str(src), "--out", str(tmp_path / "no" / "m.gif")]) == 2
+    assert main(["plot", str(tmp_path / "missing.json"), "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 3 and all(line.startswith("colift: error:") for line in err)
+
+
 def test_cli_animate_real_time(tmp_path, docs):
     src = tmp_path / "opt.json"
     src.write_text(json.dumps(docs["optimal"]))

@@ -263,10 +263,15 @@ def figures_for(doc: dict[str, Any]) -> dict[str, Figure]:
 
 def write_figures(doc: dict[str, Any], out_dir: str | Path, prefix: str = "") -> list[Path]:
     """Save every figure as PNG and SVG in ``out_dir``; returns the paths written."""
+    from .errors import ResultFileError
     from .result_io import atomic_write_bytes
 
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ResultFileError(f"out: cannot create directory {str(out)!r}: {exc.strerror}"
+                              ) from None
     paths = []
     for stem, fig in figures_for(doc).items():
         for ext in ("png", "svg"):
