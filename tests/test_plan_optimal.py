@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from conftest import random_plans
@@ -171,3 +173,29 @@ def test_all_limits_enforced_and_none_only_checks(paper):
     # `none` carries its pseudo-inverse share: grasp force exceeds 400 N at its peak?
     assert r_none.limit_checks["grasp_force"]["peak"] == pytest.approx(
         float(np.abs(r_none.wrenches[:, :, :2]).max()))
+
+
+@given(seed=st.integers(0, 10_000), limit=st.sampled_from([10.0, 80.0, 300.0]))
+@settings(max_examples=6)
+def test_pruned_rows_give_the_same_profile(seed, limit):
+    """The envelope pruning used for wide rows changes nothing in the reachability."""
+    from colift.constraints import eliminate_eta, prune
+    from colift.topp import reachability
+
+    out = random_plans(seed, (), points=81, internal_force=limit)
+    assume(out is not None)
+    sc, pb, _ = out
+    sc = sc.with_limits(internal_moment=limit, grasp_force=4 * limit + 200.0)
+    rows = eliminate_eta(_cvx_box(dataclasses.replace(pb, scenario=sc)))
+    iv = x_interval(rows, 1e4)
+    full = reachability(rows, pb.s, x_cap=1e4, interval=iv)
+    small = prune(rows, iv)
+    assert small.m < rows.m
+    pruned = reachability(small, pb.s, x_cap=1e4, interval=iv)
+    assert full.status == pruned.status
+    if full.status == "ok":
+        assert np.allclose(full.x, pruned.x, rtol=1e-9, atol=1e-12)
+        assert np.allclose(full.u, pruned.u, rtol=1e-9, atol=1e-9)
+    lo1, hi1 = x_interval(small, 1e4)
+    ok = iv[0] <= iv[1]
+    assert np.allclose(hi1[ok], iv[1][ok], rtol=1e-9)

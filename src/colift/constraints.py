@@ -31,6 +31,7 @@ __all__ = [
     "eliminate_eta",
     "fix_eta",
     "limit_boxes",
+    "prune",
     "torque_box",
     "x_interval",
 ]
@@ -243,31 +244,120 @@ def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
     box = dedup(box)
     N, m, k = box.D.shape
     subsets = np.array(list(combinations(range(m), k + 1)))  # (S, k+1)
-    nu = np.empty((N, subsets.shape[0], k + 1))
-    scale = np.linalg.norm(box.D, axis=(1, 2))[:, None, None] ** k + 1e-300
+    S = subsets.shape[0]
+    scale = np.linalg.norm(box.D, axis=(1, 2)) ** k + 1e-300
+    signed = np.stack([box.A, box.Bx, box.C, box.mid0, box.mid1], axis=2)  # (N, m, 5)
+    radius = np.stack([box.rad0, box.rad1], axis=2)  # (N, m, 2)
+    cs = np.empty((N, S, 5))
+    cr = np.empty((N, S, 2))
+    srange = np.arange(S)[:, None]
     for lo in range(0, N, chunk):
         sl = slice(lo, lo + chunk)
         DT = box.D[sl][:, subsets, :]  # (n, S, k+1, k)
+        nu = np.empty(DT.shape[:3])
         for col in range(k + 1):
             keep = [j for j in range(k + 1) if j != col]
-            nu[sl, :, col] = (-1.0) ** col * _det(DT[:, :, keep, :])
-    norm = np.linalg.norm(nu, axis=2, keepdims=True)
-    good = norm > 1e-9 * scale
-    nu = np.where(good, nu / np.where(good, norm, 1.0), 0.0)
-    nu_abs = np.abs(nu)
-
-    def comb(arr: np.ndarray, weights: np.ndarray) -> np.ndarray:
-        return np.einsum("nst,nst->ns", weights, arr[:, subsets])
-
-    rows = _box_to_rows(
-        comb(box.A, nu), comb(box.Bx, nu), comb(box.C, nu), comb(box.mid0, nu),
-        comb(box.mid1, nu), comb(box.rad0, nu_abs), comb(box.rad1, nu_abs),
-    )
+            nu[:, :, col] = (-1.0) ** col * _det(DT[:, :, keep, :])
+        norm = np.linalg.norm(nu, axis=2, keepdims=True)
+        good = norm > 1e-9 * scale[sl, None, None]
+        nu = np.where(good, nu / np.where(good, norm, 1.0), 0.0)
+        # combine the rows of each subset by one batched product with a (S × m) weight
+        # matrix: signed weights for the values and the centre, |weights| for the radius
+        Wt = np.zeros((DT.shape[0], S, m))
+        Wt[:, srange, subsets] = nu
+        cs[sl] = Wt @ signed[sl]
+        cr[sl] = np.abs(Wt) @ radius[sl]
+    rows = _box_to_rows(cs[..., 0], cs[..., 1], cs[..., 2], cs[..., 3], cs[..., 4],
+                        cr[..., 0], cr[..., 1])
     if not np.any(box.rad1):
         return rows
     # a radius that shrinks with x (friction) empties the box where it turns negative
     nonneg = Rows(gu=np.zeros((N, m)), gx=-box.rad1, g0=-box.rad0)
     return Rows.stack(rows, nonneg)
+
+
+def _envelope(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray,
+              upper: bool) -> np.ndarray:
+    """Which lines ``p + q x`` form the max (``upper``) or min envelope on ``[a, b]``.
+
+    A walk along ``x``, vectorised over the grid: start with the extreme line at ``a``,
+    then repeatedly jump to the line that overtakes the current one first. Returns a
+    mask of the lines met, shape like ``p``.
+    """
+    sign = 1.0 if upper else -1.0
+    P, Q = sign * p, sign * q  # work on the max of (P, Q)
+    N, L = P.shape
+    keep = np.zeros((N, L), dtype=bool)
+    if L == 0:
+        return keep
+    rows = np.arange(N)
+    with np.errstate(invalid="ignore"):
+        val = P + Q * a[:, None]
+    val = np.where(np.isnan(val), -np.inf, val)
+    best = val.max(axis=1, keepdims=True)
+    tie = val >= best - 1e-12 * (1.0 + np.abs(best))
+    cur = np.argmax(np.where(tie, Q, -np.inf), axis=1)
+    live = np.isfinite(best[:, 0])
+    keep[rows[live], cur[live]] = True
+    x = a.copy()
+    for _ in range(L):
+        qc = Q[rows, cur][:, None]
+        pc = P[rows, cur][:, None]
+        steeper = (Q > qc) & np.isfinite(P)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cross = np.where(steeper, (pc - P) / (Q - qc), np.inf)
+        cross = np.where(cross < x[:, None], x[:, None], cross)  # already above: now
+        nxt_x = cross.min(axis=1)
+        go = live & (nxt_x <= b) & np.isfinite(nxt_x)
+        if not go.any():
+            break
+        at = cross <= nxt_x[:, None] + 1e-12 * (1.0 + np.abs(nxt_x[:, None]))
+        nxt = np.argmax(np.where(at, Q, -np.inf), axis=1)
+        keep[rows[go], nxt[go]] = True
+        cur = np.where(go, nxt, cur)
+        x = np.where(go, nxt_x, x)
+        live = go
+    return keep
+
+
+def prune(rows: Rows, interval: tuple[np.ndarray, np.ndarray]) -> Rows:
+    """Only the rows that can bind for ``x`` in ``interval`` (and no zero-inertia rows).
+
+    A lower bound on ``s̈`` matters only where it is the highest one, an upper bound only
+    where it is the lowest; every other row is implied there. The reachability analysis
+    works inside ``[xmin, xmax]`` (which already accounts for the zero-inertia rows), so
+    it gives the same result on the pruned rows, at the cost of the envelope rows only.
+    """
+    xmin, xmax = interval
+    ok = xmin <= xmax
+    span = np.maximum(np.abs(xmax), 1.0)
+    a = np.where(ok, np.maximum(xmin - 1e-9 * span, 0.0), 0.0)
+    b = np.where(ok, xmax + 1e-9 * span, 0.0)
+    lp, lq, up, uq, _, _ = _lines(rows)
+    kl = _envelope(lp, lq, a, b, upper=True) | ~ok[:, None]
+    ku = _envelope(up, uq, a, b, upper=False) | ~ok[:, None]
+    wl = max(int(kl.sum(axis=1).max(initial=0)), 0)
+    wu = max(int(ku.sum(axis=1).max(initial=0)), 0)
+
+    def pack(mask: np.ndarray, p: np.ndarray, q: np.ndarray, width: int, lower: bool
+             ) -> tuple[np.ndarray, np.ndarray]:
+        order = np.argsort(~mask, axis=1, kind="stable")[:, :width]
+        m = np.take_along_axis(mask, order, axis=1)
+        pp = np.take_along_axis(p, order, axis=1)
+        qq = np.take_along_axis(q, order, axis=1)
+        fill = -np.inf if lower else np.inf
+        return np.where(m & np.isfinite(pp), pp, fill), np.where(m, qq, 0.0)
+
+    lp2, lq2 = pack(kl, lp, lq, wl, True)
+    up2, uq2 = pack(ku, up, uq, wu, False)
+    # back to one-sided rows: u >= lp + lq x  <=>  -u + lq x + lp <= 0, and so on;
+    # inactive entries become the harmless row 0 <= 1
+    def rows_of(p: np.ndarray, q: np.ndarray, sgn: float) -> Rows:
+        act = np.isfinite(p)
+        return Rows(gu=np.where(act, sgn, 0.0), gx=np.where(act, -sgn * q, 0.0),
+                    g0=np.where(act, -sgn * p, -1.0))
+
+    return Rows.stack(rows_of(lp2, lq2, -1.0), rows_of(up2, uq2, 1.0))
 
 
 def _lines(rows: Rows) -> tuple[np.ndarray, ...]:

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
-    "TERMS",
     "RuleTable",
+    "TERMS",
     "centroid",
     "infer",
     "memberships",

@@ -8,7 +8,15 @@ from typing import Any
 
 import numpy as np
 
-from .constraints import BoxRows, Rows, eliminate_eta, fix_eta, torque_box, x_interval
+from .constraints import (
+    BoxRows,
+    Rows,
+    eliminate_eta,
+    fix_eta,
+    prune,
+    torque_box,
+    x_interval,
+)
 from .dynamics import inverse_dynamics
 from .errors import InfeasibleProblemError
 from .problem import Problem, build_problem
@@ -20,6 +28,8 @@ __all__ = ["PlanResult", "check_holdable", "mvc_of", "plan", "recompute_torques"
 
 #: a joint whose |τ|/U reaches this along the plan is reported as binding
 BINDING = 1.0 - 1e-6
+#: stage rows beyond this many are pruned to the envelope before the reachability pass
+PRUNE_ABOVE = 64
 
 
 @dataclass(frozen=True)
@@ -186,7 +196,9 @@ def plan(sc: Scenario, strategy: str | Strategy = "none", *,
     timings["mvc"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    prof: Profile = reachability(rows, pb.s, x_start=sc.planner.start_speed ** 2,
+    # many rows (optimal with [limits]): keep only those that can bind in [xmin, xmax]
+    stage = prune(rows, interval) if rows.m > PRUNE_ABOVE else rows
+    prof: Profile = reachability(stage, pb.s, x_start=sc.planner.start_speed ** 2,
                                  x_end=sc.planner.end_speed ** 2, x_cap=cap * cap,
                                  interval=interval)
     timings["topp"] = time.perf_counter() - t0

@@ -24,7 +24,7 @@ from .path import sample_path
 from .result_io import scenario_of
 from .scenario import Scenario
 
-__all__ = ["SimSettings", "SimResult", "Thresholds", "build_mjcf", "simulate"]
+__all__ = ["SimResult", "SimSettings", "Thresholds", "build_mjcf", "simulate"]
 
 
 @dataclass(frozen=True)
