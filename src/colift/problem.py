@@ -72,10 +72,6 @@ class Problem:
     def has_friction(self) -> bool:
         return bool(np.any(self.r != 0.0))
 
-    def share(self, i: int) -> slice:
-        """Columns of robot ``i`` in the stacked wrench vector ``F``."""
-        return slice(3 * i, 3 * i + 3)
-
 
 def build_problem(sc: Scenario) -> Problem:
     """Kinematics (eqs. 1–12), dynamics (13–14) and grasp map (15–20) on the grid.

@@ -70,9 +70,6 @@ class Limits:
     grasp_force: float = math.inf
     grasp_moment: float = math.inf
 
-    def any(self) -> bool:
-        return any(math.isfinite(v) for v in self.as_dict().values())
-
     def as_dict(self) -> dict[str, float]:
         return {
             "internal_force": self.internal_force,
