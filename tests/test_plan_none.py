@@ -117,7 +117,8 @@ def test_uncontrollable_start_is_infeasible_not_a_crash(paper):
     assert res.s_fail == 0.0
     assert res.traversal_time is None
     assert "start speed" in res.message
-    assert np.isfinite(res.sdot).all()
+    for arr in (res.sdot, res.sddot, res.t, res.mvc_common, res.torques, res.eta):
+        assert np.isfinite(arr).all()
 
 
 def test_weak_shoulder_is_infeasible_with_location(paper):

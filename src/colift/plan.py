@@ -222,7 +222,7 @@ def plan(sc: Scenario, strategy: str | Strategy = "none", *,
         torques = np.zeros((n, N, 3))
         F = np.zeros((N, 3 * n))
         F_int = np.zeros((N, 3 * n))
-        t = np.full(N, np.nan)
+        t = np.zeros(N)  # no motion: never NaN (traversal_time is None)
         T = None
     # per-robot MVCs under the internal wrench the plan uses
     eta_r = strat.plan_eta(pb)
