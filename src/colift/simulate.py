@@ -185,42 +185,51 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
     grasp = np.array([r.grasp for r in sc.robots])
 
     steps = int(math.ceil(T / st.timestep))
-    rec: dict[str, list[Any]] = {k: [] for k in (
-        "t", "s_ref", "panel", "panel_ref", "tau_req", "F_sim", "F_int_sim", "F_int_plan")}
+    times = np.minimum(np.arange(steps + 1) * st.timestep, T)
+
+    def at_times(series: np.ndarray) -> np.ndarray:
+        """A per-robot (n, N, 3) plan series interpolated at every step, (steps+1, n, 3)."""
+        flat = series.transpose(1, 0, 2).reshape(series.shape[1], -1)  # (N, n·3)
+        out = np.column_stack([np.interp(times, t_plan, col) for col in flat.T])
+        return out.reshape(times.size, *series.shape[::2])
+
+    tau_ff = at_times(tau_plan)
+    if st.feedback == "pd":
+        q_ref = at_times(q_plan)
+        v_ref = at_times(dq_plan) * np.interp(times, t_plan, sdot)[:, None, None]
+    rec_idx = np.flatnonzero((np.arange(steps + 1) % st.record_every == 0)
+                             | (np.arange(steps + 1) == steps))
+    rec: dict[str, list[Any]] = {k: [] for k in ("panel", "tau_req", "F_sim", "F_int_sim")}
     max_req = 0.0
     sat_steps = 0
+    recording = set(rec_idx.tolist())
     for step in range(steps + 1):
-        t = min(step * st.timestep, T)
-        tau = np.stack([[np.interp(t, t_plan, tau_plan[i, :, k]) for k in range(3)]
-                        for i in range(len(names))])
+        tau = tau_ff[step].copy()
         if st.feedback == "pd":
-            sd_t = np.interp(t, t_plan, sdot)
             for i in range(len(names)):
-                qr = np.array([np.interp(t, t_plan, q_plan[i, :, k]) for k in range(3)])
-                vr = np.array([np.interp(t, t_plan, dq_plan[i, :, k]) for k in range(3)]) * sd_t
-                tau[i] += kp * (qr - data.qpos[jq[i]]) + kd * (vr - data.qvel[jv[i]])
+                tau[i] += (kp * (q_ref[step, i] - data.qpos[jq[i]])
+                           + kd * (v_ref[step, i] - data.qvel[jv[i]]))
         use = np.abs(tau) / U
         max_req = max(max_req, float(use.max()))
         sat_steps += int(np.any(use > 1.0 + 1e-9))
         data.ctrl[:] = tau.ravel()
-        if step % st.record_every == 0 or step == steps:
+        if step in recording:
             mujoco.mj_forward(model, data)  # constraint forces under this ctrl
-            s_ref = float(np.interp(t, t_plan, s_grid))
-            ref = sample_path(sc.path, np.array([s_ref])).X[0]
             pose = data.qpos[pq].copy()
             F = _weld_wrenches(model, data, weld_ids, pv, pose, grasp)
-            rec["t"].append(t)
-            rec["s_ref"].append(s_ref)
             rec["panel"].append(pose)
-            rec["panel_ref"].append(ref)
-            rec["tau_req"].append(tau.copy())
+            rec["tau_req"].append(tau)
             rec["F_sim"].append(F)
             rec["F_int_sim"].append(_internal_part(F, pose, grasp))
-            rec["F_int_plan"].append(np.stack(
-                [[np.interp(t, t_plan, F_int_plan[i, :, k]) for k in range(3)]
-                 for i in range(len(names))]))
         if step < steps:
             mujoco.mj_step(model, data)
+
+    t_rec = times[rec_idx]
+    s_ref = np.interp(t_rec, t_plan, s_grid)
+    rec["t"] = list(t_rec)
+    rec["s_ref"] = list(s_ref)
+    rec["panel_ref"] = list(sample_path(sc.path, s_ref).X)
+    rec["F_int_plan"] = list(at_times(F_int_plan)[rec_idx])
 
     panel = np.array(rec["panel"])
     ref = np.array(rec["panel_ref"])
