@@ -64,16 +64,32 @@ def test_cli_plot_writes_png_and_svg(tmp_path, docs):
         assert (out / f"{stem}.svg").read_text().lstrip().startswith("<?xml")
 
 
-def test_cli_plot_and_animate_bad_paths(tmp_path, docs, capsys):
+def test_cli_bad_output_paths_fail_before_any_work(tmp_path, docs, capsys, monkeypatch):
+    import colift.animate
+    import colift.report
+
+    def must_not_run(*args, **kwargs):
+        raise AssertionError("rendered before the output path was checked")
+
+    monkeypatch.setattr(colift.animate, "animation_gif", must_not_run)
+    monkeypatch.setattr(colift.report, "build_report", must_not_run)
     src = tmp_path / "none.json"
     src.write_text(json.dumps(docs["none"]))
     blocker = tmp_path / "file"
     blocker.write_text("x")
+    missing = tmp_path / "no" / "x"
     assert main(["plot", str(src), "--out", str(blocker / "sub")]) == 2
-    assert main(["animate", str(src), "--out", str(tmp_path / "no" / "m.gif")]) == 2
+    assert main(["animate", str(src), "--out", str(missing)]) == 2
+    assert main(["report", "paper", "--out", str(missing)]) == 2
+    assert main(["report", "paper", "--out", str(tmp_path)]) == 2  # a directory
     assert main(["plot", str(tmp_path / "missing.json"), "--out", str(tmp_path)]) == 2
+    assert main(["tradeoff", "paper", "--output", str(missing)]) == 2
+    assert main(["compare", "paper", "--output", str(missing)]) == 2
+    assert main(["simulate", str(src), "--output", str(missing)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 3 and all(line.startswith("colift: error:") for line in err)
+    assert len(err) == 8 and all(line.startswith("colift: error:") for line in err), err
+    assert sum("does not exist" in line for line in err) == 5
+    assert set(tmp_path.iterdir()) == {src, blocker}  # nothing half-written
 
 
 def test_cli_animate_real_time(tmp_path, docs):

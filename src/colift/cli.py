@@ -19,7 +19,13 @@ import numpy as np
 from .analysis import compare, fmt_limit, mvc_area, tradeoff
 from .errors import ColiftError
 from .plan import PlanResult, plan
-from .result_io import atomic_write_text, read_result, result_to_dict, write_json
+from .result_io import (
+    atomic_write_text,
+    check_writable,
+    read_result,
+    result_to_dict,
+    write_json,
+)
 from .scenario import Scenario, load_scenario, scenario_to_toml
 from .strategies import strategy_names
 
@@ -352,12 +358,25 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _check_destinations(args: argparse.Namespace) -> None:
+    """Reject an unwritable output path before planning or rendering anything."""
+    output = getattr(args, "output", None)
+    if output:
+        if args.command == "tradeoff":  # a base name: BASE.csv and BASE.json
+            check_writable(f"{output}.csv", "--output")
+        else:
+            check_writable(output, "--output")
+    if args.command in ("animate", "report"):
+        check_writable(args.out, "--out")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit status (0 ok, 1 plan failed, 2 bad input)."""
     try:
         args = build_parser().parse_args(argv)
         logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                             format="colift: %(message)s")
+        _check_destinations(args)
         func: Callable[[argparse.Namespace], int] = args.func
         return func(args)
     except ColiftError as exc:

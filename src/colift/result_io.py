@@ -18,6 +18,7 @@ from .scenario import Scenario, scenario_from_dict, scenario_to_toml
 __all__ = [
     "atomic_write_bytes",
     "atomic_write_text",
+    "check_writable",
     "read_result",
     "result_to_dict",
     "scenario_of",
@@ -96,6 +97,24 @@ def _umask_mode() -> int:
 def atomic_write_text(path: str | Path, text: str) -> None:
     """Write ``text`` (UTF-8) to ``path`` via a temporary file and a rename."""
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def check_writable(path: str | Path, field: str = "output") -> None:
+    """Fail early, before any long computation, if ``path`` cannot be written.
+
+    The parent directory must exist and be writable, and ``path`` must not be a
+    directory. The final write is still atomic (:func:`atomic_write_bytes`).
+    """
+    path = Path(path)
+    parent = path.parent
+    if path.is_dir():
+        raise ResultFileError(f"{field}: {str(path)!r} is a directory")
+    if not parent.is_dir():
+        raise ResultFileError(f"{field}: cannot write {str(path)!r}: "
+                              f"directory {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ResultFileError(f"{field}: cannot write {str(path)!r}: "
+                              f"directory {str(parent)!r} is not writable")
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
