@@ -97,6 +97,12 @@ def test_viscous_friction_is_conservative(paper):
     assert res.torque_use().max() <= 1 + 1e-6
     base = plan(paper.with_grid(301), "none")
     assert res.traversal_time > base.traversal_time
+    # each robot's own MVC: lowered by its friction, never capped by the other robot's
+    for name, mvc in res.mvc_robots.items():
+        assert np.all(mvc <= base.mvc_robots[name] + 1e-9)
+        assert np.all(mvc >= res.mvc_common - 1e-9)
+    faster = max(res.mvc_robots, key=lambda n: res.mvc_robots[n].mean())
+    assert res.mvc_robots[faster].mean() > 1.5 * res.mvc_common.mean()
 
 
 def test_start_and_end_speed(paper):

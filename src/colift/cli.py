@@ -81,7 +81,13 @@ def summary(res: PlanResult) -> str:
         lines.append(f"  MVC capped      at {ncap} points (nothing bounds ṡ there; "
                      f"cap {sc.planner.mvc_cap:g} 1/s)")
     if res.ok:
-        lines.append(f"  binding joints  {', '.join(res.binding_joints()) or '(none)'}")
+        binding = ", ".join(res.binding_joints())
+        if not binding:  # e.g. conservative friction leaves a little slack everywhere
+            use = res.torque_use().max(axis=1)
+            i, j = np.unravel_index(int(np.argmax(use)), use.shape)
+            binding = (f"(none at the limit; peak {100 * use[i, j]:.2f} % at "
+                       f"{sc.robots[i].name}.joint{j + 1})")
+        lines.append(f"  binding joints  {binding}")
         sw = ", ".join(f"{p.kind}@{p.s:.3f}" for p in res.switching) or "(none)"
         lines.append(f"  switching       {sw}")
         broken = [k for k, v in res.limit_checks.items()

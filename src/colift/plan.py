@@ -24,7 +24,7 @@ from .scenario import Scenario
 from .strategies import Strategy, get_strategy
 from .topp import Profile, SwitchingPoint, reachability, switching_points, traversal_times
 
-__all__ = ["PlanResult", "check_holdable", "mvc_of", "plan", "recompute_torques"]
+__all__ = ["PlanResult", "check_holdable", "mvc_of", "plan", "recompute_torques", "robot_mvcs"]
 
 #: a joint whose |τ|/U reaches this along the plan is reported as binding
 BINDING = 1.0 - 1e-6
@@ -89,6 +89,34 @@ def mvc_of(rows: Rows, cap: float) -> tuple[np.ndarray, np.ndarray]:
     capped = xmax >= cap * cap
     mvc = np.sqrt(np.clip(xmax, 0.0, cap * cap))
     return np.where(xmin > xmax, 0.0, mvc), capped
+
+
+def robot_mvcs(pb: Problem, eta: np.ndarray | None, cap: float,
+               common: np.ndarray | None = None) -> np.ndarray:
+    """Each robot's own MVC under the internal wrench ``B η`` (eq. 24), (n, N) [1/s].
+
+    Only robot ``i``'s joint rows count. With viscous friction they are linearised
+    conservatively (:func:`~colift.constraints.torque_box`) at that robot's own
+    frictionless MVC², so a robot's curve is not capped by the other robot's. Each
+    linearisation is exact only at its own point, so where ``common`` (the planner's
+    common MVC, itself a conservative bound that all rows satisfy) is larger, it is
+    used: both are speeds at which the robot's true rows are feasible.
+    """
+    box0 = torque_box(pb)
+    out = []
+    for i in range(len(pb.scenario.robots)):
+        cols = slice(3 * i, 3 * i + 3)
+        mvc, _ = mvc_of(fix_eta(box0.select(cols), eta), cap)
+        if pb.has_friction:
+            X = np.maximum(mvc * mvc, 1e-12)
+            z = np.zeros((pb.N, 1))
+            rows = Rows.stack(fix_eta(torque_box(pb, X).select(cols), eta),
+                              Rows(gu=z, gx=z + 1.0, g0=-X[:, None]))
+            mvc, _ = mvc_of(rows, cap)
+            if common is not None:
+                mvc = np.maximum(mvc, common)
+        out.append(mvc)
+    return np.array(out)
 
 
 def check_holdable(pb: Problem, box: BoxRows) -> None:
@@ -225,16 +253,13 @@ def plan(sc: Scenario, strategy: str | Strategy = "none", *,
         t = np.zeros(N)  # no motion: never NaN (traversal_time is None)
         T = None
     # per-robot MVCs under the internal wrench the plan uses
+    # per-robot MVCs under the internal wrench the plan uses; the common MVC is a
+    # feasible speed for each robot's rows only when η is fixed in advance
     eta_r = strat.plan_eta(pb)
-    if eta_r is None:
-        eta_r = eta
-    mvc_robots = {}
-    for i, rob in enumerate(sc.robots):
-        sub = box.select(slice(3 * i, 3 * i + 3))
-        r_rows = fix_eta(sub, eta_r)
-        if extra_rows:
-            r_rows = Rows.stack(r_rows, *extra_rows)
-        mvc_robots[rob.name] = mvc_of(r_rows, cap)[0]
+    common_r = mvc_common if eta_r is not None else None
+    mvc_robots = dict(zip([rob.name for rob in sc.robots],
+                          robot_mvcs(pb, eta if eta_r is None else eta_r, cap, common_r),
+                          strict=True))
     checks = _limit_checks(pb, F, F_int, strat.enforces_limits) if prof.status == "ok" else {}
     timings["evaluate"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_start

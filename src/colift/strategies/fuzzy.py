@@ -14,9 +14,10 @@ paper leaves open is a named parameter of :class:`FuzzyParams`. Static holdabili
 (design.md §5) is enforced by scaling ζ back towards 0 wherever it would leave less
 than ``hold_margin`` of any torque limit free at rest.
 
-The iteration evaluates the per-robot MVCs without viscous friction; the "before"
-curves reported (``mvc_before``) are those of the ``none`` plan and the "after" curves
-those of the fuzzy plan, both with the planner's conservative friction treatment.
+Every per-robot MVC, in the iteration and in the output, is
+:func:`colift.plan.robot_mvcs`: with viscous friction, each robot's rows are
+linearised at its own frictionless MVC (the planner's conservative treatment). The
+"before" curves (``mvc_before``) are those of the ``none`` plan.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from ..constraints import BoxRows, Rows, fix_eta, x_interval
+from ..constraints import BoxRows, Rows, fix_eta
 from ..errors import StrategyError
 from ..fuzzy import infer
 from ..fuzzy_rules import ZETA1_STATIC, ZETA1_VELOCITY, ZETA7_STATIC, ZETA7_VELOCITY
@@ -75,21 +76,9 @@ class FuzzyStrategy(Strategy):
         self._out: dict[str, Any] = {}
         self._eta: np.ndarray | None = None
 
-    # -- helpers ---------------------------------------------------------------------
-    @staticmethod
-    def _robot_mvcs(box: BoxRows, eta: np.ndarray | None, cap: float) -> np.ndarray:
-        """Each robot's MVC under ``eta`` (step 7, eq. 24), (n, N)."""
-        n = box.A.shape[1] // 3
-        out = []
-        for i in range(n):
-            xmin, xmax = x_interval(fix_eta(box.select(slice(3 * i, 3 * i + 3)), eta),
-                                    cap * cap)
-            out.append(np.where(xmin > xmax, 0.0, np.sqrt(np.clip(xmax, 0.0, None))))
-        return np.array(out)
-
     def prepare(self, pb: Problem) -> None:
         from ..constraints import torque_box
-        from ..plan import plan
+        from ..plan import plan, robot_mvcs
 
         sc = pb.scenario
         p = self.params = self._given or sc.fuzzy
@@ -102,8 +91,8 @@ class FuzzyStrategy(Strategy):
         ref = plan(sc, "none", problem=pb)
         common0 = ref.mvc_common
         T_none = ref.traversal_time
-        box = torque_box(pb)
-        mvc0 = self._robot_mvcs(box, None, cap)
+        box = torque_box(pb)  # frictionless, for the holdability at rest
+        mvc0 = robot_mvcs(pb, None, cap)
 
         g = np.asarray(sc.robots[0].grasp) - np.asarray(sc.robots[1].grasp)
         pos_scale = p.position_scale or float(np.hypot(*g))
@@ -144,10 +133,10 @@ class FuzzyStrategy(Strategy):
             lam = np.where(active, lam_new, lam)
             eta = np.einsum("nij,ni->nj", B, zeta)
             iters += active
-            mvc = self._robot_mvcs(box, eta, cap)
+            mvc = robot_mvcs(pb, eta, cap)
             e = np.where(active, mvc[0] - mvc[1], e)
             done |= np.abs(e) <= p.tol * e_scale
-        mvc = self._robot_mvcs(box, eta, cap)
+        mvc = robot_mvcs(pb, eta, cap)
         e_after = mvc[0] - mvc[1]
         self._eta = eta
         self._out = {
