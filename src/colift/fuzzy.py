@@ -90,22 +90,18 @@ def _exact_centroid(strength: np.ndarray) -> np.ndarray:
     ``{0, 1, ½, s_j, 1 − s_j, s_{j+1}, 1 − s_{j+1}}``.
     """
     N = strength.shape[0]
-    area = np.zeros(N)
-    moment = np.zeros(N)
-    for j in range(4):
-        a = strength[:, j : j + 1]
-        b = strength[:, j + 1 : j + 2]
-        half = np.full((N, 1), 0.5)
-        tb = np.concatenate([np.zeros((N, 1)), np.ones((N, 1)), half, a, 1 - a, b, 1 - b],
-                            axis=1)
-        tb = np.sort(np.clip(tb, 0.0, 1.0), axis=1)
-        y = np.maximum(np.minimum(a, 1 - tb), np.minimum(b, tb))
-        z = CENTRES[j] + HALF_WIDTH * tb
-        dz = np.diff(z, axis=1)
-        y0, y1 = y[:, :-1], y[:, 1:]
-        area += np.sum(0.5 * (y0 + y1) * dz, axis=1)
-        moment += np.sum(dz * (z[:, :-1] * (2 * y0 + y1) + z[:, 1:] * (y0 + 2 * y1)) / 6.0,
-                         axis=1)
+    a = strength[:, :4, None]  # (N, 4, 1): the falling term of each cell
+    b = strength[:, 1:, None]  # the rising term
+    fixed = np.broadcast_to(np.array([0.0, 1.0, 0.5]), (N, 4, 3))
+    tb = np.sort(np.clip(np.concatenate([fixed, a, 1 - a, b, 1 - b], axis=2), 0.0, 1.0),
+                 axis=2)  # (N, 4, 7)
+    y = np.maximum(np.minimum(a, 1 - tb), np.minimum(b, tb))
+    z = CENTRES[None, :4, None] + HALF_WIDTH * tb
+    dz = np.diff(z, axis=2)
+    y0, y1 = y[..., :-1], y[..., 1:]
+    area = np.sum(0.5 * (y0 + y1) * dz, axis=(1, 2))
+    moment = np.sum(dz * (z[..., :-1] * (2 * y0 + y1) + z[..., 1:] * (y0 + 2 * y1)),
+                    axis=(1, 2)) / 6.0
     return np.where(area > 0, moment / np.where(area > 0, area, 1.0), 0.0)
 
 
@@ -114,10 +110,9 @@ def rule_strengths(rules: RuleTable, row_value: np.ndarray, col_value: np.ndarra
     """Activation of each output term, (N, 5): max over its rules of min of inputs."""
     mu_r = memberships(row_value)  # (N, 5)
     mu_c = memberships(col_value)
-    fire = np.minimum(mu_r[:, :, None], mu_c[:, None, :])  # (N, 5, 5): AND = min
-    idx = rules.indices()
-    return np.stack([np.max(np.where(idx == o, fire, 0.0), axis=(1, 2)) for o in range(5)],
-                    axis=1)
+    fire = np.minimum(mu_r[:, :, None], mu_c[:, None, :]).reshape(-1, 1, 25)  # AND = min
+    onehot = rules.indices().reshape(1, 25) == np.arange(5)[:, None]  # (5, 25)
+    return np.max(np.where(onehot, fire, 0.0), axis=2)  # OR of the rules of each term
 
 
 def infer(rules: RuleTable, row_value: np.ndarray, col_value: np.ndarray,
