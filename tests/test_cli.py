@@ -125,3 +125,50 @@ def test_infeasible_plan_writes_status_and_exits_1(tmp_path, capsys):
     assert doc["status"] == "infeasible" and doc["s_fail"] == 0.0
     assert doc["traversal_time"] is None
     assert "infeasible" in capsys.readouterr().out
+
+
+def test_compare_table_and_json(tmp_path, capsys):
+    import numpy as np
+
+    from colift import load_scenario, plan
+    from colift.analysis import mvc_area
+
+    out = tmp_path / "table.json"
+    assert main(["compare", "paper", "--grid", "201", "--output", str(out)]) == 0
+    text = capsys.readouterr().out
+    rows = {r["strategy"]: r for r in json.loads(out.read_text())["rows"]}
+    assert list(rows) == ["none", "optimal", "fuzzy"]
+    sc = load_scenario("paper").with_grid(201)
+    for name, row in rows.items():
+        res = plan(sc, name)
+        assert row["traversal_time"] == pytest.approx(res.traversal_time, rel=1e-12)
+        assert row["speedup"] == pytest.approx(rows["none"]["traversal_time"]
+                                               / res.traversal_time)
+        assert row["mvc_area"] == pytest.approx(mvc_area(res.s, res.mvc_common))
+        left, right = res.mvc_robots.values()
+        assert row["mean_abs_e"] == pytest.approx(np.mean(np.abs(left - right)))
+        assert row["peak_internal_force"] == pytest.approx(
+            np.abs(res.internal[:, :, :2]).max(), abs=1e-9)
+        assert row["peak_torque_use"] == pytest.approx(100 * res.torque_use().max())
+        if name == "fuzzy":  # no friction on paper: the same |e| the fuzzy loop reports
+            assert row["mean_abs_e"] == pytest.approx(res.extras["mean_abs_e_after"])
+    assert rows["none"]["peak_internal_force"] == 0.0
+    slower = [n for n, r in rows.items() if r["speedup"] < 1]
+    for n in rows:
+        assert (f"note: {n!r} is SLOWER than 'none'" in text) == (n in slower)
+
+
+def test_tradeoff_writes_csv_and_json(tmp_path, capsys):
+    base = tmp_path / "t"
+    assert main(["tradeoff", "paper", "--grid", "101", "--internal-force", "0,50,inf",
+                 "--output", str(base)]) == 0
+    lines = (tmp_path / "t.csv").read_text().strip().splitlines()
+    doc = json.loads((tmp_path / "t.json").read_text())
+    assert len(lines) == 4 and len(doc["points"]) == 3
+    times = [p["traversal_time"] for p in doc["points"]]
+    assert times[0] >= times[1] >= times[2]
+    assert times[0] > times[2]  # a squeeze limit of 0 N costs time on paper
+    text = capsys.readouterr().out
+    assert all(f"{T:.4f}" in text for T in times)
+    csv_times = [float(line.split(",")[2]) for line in lines[1:]]
+    assert csv_times == times

@@ -15,12 +15,27 @@ from .problem import build_problem
 from .scenario import Scenario
 from .strategies import strategy_names
 
-__all__ = ["CompareRow", "TradeoffPoint", "compare", "compare_row", "mvc_area", "tradeoff"]
+__all__ = [
+    "CompareRow",
+    "TradeoffPoint",
+    "compare",
+    "compare_row",
+    "mean_abs_e",
+    "mvc_area",
+    "tradeoff",
+]
 
 
 def mvc_area(s: np.ndarray, mvc: np.ndarray) -> float:
     """``∫ MVC ds`` by the trapezoid rule [1/s]."""
     return float(np.sum(0.5 * (mvc[1:] + mvc[:-1]) * np.diff(s)))
+
+
+def mean_abs_e(res: PlanResult) -> float:
+    """Mean over ``s`` of the spread of the per-robot MVCs [1/s]: ``|e| = |ṡ₁max − ṡ₂max|``
+    for two robots (the quantity the fuzzy method drives towards zero)."""
+    mvc = np.array(list(res.mvc_robots.values()))
+    return float(np.mean(mvc.max(axis=0) - mvc.min(axis=0)))
 
 
 @dataclass(frozen=True)
@@ -32,6 +47,7 @@ class CompareRow:
     traversal_time: float | None
     speedup: float | None  # T_none / T
     mvc_area: float
+    mean_abs_e: float  # [1/s] mean |ṡ₁max − ṡ₂max| of the per-robot MVCs the plan reports
     peak_internal_force: float  # [N], max |fx|, |fy| over robots
     peak_internal_moment: float  # [N·m]
     peak_torque_use: float  # [%] of the limit
@@ -45,6 +61,7 @@ def compare_row(res: PlanResult, t_none: float | None, compute_time: float) -> C
     return CompareRow(
         strategy=res.strategy, status=res.status, traversal_time=T, speedup=speedup,
         mvc_area=mvc_area(res.s, res.mvc_common),
+        mean_abs_e=mean_abs_e(res),
         peak_internal_force=float(np.abs(res.internal[:, :, :2]).max()) if res.ok else 0.0,
         peak_internal_moment=float(np.abs(res.internal[:, :, 2]).max()) if res.ok else 0.0,
         peak_torque_use=100.0 * float(res.torque_use().max()) if res.ok else 0.0,

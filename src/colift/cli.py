@@ -206,7 +206,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     sc = _load(args.scenario, args.grid)
     rows, _ = compare(sc)
     head = (f"{'strategy':<9} {'status':<10} {'T [s]':>8} {'speed-up':>8} {'MVC area':>9} "
-            f"{'int F [N]':>10} {'int n [N·m]':>11} {'torque %':>8} {'time [ms]':>9}")
+            f"{'mean |e|':>8} {'int F [N]':>10} {'int n [N·m]':>11} {'torque %':>8} "
+            f"{'time [ms]':>9}")
     print(f"colift compare: scenario {sc.name!r}, {sc.grid_points} grid points")
     print(head)
     print("-" * len(head))
@@ -214,8 +215,9 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         T = f"{r.traversal_time:.4f}" if r.traversal_time is not None else "-"
         sp = f"{r.speedup:.3f}x" if r.speedup is not None else "-"
         print(f"{r.strategy:<9} {r.status:<10} {T:>8} {sp:>8} {r.mvc_area:>9.3f} "
-              f"{r.peak_internal_force:>10.1f} {r.peak_internal_moment:>11.1f} "
-              f"{r.peak_torque_use:>8.1f} {r.compute_time * 1e3:>9.1f}")
+              f"{r.mean_abs_e:>8.3f} {r.peak_internal_force:>10.1f} "
+              f"{r.peak_internal_moment:>11.1f} {r.peak_torque_use:>8.1f} "
+              f"{r.compute_time * 1e3:>9.1f}")
     for r in rows:
         if r.speedup is not None and r.speedup < 1.0:
             print(f"note: {r.strategy!r} is SLOWER than 'none' on this scenario "
