@@ -10,7 +10,6 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 
 from .errors import ColiftError  # noqa: E402
 from .kinematics import forward_kinematics  # noqa: E402
@@ -54,14 +53,15 @@ def animation_gif(doc: dict[str, Any], fps: float = 25.0, hold: float = 0.5) -> 
     ax.set_ylabel("y [m] (altitude)")
     ax.grid(alpha=0.3)
     ax.plot(X[:, 0], X[:, 1], color="#999999", ls="--", lw=1, label="panel COM path")
-    arms = [ax.plot([], [], "-o", color=ROBOT_COLORS[i], lw=4, ms=5, label=n)[0]
-            for i, n in enumerate(names)]
+    arms = [ax.plot([], [], "-o", color=ROBOT_COLORS[i], lw=4, ms=5, label=n,
+                    animated=True)[0] for i, n in enumerate(names)]
     for i, r in enumerate(sc.robots):
         ax.plot(*r.base, "s", color=ROBOT_COLORS[i], ms=10)
-    panel, = ax.plot([], [], color="#444444", lw=7, solid_capstyle="butt", label="panel")
-    com, = ax.plot([], [], "x", color="black", ms=8)
+    panel, = ax.plot([], [], color="#444444", lw=7, solid_capstyle="butt", label="panel",
+                     animated=True)
+    com, = ax.plot([], [], "x", color="black", ms=8, animated=True)
     clock = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=11,
-                    family="monospace")
+                    family="monospace", animated=True)
     ax.set_title(f"{doc['scenario']!r}, strategy {doc['strategy']!r}, "
                  f"T = {T:.3f} s (real time)")
     ax.legend(loc="lower right", fontsize=8)
@@ -81,14 +81,31 @@ def animation_gif(doc: dict[str, Any], fps: float = 25.0, hold: float = 0.5) -> 
         clock.set_text(f"t = {frames[k]:6.3f} s\ns = {sk:6.3f}")
         return [*arms, panel, com, clock]
 
-    anim = FuncAnimation(fig, draw, frames=len(frames), blit=False)
-    import tempfile
-    from pathlib import Path
+    # blitting: the static scene is rendered once, each frame redraws only the moving
+    # artists on a copy of it (the same pixels as a full redraw, many times faster)
+    import io
 
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "motion.gif"
-        # PillowWriter only uses fps for the frame delay (1000/fps ms): a float is fine
-        anim.save(path, writer=PillowWriter(fps=1.0 / d))  # type: ignore[arg-type]
-        data = path.read_bytes()
+    from PIL import Image
+
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)  # type: ignore[attr-defined]
+    images = []
+    for k in range(len(frames)):
+        canvas.restore_region(background)  # type: ignore[attr-defined]
+        for artist in draw(k):
+            ax.draw_artist(artist)
+        rgba = np.asarray(canvas.buffer_rgba())  # type: ignore[attr-defined]
+        images.append(Image.fromarray(rgba[..., :3].copy()))
     plt.close(fig)
-    return data
+    # one palette for the whole clip (from the first and last frames, which between
+    # them show every colour), mapped without dithering: no flicker, and fast
+    strip = Image.new("RGB", (images[0].width, 2 * images[0].height))
+    strip.paste(images[0], (0, 0))
+    strip.paste(images[-1], (0, images[0].height))
+    palette = strip.quantize(colors=255, method=Image.Quantize.MEDIANCUT)
+    frames_p = [im.quantize(palette=palette, dither=Image.Dither.NONE) for im in images]
+    buf = io.BytesIO()
+    frames_p[0].save(buf, format="GIF", save_all=True, append_images=frames_p[1:],
+                     duration=round(1000 * d), loop=0)
+    return buf.getvalue()
