@@ -145,3 +145,15 @@ def test_report_in_headless_chromium(tmp_path):
     alts = [a for a, _, _ in images]
     assert "trade-off curve" in alts and "fuzzy animation" in alts
     assert Image.open(io.BytesIO(shot.read_bytes())).size[0] == 1280
+
+
+def test_core_does_not_import_matplotlib():
+    import subprocess
+    import sys
+
+    code = ("import sys, colift, colift.plan, colift.analysis, colift.simulate, colift.cli, "
+            "colift.result_io; colift.plan(colift.load_scenario('paper').with_grid(51)); "
+            "print('matplotlib' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env={**os.environ, "MPLBACKEND": "Agg"})
+    assert out.stdout.strip() == "False"
