@@ -199,3 +199,19 @@ def test_pruned_rows_give_the_same_profile(seed, limit):
     lo1, hi1 = x_interval(small, 1e4)
     ok = iv[0] <= iv[1]
     assert np.allclose(hi1[ok], iv[1][ok], rtol=1e-9)
+
+
+@pytest.mark.parametrize("strategy", ["optimal", "fuzzy"])
+def test_strategies_with_viscous_friction_respect_the_limits(strategy):
+    """asym has viscous friction: the conservative rows keep the true torques in bounds."""
+    from colift import load_scenario
+
+    sc = load_scenario("asym").with_grid(301)
+    assert any(any(f > 0 for f in r.friction) for r in sc.robots)
+    res = plan(sc, strategy)
+    none = plan(sc, "none")
+    assert res.status == "ok"
+    assert res.torque_use().max() <= 1 + 1e-6  # recomputed with the true r·ṡ term
+    assert res.torque_use().max() > 0.99  # and the plan still uses the torque it has
+    if strategy == "optimal":
+        assert res.traversal_time <= none.traversal_time * (1 + 1e-9)

@@ -16,7 +16,7 @@ from colift.simulate import SimSettings, build_mjcf, simulate
 from colift.strategies import strategy_names
 
 
-@pytest.fixture(scope="module", params=["paper", "curve"])
+@pytest.fixture(scope="module", params=["paper", "curve", "asym"])  # asym: friction
 def scenario(request):
     return load_scenario(request.param).with_grid(501)
 
