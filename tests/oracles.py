@@ -71,3 +71,22 @@ def verscheure_time(box, s: np.ndarray, x_start: float = 0.0, x_end: float = 0.0
     if prob.status not in ("optimal", "optimal_inaccurate"):
         return None
     return float(prob.value)
+
+
+def mvc_lp(box, i: int, x_cap: float = 1e4) -> tuple[float, np.ndarray]:
+    """Largest ``ṡ²`` over ``(s̈, η)`` at grid point ``i`` by scipy's HiGHS, and its η.
+
+    Variables ``(u, x, η)``: maximise ``x`` subject to ``lo ≤ A u + Bx x + C + D η ≤ hi``
+    (frictionless boxes: constant bounds).
+    """
+    from scipy.optimize import linprog
+
+    k = box.D.shape[2]
+    M = np.hstack([box.A[i][:, None], box.Bx[i][:, None], box.D[i]])
+    lo, hi = box.mid0[i] - box.rad0[i], box.mid0[i] + box.rad0[i]
+    c = np.zeros(2 + k)
+    c[1] = -1.0
+    res = linprog(c, A_ub=np.vstack([M, -M]), b_ub=np.concatenate([hi - box.C[i], box.C[i] - lo]),
+                  bounds=[(None, None), (0, x_cap)] + [(None, None)] * k, method="highs")
+    assert res.status == 0, res.message
+    return float(res.x[1]), res.x[2:]

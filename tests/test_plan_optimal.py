@@ -9,7 +9,7 @@ import pytest
 from conftest import random_plans
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-from oracles import verscheure_time
+from oracles import mvc_lp, verscheure_time
 
 from colift import plan
 from colift.analysis import tradeoff
@@ -84,24 +84,11 @@ def test_min_norm_eta_keeps_time_and_beats_a_vertex_choice(opt_plan, paper_probl
 
 def test_mvc_is_the_lp_with_eta_free(paper_problem):
     """The projected MVC equals max ṡ² over (s̈, η) by an independent LP (scipy HiGHS)."""
-    from scipy.optimize import linprog
-
     box = torque_box(paper_problem)
     rows = OptimalStrategy().stage_rows(paper_problem, box)
     _, xmax = x_interval(rows, 1e4)
     for i in range(0, paper_problem.N, 100):
-        k = box.D.shape[2]
-        # variables (u, x, η): maximise x s.t. lo <= A u + Bx x + C + D η <= hi
-        M = np.hstack([box.A[i][:, None], box.Bx[i][:, None], box.D[i]])
-        lo, hi = box.bounds(np.zeros(paper_problem.N))
-        A_ub = np.vstack([M, -M])
-        b_ub = np.concatenate([hi[i] - box.C[i], box.C[i] - lo[i]])
-        c = np.zeros(2 + k)
-        c[1] = -1.0
-        res = linprog(c, A_ub=A_ub, b_ub=b_ub,
-                      bounds=[(None, None), (0, 1e4)] + [(None, None)] * k, method="highs")
-        assert res.status == 0
-        assert xmax[i] == pytest.approx(res.x[1], rel=1e-6, abs=1e-9)
+        assert xmax[i] == pytest.approx(mvc_lp(box, i)[0], rel=1e-6, abs=1e-9)
 
 
 def _cvx_box(pb):

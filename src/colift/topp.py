@@ -220,7 +220,8 @@ def _reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: flo
     K_hi = nan.copy()
     if not (xmin_l[-1] - _tol(x_end) <= x_end <= xmax_l[-1] + _tol(x_end)):
         return fail(f"end speed ṡ={np.sqrt(x_end):.6g} is not admissible at s=1 "
-                    f"(MVC there is {np.sqrt(xmax_l[-1]):.6g})", N - 1, K_lo, K_hi)
+                    f"(admissible ṡ there is [{np.sqrt(max(xmin_l[-1], 0.0)):.6g}, "
+                    f"{np.sqrt(xmax_l[-1]):.6g}])", N - 1, K_lo, K_hi)
     K_lo[-1] = K_hi[-1] = x_end
     klo, khi = x_end, x_end
     for i in range(N - 2, -1, -1):
