@@ -150,6 +150,9 @@ def test_compare_table_and_json(tmp_path, capsys):
         assert row["peak_internal_force"] == pytest.approx(
             np.abs(res.internal[:, :, :2]).max(), abs=1e-9)
         assert row["peak_torque_use"] == pytest.approx(100 * res.torque_use().max())
+        assert row["peak_mvc_use"] == pytest.approx(100 * np.max(res.sdot / res.mvc_common))
+        touches = any(p.kind == "mvc_touch" for p in res.switching)
+        assert (row["peak_mvc_use"] > 99.99) == touches
         if name == "fuzzy":  # no friction on paper: the same |e| the fuzzy loop reports
             assert row["mean_abs_e"] == pytest.approx(res.extras["mean_abs_e_after"])
     assert rows["none"]["peak_internal_force"] == 0.0

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from colift.fuzzy import TERMS, infer, memberships, output_universe
-from colift.fuzzy_rules import FIG8
+from colift.fuzzy_rules import FIG8, TABLES, VERTICAL
 
 # The issue's transcription of Fig. 8, compared cell by cell with colift's data.
 EXPECTED = {
@@ -29,6 +29,21 @@ def test_fig8_tables_cell_by_cell(name):
     for r in range(5):
         for c in range(5):
             assert table[r][c] == rows[r][c], (name, TERMS[r], TERMS[c])
+
+
+def test_vertical_variant_tables_are_what_the_readme_states():
+    """colift's ζ2/ζ8 tables: static follows e alone, velocity is the clipped diagonal
+    PD table, both negated (ζ2 < 0 for e > 0); ζ8 is ζ2 with every term negated."""
+    idx = {t: k - 2 for k, t in enumerate(TERMS)}
+    s2, v2 = VERTICAL["zeta2_static"].table, VERTICAL["zeta2_velocity"].table
+    s8, v8 = VERTICAL["zeta8_static"].table, VERTICAL["zeta8_velocity"].table
+    for r in range(5):
+        for c in range(5):
+            assert idx[s2[r][c]] == -(r - 2)
+            assert idx[v2[r][c]] == -int(np.clip((r - 2) + (c - 2), -2, 2))
+            assert idx[s8[r][c]] == -idx[s2[r][c]] and idx[v8[r][c]] == -idx[v2[r][c]]
+    assert set(TABLES) == {1, 2, 7, 8}
+    assert TABLES[1][0] is FIG8["zeta1_static"] and TABLES[7][1] is FIG8["zeta7_velocity"]
 
 
 def test_memberships_partition_and_saturate():
@@ -70,15 +85,18 @@ def _skfuzzy_system(table, z):
     return ctrl.ControlSystemSimulation(ctrl.ControlSystem(rules))
 
 
-@pytest.mark.parametrize("name", sorted(FIG8))
+ENGINE_TABLES = {**FIG8, **{k: VERTICAL[k] for k in ("zeta2_static", "zeta2_velocity")}}
+
+
+@pytest.mark.parametrize("name", sorted(ENGINE_TABLES))
 def test_engine_matches_scikit_fuzzy(name):
     # scikit-fuzzy integrates samples (adding the clip points); a 20001-point universe
     # makes its remaining discretisation error ~1e-9, below the 1e-6 tolerance
-    sim = _skfuzzy_system(FIG8[name].table, output_universe(20001))
+    sim = _skfuzzy_system(ENGINE_TABLES[name].table, output_universe(20001))
     rng = np.random.default_rng(7)
     r_in = rng.uniform(-1.3, 1.3, 40)
     c_in = rng.uniform(-1.3, 1.3, 40)
-    ours = infer(FIG8[name], r_in, c_in)
+    ours = infer(ENGINE_TABLES[name], r_in, c_in)
     for i in range(40):
         sim.input["row"] = float(np.clip(r_in[i], -1, 1))  # saturation, as colift does
         sim.input["col"] = float(np.clip(c_in[i], -1, 1))

@@ -110,3 +110,32 @@ def test_fuzzy_never_faster_than_optimal(seed):
     r = out[2]
     assert r["optimal"].status == "ok"
     assert r["optimal"].traversal_time <= r["fuzzy"].traversal_time * (1 + 1e-9)
+
+
+def test_vertical_variant_is_labelled_and_holdable(paper):
+    """The ζ2/ζ8 variant drives only f1y/f2y, says it is colift's, stays holdable,
+    and (like the faithful method) is never faster than the optimum."""
+    import dataclasses
+
+    import matplotlib.pyplot as plt
+
+    from colift.plot import figures_for
+    from colift.result_io import result_to_dict
+
+    sc = paper.with_grid(201)
+    pb = build_problem(sc)
+    res = plan(sc, FuzzyStrategy(dataclasses.replace(sc.fuzzy, elements=(2, 8))), problem=pb)
+    assert res.status == "ok"
+    x = res.extras
+    assert x["variant"].startswith("vertical") and "not the paper's" in x["variant"]
+    zeta = np.asarray(x["zeta"])
+    assert np.all(zeta[:, [0, 2, 3, 5]] == 0) and np.abs(zeta[:, [1, 4]]).max() > 0
+    assert x["mean_abs_e_after"] < x["mean_abs_e_before"]  # it does lower |e| on paper
+    box = torque_box(pb)
+    rest = np.abs(box.value(np.zeros(pb.N), np.zeros(pb.N), res.eta)) / box.rad0
+    assert rest.max() <= 1.0 + 1e-9
+    assert plan(sc, "optimal", problem=pb).traversal_time <= res.traversal_time
+    figs = figures_for(result_to_dict(res))
+    assert "fuzzy_rules_vertical" in figs
+    for fig in figs.values():
+        plt.close(fig)

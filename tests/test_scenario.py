@@ -102,8 +102,10 @@ def test_embedded_scenarios_load(name):
 def test_fuzzy_table_is_validated():
     with pytest.raises(ScenarioError, match="fuzzy.accumulate"):
         scenario_from_dict(variant(**{"fuzzy.accumulate": "mean"}))
-    with pytest.raises(ScenarioError, match="fuzzy.elements"):
-        scenario_from_dict(variant(**{"fuzzy.elements": [1, 2]}))
+    for bad in ([1, 3], [7, 7], [], 1):
+        with pytest.raises(ScenarioError, match="fuzzy.elements"):
+            scenario_from_dict(variant(**{"fuzzy.elements": bad}))
+    assert scenario_from_dict(variant(**{"fuzzy.elements": [2, 8]})).fuzzy.elements == (2, 8)
     with pytest.raises(ScenarioError, match="fuzzy.colour"):
         scenario_from_dict(variant(**{"fuzzy.colour": 1}))
     sc = scenario_from_dict(variant(**{"fuzzy.max_iter": 5, "fuzzy.zeta_scale": 50.0}))

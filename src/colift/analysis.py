@@ -22,6 +22,7 @@ __all__ = [
     "compare_row",
     "mean_abs_e",
     "mvc_area",
+    "peak_mvc_use",
     "tradeoff",
 ]
 
@@ -38,6 +39,16 @@ def mean_abs_e(res: PlanResult) -> float:
     return float(np.mean(mvc.max(axis=0) - mvc.min(axis=0)))
 
 
+def peak_mvc_use(res: PlanResult) -> float:
+    """``max_s ṡ / MVC`` [%]: below 100 the profile never reaches the common MVC, so
+    raising the MVC alone cannot shorten it (the motion is bounded by s̈ alone)."""
+    if not res.ok:
+        return 0.0
+    mvc = res.mvc_common
+    ratio = np.divide(res.sdot, mvc, out=np.zeros_like(mvc), where=mvc > 0)
+    return 100.0 * float(ratio.max())
+
+
 @dataclass(frozen=True)
 class CompareRow:
     """One strategy's line in ``colift compare``."""
@@ -48,6 +59,7 @@ class CompareRow:
     speedup: float | None  # T_none / T
     mvc_area: float
     mean_abs_e: float  # [1/s] mean |ṡ₁max − ṡ₂max| of the per-robot MVCs the plan reports
+    peak_mvc_use: float  # [%] max over s of ṡ / common MVC: 100 where the profile touches it
     peak_internal_force: float  # [N], max |fx|, |fy| over robots
     peak_internal_moment: float  # [N·m]
     peak_torque_use: float  # [%] of the limit
@@ -62,6 +74,7 @@ def compare_row(res: PlanResult, t_none: float | None, compute_time: float) -> C
         strategy=res.strategy, status=res.status, traversal_time=T, speedup=speedup,
         mvc_area=mvc_area(res.s, res.mvc_common),
         mean_abs_e=mean_abs_e(res),
+        peak_mvc_use=peak_mvc_use(res),
         peak_internal_force=float(np.abs(res.internal[:, :, :2]).max()) if res.ok else 0.0,
         peak_internal_moment=float(np.abs(res.internal[:, :, 2]).max()) if res.ok else 0.0,
         peak_torque_use=100.0 * float(res.torque_use().max()) if res.ok else 0.0,

@@ -123,9 +123,12 @@ def _fuzzy_lines(res: PlanResult) -> list[str]:
         verdict = "SLOWER than" if res.traversal_time > T0 else "faster than"
         out.append(f"  fuzzy vs none   {res.traversal_time:.4f} s vs {T0:.4f} s: "
                    f"{verdict} the pseudo-inverse split")
+    driven = " and ".join(f"ζ{el}" for el in x["zeta_elements_driven"])
     if capped:
         out.append("  note            the rules did not equalise the two MVCs (|e| above the "
-                   "tolerance) with ζ1 and ζ7 alone")
+                   f"tolerance) with {driven} alone")
+    if x.get("variant", "paper") != "paper":
+        out.append(f"  variant         {x['variant']}")
     return out
 
 
@@ -206,7 +209,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     sc = _load(args.scenario, args.grid)
     rows, _ = compare(sc)
     head = (f"{'strategy':<9} {'status':<10} {'T [s]':>8} {'speed-up':>8} {'MVC area':>9} "
-            f"{'mean |e|':>8} {'int F [N]':>10} {'int n [N·m]':>11} {'torque %':>8} "
+            f"{'mean |e|':>8} {'ṡ/MVC %':>7} {'int F [N]':>10} {'int n [N·m]':>11} {'torque %':>8} "
             f"{'time [ms]':>9}")
     print(f"colift compare: scenario {sc.name!r}, {sc.grid_points} grid points")
     print(head)
@@ -215,7 +218,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         T = f"{r.traversal_time:.4f}" if r.traversal_time is not None else "-"
         sp = f"{r.speedup:.3f}x" if r.speedup is not None else "-"
         print(f"{r.strategy:<9} {r.status:<10} {T:>8} {sp:>8} {r.mvc_area:>9.3f} "
-              f"{r.mean_abs_e:>8.3f} {r.peak_internal_force:>10.1f} "
+              f"{r.mean_abs_e:>8.3f} {r.peak_mvc_use:>7.1f} {r.peak_internal_force:>10.1f} "
               f"{r.peak_internal_moment:>11.1f} {r.peak_torque_use:>8.1f} "
               f"{r.compute_time * 1e3:>9.1f}")
     for r in rows:

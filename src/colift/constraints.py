@@ -419,8 +419,8 @@ def _gap(lp: np.ndarray, lq: np.ndarray, up: np.ndarray, uq: np.ndarray, x: np.n
     return np.where(np.isnan(phi), np.inf, phi), su - sl
 
 
-def x_interval(rows: Rows, x_cap: float = 1e12, max_iter: int = 200
-               ) -> tuple[np.ndarray, np.ndarray]:
+def x_interval(rows: Rows, x_cap: float = 1e12, max_iter: int = 200, *,
+               lower: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """The exact set of admissible ``x = ṡ² ≥ 0`` at each grid point (eq. 24).
 
     ``x`` is admissible when some ``u`` satisfies every row, i.e. when
@@ -431,7 +431,9 @@ def x_interval(rows: Rows, x_cap: float = 1e12, max_iter: int = 200
     is the LP's optimal vertex. Vectorised over the grid.
 
     Returns ``(xmin, xmax)``, shape (N,), with ``xmax = x_cap`` where nothing below the
-    cap bounds ``ṡ²``, and ``xmin > xmax`` where no speed is admissible.
+    cap bounds ``ṡ²``, and ``xmin > xmax`` where no speed is admissible. With
+    ``lower=False`` only the upper end is solved (half the work, for MVCs): ``xmin`` is
+    then just the bound of the zero-inertia rows, and emptiness is still detected.
     """
     lp, lq, up, uq, zx, z0 = _lines(rows)
     N = lp.shape[0]
@@ -459,7 +461,7 @@ def x_interval(rows: Rows, x_cap: float = 1e12, max_iter: int = 200
         return np.where(dead, np.nan, x)
 
     xmax = newton(hi0, -1.0)
-    xmin = newton(lo0, +1.0)
+    xmin = newton(lo0, +1.0) if lower else lo0
     empty = np.isnan(xmax) | np.isnan(xmin) | (lo0 > hi0)
     xmax = np.where(empty, 0.0, xmax)
     xmin = np.where(empty, np.inf, xmin)

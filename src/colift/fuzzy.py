@@ -14,6 +14,7 @@ One call evaluates every grid point at once: inputs of shape (N,) give (N,).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +24,7 @@ __all__ = [
     "TERMS",
     "centroid",
     "infer",
+    "infer_all",
     "memberships",
     "output_universe",
     "rule_strengths",
@@ -105,14 +107,35 @@ def _exact_centroid(strength: np.ndarray) -> np.ndarray:
     return np.where(area > 0, moment / np.where(area > 0, area, 1.0), 0.0)
 
 
+def _fire(row_value: np.ndarray, col_value: np.ndarray) -> np.ndarray:
+    """Firing strength of all 25 rules (AND = min), (N, 1, 25)."""
+    mu_r = memberships(row_value)  # (N, 5)
+    mu_c = memberships(col_value)
+    return np.minimum(mu_r[:, :, None], mu_c[:, None, :]).reshape(-1, 1, 25)
+
+
+def _onehot(rules: RuleTable) -> np.ndarray:
+    """Which of the 25 rules concludes each output term, (5, 25)."""
+    return rules.indices().reshape(1, 25) == np.arange(5)[:, None]
+
+
 def rule_strengths(rules: RuleTable, row_value: np.ndarray, col_value: np.ndarray
                    ) -> np.ndarray:
     """Activation of each output term, (N, 5): max over its rules of min of inputs."""
-    mu_r = memberships(row_value)  # (N, 5)
-    mu_c = memberships(col_value)
-    fire = np.minimum(mu_r[:, :, None], mu_c[:, None, :]).reshape(-1, 1, 25)  # AND = min
-    onehot = rules.indices().reshape(1, 25) == np.arange(5)[:, None]  # (5, 25)
-    return np.max(np.where(onehot, fire, 0.0), axis=2)  # OR of the rules of each term
+    return np.max(np.where(_onehot(rules), _fire(row_value, col_value), 0.0), axis=2)
+
+
+def infer_all(tables: Sequence[RuleTable], row_value: np.ndarray, col_value: np.ndarray
+              ) -> np.ndarray:
+    """:func:`infer` of several tables that share their inputs, (len(tables), N).
+
+    The memberships and rule firings are computed once, the centroids in one call.
+    """
+    fire = _fire(np.atleast_1d(row_value), np.atleast_1d(col_value))  # (N, 1, 25)
+    onehot = np.stack([_onehot(t) for t in tables])[:, None]  # (T, 1, 5, 25)
+    strength = np.max(np.where(onehot, fire[None], 0.0), axis=3)  # (T, N, 5)
+    T, N, _ = strength.shape
+    return _exact_centroid(strength.reshape(T * N, 5)).reshape(T, N)
 
 
 def infer(rules: RuleTable, row_value: np.ndarray, col_value: np.ndarray,
@@ -133,9 +156,9 @@ def infer(rules: RuleTable, row_value: np.ndarray, col_value: np.ndarray,
     np.ndarray
         The crisp, normalised output in ``[−1, 1]``, shape (N,).
     """
-    strength = rule_strengths(rules, np.atleast_1d(row_value), np.atleast_1d(col_value))
     if z is None:
-        return _exact_centroid(strength)
+        return infer_all([rules], row_value, col_value)[0]
+    strength = rule_strengths(rules, np.atleast_1d(row_value), np.atleast_1d(col_value))
     mu_out = memberships(z)  # (Z, 5)
     agg = np.max(np.minimum(strength[:, None, :], mu_out[None, :, :]), axis=2)  # (N, Z)
     return centroid(z, agg)

@@ -85,7 +85,7 @@ class PlanResult:
 
 def mvc_of(rows: Rows, cap: float) -> tuple[np.ndarray, np.ndarray]:
     """MVC ``ṡ_max(s)`` of some rows, capped at ``cap`` [1/s]; and where capped."""
-    xmin, xmax = x_interval(rows, cap * cap)
+    xmin, xmax = x_interval(rows, cap * cap, lower=False)
     capped = xmax >= cap * cap
     mvc = np.sqrt(np.clip(xmax, 0.0, cap * cap))
     return np.where(xmin > xmax, 0.0, mvc), capped

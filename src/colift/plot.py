@@ -18,8 +18,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from .fuzzy import TERMS, memberships  # noqa: E402
-from .fuzzy_rules import FIG8  # noqa: E402
+from .fuzzy import TERMS, RuleTable, memberships  # noqa: E402
+from .fuzzy_rules import FIG8, VERTICAL  # noqa: E402
 
 __all__ = ["ROBOT_COLORS", "figures_for", "write_figures"]
 
@@ -191,10 +191,11 @@ def fig_fuzzy(doc: dict[str, Any]) -> Figure:
     a1.grid(alpha=0.3)
     a1.legend(fontsize=8)
     zeta = np.asarray(data["zeta"])
-    labels = {1: ("ζ1 = f1x", 0), 7: ("ζ7 = f2x", 3)}
-    for k, el in enumerate(data["zeta_elements_driven"]):
-        lab, col = labels[el]
-        a2.plot(s, zeta[:, col], color=ROBOT_COLORS[k], lw=1.8, label=lab)
+    labels = {1: ("ζ1 = f1x", 0, 0, "-"), 7: ("ζ7 = f2x", 3, 1, "-"),
+              2: ("ζ2 = f1y", 1, 0, "--"), 8: ("ζ8 = f2y", 4, 1, "--")}
+    for el in data["zeta_elements_driven"]:
+        lab, col, robot, ls = labels[el]
+        a2.plot(s, zeta[:, col], color=ROBOT_COLORS[robot], ls=ls, lw=1.8, label=lab)
     a2.set_ylabel("ζ [N]")
     a2.set_xlabel("path parameter s [-]")
     a2.set_title("Fuzzy ζ along the path")
@@ -222,16 +223,17 @@ def fig_fuzzy_sets() -> Figure:
     return fig
 
 
-def fig_rules() -> Figure:
-    """The four rule tables of Fig. 8 as labelled grids."""
+def fig_rules(tables: dict[str, RuleTable] | None = None,
+              title: str = "Fuzzy rule tables of Fig. 8 (row AND column → output)"
+              ) -> Figure:
+    """Four rule tables (default: the paper's Fig. 8) as labelled grids."""
+    tables = FIG8 if tables is None else tables
     fig, axes = plt.subplots(2, 2, figsize=(9, 8.4), layout="constrained")
-    order = ("zeta1_static", "zeta1_velocity", "zeta7_static", "zeta7_velocity")
     val = {t: k for k, t in enumerate(TERMS)}
     from matplotlib.colors import ListedColormap
 
     cmap = ListedColormap([TERM_COLORS[t] for t in TERMS])
-    for ax, name in zip(axes.ravel(), order, strict=True):
-        tab = FIG8[name]
+    for ax, (name, tab) in zip(axes.ravel(), tables.items(), strict=True):
         grid = np.array([[val[c] for c in row] for row in tab.table])
         ax.imshow(grid, cmap=cmap, vmin=-0.5, vmax=4.5)
         for r in range(5):
@@ -244,7 +246,7 @@ def fig_rules() -> Figure:
         ax.set_xlabel(tab.col_input)
         ax.set_ylabel(tab.row_input)
         ax.set_title(f"{tab.output} ({name.split('_')[1]} rule)")
-    fig.suptitle("Fuzzy rule tables of Fig. 8 (row AND column → output)")
+    fig.suptitle(title)
     return fig
 
 
@@ -258,6 +260,10 @@ def figures_for(doc: dict[str, Any]) -> dict[str, Figure]:
         figs["fuzzy"] = fig_fuzzy(doc)
         figs["fuzzy_sets"] = fig_fuzzy_sets()
         figs["fuzzy_rules"] = fig_rules()
+        if any(el not in (1, 7) for el in doc["strategy_data"]["zeta_elements_driven"]):
+            figs["fuzzy_rules_vertical"] = fig_rules(
+                VERTICAL, "colift's vertical variant tables, not the paper's "
+                "(row AND column → output)")
     return figs
 
 

@@ -87,7 +87,8 @@ def build_report(sc: Scenario, fps: float = 20.0) -> str:
              f"</head><body><h1>colift report: scenario {html.escape(sc.name)!s}</h1>"]
     parts.append("<h2>Scenario</h2>" + _scenario_table(sc))
     head = ("<tr><th>strategy</th><th>status</th><th>T [s]</th><th>speed-up</th>"
-            "<th>MVC area [1/s]</th><th>mean |e| [1/s]</th><th>peak internal force [N]</th>"
+            "<th>MVC area [1/s]</th><th>mean |e| [1/s]</th><th>peak ṡ/MVC [%]</th>"
+            "<th>peak internal force [N]</th>"
             "<th>peak internal moment [N·m]</th><th>peak torque use [%]</th>"
             "<th>compute [ms]</th></tr>")
     body = ""
@@ -96,6 +97,7 @@ def build_report(sc: Scenario, fps: float = 20.0) -> str:
         sp = f"{r.speedup:.3f}×" if r.speedup else "–"
         body += (f"<tr><td>{r.strategy}</td><td>{r.status}</td><td>{T}</td><td>{sp}</td>"
                  f"<td>{r.mvc_area:.3f}</td><td>{r.mean_abs_e:.3f}</td>"
+                 f"<td>{r.peak_mvc_use:.1f}</td>"
                  f"<td>{r.peak_internal_force:.1f}</td>"
                  f"<td>{r.peak_internal_moment:.1f}</td><td>{r.peak_torque_use:.1f}</td>"
                  f"<td>{r.compute_time * 1e3:.1f}</td></tr>")
@@ -126,6 +128,7 @@ def build_report(sc: Scenario, fps: float = 20.0) -> str:
         "fuzzy": "Fuzzy: e(s) before and after, and ζ(s).",
         "fuzzy_sets": "The five fuzzy sets.",
         "fuzzy_rules": "The four rule tables of Fig. 8.",
+        "fuzzy_rules_vertical": "colift's vertical-variant tables (not the paper's).",
     }
     for name, res in results.items():
         doc = result_to_dict(res)

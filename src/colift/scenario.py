@@ -114,7 +114,9 @@ class FuzzyParams:
     max_iter
         Iteration cap of steps 7–12.
     elements
-        The ζ elements driven, in the paper's numbering (1 = f1x, 7 = f2x).
+        The ζ elements driven, in the paper's numbering: 1 = f1x and 7 = f2x with the
+        paper's Fig. 8 tables; 2 = f1y and 8 = f2y with colift's "vertical" variant
+        tables (:mod:`colift.fuzzy_rules`), not the paper's.
     hold_margin
         Fraction of each torque limit kept free at rest (design.md §5).
     """
@@ -317,9 +319,10 @@ def _fuzzy(raw: Any) -> FuzzyParams:
         kw["max_iter"] = _int(t["max_iter"], "fuzzy.max_iter", minimum=1)
     if "elements" in t:
         el = t["elements"]
-        if not isinstance(el, list) or not el or any(v not in (1, 7) for v in el):
-            raise ScenarioError("fuzzy.elements",
-                                f"must be a non-empty list drawn from [1, 7], got {el!r}")
+        if (not isinstance(el, list) or not el or len(set(el)) != len(el)
+                or any(v not in (1, 2, 7, 8) for v in el)):
+            raise ScenarioError("fuzzy.elements", "must be a non-empty list of distinct "
+                                f"elements drawn from [1, 7, 2, 8], got {el!r}")
         kw["elements"] = tuple(int(v) for v in el)
     return FuzzyParams(**kw)
 

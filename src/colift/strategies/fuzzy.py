@@ -29,8 +29,8 @@ import numpy as np
 
 from ..constraints import BoxRows, Rows, fix_eta
 from ..errors import StrategyError
-from ..fuzzy import infer
-from ..fuzzy_rules import ZETA1_STATIC, ZETA1_VELOCITY, ZETA7_STATIC, ZETA7_VELOCITY
+from ..fuzzy import infer_all
+from ..fuzzy_rules import TABLES
 from ..problem import Problem
 from ..scenario import FuzzyParams
 from .base import Strategy
@@ -40,7 +40,8 @@ __all__ = ["FuzzyParams", "FuzzyStrategy", "holdable_scale"]
 
 #: the paper's ζ numbering (spatial, 12 elements) → planar index (f1x, f1y, n1, f2x, f2y, n2)
 _PLANAR = {1: 0, 2: 1, 6: 2, 7: 3, 8: 4, 12: 5}
-_TABLES = {1: (ZETA1_STATIC, ZETA1_VELOCITY), 7: (ZETA7_STATIC, ZETA7_VELOCITY)}
+#: elements whose tables are the paper's (Fig. 8); the others are colift's variant
+PAPER_ELEMENTS = (1, 7)
 
 
 def holdable_scale(box: BoxRows, eta: np.ndarray, margin: float) -> np.ndarray:
@@ -84,9 +85,12 @@ class FuzzyStrategy(Strategy):
         p = self.params = self._given or sc.fuzzy
         cap = sc.planner.mvc_cap
         for el in p.elements:
-            if el not in _TABLES:
-                raise StrategyError(f"fuzzy.elements: the paper gives rule tables only for "
-                                    f"ζ1 and ζ7, got {el}")
+            if el not in TABLES:
+                raise StrategyError(f"fuzzy.elements: rule tables exist for ζ1, ζ7 (the "
+                                    f"paper's) and ζ2, ζ8 (colift's vertical variant), "
+                                    f"got {el}")
+        variant = ("paper" if set(p.elements) <= set(PAPER_ELEMENTS) else
+                   "vertical: colift's ζ2/ζ8 tables, not the paper's")
         # the reference: the `none` plan (its MVCs are the "before" curves, Fig. 3)
         ref = plan(sc, "none", problem=pb)
         common0 = ref.mvc_common
@@ -118,10 +122,11 @@ class FuzzyStrategy(Strategy):
             en = e / e_scale
             den = np.gradient(e, pb.s) / de_scale
             new = zeta.copy()
+            # rows: e, columns: position difference / rows: de/ds, columns: e
+            z_static = infer_all([TABLES[el][0] for el in p.elements], en, dp)
+            z_delta = infer_all([TABLES[el][1] for el in p.elements], den, en)
             for j, el in enumerate(p.elements):
-                static_t, vel_t = _TABLES[el]
-                z_s = infer(static_t, en, dp)  # rows: e, columns: position difference
-                dz = infer(vel_t, den, en)  # rows: de/ds, columns: e
+                z_s, dz = z_static[j], z_delta[j]
                 acc = vel_acc[:, j] + dz if p.accumulate == "sum" else dz
                 acc = np.clip(acc, -p.velocity_clip, p.velocity_clip)
                 vel_acc[:, j] = np.where(active, acc, vel_acc[:, j])
@@ -145,6 +150,7 @@ class FuzzyStrategy(Strategy):
                        "zeta_scale_used": z_scale},
             "zeta": zeta,
             "zeta_elements_driven": list(p.elements),
+            "variant": variant,
             "e_before": e_before,
             "e_after": e_after,
             "iterations": iters,
