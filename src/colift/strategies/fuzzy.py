@@ -141,8 +141,7 @@ class FuzzyStrategy(Strategy):
             mvc = robot_mvcs(pb, eta, cap)
             e = np.where(active, mvc[0] - mvc[1], e)
             done |= np.abs(e) <= p.tol * e_scale
-        mvc = robot_mvcs(pb, eta, cap)
-        e_after = mvc[0] - mvc[1]
+        e_after = e  # every point's e was last evaluated under its final η
         self._eta = eta
         self._out = {
             "params": {**dataclasses.asdict(p), "position_scale_used": pos_scale,
