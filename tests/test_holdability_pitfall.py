@@ -14,6 +14,7 @@ import pytest
 from oracles import mvc_lp
 
 from colift import plan
+from colift.cli import summary
 from colift.constraints import fix_eta, torque_box
 from colift.problem import build_problem
 from colift.strategies.base import Strategy
@@ -64,6 +65,9 @@ def test_holdable_but_nothing_more_crawls(greedy):
     bare = eta * holdable_scale(box, eta, 0.0)[:, None]  # holdable at rest, no margin
     res = plan(pb.scenario, FixedEta(bare), problem=pb)
     assert res.status == "ok" and res.traversal_time > 100 * T_none
+    assert any("nearly stops" in w for w in res.warnings)  # said plainly, not only as T
+    assert "WARNING         the profile nearly stops" in summary(res)
     roomy = eta * holdable_scale(box, eta, 0.1)[:, None]  # the fuzzy strategy's margin
     res = plan(pb.scenario, FixedEta(roomy), problem=pb)
     assert res.status == "ok" and T_none < res.traversal_time < 10 * T_none
+    assert res.warnings == ()

@@ -65,6 +65,7 @@ class CompareRow:
     peak_torque_use: float  # [%] of the limit
     compute_time: float  # [s]
     message: str
+    warnings: tuple[str, ...] = ()
 
 
 def compare_row(res: PlanResult, t_none: float | None, compute_time: float) -> CompareRow:
@@ -78,7 +79,7 @@ def compare_row(res: PlanResult, t_none: float | None, compute_time: float) -> C
         peak_internal_force=float(np.abs(res.internal[:, :, :2]).max()) if res.ok else 0.0,
         peak_internal_moment=float(np.abs(res.internal[:, :, 2]).max()) if res.ok else 0.0,
         peak_torque_use=100.0 * float(res.torque_use().max()) if res.ok else 0.0,
-        compute_time=compute_time, message=res.message,
+        compute_time=compute_time, message=res.message, warnings=res.warnings,
     )
 
 

@@ -72,6 +72,7 @@ def summary(res: PlanResult) -> str:
     lines = [f"colift plan: scenario {sc.name!r}, strategy {res.strategy!r}, "
              f"{res.s.shape[0]} grid points",
              f"  status          {res.status}" + ("" if res.ok else f" — {res.message}")]
+    lines.extend(f"  WARNING         {w}" for w in res.warnings)
     if res.ok:
         lines.append(f"  traversal time  {res.traversal_time:.4f} s")
     mv = "  ".join(f"{k} {v.mean():.3f}" for k, v in res.mvc_robots.items())
@@ -227,6 +228,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                   f"({r.traversal_time:.4f} s against {rows[0].traversal_time:.4f} s)")
         if r.status != "ok":
             print(f"note: {r.strategy!r} failed: {r.message}")
+        for w in r.warnings:
+            print(f"note: {r.strategy!r}: {w}")
     if args.output:
         write_json(args.output, {"scenario": sc.name, "grid": sc.grid_points,
                                  "rows": [dataclasses.asdict(r) for r in rows]})

@@ -64,6 +64,8 @@ class PlanResult:
     limit_checks: dict[str, dict[str, Any]]
     timings: dict[str, float]
     extras: dict[str, Any] = field(default_factory=dict)
+    #: plain-language warnings about a feasible plan (e.g. it nearly stops mid-path)
+    warnings: tuple[str, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -117,6 +119,22 @@ def robot_mvcs(pb: Problem, eta: np.ndarray | None, cap: float,
                 mvc = np.maximum(mvc, common)
         out.append(mvc)
     return np.array(out)
+
+
+#: an interior ṡ below this fraction of the peak ṡ is reported as "nearly stops"
+CRAWL = 1e-3
+
+
+def _crawl_warning(s: np.ndarray, x: np.ndarray) -> tuple[str, ...]:
+    """A warning for a feasible profile that (almost) comes to rest inside the path."""
+    sd = np.sqrt(np.maximum(x, 0.0))
+    if sd.size < 3 or sd.max() <= 0:
+        return ()
+    i = 1 + int(np.argmin(sd[1:-1]))
+    if sd[i] >= CRAWL * sd.max():
+        return ()
+    return (f"the profile nearly stops at s={s[i]:.4g} (ṡ = {sd[i]:.3g} 1/s, peak "
+            f"{sd.max():.3g} 1/s), which makes the motion very slow",)
 
 
 def check_holdable(pb: Problem, box: BoxRows) -> None:
@@ -265,6 +283,7 @@ def plan(sc: Scenario, strategy: str | Strategy = "none", *,
     timings["total"] = time.perf_counter() - t_start
     return PlanResult(
         scenario=sc, strategy=strat.name, status=prof.status, message=prof.message,
+        warnings=_crawl_warning(pb.s, prof.x) if prof.status == "ok" else (),
         s_fail=prof.s_fail, s=pb.s, sdot=np.sqrt(np.maximum(prof.x, 0.0)),
         sddot=prof.u.copy(), sddot_end=float(u_full[-1]), t=t, traversal_time=T,
         mvc_common=mvc_common,

@@ -57,6 +57,7 @@ def result_to_dict(res: PlanResult) -> dict[str, Any]:
         "strategy": res.strategy,
         "status": res.status,
         "message": res.message,
+        "warnings": list(res.warnings),
         "s_fail": res.s_fail,
         "grid": int(res.s.shape[0]),
         "traversal_time": res.traversal_time,
