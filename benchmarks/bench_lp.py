@@ -96,8 +96,9 @@ def main() -> None:
         bl = np.concatenate([col_lo, rlo])
         bu = np.where(np.isfinite(bu), bu, 1e30)
         bl = np.where(np.isfinite(bl), bl, -1e30)
-        x, _, flag, _ = daqp.solve(H, c, np.ascontiguousarray(A), bu, bl,
-                                   np.zeros(bu.size, dtype=np.int32), eps_prox=1e-6)
+        x, _, flag, _ = daqp.solve(
+            H, c, np.ascontiguousarray(A), bu, bl, np.zeros(bu.size, dtype=np.int32), eps_prox=1e-6
+        )
         res_d.append(x[1] if flag >= 1 else np.nan)
     t_daqp = (time.perf_counter() - t0) / len(lps)
 
@@ -105,23 +106,34 @@ def main() -> None:
     res_s = []
     t0 = time.perf_counter()
     for _, A, rlo, rhi in lps:
-        r = linprog(c, A_ub=np.vstack([A, -A]), b_ub=np.concatenate([rhi, -rlo]),
-                    bounds=list(zip(col_lo, col_hi, strict=True)), method="highs")
+        r = linprog(
+            c,
+            A_ub=np.vstack([A, -A]),
+            b_ub=np.concatenate([rhi, -rlo]),
+            bounds=list(zip(col_lo, col_hi, strict=True)),
+            method="highs",
+        )
         res_s.append(r.x[1] if r.status == 0 else np.nan)
     t_scipy = (time.perf_counter() - t0) / len(lps)
 
     ref = np.array([prof.K_hi[i] for i, *_ in lps])
-    print(f"stage LPs of strategy 'optimal', paper scenario, N = {args.grid}, "
-          f"{len(lps)} stages sampled, {nvar} variables, {lps[0][1].shape[0]} rows")
+    print(
+        f"stage LPs of strategy 'optimal', paper scenario, N = {args.grid}, "
+        f"{len(lps)} stages sampled, {nvar} variables, {lps[0][1].shape[0]} rows"
+    )
     print(f"{'solver':<34} {'ms per LP':>10} {'max rel. diff vs colift':>24}")
-    for name, t, r in [("HiGHS (reused highspy object)", t_highs, res_h),
-                       ("daqp (LP, eps_prox=1e-6)", t_daqp, res_d),
-                       ("scipy linprog (HiGHS)", t_scipy, res_s)]:
+    for name, t, r in [
+        ("HiGHS (reused highspy object)", t_highs, res_h),
+        ("daqp (LP, eps_prox=1e-6)", t_daqp, res_d),
+        ("scipy linprog (HiGHS)", t_scipy, res_s),
+    ]:
         r = np.asarray(r)
         diff = np.nanmax(np.abs(r - ref) / np.maximum(1.0, np.abs(ref)))
         print(f"{name:<34} {t * 1e3:>10.4f} {diff:>24.2e}")
-    print(f"{'colift: eliminate η + half-lines':<34} {t_colift / pb.N * 1e3:>10.4f} "
-          f"{'(reference)':>24}")
+    print(
+        f"{'colift: eliminate η + half-lines':<34} {t_colift / pb.N * 1e3:>10.4f} "
+        f"{'(reference)':>24}"
+    )
 
 
 if __name__ == "__main__":

@@ -49,9 +49,11 @@ def main() -> None:
     base = load_scenario(args.scenario)
     strategies = strategy_names()
 
-    header = (f"{'N':>6} {'strategy':>9} {'kin ms':>7} {'dyn ms':>7} {'strat ms':>8} "
-              f"{'mvc ms':>7} {'topp ms':>8} {'plan ms':>8} {'toppra ms':>9} {'ratio':>6} "
-              f"{'T [s]':>8} {'T toppra':>8}")
+    header = (
+        f"{'N':>6} {'strategy':>9} {'kin ms':>7} {'dyn ms':>7} {'strat ms':>8} "
+        f"{'mvc ms':>7} {'topp ms':>8} {'plan ms':>8} {'toppra ms':>9} {'ratio':>6} "
+        f"{'T [s]':>8} {'T toppra':>8}"
+    )
     print(f"scenario {base.name!r}; best of {args.repeat}; ratio = whole plan / toppra TOPP")
     print(header)
     print("-" * len(header))
@@ -65,10 +67,12 @@ def main() -> None:
             t_plan, res = best_of(lambda sc=sc, name=name: plan(sc, name), args.repeat)
             tm = res.timings
             T = res.traversal_time if res.traversal_time is not None else float("nan")
-            print(f"{N:>6} {name:>9} {tm['kinematics'] * 1e3:>7.2f} {tm['dynamics'] * 1e3:>7.2f} "
-                  f"{tm['strategy'] * 1e3:>8.2f} {tm['mvc'] * 1e3:>7.2f} "
-                  f"{tm['topp'] * 1e3:>8.2f} {t_plan * 1e3:>8.2f} {t_toppra * 1e3:>9.2f} "
-                  f"{t_plan / t_toppra:>6.2f} {T:>8.4f} {T_ref:>8.4f}")
+            print(
+                f"{N:>6} {name:>9} {tm['kinematics'] * 1e3:>7.2f} {tm['dynamics'] * 1e3:>7.2f} "
+                f"{tm['strategy'] * 1e3:>8.2f} {tm['mvc'] * 1e3:>7.2f} "
+                f"{tm['topp'] * 1e3:>8.2f} {t_plan * 1e3:>8.2f} {t_toppra * 1e3:>9.2f} "
+                f"{t_plan / t_toppra:>6.2f} {T:>8.4f} {T_ref:>8.4f}"
+            )
             if name == "fuzzy":
                 it = int(np.max(res.extras["iterations"]))
                 per_iter.append((N, it, tm["strategy"] / max(it, 1), t_plan))

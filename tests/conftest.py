@@ -63,9 +63,10 @@ def paper_problem(paper):
 def spline_scenario():
     d = variant()
     d["name"] = "spline-s"
-    d["path"] = {"kind": "spline",
-                 "waypoints": [[1.2, 1.2, 0.0], [1.35, 1.6, 0.3], [1.1, 2.0, 0.6],
-                               [1.2, 2.2, 0.785]]}
+    d["path"] = {
+        "kind": "spline",
+        "waypoints": [[1.2, 1.2, 0.0], [1.35, 1.6, 0.3], [1.1, 2.0, 0.6], [1.2, 2.2, 0.785]],
+    }
     d["grid"] = {"points": 401}
     return scenario_from_dict(d)
 
@@ -80,17 +81,24 @@ def rng_scenario_dict(seed: int, points: int = 151) -> dict[str, Any]:
     d["object"]["inertia"] = float(rng.uniform(1, 6))
     y0 = float(rng.uniform(1.0, 1.4))
     x0 = float(rng.uniform(1.0, 1.4))
-    d["path"] = {"kind": "line", "start": [x0, y0, float(rng.uniform(-0.3, 0.3))],
-                 "end": [x0 + float(rng.uniform(-0.3, 0.3)), y0 + float(rng.uniform(0.3, 1.0)),
-                         float(rng.uniform(-0.8, 0.8))]}
+    d["path"] = {
+        "kind": "line",
+        "start": [x0, y0, float(rng.uniform(-0.3, 0.3))],
+        "end": [
+            x0 + float(rng.uniform(-0.3, 0.3)),
+            y0 + float(rng.uniform(0.3, 1.0)),
+            float(rng.uniform(-0.8, 0.8)),
+        ],
+    }
     for r in d["robots"]:
         r["torque_limits"] = [float(v * rng.uniform(0.8, 1.6)) for v in r["torque_limits"]]
         r["link_masses"] = [float(v * rng.uniform(0.6, 1.4)) for v in r["link_masses"]]
     return d
 
 
-def random_plans(seed: int, strategies: tuple[str, ...], points: int = 101,
-                 internal_force: float | None = None):
+def random_plans(
+    seed: int, strategies: tuple[str, ...], points: int = 101, internal_force: float | None = None
+):
     """``(scenario, problem, {strategy: result})`` for a random cell, or ``None`` when the
     random cell is bad input (unreachable, not holdable): hypothesis callers ``assume``."""
     from colift import ColiftError, plan

@@ -29,8 +29,9 @@ def toppra_time(rows, s: np.ndarray, x_start: float = 0.0, x_end: float = 0.0) -
     return float(np.sum(2 * np.diff(s) / (sd[:-1] + sd[1:])))
 
 
-def verscheure_time(box, s: np.ndarray, x_start: float = 0.0, x_end: float = 0.0,
-                    eta_free: bool = True) -> float | None:
+def verscheure_time(
+    box, s: np.ndarray, x_start: float = 0.0, x_end: float = 0.0, eta_free: bool = True
+) -> float | None:
     """Convex time-optimal solve (Verscheure et al. 2009) with cvxpy + Clarabel.
 
     minimise Σ 2Δ/(√x_k + √x_{k+1}) subject to the same box rows at every grid point
@@ -47,9 +48,16 @@ def verscheure_time(box, s: np.ndarray, x_start: float = 0.0, x_end: float = 0.0
     seen: list[int] = []
     for j in range(m):
         stack = np.column_stack([box.A[:, j], box.Bx[:, j], box.C[:, j], box.D[:, j, :]])
-        if any(np.allclose(stack, sg * np.column_stack([box.A[:, i], box.Bx[:, i], box.C[:, i],
-                                                       box.D[:, i, :]]), atol=1e-12)
-               and np.allclose(box.rad0[:, j], box.rad0[:, i]) for i in seen for sg in (1, -1)):
+        if any(
+            np.allclose(
+                stack,
+                sg * np.column_stack([box.A[:, i], box.Bx[:, i], box.C[:, i], box.D[:, i, :]]),
+                atol=1e-12,
+            )
+            and np.allclose(box.rad0[:, j], box.rad0[:, i])
+            for i in seen
+            for sg in (1, -1)
+        ):
             continue  # the same row twice (equal and opposite internal forces)
         seen.append(j)
         rad0, rad1 = box.rad0[:, j], box.rad1[:, j]
@@ -86,7 +94,12 @@ def mvc_lp(box, i: int, x_cap: float = 1e4) -> tuple[float, np.ndarray]:
     lo, hi = box.mid0[i] - box.rad0[i], box.mid0[i] + box.rad0[i]
     c = np.zeros(2 + k)
     c[1] = -1.0
-    res = linprog(c, A_ub=np.vstack([M, -M]), b_ub=np.concatenate([hi - box.C[i], box.C[i] - lo]),
-                  bounds=[(None, None), (0, x_cap)] + [(None, None)] * k, method="highs")
+    res = linprog(
+        c,
+        A_ub=np.vstack([M, -M]),
+        b_ub=np.concatenate([hi - box.C[i], box.C[i] - lo]),
+        bounds=[(None, None), (0, x_cap)] + [(None, None)] * k,
+        method="highs",
+    )
     assert res.status == 0, res.message
     return float(res.x[1]), res.x[2:]

@@ -25,9 +25,25 @@ def test_plan_paper_summary_and_json(tmp_path, capsys):
     for needle in ("traversal time", "mean MVC", "binding joints", "compute time", "common"):
         assert needle in text
     doc = json.loads(out.read_text())
-    for key in ("colift_version", "scenario", "strategy", "status", "message", "grid",
-                "traversal_time", "s", "sdot", "sddot", "t", "mvc", "torques", "wrenches",
-                "internal_wrenches", "switching_points", "timings"):
+    for key in (
+        "colift_version",
+        "scenario",
+        "strategy",
+        "status",
+        "message",
+        "grid",
+        "traversal_time",
+        "s",
+        "sdot",
+        "sddot",
+        "t",
+        "mvc",
+        "torques",
+        "wrenches",
+        "internal_wrenches",
+        "switching_points",
+        "timings",
+    ):
         assert key in doc
     assert doc["status"] == "ok" and doc["grid"] == 301
     assert len(doc["sddot"]) == 300 and len(doc["s"]) == 301
@@ -60,22 +76,43 @@ def _bad(tmp_path, name, text):
     [
         (lambda tp: _bad(tp, "broken.toml", "[object\n"), "not valid TOML"),
         (lambda tp: str(tp / "missing.toml"), "cannot read"),
-        (lambda tp: _bad(tp, "nan.toml", scenario_to_toml_variant(**{"object.mass": "nan"})),
-         "object.mass"),
-        (lambda tp: _bad(tp, "len.toml", scenario_to_toml_variant(
-            **{"robots[0].link_lengths": "[1.6, 1.4]"})), "robots[0].link_lengths"),
-        (lambda tp: _bad(tp, "neg.toml", scenario_to_toml_variant(
-            **{"robots[0].link_masses": "[7.0, -5.0, 3.0]"})), "robots[0].link_masses[1]"),
-        (lambda tp: _bad(tp, "unknown.toml", scenario_to_toml_variant(**{"object.color": "1"})),
-         "object.color"),
+        (
+            lambda tp: _bad(tp, "nan.toml", scenario_to_toml_variant(**{"object.mass": "nan"})),
+            "object.mass",
+        ),
+        (
+            lambda tp: _bad(
+                tp, "len.toml", scenario_to_toml_variant(**{"robots[0].link_lengths": "[1.6, 1.4]"})
+            ),
+            "robots[0].link_lengths",
+        ),
+        (
+            lambda tp: _bad(
+                tp,
+                "neg.toml",
+                scenario_to_toml_variant(**{"robots[0].link_masses": "[7.0, -5.0, 3.0]"}),
+            ),
+            "robots[0].link_masses[1]",
+        ),
+        (
+            lambda tp: _bad(tp, "unknown.toml", scenario_to_toml_variant(**{"object.color": "1"})),
+            "object.color",
+        ),
         (lambda tp: _bad(tp, "three.toml", three_robots()), "exactly 2 robots"),
-        (lambda tp: _write_toml(tp / "far.toml", variant(**{"path.end": [1.2, 4.0, 0.0]})),
-         "robot 'left' at s="),
-        (lambda tp: _write_toml(tp / "heavy.toml", variant(**{"object.mass": 400.0})),
-         "cannot hold the panel at rest"),
-        (lambda tp: _write_toml(tp / "stretched.toml",
-                                variant(**{"robots[0].base": [1.2 - 0.5 - 0.25 - 3.0, 1.2]})),
-         "singular pose"),
+        (
+            lambda tp: _write_toml(tp / "far.toml", variant(**{"path.end": [1.2, 4.0, 0.0]})),
+            "robot 'left' at s=",
+        ),
+        (
+            lambda tp: _write_toml(tp / "heavy.toml", variant(**{"object.mass": 400.0})),
+            "cannot hold the panel at rest",
+        ),
+        (
+            lambda tp: _write_toml(
+                tp / "stretched.toml", variant(**{"robots[0].base": [1.2 - 0.5 - 0.25 - 3.0, 1.2]})
+            ),
+            "singular pose",
+        ),
     ],
 )
 def test_bad_input_one_line_nonzero_no_output(tmp_path, capsys, make, needle):
@@ -112,7 +149,7 @@ def scenario_to_toml_variant(**raw: str) -> str:
 
 def three_robots() -> str:
     text = scenario_to_toml(__import__("colift").load_scenario("paper"))
-    part = text[text.rindex("[[robots]]"):].replace('name = "right"', 'name = "third"')
+    part = text[text.rindex("[[robots]]") :].replace('name = "right"', 'name = "third"')
     return text + "\n" + part
 
 
@@ -142,13 +179,13 @@ def test_compare_table_and_json(tmp_path, capsys):
     for name, row in rows.items():
         res = plan(sc, name)
         assert row["traversal_time"] == pytest.approx(res.traversal_time, rel=1e-12)
-        assert row["speedup"] == pytest.approx(rows["none"]["traversal_time"]
-                                               / res.traversal_time)
+        assert row["speedup"] == pytest.approx(rows["none"]["traversal_time"] / res.traversal_time)
         assert row["mvc_area"] == pytest.approx(mvc_area(res.s, res.mvc_common))
         left, right = res.mvc_robots.values()
         assert row["mean_abs_e"] == pytest.approx(np.mean(np.abs(left - right)))
         assert row["peak_internal_force"] == pytest.approx(
-            np.abs(res.internal[:, :, :2]).max(), abs=1e-9)
+            np.abs(res.internal[:, :, :2]).max(), abs=1e-9
+        )
         assert row["peak_torque_use"] == pytest.approx(100 * res.torque_use().max())
         assert row["peak_mvc_use"] == pytest.approx(100 * np.max(res.sdot / res.mvc_common))
         touches = any(p.kind == "mvc_touch" for p in res.switching)
@@ -163,8 +200,21 @@ def test_compare_table_and_json(tmp_path, capsys):
 
 def test_tradeoff_writes_csv_and_json(tmp_path, capsys):
     base = tmp_path / "t"
-    assert main(["tradeoff", "paper", "--grid", "101", "--internal-force", "0,50,inf",
-                 "--output", str(base)]) == 0
+    assert (
+        main(
+            [
+                "tradeoff",
+                "paper",
+                "--grid",
+                "101",
+                "--internal-force",
+                "0,50,inf",
+                "--output",
+                str(base),
+            ]
+        )
+        == 0
+    )
     lines = (tmp_path / "t.csv").read_text().strip().splitlines()
     doc = json.loads((tmp_path / "t.json").read_text())
     assert len(lines) == 4 and len(doc["points"]) == 3

@@ -19,15 +19,24 @@ def closed_form_2link(m1, m2, l1, lc1, lc2, I1, I2, g, q, qd, qdd):
     M22 = m2 * lc2**2 + I2
     h = m2 * l1 * lc2 * s2
     c1, c12 = np.cos(q[0]), np.cos(q[0] + q[1])
-    tau1 = M11 * qdd[0] + M12 * qdd[1] - h * (2 * qd[0] * qd[1] + qd[1] ** 2) \
-        + (m1 * lc1 + m2 * l1) * g * c1 + m2 * lc2 * g * c12
+    tau1 = (
+        M11 * qdd[0]
+        + M12 * qdd[1]
+        - h * (2 * qd[0] * qd[1] + qd[1] ** 2)
+        + (m1 * lc1 + m2 * l1) * g * c1
+        + m2 * lc2 * g * c12
+    )
     tau2 = M12 * qdd[0] + M22 * qdd[1] + h * qd[0] ** 2 + m2 * lc2 * g * c12
     return np.array([tau1, tau2])
 
 
 def test_rnea_matches_closed_form_two_link(paper):
-    rob = dataclasses.replace(paper.robots[0], link_masses=(7.0, 5.0, 0.0),
-                              link_inertia=(1.3, 0.9, 0.0), link_com=(0.7, 0.6, 0.0))
+    rob = dataclasses.replace(
+        paper.robots[0],
+        link_masses=(7.0, 5.0, 0.0),
+        link_inertia=(1.3, 0.9, 0.0),
+        link_com=(0.7, 0.6, 0.0),
+    )
     model = build_model(rob, 9.81)
     # the massless third link leaves a 2-link arm; drop its tiny regularising inertia
     model.inertias[3] = pin.Inertia.Zero()

@@ -120,21 +120,30 @@ def test_report_in_headless_chromium(tmp_path):
     out = tmp_path / "report.html"
     assert main(["report", "paper", "--grid", "201", "--fps", "10", "--out", str(out)]) == 0
     text = out.read_text()
-    assert "src=\"http" not in text and "src='http" not in text  # self-contained
+    assert 'src="http' not in text and "src='http" not in text  # self-contained
     for needle in ("Strategies compared", "Trade-off", "Strategy fuzzy", "Resolved scenario"):
         assert needle in text
     errors: list[str] = []
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=exe, args=[
-            "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-            "--disable-component-update", "--disable-sync", "--no-first-run"])
+        browser = p.chromium.launch(
+            executable_path=exe,
+            args=[
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                "--no-first-run",
+            ],
+        )
         page = browser.new_page(viewport={"width": 1280, "height": 900})
         page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
         page.on("pageerror", lambda e: errors.append(str(e)))
         page.goto(out.as_uri())
         page.wait_for_load_state("load")
         images = page.evaluate(
-            "() => Array.from(document.images).map(i => [i.alt, i.complete, i.naturalWidth])")
+            "() => Array.from(document.images).map(i => [i.alt, i.complete, i.naturalWidth])"
+        )
         shot = Path(os.environ.get("COLIFT_SCREENSHOT_DIR", tmp_path)) / "report.png"
         page.screenshot(path=str(shot), full_page=True)
         browser.close()
@@ -151,9 +160,16 @@ def test_core_does_not_import_matplotlib():
     import subprocess
     import sys
 
-    code = ("import sys, colift, colift.plan, colift.analysis, colift.simulate, colift.cli, "
-            "colift.result_io; colift.plan(colift.load_scenario('paper').with_grid(51)); "
-            "print('matplotlib' in sys.modules)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True, env={**os.environ, "MPLBACKEND": "Agg"})
+    code = (
+        "import sys, colift, colift.plan, colift.analysis, colift.simulate, colift.cli, "
+        "colift.result_io; colift.plan(colift.load_scenario('paper').with_grid(51)); "
+        "print('matplotlib' in sys.modules)"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+    )
     assert out.stdout.strip() == "False"

@@ -15,8 +15,11 @@ from colift.cli import main
 from colift.scenario import scenario_from_dict, scenario_to_toml
 
 BAD_VALUES = st.one_of(
-    st.none(), st.booleans(), st.text(max_size=5),
-    st.floats(allow_nan=True, allow_infinity=True), st.integers(-5, 5),
+    st.none(),
+    st.booleans(),
+    st.text(max_size=5),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.integers(-5, 5),
     st.lists(st.floats(allow_nan=True, allow_infinity=True, width=32), max_size=4),
     st.dictionaries(st.text(max_size=3), st.integers(), max_size=2),
 )
@@ -57,8 +60,10 @@ def test_mutated_scenarios_fail_cleanly(path, value):
         assert "\n" not in msg and msg
 
 
-@pytest.mark.parametrize("text", ["", "[[robots]]\n", "name = 1\n", "\x00\x01",
-                                  "[object]\nmass = 'heavy'\n", "grid = 5\n"])
+@pytest.mark.parametrize(
+    "text",
+    ["", "[[robots]]\n", "name = 1\n", "\x00\x01", "[object]\nmass = 'heavy'\n", "grid = 5\n"],
+)
 def test_garbage_files_exit_2(tmp_path, capsys, text):
     p = tmp_path / "g.toml"
     p.write_text(text)

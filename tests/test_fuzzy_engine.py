@@ -80,8 +80,9 @@ def _skfuzzy_system(table, z):
     rules = []
     for r, rt in enumerate(TERMS):
         for c, ct in enumerate(TERMS):
-            rules.append(ctrl.Rule(a[rt] & b[ct], out[table[r][c]],
-                                   and_func=np.fmin, or_func=np.fmax))
+            rules.append(
+                ctrl.Rule(a[rt] & b[ct], out[table[r][c]], and_func=np.fmin, or_func=np.fmax)
+            )
     return ctrl.ControlSystemSimulation(ctrl.ControlSystem(rules))
 
 

@@ -33,7 +33,10 @@ def test_grasp_matrix_structure(paper_problem):
 def test_wrenches_sum_to_panel_wrench(paper, paper_problem):
     res = plan(paper, "none", problem=paper_problem)
     F0 = paper_problem.wrench.at(np.append(res.sddot, res.sddot_end), res.sdot**2)
-    total = np.einsum("nij,nj->ni", paper_problem.grasp.W,
-                      res.wrenches.transpose(1, 0, 2).reshape(paper_problem.N, -1))
+    total = np.einsum(
+        "nij,nj->ni",
+        paper_problem.grasp.W,
+        res.wrenches.transpose(1, 0, 2).reshape(paper_problem.N, -1),
+    )
     assert np.allclose(total, F0, rtol=1e-10, atol=1e-8)
     assert np.allclose(res.internal, 0.0)

@@ -93,11 +93,28 @@ def test_json_carries_fuzzy_data(tmp_path):
     assert main(["plan", "paper", "--strategy", "fuzzy", "--grid", "201", "-o", str(out)]) == 0
     doc = json.loads(out.read_text())
     sd = doc["strategy_data"]
-    for key in ("zeta", "e_before", "e_after", "iterations", "stopped_by", "mvc_before",
-                "params", "traversal_time_none"):
+    for key in (
+        "zeta",
+        "e_before",
+        "e_after",
+        "iterations",
+        "stopped_by",
+        "mvc_before",
+        "params",
+        "traversal_time_none",
+    ):
         assert key in sd
-    for key in ("position_scale", "e_scale", "de_scale", "zeta_scale", "accumulate", "tol",
-                "max_iter", "elements", "hold_margin"):
+    for key in (
+        "position_scale",
+        "e_scale",
+        "de_scale",
+        "zeta_scale",
+        "accumulate",
+        "tol",
+        "max_iter",
+        "elements",
+        "hold_margin",
+    ):
         assert key in sd["params"]
     assert doc["traversal_time"] > 0
 

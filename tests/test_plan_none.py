@@ -89,8 +89,9 @@ def test_spline_path_plans(spline_scenario):
 
 def test_viscous_friction_is_conservative(paper):
     fr = (15.0, 10.0, 2.0)
-    sc = dataclasses.replace(paper, robots=tuple(dataclasses.replace(r, friction=fr)
-                                                 for r in paper.robots)).with_grid(301)
+    sc = dataclasses.replace(
+        paper, robots=tuple(dataclasses.replace(r, friction=fr) for r in paper.robots)
+    ).with_grid(301)
     res = plan(sc, "none")
     assert res.status == "ok"
     # torques recomputed with the true r·ṡ term stay within their limits
@@ -106,8 +107,7 @@ def test_viscous_friction_is_conservative(paper):
 
 
 def test_start_and_end_speed(paper):
-    sc = dataclasses.replace(paper.with_grid(301), planner=Planner(start_speed=1.0,
-                                                                   end_speed=0.5))
+    sc = dataclasses.replace(paper.with_grid(301), planner=Planner(start_speed=1.0, end_speed=0.5))
     res = plan(sc, "none")
     assert res.status == "ok"
     assert res.sdot[0] == pytest.approx(1.0) and res.sdot[-1] == pytest.approx(0.5)

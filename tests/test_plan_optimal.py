@@ -37,9 +37,11 @@ def _check_plan_invariants(res, pb):
     WF = np.einsum("nij,nj->ni", pb.grasp.W, F)
     assert np.allclose(WF, F0, rtol=1e-8, atol=1e-8 * np.abs(F0).max())
     # internal part lies in null(W) and is what the JSON reports
-    assert np.allclose(np.einsum("nij,nj->ni", pb.grasp.W,
-                                 res.internal.transpose(1, 0, 2).reshape(pb.N, -1)), 0,
-                       atol=1e-8)
+    assert np.allclose(
+        np.einsum("nij,nj->ni", pb.grasp.W, res.internal.transpose(1, 0, 2).reshape(pb.N, -1)),
+        0,
+        atol=1e-8,
+    )
     for name, chk in res.limit_checks.items():
         if chk["limit"] is not None:
             assert chk["satisfied"], name
@@ -68,9 +70,13 @@ def test_min_norm_eta_keeps_time_and_beats_a_vertex_choice(opt_plan, paper_probl
     for i in range(paper_problem.N):
         A = box.D[i]
         sl = 1e-9 * np.abs(hi[i])
-        res = linprog(np.array([1.0, -1.0, 0.5]), A_ub=np.vstack([A, -A]),
-                      b_ub=np.concatenate([hi[i] - y0[i] + sl, y0[i] - lo[i] + sl]),
-                      bounds=[(None, None)] * 3, method="highs")
+        res = linprog(
+            np.array([1.0, -1.0, 0.5]),
+            A_ub=np.vstack([A, -A]),
+            b_ub=np.concatenate([hi[i] - y0[i] + sl, y0[i] - lo[i] + sl]),
+            bounds=[(None, None)] * 3,
+            method="highs",
+        )
         assert res.status == 0
         vertex[i] = res.x
 
@@ -78,8 +84,9 @@ def test_min_norm_eta_keeps_time_and_beats_a_vertex_choice(opt_plan, paper_probl
         return np.abs(np.diff(e, axis=0)).sum()
 
     assert tv(opt_plan.eta) < tv(vertex)
-    assert np.all(np.linalg.norm(opt_plan.eta, axis=1)
-                  <= np.linalg.norm(vertex, axis=1) * (1 + 1e-6) + 1e-4)
+    assert np.all(
+        np.linalg.norm(opt_plan.eta, axis=1) <= np.linalg.norm(vertex, axis=1) * (1 + 1e-6) + 1e-4
+    )
 
 
 def test_mvc_is_the_lp_with_eta_free(paper_problem):
@@ -149,8 +156,9 @@ def test_time_falls_monotonically_with_internal_force_limit(paper):
 
 
 def test_all_limits_enforced_and_none_only_checks(paper):
-    sc = paper.with_grid(101).with_limits(internal_force=100.0, internal_moment=100.0,
-                                           grasp_force=400.0, grasp_moment=200.0)
+    sc = paper.with_grid(101).with_limits(
+        internal_force=100.0, internal_moment=100.0, grasp_force=400.0, grasp_moment=200.0
+    )
     pb = build_problem(sc)
     res = plan(sc, "optimal", problem=pb)
     _check_plan_invariants(res, pb)
@@ -159,7 +167,8 @@ def test_all_limits_enforced_and_none_only_checks(paper):
     assert not any(c["enforced"] for c in r_none.limit_checks.values())
     # `none` carries its pseudo-inverse share: grasp force exceeds 400 N at its peak?
     assert r_none.limit_checks["grasp_force"]["peak"] == pytest.approx(
-        float(np.abs(r_none.wrenches[:, :, :2]).max()))
+        float(np.abs(r_none.wrenches[:, :, :2]).max())
+    )
 
 
 @given(seed=st.integers(0, 10_000), limit=st.sampled_from([10.0, 80.0, 300.0]))

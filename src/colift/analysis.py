@@ -72,19 +72,25 @@ def compare_row(res: PlanResult, t_none: float | None, compute_time: float) -> C
     T = res.traversal_time
     speedup = t_none / T if (T and t_none) else None
     return CompareRow(
-        strategy=res.strategy, status=res.status, traversal_time=T, speedup=speedup,
+        strategy=res.strategy,
+        status=res.status,
+        traversal_time=T,
+        speedup=speedup,
         mvc_area=mvc_area(res.s, res.mvc_common),
         mean_abs_e=mean_abs_e(res),
         peak_mvc_use=peak_mvc_use(res),
         peak_internal_force=float(np.abs(res.internal[:, :, :2]).max()) if res.ok else 0.0,
         peak_internal_moment=float(np.abs(res.internal[:, :, 2]).max()) if res.ok else 0.0,
         peak_torque_use=100.0 * float(res.torque_use().max()) if res.ok else 0.0,
-        compute_time=compute_time, message=res.message, warnings=res.warnings,
+        compute_time=compute_time,
+        message=res.message,
+        warnings=res.warnings,
     )
 
 
-def compare(sc: Scenario, strategies: Sequence[str] | None = None
-            ) -> tuple[list[CompareRow], dict[str, PlanResult]]:
+def compare(
+    sc: Scenario, strategies: Sequence[str] | None = None
+) -> tuple[list[CompareRow], dict[str, PlanResult]]:
     """Plan ``sc`` with every strategy (default: all that exist) and tabulate them."""
     names = list(strategies) if strategies is not None else strategy_names()
     if "none" not in names:
@@ -118,11 +124,15 @@ def tradeoff(sc: Scenario, internal_forces: Sequence[float]) -> list[TradeoffPoi
     for v in internal_forces:
         sc_v = sc.with_limits(internal_force=float(v))
         res = plan(sc_v, "optimal", problem=dataclasses.replace(pb, scenario=sc_v))
-        out.append(TradeoffPoint(
-            internal_force=float(v), status=res.status, traversal_time=res.traversal_time,
-            peak_internal_force=float(np.abs(res.internal[:, :, :2]).max()) if res.ok else 0.0,
-            peak_internal_moment=float(np.abs(res.internal[:, :, 2]).max()) if res.ok else 0.0,
-        ))
+        out.append(
+            TradeoffPoint(
+                internal_force=float(v),
+                status=res.status,
+                traversal_time=res.traversal_time,
+                peak_internal_force=float(np.abs(res.internal[:, :, :2]).max()) if res.ok else 0.0,
+                peak_internal_moment=float(np.abs(res.internal[:, :, 2]).max()) if res.ok else 0.0,
+            )
+        )
     return out
 
 

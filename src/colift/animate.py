@@ -28,8 +28,9 @@ def animation_gif(doc: dict[str, Any], fps: float = 25.0, hold: float = 0.5) -> 
     plan's clock. ``hold`` seconds of the final pose are appended.
     """
     if doc.get("status") != "ok":
-        raise ColiftError(f"result.status: only feasible plans can be animated, got "
-                          f"{doc.get('status')!r}")
+        raise ColiftError(
+            f"result.status: only feasible plans can be animated, got {doc.get('status')!r}"
+        )
     if not fps > 0 or not np.isfinite(fps):
         raise ColiftError(f"fps: must be a positive number, got {fps!r}")
     sc = scenario_of(doc)
@@ -53,17 +54,27 @@ def animation_gif(doc: dict[str, Any], fps: float = 25.0, hold: float = 0.5) -> 
     ax.set_ylabel("y [m] (altitude)")
     ax.grid(alpha=0.3)
     ax.plot(X[:, 0], X[:, 1], color="#999999", ls="--", lw=1, label="panel COM path")
-    arms = [ax.plot([], [], "-o", color=ROBOT_COLORS[i], lw=4, ms=5, label=n,
-                    animated=True)[0] for i, n in enumerate(names)]
+    arms = [
+        ax.plot([], [], "-o", color=ROBOT_COLORS[i], lw=4, ms=5, label=n, animated=True)[0]
+        for i, n in enumerate(names)
+    ]
     for i, r in enumerate(sc.robots):
         ax.plot(*r.base, "s", color=ROBOT_COLORS[i], ms=10)
-    panel, = ax.plot([], [], color="#444444", lw=7, solid_capstyle="butt", label="panel",
-                     animated=True)
-    com, = ax.plot([], [], "x", color="black", ms=8, animated=True)
-    clock = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=11,
-                    family="monospace", animated=True)
-    ax.set_title(f"{doc['scenario']!r}, strategy {doc['strategy']!r}, "
-                 f"T = {T:.3f} s (real time)")
+    (panel,) = ax.plot(
+        [], [], color="#444444", lw=7, solid_capstyle="butt", label="panel", animated=True
+    )
+    (com,) = ax.plot([], [], "x", color="black", ms=8, animated=True)
+    clock = ax.text(
+        0.02,
+        0.97,
+        "",
+        transform=ax.transAxes,
+        va="top",
+        fontsize=11,
+        family="monospace",
+        animated=True,
+    )
+    ax.set_title(f"{doc['scenario']!r}, strategy {doc['strategy']!r}, T = {T:.3f} s (real time)")
     ax.legend(loc="lower right", fontsize=8)
     half = 0.5 * (max(abs(r.grasp[0]) for r in sc.robots) * 2 + 0.3)
 
@@ -106,6 +117,12 @@ def animation_gif(doc: dict[str, Any], fps: float = 25.0, hold: float = 0.5) -> 
     palette = strip.quantize(colors=255, method=Image.Quantize.MEDIANCUT)
     frames_p = [im.quantize(palette=palette, dither=Image.Dither.NONE) for im in images]
     buf = io.BytesIO()
-    frames_p[0].save(buf, format="GIF", save_all=True, append_images=frames_p[1:],
-                     duration=round(1000 * d), loop=0)
+    frames_p[0].save(
+        buf,
+        format="GIF",
+        save_all=True,
+        append_images=frames_p[1:],
+        duration=round(1000 * d),
+        loop=0,
+    )
     return buf.getvalue()

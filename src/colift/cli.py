@@ -69,9 +69,11 @@ def _fmt_ms(sec: float) -> str:
 def summary(res: PlanResult) -> str:
     """The short human summary printed by ``colift plan``."""
     sc = res.scenario
-    lines = [f"colift plan: scenario {sc.name!r}, strategy {res.strategy!r}, "
-             f"{res.s.shape[0]} grid points",
-             f"  status          {res.status}" + ("" if res.ok else f" — {res.message}")]
+    lines = [
+        f"colift plan: scenario {sc.name!r}, strategy {res.strategy!r}, "
+        f"{res.s.shape[0]} grid points",
+        f"  status          {res.status}" + ("" if res.ok else f" — {res.message}"),
+    ]
     lines.extend(f"  WARNING         {w}" for w in res.warnings)
     if res.ok:
         lines.append(f"  traversal time  {res.traversal_time:.4f} s")
@@ -79,29 +81,41 @@ def summary(res: PlanResult) -> str:
     lines.append(f"  mean MVC [1/s]  {mv}  common {res.mvc_common.mean():.3f}")
     ncap = int(np.count_nonzero(res.mvc_capped))
     if ncap:
-        lines.append(f"  MVC capped      at {ncap} points (nothing bounds ṡ there; "
-                     f"cap {sc.planner.mvc_cap:g} 1/s)")
+        lines.append(
+            f"  MVC capped      at {ncap} points (nothing bounds ṡ there; "
+            f"cap {sc.planner.mvc_cap:g} 1/s)"
+        )
     if res.ok:
         binding = ", ".join(res.binding_joints())
         if not binding:  # e.g. conservative friction leaves a little slack everywhere
             use = res.torque_use().max(axis=1)
             i, j = np.unravel_index(int(np.argmax(use)), use.shape)
-            binding = (f"(none at the limit; peak {100 * use[i, j]:.2f} % at "
-                       f"{sc.robots[i].name}.joint{j + 1})")
+            binding = (
+                f"(none at the limit; peak {100 * use[i, j]:.2f} % at "
+                f"{sc.robots[i].name}.joint{j + 1})"
+            )
         lines.append(f"  binding joints  {binding}")
         sw = ", ".join(f"{p.kind}@{p.s:.3f}" for p in res.switching) or "(none)"
         lines.append(f"  switching       {sw}")
-        broken = [k for k, v in res.limit_checks.items()
-                  if v["limit"] is not None and not v["satisfied"]]
+        broken = [
+            k for k, v in res.limit_checks.items() if v["limit"] is not None and not v["satisfied"]
+        ]
         set_ = [k for k, v in res.limit_checks.items() if v["limit"] is not None]
         if set_:
-            lines.append("  limits          " + ("VIOLATED: " + ", ".join(broken) if broken
-                                                 else "all satisfied: " + ", ".join(set_)))
+            lines.append(
+                "  limits          "
+                + (
+                    "VIOLATED: " + ", ".join(broken)
+                    if broken
+                    else "all satisfied: " + ", ".join(set_)
+                )
+            )
     if res.strategy == "fuzzy" and res.extras:
         lines.extend(_fuzzy_lines(res))
     tm = res.timings
-    stages = ", ".join(f"{k} {tm[k] * 1e3:.1f}" for k in
-                       ("kinematics", "dynamics", "mvc", "topp") if k in tm)
+    stages = ", ".join(
+        f"{k} {tm[k] * 1e3:.1f}" for k in ("kinematics", "dynamics", "mvc", "topp") if k in tm
+    )
     lines.append(f"  compute time    {_fmt_ms(tm['total'])} ({stages} ms)")
     return "\n".join(lines)
 
@@ -112,22 +126,29 @@ def _fuzzy_lines(res: PlanResult) -> list[str]:
     eb, ea = x["mean_abs_e_before"], x["mean_abs_e_after"]
     it = np.asarray(x["iterations"])
     capped = sum(1 for v in x["stopped_by"] if v == "iteration_cap")
-    out = [f"  fuzzy |e|       mean {eb:.3f} -> {ea:.3f} 1/s "
-           f"({100 * (ea - eb) / eb:+.1f} %); iterations {it.min()}-{it.max()}, "
-           f"{capped} of {it.size} points stopped by the cap, not the tolerance"]
+    out = [
+        f"  fuzzy |e|       mean {eb:.3f} -> {ea:.3f} 1/s "
+        f"({100 * (ea - eb) / eb:+.1f} %); iterations {it.min()}-{it.max()}, "
+        f"{capped} of {it.size} points stopped by the cap, not the tolerance"
+    ]
     area0 = mvc_area(res.s, np.asarray(x["mvc_before"]["common"]))
     area1 = mvc_area(res.s, res.mvc_common)
-    out.append(f"  fuzzy MVC area  {area0:.3f} -> {area1:.3f} 1/s "
-               f"({100 * (area1 / area0 - 1):+.1f} %)")
+    out.append(
+        f"  fuzzy MVC area  {area0:.3f} -> {area1:.3f} 1/s ({100 * (area1 / area0 - 1):+.1f} %)"
+    )
     T0 = x.get("traversal_time_none")
     if res.ok and T0:
         verdict = "SLOWER than" if res.traversal_time > T0 else "faster than"
-        out.append(f"  fuzzy vs none   {res.traversal_time:.4f} s vs {T0:.4f} s: "
-                   f"{verdict} the pseudo-inverse split")
+        out.append(
+            f"  fuzzy vs none   {res.traversal_time:.4f} s vs {T0:.4f} s: "
+            f"{verdict} the pseudo-inverse split"
+        )
     driven = " and ".join(f"ζ{el}" for el in x["zeta_elements_driven"])
     if capped:
-        out.append("  note            the rules did not equalise the two MVCs (|e| above the "
-                   f"tolerance) with {driven} alone")
+        out.append(
+            "  note            the rules did not equalise the two MVCs (|e| above the "
+            f"tolerance) with {driven} alone"
+        )
     if x.get("variant", "paper") != "paper":
         out.append(f"  variant         {x['variant']}")
     return out
@@ -150,34 +171,43 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 def sim_report(sim) -> str:  # noqa: ANN001 - SimResult, imported lazily
     """The verdict table printed by ``colift simulate``."""
-    lines = [f"colift simulate: MuJoCo {__import__('mujoco').__version__}, feedback "
-             f"{sim.settings.feedback!r}, timestep {sim.settings.timestep * 1e3:g} ms",
-             f"  {'check':<30} {'value':>12} {'limit':>10}  verdict"]
+    lines = [
+        f"colift simulate: MuJoCo {__import__('mujoco').__version__}, feedback "
+        f"{sim.settings.feedback!r}, timestep {sim.settings.timestep * 1e3:g} ms",
+        f"  {'check':<30} {'value':>12} {'limit':>10}  verdict",
+    ]
     for name, c in sim.checks.items():
         lim = "-" if c["limit"] is None else f"{c['limit']:.6g}"
         verdict = ("ok" if c["ok"] else "FAIL") if c["limit"] is not None else "(reported)"
         extra = f"  ({c['saturated_steps']} saturated steps)" if "saturated_steps" in c else ""
         lines.append(f"  {name:<30} {c['value']:>12.6g} {lim:>10}  {verdict}{extra}")
     f = sim.final_state
-    lines.append(f"  final state at t={f['t']:.4f} s: position error {f['position_error_mm']:.3f} "
-                 f"mm, angle error {f['angle_error_deg']:.4f}°, panel speed "
-                 f"{f['panel_speed_mm_s']:.2f} mm/s, weld residual {f['weld_residual_mm']:.4f} mm")
+    lines.append(
+        f"  final state at t={f['t']:.4f} s: position error {f['position_error_mm']:.3f} "
+        f"mm, angle error {f['angle_error_deg']:.4f}°, panel speed "
+        f"{f['panel_speed_mm_s']:.2f} mm/s, weld residual {f['weld_residual_mm']:.4f} mm"
+    )
     lines.append("  verdict: " + ("PASS" if sim.passed else "FAIL"))
     return "\n".join(lines)
 
 
-def _run_simulation(doc: dict, feedback: str, output: str | None,
-                    time_scale: float = 1.0) -> int:
+def _run_simulation(doc: dict, feedback: str, output: str | None, time_scale: float = 1.0) -> int:
     from .simulate import SimSettings, simulate
 
     fb = cast(Literal["none", "pd"], feedback)
     sim = simulate(doc, SimSettings(feedback=fb, time_scale=time_scale))
     print(sim_report(sim))
     if output:
-        write_json(output, {"passed": sim.passed, "checks": sim.checks,
-                            "final_state": sim.final_state,
-                            "settings": dataclasses.asdict(sim.settings),
-                            "series": sim.series})
+        write_json(
+            output,
+            {
+                "passed": sim.passed,
+                "checks": sim.checks,
+                "final_state": sim.final_state,
+                "settings": dataclasses.asdict(sim.settings),
+                "series": sim.series,
+            },
+        )
         print(f"  wrote {output}")
     return EXIT_OK if sim.passed else EXIT_FAILED
 
@@ -198,8 +228,9 @@ def _floats(value: str) -> list[float]:
         try:
             v = float(part)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {part!r}"
-                                             ) from None
+            raise argparse.ArgumentTypeError(
+                f"expected comma-separated numbers, got {part!r}"
+            ) from None
         if math.isnan(v) or v < 0:
             raise argparse.ArgumentTypeError(f"limits must be >= 0 or inf, got {part!r}")
         out.append(v)
@@ -209,30 +240,42 @@ def _floats(value: str) -> list[float]:
 def _cmd_compare(args: argparse.Namespace) -> int:
     sc = _load(args.scenario, args.grid)
     rows, _ = compare(sc)
-    head = (f"{'strategy':<9} {'status':<10} {'T [s]':>8} {'speed-up':>8} {'MVC area':>9} "
-            f"{'mean |e|':>8} {'ṡ/MVC %':>7} {'int F [N]':>10} {'int n [N·m]':>11} {'torque %':>8} "
-            f"{'time [ms]':>9}")
+    head = (
+        f"{'strategy':<9} {'status':<10} {'T [s]':>8} {'speed-up':>8} {'MVC area':>9} "
+        f"{'mean |e|':>8} {'ṡ/MVC %':>7} {'int F [N]':>10} {'int n [N·m]':>11} {'torque %':>8} "
+        f"{'time [ms]':>9}"
+    )
     print(f"colift compare: scenario {sc.name!r}, {sc.grid_points} grid points")
     print(head)
     print("-" * len(head))
     for r in rows:
         T = f"{r.traversal_time:.4f}" if r.traversal_time is not None else "-"
         sp = f"{r.speedup:.3f}x" if r.speedup is not None else "-"
-        print(f"{r.strategy:<9} {r.status:<10} {T:>8} {sp:>8} {r.mvc_area:>9.3f} "
-              f"{r.mean_abs_e:>8.3f} {r.peak_mvc_use:>7.1f} {r.peak_internal_force:>10.1f} "
-              f"{r.peak_internal_moment:>11.1f} {r.peak_torque_use:>8.1f} "
-              f"{r.compute_time * 1e3:>9.1f}")
+        print(
+            f"{r.strategy:<9} {r.status:<10} {T:>8} {sp:>8} {r.mvc_area:>9.3f} "
+            f"{r.mean_abs_e:>8.3f} {r.peak_mvc_use:>7.1f} {r.peak_internal_force:>10.1f} "
+            f"{r.peak_internal_moment:>11.1f} {r.peak_torque_use:>8.1f} "
+            f"{r.compute_time * 1e3:>9.1f}"
+        )
     for r in rows:
         if r.speedup is not None and r.speedup < 1.0:
-            print(f"note: {r.strategy!r} is SLOWER than 'none' on this scenario "
-                  f"({r.traversal_time:.4f} s against {rows[0].traversal_time:.4f} s)")
+            print(
+                f"note: {r.strategy!r} is SLOWER than 'none' on this scenario "
+                f"({r.traversal_time:.4f} s against {rows[0].traversal_time:.4f} s)"
+            )
         if r.status != "ok":
             print(f"note: {r.strategy!r} failed: {r.message}")
         for w in r.warnings:
             print(f"note: {r.strategy!r}: {w}")
     if args.output:
-        write_json(args.output, {"scenario": sc.name, "grid": sc.grid_points,
-                                 "rows": [dataclasses.asdict(r) for r in rows]})
+        write_json(
+            args.output,
+            {
+                "scenario": sc.name,
+                "grid": sc.grid_points,
+                "rows": [dataclasses.asdict(r) for r in rows],
+            },
+        )
         print(f"wrote {args.output}")
     return EXIT_OK if all(r.status == "ok" for r in rows) else EXIT_FAILED
 
@@ -240,25 +283,36 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 def _cmd_tradeoff(args: argparse.Namespace) -> int:
     sc = _load(args.scenario, args.grid)
     pts = tradeoff(sc, args.internal_force)
-    print(f"colift tradeoff: scenario {sc.name!r}, strategy 'optimal', "
-          f"{sc.grid_points} grid points")
+    print(
+        f"colift tradeoff: scenario {sc.name!r}, strategy 'optimal', {sc.grid_points} grid points"
+    )
     head = f"{'internal_force [N]':>18} {'status':<10} {'T [s]':>8} {'peak int F [N]':>14}"
     print(head)
     print("-" * len(head))
     for p in pts:
         T = f"{p.traversal_time:.4f}" if p.traversal_time is not None else "-"
-        print(f"{fmt_limit(p.internal_force):>18} {p.status:<10} {T:>8} "
-              f"{p.peak_internal_force:>14.1f}")
+        print(
+            f"{fmt_limit(p.internal_force):>18} {p.status:<10} {T:>8} "
+            f"{p.peak_internal_force:>14.1f}"
+        )
     base = args.output or f"{sc.name}-tradeoff"
-    csv = ["internal_force_N,status,traversal_time_s,peak_internal_force_N,"
-           "peak_internal_moment_Nm"]
-    csv += [f"{fmt_limit(p.internal_force)},{p.status},"
-            f"{'' if p.traversal_time is None else repr(p.traversal_time)},"
-            f"{p.peak_internal_force!r},{p.peak_internal_moment!r}" for p in pts]
+    csv = ["internal_force_N,status,traversal_time_s,peak_internal_force_N,peak_internal_moment_Nm"]
+    csv += [
+        f"{fmt_limit(p.internal_force)},{p.status},"
+        f"{'' if p.traversal_time is None else repr(p.traversal_time)},"
+        f"{p.peak_internal_force!r},{p.peak_internal_moment!r}"
+        for p in pts
+    ]
     atomic_write_text(f"{base}.csv", "\n".join(csv) + "\n")
-    write_json(f"{base}.json", {"scenario": sc.name, "grid": sc.grid_points,
-                                "strategy": "optimal",
-                                "points": [dataclasses.asdict(p) for p in pts]})
+    write_json(
+        f"{base}.json",
+        {
+            "scenario": sc.name,
+            "grid": sc.grid_points,
+            "strategy": "optimal",
+            "points": [dataclasses.asdict(p) for p in pts],
+        },
+    )
     print(f"wrote {base}.csv and {base}.json")
     return EXIT_OK if all(p.status == "ok" for p in pts) else EXIT_FAILED
 
@@ -278,8 +332,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
     doc = read_result(args.result)
     paths = write_figures(doc, args.out)
-    print(f"wrote {len(paths)} files to {args.out}: "
-          + ", ".join(sorted({p.stem for p in paths})))
+    print(f"wrote {len(paths)} files to {args.out}: " + ", ".join(sorted({p.stem for p in paths})))
     return EXIT_OK
 
 
@@ -312,22 +365,37 @@ def build_parser() -> argparse.ArgumentParser:
 
     pp = sub.add_parser("plan", help="plan the time-optimal motion of a scenario")
     pp.add_argument("scenario", help="embedded scenario name (e.g. paper) or a TOML path")
-    pp.add_argument("--strategy", type=_strategy, default="none",
-                    help=f"load distribution: {', '.join(strategy_names())} (default none)")
+    pp.add_argument(
+        "--strategy",
+        type=_strategy,
+        default="none",
+        help=f"load distribution: {', '.join(strategy_names())} (default none)",
+    )
     pp.add_argument("--grid", type=_grid, default=None, help="grid points (default: scenario)")
     pp.add_argument("--output", "-o", default=None, help="write the result JSON here")
-    pp.add_argument("--simulate", action="store_true",
-                    help="verify the plan in MuJoCo right away (exit 1 if it fails)")
-    pp.add_argument("--feedback", choices=["none", "pd"], default="none",
-                    help="with --simulate: joint PD feedback (default none)")
+    pp.add_argument(
+        "--simulate",
+        action="store_true",
+        help="verify the plan in MuJoCo right away (exit 1 if it fails)",
+    )
+    pp.add_argument(
+        "--feedback",
+        choices=["none", "pd"],
+        default="none",
+        help="with --simulate: joint PD feedback (default none)",
+    )
     pp.set_defaults(func=_cmd_plan)
 
     pm = sub.add_parser("simulate", help="replay a plan in MuJoCo and judge it")
     pm.add_argument("result", help="a result JSON written by `colift plan --output`")
     pm.add_argument("--feedback", choices=["none", "pd"], default="none")
     pm.add_argument("--output", "-o", default=None, help="write the verdict and time series")
-    pm.add_argument("--time-scale", type=float, default=1.0,
-                    help="replay the same torques this many times faster (negative control)")
+    pm.add_argument(
+        "--time-scale",
+        type=float,
+        default=1.0,
+        help="replay the same torques this many times faster (negative control)",
+    )
     pm.set_defaults(func=_cmd_simulate)
 
     pc = sub.add_parser("compare", help="one table row per strategy")
@@ -338,11 +406,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     pt = sub.add_parser("tradeoff", help="traversal time against the internal-force limit")
     pt.add_argument("scenario")
-    pt.add_argument("--internal-force", type=_floats, default=[0, 25, 50, 100, 200, math.inf],
-                    help="comma-separated limits [N] (default 0,25,50,100,200,inf)")
+    pt.add_argument(
+        "--internal-force",
+        type=_floats,
+        default=[0, 25, 50, 100, 200, math.inf],
+        help="comma-separated limits [N] (default 0,25,50,100,200,inf)",
+    )
     pt.add_argument("--grid", type=_grid, default=None)
-    pt.add_argument("--output", "-o", default=None,
-                    help="basename of the .csv and .json written (default SCENARIO-tradeoff)")
+    pt.add_argument(
+        "--output",
+        "-o",
+        default=None,
+        help="basename of the .csv and .json written (default SCENARIO-tradeoff)",
+    )
     pt.set_defaults(func=_cmd_tradeoff)
 
     pl = sub.add_parser("plot", help="figures of a result (PNG and SVG)")
@@ -364,8 +440,7 @@ def build_parser() -> argparse.ArgumentParser:
     pr.set_defaults(func=_cmd_report)
 
     ps = sub.add_parser("scenario", help="inspect scenarios")
-    ssub = ps.add_subparsers(dest="scenario_command", required=True,
-                             parser_class=_ArgumentParser)
+    ssub = ps.add_subparsers(dest="scenario_command", required=True, parser_class=_ArgumentParser)
     show = ssub.add_parser("show", help="print the resolved scenario as TOML")
     show.add_argument("scenario")
     show.set_defaults(func=_cmd_scenario_show)
@@ -388,8 +463,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit status (0 ok, 1 plan failed, 2 bad input)."""
     try:
         args = build_parser().parse_args(argv)
-        logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
-                            format="colift: %(message)s")
+        logging.basicConfig(
+            level=logging.INFO if args.verbose else logging.WARNING, format="colift: %(message)s"
+        )
         _check_destinations(args)
         func: Callable[[argparse.Namespace], int] = args.func
         return func(args)

@@ -94,9 +94,17 @@ class BoxRows:
     def select(self, cols: slice | np.ndarray) -> BoxRows:
         """The sub-box of the given rows."""
         labels = tuple(np.asarray(self.labels, dtype=object)[cols].tolist())
-        return BoxRows(self.A[:, cols], self.Bx[:, cols], self.C[:, cols], self.D[:, cols],
-                       self.mid0[:, cols], self.mid1[:, cols], self.rad0[:, cols],
-                       self.rad1[:, cols], labels)
+        return BoxRows(
+            self.A[:, cols],
+            self.Bx[:, cols],
+            self.C[:, cols],
+            self.D[:, cols],
+            self.mid0[:, cols],
+            self.mid1[:, cols],
+            self.rad0[:, cols],
+            self.rad1[:, cols],
+            labels,
+        )
 
     def value(self, u: np.ndarray, x: np.ndarray, eta: np.ndarray | None) -> np.ndarray:
         """``A u + Bx x + C (+ D η)`` per row, (N, m)."""
@@ -140,8 +148,9 @@ def torque_box(pb: Problem, x_lin: np.ndarray | None = None) -> BoxRows:
     hi1 = -(rp / (2 * rX) + rm / rX)
     lo0 = -U - rm * rX / 2
     lo1 = -(rp / rX + rm / (2 * rX))
-    return BoxRows(A, Bx, C, D, (hi0 + lo0) / 2, (hi1 + lo1) / 2, (hi0 - lo0) / 2,
-                   (hi1 - lo1) / 2, labels)
+    return BoxRows(
+        A, Bx, C, D, (hi0 + lo0) / 2, (hi1 + lo1) / 2, (hi0 - lo0) / 2, (hi1 - lo1) / 2, labels
+    )
 
 
 def limit_boxes(pb: Problem) -> BoxRows | None:
@@ -160,9 +169,11 @@ def limit_boxes(pb: Problem) -> BoxRows | None:
         Wp = gm.Wpinv[:, 3 * i : 3 * i + 3, :]
         Bi = gm.B[:, 3 * i : 3 * i + 3, :]
         for comp, (cname, internal_v, grasp_v) in enumerate(
-            [("fx", lim.internal_force, lim.grasp_force),
-             ("fy", lim.internal_force, lim.grasp_force),
-             ("n", lim.internal_moment, lim.grasp_moment)]
+            [
+                ("fx", lim.internal_force, lim.grasp_force),
+                ("fy", lim.internal_force, lim.grasp_force),
+                ("n", lim.internal_moment, lim.grasp_moment),
+            ]
         ):
             for kind, v in (("internal", internal_v), ("grasp", grasp_v)):
                 if not np.isfinite(v):
@@ -176,13 +187,31 @@ def limit_boxes(pb: Problem) -> BoxRows | None:
                     Bx = np.einsum("nk,nk->n", Wp[:, comp], fw.B0)[:, None]
                     C = np.einsum("nk,nk->n", Wp[:, comp], fw.C0)[:, None]
                 z = np.zeros((N, 1))
-                parts.append(BoxRows(A, Bx, C, Bi[:, comp][:, None, :], z, z, z + v, z,
-                                     (f"{rob.name}.{kind}_{cname}",)))
+                parts.append(
+                    BoxRows(
+                        A,
+                        Bx,
+                        C,
+                        Bi[:, comp][:, None, :],
+                        z,
+                        z,
+                        z + v,
+                        z,
+                        (f"{rob.name}.{kind}_{cname}",),
+                    )
+                )
     return BoxRows.stack(*parts) if parts else None
 
 
-def _box_to_rows(y_u: np.ndarray, y_x: np.ndarray, y_0: np.ndarray, mid0: np.ndarray,
-                 mid1: np.ndarray, rad0: np.ndarray, rad1: np.ndarray) -> Rows:
+def _box_to_rows(
+    y_u: np.ndarray,
+    y_x: np.ndarray,
+    y_0: np.ndarray,
+    mid0: np.ndarray,
+    mid1: np.ndarray,
+    rad0: np.ndarray,
+    rad1: np.ndarray,
+) -> Rows:
     """``|y − mid| ≤ rad`` with everything affine in (u, x), as two one-sided rows."""
     up = Rows(gu=y_u, gx=y_x - mid1 - rad1, g0=y_0 - mid0 - rad0)
     dn = Rows(gu=-y_u, gx=-(y_x - mid1) - rad1, g0=-(y_0 - mid0) - rad0)
@@ -217,16 +246,26 @@ def dedup(box: BoxRows) -> BoxRows:
     ``|f2x| ≤ F`` are one constraint; keeping both would only multiply the facets.
     """
     N, m, k = box.D.shape
-    sig = np.concatenate([box.A[..., None], box.Bx[..., None], box.C[..., None], box.D,
-                          box.mid0[..., None], box.mid1[..., None]], axis=2)  # (N, m, k+5)
+    sig = np.concatenate(
+        [
+            box.A[..., None],
+            box.Bx[..., None],
+            box.C[..., None],
+            box.D,
+            box.mid0[..., None],
+            box.mid1[..., None],
+        ],
+        axis=2,
+    )  # (N, m, k+5)
     rad = np.stack([box.rad0, box.rad1], axis=2)
     keep: list[int] = []
     for j in range(m):
         dup = False
         for i in keep:
             for sgn in (1.0, -1.0):
-                if np.allclose(sig[:, j], sgn * sig[:, i], rtol=1e-12, atol=1e-12) and \
-                        np.allclose(rad[:, j], rad[:, i], rtol=1e-12, atol=1e-12):
+                if np.allclose(sig[:, j], sgn * sig[:, i], rtol=1e-12, atol=1e-12) and np.allclose(
+                    rad[:, j], rad[:, i], rtol=1e-12, atol=1e-12
+                ):
                     dup = True
         if not dup:
             keep.append(j)
@@ -267,8 +306,9 @@ def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
         Wt[:, srange, subsets] = nu
         cs[sl] = Wt @ signed[sl]
         cr[sl] = np.abs(Wt) @ radius[sl]
-    rows = _box_to_rows(cs[..., 0], cs[..., 1], cs[..., 2], cs[..., 3], cs[..., 4],
-                        cr[..., 0], cr[..., 1])
+    rows = _box_to_rows(
+        cs[..., 0], cs[..., 1], cs[..., 2], cs[..., 3], cs[..., 4], cr[..., 0], cr[..., 1]
+    )
     if not np.any(box.rad1):
         return rows
     # a radius that shrinks with x (friction) empties the box where it turns negative
@@ -276,8 +316,9 @@ def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
     return Rows.stack(rows, nonneg)
 
 
-def _envelope(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray,
-              upper: bool) -> np.ndarray:
+def _envelope(
+    p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray, upper: bool
+) -> np.ndarray:
     """Which lines ``p + q x`` form the max (``upper``) or min envelope on ``[a, b]``.
 
     A walk along ``x``, vectorised over the grid: start with the extreme line at ``a``,
@@ -339,8 +380,9 @@ def prune(rows: Rows, interval: tuple[np.ndarray, np.ndarray]) -> Rows:
     wl = max(int(kl.sum(axis=1).max(initial=0)), 0)
     wu = max(int(ku.sum(axis=1).max(initial=0)), 0)
 
-    def pack(mask: np.ndarray, p: np.ndarray, q: np.ndarray, width: int, lower: bool
-             ) -> tuple[np.ndarray, np.ndarray]:
+    def pack(
+        mask: np.ndarray, p: np.ndarray, q: np.ndarray, width: int, lower: bool
+    ) -> tuple[np.ndarray, np.ndarray]:
         order = np.argsort(~mask, axis=1, kind="stable")[:, :width]
         m = np.take_along_axis(mask, order, axis=1)
         pp = np.take_along_axis(p, order, axis=1)
@@ -350,12 +392,16 @@ def prune(rows: Rows, interval: tuple[np.ndarray, np.ndarray]) -> Rows:
 
     lp2, lq2 = pack(kl, lp, lq, wl, True)
     up2, uq2 = pack(ku, up, uq, wu, False)
+
     # back to one-sided rows: u >= lp + lq x  <=>  -u + lq x + lp <= 0, and so on;
     # inactive entries become the harmless row 0 <= 1
     def rows_of(p: np.ndarray, q: np.ndarray, sgn: float) -> Rows:
         act = np.isfinite(p)
-        return Rows(gu=np.where(act, sgn, 0.0), gx=np.where(act, -sgn * q, 0.0),
-                    g0=np.where(act, -sgn * p, -1.0))
+        return Rows(
+            gu=np.where(act, sgn, 0.0),
+            gx=np.where(act, -sgn * q, 0.0),
+            g0=np.where(act, -sgn * p, -1.0),
+        )
 
     return Rows.stack(rows_of(lp2, lq2, -1.0), rows_of(up2, uq2, 1.0))
 
@@ -403,8 +449,9 @@ def _halflines(alpha: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray, np.ndar
     return lower, upper
 
 
-def _gap(lp: np.ndarray, lq: np.ndarray, up: np.ndarray, uq: np.ndarray, x: np.ndarray
-         ) -> tuple[np.ndarray, np.ndarray]:
+def _gap(
+    lp: np.ndarray, lq: np.ndarray, up: np.ndarray, uq: np.ndarray, x: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """``φ(x) = min_k(up + uq x) − max_j(lp + lq x)`` and the slope of its active piece."""
     U = up + uq * x[:, None]
     L = lp + lq * x[:, None]
@@ -419,8 +466,9 @@ def _gap(lp: np.ndarray, lq: np.ndarray, up: np.ndarray, uq: np.ndarray, x: np.n
     return np.where(np.isnan(phi), np.inf, phi), su - sl
 
 
-def x_interval(rows: Rows, x_cap: float = 1e12, max_iter: int = 200, *,
-               lower: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def x_interval(
+    rows: Rows, x_cap: float = 1e12, max_iter: int = 200, *, lower: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
     """The exact set of admissible ``x = ṡ² ≥ 0`` at each grid point (eq. 24).
 
     ``x`` is admissible when some ``u`` satisfies every row, i.e. when

@@ -60,8 +60,9 @@ def build_model(robot: Robot, gravity: float) -> pin.Model:
         np.array([L, 0.0, 0.0]) for L in robot.link_lengths[:-1]
     ]
     for k in range(len(robot.link_lengths)):
-        jid = model.addJoint(parent, pin.JointModelRZ(), pin.SE3(np.eye(3), offsets[k]),
-                             f"{robot.name}_joint{k + 1}")
+        jid = model.addJoint(
+            parent, pin.JointModelRZ(), pin.SE3(np.eye(3), offsets[k]), f"{robot.name}_joint{k + 1}"
+        )
         izz = robot.link_inertia[k]
         inertia = pin.Inertia(
             robot.link_masses[k],
@@ -78,8 +79,9 @@ def build_model(robot: Robot, gravity: float) -> pin.Model:
 
 def make_arm(robot: Robot, gravity: float) -> ArmDynamics:
     model = build_model(robot, gravity)
-    return ArmDynamics(model=model, pool=pin.ModelPool(model, 1),
-                       friction=np.asarray(robot.friction, dtype=float))
+    return ArmDynamics(
+        model=model, pool=pin.ModelPool(model, 1), friction=np.asarray(robot.friction, dtype=float)
+    )
 
 
 def inverse_dynamics(arm: ArmDynamics, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:

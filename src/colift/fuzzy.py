@@ -95,15 +95,17 @@ def _exact_centroid(strength: np.ndarray) -> np.ndarray:
     a = strength[:, :4, None]  # (N, 4, 1): the falling term of each cell
     b = strength[:, 1:, None]  # the rising term
     fixed = np.broadcast_to(np.array([0.0, 1.0, 0.5]), (N, 4, 3))
-    tb = np.sort(np.clip(np.concatenate([fixed, a, 1 - a, b, 1 - b], axis=2), 0.0, 1.0),
-                 axis=2)  # (N, 4, 7)
+    tb = np.sort(
+        np.clip(np.concatenate([fixed, a, 1 - a, b, 1 - b], axis=2), 0.0, 1.0), axis=2
+    )  # (N, 4, 7)
     y = np.maximum(np.minimum(a, 1 - tb), np.minimum(b, tb))
     z = CENTRES[None, :4, None] + HALF_WIDTH * tb
     dz = np.diff(z, axis=2)
     y0, y1 = y[..., :-1], y[..., 1:]
     area = np.sum(0.5 * (y0 + y1) * dz, axis=(1, 2))
-    moment = np.sum(dz * (z[..., :-1] * (2 * y0 + y1) + z[..., 1:] * (y0 + 2 * y1)),
-                    axis=(1, 2)) / 6.0
+    moment = (
+        np.sum(dz * (z[..., :-1] * (2 * y0 + y1) + z[..., 1:] * (y0 + 2 * y1)), axis=(1, 2)) / 6.0
+    )
     return np.where(area > 0, moment / np.where(area > 0, area, 1.0), 0.0)
 
 
@@ -119,14 +121,14 @@ def _onehot(rules: RuleTable) -> np.ndarray:
     return rules.indices().reshape(1, 25) == np.arange(5)[:, None]
 
 
-def rule_strengths(rules: RuleTable, row_value: np.ndarray, col_value: np.ndarray
-                   ) -> np.ndarray:
+def rule_strengths(rules: RuleTable, row_value: np.ndarray, col_value: np.ndarray) -> np.ndarray:
     """Activation of each output term, (N, 5): max over its rules of min of inputs."""
     return np.max(np.where(_onehot(rules), _fire(row_value, col_value), 0.0), axis=2)
 
 
-def infer_all(tables: Sequence[RuleTable], row_value: np.ndarray, col_value: np.ndarray
-              ) -> np.ndarray:
+def infer_all(
+    tables: Sequence[RuleTable], row_value: np.ndarray, col_value: np.ndarray
+) -> np.ndarray:
     """:func:`infer` of several tables that share their inputs, (len(tables), N).
 
     The memberships and rule firings are computed once, the centroids in one call.
@@ -138,8 +140,9 @@ def infer_all(tables: Sequence[RuleTable], row_value: np.ndarray, col_value: np.
     return _exact_centroid(strength.reshape(T * N, 5)).reshape(T, N)
 
 
-def infer(rules: RuleTable, row_value: np.ndarray, col_value: np.ndarray,
-          z: np.ndarray | None = None) -> np.ndarray:
+def infer(
+    rules: RuleTable, row_value: np.ndarray, col_value: np.ndarray, z: np.ndarray | None = None
+) -> np.ndarray:
     """Mamdani inference of one rule table at every point.
 
     Parameters

@@ -30,7 +30,9 @@ def _t(text: str) -> tuple[tuple[str, ...], ...]:
 
 
 ZETA1_STATIC = RuleTable(
-    name="zeta1_static", row_input="pseudo velocity e", col_input="difference of position",
+    name="zeta1_static",
+    row_input="pseudo velocity e",
+    col_input="difference of position",
     output="zeta1",
     table=_t("""
         NB: NB NS NS NB NB
@@ -42,7 +44,9 @@ ZETA1_STATIC = RuleTable(
 )
 
 ZETA1_VELOCITY = RuleTable(
-    name="zeta1_velocity", row_input="change of error de/ds", col_input="error e",
+    name="zeta1_velocity",
+    row_input="change of error de/ds",
+    col_input="error e",
     output="delta zeta1",
     table=_t("""
         NB: NB NS NS NB ZE
@@ -54,7 +58,9 @@ ZETA1_VELOCITY = RuleTable(
 )
 
 ZETA7_STATIC = RuleTable(
-    name="zeta7_static", row_input="pseudo velocity e", col_input="difference of position",
+    name="zeta7_static",
+    row_input="pseudo velocity e",
+    col_input="difference of position",
     output="zeta7",
     table=_t("""
         NB: PS PS NS PS PB
@@ -66,7 +72,9 @@ ZETA7_STATIC = RuleTable(
 )
 
 ZETA7_VELOCITY = RuleTable(
-    name="zeta7_velocity", row_input="change of error de/ds", col_input="error e",
+    name="zeta7_velocity",
+    row_input="change of error de/ds",
+    col_input="error e",
     output="delta zeta7",
     table=_t("""
         NB: NB NS NS NB ZE
@@ -91,7 +99,9 @@ FIG8 = {t.name: t for t in (ZETA1_STATIC, ZETA1_VELOCITY, ZETA7_STATIC, ZETA7_VE
 _NEG = {"NB": "PB", "NS": "PS", "ZE": "ZE", "PS": "NS", "PB": "NB"}
 
 ZETA2_STATIC = RuleTable(
-    name="zeta2_static", row_input="pseudo velocity e", col_input="difference of position",
+    name="zeta2_static",
+    row_input="pseudo velocity e",
+    col_input="difference of position",
     output="zeta2",
     table=_t("""
         NB: PB PB PB PB PB
@@ -103,7 +113,9 @@ ZETA2_STATIC = RuleTable(
 )
 
 ZETA2_VELOCITY = RuleTable(
-    name="zeta2_velocity", row_input="change of error de/ds", col_input="error e",
+    name="zeta2_velocity",
+    row_input="change of error de/ds",
+    col_input="error e",
     output="delta zeta2",
     table=_t("""
         NB: PB PB PB PS ZE
@@ -116,8 +128,13 @@ ZETA2_VELOCITY = RuleTable(
 
 
 def _negated(t: RuleTable, name: str, output: str) -> RuleTable:
-    return RuleTable(name=name, row_input=t.row_input, col_input=t.col_input, output=output,
-                     table=tuple(tuple(_NEG[c] for c in row) for row in t.table))
+    return RuleTable(
+        name=name,
+        row_input=t.row_input,
+        col_input=t.col_input,
+        output=output,
+        table=tuple(tuple(_NEG[c] for c in row) for row in t.table),
+    )
 
 
 ZETA8_STATIC = _negated(ZETA2_STATIC, "zeta8_static", "zeta8")

@@ -69,9 +69,7 @@ def grasp_path(robot: Robot, ps: PathSamples) -> tuple[np.ndarray, np.ndarray, n
     sr = np.stack([-r[:, 1], r[:, 0]], axis=-1)  # S R p, S = [[0,-1],[1,0]]
     X = np.column_stack([ps.X[:, :2] + r, theta + robot.grasp_angle])
     dX = np.column_stack([ps.dX[:, :2] + dth[:, None] * sr, dth])
-    ddX = np.column_stack(
-        [ps.ddX[:, :2] + ddth[:, None] * sr - (dth**2)[:, None] * r, ddth]
-    )
+    ddX = np.column_stack([ps.ddX[:, :2] + ddth[:, None] * sr - (dth**2)[:, None] * r, ddth])
     return X, dX, ddX
 
 
@@ -103,12 +101,14 @@ def inverse_kinematics(robot: Robot, X: np.ndarray, s: np.ndarray) -> np.ndarray
         if unreach[k]:
             dist = float(np.hypot(wx[k], wy[k]))
             raise UnreachablePoseError(
-                robot.name, float(s[k]),
+                robot.name,
+                float(s[k]),
                 f"wrist point at distance {dist:.4g} m from the base is outside the reachable "
                 f"annulus [{abs(L1 - L2):.4g}, {L1 + L2:.4g}] m",
             )
         raise SingularPoseError(
-            robot.name, float(s[k]),
+            robot.name,
+            float(s[k]),
             f"singular pose, |sin q2| = {abs(float(s2[k])):.3g} < {SINGULAR_TOL} "
             "(arm fully stretched or folded)",
         )

@@ -81,8 +81,12 @@ class PlanResult:
         if not self.ok:
             return []
         peak = self.torque_use().max(axis=1)
-        return [f"{r.name}.joint{j + 1}" for i, r in enumerate(self.scenario.robots)
-                for j in range(3) if peak[i, j] >= BINDING]
+        return [
+            f"{r.name}.joint{j + 1}"
+            for i, r in enumerate(self.scenario.robots)
+            for j in range(3)
+            if peak[i, j] >= BINDING
+        ]
 
 
 def mvc_of(rows: Rows, cap: float) -> tuple[np.ndarray, np.ndarray]:
@@ -93,8 +97,9 @@ def mvc_of(rows: Rows, cap: float) -> tuple[np.ndarray, np.ndarray]:
     return np.where(xmin > xmax, 0.0, mvc), capped
 
 
-def robot_mvcs(pb: Problem, eta: np.ndarray | None, cap: float,
-               common: np.ndarray | None = None) -> np.ndarray:
+def robot_mvcs(
+    pb: Problem, eta: np.ndarray | None, cap: float, common: np.ndarray | None = None
+) -> np.ndarray:
     """Each robot's own MVC under the internal wrench ``B η`` (eq. 24), (n, N) [1/s].
 
     Only robot ``i``'s joint rows count. With viscous friction they are linearised
@@ -112,8 +117,9 @@ def robot_mvcs(pb: Problem, eta: np.ndarray | None, cap: float,
         if pb.has_friction:
             X = np.maximum(mvc * mvc, 1e-12)
             z = np.zeros((pb.N, 1))
-            rows = Rows.stack(fix_eta(torque_box(pb, X).select(cols), eta),
-                              Rows(gu=z, gx=z + 1.0, g0=-X[:, None]))
+            rows = Rows.stack(
+                fix_eta(torque_box(pb, X).select(cols), eta), Rows(gu=z, gx=z + 1.0, g0=-X[:, None])
+            )
             mvc, _ = mvc_of(rows, cap)
             if common is not None:
                 mvc = np.maximum(mvc, common)
@@ -133,8 +139,10 @@ def _crawl_warning(s: np.ndarray, x: np.ndarray) -> tuple[str, ...]:
     i = 1 + int(np.argmin(sd[1:-1]))
     if sd[i] >= CRAWL * sd.max():
         return ()
-    return (f"the profile nearly stops at s={s[i]:.4g} (ṡ = {sd[i]:.3g} 1/s, peak "
-            f"{sd.max():.3g} 1/s), which makes the motion very slow",)
+    return (
+        f"the profile nearly stops at s={s[i]:.4g} (ṡ = {sd[i]:.3g} 1/s, peak "
+        f"{sd.max():.3g} 1/s), which makes the motion very slow",
+    )
 
 
 def check_holdable(pb: Problem, box: BoxRows) -> None:
@@ -156,8 +164,9 @@ def check_holdable(pb: Problem, box: BoxRows) -> None:
         )
 
 
-def recompute_torques(pb: Problem, u: np.ndarray, x: np.ndarray,
-                      eta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def recompute_torques(
+    pb: Problem, u: np.ndarray, x: np.ndarray, eta: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Joint torques from ``(q, q̇, q̈, F)`` by fresh inverse dynamics, and the wrenches.
 
     ``q̇ = q′ṡ``, ``q̈ = q′s̈ + q″ṡ²``, ``F = W⁺F₀ + Bη``, ``τ = ID(q, q̇, q̈) + R_visc q̇ + JᵀF``.
@@ -189,25 +198,35 @@ def _last_u(rows: Rows, x_last: float, u_prev: float) -> float:
     return float(np.clip(u_prev, lo, hi))
 
 
-def _limit_checks(pb: Problem, F: np.ndarray, F_int: np.ndarray,
-                  enforced: bool) -> dict[str, dict[str, Any]]:
+def _limit_checks(
+    pb: Problem, F: np.ndarray, F_int: np.ndarray, enforced: bool
+) -> dict[str, dict[str, Any]]:
     lim = pb.scenario.limits
     out: dict[str, dict[str, Any]] = {}
-    spec = [("internal_force", F_int, (0, 1)), ("internal_moment", F_int, (2,)),
-            ("grasp_force", F, (0, 1)), ("grasp_moment", F, (2,))]
+    spec = [
+        ("internal_force", F_int, (0, 1)),
+        ("internal_moment", F_int, (2,)),
+        ("grasp_force", F, (0, 1)),
+        ("grasp_moment", F, (2,)),
+    ]
     n = len(pb.scenario.robots)
     for name, arr, comps in spec:
         v = getattr(lim, name)
         a = arr.reshape(arr.shape[0], n, 3)[:, :, list(comps)]
         peak = float(np.max(np.abs(a))) if a.size else 0.0
         ok = bool(peak <= v * (1 + 1e-6) + 1e-9)
-        out[name] = {"limit": v if np.isfinite(v) else None, "peak": peak,
-                     "enforced": enforced and bool(np.isfinite(v)), "satisfied": ok}
+        out[name] = {
+            "limit": v if np.isfinite(v) else None,
+            "peak": peak,
+            "enforced": enforced and bool(np.isfinite(v)),
+            "satisfied": ok,
+        }
     return out
 
 
-def plan(sc: Scenario, strategy: str | Strategy = "none", *,
-         problem: Problem | None = None) -> PlanResult:
+def plan(
+    sc: Scenario, strategy: str | Strategy = "none", *, problem: Problem | None = None
+) -> PlanResult:
     """Plan the time-optimal rest-to-rest motion of ``sc`` with a load-distribution strategy.
 
     Never raises for an infeasible profile: the result has ``status="infeasible"``
@@ -244,9 +263,14 @@ def plan(sc: Scenario, strategy: str | Strategy = "none", *,
     t0 = time.perf_counter()
     # many rows (optimal with [limits]): keep only those that can bind in [xmin, xmax]
     stage = prune(rows, interval) if rows.m > PRUNE_ABOVE else rows
-    prof: Profile = reachability(stage, pb.s, x_start=sc.planner.start_speed ** 2,
-                                 x_end=sc.planner.end_speed ** 2, x_cap=cap * cap,
-                                 interval=interval)
+    prof: Profile = reachability(
+        stage,
+        pb.s,
+        x_start=sc.planner.start_speed**2,
+        x_end=sc.planner.end_speed**2,
+        x_cap=cap * cap,
+        interval=interval,
+    )
     timings["topp"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
@@ -275,22 +299,39 @@ def plan(sc: Scenario, strategy: str | Strategy = "none", *,
     # feasible speed for each robot's rows only when η is fixed in advance
     eta_r = strat.plan_eta(pb)
     common_r = mvc_common if eta_r is not None else None
-    mvc_robots = dict(zip([rob.name for rob in sc.robots],
-                          robot_mvcs(pb, eta if eta_r is None else eta_r, cap, common_r),
-                          strict=True))
+    mvc_robots = dict(
+        zip(
+            [rob.name for rob in sc.robots],
+            robot_mvcs(pb, eta if eta_r is None else eta_r, cap, common_r),
+            strict=True,
+        )
+    )
     checks = _limit_checks(pb, F, F_int, strat.enforces_limits) if prof.status == "ok" else {}
     timings["evaluate"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_start
     return PlanResult(
-        scenario=sc, strategy=strat.name, status=prof.status, message=prof.message,
+        scenario=sc,
+        strategy=strat.name,
+        status=prof.status,
+        message=prof.message,
         warnings=_crawl_warning(pb.s, prof.x) if prof.status == "ok" else (),
-        s_fail=prof.s_fail, s=pb.s, sdot=np.sqrt(np.maximum(prof.x, 0.0)),
-        sddot=prof.u.copy(), sddot_end=float(u_full[-1]), t=t, traversal_time=T,
+        s_fail=prof.s_fail,
+        s=pb.s,
+        sdot=np.sqrt(np.maximum(prof.x, 0.0)),
+        sddot=prof.u.copy(),
+        sddot_end=float(u_full[-1]),
+        t=t,
+        traversal_time=T,
         mvc_common=mvc_common,
-        mvc_robots=mvc_robots, mvc_capped=prof.capped,
-        q=np.stack([jp.q for jp in pb.joints]), torques=torques,
+        mvc_robots=mvc_robots,
+        mvc_capped=prof.capped,
+        q=np.stack([jp.q for jp in pb.joints]),
+        torques=torques,
         wrenches=F.reshape(N, n, 3).transpose(1, 0, 2),
-        internal=F_int.reshape(N, n, 3).transpose(1, 0, 2), eta=eta,
-        switching=tuple(switching_points(pb.s, prof)), limit_checks=checks,
-        timings=timings, extras=strat.extras(),
+        internal=F_int.reshape(N, n, 3).transpose(1, 0, 2),
+        eta=eta,
+        switching=tuple(switching_points(pb.s, prof)),
+        limit_checks=checks,
+        timings=timings,
+        extras=strat.extras(),
     )

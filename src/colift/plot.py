@@ -25,8 +25,7 @@ __all__ = ["ROBOT_COLORS", "figures_for", "write_figures"]
 
 ROBOT_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd")
 COMMON_COLOR = "#222222"
-TERM_COLORS = {"NB": "#2166ac", "NS": "#92c5de", "ZE": "#f7f7f7", "PS": "#f4a582",
-               "PB": "#b2182b"}
+TERM_COLORS = {"NB": "#2166ac", "NS": "#92c5de", "ZE": "#f7f7f7", "PS": "#f4a582", "PB": "#b2182b"}
 
 
 def _names(doc: dict[str, Any]) -> list[str]:
@@ -47,8 +46,10 @@ def _none_reference(doc: dict[str, Any]) -> dict[str, Any] | None:
     if sc.grid_points != doc["grid"]:
         sc = sc.with_grid(int(doc["grid"]))
     ref = plan(sc, "none")
-    return {"common": ref.mvc_common.tolist(),
-            "robots": {k: v.tolist() for k, v in ref.mvc_robots.items()}}
+    return {
+        "common": ref.mvc_common.tolist(),
+        "robots": {k: v.tolist() for k, v in ref.mvc_robots.items()},
+    }
 
 
 def fig_mvc(doc: dict[str, Any]) -> Figure:
@@ -59,24 +60,50 @@ def fig_mvc(doc: dict[str, Any]) -> Figure:
     strat = doc["strategy"]
     for i, name in enumerate(_names(doc)):
         c = ROBOT_COLORS[i % len(ROBOT_COLORS)]
-        label = (f"{name} robot MVC, η fixed to the plan's" if strat == "optimal"
-                 else f"{name} robot MVC ({strat})")
-        ax.plot(s, doc["mvc"]["robots"][name], color=c, lw=1.2 if strat == "optimal" else 1.8,
-                label=label)
+        label = (
+            f"{name} robot MVC, η fixed to the plan's"
+            if strat == "optimal"
+            else f"{name} robot MVC ({strat})"
+        )
+        ax.plot(
+            s,
+            doc["mvc"]["robots"][name],
+            color=c,
+            lw=1.2 if strat == "optimal" else 1.8,
+            label=label,
+        )
         if ref is not None:
-            ax.plot(s, ref["robots"][name], color=c, lw=1.2, ls="--", alpha=0.8,
-                    label=f"{name} robot MVC (none)")
-    ax.plot(s, doc["mvc"]["common"], color=COMMON_COLOR, lw=2.4,
-            label=f"common MVC ({strat}{', η free at every ṡ' if strat == 'optimal' else ''})")
+            ax.plot(
+                s,
+                ref["robots"][name],
+                color=c,
+                lw=1.2,
+                ls="--",
+                alpha=0.8,
+                label=f"{name} robot MVC (none)",
+            )
+    ax.plot(
+        s,
+        doc["mvc"]["common"],
+        color=COMMON_COLOR,
+        lw=2.4,
+        label=f"common MVC ({strat}{', η free at every ṡ' if strat == 'optimal' else ''})",
+    )
     if ref is not None:
-        ax.plot(s, ref["common"], color=COMMON_COLOR, lw=1.4, ls="--",
-                label="common MVC (none)")
-        ax.fill_between(s, ref["common"], doc["mvc"]["common"], color="#fdae61", alpha=0.3,
-                        label="change of the common MVC")
+        ax.plot(s, ref["common"], color=COMMON_COLOR, lw=1.4, ls="--", label="common MVC (none)")
+        ax.fill_between(
+            s,
+            ref["common"],
+            doc["mvc"]["common"],
+            color="#fdae61",
+            alpha=0.3,
+            label="change of the common MVC",
+        )
     ax.set_xlabel("path parameter s [-]")
     ax.set_ylabel("maximum velocity ṡ_max [1/s]")
-    ax.set_title(f"Maximum velocity curves — scenario {doc['scenario']!r}, "
-                 f"strategy {doc['strategy']!r}")
+    ax.set_title(
+        f"Maximum velocity curves — scenario {doc['scenario']!r}, strategy {doc['strategy']!r}"
+    )
     ax.set_xlim(0, 1)
     ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)
@@ -89,19 +116,26 @@ def fig_phase(doc: dict[str, Any]) -> Figure:
     s = np.asarray(doc["s"])
     fig, ax = plt.subplots(figsize=(8, 4.8), layout="constrained")
     for i, name in enumerate(_names(doc)):
-        ax.plot(s, doc["mvc"]["robots"][name], color=ROBOT_COLORS[i], lw=1, alpha=0.6,
-                label=f"{name} robot MVC")
+        ax.plot(
+            s,
+            doc["mvc"]["robots"][name],
+            color=ROBOT_COLORS[i],
+            lw=1,
+            alpha=0.6,
+            label=f"{name} robot MVC",
+        )
     ax.plot(s, doc["mvc"]["common"], color=COMMON_COLOR, lw=1.8, label="common MVC")
     ax.plot(s, doc["sdot"], color="#ff7f0e", lw=2.4, label="time-optimal ṡ(s)")
-    marks = {"accel_to_brake": ("v", "accelerate → brake"),
-             "brake_to_accel": ("^", "brake → accelerate"),
-             "mvc_touch": ("o", "touches the MVC")}
+    marks = {
+        "accel_to_brake": ("v", "accelerate → brake"),
+        "brake_to_accel": ("^", "brake → accelerate"),
+        "mvc_touch": ("o", "touches the MVC"),
+    }
     sdot = np.asarray(doc["sdot"])
     for kind, (m, label) in marks.items():
         pts = [p["s"] for p in doc["switching_points"] if p["kind"] == kind]
         if pts:
-            ax.plot(pts, np.interp(pts, s, sdot), m, ms=9, color="#111111", ls="none",
-                    label=label)
+            ax.plot(pts, np.interp(pts, s, sdot), m, ms=9, color="#111111", ls="none", label=label)
     T = doc.get("traversal_time")
     title = f"Phase plane — {doc['strategy']!r}"
     title += f", traversal time {T:.4f} s" if T else f" ({doc['status']})"
@@ -120,8 +154,14 @@ def fig_torques(doc: dict[str, Any]) -> Figure:
     """Joint torques against time with their limits; each panel shows the peak use."""
     names = _names(doc)
     t = np.asarray(doc["t"])
-    fig, axes = plt.subplots(len(names), 3, figsize=(11, 3.3 * len(names)), sharex=True,
-                             layout="constrained", squeeze=False)
+    fig, axes = plt.subplots(
+        len(names),
+        3,
+        figsize=(11, 3.3 * len(names)),
+        sharex=True,
+        layout="constrained",
+        squeeze=False,
+    )
     for i, name in enumerate(names):
         tau = np.asarray(doc["torques"][name])
         U = np.asarray(doc["torque_limits"][name])
@@ -133,15 +173,18 @@ def fig_torques(doc: dict[str, Any]) -> Figure:
             ax.fill_between(t, -U[j], U[j], color="#eeeeee", zorder=0)
             ax.plot(t, tau[:, j], color=ROBOT_COLORS[i], lw=1.8)
             binding = use >= 1 - 1e-6
-            ax.set_title(f"{name} joint {j + 1}" + (" — binding" if binding else "")
-                         + f"\npeak |τ| = {100 * use:.1f} % of {U[j]:g} N·m", fontsize=9,
-                         fontweight="bold" if binding else "normal")
+            ax.set_title(
+                f"{name} joint {j + 1}"
+                + (" — binding" if binding else "")
+                + f"\npeak |τ| = {100 * use:.1f} % of {U[j]:g} N·m",
+                fontsize=9,
+                fontweight="bold" if binding else "normal",
+            )
             ax.set_ylabel("torque τ [N·m]")
             ax.set_ylim(-1.15 * U[j], 1.15 * U[j])
             ax.grid(alpha=0.3)
             ax.set_xlabel("time t [s]")
-    fig.suptitle(f"Joint torques along the plan — strategy {doc['strategy']!r} "
-                 "(dashed: limits)")
+    fig.suptitle(f"Joint torques along the plan — strategy {doc['strategy']!r} (dashed: limits)")
     return fig
 
 
@@ -152,8 +195,9 @@ def fig_wrenches(doc: dict[str, Any]) -> Figure:
     lim = doc.get("limits", {})
     fig, axes = plt.subplots(2, 3, figsize=(11, 6), sharex=True, layout="constrained")
     comps = ("fx [N]", "fy [N]", "n [N·m]")
-    for row, (key, label) in enumerate((("wrenches", "grasp wrench"),
-                                        ("internal_wrenches", "internal wrench"))):
+    for row, (key, label) in enumerate(
+        (("wrenches", "grasp wrench"), ("internal_wrenches", "internal wrench"))
+    ):
         for j in range(3):
             ax = axes[row, j]
             for i, name in enumerate(names):
@@ -191,8 +235,12 @@ def fig_fuzzy(doc: dict[str, Any]) -> Figure:
     a1.grid(alpha=0.3)
     a1.legend(fontsize=8)
     zeta = np.asarray(data["zeta"])
-    labels = {1: ("ζ1 = f1x", 0, 0, "-"), 7: ("ζ7 = f2x", 3, 1, "-"),
-              2: ("ζ2 = f1y", 1, 0, "--"), 8: ("ζ8 = f2y", 4, 1, "--")}
+    labels = {
+        1: ("ζ1 = f1x", 0, 0, "-"),
+        7: ("ζ7 = f2x", 3, 1, "-"),
+        2: ("ζ2 = f1y", 1, 0, "--"),
+        8: ("ζ8 = f2y", 4, 1, "--"),
+    }
     for el in data["zeta_elements_driven"]:
         lab, col, robot, ls = labels[el]
         a2.plot(s, zeta[:, col], color=ROBOT_COLORS[robot], ls=ls, lw=1.8, label=lab)
@@ -210,8 +258,9 @@ def fig_fuzzy_sets() -> Figure:
     mu = memberships(v)
     fig, ax = plt.subplots(figsize=(7, 3.2), layout="constrained")
     for k, term in enumerate(TERMS):
-        ax.plot(v, mu[:, k], lw=2, label=term, color=TERM_COLORS[term] if term != "ZE"
-                else "#555555")
+        ax.plot(
+            v, mu[:, k], lw=2, label=term, color=TERM_COLORS[term] if term != "ZE" else "#555555"
+        )
     ax.axvspan(-1.2, -1, color="#eeeeee")
     ax.axvspan(1, 1.2, color="#eeeeee")
     ax.set_xlabel("normalised input or output [-] (saturates outside [−1, 1])")
@@ -223,9 +272,10 @@ def fig_fuzzy_sets() -> Figure:
     return fig
 
 
-def fig_rules(tables: dict[str, RuleTable] | None = None,
-              title: str = "Fuzzy rule tables of Fig. 8 (row AND column → output)"
-              ) -> Figure:
+def fig_rules(
+    tables: dict[str, RuleTable] | None = None,
+    title: str = "Fuzzy rule tables of Fig. 8 (row AND column → output)",
+) -> Figure:
     """Four rule tables (default: the paper's Fig. 8) as labelled grids."""
     tables = FIG8 if tables is None else tables
     fig, axes = plt.subplots(2, 2, figsize=(9, 8.4), layout="constrained")
@@ -239,8 +289,15 @@ def fig_rules(tables: dict[str, RuleTable] | None = None,
         for r in range(5):
             for c in range(5):
                 term = tab.table[r][c]
-                ax.text(c, r, term, ha="center", va="center", fontsize=11,
-                        color="white" if term in ("NB", "PB") else "black")
+                ax.text(
+                    c,
+                    r,
+                    term,
+                    ha="center",
+                    va="center",
+                    fontsize=11,
+                    color="white" if term in ("NB", "PB") else "black",
+                )
         ax.set_xticks(range(5), TERMS)
         ax.set_yticks(range(5), TERMS)
         ax.set_xlabel(tab.col_input)
@@ -262,8 +319,9 @@ def figures_for(doc: dict[str, Any]) -> dict[str, Figure]:
         figs["fuzzy_rules"] = fig_rules()
         if any(el not in (1, 7) for el in doc["strategy_data"]["zeta_elements_driven"]):
             figs["fuzzy_rules_vertical"] = fig_rules(
-                VERTICAL, "colift's vertical variant tables, not the paper's "
-                "(row AND column → output)")
+                VERTICAL,
+                "colift's vertical variant tables, not the paper's (row AND column → output)",
+            )
     return figs
 
 
@@ -276,8 +334,9 @@ def write_figures(doc: dict[str, Any], out_dir: str | Path, prefix: str = "") ->
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise ResultFileError(f"out: cannot create directory {str(out)!r}: {exc.strerror}"
-                              ) from None
+        raise ResultFileError(
+            f"out: cannot create directory {str(out)!r}: {exc.strerror}"
+        ) from None
     paths = []
     for stem, fig in figures_for(doc).items():
         for ext in ("png", "svg"):

@@ -112,6 +112,19 @@ def build_problem(sc: Scenario) -> Problem:
     timings["dynamics"] = time.perf_counter() - t1
     limits = np.array([rob.torque_limits for rob in sc.robots], dtype=float)
     return Problem(
-        scenario=sc, s=s, path=ps, joints=joints, dynamics=dyn, arms=arms, grasp=gm,
-        wrench=fw, a=a, b=b, c=c, r=r, d=d, limits=limits, timings=timings,
+        scenario=sc,
+        s=s,
+        path=ps,
+        joints=joints,
+        dynamics=dyn,
+        arms=arms,
+        grasp=gm,
+        wrench=fw,
+        a=a,
+        b=b,
+        c=c,
+        r=r,
+        d=d,
+        limits=limits,
+        timings=timings,
     )

@@ -111,11 +111,13 @@ def check_writable(path: str | Path, field: str = "output") -> None:
     if path.is_dir():
         raise ResultFileError(f"{field}: {str(path)!r} is a directory")
     if not parent.is_dir():
-        raise ResultFileError(f"{field}: cannot write {str(path)!r}: "
-                              f"directory {str(parent)!r} does not exist")
+        raise ResultFileError(
+            f"{field}: cannot write {str(path)!r}: directory {str(parent)!r} does not exist"
+        )
     if not os.access(parent, os.W_OK | os.X_OK):
-        raise ResultFileError(f"{field}: cannot write {str(path)!r}: "
-                              f"directory {str(parent)!r} is not writable")
+        raise ResultFileError(
+            f"{field}: cannot write {str(path)!r}: directory {str(parent)!r} is not writable"
+        )
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:

@@ -166,8 +166,9 @@ class Scenario:
 # ---------------------------------------------------------------- validation helpers
 
 
-def _float(value: Any, name: str, *, positive: bool = False, nonneg: bool = False,
-            allow_inf: bool = False) -> float:
+def _float(
+    value: Any, name: str, *, positive: bool = False, nonneg: bool = False, allow_inf: bool = False
+) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ScenarioError(name, f"expected a number, got {value!r}")
     v = float(value)
@@ -215,8 +216,16 @@ def _check_keys(table: dict[str, Any], name: str, allowed: set[str], required: s
 
 
 _TOP = {"name", "gravity", "grid", "object", "path", "robots", "limits", "planner", "fuzzy"}
-_ROBOT_REQ = {"name", "base", "link_lengths", "link_masses", "torque_limits", "grasp",
-              "grasp_angle", "elbow"}
+_ROBOT_REQ = {
+    "name",
+    "base",
+    "link_lengths",
+    "link_masses",
+    "torque_limits",
+    "grasp",
+    "grasp_angle",
+    "elbow",
+}
 _ROBOT_OPT = {"link_com", "link_inertia", "friction"}
 _LIMITS = set(Limits().as_dict())
 
@@ -253,8 +262,7 @@ def _robot(raw: Any, name: str) -> Robot:
         link_masses=masses,
         link_com=com,
         link_inertia=inertia,
-        torque_limits=_vector(t["torque_limits"], f"{name}.torque_limits", N_LINKS,
-                              positive=True),
+        torque_limits=_vector(t["torque_limits"], f"{name}.torque_limits", N_LINKS, positive=True),
         friction=friction,
         grasp=(grasp[0], grasp[1]),
         grasp_angle=_float(t["grasp_angle"], f"{name}.grasp_angle"),
@@ -283,8 +291,9 @@ def _path(raw: Any) -> PanelPath:
 def _limits(raw: Any, name: str) -> Limits:
     t = _table(raw, name)
     _check_keys(t, name, _LIMITS, set())
-    return Limits(**{k: _float(v, f"{name}.{k}", nonneg=True, allow_inf=True)
-                     for k, v in t.items()})
+    return Limits(
+        **{k: _float(v, f"{name}.{k}", nonneg=True, allow_inf=True) for k, v in t.items()}
+    )
 
 
 def _planner(raw: Any) -> Planner:
@@ -312,17 +321,25 @@ def _fuzzy(raw: Any) -> FuzzyParams:
         raise ScenarioError("fuzzy.hold_margin", f"must be below 1, got {kw['hold_margin']!r}")
     if "accumulate" in t:
         if t["accumulate"] not in ("sum", "last"):
-            raise ScenarioError("fuzzy.accumulate",
-                                f"must be 'sum' or 'last', got {t['accumulate']!r}")
+            raise ScenarioError(
+                "fuzzy.accumulate", f"must be 'sum' or 'last', got {t['accumulate']!r}"
+            )
         kw["accumulate"] = t["accumulate"]
     if "max_iter" in t:
         kw["max_iter"] = _int(t["max_iter"], "fuzzy.max_iter", minimum=1)
     if "elements" in t:
         el = t["elements"]
-        if (not isinstance(el, list) or not el or len(set(el)) != len(el)
-                or any(v not in (1, 2, 7, 8) for v in el)):
-            raise ScenarioError("fuzzy.elements", "must be a non-empty list of distinct "
-                                f"elements drawn from [1, 7, 2, 8], got {el!r}")
+        if (
+            not isinstance(el, list)
+            or not el
+            or len(set(el)) != len(el)
+            or any(v not in (1, 2, 7, 8) for v in el)
+        ):
+            raise ScenarioError(
+                "fuzzy.elements",
+                "must be a non-empty list of distinct "
+                f"elements drawn from [1, 7, 2, 8], got {el!r}",
+            )
         kw["elements"] = tuple(int(v) for v in el)
     return FuzzyParams(**kw)
 
@@ -420,17 +437,25 @@ def scenario_to_toml(sc: Scenario) -> str:
     """The resolved scenario, every default filled in, as TOML text."""
     lines = [f"name = {_toml_value(sc.name)}", f"gravity = {_toml_value(sc.gravity)}", ""]
     lines += ["[grid]", f"points = {sc.grid_points}", ""]
-    lines += ["[object]", f"mass = {_toml_value(sc.mass)}",
-              f"inertia = {_toml_value(sc.inertia)}", ""]
+    lines += [
+        "[object]",
+        f"mass = {_toml_value(sc.mass)}",
+        f"inertia = {_toml_value(sc.inertia)}",
+        "",
+    ]
     lines += ["[path]", f"kind = {_toml_value(sc.path.kind)}"]
     if sc.path.kind == "line":
-        lines += [f"start = {_toml_value(sc.path.waypoints[0])}",
-                  f"end = {_toml_value(sc.path.waypoints[1])}"]
+        lines += [
+            f"start = {_toml_value(sc.path.waypoints[0])}",
+            f"end = {_toml_value(sc.path.waypoints[1])}",
+        ]
     else:
         lines += ["waypoints = " + _toml_value(sc.path.waypoints)]
     lines += ["", "[planner]"]
-    lines += [f"{k} = {_toml_value(getattr(sc.planner, k))}"
-              for k in ("start_speed", "end_speed", "mvc_cap")]
+    lines += [
+        f"{k} = {_toml_value(getattr(sc.planner, k))}"
+        for k in ("start_speed", "end_speed", "mvc_cap")
+    ]
     lines += ["", "[limits]"]
     lines += [f"{k} = {_toml_value(v)}" for k, v in sc.limits.as_dict().items()]
     lines += ["", "[fuzzy]  # unset scales are derived from the scenario (README)"]
@@ -440,7 +465,18 @@ def scenario_to_toml(sc: Scenario) -> str:
             lines.append(f"{f.name} = {_toml_value(list(v) if isinstance(v, tuple) else v)}")
     for r in sc.robots:
         lines += ["", "[[robots]]"]
-        for k in ("name", "base", "link_lengths", "link_masses", "link_com", "link_inertia",
-                  "torque_limits", "friction", "grasp", "grasp_angle", "elbow"):
+        for k in (
+            "name",
+            "base",
+            "link_lengths",
+            "link_masses",
+            "link_com",
+            "link_inertia",
+            "torque_limits",
+            "friction",
+            "grasp",
+            "grasp_angle",
+            "elbow",
+        ):
             lines.append(f"{k} = {_toml_value(getattr(r, k))}")
     return "\n".join(lines) + "\n"

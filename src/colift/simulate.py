@@ -73,8 +73,7 @@ def _fmt(v: float) -> str:
     return f"{v:.10g}"
 
 
-def build_mjcf(sc: Scenario, q0: list[np.ndarray], X0: np.ndarray,
-               settings: SimSettings) -> str:
+def build_mjcf(sc: Scenario, q0: list[np.ndarray], X0: np.ndarray, settings: SimSettings) -> str:
     """MJCF text for the scenario, starting from joint angles ``q0`` and panel pose ``X0``."""
     g = sc.gravity
     sr = " ".join(_fmt(v) for v in settings.solref)
@@ -92,8 +91,11 @@ def build_mjcf(sc: Scenario, q0: list[np.ndarray], X0: np.ndarray,
         indent = "    "
         closers = []
         for k in range(3):
-            pos = (f"{_fmt(rob.base[0])} {_fmt(rob.base[1])} 0" if k == 0
-                   else f"{_fmt(rob.link_lengths[k - 1])} 0 0")
+            pos = (
+                f"{_fmt(rob.base[0])} {_fmt(rob.base[1])} 0"
+                if k == 0
+                else f"{_fmt(rob.link_lengths[k - 1])} 0 0"
+            )
             izz = rob.link_inertia[k]
             L = rob.link_lengths[k]
             parts += [
@@ -112,7 +114,8 @@ def build_mjcf(sc: Scenario, q0: list[np.ndarray], X0: np.ndarray,
         parts.append(f'{indent}<site name="{rob.name}_tool" pos="{tool} 0 0"/>')
         parts += list(reversed(closers))
     half = 0.5 * max(abs(r.grasp[0]) for r in sc.robots) + 0.5 * max(
-        abs(r.grasp[0]) for r in sc.robots)
+        abs(r.grasp[0]) for r in sc.robots
+    )
     parts += [
         '    <body name="panel" pos="0 0 0">',
         '      <joint name="panel_x" type="slide" axis="1 0 0"/>',
@@ -125,19 +128,25 @@ def build_mjcf(sc: Scenario, q0: list[np.ndarray], X0: np.ndarray,
     ]
     for rob in sc.robots:
         c, s = math.cos(rob.grasp_angle / 2), math.sin(rob.grasp_angle / 2)
-        parts.append(f'      <site name="{rob.name}_grasp" pos="{_fmt(rob.grasp[0])} '
-                     f'{_fmt(rob.grasp[1])} 0" quat="{_fmt(c)} 0 0 {_fmt(s)}"/>')
+        parts.append(
+            f'      <site name="{rob.name}_grasp" pos="{_fmt(rob.grasp[0])} '
+            f'{_fmt(rob.grasp[1])} 0" quat="{_fmt(c)} 0 0 {_fmt(s)}"/>'
+        )
     parts += ["    </body>", "  </worldbody>", "  <equality>"]
     for rob in sc.robots:
-        parts.append(f'    <weld name="{rob.name}_weld" site1="{rob.name}_tool" '
-                     f'site2="{rob.name}_grasp" solref="{sr}" solimp="{si}"/>')
+        parts.append(
+            f'    <weld name="{rob.name}_weld" site1="{rob.name}_tool" '
+            f'site2="{rob.name}_grasp" solref="{sr}" solimp="{si}"/>'
+        )
     parts += ["  </equality>", "  <actuator>"]
     for rob in sc.robots:
         for k in range(3):
             U = rob.torque_limits[k]
-            parts.append(f'    <motor name="{rob.name}_motor{k + 1}" '
-                         f'joint="{rob.name}_joint{k + 1}" '
-                         f'ctrlrange="{_fmt(-U)} {_fmt(U)}" gear="1"/>')
+            parts.append(
+                f'    <motor name="{rob.name}_motor{k + 1}" '
+                f'joint="{rob.name}_joint{k + 1}" '
+                f'ctrlrange="{_fmt(-U)} {_fmt(U)}" gear="1"/>'
+            )
     parts += ["  </actuator>", "</mujoco>"]
     return "\n".join(parts) + "\n"
 
@@ -153,8 +162,10 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
     """Replay a plan (a result document, as written by ``colift plan``) in MuJoCo."""
     st = settings or SimSettings()
     if doc.get("status") != "ok":
-        raise ColiftError(f"result.status: only feasible plans can be simulated, got "
-                          f"{doc.get('status')!r} ({doc.get('message', '')})")
+        raise ColiftError(
+            f"result.status: only feasible plans can be simulated, got "
+            f"{doc.get('status')!r} ({doc.get('message', '')})"
+        )
     sc = scenario_of(doc)
     names = [r.name for r in sc.robots]
     t_plan = np.asarray(doc["t"], dtype=float) / st.time_scale
@@ -197,8 +208,9 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
     if st.feedback == "pd":
         q_ref = at_times(q_plan)
         v_ref = at_times(dq_plan) * np.interp(times, t_plan, sdot)[:, None, None]
-    rec_idx = np.flatnonzero((np.arange(steps + 1) % st.record_every == 0)
-                             | (np.arange(steps + 1) == steps))
+    rec_idx = np.flatnonzero(
+        (np.arange(steps + 1) % st.record_every == 0) | (np.arange(steps + 1) == steps)
+    )
     rec: dict[str, list[Any]] = {k: [] for k in ("panel", "tau_req", "F_sim", "F_int_sim")}
     max_req = 0.0
     sat_steps = 0
@@ -207,8 +219,9 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
         tau = tau_ff[step].copy()
         if st.feedback == "pd":
             for i in range(len(names)):
-                tau[i] += (kp * (q_ref[step, i] - data.qpos[jq[i]])
-                           + kd * (v_ref[step, i] - data.qvel[jv[i]]))
+                tau[i] += kp * (q_ref[step, i] - data.qpos[jq[i]]) + kd * (
+                    v_ref[step, i] - data.qvel[jv[i]]
+                )
         use = np.abs(tau) / U
         max_req = max(max_req, float(use.max()))
         sat_steps += int(np.any(use > 1.0 + 1e-9))
@@ -241,13 +254,22 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
     moment_dev = float(np.abs(Fi_sim[..., 2] - Fi_plan[..., 2]).max())
     thr = Thresholds.for_feedback(st.feedback)
     checks: dict[str, dict[str, Any]] = {
-        "panel_position_error_mm": {"value": float(pos_err.max()), "limit": thr.position_mm,
-                                    "ok": bool(pos_err.max() <= thr.position_mm)},
-        "panel_angle_error_deg": {"value": float(ang_err.max()), "limit": thr.angle_deg,
-                                  "ok": bool(ang_err.max() <= thr.angle_deg)},
-        "requested_torque_use": {"value": max_req, "limit": 1.0 + thr.torque_overshoot,
-                                 "ok": bool(max_req <= 1.0 + thr.torque_overshoot),
-                                 "saturated_steps": sat_steps},
+        "panel_position_error_mm": {
+            "value": float(pos_err.max()),
+            "limit": thr.position_mm,
+            "ok": bool(pos_err.max() <= thr.position_mm),
+        },
+        "panel_angle_error_deg": {
+            "value": float(ang_err.max()),
+            "limit": thr.angle_deg,
+            "ok": bool(ang_err.max() <= thr.angle_deg),
+        },
+        "requested_torque_use": {
+            "value": max_req,
+            "limit": 1.0 + thr.torque_overshoot,
+            "ok": bool(max_req <= 1.0 + thr.torque_overshoot),
+            "saturated_steps": sat_steps,
+        },
         "internal_force_deviation_N": {"value": force_dev, "limit": None, "ok": True},
         "internal_moment_deviation_Nm": {"value": moment_dev, "limit": None, "ok": True},
     }
@@ -262,12 +284,17 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
     series["position_error_mm"] = pos_err
     series["angle_error_deg"] = ang_err
     passed = all(c["ok"] for c in checks.values())
-    return SimResult(passed=passed, checks=checks, final_state=final, series=series,
-                     settings=st)
+    return SimResult(passed=passed, checks=checks, final_state=final, series=series, settings=st)
 
 
-def _weld_wrenches(model: mujoco.MjModel, data: mujoco.MjData, weld_ids: list[int],
-                   pv: list[int], pose: np.ndarray, grasp: np.ndarray) -> np.ndarray:
+def _weld_wrenches(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    weld_ids: list[int],
+    pv: list[int],
+    pose: np.ndarray,
+    grasp: np.ndarray,
+) -> np.ndarray:
     """Wrench ``(fx, fy, n)`` each weld applies to the panel at its grasp point, (n, 3).
 
     From ``efc_force``: the weld rows' generalised force on the panel's three joints is
@@ -277,8 +304,9 @@ def _weld_wrenches(model: mujoco.MjModel, data: mujoco.MjData, weld_ids: list[in
     out = []
     c, s = math.cos(pose[2]), math.sin(pose[2])
     for k, eid in enumerate(weld_ids):
-        rows = np.flatnonzero((data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-                              & (data.efc_id == eid))
+        rows = np.flatnonzero(
+            (data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (data.efc_id == eid)
+        )
         Q = J[rows][:, pv].T @ data.efc_force[rows]
         rx = c * grasp[k, 0] - s * grasp[k, 1]
         ry = s * grasp[k, 0] + c * grasp[k, 1]
@@ -302,5 +330,7 @@ def _internal_part(F: np.ndarray, pose: np.ndarray, grasp: np.ndarray) -> np.nda
 
 def _weld_residual(model: mujoco.MjModel, data: mujoco.MjData, names: list[str]) -> float:
     """Largest distance between a tool site and its grasp site [m]."""
-    return max(float(np.linalg.norm(data.site(f"{n}_tool").xpos - data.site(f"{n}_grasp").xpos))
-               for n in names)
+    return max(
+        float(np.linalg.norm(data.site(f"{n}_tool").xpos - data.site(f"{n}_grasp").xpos))
+        for n in names
+    )

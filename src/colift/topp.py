@@ -120,9 +120,15 @@ def _tol(v: float) -> float:
     return 1e-9 * max(1.0, abs(v))
 
 
-def reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: float = 0.0,
-                 x_cap: float = 1e4,
-                 interval: tuple[np.ndarray, np.ndarray] | None = None) -> Profile:
+def reachability(
+    rows: Rows,
+    s: np.ndarray,
+    *,
+    x_start: float = 0.0,
+    x_end: float = 0.0,
+    x_cap: float = 1e4,
+    interval: tuple[np.ndarray, np.ndarray] | None = None,
+) -> Profile:
     """Rest-to-rest (or given boundary speeds) TOPP-RA; parameters as :func:`_reachability`.
 
     The cyclic garbage collector is paused meanwhile: the loops build many small lists
@@ -131,16 +137,21 @@ def reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: floa
     was = gc.isenabled()
     gc.disable()
     try:
-        return _reachability(rows, s, x_start=x_start, x_end=x_end, x_cap=x_cap,
-                             interval=interval)
+        return _reachability(rows, s, x_start=x_start, x_end=x_end, x_cap=x_cap, interval=interval)
     finally:
         if was:
             gc.enable()
 
 
-def _reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: float = 0.0,
-                 x_cap: float = 1e4,
-                 interval: tuple[np.ndarray, np.ndarray] | None = None) -> Profile:
+def _reachability(
+    rows: Rows,
+    s: np.ndarray,
+    *,
+    x_start: float = 0.0,
+    x_end: float = 0.0,
+    x_cap: float = 1e4,
+    interval: tuple[np.ndarray, np.ndarray] | None = None,
+) -> Profile:
     """Rest-to-rest (or given boundary speeds) TOPP-RA on one-sided stage rows.
 
     Parameters
@@ -166,14 +177,28 @@ def _reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: flo
     nan = np.full(N, np.nan)
 
     def fail(msg: str, i: int, K_lo: np.ndarray, K_hi: np.ndarray) -> Profile:
-        return Profile("infeasible", msg, float(s[i]), np.zeros(N), np.zeros(N - 1), K_lo,
-                       K_hi, xmin, xmax, capped)
+        return Profile(
+            "infeasible",
+            msg,
+            float(s[i]),
+            np.zeros(N),
+            np.zeros(N - 1),
+            K_lo,
+            K_hi,
+            xmin,
+            xmax,
+            capped,
+        )
 
     empty = np.flatnonzero(xmin > xmax + 1e-9 * np.maximum(1.0, np.abs(xmax)))
     if empty.size:
         i = int(empty[0])
-        return fail(f"no admissible speed at s={s[i]:.6g}: the torque limits cannot be met "
-                    "at any ṡ", i, nan.copy(), nan.copy())
+        return fail(
+            f"no admissible speed at s={s[i]:.6g}: the torque limits cannot be met at any ṡ",
+            i,
+            nan.copy(),
+            nan.copy(),
+        )
 
     # Stage bounds from the pairs with x_{i+1} ≤ hi (group 1, lower lines) and with
     # x_{i+1} ≥ lo (group 2, upper lines); each is (coef_h·hi + coef_l·lo + const)
@@ -219,9 +244,14 @@ def _reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: flo
     K_lo = nan.copy()
     K_hi = nan.copy()
     if not (xmin_l[-1] - _tol(x_end) <= x_end <= xmax_l[-1] + _tol(x_end)):
-        return fail(f"end speed ṡ={np.sqrt(x_end):.6g} is not admissible at s=1 "
-                    f"(admissible ṡ there is [{np.sqrt(max(xmin_l[-1], 0.0)):.6g}, "
-                    f"{np.sqrt(xmax_l[-1]):.6g}])", N - 1, K_lo, K_hi)
+        return fail(
+            f"end speed ṡ={np.sqrt(x_end):.6g} is not admissible at s=1 "
+            f"(admissible ṡ there is [{np.sqrt(max(xmin_l[-1], 0.0)):.6g}, "
+            f"{np.sqrt(xmax_l[-1]):.6g}])",
+            N - 1,
+            K_lo,
+            K_hi,
+        )
     K_lo[-1] = K_hi[-1] = x_end
     klo, khi = x_end, x_end
     for i in range(N - 2, -1, -1):
@@ -231,17 +261,27 @@ def _reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: flo
             if np.any(z1[i] & (khi * h2 - lp[i] < 0)) or np.any(z2[i] & (up[i] - klo * h2 < 0)):
                 lo, hi = 1.0, 0.0
         if lo > hi + _tol(hi):
-            return fail(f"controllability lost at s={s[i]:.6g}: no admissible s̈ reaches the "
-                        "controllable set ahead", i, K_lo, K_hi)
+            return fail(
+                f"controllability lost at s={s[i]:.6g}: no admissible s̈ reaches the "
+                "controllable set ahead",
+                i,
+                K_lo,
+                K_hi,
+            )
         if lo > hi:
             lo = hi
         klo, khi = max(lo, 0.0), hi
         K_lo[i], K_hi[i] = klo, khi
 
     if not (K_lo[0] - _tol(x_start) <= x_start <= K_hi[0] + _tol(x_start)):
-        return fail(f"start speed ṡ={np.sqrt(x_start):.6g} is not controllable "
-                    f"(controllable ṡ at s=0 is [{np.sqrt(K_lo[0]):.6g}, "
-                    f"{np.sqrt(K_hi[0]):.6g}])", 0, K_lo, K_hi)
+        return fail(
+            f"start speed ṡ={np.sqrt(x_start):.6g} is not controllable "
+            f"(controllable ṡ at s=0 is [{np.sqrt(K_lo[0]):.6g}, "
+            f"{np.sqrt(K_hi[0]):.6g}])",
+            0,
+            K_lo,
+            K_hi,
+        )
 
     # forward greedy pass
     uq_l, up_l = compact(uq, up, active=np.isfinite(up))
@@ -265,10 +305,13 @@ def _reachability(rows: Rows, s: np.ndarray, *, x_start: float = 0.0, x_end: flo
     t = traversal_times(s, x)
     if not np.isfinite(t[-1]):
         k = int(np.flatnonzero(~np.isfinite(t))[0]) - 1
-        return fail(f"the panel cannot leave rest near s={s[k]:.6g} (ṡ = 0 on consecutive "
-                    "grid points)", k, K_lo, K_hi)
-    return Profile("ok", "time-optimal profile found", None, x, u, K_lo, K_hi, xmin, xmax,
-                   capped)
+        return fail(
+            f"the panel cannot leave rest near s={s[k]:.6g} (ṡ = 0 on consecutive grid points)",
+            k,
+            K_lo,
+            K_hi,
+        )
+    return Profile("ok", "time-optimal profile found", None, x, u, K_lo, K_hi, xmin, xmax, capped)
 
 
 def switching_points(s: np.ndarray, prof: Profile, rel: float = 1e-6) -> list[SwitchingPoint]:

@@ -86,11 +86,16 @@ class FuzzyStrategy(Strategy):
         cap = sc.planner.mvc_cap
         for el in p.elements:
             if el not in TABLES:
-                raise StrategyError(f"fuzzy.elements: rule tables exist for ζ1, ζ7 (the "
-                                    f"paper's) and ζ2, ζ8 (colift's vertical variant), "
-                                    f"got {el}")
-        variant = ("paper" if set(p.elements) <= set(PAPER_ELEMENTS) else
-                   "vertical: colift's ζ2/ζ8 tables, not the paper's")
+                raise StrategyError(
+                    f"fuzzy.elements: rule tables exist for ζ1, ζ7 (the "
+                    f"paper's) and ζ2, ζ8 (colift's vertical variant), "
+                    f"got {el}"
+                )
+        variant = (
+            "paper"
+            if set(p.elements) <= set(PAPER_ELEMENTS)
+            else "vertical: colift's ζ2/ζ8 tables, not the paper's"
+        )
         # the reference: the `none` plan (its MVCs are the "before" curves, Fig. 3)
         ref = plan(sc, "none", problem=pb)
         common0 = ref.mvc_common
@@ -130,8 +135,9 @@ class FuzzyStrategy(Strategy):
                 acc = vel_acc[:, j] + dz if p.accumulate == "sum" else dz
                 acc = np.clip(acc, -p.velocity_clip, p.velocity_clip)
                 vel_acc[:, j] = np.where(active, acc, vel_acc[:, j])
-                new[:, _PLANAR[el]] = np.where(active, (z_s + vel_acc[:, j]) * z_scale,
-                                               zeta[:, _PLANAR[el]])
+                new[:, _PLANAR[el]] = np.where(
+                    active, (z_s + vel_acc[:, j]) * z_scale, zeta[:, _PLANAR[el]]
+                )
             eta_new = np.einsum("nij,ni->nj", B, new)
             lam_new = holdable_scale(box, eta_new, p.hold_margin)
             zeta = np.where(active[:, None], new * lam_new[:, None], zeta)
@@ -144,17 +150,22 @@ class FuzzyStrategy(Strategy):
         e_after = e  # every point's e was last evaluated under its final η
         self._eta = eta
         self._out = {
-            "params": {**dataclasses.asdict(p), "position_scale_used": pos_scale,
-                       "e_scale_used": e_scale, "de_scale_used": de_scale,
-                       "zeta_scale_used": z_scale},
+            "params": {
+                **dataclasses.asdict(p),
+                "position_scale_used": pos_scale,
+                "e_scale_used": e_scale,
+                "de_scale_used": de_scale,
+                "zeta_scale_used": z_scale,
+            },
             "zeta": zeta,
             "zeta_elements_driven": list(p.elements),
             "variant": variant,
             "e_before": e_before,
             "e_after": e_after,
             "iterations": iters,
-            "stopped_by": np.where(np.abs(e_after) <= p.tol * e_scale, "tolerance",
-                                   "iteration_cap").tolist(),
+            "stopped_by": np.where(
+                np.abs(e_after) <= p.tol * e_scale, "tolerance", "iteration_cap"
+            ).tolist(),
             "hold_scale": lam,
             "mvc_before": {"common": common0, "robots": ref.mvc_robots},
             "traversal_time_none": T_none,

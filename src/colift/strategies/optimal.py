@@ -41,8 +41,7 @@ def full_box(pb: Problem, box: BoxRows) -> BoxRows:
     return box if lim is None else BoxRows.stack(box, lim)
 
 
-def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray
-                 ) -> tuple[np.ndarray, float, int]:
+def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, float, int]:
     """``argmin ‖η‖`` subject to every row of ``box`` at each ``(u_i, x_i)``.
 
     Returns ``(η (N, k), worst relative row violation, fallbacks)``. The violation is 0
@@ -65,8 +64,9 @@ def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray
     fallbacks = 0
     for i in range(N):
         A = np.ascontiguousarray(box.D[i])
-        sol, _, flag, _ = daqp.solve(H, f, A, np.ascontiguousarray(bu[i]),
-                                     np.ascontiguousarray(bl[i]), sense)
+        sol, _, flag, _ = daqp.solve(
+            H, f, A, np.ascontiguousarray(bu[i]), np.ascontiguousarray(bl[i]), sense
+        )
         if flag < 1:
             sol = _least_violation(A, bl[i], bu[i])
             fallbacks += 1
@@ -85,10 +85,10 @@ def _least_violation(A: np.ndarray, bl: np.ndarray, bu: np.ndarray) -> np.ndarra
     ones = np.ones((m, 1))
     A_ub = np.vstack([np.hstack([A, -ones]), np.hstack([-A, -ones])])
     b_ub = np.concatenate([bu, -bl])
-    res = linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=[(None, None)] * k + [(0, None)],
-                  method="highs")
-    log.debug("η recovery fell back to least violation (%.3g)", res.x[-1] if res.success
-              else float("nan"))
+    res = linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=[(None, None)] * k + [(0, None)], method="highs")
+    log.debug(
+        "η recovery fell back to least violation (%.3g)", res.x[-1] if res.success else float("nan")
+    )
     return res.x[:k] if res.success else np.zeros(k)
 
 
@@ -116,8 +116,8 @@ class OptimalStrategy(Strategy):
         return {
             "method": "exact elimination of η (zonotope facets), then TOPP-RA on (s̈, ṡ²)",
             "eta_choice": "per point, min ‖η‖ (= smallest internal wrench) subject to all "
-                          "rows, by QP (daqp); the profile is fixed first, so the time is "
-                          "unchanged",
+            "rows, by QP (daqp); the profile is fixed first, so the time is "
+            "unchanged",
             "projected_rows": self._rows,
             "eta_max_relative_violation": self._violation,
             "eta_lp_fallbacks": self._fallbacks,
