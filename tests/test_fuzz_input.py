@@ -98,3 +98,68 @@ def test_physical_extremes_give_an_exit_code_not_a_crash(tmp_path_factory, mass,
             assert math.isfinite(doc["traversal_time"])
     else:
         assert not out.exists()
+
+
+@pytest.fixture(scope="module")
+def small_result():
+    from colift import load_scenario, plan
+    from colift.result_io import result_to_dict
+
+    return json.loads(
+        json.dumps(result_to_dict(plan(load_scenario("paper").with_grid(21), "fuzzy")))
+    )
+
+
+def _result_paths(d, prefix=()):
+    if isinstance(d, dict):
+        for k, v in d.items():
+            yield prefix + (k,)
+            yield from _result_paths(v, prefix + (k,))
+    elif isinstance(d, list) and d and not isinstance(d[0], int | float):
+        for i, v in enumerate(d[:2]):
+            yield prefix + (i,)
+            yield from _result_paths(v, prefix + (i,))
+
+
+@given(data=st.data(), value=BAD_VALUES)
+@settings(max_examples=200, deadline=None)
+def test_mutated_result_documents_fail_cleanly(small_result, data, value):
+    from colift import ColiftError
+    from colift.result_io import validate_result
+
+    d = copy.deepcopy(small_result)
+    path = data.draw(st.sampled_from(sorted(_result_paths(d), key=str)))
+    _set(d, path, value)
+    try:
+        validate_result(d)
+    except ColiftError as exc:
+        assert "\n" not in str(exc) and str(exc)
+
+
+@pytest.mark.parametrize(
+    "mutate, needle",
+    [
+        (lambda d: d["torques"].__setitem__("left", d["torques"]["left"][:5]), "torques.left"),
+        (lambda d: d["t"].__setitem__(3, None), "result.t"),
+        (lambda d: d.pop("q"), "result.q"),
+        (lambda d: d.__setitem__("sdot", "fast"), "result.sdot"),
+        (lambda d: d.__setitem__("grid", 22), "result.s"),
+        (lambda d: d["strategy_data"].__setitem__("zeta", [[0.0] * 6]), "strategy_data.zeta"),
+    ],
+)
+def test_malformed_result_files_exit_2_for_every_reader(
+    tmp_path, capsys, small_result, mutate, needle
+):
+    d = copy.deepcopy(small_result)
+    mutate(d)
+    src = tmp_path / "bad.json"
+    src.write_text(json.dumps(d))
+    for cmd in (
+        ["simulate", str(src)],
+        ["plot", str(src), "--out", str(tmp_path / "f")],
+        ["animate", str(src), "--out", str(tmp_path / "m.gif")],
+    ):
+        assert main(cmd) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and needle in err[0], (cmd[0], err)
+    assert not (tmp_path / "m.gif").exists() and not list((tmp_path / "f").glob("*"))

@@ -22,6 +22,7 @@ __all__ = [
     "read_result",
     "result_to_dict",
     "scenario_of",
+    "validate_result",
     "write_json",
 ]
 
@@ -157,18 +158,153 @@ def read_result(path: str | Path) -> dict[str, Any]:
         raise ResultFileError(f"result: {str(path)!r} is not valid JSON: {exc}") from None
     if not isinstance(doc, dict):
         raise ResultFileError(f"result: {str(path)!r} is not a colift result object")
-    for key in ("scenario_toml", "strategy", "status", "s", "sdot", "t", "torques"):
-        if key not in doc:
-            raise ResultFileError(f"result.{key}: missing in {str(path)!r}")
+    validate_result(doc, str(path))
     return doc
+
+
+#: keys every command that reads a result needs
+REQUIRED = (
+    "scenario_toml",
+    "strategy",
+    "status",
+    "grid",
+    "s",
+    "sdot",
+    "sddot",
+    "t",
+    "mvc",
+    "q",
+    "torques",
+    "torque_limits",
+    "wrenches",
+    "internal_wrenches",
+    "switching_points",
+)
+
+
+_FROM_DOC = object()
+
+
+def _num_array(
+    doc: dict[str, Any], key: str, shape: tuple[int, ...], *, value: Any = _FROM_DOC
+) -> np.ndarray:
+    """``doc[key]`` (or ``value``) as a finite float array of exactly ``shape``."""
+    raw = doc[key] if value is _FROM_DOC else value
+    try:
+        a = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError):
+        raise ResultFileError(f"result.{key}: must be an array of numbers") from None
+    if a.shape != shape:
+        raise ResultFileError(f"result.{key}: expected shape {shape}, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ResultFileError(f"result.{key}: must be finite numbers (found null/NaN/inf)")
+    return a
+
+
+def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
+    """Check a result document's keys, shapes and values before anything uses it.
+
+    Raises
+    ------
+    ResultFileError, ScenarioError
+        Naming the first key that is missing or malformed.
+    """
+    for key in REQUIRED:
+        if key not in doc:
+            raise ResultFileError(f"result.{key}: missing in {where}")
+    if doc["status"] not in ("ok", "infeasible"):
+        raise ResultFileError(f"result.status: must be 'ok' or 'infeasible', got {doc['status']!r}")
+    if not isinstance(doc["strategy"], str):
+        raise ResultFileError(f"result.strategy: must be a string, got {doc['strategy']!r}")
+    grid = doc["grid"]
+    if not isinstance(grid, int) or isinstance(grid, bool) or grid < 3:
+        raise ResultFileError(f"result.grid: must be an integer >= 3, got {grid!r}")
+    names = [r.name for r in scenario_of(doc).robots]
+    N = grid
+    s = _num_array(doc, "s", (N,))
+    if not np.all(np.diff(s) > 0):
+        raise ResultFileError("result.s: must be increasing")
+    _num_array(doc, "sdot", (N,))
+    _num_array(doc, "sddot", (N - 1,))
+    t = _num_array(doc, "t", (N,))
+    if doc["status"] == "ok" and not np.all(np.diff(t) > 0):
+        raise ResultFileError("result.t: must be increasing for a feasible plan")
+    for key in ("q", "torques", "wrenches", "internal_wrenches", "torque_limits"):
+        per = doc[key]
+        if not isinstance(per, dict) or set(per) != set(names):
+            raise ResultFileError(
+                f"result.{key}: must map each robot ({', '.join(names)}) to its array"
+            )
+        for name in names:
+            shape = (3,) if key == "torque_limits" else (N, 3)
+            _num_array(doc, f"{key}.{name}", shape, value=per[name])
+    mvc = doc["mvc"]
+    if not isinstance(mvc, dict) or "common" not in mvc or not isinstance(mvc.get("robots"), dict):
+        raise ResultFileError("result.mvc: must hold 'common' and 'robots'")
+    _num_array(doc, "mvc.common", (N,), value=mvc["common"])
+    for name in names:
+        if name not in mvc["robots"]:
+            raise ResultFileError(f"result.mvc.robots: missing robot {name!r}")
+        _num_array(doc, f"mvc.robots.{name}", (N,), value=mvc["robots"][name])
+    sw = doc["switching_points"]
+    if not isinstance(sw, list) or not all(
+        isinstance(p, dict)
+        and isinstance(p.get("kind"), str)
+        and isinstance(p.get("s"), int | float)
+        for p in sw
+    ):
+        raise ResultFileError("result.switching_points: must be a list of {s, kind}")
+    T = doc.get("traversal_time")
+    if doc["status"] == "ok" and not (isinstance(T, int | float) and math.isfinite(T)):
+        raise ResultFileError(
+            f"result.traversal_time: must be a number for a feasible plan, got {T!r}"
+        )
+    data = doc.get("strategy_data")
+    if doc["strategy"] == "fuzzy" and data is not None:
+        if not isinstance(data, dict):
+            raise ResultFileError("result.strategy_data: must be an object")
+        for key in ("zeta", "e_before", "e_after", "zeta_elements_driven", "params", "mvc_before"):
+            if key not in data:
+                raise ResultFileError(f"result.strategy_data.{key}: missing in {where}")
+        _num_array(doc, "strategy_data.zeta", (N, 3 * len(names)), value=data["zeta"])
+        for key in ("e_before", "e_after"):
+            _num_array(doc, f"strategy_data.{key}", (N,), value=data[key])
+        els = data["zeta_elements_driven"]
+        if not isinstance(els, list) or not set(els) <= {1, 2, 7, 8}:
+            raise ResultFileError(
+                f"result.strategy_data.zeta_elements_driven: must be drawn "
+                f"from [1, 2, 7, 8], got {els!r}"
+            )
+        params = data["params"]
+        for key in ("tol", "e_scale_used"):
+            if not isinstance(params, dict) or not isinstance(params.get(key), int | float):
+                raise ResultFileError(f"result.strategy_data.params.{key}: must be a number")
+        mb = data["mvc_before"]
+        if not (
+            isinstance(mb, dict)
+            and "common" in mb
+            and isinstance(mb.get("robots"), dict)
+            and set(mb["robots"]) == set(names)
+        ):
+            raise ResultFileError(
+                "result.strategy_data.mvc_before: must hold 'common' and 'robots'"
+            )
+        _num_array(doc, "strategy_data.mvc_before.common", (N,), value=mb["common"])
+        for name in names:
+            _num_array(
+                doc, f"strategy_data.mvc_before.robots.{name}", (N,), value=mb["robots"][name]
+            )
 
 
 def scenario_of(doc: dict[str, Any]) -> Scenario:
     """The scenario embedded in a result document."""
     import tomllib
 
+    text = doc.get("scenario_toml")
+    if not isinstance(text, str):
+        raise ResultFileError(f"result.scenario_toml: must be a TOML string, got {text!r:.40}")
     try:
-        data = tomllib.loads(doc["scenario_toml"])
-    except (tomllib.TOMLDecodeError, TypeError) as exc:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
         raise ResultFileError(f"result.scenario_toml: not valid TOML: {exc}") from None
     return scenario_from_dict(data)
