@@ -87,3 +87,17 @@ def test_cli_simulate_bad_file(tmp_path, capsys):
     part.write_text(json.dumps({"status": "ok"}))
     assert main(["simulate", str(part)]) == 2
     assert "missing" in capsys.readouterr().err
+
+
+def test_bad_simulation_settings_are_named():
+    from colift import ColiftError
+
+    for kw, field in (
+        (dict(time_scale=0.0), "time_scale"),
+        (dict(timestep=float("nan")), "timestep"),
+        (dict(feedback="p"), "feedback"),
+        (dict(record_every=0), "record_every"),
+    ):
+        with pytest.raises(ColiftError, match=f"simulate.{field}"):
+            SimSettings(**kw)
+    assert main(["simulate", "x.json", "--time-scale", "0"]) == 2

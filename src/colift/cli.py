@@ -317,14 +317,22 @@ def _cmd_tradeoff(args: argparse.Namespace) -> int:
     return EXIT_OK if all(p.status == "ok" for p in pts) else EXIT_FAILED
 
 
-def _fps(value: str) -> float:
-    try:
-        v = float(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"fps must be a number, got {value!r}") from None
-    if not (v > 0 and math.isfinite(v)):
-        raise argparse.ArgumentTypeError(f"fps must be positive, got {value!r}")
-    return v
+def _positive(name: str) -> Callable[[str], float]:
+    """An argparse type: a positive, finite number."""
+
+    def parse(value: str) -> float:
+        try:
+            v = float(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {value!r}") from None
+        if not (v > 0 and math.isfinite(v)):
+            raise argparse.ArgumentTypeError(f"{name} must be positive, got {value!r}")
+        return v
+
+    return parse
+
+
+_fps = _positive("fps")
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
@@ -392,7 +400,7 @@ def build_parser() -> argparse.ArgumentParser:
     pm.add_argument("--output", "-o", default=None, help="write the verdict and time series")
     pm.add_argument(
         "--time-scale",
-        type=float,
+        type=_positive("time scale"),
         default=1.0,
         help="replay the same torques this many times faster (negative control)",
     )

@@ -44,6 +44,18 @@ class SimSettings:
     time_scale: float = 1.0  # >1 replays the same torques faster (a negative control)
     record_every: int = 4
 
+    def __post_init__(self) -> None:
+        for name in ("timestep", "time_scale"):
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+                raise ColiftError(f"simulate.{name}: must be a positive number, got {v!r}")
+        if self.feedback not in ("none", "pd"):
+            raise ColiftError(f"simulate.feedback: must be 'none' or 'pd', got {self.feedback!r}")
+        if not (isinstance(self.record_every, int) and self.record_every >= 1):
+            raise ColiftError(
+                f"simulate.record_every: must be an integer >= 1, got {self.record_every!r}"
+            )
+
 
 @dataclass(frozen=True)
 class Thresholds:
