@@ -49,38 +49,47 @@ def main() -> None:
             continue
         for k, r in res.items():
             infeasible[k] += not r.ok
-        if not all(r.ok for r in res.values()):
-            print(f"{seed:>5} " + " ".join(f"{k} {r.status}" for k, r in res.items()))
-            continue
-        T = [res[k].traversal_time for k in STRATEGIES]
-        use = peak_mvc_use(res["none"])
+        T = [res[k].traversal_time if res[k].ok else np.nan for k in STRATEGIES]
+        use = peak_mvc_use(res["none"]) if res["none"].ok else np.nan
         times.append((*T, use))
+        status = (
+            ""
+            if all(r.ok for r in res.values())
+            else "  infeasible: " + ", ".join(k for k, r in res.items() if not r.ok)
+        )
         print(
-            f"{seed:>5} {T[0]:>8.4f} {T[1]:>9.4f} {T[2]:>8.4f} {100 * (T[2] / T[0] - 1):>+9.1f}% "
-            f"{use:>9.0f}%"
+            f"{seed:>5} {T[0]:>8.4f} {T[1]:>9.4f} {T[2]:>8.4f} "
+            f"{100 * (T[2] / T[0] - 1):>+9.1f}% {use:>9.0f}%{status}"
         )
     a = np.array(times)
     print(
         f"\ncells planned: {len(a)}; skipped as bad input: {skipped}; infeasible: "
         + ", ".join(f"{k} {v}" for k, v in infeasible.items())
     )
-    if len(a):
-        ch = 100 * (a[:, 2] / a[:, 0] - 1)
-        sp = a[:, 0] / a[:, 1]
+    if not len(a):
+        return
+    both = np.isfinite(a[:, 0]) & np.isfinite(a[:, 2])
+    ch = 100 * (a[both, 2] / a[both, 0] - 1)
+    if ch.size:
         print(
-            f"fuzzy vs none: faster in {int((ch < 0).sum())} of {len(a)}, slower in "
-            f"{int((ch > 0).sum())}; change median {np.median(ch):+.2f} %, best "
-            f"{ch.min():+.1f} %, worst {ch.max():+.1f} %"
+            f"fuzzy vs none ({ch.size} cells where both are feasible): faster in "
+            f"{int((ch < 0).sum())}, slower in {int((ch > 0).sum())}; change median "
+            f"{np.median(ch):+.2f} %, best {ch.min():+.1f} %, worst {ch.max():+.1f} %"
         )
+    on = np.isfinite(a[:, 0]) & np.isfinite(a[:, 1])
+    sp = a[on, 0] / a[on, 1]
+    if sp.size:
         print(
-            f"optimal vs none: speed-up median {np.median(sp):.2f}x, range "
-            f"{sp.min():.2f}x to {sp.max():.2f}x; optimal never slower: "
-            f"{bool(np.all(a[:, 1] <= a[:, 0] * (1 + 1e-9)))}"
+            f"optimal vs none ({sp.size} cells): speed-up median {np.median(sp):.2f}x, "
+            f"range {sp.min():.2f}x to {sp.max():.2f}x; never slower: "
+            f"{bool(np.all(sp >= 1 - 1e-9))}"
         )
-        print(
-            f"fuzzy never faster than optimal: {bool(np.all(a[:, 1] <= a[:, 2] * (1 + 1e-9)))}; "
-            f"cells where none touches its MVC: {int((a[:, 3] > 99.99).sum())}"
-        )
+    of = np.isfinite(a[:, 1]) & np.isfinite(a[:, 2])
+    print(
+        f"fuzzy never faster than optimal ({int(of.sum())} cells): "
+        f"{bool(np.all(a[of, 1] <= a[of, 2] * (1 + 1e-9)))}; cells where none touches "
+        f"its MVC: {int(np.sum(a[np.isfinite(a[:, 3]), 3] > 99.99))}"
+    )
 
 
 if __name__ == "__main__":

@@ -156,3 +156,23 @@ def test_vertical_variant_is_labelled_and_holdable(paper):
     assert "fuzzy_rules_vertical" in figs
     for fig in figs.values():
         plt.close(fig)
+
+
+def test_fuzzy_projects_where_not_even_zeta_zero_holds_the_panel():
+    """A random cell where the pseudo-inverse split cannot hold the panel at rest over
+    most of the path: `none` is infeasible, `fuzzy` projects ζ onto the holdable set and
+    completes the motion, and the optimum is still faster."""
+    from conftest import rng_scenario_dict
+
+    from colift import scenario_from_dict
+
+    sc = scenario_from_dict(rng_scenario_dict(17, points=101))
+    pb = build_problem(sc)
+    box = torque_box(pb)
+    assert not np.all(np.abs(box.C) <= box.rad0)  # ζ = 0 does not hold it somewhere
+    assert plan(sc, "none", problem=pb).status == "infeasible"
+    res = plan(sc, "fuzzy", problem=pb)
+    assert res.status == "ok" and np.any(res.extras["hold_projected"])
+    tau_rest = box.C + np.einsum("nmk,nk->nm", box.D, res.eta)
+    assert np.all(np.abs(tau_rest) <= box.rad0 * (1 + 1e-9))
+    assert plan(sc, "optimal", problem=pb).traversal_time <= res.traversal_time

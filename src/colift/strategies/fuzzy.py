@@ -12,7 +12,9 @@ The algorithm of §4.4, vectorised over the grid (each ``s`` iterates on its own
 In the planar case ζ1 is ``f1x`` (element 0) and ζ7 is ``f2x`` (element 3). What the
 paper leaves open is a named parameter of :class:`FuzzyParams`. Static holdability
 (design.md §5) is enforced by scaling ζ back towards 0 wherever it would leave less
-than ``hold_margin`` of any torque limit free at rest.
+than ``hold_margin`` of any torque limit free at rest; where not even ζ = 0 holds the
+panel (the pseudo-inverse split cannot), ζ is projected onto the holdable set instead
+(:func:`project_holdable`; ``hold_projected`` marks those points).
 
 Every per-robot MVC, in the iteration and in the output, is
 :func:`colift.plan.robot_mvcs`: with viscous friction, each robot's rows are
@@ -35,7 +37,7 @@ from ..problem import Problem
 from ..scenario import FuzzyParams
 from .base import Strategy
 
-__all__ = ["FuzzyParams", "FuzzyStrategy", "holdable_scale"]
+__all__ = ["FuzzyParams", "FuzzyStrategy", "holdable_scale", "project_holdable"]
 
 
 #: the paper's ζ numbering (spatial, 12 elements) → planar index (f1x, f1y, n1, f2x, f2y, n2)
@@ -47,23 +49,65 @@ PAPER_ELEMENTS = (1, 7)
 def holdable_scale(box: BoxRows, eta: np.ndarray, margin: float) -> np.ndarray:
     """Largest ``λ ∈ [0, 1]`` per point with ``|τ_rest(λη)| ≤ (1 − margin) U``.
 
-    ``τ_rest = c + λ d·η`` is linear in ``λ``. Where even ``λ = 0`` breaks the margin,
-    the margin is dropped there (plain holdability); where ``λ = 0`` is not holdable at
-    all, 0 is returned and the plan will say so.
+    ``τ_rest = c + λ d·η`` is linear in ``λ``, so each joint admits an interval of
+    ``λ`` and the holdable ones form their intersection with ``[0, 1]``; the largest is
+    returned (when ``λ = 0`` is holdable this keeps the whole segment from 0 holdable).
+    Where no ``λ`` keeps the margin, the margin is dropped there (plain holdability);
+    where no ``λ`` in ``[0, 1]`` holds the panel at all, 0 is returned and the plan will
+    say so.
     """
     c = box.C  # (N, m): torques at rest with η = 0
     d = np.einsum("nmk,nk->nm", box.D, eta)
     U = box.rad0
 
-    def lam_max(bound: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        ok0 = np.all(np.abs(c) <= bound, axis=1)
+    def feasible(bound: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         with np.errstate(divide="ignore", invalid="ignore"):
-            up = np.where(d > 0, (bound - c) / d, np.where(d < 0, (-bound - c) / d, np.inf))
-        return ok0, np.clip(np.min(up, axis=1), 0.0, 1.0)
+            a, b = (-bound - c) / d, (bound - c) / d
+        flat = d == 0  # λ does not matter for this joint: holdable iff |c| <= bound
+        lo = np.where(flat, np.where(np.abs(c) <= bound, -np.inf, np.inf), np.minimum(a, b))
+        hi = np.where(flat, np.where(np.abs(c) <= bound, np.inf, -np.inf), np.maximum(a, b))
+        lam_lo = np.maximum(lo.max(axis=1), 0.0)
+        lam_hi = np.minimum(hi.min(axis=1), 1.0)
+        return lam_lo <= lam_hi, lam_hi
 
-    ok_m, lam_m = lam_max((1.0 - margin) * U)
-    ok_0, lam_0 = lam_max(U)
+    ok_m, lam_m = feasible((1.0 - margin) * U)
+    ok_0, lam_0 = feasible(U)
     return np.where(ok_m, lam_m, np.where(ok_0, lam_0, 0.0))
+
+
+def project_holdable(
+    box: BoxRows, eta: np.ndarray, margin: float, points: np.ndarray | None = None
+) -> np.ndarray:
+    """The η nearest to ``eta`` (per point) that holds the panel at rest.
+
+    For points where no scaling of the rule output towards 0 is holdable (the
+    pseudo-inverse split itself cannot hold the panel there): ``argmin ‖η − η₀‖``
+    subject to ``|c + D η| ≤ (1 − margin) U``, a small QP (daqp), and without the margin
+    if that is empty. Only ``points`` (indices; default all) are solved; points where
+    both are empty keep ``eta``, and the plan then says so.
+    """
+    import daqp
+
+    out = eta.copy()
+    k = eta.shape[1]
+    H = np.eye(k)
+    for i in range(eta.shape[0]) if points is None else points:
+        A = np.ascontiguousarray(box.D[i])
+        sense = np.zeros(A.shape[0], dtype=np.int32)
+        for bound in ((1.0 - margin) * box.rad0[i], box.rad0[i]):
+            bu = np.ascontiguousarray(bound - box.C[i])
+            bl = np.ascontiguousarray(-bound - box.C[i])
+            sol, _, flag, _ = daqp.solve(H, -eta[i], A, bu, bl, sense)
+            if flag >= 1:
+                out[i] = sol
+                break
+    return out
+
+
+def _holds(box: BoxRows, eta: np.ndarray) -> np.ndarray:
+    """Whether ``η`` holds the panel at rest at each point, (N,) bool."""
+    tau = box.C + np.einsum("nmk,nk->nm", box.D, eta)
+    return np.all(np.abs(tau) <= box.rad0 * (1 + 1e-12), axis=1)
 
 
 class FuzzyStrategy(Strategy):
@@ -119,6 +163,7 @@ class FuzzyStrategy(Strategy):
         iters = np.zeros(N, dtype=int)
         done = np.abs(e) <= p.tol * e_scale
         lam = np.ones(N)
+        projected = np.zeros(N, dtype=bool)
         eta = np.zeros((N, B.shape[2]))
         for _ in range(p.max_iter):
             if done.all():
@@ -140,7 +185,13 @@ class FuzzyStrategy(Strategy):
                 )
             eta_new = np.einsum("nij,ni->nj", B, new)
             lam_new = holdable_scale(box, eta_new, p.hold_margin)
-            zeta = np.where(active[:, None], new * lam_new[:, None], zeta)
+            new = new * lam_new[:, None]
+            stuck = np.flatnonzero(active & ~_holds(box, eta_new * lam_new[:, None]))
+            if stuck.size:  # not even ζ = 0 holds the panel here: project instead
+                eta_p = project_holdable(box, eta_new, p.hold_margin, stuck)
+                new[stuck] = np.einsum("nij,nj->ni", B[stuck], eta_p[stuck])
+            projected[stuck] = True  # at some iteration
+            zeta = np.where(active[:, None], new, zeta)
             lam = np.where(active, lam_new, lam)
             eta = np.einsum("nij,ni->nj", B, zeta)
             iters += active
@@ -167,6 +218,7 @@ class FuzzyStrategy(Strategy):
                 np.abs(e_after) <= p.tol * e_scale, "tolerance", "iteration_cap"
             ).tolist(),
             "hold_scale": lam,
+            "hold_projected": projected,
             "mvc_before": {"common": common0, "robots": ref.mvc_robots},
             "traversal_time_none": T_none,
             "mean_abs_e_before": float(np.mean(np.abs(e_before))),
