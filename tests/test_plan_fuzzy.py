@@ -176,3 +176,7 @@ def test_fuzzy_projects_where_not_even_zeta_zero_holds_the_panel():
     tau_rest = box.C + np.einsum("nmk,nk->nm", box.D, res.eta)
     assert np.all(np.abs(tau_rest) <= box.rad0 * (1 + 1e-9))
     assert plan(sc, "optimal", problem=pb).traversal_time <= res.traversal_time
+    from colift.cli import summary
+
+    n = int(np.sum(res.extras["hold_projected"]))
+    assert f"projected onto the holdable set at {n}" in summary(res)

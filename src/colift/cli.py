@@ -143,6 +143,13 @@ def _fuzzy_lines(res: PlanResult) -> list[str]:
             f"  fuzzy vs none   {res.traversal_time:.4f} s vs {T0:.4f} s: "
             f"{verdict} the pseudo-inverse split"
         )
+    scaled = int(np.sum(np.asarray(x["hold_scale"]) < 1.0))
+    proj = int(np.sum(x.get("hold_projected", [])))
+    if scaled or proj:
+        out.append(
+            f"  holdability     ζ scaled back at {scaled} points, projected onto the "
+            f"holdable set at {proj} (the rules' ζ would not hold the panel at rest)"
+        )
     driven = " and ".join(f"ζ{el}" for el in x["zeta_elements_driven"])
     if capped:
         out.append(
