@@ -15,9 +15,11 @@ The result is the exact LP optimum at every stage, with no ṡ sampling.
 
 from __future__ import annotations
 
+import functools
 import gc
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, ParamSpec, TypeVar
 
 import numpy as np
 
@@ -26,6 +28,8 @@ from .constraints import Rows, _lines, x_interval
 __all__ = ["Profile", "SwitchingPoint", "reachability", "switching_points", "traversal_times"]
 
 Status = Literal["ok", "infeasible"]
+P = ParamSpec("P")
+R = TypeVar("R")
 
 
 @dataclass(frozen=True)
@@ -120,30 +124,28 @@ def _tol(v: float) -> float:
     return 1e-9 * max(1.0, abs(v))
 
 
-def reachability(
-    rows: Rows,
-    s: np.ndarray,
-    *,
-    x_start: float = 0.0,
-    x_end: float = 0.0,
-    x_cap: float = 1e4,
-    interval: tuple[np.ndarray, np.ndarray] | None = None,
-) -> Profile:
-    """Rest-to-rest (or given boundary speeds) TOPP-RA; parameters as :func:`_reachability`.
+def _gc_paused(fn: Callable[P, R]) -> Callable[P, R]:
+    """Run ``fn`` with the cyclic garbage collector paused.
 
-    The cyclic garbage collector is paused meanwhile: the loops build many small lists
-    that it would otherwise scan over and over, which costs more than the work.
+    The reachability loops build many small lists that the collector would otherwise
+    scan over and over, which costs more than the work.
     """
-    was = gc.isenabled()
-    gc.disable()
-    try:
-        return _reachability(rows, s, x_start=x_start, x_end=x_end, x_cap=x_cap, interval=interval)
-    finally:
-        if was:
-            gc.enable()
+
+    @functools.wraps(fn)
+    def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
+        was = gc.isenabled()
+        gc.disable()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            if was:
+                gc.enable()
+
+    return wrapper
 
 
-def _reachability(
+@_gc_paused
+def reachability(
     rows: Rows,
     s: np.ndarray,
     *,
