@@ -5,8 +5,8 @@ triangles of half-width 0.5 centred at −1, −0.5, 0, 0.5, 1, with shoulders (
 outer terms stay at 1 beyond their centre). Inputs outside ``[−1, 1]`` saturate.
 AND is min, implication is min (clipping), aggregation is max, and the crisp output
 is the centroid of the aggregated set. By default that centroid is integrated
-exactly: on each half-unit cell only two output terms overlap, so the clipped and
-aggregated set is linear between at most seven known breakpoints. A sampled output
+exactly: on each half-unit cell only two output terms overlap, and the area and moment
+of their clipped maximum have closed forms. A sampled output
 universe can be given instead (trapezoid integration of the samples).
 
 One call evaluates every grid point at once: inputs of shape (N,) give (N,).
@@ -86,26 +86,27 @@ def centroid(z: np.ndarray, mu: np.ndarray) -> np.ndarray:
 def _exact_centroid(strength: np.ndarray) -> np.ndarray:
     """Exact centre of gravity of ``max_o min(strength_o, T_o(z))`` on ``[−1, 1]``.
 
-    ``strength`` is (N, 5). On cell ``j`` (``z = c_j + 0.5 t``, ``t ∈ [0, 1]``) only
-    terms ``j`` (falling, ``1 − t``) and ``j + 1`` (rising, ``t``) are non-zero; the set
-    ``max(min(s_j, 1 − t), min(s_{j+1}, t))`` is linear between the breakpoints
-    ``{0, 1, ½, s_j, 1 − s_j, s_{j+1}, 1 − s_{j+1}}``.
+    ``strength`` is (N, 5). On cell ``j`` (``z = c_j + t/2``, ``t ∈ [0, 1]``) only terms
+    ``j`` (falling, ``1 − t``) and ``j + 1`` (rising, ``t``) are non-zero, and the set is
+    ``y = max(f, g)`` with ``f = min(a, 1 − t)``, ``g = min(b, t)``. Since
+    ``max(f, g) = f + g − min(f, g)`` and ``min(f, g) = min(m, t, 1 − t)`` with
+    ``m = min(a, b, ½)``, its area and first moment have closed forms:
+    ``∫f = a − a²/2``, ``∫g = b − b²/2``, ``∫min = m − m²`` (symmetric about ½), and
+    ``∫t f = a(1−a)²/2 + 1/6 − (1−a)²/2 + (1−a)³/3``, ``∫t g = b³/3 + b(1 − b²)/2``.
     """
-    N = strength.shape[0]
-    a = strength[:, :4, None]  # (N, 4, 1): the falling term of each cell
-    b = strength[:, 1:, None]  # the rising term
-    fixed = np.broadcast_to(np.array([0.0, 1.0, 0.5]), (N, 4, 3))
-    tb = np.sort(
-        np.clip(np.concatenate([fixed, a, 1 - a, b, 1 - b], axis=2), 0.0, 1.0), axis=2
-    )  # (N, 4, 7)
-    y = np.maximum(np.minimum(a, 1 - tb), np.minimum(b, tb))
-    z = CENTRES[None, :4, None] + HALF_WIDTH * tb
-    dz = np.diff(z, axis=2)
-    y0, y1 = y[..., :-1], y[..., 1:]
-    area = np.sum(0.5 * (y0 + y1) * dz, axis=(1, 2))
-    moment = (
-        np.sum(dz * (z[..., :-1] * (2 * y0 + y1) + z[..., 1:] * (y0 + 2 * y1)), axis=(1, 2)) / 6.0
+    a = strength[:, :4]  # (N, 4): the falling term of each cell
+    b = strength[:, 1:]  # the rising term
+    m = np.minimum(np.minimum(a, b), 0.5)
+    r = 1.0 - a
+    area_t = (a - a * a / 2) + (b - b * b / 2) - (m - m * m)
+    moment_t = (
+        (a * r * r / 2 + 1.0 / 6.0 - r * r / 2 + r**3 / 3)
+        + (b**3 / 3 + b * (1 - b * b) / 2)
+        - 0.5 * (m - m * m)
     )
+    # back to z: dz = dt/2, z = c_j + t/2
+    area = 0.5 * area_t.sum(axis=1)
+    moment = (0.5 * CENTRES[:4] * area_t + 0.25 * moment_t).sum(axis=1)
     return np.where(area > 0, moment / np.where(area > 0, area, 1.0), 0.0)
 
 
@@ -133,10 +134,15 @@ def infer_all(
 
     The memberships and rule firings are computed once, the centroids in one call.
     """
-    fire = _fire(np.atleast_1d(row_value), np.atleast_1d(col_value))  # (N, 1, 25)
-    onehot = np.stack([_onehot(t) for t in tables])[:, None]  # (T, 1, 5, 25)
-    strength = np.max(np.where(onehot, fire[None], 0.0), axis=3)  # (T, N, 5)
-    T, N, _ = strength.shape
+    fire = _fire(np.atleast_1d(row_value), np.atleast_1d(col_value))[:, 0]  # (N, 25)
+    T, N = len(tables), fire.shape[0]
+    strength = np.zeros((T, N, 5))
+    for k, table in enumerate(tables):
+        # OR (max) over the rules of each output term: group the 25 rules by term
+        idx = table.indices().ravel()
+        order = np.argsort(idx, kind="stable")
+        terms, starts = np.unique(idx[order], return_index=True)
+        strength[k][:, terms] = np.maximum.reduceat(fire[:, order], starts, axis=1)
     return _exact_centroid(strength.reshape(T * N, 5)).reshape(T, N)
 
 

@@ -109,22 +109,36 @@ def robot_mvcs(
     common MVC, itself a conservative bound that all rows satisfy) is larger, it is
     used: both are speeds at which the robot's true rows are feasible.
     """
-    box0 = torque_box(pb)
-    out = []
-    for i in range(len(pb.scenario.robots)):
-        cols = slice(3 * i, 3 * i + 3)
-        mvc, _ = mvc_of(fix_eta(box0.select(cols), eta), cap)
-        if pb.has_friction:
-            X = np.maximum(mvc * mvc, 1e-12)
-            z = np.zeros((pb.N, 1))
-            rows = Rows.stack(
-                fix_eta(torque_box(pb, X).select(cols), eta), Rows(gu=z, gx=z + 1.0, g0=-X[:, None])
+    n, N = len(pb.scenario.robots), pb.N
+    robots = [slice(3 * i, 3 * i + 3) for i in range(n)]
+
+    def mvcs(per_robot: list[Rows]) -> np.ndarray:
+        # one x_interval call for all robots: their rows stacked along the point axis
+        stacked = Rows(
+            *(
+                np.concatenate([getattr(r, f) for r in per_robot], axis=0)
+                for f in ("gu", "gx", "g0")
             )
-            mvc, _ = mvc_of(rows, cap)
-            if common is not None:
-                mvc = np.maximum(mvc, common)
-        out.append(mvc)
-    return np.array(out)
+        )
+        return mvc_of(stacked, cap)[0].reshape(n, N)
+
+    box0 = torque_box(pb)
+    out = mvcs([fix_eta(box0.select(c), eta) for c in robots])
+    if pb.has_friction:
+        X = np.maximum(out * out, 1e-12)  # (n, N): each robot at its own MVC²
+        z = np.zeros((N, 1))
+        out = mvcs(
+            [
+                Rows.stack(
+                    fix_eta(torque_box(pb, X[i]).select(c), eta),
+                    Rows(gu=z, gx=z + 1.0, g0=-X[i][:, None]),
+                )
+                for i, c in enumerate(robots)
+            ]
+        )
+        if common is not None:
+            out = np.maximum(out, common[None, :])
+    return out
 
 
 #: an interior ṡ below this fraction of the peak ṡ is reported as "nearly stops"
