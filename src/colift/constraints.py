@@ -406,12 +406,14 @@ def prune(rows: Rows, interval: tuple[np.ndarray, np.ndarray]) -> Rows:
     return Rows.stack(rows_of(lp2, lq2, -1.0), rows_of(up2, uq2, 1.0))
 
 
-def _lines(rows: Rows) -> tuple[np.ndarray, ...]:
+def _lines(rows: Rows, pack: bool = True) -> tuple[np.ndarray, ...]:
     """Split rows into bounds on ``u`` that are affine in ``x``, and x-only rows.
 
     Returns ``(lp, lq, up, uq, zx, z0)``: lower bounds ``u ≥ lp + lq x``, upper bounds
-    ``u ≤ up + uq x``, and zero-inertia rows ``zx x + z0 ≤ 0``, each packed to as few
-    columns as the grid needs; unused entries are inactive (``∓inf``, zeros).
+    ``u ≤ up + uq x``, and zero-inertia rows ``zx x + z0 ≤ 0``; unused entries are
+    inactive (``∓inf``, zeros). With ``pack`` each kind is packed to as few columns as
+    the grid needs (for the sequential TOPP loop); without, every kind keeps all ``m``
+    columns, which is cheaper for whole-grid array work.
     """
     gu, gx, g0 = rows.gu, rows.gx, rows.g0
     scale = np.abs(gx) + np.abs(g0) + 1.0
@@ -423,6 +425,8 @@ def _lines(rows: Rows) -> tuple[np.ndarray, ...]:
     lower = (gu < 0) & ~zero
 
     def packed(mask: np.ndarray, *pairs: tuple[np.ndarray, float]) -> list[np.ndarray]:
+        if not pack:
+            return [np.where(mask, a, fill) for a, fill in pairs]
         # per point, move the rows of this kind to the front; keep as many columns as
         # the point with the most of them needs (the rest are inactive fill values)
         width = int(mask.sum(axis=1).max(initial=0))
@@ -483,7 +487,7 @@ def x_interval(
     ``lower=False`` only the upper end is solved (half the work, for MVCs): ``xmin`` is
     then just the bound of the zero-inertia rows, and emptiness is still detected.
     """
-    lp, lq, up, uq, zx, z0 = _lines(rows)
+    lp, lq, up, uq, zx, z0 = _lines(rows, pack=False)
     N = lp.shape[0]
     zl, zh = _halflines(zx, -z0)
     lo0 = np.maximum(zl.max(axis=1, initial=0.0), 0.0)
