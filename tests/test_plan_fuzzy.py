@@ -154,6 +154,9 @@ def test_vertical_variant_is_labelled_and_holdable(paper):
     assert plan(sc, "optimal", problem=pb).traversal_time <= res.traversal_time
     figs = figures_for(result_to_dict(res))
     assert "fuzzy_rules_vertical" in figs
+    rules = figs["fuzzy_rules_vertical"]
+    assert "not the paper's" in rules.get_suptitle()
+    assert all(ax.get_xlabel() and ax.get_ylabel() for ax in rules.axes)
     for fig in figs.values():
         plt.close(fig)
 
