@@ -111,20 +111,25 @@ def _exact_centroid(strength: np.ndarray) -> np.ndarray:
 
 
 def _fire(row_value: np.ndarray, col_value: np.ndarray) -> np.ndarray:
-    """Firing strength of all 25 rules (AND = min), (N, 1, 25)."""
+    """Firing strength of all 25 rules (AND = min), (N, 25)."""
     mu_r = memberships(row_value)  # (N, 5)
     mu_c = memberships(col_value)
-    return np.minimum(mu_r[:, :, None], mu_c[:, None, :]).reshape(-1, 1, 25)
+    return np.minimum(mu_r[:, :, None], mu_c[:, None, :]).reshape(-1, 25)
 
 
-def _onehot(rules: RuleTable) -> np.ndarray:
-    """Which of the 25 rules concludes each output term, (5, 25)."""
-    return rules.indices().reshape(1, 25) == np.arange(5)[:, None]
+def _term_strengths(rules: RuleTable, fire: np.ndarray) -> np.ndarray:
+    """OR (max) over the rules of each output term, (N, 5): rules grouped by term."""
+    idx = rules.indices().ravel()
+    order = np.argsort(idx, kind="stable")
+    terms, starts = np.unique(idx[order], return_index=True)
+    out = np.zeros((fire.shape[0], 5))
+    out[:, terms] = np.maximum.reduceat(fire[:, order], starts, axis=1)
+    return out
 
 
 def rule_strengths(rules: RuleTable, row_value: np.ndarray, col_value: np.ndarray) -> np.ndarray:
     """Activation of each output term, (N, 5): max over its rules of min of inputs."""
-    return np.max(np.where(_onehot(rules), _fire(row_value, col_value), 0.0), axis=2)
+    return _term_strengths(rules, _fire(row_value, col_value))
 
 
 def infer_all(
@@ -134,16 +139,9 @@ def infer_all(
 
     The memberships and rule firings are computed once, the centroids in one call.
     """
-    fire = _fire(np.atleast_1d(row_value), np.atleast_1d(col_value))[:, 0]  # (N, 25)
-    T, N = len(tables), fire.shape[0]
-    strength = np.zeros((T, N, 5))
-    for k, table in enumerate(tables):
-        # OR (max) over the rules of each output term: group the 25 rules by term
-        idx = table.indices().ravel()
-        order = np.argsort(idx, kind="stable")
-        terms, starts = np.unique(idx[order], return_index=True)
-        strength[k][:, terms] = np.maximum.reduceat(fire[:, order], starts, axis=1)
-    return _exact_centroid(strength.reshape(T * N, 5)).reshape(T, N)
+    fire = _fire(np.atleast_1d(row_value), np.atleast_1d(col_value))  # (N, 25)
+    strength = np.concatenate([_term_strengths(t, fire) for t in tables])  # (T·N, 5)
+    return _exact_centroid(strength).reshape(len(tables), fire.shape[0])
 
 
 def infer(
