@@ -16,7 +16,7 @@ def test_grasp_identities(paper_problem):
     assert np.allclose(gm.P @ gm.B, gm.B, atol=1e-12)
     # smooth in s: neighbouring bases differ by O(Δ)
     step = np.linalg.norm(np.diff(gm.B, axis=0), axis=(1, 2))
-    assert step.max() < 20 * paper_problem.delta
+    assert step.max() < 20 * paper_problem.delta.max()
 
 
 def test_grasp_matrix_structure(paper_problem):

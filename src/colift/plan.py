@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -17,6 +17,7 @@ from .constraints import (
     torque_box,
     x_interval,
 )
+from .continuous import ContinuousCheck, check_rows, refine_grid
 from .dynamics import inverse_dynamics
 from .errors import InfeasibleProblemError
 from .problem import Problem, build_problem
@@ -60,12 +61,16 @@ class PlanResult:
     wrenches: np.ndarray
     internal: np.ndarray
     eta: np.ndarray
+    #: internal wrench at each interval's right end, with that interval's s̈, (n, N − 1, 3)
+    internal_end: np.ndarray
     switching: tuple[SwitchingPoint, ...]
     limit_checks: dict[str, dict[str, Any]]
     timings: dict[str, float]
     extras: dict[str, Any] = field(default_factory=dict)
     #: plain-language warnings about a feasible plan (e.g. it nearly stops mid-path)
     warnings: tuple[str, ...] = ()
+    #: the continuous-time check (None when it was not run)
+    continuous_check: ContinuousCheck | None = None
 
     @property
     def ok(self) -> bool:
@@ -238,24 +243,32 @@ def _limit_checks(
     return out
 
 
-def plan(
-    sc: Scenario, strategy: str | Strategy = "none", *, problem: Problem | None = None
-) -> PlanResult:
-    """Plan the time-optimal rest-to-rest motion of ``sc`` with a load-distribution strategy.
+def _tightened(box: BoxRows, factor: np.ndarray | None) -> BoxRows:
+    """The torque rows with every limit at point ``i`` scaled by ``factor[i]`` (≤ 1)."""
+    if factor is None:
+        return box
+    f = factor[:, None]
+    return replace(box, mid0=box.mid0 * f, mid1=box.mid1 * f, rad0=box.rad0 * f, rad1=box.rad1 * f)
 
-    Never raises for an infeasible profile: the result has ``status="infeasible"``
-    and ``s_fail``. Raises :class:`InfeasibleProblemError` when no load distribution
-    can hold the panel at rest, and kinematics errors for unreachable poses.
+
+def _plan_once(
+    sc: Scenario, strat: Strategy, pb: Problem, tighten: np.ndarray | None = None
+) -> tuple[PlanResult, dict[str, Any]]:
+    """One plan on the grid of ``pb``, with no continuous-time check.
+
+    ``tighten`` (N,) scales the torque limits per grid point for the planning rows
+    (refinement by tightening); the check always uses the true limits. Returns the
+    result and what the check needs: ``x`` (N,), ``F_int`` (N, 3n), ``F_int_end``
+    (N − 1, 3n).
     """
     t_start = time.perf_counter()
-    strat = get_strategy(strategy) if isinstance(strategy, str) else strategy
-    pb = problem if problem is not None else build_problem(sc)
     timings = dict(pb.timings)
     cap = sc.planner.mvc_cap
 
     t0 = time.perf_counter()
     box = torque_box(pb)
     check_holdable(pb, box)
+    box = _tightened(box, tighten)
     strat.prepare(pb)
     timings["strategy"] = time.perf_counter() - t0
 
@@ -266,7 +279,7 @@ def plan(
         # conservative friction: linearise on [0, X] with X = frictionless MVC²
         _, xmax0 = x_interval(rows, cap * cap)
         X = np.minimum(xmax0, cap * cap)
-        box = torque_box(pb, np.maximum(X, 1e-12))
+        box = _tightened(torque_box(pb, np.maximum(X, 1e-12)), tighten)
         rows = strat.stage_rows(pb, box)
         z = np.zeros((pb.N, 1))
         extra_rows.append(Rows(gu=z, gx=z + 1.0, g0=-X[:, None]))
@@ -298,6 +311,8 @@ def plan(
         eta = strat.internal(pb, box, u_full, prof.x)
         torques, F = recompute_torques(pb, u_full, prof.x, eta)
         F_int = np.einsum("nij,nj->ni", pb.grasp.B, eta)
+        eta_end = strat.interval_end_eta(pb, box, prof.u, prof.x)
+        F_int_end = np.einsum("nij,nj->ni", pb.grasp.B[1:], eta_end)
         t = traversal_times(pb.s, prof.x)
         T: float | None = float(t[-1])
     else:
@@ -306,9 +321,9 @@ def plan(
         torques = np.zeros((n, N, 3))
         F = np.zeros((N, 3 * n))
         F_int = np.zeros((N, 3 * n))
+        F_int_end = np.zeros((N - 1, 3 * n))
         t = np.zeros(N)  # no motion: never NaN (traversal_time is None)
         T = None
-    # per-robot MVCs under the internal wrench the plan uses
     # per-robot MVCs under the internal wrench the plan uses; the common MVC is a
     # feasible speed for each robot's rows only when η is fixed in advance
     eta_r = strat.plan_eta(pb)
@@ -323,7 +338,7 @@ def plan(
     checks = _limit_checks(pb, F, F_int, strat.enforces_limits) if prof.status == "ok" else {}
     timings["evaluate"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_start
-    return PlanResult(
+    res = PlanResult(
         scenario=sc,
         strategy=strat.name,
         status=prof.status,
@@ -343,9 +358,141 @@ def plan(
         torques=torques,
         wrenches=F.reshape(N, n, 3).transpose(1, 0, 2),
         internal=F_int.reshape(N, n, 3).transpose(1, 0, 2),
+        internal_end=F_int_end.reshape(N - 1, n, 3).transpose(1, 0, 2),
         eta=eta,
         switching=tuple(switching_points(pb.s, prof)),
         limit_checks=checks,
         timings=timings,
         extras=strat.extras(),
+    )
+    return res, {"x": prof.x, "F_int": F_int, "F_int_end": F_int_end}
+
+
+#: a refined grid may grow to at most this many times the scenario's grid points
+REFINE_GROWTH = 4
+#: at most this many parts per offending interval and round
+MAX_SPLIT = 16
+
+
+def plan(
+    sc: Scenario,
+    strategy: str | Strategy = "none",
+    *,
+    problem: Problem | None = None,
+    check: bool = True,
+    refine: bool | None = None,
+) -> PlanResult:
+    """Plan the time-optimal rest-to-rest motion of ``sc`` with a load-distribution strategy.
+
+    After planning on the grid, every row is checked between grid points too
+    (:mod:`colift.continuous`, ``[planner] check_samples``). Where a limit is exceeded
+    there by more than ``[planner] tolerance`` and ``refine`` is on (default: the
+    scenario's ``[planner] refine``), the offending intervals are halved and the plan is
+    made again on the refined grid, for at most ``[planner] max_refinements`` rounds and
+    ``REFINE_GROWTH`` times the scenario's grid points. ``status`` is ``"ok"`` only if
+    the check passes; ``"limits_exceeded"`` otherwise (the message says where and by
+    how much). ``check=False`` skips the check (``continuous_check`` is then ``None``).
+
+    Never raises for an infeasible profile: the result has ``status="infeasible"``
+    and ``s_fail``. Raises :class:`InfeasibleProblemError` when no load distribution
+    can hold the panel at rest, and kinematics errors for unreachable poses.
+    """
+    t_start = time.perf_counter()
+    strat = get_strategy(strategy) if isinstance(strategy, str) else strategy
+    pb = problem if problem is not None else build_problem(sc)
+    res, aux = _plan_once(sc, strat, pb)
+    if not check or res.status != "ok":
+        return res
+    pl = sc.planner
+    do_refine = pl.refine if refine is None else refine
+    grid0 = pb.N
+    rounds = 0
+    factor: np.ndarray | None = None
+    method = used = pl.refine_method
+    t_check = 0.0
+    t_refine = 0.0
+    while True:
+        t0 = time.perf_counter()
+        worst, every = check_rows(
+            pb,
+            res.sddot,
+            aux["x"],
+            res.sddot_end,
+            res.torques,
+            res.wrenches,
+            aux["F_int"],
+            aux["F_int_end"],
+            pl.check_samples,
+            pl.tolerance,
+        )
+        t_check += time.perf_counter() - t0
+        bad = np.flatnonzero(worst > 1.0 + pl.tolerance)
+        if (
+            bad.size == 0
+            or not do_refine
+            or rounds >= pl.max_refinements
+            or pb.N + bad.size > REFINE_GROWTH * grid0
+        ):
+            break
+        t0 = time.perf_counter()
+        if method == "tighten":
+            # plan again on the same grid with the limits at each offending interval's
+            # left node scaled down by the excess measured on it
+            factor = np.ones(pb.N) if factor is None else factor
+            factor[bad] /= worst[bad]
+            pb_new = pb
+        else:
+            # the excess at an interval's end shrinks about in proportion to its length:
+            # cut each offending interval into as many parts as its excess asks for
+            parts = np.ceil(1.5 * (worst[bad] - 1.0) / max(pl.tolerance, 1e-6))
+            parts = np.clip(parts, 2, MAX_SPLIT).astype(int)
+            pb_new = build_problem(sc, refine_grid(pb.s, bad, parts))
+        res_new, aux_new = _plan_once(sc, strat, pb_new, factor)
+        t_refine += time.perf_counter() - t0
+        rounds += 1
+        if res_new.status != "ok":
+            if method == "tighten":
+                # tightened limits can leave no feasible profile (e.g. where the panel
+                # must be held near a limit at rest): refine the grid from here instead
+                method, used, factor = "insert", f"{used}+insert", None
+                continue
+            return replace(
+                res_new,
+                message=f"{res_new.message} (after {rounds} refinement(s) of the grid)",
+            )
+        pb, res, aux = pb_new, res_new, aux_new
+    i, j = divmod(int(np.argmax(every.ratio)), every.ratio.shape[1])
+    max_ratio = float(every.ratio[i, j])
+    chk = ContinuousCheck(
+        samples=pl.check_samples,
+        tolerance=pl.tolerance,
+        max_ratio=max_ratio,
+        where_s=float(every.s[i]),
+        joint=every.labels[j],
+        refinements=rounds,
+        grid_initial=grid0,
+        grid_final=pb.N,
+        passed=bool(max_ratio <= 1.0 + pl.tolerance),
+        method=used if do_refine else "none",
+    )
+    timings = dict(res.timings)
+    timings["check"] = t_check
+    timings["refine"] = t_refine
+    timings["total"] = time.perf_counter() - t_start
+    if chk.passed:
+        return replace(res, continuous_check=chk, timings=timings)
+    why = (
+        "refinement is off"
+        if not do_refine
+        else f"the refinement cap was reached ({rounds} round(s), grid {grid0} -> {pb.N})"
+    )
+    return replace(
+        res,
+        status="limits_exceeded",
+        message=(
+            f"between grid points {every.labels[j]} needs {max_ratio:.6g} x its limit at "
+            f"s={every.s[i]:.6g} (tolerance {pl.tolerance:g}); {why}"
+        ),
+        continuous_check=chk,
+        timings=timings,
     )

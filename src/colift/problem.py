@@ -12,8 +12,10 @@ wrench ``F_int = B η`` to the joint.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -64,17 +66,45 @@ class Problem:
         return int(self.s.shape[0])
 
     @property
-    def delta(self) -> float:
-        """Grid spacing Δ [-]."""
-        return float(self.s[1] - self.s[0])
+    def delta(self) -> np.ndarray:
+        """Grid spacings ``Δ_k = s_{k+1} − s_k``, (N − 1,) [-]."""
+        return np.diff(self.s)
 
     @property
     def has_friction(self) -> bool:
         return bool(np.any(self.r != 0.0))
 
+    def take(self, idx: np.ndarray) -> Problem:
+        """The same problem at a subset of its grid points ``idx`` (every array sliced)."""
+        N = self.N
 
-def build_problem(sc: Scenario) -> Problem:
+        def cut(obj: Any) -> Any:
+            if isinstance(obj, np.ndarray):
+                return obj[idx] if obj.ndim and obj.shape[0] == N else obj
+            if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+                return dataclasses.replace(
+                    obj, **{f.name: cut(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+                )
+            if isinstance(obj, tuple):
+                return tuple(cut(o) for o in obj)
+            return obj
+
+        return dataclasses.replace(
+            self,
+            **{
+                f.name: cut(getattr(self, f.name))
+                for f in dataclasses.fields(self)
+                if f.name not in ("scenario", "arms", "limits", "timings")
+            },
+        )
+
+
+def build_problem(sc: Scenario, s: np.ndarray | None = None) -> Problem:
     """Kinematics (eqs. 1–12), dynamics (13–14) and grasp map (15–20) on the grid.
+
+    ``s`` is the grid, strictly increasing from 0 to 1 (default: the scenario's
+    uniform grid of ``grid_points``). A refined plan passes its non-uniform grid; the
+    continuous-time check passes points between grid points.
 
     Raises
     ------
@@ -83,7 +113,7 @@ def build_problem(sc: Scenario) -> Problem:
     """
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
-    s = grid(sc.grid_points)
+    s = grid(sc.grid_points) if s is None else np.asarray(s, dtype=float)
     ps = sample_path(sc.path, s)
     joints = tuple(joint_path(rob, ps) for rob in sc.robots)
     t1 = time.perf_counter()

@@ -34,6 +34,9 @@ __all__ = [
 EMBEDDED = "colift.scenarios"
 N_LINKS = 3
 N_ROBOTS = 2
+#: caps on the continuous-time check's settings (they multiply the plan's cost)
+MAX_CHECK_SAMPLES = 64
+MAX_REFINEMENTS = 20
 
 
 @dataclass(frozen=True)
@@ -81,11 +84,37 @@ class Limits:
 
 @dataclass(frozen=True)
 class Planner:
-    """Planner settings: boundary speeds [1/s] and the MVC cap [1/s]."""
+    """Planner settings.
+
+    Attributes
+    ----------
+    start_speed, end_speed
+        Boundary ``ṡ`` [1/s].
+    mvc_cap
+        Cap on ``ṡ`` where nothing else bounds it [1/s].
+    check_samples
+        Points inside each grid interval at which the continuous-time check evaluates
+        every row (besides both ends of the interval); 0 checks the ends only.
+    tolerance
+        Relative excess of a limit between grid points that triggers refinement, and
+        beyond which a plan is not ``ok``.
+    refine
+        Insert grid points where the check finds an excess, and plan again.
+    max_refinements
+        Cap on the rounds of refinement.
+    refine_method
+        ``"insert"``: cut the offending intervals (a non-uniform grid); ``"tighten"``:
+        keep the grid and scale the torque limits down where the check found an excess.
+    """
 
     start_speed: float = 0.0
     end_speed: float = 0.0
     mvc_cap: float = 100.0
+    check_samples: int = 2
+    tolerance: float = 1e-3
+    refine: bool = True
+    max_refinements: int = 8
+    refine_method: str = "tighten"
 
 
 @dataclass(frozen=True)
@@ -298,11 +327,49 @@ def _limits(raw: Any, name: str) -> Limits:
 
 def _planner(raw: Any) -> Planner:
     t = _table(raw, "planner")
-    _check_keys(t, "planner", {"start_speed", "end_speed", "mvc_cap"}, set())
+    _check_keys(
+        t,
+        "planner",
+        {
+            "start_speed",
+            "end_speed",
+            "mvc_cap",
+            "check_samples",
+            "tolerance",
+            "refine",
+            "max_refinements",
+            "refine_method",
+        },
+        set(),
+    )
+    refine = t.get("refine", True)
+    if not isinstance(refine, bool):
+        raise ScenarioError("planner.refine", f"must be true or false, got {refine!r}")
+    samples = _int(t.get("check_samples", 2), "planner.check_samples", minimum=0)
+    if samples > MAX_CHECK_SAMPLES:
+        raise ScenarioError(
+            "planner.check_samples", f"at most {MAX_CHECK_SAMPLES} per interval, got {samples}"
+        )
+    rounds = _int(t.get("max_refinements", 8), "planner.max_refinements", minimum=0)
+    if rounds > MAX_REFINEMENTS:
+        raise ScenarioError("planner.max_refinements", f"at most {MAX_REFINEMENTS}, got {rounds}")
+    method = t.get("refine_method", "tighten")
+    if method not in ("insert", "tighten"):
+        raise ScenarioError(
+            "planner.refine_method", f"must be 'insert' or 'tighten', got {method!r}"
+        )
+    tol = _float(t.get("tolerance", 1e-3), "planner.tolerance", nonneg=True)
+    if tol > 0.5:
+        raise ScenarioError("planner.tolerance", f"must be in [0, 0.5], got {tol!r}")
     return Planner(
         start_speed=_float(t.get("start_speed", 0.0), "planner.start_speed", nonneg=True),
         end_speed=_float(t.get("end_speed", 0.0), "planner.end_speed", nonneg=True),
         mvc_cap=_float(t.get("mvc_cap", 100.0), "planner.mvc_cap", positive=True),
+        check_samples=samples,
+        tolerance=tol,
+        refine=refine,
+        max_refinements=rounds,
+        refine_method=method,
     )
 
 
@@ -454,7 +521,16 @@ def scenario_to_toml(sc: Scenario) -> str:
     lines += ["", "[planner]"]
     lines += [
         f"{k} = {_toml_value(getattr(sc.planner, k))}"
-        for k in ("start_speed", "end_speed", "mvc_cap")
+        for k in (
+            "start_speed",
+            "end_speed",
+            "mvc_cap",
+            "check_samples",
+            "tolerance",
+            "refine",
+            "max_refinements",
+            "refine_method",
+        )
     ]
     lines += ["", "[limits]"]
     lines += [f"{k} = {_toml_value(v)}" for k, v in sc.limits.as_dict().items()]

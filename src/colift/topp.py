@@ -1,7 +1,9 @@
 """Time-optimal path parameterisation by reachability analysis (TOPP-RA).
 
 Collocation on the grid: the rows of stage ``i`` act on ``(u_i, x_i)`` and
-``x_{i+1} = x_i + 2Δ u_i``. Backward pass: controllable sets ``K_i = [lo_i, hi_i]``.
+``x_{i+1} = x_i + 2Δ_i u_i`` with ``Δ_i = s_{i+1} − s_i`` (the grid need not be uniform:
+a refined plan inserts points where the continuous-time check asks for them).
+Backward pass: controllable sets ``K_i = [lo_i, hi_i]``.
 Forward pass: at each stage the greedy (largest) ``u_i`` that keeps ``x_{i+1}`` in
 ``K_{i+1}``.
 
@@ -161,7 +163,7 @@ def reachability(
     rows
         ``gu u + gx x + g0 ≤ 0`` at each grid point, (N, m).
     s
-        The uniform grid, (N,).
+        The grid, strictly increasing, (N,); uniform or not.
     x_start, x_end
         ``ṡ²`` at ``s = 0`` and ``s = 1`` [1/s²].
     x_cap
@@ -170,8 +172,12 @@ def reachability(
         ``x_interval(rows)`` if the caller has it already.
     """
     N = s.shape[0]
-    delta = float(s[1] - s[0])
-    h2 = 1.0 / (2.0 * delta)
+    delta = np.diff(s)
+    # 1/(2Δ_i) per stage, as a column for the whole-grid arrays; the last point has no
+    # stage ahead of it (its entry only keeps the shapes aligned)
+    h2c = (1.0 / (2.0 * np.append(delta, delta[-1])))[:, None]
+    h2_l = h2c[:, 0].tolist()
+    delta_l = delta.tolist()
     xmin, xmax_raw = x_interval(rows, x_cap) if interval is None else interval
     capped = xmax_raw >= x_cap
     xmax = np.minimum(xmax_raw, x_cap)
@@ -206,13 +212,13 @@ def reachability(
     # x_{i+1} ≥ lo (group 2, upper lines); each is (coef_h·hi + coef_l·lo + const)
     # after dividing by alpha. Inactive entries are ±inf constants.
     with np.errstate(divide="ignore", invalid="ignore"):
-        a1 = lq + h2  # (lq + 1/2Δ) x <= hi/2Δ - lp
-        a2 = -h2 - uq  # (-1/2Δ - uq) x <= up - lo/2Δ
+        a1 = lq + h2c  # (lq + 1/2Δ) x <= hi/2Δ - lp
+        a2 = -h2c - uq  # (-1/2Δ - uq) x <= up - lo/2Δ
         v1 = np.isfinite(lp)
         v2 = np.isfinite(up)
-        ch1 = np.where(v1 & (a1 != 0), h2 / np.where(a1 != 0, a1, 1.0), 0.0)
+        ch1 = np.where(v1 & (a1 != 0), h2c / np.where(a1 != 0, a1, 1.0), 0.0)
         d1 = np.where(v1 & (a1 != 0), -lp / np.where(a1 != 0, a1, 1.0), 0.0)
-        cl2 = np.where(v2 & (a2 != 0), -h2 / np.where(a2 != 0, a2, 1.0), 0.0)
+        cl2 = np.where(v2 & (a2 != 0), -h2c / np.where(a2 != 0, a2, 1.0), 0.0)
         d2 = np.where(v2 & (a2 != 0), up / np.where(a2 != 0, a2, 1.0), 0.0)
     up1 = v1 & (a1 > 0)
     lo1 = v1 & (a1 < 0)
@@ -260,6 +266,7 @@ def reachability(
         hi = min(xmax_l[i], _lowest(Uh[i], Ul[i], Ud[i], khi, klo))
         lo = max(xmin_l[i], _highest(Lh[i], Ll[i], Ld[i], khi, klo))
         if has_zero:
+            h2 = h2_l[i]
             if np.any(z1[i] & (khi * h2 - lp[i] < 0)) or np.any(z2[i] & (up[i] - klo * h2 < 0)):
                 lo, hi = 1.0, 0.0
         if lo > hi + _tol(hi):
@@ -295,10 +302,11 @@ def reachability(
     xi = min(max(x_start, Kl[0]), Kh[0])
     x[0] = xi
     for i in range(N - 1):
+        h2 = h2_l[i]
         u_hi = min((Kh[i + 1] - xi) * h2, _lowest(uq_l[i], None, up_l[i], xi, 0.0))
         u_lo = max((Kl[i + 1] - xi) * h2, _highest(lq_l[i], None, lp_l[i], xi, 0.0))
         ui = u_hi if u_hi >= u_lo else u_lo  # equal up to round-off when u_hi < u_lo
-        xn = xi + 2.0 * delta * ui
+        xn = xi + 2.0 * delta_l[i] * ui
         xn = min(max(xn, Kl[i + 1], 0.0), Kh[i + 1])
         u[i] = (xn - xi) * h2
         x[i + 1] = xn

@@ -34,6 +34,16 @@ class Strategy:
         """``η`` at every grid point for the final profile, (N, k)."""
         raise NotImplementedError
 
+    def interval_end_eta(
+        self, pb: Problem, box: BoxRows, u: np.ndarray, x: np.ndarray
+    ) -> np.ndarray:
+        """``η`` at each interval's right end ``s_{k+1}`` for its own ``s̈ = u_k``, (N − 1, k).
+
+        ``u`` is (N − 1,). The default suits strategies whose ``η`` depends on ``s``
+        only: it is :meth:`internal` at the next node.
+        """
+        return self.internal(pb, box, np.append(u[:1], u), x)[1:]
+
     def plan_eta(self, pb: Problem) -> np.ndarray | None:
         """A fixed ``η(s)`` if the strategy has one, for the per-robot MVCs."""
         return None

@@ -141,7 +141,7 @@ class FuzzyStrategy(Strategy):
             else "vertical: colift's ζ2/ζ8 tables, not the paper's"
         )
         # the reference: the `none` plan (its MVCs are the "before" curves, Fig. 3)
-        ref = plan(sc, "none", problem=pb)
+        ref = plan(sc, "none", problem=pb, check=False)
         common0 = ref.mvc_common
         T_none = ref.traversal_time
         box = torque_box(pb)  # frictionless, for the holdability at rest

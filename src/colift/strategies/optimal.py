@@ -68,13 +68,52 @@ def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray
             H, f, A, np.ascontiguousarray(bu[i]), np.ascontiguousarray(bl[i]), sense
         )
         if flag < 1:
-            sol = _least_violation(A, bl[i], bu[i])
+            sol = _soft_min_norm(A, bl[i], bu[i], scale[i])
+            if sol is None:
+                sol = _least_violation(A, bl[i], bu[i])
             fallbacks += 1
         eta[i] = sol
     y = y0 + np.einsum("nmk,nk->nm", box.D, eta)
     viol = np.maximum(lo - y, y - hi) / np.maximum(scale, 1.0)
     worst = float(np.max(viol, initial=0.0))
     return eta, max(worst, 0.0), fallbacks
+
+
+#: weight of the relative violation against ‖η‖² in :func:`_soft_min_norm`
+SOFT_WEIGHT = 1e12
+
+
+def _soft_min_norm(
+    A: np.ndarray, bl: np.ndarray, bu: np.ndarray, scale: np.ndarray
+) -> np.ndarray | None:
+    """Where no ``η`` satisfies every row: ``min ‖η‖² + w v²`` with every row relaxed by
+    ``v`` times its own scale (one daqp QP, variables ``(η, v)``). ``None`` if it fails.
+
+    This is the least-violation choice up to the regularisation ``‖η‖²/w``; the
+    continuous-time check measures whatever violation remains.
+    """
+    m, k = A.shape
+    sc = np.maximum(scale, 1.0)
+    inf = np.isinf(bl) | (bl <= -_BIG)
+    sup = np.isinf(bu) | (bu >= _BIG)
+    Ab = np.hstack([A, np.zeros((m, 1))])
+    # the lower and upper sides of each row get the slack with opposite signs, so each
+    # side is its own one-sided row: A η + v·sc ≥ bl and A η − v·sc ≤ bu
+    A2 = np.vstack([Ab, Ab]).copy()
+    A2[:m, k] = sc
+    A2[m:, k] = -sc
+    upper = np.concatenate([np.full(m, _BIG), np.where(sup, _BIG, bu)])
+    lower = np.concatenate([np.where(inf, -_BIG, bl), np.full(m, -_BIG)])
+    H = np.diag(np.append(np.ones(k), SOFT_WEIGHT))
+    sol, _, flag, _ = daqp.solve(
+        H,
+        np.zeros(k + 1),
+        np.ascontiguousarray(A2),
+        np.ascontiguousarray(upper),
+        np.ascontiguousarray(lower),
+        np.zeros(2 * m, dtype=np.int32),
+    )
+    return None if flag < 1 else np.asarray(sol[:k])
 
 
 def _least_violation(A: np.ndarray, bl: np.ndarray, bu: np.ndarray) -> np.ndarray:
@@ -102,6 +141,7 @@ class OptimalStrategy(Strategy):
         self._violation = 0.0
         self._rows = 0
         self._fallbacks = 0
+        self._violation_end = 0.0
 
     def stage_rows(self, pb: Problem, box: BoxRows) -> Rows:
         rows = eliminate_eta(full_box(pb, box))
@@ -112,6 +152,20 @@ class OptimalStrategy(Strategy):
         eta, self._violation, self._fallbacks = min_norm_eta(full_box(pb, box), u, x)
         return eta
 
+    def interval_end_eta(
+        self, pb: Problem, box: BoxRows, u: np.ndarray, x: np.ndarray
+    ) -> np.ndarray:
+        """The same min-norm choice at ``(s_{k+1}, u_k, x_{k+1})``: the interval's own ``s̈``."""
+        full = full_box(pb, box)
+        sub = BoxRows(
+            *(getattr(full, f)[1:] for f in ("A", "Bx", "C", "D", "mid0", "mid1", "rad0", "rad1")),
+            labels=full.labels,
+        )
+        eta, viol, fb = min_norm_eta(sub, u, x[1:])
+        self._violation_end = viol
+        self._fallbacks += fb
+        return eta
+
     def extras(self) -> dict[str, Any]:
         return {
             "method": "exact elimination of η (zonotope facets), then TOPP-RA on (s̈, ṡ²)",
@@ -120,5 +174,6 @@ class OptimalStrategy(Strategy):
             "unchanged",
             "projected_rows": self._rows,
             "eta_max_relative_violation": self._violation,
+            "eta_end_max_relative_violation": self._violation_end,
             "eta_lp_fallbacks": self._fallbacks,
         }

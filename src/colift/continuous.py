@@ -1,0 +1,330 @@
+"""The motion between grid points, and the check that every limit holds there too.
+
+Collocation enforces the rows at the grid points only. Between them the motion still
+exists: on interval ``k = [s_k, s_{k+1}]`` the profile has ``s̈ = u_k`` and
+``ṡ²(s) = x_k + 2u_k(s − s_k)`` (linear in ``s``, equal to ``x_{k+1}`` at the right
+end), and the arms pass through the exact inverse kinematics of every intermediate
+pose. colift defines the internal wrench there as well, so that the motion it checks
+is the one it exports and replays:
+
+``F_int(s) = P(s) [(1 − f) F_k⁺ + f F_{k+1}⁻]``, ``f = (s − s_k)/(s_{k+1} − s_k)``,
+
+where ``P(s) = I − W⁺W`` projects onto the internal wrenches at ``s``, ``F_k⁺`` is the
+internal wrench the plan uses at node ``k`` (chosen with ``(u_k, x_k)``) and
+``F_{k+1}⁻`` the one the strategy chooses at node ``k + 1`` for the interval's own
+``s̈``, ``(u_k, x_{k+1})``. For ``none`` and ``fuzzy`` the internal wrench depends on
+``s`` only, so ``F_{k+1}⁻ = F_{k+1}``; for ``optimal`` it is the same min-norm choice
+as at the nodes, computed once more with the interval's ``s̈``. So the torque may
+step at a grid point (where ``s̈`` steps), never inside an interval.
+
+:func:`check_rows` evaluates every row (joint torques and the finite ``[limits]``) at
+both ends of every interval and at ``samples`` points inside it, with exact
+kinematics and dynamics at those ``s`` (:func:`~colift.problem.build_problem` on the
+sample points), and reports the largest ``|value| / limit``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from .problem import Problem, build_problem
+
+__all__ = [
+    "ContinuousCheck",
+    "MotionSamples",
+    "RowRatios",
+    "check_rows",
+    "dense_check",
+    "interval_points",
+    "motion_at",
+    "refine_grid",
+    "row_ratios",
+]
+
+
+@dataclass(frozen=True)
+class ContinuousCheck:
+    """The outcome of the continuous-time check of a plan (JSON ``continuous_check``).
+
+    ``max_ratio`` is the largest ``|value| / limit`` of any row at any checked point
+    (grid points, interval ends with the interval's ``s̈``, and ``samples`` points
+    inside each interval); ``where_s`` and ``joint`` (the row's label, a joint such as
+    ``right.joint1`` or a limit such as ``left.internal_fx``) say where. ``passed`` is
+    ``max_ratio ≤ 1 + tolerance``.
+    """
+
+    samples: int
+    tolerance: float
+    max_ratio: float
+    where_s: float
+    joint: str
+    refinements: int
+    grid_initial: int
+    grid_final: int
+    passed: bool
+    method: str
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    def line(self) -> str:
+        """One line for the plan summary."""
+        verdict = "ok" if self.passed else f"EXCEEDS the limit by more than {self.tolerance:g}"
+        grid = (
+            f"grid {self.grid_initial}"
+            if self.grid_final == self.grid_initial
+            else f"grid {self.grid_initial} -> {self.grid_final}"
+        )
+        return (
+            f"between grid points: max |value|/limit {self.max_ratio:.5f} at s={self.where_s:.4f} "
+            f"({self.joint}), {verdict}; {self.samples} samples per interval, "
+            f"{self.refinements} refinement(s), {grid}"
+        )
+
+
+@dataclass(frozen=True)
+class MotionSamples:
+    """The planned motion at arbitrary path points (shapes: M points, n robots).
+
+    ``s``, ``sdot``, ``sddot`` (M,); ``q``, ``qd``, ``qdd``, ``torques`` (n, M, 3);
+    ``wrenches``, ``internal`` (n, M, 3) in world axes [N, N·m].
+    """
+
+    s: np.ndarray
+    sdot: np.ndarray
+    sddot: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    torques: np.ndarray
+    wrenches: np.ndarray
+    internal: np.ndarray
+
+
+@dataclass(frozen=True)
+class RowRatios:
+    """``|value| / limit`` of every row at some points: ``ratio`` (M, R), ``labels`` (R,)."""
+
+    s: np.ndarray
+    ratio: np.ndarray
+    labels: tuple[str, ...]
+
+
+def interval_points(s: np.ndarray, samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``samples`` points strictly inside each interval, evenly spaced.
+
+    Returns ``(s_q, k_q, f_q)``: the points, the interval of each and its fraction
+    ``f = j/(samples + 1)``, ``j = 1 … samples``; (N − 1)·samples each, interval-major.
+    """
+    f = np.arange(1, samples + 1) / (samples + 1.0)
+    k = np.repeat(np.arange(s.shape[0] - 1), samples)
+    ff = np.tile(f, s.shape[0] - 1)
+    return s[k] + ff * (s[k + 1] - s[k]), k, ff
+
+
+def motion_at(
+    pb_q: Problem,
+    k_q: np.ndarray,
+    f_q: np.ndarray,
+    s: np.ndarray,
+    u: np.ndarray,
+    x: np.ndarray,
+    F_int_lo: np.ndarray,
+    F_int_hi: np.ndarray,
+) -> MotionSamples:
+    """The motion at the points of ``pb_q`` (a problem built on them), inside intervals.
+
+    Parameters
+    ----------
+    pb_q
+        Kinematics and dynamics at the query points, (M,).
+    k_q, f_q
+        Interval index and fraction of each query point, (M,).
+    s, u, x
+        The plan's grid (N,), ``s̈`` per interval (N − 1,) and ``ṡ²`` at the nodes (N,).
+    F_int_lo, F_int_hi
+        Internal wrench at the left end of each interval (the node's) and at its right
+        end for the interval's ``s̈``, stacked ``(N − 1, 3n)`` [N, N·m].
+    """
+    uq = u[k_q]
+    xq = np.maximum(x[k_q] + 2.0 * uq * (pb_q.s - s[k_q]), 0.0)
+    sd = np.sqrt(xq)
+    lerp = (1.0 - f_q)[:, None] * F_int_lo[k_q] + f_q[:, None] * F_int_hi[k_q]
+    F_int = np.einsum("mij,mj->mi", pb_q.grasp.P, lerp)
+    F0 = pb_q.wrench.at(uq, xq)
+    F = np.einsum("mij,mj->mi", pb_q.grasp.Wpinv, F0) + F_int
+    n = len(pb_q.joints)
+    tau = np.empty((n, pb_q.N, 3))
+    for i, jp in enumerate(pb_q.joints):
+        # a, b, c carry the pseudo-inverse share J_iᵀ W⁺_i F₀; the internal part is J_iᵀ F_int_i
+        tau[i] = (
+            pb_q.a[:, i] * uq[:, None]
+            + pb_q.b[:, i] * xq[:, None]
+            + pb_q.c[:, i]
+            + pb_q.r[:, i] * sd[:, None]
+            + np.einsum("mji,mj->mi", jp.J, F_int[:, 3 * i : 3 * i + 3])
+        )
+    return MotionSamples(
+        s=pb_q.s,
+        sdot=sd,
+        sddot=uq,
+        q=np.stack([jp.q for jp in pb_q.joints]),
+        qd=np.stack([jp.dq * sd[:, None] for jp in pb_q.joints]),
+        qdd=np.stack([jp.dq * uq[:, None] + jp.ddq * xq[:, None] for jp in pb_q.joints]),
+        torques=tau,
+        wrenches=F.reshape(-1, n, 3).transpose(1, 0, 2),
+        internal=F_int.reshape(-1, n, 3).transpose(1, 0, 2),
+    )
+
+
+def row_ratios(
+    pb: Problem, s: np.ndarray, torques: np.ndarray, wrenches: np.ndarray, internal: np.ndarray
+) -> RowRatios:
+    """``|value| / limit`` of every joint torque and every finite ``[limits]`` row.
+
+    ``torques``, ``wrenches``, ``internal`` are (n, M, 3) at the points ``s`` (M,).
+    """
+    sc = pb.scenario
+    U = np.asarray(pb.limits)  # (n, 3)
+    parts = [np.abs(torques) / U[:, None, :]]  # (n, M, 3)
+    labels = [f"{r.name}.joint{j + 1}" for r in sc.robots for j in range(3)]
+    ratio = [parts[0].transpose(1, 0, 2).reshape(s.shape[0], -1)]
+    lim = sc.limits
+    spec = (
+        ("internal", internal, "internal_force", (0, 1)),
+        ("internal", internal, "internal_moment", (2,)),
+        ("grasp", wrenches, "grasp_force", (0, 1)),
+        ("grasp", wrenches, "grasp_moment", (2,)),
+    )
+    comp_name = ("fx", "fy", "n")
+    for kind, arr, field, comps in spec:
+        v = getattr(lim, field)
+        if not np.isfinite(v):
+            continue
+        for i, r in enumerate(sc.robots):
+            for c in comps:
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    q = (
+                        np.abs(arr[i, :, c]) / v
+                        if v > 0
+                        else np.where(np.abs(arr[i, :, c]) > 1e-9, np.inf, 0.0)
+                    )
+                ratio.append(q[:, None])
+                labels.append(f"{r.name}.{kind}_{comp_name[c]}")
+    return RowRatios(s=s, ratio=np.concatenate(ratio, axis=1), labels=tuple(labels))
+
+
+#: points per interval where the sampled values suggest a peak between samples
+ZOOM_SAMPLES = 24
+
+
+def _peak_suspects(values: np.ndarray, tol: float) -> np.ndarray:
+    """Intervals whose sampled ratios (N − 1, P, R), ends included, hide a higher peak.
+
+    Where a row's largest sample is inside the interval, the parabola through it and
+    its two neighbours estimates the peak; an interval is a suspect where that
+    estimate exceeds both ``1 + tol/2`` and the largest sample by more than ``tol/4``.
+    """
+    P = values.shape[1]
+    j = np.argmax(values, axis=1)  # (N − 1, R)
+    inner = (j > 0) & (j < P - 1)
+    jc = np.clip(j, 1, P - 2)
+    take = lambda o: np.take_along_axis(values, (jc + o)[:, None, :], axis=1)[:, 0]  # noqa: E731
+    a, b, c = take(-1), take(0), take(1)
+    curv = a - 2.0 * b + c  # < 0 at a peak (equal spacing of the samples)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        peak = np.where(curv < 0, b - (c - a) ** 2 / (8.0 * curv), b)
+    return np.any(inner & (peak > 1.0 + tol / 2) & (peak > b + tol / 4), axis=1)
+
+
+def check_rows(
+    pb: Problem,
+    u: np.ndarray,
+    x: np.ndarray,
+    u_last: float,
+    torques: np.ndarray,
+    wrenches: np.ndarray,
+    F_int: np.ndarray,
+    F_int_end: np.ndarray,
+    samples: int,
+    tol: float,
+) -> tuple[np.ndarray, RowRatios]:
+    """Row ratios at the nodes, at every interval's right end (with its ``s̈``) and inside.
+
+    ``torques``, ``wrenches`` (n, N, 3) are the plan's at the nodes; ``F_int`` (N, 3n)
+    its internal wrench there and ``F_int_end`` (N − 1, 3n) the one at each interval's
+    right end. Inside each interval ``samples`` evenly spaced points are evaluated;
+    where they suggest a peak between them (:func:`_peak_suspects`), the interval is
+    sampled again at ``ZOOM_SAMPLES`` points. Returns the worst ratio per interval
+    (N − 1,; the left node counts for its interval) and the ratios at every checked
+    point.
+    """
+    s = pb.s
+    N = s.shape[0]
+    nrob = len(pb.scenario.robots)
+    k = np.arange(N - 1)
+    nodes = row_ratios(pb, s, torques, wrenches, F_int.reshape(N, nrob, 3).transpose(1, 0, 2))
+    end = motion_at(pb.take(k + 1), k, np.ones(N - 1), s, u, x, F_int[:-1], F_int_end)
+    ends = row_ratios(pb, s[1:], end.torques, end.wrenches, end.internal)
+    parts = [nodes, ends]
+    worst = np.maximum(nodes.ratio[:-1].max(axis=1), ends.ratio.max(axis=1))
+
+    def inside(ks: np.ndarray, m: int) -> RowRatios:
+        f = np.tile(np.arange(1, m + 1) / (m + 1.0), ks.size)
+        kq = np.repeat(ks, m)
+        sq = s[kq] + f * (s[kq + 1] - s[kq])
+        mo = motion_at(build_problem(pb.scenario, sq), kq, f, s, u, x, F_int[:-1], F_int_end)
+        return row_ratios(pb, sq, mo.torques, mo.wrenches, mo.internal)
+
+    if samples > 0:
+        mid = inside(k, samples)
+        R = mid.ratio.shape[1]
+        along = np.concatenate(
+            [nodes.ratio[:-1, None, :], mid.ratio.reshape(N - 1, samples, R), ends.ratio[:, None]],
+            axis=1,
+        )
+        worst = np.maximum(worst, along.max(axis=(1, 2)))
+        parts.append(mid)
+        zoom = np.flatnonzero(_peak_suspects(along, tol))
+        if zoom.size:
+            dense = inside(zoom, ZOOM_SAMPLES)
+            worst[zoom] = np.maximum(
+                worst[zoom], dense.ratio.max(axis=1).reshape(zoom.size, -1).max(axis=1)
+            )
+            parts.append(dense)
+    del u_last
+    return worst, RowRatios(
+        s=np.concatenate([r.s for r in parts]),
+        ratio=np.concatenate([r.ratio for r in parts], axis=0),
+        labels=nodes.labels,
+    )
+
+
+def refine_grid(s: np.ndarray, bad: np.ndarray, parts: np.ndarray | int = 2) -> np.ndarray:
+    """The grid with each interval ``bad[i]`` cut into ``parts[i]`` equal parts."""
+    bad = np.asarray(bad, dtype=int)
+    parts = np.broadcast_to(np.asarray(parts, dtype=int), bad.shape)
+    new = [s[k] + np.arange(1, p) / p * (s[k + 1] - s[k]) for k, p in zip(bad, parts, strict=True)]
+    return np.union1d(s, np.concatenate(new)) if new else s.copy()
+
+
+def dense_check(res: Any, samples: int) -> tuple[float, float, str]:
+    """Re-check a feasible :class:`~colift.plan.PlanResult` at ``samples`` points per interval.
+
+    Rebuilds kinematics and dynamics on the plan's own grid and returns
+    ``(max ratio, where s, row label)`` over the nodes, the interval ends and the
+    samples: the independent, denser check that the default sampling is verified by.
+    """
+    pb = build_problem(res.scenario, res.s)
+    n = len(res.scenario.robots)
+    F_int = res.internal.transpose(1, 0, 2).reshape(pb.N, 3 * n)
+    F_end = res.internal_end.transpose(1, 0, 2).reshape(pb.N - 1, 3 * n)
+    x = res.sdot**2
+    _, every = check_rows(
+        pb, res.sddot, x, res.sddot_end, res.torques, res.wrenches, F_int, F_end, samples, np.inf
+    )
+    i, j = divmod(int(np.argmax(every.ratio)), every.ratio.shape[1])
+    return float(every.ratio[i, j]), float(every.s[i]), every.labels[j]
