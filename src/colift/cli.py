@@ -57,9 +57,10 @@ def _grid(value: str) -> int:
     return n
 
 
-def _load(name: str, grid: int | None) -> Scenario:
+def _load(name: str, grid: int | None, no_refine: bool = False) -> Scenario:
     sc = load_scenario(name)
-    return sc.with_grid(grid) if grid is not None else sc
+    sc = sc.with_grid(grid) if grid is not None else sc
+    return sc.with_planner(refine=False) if no_refine else sc
 
 
 def _fmt_ms(sec: float) -> str:
@@ -74,8 +75,10 @@ def summary(res: PlanResult) -> str:
         f"{res.s.shape[0]} grid points",
         f"  status          {res.status}" + ("" if res.ok else f" — {res.message}"),
     ]
+    if res.continuous_check is not None:
+        lines.append(f"  continuous      {res.continuous_check.line()}")
     lines.extend(f"  WARNING         {w}" for w in res.warnings)
-    if res.ok:
+    if res.traversal_time is not None:
         lines.append(f"  traversal time  {res.traversal_time:.4f} s")
     mv = "  ".join(f"{k} {v.mean():.3f}" for k, v in res.mvc_robots.items())
     lines.append(f"  mean MVC [1/s]  {mv}  common {res.mvc_common.mean():.3f}")
@@ -162,7 +165,7 @@ def _fuzzy_lines(res: PlanResult) -> list[str]:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    sc = _load(args.scenario, args.grid)
+    sc = _load(args.scenario, args.grid, args.no_refine)
     res = plan(sc, args.strategy)
     print(summary(res))
     doc = result_to_dict(res)
@@ -245,7 +248,7 @@ def _floats(value: str) -> list[float]:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    sc = _load(args.scenario, args.grid)
+    sc = _load(args.scenario, args.grid, args.no_refine)
     rows, _ = compare(sc)
     head = (
         f"{'strategy':<9} {'status':<10} {'T [s]':>8} {'speed-up':>8} {'MVC area':>9} "
@@ -288,7 +291,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_tradeoff(args: argparse.Namespace) -> int:
-    sc = _load(args.scenario, args.grid)
+    sc = _load(args.scenario, args.grid, args.no_refine)
     pts = tradeoff(sc, args.internal_force)
     print(
         f"colift tradeoff: scenario {sc.name!r}, strategy 'optimal', {sc.grid_points} grid points"
@@ -364,7 +367,7 @@ def _cmd_animate(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from .report import build_report
 
-    sc = _load(args.scenario, args.grid)
+    sc = _load(args.scenario, args.grid, args.no_refine)
     atomic_write_text(args.out, build_report(sc, fps=args.fps))
     print(f"wrote {args.out}")
     return EXIT_OK
@@ -399,6 +402,12 @@ def build_parser() -> argparse.ArgumentParser:
         default="none",
         help="with --simulate: joint PD feedback (default none)",
     )
+    pp.add_argument(
+        "--no-refine",
+        action="store_true",
+        help="plan on the uniform grid only: no refinement where the continuous-time "
+        "check finds a limit exceeded between grid points (the check still runs)",
+    )
     pp.set_defaults(func=_cmd_plan)
 
     pm = sub.add_parser("simulate", help="replay a plan in MuJoCo and judge it")
@@ -417,6 +426,12 @@ def build_parser() -> argparse.ArgumentParser:
     pc.add_argument("scenario")
     pc.add_argument("--grid", type=_grid, default=None)
     pc.add_argument("--output", "-o", default=None, help="write the table as JSON")
+    pc.add_argument(
+        "--no-refine",
+        action="store_true",
+        help="plan on the uniform grid only: no refinement where the continuous-time "
+        "check finds a limit exceeded between grid points (the check still runs)",
+    )
     pc.set_defaults(func=_cmd_compare)
 
     pt = sub.add_parser("tradeoff", help="traversal time against the internal-force limit")
@@ -433,6 +448,12 @@ def build_parser() -> argparse.ArgumentParser:
         "-o",
         default=None,
         help="basename of the .csv and .json written (default SCENARIO-tradeoff)",
+    )
+    pt.add_argument(
+        "--no-refine",
+        action="store_true",
+        help="plan on the uniform grid only: no refinement where the continuous-time "
+        "check finds a limit exceeded between grid points (the check still runs)",
     )
     pt.set_defaults(func=_cmd_tradeoff)
 
@@ -452,6 +473,12 @@ def build_parser() -> argparse.ArgumentParser:
     pr.add_argument("--out", default="report.html")
     pr.add_argument("--grid", type=_grid, default=None)
     pr.add_argument("--fps", type=_fps, default=20.0)
+    pr.add_argument(
+        "--no-refine",
+        action="store_true",
+        help="plan on the uniform grid only: no refinement where the continuous-time "
+        "check finds a limit exceeded between grid points (the check still runs)",
+    )
     pr.set_defaults(func=_cmd_report)
 
     ps = sub.add_parser("scenario", help="inspect scenarios")

@@ -26,7 +26,9 @@ __all__ = [
     "write_json",
 ]
 
-SCHEMA_VERSION = 1
+#: 2: ``continuous_check``, ``internal_wrenches_end``, status ``limits_exceeded``, and
+#: ``s`` may be a non-uniform grid (refinement); everything of version 1 is unchanged
+SCHEMA_VERSION = 2
 
 
 def _clean(v: Any) -> Any:
@@ -80,6 +82,10 @@ def result_to_dict(res: PlanResult) -> dict[str, Any]:
         "binding_joints": res.binding_joints(),
         "wrenches": {n: res.wrenches[i] for i, n in enumerate(names)},
         "internal_wrenches": {n: res.internal[i] for i, n in enumerate(names)},
+        "internal_wrenches_end": {n: res.internal_end[i] for i, n in enumerate(names)},
+        "continuous_check": (
+            res.continuous_check.as_dict() if res.continuous_check is not None else None
+        ),
         "eta": res.eta,
         "switching_points": [{"s": p.s, "kind": p.kind} for p in res.switching],
         "limits": res.limit_checks,
@@ -162,6 +168,10 @@ def read_result(path: str | Path) -> dict[str, Any]:
     return doc
 
 
+#: every plan status; ``limits_exceeded`` plans carry a full motion that breaks a limit
+#: between grid points by more than the tolerance
+STATUSES = ("ok", "infeasible", "limits_exceeded")
+
 #: keys every command that reads a result needs
 REQUIRED = (
     "scenario_toml",
@@ -212,8 +222,10 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
     for key in REQUIRED:
         if key not in doc:
             raise ResultFileError(f"result.{key}: missing in {where}")
-    if doc["status"] not in ("ok", "infeasible"):
-        raise ResultFileError(f"result.status: must be 'ok' or 'infeasible', got {doc['status']!r}")
+    if doc["status"] not in STATUSES:
+        raise ResultFileError(
+            f"result.status: must be one of {', '.join(STATUSES)}, got {doc['status']!r}"
+        )
     if not isinstance(doc["strategy"], str):
         raise ResultFileError(f"result.strategy: must be a string, got {doc['strategy']!r}")
     grid = doc["grid"]
@@ -227,7 +239,8 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
     _num_array(doc, "sdot", (N,))
     _num_array(doc, "sddot", (N - 1,))
     t = _num_array(doc, "t", (N,))
-    if doc["status"] == "ok" and not np.all(np.diff(t) > 0):
+    moving = doc["status"] in ("ok", "limits_exceeded")
+    if moving and not np.all(np.diff(t) > 0):
         raise ResultFileError("result.t: must be increasing for a feasible plan")
     for key in ("q", "torques", "wrenches", "internal_wrenches", "torque_limits"):
         per = doc[key]
@@ -238,6 +251,15 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
         for name in names:
             shape = (3,) if key == "torque_limits" else (N, 3)
             _num_array(doc, f"{key}.{name}", shape, value=per[name])
+    ends = doc.get("internal_wrenches_end")  # schema 2; absent in version-1 files
+    if ends is not None:
+        if not isinstance(ends, dict) or set(ends) != set(names):
+            raise ResultFileError(
+                f"result.internal_wrenches_end: must map each robot ({', '.join(names)}) "
+                "to its array"
+            )
+        for name in names:
+            _num_array(doc, f"internal_wrenches_end.{name}", (N - 1, 3), value=ends[name])
     mvc = doc["mvc"]
     if not isinstance(mvc, dict) or "common" not in mvc or not isinstance(mvc.get("robots"), dict):
         raise ResultFileError("result.mvc: must hold 'common' and 'robots'")
@@ -255,7 +277,7 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
     ):
         raise ResultFileError("result.switching_points: must be a list of {s, kind}")
     T = doc.get("traversal_time")
-    if doc["status"] == "ok" and not (isinstance(T, int | float) and math.isfinite(T)):
+    if moving and not (isinstance(T, int | float) and math.isfinite(T)):
         raise ResultFileError(
             f"result.traversal_time: must be a number for a feasible plan, got {T!r}"
         )

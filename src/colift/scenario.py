@@ -182,6 +182,11 @@ class Scenario:
         _int(points, "grid.points", minimum=3)
         return replace(self, grid_points=int(points))
 
+    def with_planner(self, **kwargs: Any) -> Scenario:
+        """A copy with some ``[planner]`` fields replaced (validated like the TOML)."""
+        merged = {f.name: getattr(self.planner, f.name) for f in fields(Planner)} | kwargs
+        return replace(self, planner=_planner(merged))
+
     def with_limits(self, **kwargs: float) -> Scenario:
         """A copy with some ``[limits]`` fields replaced."""
         merged = self.limits.as_dict() | kwargs
