@@ -45,6 +45,10 @@ __all__ = [
 ]
 
 
+#: a ``[limits]`` value of 0 is checked as this [N or N·m] (the planner's own slack)
+ZERO_LIMIT = 1e-6
+
+
 @dataclass(frozen=True)
 class ContinuousCheck:
     """The outcome of the continuous-time check of a plan (JSON ``continuous_check``).
@@ -206,13 +210,7 @@ def row_ratios(
             continue
         for i, r in enumerate(sc.robots):
             for c in comps:
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    q = (
-                        np.abs(arr[i, :, c]) / v
-                        if v > 0
-                        else np.where(np.abs(arr[i, :, c]) > 1e-9, np.inf, 0.0)
-                    )
-                ratio.append(q[:, None])
+                ratio.append((np.abs(arr[i, :, c]) / max(v, ZERO_LIMIT))[:, None])
                 labels.append(f"{r.name}.{kind}_{comp_name[c]}")
     return RowRatios(s=s, ratio=np.concatenate(ratio, axis=1), labels=tuple(labels))
 
