@@ -26,7 +26,7 @@ from .result_io import (
     result_to_dict,
     write_json,
 )
-from .scenario import Scenario, load_scenario, scenario_to_toml
+from .scenario import MAX_GRID_POINTS, Scenario, embedded_names, load_scenario, scenario_to_toml
 from .strategies import strategy_names
 
 __all__ = ["main"]
@@ -54,6 +54,8 @@ def _grid(value: str) -> int:
         raise argparse.ArgumentTypeError(f"grid must be an integer, got {value!r}") from None
     if n < 3:
         raise argparse.ArgumentTypeError(f"grid must be at least 3, got {n}")
+    if n > MAX_GRID_POINTS:
+        raise argparse.ArgumentTypeError(f"grid must be at most {MAX_GRID_POINTS}, got {n}")
     return n
 
 
@@ -188,6 +190,7 @@ def sim_report(sim) -> str:  # noqa: ANN001 - SimResult, imported lazily
         verdict = ("ok" if c["ok"] else "FAIL") if c["limit"] is not None else "(reported)"
         extra = f"  ({c['saturated_steps']} saturated steps)" if "saturated_steps" in c else ""
         lines.append(f"  {name:<30} {c['value']:>12.6g} {lim:>10}  {verdict}{extra}")
+    lines.extend(f"  WARNING (MuJoCo) {w}" for w in sim.warnings)
     f = sim.final_state
     lines.append(
         f"  final state at t={f['t']:.4f} s: position error {f['position_error_mm']:.3f} "
@@ -212,6 +215,7 @@ def _run_simulation(doc: dict, feedback: str, output: str | None, time_scale: fl
                 "checks": sim.checks,
                 "final_state": sim.final_state,
                 "settings": dataclasses.asdict(sim.settings),
+                "mujoco_warnings": list(sim.warnings),
                 "series": sim.series,
             },
         )

@@ -141,18 +141,29 @@ def robot_mvcs(
     return out
 
 
-#: an interior ṡ below this fraction of the peak ṡ is reported as "nearly stops"
+#: an interior ṡ below this fraction of the speeds on both sides of it is reported as
+#: "nearly stops"
 CRAWL = 1e-3
 
 
 def _crawl_warning(s: np.ndarray, x: np.ndarray) -> tuple[str, ...]:
-    """A warning for a feasible profile that (almost) comes to rest inside the path."""
+    """A warning for a feasible profile that (almost) comes to rest inside the path.
+
+    A near-stop is a deep valley: an interior ``ṡ`` below ``CRAWL`` times the peak
+    ``ṡ`` reached before it *and* the peak reached after it. The approach to a
+    boundary at rest is no valley (``ṡ`` only rises away from it), so the first grid
+    point after the start, slow on a fine grid (``ṡ ≈ √(2 s̈ Δs)``), is not reported.
+    """
     sd = np.sqrt(np.maximum(x, 0.0))
     if sd.size < 3 or sd.max() <= 0:
         return ()
-    i = 1 + int(np.argmin(sd[1:-1]))
-    if sd[i] >= CRAWL * sd.max():
+    before = np.maximum.accumulate(sd)[:-2]  # peak over sd[:i], i = 1 … N−2
+    after = np.maximum.accumulate(sd[::-1])[::-1][2:]  # peak over sd[i+1:]
+    inner = sd[1:-1]
+    valley = inner < CRAWL * np.minimum(before, after)
+    if not np.any(valley):
         return ()
+    i = 1 + int(np.argmin(np.where(valley, inner, np.inf)))
     return (
         f"the profile nearly stops at s={s[i]:.4g} (ṡ = {sd[i]:.3g} 1/s, peak "
         f"{sd.max():.3g} 1/s), which makes the motion very slow",

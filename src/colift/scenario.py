@@ -20,6 +20,8 @@ from .errors import ScenarioError
 __all__ = [
     "EMBEDDED",
     "FuzzyParams",
+    "MAX_GRID_POINTS",
+    "MAX_TORQUE_LIMIT",
     "Limits",
     "PanelPath",
     "Planner",
@@ -34,6 +36,17 @@ __all__ = [
 EMBEDDED = "colift.scenarios"
 N_LINKS = 3
 N_ROBOTS = 2
+#: the most grid points a plan may use (``[grid] points``, ``--grid``, ``with_grid``).
+#: A plan's peak memory grows linearly, about 11.7 kB per grid point with ``optimal``
+#: and 6.5–6.7 kB with ``none`` and ``fuzzy`` (tracemalloc, paper, at 10 001 and
+#: 40 001 points), plus about 0.7 kB of result JSON per point: at the cap a plan
+#: allocates about 2.3 GB and takes minutes, not hours.
+MAX_GRID_POINTS = 200_001
+#: the largest torque limit accepted [N·m]: far above any arm, and small enough that
+#: the planner's normalised rows (τ/U) stay well inside floating-point range
+MAX_TORQUE_LIMIT = 1e9
+#: a path whose poses all lie within this of the first one does not move [m] / [rad]
+MIN_PATH_MOVE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -150,7 +163,7 @@ class Scenario:
 
     def with_grid(self, points: int) -> Scenario:
         """A copy with another number of grid points."""
-        _int(points, "grid.points", minimum=3)
+        _int(points, "grid.points", minimum=3, maximum=MAX_GRID_POINTS)
         return replace(self, grid_points=int(points))
 
     def with_limits(self, **kwargs: float) -> Scenario:
@@ -181,11 +194,13 @@ def _float(
     return v
 
 
-def _int(value: Any, name: str, *, minimum: int) -> int:
+def _int(value: Any, name: str, *, minimum: int, maximum: int | None = None) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
         raise ScenarioError(name, f"expected an integer, got {value!r}")
     if value < minimum:
         raise ScenarioError(name, f"must be at least {minimum}, got {value!r}")
+    if maximum is not None and value > maximum:
+        raise ScenarioError(name, f"must be at most {maximum}, got {value!r}")
     return value
 
 
@@ -262,12 +277,22 @@ def _robot(raw: Any, name: str) -> Robot:
         link_masses=masses,
         link_com=com,
         link_inertia=inertia,
-        torque_limits=_vector(t["torque_limits"], f"{name}.torque_limits", N_LINKS, positive=True),
+        torque_limits=_torque_limits(t["torque_limits"], f"{name}.torque_limits"),
         friction=friction,
         grasp=(grasp[0], grasp[1]),
         grasp_angle=_float(t["grasp_angle"], f"{name}.grasp_angle"),
         elbow=int(elbow),
     )
+
+
+def _torque_limits(value: Any, name: str) -> tuple[float, ...]:
+    lims = _vector(value, name, N_LINKS, positive=True)
+    for i, v in enumerate(lims):
+        if v > MAX_TORQUE_LIMIT:
+            raise ScenarioError(
+                f"{name}[{i}]", f"must be at most {MAX_TORQUE_LIMIT:g} N·m, got {value[i]!r}"
+            )
+    return lims
 
 
 def _path(raw: Any) -> PanelPath:
@@ -285,6 +310,14 @@ def _path(raw: Any) -> PanelPath:
         pts = tuple(_vector(w, f"path.waypoints[{i}]", 3) for i, w in enumerate(wps))
     else:
         raise ScenarioError("path.kind", f"must be 'line' or 'spline', got {kind!r}")
+    move = max(abs(a - b) for p in pts[1:] for a, b in zip(p, pts[0], strict=True))
+    if not move > MIN_PATH_MOVE:
+        what = "start and end are" if kind == "line" else "all waypoints are"
+        raise ScenarioError(
+            "path",
+            f"{what} the same pose {pts[0]!r} (they must differ by more than "
+            f"{MIN_PATH_MOVE:g} m or rad): a path must move",
+        )
     return PanelPath(kind=kind, waypoints=tuple((p[0], p[1], p[2]) for p in pts))
 
 
@@ -375,7 +408,9 @@ def scenario_from_dict(data: dict[str, Any], default_name: str = "scenario") -> 
     return Scenario(
         name=name,
         gravity=_float(data.get("gravity", 9.81), "gravity", nonneg=True),
-        grid_points=_int(grid.get("points", 1001), "grid.points", minimum=3),
+        grid_points=_int(
+            grid.get("points", 1001), "grid.points", minimum=3, maximum=MAX_GRID_POINTS
+        ),
         mass=_float(obj["mass"], "object.mass", positive=True),
         inertia=_float(obj["inertia"], "object.inertia", positive=True),
         path=_path(data["path"]),

@@ -11,7 +11,10 @@ how far the panel strays from ``X_o(s(t))``.
 
 from __future__ import annotations
 
+import logging
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -24,7 +27,24 @@ from .path import sample_path
 from .result_io import scenario_of
 from .scenario import Scenario
 
-__all__ = ["SimResult", "SimSettings", "Thresholds", "build_mjcf", "simulate"]
+__all__ = [
+    "MAX_SIM_STEPS",
+    "MAX_TIME_SCALE",
+    "SimResult",
+    "SimSettings",
+    "Thresholds",
+    "build_mjcf",
+    "simulate",
+]
+
+log = logging.getLogger(__name__)
+
+#: the most MuJoCo steps one replay may take: 200 000 steps, i.e. a simulated duration
+#: ``T / time_scale`` of at most 100 s at the default 0.5 ms step (a few seconds of CPU)
+MAX_SIM_STEPS = 200_000
+#: the fastest replay accepted (``time_scale``); beyond it the torques act for too
+#: short a time to mean anything
+MAX_TIME_SCALE = 1000.0
 
 
 @dataclass(frozen=True)
@@ -49,6 +69,10 @@ class SimSettings:
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
                 raise ColiftError(f"simulate.{name}: must be a positive number, got {v!r}")
+        if self.time_scale > MAX_TIME_SCALE:
+            raise ColiftError(
+                f"simulate.time_scale: must be at most {MAX_TIME_SCALE:g}, got {self.time_scale!r}"
+            )
         if self.feedback not in ("none", "pd"):
             raise ColiftError(f"simulate.feedback: must be 'none' or 'pd', got {self.feedback!r}")
         if not (isinstance(self.record_every, int) and self.record_every >= 1):
@@ -79,6 +103,29 @@ class SimResult:
     final_state: dict[str, float]
     series: dict[str, Any] = field(repr=False)
     settings: SimSettings = field(default_factory=SimSettings)
+    #: MuJoCo's own warnings during the replay (e.g. "the simulation is unstable")
+    warnings: tuple[str, ...] = ()
+
+
+@contextmanager
+def _mujoco_warnings() -> Iterator[list[str]]:
+    """Collect MuJoCo's warnings instead of letting it write ``MUJOCO_LOG.TXT``.
+
+    Without a user handler MuJoCo appends each warning to ``MUJOCO_LOG.TXT`` in the
+    current directory and prints it; with one it only calls the handler.
+    """
+    caught: list[str] = []
+    previous = mujoco.get_mju_user_warning()
+
+    def handler(msg: str) -> None:
+        caught.append(" ".join(str(msg).split()))
+        log.info("MuJoCo: %s", caught[-1])
+
+    mujoco.set_mju_user_warning(handler)
+    try:
+        yield caught
+    finally:
+        mujoco.set_mju_user_warning(previous)
 
 
 def _fmt(v: float) -> str:
@@ -191,63 +238,72 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
     ps = sample_path(sc.path, s_grid)
     dq_plan = np.stack([joint_path(r, ps).dq for r in sc.robots])  # (n, N, 3)
     T = float(t_plan[-1])
-
-    model = mujoco.MjModel.from_xml_string(build_mjcf(sc, list(q_plan[:, 0]), ps.X[0], st))
-    data = mujoco.MjData(model)
-    jq = [[model.joint(f"{n}_joint{k + 1}").qposadr[0] for k in range(3)] for n in names]
-    jv = [[model.joint(f"{n}_joint{k + 1}").dofadr[0] for k in range(3)] for n in names]
-    pq = [model.joint(j).qposadr[0] for j in ("panel_x", "panel_y", "panel_theta")]
-    pv = [model.joint(j).dofadr[0] for j in ("panel_x", "panel_y", "panel_theta")]
-    for i in range(len(names)):
-        data.qpos[jq[i]] = q_plan[i, 0]
-    data.qpos[pq] = ps.X[0]
-    mujoco.mj_forward(model, data)
-    U = np.array([r.torque_limits for r in sc.robots])
-    kp, kd = np.asarray(st.kp), np.asarray(st.kd)
-    weld_ids = [model.equality(f"{n}_weld").id for n in names]
-    grasp = np.array([r.grasp for r in sc.robots])
-
     steps = int(math.ceil(T / st.timestep))
-    times = np.minimum(np.arange(steps + 1) * st.timestep, T)
+    if steps > MAX_SIM_STEPS:
+        raise ColiftError(
+            f"simulate.time_scale: {st.time_scale!r} would simulate "
+            f"{T:.6g} s (T = {T * st.time_scale:.6g} s / time_scale), more than the limit of "
+            f"{MAX_SIM_STEPS * st.timestep:g} s ({MAX_SIM_STEPS} steps of "
+            f"{st.timestep * 1e3:g} ms)"
+        )
 
-    def at_times(series: np.ndarray) -> np.ndarray:
-        """A per-robot (n, N, 3) plan series interpolated at every step, (steps+1, n, 3)."""
-        flat = series.transpose(1, 0, 2).reshape(series.shape[1], -1)  # (N, n·3)
-        out = np.column_stack([np.interp(times, t_plan, col) for col in flat.T])
-        return out.reshape(times.size, *series.shape[::2])
+    with _mujoco_warnings() as mj_warnings:
+        model = mujoco.MjModel.from_xml_string(build_mjcf(sc, list(q_plan[:, 0]), ps.X[0], st))
+        data = mujoco.MjData(model)
+        jq = [[model.joint(f"{n}_joint{k + 1}").qposadr[0] for k in range(3)] for n in names]
+        jv = [[model.joint(f"{n}_joint{k + 1}").dofadr[0] for k in range(3)] for n in names]
+        pq = [model.joint(j).qposadr[0] for j in ("panel_x", "panel_y", "panel_theta")]
+        pv = [model.joint(j).dofadr[0] for j in ("panel_x", "panel_y", "panel_theta")]
+        for i in range(len(names)):
+            data.qpos[jq[i]] = q_plan[i, 0]
+        data.qpos[pq] = ps.X[0]
+        mujoco.mj_forward(model, data)
+        U = np.array([r.torque_limits for r in sc.robots])
+        kp, kd = np.asarray(st.kp), np.asarray(st.kd)
+        weld_ids = [model.equality(f"{n}_weld").id for n in names]
+        grasp = np.array([r.grasp for r in sc.robots])
 
-    tau_ff = at_times(tau_plan)
-    if st.feedback == "pd":
-        q_ref = at_times(q_plan)
-        v_ref = at_times(dq_plan) * np.interp(times, t_plan, sdot)[:, None, None]
-    rec_idx = np.flatnonzero(
-        (np.arange(steps + 1) % st.record_every == 0) | (np.arange(steps + 1) == steps)
-    )
-    rec: dict[str, list[Any]] = {k: [] for k in ("panel", "tau_req", "F_sim", "F_int_sim")}
-    max_req = 0.0
-    sat_steps = 0
-    recording = set(rec_idx.tolist())
-    for step in range(steps + 1):
-        tau = tau_ff[step].copy()
+        times = np.minimum(np.arange(steps + 1) * st.timestep, T)
+
+        def at_times(series: np.ndarray) -> np.ndarray:
+            """A per-robot (n, N, 3) plan series interpolated at every step, (steps+1, n, 3)."""
+            flat = series.transpose(1, 0, 2).reshape(series.shape[1], -1)  # (N, n·3)
+            out = np.column_stack([np.interp(times, t_plan, col) for col in flat.T])
+            return out.reshape(times.size, *series.shape[::2])
+
+        tau_ff = at_times(tau_plan)
         if st.feedback == "pd":
-            for i in range(len(names)):
-                tau[i] += kp * (q_ref[step, i] - data.qpos[jq[i]]) + kd * (
-                    v_ref[step, i] - data.qvel[jv[i]]
-                )
-        use = np.abs(tau) / U
-        max_req = max(max_req, float(use.max()))
-        sat_steps += int(np.any(use > 1.0 + 1e-9))
-        data.ctrl[:] = tau.ravel()
-        if step in recording:
-            mujoco.mj_forward(model, data)  # constraint forces under this ctrl
-            pose = data.qpos[pq].copy()
-            F = _weld_wrenches(model, data, weld_ids, pv, pose, grasp)
-            rec["panel"].append(pose)
-            rec["tau_req"].append(tau)
-            rec["F_sim"].append(F)
-            rec["F_int_sim"].append(_internal_part(F, pose, grasp))
-        if step < steps:
-            mujoco.mj_step(model, data)
+            q_ref = at_times(q_plan)
+            v_ref = at_times(dq_plan) * np.interp(times, t_plan, sdot)[:, None, None]
+        rec_idx = np.flatnonzero(
+            (np.arange(steps + 1) % st.record_every == 0) | (np.arange(steps + 1) == steps)
+        )
+        rec: dict[str, list[Any]] = {k: [] for k in ("panel", "tau_req", "F_sim", "F_int_sim")}
+        max_req = 0.0
+        sat_steps = 0
+        recording = set(rec_idx.tolist())
+        for step in range(steps + 1):
+            tau = tau_ff[step].copy()
+            if st.feedback == "pd":
+                for i in range(len(names)):
+                    tau[i] += kp * (q_ref[step, i] - data.qpos[jq[i]]) + kd * (
+                        v_ref[step, i] - data.qvel[jv[i]]
+                    )
+            use = np.abs(tau) / U
+            max_req = max(max_req, float(use.max()))
+            sat_steps += int(np.any(use > 1.0 + 1e-9))
+            data.ctrl[:] = tau.ravel()
+            if step in recording:
+                mujoco.mj_forward(model, data)  # constraint forces under this ctrl
+                pose = data.qpos[pq].copy()
+                F = _weld_wrenches(model, data, weld_ids, pv, pose, grasp)
+                rec["panel"].append(pose)
+                rec["tau_req"].append(tau)
+                rec["F_sim"].append(F)
+                rec["F_int_sim"].append(_internal_part(F, pose, grasp))
+            if step < steps:
+                mujoco.mj_step(model, data)
+        n_mj_warnings = int(sum(w.number for w in data.warning))
 
     t_rec = times[rec_idx]
     s_ref = np.interp(t_rec, t_plan, s_grid)
@@ -284,6 +340,13 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
         },
         "internal_force_deviation_N": {"value": force_dev, "limit": None, "ok": True},
         "internal_moment_deviation_Nm": {"value": moment_dev, "limit": None, "ok": True},
+        # MuJoCo resets an unstable simulation (huge or NaN accelerations) and warns:
+        # such a replay proves nothing
+        "mujoco_warnings": {
+            "value": n_mj_warnings,
+            "limit": 0,
+            "ok": n_mj_warnings == 0,
+        },
     }
     final = {
         "t": float(rec["t"][-1]),
@@ -296,7 +359,14 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
     series["position_error_mm"] = pos_err
     series["angle_error_deg"] = ang_err
     passed = all(c["ok"] for c in checks.values())
-    return SimResult(passed=passed, checks=checks, final_state=final, series=series, settings=st)
+    return SimResult(
+        passed=passed,
+        checks=checks,
+        final_state=final,
+        series=series,
+        settings=st,
+        warnings=tuple(mj_warnings),
+    )
 
 
 def _weld_wrenches(
