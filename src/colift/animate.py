@@ -17,29 +17,51 @@ from .path import sample_path  # noqa: E402
 from .plot import ROBOT_COLORS  # noqa: E402
 from .result_io import scenario_of  # noqa: E402
 
-__all__ = ["animation_gif"]
+__all__ = ["GIF_FPS", "animation_gif", "check_fps"]
+
+#: the frame rates a GIF shows exactly: its frame delays are whole hundredths of a
+#: second, and delays below 2/100 s are slowed down by browsers, so ``100/fps`` must
+#: be a whole number from 2 to 100
+GIF_FPS = (1.0, 2.0, 4.0, 5.0, 10.0, 20.0, 25.0, 50.0)
+
+
+def check_fps(fps: object) -> float:
+    """``fps`` as a float if a GIF can play it exactly (:data:`GIF_FPS`), else raise.
+
+    Raises
+    ------
+    ColiftError
+        Naming the value and the frame rates allowed.
+    """
+    if isinstance(fps, bool) or not isinstance(fps, int | float) or float(fps) not in GIF_FPS:
+        allowed = ", ".join(f"{v:g}" for v in GIF_FPS)
+        raise ColiftError(
+            f"fps: must be one of {allowed} (a GIF frame lasts a whole number of "
+            f"hundredths of a second, at least 2), got {fps!r}"
+        )
+    return float(fps)
 
 
 def animation_gif(doc: dict[str, Any], fps: float = 25.0, hold: float = 0.5) -> bytes:
     """GIF bytes of the motion in real time: frame ``k`` shows ``t = k·d``, for ``d``.
 
-    GIF frame delays are whole hundredths of a second, so ``d = round(100/fps)/100`` s
-    (exactly ``1/fps`` for 10, 20, 25, 50 fps): the clock of the animation is then the
-    plan's clock. ``hold`` seconds of the final pose are appended.
+    ``fps`` must be one of :data:`GIF_FPS` (:func:`check_fps`), so that ``d = 1/fps``
+    is a whole number of hundredths of a second, as GIF frame delays are: the clock
+    of the animation is then the plan's clock. ``hold`` seconds of the final pose are
+    appended.
     """
+    fps = check_fps(fps)
     if doc.get("status") != "ok":
         raise ColiftError(
             f"result.status: only feasible plans can be animated, got {doc.get('status')!r}"
         )
-    if not fps > 0 or not np.isfinite(fps):
-        raise ColiftError(f"fps: must be a positive number, got {fps!r}")
     sc = scenario_of(doc)
     names = [r.name for r in sc.robots]
     t = np.asarray(doc["t"], dtype=float)
     s = np.asarray(doc["s"], dtype=float)
     q = {n: np.asarray(doc["q"][n]) for n in names}
     T = float(t[-1])
-    d = max(1, round(100.0 / fps)) / 100.0
+    d = round(100.0 / fps) / 100.0
     frames = np.arange(0.0, T + hold + 1e-12, d)
     X = sample_path(sc.path, s).X
 

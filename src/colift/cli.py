@@ -22,6 +22,7 @@ from .plan import PlanResult, plan
 from .result_io import (
     atomic_write_text,
     check_writable,
+    check_writable_dir,
     read_result,
     result_to_dict,
     write_json,
@@ -164,17 +165,21 @@ def _fuzzy_lines(res: PlanResult) -> list[str]:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
+    if args.feedback is not None and not args.simulate:
+        raise ColiftError(
+            f"--feedback {args.feedback}: only used with --simulate (add it or drop --feedback)"
+        )
     sc = _load(args.scenario, args.grid)
     res = plan(sc, args.strategy)
     print(summary(res))
     doc = result_to_dict(res)
-    if args.output:
-        write_json(args.output, doc)
+    if args.output is not None:
+        write_json(args.output, doc, "--output")
         print(f"  wrote           {args.output}")
     if not res.ok:
         return EXIT_FAILED
     if args.simulate:
-        return _run_simulation(doc, args.feedback, None)
+        return _run_simulation(doc, args.feedback or "none", None)
     return EXIT_OK
 
 
@@ -207,7 +212,7 @@ def _run_simulation(doc: dict, feedback: str, output: str | None, time_scale: fl
     fb = cast(Literal["none", "pd"], feedback)
     sim = simulate(doc, SimSettings(feedback=fb, time_scale=time_scale))
     print(sim_report(sim))
-    if output:
+    if output is not None:
         write_json(
             output,
             {
@@ -218,6 +223,7 @@ def _run_simulation(doc: dict, feedback: str, output: str | None, time_scale: fl
                 "mujoco_warnings": list(sim.warnings),
                 "series": sim.series,
             },
+            "--output",
         )
         print(f"  wrote {output}")
     return EXIT_OK if sim.passed else EXIT_FAILED
@@ -278,7 +284,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             print(f"note: {r.strategy!r} failed: {r.message}")
         for w in r.warnings:
             print(f"note: {r.strategy!r}: {w}")
-    if args.output:
+    if args.output is not None:
         write_json(
             args.output,
             {
@@ -286,6 +292,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                 "grid": sc.grid_points,
                 "rows": [dataclasses.asdict(r) for r in rows],
             },
+            "--output",
         )
         print(f"wrote {args.output}")
     return EXIT_OK if all(r.status == "ok" for r in rows) else EXIT_FAILED
@@ -293,6 +300,9 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 def _cmd_tradeoff(args: argparse.Namespace) -> int:
     sc = _load(args.scenario, args.grid)
+    base = f"{sc.name}-tradeoff" if args.output is None else args.output
+    for ext in ("csv", "json"):  # before the work, also for the default base name
+        check_writable(f"{base}.{ext}", "--output")
     pts = tradeoff(sc, args.internal_force)
     print(
         f"colift tradeoff: scenario {sc.name!r}, strategy 'optimal', {sc.grid_points} grid points"
@@ -306,7 +316,6 @@ def _cmd_tradeoff(args: argparse.Namespace) -> int:
             f"{fmt_limit(p.internal_force):>18} {p.status:<10} {T:>8} "
             f"{p.peak_internal_force:>14.1f}"
         )
-    base = args.output or f"{sc.name}-tradeoff"
     csv = ["internal_force_N,status,traversal_time_s,peak_internal_force_N,peak_internal_moment_Nm"]
     csv += [
         f"{fmt_limit(p.internal_force)},{p.status},"
@@ -314,7 +323,7 @@ def _cmd_tradeoff(args: argparse.Namespace) -> int:
         f"{p.peak_internal_force!r},{p.peak_internal_moment!r}"
         for p in pts
     ]
-    atomic_write_text(f"{base}.csv", "\n".join(csv) + "\n")
+    atomic_write_text(f"{base}.csv", "\n".join(csv) + "\n", "--output")
     write_json(
         f"{base}.json",
         {
@@ -323,6 +332,7 @@ def _cmd_tradeoff(args: argparse.Namespace) -> int:
             "strategy": "optimal",
             "points": [dataclasses.asdict(p) for p in pts],
         },
+        "--output",
     )
     print(f"wrote {base}.csv and {base}.json")
     return EXIT_OK if all(p.status == "ok" for p in pts) else EXIT_FAILED
@@ -343,13 +353,29 @@ def _positive(name: str) -> Callable[[str], float]:
     return parse
 
 
-_fps = _positive("fps")
+def _fps(value: str) -> float:
+    """An argparse type: a frame rate a GIF can show (:func:`colift.animate.check_fps`)."""
+    from .animate import check_fps
+
+    try:
+        v = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"fps must be a number, got {value!r}") from None
+    try:
+        return check_fps(v)
+    except ColiftError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
     from .plot import write_figures
 
     doc = read_result(args.result)
+    if doc["status"] != "ok":  # as simulate and animate: no figures of a failed plan
+        raise ColiftError(
+            f"result.status: only feasible plans can be plotted, got {doc['status']!r} "
+            f"({doc.get('message', '')})"
+        )
     paths = write_figures(doc, args.out)
     print(f"wrote {len(paths)} files to {args.out}: " + ", ".join(sorted({p.stem for p in paths})))
     return EXIT_OK
@@ -360,7 +386,7 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     from .result_io import atomic_write_bytes
 
     doc = read_result(args.result)
-    atomic_write_bytes(args.out, animation_gif(doc, fps=args.fps))
+    atomic_write_bytes(args.out, animation_gif(doc, fps=args.fps), "--out")
     print(f"wrote {args.out}")
     return EXIT_OK
 
@@ -369,15 +395,29 @@ def _cmd_report(args: argparse.Namespace) -> int:
     from .report import build_report
 
     sc = _load(args.scenario, args.grid)
-    atomic_write_text(args.out, build_report(sc, fps=args.fps))
+    atomic_write_text(args.out, build_report(sc, fps=args.fps), "--out")
     print(f"wrote {args.out}")
     return EXIT_OK
+
+
+_FPS_HELP = "1, 2, 4, 5, 10, 20, 25 or 50 (GIF frames last whole 1/100 s)"
+
+
+def _description() -> str:
+    return (
+        "colift plans the fastest motion of two robot arms carrying one panel together "
+        "along a given path, within the arms' joint torque limits (Cho & Kim). It can "
+        "check the plan in the MuJoCo physics simulator and draw figures, animations "
+        "and an HTML report. Embedded scenarios: "
+        + ", ".join(embedded_names())
+        + "; any other scenario is a TOML file (colift scenario show paper prints one)."
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
-    p = _ArgumentParser(prog="colift", description=__doc__.splitlines()[0])
+    p = _ArgumentParser(prog="colift", description=_description())
     p.add_argument("--version", action="version", version=f"colift {__version__}")
     p.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_ArgumentParser)
@@ -400,8 +440,8 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument(
         "--feedback",
         choices=["none", "pd"],
-        default="none",
-        help="with --simulate: joint PD feedback (default none)",
+        default=None,
+        help="with --simulate only: joint PD feedback (default none)",
     )
     pp.set_defaults(func=_cmd_plan)
 
@@ -448,14 +488,18 @@ def build_parser() -> argparse.ArgumentParser:
     pa = sub.add_parser("animate", help="a real-time GIF of the motion")
     pa.add_argument("result")
     pa.add_argument("--out", default="motion.gif")
-    pa.add_argument("--fps", type=_fps, default=25.0, help="frame rate (default 25)")
+    pa.add_argument(
+        "--fps", type=_fps, default=25.0, help=f"frame rate: {_FPS_HELP} (default 25)"
+    )
     pa.set_defaults(func=_cmd_animate)
 
     pr = sub.add_parser("report", help="one self-contained HTML page for a scenario")
     pr.add_argument("scenario")
     pr.add_argument("--out", default="report.html")
     pr.add_argument("--grid", type=_grid, default=None)
-    pr.add_argument("--fps", type=_fps, default=20.0)
+    pr.add_argument(
+        "--fps", type=_fps, default=20.0, help=f"animation frame rate: {_FPS_HELP} (default 20)"
+    )
     pr.set_defaults(func=_cmd_report)
 
     ps = sub.add_parser("scenario", help="inspect scenarios")
@@ -469,13 +513,18 @@ def build_parser() -> argparse.ArgumentParser:
 def _check_destinations(args: argparse.Namespace) -> None:
     """Reject an unwritable output path before planning or rendering anything."""
     output = getattr(args, "output", None)
-    if output:
+    if output is not None:
         if args.command == "tradeoff":  # a base name: BASE.csv and BASE.json
-            check_writable(f"{output}.csv", "--output")
+            if output == "":
+                check_writable(output, "--output")
+            for ext in ("csv", "json"):
+                check_writable(f"{output}.{ext}", "--output")
         else:
             check_writable(output, "--output")
     if args.command in ("animate", "report"):
         check_writable(args.out, "--out")
+    if args.command == "plot":
+        check_writable_dir(args.out, "--out")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

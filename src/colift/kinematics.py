@@ -73,6 +73,16 @@ def grasp_path(robot: Robot, ps: PathSamples) -> tuple[np.ndarray, np.ndarray, n
     return X, dX, ddX
 
 
+def _distinct(value: float, lo: float, hi: float) -> tuple[str, str, str]:
+    """``value``, ``lo``, ``hi`` with the fewest digits (at least 4) that show
+    ``value`` outside ``[lo, hi]``: the message cannot contradict itself."""
+    for digits in range(4, 18):
+        v, a, b = (f"{x:.{digits}g}" for x in (value, lo, hi))
+        if not float(a) <= float(v) <= float(b):
+            break
+    return v, a, b
+
+
 def inverse_kinematics(robot: Robot, X: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Closed-form IK of the planar 3R arm on its ``elbow`` branch.
 
@@ -100,11 +110,12 @@ def inverse_kinematics(robot: Robot, X: np.ndarray, s: np.ndarray) -> np.ndarray
         k = bad[0]
         if unreach[k]:
             dist = float(np.hypot(wx[k], wy[k]))
+            d, lo, hi = _distinct(dist, abs(L1 - L2), L1 + L2)
             raise UnreachablePoseError(
                 robot.name,
                 float(s[k]),
-                f"wrist point at distance {dist:.4g} m from the base is outside the reachable "
-                f"annulus [{abs(L1 - L2):.4g}, {L1 + L2:.4g}] m",
+                f"wrist point at distance {d} m from the base is outside the reachable "
+                f"annulus [{lo}, {hi}] m",
             )
         raise SingularPoseError(
             robot.name,

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
+import re
+import stat
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -19,6 +22,7 @@ __all__ = [
     "atomic_write_bytes",
     "atomic_write_text",
     "check_writable",
+    "check_writable_dir",
     "read_result",
     "result_to_dict",
     "scenario_of",
@@ -96,50 +100,156 @@ def _umask_mode() -> int:
     return 0o666 & ~mask
 
 
-def atomic_write_text(path: str | Path, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` via a temporary file and a rename."""
-    atomic_write_bytes(path, text.encode("utf-8"))
+def atomic_write_text(path: str | Path, text: str, field: str = "output") -> None:
+    """Write ``text`` (UTF-8) to ``path``; see :func:`atomic_write_bytes`."""
+    atomic_write_bytes(path, text.encode("utf-8"), field)
+
+
+#: paths that name an already open file descriptor, never a file to replace
+_DESCRIPTOR = re.compile(r"^/(dev/(stdout|stderr|fd/\d+)|proc/[^/]+/fd/\d+)$")
+
+
+def _target(path: str | Path, field: str) -> tuple[Path, os.stat_result | None, bool]:
+    """Where a write to ``path`` lands: ``(file, its stat or None, write straight in)``.
+
+    A symlink's final target is the file; a descriptor path (``/dev/stdout``) or a
+    non-regular file (FIFO, device) is written straight into, never renamed over.
+    """
+    if str(path) == "":
+        raise ResultFileError(f"{field}: the output path is empty")
+    p = Path(path)
+    try:
+        st: os.stat_result | None = os.stat(p)  # follows symlinks, also /proc's
+    except FileNotFoundError:
+        st = None
+    except OSError as exc:  # e.g. a symlink loop, a component that is not a directory
+        raise ResultFileError(f"{field}: cannot write {str(path)!r}: {exc.strerror}") from None
+    if st is not None and stat.S_ISDIR(st.st_mode):
+        raise ResultFileError(f"{field}: {str(path)!r} is a directory")
+    if _DESCRIPTOR.match(os.path.abspath(p)) or (st is not None and not stat.S_ISREG(st.st_mode)):
+        return p, st, True
+    if p.is_symlink():
+        p = Path(os.path.realpath(p))
+    return p, st, False
+
+
+def _probe_dir(directory: Path, path: str | Path, field: str) -> None:
+    """Create (and remove) a temporary file in ``directory``: the rename will work there."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".colift-probe.", suffix=".tmp", dir=directory)
+    except OSError as exc:
+        raise ResultFileError(
+            f"{field}: cannot write {str(path)!r}: cannot create a file in directory "
+            f"{str(directory)!r}: {exc.strerror}"
+        ) from None
+    os.close(fd)
+    try:
+        os.unlink(tmp)
+    except OSError as exc:
+        raise ResultFileError(
+            f"{field}: cannot write {str(path)!r}: directory {str(directory)!r} does not let "
+            f"files be removed: {exc.strerror}"
+        ) from None
 
 
 def check_writable(path: str | Path, field: str = "output") -> None:
     """Fail early, before any long computation, if ``path`` cannot be written.
 
-    The parent directory must exist and be writable, and ``path`` must not be a
-    directory. The final write is still atomic (:func:`atomic_write_bytes`).
+    * a symlink is followed: its target is what gets written (the link stays);
+    * a FIFO, a character device or another non-regular file is written straight
+      into (never replaced): it must be writable;
+    * a regular file or a new name is replaced atomically: a temporary file is
+      created (and removed) in its directory right now, and an existing file must
+      not be immutable or append-only (``chattr +i`` / ``+a``).
+
+    The final write is :func:`atomic_write_bytes`.
     """
-    path = Path(path)
-    parent = path.parent
-    if path.is_dir():
-        raise ResultFileError(f"{field}: {str(path)!r} is a directory")
+    target, st, direct = _target(path, field)
+    if direct:
+        if st is None:
+            raise ResultFileError(f"{field}: cannot write {str(path)!r}: no such open file")
+        if not os.access(target, os.W_OK):
+            raise ResultFileError(f"{field}: cannot write {str(path)!r}: permission denied")
+        return
+    parent = target.parent
     if not parent.is_dir():
         raise ResultFileError(
             f"{field}: cannot write {str(path)!r}: directory {str(parent)!r} does not exist"
         )
-    if not os.access(parent, os.W_OK | os.X_OK):
+    if st is not None:
+        try:  # opening for writing changes nothing; it fails on an immutable file
+            os.close(os.open(target, os.O_WRONLY))
+        except PermissionError as exc:
+            if exc.errno == errno.EPERM:  # chattr +i or +a: rename would fail as well
+                raise ResultFileError(
+                    f"{field}: cannot replace {str(path)!r}: {exc.strerror} "
+                    "(the file is immutable or append-only)"
+                ) from None
+        except OSError:
+            pass  # e.g. read-only permission bits: the rename still replaces it
+    _probe_dir(parent, path, field)
+
+
+def check_writable_dir(path: str | Path, field: str = "out") -> None:
+    """Fail early if files cannot be written into directory ``path`` (made if missing)."""
+    if str(path) == "":
+        raise ResultFileError(f"{field}: the output directory is empty")
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise ResultFileError(f"{field}: {str(path)!r} exists and is not a directory")
+    existing = p
+    while not existing.exists():  # the nearest ancestor that exists is where it is made
+        if existing.is_symlink():
+            raise ResultFileError(f"{field}: {str(path)!r} is a dangling symlink")
+        existing = existing.parent
+    if not existing.is_dir():
         raise ResultFileError(
-            f"{field}: cannot write {str(path)!r}: directory {str(parent)!r} is not writable"
+            f"{field}: cannot create directory {str(path)!r}: {str(existing)!r} is not a directory"
         )
+    _probe_dir(existing, path, field)
 
 
-def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` via a temporary file and a rename: never half a file."""
-    path = Path(path)
+def atomic_write_bytes(path: str | Path, data: bytes, field: str = "output") -> None:
+    """Write ``data`` to ``path``: never half a file, never a device replaced.
+
+    A regular file (or a new one) is written to a temporary file in the same
+    directory and renamed over it; a symlink's target is written that way and the
+    link stays; a FIFO or device (``/dev/stdout``) is written straight into.
+
+    Raises
+    ------
+    ResultFileError
+        Naming the path and the system's reason (e.g. no space left on device).
+    """
+    target, _, direct = _target(path, field)
+    if direct:
+        try:  # appending: a descriptor path to a regular file keeps what is already there
+            with open(target, "ab") as fh:
+                fh.write(data)
+        except OSError as exc:
+            raise ResultFileError(f"{field}: cannot write {str(path)!r}: {exc.strerror}") from None
+        return
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+        fd, tmp = tempfile.mkstemp(
+            prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or "."
+        )
     except OSError as exc:
-        raise ResultFileError(f"output: cannot write {str(path)!r}: {exc.strerror}") from None
+        raise ResultFileError(f"{field}: cannot write {str(path)!r}: {exc.strerror}") from None
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
         os.chmod(tmp, _umask_mode())
-        os.replace(tmp, path)
+        os.replace(tmp, target)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise ResultFileError(f"{field}: cannot write {str(path)!r}: {exc.strerror}") from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
 
 
-def write_json(path: str | Path, doc: dict[str, Any]) -> None:
-    atomic_write_text(path, json.dumps(_clean(doc), indent=1) + "\n")
+def write_json(path: str | Path, doc: dict[str, Any], field: str = "output") -> None:
+    atomic_write_text(path, json.dumps(_clean(doc), indent=1) + "\n", field)
 
 
 def read_result(path: str | Path) -> dict[str, Any]:
