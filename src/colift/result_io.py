@@ -8,6 +8,7 @@ import math
 import os
 import re
 import stat
+import sys
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -107,6 +108,31 @@ def atomic_write_text(path: str | Path, text: str, field: str = "output") -> Non
 
 #: paths that name an already open file descriptor, never a file to replace
 _DESCRIPTOR = re.compile(r"^/(dev/(stdout|stderr|fd/\d+)|proc/[^/]+/fd/\d+)$")
+
+
+def _own_fd(path: Path) -> int | None:
+    """The descriptor of this process that ``path`` names (``/dev/stdout`` is 1), or None."""
+    m = re.match(r"^/(?:dev/(stdout|stderr|fd/(\d+))|proc/(self|\d+)/fd/(\d+))$", str(path))
+    if not m:
+        return None
+    if m[1] in ("stdout", "stderr"):
+        return 1 if m[1] == "stdout" else 2
+    if m[3] is not None and m[3] not in ("self", str(os.getpid())):
+        return None  # another process's descriptor: opened like any file
+    return int(m[2] or m[4])
+
+
+def _write_fd(fd: int, data: bytes) -> None:
+    """Write all of ``data`` to an open descriptor, after Python's own buffered output."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None and stream.fileno() == fd:
+                stream.flush()
+        except (AttributeError, OSError, ValueError):
+            pass  # a replaced stream without a descriptor (e.g. under pytest's capsys)
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view) :]
 
 
 def _target(path: str | Path, field: str) -> tuple[Path, os.stat_result | None, bool]:
@@ -223,8 +249,12 @@ def atomic_write_bytes(path: str | Path, data: bytes, field: str = "output") -> 
     """
     target, _, direct = _target(path, field)
     if direct:
-        try:  # appending: a descriptor path to a regular file keeps what is already there
-            with open(target, "ab") as fh:
+        fd = _own_fd(Path(os.path.abspath(target)))
+        try:
+            if fd is not None:  # /dev/stdout: our own descriptor 1, at its own offset
+                _write_fd(fd, data)
+                return
+            with open(target, "ab") as fh:  # a FIFO, a device: straight into it
                 fh.write(data)
         except OSError as exc:
             raise ResultFileError(f"{field}: cannot write {str(path)!r}: {exc.strerror}") from None
