@@ -25,8 +25,11 @@ __all__ = ["GIF_FPS", "animation_gif", "check_fps"]
 GIF_FPS = (1.0, 2.0, 4.0, 5.0, 10.0, 20.0, 25.0, 50.0)
 
 
-def check_fps(fps: object) -> float:
+def check_fps(fps: object, given: str | None = None) -> float:
     """``fps`` as a float if a GIF can play it exactly (:data:`GIF_FPS`), else raise.
+
+    ``given`` is how the user wrote the value (e.g. the command-line text), for the
+    message.
 
     Raises
     ------
@@ -37,7 +40,7 @@ def check_fps(fps: object) -> float:
         allowed = ", ".join(f"{v:g}" for v in GIF_FPS)
         raise ColiftError(
             f"fps: must be one of {allowed} (a GIF frame lasts a whole number of "
-            f"hundredths of a second, at least 2), got {fps!r}"
+            f"hundredths of a second, at least 2), got {given or repr(fps)}"
         )
     return float(fps)
 

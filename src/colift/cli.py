@@ -362,7 +362,7 @@ def _fps(value: str) -> float:
     except ValueError:
         raise argparse.ArgumentTypeError(f"fps must be a number, got {value!r}") from None
     try:
-        return check_fps(v)
+        return check_fps(v, given=repr(value))
     except ColiftError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
