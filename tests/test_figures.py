@@ -96,13 +96,15 @@ def test_cli_animate_real_time(tmp_path, docs):
     src = tmp_path / "opt.json"
     src.write_text(json.dumps(docs["optimal"]))
     gif = tmp_path / "motion.gif"
-    assert main(["animate", str(src), "--out", str(gif), "--fps", "12"]) == 0
+    assert main(["animate", str(src), "--out", str(gif), "--fps", "10"]) == 0
     im = Image.open(gif)
     T = docs["optimal"]["traversal_time"]
-    d = 0.08  # GIF delays are in 1/100 s: 12 fps becomes 80 ms frames, each 80 ms of plan
+    d = 0.1  # 10 fps: 100 ms frames, each 100 ms of plan
     assert im.n_frames == len(np.arange(0.0, T + 0.5 + 1e-12, d))
     assert im.info.get("duration") == pytest.approx(1000 * d, abs=0.5)
     assert main(["animate", str(src), "--out", str(gif), "--fps", "0"]) == 2
+    # 12 fps would need 8.33/100 s frames, which a GIF cannot store: refused (issue 9)
+    assert main(["animate", str(src), "--out", str(gif), "--fps", "12"]) == 2
 
 
 def _chromium() -> str | None:
