@@ -163,7 +163,9 @@ def test_mujoco_warning_handler_is_restored(result31):
 
 def test_huge_torque_limits_are_refused_not_overflowed(capsys, tmp_path):
     d = variant(**{"robots[0].torque_limits": [500.0, 1e300, 80.0]})
-    with pytest.raises(ScenarioError, match=r"robots\[0\]\.torque_limits\[1\]: must be at most 1e\+09"):
+    with pytest.raises(
+        ScenarioError, match=r"robots\[0\]\.torque_limits\[1\]: must be at most 1e\+09"
+    ):
         scenario_from_dict(d)
 
 

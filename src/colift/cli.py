@@ -488,9 +488,7 @@ def build_parser() -> argparse.ArgumentParser:
     pa = sub.add_parser("animate", help="a real-time GIF of the motion")
     pa.add_argument("result")
     pa.add_argument("--out", default="motion.gif")
-    pa.add_argument(
-        "--fps", type=_fps, default=25.0, help=f"frame rate: {_FPS_HELP} (default 25)"
-    )
+    pa.add_argument("--fps", type=_fps, default=25.0, help=f"frame rate: {_FPS_HELP} (default 25)")
     pa.set_defaults(func=_cmd_animate)
 
     pr = sub.add_parser("report", help="one self-contained HTML page for a scenario")
