@@ -39,7 +39,7 @@ N_ROBOTS = 2
 #: the most grid points a plan may use (``[grid] points``, ``--grid``, ``with_grid``).
 #: A plan's peak memory grows linearly, about 11.7 kB per grid point with ``optimal``
 #: and 6.5–6.7 kB with ``none`` and ``fuzzy`` (tracemalloc, paper, at 10 001 and
-#: 40 001 points), plus about 0.7 kB of result JSON per point: at the cap a plan
+#: 40 001 points), plus 0.6–0.9 kB of result JSON per point: at the cap a plan
 #: allocates about 2.3 GB and takes minutes, not hours.
 MAX_GRID_POINTS = 200_001
 #: the largest torque limit accepted [N·m]: far above any arm, and small enough that
