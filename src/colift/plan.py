@@ -21,7 +21,7 @@ from .continuous import ContinuousCheck, check_rows, refine_grid
 from .dynamics import inverse_dynamics
 from .errors import InfeasibleProblemError
 from .problem import Problem, build_problem
-from .scenario import Scenario
+from .scenario import MAX_GRID_POINTS, Scenario
 from .strategies import Strategy, get_strategy
 from .topp import Profile, SwitchingPoint, reachability, switching_points, traversal_times
 
@@ -146,18 +146,29 @@ def robot_mvcs(
     return out
 
 
-#: an interior ṡ below this fraction of the peak ṡ is reported as "nearly stops"
+#: an interior ṡ below this fraction of the speeds on both sides of it is reported as
+#: "nearly stops"
 CRAWL = 1e-3
 
 
 def _crawl_warning(s: np.ndarray, x: np.ndarray) -> tuple[str, ...]:
-    """A warning for a feasible profile that (almost) comes to rest inside the path."""
+    """A warning for a feasible profile that (almost) comes to rest inside the path.
+
+    A near-stop is a deep valley: an interior ``ṡ`` below ``CRAWL`` times the peak
+    ``ṡ`` reached before it *and* the peak reached after it. The approach to a
+    boundary at rest is no valley (``ṡ`` only rises away from it), so the first grid
+    point after the start, slow on a fine grid (``ṡ ≈ √(2 s̈ Δs)``), is not reported.
+    """
     sd = np.sqrt(np.maximum(x, 0.0))
     if sd.size < 3 or sd.max() <= 0:
         return ()
-    i = 1 + int(np.argmin(sd[1:-1]))
-    if sd[i] >= CRAWL * sd.max():
+    before = np.maximum.accumulate(sd)[:-2]  # peak over sd[:i], i = 1 … N−2
+    after = np.maximum.accumulate(sd[::-1])[::-1][2:]  # peak over sd[i+1:]
+    inner = sd[1:-1]
+    valley = inner < CRAWL * np.minimum(before, after)
+    if not np.any(valley):
         return ()
+    i = 1 + int(np.argmin(np.where(valley, inner, np.inf)))
     return (
         f"the profile nearly stops at s={s[i]:.4g} (ṡ = {sd[i]:.3g} 1/s, peak "
         f"{sd.max():.3g} 1/s), which makes the motion very slow",
@@ -389,7 +400,7 @@ def plan(
     there by more than ``[planner] tolerance`` and ``refine`` is on (default: the
     scenario's ``[planner] refine``), the offending intervals are halved and the plan is
     made again on the refined grid, for at most ``[planner] max_refinements`` rounds and
-    ``REFINE_GROWTH`` times the scenario's grid points. ``status`` is ``"ok"`` only if
+    ``REFINE_GROWTH`` times the scenario's grid points (and ``MAX_GRID_POINTS``). ``status`` is ``"ok"`` only if
     the check passes; ``"limits_exceeded"`` otherwise (the message says where and by
     how much). ``check=False`` skips the check (``continuous_check`` is then ``None``).
 
@@ -431,7 +442,7 @@ def plan(
             bad.size == 0
             or not do_refine
             or rounds >= pl.max_refinements
-            or pb.N + bad.size > REFINE_GROWTH * grid0
+            or pb.N + bad.size > min(REFINE_GROWTH * grid0, MAX_GRID_POINTS)
         ):
             break
         t0 = time.perf_counter()
