@@ -133,6 +133,8 @@ def torque_box(pb: Problem, x_lin: np.ndarray | None = None) -> BoxRows:
     N, n, _ = pb.a.shape
     m = 3 * n
     U = np.broadcast_to(pb.limits.reshape(1, m), (N, m))
+    if pb.row_scale is not None:
+        U = U * pb.row_scale[:, None]
     labels = tuple(f"{rob.name}.joint{j + 1}" for rob in pb.scenario.robots for j in range(3))
     A = pb.a.reshape(N, m)
     Bx = pb.b.reshape(N, m)
@@ -187,6 +189,8 @@ def limit_boxes(pb: Problem) -> BoxRows | None:
                     Bx = np.einsum("nk,nk->n", Wp[:, comp], fw.B0)[:, None]
                     C = np.einsum("nk,nk->n", Wp[:, comp], fw.C0)[:, None]
                 z = np.zeros((N, 1))
+                if pb.row_scale is not None:
+                    v = v * pb.row_scale[:, None]
                 parts.append(
                     BoxRows(
                         A,

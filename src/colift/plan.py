@@ -254,20 +254,12 @@ def _limit_checks(
     return out
 
 
-def _tightened(box: BoxRows, factor: np.ndarray | None) -> BoxRows:
-    """The torque rows with every limit at point ``i`` scaled by ``factor[i]`` (≤ 1)."""
-    if factor is None:
-        return box
-    f = factor[:, None]
-    return replace(box, mid0=box.mid0 * f, mid1=box.mid1 * f, rad0=box.rad0 * f, rad1=box.rad1 * f)
-
-
 def _plan_once(
     sc: Scenario, strat: Strategy, pb: Problem, tighten: np.ndarray | None = None
 ) -> tuple[PlanResult, dict[str, Any]]:
     """One plan on the grid of ``pb``, with no continuous-time check.
 
-    ``tighten`` (N,) scales the torque limits per grid point for the planning rows
+    ``tighten`` (N,) scales every limit per grid point for the planning rows
     (refinement by tightening); the check always uses the true limits. Returns the
     result and what the check needs: ``x`` (N,), ``F_int`` (N, 3n), ``F_int_end``
     (N − 1, 3n).
@@ -277,9 +269,10 @@ def _plan_once(
     cap = sc.planner.mvc_cap
 
     t0 = time.perf_counter()
+    check_holdable(pb, torque_box(pb))  # with the true limits
+    if tighten is not None:
+        pb = replace(pb, row_scale=tighten)
     box = torque_box(pb)
-    check_holdable(pb, box)
-    box = _tightened(box, tighten)
     strat.prepare(pb)
     timings["strategy"] = time.perf_counter() - t0
 
@@ -290,7 +283,7 @@ def _plan_once(
         # conservative friction: linearise on [0, X] with X = frictionless MVC²
         _, xmax0 = x_interval(rows, cap * cap)
         X = np.minimum(xmax0, cap * cap)
-        box = _tightened(torque_box(pb, np.maximum(X, 1e-12)), tighten)
+        box = torque_box(pb, np.maximum(X, 1e-12))
         rows = strat.stage_rows(pb, box)
         z = np.zeros((pb.N, 1))
         extra_rows.append(Rows(gu=z, gx=z + 1.0, g0=-X[:, None]))
@@ -400,8 +393,8 @@ def plan(
     there by more than ``[planner] tolerance`` and ``refine`` is on (default: the
     scenario's ``[planner] refine``), the offending intervals are halved and the plan is
     made again on the refined grid, for at most ``[planner] max_refinements`` rounds and
-    ``REFINE_GROWTH`` times the scenario's grid points (and ``MAX_GRID_POINTS``). ``status`` is ``"ok"`` only if
-    the check passes; ``"limits_exceeded"`` otherwise (the message says where and by
+    ``REFINE_GROWTH`` times the scenario's grid points (at most ``MAX_GRID_POINTS``).
+    ``status`` is ``"ok"`` only if the check passes; ``"limits_exceeded"`` otherwise (the message says where and by
     how much). ``check=False`` skips the check (``continuous_check`` is then ``None``).
 
     Never raises for an infeasible profile: the result has ``status="infeasible"``

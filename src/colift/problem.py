@@ -60,6 +60,9 @@ class Problem:
     d: np.ndarray
     limits: np.ndarray
     timings: dict[str, float] = field(default_factory=dict)
+    #: per grid point, a factor ≤ 1 on every limit the planning rows use (refinement by
+    #: tightening); ``None`` = the true limits
+    row_scale: np.ndarray | None = None
 
     @property
     def N(self) -> int:
@@ -91,10 +94,11 @@ class Problem:
 
         return dataclasses.replace(
             self,
+            row_scale=None if self.row_scale is None else self.row_scale[idx],
             **{
                 f.name: cut(getattr(self, f.name))
                 for f in dataclasses.fields(self)
-                if f.name not in ("scenario", "arms", "limits", "timings")
+                if f.name not in ("scenario", "arms", "limits", "timings", "row_scale")
             },
         )
 

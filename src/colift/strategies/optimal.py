@@ -87,13 +87,17 @@ def _soft_min_norm(
     A: np.ndarray, bl: np.ndarray, bu: np.ndarray, scale: np.ndarray
 ) -> np.ndarray | None:
     """Where no ``η`` satisfies every row: ``min ‖η‖² + w v²`` with every row relaxed by
-    ``v`` times its own scale (one daqp QP, variables ``(η, v)``). ``None`` if it fails.
+    ``v`` times its own scale, rows with zero limits kept hard (one daqp QP, variables
+    ``(η, v)``). ``None`` if it fails.
 
     This is the least-violation choice up to the regularisation ``‖η‖²/w``; the
     continuous-time check measures whatever violation remains.
     """
     m, k = A.shape
     sc = np.maximum(scale, 1.0)
+    # a row whose limits are zero (e.g. internal_force = 0) stays hard: relaxing it
+    # would trade a force the user forbade against a torque excess
+    sc = np.where(bu - bl <= 4 * ETA_SLACK * sc, 0.0, sc)
     inf = np.isinf(bl) | (bl <= -_BIG)
     sup = np.isinf(bu) | (bu >= _BIG)
     Ab = np.hstack([A, np.zeros((m, 1))])
