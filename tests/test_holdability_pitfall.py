@@ -51,6 +51,13 @@ def test_mvc_maximising_zeta_is_infeasible_at_rest(greedy):
     pb, box, x, eta = greedy
     res = plan(pb.scenario, FixedEta(eta), problem=pb)
     assert res.status == "infeasible" and res.s_fail is not None
+    # where and why, from the LP alone: the MVC-maximising η pins s̈ and ṡ² to one LP
+    # vertex, so at s = 1 the only admissible speed is ṡ = √x_LP > 0, and rest-to-rest
+    # fails right there, at the end speed, before any backward step
+    assert res.s_fail == 1.0
+    assert res.message.startswith("end speed ṡ=0 is not admissible at s=1")
+    at_end = f"{np.sqrt(x[-1]):.6g}"
+    assert f"(admissible ṡ there is [{at_end}, {at_end}])" in res.message
     assert res.traversal_time is None and np.all(np.isfinite(res.t))
     # yet that η(s) does reach the largest MVC, which `optimal` also reaches
     opt = plan(pb.scenario, "optimal", problem=pb)
