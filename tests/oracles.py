@@ -103,3 +103,18 @@ def mvc_lp(box, i: int, x_cap: float = 1e4) -> tuple[float, np.ndarray]:
     )
     assert res.status == 0, res.message
     return float(res.x[1]), res.x[2:]
+
+
+def panel_wrench_line(sc, u: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``F₀ = (m ẍ, m(ÿ + g), I θ̈)`` derived by hand for a straight path, (N, 3).
+
+    ``X(s) = start + s (end − start)``, so the panel's acceleration is
+    ``(end − start) s̈`` (``X″ = 0``: ``ṡ² = x`` does not enter). Independent of
+    :func:`colift.grasp.panel_wrench`.
+    """
+    assert sc.path.kind == "line", "derived for a straight path only"
+    d = np.asarray(sc.path.waypoints[1], dtype=float) - np.asarray(sc.path.waypoints[0])
+    u = np.asarray(u, dtype=float)
+    return np.column_stack(
+        [sc.mass * d[0] * u, sc.mass * (d[1] * u + sc.gravity), sc.inertia * d[2] * u]
+    )

@@ -9,7 +9,7 @@ import pytest
 from conftest import random_plans
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-from oracles import mvc_lp, verscheure_time
+from oracles import mvc_lp, panel_wrench_line, verscheure_time
 
 from colift import plan
 from colift.analysis import tradeoff
@@ -33,7 +33,8 @@ def _check_plan_invariants(res, pb):
     assert res.status == "ok"
     assert res.torque_use().max() <= 1 + 1e-6
     F = res.wrenches.transpose(1, 0, 2).reshape(pb.N, -1)
-    F0 = pb.wrench.at(np.append(res.sddot, res.sddot_end), res.sdot**2)
+    # F₀ derived by hand for the straight path, not the code's own panel_wrench
+    F0 = panel_wrench_line(pb.scenario, np.append(res.sddot, res.sddot_end), res.sdot**2)
     WF = np.einsum("nij,nj->ni", pb.grasp.W, F)
     assert np.allclose(WF, F0, rtol=1e-8, atol=1e-8 * np.abs(F0).max())
     # internal part lies in null(W) and is what the JSON reports
