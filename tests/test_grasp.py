@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-
 from oracles import panel_wrench_line
 
 from colift import plan
@@ -37,8 +36,12 @@ def test_wrenches_sum_to_panel_wrench(paper, paper_problem):
     (not the code's own ``panel_wrench``, which the plan's W⁺F₀ is built from)."""
     res = plan(paper, "none", problem=paper_problem)
     F0 = panel_wrench_line(paper, np.append(res.sddot, res.sddot_end), res.sdot**2)
-    assert np.allclose(paper_problem.wrench.at(np.append(res.sddot, res.sddot_end),
-                                               res.sdot**2), F0, rtol=1e-12, atol=1e-9)
+    assert np.allclose(
+        paper_problem.wrench.at(np.append(res.sddot, res.sddot_end), res.sdot**2),
+        F0,
+        rtol=1e-12,
+        atol=1e-9,
+    )
     total = np.einsum(
         "nij,nj->ni",
         paper_problem.grasp.W,

@@ -47,8 +47,10 @@ def pb():
 def _tool_points(pb):
     """Tool point of each robot from forward kinematics of the planned joints, (n, N, 2)."""
     return np.stack(
-        [forward_kinematics(rob, jp.q)[:, -1, :] for rob, jp in zip(pb.scenario.robots,
-                                                                    pb.joints, strict=True)]
+        [
+            forward_kinematics(rob, jp.q)[:, -1, :]
+            for rob, jp in zip(pb.scenario.robots, pb.joints, strict=True)
+        ]
     )
 
 

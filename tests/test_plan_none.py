@@ -9,7 +9,7 @@ import pytest
 from conftest import random_plans, variant
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-from oracles import toppra_time
+from oracles import toppra_time, verscheure_time
 
 from colift import InfeasibleProblemError, plan, scenario_from_dict
 from colift.constraints import fix_eta, torque_box
@@ -23,7 +23,13 @@ def paper_plan(paper, paper_problem):
 
 
 def test_paper_reference_numbers(paper_plan):
-    """design.md §6: T = 0.7330 s, mean MVCs 9.18 / 5.50, common 5.49 (1001 points)."""
+    """design.md §6: T = 0.7330 s, mean MVCs 9.18 / 5.50, common 5.49 (1001 points).
+
+    Where these numbers come from (design.md §6): an independent convex solve of the
+    time-optimal problem (Verscheure et al. 2009) over Pinocchio-computed dynamics,
+    not colift. ``test_none_matches_convex_solve_small_grid`` below repeats that
+    method here (cvxpy + Clarabel, ``tests/oracles.py``) with η fixed to 0.
+    """
     r = paper_plan
     assert r.status == "ok"
     assert r.traversal_time == pytest.approx(0.7330, rel=5e-3)
@@ -33,13 +39,39 @@ def test_paper_reference_numbers(paper_plan):
     assert np.all(r.mvc_common <= np.minimum(r.mvc_robots["left"], r.mvc_robots["right"]) + 1e-9)
 
 
-def test_profile_is_under_the_mvc_and_rest_to_rest(paper_plan):
+def test_profile_is_under_the_mvc_and_rest_to_rest(paper_plan, paper_problem):
     r = paper_plan
     assert r.sdot[0] == 0.0 and r.sdot[-1] == 0.0
-    assert np.all(r.sdot <= r.mvc_common * (1 + 1e-9) + 1e-12)
+    # under the MVC of an independent LP (scipy HiGHS, η = 0), not the planner's own
+    # MVC (the forward pass clamps to that by construction)
+    from scipy.optimize import linprog
+
+    pb = paper_problem
+    for i in range(0, pb.N, 50):
+        M = np.column_stack([pb.a[i].ravel(), pb.b[i].ravel()])
+        U, c = pb.limits.ravel(), pb.c[i].ravel()
+        lp = linprog(
+            [0.0, -1.0],
+            A_ub=np.vstack([M, -M]),
+            b_ub=np.concatenate([U - c, U + c]),
+            bounds=[(None, None), (0.0, 1e4)],
+            method="highs",
+        )
+        assert lp.status == 0
+        assert r.sdot[i] ** 2 <= lp.x[1] * (1 + 1e-9) + 1e-12
     assert np.all(np.diff(r.t) > 0)
-    assert r.t[-1] == pytest.approx(r.traversal_time)
     assert np.isfinite(r.sddot).all() and r.sddot.shape == (r.s.shape[0] - 1,)
+    # the times from the other outputs: on each interval s̈ is constant, so
+    # Δt = (ṡ_{i+1} − ṡ_i) / s̈_i (and Δs / ṡ where s̈ = 0); t and T must agree with it
+    dsd = np.diff(r.sdot)
+    big = np.abs(r.sddot) > 1e-6
+    dt = np.where(
+        big, dsd / np.where(big, r.sddot, 1.0), np.diff(r.s) / np.maximum(r.sdot[1:], 1e-300)
+    )
+    assert np.allclose(np.diff(r.t), dt, rtol=1e-6, atol=1e-12)
+    assert r.traversal_time == pytest.approx(dt.sum(), rel=1e-9)
+    # and ṡ² follows s̈ along the grid: ṡ²_{i+1} = ṡ²_i + 2 Δ s̈_i
+    assert np.allclose(np.diff(r.sdot**2), 2 * pb.delta * r.sddot, rtol=1e-9, atol=1e-9)
 
 
 def test_recomputed_torques_within_limits_and_binding(paper_plan):
@@ -58,6 +90,16 @@ def test_switching_points_reported(paper_plan):
     # it is where s̈ changes sign
     i = int(round(sp * (paper_plan.s.shape[0] - 1)))
     assert paper_plan.sddot[i - 1] > 0 > paper_plan.sddot[i + 1]
+
+
+def test_none_matches_convex_solve_small_grid(paper):
+    """The reference numbers' own method (Verscheure et al. 2009: convex time-optimal
+    solve, cvxpy + Clarabel) with η fixed to 0, at 61 points."""
+    sc = paper.with_grid(61)
+    pb = build_problem(sc)
+    res = plan(sc, "none", problem=pb)
+    T = verscheure_time(torque_box(pb), pb.s, eta_free=False)
+    assert T == pytest.approx(res.traversal_time, rel=5e-3)
 
 
 def test_matches_toppra_on_paper(paper_problem, paper_plan):

@@ -24,7 +24,13 @@ def opt_plan(paper, paper_problem):
 
 
 def test_paper_reference_time(opt_plan):
-    """design.md §6: exact optimal internal forces, no limits: 0.4776 s."""
+    """design.md §6: exact optimal internal forces, no limits: 0.4776 s (1001 points).
+
+    Source (design.md §6): an independent convex solve of the time-optimal problem
+    (Verscheure et al. 2009) with the internal forces free, over Pinocchio-computed
+    dynamics, not colift. The same method is run here by
+    ``test_matches_convex_solve_on_paper_small_grid`` (cvxpy + Clarabel, 61 points).
+    """
     assert opt_plan.status == "ok"
     assert opt_plan.traversal_time == pytest.approx(0.4776, rel=5e-3)
 
