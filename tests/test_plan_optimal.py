@@ -9,7 +9,7 @@ import pytest
 from conftest import random_plans
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-from oracles import mvc_lp, verscheure_time
+from oracles import mvc_lp, panel_wrench_line, verscheure_time
 
 from colift import plan
 from colift.analysis import tradeoff
@@ -24,7 +24,13 @@ def opt_plan(paper, paper_problem):
 
 
 def test_paper_reference_time(opt_plan):
-    """design.md §6: exact optimal internal forces, no limits: 0.4776 s."""
+    """design.md §6: exact optimal internal forces, no limits: 0.4776 s (1001 points).
+
+    Source (design.md §6): an independent convex solve of the time-optimal problem
+    (Verscheure et al. 2009) with the internal forces free, over Pinocchio-computed
+    dynamics, not colift. The same method is run here by
+    ``test_matches_convex_solve_on_paper_small_grid`` (cvxpy + Clarabel, 61 points).
+    """
     assert opt_plan.status == "ok"
     assert opt_plan.traversal_time == pytest.approx(0.4776, rel=5e-3)
 
@@ -33,7 +39,8 @@ def _check_plan_invariants(res, pb):
     assert res.status == "ok"
     assert res.torque_use().max() <= 1 + 1e-6
     F = res.wrenches.transpose(1, 0, 2).reshape(pb.N, -1)
-    F0 = pb.wrench.at(np.append(res.sddot, res.sddot_end), res.sdot**2)
+    # F₀ derived by hand for the straight path, not the code's own panel_wrench
+    F0 = panel_wrench_line(pb.scenario, np.append(res.sddot, res.sddot_end), res.sdot**2)
     WF = np.einsum("nij,nj->ni", pb.grasp.W, F)
     assert np.allclose(WF, F0, rtol=1e-8, atol=1e-8 * np.abs(F0).max())
     # internal part lies in null(W) and is what the JSON reports
