@@ -108,6 +108,7 @@ def random_plans(
         if internal_force is not None:
             sc = sc.with_limits(internal_force=internal_force)
         pb = build_problem(sc)
-        return sc, pb, {name: plan(sc, name, problem=pb) for name in strategies}
+        # the collocation plans on the uniform grid, which is what the oracles solve
+        return sc, pb, {name: plan(sc, name, problem=pb, check=False) for name in strategies}
     except ColiftError:
         return None

@@ -95,7 +95,7 @@ def one_iteration(request):
     sc = load_scenario("paper").with_grid(request.param)
     pb = build_problem(sc)
     strat = FuzzyStrategy(dataclasses.replace(sc.fuzzy, max_iter=1))
-    res = plan(sc, strat, problem=pb)
+    res = plan(sc, strat, problem=pb, check=False)  # the uniform grid the test derives on
     return pb, res, _one_iteration_by_hand(pb)
 
 

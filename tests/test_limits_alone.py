@@ -83,7 +83,7 @@ def _own_limit_rows(pb, field, value):
 def base():
     sc = load_scenario("paper").with_grid(61)
     pb = build_problem(sc)
-    return sc, pb, plan(sc, "optimal", problem=pb)
+    return sc, pb, plan(sc, "optimal", problem=pb, check=False)  # the convex solve's grid
 
 
 @pytest.mark.parametrize("field, value", CASES)
@@ -91,7 +91,8 @@ def test_limit_alone_is_enforced_and_reported(base, field, value):
     sc, pb, free = base
     assert _peaks(free)[field] > 1.5 * value  # the limit has something to cut
     lim_sc = sc.with_limits(**{field: value})
-    res = plan(lim_sc, "optimal", problem=build_problem(lim_sc))
+    # the collocation plan on the convex solve's uniform grid (no refinement)
+    res = plan(lim_sc, "optimal", problem=build_problem(lim_sc), check=False)
     assert res.status == "ok"
     own = _peaks(res)
     assert own[field] <= value * (1 + 1e-6) + 1e-9

@@ -97,7 +97,7 @@ def test_none_matches_convex_solve_small_grid(paper):
     solve, cvxpy + Clarabel) with η fixed to 0, at 61 points."""
     sc = paper.with_grid(61)
     pb = build_problem(sc)
-    res = plan(sc, "none", problem=pb)
+    res = plan(sc, "none", problem=pb, check=False)  # the oracle's uniform grid
     T = verscheure_time(torque_box(pb), pb.s, eta_free=False)
     assert T == pytest.approx(res.traversal_time, rel=5e-3)
 
@@ -121,7 +121,7 @@ def test_matches_toppra_on_random_scenarios(seed):
 
 
 def test_spline_path_plans(spline_scenario):
-    res = plan(spline_scenario, "none")
+    res = plan(spline_scenario, "none", check=False)  # toppra's uniform grid
     assert res.status == "ok"
     assert res.torque_use().max() <= 1 + 1e-6
     pb = build_problem(spline_scenario)

@@ -20,7 +20,8 @@ from colift.strategies.optimal import OptimalStrategy
 
 @pytest.fixture(scope="module")
 def opt_plan(paper, paper_problem):
-    return plan(paper, "optimal", problem=paper_problem)
+    # the collocation plan on the uniform grid: the reference numbers' and oracles' problem
+    return plan(paper, "optimal", problem=paper_problem, check=False)
 
 
 def test_paper_reference_time(opt_plan):
@@ -114,7 +115,7 @@ def _cvx_box(pb):
 def test_matches_convex_solve_on_paper_small_grid(paper):
     sc = paper.with_grid(61)
     pb = build_problem(sc)
-    res = plan(sc, "optimal", problem=pb)
+    res = plan(sc, "optimal", problem=pb, check=False)
     T = verscheure_time(_cvx_box(pb), pb.s)
     assert T == pytest.approx(res.traversal_time, rel=5e-3)
 
@@ -167,10 +168,10 @@ def test_all_limits_enforced_and_none_only_checks(paper):
         internal_force=100.0, internal_moment=100.0, grasp_force=400.0, grasp_moment=200.0
     )
     pb = build_problem(sc)
-    res = plan(sc, "optimal", problem=pb)
+    res = plan(sc, "optimal", problem=pb, check=False)
     _check_plan_invariants(res, pb)
     assert all(c["enforced"] for c in res.limit_checks.values())
-    r_none = plan(sc, "none", problem=pb)
+    r_none = plan(sc, "none", problem=pb, check=False)
     assert not any(c["enforced"] for c in r_none.limit_checks.values())
     # `none` carries its pseudo-inverse share: grasp force exceeds 400 N at its peak?
     assert r_none.limit_checks["grasp_force"]["peak"] == pytest.approx(

@@ -203,7 +203,8 @@ def test_failed_atomic_write_removes_its_temporary_file(tmp_path, monkeypatch, w
         raise exc
 
     monkeypatch.setattr(os, where, boom)
-    with pytest.raises(type(exc)):
+    # an OSError becomes colift's one-line ResultFileError; an interrupt stays itself
+    with pytest.raises(ResultFileError if isinstance(exc, OSError) else type(exc)):
         atomic_write_bytes(target, b"new contents\n")
     monkeypatch.setattr(os, where, real)
     assert seen and os.path.basename(seen[0]).startswith(".result.json.")
@@ -230,7 +231,7 @@ def test_failed_write_of_the_data_removes_the_temporary_file(tmp_path, monkeypat
             raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(os, "fdopen", lambda fd, mode: Full(real_fdopen(fd, mode)))
-    with pytest.raises(OSError):
+    with pytest.raises(ResultFileError, match="No space left"):
         write_json(target, {"a": 1.0})
     monkeypatch.setattr(os, "fdopen", real_fdopen)
     assert not target.exists()

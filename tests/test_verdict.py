@@ -79,7 +79,9 @@ def test_each_check_follows_its_own_value_and_limit(replays, fb, k):
     sim = sims[fb, k]
     own = _own_values(sim, U)
     for name, chk in sim.checks.items():
-        if name in DOCUMENTED[fb]:
+        if name == "mujoco_warnings":  # a count of MuJoCo's own warnings, limit 0
+            assert chk["limit"] == 0 and chk["ok"] is (chk["value"] <= 0), chk
+        elif name in DOCUMENTED[fb]:
             assert chk["limit"] == pytest.approx(DOCUMENTED[fb][name], rel=1e-12), name
             # the recorded series are sampled every `record_every` steps; the torque
             # use is taken over every step, so it can only be larger than the samples
@@ -102,7 +104,13 @@ def test_replays_pass_and_fail_checks_independently(replays):
     seen: dict[str, set[bool]] = {}
     mixed = []
     for key, sim in sims.items():
-        oks = {n: c["ok"] for n, c in sim.checks.items() if c["limit"] is not None}
+        # MuJoCo's warning count never trips on these replays (tests/test_resources.py
+        # makes it fail on an unstable one)
+        oks = {
+            n: c["ok"]
+            for n, c in sim.checks.items()
+            if c["limit"] is not None and n != "mujoco_warnings"
+        }
         for n, ok in oks.items():
             seen.setdefault(n, set()).add(ok)
         if len(set(oks.values())) == 2:

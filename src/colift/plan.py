@@ -394,8 +394,9 @@ def plan(
     scenario's ``[planner] refine``), the offending intervals are halved and the plan is
     made again on the refined grid, for at most ``[planner] max_refinements`` rounds and
     ``REFINE_GROWTH`` times the scenario's grid points (at most ``MAX_GRID_POINTS``).
-    ``status`` is ``"ok"`` only if the check passes; ``"limits_exceeded"`` otherwise (the message says where and by
-    how much). ``check=False`` skips the check (``continuous_check`` is then ``None``).
+    ``status`` is ``"ok"`` only if the check passes; ``"limits_exceeded"`` otherwise
+    (the message says where and by how much). ``check=False`` skips the check
+    (``continuous_check`` is then ``None``).
 
     Never raises for an infeasible profile: the result has ``status="infeasible"``
     and ``s_fail``. Raises :class:`InfeasibleProblemError` when no load distribution
@@ -440,10 +441,13 @@ def plan(
             break
         t0 = time.perf_counter()
         if method == "tighten":
-            # plan again on the same grid with the limits at each offending interval's
-            # left node scaled down by the excess measured on it
+            # plan again on the same grid with the limits at both nodes of each offending
+            # interval scaled down by the excess measured on it (the left node's rows set
+            # the interval's s̈, the right node's its end; tightening only one of them
+            # was measured to oscillate on `curve`)
             factor = np.ones(pb.N) if factor is None else factor
             factor[bad] /= worst[bad]
+            factor[bad + 1] /= worst[bad]
             pb_new = pb
         else:
             # the excess at an interval's end shrinks about in proportion to its length:

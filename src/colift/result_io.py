@@ -101,6 +101,11 @@ def result_to_dict(res: PlanResult) -> dict[str, Any]:
     return _clean(doc)
 
 
+def _cannot(field: str, path: str | Path, exc: OSError) -> str:
+    """One line for a failed write: the field, the path and the reason."""
+    return f"{field}: cannot write {str(path)!r}: {exc.strerror or exc}"
+
+
 def _umask_mode() -> int:
     mask = os.umask(0)
     os.umask(mask)
@@ -155,7 +160,9 @@ def _target(path: str | Path, field: str) -> tuple[Path, os.stat_result | None, 
     except FileNotFoundError:
         st = None
     except OSError as exc:  # e.g. a symlink loop, a component that is not a directory
-        raise ResultFileError(f"{field}: cannot write {str(path)!r}: {exc.strerror}") from None
+        raise ResultFileError(
+            f"{field}: cannot write {str(path)!r}: {exc.strerror or exc}"
+        ) from None
     if st is not None and stat.S_ISDIR(st.st_mode):
         raise ResultFileError(f"{field}: {str(path)!r} is a directory")
     if _DESCRIPTOR.match(os.path.abspath(p)) or (st is not None and not stat.S_ISREG(st.st_mode)):
@@ -172,7 +179,7 @@ def _probe_dir(directory: Path, path: str | Path, field: str) -> None:
     except OSError as exc:
         raise ResultFileError(
             f"{field}: cannot write {str(path)!r}: cannot create a file in directory "
-            f"{str(directory)!r}: {exc.strerror}"
+            f"{str(directory)!r}: {exc.strerror or exc}"
         ) from None
     os.close(fd)
     try:
@@ -180,7 +187,7 @@ def _probe_dir(directory: Path, path: str | Path, field: str) -> None:
     except OSError as exc:
         raise ResultFileError(
             f"{field}: cannot write {str(path)!r}: directory {str(directory)!r} does not let "
-            f"files be removed: {exc.strerror}"
+            f"files be removed: {exc.strerror or exc}"
         ) from None
 
 
@@ -214,7 +221,7 @@ def check_writable(path: str | Path, field: str = "output") -> None:
         except PermissionError as exc:
             if exc.errno == errno.EPERM:  # chattr +i or +a: rename would fail as well
                 raise ResultFileError(
-                    f"{field}: cannot replace {str(path)!r}: {exc.strerror} "
+                    f"{field}: cannot replace {str(path)!r}: {exc.strerror or exc} "
                     "(the file is immutable or append-only)"
                 ) from None
         except OSError:
@@ -263,14 +270,18 @@ def atomic_write_bytes(path: str | Path, data: bytes, field: str = "output") -> 
             with open(target, "ab") as fh:  # a FIFO, a device: straight into it
                 fh.write(data)
         except OSError as exc:
-            raise ResultFileError(f"{field}: cannot write {str(path)!r}: {exc.strerror}") from None
+            raise ResultFileError(
+                f"{field}: cannot write {str(path)!r}: {exc.strerror or exc}"
+            ) from None
         return
     try:
         fd, tmp = tempfile.mkstemp(
             prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or "."
         )
     except OSError as exc:
-        raise ResultFileError(f"{field}: cannot write {str(path)!r}: {exc.strerror}") from None
+        raise ResultFileError(
+            f"{field}: cannot write {str(path)!r}: {exc.strerror or exc}"
+        ) from None
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
@@ -278,7 +289,9 @@ def atomic_write_bytes(path: str | Path, data: bytes, field: str = "output") -> 
         os.replace(tmp, target)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
-        raise ResultFileError(f"{field}: cannot write {str(path)!r}: {exc.strerror}") from None
+        raise ResultFileError(
+            f"{field}: cannot write {str(path)!r}: {exc.strerror or exc}"
+        ) from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -299,7 +312,7 @@ def read_result(path: str | Path) -> dict[str, Any]:
     try:
         doc = json.loads(Path(path).read_text(encoding="utf-8"))
     except OSError as exc:
-        raise ResultFileError(f"result: cannot read {str(path)!r}: {exc.strerror}") from None
+        raise ResultFileError(f"result: cannot read {str(path)!r}: {exc.strerror or exc}") from None
     except json.JSONDecodeError as exc:
         raise ResultFileError(f"result: {str(path)!r} is not valid JSON: {exc}") from None
     if not isinstance(doc, dict):
