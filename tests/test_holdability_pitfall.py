@@ -70,4 +70,4 @@ def test_holdable_but_nothing_more_crawls(greedy):
     roomy = eta * holdable_scale(box, eta, 0.1)[:, None]  # the fuzzy strategy's margin
     res = plan(pb.scenario, FixedEta(roomy), problem=pb)
     assert res.status == "ok" and T_none < res.traversal_time < 10 * T_none
-    assert res.warnings == ()
+    assert not any("nearly stops" in w for w in res.warnings)  # step warnings may remain

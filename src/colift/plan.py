@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -17,6 +18,7 @@ from .constraints import (
     torque_box,
     x_interval,
 )
+from .diagnostics import sddot_bounds, step_warnings
 from .dynamics import inverse_dynamics
 from .errors import InfeasibleProblemError
 from .problem import Problem, build_problem
@@ -66,6 +68,10 @@ class PlanResult:
     extras: dict[str, Any] = field(default_factory=dict)
     #: plain-language warnings about a feasible plan (e.g. it nearly stops mid-path)
     warnings: tuple[str, ...] = ()
+    #: TOPP-RA controllable sets ``[lo, hi]`` of ``ṡ²`` (N,) each; NaN where lost
+    controllable: tuple[np.ndarray, np.ndarray] | None = None
+    #: admissible ``s̈`` ``[min, max]`` at the planned ``ṡ`` by the stage rows, (N, 2)
+    sddot_range: np.ndarray | None = None
 
     @property
     def ok(self) -> bool:
@@ -323,7 +329,7 @@ def plan(
     checks = _limit_checks(pb, F, F_int, strat.enforces_limits) if prof.status == "ok" else {}
     timings["evaluate"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_start
-    return PlanResult(
+    res = PlanResult(
         scenario=sc,
         strategy=strat.name,
         status=prof.status,
@@ -348,4 +354,7 @@ def plan(
         limit_checks=checks,
         timings=timings,
         extras=strat.extras(),
+        controllable=(prof.K_lo, prof.K_hi),
+        sddot_range=sddot_bounds(rows.gu, rows.gx, rows.g0, prof.x),
     )
+    return dataclasses.replace(res, warnings=res.warnings + step_warnings(res))

@@ -85,6 +85,10 @@ def result_to_dict(res: PlanResult) -> dict[str, Any]:
         "limits": res.limit_checks,
         "timings": res.timings,
     }
+    if res.controllable is not None:  # ṡ² bounds; null where controllability was lost
+        doc["controllable_sets"] = {"lo": res.controllable[0], "hi": res.controllable[1]}
+    if res.sddot_range is not None:  # null: no row bounds that side
+        doc["sddot_range"] = {"min": res.sddot_range[:, 0], "max": res.sddot_range[:, 1]}
     if res.extras:
         doc["strategy_data"] = res.extras
     return _clean(doc)
@@ -201,6 +205,19 @@ def _num_array(
     return a
 
 
+def _optional_pair(doc: dict[str, Any], key: str, parts: tuple[str, str], N: int) -> None:
+    v = doc[key]
+    if not isinstance(v, dict) or not all(p in v for p in parts):
+        raise ResultFileError(f"result.{key}: must hold {' and '.join(repr(p) for p in parts)}")
+    for p in parts:
+        raw = v[p]
+        if not isinstance(raw, list) or len(raw) != N:
+            raise ResultFileError(f"result.{key}.{p}: must be a list of {N} numbers or null")
+        if not all(x is None or (isinstance(x, int | float) and not isinstance(x, bool)
+                                 and math.isfinite(x)) for x in raw):
+            raise ResultFileError(f"result.{key}.{p}: must hold numbers or null")
+
+
 def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
     """Check a result document's keys, shapes and values before anything uses it.
 
@@ -259,6 +276,9 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
         raise ResultFileError(
             f"result.traversal_time: must be a number for a feasible plan, got {T!r}"
         )
+    for key, parts in (("controllable_sets", ("lo", "hi")), ("sddot_range", ("min", "max"))):
+        if key in doc:  # optional (newer files): arrays of numbers or null
+            _optional_pair(doc, key, parts, N)
     data = doc.get("strategy_data")
     if doc["strategy"] == "fuzzy" and data is not None:
         if not isinstance(data, dict):
