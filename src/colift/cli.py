@@ -78,7 +78,14 @@ def summary(res: PlanResult) -> str:
     if res.ok:
         lines.append(f"  traversal time  {res.traversal_time:.4f} s")
     mv = "  ".join(f"{k} {v.mean():.3f}" for k, v in res.mvc_robots.items())
-    lines.append(f"  mean MVC [1/s]  {mv}  common {res.mvc_common.mean():.3f}")
+    low = np.min(np.array(list(res.mvc_robots.values())), axis=0)
+    if np.any(res.mvc_common > low * (1 + 1e-6) + 1e-9):  # η chosen anew at each ṡ
+        lines.append(
+            f"  mean MVC [1/s]  common {res.mvc_common.mean():.3f} (η chosen at every ṡ); "
+            f"each robot with η frozen to the plan's: {mv} (not bounds of the common MVC)"
+        )
+    else:
+        lines.append(f"  mean MVC [1/s]  {mv}  common {res.mvc_common.mean():.3f} (≤ both at every s)")
     ncap = int(np.count_nonzero(res.mvc_capped))
     if ncap:
         lines.append(

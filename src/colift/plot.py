@@ -52,116 +52,222 @@ def _none_reference(doc: dict[str, Any]) -> dict[str, Any] | None:
     }
 
 
+def _halo(ax: Any, x: Any, y: Any, label: str, lw: float = 7.0) -> None:
+    """The common MVC as a wide light band under the robots' thinner curves, so a
+    robot curve that coincides with it stays visible on top of it."""
+    ax.plot(x, y, color=COMMON_COLOR, lw=lw, alpha=0.22, solid_capstyle="butt", zorder=1,
+            label=label)
+    ax.plot(x, y, color=COMMON_COLOR, lw=1.0, zorder=1.5)
+
+
+#: line styles of the robots: a solid line and a dashed one, so coincident curves
+#: of two robots remain two visible curves (the dashes show the one beneath)
+ROBOT_STYLES = ("-", (0, (5, 3)), "-.", ":")
+ROBOT_WIDTHS = (2.6, 1.5, 1.5, 1.5)
+
+
+def _eta_free(doc: dict[str, Any]) -> bool:
+    """True when the common MVC lies above the robots' lower envelope somewhere: then it
+    chose η anew at each ṡ (``optimal``) and the robots' curves, with η frozen to the
+    plan's, are no bounds of it."""
+    robots = np.array([doc["mvc"]["robots"][n] for n in _names(doc)], dtype=float)
+    common = np.asarray(doc["mvc"]["common"], dtype=float)
+    return bool(np.any(common > robots.min(axis=0) * (1 + 1e-6) + 1e-9))
+
+
 def fig_mvc(doc: dict[str, Any]) -> Figure:
-    """Per-robot and common MVCs (Fig. 3); for other strategies also ``none`` (Fig. 7)."""
+    """Per-robot and common MVCs (Fig. 3); for other strategies also ``none`` (Fig. 7).
+
+    For ``optimal`` the common MVC chooses the internal wrench η anew at every ṡ; the
+    per-robot curves hold η fixed to the plan's η(s), so they are *not* bounds of
+    the common curve and are drawn thin and dotted, said so in the legend.
+    """
     s = np.asarray(doc["s"])
-    fig, ax = plt.subplots(figsize=(8, 5.6), layout="constrained")
+    fig, ax = plt.subplots(figsize=(8, 5.8), layout="constrained")
     ref = _none_reference(doc)
     strat = doc["strategy"]
-    for i, name in enumerate(_names(doc)):
-        c = ROBOT_COLORS[i % len(ROBOT_COLORS)]
-        label = (
-            f"{name} robot MVC, η fixed to the plan's"
-            if strat == "optimal"
-            else f"{name} robot MVC ({strat})"
-        )
-        ax.plot(
-            s,
-            doc["mvc"]["robots"][name],
-            color=c,
-            lw=1.2 if strat == "optimal" else 1.8,
-            label=label,
-        )
-        if ref is not None:
-            ax.plot(
-                s,
-                ref["robots"][name],
-                color=c,
-                lw=1.2,
-                ls="--",
-                alpha=0.8,
-                label=f"{name} robot MVC (none)",
-            )
-    ax.plot(
+    free = _eta_free(doc)
+    common = np.asarray(doc["mvc"]["common"])
+    _halo(
+        ax,
         s,
-        doc["mvc"]["common"],
-        color=COMMON_COLOR,
-        lw=2.4,
-        label=f"common MVC ({strat}{', η free at every ṡ' if strat == 'optimal' else ''})",
+        common,
+        "common MVC, η chosen anew at every ṡ (both robots)"
+        if free
+        else f"common MVC ({strat}): both robots at once",
     )
     if ref is not None:
-        ax.plot(s, ref["common"], color=COMMON_COLOR, lw=1.4, ls="--", label="common MVC (none)")
-        ax.fill_between(
-            s,
-            ref["common"],
-            doc["mvc"]["common"],
-            color="#fdae61",
-            alpha=0.3,
-            label="change of the common MVC",
-        )
+        ax.plot(s, ref["common"], color=COMMON_COLOR, lw=1.6, ls=(0, (2, 2)),
+                label="common MVC (none)")
+        ax.fill_between(s, ref["common"], common, color="#fdae61", alpha=0.3,
+                        label="change of the common MVC against none", zorder=0)
+    for i, name in enumerate(_names(doc)):
+        c = ROBOT_COLORS[i % len(ROBOT_COLORS)]
+        if free:
+            ax.plot(s, doc["mvc"]["robots"][name], color=c, lw=1.0, alpha=0.75,
+                    label=f"{name} robot alone, η frozen to the plan's η(s) (no bound)")
+        else:
+            ax.plot(s, doc["mvc"]["robots"][name], color=c, lw=ROBOT_WIDTHS[i % 4],
+                    ls=ROBOT_STYLES[i % 4], label=f"{name} robot MVC ({strat})", zorder=2)
+        if ref is not None:
+            ax.plot(s, ref["robots"][name], color=c, lw=1.0, ls=(0, (1, 1.5)), alpha=0.9,
+                    label=f"{name} robot MVC (none)")
     ax.set_xlabel("path parameter s [-]")
     ax.set_ylabel("maximum velocity ṡ_max [1/s]")
     ax.set_title(
         f"Maximum velocity curves — scenario {doc['scenario']!r}, strategy {doc['strategy']!r}"
     )
+    if free:
+        ax.text(0.5, 0.02, "the common MVC is not the lower envelope here: η may differ at each ṡ",
+                transform=ax.transAxes, ha="center", fontsize=8, color="#444444")
     ax.set_xlim(0, 1)
-    ax.set_ylim(bottom=0)
+    ax.set_ylim(0, _top(doc, [common, *(doc["mvc"]["robots"].values())]
+                         + ([ref["common"], *ref["robots"].values()] if ref else [])))
     ax.grid(alpha=0.3)
     fig.legend(fontsize=8, ncol=2, loc="outside lower center")
     return fig
+
+
+def _top(doc: dict[str, Any], curves: list[Any]) -> float:
+    """An upper y limit showing every curve, except the flat cap where nothing bounds ṡ."""
+    cap = float(doc["mvc"].get("cap", np.inf) or np.inf)
+    vals = []
+    for c in curves:
+        a = np.asarray(c, dtype=float)
+        a = a[np.isfinite(a) & (a < 0.999 * cap)]
+        if a.size:
+            vals.append(a.max())
+    return 1.08 * max(max(vals, default=1.0), 1e-9)
 
 
 def fig_phase(doc: dict[str, Any]) -> Figure:
     """Phase plane: the MVCs, the time-optimal ṡ(s) and its switching points."""
     s = np.asarray(doc["s"])
     fig, ax = plt.subplots(figsize=(8, 4.8), layout="constrained")
+    free = _eta_free(doc)
+    _halo(ax, s, doc["mvc"]["common"],
+          "common MVC (η chosen anew at every ṡ)" if free else "common MVC")
     for i, name in enumerate(_names(doc)):
         ax.plot(
             s,
             doc["mvc"]["robots"][name],
-            color=ROBOT_COLORS[i],
-            lw=1,
-            alpha=0.6,
-            label=f"{name} robot MVC",
+            color=ROBOT_COLORS[i % 4],
+            lw=1.0 if free else ROBOT_WIDTHS[i % 4] * 0.6,
+            ls="-" if free else ROBOT_STYLES[i % 4],
+            alpha=0.75 if free else 1.0,
+            label=f"{name} robot, η frozen to the plan's (no bound)" if free
+            else f"{name} robot MVC",
+            zorder=2,
         )
-    ax.plot(s, doc["mvc"]["common"], color=COMMON_COLOR, lw=1.8, label="common MVC")
-    ax.plot(s, doc["sdot"], color="#ff7f0e", lw=2.4, label="time-optimal ṡ(s)")
+    sdot = np.asarray(doc["sdot"])
+    ax.plot(s, sdot, color="#ff7f0e", lw=2.4, label="time-optimal ṡ(s)", zorder=3)
     marks = {
         "accel_to_brake": ("v", "accelerate → brake"),
         "brake_to_accel": ("^", "brake → accelerate"),
         "mvc_touch": ("o", "touches the MVC"),
     }
-    sdot = np.asarray(doc["sdot"])
     for kind, (m, label) in marks.items():
         pts = [p["s"] for p in doc["switching_points"] if p["kind"] == kind]
         if pts:
-            ax.plot(pts, np.interp(pts, s, sdot), m, ms=9, color="#111111", ls="none", label=label)
+            ax.plot(pts, np.interp(pts, s, sdot), m, ms=9, color="#111111", ls="none",
+                    label=label, zorder=4)
     T = doc.get("traversal_time")
     title = f"Phase plane — {doc['strategy']!r}"
     title += f", traversal time {T:.4f} s" if T else f" ({doc['status']})"
     ax.set_title(title)
     ax.set_xlabel("path parameter s [-]")
     ax.set_ylabel("path velocity ṡ [1/s]")
-    top = float(np.max(doc["mvc"]["common"])) if len(doc["mvc"]["common"]) else 1.0
-    ax.set_ylim(0, 1.15 * max(top, float(sdot.max(initial=0.0)), 1e-9))
+    ax.set_ylim(0, _top(doc, [doc["mvc"]["common"], sdot, *doc["mvc"]["robots"].values()]))
     ax.set_xlim(0, 1)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper left")
+    fig.legend(fontsize=8, ncol=3, loc="outside lower center")
     return fig
 
 
+def _nan(v: Any) -> np.ndarray:
+    return np.array([np.nan if x is None else x for x in v], dtype=float)
+
+
+def fig_admissible(doc: dict[str, Any]) -> Figure | None:
+    """What bounds the motion: the controllable sets and the admissible s̈ along the plan.
+
+    Top: the phase plane with the TOPP-RA controllable set (the ṡ from which the end
+    can still be reached at rest) shaded under the common MVC. Bottom: the planned s̈
+    inside the admissible range [s̈_min, s̈_max] at the planned ṡ: where it sits on an
+    edge, the motion is bounded by acceleration (not by the MVC).
+    """
+    if "controllable_sets" not in doc or "sddot_range" not in doc:
+        return None  # an older result file
+    s = np.asarray(doc["s"], dtype=float)
+    sdot = np.asarray(doc["sdot"], dtype=float)
+    lo = np.sqrt(np.clip(_nan(doc["controllable_sets"]["lo"]), 0, None))
+    hi = np.sqrt(np.clip(_nan(doc["controllable_sets"]["hi"]), 0, None))
+    umin = _nan(doc["sddot_range"]["min"])
+    umax = _nan(doc["sddot_range"]["max"])
+    u = np.append(np.asarray(doc["sddot"], dtype=float), doc.get("sddot_end", np.nan) or np.nan)
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 7.4), sharex=True, layout="constrained")
+    _halo(a1, s, doc["mvc"]["common"], "common MVC")
+    a1.fill_between(s, lo, hi, color="#9ecae1", alpha=0.55, label="controllable set K(s)",
+                    zorder=0)
+    a1.plot(s, sdot, color="#ff7f0e", lw=2.4, label="time-optimal ṡ(s)", zorder=3)
+    a1.set_ylabel("path velocity ṡ [1/s]")
+    a1.set_ylim(0, _top(doc, [doc["mvc"]["common"], hi, sdot]))
+    a1.set_title("Controllable sets: from ṡ inside K(s) the path can still end at rest",
+                 fontsize=10)
+    a1.grid(alpha=0.3)
+    a1.legend(fontsize=8, loc="upper left")
+    ok = doc["status"] == "ok"
+    a2.fill_between(s, umin, umax, color="#c7e9c0", alpha=0.8,
+                    label="admissible s̈ at the planned ṡ", zorder=0)
+    a2.plot(s, umin, color="#238b45", lw=1.0, zorder=1)
+    a2.plot(s, umax, color="#238b45", lw=1.0, zorder=1)
+    if ok:
+        a2.plot(s, u, color="#ff7f0e", lw=2.0, label="planned s̈", zorder=3)
+    a2.axhline(0, color="black", lw=0.7)
+    fin = np.concatenate([v[np.isfinite(v)] for v in (umin, umax, u if ok else umin)])
+    if fin.size:
+        pad = 0.08 * (fin.max() - fin.min() + 1e-9)
+        a2.set_ylim(fin.min() - pad, fin.max() + pad)
+    a2.set_ylabel("path acceleration s̈ [1/s²]")
+    a2.set_xlabel("path parameter s [-]")
+    a2.set_title("Admissible s̈: the planned s̈ on an edge means the motion is bounded "
+                 "by acceleration", fontsize=10)
+    a2.set_xlim(0, 1)
+    a2.grid(alpha=0.3)
+    a2.legend(fontsize=8, loc="lower left")
+    fig.suptitle(f"What bounds the motion — strategy {doc['strategy']!r}")
+    return fig
+
+
+STEP_COLOR = "#e7298a"
+
+
+def _step_label(done: list[bool], of: str) -> str:
+    if done and done[0]:
+        return "_nolegend_"
+    done[:] = [True]
+    from .diagnostics import STEP_FRACTION
+
+    return f"step > {100 * STEP_FRACTION:.0f} % of {of} between two grid points (see warnings)"
+
+
 def fig_torques(doc: dict[str, Any]) -> Figure:
-    """Joint torques against time with their limits; each panel shows the peak use."""
+    """Joint torques against time with their limits; each panel shows the peak use
+    and marks steps between neighbouring grid points (:mod:`colift.diagnostics`)."""
+    from .diagnostics import doc_steps
+
     names = _names(doc)
     t = np.asarray(doc["t"])
+    steps = [st for st in doc_steps(doc) if st.quantity == "torque"]
     fig, axes = plt.subplots(
         len(names),
         3,
-        figsize=(11, 3.3 * len(names)),
+        figsize=(11, 3.3 * len(names) + 0.5),
         sharex=True,
         layout="constrained",
         squeeze=False,
     )
+    done: list[bool] = []
     for i, name in enumerate(names):
         tau = np.asarray(doc["torques"][name])
         U = np.asarray(doc["torque_limits"][name])
@@ -171,11 +277,17 @@ def fig_torques(doc: dict[str, Any]) -> Figure:
             ax.axhline(U[j], color="#555555", ls="--", lw=1)
             ax.axhline(-U[j], color="#555555", ls="--", lw=1)
             ax.fill_between(t, -U[j], U[j], color="#eeeeee", zorder=0)
-            ax.plot(t, tau[:, j], color=ROBOT_COLORS[i], lw=1.8)
+            ax.plot(t, tau[:, j], color=ROBOT_COLORS[i % 4], lw=1.8)
+            mine = [st for st in steps if st.where == f"{name}.joint{j + 1}"]
+            for st in mine:
+                ax.axvline(0.5 * (t[st.i] + t[st.i + 1]), color=STEP_COLOR, lw=1.4,
+                           ls=(0, (2, 1.5)), zorder=0.5,
+                           label=_step_label(done, "the joint's torque limit"))
             binding = use >= 1 - 1e-6
             ax.set_title(
                 f"{name} joint {j + 1}"
                 + (" — binding" if binding else "")
+                + (f" — {len(mine)} step{'s' * (len(mine) > 1)}" if mine else "")
                 + f"\npeak |τ| = {100 * use:.1f} % of {U[j]:g} N·m",
                 fontsize=9,
                 fontweight="bold" if binding else "normal",
@@ -185,37 +297,70 @@ def fig_torques(doc: dict[str, Any]) -> Figure:
             ax.grid(alpha=0.3)
             ax.set_xlabel("time t [s]")
     fig.suptitle(f"Joint torques along the plan — strategy {doc['strategy']!r} (dashed: limits)")
+    if done:
+        fig.legend(fontsize=8, loc="outside lower center")
     return fig
 
 
 def fig_wrenches(doc: dict[str, Any]) -> Figure:
-    """Total grasp wrenches and their internal parts against s, with any limits."""
+    """Total grasp wrenches and their internal parts against s, with any limits.
+
+    Robots differ by colour *and* line style (solid and thick, dashed and thin), so
+    coincident curves stay visible; a panel whose data are all zero says so instead
+    of showing an axis of rounding noise; internal-wrench steps are marked.
+    """
+    from .diagnostics import doc_steps
+
     names = _names(doc)
     s = np.asarray(doc["s"])
     lim = doc.get("limits", {})
-    fig, axes = plt.subplots(2, 3, figsize=(11, 6), sharex=True, layout="constrained")
+    steps = [st for st in doc_steps(doc) if st.quantity != "torque"]
+    fig, axes = plt.subplots(2, 3, figsize=(11, 6.4), sharex=True, layout="constrained")
     comps = ("fx [N]", "fy [N]", "n [N·m]")
+    done: list[bool] = []
     for row, (key, label) in enumerate(
         (("wrenches", "grasp wrench"), ("internal_wrenches", "internal wrench"))
     ):
         for j in range(3):
             ax = axes[row, j]
+            peak = 0.0
             for i, name in enumerate(names):
                 w = np.asarray(doc[key][name])
-                ax.plot(s, w[:, j], color=ROBOT_COLORS[i], lw=1.6, label=name)
+                peak = max(peak, float(np.max(np.abs(w[:, j]), initial=0.0)))
+                ax.plot(s, w[:, j], color=ROBOT_COLORS[i % 4], lw=ROBOT_WIDTHS[i % 4],
+                        ls=ROBOT_STYLES[i % 4], label=name, zorder=2 + i)
             kind = "grasp" if row == 0 else "internal"
             lname = f"{kind}_{'moment' if j == 2 else 'force'}"
             v = lim.get(lname, {}).get("limit")
             if v is not None:
                 ax.axhline(v, color="#555555", ls="--", lw=1, label=f"{lname} limit")
                 ax.axhline(-v, color="#555555", ls="--", lw=1)
+            if row == 1:
+                unit = comps[j].split()[0]
+                for st in steps:
+                    if st.where.endswith(f" {unit}"):
+                        ax.axvline(0.5 * (st.s0 + st.s1), color=STEP_COLOR, lw=1.4,
+                                   ls=(0, (2, 1.5)), zorder=0.5,
+                                   label=_step_label(done, "the limit (unset: m·g, m·g·ℓ)"))
+            if peak <= 1e-9 and v is None:
+                ax.set_ylim(-1, 1)
+                ax.text(0.5, 0.62, "≡ 0 along the whole path", transform=ax.transAxes,
+                        ha="center", fontsize=10, color="#333333",
+                        bbox={"fc": "white", "ec": "#bbbbbb"})
             ax.set_title(f"{label}: {comps[j].split()[0]}", fontsize=10)
             ax.set_ylabel(f"{comps[j]}")
             ax.grid(alpha=0.3)
             ax.set_xlabel("path parameter s [-]")
-            if j == 0:
-                ax.legend(fontsize=8)
+    axes[0, 0].legend(fontsize=8)
     fig.suptitle(f"Wrenches the robots exert on the panel — strategy {doc['strategy']!r}")
+    if done:
+        marks = [
+            ln
+            for ax in axes[1]
+            for ln in ax.get_lines()
+            if ln.get_color() == STEP_COLOR and not ln.get_label().startswith("_")
+        ]
+        fig.legend(handles=marks, fontsize=8, loc="outside lower center")
     return fig
 
 
@@ -268,7 +413,7 @@ def fig_fuzzy_sets() -> Figure:
     ax.set_title("Fuzzy sets NB NS ZE PS PB")
     ax.set_ylim(-0.02, 1.08)
     ax.grid(alpha=0.3)
-    ax.legend(ncol=5, fontsize=8, loc="upper center")
+    fig.legend(ncol=5, fontsize=8, loc="outside lower center")  # never over a peak
     return fig
 
 
@@ -310,6 +455,9 @@ def fig_rules(
 def figures_for(doc: dict[str, Any]) -> dict[str, Figure]:
     """Every figure that applies to this result, by file stem."""
     figs = {"mvc": fig_mvc(doc), "phase": fig_phase(doc)}
+    adm = fig_admissible(doc)
+    if adm is not None:
+        figs["admissible"] = adm
     if doc["status"] == "ok":
         figs["torques"] = fig_torques(doc)
         figs["wrenches"] = fig_wrenches(doc)
