@@ -17,15 +17,21 @@ from .path import sample_path  # noqa: E402
 from .plot import ROBOT_COLORS  # noqa: E402
 from .result_io import scenario_of  # noqa: E402
 
-__all__ = ["animation_gif"]
+__all__ = ["DEFAULT_FPS", "animation_gif"]
+
+#: the one default frame rate of ``colift animate`` and ``colift report``
+DEFAULT_FPS = 20.0
 
 
-def animation_gif(doc: dict[str, Any], fps: float = 25.0, hold: float = 0.5) -> bytes:
-    """GIF bytes of the motion in real time: frame ``k`` shows ``t = k·d``, for ``d``.
+def animation_gif(
+    doc: dict[str, Any], fps: float = DEFAULT_FPS, hold: float = 0.5, slow: float = 1.0
+) -> bytes:
+    """GIF bytes of the motion: frame ``k`` shows plan time ``t = k·d/slow``.
 
     GIF frame delays are whole hundredths of a second, so ``d = round(100/fps)/100`` s
-    (exactly ``1/fps`` for 10, 20, 25, 50 fps): the clock of the animation is then the
-    plan's clock. ``hold`` seconds of the final pose are appended.
+    (exactly ``1/fps`` for 10, 20, 25, 50 fps): with ``slow = 1`` the clock of the
+    animation is the plan's clock; ``slow = 4`` plays it four times slower. ``hold``
+    seconds (of the GIF) of the final pose are appended, with the clock stopped at T.
     """
     if doc.get("status") != "ok":
         raise ColiftError(
@@ -33,6 +39,8 @@ def animation_gif(doc: dict[str, Any], fps: float = 25.0, hold: float = 0.5) -> 
         )
     if not fps > 0 or not np.isfinite(fps):
         raise ColiftError(f"fps: must be a positive number, got {fps!r}")
+    if not slow > 0 or not np.isfinite(slow):
+        raise ColiftError(f"slow: must be a positive number, got {slow!r}")
     sc = scenario_of(doc)
     names = [r.name for r in sc.robots]
     t = np.asarray(doc["t"], dtype=float)
@@ -40,7 +48,8 @@ def animation_gif(doc: dict[str, Any], fps: float = 25.0, hold: float = 0.5) -> 
     q = {n: np.asarray(doc["q"][n]) for n in names}
     T = float(t[-1])
     d = max(1, round(100.0 / fps)) / 100.0
-    frames = np.arange(0.0, T + hold + 1e-12, d)
+    # frame k at GIF time k·d shows plan time min(k·d/slow, T): the hold freezes at T
+    frames = np.minimum(np.arange(0.0, T * slow + hold + 1e-12, d) / slow, T)
     X = sample_path(sc.path, s).X
 
     fig, ax = plt.subplots(figsize=(6.4, 5.4), layout="constrained")
@@ -74,12 +83,13 @@ def animation_gif(doc: dict[str, Any], fps: float = 25.0, hold: float = 0.5) -> 
         family="monospace",
         animated=True,
     )
-    ax.set_title(f"{doc['scenario']!r}, strategy {doc['strategy']!r}, T = {T:.3f} s (real time)")
+    speed = "real time" if slow == 1 else f"{slow:g}× slower than real time"
+    ax.set_title(f"{doc['scenario']!r}, strategy {doc['strategy']!r}, T = {T:.3f} s ({speed})")
     ax.legend(loc="lower right", fontsize=8)
     half = 0.5 * (max(abs(r.grasp[0]) for r in sc.robots) * 2 + 0.3)
 
     def draw(k: int) -> list[Any]:
-        tk = min(frames[k], T)
+        tk = float(frames[k])
         sk = float(np.interp(tk, t, s))
         for i, n in enumerate(names):
             qk = np.array([np.interp(tk, t, q[n][:, j]) for j in range(3)])
@@ -89,7 +99,8 @@ def animation_gif(doc: dict[str, Any], fps: float = 25.0, hold: float = 0.5) -> 
         d = np.array([np.cos(th), np.sin(th)]) * half
         panel.set_data([x - d[0], x + d[0]], [y - d[1], y + d[1]])
         com.set_data([x], [y])
-        clock.set_text(f"t = {frames[k]:6.3f} s\ns = {sk:6.3f}")
+        end = " (end)" if tk >= T else ""
+        clock.set_text(f"t = {tk:6.3f} s{end}\ns = {sk:6.3f}")
         return [*arms, panel, com, clock]
 
     # blitting: the static scene is rendered once, each frame redraws only the moving

@@ -363,7 +363,7 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     from .result_io import atomic_write_bytes
 
     doc = read_result(args.result)
-    atomic_write_bytes(args.out, animation_gif(doc, fps=args.fps))
+    atomic_write_bytes(args.out, animation_gif(doc, fps=args.fps, slow=args.slow))
     print(f"wrote {args.out}")
     return EXIT_OK
 
@@ -451,7 +451,13 @@ def build_parser() -> argparse.ArgumentParser:
     pa = sub.add_parser("animate", help="a real-time GIF of the motion")
     pa.add_argument("result")
     pa.add_argument("--out", default="motion.gif")
-    pa.add_argument("--fps", type=_fps, default=25.0, help="frame rate (default 25)")
+    pa.add_argument("--fps", type=_fps, default=20.0, help="frame rate (default 20)")
+    pa.add_argument(
+        "--slow",
+        type=_positive("slow"),
+        default=1.0,
+        help="slow-motion factor: 4 plays the motion 4 times slower (default 1, real time)",
+    )
     pa.set_defaults(func=_cmd_animate)
 
     pr = sub.add_parser("report", help="one self-contained HTML page for a scenario")
