@@ -464,7 +464,7 @@ def build_parser() -> argparse.ArgumentParser:
     pr.add_argument("scenario")
     pr.add_argument("--out", default="report.html")
     pr.add_argument("--grid", type=_grid, default=None)
-    pr.add_argument("--fps", type=_fps, default=20.0)
+    pr.add_argument("--fps", type=_fps, default=20.0, help="GIF frame rate (default 20)")
     pr.set_defaults(func=_cmd_report)
 
     ps = sub.add_parser("scenario", help="inspect scenarios")
