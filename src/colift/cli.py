@@ -253,7 +253,11 @@ def _floats(value: str) -> list[float]:
 
 def _cmd_compare(args: argparse.Namespace) -> int:
     sc = _load(args.scenario, args.grid)
-    rows, _ = compare(sc)
+    if args.plots:  # fail before planning if the directory cannot be made
+        from .plot import ensure_dir
+
+        ensure_dir(args.plots, "plots")
+    rows, results = compare(sc)
     head = (
         f"{'strategy':<9} {'status':<10} {'T [s]':>8} {'speed-up':>8} {'MVC area':>9} "
         f"{'mean |e|':>8} {'ṡ/MVC %':>7} {'int F [N]':>10} {'int n [N·m]':>11} {'torque %':>8} "
@@ -291,6 +295,11 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             },
         )
         print(f"wrote {args.output}")
+    if args.plots:
+        from .plot import write_compare_figures
+
+        paths = write_compare_figures({n: result_to_dict(r) for n, r in results.items()}, args.plots)
+        print(f"wrote {len(paths)} files to {args.plots}")
     return EXIT_OK if all(r.status == "ok" for r in rows) else EXIT_FAILED
 
 
@@ -424,6 +433,9 @@ def build_parser() -> argparse.ArgumentParser:
     pc.add_argument("scenario")
     pc.add_argument("--grid", type=_grid, default=None)
     pc.add_argument("--output", "-o", default=None, help="write the table as JSON")
+    pc.add_argument(
+        "--plots", default=None, help="write the strategies-on-one-axes figures to this directory"
+    )
     pc.set_defaults(func=_cmd_compare)
 
     pt = sub.add_parser("tradeoff", help="traversal time against the internal-force limit")

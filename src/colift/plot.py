@@ -21,7 +21,14 @@ from matplotlib.figure import Figure  # noqa: E402
 from .fuzzy import TERMS, RuleTable, memberships  # noqa: E402
 from .fuzzy_rules import FIG8, VERTICAL  # noqa: E402
 
-__all__ = ["ROBOT_COLORS", "figures_for", "write_figures"]
+__all__ = [
+    "ROBOT_COLORS",
+    "compare_figures",
+    "fig_tradeoff",
+    "figures_for",
+    "write_compare_figures",
+    "write_figures",
+]
 
 ROBOT_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd")
 COMMON_COLOR = "#222222"
@@ -475,18 +482,33 @@ def figures_for(doc: dict[str, Any]) -> dict[str, Figure]:
 
 def write_figures(doc: dict[str, Any], out_dir: str | Path, prefix: str = "") -> list[Path]:
     """Save every figure as PNG and SVG in ``out_dir``; returns the paths written."""
+    return _write_all(figures_for(doc), ensure_dir(out_dir), prefix)
+
+
+def ensure_dir(out_dir: str | Path, field: str = "out") -> Path:
+    """Create ``out_dir`` (and parents) or raise :class:`ResultFileError`."""
     from .errors import ResultFileError
-    from .result_io import atomic_write_bytes
 
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ResultFileError(
-            f"out: cannot create directory {str(out)!r}: {exc.strerror}"
+            f"{field}: cannot create directory {str(out)!r}: {exc.strerror}"
         ) from None
+    return out
+
+
+def write_compare_figures(docs: dict[str, dict[str, Any]], out_dir: str | Path) -> list[Path]:
+    """Save :func:`compare_figures` as PNG and SVG in ``out_dir``."""
+    return _write_all(compare_figures(docs), ensure_dir(out_dir, "plots"))
+
+
+def _write_all(figs: dict[str, Figure], out: Path, prefix: str = "") -> list[Path]:
+    from .result_io import atomic_write_bytes
+
     paths = []
-    for stem, fig in figures_for(doc).items():
+    for stem, fig in figs.items():
         for ext in ("png", "svg"):
             p = out / f"{prefix}{stem}.{ext}"
             atomic_write_bytes(p, figure_bytes(fig, ext))
