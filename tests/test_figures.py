@@ -30,7 +30,7 @@ def test_every_axis_has_labels_with_units(docs, strategy):
     import matplotlib.pyplot as plt
 
     figs = figures_for(docs[strategy])
-    expected = {"mvc", "phase", "torques", "wrenches"}
+    expected = {"mvc", "phase", "admissible", "torques", "wrenches"}
     if strategy == "fuzzy":
         expected |= {"fuzzy", "fuzzy_sets", "fuzzy_rules"}
     assert set(figs) == expected
@@ -58,7 +58,9 @@ def test_cli_plot_writes_png_and_svg(tmp_path, docs):
     src.write_text(json.dumps(docs["fuzzy"]))
     out = tmp_path / "figs"
     assert main(["plot", str(src), "--out", str(out)]) == 0
-    for stem in ("mvc", "phase", "torques", "wrenches", "fuzzy", "fuzzy_sets", "fuzzy_rules"):
+    for stem in (
+        "mvc", "phase", "admissible", "torques", "wrenches", "fuzzy", "fuzzy_sets", "fuzzy_rules"
+    ):
         png = Image.open(out / f"{stem}.png")
         assert png.size[0] > 400 and png.size[1] > 200
         assert (out / f"{stem}.svg").read_text().lstrip().startswith("<?xml")
@@ -100,8 +102,16 @@ def test_cli_animate_real_time(tmp_path, docs):
     im = Image.open(gif)
     T = docs["optimal"]["traversal_time"]
     d = 0.08  # GIF delays are in 1/100 s: 12 fps becomes 80 ms frames, each 80 ms of plan
-    assert im.n_frames == len(np.arange(0.0, T + 0.5 + 1e-12, d))
+    n_all = len(np.arange(0.0, T + 0.5 + 1e-12, d))
+    n_motion = int(np.count_nonzero(np.arange(0.0, T + 0.5 + 1e-12, d) < T))
+    # the clock stops at T: the hold frames are identical and the GIF merges them
+    assert im.n_frames == n_motion + 1
     assert im.info.get("duration") == pytest.approx(1000 * d, abs=0.5)
+    total = 0
+    for k in range(im.n_frames):
+        im.seek(k)
+        total += im.info["duration"]
+    assert total == pytest.approx(1000 * d * n_all, abs=1)
     assert main(["animate", str(src), "--out", str(gif), "--fps", "0"]) == 2
 
 

@@ -218,6 +218,7 @@ def fig_admissible(doc: dict[str, Any]) -> Figure | None:
                     zorder=0)
     a1.plot(s, sdot, color="#ff7f0e", lw=2.4, label="time-optimal ṡ(s)", zorder=3)
     a1.set_ylabel("path velocity ṡ [1/s]")
+    a1.set_xlabel("path parameter s [-]")
     a1.set_ylim(0, _top(doc, [doc["mvc"]["common"], hi, sdot]))
     a1.set_title("Controllable sets: from ṡ inside K(s) the path can still end at rest",
                  fontsize=10)
