@@ -40,10 +40,12 @@ pre{background:#f7f7f7;padding:1em;overflow-x:auto;font-size:.85em;overflow-wrap
 figure{margin:1em 0} figcaption{color:#555;font-size:.9em}
 .fig{overflow-x:auto;max-width:100%}
 dl.defs dt{font-weight:600;margin-top:.4em} dl.defs dd{margin-left:1.2em}
-nav.toc ul{columns:2;padding-left:1.2em} @media (max-width:640px){
+nav.toc ul{columns:2;padding-left:1.2em}
+@media (max-width:1000px){table{font-size:.8em} th,td{padding:.25em .35em}}
+@media (max-width:640px){
 body{margin:1em auto;font-size:15px} nav.toc ul{columns:1}
 .fig.wide img{width:720px;max-width:none}
-table{font-size:.85em}}
+}
 """
 
 
@@ -288,7 +290,8 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
         )
     defs = "".join(f"<dt>{html.escape(a)}</dt><dd>{html.escape(b)}</dd>" for a, b in DEFINITIONS)
     parts.append(
-        "<section id='strategies'><h2>Strategies compared</h2><div class='scroll'><table>"
+        "<section id='strategies'><h2>Strategies compared</h2><div class='scroll'>"
+        "<table id='strategies-table'>"
         + head + body + "</table></div><dl class='defs'>" + defs + "</dl>"
     )
     for r in rows:
