@@ -59,7 +59,14 @@ def test_cli_plot_writes_png_and_svg(tmp_path, docs):
     out = tmp_path / "figs"
     assert main(["plot", str(src), "--out", str(out)]) == 0
     for stem in (
-        "mvc", "phase", "admissible", "torques", "wrenches", "fuzzy", "fuzzy_sets", "fuzzy_rules"
+        "mvc",
+        "phase",
+        "admissible",
+        "torques",
+        "wrenches",
+        "fuzzy",
+        "fuzzy_sets",
+        "fuzzy_rules",
     ):
         png = Image.open(out / f"{stem}.png")
         assert png.size[0] > 400 and png.size[1] > 200

@@ -149,8 +149,10 @@ def test_fuzzy_sets_legend_covers_no_peak():
         for line in fig.axes[0].get_lines():
             pts = _display_points(line)
             inside = (
-                (pts[:, 0] > box.x0) & (pts[:, 0] < box.x1)
-                & (pts[:, 1] > box.y0) & (pts[:, 1] < box.y1)
+                (pts[:, 0] > box.x0)
+                & (pts[:, 0] < box.x1)
+                & (pts[:, 1] > box.y0)
+                & (pts[:, 1] < box.y1)
             )
             assert not inside.any(), f"legend covers {line.get_label()}"
     plt.close(fig)
@@ -304,8 +306,13 @@ def test_find_steps_threshold():
     tau[0, 3:, 0] = (STEP_FRACTION + 0.01) * 100.0
     tau[0, 2:, 1] = (STEP_FRACTION - 0.01) * 100.0
     steps = find_steps(
-        s, ["a"], tau, np.array([[100.0, 100.0, 100.0]]), np.zeros((1, 5, 3)),
-        (10.0, "f"), (10.0, "m"),
+        s,
+        ["a"],
+        tau,
+        np.array([[100.0, 100.0, 100.0]]),
+        np.zeros((1, 5, 3)),
+        (10.0, "f"),
+        (10.0, "m"),
     )
     assert [(st.where, st.i) for st in steps] == [("a.joint1", 2)]
 

@@ -77,8 +77,11 @@ def test_report_fits_every_width(report):
             for width in WIDTHS:
                 errors: list[str] = []
                 page = browser.new_page(viewport={"width": width, "height": 900})
-                page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-                page.on("pageerror", lambda e: errors.append(str(e)))
+                page.on(
+                    "console",
+                    lambda m, err=errors: err.append(m.text) if m.type == "error" else None,
+                )
+                page.on("pageerror", lambda e, err=errors: err.append(str(e)))
                 page.goto(report.as_uri())
                 page.wait_for_load_state("load")
                 sw, iw = page.evaluate(
@@ -99,7 +102,8 @@ def test_report_fits_every_width(report):
                 bad = [a for a, done, nw, _ in images if not (done and nw > 0)]
                 assert bad == [], f"{width} px: not decoded: {bad}"
                 torques = [w for a, _, _, w in images if a.endswith(" torques")]
-                assert torques and min(torques) >= 600, (width, torques)  # readable, not a thumbnail
+                # six-panel figures keep a readable width (scrolling in their own box)
+                assert torques and min(torques) >= 600, (width, torques)
                 assert errors == [], f"{width} px: {errors}"
                 page.close()
         finally:

@@ -85,7 +85,9 @@ def summary(res: PlanResult) -> str:
             f"each robot with η frozen to the plan's: {mv} (not bounds of the common MVC)"
         )
     else:
-        lines.append(f"  mean MVC [1/s]  {mv}  common {res.mvc_common.mean():.3f} (≤ both at every s)")
+        lines.append(
+            f"  mean MVC [1/s]  {mv}  common {res.mvc_common.mean():.3f} (≤ both at every s)"
+        )
     ncap = int(np.count_nonzero(res.mvc_capped))
     if ncap:
         lines.append(
@@ -298,7 +300,9 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     if args.plots:
         from .plot import write_compare_figures
 
-        paths = write_compare_figures({n: result_to_dict(r) for n, r in results.items()}, args.plots)
+        paths = write_compare_figures(
+            {n: result_to_dict(r) for n, r in results.items()}, args.plots
+        )
         print(f"wrote {len(paths)} files to {args.plots}")
     return EXIT_OK if all(r.status == "ok" for r in rows) else EXIT_FAILED
 

@@ -90,8 +90,16 @@ def find_steps(
         d = np.abs(np.diff(series))
         for i in np.flatnonzero(d > fraction * ref):
             out.append(
-                Step(quantity, where, int(i), float(s[i]), float(s[i + 1]), float(d[i]), ref,
-                     ref_name)
+                Step(
+                    quantity,
+                    where,
+                    int(i),
+                    float(s[i]),
+                    float(s[i + 1]),
+                    float(d[i]),
+                    ref,
+                    ref_name,
+                )
             )
 
     for r, name in enumerate(names):

@@ -62,8 +62,9 @@ def _none_reference(doc: dict[str, Any]) -> dict[str, Any] | None:
 def _halo(ax: Any, x: Any, y: Any, label: str, lw: float = 7.0) -> None:
     """The common MVC as a wide light band under the robots' thinner curves, so a
     robot curve that coincides with it stays visible on top of it."""
-    ax.plot(x, y, color=COMMON_COLOR, lw=lw, alpha=0.22, solid_capstyle="butt", zorder=1,
-            label=label)
+    ax.plot(
+        x, y, color=COMMON_COLOR, lw=lw, alpha=0.22, solid_capstyle="butt", zorder=1, label=label
+    )
     ax.plot(x, y, color=COMMON_COLOR, lw=1.0, zorder=1.5)
 
 
@@ -104,32 +105,73 @@ def fig_mvc(doc: dict[str, Any]) -> Figure:
         else f"common MVC ({strat}): both robots at once",
     )
     if ref is not None:
-        ax.plot(s, ref["common"], color=COMMON_COLOR, lw=1.6, ls=(0, (2, 2)),
-                label="common MVC (none)")
-        ax.fill_between(s, ref["common"], common, color="#fdae61", alpha=0.3,
-                        label="change of the common MVC against none", zorder=0)
+        ax.plot(
+            s, ref["common"], color=COMMON_COLOR, lw=1.6, ls=(0, (2, 2)), label="common MVC (none)"
+        )
+        ax.fill_between(
+            s,
+            ref["common"],
+            common,
+            color="#fdae61",
+            alpha=0.3,
+            label="change of the common MVC against none",
+            zorder=0,
+        )
     for i, name in enumerate(_names(doc)):
         c = ROBOT_COLORS[i % len(ROBOT_COLORS)]
         if free:
-            ax.plot(s, doc["mvc"]["robots"][name], color=c, lw=1.0, alpha=0.75,
-                    label=f"{name} robot alone, η frozen to the plan's η(s) (no bound)")
+            ax.plot(
+                s,
+                doc["mvc"]["robots"][name],
+                color=c,
+                lw=1.0,
+                alpha=0.75,
+                label=f"{name} robot alone, η frozen to the plan's η(s) (no bound)",
+            )
         else:
-            ax.plot(s, doc["mvc"]["robots"][name], color=c, lw=ROBOT_WIDTHS[i % 4],
-                    ls=ROBOT_STYLES[i % 4], label=f"{name} robot MVC ({strat})", zorder=2)
+            ax.plot(
+                s,
+                doc["mvc"]["robots"][name],
+                color=c,
+                lw=ROBOT_WIDTHS[i % 4],
+                ls=ROBOT_STYLES[i % 4],
+                label=f"{name} robot MVC ({strat})",
+                zorder=2,
+            )
         if ref is not None:
-            ax.plot(s, ref["robots"][name], color=c, lw=1.0, ls=(0, (1, 1.5)), alpha=0.9,
-                    label=f"{name} robot MVC (none)")
+            ax.plot(
+                s,
+                ref["robots"][name],
+                color=c,
+                lw=1.0,
+                ls=(0, (1, 1.5)),
+                alpha=0.9,
+                label=f"{name} robot MVC (none)",
+            )
     ax.set_xlabel("path parameter s [-]")
     ax.set_ylabel("maximum velocity ṡ_max [1/s]")
     ax.set_title(
         f"Maximum velocity curves — scenario {doc['scenario']!r}, strategy {doc['strategy']!r}"
     )
     if free:
-        ax.text(0.5, 0.02, "the common MVC is not the lower envelope here: η may differ at each ṡ",
-                transform=ax.transAxes, ha="center", fontsize=8, color="#444444")
+        ax.text(
+            0.5,
+            0.02,
+            "the common MVC is not the lower envelope here: η may differ at each ṡ",
+            transform=ax.transAxes,
+            ha="center",
+            fontsize=8,
+            color="#444444",
+        )
     ax.set_xlim(0, 1)
-    ax.set_ylim(0, _top(doc, [common, *(doc["mvc"]["robots"].values())]
-                         + ([ref["common"], *ref["robots"].values()] if ref else [])))
+    ax.set_ylim(
+        0,
+        _top(
+            doc,
+            [common, *(doc["mvc"]["robots"].values())]
+            + ([ref["common"], *ref["robots"].values()] if ref else []),
+        ),
+    )
     ax.grid(alpha=0.3)
     fig.legend(fontsize=8, ncol=2, loc="outside lower center")
     return fig
@@ -152,8 +194,12 @@ def fig_phase(doc: dict[str, Any]) -> Figure:
     s = np.asarray(doc["s"])
     fig, ax = plt.subplots(figsize=(8, 4.8), layout="constrained")
     free = _eta_free(doc)
-    _halo(ax, s, doc["mvc"]["common"],
-          "common MVC (η chosen anew at every ṡ)" if free else "common MVC")
+    _halo(
+        ax,
+        s,
+        doc["mvc"]["common"],
+        "common MVC (η chosen anew at every ṡ)" if free else "common MVC",
+    )
     for i, name in enumerate(_names(doc)):
         ax.plot(
             s,
@@ -162,7 +208,8 @@ def fig_phase(doc: dict[str, Any]) -> Figure:
             lw=1.0 if free else ROBOT_WIDTHS[i % 4] * 0.6,
             ls="-" if free else ROBOT_STYLES[i % 4],
             alpha=0.75 if free else 1.0,
-            label=f"{name} robot, η frozen to the plan's (no bound)" if free
+            label=f"{name} robot, η frozen to the plan's (no bound)"
+            if free
             else f"{name} robot MVC",
             zorder=2,
         )
@@ -176,8 +223,16 @@ def fig_phase(doc: dict[str, Any]) -> Figure:
     for kind, (m, label) in marks.items():
         pts = [p["s"] for p in doc["switching_points"] if p["kind"] == kind]
         if pts:
-            ax.plot(pts, np.interp(pts, s, sdot), m, ms=9, color="#111111", ls="none",
-                    label=label, zorder=4)
+            ax.plot(
+                pts,
+                np.interp(pts, s, sdot),
+                m,
+                ms=9,
+                color="#111111",
+                ls="none",
+                label=label,
+                zorder=4,
+            )
     T = doc.get("traversal_time")
     title = f"Phase plane — {doc['strategy']!r}"
     title += f", traversal time {T:.4f} s" if T else f" ({doc['status']})"
@@ -214,19 +269,20 @@ def fig_admissible(doc: dict[str, Any]) -> Figure | None:
     u = np.append(np.asarray(doc["sddot"], dtype=float), doc.get("sddot_end", np.nan) or np.nan)
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 7.4), sharex=True, layout="constrained")
     _halo(a1, s, doc["mvc"]["common"], "common MVC")
-    a1.fill_between(s, lo, hi, color="#9ecae1", alpha=0.55, label="controllable set K(s)",
-                    zorder=0)
+    a1.fill_between(s, lo, hi, color="#9ecae1", alpha=0.55, label="controllable set K(s)", zorder=0)
     a1.plot(s, sdot, color="#ff7f0e", lw=2.4, label="time-optimal ṡ(s)", zorder=3)
     a1.set_ylabel("path velocity ṡ [1/s]")
     a1.set_xlabel("path parameter s [-]")
     a1.set_ylim(0, _top(doc, [doc["mvc"]["common"], hi, sdot]))
-    a1.set_title("Controllable sets: from ṡ inside K(s) the path can still end at rest",
-                 fontsize=10)
+    a1.set_title(
+        "Controllable sets: from ṡ inside K(s) the path can still end at rest", fontsize=10
+    )
     a1.grid(alpha=0.3)
     a1.legend(fontsize=8, loc="upper left")
     ok = doc["status"] == "ok"
-    a2.fill_between(s, umin, umax, color="#c7e9c0", alpha=0.8,
-                    label="admissible s̈ at the planned ṡ", zorder=0)
+    a2.fill_between(
+        s, umin, umax, color="#c7e9c0", alpha=0.8, label="admissible s̈ at the planned ṡ", zorder=0
+    )
     a2.plot(s, umin, color="#238b45", lw=1.0, zorder=1)
     a2.plot(s, umax, color="#238b45", lw=1.0, zorder=1)
     if ok:
@@ -238,8 +294,10 @@ def fig_admissible(doc: dict[str, Any]) -> Figure | None:
         a2.set_ylim(fin.min() - pad, fin.max() + pad)
     a2.set_ylabel("path acceleration s̈ [1/s²]")
     a2.set_xlabel("path parameter s [-]")
-    a2.set_title("Admissible s̈: the planned s̈ on an edge means the motion is bounded "
-                 "by acceleration", fontsize=10)
+    a2.set_title(
+        "Admissible s̈: the planned s̈ on an edge means the motion is bounded by acceleration",
+        fontsize=10,
+    )
     a2.set_xlim(0, 1)
     a2.grid(alpha=0.3)
     a2.legend(fontsize=8, loc="lower left")
@@ -288,9 +346,14 @@ def fig_torques(doc: dict[str, Any]) -> Figure:
             ax.plot(t, tau[:, j], color=ROBOT_COLORS[i % 4], lw=1.8)
             mine = [st for st in steps if st.where == f"{name}.joint{j + 1}"]
             for st in mine:
-                ax.axvline(0.5 * (t[st.i] + t[st.i + 1]), color=STEP_COLOR, lw=1.4,
-                           ls=(0, (2, 1.5)), zorder=0.5,
-                           label=_step_label(done, "the joint's torque limit"))
+                ax.axvline(
+                    0.5 * (t[st.i] + t[st.i + 1]),
+                    color=STEP_COLOR,
+                    lw=1.4,
+                    ls=(0, (2, 1.5)),
+                    zorder=0.5,
+                    label=_step_label(done, "the joint's torque limit"),
+                )
             binding = use >= 1 - 1e-6
             ax.set_title(
                 f"{name} joint {j + 1}"
@@ -335,8 +398,15 @@ def fig_wrenches(doc: dict[str, Any]) -> Figure:
             for i, name in enumerate(names):
                 w = np.asarray(doc[key][name])
                 peak = max(peak, float(np.max(np.abs(w[:, j]), initial=0.0)))
-                ax.plot(s, w[:, j], color=ROBOT_COLORS[i % 4], lw=ROBOT_WIDTHS[i % 4],
-                        ls=ROBOT_STYLES[i % 4], label=name, zorder=2 + i)
+                ax.plot(
+                    s,
+                    w[:, j],
+                    color=ROBOT_COLORS[i % 4],
+                    lw=ROBOT_WIDTHS[i % 4],
+                    ls=ROBOT_STYLES[i % 4],
+                    label=name,
+                    zorder=2 + i,
+                )
             kind = "grasp" if row == 0 else "internal"
             lname = f"{kind}_{'moment' if j == 2 else 'force'}"
             v = lim.get(lname, {}).get("limit")
@@ -347,14 +417,26 @@ def fig_wrenches(doc: dict[str, Any]) -> Figure:
                 unit = comps[j].split()[0]
                 for st in steps:
                     if st.where.endswith(f" {unit}"):
-                        ax.axvline(0.5 * (st.s0 + st.s1), color=STEP_COLOR, lw=1.4,
-                                   ls=(0, (2, 1.5)), zorder=0.5,
-                                   label=_step_label(done, "the limit (unset: m·g, m·g·ℓ)"))
+                        ax.axvline(
+                            0.5 * (st.s0 + st.s1),
+                            color=STEP_COLOR,
+                            lw=1.4,
+                            ls=(0, (2, 1.5)),
+                            zorder=0.5,
+                            label=_step_label(done, "the limit (unset: m·g, m·g·ℓ)"),
+                        )
             if peak <= 1e-9 and v is None:
                 ax.set_ylim(-1, 1)
-                ax.text(0.5, 0.62, "≡ 0 along the whole path", transform=ax.transAxes,
-                        ha="center", fontsize=10, color="#333333",
-                        bbox={"fc": "white", "ec": "#bbbbbb"})
+                ax.text(
+                    0.5,
+                    0.62,
+                    "≡ 0 along the whole path",
+                    transform=ax.transAxes,
+                    ha="center",
+                    fontsize=10,
+                    color="#333333",
+                    bbox={"fc": "white", "ec": "#bbbbbb"},
+                )
             ax.set_title(f"{label}: {comps[j].split()[0]}", fontsize=10)
             ax.set_ylabel(f"{comps[j]}")
             ax.grid(alpha=0.3)
@@ -582,8 +664,14 @@ def compare_figures(docs: dict[str, dict[str, Any]]) -> dict[str, Figure]:
     fig, ax = plt.subplots(figsize=(8, 4.6), layout="constrained")
     for k, (n, d) in enumerate(docs.items()):
         c, ls = _sstyle(n, k)
-        ax.plot(d["s"], d["mvc"]["common"], color=c, ls=ls, lw=2.2,
-                label=f"{n} common MVC (area {_area(d):.3f} 1/s)")
+        ax.plot(
+            d["s"],
+            d["mvc"]["common"],
+            color=c,
+            ls=ls,
+            lw=2.2,
+            label=f"{n} common MVC (area {_area(d):.3f} 1/s)",
+        )
     ax.set_xlabel("path parameter s [-]")
     ax.set_ylabel("maximum velocity ṡ_max [1/s]")
     ax.set_title("Common MVC of each strategy (MVC area = ∫ ṡ_max ds)")
@@ -599,7 +687,8 @@ def compare_figures(docs: dict[str, dict[str, Any]]) -> dict[str, Figure]:
     for k, (n, d) in enumerate(ok.items()):
         c, _ = _sstyle(n, k)
         use = [
-            100 * float(np.max(np.abs(np.asarray(d["torques"][r])[:, j])))
+            100
+            * float(np.max(np.abs(np.asarray(d["torques"][r])[:, j])))
             / float(d["torque_limits"][r][j])
             for r, j in joints
         ]
@@ -637,15 +726,28 @@ def fig_tradeoff(
 
     fig, ax = plt.subplots(figsize=(8, 4.8), layout="constrained")
     fin = [p for p in points if math.isfinite(p.internal_force) and p.traversal_time]
-    ax.plot([p.internal_force for p in fin], [p.traversal_time for p in fin], "o-",
-            color=STRATEGY_STYLES["optimal"][0], lw=2, label="optimal, internal_force limit")
+    ax.plot(
+        [p.internal_force for p in fin],
+        [p.traversal_time for p in fin],
+        "o-",
+        color=STRATEGY_STYLES["optimal"][0],
+        lw=2,
+        label="optimal, internal_force limit",
+    )
     inf = [p for p in points if not math.isfinite(p.internal_force) and p.traversal_time]
     xmax = max([p.internal_force for p in fin] + [1.0])
     if inf:
         p = inf[0]
-        ax.plot([p.peak_internal_force], [p.traversal_time], "*", ms=15, color="#111111",
-                ls="none", label=f"optimal, no limit: {p.traversal_time:.4f} s, "
-                f"uses {p.peak_internal_force:.0f} N")
+        ax.plot(
+            [p.peak_internal_force],
+            [p.traversal_time],
+            "*",
+            ms=15,
+            color="#111111",
+            ls="none",
+            label=f"optimal, no limit: {p.traversal_time:.4f} s, "
+            f"uses {p.peak_internal_force:.0f} N",
+        )
         xmax = max(xmax, p.peak_internal_force)
     for k, (name, T) in enumerate(references.items()):
         if T:
@@ -659,8 +761,9 @@ def fig_tradeoff(
         if not math.isfinite(moment_limit)
         else f"internal moments limited to {moment_limit:g} N·m"
     )
-    ax.set_title(f"How hard may the grippers squeeze? Time against internal-force limit\n{mom}",
-                 fontsize=10)
+    ax.set_title(
+        f"How hard may the grippers squeeze? Time against internal-force limit\n{mom}", fontsize=10
+    )
     ax.grid(alpha=0.3)
     fig.legend(fontsize=8, ncol=2, loc="outside lower center")
     return fig

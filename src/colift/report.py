@@ -229,9 +229,13 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
     refs = {n: r.traversal_time for n, r in results.items() if n != "optimal"}
     tpng, pts = _tradeoff(sc, refs)
 
-    sections = [("summary", "Summary"), ("scenario", "Scenario"),
-                ("strategies", "Strategies compared"), ("overlays", "Strategies on one axes"),
-                ("tradeoff", "Trade-off: time against internal-force limit")]
+    sections = [
+        ("summary", "Summary"),
+        ("scenario", "Scenario"),
+        ("strategies", "Strategies compared"),
+        ("overlays", "Strategies on one axes"),
+        ("tradeoff", "Trade-off: time against internal-force limit"),
+    ]
     sections += [(f"strategy-{n}", f"Strategy {n}") for n in results]
     sections.append(("resolved", "Resolved scenario"))
 
@@ -260,14 +264,21 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
             + (f"; {nw} warning{'s' * (nw > 1)}" if nw else "")
             + "."
         )
-    parts.append(f"<section id='summary'><h2>Summary</h2><ul>{''.join(f'<li>{i}</li>' for i in items)}</ul></section>")
+    parts.append(
+        "<section id='summary'><h2>Summary</h2><ul>"
+        + "".join(f"<li>{i}</li>" for i in items)
+        + "</ul></section>"
+    )
     parts.append(
         "<nav class='toc'><h2>Contents</h2><ul>"
         + "".join(f"<li><a href='#{i}'>{html.escape(tt)}</a></li>" for i, tt in sections)
         + "</ul></nav>"
     )
-    parts.append("<section id='scenario'><h2>Scenario</h2><div class='scroll'>"
-                 + _scenario_table(sc) + "</div></section>")
+    parts.append(
+        "<section id='scenario'><h2>Scenario</h2><div class='scroll'>"
+        + _scenario_table(sc)
+        + "</div></section>"
+    )
     head = (
         "<tr><th>strategy</th><th>status</th><th>T [s]</th><th>speed-up</th>"
         "<th>MVC area [1/s]</th><th>mean |e| [1/s]</th><th>peak ṡ/MVC [%]</th>"
@@ -292,7 +303,11 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
     parts.append(
         "<section id='strategies'><h2>Strategies compared</h2><div class='scroll'>"
         "<table id='strategies-table'>"
-        + head + body + "</table></div><dl class='defs'>" + defs + "</dl>"
+        + head
+        + body
+        + "</table></div><dl class='defs'>"
+        + defs
+        + "</dl>"
     )
     for r in rows:
         if r.speedup is not None and r.speedup < 1:
@@ -336,9 +351,13 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
     )
     parts.append(
         "<section id='tradeoff'><h2>Trade-off: traversal time against internal-force limit</h2>"
-        + _figure(tpng, "image/png", "trade-off curve",
-                  "T of optimal under each internal_force limit, with none and fuzzy as "
-                  "reference lines; the star is the unlimited optimum at the force it uses.")
+        + _figure(
+            tpng,
+            "image/png",
+            "trade-off curve",
+            "T of optimal under each internal_force limit, with none and fuzzy as "
+            "reference lines; the star is the unlimited optimum at the force it uses.",
+        )
         + f"<p>{html.escape(mom)}</p>"
         + "<div class='scroll'><table><tr><th>internal_force [N]</th><th>status</th>"
         "<th>T [s]</th><th>peak internal force [N]</th><th>peak internal moment [N·m]</th></tr>"
@@ -347,11 +366,15 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
     )
     for name, res in results.items():
         doc = docs[name]
-        parts.append(f"<section id='strategy-{html.escape(name)}'><h2>Strategy {html.escape(name)}</h2>")
+        parts.append(
+            f"<section id='strategy-{html.escape(name)}'><h2>Strategy {html.escape(name)}</h2>"
+        )
         v, detail = verdicts[name]
         cls = "good" if v == "PASS" else "bad"
-        parts.append(f"<div class='note {cls}'>MuJoCo feed-forward replay: <b>{v}</b> "
-                     f"({html.escape(detail)}).</div>")
+        parts.append(
+            f"<div class='note {cls}'>MuJoCo feed-forward replay: <b>{v}</b> "
+            f"({html.escape(detail)}).</div>"
+        )
         for w in res.warnings:
             parts.append(f"<div class='note'>Warning: {html.escape(w)}</div>")
         if name == "fuzzy" and res.ok:
@@ -367,15 +390,24 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
             )
         for stem, fig in figures_for(doc).items():
             parts.append(
-                _figure(_png(fig), "image/png", f"{name} {stem}",
-                        _caption(stem, name, doc, res), wide=stem in WIDE)
+                _figure(
+                    _png(fig),
+                    "image/png",
+                    f"{name} {stem}",
+                    _caption(stem, name, doc, res),
+                    wide=stem in WIDE,
+                )
             )
         if res.ok:
             gif = animation_gif(doc, fps=fps)
             parts.append(
-                _figure(gif, "image/gif", f"{name} animation",
-                        f"The motion of {name} in real time ({fps:g} frames/s); the clock "
-                        "stops at T while the final pose is held.")
+                _figure(
+                    gif,
+                    "image/gif",
+                    f"{name} animation",
+                    f"The motion of {name} in real time ({fps:g} frames/s); the clock "
+                    "stops at T while the final pose is held.",
+                )
             )
         parts.append("</section>")
     parts.append(

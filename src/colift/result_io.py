@@ -213,8 +213,11 @@ def _optional_pair(doc: dict[str, Any], key: str, parts: tuple[str, str], N: int
         raw = v[p]
         if not isinstance(raw, list) or len(raw) != N:
             raise ResultFileError(f"result.{key}.{p}: must be a list of {N} numbers or null")
-        if not all(x is None or (isinstance(x, int | float) and not isinstance(x, bool)
-                                 and math.isfinite(x)) for x in raw):
+        if not all(
+            x is None
+            or (isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x))
+            for x in raw
+        ):
             raise ResultFileError(f"result.{key}.{p}: must hold numbers or null")
 
 
