@@ -256,7 +256,7 @@ def test_admissible_sddot_figure_and_data(docs, results):
         labels = _legend_labels(fig)
         assert "controllable set K(s)" in labels and "admissible s̈ at the planned ṡ" in labels
         assert "[1/s²]" in fig.axes[1].get_ylabel()
-        plt.close(fig)
+        plt.close("all")
 
 
 def test_sddot_bounds_of_two_rows():
@@ -273,6 +273,7 @@ def test_old_result_files_without_the_new_keys_still_load(tmp_path, docs):
     doc.pop("sddot_range")
     validate_result(doc)
     assert "admissible" not in figures_for(doc)
+    plt.close("all")
     p = tmp_path / "new.json"
     p.write_text(json.dumps(docs["none"]))
     assert "controllable_sets" in read_result(p)
@@ -296,7 +297,7 @@ def test_steps_are_warned_and_marked(docs, results):
     plt.close(fig)
     fig = figures_for(docs["optimal"])["torques"]
     assert any(ln.get_color() == STEP_COLOR for ax in fig.axes for ln in ax.get_lines())
-    plt.close(fig)
+    plt.close("all")
 
 
 def test_find_steps_threshold():
