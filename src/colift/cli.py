@@ -84,7 +84,16 @@ def summary(res: PlanResult) -> str:
     if res.traversal_time is not None:
         lines.append(f"  traversal time  {res.traversal_time:.4f} s")
     mv = "  ".join(f"{k} {v.mean():.3f}" for k, v in res.mvc_robots.items())
-    lines.append(f"  mean MVC [1/s]  {mv}  common {res.mvc_common.mean():.3f}")
+    low = np.min(np.array(list(res.mvc_robots.values())), axis=0)
+    if np.any(res.mvc_common > low * (1 + 1e-6) + 1e-9):  # η chosen anew at each ṡ
+        lines.append(
+            f"  mean MVC [1/s]  common {res.mvc_common.mean():.3f} (η chosen at every ṡ); "
+            f"each robot with η frozen to the plan's: {mv} (not bounds of the common MVC)"
+        )
+    else:
+        lines.append(
+            f"  mean MVC [1/s]  {mv}  common {res.mvc_common.mean():.3f} (≤ both at every s)"
+        )
     ncap = int(np.count_nonzero(res.mvc_capped))
     if ncap:
         lines.append(
@@ -259,7 +268,11 @@ def _floats(value: str) -> list[float]:
 
 def _cmd_compare(args: argparse.Namespace) -> int:
     sc = _load(args.scenario, args.grid, args.no_refine)
-    rows, _ = compare(sc)
+    if args.plots:  # fail before planning if the directory cannot be made
+        from .plot import ensure_dir
+
+        ensure_dir(args.plots, "plots")
+    rows, results = compare(sc)
     head = (
         f"{'strategy':<9} {'status':<10} {'T [s]':>8} {'speed-up':>8} {'MVC area':>9} "
         f"{'mean |e|':>8} {'ṡ/MVC %':>7} {'int F [N]':>10} {'int n [N·m]':>11} {'torque %':>8} "
@@ -298,6 +311,13 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             "--output",
         )
         print(f"wrote {args.output}")
+    if args.plots:
+        from .plot import write_compare_figures
+
+        paths = write_compare_figures(
+            {n: result_to_dict(r) for n, r in results.items()}, args.plots
+        )
+        print(f"wrote {len(paths)} files to {args.plots}")
     return EXIT_OK if all(r.status == "ok" for r in rows) else EXIT_FAILED
 
 
@@ -389,7 +409,7 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     from .result_io import atomic_write_bytes
 
     doc = read_result(args.result)
-    atomic_write_bytes(args.out, animation_gif(doc, fps=args.fps), "--out")
+    atomic_write_bytes(args.out, animation_gif(doc, fps=args.fps, slow=args.slow), "--out")
     print(f"wrote {args.out}")
     return EXIT_OK
 
@@ -476,6 +496,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="plan on the uniform grid only: no refinement where the continuous-time "
         "check finds a limit exceeded between grid points (the check still runs)",
     )
+    pc.add_argument(
+        "--plots", default=None, help="write the strategies-on-one-axes figures to this directory"
+    )
     pc.set_defaults(func=_cmd_compare)
 
     pt = sub.add_parser("tradeoff", help="traversal time against the internal-force limit")
@@ -509,7 +532,13 @@ def build_parser() -> argparse.ArgumentParser:
     pa = sub.add_parser("animate", help="a real-time GIF of the motion")
     pa.add_argument("result")
     pa.add_argument("--out", default="motion.gif")
-    pa.add_argument("--fps", type=_fps, default=25.0, help=f"frame rate: {_FPS_HELP} (default 25)")
+    pa.add_argument("--fps", type=_fps, default=20.0, help=f"frame rate: {_FPS_HELP} (default 20)")
+    pa.add_argument(
+        "--slow",
+        type=_positive("slow"),
+        default=1.0,
+        help="slow-motion factor: 4 plays the motion 4 times slower (default 1, real time)",
+    )
     pa.set_defaults(func=_cmd_animate)
 
     pr = sub.add_parser("report", help="one self-contained HTML page for a scenario")

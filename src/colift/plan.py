@@ -18,6 +18,7 @@ from .constraints import (
     x_interval,
 )
 from .continuous import ContinuousCheck, check_rows, refine_grid
+from .diagnostics import sddot_bounds, step_warnings
 from .dynamics import inverse_dynamics
 from .errors import InfeasibleProblemError
 from .problem import Problem, build_problem
@@ -71,6 +72,10 @@ class PlanResult:
     warnings: tuple[str, ...] = ()
     #: the continuous-time check (None when it was not run)
     continuous_check: ContinuousCheck | None = None
+    #: TOPP-RA controllable sets ``[lo, hi]`` of ``ṡ²`` (N,) each; NaN where lost
+    controllable: tuple[np.ndarray, np.ndarray] | None = None
+    #: admissible ``s̈`` ``[min, max]`` at the planned ``ṡ`` by the stage rows, (N, 2)
+    sddot_range: np.ndarray | None = None
 
     @property
     def ok(self) -> bool:
@@ -368,7 +373,10 @@ def _plan_once(
         limit_checks=checks,
         timings=timings,
         extras=strat.extras(),
+        controllable=(prof.K_lo, prof.K_hi),
+        sddot_range=sddot_bounds(rows.gu, rows.gx, rows.g0, prof.x),
     )
+    res = replace(res, warnings=res.warnings + step_warnings(res))
     return res, {"x": prof.x, "F_int": F_int, "F_int_end": F_int_end}
 
 
