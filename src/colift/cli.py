@@ -373,6 +373,34 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_export(args: argparse.Namespace) -> int:
+    from .export import (
+        PlanNotFeasibleError,
+        check_rate,
+        export_format,
+        sample_plan,
+        write_export,
+    )
+
+    export_format(args.out, "--out")
+    rate = check_rate(args.rate, field="--rate")
+    check_writable(args.out, "--out")
+    doc = read_result(args.result)
+    try:
+        if doc["status"] == "ok":
+            check_rate(rate, float(doc["traversal_time"]), field="--rate")
+        traj = sample_plan(doc, rate)
+    except PlanNotFeasibleError as exc:
+        print(f"colift: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    fmt = write_export(args.out, traj, "--out")
+    print(
+        f"wrote {args.out}: {traj.samples} samples at {rate:g} Hz over "
+        f"{traj.traversal_time:.6g} s ({fmt})"
+    )
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -480,6 +508,14 @@ def build_parser() -> argparse.ArgumentParser:
         "check finds a limit exceeded between grid points (the check still runs)",
     )
     pr.set_defaults(func=_cmd_report)
+
+    pe = sub.add_parser("export", help="sample a plan at a controller rate (.csv/.npz/.json)")
+    pe.add_argument("result", help="a result JSON written by `colift plan --output`")
+    pe.add_argument("--rate", default="500", help="samples per second [Hz] (default 500)")
+    pe.add_argument(
+        "--out", required=True, help="output file; .csv, .npz or .json chooses the format"
+    )
+    pe.set_defaults(func=_cmd_export)
 
     ps = sub.add_parser("scenario", help="inspect scenarios")
     ssub = ps.add_subparsers(dest="scenario_command", required=True, parser_class=_ArgumentParser)
