@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import variant
 
 from colift import load_scenario, plan
 from colift.cli import main
@@ -33,8 +34,6 @@ from colift.export import (
 )
 from colift.kinematics import forward_kinematics
 from colift.result_io import result_to_dict
-
-from conftest import variant
 
 
 def _doc(res):
@@ -101,9 +100,12 @@ def test_sample_count_when_T_rate_is_an_integer(paper_none):
         t = sample_times(T, rate)
         assert t.size == m + 1, (m, t.size)
         assert t[-1] == T and abs(t[-2] - (m - 1) / rate) < 1e-15
-    # just beyond the merge window the end point is a sample of its own
-    rate = 300 / (T - 3 * MERGE_S)
-    assert sample_times(T, rate).size == 302
+    # within the merge window (T a fraction of a nanosecond past m/rate) it still is;
+    # just beyond it the end point is a sample of its own
+    t = sample_times(T, 300 / (T - 0.5 * MERGE_S))
+    assert t.size == 301 and t[-1] == T
+    t = sample_times(T, 300 / (T - 3 * MERGE_S))
+    assert t.size == 302 and t[-1] == T and T - t[-2] > 2 * MERGE_S
 
 
 def test_first_and_last_samples_are_the_path_ends(paper_none, paper_optimal):
@@ -360,6 +362,13 @@ def test_joint_trajectory_document(paper_none):
         ns = np.array([d["sec"] * 10**9 + d["nanosec"] for d in stamps])
         assert np.all(np.diff(ns) > 0)
         np.testing.assert_allclose(ns * 1e-9, tr.t, atol=0.6e-9)
+
+
+def test_json_file_is_the_joint_trajectory_document(paper_optimal):
+    from colift.export import encode
+
+    tr = sample_plan(paper_optimal, 125)
+    assert json.loads(encode(tr, "json")) == json.loads(json.dumps(to_joint_trajectory(tr)))
 
 
 def test_time_from_start_never_rounds_to_a_full_second():

@@ -51,6 +51,8 @@ __all__ = [
     "PlanNotFeasibleError",
     "Trajectory",
     "check_rate",
+    "csv_columns",
+    "encode",
     "export_format",
     "sample_plan",
     "sample_times",
@@ -130,7 +132,9 @@ def check_rate(rate: Any, T: float | None = None, field: str = "rate") -> float:
     except (TypeError, ValueError):
         raise ExportError(f"{field}: must be a number in Hz, got {rate!r}") from None
     if not (math.isfinite(r) and 0.0 < r <= MAX_RATE):
-        raise ExportError(f"{field}: must be a finite rate > 0 and <= {MAX_RATE:g} Hz, got {rate!r}")
+        raise ExportError(
+            f"{field}: must be a finite rate > 0 and <= {MAX_RATE:g} Hz, got {rate!r}"
+        )
     if T is not None and math.floor(T * r) > MAX_SAMPLES:
         raise ExportError(
             f"{field}: {r:g} Hz over T = {T:.6g} s gives {math.floor(T * r)} samples, more "
@@ -271,7 +275,7 @@ def sample_plan(plan: dict[str, Any] | PlanResult, rate: float = DEFAULT_RATE) -
         return np.concatenate([getattr(m, name) for m in parts], axis=axis)
 
     robots = tuple(rob.name for rob in p.scenario.robots)
-    return Trajectory(
+    traj = Trajectory(
         rate=r,
         traversal_time=T,
         scenario=p.scenario.name,
@@ -290,6 +294,10 @@ def sample_plan(plan: dict[str, Any] | PlanResult, rate: float = DEFAULT_RATE) -
         internal=cat("internal", 1),
         panel=sample_path(p.scenario.path, sq).X,
     )
+    for name in ("sdot", "q", "qd", "qdd", "tau", "wrench"):
+        if not np.all(np.isfinite(getattr(traj, name))):
+            raise ExportError(f"{name}: the sampled motion is not finite (a malformed plan?)")
+    return traj
 
 
 _QUANTITIES = (("q", "q"), ("qd", "qd"), ("qdd", "qdd"), ("tau", "tau"))
@@ -316,8 +324,14 @@ def _table(traj: Trajectory) -> np.ndarray:
 def to_csv(traj: Trajectory) -> str:
     """One header line and one row per sample; numbers with 17 significant digits."""
     buf = io.StringIO()
-    np.savetxt(buf, _table(traj), fmt="%.17g", delimiter=",", comments="",
-               header=",".join(csv_columns(traj)))
+    np.savetxt(
+        buf,
+        _table(traj),
+        fmt="%.17g",
+        delimiter=",",
+        comments="",
+        header=",".join(csv_columns(traj)),
+    )
     return buf.getvalue()
 
 
@@ -384,14 +398,46 @@ def to_joint_trajectory(traj: Trajectory) -> dict[str, Any]:
                 ],
             }
         )
+    return _jt_meta(traj) | {"trajectories": out}
+
+
+def _jt_meta(traj: Trajectory) -> dict[str, Any]:
     return {
         "format": "colift JointTrajectory",
         "rate_hz": traj.rate,
         "traversal_time": traj.traversal_time,
         "scenario": traj.scenario,
         "strategy": traj.strategy,
-        "trajectories": out,
     }
+
+
+_POINT = (
+    '{{"positions":[{!r},{!r},{!r}],"velocities":[{!r},{!r},{!r}],'
+    '"accelerations":[{!r},{!r},{!r}],"effort":[{!r},{!r},{!r}],'
+    '"time_from_start":{{"sec":{:d},"nanosec":{:d}}}}}'
+)
+
+
+def _joint_trajectory_json(traj: Trajectory) -> bytes:
+    """``json.dumps(to_joint_trajectory(traj))`` (compact) without the per-point dicts."""
+    head = json.dumps(_jt_meta(traj), separators=(",", ":"))[:-1]
+    stamps = [_duration(float(v)) for v in traj.t]
+    parts = [head, ',"trajectories":[']
+    for i, name in enumerate(traj.robots):
+        meta = json.dumps(
+            {"robot": name, "joint_names": list(traj.joint_names[i])}, separators=(",", ":")
+        )
+        parts.append(("," if i else "") + meta[:-1] + ',"points":[')
+        rows = np.concatenate([traj.q[i], traj.qd[i], traj.qdd[i], traj.tau[i]], axis=1)
+        parts.append(
+            ",".join(
+                _POINT.format(*row, st["sec"], st["nanosec"])
+                for row, st in zip(rows.tolist(), stamps, strict=True)
+            )
+        )
+        parts.append("]}")
+    parts.append("]}\n")
+    return "".join(parts).encode("utf-8")
 
 
 def export_format(path: str | Path, field: str = "out") -> str:
@@ -412,7 +458,7 @@ def encode(traj: Trajectory, fmt: str) -> bytes:
     if fmt == "npz":
         return to_npz_bytes(traj)
     if fmt == "json":
-        return (json.dumps(to_joint_trajectory(traj), separators=(",", ":")) + "\n").encode()
+        return _joint_trajectory_json(traj)
     raise ExportError(f"format: must be one of {', '.join(FORMATS.values())}, got {fmt!r}")
 
 
