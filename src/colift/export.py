@@ -170,7 +170,7 @@ class _Plan:
 def _not_ok(status: Any, message: Any) -> PlanNotFeasibleError:
     return PlanNotFeasibleError(
         f"result.status: only feasible plans can be exported, got {status!r}"
-        + (f" ({message})" if message else "")
+        + (f" ({' '.join(str(message).split())})" if message else "")
     )
 
 
