@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import re
 
+import numpy as np
 import pytest
 from conftest import variant
 
@@ -77,8 +78,13 @@ def test_gif_plays_at_the_requested_fps(result31):
     doc = json.loads(result31.read_text())
     im = Image.open(BytesIO(animation_gif(doc, fps=50)))
     assert im.info["duration"] == 20  # 1/50 s exactly, in milliseconds
-    # frames cover T plus the 0.5 s hold at 0.02 s each
-    assert im.n_frames == len(range(int((doc["traversal_time"] + 0.5) / 0.02 + 1e-9) + 1))
+    # one frame per 0.02 s of motion, then the hold: its frames show the same pose at T,
+    # and the GIF merges them into one frame lasting the whole 0.5 s
+    T = doc["traversal_time"]
+    n_motion = int(np.count_nonzero(np.arange(0.0, T + 0.5 + 1e-12, 0.02) < T))
+    assert im.n_frames == n_motion + 1
+    im.seek(im.n_frames - 1)
+    assert im.info["duration"] >= 500 - 20
 
 
 # ---------------------------------------------------------------- paths that do not move

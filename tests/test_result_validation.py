@@ -122,11 +122,6 @@ def test_a_bad_element_anywhere_is_rejected_by_name(doc, data, bad):
     assert f"result.{_name(path)}" in str(ei.value)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known gap (reported, not fixed here: result_io.py is being edited elsewhere): "
-    "JSON true or a numeric string inside a number array is read as a number",
-)
 @pytest.mark.parametrize("bad", [True, "1.0"], ids=["true", "numeric-string"])
 def test_a_boolean_or_string_inside_a_number_array_is_rejected(doc, bad):
     d = copy.deepcopy(doc)

@@ -352,6 +352,18 @@ REQUIRED = (
 _FROM_DOC = object()
 
 
+def _numbers_only(raw: Any) -> bool:
+    """Every leaf of nested lists is an int, a float or null (JSON's numbers)."""
+    stack = [raw]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, list | tuple):
+            stack.extend(v)
+        elif v is not None and type(v) not in (int, float) and not isinstance(v, np.ndarray):
+            return False
+    return True
+
+
 def _num_array(
     doc: dict[str, Any], key: str, shape: tuple[int, ...], *, value: Any = _FROM_DOC
 ) -> np.ndarray:
@@ -361,6 +373,8 @@ def _num_array(
         a = np.asarray(raw, dtype=float)
     except (TypeError, ValueError):
         raise ResultFileError(f"result.{key}: must be an array of numbers") from None
+    if not _numbers_only(raw):  # numpy reads true and "1.0" as numbers; JSON does not
+        raise ResultFileError(f"result.{key}: must be an array of numbers (found a non-number)")
     if a.shape != shape:
         raise ResultFileError(f"result.{key}: expected shape {shape}, got {a.shape}")
     if not np.all(np.isfinite(a)):
