@@ -66,10 +66,24 @@ def _fmt_ms(sec: float) -> str:
     return f"{sec * 1e3:.1f} ms"
 
 
-def summary(res: PlanResult) -> str:
-    """The short human summary printed by ``colift plan``."""
+def scenario_line(sc: Scenario) -> str:
+    """One line saying what the scenario is: the panel, the path, the robots."""
+    wp = sc.path.waypoints
+    pose = [f"({', '.join(f'{v:g}' for v in p)})" for p in (wp[0], wp[-1])]
+    via = f" through {len(wp)} waypoints" if sc.path.kind == "spline" else ""
+    rest = sc.planner.start_speed == 0 and sc.planner.end_speed == 0
+    return (
+        f"{sc.name}: panel {sc.mass:g} kg, {sc.path.kind} path{via} from (x, y, θ) = "
+        f"{pose[0]} to {pose[1]} [m, m, rad]{', rest to rest' if rest else ''}, "
+        f"{len(sc.robots)} robots ({', '.join(sc.robot_names)})"
+    )
+
+
+def summary(res: PlanResult, source: str | None = None) -> str:
+    """The short human summary printed by ``colift plan`` (``source``: the SCENARIO given)."""
     sc = res.scenario
     lines = [
+        scenario_line(sc),
         f"colift plan: scenario {sc.name!r}, strategy {res.strategy!r}, "
         f"{res.s.shape[0]} grid points",
         f"  status          {res.status}" + ("" if res.ok else f" — {res.message}"),
@@ -117,6 +131,11 @@ def summary(res: PlanResult) -> str:
         f"{k} {tm[k] * 1e3:.1f}" for k in ("kinematics", "dynamics", "mvc", "topp") if k in tm
     )
     lines.append(f"  compute time    {_fmt_ms(tm['total'])} ({stages} ms)")
+    if res.strategy == "none":
+        lines.append(
+            f"  faster          colift plan {source or sc.name} --strategy optimal "
+            "(exact optimal internal forces)"
+        )
     return "\n".join(lines)
 
 
@@ -164,7 +183,7 @@ def _fuzzy_lines(res: PlanResult) -> list[str]:
 def _cmd_plan(args: argparse.Namespace) -> int:
     sc = _load(args.scenario, args.grid)
     res = plan(sc, args.strategy)
-    print(summary(res))
+    print(summary(res, args.scenario))
     doc = result_to_dict(res)
     if args.output:
         write_json(args.output, doc)
