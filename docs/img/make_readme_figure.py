@@ -1,6 +1,6 @@
 """The README's figure: phase plane of `paper`, strategy `none` against `optimal`.
 
-PYTHONPATH=src python docs/img/make_readme_figure.py   # writes docs/img/paper-phase.png
+Run from the repository root: .venv/bin/python docs/img/make_readme_figure.py
 """
 
 from __future__ import annotations
