@@ -58,7 +58,9 @@ def test_mjcf_matches_scenario(paper):
     m = mujoco.MjModel.from_xml_string(text)
     assert m.nu == 6 and m.neq == 2 and m.nv == 9
     assert np.allclose(m.opt.gravity, [0, -paper.gravity, 0])
-    assert np.allclose(m.actuator_ctrlrange[0], [-500, 500])
+    # the motors reach the limit plus the plan's acceptance tolerance between grid points
+    margin = 1 + paper.planner.tolerance
+    assert np.allclose(m.actuator_ctrlrange[0], [-500 * margin, 500 * margin])
     assert m.body("left_link2").mass[0] == pytest.approx(5.0)
     assert m.body("panel").mass[0] == pytest.approx(paper.mass)
     assert m.body("left_link1").inertia[2] == pytest.approx(7.0 * 1.6**2 / 12)

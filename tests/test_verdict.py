@@ -26,7 +26,9 @@ DOCUMENTED = {
     "none": {
         "panel_position_error_mm": 5.0,
         "panel_angle_error_deg": 0.5,
-        "requested_torque_use": 1.0 + 1e-6,
+        # the plan passed its continuous-time check with tolerance 1e-3, and the replay
+        # uses the plan's exact torques between grid points (colift.export.sample_at)
+        "requested_torque_use": 1.0 + 1e-6 + 1e-3,
     },
     "pd": {
         "panel_position_error_mm": 1.0,

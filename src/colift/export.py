@@ -54,6 +54,7 @@ __all__ = [
     "csv_columns",
     "encode",
     "export_format",
+    "sample_at",
     "sample_plan",
     "sample_times",
     "to_csv",
@@ -236,7 +237,7 @@ def _path_state(p: _Plan, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nd
     tau = np.maximum(ts - t[k], 0.0)
     sq = s[k] + p.sdot[k] * tau + 0.5 * p.u[k] * tau * tau
     sq = np.clip(sq, s[k], s[k + 1])  # rounding only: the profile ends each interval at s_{k+1}
-    sq[-1] = s[-1]  # the last sample is t = T, s = 1 exactly
+    sq[ts >= t[-1]] = s[-1]  # at t = T, s = 1 exactly
     sq = np.maximum.accumulate(sq)
     f = (sq - s[k]) / (s[k + 1] - s[k])
     return k, f, sq
@@ -262,7 +263,24 @@ def sample_plan(plan: dict[str, Any] | PlanResult, rate: float = DEFAULT_RATE) -
     p = _from_result(plan) if isinstance(plan, PlanResult) else _from_doc(plan)
     T = float(p.t[-1])
     r = check_rate(rate, T)
-    ts = sample_times(T, r)
+    return _sample(p, sample_times(T, r), r)
+
+
+def sample_at(plan: dict[str, Any] | PlanResult, ts: np.ndarray) -> Trajectory:
+    """The plan's motion at the times ``ts`` [s] (non-decreasing, clipped to ``[0, T]``).
+
+    The same motion as :func:`sample_plan`; ``rate`` of the result is NaN. MuJoCo's
+    replay (:func:`colift.simulate.simulate`) uses it at every simulation step.
+    """
+    p = _from_result(plan) if isinstance(plan, PlanResult) else _from_doc(plan)
+    ts = np.clip(np.asarray(ts, dtype=float), 0.0, float(p.t[-1]))
+    if ts.ndim != 1 or ts.size == 0 or np.any(np.diff(ts) < 0):
+        raise ExportError("times: must be a non-empty, non-decreasing 1-D array")
+    return _sample(p, ts, math.nan)
+
+
+def _sample(p: _Plan, ts: np.ndarray, r: float) -> Trajectory:
+    T = float(p.t[-1])
     k, f, sq = _path_state(p, ts)
     x = p.sdot**2
     parts = []

@@ -3,8 +3,10 @@
 The scenario becomes an MJCF model: each arm a chain of hinge joints with the
 scenario's link masses, COMs and inertias; the panel a body with slide-x, slide-y and
 hinge-z joints; each tool site equality-welded to the panel's grasp site. The plan's
-joint torques are replayed as motor commands, interpolated linearly in time, with
-optional joint PD feedback about the planned ``q(t)``. MuJoCo's own dynamics (not
+joint torques are replayed as motor commands at every step, sampled from the plan's
+continuous motion (:func:`colift.export.sample_at`: the torques at ``s(t)`` with the
+interval's constant ``s̈``, exactly what ``colift export`` writes), with optional joint
+PD feedback about the planned ``q(t)``, ``q̇(t)``. MuJoCo's own dynamics (not
 Pinocchio, not colift's coefficients) then move the closed chain, and colift measures
 how far the panel strays from ``X_o(s(t))``.
 """
@@ -22,7 +24,7 @@ import mujoco
 import numpy as np
 
 from .errors import ColiftError, ResultFileError
-from .kinematics import joint_path
+from .export import sample_at
 from .path import sample_path
 from .result_io import scenario_of
 from .scenario import Scenario
@@ -90,8 +92,12 @@ class Thresholds:
     torque_overshoot: float = 1e-6  # requested |τ|/U may exceed 1 by this much
 
     @staticmethod
-    def for_feedback(feedback: str) -> Thresholds:
-        return Thresholds(5.0, 0.5) if feedback == "none" else Thresholds(1.0, 0.1, 0.05)
+    def for_feedback(feedback: str, plan_tolerance: float = 0.0) -> Thresholds:
+        """The verdict's limits; feed-forward torques may exceed their limits by the
+        tolerance the plan was accepted with (its continuous-time check), plus 1e-6."""
+        if feedback == "none":
+            return Thresholds(5.0, 0.5, 1e-6 + plan_tolerance)
+        return Thresholds(1.0, 0.1, 0.05)
 
 
 @dataclass(frozen=True)
@@ -198,9 +204,12 @@ def build_mjcf(sc: Scenario, q0: list[np.ndarray], X0: np.ndarray, settings: Sim
             f'site2="{rob.name}_grasp" solref="{sr}" solimp="{si}"/>'
         )
     parts += ["  </equality>", "  <actuator>"]
+    # the motors deliver up to the limit plus the tolerance a plan is accepted with
+    # between grid points ([planner] tolerance): beyond it they saturate
+    margin = 1.0 + sc.planner.tolerance
     for rob in sc.robots:
         for k in range(3):
-            U = rob.torque_limits[k]
+            U = rob.torque_limits[k] * margin
             parts.append(
                 f'    <motor name="{rob.name}_motor{k + 1}" '
                 f'joint="{rob.name}_joint{k + 1}" '
@@ -229,14 +238,10 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
     names = [r.name for r in sc.robots]
     t_plan = np.asarray(doc["t"], dtype=float) / st.time_scale
     s_grid = np.asarray(doc["s"], dtype=float)
-    sdot = np.asarray(doc["sdot"], dtype=float) * st.time_scale
     if not (np.all(np.isfinite(t_plan)) and np.all(np.diff(t_plan) > 0)):
         raise ResultFileError("result.t: must be finite and increasing")
-    tau_plan = _array(doc, "torques", names)  # (n, N, 3)
-    F_int_plan = _array(doc, "internal_wrenches", names)
     q_plan = _array(doc, "q", names)
     ps = sample_path(sc.path, s_grid)
-    dq_plan = np.stack([joint_path(r, ps).dq for r in sc.robots])  # (n, N, 3)
     T = float(t_plan[-1])
     steps = int(math.ceil(T / st.timestep))
     if steps > MAX_SIM_STEPS:
@@ -264,17 +269,20 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
         grasp = np.array([r.grasp for r in sc.robots])
 
         times = np.minimum(np.arange(steps + 1) * st.timestep, T)
-
-        def at_times(series: np.ndarray) -> np.ndarray:
-            """A per-robot (n, N, 3) plan series interpolated at every step, (steps+1, n, 3)."""
-            flat = series.transpose(1, 0, 2).reshape(series.shape[1], -1)  # (N, n·3)
-            out = np.column_stack([np.interp(times, t_plan, col) for col in flat.T])
-            return out.reshape(times.size, *series.shape[::2])
-
-        tau_ff = at_times(tau_plan)
+        # the plan's own continuous motion at every step (colift.continuous: exact IK and
+        # dynamics between grid points, the interval's s̈): what `colift export` writes and
+        # the continuous-time check verifies; on a k-times faster clock (time_scale) the
+        # same torques act k times sooner
+        mo = sample_at(doc, times * st.time_scale)
+        # the command held over step [t, t + h] is the plan's mean torque over it
+        # (Simpson's rule; the torque at t alone lags by h/2, measured: 4.1 mm instead
+        # of 0.6 mm on `curve` at 501 points)
+        mid = sample_at(doc, np.minimum(times + 0.5 * st.timestep, T) * st.time_scale)
+        end = sample_at(doc, np.minimum(times + st.timestep, T) * st.time_scale)
+        tau_ff = ((mo.tau + 4.0 * mid.tau + end.tau) / 6.0).transpose(1, 0, 2)  # (steps+1, n, 3)
         if st.feedback == "pd":
-            q_ref = at_times(q_plan)
-            v_ref = at_times(dq_plan) * np.interp(times, t_plan, sdot)[:, None, None]
+            q_ref = mo.q.transpose(1, 0, 2)
+            v_ref = mo.qd.transpose(1, 0, 2) * st.time_scale
         rec_idx = np.flatnonzero(
             (np.arange(steps + 1) % st.record_every == 0) | (np.arange(steps + 1) == steps)
         )
@@ -306,11 +314,12 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
         n_mj_warnings = int(sum(w.number for w in data.warning))
 
     t_rec = times[rec_idx]
-    s_ref = np.interp(t_rec, t_plan, s_grid)
+    s_ref = mo.s[rec_idx]  # the plan's s(t), exact between grid points
     rec["t"] = list(t_rec)
     rec["s_ref"] = list(s_ref)
     rec["panel_ref"] = list(sample_path(sc.path, s_ref).X)
-    rec["F_int_plan"] = list(at_times(F_int_plan)[rec_idx])
+    # the internal wrench the commanded (midpoint) torques are planned to produce
+    rec["F_int_plan"] = list(mid.internal.transpose(1, 0, 2)[rec_idx])
 
     panel = np.array(rec["panel"])
     ref = np.array(rec["panel_ref"])
@@ -320,7 +329,10 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
     Fi_plan = np.array(rec["F_int_plan"])
     force_dev = float(np.abs(Fi_sim[..., :2] - Fi_plan[..., :2]).max())
     moment_dev = float(np.abs(Fi_sim[..., 2] - Fi_plan[..., 2]).max())
-    thr = Thresholds.for_feedback(st.feedback)
+    cc = doc.get("continuous_check")
+    tol = cc.get("tolerance") if isinstance(cc, dict) and cc.get("passed") is True else 0.0
+    tol = float(tol) if isinstance(tol, int | float) and 0.0 <= tol <= 0.5 else 0.0
+    thr = Thresholds.for_feedback(st.feedback, tol)
     checks: dict[str, dict[str, Any]] = {
         "panel_position_error_mm": {
             "value": float(pos_err.max()),
