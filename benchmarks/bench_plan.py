@@ -5,7 +5,9 @@ Run:  .venv/bin/python benchmarks/bench_plan.py [--repeat 7] [--grids 101,1001,1
 Prints one table. Times are the best of ``--repeat`` runs in this process, on one
 core. toppra gets exactly the stage rows colift's ``none`` strategy produces, so
 the ratio compares one whole colift plan (kinematics, dynamics, MVC, TOPP and
-evaluation) with toppra's TOPP alone.
+evaluation) with toppra's TOPP alone. ``plan ms`` is the plan as a user gets it: the
+continuous-time check and any refinement included (``check ms``, ``refine ms``,
+``rounds``); ``no-check ms`` is the same plan with ``check=False``.
 """
 
 from __future__ import annotations
@@ -51,7 +53,8 @@ def main() -> None:
 
     header = (
         f"{'N':>6} {'strategy':>9} {'kin ms':>7} {'dyn ms':>7} {'strat ms':>8} "
-        f"{'mvc ms':>7} {'topp ms':>8} {'plan ms':>8} {'toppra ms':>9} {'ratio':>6} "
+        f"{'mvc ms':>7} {'topp ms':>8} {'check ms':>8} {'refine ms':>9} {'rounds':>6} "
+        f"{'plan ms':>8} {'no-check ms':>11} {'toppra ms':>9} {'ratio':>6} {'ratio nc':>8} "
         f"{'T [s]':>8} {'T toppra':>8}"
     )
     print(f"scenario {base.name!r}; best of {args.repeat}; ratio = whole plan / toppra TOPP")
@@ -65,13 +68,18 @@ def main() -> None:
         t_toppra, T_ref = best_of(lambda rows=rows, pb=pb: toppra_time(rows, pb.s), args.repeat)
         for name in strategies:
             t_plan, res = best_of(lambda sc=sc, name=name: plan(sc, name), args.repeat)
+            t_nc, _ = best_of(lambda sc=sc, name=name: plan(sc, name, check=False), args.repeat)
             tm = res.timings
             T = res.traversal_time if res.traversal_time is not None else float("nan")
+            cc = res.continuous_check
+            rounds = cc.refinements if cc is not None else 0
             print(
                 f"{N:>6} {name:>9} {tm['kinematics'] * 1e3:>7.2f} {tm['dynamics'] * 1e3:>7.2f} "
                 f"{tm['strategy'] * 1e3:>8.2f} {tm['mvc'] * 1e3:>7.2f} "
-                f"{tm['topp'] * 1e3:>8.2f} {t_plan * 1e3:>8.2f} {t_toppra * 1e3:>9.2f} "
-                f"{t_plan / t_toppra:>6.2f} {T:>8.4f} {T_ref:>8.4f}"
+                f"{tm['topp'] * 1e3:>8.2f} {tm.get('check', 0) * 1e3:>8.2f} "
+                f"{tm.get('refine', 0) * 1e3:>9.2f} {rounds:>6} {t_plan * 1e3:>8.2f} "
+                f"{t_nc * 1e3:>11.2f} {t_toppra * 1e3:>9.2f} {t_plan / t_toppra:>6.2f} "
+                f"{t_nc / t_toppra:>8.2f} {T:>8.4f} {T_ref:>8.4f}"
             )
             if name == "fuzzy":
                 it = int(np.max(res.extras["iterations"]))

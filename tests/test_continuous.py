@@ -30,7 +30,7 @@ TOL = 1e-3
 
 
 def stretch_dict() -> dict:
-    """The paper cell turned so that the left wrist passes 1 µm inside full stretch.
+    """What the embedded `stretch` scenario claims, built here from the paper cell.
 
     The panel COM stays at distance 2.25 − 1e-6 m from the left base, on its 45° ray;
     the panel turns through −135° ± 0.3 rad, so the left wrist (0.75 m behind the COM
@@ -44,6 +44,12 @@ def stretch_dict() -> dict:
     th = np.pi / 4 - np.pi
     d["path"] = {"kind": "line", "start": [px, py, th - 0.3], "end": [px, py, th + 0.3]}
     return d
+
+
+def test_embedded_stretch_is_the_scenario_derived_here():
+    emb, own = load_scenario("stretch"), scenario_from_dict(stretch_dict())
+    np.testing.assert_allclose(emb.path.waypoints, own.path.waypoints, rtol=0, atol=1e-15)
+    assert emb.robots == own.robots and emb.mass == own.mass
 
 
 @pytest.fixture(scope="module")
