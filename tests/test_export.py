@@ -477,3 +477,41 @@ def test_cli_missing_result(tmp_path, capsys):
     assert main(["export", str(tmp_path / "nope.json"), "--out", str(tmp_path / "t.csv")]) == 2
     _one_line_error(capsys, "cannot read")
     assert not (Path(tmp_path) / "t.csv").exists()
+
+
+def test_format_option_writes_to_stdout_and_keeps_the_note_off_it(result_file):
+    """`--format csv --out /dev/stdout`: the data is the whole of stdout (the note goes
+    to stderr), so `colift export … | consumer` works."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "colift.cli",
+            "export",
+            str(result_file),
+            "--out",
+            "/dev/stdout",
+            "--format",
+            "csv",
+            "--rate",
+            "125",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0].startswith("t,s,sdot,") and "wrote" not in proc.stdout
+    T = json.loads(Path(result_file).read_text())["traversal_time"]
+    assert len(lines) - 1 == len(sample_times(T, 125.0))
+    assert "wrote /dev/stdout" in proc.stderr
+
+
+def test_format_option_refuses_an_unknown_format(result_file, tmp_path, capsys):
+    out = tmp_path / "x.csv"
+    assert main(["export", str(result_file), "--out", str(out), "--format", "xml"]) == 2
+    assert "--format" in capsys.readouterr().err and not out.exists()

@@ -10,6 +10,7 @@ import argparse
 import dataclasses
 import logging
 import math
+import os
 import sys
 from collections.abc import Callable, Sequence
 from typing import Literal, NoReturn, cast
@@ -451,7 +452,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
         write_export,
     )
 
-    export_format(args.out, "--out")
+    export_format(args.out, "--out", args.format)
     rate = check_rate(args.rate, field="--rate")
     check_writable(args.out, "--out")
     doc = read_result(args.result)
@@ -462,10 +463,16 @@ def _cmd_export(args: argparse.Namespace) -> int:
     except PlanNotFeasibleError as exc:
         print(f"colift: {exc}", file=sys.stderr)
         return EXIT_FAILED
-    fmt = write_export(args.out, traj, "--out")
+    fmt = write_export(args.out, traj, "--out", args.format)
+    to_stdout = os.path.realpath(args.out) in (
+        os.path.realpath("/dev/stdout"),
+        os.path.realpath("/dev/fd/1"),
+        "/proc/self/fd/1",
+    )
     print(
         f"wrote {args.out}: {traj.samples} samples at {rate:g} Hz over "
-        f"{traj.traversal_time:.6g} s ({fmt})"
+        f"{traj.traversal_time:.6g} s ({fmt})",
+        file=sys.stderr if to_stdout else sys.stdout,  # the data owns stdout then
     )
     return EXIT_OK
 
@@ -608,6 +615,12 @@ def build_parser() -> argparse.ArgumentParser:
     pe.add_argument("--rate", default="500", help="samples per second [Hz] (default 500)")
     pe.add_argument(
         "--out", required=True, help="output file; .csv, .npz or .json chooses the format"
+    )
+    pe.add_argument(
+        "--format",
+        choices=["csv", "npz", "json"],
+        default=None,
+        help="the format, whatever the extension of --out (e.g. --out /dev/stdout)",
     )
     pe.set_defaults(func=_cmd_export)
 

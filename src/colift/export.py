@@ -458,13 +458,19 @@ def _joint_trajectory_json(traj: Trajectory) -> bytes:
     return "".join(parts).encode("utf-8")
 
 
-def export_format(path: str | Path, field: str = "out") -> str:
-    """The format selected by the extension of ``path``: ``csv``, ``npz`` or ``json``."""
+def export_format(path: str | Path, field: str = "out", fmt: str | None = None) -> str:
+    """The format: ``fmt`` if given (``csv``, ``npz`` or ``json``), else the one selected
+    by the extension of ``path``."""
+    if fmt is not None:
+        if fmt not in FORMATS.values():
+            raise ExportError(f"format: must be one of {', '.join(FORMATS.values())}, got {fmt!r}")
+        return fmt
     ext = Path(path).suffix.lower()
     if ext not in FORMATS:
         raise ExportError(
             f"{field}: {str(path)!r} must end in {', '.join(FORMATS)} (the extension "
-            f"chooses the format), got {ext or 'no extension'!r}"
+            f"chooses the format; --format csv|npz|json chooses it for any path, e.g. "
+            f"/dev/stdout), got {ext or 'no extension'!r}"
         )
     return FORMATS[ext]
 
@@ -480,8 +486,11 @@ def encode(traj: Trajectory, fmt: str) -> bytes:
     raise ExportError(f"format: must be one of {', '.join(FORMATS.values())}, got {fmt!r}")
 
 
-def write_export(path: str | Path, traj: Trajectory, field: str = "out") -> str:
-    """Write ``traj`` atomically in the format of ``path``'s extension; returns the format."""
-    fmt = export_format(path, field)
+def write_export(
+    path: str | Path, traj: Trajectory, field: str = "out", fmt: str | None = None
+) -> str:
+    """Write ``traj`` atomically in ``fmt`` (default: by ``path``'s extension); returns
+    the format."""
+    fmt = export_format(path, field, fmt)
     atomic_write_bytes(path, encode(traj, fmt))
     return fmt
