@@ -179,3 +179,20 @@ def test_help_says_what_colift_does_in_plain_words(capsys):
     assert "robot arms" in out and "panel" in out and "MuJoCo" in out
     names = embedded_names()
     assert names and all(n in out for n in names)
+
+
+def test_a_closed_pipe_ends_quietly():
+    """`colift … | true`: the reader is gone before colift writes; no BrokenPipeError
+    traceback or "Exception ignored" message, exit 141 (128 + SIGPIPE) as Unix tools."""
+    import subprocess
+    import sys
+
+    cmd = f"{sys.executable} -m colift.cli scenario show paper | true"
+    proc = subprocess.run(
+        ["bash", "-c", f"{cmd}; echo ${{PIPESTATUS[0]}}"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr, proc.stderr
+    assert proc.stdout.strip() in ("141", "0")  # 0 only if colift wrote before `true` ended

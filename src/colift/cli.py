@@ -658,13 +658,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         _check_destinations(args)
         func: Callable[[argparse.Namespace], int] = args.func
-        return func(args)
+        code = func(args)
+        sys.stdout.flush()  # a closed pipe shows here, inside the handlers below
+        return code
     except ColiftError as exc:
         print(f"colift: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
     except KeyboardInterrupt:
         print("colift: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # the reader went away (`colift plan paper | head`): stop quietly, as Unix tools
+        # do; point stdout at /dev/null so that the interpreter's final flush is silent
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE
 
 
 if __name__ == "__main__":
