@@ -52,12 +52,42 @@ def test_mutated_scenarios_fail_cleanly(path, value):
     from colift import ColiftError
 
     d = copy.deepcopy(paper_dict())
+    original = _get(d, path)
     _set(d, path, value)
     try:
         scenario_from_dict(d)
     except ColiftError as exc:
         msg = str(exc)
         assert "\n" not in msg and msg
+    else:
+        # accepted: then it must not be a change that no schema could accept
+        assert not _must_reject(original, value), (path, original, value)
+
+
+def _get(d, path):
+    node = d
+    for p in path:
+        node = node[p]
+    return node
+
+
+def _is_number(v):
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _must_reject(original, value) -> bool:
+    """A mutation every scenario field refuses, whatever the field: a number replaced by
+    a non-number or by NaN, a string by a non-string, an array by a non-array, a table
+    by a non-table. (Other changes, e.g. 5 -> -5, depend on the field.)"""
+    if _is_number(original):
+        return not _is_number(value) or (isinstance(value, float) and math.isnan(value))
+    if isinstance(original, str):
+        return not isinstance(value, str)
+    if isinstance(original, list):
+        return not isinstance(value, list)
+    if isinstance(original, dict):
+        return not isinstance(value, dict)
+    return False
 
 
 @pytest.mark.parametrize(
@@ -93,7 +123,8 @@ def test_physical_extremes_give_an_exit_code_not_a_crash(tmp_path_factory, mass,
     assert code in (0, 1, 2)
     if code in (0, 1):
         doc = json.loads(out.read_text())
-        assert doc["status"] == ("ok" if code == 0 else "infeasible")
+        assert (doc["status"] == "ok") == (code == 0)
+        assert doc["status"] in ("ok", "infeasible", "limits_exceeded")
         if code == 0:
             assert math.isfinite(doc["traversal_time"])
     else:
@@ -129,11 +160,22 @@ def test_mutated_result_documents_fail_cleanly(small_result, data, value):
 
     d = copy.deepcopy(small_result)
     path = data.draw(st.sampled_from(sorted(_result_paths(d), key=str)))
+    original = _get(d, path)
     _set(d, path, value)
     try:
         validate_result(d)
     except ColiftError as exc:
         assert "\n" not in str(exc) and str(exc)
+    else:
+        # an array of numbers that every reader uses may not hold anything else
+        if path[0] in NUMERIC_ARRAYS and isinstance(original, list):
+            assert isinstance(value, list) and all(
+                _is_number(v) and math.isfinite(v) for v in value
+            ), (path, value)
+
+
+#: top-level result keys whose values are arrays of finite numbers (per robot or not)
+NUMERIC_ARRAYS = {"s", "sdot", "sddot", "t", "q", "torques", "wrenches", "internal_wrenches"}
 
 
 @pytest.mark.parametrize(
