@@ -38,7 +38,8 @@ def main() -> None:
         f"{'seed':>5} {'T none':>8} {'T optimal':>9} {'T fuzzy':>8} {'fuzzy/none':>10} "
         f"{'ṡ/MVC none':>10}"
     )
-    times, skipped, infeasible = [], 0, {k: 0 for k in STRATEGIES}
+    times, skipped = [], 0
+    failed: dict[str, dict[str, int]] = {k: {} for k in STRATEGIES}  # status -> count
     for seed in range(lo, hi):
         try:
             sc = scenario_from_dict(rng_scenario_dict(seed, points=args.grid))
@@ -48,14 +49,15 @@ def main() -> None:
             skipped += 1
             continue
         for k, r in res.items():
-            infeasible[k] += not r.ok
+            if not r.ok:
+                failed[k][r.status] = failed[k].get(r.status, 0) + 1
         T = [res[k].traversal_time if res[k].ok else np.nan for k in STRATEGIES]
         use = peak_mvc_use(res["none"]) if res["none"].ok else np.nan
         times.append((*T, use))
         status = (
             ""
             if all(r.ok for r in res.values())
-            else "  infeasible: " + ", ".join(k for k, r in res.items() if not r.ok)
+            else "  " + ", ".join(f"{k} {r.status}" for k, r in res.items() if not r.ok)
         )
         print(
             f"{seed:>5} {T[0]:>8.4f} {T[1]:>9.4f} {T[2]:>8.4f} "
@@ -63,8 +65,11 @@ def main() -> None:
         )
     a = np.array(times)
     print(
-        f"\ncells planned: {len(a)}; skipped as bad input: {skipped}; infeasible: "
-        + ", ".join(f"{k} {v}" for k, v in infeasible.items())
+        f"\ncells planned: {len(a)}; skipped as bad input: {skipped}; not ok: "
+        + "; ".join(
+            f"{k} " + (", ".join(f"{n} {s}" for s, n in sorted(v.items())) or "none")
+            for k, v in failed.items()
+        )
     )
     if not len(a):
         return
@@ -72,7 +77,7 @@ def main() -> None:
     ch = 100 * (a[both, 2] / a[both, 0] - 1)
     if ch.size:
         print(
-            f"fuzzy vs none ({ch.size} cells where both are feasible): faster in "
+            f"fuzzy vs none ({ch.size} cells where both are ok): faster in "
             f"{int((ch < 0).sum())}, slower in {int((ch > 0).sum())}; change median "
             f"{np.median(ch):+.2f} %, best {ch.min():+.1f} %, worst {ch.max():+.1f} %"
         )
