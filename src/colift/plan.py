@@ -13,25 +13,23 @@ from .constraints import (
     Rows,
     eliminate_eta,
     fix_eta,
-    prune,
     torque_box,
     x_interval,
 )
 from .continuous import ContinuousCheck, check_rows, refine_grid
-from .diagnostics import sddot_bounds, step_warnings
+from .diagnostics import step_warnings
 from .dynamics import inverse_dynamics
 from .errors import InfeasibleProblemError
 from .problem import Problem, build_problem
 from .scenario import MAX_GRID_POINTS, Scenario
+from .stages import solver_for
 from .strategies import Strategy, get_strategy
-from .topp import Profile, SwitchingPoint, reachability, switching_points, traversal_times
+from .topp import Profile, SwitchingPoint, switching_points, traversal_times
 
 __all__ = ["PlanResult", "check_holdable", "mvc_of", "plan", "recompute_torques", "robot_mvcs"]
 
 #: a joint whose |τ|/U reaches this along the plan is reported as binding
 BINDING = 1.0 - 1e-6
-#: stage rows beyond this many are pruned to the envelope before the reachability pass
-PRUNE_ABOVE = 64
 
 
 @dataclass(frozen=True)
@@ -220,19 +218,6 @@ def recompute_torques(
     return np.stack(out), F
 
 
-def _last_u(rows: Rows, x_last: float, u_prev: float) -> float:
-    """An admissible ``s̈`` at the last grid point, as close to ``u_prev`` as allowed."""
-    gu, gx, g0 = rows.gu[-1], rows.gx[-1], rows.g0[-1]
-    rhs = -(gx * x_last + g0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        b = rhs / gu
-    hi = np.min(b[gu > 0], initial=np.inf)
-    lo = np.max(b[gu < 0], initial=-np.inf)
-    if lo > hi:
-        return u_prev
-    return float(np.clip(u_prev, lo, hi))
-
-
 def _limit_checks(
     pb: Problem, F: np.ndarray, F_int: np.ndarray, enforced: bool
 ) -> dict[str, dict[str, Any]]:
@@ -282,25 +267,20 @@ def _plan_once(
     timings["strategy"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    rows = strat.stage_rows(pb, box)
-    extra_rows: list[Rows] = []
+    # --- issue 10 §3: the stage LPs through one StageSolver (colift.stages) ---------
+    method = sc.planner.optimal_method
+    stages = solver_for(strat, pb, box, method)
     if pb.has_friction:
         # conservative friction: linearise on [0, X] with X = frictionless MVC²
-        _, xmax0 = x_interval(rows, cap * cap)
+        _, xmax0 = stages.interval(cap * cap)
         X = np.minimum(xmax0, cap * cap)
         box = torque_box(pb, np.maximum(X, 1e-12))
-        rows = strat.stage_rows(pb, box)
-        z = np.zeros((pb.N, 1))
-        extra_rows.append(Rows(gu=z, gx=z + 1.0, g0=-X[:, None]))
-        rows = Rows.stack(rows, *extra_rows)
-    interval = x_interval(rows, cap * cap)
+        stages = solver_for(strat, pb, box, method, x_max=X)
+    interval = stages.interval(cap * cap)
     timings["mvc"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    # many rows (optimal with [limits]): keep only those that can bind in [xmin, xmax]
-    stage = prune(rows, interval) if rows.m > PRUNE_ABOVE else rows
-    prof: Profile = reachability(
-        stage,
+    prof: Profile = stages.reachability(
         pb.s,
         x_start=sc.planner.start_speed**2,
         x_end=sc.planner.end_speed**2,
@@ -316,7 +296,7 @@ def _plan_once(
     n = len(sc.robots)
     k = pb.d.shape[-1]
     if prof.status == "ok":
-        u_full = np.append(prof.u, _last_u(rows, float(prof.x[-1]), float(prof.u[-1])))
+        u_full = np.append(prof.u, stages.last_u(float(prof.x[-1]), float(prof.u[-1])))
         eta = strat.internal(pb, box, u_full, prof.x)
         torques, F = recompute_torques(pb, u_full, prof.x, eta)
         F_int = np.einsum("nij,nj->ni", pb.grasp.B, eta)
@@ -374,7 +354,7 @@ def _plan_once(
         timings=timings,
         extras=strat.extras(),
         controllable=(prof.K_lo, prof.K_hi),
-        sddot_range=sddot_bounds(rows.gu, rows.gx, rows.g0, prof.x),
+        sddot_range=stages.u_range(prof.x),
     )
     res = replace(res, warnings=res.warnings + step_warnings(res))
     return res, {"x": prof.x, "F_int": F_int, "F_int_end": F_int_end}

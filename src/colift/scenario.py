@@ -118,6 +118,10 @@ class Planner:
     refine_method
         ``"insert"``: cut the offending intervals (a non-uniform grid); ``"tighten"``:
         keep the grid and scale the torque limits down where the check found an excess.
+    optimal_method
+        How strategy ``optimal`` solves its stage LPs with ``η`` free: ``"eliminate"``
+        (zonotope facets), ``"lp"`` (``η`` as LP variables) or ``"auto"`` (by the
+        number of facets, :func:`colift.stages.choose_method`). Same profile.
     """
 
     start_speed: float = 0.0
@@ -128,6 +132,7 @@ class Planner:
     refine: bool = True
     max_refinements: int = 8
     refine_method: str = "tighten"
+    optimal_method: str = "auto"  # issue 10 §3
 
 
 @dataclass(frozen=True)
@@ -377,6 +382,7 @@ def _planner(raw: Any) -> Planner:
             "refine",
             "max_refinements",
             "refine_method",
+            "optimal_method",
         },
         set(),
     )
@@ -396,6 +402,12 @@ def _planner(raw: Any) -> Planner:
         raise ScenarioError(
             "planner.refine_method", f"must be 'insert' or 'tighten', got {method!r}"
         )
+    optimal_method = t.get("optimal_method", "auto")
+    if optimal_method not in ("auto", "eliminate", "lp"):
+        raise ScenarioError(
+            "planner.optimal_method",
+            f"must be 'auto', 'eliminate' or 'lp', got {optimal_method!r}",
+        )
     tol = _float(t.get("tolerance", 1e-3), "planner.tolerance", nonneg=True)
     if tol > 0.5:
         raise ScenarioError("planner.tolerance", f"must be in [0, 0.5], got {tol!r}")
@@ -408,6 +420,7 @@ def _planner(raw: Any) -> Planner:
         refine=refine,
         max_refinements=rounds,
         refine_method=method,
+        optimal_method=optimal_method,
     )
 
 
@@ -570,6 +583,7 @@ def scenario_to_toml(sc: Scenario) -> str:
             "refine",
             "max_refinements",
             "refine_method",
+            "optimal_method",
         )
     ]
     lines += ["", "[limits]"]

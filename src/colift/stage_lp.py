@@ -418,8 +418,7 @@ class LpStages:
         if not np.isfinite(t[-1]):
             j = int(np.flatnonzero(~np.isfinite(t))[0]) - 1
             return fail(
-                f"the panel cannot leave rest near s={s[j]:.6g} (ṡ = 0 on consecutive grid "
-                "points)",
+                f"the panel cannot leave rest near s={s[j]:.6g} (ṡ = 0 on consecutive grid points)",
                 j,
                 K_lo,
                 K_hi,

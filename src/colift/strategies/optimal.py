@@ -24,6 +24,8 @@ from scipy.optimize import linprog
 
 from ..constraints import BoxRows, Rows, eliminate_eta, limit_boxes
 from ..problem import Problem
+from ..stage_lp import LpStages
+from ..stages import RowsStages, StageSolver, choose_method, with_x_max
 from .base import Strategy
 
 __all__ = ["OptimalStrategy", "min_norm_eta"]
@@ -146,11 +148,28 @@ class OptimalStrategy(Strategy):
         self._rows = 0
         self._fallbacks = 0
         self._violation_end = 0.0
+        self._method = "eliminate"
 
     def stage_rows(self, pb: Problem, box: BoxRows) -> Rows:
         rows = eliminate_eta(full_box(pb, box))
         self._rows = rows.m
         return rows
+
+    # --- issue 10 §3: the stage solver, by [planner] optimal_method ---------------
+    def stage_solver(
+        self, pb: Problem, box: BoxRows, method: str, x_max: np.ndarray | None
+    ) -> StageSolver:
+        """Eliminated rows (:class:`RowsStages`) or ``η`` as LP variables (:class:`LpStages`)."""
+        full = full_box(pb, box)
+        self._method = choose_method(full, method)
+        if self._method == "lp":
+            solver: StageSolver = LpStages(full, x_max)
+            self._rows = 0
+        else:
+            rows = eliminate_eta(full)
+            self._rows = rows.m
+            solver = RowsStages(with_x_max(rows, x_max), name="eliminate")
+        return solver
 
     def internal(self, pb: Problem, box: BoxRows, u: np.ndarray, x: np.ndarray) -> np.ndarray:
         eta, self._violation, self._fallbacks = min_norm_eta(full_box(pb, box), u, x)
@@ -171,8 +190,14 @@ class OptimalStrategy(Strategy):
         return eta
 
     def extras(self) -> dict[str, Any]:
+        method = (
+            "η as variables of every stage LP (daqp, certified; HiGHS fallback)"
+            if self._method == "lp"
+            else "exact elimination of η (zonotope facets), then TOPP-RA on (s̈, ṡ²)"
+        )
         return {
-            "method": "exact elimination of η (zonotope facets), then TOPP-RA on (s̈, ṡ²)",
+            "method": method,
+            "optimal_method": self._method,
             "eta_choice": "per point, min ‖η‖ (= smallest internal wrench) subject to all "
             "rows, by QP (daqp); the profile is fixed first, so the time is "
             "unchanged",

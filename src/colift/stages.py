@@ -1,0 +1,184 @@
+"""Stage solvers: one interface to the MVC and the reachability analysis (issue 10 §3).
+
+The planner asks a :class:`StageSolver` for the admissible ``ṡ²`` at each point (the
+MVC), for the TOPP-RA profile, and for the admissible ``s̈`` at the planned ``ṡ``.
+Two implementations:
+
+- :class:`RowsStages` works on one-sided rows in ``(s̈, ṡ²)``: the rows of a fixed
+  ``η`` (strategies ``none``, ``fuzzy``) or the zonotope facets of
+  :func:`~colift.constraints.eliminate_eta` (``optimal_method = "eliminate"``);
+- :class:`~colift.stage_lp.LpStages` keeps ``η`` as variables of every stage LP
+  (``optimal_method = "lp"``).
+
+Both are exact, so they give the same profile (tested to 1e-6 relative in T; measured
+about 1e-15). ``"auto"`` picks by the size of the elimination, see :func:`choose_method`.
+"""
+
+from __future__ import annotations
+
+from math import comb
+from typing import Literal, Protocol
+
+import numpy as np
+
+from .constraints import BoxRows, Rows, dedup, prune, x_interval
+from .diagnostics import sddot_bounds
+from .topp import Profile, reachability
+
+__all__ = [
+    "AUTO_MAX_ROWS",
+    "METHODS",
+    "Method",
+    "RowsStages",
+    "StageSolver",
+    "choose_method",
+    "eliminated_rows",
+    "solver_for",
+    "with_x_max",
+]
+
+Method = Literal["auto", "eliminate", "lp"]
+#: the values of ``[planner] optimal_method``
+METHODS: tuple[str, ...] = ("auto", "eliminate", "lp")
+#: ``auto`` eliminates ``η`` while the projection has at most this many rows per point
+#: (``benchmarks/bench_stage_solvers.py`` measures the crossover)
+AUTO_MAX_ROWS = 200
+#: stage rows beyond this many are pruned to the envelope before the reachability pass
+PRUNE_ABOVE = 64
+
+
+class StageSolver(Protocol):
+    """What the planner needs from the stage LPs of one set of rows on one grid."""
+
+    #: ``"rows"``, ``"eliminate"`` or ``"lp"``
+    name: str
+
+    @property
+    def rows(self) -> int:
+        """One-sided rows per point the solver works on (a size, for the result)."""
+        ...
+
+    def interval(self, x_cap: float, lower: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """``(xmin, xmax)`` of admissible ``ṡ²`` per point, (N,) each (eq. 24).
+
+        ``xmax = x_cap`` where nothing else bounds it; ``xmin > xmax`` where nothing is
+        admissible. With ``lower=False`` ``xmin`` need only be a lower bound.
+        """
+        ...
+
+    def reachability(
+        self,
+        s: np.ndarray,
+        *,
+        x_start: float = 0.0,
+        x_end: float = 0.0,
+        x_cap: float = 1e4,
+        interval: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> Profile:
+        """The TOPP-RA profile on the grid ``s`` (N,), uniform or not."""
+        ...
+
+    def u_range(self, x: np.ndarray) -> np.ndarray:
+        """Admissible ``s̈`` ``[min, max]`` at ``ṡ² = x`` per point, (N, 2)."""
+        ...
+
+    def last_u(self, x_last: float, u_prev: float) -> float:
+        """An admissible ``s̈`` at the last point, as close to ``u_prev`` as allowed."""
+        ...
+
+
+def with_x_max(rows: Rows, x_max: np.ndarray | None) -> Rows:
+    """``rows`` and the row ``x ≤ x_max`` (per point, (N,)) if given."""
+    if x_max is None:
+        return rows
+    z = np.zeros((rows.gu.shape[0], 1))
+    return Rows.stack(rows, Rows(gu=z, gx=z + 1.0, g0=-np.asarray(x_max, float)[:, None]))
+
+
+class RowsStages:
+    """The stage LPs of one-sided rows, solved by half-line intersection (exact)."""
+
+    def __init__(self, rows: Rows, name: str = "rows") -> None:
+        self.stage_rows = rows
+        self.name = name
+
+    @property
+    def rows(self) -> int:
+        return self.stage_rows.m
+
+    def interval(self, x_cap: float, lower: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        return x_interval(self.stage_rows, x_cap, lower=lower)
+
+    def reachability(
+        self,
+        s: np.ndarray,
+        *,
+        x_start: float = 0.0,
+        x_end: float = 0.0,
+        x_cap: float = 1e4,
+        interval: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> Profile:
+        rows = self.stage_rows
+        if interval is None:
+            interval = x_interval(rows, x_cap)
+        # many rows (optimal with [limits]): keep only those that can bind in [xmin, xmax]
+        stage = prune(rows, interval) if rows.m > PRUNE_ABOVE else rows
+        return reachability(stage, s, x_start=x_start, x_end=x_end, x_cap=x_cap, interval=interval)
+
+    def u_range(self, x: np.ndarray) -> np.ndarray:
+        r = self.stage_rows
+        return sddot_bounds(r.gu, r.gx, r.g0, x)
+
+    def last_u(self, x_last: float, u_prev: float) -> float:
+        lo, hi = self.u_range(np.full(self.stage_rows.gu.shape[0], x_last))[-1]
+        if lo > hi:
+            return u_prev
+        return float(np.clip(u_prev, lo, hi))
+
+
+def eliminated_rows(box: BoxRows) -> int:
+    """Rows per point :func:`~colift.constraints.eliminate_eta` would make of ``box``.
+
+    ``2·C(m', k + 1)`` with ``m'`` the rows left by :func:`~colift.constraints.dedup`,
+    plus ``m'`` non-negativity rows of the radius when a bound is affine in ``x``.
+    """
+    m, k = dedup(box).D.shape[1:]
+    return 2 * comb(m, k + 1) + (m if np.any(box.rad1) else 0)
+
+
+def choose_method(box: BoxRows, method: str = "auto") -> Literal["eliminate", "lp"]:
+    """The stage solver for ``η`` free: ``"eliminate"`` or ``"lp"``.
+
+    ``"auto"`` eliminates while :func:`eliminated_rows` is at most
+    :data:`AUTO_MAX_ROWS`: the elimination's cost grows with that count, the LPs'
+    (six LPs of ``2 + k`` variables per point) hardly with ``m`` and ``k``.
+
+    Raises
+    ------
+    ValueError
+        For a method not in :data:`METHODS`.
+    """
+    if method == "eliminate" or method == "lp":
+        return method
+    if method != "auto":
+        raise ValueError(f"optimal_method must be one of {', '.join(METHODS)}; got {method!r}")
+    return "eliminate" if eliminated_rows(box) <= AUTO_MAX_ROWS else "lp"
+
+
+def solver_for(
+    strat: object,
+    pb: object,
+    box: BoxRows,
+    method: str = "auto",
+    x_max: np.ndarray | None = None,
+) -> StageSolver:
+    """The stage solver of a strategy for the torque rows ``box``.
+
+    A strategy with a ``stage_solver(pb, box, method, x_max)`` method (``optimal``)
+    chooses its own; any other gets :class:`RowsStages` on its ``stage_rows``.
+    ``x_max`` (N,) is the extra row ``x ≤ x_max`` of the friction linearisation.
+    """
+    make = getattr(strat, "stage_solver", None)
+    if make is not None:
+        return make(pb, box, method, x_max)  # type: ignore[no-any-return]
+    return RowsStages(with_x_max(strat.stage_rows(pb, box), x_max))  # type: ignore[attr-defined]
