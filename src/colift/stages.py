@@ -26,6 +26,7 @@ from .diagnostics import sddot_bounds
 from .topp import Profile, reachability
 
 __all__ = [
+    "AUTO_MAX_K",
     "AUTO_MAX_ROWS",
     "METHODS",
     "Method",
@@ -43,6 +44,10 @@ METHODS: tuple[str, ...] = ("auto", "eliminate", "lp")
 #: ``auto`` eliminates ``η`` while the projection has at most this many rows per point
 #: (``benchmarks/bench_stage_solvers.py`` measures the crossover)
 AUTO_MAX_ROWS = 200
+#: ``auto`` eliminates only up to this many internal-wrench coordinates: beyond, the
+#: rank test of :func:`~colift.constraints.eliminate_eta` (``‖ν‖ > 1e-9‖D‖^k``) was
+#: measured to drop genuine facets (k = 11, 12 on random boxes; ``tests/test_stage_lp.py``)
+AUTO_MAX_K = 10
 #: stage rows beyond this many are pruned to the envelope before the reachability pass
 PRUNE_ABOVE = 64
 
@@ -150,8 +155,9 @@ def choose_method(box: BoxRows, method: str = "auto") -> Literal["eliminate", "l
     """The stage solver for ``η`` free: ``"eliminate"`` or ``"lp"``.
 
     ``"auto"`` eliminates while :func:`eliminated_rows` is at most
-    :data:`AUTO_MAX_ROWS`: the elimination's cost grows with that count, the LPs'
-    (six LPs of ``2 + k`` variables per point) hardly with ``m`` and ``k``.
+    :data:`AUTO_MAX_ROWS` and ``k ≤`` :data:`AUTO_MAX_K`: the elimination's cost grows
+    with that count, the LPs' (about seven LPs of ``2 + k`` variables per point)
+    hardly with ``m`` and ``k``.
 
     Raises
     ------
@@ -162,7 +168,8 @@ def choose_method(box: BoxRows, method: str = "auto") -> Literal["eliminate", "l
         return method
     if method != "auto":
         raise ValueError(f"optimal_method must be one of {', '.join(METHODS)}; got {method!r}")
-    return "eliminate" if eliminated_rows(box) <= AUTO_MAX_ROWS else "lp"
+    small = eliminated_rows(box) <= AUTO_MAX_ROWS and box.D.shape[2] <= AUTO_MAX_K
+    return "eliminate" if small else "lp"
 
 
 def solver_for(

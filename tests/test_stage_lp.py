@@ -1,0 +1,200 @@
+"""The two stage solvers of strategy ``optimal`` (issue 10 §3).
+
+``optimal_method = "eliminate"`` (zonotope facets) and ``"lp"`` (η as variables of
+every stage LP) must give the same collocation optimum; each is also checked against
+an independent oracle (scipy's HiGHS per point for the MVC, cvxpy + Clarabel with η
+free for the traversal time), and a planted bug must be caught.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from conftest import rng_scenario_dict
+from oracles import mvc_lp, verscheure_time
+
+from colift import ColiftError, load_scenario, plan, scenario_from_dict
+from colift.constraints import BoxRows, eliminate_eta, limit_boxes, torque_box
+from colift.errors import ScenarioError
+from colift.problem import build_problem
+from colift.stage_lp import LpStages
+from colift.stages import RowsStages, choose_method, eliminated_rows
+from colift.topp import traversal_times
+
+ALL_LIMITS = dict(
+    internal_force=100.0, internal_moment=100.0, grasp_force=400.0, grasp_moment=200.0
+)
+#: the agreement issue 10 asks for (measured: about 1e-15)
+AGREE = 1e-6
+
+
+def _T(prof, s):
+    assert prof.status == "ok", prof.message
+    return float(traversal_times(s, prof.x)[-1])
+
+
+def _both(sc):
+    el = plan(sc.with_planner(optimal_method="eliminate"), "optimal", check=False)
+    lp = plan(sc.with_planner(optimal_method="lp"), "optimal", check=False)
+    return el, lp
+
+
+@pytest.mark.parametrize("limits", [False, True], ids=["torques", "all-limits"])
+def test_paper_methods_agree(limits):
+    sc = load_scenario("paper").with_grid(301)
+    if limits:
+        sc = sc.with_limits(**ALL_LIMITS)
+    el, lp = _both(sc)
+    assert el.extras["optimal_method"] == "eliminate"
+    assert lp.extras["optimal_method"] == "lp"
+    assert lp.traversal_time == pytest.approx(el.traversal_time, rel=AGREE)
+    np.testing.assert_allclose(lp.mvc_common, el.mvc_common, rtol=1e-9, atol=1e-9)
+    for a, b in zip(lp.controllable, el.controllable, strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(lp.sddot_range, el.sddot_range, rtol=1e-9, atol=1e-9)
+    # every limit holds along the LP plan too
+    assert all(c["satisfied"] for c in lp.limit_checks.values())
+
+
+def test_paper_refined_grid_agrees():
+    """A refined (non-uniform) grid after the continuous-time check: both the same."""
+    sc = load_scenario("paper").with_grid(201).with_planner(refine_method="insert")
+    el = plan(sc.with_planner(optimal_method="eliminate"), "optimal")
+    lp = plan(sc.with_planner(optimal_method="lp"), "optimal")
+    assert el.continuous_check.grid_final > el.continuous_check.grid_initial
+    assert lp.s.shape == el.s.shape
+    assert lp.traversal_time == pytest.approx(el.traversal_time, rel=AGREE)
+
+
+def test_friction_methods_agree():
+    """Bounds affine in ṡ² (viscous friction, linearised): each side its own LP row."""
+    sc = load_scenario("asym").with_grid(201)
+    el, lp = _both(sc)
+    assert lp.traversal_time == pytest.approx(el.traversal_time, rel=AGREE)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_cells_agree(seed):
+    try:
+        sc = scenario_from_dict(rng_scenario_dict(seed, points=121))
+        if seed % 2:
+            sc = sc.with_limits(**ALL_LIMITS)
+        el, lp = _both(sc)
+    except ColiftError:
+        pytest.skip("random cell is bad input")
+    assert el.status == lp.status
+    if el.ok:
+        assert lp.traversal_time == pytest.approx(el.traversal_time, rel=AGREE)
+
+
+def test_mvc_matches_scipy_per_point():
+    sc = load_scenario("paper").with_grid(201).with_limits(**ALL_LIMITS)
+    pb = build_problem(sc)
+    box = BoxRows.stack(torque_box(pb), limit_boxes(pb))
+    _, xmax = LpStages(box).interval(1e4)
+    for i in range(0, pb.N, 20):
+        ref, _ = mvc_lp(box, i)
+        assert xmax[i] == pytest.approx(ref, rel=1e-7, abs=1e-9)
+
+
+# ------------------------------------------------------------ synthetic boxes, any k
+
+
+def synthetic_box(N: int, m: int, k: int, seed: int) -> BoxRows:
+    """Smooth random rows ``|A u + Bx x + C + D η| ≤ 1``: any number of robots' worth.
+
+    ``|C| ≤ 0.3`` keeps rest admissible with ``η = 0``; ``Bx > 0`` bounds the speed.
+    """
+    rng = np.random.default_rng(seed)
+    s = np.linspace(0.0, 1.0, N)[:, None]
+
+    def smooth(*shape: int) -> np.ndarray:
+        a, b, ph = (rng.normal(size=shape) for _ in range(3))
+        return a + b * np.sin(2.0 * np.pi * s.reshape(N, *([1] * len(shape))) + ph)
+
+    A = smooth(m)
+    Bx = np.abs(smooth(m)) * 0.02 + 0.005
+    C = 0.3 * np.tanh(smooth(m))
+    D = smooth(m, k)
+    z = np.zeros((N, m))
+    labels = tuple(f"row{j}" for j in range(m))
+    return BoxRows(A, Bx, C, D, z, z.copy(), z + 1.0, z.copy(), labels)
+
+
+SYNTH = [(9, 6), (8, 6), (12, 6), (10, 7), (11, 9), (12, 10)]
+
+
+@pytest.mark.parametrize(("m", "k"), SYNTH, ids=[f"m{m}-k{k}" for m, k in SYNTH])
+def test_synthetic_any_k_agrees_with_elimination(m, k):
+    """Three planar robots are k = 6 with m = 9 torque rows.
+
+    Not beyond k = 10: there :func:`eliminate_eta`'s rank test (``‖ν‖ > 1e-9‖D‖^k``)
+    drops genuine facets of these boxes (k = 12: every one), see
+    :func:`test_synthetic_k12_mvc_per_point`.
+    """
+    box = synthetic_box(101, m, k, seed=m * 100 + k)
+    s = np.linspace(0.0, 1.0, 101)
+    el = RowsStages(eliminate_eta(box), "eliminate").reachability(s, x_cap=1e4)
+    lp = LpStages(box).reachability(s, x_cap=1e4)
+    assert _T(lp, s) == pytest.approx(_T(el, s), rel=AGREE)
+    np.testing.assert_allclose(lp.xmax, el.xmax, rtol=1e-8, atol=1e-9)
+
+
+@pytest.mark.parametrize(("m", "k"), [(14, 12), (15, 12)])
+def test_synthetic_k12_mvc_per_point(m, k):
+    """k = 12 (three spatial robots): the MVC of the LPs is scipy's HiGHS per point."""
+    box = synthetic_box(41, m, k, seed=m * 100 + k)
+    _, xmax = LpStages(box).interval(1e4)
+    for i in range(0, 41, 4):
+        ref, _ = mvc_lp(box, i)
+        assert xmax[i] == pytest.approx(ref, rel=1e-7, abs=1e-9)
+
+
+@pytest.mark.parametrize(("m", "k"), [(9, 6), (14, 12)], ids=["three-planar", "k12"])
+def test_synthetic_against_cvxpy(m, k):
+    box = synthetic_box(41, m, k, seed=7 + k)
+    s = np.linspace(0.0, 1.0, 41)
+    T = _T(LpStages(box).reachability(s, x_cap=1e4), s)
+    ref = verscheure_time(box, s, eta_free=True)
+    assert ref is not None
+    assert T == pytest.approx(ref, rel=5e-3)
+
+
+def test_planted_bug_is_caught():
+    """Dropping one η column (a robot's share fixed) must show in T and against cvxpy."""
+    box = synthetic_box(41, 9, 6, seed=13)
+    s = np.linspace(0.0, 1.0, 41)
+    bug = dataclasses.replace(box, D=box.D[:, :, 1:])
+    T_bug = _T(LpStages(bug).reachability(s, x_cap=1e4), s)
+    T_el = _T(RowsStages(eliminate_eta(box)).reachability(s, x_cap=1e4), s)
+    ref = verscheure_time(box, s, eta_free=True)
+    assert abs(T_bug - T_el) > 100 * AGREE * T_el
+    assert abs(T_bug - ref) > 5e-3 * ref
+
+
+# ------------------------------------------------------------ choice and validation
+
+
+def test_auto_rule():
+    pb = build_problem(load_scenario("paper").with_grid(51))
+    box = torque_box(pb)
+    assert eliminated_rows(box) == 30
+    assert choose_method(box) == "eliminate"
+    full = BoxRows.stack(box, limit_boxes(build_problem(pb.scenario.with_limits(**ALL_LIMITS))))
+    assert eliminated_rows(full) == 2730
+    assert choose_method(full) == "lp"
+    assert choose_method(full, "eliminate") == "eliminate"
+    # k = 12 (three spatial robots): the LPs even where the facets are few
+    assert choose_method(synthetic_box(5, 14, 12, seed=1)) == "lp"
+    with pytest.raises(ValueError, match="auto, eliminate, lp"):
+        choose_method(box, "simplex")
+
+
+def test_scenario_field():
+    sc = load_scenario("paper")
+    assert sc.planner.optimal_method == "auto"
+    assert sc.with_planner(optimal_method="lp").planner.optimal_method == "lp"
+    with pytest.raises(ScenarioError, match="planner.optimal_method"):
+        sc.with_planner(optimal_method="fast")
