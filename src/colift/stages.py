@@ -164,8 +164,10 @@ def choose_method(box: BoxRows, method: str = "auto") -> Literal["eliminate", "l
     ValueError
         For a method not in :data:`METHODS`.
     """
-    if method == "eliminate" or method == "lp":
-        return method
+    if method == "eliminate":
+        return "eliminate"
+    if method == "lp":
+        return "lp"
     if method != "auto":
         raise ValueError(f"optimal_method must be one of {', '.join(METHODS)}; got {method!r}")
     small = eliminated_rows(box) <= AUTO_MAX_ROWS and box.D.shape[2] <= AUTO_MAX_K
