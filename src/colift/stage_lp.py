@@ -140,12 +140,12 @@ class LpStages:
             return None
         if flag == _OPTIMAL:
             lam = info["lam"]
-            act = np.flatnonzero(lam)
-            if act.size == self.d:
+            na = np.count_nonzero(lam)
+            if na == self.d:
                 # a full working set: daqp's point is its vertex, whatever the proximal
                 # term (measured exact to round-off on every LP of the test cells)
                 return float(v[j])
-            if act.size == 1 and act[0] == j:
+            if na == 1 and lam[j] != 0:
                 # only the objective's own bound is active (e.g. min x = 0)
                 return float(hi[j] if lam[j] > 0 else lo[j])
             exact = self._certify(i, c, lo, hi, v, lam)
