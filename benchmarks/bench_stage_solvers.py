@@ -11,7 +11,7 @@ Prints three tables (best of ``--repeat`` wall times, one process):
    ``k`` internal-wrench coordinates, the whole stage work of a plan (MVC, TOPP-RA,
    admissible s̈) by elimination and by LPs, against the elimination's row count
    ``2·C(m', k + 1)``; ``auto`` eliminates while that count is at most
-   ``colift.stages.AUTO_MAX_ROWS``;
+   ``colift.stages.AUTO_MAX_ROWS`` (k ≤ 3) or ``AUTO_MAX_ROWS_BIG_K``;
 3. whole plans of the paper scenario with each method, with and without the
    continuous-time check and ``[limits]``, against toppra's TOPP alone on the same
    ``none`` rows (the issue's targets: ≤ 1.5× without the check, ≤ 2.0× with it,
@@ -39,7 +39,7 @@ from colift import load_scenario, plan  # noqa: E402
 from colift.constraints import BoxRows, eliminate_eta, fix_eta, limit_boxes, torque_box  # noqa: E402
 from colift.problem import build_problem  # noqa: E402
 from colift.stage_lp import DAQP_SETTINGS, LpStages  # noqa: E402
-from colift.stages import AUTO_MAX_ROWS, RowsStages, eliminated_rows  # noqa: E402
+from colift.stages import RowsStages, choose_method, eliminated_rows  # noqa: E402
 
 ALL_LIMITS = dict(
     internal_force=100.0, internal_moment=100.0, grasp_force=400.0, grasp_moment=200.0
@@ -153,7 +153,7 @@ def crossover(repeat: int, grid: int) -> None:
         rep = repeat if R <= 2000 else 1
         t_el, T_el = best_of(lambda box=box: stage_work(RowsStages(eliminate_eta(box)), s), rep)
         t_lp, T_lp = best_of(lambda box=box: stage_work(LpStages(box), s), repeat)
-        auto = "eliminate" if R <= AUTO_MAX_ROWS else "lp"
+        auto = choose_method(box)
         faster = "eliminate" if t_el < t_lp else "lp"
         print(
             f"{m:>3} {k:>3} {R:>9} {t_el * 1e3:>12.1f} {t_lp * 1e3:>8.1f} {faster:>9} "

@@ -198,3 +198,10 @@ def test_scenario_field():
     assert sc.with_planner(optimal_method="lp").planner.optimal_method == "lp"
     with pytest.raises(ScenarioError, match="planner.optimal_method"):
         sc.with_planner(optimal_method="fast")
+
+
+def test_auto_rule_big_k():
+    """4 ≤ k: LAPACK minors make each facet dearer; 72 facets (m = 9, k = 6) go to LPs."""
+    assert eliminated_rows(synthetic_box(5, 8, 6, seed=1)) == 16
+    assert choose_method(synthetic_box(5, 8, 6, seed=1)) == "eliminate"
+    assert choose_method(synthetic_box(5, 9, 6, seed=1)) == "lp"

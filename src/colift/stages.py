@@ -28,6 +28,7 @@ from .topp import Profile, reachability
 __all__ = [
     "AUTO_MAX_K",
     "AUTO_MAX_ROWS",
+    "AUTO_MAX_ROWS_BIG_K",
     "METHODS",
     "Method",
     "RowsStages",
@@ -41,9 +42,12 @@ __all__ = [
 Method = Literal["auto", "eliminate", "lp"]
 #: the values of ``[planner] optimal_method``
 METHODS: tuple[str, ...] = ("auto", "eliminate", "lp")
-#: ``auto`` eliminates ``η`` while the projection has at most this many rows per point
-#: (``benchmarks/bench_stage_solvers.py`` measures the crossover)
+#: ``auto`` eliminates ``η`` while the projection has at most this many rows per point,
+#: for ``k ≤ 3`` (closed-form minors) and for ``4 ≤ k ≤ AUTO_MAX_K`` (LAPACK minors, about
+#: 4x dearer per row). Crossovers measured at N = 1001 (bench_stage_solvers.py,
+#: table 2): k = 3 between 140 and 252 rows, k = 6 between 16 and 72 rows.
 AUTO_MAX_ROWS = 200
+AUTO_MAX_ROWS_BIG_K = 50
 #: ``auto`` eliminates only up to this many internal-wrench coordinates: beyond, the
 #: rank test of :func:`~colift.constraints.eliminate_eta` (``‖ν‖ > 1e-9‖D‖^k``) was
 #: measured to drop genuine facets (k = 11, 12 on random boxes; ``tests/test_stage_lp.py``)
@@ -155,7 +159,8 @@ def choose_method(box: BoxRows, method: str = "auto") -> Literal["eliminate", "l
     """The stage solver for ``η`` free: ``"eliminate"`` or ``"lp"``.
 
     ``"auto"`` eliminates while :func:`eliminated_rows` is at most
-    :data:`AUTO_MAX_ROWS` and ``k ≤`` :data:`AUTO_MAX_K`: the elimination's cost grows
+    :data:`AUTO_MAX_ROWS` (``k ≤ 3``) or :data:`AUTO_MAX_ROWS_BIG_K` (``3 < k ≤``
+    :data:`AUTO_MAX_K`), else solves LPs: the elimination's cost grows
     with that count, the LPs' (about seven LPs of ``2 + k`` variables per point)
     hardly with ``m`` and ``k``.
 
@@ -170,7 +175,9 @@ def choose_method(box: BoxRows, method: str = "auto") -> Literal["eliminate", "l
         return "lp"
     if method != "auto":
         raise ValueError(f"optimal_method must be one of {', '.join(METHODS)}; got {method!r}")
-    small = eliminated_rows(box) <= AUTO_MAX_ROWS and box.D.shape[2] <= AUTO_MAX_K
+    k = box.D.shape[2]
+    budget = AUTO_MAX_ROWS if k <= 3 else AUTO_MAX_ROWS_BIG_K
+    small = k <= AUTO_MAX_K and eliminated_rows(box) <= budget
     return "eliminate" if small else "lp"
 
 
