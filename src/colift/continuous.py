@@ -242,13 +242,13 @@ def check_rows(
     pb: Problem,
     u: np.ndarray,
     x: np.ndarray,
-    u_last: float,
     torques: np.ndarray,
     wrenches: np.ndarray,
     F_int: np.ndarray,
     F_int_end: np.ndarray,
     samples: int,
     tol: float,
+    cache: dict[bytes, Problem] | None = None,
 ) -> tuple[np.ndarray, RowRatios]:
     """Row ratios at the nodes, at every interval's right end (with its ``s̈``) and inside.
 
@@ -258,7 +258,8 @@ def check_rows(
     where they suggest a peak between them (:func:`_peak_suspects`), the interval is
     sampled again at ``ZOOM_SAMPLES`` points. Returns the worst ratio per interval
     (N − 1,; the left node counts for its interval) and the ratios at every checked
-    point.
+    point. ``cache`` keeps the problems built at the inside points across calls on the
+    same grid (refinement by tightening re-checks the same points).
     """
     s = pb.s
     N = s.shape[0]
@@ -274,7 +275,13 @@ def check_rows(
         f = np.tile(np.arange(1, m + 1) / (m + 1.0), ks.size)
         kq = np.repeat(ks, m)
         sq = s[kq] + f * (s[kq + 1] - s[kq])
-        mo = motion_at(build_problem(pb.scenario, sq), kq, f, s, u, x, F_int[:-1], F_int_end)
+        key = sq.tobytes()
+        pb_q = None if cache is None else cache.get(key)
+        if pb_q is None:
+            pb_q = build_problem(pb.scenario, sq, arms=pb.arms)
+            if cache is not None:
+                cache[key] = pb_q
+        mo = motion_at(pb_q, kq, f, s, u, x, F_int[:-1], F_int_end)
         return row_ratios(pb, sq, mo.torques, mo.wrenches, mo.internal)
 
     if samples > 0:
@@ -293,7 +300,6 @@ def check_rows(
                 worst[zoom], dense.ratio.max(axis=1).reshape(zoom.size, -1).max(axis=1)
             )
             parts.append(dense)
-    del u_last
     return worst, RowRatios(
         s=np.concatenate([r.s for r in parts]),
         ratio=np.concatenate([r.ratio for r in parts], axis=0),
@@ -322,7 +328,7 @@ def dense_check(res: Any, samples: int) -> tuple[float, float, str]:
     F_end = res.internal_end.transpose(1, 0, 2).reshape(pb.N - 1, 3 * n)
     x = res.sdot**2
     _, every = check_rows(
-        pb, res.sddot, x, res.sddot_end, res.torques, res.wrenches, F_int, F_end, samples, np.inf
+        pb, res.sddot, x, res.torques, res.wrenches, F_int, F_end, samples, np.inf
     )
     i, j = divmod(int(np.argmax(every.ratio)), every.ratio.shape[1])
     return float(every.ratio[i, j]), float(every.s[i]), every.labels[j]

@@ -404,19 +404,20 @@ def plan(
     method = used = pl.refine_method
     t_check = 0.0
     t_refine = 0.0
+    cache: dict[bytes, Problem] = {}  # the check's sample points, reused while the grid stays
     while True:
         t0 = time.perf_counter()
         worst, every = check_rows(
             pb,
             res.sddot,
             aux["x"],
-            res.sddot_end,
             res.torques,
             res.wrenches,
             aux["F_int"],
             aux["F_int_end"],
             pl.check_samples,
             pl.tolerance,
+            cache,
         )
         t_check += time.perf_counter() - t0
         bad = np.flatnonzero(worst > 1.0 + pl.tolerance)
@@ -442,7 +443,7 @@ def plan(
             # cut each offending interval into as many parts as its excess asks for
             parts = np.ceil(1.5 * (worst[bad] - 1.0) / max(pl.tolerance, 1e-6))
             parts = np.clip(parts, 2, MAX_SPLIT).astype(int)
-            pb_new = build_problem(sc, refine_grid(pb.s, bad, parts))
+            pb_new = build_problem(sc, refine_grid(pb.s, bad, parts), arms=pb.arms)
         res_new, aux_new = _plan_once(sc, strat, pb_new, factor)
         t_refine += time.perf_counter() - t0
         rounds += 1

@@ -103,12 +103,15 @@ class Problem:
         )
 
 
-def build_problem(sc: Scenario, s: np.ndarray | None = None) -> Problem:
+def build_problem(
+    sc: Scenario, s: np.ndarray | None = None, arms: tuple[ArmDynamics, ...] | None = None
+) -> Problem:
     """Kinematics (eqs. 1–12), dynamics (13–14) and grasp map (15–20) on the grid.
 
     ``s`` is the grid, strictly increasing from 0 to 1 (default: the scenario's
     uniform grid of ``grid_points``). A refined plan passes its non-uniform grid; the
-    continuous-time check passes points between grid points.
+    continuous-time check passes points between grid points. ``arms`` reuses the
+    Pinocchio models of a problem of the same scenario (building them costs about 4 ms).
 
     Raises
     ------
@@ -123,7 +126,8 @@ def build_problem(sc: Scenario, s: np.ndarray | None = None) -> Problem:
     t1 = time.perf_counter()
     timings["kinematics"] = t1 - t0
 
-    arms = tuple(make_arm(rob, sc.gravity) for rob in sc.robots)
+    if arms is None:
+        arms = tuple(make_arm(rob, sc.gravity) for rob in sc.robots)
     dyn = tuple(path_dynamics(arm, jp) for arm, jp in zip(arms, joints, strict=True))
     gm = grasp_map(sc, ps)
     fw = panel_wrench(sc, ps)
