@@ -98,7 +98,7 @@ def _bad(tmp_path, name, text):
             lambda tp: _bad(tp, "unknown.toml", scenario_to_toml_variant(**{"object.color": "1"})),
             "object.color",
         ),
-        (lambda tp: _bad(tp, "three.toml", three_robots()), "exactly 2 robots"),
+        (lambda tp: _bad(tp, "one.toml", one_robot()), "at least 2 robots are needed"),
         (
             lambda tp: _write_toml(tp / "far.toml", variant(**{"path.end": [1.2, 4.0, 0.0]})),
             "robot 'left' at s=",
@@ -147,10 +147,9 @@ def scenario_to_toml_variant(**raw: str) -> str:
     return "\n".join(out) + "\n"
 
 
-def three_robots() -> str:
+def one_robot() -> str:
     text = scenario_to_toml(__import__("colift").load_scenario("paper"))
-    part = text[text.rindex("[[robots]]") :].replace('name = "right"', 'name = "third"')
-    return text + "\n" + part
+    return text[: text.rindex("[[robots]]")]
 
 
 def test_infeasible_plan_writes_status_and_exits_1(tmp_path, capsys):

@@ -69,12 +69,14 @@ def test_bad_fields_name_field_and_value(changes, field, text):
     assert text in str(ei.value)
 
 
-@pytest.mark.parametrize("count", [1, 3])
-def test_exactly_two_robots(count):
+@pytest.mark.parametrize("count", [0, 1])
+def test_at_least_two_robots(count):
+    # issue 10 §1: any number of robots >= 2 (this test used to refuse 3 as well)
     d = paper_dict()
-    d["robots"] = (d["robots"] * 2)[:count]
-    with pytest.raises(ScenarioError, match="exactly 2 robots"):
+    d["robots"] = d["robots"][:count]
+    with pytest.raises(ScenarioError, match="at least 2 robots are needed, got") as ei:
         scenario_from_dict(d)
+    assert ei.value.field == "robots" and "\n" not in str(ei.value)
 
 
 def test_duplicate_robot_names():

@@ -16,12 +16,14 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ScenarioError
+from .index import RobotIndex
 
 __all__ = [
     "EMBEDDED",
     "FuzzyParams",
     "MAX_GRID_POINTS",
     "MAX_TORQUE_LIMIT",
+    "MIN_ROBOTS",
     "Limits",
     "PanelPath",
     "Planner",
@@ -35,7 +37,8 @@ __all__ = [
 
 EMBEDDED = "colift.scenarios"
 N_LINKS = 3
-N_ROBOTS = 2
+#: the fewest robots a scenario may have (any number above works)
+MIN_ROBOTS = 2
 #: caps on the continuous-time check's settings (they multiply the plan's cost)
 MAX_CHECK_SAMPLES = 64
 MAX_REFINEMENTS = 20
@@ -86,6 +89,11 @@ class Limits:
     grasp_force: float = math.inf
     grasp_moment: float = math.inf
 
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = _float(getattr(self, f.name), f"limits.{f.name}", nonneg=True, allow_inf=True)
+            object.__setattr__(self, f.name, v)
+
     def as_dict(self) -> dict[str, float]:
         return {
             "internal_force": self.internal_force,
@@ -128,6 +136,10 @@ class Planner:
     refine: bool = True
     max_refinements: int = 8
     refine_method: str = "tighten"
+
+    def __post_init__(self) -> None:
+        for k, v in _planner_values({f.name: getattr(self, f.name) for f in fields(self)}).items():
+            object.__setattr__(self, k, v)
 
 
 @dataclass(frozen=True)
@@ -174,10 +186,22 @@ class FuzzyParams:
     elements: tuple[int, ...] = (1, 7)
     hold_margin: float = 0.1
 
+    def __post_init__(self) -> None:
+        given = {f.name: getattr(self, f.name) for f in fields(self)}
+        given = {k: v for k, v in given.items() if v is not None}
+        for k, v in _fuzzy_values(given).items():
+            object.__setattr__(self, k, v)
+
 
 @dataclass(frozen=True)
 class Scenario:
-    """A validated, immutable scenario."""
+    """A validated, immutable scenario.
+
+    Validated on construction, exactly like a TOML file: ``Scenario(...)`` and
+    ``dataclasses.replace(sc, ...)`` raise the same :class:`ScenarioError` (same field,
+    same message) as :func:`scenario_from_dict` would for the same values, and store
+    canonical values (floats, tuples, each robot's defaults filled in).
+    """
 
     name: str
     gravity: float
@@ -190,24 +214,58 @@ class Scenario:
     planner: Planner = field(default_factory=Planner)
     fuzzy: FuzzyParams = field(default_factory=FuzzyParams)
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise ScenarioError("name", f"expected a non-empty string, got {self.name!r}")
+        put = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        put("gravity", _float(self.gravity, "gravity", nonneg=True))
+        put(
+            "grid_points",
+            _int(self.grid_points, "grid.points", minimum=3, maximum=MAX_GRID_POINTS),
+        )
+        put("mass", _float(self.mass, "object.mass", positive=True))
+        put("inertia", _float(self.inertia, "object.inertia", positive=True))
+        if not isinstance(self.path, PanelPath):
+            raise ScenarioError("path", f"expected a PanelPath, got {self.path!r}")
+        raw: dict[str, Any] = {"kind": self.path.kind}
+        if self.path.kind == "line" and len(self.path.waypoints) == 2:
+            raw |= {"start": self.path.waypoints[0], "end": self.path.waypoints[1]}
+        else:
+            raw["waypoints"] = list(self.path.waypoints)
+        put("path", _path(raw))
+        put("robots", _robots(self.robots))
+        for name, cls in (("limits", Limits), ("planner", Planner), ("fuzzy", FuzzyParams)):
+            if not isinstance(getattr(self, name), cls):
+                raise ScenarioError(name, f"expected {cls.__name__}, got {getattr(self, name)!r}")
+
     def with_grid(self, points: int) -> Scenario:
-        """A copy with another number of grid points."""
-        _int(points, "grid.points", minimum=3, maximum=MAX_GRID_POINTS)
-        return replace(self, grid_points=int(points))
+        """A copy with another number of grid points (validated like the TOML)."""
+        return replace(self, grid_points=points)
 
     def with_planner(self, **kwargs: Any) -> Scenario:
         """A copy with some ``[planner]`` fields replaced (validated like the TOML)."""
-        merged = {f.name: getattr(self.planner, f.name) for f in fields(Planner)} | kwargs
-        return replace(self, planner=_planner(merged))
+        unknown = sorted(set(kwargs) - {f.name for f in fields(Planner)})
+        if unknown:
+            _check_keys(kwargs, "planner", {f.name for f in fields(Planner)}, set())
+        return replace(self, planner=replace(self.planner, **kwargs))
 
     def with_limits(self, **kwargs: float) -> Scenario:
         """A copy with some ``[limits]`` fields replaced."""
         merged = self.limits.as_dict() | kwargs
         return replace(self, limits=_limits(merged, "limits"))
 
+    def with_payload(self, mass: float, inertia: float) -> Scenario:
+        """A copy with another panel mass [kg] and inertia [kg·m²] (validated)."""
+        return replace(self, mass=mass, inertia=inertia)
+
     @property
     def robot_names(self) -> tuple[str, ...]:
         return tuple(r.name for r in self.robots)
+
+    @property
+    def index(self) -> RobotIndex:
+        """Joint offsets and wrench layout of the robots (planar: ``w = 3``)."""
+        return RobotIndex(self.robot_names, tuple(len(r.link_lengths) for r in self.robots), 3)
 
 
 # ---------------------------------------------------------------- validation helpers
@@ -363,23 +421,20 @@ def _limits(raw: Any, name: str) -> Limits:
     )
 
 
-def _planner(raw: Any) -> Planner:
-    t = _table(raw, "planner")
-    _check_keys(
-        t,
-        "planner",
-        {
-            "start_speed",
-            "end_speed",
-            "mvc_cap",
-            "check_samples",
-            "tolerance",
-            "refine",
-            "max_refinements",
-            "refine_method",
-        },
-        set(),
-    )
+_PLANNER_KEYS = {
+    "start_speed",
+    "end_speed",
+    "mvc_cap",
+    "check_samples",
+    "tolerance",
+    "refine",
+    "max_refinements",
+    "refine_method",
+}
+
+
+def _planner_values(t: dict[str, Any]) -> dict[str, Any]:
+    """Validated, canonical ``[planner]`` values of ``t`` (missing ones: defaults)."""
     refine = t.get("refine", True)
     if not isinstance(refine, bool):
         raise ScenarioError("planner.refine", f"must be true or false, got {refine!r}")
@@ -399,25 +454,29 @@ def _planner(raw: Any) -> Planner:
     tol = _float(t.get("tolerance", 1e-3), "planner.tolerance", nonneg=True)
     if tol > 0.5:
         raise ScenarioError("planner.tolerance", f"must be in [0, 0.5], got {tol!r}")
-    return Planner(
-        start_speed=_float(t.get("start_speed", 0.0), "planner.start_speed", nonneg=True),
-        end_speed=_float(t.get("end_speed", 0.0), "planner.end_speed", nonneg=True),
-        mvc_cap=_float(t.get("mvc_cap", 100.0), "planner.mvc_cap", positive=True),
-        check_samples=samples,
-        tolerance=tol,
-        refine=refine,
-        max_refinements=rounds,
-        refine_method=method,
-    )
+    return {
+        "start_speed": _float(t.get("start_speed", 0.0), "planner.start_speed", nonneg=True),
+        "end_speed": _float(t.get("end_speed", 0.0), "planner.end_speed", nonneg=True),
+        "mvc_cap": _float(t.get("mvc_cap", 100.0), "planner.mvc_cap", positive=True),
+        "check_samples": samples,
+        "tolerance": tol,
+        "refine": refine,
+        "max_refinements": rounds,
+        "refine_method": method,
+    }
 
 
-def _fuzzy(raw: Any) -> FuzzyParams:
-    t = _table(raw, "fuzzy")
-    allowed = {f.name for f in fields(FuzzyParams)}
-    _check_keys(t, "fuzzy", allowed, set())
+def _planner(raw: Any) -> Planner:
+    t = _table(raw, "planner")
+    _check_keys(t, "planner", _PLANNER_KEYS, set())
+    return Planner(**t)
+
+
+def _fuzzy_values(t: dict[str, Any]) -> dict[str, Any]:
+    """Validated, canonical values of the ``[fuzzy]`` fields present in ``t``."""
     kw: dict[str, Any] = {}
     for key in ("position_scale", "e_scale", "de_scale", "zeta_scale"):
-        if key in t:
+        if t.get(key) is not None:
             kw[key] = _float(t[key], f"fuzzy.{key}", positive=True)
     for key in ("velocity_clip", "tol", "hold_margin"):
         if key in t:
@@ -435,18 +494,45 @@ def _fuzzy(raw: Any) -> FuzzyParams:
     if "elements" in t:
         el = t["elements"]
         if (
-            not isinstance(el, list)
+            not isinstance(el, list | tuple)
             or not el
             or len(set(el)) != len(el)
-            or any(v not in (1, 2, 7, 8) for v in el)
+            or any(isinstance(v, bool) or v not in (1, 2, 7, 8) for v in el)
         ):
             raise ScenarioError(
                 "fuzzy.elements",
                 "must be a non-empty list of distinct "
-                f"elements drawn from [1, 7, 2, 8], got {el!r}",
+                f"elements drawn from [1, 7, 2, 8], got {list(el) if isinstance(el, tuple) else el!r}",
             )
         kw["elements"] = tuple(int(v) for v in el)
-    return FuzzyParams(**kw)
+    return kw
+
+
+def _fuzzy(raw: Any) -> FuzzyParams:
+    t = _table(raw, "fuzzy")
+    allowed = {f.name for f in fields(FuzzyParams)}
+    _check_keys(t, "fuzzy", allowed, set())
+    return FuzzyParams(**t)
+
+
+def _robots(robots: Any) -> tuple[Robot, ...]:
+    """Every robot validated like a ``[[robots]]`` table; at least two, names unique."""
+    if not isinstance(robots, list | tuple):
+        raise ScenarioError("robots", f"expected a sequence of robots, got {robots!r}")
+    if len(robots) < MIN_ROBOTS:
+        raise ScenarioError(
+            "robots", f"at least {MIN_ROBOTS} robots are needed, got {len(robots)}"
+        )
+    out = []
+    for i, r in enumerate(robots):
+        if not isinstance(r, Robot):
+            raise ScenarioError(f"robots[{i}]", f"expected a Robot, got {r!r}")
+        raw = {f.name: getattr(r, f.name) for f in fields(Robot)}
+        out.append(_robot(raw, f"robots[{i}]"))
+    names = [r.name for r in out]
+    if len(set(names)) != len(names):
+        raise ScenarioError("robots.name", f"robot names must be unique, got {names!r}")
+    return tuple(out)
 
 
 def scenario_from_dict(data: dict[str, Any], default_name: str = "scenario") -> Scenario:
@@ -469,14 +555,11 @@ def scenario_from_dict(data: dict[str, Any], default_name: str = "scenario") -> 
     robots_raw = data["robots"]
     if not isinstance(robots_raw, list):
         raise ScenarioError("robots", f"expected an array of tables, got {robots_raw!r}")
-    if len(robots_raw) != N_ROBOTS:
+    if len(robots_raw) < MIN_ROBOTS:
         raise ScenarioError(
-            "robots", f"exactly {N_ROBOTS} robots are supported, got {len(robots_raw)}"
+            "robots", f"at least {MIN_ROBOTS} robots are needed, got {len(robots_raw)}"
         )
     robots = tuple(_robot(r, f"robots[{i}]") for i, r in enumerate(robots_raw))
-    names = [r.name for r in robots]
-    if len(set(names)) != len(names):
-        raise ScenarioError("robots.name", f"robot names must be unique, got {names!r}")
     return Scenario(
         name=name,
         gravity=_float(data.get("gravity", 9.81), "gravity", nonneg=True),
