@@ -57,8 +57,8 @@ def _one_iteration_by_hand(pb):
     N = pb.N
     mvc = np.array(
         [
-            [_lp_mvc(pb.a[k, i], pb.b[k, i], pb.c[k, i], pb.limits[i], cap) for k in range(N)]
-            for i in (0, 1)
+            [_lp_mvc(pb.a[k, j], pb.b[k, j], pb.c[k, j], pb.limits[j], cap) for k in range(N)]
+            for j in pb.index.joint_slices  # joint arrays are flat (N, nq) (issue 10)
         ]
     )
     common = np.array(

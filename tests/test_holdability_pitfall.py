@@ -15,8 +15,9 @@ from oracles import mvc_lp
 
 from colift import plan
 from colift.cli import summary
-from colift.constraints import fix_eta, torque_box
+from colift.constraints import torque_box
 from colift.problem import build_problem
+from colift.strategies.base import FixedEta as FixedDistribution
 from colift.strategies.base import Strategy
 from colift.strategies.fuzzy import holdable_scale
 
@@ -29,14 +30,9 @@ class FixedEta(Strategy):
     def __init__(self, eta: np.ndarray) -> None:
         self.eta = eta
 
-    def stage_rows(self, pb, box):
-        return fix_eta(box, self.eta)
-
-    def internal(self, pb, box, u, x):
-        return self.eta
-
-    def plan_eta(self, pb):
-        return self.eta
+    # issue 10: a strategy is one pure call returning a frozen decision
+    def distribute(self, pb, ref=None):
+        return FixedDistribution(strategy=self.name, values=self.eta)
 
 
 @pytest.fixture(scope="module")

@@ -175,7 +175,7 @@ def test_weak_shoulder_is_infeasible_with_location(paper):
     sc = paper.with_grid(201)
     pb = build_problem(sc)
     lim = list(sc.robots[1].torque_limits)
-    lim[0] = 0.95 * float(np.abs(pb.c[:, 1, 0]).max())
+    lim[0] = 0.95 * float(np.abs(pb.c[:, pb.index.joints(1)][:, 0]).max())
     weak = dataclasses.replace(sc.robots[1], torque_limits=tuple(lim))
     res = plan(dataclasses.replace(sc, robots=(sc.robots[0], weak)), "none")
     assert res.status == "infeasible"

@@ -44,7 +44,7 @@ def test_thirty_percent_faster_fails(paper):
     k = 1.3
     u = np.append(res.sddot, res.sddot_end) * k**2
     need, _ = recompute_torques(pb, u, (res.sdot * k) ** 2, res.eta)
-    U = pb.limits[:, None, :]
+    U = pb.limits  # flat over joints (issue 10: joint arrays are (N, nq))
     assert (np.abs(need) / U).max() > 1.2
     sim = simulate(result_to_dict(res), SimSettings(time_scale=k))
     assert not sim.passed

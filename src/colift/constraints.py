@@ -130,20 +130,19 @@ def torque_box(pb: Problem, x_lin: np.ndarray | None = None) -> BoxRows:
     that is worse for it. Both bounds are exact at ``x = X``. The caller adds the
     row ``x ≤ X``.
     """
-    N, n, _ = pb.a.shape
-    m = 3 * n
+    N, m = pb.a.shape
     U = np.broadcast_to(pb.limits.reshape(1, m), (N, m))
     if pb.row_scale is not None:
         U = U * pb.row_scale[:, None]
-    labels = tuple(f"{rob.name}.joint{j + 1}" for rob in pb.scenario.robots for j in range(3))
-    A = pb.a.reshape(N, m)
-    Bx = pb.b.reshape(N, m)
-    C = pb.c.reshape(N, m)
-    D = pb.d.reshape(N, m, -1)
+    labels = pb.index.labels
+    A = pb.a
+    Bx = pb.b
+    C = pb.c
+    D = pb.d
     zeros = np.zeros((N, m))
     if x_lin is None or not pb.has_friction:
         return BoxRows(A, Bx, C, D, zeros, zeros.copy(), U.copy(), zeros.copy(), labels)
-    r = pb.r.reshape(N, m)
+    r = pb.r
     rX = np.sqrt(np.maximum(x_lin, 1e-12))[:, None]
     rp, rm = np.maximum(r, 0.0), np.minimum(r, 0.0)
     hi0 = U - rp * rX / 2
@@ -164,19 +163,16 @@ def limit_boxes(pb: Problem) -> BoxRows | None:
       ``W⁺_i F₀ + B_i η``.
     """
     lim = pb.scenario.limits
-    gm, fw = pb.grasp, pb.wrench
+    gm, fw, ix = pb.grasp, pb.wrench, pb.index
     N = pb.N
     parts = []
-    for i, rob in enumerate(pb.scenario.robots):
-        Wp = gm.Wpinv[:, 3 * i : 3 * i + 3, :]
-        Bi = gm.B[:, 3 * i : 3 * i + 3, :]
-        for comp, (cname, internal_v, grasp_v) in enumerate(
-            [
-                ("fx", lim.internal_force, lim.grasp_force),
-                ("fy", lim.internal_force, lim.grasp_force),
-                ("n", lim.internal_moment, lim.grasp_moment),
-            ]
-        ):
+    for i, name in enumerate(ix.names):
+        Wp = gm.Wpinv[:, ix.wrench(i), :]
+        Bi = gm.B[:, ix.wrench(i), :]
+        for comp, cname in enumerate(ix.components):
+            is_force = comp in ix.force_components
+            internal_v = lim.internal_force if is_force else lim.internal_moment
+            grasp_v = lim.grasp_force if is_force else lim.grasp_moment
             for kind, v in (("internal", internal_v), ("grasp", grasp_v)):
                 if not np.isfinite(v):
                     continue
@@ -189,8 +185,9 @@ def limit_boxes(pb: Problem) -> BoxRows | None:
                     Bx = np.einsum("nk,nk->n", Wp[:, comp], fw.B0)[:, None]
                     C = np.einsum("nk,nk->n", Wp[:, comp], fw.C0)[:, None]
                 z = np.zeros((N, 1))
+                bound: float | np.ndarray = v
                 if pb.row_scale is not None:
-                    v = v * pb.row_scale[:, None]
+                    bound = v * pb.row_scale[:, None]
                 parts.append(
                     BoxRows(
                         A,
@@ -199,9 +196,9 @@ def limit_boxes(pb: Problem) -> BoxRows | None:
                         Bi[:, comp][:, None, :],
                         z,
                         z,
-                        z + v,
+                        z + bound,
                         z,
-                        (f"{rob.name}.{kind}_{cname}",),
+                        (f"{name}.{kind}_{cname}",),
                     )
                 )
     return BoxRows.stack(*parts) if parts else None

@@ -93,7 +93,8 @@ class ContinuousCheck:
 class MotionSamples:
     """The planned motion at arbitrary path points (shapes: M points, n robots).
 
-    ``s``, ``sdot``, ``sddot`` (M,); ``q``, ``qd``, ``qdd``, ``torques`` (n, M, 3);
+    ``s``, ``sdot``, ``sddot`` (M,); ``q``, ``qd``, ``qdd``, ``torques`` (n, M, 3)
+    (robot-major, equal joint counts);
     ``wrenches``, ``internal`` (n, M, 3) in world axes [N, N·m].
     """
 
@@ -160,17 +161,11 @@ def motion_at(
     F_int = np.einsum("mij,mj->mi", pb_q.grasp.P, lerp)
     F0 = pb_q.wrench.at(uq, xq)
     F = np.einsum("mij,mj->mi", pb_q.grasp.Wpinv, F0) + F_int
-    n = len(pb_q.joints)
-    tau = np.empty((n, pb_q.N, 3))
+    ix = pb_q.index
+    # a, b, c carry the pseudo-inverse share J_iᵀ W⁺_i F₀; the internal part is J_iᵀ F_int_i
+    tau = pb_q.a * uq[:, None] + pb_q.b * xq[:, None] + pb_q.c + pb_q.r * sd[:, None]
     for i, jp in enumerate(pb_q.joints):
-        # a, b, c carry the pseudo-inverse share J_iᵀ W⁺_i F₀; the internal part is J_iᵀ F_int_i
-        tau[i] = (
-            pb_q.a[:, i] * uq[:, None]
-            + pb_q.b[:, i] * xq[:, None]
-            + pb_q.c[:, i]
-            + pb_q.r[:, i] * sd[:, None]
-            + np.einsum("mji,mj->mi", jp.J, F_int[:, 3 * i : 3 * i + 3])
-        )
+        tau[:, ix.joints(i)] += np.einsum("mji,mj->mi", jp.J, F_int[:, ix.wrench(i)])
     return MotionSamples(
         s=pb_q.s,
         sdot=sd,
@@ -178,9 +173,9 @@ def motion_at(
         q=np.stack([jp.q for jp in pb_q.joints]),
         qd=np.stack([jp.dq * sd[:, None] for jp in pb_q.joints]),
         qdd=np.stack([jp.dq * uq[:, None] + jp.ddq * xq[:, None] for jp in pb_q.joints]),
-        torques=tau,
-        wrenches=F.reshape(-1, n, 3).transpose(1, 0, 2),
-        internal=F_int.reshape(-1, n, 3).transpose(1, 0, 2),
+        torques=ix.robot_major(tau),
+        wrenches=ix.wrench_robot_major(F),
+        internal=ix.wrench_robot_major(F_int),
     )
 
 
@@ -191,27 +186,26 @@ def row_ratios(
 
     ``torques``, ``wrenches``, ``internal`` are (n, M, 3) at the points ``s`` (M,).
     """
-    sc = pb.scenario
-    U = np.asarray(pb.limits)  # (n, 3)
-    parts = [np.abs(torques) / U[:, None, :]]  # (n, M, 3)
-    labels = [f"{r.name}.joint{j + 1}" for r in sc.robots for j in range(3)]
-    ratio = [parts[0].transpose(1, 0, 2).reshape(s.shape[0], -1)]
+    sc, ix = pb.scenario, pb.index
+    flat = ix.join(list(torques))  # (M, nq)
+    labels = list(ix.labels)
+    ratio = [np.abs(flat) / pb.limits[None, :]]
     lim = sc.limits
+    fc, mc = ix.force_components, ix.moment_components
     spec = (
-        ("internal", internal, "internal_force", (0, 1)),
-        ("internal", internal, "internal_moment", (2,)),
-        ("grasp", wrenches, "grasp_force", (0, 1)),
-        ("grasp", wrenches, "grasp_moment", (2,)),
+        ("internal", internal, "internal_force", fc),
+        ("internal", internal, "internal_moment", mc),
+        ("grasp", wrenches, "grasp_force", fc),
+        ("grasp", wrenches, "grasp_moment", mc),
     )
-    comp_name = ("fx", "fy", "n")
     for kind, arr, field, comps in spec:
         v = getattr(lim, field)
         if not np.isfinite(v):
             continue
-        for i, r in enumerate(sc.robots):
+        for i, name in enumerate(ix.names):
             for c in comps:
                 ratio.append((np.abs(arr[i, :, c]) / max(v, ZERO_LIMIT))[:, None])
-                labels.append(f"{r.name}.{kind}_{comp_name[c]}")
+                labels.append(f"{name}.{kind}_{ix.components[c]}")
     return RowRatios(s=s, ratio=np.concatenate(ratio, axis=1), labels=tuple(labels))
 
 
@@ -262,9 +256,8 @@ def check_rows(
     """
     s = pb.s
     N = s.shape[0]
-    nrob = len(pb.scenario.robots)
     k = np.arange(N - 1)
-    nodes = row_ratios(pb, s, torques, wrenches, F_int.reshape(N, nrob, 3).transpose(1, 0, 2))
+    nodes = row_ratios(pb, s, torques, wrenches, pb.index.wrench_robot_major(F_int))
     end = motion_at(pb.take(k + 1), k, np.ones(N - 1), s, u, x, F_int[:-1], F_int_end)
     ends = row_ratios(pb, s[1:], end.torques, end.wrenches, end.internal)
     parts = [nodes, ends]
@@ -317,9 +310,8 @@ def dense_check(res: Any, samples: int) -> tuple[float, float, str]:
     samples: the independent, denser check that the default sampling is verified by.
     """
     pb = build_problem(res.scenario, res.s)
-    n = len(res.scenario.robots)
-    F_int = res.internal.transpose(1, 0, 2).reshape(pb.N, 3 * n)
-    F_end = res.internal_end.transpose(1, 0, 2).reshape(pb.N - 1, 3 * n)
+    F_int = res.internal.transpose(1, 0, 2).reshape(pb.N, pb.index.nw)
+    F_end = res.internal_end.transpose(1, 0, 2).reshape(pb.N - 1, pb.index.nw)
     x = res.sdot**2
     _, every = check_rows(
         pb, res.sddot, x, res.sddot_end, res.torques, res.wrenches, F_int, F_end, samples, np.inf

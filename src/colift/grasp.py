@@ -1,20 +1,34 @@
 """Panel wrench, grasp matrix, its pseudo-inverse and null space (eqs. 15–20).
 
-``F = (F_1, …, F_n)``, ``F_i = (fx, fy, n)`` is the wrench robot *i* exerts on the
-panel at its grasp point, in world axes. ``W F = F₀`` with
-``W = [[I₂, 0, I₂, 0, …], [−r1y, r1x, 1, −r2y, r2x, 1, …]]``.
+``F = (F_1, …, F_N)``, ``F_i = (fx, fy, n)`` is the wrench robot *i* exerts on the
+panel at its grasp point, in world axes, robot by robot. ``W F = F₀`` with
+``W = [W_1 … W_N]``, ``W_i = [[I₂, 0], [−r_iy, r_ix, 1]]``; ``null(W)`` has dimension
+``3(N − 1)``. This module is the one home of ``W``: :func:`grasp_matrix` builds it
+from the grasp offsets ``r_i`` for any number of robots.
+
+The grasp map depends on the grasp geometry only; the panel's mass and inertia enter
+through :func:`panel_wrench` alone.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from .path import PathSamples
-from .scenario import Scenario
+from .scenario import Robot
 
-__all__ = ["GraspMap", "PanelWrench", "grasp_map", "panel_wrench"]
+__all__ = [
+    "GraspMap",
+    "PanelWrench",
+    "grasp_map",
+    "grasp_matrix",
+    "grasp_offsets",
+    "internal_part",
+    "panel_wrench",
+]
 
 
 @dataclass(frozen=True)
@@ -55,14 +69,50 @@ class GraspMap:
     P: np.ndarray
 
 
-def panel_wrench(sc: Scenario, ps: PathSamples) -> PanelWrench:
-    """The wrench the robots must apply to the panel: ``(m(a_c + g e_y), I θ̈)``."""
-    scale = np.array([sc.mass, sc.mass, sc.inertia])
+def panel_wrench(mass: float, inertia: float, gravity: float, ps: PathSamples) -> PanelWrench:
+    """The wrench the robots must apply to the panel: ``(m(a_c + g e_y), I θ̈)``.
+
+    ``mass`` [kg], ``inertia`` about the COM [kg·m²], ``gravity`` [m/s²].
+    """
+    scale = np.array([mass, mass, inertia])
     A0 = ps.dX * scale
     B0 = ps.ddX * scale
     C0 = np.zeros_like(A0)
-    C0[:, 1] = sc.mass * sc.gravity
+    C0[:, 1] = mass * gravity
     return PanelWrench(A0=A0, B0=B0, C0=C0)
+
+
+def grasp_offsets(grasps: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """``r_i = R(θ) p_i``: grasp point minus COM in world axes, (M, N, 2) [m].
+
+    ``grasps`` (N, 2) are the panel-frame offsets ``p_i``, ``theta`` (M,) the angles.
+    """
+    c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    px, py = grasps[None, :, 0], grasps[None, :, 1]
+    return np.stack([c * px - s * py, s * px + c * py], axis=-1)
+
+
+def grasp_matrix(r: np.ndarray) -> np.ndarray:
+    """``W = [W_1 … W_N]``, ``W_i = [[I₂, 0], [−r_iy, r_ix, 1]]``, (M, 3, 3N).
+
+    ``r`` (M, N, 2): each robot's grasp offset ``r_i`` in world axes.
+    """
+    M, n, _ = r.shape
+    W = np.zeros((M, 3, 3 * n))
+    for i in range(n):
+        W[:, 0, 3 * i] = 1.0
+        W[:, 1, 3 * i + 1] = 1.0
+        W[:, 2, 3 * i] = -r[:, i, 1]
+        W[:, 2, 3 * i + 1] = r[:, i, 0]
+        W[:, 2, 3 * i + 2] = 1.0
+    return W
+
+
+def internal_part(F: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """``(I − W⁺W) F``: the internal part of stacked wrenches ``F`` (M, 3N) at offsets
+    ``r`` (M, N, 2); (M, 3N)."""
+    W = grasp_matrix(r)
+    return F - np.einsum("mij,mj->mi", np.linalg.pinv(W), np.einsum("mij,mj->mi", W, F))
 
 
 def _smooth_null_basis(P: np.ndarray) -> np.ndarray:
@@ -94,23 +144,11 @@ def _smooth_null_basis(P: np.ndarray) -> np.ndarray:
     return out
 
 
-def grasp_map(sc: Scenario, ps: PathSamples) -> GraspMap:
-    """``W``, ``W⁺``, ``B`` and ``I − W⁺W`` at every grid point."""
-    theta = ps.X[:, 2]
-    c, s = np.cos(theta), np.sin(theta)
-    n = len(sc.robots)
-    N = theta.shape[0]
-    r = np.empty((N, n, 2))
-    W = np.zeros((N, 3, 3 * n))
-    for i, rob in enumerate(sc.robots):
-        px, py = rob.grasp
-        r[:, i, 0] = c * px - s * py
-        r[:, i, 1] = s * px + c * py
-        W[:, 0, 3 * i] = 1.0
-        W[:, 1, 3 * i + 1] = 1.0
-        W[:, 2, 3 * i] = -r[:, i, 1]
-        W[:, 2, 3 * i + 1] = r[:, i, 0]
-        W[:, 2, 3 * i + 2] = 1.0
+def grasp_map(robots: Sequence[Robot], ps: PathSamples) -> GraspMap:
+    """``W``, ``W⁺``, ``B`` and ``I − W⁺W`` at every grid point, for any number of robots."""
+    n = len(robots)
+    r = grasp_offsets(np.array([rob.grasp for rob in robots], dtype=float), ps.X[:, 2])
+    W = grasp_matrix(r)
     Wt = np.swapaxes(W, 1, 2)
     Wpinv = Wt @ np.linalg.inv(W @ Wt)
     P = np.eye(3 * n)[None] - Wpinv @ W

@@ -124,7 +124,8 @@ class RobotIndex:
     @property
     def labels(self) -> tuple[str, ...]:
         """``"<robot>.joint<j>"`` for every flat joint column (1-based ``j``)."""
-        return tuple(f"{nm}.joint{j + 1}" for nm, d in zip(self.names, self.dofs) for j in range(d))
+        pairs = zip(self.names, self.dofs, strict=True)
+        return tuple(f"{nm}.joint{j + 1}" for nm, d in pairs for j in range(d))
 
     # ------------------------------------------------------------------ reshaping
     def split(self, flat: np.ndarray) -> list[np.ndarray]:

@@ -21,12 +21,23 @@ from .continuous import ContinuousCheck, check_rows, refine_grid
 from .diagnostics import sddot_bounds, step_warnings
 from .dynamics import inverse_dynamics
 from .errors import InfeasibleProblemError
+from .mvc import mvc_of, robot_mvcs
 from .problem import Problem, build_problem
 from .scenario import MAX_GRID_POINTS, Scenario
 from .strategies import Strategy, get_strategy
+from .strategies.base import Distribution, Reference
 from .topp import Profile, SwitchingPoint, reachability, switching_points, traversal_times
 
-__all__ = ["PlanResult", "check_holdable", "mvc_of", "plan", "recompute_torques", "robot_mvcs"]
+__all__ = [
+    "PlanResult",
+    "check_holdable",
+    "distribution_for",
+    "mvc_of",
+    "plan",
+    "recompute_torques",
+    "reference_of",
+    "robot_mvcs",
+]
 
 #: a joint whose |τ|/U reaches this along the plan is reported as binding
 BINDING = 1.0 - 1e-6
@@ -57,6 +68,7 @@ class PlanResult:
     mvc_common: np.ndarray
     mvc_robots: dict[str, np.ndarray]
     mvc_capped: np.ndarray
+    #: joint angles along the plan, (n, N, 3) [rad]
     q: np.ndarray
     torques: np.ndarray
     wrenches: np.ndarray
@@ -76,6 +88,11 @@ class PlanResult:
     controllable: tuple[np.ndarray, np.ndarray] | None = None
     #: admissible ``s̈`` ``[min, max]`` at the planned ``ṡ`` by the stage rows, (N, 2)
     sddot_range: np.ndarray | None = None
+    #: joint velocities ``q̇ = q′ṡ`` [rad/s] and accelerations ``q̈ = q′s̈ + q″ṡ²``
+    #: [rad/s²] at the grid points, (n, N, 3); at the last point ``s̈ = sddot_end``;
+    #: zeros for an infeasible plan
+    qd: np.ndarray | None = None
+    qdd: np.ndarray | None = None
 
     @property
     def ok(self) -> bool:
@@ -90,65 +107,9 @@ class PlanResult:
         """Joints that reach their torque limit somewhere on the plan."""
         if not self.ok:
             return []
-        peak = self.torque_use().max(axis=1)
-        return [
-            f"{r.name}.joint{j + 1}"
-            for i, r in enumerate(self.scenario.robots)
-            for j in range(3)
-            if peak[i, j] >= BINDING
-        ]
-
-
-def mvc_of(rows: Rows, cap: float) -> tuple[np.ndarray, np.ndarray]:
-    """MVC ``ṡ_max(s)`` of some rows, capped at ``cap`` [1/s]; and where capped."""
-    xmin, xmax = x_interval(rows, cap * cap, lower=False)
-    capped = xmax >= cap * cap
-    mvc = np.sqrt(np.clip(xmax, 0.0, cap * cap))
-    return np.where(xmin > xmax, 0.0, mvc), capped
-
-
-def robot_mvcs(
-    pb: Problem, eta: np.ndarray | None, cap: float, common: np.ndarray | None = None
-) -> np.ndarray:
-    """Each robot's own MVC under the internal wrench ``B η`` (eq. 24), (n, N) [1/s].
-
-    Only robot ``i``'s joint rows count. With viscous friction they are linearised
-    conservatively (:func:`~colift.constraints.torque_box`) at that robot's own
-    frictionless MVC², so a robot's curve is not capped by the other robot's. Each
-    linearisation is exact only at its own point, so where ``common`` (the planner's
-    common MVC, itself a conservative bound that all rows satisfy) is larger, it is
-    used: both are speeds at which the robot's true rows are feasible.
-    """
-    n, N = len(pb.scenario.robots), pb.N
-    robots = [slice(3 * i, 3 * i + 3) for i in range(n)]
-
-    def mvcs(per_robot: list[Rows]) -> np.ndarray:
-        # one x_interval call for all robots: their rows stacked along the point axis
-        stacked = Rows(
-            *(
-                np.concatenate([getattr(r, f) for r in per_robot], axis=0)
-                for f in ("gu", "gx", "g0")
-            )
-        )
-        return mvc_of(stacked, cap)[0].reshape(n, N)
-
-    box0 = torque_box(pb)
-    out = mvcs([fix_eta(box0.select(c), eta) for c in robots])
-    if pb.has_friction:
-        X = np.maximum(out * out, 1e-12)  # (n, N): each robot at its own MVC²
-        z = np.zeros((N, 1))
-        out = mvcs(
-            [
-                Rows.stack(
-                    fix_eta(torque_box(pb, X[i]).select(c), eta),
-                    Rows(gu=z, gx=z + 1.0, g0=-X[i][:, None]),
-                )
-                for i, c in enumerate(robots)
-            ]
-        )
-        if common is not None:
-            out = np.maximum(out, common[None, :])
-    return out
+        peak = np.concatenate(list(self.torque_use().max(axis=1)))  # flat over joints
+        labels = self.scenario.index.labels
+        return [lab for lab, p in zip(labels, peak, strict=True) if p >= BINDING]
 
 
 #: an interior ṡ below this fraction of the speeds on both sides of it is reported as
@@ -205,19 +166,20 @@ def recompute_torques(
     """Joint torques from ``(q, q̇, q̈, F)`` by fresh inverse dynamics, and the wrenches.
 
     ``q̇ = q′ṡ``, ``q̈ = q′s̈ + q″ṡ²``, ``F = W⁺F₀ + Bη``, ``τ = ID(q, q̇, q̈) + R_visc q̇ + JᵀF``.
-    Returns ``(torques (n, N, 3), F (N, 3n))``.
+    Returns ``(torques (N, nq) flat over joints (``pb.index``), F (N, w·n))``.
     """
     sd = np.sqrt(np.maximum(x, 0.0))
     F0 = pb.wrench.at(u, x)
     F = np.einsum("nij,nj->ni", pb.grasp.Wpinv, F0) + np.einsum("nij,nj->ni", pb.grasp.B, eta)
-    out = []
+    ix = pb.index
+    out = np.empty((pb.N, ix.nq))
     for i, (jp, arm) in enumerate(zip(pb.joints, pb.arms, strict=True)):
         qd = jp.dq * sd[:, None]
         qdd = jp.dq * u[:, None] + jp.ddq * x[:, None]
         tau = inverse_dynamics(arm, jp.q, qd, qdd) + arm.friction * qd
-        tau += np.einsum("nji,nj->ni", jp.J, F[:, 3 * i : 3 * i + 3])
-        out.append(tau)
-    return np.stack(out), F
+        tau += np.einsum("nji,nj->ni", jp.J, F[:, ix.wrench(i)])
+        out[:, ix.joints(i)] = tau
+    return out, F
 
 
 def _last_u(rows: Rows, x_last: float, u_prev: float) -> float:
@@ -238,16 +200,17 @@ def _limit_checks(
 ) -> dict[str, dict[str, Any]]:
     lim = pb.scenario.limits
     out: dict[str, dict[str, Any]] = {}
+    fc, mc = pb.index.force_components, pb.index.moment_components
     spec = [
-        ("internal_force", F_int, (0, 1)),
-        ("internal_moment", F_int, (2,)),
-        ("grasp_force", F, (0, 1)),
-        ("grasp_moment", F, (2,)),
+        ("internal_force", F_int, fc),
+        ("internal_moment", F_int, mc),
+        ("grasp_force", F, fc),
+        ("grasp_moment", F, mc),
     ]
-    n = len(pb.scenario.robots)
+    ix = pb.index
     for name, arr, comps in spec:
         v = getattr(lim, name)
-        a = arr.reshape(arr.shape[0], n, 3)[:, :, list(comps)]
+        a = arr.reshape(arr.shape[0], ix.n, ix.w)[:, :, list(comps)]
         peak = float(np.max(np.abs(a))) if a.size else 0.0
         ok = bool(peak <= v * (1 + 1e-6) + 1e-9)
         out[name] = {
@@ -259,6 +222,23 @@ def _limit_checks(
     return out
 
 
+def reference_of(res: PlanResult) -> Reference:
+    """What a strategy that needs the ``none`` plan is given of it."""
+    return Reference(
+        mvc_common=res.mvc_common,
+        mvc_robots=res.mvc_robots,
+        traversal_time=res.traversal_time,
+    )
+
+
+def distribution_for(strat: Strategy, pb: Problem) -> Distribution:
+    """``strat``'s decision on ``pb``; the ``none`` plan is made first if it needs one."""
+    ref = None
+    if strat.needs_reference:
+        ref = reference_of(_plan_once(pb.scenario, get_strategy("none"), pb)[0])
+    return strat.distribute(pb, ref)
+
+
 def _plan_once(
     sc: Scenario, strat: Strategy, pb: Problem, tighten: np.ndarray | None = None
 ) -> tuple[PlanResult, dict[str, Any]]:
@@ -266,8 +246,8 @@ def _plan_once(
 
     ``tighten`` (N,) scales every limit per grid point for the planning rows
     (refinement by tightening); the check always uses the true limits. Returns the
-    result and what the check needs: ``x`` (N,), ``F_int`` (N, 3n), ``F_int_end``
-    (N − 1, 3n).
+    result and what the check needs: ``x`` (N,), ``F_int`` (N, w·n), ``F_int_end``
+    (N − 1, w·n).
     """
     t_start = time.perf_counter()
     timings = dict(pb.timings)
@@ -278,21 +258,23 @@ def _plan_once(
     if tighten is not None:
         pb = replace(pb, row_scale=tighten)
     box = torque_box(pb)
-    strat.prepare(pb)
+    dist = distribution_for(strat, pb)
+    extras = dict(dist.extras)
     timings["strategy"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    rows = strat.stage_rows(pb, box)
+    rows, info = dist.stage_rows(box)
     extra_rows: list[Rows] = []
     if pb.has_friction:
         # conservative friction: linearise on [0, X] with X = frictionless MVC²
         _, xmax0 = x_interval(rows, cap * cap)
         X = np.minimum(xmax0, cap * cap)
         box = torque_box(pb, np.maximum(X, 1e-12))
-        rows = strat.stage_rows(pb, box)
+        rows, info = dist.stage_rows(box)
         z = np.zeros((pb.N, 1))
         extra_rows.append(Rows(gu=z, gx=z + 1.0, g0=-X[:, None]))
         rows = Rows.stack(rows, *extra_rows)
+    extras |= info
     interval = x_interval(rows, cap * cap)
     timings["mvc"] = time.perf_counter() - t0
 
@@ -313,40 +295,42 @@ def _plan_once(
     mvc_common = np.sqrt(np.clip(prof.xmax, 0.0, None))
     mvc_common = np.where(prof.xmin > prof.xmax, 0.0, mvc_common)
     N = pb.N
-    n = len(sc.robots)
+    ix = pb.index
     k = pb.d.shape[-1]
     if prof.status == "ok":
         u_full = np.append(prof.u, _last_u(rows, float(prof.x[-1]), float(prof.u[-1])))
-        eta = strat.internal(pb, box, u_full, prof.x)
+        eta, info = dist.eta(box, u_full, prof.x)
+        extras |= info
         torques, F = recompute_torques(pb, u_full, prof.x, eta)
         F_int = np.einsum("nij,nj->ni", pb.grasp.B, eta)
-        eta_end = strat.interval_end_eta(pb, box, prof.u, prof.x)
+        eta_end, info = dist.eta_end(box, prof.u, prof.x)
+        extras |= info
         F_int_end = np.einsum("nij,nj->ni", pb.grasp.B[1:], eta_end)
         t = traversal_times(pb.s, prof.x)
         T: float | None = float(t[-1])
     else:
         u_full = np.zeros(N)
         eta = np.zeros((N, k))
-        torques = np.zeros((n, N, 3))
-        F = np.zeros((N, 3 * n))
-        F_int = np.zeros((N, 3 * n))
-        F_int_end = np.zeros((N - 1, 3 * n))
+        torques = np.zeros((N, ix.nq))
+        F = np.zeros((N, ix.nw))
+        F_int = np.zeros((N, ix.nw))
+        F_int_end = np.zeros((N - 1, ix.nw))
         t = np.zeros(N)  # no motion: never NaN (traversal_time is None)
         T = None
     # per-robot MVCs under the internal wrench the plan uses; the common MVC is a
     # feasible speed for each robot's rows only when η is fixed in advance
-    eta_r = strat.plan_eta(pb)
-    common_r = mvc_common if eta_r is not None else None
-    mvc_robots = dict(
-        zip(
-            [rob.name for rob in sc.robots],
-            robot_mvcs(pb, eta if eta_r is None else eta_r, cap, common_r),
-            strict=True,
-        )
-    )
-    checks = _limit_checks(pb, F, F_int, strat.enforces_limits) if prof.status == "ok" else {}
+    eta_r = dist.eta(box, u_full, prof.x)[0] if dist.fixed else eta
+    common_r = mvc_common if dist.fixed else None
+    mvc_robots = dict(zip(ix.names, robot_mvcs(pb, eta_r, cap, common_r), strict=True))
+    checks = _limit_checks(pb, F, F_int, dist.enforces_limits) if prof.status == "ok" else {}
     timings["evaluate"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_start
+    sd = np.sqrt(np.maximum(prof.x, 0.0))
+    if prof.status == "ok":
+        qd = [jp.dq * sd[:, None] for jp in pb.joints]
+        qdd = [jp.dq * u_full[:, None] + jp.ddq * prof.x[:, None] for jp in pb.joints]
+    else:
+        qd = qdd = [np.zeros_like(jp.q) for jp in pb.joints]
     res = PlanResult(
         scenario=sc,
         strategy=strat.name,
@@ -355,7 +339,7 @@ def _plan_once(
         warnings=_crawl_warning(pb.s, prof.x) if prof.status == "ok" else (),
         s_fail=prof.s_fail,
         s=pb.s,
-        sdot=np.sqrt(np.maximum(prof.x, 0.0)),
+        sdot=sd,
         sddot=prof.u.copy(),
         sddot_end=float(u_full[-1]),
         t=t,
@@ -364,15 +348,17 @@ def _plan_once(
         mvc_robots=mvc_robots,
         mvc_capped=prof.capped,
         q=np.stack([jp.q for jp in pb.joints]),
-        torques=torques,
-        wrenches=F.reshape(N, n, 3).transpose(1, 0, 2),
-        internal=F_int.reshape(N, n, 3).transpose(1, 0, 2),
-        internal_end=F_int_end.reshape(N - 1, n, 3).transpose(1, 0, 2),
+        qd=np.stack(qd),
+        qdd=np.stack(qdd),
+        torques=ix.robot_major(torques),
+        wrenches=ix.wrench_robot_major(F),
+        internal=ix.wrench_robot_major(F_int),
+        internal_end=ix.wrench_robot_major(F_int_end),
         eta=eta,
         switching=tuple(switching_points(pb.s, prof)),
         limit_checks=checks,
         timings=timings,
-        extras=strat.extras(),
+        extras=extras,
         controllable=(prof.K_lo, prof.K_hi),
         sddot_range=sddot_bounds(rows.gu, rows.gx, rows.g0, prof.x),
     )

@@ -1,13 +1,21 @@
 """Everything about a scenario that does not depend on the load distribution.
 
-:func:`build_problem` runs kinematics, dynamics and the grasp map over the whole
-grid and assembles the joint-torque coefficients of eq. (21):
+Two layers:
 
-``τ_ij = a_ij s̈ + b_ij ṡ² + c_ij + r_ij ṡ + d_ijᵀ η``
+- :class:`Geometry` (:func:`build_geometry`): the path samples, each robot's joint
+  path, its payload-free arm dynamics (eq. 14) and the grasp map (``W``, ``W⁺``,
+  ``B``), all mapped to joint space. Nothing in it depends on the panel's mass or
+  inertia, so sweeps over the payload reuse it.
+- :class:`Problem` (:func:`assemble`, :func:`build_problem`): the geometry with the
+  panel wrench ``F₀`` of a payload applied (eq. 15), giving the joint-torque
+  coefficients of eq. (21):
 
-where ``a, b, c`` include the robot's pseudo-inverse share ``J_iᵀ W⁺_i F₀`` and
-``d_ij = (J_iᵀ B_i)_j`` maps the null-space coordinates ``η`` of the internal
-wrench ``F_int = B η`` to the joint.
+``τ_j = a_j s̈ + b_j ṡ² + c_j + r_j ṡ + d_jᵀ η``
+
+where ``a, b, c`` include each robot's pseudo-inverse share ``J_iᵀ W⁺_i F₀`` and
+``d_j`` maps the null-space coordinates ``η`` of the internal wrench ``F_int = B η``
+to joint ``j``. Joint arrays are flat over all robots' joints, laid out by the
+scenario's :class:`~colift.index.RobotIndex` (``pb.index``).
 """
 
 from __future__ import annotations
@@ -21,37 +29,147 @@ import numpy as np
 
 from .dynamics import ArmDynamics, PathDynamics, make_arm, path_dynamics
 from .grasp import GraspMap, PanelWrench, grasp_map, panel_wrench
+from .index import RobotIndex
 from .kinematics import JointPath, joint_path
 from .path import PathSamples, grid, sample_path
 from .scenario import Scenario
 
-__all__ = ["Problem", "build_problem"]
+__all__ = ["Geometry", "Problem", "assemble", "build_geometry", "build_problem"]
+
+
+def _cut(obj: Any, idx: np.ndarray, N: int) -> Any:
+    """``obj`` with every array whose first axis is the grid (length ``N``) sliced."""
+    if isinstance(obj, np.ndarray):
+        return obj[idx] if obj.ndim and obj.shape[0] == N else obj
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return dataclasses.replace(
+            obj, **{f.name: _cut(getattr(obj, f.name), idx, N) for f in dataclasses.fields(obj)}
+        )
+    if isinstance(obj, tuple):
+        return tuple(_cut(o, idx, N) for o in obj)
+    return obj
 
 
 @dataclass(frozen=True)
-class Problem:
-    """The load-distribution-independent data of a scenario on its grid.
-
-    Shapes: ``N`` grid points, ``n`` robots, 3 joints each, ``k = 3n − 3`` internal
-    wrench coordinates.
+class Geometry:
+    """The payload-free part of a problem on a grid of ``N`` points.
 
     Attributes
     ----------
-    a, b, c, r
-        Torque coefficients with ``η = 0``, (N, n, 3).
+    index
+        Joint and wrench layout of the robots.
+    s
+        The grid, (N,).
+    joints, dynamics, arms
+        Per robot: joint path, eq. (14) coefficients without the panel, Pinocchio model.
+    grasp
+        ``W``, ``W⁺``, ``B``, ``P`` on the grid.
+    m0, q0, g0, r0
+        Arm-only torque coefficients ``M, Q, G, R`` (eq. 14), flat, (N, nq).
+    jt_wpinv
+        ``J_iᵀ W⁺_i`` stacked over robots, (N, nq, w): a panel wrench to joint torques.
     d
-        Internal-wrench map, (N, n, 3, k).
-    limits
-        Torque limits, (n, 3) [N·m].
+        ``J_iᵀ B_i`` stacked over robots, (N, nq, k): ``η`` to joint torques.
     """
 
-    scenario: Scenario
+    index: RobotIndex
     s: np.ndarray
     path: PathSamples
     joints: tuple[JointPath, ...]
     dynamics: tuple[PathDynamics, ...]
     arms: tuple[ArmDynamics, ...]
     grasp: GraspMap
+    m0: np.ndarray
+    q0: np.ndarray
+    g0: np.ndarray
+    r0: np.ndarray
+    jt_wpinv: np.ndarray
+    d: np.ndarray
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def N(self) -> int:
+        return int(self.s.shape[0])
+
+    def take(self, idx: np.ndarray) -> Geometry:
+        """The same geometry at a subset of its grid points ``idx``."""
+        N = self.N
+        return dataclasses.replace(
+            self,
+            **{
+                f.name: _cut(getattr(self, f.name), idx, N)
+                for f in dataclasses.fields(self)
+                if f.name not in ("index", "arms", "timings")
+            },
+        )
+
+
+def build_geometry(sc: Scenario, s: np.ndarray | None = None) -> Geometry:
+    """Kinematics (eqs. 1–12), arm dynamics (13–14) and grasp map (16–20) on the grid.
+
+    Uses the robots, the path and gravity of ``sc``; never its payload (``mass``,
+    ``inertia``). ``s`` as in :func:`build_problem`.
+    """
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    s = grid(sc.grid_points) if s is None else np.asarray(s, dtype=float)
+    idx = sc.index
+    ps = sample_path(sc.path, s)
+    joints = tuple(joint_path(rob, ps) for rob in sc.robots)
+    t1 = time.perf_counter()
+    timings["kinematics"] = t1 - t0
+    arms = tuple(make_arm(rob, sc.gravity) for rob in sc.robots)
+    dyn = tuple(path_dynamics(arm, jp) for arm, jp in zip(arms, joints, strict=True))
+    gm = grasp_map(sc.robots, ps)
+    N = s.shape[0]
+    jt_wpinv = np.empty((N, idx.nq, idx.w))
+    d = np.empty((N, idx.nq, idx.k))
+    for i, jp in enumerate(joints):
+        JT = np.swapaxes(jp.J, 1, 2)  # (N, n_i, w)
+        jt_wpinv[:, idx.joints(i)] = JT @ gm.Wpinv[:, idx.wrench(i), :]
+        d[:, idx.joints(i)] = JT @ gm.B[:, idx.wrench(i), :]
+    timings["dynamics"] = time.perf_counter() - t1
+    return Geometry(
+        index=idx,
+        s=s,
+        path=ps,
+        joints=joints,
+        dynamics=dyn,
+        arms=arms,
+        grasp=gm,
+        m0=idx.join([dy.M for dy in dyn]),
+        q0=idx.join([dy.Q for dy in dyn]),
+        g0=idx.join([dy.G for dy in dyn]),
+        r0=idx.join([dy.R for dy in dyn]),
+        jt_wpinv=jt_wpinv,
+        d=d,
+        timings=timings,
+    )
+
+
+@dataclass(frozen=True)
+class Problem:
+    """The load-distribution-independent data of a scenario on its grid.
+
+    Shapes: ``N`` grid points, ``nq = Σ n_i`` joints of all robots (``pb.index``
+    gives each robot's slice), ``k = w(n − 1)`` internal wrench coordinates.
+
+    Attributes
+    ----------
+    geometry
+        The payload-free part (:class:`Geometry`); shared by :meth:`with_payload`.
+    wrench
+        The panel wrench ``F₀`` of the scenario's payload (eq. 15).
+    a, b, c, r
+        Torque coefficients with ``η = 0``, flat over joints, (N, nq).
+    d
+        Internal-wrench map, (N, nq, k).
+    limits
+        Torque limits, flat, (nq,) [N·m].
+    """
+
+    scenario: Scenario
+    geometry: Geometry
     wrench: PanelWrench
     a: np.ndarray
     b: np.ndarray
@@ -63,6 +181,35 @@ class Problem:
     #: per grid point, a factor ≤ 1 on every limit the planning rows use (refinement by
     #: tightening); ``None`` = the true limits
     row_scale: np.ndarray | None = None
+
+    # the geometry's parts, for convenience
+    @property
+    def index(self) -> RobotIndex:
+        return self.geometry.index
+
+    @property
+    def s(self) -> np.ndarray:
+        return self.geometry.s
+
+    @property
+    def path(self) -> PathSamples:
+        return self.geometry.path
+
+    @property
+    def joints(self) -> tuple[JointPath, ...]:
+        return self.geometry.joints
+
+    @property
+    def dynamics(self) -> tuple[PathDynamics, ...]:
+        return self.geometry.dynamics
+
+    @property
+    def arms(self) -> tuple[ArmDynamics, ...]:
+        return self.geometry.arms
+
+    @property
+    def grasp(self) -> GraspMap:
+        return self.geometry.grasp
 
     @property
     def N(self) -> int:
@@ -77,30 +224,64 @@ class Problem:
     def has_friction(self) -> bool:
         return bool(np.any(self.r != 0.0))
 
+    def robot(self, i: int, arr: np.ndarray) -> np.ndarray:
+        """Robot ``i``'s columns of a flat joint array (…, nq)."""
+        return arr[..., self.index.joints(i)]
+
+    def with_payload(self, mass: float, inertia: float) -> Problem:
+        """The same robots, path and grid carrying another panel [kg], [kg·m²].
+
+        Reuses :attr:`geometry` (no kinematics, dynamics or grasp map is recomputed);
+        only ``F₀`` and the torque coefficients it enters are. Equal to
+        :func:`build_problem` of ``scenario.with_payload(mass, inertia)`` on this grid.
+        """
+        return dataclasses.replace(
+            assemble(self.scenario.with_payload(mass, inertia), self.geometry),
+            row_scale=self.row_scale,
+        )
+
     def take(self, idx: np.ndarray) -> Problem:
         """The same problem at a subset of its grid points ``idx`` (every array sliced)."""
         N = self.N
-
-        def cut(obj: Any) -> Any:
-            if isinstance(obj, np.ndarray):
-                return obj[idx] if obj.ndim and obj.shape[0] == N else obj
-            if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-                return dataclasses.replace(
-                    obj, **{f.name: cut(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
-                )
-            if isinstance(obj, tuple):
-                return tuple(cut(o) for o in obj)
-            return obj
-
         return dataclasses.replace(
             self,
+            geometry=self.geometry.take(idx),
             row_scale=None if self.row_scale is None else self.row_scale[idx],
             **{
-                f.name: cut(getattr(self, f.name))
+                f.name: _cut(getattr(self, f.name), idx, N)
                 for f in dataclasses.fields(self)
-                if f.name not in ("scenario", "arms", "limits", "timings", "row_scale")
+                if f.name not in ("scenario", "geometry", "limits", "timings", "row_scale")
             },
         )
+
+
+def assemble(sc: Scenario, geom: Geometry) -> Problem:
+    """The payload of ``sc`` applied to a payload-free :class:`Geometry` (eqs. 15, 21).
+
+    ``geom`` must come from a scenario with the same robots, path and gravity (only
+    ``mass`` and ``inertia`` may differ).
+    """
+    t0 = time.perf_counter()
+    fw = panel_wrench(sc.mass, sc.inertia, sc.gravity, geom.path)
+    JW = geom.jt_wpinv
+    a = geom.m0 + np.einsum("njk,nk->nj", JW, fw.A0)
+    b = geom.q0 + np.einsum("njk,nk->nj", JW, fw.B0)
+    c = geom.g0 + np.einsum("njk,nk->nj", JW, fw.C0)
+    timings = dict(geom.timings)
+    timings["dynamics"] = timings.get("dynamics", 0.0) + time.perf_counter() - t0
+    limits = np.array([v for rob in sc.robots for v in rob.torque_limits], dtype=float)
+    return Problem(
+        scenario=sc,
+        geometry=geom,
+        wrench=fw,
+        a=a,
+        b=b,
+        c=c,
+        r=geom.r0,
+        d=geom.d,
+        limits=limits,
+        timings=timings,
+    )
 
 
 def build_problem(sc: Scenario, s: np.ndarray | None = None) -> Problem:
@@ -115,50 +296,4 @@ def build_problem(sc: Scenario, s: np.ndarray | None = None) -> Problem:
     UnreachablePoseError, SingularPoseError
         If a grasp pose cannot be realised.
     """
-    timings: dict[str, float] = {}
-    t0 = time.perf_counter()
-    s = grid(sc.grid_points) if s is None else np.asarray(s, dtype=float)
-    ps = sample_path(sc.path, s)
-    joints = tuple(joint_path(rob, ps) for rob in sc.robots)
-    t1 = time.perf_counter()
-    timings["kinematics"] = t1 - t0
-
-    arms = tuple(make_arm(rob, sc.gravity) for rob in sc.robots)
-    dyn = tuple(path_dynamics(arm, jp) for arm, jp in zip(arms, joints, strict=True))
-    gm = grasp_map(sc, ps)
-    fw = panel_wrench(sc, ps)
-    n = len(sc.robots)
-    N = s.shape[0]
-    k = gm.B.shape[2]
-    a = np.empty((N, n, 3))
-    b = np.empty((N, n, 3))
-    c = np.empty((N, n, 3))
-    r = np.empty((N, n, 3))
-    d = np.empty((N, n, 3, k))
-    for i, (jp, dy) in enumerate(zip(joints, dyn, strict=True)):
-        JT = np.swapaxes(jp.J, 1, 2)  # (N, 3, 3)
-        JTW = JT @ gm.Wpinv[:, 3 * i : 3 * i + 3, :]  # (N, 3, 3): J_iᵀ W⁺_i
-        a[:, i] = dy.M + np.einsum("njk,nk->nj", JTW, fw.A0)
-        b[:, i] = dy.Q + np.einsum("njk,nk->nj", JTW, fw.B0)
-        c[:, i] = dy.G + np.einsum("njk,nk->nj", JTW, fw.C0)
-        r[:, i] = dy.R
-        d[:, i] = JT @ gm.B[:, 3 * i : 3 * i + 3, :]
-    timings["dynamics"] = time.perf_counter() - t1
-    limits = np.array([rob.torque_limits for rob in sc.robots], dtype=float)
-    return Problem(
-        scenario=sc,
-        s=s,
-        path=ps,
-        joints=joints,
-        dynamics=dyn,
-        arms=arms,
-        grasp=gm,
-        wrench=fw,
-        a=a,
-        b=b,
-        c=c,
-        r=r,
-        d=d,
-        limits=limits,
-        timings=timings,
-    )
+    return assemble(sc, build_geometry(sc, s))

@@ -493,6 +493,7 @@ def _fuzzy_values(t: dict[str, Any]) -> dict[str, Any]:
         kw["max_iter"] = _int(t["max_iter"], "fuzzy.max_iter", minimum=1)
     if "elements" in t:
         el = t["elements"]
+        shown = list(el) if isinstance(el, tuple) else el
         if (
             not isinstance(el, list | tuple)
             or not el
@@ -502,7 +503,7 @@ def _fuzzy_values(t: dict[str, Any]) -> dict[str, Any]:
             raise ScenarioError(
                 "fuzzy.elements",
                 "must be a non-empty list of distinct "
-                f"elements drawn from [1, 7, 2, 8], got {list(el) if isinstance(el, tuple) else el!r}",
+                f"elements drawn from [1, 7, 2, 8], got {shown!r}",
             )
         kw["elements"] = tuple(int(v) for v in el)
     return kw
@@ -520,9 +521,7 @@ def _robots(robots: Any) -> tuple[Robot, ...]:
     if not isinstance(robots, list | tuple):
         raise ScenarioError("robots", f"expected a sequence of robots, got {robots!r}")
     if len(robots) < MIN_ROBOTS:
-        raise ScenarioError(
-            "robots", f"at least {MIN_ROBOTS} robots are needed, got {len(robots)}"
-        )
+        raise ScenarioError("robots", f"at least {MIN_ROBOTS} robots are needed, got {len(robots)}")
     out = []
     for i, r in enumerate(robots):
         if not isinstance(r, Robot):

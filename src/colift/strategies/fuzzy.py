@@ -16,8 +16,12 @@ than ``hold_margin`` of any torque limit free at rest; where not even ζ = 0 hol
 panel (the pseudo-inverse split cannot), ζ is projected onto the holdable set instead
 (:func:`project_holdable`; ``hold_projected`` marks those points).
 
+The method is the paper's two-robot method (``e = ṡ₁max − ṡ₂max``, the altitude
+difference ``P1y − P2y``, the ζ1/ζ7 tables): for any other number of robots
+:meth:`FuzzyStrategy.distribute` raises a one-line :class:`StrategyError`.
+
 Every per-robot MVC, in the iteration and in the output, is
-:func:`colift.plan.robot_mvcs`: with viscous friction, each robot's rows are
+:func:`colift.mvc.robot_mvcs`: with viscous friction, each robot's rows are
 linearised at its own frictionless MVC (the planner's conservative treatment). The
 "before" curves (``mvc_before``) are those of the ``none`` plan.
 """
@@ -25,17 +29,17 @@ linearised at its own frictionless MVC (the planner's conservative treatment). T
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
 
 import numpy as np
 
-from ..constraints import BoxRows, Rows, fix_eta
+from ..constraints import BoxRows, torque_box
 from ..errors import StrategyError
 from ..fuzzy import infer_all
 from ..fuzzy_rules import TABLES
+from ..mvc import robot_mvcs
 from ..problem import Problem
 from ..scenario import FuzzyParams
-from .base import Strategy
+from .base import Distribution, FixedEta, Reference, Strategy
 
 __all__ = ["FuzzyParams", "FuzzyStrategy", "holdable_scale", "project_holdable"]
 
@@ -111,22 +115,32 @@ def _holds(box: BoxRows, eta: np.ndarray) -> np.ndarray:
 
 
 class FuzzyStrategy(Strategy):
-    """The paper's Mamdani load distribution, faithful to Fig. 8."""
+    """The paper's Mamdani load distribution, faithful to Fig. 8 (two robots only)."""
 
     name = "fuzzy"
+    needs_reference = True
 
     def __init__(self, params: FuzzyParams | None = None) -> None:
-        self._given = params
-        self.params = params or FuzzyParams()
-        self._out: dict[str, Any] = {}
-        self._eta: np.ndarray | None = None
+        self.params = params
 
-    def prepare(self, pb: Problem) -> None:
-        from ..constraints import torque_box
-        from ..plan import plan, robot_mvcs
+    def distribute(self, pb: Problem, ref: Reference | None = None) -> Distribution:
+        """Steps 4–12 of §4.4 on ``pb``; ``ref`` is the ``none`` plan on the same problem.
 
+        Raises
+        ------
+        StrategyError
+            For a number of robots other than two, or rule tables that do not exist.
+        """
         sc = pb.scenario
-        p = self.params = self._given or sc.fuzzy
+        if pb.index.n != 2:
+            raise StrategyError(
+                f"strategy: fuzzy is the paper's two-robot method (its rules compare robot "
+                f"1's MVC with robot 2's), this scenario has {pb.index.n} robots: use none or "
+                "optimal"
+            )
+        if ref is None:
+            raise StrategyError("strategy: fuzzy needs the reference none plan (ref)")
+        p = self.params or sc.fuzzy
         cap = sc.planner.mvc_cap
         for el in p.elements:
             if el not in TABLES:
@@ -141,7 +155,6 @@ class FuzzyStrategy(Strategy):
             else "vertical: colift's ζ2/ζ8 tables, not the paper's"
         )
         # the reference: the `none` plan (its MVCs are the "before" curves, Fig. 3)
-        ref = plan(sc, "none", problem=pb, check=False)
         common0 = ref.mvc_common
         T_none = ref.traversal_time
         box = torque_box(pb)  # frictionless, for the holdability at rest
@@ -199,8 +212,7 @@ class FuzzyStrategy(Strategy):
             e = np.where(active, mvc[0] - mvc[1], e)
             done |= np.abs(e) <= p.tol * e_scale
         e_after = e  # every point's e was last evaluated under its final η
-        self._eta = eta
-        self._out = {
+        out = {
             "params": {
                 **dataclasses.asdict(p),
                 "position_scale_used": pos_scale,
@@ -224,22 +236,4 @@ class FuzzyStrategy(Strategy):
             "mean_abs_e_before": float(np.mean(np.abs(e_before))),
             "mean_abs_e_after": float(np.mean(np.abs(e_after))),
         }
-
-    # -- Strategy interface -------------------------------------------------------------
-    def _fixed_eta(self, pb: Problem) -> np.ndarray:
-        if self._eta is None:
-            self.prepare(pb)
-        assert self._eta is not None
-        return self._eta
-
-    def stage_rows(self, pb: Problem, box: BoxRows) -> Rows:
-        return fix_eta(box, self._fixed_eta(pb))
-
-    def internal(self, pb: Problem, box: BoxRows, u: np.ndarray, x: np.ndarray) -> np.ndarray:
-        return self._fixed_eta(pb)
-
-    def plan_eta(self, pb: Problem) -> np.ndarray:
-        return self._fixed_eta(pb)
-
-    def extras(self) -> dict[str, Any]:
-        return self._out
+        return FixedEta(strategy=self.name, values=eta, extras=out)

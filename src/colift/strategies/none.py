@@ -2,11 +2,8 @@
 
 from __future__ import annotations
 
-import numpy as np
-
-from ..constraints import BoxRows, Rows, fix_eta
 from ..problem import Problem
-from .base import Strategy
+from .base import Distribution, FixedEta, Reference, Strategy
 
 __all__ = ["NoneStrategy"]
 
@@ -16,11 +13,5 @@ class NoneStrategy(Strategy):
 
     name = "none"
 
-    def stage_rows(self, pb: Problem, box: BoxRows) -> Rows:
-        return fix_eta(box, None)
-
-    def internal(self, pb: Problem, box: BoxRows, u: np.ndarray, x: np.ndarray) -> np.ndarray:
-        return np.zeros((pb.N, pb.d.shape[-1]))
-
-    def plan_eta(self, pb: Problem) -> np.ndarray:
-        return np.zeros((pb.N, pb.d.shape[-1]))
+    def distribute(self, pb: Problem, ref: Reference | None = None) -> Distribution:
+        return FixedEta(strategy=self.name, values=None)

@@ -16,17 +16,26 @@ already fixed) and makes ``η(s)`` continuous instead of jumping between LP vert
 from __future__ import annotations
 
 import logging
+import math
+from dataclasses import dataclass
 from typing import Any
 
 import daqp
 import numpy as np
 from scipy.optimize import linprog
 
-from ..constraints import BoxRows, Rows, eliminate_eta, limit_boxes
+from ..constraints import BoxRows, Rows, dedup, eliminate_eta, limit_boxes
+from ..errors import StrategyError
 from ..problem import Problem
-from .base import Strategy
+from .base import Distribution, Reference, Strategy
 
-__all__ = ["OptimalStrategy", "min_norm_eta"]
+__all__ = [
+    "MAX_ELIMINATED_ROWS",
+    "OptimalDistribution",
+    "OptimalStrategy",
+    "eliminated_row_count",
+    "min_norm_eta",
+]
 
 log = logging.getLogger(__name__)
 
@@ -135,49 +144,73 @@ def _least_violation(A: np.ndarray, bl: np.ndarray, bu: np.ndarray) -> np.ndarra
     return res.x[:k] if res.success else np.zeros(k)
 
 
-class OptimalStrategy(Strategy):
-    """Internal wrenches chosen jointly with the profile: the exact optimum."""
+#: the most projected rows per grid point the exact elimination may produce,
+#: ``2·C(m, k + 1)`` after :func:`~colift.constraints.dedup` (m box rows, k = w(N − 1)
+#: η coordinates). Beyond it the rows (and the memory, ~k² · 8 B per row and point in
+#: the elimination) grow combinatorially: two planar robots with every ``[limits]`` row
+#: need 2 730, three with no limits 72, three with ``internal_force`` 12 870, three with
+#: every limit 1 776 060.
+MAX_ELIMINATED_ROWS = 20_000
 
-    name = "optimal"
-    enforces_limits = True
 
-    def __init__(self) -> None:
-        self._violation = 0.0
-        self._rows = 0
-        self._fallbacks = 0
-        self._violation_end = 0.0
+def eliminated_row_count(box: BoxRows) -> int:
+    """Rows :func:`~colift.constraints.eliminate_eta` would produce for ``box``, per point."""
+    _, m, k = dedup(box).D.shape
+    return 2 * math.comb(m, k + 1)
 
-    def stage_rows(self, pb: Problem, box: BoxRows) -> Rows:
-        rows = eliminate_eta(full_box(pb, box))
-        self._rows = rows.m
-        return rows
 
-    def internal(self, pb: Problem, box: BoxRows, u: np.ndarray, x: np.ndarray) -> np.ndarray:
-        eta, self._violation, self._fallbacks = min_norm_eta(full_box(pb, box), u, x)
-        return eta
+@dataclass(frozen=True)
+class OptimalDistribution(Distribution):
+    """``η`` free: eliminated from the stage rows, then chosen per point along the profile."""
 
-    def interval_end_eta(
-        self, pb: Problem, box: BoxRows, u: np.ndarray, x: np.ndarray
-    ) -> np.ndarray:
+    def stage_rows(self, box: BoxRows) -> tuple[Rows, dict[str, Any]]:
+        full = self.full_box(box)
+        count = eliminated_row_count(full)
+        if count > MAX_ELIMINATED_ROWS:
+            m, k = full.D.shape[1:]
+            raise StrategyError(
+                f"strategy: optimal by exact elimination of η needs {count} rows per grid "
+                f"point here ({m} constraint rows, {k} internal-wrench coordinates), more "
+                f"than {MAX_ELIMINATED_ROWS}; this needs the stage-LP solver "
+                '([planner] optimal_method = "lp")'
+            )
+        rows = eliminate_eta(full)
+        return rows, {"projected_rows": rows.m}
+
+    def eta(self, box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, dict[str, Any]]:
+        eta, viol, fb = min_norm_eta(self.full_box(box), u, x)
+        return eta, {"eta_max_relative_violation": viol, "eta_lp_fallbacks": fb}
+
+    def eta_end(
+        self, box: BoxRows, u: np.ndarray, x: np.ndarray
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         """The same min-norm choice at ``(s_{k+1}, u_k, x_{k+1})``: the interval's own ``s̈``."""
-        full = full_box(pb, box)
+        full = self.full_box(box)
         sub = BoxRows(
             *(getattr(full, f)[1:] for f in ("A", "Bx", "C", "D", "mid0", "mid1", "rad0", "rad1")),
             labels=full.labels,
         )
         eta, viol, fb = min_norm_eta(sub, u, x[1:])
-        self._violation_end = viol
-        self._fallbacks += fb
-        return eta
+        return eta, {"eta_end_max_relative_violation": viol, "eta_end_lp_fallbacks": fb}
 
-    def extras(self) -> dict[str, Any]:
-        return {
-            "method": "exact elimination of η (zonotope facets), then TOPP-RA on (s̈, ṡ²)",
-            "eta_choice": "per point, min ‖η‖ (= smallest internal wrench) subject to all "
-            "rows, by QP (daqp); the profile is fixed first, so the time is "
-            "unchanged",
-            "projected_rows": self._rows,
-            "eta_max_relative_violation": self._violation,
-            "eta_end_max_relative_violation": self._violation_end,
-            "eta_lp_fallbacks": self._fallbacks,
-        }
+
+class OptimalStrategy(Strategy):
+    """Internal wrenches chosen jointly with the profile: the exact optimum."""
+
+    name = "optimal"
+
+    def distribute(self, pb: Problem, ref: Reference | None = None) -> Distribution:
+        return OptimalDistribution(
+            strategy=self.name,
+            limits=limit_boxes(pb),
+            extras={
+                "method": "exact elimination of η (zonotope facets), then TOPP-RA on (s̈, ṡ²)",
+                "eta_choice": "per point, min ‖η‖ (= smallest internal wrench) subject to all "
+                "rows, by QP (daqp); the profile is fixed first, so the time is "
+                "unchanged",
+            },
+        )
+
+    def stage_rows(self, pb: Problem, box: BoxRows) -> Rows:
+        """The projected stage rows of ``pb`` for the torque box ``box`` (pure)."""
+        return self.distribute(pb).stage_rows(box)[0]

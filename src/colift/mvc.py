@@ -1,0 +1,72 @@
+"""Maximum velocity curves (eq. 24): of some rows, and of each robot on its own.
+
+Pure functions of a :class:`~colift.problem.Problem` and an internal wrench; used by
+the planner and by the fuzzy strategy (which iterates on the per-robot curves), so
+neither imports the other.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .constraints import Rows, fix_eta, torque_box, x_interval
+from .problem import Problem
+
+__all__ = ["mvc_of", "robot_mvcs"]
+
+
+def mvc_of(rows: Rows, cap: float) -> tuple[np.ndarray, np.ndarray]:
+    """MVC ``ṡ_max(s)`` of some rows, capped at ``cap`` [1/s]; and where capped."""
+    xmin, xmax = x_interval(rows, cap * cap, lower=False)
+    capped = xmax >= cap * cap
+    mvc = np.sqrt(np.clip(xmax, 0.0, cap * cap))
+    return np.where(xmin > xmax, 0.0, mvc), capped
+
+
+def robot_mvcs(
+    pb: Problem, eta: np.ndarray | None, cap: float, common: np.ndarray | None = None
+) -> np.ndarray:
+    """Each robot's own MVC under the internal wrench ``B η`` (eq. 24), (n, N) [1/s].
+
+    Only robot ``i``'s joint rows count. With viscous friction they are linearised
+    conservatively (:func:`~colift.constraints.torque_box`) at that robot's own
+    frictionless MVC², so a robot's curve is not capped by another robot's. Each
+    linearisation is exact only at its own point, so where ``common`` (the planner's
+    common MVC, itself a conservative bound that all rows satisfy) is larger, it is
+    used: both are speeds at which the robot's true rows are feasible.
+    """
+    n, N = pb.index.n, pb.N
+    robots = pb.index.joint_slices
+
+    def mvcs(per_robot: list[Rows]) -> np.ndarray:
+        # one x_interval call for all robots: their rows stacked along the point axis
+        # (padded with the harmless row 0 <= 1 where robots have fewer joints)
+        width = max(r.m for r in per_robot)
+
+        def pad(a: np.ndarray, fill: float) -> np.ndarray:
+            return np.pad(a, ((0, 0), (0, width - a.shape[1])), constant_values=fill)
+
+        stacked = Rows(
+            np.concatenate([pad(r.gu, 0.0) for r in per_robot], axis=0),
+            np.concatenate([pad(r.gx, 0.0) for r in per_robot], axis=0),
+            np.concatenate([pad(r.g0, -1.0) for r in per_robot], axis=0),
+        )
+        return mvc_of(stacked, cap)[0].reshape(n, N)
+
+    box0 = torque_box(pb)
+    out = mvcs([fix_eta(box0.select(c), eta) for c in robots])
+    if pb.has_friction:
+        X = np.maximum(out * out, 1e-12)  # (n, N): each robot at its own MVC²
+        z = np.zeros((N, 1))
+        out = mvcs(
+            [
+                Rows.stack(
+                    fix_eta(torque_box(pb, X[i]).select(c), eta),
+                    Rows(gu=z, gx=z + 1.0, g0=-X[i][:, None]),
+                )
+                for i, c in enumerate(robots)
+            ]
+        )
+        if common is not None:
+            out = np.maximum(out, common[None, :])
+    return out
