@@ -279,7 +279,7 @@ def test_json_and_summary_carry_the_check(tmp_path, capsys):
     cc = doc["continuous_check"]
     assert f"{cc['max_ratio']:.5f}" in text and cc["joint"] in text
     assert cc["max_ratio"] <= 1 + TOL and cc["grid_final"] == doc["grid"] == len(doc["s"])
-    assert doc["schema_version"] == 2
+    assert doc["schema_version"] == 3  # issue 10: N robots, qd and qdd
 
 
 def test_no_refine_flag_keeps_the_uniform_grid(tmp_path, capsys):

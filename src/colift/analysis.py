@@ -13,7 +13,7 @@ import numpy as np
 from .plan import PlanResult, plan
 from .problem import build_problem
 from .scenario import Scenario
-from .strategies import strategy_names
+from .strategies import applicable_strategies
 
 __all__ = [
     "CompareRow",
@@ -34,7 +34,8 @@ def mvc_area(s: np.ndarray, mvc: np.ndarray) -> float:
 
 def mean_abs_e(res: PlanResult) -> float:
     """Mean over ``s`` of the spread of the per-robot MVCs [1/s]: ``|e| = |ṡ₁max − ṡ₂max|``
-    for two robots (the quantity the fuzzy method drives towards zero)."""
+    for two robots (the quantity the fuzzy method drives towards zero); for more robots
+    the spread ``max − min`` over the robots."""
     mvc = np.array(list(res.mvc_robots.values()))
     return float(np.mean(mvc.max(axis=0) - mvc.min(axis=0)))
 
@@ -91,8 +92,9 @@ def compare_row(res: PlanResult, t_none: float | None, compute_time: float) -> C
 def compare(
     sc: Scenario, strategies: Sequence[str] | None = None
 ) -> tuple[list[CompareRow], dict[str, PlanResult]]:
-    """Plan ``sc`` with every strategy (default: all that exist) and tabulate them."""
-    names = list(strategies) if strategies is not None else strategy_names()
+    """Plan ``sc`` with every strategy (default: all that apply to its number of robots:
+    ``fuzzy`` needs exactly two) and tabulate them."""
+    names = list(strategies) if strategies is not None else applicable_strategies(len(sc.robots))
     if "none" not in names:
         names = ["none", *names]
     results: dict[str, PlanResult] = {}

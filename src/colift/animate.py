@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 from .errors import ColiftError  # noqa: E402
 from .kinematics import forward_kinematics  # noqa: E402
 from .path import sample_path  # noqa: E402
-from .plot import ROBOT_COLORS  # noqa: E402
+from .plot import robot_color  # noqa: E402
 from .result_io import scenario_of  # noqa: E402
 
 __all__ = ["DEFAULT_FPS", "GIF_FPS", "animation_gif", "check_fps"]
@@ -89,11 +89,11 @@ def animation_gif(
     ax.grid(alpha=0.3)
     ax.plot(X[:, 0], X[:, 1], color="#999999", ls="--", lw=1, label="panel COM path")
     arms = [
-        ax.plot([], [], "-o", color=ROBOT_COLORS[i], lw=4, ms=5, label=n, animated=True)[0]
+        ax.plot([], [], "-o", color=robot_color(i), lw=4, ms=5, label=n, animated=True)[0]
         for i, n in enumerate(names)
     ]
     for i, r in enumerate(sc.robots):
-        ax.plot(*r.base, "s", color=ROBOT_COLORS[i], ms=10)
+        ax.plot(*r.base, "s", color=robot_color(i), ms=10)
     (panel,) = ax.plot(
         [], [], color="#444444", lw=7, solid_capstyle="butt", label="panel", animated=True
     )
@@ -111,18 +111,22 @@ def animation_gif(
     speed = "real time" if slow == 1 else f"{slow:g}× slower than real time"
     ax.set_title(f"{doc['scenario']!r}, strategy {doc['strategy']!r}, T = {T:.3f} s ({speed})")
     ax.legend(loc="lower right", fontsize=8)
-    half = 0.5 * (max(abs(r.grasp[0]) for r in sc.robots) * 2 + 0.3)
+    # the panel spans every grasp point along its x axis, 0.15 m beyond the outer ones
+    gx = [r.grasp[0] for r in sc.robots]
+    ends = (min(min(gx), -max(gx)) - 0.15, max(max(gx), -min(gx)) + 0.15)
 
     def draw(k: int) -> list[Any]:
         tk = float(frames[k])
         sk = float(np.interp(tk, t, s))
         for i, n in enumerate(names):
-            qk = np.array([np.interp(tk, t, q[n][:, j]) for j in range(3)])
+            qk = np.array([np.interp(tk, t, q[n][:, j]) for j in range(q[n].shape[1])])
             p = forward_kinematics(sc.robots[i], qk)[0]
             arms[i].set_data(p[:, 0], p[:, 1])
         x, y, th = sample_path(sc.path, np.array([sk])).X[0]
-        d = np.array([np.cos(th), np.sin(th)]) * half
-        panel.set_data([x - d[0], x + d[0]], [y - d[1], y + d[1]])
+        d = np.array([np.cos(th), np.sin(th)])
+        panel.set_data(
+            [x + ends[0] * d[0], x + ends[1] * d[0]], [y + ends[0] * d[1], y + ends[1] * d[1]]
+        )
         com.set_data([x], [y])
         end = " (end)" if tk >= T else ""
         clock.set_text(f"t = {tk:6.3f} s{end}\ns = {sk:6.3f}")

@@ -106,7 +106,8 @@ def summary(res: PlanResult, source: str | None = None) -> str:
         )
     else:
         lines.append(
-            f"  mean MVC [1/s]  {mv}  common {res.mvc_common.mean():.3f} (≤ both at every s)"
+            f"  mean MVC [1/s]  {mv}  common {res.mvc_common.mean():.3f} "
+            f"(≤ {'both' if len(res.mvc_robots) == 2 else 'each'} at every s)"
         )
     ncap = int(np.count_nonzero(res.mvc_capped))
     if ncap:
@@ -475,7 +476,7 @@ _FPS_HELP = "1, 2, 4, 5, 10, 20, 25 or 50 (GIF frames last whole 1/100 s)"
 
 def _description() -> str:
     return (
-        "colift plans the fastest motion of two robot arms carrying one panel together "
+        "colift plans the fastest motion of two or more robot arms carrying one panel together "
         "along a given path, within the arms' joint torque limits (Cho & Kim). It can "
         "check the plan in the MuJoCo physics simulator and draw figures, animations "
         "and an HTML report. Embedded scenarios: "

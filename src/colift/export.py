@@ -177,9 +177,9 @@ def _not_ok(status: Any, message: Any) -> PlanNotFeasibleError:
 def _from_result(res: PlanResult) -> _Plan:
     if res.status != "ok":
         raise _not_ok(res.status, res.message)
-    n = len(res.scenario.robots)
+    nw = res.scenario.index.nw
     N = res.s.shape[0]
-    F = res.internal.transpose(1, 0, 2).reshape(N, 3 * n)
+    F = res.internal.transpose(1, 0, 2).reshape(N, nw)
     return _Plan(
         scenario=res.scenario,
         strategy=res.strategy,
@@ -188,7 +188,7 @@ def _from_result(res: PlanResult) -> _Plan:
         u=np.asarray(res.sddot, dtype=float),
         t=np.asarray(res.t, dtype=float),
         F_lo=F[:-1],
-        F_hi=res.internal_end.transpose(1, 0, 2).reshape(N - 1, 3 * n),
+        F_hi=res.internal_end.transpose(1, 0, 2).reshape(N - 1, nw),
     )
 
 
@@ -202,9 +202,9 @@ def _from_doc(doc: dict[str, Any]) -> _Plan:
     names = [r.name for r in sc.robots]
     N = int(doc["grid"])
 
-    def stack(key: str, rows: int) -> np.ndarray:  # (rows, 3n), robot-major
-        a = np.array([doc[key][nm] for nm in names], dtype=float)  # (n, rows, 3)
-        return a.transpose(1, 0, 2).reshape(rows, 3 * len(names))
+    def stack(key: str, rows: int) -> np.ndarray:  # (rows, w·n), robot-major
+        a = np.array([doc[key][nm] for nm in names], dtype=float)  # (n, rows, w)
+        return a.transpose(1, 0, 2).reshape(rows, sc.index.nw)
 
     F = stack("internal_wrenches", N)
     if doc.get("internal_wrenches_end") is not None:
@@ -281,7 +281,9 @@ def sample_plan(plan: dict[str, Any] | PlanResult, rate: float = DEFAULT_RATE) -
         scenario=p.scenario.name,
         strategy=p.strategy,
         robots=robots,
-        joint_names=tuple(tuple(f"{nm}.joint{j + 1}" for j in range(3)) for nm in robots),
+        joint_names=tuple(
+            tuple(p.scenario.index.labels[sl]) for sl in p.scenario.index.joint_slices
+        ),
         t=ts,
         s=sq,
         sdot=cat("sdot", 0),
@@ -315,7 +317,7 @@ def csv_columns(traj: Trajectory) -> list[str]:
 def _table(traj: Trajectory) -> np.ndarray:
     cols = [traj.t, traj.s, traj.sdot]
     for i in range(len(traj.robots)):
-        for j in range(3):
+        for j in range(len(traj.joint_names[i])):
             cols.extend(getattr(traj, attr)[i, :, j] for attr, _ in _QUANTITIES)
     cols.extend(traj.panel.T)
     return np.column_stack(cols)

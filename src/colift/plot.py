@@ -23,6 +23,8 @@ from .fuzzy_rules import FIG8, VERTICAL  # noqa: E402
 
 __all__ = [
     "ROBOT_COLORS",
+    "robot_color",
+    "robot_style",
     "compare_figures",
     "fig_tradeoff",
     "figures_for",
@@ -31,6 +33,21 @@ __all__ = [
 ]
 
 ROBOT_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd")
+#: colours of robots 5, 6, … (after :data:`ROBOT_COLORS`), then repeated
+_MORE_COLORS = ("#ff7f0e", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f")
+
+
+def robot_color(i: int) -> str:
+    """Robot ``i``'s colour in every figure and animation, for any number of robots."""
+    palette = ROBOT_COLORS + _MORE_COLORS
+    return palette[i % len(palette)]
+
+
+def robot_style(i: int) -> Any:
+    """Robot ``i``'s line style (with its colour, two cues per robot)."""
+    return ROBOT_STYLES[i % len(ROBOT_STYLES)]
+
+
 COMMON_COLOR = "#222222"
 TERM_COLORS = {"NB": "#2166ac", "NS": "#92c5de", "ZE": "#f7f7f7", "PS": "#f4a582", "PB": "#b2182b"}
 
@@ -96,13 +113,14 @@ def fig_mvc(doc: dict[str, Any]) -> Figure:
     strat = doc["strategy"]
     free = _eta_free(doc)
     common = np.asarray(doc["mvc"]["common"])
+    who = "both robots" if len(_names(doc)) == 2 else "all robots"
     _halo(
         ax,
         s,
         common,
-        "common MVC, η chosen anew at every ṡ (both robots)"
+        f"common MVC, η chosen anew at every ṡ ({who})"
         if free
-        else f"common MVC ({strat}): both robots at once",
+        else f"common MVC ({strat}): {who} at once",
     )
     if ref is not None:
         ax.plot(
@@ -118,7 +136,7 @@ def fig_mvc(doc: dict[str, Any]) -> Figure:
             zorder=0,
         )
     for i, name in enumerate(_names(doc)):
-        c = ROBOT_COLORS[i % len(ROBOT_COLORS)]
+        c = robot_color(i)
         if free:
             ax.plot(
                 s,
@@ -134,7 +152,7 @@ def fig_mvc(doc: dict[str, Any]) -> Figure:
                 doc["mvc"]["robots"][name],
                 color=c,
                 lw=ROBOT_WIDTHS[i % 4],
-                ls=ROBOT_STYLES[i % 4],
+                ls=robot_style(i),
                 label=f"{name} robot MVC ({strat})",
                 zorder=2,
             )
@@ -204,9 +222,9 @@ def fig_phase(doc: dict[str, Any]) -> Figure:
         ax.plot(
             s,
             doc["mvc"]["robots"][name],
-            color=ROBOT_COLORS[i % 4],
+            color=robot_color(i),
             lw=1.0 if free else ROBOT_WIDTHS[i % 4] * 0.6,
-            ls="-" if free else ROBOT_STYLES[i % 4],
+            ls="-" if free else robot_style(i),
             alpha=0.75 if free else 1.0,
             label=f"{name} robot, η frozen to the plan's (no bound)"
             if free
@@ -343,7 +361,7 @@ def fig_torques(doc: dict[str, Any]) -> Figure:
             ax.axhline(U[j], color="#555555", ls="--", lw=1)
             ax.axhline(-U[j], color="#555555", ls="--", lw=1)
             ax.fill_between(t, -U[j], U[j], color="#eeeeee", zorder=0)
-            ax.plot(t, tau[:, j], color=ROBOT_COLORS[i % 4], lw=1.8)
+            ax.plot(t, tau[:, j], color=robot_color(i), lw=1.8)
             mine = [st for st in steps if st.where == f"{name}.joint{j + 1}"]
             for st in mine:
                 ax.axvline(
@@ -401,9 +419,9 @@ def fig_wrenches(doc: dict[str, Any]) -> Figure:
                 ax.plot(
                     s,
                     w[:, j],
-                    color=ROBOT_COLORS[i % 4],
+                    color=robot_color(i),
                     lw=ROBOT_WIDTHS[i % 4],
-                    ls=ROBOT_STYLES[i % 4],
+                    ls=robot_style(i),
                     label=name,
                     zorder=2 + i,
                 )

@@ -129,8 +129,8 @@ def _caption(stem: str, name: str, doc: dict[str, Any], res: Any) -> str:
         return text
     if stem == "wrenches":
         text = (
-            f"Grasp wrenches of {name} and their internal parts against s (left solid, "
-            "right dashed, so coincident curves both show)."
+            f"Grasp wrenches of {name} and their internal parts against s (one colour "
+            "and line style per robot, so coincident curves all show)."
         )
         if name == "none":
             text += " The pseudo-inverse split has no internal wrench: the lower row is zero."

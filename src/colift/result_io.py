@@ -32,8 +32,11 @@ __all__ = [
 ]
 
 #: 2: ``continuous_check``, ``internal_wrenches_end``, status ``limits_exceeded``, and
-#: ``s`` may be a non-uniform grid (refinement); everything of version 1 is unchanged
-SCHEMA_VERSION = 2
+#: ``s`` may be a non-uniform grid (refinement); everything of version 1 is unchanged.
+#: 3: any number (≥ 2) of robots (every per-robot map has one entry per robot, ``eta``
+#: has ``3(N − 1)`` columns); ``qd`` and ``qdd`` per robot beside ``q``; nothing of
+#: version 2 is renamed or removed
+SCHEMA_VERSION = 3
 
 
 def _clean(v: Any) -> Any:
@@ -49,6 +52,10 @@ def _clean(v: Any) -> Any:
     if isinstance(v, float):
         return v if math.isfinite(v) else None
     return v
+
+
+def _or_zeros(a: np.ndarray | None, like: np.ndarray) -> np.ndarray:
+    return np.zeros_like(like) if a is None else a
 
 
 def result_to_dict(res: PlanResult) -> dict[str, Any]:
@@ -81,6 +88,8 @@ def result_to_dict(res: PlanResult) -> dict[str, Any]:
             "cap": res.scenario.planner.mvc_cap,
         },
         "q": {n: res.q[i] for i, n in enumerate(names)},
+        "qd": {n: _or_zeros(res.qd, res.q)[i] for i, n in enumerate(names)},
+        "qdd": {n: _or_zeros(res.qdd, res.q)[i] for i, n in enumerate(names)},
         "torques": {n: res.torques[i] for i, n in enumerate(names)},
         "torque_limits": {r.name: list(r.torque_limits) for r in res.scenario.robots},
         "peak_torque_use": {n: use[i] for i, n in enumerate(names)},
@@ -438,6 +447,16 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
         for name in names:
             shape = (3,) if key == "torque_limits" else (N, 3)
             _num_array(doc, f"{key}.{name}", shape, value=per[name])
+    for key in ("qd", "qdd"):  # schema 3; absent in older files
+        if key not in doc:
+            continue
+        per = doc[key]
+        if not isinstance(per, dict) or set(per) != set(names):
+            raise ResultFileError(
+                f"result.{key}: must map each robot ({', '.join(names)}) to its array"
+            )
+        for name in names:
+            _num_array(doc, f"{key}.{name}", (N, 3), value=per[name])
     ends = doc.get("internal_wrenches_end")  # schema 2; absent in version-1 files
     if ends is not None:
         if not isinstance(ends, dict) or set(ends) != set(names):

@@ -22,6 +22,7 @@ import mujoco
 import numpy as np
 
 from .errors import ColiftError, ResultFileError
+from .grasp import grasp_offsets, internal_part
 from .kinematics import joint_path
 from .path import sample_path
 from .result_io import scenario_of
@@ -172,9 +173,10 @@ def build_mjcf(sc: Scenario, q0: list[np.ndarray], X0: np.ndarray, settings: Sim
         tool = _fmt(rob.link_lengths[2])
         parts.append(f'{indent}<site name="{rob.name}_tool" pos="{tool} 0 0"/>')
         parts += list(reversed(closers))
-    half = 0.5 * max(abs(r.grasp[0]) for r in sc.robots) + 0.5 * max(
-        abs(r.grasp[0]) for r in sc.robots
-    )
+    # the panel's (massless, visual) box spans every grasp point along its x axis
+    gx = [r.grasp[0] for r in sc.robots]
+    half = 0.5 * (max(gx) - min(gx)) or 0.5
+    mid = 0.5 * (max(gx) + min(gx))
     parts += [
         '    <body name="panel" pos="0 0 0">',
         '      <joint name="panel_x" type="slide" axis="1 0 0"/>',
@@ -182,8 +184,8 @@ def build_mjcf(sc: Scenario, q0: list[np.ndarray], X0: np.ndarray, settings: Sim
         '      <joint name="panel_theta" type="hinge" axis="0 0 1"/>',
         f'      <inertial pos="0 0 0" mass="{_fmt(sc.mass)}" '
         f'diaginertia="{_fmt(sc.inertia)} {_fmt(sc.inertia)} {_fmt(sc.inertia)}"/>',
-        f'      <geom type="box" size="{_fmt(half)} 0.01 0.01" contype="0" conaffinity="0" '
-        'mass="0"/>',
+        f'      <geom type="box" pos="{_fmt(mid)} 0 0" size="{_fmt(half)} 0.01 0.01" '
+        'contype="0" conaffinity="0" mass="0"/>',
     ]
     for rob in sc.robots:
         c, s = math.cos(rob.grasp_angle / 2), math.sin(rob.grasp_angle / 2)
@@ -398,16 +400,8 @@ def _weld_wrenches(
 
 def _internal_part(F: np.ndarray, pose: np.ndarray, grasp: np.ndarray) -> np.ndarray:
     """``(I − W⁺W) F`` for the stacked wrenches at the panel pose, (n, 3)."""
-    c, s = math.cos(pose[2]), math.sin(pose[2])
-    n = F.shape[0]
-    W = np.zeros((3, 3 * n))
-    for i in range(n):
-        rx = c * grasp[i, 0] - s * grasp[i, 1]
-        ry = s * grasp[i, 0] + c * grasp[i, 1]
-        W[:2, 3 * i : 3 * i + 2] = np.eye(2)
-        W[2, 3 * i : 3 * i + 3] = (-ry, rx, 1.0)
-    f = F.ravel()
-    return (f - np.linalg.pinv(W) @ (W @ f)).reshape(n, 3)
+    r = grasp_offsets(np.asarray(grasp, dtype=float), np.array([pose[2]]))
+    return internal_part(F.reshape(1, -1), r).reshape(F.shape)
 
 
 def _weld_residual(model: mujoco.MjModel, data: mujoco.MjData, names: list[str]) -> float:

@@ -13,7 +13,7 @@ from .fuzzy import FuzzyStrategy
 from .none import NoneStrategy
 from .optimal import OptimalStrategy
 
-__all__ = ["STRATEGIES", "Strategy", "get_strategy", "strategy_names"]
+__all__ = ["STRATEGIES", "Strategy", "applicable_strategies", "get_strategy", "strategy_names"]
 
 STRATEGIES: dict[str, type[Strategy]] = {
     "none": NoneStrategy,
@@ -24,6 +24,11 @@ STRATEGIES: dict[str, type[Strategy]] = {
 
 def strategy_names() -> list[str]:
     return list(STRATEGIES)
+
+
+def applicable_strategies(n_robots: int) -> list[str]:
+    """The strategies that apply to ``n_robots`` robots (``fuzzy``: two only)."""
+    return [name for name, cls in STRATEGIES.items() if cls.supports(n_robots)]
 
 
 def get_strategy(name: str) -> Strategy:

@@ -119,6 +119,11 @@ class Strategy:
     #: whether :meth:`distribute` needs the reference ``none`` plan
     needs_reference: ClassVar[bool] = False
 
+    @classmethod
+    def supports(cls, n_robots: int) -> bool:
+        """Whether the strategy applies to ``n_robots`` robots (default: any number)."""
+        return True
+
     def distribute(self, pb: Problem, ref: Reference | None = None) -> Distribution:
         """The strategy's decision for problem ``pb`` (``ref``: the ``none`` plan's MVCs)."""
         raise NotImplementedError

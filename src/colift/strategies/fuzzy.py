@@ -120,6 +120,10 @@ class FuzzyStrategy(Strategy):
     name = "fuzzy"
     needs_reference = True
 
+    @classmethod
+    def supports(cls, n_robots: int) -> bool:
+        return n_robots == 2
+
     def __init__(self, params: FuzzyParams | None = None) -> None:
         self.params = params
 
