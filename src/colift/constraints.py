@@ -291,6 +291,9 @@ def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
     cs = np.empty((N, S, 5))
     cr = np.empty((N, S, 2))
     srange = np.arange(S)[:, None]
+    # at most ~2·10⁶ minors' entries per chunk (memory; three robots with limits have
+    # thousands of subsets per point)
+    chunk = max(1, min(chunk, 2_000_000 // max(S * (k + 1) * k, 1)))
     for lo in range(0, N, chunk):
         sl = slice(lo, lo + chunk)
         DT = box.D[sl][:, subsets, :]  # (n, S, k+1, k)

@@ -228,10 +228,11 @@ class Scenario:
         if not isinstance(self.path, PanelPath):
             raise ScenarioError("path", f"expected a PanelPath, got {self.path!r}")
         raw: dict[str, Any] = {"kind": self.path.kind}
-        if self.path.kind == "line" and len(self.path.waypoints) == 2:
-            raw |= {"start": self.path.waypoints[0], "end": self.path.waypoints[1]}
+        wps = _as_lists(self.path.waypoints)
+        if self.path.kind == "line" and len(wps) == 2:
+            raw |= {"start": wps[0], "end": wps[1]}
         else:
-            raw["waypoints"] = list(self.path.waypoints)
+            raw["waypoints"] = wps
         put("path", _path(raw))
         put("robots", _robots(self.robots))
         for name, cls in (("limits", Limits), ("planner", Planner), ("fuzzy", FuzzyParams)):
@@ -516,6 +517,10 @@ def _fuzzy(raw: Any) -> FuzzyParams:
     return FuzzyParams(**t)
 
 
+def _as_lists(v: Any) -> Any:
+    return [_as_lists(x) for x in v] if isinstance(v, tuple) else v
+
+
 def _robots(robots: Any) -> tuple[Robot, ...]:
     """Every robot validated like a ``[[robots]]`` table; at least two, names unique."""
     if not isinstance(robots, list | tuple):
@@ -526,7 +531,8 @@ def _robots(robots: Any) -> tuple[Robot, ...]:
     for i, r in enumerate(robots):
         if not isinstance(r, Robot):
             raise ScenarioError(f"robots[{i}]", f"expected a Robot, got {r!r}")
-        raw = {f.name: getattr(r, f.name) for f in fields(Robot)}
+        # lists, as TOML gives them: the messages are then those of a file, value for value
+        raw = {f.name: _as_lists(getattr(r, f.name)) for f in fields(Robot)}
         out.append(_robot(raw, f"robots[{i}]"))
     names = [r.name for r in out]
     if len(set(names)) != len(names):
