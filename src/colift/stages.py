@@ -17,7 +17,7 @@ about 1e-15). ``"auto"`` picks by the size of the elimination, see :func:`choose
 from __future__ import annotations
 
 from math import comb
-from typing import Literal, Protocol
+from typing import Any, Literal, Protocol
 
 import numpy as np
 
@@ -182,19 +182,20 @@ def choose_method(box: BoxRows, method: str = "auto") -> Literal["eliminate", "l
 
 
 def solver_for(
-    strat: object,
-    pb: object,
+    dist: object,
     box: BoxRows,
     method: str = "auto",
     x_max: np.ndarray | None = None,
-) -> StageSolver:
-    """The stage solver of a strategy for the torque rows ``box``.
+) -> tuple[StageSolver, dict[str, Any]]:
+    """The stage solver of a strategy's distribution for the torque rows ``box``.
 
-    A strategy with a ``stage_solver(pb, box, method, x_max)`` method (``optimal``)
+    A distribution with a ``stage_solver(box, method, x_max)`` method (``optimal``)
     chooses its own; any other gets :class:`RowsStages` on its ``stage_rows``.
     ``x_max`` (N,) is the extra row ``x ≤ x_max`` of the friction linearisation.
+    Returns the solver and facts for the result's ``strategy_data``.
     """
-    make = getattr(strat, "stage_solver", None)
+    make = getattr(dist, "stage_solver", None)
     if make is not None:
-        return make(pb, box, method, x_max)  # type: ignore[no-any-return]
-    return RowsStages(with_x_max(strat.stage_rows(pb, box), x_max))  # type: ignore[attr-defined]
+        return make(box, method, x_max)  # type: ignore[no-any-return]
+    rows, info = dist.stage_rows(box)  # type: ignore[attr-defined]
+    return RowsStages(with_x_max(rows, x_max)), info
