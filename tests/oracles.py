@@ -118,3 +118,59 @@ def panel_wrench_line(sc, u: np.ndarray, x: np.ndarray) -> np.ndarray:
     return np.column_stack(
         [sc.mass * d[0] * u, sc.mass * (d[1] * u + sc.gravity), sc.inertia * d[2] * u]
     )
+
+
+def toppra_time_with_rates(rows, s, dq, ddq, vlim, alim) -> float | None:
+    """toppra 0.6.10 (seidel): the same torque rows plus toppra's own
+    ``JointVelocityConstraint`` and ``JointAccelerationConstraint`` (collocation) on a
+    path whose derivatives at the grid points are ``dq``, ``ddq`` (N, dof).
+
+    ``vlim``, ``alim`` (dof,) [rad/s], [rad/s²]; ``inf`` joints are given a limit no
+    motion reaches (toppra needs finite bounds). toppra builds its own rows from them.
+    """
+    import toppra as ta
+    import toppra.constraint as tc
+
+    class RowsConstraint(tc.LinearConstraint):
+        def __init__(self) -> None:
+            super().__init__()
+            self.identical = True
+            self.discretization_type = tc.DiscretizationType.Collocation
+            self._format_string = "colift rows"
+
+        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+            m = rows.m
+            return rows.gu, rows.gx, rows.g0, np.eye(m), np.zeros(m), None, None
+
+    class GridPath(ta.interpolator.AbstractGeometricPath):
+        """Exact ``q′``, ``q″`` at the grid points, nothing in between."""
+
+        def __call__(self, ss, order=0):
+            idx = np.searchsorted(s, np.atleast_1d(ss))
+            assert np.allclose(s[idx], np.atleast_1d(ss), rtol=0, atol=1e-12)
+            out = (np.zeros_like(dq), dq, ddq)[order][idx]
+            return out if np.ndim(ss) else out[0]
+
+        @property
+        def dof(self):
+            return dq.shape[1]
+
+        @property
+        def path_interval(self):
+            return np.array([s[0], s[-1]])
+
+    big = 1e9
+    v = np.where(np.isfinite(vlim), vlim, big)
+    a = np.where(np.isfinite(alim), alim, big)
+    cons = [
+        RowsConstraint(),
+        tc.JointVelocityConstraint(np.column_stack([-v, v])),
+        tc.JointAccelerationConstraint(
+            np.column_stack([-a, a]), discretization_scheme=tc.DiscretizationType.Collocation
+        ),
+    ]
+    algo = ta.algorithm.TOPPRA(cons, GridPath(), gridpoints=s, solver_wrapper="seidel")
+    sdd, sd, _ = algo.compute_parameterization(0.0, 0.0)
+    if sd is None:
+        return None
+    return float(np.sum(2 * np.diff(s) / (sd[:-1] + sd[1:])))

@@ -32,6 +32,8 @@ __all__ = [
     "fix_eta",
     "limit_boxes",
     "prune",
+    "rate_box",
+    "rate_limits",
     "torque_box",
     "x_interval",
 ]
@@ -152,6 +154,59 @@ def torque_box(pb: Problem, x_lin: np.ndarray | None = None) -> BoxRows:
     return BoxRows(
         A, Bx, C, D, (hi0 + lo0) / 2, (hi1 + lo1) / 2, (hi0 - lo0) / 2, (hi1 - lo1) / 2, labels
     )
+
+
+def rate_limits(pb: Problem) -> tuple[np.ndarray, np.ndarray]:
+    """Joint velocity and acceleration limits, flat over every robot's joints, (nq,) each
+    [rad/s], [rad/s²]; ``inf`` where a joint (or a robot) has none."""
+    vel, acc = [], []
+    for rob, n in zip(pb.scenario.robots, pb.index.dofs, strict=True):
+        vel.extend(rob.velocity_limits or (np.inf,) * n)
+        acc.extend(rob.acceleration_limits or (np.inf,) * n)
+    return np.asarray(vel, dtype=float), np.asarray(acc, dtype=float)
+
+
+def rate_box(pb: Problem) -> BoxRows | None:
+    """Joint velocity and acceleration rows, or ``None`` if no joint has either limit.
+
+    - velocity ``|q′_j| ṡ ≤ v_j``, i.e. ``|q′_j² ṡ²| ≤ v_j²``: a bound on ``ṡ²`` alone
+      (a zero-inertia row);
+    - acceleration ``|q′_j s̈ + q″_j ṡ²| ≤ a_j``.
+
+    Neither involves ``η`` (``D = 0``, with ``k`` columns so that the rows stack with
+    the internal-wrench box). Labels: ``robot.jointJ.velocity`` / ``.acceleration``.
+    """
+    vel, acc = rate_limits(pb)
+    if not (np.isfinite(vel).any() or np.isfinite(acc).any()):
+        return None
+    N, k = pb.N, pb.d.shape[-1]
+    dq = np.concatenate([jp.dq for jp in pb.joints], axis=1)  # (N, nq)
+    ddq = np.concatenate([jp.ddq for jp in pb.joints], axis=1)
+    scale = np.ones(N) if pb.row_scale is None else pb.row_scale
+    parts = []
+    for lim, A, Bx, kind, power in (
+        (vel, np.zeros_like(dq), dq * dq, "velocity", 2),
+        (acc, dq, ddq, "acceleration", 1),
+    ):
+        cols = np.flatnonzero(np.isfinite(lim))
+        if not cols.size:
+            continue
+        z = np.zeros((N, cols.size))
+        rad = (lim[cols][None, :] * scale[:, None]) ** power
+        parts.append(
+            BoxRows(
+                A[:, cols],
+                Bx[:, cols],
+                z,
+                np.zeros((N, cols.size, k)),
+                z,
+                z.copy(),
+                rad,
+                z.copy(),
+                tuple(f"{pb.index.labels[c]}.{kind}" for c in cols),
+            )
+        )
+    return BoxRows.stack(*parts)
 
 
 def limit_boxes(pb: Problem) -> BoxRows | None:

@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from .constraints import rate_limits
 from .problem import Problem, build_problem
 
 __all__ = [
@@ -180,16 +181,31 @@ def motion_at(
 
 
 def row_ratios(
-    pb: Problem, s: np.ndarray, torques: np.ndarray, wrenches: np.ndarray, internal: np.ndarray
+    pb: Problem,
+    s: np.ndarray,
+    torques: np.ndarray,
+    wrenches: np.ndarray,
+    internal: np.ndarray,
+    qd: np.ndarray | None = None,
+    qdd: np.ndarray | None = None,
 ) -> RowRatios:
-    """``|value| / limit`` of every joint torque and every finite ``[limits]`` row.
+    """``|value| / limit`` of every joint torque, every finite ``[limits]`` row, and, when
+    ``qd``/``qdd`` are given, every finite joint velocity and acceleration limit.
 
-    ``torques``, ``wrenches``, ``internal`` are (n, M, 3) at the points ``s`` (M,).
+    ``torques``, ``wrenches``, ``internal``, ``qd``, ``qdd`` are (n, M, 3) at the points
+    ``s`` (M,).
     """
     sc, ix = pb.scenario, pb.index
     flat = ix.join(list(torques))  # (M, nq)
     labels = list(ix.labels)
     ratio = [np.abs(flat) / pb.limits[None, :]]
+    vel, acc = rate_limits(pb)
+    for arr, lim, kind in ((qd, vel, "velocity"), (qdd, acc, "acceleration")):
+        cols = np.flatnonzero(np.isfinite(lim))
+        if arr is None or not cols.size:
+            continue
+        ratio.append(np.abs(ix.join(list(arr)))[:, cols] / lim[None, cols])
+        labels.extend(f"{ix.labels[c]}.{kind}" for c in cols)
     lim = sc.limits
     fc, mc = ix.force_components, ix.moment_components
     spec = (
@@ -258,9 +274,13 @@ def check_rows(
     s = pb.s
     N = s.shape[0]
     k = np.arange(N - 1)
-    nodes = row_ratios(pb, s, torques, wrenches, pb.index.wrench_robot_major(F_int))
+    u_nodes = np.append(u, u[-1])  # the last node: the last interval's s̈
+    sd = np.sqrt(np.maximum(x, 0.0))
+    qd = np.stack([jp.dq * sd[:, None] for jp in pb.joints])
+    qdd = np.stack([jp.dq * u_nodes[:, None] + jp.ddq * x[:, None] for jp in pb.joints])
+    nodes = row_ratios(pb, s, torques, wrenches, pb.index.wrench_robot_major(F_int), qd, qdd)
     end = motion_at(pb.take(k + 1), k, np.ones(N - 1), s, u, x, F_int[:-1], F_int_end)
-    ends = row_ratios(pb, s[1:], end.torques, end.wrenches, end.internal)
+    ends = row_ratios(pb, s[1:], end.torques, end.wrenches, end.internal, end.qd, end.qdd)
     parts = [nodes, ends]
     worst = np.maximum(nodes.ratio[:-1].max(axis=1), ends.ratio.max(axis=1))
 
@@ -275,7 +295,7 @@ def check_rows(
             if cache is not None:
                 cache[key] = pb_q
         mo = motion_at(pb_q, kq, f, s, u, x, F_int[:-1], F_int_end)
-        return row_ratios(pb, sq, mo.torques, mo.wrenches, mo.internal)
+        return row_ratios(pb, sq, mo.torques, mo.wrenches, mo.internal, mo.qd, mo.qdd)
 
     if samples > 0:
         mid = inside(k, samples)

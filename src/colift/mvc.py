@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .constraints import Rows, fix_eta, torque_box, x_interval
+from .constraints import Rows, fix_eta, rate_box, torque_box, x_interval
 from .problem import Problem
 
 __all__ = ["mvc_of", "robot_mvcs"]
@@ -54,7 +54,18 @@ def robot_mvcs(
         return mvc_of(stacked, cap)[0].reshape(n, N)
 
     box0 = torque_box(pb)
-    out = mvcs([fix_eta(box0.select(c), eta) for c in robots])
+    rates = rate_box(pb)
+
+    def own_rates(i: int) -> list[Rows]:
+        """Robot ``i``'s joint velocity/acceleration rows (η-free), if it has any."""
+        if rates is None:
+            return []
+        mine = [j for j, lab in enumerate(rates.labels) if lab.startswith(f"{pb.index.names[i]}.")]
+        return [fix_eta(rates.select(np.array(mine)), None)] if mine else []
+
+    out = mvcs(
+        [Rows.stack(fix_eta(box0.select(c), eta), *own_rates(i)) for i, c in enumerate(robots)]
+    )
     if pb.has_friction:
         X = np.maximum(out * out, 1e-12)  # (n, N): each robot at its own MVC²
         z = np.zeros((N, 1))
@@ -63,6 +74,7 @@ def robot_mvcs(
                 Rows.stack(
                     fix_eta(torque_box(pb, X[i]).select(c), eta),
                     Rows(gu=z, gx=z + 1.0, g0=-X[i][:, None]),
+                    *own_rates(i),
                 )
                 for i, c in enumerate(robots)
             ]

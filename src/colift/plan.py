@@ -12,6 +12,7 @@ from .constraints import (
     BoxRows,
     eliminate_eta,
     fix_eta,
+    rate_box,
     torque_box,
 )
 from .continuous import ContinuousCheck, check_rows, refine_grid
@@ -99,13 +100,29 @@ class PlanResult:
         U = np.array([r.torque_limits for r in self.scenario.robots])
         return np.abs(self.torques) / U[:, None, :]
 
+    def rate_use(self) -> tuple[np.ndarray, np.ndarray]:
+        """``|q̇| / v`` and ``|q̈| / a`` along the plan, (n, N, 3) each; 0 where unlimited."""
+        out = []
+        for arr, key in ((self.qd, "velocity_limits"), (self.qdd, "acceleration_limits")):
+            lim = np.array([getattr(r, key) or (np.inf,) * 3 for r in self.scenario.robots])
+            out.append(np.abs(arr) / lim[:, None, :])
+        return out[0], out[1]
+
     def binding_joints(self) -> list[str]:
-        """Joints that reach their torque limit somewhere on the plan."""
+        """Joints that reach their torque limit somewhere on the plan, then those that
+        reach a velocity or acceleration limit (``left.joint1 (velocity)``)."""
         if not self.ok:
             return []
-        peak = np.concatenate(list(self.torque_use().max(axis=1)))  # flat over joints
         labels = self.scenario.index.labels
-        return [lab for lab, p in zip(labels, peak, strict=True) if p >= BINDING]
+        out = []
+        for use, tag in zip(
+            (self.torque_use(), *self.rate_use()),
+            ("", " (velocity)", " (acceleration)"),
+            strict=True,
+        ):
+            peak = np.concatenate(list(use.max(axis=1)))  # flat over joints
+            out += [f"{lab}{tag}" for lab, p in zip(labels, peak, strict=True) if p >= BINDING]
+        return out
 
 
 #: an interior ṡ below this fraction of the speeds on both sides of it is reported as
@@ -248,13 +265,14 @@ def _plan_once(
     t0 = time.perf_counter()
     # the stage LPs through one StageSolver (colift.stages): eliminated or LP rows
     method = sc.planner.optimal_method
-    stages, info = solver_for(dist, box, method)
+    rates = rate_box(pb)  # joint velocity/acceleration rows (η-free), or None
+    stages, info = solver_for(dist, box, method, rates=rates)
     if pb.has_friction:
         # conservative friction: linearise on [0, X] with X = frictionless MVC²
         _, xmax0 = stages.interval(cap * cap)
         X = np.minimum(xmax0, cap * cap)
         box = torque_box(pb, np.maximum(X, 1e-12))
-        stages, info = solver_for(dist, box, method, x_max=X)
+        stages, info = solver_for(dist, box, method, x_max=X, rates=rates)
     extras |= info
     interval = stages.interval(cap * cap)
     timings["mvc"] = time.perf_counter() - t0

@@ -64,6 +64,10 @@ def result_to_dict(res: PlanResult) -> dict[str, Any]:
 
     names = [r.name for r in res.scenario.robots]
     use = res.torque_use().max(axis=1) if res.ok else np.zeros((len(names), 3))
+    if res.ok:
+        vuse, ause = (u.max(axis=1) for u in res.rate_use())
+    else:
+        vuse = ause = np.zeros_like(np.asarray(use, dtype=float))
     doc: dict[str, Any] = {
         "colift_version": __version__,
         "schema_version": SCHEMA_VERSION,
@@ -93,6 +97,16 @@ def result_to_dict(res: PlanResult) -> dict[str, Any]:
         "torques": {n: res.torques[i] for i, n in enumerate(names)},
         "torque_limits": {r.name: list(r.torque_limits) for r in res.scenario.robots},
         "peak_torque_use": {n: use[i] for i, n in enumerate(names)},
+        "velocity_limits": {
+            r.name: None if r.velocity_limits is None else list(r.velocity_limits)
+            for r in res.scenario.robots
+        },
+        "acceleration_limits": {
+            r.name: None if r.acceleration_limits is None else list(r.acceleration_limits)
+            for r in res.scenario.robots
+        },
+        "peak_velocity_use": {n: vuse[i] for i, n in enumerate(names)},
+        "peak_acceleration_use": {n: ause[i] for i, n in enumerate(names)},
         "binding_joints": res.binding_joints(),
         "wrenches": {n: res.wrenches[i] for i, n in enumerate(names)},
         "internal_wrenches": {n: res.internal[i] for i, n in enumerate(names)},

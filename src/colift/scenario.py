@@ -70,6 +70,10 @@ class Robot:
     grasp: tuple[float, float]
     grasp_angle: float
     elbow: int
+    #: ``|q̇_j| ≤ v_j`` [rad/s] per joint (``inf``: unlimited); ``None``: no velocity rows
+    velocity_limits: tuple[float, ...] | None = None
+    #: ``|q̈_j| ≤ a_j`` [rad/s²] per joint (``inf``: unlimited); ``None``: none
+    acceleration_limits: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -339,7 +343,7 @@ _ROBOT_REQ = {
     "grasp_angle",
     "elbow",
 }
-_ROBOT_OPT = {"link_com", "link_inertia", "friction"}
+_ROBOT_OPT = {"link_com", "link_inertia", "friction", "velocity_limits", "acceleration_limits"}
 _LIMITS = set(Limits().as_dict())
 
 
@@ -380,7 +384,20 @@ def _robot(raw: Any, name: str) -> Robot:
         grasp=(grasp[0], grasp[1]),
         grasp_angle=_float(t["grasp_angle"], f"{name}.grasp_angle"),
         elbow=int(elbow),
+        velocity_limits=_rate_limits(t.get("velocity_limits"), f"{name}.velocity_limits"),
+        acceleration_limits=_rate_limits(
+            t.get("acceleration_limits"), f"{name}.acceleration_limits"
+        ),
     )
+
+
+def _rate_limits(value: Any, name: str) -> tuple[float, ...] | None:
+    """Joint velocity or acceleration limits: positive, ``inf`` for an unlimited joint;
+    ``None`` (absent, or every joint unlimited) means no rows at all."""
+    if value is None:
+        return None
+    lims = _vector(value, name, N_LINKS, positive=True, allow_inf=True)
+    return None if all(math.isinf(v) for v in lims) else lims
 
 
 def _torque_limits(value: Any, name: str) -> tuple[float, ...]:
@@ -695,6 +712,9 @@ def scenario_to_toml(sc: Scenario) -> str:
             "grasp",
             "grasp_angle",
             "elbow",
+            "velocity_limits",
+            "acceleration_limits",
         ):
-            lines.append(f"{k} = {_toml_value(getattr(r, k))}")
+            if getattr(r, k) is not None:
+                lines.append(f"{k} = {_toml_value(getattr(r, k))}")
     return "\n".join(lines) + "\n"

@@ -21,7 +21,7 @@ from typing import Any, Literal, Protocol
 
 import numpy as np
 
-from .constraints import BoxRows, Rows, dedup, prune, x_interval
+from .constraints import BoxRows, Rows, dedup, fix_eta, prune, x_interval
 from .diagnostics import sddot_bounds
 from .topp import Profile, reachability
 
@@ -186,16 +186,24 @@ def solver_for(
     box: BoxRows,
     method: str = "auto",
     x_max: np.ndarray | None = None,
+    rates: BoxRows | None = None,
 ) -> tuple[StageSolver, dict[str, Any]]:
     """The stage solver of a strategy's distribution for the torque rows ``box``.
 
-    A distribution with a ``stage_solver(box, method, x_max)`` method (``optimal``)
-    chooses its own; any other gets :class:`RowsStages` on its ``stage_rows``.
-    ``x_max`` (N,) is the extra row ``x ≤ x_max`` of the friction linearisation.
-    Returns the solver and facts for the result's ``strategy_data``.
+    A distribution with a ``stage_solver(box, method, x_max, rates)`` method
+    (``optimal``) chooses its own; any other gets :class:`RowsStages` on its
+    ``stage_rows``. ``x_max`` (N,) is the extra row ``x ≤ x_max`` of the friction
+    linearisation; ``rates`` the joint velocity and acceleration rows
+    (:func:`~colift.constraints.rate_box`), which never involve ``η``. Returns the
+    solver and facts for the result's ``strategy_data``.
     """
     make = getattr(dist, "stage_solver", None)
     if make is not None:
-        return make(box, method, x_max)  # type: ignore[no-any-return]
+        return make(box, method, x_max, rates)  # type: ignore[no-any-return]
     rows, info = dist.stage_rows(box)  # type: ignore[attr-defined]
-    return RowsStages(with_x_max(rows, x_max)), info
+    return RowsStages(with_rates(with_x_max(rows, x_max), rates)), info
+
+
+def with_rates(rows: Rows, rates: BoxRows | None) -> Rows:
+    """``rows`` and the η-free joint velocity/acceleration rows, if any."""
+    return rows if rates is None else Rows.stack(rows, fix_eta(rates, None))

@@ -28,7 +28,7 @@ from ..constraints import BoxRows, Rows, dedup, eliminate_eta, limit_boxes
 from ..errors import StrategyError
 from ..problem import Problem
 from ..stage_lp import LpStages
-from ..stages import RowsStages, StageSolver, choose_method, with_x_max
+from ..stages import RowsStages, StageSolver, choose_method, with_rates, with_x_max
 from .base import Distribution, Reference, Strategy
 
 __all__ = [
@@ -180,21 +180,26 @@ class OptimalDistribution(Distribution):
         return rows, {"projected_rows": rows.m}
 
     def stage_solver(
-        self, box: BoxRows, method: str, x_max: np.ndarray | None
+        self,
+        box: BoxRows,
+        method: str,
+        x_max: np.ndarray | None,
+        rates: BoxRows | None = None,
     ) -> tuple[StageSolver, dict[str, Any]]:
         """Eliminated rows (:class:`RowsStages`) or ``η`` as LP variables (:class:`LpStages`),
-        by ``[planner] optimal_method`` (:func:`~colift.stages.choose_method`)."""
+        by ``[planner] optimal_method`` (:func:`~colift.stages.choose_method`). The
+        η-free ``rates`` rows join the LPs as they are, or the eliminated rows."""
         full = self.full_box(box)
         if choose_method(full, method) == "lp":
-            return LpStages(full, x_max), {
+            lp_box = full if rates is None else BoxRows.stack(full, rates)
+            return LpStages(lp_box, x_max), {
                 "optimal_method": "lp",
                 "method": "η as variables of every stage LP (daqp, certified; HiGHS fallback)",
                 "projected_rows": 0,
             }
         rows, info = self.stage_rows(box)
-        return RowsStages(with_x_max(rows, x_max), name="eliminate"), info | {
-            "optimal_method": "eliminate"
-        }
+        rows = with_rates(with_x_max(rows, x_max), rates)
+        return RowsStages(rows, name="eliminate"), info | {"optimal_method": "eliminate"}
 
     def eta(self, box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, dict[str, Any]]:
         eta, viol, fb = min_norm_eta(self.full_box(box), u, x)
