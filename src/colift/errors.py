@@ -10,8 +10,10 @@ from __future__ import annotations
 __all__ = [
     "ColiftError",
     "InfeasibleProblemError",
+    "JointLimitError",
     "KinematicsError",
     "ResultFileError",
+    "RobotModelError",
     "ScenarioError",
     "SingularPoseError",
     "StrategyError",
@@ -54,6 +56,15 @@ class UnreachablePoseError(KinematicsError):
 
 class SingularPoseError(KinematicsError):
     """The robot's Jacobian is singular (or nearly so) on the path."""
+
+
+class JointLimitError(KinematicsError):
+    """The joint path leaves a joint's position limits (from the URDF)."""
+
+
+class RobotModelError(ScenarioError):
+    """A robot model cannot be loaded: missing or malformed URDF, unknown ``model``,
+    unknown frame or joint, wrong number of free joints, missing optional package."""
 
 
 class InfeasibleProblemError(ColiftError, ValueError):

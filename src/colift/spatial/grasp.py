@@ -1,0 +1,49 @@
+"""Spatial grasp matrix, its pseudo-inverse and a smooth null-space basis (design.md §8).
+
+``F = (F_1, …, F_n)``, ``F_i = (f_i, n_i)`` the wrench robot *i* exerts on the panel at
+its grasp point, world axes, force first. ``W F = F₀`` (about the COM) with
+``W = [W_1 … W_n]``, ``W_i = [[I₃, 0], [[r_i]×, I₃]]`` and ``r_i`` the grasp point minus
+the COM (world). ``none``: ``F = W⁺F₀``; internal wrench ``F_int = Bη``,
+``η ∈ ℝ^{6(n−1)}``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..grasp import GraspMap, _smooth_null_basis
+from .path import PathSamples3D
+from .pose import skew
+
+__all__ = ["GraspMap", "grasp_map_spatial", "grasp_offsets"]
+
+
+def grasp_offsets(
+    ps: PathSamples3D, com: Sequence[float] | np.ndarray, grasp_xyz: Sequence[Sequence[float]]
+) -> np.ndarray:
+    """``r_i(s) = R(s)(g_i − com)``: grasp points minus COM in world, (N, n, 3) [m].
+
+    ``grasp_xyz`` holds each robot's grasp position in the panel frame, (n, 3).
+    """
+    g = np.asarray(grasp_xyz, dtype=float) - np.asarray(com, dtype=float)  # (n, 3)
+    return np.einsum("nij,kj->nki", ps.R, g)
+
+
+def grasp_map_spatial(r: np.ndarray) -> GraspMap:
+    """``W`` (N, 6, 6n), ``W⁺ = Wᵀ(WWᵀ)⁻¹`` (N, 6n, 6), ``B`` (N, 6n, 6(n−1)) orthonormal
+    and smooth along the grid, ``P = I − W⁺W`` (N, 6n, 6n), for ``r`` (N, n, 3)."""
+    r = np.asarray(r, dtype=float)
+    N, n, _ = r.shape
+    W = np.zeros((N, 6, 6 * n))
+    eye = np.eye(3)
+    for i in range(n):
+        W[:, :3, 6 * i : 6 * i + 3] = eye
+        W[:, 3:, 6 * i : 6 * i + 3] = skew(r[:, i])
+        W[:, 3:, 6 * i + 3 : 6 * i + 6] = eye
+    Wt = np.swapaxes(W, 1, 2)
+    Wpinv = Wt @ np.linalg.inv(W @ Wt)
+    P = np.eye(6 * n)[None] - Wpinv @ W
+    B = _smooth_null_basis(P) if n > 1 else np.zeros((N, 6, 0))
+    return GraspMap(r=r, W=W, Wpinv=Wpinv, B=B, P=P)

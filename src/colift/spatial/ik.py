@@ -1,0 +1,232 @@
+"""Numeric inverse kinematics along the path, and ``q′``, ``q″`` (design.md §8).
+
+For each robot the tool frame must follow ``T_tool(s) = T_o(s) G``. At ``s = 0`` the
+IK starts from ``q_init`` (damped least squares on the SE(3) error
+``log₆(T(q)⁻¹ T_tool)``, Newton steps once the error is small); at every further grid
+point it starts from the predictor ``q + q′Δs + ½q″Δs²`` of the previous point, which
+leaves one Newton step. Converged means ``‖log₆‖ < IK_TOL``. Joint angles are never
+wrapped.
+
+Then, with ``J`` the tool frame's Jacobian in world-aligned axes at the tool origin
+(rows ``(v, ω)``): ``q′ = J⁻¹X′`` and ``q″ = J⁻¹(X″ − J̇q′)``, where ``J̇q′`` is the
+classical acceleration of the tool origin at ``(q, q̇ = q′, q̈ = 0)``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg import lapack
+
+from ..errors import JointLimitError, SingularPoseError, UnreachablePoseError
+from .path import PathSamples3D
+from .robot import SpatialArm
+
+__all__ = [
+    "IK_TOL",
+    "SINGULAR_TOL",
+    "JointPath3D",
+    "check_joint_limits",
+    "joint_path_spatial",
+    "solve_ik",
+]
+
+#: Convergence of the IK: ``‖log₆(T(q)⁻¹ T_des)‖`` below this [m and rad mixed].
+IK_TOL = 1e-10
+#: The pose is singular when the smallest singular value of the 6×6 world-aligned tool
+#: Jacobian (rows m/rad and rad/rad) falls below this. For arms of about 1 m reach,
+#: ``q′`` grows like ``1/σ_min``: at 1e-3 a unit ``X′`` needs ~1000 rad per unit ``s``.
+SINGULAR_TOL = 1e-3
+#: Damping of the least-squares steps while the error is large.
+DLS_DAMPING = 1e-4
+#: Largest joint step of one DLS iteration [rad].
+MAX_STEP = 0.5
+_NEWTON_BELOW = 1e-4  # plain Newton steps once ‖err‖ is below this
+_EYE6 = np.eye(6)
+# LAPACK directly: np.linalg.solve costs ~4 µs of Python overhead per 6×6 system here
+_gesv, _getrf, _getrs = lapack.dgesv, lapack.dgetrf, lapack.dgetrs
+
+
+@dataclass(frozen=True)
+class JointPath3D:
+    """One robot's joint path on the grid (6 free joints).
+
+    Attributes
+    ----------
+    tool
+        The tool frame's target kinematics (pose, ``p′``, ``p″``, ``ω′``, ``ω″``), world.
+    q, dq, ddq
+        ``q``, ``q′``, ``q″``, shape (N, 6).
+    J
+        World-aligned tool Jacobian at the tool origin, rows ``(v, ω)``, (N, 6, 6).
+    dX, ddX
+        ``X′ = (p′, ω′)`` and ``X″ = (p″, ω″)`` of the tool origin, (N, 6).
+    sigma_min
+        Smallest singular value of ``J``, (N,).
+    iterations
+        IK iterations per grid point, (N,).
+    seconds
+        Wall time of the IK loop (including ``q′``, ``q″``) [s].
+    """
+
+    tool: PathSamples3D
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+    J: np.ndarray
+    dX: np.ndarray
+    ddX: np.ndarray
+    sigma_min: np.ndarray
+    iterations: np.ndarray
+    seconds: float
+
+
+def _lwa(J_local: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """LOCAL → LOCAL_WORLD_ALIGNED: rotate both the linear and angular rows by ``R``."""
+    out = np.empty_like(J_local)
+    out[:3] = R @ J_local[:3]
+    out[3:] = R @ J_local[3:]
+    return out
+
+
+def solve_ik(
+    arm: SpatialArm,
+    data: pin.Data,
+    target: pin.SE3,
+    q: np.ndarray,
+    max_iter: int = 200,
+) -> tuple[np.ndarray, int, float]:
+    """IK for one pose from seed ``q`` (6,).
+
+    Returns ``(q, iterations, residual)``; on return ``data`` holds the joint Jacobians
+    and ``data.oMf[tool]`` at the returned ``q``. ``residual ≥ IK_TOL`` means it did not
+    converge within ``max_iter``.
+    """
+    model, fid = arm.model, arm.tool_frame_id
+    for it in range(max_iter + 1):
+        pin.computeJointJacobians(model, data, q)  # also the joint placements
+        pin.updateFramePlacement(model, data, fid)
+        err = pin.log6(data.oMf[fid].actInv(target)).vector
+        res = float(np.sqrt(err @ err))
+        if res < IK_TOL or it == max_iter:
+            return q, it, res
+        J = pin.getFrameJacobian(model, data, fid, pin.LOCAL)
+        if res < _NEWTON_BELOW:
+            *_, dq, info = _gesv(J, err)
+            if info == 0:
+                q = q + dq
+                continue
+        dq = J.T @ _gesv(J @ J.T + DLS_DAMPING * _EYE6, err)[2]
+        big = float(np.max(np.abs(dq)))
+        q = q + (dq * (MAX_STEP / big) if big > MAX_STEP else dq)
+    raise AssertionError("unreachable")  # pragma: no cover
+
+
+def check_joint_limits(arm: SpatialArm, q: np.ndarray, s: np.ndarray) -> None:
+    """Raise :class:`JointLimitError` at the first ``s`` where ``q`` (N, 6) leaves the
+    URDF's position limits, naming the robot, the joint, the value and the limits."""
+    out = (q < arm.q_lower) | (q > arm.q_upper)
+    if np.any(out):
+        k, j = (int(v) for v in np.argwhere(out)[0])
+        raise JointLimitError(
+            arm.name,
+            float(s[k]),
+            f"joint {arm.joint_names[j]} = {q[k, j]:.6g} is outside its limits "
+            f"[{arm.q_lower[j]:.6g}, {arm.q_upper[j]:.6g}] (joint angles are not wrapped)",
+        )
+
+
+def _check_singular(arm: SpatialArm, J: np.ndarray, s: np.ndarray, tol: float) -> np.ndarray:
+    _, sv, vt = np.linalg.svd(J)
+    smin = sv[:, -1]
+    bad = np.flatnonzero(smin < tol)
+    if bad.size:
+        k = int(bad[0])
+        v = vt[k, -1]
+        order = np.argsort(-np.abs(v))[:2]
+        who = ", ".join(f"{arm.joint_names[j]} ({v[j]:+.2f})" for j in order)
+        raise SingularPoseError(
+            arm.name,
+            float(s[k]),
+            f"singular pose: smallest singular value of the tool Jacobian {smin[k]:.3g} < "
+            f"{tol:g}; the joints of its null direction: {who}",
+        )
+    return smin
+
+
+def joint_path_spatial(
+    arm: SpatialArm, tool: PathSamples3D, singular_tol: float = SINGULAR_TOL
+) -> JointPath3D:
+    """The joint path that makes the tool frame follow ``tool`` (on grid ``tool.s``).
+
+    Parameters
+    ----------
+    arm
+        The loaded robot; ``arm.q_init`` seeds the IK at ``tool.s[0]``.
+    tool
+        Target tool-frame kinematics, (N, ...); see :func:`colift.spatial.path.attached`.
+
+    Raises
+    ------
+    UnreachablePoseError
+        The IK does not converge at some ``s`` (robot, ``s`` and residual named).
+    SingularPoseError
+        ``σ_min(J) < singular_tol``; names the joints of the null direction.
+    JointLimitError
+        ``q`` leaves the URDF's position limits; names the joint.
+    """
+    t0 = time.perf_counter()
+    model, fid = arm.model, arm.tool_frame_id
+    data = model.createData()
+    s = tool.s
+    N = s.shape[0]
+    dX = tool.twist1
+    ddX = tool.twist2
+    Q = np.empty((N, 6))
+    DQ = np.empty((N, 6))
+    DDQ = np.empty((N, 6))
+    JJ = np.empty((N, 6, 6))
+    iters = np.empty(N, dtype=int)
+    zero = np.zeros(6)
+    q = arm.q_init.copy()
+    for k in range(N):
+        target = pin.SE3(tool.R[k], tool.p[k])
+        if k > 0:
+            h = s[k] - s[k - 1]
+            q = q + h * DQ[k - 1] + 0.5 * h * h * DDQ[k - 1]
+        q, it, res = solve_ik(arm, data, target, q, max_iter=200 if k == 0 else 30)
+        if res >= IK_TOL:
+            raise UnreachablePoseError(
+                arm.name,
+                float(s[k]),
+                f"the IK does not reach the grasp pose: residual {res:.3g} after {it} iterations"
+                + (" from q_init" if k == 0 else " (continued from the previous point)")
+                + " (pose out of reach, or the path passes a singularity)",
+            )
+        J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        lu, piv, info = _getrf(J)
+        if info != 0:  # exactly singular: reported with the singular values below
+            _check_singular(arm, J[None], s[k : k + 1], np.inf)
+        dq = _getrs(lu, piv, dX[k])[0]
+        pin.forwardKinematics(model, data, q, dq, zero)
+        acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector
+        ddq = _getrs(lu, piv, ddX[k] - acc)[0]
+        Q[k], DQ[k], DDQ[k], JJ[k], iters[k] = q, dq, ddq, J, it
+    seconds = time.perf_counter() - t0
+    smin = _check_singular(arm, JJ, s, singular_tol)
+    check_joint_limits(arm, Q, s)
+    return JointPath3D(
+        tool=tool,
+        q=Q,
+        dq=DQ,
+        ddq=DDQ,
+        J=JJ,
+        dX=dX,
+        ddX=ddX,
+        sigma_min=smin,
+        iterations=iters,
+        seconds=seconds,
+    )
