@@ -427,7 +427,7 @@ def load_arm(spec: SpatialRobotSpec, gravity: float = 9.81) -> SpatialArm:
         j = int(out[0])
         raise ScenarioError(
             spec.f("q_init"),
-            f"{free[j]} = {q0[j]!r} is outside its limits [{lo[j]:g}, {hi[j]:g}]",
+            f"{free[j]} = {float(q0[j])!r} is outside its limits [{lo[j]:g}, {hi[j]:g}]",
         )
     _place_root(model, spec.base)
     model.gravity.linear = np.array([0.0, 0.0, -float(gravity)])
