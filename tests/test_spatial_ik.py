@@ -1,0 +1,184 @@
+"""Numeric IK along the path: forward kinematics, J, q′, q″ against finite differences,
+and the errors for unreachable, singular and out-of-limit poses."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from scipy.spatial.transform import Rotation
+
+from colift.errors import JointLimitError, SingularPoseError, UnreachablePoseError
+from colift.spatial.ik import check_joint_limits, joint_path_spatial
+from colift.spatial.path import PathSamples3D, SpatialPath, attached, sample_spatial_path
+from colift.spatial.robot import SpatialRobotSpec, load_arm, model_path
+
+DEMO_PATH = SpatialPath(
+    "spline",
+    ((0.55, 0.0, 0.12), (0.53, 0.03, 0.22), (0.50, 0.02, 0.32)),
+    ((0.0, 0.0, 0.0), (0.05, 0.04, 0.15), (0.0, 0.10, 0.25)),
+)
+LEFT = SpatialRobotSpec(
+    name="left",
+    model="ur5",
+    tool_frame="tool0",
+    base_xyz=(0.12, -0.62, 0.0),
+    base_rpy=(0.0, 0.0, 0.5),
+    grasp_xyz=(0.0, -0.35, 0.002),
+    grasp_rpy=(np.pi, 0.0, 0.0),
+    q_init=(-0.16, -1.25, 2.07, -2.40, -1.57, -1.23),
+)
+
+
+def tool_samples(spec, path, s):
+    g = spec.grasp
+    return attached(sample_spatial_path(path, s), g.translation, g.rotation)
+
+
+@pytest.fixture(scope="module")
+def left():
+    arm = load_arm(LEFT)
+    s = np.linspace(0, 1, 201)
+    return arm, joint_path_spatial(arm, tool_samples(LEFT, DEMO_PATH, s))
+
+
+def _fk(arm, q):
+    model = arm.model
+    data = model.createData()  # independent of the IK's data
+    pin.framesForwardKinematics(model, data, q)
+    return data.oMf[arm.tool_frame_id]
+
+
+def test_forward_kinematics_hits_the_grasp_poses(left):
+    arm, jp = left
+    for k in range(len(jp.tool.s)):
+        T = _fk(arm, jp.q[k])
+        assert np.abs(T.translation - jp.tool.p[k]).max() < 1e-9
+        assert np.abs(T.rotation - jp.tool.R[k]).max() < 1e-9
+    assert np.abs(np.diff(jp.q, axis=0)).max() < 0.05  # continuous, not wrapped
+
+
+def test_predictor_leaves_one_or_two_newton_steps(left):
+    _, jp = left
+    assert jp.iterations[1:].max() <= 2
+
+
+def test_jacobian_against_finite_differences(left):
+    arm, jp = left
+    h = 1e-6
+    for k in (0, 77, 200):
+        q = jp.q[k]
+        J_fd = np.empty((6, 6))
+        for j in range(6):
+            e = np.zeros(6)
+            e[j] = h
+            Tp, Tm = _fk(arm, q + e), _fk(arm, q - e)
+            J_fd[:3, j] = (Tp.translation - Tm.translation) / (2 * h)
+            J_fd[3:, j] = Rotation.from_matrix(Tp.rotation @ Tm.rotation.T).as_rotvec() / (2 * h)
+        assert np.allclose(jp.J[k], J_fd, atol=1e-8)
+
+
+@pytest.mark.parametrize("k", [20, 91, 166])  # not at the spline's knot s = 0.5 (q‴ jumps)
+def test_dq_ddq_against_finite_differences(left, k):
+    arm, jp = left
+    h = 1e-4
+    s = jp.tool.s[k] + np.array([-2 * h, -h, 0.0, h, 2 * h])
+    spec = dataclasses.replace(LEFT, q_init=tuple(jp.q[k] - 2 * h * jp.dq[k]))
+    fd = joint_path_spatial(load_arm(spec), tool_samples(LEFT, DEMO_PATH, s))
+    assert np.allclose(fd.q[2], jp.q[k], atol=1e-9)
+    q = fd.q
+    dq_fd = (-q[4] + 8 * q[3] - 8 * q[1] + q[0]) / (12 * h)
+    ddq_fd = (-q[4] + 16 * q[3] - 30 * q[2] + 16 * q[1] - q[0]) / (12 * h * h)
+    assert np.allclose(jp.dq[k], dq_fd, atol=1e-8)
+    assert np.allclose(jp.ddq[k], ddq_fd, atol=1e-5)
+    assert np.allclose(jp.ddq[k], (fd.dq[3] - fd.dq[1]) / (2 * h), atol=1e-7)
+
+
+def test_unreachable_names_robot_and_s():
+    far = SpatialPath("line", ((2.5, 0.0, 0.5), (2.6, 0.0, 0.5)), ((0, 0, 0), (0, 0, 0)))
+    with pytest.raises(UnreachablePoseError) as e:
+        joint_path_spatial(load_arm(LEFT), tool_samples(LEFT, far, np.linspace(0, 1, 5)))
+    assert e.value.robot == "left" and e.value.s == 0.0
+    assert "\n" not in str(e.value)
+    away = SpatialPath("line", ((0.55, 0.0, 0.12), (0.55, -1.5, 0.12)), ((0, 0, 0), (0, 0, 0)))
+    with pytest.raises(UnreachablePoseError) as e:
+        joint_path_spatial(load_arm(LEFT), tool_samples(LEFT, away, np.linspace(0, 1, 101)))
+    assert 0.0 < e.value.s < 1.0 and "robot 'left'" in str(e.value)
+
+
+def test_singular_pose_names_the_wrist():
+    arm = load_arm(LEFT)
+    q_sing = np.array([-0.2, -1.3, 1.9, -2.1, 0.0, -1.3])  # wrist_2 = 0: wrist singularity
+    T = _fk(arm, q_sing)
+    N = 3
+    tool = PathSamples3D(
+        s=np.linspace(0, 1, N),
+        p=np.tile(T.translation, (N, 1)),
+        dp=np.zeros((N, 3)),
+        ddp=np.zeros((N, 3)),
+        R=np.tile(T.rotation, (N, 1, 1)),
+        w1=np.zeros((N, 3)),
+        w2=np.zeros((N, 3)),
+    )
+    seed = dataclasses.replace(LEFT, q_init=tuple(q_sing + 1e-3))
+    with pytest.raises(SingularPoseError) as e:
+        joint_path_spatial(load_arm(seed), tool)
+    msg = str(e.value)
+    assert e.value.robot == "left" and "smallest singular value" in msg
+    assert "wrist_1_joint" in msg or "wrist_3_joint" in msg
+
+
+def test_joint_position_limit_names_joint_and_s(tmp_path):
+    # the elbow goes from 2.07 down to ~1.8 on this path: a lower limit of 1.95 is hit mid-way
+    text = model_path("ur5").read_text()
+    old = 'lower="-3.14159265359" upper="3.14159265359"'
+    assert text.count(old) == 1
+    path = tmp_path / "ur5_elbow.urdf"
+    path.write_text(text.replace(old, 'lower="1.95" upper="3.14159265359"'))
+    spec = dataclasses.replace(LEFT, model=None, urdf=str(path))
+    with pytest.raises(JointLimitError) as e:
+        joint_path_spatial(load_arm(spec), tool_samples(LEFT, DEMO_PATH, np.linspace(0, 1, 201)))
+    assert "elbow_joint" in str(e.value) and 0.0 < e.value.s < 1.0 and e.value.robot == "left"
+
+
+def test_check_joint_limits_reports_first_point():
+    arm = load_arm(LEFT)
+    q = np.zeros((4, 6))
+    q[2, 2] = 3.3
+    q[3, 0] = 7.0
+    with pytest.raises(JointLimitError, match=r"s=0\.5.*elbow_joint = 3\.3"):
+        check_joint_limits(arm, q, np.array([0.0, 0.25, 0.5, 0.75]))
+
+
+def test_reduced_panda_follows_a_path():
+    spec = SpatialRobotSpec(
+        name="p",
+        model="panda",
+        tool_frame="panda_hand_tcp",
+        base_xyz=(0.0, -0.55, 0.0),
+        base_rpy=(0.0, 0.0, np.pi / 2),
+        grasp_xyz=(0.0, -0.25, 0.0),
+        grasp_rpy=(np.pi, 0.0, 0.0),
+        q_init=(0.0, 0.2, 0.0, -2.0, 0.0, 2.2),
+        locked_joints=(
+            ("panda_finger_joint1", 0.0),
+            ("panda_finger_joint2", 0.0),
+            ("panda_joint7", 0.785),
+        ),
+    )
+    arm = load_arm(spec)
+    pin.framesForwardKinematics(arm.model, d := arm.model.createData(), arm.q_init)
+    T0 = d.oMf[arm.tool_frame_id] * spec.grasp.inverse()  # panel pose held at q_init
+    from colift.spatial.pose import xyz_rpy_from_pose
+
+    xyz, rpy = xyz_rpy_from_pose(T0)
+    path = SpatialPath(
+        "line", (tuple(xyz), tuple(xyz + [0.05, 0.05, 0.1])), (tuple(rpy), tuple(rpy + 0.1))
+    )
+    jp = joint_path_spatial(arm, tool_samples(spec, path, np.linspace(0, 1, 51)))
+    for k in (0, 25, 50):
+        T = _fk(arm, jp.q[k])
+        assert np.abs(T.translation - jp.tool.p[k]).max() < 1e-9
+        assert np.abs(T.rotation - jp.tool.R[k]).max() < 1e-9
