@@ -46,6 +46,7 @@ DLS_DAMPING = 1e-4
 MAX_STEP = 0.5
 _NEWTON_BELOW = 1e-4  # plain Newton steps once ‖err‖ is below this
 _EYE6 = np.eye(6)
+_TOL2 = IK_TOL * IK_TOL
 # LAPACK directly: np.linalg.solve costs ~4 µs of Python overhead per 6×6 system here
 _gesv, _getrf, _getrs = lapack.dgesv, lapack.dgetrf, lapack.dgetrs
 
@@ -110,9 +111,10 @@ def solve_ik(
         pin.computeJointJacobians(model, data, q)  # also the joint placements
         pin.updateFramePlacement(model, data, fid)
         err = pin.log6(data.oMf[fid].actInv(target)).vector
-        res = float(np.sqrt(err @ err))
-        if res < IK_TOL or it == max_iter:
-            return q, it, res
+        res2 = err.dot(err)
+        if res2 < _TOL2 or it == max_iter:
+            return q, it, float(np.sqrt(res2))
+        res = float(np.sqrt(res2))
         J = pin.getFrameJacobian(model, data, fid, pin.LOCAL)
         if res < _NEWTON_BELOW:
             *_, dq, info = _gesv(J, err)
@@ -140,18 +142,20 @@ def check_joint_limits(arm: SpatialArm, q: np.ndarray, s: np.ndarray) -> None:
 
 
 def _check_singular(arm: SpatialArm, J: np.ndarray, s: np.ndarray, tol: float) -> np.ndarray:
-    _, sv, vt = np.linalg.svd(J)
-    smin = sv[:, -1]
+    """``σ_min(J)`` (N,) from the eigenvalues of ``JᵀJ`` (cheaper than an SVD; accurate to
+    ~1e-8 absolute, far below any useful ``tol``); raise at the first ``σ_min < tol``."""
+    smin = np.sqrt(np.maximum(np.linalg.eigvalsh(np.swapaxes(J, 1, 2) @ J)[:, 0], 0.0))
     bad = np.flatnonzero(smin < tol)
     if bad.size:
         k = int(bad[0])
-        v = vt[k, -1]
+        _, sv, vt = np.linalg.svd(J[k])
+        v = vt[-1]
         order = np.argsort(-np.abs(v))[:2]
         who = ", ".join(f"{arm.joint_names[j]} ({v[j]:+.2f})" for j in order)
         raise SingularPoseError(
             arm.name,
             float(s[k]),
-            f"singular pose: smallest singular value of the tool Jacobian {smin[k]:.3g} < "
+            f"singular pose: smallest singular value of the tool Jacobian {sv[-1]:.3g} < "
             f"{tol:g}; the joints of its null direction: {who}",
         )
     return smin
@@ -185,18 +189,21 @@ def joint_path_spatial(
     N = s.shape[0]
     dX = tool.twist1
     ddX = tool.twist2
-    Q = np.empty((N, 6))
-    DQ = np.empty((N, 6))
-    DDQ = np.empty((N, 6))
-    JJ = np.empty((N, 6, 6))
-    iters = np.empty(N, dtype=int)
+    Q: list[np.ndarray] = []
+    DQ: list[np.ndarray] = []
+    DDQ: list[np.ndarray] = []
+    JJ: list[np.ndarray] = []
+    iters: list[int] = []
     zero = np.zeros(6)
+    dXl, ddXl = list(dX), list(ddX)
     q = arm.q_init.copy()
+    h = np.diff(s, prepend=s[0]).tolist()
+    Rs, ps = list(tool.R), list(tool.p)
     for k in range(N):
-        target = pin.SE3(tool.R[k], tool.p[k])
-        if k > 0:
-            h = s[k] - s[k - 1]
-            q = q + h * DQ[k - 1] + 0.5 * h * h * DDQ[k - 1]
+        target = pin.SE3(Rs[k], ps[k])
+        if k > 0:  # predictor: q + q′Δs + ½q″Δs²
+            hk = h[k]
+            q = q + hk * (DQ[-1] + (0.5 * hk) * DDQ[-1])
         q, it, res = solve_ik(arm, data, target, q, max_iter=200 if k == 0 else 30)
         if res >= IK_TOL:
             raise UnreachablePoseError(
@@ -210,23 +217,29 @@ def joint_path_spatial(
         lu, piv, info = _getrf(J)
         if info != 0:  # exactly singular: reported with the singular values below
             _check_singular(arm, J[None], s[k : k + 1], np.inf)
-        dq = _getrs(lu, piv, dX[k])[0]
+        dq = _getrs(lu, piv, dXl[k])[0]
         pin.forwardKinematics(model, data, q, dq, zero)
         acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector
-        ddq = _getrs(lu, piv, ddX[k] - acc)[0]
-        Q[k], DQ[k], DDQ[k], JJ[k], iters[k] = q, dq, ddq, J, it
+        ddq = _getrs(lu, piv, ddXl[k] - acc)[0]
+        Q.append(q)
+        DQ.append(dq)
+        DDQ.append(ddq)
+        JJ.append(J)
+        iters.append(it)
     seconds = time.perf_counter() - t0
-    smin = _check_singular(arm, JJ, s, singular_tol)
-    check_joint_limits(arm, Q, s)
+    Jarr = np.array(JJ)
+    Qarr = np.array(Q)
+    smin = _check_singular(arm, Jarr, s, singular_tol)
+    check_joint_limits(arm, Qarr, s)
     return JointPath3D(
         tool=tool,
-        q=Q,
-        dq=DQ,
-        ddq=DDQ,
-        J=JJ,
+        q=Qarr,
+        dq=np.array(DQ),
+        ddq=np.array(DDQ),
+        J=Jarr,
         dX=dX,
         ddX=ddX,
         sigma_min=smin,
-        iterations=iters,
+        iterations=np.array(iters, dtype=int),
         seconds=seconds,
     )
