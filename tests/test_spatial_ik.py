@@ -60,9 +60,11 @@ def test_forward_kinematics_hits_the_grasp_poses(left):
     assert np.abs(np.diff(jp.q, axis=0)).max() < 0.05  # continuous, not wrapped
 
 
-def test_predictor_leaves_one_or_two_newton_steps(left):
+def test_predictor_leaves_one_newton_step(left):
+    """On this 201-point grid the predictor q + q′Δs + ½q″Δs² leaves one Newton step per
+    point (starting from the previous q instead takes two everywhere)."""
     _, jp = left
-    assert jp.iterations[1:].max() <= 2
+    assert np.all(jp.iterations[1:] == 1)
 
 
 def test_jacobian_against_finite_differences(left):
