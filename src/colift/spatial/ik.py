@@ -206,10 +206,14 @@ def joint_path_spatial(
             q = q + hk * (DQ[-1] + (0.5 * hk) * DDQ[-1])
         q, it, res = solve_ik(arm, data, target, q, max_iter=200 if k == 0 else 30)
         if res >= IK_TOL:
+            if JJ:  # a singularity before this point is the better diagnosis
+                _check_singular(arm, np.array(JJ), s[:k], singular_tol)
+            dist = float(np.linalg.norm(ps[k] - arm.spec.base.translation))
             raise UnreachablePoseError(
                 arm.name,
                 float(s[k]),
-                f"the IK does not reach the grasp pose: residual {res:.3g} after {it} iterations"
+                f"the IK does not reach the grasp pose ({dist:.3g} m from the base): "
+                f"residual {res:.3g} after {it} iterations"
                 + (" from q_init" if k == 0 else " (continued from the previous point)")
                 + " (pose out of reach, or the path passes a singularity)",
             )
