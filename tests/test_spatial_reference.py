@@ -11,11 +11,10 @@ import pytest
 from colift.spatial.assemble import build_spatial
 from colift.spatial.scenario import load_spatial_scenario
 
-SHARED = Path("/work/shared/scenarios")
+SHARED = Path(__file__).resolve().parent / "data"  # copied from the project's shared reference
 TOML = SHARED / "ur5-demo.toml"
 REF = SHARED / "ur5-demo.ref.json"
 
-pytestmark = pytest.mark.skipif(not REF.is_file(), reason="the shared ur5-demo reference is absent")
 
 #: the reference prints 6 decimals (or 6 significant digits): agreement to rounding
 ATOL = 6e-7

@@ -11,8 +11,6 @@ from test_spatial_reference import TOML
 from colift.errors import RobotModelError, ScenarioError
 from colift.spatial.scenario import load_spatial_scenario, spatial_scenario_from_dict
 
-pytestmark = pytest.mark.skipif(not TOML.is_file(), reason="the shared ur5-demo scenario is absent")
-
 
 @pytest.fixture()
 def demo():

@@ -15,8 +15,6 @@ from colift.spatial.assemble import build_spatial
 from colift.spatial.scenario import load_spatial_scenario
 from colift.topp import reachability, traversal_times
 
-pytestmark = pytest.mark.skipif(not REF.is_file(), reason="the shared ur5-demo reference is absent")
-
 
 @pytest.fixture(scope="module")
 def rows():
