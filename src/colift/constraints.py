@@ -314,17 +314,27 @@ def dedup(box: BoxRows) -> BoxRows:
         axis=2,
     )  # (N, m, k+5)
     rad = np.stack([box.rad0, box.rad1], axis=2)
+
+    def close(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """``np.allclose`` (rtol = atol = 1e-12) of ``a`` (n, F) against each ``b[:, i]``."""
+        tol = 1e-12 + 1e-12 * np.abs(b)
+        return np.all(np.abs(a[:, None, :] - b) <= tol, axis=(0, 2))
+
+    # screen on a few points first: rows that differ there are not repeats
+    probe = np.unique(np.linspace(0, N - 1, min(N, 8)).astype(int))
     keep: list[int] = []
     for j in range(m):
-        dup = False
-        for i in keep:
-            for sgn in (1.0, -1.0):
-                if np.allclose(sig[:, j], sgn * sig[:, i], rtol=1e-12, atol=1e-12) and np.allclose(
-                    rad[:, j], rad[:, i], rtol=1e-12, atol=1e-12
-                ):
-                    dup = True
-        if not dup:
-            keep.append(j)
+        if keep:
+            kept = np.array(keep)
+            for pts in (probe, slice(None)):  # candidates on the probe, then everywhere
+                sj, sk = sig[pts, j], sig[pts][:, kept]
+                dup = close(rad[pts, j], rad[pts][:, kept]) & (close(sj, sk) | close(sj, -sk))
+                if not dup.any():
+                    break
+                kept = kept[dup]
+            if dup.any():
+                continue
+        keep.append(j)
     return box if len(keep) == m else box.select(np.array(keep))
 
 
