@@ -76,13 +76,23 @@ def find_steps(
     force_ref: tuple[float, str],
     moment_ref: tuple[float, str],
     fraction: float = STEP_FRACTION,
+    joint_names: Any = None,
 ) -> list[Step]:
     """Every step larger than ``fraction`` of its reference, sorted by ``s``.
 
-    ``torques`` and ``internal`` are (n, N, 3); ``torque_limits`` is (n, 3).
+    ``torques`` (n, N, nj) and ``internal`` (n, N, w) with ``w`` = 3 (planar) or 6
+    (spatial); ``torque_limits`` is (n, nj). ``joint_names[r]`` names robot ``r``'s
+    joints (default ``joint1 …``).
     """
+    from .index import WRENCH_COMPONENTS
+
     out: list[Step] = []
-    unit = ("fx", "fy", "n")
+    w = internal.shape[2]
+    unit = WRENCH_COMPONENTS[w]
+    moments = {2} if w == 3 else {3, 4, 5}
+    nj = torques.shape[2]
+    if joint_names is None:
+        joint_names = [[f"joint{j + 1}" for j in range(nj)] for _ in names]
 
     def scan(series: np.ndarray, ref: float, ref_name: str, quantity: str, where: str) -> None:
         if not (ref > 0 and math.isfinite(ref)):
@@ -103,12 +113,14 @@ def find_steps(
             )
 
     for r, name in enumerate(names):
-        for j in range(3):
+        for j in range(nj):
             U = float(torque_limits[r][j])
-            scan(torques[r, :, j], U, f"its limit {U:g} N·m", "torque", f"{name}.joint{j + 1}")
-        for j in range(3):
-            ref, ref_name = moment_ref if j == 2 else force_ref
-            q = "internal_moment" if j == 2 else "internal_force"
+            scan(
+                torques[r, :, j], U, f"its limit {U:g} N·m", "torque", f"{name}.{joint_names[r][j]}"
+            )
+        for j in range(w):
+            ref, ref_name = moment_ref if j in moments else force_ref
+            q = "internal_moment" if j in moments else "internal_force"
             scan(internal[r, :, j], ref, ref_name, q, f"{name} {unit[j]}")
     out.sort(key=lambda st: (st.i, st.quantity, st.where))
     return out
@@ -134,7 +146,13 @@ def _refs(
 
 
 def _steps_of(sc: Any, s: np.ndarray, torques: np.ndarray, internal: np.ndarray) -> list[Step]:
-    lever = max(float(np.hypot(*r.grasp)) for r in sc.robots)
+    if getattr(sc, "spatial", False):
+        com = np.asarray(sc.com)
+        lever = max(float(np.linalg.norm(np.asarray(r.grasp_xyz) - com)) for r in sc.robots)
+        jn = [list(r.joint_names) for r in sc.robots]
+    else:
+        lever = max(float(np.hypot(*r.grasp)) for r in sc.robots)
+        jn = None
     fref, mref = _refs(sc.limits.as_dict(), sc.mass, abs(sc.gravity), lever)
     return find_steps(
         s,
@@ -144,6 +162,7 @@ def _steps_of(sc: Any, s: np.ndarray, torques: np.ndarray, internal: np.ndarray)
         internal,
         fref,
         mref,
+        joint_names=jn,
     )
 
 

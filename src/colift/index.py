@@ -41,6 +41,8 @@ class RobotIndex:
     names: tuple[str, ...]
     dofs: tuple[int, ...]
     w: int = 3
+    #: per robot, its joints' names (URDF robots); ``None``: ``joint1 … jointN``
+    joint_names: tuple[tuple[str, ...], ...] | None = None
     offsets: tuple[int, ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -53,6 +55,11 @@ class RobotIndex:
             raise ValueError(f"RobotIndex: every robot needs at least one joint, got {dofs!r}")
         if self.w not in WRENCH_COMPONENTS:
             raise ValueError(f"RobotIndex: w must be 3 or 6, got {self.w!r}")
+        if self.joint_names is not None:
+            jn = tuple(tuple(str(j) for j in r) for r in self.joint_names)
+            if tuple(len(r) for r in jn) != dofs:
+                raise ValueError(f"RobotIndex: joint names {jn!r} do not match the joint counts")
+            object.__setattr__(self, "joint_names", jn)
         object.__setattr__(self, "names", names)
         object.__setattr__(self, "dofs", dofs)
         object.__setattr__(self, "offsets", tuple(int(v) for v in np.cumsum((0, *dofs))))
@@ -123,7 +130,12 @@ class RobotIndex:
 
     @property
     def labels(self) -> tuple[str, ...]:
-        """``"<robot>.joint<j>"`` for every flat joint column (1-based ``j``)."""
+        """``"<robot>.joint<j>"`` for every flat joint column (1-based ``j``); for URDF
+        robots ``"<robot>.<joint name>"``."""
+        if self.joint_names is not None:
+            return tuple(
+                f"{nm}.{j}" for nm, js in zip(self.names, self.joint_names, strict=True) for j in js
+            )
         pairs = zip(self.names, self.dofs, strict=True)
         return tuple(f"{nm}.joint{j + 1}" for nm, d in pairs for j in range(d))
 

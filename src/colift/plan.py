@@ -48,7 +48,8 @@ class PlanResult:
 
     Arrays over the grid have ``N`` rows; ``sddot`` has ``N − 1`` (one per interval);
     ``sddot_end`` is the admissible ``s̈`` used for the torques at the last point.
-    Per-robot arrays are stacked robot-first: ``torques[i]`` is robot ``i``'s (N, 3).
+    Per-robot arrays are stacked robot-first: ``torques[i]`` is robot ``i``'s (N, nj)
+    (nj = 3 planar, 6 spatial); wrenches are (n, N, w), w = 3 planar, 6 spatial.
     """
 
     scenario: Scenario
@@ -104,7 +105,12 @@ class PlanResult:
         """``|q̇| / v`` and ``|q̈| / a`` along the plan, (n, N, 3) each; 0 where unlimited."""
         out = []
         for arr, key in ((self.qd, "velocity_limits"), (self.qdd, "acceleration_limits")):
-            lim = np.array([getattr(r, key) or (np.inf,) * 3 for r in self.scenario.robots])
+            lim = np.array(
+                [
+                    getattr(r, key) or (np.inf,) * n
+                    for r, n in zip(self.scenario.robots, self.scenario.index.dofs, strict=True)
+                ]
+            )
             out.append(np.abs(arr) / lim[:, None, :])
         return out[0], out[1]
 

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 
 from .dynamics import ArmDynamics, PathDynamics, make_arm, path_dynamics
 from .grasp import GraspMap, PanelWrench, grasp_map, panel_wrench
@@ -112,6 +113,8 @@ def build_geometry(
     Uses the robots, the path and gravity of ``sc``; never its payload (``mass``,
     ``inertia``). ``s`` and ``arms`` as in :func:`build_problem`.
     """
+    if sc.spatial:
+        return _spatial_geometry(sc, s, arms)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     s = grid(sc.grid_points) if s is None else np.asarray(s, dtype=float)
@@ -137,6 +140,86 @@ def build_geometry(
         s=s,
         path=ps,
         joints=joints,
+        dynamics=dyn,
+        arms=arms,
+        grasp=gm,
+        m0=idx.join([dy.M for dy in dyn]),
+        q0=idx.join([dy.Q for dy in dyn]),
+        g0=idx.join([dy.G for dy in dyn]),
+        r0=idx.join([dy.R for dy in dyn]),
+        jt_wpinv=jt_wpinv,
+        d=d,
+        timings=timings,
+    )
+
+
+#: the spatial IK is continued from ``q_init`` at ``s = 0`` in steps of at most this
+#: much ``s``: points asked for anywhere (the continuous-time check, an export) are
+#: reached along the path, so they lie on the same IK branch as the plan's grid
+IK_MAX_STEP = 0.01
+
+
+def _continuation_grid(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The sorted points ``aux`` from 0 that cover ``s`` in steps ≤ ``IK_MAX_STEP``, and
+    the index in ``aux`` of every ``s``."""
+    u = np.unique(np.concatenate([[0.0], s]))
+    gaps = np.diff(u)
+    fill = [
+        u[k] + np.arange(1, m) / m * gaps[k]
+        for k, m in enumerate(np.ceil(gaps / IK_MAX_STEP).astype(int))
+        if m > 1
+    ]
+    aux = np.union1d(u, np.concatenate(fill)) if fill else u
+    return aux, np.searchsorted(aux, s)
+
+
+def _spatial_geometry(
+    sc: Scenario, s: np.ndarray | None, arms: tuple[ArmDynamics, ...] | None
+) -> Geometry:
+    """:class:`Geometry` of spatial (URDF) robots (design.md §8): numeric IK continued
+    along the path from ``q_init``, RNEA path dynamics, the 6×6N grasp map."""
+    from .spatial.grasp import grasp_map_spatial, grasp_offsets
+    from .spatial.ik import joint_path_spatial
+    from .spatial.path import attached, sample_spatial_path
+
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    s = grid(sc.grid_points) if s is None else np.asarray(s, dtype=float)
+    if s.ndim != 1 or s.size == 0 or not np.all(np.isfinite(s)):
+        raise ValueError("build_geometry: s must be a non-empty 1-D array of finite values")
+    idx = sc.index
+    sarms = tuple(r.arm(sc.gravity) for r in sc.robots)
+    aux, pick = _continuation_grid(s)
+    whole = aux.shape[0] == s.shape[0] and np.array_equal(aux, s)
+    ps_aux = sample_spatial_path(sc.path, aux)
+    joints = []
+    for rob, arm in zip(sc.robots, sarms, strict=True):
+        g = rob.spec.grasp
+        jp = joint_path_spatial(arm, attached(ps_aux, g.translation, g.rotation))
+        joints.append(jp if whole else _cut(jp, pick, aux.shape[0]))
+    ps = ps_aux if whole else _cut(ps_aux, pick, aux.shape[0])
+    t1 = time.perf_counter()
+    timings["kinematics"] = t1 - t0
+    if arms is None:
+        arms = tuple(
+            ArmDynamics(model=a.model, pool=pin.ModelPool(a.model, 1), friction=a.friction.copy())
+            for a in sarms
+        )
+    dyn = tuple(path_dynamics(arm, jp) for arm, jp in zip(arms, joints, strict=True))
+    gm = grasp_map_spatial(grasp_offsets(ps, sc.com, [r.grasp_xyz for r in sc.robots]))
+    N = s.shape[0]
+    jt_wpinv = np.empty((N, idx.nq, idx.w))
+    d = np.empty((N, idx.nq, idx.k))
+    for i, jp in enumerate(joints):
+        JT = np.swapaxes(jp.J, 1, 2)
+        jt_wpinv[:, idx.joints(i)] = JT @ gm.Wpinv[:, idx.wrench(i), :]
+        d[:, idx.joints(i)] = JT @ gm.B[:, idx.wrench(i), :]
+    timings["dynamics"] = time.perf_counter() - t1
+    return Geometry(
+        index=idx,
+        s=s,
+        path=ps,
+        joints=tuple(joints),
         dynamics=dyn,
         arms=arms,
         grasp=gm,
@@ -265,7 +348,12 @@ def assemble(sc: Scenario, geom: Geometry) -> Problem:
     ``mass`` and ``inertia`` may differ).
     """
     t0 = time.perf_counter()
-    fw = panel_wrench(sc.mass, sc.inertia, sc.gravity, geom.path)
+    if sc.spatial:
+        from .spatial.panel import panel_wrench_spatial
+
+        fw = panel_wrench_spatial(sc.panel, geom.path, sc.gravity)
+    else:
+        fw = panel_wrench(sc.mass, sc.inertia, sc.gravity, geom.path)
     JW = geom.jt_wpinv
     a = geom.m0 + np.einsum("njk,nk->nj", JW, fw.A0)
     b = geom.q0 + np.einsum("njk,nk->nj", JW, fw.B0)

@@ -15,7 +15,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from .errors import ScenarioError
+from .errors import ColiftError, ScenarioError
 from .index import RobotIndex
 
 __all__ = [
@@ -29,6 +29,7 @@ __all__ = [
     "Planner",
     "Robot",
     "Scenario",
+    "SpatialRobot",
     "embedded_names",
     "load_scenario",
     "scenario_from_dict",
@@ -74,6 +75,120 @@ class Robot:
     velocity_limits: tuple[float, ...] | None = None
     #: ``|q̈_j| ≤ a_j`` [rad/s²] per joint (``inf``: unlimited); ``None``: none
     acceleration_limits: tuple[float, ...] | None = None
+
+
+#: ``[[robots]]`` keys of a spatial (URDF) robot
+_SPATIAL_ROBOT_KEYS = {
+    "name",
+    "model",
+    "urdf",
+    "tool_frame",
+    "base",
+    "grasp",
+    "q_init",
+    "locked_joints",
+    "torque_limits",
+    "velocity_limits",
+    "acceleration_limits",
+    "friction",
+}
+_SPATIAL_ROBOT_REQ = {"name", "tool_frame", "base", "grasp", "q_init"}
+
+
+@dataclass(frozen=True)
+class SpatialRobot:
+    """One spatial arm from a URDF (design.md §8), validated and resolved on construction.
+
+    The fields are those of :class:`colift.spatial.robot.SpatialRobotSpec`. Construction
+    loads the URDF (cached) and checks the tool frame, the locked joints, the number of
+    free joints and ``q_init``; ``torque_limits`` and ``velocity_limits`` left ``None``
+    become the URDF's effort and velocity limits, ``friction`` ``None`` becomes zeros, so
+    that a resolved robot reads the same as one that gave every value. ``urdf`` is kept
+    as given (absolute once read from a file: :func:`scenario_from_dict` resolves it
+    against the scenario file's directory). ``joint_names`` are the free joints, in
+    ``q`` order.
+    """
+
+    name: str
+    tool_frame: str
+    base_xyz: tuple[float, ...]
+    base_rpy: tuple[float, ...]
+    grasp_xyz: tuple[float, ...]
+    grasp_rpy: tuple[float, ...]
+    q_init: tuple[float, ...]
+    model: str | None = None
+    urdf: str | None = None
+    locked_joints: tuple[tuple[str, float], ...] = ()
+    torque_limits: tuple[float, ...] | None = None
+    velocity_limits: tuple[float, ...] | None = None
+    acceleration_limits: tuple[float, ...] | None = None
+    friction: tuple[float, ...] | None = None
+    joint_names: tuple[str, ...] = field(default=(), compare=False)
+
+    def __post_init__(self) -> None:
+        spec = self.spec  # validates every field (one line naming the robot and field)
+        arm = _load_arm_cached(spec, 9.81)
+        put = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        for k in ("base_xyz", "base_rpy", "grasp_xyz", "grasp_rpy", "q_init", "locked_joints"):
+            put(k, getattr(spec, k))
+        put("torque_limits", tuple(float(v) for v in arm.torque_limits))
+        put("velocity_limits", tuple(float(v) for v in arm.velocity_limits))
+        put("acceleration_limits", spec.acceleration_limits)
+        put("friction", tuple(float(v) for v in arm.friction))
+        put("joint_names", tuple(arm.joint_names))
+
+    @property
+    def spec(self) -> Any:
+        """The :class:`~colift.spatial.robot.SpatialRobotSpec` of this robot."""
+        from .spatial.robot import SpatialRobotSpec
+
+        return SpatialRobotSpec(
+            name=self.name,
+            tool_frame=self.tool_frame,
+            base_xyz=self.base_xyz,
+            base_rpy=self.base_rpy,
+            grasp_xyz=self.grasp_xyz,
+            grasp_rpy=self.grasp_rpy,
+            q_init=self.q_init,
+            model=self.model,
+            urdf=self.urdf,
+            locked_joints=tuple(tuple(x) for x in self.locked_joints),  # type: ignore[misc]
+            torque_limits=self.torque_limits,
+            velocity_limits=self.velocity_limits,
+            acceleration_limits=self.acceleration_limits,
+            friction=self.friction,
+        )
+
+    def arm(self, gravity: float) -> Any:
+        """The loaded :class:`~colift.spatial.robot.SpatialArm` (cached)."""
+        return _load_arm_cached(self.spec, float(gravity))
+
+    @property
+    def dofs(self) -> int:
+        return len(self.q_init)
+
+
+_ARM_CACHE: dict[Any, Any] = {}
+
+
+def _load_arm_cached(spec: Any, gravity: float) -> Any:
+    """:func:`colift.spatial.robot.load_arm`, memoised on the (hashable) spec, the
+    gravity and the URDF file's modification time."""
+    from .spatial.robot import load_arm, model_path
+
+    try:
+        src = model_path(spec.model) if spec.model is not None else Path(str(spec.urdf))
+        mtime = src.stat().st_mtime_ns
+    except (OSError, ColiftError):
+        mtime = None  # load_arm reports it
+    key = (spec, gravity, mtime)
+    arm = _ARM_CACHE.get(key)
+    if arm is None:
+        arm = load_arm(spec, gravity)
+        if len(_ARM_CACHE) > 64:
+            _ARM_CACHE.clear()
+        _ARM_CACHE[key] = arm
+    return arm
 
 
 @dataclass(frozen=True)
@@ -222,6 +337,10 @@ class Scenario:
     limits: Limits = field(default_factory=Limits)
     planner: Planner = field(default_factory=Planner)
     fuzzy: FuzzyParams = field(default_factory=FuzzyParams)
+    #: spatial scenarios only: the COM in the panel frame [m] and the box size [m]
+    #: (``None``: the box with the inertia's principal moments)
+    com: tuple[float, ...] = (0.0, 0.0, 0.0)
+    size: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -233,6 +352,13 @@ class Scenario:
             _int(self.grid_points, "grid.points", minimum=3, maximum=MAX_GRID_POINTS),
         )
         put("mass", _float(self.mass, "object.mass", positive=True))
+        for name, cls in (("limits", Limits), ("planner", Planner), ("fuzzy", FuzzyParams)):
+            if not isinstance(getattr(self, name), cls):
+                raise ScenarioError(name, f"expected {cls.__name__}, got {getattr(self, name)!r}")
+        robots = self.robots
+        if isinstance(robots, list | tuple) and any(isinstance(r, SpatialRobot) for r in robots):
+            self._spatial_post_init()
+            return
         put("inertia", _float(self.inertia, "object.inertia", positive=True))
         if not isinstance(self.path, PanelPath):
             raise ScenarioError("path", f"expected a PanelPath, got {self.path!r}")
@@ -244,9 +370,32 @@ class Scenario:
             raw["waypoints"] = wps
         put("path", _path(raw))
         put("robots", _robots(self.robots))
-        for name, cls in (("limits", Limits), ("planner", Planner), ("fuzzy", FuzzyParams)):
-            if not isinstance(getattr(self, name), cls):
-                raise ScenarioError(name, f"expected {cls.__name__}, got {getattr(self, name)!r}")
+
+    def _spatial_post_init(self) -> None:
+        """Validation of a spatial scenario (design.md §8)."""
+        from .spatial.panel import PanelSpec
+        from .spatial.path import SpatialPath
+
+        put = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        robots = self.robots
+        if not all(isinstance(r, SpatialRobot) for r in robots):
+            raise ScenarioError(
+                "robots",
+                "mixing planar (link_lengths) and spatial (model/urdf) robots in one "
+                "scenario is not supported",
+            )
+        if len(robots) < MIN_ROBOTS:
+            raise ScenarioError("robots", f"at least {MIN_ROBOTS} robots are needed, got {len(robots)}")
+        names = [r.name for r in robots]
+        if len(set(names)) != len(names):
+            raise ScenarioError("robots.name", f"robot names must be unique, got {names!r}")
+        put("robots", tuple(robots))
+        if not isinstance(self.path, SpatialPath):
+            raise ScenarioError("path", f"expected a spatial path ({{xyz, rpy}} poses), got {self.path!r}")
+        panel = PanelSpec(mass=self.mass, com=self.com, inertia=self.inertia, size=self.size)
+        put("com", tuple(float(v) for v in panel.com))
+        put("inertia", tuple(tuple(float(v) for v in row) for row in panel.inertia))
+        put("size", None if panel.size is None else tuple(float(v) for v in panel.size))
 
     def with_grid(self, points: int) -> Scenario:
         """A copy with another number of grid points (validated like the TOML)."""
@@ -273,8 +422,29 @@ class Scenario:
         return tuple(r.name for r in self.robots)
 
     @property
+    def spatial(self) -> bool:
+        """Whether the robots are spatial (URDF) arms (design.md §8)."""
+        return isinstance(self.robots[0], SpatialRobot)
+
+    @property
+    def panel(self) -> Any:
+        """The panel's :class:`~colift.spatial.panel.PanelSpec` (spatial scenarios)."""
+        from .spatial.panel import PanelSpec
+
+        if not self.spatial:
+            raise ScenarioError("object", "the panel's 3-D mass properties exist only for spatial scenarios")
+        return PanelSpec(mass=self.mass, com=self.com, inertia=self.inertia, size=self.size)
+
+    @property
     def index(self) -> RobotIndex:
-        """Joint offsets and wrench layout of the robots (planar: ``w = 3``)."""
+        """Joint offsets and wrench layout of the robots (planar: ``w = 3``, spatial 6)."""
+        if self.spatial:
+            return RobotIndex(
+                self.robot_names,
+                tuple(r.dofs for r in self.robots),
+                6,
+                tuple(r.joint_names for r in self.robots),
+            )
         return RobotIndex(self.robot_names, tuple(len(r.link_lengths) for r in self.robots), 3)
 
 
@@ -570,8 +740,129 @@ def _robots(robots: Any) -> tuple[Robot, ...]:
     return tuple(out)
 
 
-def scenario_from_dict(data: dict[str, Any], default_name: str = "scenario") -> Scenario:
+def _is_spatial_table(r: Any) -> bool:
+    return isinstance(r, dict) and ("model" in r or "urdf" in r)
+
+
+def _spatial_robot(raw: Any, name: str, base_dir: Path | None) -> SpatialRobot:
+    t = _table(raw, name)
+    _check_keys(t, name, _SPATIAL_ROBOT_KEYS, _SPATIAL_ROBOT_REQ)
+    rname = t["name"]
+    if not isinstance(rname, str) or not rname:
+        raise ScenarioError(f"{name}.name", f"expected a non-empty string, got {rname!r}")
+    label = f"robots[{rname!r}]"
+    for key in ("model", "urdf", "tool_frame"):
+        if key in t and not isinstance(t[key], str):
+            raise ScenarioError(f"{label}.{key}", f"expected a string, got {t[key]!r}")
+    urdf = t.get("urdf")
+    if urdf is not None:
+        p = Path(urdf).expanduser()
+        if not p.is_absolute():
+            p = (base_dir or Path.cwd()) / p
+        urdf = str(p.resolve())
+
+    def pose(key: str) -> tuple[Any, Any]:
+        v = t[key]
+        if not isinstance(v, dict) or set(v) != {"xyz", "rpy"}:
+            raise ScenarioError(f"{label}.{key}", f"expected {{xyz = [..], rpy = [..]}}, got {v!r}")
+        return v["xyz"], v["rpy"]
+
+    lj = t.get("locked_joints", {})
+    if isinstance(lj, dict):
+        locked = tuple((str(k), v) for k, v in lj.items())
+    elif isinstance(lj, list) and all(isinstance(k, str) for k in lj):
+        locked = tuple((k, 0.0) for k in lj)
+    else:
+        raise ScenarioError(
+            f"{label}.locked_joints", f"expected a table {{joint = value}}, got {lj!r}"
+        )
+    for jn, v in locked:
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise ScenarioError(f"{label}.locked_joints.{jn}", f"expected a number, got {v!r}")
+    q0 = t["q_init"]
+    if not isinstance(q0, list) or not all(
+        isinstance(v, int | float) and not isinstance(v, bool) for v in q0
+    ):
+        raise ScenarioError(f"{label}.q_init", f"expected a list of numbers, got {q0!r}")
+    for key in ("torque_limits", "velocity_limits", "acceleration_limits", "friction"):
+        v = t.get(key)
+        if v is not None and not (
+            isinstance(v, list)
+            and all(isinstance(x, int | float) and not isinstance(x, bool) for x in v)
+        ):
+            raise ScenarioError(f"{label}.{key}", f"expected a list of numbers, got {v!r}")
+    (bx, br), (gx, gr) = pose("base"), pose("grasp")
+    return SpatialRobot(
+        name=rname,
+        model=t.get("model"),
+        urdf=urdf,
+        tool_frame=t["tool_frame"],
+        base_xyz=bx,
+        base_rpy=br,
+        grasp_xyz=gx,
+        grasp_rpy=gr,
+        q_init=tuple(q0),
+        locked_joints=locked,
+        torque_limits=t.get("torque_limits"),
+        velocity_limits=t.get("velocity_limits"),
+        acceleration_limits=t.get("acceleration_limits"),
+        friction=t.get("friction"),
+    )
+
+
+def _spatial_path(raw: Any) -> Any:
+    from .spatial.path import SpatialPath
+
+    t = _table(raw, "path")
+    kind = t.get("kind")
+    if kind == "line":
+        _check_keys(t, "path", {"kind", "start", "end"}, {"kind", "start", "end"})
+        wps = [t["start"], t["end"]]
+    elif kind == "spline":
+        _check_keys(t, "path", {"kind", "waypoints"}, {"kind", "waypoints"})
+        wps = t["waypoints"]
+        if not isinstance(wps, list) or len(wps) < 2:
+            raise ScenarioError("path.waypoints", f"expected at least 2 waypoints, got {wps!r}")
+    else:
+        raise ScenarioError("path.kind", f"must be 'line' or 'spline', got {kind!r}")
+    return SpatialPath.from_waypoints(kind, wps)
+
+
+def _spatial_scenario(
+    data: dict[str, Any], name: str, grid: dict[str, Any], base_dir: Path | None
+) -> Scenario:
+    obj = _table(data["object"], "object")
+    _check_keys(obj, "object", {"mass", "com", "inertia", "size"}, {"mass", "inertia"})
+    robots_raw = data["robots"]
+    robots = tuple(
+        _spatial_robot(r, f"robots[{i}]", base_dir) for i, r in enumerate(robots_raw)
+    )
+    return Scenario(
+        name=name,
+        gravity=_float(data.get("gravity", 9.81), "gravity", nonneg=True),
+        grid_points=_int(
+            grid.get("points", 1001), "grid.points", minimum=3, maximum=MAX_GRID_POINTS
+        ),
+        mass=_float(obj["mass"], "object.mass", positive=True),
+        inertia=obj["inertia"],
+        com=obj.get("com", (0.0, 0.0, 0.0)),
+        size=obj.get("size"),
+        path=_spatial_path(data["path"]),
+        robots=robots,
+        limits=_limits(data.get("limits", {}), "limits"),
+        planner=_planner(data.get("planner", {})),
+        fuzzy=_fuzzy(data.get("fuzzy", {})),
+    )
+
+
+def scenario_from_dict(
+    data: dict[str, Any], default_name: str = "scenario", base_dir: str | Path | None = None
+) -> Scenario:
     """Validate a parsed TOML document into a :class:`Scenario`.
+
+    A scenario is spatial when its robots give ``model`` or ``urdf`` (design.md §8);
+    a relative ``urdf`` is read from ``base_dir`` (the scenario file's directory;
+    default: the current directory) and stored absolute.
 
     Raises
     ------
@@ -585,6 +876,18 @@ def scenario_from_dict(data: dict[str, Any], default_name: str = "scenario") -> 
         raise ScenarioError("name", f"expected a non-empty string, got {name!r}")
     grid = _table(data.get("grid", {}), "grid")
     _check_keys(grid, "grid", {"points"}, set())
+    rr = data["robots"]
+    if isinstance(rr, list) and any(_is_spatial_table(r) for r in rr):
+        if not all(_is_spatial_table(r) for r in rr):
+            planar = [i for i, r in enumerate(rr) if not _is_spatial_table(r)]
+            raise ScenarioError(
+                f"robots[{planar[0]}]",
+                "mixing planar (link_lengths) and spatial (model/urdf) robots in one scenario "
+                "is not supported: give every robot a model or urdf, or none",
+            )
+        if len(rr) < MIN_ROBOTS:
+            raise ScenarioError("robots", f"at least {MIN_ROBOTS} robots are needed, got {len(rr)}")
+        return _spatial_scenario(data, name, grid, None if base_dir is None else Path(base_dir))
     obj = _table(data["object"], "object")
     _check_keys(obj, "object", {"mass", "inertia"}, {"mass", "inertia"})
     robots_raw = data["robots"]
@@ -621,6 +924,7 @@ def load_scenario(source: str | Path) -> Scenario:
     """Load an embedded scenario by name (``"paper"``) or a TOML file by path."""
     text: str
     src = str(source)
+    base_dir: Path | None = None
     if not src.endswith(".toml") and src in embedded_names():
         text = resources.files(EMBEDDED).joinpath(f"{src}.toml").read_text(encoding="utf-8")
         default_name = src
@@ -632,11 +936,12 @@ def load_scenario(source: str | Path) -> Scenario:
             hint = f" (embedded scenarios: {', '.join(embedded_names())})"
             raise ScenarioError("scenario", f"cannot read {src!r}: {exc}{hint}") from None
         default_name = p.stem
+        base_dir = p.resolve().parent
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError("scenario", f"{src!r} is not valid TOML: {exc}") from None
-    return scenario_from_dict(data, default_name=default_name)
+    return scenario_from_dict(data, default_name=default_name, base_dir=base_dir)
 
 
 # ---------------------------------------------------------------- TOML output
@@ -658,18 +963,48 @@ def _toml_value(v: Any) -> str:
     raise TypeError(f"cannot write {v!r} as TOML")
 
 
+def _toml_key(k: str) -> str:
+    return k if k and all(c.isalnum() or c in "_-" for c in k) else _toml_value(k)
+
+
+def _pose_toml(xyz: Any, rpy: Any) -> str:
+    xyz, rpy = [float(v) for v in xyz], [float(v) for v in rpy]
+    return f"{{ xyz = {_toml_value(xyz)}, rpy = {_toml_value(rpy)} }}"
+
+
 def scenario_to_toml(sc: Scenario) -> str:
-    """The resolved scenario, every default filled in, as TOML text."""
+    """The resolved scenario, every default filled in, as TOML text.
+
+    Spatial robots are written with their resolved limits and an absolute ``urdf``
+    (or their ``model``), so the text reads back the same from any directory.
+    """
     lines = [f"name = {_toml_value(sc.name)}", f"gravity = {_toml_value(sc.gravity)}", ""]
     lines += ["[grid]", f"points = {sc.grid_points}", ""]
-    lines += [
-        "[object]",
-        f"mass = {_toml_value(sc.mass)}",
-        f"inertia = {_toml_value(sc.inertia)}",
-        "",
-    ]
-    lines += ["[path]", f"kind = {_toml_value(sc.path.kind)}"]
-    if sc.path.kind == "line":
+    if sc.spatial:
+        lines += [
+            "[object]",
+            f"mass = {_toml_value(sc.mass)}",
+            f"com = {_toml_value(list(sc.com))}",
+            f"inertia = {_toml_value([list(r) for r in sc.inertia])}",  # type: ignore[union-attr]
+        ]
+        if sc.size is not None:
+            lines.append(f"size = {_toml_value(list(sc.size))}")
+        lines += ["", "[path]", f"kind = {_toml_value(sc.path.kind)}"]
+        poses = [_pose_toml(x, r) for x, r in zip(sc.path.xyz, sc.path.rpy, strict=True)]  # type: ignore[union-attr]
+        if sc.path.kind == "line":
+            lines += [f"start = {poses[0]}", f"end = {poses[1]}"]
+        else:
+            lines += ["waypoints = [", *(f"  {p}," for p in poses), "]"]
+    else:
+        lines += [
+            "[object]",
+            f"mass = {_toml_value(sc.mass)}",
+            f"inertia = {_toml_value(sc.inertia)}",
+        ]
+        lines += ["", "[path]", f"kind = {_toml_value(sc.path.kind)}"]
+    if sc.spatial:
+        pass
+    elif sc.path.kind == "line":
         lines += [
             f"start = {_toml_value(sc.path.waypoints[0])}",
             f"end = {_toml_value(sc.path.waypoints[1])}",
@@ -698,6 +1033,26 @@ def scenario_to_toml(sc: Scenario) -> str:
         v = getattr(sc.fuzzy, f.name)
         if v is not None:
             lines.append(f"{f.name} = {_toml_value(list(v) if isinstance(v, tuple) else v)}")
+    if sc.spatial:
+        for r in sc.robots:
+            lines += ["", "[[robots]]", f"name = {_toml_value(r.name)}"]
+            if r.model is not None:
+                lines.append(f"model = {_toml_value(r.model)}")
+            else:
+                lines.append(f"urdf = {_toml_value(r.urdf)}")
+            lines += [
+                f"tool_frame = {_toml_value(r.tool_frame)}",
+                f"base = {_pose_toml(r.base_xyz, r.base_rpy)}",
+                f"grasp = {_pose_toml(r.grasp_xyz, r.grasp_rpy)}",
+                f"q_init = {_toml_value(list(r.q_init))}",
+            ]
+            if r.locked_joints:
+                inner = ", ".join(f"{_toml_key(k)} = {_toml_value(v)}" for k, v in r.locked_joints)
+                lines.append(f"locked_joints = {{ {inner} }}")
+            for k in ("torque_limits", "velocity_limits", "acceleration_limits", "friction"):
+                if getattr(r, k) is not None:
+                    lines.append(f"{k} = {_toml_value(list(getattr(r, k)))}")
+        return "\n".join(lines) + "\n"
     for r in sc.robots:
         lines += ["", "[[robots]]"]
         for k in (

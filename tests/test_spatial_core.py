@@ -1,0 +1,97 @@
+"""Spatial (URDF) robots through the core: scenario, geometry, plan (design.md §8)."""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from colift.errors import ScenarioError
+from colift.plan import plan
+from colift.problem import build_problem
+from colift.scenario import load_scenario, scenario_from_dict, scenario_to_toml
+
+DATA = Path(__file__).parent / "data"
+REF = json.loads((DATA / "ur5-demo.ref.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def demo():
+    return load_scenario(DATA / "ur5-demo.toml")
+
+
+def test_demo_is_spatial(demo):
+    assert demo.spatial
+    ix = demo.index
+    assert (ix.w, ix.dofs, ix.k) == (6, (6, 6), 6)
+    assert ix.labels[0] == "left.shoulder_pan_joint"
+    # the URDF's limits are the defaults
+    assert demo.robots[0].torque_limits == (150.0, 150.0, 150.0, 28.0, 28.0, 28.0)
+    assert demo.robots[0].velocity_limits == (3.15, 3.15, 3.15, 3.2, 3.2, 3.2)
+
+
+def test_toml_round_trip(demo):
+    text = scenario_to_toml(demo)
+    back = scenario_from_dict(tomllib.loads(text))
+    assert back == demo
+    assert scenario_to_toml(back) == text
+
+
+def test_none_matches_reference(demo):
+    res = plan(demo, "none", check=False)
+    assert res.ok
+    assert res.traversal_time == pytest.approx(0.285092, abs=1e-4)
+    assert res.torques.shape == (2, demo.grid_points, 6)
+    assert res.wrenches.shape == (2, demo.grid_points, 6)
+
+
+def test_optimal_matches_reference(demo):
+    res = plan(demo, "optimal", check=False)
+    assert res.ok
+    assert res.traversal_time == pytest.approx(0.273197, abs=1e-4)
+
+
+def test_ik_between_grid_points_stays_on_branch(demo):
+    """Problems built at arbitrary s (the check's points) continue the IK from q_init
+    along the path: the same q as on the grid, not another branch."""
+    pb = build_problem(demo)
+    mid = build_problem(demo, np.array([0.4, 0.40001, 0.9]))
+    for jp, jq in zip(pb.joints, mid.joints, strict=True):
+        k = int(np.argmin(np.abs(pb.s - 0.4)))
+        np.testing.assert_allclose(jq.q[0], jp.q[k], atol=1e-9)
+        k = int(np.argmin(np.abs(pb.s - 0.9)))
+        np.testing.assert_allclose(jq.q[2], jp.q[k], atol=1e-9)
+
+
+def test_reference_left_arm_at_half(demo):
+    """q, q′, q″ and the torque coefficients at s = 0.5 through the core's Problem."""
+    ref = REF["at_s_0.5"]
+    pb = build_problem(demo, np.array([0.5]))
+    jp = pb.joints[0]
+    np.testing.assert_allclose(jp.q[0], ref["q_left"], atol=2e-6)
+    np.testing.assert_allclose(jp.dq[0], ref["dq_ds_left"], atol=2e-6)
+    np.testing.assert_allclose(jp.ddq[0], ref["d2q_ds2_left"], atol=2e-6)
+    tau = ref["left torques with the pseudo-inverse share: tau = a sddot + b sdot^2 + c"]
+    sl = pb.index.joints(0)
+    for key, arr in (("a", pb.a), ("b", pb.b), ("c", pb.c)):
+        np.testing.assert_allclose(arr[0, sl], tau[key], atol=2e-5 * max(1, np.abs(tau[key]).max()))
+
+
+def test_peak_torque_use_matches_reference(demo):
+    """The reference's peak over the stages 0 … N − 2 (each with its interval's s̈)."""
+    res = plan(demo, "none", check=False)
+    use = res.torque_use()[:, :-1].max(axis=1)  # torques recomputed by fresh RNEA
+    for i, name in enumerate(("left", "right")):
+        np.testing.assert_allclose(use[i], REF["peak_torque_use_none_per_joint"][name], atol=2e-4)
+
+
+def test_mixing_planar_and_spatial_is_an_error(demo):
+    planar = tomllib.loads(scenario_to_toml(load_scenario("paper")))
+    spatial = tomllib.loads(scenario_to_toml(demo))
+    mixed = dict(spatial)
+    mixed["robots"] = [spatial["robots"][0], planar["robots"][1]]
+    with pytest.raises(ScenarioError, match="mixing planar"):
+        scenario_from_dict(mixed)
