@@ -95,3 +95,37 @@ def test_mixing_planar_and_spatial_is_an_error(demo):
     mixed["robots"] = [spatial["robots"][0], planar["robots"][1]]
     with pytest.raises(ScenarioError, match="mixing planar"):
         scenario_from_dict(mixed)
+
+
+def test_cli_plan_export_simulate_round_trip(demo, tmp_path, monkeypatch):
+    """A spatial result replays from another directory: the scenario_toml it embeds
+    names its robots by model (or absolute URDF path)."""
+    from colift.export import sample_plan
+    from colift.result_io import read_result, result_to_dict, write_json
+    from colift.simulate import SimSettings, simulate
+
+    res = plan(demo, "none")
+    out = tmp_path / "r.json"
+    write_json(out, result_to_dict(res))
+    monkeypatch.chdir(tmp_path.parent)
+    doc = read_result(out)
+    traj = sample_plan(doc, 500.0)
+    assert traj.q.shape[2] == 6 and traj.panel.shape[1] == 7
+    np.testing.assert_allclose(np.linalg.norm(traj.panel[:, 3:], axis=1), 1.0, atol=1e-12)
+    sim = simulate(doc)
+    assert sim.passed, sim.checks
+    # the negative control: the same torques 30 % faster must fail
+    fast = simulate(doc, SimSettings(time_scale=1.3))
+    assert not fast.passed
+    assert not fast.checks["panel_position_error_mm"]["ok"]
+
+
+def test_fuzzy_spatial_refuses_vertical_variant(demo):
+    from colift.errors import StrategyError
+    from colift.scenario import FuzzyParams
+
+    import dataclasses
+
+    sc = dataclasses.replace(demo, fuzzy=FuzzyParams(elements=(2, 8)))
+    with pytest.raises(StrategyError, match="planar"):
+        plan(sc, "fuzzy", check=False)

@@ -12,6 +12,7 @@ import logging
 import math
 import os
 import sys
+from pathlib import Path
 from collections.abc import Callable, Sequence
 from typing import Literal, NoReturn, cast
 
@@ -73,10 +74,24 @@ def _fmt_ms(sec: float) -> str:
 
 def scenario_line(sc: Scenario) -> str:
     """One line saying what the scenario is: the panel, the path, the robots."""
+    rest = sc.planner.start_speed == 0 and sc.planner.end_speed == 0
+    if sc.spatial:
+        xyz, rpy = sc.path.xyz, sc.path.rpy  # type: ignore[union-attr]
+        pose = [
+            f"({', '.join(f'{float(v):g}' for v in xyz[k])} | "
+            f"{', '.join(f'{float(v):g}' for v in rpy[k])})"
+            for k in (0, -1)
+        ]
+        via = f" through {len(xyz)} waypoints" if sc.path.kind == "spline" else ""
+        models = ", ".join(f"{r.name}: {r.model or Path(str(r.urdf)).name}" for r in sc.robots)
+        return (
+            f"{sc.name}: panel {sc.mass:g} kg, {sc.path.kind} path{via} from (xyz | rpy) = "
+            f"{pose[0]} to {pose[1]} [m | rad]{', rest to rest' if rest else ''}, "
+            f"{len(sc.robots)} spatial robots ({models})"
+        )
     wp = sc.path.waypoints
     pose = [f"({', '.join(f'{v:g}' for v in p)})" for p in (wp[0], wp[-1])]
     via = f" through {len(wp)} waypoints" if sc.path.kind == "spline" else ""
-    rest = sc.planner.start_speed == 0 and sc.planner.end_speed == 0
     return (
         f"{sc.name}: panel {sc.mass:g} kg, {sc.path.kind} path{via} from (x, y, θ) = "
         f"{pose[0]} to {pose[1]} [m, m, rad]{', rest to rest' if rest else ''}, "
@@ -121,10 +136,8 @@ def summary(res: PlanResult, source: str | None = None) -> str:
         if not binding:  # e.g. conservative friction leaves a little slack everywhere
             use = res.torque_use().max(axis=1)
             i, j = np.unravel_index(int(np.argmax(use)), use.shape)
-            binding = (
-                f"(none at the limit; peak {100 * use[i, j]:.2f} % at "
-                f"{sc.robots[i].name}.joint{j + 1})"
-            )
+            label = sc.index.labels[sc.index.offsets[int(i)] + int(j)]
+            binding = f"(none at the limit; peak {100 * use[i, j]:.2f} % at {label})"
         lines.append(f"  binding joints  {binding}")
         sw = ", ".join(f"{p.kind}@{p.s:.3f}" for p in res.switching) or "(none)"
         lines.append(f"  switching       {sw}")

@@ -312,13 +312,35 @@ def _sample(p: _Plan, ts: np.ndarray, r: float) -> Trajectory:
         tau=cat("torques", 1),
         wrench=cat("wrenches", 1),
         internal=cat("internal", 1),
-        panel=sample_path(p.scenario.path, sq).X,
+        panel=panel_poses(p.scenario, sq),
     )
     for name in ("sdot", "q", "qd", "qdd", "tau", "wrench"):
         if not np.all(np.isfinite(getattr(traj, name))):
             raise ExportError(f"{name}: the sampled motion is not finite (a malformed plan?)")
     return traj
 
+
+def panel_poses(sc: Scenario, s: np.ndarray) -> np.ndarray:
+    """The panel frame's pose at ``s``: planar ``(x, y, θ)`` (M, 3) [m, m, rad]; spatial
+    ``(x, y, z, qw, qx, qy, qz)`` (M, 7) [m, unit quaternion, scalar first]."""
+    if not sc.spatial:
+        return sample_path(sc.path, s).X
+    from scipy.spatial.transform import Rotation
+
+    from .spatial.path import sample_spatial_path
+
+    ps = sample_spatial_path(sc.path, np.asarray(s, dtype=float))  # type: ignore[arg-type]
+    xyzw = Rotation.from_matrix(ps.R).as_quat()
+    wxyz = np.roll(xyzw, 1, axis=1)
+    wxyz *= np.where(wxyz[:, :1] < 0, -1.0, 1.0)  # qw ≥ 0
+    return np.concatenate([ps.p, wxyz], axis=1)
+
+
+#: CSV columns of the panel pose, planar and spatial
+PANEL_COLUMNS = {
+    3: ("panel.x", "panel.y", "panel.theta"),
+    7: ("panel.x", "panel.y", "panel.z", "panel.qw", "panel.qx", "panel.qy", "panel.qz"),
+}
 
 _QUANTITIES = (("q", "q"), ("qd", "qd"), ("qdd", "qdd"), ("tau", "tau"))
 
@@ -329,7 +351,7 @@ def csv_columns(traj: Trajectory) -> list[str]:
     for names in traj.joint_names:
         for jn in names:
             cols.extend(f"{jn}.{suffix}" for _, suffix in _QUANTITIES)
-    return cols + ["panel.x", "panel.y", "panel.theta"]
+    return cols + list(PANEL_COLUMNS[traj.panel.shape[1]])
 
 
 def _table(traj: Trajectory) -> np.ndarray:
@@ -431,11 +453,16 @@ def _jt_meta(traj: Trajectory) -> dict[str, Any]:
     }
 
 
-_POINT = (
-    '{{"positions":[{!r},{!r},{!r}],"velocities":[{!r},{!r},{!r}],'
-    '"accelerations":[{!r},{!r},{!r}],"effort":[{!r},{!r},{!r}],'
-    '"time_from_start":{{"sec":{:d},"nanosec":{:d}}}}}'
-)
+def _point_format(nj: int) -> str:
+    """The JSON of one trajectory point with ``nj`` joints (``str.format`` template)."""
+    arr = "[" + ",".join(["{!r}"] * nj) + "]"
+    return (
+        f'{{{{"positions":{arr},"velocities":{arr},"accelerations":{arr},"effort":{arr},'
+        '"time_from_start":{{"sec":{:d},"nanosec":{:d}}}}}'
+    )
+
+
+_POINT = _point_format(3)
 
 
 def _joint_trajectory_json(traj: Trajectory) -> bytes:
@@ -449,9 +476,10 @@ def _joint_trajectory_json(traj: Trajectory) -> bytes:
         )
         parts.append(("," if i else "") + meta[:-1] + ',"points":[')
         rows = np.concatenate([traj.q[i], traj.qd[i], traj.qdd[i], traj.tau[i]], axis=1)
+        point = _point_format(traj.q.shape[2])
         parts.append(
             ",".join(
-                _POINT.format(*row, st["sec"], st["nanosec"])
+                point.format(*row, st["sec"], st["nanosec"])
                 for row, st in zip(rows.tolist(), stamps, strict=True)
             )
         )

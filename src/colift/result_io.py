@@ -63,7 +63,7 @@ def result_to_dict(res: PlanResult) -> dict[str, Any]:
     from . import __version__
 
     names = [r.name for r in res.scenario.robots]
-    use = res.torque_use().max(axis=1) if res.ok else np.zeros((len(names), 3))
+    use = res.torque_use().max(axis=1) if res.ok else np.zeros(res.torques.shape[::2])
     if res.ok:
         vuse, ause = (u.max(axis=1) for u in res.rate_use())
     else:
@@ -441,7 +441,11 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
     grid = doc["grid"]
     if not isinstance(grid, int) or isinstance(grid, bool) or grid < 3:
         raise ResultFileError(f"result.grid: must be an integer >= 3, got {grid!r}")
-    names = [r.name for r in scenario_of(doc).robots]
+    sc = scenario_of(doc)
+    names = [r.name for r in sc.robots]
+    ix = sc.index
+    nj = dict(zip(names, ix.dofs, strict=True))  # joints per robot
+    w = ix.w  # wrench components per robot
     N = grid
     s = _num_array(doc, "s", (N,))
     if not np.all(np.diff(s) > 0):
@@ -459,7 +463,12 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
                 f"result.{key}: must map each robot ({', '.join(names)}) to its array"
             )
         for name in names:
-            shape = (3,) if key == "torque_limits" else (N, 3)
+            if key == "torque_limits":
+                shape: tuple[int, ...] = (nj[name],)
+            elif key in ("q", "torques"):
+                shape = (N, nj[name])
+            else:
+                shape = (N, w)
             _num_array(doc, f"{key}.{name}", shape, value=per[name])
     for key in ("qd", "qdd"):  # schema 3; absent in older files
         if key not in doc:
@@ -470,7 +479,7 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
                 f"result.{key}: must map each robot ({', '.join(names)}) to its array"
             )
         for name in names:
-            _num_array(doc, f"{key}.{name}", (N, 3), value=per[name])
+            _num_array(doc, f"{key}.{name}", (N, nj[name]), value=per[name])
     ends = doc.get("internal_wrenches_end")  # schema 2; absent in version-1 files
     if ends is not None:
         if not isinstance(ends, dict) or set(ends) != set(names):
@@ -479,7 +488,7 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
                 "to its array"
             )
         for name in names:
-            _num_array(doc, f"internal_wrenches_end.{name}", (N - 1, 3), value=ends[name])
+            _num_array(doc, f"internal_wrenches_end.{name}", (N - 1, w), value=ends[name])
     mvc = doc["mvc"]
     if not isinstance(mvc, dict) or "common" not in mvc or not isinstance(mvc.get("robots"), dict):
         raise ResultFileError("result.mvc: must hold 'common' and 'robots'")
@@ -511,7 +520,7 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
         for key in ("zeta", "e_before", "e_after", "zeta_elements_driven", "params", "mvc_before"):
             if key not in data:
                 raise ResultFileError(f"result.strategy_data.{key}: missing in {where}")
-        _num_array(doc, "strategy_data.zeta", (N, 3 * len(names)), value=data["zeta"])
+        _num_array(doc, "strategy_data.zeta", (N, w * len(names)), value=data["zeta"])
         for key in ("e_before", "e_after"):
             _num_array(doc, f"strategy_data.{key}", (N,), value=data[key])
         els = data["zeta_elements_driven"]

@@ -237,6 +237,8 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
             f"{doc.get('status')!r} ({doc.get('message', '')})"
         )
     sc = scenario_of(doc)
+    if sc.spatial:
+        return _simulate_spatial(doc, sc, st)
     names = [r.name for r in sc.robots]
     t_plan = np.asarray(doc["t"], dtype=float) / st.time_scale
     s_grid = np.asarray(doc["s"], dtype=float)
@@ -422,3 +424,226 @@ def _weld_residual(model: mujoco.MjModel, data: mujoco.MjData, names: list[str])
         float(np.linalg.norm(data.site(f"{n}_tool").xpos - data.site(f"{n}_grasp").xpos))
         for n in names
     )
+
+
+# ---------------------------------------------------------------- spatial replay
+
+#: PD gains of a spatial replay when ``SimSettings.kp``/``kd`` do not give one per
+#: joint: stiff on the three large joints, softer on the wrist [N·m/rad], [N·m·s/rad]
+SPATIAL_KP = (4000.0, 4000.0, 2000.0, 300.0, 300.0, 100.0)
+SPATIAL_KD = (200.0, 200.0, 100.0, 15.0, 15.0, 5.0)
+
+
+def _gains(given: tuple[float, ...], default: tuple[float, ...], nj: int) -> np.ndarray:
+    g = np.asarray(given if len(given) == nj else default, dtype=float)
+    return g if g.shape == (nj,) else np.full(nj, float(g.mean()))
+
+
+def _simulate_spatial(doc: dict[str, Any], sc: Scenario, st: SimSettings) -> SimResult:
+    """The spatial replay (design.md §8): the MuJoCo scene from the same URDFs
+    (:func:`colift.spatial.mjcf.build_scene`: the panel a free body with its mass, COM
+    and inertia, one weld per grasp, one motor per joint limited to ``±U``), the plan's
+    mean torque over each step as the command, the same verdict as the planar replay.
+    """
+    import pinocchio as pin
+
+    from .spatial.grasp import grasp_map_spatial
+    from .spatial.mjcf import build_scene
+    from .spatial.path import sample_spatial_path
+
+    names = [r.name for r in sc.robots]
+    t_plan = np.asarray(doc["t"], dtype=float) / st.time_scale
+    if not (np.all(np.isfinite(t_plan)) and np.all(np.diff(t_plan) > 0)):
+        raise ResultFileError("result.t: must be finite and increasing")
+    q_plan = _array(doc, "q", names)  # (n, N, 6)
+    T = float(t_plan[-1])
+    steps = int(math.ceil(T / st.timestep))
+    if steps > MAX_SIM_STEPS:
+        raise ColiftError(
+            f"simulate.time_scale: {st.time_scale!r} would simulate "
+            f"{T:.6g} s (T = {T * st.time_scale:.6g} s / time_scale), more than the limit of "
+            f"{MAX_SIM_STEPS * st.timestep:g} s ({MAX_SIM_STEPS} steps of "
+            f"{st.timestep * 1e3:g} ms)"
+        )
+    arms = [r.arm(sc.gravity) for r in sc.robots]
+    ps0 = sample_spatial_path(sc.path, np.array([0.0]))  # type: ignore[arg-type]
+    nj = q_plan.shape[2]
+    with _mujoco_warnings() as mj_warnings:
+        scene = build_scene(
+            arms,
+            sc.panel,
+            pin.SE3(ps0.R[0], ps0.p[0]),
+            gravity=sc.gravity,
+            timestep=st.timestep,
+            meshes=False,
+        )
+        model = scene.model
+        model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        model.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+        for eid in scene.welds:
+            model.eq_solref[eid] = np.asarray(st.solref)
+            model.eq_solimp[eid] = np.asarray(st.solimp)
+        data = mujoco.MjData(model)
+        for i in range(len(names)):
+            data.qpos[scene.joint_qpos[i]] = q_plan[i, 0]
+        pq = scene.panel_qpos
+        pv = int(model.joint("panel/free").dofadr[0])
+        mujoco.mj_forward(model, data)
+        U = np.array([r.torque_limits for r in sc.robots])
+        kp = _gains(tuple(st.kp), SPATIAL_KP, nj)
+        kd = _gains(tuple(st.kd), SPATIAL_KD, nj)
+        grasp = np.array([r.grasp_xyz for r in sc.robots])
+        com = np.asarray(sc.com)
+
+        times = np.minimum(np.arange(steps + 1) * st.timestep, T)
+        # as the planar replay: the plan's continuous motion, the mean torque over each
+        # step by Simpson's rule
+        mo = sample_at(doc, times * st.time_scale)
+        mid = sample_at(doc, np.minimum(times + 0.5 * st.timestep, T) * st.time_scale)
+        end = sample_at(doc, np.minimum(times + st.timestep, T) * st.time_scale)
+        tau_ff = ((mo.tau + 4.0 * mid.tau + end.tau) / 6.0).transpose(1, 0, 2)
+        if st.feedback == "pd":
+            q_ref = mo.q.transpose(1, 0, 2)
+            v_ref = mo.qd.transpose(1, 0, 2) * st.time_scale
+        rec_idx = np.flatnonzero(
+            (np.arange(steps + 1) % st.record_every == 0) | (np.arange(steps + 1) == steps)
+        )
+        recording = set(rec_idx.tolist())
+        rec: dict[str, list[Any]] = {k: [] for k in ("panel", "tau_req", "F_sim", "F_int_sim")}
+        max_req = 0.0
+        sat_steps = 0
+        for step in range(steps + 1):
+            tau = tau_ff[step].copy()
+            if st.feedback == "pd":
+                for i in range(len(names)):
+                    tau[i] += kp * (q_ref[step, i] - data.qpos[scene.joint_qpos[i]]) + kd * (
+                        v_ref[step, i] - data.qvel[scene.joint_dof[i]]
+                    )
+            use = np.abs(tau) / U
+            max_req = max(max_req, float(use.max()))
+            sat_steps += int(np.any(use > 1.0 + 1e-9))
+            for i in range(len(names)):
+                data.ctrl[scene.actuators[i]] = tau[i]
+            if step in recording:
+                mujoco.mj_forward(model, data)
+                pose = data.qpos[pq : pq + 7].copy()
+                F = _weld_wrenches_3d(model, data, scene.welds, pv, pose, grasp)
+                rec["panel"].append(pose)
+                rec["tau_req"].append(tau)
+                rec["F_sim"].append(F)
+                R = _quat_matrix(pose[3:])
+                r = (R @ (grasp - com).T).T[None]  # (1, n, 3)
+                P = grasp_map_spatial(r).P[0]
+                rec["F_int_sim"].append((P @ F.ravel()).reshape(F.shape))
+            if step < steps:
+                mujoco.mj_step(model, data)
+        n_mj_warnings = int(sum(w.number for w in data.warning))
+        residual = max(
+            float(
+                np.linalg.norm(
+                    data.site(f"{n}/grasp_tool").xpos - data.site(f"panel/grasp_{n}").xpos
+                )
+            )
+            for n in names
+        )
+
+    t_rec = times[rec_idx]
+    s_ref = mo.s[rec_idx]
+    ref = sample_spatial_path(sc.path, s_ref)  # type: ignore[arg-type]
+    panel = np.array(rec["panel"])
+    rec["t"] = list(t_rec)
+    rec["s_ref"] = list(s_ref)
+    rec["panel_ref"] = list(np.concatenate([ref.p, _matrix_quat(ref.R)], axis=1))
+    rec["F_int_plan"] = list(mid.internal.transpose(1, 0, 2)[rec_idx])
+    pos_err = np.linalg.norm(panel[:, :3] - ref.p, axis=1) * 1e3
+    Rsim = np.array([_quat_matrix(qq) for qq in panel[:, 3:]])
+    rel = np.einsum("nji,njk->nik", ref.R, Rsim)  # R_refᵀ R_sim
+    ang_err = np.degrees(np.arccos(np.clip((np.trace(rel, axis1=1, axis2=2) - 1) / 2, -1, 1)))
+    Fi_sim = np.array(rec["F_int_sim"])
+    Fi_plan = np.array(rec["F_int_plan"])
+    force_dev = float(np.abs(Fi_sim[..., :3] - Fi_plan[..., :3]).max())
+    moment_dev = float(np.abs(Fi_sim[..., 3:] - Fi_plan[..., 3:]).max())
+    cc = doc.get("continuous_check")
+    tol = cc.get("tolerance") if isinstance(cc, dict) and cc.get("passed") is True else 0.0
+    tol = float(tol) if isinstance(tol, int | float) and 0.0 <= tol <= 0.5 else 0.0
+    thr = Thresholds.for_feedback(st.feedback, tol)
+    checks: dict[str, dict[str, Any]] = {
+        "panel_position_error_mm": {
+            "value": float(pos_err.max()),
+            "limit": thr.position_mm,
+            "ok": bool(pos_err.max() <= thr.position_mm),
+        },
+        "panel_angle_error_deg": {
+            "value": float(ang_err.max()),
+            "limit": thr.angle_deg,
+            "ok": bool(ang_err.max() <= thr.angle_deg),
+        },
+        "requested_torque_use": {
+            "value": max_req,
+            "limit": 1.0 + thr.torque_overshoot,
+            "ok": bool(max_req <= 1.0 + thr.torque_overshoot),
+            "saturated_steps": sat_steps,
+        },
+        "internal_force_deviation_N": {"value": force_dev, "limit": None, "ok": True},
+        "internal_moment_deviation_Nm": {"value": moment_dev, "limit": None, "ok": True},
+        "mujoco_warnings": {"value": n_mj_warnings, "limit": 0, "ok": n_mj_warnings == 0},
+    }
+    final = {
+        "t": float(t_rec[-1]),
+        "position_error_mm": float(pos_err[-1]),
+        "angle_error_deg": float(ang_err[-1]),
+        "panel_speed_mm_s": float(np.linalg.norm(data.qvel[pv : pv + 3]) * 1e3),
+        "weld_residual_mm": residual * 1e3,
+    }
+    series = {k: np.asarray(v) for k, v in rec.items()}
+    series["position_error_mm"] = pos_err
+    series["angle_error_deg"] = ang_err
+    return SimResult(
+        passed=all(c["ok"] for c in checks.values()),
+        checks=checks,
+        final_state=final,
+        series=series,
+        settings=st,
+        warnings=tuple(mj_warnings),
+    )
+
+
+def _quat_matrix(q: np.ndarray) -> np.ndarray:
+    """Rotation matrix of a MuJoCo quaternion ``(w, x, y, z)``."""
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, np.asarray(q, dtype=float) / np.linalg.norm(q))
+    return R.reshape(3, 3)
+
+
+def _matrix_quat(R: np.ndarray) -> np.ndarray:
+    """``(w, x, y, z)`` of rotation matrices (M, 3, 3) → (M, 4)."""
+    out = np.zeros((R.shape[0], 4))
+    for k in range(R.shape[0]):
+        mujoco.mju_mat2Quat(out[k], np.ascontiguousarray(R[k]).ravel())
+    return out
+
+
+def _weld_wrenches_3d(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    weld_ids: tuple[int, ...],
+    pv: int,
+    pose: np.ndarray,
+    grasp: np.ndarray,
+) -> np.ndarray:
+    """Wrench ``(f, n)`` each weld applies to the panel at its grasp point, world axes,
+    (n, 6). The weld rows' generalised force on the panel's free joint is the force at
+    the body origin (world) and the moment about it in body axes."""
+    J = data.efc_J.reshape(data.nefc, model.nv)
+    R = _quat_matrix(pose[3:])
+    out = []
+    for k, eid in enumerate(weld_ids):
+        rows = np.flatnonzero(
+            (data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (data.efc_id == eid)
+        )
+        Q = J[rows][:, pv : pv + 6].T @ data.efc_force[rows]
+        f = Q[:3]
+        m_origin = R @ Q[3:]
+        r = R @ grasp[k]  # grasp point minus the panel origin, world
+        out.append(np.concatenate([f, m_origin - np.cross(r, f)]))
+    return np.array(out)

@@ -9,7 +9,9 @@ The algorithm of §4.4, vectorised over the grid (each ``s`` iterates on its own
   ``Δζ = FIS(de/ds, e)``; ``ζ = ζ_s + Σ Δζ`` (max–min inference, centroid).
 - Step 12: rebuild eq. (21) with the new ``ζ`` and go to step 7, up to ``max_iter``.
 
-In the planar case ζ1 is ``f1x`` (element 0) and ζ7 is ``f2x`` (element 3). What the
+In the planar case ζ1 is ``f1x`` (element 0) and ζ7 is ``f2x`` (element 3); for two
+spatial robots ζ1 and ζ7 are elements 0 and 6 of the 12-vector ``(f1, n1, f2, n2)``
+and the altitude difference is along world ``z``. What the
 paper leaves open is a named parameter of :class:`FuzzyParams`. Static holdability
 (design.md §5) is enforced by scaling ζ back towards 0 wherever it would leave less
 than ``hold_margin`` of any torque limit free at rest; where not even ζ = 0 holds the
@@ -46,6 +48,8 @@ __all__ = ["FuzzyParams", "FuzzyStrategy", "holdable_scale", "project_holdable"]
 
 #: the paper's ζ numbering (spatial, 12 elements) → planar index (f1x, f1y, n1, f2x, f2y, n2)
 _PLANAR = {1: 0, 2: 1, 6: 2, 7: 3, 8: 4, 12: 5}
+#: the same numbering for two spatial robots: ζ = (f1, n1, f2, n2), element e → e − 1
+_SPATIAL = {1: 0, 7: 6}
 #: elements whose tables are the paper's (Fig. 8); the others are colift's variant
 PAPER_ELEMENTS = (1, 7)
 
@@ -153,6 +157,14 @@ class FuzzyStrategy(Strategy):
                     f"paper's) and ζ2, ζ8 (colift's vertical variant), "
                     f"got {el}"
                 )
+        spatial = bool(getattr(sc, "spatial", False))
+        if spatial and not set(p.elements) <= set(_SPATIAL):
+            raise StrategyError(
+                f"fuzzy.elements: spatial robots drive the paper's ζ1 = f1x and ζ7 = f2x "
+                f"(world x) only; colift's vertical variant (ζ2/ζ8) is planar, got "
+                f"{list(p.elements)}"
+            )
+        index_of = _SPATIAL if spatial else _PLANAR
         variant = (
             "paper"
             if set(p.elements) <= set(PAPER_ELEMENTS)
@@ -164,12 +176,19 @@ class FuzzyStrategy(Strategy):
         box = torque_box(pb)  # frictionless, for the holdability at rest
         mvc0 = robot_mvcs(pb, None, cap)
 
-        g = np.asarray(sc.robots[0].grasp) - np.asarray(sc.robots[1].grasp)
-        pos_scale = p.position_scale or float(np.hypot(*g))
+        if spatial:
+            # the altitude is world z (design.md §8); the grasp points are the tool origins
+            g = np.asarray(sc.robots[0].grasp_xyz) - np.asarray(sc.robots[1].grasp_xyz)
+            pos_scale = p.position_scale or float(np.linalg.norm(g))
+            alt = [jp.tool.p[:, 2] for jp in pb.joints]  # type: ignore[attr-defined]
+        else:
+            g = np.asarray(sc.robots[0].grasp) - np.asarray(sc.robots[1].grasp)
+            pos_scale = p.position_scale or float(np.hypot(*g))
+            alt = [jp.X[:, 1] for jp in pb.joints]
         e_scale = p.e_scale or float(np.mean(common0))
         de_scale = p.de_scale or e_scale
         z_scale = p.zeta_scale or sc.mass * sc.gravity
-        dp = (pb.joints[0].X[:, 1] - pb.joints[1].X[:, 1]) / pos_scale  # P1y − P2y
+        dp = (alt[0] - alt[1]) / pos_scale  # altitude difference P1 − P2 (planar y, spatial z)
 
         N = pb.N
         B = pb.grasp.B  # (N, 6, k): η = Bᵀ ζ gives B η = (I − W⁺W) ζ
@@ -197,8 +216,8 @@ class FuzzyStrategy(Strategy):
                 acc = vel_acc[:, j] + dz if p.accumulate == "sum" else dz
                 acc = np.clip(acc, -p.velocity_clip, p.velocity_clip)
                 vel_acc[:, j] = np.where(active, acc, vel_acc[:, j])
-                new[:, _PLANAR[el]] = np.where(
-                    active, (z_s + vel_acc[:, j]) * z_scale, zeta[:, _PLANAR[el]]
+                new[:, index_of[el]] = np.where(
+                    active, (z_s + vel_acc[:, j]) * z_scale, zeta[:, index_of[el]]
                 )
             eta_new = np.einsum("nij,ni->nj", B, new)
             lam_new = holdable_scale(box, eta_new, p.hold_margin)
