@@ -80,8 +80,8 @@ def compare_row(res: PlanResult, t_none: float | None, compute_time: float) -> C
         mvc_area=mvc_area(res.s, res.mvc_common),
         mean_abs_e=mean_abs_e(res),
         peak_mvc_use=peak_mvc_use(res),
-        peak_internal_force=float(np.abs(res.internal[:, :, :2]).max()) if res.ok else 0.0,
-        peak_internal_moment=float(np.abs(res.internal[:, :, 2]).max()) if res.ok else 0.0,
+        peak_internal_force=_peak(res, "force"),
+        peak_internal_moment=_peak(res, "moment"),
         peak_torque_use=100.0 * float(res.torque_use().max()) if res.ok else 0.0,
         compute_time=compute_time,
         message=res.message,
@@ -119,6 +119,16 @@ class TradeoffPoint:
     peak_internal_moment: float
 
 
+def _peak(res: PlanResult, kind: str) -> float:
+    """Largest |component| of the internal forces (``fx, fy``; spatial ``fx, fy, fz``) or
+    moments (``n``; spatial ``nx, ny, nz``) over robots and grid points."""
+    if not res.ok:
+        return 0.0
+    ix = res.scenario.index
+    comps = ix.force_components if kind == "force" else ix.moment_components
+    return float(np.abs(res.internal[:, :, list(comps)]).max())
+
+
 def tradeoff(sc: Scenario, internal_forces: Sequence[float]) -> list[TradeoffPoint]:
     """``T_optimal`` against the ``internal_force`` limit (other limits as in ``sc``)."""
     pb = build_problem(sc)
@@ -131,8 +141,8 @@ def tradeoff(sc: Scenario, internal_forces: Sequence[float]) -> list[TradeoffPoi
                 internal_force=float(v),
                 status=res.status,
                 traversal_time=res.traversal_time,
-                peak_internal_force=float(np.abs(res.internal[:, :, :2]).max()) if res.ok else 0.0,
-                peak_internal_moment=float(np.abs(res.internal[:, :, 2]).max()) if res.ok else 0.0,
+                peak_internal_force=_peak(res, "force"),
+                peak_internal_moment=_peak(res, "moment"),
             )
         )
     return out
