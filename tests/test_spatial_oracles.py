@@ -116,3 +116,28 @@ def test_fuzzy_refuses_three_spatial_robots():
 
     with pytest.raises(StrategyError, match="two-robot"):
         plan(load_scenario("ur10-trio").with_grid(21), "fuzzy", check=False)
+
+
+def test_stage_lp_dual_certificate_matches_highs(monkeypatch):
+    """Degenerate stage LPs (velocity rows bind, η free on a face) are certified by LP
+    duality instead of falling back to HiGHS: the same T as HiGHS on every one."""
+    import colift.stage_lp as sl
+
+    sc = load_scenario("ur5-pair").with_grid(61)
+    pb = build_problem(sc)
+    fast = plan(sc, "optimal", problem=pb, check=False)
+    calls = {"n": 0}
+    orig = sl.LpStages._fallback
+
+    def counting(self, *a):  # noqa: ANN001, ANN002, ANN202
+        calls["n"] += 1
+        return orig(self, *a)
+
+    monkeypatch.setattr(sl.LpStages, "_fallback", counting)
+    plan(sc, "optimal", problem=pb, check=False)
+    with_dual = calls["n"]
+    monkeypatch.setattr(sl.LpStages, "_dual_value", lambda self, *a: None)
+    calls["n"] = 0
+    slow = plan(sc, "optimal", problem=pb, check=False)
+    assert calls["n"] > 10 * max(with_dual, 1)  # the certificate replaced most fallbacks
+    assert fast.traversal_time == pytest.approx(slow.traversal_time, rel=1e-12)

@@ -151,7 +151,47 @@ class LpStages:
             exact = self._certify(i, c, lo, hi, v, lam)
             if exact is not None:
                 return float(exact[j])
+            value = self._dual_value(i, c, lo, hi, v, lam)
+            if value is not None:
+                return value
         return self._fallback(i, key, lo, hi)
+
+    def _dual_value(
+        self, i: int, c: np.ndarray, lo: np.ndarray, hi: np.ndarray, v: np.ndarray, lam: np.ndarray
+    ) -> float | None:
+        """The optimal value by LP duality when the optimum is not a vertex of daqp's
+        working set (a degenerate optimal face: e.g. ``max x`` bound by rows free of
+        ``η``, with ``η`` free in a polytope, as the velocity rows of spatial arms leave).
+
+        Multipliers ``μ`` of daqp's active rows solving ``c + Aᵀμ = 0`` exactly, with the
+        signs of optimality, give the bound ``cᵀv' ≥ −Σ μ_a b_a`` for every feasible
+        ``v'``; daqp's point, checked feasible, attains it up to ``CERT_TOL``: then the
+        bound is the optimum. Otherwise ``None`` (HiGHS decides).
+        """
+        d = self.d
+        full = self._full[i]
+        full[d:] = self._A[i]
+        act = np.flatnonzero(lam)
+        if act.size == 0:
+            return None
+        upper = lam[act] > 0
+        M = full[act]
+        mu, *_ = np.linalg.lstsq(M.T, -c, rcond=None)
+        if np.abs(M.T @ mu + c).max() > 1e-12:
+            return None  # not stationary on this working set
+        if np.any(np.where(upper, mu, -mu) < -CERT_TOL):
+            return None
+        b = np.where(upper, hi[act], lo[act])
+        bound = -float(mu @ b)  # ≤ cᵀv' for every feasible v'
+        g = full @ v
+        room = CERT_TOL * (1.0 + np.abs(v).max())
+        if np.any(g > hi + room) or np.any(g < lo - room):
+            return None
+        primal = float(c @ v)
+        if abs(primal - bound) > CERT_TOL * (1.0 + abs(bound)):
+            return None
+        j = int(np.flatnonzero(c)[0])
+        return bound * float(c[j])  # c = ±e_j: the objective is ±v_j
 
     def _certify(
         self, i: int, c: np.ndarray, lo: np.ndarray, hi: np.ndarray, v: np.ndarray, lam: np.ndarray

@@ -1,0 +1,121 @@
+"""Spatial planning cost: two UR5s (``ur5-pair``) at N = 1001, colift against toppra.
+
+    PYTHONPATH=src python benchmarks/bench_spatial.py [--points 1001] [--repeat 5]
+
+Columns (best of ``--repeat``, wall time):
+
+- ``IK``: the joint paths (numeric IK continued along the path, ``q′``, ``q″``);
+- ``dynamics``: RNEA path dynamics, grasp map, panel wrench, torque coefficients;
+- ``plan none`` / ``plan optimal``: everything after the problem is built (rows, MVC,
+  TOPP-RA reachability, torques by fresh RNEA, per-robot MVCs), no continuous check;
+- ``after joint path``: dynamics + plan;
+- ``toppra``: toppra 0.6.10's seidel TOPP alone on the same ``none`` rows (colift's
+  torque rows with η = 0, toppra's own joint-velocity constraint), handed the joint path.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from colift.constraints import fix_eta, rate_limits, torque_box  # noqa: E402
+from colift.plan import plan  # noqa: E402
+from colift.problem import assemble, build_geometry  # noqa: E402
+from colift.scenario import load_scenario  # noqa: E402
+
+
+def best(fn, repeat):  # noqa: ANN001, ANN201
+    out, t = None, np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        t = min(t, time.perf_counter() - t0)
+    return t, out
+
+
+def toppra_solver(pb):  # noqa: ANN001, ANN201
+    import toppra as ta
+    import toppra.constraint as tc
+
+    rows = fix_eta(torque_box(pb), None)
+    vel, _ = rate_limits(pb)
+    s = pb.s
+    dq = np.concatenate([jp.dq for jp in pb.joints], axis=1)
+    ddq = np.concatenate([jp.ddq for jp in pb.joints], axis=1)
+
+    class RowsConstraint(tc.LinearConstraint):
+        def __init__(self) -> None:
+            super().__init__()
+            self.identical = True
+            self.discretization_type = tc.DiscretizationType.Collocation
+            self._format_string = "colift rows"
+
+        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003, ANN201
+            m = rows.m
+            return rows.gu, rows.gx, rows.g0, np.eye(m), np.zeros(m), None, None
+
+    class GridPath(ta.interpolator.AbstractGeometricPath):
+        def __call__(self, ss, order=0):  # noqa: ANN001, ANN204
+            idx = np.searchsorted(s, np.atleast_1d(ss))
+            out = (np.zeros_like(dq), dq, ddq)[order][idx]
+            return out if np.ndim(ss) else out[0]
+
+        @property
+        def dof(self):  # noqa: ANN201
+            return dq.shape[1]
+
+        @property
+        def path_interval(self):  # noqa: ANN201
+            return np.array([s[0], s[-1]])
+
+    v = np.where(np.isfinite(vel), vel, 1e9)
+    cons = [RowsConstraint(), tc.JointVelocityConstraint(np.column_stack([-v, v]))]
+
+    def run() -> float:
+        algo = ta.algorithm.TOPPRA(cons, GridPath(), gridpoints=s, solver_wrapper="seidel")
+        _, sd, _ = algo.compute_parameterization(0.0, 0.0)
+        return float(np.sum(2 * np.diff(s) / (sd[:-1] + sd[1:])))
+
+    return run
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--scenario", default="ur5-pair")
+    ap.add_argument("--points", type=int, default=1001)
+    ap.add_argument("--repeat", type=int, default=5)
+    a = ap.parse_args()
+    sc = load_scenario(a.scenario).with_grid(a.points)
+    R = a.repeat
+    t_geom, geom = best(lambda: build_geometry(sc), R)
+    ik = min(build_geometry(sc).timings["kinematics"] for _ in range(R))
+    t_asm, pb = best(lambda: assemble(sc, geom), R)
+    dyn = t_geom - ik + t_asm
+    t_none, r_none = best(lambda: plan(sc, "none", problem=pb, check=False), R)
+    t_opt, r_opt = best(lambda: plan(sc, "optimal", problem=pb, check=False), R)
+    t_chk, r_chk = best(lambda: plan(sc, "none", problem=pb), R)
+    run = toppra_solver(pb)
+    t_tp, T_tp = best(run, R)
+    print(f"{sc.name}: {a.points} grid points, best of {R} (wall time; machine shared)")
+    print(f"  T: none {r_none.traversal_time:.6f} s, toppra {T_tp:.6f} s, optimal {r_opt.traversal_time:.6f} s")
+    head = ("IK", "dynamics", "plan none", "plan optimal", "toppra", "none+check")
+    print("  " + " ".join(f"{h:>12}" for h in head) + "   [ms]")
+    vals = (ik, dyn, t_none, t_opt, t_tp, t_chk)
+    print("  " + " ".join(f"{v * 1e3:>12.1f}" for v in vals))
+    print(
+        f"  after the joint path / toppra: none {(dyn + t_none) / t_tp:.2f}x "
+        f"(plan alone {t_none / t_tp:.2f}x), optimal {(dyn + t_opt) / t_tp:.2f}x "
+        f"(plan alone {t_opt / t_tp:.2f}x); with the continuous check none "
+        f"{(dyn + t_chk) / t_tp:.2f}x"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
