@@ -129,3 +129,21 @@ def test_fuzzy_spatial_refuses_vertical_variant(demo):
     sc = dataclasses.replace(demo, fuzzy=FuzzyParams(elements=(2, 8)))
     with pytest.raises(StrategyError, match="planar"):
         plan(sc, "fuzzy", check=False)
+
+
+def test_figures_of_a_spatial_plan(demo):
+    """Six joints per robot, six wrench components, URDF joint names in the titles."""
+    from colift.plot import compare_figures, figures_for
+
+    doc = __import__("colift.result_io", fromlist=["x"]).result_to_dict(
+        plan(demo.with_grid(41), "none", check=False)
+    )
+    figs = figures_for(doc)
+    tor = [ax for ax in figs["torques"].axes if ax.get_visible()]
+    assert len(tor) == 12
+    assert any("shoulder_lift_joint" in ax.get_title() for ax in tor)
+    wr = figs["wrenches"].axes
+    assert len(wr) == 12
+    assert {ax.get_title() for ax in wr} >= {"internal wrench: nz", "grasp wrench: fz"}
+    bars = compare_figures({"none": doc})["compare_torque_use"].axes[0]
+    assert len(bars.get_xticklabels()) == 12

@@ -56,6 +56,22 @@ def _names(doc: dict[str, Any]) -> list[str]:
     return list(doc["torques"])
 
 
+def _joint_names(doc: dict[str, Any]) -> dict[str, list[str]]:
+    """Each robot's joint names: ``joint1 …`` for planar arms, the URDF's joint names
+    for spatial ones (from the scenario the document embeds)."""
+    names = _names(doc)
+    try:
+        from .result_io import scenario_of
+
+        ix = scenario_of(doc).index
+        labels = ix.labels
+        return {
+            n: [lab.split(".", 1)[1] for lab in labels[ix.joints(i)]] for i, n in enumerate(names)
+        }
+    except Exception:  # noqa: BLE001 - a document without a readable scenario
+        return {n: [f"joint{j + 1}" for j in range(np.asarray(doc["torques"][n]).shape[1])] for n in names}
+
+
 def _none_reference(doc: dict[str, Any]) -> dict[str, Any] | None:
     """MVCs of the ``none`` strategy for the same scenario (the paper's Fig. 3)."""
     if doc["strategy"] == "none":
@@ -343,10 +359,12 @@ def fig_torques(doc: dict[str, Any]) -> Figure:
     names = _names(doc)
     t = np.asarray(doc["t"])
     steps = [st for st in doc_steps(doc) if st.quantity == "torque"]
+    jnames = _joint_names(doc)
+    nj = max(len(v) for v in jnames.values())
     fig, axes = plt.subplots(
         len(names),
-        3,
-        figsize=(11, 3.3 * len(names) + 0.5),
+        nj,
+        figsize=(11 * nj / 3, 3.3 * len(names) + 0.5),
         sharex=True,
         layout="constrained",
         squeeze=False,
@@ -355,14 +373,17 @@ def fig_torques(doc: dict[str, Any]) -> Figure:
     for i, name in enumerate(names):
         tau = np.asarray(doc["torques"][name])
         U = np.asarray(doc["torque_limits"][name])
-        for j in range(3):
+        for j in range(nj):
             ax = axes[i, j]
+            if j >= tau.shape[1]:
+                ax.set_visible(False)
+                continue
             use = float(np.max(np.abs(tau[:, j])) / U[j]) if tau.size else 0.0
             ax.axhline(U[j], color="#555555", ls="--", lw=1)
             ax.axhline(-U[j], color="#555555", ls="--", lw=1)
             ax.fill_between(t, -U[j], U[j], color="#eeeeee", zorder=0)
             ax.plot(t, tau[:, j], color=robot_color(i), lw=1.8)
-            mine = [st for st in steps if st.where == f"{name}.joint{j + 1}"]
+            mine = [st for st in steps if st.where == f"{name}.{jnames[name][j]}"]
             for st in mine:
                 ax.axvline(
                     0.5 * (t[st.i] + t[st.i + 1]),
@@ -374,7 +395,7 @@ def fig_torques(doc: dict[str, Any]) -> Figure:
                 )
             binding = use >= 1 - 1e-6
             ax.set_title(
-                f"{name} joint {j + 1}"
+                f"{name} {jnames[name][j].replace('joint', 'joint ') if jnames[name][j].startswith('joint') else jnames[name][j]}"
                 + (" — binding" if binding else "")
                 + (f" — {len(mine)} step{'s' * (len(mine) > 1)}" if mine else "")
                 + f"\npeak |τ| = {100 * use:.1f} % of {U[j]:g} N·m",
@@ -404,67 +425,75 @@ def fig_wrenches(doc: dict[str, Any]) -> Figure:
     s = np.asarray(doc["s"])
     lim = doc.get("limits", {})
     steps = [st for st in doc_steps(doc) if st.quantity != "torque"]
-    fig, axes = plt.subplots(2, 3, figsize=(11, 6.4), sharex=True, layout="constrained")
-    comps = ("fx [N]", "fy [N]", "n [N·m]")
+    w = np.asarray(doc["wrenches"][names[0]]).shape[1]
+    if w == 3:
+        comps: tuple[str, ...] = ("fx [N]", "fy [N]", "n [N·m]")
+        layout = [(0, (0, 1, 2)), (1, (0, 1, 2))]  # (wrench kind, components) per row
+    else:  # spatial: forces and moments on rows of their own
+        comps = ("fx [N]", "fy [N]", "fz [N]", "nx [N·m]", "ny [N·m]", "nz [N·m]")
+        layout = [(0, (0, 1, 2)), (0, (3, 4, 5)), (1, (0, 1, 2)), (1, (3, 4, 5))]
+    moments = {2} if w == 3 else {3, 4, 5}
+    fig, axes = plt.subplots(
+        len(layout), 3, figsize=(11, 3.2 * len(layout)), sharex=True, layout="constrained"
+    )
     done: list[bool] = []
-    for row, (key, label) in enumerate(
-        (("wrenches", "grasp wrench"), ("internal_wrenches", "internal wrench"))
-    ):
-        for j in range(3):
-            ax = axes[row, j]
-            peak = 0.0
-            for i, name in enumerate(names):
-                w = np.asarray(doc[key][name])
-                peak = max(peak, float(np.max(np.abs(w[:, j]), initial=0.0)))
-                ax.plot(
-                    s,
-                    w[:, j],
-                    color=robot_color(i),
-                    lw=ROBOT_WIDTHS[i % 4],
-                    ls=robot_style(i),
-                    label=name,
-                    zorder=2 + i,
-                )
-            kind = "grasp" if row == 0 else "internal"
-            lname = f"{kind}_{'moment' if j == 2 else 'force'}"
-            v = lim.get(lname, {}).get("limit")
-            if v is not None:
-                ax.axhline(v, color="#555555", ls="--", lw=1, label=f"{lname} limit")
-                ax.axhline(-v, color="#555555", ls="--", lw=1)
-            if row == 1:
-                unit = comps[j].split()[0]
-                for st in steps:
-                    if st.where.endswith(f" {unit}"):
-                        ax.axvline(
-                            0.5 * (st.s0 + st.s1),
-                            color=STEP_COLOR,
-                            lw=1.4,
-                            ls=(0, (2, 1.5)),
-                            zorder=0.5,
-                            label=_step_label(done, "the limit (unset: m·g, m·g·ℓ)"),
-                        )
-            if peak <= 1e-9 and v is None:
-                ax.set_ylim(-1, 1)
-                ax.text(
-                    0.5,
-                    0.62,
-                    "≡ 0 along the whole path",
-                    transform=ax.transAxes,
-                    ha="center",
-                    fontsize=10,
-                    color="#333333",
-                    bbox={"fc": "white", "ec": "#bbbbbb"},
-                )
-            ax.set_title(f"{label}: {comps[j].split()[0]}", fontsize=10)
-            ax.set_ylabel(f"{comps[j]}")
-            ax.grid(alpha=0.3)
-            ax.set_xlabel("path parameter s [-]")
+    kinds = (("wrenches", "grasp wrench"), ("internal_wrenches", "internal wrench"))
+    cells = [(r, col, kinds[kind], j) for r, (kind, js) in enumerate(layout) for col, j in enumerate(js)]
+    for row, col, (key, label), j in cells:
+        ax = axes[row, col]
+        peak = 0.0
+        for i, name in enumerate(names):
+            w = np.asarray(doc[key][name])
+            peak = max(peak, float(np.max(np.abs(w[:, j]), initial=0.0)))
+            ax.plot(
+                s,
+                w[:, j],
+                color=robot_color(i),
+                lw=ROBOT_WIDTHS[i % 4],
+                ls=robot_style(i),
+                label=name,
+                zorder=2 + i,
+            )
+        kind = "grasp" if key == "wrenches" else "internal"
+        lname = f"{kind}_{'moment' if j in moments else 'force'}"
+        v = lim.get(lname, {}).get("limit")
+        if v is not None:
+            ax.axhline(v, color="#555555", ls="--", lw=1, label=f"{lname} limit")
+            ax.axhline(-v, color="#555555", ls="--", lw=1)
+        if kind == "internal":
+            unit = comps[j].split()[0]
+            for st in steps:
+                if st.where.endswith(f" {unit}"):
+                    ax.axvline(
+                        0.5 * (st.s0 + st.s1),
+                        color=STEP_COLOR,
+                        lw=1.4,
+                        ls=(0, (2, 1.5)),
+                        zorder=0.5,
+                        label=_step_label(done, "the limit (unset: m·g, m·g·ℓ)"),
+                    )
+        if peak <= 1e-9 and v is None:
+            ax.set_ylim(-1, 1)
+            ax.text(
+                0.5,
+                0.62,
+                "≡ 0 along the whole path",
+                transform=ax.transAxes,
+                ha="center",
+                fontsize=10,
+                color="#333333",
+                bbox={"fc": "white", "ec": "#bbbbbb"},
+            )
+        ax.set_title(f"{label}: {comps[j].split()[0]}", fontsize=10)
+        ax.set_ylabel(f"{comps[j]}")
+        ax.grid(alpha=0.3)
+        ax.set_xlabel("path parameter s [-]")
     axes[0, 0].legend(fontsize=8)
     fig.suptitle(f"Wrenches the robots exert on the panel — strategy {doc['strategy']!r}")
     if done:
         marks = [
             ln
-            for ax in axes[1]
+            for ax in axes[len(layout) // 2 :].ravel()
             for ln in ax.get_lines()
             if ln.get_color() == STEP_COLOR and not ln.get_label().startswith("_")
         ]
@@ -700,7 +729,9 @@ def compare_figures(docs: dict[str, dict[str, Any]]) -> dict[str, Figure]:
     figs["compare_mvc"] = fig
 
     fig, ax = plt.subplots(figsize=(8, 4.6), layout="constrained")
-    joints = [(r, j) for r in (_names(next(iter(ok.values()))) if ok else []) for j in range(3)]
+    first = next(iter(ok.values())) if ok else None
+    jn = _joint_names(first) if first is not None else {}
+    joints = [(r, j) for r in (_names(first) if first is not None else []) for j in range(len(jn[r]))]
     width = 0.8 / max(len(ok), 1)
     for k, (n, d) in enumerate(ok.items()):
         c, _ = _sstyle(n, k)
@@ -713,7 +744,12 @@ def compare_figures(docs: dict[str, dict[str, Any]]) -> dict[str, Figure]:
         x = np.arange(len(joints)) + (k - (len(ok) - 1) / 2) * width
         ax.bar(x, use, width=width * 0.92, color=c, label=n, edgecolor="white")
     ax.axhline(100, color="black", ls="--", lw=1, label="limit")
-    ax.set_xticks(range(len(joints)), [f"{r}\njoint {j + 1}" for r, j in joints])
+    ax.set_xticks(
+        range(len(joints)),
+        [f"{r}\n{jn[r][j]}" for r, j in joints],
+        rotation=90 if len(joints) > 9 else 0,
+        fontsize=8 if len(joints) > 9 else None,
+    )
     ax.set_xlabel("joint [-]")
     ax.set_ylabel("peak |τ| / limit [%]")
     ax.set_ylim(0, 118)
