@@ -1,0 +1,149 @@
+"""Spatial (URDF) robots through the core: scenario, geometry, plan (design.md §8)."""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from colift.errors import ScenarioError
+from colift.plan import plan
+from colift.problem import build_problem
+from colift.scenario import load_scenario, scenario_from_dict, scenario_to_toml
+
+DATA = Path(__file__).parent / "data"
+REF = json.loads((DATA / "ur5-demo.ref.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def demo():
+    return load_scenario(DATA / "ur5-demo.toml")
+
+
+def test_demo_is_spatial(demo):
+    assert demo.spatial
+    ix = demo.index
+    assert (ix.w, ix.dofs, ix.k) == (6, (6, 6), 6)
+    assert ix.labels[0] == "left.shoulder_pan_joint"
+    # the URDF's limits are the defaults
+    assert demo.robots[0].torque_limits == (150.0, 150.0, 150.0, 28.0, 28.0, 28.0)
+    assert demo.robots[0].velocity_limits == (3.15, 3.15, 3.15, 3.2, 3.2, 3.2)
+
+
+def test_toml_round_trip(demo):
+    text = scenario_to_toml(demo)
+    back = scenario_from_dict(tomllib.loads(text))
+    assert back == demo
+    assert scenario_to_toml(back) == text
+
+
+def test_none_matches_reference(demo):
+    res = plan(demo, "none", check=False)
+    assert res.ok
+    assert res.traversal_time == pytest.approx(0.285092, abs=1e-4)
+    assert res.torques.shape == (2, demo.grid_points, 6)
+    assert res.wrenches.shape == (2, demo.grid_points, 6)
+
+
+def test_optimal_matches_reference(demo):
+    res = plan(demo, "optimal", check=False)
+    assert res.ok
+    assert res.traversal_time == pytest.approx(0.273197, abs=1e-4)
+
+
+def test_ik_between_grid_points_stays_on_branch(demo):
+    """Problems built at arbitrary s (the check's points) continue the IK from q_init
+    along the path: the same q as on the grid, not another branch."""
+    pb = build_problem(demo)
+    mid = build_problem(demo, np.array([0.4, 0.40001, 0.9]))
+    for jp, jq in zip(pb.joints, mid.joints, strict=True):
+        k = int(np.argmin(np.abs(pb.s - 0.4)))
+        np.testing.assert_allclose(jq.q[0], jp.q[k], atol=1e-9)
+        k = int(np.argmin(np.abs(pb.s - 0.9)))
+        np.testing.assert_allclose(jq.q[2], jp.q[k], atol=1e-9)
+
+
+def test_reference_left_arm_at_half(demo):
+    """q, q′, q″ and the torque coefficients at s = 0.5 through the core's Problem."""
+    ref = REF["at_s_0.5"]
+    pb = build_problem(demo, np.array([0.5]))
+    jp = pb.joints[0]
+    np.testing.assert_allclose(jp.q[0], ref["q_left"], atol=2e-6)
+    np.testing.assert_allclose(jp.dq[0], ref["dq_ds_left"], atol=2e-6)
+    np.testing.assert_allclose(jp.ddq[0], ref["d2q_ds2_left"], atol=2e-6)
+    tau = ref["left torques with the pseudo-inverse share: tau = a sddot + b sdot^2 + c"]
+    sl = pb.index.joints(0)
+    for key, arr in (("a", pb.a), ("b", pb.b), ("c", pb.c)):
+        np.testing.assert_allclose(arr[0, sl], tau[key], atol=2e-5 * max(1, np.abs(tau[key]).max()))
+
+
+def test_peak_torque_use_matches_reference(demo):
+    """The reference's peak over the stages 0 … N − 2 (each with its interval's s̈)."""
+    res = plan(demo, "none", check=False)
+    use = res.torque_use()[:, :-1].max(axis=1)  # torques recomputed by fresh RNEA
+    for i, name in enumerate(("left", "right")):
+        np.testing.assert_allclose(use[i], REF["peak_torque_use_none_per_joint"][name], atol=2e-4)
+
+
+def test_mixing_planar_and_spatial_is_an_error(demo):
+    planar = tomllib.loads(scenario_to_toml(load_scenario("paper")))
+    spatial = tomllib.loads(scenario_to_toml(demo))
+    mixed = dict(spatial)
+    mixed["robots"] = [spatial["robots"][0], planar["robots"][1]]
+    with pytest.raises(ScenarioError, match="mixing planar"):
+        scenario_from_dict(mixed)
+
+
+def test_cli_plan_export_simulate_round_trip(demo, tmp_path, monkeypatch):
+    """A spatial result replays from another directory: the scenario_toml it embeds
+    names its robots by model (or absolute URDF path)."""
+    from colift.export import sample_plan
+    from colift.result_io import read_result, result_to_dict, write_json
+    from colift.simulate import SimSettings, simulate
+
+    res = plan(demo, "none")
+    out = tmp_path / "r.json"
+    write_json(out, result_to_dict(res))
+    monkeypatch.chdir(tmp_path.parent)
+    doc = read_result(out)
+    traj = sample_plan(doc, 500.0)
+    assert traj.q.shape[2] == 6 and traj.panel.shape[1] == 7
+    np.testing.assert_allclose(np.linalg.norm(traj.panel[:, 3:], axis=1), 1.0, atol=1e-12)
+    sim = simulate(doc)
+    assert sim.passed, sim.checks
+    # the negative control: the same torques 30 % faster must fail
+    fast = simulate(doc, SimSettings(time_scale=1.3))
+    assert not fast.passed
+    assert not fast.checks["panel_position_error_mm"]["ok"]
+
+
+def test_fuzzy_spatial_refuses_vertical_variant(demo):
+    from colift.errors import StrategyError
+    from colift.scenario import FuzzyParams
+
+    import dataclasses
+
+    sc = dataclasses.replace(demo, fuzzy=FuzzyParams(elements=(2, 8)))
+    with pytest.raises(StrategyError, match="planar"):
+        plan(sc, "fuzzy", check=False)
+
+
+def test_figures_of_a_spatial_plan(demo):
+    """Six joints per robot, six wrench components, URDF joint names in the titles."""
+    from colift.plot import compare_figures, figures_for
+
+    doc = __import__("colift.result_io", fromlist=["x"]).result_to_dict(
+        plan(demo.with_grid(41), "none", check=False)
+    )
+    figs = figures_for(doc)
+    tor = [ax for ax in figs["torques"].axes if ax.get_visible()]
+    assert len(tor) == 12
+    assert any("shoulder_lift_joint" in ax.get_title() for ax in tor)
+    wr = figs["wrenches"].axes
+    assert len(wr) == 12
+    assert {ax.get_title() for ax in wr} >= {"internal wrench: nz", "grasp wrench: fz"}
+    bars = compare_figures({"none": doc})["compare_torque_use"].axes[0]
+    assert len(bars.get_xticklabels()) == 12
