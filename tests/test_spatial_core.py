@@ -121,10 +121,10 @@ def test_cli_plan_export_simulate_round_trip(demo, tmp_path, monkeypatch):
 
 
 def test_fuzzy_spatial_refuses_vertical_variant(demo):
+    import dataclasses
+
     from colift.errors import StrategyError
     from colift.scenario import FuzzyParams
-
-    import dataclasses
 
     sc = dataclasses.replace(demo, fuzzy=FuzzyParams(elements=(2, 8)))
     with pytest.raises(StrategyError, match="planar"):

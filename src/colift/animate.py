@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import matplotlib
@@ -18,6 +19,10 @@ from .plot import robot_color  # noqa: E402
 from .result_io import scenario_of  # noqa: E402
 
 __all__ = ["DEFAULT_FPS", "GIF_FPS", "animation_gif", "check_fps"]
+
+#: the most frames one animation may have (memory and time grow with them: the
+#: palette-mapped frames are held until the GIF is written)
+MAX_FRAMES = 3000
 
 #: the one default frame rate of ``colift animate`` and ``colift report``
 DEFAULT_FPS = 20.0
@@ -73,6 +78,13 @@ def animation_gif(
     q = {n: np.asarray(doc["q"][n]) for n in names}
     T = float(t[-1])
     d = max(1, round(100.0 / fps)) / 100.0
+    n_frames = math.floor((T * slow + hold) / d + 1e-9) + 1
+    if n_frames > MAX_FRAMES:
+        raise ColiftError(
+            f"slow: {slow:g} x T = {T:.4g} s at {fps:g} fps would draw {n_frames} frames, "
+            f"more than the limit {MAX_FRAMES} (about {MAX_FRAMES * 0.002:g} s of rendering "
+            "per 1 000 frames is ~2 s; lower --slow or --fps)"
+        )
     # frame k at GIF time k·d shows plan time min(k·d/slow, T): the hold freezes at T
     frames = np.minimum(np.arange(0.0, T * slow + hold + 1e-12, d) / slow, T)
     X = sample_path(sc.path, s).X

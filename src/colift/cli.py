@@ -12,8 +12,8 @@ import logging
 import math
 import os
 import sys
-from pathlib import Path
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Literal, NoReturn, cast
 
 import numpy as np
@@ -225,7 +225,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if not res.ok:
         return EXIT_FAILED
     if args.simulate:
-        return _run_simulation(doc, args.feedback or "none", None)
+        try:
+            return _run_simulation(doc, args.feedback or "none", None)
+        except ColiftError as exc:  # the plan is done (and written): not bad input
+            print(f"colift: the plan was made, but it cannot be simulated: {exc}", file=sys.stderr)
+            return EXIT_FAILED
     return EXIT_OK
 
 
@@ -307,6 +311,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
         ensure_dir(args.plots, "plots")
     rows, results = compare(sc)
+    skipped = [n for n in strategy_names() if n not in {r.strategy for r in rows}]
     head = (
         f"{'strategy':<9} {'status':<10} {'T [s]':>8} {'speed-up':>8} {'MVC area':>9} "
         f"{'mean |e|':>8} {'ṡ/MVC %':>7} {'int F [N]':>10} {'int n [N·m]':>11} {'torque %':>8} "
@@ -334,6 +339,13 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             print(f"note: {r.strategy!r} failed: {r.message}")
         for w in r.warnings:
             print(f"note: {r.strategy!r}: {w}")
+    for name in skipped:
+        print(
+            f"note: {name!r} not run: it does not apply to {len(sc.robots)} robots "
+            "(the paper's fuzzy rules compare two robots)"
+            if name == "fuzzy"
+            else f"note: {name!r} not run on this scenario"
+        )
     if args.output is not None:
         write_json(
             args.output,
@@ -442,6 +454,8 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     from .animate import animation_gif
     from .result_io import atomic_write_bytes
 
+    if not str(args.out).lower().endswith(".gif") and Path(args.out).suffix:
+        raise ColiftError(f"--out: an animation is a GIF: use a .gif name, got {args.out!r}")
     doc = read_result(args.result)
     atomic_write_bytes(args.out, animation_gif(doc, fps=args.fps, slow=args.slow), "--out")
     print(f"wrote {args.out}")

@@ -227,6 +227,9 @@ def row_ratios(
 
 #: points per interval where the sampled values suggest a peak between samples
 ZOOM_SAMPLES = 24
+#: a parabola's peak this far above the largest sample makes the interval a suspect
+#: (measured: with tol/4 a peak of 1.001003 hid behind a sample of 1.00089 on `curve`)
+PEAK_GAIN = 1e-6
 
 
 def _peak_suspects(values: np.ndarray, tol: float) -> np.ndarray:
@@ -234,7 +237,8 @@ def _peak_suspects(values: np.ndarray, tol: float) -> np.ndarray:
 
     Where a row's largest sample is inside the interval, the parabola through it and
     its two neighbours estimates the peak; an interval is a suspect where that
-    estimate exceeds both ``1 + tol/2`` and the largest sample by more than ``tol/4``.
+    estimate exceeds both ``1 + tol/2`` and the largest sample by more than
+    ``PEAK_GAIN``.
     """
     P = values.shape[1]
     j = np.argmax(values, axis=1)  # (N − 1, R)
@@ -245,7 +249,7 @@ def _peak_suspects(values: np.ndarray, tol: float) -> np.ndarray:
     curv = a - 2.0 * b + c  # < 0 at a peak (equal spacing of the samples)
     with np.errstate(divide="ignore", invalid="ignore"):
         peak = np.where(curv < 0, b - (c - a) ** 2 / (8.0 * curv), b)
-    return np.any(inner & (peak > 1.0 + tol / 2) & (peak > b + tol / 4), axis=1)
+    return np.any(inner & (peak > 1.0 + tol / 2) & (peak > b + PEAK_GAIN), axis=1)
 
 
 def check_rows(

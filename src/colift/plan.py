@@ -117,7 +117,7 @@ class PlanResult:
     def binding_joints(self) -> list[str]:
         """Joints that reach their torque limit somewhere on the plan, then those that
         reach a velocity or acceleration limit (``left.joint1 (velocity)``)."""
-        if not self.ok:
+        if self.traversal_time is None:  # no motion (infeasible)
             return []
         labels = self.scenario.index.labels
         out = []
@@ -429,12 +429,13 @@ def plan(
         )
         t_check += time.perf_counter() - t0
         bad = np.flatnonzero(worst > 1.0 + pl.tolerance)
-        if (
-            bad.size == 0
-            or not do_refine
-            or rounds >= pl.max_refinements
-            or pb.N + bad.size > min(REFINE_GROWTH * grid0, MAX_GRID_POINTS)
-        ):
+        # the excess at an interval's end shrinks about in proportion to its length:
+        # insertion cuts each offending interval into as many parts as its excess asks for
+        parts = np.ceil(1.5 * (worst[bad] - 1.0) / max(pl.tolerance, 1e-6))
+        parts = np.clip(parts, 2, MAX_SPLIT).astype(int)
+        growth = int(np.sum(parts - 1)) if method == "insert" else 0
+        capped = pb.N + growth > min(REFINE_GROWTH * grid0, MAX_GRID_POINTS)
+        if bad.size == 0 or not do_refine or rounds >= pl.max_refinements or capped:
             break
         t0 = time.perf_counter()
         if method == "tighten":
@@ -447,10 +448,6 @@ def plan(
             factor[bad + 1] /= worst[bad]
             pb_new = pb
         else:
-            # the excess at an interval's end shrinks about in proportion to its length:
-            # cut each offending interval into as many parts as its excess asks for
-            parts = np.ceil(1.5 * (worst[bad] - 1.0) / max(pl.tolerance, 1e-6))
-            parts = np.clip(parts, 2, MAX_SPLIT).astype(int)
             pb_new = build_problem(sc, refine_grid(pb.s, bad, parts), arms=pb.arms)
         res_new, aux_new = _plan_once(sc, strat, pb_new, factor)
         t_refine += time.perf_counter() - t0
@@ -486,16 +483,22 @@ def plan(
     timings["total"] = time.perf_counter() - t_start
     if chk.passed:
         return replace(res, continuous_check=chk, timings=timings)
-    why = (
-        "refinement is off"
-        if not do_refine
-        else f"the refinement cap was reached ({rounds} round(s), grid {grid0} -> {pb.N})"
-    )
+    if not do_refine:
+        why = "refinement is off"
+    elif rounds >= pl.max_refinements:
+        why = f"the refinement cap was reached ({rounds} round(s), grid {grid0} -> {pb.N})"
+    else:
+        why = (
+            f"refining further would grow the grid beyond {REFINE_GROWTH}x its "
+            f"{grid0} points (or {MAX_GRID_POINTS}) after {rounds} round(s)"
+        )
+    node = bool(np.any(np.isclose(pb.s, every.s[i], rtol=0.0, atol=1e-15)))
+    where = "at the grid point" if node else "between grid points, at"
     return replace(
         res,
         status="limits_exceeded",
         message=(
-            f"between grid points {every.labels[j]} needs {max_ratio:.6g} x its limit at "
+            f"{every.labels[j]} needs {max_ratio:.6g} x its limit {where} "
             f"s={every.s[i]:.6g} (tolerance {pl.tolerance:g}); {why}"
         ),
         continuous_check=chk,

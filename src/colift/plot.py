@@ -69,7 +69,10 @@ def _joint_names(doc: dict[str, Any]) -> dict[str, list[str]]:
             n: [lab.split(".", 1)[1] for lab in labels[ix.joints(i)]] for i, n in enumerate(names)
         }
     except Exception:  # noqa: BLE001 - a document without a readable scenario
-        return {n: [f"joint{j + 1}" for j in range(np.asarray(doc["torques"][n]).shape[1])] for n in names}
+        return {
+            n: [f"joint{j + 1}" for j in range(np.asarray(doc["torques"][n]).shape[1])]
+            for n in names
+        }
 
 
 def _none_reference(doc: dict[str, Any]) -> dict[str, Any] | None:
@@ -395,7 +398,7 @@ def fig_torques(doc: dict[str, Any]) -> Figure:
                 )
             binding = use >= 1 - 1e-6
             ax.set_title(
-                f"{name} {jnames[name][j].replace('joint', 'joint ') if jnames[name][j].startswith('joint') else jnames[name][j]}"
+                f"{name} {_joint_title(jnames[name][j])}"
                 + (" — binding" if binding else "")
                 + (f" — {len(mine)} step{'s' * (len(mine) > 1)}" if mine else "")
                 + f"\npeak |τ| = {100 * use:.1f} % of {U[j]:g} N·m",
@@ -438,7 +441,9 @@ def fig_wrenches(doc: dict[str, Any]) -> Figure:
     )
     done: list[bool] = []
     kinds = (("wrenches", "grasp wrench"), ("internal_wrenches", "internal wrench"))
-    cells = [(r, col, kinds[kind], j) for r, (kind, js) in enumerate(layout) for col, j in enumerate(js)]
+    cells = [
+        (r, col, kinds[kind], j) for r, (kind, js) in enumerate(layout) for col, j in enumerate(js)
+    ]
     for row, col, (key, label), j in cells:
         ax = axes[row, col]
         peak = 0.0
@@ -731,7 +736,9 @@ def compare_figures(docs: dict[str, dict[str, Any]]) -> dict[str, Figure]:
     fig, ax = plt.subplots(figsize=(8, 4.6), layout="constrained")
     first = next(iter(ok.values())) if ok else None
     jn = _joint_names(first) if first is not None else {}
-    joints = [(r, j) for r in (_names(first) if first is not None else []) for j in range(len(jn[r]))]
+    joints = [
+        (r, j) for r in (_names(first) if first is not None else []) for j in range(len(jn[r]))
+    ]
     width = 0.8 / max(len(ok), 1)
     for k, (n, d) in enumerate(ok.items()):
         c, _ = _sstyle(n, k)
@@ -821,3 +828,8 @@ def fig_tradeoff(
     ax.grid(alpha=0.3)
     fig.legend(fontsize=8, ncol=2, loc="outside lower center")
     return fig
+
+
+def _joint_title(name: str) -> str:
+    """``joint2`` → ``joint 2``; a URDF joint name stays as it is."""
+    return name.replace("joint", "joint ") if name.startswith("joint") else name

@@ -63,8 +63,9 @@ def result_to_dict(res: PlanResult) -> dict[str, Any]:
     from . import __version__
 
     names = [r.name for r in res.scenario.robots]
-    use = res.torque_use().max(axis=1) if res.ok else np.zeros(res.torques.shape[::2])
-    if res.ok:
+    moving = res.traversal_time is not None  # ok or limits_exceeded: a full motion
+    use = res.torque_use().max(axis=1) if moving else np.zeros(res.torques.shape[::2])
+    if moving:
         vuse, ause = (u.max(axis=1) for u in res.rate_use())
     else:
         vuse = ause = np.zeros_like(np.asarray(use, dtype=float))
@@ -340,6 +341,8 @@ def read_result(path: str | Path) -> dict[str, Any]:
         doc = json.loads(Path(path).read_text(encoding="utf-8"))
     except OSError as exc:
         raise ResultFileError(f"result: cannot read {str(path)!r}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise ResultFileError(f"result: {str(path)!r} is not a text (UTF-8) file") from None
     except json.JSONDecodeError as exc:
         raise ResultFileError(f"result: {str(path)!r} is not valid JSON: {exc}") from None
     if not isinstance(doc, dict):

@@ -9,6 +9,7 @@ replaced by its default.
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field, fields, replace
 from importlib import resources
@@ -54,6 +55,9 @@ MAX_GRID_POINTS = 200_001
 MAX_TORQUE_LIMIT = 1e9
 #: a path whose poses all lie within this of the first one does not move [m] / [rad]
 MIN_PATH_MOVE = 1e-9
+#: the largest finite joint velocity [rad/s] or acceleration [rad/s²] limit accepted
+#: (beyond it, squares in the rows leave floating-point range; use inf for no limit)
+MAX_RATE_LIMIT = 1e6
 
 
 @dataclass(frozen=True)
@@ -385,13 +389,17 @@ class Scenario:
                 "scenario is not supported",
             )
         if len(robots) < MIN_ROBOTS:
-            raise ScenarioError("robots", f"at least {MIN_ROBOTS} robots are needed, got {len(robots)}")
+            raise ScenarioError(
+                "robots", f"at least {MIN_ROBOTS} robots are needed, got {len(robots)}"
+            )
         names = [r.name for r in robots]
         if len(set(names)) != len(names):
             raise ScenarioError("robots.name", f"robot names must be unique, got {names!r}")
         put("robots", tuple(robots))
         if not isinstance(self.path, SpatialPath):
-            raise ScenarioError("path", f"expected a spatial path ({{xyz, rpy}} poses), got {self.path!r}")
+            raise ScenarioError(
+                "path", f"expected a spatial path ({{xyz, rpy}} poses), got {self.path!r}"
+            )
         panel = PanelSpec(mass=self.mass, com=self.com, inertia=self.inertia, size=self.size)
         put("com", tuple(float(v) for v in panel.com))
         put("inertia", tuple(tuple(float(v) for v in row) for row in panel.inertia))
@@ -432,7 +440,9 @@ class Scenario:
         from .spatial.panel import PanelSpec
 
         if not self.spatial:
-            raise ScenarioError("object", "the panel's 3-D mass properties exist only for spatial scenarios")
+            raise ScenarioError(
+                "object", "the panel's 3-D mass properties exist only for spatial scenarios"
+            )
         return PanelSpec(mass=self.mass, com=self.com, inertia=self.inertia, size=self.size)
 
     @property
@@ -517,11 +527,24 @@ _ROBOT_OPT = {"link_com", "link_inertia", "friction", "velocity_limits", "accele
 _LIMITS = set(Limits().as_dict())
 
 
+#: robot names become joint labels, CSV columns, MuJoCo element names and TOML keys:
+#: letters, digits, ``_`` and ``-`` only, starting with a letter
+ROBOT_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]{0,63}")
+
+
+def _robot_name(value: Any, field: str) -> None:
+    if not isinstance(value, str) or not ROBOT_NAME.fullmatch(value):
+        raise ScenarioError(
+            field,
+            "expected a name of letters, digits, '_' and '-' that starts with a letter "
+            f"(at most 64 characters), got {value!r}",
+        )
+
+
 def _robot(raw: Any, name: str) -> Robot:
     t = _table(raw, name)
     _check_keys(t, name, _ROBOT_REQ | _ROBOT_OPT, _ROBOT_REQ)
-    if not isinstance(t["name"], str) or not t["name"]:
-        raise ScenarioError(f"{name}.name", f"expected a non-empty string, got {t['name']!r}")
+    _robot_name(t["name"], f"{name}.name")
     lengths = _vector(t["link_lengths"], f"{name}.link_lengths", N_LINKS, positive=True)
     masses = _vector(t["link_masses"], f"{name}.link_masses", N_LINKS, positive=True)
     if "link_com" in t:
@@ -567,6 +590,12 @@ def _rate_limits(value: Any, name: str) -> tuple[float, ...] | None:
     if value is None:
         return None
     lims = _vector(value, name, N_LINKS, positive=True, allow_inf=True)
+    cap = MAX_RATE_LIMIT
+    for i, v in enumerate(lims):
+        if math.isfinite(v) and v > cap:
+            raise ScenarioError(
+                f"{name}[{i}]", f"must be at most {cap:g} (or inf for no limit), got {value[i]!r}"
+            )
     return None if all(math.isinf(v) for v in lims) else lims
 
 
@@ -748,8 +777,7 @@ def _spatial_robot(raw: Any, name: str, base_dir: Path | None) -> SpatialRobot:
     t = _table(raw, name)
     _check_keys(t, name, _SPATIAL_ROBOT_KEYS, _SPATIAL_ROBOT_REQ)
     rname = t["name"]
-    if not isinstance(rname, str) or not rname:
-        raise ScenarioError(f"{name}.name", f"expected a non-empty string, got {rname!r}")
+    _robot_name(rname, f"{name}.name")
     label = f"robots[{rname!r}]"
     for key in ("model", "urdf", "tool_frame"):
         if key in t and not isinstance(t[key], str):
@@ -834,9 +862,7 @@ def _spatial_scenario(
     obj = _table(data["object"], "object")
     _check_keys(obj, "object", {"mass", "com", "inertia", "size"}, {"mass", "inertia"})
     robots_raw = data["robots"]
-    robots = tuple(
-        _spatial_robot(r, f"robots[{i}]", base_dir) for i, r in enumerate(robots_raw)
-    )
+    robots = tuple(_spatial_robot(r, f"robots[{i}]", base_dir) for i, r in enumerate(robots_raw))
     return Scenario(
         name=name,
         gravity=_float(data.get("gravity", 9.81), "gravity", nonneg=True),
