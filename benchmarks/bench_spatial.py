@@ -103,7 +103,10 @@ def main() -> int:
     run = toppra_solver(pb)
     t_tp, T_tp = best(run, R)
     print(f"{sc.name}: {a.points} grid points, best of {R} (wall time; machine shared)")
-    print(f"  T: none {r_none.traversal_time:.6f} s, toppra {T_tp:.6f} s, optimal {r_opt.traversal_time:.6f} s")
+    print(
+        f"  T: none {r_none.traversal_time:.6f} s, toppra {T_tp:.6f} s, "
+        f"optimal {r_opt.traversal_time:.6f} s"
+    )
     head = ("IK", "dynamics", "plan none", "plan optimal", "toppra", "none+check")
     print("  " + " ".join(f"{h:>12}" for h in head) + "   [ms]")
     vals = (ik, dyn, t_none, t_opt, t_tp, t_chk)

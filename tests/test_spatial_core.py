@@ -121,10 +121,10 @@ def test_cli_plan_export_simulate_round_trip(demo, tmp_path, monkeypatch):
 
 
 def test_fuzzy_spatial_refuses_vertical_variant(demo):
+    import dataclasses
+
     from colift.errors import StrategyError
     from colift.scenario import FuzzyParams
-
-    import dataclasses
 
     sc = dataclasses.replace(demo, fuzzy=FuzzyParams(elements=(2, 8)))
     with pytest.raises(StrategyError, match="planar"):
@@ -147,3 +147,18 @@ def test_figures_of_a_spatial_plan(demo):
     assert {ax.get_title() for ax in wr} >= {"internal wrench: nz", "grasp wrench: fz"}
     bars = compare_figures({"none": doc})["compare_torque_use"].axes[0]
     assert len(bars.get_xticklabels()) == 12
+
+
+def test_animation_of_a_spatial_plan(demo):
+    """A 3-D GIF: the arms through Pinocchio's joint origins, the panel as its box."""
+    from PIL import Image
+
+    from colift.animate import animation_gif
+    from colift.result_io import result_to_dict
+
+    doc = result_to_dict(plan(demo.with_grid(41), "none", check=False))
+    gif = animation_gif(doc, fps=5.0, hold=0.2)
+    import io
+
+    im = Image.open(io.BytesIO(gif))
+    assert im.n_frames == len(np.arange(0.0, doc["traversal_time"] + 0.2 + 1e-12, 0.2))

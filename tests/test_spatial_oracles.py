@@ -77,7 +77,9 @@ def test_optimal_matches_convex_solve(name, limits):
 def test_limits_bind_per_component():
     """A tight internal-force limit binds component-wise (world axes), and slows the plan."""
     sc = load_scenario("ur5-pair").with_grid(41)
-    free = plan(sc.with_limits(internal_force=np.inf, internal_moment=np.inf), "optimal", check=False)
+    free = plan(
+        sc.with_limits(internal_force=np.inf, internal_moment=np.inf), "optimal", check=False
+    )
     tight = plan(sc.with_limits(internal_force=5.0, internal_moment=1.0), "optimal", check=False)
     assert tight.traversal_time > free.traversal_time
     peak = np.abs(tight.internal[:, :, :3]).max()
@@ -85,7 +87,12 @@ def test_limits_bind_per_component():
     assert np.abs(tight.internal[:, :, 3:]).max() <= 1.0 * (1 + 1e-6)
 
 
-CASES = [(n, s) for n in SPATIAL for s in ("none", "optimal", "fuzzy") if not (n == "ur10-trio" and s == "fuzzy")]
+CASES = [
+    (n, s)
+    for n in SPATIAL
+    for s in ("none", "optimal", "fuzzy")
+    if not (n == "ur10-trio" and s == "fuzzy")
+]
 
 
 @pytest.fixture(scope="module")

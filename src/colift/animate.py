@@ -75,6 +75,8 @@ def animation_gif(
     d = max(1, round(100.0 / fps)) / 100.0
     # frame k at GIF time k·d shows plan time min(k·d/slow, T): the hold freezes at T
     frames = np.minimum(np.arange(0.0, T * slow + hold + 1e-12, d) / slow, T)
+    if sc.spatial:
+        return _encode(_spatial_frames(doc, sc, t, s, q, frames, T, slow), d)
     X = sample_path(sc.path, s).X
 
     fig, ax = plt.subplots(figsize=(6.4, 5.4), layout="constrained")
@@ -134,7 +136,6 @@ def animation_gif(
 
     # blitting: the static scene is rendered once, each frame redraws only the moving
     # artists on a copy of it (the same pixels as a full redraw, many times faster)
-    import io
 
     from PIL import Image
 
@@ -149,6 +150,15 @@ def animation_gif(
         rgba = np.asarray(canvas.buffer_rgba())  # type: ignore[attr-defined]
         images.append(Image.fromarray(rgba[..., :3].copy()))
     plt.close(fig)
+    return _encode(images, d)
+
+
+def _encode(images: list[Any], d: float) -> bytes:
+    """The frames as one GIF with a frame delay of ``d`` seconds."""
+    import io
+
+    from PIL import Image
+
     # one palette for the whole clip (from the first and last frames, which between
     # them show every colour), mapped without dithering: no flicker, and fast
     strip = Image.new("RGB", (images[0].width, 2 * images[0].height))
@@ -166,3 +176,117 @@ def animation_gif(
         loop=0,
     )
     return buf.getvalue()
+
+
+def _spatial_frames(
+    doc: dict[str, Any],
+    sc: Any,
+    t: np.ndarray,
+    s: np.ndarray,
+    q: dict[str, np.ndarray],
+    frames: np.ndarray,
+    T: float,
+    slow: float,
+) -> list[Any]:
+    """Frames of a spatial plan in 3-D: each arm as the polyline through its joint
+    origins (Pinocchio's placements of the URDF model) up to the tool frame, the panel
+    as its box (``[object] size``, or the box of its inertia) at ``T_o(s)``."""
+    import pinocchio as pin
+    from PIL import Image
+
+    from .spatial.path import sample_spatial_path
+
+    arms = [r.arm(sc.gravity) for r in sc.robots]
+    datas = [a.model.createData() for a in arms]
+
+    def chain(i: int, qk: np.ndarray) -> np.ndarray:
+        a, dat = arms[i], datas[i]
+        pin.forwardKinematics(a.model, dat, qk)
+        pin.updateFramePlacement(a.model, dat, a.tool_frame_id)
+        pts = [np.asarray(sc.robots[i].spec.base.translation)]
+        pts += [np.asarray(dat.oMi[j].translation) for j in range(1, a.model.njoints)]
+        pts.append(np.asarray(dat.oMf[a.tool_frame_id].translation))
+        return np.array(pts)
+
+    size = sc.panel.box_size()
+    hx, hy, hz = 0.5 * size
+    corners = np.array(
+        [
+            [sx * hx, sy * hy, sz * hz]
+            for sz in (-1, 1)
+            for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))
+        ]
+    )
+    corners = corners + np.asarray(sc.com)
+    edges = [
+        (0, 1),
+        (1, 2),
+        (2, 3),
+        (3, 0),
+        (4, 5),
+        (5, 6),
+        (6, 7),
+        (7, 4),
+        (0, 4),
+        (1, 5),
+        (2, 6),
+        (3, 7),
+    ]
+
+    def box(sk: float) -> np.ndarray:
+        ps = sample_spatial_path(sc.path, np.array([sk]))
+        return (ps.R[0] @ corners.T).T + ps.p[0]
+
+    names = [r.name for r in sc.robots]
+    path = sample_spatial_path(sc.path, s)
+    allp = [path.p] + [chain(i, q[n][k]) for i, n in enumerate(names) for k in (0, len(s) // 2, -1)]
+    allp += [box(0.0), box(1.0)]
+    P = np.concatenate(allp)
+    lo, hi = P.min(axis=0) - 0.1, P.max(axis=0) + 0.1
+    lo[2] = min(lo[2], 0.0)
+    half = 0.5 * float(np.max(hi - lo))
+    mid = 0.5 * (lo + hi)
+    fig = plt.figure(figsize=(6.4, 5.4), layout="constrained")
+    ax = fig.add_subplot(projection="3d")
+    ax.set_xlim(mid[0] - half, mid[0] + half)
+    ax.set_ylim(mid[1] - half, mid[1] + half)
+    ax.set_zlim(max(0.0, mid[2] - half) if lo[2] >= 0 else mid[2] - half, mid[2] + half)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m] (up)")
+    ax.view_init(elev=25, azim=-60)
+    ax.plot(*path.p.T, color="#999999", ls="--", lw=1, label="panel frame path")
+    lines = [
+        ax.plot([], [], [], "-o", color=robot_color(i), lw=3, ms=3, label=n)[0]
+        for i, n in enumerate(names)
+    ]
+    for i, r in enumerate(sc.robots):
+        ax.plot(*[[v] for v in r.spec.base.translation], "s", color=robot_color(i), ms=8)
+    panel = [ax.plot([], [], [], color="#444444", lw=2)[0] for _ in edges]
+    panel[0].set_label("panel")
+    clock = ax.text2D(
+        0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=11, family="monospace"
+    )
+    speed = "real time" if slow == 1 else f"{slow:g}× slower than real time"
+    ax.set_title(
+        f"{doc['scenario']!r}, strategy {doc['strategy']!r}, T = {T:.3f} s ({speed})", fontsize=10
+    )
+    ax.legend(loc="upper right", fontsize=8)
+    images = []
+    for tk in frames:
+        tk = float(tk)
+        sk = float(np.interp(tk, t, s))
+        for i, n in enumerate(names):
+            qk = np.array([np.interp(tk, t, q[n][:, j]) for j in range(q[n].shape[1])])
+            p = chain(i, qk)
+            lines[i].set_data_3d(p[:, 0], p[:, 1], p[:, 2])
+        c = box(sk)
+        for ln, (a, b) in zip(panel, edges, strict=True):
+            ln.set_data_3d(c[[a, b], 0], c[[a, b], 1], c[[a, b], 2])
+        clock.set_text(f"t = {tk:6.3f} s{' (end)' if tk >= T else ''}\ns = {sk:6.3f}")
+        fig.canvas.draw()
+        rgba = np.asarray(fig.canvas.buffer_rgba())  # type: ignore[attr-defined]
+        images.append(Image.fromarray(rgba[..., :3].copy()))
+    plt.close(fig)
+    return images

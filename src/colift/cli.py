@@ -12,8 +12,8 @@ import logging
 import math
 import os
 import sys
-from pathlib import Path
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Literal, NoReturn, cast
 
 import numpy as np
@@ -76,14 +76,16 @@ def scenario_line(sc: Scenario) -> str:
     """One line saying what the scenario is: the panel, the path, the robots."""
     rest = sc.planner.start_speed == 0 and sc.planner.end_speed == 0
     if sc.spatial:
-        xyz, rpy = sc.path.xyz, sc.path.rpy  # type: ignore[union-attr]
+        xyz, rpy = sc.spatial_path.xyz, sc.spatial_path.rpy
         pose = [
             f"({', '.join(f'{float(v):g}' for v in xyz[k])} | "
             f"{', '.join(f'{float(v):g}' for v in rpy[k])})"
             for k in (0, -1)
         ]
         via = f" through {len(xyz)} waypoints" if sc.path.kind == "spline" else ""
-        models = ", ".join(f"{r.name}: {r.model or Path(str(r.urdf)).name}" for r in sc.robots)
+        models = ", ".join(
+            f"{r.name}: {r.model or Path(str(r.urdf)).name}" for r in sc.spatial_robots
+        )
         return (
             f"{sc.name}: panel {sc.mass:g} kg, {sc.path.kind} path{via} from (xyz | rpy) = "
             f"{pose[0]} to {pose[1]} [m | rad]{', rest to rest' if rest else ''}, "

@@ -329,7 +329,7 @@ def panel_poses(sc: Scenario, s: np.ndarray) -> np.ndarray:
 
     from .spatial.path import sample_spatial_path
 
-    ps = sample_spatial_path(sc.path, np.asarray(s, dtype=float))  # type: ignore[arg-type]
+    ps = sample_spatial_path(sc.spatial_path, np.asarray(s, dtype=float))
     xyzw = Rotation.from_matrix(ps.R).as_quat()
     wxyz = np.roll(xyzw, 1, axis=1)
     wxyz *= np.where(wxyz[:, :1] < 0, -1.0, 1.0)  # qw ≥ 0

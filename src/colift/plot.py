@@ -56,6 +56,11 @@ def _names(doc: dict[str, Any]) -> list[str]:
     return list(doc["torques"])
 
 
+def _joint_title(jn: str) -> str:
+    """``joint2`` → ``joint 2`` (planar arms); URDF joint names as they are."""
+    return f"joint {jn[5:]}" if jn.startswith("joint") and jn[5:].isdigit() else jn
+
+
 def _joint_names(doc: dict[str, Any]) -> dict[str, list[str]]:
     """Each robot's joint names: ``joint1 …`` for planar arms, the URDF's joint names
     for spatial ones (from the scenario the document embeds)."""
@@ -69,7 +74,10 @@ def _joint_names(doc: dict[str, Any]) -> dict[str, list[str]]:
             n: [lab.split(".", 1)[1] for lab in labels[ix.joints(i)]] for i, n in enumerate(names)
         }
     except Exception:  # noqa: BLE001 - a document without a readable scenario
-        return {n: [f"joint{j + 1}" for j in range(np.asarray(doc["torques"][n]).shape[1])] for n in names}
+        return {
+            n: [f"joint{j + 1}" for j in range(np.asarray(doc["torques"][n]).shape[1])]
+            for n in names
+        }
 
 
 def _none_reference(doc: dict[str, Any]) -> dict[str, Any] | None:
@@ -395,7 +403,7 @@ def fig_torques(doc: dict[str, Any]) -> Figure:
                 )
             binding = use >= 1 - 1e-6
             ax.set_title(
-                f"{name} {jnames[name][j].replace('joint', 'joint ') if jnames[name][j].startswith('joint') else jnames[name][j]}"
+                f"{name} {_joint_title(jnames[name][j])}"
                 + (" — binding" if binding else "")
                 + (f" — {len(mine)} step{'s' * (len(mine) > 1)}" if mine else "")
                 + f"\npeak |τ| = {100 * use:.1f} % of {U[j]:g} N·m",
@@ -438,7 +446,9 @@ def fig_wrenches(doc: dict[str, Any]) -> Figure:
     )
     done: list[bool] = []
     kinds = (("wrenches", "grasp wrench"), ("internal_wrenches", "internal wrench"))
-    cells = [(r, col, kinds[kind], j) for r, (kind, js) in enumerate(layout) for col, j in enumerate(js)]
+    cells = [
+        (r, col, kinds[kind], j) for r, (kind, js) in enumerate(layout) for col, j in enumerate(js)
+    ]
     for row, col, (key, label), j in cells:
         ax = axes[row, col]
         peak = 0.0
@@ -731,7 +741,9 @@ def compare_figures(docs: dict[str, dict[str, Any]]) -> dict[str, Figure]:
     fig, ax = plt.subplots(figsize=(8, 4.6), layout="constrained")
     first = next(iter(ok.values())) if ok else None
     jn = _joint_names(first) if first is not None else {}
-    joints = [(r, j) for r in (_names(first) if first is not None else []) for j in range(len(jn[r]))]
+    joints = [
+        (r, j) for r in (_names(first) if first is not None else []) for j in range(len(jn[r]))
+    ]
     width = 0.8 / max(len(ok), 1)
     for k, (n, d) in enumerate(ok.items()):
         c, _ = _sstyle(n, k)

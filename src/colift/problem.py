@@ -23,7 +23,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import pinocchio as pin
@@ -188,16 +188,17 @@ def _spatial_geometry(
     if s.ndim != 1 or s.size == 0 or not np.all(np.isfinite(s)):
         raise ValueError("build_geometry: s must be a non-empty 1-D array of finite values")
     idx = sc.index
-    sarms = tuple(r.arm(sc.gravity) for r in sc.robots)
+    robots = sc.spatial_robots
+    sarms = tuple(r.arm(sc.gravity) for r in robots)
     aux, pick = _continuation_grid(s)
     whole = aux.shape[0] == s.shape[0] and np.array_equal(aux, s)
-    ps_aux = sample_spatial_path(sc.path, aux)
-    joints = []
-    for rob, arm in zip(sc.robots, sarms, strict=True):
+    ps_aux = sample_spatial_path(sc.spatial_path, aux)
+    joints: list[Any] = []  # JointPath3D: q, dq, ddq, J as the planar JointPath
+    for rob, arm in zip(robots, sarms, strict=True):
         g = rob.spec.grasp
         jp = joint_path_spatial(arm, attached(ps_aux, g.translation, g.rotation))
         joints.append(jp if whole else _cut(jp, pick, aux.shape[0]))
-    ps = ps_aux if whole else _cut(ps_aux, pick, aux.shape[0])
+    ps: Any = ps_aux if whole else _cut(ps_aux, pick, aux.shape[0])
     t1 = time.perf_counter()
     timings["kinematics"] = t1 - t0
     if arms is None:
@@ -206,7 +207,7 @@ def _spatial_geometry(
             for a in sarms
         )
     dyn = tuple(path_dynamics(arm, jp) for arm, jp in zip(arms, joints, strict=True))
-    gm = grasp_map_spatial(grasp_offsets(ps, sc.com, [r.grasp_xyz for r in sc.robots]))
+    gm = grasp_map_spatial(grasp_offsets(ps, sc.com, [r.grasp_xyz for r in robots]))
     N = s.shape[0]
     jt_wpinv = np.empty((N, idx.nq, idx.w))
     d = np.empty((N, idx.nq, idx.k))
@@ -351,7 +352,7 @@ def assemble(sc: Scenario, geom: Geometry) -> Problem:
     if sc.spatial:
         from .spatial.panel import panel_wrench_spatial
 
-        fw = panel_wrench_spatial(sc.panel, geom.path, sc.gravity)
+        fw = panel_wrench_spatial(sc.panel, cast(Any, geom.path), sc.gravity)
     else:
         fw = panel_wrench(sc.mass, sc.inertia, sc.gravity, geom.path)
     JW = geom.jt_wpinv

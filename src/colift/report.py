@@ -165,7 +165,54 @@ def _mujoco(doc: dict[str, Any]) -> tuple[str, str]:
     return ("PASS" if sim.passed else "FAIL"), detail
 
 
+def _slash(v: tuple[float, ...] | None) -> str:
+    return "/".join(f"{x:g}" for x in v or ())
+
+
+def _spatial_rows(sc: Scenario) -> list[tuple[str, str]]:
+    f3 = lambda v: "(" + ", ".join(f"{float(x):.3g}" for x in v) + ")"  # noqa: E731
+    I = np.asarray(sc.inertia)  # noqa: E741
+    inertia = (
+        "diag " + f3(np.diag(I))
+        if np.allclose(I, np.diag(np.diag(I)))
+        else str(I.round(6).tolist())
+    )
+    rows = [
+        ("panel mass", f"{sc.mass:g} kg, COM {f3(sc.com)} m in the panel frame"),
+        ("panel inertia", f"{inertia} kg·m² about the COM, panel axes"),
+        (
+            "path",
+            f"{sc.path.kind}: "
+            + " → ".join(
+                f"{f3(x)} m | rpy {f3(r)} rad"
+                for x, r in zip(sc.spatial_path.xyz, sc.spatial_path.rpy, strict=True)
+            ),
+        ),
+        ("grid", f"{sc.grid_points} points"),
+        ("gravity", f"(0, 0, −{sc.gravity:g}) m/s²"),
+    ]
+    for r in sc.spatial_robots:
+        rows.append(
+            (
+                f"robot {r.name}",
+                f"{r.model or r.urdf}, tool frame {r.tool_frame}, base {f3(r.base_xyz)} m | rpy "
+                f"{f3(r.base_rpy)}, torque limits {_slash(r.torque_limits)} N·m, velocity "
+                f"limits {_slash(r.velocity_limits)} rad/s",
+            )
+        )
+    return rows
+
+
 def _scenario_table(sc: Scenario) -> str:
+    if sc.spatial:
+        rows = _spatial_rows(sc)
+        lim = [f"{k} {fmt_limit(v)}" for k, v in sc.limits.as_dict().items() if math.isfinite(v)]
+        rows.append(("limits", ", ".join(lim) or "none"))
+        body = "".join(
+            f"<tr><td>{html.escape(a)}</td><td style='text-align:left'>{html.escape(b)}</td></tr>"
+            for a, b in rows
+        )
+        return f"<table>{body}</table>"
     rows = [
         ("panel mass", f"{sc.mass:g} kg"),
         ("panel inertia", f"{sc.inertia:g} kg·m²"),

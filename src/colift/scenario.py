@@ -13,10 +13,13 @@ import tomllib
 from dataclasses import dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 from .errors import ColiftError, ScenarioError
 from .index import RobotIndex
+
+if TYPE_CHECKING:
+    from .spatial.path import SpatialPath
 
 __all__ = [
     "EMBEDDED",
@@ -331,8 +334,14 @@ class Scenario:
     gravity: float
     grid_points: int
     mass: float
-    inertia: float
+    #: planar: the moment of inertia about the COM [kg·m²]; spatial: the 3×3 inertia
+    #: about the COM in panel axes, as a tuple of rows
+    inertia: Any
+    #: a :class:`PanelPath` (planar) or a :class:`~colift.spatial.path.SpatialPath`
+    #: (spatial: use :attr:`spatial_path`, typed)
     path: PanelPath
+    #: :class:`Robot` (planar) or :class:`SpatialRobot` (spatial: use
+    #: :attr:`spatial_robots`, typed)
     robots: tuple[Robot, ...]
     limits: Limits = field(default_factory=Limits)
     planner: Planner = field(default_factory=Planner)
@@ -385,13 +394,17 @@ class Scenario:
                 "scenario is not supported",
             )
         if len(robots) < MIN_ROBOTS:
-            raise ScenarioError("robots", f"at least {MIN_ROBOTS} robots are needed, got {len(robots)}")
+            raise ScenarioError(
+                "robots", f"at least {MIN_ROBOTS} robots are needed, got {len(robots)}"
+            )
         names = [r.name for r in robots]
         if len(set(names)) != len(names):
             raise ScenarioError("robots.name", f"robot names must be unique, got {names!r}")
         put("robots", tuple(robots))
         if not isinstance(self.path, SpatialPath):
-            raise ScenarioError("path", f"expected a spatial path ({{xyz, rpy}} poses), got {self.path!r}")
+            raise ScenarioError(
+                "path", f"expected a spatial path ({{xyz, rpy}} poses), got {self.path!r}"
+            )
         panel = PanelSpec(mass=self.mass, com=self.com, inertia=self.inertia, size=self.size)
         put("com", tuple(float(v) for v in panel.com))
         put("inertia", tuple(tuple(float(v) for v in row) for row in panel.inertia))
@@ -427,25 +440,47 @@ class Scenario:
         return isinstance(self.robots[0], SpatialRobot)
 
     @property
+    def spatial_robots(self) -> tuple[SpatialRobot, ...]:
+        """The robots of a spatial scenario (typed); raises for a planar one."""
+        if not self.spatial:
+            raise ScenarioError("robots", "expected spatial (URDF) robots")
+        return cast("tuple[SpatialRobot, ...]", self.robots)
+
+    @property
+    def planar_robots(self) -> tuple[Robot, ...]:
+        """The robots of a planar scenario (typed); raises for a spatial one."""
+        if self.spatial:
+            raise ScenarioError("robots", "expected planar robots")
+        return cast("tuple[Robot, ...]", self.robots)
+
+    @property
+    def spatial_path(self) -> SpatialPath:
+        """The panel path of a spatial scenario (typed)."""
+        if not self.spatial:
+            raise ScenarioError("path", "expected a spatial path")
+        return cast("SpatialPath", self.path)
+
+    @property
     def panel(self) -> Any:
         """The panel's :class:`~colift.spatial.panel.PanelSpec` (spatial scenarios)."""
         from .spatial.panel import PanelSpec
 
         if not self.spatial:
-            raise ScenarioError("object", "the panel's 3-D mass properties exist only for spatial scenarios")
+            raise ScenarioError(
+                "object", "the panel's 3-D mass properties exist only for spatial scenarios"
+            )
         return PanelSpec(mass=self.mass, com=self.com, inertia=self.inertia, size=self.size)
 
     @property
     def index(self) -> RobotIndex:
         """Joint offsets and wrench layout of the robots (planar: ``w = 3``, spatial 6)."""
         if self.spatial:
+            sr = self.spatial_robots
             return RobotIndex(
-                self.robot_names,
-                tuple(r.dofs for r in self.robots),
-                6,
-                tuple(r.joint_names for r in self.robots),
+                self.robot_names, tuple(r.dofs for r in sr), 6, tuple(r.joint_names for r in sr)
             )
-        return RobotIndex(self.robot_names, tuple(len(r.link_lengths) for r in self.robots), 3)
+        pr = self.planar_robots
+        return RobotIndex(self.robot_names, tuple(len(r.link_lengths) for r in pr), 3)
 
 
 # ---------------------------------------------------------------- validation helpers
@@ -834,9 +869,7 @@ def _spatial_scenario(
     obj = _table(data["object"], "object")
     _check_keys(obj, "object", {"mass", "com", "inertia", "size"}, {"mass", "inertia"})
     robots_raw = data["robots"]
-    robots = tuple(
-        _spatial_robot(r, f"robots[{i}]", base_dir) for i, r in enumerate(robots_raw)
-    )
+    robots = tuple(_spatial_robot(r, f"robots[{i}]", base_dir) for i, r in enumerate(robots_raw))
     return Scenario(
         name=name,
         gravity=_float(data.get("gravity", 9.81), "gravity", nonneg=True),
@@ -848,7 +881,7 @@ def _spatial_scenario(
         com=obj.get("com", (0.0, 0.0, 0.0)),
         size=obj.get("size"),
         path=_spatial_path(data["path"]),
-        robots=robots,
+        robots=cast("tuple[Robot, ...]", robots),  # spatial: Scenario.spatial_robots
         limits=_limits(data.get("limits", {}), "limits"),
         planner=_planner(data.get("planner", {})),
         fuzzy=_fuzzy(data.get("fuzzy", {})),
@@ -985,12 +1018,13 @@ def scenario_to_toml(sc: Scenario) -> str:
             "[object]",
             f"mass = {_toml_value(sc.mass)}",
             f"com = {_toml_value(list(sc.com))}",
-            f"inertia = {_toml_value([list(r) for r in sc.inertia])}",  # type: ignore[union-attr]
+            f"inertia = {_toml_value([list(r) for r in sc.inertia])}",
         ]
         if sc.size is not None:
             lines.append(f"size = {_toml_value(list(sc.size))}")
         lines += ["", "[path]", f"kind = {_toml_value(sc.path.kind)}"]
-        poses = [_pose_toml(x, r) for x, r in zip(sc.path.xyz, sc.path.rpy, strict=True)]  # type: ignore[union-attr]
+        sp = sc.spatial_path
+        poses = [_pose_toml(x, r) for x, r in zip(sp.xyz, sp.rpy, strict=True)]
         if sc.path.kind == "line":
             lines += [f"start = {poses[0]}", f"end = {poses[1]}"]
         else:
@@ -1002,15 +1036,15 @@ def scenario_to_toml(sc: Scenario) -> str:
             f"inertia = {_toml_value(sc.inertia)}",
         ]
         lines += ["", "[path]", f"kind = {_toml_value(sc.path.kind)}"]
-    if sc.spatial:
-        pass
-    elif sc.path.kind == "line":
-        lines += [
-            f"start = {_toml_value(sc.path.waypoints[0])}",
-            f"end = {_toml_value(sc.path.waypoints[1])}",
-        ]
-    else:
-        lines += ["waypoints = " + _toml_value(sc.path.waypoints)]
+    if not sc.spatial:
+        pp = cast(PanelPath, sc.path)
+        if pp.kind == "line":
+            lines += [
+                f"start = {_toml_value(pp.waypoints[0])}",
+                f"end = {_toml_value(pp.waypoints[1])}",
+            ]
+        else:
+            lines += ["waypoints = " + _toml_value(pp.waypoints)]
     lines += ["", "[planner]"]
     lines += [
         f"{k} = {_toml_value(getattr(sc.planner, k))}"
@@ -1034,7 +1068,7 @@ def scenario_to_toml(sc: Scenario) -> str:
         if v is not None:
             lines.append(f"{f.name} = {_toml_value(list(v) if isinstance(v, tuple) else v)}")
     if sc.spatial:
-        for r in sc.robots:
+        for r in sc.spatial_robots:
             lines += ["", "[[robots]]", f"name = {_toml_value(r.name)}"]
             if r.model is not None:
                 lines.append(f"model = {_toml_value(r.model)}")
@@ -1053,7 +1087,7 @@ def scenario_to_toml(sc: Scenario) -> str:
                 if getattr(r, k) is not None:
                     lines.append(f"{k} = {_toml_value(list(getattr(r, k)))}")
         return "\n".join(lines) + "\n"
-    for r in sc.robots:
+    for rp in sc.planar_robots:
         lines += ["", "[[robots]]"]
         for k in (
             "name",
@@ -1070,6 +1104,6 @@ def scenario_to_toml(sc: Scenario) -> str:
             "velocity_limits",
             "acceleration_limits",
         ):
-            if getattr(r, k) is not None:
-                lines.append(f"{k} = {_toml_value(getattr(r, k))}")
+            if getattr(rp, k) is not None:
+                lines.append(f"{k} = {_toml_value(getattr(rp, k))}")
     return "\n".join(lines) + "\n"

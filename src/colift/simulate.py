@@ -465,8 +465,8 @@ def _simulate_spatial(doc: dict[str, Any], sc: Scenario, st: SimSettings) -> Sim
             f"{MAX_SIM_STEPS * st.timestep:g} s ({MAX_SIM_STEPS} steps of "
             f"{st.timestep * 1e3:g} ms)"
         )
-    arms = [r.arm(sc.gravity) for r in sc.robots]
-    ps0 = sample_spatial_path(sc.path, np.array([0.0]))  # type: ignore[arg-type]
+    arms = [r.arm(sc.gravity) for r in sc.spatial_robots]
+    ps0 = sample_spatial_path(sc.spatial_path, np.array([0.0]))
     nj = q_plan.shape[2]
     with _mujoco_warnings() as mj_warnings:
         scene = build_scene(
@@ -492,7 +492,7 @@ def _simulate_spatial(doc: dict[str, Any], sc: Scenario, st: SimSettings) -> Sim
         U = np.array([r.torque_limits for r in sc.robots])
         kp = _gains(tuple(st.kp), SPATIAL_KP, nj)
         kd = _gains(tuple(st.kd), SPATIAL_KD, nj)
-        grasp = np.array([r.grasp_xyz for r in sc.robots])
+        grasp = np.array([r.grasp_xyz for r in sc.spatial_robots])
         com = np.asarray(sc.com)
 
         times = np.minimum(np.arange(steps + 1) * st.timestep, T)
@@ -549,7 +549,7 @@ def _simulate_spatial(doc: dict[str, Any], sc: Scenario, st: SimSettings) -> Sim
 
     t_rec = times[rec_idx]
     s_ref = mo.s[rec_idx]
-    ref = sample_spatial_path(sc.path, s_ref)  # type: ignore[arg-type]
+    ref = sample_spatial_path(sc.spatial_path, s_ref)
     panel = np.array(rec["panel"])
     rec["t"] = list(t_rec)
     rec["s_ref"] = list(s_ref)

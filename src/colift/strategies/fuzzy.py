@@ -178,7 +178,8 @@ class FuzzyStrategy(Strategy):
 
         if spatial:
             # the altitude is world z (design.md §8); the grasp points are the tool origins
-            g = np.asarray(sc.robots[0].grasp_xyz) - np.asarray(sc.robots[1].grasp_xyz)
+            sr = sc.spatial_robots
+            g = np.asarray(sr[0].grasp_xyz) - np.asarray(sr[1].grasp_xyz)
             pos_scale = p.position_scale or float(np.linalg.norm(g))
             alt = [jp.tool.p[:, 2] for jp in pb.joints]  # type: ignore[attr-defined]
         else:
