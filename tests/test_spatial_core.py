@@ -162,3 +162,42 @@ def test_animation_of_a_spatial_plan(demo):
 
     im = Image.open(io.BytesIO(gif))
     assert im.n_frames == len(np.arange(0.0, doc["traversal_time"] + 0.2 + 1e-12, 0.2))
+
+
+def test_relative_urdf_is_read_next_to_the_scenario_and_stored_absolute(tmp_path, monkeypatch):
+    """``urdf`` relative to the scenario file; the result's scenario_toml names it
+    absolutely, so the result replays from any directory."""
+    import shutil
+
+    from colift.result_io import result_to_dict, scenario_of
+    from colift.spatial.robot import model_path
+
+    sub = tmp_path / "cell"
+    sub.mkdir()
+    shutil.copy(model_path("ur5"), sub / "arm.urdf")
+    text = (DATA / "ur5-demo.toml").read_text().replace('model = "ur5"', 'urdf = "arm.urdf"')
+    (sub / "scen.toml").write_text(text)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    sc = load_scenario("../cell/scen.toml")
+    assert all(r.urdf == str((sub / "arm.urdf").resolve()) for r in sc.robots)
+    doc = result_to_dict(plan(sc.with_grid(21), "none", check=False))
+    monkeypatch.chdir(tmp_path)
+    back = scenario_of(doc)
+    assert back.robots == sc.robots
+    ref = plan(load_scenario(DATA / "ur5-demo.toml").with_grid(21), "none", check=False)
+    assert doc["traversal_time"] == pytest.approx(ref.traversal_time, rel=1e-12)
+
+
+def test_continuation_grid_covers_any_points_from_zero():
+    from colift.problem import IK_MAX_STEP, _continuation_grid
+
+    s = np.array([0.9, 0.35, 0.3500001, 0.35])
+    aux, pick = _continuation_grid(s)
+    assert aux[0] == 0.0 and np.all(np.diff(aux) > 0)
+    assert np.diff(aux).max() <= IK_MAX_STEP * (1 + 1e-12)
+    np.testing.assert_array_equal(aux[pick], s)
+    grid = np.linspace(0.0, 1.0, 201)  # a plan's own grid: nothing added
+    aux, pick = _continuation_grid(grid)
+    np.testing.assert_array_equal(aux, grid)

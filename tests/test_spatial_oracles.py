@@ -148,3 +148,15 @@ def test_stage_lp_dual_certificate_matches_highs(monkeypatch):
     slow = plan(sc, "optimal", problem=pb, check=False)
     assert calls["n"] > 10 * max(with_dual, 1)  # the certificate replaced most fallbacks
     assert fast.traversal_time == pytest.approx(slow.traversal_time, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", SPATIAL)
+def test_embedded_limits_matter(name):
+    """Each embedded spatial scenario is loaded so that its limits bind: a torque limit
+    reached (peak use 100 %) and a URDF velocity limit binding, with strategy none."""
+    res = plan(load_scenario(name).with_grid(101), "none", check=False)
+    assert res.ok
+    assert res.torque_use().max() >= 0.4
+    binding = res.binding_joints()
+    assert any(b.endswith("(velocity)") for b in binding), binding
+    assert any(not b.endswith(")") for b in binding), binding  # a torque row binds too
