@@ -56,6 +56,11 @@ def _names(doc: dict[str, Any]) -> list[str]:
     return list(doc["torques"])
 
 
+def _joint_title(jn: str) -> str:
+    """``joint2`` → ``joint 2`` (planar arms); URDF joint names as they are."""
+    return f"joint {jn[5:]}" if jn.startswith("joint") and jn[5:].isdigit() else jn
+
+
 def _joint_names(doc: dict[str, Any]) -> dict[str, list[str]]:
     """Each robot's joint names: ``joint1 …`` for planar arms, the URDF's joint names
     for spatial ones (from the scenario the document embeds)."""
