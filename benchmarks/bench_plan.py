@@ -26,7 +26,7 @@ from oracles import toppra_time  # noqa: E402
 from colift import load_scenario, plan  # noqa: E402
 from colift.constraints import fix_eta, torque_box  # noqa: E402
 from colift.problem import build_problem  # noqa: E402
-from colift.strategies import strategy_names  # noqa: E402
+from colift.strategies import applicable_strategies  # noqa: E402
 
 
 def best_of(fn, repeat: int) -> tuple[float, object]:
@@ -49,7 +49,7 @@ def main() -> None:
     args = ap.parse_args()
     grids = [int(g) for g in args.grids.split(",")]
     base = load_scenario(args.scenario)
-    strategies = strategy_names()
+    strategies = applicable_strategies(len(base.robots))
 
     header = (
         f"{'N':>6} {'strategy':>9} {'kin ms':>7} {'dyn ms':>7} {'strat ms':>8} "

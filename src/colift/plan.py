@@ -492,8 +492,13 @@ def plan(
             f"refining further would grow the grid beyond {REFINE_GROWTH}x its "
             f"{grid0} points (or {MAX_GRID_POINTS}) after {rounds} round(s)"
         )
-    node = bool(np.any(np.isclose(pb.s, every.s[i], rtol=0.0, atol=1e-15)))
-    where = "at the grid point" if node else "between grid points, at"
+    # every.ratio holds the nodes (N rows), then the interval ends (N − 1), then the rest
+    if i < pb.N:
+        where = "at the grid point"
+    elif i < 2 * pb.N - 1:
+        where = "at the end of the interval (with its s̈) that ends at"
+    else:
+        where = "between grid points, at"
     return replace(
         res,
         status="limits_exceeded",
