@@ -160,3 +160,42 @@ def test_embedded_limits_matter(name):
     binding = res.binding_joints()
     assert any(b.endswith("(velocity)") for b in binding), binding
     assert any(not b.endswith(")") for b in binding), binding  # a torque row binds too
+
+
+def _with_robots(sc, **fields):  # noqa: ANN001, ANN003, ANN202
+    import dataclasses
+
+    return dataclasses.replace(
+        sc, robots=tuple(dataclasses.replace(r, **fields) for r in sc.robots)
+    )
+
+
+def test_acceleration_limits_match_toppra():
+    """``acceleration_limits`` per free joint: toppra's JointAccelerationConstraint."""
+    pytest.importorskip("toppra")
+    sc = _with_robots(
+        load_scenario("ur5-pair").with_grid(101),
+        acceleration_limits=(8.0, 8.0, 8.0, 15.0, 15.0, 15.0),
+    )
+    pb = build_problem(sc)
+    res = plan(sc, "none", problem=pb, check=False)
+    vel, acc = rate_limits(pb)
+    dq = np.concatenate([jp.dq for jp in pb.joints], axis=1)
+    ddq = np.concatenate([jp.ddq for jp in pb.joints], axis=1)
+    T = toppra_time_with_rates(fix_eta(torque_box(pb), None), pb.s, dq, ddq, vel, acc)
+    assert res.traversal_time == pytest.approx(T, rel=1e-6)
+    assert any(b.endswith("(acceleration)") for b in res.binding_joints())
+
+
+@pytest.mark.parametrize("strategy", ["none", "optimal"])
+def test_friction_plan_replays(strategy):
+    """Viscous ``friction`` per joint: the planner's conservative rows, MuJoCo's damping."""
+    pytest.importorskip("mujoco")
+    from colift.simulate import simulate
+
+    sc = _with_robots(
+        load_scenario("ur5-pair").with_grid(101), friction=(2.0, 2.0, 1.0, 0.5, 0.5, 0.5)
+    )
+    res = plan(sc, strategy)
+    assert res.ok
+    assert simulate(result_to_dict(res)).passed
