@@ -333,37 +333,9 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
     Fi_plan = np.array(rec["F_int_plan"])
     force_dev = float(np.abs(Fi_sim[..., :2] - Fi_plan[..., :2]).max())
     moment_dev = float(np.abs(Fi_sim[..., 2] - Fi_plan[..., 2]).max())
-    cc = doc.get("continuous_check")
-    tol = cc.get("tolerance") if isinstance(cc, dict) and cc.get("passed") is True else 0.0
-    tol = float(tol) if isinstance(tol, int | float) and 0.0 <= tol <= 0.5 else 0.0
-    thr = Thresholds.for_feedback(st.feedback, tol)
-    checks: dict[str, dict[str, Any]] = {
-        "panel_position_error_mm": {
-            "value": float(pos_err.max()),
-            "limit": thr.position_mm,
-            "ok": bool(pos_err.max() <= thr.position_mm),
-        },
-        "panel_angle_error_deg": {
-            "value": float(ang_err.max()),
-            "limit": thr.angle_deg,
-            "ok": bool(ang_err.max() <= thr.angle_deg),
-        },
-        "requested_torque_use": {
-            "value": max_req,
-            "limit": 1.0 + thr.torque_overshoot,
-            "ok": bool(max_req <= 1.0 + thr.torque_overshoot),
-            "saturated_steps": sat_steps,
-        },
-        "internal_force_deviation_N": {"value": force_dev, "limit": None, "ok": True},
-        "internal_moment_deviation_Nm": {"value": moment_dev, "limit": None, "ok": True},
-        # MuJoCo resets an unstable simulation (huge or NaN accelerations) and warns:
-        # such a replay proves nothing
-        "mujoco_warnings": {
-            "value": n_mj_warnings,
-            "limit": 0,
-            "ok": n_mj_warnings == 0,
-        },
-    }
+    checks = _verdict(
+        doc, st, pos_err, ang_err, max_req, sat_steps, force_dev, moment_dev, n_mj_warnings
+    )
     final = {
         "t": float(rec["t"][-1]),
         "position_error_mm": float(pos_err[-1]),
@@ -563,31 +535,9 @@ def _simulate_spatial(doc: dict[str, Any], sc: Scenario, st: SimSettings) -> Sim
     Fi_plan = np.array(rec["F_int_plan"])
     force_dev = float(np.abs(Fi_sim[..., :3] - Fi_plan[..., :3]).max())
     moment_dev = float(np.abs(Fi_sim[..., 3:] - Fi_plan[..., 3:]).max())
-    cc = doc.get("continuous_check")
-    tol = cc.get("tolerance") if isinstance(cc, dict) and cc.get("passed") is True else 0.0
-    tol = float(tol) if isinstance(tol, int | float) and 0.0 <= tol <= 0.5 else 0.0
-    thr = Thresholds.for_feedback(st.feedback, tol)
-    checks: dict[str, dict[str, Any]] = {
-        "panel_position_error_mm": {
-            "value": float(pos_err.max()),
-            "limit": thr.position_mm,
-            "ok": bool(pos_err.max() <= thr.position_mm),
-        },
-        "panel_angle_error_deg": {
-            "value": float(ang_err.max()),
-            "limit": thr.angle_deg,
-            "ok": bool(ang_err.max() <= thr.angle_deg),
-        },
-        "requested_torque_use": {
-            "value": max_req,
-            "limit": 1.0 + thr.torque_overshoot,
-            "ok": bool(max_req <= 1.0 + thr.torque_overshoot),
-            "saturated_steps": sat_steps,
-        },
-        "internal_force_deviation_N": {"value": force_dev, "limit": None, "ok": True},
-        "internal_moment_deviation_Nm": {"value": moment_dev, "limit": None, "ok": True},
-        "mujoco_warnings": {"value": n_mj_warnings, "limit": 0, "ok": n_mj_warnings == 0},
-    }
+    checks = _verdict(
+        doc, st, pos_err, ang_err, max_req, sat_steps, force_dev, moment_dev, n_mj_warnings
+    )
     final = {
         "t": float(t_rec[-1]),
         "position_error_mm": float(pos_err[-1]),
@@ -647,3 +597,48 @@ def _weld_wrenches_3d(
         r = R @ grasp[k]  # grasp point minus the panel origin, world
         out.append(np.concatenate([f, m_origin - np.cross(r, f)]))
     return np.array(out)
+
+
+def _verdict(
+    doc: dict[str, Any],
+    st: SimSettings,
+    pos_err: np.ndarray,
+    ang_err: np.ndarray,
+    max_req: float,
+    sat_steps: int,
+    force_dev: float,
+    moment_dev: float,
+    n_mj_warnings: int,
+) -> dict[str, dict[str, Any]]:
+    """The checks of a replay (planar or spatial), each judged by its own limit.
+
+    Feed-forward torques may exceed their limits by the tolerance the plan passed its
+    continuous-time check with (:meth:`Thresholds.for_feedback`).
+    """
+    cc = doc.get("continuous_check")
+    tol = cc.get("tolerance") if isinstance(cc, dict) and cc.get("passed") is True else 0.0
+    tol = float(tol) if isinstance(tol, int | float) and 0.0 <= tol <= 0.5 else 0.0
+    thr = Thresholds.for_feedback(st.feedback, tol)
+    return {
+        "panel_position_error_mm": {
+            "value": float(pos_err.max()),
+            "limit": thr.position_mm,
+            "ok": bool(pos_err.max() <= thr.position_mm),
+        },
+        "panel_angle_error_deg": {
+            "value": float(ang_err.max()),
+            "limit": thr.angle_deg,
+            "ok": bool(ang_err.max() <= thr.angle_deg),
+        },
+        "requested_torque_use": {
+            "value": max_req,
+            "limit": 1.0 + thr.torque_overshoot,
+            "ok": bool(max_req <= 1.0 + thr.torque_overshoot),
+            "saturated_steps": sat_steps,
+        },
+        "internal_force_deviation_N": {"value": force_dev, "limit": None, "ok": True},
+        "internal_moment_deviation_Nm": {"value": moment_dev, "limit": None, "ok": True},
+        # MuJoCo resets an unstable simulation (huge or NaN accelerations) and warns:
+        # such a replay proves nothing
+        "mujoco_warnings": {"value": n_mj_warnings, "limit": 0, "ok": n_mj_warnings == 0},
+    }
