@@ -159,7 +159,8 @@ def torque_box(pb: Problem, x_lin: np.ndarray | None = None) -> BoxRows:
 def rate_limits(pb: Problem) -> tuple[np.ndarray, np.ndarray]:
     """Joint velocity and acceleration limits, flat over every robot's joints, (nq,) each
     [rad/s], [rad/s²]; ``inf`` where a joint (or a robot) has none."""
-    vel, acc = [], []
+    vel: list[float] = []
+    acc: list[float] = []
     for rob, n in zip(pb.scenario.robots, pb.index.dofs, strict=True):
         vel.extend(rob.velocity_limits or (np.inf,) * n)
         acc.extend(rob.acceleration_limits or (np.inf,) * n)

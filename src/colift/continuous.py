@@ -200,11 +200,11 @@ def row_ratios(
     labels = list(ix.labels)
     ratio = [np.abs(flat) / pb.limits[None, :]]
     vel, acc = rate_limits(pb)
-    for arr, lim, kind in ((qd, vel, "velocity"), (qdd, acc, "acceleration")):
-        cols = np.flatnonzero(np.isfinite(lim))
+    for arr, rate, kind in ((qd, vel, "velocity"), (qdd, acc, "acceleration")):
+        cols = np.flatnonzero(np.isfinite(rate))
         if arr is None or not cols.size:
             continue
-        ratio.append(np.abs(ix.join(list(arr)))[:, cols] / lim[None, cols])
+        ratio.append(np.abs(ix.join(list(arr)))[:, cols] / rate[None, cols])
         labels.extend(f"{ix.labels[c]}.{kind}" for c in cols)
     lim = sc.limits
     fc, mc = ix.force_components, ix.moment_components

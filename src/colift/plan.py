@@ -111,7 +111,9 @@ class PlanResult:
                     for r, n in zip(self.scenario.robots, self.scenario.index.dofs, strict=True)
                 ]
             )
-            out.append(np.abs(arr) / lim[:, None, :])
+            out.append(
+                np.zeros_like(self.torques) if arr is None else np.abs(arr) / lim[:, None, :]
+            )
         return out[0], out[1]
 
     def binding_joints(self) -> list[str]:

@@ -833,8 +833,3 @@ def fig_tradeoff(
     ax.grid(alpha=0.3)
     fig.legend(fontsize=8, ncol=2, loc="outside lower center")
     return fig
-
-
-def _joint_title(name: str) -> str:
-    """``joint2`` → ``joint 2``; a URDF joint name stays as it is."""
-    return name.replace("joint", "joint ") if name.startswith("joint") else name

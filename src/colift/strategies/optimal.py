@@ -211,7 +211,10 @@ class OptimalDistribution(Distribution):
         """The same min-norm choice at ``(s_{k+1}, u_k, x_{k+1})``: the interval's own ``s̈``."""
         full = self.full_box(box)
         sub = BoxRows(
-            *(getattr(full, f)[1:] for f in ("A", "Bx", "C", "D", "mid0", "mid1", "rad0", "rad1")),
+            **{
+                f: getattr(full, f)[1:]
+                for f in ("A", "Bx", "C", "D", "mid0", "mid1", "rad0", "rad1")
+            },
             labels=full.labels,
         )
         eta, viol, fb = min_norm_eta(sub, u, x[1:])
