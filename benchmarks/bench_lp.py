@@ -35,7 +35,7 @@ def stage_lps(box, K_lo, K_hi, delta, idx):
     for i in idx:
         M = np.hstack([box.A[i][:, None], box.Bx[i][:, None], box.D[i]])
         strip = np.zeros((1, 2 + k))
-        strip[0, 0], strip[0, 1] = 2 * delta, 1.0
+        strip[0, 0], strip[0, 1] = 2 * delta[i], 1.0
         A = np.vstack([M, strip])
         rlo = np.concatenate([lo[i] - box.C[i], [K_lo[i + 1]]])
         rhi = np.concatenate([hi[i] - box.C[i], [K_hi[i + 1]]])
