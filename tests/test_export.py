@@ -66,10 +66,10 @@ def asym_plans():
 @pytest.fixture(scope="module")
 def coarse():
     """A plan on a coarse grid (no refinement): several samples per interval at 1 kHz."""
-    sc = load_scenario("paper").with_grid(41).with_planner(refine=False)
-    res = plan(sc, "none")
-    assert res.status in ("ok", "limits_exceeded")
-    return _doc(res) | {"status": "ok"}  # the motion is defined either way
+    sc = load_scenario("paper").with_grid(41)
+    res = plan(sc, "none", check=False)  # the collocation plan: its motion is defined
+    assert res.status == "ok" and res.continuous_check is None
+    return _doc(res)
 
 
 @pytest.fixture(scope="module")

@@ -100,3 +100,46 @@ def test_plan_simulate_that_cannot_run_exits_1_not_2(tmp_path, capsys):
     code = main(["plan", str(p), "--simulate", "-o", str(out)])
     err = capsys.readouterr().err
     assert code == 1 and "cannot be simulated" in err and out.is_file()
+
+
+def _edited(path, tmp_path, edit):
+    doc = json.loads(path.read_text())
+    edit(doc)
+    out = tmp_path / "edited.json"
+    out.write_text(json.dumps(doc))
+    return out
+
+
+@pytest.mark.parametrize(
+    "edit, needle",
+    [
+        # the profile scaled by hand: t no longer follows from s and sdot
+        (lambda d: d.__setitem__("sdot", [v * 100 for v in d["sdot"]]), "result.t"),
+        # a heavier panel in the embedded scenario: the torques no longer follow
+        (
+            lambda d: d.__setitem__(
+                "scenario_toml", d["scenario_toml"].replace("mass = 20.0", "mass = 90.0")
+            ),
+            "result.torques",
+        ),
+        # a failed continuous check with its status set to ok
+        (
+            lambda d: d["continuous_check"].__setitem__("passed", False),
+            "continuous_check",
+        ),
+    ],
+)
+def test_edited_result_files_are_not_exported_or_replayed(
+    small_doc, tmp_path, capsys, edit, needle
+):
+    bad = _edited(small_doc, tmp_path, edit)
+    for cmd in (
+        ["export", str(bad), "--out", str(tmp_path / "x.csv")],
+        ["simulate", str(bad)],
+    ):
+        assert main(cmd) == 2, cmd
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and needle in err[0], err
+    assert not (tmp_path / "x.csv").exists()
+    # the unedited file is accepted by both
+    assert main(["export", str(small_doc), "--out", str(tmp_path / "ok.csv")]) == 0

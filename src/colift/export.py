@@ -39,7 +39,7 @@ from .errors import ColiftError, ResultFileError
 from .path import sample_path
 from .plan import PlanResult
 from .problem import build_problem
-from .result_io import atomic_write_bytes, scenario_of, validate_result
+from .result_io import atomic_write_bytes, check_plan_consistency, scenario_of, validate_result
 from .scenario import Scenario
 
 __all__ = [
@@ -199,6 +199,7 @@ def _from_doc(doc: dict[str, Any]) -> _Plan:
     if doc.get("status") != "ok":
         raise _not_ok(doc.get("status"), doc.get("message"))
     validate_result(doc)
+    check_plan_consistency(doc)
     sc = scenario_of(doc)
     names = [r.name for r in sc.robots]
     N = int(doc["grid"])

@@ -22,6 +22,7 @@ from .scenario import Scenario, scenario_from_dict, scenario_to_toml
 __all__ = [
     "atomic_write_bytes",
     "atomic_write_text",
+    "check_plan_consistency",
     "check_writable",
     "check_writable_dir",
     "read_result",
@@ -565,3 +566,73 @@ def scenario_of(doc: dict[str, Any]) -> Scenario:
     except tomllib.TOMLDecodeError as exc:
         raise ResultFileError(f"result.scenario_toml: not valid TOML: {exc}") from None
     return scenario_from_dict(data)
+
+
+#: relative tolerances of :func:`check_plan_consistency`
+CONSISTENCY_RTOL = 1e-6
+
+
+def check_plan_consistency(doc: dict[str, Any]) -> None:
+    """Refuse a feasible result whose motion does not follow from its own scenario.
+
+    A result file can be valid in shape and still be edited (a changed mass, a profile
+    scaled by hand, a status set to ``ok``): replaying or exporting it would send
+    torques the plan never checked. Recomputed here, independently of the file's own
+    numbers: ``t`` from ``s`` and ``ṡ`` (exact for constant ``s̈``), ``ṡ²`` from ``s̈``
+    (collocation), the joint torques at every grid point by fresh inverse dynamics of
+    the embedded scenario with the file's internal wrench, and ``status = "ok"`` only
+    with a passed ``continuous_check`` (when the file has one).
+
+    Raises
+    ------
+    ResultFileError
+        Naming the first key that disagrees and by how much.
+    """
+    from .plan import recompute_torques
+    from .problem import build_problem
+    from .topp import traversal_times
+
+    if doc.get("status") != "ok":
+        return
+    cc = doc.get("continuous_check")
+    if isinstance(cc, dict) and cc.get("passed") is not True:
+        raise ResultFileError(
+            "result.status: 'ok' but continuous_check.passed is not true (an edited file?)"
+        )
+    s = np.asarray(doc["s"], dtype=float)
+    sd = np.asarray(doc["sdot"], dtype=float)
+    u = np.asarray(doc["sddot"], dtype=float)
+    x = sd * sd
+    t = np.asarray(doc["t"], dtype=float)
+    T = float(t[-1])
+    t_own = traversal_times(s, x)
+    if not np.allclose(t_own, t, rtol=CONSISTENCY_RTOL, atol=CONSISTENCY_RTOL * T):
+        k = int(np.argmax(np.abs(t_own - t)))
+        raise ResultFileError(
+            f"result.t: does not follow from s and sdot (at s={s[k]:.6g}: {t[k]:.6g} s in "
+            f"the file, {t_own[k]:.6g} s from the profile; an edited file?)"
+        )
+    x_own = x[:-1] + 2.0 * np.diff(s) * u
+    scale = max(float(x.max()), 1e-12)
+    if not np.allclose(x_own, x[1:], rtol=1e-6, atol=1e-9 * scale):
+        k = int(np.argmax(np.abs(x_own - x[1:])))
+        raise ResultFileError(
+            f"result.sddot: does not match sdot (interval at s={s[k]:.6g}; an edited file?)"
+        )
+    sc = scenario_of(doc)
+    names = [r.name for r in sc.robots]
+    pb = build_problem(sc, s)
+    u_full = np.append(u, float(doc.get("sddot_end", u[-1])))
+    eta = np.asarray(doc.get("eta", np.zeros((s.size, pb.d.shape[-1]))), dtype=float)
+    if eta.shape != (s.size, pb.d.shape[-1]):
+        raise ResultFileError(f"result.eta: expected shape {(s.size, pb.d.shape[-1])}")
+    tau, _ = recompute_torques(pb, u_full, x, eta)
+    filed = np.concatenate([np.asarray(doc["torques"][n], dtype=float) for n in names], axis=1)
+    err = np.abs(tau - filed) / pb.limits[None, :]
+    if err.max() > CONSISTENCY_RTOL:
+        p, j = (int(v) for v in np.unravel_index(int(np.argmax(err)), err.shape))
+        raise ResultFileError(
+            f"result.torques: {pb.index.labels[j]} at s={s[p]:.6g} is {filed[p, j]:.6g} N·m "
+            f"in the file but {tau[p, j]:.6g} N·m by the scenario's own dynamics (an "
+            "edited file?)"
+        )

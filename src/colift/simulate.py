@@ -27,7 +27,7 @@ from .errors import ColiftError, ResultFileError
 from .export import sample_at
 from .grasp import grasp_offsets, internal_part
 from .path import sample_path
-from .result_io import scenario_of
+from .result_io import check_plan_consistency, scenario_of
 from .scenario import Scenario
 
 __all__ = [
@@ -236,6 +236,7 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
             f"result.status: only feasible plans can be simulated, got "
             f"{doc.get('status')!r} ({doc.get('message', '')})"
         )
+    check_plan_consistency(doc)  # an edited file would replay torques nobody checked
     sc = scenario_of(doc)
     if sc.spatial:
         return _simulate_spatial(doc, sc, st)
