@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def toppra_time(rows, s: np.ndarray, x_start: float = 0.0, x_end: float = 0.0) -> float | None:
-    """toppra 0.6.10 (seidel) on the same one-sided rows ``gu u + gx x + g0 ≤ 0``."""
-    import toppra as ta
+def _rows_constraint(rows):
+    """toppra 0.6.10 constraint holding colift's one-sided rows ``gu u + gx x + g0 ≤ 0``
+    as they are (collocation)."""
     import toppra.constraint as tc
 
     class RowsConstraint(tc.LinearConstraint):
@@ -21,8 +21,17 @@ def toppra_time(rows, s: np.ndarray, x_start: float = 0.0, x_end: float = 0.0) -
             m = rows.m
             return rows.gu, rows.gx, rows.g0, np.eye(m), np.zeros(m), None, None
 
+    return RowsConstraint()
+
+
+def toppra_time(rows, s: np.ndarray, x_start: float = 0.0, x_end: float = 0.0) -> float | None:
+    """toppra 0.6.10 (seidel) on the same one-sided rows ``gu u + gx x + g0 ≤ 0``."""
+    import toppra as ta
+
     path = ta.SplineInterpolator(s, np.column_stack([s, s]))
-    algo = ta.algorithm.TOPPRA([RowsConstraint()], path, gridpoints=s, solver_wrapper="seidel")
+    algo = ta.algorithm.TOPPRA(
+        [_rows_constraint(rows)], path, gridpoints=s, solver_wrapper="seidel"
+    )
     sdd, sd, _ = algo.compute_parameterization(np.sqrt(x_start), np.sqrt(x_end))
     if sd is None:
         return None
@@ -131,17 +140,6 @@ def toppra_time_with_rates(rows, s, dq, ddq, vlim, alim) -> float | None:
     import toppra as ta
     import toppra.constraint as tc
 
-    class RowsConstraint(tc.LinearConstraint):
-        def __init__(self) -> None:
-            super().__init__()
-            self.identical = True
-            self.discretization_type = tc.DiscretizationType.Collocation
-            self._format_string = "colift rows"
-
-        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-            m = rows.m
-            return rows.gu, rows.gx, rows.g0, np.eye(m), np.zeros(m), None, None
-
     class GridPath(ta.interpolator.AbstractGeometricPath):
         """Exact ``q′``, ``q″`` at the grid points, nothing in between."""
 
@@ -163,7 +161,7 @@ def toppra_time_with_rates(rows, s, dq, ddq, vlim, alim) -> float | None:
     v = np.where(np.isfinite(vlim), vlim, big)
     a = np.where(np.isfinite(alim), alim, big)
     cons = [
-        RowsConstraint(),
+        _rows_constraint(rows),
         tc.JointVelocityConstraint(np.column_stack([-v, v])),
         tc.JointAccelerationConstraint(
             np.column_stack([-a, a]), discretization_scheme=tc.DiscretizationType.Collocation

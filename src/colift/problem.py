@@ -125,8 +125,22 @@ def build_geometry(
     timings["kinematics"] = t1 - t0
     if arms is None:
         arms = tuple(make_arm(rob, sc.gravity) for rob in sc.robots)
+    return _assemble_geometry(idx, s, ps, joints, arms, grasp_map(sc.robots, ps), timings, t1)
+
+
+def _assemble_geometry(
+    idx: RobotIndex,
+    s: np.ndarray,
+    ps: Any,
+    joints: tuple[Any, ...],
+    arms: tuple[ArmDynamics, ...],
+    gm: GraspMap,
+    timings: dict[str, float],
+    t1: float,
+) -> Geometry:
+    """Path dynamics and the joint-space maps ``J_iᵀ W⁺_i`` and ``d = J_iᵀ B_i`` of each
+    robot (planar or spatial alike), and the :class:`Geometry` they make."""
     dyn = tuple(path_dynamics(arm, jp) for arm, jp in zip(arms, joints, strict=True))
-    gm = grasp_map(sc.robots, ps)
     N = s.shape[0]
     jt_wpinv = np.empty((N, idx.nq, idx.w))
     d = np.empty((N, idx.nq, idx.k))
@@ -139,7 +153,7 @@ def build_geometry(
         index=idx,
         s=s,
         path=ps,
-        joints=joints,
+        joints=tuple(joints),
         dynamics=dyn,
         arms=arms,
         grasp=gm,
@@ -206,32 +220,8 @@ def _spatial_geometry(
             ArmDynamics(model=a.model, pool=pin.ModelPool(a.model, 1), friction=a.friction.copy())
             for a in sarms
         )
-    dyn = tuple(path_dynamics(arm, jp) for arm, jp in zip(arms, joints, strict=True))
     gm = grasp_map_spatial(grasp_offsets(ps, sc.com, [r.grasp_xyz for r in robots]))
-    N = s.shape[0]
-    jt_wpinv = np.empty((N, idx.nq, idx.w))
-    d = np.empty((N, idx.nq, idx.k))
-    for i, jp in enumerate(joints):
-        JT = np.swapaxes(jp.J, 1, 2)
-        jt_wpinv[:, idx.joints(i)] = JT @ gm.Wpinv[:, idx.wrench(i), :]
-        d[:, idx.joints(i)] = JT @ gm.B[:, idx.wrench(i), :]
-    timings["dynamics"] = time.perf_counter() - t1
-    return Geometry(
-        index=idx,
-        s=s,
-        path=ps,
-        joints=tuple(joints),
-        dynamics=dyn,
-        arms=arms,
-        grasp=gm,
-        m0=idx.join([dy.M for dy in dyn]),
-        q0=idx.join([dy.Q for dy in dyn]),
-        g0=idx.join([dy.G for dy in dyn]),
-        r0=idx.join([dy.R for dy in dyn]),
-        jt_wpinv=jt_wpinv,
-        d=d,
-        timings=timings,
-    )
+    return _assemble_geometry(idx, s, ps, tuple(joints), arms, gm, timings, t1)
 
 
 @dataclass(frozen=True)
