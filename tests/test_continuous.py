@@ -23,7 +23,7 @@ from colift.cli import main
 from colift.constraints import fix_eta, torque_box
 from colift.continuous import dense_check, interval_points, motion_at, refine_grid
 from colift.dynamics import inverse_dynamics, make_arm
-from colift.problem import build_problem
+from colift.problem import build_points, build_problem
 from colift.scenario import scenario_to_toml
 
 TOL = 1e-3
@@ -155,7 +155,7 @@ def test_motion_between_nodes_matches_first_principles(name, stretch):
     n = len(sc.robots)
     F_lo = res.internal.transpose(1, 0, 2).reshape(pb.N, 3 * n)[:-1]
     F_hi = res.internal_end.transpose(1, 0, 2).reshape(pb.N - 1, 3 * n)
-    mo = motion_at(build_problem(sc, s_q), ks, f, res.s, res.sddot, res.sdot**2, F_lo, F_hi)
+    mo = motion_at(build_points(pb, s_q), ks, f, res.s, res.sddot, res.sdot**2, F_lo, F_hi)
     for j, k in enumerate(ks):
         want = _oracle_torques(sc, res, s_q[j], k, [res.q[i, k] for i in range(n)])
         np.testing.assert_allclose(mo.torques[:, j], want, rtol=2e-5, atol=2e-3)
@@ -176,7 +176,7 @@ def test_internal_wrench_between_nodes_is_interpolated_and_internal():
     F_hi = res.internal_end.transpose(1, 0, 2).reshape(pb.N - 1, 3 * n)
     s_q, k_q, f_q = interval_points(pb.s, 3)
     pbq = build_problem(sc, s_q)
-    mo = motion_at(pbq, k_q, f_q, pb.s, res.sddot, res.sdot**2, F_lo, F_hi)
+    mo = motion_at(build_points(pb, s_q), k_q, f_q, pb.s, res.sddot, res.sdot**2, F_lo, F_hi)
     F_int = mo.internal.transpose(1, 0, 2).reshape(-1, 3 * n)
     np.testing.assert_allclose(np.einsum("mij,mj->mi", pbq.grasp.W, F_int), 0.0, atol=1e-8)
     # at f → 0 and f → 1 the interpolation meets the node value and the end value
@@ -184,7 +184,7 @@ def test_internal_wrench_between_nodes_is_interpolated_and_internal():
         k = np.arange(pb.N - 1)
         s_e = pb.s[k] + f * np.diff(pb.s)
         m = motion_at(
-            build_problem(sc, s_e), k, np.full(k.size, f), pb.s, res.sddot, res.sdot**2, F_lo, F_hi
+            build_points(pb, s_e), k, np.full(k.size, f), pb.s, res.sddot, res.sdot**2, F_lo, F_hi
         )
         got = m.internal.transpose(1, 0, 2).reshape(-1, 3 * n)
         np.testing.assert_allclose(got, want, atol=1e-4 * np.abs(want).max())

@@ -19,8 +19,9 @@ step at a grid point (where ``s̈`` steps), never inside an interval.
 
 :func:`check_rows` evaluates every row (joint torques and the finite ``[limits]``) at
 both ends of every interval and at ``samples`` points inside it, with exact
-kinematics and dynamics at those ``s`` (:func:`~colift.problem.build_problem` on the
-sample points), and reports the largest ``|value| / limit``.
+kinematics at those ``s`` (:func:`~colift.problem.build_points`) and the torques of
+the actual motion there by inverse dynamics, and reports the largest
+``|value| / limit``.
 """
 
 from __future__ import annotations
@@ -31,7 +32,8 @@ from typing import Any
 import numpy as np
 
 from .constraints import rate_limits
-from .problem import Problem, build_problem
+from .dynamics import inverse_dynamics
+from .problem import Points, Problem, build_points, build_problem, points_of
 
 __all__ = [
     "ContinuousCheck",
@@ -132,7 +134,7 @@ def interval_points(s: np.ndarray, samples: int) -> tuple[np.ndarray, np.ndarray
 
 
 def motion_at(
-    pb_q: Problem,
+    pts: Points,
     k_q: np.ndarray,
     f_q: np.ndarray,
     s: np.ndarray,
@@ -141,12 +143,17 @@ def motion_at(
     F_int_lo: np.ndarray,
     F_int_hi: np.ndarray,
 ) -> MotionSamples:
-    """The motion at the points of ``pb_q`` (a problem built on them), inside intervals.
+    """The motion at the points ``pts`` (:class:`~colift.problem.Points`), inside intervals.
+
+    The torques come from inverse dynamics of the actual motion there,
+    ``τ_i = ID_i(q, q′ṡ, q′s̈ + q″ṡ²) + R_visc q̇ + J_iᵀF_i`` with
+    ``F = W⁺F₀(s̈, ṡ²) + F_int``: no coefficient of eq. (21) is used, so the check does
+    not inherit a mistake in them.
 
     Parameters
     ----------
-    pb_q
-        Kinematics and dynamics at the query points, (M,).
+    pts
+        Kinematics, ``W⁺``, ``P`` and panel wrench at the query points, (M,).
     k_q, f_q
         Interval index and fraction of each query point, (M,).
     s, u, x
@@ -156,24 +163,30 @@ def motion_at(
         end for the interval's ``s̈``, stacked ``(N − 1, 3n)`` [N, N·m].
     """
     uq = u[k_q]
-    xq = np.maximum(x[k_q] + 2.0 * uq * (pb_q.s - s[k_q]), 0.0)
+    xq = np.maximum(x[k_q] + 2.0 * uq * (pts.s - s[k_q]), 0.0)
     sd = np.sqrt(xq)
     lerp = (1.0 - f_q)[:, None] * F_int_lo[k_q] + f_q[:, None] * F_int_hi[k_q]
-    F_int = np.einsum("mij,mj->mi", pb_q.grasp.P, lerp)
-    F0 = pb_q.wrench.at(uq, xq)
-    F = np.einsum("mij,mj->mi", pb_q.grasp.Wpinv, F0) + F_int
-    ix = pb_q.index
-    # a, b, c carry the pseudo-inverse share J_iᵀ W⁺_i F₀; the internal part is J_iᵀ F_int_i
-    tau = pb_q.a * uq[:, None] + pb_q.b * xq[:, None] + pb_q.c + pb_q.r * sd[:, None]
-    for i, jp in enumerate(pb_q.joints):
-        tau[:, ix.joints(i)] += np.einsum("mji,mj->mi", jp.J, F_int[:, ix.wrench(i)])
+    F_int = np.einsum("mij,mj->mi", pts.P, lerp)
+    F0 = pts.wrench.at(uq, xq)
+    F = np.einsum("mij,mj->mi", pts.Wpinv, F0) + F_int
+    ix = pts.index
+    tau = np.empty((pts.s.shape[0], ix.nq))
+    qd, qdd = [], []
+    for i, (jp, arm) in enumerate(zip(pts.joints, pts.arms, strict=True)):
+        v = jp.dq * sd[:, None]
+        a = jp.dq * uq[:, None] + jp.ddq * xq[:, None]
+        tau_i = inverse_dynamics(arm, jp.q, v, a) + arm.friction * v
+        tau_i += np.einsum("mji,mj->mi", jp.J, F[:, ix.wrench(i)])
+        tau[:, ix.joints(i)] = tau_i
+        qd.append(v)
+        qdd.append(a)
     return MotionSamples(
-        s=pb_q.s,
+        s=pts.s,
         sdot=sd,
         sddot=uq,
-        q=np.stack([jp.q for jp in pb_q.joints]),
-        qd=np.stack([jp.dq * sd[:, None] for jp in pb_q.joints]),
-        qdd=np.stack([jp.dq * uq[:, None] + jp.ddq * xq[:, None] for jp in pb_q.joints]),
+        q=np.stack([jp.q for jp in pts.joints]),
+        qd=np.stack(qd),
+        qdd=np.stack(qdd),
         torques=ix.robot_major(tau),
         wrenches=ix.wrench_robot_major(F),
         internal=ix.wrench_robot_major(F_int),
@@ -262,7 +275,7 @@ def check_rows(
     F_int_end: np.ndarray,
     samples: int,
     tol: float,
-    cache: dict[bytes, Problem] | None = None,
+    cache: dict[bytes, Points] | None = None,
 ) -> tuple[np.ndarray, RowRatios]:
     """Row ratios at the nodes, at every interval's right end (with its ``s̈``) and inside.
 
@@ -283,7 +296,7 @@ def check_rows(
     qd = np.stack([jp.dq * sd[:, None] for jp in pb.joints])
     qdd = np.stack([jp.dq * u_nodes[:, None] + jp.ddq * x[:, None] for jp in pb.joints])
     nodes = row_ratios(pb, s, torques, wrenches, pb.index.wrench_robot_major(F_int), qd, qdd)
-    end = motion_at(pb.take(k + 1), k, np.ones(N - 1), s, u, x, F_int[:-1], F_int_end)
+    end = motion_at(points_of(pb, k + 1), k, np.ones(N - 1), s, u, x, F_int[:-1], F_int_end)
     ends = row_ratios(pb, s[1:], end.torques, end.wrenches, end.internal, end.qd, end.qdd)
     parts = [nodes, ends]
     worst = np.maximum(nodes.ratio[:-1].max(axis=1), ends.ratio.max(axis=1))
@@ -293,12 +306,12 @@ def check_rows(
         kq = np.repeat(ks, m)
         sq = s[kq] + f * (s[kq + 1] - s[kq])
         key = sq.tobytes()
-        pb_q = None if cache is None else cache.get(key)
-        if pb_q is None:
-            pb_q = build_problem(pb.scenario, sq, arms=pb.arms)
+        pts = None if cache is None else cache.get(key)
+        if pts is None:
+            pts = build_points(pb, sq)
             if cache is not None:
-                cache[key] = pb_q
-        mo = motion_at(pb_q, kq, f, s, u, x, F_int[:-1], F_int_end)
+                cache[key] = pts
+        mo = motion_at(pts, kq, f, s, u, x, F_int[:-1], F_int_end)
         return row_ratios(pb, sq, mo.torques, mo.wrenches, mo.internal, mo.qd, mo.qdd)
 
     if samples > 0:

@@ -38,7 +38,7 @@ from .continuous import motion_at
 from .errors import ColiftError, ResultFileError
 from .path import sample_path
 from .plan import PlanResult
-from .problem import build_problem
+from .problem import build_problem, points_of
 from .result_io import atomic_write_bytes, check_plan_consistency, scenario_of, validate_result
 from .scenario import Scenario
 
@@ -287,8 +287,8 @@ def _sample(p: _Plan, ts: np.ndarray, r: float) -> Trajectory:
     parts = []
     for lo in range(0, ts.shape[0], CHUNK):
         sl = slice(lo, lo + CHUNK)
-        pb = build_problem(p.scenario, sq[sl])
-        parts.append(motion_at(pb, k[sl], f[sl], p.s, p.u, x, p.F_lo, p.F_hi))
+        pts = points_of(build_problem(p.scenario, sq[sl]))
+        parts.append(motion_at(pts, k[sl], f[sl], p.s, p.u, x, p.F_lo, p.F_hi))
 
     def cat(name: str, axis: int) -> np.ndarray:
         return np.concatenate([getattr(m, name) for m in parts], axis=axis)

@@ -28,6 +28,7 @@ __all__ = [
     "grasp_offsets",
     "internal_part",
     "panel_wrench",
+    "pinv_and_projector",
 ]
 
 
@@ -146,10 +147,16 @@ def _smooth_null_basis(P: np.ndarray) -> np.ndarray:
 
 def grasp_map(robots: Sequence[Robot], ps: PathSamples) -> GraspMap:
     """``W``, ``W⁺``, ``B`` and ``I − W⁺W`` at every grid point, for any number of robots."""
-    n = len(robots)
     r = grasp_offsets(np.array([rob.grasp for rob in robots], dtype=float), ps.X[:, 2])
     W = grasp_matrix(r)
+    Wpinv, P = pinv_and_projector(W)
+    return GraspMap(r=r, W=W, Wpinv=Wpinv, B=_smooth_null_basis(P), P=P)
+
+
+def pinv_and_projector(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``W⁺ = Wᵀ(WWᵀ)⁻¹`` (M, c, r) and ``P = I − W⁺W`` (M, c, c) of full-row-rank ``W``
+    (M, r, c): the grasp map without the null basis (what the continuous-time check
+    needs between grid points)."""
     Wt = np.swapaxes(W, 1, 2)
     Wpinv = Wt @ np.linalg.inv(W @ Wt)
-    P = np.eye(3 * n)[None] - Wpinv @ W
-    return GraspMap(r=r, W=W, Wpinv=Wpinv, B=_smooth_null_basis(P), P=P)
+    return Wpinv, np.eye(W.shape[2])[None] - Wpinv @ W

@@ -20,7 +20,7 @@ from .diagnostics import step_warnings
 from .dynamics import inverse_dynamics
 from .errors import InfeasibleProblemError
 from .mvc import mvc_of, robot_mvcs
-from .problem import Problem, build_problem
+from .problem import Points, Problem, build_problem
 from .scenario import MAX_GRID_POINTS, Scenario
 from .stages import solver_for
 from .strategies import Strategy, get_strategy
@@ -414,7 +414,7 @@ def plan(
     method = used = pl.refine_method
     t_check = 0.0
     t_refine = 0.0
-    cache: dict[bytes, Problem] = {}  # the check's sample points, reused while the grid stays
+    cache: dict[bytes, Points] = {}  # the check's sample points, reused while the grid stays
     while True:
         t0 = time.perf_counter()
         worst, every = check_rows(

@@ -29,13 +29,30 @@ import numpy as np
 import pinocchio as pin
 
 from .dynamics import ArmDynamics, PathDynamics, make_arm, path_dynamics
-from .grasp import GraspMap, PanelWrench, grasp_map, panel_wrench
+from .grasp import (
+    GraspMap,
+    PanelWrench,
+    grasp_map,
+    grasp_matrix,
+    grasp_offsets,
+    panel_wrench,
+    pinv_and_projector,
+)
 from .index import RobotIndex
 from .kinematics import JointPath, joint_path
 from .path import PathSamples, grid, sample_path
 from .scenario import Scenario
 
-__all__ = ["Geometry", "Problem", "assemble", "build_geometry", "build_problem"]
+__all__ = [
+    "Geometry",
+    "Points",
+    "Problem",
+    "assemble",
+    "build_geometry",
+    "build_points",
+    "build_problem",
+    "points_of",
+]
 
 
 def _cut(obj: Any, idx: np.ndarray, N: int) -> Any:
@@ -382,3 +399,72 @@ def build_problem(
         If a grasp pose cannot be realised.
     """
     return assemble(sc, build_geometry(sc, s, arms))
+
+
+@dataclass(frozen=True)
+class Points:
+    """What the motion needs at path points that need not be grid nodes (shapes: M points).
+
+    The exact kinematics of every robot (``joints``), ``W⁺`` and ``P = I − W⁺W``
+    (``Wpinv`` (M, w·n, w), ``P`` (M, w·n, w·n)) and the panel wrench; no dynamics
+    coefficients and no null basis: the torques are found there by inverse dynamics
+    of the actual motion (:func:`colift.continuous.motion_at`).
+    """
+
+    index: RobotIndex
+    s: np.ndarray
+    joints: tuple[Any, ...]
+    arms: tuple[ArmDynamics, ...]
+    Wpinv: np.ndarray
+    P: np.ndarray
+    wrench: PanelWrench
+
+
+def points_of(pb: Problem, idx: np.ndarray | None = None) -> Points:
+    """The :class:`Points` of a problem's grid nodes (all, or ``idx``)."""
+    pts = Points(
+        index=pb.index,
+        s=pb.s,
+        joints=pb.joints,
+        arms=pb.arms,
+        Wpinv=pb.grasp.Wpinv,
+        P=pb.grasp.P,
+        wrench=pb.wrench,
+    )
+    if idx is None:
+        return pts
+    N = pb.N
+    return dataclasses.replace(
+        pts,
+        **{
+            f.name: _cut(getattr(pts, f.name), idx, N)
+            for f in dataclasses.fields(pts)
+            if f.name not in ("index", "arms")
+        },
+    )
+
+
+def build_points(pb: Problem, s: np.ndarray) -> Points:
+    """:class:`Points` of the scenario of ``pb`` at path points ``s`` (M,), between its
+    grid nodes (the continuous-time check, an export at controller rate).
+
+    Planar robots: closed-form IK at ``s``. Spatial robots: the numeric IK of
+    :func:`build_problem` at ``s``.
+    """
+    sc = pb.scenario
+    s = np.asarray(s, dtype=float)
+    if sc.spatial:
+        return points_of(build_problem(sc, s, arms=pb.arms))
+    ps = sample_path(sc.path, s)
+    joints = tuple(joint_path(rob, ps) for rob in sc.robots)
+    r = grasp_offsets(np.array([rob.grasp for rob in sc.robots], dtype=float), ps.X[:, 2])
+    Wpinv, P = pinv_and_projector(grasp_matrix(r))
+    return Points(
+        index=pb.index,
+        s=s,
+        joints=joints,
+        arms=pb.arms,
+        Wpinv=Wpinv,
+        P=P,
+        wrench=panel_wrench(sc.mass, sc.inertia, sc.gravity, ps),
+    )

@@ -80,50 +80,46 @@ def traversal_times(s: np.ndarray, x: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(dt)])
 
 
-#: above this many active columns a stage is evaluated with numpy instead of floats
-WIDE = 48
-
-
-def _lowest(a, b, c, h: float, g: float) -> float:  # noqa: ANN001 - list or ndarray
-    """``min(a·h + b·l + c)`` over one stage's columns (``b`` may be None)."""
-    if isinstance(c, np.ndarray):
-        v = a * h + c if b is None else a * h + b * g + c
-        return float(v.min(initial=np.inf))
-    best = np.inf
-    if b is None:
-        for a_, c_ in zip(a, c, strict=True):
-            v = a_ * h + c_
-            if v < best:
-                best = v
-    else:
-        for a_, b_, c_ in zip(a, b, c, strict=True):
-            v = a_ * h + b_ * g + c_
-            if v < best:
-                best = v
-    return best
-
-
-def _highest(a, b, c, h: float, g: float) -> float:  # noqa: ANN001 - list or ndarray
-    """``max(a·h + b·l + c)`` over one stage's columns (``b`` may be None)."""
-    if isinstance(c, np.ndarray):
-        v = a * h + c if b is None else a * h + b * g + c
-        return float(v.max(initial=-np.inf))
-    best = -np.inf
-    if b is None:
-        for a_, c_ in zip(a, c, strict=True):
-            v = a_ * h + c_
-            if v > best:
-                best = v
-    else:
-        for a_, b_, c_ in zip(a, b, c, strict=True):
-            v = a_ * h + b_ * g + c_
-            if v > best:
-                best = v
-    return best
-
-
 def _tol(v: float) -> float:
     return 1e-9 * max(1.0, abs(v))
+
+
+def _envelope(
+    C: np.ndarray, D: np.ndarray, lo: np.ndarray, hi: np.ndarray, *, lowest: bool = True
+) -> tuple[list, list]:
+    """Per stage, lines ``C h + D`` (N, m) whose minimum (``lowest``) or maximum equals
+    that of all of them for every ``h`` in ``[lo, hi]`` (N,): two where that is exact,
+    else all ``m``.
+
+    The lower envelope of lines is concave. If the lines lowest at ``lo`` and at ``hi``
+    also reach the envelope at their crossing, the envelope is those two lines on the
+    whole range (a concave function that equals a line at both ends of an interval and
+    never exceeds it is that line), so the sequential loop needs only them. The upper
+    envelope likewise, mirrored. Inactive entries (``D = ±inf``) never count. Returns
+    per-stage lists of ``C`` and ``D``.
+    """
+    N, m = C.shape
+    if m <= 2:
+        return C.tolist(), D.tolist()
+    sg = 1.0 if lowest else -1.0
+    Cs, Ds = sg * C, sg * D
+    rows = np.arange(N)
+    with np.errstate(invalid="ignore"):
+        j0 = np.argmin(Cs * lo[:, None] + Ds, axis=1)
+        j1 = np.argmin(Cs * hi[:, None] + Ds, axis=1)
+        c0, d0, c1, d1 = Cs[rows, j0], Ds[rows, j0], Cs[rows, j1], Ds[rows, j1]
+        dc = c0 - c1
+        hc = np.where(dc != 0, (d1 - d0) / np.where(dc != 0, dc, 1.0), lo)
+        hc = np.clip(np.nan_to_num(hc, nan=0.0, posinf=0.0, neginf=0.0), lo, hi)
+        env = np.minimum(c0 * hc + d0, c1 * hc + d1)
+        exact = (j0 == j1) | ((Cs * hc[:, None] + Ds).min(axis=1) >= env)
+    Cl, Dl = C.tolist(), D.tolist()
+    pick = np.column_stack([j0, j1])
+    pc = np.take_along_axis(C, pick, axis=1).tolist()
+    pd = np.take_along_axis(D, pick, axis=1).tolist()
+    for i in np.flatnonzero(exact).tolist():
+        Cl[i], Dl[i] = pc[i], pd[i]
+    return Cl, Dl
 
 
 def _gc_paused(fn: Callable[P, R]) -> Callable[P, R]:
@@ -209,8 +205,8 @@ def reachability(
         )
 
     # Stage bounds from the pairs with x_{i+1} ≤ hi (group 1, lower lines) and with
-    # x_{i+1} ≥ lo (group 2, upper lines); each is (coef_h·hi + coef_l·lo + const)
-    # after dividing by alpha. Inactive entries are ±inf constants.
+    # x_{i+1} ≥ lo (group 2, upper lines): ``x ≤ c·hi + d`` or ``x ≤ c·lo + d`` (and the
+    # same with ≥) after dividing by alpha. Inactive entries are ±inf constants.
     with np.errstate(divide="ignore", invalid="ignore"):
         a1 = lq + h2c  # (lq + 1/2Δ) x <= hi/2Δ - lp
         a2 = -h2c - uq  # (-1/2Δ - uq) x <= up - lo/2Δ
@@ -220,32 +216,27 @@ def reachability(
         d1 = np.where(v1 & (a1 != 0), -lp / np.where(a1 != 0, a1, 1.0), 0.0)
         cl2 = np.where(v2 & (a2 != 0), -h2c / np.where(a2 != 0, a2, 1.0), 0.0)
         d2 = np.where(v2 & (a2 != 0), up / np.where(a2 != 0, a2, 1.0), 0.0)
-    up1 = v1 & (a1 > 0)
-    lo1 = v1 & (a1 < 0)
-    up2 = v2 & (a2 > 0)
-    lo2 = v2 & (a2 < 0)
-    # upper candidates: x <= ch*hi + cl*lo + d
-    z_1, z_2 = np.zeros_like(ch1), np.zeros_like(cl2)
-    U_ch = np.concatenate([np.where(up1, ch1, 0.0), z_2], axis=1)
-    U_cl = np.concatenate([z_1, np.where(up2, cl2, 0.0)], axis=1)
-    U_d = np.concatenate([np.where(up1, d1, np.inf), np.where(up2, d2, np.inf)], axis=1)
-    L_ch = np.concatenate([np.where(lo1, ch1, 0.0), z_2], axis=1)
-    L_cl = np.concatenate([z_1, np.where(lo2, cl2, 0.0)], axis=1)
-    L_d = np.concatenate([np.where(lo1, d1, -np.inf), np.where(lo2, d2, -np.inf)], axis=1)
     # alpha == 0 entries: feasible iff beta >= 0; beta depends on hi/lo, checked below
     z1 = v1 & (a1 == 0)
     z2 = v2 & (a2 == 0)
     has_zero = bool(z1.any() or z2.any())
 
-    # keep only columns that are active somewhere, to shorten the loops; narrow rows
-    # run as plain Python floats (cheaper than numpy calls), wide ones as numpy
-    def compact(*arrs: np.ndarray, active: np.ndarray) -> list:
-        cols = np.flatnonzero(active.any(axis=0))
-        wide = cols.size > WIDE
-        return [a[:, cols] if wide else a[:, cols].tolist() for a in arrs]
+    # K_{i+1} lies in [0, xmax_{i+1}]: on that range each stage's bound is the envelope
+    # of at most two of its lines almost everywhere (:func:`_envelope`); the sequential
+    # loops below evaluate only those, as plain Python floats
+    zero_rng = np.zeros(N)
+    next_rng = np.append(np.maximum(xmax[1:], x_end), x_end)
 
-    Uh, Ul, Ud = compact(U_ch, U_cl, U_d, active=np.isfinite(U_d))
-    Lh, Ll, Ld = compact(L_ch, L_cl, L_d, active=np.isfinite(L_d))
+    def group(c: np.ndarray, d: np.ndarray, mask: np.ndarray, fill: float, lowest: bool):
+        cols = np.flatnonzero(mask.any(axis=0))
+        C = np.where(mask, c, 0.0)[:, cols]
+        Dm = np.where(mask, d, fill)[:, cols]
+        return _envelope(C, Dm, zero_rng, next_rng, lowest=lowest)
+
+    uh_c, uh_d = group(ch1, d1, v1 & (a1 > 0), np.inf, True)  # x ≤ c·hi + d
+    ul_c, ul_d = group(cl2, d2, v2 & (a2 > 0), np.inf, True)  # x ≤ c·lo + d
+    lh_c, lh_d = group(ch1, d1, v1 & (a1 < 0), -np.inf, False)  # x ≥ c·hi + d
+    ll_c, ll_d = group(cl2, d2, v2 & (a2 < 0), -np.inf, False)  # x ≥ c·lo + d
     xmin_l = xmin.tolist()
     xmax_l = xmax.tolist()
 
@@ -263,8 +254,24 @@ def reachability(
     K_lo[-1] = K_hi[-1] = x_end
     klo, khi = x_end, x_end
     for i in range(N - 2, -1, -1):
-        hi = min(xmax_l[i], _lowest(Uh[i], Ul[i], Ud[i], khi, klo))
-        lo = max(xmin_l[i], _highest(Lh[i], Ll[i], Ld[i], khi, klo))
+        hi = xmax_l[i]
+        for c, d in zip(uh_c[i], uh_d[i]):  # noqa: B905 - equal lengths by construction
+            v = c * khi + d
+            if v < hi:
+                hi = v
+        for c, d in zip(ul_c[i], ul_d[i]):  # noqa: B905
+            v = c * klo + d
+            if v < hi:
+                hi = v
+        lo = xmin_l[i]
+        for c, d in zip(lh_c[i], lh_d[i]):  # noqa: B905
+            v = c * khi + d
+            if v > lo:
+                lo = v
+        for c, d in zip(ll_c[i], ll_d[i]):  # noqa: B905
+            v = c * klo + d
+            if v > lo:
+                lo = v
         if has_zero:
             h2 = h2_l[i]
             if np.any(z1[i] & (khi * h2 - lp[i] < 0)) or np.any(z2[i] & (up[i] - klo * h2 < 0)):
@@ -292,9 +299,12 @@ def reachability(
             K_hi,
         )
 
-    # forward greedy pass
-    uq_l, up_l = compact(uq, up, active=np.isfinite(up))
-    lq_l, lp_l = compact(lq, lp, active=np.isfinite(lp))
+    # forward greedy pass: x_i lies in K_i, so each stage needs the envelope on K_i only
+    Klo0 = np.maximum(K_lo, 0.0)
+    cu = np.flatnonzero(np.isfinite(up).any(axis=0))
+    cl = np.flatnonzero(np.isfinite(lp).any(axis=0))
+    uq_l, up_l = _envelope(uq[:, cu], up[:, cu], Klo0, K_hi, lowest=True)
+    lq_l, lp_l = _envelope(lq[:, cl], lp[:, cl], Klo0, K_hi, lowest=False)
     Kl = K_lo.tolist()
     Kh = K_hi.tolist()
     x = np.empty(N)
@@ -303,8 +313,16 @@ def reachability(
     x[0] = xi
     for i in range(N - 1):
         h2 = h2_l[i]
-        u_hi = min((Kh[i + 1] - xi) * h2, _lowest(uq_l[i], None, up_l[i], xi, 0.0))
-        u_lo = max((Kl[i + 1] - xi) * h2, _highest(lq_l[i], None, lp_l[i], xi, 0.0))
+        u_hi = (Kh[i + 1] - xi) * h2
+        for c, d in zip(uq_l[i], up_l[i]):  # noqa: B905
+            v = c * xi + d
+            if v < u_hi:
+                u_hi = v
+        u_lo = (Kl[i + 1] - xi) * h2
+        for c, d in zip(lq_l[i], lp_l[i]):  # noqa: B905
+            v = c * xi + d
+            if v > u_lo:
+                u_lo = v
         ui = u_hi if u_hi >= u_lo else u_lo  # equal up to round-off when u_hi < u_lo
         xn = xi + 2.0 * delta_l[i] * ui
         xn = min(max(xn, Kl[i + 1], 0.0), Kh[i + 1])
