@@ -167,11 +167,35 @@ def _dJ_times_dq(robot: Robot, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
     return out
 
 
+def _inv3(A: np.ndarray) -> np.ndarray:
+    """Inverses of 3×3 matrices (N, 3, 3) by the adjugate, elementwise over the grid.
+
+    The tool Jacobian of a 3R arm is well conditioned wherever the IK accepts a pose
+    (``|sin q2| ≥ SINGULAR_TOL``); one LAPACK call per matrix costs ~20x more here.
+    """
+    a, b, c = A[:, 0, 0], A[:, 0, 1], A[:, 0, 2]
+    d, e, f = A[:, 1, 0], A[:, 1, 1], A[:, 1, 2]
+    g, h, i = A[:, 2, 0], A[:, 2, 1], A[:, 2, 2]
+    co = np.empty_like(A)  # transposed cofactors
+    co[:, 0, 0] = e * i - f * h
+    co[:, 0, 1] = c * h - b * i
+    co[:, 0, 2] = b * f - c * e
+    co[:, 1, 0] = f * g - d * i
+    co[:, 1, 1] = a * i - c * g
+    co[:, 1, 2] = c * d - a * f
+    co[:, 2, 0] = d * h - e * g
+    co[:, 2, 1] = b * g - a * h
+    co[:, 2, 2] = a * e - b * d
+    det = a * co[:, 0, 0] + b * co[:, 1, 0] + c * co[:, 2, 0]
+    return co / det[:, None, None]
+
+
 def joint_path(robot: Robot, ps: PathSamples) -> JointPath:
     """The robot's joint path and its s-derivatives over the whole grid (eqs. 3–12)."""
     X, dX, ddX = grasp_path(robot, ps)
     q = inverse_kinematics(robot, X, ps.s)
     J = tool_jacobian(robot, q)
-    dq = np.linalg.solve(J, dX[..., None])[..., 0]
-    ddq = np.linalg.solve(J, (ddX - _dJ_times_dq(robot, q, dq))[..., None])[..., 0]
+    Jinv = _inv3(J)
+    dq = np.einsum("nij,nj->ni", Jinv, dX)
+    ddq = np.einsum("nij,nj->ni", Jinv, ddX - _dJ_times_dq(robot, q, dq))
     return JointPath(X=X, dX=dX, ddX=ddX, q=q, dq=dq, ddq=ddq, J=J)

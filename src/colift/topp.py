@@ -80,6 +80,11 @@ def traversal_times(s: np.ndarray, x: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(dt)])
 
 
+#: rows wider than this are packed by kind before the loops (measured on paper: 12 rows
+#: run faster unpacked, the 30 eliminated rows of optimal faster packed)
+PACK_ABOVE = 16
+
+
 def _tol(v: float) -> float:
     return 1e-9 * max(1.0, abs(v))
 
@@ -107,18 +112,16 @@ def _envelope(
     with np.errstate(invalid="ignore"):
         j0 = np.argmin(Cs * lo[:, None] + Ds, axis=1)
         j1 = np.argmin(Cs * hi[:, None] + Ds, axis=1)
-        c0, d0, c1, d1 = Cs[rows, j0], Ds[rows, j0], Cs[rows, j1], Ds[rows, j1]
+        c0, d0, c1, d1 = C[rows, j0], D[rows, j0], C[rows, j1], D[rows, j1]
         dc = c0 - c1
         hc = np.where(dc != 0, (d1 - d0) / np.where(dc != 0, dc, 1.0), lo)
         hc = np.clip(np.nan_to_num(hc, nan=0.0, posinf=0.0, neginf=0.0), lo, hi)
-        env = np.minimum(c0 * hc + d0, c1 * hc + d1)
+        env = np.minimum(sg * (c0 * hc + d0), sg * (c1 * hc + d1))
         exact = (j0 == j1) | ((Cs * hc[:, None] + Ds).min(axis=1) >= env)
-    Cl, Dl = C.tolist(), D.tolist()
-    pick = np.column_stack([j0, j1])
-    pc = np.take_along_axis(C, pick, axis=1).tolist()
-    pd = np.take_along_axis(D, pick, axis=1).tolist()
-    for i in np.flatnonzero(exact).tolist():
-        Cl[i], Dl[i] = pc[i], pd[i]
+    Cl = np.column_stack([c0, c1]).tolist()
+    Dl = np.column_stack([d0, d1]).tolist()
+    for i in np.flatnonzero(~exact).tolist():
+        Cl[i], Dl[i] = C[i].tolist(), D[i].tolist()
     return Cl, Dl
 
 
@@ -177,7 +180,8 @@ def reachability(
     xmin, xmax_raw = x_interval(rows, x_cap) if interval is None else interval
     capped = xmax_raw >= x_cap
     xmax = np.minimum(xmax_raw, x_cap)
-    lp, lq, up, uq, zx, z0 = _lines(rows)
+    # packing each kind of line to the front costs more than it saves on narrow rows
+    lp, lq, up, uq, zx, z0 = _lines(rows, pack=rows.m > PACK_ABOVE)
     nan = np.full(N, np.nan)
 
     def fail(msg: str, i: int, K_lo: np.ndarray, K_hi: np.ndarray) -> Profile:
