@@ -99,3 +99,13 @@ def test_singular_pose_detected():
         joint_path(sc.robots[0], ps)
     assert ei.value.s == 0.0
     assert "singular" in str(ei.value)
+
+
+def test_inv3_matches_lapack_on_random_matrices():
+    """The adjugate inverse used for the 3R Jacobian and planar WWᵀ equals LAPACK's
+    (a wrong cofactor or a transposed adjugate fails it)."""
+    from colift.kinematics import inv3
+
+    rng = np.random.default_rng(7)
+    A = rng.normal(size=(500, 3, 3)) + 2.0 * np.eye(3)
+    np.testing.assert_allclose(inv3(A), np.linalg.inv(A), rtol=1e-10, atol=1e-12)

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .kinematics import inv3
 from .path import PathSamples
 from .scenario import Robot
 
@@ -158,5 +159,6 @@ def pinv_and_projector(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     (M, r, c): the grasp map without the null basis (what the continuous-time check
     needs between grid points)."""
     Wt = np.swapaxes(W, 1, 2)
-    Wpinv = Wt @ np.linalg.inv(W @ Wt)
+    WWt = W @ Wt
+    Wpinv = Wt @ (inv3(WWt) if W.shape[1] == 3 else np.linalg.inv(WWt))
     return Wpinv, np.eye(W.shape[2])[None] - Wpinv @ W

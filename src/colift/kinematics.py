@@ -19,6 +19,7 @@ __all__ = [
     "JointPath",
     "forward_kinematics",
     "grasp_path",
+    "inv3",
     "inverse_kinematics",
     "joint_path",
     "tool_jacobian",
@@ -167,11 +168,12 @@ def _dJ_times_dq(robot: Robot, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
     return out
 
 
-def _inv3(A: np.ndarray) -> np.ndarray:
+def inv3(A: np.ndarray) -> np.ndarray:
     """Inverses of 3×3 matrices (N, 3, 3) by the adjugate, elementwise over the grid.
 
-    The tool Jacobian of a 3R arm is well conditioned wherever the IK accepts a pose
-    (``|sin q2| ≥ SINGULAR_TOL``); one LAPACK call per matrix costs ~20x more here.
+    For the tool Jacobian of a 3R arm (well conditioned wherever the IK accepts a pose,
+    ``|sin q2| ≥ SINGULAR_TOL``) and the planar ``WWᵀ`` (positive definite); one LAPACK
+    call per matrix costs ~20x more here.
     """
     a, b, c = A[:, 0, 0], A[:, 0, 1], A[:, 0, 2]
     d, e, f = A[:, 1, 0], A[:, 1, 1], A[:, 1, 2]
@@ -195,7 +197,7 @@ def joint_path(robot: Robot, ps: PathSamples) -> JointPath:
     X, dX, ddX = grasp_path(robot, ps)
     q = inverse_kinematics(robot, X, ps.s)
     J = tool_jacobian(robot, q)
-    Jinv = _inv3(J)
+    Jinv = inv3(J)
     dq = np.einsum("nij,nj->ni", Jinv, dX)
     ddq = np.einsum("nij,nj->ni", Jinv, ddX - _dJ_times_dq(robot, q, dq))
     return JointPath(X=X, dX=dX, ddX=ddX, q=q, dq=dq, ddq=ddq, J=J)

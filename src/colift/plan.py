@@ -17,7 +17,6 @@ from .constraints import (
 )
 from .continuous import ContinuousCheck, check_rows, refine_grid
 from .diagnostics import step_warnings
-from .dynamics import inverse_dynamics
 from .errors import InfeasibleProblemError
 from .mvc import mvc_of, robot_mvcs
 from .problem import Points, Problem, build_problem
@@ -184,23 +183,20 @@ def check_holdable(pb: Problem, box: BoxRows) -> None:
 def recompute_torques(
     pb: Problem, u: np.ndarray, x: np.ndarray, eta: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Joint torques from ``(q, q̇, q̈, F)`` by fresh inverse dynamics, and the wrenches.
+    """Joint torques at the grid points from eq. (21), and the grasp wrenches.
 
-    ``q̇ = q′ṡ``, ``q̈ = q′s̈ + q″ṡ²``, ``F = W⁺F₀ + Bη``, ``τ = ID(q, q̇, q̈) + R_visc q̇ + JᵀF``.
-    Returns ``(torques (N, nq) flat over joints (``pb.index``), F (N, w·n))``.
+    ``τ = a s̈ + b ṡ² + c + r ṡ + d η`` (the rows the planner used), ``F = W⁺F₀ + Bη``.
+    The continuous-time check evaluates the torques between the nodes by fresh inverse
+    dynamics instead (:func:`colift.continuous.motion_at`), so a mistake in these
+    coefficients cannot hide there. Returns ``(torques (N, nq) flat over joints
+    (``pb.index``), F (N, w·n))``.
     """
     sd = np.sqrt(np.maximum(x, 0.0))
     F0 = pb.wrench.at(u, x)
     F = np.einsum("nij,nj->ni", pb.grasp.Wpinv, F0) + np.einsum("nij,nj->ni", pb.grasp.B, eta)
-    ix = pb.index
-    out = np.empty((pb.N, ix.nq))
-    for i, (jp, arm) in enumerate(zip(pb.joints, pb.arms, strict=True)):
-        qd = jp.dq * sd[:, None]
-        qdd = jp.dq * u[:, None] + jp.ddq * x[:, None]
-        tau = inverse_dynamics(arm, jp.q, qd, qdd) + arm.friction * qd
-        tau += np.einsum("nji,nj->ni", jp.J, F[:, ix.wrench(i)])
-        out[:, ix.joints(i)] = tau
-    return out, F
+    tau = pb.a * u[:, None] + pb.b * x[:, None] + pb.c + pb.r * sd[:, None]
+    tau += np.einsum("njk,nk->nj", pb.d, eta)
+    return tau, F
 
 
 def _limit_checks(
