@@ -33,7 +33,7 @@ import numpy as np
 
 from .constraints import rate_limits
 from .dynamics import inverse_dynamics
-from .problem import Points, Problem, build_points, build_problem, points_of
+from .problem import Points, Problem, build_points, build_problem
 
 __all__ = [
     "ContinuousCheck",
@@ -265,6 +265,32 @@ def _peak_suspects(values: np.ndarray, tol: float) -> np.ndarray:
     return np.any(inner & (peak > 1.0 + tol / 2) & (peak > b + PEAK_GAIN), axis=1)
 
 
+def _ends(pb: Problem, u: np.ndarray, x: np.ndarray, F_int_end: np.ndarray) -> MotionSamples:
+    """The motion at every interval's right end, node ``k + 1`` with the interval's
+    ``s̈ = u_k``: eq. (21) at that node (the nodes' own rows), and the internal wrench
+    chosen there for ``(u_k, x_{k+1})``."""
+    ix = pb.index
+    xe = x[1:]
+    sd = np.sqrt(np.maximum(xe, 0.0))
+    w = pb.wrench
+    F0 = w.A0[1:] * u[:, None] + w.B0[1:] * xe[:, None] + w.C0[1:]
+    F = np.einsum("mij,mj->mi", pb.grasp.Wpinv[1:], F0) + F_int_end
+    tau = pb.a[1:] * u[:, None] + pb.b[1:] * xe[:, None] + pb.c[1:] + pb.r[1:] * sd[:, None]
+    for i, jp in enumerate(pb.joints):
+        tau[:, ix.joints(i)] += np.einsum("mji,mj->mi", jp.J[1:], F_int_end[:, ix.wrench(i)])
+    return MotionSamples(
+        s=pb.s[1:],
+        sdot=sd,
+        sddot=u,
+        q=np.stack([jp.q[1:] for jp in pb.joints]),
+        qd=np.stack([jp.dq[1:] * sd[:, None] for jp in pb.joints]),
+        qdd=np.stack([jp.dq[1:] * u[:, None] + jp.ddq[1:] * xe[:, None] for jp in pb.joints]),
+        torques=ix.robot_major(tau),
+        wrenches=ix.wrench_robot_major(F),
+        internal=ix.wrench_robot_major(F_int_end),
+    )
+
+
 def check_rows(
     pb: Problem,
     u: np.ndarray,
@@ -296,7 +322,7 @@ def check_rows(
     qd = np.stack([jp.dq * sd[:, None] for jp in pb.joints])
     qdd = np.stack([jp.dq * u_nodes[:, None] + jp.ddq * x[:, None] for jp in pb.joints])
     nodes = row_ratios(pb, s, torques, wrenches, pb.index.wrench_robot_major(F_int), qd, qdd)
-    end = motion_at(points_of(pb, k + 1), k, np.ones(N - 1), s, u, x, F_int[:-1], F_int_end)
+    end = _ends(pb, u, x, F_int_end)
     ends = row_ratios(pb, s[1:], end.torques, end.wrenches, end.internal, end.qd, end.qdd)
     parts = [nodes, ends]
     worst = np.maximum(nodes.ratio[:-1].max(axis=1), ends.ratio.max(axis=1))
