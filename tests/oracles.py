@@ -5,32 +5,43 @@ from __future__ import annotations
 import numpy as np
 
 
-def _rows_constraint(rows):
+def _rows_constraint(rows, interpolation: bool = False):
     """toppra 0.6.10 constraint holding colift's one-sided rows ``gu u + gx x + g0 ≤ 0``
-    as they are (collocation)."""
+    as they are (collocation), or with toppra's own interpolation discretisation."""
     import toppra.constraint as tc
+
+    types = tc.DiscretizationType
+    kind = types.Interpolation if interpolation else types.Collocation
 
     class RowsConstraint(tc.LinearConstraint):
         def __init__(self) -> None:
             super().__init__()
             self.identical = True
-            self.discretization_type = tc.DiscretizationType.Collocation
+            self.discretization_type = kind
             self._format_string = "colift rows"
 
         def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
             m = rows.m
-            return rows.gu, rows.gx, rows.g0, np.eye(m), np.zeros(m), None, None
+            params = (rows.gu, rows.gx, rows.g0, np.eye(m), np.zeros(m), None, None)
+            if interpolation:  # toppra's own conversion, as its built-in constraints do
+                from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
+
+                return canlinear_colloc_to_interpolate(*params, gridpoints, identical=True)
+            return params
 
     return RowsConstraint()
 
 
-def toppra_time(rows, s: np.ndarray, x_start: float = 0.0, x_end: float = 0.0) -> float | None:
-    """toppra 0.6.10 (seidel) on the same one-sided rows ``gu u + gx x + g0 ≤ 0``."""
+def toppra_time(
+    rows, s: np.ndarray, x_start: float = 0.0, x_end: float = 0.0, interpolation: bool = False
+) -> float | None:
+    """toppra 0.6.10 (seidel) on the same one-sided rows ``gu u + gx x + g0 ≤ 0``; with
+    ``interpolation`` toppra itself writes each stage's rows at both of its grid points."""
     import toppra as ta
 
     path = ta.SplineInterpolator(s, np.column_stack([s, s]))
     algo = ta.algorithm.TOPPRA(
-        [_rows_constraint(rows)], path, gridpoints=s, solver_wrapper="seidel"
+        [_rows_constraint(rows, interpolation)], path, gridpoints=s, solver_wrapper="seidel"
     )
     sdd, sd, _ = algo.compute_parameterization(np.sqrt(x_start), np.sqrt(x_end))
     if sd is None:
@@ -39,12 +50,19 @@ def toppra_time(rows, s: np.ndarray, x_start: float = 0.0, x_end: float = 0.0) -
 
 
 def verscheure_time(
-    box, s: np.ndarray, x_start: float = 0.0, x_end: float = 0.0, eta_free: bool = True
+    box,
+    s: np.ndarray,
+    x_start: float = 0.0,
+    x_end: float = 0.0,
+    eta_free: bool = True,
+    interpolation: bool = False,
 ) -> float | None:
     """Convex time-optimal solve (Verscheure et al. 2009) with cvxpy + Clarabel.
 
     minimise Σ 2Δ/(√x_k + √x_{k+1}) subject to the same box rows at every grid point
     (collocation, ``x_{k+1} = x_k + 2Δ u_k``), with ``η`` a free variable per point.
+    With ``interpolation`` the rows of point ``k + 1`` also hold with ``u_k`` and
+    ``x_{k+1}``, each with a free ``η`` of its own (toppra's interpolation scheme).
     """
     import cvxpy as cp
 
@@ -54,6 +72,7 @@ def verscheure_time(
     u = cp.Variable(N)
     cons = [x[1:] == x[:-1] + 2 * delta * u[:-1], x[0] == x_start, x[-1] == x_end]
     eta = cp.Variable((N, k)) if eta_free else None
+    eta_end = cp.Variable((N - 1, k)) if eta_free and interpolation else None
     seen: list[int] = []
     for j in range(m):
         stack = np.column_stack([box.A[:, j], box.Bx[:, j], box.C[:, j], box.D[:, j, :]])
@@ -69,19 +88,23 @@ def verscheure_time(
         ):
             continue  # the same row twice (equal and opposite internal forces)
         seen.append(j)
-        rad0, rad1 = box.rad0[:, j], box.rad1[:, j]
-        if not np.all(np.isfinite(rad0)):
+        if not np.all(np.isfinite(box.rad0[:, j])):
             continue
-        y = cp.multiply(box.A[:, j], u) + cp.multiply(box.Bx[:, j], x) + box.C[:, j]
-        if eta is not None:
-            y = y + cp.sum(cp.multiply(box.D[:, j, :], eta), axis=1)
-        mid = box.mid0[:, j] + cp.multiply(box.mid1[:, j], x)
-        rad = rad0 + cp.multiply(rad1, x)
-        if not np.any(rad0) and not np.any(rad1):
-            # a zero limit: Clarabel fails on the equality (or on ±0 pairs); give it
-            # 1 µN of room, far below the 0.5 % time tolerance of the comparison
-            rad = 1e-6
-        cons += [y - mid <= rad, mid - y <= rad]
+        at = [(slice(None), u, x, eta)]
+        if interpolation:
+            at.append((slice(1, None), u[:-1], x[1:], eta_end))
+        for sl, uu, xx, ee in at:
+            y = cp.multiply(box.A[sl, j], uu) + cp.multiply(box.Bx[sl, j], xx) + box.C[sl, j]
+            if ee is not None:
+                y = y + cp.sum(cp.multiply(box.D[sl, j, :], ee), axis=1)
+            mid = box.mid0[sl, j] + cp.multiply(box.mid1[sl, j], xx)
+            rad0, rad1 = box.rad0[sl, j], box.rad1[sl, j]
+            rad = rad0 + cp.multiply(rad1, xx)
+            if not np.any(rad0) and not np.any(rad1):
+                # a zero limit: Clarabel fails on the equality (or on ±0 pairs); give it
+                # 1 µN of room, far below the 0.5 % time tolerance of the comparison
+                rad = 1e-6
+            cons += [y - mid <= rad, mid - y <= rad]
     obj = cp.sum(2 * delta * cp.inv_pos(cp.sqrt(x[:-1]) + cp.sqrt(x[1:])))
     prob = cp.Problem(cp.Minimize(obj), cons)
     prob.solve(solver=cp.CLARABEL)

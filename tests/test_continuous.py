@@ -244,7 +244,8 @@ def test_default_check_would_miss_the_stretch_peak_without_inside_samples(stretc
 
 @pytest.mark.parametrize("method", ["tighten", "insert"])
 def test_both_refinement_methods_converge_on_paper_optimal(method):
-    sc = load_scenario("paper").with_planner(refine_method=method)
+    # collocation: the uniform-grid optimum exceeds rows at the interval ends
+    sc = load_scenario("paper").with_planner(refine_method=method, discretization="collocation")
     res = plan(sc, "optimal")
     chk = res.continuous_check
     assert res.status == "ok" and chk.passed and chk.refinements >= 1
@@ -294,8 +295,9 @@ def test_no_refine_flag_keeps_the_uniform_grid(tmp_path, capsys):
     doc = json.loads(out.read_text())
     assert doc["continuous_check"]["refinements"] == 0
     assert doc["continuous_check"]["method"] == "none"
-    assert doc["traversal_time"] == pytest.approx(0.4773, rel=5e-4)
-    # the uniform-grid optimum exceeds a limit between nodes on paper: reported, exit 1
+    assert doc["continuous_check"]["grid_final"] == 1001
+    assert doc["traversal_time"] == pytest.approx(0.4776, rel=5e-3)  # design.md §6
+    # a plan whose check fails is reported as such, exit 1
     assert (code == 1) == (doc["status"] == "limits_exceeded")
 
 
@@ -308,6 +310,51 @@ def test_topp_on_a_non_uniform_grid_matches_toppra():
     T = toppra_time(fix_eta(torque_box(pb), None), s)
     assert res.traversal_time == pytest.approx(T, rel=1e-3)
     assert res.traversal_time == pytest.approx(0.7330, rel=5e-3)
+
+
+@pytest.mark.parametrize("name", ["paper", "curve", "stretch"])
+def test_interpolation_scheme_matches_toppra(name, stretch):
+    """``[planner] discretization = "interpolation"`` against toppra's own interpolation
+    scheme (``canlinear_colloc_to_interpolate``) on the same rows, uniform and not. On
+    ``stretch`` the rows of the next point have x-only rows (zero inertia after the
+    shift) that only the stage MVC enforces: dropping them gains 0.8 % there."""
+    sc = (stretch if name == "stretch" else load_scenario(name)).with_planner(
+        discretization="interpolation"
+    )
+    rng = np.random.default_rng(5)
+    for s in (np.linspace(0, 1, 201), np.sort(np.r_[0.0, 1.0, rng.uniform(0, 1, 199)])):
+        pb = build_problem(sc, s)
+        res = plan(sc, "none", problem=pb, check=False)
+        assert res.extras["discretization"] == "interpolation"
+        T = toppra_time(fix_eta(torque_box(pb), None), s, interpolation=True)
+        assert res.traversal_time == pytest.approx(T, rel=1e-6)
+    # and it is not collocation's time (the comparison can tell them apart)
+    T_col = toppra_time(fix_eta(torque_box(pb), None), s)
+    assert abs(res.traversal_time - T_col) > 1e-5 * T_col
+
+
+def test_optimal_interpolation_needs_no_refinement_on_paper():
+    """By default ``optimal`` (by elimination) holds its rows at both ends of every
+    interval: the end-of-interval η always exists, and the check passes first time."""
+    res = plan(load_scenario("paper"), "optimal")
+    chk = res.continuous_check
+    assert res.extras["discretization"] == "interpolation"
+    assert chk.passed and chk.refinements == 0
+    assert res.extras["eta_end_lp_fallbacks"] == 0
+    assert res.extras["eta_end_max_relative_violation"] < 1e-9
+    assert res.traversal_time == pytest.approx(0.4776, rel=5e-3)  # design.md §6
+
+
+def test_interpolation_with_stage_lps_is_refused():
+    from colift.errors import StrategyError
+
+    sc = load_scenario("paper").with_grid(51)
+    sc = sc.with_planner(optimal_method="lp", discretization="interpolation")
+    with pytest.raises(StrategyError, match="planner.discretization"):
+        plan(sc, "optimal", check=False)
+    # auto falls back to collocation with the stage LPs
+    res = plan(sc.with_planner(discretization="auto"), "optimal", check=False)
+    assert res.extras["discretization"] == "collocation"
 
 
 def test_refine_grid_cuts_only_the_named_intervals():
@@ -327,6 +374,7 @@ def test_refine_grid_cuts_only_the_named_intervals():
         ("refine", "yes"),
         ("max_refinements", 99),
         ("refine_method", "magic"),
+        ("discretization", "trapezoid"),
     ],
 )
 def test_bad_planner_settings_name_the_field(tmp_path, capsys, field, value):

@@ -56,7 +56,9 @@ def test_mvc_maximising_zeta_is_infeasible_at_rest(greedy):
     assert f"(admissible ṡ there is [{at_end}, {at_end}])" in res.message
     assert res.traversal_time is None and np.all(np.isfinite(res.t))
     # yet that η(s) does reach the largest MVC, which `optimal` also reaches
-    opt = plan(pb.scenario, "optimal", problem=pb, check=False)
+    # (collocation: the MVC of the points themselves, as the LP's)
+    colloc = pb.scenario.with_planner(discretization="collocation")
+    opt = plan(colloc, "optimal", problem=pb, check=False)
     assert np.sqrt(x) == pytest.approx(opt.mvc_common, rel=1e-6)
     none = plan(pb.scenario, "none", problem=pb, check=False)
     assert opt.traversal_time < none.traversal_time

@@ -107,7 +107,7 @@ def test_limit_alone_is_enforced_and_reported(base, field, value):
     assert res.torque_use().max() <= 1 + 1e-6
     # the time is the convex optimum with the test's own limit rows
     box = BoxRows.stack(torque_box(pb), _own_limit_rows(pb, field, value))
-    T = verscheure_time(box, pb.s)
+    T = verscheure_time(box, pb.s, interpolation=True)  # the default scheme of optimal
     assert T == pytest.approx(res.traversal_time, rel=5e-3)
 
 

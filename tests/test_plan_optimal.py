@@ -21,7 +21,8 @@ from colift.strategies.optimal import OptimalStrategy
 @pytest.fixture(scope="module")
 def opt_plan(paper, paper_problem):
     # the collocation plan on the uniform grid: the reference numbers' and oracles' problem
-    return plan(paper, "optimal", problem=paper_problem, check=False)
+    sc = paper.with_planner(discretization="collocation")
+    return plan(sc, "optimal", problem=paper_problem, check=False)
 
 
 def test_paper_reference_time(opt_plan):
@@ -112,11 +113,15 @@ def _cvx_box(pb):
     return box if lim is None else BoxRows.stack(box, lim)
 
 
-def test_matches_convex_solve_on_paper_small_grid(paper):
-    sc = paper.with_grid(61)
+@pytest.mark.parametrize("disc", ["collocation", "interpolation"])
+def test_matches_convex_solve_on_paper_small_grid(paper, disc):
+    """Both discretisations against cvxpy/Clarabel with η free, written the same way
+    (61 points, where they differ by 1 %: a swapped scheme fails)."""
+    sc = paper.with_grid(61).with_planner(discretization=disc)
     pb = build_problem(sc)
     res = plan(sc, "optimal", problem=pb, check=False)
-    T = verscheure_time(_cvx_box(pb), pb.s)
+    assert res.extras["discretization"] == disc
+    T = verscheure_time(_cvx_box(pb), pb.s, interpolation=disc == "interpolation")
     assert T == pytest.approx(res.traversal_time, rel=5e-3)
 
 
@@ -125,7 +130,8 @@ def _assert_matches_convex(seed, limit):
     assume(out is not None and out[2]["optimal"].status == "ok")
     _, pb, res = out
     _check_plan_invariants(res["optimal"], pb)
-    T = verscheure_time(_cvx_box(pb), pb.s)
+    assert res["optimal"].extras["discretization"] == "interpolation"  # the default
+    T = verscheure_time(_cvx_box(pb), pb.s, interpolation=True)
     assert T is not None
     assert T == pytest.approx(res["optimal"].traversal_time, rel=5e-3)
 

@@ -137,7 +137,7 @@ def test_unlimited_robot_has_no_rows():
 
 
 def test_lp_and_elimination_agree_with_rates(paper_rates):
-    sc = paper_rates.with_grid(201)
+    sc = paper_rates.with_grid(201).with_planner(discretization="collocation")
     pb = build_problem(sc)
     T = [
         plan(sc.with_planner(optimal_method=m), "optimal", problem=pb, check=False).traversal_time

@@ -36,6 +36,8 @@ def _T(prof, s):
 
 
 def _both(sc):
+    # the stage LPs have one η per stage: compare on the collocation scheme
+    sc = sc.with_planner(discretization="collocation")
     el = plan(sc.with_planner(optimal_method="eliminate"), "optimal", check=False)
     lp = plan(sc.with_planner(optimal_method="lp"), "optimal", check=False)
     return el, lp
@@ -60,7 +62,11 @@ def test_paper_methods_agree(limits):
 
 def test_paper_refined_grid_agrees():
     """A refined (non-uniform) grid after the continuous-time check: both the same."""
-    sc = load_scenario("paper").with_grid(201).with_planner(refine_method="insert")
+    sc = (
+        load_scenario("paper")
+        .with_grid(201)
+        .with_planner(refine_method="insert", discretization="collocation")
+    )
     el = plan(sc.with_planner(optimal_method="eliminate"), "optimal")
     lp = plan(sc.with_planner(optimal_method="lp"), "optimal")
     assert el.continuous_check.grid_final > el.continuous_check.grid_initial

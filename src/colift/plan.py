@@ -270,13 +270,16 @@ def _plan_once(
     # the stage LPs through one StageSolver (colift.stages): eliminated or LP rows
     method = sc.planner.optimal_method
     rates = rate_box(pb)  # joint velocity/acceleration rows (η-free), or None
-    stages, info = solver_for(dist, box, method, rates=rates)
+    disc = sc.planner.discretization
+    stages, info = solver_for(dist, box, method, rates=rates, discretization=disc, grid=pb.s)
     if pb.has_friction:
         # conservative friction: linearise on [0, X] with X = frictionless MVC²
         _, xmax0 = stages.interval(cap * cap)
         X = np.minimum(xmax0, cap * cap)
         box = torque_box(pb, np.maximum(X, 1e-12))
-        stages, info = solver_for(dist, box, method, x_max=X, rates=rates)
+        stages, info = solver_for(
+            dist, box, method, x_max=X, rates=rates, discretization=disc, grid=pb.s
+        )
     extras |= info
     interval = stages.interval(cap * cap)
     timings["mvc"] = time.perf_counter() - t0

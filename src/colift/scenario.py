@@ -256,6 +256,12 @@ class Planner:
         How strategy ``optimal`` solves its stage LPs with ``η`` free: ``"eliminate"``
         (zonotope facets), ``"lp"`` (``η`` as LP variables) or ``"auto"`` (by the
         number of facets, :func:`colift.stages.choose_method`). Same profile.
+    discretization
+        Where a stage's rows hold: ``"collocation"`` (at its left grid point, toppra's
+        default), ``"interpolation"`` (at both of its grid points, each with the
+        stage's ``s̈``) or ``"auto"``: interpolation for ``optimal`` solved by
+        elimination (its profile rides several rows at once, so collocation exceeds
+        them at the interval ends: 0.3 % on ``paper``), collocation otherwise.
     """
 
     start_speed: float = 0.0
@@ -267,6 +273,7 @@ class Planner:
     max_refinements: int = 8
     refine_method: str = "tighten"
     optimal_method: str = "auto"  # issue 10 §3
+    discretization: str = "auto"
 
     def __post_init__(self) -> None:
         for k, v in _planner_values({f.name: getattr(self, f.name) for f in fields(self)}).items():
@@ -672,6 +679,9 @@ def _limits(raw: Any, name: str) -> Limits:
     )
 
 
+#: the values of ``[planner] discretization``
+DISCRETIZATIONS = ("auto", "collocation", "interpolation")
+
 _PLANNER_KEYS = {
     "start_speed",
     "end_speed",
@@ -682,6 +692,7 @@ _PLANNER_KEYS = {
     "max_refinements",
     "refine_method",
     "optimal_method",
+    "discretization",
 }
 
 
@@ -709,6 +720,12 @@ def _planner_values(t: dict[str, Any]) -> dict[str, Any]:
             "planner.optimal_method",
             f"must be 'auto', 'eliminate' or 'lp', got {optimal_method!r}",
         )
+    discretization = t.get("discretization", "auto")
+    if discretization not in DISCRETIZATIONS:
+        raise ScenarioError(
+            "planner.discretization",
+            f"must be 'auto', 'collocation' or 'interpolation', got {discretization!r}",
+        )
     tol = _float(t.get("tolerance", 1e-3), "planner.tolerance", nonneg=True)
     if tol > 0.5:
         raise ScenarioError("planner.tolerance", f"must be in [0, 0.5], got {tol!r}")
@@ -722,6 +739,7 @@ def _planner_values(t: dict[str, Any]) -> dict[str, Any]:
         "max_refinements": rounds,
         "refine_method": method,
         "optimal_method": optimal_method,
+        "discretization": discretization,
     }
 
 
@@ -1080,6 +1098,7 @@ def scenario_to_toml(sc: Scenario) -> str:
             "max_refinements",
             "refine_method",
             "optimal_method",
+            "discretization",
         )
     ]
     lines += ["", "[limits]"]

@@ -23,7 +23,7 @@ import numpy as np
 
 from .constraints import BoxRows, Rows, dedup, fix_eta, prune, x_interval
 from .diagnostics import sddot_bounds
-from .topp import Profile, reachability
+from .topp import Profile, reachability, with_rows_ahead
 
 __all__ = [
     "AUTO_MAX_K",
@@ -105,18 +105,26 @@ def with_x_max(rows: Rows, x_max: np.ndarray | None) -> Rows:
 
 
 class RowsStages:
-    """The stage LPs of one-sided rows, solved by half-line intersection (exact)."""
+    """The stage LPs of one-sided rows, solved by half-line intersection (exact).
 
-    def __init__(self, rows: Rows, name: str = "rows") -> None:
+    With ``grid`` (the plan's ``s``) every stage also enforces the next point's rows
+    with its own ``s̈`` (``[planner] discretization = "interpolation"``,
+    :func:`~colift.topp.with_rows_ahead`); the MVC is then that of the stage rows.
+    ``u_range`` and ``last_u`` are always of the rows at the points themselves.
+    """
+
+    def __init__(self, rows: Rows, name: str = "rows", grid: np.ndarray | None = None) -> None:
         self.stage_rows = rows
         self.name = name
+        self.ahead = grid is not None
+        self._rows = rows if grid is None else with_rows_ahead(rows, np.diff(grid))
 
     @property
     def rows(self) -> int:
-        return self.stage_rows.m
+        return self._rows.m
 
     def interval(self, x_cap: float, lower: bool = True) -> tuple[np.ndarray, np.ndarray]:
-        return x_interval(self.stage_rows, x_cap, lower=lower)
+        return x_interval(self._rows, x_cap, lower=lower)
 
     def reachability(
         self,
@@ -127,7 +135,7 @@ class RowsStages:
         x_cap: float = 1e4,
         interval: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> Profile:
-        rows = self.stage_rows
+        rows = self._rows
         if interval is None:
             interval = x_interval(rows, x_cap)
         # many rows (optimal with [limits]): keep only those that can bind in [xmin, xmax]
@@ -187,21 +195,29 @@ def solver_for(
     method: str = "auto",
     x_max: np.ndarray | None = None,
     rates: BoxRows | None = None,
+    discretization: str = "collocation",
+    grid: np.ndarray | None = None,
 ) -> tuple[StageSolver, dict[str, Any]]:
     """The stage solver of a strategy's distribution for the torque rows ``box``.
 
-    A distribution with a ``stage_solver(box, method, x_max, rates)`` method
-    (``optimal``) chooses its own; any other gets :class:`RowsStages` on its
-    ``stage_rows``. ``x_max`` (N,) is the extra row ``x ≤ x_max`` of the friction
+    A distribution with a ``stage_solver(box, method, x_max, rates, discretization,
+    grid)`` method (``optimal``) chooses its own; any other gets :class:`RowsStages` on
+    its ``stage_rows``. ``x_max`` (N,) is the extra row ``x ≤ x_max`` of the friction
     linearisation; ``rates`` the joint velocity and acceleration rows
-    (:func:`~colift.constraints.rate_box`), which never involve ``η``. Returns the
-    solver and facts for the result's ``strategy_data``.
+    (:func:`~colift.constraints.rate_box`), which never involve ``η``;
+    ``discretization`` is ``[planner] discretization`` (``"auto"`` is collocation for
+    fixed ``η``; interpolation needs the ``grid``). Returns the solver and facts for the
+    result's ``strategy_data``.
     """
     make = getattr(dist, "stage_solver", None)
     if make is not None:
-        return make(box, method, x_max, rates)  # type: ignore[no-any-return]
+        return make(box, method, x_max, rates, discretization, grid)  # type: ignore[no-any-return]
     rows, info = dist.stage_rows(box)  # type: ignore[attr-defined]
-    return RowsStages(with_rates(with_x_max(rows, x_max), rates)), info
+    ahead = discretization == "interpolation"
+    if ahead and grid is None:
+        raise ValueError("solver_for: discretization 'interpolation' needs the grid")
+    stages = RowsStages(with_rates(with_x_max(rows, x_max), rates), grid=grid if ahead else None)
+    return stages, info | {"discretization": "interpolation" if ahead else "collocation"}
 
 
 def with_rates(rows: Rows, rates: BoxRows | None) -> Rows:

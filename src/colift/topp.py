@@ -27,7 +27,14 @@ import numpy as np
 
 from .constraints import Rows, _lines, x_interval
 
-__all__ = ["Profile", "SwitchingPoint", "reachability", "switching_points", "traversal_times"]
+__all__ = [
+    "Profile",
+    "SwitchingPoint",
+    "reachability",
+    "switching_points",
+    "traversal_times",
+    "with_rows_ahead",
+]
 
 Status = Literal["ok", "infeasible"]
 P = ParamSpec("P")
@@ -83,6 +90,23 @@ def traversal_times(s: np.ndarray, x: np.ndarray) -> np.ndarray:
 #: rows wider than this are packed by kind before the loops (measured on paper: 12 rows
 #: run faster unpacked, the 30 eliminated rows of optimal faster packed)
 PACK_ABOVE = 16
+
+
+def with_rows_ahead(rows: Rows, delta: np.ndarray) -> Rows:
+    """``rows`` and, at each stage ``i < N − 1``, the rows of point ``i + 1`` written in
+    stage ``i``'s variables: ``gu_{i+1} u + gx_{i+1}(x + 2Δ_i u) + g0_{i+1} ≤ 0``. The
+    last point has no stage ahead: its extra rows are the trivial ``−1 ≤ 0``."""
+    d2 = 2.0 * delta[:, None]
+
+    def ahead(a: np.ndarray, fill: float) -> np.ndarray:
+        return np.concatenate([a, np.full((1, a.shape[1]), fill)], axis=0)
+
+    nxt = Rows(
+        gu=ahead(rows.gu[1:] + d2 * rows.gx[1:], 0.0),
+        gx=ahead(rows.gx[1:], 0.0),
+        g0=ahead(rows.g0[1:], -1.0),
+    )
+    return Rows.stack(rows, nxt)
 
 
 def _tol(v: float) -> float:
@@ -154,6 +178,7 @@ def reachability(
     x_end: float = 0.0,
     x_cap: float = 1e4,
     interval: tuple[np.ndarray, np.ndarray] | None = None,
+    ahead: bool = False,
 ) -> Profile:
     """Rest-to-rest (or given boundary speeds) TOPP-RA on one-sided stage rows.
 
@@ -168,16 +193,26 @@ def reachability(
     x_cap
         Upper bound on ``ṡ²`` where nothing else bounds it [1/s²].
     interval
-        ``x_interval(rows)`` if the caller has it already.
+        ``x_interval`` of the stage rows if the caller has it already (with ``ahead``:
+        of ``with_rows_ahead(rows, Δ)``, whose x-only rows it alone enforces).
+    ahead
+        Stage ``i`` also enforces the rows of point ``i + 1`` with its own ``s̈``:
+        ``rows_{i+1}(u_i, x_i + 2Δ_i u_i) ≤ 0`` (toppra's *interpolation*
+        discretisation), so every row holds at both ends of every interval. Default:
+        *collocation*, the rows of point ``i`` only.
     """
     N = s.shape[0]
     delta = np.diff(s)
+    if ahead:
+        rows = with_rows_ahead(rows, delta)
+    if interval is None:
+        interval = x_interval(rows, x_cap)
     # 1/(2Δ_i) per stage, as a column for the whole-grid arrays; the last point has no
     # stage ahead of it (its entry only keeps the shapes aligned)
     h2c = (1.0 / (2.0 * np.append(delta, delta[-1])))[:, None]
     h2_l = h2c[:, 0].tolist()
     delta_l = delta.tolist()
-    xmin, xmax_raw = x_interval(rows, x_cap) if interval is None else interval
+    xmin, xmax_raw = interval
     capped = xmax_raw >= x_cap
     xmax = np.minimum(xmax_raw, x_cap)
     # packing each kind of line to the front costs more than it saves on narrow rows

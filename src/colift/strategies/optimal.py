@@ -185,21 +185,41 @@ class OptimalDistribution(Distribution):
         method: str,
         x_max: np.ndarray | None,
         rates: BoxRows | None = None,
+        discretization: str = "auto",
+        grid: np.ndarray | None = None,
     ) -> tuple[StageSolver, dict[str, Any]]:
         """Eliminated rows (:class:`RowsStages`) or ``η`` as LP variables (:class:`LpStages`),
         by ``[planner] optimal_method`` (:func:`~colift.stages.choose_method`). The
-        η-free ``rates`` rows join the LPs as they are, or the eliminated rows."""
+        η-free ``rates`` rows join the LPs as they are, or the eliminated rows.
+
+        ``discretization`` ``"auto"`` is interpolation with the eliminated rows (each
+        stage's s̈ is then feasible at both of its ends for some ``η``, so the
+        end-of-interval ``η`` of the plan's motion exists) and collocation with the LPs,
+        which have one ``η`` per stage; ``"interpolation"`` with the LPs is refused.
+        Without the ``grid`` it is collocation.
+        """
         full = self.full_box(box)
         if choose_method(full, method) == "lp":
+            if discretization == "interpolation":
+                raise StrategyError(
+                    "planner.discretization: 'interpolation' needs optimal_method = "
+                    "'eliminate' (the stage LPs have one η per stage); this scenario "
+                    "uses the stage LPs"
+                )
             lp_box = full if rates is None else BoxRows.stack(full, rates)
             return LpStages(lp_box, x_max), {
                 "optimal_method": "lp",
                 "method": "η as variables of every stage LP (daqp, certified; HiGHS fallback)",
                 "projected_rows": 0,
+                "discretization": "collocation",
             }
         rows, info = self.stage_rows(box)
         rows = with_rates(with_x_max(rows, x_max), rates)
-        return RowsStages(rows, name="eliminate"), info | {"optimal_method": "eliminate"}
+        ahead = discretization != "collocation" and grid is not None
+        return RowsStages(rows, name="eliminate", grid=grid if ahead else None), info | {
+            "optimal_method": "eliminate",
+            "discretization": "interpolation" if ahead else "collocation",
+        }
 
     def eta(self, box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, dict[str, Any]]:
         eta, viol, fb = min_norm_eta(self.full_box(box), u, x)
