@@ -225,3 +225,37 @@ def test_strategies_with_viscous_friction_respect_the_limits(strategy):
     assert res.torque_use().max() > 0.99  # and the plan still uses the torque it has
     if strategy == "optimal":
         assert res.traversal_time <= none.traversal_time * (1 + 1e-9)
+
+
+def test_batched_min_norm_eta_is_daqp_at_every_point(paper_problem, monkeypatch):
+    """The working sets certified in batches give the η that daqp finds when it solves
+    the QP at every single point (optimal's profile on paper, with a limit)."""
+    from colift.strategies import optimal as opt_mod
+
+    sc = paper_problem.scenario.with_limits(internal_force=50.0)
+    pb = build_problem(sc)
+    res = plan(sc, "optimal", problem=pb, check=False)
+    box = opt_mod.full_box(pb, torque_box(pb))
+    u, x = np.append(res.sddot, res.sddot_end), res.sdot**2
+    fast, viol, _ = opt_mod.min_norm_eta(box, u, x)
+    monkeypatch.setattr(opt_mod, "PROBE_STRIDE", 1)
+    slow, _, _ = opt_mod.min_norm_eta(box, u, x)
+    np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-6 * np.abs(slow).max())
+    assert viol < 1e-9
+    assert np.abs(slow).max() > 1.0  # internal forces that matter
+
+
+def test_certify_rejects_wrong_working_sets():
+    """min ‖η‖ s.t. −1 ≤ η₁ ≤ 2, 0.5 ≤ η₂ ≤ 3 has optimum (0, 0.5), η₂'s lower bound
+    active. Refused: η₁ also at −1 (feasible, multiplier of the wrong sign: a missing
+    dual test accepts it), η₁ at 2 alone (violates η₂ ≥ 0.5: a missing primal test
+    accepts it), η₂ at 3 (feasible, wrong sign)."""
+    from colift.strategies.optimal import _certify
+
+    D = np.array([[[1.0, 0.0], [0.0, 1.0]]] * 4)
+    bl = np.array([[-1.0, 0.5]] * 4)
+    bu = np.array([[2.0, 3.0]] * 4)
+    side = np.array([[0, -1], [-1, -1], [1, 0], [0, 1]], dtype=np.int8)
+    ok, eta = _certify(D, bl, bu, side, np.ones(4))
+    assert ok.tolist() == [True, False, False, False]
+    np.testing.assert_allclose(eta[0], [0.0, 0.5])

@@ -52,6 +52,12 @@ def full_box(pb: Problem, box: BoxRows) -> BoxRows:
     return box if lim is None else BoxRows.stack(box, lim)
 
 
+#: :func:`min_norm_eta` solves the QP exactly at every this many points; the working
+#: sets found there are certified at the points between them for all at once (the
+#: active set changes a handful of times along a profile: 5 times on ``paper``)
+PROBE_STRIDE = 16
+
+
 def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, float, int]:
     """``argmin ‖η‖`` subject to every row of ``box`` at each ``(u_i, x_i)``.
 
@@ -59,6 +65,13 @@ def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray
     up to round-off when ``(u, x)`` satisfies the projected rows. Where daqp reports
     failure (the feasible set of η can be a single point on the boundary), the point
     falls back to the least-violation LP (HiGHS); ``fallbacks`` counts those points.
+
+    daqp solves the QP at every :data:`PROBE_STRIDE`-th point. At the other points the
+    working set of a neighbouring probe (the rows daqp found active, with their sides)
+    is tried first, for all points at once: the min-norm point of those rows as
+    equalities is the QP's optimum iff it satisfies every row and its multipliers have
+    the active sides' signs (the KKT conditions of a strictly convex QP). Points where
+    that certificate fails get daqp of their own.
     """
     N, m, k = box.D.shape
     y0 = box.value(u, x, None)
@@ -72,10 +85,15 @@ def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray
     f = np.zeros(k)
     sense = np.zeros(m, dtype=np.int32)
     eta = np.zeros((N, k))
+    side = np.zeros((N, m), dtype=np.int8)  # +1 upper / −1 lower bound active
+    known = np.zeros(N, dtype=bool)  # side is a certified working set
+    done = np.zeros(N, dtype=bool)
     fallbacks = 0
-    for i in range(N):
+
+    def exact(i: int) -> None:
+        nonlocal fallbacks
         A = np.ascontiguousarray(box.D[i])
-        sol, _, flag, _ = daqp.solve(
+        sol, _, flag, info = daqp.solve(
             H, f, A, np.ascontiguousarray(bu[i]), np.ascontiguousarray(bl[i]), sense
         )
         if flag < 1:
@@ -83,11 +101,80 @@ def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray
             if sol is None:
                 sol = _least_violation(A, bl[i], bu[i])
             fallbacks += 1
+        else:
+            lam = np.asarray(info["lam"])
+            side[i] = np.sign(lam) * (np.abs(lam) > 0)
+            known[i] = True
         eta[i] = sol
+        done[i] = True
+
+    probes = np.unique(np.r_[np.arange(0, N, PROBE_STRIDE), N - 1]) if N else np.array([], int)
+    for i in probes.tolist():
+        exact(i)
+    if N > probes.size:
+        pos = np.searchsorted(probes, np.arange(N))
+        for guess in (probes[np.maximum(pos - 1, 0)], probes[np.minimum(pos, probes.size - 1)]):
+            todo = np.flatnonzero(~done & known[guess])
+            if todo.size:
+                ok, sol = _certify(box.D[todo], bl[todo], bu[todo], side[guess[todo]], scale[todo])
+                hit = todo[ok]
+                eta[hit], side[hit], known[hit], done[hit] = sol[ok], side[guess[hit]], True, True
+        for i in np.flatnonzero(~done).tolist():
+            exact(i)
     y = y0 + np.einsum("nmk,nk->nm", box.D, eta)
     viol = np.maximum(lo - y, y - hi) / np.maximum(scale, 1.0)
     worst = float(np.max(viol, initial=0.0))
     return eta, max(worst, 0.0), fallbacks
+
+
+#: relative tolerance of :func:`_certify` on the rows and on the multipliers' signs
+CERTIFY_TOL = 1e-12
+
+
+def _certify(
+    D: np.ndarray, bl: np.ndarray, bu: np.ndarray, side: np.ndarray, scale: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """For each point (D (n, m, k), bounds (n, m)), whether the working set ``side``
+    (n, m) gives the optimum of ``min ‖η‖ s.t. bl ≤ Dη ≤ bu``, and that ``η`` (n, k).
+
+    With ``S`` the active rows and ``b_S`` their active bounds, ``η = D_Sᵀν`` where
+    ``D_S D_Sᵀ ν = b_S``; ``η`` is optimal iff it satisfies every row and ``ν_j ≤ 0`` on
+    upper, ``≥ 0`` on lower bounds (``η = −D_Sᵀμ``, ``μ`` the multipliers). Points are
+    grouped by working set and solved together.
+    """
+    n, m, k = D.shape
+    ok = np.zeros(n, dtype=bool)
+    eta = np.zeros((n, k))
+    code = (side.astype(np.int64) + 1) @ (3 ** np.arange(m, dtype=np.int64))
+    tol = CERTIFY_TOL * np.maximum(scale, 1.0)
+    for c in np.unique(code).tolist():
+        g = np.flatnonzero(code == c)
+        sg = side[g[0]]
+        S = np.flatnonzero(sg)
+        if S.size > k:
+            continue
+        if S.size:
+            DS = D[g][:, S, :]
+            b = np.where(sg[S] > 0, bu[g][:, S], bl[g][:, S])
+            G = DS @ np.swapaxes(DS, 1, 2)
+            with np.errstate(all="ignore"):
+                try:
+                    nu = np.linalg.solve(G, b[..., None])[..., 0]
+                except np.linalg.LinAlgError:
+                    continue
+            e = np.einsum("grk,gr->gk", DS, nu)
+            nu_tol = CERTIFY_TOL * np.maximum(np.abs(nu).max(axis=1, initial=0.0), 1.0)
+            dual = np.all(sg[S] * nu <= nu_tol[:, None], axis=1)
+        else:
+            e = np.zeros((g.size, k))
+            dual = np.ones(g.size, dtype=bool)
+        y = np.einsum("gmk,gk->gm", D[g], e)
+        t = tol[g]
+        primal = np.all((y >= bl[g] - t) & (y <= bu[g] + t), axis=1)
+        good = dual & primal & np.all(np.isfinite(e), axis=1)
+        ok[g] = good
+        eta[g] = e
+    return ok, eta
 
 
 #: weight of the relative violation against ‖η‖² in :func:`_soft_min_norm`
