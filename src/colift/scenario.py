@@ -176,6 +176,8 @@ class SpatialRobot:
 
 
 _ARM_CACHE: dict[Any, Any] = {}
+#: the URDF file of each named model already resolved (see :func:`_load_arm_cached`)
+_MODEL_FILES: dict[str, Path] = {}
 
 
 def _load_arm_cached(spec: Any, gravity: float) -> Any:
@@ -184,9 +186,17 @@ def _load_arm_cached(spec: Any, gravity: float) -> Any:
     from .spatial.robot import load_arm, model_path
 
     try:
-        src = model_path(spec.model) if spec.model is not None else Path(str(spec.urdf))
+        if spec.model is None:
+            src = Path(str(spec.urdf))
+        else:
+            # model_path asks importlib.metadata, ~17 ms a call: resolved once per model
+            src = _MODEL_FILES.get(spec.model) or model_path(spec.model)
         mtime = src.stat().st_mtime_ns
+        if spec.model is not None:
+            _MODEL_FILES[spec.model] = src
     except (OSError, ColiftError):
+        if spec.model is not None:
+            _MODEL_FILES.pop(spec.model, None)
         mtime = None  # load_arm reports it
     key = (spec, gravity, mtime)
     arm = _ARM_CACHE.get(key)
