@@ -184,3 +184,71 @@ def test_reduced_panda_follows_a_path():
         T = _fk(arm, jp.q[k])
         assert np.abs(T.translation - jp.tool.p[k]).max() < 1e-9
         assert np.abs(T.rotation - jp.tool.R[k]).max() < 1e-9
+
+
+def _joint_path_reference(arm, tool):
+    """The IK loop without the inlined Newton step: solve_ik at every point from the
+    predictor, ``q′``, ``q″`` by ``np.linalg.solve`` (the slow route)."""
+    from colift.spatial.ik import solve_ik
+
+    model, fid = arm.model, arm.tool_frame_id
+    data = model.createData()
+    s, dX, ddX = tool.s, tool.twist1, tool.twist2
+    out = {n: [] for n in ("q", "dq", "ddq", "J", "it")}
+    q = arm.q_init.copy()
+    for k in range(s.shape[0]):
+        if k:
+            h = s[k] - s[k - 1]
+            q = q + h * (out["dq"][-1] + 0.5 * h * out["ddq"][-1])
+        target = pin.SE3(tool.R[k], tool.p[k])
+        q, it, res = solve_ik(arm, data, target, q, max_iter=200 if k == 0 else 30)
+        assert res < 1e-10
+        J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        dq = np.linalg.solve(J, dX[k])
+        pin.forwardKinematics(model, data, q, dq, np.zeros(6))
+        acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        ddq = np.linalg.solve(J, ddX[k] - acc.vector)
+        for n, v in zip(out, (q, dq, ddq, J, it), strict=True):
+            out[n].append(v)
+    return {n: np.array(v) for n, v in out.items()}
+
+
+@pytest.mark.parametrize("N", [201, 12])  # 12: large steps, more than one iteration
+def test_fast_ik_loop_equals_solve_ik_at_every_point(N):
+    """joint_path_spatial inlines solve_ik's first Newton step; the same path, point by
+    point, and the same iteration counts as solve_ik alone."""
+    arm = load_arm(LEFT)
+    tool = tool_samples(LEFT, DEMO_PATH, np.linspace(0, 1, N))
+    jp = joint_path_spatial(arm, tool)
+    ref = _joint_path_reference(arm, tool)
+    assert np.array_equal(jp.iterations, ref["it"])
+    if N == 12:
+        assert jp.iterations[1:].max() > 1
+    for n in ("q", "dq", "ddq", "J"):
+        assert np.allclose(getattr(jp, n), ref[n], rtol=0, atol=1e-12), n
+
+
+def test_singular_check_cholesky_agrees_with_eigenvalues():
+    """_check_singular's Cholesky shortcut raises exactly where σ_min < tol."""
+    from colift.errors import SingularPoseError
+    from colift.spatial.ik import _check_singular, _sigma_min
+
+    arm = load_arm(LEFT)
+    rng = np.random.default_rng(3)
+    tol = 1e-3
+    for f in (0.5, 1.0 - 1e-6, 1.0 + 1e-6, 1.0 + 1e-3, 2.0):
+        U, _ = np.linalg.qr(rng.normal(size=(6, 6)))
+        V, _ = np.linalg.qr(rng.normal(size=(6, 6)))
+        J = np.tile(np.eye(6), (4, 1, 1))
+        J[2] = U @ np.diag([2.0, 1.5, 1.0, 0.7, 0.3, f * tol]) @ V.T
+        assert (_sigma_min(J)[2] < tol) == (f < 1.0)
+        if f < 1.0:
+            with pytest.raises(SingularPoseError) as e:
+                _check_singular(arm, J, np.linspace(0, 1, 4), tol)
+            assert e.value.s == pytest.approx(2 / 3)
+        else:
+            _check_singular(arm, J, np.linspace(0, 1, 4), tol)
+    jp = joint_path_spatial(arm, tool_samples(LEFT, DEMO_PATH, np.linspace(0, 1, 21)))
+    assert jp.sigma_min.shape == (21,) and np.all(jp.sigma_min > tol)
+    svd = np.linalg.svd(jp.J, compute_uv=False)[:, -1]
+    assert np.allclose(jp.sigma_min, svd, atol=1e-9)

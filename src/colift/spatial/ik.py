@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import pinocchio as pin
@@ -47,8 +48,9 @@ MAX_STEP = 0.5
 _NEWTON_BELOW = 1e-4  # plain Newton steps once ‖err‖ is below this
 _EYE6 = np.eye(6)
 _TOL2 = IK_TOL * IK_TOL
+_NEWTON2 = _NEWTON_BELOW * _NEWTON_BELOW
 # LAPACK directly: np.linalg.solve costs ~4 µs of Python overhead per 6×6 system here
-_gesv, _getrf, _getrs = lapack.dgesv, lapack.dgetrf, lapack.dgetrs
+_gesv, _getrs = lapack.dgesv, lapack.dgetrs
 
 
 @dataclass(frozen=True)
@@ -65,8 +67,6 @@ class JointPath3D:
         World-aligned tool Jacobian at the tool origin, rows ``(v, ω)``, (N, 6, 6).
     dX, ddX
         ``X′ = (p′, ω′)`` and ``X″ = (p″, ω″)`` of the tool origin, (N, 6).
-    sigma_min
-        Smallest singular value of ``J``, (N,).
     iterations
         IK iterations per grid point, (N,).
     seconds
@@ -80,9 +80,13 @@ class JointPath3D:
     J: np.ndarray
     dX: np.ndarray
     ddX: np.ndarray
-    sigma_min: np.ndarray
     iterations: np.ndarray
     seconds: float
+
+    @cached_property
+    def sigma_min(self) -> np.ndarray:
+        """Smallest singular value of ``J``, (N,) (computed when first asked for)."""
+        return _sigma_min(self.J)
 
 
 def _lwa(J_local: np.ndarray, R: np.ndarray) -> np.ndarray:
@@ -141,10 +145,35 @@ def check_joint_limits(arm: SpatialArm, q: np.ndarray, s: np.ndarray) -> None:
         )
 
 
-def _check_singular(arm: SpatialArm, J: np.ndarray, s: np.ndarray, tol: float) -> np.ndarray:
+def _sigma_min(J: np.ndarray) -> np.ndarray:
     """``σ_min(J)`` (N,) from the eigenvalues of ``JᵀJ`` (cheaper than an SVD; accurate to
-    ~1e-8 absolute, far below any useful ``tol``); raise at the first ``σ_min < tol``."""
-    smin = np.sqrt(np.maximum(np.linalg.eigvalsh(np.swapaxes(J, 1, 2) @ J)[:, 0], 0.0))
+    ~1e-8 absolute, far below any useful singularity tolerance)."""
+    return np.sqrt(np.maximum(np.linalg.eigvalsh(np.swapaxes(J, 1, 2) @ J)[:, 0], 0.0))
+
+
+#: relative margin of the Cholesky test in :func:`_check_singular` over the round-off of
+#: ``JᵀJ`` and of its eigenvalues
+_CHOL_MARGIN = 1e-9
+
+
+def _check_singular(arm: SpatialArm, J: np.ndarray, s: np.ndarray, tol: float) -> None:
+    """Raise at the first ``σ_min(J) < tol`` (:func:`_sigma_min`), ``J`` (N, 6, 6).
+
+    First a batched Cholesky factorisation of ``JᵀJ − t²I`` with ``t`` slightly above
+    ``tol``: it succeeds only if every ``σ_min > t``, and costs a fifth of the
+    eigenvalues. Where it fails the eigenvalues decide, as without it.
+    """
+    if not J.shape[0]:
+        return
+    JtJ = np.swapaxes(J, 1, 2) @ J
+    if np.isfinite(tol):
+        shift = tol * tol * (1.0 + _CHOL_MARGIN) + _CHOL_MARGIN * 1e-12
+        try:
+            np.linalg.cholesky(JtJ - shift * _EYE6)
+            return
+        except np.linalg.LinAlgError:
+            pass
+    smin = _sigma_min(J)
     bad = np.flatnonzero(smin < tol)
     if bad.size:
         k = int(bad[0])
@@ -158,7 +187,6 @@ def _check_singular(arm: SpatialArm, J: np.ndarray, s: np.ndarray, tol: float) -
             f"singular pose: smallest singular value of the tool Jacobian {sv[-1]:.3g} < "
             f"{tol:g}; the joints of its null direction: {who}",
         )
-    return smin
 
 
 def joint_path_spatial(
@@ -189,25 +217,54 @@ def joint_path_spatial(
     N = s.shape[0]
     dX = tool.twist1
     ddX = tool.twist2
-    Q: list[np.ndarray] = []
-    DQ: list[np.ndarray] = []
-    DDQ: list[np.ndarray] = []
-    JJ: list[np.ndarray] = []
-    iters: list[int] = []
+    # Y[k] = (q, q′, q″) at point k: the predictor is one product (1, h, ½h²) · Y[k − 1]
+    Y = np.empty((N, 3, 6))
+    JJ = np.empty((N, 6, 6))
+    iters = np.ones(N, dtype=int)
+    h = np.diff(s, prepend=s[0])
+    taylor = list(np.stack([np.ones(N), h, 0.5 * h * h], axis=1))
     zero = np.zeros(6)
     dXl, ddXl = list(dX), list(ddX)
-    q = arm.q_init.copy()
-    h = np.diff(s, prepend=s[0]).tolist()
     Rs, ps = list(tool.R), list(tool.p)
+    local, lwa = pin.LOCAL, pin.LOCAL_WORLD_ALIGNED
+    jacobians, placement, frame_jacobian = (
+        pin.computeJointJacobians,
+        pin.updateFramePlacement,
+        pin.getFrameJacobian,
+    )
+    log6, SE3, dot = pin.log6, pin.SE3, np.dot
+    q = arm.q_init.copy()
     for k in range(N):
-        target = pin.SE3(Rs[k], ps[k])
-        if k > 0:  # predictor: q + q′Δs + ½q″Δs²
-            hk = h[k]
-            q = q + hk * (DQ[-1] + (0.5 * hk) * DDQ[-1])
-        q, it, res = solve_ik(arm, data, target, q, max_iter=200 if k == 0 else 30)
+        target = SE3(Rs[k], ps[k])
+        if k == 0:
+            q, it, res = solve_ik(arm, data, target, q, max_iter=200)
+            iters[0] = it
+        else:
+            # the predictor q + q′Δs + ½q″Δs², one Newton step, then the convergence test
+            # (solve_ik's first iteration inlined: this is the common case)
+            q = dot(taylor[k], Y[k - 1])
+            jacobians(model, data, q)
+            err = log6(placement(model, data, fid).actInv(target)).vector
+            res2 = dot(err, err)
+            step = None
+            if _TOL2 <= res2 < _NEWTON2:
+                step = _gesv(frame_jacobian(model, data, fid, local), err)
+            if step is not None and step[3] == 0:
+                q = q + step[2]
+                jacobians(model, data, q)
+                err = log6(placement(model, data, fid).actInv(target)).vector
+                res2 = dot(err, err)
+                if res2 < _TOL2:
+                    res = float(np.sqrt(res2))
+                else:  # not there yet: solve_ik goes on from the Newton step
+                    q, it, res = solve_ik(arm, data, target, q, max_iter=29)
+                    iters[k] = it = it + 1
+            else:  # predictor converged already, far off, or J singular: solve_ik
+                q, it, res = solve_ik(arm, data, target, q, max_iter=30)
+                iters[k] = it
         if res >= IK_TOL:
-            if JJ:  # a singularity before this point is the better diagnosis
-                _check_singular(arm, np.array(JJ), s[:k], singular_tol)
+            if k:  # a singularity before this point is the better diagnosis
+                _check_singular(arm, JJ[:k], s[:k], singular_tol)
             dist = float(np.linalg.norm(ps[k] - arm.spec.base.translation))
             raise UnreachablePoseError(
                 arm.name,
@@ -217,33 +274,27 @@ def joint_path_spatial(
                 + (" from q_init" if k == 0 else " (continued from the previous point)")
                 + " (pose out of reach, or the path passes a singularity)",
             )
-        J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
-        lu, piv, info = _getrf(J)
+        J = frame_jacobian(model, data, fid, lwa)
+        lu, piv, dq, info = _gesv(J, dXl[k])
         if info != 0:  # exactly singular: reported with the singular values below
             _check_singular(arm, J[None], s[k : k + 1], np.inf)
-        dq = _getrs(lu, piv, dXl[k])[0]
         pin.forwardKinematics(model, data, q, dq, zero)
-        acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector
-        ddq = _getrs(lu, piv, ddXl[k] - acc)[0]
-        Q.append(q)
-        DQ.append(dq)
-        DDQ.append(ddq)
-        JJ.append(J)
-        iters.append(it)
+        acc = pin.getFrameClassicalAcceleration(model, data, fid, lwa).vector
+        y = Y[k]
+        y[0], y[1], y[2] = q, dq, _getrs(lu, piv, ddXl[k] - acc)[0]
+        JJ[k] = J
     seconds = time.perf_counter() - t0
-    Jarr = np.array(JJ)
-    Qarr = np.array(Q)
-    smin = _check_singular(arm, Jarr, s, singular_tol)
+    Qarr = Y[:, 0].copy()
+    _check_singular(arm, JJ, s, singular_tol)
     check_joint_limits(arm, Qarr, s)
     return JointPath3D(
         tool=tool,
         q=Qarr,
-        dq=np.array(DQ),
-        ddq=np.array(DDQ),
-        J=Jarr,
+        dq=Y[:, 1].copy(),
+        ddq=Y[:, 2].copy(),
+        J=JJ,
         dX=dX,
         ddX=ddX,
-        sigma_min=smin,
-        iterations=np.array(iters, dtype=int),
+        iterations=iters,
         seconds=seconds,
     )
