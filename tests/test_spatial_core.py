@@ -201,3 +201,39 @@ def test_continuation_grid_covers_any_points_from_zero():
     grid = np.linspace(0.0, 1.0, 201)  # a plan's own grid: nothing added
     aux, pick = _continuation_grid(grid)
     np.testing.assert_array_equal(aux, grid)
+
+
+def test_near_seeds_give_the_continuation_kinematics(demo):
+    """build_problem(..., near=grid geometry) seeds the IK from the grid's joint path:
+    the same q, q′, q″, J and torque coefficients as the continuation from q_init (to the
+    IK tolerance), with no Newton step on a fine grid."""
+    from colift.continuous import interval_points
+
+    pb = build_problem(demo.with_grid(201))
+    sq, _, _ = interval_points(pb.s, 2)
+    sq = np.concatenate([sq[:40], sq[-40:], pb.s[[0, 100, 200]]])
+    sq.sort()
+    slow = build_problem(demo, sq, arms=pb.arms)
+    fast = build_problem(demo, sq, arms=pb.arms, near=pb.geometry)
+    for js, jf in zip(slow.joints, fast.joints, strict=True):
+        assert jf.iterations.max() == 0
+        np.testing.assert_allclose(jf.q, js.q, atol=1e-9)
+        np.testing.assert_allclose(jf.dq, js.dq, atol=1e-8)
+        np.testing.assert_allclose(jf.ddq, js.ddq, atol=1e-7)
+        np.testing.assert_allclose(jf.J, js.J, atol=1e-9)
+    for f in ("a", "b", "c"):
+        scale = np.abs(getattr(slow, f)).max()
+        np.testing.assert_allclose(getattr(fast, f), getattr(slow, f), atol=1e-8 * scale)
+    np.testing.assert_allclose(fast.grasp.P, slow.grasp.P, atol=1e-12)
+    np.testing.assert_allclose(fast.grasp.Wpinv, slow.grasp.Wpinv, atol=1e-12)
+
+
+def test_near_too_coarse_falls_back_to_the_continuation(demo):
+    """A point farther than IK_MAX_STEP from near's grid is continued from q_init, as
+    without near (same answer bit for bit)."""
+    coarse = build_problem(demo.with_grid(11))  # steps of 0.1
+    s = np.array([0.05, 0.31, 0.9])
+    a = build_problem(demo, s, arms=coarse.arms)
+    b = build_problem(demo, s, arms=coarse.arms, near=coarse.geometry)
+    for ja, jb in zip(a.joints, b.joints, strict=True):
+        assert np.array_equal(ja.q, jb.q) and np.array_equal(ja.ddq, jb.ddq)

@@ -252,3 +252,23 @@ def test_singular_check_cholesky_agrees_with_eigenvalues():
     assert jp.sigma_min.shape == (21,) and np.all(jp.sigma_min > tol)
     svd = np.linalg.svd(jp.J, compute_uv=False)[:, -1]
     assert np.allclose(jp.sigma_min, svd, atol=1e-9)
+
+
+def test_hermite_seeds_reproduce_a_quintic():
+    """The seeds interpolate q, q′, q″ at the interval ends exactly (quintic Hermite):
+    a quintic is reproduced; beyond the grid, the end node's Taylor predictor."""
+    from colift.spatial.ik import hermite_seeds
+
+    c = np.random.default_rng(0).normal(size=(6, 6))
+
+    def poly(s, der=0):
+        return np.stack([np.polyval(np.polyder(c[j], der), s) for j in range(6)], axis=1)
+
+    g = np.array([0.0, 0.3, 0.35, 1.0])
+    s = np.array([-0.05, 0.0, 0.1, 0.3, 0.33, 0.5, 0.99, 1.0, 1.02])
+    seeds, dist = hermite_seeds(g, poly(g), poly(g, 1), poly(g, 2), s)
+    np.testing.assert_allclose(seeds[1:-1], poly(s[1:-1]), atol=1e-13)
+    np.testing.assert_allclose(dist, [0.05, 0.0, 0.1, 0.0, 0.02, 0.15, 0.01, 0.0, 0.02])
+    h = 0.02
+    taylor = poly(g[-1:]) + h * poly(g[-1:], 1) + 0.5 * h * h * poly(g[-1:], 2)
+    np.testing.assert_allclose(seeds[-1], taylor[0], atol=1e-13)

@@ -106,15 +106,18 @@ class Geometry:
 
 
 def build_geometry(
-    sc: Scenario, s: np.ndarray | None = None, arms: tuple[ArmDynamics, ...] | None = None
+    sc: Scenario,
+    s: np.ndarray | None = None,
+    arms: tuple[ArmDynamics, ...] | None = None,
+    near: Geometry | None = None,
 ) -> Geometry:
     """Kinematics (eqs. 1–12), arm dynamics (13–14) and grasp map (16–20) on the grid.
 
     Uses the robots, the path and gravity of ``sc``; never its payload (``mass``,
-    ``inertia``). ``s`` and ``arms`` as in :func:`build_problem`.
+    ``inertia``). ``s``, ``arms`` and ``near`` as in :func:`build_problem`.
     """
     if sc.spatial:
-        return _spatial_geometry(sc, s, arms)
+        return _spatial_geometry(sc, s, arms, near)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     s = grid(sc.grid_points) if s is None else np.asarray(s, dtype=float)
@@ -188,12 +191,17 @@ def _continuation_grid(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _spatial_geometry(
-    sc: Scenario, s: np.ndarray | None, arms: tuple[ArmDynamics, ...] | None
+    sc: Scenario,
+    s: np.ndarray | None,
+    arms: tuple[ArmDynamics, ...] | None,
+    near: Geometry | None = None,
 ) -> Geometry:
     """:class:`Geometry` of spatial (URDF) robots (design.md §8): numeric IK continued
-    along the path from ``q_init``, RNEA path dynamics, the 6×6N grasp map."""
+    along the path from ``q_init`` (or seeded from ``near``, see :func:`build_problem`),
+    RNEA path dynamics, the 6×6N grasp map."""
+    from .errors import UnreachablePoseError
     from .spatial.grasp import grasp_map_spatial, grasp_offsets
-    from .spatial.ik import joint_path_spatial
+    from .spatial.ik import hermite_seeds, joint_path_spatial
     from .spatial.path import attached, sample_spatial_path
 
     timings: dict[str, float] = {}
@@ -204,15 +212,34 @@ def _spatial_geometry(
     idx = sc.index
     robots = sc.spatial_robots
     sarms = tuple(r.arm(sc.gravity) for r in robots)
-    aux, pick = _continuation_grid(s)
-    whole = aux.shape[0] == s.shape[0] and np.array_equal(aux, s)
-    ps_aux = sample_spatial_path(sc.spatial_path, aux)
-    joints: list[Any] = []  # JointPath3D: q, dq, ddq, J as the planar JointPath
-    for rob, arm in zip(robots, sarms, strict=True):
-        g = rob.spec.grasp
-        jp = joint_path_spatial(arm, attached(ps_aux, g.translation, g.rotation))
-        joints.append(jp if whole else _cut(jp, pick, aux.shape[0]))
-    ps: Any = ps_aux if whole else _cut(ps_aux, pick, aux.shape[0])
+    joints: list[Any] | None = None  # JointPath3D: q, dq, ddq, J as the planar JointPath
+    if near is not None and len(near.joints) == len(robots):
+        # seeds interpolated from near's joint path: on its branch, as the continuation
+        # would be, provided no point is farther from near's grid than a continuation step
+        seeds = [hermite_seeds(near.s, jp.q, jp.dq, jp.ddq, s) for jp in near.joints]
+        if all(dist.max() <= IK_MAX_STEP for _, dist in seeds):
+            ps = sample_spatial_path(sc.spatial_path, s)
+            try:
+                joints = [
+                    joint_path_spatial(
+                        arm,
+                        attached(ps, rob.spec.grasp.translation, rob.spec.grasp.rotation),
+                        seeds=q0,
+                    )
+                    for rob, arm, (q0, _) in zip(robots, sarms, seeds, strict=True)
+                ]
+            except UnreachablePoseError:
+                joints = None  # the continuation from q_init decides (and explains)
+    if joints is None:
+        aux, pick = _continuation_grid(s)
+        whole = aux.shape[0] == s.shape[0] and np.array_equal(aux, s)
+        ps_aux = sample_spatial_path(sc.spatial_path, aux)
+        joints = []
+        for rob, arm in zip(robots, sarms, strict=True):
+            g = rob.spec.grasp
+            jp = joint_path_spatial(arm, attached(ps_aux, g.translation, g.rotation))
+            joints.append(jp if whole else _cut(jp, pick, aux.shape[0]))
+        ps = ps_aux if whole else _cut(ps_aux, pick, aux.shape[0])
     t1 = time.perf_counter()
     timings["kinematics"] = t1 - t0
     if arms is None:
@@ -367,7 +394,10 @@ def assemble(sc: Scenario, geom: Geometry) -> Problem:
 
 
 def build_problem(
-    sc: Scenario, s: np.ndarray | None = None, arms: tuple[ArmDynamics, ...] | None = None
+    sc: Scenario,
+    s: np.ndarray | None = None,
+    arms: tuple[ArmDynamics, ...] | None = None,
+    near: Geometry | None = None,
 ) -> Problem:
     """Kinematics (eqs. 1–12), dynamics (13–14) and grasp map (15–20) on the grid.
 
@@ -376,9 +406,18 @@ def build_problem(
     continuous-time check passes points between grid points. ``arms`` reuses the
     Pinocchio models of a problem of the same scenario (building them costs about 4 ms).
 
+    ``near`` is the geometry of the same scenario on a grid around ``s`` (the plan's,
+    for the check's points between its grid points). Spatial robots then start the IK
+    at each point from the quintic Hermite interpolant of ``near``'s joint path
+    (:func:`~colift.spatial.ik.hermite_seeds`) instead of continuing it from
+    ``q_init``: the same branch and the same convergence test, and usually no Newton
+    step. Where a point is farther than ``IK_MAX_STEP`` from ``near``'s grid, or the
+    seeded IK fails, the continuation is used. Planar robots (closed-form IK) ignore
+    ``near``.
+
     Raises
     ------
     UnreachablePoseError, SingularPoseError
         If a grasp pose cannot be realised.
     """
-    return assemble(sc, build_geometry(sc, s, arms))
+    return assemble(sc, build_geometry(sc, s, arms, near))

@@ -31,6 +31,7 @@ __all__ = [
     "SINGULAR_TOL",
     "JointPath3D",
     "check_joint_limits",
+    "hermite_seeds",
     "joint_path_spatial",
     "solve_ik",
 ]
@@ -189,8 +190,52 @@ def _check_singular(arm: SpatialArm, J: np.ndarray, s: np.ndarray, tol: float) -
         )
 
 
+def hermite_seeds(
+    s_grid: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, s: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """IK seeds at the points ``s`` (M,) from a joint path solved on ``s_grid`` (N,).
+
+    Inside the grid: the quintic Hermite interpolant of ``q``, ``q′``, ``q″`` (N, 6) at
+    the ends of the interval holding each point (error ``O(Δ⁶)``: on a grid of 1001
+    points far below the IK's tolerance, so most seeds need no Newton step); outside
+    it, the Taylor predictor of the end node. Returns the seeds (M, 6) and each
+    point's distance to its nearest grid node (M,).
+    """
+    s_grid = np.asarray(s_grid, dtype=float)
+    s = np.asarray(s, dtype=float)
+    N = s_grid.shape[0]
+    k = np.clip(np.searchsorted(s_grid, s, side="right") - 1, 0, max(N - 2, 0))
+    if N < 2:
+        h = (s - s_grid[0])[:, None]
+        return q[0] + h * (dq[0] + 0.5 * h * ddq[0]), np.abs(h[:, 0])
+    H = s_grid[k + 1] - s_grid[k]
+    near = np.minimum(np.abs(s - s_grid[k]), np.abs(s_grid[k + 1] - s))
+    t = (s - s_grid[k]) / H
+    t2, t3 = t * t, t * t * t
+    t4, t5 = t3 * t, t3 * t2
+    basis = (
+        (1 - 10 * t3 + 15 * t4 - 6 * t5, q[k]),
+        ((t - 6 * t3 + 8 * t4 - 3 * t5) * H, dq[k]),
+        ((0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5) * H * H, ddq[k]),
+        (10 * t3 - 15 * t4 + 6 * t5, q[k + 1]),
+        ((-4 * t3 + 7 * t4 - 3 * t5) * H, dq[k + 1]),
+        ((0.5 * t3 - t4 + 0.5 * t5) * H * H, ddq[k + 1]),
+    )
+    seeds = sum(w[:, None] * v for w, v in basis)
+    out = (s < s_grid[0]) | (s > s_grid[-1])
+    if np.any(out):  # beyond the grid: the Taylor predictor of the end node
+        e = np.where(s < s_grid[0], 0, N - 1)[out]
+        h = (s[out] - s_grid[e])[:, None]
+        seeds[out] = q[e] + h * (dq[e] + 0.5 * h * ddq[e])
+        near[out] = np.abs(h[:, 0])
+    return seeds, near
+
+
 def joint_path_spatial(
-    arm: SpatialArm, tool: PathSamples3D, singular_tol: float = SINGULAR_TOL
+    arm: SpatialArm,
+    tool: PathSamples3D,
+    singular_tol: float = SINGULAR_TOL,
+    seeds: np.ndarray | None = None,
 ) -> JointPath3D:
     """The joint path that makes the tool frame follow ``tool`` (on grid ``tool.s``).
 
@@ -200,6 +245,10 @@ def joint_path_spatial(
         The loaded robot; ``arm.q_init`` seeds the IK at ``tool.s[0]``.
     tool
         Target tool-frame kinematics, (N, ...); see :func:`colift.spatial.path.attached`.
+    seeds
+        Start of the IK at every point, (N, 6), instead of the continuation from
+        ``q_init``: each point is solved from its own seed (e.g. interpolated from a
+        joint path already solved on a grid around these points, which fixes the branch).
 
     Raises
     ------
@@ -223,6 +272,7 @@ def joint_path_spatial(
     iters = np.ones(N, dtype=int)
     h = np.diff(s, prepend=s[0])
     taylor = list(np.stack([np.ones(N), h, 0.5 * h * h], axis=1))
+    start = None if seeds is None else list(np.asarray(seeds, dtype=float))
     zero = np.zeros(6)
     dXl, ddXl = list(dX), list(ddX)
     Rs, ps = list(tool.R), list(tool.p)
@@ -236,20 +286,25 @@ def joint_path_spatial(
     q = arm.q_init.copy()
     for k in range(N):
         target = SE3(Rs[k], ps[k])
-        if k == 0:
+        if k == 0 and start is None:
             q, it, res = solve_ik(arm, data, target, q, max_iter=200)
             iters[0] = it
         else:
-            # the predictor q + q′Δs + ½q″Δs², one Newton step, then the convergence test
-            # (solve_ik's first iteration inlined: this is the common case)
-            q = dot(taylor[k], Y[k - 1])
+            # the predictor q + q′Δs + ½q″Δs² (or the seed), one Newton step, then the
+            # convergence test: solve_ik's first iteration inlined (the common case)
+            q = dot(taylor[k], Y[k - 1]) if start is None else start[k]
             jacobians(model, data, q)
             err = log6(placement(model, data, fid).actInv(target)).vector
             res2 = dot(err, err)
             step = None
-            if _TOL2 <= res2 < _NEWTON2:
+            if res2 < _TOL2:
+                res = float(np.sqrt(res2))
+                iters[k] = it = 0
+            elif res2 < _NEWTON2:
                 step = _gesv(frame_jacobian(model, data, fid, local), err)
-            if step is not None and step[3] == 0:
+                if step[3] != 0:
+                    step = None
+            if step is not None:
                 q = q + step[2]
                 jacobians(model, data, q)
                 err = log6(placement(model, data, fid).actInv(target)).vector
@@ -259,19 +314,26 @@ def joint_path_spatial(
                 else:  # not there yet: solve_ik goes on from the Newton step
                     q, it, res = solve_ik(arm, data, target, q, max_iter=29)
                     iters[k] = it = it + 1
-            else:  # predictor converged already, far off, or J singular: solve_ik
+            elif res2 >= _TOL2:  # far off, or J singular: solve_ik from the start
                 q, it, res = solve_ik(arm, data, target, q, max_iter=30)
                 iters[k] = it
         if res >= IK_TOL:
-            if k:  # a singularity before this point is the better diagnosis
+            if k and start is None:  # a singularity before this point is the better diagnosis
                 _check_singular(arm, JJ[:k], s[:k], singular_tol)
             dist = float(np.linalg.norm(ps[k] - arm.spec.base.translation))
+            how = (
+                " from q_init"
+                if k == 0 and start is None
+                else " (continued from the previous point)"
+                if start is None
+                else " from its seed"
+            )
             raise UnreachablePoseError(
                 arm.name,
                 float(s[k]),
                 f"the IK does not reach the grasp pose ({dist:.3g} m from the base): "
                 f"residual {res:.3g} after {it} iterations"
-                + (" from q_init" if k == 0 else " (continued from the previous point)")
+                + how
                 + " (pose out of reach, or the path passes a singularity)",
             )
         J = frame_jacobian(model, data, fid, lwa)
