@@ -205,3 +205,46 @@ def test_auto_rule_big_k():
     assert eliminated_rows(synthetic_box(5, 8, 6, seed=1)) == 16
     assert choose_method(synthetic_box(5, 8, 6, seed=1)) == "eliminate"
     assert choose_method(synthetic_box(5, 9, 6, seed=1)) == "lp"
+
+
+def _batched_and_scalar(sc, monkeypatch):
+    fast = plan(sc, "optimal", check=False)
+    with monkeypatch.context() as m:
+        m.setattr(LpStages, "batch", False)
+        slow = plan(sc, "optimal", check=False)
+    return fast, slow
+
+
+@pytest.mark.parametrize(
+    "name, points", [("trio", 301), ("ur5-pair", 201), ("ur10-trio", 101), ("paper", 201)]
+)
+def test_batched_lps_equal_one_daqp_call_each(name, points, monkeypatch):
+    """LpStages certifies known working sets at other points in batches and skips the
+    backward LPs the interval LPs answer: the same MVC, profile and s̈ ranges as one
+    certified daqp call per LP (LpStages.batch = False)."""
+    sc = load_scenario(name).with_grid(points).with_planner(optimal_method="lp")
+    fast, slow = _batched_and_scalar(sc, monkeypatch)
+    assert fast.status == slow.status == "ok"
+    assert fast.traversal_time == pytest.approx(slow.traversal_time, rel=1e-12)
+    np.testing.assert_allclose(fast.sdot, slow.sdot, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(fast.sddot, slow.sddot, rtol=1e-8, atol=1e-9)
+    np.testing.assert_allclose(fast.sddot_range, slow.sddot_range, rtol=1e-8, atol=1e-9)
+    np.testing.assert_allclose(fast.mvc_common, slow.mvc_common, rtol=1e-9, atol=1e-12)
+    for a, b in zip(fast.controllable, slow.controllable, strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_batched_lps_on_random_cells(seed, monkeypatch):
+    try:
+        sc = scenario_from_dict(rng_scenario_dict(seed, points=121))
+        if seed % 2:
+            sc = sc.with_limits(**ALL_LIMITS)
+        sc = sc.with_planner(optimal_method="lp")
+        fast, slow = _batched_and_scalar(sc, monkeypatch)
+    except ColiftError:
+        pytest.skip("random cell is bad input")
+    assert fast.status == slow.status
+    if fast.ok:
+        assert fast.traversal_time == pytest.approx(slow.traversal_time, rel=1e-12)
+        np.testing.assert_allclose(fast.sddot_range, slow.sddot_range, rtol=1e-8, atol=1e-9)

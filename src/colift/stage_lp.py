@@ -25,6 +25,7 @@ checked; a failure other than infeasibility falls back to HiGHS (``scipy``).
 from __future__ import annotations
 
 import logging
+from typing import Any
 
 import daqp
 import numpy as np
@@ -48,6 +49,16 @@ COMPLETE_TRIES = 3
 #: relative room given to the ``x_{i+1} ∈ K_{i+1}`` row, as the elimination's ``_tol``
 K_ROOM = 1e-9
 
+#: points a basis is first tried on, batched, after the LP it came from (doubling)
+BATCH_WINDOW = 8
+
+#: a batched basis is tried only where its rows (unit norm) have ``|det| >`` this
+DET_MIN = 1e-9
+
+#: an optimal vertex: its working set (row indices into the bounds of daqp's problem,
+#: simple bounds first), which side of each is active, and the vertex
+_Basis = tuple[np.ndarray, np.ndarray, np.ndarray]
+
 #: daqp exit flags that mean "optimal" (1) and "infeasible" (-1)
 _OPTIMAL = 1
 _INFEASIBLE = -1
@@ -66,6 +77,9 @@ class LpStages:
     """
 
     name = "lp"
+    #: certify known working sets at other points in batches, and skip stage LPs the
+    #: interval LPs already answer (False: one daqp call per LP, the reference route)
+    batch: bool = True
 
     def __init__(self, box: BoxRows, x_max: np.ndarray | None = None) -> None:
         box = dedup(box)
@@ -108,6 +122,7 @@ class LpStages:
         # every row daqp sees, simple bounds first (the K row is updated per stage)
         self._full = np.zeros((N, d + r + 1, d))
         self._full[:, :d] = np.eye(d)
+        self._full[:, d:] = self._A  # kept equal to _A (the K row by _k_row)
         self._H = np.zeros((d, d))
         self._c = {}
         for key, (j, sgn) in {"max_x": (1, -1.0), "min_x": (1, 1.0), "max_u": (0, -1.0)}.items():
@@ -117,6 +132,11 @@ class LpStages:
         self._c["min_u"] = -self._c["max_u"]
         self.lps = 0
         self.fallbacks = 0
+        #: LPs answered by a basis certified in a batch (:meth:`_try_basis`), no solve
+        self.batched = 0
+        #: backward-pass LPs not solved: the interval LP's optimum satisfied the K row
+        self.skipped = 0
+        self._vertices: tuple[Any, ...] | None = None
 
     @property
     def rows(self) -> int:
@@ -132,29 +152,190 @@ class LpStages:
         (solved exactly) must satisfy every row, and the multipliers of that working set
         must have the signs of optimality. Otherwise HiGHS solves the LP.
         """
+        return self._solve_point(i, key, lo, hi)[0]
+
+    def _solve_point(
+        self, i: int, key: str, lo: np.ndarray, hi: np.ndarray
+    ) -> tuple[float | None, _Basis | None]:
+        """:meth:`_solve`, and the optimal vertex's basis and point when one is known
+        (``(rows, upper, v)``, for :meth:`_try_basis` at other points)."""
         self.lps += 1
         j = 0 if key in ("max_u", "min_u") else 1
         c = self._c[key]
         v, _, flag, info = daqp.solve(self._H, c, self._A[i], hi, lo, self._sense, **DAQP_SETTINGS)
         if flag == _INFEASIBLE:
-            return None
+            return None, None
         if flag == _OPTIMAL:
             lam = info["lam"]
-            na = np.count_nonzero(lam)
+            act = np.flatnonzero(lam)
+            na = act.size
             if na == self.d:
                 # a full working set: daqp's point is its vertex, whatever the proximal
                 # term (measured exact to round-off on every LP of the test cells)
-                return float(v[j])
+                return float(v[j]), (act, lam[act] > 0, v)
             if na == 1 and lam[j] != 0:
                 # only the objective's own bound is active (e.g. min x = 0)
-                return float(hi[j] if lam[j] > 0 else lo[j])
+                return float(hi[j] if lam[j] > 0 else lo[j]), (act, lam[act] > 0, v)
             exact = self._certify(i, c, lo, hi, v, lam)
             if exact is not None:
-                return float(exact[j])
+                return float(exact[2][j]), exact
             value = self._dual_value(i, c, lo, hi, v, lam)
             if value is not None:
-                return value
-        return self._fallback(i, key, lo, hi)
+                return value, (act, lam[act] > 0, v)
+        return self._fallback(i, key, lo, hi), None
+
+    def _affine(
+        self,
+        pts: np.ndarray,
+        key: str,
+        lo: np.ndarray,
+        hi: np.ndarray,
+        basis: _Basis,
+        prow: int | None = None,
+        eq_param: bool = False,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The optimum of the LP ``key`` on one working set at the points ``pts`` (n,),
+        bounds ``lo``, ``hi`` (n, D), batched; optionally as an affine function of the
+        bound ``t`` of the working set's row ``prow`` (daqp's scaled units).
+
+        A full working set (``2 + k`` rows): its vertex ``v = w0 + w1 t`` and the value
+        ``v_j``; multipliers ``μ`` with ``Mᵀμ = −c`` must have the signs of optimality
+        (as :meth:`_certify`). A smaller one (a degenerate optimal face, as
+        :meth:`_dual_value`): least-squares ``μ`` that must solve ``c + Mᵀμ = 0`` exactly
+        and have those signs; the value is the dual bound ``−μᵀb`` (times ``c_j``), and
+        ``v`` the basis' point projected onto the working set's rows here. Either sign
+        is allowed on a row whose bounds are equal (``eq_param`` for ``prow``). Returns
+        ``(ok, w0, w1, alpha, beta)``: value ``alpha + beta t`` where ``ok``; whether the
+        point is feasible and attains the value is :meth:`_verify`'s to say.
+        """
+        rows, upper, vref = basis
+        n, d = pts.shape[0], self.d
+        c = self._c[key]
+        j = 0 if key in ("max_u", "min_u") else 1
+        M = self._full[pts][:, rows]  # (n, a, d)
+        b = np.where(upper, hi[:, rows], lo[:, rows])
+        a = rows.size
+        unit = np.zeros(a)
+        eq = lo[:, rows] == hi[:, rows]
+        if prow is not None:
+            pos = np.flatnonzero(rows == prow)
+            if not pos.size:
+                return np.zeros(n, dtype=bool), *(np.empty((0,)),) * 4
+            b[:, pos] = 0.0
+            unit[pos] = 1.0
+            eq[:, pos] = eq_param
+        ok = np.all(np.abs(b) < INF / 10, axis=1)
+        full = a == d
+        G = M if full else M @ np.swapaxes(M, 1, 2)
+        ok &= np.abs(np.linalg.det(G)) > DET_MIN
+        sel = np.flatnonzero(ok)
+        w0 = np.zeros((sel.size, d))
+        w1 = np.zeros((sel.size, d))
+        if not sel.size:
+            return ok, w0, w1, np.empty(0), np.empty(0)
+        M, G, b, eq = M[sel], G[sel], b[sel], eq[sel]
+        rhs = np.stack([b, np.broadcast_to(unit, b.shape)], axis=2)  # (n, a, 2)
+        if full:
+            sol = np.linalg.solve(M, rhs)
+            w0, w1 = sol[..., 0], sol[..., 1]
+            mu = np.linalg.solve(np.swapaxes(M, 1, 2), np.broadcast_to(-c, b.shape)[..., None])
+            mu = mu[..., 0]
+            good = np.ones(sel.size, dtype=bool)
+            alpha, beta = w0[:, j], w1[:, j]
+        else:
+            # the pseudo-inverse (SVD): the rows can be nearly parallel (x ≤ X and the K
+            # row x + 2Δu ≤ K at a small Δ), too ill-conditioned for normal equations
+            P = np.linalg.pinv(M)  # (n, d, a)
+            mu = -np.einsum("nda,d->na", P, c)
+            stat = np.einsum("nad,na->nd", M, mu) + c
+            good = np.abs(stat).max(axis=1) <= 1e-12
+            rhs[..., 0] -= M @ vref
+            sol = P @ rhs
+            w0, w1 = vref + sol[..., 0], sol[..., 1]
+            alpha = -np.einsum("na,na->n", mu, b) * c[j]
+            beta = -(mu @ unit) * c[j]
+        good &= np.all((np.where(upper, mu, -mu) >= -CERT_TOL) | eq, axis=1)
+        ok[sel[~good]] = False
+        return ok, w0[good], w1[good], alpha[good], beta[good]
+
+    def _verify(
+        self,
+        pts: np.ndarray,
+        key: str,
+        lo: np.ndarray,
+        hi: np.ndarray,
+        v: np.ndarray,
+        value: np.ndarray,
+        face: bool,
+    ) -> np.ndarray:
+        """Whether the points ``v`` (n, d) satisfy every row at ``pts`` (within
+        ``CERT_TOL``) and, for a degenerate face (``face``), attain ``value`` (n,)."""
+        g = np.einsum("nrd,nd->nr", self._full[pts], v)
+        room = CERT_TOL * (1.0 + np.abs(v).max(axis=1))[:, None]
+        good = np.all((g <= hi + room) & (g >= lo - room), axis=1)
+        if face:
+            c = self._c[key]
+            j = 0 if key in ("max_u", "min_u") else 1
+            bound = value * c[j]
+            good &= np.abs(v @ c - bound) <= CERT_TOL * (1.0 + np.abs(bound))
+        return good
+
+    def _try_basis(
+        self, pts: np.ndarray, key: str, lo: np.ndarray, hi: np.ndarray, basis: _Basis
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The LP ``key`` at the points ``pts`` (n,) with bounds ``lo``, ``hi`` (n, D),
+        certified on the optimal working set of another point, batched
+        (:meth:`_affine`, :meth:`_verify`). Returns the certified mask (n,), the values
+        and the optimal points of the certified points.
+        """
+        ok, v, _, value, _ = self._affine(pts, key, lo, hi, basis)
+        sel = np.flatnonzero(ok)
+        good = self._verify(pts[sel], key, lo[sel], hi[sel], v, value, basis[0].size < self.d)
+        ok[sel[~good]] = False
+        return ok, value[good], v[good]
+
+    def _solve_all(
+        self, key: str, lo: np.ndarray, hi: np.ndarray, pts: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The LP ``key`` at every point of ``pts`` (n,), bounds ``lo``, ``hi`` (n, D);
+        values (n,), NaN where infeasible, and the optimal vertices (n, d), NaN where
+        none is known.
+
+        Points are solved in order; the basis of each vertex found is tried, batched,
+        on the next ``window`` unsolved points (:meth:`_try_basis`), and the window
+        doubles while every point of it is certified: along a path the optimal basis
+        changes rarely, so most points cost no LP.
+        """
+        n = pts.shape[0]
+        val = np.full(n, np.nan)
+        vert = np.full((n, self.d), np.nan)
+        todo = np.ones(n, dtype=bool)
+        window = BATCH_WINDOW
+        nxt = 0
+        while True:
+            while nxt < n and not todo[nxt]:
+                nxt += 1
+            if nxt == n:
+                break
+            i = nxt
+            todo[i] = False
+            value, basis = self._solve_point(int(pts[i]), key, lo[i], hi[i])
+            if value is None:
+                continue
+            val[i] = value
+            if basis is None or not self.batch:
+                continue
+            vert[i] = basis[2]
+            cand = np.flatnonzero(todo[i + 1 :])[:window] + i + 1
+            if not cand.size:
+                continue
+            ok, vals, verts = self._try_basis(pts[cand], key, lo[cand], hi[cand], basis)
+            hit = cand[ok]
+            val[hit], vert[hit] = vals, verts
+            todo[hit] = False
+            self.batched += hit.size
+            window = min(2 * window, n) if ok.all() else BATCH_WINDOW
+        return val, vert
 
     def _dual_value(
         self, i: int, c: np.ndarray, lo: np.ndarray, hi: np.ndarray, v: np.ndarray, lam: np.ndarray
@@ -195,7 +376,7 @@ class LpStages:
 
     def _certify(
         self, i: int, c: np.ndarray, lo: np.ndarray, hi: np.ndarray, v: np.ndarray, lam: np.ndarray
-    ) -> np.ndarray | None:
+    ) -> _Basis | None:
         """The exact optimum near daqp's answer, or ``None`` if none is certified.
 
         For a working set smaller than ``2 + k`` rows, where the proximal iteration may
@@ -235,7 +416,7 @@ class LpStages:
             room = CERT_TOL * (1.0 + np.abs(vs).max())
             if np.any(gs > hi + room) or np.any(gs < lo - room):
                 continue
-            return vs
+            return rows, upper, vs
         return None
 
     def _fallback(self, i: int, key: str, lo: np.ndarray, hi: np.ndarray) -> float | None:
@@ -283,25 +464,32 @@ class LpStages:
         n = np.hypot(1.0, 2.0 * delta)
         A = self._A[i]
         A[-1, 0], A[-1, 1] = 2.0 * delta / n, 1.0 / n
+        self._full[i, -1, 0], self._full[i, -1, 1] = A[-1, 0], A[-1, 1]
         lo[-1] = (klo - room * max(1.0, abs(klo))) / n
         hi[-1] = (khi + room * max(1.0, abs(khi))) / n
 
     # ------------------------------------------------------------------ passes
 
     def interval(self, x_cap: float, lower: bool = True) -> tuple[np.ndarray, np.ndarray]:
-        """``(xmin, xmax)`` of admissible ``ṡ²`` per point, as :func:`x_interval`."""
+        """``(xmin, xmax)`` of admissible ``ṡ²`` per point, as :func:`x_interval`.
+
+        The LPs of all points at once (:meth:`_solve_all`); the optimal vertices are kept
+        for :meth:`reachability`, which skips a stage LP where they already satisfy the
+        ``K`` row.
+        """
         N = self.N
-        xmin = np.zeros(N)
-        xmax = np.zeros(N)
-        for i in range(N):
-            lo, hi = self._bounds(i, x_cap)
-            top = self._solve(i, "max_x", lo, hi)
-            if top is None:
-                xmin[i], xmax[i] = np.inf, 0.0
-                continue
-            xmax[i] = top
-            bottom = self._solve(i, "min_x", lo, hi) if lower else 0.0
-            xmin[i] = np.inf if bottom is None else max(bottom, 0.0)
+        lo, hi = self._lo.copy(), self._hi.copy()
+        hi[:, 1] = x_cap if self.x_max is None else np.minimum(x_cap, self.x_max)
+        pts = np.arange(N)
+        top, v_top = self._solve_all("max_x", lo, hi, pts)
+        xmax = np.where(np.isnan(top), 0.0, top)
+        xmin = np.where(np.isnan(top), np.inf, 0.0)
+        v_bot = np.full_like(v_top, np.nan)
+        if lower:
+            feas = np.flatnonzero(~np.isnan(top))
+            bottom, v_bot[feas] = self._solve_all("min_x", lo[feas], hi[feas], feas)
+            xmin[feas] = np.where(np.isnan(bottom), np.inf, np.maximum(bottom, 0.0))
+        self._vertices = (x_cap, lower, xmin, xmax, v_top, v_bot)
         return xmin, xmax
 
     def u_range(self, x: np.ndarray, x_cap: float = INF) -> np.ndarray:
@@ -310,9 +498,18 @@ class LpStages:
         ``min > max`` (``[inf, −inf]``) where ``x`` is not admissible, as
         :func:`~colift.diagnostics.sddot_bounds`.
         """
+        lo, hi = self._lo.copy(), self._hi.copy()
+        lo[:, 1] = hi[:, 1] = np.asarray(x, dtype=float)
+        lo[:, -1], hi[:, -1] = -INF, INF  # the K row is free
+        pts = np.arange(self.N)
         out = np.empty((self.N, 2))
-        for i in range(self.N):
-            out[i] = self._u_at(i, float(x[i]))
+        out[:] = np.inf, -np.inf
+        top, _ = self._solve_all("max_u", lo, hi, pts)
+        feas = np.flatnonzero(~np.isnan(top))
+        bottom, _ = self._solve_all("min_u", lo[feas], hi[feas], feas)
+        both = feas[~np.isnan(bottom)]
+        out[both, 0] = bottom[~np.isnan(bottom)]
+        out[both, 1] = top[both]
         return out
 
     def _u_at(self, i: int, xi: float) -> tuple[float, float]:
@@ -363,6 +560,21 @@ class LpStages:
             raise ValueError(f"{s.shape[0]=} grid points but the box has {N=}")
         delta = np.diff(s).tolist()
         xmin, xmax_raw = self.interval(x_cap) if interval is None else interval
+        # the interval LPs' optimal points, if they are of these bounds: a stage whose
+        # K row they already satisfy has the interval's optimum, no LP needed
+        known = self._vertices
+        if (
+            not self.batch
+            or known is None
+            or known[0] != x_cap
+            or known[2] is not xmin
+            or known[3] is not xmax_raw
+        ):
+            v_top = v_bot = np.full((N, self.d), np.nan)
+        else:
+            v_top, v_bot = known[4], known[5]
+        ut, xt = v_top[:, 0].tolist(), v_top[:, 1].tolist()
+        ub, xb = v_bot[:, 0].tolist(), v_bot[:, 1].tolist()
         capped = xmax_raw >= x_cap
         xmax = np.minimum(xmax_raw, x_cap)
         nan = np.full(N, np.nan)
@@ -403,16 +615,99 @@ class LpStages:
             )
         K_lo[-1] = K_hi[-1] = x_end
         klo, khi = x_end, x_end
-        for i in range(N - 2, -1, -1):
+        # the K row's coefficients depend on Δ only: every stage's, for the batched LPs
+        dl = np.diff(s)
+        kn = np.hypot(1.0, 2.0 * dl)
+        self._A[: N - 1, -1, 0] = self._full[: N - 1, -1, 0] = 2.0 * dl / kn
+        self._A[: N - 1, -1, 1] = self._full[: N - 1, -1, 1] = 1.0 / kn
+        kscale = (1.0 / kn).tolist()
+        K = self._A.shape[1] + self.d - 1  # the K row's index among daqp's bounds
+        LO, HI = self._lo.copy(), self._hi.copy()
+        HI[:, 1] = x_cap if self.x_max is None else np.minimum(x_cap, self.x_max)
+        basis: _Basis | None = None
+        window = BATCH_WINDOW
+        i = N - 2
+        while i >= 0:
+            if basis is not None:
+                # speculation: the last stage's working set at the next stages, its
+                # optimum affine in the K row's bound; verified, batched, after the
+                # recursion, and cut at the first stage it fails
+                blk = np.arange(i, max(i - window, -1), -1)
+                ok, w0, w1, alpha, beta = self._affine(blk, "max_x", LO[blk], HI[blk], basis, K)
+                upper_k = bool(basis[1][basis[0] == K][0]) if ok.any() else True
+                q_of = np.cumsum(ok) - 1
+                rec: list[tuple[int, int, float, float, float, float]] = []
+                done = 0
+                for p_, st in enumerate(blk.tolist()):
+                    d2 = 2.0 * delta[st]
+                    if klo <= xt[st] + d2 * ut[st] <= khi:
+                        top = xmax_l[st]
+                        self.skipped += 1
+                    elif ok[p_]:
+                        q_ = int(q_of[p_])
+                        par = (khi if upper_k else klo) * kscale[st]
+                        top = float(alpha[q_] + beta[q_] * par)
+                        rec.append((p_, q_, par, klo, khi, top))
+                    else:
+                        break
+                    if klo <= xb[st] + d2 * ub[st] <= khi:
+                        bottom: float | None = xmin_l[st]
+                        self.skipped += 1
+                    else:
+                        lo, hi = self._bounds(st, x_cap)
+                        self._k_row(st, delta[st], lo, hi, klo, khi)
+                        bottom = self._solve(st, "min_x", lo, hi)
+                        if bottom is None:
+                            break  # the scalar stage decides
+                    top = min(top, xmax_l[st])
+                    bottom = min(max(bottom, xmin_l[st]), top)
+                    klo, khi = max(bottom, 0.0), top
+                    K_lo[st], K_hi[st] = klo, khi
+                    done = p_ + 1
+                if rec:
+                    R = np.array(rec)
+                    pp, qq = R[:, 0].astype(int), R[:, 1].astype(int)
+                    sts = blk[pp]
+                    lo_r, hi_r = LO[sts], HI[sts]
+                    sc_ = np.array([kscale[st] for st in sts.tolist()])
+                    lo_r[:, -1], hi_r[:, -1] = R[:, 3] * sc_, R[:, 4] * sc_
+                    v = w0[qq] + w1[qq] * R[:, 2:3]
+                    face = basis[0].size < self.d
+                    good = self._verify(sts, "max_x", lo_r, hi_r, v, R[:, 5], face)
+                    if not good.all():
+                        done = min(done, int(pp[np.argmin(good)]))
+                    self.batched += int(np.count_nonzero(pp < done))
+                i -= done
+                klo, khi = float(K_lo[i + 1]), float(K_hi[i + 1])
+                if done == blk.size:
+                    window = min(2 * window, N)
+                else:
+                    window, basis = BATCH_WINDOW, None
+                continue
+            d2 = 2.0 * delta[i]
             lo, hi = self._bounds(i, x_cap)
             self._k_row(i, delta[i], lo, hi, klo, khi)
-            top = self._solve(i, "max_x", lo, hi)
-            if top is None:
-                # K_{i+1} missed by round-off only? the elimination's pass allows _tol
-                self._k_row(i, delta[i], lo, hi, klo, khi, K_ROOM)
-                top = self._solve(i, "max_x", lo, hi)
-            bottom = None if top is None else self._solve(i, "min_x", lo, hi)
-            if top is None or bottom is None:
+            # the interval LP's optimum satisfies the K row: it is this LP's optimum too
+            # (NaN, no known optimum, fails the comparison)
+            if klo <= xt[i] + d2 * ut[i] <= khi:
+                top_: float | None = xmax_l[i]
+                self.skipped += 1
+            else:
+                top_, basis = self._solve_point(i, "max_x", lo, hi)
+                if top_ is None:
+                    # K_{i+1} missed by round-off only? the elimination's pass allows _tol
+                    self._k_row(i, delta[i], lo, hi, klo, khi, K_ROOM)
+                    top_, basis = self._solve_point(i, "max_x", lo, hi)
+            if top_ is None:
+                bottom = None
+            elif klo <= xb[i] + d2 * ub[i] <= khi:
+                bottom = xmin_l[i]
+                self.skipped += 1
+            else:
+                bottom = self._solve(i, "min_x", lo, hi)
+            if not self.batch:
+                basis = None
+            if top_ is None or bottom is None:
                 return fail(
                     f"controllability lost at s={s[i]:.6g}: no admissible s̈ reaches the "
                     "controllable set ahead",
@@ -420,10 +715,11 @@ class LpStages:
                     K_lo,
                     K_hi,
                 )
-            top = min(top, xmax_l[i])
-            bottom = min(max(bottom, xmin_l[i]), top)
-            klo, khi = max(bottom, 0.0), top
+            top_ = min(top_, xmax_l[i])
+            bottom = min(max(bottom, xmin_l[i]), top_)
+            klo, khi = max(bottom, 0.0), top_
             K_lo[i], K_hi[i] = klo, khi
+            i -= 1
 
         if not (K_lo[0] - _tol(x_start) <= x_start <= K_hi[0] + _tol(x_start)):
             return fail(
@@ -440,19 +736,66 @@ class LpStages:
         u = np.empty(N - 1)
         xi = min(max(x_start, Kl[0]), Kh[0])
         x[0] = xi
-        for i in range(N - 1):
+        LO, HI = self._lo.copy(), self._hi.copy()
+        LO[: N - 1, -1] = K_lo[1:] / kn
+        HI[: N - 1, -1] = K_hi[1:] / kn
+        basis, window = None, BATCH_WINDOW
+        i = 0
+        while i < N - 1:
+            if basis is not None:
+                # speculation as in the backward pass, the optimum affine in x_i
+                blk = np.arange(i, min(i + window, N - 1))
+                ok, w0, w1, alpha, beta = self._affine(
+                    blk, "max_u", LO[blk], HI[blk], basis, 1, eq_param=True
+                )
+                q_of = np.cumsum(ok) - 1
+                frec: list[tuple[int, int, float, float]] = []
+                for p_, st in enumerate(blk.tolist()):
+                    if not ok[p_]:
+                        break
+                    q_ = int(q_of[p_])
+                    ui = float(alpha[q_] + beta[q_] * xi)
+                    frec.append((p_, q_, xi, ui))
+                    xn = xi + 2.0 * delta[st] * ui
+                    xn = min(max(xn, Kl[st + 1], 0.0), Kh[st + 1])
+                    u[st] = (xn - xi) * (0.5 / delta[st])
+                    x[st + 1] = xn
+                    xi = xn
+                done = len(frec)
+                if frec:
+                    R = np.array(frec)
+                    sts = blk[: len(frec)]
+                    lo_r, hi_r = LO[sts], HI[sts]
+                    lo_r[:, 1] = hi_r[:, 1] = R[:, 2]
+                    qq = R[:, 1].astype(int)
+                    v = w0[qq] + w1[qq] * R[:, 2:3]
+                    face = basis[0].size < self.d
+                    good = self._verify(sts, "max_u", lo_r, hi_r, v, R[:, 3], face)
+                    if not good.all():
+                        done = int(np.argmin(good))
+                    self.batched += done
+                i += done
+                xi = float(x[i])
+                if done == blk.size:
+                    window = min(2 * window, N)
+                else:
+                    window, basis = BATCH_WINDOW, None
+                continue
             h2 = 0.5 / delta[i]
             lo, hi = self._lo[i].copy(), self._hi[i].copy()
             lo[1] = hi[1] = xi
             self._k_row(i, delta[i], lo, hi, Kl[i + 1], Kh[i + 1])
-            ui = self._solve(i, "max_u", lo, hi)
-            if ui is None:
-                ui = self._forward_fallback(i, xi, h2, Kl[i + 1], Kh[i + 1], xmax_l[i])
-            xn = xi + 2.0 * delta[i] * ui
+            ui_, basis = self._solve_point(i, "max_u", lo, hi)
+            if not self.batch:
+                basis = None
+            if ui_ is None:
+                ui_ = self._forward_fallback(i, xi, h2, Kl[i + 1], Kh[i + 1], xmax_l[i])
+            xn = xi + 2.0 * delta[i] * ui_
             xn = min(max(xn, Kl[i + 1], 0.0), Kh[i + 1])
             u[i] = (xn - xi) * h2
             x[i + 1] = xn
             xi = xn
+            i += 1
 
         t = traversal_times(s, x)
         if not np.isfinite(t[-1]):
