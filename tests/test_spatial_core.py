@@ -226,6 +226,8 @@ def test_near_seeds_give_the_continuation_kinematics(demo):
         np.testing.assert_allclose(getattr(fast, f), getattr(slow, f), atol=1e-8 * scale)
     np.testing.assert_allclose(fast.grasp.P, slow.grasp.P, atol=1e-12)
     np.testing.assert_allclose(fast.grasp.Wpinv, slow.grasp.Wpinv, atol=1e-12)
+    # not computed with near (the check evaluates given internal wrenches through P)
+    assert np.isnan(fast.grasp.B).all() and np.isnan(fast.d).all()
 
 
 def test_near_too_coarse_falls_back_to_the_continuation(demo):

@@ -272,3 +272,62 @@ def test_hermite_seeds_reproduce_a_quintic():
     h = 0.02
     taylor = poly(g[-1:]) + h * poly(g[-1:], 1) + 0.5 * h * h * poly(g[-1:], 2)
     np.testing.assert_allclose(seeds[-1], taylor[0], atol=1e-13)
+
+
+@pytest.mark.parametrize("model", ["ur5", "panda"])
+def test_vectorised_kinematics_against_pinocchio(model):
+    """The vectorised forward kinematics, Jacobian and classical acceleration of the
+    seeded IK against Pinocchio's at random joint positions and rates."""
+    from colift.spatial.ik import _batch_kinematics, _chain, _classical_acceleration
+
+    spec = LEFT
+    if model == "panda":
+        spec = dataclasses.replace(
+            LEFT,
+            model="panda",
+            tool_frame="panda_hand_tcp",
+            q_init=(0.0, 0.2, 0.0, -2.0, 0.0, 2.2),
+            locked_joints=(
+                ("panda_finger_joint1", 0.0),
+                ("panda_finger_joint2", 0.0),
+                ("panda_joint7", 0.785),
+            ),
+        )
+    arm = load_arm(spec)
+    chain = _chain(arm)
+    assert chain is not None
+    rng = np.random.default_rng(1)
+    Q, V = rng.uniform(-3, 3, (40, 6)), rng.normal(size=(40, 6))
+    R, p, J, axes = _batch_kinematics(chain, Q)
+    acc = _classical_acceleration(axes, p, V)
+    model_, fid = arm.model, arm.tool_frame_id
+    data = model_.createData()
+    for k in range(40):
+        pin.computeJointJacobians(model_, data, Q[k])
+        T = pin.updateFramePlacement(model_, data, fid)
+        np.testing.assert_allclose(R[k], T.rotation, atol=1e-14)
+        np.testing.assert_allclose(p[k], T.translation, atol=1e-14)
+        Jp = pin.getFrameJacobian(model_, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        np.testing.assert_allclose(J[k], Jp, atol=1e-14)
+        pin.forwardKinematics(model_, data, Q[k], V[k], np.zeros(6))
+        a = pin.getFrameClassicalAcceleration(model_, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        np.testing.assert_allclose(acc[k], a.vector, atol=1e-13)
+
+
+def test_seeded_vectorised_equals_the_loop():
+    """Seeds checked and differentiated all at once give the loop's q, q′, q″, J; seeds
+    that need Newton steps go through the loop and converge as there."""
+    from colift.spatial.ik import hermite_seeds
+
+    arm = load_arm(LEFT)
+    grid = joint_path_spatial(arm, tool_samples(LEFT, DEMO_PATH, np.linspace(0, 1, 201)))
+    s = np.sort(np.random.default_rng(2).uniform(0, 1, 300))
+    seeds, _ = hermite_seeds(grid.tool.s, grid.q, grid.dq, grid.ddq, s)
+    seeds[::50] += 1e-6  # these need a Newton step
+    tool = tool_samples(LEFT, DEMO_PATH, s)
+    fast = joint_path_spatial(arm, tool, seeds=seeds)
+    slow = joint_path_spatial(arm, tool, seeds=seeds, vectorised=False)
+    assert np.array_equal(fast.iterations, slow.iterations)
+    assert np.all(fast.iterations[::50] >= 1) and fast.iterations.sum() < 20
+    for n in ("q", "dq", "ddq", "J"):
+        np.testing.assert_allclose(getattr(fast, n), getattr(slow, n), rtol=0, atol=1e-12)

@@ -247,7 +247,8 @@ def _spatial_geometry(
             ArmDynamics(model=a.model, pool=pin.ModelPool(a.model, 1), friction=a.friction.copy())
             for a in sarms
         )
-    gm = grasp_map_spatial(grasp_offsets(ps, sc.com, [r.grasp_xyz for r in robots]))
+    offsets = grasp_offsets(ps, sc.com, [r.grasp_xyz for r in robots])
+    gm = grasp_map_spatial(offsets, null_basis=near is None)
     return _assemble_geometry(idx, s, ps, tuple(joints), arms, gm, timings, t1)
 
 
@@ -412,8 +413,10 @@ def build_problem(
     (:func:`~colift.spatial.ik.hermite_seeds`) instead of continuing it from
     ``q_init``: the same branch and the same convergence test, and usually no Newton
     step. Where a point is farther than ``IK_MAX_STEP`` from ``near``'s grid, or the
-    seeded IK fails, the continuation is used. Planar robots (closed-form IK) ignore
-    ``near``.
+    seeded IK fails, the continuation is used. With ``near`` the null-space basis
+    ``grasp.B`` and so ``d`` are left NaN (not needed to evaluate given internal
+    wrenches, as the check does through ``grasp.P``; such a problem is not one to plan
+    on). Planar robots (closed-form IK) ignore ``near``.
 
     Raises
     ------

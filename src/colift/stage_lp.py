@@ -226,21 +226,30 @@ class LpStages:
             eq[:, pos] = eq_param
         ok = np.all(np.abs(b) < INF / 10, axis=1)
         full = a == d
-        G = M if full else M @ np.swapaxes(M, 1, 2)
-        ok &= np.abs(np.linalg.det(G)) > DET_MIN
+        if full:
+            try:
+                Minv = np.linalg.inv(M)
+            except np.linalg.LinAlgError:  # some exactly singular: leave those out
+                ok &= np.abs(np.linalg.det(M)) > DET_MIN
+                Minv = None
+        else:
+            ok &= np.abs(np.linalg.det(M @ np.swapaxes(M, 1, 2))) > DET_MIN
         sel = np.flatnonzero(ok)
         w0 = np.zeros((sel.size, d))
         w1 = np.zeros((sel.size, d))
         if not sel.size:
             return ok, w0, w1, np.empty(0), np.empty(0)
-        M, G, b, eq = M[sel], G[sel], b[sel], eq[sel]
+        M, b, eq = M[sel], b[sel], eq[sel]
         rhs = np.stack([b, np.broadcast_to(unit, b.shape)], axis=2)  # (n, a, 2)
         if full:
-            sol = np.linalg.solve(M, rhs)
+            Minv = np.linalg.inv(M) if Minv is None else Minv[sel]
+            sol = Minv @ rhs
             w0, w1 = sol[..., 0], sol[..., 1]
-            mu = np.linalg.solve(np.swapaxes(M, 1, 2), np.broadcast_to(-c, b.shape)[..., None])
-            mu = mu[..., 0]
-            good = np.ones(sel.size, dtype=bool)
+            mu = -(np.swapaxes(Minv, 1, 2) @ c)
+            # the inverse is checked, not trusted: both systems solved to round-off
+            res_v = np.abs(np.einsum("nad,nd->na", M, w0) - b).max(axis=1)
+            res_mu = np.abs(np.einsum("nad,na->nd", M, mu) + c).max(axis=1)
+            good = (res_v <= 1e-12 * (1.0 + np.abs(b).max(axis=1))) & (res_mu <= 1e-12)
             alpha, beta = w0[:, j], w1[:, j]
         else:
             # the pseudo-inverse (SVD): the rows can be nearly parallel (x ≤ X and the K

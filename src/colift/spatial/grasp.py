@@ -31,9 +31,13 @@ def grasp_offsets(
     return np.einsum("nij,kj->nki", ps.R, g)
 
 
-def grasp_map_spatial(r: np.ndarray) -> GraspMap:
+def grasp_map_spatial(r: np.ndarray, null_basis: bool = True) -> GraspMap:
     """``W`` (N, 6, 6n), ``W⁺ = Wᵀ(WWᵀ)⁻¹`` (N, 6n, 6), ``B`` (N, 6n, 6(n−1)) orthonormal
-    and smooth along the grid, ``P = I − W⁺W`` (N, 6n, 6n), for ``r`` (N, n, 3)."""
+    and smooth along the grid, ``P = I − W⁺W`` (N, 6n, 6n), for ``r`` (N, n, 3).
+
+    ``null_basis=False`` leaves ``B`` NaN (a third of the cost): for points where only
+    given internal wrenches are evaluated (through ``P``), never chosen.
+    """
     r = np.asarray(r, dtype=float)
     N, n, _ = r.shape
     W = np.zeros((N, 6, 6 * n))
@@ -45,5 +49,8 @@ def grasp_map_spatial(r: np.ndarray) -> GraspMap:
     Wt = np.swapaxes(W, 1, 2)
     Wpinv = Wt @ np.linalg.inv(W @ Wt)
     P = np.eye(6 * n)[None] - Wpinv @ W
-    B = _smooth_null_basis(P) if n > 1 else np.zeros((N, 6, 0))
+    if n == 1:
+        B = np.zeros((N, 6, 0))
+    else:
+        B = _smooth_null_basis(P) if null_basis else np.full((N, 6 * n, 6 * (n - 1)), np.nan)
     return GraspMap(r=r, W=W, Wpinv=Wpinv, B=B, P=P)

@@ -14,9 +14,11 @@ classical acceleration of the tool origin at ``(q, q̇ = q′, q̈ = 0)``.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any, cast
 
 import numpy as np
 import pinocchio as pin
@@ -190,6 +192,138 @@ def _check_singular(arm: SpatialArm, J: np.ndarray, s: np.ndarray, tol: float) -
         )
 
 
+#: Pinocchio's 1-DoF revolute joints about a frame axis, and that axis (x, y, z)
+_REVOLUTE_AXES = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
+#: per model (by id; the model is kept with it): the tool frame's kinematic chain
+_CHAINS: dict[int, tuple[pin.Model, Any]] = {}
+
+
+@dataclass(frozen=True)
+class _Chain:
+    """The joints from the root to the tool frame of a model whose joints are all 1-DoF
+    revolute about a frame axis, for :func:`_batch_kinematics`."""
+
+    joints: tuple[tuple[int, int, np.ndarray, np.ndarray, int, int], ...]
+    #: (joint, parent joint, placement R, placement p, axis, index in q), root first
+    frame: tuple[int, np.ndarray, np.ndarray]  # (parent joint, R, p) of the tool frame
+    nq: int
+
+
+def _chain(arm: SpatialArm) -> _Chain | None:
+    """The tool frame's chain of ``arm``, or ``None`` if a joint is of another kind."""
+    model = arm.model
+    hit = _CHAINS.get(id(model))
+    if hit is not None and hit[0] is model:
+        return cast(_Chain | None, hit[1])
+    chain: _Chain | None = None
+    kinds = [model.joints[j].shortname() for j in range(1, model.njoints)]
+    if model.nq == model.nv and all(k in _REVOLUTE_AXES for k in kinds):
+        fr = model.frames[arm.tool_frame_id]
+        parent = int(fr.parentJoint)
+        path: list[int] = []
+        j = parent
+        while j > 0:
+            path.append(j)
+            j = int(model.parents[j])
+        joints = tuple(
+            (
+                j,
+                int(model.parents[j]),
+                np.array(model.jointPlacements[j].rotation),
+                np.array(model.jointPlacements[j].translation),
+                _REVOLUTE_AXES[model.joints[j].shortname()],
+                int(model.joints[j].idx_q),
+            )
+            for j in reversed(path)
+        )
+        chain = _Chain(
+            joints=joints,
+            frame=(parent, np.array(fr.placement.rotation), np.array(fr.placement.translation)),
+            nq=int(model.nq),
+        )
+    if len(_CHAINS) > 64:
+        _CHAINS.clear()
+    _CHAINS[id(model)] = (model, chain)
+    return chain
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a × b`` row by row, (M, 3) (``np.cross`` costs several times more at this size)."""
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a1 * b2 - a2 * b1
+    out[:, 1] = a2 * b0 - a0 * b2
+    out[:, 2] = a0 * b1 - a1 * b0
+    return out
+
+
+def _axis_rotation(axis: int, q: np.ndarray) -> np.ndarray:
+    """Rotations about the frame axis ``axis`` by the angles ``q`` (M,), (M, 3, 3)."""
+    c, s = np.cos(q), np.sin(q)
+    R = np.zeros((q.shape[0], 3, 3))
+    a, b = [(1, 2), (2, 0), (0, 1)][axis]
+    R[:, axis, axis] = 1.0
+    R[:, a, a] = R[:, b, b] = c
+    R[:, a, b] = -s
+    R[:, b, a] = s
+    return R
+
+
+def _batch_kinematics(
+    chain: _Chain, q: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[tuple[int, np.ndarray, np.ndarray]]]:
+    """Forward kinematics of the tool frame at every row of ``q`` (M, nq), vectorised:
+    its rotation (M, 3, 3), origin (M, 3), world-aligned Jacobian at the origin
+    (M, 6, nq), and per chain joint ``(index in q, axis z (M, 3), origin (M, 3))``."""
+    M = q.shape[0]
+    R: dict[int, np.ndarray] = {0: np.broadcast_to(np.eye(3), (M, 3, 3))}
+    p: dict[int, np.ndarray] = {0: np.zeros((M, 3))}
+    axes: list[tuple[int, np.ndarray, np.ndarray]] = []
+    for j, parent, Rp, pp, axis, iq in chain.joints:
+        Rpl = R[parent] @ Rp
+        p[j] = p[parent] + R[parent] @ pp
+        R[j] = Rpl @ _axis_rotation(axis, q[:, iq])
+        axes.append((iq, Rpl[:, :, axis], p[j]))
+    fj, Rf, pf = chain.frame
+    R_tool = R[fj] @ Rf
+    p_tool = p[fj] + R[fj] @ pf
+    J = np.zeros((M, 6, chain.nq))
+    for iq, z, pj in axes:
+        J[:, :3, iq] = _cross(z, p_tool - pj)
+        J[:, 3:, iq] = z
+    return R_tool, p_tool, J, axes
+
+
+def _classical_acceleration(
+    axes: list[tuple[int, np.ndarray, np.ndarray]], p_tool: np.ndarray, qd: np.ndarray
+) -> np.ndarray:
+    """``J̇q̇`` of the tool origin, world axes, rows ``(linear, angular)`` (M, 6): its
+    classical acceleration at ``(q, q̇, q̈ = 0)`` (Pinocchio's
+    ``getFrameClassicalAcceleration``, ``LOCAL_WORLD_ALIGNED``), for the chain's joint
+    axes and origins of :func:`_batch_kinematics` and the rates ``qd`` (M, nq)."""
+    M = p_tool.shape[0]
+    w = np.zeros((M, 3))  # angular velocity of the body before joint k
+    zd: list[np.ndarray] = []  # ż_k = ω_{k−1} × z_k
+    v_tool = np.zeros((M, 3))
+    for iq, z, pj in axes:
+        zd.append(_cross(w, z))
+        w = w + z * qd[:, iq, None]
+        v_tool += _cross(z, p_tool - pj) * qd[:, iq, None]
+    acc = np.zeros((M, 6))
+    w = np.zeros((M, 3))
+    vk = np.zeros((M, 3))  # velocity of joint k's origin
+    p_prev = np.zeros((M, 3))
+    for (iq, z, pj), zdk in zip(axes, zd, strict=True):
+        vk = vk + _cross(w, pj - p_prev)
+        qk = qd[:, iq, None]
+        acc[:, :3] += (_cross(zdk, p_tool - pj) + _cross(z, v_tool - vk)) * qk
+        acc[:, 3:] += zdk * qk
+        w = w + z * qk
+        p_prev = pj
+    return acc
+
+
 def hermite_seeds(
     s_grid: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, s: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -231,11 +365,60 @@ def hermite_seeds(
     return seeds, near
 
 
+def _seeded_batch(
+    arm: SpatialArm, chain: _Chain, tool: PathSamples3D, seeds: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """The seeds that already solve the IK, checked all at once (:func:`_batch_kinematics`):
+    ``(converged mask, q, q′, q″, J)`` for the converged points, ``None`` if ``J`` is
+    exactly singular at one of them (the loop reports it).
+
+    The residual is ``‖(Rᵀ(p_t − p), vee(RᵀR_t))‖``, the first-order form of
+    ``‖log₆(T⁻¹T_t)‖``: their ratio differs from 1 by about the rotation angle, so a
+    residual below ``(1 − 1e-3) IK_TOL`` (with the angle below 0.45 rad) is a converged
+    point by the loop's test too.
+    """
+    q = np.asarray(seeds, dtype=float)
+    R, p, J, axes = _batch_kinematics(chain, q)
+    Rt = np.swapaxes(R, 1, 2)
+    Rrel = Rt @ tool.R
+    prel = np.einsum("mij,mj->mi", Rt, tool.p - p)
+    w = 0.5 * np.stack(
+        [
+            Rrel[:, 2, 1] - Rrel[:, 1, 2],
+            Rrel[:, 0, 2] - Rrel[:, 2, 0],
+            Rrel[:, 1, 0] - Rrel[:, 0, 1],
+        ],
+        axis=1,
+    )
+    res2 = np.einsum("mi,mi->m", prel, prel) + np.einsum("mi,mi->m", w, w)
+    trace = Rrel[:, 0, 0] + Rrel[:, 1, 1] + Rrel[:, 2, 2]
+    ok = (res2 < (_TOL2 * (1.0 - 1e-3) ** 2)) & (trace > 2.9)
+    if not ok.any():
+        return ok, q[:0], q[:0], q[:0], J[:0]
+    q, J, p = q[ok], J[ok], p[ok]
+    axes = [(iq, z[ok], pj[ok]) for iq, z, pj in axes]
+    try:
+        dq = np.linalg.solve(J, tool.twist1[ok][..., None])[..., 0]
+        acc = _classical_acceleration(axes, p, dq)
+        ddq = np.linalg.solve(J, (tool.twist2[ok] - acc)[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        return None
+    return ok, q, dq, ddq, J
+
+
+def _take(tool: PathSamples3D, idx: np.ndarray) -> PathSamples3D:
+    """``tool`` at the points ``idx``."""
+    return dataclasses.replace(
+        tool, **{f.name: getattr(tool, f.name)[idx] for f in dataclasses.fields(tool)}
+    )
+
+
 def joint_path_spatial(
     arm: SpatialArm,
     tool: PathSamples3D,
     singular_tol: float = SINGULAR_TOL,
     seeds: np.ndarray | None = None,
+    vectorised: bool = True,
 ) -> JointPath3D:
     """The joint path that makes the tool frame follow ``tool`` (on grid ``tool.s``).
 
@@ -249,6 +432,11 @@ def joint_path_spatial(
         Start of the IK at every point, (N, 6), instead of the continuation from
         ``q_init``: each point is solved from its own seed (e.g. interpolated from a
         joint path already solved on a grid around these points, which fixes the branch).
+    vectorised
+        With ``seeds``: first test every seed at once by a vectorised forward
+        kinematics (arms of 1-DoF revolute joints about frame axes), and compute
+        ``J``, ``q′``, ``q″`` of those that converged the same way; only the others go
+        through the Pinocchio loop. ``False``: the loop at every point.
 
     Raises
     ------
@@ -260,6 +448,40 @@ def joint_path_spatial(
         ``q`` leaves the URDF's position limits; names the joint.
     """
     t0 = time.perf_counter()
+    chain = _chain(arm) if seeds is not None and vectorised else None
+    batch = None if chain is None or seeds is None else _seeded_batch(arm, chain, tool, seeds)
+    if batch is not None:
+        ok, q_ok, dq_ok, ddq_ok, J_ok = batch
+        N = tool.s.shape[0]
+        Q, DQ, DDQ = np.empty((N, 6)), np.empty((N, 6)), np.empty((N, 6))
+        JJ = np.empty((N, 6, 6))
+        iters = np.zeros(N, dtype=int)
+        Q[ok], DQ[ok], DDQ[ok], JJ[ok] = q_ok, dq_ok, ddq_ok, J_ok
+        rest = np.flatnonzero(~ok)
+        if rest.size:  # the Pinocchio loop for the seeds that need Newton steps
+            jr = joint_path_spatial(
+                arm,
+                _take(tool, rest),
+                singular_tol,
+                seeds=np.asarray(seeds)[rest],
+                vectorised=False,
+            )
+            Q[rest], DQ[rest], DDQ[rest], JJ[rest] = jr.q, jr.dq, jr.ddq, jr.J
+            iters[rest] = jr.iterations
+        seconds = time.perf_counter() - t0
+        _check_singular(arm, JJ, tool.s, singular_tol)
+        check_joint_limits(arm, Q, tool.s)
+        return JointPath3D(
+            tool=tool,
+            q=Q,
+            dq=DQ,
+            ddq=DDQ,
+            J=JJ,
+            dX=tool.twist1,
+            ddX=tool.twist2,
+            iterations=iters,
+            seconds=seconds,
+        )
     model, fid = arm.model, arm.tool_frame_id
     data = model.createData()
     s = tool.s
