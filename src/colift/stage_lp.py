@@ -212,11 +212,12 @@ class LpStages:
         n, d = pts.shape[0], self.d
         c = self._c[key]
         j = 0 if key in ("max_u", "min_u") else 1
-        M = self._full[pts][:, rows]  # (n, a, d)
-        b = np.where(upper, hi[:, rows], lo[:, rows])
+        M = self._full[pts[:, None], rows]  # (n, a, d)
+        lo_a, hi_a = lo[:, rows], hi[:, rows]
+        b = np.where(upper, hi_a, lo_a)
         a = rows.size
         unit = np.zeros(a)
-        eq = lo[:, rows] == hi[:, rows]
+        eq = lo_a == hi_a
         if prow is not None:
             pos = np.flatnonzero(rows == prow)
             if not pos.size:
@@ -279,7 +280,7 @@ class LpStages:
     ) -> np.ndarray:
         """Whether the points ``v`` (n, d) satisfy every row at ``pts`` (within
         ``CERT_TOL``) and, for a degenerate face (``face``), attain ``value`` (n,)."""
-        g = np.einsum("nrd,nd->nr", self._full[pts], v)
+        g = (self._full[pts] @ v[..., None])[..., 0]
         room = CERT_TOL * (1.0 + np.abs(v).max(axis=1))[:, None]
         good = np.all((g <= hi + room) & (g >= lo - room), axis=1)
         if face:

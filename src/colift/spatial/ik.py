@@ -258,18 +258,6 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def _axis_rotation(axis: int, q: np.ndarray) -> np.ndarray:
-    """Rotations about the frame axis ``axis`` by the angles ``q`` (M,), (M, 3, 3)."""
-    c, s = np.cos(q), np.sin(q)
-    R = np.zeros((q.shape[0], 3, 3))
-    a, b = [(1, 2), (2, 0), (0, 1)][axis]
-    R[:, axis, axis] = 1.0
-    R[:, a, a] = R[:, b, b] = c
-    R[:, a, b] = -s
-    R[:, b, a] = s
-    return R
-
-
 def _batch_kinematics(
     chain: _Chain, q: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[tuple[int, np.ndarray, np.ndarray]]]:
@@ -280,14 +268,26 @@ def _batch_kinematics(
     R: dict[int, np.ndarray] = {0: np.broadcast_to(np.eye(3), (M, 3, 3))}
     p: dict[int, np.ndarray] = {0: np.zeros((M, 3))}
     axes: list[tuple[int, np.ndarray, np.ndarray]] = []
+
+    def times(Ra: np.ndarray, B: np.ndarray) -> np.ndarray:
+        """``Ra @ B`` for a stack ``Ra`` (M, 3, 3) and one ``B`` (3, 3) or (3,): one
+        matrix product over the stacked rows."""
+        return (Ra.reshape(-1, 3) @ B).reshape((M, 3, 3) if B.ndim == 2 else (M, 3))
+
     for j, parent, Rp, pp, axis, iq in chain.joints:
-        Rpl = R[parent] @ Rp
-        p[j] = p[parent] + R[parent] @ pp
-        R[j] = Rpl @ _axis_rotation(axis, q[:, iq])
+        Rpl = times(R[parent], Rp)
+        p[j] = p[parent] + times(R[parent], pp)
+        # Rpl · Rot_axis(q): the axis column stays, the other two turn by q
+        a, b = [(1, 2), (2, 0), (0, 1)][axis]
+        c, s = np.cos(q[:, iq])[:, None], np.sin(q[:, iq])[:, None]
+        Rj = Rpl.copy()
+        Rj[:, :, a] = c * Rpl[:, :, a] + s * Rpl[:, :, b]
+        Rj[:, :, b] = c * Rpl[:, :, b] - s * Rpl[:, :, a]
+        R[j] = Rj
         axes.append((iq, Rpl[:, :, axis], p[j]))
     fj, Rf, pf = chain.frame
-    R_tool = R[fj] @ Rf
-    p_tool = p[fj] + R[fj] @ pf
+    R_tool = times(R[fj], Rf)
+    p_tool = p[fj] + times(R[fj], pf)
     J = np.zeros((M, 6, chain.nq))
     for iq, z, pj in axes:
         J[:, :3, iq] = _cross(z, p_tool - pj)
@@ -379,28 +379,34 @@ def _seeded_batch(
     """
     q = np.asarray(seeds, dtype=float)
     R, p, J, axes = _batch_kinematics(chain, q)
-    Rt = np.swapaxes(R, 1, 2)
-    Rrel = Rt @ tool.R
-    prel = np.einsum("mij,mj->mi", Rt, tool.p - p)
+    # RᵀR_t by its trace and skew part only: (RᵀR_t)_ij = col_i(R)·col_j(R_t)
+    Rd = tool.R
+
+    def col_dot(i: int, j: int) -> np.ndarray:
+        return np.einsum("mk,mk->m", R[:, :, i], Rd[:, :, j])
+
+    trace = np.einsum("mij,mij->m", R, Rd)
     w = 0.5 * np.stack(
         [
-            Rrel[:, 2, 1] - Rrel[:, 1, 2],
-            Rrel[:, 0, 2] - Rrel[:, 2, 0],
-            Rrel[:, 1, 0] - Rrel[:, 0, 1],
+            col_dot(2, 1) - col_dot(1, 2),
+            col_dot(0, 2) - col_dot(2, 0),
+            col_dot(1, 0) - col_dot(0, 1),
         ],
         axis=1,
     )
+    prel = np.einsum("mji,mj->mi", R, tool.p - p)
     res2 = np.einsum("mi,mi->m", prel, prel) + np.einsum("mi,mi->m", w, w)
-    trace = Rrel[:, 0, 0] + Rrel[:, 1, 1] + Rrel[:, 2, 2]
     ok = (res2 < (_TOL2 * (1.0 - 1e-3) ** 2)) & (trace > 2.9)
     if not ok.any():
         return ok, q[:0], q[:0], q[:0], J[:0]
-    q, J, p = q[ok], J[ok], p[ok]
-    axes = [(iq, z[ok], pj[ok]) for iq, z, pj in axes]
+    dX, ddX = tool.twist1, tool.twist2
+    if not ok.all():
+        q, J, p, dX, ddX = q[ok], J[ok], p[ok], dX[ok], ddX[ok]
+        axes = [(iq, z[ok], pj[ok]) for iq, z, pj in axes]
     try:
-        dq = np.linalg.solve(J, tool.twist1[ok][..., None])[..., 0]
+        dq = np.linalg.solve(J, dX[..., None])[..., 0]
         acc = _classical_acceleration(axes, p, dq)
-        ddq = np.linalg.solve(J, (tool.twist2[ok] - acc)[..., None])[..., 0]
+        ddq = np.linalg.solve(J, (ddX - acc)[..., None])[..., 0]
     except np.linalg.LinAlgError:
         return None
     return ok, q, dq, ddq, J
