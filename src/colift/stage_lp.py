@@ -29,6 +29,7 @@ from typing import Any
 
 import daqp
 import numpy as np
+from scipy.linalg import lapack
 from scipy.optimize import linprog
 
 from .constraints import BoxRows, dedup
@@ -37,6 +38,19 @@ from .topp import Profile, _gc_paused, _tol, traversal_times
 __all__ = ["LpStages"]
 
 log = logging.getLogger(__name__)
+
+# LAPACK directly: np.linalg.solve costs ~4 µs of Python overhead per small system
+_gesv, _getrs = lapack.dgesv, lapack.dgetrs
+
+
+def _lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The least-squares solution of ``A x = b`` (SVD, LAPACK's dgelss), as
+    ``np.linalg.lstsq`` at a third of its cost for these small systems."""
+    m, n = A.shape
+    k = min(m, n)
+    lwork = 4 * (3 * k + max(2 * k, m, n, 1))
+    return lapack.dgelss(A, b, cond=np.finfo(float).eps * max(m, n), lwork=lwork)[1][:n]
+
 
 #: daqp's infinity
 INF = 1e30
@@ -367,7 +381,7 @@ class LpStages:
             return None
         upper = lam[act] > 0
         M = full[act]
-        mu, *_ = np.linalg.lstsq(M.T, -c, rcond=None)
+        mu = _lstsq(M.T, -c)
         if np.abs(M.T @ mu + c).max() > 1e-12:
             return None  # not stationary on this working set
         if np.any(np.where(upper, mu, -mu) < -CERT_TOL):
@@ -414,11 +428,10 @@ class LpStages:
             upper = np.concatenate([side, slack_hi[extra] <= slack_lo[extra]])
             M = full[rows]
             b = np.where(upper, hi[rows], lo[rows])
-            try:
-                vs = np.linalg.solve(M, b)
-                mu = np.linalg.solve(M.T, -c)
-            except np.linalg.LinAlgError:
-                continue
+            lu, piv, vs, info = _gesv(M, b)
+            if info != 0:
+                continue  # singular
+            mu = _getrs(lu, piv, -c, trans=1)[0]
             # optimality: upper-side multipliers ≥ 0, lower-side ≤ 0 (daqp's convention)
             if np.any(np.where(upper, mu, -mu) < -CERT_TOL):
                 continue
