@@ -114,16 +114,19 @@ class LpStages:
             hi = np.concatenate([hi0, np.full((N, m), np.inf)], axis=1)
         else:
             Gu, Gx, GD, lo, hi = box.A, box.Bx - box.mid1, box.D, lo0, hi0
-        G = np.concatenate([Gu[..., None], Gx[..., None], GD], axis=2)  # (N, r, d)
+        r = Gu.shape[1]
+        # every row daqp sees, simple bounds first, then the box rows, then the row
+        # x + 2Δu ∈ K (its coefficients are set per stage); _A is the general rows' view
+        self._full = np.zeros((N, d + r + 1, d))
+        self._full[:, :d] = np.eye(d)
+        self._A = self._full[:, d:]
+        G = self._A[:, :r]
+        G[..., 0], G[..., 1], G[..., 2:] = Gu, Gx, GD
         # unit-norm rows: daqp's tolerances are absolute
-        nrm = np.linalg.norm(G, axis=2)
+        nrm = np.sqrt(np.einsum("nrd,nrd->nr", G, G))
         nrm = np.where(nrm > 0, nrm, 1.0)
-        G = G / nrm[..., None]
+        G /= nrm[..., None]
         lo, hi = lo / nrm, hi / nrm
-        r = G.shape[1]
-        # the row x + 2Δu ∈ K (its coefficients are set per stage), last
-        self._A = np.zeros((N, r + 1, d))
-        self._A[:, :r] = G
         self._A[:, r, 1] = 1.0
         self._lo = np.empty((N, d + r + 1))
         self._hi = np.empty((N, d + r + 1))
@@ -133,10 +136,6 @@ class LpStages:
         self._hi[:, d : d + r] = np.clip(np.nan_to_num(hi, posinf=INF), -INF, INF)
         self._lo[:, -1], self._hi[:, -1] = -INF, INF
         self._sense = np.zeros(d + r + 1, dtype=np.int32)
-        # every row daqp sees, simple bounds first (the K row is updated per stage)
-        self._full = np.zeros((N, d + r + 1, d))
-        self._full[:, :d] = np.eye(d)
-        self._full[:, d:] = self._A  # kept equal to _A (the K row by _k_row)
         self._H = np.zeros((d, d))
         self._c = {}
         for key, (j, sgn) in {"max_x": (1, -1.0), "min_x": (1, 1.0), "max_u": (0, -1.0)}.items():
@@ -373,9 +372,7 @@ class LpStages:
         ``v'``; daqp's point, checked feasible, attains it up to ``CERT_TOL``: then the
         bound is the optimum. Otherwise ``None`` (HiGHS decides).
         """
-        d = self.d
         full = self._full[i]
-        full[d:] = self._A[i]
         act = np.flatnonzero(lam)
         if act.size == 0:
             return None
@@ -411,7 +408,6 @@ class LpStages:
         """
         d = self.d
         full = self._full[i]
-        full[d:] = self._A[i]
         act = np.flatnonzero(lam)
         side = lam[act] > 0  # upper side active
         g = full @ v
@@ -487,7 +483,6 @@ class LpStages:
         n = np.hypot(1.0, 2.0 * delta)
         A = self._A[i]
         A[-1, 0], A[-1, 1] = 2.0 * delta / n, 1.0 / n
-        self._full[i, -1, 0], self._full[i, -1, 1] = A[-1, 0], A[-1, 1]
         lo[-1] = (klo - room * max(1.0, abs(klo))) / n
         hi[-1] = (khi + room * max(1.0, abs(khi))) / n
 
@@ -641,8 +636,8 @@ class LpStages:
         # the K row's coefficients depend on Δ only: every stage's, for the batched LPs
         dl = np.diff(s)
         kn = np.hypot(1.0, 2.0 * dl)
-        self._A[: N - 1, -1, 0] = self._full[: N - 1, -1, 0] = 2.0 * dl / kn
-        self._A[: N - 1, -1, 1] = self._full[: N - 1, -1, 1] = 1.0 / kn
+        self._A[: N - 1, -1, 0] = 2.0 * dl / kn
+        self._A[: N - 1, -1, 1] = 1.0 / kn
         kscale = (1.0 / kn).tolist()
         K = self._A.shape[1] + self.d - 1  # the K row's index among daqp's bounds
         LO, HI = self._lo.copy(), self._hi.copy()
