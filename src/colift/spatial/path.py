@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Literal
 
 import numpy as np
@@ -127,12 +128,22 @@ class PathSamples3D:
         return np.concatenate([self.ddp, self.w2], axis=1)
 
 
+@lru_cache(maxsize=16)
+def _splines(path: SpatialPath) -> tuple[CubicSpline, RotationSpline]:
+    """The position and orientation splines of a ``spline`` path (built once per path:
+    the check samples the same path again and again)."""
+    P = np.asarray(path.xyz, dtype=float)
+    Rk = Rotation.from_matrix([rotation_from_rpy(a) for a in path.rpy])
+    knots = np.linspace(0.0, 1.0, P.shape[0])
+    return CubicSpline(knots, P, axis=0, bc_type="natural"), RotationSpline(knots, Rk)
+
+
 def sample_spatial_path(path: SpatialPath, s: np.ndarray) -> PathSamples3D:
     """``T_o(s)``, ``p′``, ``p″``, ``ω′``, ``ω″`` at every ``s`` (shape (N,))."""
     s = np.asarray(s, dtype=float)
-    P = np.asarray(path.xyz, dtype=float)
-    Rk = Rotation.from_matrix([rotation_from_rpy(a) for a in path.rpy])
     if path.kind == "line":
+        P = np.asarray(path.xyz, dtype=float)
+        Rk = Rotation.from_matrix([rotation_from_rpy(a) for a in path.rpy])
         d = P[1] - P[0]
         p = P[0] + s[:, None] * d
         dp = np.broadcast_to(d, p.shape).copy()
@@ -142,10 +153,8 @@ def sample_spatial_path(path: SpatialPath, s: np.ndarray) -> PathSamples3D:
         w1 = np.broadcast_to(Rk[0].apply(phi), p.shape).copy()  # R(s) φ = R₀ φ
         w2 = np.zeros_like(p)
     else:
-        knots = np.linspace(0.0, 1.0, P.shape[0])
-        cs = CubicSpline(knots, P, axis=0, bc_type="natural")
+        cs, rs = _splines(path)
         p, dp, ddp = cs(s), cs(s, 1), cs(s, 2)
-        rs = RotationSpline(knots, Rk)
         R = rs(s).as_matrix()
         w1 = np.einsum("nij,nj->ni", R, rs(s, 1))
         w2 = np.einsum("nij,nj->ni", R, rs(s, 2))
