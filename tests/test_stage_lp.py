@@ -248,3 +248,22 @@ def test_batched_lps_on_random_cells(seed, monkeypatch):
     if fast.ok:
         assert fast.traversal_time == pytest.approx(slow.traversal_time, rel=1e-12)
         np.testing.assert_allclose(fast.sddot_range, slow.sddot_range, rtol=1e-8, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["paper", "trio", "ur5-pair", "asym"])
+def test_kept_rows_bound_below_dedup(name):
+    """choose_method's shortcut: the probe bound never exceeds the rows dedup keeps (so
+    it decides "lp" only where the full count would), with and without [limits]."""
+    from colift.constraints import dedup
+    from colift.stages import _kept_rows_lower_bound
+
+    sc = load_scenario(name).with_grid(101)
+    for s in (sc, sc.with_limits(**ALL_LIMITS)):
+        pb = build_problem(s)
+        box = torque_box(pb)
+        lim = limit_boxes(pb)
+        for b in (box, box if lim is None else BoxRows.stack(box, lim)):
+            doubled = BoxRows.stack(b, b)  # every row twice: dedup keeps one of each
+            for bb in (b, doubled):
+                assert _kept_rows_lower_bound(bb) <= dedup(bb).D.shape[1]
+    assert _kept_rows_lower_bound(synthetic_box(5, 9, 6, seed=1)) == 9

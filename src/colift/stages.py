@@ -155,6 +155,38 @@ def eliminated_rows(box: BoxRows) -> int:
     return 2 * comb(m, k + 1) + (m if np.any(box.rad1) else 0)
 
 
+def _kept_rows_lower_bound(box: BoxRows) -> int:
+    """At most the rows :func:`~colift.constraints.dedup` keeps: those that differ, at a
+    few probe points and by far more than its tolerance, from every earlier row and
+    its negative (such a row is never dropped). Costs a few vectorised operations on
+    the probe points where the full dedup loops over the rows."""
+    N, m, _ = box.D.shape
+    probe = np.unique(np.linspace(0, N - 1, min(N, 8)).astype(int))
+    sig = np.concatenate(
+        [
+            box.A[probe, :, None],
+            box.Bx[probe, :, None],
+            box.C[probe, :, None],
+            box.D[probe],
+            box.mid0[probe, :, None],
+            box.mid1[probe, :, None],
+        ],
+        axis=2,
+    )  # (P, m, F)
+    rad = np.stack([box.rad0[probe], box.rad1[probe]], axis=2)
+    scale = 1e-6 * (1.0 + np.abs(sig).max())
+    rscale = 1e-6 * (1.0 + np.abs(rad).max())
+
+    def far(a: np.ndarray, tol: float) -> np.ndarray:
+        """(m, m): rows i and j of ``a`` (P, m, F) differ by more than ``tol`` somewhere."""
+        return np.any(np.abs(a[:, :, None, :] - a[:, None, :, :]) > tol, axis=(0, 3))
+
+    neg = np.any(np.abs(sig[:, :, None, :] + sig[:, None, :, :]) > scale, axis=(0, 3))
+    distinct = far(rad, rscale) | (far(sig, scale) & neg)
+    earlier = np.tril(np.ones((m, m), dtype=bool), -1)  # [j, i]: i < j
+    return int(np.count_nonzero(np.all(distinct | ~earlier, axis=1)))
+
+
 def choose_method(box: BoxRows, method: str = "auto") -> Literal["eliminate", "lp"]:
     """The stage solver for ``η`` free: ``"eliminate"`` or ``"lp"``.
 
@@ -177,7 +209,13 @@ def choose_method(box: BoxRows, method: str = "auto") -> Literal["eliminate", "l
         raise ValueError(f"optimal_method must be one of {', '.join(METHODS)}; got {method!r}")
     k = box.D.shape[2]
     budget = AUTO_MAX_ROWS if k <= 3 else AUTO_MAX_ROWS_BIG_K
-    small = k <= AUTO_MAX_K and eliminated_rows(box) <= budget
+    if k > AUTO_MAX_K:
+        return "lp"
+    # the facet count grows with the rows kept: a lower bound of them may decide already
+    lb = _kept_rows_lower_bound(box)
+    if 2 * comb(lb, k + 1) + (lb if np.any(box.rad1) else 0) > budget:
+        return "lp"
+    small = eliminated_rows(box) <= budget
     return "eliminate" if small else "lp"
 
 
