@@ -267,3 +267,37 @@ def test_kept_rows_bound_below_dedup(name):
             for bb in (b, doubled):
                 assert _kept_rows_lower_bound(bb) <= dedup(bb).D.shape[1]
     assert _kept_rows_lower_bound(synthetic_box(5, 9, 6, seed=1)) == 9
+
+
+@pytest.mark.parametrize("name", ["trio", "ur5-pair", "paper"])
+def test_min_norm_batch_equals_one_qp_each(name):
+    """min_norm_solve certifies daqp's active sets on the next points: the same η (the
+    QP's unique solution, to daqp's accuracy) as one daqp QP per point, feasible."""
+    from colift.stage_lp import min_norm_solve
+    from colift.strategies.optimal import full_box
+
+    sc = load_scenario(name).with_grid(201)
+    if name == "paper":
+        sc = sc.with_limits(**ALL_LIMITS)
+    pb = build_problem(sc)
+    res = plan(sc, "optimal", problem=pb, check=False)
+    box = full_box(pb, torque_box(pb))
+    x = res.sdot**2
+    u = np.append(res.sddot, res.sddot_end)
+    y0 = box.value(u, x, None)
+    lo, hi = box.bounds(x)
+    bl = np.where(np.isfinite(lo), lo - y0, -1e30)
+    bu = np.where(np.isfinite(hi), hi - y0, 1e30)
+    fast, f_fast = min_norm_solve(box.D, bl, bu)
+    slow, f_slow = min_norm_solve(box.D, bl, bu, batch=False)
+    assert np.array_equal(f_fast, f_slow)
+    ok = ~f_slow
+    scale = 1.0 + np.abs(slow).max()
+    np.testing.assert_allclose(fast[ok], slow[ok], rtol=0, atol=1e-8 * scale)
+    y = np.einsum("nmk,nk->nm", box.D, fast)[ok]
+    tol = 1e-9 * (1.0 + np.abs(y))
+    assert np.all(y <= bu[ok] + tol) and np.all(y >= bl[ok] - tol)
+    # never a larger norm than daqp's beyond round-off
+    assert np.all(
+        np.linalg.norm(fast[ok], axis=1) <= np.linalg.norm(slow[ok], axis=1) + 1e-8 * scale
+    )

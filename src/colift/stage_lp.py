@@ -35,7 +35,7 @@ from scipy.optimize import linprog
 from .constraints import BoxRows, dedup
 from .topp import Profile, _gc_paused, _tol, traversal_times
 
-__all__ = ["LpStages"]
+__all__ = ["LpStages", "min_norm_solve"]
 
 log = logging.getLogger(__name__)
 
@@ -827,3 +827,103 @@ class LpStages:
         return Profile(
             "ok", "time-optimal profile found", None, x, u, K_lo, K_hi, xmin, xmax, capped
         )
+
+
+def min_norm_solve(
+    D: np.ndarray, bl: np.ndarray, bu: np.ndarray, batch: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
+    """``argmin ‖η‖`` subject to ``bl ≤ D η ≤ bu`` at every point: ``D`` (N, m, k),
+    ``bl``, ``bu`` (N, m) (``±1e30`` for none). Returns ``η`` (N, k) and the points where
+    daqp failed (N,) (``η`` undefined there: the caller's fallback decides).
+
+    Per point one daqp QP, except where the optimal active set of a point solved before
+    is certified, batched, on the next points (``batch``; the window doubles as in
+    :meth:`LpStages._solve_all`): with ``g = −(D_A D_Aᵀ)⁻¹ b_A`` and ``η = −D_Aᵀ g`` on the
+    active rows ``A`` (bounds ``b_A``), the multipliers must have their sides' signs
+    and ``η`` must satisfy every row. The QP is strictly convex, so that KKT point is
+    its unique solution: daqp's, to round-off.
+    """
+    N, m, k = D.shape
+    eta = np.zeros((N, k))
+    failed = np.zeros(N, dtype=bool)
+    todo = np.ones(N, dtype=bool)
+    H, f = np.eye(k), np.zeros(k)
+    sense = np.zeros(m, dtype=np.int32)
+    window, i = BATCH_WINDOW, 0
+    pause, idle = 0, 0  # after a try that certified nothing: that many points without
+    while i < N:
+        if not todo[i]:
+            i += 1
+            continue
+        todo[i] = False
+        A = np.ascontiguousarray(D[i])
+        sol, _, flag, info = daqp.solve(
+            H, f, A, np.ascontiguousarray(bu[i]), np.ascontiguousarray(bl[i]), sense
+        )
+        if flag < 1:
+            failed[i] = True
+            i += 1
+            continue
+        eta[i] = sol
+        lam = info["lam"]
+        cand = np.flatnonzero(todo[i + 1 :])[:window] + i + 1
+        if idle:
+            idle -= 1
+        elif batch and cand.size:
+            act = np.flatnonzero(lam)
+            ok, sols = _min_norm_try(D[cand], bl[cand], bu[cand], act, lam[act] > 0)
+            eta[cand[ok]] = sols
+            todo[cand[ok]] = False
+            window = min(2 * window, N) if ok.all() else BATCH_WINDOW
+            # active sets that change at every point: try less often, up to every 64th
+            pause = 0 if ok.any() else min(max(2 * pause, 4), 64)
+            idle = pause
+        i += 1
+    return eta, failed
+
+
+def _min_norm_try(
+    D: np.ndarray, bl: np.ndarray, bu: np.ndarray, act: np.ndarray, upper: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`min_norm_solve`'s certificate of one active set at points (n, m, k):
+    the certified mask (n,) and their ``η``."""
+    n, m, k = D.shape
+    if act.size == 0:
+        eta = np.zeros((n, k))
+    else:
+        DA = D[:, act]  # (n, a, k)
+        b = np.where(upper, bu[:, act], bl[:, act])
+        G = DA @ np.swapaxes(DA, 1, 2)
+        ok = np.all(np.abs(b) < INF / 10, axis=1) & (np.abs(np.linalg.det(G)) > DET_MIN)
+        if not ok.all():
+            return _subset(ok, D, bl, bu, act, upper)
+        if act.size == k:  # a vertex: D_A η = b_A, then D_Aᵀ g = −η
+            eta = np.linalg.solve(DA, b[..., None])[..., 0]
+            g = -np.linalg.solve(np.swapaxes(DA, 1, 2), eta[..., None])[..., 0]
+        else:
+            g = -np.linalg.solve(G, b[..., None])[..., 0]
+            eta = -np.einsum("nak,na->nk", DA, g)
+        # the sides' signs (g ≥ 0 upper, ≤ 0 lower), and the active rows met
+        sign_ok = np.all(np.where(upper, g, -g) >= 0.0, axis=1)
+        met = np.abs(np.einsum("nak,nk->na", DA, eta) - b) <= 1e-13 * (1.0 + np.abs(b))
+        if not (sign_ok & np.all(met, axis=1)).any():
+            return np.zeros(n, dtype=bool), np.empty((0, k))
+    y = np.einsum("nmk,nk->nm", D, eta)
+    room = 1e-13 * (1.0 + np.abs(y))
+    good = np.all((y <= bu + room) & (y >= bl - room), axis=1)
+    if act.size:
+        good &= sign_ok & np.all(met, axis=1)
+    return good, eta[good]
+
+
+def _subset(
+    ok: np.ndarray, D: np.ndarray, bl: np.ndarray, bu: np.ndarray, act: np.ndarray, up: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_min_norm_try` on the points ``ok`` only (the others are not certified)."""
+    sel = np.flatnonzero(ok)
+    out = np.zeros(ok.shape[0], dtype=bool)
+    if not sel.size:
+        return out, np.empty((0, D.shape[2]))
+    good, eta = _min_norm_try(D[sel], bl[sel], bu[sel], act, up)
+    out[sel[good]] = True
+    return out, eta

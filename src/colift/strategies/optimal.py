@@ -27,7 +27,7 @@ from scipy.optimize import linprog
 from ..constraints import BoxRows, Rows, dedup, eliminate_eta, limit_boxes
 from ..errors import StrategyError
 from ..problem import Problem
-from ..stage_lp import LpStages
+from ..stage_lp import LpStages, min_norm_solve
 from ..stages import RowsStages, StageSolver, choose_method, with_rates, with_x_max
 from .base import Distribution, Reference, Strategy
 
@@ -68,21 +68,15 @@ def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray
     slack = ETA_SLACK * np.maximum(scale, 1.0)
     bl = np.where(np.isfinite(lo), lo - y0 - slack, -_BIG)
     bu = np.where(np.isfinite(hi), hi - y0 + slack, _BIG)
-    H = np.eye(k)
-    f = np.zeros(k)
-    sense = np.zeros(m, dtype=np.int32)
-    eta = np.zeros((N, k))
+    # one daqp QP per point, or a certified active set of a point before (stage_lp)
+    eta, failed = min_norm_solve(box.D, bl, bu)
     fallbacks = 0
-    for i in range(N):
+    for i in np.flatnonzero(failed):
         A = np.ascontiguousarray(box.D[i])
-        sol, _, flag, _ = daqp.solve(
-            H, f, A, np.ascontiguousarray(bu[i]), np.ascontiguousarray(bl[i]), sense
-        )
-        if flag < 1:
-            sol = _soft_min_norm(A, bl[i], bu[i], scale[i])
-            if sol is None:
-                sol = _least_violation(A, bl[i], bu[i])
-            fallbacks += 1
+        sol = _soft_min_norm(A, bl[i], bu[i], scale[i])
+        if sol is None:
+            sol = _least_violation(A, bl[i], bu[i])
+        fallbacks += 1
         eta[i] = sol
     y = y0 + np.einsum("nmk,nk->nm", box.D, eta)
     viol = np.maximum(lo - y, y - hi) / np.maximum(scale, 1.0)
