@@ -184,3 +184,150 @@ def test_reduced_panda_follows_a_path():
         T = _fk(arm, jp.q[k])
         assert np.abs(T.translation - jp.tool.p[k]).max() < 1e-9
         assert np.abs(T.rotation - jp.tool.R[k]).max() < 1e-9
+
+
+def _joint_path_reference(arm, tool):
+    """The IK loop without the inlined Newton step: solve_ik at every point from the
+    predictor, ``q′``, ``q″`` by ``np.linalg.solve`` (the slow route)."""
+    from colift.spatial.ik import solve_ik
+
+    model, fid = arm.model, arm.tool_frame_id
+    data = model.createData()
+    s, dX, ddX = tool.s, tool.twist1, tool.twist2
+    out = {n: [] for n in ("q", "dq", "ddq", "J", "it")}
+    q = arm.q_init.copy()
+    for k in range(s.shape[0]):
+        if k:
+            h = s[k] - s[k - 1]
+            q = q + h * (out["dq"][-1] + 0.5 * h * out["ddq"][-1])
+        target = pin.SE3(tool.R[k], tool.p[k])
+        q, it, res = solve_ik(arm, data, target, q, max_iter=200 if k == 0 else 30)
+        assert res < 1e-10
+        J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        dq = np.linalg.solve(J, dX[k])
+        pin.forwardKinematics(model, data, q, dq, np.zeros(6))
+        acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        ddq = np.linalg.solve(J, ddX[k] - acc.vector)
+        for n, v in zip(out, (q, dq, ddq, J, it), strict=True):
+            out[n].append(v)
+    return {n: np.array(v) for n, v in out.items()}
+
+
+@pytest.mark.parametrize("N", [201, 12])  # 12: large steps, more than one iteration
+def test_fast_ik_loop_equals_solve_ik_at_every_point(N):
+    """joint_path_spatial inlines solve_ik's first Newton step; the same path, point by
+    point, and the same iteration counts as solve_ik alone."""
+    arm = load_arm(LEFT)
+    tool = tool_samples(LEFT, DEMO_PATH, np.linspace(0, 1, N))
+    jp = joint_path_spatial(arm, tool)
+    ref = _joint_path_reference(arm, tool)
+    assert np.array_equal(jp.iterations, ref["it"])
+    if N == 12:
+        assert jp.iterations[1:].max() > 1
+    for n in ("q", "dq", "ddq", "J"):
+        assert np.allclose(getattr(jp, n), ref[n], rtol=0, atol=1e-12), n
+
+
+def test_singular_check_cholesky_agrees_with_eigenvalues():
+    """_check_singular's Cholesky shortcut raises exactly where σ_min < tol."""
+    from colift.errors import SingularPoseError
+    from colift.spatial.ik import _check_singular, _sigma_min
+
+    arm = load_arm(LEFT)
+    rng = np.random.default_rng(3)
+    tol = 1e-3
+    for f in (0.5, 1.0 - 1e-6, 1.0 + 1e-6, 1.0 + 1e-3, 2.0):
+        U, _ = np.linalg.qr(rng.normal(size=(6, 6)))
+        V, _ = np.linalg.qr(rng.normal(size=(6, 6)))
+        J = np.tile(np.eye(6), (4, 1, 1))
+        J[2] = U @ np.diag([2.0, 1.5, 1.0, 0.7, 0.3, f * tol]) @ V.T
+        assert (_sigma_min(J)[2] < tol) == (f < 1.0)
+        if f < 1.0:
+            with pytest.raises(SingularPoseError) as e:
+                _check_singular(arm, J, np.linspace(0, 1, 4), tol)
+            assert e.value.s == pytest.approx(2 / 3)
+        else:
+            _check_singular(arm, J, np.linspace(0, 1, 4), tol)
+    jp = joint_path_spatial(arm, tool_samples(LEFT, DEMO_PATH, np.linspace(0, 1, 21)))
+    assert jp.sigma_min.shape == (21,) and np.all(jp.sigma_min > tol)
+    svd = np.linalg.svd(jp.J, compute_uv=False)[:, -1]
+    assert np.allclose(jp.sigma_min, svd, atol=1e-9)
+
+
+def test_hermite_seeds_reproduce_a_quintic():
+    """The seeds interpolate q, q′, q″ at the interval ends exactly (quintic Hermite):
+    a quintic is reproduced; beyond the grid, the end node's Taylor predictor."""
+    from colift.spatial.ik import hermite_seeds
+
+    c = np.random.default_rng(0).normal(size=(6, 6))
+
+    def poly(s, der=0):
+        return np.stack([np.polyval(np.polyder(c[j], der), s) for j in range(6)], axis=1)
+
+    g = np.array([0.0, 0.3, 0.35, 1.0])
+    s = np.array([-0.05, 0.0, 0.1, 0.3, 0.33, 0.5, 0.99, 1.0, 1.02])
+    seeds, dist = hermite_seeds(g, poly(g), poly(g, 1), poly(g, 2), s)
+    np.testing.assert_allclose(seeds[1:-1], poly(s[1:-1]), atol=1e-13)
+    np.testing.assert_allclose(dist, [0.05, 0.0, 0.1, 0.0, 0.02, 0.15, 0.01, 0.0, 0.02])
+    h = 0.02
+    taylor = poly(g[-1:]) + h * poly(g[-1:], 1) + 0.5 * h * h * poly(g[-1:], 2)
+    np.testing.assert_allclose(seeds[-1], taylor[0], atol=1e-13)
+
+
+@pytest.mark.parametrize("model", ["ur5", "panda"])
+def test_vectorised_kinematics_against_pinocchio(model):
+    """The vectorised forward kinematics, Jacobian and classical acceleration of the
+    seeded IK against Pinocchio's at random joint positions and rates."""
+    from colift.spatial.ik import _batch_kinematics, _chain, _classical_acceleration
+
+    spec = LEFT
+    if model == "panda":
+        spec = dataclasses.replace(
+            LEFT,
+            model="panda",
+            tool_frame="panda_hand_tcp",
+            q_init=(0.0, 0.2, 0.0, -2.0, 0.0, 2.2),
+            locked_joints=(
+                ("panda_finger_joint1", 0.0),
+                ("panda_finger_joint2", 0.0),
+                ("panda_joint7", 0.785),
+            ),
+        )
+    arm = load_arm(spec)
+    chain = _chain(arm)
+    assert chain is not None
+    rng = np.random.default_rng(1)
+    Q, V = rng.uniform(-3, 3, (40, 6)), rng.normal(size=(40, 6))
+    R, p, J, axes = _batch_kinematics(chain, Q)
+    acc = _classical_acceleration(axes, p, V)
+    model_, fid = arm.model, arm.tool_frame_id
+    data = model_.createData()
+    for k in range(40):
+        pin.computeJointJacobians(model_, data, Q[k])
+        T = pin.updateFramePlacement(model_, data, fid)
+        np.testing.assert_allclose(R[k], T.rotation, atol=1e-14)
+        np.testing.assert_allclose(p[k], T.translation, atol=1e-14)
+        Jp = pin.getFrameJacobian(model_, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        np.testing.assert_allclose(J[k], Jp, atol=1e-14)
+        pin.forwardKinematics(model_, data, Q[k], V[k], np.zeros(6))
+        a = pin.getFrameClassicalAcceleration(model_, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        np.testing.assert_allclose(acc[k], a.vector, atol=1e-13)
+
+
+def test_seeded_vectorised_equals_the_loop():
+    """Seeds checked and differentiated all at once give the loop's q, q′, q″, J; seeds
+    that need Newton steps go through the loop and converge as there."""
+    from colift.spatial.ik import hermite_seeds
+
+    arm = load_arm(LEFT)
+    grid = joint_path_spatial(arm, tool_samples(LEFT, DEMO_PATH, np.linspace(0, 1, 201)))
+    s = np.sort(np.random.default_rng(2).uniform(0, 1, 300))
+    seeds, _ = hermite_seeds(grid.tool.s, grid.q, grid.dq, grid.ddq, s)
+    seeds[::50] += 1e-6  # these need a Newton step
+    tool = tool_samples(LEFT, DEMO_PATH, s)
+    fast = joint_path_spatial(arm, tool, seeds=seeds)
+    slow = joint_path_spatial(arm, tool, seeds=seeds, vectorised=False)
+    assert np.array_equal(fast.iterations, slow.iterations)
+    assert np.all(fast.iterations[::50] >= 1) and fast.iterations.sum() < 20
+    for n in ("q", "dq", "ddq", "J"):
+        np.testing.assert_allclose(getattr(fast, n), getattr(slow, n), rtol=0, atol=1e-12)

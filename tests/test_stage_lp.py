@@ -211,3 +211,90 @@ def test_auto_rule_big_k():
     assert eliminated_rows(synthetic_box(5, 8, 6, seed=1)) == 16
     assert choose_method(synthetic_box(5, 8, 6, seed=1)) == "eliminate"
     assert choose_method(synthetic_box(5, 9, 6, seed=1)) == "lp"
+
+
+def _batched_and_scalar(sc, monkeypatch):
+    fast = plan(sc, "optimal", check=False)
+    with monkeypatch.context() as m:
+        m.setattr(LpStages, "batch", False)
+        slow = plan(sc, "optimal", check=False)
+    return fast, slow
+
+
+@pytest.mark.parametrize(
+    "name, points", [("trio", 301), ("ur5-pair", 201), ("ur10-trio", 101), ("paper", 201)]
+)
+def test_batched_lps_equal_one_daqp_call_each(name, points, monkeypatch):
+    """LpStages certifies known working sets at other points in batches and skips the
+    backward LPs the interval LPs answer: the same MVC, profile and s̈ ranges as one
+    certified daqp call per LP (LpStages.batch = False)."""
+    sc = load_scenario(name).with_grid(points).with_planner(optimal_method="lp")
+    fast, slow = _batched_and_scalar(sc, monkeypatch)
+    assert fast.status == slow.status == "ok"
+    assert fast.traversal_time == pytest.approx(slow.traversal_time, rel=1e-12)
+    np.testing.assert_allclose(fast.sdot, slow.sdot, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(fast.sddot, slow.sddot, rtol=1e-8, atol=1e-9)
+    np.testing.assert_allclose(fast.sddot_range, slow.sddot_range, rtol=1e-8, atol=1e-9)
+    np.testing.assert_allclose(fast.mvc_common, slow.mvc_common, rtol=1e-9, atol=1e-12)
+    for a, b in zip(fast.controllable, slow.controllable, strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_batched_lps_on_random_cells(seed, monkeypatch):
+    try:
+        sc = scenario_from_dict(rng_scenario_dict(seed, points=121))
+        if seed % 2:
+            sc = sc.with_limits(**ALL_LIMITS)
+        sc = sc.with_planner(optimal_method="lp")
+        fast, slow = _batched_and_scalar(sc, monkeypatch)
+    except ColiftError:
+        pytest.skip("random cell is bad input")
+    assert fast.status == slow.status
+    if fast.ok:
+        assert fast.traversal_time == pytest.approx(slow.traversal_time, rel=1e-12)
+        np.testing.assert_allclose(fast.sddot_range, slow.sddot_range, rtol=1e-8, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["paper", "trio", "ur5-pair", "asym"])
+def test_kept_rows_bound_below_dedup(name):
+    """choose_method's shortcut: the probe bound never exceeds the rows dedup keeps (so
+    it decides "lp" only where the full count would), with and without [limits]."""
+    from colift.constraints import dedup
+    from colift.stages import _kept_rows_lower_bound
+
+    sc = load_scenario(name).with_grid(101)
+    for s in (sc, sc.with_limits(**ALL_LIMITS)):
+        pb = build_problem(s)
+        box = torque_box(pb)
+        lim = limit_boxes(pb)
+        for b in (box, box if lim is None else BoxRows.stack(box, lim)):
+            doubled = BoxRows.stack(b, b)  # every row twice: dedup keeps one of each
+            for bb in (b, doubled):
+                assert _kept_rows_lower_bound(bb) <= dedup(bb).D.shape[1]
+    assert _kept_rows_lower_bound(synthetic_box(5, 9, 6, seed=1)) == 9
+
+
+@pytest.mark.parametrize("name", ["trio", "ur5-pair", "paper"])
+def test_min_norm_batch_equals_one_qp_each(name, monkeypatch):
+    """The batched min-norm η (working sets of every PROBE_STRIDE-th point certified at
+    the others) is daqp's η at every point, feasible, never of a larger norm: three
+    planar robots, two UR5s, paper with every limit."""
+    from colift.strategies import optimal as opt_mod
+
+    sc = load_scenario(name).with_grid(201)
+    if name == "paper":
+        sc = sc.with_limits(**ALL_LIMITS)
+    pb = build_problem(sc)
+    res = plan(sc, "optimal", problem=pb, check=False)
+    box = opt_mod.full_box(pb, torque_box(pb))
+    x = res.sdot**2
+    u = np.append(res.sddot, res.sddot_end)
+    fast, v_fast, fb_fast = opt_mod.min_norm_eta(box, u, x)
+    monkeypatch.setattr(opt_mod, "PROBE_STRIDE", 1)
+    slow, v_slow, fb_slow = opt_mod.min_norm_eta(box, u, x)
+    assert fb_fast == fb_slow == 0
+    scale = 1.0 + np.abs(slow).max()
+    np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-8 * scale)
+    assert v_fast < 1e-9 and v_slow < 1e-9
+    assert np.all(np.linalg.norm(fast, axis=1) <= np.linalg.norm(slow, axis=1) + 1e-8 * scale)

@@ -14,8 +14,11 @@ classical acceleration of the tool origin at ``(q, q̇ = q′, q̈ = 0)``.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
+from functools import cached_property
+from typing import Any, cast
 
 import numpy as np
 import pinocchio as pin
@@ -30,6 +33,7 @@ __all__ = [
     "SINGULAR_TOL",
     "JointPath3D",
     "check_joint_limits",
+    "hermite_seeds",
     "joint_path_spatial",
     "solve_ik",
 ]
@@ -47,8 +51,9 @@ MAX_STEP = 0.5
 _NEWTON_BELOW = 1e-4  # plain Newton steps once ‖err‖ is below this
 _EYE6 = np.eye(6)
 _TOL2 = IK_TOL * IK_TOL
+_NEWTON2 = _NEWTON_BELOW * _NEWTON_BELOW
 # LAPACK directly: np.linalg.solve costs ~4 µs of Python overhead per 6×6 system here
-_gesv, _getrf, _getrs = lapack.dgesv, lapack.dgetrf, lapack.dgetrs
+_gesv, _getrs = lapack.dgesv, lapack.dgetrs
 
 
 @dataclass(frozen=True)
@@ -65,8 +70,6 @@ class JointPath3D:
         World-aligned tool Jacobian at the tool origin, rows ``(v, ω)``, (N, 6, 6).
     dX, ddX
         ``X′ = (p′, ω′)`` and ``X″ = (p″, ω″)`` of the tool origin, (N, 6).
-    sigma_min
-        Smallest singular value of ``J``, (N,).
     iterations
         IK iterations per grid point, (N,).
     seconds
@@ -80,9 +83,13 @@ class JointPath3D:
     J: np.ndarray
     dX: np.ndarray
     ddX: np.ndarray
-    sigma_min: np.ndarray
     iterations: np.ndarray
     seconds: float
+
+    @cached_property
+    def sigma_min(self) -> np.ndarray:
+        """Smallest singular value of ``J``, (N,) (computed when first asked for)."""
+        return _sigma_min(self.J)
 
 
 def _lwa(J_local: np.ndarray, R: np.ndarray) -> np.ndarray:
@@ -141,10 +148,35 @@ def check_joint_limits(arm: SpatialArm, q: np.ndarray, s: np.ndarray) -> None:
         )
 
 
-def _check_singular(arm: SpatialArm, J: np.ndarray, s: np.ndarray, tol: float) -> np.ndarray:
+def _sigma_min(J: np.ndarray) -> np.ndarray:
     """``σ_min(J)`` (N,) from the eigenvalues of ``JᵀJ`` (cheaper than an SVD; accurate to
-    ~1e-8 absolute, far below any useful ``tol``); raise at the first ``σ_min < tol``."""
-    smin = np.sqrt(np.maximum(np.linalg.eigvalsh(np.swapaxes(J, 1, 2) @ J)[:, 0], 0.0))
+    ~1e-8 absolute, far below any useful singularity tolerance)."""
+    return np.sqrt(np.maximum(np.linalg.eigvalsh(np.swapaxes(J, 1, 2) @ J)[:, 0], 0.0))
+
+
+#: relative margin of the Cholesky test in :func:`_check_singular` over the round-off of
+#: ``JᵀJ`` and of its eigenvalues
+_CHOL_MARGIN = 1e-9
+
+
+def _check_singular(arm: SpatialArm, J: np.ndarray, s: np.ndarray, tol: float) -> None:
+    """Raise at the first ``σ_min(J) < tol`` (:func:`_sigma_min`), ``J`` (N, 6, 6).
+
+    First a batched Cholesky factorisation of ``JᵀJ − t²I`` with ``t`` slightly above
+    ``tol``: it succeeds only if every ``σ_min > t``, and costs a fifth of the
+    eigenvalues. Where it fails the eigenvalues decide, as without it.
+    """
+    if not J.shape[0]:
+        return
+    JtJ = np.swapaxes(J, 1, 2) @ J
+    if np.isfinite(tol):
+        shift = tol * tol * (1.0 + _CHOL_MARGIN) + _CHOL_MARGIN * 1e-12
+        try:
+            np.linalg.cholesky(JtJ - shift * _EYE6)
+            return
+        except np.linalg.LinAlgError:
+            pass
+    smin = _sigma_min(J)
     bad = np.flatnonzero(smin < tol)
     if bad.size:
         k = int(bad[0])
@@ -158,11 +190,241 @@ def _check_singular(arm: SpatialArm, J: np.ndarray, s: np.ndarray, tol: float) -
             f"singular pose: smallest singular value of the tool Jacobian {sv[-1]:.3g} < "
             f"{tol:g}; the joints of its null direction: {who}",
         )
-    return smin
+
+
+#: Pinocchio's 1-DoF revolute joints about a frame axis, and that axis (x, y, z)
+_REVOLUTE_AXES = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
+#: per model (by id; the model is kept with it): the tool frame's kinematic chain
+_CHAINS: dict[int, tuple[pin.Model, Any]] = {}
+
+
+@dataclass(frozen=True)
+class _Chain:
+    """The joints from the root to the tool frame of a model whose joints are all 1-DoF
+    revolute about a frame axis, for :func:`_batch_kinematics`."""
+
+    joints: tuple[tuple[int, int, np.ndarray, np.ndarray, int, int], ...]
+    #: (joint, parent joint, placement R, placement p, axis, index in q), root first
+    frame: tuple[int, np.ndarray, np.ndarray]  # (parent joint, R, p) of the tool frame
+    nq: int
+
+
+def _chain(arm: SpatialArm) -> _Chain | None:
+    """The tool frame's chain of ``arm``, or ``None`` if a joint is of another kind."""
+    model = arm.model
+    hit = _CHAINS.get(id(model))
+    if hit is not None and hit[0] is model:
+        return cast(_Chain | None, hit[1])
+    chain: _Chain | None = None
+    kinds = [model.joints[j].shortname() for j in range(1, model.njoints)]
+    if model.nq == model.nv and all(k in _REVOLUTE_AXES for k in kinds):
+        fr = model.frames[arm.tool_frame_id]
+        parent = int(fr.parentJoint)
+        path: list[int] = []
+        j = parent
+        while j > 0:
+            path.append(j)
+            j = int(model.parents[j])
+        joints = tuple(
+            (
+                j,
+                int(model.parents[j]),
+                np.array(model.jointPlacements[j].rotation),
+                np.array(model.jointPlacements[j].translation),
+                _REVOLUTE_AXES[model.joints[j].shortname()],
+                int(model.joints[j].idx_q),
+            )
+            for j in reversed(path)
+        )
+        chain = _Chain(
+            joints=joints,
+            frame=(parent, np.array(fr.placement.rotation), np.array(fr.placement.translation)),
+            nq=int(model.nq),
+        )
+    if len(_CHAINS) > 64:
+        _CHAINS.clear()
+    _CHAINS[id(model)] = (model, chain)
+    return chain
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a × b`` row by row, (M, 3) (``np.cross`` costs several times more at this size)."""
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a1 * b2 - a2 * b1
+    out[:, 1] = a2 * b0 - a0 * b2
+    out[:, 2] = a0 * b1 - a1 * b0
+    return out
+
+
+def _batch_kinematics(
+    chain: _Chain, q: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[tuple[int, np.ndarray, np.ndarray]]]:
+    """Forward kinematics of the tool frame at every row of ``q`` (M, nq), vectorised:
+    its rotation (M, 3, 3), origin (M, 3), world-aligned Jacobian at the origin
+    (M, 6, nq), and per chain joint ``(index in q, axis z (M, 3), origin (M, 3))``."""
+    M = q.shape[0]
+    R: dict[int, np.ndarray] = {0: np.broadcast_to(np.eye(3), (M, 3, 3))}
+    p: dict[int, np.ndarray] = {0: np.zeros((M, 3))}
+    axes: list[tuple[int, np.ndarray, np.ndarray]] = []
+
+    def times(Ra: np.ndarray, B: np.ndarray) -> np.ndarray:
+        """``Ra @ B`` for a stack ``Ra`` (M, 3, 3) and one ``B`` (3, 3) or (3,): one
+        matrix product over the stacked rows."""
+        return (Ra.reshape(-1, 3) @ B).reshape((M, 3, 3) if B.ndim == 2 else (M, 3))
+
+    for j, parent, Rp, pp, axis, iq in chain.joints:
+        Rpl = times(R[parent], Rp)
+        p[j] = p[parent] + times(R[parent], pp)
+        # Rpl · Rot_axis(q): the axis column stays, the other two turn by q
+        a, b = [(1, 2), (2, 0), (0, 1)][axis]
+        c, s = np.cos(q[:, iq])[:, None], np.sin(q[:, iq])[:, None]
+        Rj = Rpl.copy()
+        Rj[:, :, a] = c * Rpl[:, :, a] + s * Rpl[:, :, b]
+        Rj[:, :, b] = c * Rpl[:, :, b] - s * Rpl[:, :, a]
+        R[j] = Rj
+        axes.append((iq, Rpl[:, :, axis], p[j]))
+    fj, Rf, pf = chain.frame
+    R_tool = times(R[fj], Rf)
+    p_tool = p[fj] + times(R[fj], pf)
+    J = np.zeros((M, 6, chain.nq))
+    for iq, z, pj in axes:
+        J[:, :3, iq] = _cross(z, p_tool - pj)
+        J[:, 3:, iq] = z
+    return R_tool, p_tool, J, axes
+
+
+def _classical_acceleration(
+    axes: list[tuple[int, np.ndarray, np.ndarray]], p_tool: np.ndarray, qd: np.ndarray
+) -> np.ndarray:
+    """``J̇q̇`` of the tool origin, world axes, rows ``(linear, angular)`` (M, 6): its
+    classical acceleration at ``(q, q̇, q̈ = 0)`` (Pinocchio's
+    ``getFrameClassicalAcceleration``, ``LOCAL_WORLD_ALIGNED``), for the chain's joint
+    axes and origins of :func:`_batch_kinematics` and the rates ``qd`` (M, nq)."""
+    M = p_tool.shape[0]
+    w = np.zeros((M, 3))  # angular velocity of the body before joint k
+    zd: list[np.ndarray] = []  # ż_k = ω_{k−1} × z_k
+    v_tool = np.zeros((M, 3))
+    for iq, z, pj in axes:
+        zd.append(_cross(w, z))
+        w = w + z * qd[:, iq, None]
+        v_tool += _cross(z, p_tool - pj) * qd[:, iq, None]
+    acc = np.zeros((M, 6))
+    w = np.zeros((M, 3))
+    vk = np.zeros((M, 3))  # velocity of joint k's origin
+    p_prev = np.zeros((M, 3))
+    for (iq, z, pj), zdk in zip(axes, zd, strict=True):
+        vk = vk + _cross(w, pj - p_prev)
+        qk = qd[:, iq, None]
+        acc[:, :3] += (_cross(zdk, p_tool - pj) + _cross(z, v_tool - vk)) * qk
+        acc[:, 3:] += zdk * qk
+        w = w + z * qk
+        p_prev = pj
+    return acc
+
+
+def hermite_seeds(
+    s_grid: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, s: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """IK seeds at the points ``s`` (M,) from a joint path solved on ``s_grid`` (N,).
+
+    Inside the grid: the quintic Hermite interpolant of ``q``, ``q′``, ``q″`` (N, 6) at
+    the ends of the interval holding each point (error ``O(Δ⁶)``: on a grid of 1001
+    points far below the IK's tolerance, so most seeds need no Newton step); outside
+    it, the Taylor predictor of the end node. Returns the seeds (M, 6) and each
+    point's distance to its nearest grid node (M,).
+    """
+    s_grid = np.asarray(s_grid, dtype=float)
+    s = np.asarray(s, dtype=float)
+    N = s_grid.shape[0]
+    k = np.clip(np.searchsorted(s_grid, s, side="right") - 1, 0, max(N - 2, 0))
+    if N < 2:
+        h = (s - s_grid[0])[:, None]
+        return q[0] + h * (dq[0] + 0.5 * h * ddq[0]), np.abs(h[:, 0])
+    H = s_grid[k + 1] - s_grid[k]
+    near = np.minimum(np.abs(s - s_grid[k]), np.abs(s_grid[k + 1] - s))
+    t = (s - s_grid[k]) / H
+    t2, t3 = t * t, t * t * t
+    t4, t5 = t3 * t, t3 * t2
+    basis = (
+        (1 - 10 * t3 + 15 * t4 - 6 * t5, q[k]),
+        ((t - 6 * t3 + 8 * t4 - 3 * t5) * H, dq[k]),
+        ((0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5) * H * H, ddq[k]),
+        (10 * t3 - 15 * t4 + 6 * t5, q[k + 1]),
+        ((-4 * t3 + 7 * t4 - 3 * t5) * H, dq[k + 1]),
+        ((0.5 * t3 - t4 + 0.5 * t5) * H * H, ddq[k + 1]),
+    )
+    seeds = sum(w[:, None] * v for w, v in basis)
+    out = (s < s_grid[0]) | (s > s_grid[-1])
+    if np.any(out):  # beyond the grid: the Taylor predictor of the end node
+        e = np.where(s < s_grid[0], 0, N - 1)[out]
+        h = (s[out] - s_grid[e])[:, None]
+        seeds[out] = q[e] + h * (dq[e] + 0.5 * h * ddq[e])
+        near[out] = np.abs(h[:, 0])
+    return seeds, near
+
+
+def _seeded_batch(
+    arm: SpatialArm, chain: _Chain, tool: PathSamples3D, seeds: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """The seeds that already solve the IK, checked all at once (:func:`_batch_kinematics`):
+    ``(converged mask, q, q′, q″, J)`` for the converged points, ``None`` if ``J`` is
+    exactly singular at one of them (the loop reports it).
+
+    The residual is ``‖(Rᵀ(p_t − p), vee(RᵀR_t))‖``, the first-order form of
+    ``‖log₆(T⁻¹T_t)‖``: their ratio differs from 1 by about the rotation angle, so a
+    residual below ``(1 − 1e-3) IK_TOL`` (with the angle below 0.45 rad) is a converged
+    point by the loop's test too.
+    """
+    q = np.asarray(seeds, dtype=float)
+    R, p, J, axes = _batch_kinematics(chain, q)
+    # RᵀR_t by its trace and skew part only: (RᵀR_t)_ij = col_i(R)·col_j(R_t)
+    Rd = tool.R
+
+    def col_dot(i: int, j: int) -> np.ndarray:
+        return np.einsum("mk,mk->m", R[:, :, i], Rd[:, :, j])
+
+    trace = np.einsum("mij,mij->m", R, Rd)
+    w = 0.5 * np.stack(
+        [
+            col_dot(2, 1) - col_dot(1, 2),
+            col_dot(0, 2) - col_dot(2, 0),
+            col_dot(1, 0) - col_dot(0, 1),
+        ],
+        axis=1,
+    )
+    prel = np.einsum("mji,mj->mi", R, tool.p - p)
+    res2 = np.einsum("mi,mi->m", prel, prel) + np.einsum("mi,mi->m", w, w)
+    ok = (res2 < (_TOL2 * (1.0 - 1e-3) ** 2)) & (trace > 2.9)
+    if not ok.any():
+        return ok, q[:0], q[:0], q[:0], J[:0]
+    dX, ddX = tool.twist1, tool.twist2
+    if not ok.all():
+        q, J, p, dX, ddX = q[ok], J[ok], p[ok], dX[ok], ddX[ok]
+        axes = [(iq, z[ok], pj[ok]) for iq, z, pj in axes]
+    try:
+        dq = np.linalg.solve(J, dX[..., None])[..., 0]
+        acc = _classical_acceleration(axes, p, dq)
+        ddq = np.linalg.solve(J, (ddX - acc)[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        return None
+    return ok, q, dq, ddq, J
+
+
+def _take(tool: PathSamples3D, idx: np.ndarray) -> PathSamples3D:
+    """``tool`` at the points ``idx``."""
+    return dataclasses.replace(
+        tool, **{f.name: getattr(tool, f.name)[idx] for f in dataclasses.fields(tool)}
+    )
 
 
 def joint_path_spatial(
-    arm: SpatialArm, tool: PathSamples3D, singular_tol: float = SINGULAR_TOL
+    arm: SpatialArm,
+    tool: PathSamples3D,
+    singular_tol: float = SINGULAR_TOL,
+    seeds: np.ndarray | None = None,
+    vectorised: bool = True,
 ) -> JointPath3D:
     """The joint path that makes the tool frame follow ``tool`` (on grid ``tool.s``).
 
@@ -172,6 +434,15 @@ def joint_path_spatial(
         The loaded robot; ``arm.q_init`` seeds the IK at ``tool.s[0]``.
     tool
         Target tool-frame kinematics, (N, ...); see :func:`colift.spatial.path.attached`.
+    seeds
+        Start of the IK at every point, (N, 6), instead of the continuation from
+        ``q_init``: each point is solved from its own seed (e.g. interpolated from a
+        joint path already solved on a grid around these points, which fixes the branch).
+    vectorised
+        With ``seeds``: first test every seed at once by a vectorised forward
+        kinematics (arms of 1-DoF revolute joints about frame axes), and compute
+        ``J``, ``q′``, ``q″`` of those that converged the same way; only the others go
+        through the Pinocchio loop. ``False``: the loop at every point.
 
     Raises
     ------
@@ -183,67 +454,137 @@ def joint_path_spatial(
         ``q`` leaves the URDF's position limits; names the joint.
     """
     t0 = time.perf_counter()
+    chain = _chain(arm) if seeds is not None and vectorised else None
+    batch = None if chain is None or seeds is None else _seeded_batch(arm, chain, tool, seeds)
+    if batch is not None:
+        ok, q_ok, dq_ok, ddq_ok, J_ok = batch
+        N = tool.s.shape[0]
+        Q, DQ, DDQ = np.empty((N, 6)), np.empty((N, 6)), np.empty((N, 6))
+        JJ = np.empty((N, 6, 6))
+        iters = np.zeros(N, dtype=int)
+        Q[ok], DQ[ok], DDQ[ok], JJ[ok] = q_ok, dq_ok, ddq_ok, J_ok
+        rest = np.flatnonzero(~ok)
+        if rest.size:  # the Pinocchio loop for the seeds that need Newton steps
+            jr = joint_path_spatial(
+                arm,
+                _take(tool, rest),
+                singular_tol,
+                seeds=np.asarray(seeds)[rest],
+                vectorised=False,
+            )
+            Q[rest], DQ[rest], DDQ[rest], JJ[rest] = jr.q, jr.dq, jr.ddq, jr.J
+            iters[rest] = jr.iterations
+        seconds = time.perf_counter() - t0
+        _check_singular(arm, JJ, tool.s, singular_tol)
+        check_joint_limits(arm, Q, tool.s)
+        return JointPath3D(
+            tool=tool,
+            q=Q,
+            dq=DQ,
+            ddq=DDQ,
+            J=JJ,
+            dX=tool.twist1,
+            ddX=tool.twist2,
+            iterations=iters,
+            seconds=seconds,
+        )
     model, fid = arm.model, arm.tool_frame_id
     data = model.createData()
     s = tool.s
     N = s.shape[0]
     dX = tool.twist1
     ddX = tool.twist2
-    Q: list[np.ndarray] = []
-    DQ: list[np.ndarray] = []
-    DDQ: list[np.ndarray] = []
-    JJ: list[np.ndarray] = []
-    iters: list[int] = []
+    # Y[k] = (q, q′, q″) at point k: the predictor is one product (1, h, ½h²) · Y[k − 1]
+    Y = np.empty((N, 3, 6))
+    JJ = np.empty((N, 6, 6))
+    iters = np.ones(N, dtype=int)
+    h = np.diff(s, prepend=s[0])
+    taylor = list(np.stack([np.ones(N), h, 0.5 * h * h], axis=1))
+    start = None if seeds is None else list(np.asarray(seeds, dtype=float))
     zero = np.zeros(6)
     dXl, ddXl = list(dX), list(ddX)
-    q = arm.q_init.copy()
-    h = np.diff(s, prepend=s[0]).tolist()
     Rs, ps = list(tool.R), list(tool.p)
+    local, lwa = pin.LOCAL, pin.LOCAL_WORLD_ALIGNED
+    jacobians, placement, frame_jacobian = (
+        pin.computeJointJacobians,
+        pin.updateFramePlacement,
+        pin.getFrameJacobian,
+    )
+    log6, SE3, dot = pin.log6, pin.SE3, np.dot
+    q = arm.q_init.copy()
     for k in range(N):
-        target = pin.SE3(Rs[k], ps[k])
-        if k > 0:  # predictor: q + q′Δs + ½q″Δs²
-            hk = h[k]
-            q = q + hk * (DQ[-1] + (0.5 * hk) * DDQ[-1])
-        q, it, res = solve_ik(arm, data, target, q, max_iter=200 if k == 0 else 30)
+        target = SE3(Rs[k], ps[k])
+        if k == 0 and start is None:
+            q, it, res = solve_ik(arm, data, target, q, max_iter=200)
+            iters[0] = it
+        else:
+            # the predictor q + q′Δs + ½q″Δs² (or the seed), one Newton step, then the
+            # convergence test: solve_ik's first iteration inlined (the common case)
+            q = dot(taylor[k], Y[k - 1]) if start is None else start[k]
+            jacobians(model, data, q)
+            err = log6(placement(model, data, fid).actInv(target)).vector
+            res2 = dot(err, err)
+            step = None
+            if res2 < _TOL2:
+                res = float(np.sqrt(res2))
+                iters[k] = it = 0
+            elif res2 < _NEWTON2:
+                step = _gesv(frame_jacobian(model, data, fid, local), err)
+                if step[3] != 0:
+                    step = None
+            if step is not None:
+                q = q + step[2]
+                jacobians(model, data, q)
+                err = log6(placement(model, data, fid).actInv(target)).vector
+                res2 = dot(err, err)
+                if res2 < _TOL2:
+                    res = float(np.sqrt(res2))
+                else:  # not there yet: solve_ik goes on from the Newton step
+                    q, it, res = solve_ik(arm, data, target, q, max_iter=29)
+                    iters[k] = it = it + 1
+            elif res2 >= _TOL2:  # far off, or J singular: solve_ik from the start
+                q, it, res = solve_ik(arm, data, target, q, max_iter=30)
+                iters[k] = it
         if res >= IK_TOL:
-            if JJ:  # a singularity before this point is the better diagnosis
-                _check_singular(arm, np.array(JJ), s[:k], singular_tol)
+            if k and start is None:  # a singularity before this point is the better diagnosis
+                _check_singular(arm, JJ[:k], s[:k], singular_tol)
             dist = float(np.linalg.norm(ps[k] - arm.spec.base.translation))
+            how = (
+                " from q_init"
+                if k == 0 and start is None
+                else " (continued from the previous point)"
+                if start is None
+                else " from its seed"
+            )
             raise UnreachablePoseError(
                 arm.name,
                 float(s[k]),
                 f"the IK does not reach the grasp pose ({dist:.3g} m from the base): "
                 f"residual {res:.3g} after {it} iterations"
-                + (" from q_init" if k == 0 else " (continued from the previous point)")
+                + how
                 + " (pose out of reach, or the path passes a singularity)",
             )
-        J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
-        lu, piv, info = _getrf(J)
+        J = frame_jacobian(model, data, fid, lwa)
+        lu, piv, dq, info = _gesv(J, dXl[k])
         if info != 0:  # exactly singular: reported with the singular values below
             _check_singular(arm, J[None], s[k : k + 1], np.inf)
-        dq = _getrs(lu, piv, dXl[k])[0]
         pin.forwardKinematics(model, data, q, dq, zero)
-        acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector
-        ddq = _getrs(lu, piv, ddXl[k] - acc)[0]
-        Q.append(q)
-        DQ.append(dq)
-        DDQ.append(ddq)
-        JJ.append(J)
-        iters.append(it)
+        acc = pin.getFrameClassicalAcceleration(model, data, fid, lwa).vector
+        y = Y[k]
+        y[0], y[1], y[2] = q, dq, _getrs(lu, piv, ddXl[k] - acc)[0]
+        JJ[k] = J
     seconds = time.perf_counter() - t0
-    Jarr = np.array(JJ)
-    Qarr = np.array(Q)
-    smin = _check_singular(arm, Jarr, s, singular_tol)
+    Qarr = Y[:, 0].copy()
+    _check_singular(arm, JJ, s, singular_tol)
     check_joint_limits(arm, Qarr, s)
     return JointPath3D(
         tool=tool,
         q=Qarr,
-        dq=np.array(DQ),
-        ddq=np.array(DDQ),
-        J=Jarr,
+        dq=Y[:, 1].copy(),
+        ddq=Y[:, 2].copy(),
+        J=JJ,
         dX=dX,
         ddX=ddX,
-        sigma_min=smin,
-        iterations=np.array(iters, dtype=int),
+        iterations=iters,
         seconds=seconds,
     )

@@ -145,7 +145,10 @@ def _certify(
     n, m, k = D.shape
     ok = np.zeros(n, dtype=bool)
     eta = np.zeros((n, k))
-    code = (side.astype(np.int64) + 1) @ (3 ** np.arange(m, dtype=np.int64))
+    if m <= 39:  # one base-3 digit per row fits an int64
+        code = (side.astype(np.int64) + 1) @ (3 ** np.arange(m, dtype=np.int64))
+    else:
+        code = np.unique(side, axis=0, return_inverse=True)[1].reshape(-1)
     tol = CERTIFY_TOL * np.maximum(scale, 1.0)
     for c in np.unique(code).tolist():
         g = np.flatnonzero(code == c)
