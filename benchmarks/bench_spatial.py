@@ -8,15 +8,14 @@ Columns (best of ``--repeat``, wall time):
   per grid point and robot;
 - ``dynamics``: RNEA path dynamics, grasp map, panel wrench, torque coefficients;
 - ``plan none`` / ``plan optimal``: everything after the problem is built (rows, MVC,
-  TOPP-RA reachability, torques by fresh RNEA, per-robot MVCs), no continuous check;
+  TOPP-RA reachability, η, torques, per-robot MVCs), no continuous check;
 - ``+check``: the same plans with the continuous-time check (and any refinement);
 - ``toppra``: toppra 0.6.10's seidel TOPP alone on the same ``none`` rows (colift's
   torque rows with η = 0, toppra's own joint-velocity constraint), handed the joint path.
 
 The ratios are "after the joint path" (dynamics + plan) over toppra, without and with
-the check. Where :func:`colift.continuous.check_rows` does not yet pass
-``near=pb.geometry`` to ``build_problem`` (the check's points seeded from the grid's
-joint path), the check is also timed with ``near`` passed in (``near`` rows).
+the check (whose points between the nodes are seeded from the grid's joint path:
+:func:`colift.problem.build_points`).
 """
 
 from __future__ import annotations
@@ -91,33 +90,6 @@ def toppra_solver(pb):  # noqa: ANN001, ANN201
     return run
 
 
-def _check_with_near():  # noqa: ANN202
-    """A context that makes the check pass ``near=pb.geometry`` to ``build_problem``
-    (``None`` if ``check_rows`` does so already)."""
-    import contextlib
-    import inspect
-
-    from colift import continuous
-
-    if "near=" in inspect.getsource(continuous.check_rows):
-        return None
-
-    @contextlib.contextmanager
-    def patched(pb):  # noqa: ANN001, ANN202
-        orig = continuous.build_problem
-
-        def with_near(sc, s=None, arms=None, near=None):  # noqa: ANN001, ANN202
-            return orig(sc, s, arms=arms, near=pb.geometry if near is None else near)
-
-        continuous.build_problem = with_near
-        try:
-            yield
-        finally:
-            continuous.build_problem = orig
-
-    return patched
-
-
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--scenario", default="ur5-pair")
@@ -136,11 +108,6 @@ def main() -> int:
     for st in ("none", "optimal"):
         t[st], res[st] = best(lambda st=st: plan(sc, st, problem=pb, check=False), R)
         t[st + "+check"], res[st + "+check"] = best(lambda st=st: plan(sc, st, problem=pb), R)
-    near = _check_with_near()
-    if near is not None:
-        with near(pb):
-            for st in ("none", "optimal"):
-                t[st + "+near"], res[st + "+near"] = best(lambda st=st: plan(sc, st, problem=pb), R)
     run = toppra_solver(pb)
     t_tp, T_tp = best(run, R)
     print(f"{sc.name}: {a.points} grid points, best of {R} (wall time; machine shared)")
@@ -151,8 +118,6 @@ def main() -> int:
     per = ik / (a.points * n_rob) * 1e6
     print(f"  IK {ik * 1e3:.1f} ms = {per:.1f} us per grid point and robot")
     head = ["dynamics", "toppra", "none", "none+check", "optimal", "optimal+check"]
-    if near is not None:
-        head += ["none+near", "optimal+near"]
     print("  " + " ".join(f"{h:>13}" for h in head) + "   [ms]")
     vals = [dyn, t_tp] + [t[h] for h in head[2:]]
     print("  " + " ".join(f"{v * 1e3:>13.1f}" for v in vals))
@@ -162,8 +127,6 @@ def main() -> int:
             f"    {st:>8}: {(dyn + t[st]) / t_tp:6.2f}x without the check, "
             f"{(dyn + t[st + '+check']) / t_tp:6.2f}x with it"
         )
-        if near is not None:
-            line += f", {(dyn + t[st + '+near']) / t_tp:6.2f}x with it seeded by near"
         cc = res[st + "+check"].continuous_check
         if cc is not None:
             line += f" (check max ratio {cc.max_ratio:.6f}, {cc.refinements} refinement(s))"

@@ -226,8 +226,18 @@ def test_near_seeds_give_the_continuation_kinematics(demo):
         np.testing.assert_allclose(getattr(fast, f), getattr(slow, f), atol=1e-8 * scale)
     np.testing.assert_allclose(fast.grasp.P, slow.grasp.P, atol=1e-12)
     np.testing.assert_allclose(fast.grasp.Wpinv, slow.grasp.Wpinv, atol=1e-12)
-    # not computed with near (the check evaluates given internal wrenches through P)
-    assert np.isnan(fast.grasp.B).all() and np.isnan(fast.d).all()
+    # a whole problem with near: the null basis too (a problem one may plan on)
+    np.testing.assert_allclose(
+        np.einsum("nij,njk->nik", fast.grasp.W, fast.grasp.B), 0.0, atol=1e-12
+    )
+    # the check's points (build_points): the same kinematics and grasp map, no basis
+    from colift.problem import build_points
+
+    pts = build_points(pb, sq)
+    for jf, jp in zip(fast.joints, pts.joints, strict=True):
+        np.testing.assert_array_equal(jp.q, jf.q)
+    np.testing.assert_allclose(pts.P, slow.grasp.P, atol=1e-12)
+    np.testing.assert_allclose(pts.wrench.at(sq * 0 + 1.0, sq), slow.wrench.at(sq * 0 + 1.0, sq))
 
 
 def test_near_too_coarse_falls_back_to_the_continuation(demo):

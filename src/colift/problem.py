@@ -207,26 +207,19 @@ def _continuation_grid(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return aux, np.searchsorted(aux, s)
 
 
-def _spatial_geometry(
-    sc: Scenario,
-    s: np.ndarray | None,
-    arms: tuple[ArmDynamics, ...] | None,
-    near: Geometry | None = None,
-) -> Geometry:
-    """:class:`Geometry` of spatial (URDF) robots (design.md §8): numeric IK continued
-    along the path from ``q_init`` (or seeded from ``near``, see :func:`build_problem`),
-    RNEA path dynamics, the 6×6N grasp map."""
+def _spatial_joints(
+    sc: Scenario, s: np.ndarray | None, near: Geometry | None = None
+) -> tuple[np.ndarray, Any, list[Any], tuple[Any, ...]]:
+    """The grid, path samples, joint paths and arm models of spatial (URDF) robots: the
+    numeric IK continued along the path from ``q_init``, or seeded from ``near`` (see
+    :func:`build_problem`)."""
     from .errors import UnreachablePoseError
-    from .spatial.grasp import grasp_map_spatial, grasp_offsets
     from .spatial.ik import hermite_seeds, joint_path_spatial
     from .spatial.path import attached, sample_spatial_path
 
-    timings: dict[str, float] = {}
-    t0 = time.perf_counter()
     s = grid(sc.grid_points) if s is None else np.asarray(s, dtype=float)
     if s.ndim != 1 or s.size == 0 or not np.all(np.isfinite(s)):
         raise ValueError("build_geometry: s must be a non-empty 1-D array of finite values")
-    idx = sc.index
     robots = sc.spatial_robots
     sarms = tuple(r.arm(sc.gravity) for r in robots)
     joints: list[Any] | None = None  # JointPath3D: q, dq, ddq, J as the planar JointPath
@@ -257,6 +250,22 @@ def _spatial_geometry(
             jp = joint_path_spatial(arm, attached(ps_aux, g.translation, g.rotation))
             joints.append(jp if whole else _cut(jp, pick, aux.shape[0]))
         ps = ps_aux if whole else _cut(ps_aux, pick, aux.shape[0])
+    return s, ps, joints, sarms
+
+
+def _spatial_geometry(
+    sc: Scenario,
+    s: np.ndarray | None,
+    arms: tuple[ArmDynamics, ...] | None,
+    near: Geometry | None = None,
+) -> Geometry:
+    """:class:`Geometry` of spatial (URDF) robots (design.md §8): the joint paths
+    (:func:`_spatial_joints`), RNEA path dynamics, the 6×6N grasp map."""
+    from .spatial.grasp import grasp_map_spatial, grasp_offsets
+
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    s, ps, joints, sarms = _spatial_joints(sc, s, near)
     t1 = time.perf_counter()
     timings["kinematics"] = t1 - t0
     if arms is None:
@@ -264,9 +273,9 @@ def _spatial_geometry(
             ArmDynamics(model=a.model, pool=pin.ModelPool(a.model, 1), friction=a.friction.copy())
             for a in sarms
         )
-    offsets = grasp_offsets(ps, sc.com, [r.grasp_xyz for r in robots])
-    gm = grasp_map_spatial(offsets, null_basis=near is None)
-    return _assemble_geometry(idx, s, ps, tuple(joints), arms, gm, timings, t1)
+    offsets = grasp_offsets(ps, sc.com, [r.grasp_xyz for r in sc.spatial_robots])
+    gm = grasp_map_spatial(offsets)
+    return _assemble_geometry(sc.index, s, ps, tuple(joints), arms, gm, timings, t1)
 
 
 @dataclass(frozen=True)
@@ -430,10 +439,9 @@ def build_problem(
     (:func:`~colift.spatial.ik.hermite_seeds`) instead of continuing it from
     ``q_init``: the same branch and the same convergence test, and usually no Newton
     step. Where a point is farther than ``IK_MAX_STEP`` from ``near``'s grid, or the
-    seeded IK fails, the continuation is used. With ``near`` the null-space basis
-    ``grasp.B`` and so ``d`` are left NaN (not needed to evaluate given internal
-    wrenches, as the check does through ``grasp.P``; such a problem is not one to plan
-    on). Planar robots (closed-form IK) ignore ``near``.
+    seeded IK fails, the continuation is used. Planar robots (closed-form IK) ignore
+    ``near``. (The continuous-time check builds only what it needs there:
+    :func:`build_points`.)
 
     Raises
     ------
@@ -496,7 +504,22 @@ def build_points(pb: Problem, s: np.ndarray) -> Points:
     sc = pb.scenario
     s = np.asarray(s, dtype=float)
     if sc.spatial:
-        return points_of(build_problem(sc, s, arms=pb.arms, near=pb.geometry))
+        from .spatial.grasp import grasp_map_spatial
+        from .spatial.grasp import grasp_offsets as offsets_3d
+        from .spatial.panel import panel_wrench_spatial
+
+        s, ps, joints, _ = _spatial_joints(sc, s, near=pb.geometry)
+        offsets = offsets_3d(ps, sc.com, [r.grasp_xyz for r in sc.spatial_robots])
+        gm = grasp_map_spatial(offsets, null_basis=False)
+        return Points(
+            index=pb.index,
+            s=s,
+            joints=tuple(joints),
+            arms=pb.arms,
+            Wpinv=gm.Wpinv,
+            P=gm.P,
+            wrench=panel_wrench_spatial(sc.panel, ps, sc.gravity),
+        )
     ps = sample_path(sc.path, s)
     joints = tuple(joint_path(rob, ps) for rob in sc.robots)
     r = grasp_offsets(np.array([rob.grasp for rob in sc.robots], dtype=float), ps.X[:, 2])
