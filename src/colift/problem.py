@@ -508,17 +508,17 @@ def build_points(pb: Problem, s: np.ndarray) -> Points:
         from .spatial.grasp import grasp_offsets as offsets_3d
         from .spatial.panel import panel_wrench_spatial
 
-        s, ps, joints, _ = _spatial_joints(sc, s, near=pb.geometry)
-        offsets = offsets_3d(ps, sc.com, [r.grasp_xyz for r in sc.spatial_robots])
+        s, ps3, joints3, _ = _spatial_joints(sc, s, near=pb.geometry)
+        offsets = offsets_3d(ps3, sc.com, [r.grasp_xyz for r in sc.spatial_robots])
         gm = grasp_map_spatial(offsets, null_basis=False)
         return Points(
             index=pb.index,
             s=s,
-            joints=tuple(joints),
+            joints=tuple(joints3),
             arms=pb.arms,
             Wpinv=gm.Wpinv,
             P=gm.P,
-            wrench=panel_wrench_spatial(sc.panel, ps, sc.gravity),
+            wrench=panel_wrench_spatial(sc.panel, ps3, sc.gravity),
         )
     ps = sample_path(sc.path, s)
     joints = tuple(joint_path(rob, ps) for rob in sc.robots)
