@@ -49,3 +49,16 @@ def test_wrenches_sum_to_panel_wrench(paper, paper_problem):
     )
     assert np.allclose(total, F0, rtol=1e-10, atol=1e-8)
     assert np.allclose(res.internal, 0.0)
+
+
+def test_newton_schulz_polar_factor_is_the_svd_one():
+    """The batched polar factor of the null basis equals U Vᵀ of an SVD (scipy-free
+    oracle: numpy's LAPACK), and is refused where convergence is not certain."""
+    from colift.grasp import _polar_newton_schulz
+
+    rng = np.random.default_rng(11)
+    Q, _ = np.linalg.qr(rng.normal(size=(200, 9, 6)))
+    M = Q @ (np.eye(6) + 0.03 * rng.normal(size=(200, 6, 6)))  # near-orthonormal columns
+    U, _, Vt = np.linalg.svd(M, full_matrices=False)
+    np.testing.assert_allclose(_polar_newton_schulz(M), U @ Vt, atol=1e-13)
+    assert _polar_newton_schulz(0.3 * M) is None  # singular values near 0.3: not certain

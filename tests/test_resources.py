@@ -180,3 +180,13 @@ def test_largest_torque_limit_plans_without_runtime_warnings():
         warnings.simplefilter("error")
         for strategy in ("none", "optimal", "fuzzy"):
             assert plan(sc, strategy).status == "ok"
+
+
+def test_a_profile_slow_everywhere_is_reported():
+    """No valley, but ṡ ≤ 2e-8 1/s along the whole path (T ~ 1e8 s): said plainly.
+    A slow but sane profile (peak 1e-3 1/s) is not."""
+    s = np.linspace(0.0, 1.0, 101)
+    x = 4e-16 * np.minimum(s, 1.0 - s) + 1e-18
+    (w,) = _crawl_warning(s, x)
+    assert "nearly stops everywhere" in w
+    assert _crawl_warning(s, 1e-6 * np.minimum(s, 1.0 - s) + 1e-8) == ()

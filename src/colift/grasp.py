@@ -117,6 +117,30 @@ def internal_part(F: np.ndarray, r: np.ndarray) -> np.ndarray:
     return F - np.einsum("mij,mj->mi", np.linalg.pinv(W), np.einsum("mij,mj->mi", W, F))
 
 
+def _polar_newton_schulz(M: np.ndarray, max_iter: int = 40) -> np.ndarray | None:
+    """The polar factor ``M (MᵀM)^{-1/2}`` of every ``M`` (N, n, k) by the Newton–Schulz
+    iteration ``Y ← Y (3I − YᵀY)/2``, or ``None`` where it is not certain to converge.
+
+    With ``‖I − MᵀM‖_F < 3/4`` every singular value of ``M`` lies in ``(1/2, √(7/4))``
+    (so the eigenvalues of ``MᵀM`` exceed 1/4, the test of the eigen-decomposition route)
+    and the iteration converges quadratically to the same factor; it stops when
+    ``‖I − YᵀY‖`` is at round-off. Batched matrix products only: several times cheaper
+    than a batched ``eigh`` for ``k = 6``.
+    """
+    k = M.shape[2]
+    eye = np.eye(k)
+    Y = M
+    G = np.swapaxes(Y, 1, 2) @ Y
+    if not np.all(np.sqrt(np.sum((G - eye) ** 2, axis=(1, 2))) < 0.75):
+        return None
+    for _ in range(max_iter):
+        Y = Y @ (1.5 * eye - 0.5 * G)
+        G = np.swapaxes(Y, 1, 2) @ Y
+        if np.max(np.abs(G - eye)) < 1e-14:
+            return Y
+    return None
+
+
 def _smooth_null_basis(P: np.ndarray) -> np.ndarray:
     """Orthonormal bases of ``range(P)`` that vary smoothly along the grid.
 
@@ -135,6 +159,9 @@ def _smooth_null_basis(P: np.ndarray) -> np.ndarray:
         inv_sqrt = (V / np.sqrt(np.maximum(w, 1e-300))[..., None, :]) @ np.swapaxes(V, -1, -2)
         return M @ inv_sqrt, w.min(axis=-1)
 
+    fast = _polar_newton_schulz(P @ ref)
+    if fast is not None:
+        return fast
     B, wmin = polar(P, ref)
     if np.all(wmin > 0.25):
         return B

@@ -137,6 +137,10 @@ class PlanResult:
 CRAWL = 1e-3
 
 
+#: a profile that never exceeds this ṡ [1/s] crawls along the whole path (T > 10⁴ s)
+CRAWL_PEAK = 1e-4
+
+
 def _crawl_warning(s: np.ndarray, x: np.ndarray) -> tuple[str, ...]:
     """A warning for a feasible profile that (almost) comes to rest inside the path.
 
@@ -144,10 +148,17 @@ def _crawl_warning(s: np.ndarray, x: np.ndarray) -> tuple[str, ...]:
     ``ṡ`` reached before it *and* the peak reached after it. The approach to a
     boundary at rest is no valley (``ṡ`` only rises away from it), so the first grid
     point after the start, slow on a fine grid (``ṡ ≈ √(2 s̈ Δs)``), is not reported.
+    A profile whose peak ``ṡ`` is below ``CRAWL_PEAK`` (more than hours for the path)
+    has no valley to speak of and is reported as a whole.
     """
     sd = np.sqrt(np.maximum(x, 0.0))
     if sd.size < 3 or sd.max() <= 0:
         return ()
+    if sd.max() < CRAWL_PEAK:
+        return (
+            f"the profile nearly stops everywhere (ṡ ≤ {sd.max():.3g} 1/s along the whole "
+            "path), which makes the motion very slow",
+        )
     before = np.maximum.accumulate(sd)[:-2]  # peak over sd[:i], i = 1 … N−2
     after = np.maximum.accumulate(sd[::-1])[::-1][2:]  # peak over sd[i+1:]
     inner = sd[1:-1]
