@@ -117,6 +117,12 @@ def internal_part(F: np.ndarray, r: np.ndarray) -> np.ndarray:
     return F - np.einsum("mij,mj->mi", np.linalg.pinv(W), np.einsum("mij,mj->mi", W, F))
 
 
+def _gram(Y: np.ndarray) -> np.ndarray:
+    """``YᵀY`` of every ``Y`` (N, n, k): a batched matmul on a transposed view is about 3x
+    dearer than on a contiguous copy."""
+    return np.ascontiguousarray(np.swapaxes(Y, 1, 2)) @ Y
+
+
 def _polar_newton_schulz(M: np.ndarray, max_iter: int = 40) -> np.ndarray | None:
     """The polar factor ``M (MᵀM)^{-1/2}`` of every ``M`` (N, n, k) by the Newton–Schulz
     iteration ``Y ← Y (3I − YᵀY)/2``, or ``None`` where it is not certain to converge.
@@ -130,12 +136,12 @@ def _polar_newton_schulz(M: np.ndarray, max_iter: int = 40) -> np.ndarray | None
     k = M.shape[2]
     eye = np.eye(k)
     Y = M
-    G = np.swapaxes(Y, 1, 2) @ Y
+    G = _gram(Y)
     if not np.all(np.sqrt(np.sum((G - eye) ** 2, axis=(1, 2))) < 0.75):
         return None
     for _ in range(max_iter):
         Y = Y @ (1.5 * eye - 0.5 * G)
-        G = np.swapaxes(Y, 1, 2) @ Y
+        G = _gram(Y)
         if np.max(np.abs(G - eye)) < 1e-14:
             return Y
     return None
@@ -185,7 +191,11 @@ def pinv_and_projector(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``W⁺ = Wᵀ(WWᵀ)⁻¹`` (M, c, r) and ``P = I − W⁺W`` (M, c, c) of full-row-rank ``W``
     (M, r, c): the grasp map without the null basis (what the continuous-time check
     needs between grid points)."""
-    Wt = np.swapaxes(W, 1, 2)
+    Wt = np.ascontiguousarray(np.swapaxes(W, 1, 2))  # batched matmul on a view: 3x dearer
     WWt = W @ Wt
     Wpinv = Wt @ (inv3(WWt) if W.shape[1] == 3 else np.linalg.inv(WWt))
-    return Wpinv, np.eye(W.shape[2])[None] - Wpinv @ W
+    P = Wpinv @ W
+    np.negative(P, out=P)  # I − W⁺W in place: a fresh array for the subtraction costs more
+    d = np.arange(W.shape[2])
+    P[:, d, d] += 1.0
+    return Wpinv, P

@@ -165,7 +165,7 @@ def _assemble_geometry(
     jt_wpinv = np.empty((N, idx.nq, idx.w))
     d = np.empty((N, idx.nq, idx.k))
     for i, jp in enumerate(joints):
-        JT = np.swapaxes(jp.J, 1, 2)  # (N, n_i, w)
+        JT = np.ascontiguousarray(np.swapaxes(jp.J, 1, 2))  # (N, n_i, w), contiguous for @
         jt_wpinv[:, idx.joints(i)] = JT @ gm.Wpinv[:, idx.wrench(i), :]
         d[:, idx.joints(i)] = JT @ gm.B[:, idx.wrench(i), :]
     timings["dynamics"] = time.perf_counter() - t1
