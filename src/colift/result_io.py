@@ -579,8 +579,8 @@ def check_plan_consistency(doc: dict[str, Any]) -> None:
     scaled by hand, a status set to ``ok``): replaying or exporting it would send
     torques the plan never checked. Recomputed here, independently of the file's own
     numbers: ``t`` from ``s`` and ``ṡ`` (exact for constant ``s̈``), ``ṡ²`` from ``s̈``
-    (collocation), the joint torques at every grid point by fresh inverse dynamics of
-    the embedded scenario with the file's internal wrench, and ``status = "ok"`` only
+    (``x_{k+1} = x_k + 2Δu_k``), the joint torques at every grid point from eq. (21)
+    of the embedded scenario with the file's internal wrench, and ``status = "ok"`` only
     with a passed ``continuous_check`` (when the file has one).
 
     Raises
