@@ -391,3 +391,16 @@ def test_bad_planner_settings_name_the_field(tmp_path, capsys, field, value):
     assert main(["plan", str(path)]) == 2
     err = capsys.readouterr().err
     assert f"planner.{field}" in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(("strategy", "points"), [("optimal", 121), ("none", 161)])
+def test_a_peak_next_to_an_interval_end_is_found(stretch, strategy, points):
+    """On `stretch` at coarse grids a torque passes zero inside an interval and peaks
+    (1.08 and 1.07 of its limit) between the last inner sample and the interval's end:
+    the old check (a parabola only around the largest sample) passed these plans as ok.
+    A plan reported ok must hold under a check ten times denser."""
+    res = plan(stretch.with_grid(points), strategy)
+    assert res.status == "ok"
+    dense, _, _ = dense_check(res, 20)
+    assert dense <= 1.0 + res.scenario.planner.tolerance
+    assert res.continuous_check.refinements >= 1  # it was found, then refined away

@@ -248,21 +248,39 @@ PEAK_GAIN = 1e-6
 def _peak_suspects(values: np.ndarray, tol: float) -> np.ndarray:
     """Intervals whose sampled ratios (N − 1, P, R), ends included, hide a higher peak.
 
-    Where a row's largest sample is inside the interval, the parabola through it and
-    its two neighbours estimates the peak; an interval is a suspect where that
-    estimate exceeds both ``1 + tol/2`` and the largest sample by more than
-    ``PEAK_GAIN``.
+    Through every three consecutive samples of a row the parabola is fitted; where it
+    is concave and its vertex lies between the outer two, the vertex estimates a peak
+    between samples. An interval is a suspect where such an estimate exceeds both
+    ``1 + tol/2`` and the row's largest sample by more than ``PEAK_GAIN``. (Every
+    triple, not only the one around the largest sample: a peak between the last inner
+    sample and the interval's end has its largest sample at the end.)
     """
-    P = values.shape[1]
-    j = np.argmax(values, axis=1)  # (N − 1, R)
-    inner = (j > 0) & (j < P - 1)
-    jc = np.clip(j, 1, P - 2)
-    take = lambda o: np.take_along_axis(values, (jc + o)[:, None, :], axis=1)[:, 0]  # noqa: E731
-    a, b, c = take(-1), take(0), take(1)
-    curv = a - 2.0 * b + c  # < 0 at a peak (equal spacing of the samples)
+    a, b, c = values[:, :-2], values[:, 1:-1], values[:, 2:]
+    curv = a - 2.0 * b + c  # < 0 where concave (equal spacing of the samples)
     with np.errstate(divide="ignore", invalid="ignore"):
-        peak = np.where(curv < 0, b - (c - a) ** 2 / (8.0 * curv), b)
-    return np.any(inner & (peak > 1.0 + tol / 2) & (peak > b + PEAK_GAIN), axis=1)
+        off = (a - c) / (2.0 * curv)  # vertex, in sample spacings from the middle one
+        peak = b - (c - a) ** 2 / (8.0 * curv)
+    inside = (curv < 0) & (np.abs(off) <= 1.0)
+    est = np.where(inside, peak, -np.inf).max(axis=1)  # (N − 1, R)
+    top = values.max(axis=1)
+    return np.any((est > 1.0 + tol / 2) & (est > top + PEAK_GAIN), axis=1)
+
+
+#: a row that moves by more than this fraction of its limit between two samples of an
+#: interval is resolved with ``ZOOM_SAMPLES`` points there (when it could reach the limit)
+ZOOM_STEP = 0.1
+
+
+def _steep(values: np.ndarray, tol: float) -> np.ndarray:
+    """Intervals (N − 1,) where a row's sampled ratios (N − 1, P, R) change by more than
+    ``ZOOM_STEP`` between neighbouring samples and the largest sample plus that change
+    passes ``1 + tol/2``: the samples do not resolve the row there (measured: on
+    ``stretch`` at 121 points a torque passes zero and peaks at 1.083 between the last
+    inner sample, 0.491, and the interval's end, 0.889; no parabola through the
+    samples shows it)."""
+    step = np.abs(np.diff(values, axis=1)).max(axis=1)  # (N − 1, R)
+    top = values.max(axis=1)
+    return np.any((step > ZOOM_STEP) & (top + step > 1.0 + tol / 2), axis=1)
 
 
 def _ends(pb: Problem, u: np.ndarray, x: np.ndarray, F_int_end: np.ndarray) -> MotionSamples:
@@ -349,7 +367,7 @@ def check_rows(
         )
         worst = np.maximum(worst, along.max(axis=(1, 2)))
         parts.append(mid)
-        zoom = np.flatnonzero(_peak_suspects(along, tol))
+        zoom = np.flatnonzero(_peak_suspects(along, tol) | _steep(along, tol))
         if zoom.size:
             dense = inside(zoom, ZOOM_SAMPLES)
             worst[zoom] = np.maximum(
