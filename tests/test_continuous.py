@@ -375,6 +375,9 @@ def test_refine_grid_cuts_only_the_named_intervals():
         ("max_refinements", 99),
         ("refine_method", "magic"),
         ("discretization", "trapezoid"),
+        ("mvc_cap", 1e9),
+        ("start_speed", 1e155),
+        ("end_speed", 2e4),
     ],
 )
 def test_bad_planner_settings_name_the_field(tmp_path, capsys, field, value):

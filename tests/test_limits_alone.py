@@ -121,3 +121,20 @@ def test_none_only_checks_a_limit_set_alone(base):
     assert not chk["enforced"] and chk["peak"] == pytest.approx(own["grasp_moment"])
     assert chk["satisfied"] is (own["grasp_moment"] <= 40.0 * (1 + 1e-6) + 1e-9)
     assert own["internal_moment"] == 0.0
+
+
+def test_fuzzy_with_a_limit_it_does_not_enforce_plans_and_reports_it():
+    """fuzzy only reports [limits]: a violated internal_force must neither drive the
+    refinement (tightening torques cannot fix it) nor, through a tightened problem,
+    end in a false "cannot hold the panel at rest" error (it did: exit 2)."""
+    from colift import load_scenario
+
+    sc = load_scenario("paper").with_grid(201).with_limits(internal_force=50.0)
+    res = plan(sc, "fuzzy")
+    assert res.status == "ok"
+    chk = res.limit_checks["internal_force"]
+    assert not chk["enforced"] and not chk["satisfied"] and chk["peak"] > 50.0
+    assert "internal" not in res.continuous_check.joint
+    # a refined fuzzy plan (tightened torque rows) plans its none reference too
+    curve = plan(load_scenario("curve").with_grid(5), "fuzzy")
+    assert curve.status in ("ok", "limits_exceeded") and curve.continuous_check.refinements >= 1

@@ -201,9 +201,11 @@ def row_ratios(
     internal: np.ndarray,
     qd: np.ndarray | None = None,
     qdd: np.ndarray | None = None,
+    limits: bool = True,
 ) -> RowRatios:
-    """``|value| / limit`` of every joint torque, every finite ``[limits]`` row, and, when
-    ``qd``/``qdd`` are given, every finite joint velocity and acceleration limit.
+    """``|value| / limit`` of every joint torque, every finite ``[limits]`` row (unless
+    ``limits`` is false), and, when ``qd``/``qdd`` are given, every finite joint velocity
+    and acceleration limit.
 
     ``torques``, ``wrenches``, ``internal``, ``qd``, ``qdd`` are (n, M, 3) at the points
     ``s`` (M,).
@@ -229,7 +231,7 @@ def row_ratios(
     )
     for kind, arr, field, comps in spec:
         v = getattr(lim, field)
-        if not np.isfinite(v):
+        if not (limits and np.isfinite(v)):
             continue
         for i, name in enumerate(ix.names):
             for c in comps:
@@ -320,6 +322,7 @@ def check_rows(
     samples: int,
     tol: float,
     cache: dict[bytes, Points] | None = None,
+    limits: bool = True,
 ) -> tuple[np.ndarray, RowRatios]:
     """Row ratios at the nodes, at every interval's right end (with its ``s̈``) and inside.
 
@@ -330,7 +333,9 @@ def check_rows(
     sampled again at ``ZOOM_SAMPLES`` points. Returns the worst ratio per interval
     (N − 1,; the left node counts for its interval) and the ratios at every checked
     point. ``cache`` keeps the problems built at the inside points across calls on the
-    same grid (refinement by tightening re-checks the same points).
+    same grid (refinement by tightening re-checks the same points). ``limits=False``
+    leaves out the ``[limits]`` rows (strategies that do not enforce them: ``none``,
+    ``fuzzy`` only report them, at the grid points).
     """
     s = pb.s
     N = s.shape[0]
@@ -339,9 +344,10 @@ def check_rows(
     sd = np.sqrt(np.maximum(x, 0.0))
     qd = np.stack([jp.dq * sd[:, None] for jp in pb.joints])
     qdd = np.stack([jp.dq * u_nodes[:, None] + jp.ddq * x[:, None] for jp in pb.joints])
-    nodes = row_ratios(pb, s, torques, wrenches, pb.index.wrench_robot_major(F_int), qd, qdd)
+    F_nodes = pb.index.wrench_robot_major(F_int)
+    nodes = row_ratios(pb, s, torques, wrenches, F_nodes, qd, qdd, limits)
     end = _ends(pb, u, x, F_int_end)
-    ends = row_ratios(pb, s[1:], end.torques, end.wrenches, end.internal, end.qd, end.qdd)
+    ends = row_ratios(pb, s[1:], end.torques, end.wrenches, end.internal, end.qd, end.qdd, limits)
     parts = [nodes, ends]
     worst = np.maximum(nodes.ratio[:-1].max(axis=1), ends.ratio.max(axis=1))
 
@@ -356,7 +362,7 @@ def check_rows(
             if cache is not None:
                 cache[key] = pts
         mo = motion_at(pts, kq, f, s, u, x, F_int[:-1], F_int_end)
-        return row_ratios(pb, sq, mo.torques, mo.wrenches, mo.internal, mo.qd, mo.qdd)
+        return row_ratios(pb, sq, mo.torques, mo.wrenches, mo.internal, mo.qd, mo.qdd, limits)
 
     if samples > 0:
         mid = inside(k, samples)
@@ -395,13 +401,15 @@ def dense_check(res: Any, samples: int) -> tuple[float, float, str]:
     Rebuilds kinematics and dynamics on the plan's own grid and returns
     ``(max ratio, where s, row label)`` over the nodes, the interval ends and the
     samples: the independent, denser check that the default sampling is verified by.
+    The same rows as the plan's check: ``[limits]`` only where the strategy enforced them.
     """
     pb = build_problem(res.scenario, res.s)
     F_int = res.internal.transpose(1, 0, 2).reshape(pb.N, pb.index.nw)
     F_end = res.internal_end.transpose(1, 0, 2).reshape(pb.N - 1, pb.index.nw)
     x = res.sdot**2
+    enforced = any(c.get("enforced") for c in res.limit_checks.values())
     _, every = check_rows(
-        pb, res.sddot, x, res.torques, res.wrenches, F_int, F_end, samples, np.inf
+        pb, res.sddot, x, res.torques, res.wrenches, F_int, F_end, samples, np.inf, None, enforced
     )
     i, j = divmod(int(np.argmax(every.ratio)), every.ratio.shape[1])
     return float(every.ratio[i, j]), float(every.s[i]), every.labels[j]

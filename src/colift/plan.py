@@ -269,7 +269,8 @@ def _plan_once(
     cap = sc.planner.mvc_cap
 
     t0 = time.perf_counter()
-    check_holdable(pb, torque_box(pb))  # with the true limits
+    true = pb if pb.row_scale is None else replace(pb, row_scale=None)
+    check_holdable(true, torque_box(true))  # with the true limits, also when tightened
     if tighten is not None:
         pb = replace(pb, row_scale=tighten)
     box = torque_box(pb)
@@ -377,7 +378,8 @@ def _plan_once(
         sddot_range=stages.u_range(prof.x),
     )
     res = replace(res, warnings=res.warnings + step_warnings(res))
-    return res, {"x": prof.x, "F_int": F_int, "F_int_end": F_int_end}
+    aux = {"x": prof.x, "F_int": F_int, "F_int_end": F_int_end, "limits": dist.enforces_limits}
+    return res, aux
 
 
 #: a refined grid may grow to at most this many times the scenario's grid points
@@ -438,6 +440,7 @@ def plan(
             pl.check_samples,
             pl.tolerance,
             cache,
+            aux["limits"],
         )
         t_check += time.perf_counter() - t0
         bad = np.flatnonzero(worst > 1.0 + pl.tolerance)

@@ -689,6 +689,9 @@ def _limits(raw: Any, name: str) -> Limits:
     )
 
 
+#: ``[planner]`` speeds ``ṡ`` (cap, start, end) above this [1/s] are refused: the path
+#: would take under 0.1 ms, and ``ṡ²`` beyond 1e8 loses the planner's tolerances
+MAX_PATH_SPEED = 1e4
 #: the values of ``[planner] discretization``
 DISCRETIZATIONS = ("auto", "collocation", "interpolation")
 
@@ -739,10 +742,18 @@ def _planner_values(t: dict[str, Any]) -> dict[str, Any]:
     tol = _float(t.get("tolerance", 1e-3), "planner.tolerance", nonneg=True)
     if tol > 0.5:
         raise ScenarioError("planner.tolerance", f"must be in [0, 0.5], got {tol!r}")
-    return {
+    speeds = {
         "start_speed": _float(t.get("start_speed", 0.0), "planner.start_speed", nonneg=True),
         "end_speed": _float(t.get("end_speed", 0.0), "planner.end_speed", nonneg=True),
         "mvc_cap": _float(t.get("mvc_cap", 100.0), "planner.mvc_cap", positive=True),
+    }
+    for key, v in speeds.items():
+        if v > MAX_PATH_SPEED:
+            raise ScenarioError(
+                f"planner.{key}", f"at most {MAX_PATH_SPEED:g} 1/s (the path in 0.1 ms), got {v!r}"
+            )
+    return {
+        **speeds,
         "check_samples": samples,
         "tolerance": tol,
         "refine": refine,
