@@ -143,3 +143,36 @@ def test_edited_result_files_are_not_exported_or_replayed(
     assert not (tmp_path / "x.csv").exists()
     # the unedited file is accepted by both
     assert main(["export", str(small_doc), "--out", str(tmp_path / "ok.csv")]) == 0
+
+
+def test_a_limits_exceeded_result_edited_to_ok_is_refused(tmp_path, capsys):
+    """status, passed and max_ratio all edited to say ok: the check, run again on the
+    file's own motion, finds the excess (curve optimal at 11 points: 1.41 of a limit)."""
+    out = tmp_path / "le.json"
+    assert (
+        main(
+            [
+                "plan",
+                "curve",
+                "--grid",
+                "11",
+                "--strategy",
+                "optimal",
+                "--no-refine",
+                "-o",
+                str(out),
+            ]
+        )
+        == 1
+    )
+
+    def lie(d):
+        d["status"] = "ok"
+        d["continuous_check"].update(passed=True, max_ratio=0.99)
+
+    bad = _edited(out, tmp_path, lie)
+    capsys.readouterr()
+    assert main(["export", str(bad), "--out", str(tmp_path / "x.csv")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "result.continuous_check" in err[0] and "1.41" in err[0], err
+    assert not (tmp_path / "x.csv").exists()

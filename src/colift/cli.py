@@ -112,6 +112,10 @@ def summary(res: PlanResult, source: str | None = None) -> str:
     ]
     if res.continuous_check is not None:
         lines.append(f"  continuous      {res.continuous_check.line()}")
+    disc = res.extras.get("discretization") if res.extras else None
+    if disc:
+        where = "both ends of every interval" if disc == "interpolation" else "the grid points"
+        lines.append(f"  discretization  {disc} (every row enforced at {where})")
     lines.extend(f"  WARNING         {w}" for w in res.warnings)
     if res.traversal_time is not None:
         lines.append(f"  traversal time  {res.traversal_time:.4f} s")

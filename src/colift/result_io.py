@@ -636,3 +636,42 @@ def check_plan_consistency(doc: dict[str, Any]) -> None:
             f"in the file but {tau[p, j]:.6g} N·m by the scenario's own dynamics (an "
             "edited file?)"
         )
+    if isinstance(cc, dict) and "internal_wrenches" in doc and "internal_wrenches_end" in doc:
+        _recheck(doc, cc, pb, u, x, names)
+
+
+def _recheck(
+    doc: dict[str, Any], cc: dict[str, Any], pb: Any, u: np.ndarray, x: np.ndarray, names: list
+) -> None:
+    """The file's continuous-time check, run again on its motion: a ``passed`` that the
+    motion does not earn (an edited ``max_ratio``) is refused."""
+    from .continuous import check_rows
+
+    sc = pb.scenario
+    try:
+        F_int = np.concatenate(
+            [np.asarray(doc["internal_wrenches"][n], dtype=float) for n in names], axis=1
+        )
+        F_end = np.concatenate(
+            [np.asarray(doc["internal_wrenches_end"][n], dtype=float) for n in names], axis=1
+        )
+        torques = np.stack([np.asarray(doc["torques"][n], dtype=float) for n in names])
+        wrenches = np.stack([np.asarray(doc["wrenches"][n], dtype=float) for n in names])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ResultFileError(f"result.internal_wrenches: unreadable ({exc})") from None
+    if F_int.shape != (pb.N, pb.index.nw) or F_end.shape != (pb.N - 1, pb.index.nw):
+        raise ResultFileError("result.internal_wrenches: wrong shape for the grid")
+    limits = doc.get("limits")
+    enforced = isinstance(limits, dict) and any(
+        isinstance(v, dict) and v.get("enforced") for v in limits.values()
+    )
+    tol = sc.planner.tolerance
+    worst, _ = check_rows(
+        pb, u, x, torques, wrenches, F_int, F_end, sc.planner.check_samples, tol, None, enforced
+    )
+    ratio = float(worst.max(initial=0.0))
+    if ratio > 1.0 + tol + 1e-6:
+        raise ResultFileError(
+            f"result.continuous_check: passed, but the motion needs {ratio:.6g} x a limit "
+            f"between grid points (tolerance {tol:g}; an edited file?)"
+        )
