@@ -39,7 +39,8 @@ EXIT_OK, EXIT_FAILED, EXIT_ERROR = 0, 1, 2
 
 class _ArgumentParser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:  # one line, no usage dump
-        raise ColiftError(f"{self.prog}: {message}")
+        # the top-level parser's name is already the "colift: error:" prefix
+        raise ColiftError(message if self.prog == "colift" else f"{self.prog}: {message}")
 
 
 def _strategy(value: str) -> str:
