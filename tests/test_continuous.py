@@ -407,3 +407,14 @@ def test_a_peak_next_to_an_interval_end_is_found(stretch, strategy, points):
     dense, _, _ = dense_check(res, 20)
     assert dense <= 1.0 + res.scenario.planner.tolerance
     assert res.continuous_check.refinements >= 1  # it was found, then refined away
+
+
+def test_interpolation_too_large_to_eliminate_says_both_ways_out():
+    """Two UR5s, eliminate + interpolation: the elimination is too large, and the stage
+    LPs refuse interpolation; the one line must say so (it only said "use lp")."""
+    from colift.errors import StrategyError
+
+    sc = load_scenario("ur5-pair").with_grid(21)
+    sc = sc.with_planner(optimal_method="eliminate", discretization="interpolation")
+    with pytest.raises(StrategyError, match="discretization = 'collocation'"):
+        plan(sc, "optimal", check=False)

@@ -303,7 +303,15 @@ class OptimalDistribution(Distribution):
                 "projected_rows": 0,
                 "discretization": "collocation",
             }
-        rows, info = self.stage_rows(box)
+        try:
+            rows, info = self.stage_rows(box)
+        except StrategyError as exc:
+            if discretization != "interpolation":
+                raise
+            raise StrategyError(
+                f"{exc}; and 'interpolation' ([planner] discretization) needs the "
+                "elimination: use discretization = 'collocation' with the stage LPs"
+            ) from None
         rows = with_rates(with_x_max(rows, x_max), rates)
         ahead = discretization != "collocation" and grid is not None
         return RowsStages(rows, name="eliminate", grid=grid if ahead else None), info | {
