@@ -147,7 +147,8 @@ class RowsStages:
         return sddot_bounds(r.gu, r.gx, r.g0, x)
 
     def last_u(self, x_last: float, u_prev: float) -> float:
-        lo, hi = self.u_range(np.full(self.stage_rows.gu.shape[0], x_last))[-1]
+        r = self.stage_rows  # the last point's rows only
+        lo, hi = sddot_bounds(r.gu[-1:], r.gx[-1:], r.g0[-1:], np.array([x_last]))[0]
         if lo > hi:
             return u_prev
         return float(np.clip(u_prev, lo, hi))
