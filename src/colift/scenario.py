@@ -695,18 +695,8 @@ MAX_PATH_SPEED = 1e4
 #: the values of ``[planner] discretization``
 DISCRETIZATIONS = ("auto", "collocation", "interpolation")
 
-_PLANNER_KEYS = {
-    "start_speed",
-    "end_speed",
-    "mvc_cap",
-    "check_samples",
-    "tolerance",
-    "refine",
-    "max_refinements",
-    "refine_method",
-    "optimal_method",
-    "discretization",
-}
+#: the ``[planner]`` keys, in the order the resolved scenario writes them
+_PLANNER_KEYS = tuple(f.name for f in fields(Planner))
 
 
 def _planner_values(t: dict[str, Any]) -> dict[str, Any]:
@@ -766,7 +756,7 @@ def _planner_values(t: dict[str, Any]) -> dict[str, Any]:
 
 def _planner(raw: Any) -> Planner:
     t = _table(raw, "planner")
-    _check_keys(t, "planner", _PLANNER_KEYS, set())
+    _check_keys(t, "planner", set(_PLANNER_KEYS), set())
     return Planner(**t)
 
 
@@ -1107,21 +1097,7 @@ def scenario_to_toml(sc: Scenario) -> str:
         else:
             lines += ["waypoints = " + _toml_value(pp.waypoints)]
     lines += ["", "[planner]"]
-    lines += [
-        f"{k} = {_toml_value(getattr(sc.planner, k))}"
-        for k in (
-            "start_speed",
-            "end_speed",
-            "mvc_cap",
-            "check_samples",
-            "tolerance",
-            "refine",
-            "max_refinements",
-            "refine_method",
-            "optimal_method",
-            "discretization",
-        )
-    ]
+    lines += [f"{k} = {_toml_value(getattr(sc.planner, k))}" for k in _PLANNER_KEYS]
     lines += ["", "[limits]"]
     lines += [f"{k} = {_toml_value(v)}" for k, v in sc.limits.as_dict().items()]
     lines += ["", "[fuzzy]  # unset scales are derived from the scenario (README)"]
