@@ -207,10 +207,37 @@ def test_scenario_field():
 
 
 def test_auto_rule_big_k():
-    """4 ≤ k: LAPACK minors make each facet dearer; 72 facets (m = 9, k = 6) go to LPs."""
+    """4 ≤ k: elimination while ν comes from a null space of dimension m − k ≤ 4 and the
+    facets are at most AUTO_MAX_ROWS_BIG_K; LPs once LAPACK minors would be needed."""
     assert eliminated_rows(synthetic_box(5, 8, 6, seed=1)) == 16
     assert choose_method(synthetic_box(5, 8, 6, seed=1)) == "eliminate"
-    assert choose_method(synthetic_box(5, 9, 6, seed=1)) == "lp"
+    assert choose_method(synthetic_box(5, 9, 6, seed=1)) == "eliminate"  # 72 facets, r = 3
+    assert eliminated_rows(synthetic_box(5, 10, 6, seed=1)) == 240
+    assert choose_method(synthetic_box(5, 10, 6, seed=1)) == "eliminate"  # r = 4
+    assert choose_method(synthetic_box(5, 11, 6, seed=1)) == "lp"  # r = 5: LAPACK minors
+
+
+@pytest.mark.parametrize("m, k", [(8, 4), (9, 6), (10, 6), (12, 9)])
+def test_null_space_facets_equal_the_minors(m, k):
+    """ν from the left null space (k > 3, m − k ≤ 4) against the k-minors it replaces:
+    the same facet rows up to the sign of each pair, the same rank test."""
+    import colift.constraints as C
+
+    box = synthetic_box(40, m, k, seed=m + k)
+    fast = C.eliminate_eta(box)
+    old = C.NULL_SPACE_MAX_R
+    try:
+        C.NULL_SPACE_MAX_R = 0  # force the k-minors
+        ref = C.eliminate_eta(box)
+    finally:
+        C.NULL_SPACE_MAX_R = old
+    assert fast.m == ref.m
+    S = fast.m // 2
+    a = np.stack([fast.gu, fast.gx, fast.g0], axis=2)
+    b = np.stack([ref.gu, ref.gx, ref.g0], axis=2)
+    swap = np.r_[S : 2 * S, 0:S]  # the pair's rows in the other order: ν's sign flipped
+    err = np.minimum(np.abs(a - b).max(axis=2), np.abs(a[:, swap] - b).max(axis=2))
+    assert err.max() <= 1e-9 * np.abs(b).max()
 
 
 def _batched_and_scalar(sc, monkeypatch):

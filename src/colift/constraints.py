@@ -22,6 +22,7 @@ from itertools import combinations
 
 import numpy as np
 
+from . import native
 from .problem import Problem
 
 __all__ = [
@@ -339,6 +340,41 @@ def dedup(box: BoxRows) -> BoxRows:
     return box if len(keep) == m else box.select(np.array(keep))
 
 
+#: :func:`eliminate_eta` takes ``ν`` from the left null space of ``D`` (for ``k > 3``)
+#: while its dimension ``m − k`` is at most this (measured on ``trio``, m = 9, k = 6:
+#: 2.8x faster than the LAPACK k-minors)
+NULL_SPACE_MAX_R = 4
+
+
+def _nu_by_null_space(
+    D: np.ndarray, inside: np.ndarray, outside: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``ν_T`` of every set ``T`` of ``k + 1`` rows (``ν_Tᵀ D_T = 0``), from an
+    orthonormal basis ``Z`` (m × r, ``r = m − k``) of the left null space of ``D``.
+
+    A ``ν`` supported on ``T`` with ``νᵀD = 0`` is ``Z c`` with ``c`` orthogonal to the
+    ``r − 1`` rows of ``Z`` outside ``T``: their generalised cross product (signed
+    ``(r − 1)``-minors). By Jacobi's complementary-minor identity this ``ν`` is the
+    ``ν`` of the ``k``-minors times ``±√det(DᵀD)``. ``inside`` (S, m) marks each set's
+    rows, ``outside`` (S, r − 1) lists the others. Returns ``ν`` over all ``m`` rows,
+    zero outside ``T`` (n, S, m), and, for the rank test of :func:`eliminate_eta`, the
+    norm the ``k``-minors would have given (n, S, 1). ``D`` is (n, m, k) of rank ``k``,
+    else every ``ν`` is dropped.
+    """
+    r = D.shape[1] - D.shape[2]
+    Q, R = np.linalg.qr(D, mode="complete")
+    Z = Q[:, :, D.shape[2] :]  # (n, m, r)
+    vol = np.abs(np.prod(np.diagonal(R, axis1=1, axis2=2), axis=1))  # √det(DᵀD)
+    ZC = Z[:, outside, :]  # (n, S, r − 1, r)
+    c = np.empty(ZC.shape[:2] + (r,))
+    for col in range(r):
+        keep = [j for j in range(r) if j != col]
+        c[:, :, col] = (-1.0) ** col * (_det(ZC[:, :, :, keep]) if r > 1 else 1.0)
+    nu = (c @ np.swapaxes(Z, 1, 2)) * inside  # (n, S, m); exactly zero outside T
+    size = np.linalg.norm(nu, axis=2, keepdims=True) * vol[:, None, None]
+    return nu, size
+
+
 def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
     """Exact projection of ``{(u, x, η): box}`` onto ``(u, x)``.
 
@@ -360,20 +396,35 @@ def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
     # at most ~2·10⁶ minors' entries per chunk (memory; three robots with limits have
     # thousands of subsets per point)
     chunk = max(1, min(chunk, 2_000_000 // max(S * (k + 1) * k, 1)))
+    # k > 3 (LAPACK minors) with a left null space of dimension r = m − k ≤ 4: ν from
+    # that null space instead (closed-form (r − 1)-minors, :func:`_nu_by_null_space`)
+    by_null = k > 3 and 1 <= m - k <= NULL_SPACE_MAX_R
+    if by_null:
+        inside = np.zeros((S, m))
+        inside[srange, subsets] = 1.0
+        outside = np.nonzero(inside == 0)[1].reshape(S, m - k - 1)
+        chunk = max(1, 2_000_000 // max(S * m, 1))
+    Wt: np.ndarray
     for lo in range(0, N, chunk):
         sl = slice(lo, lo + chunk)
-        DT = box.D[sl][:, subsets, :]  # (n, S, k+1, k)
-        nu = np.empty(DT.shape[:3])
-        for col in range(k + 1):
-            keep = [j for j in range(k + 1) if j != col]
-            nu[:, :, col] = (-1.0) ** col * _det(DT[:, :, keep, :])
-        norm = np.linalg.norm(nu, axis=2, keepdims=True)
-        good = norm > 1e-9 * scale[sl, None, None]
-        nu = np.where(good, nu / np.where(good, norm, 1.0), 0.0)
+        if by_null:
+            Wt, size = _nu_by_null_space(box.D[sl], inside, outside)
+            w_norm = np.linalg.norm(Wt, axis=2, keepdims=True)
+            w_good = size > 1e-9 * scale[sl, None, None]
+            Wt = np.where(w_good, Wt / np.where(w_good, w_norm, 1.0), 0.0)
+        else:
+            DT = box.D[sl][:, subsets, :]  # (n, S, k+1, k)
+            nu = np.empty(DT.shape[:3])
+            for col in range(k + 1):
+                keep = [j for j in range(k + 1) if j != col]
+                nu[:, :, col] = (-1.0) ** col * _det(DT[:, :, keep, :])
+            norm = np.linalg.norm(nu, axis=2, keepdims=True)
+            good = norm > 1e-9 * scale[sl, None, None]
+            nu = np.where(good, nu / np.where(good, norm, 1.0), 0.0)
+            Wt = np.zeros((DT.shape[0], S, m))
+            Wt[:, srange, subsets] = nu
         # combine the rows of each subset by one batched product with a (S × m) weight
         # matrix: signed weights for the values and the centre, |weights| for the radius
-        Wt = np.zeros((DT.shape[0], S, m))
-        Wt[:, srange, subsets] = nu
         cs[sl] = Wt @ signed[sl]
         cr[sl] = np.abs(Wt) @ radius[sl]
     rows = _box_to_rows(
@@ -541,7 +592,12 @@ def _gap(
 
 
 def x_interval(
-    rows: Rows, x_cap: float = 1e12, max_iter: int = 200, *, lower: bool = True
+    rows: Rows,
+    x_cap: float = 1e12,
+    max_iter: int = 200,
+    *,
+    lower: bool = True,
+    backend: native.Backend | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The exact set of admissible ``x = ṡ² ≥ 0`` at each grid point (eq. 24).
 
@@ -556,7 +612,19 @@ def x_interval(
     cap bounds ``ṡ²``, and ``xmin > xmax`` where no speed is admissible. With
     ``lower=False`` only the upper end is solved (half the work, for MVCs): ``xmin`` is
     then just the bound of the zero-inertia rows, and emptiness is still detected.
+    ``backend`` as for :func:`colift.topp.reachability`: the same Newton steps compiled
+    point by point (:mod:`colift.native`), or vectorised numpy.
     """
+    if native.backend(backend, "x_interval") == "c":
+        N, m = rows.gu.shape
+        xmin_c, xmax_c = np.empty(N), np.empty(N)
+        done = native.kernels().interval(
+            N, m, native.f64(rows.gu), native.f64(rows.gx), native.f64(rows.g0),
+            ZERO_INERTIA_TOL, float(x_cap), lower, max_iter, xmin_c, xmax_c,
+        )  # fmt: skip
+        if not done:  # pragma: no cover - finite for piecewise-linear φ
+            raise RuntimeError("x_interval: Newton iteration did not terminate")
+        return xmin_c, xmax_c
     lp, lq, up, uq, zx, z0 = _lines(rows, pack=False)
     N = lp.shape[0]
     zl, zh = _halflines(zx, -z0)
@@ -582,9 +650,10 @@ def x_interval(
             raise RuntimeError("x_interval: Newton iteration did not terminate")
         return np.where(dead, np.nan, x)
 
-    xmax = newton(hi0, -1.0)
-    xmin = newton(lo0, +1.0) if lower else lo0
-    empty = np.isnan(xmax) | np.isnan(xmin) | (lo0 > hi0)
+    void = lo0 > hi0  # empty already; Newton need not start from an infinite bound
+    xmax = newton(np.where(void, 0.0, hi0), -1.0)
+    xmin = newton(np.where(void, 0.0, lo0), +1.0) if lower else lo0
+    empty = np.isnan(xmax) | np.isnan(xmin) | void
     xmax = np.where(empty, 0.0, xmax)
     xmin = np.where(empty, np.inf, xmin)
     return xmin, xmax

@@ -21,7 +21,8 @@ from typing import Any, Literal, Protocol
 
 import numpy as np
 
-from .constraints import BoxRows, Rows, dedup, fix_eta, prune, x_interval
+from . import native
+from .constraints import NULL_SPACE_MAX_R, BoxRows, Rows, dedup, fix_eta, prune, x_interval
 from .diagnostics import sddot_bounds
 from .topp import Profile, reachability, with_rows_ahead
 
@@ -43,16 +44,21 @@ Method = Literal["auto", "eliminate", "lp"]
 #: the values of ``[planner] optimal_method``
 METHODS: tuple[str, ...] = ("auto", "eliminate", "lp")
 #: ``auto`` eliminates ``η`` while the projection has at most this many rows per point,
-#: for ``k ≤ 3`` (closed-form minors) and for ``4 ≤ k ≤ AUTO_MAX_K`` (LAPACK minors, about
-#: 4x dearer per row). Crossovers measured at N = 1001 (bench_stage_solvers.py,
-#: table 2): k = 3 between 140 and 252 rows, k = 6 between 16 and 72 rows.
-AUTO_MAX_ROWS = 200
-AUTO_MAX_ROWS_BIG_K = 50
+#: for ``k ≤ 3`` (closed-form minors) and for ``4 ≤ k ≤ AUTO_MAX_K`` where ``ν`` comes
+#: from a left null space of dimension ``m' − k ≤``
+#: :data:`~colift.constraints.NULL_SPACE_MAX_R` (closed-form minors again); with a
+#: larger null space (LAPACK minors, 10x dearer per row) the LPs always win. Crossovers
+#: measured at N = 1001 with the compiled passes (bench_stage_solvers.py, table 2):
+#: k = 3 between 252 and 420 rows, k = 6 above 240 rows (the next case, 660 rows, needs
+#: LAPACK minors and is 10x slower than the LPs).
+AUTO_MAX_ROWS = 300
+AUTO_MAX_ROWS_BIG_K = 250
 #: ``auto`` eliminates only up to this many internal-wrench coordinates: beyond, the
 #: rank test of :func:`~colift.constraints.eliminate_eta` (``‖ν‖ > 1e-9‖D‖^k``) was
 #: measured to drop genuine facets (k = 11, 12 on random boxes; ``tests/test_stage_lp.py``)
 AUTO_MAX_K = 10
-#: stage rows beyond this many are pruned to the envelope before the reachability pass
+#: stage rows beyond this many are pruned to the envelope before the Python reachability
+#: pass (the compiled one needs no pruning)
 PRUNE_ABOVE = 64
 
 
@@ -138,8 +144,10 @@ class RowsStages:
         rows = self._rows
         if interval is None:
             interval = x_interval(rows, x_cap)
-        # many rows (optimal with [limits]): keep only those that can bind in [xmin, xmax]
-        stage = prune(rows, interval) if rows.m > PRUNE_ABOVE else rows
+        # many rows (optimal with [limits]): the Python loops keep only those that can
+        # bind in [xmin, xmax]; the compiled ones are faster on all of them than pruning
+        slow = native.backend(None, "reachability") == "python"
+        stage = prune(rows, interval) if slow and rows.m > PRUNE_ABOVE else rows
         return reachability(stage, s, x_start=x_start, x_end=x_end, x_cap=x_cap, interval=interval)
 
     def u_range(self, x: np.ndarray) -> np.ndarray:
@@ -223,6 +231,8 @@ def choose_method(box: BoxRows, method: str = "auto") -> Literal["eliminate", "l
     # the facet count grows with the rows kept: a lower bound of them may decide already
     lb = _kept_rows_lower_bound(box)
     if 2 * comb(lb, k + 1) + (lb if np.any(box.rad1) else 0) > budget:
+        return "lp"
+    if k > 3 and dedup(box).D.shape[1] - k > NULL_SPACE_MAX_R:
         return "lp"
     small = eliminated_rows(box) <= budget
     return "eliminate" if small else "lp"

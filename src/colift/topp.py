@@ -25,7 +25,9 @@ from typing import Literal, ParamSpec, TypeVar
 
 import numpy as np
 
-from .constraints import Rows, _lines, x_interval
+from . import native
+from .constraints import ZERO_INERTIA_TOL, Rows, _lines, x_interval
+from .native import f64
 
 __all__ = [
     "Profile",
@@ -169,6 +171,168 @@ def _gc_paused(fn: Callable[P, R]) -> Callable[P, R]:
     return wrapper
 
 
+def _backward_c(
+    rows: Rows, h2: np.ndarray, xmin: np.ndarray, xmax: np.ndarray, x_end: float
+) -> tuple[np.ndarray, np.ndarray, int]:
+    N, m = rows.gu.shape
+    K_lo = np.full(N, np.nan)
+    K_hi = np.full(N, np.nan)
+    K_lo[-1] = K_hi[-1] = x_end
+    lost = native.kernels().backward(
+        N, m, f64(rows.gu), f64(rows.gx), f64(rows.g0), ZERO_INERTIA_TOL,
+        f64(h2), f64(xmin), f64(xmax), float(x_end), K_lo, K_hi,
+    )  # fmt: skip
+    return K_lo, K_hi, int(lost)
+
+
+def _forward_c(
+    rows: Rows, h2: np.ndarray, delta: np.ndarray, K_lo: np.ndarray, K_hi: np.ndarray, x0: float
+) -> tuple[np.ndarray, np.ndarray]:
+    N, m = rows.gu.shape
+    x = np.empty(N)
+    u = np.empty(N - 1)
+    native.kernels().forward(
+        N, m, f64(rows.gu), f64(rows.gx), f64(rows.g0), ZERO_INERTIA_TOL,
+        f64(h2), f64(delta), f64(np.maximum(K_lo, 0.0)), f64(K_hi), float(x0), x, u,
+    )  # fmt: skip
+    return x, u
+
+
+def _backward_py(
+    lp: np.ndarray,
+    lq: np.ndarray,
+    up: np.ndarray,
+    uq: np.ndarray,
+    h2: np.ndarray,
+    xmin: np.ndarray,
+    xmax: np.ndarray,
+    x_end: float,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """The backward pass in pure Python: ``(K_lo, K_hi, stage where controllability was
+    lost or −1)``; ``K`` is NaN below that stage."""
+    N = lp.shape[0]
+    h2c = h2[:, None]
+    h2_l = h2.tolist()
+    # Stage bounds from the pairs with x_{i+1} ≤ hi (group 1, lower lines) and with
+    # x_{i+1} ≥ lo (group 2, upper lines): ``x ≤ c·hi + d`` or ``x ≤ c·lo + d`` (and the
+    # same with ≥) after dividing by alpha. Inactive entries are ±inf constants.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a1 = lq + h2c  # (lq + 1/2Δ) x <= hi/2Δ - lp
+        a2 = -h2c - uq  # (-1/2Δ - uq) x <= up - lo/2Δ
+        v1 = np.isfinite(lp)
+        v2 = np.isfinite(up)
+        ch1 = np.where(v1 & (a1 != 0), h2c / np.where(a1 != 0, a1, 1.0), 0.0)
+        d1 = np.where(v1 & (a1 != 0), -lp / np.where(a1 != 0, a1, 1.0), 0.0)
+        cl2 = np.where(v2 & (a2 != 0), -h2c / np.where(a2 != 0, a2, 1.0), 0.0)
+        d2 = np.where(v2 & (a2 != 0), up / np.where(a2 != 0, a2, 1.0), 0.0)
+    # alpha == 0 entries: feasible iff beta >= 0; beta depends on hi/lo, checked below
+    z1 = v1 & (a1 == 0)
+    z2 = v2 & (a2 == 0)
+    has_zero = bool(z1.any() or z2.any())
+
+    # K_{i+1} lies in [0, xmax_{i+1}]: on that range each stage's bound is the envelope
+    # of at most two of its lines almost everywhere (:func:`_envelope`); the sequential
+    # loop below evaluates only those, as plain Python floats
+    zero_rng = np.zeros(N)
+    next_rng = np.append(np.maximum(xmax[1:], x_end), x_end)
+
+    def group(c: np.ndarray, d: np.ndarray, mask: np.ndarray, fill: float, lowest: bool):
+        cols = np.flatnonzero(mask.any(axis=0))
+        C = np.where(mask, c, 0.0)[:, cols]
+        Dm = np.where(mask, d, fill)[:, cols]
+        return _envelope(C, Dm, zero_rng, next_rng, lowest=lowest)
+
+    uh_c, uh_d = group(ch1, d1, v1 & (a1 > 0), np.inf, True)  # x ≤ c·hi + d
+    ul_c, ul_d = group(cl2, d2, v2 & (a2 > 0), np.inf, True)  # x ≤ c·lo + d
+    lh_c, lh_d = group(ch1, d1, v1 & (a1 < 0), -np.inf, False)  # x ≥ c·hi + d
+    ll_c, ll_d = group(cl2, d2, v2 & (a2 < 0), -np.inf, False)  # x ≥ c·lo + d
+    xmin_l = xmin.tolist()
+    xmax_l = xmax.tolist()
+
+    K_lo = np.full(N, np.nan)
+    K_hi = np.full(N, np.nan)
+    K_lo[-1] = K_hi[-1] = x_end
+    klo, khi = x_end, x_end
+    for i in range(N - 2, -1, -1):
+        hi = xmax_l[i]
+        for c, d in zip(uh_c[i], uh_d[i]):  # noqa: B905 - equal lengths by construction
+            v = c * khi + d
+            if v < hi:
+                hi = v
+        for c, d in zip(ul_c[i], ul_d[i]):  # noqa: B905
+            v = c * klo + d
+            if v < hi:
+                hi = v
+        lo = xmin_l[i]
+        for c, d in zip(lh_c[i], lh_d[i]):  # noqa: B905
+            v = c * khi + d
+            if v > lo:
+                lo = v
+        for c, d in zip(ll_c[i], ll_d[i]):  # noqa: B905
+            v = c * klo + d
+            if v > lo:
+                lo = v
+        if has_zero:
+            h2i = h2_l[i]
+            if np.any(z1[i] & (khi * h2i - lp[i] < 0)) or np.any(z2[i] & (up[i] - klo * h2i < 0)):
+                lo, hi = 1.0, 0.0
+        if lo > hi + _tol(hi):
+            return K_lo, K_hi, i
+        if lo > hi:
+            lo = hi
+        klo, khi = max(lo, 0.0), hi
+        K_lo[i], K_hi[i] = klo, khi
+    return K_lo, K_hi, -1
+
+
+def _forward_py(
+    lp: np.ndarray,
+    lq: np.ndarray,
+    up: np.ndarray,
+    uq: np.ndarray,
+    h2: np.ndarray,
+    delta: np.ndarray,
+    K_lo: np.ndarray,
+    K_hi: np.ndarray,
+    x0: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The forward greedy pass in pure Python: ``(x (N,), u (N − 1,))``. ``x_i`` lies in
+    ``K_i``, so each stage needs the envelope of its lines on ``K_i`` only."""
+    N = lp.shape[0]
+    h2_l = h2.tolist()
+    delta_l = delta.tolist()
+    Klo0 = np.maximum(K_lo, 0.0)
+    cu = np.flatnonzero(np.isfinite(up).any(axis=0))
+    cl = np.flatnonzero(np.isfinite(lp).any(axis=0))
+    uq_l, up_l = _envelope(uq[:, cu], up[:, cu], Klo0, K_hi, lowest=True)
+    lq_l, lp_l = _envelope(lq[:, cl], lp[:, cl], Klo0, K_hi, lowest=False)
+    Kl = Klo0.tolist()
+    Kh = K_hi.tolist()
+    x = np.empty(N)
+    u = np.empty(N - 1)
+    xi = x0
+    x[0] = xi
+    for i in range(N - 1):
+        h2i = h2_l[i]
+        u_hi = (Kh[i + 1] - xi) * h2i
+        for c, d in zip(uq_l[i], up_l[i]):  # noqa: B905
+            v = c * xi + d
+            if v < u_hi:
+                u_hi = v
+        u_lo = (Kl[i + 1] - xi) * h2i
+        for c, d in zip(lq_l[i], lp_l[i]):  # noqa: B905
+            v = c * xi + d
+            if v > u_lo:
+                u_lo = v
+        ui = u_hi if u_hi >= u_lo else u_lo  # equal up to round-off when u_hi < u_lo
+        xn = xi + 2.0 * delta_l[i] * ui
+        xn = min(max(xn, Kl[i + 1], 0.0), Kh[i + 1])
+        u[i] = (xn - xi) * h2i
+        x[i + 1] = xn
+        xi = xn
+    return x, u
+
+
 @_gc_paused
 def reachability(
     rows: Rows,
@@ -179,6 +343,7 @@ def reachability(
     x_cap: float = 1e4,
     interval: tuple[np.ndarray, np.ndarray] | None = None,
     ahead: bool = False,
+    backend: native.Backend | None = None,
 ) -> Profile:
     """Rest-to-rest (or given boundary speeds) TOPP-RA on one-sided stage rows.
 
@@ -200,6 +365,10 @@ def reachability(
         ``rows_{i+1}(u_i, x_i + 2Δ_i u_i) ≤ 0`` (toppra's *interpolation*
         discretisation), so every row holds at both ends of every interval. Default:
         *collocation*, the rows of point ``i`` only.
+    backend
+        ``"c"``: the compiled passes (:mod:`colift.native`); ``"python"``: the same
+        passes in pure Python, bitwise the same result; default (``None``): the
+        compiled ones where they were built at install, else Python.
     """
     N = s.shape[0]
     delta = np.diff(s)
@@ -209,14 +378,11 @@ def reachability(
         interval = x_interval(rows, x_cap)
     # 1/(2Δ_i) per stage, as a column for the whole-grid arrays; the last point has no
     # stage ahead of it (its entry only keeps the shapes aligned)
-    h2c = (1.0 / (2.0 * np.append(delta, delta[-1])))[:, None]
-    h2_l = h2c[:, 0].tolist()
-    delta_l = delta.tolist()
+    h2 = 1.0 / (2.0 * np.append(delta, delta[-1]))
     xmin, xmax_raw = interval
     capped = xmax_raw >= x_cap
     xmax = np.minimum(xmax_raw, x_cap)
-    # packing each kind of line to the front costs more than it saves on narrow rows
-    lp, lq, up, uq, zx, z0 = _lines(rows, pack=rows.m > PACK_ABOVE)
+    compiled = native.backend(backend, "reachability") == "c"
     nan = np.full(N, np.nan)
 
     def fail(msg: str, i: int, K_lo: np.ndarray, K_hi: np.ndarray) -> Profile:
@@ -243,90 +409,31 @@ def reachability(
             nan.copy(),
         )
 
-    # Stage bounds from the pairs with x_{i+1} ≤ hi (group 1, lower lines) and with
-    # x_{i+1} ≥ lo (group 2, upper lines): ``x ≤ c·hi + d`` or ``x ≤ c·lo + d`` (and the
-    # same with ≥) after dividing by alpha. Inactive entries are ±inf constants.
-    with np.errstate(divide="ignore", invalid="ignore"):
-        a1 = lq + h2c  # (lq + 1/2Δ) x <= hi/2Δ - lp
-        a2 = -h2c - uq  # (-1/2Δ - uq) x <= up - lo/2Δ
-        v1 = np.isfinite(lp)
-        v2 = np.isfinite(up)
-        ch1 = np.where(v1 & (a1 != 0), h2c / np.where(a1 != 0, a1, 1.0), 0.0)
-        d1 = np.where(v1 & (a1 != 0), -lp / np.where(a1 != 0, a1, 1.0), 0.0)
-        cl2 = np.where(v2 & (a2 != 0), -h2c / np.where(a2 != 0, a2, 1.0), 0.0)
-        d2 = np.where(v2 & (a2 != 0), up / np.where(a2 != 0, a2, 1.0), 0.0)
-    # alpha == 0 entries: feasible iff beta >= 0; beta depends on hi/lo, checked below
-    z1 = v1 & (a1 == 0)
-    z2 = v2 & (a2 == 0)
-    has_zero = bool(z1.any() or z2.any())
-
-    # K_{i+1} lies in [0, xmax_{i+1}]: on that range each stage's bound is the envelope
-    # of at most two of its lines almost everywhere (:func:`_envelope`); the sequential
-    # loops below evaluate only those, as plain Python floats
-    zero_rng = np.zeros(N)
-    next_rng = np.append(np.maximum(xmax[1:], x_end), x_end)
-
-    def group(c: np.ndarray, d: np.ndarray, mask: np.ndarray, fill: float, lowest: bool):
-        cols = np.flatnonzero(mask.any(axis=0))
-        C = np.where(mask, c, 0.0)[:, cols]
-        Dm = np.where(mask, d, fill)[:, cols]
-        return _envelope(C, Dm, zero_rng, next_rng, lowest=lowest)
-
-    uh_c, uh_d = group(ch1, d1, v1 & (a1 > 0), np.inf, True)  # x ≤ c·hi + d
-    ul_c, ul_d = group(cl2, d2, v2 & (a2 > 0), np.inf, True)  # x ≤ c·lo + d
-    lh_c, lh_d = group(ch1, d1, v1 & (a1 < 0), -np.inf, False)  # x ≥ c·hi + d
-    ll_c, ll_d = group(cl2, d2, v2 & (a2 < 0), -np.inf, False)  # x ≥ c·lo + d
     xmin_l = xmin.tolist()
     xmax_l = xmax.tolist()
-
-    K_lo = nan.copy()
-    K_hi = nan.copy()
     if not (xmin_l[-1] - _tol(x_end) <= x_end <= xmax_l[-1] + _tol(x_end)):
         return fail(
             f"end speed ṡ={np.sqrt(x_end):.6g} is not admissible at s=1 "
             f"(admissible ṡ there is [{np.sqrt(max(xmin_l[-1], 0.0)):.6g}, "
             f"{np.sqrt(xmax_l[-1]):.6g}])",
             N - 1,
+            nan.copy(),
+            nan.copy(),
+        )
+    if compiled:
+        K_lo, K_hi, lost = _backward_c(rows, h2, xmin, xmax, x_end)
+    else:
+        # the Python loops run faster on lines packed by kind, beyond a few rows
+        lp, lq, up, uq, _, _ = _lines(rows, pack=rows.m > PACK_ABOVE)
+        K_lo, K_hi, lost = _backward_py(lp, lq, up, uq, h2, xmin, xmax, x_end)
+    if lost >= 0:
+        return fail(
+            f"controllability lost at s={s[lost]:.6g}: no admissible s̈ reaches the "
+            "controllable set ahead",
+            lost,
             K_lo,
             K_hi,
         )
-    K_lo[-1] = K_hi[-1] = x_end
-    klo, khi = x_end, x_end
-    for i in range(N - 2, -1, -1):
-        hi = xmax_l[i]
-        for c, d in zip(uh_c[i], uh_d[i]):  # noqa: B905 - equal lengths by construction
-            v = c * khi + d
-            if v < hi:
-                hi = v
-        for c, d in zip(ul_c[i], ul_d[i]):  # noqa: B905
-            v = c * klo + d
-            if v < hi:
-                hi = v
-        lo = xmin_l[i]
-        for c, d in zip(lh_c[i], lh_d[i]):  # noqa: B905
-            v = c * khi + d
-            if v > lo:
-                lo = v
-        for c, d in zip(ll_c[i], ll_d[i]):  # noqa: B905
-            v = c * klo + d
-            if v > lo:
-                lo = v
-        if has_zero:
-            h2 = h2_l[i]
-            if np.any(z1[i] & (khi * h2 - lp[i] < 0)) or np.any(z2[i] & (up[i] - klo * h2 < 0)):
-                lo, hi = 1.0, 0.0
-        if lo > hi + _tol(hi):
-            return fail(
-                f"controllability lost at s={s[i]:.6g}: no admissible s̈ reaches the "
-                "controllable set ahead",
-                i,
-                K_lo,
-                K_hi,
-            )
-        if lo > hi:
-            lo = hi
-        klo, khi = max(lo, 0.0), hi
-        K_lo[i], K_hi[i] = klo, khi
 
     if not (K_lo[0] - _tol(x_start) <= x_start <= K_hi[0] + _tol(x_start)):
         return fail(
@@ -337,37 +444,11 @@ def reachability(
             K_lo,
             K_hi,
         )
-
-    # forward greedy pass: x_i lies in K_i, so each stage needs the envelope on K_i only
-    Klo0 = np.maximum(K_lo, 0.0)
-    cu = np.flatnonzero(np.isfinite(up).any(axis=0))
-    cl = np.flatnonzero(np.isfinite(lp).any(axis=0))
-    uq_l, up_l = _envelope(uq[:, cu], up[:, cu], Klo0, K_hi, lowest=True)
-    lq_l, lp_l = _envelope(lq[:, cl], lp[:, cl], Klo0, K_hi, lowest=False)
-    Kl = K_lo.tolist()
-    Kh = K_hi.tolist()
-    x = np.empty(N)
-    u = np.empty(N - 1)
-    xi = min(max(x_start, Kl[0]), Kh[0])
-    x[0] = xi
-    for i in range(N - 1):
-        h2 = h2_l[i]
-        u_hi = (Kh[i + 1] - xi) * h2
-        for c, d in zip(uq_l[i], up_l[i]):  # noqa: B905
-            v = c * xi + d
-            if v < u_hi:
-                u_hi = v
-        u_lo = (Kl[i + 1] - xi) * h2
-        for c, d in zip(lq_l[i], lp_l[i]):  # noqa: B905
-            v = c * xi + d
-            if v > u_lo:
-                u_lo = v
-        ui = u_hi if u_hi >= u_lo else u_lo  # equal up to round-off when u_hi < u_lo
-        xn = xi + 2.0 * delta_l[i] * ui
-        xn = min(max(xn, Kl[i + 1], 0.0), Kh[i + 1])
-        u[i] = (xn - xi) * h2
-        x[i + 1] = xn
-        xi = xn
+    x0 = min(max(x_start, float(K_lo[0])), float(K_hi[0]))
+    if compiled:
+        x, u = _forward_c(rows, h2, delta, K_lo, K_hi, x0)
+    else:
+        x, u = _forward_py(lp, lq, up, uq, h2, delta, K_lo, K_hi, x0)
 
     t = traversal_times(s, x)
     if not np.isfinite(t[-1]):

@@ -1,0 +1,318 @@
+/*
+ * The two sequential passes of TOPP-RA (colift.topp.reachability), compiled.
+ *
+ * The same arithmetic as the pure-Python loops of colift/topp.py, in the same order,
+ * so both give bitwise the same profile (tests/test_topp_passes.py); built without
+ * floating-point contraction (setup.py) for that reason. Only the Python C API and the
+ * buffer protocol are used: no numpy headers are needed to build it.
+ *
+ * Rows gu u + gx x + g0 <= 0, each (N, m) row-major float64, at each grid point. Each
+ * is split as colift.constraints._lines splits it: a zero-inertia row (|gu| <= ztol
+ * (|gx| + |g0| + 1)) bounds x alone, any other bounds u by the line p + q x with
+ * p = -g0/gu, q = -gx/gu, from below (gu < 0) or above (gu > 0); a line whose p is not
+ * finite is inactive. h2[i] = 1 / (2 delta_i), delta[i] = s[i+1] - s[i].
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <math.h>
+
+enum { ZERO = 0, UPPER = 1, LOWER = 2, NONE = 3 };
+
+static inline int line_of(double gu, double gx, double g0, double ztol, double *p, double *q) {
+    const double scale = fabs(gx) + fabs(g0) + 1.0;
+    if (fabs(gu) <= ztol * scale)
+        return ZERO;
+    *p = -g0 / gu;
+    *q = -gx / gu;
+    if (!isfinite(*p))
+        return NONE;
+    return gu > 0.0 ? UPPER : (gu < 0.0 ? LOWER : NONE);
+}
+
+static double tol_of(double v) {
+    double a = fabs(v);
+    return 1e-9 * (a > 1.0 ? a : 1.0);
+}
+
+/* a read-only float64 buffer of exactly n doubles, or NULL with an exception set */
+static int get(PyObject *obj, Py_buffer *view, Py_ssize_t n, int writable, const char *name) {
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, view, flags) < 0)
+        return -1;
+    if (view->itemsize != 8 || view->format == NULL || strcmp(view->format, "d") != 0 ||
+        view->len != n * 8) {
+        PyErr_Format(PyExc_ValueError, "_passes: %s must be %zd contiguous float64 values",
+                     name, n);
+        PyBuffer_Release(view);
+        return -1;
+    }
+    return 0;
+}
+
+/* the buffers of a call: rows gu, gx, g0 (N * m) first, then per-point arrays */
+typedef struct {
+    Py_buffer v[12];
+    int got;
+} Buffers;
+
+static int get_all(Buffers *b, PyObject **o, const Py_ssize_t *sizes, const char **names,
+                   int n, int first_out) {
+    for (b->got = 0; b->got < n; b->got++)
+        if (get(o[b->got], &b->v[b->got], sizes[b->got], b->got >= first_out,
+                names[b->got]) < 0)
+            return -1;
+    return 0;
+}
+
+static void release(Buffers *b) {
+    for (int k = 0; k < b->got; k++)
+        PyBuffer_Release(&b->v[k]);
+}
+
+/*
+ * backward(N, m, gu, gx, g0, ztol, h2, xmin, xmax, x_end, K_lo, K_hi) -> i or -1
+ *
+ * Fills K_lo[i], K_hi[i] from i = N - 2 down (K_lo[N-1] = K_hi[N-1] = x_end on entry is
+ * the caller's); returns the stage where controllability was lost, or -1.
+ */
+static PyObject *backward(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *o[8];
+    double x_end, ztol;
+    Py_ssize_t N, m;
+    if (!PyArg_ParseTuple(args, "nnOOOdOOOdOO", &N, &m, &o[0], &o[1], &o[2], &ztol, &o[3],
+                          &o[4], &o[5], &x_end, &o[6], &o[7]))
+        return NULL;
+    const char *names[8] = {"gu", "gx", "g0", "h2", "xmin", "xmax", "K_lo", "K_hi"};
+    const Py_ssize_t sizes[8] = {N * m, N * m, N * m, N, N, N, N, N};
+    Buffers b;
+    if (get_all(&b, o, sizes, names, 8, 6) < 0) {
+        release(&b);
+        return NULL;
+    }
+    const double *gu = b.v[0].buf, *gx = b.v[1].buf, *g0 = b.v[2].buf;
+    const double *h2s = b.v[3].buf, *xmin = b.v[4].buf, *xmax = b.v[5].buf;
+    double *Klo = b.v[6].buf, *Khi = b.v[7].buf;
+    Py_ssize_t fail = -1;
+    double klo = x_end, khi = x_end;
+    for (Py_ssize_t i = N - 2; i >= 0; i--) {
+        const double h2 = h2s[i];
+        double hi = xmax[i], lo = xmin[i], p = 0.0, q = 0.0;
+        int dead = 0;
+        for (Py_ssize_t j = i * m; j < (i + 1) * m; j++) {
+            const int kind = line_of(gu[j], gx[j], g0[j], ztol, &p, &q);
+            if (kind == LOWER) { /* with x_{i+1} <= khi */
+                const double a1 = q + h2;
+                if (a1 != 0.0) {
+                    const double c = h2 / a1, d = -p / a1, val = c * khi + d;
+                    if (a1 > 0.0) {
+                        if (val < hi) hi = val;
+                    } else if (val > lo) {
+                        lo = val;
+                    }
+                } else if (khi * h2 - p < 0.0) {
+                    dead = 1;
+                }
+            } else if (kind == UPPER) { /* with x_{i+1} >= klo */
+                const double a2 = -h2 - q;
+                if (a2 != 0.0) {
+                    const double c = -h2 / a2, d = p / a2, val = c * klo + d;
+                    if (a2 > 0.0) {
+                        if (val < hi) hi = val;
+                    } else if (val > lo) {
+                        lo = val;
+                    }
+                } else if (p - klo * h2 < 0.0) {
+                    dead = 1;
+                }
+            }
+        }
+        if (dead) {
+            lo = 1.0;
+            hi = 0.0;
+        }
+        if (lo > hi + tol_of(hi)) {
+            fail = i;
+            break;
+        }
+        if (lo > hi) lo = hi;
+        klo = lo > 0.0 ? lo : 0.0;
+        khi = hi;
+        Klo[i] = klo;
+        Khi[i] = khi;
+    }
+    release(&b);
+    return PyLong_FromSsize_t(fail);
+}
+
+/*
+ * forward(N, m, gu, gx, g0, ztol, h2, delta, K_lo, K_hi, x0, x, u) -> None
+ *
+ * The greedy pass from x[0] = x0: the largest s-ddot at each stage that keeps
+ * x_{i+1} in [K_lo, K_hi] (K_lo >= 0 here).
+ */
+static PyObject *forward(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *o[9];
+    double x0, ztol;
+    Py_ssize_t N, m;
+    if (!PyArg_ParseTuple(args, "nnOOOdOOOOdOO", &N, &m, &o[0], &o[1], &o[2], &ztol, &o[3],
+                          &o[4], &o[5], &o[6], &x0, &o[7], &o[8]))
+        return NULL;
+    const char *names[9] = {"gu", "gx", "g0", "h2", "delta", "K_lo", "K_hi", "x", "u"};
+    const Py_ssize_t sizes[9] = {N * m, N * m, N * m, N, N - 1, N, N, N, N - 1};
+    Buffers b;
+    if (get_all(&b, o, sizes, names, 9, 7) < 0) {
+        release(&b);
+        return NULL;
+    }
+    const double *gu = b.v[0].buf, *gx = b.v[1].buf, *g0 = b.v[2].buf;
+    const double *h2s = b.v[3].buf, *delta = b.v[4].buf, *Kl = b.v[5].buf, *Kh = b.v[6].buf;
+    double *x = b.v[7].buf, *u = b.v[8].buf;
+    double xi = x0, p = 0.0, q = 0.0;
+    x[0] = xi;
+    for (Py_ssize_t i = 0; i + 1 < N; i++) {
+        const double h2 = h2s[i];
+        double u_hi = (Kh[i + 1] - xi) * h2, u_lo = (Kl[i + 1] - xi) * h2;
+        for (Py_ssize_t j = i * m; j < (i + 1) * m; j++) {
+            const int kind = line_of(gu[j], gx[j], g0[j], ztol, &p, &q);
+            if (kind == UPPER) {
+                const double val = q * xi + p;
+                if (val < u_hi) u_hi = val;
+            } else if (kind == LOWER) {
+                const double val = q * xi + p;
+                if (val > u_lo) u_lo = val;
+            }
+        }
+        const double ui = u_hi >= u_lo ? u_hi : u_lo;
+        double xn = xi + 2.0 * delta[i] * ui;
+        if (Kl[i + 1] > xn) xn = Kl[i + 1];
+        if (0.0 > xn) xn = 0.0;
+        if (xn > Kh[i + 1]) xn = Kh[i + 1];
+        u[i] = (xn - xi) * h2;
+        x[i + 1] = xn;
+        xi = xn;
+    }
+    release(&b);
+    Py_RETURN_NONE;
+}
+
+/* phi(x) = min(upper lines) - max(lower lines) at one point, and its active slope */
+static double gap(const double *gu, const double *gx, const double *g0, Py_ssize_t m,
+                  double ztol, double x, double *slope) {
+    double U = INFINITY, L = -INFINITY, su = 0.0, sl = 0.0, p = 0.0, q = 0.0;
+    int first_u = 1, first_l = 1;
+    for (Py_ssize_t j = 0; j < m; j++) {
+        const int kind = line_of(gu[j], gx[j], g0[j], ztol, &p, &q);
+        if (kind == UPPER) {
+            const double val = p + q * x;
+            if (first_u || val < U) {
+                U = val;
+                su = q;
+                first_u = 0;
+            }
+        } else if (kind == LOWER) {
+            const double val = p + q * x;
+            if (first_l || val > L) {
+                L = val;
+                sl = q;
+                first_l = 0;
+            }
+        }
+    }
+    *slope = su - sl;
+    const double phi = U - L;
+    return isnan(phi) ? INFINITY : phi;
+}
+
+/* Newton from x on the concave phi towards its outermost root; NAN if none */
+static double newton(const double *gu, const double *gx, const double *g0, Py_ssize_t m,
+                     double ztol, double x, double direction, int max_iter, int *stuck) {
+    for (int it = 0; it < max_iter; it++) {
+        double slope;
+        const double phi = gap(gu, gx, g0, m, ztol, x, &slope);
+        const double tol = 1e-12 * (1.0 + fabs(x) * fabs(slope));
+        if (!(phi < -tol))
+            return x;
+        if (slope * direction <= 0.0)
+            return NAN;
+        x = x - phi / slope;
+    }
+    *stuck = 1;
+    return x;
+}
+
+/*
+ * interval(N, m, gu, gx, g0, ztol, x_cap, lower, xmin, xmax) -> bool (terminated)
+ *
+ * colift.constraints.x_interval at each point: the admissible x = s-dot^2 in
+ * [lo0, hi0] (the zero-inertia rows' bounds, x >= 0, x <= x_cap), exact; xmin = inf and
+ * xmax = 0 where none is admissible. With lower = 0 xmin is lo0 only.
+ */
+static PyObject *interval(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *o[5];
+    double ztol, x_cap;
+    int lower, max_iter;
+    Py_ssize_t N, m;
+    if (!PyArg_ParseTuple(args, "nnOOOddpiOO", &N, &m, &o[0], &o[1], &o[2], &ztol, &x_cap,
+                          &lower, &max_iter, &o[3], &o[4]))
+        return NULL;
+    const char *names[5] = {"gu", "gx", "g0", "xmin", "xmax"};
+    const Py_ssize_t sizes[5] = {N * m, N * m, N * m, N, N};
+    Buffers b;
+    if (get_all(&b, o, sizes, names, 5, 3) < 0) {
+        release(&b);
+        return NULL;
+    }
+    const double *gu = b.v[0].buf, *gx = b.v[1].buf, *g0 = b.v[2].buf;
+    double *xmin = b.v[3].buf, *xmax = b.v[4].buf;
+    int stuck = 0;
+    for (Py_ssize_t i = 0; i < N; i++) {
+        const double *GU = gu + i * m, *GX = gx + i * m, *G0 = g0 + i * m;
+        double lo0 = 0.0, hi0 = INFINITY, p, q;
+        for (Py_ssize_t j = 0; j < m; j++) {
+            if (line_of(GU[j], GX[j], G0[j], ztol, &p, &q) != ZERO)
+                continue;
+            /* gx x <= -g0 */
+            const double alpha = GX[j], beta = -G0[j];
+            if (alpha > 0.0) {
+                const double r = beta / alpha;
+                if (!isnan(r) && r < hi0) hi0 = r;
+            } else if (alpha < 0.0) {
+                const double r = beta / alpha;
+                if (!isnan(r) && r > lo0) lo0 = r;
+            } else if (beta < 0.0) {
+                lo0 = INFINITY;
+            }
+        }
+        if (x_cap < hi0) hi0 = x_cap;
+        double hi = NAN, lo = NAN;
+        if (!(lo0 > hi0)) {
+            hi = newton(GU, GX, G0, m, ztol, hi0, -1.0, max_iter, &stuck);
+            lo = lower ? newton(GU, GX, G0, m, ztol, lo0, 1.0, max_iter, &stuck) : lo0;
+        }
+        if (isnan(hi) || isnan(lo)) {
+            hi = 0.0;
+            lo = INFINITY;
+        }
+        xmin[i] = lo;
+        xmax[i] = hi;
+    }
+    release(&b);
+    return PyBool_FromLong(!stuck);
+}
+
+static PyMethodDef methods[] = {
+    {"backward", backward, METH_VARARGS, "TOPP-RA backward pass (controllable sets)."},
+    {"forward", forward, METH_VARARGS, "TOPP-RA forward greedy pass."},
+    {"interval", interval, METH_VARARGS, "Admissible s-dot^2 at each point (x_interval)."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module = {
+    PyModuleDef_HEAD_INIT, "_passes", "The sequential passes of TOPP-RA and the exact MVC, compiled.", -1,
+    methods,
+};
+
+PyMODINIT_FUNC PyInit__passes(void) { return PyModule_Create(&module); }

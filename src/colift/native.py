@@ -1,0 +1,51 @@
+"""The compiled kernels (:mod:`colift._passes`), where ``pip install`` could build them.
+
+The TOPP-RA passes (:func:`colift.topp.reachability`) and the exact admissible-speed
+interval (:func:`colift.constraints.x_interval`) each exist twice: compiled, the
+default, and in pure Python, the fallback where there was no C compiler at install.
+Both do the same arithmetic in the same order and give bitwise the same results
+(``tests/test_native.py``).
+"""
+
+from __future__ import annotations
+
+from types import ModuleType
+from typing import Literal
+
+import numpy as np
+
+_passes: ModuleType | None
+try:
+    from . import _passes
+except ImportError:  # pragma: no cover - built at install wherever a C compiler is
+    _passes = None
+
+__all__ = ["COMPILED", "Backend", "backend", "f64", "kernels"]
+
+Backend = Literal["c", "python"]
+
+#: whether the compiled kernels were built
+COMPILED = _passes is not None
+
+
+def backend(name: Backend | None, where: str) -> Backend:
+    """``name``, or the default (compiled where built); ``where`` names the caller."""
+    if name is None:
+        return "c" if COMPILED else "python"
+    if name not in ("c", "python"):
+        raise ValueError(f"{where}: backend must be 'c' or 'python'; got {name!r}")
+    if name == "c" and not COMPILED:
+        raise ValueError(f"{where}: backend 'c' was not built at install (no C compiler)")
+    return name
+
+
+def kernels() -> ModuleType:
+    """The compiled module (call only after :func:`backend` chose ``"c"``)."""
+    if _passes is None:  # pragma: no cover - backend() refuses "c" then
+        raise RuntimeError("colift._passes was not built")
+    return _passes
+
+
+def f64(a: np.ndarray) -> np.ndarray:
+    """``a`` as a C-contiguous float64 array (no copy if it is one)."""
+    return np.ascontiguousarray(a, dtype=np.float64)

@@ -1,0 +1,191 @@
+"""The compiled kernels (colift._passes) against the pure-Python ones.
+
+Both are kept: the compiled TOPP-RA passes and admissible-speed interval are the default
+wherever ``pip install`` could build them, the Python code is the fallback. They do the
+same arithmetic in the same order, so the results must be bitwise equal, infeasible ones
+(where and why) included. The compiled kernels are checked against toppra, cvxpy and
+scipy's LPs by every other test of the suite; the Python ones against toppra here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from oracles import toppra_time
+
+from colift import plan
+from colift.constraints import Rows, fix_eta, torque_box, x_interval
+from colift.native import COMPILED
+from colift.problem import build_problem
+from colift.stages import RowsStages
+from colift.topp import reachability, with_rows_ahead
+
+needs_c = pytest.mark.skipif(not COMPILED, reason="colift._passes was not built")
+
+FIELDS = ("x", "u", "K_lo", "K_hi", "xmin", "xmax", "capped")
+
+
+def _same(a, b) -> None:
+    assert (a.status, a.message, a.s_fail) == (b.status, b.message, b.s_fail)
+    for f in FIELDS:
+        assert np.array_equal(getattr(a, f), getattr(b, f), equal_nan=True), f
+
+
+def test_the_compiled_passes_were_built():
+    """A normal install (pip with a C compiler, as on CI) builds colift._passes; a
+    packaging mistake (setup.py dropped, the extension renamed) would silently fall back
+    to the 10x slower Python loops. Set COLIFT_ALLOW_PURE_PYTHON=1 where there is no
+    compiler on purpose."""
+    if os.environ.get("COLIFT_ALLOW_PURE_PYTHON") == "1":
+        pytest.skip("pure-Python install allowed")
+    assert COMPILED
+
+
+def random_rows(seed: int, N: int, m: int) -> tuple[Rows, np.ndarray]:
+    """Torque-box-like rows ``±(a u + b x + c) ≤ τ`` on a random non-uniform grid, with
+    a few planted special rows: zero inertia (``gu = 0``) and lines whose stage
+    coefficient ``lq + 1/(2Δ)`` is exactly zero."""
+    rng = np.random.default_rng(seed)
+    s = np.concatenate([[0.0], np.sort(rng.uniform(0, 1, N - 2)), [1.0]])
+    s = np.unique(s)
+    N = s.size
+    a = rng.normal(size=(N, m)) * rng.uniform(0.2, 2.0)
+    b = rng.normal(size=(N, m)) * 0.3
+    tau = rng.uniform(5.0, 20.0, m)
+    c = rng.uniform(-0.5, 0.5, (N, m)) * tau
+    gu = np.concatenate([a, -a], axis=1)
+    gx = np.concatenate([b, -b], axis=1)
+    g0 = np.concatenate([c - tau, -c - tau], axis=1)
+    k = rng.integers(0, N, 3)
+    gu[k, 0] = 0.0  # zero-inertia rows at three points
+    # u ≥ 5 − x/(2Δ_i) at one stage i: lq + 1/(2Δ_i) = 0; next to the rest end
+    # (K_{i+1} = {0}) it makes that stage uncontrollable
+    i = N - 2 if seed % 4 == 0 else int(rng.integers(0, N - 1))
+    h2 = 1.0 / (2.0 * (s[i + 1] - s[i]))
+    extra = Rows(gu=np.zeros((N, 1)), gx=np.zeros((N, 1)), g0=-np.ones((N, 1)))
+    extra.gu[i, 0], extra.gx[i, 0], extra.g0[i, 0] = -1.0, -h2, 5.0
+    return Rows.stack(Rows(gu=gu, gx=gx, g0=g0), extra), s
+
+
+@needs_c
+@given(
+    seed=st.integers(0, 100_000),
+    m=st.integers(1, 12),
+    ahead=st.booleans(),
+    speeds=st.sampled_from([(0.0, 0.0), (0.3, 0.0), (0.0, 0.2), (4.0, 0.0)]),
+)
+@settings(max_examples=60, deadline=None)
+def test_compiled_and_python_passes_are_bitwise_equal(seed, m, ahead, speeds):
+    rows, s = random_rows(seed, 60, m)
+    x0, x1 = speeds
+    kw = dict(x_start=x0, x_end=x1, x_cap=1e4, ahead=ahead)
+    _same(reachability(rows, s, backend="c", **kw), reachability(rows, s, backend="python", **kw))
+
+
+@needs_c
+@pytest.mark.parametrize("strategy", ["none", "optimal"])
+@pytest.mark.parametrize("name", ["paper", "trio", "stretch"])
+def test_embedded_scenarios_plan_the_same_with_either_backend(name, strategy, monkeypatch):
+    """The whole plan (grid refinement included) is the same with the Python passes."""
+    import colift.native as native
+
+    sc = __import__("colift").load_scenario(name).with_grid(201)
+    ref = plan(sc, strategy)
+    monkeypatch.setattr(native, "COMPILED", False)
+    py = plan(sc, strategy)
+    assert py.status == ref.status
+    assert np.array_equal(py.s, ref.s)
+    assert np.array_equal(py.sdot, ref.sdot)
+    assert py.traversal_time == ref.traversal_time
+
+
+@needs_c
+def test_controllability_lost_is_reported_at_the_same_stage(paper):
+    """A shoulder too weak for the ζ = 0 split: both backends stop at the same stage."""
+    sc = paper.with_grid(201)
+    pb = build_problem(sc)
+    lim = list(sc.robots[1].torque_limits)
+    lim[0] = 0.95 * float(np.abs(pb.c[:, pb.index.joints(1)][:, 0]).max())
+    weak = dataclasses.replace(sc.robots[1], torque_limits=tuple(lim))
+    pb = build_problem(dataclasses.replace(sc, robots=(sc.robots[0], weak)))
+    rows = fix_eta(torque_box(pb), None)
+    c = reachability(rows, pb.s, backend="c")
+    _same(c, reachability(rows, pb.s, backend="python"))
+    assert c.status == "infeasible" and "controllability lost" in c.message
+
+
+def test_python_passes_match_toppra(paper_problem):
+    """The fallback on its own against the oracle (the default backend is compared with
+    toppra throughout test_plan_none.py)."""
+    pb = paper_problem
+    rows = fix_eta(torque_box(pb), None)
+    prof = reachability(rows, pb.s, backend="python")
+    from colift.topp import traversal_times
+
+    T = float(traversal_times(pb.s, prof.x)[-1])
+    assert T == pytest.approx(toppra_time(rows, pb.s), rel=1e-6)
+
+
+@needs_c
+def test_interpolation_rows_agree(paper_problem):
+    pb = paper_problem
+    rows = with_rows_ahead(fix_eta(torque_box(pb), None), np.diff(pb.s))
+    iv = x_interval(rows, 1e4)
+    _same(
+        reachability(rows, pb.s, interval=iv, backend="c"),
+        reachability(rows, pb.s, interval=iv, backend="python"),
+    )
+
+
+def test_unknown_backend_is_refused(paper_problem):
+    rows = fix_eta(torque_box(paper_problem), None)
+    with pytest.raises(ValueError, match="backend must be 'c' or 'python'; got 'fortran'"):
+        reachability(rows, paper_problem.s, backend="fortran")  # type: ignore[arg-type]
+
+
+@needs_c
+@given(seed=st.integers(0, 100_000), m=st.integers(1, 12), lower=st.booleans())
+@settings(max_examples=60, deadline=None)
+def test_compiled_and_python_intervals_are_bitwise_equal(seed, m, lower):
+    rows, _ = random_rows(seed, 40, m)
+    rng = np.random.default_rng(seed)
+    # zero-inertia rows that bound x from below, from above, and one that nothing meets
+    N = rows.gu.shape[0]
+    z = Rows(gu=np.zeros((N, 3)), gx=np.zeros((N, 3)), g0=np.full((N, 3), -1.0))
+    i, j, k = rng.integers(0, N, 3)
+    z.gx[i, 0], z.g0[i, 0] = -1.0, rng.uniform(0.0, 3.0)  # x ≥ g0
+    z.gx[j, 1], z.g0[j, 1] = 1.0, -rng.uniform(0.0, 3.0)  # x ≤ −g0
+    z.g0[k, 2] = 1.0  # 1 ≤ 0: empty
+    both = Rows.stack(rows, z)
+    c = x_interval(both, 1e4, lower=lower, backend="c")
+    py = x_interval(both, 1e4, lower=lower, backend="python")
+    assert np.array_equal(c[0], py[0]) and np.array_equal(c[1], py[1])
+    assert c[0][k] == np.inf and c[1][k] == 0.0  # empty where nothing is admissible
+
+
+def test_compiled_interval_against_an_lp(paper_problem):
+    """The exact MVC of the paper's rows against scipy's LP (max x over (u, x))."""
+    from scipy.optimize import linprog
+
+    rows = fix_eta(torque_box(paper_problem), None)
+    lo, hi = x_interval(rows, 1e4)
+    for i in range(0, paper_problem.N, 97):
+        A = np.column_stack([rows.gu[i], rows.gx[i]])
+        r = linprog([0.0, -1.0], A_ub=A, b_ub=-rows.g0[i], bounds=[(None, None), (0, 1e4)])
+        assert r.status == 0
+        assert hi[i] == pytest.approx(r.x[1], rel=1e-9)
+        assert lo[i] == 0.0  # at rest the paper's cell holds its panel
+
+
+@needs_c
+def test_stage_solver_interval_same_either_way(paper_problem):
+    rows = fix_eta(torque_box(paper_problem), None)
+    st_ = RowsStages(rows, grid=paper_problem.s)
+    a = st_.interval(1e4)
+    b = x_interval(st_._rows, 1e4, backend="python")
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
