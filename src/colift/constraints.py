@@ -348,7 +348,7 @@ NULL_SPACE_MAX_R = 4
 
 def _nu_by_null_space(
     D: np.ndarray, inside: np.ndarray, outside: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``ν_T`` of every set ``T`` of ``k + 1`` rows (``ν_Tᵀ D_T = 0``), from an
     orthonormal basis ``Z`` (m × r, ``r = m − k``) of the left null space of ``D``.
 
@@ -357,8 +357,8 @@ def _nu_by_null_space(
     ``(r − 1)``-minors). By Jacobi's complementary-minor identity this ``ν`` is the
     ``ν`` of the ``k``-minors times ``±√det(DᵀD)``. ``inside`` (S, m) marks each set's
     rows, ``outside`` (S, r − 1) lists the others. Returns ``ν`` over all ``m`` rows,
-    zero outside ``T`` (n, S, m), and, for the rank test of :func:`eliminate_eta`, the
-    norm the ``k``-minors would have given (n, S, 1). ``D`` is (n, m, k) of rank ``k``,
+    zero outside ``T`` (n, S, m), its norm (n, S, 1) and, for the rank test of
+    :func:`eliminate_eta`, the norm the ``k``-minors would have given (n, S, 1). ``D`` is (n, m, k) of rank ``k``,
     else every ``ν`` is dropped.
     """
     r = D.shape[1] - D.shape[2]
@@ -370,9 +370,9 @@ def _nu_by_null_space(
     for col in range(r):
         keep = [j for j in range(r) if j != col]
         c[:, :, col] = (-1.0) ** col * (_det(ZC[:, :, :, keep]) if r > 1 else 1.0)
-    nu = (c @ np.swapaxes(Z, 1, 2)) * inside  # (n, S, m); exactly zero outside T
-    size = np.linalg.norm(nu, axis=2, keepdims=True) * vol[:, None, None]
-    return nu, size
+    nu = (c @ np.ascontiguousarray(np.swapaxes(Z, 1, 2))) * inside  # (n, S, m); zero off T
+    norm = np.sqrt(np.einsum("nsm,nsm->ns", nu, nu))[..., None]
+    return nu, norm, norm * vol[:, None, None]
 
 
 def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
@@ -408,10 +408,9 @@ def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
     for lo in range(0, N, chunk):
         sl = slice(lo, lo + chunk)
         if by_null:
-            Wt, size = _nu_by_null_space(box.D[sl], inside, outside)
-            w_norm = np.linalg.norm(Wt, axis=2, keepdims=True)
+            Wt, w_norm, size = _nu_by_null_space(box.D[sl], inside, outside)
             w_good = size > 1e-9 * scale[sl, None, None]
-            Wt = np.where(w_good, Wt / np.where(w_good, w_norm, 1.0), 0.0)
+            Wt *= np.where(w_good, 1.0 / np.where(w_good, w_norm, 1.0), 0.0)
         else:
             DT = box.D[sl][:, subsets, :]  # (n, S, k+1, k)
             nu = np.empty(DT.shape[:3])
