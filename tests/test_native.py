@@ -189,3 +189,17 @@ def test_stage_solver_interval_same_either_way(paper_problem):
     a = st_.interval(1e4)
     b = x_interval(st_._rows, 1e4, backend="python")
     assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+
+
+@needs_c
+def test_the_compiled_passes_run_in_threads(paper_problem):
+    """The kernels release the GIL (for sweeps in threads): four threads at once give
+    each the profile of a plain call."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    rows = fix_eta(torque_box(paper_problem), None)
+    ref = reachability(rows, paper_problem.s)
+    with ThreadPoolExecutor(4) as pool:
+        outs = list(pool.map(lambda _: reachability(rows, paper_problem.s), range(8)))
+    for out in outs:
+        _same(out, ref)

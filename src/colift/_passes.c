@@ -94,6 +94,7 @@ static PyObject *backward(PyObject *self, PyObject *args) {
     const double *h2s = b.v[3].buf, *xmin = b.v[4].buf, *xmax = b.v[5].buf;
     double *Klo = b.v[6].buf, *Khi = b.v[7].buf;
     Py_ssize_t fail = -1;
+    Py_BEGIN_ALLOW_THREADS
     double klo = x_end, khi = x_end;
     for (Py_ssize_t i = N - 2; i >= 0; i--) {
         const double h2 = h2s[i];
@@ -141,6 +142,7 @@ static PyObject *backward(PyObject *self, PyObject *args) {
         Klo[i] = klo;
         Khi[i] = khi;
     }
+    Py_END_ALLOW_THREADS
     release(&b);
     return PyLong_FromSsize_t(fail);
 }
@@ -170,6 +172,7 @@ static PyObject *forward(PyObject *self, PyObject *args) {
     const double *h2s = b.v[3].buf, *delta = b.v[4].buf, *Kl = b.v[5].buf, *Kh = b.v[6].buf;
     double *x = b.v[7].buf, *u = b.v[8].buf;
     double xi = x0, p = 0.0, q = 0.0;
+    Py_BEGIN_ALLOW_THREADS
     x[0] = xi;
     for (Py_ssize_t i = 0; i + 1 < N; i++) {
         const double h2 = h2s[i];
@@ -193,6 +196,7 @@ static PyObject *forward(PyObject *self, PyObject *args) {
         x[i + 1] = xn;
         xi = xn;
     }
+    Py_END_ALLOW_THREADS
     release(&b);
     Py_RETURN_NONE;
 }
@@ -268,6 +272,7 @@ static PyObject *interval(PyObject *self, PyObject *args) {
     const double *gu = b.v[0].buf, *gx = b.v[1].buf, *g0 = b.v[2].buf;
     double *xmin = b.v[3].buf, *xmax = b.v[4].buf;
     int stuck = 0;
+    Py_BEGIN_ALLOW_THREADS
     for (Py_ssize_t i = 0; i < N; i++) {
         const double *GU = gu + i * m, *GX = gx + i * m, *G0 = g0 + i * m;
         double lo0 = 0.0, hi0 = INFINITY, p, q;
@@ -299,6 +304,7 @@ static PyObject *interval(PyObject *self, PyObject *args) {
         xmin[i] = lo;
         xmax[i] = hi;
     }
+    Py_END_ALLOW_THREADS
     release(&b);
     return PyBool_FromLong(!stuck);
 }
@@ -311,8 +317,15 @@ static PyMethodDef methods[] = {
 };
 
 static struct PyModuleDef module = {
-    PyModuleDef_HEAD_INIT, "_passes", "The sequential passes of TOPP-RA and the exact MVC, compiled.", -1,
+    PyModuleDef_HEAD_INIT,
+    "_passes",
+    "The sequential passes of TOPP-RA and the exact MVC, compiled.",
+    -1,
     methods,
+    NULL,
+    NULL,
+    NULL,
+    NULL,
 };
 
 PyMODINIT_FUNC PyInit__passes(void) { return PyModule_Create(&module); }

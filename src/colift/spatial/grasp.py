@@ -46,7 +46,8 @@ def grasp_map_spatial(r: np.ndarray, null_basis: bool = True) -> GraspMap:
         W[:, :3, 6 * i : 6 * i + 3] = eye
         W[:, 3:, 6 * i : 6 * i + 3] = skew(r[:, i])
         W[:, 3:, 6 * i + 3 : 6 * i + 6] = eye
-    Wt = np.swapaxes(W, 1, 2)
+    # contiguous transposes: batched matmul on strided views is many times slower
+    Wt = np.ascontiguousarray(np.swapaxes(W, 1, 2))
     Wpinv = Wt @ np.linalg.inv(W @ Wt)
     P = np.eye(6 * n)[None] - Wpinv @ W
     if n == 1:
