@@ -203,3 +203,76 @@ def test_the_compiled_passes_run_in_threads(paper_problem):
         outs = list(pool.map(lambda _: reachability(rows, paper_problem.s), range(8)))
     for out in outs:
         _same(out, ref)
+
+
+# ------------------------------------------------ input checks at the public entries
+
+
+def test_float32_and_integer_rows_plan_as_float64(paper_problem):
+    """Both backends see float64: float32 rows give each the float64 rows' profile
+    (converted once at the entry), not a float32 computation of their own."""
+    rows = fix_eta(torque_box(paper_problem), None)
+    r32 = Rows(*(a.astype(np.float32) for a in (rows.gu, rows.gx, rows.g0)))
+    r64 = Rows(*(a.astype(np.float32).astype(np.float64) for a in (rows.gu, rows.gx, rows.g0)))
+    s = paper_problem.s
+    for backend in ("python",) + (("c",) if COMPILED else ()):
+        _same(reachability(r32, s, backend=backend), reachability(r64, s, backend=backend))
+        a, b = x_interval(r32, 1e4, backend=backend), x_interval(r64, 1e4, backend=backend)
+        assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        (lambda r, s: (Rows(r.gu, r.gx, np.where(np.arange(r.m) == 2, np.nan, r.g0)), s, {}),
+         r"rows.g0 is NaN at point 0, row 2"),
+        (lambda r, s: (Rows(r.gu + 0j, r.gx, r.g0), s, {}), r"rows.gu must be real numbers"),
+        (lambda r, s: (Rows(r.gu[:, :3], r.gx, r.g0), s, {}), r"must have one shape"),
+        (lambda r, s: (r, s[:-1], {}), r"s must have one point per point of the rows"),
+        (lambda r, s: (r, s[::-1].copy(), {}), r"s must be strictly increasing"),
+        (lambda r, s: (r, s, {"x_cap": np.inf}), r"x_cap must be a finite number > 0; got inf"),
+        (lambda r, s: (r, s, {"x_cap": np.nan}), r"x_cap must be a finite number > 0; got nan"),
+        (lambda r, s: (r, s, {"x_start": -1.0}), r"x_start \(ṡ²\) must be finite and ≥ 0"),
+    ],
+    ids=["nan", "complex", "shapes", "grid-length", "grid-order", "cap-inf", "cap-nan", "x0"],
+)  # fmt: skip
+def test_bad_rows_grids_and_caps_are_refused(paper_problem, change, match):
+    """Refused with one message naming the field, by either backend: before, an infinite
+    cap made the Python passes drop binding lines (a profile over its limits), NaN rows
+    and complex rows gave each backend its own answer."""
+    rows = fix_eta(torque_box(paper_problem), None)
+    r, s, kw = change(rows, paper_problem.s)
+    for backend in ("python",) + (("c",) if COMPILED else ()):
+        with pytest.raises(ValueError, match=match):
+            reachability(r, s, backend=backend, **kw)
+
+
+def test_x_interval_refuses_a_bad_cap(paper_problem):
+    rows = fix_eta(torque_box(paper_problem), None)
+    with pytest.raises(ValueError, match=r"x_interval: x_cap must be a finite number > 0"):
+        x_interval(rows, np.nan)
+
+
+def test_python_reachability_uses_the_python_interval(paper_problem, monkeypatch):
+    """``backend="python"`` runs no compiled code at all (the comparison tests above
+    would otherwise compare the compiled interval with itself)."""
+    import colift.native as native
+
+    def boom():
+        raise AssertionError("compiled kernel called")
+
+    monkeypatch.setattr(native, "kernels", boom)
+    rows = fix_eta(torque_box(paper_problem), None)
+    assert reachability(rows, paper_problem.s, backend="python").status == "ok"
+
+
+@needs_c
+def test_kernels_refuse_sizes_that_overflow():
+    """N·m computed in C must not wrap around (it would let tiny buffers through)."""
+    from colift import _passes
+
+    a = np.zeros(1)
+    with pytest.raises(ValueError, match="bad sizes"):
+        _passes.interval(2**61 + 1, 4, a, a, a, 1e-10, 1.0, True, 10, a, a)
+    with pytest.raises(ValueError, match="must be 4 contiguous float64"):
+        _passes.interval(1, 4, a, a, a, 1e-10, 1.0, True, 10, a, a)

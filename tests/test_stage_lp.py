@@ -325,3 +325,48 @@ def test_min_norm_batch_equals_one_qp_each(name, monkeypatch):
     np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-8 * scale)
     assert v_fast < 1e-9 and v_slow < 1e-9
     assert np.all(np.linalg.norm(fast, axis=1) <= np.linalg.norm(slow, axis=1) + 1e-8 * scale)
+
+
+def test_rank_deficient_eta_coefficients_are_not_eliminated():
+    """Where D has rank below k every facet vanishes: the elimination used to return no
+    rows there (an MVC 300x the LP's); now it refuses, and `auto` takes the LPs."""
+    import dataclasses
+
+    from colift.errors import EliminationError
+
+    box = synthetic_box(30, 9, 6, seed=5)
+    D = box.D.copy()
+    D[7, :, -1] = D[7, :, 0]  # one point: two η-coordinates act alike
+    bad = dataclasses.replace(box, D=D)
+    with pytest.raises(EliminationError, match="grid point 7"):
+        eliminate_eta(bad)
+    # the LPs are right there: max ṡ² at point 7 against scipy's LP
+    from scipy.optimize import linprog
+
+    iv = LpStages(bad).interval(1e4)
+    i = 7
+    M = np.column_stack([bad.A[i], bad.Bx[i], bad.D[i]])
+    A_ub = np.vstack([M, -M])
+    b_ub = np.concatenate([bad.rad0[i] - bad.C[i], bad.rad0[i] + bad.C[i]])
+    ref = linprog(np.r_[0.0, -1.0, np.zeros(6)], A_ub=A_ub, b_ub=b_ub,
+                  bounds=[(None, None), (0, 1e4)] + [(None, None)] * 6)  # fmt: skip
+    assert ref.status == 0
+    assert iv[1][i] == pytest.approx(ref.x[1], rel=1e-7)
+
+
+def test_auto_takes_the_lps_where_elimination_does_not_apply():
+    import dataclasses
+
+    from colift.errors import EliminationError
+    from colift.strategies.optimal import OptimalDistribution
+
+    box = synthetic_box(30, 9, 6, seed=5)
+    D = box.D.copy()
+    D[7, :, -1] = D[7, :, 0]
+    bad = dataclasses.replace(box, D=D)
+    dist = OptimalDistribution(strategy="optimal", limits=None, extras={})
+    assert choose_method(bad) == "eliminate"  # by its size
+    stages, info = dist.stage_solver(bad, "auto", None)
+    assert isinstance(stages, LpStages) and info["optimal_method"] == "lp"
+    with pytest.raises(EliminationError, match='optimal_method = "lp"'):
+        dist.stage_solver(bad, "eliminate", None)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from .errors import (
     ColiftError,
+    EliminationError,
     InfeasibleProblemError,
     KinematicsError,
     ResultFileError,
@@ -26,6 +27,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "ColiftError",
+    "EliminationError",
     "InfeasibleProblemError",
     "KinematicsError",
     "PlanResult",

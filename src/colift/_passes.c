@@ -49,6 +49,15 @@ static int get(PyObject *obj, Py_buffer *view, Py_ssize_t n, int writable, const
     return 0;
 }
 
+/* N >= 1 points and m >= 0 rows whose N * m doubles fit a Py_ssize_t, else ValueError */
+static int sizes_ok(Py_ssize_t N, Py_ssize_t m) {
+    if (N < 1 || m < 0 || N > PY_SSIZE_T_MAX / 8 || (m > 0 && N > PY_SSIZE_T_MAX / 8 / m)) {
+        PyErr_Format(PyExc_ValueError, "_passes: bad sizes N = %zd, m = %zd", N, m);
+        return 0;
+    }
+    return 1;
+}
+
 /* the buffers of a call: rows gu, gx, g0 (N * m) first, then per-point arrays */
 typedef struct {
     Py_buffer v[12];
@@ -82,6 +91,8 @@ static PyObject *backward(PyObject *self, PyObject *args) {
     Py_ssize_t N, m;
     if (!PyArg_ParseTuple(args, "nnOOOdOOOdOO", &N, &m, &o[0], &o[1], &o[2], &ztol, &o[3],
                           &o[4], &o[5], &x_end, &o[6], &o[7]))
+        return NULL;
+    if (!sizes_ok(N, m))
         return NULL;
     const char *names[8] = {"gu", "gx", "g0", "h2", "xmin", "xmax", "K_lo", "K_hi"};
     const Py_ssize_t sizes[8] = {N * m, N * m, N * m, N, N, N, N, N};
@@ -160,6 +171,8 @@ static PyObject *forward(PyObject *self, PyObject *args) {
     Py_ssize_t N, m;
     if (!PyArg_ParseTuple(args, "nnOOOdOOOOdOO", &N, &m, &o[0], &o[1], &o[2], &ztol, &o[3],
                           &o[4], &o[5], &o[6], &x0, &o[7], &o[8]))
+        return NULL;
+    if (!sizes_ok(N, m))
         return NULL;
     const char *names[9] = {"gu", "gx", "g0", "h2", "delta", "K_lo", "K_hi", "x", "u"};
     const Py_ssize_t sizes[9] = {N * m, N * m, N * m, N, N - 1, N, N, N, N - 1};
@@ -261,6 +274,8 @@ static PyObject *interval(PyObject *self, PyObject *args) {
     Py_ssize_t N, m;
     if (!PyArg_ParseTuple(args, "nnOOOddpiOO", &N, &m, &o[0], &o[1], &o[2], &ztol, &x_cap,
                           &lower, &max_iter, &o[3], &o[4]))
+        return NULL;
+    if (!sizes_ok(N, m))
         return NULL;
     const char *names[5] = {"gu", "gx", "g0", "xmin", "xmax"};
     const Py_ssize_t sizes[5] = {N * m, N * m, N * m, N, N};

@@ -23,6 +23,7 @@ from itertools import combinations
 import numpy as np
 
 from . import native
+from .errors import EliminationError
 from .problem import Problem
 
 __all__ = [
@@ -66,6 +67,41 @@ class Rows:
     def slack(self, u: np.ndarray, x: np.ndarray) -> np.ndarray:
         """``−(gu u + gx x + g0)``: non-negative where satisfied, (N, m)."""
         return -(self.gu * u[:, None] + self.gx * x[:, None] + self.g0)
+
+
+def checked_rows(rows: Rows, where: str) -> Rows:
+    """``rows`` as float64 arrays of one shape (N, m), or ``ValueError`` naming ``where``.
+
+    The compiled and the Python stage solvers must see the same numbers: integer and
+    float32 rows are converted once here; complex rows, NaN entries and mismatched
+    shapes are refused (``±inf`` is allowed: it makes a row inactive or impossible).
+    """
+    out = []
+    for name in ("gu", "gx", "g0"):
+        a = np.asarray(getattr(rows, name))
+        if np.iscomplexobj(a) or not (np.issubdtype(a.dtype, np.number) or a.dtype == bool):
+            raise ValueError(f"{where}: rows.{name} must be real numbers; got dtype {a.dtype}")
+        a = np.ascontiguousarray(a, dtype=np.float64)
+        if a.ndim != 2:
+            raise ValueError(f"{where}: rows.{name} must be (N, m); got shape {a.shape}")
+        if np.isnan(a).any():
+            i, j = np.argwhere(np.isnan(a))[0]
+            raise ValueError(f"{where}: rows.{name} is NaN at point {i}, row {j}")
+        out.append(a)
+    if not out[0].shape == out[1].shape == out[2].shape:
+        shapes = ", ".join(str(a.shape) for a in out)
+        raise ValueError(f"{where}: rows.gu, gx, g0 must have one shape; got {shapes}")
+    if all(a is getattr(rows, n) for a, n in zip(out, ("gu", "gx", "g0"), strict=True)):
+        return rows
+    return Rows(gu=out[0], gx=out[1], g0=out[2])
+
+
+def checked_cap(x_cap: float, where: str) -> float:
+    """``x_cap`` as a float if finite and positive, else ``ValueError`` naming ``where``."""
+    v = float(x_cap)
+    if not (np.isfinite(v) and v > 0):
+        raise ValueError(f"{where}: x_cap must be a finite number > 0; got {x_cap!r}")
+    return v
 
 
 @dataclass(frozen=True)
@@ -358,8 +394,8 @@ def _nu_by_null_space(
     ``ν`` of the ``k``-minors times ``±√det(DᵀD)``. ``inside`` (S, m) marks each set's
     rows, ``outside`` (S, r − 1) lists the others. Returns ``ν`` over all ``m`` rows,
     zero outside ``T`` (n, S, m), its norm (n, S, 1) and, for the rank test of
-    :func:`eliminate_eta`, the norm the ``k``-minors would have given (n, S, 1). ``D`` is (n, m, k) of rank ``k``,
-    else every ``ν`` is dropped.
+    :func:`eliminate_eta`, the norm the ``k``-minors would have given (n, S, 1).
+    ``D`` is (n, m, k) of rank ``k``, else every ``ν`` is dropped.
     """
     r = D.shape[1] - D.shape[2]
     Q, R = np.linalg.qr(D, mode="complete")
@@ -382,6 +418,12 @@ def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
     ``k × k`` minors) gives the facet pair ``|ν_Tᵀ(y₀ − mid)_T| ≤ Σ |ν_T| rad_T``.
     Sets whose ``D_T`` has rank below ``k`` carry no facet and are dropped. Repeated
     rows are removed first (:func:`dedup`); the number of rows is ``2·C(m, k + 1)``.
+
+    Raises
+    ------
+    EliminationError
+        Where ``D`` itself has rank below ``k`` (every facet would vanish there and
+        the rows be silently lost); the stage LPs solve such cells.
     """
     box = dedup(box)
     N, m, k = box.D.shape
@@ -405,12 +447,13 @@ def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
         outside = np.nonzero(inside == 0)[1].reshape(S, m - k - 1)
         chunk = max(1, 2_000_000 // max(S * m, 1))
     Wt: np.ndarray
+    faceted = np.zeros(N, dtype=bool)  # some facet survives the rank test at the point
     for lo in range(0, N, chunk):
         sl = slice(lo, lo + chunk)
         if by_null:
             Wt, w_norm, size = _nu_by_null_space(box.D[sl], inside, outside)
-            w_good = size > 1e-9 * scale[sl, None, None]
-            Wt *= np.where(w_good, 1.0 / np.where(w_good, w_norm, 1.0), 0.0)
+            kept = size > 1e-9 * scale[sl, None, None]
+            Wt *= np.where(kept, 1.0 / np.where(kept, w_norm, 1.0), 0.0)
         else:
             DT = box.D[sl][:, subsets, :]  # (n, S, k+1, k)
             nu = np.empty(DT.shape[:3])
@@ -418,14 +461,22 @@ def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
                 keep = [j for j in range(k + 1) if j != col]
                 nu[:, :, col] = (-1.0) ** col * _det(DT[:, :, keep, :])
             norm = np.linalg.norm(nu, axis=2, keepdims=True)
-            good = norm > 1e-9 * scale[sl, None, None]
-            nu = np.where(good, nu / np.where(good, norm, 1.0), 0.0)
+            kept = norm > 1e-9 * scale[sl, None, None]
+            nu = np.where(kept, nu / np.where(kept, norm, 1.0), 0.0)
             Wt = np.zeros((DT.shape[0], S, m))
             Wt[:, srange, subsets] = nu
+        faceted[sl] = kept.reshape(-1, S).any(axis=1)
         # combine the rows of each subset by one batched product with a (S × m) weight
         # matrix: signed weights for the values and the centre, |weights| for the radius
         cs[sl] = Wt @ signed[sl]
         cr[sl] = np.abs(Wt) @ radius[sl]
+    if S and not faceted.all():
+        i = int(np.flatnonzero(~faceted)[0])
+        raise EliminationError(
+            f"strategy: the exact elimination of η does not apply at grid point {i}: the "
+            f"rows' η-coefficients (D, {m}×{k}) have rank below {k} there, so every facet "
+            'vanishes; use the stage LPs ([planner] optimal_method = "lp")'
+        )
     rows = _box_to_rows(
         cs[..., 0], cs[..., 1], cs[..., 2], cs[..., 3], cs[..., 4], cr[..., 0], cr[..., 1]
     )
@@ -592,7 +643,7 @@ def _gap(
 
 def x_interval(
     rows: Rows,
-    x_cap: float = 1e12,
+    x_cap: float = 1e8,
     max_iter: int = 200,
     *,
     lower: bool = True,
@@ -613,7 +664,14 @@ def x_interval(
     then just the bound of the zero-inertia rows, and emptiness is still detected.
     ``backend`` as for :func:`colift.topp.reachability`: the same Newton steps compiled
     point by point (:mod:`colift.native`), or vectorised numpy.
+
+    Exact up to round-off relative to ``x_cap``, where Newton starts, and that error
+    errs low (a smaller, safe ``xmax``): measured on one cell whose LP optimum is
+    44.34, 3e-14 relative from a cap of 1e4, 1.1e-10 from 1e8 (the default and colift's
+    largest cap, ``mvc_cap`` ≤ 1e4 1/s squared), 44.0 from 1e16 and 0 from 1e20.
     """
+    rows = checked_rows(rows, "x_interval")
+    x_cap = checked_cap(x_cap, "x_interval")
     if native.backend(backend, "x_interval") == "c":
         N, m = rows.gu.shape
         xmin_c, xmax_c = np.empty(N), np.empty(N)

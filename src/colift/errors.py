@@ -77,3 +77,8 @@ class StrategyError(ColiftError, ValueError):
 
 class ResultFileError(ColiftError, ValueError):
     """A result JSON file cannot be read or lacks a field."""
+
+
+class EliminationError(StrategyError):
+    """The exact elimination of η does not apply: the rows' η-coefficients are rank
+    deficient at some point (their facets would all vanish and the rows be lost)."""

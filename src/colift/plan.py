@@ -17,7 +17,7 @@ from .constraints import (
 )
 from .continuous import ContinuousCheck, check_rows, refine_grid
 from .diagnostics import step_warnings
-from .errors import InfeasibleProblemError
+from .errors import EliminationError, InfeasibleProblemError
 from .mvc import mvc_of, robot_mvcs
 from .problem import Points, Problem, build_problem
 from .scenario import MAX_GRID_POINTS, Scenario
@@ -181,7 +181,10 @@ def check_holdable(pb: Problem, box: BoxRows) -> None:
     tol = 1e-9 * float(np.max(pb.limits))
     if np.all(fix_eta(box, None).g0 <= tol):
         return  # the pseudo-inverse split already holds it everywhere
-    viol = eliminate_eta(box).g0.max(axis=1)
+    try:
+        viol = eliminate_eta(box).g0.max(axis=1)
+    except EliminationError:
+        return  # rank-deficient η-coefficients: undecided here; the stage LPs find out
     bad = np.flatnonzero(viol > tol)
     if bad.size:
         i = int(bad[0])

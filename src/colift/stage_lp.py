@@ -60,6 +60,9 @@ DAQP_SETTINGS = {"eps_prox": 1e-6, "primal_tol": 1e-9}
 CERT_TOL = 1e-9
 #: rows tried, closest to active first, to complete a short working set
 COMPLETE_TRIES = 3
+#: a completed working set's vertex must lie within this much (relative to daqp's point,
+#: infinity norm) of daqp's point to be accepted
+NEAR = 0.1
 #: relative room given to the ``x_{i+1} ∈ K_{i+1}`` row, as the elimination's ``_tol``
 K_ROOM = 1e-9
 
@@ -264,6 +267,9 @@ class LpStages:
             res_v = np.abs(np.einsum("nad,nd->na", M, w0) - b).max(axis=1)
             res_mu = np.abs(np.einsum("nad,na->nd", M, mu) + c).max(axis=1)
             good = (res_v <= 1e-12 * (1.0 + np.abs(b).max(axis=1))) & (res_mu <= 1e-12)
+            # a nearly singular working set (η-coefficients of rank < k) solves to round-off
+            # with a vertex ~1e14 away, where the rows' check means nothing: not near
+            good &= np.abs(w0).max(axis=1) <= 1e3 * (1.0 + np.abs(vref).max())
             alpha, beta = w0[:, j], w1[:, j]
         else:
             # the pseudo-inverse (SVD): the rows can be nearly parallel (x ≤ X and the K
@@ -424,9 +430,16 @@ class LpStages:
             upper = np.concatenate([side, slack_hi[extra] <= slack_lo[extra]])
             M = full[rows]
             b = np.where(upper, hi[rows], lo[rows])
+            if np.any(np.abs(b) >= INF / 10):
+                continue  # an infinite bound (free η): no vertex there
             lu, piv, vs, info = _gesv(M, b)
             if info != 0:
                 continue  # singular
+            if np.abs(vs - v).max() > NEAR * (1.0 + np.abs(v).max()):
+                # not near daqp's point: a nearly singular working set (η-coefficients
+                # of rank < k) puts its "vertex" at ~1e14, where round-off hides any
+                # violation of the rows
+                continue
             mu = _getrs(lu, piv, -c, trans=1)[0]
             # optimality: upper-side multipliers ≥ 0, lower-side ≤ 0 (daqp's convention)
             if np.any(np.where(upper, mu, -mu) < -CERT_TOL):

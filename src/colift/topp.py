@@ -26,7 +26,7 @@ from typing import Literal, ParamSpec, TypeVar
 import numpy as np
 
 from . import native
-from .constraints import ZERO_INERTIA_TOL, Rows, _lines, x_interval
+from .constraints import ZERO_INERTIA_TOL, Rows, _lines, checked_cap, checked_rows, x_interval
 from .native import f64
 
 __all__ = [
@@ -370,12 +370,29 @@ def reachability(
         passes in pure Python, bitwise the same result; default (``None``): the
         compiled ones where they were built at install, else Python.
     """
+    rows = checked_rows(rows, "reachability")
+    x_cap = checked_cap(x_cap, "reachability")
+    s = np.asarray(s, dtype=np.float64)
     N = s.shape[0]
+    if s.ndim != 1 or N < 2 or N != rows.gu.shape[0]:
+        raise ValueError(
+            f"reachability: s must have one point per point of the rows ({rows.gu.shape[0]}), "
+            f"at least 2; got shape {s.shape}"
+        )
     delta = np.diff(s)
+    if not np.all(delta > 0):
+        i = int(np.flatnonzero(~(delta > 0))[0])
+        raise ValueError(
+            f"reachability: s must be strictly increasing; s[{i}] = {s[i]!r}, "
+            f"s[{i + 1}] = {s[i + 1]!r}"
+        )
+    for name, v in (("x_start", x_start), ("x_end", x_end)):
+        if not (np.isfinite(v) and v >= 0):
+            raise ValueError(f"reachability: {name} (ṡ²) must be finite and ≥ 0; got {v!r}")
     if ahead:
         rows = with_rows_ahead(rows, delta)
     if interval is None:
-        interval = x_interval(rows, x_cap)
+        interval = x_interval(rows, x_cap, backend=backend)
     # 1/(2Δ_i) per stage, as a column for the whole-grid arrays; the last point has no
     # stage ahead of it (its entry only keeps the shapes aligned)
     h2 = 1.0 / (2.0 * np.append(delta, delta[-1]))

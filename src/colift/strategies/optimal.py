@@ -25,7 +25,7 @@ import numpy as np
 from scipy.optimize import linprog
 
 from ..constraints import BoxRows, Rows, dedup, eliminate_eta, limit_boxes
-from ..errors import StrategyError
+from ..errors import EliminationError, StrategyError
 from ..problem import Problem
 from ..stage_lp import LpStages
 from ..stages import RowsStages, StageSolver, choose_method, with_rates, with_x_max
@@ -305,6 +305,12 @@ class OptimalDistribution(Distribution):
             }
         try:
             rows, info = self.stage_rows(box)
+        except EliminationError:
+            if method != "auto":
+                raise
+            # rank-deficient η-coefficients somewhere: the LPs need no facets
+            log.info("η elimination does not apply here; using the stage LPs")
+            return self.stage_solver(box, "lp", x_max, rates, discretization, grid)
         except StrategyError as exc:
             if discretization != "interpolation":
                 raise
