@@ -236,7 +236,8 @@ def test_near_seeds_give_the_continuation_kinematics(demo):
     pts = build_points(pb, sq)
     for jf, jp in zip(fast.joints, pts.joints, strict=True):
         np.testing.assert_array_equal(jp.q, jf.q)
-    np.testing.assert_allclose(pts.P, slow.grasp.P, atol=1e-12)
+    np.testing.assert_allclose(pts.W, slow.grasp.W, atol=1e-12)
+    np.testing.assert_allclose(pts.Wpinv, slow.grasp.Wpinv, atol=1e-12)
     np.testing.assert_allclose(pts.wrench.at(sq * 0 + 1.0, sq), slow.wrench.at(sq * 0 + 1.0, sq))
 
 

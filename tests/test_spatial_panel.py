@@ -124,3 +124,15 @@ def test_null_basis_is_continuous_on_a_full_turn():
     gm = grasp_map_spatial(grasp_offsets(ps, (0, 0, 0), [(0, -0.4, 0), (0, 0.4, 0), (0.3, 0, 0)]))
     step = np.linalg.norm(np.diff(gm.B, axis=0), axis=(1, 2))
     assert step.max() < 5 * np.median(step) + 1e-12
+
+
+@pytest.mark.parametrize("n", [2, 3, 4])
+def test_closed_form_pinv_is_the_moore_penrose_inverse(n):
+    """The Schur-complement W⁺ (used at every check point) against numpy's SVD pinv:
+    a wrong block (a sign of [r_i]×, a missing A²/n) gives another right inverse or
+    none, not this one."""
+    from colift.spatial.grasp import grasp_matrix_spatial, grasp_pinv_spatial
+
+    r = np.random.default_rng(n).normal(scale=0.5, size=(200, n, 3))
+    W = grasp_matrix_spatial(r)
+    np.testing.assert_allclose(grasp_pinv_spatial(r), np.linalg.pinv(W), atol=1e-12)

@@ -153,7 +153,7 @@ def motion_at(
     Parameters
     ----------
     pts
-        Kinematics, ``W⁺``, ``P`` and panel wrench at the query points, (M,).
+        Kinematics, ``W``, ``W⁺`` and panel wrench at the query points, (M,).
     k_q, f_q
         Interval index and fraction of each query point, (M,).
     s, u, x
@@ -166,7 +166,8 @@ def motion_at(
     xq = np.maximum(x[k_q] + 2.0 * uq * (pts.s - s[k_q]), 0.0)
     sd = np.sqrt(xq)
     lerp = (1.0 - f_q)[:, None] * F_int_lo[k_q] + f_q[:, None] * F_int_hi[k_q]
-    F_int = np.einsum("mij,mj->mi", pts.P, lerp)
+    # the interpolated internal wrench projected onto null(W): (I − W⁺W) v = v − W⁺(Wv)
+    F_int = lerp - np.einsum("mij,mj->mi", pts.Wpinv, np.einsum("mij,mj->mi", pts.W, lerp))
     F0 = pts.wrench.at(uq, xq)
     F = np.einsum("mij,mj->mi", pts.Wpinv, F0) + F_int
     ix = pts.index

@@ -29,6 +29,7 @@ __all__ = [
     "grasp_offsets",
     "internal_part",
     "panel_wrench",
+    "grasp_pinv",
     "pinv_and_projector",
 ]
 
@@ -187,13 +188,18 @@ def grasp_map(robots: Sequence[Robot], ps: PathSamples) -> GraspMap:
     return GraspMap(r=r, W=W, Wpinv=Wpinv, B=_smooth_null_basis(P), P=P)
 
 
-def pinv_and_projector(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``W⁺ = Wᵀ(WWᵀ)⁻¹`` (M, c, r) and ``P = I − W⁺W`` (M, c, c) of full-row-rank ``W``
-    (M, r, c): the grasp map without the null basis (what the continuous-time check
-    needs between grid points)."""
+def grasp_pinv(W: np.ndarray) -> np.ndarray:
+    """``W⁺ = Wᵀ(WWᵀ)⁻¹`` (M, c, r) of full-row-rank ``W`` (M, r, c) (what the
+    continuous-time check needs between grid points)."""
     Wt = np.ascontiguousarray(np.swapaxes(W, 1, 2))  # batched matmul on a view: 3x dearer
     WWt = W @ Wt
-    Wpinv = Wt @ (inv3(WWt) if W.shape[1] == 3 else np.linalg.inv(WWt))
+    return Wt @ (inv3(WWt) if W.shape[1] == 3 else np.linalg.inv(WWt))
+
+
+def pinv_and_projector(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``W⁺ = Wᵀ(WWᵀ)⁻¹`` (M, c, r) and ``P = I − W⁺W`` (M, c, c) of full-row-rank ``W``
+    (M, r, c): the grasp map without the null basis."""
+    Wpinv = grasp_pinv(W)
     P = Wpinv @ W
     np.negative(P, out=P)  # I − W⁺W in place: a fresh array for the subtraction costs more
     d = np.arange(W.shape[2])

@@ -35,8 +35,8 @@ from .grasp import (
     grasp_map,
     grasp_matrix,
     grasp_offsets,
+    grasp_pinv,
     panel_wrench,
-    pinv_and_projector,
 )
 from .index import RobotIndex
 from .kinematics import JointPath, joint_path
@@ -455,8 +455,9 @@ def build_problem(
 class Points:
     """What the motion needs at path points that need not be grid nodes (shapes: M points).
 
-    The exact kinematics of every robot (``joints``), ``W⁺`` and ``P = I − W⁺W``
-    (``Wpinv`` (M, w·n, w), ``P`` (M, w·n, w·n)) and the panel wrench; no dynamics
+    The exact kinematics of every robot (``joints``), ``W`` and ``W⁺`` (``W`` (M, w,
+    w·n), ``Wpinv`` (M, w·n, w); the projector ``I − W⁺W`` is applied as
+    ``v − W⁺(Wv)``) and the panel wrench; no dynamics
     coefficients and no null basis: the torques are found there by inverse dynamics
     of the actual motion (:func:`colift.continuous.motion_at`).
     """
@@ -465,8 +466,8 @@ class Points:
     s: np.ndarray
     joints: tuple[Any, ...]
     arms: tuple[ArmDynamics, ...]
+    W: np.ndarray
     Wpinv: np.ndarray
-    P: np.ndarray
     wrench: PanelWrench
 
 
@@ -477,8 +478,8 @@ def points_of(pb: Problem, idx: np.ndarray | None = None) -> Points:
         s=pb.s,
         joints=pb.joints,
         arms=pb.arms,
+        W=pb.grasp.W,
         Wpinv=pb.grasp.Wpinv,
-        P=pb.grasp.P,
         wrench=pb.wrench,
     )
     if idx is None:
@@ -504,32 +505,31 @@ def build_points(pb: Problem, s: np.ndarray) -> Points:
     sc = pb.scenario
     s = np.asarray(s, dtype=float)
     if sc.spatial:
-        from .spatial.grasp import grasp_map_spatial
+        from .spatial.grasp import grasp_matrix_spatial, grasp_pinv_spatial
         from .spatial.grasp import grasp_offsets as offsets_3d
         from .spatial.panel import panel_wrench_spatial
 
         s, ps3, joints3, _ = _spatial_joints(sc, s, near=pb.geometry)
         offsets = offsets_3d(ps3, sc.com, [r.grasp_xyz for r in sc.spatial_robots])
-        gm = grasp_map_spatial(offsets, null_basis=False)
         return Points(
             index=pb.index,
             s=s,
             joints=tuple(joints3),
             arms=pb.arms,
-            Wpinv=gm.Wpinv,
-            P=gm.P,
+            W=grasp_matrix_spatial(offsets),
+            Wpinv=grasp_pinv_spatial(offsets),
             wrench=panel_wrench_spatial(sc.panel, ps3, sc.gravity),
         )
     ps = sample_path(sc.path, s)
     joints = tuple(joint_path(rob, ps) for rob in sc.robots)
     r = grasp_offsets(np.array([rob.grasp for rob in sc.robots], dtype=float), ps.X[:, 2])
-    Wpinv, P = pinv_and_projector(grasp_matrix(r))
+    W = grasp_matrix(r)
     return Points(
         index=pb.index,
         s=s,
         joints=joints,
         arms=pb.arms,
-        Wpinv=Wpinv,
-        P=P,
+        W=W,
+        Wpinv=grasp_pinv(W),
         wrench=panel_wrench(sc.mass, sc.inertia, sc.gravity, ps),
     )
