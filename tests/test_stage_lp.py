@@ -327,31 +327,34 @@ def test_min_norm_batch_equals_one_qp_each(name, monkeypatch):
     assert np.all(np.linalg.norm(fast, axis=1) <= np.linalg.norm(slow, axis=1) + 1e-8 * scale)
 
 
-def test_rank_deficient_eta_coefficients_are_not_eliminated():
+@pytest.mark.parametrize("seed", [0, 1, 4])
+def test_rank_deficient_eta_coefficients_are_not_eliminated(seed):
     """Where D has rank below k every facet vanishes: the elimination used to return no
-    rows there (an MVC 300x the LP's); now it refuses, and `auto` takes the LPs."""
+    rows there (an MVC 300x the LP's); now it refuses. The stage LPs are right there
+    too (a nearly singular completed working set once gave a "vertex" ~1e14 away and
+    an MVC up to 5 % too high): max ṡ² at every point against scipy's LP."""
     import dataclasses
+
+    from scipy.optimize import linprog
 
     from colift.errors import EliminationError
 
-    box = synthetic_box(30, 9, 6, seed=5)
+    box = synthetic_box(40, 9, 6, seed=seed)
     D = box.D.copy()
-    D[7, :, -1] = D[7, :, 0]  # one point: two η-coordinates act alike
+    D[10:30, :, -1] = D[10:30, :, 0]  # two η-coordinates act alike on a stretch
     bad = dataclasses.replace(box, D=D)
-    with pytest.raises(EliminationError, match="grid point 7"):
+    with pytest.raises(EliminationError, match="grid point 10"):
         eliminate_eta(bad)
-    # the LPs are right there: max ṡ² at point 7 against scipy's LP
-    from scipy.optimize import linprog
-
-    iv = LpStages(bad).interval(1e4)
-    i = 7
-    M = np.column_stack([bad.A[i], bad.Bx[i], bad.D[i]])
-    A_ub = np.vstack([M, -M])
-    b_ub = np.concatenate([bad.rad0[i] - bad.C[i], bad.rad0[i] + bad.C[i]])
-    ref = linprog(np.r_[0.0, -1.0, np.zeros(6)], A_ub=A_ub, b_ub=b_ub,
-                  bounds=[(None, None), (0, 1e4)] + [(None, None)] * 6)  # fmt: skip
-    assert ref.status == 0
-    assert iv[1][i] == pytest.approx(ref.x[1], rel=1e-7)
+    got = LpStages(bad).interval(1e4)[1]
+    k = bad.D.shape[2]
+    for i in range(40):
+        M = np.column_stack([bad.A[i], bad.Bx[i], bad.D[i]])
+        A_ub = np.vstack([M, -M])
+        b_ub = np.concatenate([bad.rad0[i] - bad.C[i], bad.rad0[i] + bad.C[i]])
+        ref = linprog(np.r_[0.0, -1.0, np.zeros(k)], A_ub=A_ub, b_ub=b_ub,
+                      bounds=[(None, None), (0, 1e4)] + [(None, None)] * k)  # fmt: skip
+        assert ref.status == 0
+        assert got[i] == pytest.approx(ref.x[1], rel=1e-9), i
 
 
 def test_auto_takes_the_lps_where_elimination_does_not_apply():

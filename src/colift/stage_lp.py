@@ -267,9 +267,6 @@ class LpStages:
             res_v = np.abs(np.einsum("nad,nd->na", M, w0) - b).max(axis=1)
             res_mu = np.abs(np.einsum("nad,na->nd", M, mu) + c).max(axis=1)
             good = (res_v <= 1e-12 * (1.0 + np.abs(b).max(axis=1))) & (res_mu <= 1e-12)
-            # a nearly singular working set (η-coefficients of rank < k) solves to round-off
-            # with a vertex ~1e14 away, where the rows' check means nothing: not near
-            good &= np.abs(w0).max(axis=1) <= 1e3 * (1.0 + np.abs(vref).max())
             alpha, beta = w0[:, j], w1[:, j]
         else:
             # the pseudo-inverse (SVD): the rows can be nearly parallel (x ≤ X and the K
