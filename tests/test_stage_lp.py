@@ -16,7 +16,7 @@ from conftest import rng_scenario_dict
 from oracles import mvc_lp, verscheure_time
 
 from colift import ColiftError, load_scenario, plan, scenario_from_dict
-from colift.constraints import BoxRows, eliminate_eta, limit_boxes, torque_box
+from colift.constraints import BoxRows, eliminate_eta, limit_boxes, torque_box, x_interval
 from colift.errors import ScenarioError
 from colift.problem import build_problem
 from colift.stage_lp import LpStages
@@ -373,3 +373,53 @@ def test_auto_takes_the_lps_where_elimination_does_not_apply():
     assert isinstance(stages, LpStages) and info["optimal_method"] == "lp"
     with pytest.raises(EliminationError, match='optimal_method = "lp"'):
         dist.stage_solver(bad, "eliminate", None)
+
+
+@pytest.mark.parametrize(("m", "k"), [(6, 3), (9, 6), (14, 12)])
+def test_elimination_is_free_of_units(m, k):
+    """The same set in other units gives the same rows' MVC: η's coordinates scaled by
+    1e-4 on half of them (η ↦ C⁻¹η), and each row (its coefficients, centre and radius)
+    by a factor in [1e-3, 1e3]. The rank test compared ν with ‖D‖^k before, which
+    dropped real facets in such units (a tiny-scale `trio` planned over its limits)."""
+    import dataclasses
+
+    box = synthetic_box(30, m, k, seed=m * k)
+    ref = x_interval(eliminate_eta(box), 1e4)[1]
+    lp = LpStages(box).interval(1e4)[1]
+    np.testing.assert_allclose(ref, lp, rtol=1e-9)
+    col = np.where(np.arange(k) < k // 2, 1.0, 1e-4)
+    lam = 10.0 ** np.random.default_rng(k).uniform(-3, 3, size=(1, m))
+    scaled = dataclasses.replace(
+        box,
+        A=box.A * lam,
+        Bx=box.Bx * lam,
+        C=box.C * lam,
+        D=box.D * col * lam[..., None],
+        mid0=box.mid0 * lam,
+        mid1=box.mid1 * lam,
+        rad0=box.rad0 * lam,
+        rad1=box.rad1 * lam,
+    )
+    np.testing.assert_allclose(x_interval(eliminate_eta(scaled), 1e4)[1], ref, rtol=1e-9)
+
+
+def test_holdability_is_decided_by_lps_where_elimination_does_not_apply(paper_problem):
+    """A rank-deficient stretch where one row cannot be met at rest by any η (its
+    η-coefficients are zero there): InfeasibleProblemError at that point, as the
+    elimination would say where it applies; the same box with that row met holds."""
+    import dataclasses
+
+    from colift import InfeasibleProblemError
+    from colift.plan import check_holdable
+
+    pb = paper_problem
+    box = synthetic_box(pb.N, 9, 6, seed=3)
+    D = box.D.copy()
+    D[100:200, :, -1] = D[100:200, :, 0]
+    D[150, 4, :] = 0.0
+    C = box.C.copy()
+    C[150, 4] = 0.95  # |C| ≤ 1: held
+    check_holdable(pb, dataclasses.replace(box, D=D, C=C))
+    C[150, 4] = 1.5  # no η can help: |1.5| > 1
+    with pytest.raises(InfeasibleProblemError, match=f"s={pb.s[150]:.6g}"):
+        check_holdable(pb, dataclasses.replace(box, D=D, C=C))

@@ -382,33 +382,46 @@ def dedup(box: BoxRows) -> BoxRows:
 NULL_SPACE_MAX_R = 4
 
 
-def _nu_by_null_space(
-    D: np.ndarray, inside: np.ndarray, outside: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``ν_T`` of every set ``T`` of ``k + 1`` rows (``ν_Tᵀ D_T = 0``), from an
-    orthonormal basis ``Z`` (m × r, ``r = m − k``) of the left null space of ``D``.
+def _nu_by_null_space(Z: np.ndarray, inside: np.ndarray, outside: np.ndarray) -> np.ndarray:
+    """``ν_T`` of every set ``T`` of ``k + 1`` rows, from an orthonormal basis ``Z``
+    (n, m, r), ``r = m − k``, of the left null space of ``D``.
 
     A ``ν`` supported on ``T`` with ``νᵀD = 0`` is ``Z c`` with ``c`` orthogonal to the
     ``r − 1`` rows of ``Z`` outside ``T``: their generalised cross product (signed
-    ``(r − 1)``-minors). By Jacobi's complementary-minor identity this ``ν`` is the
-    ``ν`` of the ``k``-minors times ``±√det(DᵀD)``. ``inside`` (S, m) marks each set's
-    rows, ``outside`` (S, r − 1) lists the others. Returns ``ν`` over all ``m`` rows,
-    zero outside ``T`` (n, S, m), its norm (n, S, 1) and, for the rank test of
-    :func:`eliminate_eta`, the norm the ``k``-minors would have given (n, S, 1).
-    ``D`` is (n, m, k) of rank ``k``, else every ``ν`` is dropped.
+    ``(r − 1)``-minors). By Jacobi's complementary-minor identity this ``ν`` equals
+    the signed ``k``-minors of an orthonormal basis of ``range(D)``, up to one sign per
+    point. ``inside`` (S, m) marks each set's rows, ``outside`` (S, r − 1) lists the
+    others. Returns ``ν`` over all ``m`` rows, zero outside ``T``, (n, S, m).
     """
-    r = D.shape[1] - D.shape[2]
-    Q, R = np.linalg.qr(D, mode="complete")
-    Z = Q[:, :, D.shape[2] :]  # (n, m, r)
-    vol = np.abs(np.prod(np.diagonal(R, axis1=1, axis2=2), axis=1))  # √det(DᵀD)
+    r = Z.shape[2]
     ZC = Z[:, outside, :]  # (n, S, r − 1, r)
     c = np.empty(ZC.shape[:2] + (r,))
     for col in range(r):
         keep = [j for j in range(r) if j != col]
         c[:, :, col] = (-1.0) ** col * (_det(ZC[:, :, :, keep]) if r > 1 else 1.0)
-    nu = (c @ np.ascontiguousarray(np.swapaxes(Z, 1, 2))) * inside  # (n, S, m); zero off T
-    norm = np.sqrt(np.einsum("nsm,nsm->ns", nu, nu))[..., None]
-    return nu, norm, norm * vol[:, None, None]
+    return (c @ np.ascontiguousarray(np.swapaxes(Z, 1, 2))) * inside  # zero off T
+
+
+#: :func:`eliminate_eta` drops a set of rows whose ``ν`` (from orthonormal bases, so at
+#: most 1) is below this: its ``D_T`` has rank below ``k`` up to round-off
+RANK_TOL = 1e-9
+
+
+def _unit_bases(D: np.ndarray, complete: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Scale-free bases of ``D`` (n, m, k): its rows to unit norm (the rows' units),
+    then its columns (η's units), then QR. Returns the row norms (n, m), an orthonormal
+    basis of the column space (n, m, k) followed, with ``complete``, by one of the left
+    null space (n, m, m − k), and each point's ``min |R_jj| / max |R_jj|`` of that QR
+    (n,), 0 where ``D`` has rank below ``k``."""
+    rn = np.linalg.norm(D, axis=2)
+    rn = np.where(rn > 0, rn, 1.0)
+    Dh = D / rn[..., None]
+    cn = np.linalg.norm(Dh, axis=1, keepdims=True)
+    Dh = Dh / np.where(cn > 0, cn, 1.0)
+    Q, R = np.linalg.qr(Dh, mode="complete" if complete else "reduced")
+    d = np.abs(np.diagonal(R, axis1=1, axis2=2))
+    rank = d.min(axis=1) / np.maximum(d.max(axis=1), 1e-300)
+    return rn, Q, rank
 
 
 def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
@@ -429,7 +442,6 @@ def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
     N, m, k = box.D.shape
     subsets = np.array(list(combinations(range(m), k + 1)))  # (S, k+1)
     S = subsets.shape[0]
-    scale = np.linalg.norm(box.D, axis=(1, 2)) ** k + 1e-300
     signed = np.stack([box.A, box.Bx, box.C, box.mid0, box.mid1], axis=2)  # (N, m, 5)
     radius = np.stack([box.rad0, box.rad1], axis=2)  # (N, m, 2)
     cs = np.empty((N, S, 5))
@@ -441,41 +453,45 @@ def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
     # k > 3 (LAPACK minors) with a left null space of dimension r = m − k ≤ 4: ν from
     # that null space instead (closed-form (r − 1)-minors, :func:`_nu_by_null_space`)
     by_null = k > 3 and 1 <= m - k <= NULL_SPACE_MAX_R
+    inside = np.zeros((S, m))
+    inside[srange, subsets] = 1.0
     if by_null:
-        inside = np.zeros((S, m))
-        inside[srange, subsets] = 1.0
         outside = np.nonzero(inside == 0)[1].reshape(S, m - k - 1)
         chunk = max(1, 2_000_000 // max(S * m, 1))
-    Wt: np.ndarray
-    faceted = np.zeros(N, dtype=bool)  # some facet survives the rank test at the point
+    ranked = np.ones(N, dtype=bool)  # D has rank k at the point
+    faceted = np.zeros(N, dtype=bool)  # some facet survives the rank test there
     for lo in range(0, N, chunk):
         sl = slice(lo, lo + chunk)
+        # ν from orthonormal bases of the row- and column-normalised D: the rank test
+        # is then free of the rows' units and of η's (each ν_T is at most 1, and far
+        # from 0 for a well-conditioned D_T); ν is mapped back to D's own rows after
+        rn, Q, rank = _unit_bases(box.D[sl], complete=by_null)
+        ranked[sl] = rank > RANK_TOL
         if by_null:
-            Wt, w_norm, size = _nu_by_null_space(box.D[sl], inside, outside)
-            kept = size > 1e-9 * scale[sl, None, None]
-            Wt *= np.where(kept, 1.0 / np.where(kept, w_norm, 1.0), 0.0)
+            Wt = _nu_by_null_space(Q[:, :, k:], inside, outside)
         else:
-            DT = box.D[sl][:, subsets, :]  # (n, S, k+1, k)
-            nu = np.empty(DT.shape[:3])
+            QT = Q[:, subsets, :]  # (n, S, k+1, k)
+            nu = np.empty(QT.shape[:3])
             for col in range(k + 1):
                 keep = [j for j in range(k + 1) if j != col]
-                nu[:, :, col] = (-1.0) ** col * _det(DT[:, :, keep, :])
-            norm = np.linalg.norm(nu, axis=2, keepdims=True)
-            kept = norm > 1e-9 * scale[sl, None, None]
-            nu = np.where(kept, nu / np.where(kept, norm, 1.0), 0.0)
-            Wt = np.zeros((DT.shape[0], S, m))
+                nu[:, :, col] = (-1.0) ** col * _det(QT[:, :, keep, :])
+            Wt = np.zeros((QT.shape[0], S, m))
             Wt[:, srange, subsets] = nu
-        faceted[sl] = kept.reshape(-1, S).any(axis=1)
+        kept = np.sqrt(np.einsum("nsm,nsm->ns", Wt, Wt)) > RANK_TOL  # (n, S)
+        Wt /= rn[:, None, :]  # ν of D's own rows: ν_i = ν̂_i / ‖D_i‖
+        norm = np.sqrt(np.einsum("nsm,nsm->ns", Wt, Wt))
+        Wt *= np.where(kept, 1.0 / np.where(kept, norm, 1.0), 0.0)[..., None]
+        faceted[sl] = kept.any(axis=1)
         # combine the rows of each subset by one batched product with a (S × m) weight
         # matrix: signed weights for the values and the centre, |weights| for the radius
         cs[sl] = Wt @ signed[sl]
         cr[sl] = np.abs(Wt) @ radius[sl]
-    if S and not faceted.all():
-        i = int(np.flatnonzero(~faceted)[0])
+    if S and not (ranked.all() and faceted.all()):
+        i = int(np.flatnonzero(~(ranked & faceted))[0])
         raise EliminationError(
             f"strategy: the exact elimination of η does not apply at grid point {i}: the "
-            f"rows' η-coefficients (D, {m}×{k}) have rank below {k} there, so every facet "
-            'vanishes; use the stage LPs ([planner] optimal_method = "lp")'
+            f"rows' η-coefficients (D, {m}×{k}) have rank below {k} there (up to "
+            'round-off); use the stage LPs ([planner] optimal_method = "lp")'
         )
     rows = _box_to_rows(
         cs[..., 0], cs[..., 1], cs[..., 2], cs[..., 3], cs[..., 4], cr[..., 0], cr[..., 1]
