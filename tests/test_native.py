@@ -232,9 +232,13 @@ def test_float32_and_integer_rows_plan_as_float64(paper_problem):
         (lambda r, s: (r, s[::-1].copy(), {}), r"s must be strictly increasing"),
         (lambda r, s: (r, s, {"x_cap": np.inf}), r"x_cap must be a finite number > 0; got inf"),
         (lambda r, s: (r, s, {"x_cap": np.nan}), r"x_cap must be a finite number > 0; got nan"),
-        (lambda r, s: (r, s, {"x_start": -1.0}), r"x_start \(ṡ²\) must be finite and ≥ 0"),
+        (lambda r, s: (r, s, {"x_start": -1.0}), r"x_start \(ṡ²\) must be a finite number ≥ 0"),
+        (lambda r, s: (r, s, {"x_end": None}), r"x_end \(ṡ²\) must be a finite number ≥ 0"),
+        (lambda r, s: (r, s, {"x_cap": "4"}), r"x_cap must be a finite number > 0; got '4'"),
+        (lambda r, s: (r, np.where(s == s[-1], np.inf, s), {}), r"s must be finite; got inf"),
     ],
-    ids=["nan", "complex", "shapes", "grid-length", "grid-order", "cap-inf", "cap-nan", "x0"],
+    ids=["nan", "complex", "shapes", "grid-length", "grid-order", "cap-inf", "cap-nan", "x0",
+         "x1-none", "cap-str", "grid-inf"],
 )  # fmt: skip
 def test_bad_rows_grids_and_caps_are_refused(paper_problem, change, match):
     """Refused with one message naming the field, by either backend: before, an infinite

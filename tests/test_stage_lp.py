@@ -17,7 +17,7 @@ from oracles import mvc_lp, verscheure_time
 
 from colift import ColiftError, load_scenario, plan, scenario_from_dict
 from colift.constraints import BoxRows, eliminate_eta, limit_boxes, torque_box, x_interval
-from colift.errors import ScenarioError
+from colift.errors import ScenarioError, StrategyError
 from colift.problem import build_problem
 from colift.stage_lp import LpStages
 from colift.stages import RowsStages, choose_method, eliminated_rows
@@ -129,17 +129,15 @@ def synthetic_box(N: int, m: int, k: int, seed: int) -> BoxRows:
     return BoxRows(A, Bx, C, D, z, z.copy(), z + 1.0, z.copy(), labels)
 
 
-SYNTH = [(9, 6), (8, 6), (12, 6), (10, 7), (11, 9), (12, 10)]
+SYNTH = [(9, 6), (8, 6), (12, 6), (10, 7), (11, 9), (12, 10), (14, 12), (15, 12)]
 
 
 @pytest.mark.parametrize(("m", "k"), SYNTH, ids=[f"m{m}-k{k}" for m, k in SYNTH])
 def test_synthetic_any_k_agrees_with_elimination(m, k):
-    """Three planar robots are k = 6 with m = 9 torque rows.
-
-    Not beyond k = 10: there :func:`eliminate_eta`'s rank test (``‖ν‖ > 1e-9‖D‖^k``)
-    drops genuine facets of these boxes (k = 12: every one), see
-    :func:`test_synthetic_k12_mvc_per_point`.
-    """
+    """Three planar robots are k = 6 with m = 9 torque rows; k = 12 is three spatial
+    robots' η (or five planar ones'). Up to this session the rank test
+    (``‖ν‖ > 1e-9‖D‖^k``) dropped genuine facets of the k = 12 boxes (every one); the
+    scale-free test keeps them."""
     box = synthetic_box(101, m, k, seed=m * 100 + k)
     s = np.linspace(0.0, 1.0, 101)
     el = RowsStages(eliminate_eta(box), "eliminate").reachability(s, x_cap=1e4)
@@ -192,8 +190,9 @@ def test_auto_rule():
     assert eliminated_rows(full) == 2730
     assert choose_method(full) == "lp"
     assert choose_method(full, "eliminate") == "eliminate"
-    # k = 12 (three spatial robots): the LPs even where the facets are few
-    assert choose_method(synthetic_box(5, 14, 12, seed=1)) == "lp"
+    # k = 12: eliminated where the facets are few (28 here), LPs beyond AUTO_MAX_K
+    assert choose_method(synthetic_box(5, 14, 12, seed=1)) == "eliminate"
+    assert choose_method(synthetic_box(5, 15, 13, seed=1)) == "lp"
     with pytest.raises(ValueError, match="auto, eliminate, lp"):
         choose_method(box, "simplex")
 
@@ -373,6 +372,9 @@ def test_auto_takes_the_lps_where_elimination_does_not_apply():
     assert isinstance(stages, LpStages) and info["optimal_method"] == "lp"
     with pytest.raises(EliminationError, match='optimal_method = "lp"'):
         dist.stage_solver(bad, "eliminate", None)
+    # interpolation needs the elimination: the advice is collocation, not "eliminate"
+    with pytest.raises(StrategyError, match="use discretization = 'collocation'"):
+        dist.stage_solver(bad, "auto", None, None, "interpolation", np.linspace(0, 1, 30))
 
 
 @pytest.mark.parametrize(("m", "k"), [(6, 3), (9, 6), (14, 12)])

@@ -17,6 +17,7 @@ combination ``ν_T`` of those rows that cancels ``D`` (a generalised cross produ
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
 from itertools import combinations
 
@@ -96,12 +97,20 @@ def checked_rows(rows: Rows, where: str) -> Rows:
     return Rows(gu=out[0], gx=out[1], g0=out[2])
 
 
+def checked_number(v: object, name: str, where: str, positive: bool = True) -> float:
+    """``v`` as a float if it is a finite real number, ``> 0`` (``positive``) or
+    ``≥ 0``; else ``ValueError`` naming ``where`` and ``name``."""
+    need = "> 0" if positive else "≥ 0"
+    ok = isinstance(v, numbers.Real) and not isinstance(v, bool)
+    f = float(v) if ok else np.nan  # type: ignore[arg-type]
+    if not (np.isfinite(f) and (f > 0 if positive else f >= 0)):
+        raise ValueError(f"{where}: {name} must be a finite number {need}; got {v!r}")
+    return f
+
+
 def checked_cap(x_cap: float, where: str) -> float:
     """``x_cap`` as a float if finite and positive, else ``ValueError`` naming ``where``."""
-    v = float(x_cap)
-    if not (np.isfinite(v) and v > 0):
-        raise ValueError(f"{where}: x_cap must be a finite number > 0; got {x_cap!r}")
-    return v
+    return checked_number(x_cap, "x_cap", where)
 
 
 @dataclass(frozen=True)

@@ -53,10 +53,11 @@ METHODS: tuple[str, ...] = ("auto", "eliminate", "lp")
 #: LAPACK minors and is 10x slower than the LPs).
 AUTO_MAX_ROWS = 300
 AUTO_MAX_ROWS_BIG_K = 250
-#: ``auto`` eliminates only up to this many internal-wrench coordinates: beyond, the
-#: rank test of :func:`~colift.constraints.eliminate_eta` (``‖ν‖ > 1e-9‖D‖^k``) was
-#: measured to drop genuine facets (k = 11, 12 on random boxes; ``tests/test_stage_lp.py``)
-AUTO_MAX_K = 10
+#: ``auto`` eliminates only up to this many internal-wrench coordinates: the ones the
+#: elimination is tested at against the LPs (k ≤ 12: three spatial robots, five planar
+#: ones; ``tests/test_stage_lp.py``). Before this session's scale-free rank test it was
+#: 10: the old test (``‖ν‖ > 1e-9‖D‖^k``) dropped genuine facets at k = 11, 12
+AUTO_MAX_K = 12
 #: stage rows beyond this many are pruned to the envelope before the Python reachability
 #: pass (the compiled one needs no pruning)
 PRUNE_ABOVE = 64

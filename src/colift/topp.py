@@ -26,7 +26,15 @@ from typing import Literal, ParamSpec, TypeVar
 import numpy as np
 
 from . import native
-from .constraints import ZERO_INERTIA_TOL, Rows, _lines, checked_cap, checked_rows, x_interval
+from .constraints import (
+    ZERO_INERTIA_TOL,
+    Rows,
+    _lines,
+    checked_cap,
+    checked_number,
+    checked_rows,
+    x_interval,
+)
 from .native import f64
 
 __all__ = [
@@ -373,22 +381,23 @@ def reachability(
     rows = checked_rows(rows, "reachability")
     x_cap = checked_cap(x_cap, "reachability")
     s = np.asarray(s, dtype=np.float64)
-    N = s.shape[0]
-    if s.ndim != 1 or N < 2 or N != rows.gu.shape[0]:
+    N = s.shape[0] if s.ndim == 1 else -1
+    if N < 2 or N != rows.gu.shape[0]:
         raise ValueError(
             f"reachability: s must have one point per point of the rows ({rows.gu.shape[0]}), "
             f"at least 2; got shape {s.shape}"
         )
+    if not np.all(np.isfinite(s)):
+        raise ValueError(f"reachability: s must be finite; got {float(s[~np.isfinite(s)][0])!r}")
     delta = np.diff(s)
     if not np.all(delta > 0):
         i = int(np.flatnonzero(~(delta > 0))[0])
         raise ValueError(
-            f"reachability: s must be strictly increasing; s[{i}] = {s[i]!r}, "
-            f"s[{i + 1}] = {s[i + 1]!r}"
+            f"reachability: s must be strictly increasing; s[{i}] = {float(s[i])!r}, "
+            f"s[{i + 1}] = {float(s[i + 1])!r}"
         )
-    for name, v in (("x_start", x_start), ("x_end", x_end)):
-        if not (np.isfinite(v) and v >= 0):
-            raise ValueError(f"reachability: {name} (ṡ²) must be finite and ≥ 0; got {v!r}")
+    x_start = checked_number(x_start, "x_start (ṡ²)", "reachability", positive=False)
+    x_end = checked_number(x_end, "x_end (ṡ²)", "reachability", positive=False)
     if ahead:
         rows = with_rows_ahead(rows, delta)
     if interval is None:

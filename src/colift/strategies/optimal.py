@@ -305,9 +305,14 @@ class OptimalDistribution(Distribution):
             }
         try:
             rows, info = self.stage_rows(box)
-        except EliminationError:
+        except EliminationError as exc:
             if method != "auto":
                 raise
+            if discretization == "interpolation":
+                raise StrategyError(
+                    f"{exc}; and 'interpolation' ([planner] discretization) needs the "
+                    "elimination: use discretization = 'collocation'"
+                ) from None
             # rank-deficient η-coefficients somewhere: the LPs need no facets
             log.info("η elimination does not apply here; using the stage LPs")
             return self.stage_solver(box, "lp", x_max, rates, discretization, grid)
