@@ -18,6 +18,7 @@ combination ``ν_T`` of those rows that cancels ``D`` (a generalised cross produ
 from __future__ import annotations
 
 import numbers
+import weakref
 from dataclasses import dataclass
 from itertools import combinations
 
@@ -347,7 +348,10 @@ def dedup(box: BoxRows) -> BoxRows:
 
     Two robots' internal forces are equal and opposite, so ``|f1x| ≤ F`` and
     ``|f2x| ≤ F`` are one constraint; keeping both would only multiply the facets.
+    A box this returned is returned at once (the planner asks several times).
     """
+    if _DEDUPED.get(id(box)) is box:
+        return box
     N, m, k = box.D.shape
     sig = np.concatenate(
         [
@@ -382,7 +386,13 @@ def dedup(box: BoxRows) -> BoxRows:
             if dup.any():
                 continue
         keep.append(j)
-    return box if len(keep) == m else box.select(np.array(keep))
+    out = box if len(keep) == m else box.select(np.array(keep))
+    _DEDUPED[id(out)] = out
+    return out
+
+
+#: the boxes :func:`dedup` returned that are still alive, by identity (they are frozen)
+_DEDUPED: weakref.WeakValueDictionary[int, BoxRows] = weakref.WeakValueDictionary()
 
 
 #: :func:`eliminate_eta` takes ``ν`` from the left null space of ``D`` (for ``k > 3``)
@@ -416,21 +426,14 @@ def _nu_by_null_space(Z: np.ndarray, inside: np.ndarray, outside: np.ndarray) ->
 RANK_TOL = 1e-9
 
 
-def _unit_bases(D: np.ndarray, complete: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Scale-free bases of ``D`` (n, m, k): its rows to unit norm (the rows' units),
-    then its columns (η's units), then QR. Returns the row norms (n, m), an orthonormal
-    basis of the column space (n, m, k) followed, with ``complete``, by one of the left
-    null space (n, m, m − k), and each point's ``min |R_jj| / max |R_jj|`` of that QR
-    (n,), 0 where ``D`` has rank below ``k``."""
+def _normalised(D: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``D`` (n, m, k) with its rows, then its columns, scaled to unit norm (the rows'
+    units, then η's), and the row norms (n, m) that map ``ν`` back to ``D``'s rows."""
     rn = np.linalg.norm(D, axis=2)
     rn = np.where(rn > 0, rn, 1.0)
     Dh = D / rn[..., None]
     cn = np.linalg.norm(Dh, axis=1, keepdims=True)
-    Dh = Dh / np.where(cn > 0, cn, 1.0)
-    Q, R = np.linalg.qr(Dh, mode="complete" if complete else "reduced")
-    d = np.abs(np.diagonal(R, axis1=1, axis2=2))
-    rank = d.min(axis=1) / np.maximum(d.max(axis=1), 1e-300)
-    return rn, Q, rank
+    return Dh / np.where(cn > 0, cn, 1.0), rn
 
 
 def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
@@ -471,30 +474,38 @@ def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
     faceted = np.zeros(N, dtype=bool)  # some facet survives the rank test there
     for lo in range(0, N, chunk):
         sl = slice(lo, lo + chunk)
-        # ν from orthonormal bases of the row- and column-normalised D: the rank test
-        # is then free of the rows' units and of η's (each ν_T is at most 1, and far
-        # from 0 for a well-conditioned D_T); ν is mapped back to D's own rows after
-        rn, Q, rank = _unit_bases(box.D[sl], complete=by_null)
-        ranked[sl] = rank > RANK_TOL
+        # ν of the row- and column-normalised D: the rank test is then free of the
+        # rows' units and of η's; ν is mapped back to D's own rows after
+        Dh, rn = _normalised(box.D[sl])
         if by_null:
-            Wt = _nu_by_null_space(Q[:, :, k:], inside, outside)
+            Q, R = np.linalg.qr(Dh, mode="complete")
+            vol = np.abs(np.prod(np.diagonal(R, axis1=1, axis2=2), axis=1))  # √det(DhᵀDh)
+            Wt = _nu_by_null_space(Q[:, :, k:], inside, outside)  # = ν of Dh's minors / vol
+            size = np.sqrt(np.einsum("nsm,nsm->ns", Wt, Wt))
         else:
-            QT = Q[:, subsets, :]  # (n, S, k+1, k)
-            nu = np.empty(QT.shape[:3])
+            vol = np.sqrt(np.maximum(_det(np.swapaxes(Dh, 1, 2) @ Dh), 0.0))
+            DT = Dh[:, subsets, :]  # (n, S, k+1, k)
+            nu = np.empty(DT.shape[:3])
             for col in range(k + 1):
                 keep = [j for j in range(k + 1) if j != col]
-                nu[:, :, col] = (-1.0) ** col * _det(QT[:, :, keep, :])
-            Wt = np.zeros((QT.shape[0], S, m))
+                nu[:, :, col] = (-1.0) ** col * _det(DT[:, :, keep, :])
+            Wt = np.zeros((DT.shape[0], S, m))
             Wt[:, srange, subsets] = nu
-        kept = np.sqrt(np.einsum("nsm,nsm->ns", Wt, Wt)) > RANK_TOL  # (n, S)
-        Wt /= rn[:, None, :]  # ν of D's own rows: ν_i = ν̂_i / ‖D_i‖
-        norm = np.sqrt(np.einsum("nsm,nsm->ns", Wt, Wt))
-        Wt *= np.where(kept, 1.0 / np.where(kept, norm, 1.0), 0.0)[..., None]
+            size = np.sqrt(np.einsum("nsm,nsm->ns", Wt, Wt)) / np.maximum(vol, 1e-300)[:, None]
+        # ν of an orthonormal basis of range(D): at most 1, ~0 only for a rank-deficient
+        # D_T; vol (the volume of Dh's unit columns, at most 1) ~0 only for D's own rank
+        ranked[sl] = vol > RANK_TOL
+        kept = size > RANK_TOL  # (n, S)
+        # ν of D's own rows is ν_i = ν̂_i / ‖D_i‖, to unit norm: the row norms go into
+        # the (smaller) row data, the unit norm into the products
+        inv = 1.0 / rn
+        norm = np.sqrt(np.einsum("nsm,nsm,nm->ns", Wt, Wt, inv * inv))
+        f = np.where(kept, 1.0 / np.where(kept, norm, 1.0), 0.0)[..., None]
         faceted[sl] = kept.any(axis=1)
         # combine the rows of each subset by one batched product with a (S × m) weight
         # matrix: signed weights for the values and the centre, |weights| for the radius
-        cs[sl] = Wt @ signed[sl]
-        cr[sl] = np.abs(Wt) @ radius[sl]
+        cs[sl] = (Wt @ (signed[sl] * inv[..., None])) * f
+        cr[sl] = (np.abs(Wt) @ (radius[sl] * inv[..., None])) * f
     if S and not (ranked.all() and faceted.all()):
         i = int(np.flatnonzero(~(ranked & faceted))[0])
         raise EliminationError(
