@@ -13,6 +13,11 @@ upper bound on ``u``) gives one. The pairs among the rows themselves do not depe
 on ``K_{i+1}`` and are computed for the whole grid at once (:func:`x_interval`); only
 the pairs with the two rows of ``x_{i+1} ∈ K_{i+1}`` remain in the sequential loop.
 The result is the exact LP optimum at every stage, with no ṡ sampling.
+
+The two sequential passes run compiled (:mod:`colift.native`, ``src/colift/_passes.c``)
+wherever the install built them, else in pure Python (the ``_backward_py`` and
+``_forward_py`` loops below, on each stage's envelope lines); both give bitwise the
+same profile.
 """
 
 from __future__ import annotations
