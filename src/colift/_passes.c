@@ -2,7 +2,7 @@
  * The two sequential passes of TOPP-RA (colift.topp.reachability), compiled.
  *
  * The same arithmetic as the pure-Python loops of colift/topp.py, in the same order,
- * so both give bitwise the same profile (tests/test_topp_passes.py); built without
+ * so both give bitwise the same profile (tests/test_native.py); built without
  * floating-point contraction (setup.py) for that reason. Only the Python C API and the
  * buffer protocol are used: no numpy headers are needed to build it.
  *
@@ -12,8 +12,8 @@
  * p = -g0/gu, q = -gx/gu, from below (gu < 0) or above (gu > 0); a line whose p is not
  * finite is inactive. h2[i] = 1 / (2 delta_i), delta[i] = s[i+1] - s[i].
  */
-#define PY_SSIZE_T_CLEAN
-#include <Python.h>
+#define MODULE_NAME "_passes"
+#include "_buffers.h"
 #include <math.h>
 
 enum { ZERO = 0, UPPER = 1, LOWER = 2, NONE = 3 };
@@ -32,50 +32,6 @@ static inline int line_of(double gu, double gx, double g0, double ztol, double *
 static double tol_of(double v) {
     double a = fabs(v);
     return 1e-9 * (a > 1.0 ? a : 1.0);
-}
-
-/* a read-only float64 buffer of exactly n doubles, or NULL with an exception set */
-static int get(PyObject *obj, Py_buffer *view, Py_ssize_t n, int writable, const char *name) {
-    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
-    if (PyObject_GetBuffer(obj, view, flags) < 0)
-        return -1;
-    if (view->itemsize != 8 || view->format == NULL || strcmp(view->format, "d") != 0 ||
-        view->len != n * 8) {
-        PyErr_Format(PyExc_ValueError, "_passes: %s must be %zd contiguous float64 values",
-                     name, n);
-        PyBuffer_Release(view);
-        return -1;
-    }
-    return 0;
-}
-
-/* N >= 1 points and m >= 0 rows whose N * m doubles fit a Py_ssize_t, else ValueError */
-static int sizes_ok(Py_ssize_t N, Py_ssize_t m) {
-    if (N < 1 || m < 0 || N > PY_SSIZE_T_MAX / 8 || (m > 0 && N > PY_SSIZE_T_MAX / 8 / m)) {
-        PyErr_Format(PyExc_ValueError, "_passes: bad sizes N = %zd, m = %zd", N, m);
-        return 0;
-    }
-    return 1;
-}
-
-/* the buffers of a call: rows gu, gx, g0 (N * m) first, then per-point arrays */
-typedef struct {
-    Py_buffer v[12];
-    int got;
-} Buffers;
-
-static int get_all(Buffers *b, PyObject **o, const Py_ssize_t *sizes, const char **names,
-                   int n, int first_out) {
-    for (b->got = 0; b->got < n; b->got++)
-        if (get(o[b->got], &b->v[b->got], sizes[b->got], b->got >= first_out,
-                names[b->got]) < 0)
-            return -1;
-    return 0;
-}
-
-static void release(Buffers *b) {
-    for (int k = 0; k < b->got; k++)
-        PyBuffer_Release(&b->v[k]);
 }
 
 /*

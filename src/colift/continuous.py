@@ -167,9 +167,9 @@ def motion_at(
     sd = np.sqrt(xq)
     lerp = (1.0 - f_q)[:, None] * F_int_lo[k_q] + f_q[:, None] * F_int_hi[k_q]
     # the interpolated internal wrench projected onto null(W): (I − W⁺W) v = v − W⁺(Wv)
-    F_int = lerp - np.einsum("mij,mj->mi", pts.Wpinv, np.einsum("mij,mj->mi", pts.W, lerp))
-    F0 = pts.wrench.at(uq, xq)
-    F = np.einsum("mij,mj->mi", pts.Wpinv, F0) + F_int
+    g = pts.grasp
+    F_int = lerp - g.pinv_times(g.times(lerp))
+    F = g.pinv_times(pts.wrench.at(uq, xq)) + F_int
     ix = pts.index
     tau = np.empty((pts.s.shape[0], ix.nq))
     qd, qdd = [], []
@@ -248,15 +248,16 @@ ZOOM_SAMPLES = 24
 PEAK_GAIN = 1e-6
 
 
-def _peak_suspects(values: np.ndarray, tol: float) -> np.ndarray:
-    """Intervals whose sampled ratios (N − 1, P, R), ends included, hide a higher peak.
+def _peak_suspects(values: np.ndarray, top: np.ndarray, tol: float) -> np.ndarray:
+    """Which sampled rows ``values`` (n, P) (one interval's samples of one row each, ends
+    included; ``top`` (n,) their largest) hide a higher peak between samples.
 
-    Through every three consecutive samples of a row the parabola is fitted; where it
-    is concave and its vertex lies between the outer two, the vertex estimates a peak
-    between samples. An interval is a suspect where such an estimate exceeds both
-    ``1 + tol/2`` and the row's largest sample by more than ``PEAK_GAIN``. (Every
-    triple, not only the one around the largest sample: a peak between the last inner
-    sample and the interval's end has its largest sample at the end.)
+    Through every three consecutive samples the parabola is fitted; where it is concave
+    and its vertex lies between the outer two, the vertex estimates a peak between
+    samples. A suspect is a row where such an estimate exceeds both ``1 + tol/2`` and
+    the row's largest sample by more than ``PEAK_GAIN``. (Every triple, not only the one
+    around the largest sample: a peak between the last inner sample and the interval's
+    end has its largest sample at the end.)
     """
     a, b, c = values[:, :-2], values[:, 1:-1], values[:, 2:]
     curv = a - 2.0 * b + c  # < 0 where concave (equal spacing of the samples)
@@ -264,9 +265,8 @@ def _peak_suspects(values: np.ndarray, tol: float) -> np.ndarray:
         off = (a - c) / (2.0 * curv)  # vertex, in sample spacings from the middle one
         peak = b - (c - a) ** 2 / (8.0 * curv)
     inside = (curv < 0) & (np.abs(off) <= 1.0)
-    est = np.where(inside, peak, -np.inf).max(axis=1)  # (N − 1, R)
-    top = values.max(axis=1)
-    return np.any((est > 1.0 + tol / 2) & (est > top + PEAK_GAIN), axis=1)
+    est = np.where(inside, peak, -np.inf).max(axis=1)
+    return (est > 1.0 + tol / 2) & (est > top + PEAK_GAIN)
 
 
 #: a row that moves by more than this fraction of its limit between two samples of an
@@ -274,16 +274,36 @@ def _peak_suspects(values: np.ndarray, tol: float) -> np.ndarray:
 ZOOM_STEP = 0.1
 
 
-def _steep(values: np.ndarray, tol: float) -> np.ndarray:
-    """Intervals (N − 1,) where a row's sampled ratios (N − 1, P, R) change by more than
-    ``ZOOM_STEP`` between neighbouring samples and the largest sample plus that change
-    passes ``1 + tol/2``: the samples do not resolve the row there (measured: on
+def _steep(values: np.ndarray, top: np.ndarray, tol: float) -> np.ndarray:
+    """Which sampled rows ``values`` (n, P) (``top`` (n,) their largest) change by more
+    than ``ZOOM_STEP`` between neighbouring samples while the largest sample plus that
+    change passes ``1 + tol/2``: the samples do not resolve the row there (measured: on
     ``stretch`` at 121 points a torque passes zero and peaks at 1.083 between the last
     inner sample, 0.491, and the interval's end, 0.889; no parabola through the
     samples shows it)."""
-    step = np.abs(np.diff(values, axis=1)).max(axis=1)  # (N − 1, R)
-    top = values.max(axis=1)
-    return np.any((step > ZOOM_STEP) & (top + step > 1.0 + tol / 2), axis=1)
+    step = np.abs(np.diff(values, axis=1)).max(axis=1)
+    return (step > ZOOM_STEP) & (top + step > 1.0 + tol / 2)
+
+
+def _zoom_intervals(values: np.ndarray, tol: float) -> np.ndarray:
+    """Intervals (N − 1,) whose sampled ratios (N − 1, P, R), ends included, have a row
+    that :func:`_peak_suspects` or :func:`_steep` flags.
+
+    Only rows whose largest sample ``top`` in the interval exceeds ``(1 + tol/2)/2`` are
+    tested: the ratios are ``≥ 0``, so a step between samples is at most ``top`` (a
+    steep row needs ``top + step > 1 + tol/2``), and a concave parabola through three
+    samples ``≥ 0`` with its vertex between the outer two peaks at most ``9/8`` of their
+    largest (its vertex is within half a spacing of a sample and within two of the
+    farthest, which is ``≥ 0``). On a time-optimal plan that leaves about a fifth of the
+    rows to test.
+    """
+    top = values.max(axis=1)  # (N − 1, R)
+    ki, ri = np.nonzero(top > 0.5 * (1.0 + tol / 2))
+    out = np.zeros(values.shape[0], dtype=bool)
+    if ki.size:
+        v, t = values[ki, :, ri], top[ki, ri]  # (n, P), (n,)
+        out[ki[_peak_suspects(v, t, tol) | _steep(v, t, tol)]] = True
+    return out
 
 
 def _ends(pb: Problem, u: np.ndarray, x: np.ndarray, F_int_end: np.ndarray) -> MotionSamples:
@@ -330,7 +350,7 @@ def check_rows(
     ``torques``, ``wrenches`` (n, N, 3) are the plan's at the nodes; ``F_int`` (N, 3n)
     its internal wrench there and ``F_int_end`` (N − 1, 3n) the one at each interval's
     right end. Inside each interval ``samples`` evenly spaced points are evaluated;
-    where they suggest a peak between them (:func:`_peak_suspects`), the interval is
+    where they suggest a peak between them (:func:`_zoom_intervals`), the interval is
     sampled again at ``ZOOM_SAMPLES`` points. Returns the worst ratio per interval
     (N − 1,; the left node counts for its interval) and the ratios at every checked
     point. ``cache`` keeps the problems built at the inside points across calls on the
@@ -374,7 +394,7 @@ def check_rows(
         )
         worst = np.maximum(worst, along.max(axis=(1, 2)))
         parts.append(mid)
-        zoom = np.flatnonzero(_peak_suspects(along, tol) | _steep(along, tol))
+        zoom = np.flatnonzero(_zoom_intervals(along, tol))
         if zoom.size:
             dense = inside(zoom, ZOOM_SAMPLES)
             worst[zoom] = np.maximum(

@@ -14,11 +14,11 @@ evaluated over the whole grid in one batched call.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 import pinocchio as pin
 
-from .kinematics import JointPath
 from .scenario import Robot
 
 __all__ = ["ArmDynamics", "PathDynamics", "build_model", "inverse_dynamics", "path_dynamics"]
@@ -94,11 +94,32 @@ def inverse_dynamics(arm: ArmDynamics, q: np.ndarray, v: np.ndarray, a: np.ndarr
     return tau.T.copy()
 
 
-def path_dynamics(arm: ArmDynamics, jp: JointPath) -> PathDynamics:
-    """The coefficients ``M, Q, R, G`` of eq. (14) over the whole grid."""
-    zero = np.zeros_like(jp.q)
-    G = inverse_dynamics(arm, jp.q, zero, zero)
-    M = inverse_dynamics(arm, jp.q, zero, jp.dq) - G
-    Q = inverse_dynamics(arm, jp.q, jp.dq, jp.ddq) - G
+class JointSamples(Protocol):
+    """A joint path on a grid: ``q``, ``q′``, ``q″`` (N, n) (planar or spatial)."""
+
+    @property
+    def q(self) -> np.ndarray: ...
+    @property
+    def dq(self) -> np.ndarray: ...
+    @property
+    def ddq(self) -> np.ndarray: ...
+
+
+def path_dynamics(arm: ArmDynamics, jp: JointSamples) -> PathDynamics:
+    """The coefficients ``M, Q, R, G`` of eq. (14) over the whole grid: the three RNEA
+    evaluations at every point in one batched call (each point's torques are the same
+    as from three calls; the call's overhead is paid once)."""
+    N = jp.q.shape[0]
+    qT = np.ascontiguousarray(np.concatenate([jp.q.T] * 3, axis=1))
+    vT = np.zeros_like(qT)
+    aT = np.zeros_like(qT)
+    vT[:, 2 * N :] = jp.dq.T
+    aT[:, N : 2 * N] = jp.dq.T
+    aT[:, 2 * N :] = jp.ddq.T
+    tau = np.zeros_like(qT)
+    pin.rneaInParallel(1, arm.pool, qT, vT, aT, tau)
+    G = tau[:, :N].T.copy()
+    M = tau[:, N : 2 * N].T - G
+    Q = tau[:, 2 * N :].T - G
     R = arm.friction[None, :] * jp.dq
     return PathDynamics(M=M, Q=Q, R=R, G=G)

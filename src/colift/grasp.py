@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -22,7 +23,9 @@ from .path import PathSamples
 from .scenario import Robot
 
 __all__ = [
+    "GraspAction",
     "GraspMap",
+    "MatrixGraspAction",
     "PanelWrench",
     "grasp_map",
     "grasp_matrix",
@@ -70,6 +73,43 @@ class GraspMap:
     Wpinv: np.ndarray
     B: np.ndarray
     P: np.ndarray
+
+
+class GraspAction(Protocol):
+    """``W`` and ``W⁺`` as maps on wrenches at M points, without forming them where a
+    closed form is cheaper (the continuous-time check between grid points)."""
+
+    def times(self, F: np.ndarray) -> np.ndarray:
+        """``W F``: the robots' wrenches ``F`` (M, w·n) → the net wrench (M, w)."""
+        ...
+
+    def pinv_times(self, v: np.ndarray) -> np.ndarray:
+        """``W⁺ v``: a net wrench ``v`` (M, w) → the least-norm robots' wrenches (M, w·n)."""
+        ...
+
+    @property
+    def W(self) -> np.ndarray:
+        """The matrix ``W`` (M, w, w·n)."""
+        ...
+
+    @property
+    def Wpinv(self) -> np.ndarray:
+        """The matrix ``W⁺`` (M, w·n, w)."""
+        ...
+
+
+@dataclass(frozen=True)
+class MatrixGraspAction:
+    """:class:`GraspAction` by the matrices ``W`` (M, w, w·n) and ``W⁺`` (M, w·n, w)."""
+
+    W: np.ndarray
+    Wpinv: np.ndarray
+
+    def times(self, F: np.ndarray) -> np.ndarray:
+        return np.einsum("mij,mj->mi", self.W, F)
+
+    def pinv_times(self, v: np.ndarray) -> np.ndarray:
+        return np.einsum("mij,mj->mi", self.Wpinv, v)
 
 
 def panel_wrench(mass: float, inertia: float, gravity: float, ps: PathSamples) -> PanelWrench:

@@ -1,10 +1,16 @@
-"""The compiled kernels (:mod:`colift._passes`), where ``pip install`` could build them.
+"""The compiled kernels (:mod:`colift._passes`, :mod:`colift._chain`), where ``pip
+install`` could build them.
 
-The TOPP-RA passes (:func:`colift.topp.reachability`) and the exact admissible-speed
-interval (:func:`colift.constraints.x_interval`) each exist twice: compiled, the
-default, and in pure Python, the fallback where there was no C compiler at install.
-Both do the same arithmetic in the same order and give bitwise the same results
-(``tests/test_native.py``).
+- The TOPP-RA passes (:func:`colift.topp.reachability`) and the exact admissible-speed
+  interval (:func:`colift.constraints.x_interval`), ``_passes``: compiled and in pure
+  Python, with the same arithmetic in the same order, so both give bitwise the same
+  results.
+- The serial-chain kinematics that test many IK seeds at once and give ``J``, ``q′``,
+  ``q″`` there, and the Cholesky test of ``JᵀJ`` for singular poses
+  (:mod:`colift.spatial.ik`), ``_chain``: compiled and in numpy, equal to round-off.
+
+The compiled code is the default; the Python code is the fallback where there was no C
+compiler at install, and the reference of ``tests/test_native.py``.
 """
 
 from __future__ import annotations
@@ -15,17 +21,18 @@ from typing import Literal
 import numpy as np
 
 _passes: ModuleType | None
+_chain: ModuleType | None
 try:
-    from . import _passes
+    from . import _chain, _passes
 except ImportError:  # pragma: no cover - built at install wherever a C compiler is
-    _passes = None
+    _passes = _chain = None
 
-__all__ = ["COMPILED", "Backend", "backend", "f64", "kernels"]
+__all__ = ["COMPILED", "Backend", "backend", "chain_kernels", "f64", "kernels"]
 
 Backend = Literal["c", "python"]
 
 #: whether the compiled kernels were built
-COMPILED = _passes is not None
+COMPILED = _passes is not None and _chain is not None
 
 
 def backend(name: Backend | None, where: str) -> Backend:
@@ -40,10 +47,17 @@ def backend(name: Backend | None, where: str) -> Backend:
 
 
 def kernels() -> ModuleType:
-    """The compiled module (call only after :func:`backend` chose ``"c"``)."""
+    """The compiled TOPP-RA passes (call only after :func:`backend` chose ``"c"``)."""
     if _passes is None:  # pragma: no cover - backend() refuses "c" then
         raise RuntimeError("colift._passes was not built")
     return _passes
+
+
+def chain_kernels() -> ModuleType:
+    """The compiled chain kinematics (call only after :func:`backend` chose ``"c"``)."""
+    if _chain is None:  # pragma: no cover - backend() refuses "c" then
+        raise RuntimeError("colift._chain was not built")
+    return _chain
 
 
 def f64(a: np.ndarray) -> np.ndarray:

@@ -30,7 +30,9 @@ import pinocchio as pin
 
 from .dynamics import ArmDynamics, PathDynamics, make_arm, path_dynamics
 from .grasp import (
+    GraspAction,
     GraspMap,
+    MatrixGraspAction,
     PanelWrench,
     grasp_map,
     grasp_matrix,
@@ -455,20 +457,29 @@ def build_problem(
 class Points:
     """What the motion needs at path points that need not be grid nodes (shapes: M points).
 
-    The exact kinematics of every robot (``joints``), ``W`` and ``W⁺`` (``W`` (M, w,
-    w·n), ``Wpinv`` (M, w·n, w); the projector ``I − W⁺W`` is applied as
-    ``v − W⁺(Wv)``) and the panel wrench; no dynamics
-    coefficients and no null basis: the torques are found there by inverse dynamics
-    of the actual motion (:func:`colift.continuous.motion_at`).
+    The exact kinematics of every robot (``joints``), the grasp map as an action on
+    wrenches (``grasp``: ``W F`` and ``W⁺ v``; spatial robots in closed form from the
+    grasp offsets, :class:`~colift.spatial.grasp.SpatialGraspAction`) and the panel
+    wrench; no dynamics coefficients and no null basis: the torques are found there by
+    inverse dynamics of the actual motion (:func:`colift.continuous.motion_at`).
     """
 
     index: RobotIndex
     s: np.ndarray
     joints: tuple[Any, ...]
     arms: tuple[ArmDynamics, ...]
-    W: np.ndarray
-    Wpinv: np.ndarray
+    grasp: GraspAction
     wrench: PanelWrench
+
+    @property
+    def W(self) -> np.ndarray:
+        """``W`` (M, w, w·n)."""
+        return self.grasp.W
+
+    @property
+    def Wpinv(self) -> np.ndarray:
+        """``W⁺`` (M, w·n, w)."""
+        return self.grasp.Wpinv
 
 
 def points_of(pb: Problem, idx: np.ndarray | None = None) -> Points:
@@ -478,8 +489,7 @@ def points_of(pb: Problem, idx: np.ndarray | None = None) -> Points:
         s=pb.s,
         joints=pb.joints,
         arms=pb.arms,
-        W=pb.grasp.W,
-        Wpinv=pb.grasp.Wpinv,
+        grasp=MatrixGraspAction(pb.grasp.W, pb.grasp.Wpinv),
         wrench=pb.wrench,
     )
     if idx is None:
@@ -505,7 +515,7 @@ def build_points(pb: Problem, s: np.ndarray) -> Points:
     sc = pb.scenario
     s = np.asarray(s, dtype=float)
     if sc.spatial:
-        from .spatial.grasp import grasp_matrix_spatial, grasp_pinv_spatial
+        from .spatial.grasp import SpatialGraspAction
         from .spatial.grasp import grasp_offsets as offsets_3d
         from .spatial.panel import panel_wrench_spatial
 
@@ -516,8 +526,7 @@ def build_points(pb: Problem, s: np.ndarray) -> Points:
             s=s,
             joints=tuple(joints3),
             arms=pb.arms,
-            W=grasp_matrix_spatial(offsets),
-            Wpinv=grasp_pinv_spatial(offsets),
+            grasp=SpatialGraspAction(offsets),
             wrench=panel_wrench_spatial(sc.panel, ps3, sc.gravity),
         )
     ps = sample_path(sc.path, s)
@@ -529,7 +538,6 @@ def build_points(pb: Problem, s: np.ndarray) -> Points:
         s=s,
         joints=joints,
         arms=pb.arms,
-        W=W,
-        Wpinv=grasp_pinv(W),
+        grasp=MatrixGraspAction(W, grasp_pinv(W)),
         wrench=panel_wrench(sc.mass, sc.inertia, sc.gravity, ps),
     )

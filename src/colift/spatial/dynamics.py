@@ -18,7 +18,7 @@ import time
 import numpy as np
 import pinocchio as pin
 
-from ..dynamics import PathDynamics
+from ..dynamics import ArmDynamics, PathDynamics, path_dynamics
 from .ik import JointPath3D
 from .robot import SpatialArm
 
@@ -46,14 +46,10 @@ def inverse_dynamics_batch(
 
 
 def path_dynamics_spatial(arm: SpatialArm, jp: JointPath3D) -> PathDynamics:
-    """The coefficients ``M, Q, R, G`` on the grid, each (N, 6) (planar ``PathDynamics``)."""
-    zero = np.zeros_like(jp.q)
+    """The coefficients ``M, Q, R, G`` on the grid, each (N, 6) (planar ``PathDynamics``):
+    :func:`colift.dynamics.path_dynamics` on the arm's model."""
     pool = pin.ModelPool(arm.model, 1)
-    G = inverse_dynamics_batch(arm, jp.q, zero, zero, pool)
-    M = inverse_dynamics_batch(arm, jp.q, zero, jp.dq, pool) - G
-    Q = inverse_dynamics_batch(arm, jp.q, jp.dq, jp.ddq, pool) - G
-    R = arm.friction[None, :] * jp.dq
-    return PathDynamics(M=M, Q=Q, R=R, G=G)
+    return path_dynamics(ArmDynamics(model=arm.model, pool=pool, friction=arm.friction), jp)
 
 
 def timed_path_dynamics(arm: SpatialArm, jp: JointPath3D) -> tuple[PathDynamics, float]:

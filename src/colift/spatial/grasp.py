@@ -10,6 +10,8 @@ the COM (world). ``none``: ``F = W⁺F₀``; internal wrench ``F_int = Bη``,
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -20,6 +22,7 @@ from .pose import skew
 
 __all__ = [
     "GraspMap",
+    "SpatialGraspAction",
     "grasp_map_spatial",
     "grasp_matrix_spatial",
     "grasp_offsets",
@@ -102,3 +105,92 @@ def grasp_map_spatial(r: np.ndarray, null_basis: bool = True) -> GraspMap:
     else:
         B = _smooth_null_basis(P) if null_basis else np.full((N, 6 * n, 6 * (n - 1)), np.nan)
     return GraspMap(r=r, W=W, Wpinv=Wpinv, B=B, P=P)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a × b`` row by row, (M, 3), either broadcast (cheaper than ``np.cross`` here)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
+@dataclass(frozen=True)
+class SpatialGraspAction:
+    """``W F`` and ``W⁺ v`` of the spatial grasp map in closed form, from ``r`` (M, n, 3)
+    alone (:class:`colift.grasp.GraspAction`): no 6 × 6n matrix is formed.
+
+    ``W F = (Σ f_i, Σ (r_i × f_i + n_i))``. ``W⁺ v = Wᵀ y`` with ``(WWᵀ) y = v`` solved
+    by the Schur complement of :func:`grasp_pinv_spatial`: for ``v = (a, b)``,
+    ``Σ y_b = b − c × a / n``, ``y_t = (a + c × y_b) / n``, and
+    ``W_iᵀ y = (y_t − r_i × y_b, y_b)``, where ``c = Σ r_i`` and
+    ``Σ = (n + Σ|r_i|² − |c|²/n) I − Σ r_i r_iᵀ + c cᵀ/n`` (symmetric positive definite,
+    solved by its adjugate).
+    """
+
+    r: np.ndarray
+
+    @cached_property
+    def _schur(self) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
+        """``c`` (M, 3) and the adjugate of ``Σ`` over its determinant, by its six
+        entries ``xx, xy, xz, yy, yz, zz`` (each (M,)), component by component (the
+        (M, 3, 3) products cost several times more at this size)."""
+        r = self.r
+        n = r.shape[1]
+        c = r[:, 0].copy()
+        for k in range(1, n):
+            c += r[:, k]
+        diag = n - np.einsum("mi,mi->m", c, c) / n
+        for k in range(n):
+            diag += np.einsum("mi,mi->m", r[:, k], r[:, k])
+
+        def entry(i: int, j: int) -> np.ndarray:
+            e = c[:, i] * c[:, j] / n
+            for k in range(n):
+                e -= r[:, k, i] * r[:, k, j]
+            return e + diag if i == j else e
+
+        xx, xy, xz, yy, yz, zz = (
+            entry(i, j) for i, j in ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
+        )
+        a, b, cc = yy * zz - yz * yz, xz * yz - xy * zz, xy * yz - xz * yy
+        d, e, f = xx * zz - xz * xz, xy * xz - xx * yz, xx * yy - xy * xy
+        det = xx * a + xy * b + xz * cc
+        return c, tuple(v / det for v in (a, b, cc, d, e, f))
+
+    def times(self, F: np.ndarray) -> np.ndarray:
+        n = self.r.shape[1]
+        out = np.zeros((F.shape[0], 6))
+        for i in range(n):
+            f = F[:, 6 * i : 6 * i + 3]
+            out[:, :3] += f
+            out[:, 3:] += _cross(self.r[:, i], f) + F[:, 6 * i + 3 : 6 * i + 6]
+        return out
+
+    def pinv_times(self, v: np.ndarray) -> np.ndarray:
+        M, n, _ = self.r.shape
+        c, (ixx, ixy, ixz, iyy, iyz, izz) = self._schur
+        a = v[:, :3]
+        w = v[:, 3:] - _cross(c, a) / n
+        wx, wy, wz = w[:, 0], w[:, 1], w[:, 2]
+        yb = np.empty((M, 3))
+        yb[:, 0] = ixx * wx + ixy * wy + ixz * wz
+        yb[:, 1] = ixy * wx + iyy * wy + iyz * wz
+        yb[:, 2] = ixz * wx + iyz * wy + izz * wz
+        yt = (a + _cross(c, yb)) / n
+        out = np.empty((M, 6 * n))
+        for i in range(n):
+            out[:, 6 * i : 6 * i + 3] = yt - _cross(self.r[:, i], yb)
+            out[:, 6 * i + 3 : 6 * i + 6] = yb
+        return out
+
+    @property
+    def W(self) -> np.ndarray:
+        """The matrix ``W`` (M, 6, 6n) (formed when asked for)."""
+        return grasp_matrix_spatial(self.r)
+
+    @property
+    def Wpinv(self) -> np.ndarray:
+        """The matrix ``W⁺`` (M, 6n, 6) (formed when asked for)."""
+        return grasp_pinv_spatial(self.r)

@@ -24,7 +24,9 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg import lapack
 
+from .. import native
 from ..errors import JointLimitError, SingularPoseError, UnreachablePoseError
+from ..native import chain_kernels, f64
 from .path import PathSamples3D
 from .robot import SpatialArm
 
@@ -159,23 +161,29 @@ def _sigma_min(J: np.ndarray) -> np.ndarray:
 _CHOL_MARGIN = 1e-9
 
 
-def _check_singular(arm: SpatialArm, J: np.ndarray, s: np.ndarray, tol: float) -> None:
+def _check_singular(
+    arm: SpatialArm, J: np.ndarray, s: np.ndarray, tol: float, backend: native.Backend | None = None
+) -> None:
     """Raise at the first ``σ_min(J) < tol`` (:func:`_sigma_min`), ``J`` (N, 6, 6).
 
-    First a batched Cholesky factorisation of ``JᵀJ − t²I`` with ``t`` slightly above
-    ``tol``: it succeeds only if every ``σ_min > t``, and costs a fifth of the
-    eigenvalues. Where it fails the eigenvalues decide, as without it.
+    First a Cholesky factorisation of every ``JᵀJ − t²I`` with ``t`` slightly above
+    ``tol`` (compiled, or batched by numpy with ``backend="python"``): it succeeds only
+    if every ``σ_min > t``, and costs a fifth of the eigenvalues. Where it fails the
+    eigenvalues decide, as without it.
     """
     if not J.shape[0]:
         return
-    JtJ = np.swapaxes(J, 1, 2) @ J
     if np.isfinite(tol):
         shift = tol * tol * (1.0 + _CHOL_MARGIN) + _CHOL_MARGIN * 1e-12
-        try:
-            np.linalg.cholesky(JtJ - shift * _EYE6)
-            return
-        except np.linalg.LinAlgError:
-            pass
+        if native.backend(backend, "_check_singular") == "c" and J.shape[1:] == (6, 6):
+            if chain_kernels().gram(J.shape[0], f64(J), shift) < 0:
+                return
+        else:
+            try:
+                np.linalg.cholesky(np.swapaxes(J, 1, 2) @ J - shift * _EYE6)
+                return
+            except np.linalg.LinAlgError:
+                pass
     smin = _sigma_min(J)
     bad = np.flatnonzero(smin < tol)
     if bad.size:
@@ -207,6 +215,18 @@ class _Chain:
     #: (joint, parent joint, placement R, placement p, axis, index in q), root first
     frame: tuple[int, np.ndarray, np.ndarray]  # (parent joint, R, p) of the tool frame
     nq: int
+
+    @cached_property
+    def table(self) -> np.ndarray:
+        """The joints as the compiled kernel reads them (n, 14): R (9), p, axis, index."""
+        return np.array(
+            [[*R.ravel(), *p, axis, iq] for _, _, R, p, axis, iq in self.joints], dtype=float
+        )
+
+    @cached_property
+    def frame_row(self) -> np.ndarray:
+        """The tool frame's placement in its joint's frame (12,): R (9), p."""
+        return np.concatenate([self.frame[1].ravel(), self.frame[2]]).astype(float)
 
 
 def _chain(arm: SpatialArm) -> _Chain | None:
@@ -365,19 +385,56 @@ def hermite_seeds(
     return seeds, near
 
 
+#: the first-order residual test of :func:`_seeded_batch`: its bound and the least trace
+_SEED_TOL2 = _TOL2 * (1.0 - 1e-3) ** 2
+_SEED_TRACE = 2.9
+
+
 def _seeded_batch(
-    arm: SpatialArm, chain: _Chain, tool: PathSamples3D, seeds: np.ndarray
+    arm: SpatialArm,
+    chain: _Chain,
+    tool: PathSamples3D,
+    seeds: np.ndarray,
+    backend: native.Backend | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
-    """The seeds that already solve the IK, checked all at once (:func:`_batch_kinematics`):
-    ``(converged mask, q, q′, q″, J)`` for the converged points, ``None`` if ``J`` is
-    exactly singular at one of them (the loop reports it).
+    """The seeds that already solve the IK, checked all at once (:func:`_batch_kinematics`,
+    or compiled, :mod:`colift._chain`): ``(converged mask, q, q′, q″, J)`` for the
+    converged points, ``None`` if ``J`` is exactly singular at one of them (the loop
+    reports it).
 
     The residual is ``‖(Rᵀ(p_t − p), vee(RᵀR_t))‖``, the first-order form of
     ``‖log₆(T⁻¹T_t)‖``: their ratio differs from 1 by about the rotation angle, so a
     residual below ``(1 − 1e-3) IK_TOL`` (with the angle below 0.45 rad) is a converged
     point by the loop's test too.
     """
-    q = np.asarray(seeds, dtype=float)
+    q = np.array(seeds, dtype=float)  # a copy: returned as the joint path's q
+    if native.backend(backend, "_seeded_batch") == "c" and chain.nq == 6:
+        M = q.shape[0]
+        status, J = np.empty(M), np.empty((M, 6, 6))
+        dq, ddq = np.empty((M, 6)), np.empty((M, 6))
+        chain_kernels().seeded(
+            M,
+            len(chain.joints),
+            chain.table,
+            chain.frame_row,
+            q,
+            f64(tool.R),
+            f64(tool.p),
+            f64(tool.twist1),
+            f64(tool.twist2),
+            _SEED_TOL2,
+            _SEED_TRACE,
+            status,
+            J,
+            dq,
+            ddq,
+        )
+        if np.any(status == 2.0):
+            return None
+        ok = status == 1.0
+        if ok.all():
+            return ok, q, dq, ddq, J
+        return ok, q[ok], dq[ok], ddq[ok], J[ok]
     R, p, J, axes = _batch_kinematics(chain, q)
     # RᵀR_t by its trace and skew part only: (RᵀR_t)_ij = col_i(R)·col_j(R_t)
     Rd = tool.R
@@ -396,7 +453,7 @@ def _seeded_batch(
     )
     prel = np.einsum("mji,mj->mi", R, tool.p - p)
     res2 = np.einsum("mi,mi->m", prel, prel) + np.einsum("mi,mi->m", w, w)
-    ok = (res2 < (_TOL2 * (1.0 - 1e-3) ** 2)) & (trace > 2.9)
+    ok = (res2 < _SEED_TOL2) & (trace > _SEED_TRACE)
     if not ok.any():
         return ok, q[:0], q[:0], q[:0], J[:0]
     dX, ddX = tool.twist1, tool.twist2
@@ -412,6 +469,13 @@ def _seeded_batch(
     return ok, q, dq, ddq, J
 
 
+def _spread(a: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    """The rows ``a`` of the points ``ok`` (M,) placed in an array of M rows."""
+    out = np.empty((ok.shape[0],) + a.shape[1:])
+    out[ok] = a
+    return out
+
+
 def _take(tool: PathSamples3D, idx: np.ndarray) -> PathSamples3D:
     """``tool`` at the points ``idx``."""
     return dataclasses.replace(
@@ -425,6 +489,7 @@ def joint_path_spatial(
     singular_tol: float = SINGULAR_TOL,
     seeds: np.ndarray | None = None,
     vectorised: bool = True,
+    backend: native.Backend | None = None,
 ) -> JointPath3D:
     """The joint path that makes the tool frame follow ``tool`` (on grid ``tool.s``).
 
@@ -443,6 +508,10 @@ def joint_path_spatial(
         kinematics (arms of 1-DoF revolute joints about frame axes), and compute
         ``J``, ``q′``, ``q″`` of those that converged the same way; only the others go
         through the Pinocchio loop. ``False``: the loop at every point.
+    backend
+        ``"c"`` (the default where it was built) or ``"python"``: the compiled
+        chain kinematics (:mod:`colift.native`) or numpy, for the seeds' test and the
+        singularity test.
 
     Raises
     ------
@@ -455,27 +524,28 @@ def joint_path_spatial(
     """
     t0 = time.perf_counter()
     chain = _chain(arm) if seeds is not None and vectorised else None
-    batch = None if chain is None or seeds is None else _seeded_batch(arm, chain, tool, seeds)
+    batch = (
+        None if chain is None or seeds is None else _seeded_batch(arm, chain, tool, seeds, backend)
+    )
     if batch is not None:
-        ok, q_ok, dq_ok, ddq_ok, J_ok = batch
+        ok, Q, DQ, DDQ, JJ = batch
         N = tool.s.shape[0]
-        Q, DQ, DDQ = np.empty((N, 6)), np.empty((N, 6)), np.empty((N, 6))
-        JJ = np.empty((N, 6, 6))
         iters = np.zeros(N, dtype=int)
-        Q[ok], DQ[ok], DDQ[ok], JJ[ok] = q_ok, dq_ok, ddq_ok, J_ok
         rest = np.flatnonzero(~ok)
         if rest.size:  # the Pinocchio loop for the seeds that need Newton steps
+            Q, DQ, DDQ, JJ = (_spread(a, ok) for a in (Q, DQ, DDQ, JJ))
             jr = joint_path_spatial(
                 arm,
                 _take(tool, rest),
                 singular_tol,
                 seeds=np.asarray(seeds)[rest],
                 vectorised=False,
+                backend=backend,
             )
             Q[rest], DQ[rest], DDQ[rest], JJ[rest] = jr.q, jr.dq, jr.ddq, jr.J
             iters[rest] = jr.iterations
         seconds = time.perf_counter() - t0
-        _check_singular(arm, JJ, tool.s, singular_tol)
+        _check_singular(arm, JJ, tool.s, singular_tol, backend)
         check_joint_limits(arm, Q, tool.s)
         return JointPath3D(
             tool=tool,
@@ -547,7 +617,7 @@ def joint_path_spatial(
                 iters[k] = it
         if res >= IK_TOL:
             if k and start is None:  # a singularity before this point is the better diagnosis
-                _check_singular(arm, JJ[:k], s[:k], singular_tol)
+                _check_singular(arm, JJ[:k], s[:k], singular_tol, backend)
             dist = float(np.linalg.norm(ps[k] - arm.spec.base.translation))
             how = (
                 " from q_init"
@@ -575,7 +645,7 @@ def joint_path_spatial(
         JJ[k] = J
     seconds = time.perf_counter() - t0
     Qarr = Y[:, 0].copy()
-    _check_singular(arm, JJ, s, singular_tol)
+    _check_singular(arm, JJ, s, singular_tol, backend)
     check_joint_limits(arm, Qarr, s)
     return JointPath3D(
         tool=tool,

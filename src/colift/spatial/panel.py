@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import ScenarioError
 from ..grasp import PanelWrench
-from .path import PathSamples3D, attached
+from .path import PathSamples3D, _cross, attached
 from .pose import check_vector
 
 __all__ = ["PanelSpec", "PanelWrench", "panel_wrench_spatial"]
@@ -103,12 +103,16 @@ def panel_wrench_spatial(panel: PanelSpec, ps: PathSamples3D, gravity: float = 9
     ``ps`` is the panel-frame path; the COM kinematics follow from ``panel.com``.
     """
     c = attached(ps, np.asarray(panel.com))
-    Ic = ps.R @ panel.inertia @ np.swapaxes(ps.R, 1, 2)  # (N, 3, 3)
-    Iw1 = np.einsum("nij,nj->ni", Ic, ps.w1)
-    Iw2 = np.einsum("nij,nj->ni", Ic, ps.w2)
+
+    def Ic_times(w: np.ndarray) -> np.ndarray:
+        """``I_c w = R I Rᵀ w`` (N, 3), without forming ``I_c``."""
+        body = np.einsum("nji,nj->ni", ps.R, w) @ panel.inertia  # I symmetric: (I b)ᵀ = bᵀ I
+        return np.einsum("nij,nj->ni", ps.R, body)
+
+    Iw1, Iw2 = Ic_times(ps.w1), Ic_times(ps.w2)
     m = panel.mass
     A0 = np.concatenate([m * c.dp, Iw1], axis=1)
-    B0 = np.concatenate([m * c.ddp, Iw2 + np.cross(ps.w1, Iw1)], axis=1)
+    B0 = np.concatenate([m * c.ddp, Iw2 + _cross(ps.w1, Iw1)], axis=1)
     C0 = np.zeros_like(A0)
     C0[:, 2] = m * gravity
     return PanelWrench(A0=A0, B0=B0, C0=C0)

@@ -7,6 +7,13 @@ cubic spline per coordinate, orientation by :class:`scipy.spatial.transform.Rota
 Rates are world axes: ``ω′`` with ``dR/ds = [ω′]× R`` and ``ω″ = dω′/ds``. scipy's
 ``RotationSpline(s, 1)``/``(s, 2)`` are body-frame rates; ``ω′ = R ω′_body`` and,
 because ``ω′ × ω′ = 0``, also ``ω″ = R ω″_body``.
+
+The spline's orientation and rates are evaluated in one pass from the spline's own
+pieces (:func:`_rotation_spline_at`: the knot rotations ``R_k``, the rotation vector
+``φ(s)`` of each piece and scipy's formulas for the rates), equal to
+``RotationSpline.__call__`` to round-off (tested) at a third of its cost: its three
+calls evaluate ``φ`` three times, and composing ``R_k exp(φ)`` through ``Rotation``
+costs more than the rest together.
 """
 
 from __future__ import annotations
@@ -129,13 +136,59 @@ class PathSamples3D:
 
 
 @lru_cache(maxsize=16)
-def _splines(path: SpatialPath) -> tuple[CubicSpline, RotationSpline]:
-    """The position and orientation splines of a ``spline`` path (built once per path:
-    the check samples the same path again and again)."""
+def _splines(path: SpatialPath) -> tuple[CubicSpline, RotationSpline, np.ndarray]:
+    """The position and orientation splines of a ``spline`` path and the orientation
+    spline's knot rotations as matrices (built once per path: the check samples the same
+    path again and again)."""
     P = np.asarray(path.xyz, dtype=float)
     Rk = Rotation.from_matrix([rotation_from_rpy(a) for a in path.rpy])
     knots = np.linspace(0.0, 1.0, P.shape[0])
-    return CubicSpline(knots, P, axis=0, bc_type="natural"), RotationSpline(knots, Rk)
+    rs = RotationSpline(knots, Rk)
+    return CubicSpline(knots, P, axis=0, bc_type="natural"), rs, rs.rotations.as_matrix()
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a × b`` row by row, (N, 3) (``np.cross`` costs several times more here)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
+def _rotation_spline_at(
+    rs: RotationSpline, knot_R: np.ndarray, s: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``rs(s).as_matrix()``, ``rs(s, 1)`` and ``rs(s, 2)`` (body rates) in one pass.
+
+    On the piece ``k`` that holds ``s`` (scipy's choice: ``searchsorted(…, "right") − 1``
+    clipped to the pieces), ``R = R_k exp([φ]×)`` with ``φ`` the piece's cubic rotation
+    vector; ``ω_body = A(φ) φ′`` and ``ω′_body = A(φ) φ″ + n(φ, φ′)`` with scipy's
+    ``A(φ) v = v − k₁ φ × v + k₂ φ × (φ × v)`` and nonlinear term ``n``, including its
+    series below ``|φ| = 1e-4``.
+    """
+    phi, dphi, ddphi = rs.interpolator(s), rs.interpolator(s, 1), rs.interpolator(s, 2)
+    k = np.clip(np.searchsorted(rs.times, s, side="right") - 1, 0, rs.times.shape[0] - 2)
+    R = knot_R[k] @ Rotation.from_rotvec(phi).as_matrix()
+    th = np.sqrt(np.einsum("ni,ni->n", phi, phi))
+    big = th > 1e-4
+    t = np.where(big, th, 1.0)  # the series decide where th is small
+    sn, cs = np.sin(t), np.cos(t)
+    t2 = th * th
+    k1 = np.where(big, (1 - cs) / t**2, 0.5 - t2 / 24)
+    k2 = np.where(big, (t - sn) / t**3, 1 / 6 - t2 / 120)
+    n1 = np.where(big, (-t * sn - 2 * (cs - 1)) / t**4, 1 / 12 - t2 / 180)
+    n2 = np.where(big, (-2 * t + 3 * sn - t * cs) / t**5, -1 / 60 + t2 / 12604)
+
+    def rate(v: np.ndarray) -> np.ndarray:
+        return v - k1[:, None] * _cross(phi, v) + k2[:, None] * _cross(phi, _cross(phi, v))
+
+    cp = _cross(phi, dphi)
+    dp = np.einsum("ni,ni->n", phi, dphi)[:, None]
+    nonlinear = dp * (n1[:, None] * cp + n2[:, None] * _cross(phi, cp)) + k2[:, None] * _cross(
+        dphi, cp
+    )
+    return R, rate(dphi), rate(ddphi) + nonlinear
 
 
 def sample_spatial_path(path: SpatialPath, s: np.ndarray) -> PathSamples3D:
@@ -153,11 +206,11 @@ def sample_spatial_path(path: SpatialPath, s: np.ndarray) -> PathSamples3D:
         w1 = np.broadcast_to(Rk[0].apply(phi), p.shape).copy()  # R(s) φ = R₀ φ
         w2 = np.zeros_like(p)
     else:
-        cs, rs = _splines(path)
+        cs, rs, knot_R = _splines(path)
         p, dp, ddp = cs(s), cs(s, 1), cs(s, 2)
-        R = rs(s).as_matrix()
-        w1 = np.einsum("nij,nj->ni", R, rs(s, 1))
-        w2 = np.einsum("nij,nj->ni", R, rs(s, 2))
+        R, wb1, wb2 = _rotation_spline_at(rs, knot_R, s)
+        w1 = np.einsum("nij,nj->ni", R, wb1)
+        w2 = np.einsum("nij,nj->ni", R, wb2)
     return PathSamples3D(s=s, p=p, dp=dp, ddp=ddp, R=R, w1=w1, w2=w2)
 
 
@@ -171,14 +224,16 @@ def attached(
     ``p + r``, ``p′ + ω′ × r``, ``p″ + ω″ × r + ω′ × (ω′ × r)``; ``ω′``, ``ω″`` unchanged.
     Use it for the COM (``offset = com``) and for each tool frame (the grasp pose).
     """
-    r = ps.R @ np.asarray(offset, dtype=float)
-    w1r = np.cross(ps.w1, r)
-    R = ps.R if rotation is None else ps.R @ np.asarray(rotation, dtype=float)
+    N = ps.R.shape[0]
+    Rflat = ps.R.reshape(-1, 3)  # one matrix product over the stacked rows
+    r = (Rflat @ np.asarray(offset, dtype=float)).reshape(N, 3)
+    w1r = _cross(ps.w1, r)
+    R = ps.R if rotation is None else (Rflat @ np.asarray(rotation, dtype=float)).reshape(N, 3, 3)
     return PathSamples3D(
         s=ps.s,
         p=ps.p + r,
         dp=ps.dp + w1r,
-        ddp=ps.ddp + np.cross(ps.w2, r) + np.cross(ps.w1, w1r),
+        ddp=ps.ddp + _cross(ps.w2, r) + _cross(ps.w1, w1r),
         R=R,
         w1=ps.w1,
         w2=ps.w2,
