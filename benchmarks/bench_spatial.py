@@ -98,10 +98,13 @@ def main() -> int:
     a = ap.parse_args()
     sc = load_scenario(a.scenario).with_grid(a.points)
     R = a.repeat
-    t_geom, geom = best(lambda: build_geometry(sc), R)
-    ik = min(build_geometry(sc).timings["kinematics"] for _ in range(R))
+    # the geometry's own timings of its two phases, best of R each (the difference of two
+    # best-of wall times would add the noise of both)
+    geoms = [build_geometry(sc) for _ in range(R)]
+    ik = min(g.timings["kinematics"] for g in geoms)
+    geom = geoms[-1]
     t_asm, pb = best(lambda: assemble(sc, geom), R)
-    dyn = t_geom - ik + t_asm
+    dyn = min(g.timings["dynamics"] for g in geoms) + t_asm
     n_rob = len(pb.joints)
     t = {}
     res = {}

@@ -254,7 +254,7 @@ def rate_box(pb: Problem) -> BoxRows | None:
                 tuple(f"{pb.index.labels[c]}.{kind}" for c in cols),
             )
         )
-    return BoxRows.stack(*parts)
+    return parts[0] if len(parts) == 1 else BoxRows.stack(*parts)
 
 
 def limit_boxes(pb: Problem) -> BoxRows | None:

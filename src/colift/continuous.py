@@ -27,6 +27,7 @@ the actual motion there by inverse dynamics, and reports the largest
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -165,11 +166,15 @@ def motion_at(
     uq = u[k_q]
     xq = np.maximum(x[k_q] + 2.0 * uq * (pts.s - s[k_q]), 0.0)
     sd = np.sqrt(xq)
-    lerp = (1.0 - f_q)[:, None] * F_int_lo[k_q] + f_q[:, None] * F_int_hi[k_q]
-    # the interpolated internal wrench projected onto null(W): (I − W⁺W) v = v − W⁺(Wv)
     g = pts.grasp
-    F_int = lerp - g.pinv_times(g.times(lerp))
-    F = g.pinv_times(pts.wrench.at(uq, xq)) + F_int
+    if F_int_lo.any() or F_int_hi.any():
+        lerp = (1.0 - f_q)[:, None] * F_int_lo[k_q] + f_q[:, None] * F_int_hi[k_q]
+        # the interpolated internal wrench projected onto null(W): (I − W⁺W) v = v − W⁺(Wv)
+        F_int = lerp - g.pinv_times(g.times(lerp))
+        F = g.pinv_times(pts.wrench.at(uq, xq)) + F_int
+    else:  # no internal wrench (none)
+        F = g.pinv_times(pts.wrench.at(uq, xq))
+        F_int = np.zeros_like(F)
     ix = pts.index
     tau = np.empty((pts.s.shape[0], ix.nq))
     qd, qdd = [], []
@@ -221,7 +226,7 @@ def row_ratios(
         if arr is None or not cols.size:
             continue
         ratio.append(np.abs(ix.join(list(arr)))[:, cols] / rate[None, cols])
-        labels.extend(f"{ix.labels[c]}.{kind}" for c in cols)
+        labels.extend(_rate_labels(ix.labels, tuple(cols.tolist()), kind))
     lim = sc.limits
     fc, mc = ix.force_components, ix.moment_components
     spec = (
@@ -239,6 +244,12 @@ def row_ratios(
                 ratio.append((np.abs(arr[i, :, c]) / max(v, ZERO_LIMIT))[:, None])
                 labels.append(f"{name}.{kind}_{ix.components[c]}")
     return RowRatios(s=s, ratio=np.concatenate(ratio, axis=1), labels=tuple(labels))
+
+
+@lru_cache(maxsize=64)
+def _rate_labels(joints: tuple[str, ...], cols: tuple[int, ...], kind: str) -> tuple[str, ...]:
+    """``"<joint>.<kind>"`` of the joints ``cols`` (the same at every call of a plan)."""
+    return tuple(f"{joints[c]}.{kind}" for c in cols)
 
 
 #: points per interval where the sampled values suggest a peak between samples
@@ -317,7 +328,7 @@ def _ends(pb: Problem, u: np.ndarray, x: np.ndarray, F_int_end: np.ndarray) -> M
     F0 = w.A0[1:] * u[:, None] + w.B0[1:] * xe[:, None] + w.C0[1:]
     F = np.einsum("mij,mj->mi", pb.grasp.Wpinv[1:], F0) + F_int_end
     tau = pb.a[1:] * u[:, None] + pb.b[1:] * xe[:, None] + pb.c[1:] + pb.r[1:] * sd[:, None]
-    for i, jp in enumerate(pb.joints):
+    for i, jp in enumerate(pb.joints if F_int_end.any() else ()):
         tau[:, ix.joints(i)] += np.einsum("mji,mj->mi", jp.J[1:], F_int_end[:, ix.wrench(i)])
     return MotionSamples(
         s=pb.s[1:],

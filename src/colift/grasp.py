@@ -33,7 +33,9 @@ __all__ = [
     "internal_part",
     "panel_wrench",
     "grasp_pinv",
+    "null_basis",
     "pinv_and_projector",
+    "projector",
 ]
 
 
@@ -64,15 +66,21 @@ class GraspMap:
         Moore–Penrose inverse ``Wᵀ(WWᵀ)⁻¹`` (eq. 17 corrected), (N, 3n, 3).
     B
         Orthonormal basis of ``null(W)``, (N, 3n, 3n − 3); smooth in s.
-    P
-        Projector ``I − W⁺W`` onto ``null(W)`` (eq. 19), (N, 3n, 3n).
+    projector
+        ``P`` where it was formed to find ``B`` (planar robots), else ``None``.
     """
 
     r: np.ndarray
     W: np.ndarray
     Wpinv: np.ndarray
     B: np.ndarray
-    P: np.ndarray
+    projector: np.ndarray | None = None
+
+    @property
+    def P(self) -> np.ndarray:
+        """Projector ``I − W⁺W`` onto ``null(W)`` (eq. 19), (N, 3n, 3n) (formed when
+        asked for unless ``projector`` holds it)."""
+        return self.projector if self.projector is not None else projector(self.W, self.Wpinv)
 
 
 class GraspAction(Protocol):
@@ -178,7 +186,8 @@ def _polar_newton_schulz(M: np.ndarray, max_iter: int = 40) -> np.ndarray | None
     eye = np.eye(k)
     Y = M
     G = _gram(Y)
-    if not np.all(np.sqrt(np.sum((G - eye) ** 2, axis=(1, 2))) < 0.75):
+    D = G - eye
+    if not np.all(np.einsum("nij,nij->n", D, D) < 0.75**2):
         return None
     for _ in range(max_iter):
         Y = Y @ (1.5 * eye - 0.5 * G)
@@ -225,7 +234,7 @@ def grasp_map(robots: Sequence[Robot], ps: PathSamples) -> GraspMap:
     r = grasp_offsets(np.array([rob.grasp for rob in robots], dtype=float), ps.X[:, 2])
     W = grasp_matrix(r)
     Wpinv, P = pinv_and_projector(W)
-    return GraspMap(r=r, W=W, Wpinv=Wpinv, B=_smooth_null_basis(P), P=P)
+    return GraspMap(r=r, W=W, Wpinv=Wpinv, B=_smooth_null_basis(P), projector=P)
 
 
 def grasp_pinv(W: np.ndarray) -> np.ndarray:
@@ -236,12 +245,31 @@ def grasp_pinv(W: np.ndarray) -> np.ndarray:
     return Wt @ (inv3(WWt) if W.shape[1] == 3 else np.linalg.inv(WWt))
 
 
-def pinv_and_projector(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``W⁺ = Wᵀ(WWᵀ)⁻¹`` (M, c, r) and ``P = I − W⁺W`` (M, c, c) of full-row-rank ``W``
-    (M, r, c): the grasp map without the null basis."""
-    Wpinv = grasp_pinv(W)
+def projector(W: np.ndarray, Wpinv: np.ndarray) -> np.ndarray:
+    """``P = I − W⁺W`` (M, c, c) for ``W`` (M, r, c) and its ``W⁺`` (M, c, r)."""
     P = Wpinv @ W
     np.negative(P, out=P)  # I − W⁺W in place: a fresh array for the subtraction costs more
     d = np.arange(W.shape[2])
     P[:, d, d] += 1.0
-    return Wpinv, P
+    return P
+
+
+def pinv_and_projector(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``W⁺ = Wᵀ(WWᵀ)⁻¹`` (M, c, r) and ``P = I − W⁺W`` (M, c, c) of full-row-rank ``W``
+    (M, r, c): the grasp map without the null basis."""
+    Wpinv = grasp_pinv(W)
+    return Wpinv, projector(W, Wpinv)
+
+
+def null_basis(W: np.ndarray, Wpinv: np.ndarray) -> np.ndarray:
+    """:func:`_smooth_null_basis` of ``P = I − W⁺W`` without forming ``P`` on the fast
+    route: ``P B₀ = B₀ − W⁺(W B₀)``, with ``W B₀`` one matrix product over the stacked
+    rows; ``P`` is formed only where the Newton–Schulz route does not apply."""
+    N, r, c = W.shape
+    P0 = projector(W[:1], Wpinv[:1])[0]
+    _, _, vt = np.linalg.svd(P0)
+    k = int(round(np.trace(P0)))
+    ref = vt[:k].T  # (c, k): the reference of _smooth_null_basis
+    WB = (W.reshape(-1, c) @ ref).reshape(N, r, k)
+    fast = _polar_newton_schulz(ref[None] - Wpinv @ WB)
+    return fast if fast is not None else _smooth_null_basis(projector(W, Wpinv))

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -128,7 +129,7 @@ class RobotIndex:
         """Indices of the moment components within one robot's wrench."""
         return (2,) if self.w == 3 else (3, 4, 5)
 
-    @property
+    @cached_property
     def labels(self) -> tuple[str, ...]:
         """``"<robot>.joint<j>"`` for every flat joint column (1-based ``j``); for URDF
         robots ``"<robot>.<joint name>"``."""

@@ -363,7 +363,7 @@ def _plan_once(
     # feasible speed for each robot's rows only when η is fixed in advance
     eta_r = dist.eta(box, u_full, prof.x)[0] if dist.fixed else eta
     common_r = mvc_common if dist.fixed else None
-    mvc_robots = dict(zip(ix.names, robot_mvcs(pb, eta_r, cap, common_r), strict=True))
+    mvc_robots = dict(zip(ix.names, robot_mvcs(pb, eta_r, cap, common_r, rates), strict=True))
     checks = _limit_checks(pb, F, F_int, dist.enforces_limits) if prof.status == "ok" else {}
     timings["evaluate"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_start

@@ -195,6 +195,9 @@ def _assemble_geometry(
 IK_MAX_STEP = 0.01
 
 
+_QS = ("q", "dq", "ddq")
+
+
 def _continuation_grid(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The sorted points ``aux`` from 0 that cover ``s`` in steps ≤ ``IK_MAX_STEP``, and
     the index in ``aux`` of every ``s``."""
@@ -228,8 +231,12 @@ def _spatial_joints(
     if near is not None and len(near.joints) == len(robots):
         # seeds interpolated from near's joint path: on its branch, as the continuation
         # would be, provided no point is farther from near's grid than a continuation step
-        seeds = [hermite_seeds(near.s, jp.q, jp.dq, jp.ddq, s) for jp in near.joints]
-        if all(dist.max() <= IK_MAX_STEP for _, dist in seeds):
+        # (all robots at once: the interpolation weights depend on the points only)
+        q, dq, ddq = (np.concatenate([getattr(jp, f) for jp in near.joints], axis=1) for f in _QS)
+        q_all, dist = hermite_seeds(near.s, q, dq, ddq, s)
+        bounds = np.cumsum([0] + [jp.q.shape[1] for jp in near.joints])
+        seeds = [q_all[:, a:b] for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+        if dist.max() <= IK_MAX_STEP:
             ps = sample_spatial_path(sc.spatial_path, s)
             try:
                 joints = [
@@ -238,7 +245,7 @@ def _spatial_joints(
                         attached(ps, rob.spec.grasp.translation, rob.spec.grasp.rotation),
                         seeds=q0,
                     )
-                    for rob, arm, (q0, _) in zip(robots, sarms, seeds, strict=True)
+                    for rob, arm, q0 in zip(robots, sarms, seeds, strict=True)
                 ]
             except UnreachablePoseError:
                 joints = None  # the continuation from q_init decides (and explains)

@@ -15,7 +15,8 @@ from functools import cached_property
 
 import numpy as np
 
-from ..grasp import GraspMap, _smooth_null_basis
+from ..grasp import GraspMap
+from ..grasp import null_basis as smooth_null_basis
 from ..kinematics import inv3
 from .path import PathSamples3D
 from .pose import skew
@@ -90,21 +91,23 @@ def grasp_pinv_spatial(r: np.ndarray) -> np.ndarray:
 
 def grasp_map_spatial(r: np.ndarray, null_basis: bool = True) -> GraspMap:
     """``W`` (N, 6, 6n), ``W⁺ = Wᵀ(WWᵀ)⁻¹`` (N, 6n, 6), ``B`` (N, 6n, 6(n−1)) orthonormal
-    and smooth along the grid, ``P = I − W⁺W`` (N, 6n, 6n), for ``r`` (N, n, 3).
+    and smooth along the grid (:func:`colift.grasp.null_basis`), for ``r`` (N, n, 3);
+    ``P = I − W⁺W`` (N, 6n, 6n) is formed when asked for.
 
-    ``null_basis=False`` leaves ``B`` NaN (a third of the cost): for points where only
-    given internal wrenches are evaluated (through ``P``), never chosen.
+    ``null_basis=False`` leaves ``B`` NaN: for points where only given internal wrenches
+    are evaluated (through ``P``), never chosen.
     """
     r = np.asarray(r, dtype=float)
     N, n, _ = r.shape
     W = grasp_matrix_spatial(r)
     Wpinv = grasp_pinv_spatial(r)
-    P = np.eye(6 * n)[None] - Wpinv @ W
     if n == 1:
         B = np.zeros((N, 6, 0))
+    elif null_basis:
+        B = smooth_null_basis(W, Wpinv)
     else:
-        B = _smooth_null_basis(P) if null_basis else np.full((N, 6 * n, 6 * (n - 1)), np.nan)
-    return GraspMap(r=r, W=W, Wpinv=Wpinv, B=B, P=P)
+        B = np.full((N, 6 * n, 6 * (n - 1)), np.nan)
+    return GraspMap(r=r, W=W, Wpinv=Wpinv, B=B)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
