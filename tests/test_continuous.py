@@ -418,3 +418,55 @@ def test_interpolation_too_large_to_eliminate_says_both_ways_out():
     sc = sc.with_planner(optimal_method="eliminate", discretization="interpolation")
     with pytest.raises(StrategyError, match="discretization = 'collocation'"):
         plan(sc, "optimal", check=False)
+
+
+def _zoom_reference(values, tol):
+    """Which intervals the check zooms into, by its rule applied to every row (no
+    candidate filter): a concave parabola through three consecutive samples peaking
+    between the outer two above ``1 + tol/2`` and above the row's top by ``PEAK_GAIN``,
+    or a step between samples over ``ZOOM_STEP`` with ``top + step > 1 + tol/2``."""
+    from colift.continuous import PEAK_GAIN, ZOOM_STEP
+
+    a, b, c = values[:, :-2], values[:, 1:-1], values[:, 2:]
+    hit = np.zeros(values.shape[0], dtype=bool)
+    for k in range(values.shape[0]):
+        for r in range(values.shape[2]):
+            top = values[k, :, r].max()
+            for j in range(a.shape[1]):
+                curv = a[k, j, r] - 2 * b[k, j, r] + c[k, j, r]
+                if curv < 0:
+                    off = (a[k, j, r] - c[k, j, r]) / (2 * curv)
+                    peak = b[k, j, r] - (c[k, j, r] - a[k, j, r]) ** 2 / (8 * curv)
+                    if abs(off) <= 1 and peak > 1 + tol / 2 and peak > top + PEAK_GAIN:
+                        hit[k] = True
+            step = np.abs(np.diff(values[k, :, r])).max()
+            if step > ZOOM_STEP and top + step > 1 + tol / 2:
+                hit[k] = True
+    return hit
+
+
+@pytest.mark.parametrize("tol", [0.0, 1e-3])
+def test_zoom_tests_only_rows_that_can_reach_the_limit(tol):
+    """_zoom_intervals skips rows whose samples stay below (1 + tol/2)/2; it must flag the
+    same intervals as the rule applied to every row, on random samples, on parabolas
+    peaking near the limit, and on the tightest steep case (a step from 0 to just over
+    half the limit), which a higher cut-off would miss."""
+    from colift.continuous import _zoom_intervals
+
+    rng = np.random.default_rng(9)
+    x = np.linspace(-1, 1, 4)[None, :, None]
+    cases = [
+        rng.uniform(0, 1.2, (60, 4, 5)),
+        np.maximum(
+            rng.uniform(0.5, 1.2, (60, 1, 5))
+            - rng.uniform(0, 2, (60, 1, 5)) * (x - rng.uniform(-1.5, 1.5, (60, 1, 5))) ** 2,
+            0,
+        ),
+    ]
+    edge = np.zeros((2, 4, 1))
+    edge[0, 3, 0] = edge[1, 3, 0] = 0.5 * (1 + tol / 2) + 1e-9
+    edge[1, 3, 0] -= 2e-9  # just under: no row can be flagged
+    cases.append(edge)
+    for v in cases:
+        np.testing.assert_array_equal(_zoom_intervals(v, tol), _zoom_reference(v, tol))
+    assert _zoom_intervals(edge, tol).tolist() == [True, False]

@@ -280,3 +280,154 @@ def test_kernels_refuse_sizes_that_overflow():
         _passes.interval(2**61 + 1, 4, a, a, a, 1e-10, 1.0, True, 10, a, a)
     with pytest.raises(ValueError, match="must be 4 contiguous float64"):
         _passes.interval(1, 4, a, a, a, 1e-10, 1.0, True, 10, a, a)
+
+
+# ------------------------------------------------ the compiled chain kinematics (colift._chain)
+
+
+def _ur5_pair_seeds(M: int = 400):
+    """ur5-pair's left arm, its grid joint path (201 points), and M points between the
+    nodes with their Hermite seeds and tool targets."""
+    from colift.spatial.ik import _chain, hermite_seeds
+    from colift.spatial.path import attached, sample_spatial_path
+
+    sc = __import__("colift").load_scenario("ur5-pair").with_grid(201)
+    pb = build_problem(sc)
+    rob, jp = sc.spatial_robots[0], pb.joints[0]
+    arm = rob.arm(sc.gravity)
+    s = np.sort(np.random.default_rng(5).uniform(0, 1, M))
+    seeds, _ = hermite_seeds(pb.s, jp.q, jp.dq, jp.ddq, s)
+    g = rob.spec.grasp
+    tool = attached(sample_spatial_path(sc.spatial_path, s), g.translation, g.rotation)
+    return arm, _chain(arm), tool, seeds
+
+
+@needs_c
+@pytest.mark.parametrize("offset", ["none", "mixed", "far"])
+def test_compiled_chain_equals_numpy(offset):
+    """The compiled seed test decides convergence at the same points as the numpy one
+    and gives the same J, q′, q″ to round-off (Pinocchio is the oracle of both:
+    test_spatial_ik.py). "mixed": seeds off by 1e-13 … 1e-9 rad, around the residual
+    bound 1e-10, some converged and some not."""
+    from colift.spatial.ik import _seeded_batch
+
+    arm, chain, tool, seeds = _ur5_pair_seeds()
+    rng = np.random.default_rng(6)
+    size = {"none": 0.0, "mixed": 10.0 ** rng.uniform(-13, -9, (len(seeds), 1)), "far": 1e-6}
+    seeds = seeds + size[offset] * rng.normal(size=seeds.shape)
+    c = _seeded_batch(arm, chain, tool, seeds, backend="c")
+    py = _seeded_batch(arm, chain, tool, seeds, backend="python")
+    assert c is not None and py is not None
+    assert np.array_equal(c[0], py[0])
+    assert c[0].all() == (offset == "none") and c[0].any() == (offset != "far")
+    for a, b in zip(c[1:], py[1:], strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
+
+
+@needs_c
+def test_compiled_joint_path_equals_numpy():
+    """The whole seeded joint path (Newton steps for the seeds that need them, the
+    singularity and joint-limit tests) is the same with either backend."""
+    from colift.spatial.ik import joint_path_spatial
+
+    arm, _, tool, seeds = _ur5_pair_seeds()
+    seeds[::40] += 1e-7  # these go through the Pinocchio loop
+    c = joint_path_spatial(arm, tool, seeds=seeds, backend="c")
+    py = joint_path_spatial(arm, tool, seeds=seeds, backend="python")
+    assert np.array_equal(c.iterations, py.iterations) and c.iterations[::40].min() >= 1
+    for f in ("q", "dq", "ddq", "J"):
+        np.testing.assert_allclose(getattr(c, f), getattr(py, f), rtol=1e-12, atol=1e-12)
+
+
+@needs_c
+def test_compiled_chain_reports_an_exactly_singular_jacobian():
+    """A chain of five joints has a zero column in J: at converged points the LU finds a
+    zero pivot, and the batch hands the points to the loop (None), as numpy's solve."""
+    from colift.spatial.ik import _batch_kinematics, _seeded_batch
+    from colift.spatial.path import PathSamples3D
+
+    arm, chain, tool, seeds = _ur5_pair_seeds(20)
+    _, R6, p6 = chain.frame
+    five = dataclasses.replace(chain, joints=chain.joints[:5], frame=(chain.joints[4][0], R6, p6))
+    R, p, _, _ = _batch_kinematics(five, seeds)  # the poses the five joints reach
+    exact = PathSamples3D(tool.s, p, tool.dp, tool.ddp, R, tool.w1, tool.w2)
+    assert _seeded_batch(arm, five, exact, seeds, backend="python") is None
+    assert _seeded_batch(arm, five, exact, seeds, backend="c") is None
+
+
+@needs_c
+def test_compiled_gram_finds_the_first_small_singular_value():
+    """gram(J, t²) returns the first point with σ_min(J) ≤ t (from numpy's SVD), or -1."""
+    from colift import _chain
+
+    rng = np.random.default_rng(7)
+    t = 1e-3
+    J = np.empty((50, 6, 6))
+    smin = rng.uniform(0.5, 2.0, 50) * t
+    smin[rng.uniform(size=50) < 0.7] = 1.5 * t  # most well above t
+    for k in range(50):
+        U, _ = np.linalg.qr(rng.normal(size=(6, 6)))
+        V, _ = np.linalg.qr(rng.normal(size=(6, 6)))
+        J[k] = U @ np.diag([2.0, 1.5, 1.0, 0.7, 0.3, smin[k]]) @ V.T
+    svd = np.linalg.svd(J, compute_uv=False)[:, -1]
+    first = np.flatnonzero(svd <= t)
+    assert first.size and first[0] > 0
+    assert _chain.gram(50, J, t * t) == first[0]
+    assert _chain.gram(first[0], J[: first[0]].copy(), t * t) == -1
+
+
+@needs_c
+def test_compiled_chain_refuses_bad_input():
+    from colift import _chain
+
+    _, chain, _, _ = _ur5_pair_seeds(4)
+    table = chain.table.copy()
+    M = 3
+    a6, a9, a3, a1, a36 = (np.zeros(M * n) for n in (6, 9, 3, 1, 36))
+    ok = (chain.frame_row, a6, a9, a3, a6, a6, 1e-20, 2.9, a1, a36, a6.copy(), a6.copy())
+    _chain.seeded(M, 6, table, *ok)  # well-formed
+    bad = table.copy()
+    bad[2, 12] = 3.0
+    with pytest.raises(ValueError, match="joint 2 has axis 3 and index"):
+        _chain.seeded(M, 6, bad, *ok)
+    bad = table.copy()
+    bad[1, 13] = 6.0
+    with pytest.raises(ValueError, match="joint 1 has axis"):
+        _chain.seeded(M, 6, bad, *ok)
+    with pytest.raises(ValueError, match="n = 7 joints"):
+        _chain.seeded(M, 7, table, *ok)
+    with pytest.raises(ValueError, match="q must be 18 contiguous float64"):
+        _chain.seeded(M, 6, table, chain.frame_row, a6[:-1], *ok[2:])
+    with pytest.raises(ValueError, match="bad sizes"):
+        _chain.gram(2**60, a36, 1.0)
+
+
+@needs_c
+def test_the_compiled_chain_runs_in_threads():
+    from concurrent.futures import ThreadPoolExecutor
+
+    from colift.spatial.ik import _seeded_batch
+
+    arm, chain, tool, seeds = _ur5_pair_seeds()
+    ref = _seeded_batch(arm, chain, tool, seeds, backend="c")
+    with ThreadPoolExecutor(4) as pool:
+        outs = list(
+            pool.map(lambda _: _seeded_batch(arm, chain, tool, seeds, backend="c"), range(8))
+        )
+    for out in outs:
+        for a, b in zip(out, ref, strict=True):
+            assert np.array_equal(a, b)
+
+
+def test_python_joint_path_uses_no_compiled_chain(monkeypatch):
+    """``backend="python"`` runs no compiled chain code (the comparisons above would
+    otherwise compare the compiled kernel with itself)."""
+    import colift.native as native
+    from colift.spatial.ik import joint_path_spatial
+
+    def boom():
+        raise AssertionError("compiled kernel called")
+
+    arm, _, tool, seeds = _ur5_pair_seeds(50)
+    monkeypatch.setattr(native, "chain_kernels", boom)
+    assert joint_path_spatial(arm, tool, seeds=seeds, backend="python").q.shape == (50, 6)

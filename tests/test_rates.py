@@ -190,3 +190,46 @@ def test_rate_limits_round_trip_through_toml(paper_rates):
         p.write_text(text)
         back = load(str(p))
     assert back.robots == paper_rates.robots
+
+
+@pytest.mark.parametrize("name", ["ur5-pair", "paper"])
+def test_each_robots_mvc_is_the_lp_optimum_of_its_own_rows(name):
+    """robot_mvcs (eq. 24) against scipy's LP, point by point: the largest ``ṡ²`` for
+    which some ``s̈`` satisfies robot i's own rows, written here from the problem's
+    coefficients (``|a u + b x + c + d η| ≤ τ`` on its joints, ``q′_j² x ≤ v_j²`` on its
+    velocity-limited joints), under a random internal wrench. (Another robot's columns,
+    a lost velocity row or a padding row that binds gives other curves.)"""
+    from scipy.optimize import linprog
+
+    from colift.mvc import robot_mvcs
+
+    sc = load_scenario(name).with_grid(41)
+    pb = build_problem(sc)
+    assert not pb.has_friction
+    eta = np.random.default_rng(8).normal(scale=2.0, size=(pb.N, pb.d.shape[-1]))
+    cap = 50.0
+    got = robot_mvcs(pb, eta, cap)
+    robots = list(zip(sc.robots, pb.index.dofs, strict=True))
+    vel = np.concatenate([r.velocity_limits or (np.inf,) * n for r, n in robots])
+    acc = np.concatenate([r.acceleration_limits or (np.inf,) * n for r, n in robots])
+    dq = np.concatenate([jp.dq for jp in pb.joints], axis=1)
+    ddq = np.concatenate([jp.ddq for jp in pb.joints], axis=1)
+    c_eta = pb.c + np.einsum("njk,nk->nj", pb.d, eta)
+    for i in range(pb.index.n):
+        cols = np.arange(pb.index.nq)[pb.index.joints(i)]
+        for k in range(pb.N):
+            a, b, c, tau = pb.a[k, cols], pb.b[k, cols], c_eta[k, cols], pb.limits[cols]
+            A = np.concatenate([np.stack([a, b], 1), -np.stack([a, b], 1)])
+            ub = np.concatenate([tau - c, tau + c])
+            v, al, d1, d2 = vel[cols], acc[cols], dq[k, cols], ddq[k, cols]
+            fv, fa = np.isfinite(v), np.isfinite(al)
+            A = np.concatenate(
+                [A, np.stack([0 * v[fv], d1[fv] ** 2], 1), np.stack([d1, d2], 1)[fa]]
+            )
+            A = np.concatenate([A, -np.stack([d1, d2], 1)[fa]])
+            ub = np.concatenate([ub, v[fv] ** 2, al[fa], al[fa]])
+            lp = linprog([0.0, -1.0], A_ub=A, b_ub=ub, bounds=[(None, None), (0, cap * cap)])
+            ref = np.sqrt(lp.x[1]) if lp.status == 0 else 0.0
+            assert got[i, k] == pytest.approx(ref, rel=1e-7, abs=1e-9), (i, k)
+    if name == "ur5-pair":  # its velocity rows bind: without them the curves differ
+        assert not np.allclose(robot_mvcs(pb, eta, cap, rates=None), got)

@@ -11,6 +11,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from colift.errors import JointLimitError, SingularPoseError, UnreachablePoseError
+from colift.native import COMPILED
 from colift.spatial.ik import check_joint_limits, joint_path_spatial
 from colift.spatial.path import PathSamples3D, SpatialPath, attached, sample_spatial_path
 from colift.spatial.robot import SpatialRobotSpec, load_arm, model_path
@@ -274,25 +275,26 @@ def test_hermite_seeds_reproduce_a_quintic():
     np.testing.assert_allclose(seeds[-1], taylor[0], atol=1e-13)
 
 
+PANDA = dataclasses.replace(
+    LEFT,
+    model="panda",
+    tool_frame="panda_hand_tcp",
+    q_init=(0.0, 0.2, 0.0, -2.0, 0.0, 2.2),
+    locked_joints=(
+        ("panda_finger_joint1", 0.0),
+        ("panda_finger_joint2", 0.0),
+        ("panda_joint7", 0.785),
+    ),
+)
+
+
 @pytest.mark.parametrize("model", ["ur5", "panda"])
 def test_vectorised_kinematics_against_pinocchio(model):
     """The vectorised forward kinematics, Jacobian and classical acceleration of the
     seeded IK against Pinocchio's at random joint positions and rates."""
     from colift.spatial.ik import _batch_kinematics, _chain, _classical_acceleration
 
-    spec = LEFT
-    if model == "panda":
-        spec = dataclasses.replace(
-            LEFT,
-            model="panda",
-            tool_frame="panda_hand_tcp",
-            q_init=(0.0, 0.2, 0.0, -2.0, 0.0, 2.2),
-            locked_joints=(
-                ("panda_finger_joint1", 0.0),
-                ("panda_finger_joint2", 0.0),
-                ("panda_joint7", 0.785),
-            ),
-        )
+    spec = PANDA if model == "panda" else LEFT
     arm = load_arm(spec)
     chain = _chain(arm)
     assert chain is not None
@@ -331,3 +333,58 @@ def test_seeded_vectorised_equals_the_loop():
     assert np.all(fast.iterations[::50] >= 1) and fast.iterations.sum() < 20
     for n in ("q", "dq", "ddq", "J"):
         np.testing.assert_allclose(getattr(fast, n), getattr(slow, n), rtol=0, atol=1e-12)
+
+
+@pytest.mark.skipif(not COMPILED, reason="colift._chain was not built")
+@pytest.mark.parametrize("model", ["ur5", "panda"])
+def test_compiled_chain_against_pinocchio(model):
+    """The compiled seed test (colift._chain) at the exact tool poses of random q: every
+    point converges, and J, q′ = J⁻¹X′ and q″ = J⁻¹(X″ − J̇q′) agree with Pinocchio's
+    world-aligned Jacobian and classical acceleration; seeds 1e-6 rad off do not
+    converge. (A joint turned about the wrong axis or with the wrong sign, a joint
+    given another's q, or a term of J̇q′ dropped fails here.)"""
+    from colift.spatial.ik import _chain, _seeded_batch
+
+    arm = load_arm(PANDA if model == "panda" else LEFT)
+    chain = _chain(arm)
+    assert chain is not None
+    rng = np.random.default_rng(4)
+    model_, fid = arm.model, arm.tool_frame_id
+    data = model_.createData()
+    Q, Rt, pt, Jp = [], [], [], []
+    while len(Q) < 60:  # well-conditioned poses (cond J < 50): q′, q″ to 1e-9 relative
+        q = rng.uniform(-2.5, 2.5, 6)
+        pin.computeJointJacobians(model_, data, q)
+        T = pin.updateFramePlacement(model_, data, fid)
+        J = pin.getFrameJacobian(model_, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        if np.linalg.cond(J) < 50:
+            Q.append(q), Rt.append(T.rotation.copy()), pt.append(T.translation.copy())
+            Jp.append(J)
+    Q, Rt, pt, Jp = (np.array(a) for a in (Q, Rt, pt, Jp))
+    M = Q.shape[0]
+    dX, ddX = rng.normal(size=(M, 6)), rng.normal(size=(M, 6))
+    tool = PathSamples3D(
+        s=np.linspace(0, 1, M),
+        p=pt,
+        dp=dX[:, :3],
+        ddp=ddX[:, :3],
+        R=Rt,
+        w1=dX[:, 3:],
+        w2=ddX[:, 3:],
+    )
+    seeds = Q.copy()
+    seeds[::7] += 1e-6
+    out = _seeded_batch(arm, chain, tool, seeds, backend="c")
+    assert out is not None
+    ok, q, dq, ddq, J = out
+    assert np.array_equal(ok, np.arange(M) % 7 != 0)
+    idx = np.flatnonzero(ok)
+    np.testing.assert_array_equal(q, Q[idx])
+    np.testing.assert_allclose(J, Jp[idx], atol=1e-14)
+    dq_ref = np.linalg.solve(Jp[idx], dX[idx][..., None])[..., 0]
+    np.testing.assert_allclose(dq, dq_ref, rtol=1e-9, atol=1e-11)
+    for j, k in enumerate(idx):
+        pin.forwardKinematics(model_, data, Q[k], dq_ref[j], np.zeros(6))
+        acc = pin.getFrameClassicalAcceleration(model_, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        ddq_ref = np.linalg.solve(Jp[k], ddX[k] - acc.vector)
+        np.testing.assert_allclose(ddq[j], ddq_ref, rtol=1e-9, atol=1e-10)

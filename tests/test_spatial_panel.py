@@ -136,3 +136,25 @@ def test_closed_form_pinv_is_the_moore_penrose_inverse(n):
     r = np.random.default_rng(n).normal(scale=0.5, size=(200, n, 3))
     W = grasp_matrix_spatial(r)
     np.testing.assert_allclose(grasp_pinv_spatial(r), np.linalg.pinv(W), atol=1e-12)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
+def test_grasp_action_is_W_and_its_moore_penrose_inverse(n):
+    """The check's grasp map in closed form (SpatialGraspAction) against the matrices:
+    ``W F`` by explicit cross products of the definition, ``W⁺ v`` against numpy's SVD
+    pinv. (A sign of ``r_i ×`` in ``W_iᵀ``, a missing ``c cᵀ/n`` in the Schur complement
+    or a swapped cofactor gives another right inverse or none.)"""
+    from colift.spatial.grasp import SpatialGraspAction, grasp_matrix_spatial
+
+    rng = np.random.default_rng(10 + n)
+    r = rng.normal(scale=0.6, size=(120, n, 3))
+    g = SpatialGraspAction(r)
+    F, v = rng.normal(size=(120, 6 * n)), rng.normal(size=(120, 6))
+    f = F.reshape(120, n, 6)
+    WF = np.concatenate(
+        [f[:, :, :3].sum(axis=1), (np.cross(r, f[:, :, :3]) + f[:, :, 3:]).sum(axis=1)], axis=1
+    )
+    np.testing.assert_allclose(g.times(F), WF, atol=1e-12)
+    pinv = np.linalg.pinv(grasp_matrix_spatial(r))
+    np.testing.assert_allclose(g.pinv_times(v), np.einsum("mij,mj->mi", pinv, v), atol=1e-12)
+    np.testing.assert_allclose(g.Wpinv, pinv, atol=1e-12)

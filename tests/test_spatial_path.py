@@ -135,3 +135,20 @@ def test_bad_paths(kind, xyz, rpy, field):
         SpatialPath(kind, xyz, rpy)
     assert e.value.field == field
     assert "\n" not in str(e.value)
+
+
+def test_one_pass_rotation_spline_equals_scipy():
+    """sample_spatial_path evaluates the orientation spline from its pieces in one pass;
+    it must equal scipy's RotationSpline(s), (s, 1), (s, 2) everywhere: inside pieces,
+    at and next to the knots (rotation vector ~0: the series branch), outside [0, 1]."""
+    from colift.spatial.path import _rotation_spline_at, _splines
+
+    _, rs, knot_R = _splines(SPLINE)
+    t = rs.times
+    s = np.concatenate(
+        [np.linspace(-0.05, 1.05, 401), t, t + 1e-7, t - 1e-7, t + 2e-4, t[1:] - 3e-5]
+    )
+    R, w1, w2 = _rotation_spline_at(rs, knot_R, s)
+    np.testing.assert_allclose(R, rs(s).as_matrix(), atol=1e-14)
+    np.testing.assert_allclose(w1, rs(s, 1), atol=1e-13)
+    np.testing.assert_allclose(w2, rs(s, 2), atol=1e-12)

@@ -19,6 +19,7 @@
 #define MODULE_NAME "_chain"
 #include "_buffers.h"
 #include <math.h>
+#include <stdio.h>
 
 #define NQ 6
 
@@ -165,10 +166,11 @@ static int read_joints(const double *rows, Py_ssize_t n, Joint *jt) {
         const double ax = row[12], iq = row[13];
         if (!(ax == 0.0 || ax == 1.0 || ax == 2.0) || !(iq >= 0.0 && iq < NQ) ||
             iq != (double)(int)iq) {
-            PyErr_Format(PyExc_ValueError,
-                         "_chain: joint %zd has axis %g and index %g (want 0, 1 or 2 and "
-                         "0 ... 5)",
-                         k, ax, iq);
+            char msg[160]; /* PyErr_Format has no %g */
+            snprintf(msg, sizeof msg,
+                     "_chain: joint %zd has axis %g and index %g (want 0, 1 or 2 and 0 ... 5)",
+                     k, ax, iq);
+            PyErr_SetString(PyExc_ValueError, msg);
             return -1;
         }
         for (int i = 0; i < 9; i++)

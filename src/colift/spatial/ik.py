@@ -26,7 +26,7 @@ from scipy.linalg import lapack
 
 from .. import native
 from ..errors import JointLimitError, SingularPoseError, UnreachablePoseError
-from ..native import chain_kernels, f64
+from ..native import f64
 from .path import PathSamples3D
 from .robot import SpatialArm
 
@@ -176,7 +176,7 @@ def _check_singular(
     if np.isfinite(tol):
         shift = tol * tol * (1.0 + _CHOL_MARGIN) + _CHOL_MARGIN * 1e-12
         if native.backend(backend, "_check_singular") == "c" and J.shape[1:] == (6, 6):
-            if chain_kernels().gram(J.shape[0], f64(J), shift) < 0:
+            if native.chain_kernels().gram(J.shape[0], f64(J), shift) < 0:
                 return
         else:
             try:
@@ -412,7 +412,7 @@ def _seeded_batch(
         M = q.shape[0]
         status, J = np.empty(M), np.empty((M, 6, 6))
         dq, ddq = np.empty((M, 6)), np.empty((M, 6))
-        chain_kernels().seeded(
+        native.chain_kernels().seeded(
             M,
             len(chain.joints),
             chain.table,
