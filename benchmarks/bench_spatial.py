@@ -99,12 +99,15 @@ def main() -> int:
     sc = load_scenario(a.scenario).with_grid(a.points)
     R = a.repeat
     # the geometry's own timings of its two phases, best of R each (the difference of two
-    # best-of wall times would add the noise of both)
-    geoms = [build_geometry(sc) for _ in range(R)]
-    ik = min(g.timings["kinematics"] for g in geoms)
-    geom = geoms[-1]
+    # best-of wall times would add the noise of both); one geometry alive at a time, as
+    # in the other columns' repeats
+    ik = dyn_geom = np.inf
+    for _ in range(R):
+        geom = build_geometry(sc)
+        ik = min(ik, geom.timings["kinematics"])
+        dyn_geom = min(dyn_geom, geom.timings["dynamics"])
     t_asm, pb = best(lambda: assemble(sc, geom), R)
-    dyn = min(g.timings["dynamics"] for g in geoms) + t_asm
+    dyn = dyn_geom + t_asm
     n_rob = len(pb.joints)
     t = {}
     res = {}

@@ -320,7 +320,8 @@ def test_compiled_chain_equals_numpy(offset):
     assert c is not None and py is not None
     assert np.array_equal(c[0], py[0])
     assert c[0].all() == (offset == "none") and c[0].any() == (offset != "far")
-    for a, b in zip(c[1:], py[1:], strict=True):
+    assert c[5] and not py[5]  # the kernel cleared every J of the singularity test
+    for a, b in zip(c[1:5], py[1:5], strict=True):
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
 
 
@@ -384,7 +385,7 @@ def test_compiled_chain_refuses_bad_input():
     table = chain.table.copy()
     M = 3
     a6, a9, a3, a1, a36 = (np.zeros(M * n) for n in (6, 9, 3, 1, 36))
-    ok = (chain.frame_row, a6, a9, a3, a6, a6, 1e-20, 2.9, a1, a36, a6.copy(), a6.copy())
+    ok = (chain.frame_row, a6, a9, a3, a6, a6, 1e-20, 2.9, 1e-6, a1, a36, a6.copy(), a6.copy())
     _chain.seeded(M, 6, table, *ok)  # well-formed
     bad = table.copy()
     bad[2, 12] = 3.0

@@ -376,7 +376,8 @@ def test_compiled_chain_against_pinocchio(model):
     seeds[::7] += 1e-6
     out = _seeded_batch(arm, chain, tool, seeds, backend="c")
     assert out is not None
-    ok, q, dq, ddq, J = out
+    ok, q, dq, ddq, J, clear = out
+    assert clear  # every J here is well conditioned
     assert np.array_equal(ok, np.arange(M) % 7 != 0)
     idx = np.flatnonzero(ok)
     np.testing.assert_array_equal(q, Q[idx])
@@ -388,3 +389,37 @@ def test_compiled_chain_against_pinocchio(model):
         acc = pin.getFrameClassicalAcceleration(model_, data, fid, pin.LOCAL_WORLD_ALIGNED)
         ddq_ref = np.linalg.solve(Jp[k], ddX[k] - acc.vector)
         np.testing.assert_allclose(ddq[j], ddq_ref, rtol=1e-9, atol=1e-10)
+
+
+@pytest.mark.parametrize("backend", ["c", "python"])
+def test_seeded_points_at_a_singular_pose_are_refused(backend):
+    """Seeds that solve the IK exactly at a pose next to the wrist singularity: the
+    batch (compiled: its own Cholesky test of every J) must still name it, at its s."""
+    if backend == "c" and not COMPILED:
+        pytest.skip("colift._chain was not built")
+    from colift.spatial.ik import SINGULAR_TOL
+
+    arm = load_arm(LEFT)
+    wrist2 = np.array([0.5, 0.3, 0.1, 2e-4, 0.2])
+    Q = np.tile([-0.2, -1.3, 1.9, -2.1, 0.0, -1.3], (5, 1))
+    Q[:, 4] = wrist2
+    Ts = [_fk(arm, q) for q in Q]
+    model_, fid = arm.model, arm.tool_frame_id
+    data = model_.createData()
+    pin.computeJointJacobians(model_, data, Q[3])
+    pin.updateFramePlacement(model_, data, fid)
+    J3 = pin.getFrameJacobian(model_, data, fid, pin.LOCAL_WORLD_ALIGNED)
+    assert np.linalg.svd(J3, compute_uv=False)[-1] < SINGULAR_TOL  # the setup is singular
+    z = np.zeros((5, 3))
+    tool = PathSamples3D(
+        s=np.linspace(0, 1, 5),
+        p=np.array([T.translation for T in Ts]),
+        dp=z,
+        ddp=z,
+        R=np.array([T.rotation for T in Ts]),
+        w1=z,
+        w2=z,
+    )
+    with pytest.raises(SingularPoseError) as e:
+        joint_path_spatial(arm, tool, seeds=Q, backend=backend)
+    assert e.value.s == pytest.approx(0.75)

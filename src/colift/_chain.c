@@ -159,6 +159,37 @@ static void classical_acceleration(const Joint *jt, int n, const double (*z)[3],
     }
 }
 
+/* whether J^T J - shift I (J 6 x 6, row-major) has a Cholesky factor: positive
+ * definite, every sigma(J)^2 > shift */
+static int gram_ok(const double *J, double shift) {
+    double G[NQ][NQ];
+    for (int i = 0; i < NQ; i++)
+        for (int j = 0; j <= i; j++) {
+            double g = 0.0;
+            for (int r = 0; r < NQ; r++)
+                g += J[NQ * r + i] * J[NQ * r + j];
+            G[i][j] = g;
+        }
+    for (int i = 0; i < NQ; i++)
+        G[i][i] -= shift;
+    for (int j = 0; j < NQ; j++) { /* G = L L^T, the lower triangle in place */
+        double d = G[j][j];
+        for (int k = 0; k < j; k++)
+            d -= G[j][k] * G[j][k];
+        if (!(d > 0.0))
+            return 0;
+        d = sqrt(d);
+        G[j][j] = d;
+        for (int i = j + 1; i < NQ; i++) {
+            double e = G[i][j];
+            for (int k = 0; k < j; k++)
+                e -= G[i][k] * G[j][k];
+            G[i][j] = e / d;
+        }
+    }
+    return 1;
+}
+
 /* the chain's joints from the (n, 14) rows; 0, or -1 with ValueError */
 static int read_joints(const double *rows, Py_ssize_t n, Joint *jt) {
     for (Py_ssize_t k = 0; k < n; k++) {
@@ -184,23 +215,24 @@ static int read_joints(const double *rows, Py_ssize_t n, Joint *jt) {
 }
 
 /*
- * seeded(M, n, joints, frame, q, Rd, pd, dX, ddX, tol2, trace_min,
- *        status, J, dq, ddq) -> number of converged points
+ * seeded(M, n, joints, frame, q, Rd, pd, dX, ddX, tol2, trace_min, shift,
+ *        status, J, dq, ddq) -> (number of converged points, all_gram_ok)
  *
  * At each of M points: the forward kinematics of the seed q (M, 6), J, and the residual
  * |(R^T (p_d - p), vee(R^T R_d))|^2 against the target pose Rd (M, 3, 3), pd (M, 3).
  * Converged: residual below tol2 and trace(R^T R_d) above trace_min; then
  * q' = J^-1 X' and q'' = J^-1 (X'' - J-dot q') for X' = dX, X'' = ddX (M, 6).
  * status[k] = 0 (not converged; dq, ddq NaN), 1 (converged), 2 (converged, J exactly
- * singular; dq, ddq NaN). J is filled at every point.
+ * singular; dq, ddq NaN). J is filled at every point; all_gram_ok: whether every
+ * J^T J - shift I is positive definite (gram's test at every point).
  */
 static PyObject *seeded(PyObject *self, PyObject *args) {
     (void)self;
     PyObject *o[11];
     Py_ssize_t M, n;
-    double tol2, trace_min;
-    if (!PyArg_ParseTuple(args, "nnOOOOOOOddOOOO", &M, &n, &o[0], &o[1], &o[2], &o[3], &o[4],
-                          &o[5], &o[6], &tol2, &trace_min, &o[7], &o[8], &o[9], &o[10]))
+    double tol2, trace_min, shift;
+    if (!PyArg_ParseTuple(args, "nnOOOOOOOdddOOOO", &M, &n, &o[0], &o[1], &o[2], &o[3], &o[4],
+                          &o[5], &o[6], &tol2, &trace_min, &shift, &o[7], &o[8], &o[9], &o[10]))
         return NULL;
     if (!sizes_ok(M, 36))
         return NULL;
@@ -222,6 +254,7 @@ static PyObject *seeded(PyObject *self, PyObject *args) {
     const double *dX = b.v[5].buf, *ddX = b.v[6].buf;
     double *status = b.v[7].buf, *Jout = b.v[8].buf, *dq = b.v[9].buf, *ddq = b.v[10].buf;
     Py_ssize_t converged = 0;
+    int all_ok = 1;
     Py_BEGIN_ALLOW_THREADS
     for (Py_ssize_t m = 0; m < M; m++) {
         double R[9], p[3], z[NQ][3], og[NQ][3], r[3], c[3];
@@ -252,6 +285,8 @@ static PyObject *seeded(PyObject *self, PyObject *args) {
                              R[6 + i] * (pm[2] - p[2]);
             res2 += e * e + w[i] * w[i];
         }
+        if (all_ok && !gram_ok(J, shift))
+            all_ok = 0;
         double LU[36];
         int piv[NQ];
         for (int i = 0; i < 36; i++)
@@ -279,7 +314,7 @@ static PyObject *seeded(PyObject *self, PyObject *args) {
     }
     Py_END_ALLOW_THREADS
     release(&b);
-    return PyLong_FromSsize_t(converged);
+    return Py_BuildValue("nO", converged, all_ok ? Py_True : Py_False);
 }
 
 /*
@@ -307,36 +342,11 @@ static PyObject *gram(PyObject *self, PyObject *args) {
     const double *Jall = b.v[0].buf;
     Py_ssize_t fail = -1;
     Py_BEGIN_ALLOW_THREADS
-    for (Py_ssize_t m = 0; m < M && fail < 0; m++) {
-        const double *J = Jall + 36 * m;
-        double G[NQ][NQ];
-        for (int i = 0; i < NQ; i++)
-            for (int j = 0; j <= i; j++) {
-                double g = 0.0;
-                for (int r = 0; r < NQ; r++)
-                    g += J[NQ * r + i] * J[NQ * r + j];
-                G[i][j] = g;
-            }
-        for (int i = 0; i < NQ; i++)
-            G[i][i] -= shift;
-        for (int j = 0; j < NQ && fail < 0; j++) { /* G = L L^T, lower triangle in place */
-            double d = G[j][j];
-            for (int k = 0; k < j; k++)
-                d -= G[j][k] * G[j][k];
-            if (!(d > 0.0)) {
-                fail = m;
-                break;
-            }
-            d = sqrt(d);
-            G[j][j] = d;
-            for (int i = j + 1; i < NQ; i++) {
-                double e = G[i][j];
-                for (int k = 0; k < j; k++)
-                    e -= G[i][k] * G[j][k];
-                G[i][j] = e / d;
-            }
+    for (Py_ssize_t m = 0; m < M; m++)
+        if (!gram_ok(Jall + 36 * m, shift)) {
+            fail = m;
+            break;
         }
-    }
     Py_END_ALLOW_THREADS
     release(&b);
     return PyLong_FromSsize_t(fail);

@@ -14,10 +14,11 @@ def seeded(
     ddX: np.ndarray,
     tol2: float,
     trace_min: float,
+    shift: float,
     status: np.ndarray,
     J: np.ndarray,
     dq: np.ndarray,
     ddq: np.ndarray,
     /,
-) -> int: ...
+) -> tuple[int, bool]: ...
 def gram(M: int, J: np.ndarray, shift: float, /) -> int: ...

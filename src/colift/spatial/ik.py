@@ -161,6 +161,11 @@ def _sigma_min(J: np.ndarray) -> np.ndarray:
 _CHOL_MARGIN = 1e-9
 
 
+def _gram_shift(tol: float) -> float:
+    """``t²`` of the Cholesky test of :func:`_check_singular`, ``t`` slightly above ``tol``."""
+    return tol * tol * (1.0 + _CHOL_MARGIN) + _CHOL_MARGIN * 1e-12
+
+
 def _check_singular(
     arm: SpatialArm, J: np.ndarray, s: np.ndarray, tol: float, backend: native.Backend | None = None
 ) -> None:
@@ -174,7 +179,7 @@ def _check_singular(
     if not J.shape[0]:
         return
     if np.isfinite(tol):
-        shift = tol * tol * (1.0 + _CHOL_MARGIN) + _CHOL_MARGIN * 1e-12
+        shift = _gram_shift(tol)
         if native.backend(backend, "_check_singular") == "c" and J.shape[1:] == (6, 6):
             if native.chain_kernels().gram(J.shape[0], f64(J), shift) < 0:
                 return
@@ -396,11 +401,13 @@ def _seeded_batch(
     tool: PathSamples3D,
     seeds: np.ndarray,
     backend: native.Backend | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    singular_tol: float = SINGULAR_TOL,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool] | None:
     """The seeds that already solve the IK, checked all at once (:func:`_batch_kinematics`,
-    or compiled, :mod:`colift._chain`): ``(converged mask, q, q′, q″, J)`` for the
+    or compiled, :mod:`colift._chain`): ``(converged mask, q, q′, q″, J, clear)`` for the
     converged points, ``None`` if ``J`` is exactly singular at one of them (the loop
-    reports it).
+    reports it). ``clear``: the compiled kernel found every seed's ``J`` clear of
+    ``singular_tol`` by :func:`_check_singular`'s Cholesky test (``False``: not known).
 
     The residual is ``‖(Rᵀ(p_t − p), vee(RᵀR_t))‖``, the first-order form of
     ``‖log₆(T⁻¹T_t)‖``: their ratio differs from 1 by about the rotation angle, so a
@@ -412,7 +419,8 @@ def _seeded_batch(
         M = q.shape[0]
         status, J = np.empty(M), np.empty((M, 6, 6))
         dq, ddq = np.empty((M, 6)), np.empty((M, 6))
-        native.chain_kernels().seeded(
+        shift = _gram_shift(singular_tol) if np.isfinite(singular_tol) else np.inf
+        _, clear = native.chain_kernels().seeded(
             M,
             len(chain.joints),
             chain.table,
@@ -424,6 +432,7 @@ def _seeded_batch(
             f64(tool.twist2),
             _SEED_TOL2,
             _SEED_TRACE,
+            shift,
             status,
             J,
             dq,
@@ -433,8 +442,8 @@ def _seeded_batch(
             return None
         ok = status == 1.0
         if ok.all():
-            return ok, q, dq, ddq, J
-        return ok, q[ok], dq[ok], ddq[ok], J[ok]
+            return ok, q, dq, ddq, J, bool(clear)
+        return ok, q[ok], dq[ok], ddq[ok], J[ok], bool(clear)
     R, p, J, axes = _batch_kinematics(chain, q)
     # RᵀR_t by its trace and skew part only: (RᵀR_t)_ij = col_i(R)·col_j(R_t)
     Rd = tool.R
@@ -455,7 +464,7 @@ def _seeded_batch(
     res2 = np.einsum("mi,mi->m", prel, prel) + np.einsum("mi,mi->m", w, w)
     ok = (res2 < _SEED_TOL2) & (trace > _SEED_TRACE)
     if not ok.any():
-        return ok, q[:0], q[:0], q[:0], J[:0]
+        return ok, q[:0], q[:0], q[:0], J[:0], False
     dX, ddX = tool.twist1, tool.twist2
     if not ok.all():
         q, J, p, dX, ddX = q[ok], J[ok], p[ok], dX[ok], ddX[ok]
@@ -466,7 +475,7 @@ def _seeded_batch(
         ddq = np.linalg.solve(J, (ddX - acc)[..., None])[..., 0]
     except np.linalg.LinAlgError:
         return None
-    return ok, q, dq, ddq, J
+    return ok, q, dq, ddq, J, False
 
 
 def _spread(a: np.ndarray, ok: np.ndarray) -> np.ndarray:
@@ -528,7 +537,7 @@ def joint_path_spatial(
         None if chain is None or seeds is None else _seeded_batch(arm, chain, tool, seeds, backend)
     )
     if batch is not None:
-        ok, Q, DQ, DDQ, JJ = batch
+        ok, Q, DQ, DDQ, JJ, clear = batch
         N = tool.s.shape[0]
         iters = np.zeros(N, dtype=int)
         rest = np.flatnonzero(~ok)
@@ -545,7 +554,8 @@ def joint_path_spatial(
             Q[rest], DQ[rest], DDQ[rest], JJ[rest] = jr.q, jr.dq, jr.ddq, jr.J
             iters[rest] = jr.iterations
         seconds = time.perf_counter() - t0
-        _check_singular(arm, JJ, tool.s, singular_tol, backend)
+        if rest.size or not clear:  # (the kernel tested every seed's J already)
+            _check_singular(arm, JJ, tool.s, singular_tol, backend)
         check_joint_limits(arm, Q, tool.s)
         return JointPath3D(
             tool=tool,
