@@ -372,15 +372,17 @@ def hermite_seeds(
     t = (s - s_grid[k]) / H
     t2, t3 = t * t, t * t * t
     t4, t5 = t3 * t, t3 * t2
-    basis = (
-        (1 - 10 * t3 + 15 * t4 - 6 * t5, q[k]),
-        ((t - 6 * t3 + 8 * t4 - 3 * t5) * H, dq[k]),
-        ((0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5) * H * H, ddq[k]),
-        (10 * t3 - 15 * t4 + 6 * t5, q[k + 1]),
-        ((-4 * t3 + 7 * t4 - 3 * t5) * H, dq[k + 1]),
-        ((0.5 * t3 - t4 + 0.5 * t5) * H * H, ddq[k + 1]),
-    )
-    seeds = sum(w[:, None] * v for w, v in basis)
+    # the six weights, three per end; (q, q′, q″) of both ends gathered at once
+    w = np.empty((s.shape[0], 2, 3))
+    w[:, 0, 0] = 1 - 10 * t3 + 15 * t4 - 6 * t5
+    w[:, 0, 1] = (t - 6 * t3 + 8 * t4 - 3 * t5) * H
+    w[:, 0, 2] = (0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5) * H * H
+    w[:, 1, 0] = 10 * t3 - 15 * t4 + 6 * t5
+    w[:, 1, 1] = (-4 * t3 + 7 * t4 - 3 * t5) * H
+    w[:, 1, 2] = (0.5 * t3 - t4 + 0.5 * t5) * H * H
+    Y = np.stack([q, dq, ddq], axis=1)  # (N, 3, c)
+    ends = Y[np.stack([k, k + 1], axis=1)]  # (M, 2, 3, c)
+    seeds = np.einsum("mej,mejc->mc", w, ends)
     out = (s < s_grid[0]) | (s > s_grid[-1])
     if np.any(out):  # beyond the grid: the Taylor predictor of the end node
         e = np.where(s < s_grid[0], 0, N - 1)[out]

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import Literal
 
 import numpy as np
@@ -100,6 +100,11 @@ class SpatialPath:
         )
 
 
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
 @dataclass(frozen=True)
 class PathSamples3D:
     """A frame's pose and its s-derivatives on the grid (world axes).
@@ -124,15 +129,16 @@ class PathSamples3D:
     w1: np.ndarray
     w2: np.ndarray
 
-    @property
+    @cached_property
     def twist1(self) -> np.ndarray:
-        """``X′ = (p′, ω′)``, shape (N, 6), Pinocchio's (linear, angular) order."""
-        return np.concatenate([self.dp, self.w1], axis=1)
+        """``X′ = (p′, ω′)``, shape (N, 6), Pinocchio's (linear, angular) order (formed
+        once, read-only: the joint paths share it)."""
+        return _frozen(np.concatenate([self.dp, self.w1], axis=1))
 
-    @property
+    @cached_property
     def twist2(self) -> np.ndarray:
-        """``X″ = (p″, ω″)``, shape (N, 6)."""
-        return np.concatenate([self.ddp, self.w2], axis=1)
+        """``X″ = (p″, ω″)``, shape (N, 6) (formed once, read-only)."""
+        return _frozen(np.concatenate([self.ddp, self.w2], axis=1))
 
 
 @lru_cache(maxsize=16)
