@@ -96,7 +96,8 @@ def test_embedded_scenarios_plan_the_same_with_either_backend(name, strategy, mo
 
     sc = __import__("colift").load_scenario(name).with_grid(201)
     ref = plan(sc, strategy)
-    monkeypatch.setattr(native, "COMPILED", False)
+    monkeypatch.setattr(native, "PASSES", False)
+    monkeypatch.setattr(native, "CHAIN", False)
     py = plan(sc, strategy)
     assert py.status == ref.status
     assert np.array_equal(py.s, ref.s)
@@ -432,3 +433,20 @@ def test_python_joint_path_uses_no_compiled_chain(monkeypatch):
     arm, _, tool, seeds = _ur5_pair_seeds(50)
     monkeypatch.setattr(native, "chain_kernels", boom)
     assert joint_path_spatial(arm, tool, seeds=seeds, backend="python").q.shape == (50, 6)
+
+
+def test_one_module_missing_leaves_the_other_compiled(monkeypatch):
+    """The two extensions are optional each: without colift._chain the TOPP-RA passes
+    still run compiled, and the reverse."""
+    import colift.native as native
+
+    monkeypatch.setattr(native, "CHAIN", False)
+    monkeypatch.setattr(native, "PASSES", True)
+    assert native.backend(None, "x", "passes") == "c"
+    assert native.backend(None, "x", "chain") == "python"
+    with pytest.raises(ValueError, match=r"backend 'c' \(colift._chain\) was not built"):
+        native.backend("c", "x", "chain")
+    monkeypatch.setattr(native, "CHAIN", True)
+    monkeypatch.setattr(native, "PASSES", False)
+    assert native.backend(None, "x", "passes") == "python"
+    assert native.backend(None, "x", "chain") == "c"

@@ -391,35 +391,83 @@ def test_compiled_chain_against_pinocchio(model):
         np.testing.assert_allclose(ddq[j], ddq_ref, rtol=1e-9, atol=1e-10)
 
 
-@pytest.mark.parametrize("backend", ["c", "python"])
-def test_seeded_points_at_a_singular_pose_are_refused(backend):
-    """Seeds that solve the IK exactly at a pose next to the wrist singularity: the
-    batch (compiled: its own Cholesky test of every J) must still name it, at its s."""
-    if backend == "c" and not COMPILED:
-        pytest.skip("colift._chain was not built")
-    from colift.spatial.ik import SINGULAR_TOL
-
-    arm = load_arm(LEFT)
-    wrist2 = np.array([0.5, 0.3, 0.1, 2e-4, 0.2])
-    Q = np.tile([-0.2, -1.3, 1.9, -2.1, 0.0, -1.3], (5, 1))
-    Q[:, 4] = wrist2
+def _poses(arm, Q):
+    """Tool targets (no motion) at the exact poses of the joint rows ``Q``."""
     Ts = [_fk(arm, q) for q in Q]
-    model_, fid = arm.model, arm.tool_frame_id
-    data = model_.createData()
-    pin.computeJointJacobians(model_, data, Q[3])
-    pin.updateFramePlacement(model_, data, fid)
-    J3 = pin.getFrameJacobian(model_, data, fid, pin.LOCAL_WORLD_ALIGNED)
-    assert np.linalg.svd(J3, compute_uv=False)[-1] < SINGULAR_TOL  # the setup is singular
-    z = np.zeros((5, 3))
-    tool = PathSamples3D(
-        s=np.linspace(0, 1, 5),
-        p=np.array([T.translation for T in Ts]),
+    z = np.zeros((len(Q), 3))
+    return PathSamples3D(
+        s=np.linspace(0, 1, len(Q)),
+        p=np.array([T.translation for T in Ts]).reshape(-1, 3),
         dp=z,
         ddp=z,
-        R=np.array([T.rotation for T in Ts]),
+        R=np.array([T.rotation for T in Ts]).reshape(-1, 3, 3),
         w1=z,
         w2=z,
     )
-    with pytest.raises(SingularPoseError) as e:
-        joint_path_spatial(arm, tool, seeds=Q, backend=backend)
-    assert e.value.s == pytest.approx(0.75)
+
+
+@pytest.mark.parametrize("backend", ["c", "python"])
+@pytest.mark.parametrize(
+    ("wrist", "tol", "raises"),
+    [(2e-4, None, True), (4e-3, None, False), (4e-3, 1e-2, True)],
+    ids=["singular", "clear", "clear-of-1e-3-not-of-1e-2"],
+)
+def test_seeded_points_at_a_singular_pose_are_refused(backend, wrist, tol, raises):
+    """Seeds that solve the IK exactly, one pose next to the wrist singularity (σ_min of
+    J about 6e-5 and 1.2e-3): the batch (compiled: its own Cholesky test of every J)
+    must still name it at its s, against the caller's singular_tol (the compiled test
+    once cleared poses of the default 1e-3 only, whatever the tolerance)."""
+    if backend == "c" and not COMPILED:
+        pytest.skip("colift._chain was not built")
+    from colift.spatial.ik import SINGULAR_TOL, _sigma_min
+
+    arm = load_arm(LEFT)
+    Q = np.tile([-0.2, -1.3, 1.9, -2.1, 0.0, -1.3], (5, 1))
+    Q[:, 4] = [0.5, 0.3, 0.1, wrist, 0.2]
+    tool = _poses(arm, Q)
+    kw = {} if tol is None else {"singular_tol": tol}
+    limit = SINGULAR_TOL if tol is None else tol
+    sig = _sigma_min(joint_path_spatial(arm, tool, seeds=Q, singular_tol=0.0).J)
+    assert (sig[3] < limit) == raises and np.all(np.delete(sig, 3) > limit)  # the setup
+    if raises:
+        with pytest.raises(SingularPoseError) as e:
+            joint_path_spatial(arm, tool, seeds=Q, backend=backend, **kw)
+        assert e.value.s == pytest.approx(0.75)
+    else:
+        joint_path_spatial(arm, tool, seeds=Q, backend=backend, **kw)
+
+
+@pytest.mark.parametrize("backend", ["c", "python"])
+def test_seeds_in_any_memory_order_and_bad_seeds(backend):
+    """Seeds in Fortran order solve as in C order; seeds of the wrong shape or not
+    finite are refused in one line; a bad singular_tol too; no points, no path."""
+    if backend == "c" and not COMPILED:
+        pytest.skip("colift._chain was not built")
+    arm = load_arm(LEFT)
+    Q = np.tile([-0.2, -1.3, 1.9, -2.1, 0.3, -1.3], (4, 1)) + np.arange(4)[:, None] * 0.01
+    tool = _poses(arm, Q)
+    ref = joint_path_spatial(arm, tool, seeds=Q, backend=backend)
+    fort = joint_path_spatial(arm, tool, seeds=np.asfortranarray(Q), backend=backend)
+    assert np.array_equal(fort.q, ref.q) and np.array_equal(fort.ddq, ref.ddq)
+    for bad, what in ((Q[:3], r"got shape \(3, 6\)"), (Q[:, :5], r"got shape \(4, 5\)"),
+                      (np.where(Q == Q[1, 2], np.nan, Q), "non-finite")):  # fmt: skip
+        with pytest.raises(
+            ValueError, match=r"seeds must be \(4, 6\) finite joint angles.*" + what
+        ):
+            joint_path_spatial(arm, tool, seeds=bad, backend=backend)
+    for tol in (np.nan, -1.0, "1e-3"):
+        with pytest.raises(ValueError, match="singular_tol must be a number >= 0"):
+            joint_path_spatial(arm, tool, seeds=Q, backend=backend, singular_tol=tol)
+    empty = joint_path_spatial(arm, _poses(arm, Q[:0]), seeds=Q[:0], backend=backend)
+    assert empty.q.shape == (0, 6)
+
+
+def test_tool_frame_on_the_base_is_singular_with_either_backend():
+    """A tool frame fixed to the base has no joints on its chain: J = 0. Both backends
+    say so (the compiled kernel takes chains of 1 to 6 joints only)."""
+    spec = dataclasses.replace(LEFT, tool_frame="base_link")
+    arm = load_arm(spec)
+    tool = _poses(arm, np.zeros((3, 6)))
+    for backend in ("python",) + (("c",) if COMPILED else ()):
+        with pytest.raises(SingularPoseError):
+            joint_path_spatial(arm, tool, seeds=np.zeros((3, 6)), backend=backend)

@@ -20,29 +20,43 @@ from typing import Literal
 
 import numpy as np
 
+# each module on its own: both are optional at install, and one may build without the other
 _passes: ModuleType | None
 _chain: ModuleType | None
 try:
-    from . import _chain, _passes
+    from . import _passes
 except ImportError:  # pragma: no cover - built at install wherever a C compiler is
-    _passes = _chain = None
+    _passes = None
+try:
+    from . import _chain
+except ImportError:  # pragma: no cover
+    _chain = None
 
-__all__ = ["COMPILED", "Backend", "backend", "chain_kernels", "f64", "kernels"]
+__all__ = ["CHAIN", "COMPILED", "PASSES", "Backend", "backend", "chain_kernels", "f64", "kernels"]
 
 Backend = Literal["c", "python"]
+Module = Literal["passes", "chain"]
 
-#: whether the compiled kernels were built
-COMPILED = _passes is not None and _chain is not None
+#: whether colift._passes (the TOPP-RA passes, the MVC interval) was built
+PASSES = _passes is not None
+#: whether colift._chain (the spatial chain kinematics) was built
+CHAIN = _chain is not None
+#: whether both were built (a normal install with a C compiler)
+COMPILED = PASSES and CHAIN
 
 
-def backend(name: Backend | None, where: str) -> Backend:
-    """``name``, or the default (compiled where built); ``where`` names the caller."""
+def backend(name: Backend | None, where: str, module: Module = "passes") -> Backend:
+    """``name``, or the default: compiled where ``module`` was built; ``where`` names
+    the caller."""
+    built = PASSES if module == "passes" else CHAIN
     if name is None:
-        return "c" if COMPILED else "python"
+        return "c" if built else "python"
     if name not in ("c", "python"):
         raise ValueError(f"{where}: backend must be 'c' or 'python'; got {name!r}")
-    if name == "c" and not COMPILED:
-        raise ValueError(f"{where}: backend 'c' was not built at install (no C compiler)")
+    if name == "c" and not built:
+        raise ValueError(
+            f"{where}: backend 'c' (colift._{module}) was not built at install (no C compiler)"
+        )
     return name
 
 

@@ -15,6 +15,7 @@ classical acceleration of the tool origin at ``(q, q̇ = q′, q̈ = 0)``.
 from __future__ import annotations
 
 import dataclasses
+import numbers
 import time
 from dataclasses import dataclass
 from functools import cached_property
@@ -180,7 +181,7 @@ def _check_singular(
         return
     if np.isfinite(tol):
         shift = _gram_shift(tol)
-        if native.backend(backend, "_check_singular") == "c" and J.shape[1:] == (6, 6):
+        if native.backend(backend, "_check_singular", "chain") == "c" and J.shape[1:] == (6, 6):
             if native.chain_kernels().gram(J.shape[0], f64(J), shift) < 0:
                 return
         else:
@@ -200,8 +201,9 @@ def _check_singular(
         raise SingularPoseError(
             arm.name,
             float(s[k]),
-            f"singular pose: smallest singular value of the tool Jacobian {sv[-1]:.3g} < "
-            f"{tol:g}; the joints of its null direction: {who}",
+            f"singular pose: smallest singular value of the tool Jacobian {sv[-1]:.3g} "
+            + (f"< {tol:g}" if np.isfinite(tol) else "(exactly singular)")
+            + f"; the joints of its null direction: {who}",
         )
 
 
@@ -413,11 +415,13 @@ def _seeded_batch(
 
     The residual is ``‖(Rᵀ(p_t − p), vee(RᵀR_t))‖``, the first-order form of
     ``‖log₆(T⁻¹T_t)‖``: their ratio differs from 1 by about the rotation angle, so a
-    residual below ``(1 − 1e-3) IK_TOL`` (with the angle below 0.45 rad) is a converged
-    point by the loop's test too.
+    residual below ``(1 − 1e-3) IK_TOL`` is a converged point by the loop's test too,
+    where the error's rotation angle is below 0.32 rad (``trace(RᵀR_t) > 2.9``: near π
+    the skew part is small for a large angle).
     """
-    q = np.array(seeds, dtype=float)  # a copy: returned as the joint path's q
-    if native.backend(backend, "_seeded_batch") == "c" and chain.nq == 6:
+    q = np.array(seeds, dtype=float, order="C")  # a copy: returned as the joint path's q
+    compiled = native.backend(backend, "_seeded_batch", "chain") == "c"
+    if compiled and chain.nq == 6 and 1 <= len(chain.joints) <= 6 and q.shape[0]:
         M = q.shape[0]
         status, J = np.empty(M), np.empty((M, 6, 6))
         dq, ddq = np.empty((M, 6)), np.empty((M, 6))
@@ -534,9 +538,26 @@ def joint_path_spatial(
         ``q`` leaves the URDF's position limits; names the joint.
     """
     t0 = time.perf_counter()
+    if isinstance(singular_tol, bool) or not (
+        isinstance(singular_tol, numbers.Real) and singular_tol >= 0
+    ):
+        raise ValueError(
+            f"joint_path_spatial: singular_tol must be a number >= 0; got {singular_tol!r}"
+        )
+    if seeds is not None:
+        seeds = np.asarray(seeds, dtype=float)
+        want = (tool.s.shape[0], 6)
+        if seeds.shape != want or not np.all(np.isfinite(seeds)):
+            raise ValueError(
+                f"joint_path_spatial: seeds must be {want} finite joint angles (one row per "
+                f"point of tool); got shape {seeds.shape}"
+                + ("" if seeds.shape != want else " with non-finite values")
+            )
     chain = _chain(arm) if seeds is not None and vectorised else None
     batch = (
-        None if chain is None or seeds is None else _seeded_batch(arm, chain, tool, seeds, backend)
+        None
+        if chain is None or seeds is None
+        else _seeded_batch(arm, chain, tool, seeds, backend, singular_tol)
     )
     if batch is not None:
         ok, Q, DQ, DDQ, JJ, clear = batch
