@@ -137,6 +137,29 @@ def mvc_lp(box, i: int, x_cap: float = 1e4) -> tuple[float, np.ndarray]:
     return float(res.x[1]), res.x[2:]
 
 
+def sddot_range_lp(box, i: int, x: float) -> tuple[float, float]:
+    """The admissible ``s̈`` at ``ṡ² = x`` at grid point ``i`` by scipy's HiGHS: min and
+    max of ``u`` over ``(u, η)`` subject to ``mid − rad ≤ A u + Bx x + C + D η ≤ mid + rad``
+    with ``mid = mid0 + mid1 x``, ``rad = rad0 + rad1 x``."""
+    from scipy.optimize import linprog
+
+    k = box.D.shape[2]
+    M = np.hstack([box.A[i][:, None], box.D[i]])
+    y0 = box.Bx[i] * x + box.C[i]
+    mid = box.mid0[i] + box.mid1[i] * x
+    rad = box.rad0[i] + box.rad1[i] * x
+    A_ub = np.vstack([M, -M])
+    b_ub = np.concatenate([mid + rad - y0, y0 - mid + rad])
+    out = []
+    for sign in (1.0, -1.0):
+        c = np.zeros(1 + k)
+        c[0] = sign
+        res = linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=[(None, None)] * (1 + k), method="highs")
+        assert res.status == 0, res.message
+        out.append(float(res.x[0]))
+    return out[0], out[1]
+
+
 def panel_wrench_line(sc, u: np.ndarray, x: np.ndarray) -> np.ndarray:
     """``F₀ = (m ẍ, m(ÿ + g), I θ̈)`` derived by hand for a straight path, (N, 3).
 

@@ -425,3 +425,36 @@ def test_holdability_is_decided_by_lps_where_elimination_does_not_apply(paper_pr
     C[150, 4] = 1.5  # no η can help: |1.5| > 1
     with pytest.raises(InfeasibleProblemError, match=f"s={pb.s[150]:.6g}"):
         check_holdable(pb, dataclasses.replace(box, D=D, C=C))
+
+
+def test_degenerate_optima_are_certified_without_highs(monkeypatch):
+    """On `ur5-pair` at 3001 points the s̈-range LPs of the result sit on degenerate
+    optimal faces: daqp's working set is short, and its least-squares multipliers leave
+    a stationarity residual of about 1e-11 (the working set well conditioned, Σ|μ| ≈ 2).
+    An absolute 1e-12 test sent 600 such LPs to HiGHS (1.6 ms each; 2290 at 10001
+    points, 4.3 s). The certificate now weighs the residual by the size of the point:
+    none falls back, and the ranges equal scipy's HiGHS on the plan's rows at the
+    points that used to."""
+    from oracles import sddot_range_lp
+
+    from colift.constraints import limit_boxes, rate_box
+
+    calls = []
+    fallback = LpStages._fallback
+
+    def counted(self, *a, **k):
+        calls.append(a[1])
+        return fallback(self, *a, **k)
+
+    monkeypatch.setattr(LpStages, "_fallback", counted)
+    sc = load_scenario("ur5-pair").with_grid(3001)
+    pb = build_problem(sc)
+    res = plan(sc, "optimal", problem=pb, check=False)
+    assert res.status == "ok" and calls == []
+    parts = [torque_box(pb)] + [b for b in (limit_boxes(pb), rate_box(pb)) if b is not None]
+    box = BoxRows.stack(*parts)
+    x = res.sdot**2
+    for i in [*range(575, 582), *range(2979, 2995, 3)]:
+        lo, hi = sddot_range_lp(box, i, x[i])
+        assert res.sddot_range[i, 0] == pytest.approx(lo, rel=1e-7, abs=1e-7), i
+        assert res.sddot_range[i, 1] == pytest.approx(hi, rel=1e-7, abs=1e-7), i

@@ -365,8 +365,6 @@ def _plan_once(
     common_r = mvc_common if dist.fixed else None
     mvc_robots = dict(zip(ix.names, robot_mvcs(pb, eta_r, cap, common_r, rates), strict=True))
     checks = _limit_checks(pb, F, F_int, dist.enforces_limits) if prof.status == "ok" else {}
-    timings["evaluate"] = time.perf_counter() - t0
-    timings["total"] = time.perf_counter() - t_start
     sd = np.sqrt(np.maximum(prof.x, 0.0))
     if prof.status == "ok":
         qd = [jp.dq * sd[:, None] for jp in pb.joints]
@@ -405,6 +403,10 @@ def _plan_once(
         sddot_range=stages.u_range(prof.x),
     )
     res = replace(res, warnings=res.warnings + step_warnings(res))
+    # (the result's own LPs, the s̈ ranges, count: they cost as much as the TOPP at fine
+    # grids of the stage LPs)
+    timings["evaluate"] = time.perf_counter() - t0
+    timings["total"] = time.perf_counter() - t_start
     aux = {"x": prof.x, "F_int": F_int, "F_int_end": F_int_end, "limits": dist.enforces_limits}
     return res, aux
 

@@ -58,6 +58,9 @@ INF = 1e30
 DAQP_SETTINGS = {"eps_prox": 1e-6, "primal_tol": 1e-9}
 #: tolerance of the optimality certificate of a daqp answer (unit-norm rows)
 CERT_TOL = 1e-9
+#: stationarity ``‖c + Mᵀμ‖∞`` of a full working set accepted, relative to ``1 + Σ|μ|``
+#: (unit-norm rows: the round-off of ``Mᵀμ`` grows with the multipliers)
+STAT_TOL = 1e-12
 #: rows tried, closest to active first, to complete a short working set
 COMPLETE_TRIES = 3
 #: a completed working set's vertex must lie within this much (relative to daqp's point,
@@ -266,20 +269,23 @@ class LpStages:
             # the inverse is checked, not trusted: both systems solved to round-off
             res_v = np.abs(np.einsum("nad,nd->na", M, w0) - b).max(axis=1)
             res_mu = np.abs(np.einsum("nad,na->nd", M, mu) + c).max(axis=1)
-            good = (res_v <= 1e-12 * (1.0 + np.abs(b).max(axis=1))) & (res_mu <= 1e-12)
+            good = res_v <= 1e-12 * (1.0 + np.abs(b).max(axis=1))
+            good &= res_mu <= STAT_TOL * (1.0 + np.abs(mu).sum(axis=1))
             alpha, beta = w0[:, j], w1[:, j]
         else:
             # the pseudo-inverse (SVD): the rows can be nearly parallel (x ≤ X and the K
             # row x + 2Δu ≤ K at a small Δ), too ill-conditioned for normal equations
             P = np.linalg.pinv(M)  # (n, d, a)
             mu = -np.einsum("nda,d->na", P, c)
-            stat = np.einsum("nad,na->nd", M, mu) + c
-            good = np.abs(stat).max(axis=1) <= 1e-12
+            stat = np.abs(np.einsum("nad,na->nd", M, mu) + c).max(axis=1)
             rhs[..., 0] -= M @ vref
             sol = P @ rhs
             w0, w1 = vref + sol[..., 0], sol[..., 1]
             alpha = -np.einsum("na,na->n", mu, b) * c[j]
             beta = -(mu @ unit) * c[j]
+            # stationarity as in _dual_value: the residual moves the bound by at most
+            # about its size times the point's
+            good = stat * d * (1.0 + np.abs(w0).max(axis=1)) <= CERT_TOL * (1.0 + np.abs(alpha))
         good &= np.all((np.where(upper, mu, -mu) >= -CERT_TOL) | eq, axis=1)
         ok[sel[~good]] = False
         return ok, w0[good], w1[good], alpha[good], beta[good]
@@ -382,12 +388,16 @@ class LpStages:
         upper = lam[act] > 0
         M = full[act]
         mu = _lstsq(M.T, -c)
-        if np.abs(M.T @ mu + c).max() > 1e-12:
-            return None  # not stationary on this working set
         if np.any(np.where(upper, mu, -mu) < -CERT_TOL):
             return None
         b = np.where(upper, hi[act], lo[act])
-        bound = -float(mu @ b)  # ≤ cᵀv' for every feasible v'
+        bound = -float(mu @ b)  # ≤ cᵀv' + rᵀv' for every feasible v', r = c + Aᵀμ
+        # stationarity: the residual r moves the bound by rᵀv' at most; near daqp's
+        # point that is within the certificate's tolerance (measured: r ~ 1e-11 on
+        # well-conditioned working sets of ur5-pair at 3001 points, v ~ 100)
+        r = float(np.abs(M.T @ mu + c).max())
+        if r * c.size * (1.0 + np.abs(v).max()) > CERT_TOL * (1.0 + abs(bound)):
+            return None  # not stationary on this working set
         g = full @ v
         room = CERT_TOL * (1.0 + np.abs(v).max())
         if np.any(g > hi + room) or np.any(g < lo - room):
