@@ -298,7 +298,16 @@ def _steep(values: np.ndarray, top: np.ndarray, tol: float) -> np.ndarray:
 
 def _zoom_intervals(values: np.ndarray, tol: float) -> np.ndarray:
     """Intervals (N − 1,) whose sampled ratios (N − 1, P, R), ends included, have a row
-    that :func:`_peak_suspects` or :func:`_steep` flags.
+    that :func:`_peak_suspects` or :func:`_steep` flags (:func:`_zoom_of_parts`)."""
+    return _zoom_of_parts(values[:, 0], values[:, 1:-1], values[:, -1], tol)[0]
+
+
+def _zoom_of_parts(
+    first: np.ndarray, inner: np.ndarray, last: np.ndarray, tol: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_zoom_intervals` of the samples ``[first, *inner, last]`` of each interval
+    and row (``first``, ``last`` (N − 1, R), ``inner`` (N − 1, P − 2, R)), without
+    stacking them; and the largest sample of each interval and row (N − 1, R).
 
     Only rows whose largest sample ``top`` in the interval exceeds ``(1 + tol/2)/2`` are
     tested: the ratios are ``≥ 0``, so a step between samples is at most ``top`` (a
@@ -308,13 +317,18 @@ def _zoom_intervals(values: np.ndarray, tol: float) -> np.ndarray:
     farthest, which is ``≥ 0``). On a time-optimal plan that leaves about a fifth of the
     rows to test.
     """
-    top = values.max(axis=1)  # (N − 1, R)
+    top = np.maximum(first, last)
+    for j in range(inner.shape[1]):
+        top = np.maximum(top, inner[:, j])
     ki, ri = np.nonzero(top > 0.5 * (1.0 + tol / 2))
-    out = np.zeros(values.shape[0], dtype=bool)
+    out = np.zeros(first.shape[0], dtype=bool)
     if ki.size:
-        v, t = values[ki, :, ri], top[ki, ri]  # (n, P), (n,)
+        v = np.concatenate(
+            [first[ki, ri][:, None], inner[ki, :, ri], last[ki, ri][:, None]], axis=1
+        )  # (n, P)
+        t = top[ki, ri]
         out[ki[_peak_suspects(v, t, tol) | _steep(v, t, tol)]] = True
-    return out
+    return out, top
 
 
 def _ends(pb: Problem, u: np.ndarray, x: np.ndarray, F_int_end: np.ndarray) -> MotionSamples:
@@ -399,13 +413,12 @@ def check_rows(
     if samples > 0:
         mid = inside(k, samples)
         R = mid.ratio.shape[1]
-        along = np.concatenate(
-            [nodes.ratio[:-1, None, :], mid.ratio.reshape(N - 1, samples, R), ends.ratio[:, None]],
-            axis=1,
+        zoom_mask, top = _zoom_of_parts(
+            nodes.ratio[:-1], mid.ratio.reshape(N - 1, samples, R), ends.ratio, tol
         )
-        worst = np.maximum(worst, along.max(axis=(1, 2)))
+        worst = np.maximum(worst, top.max(axis=1))
         parts.append(mid)
-        zoom = np.flatnonzero(_zoom_intervals(along, tol))
+        zoom = np.flatnonzero(zoom_mask)
         if zoom.size:
             dense = inside(zoom, ZOOM_SAMPLES)
             worst[zoom] = np.maximum(

@@ -12,6 +12,7 @@ import math
 import re
 import tomllib
 from dataclasses import dataclass, field, fields, replace
+from functools import cached_property
 from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
@@ -168,7 +169,12 @@ class SpatialRobot:
 
     def arm(self, gravity: float) -> Any:
         """The loaded :class:`~colift.spatial.robot.SpatialArm` (cached)."""
-        return _load_arm_cached(self.spec, float(gravity))
+        return _load_arm_cached(self._resolved_spec, float(gravity))
+
+    @cached_property
+    def _resolved_spec(self) -> Any:
+        """:attr:`spec` of the resolved robot, built once (it validates every field)."""
+        return self.spec
 
     @property
     def dofs(self) -> int:

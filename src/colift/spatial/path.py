@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import cached_property, lru_cache
+from functools import cached_property
 from typing import Literal
 
 import numpy as np
@@ -85,6 +85,15 @@ class SpatialPath:
                 "path.waypoints", f"all waypoints are the same pose {xyz[0]!r}, {rpy[0]!r}"
             )
 
+    @cached_property
+    def _splines(self) -> tuple[CubicSpline, RotationSpline, np.ndarray]:
+        """See :func:`_splines`."""
+        P = np.asarray(self.xyz, dtype=float)
+        Rk = Rotation.from_matrix([rotation_from_rpy(a) for a in self.rpy])
+        knots = np.linspace(0.0, 1.0, P.shape[0])
+        rs = RotationSpline(knots, Rk)
+        return CubicSpline(knots, P, axis=0, bc_type="natural"), rs, rs.rotations.as_matrix()
+
     @staticmethod
     def from_waypoints(
         kind: PathKind, waypoints: Sequence[dict[str, Sequence[float]]]
@@ -141,16 +150,11 @@ class PathSamples3D:
         return _frozen(np.concatenate([self.ddp, self.w2], axis=1))
 
 
-@lru_cache(maxsize=16)
 def _splines(path: SpatialPath) -> tuple[CubicSpline, RotationSpline, np.ndarray]:
     """The position and orientation splines of a ``spline`` path and the orientation
-    spline's knot rotations as matrices (built once per path: the check samples the same
-    path again and again)."""
-    P = np.asarray(path.xyz, dtype=float)
-    Rk = Rotation.from_matrix([rotation_from_rpy(a) for a in path.rpy])
-    knots = np.linspace(0.0, 1.0, P.shape[0])
-    rs = RotationSpline(knots, Rk)
-    return CubicSpline(knots, P, axis=0, bc_type="natural"), rs, rs.rotations.as_matrix()
+    spline's knot rotations as matrices (built once per path object: the check samples
+    the same path again and again; an ``lru_cache`` would hash the waypoints each call)."""
+    return path._splines
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -186,8 +190,9 @@ def _rotation_spline_at(
     n1 = np.where(big, (-t * sn - 2 * (cs - 1)) / t**4, 1 / 12 - t2 / 180)
     n2 = np.where(big, (-2 * t + 3 * sn - t * cs) / t**5, -1 / 60 + t2 / 12604)
 
-    def rate(v: np.ndarray) -> np.ndarray:
-        return v - k1[:, None] * _cross(phi, v) + k2[:, None] * _cross(phi, _cross(phi, v))
+    def rate(v: np.ndarray) -> np.ndarray:  # φ × (φ × v) = φ (φ·v) − θ² v
+        pv = np.einsum("ni,ni->n", phi, v)[:, None]
+        return v - k1[:, None] * _cross(phi, v) + k2[:, None] * (phi * pv - t2[:, None] * v)
 
     cp = _cross(phi, dphi)
     dp = np.einsum("ni,ni->n", phi, dphi)[:, None]
