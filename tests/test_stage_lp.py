@@ -458,3 +458,72 @@ def test_degenerate_optima_are_certified_without_highs(monkeypatch):
         lo, hi = sddot_range_lp(box, i, x[i])
         assert res.sddot_range[i, 0] == pytest.approx(lo, rel=1e-7, abs=1e-7), i
         assert res.sddot_range[i, 1] == pytest.approx(hi, rel=1e-7, abs=1e-7), i
+
+
+@pytest.mark.parametrize(("delta", "L"), [(1e-10, 1e6), (1e-10, 1e8), (2e-10, 1e8)])
+def test_a_nearly_stationary_face_reaching_far_is_not_certified(delta, L):
+    """A hostile test's LP (η rotated, all coefficients O(1)): max ṡ² with |x + η₁| ≤ 1,
+    0 ≤ η₁ + δη₂ ≤ 10, |η₂| ≤ L; the optimum 1 + δL lies far along a face on which the
+    objective improves at slope δ. daqp stops at x = 1 with a stationarity residual of
+    about δ, which a certificate weighing it by the size of daqp's point accepted (an
+    MVC 1e-4 to 2e-2 too low); weighed by how far the feasible set reaches, it is
+    refused and HiGHS solves the LP: the MVC is exact and T equals the elimination's."""
+    N, th = 51, 1.0
+    Q = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+    z = np.zeros((N, 5))
+    A, Bx, D = z.copy(), z.copy(), np.zeros((N, 5, 2))
+    mid0, rad0 = z.copy(), z.copy()
+    Bx[:, 0], D[:, 0], rad0[:, 0] = 1.0, np.array([1.0, 0.0]) @ Q, 1.0
+    D[:, 1], mid0[:, 1], rad0[:, 1] = np.array([1.0, delta]) @ Q, 5.0, 5.0
+    D[:, 2], rad0[:, 2] = np.array([0.0, 1.0]) @ Q, L
+    A[:, 3], rad0[:, 3] = 1.0, 20.0
+    D[:, 4], rad0[:, 4] = np.array([1.0, 0.0]) @ Q, 10.0
+    box = BoxRows(A, Bx, z.copy(), D, mid0, z.copy(), rad0, z.copy(), tuple("abcde"))
+    xmax = LpStages(box).interval(1e4)[1]
+    exact = mvc_lp(box, 0)[0]
+    assert exact == pytest.approx(1.0 + delta * L, rel=1e-6)
+    np.testing.assert_allclose(xmax, exact, rtol=1e-6)
+    s = np.linspace(0.0, 1.0, N)
+    el = RowsStages(eliminate_eta(box)).reachability(s, x_cap=1e4)
+    assert _T(LpStages(box).reachability(s, x_cap=1e4), s) == pytest.approx(_T(el, s), rel=1e-6)
+
+
+def test_daqp_infeasible_at_an_edge_is_confirmed_by_highs(monkeypatch):
+    """`curve` with all four [limits] at 101 points (auto → stage LPs), no check: at
+    s-index 26 ṡ² sits on the MVC and daqp, by its tolerance, calls the forward LP and
+    the s̈-range LPs infeasible. Trusted, the forward pass left the box unchecked there:
+    status ok with the enforced internal moment at 104.7 % of its limit and T 0.5 %
+    too fast (a hostile test). HiGHS now confirms every infeasible answer; the plan
+    holds every limit and equals the elimination's. With the confirmation disabled, the
+    last guard at the grid points must report the excess instead of ok."""
+    sc = load_scenario("curve").with_grid(101).with_limits(**ALL_LIMITS)
+    r = plan(sc, "optimal", check=False)
+    el = plan(
+        sc.with_planner(optimal_method="eliminate", discretization="collocation"),
+        "optimal",
+        check=False,
+    )
+    assert r.status == "ok" and all(v["satisfied"] for v in r.limit_checks.values())
+    assert r.traversal_time == pytest.approx(el.traversal_time, rel=1e-9)
+    assert np.all(r.sddot_range[:, 0] <= r.sddot_range[:, 1])
+
+    monkeypatch.setattr(LpStages, "_confirm_infeasible", lambda self, i, key, lo, hi: None)
+    bad = plan(sc, "optimal", check=False)
+    assert bad.status == "limits_exceeded"
+    assert "of its limit at the grid point" in bad.message and "check=False" in bad.message
+
+
+def test_tiny_eta_columns_do_not_make_a_false_infeasibility():
+    """η in units a million times apart (columns of D scaled by 3e-6 … 0.14, a hostile
+    test's box): daqp called stages infeasible that are not, and the plan stopped with
+    "no admissible speed" (an MVC of 0 where HiGHS finds 580). Confirmed by HiGHS, the
+    MVC and the time are those of the unscaled box's elimination."""
+    col = np.array([7.72e-6, 0.0827, 0.0126, 0.0528, 1.41e-5, 0.0652, 1.41e-5, 3.09e-6, 0.135])
+    box = synthetic_box(41, 12, 9, seed=980941)
+    scaled = dataclasses.replace(box, D=box.D * col)
+    s = np.linspace(0.0, 1.0, 41)
+    xmax = LpStages(scaled).interval(1e4)[1]
+    assert xmax[22] == pytest.approx(mvc_lp(scaled, 22)[0], rel=1e-7)
+    el = RowsStages(eliminate_eta(box)).reachability(s, x_cap=1e4)
+    T = _T(LpStages(scaled).reachability(s, x_cap=1e4), s)
+    assert T == pytest.approx(_T(el, s), rel=1e-5)  # (the scaled LPs: 1.2e-6 measured)

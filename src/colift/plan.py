@@ -15,7 +15,7 @@ from .constraints import (
     rate_box,
     torque_box,
 )
-from .continuous import ContinuousCheck, check_rows, refine_grid
+from .continuous import ContinuousCheck, check_rows, refine_grid, row_ratios
 from .diagnostics import step_warnings
 from .errors import EliminationError, InfeasibleProblemError
 from .mvc import mvc_of, robot_mvcs
@@ -411,6 +411,29 @@ def _plan_once(
     return res, aux
 
 
+def _verdict_at_nodes(pb: Problem, res: PlanResult, limits: bool, tol: float) -> PlanResult:
+    """Without the continuous-time check: ``res`` marked ``limits_exceeded`` if a row
+    (joint torque, joint rate, or an enforced ``[limits]`` row) exceeds its limit by
+    more than ``tol`` at a grid point, which the stage solvers should never allow (a
+    last guard: a stage LP once took a feasible edge for infeasible and left the box
+    unchecked there)."""
+    rr = row_ratios(pb, res.s, res.torques, res.wrenches, res.internal, res.qd, res.qdd, limits)
+    if not rr.ratio.size:
+        return res
+    k, j = np.unravel_index(int(np.argmax(rr.ratio)), rr.ratio.shape)
+    worst = float(rr.ratio[k, j])
+    if worst <= 1.0 + tol:
+        return res
+    return replace(
+        res,
+        status="limits_exceeded",
+        message=(
+            f"{rr.labels[j]} reaches {worst:.6g} of its limit at the grid point "
+            f"s={res.s[k]:.6g} (check=False: no refinement)"
+        ),
+    )
+
+
 #: a refined grid may grow to at most this many times the scenario's grid points
 REFINE_GROWTH = 4
 #: at most this many parts per offending interval and round
@@ -445,6 +468,8 @@ def plan(
     strat = get_strategy(strategy) if isinstance(strategy, str) else strategy
     pb = problem if problem is not None else build_problem(sc)
     res, aux = _plan_once(sc, strat, pb)
+    if not check and res.status == "ok":
+        return _verdict_at_nodes(pb, res, aux["limits"], sc.planner.tolerance)
     if not check or res.status != "ok":
         return res
     pl = sc.planner

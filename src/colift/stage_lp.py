@@ -151,6 +151,8 @@ class LpStages:
         self._c["min_u"] = -self._c["max_u"]
         self.lps = 0
         self.fallbacks = 0
+        #: LPs daqp found infeasible, put to HiGHS (:meth:`_confirm_infeasible`)
+        self.confirmed = 0
         #: LPs answered by a basis certified in a batch (:meth:`_try_basis`), no solve
         self.batched = 0
         #: backward-pass LPs not solved: the interval LP's optimum satisfied the K row
@@ -183,7 +185,11 @@ class LpStages:
         c = self._c[key]
         v, _, flag, info = daqp.solve(self._H, c, self._A[i], hi, lo, self._sense, **DAQP_SETTINGS)
         if flag == _INFEASIBLE:
-            return None, None
+            # not trusted alone: at an edge of the feasible set (x_i on the MVC) daqp's
+            # tolerance can refuse an LP that is feasible (measured: curve with all four
+            # [limits] at 101 points, where the forward pass then left the box unchecked
+            # and the plan broke an enforced limit by 4.7 %); HiGHS decides
+            return self._confirm_infeasible(i, key, lo, hi), None
         if flag == _OPTIMAL:
             lam = info["lam"]
             act = np.flatnonzero(lam)
@@ -277,15 +283,24 @@ class LpStages:
             # row x + 2Δu ≤ K at a small Δ), too ill-conditioned for normal equations
             P = np.linalg.pinv(M)  # (n, d, a)
             mu = -np.einsum("nda,d->na", P, c)
-            stat = np.abs(np.einsum("nad,na->nd", M, mu) + c).max(axis=1)
+            res = np.abs(np.einsum("nad,na->nd", M, mu) + c)
+            stat = res.max(axis=1)
             rhs[..., 0] -= M @ vref
             sol = P @ rhs
             w0, w1 = vref + sol[..., 0], sol[..., 1]
             alpha = -np.einsum("na,na->n", mu, b) * c[j]
             beta = -(mu @ unit) * c[j]
             # stationarity as in _dual_value: the residual moves the bound by at most
-            # about its size times the point's
-            good = stat * d * (1.0 + np.abs(w0).max(axis=1)) <= CERT_TOL * (1.0 + np.abs(alpha))
+            # its norm times the feasible set's extent (of the bounds that do not move)
+            good = stat <= 1e-12
+            loose = np.flatnonzero(~good)  # (0 · inf: a residual where nothing bounds)
+            if loose.size:
+                reach = self._reach(pts[sel[loose]], lo[sel[loose]], hi[sel[loose]])
+                # relative to the value where it is known (no parameter), else absolute
+                scale = 1.0 + np.abs(alpha[loose]) if prow is None else 1.0
+                with np.errstate(invalid="ignore"):  # 0 · inf: NaN, refused below
+                    err = np.einsum("nd,nd->n", res[loose], reach)
+                good[loose] = err <= CERT_TOL * scale
         good &= np.all((np.where(upper, mu, -mu) >= -CERT_TOL) | eq, axis=1)
         ok[sel[~good]] = False
         return ok, w0[good], w1[good], alpha[good], beta[good]
@@ -376,10 +391,13 @@ class LpStages:
         working set (a degenerate optimal face: e.g. ``max x`` bound by rows free of
         ``η``, with ``η`` free in a polytope, as the velocity rows of spatial arms leave).
 
-        Multipliers ``μ`` of daqp's active rows solving ``c + Aᵀμ = 0`` exactly, with the
-        signs of optimality, give the bound ``cᵀv' ≥ −Σ μ_a b_a`` for every feasible
-        ``v'``; daqp's point, checked feasible, attains it up to ``CERT_TOL``: then the
-        bound is the optimum. Otherwise ``None`` (HiGHS decides).
+        Least-squares multipliers ``μ`` of daqp's active rows, with the signs of
+        optimality and residual ``r = c + Aᵀμ``, give the bound
+        ``cᵀv' ≥ −Σ μ_a b_a − Σ_j |r_j| |v'_j|`` for every feasible ``v'``; each
+        ``|v'_j|`` is bounded by the rows bounded on both sides (:meth:`_reach`), and the
+        residual's share must stay within ``CERT_TOL``. daqp's point, checked feasible,
+        attains the bound up to ``CERT_TOL``: then the bound is the optimum. Otherwise
+        ``None`` (HiGHS decides).
         """
         full = self._full[i]
         act = np.flatnonzero(lam)
@@ -391,13 +409,18 @@ class LpStages:
         if np.any(np.where(upper, mu, -mu) < -CERT_TOL):
             return None
         b = np.where(upper, hi[act], lo[act])
-        bound = -float(mu @ b)  # ≤ cᵀv' + rᵀv' for every feasible v', r = c + Aᵀμ
-        # stationarity: the residual r moves the bound by rᵀv' at most; near daqp's
-        # point that is within the certificate's tolerance (measured: r ~ 1e-11 on
-        # well-conditioned working sets of ur5-pair at 3001 points, v ~ 100)
-        r = float(np.abs(M.T @ mu + c).max())
-        if r * c.size * (1.0 + np.abs(v).max()) > CERT_TOL * (1.0 + abs(bound)):
-            return None  # not stationary on this working set
+        bound = -float(mu @ b)  # ≤ cᵀv' − rᵀv' for every feasible v', r = c + Aᵀμ
+        # stationarity: the residual moves the bound by |rᵀv'| ≤ Σ|r_j| |v'_j| at most,
+        # over the whole feasible set (measured: |r| ~ 1e-11 on the degenerate faces of
+        # ur5-pair, harmless there; a bound by the size of daqp's point alone, tried
+        # once, accepted a face 1e-10 from optimal whose feasible set reached 1e6
+        # further: an optimum 1e-4 too low, found by a hostile test)
+        r = np.abs(M.T @ mu + c)
+        if r.max() > 0.0:
+            with np.errstate(invalid="ignore"):  # 0 · inf where nothing bounds a variable
+                err = float(r @ self._reach(np.array([i]), lo[None], hi[None])[0])
+            if not err <= CERT_TOL * (1.0 + abs(bound)):
+                return None  # not stationary on this working set (NaN: not known)
         g = full @ v
         room = CERT_TOL * (1.0 + np.abs(v).max())
         if np.any(g > hi + room) or np.any(g < lo - room):
@@ -407,6 +430,22 @@ class LpStages:
             return None
         j = int(np.flatnonzero(c)[0])
         return bound * float(c[j])  # c = ±e_j: the objective is ±v_j
+
+    def _reach(self, pts: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """Bounds on ``|v′_j|`` over the feasible points of the LPs at ``pts`` (n,) with
+        bounds ``lo``, ``hi`` (n, D), (n, d): the rows bounded on both sides give
+        ``|A_f v′| ≤ b``, and ``v′ = A_f⁺ A_f v′``, so ``|v′| ≤ |A_f⁺| b``; ``inf`` where
+        they do not bound every direction."""
+        fin = (np.abs(lo) < INF / 10) & (np.abs(hi) < INF / 10)
+        A = self._full[pts] * fin[..., None]
+        b = np.where(fin, np.maximum(np.abs(lo), np.abs(hi)), 0.0)
+        U, sv, Vt = np.linalg.svd(A, full_matrices=False)  # A⁺ = V Σ⁻¹ Uᵀ
+        ok = sv[:, -1] > 1e-12 * np.maximum(sv[:, 0], 1.0)
+        inv = np.where(ok[:, None], 1.0 / np.where(sv > 0, sv, 1.0), 0.0)
+        pinv = np.einsum("nji,nj,nrj->nir", Vt, inv, U)
+        out = np.einsum("nir,nr->ni", np.abs(pinv), b)
+        out[~ok] = np.inf
+        return out
 
     def _certify(
         self, i: int, c: np.ndarray, lo: np.ndarray, hi: np.ndarray, v: np.ndarray, lam: np.ndarray
@@ -458,9 +497,18 @@ class LpStages:
             return rows, upper, vs
         return None
 
+    def _confirm_infeasible(self, i: int, key: str, lo: np.ndarray, hi: np.ndarray) -> float | None:
+        """An LP daqp found infeasible, by HiGHS: ``None`` if it agrees, else the optimum."""
+        self.confirmed += 1
+        return self._highs(i, key, lo, hi)
+
     def _fallback(self, i: int, key: str, lo: np.ndarray, hi: np.ndarray) -> float | None:
-        """The same LP by HiGHS (scipy), for a daqp exit other than optimal/infeasible."""
+        """The same LP by HiGHS (scipy), for a daqp answer that could not be certified."""
         self.fallbacks += 1
+        return self._highs(i, key, lo, hi)
+
+    def _highs(self, i: int, key: str, lo: np.ndarray, hi: np.ndarray) -> float | None:
+        """The LP ``key`` at point ``i`` by scipy's HiGHS; ``None`` if infeasible."""
         d = self.d
         A = self._A[i]
         big = INF / 10
