@@ -458,7 +458,8 @@ def plan(
     ``REFINE_GROWTH`` times the scenario's grid points (at most ``MAX_GRID_POINTS``).
     ``status`` is ``"ok"`` only if the check passes; ``"limits_exceeded"`` otherwise
     (the message says where and by how much). ``check=False`` skips the check
-    (``continuous_check`` is then ``None``).
+    (``continuous_check`` is then ``None``) and verifies the rows at the grid points
+    only (``limits_exceeded`` where one exceeds its limit by more than the tolerance).
 
     Never raises for an infeasible profile: the result has ``status="infeasible"``
     and ``s_fail``. Raises :class:`InfeasibleProblemError` when no load distribution
