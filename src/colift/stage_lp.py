@@ -291,9 +291,9 @@ class LpStages:
             alpha = -np.einsum("na,na->n", mu, b) * c[j]
             beta = -(mu @ unit) * c[j]
             # stationarity as in _dual_value: the residual moves the bound by at most
-            # its norm times the feasible set's extent (of the bounds that do not move)
+            # Σ|r_j| max|v′_j| over the feasible set (bounds that do not move with t)
             good = stat <= 1e-12
-            loose = np.flatnonzero(~good)  # (0 · inf: a residual where nothing bounds)
+            loose = np.flatnonzero(~good)
             if loose.size:
                 reach = self._reach(pts[sel[loose]], lo[sel[loose]], hi[sel[loose]])
                 # relative to the value where it is known (no parameter), else absolute
