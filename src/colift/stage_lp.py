@@ -58,8 +58,10 @@ INF = 1e30
 DAQP_SETTINGS = {"eps_prox": 1e-6, "primal_tol": 1e-9}
 #: tolerance of the optimality certificate of a daqp answer (unit-norm rows)
 CERT_TOL = 1e-9
-#: stationarity ``‖c + Mᵀμ‖∞`` of a full working set accepted, relative to ``1 + Σ|μ|``
-#: (unit-norm rows: the round-off of ``Mᵀμ`` grows with the multipliers)
+#: stationarity ``‖c + Mᵀμ‖∞`` taken as exact: on a full working set relative to
+#: ``1 + Σ|μ|`` (unit-norm rows: the round-off of ``Mᵀμ`` grows with the multipliers), on
+#: a degenerate face absolute; above it a face's residual must be harmless over the
+#: whole feasible set (:meth:`LpStages._reach`)
 STAT_TOL = 1e-12
 #: rows tried, closest to active first, to complete a short working set
 COMPLETE_TRIES = 3
@@ -218,7 +220,7 @@ class LpStages:
         basis: _Basis,
         prow: int | None = None,
         eq_param: bool = False,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The optimum of the LP ``key`` on one working set at the points ``pts`` (n,),
         bounds ``lo``, ``hi`` (n, D), batched; optionally as an affine function of the
         bound ``t`` of the working set's row ``prow`` (daqp's scaled units).
@@ -230,8 +232,10 @@ class LpStages:
         and have those signs; the value is the dual bound ``−μᵀb`` (times ``c_j``), and
         ``v`` the basis' point projected onto the working set's rows here. Either sign
         is allowed on a row whose bounds are equal (``eq_param`` for ``prow``). Returns
-        ``(ok, w0, w1, alpha, beta)``: value ``alpha + beta t`` where ``ok``; whether the
-        point is feasible and attains the value is :meth:`_verify`'s to say.
+        ``(ok, w0, w1, alpha, beta, err)``: value ``alpha + beta t`` where ``ok``, within
+        ``err`` of the optimum (a degenerate face's stationarity residual over the
+        feasible set; with ``prow`` the caller compares it with the value at its ``t``);
+        whether the point is feasible and attains the value is :meth:`_verify`'s to say.
         """
         rows, upper, vref = basis
         n, d = pts.shape[0], self.d
@@ -246,7 +250,7 @@ class LpStages:
         if prow is not None:
             pos = np.flatnonzero(rows == prow)
             if not pos.size:
-                return np.zeros(n, dtype=bool), *(np.empty((0,)),) * 4
+                return np.zeros(n, dtype=bool), *(np.empty((0,)),) * 5
             b[:, pos] = 0.0
             unit[pos] = 1.0
             eq[:, pos] = eq_param
@@ -264,7 +268,7 @@ class LpStages:
         w0 = np.zeros((sel.size, d))
         w1 = np.zeros((sel.size, d))
         if not sel.size:
-            return ok, w0, w1, np.empty(0), np.empty(0)
+            return ok, w0, w1, np.empty(0), np.empty(0), np.empty(0)
         M, b, eq = M[sel], b[sel], eq[sel]
         rhs = np.stack([b, np.broadcast_to(unit, b.shape)], axis=2)  # (n, a, 2)
         if full:
@@ -278,6 +282,7 @@ class LpStages:
             good = res_v <= 1e-12 * (1.0 + np.abs(b).max(axis=1))
             good &= res_mu <= STAT_TOL * (1.0 + np.abs(mu).sum(axis=1))
             alpha, beta = w0[:, j], w1[:, j]
+            err = np.zeros(sel.size)  # a vertex: stationary up to round-off
         else:
             # the pseudo-inverse (SVD): the rows can be nearly parallel (x ≤ X and the K
             # row x + 2Δu ≤ K at a small Δ), too ill-conditioned for normal equations
@@ -291,19 +296,22 @@ class LpStages:
             alpha = -np.einsum("na,na->n", mu, b) * c[j]
             beta = -(mu @ unit) * c[j]
             # stationarity as in _dual_value: the residual moves the bound by at most
-            # Σ|r_j| max|v′_j| over the feasible set (bounds that do not move with t)
-            good = stat <= 1e-12
-            loose = np.flatnonzero(~good)
+            # err = Σ|r_j| max|v′_j| over the feasible set (bounds that do not move with
+            # t); it must stay within CERT_TOL of the value, which the caller knows
+            # once t is (here where there is no parameter)
+            err = np.zeros(sel.size)  # (≤ 1e-12: stationary as colift always took it)
+            loose = np.flatnonzero(stat > STAT_TOL)
             if loose.size:
                 reach = self._reach(pts[sel[loose]], lo[sel[loose]], hi[sel[loose]])
-                # relative to the value where it is known (no parameter), else absolute
-                scale = 1.0 + np.abs(alpha[loose]) if prow is None else 1.0
-                with np.errstate(invalid="ignore"):  # 0 · inf: NaN, refused below
-                    err = np.einsum("nd,nd->n", res[loose], reach)
-                good[loose] = err <= CERT_TOL * scale
+                with np.errstate(invalid="ignore"):  # 0 · inf: NaN, refused
+                    e = np.einsum("nd,nd->n", res[loose], reach)
+                err[loose] = np.where(np.isnan(e), np.inf, e)
+            good = np.ones(sel.size, dtype=bool)
+            if prow is None:
+                good = err <= CERT_TOL * (1.0 + np.abs(alpha))
         good &= np.all((np.where(upper, mu, -mu) >= -CERT_TOL) | eq, axis=1)
         ok[sel[~good]] = False
-        return ok, w0[good], w1[good], alpha[good], beta[good]
+        return ok, w0[good], w1[good], alpha[good], beta[good], err[good]
 
     def _verify(
         self,
@@ -335,7 +343,7 @@ class LpStages:
         (:meth:`_affine`, :meth:`_verify`). Returns the certified mask (n,), the values
         and the optimal points of the certified points.
         """
-        ok, v, _, value, _ = self._affine(pts, key, lo, hi, basis)
+        ok, v, _, value, _, _ = self._affine(pts, key, lo, hi, basis)
         sel = np.flatnonzero(ok)
         good = self._verify(pts[sel], key, lo[sel], hi[sel], v, value, basis[0].size < self.d)
         ok[sel[~good]] = False
@@ -416,7 +424,7 @@ class LpStages:
         # once, accepted a face 1e-10 from optimal whose feasible set reached 1e6
         # further: an optimum 1e-4 too low, found by a hostile test)
         r = np.abs(M.T @ mu + c)
-        if r.max() > 0.0:
+        if r.max() > STAT_TOL:  # (≤ 1e-12: stationary as colift always took it)
             with np.errstate(invalid="ignore"):  # 0 · inf where nothing bounds a variable
                 err = float(r @ self._reach(np.array([i]), lo[None], hi[None])[0])
             if not err <= CERT_TOL * (1.0 + abs(bound)):
@@ -719,7 +727,9 @@ class LpStages:
                 # optimum affine in the K row's bound; verified, batched, after the
                 # recursion, and cut at the first stage it fails
                 blk = np.arange(i, max(i - window, -1), -1)
-                ok, w0, w1, alpha, beta = self._affine(blk, "max_x", LO[blk], HI[blk], basis, K)
+                ok, w0, w1, alpha, beta, err = self._affine(
+                    blk, "max_x", LO[blk], HI[blk], basis, K
+                )
                 upper_k = bool(basis[1][basis[0] == K][0]) if ok.any() else True
                 q_of = np.cumsum(ok) - 1
                 rec: list[tuple[int, int, float, float, float, float]] = []
@@ -733,6 +743,8 @@ class LpStages:
                         q_ = int(q_of[p_])
                         par = (khi if upper_k else klo) * kscale[st]
                         top = float(alpha[q_] + beta[q_] * par)
+                        if not err[q_] <= CERT_TOL * (1.0 + abs(top)):
+                            break  # not stationary enough for this value: the LP decides
                         rec.append((p_, q_, par, klo, khi, top))
                     else:
                         break
@@ -831,7 +843,7 @@ class LpStages:
             if basis is not None:
                 # speculation as in the backward pass, the optimum affine in x_i
                 blk = np.arange(i, min(i + window, N - 1))
-                ok, w0, w1, alpha, beta = self._affine(
+                ok, w0, w1, alpha, beta, err = self._affine(
                     blk, "max_u", LO[blk], HI[blk], basis, 1, eq_param=True
                 )
                 q_of = np.cumsum(ok) - 1
@@ -841,6 +853,8 @@ class LpStages:
                         break
                     q_ = int(q_of[p_])
                     ui = float(alpha[q_] + beta[q_] * xi)
+                    if not err[q_] <= CERT_TOL * (1.0 + abs(ui)):
+                        break  # not stationary enough for this value: the LP decides
                     frec.append((p_, q_, xi, ui))
                     xn = xi + 2.0 * delta[st] * ui
                     xn = min(max(xn, Kl[st + 1], 0.0), Kh[st + 1])
