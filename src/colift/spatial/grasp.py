@@ -19,7 +19,7 @@ from ..grasp import GraspMap
 from ..grasp import null_basis as smooth_null_basis
 from ..kinematics import inv3
 from .path import PathSamples3D
-from .pose import skew
+from .pose import cross_rows, skew
 
 __all__ = [
     "GraspMap",
@@ -110,15 +110,6 @@ def grasp_map_spatial(r: np.ndarray, null_basis: bool = True) -> GraspMap:
     return GraspMap(r=r, W=W, Wpinv=Wpinv, B=B)
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a × b`` row by row, (M, 3), either broadcast (cheaper than ``np.cross`` here)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
-
-
 @dataclass(frozen=True)
 class SpatialGraspAction:
     """``W F`` and ``W⁺ v`` of the spatial grasp map in closed form, from ``r`` (M, n, 3)
@@ -168,23 +159,23 @@ class SpatialGraspAction:
         for i in range(n):
             f = F[:, 6 * i : 6 * i + 3]
             out[:, :3] += f
-            out[:, 3:] += _cross(self.r[:, i], f) + F[:, 6 * i + 3 : 6 * i + 6]
+            out[:, 3:] += cross_rows(self.r[:, i], f) + F[:, 6 * i + 3 : 6 * i + 6]
         return out
 
     def pinv_times(self, v: np.ndarray) -> np.ndarray:
         M, n, _ = self.r.shape
         c, (ixx, ixy, ixz, iyy, iyz, izz) = self._schur
         a = v[:, :3]
-        w = v[:, 3:] - _cross(c, a) / n
+        w = v[:, 3:] - cross_rows(c, a) / n
         wx, wy, wz = w[:, 0], w[:, 1], w[:, 2]
         yb = np.empty((M, 3))
         yb[:, 0] = ixx * wx + ixy * wy + ixz * wz
         yb[:, 1] = ixy * wx + iyy * wy + iyz * wz
         yb[:, 2] = ixz * wx + iyz * wy + izz * wz
-        yt = (a + _cross(c, yb)) / n
+        yt = (a + cross_rows(c, yb)) / n
         out = np.empty((M, 6 * n))
         for i in range(n):
-            out[:, 6 * i : 6 * i + 3] = yt - _cross(self.r[:, i], yb)
+            out[:, 6 * i : 6 * i + 3] = yt - cross_rows(self.r[:, i], yb)
             out[:, 6 * i + 3 : 6 * i + 6] = yb
         return out
 

@@ -29,6 +29,7 @@ from .. import native
 from ..errors import JointLimitError, SingularPoseError, UnreachablePoseError
 from ..native import f64
 from .path import PathSamples3D
+from .pose import cross_rows
 from .robot import SpatialArm
 
 __all__ = [
@@ -274,17 +275,6 @@ def _chain(arm: SpatialArm) -> _Chain | None:
     return chain
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a × b`` row by row, (M, 3) (``np.cross`` costs several times more at this size)."""
-    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
-    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[:, 0] = a1 * b2 - a2 * b1
-    out[:, 1] = a2 * b0 - a0 * b2
-    out[:, 2] = a0 * b1 - a1 * b0
-    return out
-
-
 def _batch_kinematics(
     chain: _Chain, q: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[tuple[int, np.ndarray, np.ndarray]]]:
@@ -317,7 +307,7 @@ def _batch_kinematics(
     p_tool = p[fj] + times(R[fj], pf)
     J = np.zeros((M, 6, chain.nq))
     for iq, z, pj in axes:
-        J[:, :3, iq] = _cross(z, p_tool - pj)
+        J[:, :3, iq] = cross_rows(z, p_tool - pj)
         J[:, 3:, iq] = z
     return R_tool, p_tool, J, axes
 
@@ -334,17 +324,17 @@ def _classical_acceleration(
     zd: list[np.ndarray] = []  # ż_k = ω_{k−1} × z_k
     v_tool = np.zeros((M, 3))
     for iq, z, pj in axes:
-        zd.append(_cross(w, z))
+        zd.append(cross_rows(w, z))
         w = w + z * qd[:, iq, None]
-        v_tool += _cross(z, p_tool - pj) * qd[:, iq, None]
+        v_tool += cross_rows(z, p_tool - pj) * qd[:, iq, None]
     acc = np.zeros((M, 6))
     w = np.zeros((M, 3))
     vk = np.zeros((M, 3))  # velocity of joint k's origin
     p_prev = np.zeros((M, 3))
     for (iq, z, pj), zdk in zip(axes, zd, strict=True):
-        vk = vk + _cross(w, pj - p_prev)
+        vk = vk + cross_rows(w, pj - p_prev)
         qk = qd[:, iq, None]
-        acc[:, :3] += (_cross(zdk, p_tool - pj) + _cross(z, v_tool - vk)) * qk
+        acc[:, :3] += (cross_rows(zdk, p_tool - pj) + cross_rows(z, v_tool - vk)) * qk
         acc[:, 3:] += zdk * qk
         w = w + z * qk
         p_prev = pj

@@ -18,8 +18,8 @@ import numpy as np
 
 from ..errors import ScenarioError
 from ..grasp import PanelWrench
-from .path import PathSamples3D, _cross, attached
-from .pose import check_vector
+from .path import PathSamples3D, attached
+from .pose import check_vector, cross_rows
 
 __all__ = ["PanelSpec", "PanelWrench", "panel_wrench_spatial"]
 
@@ -112,7 +112,7 @@ def panel_wrench_spatial(panel: PanelSpec, ps: PathSamples3D, gravity: float = 9
     Iw1, Iw2 = Ic_times(ps.w1), Ic_times(ps.w2)
     m = panel.mass
     A0 = np.concatenate([m * c.dp, Iw1], axis=1)
-    B0 = np.concatenate([m * c.ddp, Iw2 + _cross(ps.w1, Iw1)], axis=1)
+    B0 = np.concatenate([m * c.ddp, Iw2 + cross_rows(ps.w1, Iw1)], axis=1)
     C0 = np.zeros_like(A0)
     C0[:, 2] = m * gravity
     return PanelWrench(A0=A0, B0=B0, C0=C0)

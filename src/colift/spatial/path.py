@@ -28,7 +28,7 @@ from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 
 from ..errors import ScenarioError
-from .pose import check_vector, rotation_from_rpy
+from .pose import check_vector, cross_rows, rotation_from_rpy
 
 __all__ = ["PathKind", "PathSamples3D", "SpatialPath", "attached", "sample_spatial_path"]
 
@@ -157,15 +157,6 @@ def _splines(path: SpatialPath) -> tuple[CubicSpline, RotationSpline, np.ndarray
     return path._splines
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a × b`` row by row, (N, 3) (``np.cross`` costs several times more here)."""
-    out = np.empty_like(a)
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
-
-
 def _rotation_spline_at(
     rs: RotationSpline, knot_R: np.ndarray, s: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -192,13 +183,12 @@ def _rotation_spline_at(
 
     def rate(v: np.ndarray) -> np.ndarray:  # φ × (φ × v) = φ (φ·v) − θ² v
         pv = np.einsum("ni,ni->n", phi, v)[:, None]
-        return v - k1[:, None] * _cross(phi, v) + k2[:, None] * (phi * pv - t2[:, None] * v)
+        return v - k1[:, None] * cross_rows(phi, v) + k2[:, None] * (phi * pv - t2[:, None] * v)
 
-    cp = _cross(phi, dphi)
+    cp = cross_rows(phi, dphi)
     dp = np.einsum("ni,ni->n", phi, dphi)[:, None]
-    nonlinear = dp * (n1[:, None] * cp + n2[:, None] * _cross(phi, cp)) + k2[:, None] * _cross(
-        dphi, cp
-    )
+    quadratic = n1[:, None] * cp + n2[:, None] * cross_rows(phi, cp)
+    nonlinear = dp * quadratic + k2[:, None] * cross_rows(dphi, cp)
     return R, rate(dphi), rate(ddphi) + nonlinear
 
 
@@ -238,13 +228,13 @@ def attached(
     N = ps.R.shape[0]
     Rflat = ps.R.reshape(-1, 3)  # one matrix product over the stacked rows
     r = (Rflat @ np.asarray(offset, dtype=float)).reshape(N, 3)
-    w1r = _cross(ps.w1, r)
+    w1r = cross_rows(ps.w1, r)
     R = ps.R if rotation is None else (Rflat @ np.asarray(rotation, dtype=float)).reshape(N, 3, 3)
     return PathSamples3D(
         s=ps.s,
         p=ps.p + r,
         dp=ps.dp + w1r,
-        ddp=ps.ddp + _cross(ps.w2, r) + _cross(ps.w1, w1r),
+        ddp=ps.ddp + cross_rows(ps.w2, r) + cross_rows(ps.w1, w1r),
         R=R,
         w1=ps.w1,
         w2=ps.w2,

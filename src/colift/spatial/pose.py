@@ -62,6 +62,16 @@ def xyz_rpy_from_pose(T: pin.SE3) -> tuple[np.ndarray, np.ndarray]:
     return np.array(T.translation), np.asarray(pin.rpy.matrixToRpy(T.rotation))
 
 
+def cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a × b`` row by row, (M, 3), either side broadcast (``np.cross`` costs several
+    times more at the sizes of a path's samples)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
 def skew(v: np.ndarray) -> np.ndarray:
     """``[v]×`` such that ``[v]× w = v × w``; ``v`` (..., 3) → (..., 3, 3)."""
     v = np.asarray(v, dtype=float)
