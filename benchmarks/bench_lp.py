@@ -22,9 +22,10 @@ import numpy as np
 from scipy.optimize import linprog
 
 from colift import load_scenario
-from colift.constraints import eliminate_eta, torque_box, x_interval
-from colift.problem import build_problem
-from colift.topp import reachability
+from colift.problem.boxes import torque_box
+from colift.problem.problem import build_problem
+from colift.topp.reachability import reachability
+from colift.topp.rows import eliminate_eta, x_interval
 
 
 def stage_lps(box, K_lo, K_hi, delta, idx):

@@ -24,9 +24,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from oracles import toppra_time  # noqa: E402
 
 from colift import load_scenario, plan  # noqa: E402
-from colift.constraints import fix_eta, torque_box  # noqa: E402
-from colift.problem import build_problem  # noqa: E402
+from colift.problem.boxes import torque_box  # noqa: E402
+from colift.problem.problem import build_problem  # noqa: E402
 from colift.strategies import applicable_strategies  # noqa: E402
+from colift.topp.rows import fix_eta  # noqa: E402
 
 
 def best_of(fn, repeat: int) -> tuple[float, object]:

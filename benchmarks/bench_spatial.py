@@ -29,10 +29,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from colift.constraints import fix_eta, rate_limits, torque_box  # noqa: E402
-from colift.plan import plan  # noqa: E402
-from colift.problem import assemble, build_geometry  # noqa: E402
-from colift.scenario import load_scenario  # noqa: E402
+from colift.planning.plan import plan  # noqa: E402
+from colift.problem.boxes import rate_limits, torque_box  # noqa: E402
+from colift.problem.geometry import build_geometry  # noqa: E402
+from colift.problem.problem import assemble  # noqa: E402
+from colift.scenario.model import load_scenario  # noqa: E402
+from colift.topp.rows import fix_eta  # noqa: E402
 
 
 def best(fn, repeat):  # noqa: ANN001, ANN201

@@ -36,10 +36,11 @@ from oracles import toppra_time  # noqa: E402
 from test_stage_lp import synthetic_box  # noqa: E402
 
 from colift import load_scenario, plan  # noqa: E402
-from colift.constraints import BoxRows, eliminate_eta, fix_eta, limit_boxes, torque_box  # noqa: E402
-from colift.problem import build_problem  # noqa: E402
-from colift.stage_lp import DAQP_SETTINGS, LpStages  # noqa: E402
-from colift.stages import RowsStages, choose_method, eliminated_rows  # noqa: E402
+from colift.problem.boxes import limit_boxes, torque_box  # noqa: E402
+from colift.problem.problem import build_problem  # noqa: E402
+from colift.topp.rows import BoxRows, eliminate_eta, fix_eta  # noqa: E402
+from colift.topp.stage_lp import DAQP_SETTINGS, LpStages  # noqa: E402
+from colift.topp.stages import RowsStages, choose_method, eliminated_rows  # noqa: E402
 
 ALL_LIMITS = dict(
     internal_force=100.0, internal_moment=100.0, grasp_force=400.0, grasp_moment=200.0

@@ -15,7 +15,7 @@ import argparse
 import time
 
 from colift import load_scenario, plan
-from colift.continuous import dense_check
+from colift.planning.continuous import dense_check
 
 
 def main() -> None:

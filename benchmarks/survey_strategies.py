@@ -22,8 +22,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from conftest import rng_scenario_dict  # noqa: E402
 
 from colift import ColiftError, plan, scenario_from_dict  # noqa: E402
-from colift.analysis import peak_mvc_use  # noqa: E402
-from colift.problem import build_problem  # noqa: E402
+from colift.planning.analysis import peak_mvc_use  # noqa: E402
+from colift.problem.problem import build_problem  # noqa: E402
 
 STRATEGIES = ("none", "optimal", "fuzzy")
 

@@ -15,7 +15,7 @@ import pytest
 from hypothesis import HealthCheck, settings
 
 from colift import load_scenario, scenario_from_dict
-from colift.problem import build_problem
+from colift.problem.problem import build_problem
 
 settings.register_profile(
     "colift", deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True

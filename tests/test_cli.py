@@ -8,7 +8,7 @@ import pytest
 from conftest import variant
 
 from colift.cli import main
-from colift.scenario import scenario_to_toml
+from colift.scenario.model import scenario_to_toml
 
 
 def _write_toml(path, d):
@@ -167,7 +167,7 @@ def test_compare_table_and_json(tmp_path, capsys):
     import numpy as np
 
     from colift import load_scenario, plan
-    from colift.analysis import mvc_area
+    from colift.planning.analysis import mvc_area
 
     out = tmp_path / "table.json"
     assert main(["compare", "paper", "--grid", "201", "--output", str(out)]) == 0

@@ -20,11 +20,14 @@ from scipy.optimize import least_squares
 
 from colift import load_scenario, plan, scenario_from_dict
 from colift.cli import main
-from colift.constraints import fix_eta, torque_box
-from colift.continuous import dense_check, interval_points, motion_at, refine_grid
-from colift.dynamics import inverse_dynamics, make_arm
-from colift.problem import build_points, build_problem
-from colift.scenario import scenario_to_toml
+from colift.core.dynamics import inverse_dynamics
+from colift.planning.continuous import dense_check, interval_points, motion_at, refine_grid
+from colift.problem.boxes import torque_box
+from colift.problem.points import build_points
+from colift.problem.problem import build_problem
+from colift.robots.planar.model import make_arm
+from colift.scenario.model import scenario_to_toml
+from colift.topp.rows import fix_eta
 
 TOL = 1e-3
 
@@ -425,7 +428,7 @@ def _zoom_reference(values, tol):
     candidate filter): a concave parabola through three consecutive samples peaking
     between the outer two above ``1 + tol/2`` and above the row's top by ``PEAK_GAIN``,
     or a step between samples over ``ZOOM_STEP`` with ``top + step > 1 + tol/2``."""
-    from colift.continuous import PEAK_GAIN, ZOOM_STEP
+    from colift.planning.continuous import PEAK_GAIN, ZOOM_STEP
 
     a, b, c = values[:, :-2], values[:, 1:-1], values[:, 2:]
     hit = np.zeros(values.shape[0], dtype=bool)
@@ -451,7 +454,7 @@ def test_zoom_tests_only_rows_that_can_reach_the_limit(tol):
     same intervals as the rule applied to every row, on random samples, on parabolas
     peaking near the limit, and on the tightest steep case (a step from 0 to just over
     half the limit), which a higher cut-off would miss."""
-    from colift.continuous import _zoom_intervals
+    from colift.planning.continuous import _zoom_intervals
 
     rng = np.random.default_rng(9)
     x = np.linspace(-1, 1, 4)[None, :, None]

@@ -7,9 +7,10 @@ import dataclasses
 import numpy as np
 import pinocchio as pin
 
-from colift.dynamics import build_model, make_arm, path_dynamics
-from colift.kinematics import joint_path
-from colift.path import sample_path
+from colift.core.dynamics import path_dynamics
+from colift.robots.planar.kinematics import joint_path
+from colift.robots.planar.model import build_model, make_arm
+from colift.robots.planar.path import sample_path
 
 
 def closed_form_2link(m1, m2, l1, lc1, lc2, I1, I2, g, q, qd, qdd):

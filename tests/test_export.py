@@ -20,9 +20,7 @@ from conftest import variant
 
 from colift import load_scenario, plan
 from colift.cli import main
-from colift.continuous import dense_check
-from colift.dynamics import TOOL_FRAME, build_model
-from colift.export import (
+from colift.output.export import (
     MERGE_S,
     PlanNotFeasibleError,
     csv_columns,
@@ -32,8 +30,10 @@ from colift.export import (
     to_joint_trajectory,
     to_npz_bytes,
 )
-from colift.kinematics import forward_kinematics
-from colift.result_io import result_to_dict
+from colift.planning.continuous import dense_check
+from colift.results.document import result_to_dict
+from colift.robots.planar.kinematics import forward_kinematics
+from colift.robots.planar.model import TOOL_FRAME, build_model
 
 
 def _doc(res):
@@ -365,14 +365,14 @@ def test_joint_trajectory_document(paper_none):
 
 
 def test_json_file_is_the_joint_trajectory_document(paper_optimal):
-    from colift.export import encode
+    from colift.output.export import encode
 
     tr = sample_plan(paper_optimal, 125)
     assert json.loads(encode(tr, "json")) == json.loads(json.dumps(to_joint_trajectory(tr)))
 
 
 def test_time_from_start_never_rounds_to_a_full_second():
-    from colift.export import _duration
+    from colift.output.export import _duration
 
     assert _duration(0.9999999999) == {"sec": 1, "nanosec": 0}
     assert _duration(1.9999999996) == {"sec": 2, "nanosec": 0}
@@ -432,7 +432,7 @@ def test_cli_bad_rate(result_file, tmp_path, capsys, rate):
 
 
 def test_cli_too_many_samples(result_file, tmp_path, capsys, monkeypatch):
-    import colift.export as ex
+    import colift.output.export as ex
 
     monkeypatch.setattr(ex, "MAX_SAMPLES", 100)
     out = tmp_path / "t.npz"

@@ -14,8 +14,8 @@ from PIL import Image
 
 from colift import load_scenario, plan
 from colift.cli import main
-from colift.plot import figures_for
-from colift.result_io import result_to_dict
+from colift.output.plot import figures_for
+from colift.results.document import result_to_dict
 from colift.strategies import strategy_names
 
 
@@ -74,14 +74,14 @@ def test_cli_plot_writes_png_and_svg(tmp_path, docs):
 
 
 def test_cli_bad_output_paths_fail_before_any_work(tmp_path, docs, capsys, monkeypatch):
-    import colift.animate
-    import colift.report
+    import colift.output.animate
+    import colift.output.report
 
     def must_not_run(*args, **kwargs):
         raise AssertionError("rendered before the output path was checked")
 
-    monkeypatch.setattr(colift.animate, "animation_gif", must_not_run)
-    monkeypatch.setattr(colift.report, "build_report", must_not_run)
+    monkeypatch.setattr(colift.output.animate, "animation_gif", must_not_run)
+    monkeypatch.setattr(colift.output.report, "build_report", must_not_run)
     src = tmp_path / "none.json"
     src.write_text(json.dumps(docs["none"]))
     blocker = tmp_path / "file"
@@ -180,8 +180,9 @@ def test_core_does_not_import_matplotlib():
     import sys
 
     code = (
-        "import sys, colift, colift.plan, colift.analysis, colift.simulate, colift.cli, "
-        "colift.result_io; colift.plan(colift.load_scenario('paper').with_grid(51)); "
+        "import sys, colift, colift.planning.plan, colift.planning.analysis, "
+        "colift.output.simulate, colift.cli, colift.results.document; "
+        "colift.plan(colift.load_scenario('paper').with_grid(51)); "
         "print('matplotlib' in sys.modules)"
     )
     out = subprocess.run(

@@ -21,15 +21,16 @@ from matplotlib.patches import Patch  # noqa: E402
 
 from colift import load_scenario, plan  # noqa: E402
 from colift.cli import build_parser, main, summary  # noqa: E402
-from colift.diagnostics import STEP_FRACTION, find_steps, sddot_bounds  # noqa: E402
-from colift.plot import (  # noqa: E402
+from colift.output.plot import (
     STEP_COLOR,
     compare_figures,
     fig_fuzzy_sets,
     fig_tradeoff,
     figures_for,
 )
-from colift.result_io import read_result, result_to_dict, validate_result  # noqa: E402
+from colift.planning.diagnostics import STEP_FRACTION, find_steps  # noqa: E402
+from colift.results.document import read_result, result_to_dict, validate_result  # noqa: E402
+from colift.topp.rows import sddot_bounds  # noqa: E402
 
 GRID = 201
 
@@ -342,8 +343,8 @@ def test_compare_overlays_every_strategy(docs, tmp_path):
 def test_tradeoff_reaches_the_unlimited_optimum_with_references():
     """Catches: the curve stopping at 200 N while the unlimited optimum uses 379 N, no
     none/fuzzy reference lines, no word on the free internal moments."""
-    from colift.analysis import TradeoffPoint
-    from colift.report import tradeoff_limits
+    from colift.output.report import tradeoff_limits
+    from colift.planning.analysis import TradeoffPoint
 
     assert tradeoff_limits(379.0)[-2:] == (400.0, math.inf)
     pts = [
@@ -373,7 +374,7 @@ def test_one_default_fps_and_slow_motion(tmp_path, docs):
 
     from PIL import Image
 
-    from colift.animate import DEFAULT_FPS, animation_gif
+    from colift.output.animate import DEFAULT_FPS, animation_gif
 
     p = build_parser()
     assert p.parse_args(["animate", "x.json"]).fps == DEFAULT_FPS

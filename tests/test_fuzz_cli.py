@@ -72,7 +72,7 @@ def _run(argv: list[str]) -> tuple[int, str, list[warnings.WarningMessage], set[
                 warnings.catch_warnings(record=True) as caught,
                 contextlib.redirect_stdout(out),
                 contextlib.redirect_stderr(err),
-                mock.patch("colift.report.build_report", _fake_report),
+                mock.patch("colift.output.report.build_report", _fake_report),
             ):
                 warnings.simplefilter("always")
                 code = main(argv)

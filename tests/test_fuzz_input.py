@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from colift.cli import main
-from colift.scenario import scenario_from_dict, scenario_to_toml
+from colift.scenario.model import scenario_from_dict, scenario_to_toml
 
 BAD_VALUES = st.one_of(
     st.none(),
@@ -134,7 +134,7 @@ def test_physical_extremes_give_an_exit_code_not_a_crash(tmp_path_factory, mass,
 @pytest.fixture(scope="module")
 def small_result():
     from colift import load_scenario, plan
-    from colift.result_io import result_to_dict
+    from colift.results.document import result_to_dict
 
     return json.loads(
         json.dumps(result_to_dict(plan(load_scenario("paper").with_grid(21), "fuzzy")))
@@ -156,7 +156,7 @@ def _result_paths(d, prefix=()):
 @settings(max_examples=200, deadline=None)
 def test_mutated_result_documents_fail_cleanly(small_result, data, value):
     from colift import ColiftError
-    from colift.result_io import validate_result
+    from colift.results.document import validate_result
 
     d = copy.deepcopy(small_result)
     path = data.draw(st.sampled_from(sorted(_result_paths(d), key=str)))

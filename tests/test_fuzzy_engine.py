@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from colift.fuzzy import TERMS, infer, memberships, output_universe
-from colift.fuzzy_rules import FIG8, TABLES, VERTICAL
+from colift.strategies.fuzzy_engine import TERMS, infer, memberships, output_universe
+from colift.strategies.fuzzy_rules import FIG8, TABLES, VERTICAL
 
 # The transcription of Fig. 8, compared cell by cell with colift's data.
 EXPECTED = {

@@ -22,10 +22,10 @@ import pytest
 from scipy.optimize import linprog
 
 from colift import load_scenario, plan
-from colift.fuzzy import infer
-from colift.fuzzy_rules import TABLES
-from colift.problem import build_problem
+from colift.problem.problem import build_problem
 from colift.strategies.fuzzy import FuzzyStrategy
+from colift.strategies.fuzzy_engine import infer
+from colift.strategies.fuzzy_rules import TABLES
 
 
 def _lp_mvc(a, b, c, U, cap):

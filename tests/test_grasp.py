@@ -54,7 +54,7 @@ def test_wrenches_sum_to_panel_wrench(paper, paper_problem):
 def test_newton_schulz_polar_factor_is_the_svd_one():
     """The batched polar factor of the null basis equals U Vᵀ of an SVD (scipy-free
     oracle: numpy's LAPACK), and is refused where convergence is not certain."""
-    from colift.grasp import _polar_newton_schulz
+    from colift.core.wrench import _polar_newton_schulz
 
     rng = np.random.default_rng(11)
     Q, _ = np.linalg.qr(rng.normal(size=(200, 9, 6)))

@@ -21,11 +21,11 @@ import pytest
 from conftest import variant
 
 from colift import plan, scenario_from_dict
-from colift.kinematics import forward_kinematics
-from colift.path import sample_path
-from colift.problem import build_problem
-from colift.result_io import result_to_dict
-from colift.simulate import SimSettings, simulate
+from colift.output.simulate import SimSettings, simulate
+from colift.problem.problem import build_problem
+from colift.results.document import result_to_dict
+from colift.robots.planar.kinematics import forward_kinematics
+from colift.robots.planar.path import sample_path
 
 GRASPS = {0: ((-0.5, 0.08), 0.35), 1: ((0.5, -0.06), 2.84)}
 

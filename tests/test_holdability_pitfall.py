@@ -15,8 +15,8 @@ from oracles import mvc_lp
 
 from colift import plan
 from colift.cli import summary
-from colift.constraints import torque_box
-from colift.problem import build_problem
+from colift.problem.boxes import torque_box
+from colift.problem.problem import build_problem
 from colift.strategies.base import FixedEta as FixedDistribution
 from colift.strategies.base import Strategy
 from colift.strategies.fuzzy import holdable_scale

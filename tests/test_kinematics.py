@@ -8,9 +8,14 @@ import pytest
 from conftest import variant
 
 from colift import SingularPoseError, UnreachablePoseError, scenario_from_dict
-from colift.dynamics import TOOL_FRAME, build_model
-from colift.kinematics import forward_kinematics, grasp_path, joint_path, tool_jacobian
-from colift.path import sample_path
+from colift.robots.planar.kinematics import (
+    forward_kinematics,
+    grasp_path,
+    joint_path,
+    tool_jacobian,
+)
+from colift.robots.planar.model import TOOL_FRAME, build_model
+from colift.robots.planar.path import sample_path
 
 
 def _fk_pose(robot, q):
@@ -104,7 +109,7 @@ def test_singular_pose_detected():
 def test_inv3_matches_lapack_on_random_matrices():
     """The adjugate inverse used for the 3R Jacobian and planar WWᵀ equals LAPACK's
     (a wrong cofactor or a transposed adjugate fails it)."""
-    from colift.kinematics import inv3
+    from colift.core.arrays import inv3
 
     rng = np.random.default_rng(7)
     A = rng.normal(size=(500, 3, 3)) + 2.0 * np.eye(3)

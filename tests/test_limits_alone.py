@@ -20,8 +20,9 @@ import pytest
 from oracles import verscheure_time
 
 from colift import load_scenario, plan
-from colift.constraints import BoxRows, torque_box
-from colift.problem import build_problem
+from colift.problem.boxes import torque_box
+from colift.problem.problem import build_problem
+from colift.topp.rows import BoxRows
 
 #: (field, value): each below the unlimited optimum's peak on `paper` (378.8 N,
 #: 181.7 N·m, 444.2 N, 182.1 N·m at 61 points)

@@ -19,11 +19,12 @@ from hypothesis import strategies as st
 from oracles import toppra_time
 
 from colift import plan
-from colift.constraints import Rows, fix_eta, torque_box, x_interval
 from colift.native import COMPILED
-from colift.problem import build_problem
-from colift.stages import RowsStages
-from colift.topp import reachability, with_rows_ahead
+from colift.problem.boxes import torque_box
+from colift.problem.problem import build_problem
+from colift.topp.reachability import reachability, with_rows_ahead
+from colift.topp.rows import Rows, fix_eta, x_interval
+from colift.topp.stages import RowsStages
 
 needs_c = pytest.mark.skipif(not COMPILED, reason="colift._passes was not built")
 
@@ -126,7 +127,7 @@ def test_python_passes_match_toppra(paper_problem):
     pb = paper_problem
     rows = fix_eta(torque_box(pb), None)
     prof = reachability(rows, pb.s, backend="python")
-    from colift.topp import traversal_times
+    from colift.topp.reachability import traversal_times
 
     T = float(traversal_times(pb.s, prof.x)[-1])
     assert T == pytest.approx(toppra_time(rows, pb.s), rel=1e-6)
@@ -289,8 +290,8 @@ def test_kernels_refuse_sizes_that_overflow():
 def _ur5_pair_seeds(M: int = 400):
     """ur5-pair's left arm, its grid joint path (201 points), and M points between the
     nodes with their Hermite seeds and tool targets."""
-    from colift.spatial.ik import _chain, hermite_seeds
-    from colift.spatial.path import attached, sample_spatial_path
+    from colift.robots.spatial.ik import _chain, hermite_seeds
+    from colift.robots.spatial.path import attached, sample_spatial_path
 
     sc = __import__("colift").load_scenario("ur5-pair").with_grid(201)
     pb = build_problem(sc)
@@ -310,7 +311,7 @@ def test_compiled_chain_equals_numpy(offset):
     and gives the same J, q′, q″ to round-off (Pinocchio is the oracle of both:
     test_spatial_ik.py). "mixed": seeds off by 1e-13 … 1e-9 rad, around the residual
     bound 1e-10, some converged and some not."""
-    from colift.spatial.ik import _seeded_batch
+    from colift.robots.spatial.ik import _seeded_batch
 
     arm, chain, tool, seeds = _ur5_pair_seeds()
     rng = np.random.default_rng(6)
@@ -330,7 +331,7 @@ def test_compiled_chain_equals_numpy(offset):
 def test_compiled_joint_path_equals_numpy():
     """The whole seeded joint path (Newton steps for the seeds that need them, the
     singularity and joint-limit tests) is the same with either backend."""
-    from colift.spatial.ik import joint_path_spatial
+    from colift.robots.spatial.ik import joint_path_spatial
 
     arm, _, tool, seeds = _ur5_pair_seeds()
     seeds[::40] += 1e-7  # these go through the Pinocchio loop
@@ -345,8 +346,8 @@ def test_compiled_joint_path_equals_numpy():
 def test_compiled_chain_reports_an_exactly_singular_jacobian():
     """A chain of five joints has a zero column in J: at converged points the LU finds a
     zero pivot, and the batch hands the points to the loop (None), as numpy's solve."""
-    from colift.spatial.ik import _batch_kinematics, _seeded_batch
-    from colift.spatial.path import PathSamples3D
+    from colift.robots.spatial.ik import _batch_kinematics, _seeded_batch
+    from colift.robots.spatial.path import PathSamples3D
 
     arm, chain, tool, seeds = _ur5_pair_seeds(20)
     _, R6, p6 = chain.frame
@@ -408,7 +409,7 @@ def test_compiled_chain_refuses_bad_input():
 def test_the_compiled_chain_runs_in_threads():
     from concurrent.futures import ThreadPoolExecutor
 
-    from colift.spatial.ik import _seeded_batch
+    from colift.robots.spatial.ik import _seeded_batch
 
     arm, chain, tool, seeds = _ur5_pair_seeds()
     ref = _seeded_batch(arm, chain, tool, seeds, backend="c")
@@ -425,7 +426,7 @@ def test_python_joint_path_uses_no_compiled_chain(monkeypatch):
     """``backend="python"`` runs no compiled chain code (the comparisons above would
     otherwise compare the compiled kernel with itself)."""
     import colift.native as native
-    from colift.spatial.ik import joint_path_spatial
+    from colift.robots.spatial.ik import joint_path_spatial
 
     def boom():
         raise AssertionError("compiled kernel called")

@@ -19,14 +19,15 @@ from oracles import mvc_lp, panel_wrench_line, toppra_time, verscheure_time
 
 from colift import ScenarioError, StrategyError, load_scenario, plan, scenario_from_dict
 from colift.cli import main
-from colift.constraints import fix_eta, torque_box
-from colift.grasp import grasp_map
-from colift.index import RobotIndex
-from colift.kinematics import grasp_path, inverse_kinematics
-from colift.path import sample_path
-from colift.problem import build_problem
-from colift.result_io import read_result, result_to_dict, validate_result
+from colift.layout import RobotIndex
+from colift.problem.boxes import torque_box
+from colift.problem.problem import build_problem
+from colift.results.document import read_result, result_to_dict, validate_result
+from colift.robots.planar.grasp import grasp_map
+from colift.robots.planar.kinematics import grasp_path, inverse_kinematics
+from colift.robots.planar.path import sample_path
 from colift.strategies.optimal import MAX_ELIMINATED_ROWS, eliminated_row_count
+from colift.topp.rows import fix_eta
 
 
 @pytest.fixture(scope="module")
@@ -257,8 +258,8 @@ def test_optimal_three_robots_matches_convex_solve(trio):
 
 
 def test_optimal_three_robot_mvc_is_the_lp(trio_problem):
-    from colift.constraints import x_interval
     from colift.strategies.optimal import OptimalStrategy
+    from colift.topp.rows import x_interval
 
     box = torque_box(trio_problem)
     rows = OptimalStrategy().stage_rows(trio_problem, box)
@@ -272,7 +273,7 @@ def test_optimal_row_bound_names_the_count_and_the_lp_solver(trio):
         internal_force=100.0, internal_moment=50.0, grasp_force=1e4, grasp_moment=1e4
     )
     pb = build_problem(sc)
-    from colift.constraints import limit_boxes
+    from colift.problem.boxes import limit_boxes
 
     count = eliminated_row_count(torque_box(pb).stack(torque_box(pb), limit_boxes(pb)))
     # 9 torque rows + 9 internal + 9 grasp rows (3 robots × fx, fy, n), k = 6
@@ -314,7 +315,7 @@ def test_fuzzy_refuses_three_robots_in_one_line(trio, tmp_path, capsys):
 
 
 def test_compare_three_robots_skips_fuzzy(trio):
-    from colift.analysis import compare
+    from colift.planning.analysis import compare
 
     rows, results = compare(trio.with_grid(41))
     assert [r.strategy for r in rows] == ["none", "optimal"]
@@ -327,13 +328,15 @@ def test_compare_three_robots_skips_fuzzy(trio):
 def test_payload_change_reuses_the_geometry(trio, monkeypatch):
     pb = build_problem(trio.with_grid(101))
     # any recomputation of kinematics, dynamics or the grasp map would fail now
-    import colift.problem as problem_mod
+    import colift.problem.geometry as geometry_mod
+    from colift.robots.planar.kind import PlanarKind
 
     def boom(*a, **k):
         raise AssertionError("recomputed")
 
-    for name in ("joint_path", "path_dynamics", "grasp_map", "make_arm", "sample_path"):
-        monkeypatch.setattr(problem_mod, name, boom)
+    monkeypatch.setattr(geometry_mod, "path_dynamics", boom)
+    for name in ("sample", "arms", "grasp_map", "grasp_action"):
+        monkeypatch.setattr(PlanarKind, name, boom)
     heavy = pb.with_payload(50.0, 37.5)
     assert heavy.geometry is pb.geometry
     assert heavy.scenario.mass == 50.0 and heavy.scenario.inertia == 37.5
@@ -441,7 +444,7 @@ def test_validate_result_three_robots(trio_none):
 def test_mujoco_replay_three_robots_passes(trio_none):
     import mujoco
 
-    from colift.simulate import SimSettings, build_mjcf, simulate
+    from colift.output.simulate import SimSettings, build_mjcf, simulate
 
     sim = simulate(result_to_dict(trio_none))
     assert sim.passed, sim.checks
@@ -454,8 +457,8 @@ def test_mujoco_replay_three_robots_passes(trio_none):
 def test_plot_and_animate_three_robots(trio_none, tmp_path):
     from PIL import Image
 
-    from colift.animate import animation_gif
-    from colift.plot import robot_color, write_figures
+    from colift.output.animate import animation_gif
+    from colift.output.plot import robot_color, write_figures
 
     doc = json.loads(json.dumps(result_to_dict(trio_none)))
     written = write_figures(doc, tmp_path)
@@ -526,11 +529,11 @@ def test_no_import_cycle_among_colift_modules():
         if m not in state:
             visit(m, [m])
     assert not cycle, " -> ".join(cycle)
-    assert "colift.plan" not in graph["colift.strategies.fuzzy"]
+    assert "colift.planning.plan" not in graph["colift.strategies.fuzzy"]
 
 
 def test_strategy_modules_import_alone():
-    code = "import colift.strategies.fuzzy, colift.strategies.optimal, colift.mvc"
+    code = "import colift.strategies.fuzzy, colift.strategies.optimal, colift.problem.mvc"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
 

@@ -12,9 +12,10 @@ from hypothesis import strategies as st
 
 from colift import plan
 from colift.cli import main
-from colift.constraints import fix_eta, torque_box
-from colift.problem import build_problem
+from colift.problem.boxes import torque_box
+from colift.problem.problem import build_problem
 from colift.strategies.fuzzy import FuzzyParams, FuzzyStrategy, holdable_scale
+from colift.topp.rows import fix_eta
 
 
 @pytest.fixture(scope="module")
@@ -136,8 +137,8 @@ def test_vertical_variant_is_labelled_and_holdable(paper):
 
     import matplotlib.pyplot as plt
 
-    from colift.plot import figures_for
-    from colift.result_io import result_to_dict
+    from colift.output.plot import figures_for
+    from colift.results.document import result_to_dict
 
     sc = paper.with_grid(201)
     pb = build_problem(sc)

@@ -12,9 +12,10 @@ from hypothesis import strategies as st
 from oracles import toppra_time, verscheure_time
 
 from colift import InfeasibleProblemError, plan, scenario_from_dict
-from colift.constraints import fix_eta, torque_box
-from colift.problem import build_problem
-from colift.scenario import Planner
+from colift.problem.boxes import torque_box
+from colift.problem.problem import build_problem
+from colift.scenario.model import Planner
+from colift.topp.rows import fix_eta
 
 
 @pytest.fixture(scope="module")

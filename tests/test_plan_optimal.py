@@ -12,10 +12,11 @@ from hypothesis import strategies as st
 from oracles import mvc_lp, panel_wrench_line, verscheure_time
 
 from colift import plan
-from colift.analysis import tradeoff
-from colift.constraints import BoxRows, limit_boxes, torque_box, x_interval
-from colift.problem import build_problem
+from colift.planning.analysis import tradeoff
+from colift.problem.boxes import limit_boxes, torque_box
+from colift.problem.problem import build_problem
 from colift.strategies.optimal import OptimalStrategy
+from colift.topp.rows import BoxRows, x_interval
 
 
 @pytest.fixture(scope="module")
@@ -78,7 +79,11 @@ def test_min_norm_eta_keeps_time_and_beats_a_vertex_choice(opt_plan, paper_probl
     vertex = np.empty_like(opt_plan.eta)
     for i in range(paper_problem.N):
         A = box.D[i]
-        sl = 1e-9 * np.abs(hi[i])
+        # the vertex gets the same relative slack as min_norm_eta's rows (ETA_SLACK =
+        # 1e-10 of max(|lo|, |hi|, 1)): the feasible set of η is a thin sliver at some
+        # points, where a looser slack admits smaller norms (with 1e-9·|hi| a vertex of
+        # norm 393.660 beside the min-norm 393.669 at point 253, HiGHS 1.16)
+        sl = 1e-10 * np.maximum(np.maximum(np.abs(lo[i]), np.abs(hi[i])), 1.0)
         res = linprog(
             np.array([1.0, -1.0, 0.5]),
             A_ub=np.vstack([A, -A]),
@@ -189,8 +194,8 @@ def test_all_limits_enforced_and_none_only_checks(paper):
 @settings(max_examples=6)
 def test_pruned_rows_give_the_same_profile(seed, limit):
     """The envelope pruning used for wide rows changes nothing in the reachability."""
-    from colift.constraints import eliminate_eta, prune
-    from colift.topp import reachability
+    from colift.topp.reachability import reachability
+    from colift.topp.rows import eliminate_eta, prune
 
     out = random_plans(seed, (), points=81, internal_force=limit)
     assume(out is not None)

@@ -17,9 +17,10 @@ from oracles import toppra_time_with_rates
 
 from colift import ColiftError, load_scenario, plan, scenario_from_dict
 from colift.cli import main, summary
-from colift.constraints import fix_eta, rate_box, torque_box
-from colift.problem import build_problem
-from colift.scenario import scenario_to_toml
+from colift.problem.boxes import rate_box, torque_box
+from colift.problem.problem import build_problem
+from colift.scenario.model import scenario_to_toml
+from colift.topp.rows import fix_eta
 
 VEL = (3.0, 3.0, 3.0)
 ACC = (20.0, 20.0, 20.0)
@@ -183,7 +184,7 @@ def test_rate_limits_round_trip_through_toml(paper_rates):
     import tempfile
     from pathlib import Path
 
-    from colift.scenario import load_scenario as load
+    from colift.scenario.model import load_scenario as load
 
     with tempfile.TemporaryDirectory() as d:
         p = Path(d) / "r.toml"
@@ -201,7 +202,7 @@ def test_each_robots_mvc_is_the_lp_optimum_of_its_own_rows(name):
     a lost velocity row or a padding row that binds gives other curves.)"""
     from scipy.optimize import linprog
 
-    from colift.mvc import robot_mvcs
+    from colift.problem.mvc import robot_mvcs
 
     sc = load_scenario(name).with_grid(41)
     pb = build_problem(sc)

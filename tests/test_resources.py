@@ -11,8 +11,8 @@ from conftest import variant
 
 from colift import ScenarioError, load_scenario, scenario_from_dict
 from colift.cli import main
-from colift.plan import _crawl_warning
-from colift.scenario import MAX_GRID_POINTS, scenario_to_toml
+from colift.planning.diagnostics import _crawl_warning
+from colift.scenario.model import MAX_GRID_POINTS, scenario_to_toml
 
 
 def _one_line_error(capsys) -> str:
@@ -154,7 +154,7 @@ def test_unstable_run_leaves_no_mujoco_log_and_is_reported(tmp_path, monkeypatch
 def test_mujoco_warning_handler_is_restored(result31):
     import mujoco
 
-    from colift.simulate import SimSettings, simulate
+    from colift.output.simulate import SimSettings, simulate
 
     before = mujoco.get_mju_user_warning()
     simulate(json.loads(result31.read_text()), SimSettings(time_scale=1000.0))

@@ -20,7 +20,8 @@ from hypothesis import strategies as st
 
 from colift import ColiftError, load_scenario, plan, scenario_from_dict
 from colift.errors import ResultFileError
-from colift.result_io import atomic_write_bytes, result_to_dict, validate_result, write_json
+from colift.files import atomic_write_bytes
+from colift.results.document import result_to_dict, validate_result, write_json
 
 
 @pytest.fixture(scope="module")

@@ -9,10 +9,10 @@ import pytest
 
 from colift import load_scenario, plan
 from colift.cli import main
-from colift.plan import recompute_torques
-from colift.problem import build_problem
-from colift.result_io import result_to_dict
-from colift.simulate import SimSettings, build_mjcf, simulate
+from colift.output.simulate import SimSettings, build_mjcf, simulate
+from colift.problem.problem import build_problem
+from colift.problem.torques import recompute_torques
+from colift.results.document import result_to_dict
 from colift.strategies import strategy_names
 
 

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from colift.errors import ScenarioError
-from colift.plan import plan
-from colift.problem import build_problem
-from colift.scenario import load_scenario, scenario_from_dict, scenario_to_toml
+from colift.planning.plan import plan
+from colift.problem.problem import build_problem
+from colift.scenario.model import load_scenario, scenario_from_dict, scenario_to_toml
 
 DATA = Path(__file__).parent / "data"
 REF = json.loads((DATA / "ur5-demo.ref.json").read_text())
@@ -100,9 +100,9 @@ def test_mixing_planar_and_spatial_is_an_error(demo):
 def test_cli_plan_export_simulate_round_trip(demo, tmp_path, monkeypatch):
     """A spatial result replays from another directory: the scenario_toml it embeds
     names its robots by model (or absolute URDF path)."""
-    from colift.export import sample_plan
-    from colift.result_io import read_result, result_to_dict, write_json
-    from colift.simulate import SimSettings, simulate
+    from colift.output.export import sample_plan
+    from colift.output.simulate import SimSettings, simulate
+    from colift.results.document import read_result, result_to_dict, write_json
 
     res = plan(demo, "none")
     out = tmp_path / "r.json"
@@ -124,7 +124,7 @@ def test_fuzzy_spatial_refuses_vertical_variant(demo):
     import dataclasses
 
     from colift.errors import StrategyError
-    from colift.scenario import FuzzyParams
+    from colift.scenario.model import FuzzyParams
 
     sc = dataclasses.replace(demo, fuzzy=FuzzyParams(elements=(2, 8)))
     with pytest.raises(StrategyError, match="planar"):
@@ -133,9 +133,9 @@ def test_fuzzy_spatial_refuses_vertical_variant(demo):
 
 def test_figures_of_a_spatial_plan(demo):
     """Six joints per robot, six wrench components, URDF joint names in the titles."""
-    from colift.plot import compare_figures, figures_for
+    from colift.output.plot import compare_figures, figures_for
 
-    doc = __import__("colift.result_io", fromlist=["x"]).result_to_dict(
+    doc = __import__("colift.results.document", fromlist=["x"]).result_to_dict(
         plan(demo.with_grid(41), "none", check=False)
     )
     figs = figures_for(doc)
@@ -153,8 +153,8 @@ def test_animation_of_a_spatial_plan(demo):
     """A 3-D GIF: the arms through Pinocchio's joint origins, the panel as its box."""
     from PIL import Image
 
-    from colift.animate import animation_gif
-    from colift.result_io import result_to_dict
+    from colift.output.animate import animation_gif
+    from colift.results.document import result_to_dict
 
     doc = result_to_dict(plan(demo.with_grid(41), "none", check=False))
     gif = animation_gif(doc, fps=5.0, hold=0.2)
@@ -169,8 +169,8 @@ def test_relative_urdf_is_read_next_to_the_scenario_and_stored_absolute(tmp_path
     absolutely, so the result replays from any directory."""
     import shutil
 
-    from colift.result_io import result_to_dict, scenario_of
-    from colift.spatial.robot import model_path
+    from colift.results.document import result_to_dict, scenario_of
+    from colift.robots.spatial.robot import model_path
 
     sub = tmp_path / "cell"
     sub.mkdir()
@@ -191,7 +191,7 @@ def test_relative_urdf_is_read_next_to_the_scenario_and_stored_absolute(tmp_path
 
 
 def test_continuation_grid_covers_any_points_from_zero():
-    from colift.problem import IK_MAX_STEP, _continuation_grid
+    from colift.robots.spatial.kind import IK_MAX_STEP, _continuation_grid
 
     s = np.array([0.9, 0.35, 0.3500001, 0.35])
     aux, pick = _continuation_grid(s)
@@ -207,7 +207,7 @@ def test_near_seeds_give_the_continuation_kinematics(demo):
     """build_problem(..., near=grid geometry) seeds the IK from the grid's joint path:
     the same q, q′, q″, J and torque coefficients as the continuation from q_init (to the
     IK tolerance), with no Newton step on a fine grid."""
-    from colift.continuous import interval_points
+    from colift.planning.continuous import interval_points
 
     pb = build_problem(demo.with_grid(201))
     sq, _, _ = interval_points(pb.s, 2)
@@ -231,7 +231,7 @@ def test_near_seeds_give_the_continuation_kinematics(demo):
         np.einsum("nij,njk->nik", fast.grasp.W, fast.grasp.B), 0.0, atol=1e-12
     )
     # the check's points (build_points): the same kinematics and grasp map, no basis
-    from colift.problem import build_points
+    from colift.problem.points import build_points
 
     pts = build_points(pb, sq)
     for jf, jp in zip(fast.joints, pts.joints, strict=True):

@@ -9,9 +9,9 @@ import numpy as np
 import pinocchio as pin
 from test_spatial_ik import DEMO_PATH, LEFT, tool_samples
 
-from colift.spatial.dynamics import path_dynamics_spatial
-from colift.spatial.ik import joint_path_spatial
-from colift.spatial.robot import load_arm
+from colift.robots.spatial.dynamics import path_dynamics_spatial
+from colift.robots.spatial.ik import joint_path_spatial
+from colift.robots.spatial.robot import load_arm
 
 
 def _setup(friction=None):

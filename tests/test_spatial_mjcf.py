@@ -14,12 +14,12 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from colift.spatial.ik import joint_path_spatial  # noqa: E402
-from colift.spatial.mjcf import build_scene, urdf_for_mujoco  # noqa: E402
-from colift.spatial.panel import PanelSpec  # noqa: E402
-from colift.spatial.path import SpatialPath, attached, sample_spatial_path  # noqa: E402
-from colift.spatial.pose import xyz_rpy_from_pose  # noqa: E402
-from colift.spatial.robot import SpatialRobotSpec, load_arm, model_path  # noqa: E402
+from colift.robots.spatial.ik import joint_path_spatial  # noqa: E402
+from colift.robots.spatial.mjcf import build_scene, urdf_for_mujoco  # noqa: E402
+from colift.robots.spatial.panel import PanelSpec  # noqa: E402
+from colift.robots.spatial.path import SpatialPath, attached, sample_spatial_path  # noqa: E402
+from colift.robots.spatial.pose import xyz_rpy_from_pose  # noqa: E402
+from colift.robots.spatial.robot import SpatialRobotSpec, load_arm, model_path  # noqa: E402
 
 UR5_PATH = SpatialPath(
     "spline",

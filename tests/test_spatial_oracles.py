@@ -15,11 +15,12 @@ import numpy as np
 import pytest
 from oracles import toppra_time_with_rates, verscheure_time
 
-from colift.constraints import BoxRows, fix_eta, limit_boxes, rate_box, rate_limits, torque_box
-from colift.plan import plan
-from colift.problem import build_problem
-from colift.result_io import result_to_dict
-from colift.scenario import load_scenario
+from colift.planning.plan import plan
+from colift.problem.boxes import limit_boxes, rate_box, rate_limits, torque_box
+from colift.problem.problem import build_problem
+from colift.results.document import result_to_dict
+from colift.scenario.model import load_scenario
+from colift.topp.rows import BoxRows, fix_eta
 
 SPATIAL = ("ur5-pair", "ur10-trio", "panda-pair")
 
@@ -103,7 +104,7 @@ def replays():
 @pytest.mark.parametrize(("name", "strategy"), CASES)
 def test_mujoco_replay_passes(name, strategy):
     pytest.importorskip("mujoco")
-    from colift.simulate import SimSettings, simulate
+    from colift.output.simulate import SimSettings, simulate
 
     sc = load_scenario(name).with_grid(101)
     res = plan(sc, strategy)
@@ -128,7 +129,7 @@ def test_fuzzy_refuses_three_spatial_robots():
 def test_stage_lp_dual_certificate_matches_highs(monkeypatch):
     """Degenerate stage LPs (velocity rows bind, η free on a face) are certified by LP
     duality instead of falling back to HiGHS: the same T as HiGHS on every one."""
-    import colift.stage_lp as sl
+    import colift.topp.stage_lp as sl
 
     sc = load_scenario("ur5-pair").with_grid(61)
     pb = build_problem(sc)
@@ -191,7 +192,7 @@ def test_acceleration_limits_match_toppra():
 def test_friction_plan_replays(strategy):
     """Viscous ``friction`` per joint: the planner's conservative rows, MuJoCo's damping."""
     pytest.importorskip("mujoco")
-    from colift.simulate import simulate
+    from colift.output.simulate import simulate
 
     sc = _with_robots(
         load_scenario("ur5-pair").with_grid(101), friction=(2.0, 2.0, 1.0, 0.5, 0.5, 0.5)

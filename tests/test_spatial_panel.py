@@ -9,9 +9,9 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from colift.errors import ScenarioError
-from colift.spatial.grasp import grasp_map_spatial, grasp_offsets
-from colift.spatial.panel import PanelSpec, panel_wrench_spatial
-from colift.spatial.path import SpatialPath, sample_spatial_path
+from colift.robots.spatial.grasp import grasp_map_spatial, grasp_offsets
+from colift.robots.spatial.panel import PanelSpec, panel_wrench_spatial
+from colift.robots.spatial.path import SpatialPath, sample_spatial_path
 
 PATH = SpatialPath(
     "spline",
@@ -131,7 +131,7 @@ def test_closed_form_pinv_is_the_moore_penrose_inverse(n):
     """The Schur-complement W⁺ (used at every check point) against numpy's SVD pinv:
     a wrong block (a sign of [r_i]×, a missing A²/n) gives another right inverse or
     none, not this one."""
-    from colift.spatial.grasp import grasp_matrix_spatial, grasp_pinv_spatial
+    from colift.robots.spatial.grasp import grasp_matrix_spatial, grasp_pinv_spatial
 
     r = np.random.default_rng(n).normal(scale=0.5, size=(200, n, 3))
     W = grasp_matrix_spatial(r)
@@ -144,7 +144,7 @@ def test_grasp_action_is_W_and_its_moore_penrose_inverse(n):
     ``W F`` by explicit cross products of the definition, ``W⁺ v`` against numpy's SVD
     pinv. (A sign of ``r_i ×`` in ``W_iᵀ``, a missing ``c cᵀ/n`` in the Schur complement
     or a swapped cofactor gives another right inverse or none.)"""
-    from colift.spatial.grasp import SpatialGraspAction, grasp_matrix_spatial
+    from colift.robots.spatial.grasp import SpatialGraspAction, grasp_matrix_spatial
 
     rng = np.random.default_rng(10 + n)
     r = rng.normal(scale=0.6, size=(120, n, 3))

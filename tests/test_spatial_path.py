@@ -7,8 +7,8 @@ import pytest
 from scipy.spatial.transform import Rotation, RotationSpline
 
 from colift.errors import ScenarioError
-from colift.spatial.path import SpatialPath, attached, sample_spatial_path
-from colift.spatial.pose import pose_from_xyz_rpy, rotation_from_rpy, skew
+from colift.robots.spatial.path import SpatialPath, attached, sample_spatial_path
+from colift.robots.spatial.pose import pose_from_xyz_rpy, rotation_from_rpy, skew
 
 SPLINE = SpatialPath(
     "spline",
@@ -141,7 +141,7 @@ def test_one_pass_rotation_spline_equals_scipy():
     """sample_spatial_path evaluates the orientation spline from its pieces in one pass;
     it must equal scipy's RotationSpline(s), (s, 1), (s, 2) everywhere: inside pieces,
     at and next to the knots (rotation vector ~0: the series branch), outside [0, 1]."""
-    from colift.spatial.path import _rotation_spline_at, _splines
+    from colift.robots.spatial.path import _rotation_spline_at, _splines
 
     _, rs, knot_R = _splines(SPLINE)
     t = rs.times

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from colift.spatial.assemble import build_spatial
-from colift.spatial.scenario import load_spatial_scenario
+from colift.robots.spatial.assemble import build_spatial
+from colift.robots.spatial.scenario import load_spatial_scenario
 
 SHARED = Path(__file__).resolve().parent / "data"  # copied from the project's shared reference
 TOML = SHARED / "ur5-demo.toml"

@@ -11,7 +11,7 @@ import pinocchio as pin
 import pytest
 
 from colift.errors import RobotModelError, ScenarioError
-from colift.spatial.robot import KNOWN_MODELS, SpatialRobotSpec, load_arm, model_path
+from colift.robots.spatial.robot import KNOWN_MODELS, SpatialRobotSpec, load_arm, model_path
 
 UR5_Q = (-0.16, -1.25, 2.07, -2.40, -1.57, -1.23)
 PANDA_LOCK = (("panda_finger_joint1", 0.0), ("panda_finger_joint2", 0.0), ("panda_joint7", 0.3))
@@ -51,7 +51,7 @@ URDF_LIMITS = {
 @pytest.mark.parametrize("model", sorted(KNOWN_MODELS))
 def test_models_load_with_urdf_limits(model, caplog):
     sp = panda() if model == "panda" else spec(model=model)
-    with caplog.at_level(logging.WARNING, logger="colift.spatial.robot"):
+    with caplog.at_level(logging.WARNING, logger="colift.robots.spatial.robot"):
         arm = load_arm(sp)
     assert arm.nv == 6 and len(arm.joint_names) == 6
     eff, vel = URDF_LIMITS[model]
@@ -62,7 +62,7 @@ def test_models_load_with_urdf_limits(model, caplog):
 
 def test_explicit_limits_override_and_silence_the_ur3_warning(caplog):
     tl, vl = (56, 56, 28, 12, 12, 12), (3.14, 3.14, 3.14, 6.28, 6.28, 6.28)
-    with caplog.at_level(logging.WARNING, logger="colift.spatial.robot"):
+    with caplog.at_level(logging.WARNING, logger="colift.robots.spatial.robot"):
         arm = load_arm(spec(model="ur3", torque_limits=tl, velocity_limits=vl))
     assert np.allclose(arm.torque_limits, tl) and np.allclose(arm.velocity_limits, vl)
     assert np.allclose(arm.urdf_torque_limits, URDF_LIMITS["ur3"][0])

@@ -9,7 +9,7 @@ import pytest
 from test_spatial_reference import TOML
 
 from colift.errors import RobotModelError, ScenarioError
-from colift.spatial.scenario import load_spatial_scenario, spatial_scenario_from_dict
+from colift.robots.spatial.scenario import load_spatial_scenario, spatial_scenario_from_dict
 
 
 @pytest.fixture()

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from test_spatial_reference import REF, TOML
 
-from colift.constraints import Rows, x_interval
-from colift.spatial.assemble import build_spatial
-from colift.spatial.scenario import load_spatial_scenario
-from colift.topp import reachability, traversal_times
+from colift.robots.spatial.assemble import build_spatial
+from colift.robots.spatial.scenario import load_spatial_scenario
+from colift.topp.reachability import reachability, traversal_times
+from colift.topp.rows import Rows, x_interval
 
 
 @pytest.fixture(scope="module")

@@ -16,12 +16,13 @@ from conftest import rng_scenario_dict
 from oracles import mvc_lp, verscheure_time
 
 from colift import ColiftError, load_scenario, plan, scenario_from_dict
-from colift.constraints import BoxRows, eliminate_eta, limit_boxes, torque_box, x_interval
 from colift.errors import ScenarioError, StrategyError
-from colift.problem import build_problem
-from colift.stage_lp import LpStages
-from colift.stages import RowsStages, choose_method, eliminated_rows
-from colift.topp import traversal_times
+from colift.problem.boxes import limit_boxes, torque_box
+from colift.problem.problem import build_problem
+from colift.topp.reachability import traversal_times
+from colift.topp.rows import BoxRows, eliminate_eta, x_interval
+from colift.topp.stage_lp import LpStages
+from colift.topp.stages import RowsStages, choose_method, eliminated_rows
 
 ALL_LIMITS = dict(
     internal_force=100.0, internal_moment=100.0, grasp_force=400.0, grasp_moment=200.0
@@ -220,7 +221,7 @@ def test_auto_rule_big_k():
 def test_null_space_facets_equal_the_minors(m, k):
     """ν from the left null space (k > 3, m − k ≤ 4) against the k-minors it replaces:
     the same facet rows up to the sign of each pair, the same rank test."""
-    import colift.constraints as C
+    import colift.topp.rows as C
 
     box = synthetic_box(40, m, k, seed=m + k)
     fast = C.eliminate_eta(box)
@@ -286,8 +287,8 @@ def test_batched_lps_on_random_cells(seed, monkeypatch):
 def test_kept_rows_bound_below_dedup(name):
     """choose_method's shortcut: the probe bound never exceeds the rows dedup keeps (so
     it decides "lp" only where the full count would), with and without [limits]."""
-    from colift.constraints import dedup
-    from colift.stages import _kept_rows_lower_bound
+    from colift.topp.rows import dedup
+    from colift.topp.stages import _kept_rows_lower_bound
 
     sc = load_scenario(name).with_grid(101)
     for s in (sc, sc.with_limits(**ALL_LIMITS)):
@@ -412,7 +413,7 @@ def test_holdability_is_decided_by_lps_where_elimination_does_not_apply(paper_pr
     import dataclasses
 
     from colift import InfeasibleProblemError
-    from colift.plan import check_holdable
+    from colift.planning.holdable import check_holdable
 
     pb = paper_problem
     box = synthetic_box(pb.N, 9, 6, seed=3)
@@ -437,7 +438,7 @@ def test_degenerate_optima_are_certified_without_highs(monkeypatch):
     points that used to."""
     from oracles import sddot_range_lp
 
-    from colift.constraints import limit_boxes, rate_box
+    from colift.problem.boxes import limit_boxes, rate_box
 
     calls = []
     fallback = LpStages._fallback

@@ -19,8 +19,8 @@ import pytest
 
 from colift import load_scenario, plan
 from colift.cli import main
-from colift.result_io import result_to_dict, write_json
-from colift.simulate import SimSettings, simulate
+from colift.output.simulate import SimSettings, simulate
+from colift.results.document import result_to_dict, write_json
 
 DOCUMENTED = {
     "none": {

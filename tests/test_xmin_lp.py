@@ -16,8 +16,9 @@ from oracles import mvc_lp
 from scipy.optimize import linprog
 
 from colift import load_scenario
-from colift.constraints import fix_eta, torque_box, x_interval
-from colift.problem import build_problem
+from colift.problem.boxes import torque_box
+from colift.problem.problem import build_problem
+from colift.topp.rows import fix_eta, x_interval
 
 CAP2 = 1e4
 

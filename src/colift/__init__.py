@@ -18,12 +18,12 @@ from .errors import (
     StrategyError,
     UnreachablePoseError,
 )
-from .plan import PlanResult, plan
-from .problem import Problem, build_problem
-from .scenario import Scenario, load_scenario, scenario_from_dict
+from .planning.plan import plan
+from .planning.result import PlanResult
+from .problem.problem import Problem, build_problem
+from .scenario.model import Scenario, load_scenario, scenario_from_dict
 from .strategies import strategy_names
-
-__version__ = "0.1.0"
+from .version import __version__
 
 __all__ = [
     "ColiftError",

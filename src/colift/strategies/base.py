@@ -21,8 +21,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ..constraints import BoxRows, Rows, fix_eta
-from ..problem import Problem
+from ..problem.problem import Problem
+from ..topp.rows import BoxRows, Rows, fix_eta
 
 __all__ = ["Distribution", "FixedEta", "Reference", "Strategy"]
 

@@ -34,14 +34,15 @@ import dataclasses
 
 import numpy as np
 
-from ..constraints import BoxRows, torque_box
 from ..errors import StrategyError
-from ..fuzzy import infer_all
-from ..fuzzy_rules import TABLES
-from ..mvc import robot_mvcs
-from ..problem import Problem
-from ..scenario import FuzzyParams
+from ..problem.boxes import torque_box
+from ..problem.mvc import robot_mvcs
+from ..problem.problem import Problem
+from ..scenario.model import FuzzyParams
+from ..topp.rows import BoxRows
 from .base import Distribution, FixedEta, Reference, Strategy
+from .fuzzy_engine import infer_all
+from .fuzzy_rules import TABLES
 
 __all__ = ["FuzzyParams", "FuzzyStrategy", "holdable_scale", "project_holdable"]
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..problem import Problem
+from ..problem.problem import Problem
 from .base import Distribution, FixedEta, Reference, Strategy
 
 __all__ = ["NoneStrategy"]

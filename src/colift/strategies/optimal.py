@@ -24,11 +24,12 @@ import daqp
 import numpy as np
 from scipy.optimize import linprog
 
-from ..constraints import BoxRows, Rows, dedup, eliminate_eta, limit_boxes
 from ..errors import EliminationError, StrategyError
-from ..problem import Problem
-from ..stage_lp import LpStages
-from ..stages import RowsStages, StageSolver, choose_method, with_rates, with_x_max
+from ..problem.boxes import limit_boxes
+from ..problem.problem import Problem
+from ..topp.rows import BoxRows, Rows, dedup, eliminate_eta
+from ..topp.stage_lp import LpStages
+from ..topp.stages import RowsStages, StageSolver, choose_method, with_rates, with_x_max
 from .base import Distribution, Reference, Strategy
 
 __all__ = [

@@ -1,0 +1,5 @@
+"""``python -m colift.cli``."""
+
+from . import main
+
+raise SystemExit(main())

@@ -1,0 +1,153 @@
+"""Comparisons across strategies and the time / internal-force trade-off."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..problem.problem import build_problem
+from ..scenario.model import Scenario
+from ..strategies import applicable_strategies
+from .plan import plan
+from .result import PlanResult
+
+__all__ = [
+    "CompareRow",
+    "TradeoffPoint",
+    "compare",
+    "compare_row",
+    "mean_abs_e",
+    "mvc_area",
+    "peak_mvc_use",
+    "tradeoff",
+]
+
+
+def mvc_area(s: np.ndarray, mvc: np.ndarray) -> float:
+    """``∫ MVC ds`` by the trapezoid rule [1/s]."""
+    return float(np.sum(0.5 * (mvc[1:] + mvc[:-1]) * np.diff(s)))
+
+
+def mean_abs_e(res: PlanResult) -> float:
+    """Mean over ``s`` of the spread of the per-robot MVCs [1/s]: ``|e| = |ṡ₁max − ṡ₂max|``
+    for two robots (the quantity the fuzzy method drives towards zero); for more robots
+    the spread ``max − min`` over the robots."""
+    mvc = np.array(list(res.mvc_robots.values()))
+    return float(np.mean(mvc.max(axis=0) - mvc.min(axis=0)))
+
+
+def peak_mvc_use(res: PlanResult) -> float:
+    """``max_s ṡ / MVC`` [%]: below 100 the profile never reaches the common MVC, so
+    raising the MVC alone cannot shorten it (the motion is bounded by s̈ alone)."""
+    if not res.ok:
+        return 0.0
+    mvc = res.mvc_common
+    ratio = np.divide(res.sdot, mvc, out=np.zeros_like(mvc), where=mvc > 0)
+    return 100.0 * float(ratio.max())
+
+
+@dataclass(frozen=True)
+class CompareRow:
+    """One strategy's line in ``colift compare``."""
+
+    strategy: str
+    status: str
+    traversal_time: float | None
+    speedup: float | None  # T_none / T
+    mvc_area: float
+    mean_abs_e: float  # [1/s] mean |ṡ₁max − ṡ₂max| of the per-robot MVCs the plan reports
+    peak_mvc_use: float  # [%] max over s of ṡ / common MVC: 100 where the profile touches it
+    peak_internal_force: float  # [N], max |fx|, |fy| over robots
+    peak_internal_moment: float  # [N·m]
+    peak_torque_use: float  # [%] of the limit
+    compute_time: float  # [s]
+    message: str
+    warnings: tuple[str, ...] = ()
+
+
+def compare_row(res: PlanResult, t_none: float | None, compute_time: float) -> CompareRow:
+    T = res.traversal_time
+    speedup = t_none / T if (T and t_none) else None
+    return CompareRow(
+        strategy=res.strategy,
+        status=res.status,
+        traversal_time=T,
+        speedup=speedup,
+        mvc_area=mvc_area(res.s, res.mvc_common),
+        mean_abs_e=mean_abs_e(res),
+        peak_mvc_use=peak_mvc_use(res),
+        peak_internal_force=_peak(res, "force"),
+        peak_internal_moment=_peak(res, "moment"),
+        peak_torque_use=100.0 * float(res.torque_use().max()) if res.ok else 0.0,
+        compute_time=compute_time,
+        message=res.message,
+        warnings=res.warnings,
+    )
+
+
+def compare(
+    sc: Scenario, strategies: Sequence[str] | None = None
+) -> tuple[list[CompareRow], dict[str, PlanResult]]:
+    """Plan ``sc`` with every strategy (default: all that apply to its number of robots:
+    ``fuzzy`` needs exactly two) and tabulate them."""
+    names = list(strategies) if strategies is not None else applicable_strategies(len(sc.robots))
+    if "none" not in names:
+        names = ["none", *names]
+    results: dict[str, PlanResult] = {}
+    times: dict[str, float] = {}
+    for name in names:
+        t0 = time.perf_counter()
+        results[name] = plan(sc, name)
+        times[name] = time.perf_counter() - t0
+    t_none = results["none"].traversal_time
+    rows = [compare_row(results[n], t_none, times[n]) for n in names]
+    return rows, results
+
+
+@dataclass(frozen=True)
+class TradeoffPoint:
+    """Traversal time of the ``optimal`` plan under one internal-force limit."""
+
+    internal_force: float  # [N]; inf = unlimited
+    status: str
+    traversal_time: float | None
+    peak_internal_force: float
+    peak_internal_moment: float
+
+
+def _peak(res: PlanResult, kind: str) -> float:
+    """Largest |component| of the internal forces (``fx, fy``; spatial ``fx, fy, fz``) or
+    moments (``n``; spatial ``nx, ny, nz``) over robots and grid points."""
+    if not res.ok:
+        return 0.0
+    ix = res.scenario.index
+    comps = ix.force_components if kind == "force" else ix.moment_components
+    return float(np.abs(res.internal[:, :, list(comps)]).max())
+
+
+def tradeoff(sc: Scenario, internal_forces: Sequence[float]) -> list[TradeoffPoint]:
+    """``T_optimal`` against the ``internal_force`` limit (other limits as in ``sc``)."""
+    pb = build_problem(sc)
+    out = []
+    for v in internal_forces:
+        sc_v = sc.with_limits(internal_force=float(v))
+        res = plan(sc_v, "optimal", problem=dataclasses.replace(pb, scenario=sc_v))
+        out.append(
+            TradeoffPoint(
+                internal_force=float(v),
+                status=res.status,
+                traversal_time=res.traversal_time,
+                peak_internal_force=_peak(res, "force"),
+                peak_internal_moment=_peak(res, "moment"),
+            )
+        )
+    return out
+
+
+def fmt_limit(v: float) -> str:
+    return "inf" if math.isinf(v) else f"{v:g}"

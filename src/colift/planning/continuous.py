@@ -1,0 +1,461 @@
+"""The motion between grid points, and the check that every limit holds there too.
+
+Collocation enforces the rows at the grid points only. Between them the motion still
+exists: on interval ``k = [s_k, s_{k+1}]`` the profile has ``s̈ = u_k`` and
+``ṡ²(s) = x_k + 2u_k(s − s_k)`` (linear in ``s``, equal to ``x_{k+1}`` at the right
+end), and the arms pass through the exact inverse kinematics of every intermediate
+pose. colift defines the internal wrench there as well, so that the motion it checks
+is the one it exports and replays:
+
+``F_int(s) = P(s) [(1 − f) F_k⁺ + f F_{k+1}⁻]``, ``f = (s − s_k)/(s_{k+1} − s_k)``,
+
+where ``P(s) = I − W⁺W`` projects onto the internal wrenches at ``s``, ``F_k⁺`` is the
+internal wrench the plan uses at node ``k`` (chosen with ``(u_k, x_k)``) and
+``F_{k+1}⁻`` the one the strategy chooses at node ``k + 1`` for the interval's own
+``s̈``, ``(u_k, x_{k+1})``. For ``none`` and ``fuzzy`` the internal wrench depends on
+``s`` only, so ``F_{k+1}⁻ = F_{k+1}``; for ``optimal`` it is the same min-norm choice
+as at the nodes, computed once more with the interval's ``s̈``. So the torque may
+step at a grid point (where ``s̈`` steps), never inside an interval.
+
+:func:`check_rows` evaluates every row (joint torques and the finite ``[limits]``) at
+both ends of every interval and at ``samples`` points inside it, with exact
+kinematics at those ``s`` (:func:`~colift.problem.build_points`) and the torques of
+the actual motion there by inverse dynamics, and reports the largest
+``|value| / limit``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from ..core.dynamics import inverse_dynamics
+from ..problem.boxes import rate_limits
+from ..problem.points import Points, build_points
+from ..problem.problem import Problem, build_problem
+
+__all__ = [
+    "ContinuousCheck",
+    "MotionSamples",
+    "RowRatios",
+    "check_rows",
+    "dense_check",
+    "interval_points",
+    "motion_at",
+    "refine_grid",
+    "row_ratios",
+]
+
+
+#: a ``[limits]`` value of 0 is checked as this [N or N·m] (the planner's own slack)
+ZERO_LIMIT = 1e-6
+
+
+@dataclass(frozen=True)
+class ContinuousCheck:
+    """The outcome of the continuous-time check of a plan (JSON ``continuous_check``).
+
+    ``max_ratio`` is the largest ``|value| / limit`` of any row at any checked point
+    (grid points, interval ends with the interval's ``s̈``, and ``samples`` points
+    inside each interval); ``where_s`` and ``joint`` (the row's label, a joint such as
+    ``right.joint1`` or a limit such as ``left.internal_fx``) say where. ``passed`` is
+    ``max_ratio ≤ 1 + tolerance``.
+    """
+
+    samples: int
+    tolerance: float
+    max_ratio: float
+    where_s: float
+    joint: str
+    refinements: int
+    grid_initial: int
+    grid_final: int
+    passed: bool
+    method: str
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    def line(self) -> str:
+        """One line for the plan summary."""
+        verdict = "ok" if self.passed else f"EXCEEDS the limit by more than {self.tolerance:g}"
+        grid = (
+            f"grid {self.grid_initial}"
+            if self.grid_final == self.grid_initial
+            else f"grid {self.grid_initial} -> {self.grid_final}"
+        )
+        return (
+            f"between grid points: max |value|/limit {self.max_ratio:.5f} at s={self.where_s:.4f} "
+            f"({self.joint}), {verdict}; {self.samples} samples per interval, "
+            f"{self.refinements} refinement(s), {grid}"
+        )
+
+
+@dataclass(frozen=True)
+class MotionSamples:
+    """The planned motion at arbitrary path points (shapes: M points, n robots).
+
+    ``s``, ``sdot``, ``sddot`` (M,); ``q``, ``qd``, ``qdd``, ``torques`` (n, M, 3)
+    (robot-major, equal joint counts);
+    ``wrenches``, ``internal`` (n, M, 3) in world axes [N, N·m].
+    """
+
+    s: np.ndarray
+    sdot: np.ndarray
+    sddot: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    torques: np.ndarray
+    wrenches: np.ndarray
+    internal: np.ndarray
+
+
+@dataclass(frozen=True)
+class RowRatios:
+    """``|value| / limit`` of every row at some points: ``ratio`` (M, R), ``labels`` (R,)."""
+
+    s: np.ndarray
+    ratio: np.ndarray
+    labels: tuple[str, ...]
+
+
+def interval_points(s: np.ndarray, samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``samples`` points strictly inside each interval, evenly spaced.
+
+    Returns ``(s_q, k_q, f_q)``: the points, the interval of each and its fraction
+    ``f = j/(samples + 1)``, ``j = 1 … samples``; (N − 1)·samples each, interval-major.
+    """
+    f = np.arange(1, samples + 1) / (samples + 1.0)
+    k = np.repeat(np.arange(s.shape[0] - 1), samples)
+    ff = np.tile(f, s.shape[0] - 1)
+    return s[k] + ff * (s[k + 1] - s[k]), k, ff
+
+
+def motion_at(
+    pts: Points,
+    k_q: np.ndarray,
+    f_q: np.ndarray,
+    s: np.ndarray,
+    u: np.ndarray,
+    x: np.ndarray,
+    F_int_lo: np.ndarray,
+    F_int_hi: np.ndarray,
+) -> MotionSamples:
+    """The motion at the points ``pts`` (:class:`~colift.problem.Points`), inside intervals.
+
+    The torques come from inverse dynamics of the actual motion there,
+    ``τ_i = ID_i(q, q′ṡ, q′s̈ + q″ṡ²) + R_visc q̇ + J_iᵀF_i`` with
+    ``F = W⁺F₀(s̈, ṡ²) + F_int``: no coefficient of eq. (21) is used, so the check does
+    not inherit a mistake in them.
+
+    Parameters
+    ----------
+    pts
+        Kinematics, ``W``, ``W⁺`` and panel wrench at the query points, (M,).
+    k_q, f_q
+        Interval index and fraction of each query point, (M,).
+    s, u, x
+        The plan's grid (N,), ``s̈`` per interval (N − 1,) and ``ṡ²`` at the nodes (N,).
+    F_int_lo, F_int_hi
+        Internal wrench at the left end of each interval (the node's) and at its right
+        end for the interval's ``s̈``, stacked ``(N − 1, 3n)`` [N, N·m].
+    """
+    uq = u[k_q]
+    xq = np.maximum(x[k_q] + 2.0 * uq * (pts.s - s[k_q]), 0.0)
+    sd = np.sqrt(xq)
+    g = pts.grasp
+    if F_int_lo.any() or F_int_hi.any():
+        lerp = (1.0 - f_q)[:, None] * F_int_lo[k_q] + f_q[:, None] * F_int_hi[k_q]
+        # the interpolated internal wrench projected onto null(W): (I − W⁺W) v = v − W⁺(Wv)
+        F_int = lerp - g.pinv_times(g.times(lerp))
+        F = g.pinv_times(pts.wrench.at(uq, xq)) + F_int
+    else:  # no internal wrench (none)
+        F = g.pinv_times(pts.wrench.at(uq, xq))
+        F_int = np.zeros_like(F)
+    ix = pts.index
+    tau = np.empty((pts.s.shape[0], ix.nq))
+    qd, qdd = [], []
+    for i, (jp, arm) in enumerate(zip(pts.joints, pts.arms, strict=True)):
+        v = jp.dq * sd[:, None]
+        a = jp.dq * uq[:, None] + jp.ddq * xq[:, None]
+        tau_i = inverse_dynamics(arm, jp.q, v, a) + arm.friction * v
+        tau_i += np.einsum("mji,mj->mi", jp.J, F[:, ix.wrench(i)])
+        tau[:, ix.joints(i)] = tau_i
+        qd.append(v)
+        qdd.append(a)
+    return MotionSamples(
+        s=pts.s,
+        sdot=sd,
+        sddot=uq,
+        q=np.stack([jp.q for jp in pts.joints]),
+        qd=np.stack(qd),
+        qdd=np.stack(qdd),
+        torques=ix.robot_major(tau),
+        wrenches=ix.wrench_robot_major(F),
+        internal=ix.wrench_robot_major(F_int),
+    )
+
+
+def row_ratios(
+    pb: Problem,
+    s: np.ndarray,
+    torques: np.ndarray,
+    wrenches: np.ndarray,
+    internal: np.ndarray,
+    qd: np.ndarray | None = None,
+    qdd: np.ndarray | None = None,
+    limits: bool = True,
+) -> RowRatios:
+    """``|value| / limit`` of every joint torque, every finite ``[limits]`` row (unless
+    ``limits`` is false), and, when ``qd``/``qdd`` are given, every finite joint velocity
+    and acceleration limit.
+
+    ``torques``, ``wrenches``, ``internal``, ``qd``, ``qdd`` are (n, M, 3) at the points
+    ``s`` (M,).
+    """
+    sc, ix = pb.scenario, pb.index
+    flat = ix.join(list(torques))  # (M, nq)
+    labels = list(ix.labels)
+    ratio = [np.abs(flat) / pb.limits[None, :]]
+    vel, acc = rate_limits(pb)
+    for arr, rate, kind in ((qd, vel, "velocity"), (qdd, acc, "acceleration")):
+        cols = np.flatnonzero(np.isfinite(rate))
+        if arr is None or not cols.size:
+            continue
+        ratio.append(np.abs(ix.join(list(arr)))[:, cols] / rate[None, cols])
+        labels.extend(_rate_labels(ix.labels, tuple(cols.tolist()), kind))
+    lim = sc.limits
+    fc, mc = ix.force_components, ix.moment_components
+    spec = (
+        ("internal", internal, "internal_force", fc),
+        ("internal", internal, "internal_moment", mc),
+        ("grasp", wrenches, "grasp_force", fc),
+        ("grasp", wrenches, "grasp_moment", mc),
+    )
+    for kind, arr, field, comps in spec:
+        v = getattr(lim, field)
+        if not (limits and np.isfinite(v)):
+            continue
+        for i, name in enumerate(ix.names):
+            for c in comps:
+                ratio.append((np.abs(arr[i, :, c]) / max(v, ZERO_LIMIT))[:, None])
+                labels.append(f"{name}.{kind}_{ix.components[c]}")
+    return RowRatios(s=s, ratio=np.concatenate(ratio, axis=1), labels=tuple(labels))
+
+
+@lru_cache(maxsize=64)
+def _rate_labels(joints: tuple[str, ...], cols: tuple[int, ...], kind: str) -> tuple[str, ...]:
+    """``"<joint>.<kind>"`` of the joints ``cols`` (the same at every call of a plan)."""
+    return tuple(f"{joints[c]}.{kind}" for c in cols)
+
+
+#: points per interval where the sampled values suggest a peak between samples
+ZOOM_SAMPLES = 24
+#: a parabola's peak this far above the largest sample makes the interval a suspect
+#: (measured: with tol/4 a peak of 1.001003 hid behind a sample of 1.00089 on `curve`)
+PEAK_GAIN = 1e-6
+
+
+def _peak_suspects(values: np.ndarray, top: np.ndarray, tol: float) -> np.ndarray:
+    """Which sampled rows ``values`` (n, P) (one interval's samples of one row each, ends
+    included; ``top`` (n,) their largest) hide a higher peak between samples.
+
+    Through every three consecutive samples the parabola is fitted; where it is concave
+    and its vertex lies between the outer two, the vertex estimates a peak between
+    samples. A suspect is a row where such an estimate exceeds both ``1 + tol/2`` and
+    the row's largest sample by more than ``PEAK_GAIN``. (Every triple, not only the one
+    around the largest sample: a peak between the last inner sample and the interval's
+    end has its largest sample at the end.)
+    """
+    a, b, c = values[:, :-2], values[:, 1:-1], values[:, 2:]
+    curv = a - 2.0 * b + c  # < 0 where concave (equal spacing of the samples)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        off = (a - c) / (2.0 * curv)  # vertex, in sample spacings from the middle one
+        peak = b - (c - a) ** 2 / (8.0 * curv)
+    inside = (curv < 0) & (np.abs(off) <= 1.0)
+    est = np.where(inside, peak, -np.inf).max(axis=1)
+    return (est > 1.0 + tol / 2) & (est > top + PEAK_GAIN)
+
+
+#: a row that moves by more than this fraction of its limit between two samples of an
+#: interval is resolved with ``ZOOM_SAMPLES`` points there (when it could reach the limit)
+ZOOM_STEP = 0.1
+
+
+def _steep(values: np.ndarray, top: np.ndarray, tol: float) -> np.ndarray:
+    """Which sampled rows ``values`` (n, P) (``top`` (n,) their largest) change by more
+    than ``ZOOM_STEP`` between neighbouring samples while the largest sample plus that
+    change passes ``1 + tol/2``: the samples do not resolve the row there (measured: on
+    ``stretch`` at 121 points a torque passes zero and peaks at 1.083 between the last
+    inner sample, 0.491, and the interval's end, 0.889; no parabola through the
+    samples shows it)."""
+    step = np.abs(np.diff(values, axis=1)).max(axis=1)
+    return (step > ZOOM_STEP) & (top + step > 1.0 + tol / 2)
+
+
+def _zoom_intervals(values: np.ndarray, tol: float) -> np.ndarray:
+    """Intervals (N − 1,) whose sampled ratios (N − 1, P, R), ends included, have a row
+    that :func:`_peak_suspects` or :func:`_steep` flags (:func:`_zoom_of_parts`)."""
+    return _zoom_of_parts(values[:, 0], values[:, 1:-1], values[:, -1], tol)[0]
+
+
+def _zoom_of_parts(
+    first: np.ndarray, inner: np.ndarray, last: np.ndarray, tol: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_zoom_intervals` of the samples ``[first, *inner, last]`` of each interval
+    and row (``first``, ``last`` (N − 1, R), ``inner`` (N − 1, P − 2, R)), without
+    stacking them; and the largest sample of each interval and row (N − 1, R).
+
+    Only rows whose largest sample ``top`` in the interval exceeds ``(1 + tol/2)/2`` are
+    tested: the ratios are ``≥ 0``, so a step between samples is at most ``top`` (a
+    steep row needs ``top + step > 1 + tol/2``), and a concave parabola through three
+    samples ``≥ 0`` with its vertex between the outer two peaks at most ``9/8`` of their
+    largest (its vertex is within half a spacing of a sample and within two of the
+    farthest, which is ``≥ 0``). On a time-optimal plan that leaves about a fifth of the
+    rows to test.
+    """
+    top = np.maximum(first, last)
+    for j in range(inner.shape[1]):
+        top = np.maximum(top, inner[:, j])
+    ki, ri = np.nonzero(top > 0.5 * (1.0 + tol / 2))
+    out = np.zeros(first.shape[0], dtype=bool)
+    if ki.size:
+        v = np.concatenate(
+            [first[ki, ri][:, None], inner[ki, :, ri], last[ki, ri][:, None]], axis=1
+        )  # (n, P)
+        t = top[ki, ri]
+        out[ki[_peak_suspects(v, t, tol) | _steep(v, t, tol)]] = True
+    return out, top
+
+
+def _ends(pb: Problem, u: np.ndarray, x: np.ndarray, F_int_end: np.ndarray) -> MotionSamples:
+    """The motion at every interval's right end, node ``k + 1`` with the interval's
+    ``s̈ = u_k``: eq. (21) at that node (the nodes' own rows), and the internal wrench
+    chosen there for ``(u_k, x_{k+1})``."""
+    ix = pb.index
+    xe = x[1:]
+    sd = np.sqrt(np.maximum(xe, 0.0))
+    w = pb.wrench
+    F0 = w.A0[1:] * u[:, None] + w.B0[1:] * xe[:, None] + w.C0[1:]
+    F = np.einsum("mij,mj->mi", pb.grasp.Wpinv[1:], F0) + F_int_end
+    tau = pb.a[1:] * u[:, None] + pb.b[1:] * xe[:, None] + pb.c[1:] + pb.r[1:] * sd[:, None]
+    for i, jp in enumerate(pb.joints if F_int_end.any() else ()):
+        tau[:, ix.joints(i)] += np.einsum("mji,mj->mi", jp.J[1:], F_int_end[:, ix.wrench(i)])
+    return MotionSamples(
+        s=pb.s[1:],
+        sdot=sd,
+        sddot=u,
+        q=np.stack([jp.q[1:] for jp in pb.joints]),
+        qd=np.stack([jp.dq[1:] * sd[:, None] for jp in pb.joints]),
+        qdd=np.stack([jp.dq[1:] * u[:, None] + jp.ddq[1:] * xe[:, None] for jp in pb.joints]),
+        torques=ix.robot_major(tau),
+        wrenches=ix.wrench_robot_major(F),
+        internal=ix.wrench_robot_major(F_int_end),
+    )
+
+
+def check_rows(
+    pb: Problem,
+    u: np.ndarray,
+    x: np.ndarray,
+    torques: np.ndarray,
+    wrenches: np.ndarray,
+    F_int: np.ndarray,
+    F_int_end: np.ndarray,
+    samples: int,
+    tol: float,
+    cache: dict[bytes, Points] | None = None,
+    limits: bool = True,
+) -> tuple[np.ndarray, RowRatios]:
+    """Row ratios at the nodes, at every interval's right end (with its ``s̈``) and inside.
+
+    ``torques``, ``wrenches`` (n, N, 3) are the plan's at the nodes; ``F_int`` (N, 3n)
+    its internal wrench there and ``F_int_end`` (N − 1, 3n) the one at each interval's
+    right end. Inside each interval ``samples`` evenly spaced points are evaluated;
+    where they suggest a peak between them (:func:`_zoom_intervals`), the interval is
+    sampled again at ``ZOOM_SAMPLES`` points. Returns the worst ratio per interval
+    (N − 1,; the left node counts for its interval) and the ratios at every checked
+    point. ``cache`` keeps the problems built at the inside points across calls on the
+    same grid (refinement by tightening re-checks the same points). ``limits=False``
+    leaves out the ``[limits]`` rows (strategies that do not enforce them: ``none``,
+    ``fuzzy`` only report them, at the grid points).
+    """
+    s = pb.s
+    N = s.shape[0]
+    k = np.arange(N - 1)
+    u_nodes = np.append(u, u[-1])  # the last node: the last interval's s̈
+    sd = np.sqrt(np.maximum(x, 0.0))
+    qd = np.stack([jp.dq * sd[:, None] for jp in pb.joints])
+    qdd = np.stack([jp.dq * u_nodes[:, None] + jp.ddq * x[:, None] for jp in pb.joints])
+    F_nodes = pb.index.wrench_robot_major(F_int)
+    nodes = row_ratios(pb, s, torques, wrenches, F_nodes, qd, qdd, limits)
+    end = _ends(pb, u, x, F_int_end)
+    ends = row_ratios(pb, s[1:], end.torques, end.wrenches, end.internal, end.qd, end.qdd, limits)
+    parts = [nodes, ends]
+    worst = np.maximum(nodes.ratio[:-1].max(axis=1), ends.ratio.max(axis=1))
+
+    def inside(ks: np.ndarray, m: int) -> RowRatios:
+        f = np.tile(np.arange(1, m + 1) / (m + 1.0), ks.size)
+        kq = np.repeat(ks, m)
+        sq = s[kq] + f * (s[kq + 1] - s[kq])
+        key = sq.tobytes()
+        pts = None if cache is None else cache.get(key)
+        if pts is None:
+            pts = build_points(pb, sq)
+            if cache is not None:
+                cache[key] = pts
+        mo = motion_at(pts, kq, f, s, u, x, F_int[:-1], F_int_end)
+        return row_ratios(pb, sq, mo.torques, mo.wrenches, mo.internal, mo.qd, mo.qdd, limits)
+
+    if samples > 0:
+        mid = inside(k, samples)
+        R = mid.ratio.shape[1]
+        zoom_mask, top = _zoom_of_parts(
+            nodes.ratio[:-1], mid.ratio.reshape(N - 1, samples, R), ends.ratio, tol
+        )
+        worst = np.maximum(worst, top.max(axis=1))
+        parts.append(mid)
+        zoom = np.flatnonzero(zoom_mask)
+        if zoom.size:
+            dense = inside(zoom, ZOOM_SAMPLES)
+            worst[zoom] = np.maximum(
+                worst[zoom], dense.ratio.max(axis=1).reshape(zoom.size, -1).max(axis=1)
+            )
+            parts.append(dense)
+    return worst, RowRatios(
+        s=np.concatenate([r.s for r in parts]),
+        ratio=np.concatenate([r.ratio for r in parts], axis=0),
+        labels=nodes.labels,
+    )
+
+
+def refine_grid(s: np.ndarray, bad: np.ndarray, parts: np.ndarray | int = 2) -> np.ndarray:
+    """The grid with each interval ``bad[i]`` cut into ``parts[i]`` equal parts."""
+    bad = np.asarray(bad, dtype=int)
+    parts = np.broadcast_to(np.asarray(parts, dtype=int), bad.shape)
+    new = [s[k] + np.arange(1, p) / p * (s[k + 1] - s[k]) for k, p in zip(bad, parts, strict=True)]
+    return np.union1d(s, np.concatenate(new)) if new else s.copy()
+
+
+def dense_check(res: Any, samples: int) -> tuple[float, float, str]:
+    """Re-check a feasible :class:`~colift.plan.PlanResult` at ``samples`` points per interval.
+
+    Rebuilds kinematics and dynamics on the plan's own grid and returns
+    ``(max ratio, where s, row label)`` over the nodes, the interval ends and the
+    samples: the independent, denser check that the default sampling is verified by.
+    The same rows as the plan's check: ``[limits]`` only where the strategy enforced them.
+    """
+    pb = build_problem(res.scenario, res.s)
+    F_int = res.internal.transpose(1, 0, 2).reshape(pb.N, pb.index.nw)
+    F_end = res.internal_end.transpose(1, 0, 2).reshape(pb.N - 1, pb.index.nw)
+    x = res.sdot**2
+    enforced = any(c.get("enforced") for c in res.limit_checks.values())
+    _, every = check_rows(
+        pb, res.sddot, x, res.torques, res.wrenches, F_int, F_end, samples, np.inf, None, enforced
+    )
+    i, j = divmod(int(np.argmax(every.ratio)), every.ratio.shape[1])
+    return float(every.ratio[i, j]), float(every.s[i]), every.labels[j]

@@ -1,0 +1,112 @@
+"""Everything about a scenario that does not depend on the load distribution.
+
+Two layers:
+
+- :class:`Geometry` (:func:`build_geometry`): the path samples, each robot's joint
+  path, its payload-free arm dynamics (eq. 14) and the grasp map (``W``, ``W⁺``,
+  ``B``), all mapped to joint space. Nothing in it depends on the panel's mass or
+  inertia, so sweeps over the payload reuse it.
+- :class:`Problem` (:func:`assemble`, :func:`build_problem`): the geometry with the
+  panel wrench ``F₀`` of a payload applied (eq. 15), giving the joint-torque
+  coefficients of eq. (21):
+
+``τ_j = a_j s̈ + b_j ṡ² + c_j + r_j ṡ + d_jᵀ η``
+
+where ``a, b, c`` include each robot's pseudo-inverse share ``J_iᵀ W⁺_i F₀`` and
+``d_j`` maps the null-space coordinates ``η`` of the internal wrench ``F_int = B η``
+to joint ``j``. Joint arrays are flat over all robots' joints, laid out by the
+scenario's :class:`~colift.index.RobotIndex` (``pb.index``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..core.arrays import _cut
+from ..core.dynamics import ArmDynamics
+from ..core.wrench import GraspAction, MatrixGraspAction, PanelWrench
+from ..layout import RobotIndex
+from .problem import Problem
+
+__all__ = [
+    "Points",
+    "build_points",
+    "points_of",
+]
+
+
+@dataclass(frozen=True)
+class Points:
+    """What the motion needs at path points that need not be grid nodes (shapes: M points).
+
+    The exact kinematics of every robot (``joints``), the grasp map as an action on
+    wrenches (``grasp``: ``W F`` and ``W⁺ v``; spatial robots in closed form from the
+    grasp offsets, :class:`~colift.spatial.grasp.SpatialGraspAction`) and the panel
+    wrench; no dynamics coefficients and no null basis: the torques are found there by
+    inverse dynamics of the actual motion (:func:`colift.continuous.motion_at`).
+    """
+
+    index: RobotIndex
+    s: np.ndarray
+    joints: tuple[Any, ...]
+    arms: tuple[ArmDynamics, ...]
+    grasp: GraspAction
+    wrench: PanelWrench
+
+    @property
+    def W(self) -> np.ndarray:
+        """``W`` (M, w, w·n)."""
+        return self.grasp.W
+
+    @property
+    def Wpinv(self) -> np.ndarray:
+        """``W⁺`` (M, w·n, w)."""
+        return self.grasp.Wpinv
+
+
+def points_of(pb: Problem, idx: np.ndarray | None = None) -> Points:
+    """The :class:`Points` of a problem's grid nodes (all, or ``idx``)."""
+    pts = Points(
+        index=pb.index,
+        s=pb.s,
+        joints=pb.joints,
+        arms=pb.arms,
+        grasp=MatrixGraspAction(pb.grasp.W, pb.grasp.Wpinv),
+        wrench=pb.wrench,
+    )
+    if idx is None:
+        return pts
+    N = pb.N
+    return dataclasses.replace(
+        pts,
+        **{
+            f.name: _cut(getattr(pts, f.name), idx, N)
+            for f in dataclasses.fields(pts)
+            if f.name not in ("index", "arms")
+        },
+    )
+
+
+def build_points(pb: Problem, s: np.ndarray) -> Points:
+    """:class:`Points` of the scenario of ``pb`` at path points ``s`` (M,), between its
+    grid nodes (the continuous-time check, an export at controller rate).
+
+    Planar robots: closed-form IK at ``s``. Spatial robots: the numeric IK of
+    :func:`build_problem` at ``s``, seeded from the grid's joint path (``near``).
+    """
+    sc = pb.scenario
+    s = np.asarray(s, dtype=float)
+    kind = sc.kind
+    s, ps, joints = kind.sample(sc, s, near=pb.geometry)
+    return Points(
+        index=pb.index,
+        s=s,
+        joints=joints,
+        arms=pb.arms,
+        grasp=kind.grasp_action(sc, ps),
+        wrench=kind.panel_wrench(sc, ps),
+    )

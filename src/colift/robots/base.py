@@ -1,0 +1,115 @@
+"""The one interface every robot kind implements (docs/architecture.md).
+
+A *kind* is a family of arms with one scenario schema, one joint-path method and one
+wrench space: the paper's planar 3R arm (``w = 3``: ``fx, fy, n`` in the vertical
+plane) and a URDF chain through Pinocchio (``w = 6``). Everything above
+``colift.robots`` reaches a kind only through :class:`RobotKind`, found by the
+registry (:mod:`colift.robots.registry`); no other module names one.
+
+The methods take the scenario's parts (its robots, path, panel and gravity, read
+structurally through :class:`Cell`) and arrays; they never import the scenario, the
+problem or anything above them. Grids are ``(N,)``; ``nj`` is a robot's joint count,
+``w`` the wrench components per robot.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any, Protocol
+
+import numpy as np
+
+from ..core.dynamics import ArmDynamics
+from ..core.wrench import GraspAction, GraspMap, PanelWrench
+from ..layout import RobotIndex
+
+__all__ = ["Cell", "JointSeeds", "KindSamples", "RobotKind"]
+
+
+class Cell(Protocol):
+    """What a kind reads of a scenario (a :class:`~colift.scenario.Scenario` is one)."""
+
+    @property
+    def robots(self) -> tuple[Any, ...]: ...
+    @property
+    def path(self) -> Any: ...
+    @property
+    def gravity(self) -> float: ...
+    @property
+    def mass(self) -> float: ...
+    @property
+    def inertia(self) -> Any: ...
+    @property
+    def com(self) -> tuple[float, ...]: ...
+    @property
+    def size(self) -> tuple[float, ...] | None: ...
+
+
+class JointSeeds(Protocol):
+    """A joint path already solved on a grid around the points asked for (a plan's
+    geometry): kinds with a numeric IK start there instead of continuing from
+    ``q_init``."""
+
+    @property
+    def s(self) -> np.ndarray: ...
+    @property
+    def joints(self) -> tuple[Any, ...]: ...
+
+
+class KindSamples(Protocol):
+    """A kind's joint path on points ``s``: ``q``, ``dq`` (= q′), ``ddq`` (= q″) each
+    (N, nj) and the world-aligned tool Jacobian ``J`` (N, w, nj)."""
+
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+    J: np.ndarray
+
+
+class RobotKind(Protocol):
+    """A robot kind: its schema, its kinematics and dynamics, its wrench space.
+
+    Attributes
+    ----------
+    name
+        The registry key (also what result files and messages call the kind).
+    w
+        Wrench components per robot: 3 ``(fx, fy, n)`` or 6 ``(fx, fy, fz, nx, ny, nz)``.
+    """
+
+    name: str
+    w: int
+    spec_type: type
+
+    # ------------------------------------------------------------ scenario schema
+    def owns(self, table: Mapping[str, Any]) -> bool:
+        """Whether a ``[[robots]]`` table describes a robot of this kind."""
+        ...
+
+    # ------------------------------------------------------------ layout and models
+    def index(self, robots: Sequence[Any]) -> RobotIndex:
+        """Joint offsets, joint names and the wrench layout of ``robots``."""
+        ...
+
+    def arms(self, cell: Cell) -> tuple[ArmDynamics, ...]:
+        """Each robot's Pinocchio model and RNEA pool, with gravity applied."""
+        ...
+
+    # ------------------------------------------------------------ along the path
+    def sample(
+        self, cell: Cell, s: np.ndarray, near: JointSeeds | None = None
+    ) -> tuple[np.ndarray, Any, tuple[KindSamples, ...]]:
+        """``(s, path samples, joint paths)`` at the path points ``s`` (eqs. 1–12)."""
+        ...
+
+    def grasp_map(self, cell: Cell, ps: Any) -> GraspMap:
+        """``W``, ``W⁺``, the smooth null basis ``B`` on a grid (eqs. 16–20)."""
+        ...
+
+    def grasp_action(self, cell: Cell, ps: Any) -> GraspAction:
+        """``W F`` and ``W⁺ v`` at any points, without the null basis."""
+        ...
+
+    def panel_wrench(self, cell: Cell, ps: Any) -> PanelWrench:
+        """``F₀ = A₀ s̈ + B₀ ṡ² + C₀`` of the cell's panel (eq. 15)."""
+        ...

@@ -1,0 +1,83 @@
+"""Panel wrench, grasp matrix, its pseudo-inverse and null space (eqs. 15–20).
+
+``F = (F_1, …, F_N)``, ``F_i = (fx, fy, n)`` is the wrench robot *i* exerts on the
+panel at its grasp point, in world axes, robot by robot. ``W F = F₀`` with
+``W = [W_1 … W_N]``, ``W_i = [[I₂, 0], [−r_iy, r_ix, 1]]``; ``null(W)`` has dimension
+``3(N − 1)``. This module is the one home of ``W``: :func:`grasp_matrix` builds it
+from the grasp offsets ``r_i`` for any number of robots.
+
+The grasp map depends on the grasp geometry only; the panel's mass and inertia enter
+through :func:`panel_wrench` alone.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ...core.wrench import GraspMap, PanelWrench, _smooth_null_basis, pinv_and_projector
+from .path import PathSamples
+from .spec import Robot
+
+__all__ = [
+    "grasp_map",
+    "grasp_matrix",
+    "grasp_offsets",
+    "internal_part",
+    "panel_wrench",
+]
+
+
+def panel_wrench(mass: float, inertia: float, gravity: float, ps: PathSamples) -> PanelWrench:
+    """The wrench the robots must apply to the panel: ``(m(a_c + g e_y), I θ̈)``.
+
+    ``mass`` [kg], ``inertia`` about the COM [kg·m²], ``gravity`` [m/s²].
+    """
+    scale = np.array([mass, mass, inertia])
+    A0 = ps.dX * scale
+    B0 = ps.ddX * scale
+    C0 = np.zeros_like(A0)
+    C0[:, 1] = mass * gravity
+    return PanelWrench(A0=A0, B0=B0, C0=C0)
+
+
+def grasp_offsets(grasps: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """``r_i = R(θ) p_i``: grasp point minus COM in world axes, (M, N, 2) [m].
+
+    ``grasps`` (N, 2) are the panel-frame offsets ``p_i``, ``theta`` (M,) the angles.
+    """
+    c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    px, py = grasps[None, :, 0], grasps[None, :, 1]
+    return np.stack([c * px - s * py, s * px + c * py], axis=-1)
+
+
+def grasp_matrix(r: np.ndarray) -> np.ndarray:
+    """``W = [W_1 … W_N]``, ``W_i = [[I₂, 0], [−r_iy, r_ix, 1]]``, (M, 3, 3N).
+
+    ``r`` (M, N, 2): each robot's grasp offset ``r_i`` in world axes.
+    """
+    M, n, _ = r.shape
+    W = np.zeros((M, 3, 3 * n))
+    for i in range(n):
+        W[:, 0, 3 * i] = 1.0
+        W[:, 1, 3 * i + 1] = 1.0
+        W[:, 2, 3 * i] = -r[:, i, 1]
+        W[:, 2, 3 * i + 1] = r[:, i, 0]
+        W[:, 2, 3 * i + 2] = 1.0
+    return W
+
+
+def internal_part(F: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """``(I − W⁺W) F``: the internal part of stacked wrenches ``F`` (M, 3N) at offsets
+    ``r`` (M, N, 2); (M, 3N)."""
+    W = grasp_matrix(r)
+    return F - np.einsum("mij,mj->mi", np.linalg.pinv(W), np.einsum("mij,mj->mi", W, F))
+
+
+def grasp_map(robots: Sequence[Robot], ps: PathSamples) -> GraspMap:
+    """``W``, ``W⁺``, ``B`` and ``I − W⁺W`` at every grid point, for any number of robots."""
+    r = grasp_offsets(np.array([rob.grasp for rob in robots], dtype=float), ps.X[:, 2])
+    W = grasp_matrix(r)
+    Wpinv, P = pinv_and_projector(W)
+    return GraspMap(r=r, W=W, Wpinv=Wpinv, B=_smooth_null_basis(P), projector=P)

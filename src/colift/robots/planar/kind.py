@@ -1,0 +1,64 @@
+"""The paper's planar 3R arm as a :class:`~colift.robots.base.RobotKind` (design.md §2).
+
+Closed-form IK, Pinocchio RZ chains for the dynamics, ``w = 3`` wrenches
+``(fx, fy, n)`` in the vertical plane.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from ...core.dynamics import ArmDynamics
+from ...core.wrench import GraspMap, MatrixGraspAction, PanelWrench, grasp_pinv
+from ...layout import RobotIndex
+from ..base import Cell
+from .grasp import grasp_map, grasp_matrix, grasp_offsets, panel_wrench
+from .kinematics import JointPath, joint_path
+from .model import make_arm
+from .path import PathSamples, sample_path
+from .spec import Robot
+
+__all__ = ["PLANAR", "PlanarKind"]
+
+
+class PlanarKind:
+    """Planar 3R arms in the vertical ``x–y`` plane."""
+
+    name = "planar"
+    w = 3
+    spec_type = Robot
+
+    def owns(self, table: Mapping[str, Any]) -> bool:
+        return "link_lengths" in table
+
+    def index(self, robots: Sequence[Robot]) -> RobotIndex:
+        return RobotIndex(
+            tuple(r.name for r in robots), tuple(len(r.link_lengths) for r in robots), 3
+        )
+
+    def arms(self, cell: Cell) -> tuple[ArmDynamics, ...]:
+        return tuple(make_arm(rob, cell.gravity) for rob in cell.robots)
+
+    def sample(
+        self, cell: Cell, s: np.ndarray, near: Any = None
+    ) -> tuple[np.ndarray, PathSamples, tuple[JointPath, ...]]:
+        """Closed-form IK at ``s`` (``near`` is not needed)."""
+        ps = sample_path(cell.path, s)
+        return s, ps, tuple(joint_path(rob, ps) for rob in cell.robots)
+
+    def grasp_map(self, cell: Cell, ps: PathSamples) -> GraspMap:
+        return grasp_map(cell.robots, ps)
+
+    def grasp_action(self, cell: Cell, ps: PathSamples) -> MatrixGraspAction:
+        r = grasp_offsets(np.array([rob.grasp for rob in cell.robots], dtype=float), ps.X[:, 2])
+        W = grasp_matrix(r)
+        return MatrixGraspAction(W, grasp_pinv(W))
+
+    def panel_wrench(self, cell: Cell, ps: PathSamples) -> PanelWrench:
+        return panel_wrench(cell.mass, cell.inertia, cell.gravity, ps)
+
+
+PLANAR = PlanarKind()

@@ -1,0 +1,144 @@
+"""Serial chains from URDF through Pinocchio as a :class:`~colift.robots.base.RobotKind`
+(design.md §8): numeric IK continued along the path, RNEA, ``w = 6`` wrenches
+``(fx, fy, fz, nx, ny, nz)`` in world axes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ...core.arrays import _cut
+from ...core.dynamics import ArmDynamics
+from ...core.wrench import GraspMap, PanelWrench
+from ...errors import UnreachablePoseError
+from ...layout import RobotIndex
+from ..base import Cell, JointSeeds
+from .grasp import SpatialGraspAction, grasp_map_spatial, grasp_offsets
+from .ik import JointPath3D, hermite_seeds, joint_path_spatial
+from .panel import PanelSpec, panel_wrench_spatial
+from .path import PathSamples3D, attached, sample_spatial_path
+from .spec import SpatialRobot
+
+__all__ = ["IK_MAX_STEP", "SPATIAL", "SpatialKind"]
+
+#: the IK is continued from ``q_init`` at ``s = 0`` in steps of at most this much
+#: ``s``: points asked for anywhere (the continuous-time check, an export) are reached
+#: along the path, so they lie on the same IK branch as the plan's grid
+IK_MAX_STEP = 0.01
+
+_QS = ("q", "dq", "ddq")
+
+
+def _continuation_grid(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The sorted points ``aux`` from 0 that cover ``s`` in steps ≤ ``IK_MAX_STEP``, and
+    the index in ``aux`` of every ``s``."""
+    u = np.unique(np.concatenate([[0.0], s]))
+    gaps = np.diff(u)
+    fill = [
+        u[k] + np.arange(1, m) / m * gaps[k]
+        for k, m in enumerate(np.ceil(gaps / IK_MAX_STEP).astype(int))
+        if m > 1
+    ]
+    aux = np.union1d(u, np.concatenate(fill)) if fill else u
+    return aux, np.searchsorted(aux, s)
+
+
+def _seeded(
+    cell: Cell, s: np.ndarray, near: JointSeeds, arms: tuple[Any, ...]
+) -> tuple[PathSamples3D, list[JointPath3D]] | None:
+    """The joint paths at ``s`` from seeds interpolated along ``near``'s joint path: on
+    its branch, as the continuation would be, provided no point is farther from
+    ``near``'s grid than a continuation step (all robots at once: the interpolation
+    weights depend on the points only). ``None`` where that does not hold or the seeded
+    IK fails: the continuation from ``q_init`` then decides (and explains)."""
+    q, dq, ddq = (np.concatenate([getattr(jp, f) for jp in near.joints], axis=1) for f in _QS)
+    q_all, dist = hermite_seeds(near.s, q, dq, ddq, s)
+    if dist.max() > IK_MAX_STEP:
+        return None
+    bounds = np.cumsum([0] + [jp.q.shape[1] for jp in near.joints])
+    seeds = [q_all[:, a:b] for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+    ps = sample_spatial_path(cell.path, s)
+    try:
+        joints = [
+            joint_path_spatial(
+                arm, attached(ps, rob.spec.grasp.translation, rob.spec.grasp.rotation), seeds=q0
+            )
+            for rob, arm, q0 in zip(cell.robots, arms, seeds, strict=True)
+        ]
+    except UnreachablePoseError:
+        return None
+    return ps, joints
+
+
+def _continued(
+    cell: Cell, s: np.ndarray, arms: tuple[Any, ...]
+) -> tuple[PathSamples3D, list[JointPath3D]]:
+    """The joint paths at ``s`` by the IK continued from ``q_init`` at ``s = 0``."""
+    aux, pick = _continuation_grid(s)
+    whole = aux.shape[0] == s.shape[0] and np.array_equal(aux, s)
+    ps_aux = sample_spatial_path(cell.path, aux)
+    joints = []
+    for rob, arm in zip(cell.robots, arms, strict=True):
+        g = rob.spec.grasp
+        jp = joint_path_spatial(arm, attached(ps_aux, g.translation, g.rotation))
+        joints.append(jp if whole else _cut(jp, pick, aux.shape[0]))
+    return (ps_aux if whole else _cut(ps_aux, pick, aux.shape[0])), joints
+
+
+class SpatialKind:
+    """Spatial arms from URDF (UR3/UR5/UR10/Panda from example-robot-data, any URDF)."""
+
+    name = "spatial"
+    w = 6
+    spec_type = SpatialRobot
+
+    def owns(self, table: Mapping[str, Any]) -> bool:
+        return "model" in table or "urdf" in table
+
+    def index(self, robots: Sequence[SpatialRobot]) -> RobotIndex:
+        return RobotIndex(
+            tuple(r.name for r in robots),
+            tuple(r.dofs for r in robots),
+            6,
+            tuple(r.joint_names for r in robots),
+        )
+
+    def arms(self, cell: Cell) -> tuple[ArmDynamics, ...]:
+        return tuple(
+            ArmDynamics(model=a.model, pool=pin.ModelPool(a.model, 1), friction=a.friction.copy())
+            for a in (r.arm(cell.gravity) for r in cell.robots)
+        )
+
+    def sample(
+        self, cell: Cell, s: np.ndarray, near: JointSeeds | None = None
+    ) -> tuple[np.ndarray, PathSamples3D, tuple[JointPath3D, ...]]:
+        """The numeric IK at ``s``, seeded from ``near`` where it is close enough, else
+        continued along the path from ``q_init``."""
+        if s.ndim != 1 or s.size == 0 or not np.all(np.isfinite(s)):
+            raise ValueError("build_geometry: s must be a non-empty 1-D array of finite values")
+        arms = tuple(r.arm(cell.gravity) for r in cell.robots)
+        got = None
+        if near is not None and len(near.joints) == len(cell.robots):
+            got = _seeded(cell, s, near, arms)
+        ps, joints = got if got is not None else _continued(cell, s, arms)
+        return s, ps, tuple(joints)
+
+    def _offsets(self, cell: Cell, ps: PathSamples3D) -> np.ndarray:
+        return grasp_offsets(ps, cell.com, [r.grasp_xyz for r in cell.robots])
+
+    def grasp_map(self, cell: Cell, ps: PathSamples3D) -> GraspMap:
+        return grasp_map_spatial(self._offsets(cell, ps))
+
+    def grasp_action(self, cell: Cell, ps: PathSamples3D) -> SpatialGraspAction:
+        return SpatialGraspAction(self._offsets(cell, ps))
+
+    def panel_wrench(self, cell: Cell, ps: PathSamples3D) -> PanelWrench:
+        panel = PanelSpec(mass=cell.mass, com=cell.com, inertia=cell.inertia, size=cell.size)
+        return panel_wrench_spatial(panel, ps, cell.gravity)
+
+
+SPATIAL = SpatialKind()
