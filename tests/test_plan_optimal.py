@@ -78,7 +78,11 @@ def test_min_norm_eta_keeps_time_and_beats_a_vertex_choice(opt_plan, paper_probl
     vertex = np.empty_like(opt_plan.eta)
     for i in range(paper_problem.N):
         A = box.D[i]
-        sl = 1e-9 * np.abs(hi[i])
+        # the vertex gets the same relative slack as min_norm_eta's rows (ETA_SLACK =
+        # 1e-10 of max(|lo|, |hi|, 1)): the feasible set of η is a thin sliver at some
+        # points, where a looser slack admits smaller norms (with 1e-9·|hi| a vertex of
+        # norm 393.660 beside the min-norm 393.669 at point 253, HiGHS 1.16)
+        sl = 1e-10 * np.maximum(np.maximum(np.abs(lo[i]), np.abs(hi[i])), 1.0)
         res = linprog(
             np.array([1.0, -1.0, 0.5]),
             A_ub=np.vstack([A, -A]),
