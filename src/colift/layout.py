@@ -3,7 +3,7 @@
 Every array colift keeps over robots and joints is *flat*: joint quantities have a
 last axis of ``nq = Σ n_i`` (robot by robot, each robot's joints in order), wrench
 quantities a last axis of ``w·N`` (robot by robot, each ``F_i = (f, n)`` with
-``w = 3`` planar components ``(fx, fy, n)`` or ``w = 6`` spatial ones
+``w = 3`` components ``(fx, fy, n)`` in the vertical plane or ``w = 6`` ones
 ``(fx, fy, fz, nx, ny, nz)``). :class:`RobotIndex` maps robot ``i`` to its slices, so
 no module writes ``3*i:3*i+3`` or assumes that every robot has three joints.
 """
@@ -36,7 +36,7 @@ class RobotIndex:
     dofs
         Joint count of each robot (``n_i``).
     w
-        Components of one robot's wrench: 3 (planar) or 6 (spatial).
+        Components of one robot's wrench: 3 or 6 (its kind's, ``RobotKind.w``).
     """
 
     names: tuple[str, ...]
@@ -116,7 +116,7 @@ class RobotIndex:
     # ------------------------------------------------------------------ labels
     @property
     def components(self) -> tuple[str, ...]:
-        """Names of one robot's wrench components (``fx, fy, n`` planar)."""
+        """Names of one robot's wrench components (``fx, fy, n`` for w = 3)."""
         return WRENCH_COMPONENTS[self.w]
 
     @property

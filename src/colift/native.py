@@ -2,12 +2,12 @@
 install`` could build them.
 
 - The TOPP-RA passes (:func:`colift.topp.reachability`) and the exact admissible-speed
-  interval (:func:`colift.constraints.x_interval`), ``_passes``: compiled and in pure
+  interval (:func:`colift.topp.rows.x_interval`), ``_passes``: compiled and in pure
   Python, with the same arithmetic in the same order, so both give bitwise the same
   results.
 - The serial-chain kinematics that test many IK seeds at once and give ``J``, ``q′``,
   ``q″`` there, and the Cholesky test of ``JᵀJ`` for singular poses
-  (:mod:`colift.spatial.ik`), ``_chain``: compiled and in numpy, equal to round-off.
+  (:mod:`colift.robots` with a numeric IK), ``_chain``: compiled and in numpy, equal to round-off.
 
 The compiled code is the default; the Python code is the fallback where there was no C
 compiler at install, and the reference of ``tests/test_native.py``.
@@ -39,7 +39,7 @@ Module = Literal["passes", "chain"]
 
 #: whether colift._passes (the TOPP-RA passes, the MVC interval) was built
 PASSES = _passes is not None
-#: whether colift._chain (the spatial chain kinematics) was built
+#: whether colift._chain (the serial-chain kinematics) was built
 CHAIN = _chain is not None
 #: whether both were built (a normal install with a C compiler)
 COMPILED = PASSES and CHAIN

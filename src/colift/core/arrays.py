@@ -1,9 +1,4 @@
-"""Kinematic relations between the panel and each planar 3R arm (eqs. 1–12).
-
-Conventions (design.md §2): ``q1`` from ``+x``, ``q2``, ``q3`` relative and
-counter-clockwise; the tool point is the far end of link 3; the Jacobian is
-world-aligned with rows ``(vx, vy, ω)``. ``′`` is ``d/ds``.
-"""
+"""Array helpers every layer shares: the uniform grid, slicing along it, 3×3 inverses."""
 
 from __future__ import annotations
 
@@ -22,7 +17,7 @@ def inv3(A: np.ndarray) -> np.ndarray:
     """Inverses of 3×3 matrices (N, 3, 3) by the adjugate, elementwise over the grid.
 
     For the tool Jacobian of a 3R arm (well conditioned wherever the IK accepts a pose,
-    ``|sin q2| ≥ SINGULAR_TOL``) and the planar ``WWᵀ`` (positive definite); one LAPACK
+    ``|sin q2| ≥ SINGULAR_TOL``) and the 3×3 ``WWᵀ`` of w = 3 robots (positive definite); one LAPACK
     call per matrix costs ~20x more here.
     """
     a, b, c = A[:, 0, 0], A[:, 0, 1], A[:, 0, 2]

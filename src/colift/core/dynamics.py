@@ -57,7 +57,7 @@ def inverse_dynamics(arm: ArmDynamics, q: np.ndarray, v: np.ndarray, a: np.ndarr
 
 
 class JointSamples(Protocol):
-    """A joint path on a grid: ``q``, ``q′``, ``q″`` (N, n) (planar or spatial)."""
+    """A joint path on a grid: ``q``, ``q′``, ``q″`` (N, n), of any robot kind."""
 
     @property
     def q(self) -> np.ndarray: ...

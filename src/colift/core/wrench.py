@@ -59,7 +59,7 @@ class GraspMap:
     B
         Orthonormal basis of ``null(W)``, (N, 3n, 3n − 3); smooth in s.
     projector
-        ``P`` where it was formed to find ``B`` (planar robots), else ``None``.
+        ``P`` where it was formed to find ``B`` (w = 3 robots), else ``None``.
     """
 
     r: np.ndarray

@@ -121,8 +121,8 @@ class TradeoffPoint:
 
 
 def _peak(res: PlanResult, kind: str) -> float:
-    """Largest |component| of the internal forces (``fx, fy``; spatial ``fx, fy, fz``) or
-    moments (``n``; spatial ``nx, ny, nz``) over robots and grid points."""
+    """Largest |component| of the internal forces (``fx, fy`` or ``fx, fy, fz``) or
+    moments (``n`` or ``nx, ny, nz``) over robots and grid points."""
     if not res.ok:
         return 0.0
     ix = res.scenario.index

@@ -59,8 +59,8 @@ def find_steps(
 ) -> list[Step]:
     """Every step larger than ``fraction`` of its reference, sorted by ``s``.
 
-    ``torques`` (n, N, nj) and ``internal`` (n, N, w) with ``w`` = 3 (planar) or 6
-    (spatial); ``torque_limits`` is (n, nj). ``joint_names[r]`` names robot ``r``'s
+    ``torques`` (n, N, nj) and ``internal`` (n, N, w) with ``w`` = 3 ``(fx, fy, n)`` or 6;
+    ``torque_limits`` is (n, nj). ``joint_names[r]`` names robot ``r``'s
     joints (default ``joint1 …``).
     """
     from ..layout import WRENCH_COMPONENTS
@@ -125,13 +125,8 @@ def _refs(
 
 
 def _steps_of(sc: Any, s: np.ndarray, torques: np.ndarray, internal: np.ndarray) -> list[Step]:
-    if getattr(sc, "spatial", False):
-        com = np.asarray(sc.com)
-        lever = max(float(np.linalg.norm(np.asarray(r.grasp_xyz) - com)) for r in sc.robots)
-        jn = [list(r.joint_names) for r in sc.robots]
-    else:
-        lever = max(float(np.hypot(*r.grasp)) for r in sc.robots)
-        jn = None
+    lever = sc.kind.grasp_lever(sc)
+    jn = sc.index.joint_names
     fref, mref = _refs(sc.limits.as_dict(), sc.mass, abs(sc.gravity), lever)
     return find_steps(
         s,

@@ -26,7 +26,7 @@ class PlanResult:
     Arrays over the grid have ``N`` rows; ``sddot`` has ``N − 1`` (one per interval);
     ``sddot_end`` is the admissible ``s̈`` used for the torques at the last point.
     Per-robot arrays are stacked robot-first: ``torques[i]`` is robot ``i``'s (N, nj)
-    (nj = 3 planar, 6 spatial); wrenches are (n, N, w), w = 3 planar, 6 spatial.
+    (nj per robot); wrenches are (n, N, w), w = 3 ``(fx, fy, n)`` or 6.
     """
 
     scenario: Scenario

@@ -129,7 +129,7 @@ def _assemble_geometry(
     t1: float,
 ) -> Geometry:
     """Path dynamics and the joint-space maps ``J_iᵀ W⁺_i`` and ``d = J_iᵀ B_i`` of each
-    robot (planar or spatial alike), and the :class:`Geometry` they make."""
+    robot (of any kind), and the :class:`Geometry` they make."""
     dyn = tuple(path_dynamics(arm, jp) for arm, jp in zip(arms, joints, strict=True))
     N = s.shape[0]
     jt_wpinv = np.empty((N, idx.nq, idx.w))

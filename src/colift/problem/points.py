@@ -44,8 +44,8 @@ class Points:
     """What the motion needs at path points that need not be grid nodes (shapes: M points).
 
     The exact kinematics of every robot (``joints``), the grasp map as an action on
-    wrenches (``grasp``: ``W F`` and ``W⁺ v``; spatial robots in closed form from the
-    grasp offsets, :class:`~colift.spatial.grasp.SpatialGraspAction`) and the panel
+    wrenches (``grasp``: ``W F`` and ``W⁺ v``, from the robots' kind:
+    ``RobotKind.grasp_action``) and the panel
     wrench; no dynamics coefficients and no null basis: the torques are found there by
     inverse dynamics of the actual motion (:func:`colift.continuous.motion_at`).
     """
@@ -95,8 +95,8 @@ def build_points(pb: Problem, s: np.ndarray) -> Points:
     """:class:`Points` of the scenario of ``pb`` at path points ``s`` (M,), between its
     grid nodes (the continuous-time check, an export at controller rate).
 
-    Planar robots: closed-form IK at ``s``. Spatial robots: the numeric IK of
-    :func:`build_problem` at ``s``, seeded from the grid's joint path (``near``).
+    The kind's IK at ``s`` (``RobotKind.sample``), seeded from the grid's joint path
+    where its IK is numeric.
     """
     sc = pb.scenario
     s = np.asarray(s, dtype=float)

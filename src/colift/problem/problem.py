@@ -193,12 +193,10 @@ def build_problem(
     Pinocchio models of a problem of the same scenario (building them costs about 4 ms).
 
     ``near`` is the geometry of the same scenario on a grid around ``s`` (the plan's,
-    for the check's points between its grid points). Spatial robots then start the IK
-    at each point from the quintic Hermite interpolant of ``near``'s joint path
-    (:func:`~colift.spatial.ik.hermite_seeds`) instead of continuing it from
-    ``q_init``: the same branch and the same convergence test, and usually no Newton
-    step. Where a point is farther than ``IK_MAX_STEP`` from ``near``'s grid, or the
-    seeded IK fails, the continuation is used. Planar robots (closed-form IK) ignore
+    for the check's points between its grid points). Kinds with a numeric IK then start
+    it at each point from an interpolant of ``near``'s joint path instead of continuing
+    it along the path from ``q_init``: the same branch and the same convergence test,
+    and usually no Newton step (``RobotKind.sample``). Kinds with a closed-form IK ignore
     ``near``. (The continuous-time check builds only what it needs there:
     :func:`build_points`.)
 

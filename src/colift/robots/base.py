@@ -113,3 +113,23 @@ class RobotKind(Protocol):
     def panel_wrench(self, cell: Cell, ps: Any) -> PanelWrench:
         """``F₀ = A₀ s̈ + B₀ ṡ² + C₀`` of the cell's panel (eq. 15)."""
         ...
+
+    # ------------------------------------------------------------ strategies, diagnostics
+    def fuzzy_columns(self, elements: Sequence[int]) -> tuple[int, ...]:
+        """The columns of the wrench vector ``F = (F_1, F_2)`` that the paper's ζ
+        elements ``elements`` (its 1-based numbering, design.md §2) drive; raises
+        :class:`~colift.errors.StrategyError` for an element this kind has no rule
+        table for."""
+        ...
+
+    def grasp_separation(self, cell: Cell) -> float:
+        """``|p_1 − p_2|``: the distance between the first two grasp points [m]."""
+        ...
+
+    def altitude(self, joints: KindSamples) -> np.ndarray:
+        """The height of a robot's grasp point against gravity along the path (N,) [m]."""
+        ...
+
+    def grasp_lever(self, cell: Cell) -> float:
+        """The largest distance of a grasp point from the panel's COM [m]."""
+        ...

@@ -9,12 +9,13 @@ The algorithm of §4.4, vectorised over the grid (each ``s`` iterates on its own
   ``Δζ = FIS(de/ds, e)``; ``ζ = ζ_s + Σ Δζ`` (max–min inference, centroid).
 - Step 12: rebuild eq. (21) with the new ``ζ`` and go to step 7, up to ``max_iter``.
 
-In the planar case ζ1 is ``f1x`` (element 0) and ζ7 is ``f2x`` (element 3); for two
-spatial robots ζ1 and ζ7 are elements 0 and 6 of the 12-vector ``(f1, n1, f2, n2)``
-and the altitude difference is along world ``z``. What the
-paper leaves open is a named parameter of :class:`FuzzyParams`. Static holdability
-(design.md §5) is enforced by scaling ζ back towards 0 wherever it would leave less
-than ``hold_margin`` of any torque limit free at rest; where not even ζ = 0 holds the
+The paper numbers ζ as the 12-vector ``(f1x f1y f1z n1x n1y n1z f2x … n2z)``; the
+robots' kind maps its elements onto its own wrench vector (``RobotKind.fuzzy_columns``;
+ζ1 = ``f1x`` and ζ7 = ``f2x`` always) and says which way is up
+(``RobotKind.altitude``). What the paper leaves open is a named parameter of
+:class:`FuzzyParams`. Static holdability (design.md §5) is enforced by scaling ζ back
+towards 0 wherever it would leave less than ``hold_margin`` of any torque limit free at
+rest; where not even ζ = 0 holds the
 panel (the pseudo-inverse split cannot), ζ is projected onto the holdable set instead
 (:func:`project_holdable`; ``hold_projected`` marks those points).
 
@@ -47,10 +48,6 @@ from .fuzzy_rules import TABLES
 __all__ = ["FuzzyParams", "FuzzyStrategy", "holdable_scale", "project_holdable"]
 
 
-#: the paper's ζ numbering (spatial, 12 elements) → planar index (f1x, f1y, n1, f2x, f2y, n2)
-_PLANAR = {1: 0, 2: 1, 6: 2, 7: 3, 8: 4, 12: 5}
-#: the same numbering for two spatial robots: ζ = (f1, n1, f2, n2), element e → e − 1
-_SPATIAL = {1: 0, 7: 6}
 #: elements whose tables are the paper's (Fig. 8); the others are colift's variant
 PAPER_ELEMENTS = (1, 7)
 
@@ -158,14 +155,8 @@ class FuzzyStrategy(Strategy):
                     f"paper's) and ζ2, ζ8 (colift's vertical variant), "
                     f"got {el}"
                 )
-        spatial = bool(getattr(sc, "spatial", False))
-        if spatial and not set(p.elements) <= set(_SPATIAL):
-            raise StrategyError(
-                f"fuzzy.elements: spatial robots drive the paper's ζ1 = f1x and ζ7 = f2x "
-                f"(world x) only; colift's vertical variant (ζ2/ζ8) is planar, got "
-                f"{list(p.elements)}"
-            )
-        index_of = _SPATIAL if spatial else _PLANAR
+        kind = sc.kind
+        columns = kind.fuzzy_columns(p.elements)
         variant = (
             "paper"
             if set(p.elements) <= set(PAPER_ELEMENTS)
@@ -177,20 +168,12 @@ class FuzzyStrategy(Strategy):
         box = torque_box(pb)  # frictionless, for the holdability at rest
         mvc0 = robot_mvcs(pb, None, cap)
 
-        if spatial:
-            # the altitude is world z (design.md §8); the grasp points are the tool origins
-            sr = sc.spatial_robots
-            g = np.asarray(sr[0].grasp_xyz) - np.asarray(sr[1].grasp_xyz)
-            pos_scale = p.position_scale or float(np.linalg.norm(g))
-            alt = [jp.tool.p[:, 2] for jp in pb.joints]  # type: ignore[attr-defined]
-        else:
-            g = np.asarray(sc.robots[0].grasp) - np.asarray(sc.robots[1].grasp)
-            pos_scale = p.position_scale or float(np.hypot(*g))
-            alt = [jp.X[:, 1] for jp in pb.joints]
+        pos_scale = p.position_scale or kind.grasp_separation(sc)
+        alt = [kind.altitude(jp) for jp in pb.joints]
         e_scale = p.e_scale or float(np.mean(common0))
         de_scale = p.de_scale or e_scale
         z_scale = p.zeta_scale or sc.mass * sc.gravity
-        dp = (alt[0] - alt[1]) / pos_scale  # altitude difference P1 − P2 (planar y, spatial z)
+        dp = (alt[0] - alt[1]) / pos_scale  # altitude difference P1 − P2 (against gravity)
 
         N = pb.N
         B = pb.grasp.B  # (N, 6, k): η = Bᵀ ζ gives B η = (I − W⁺W) ζ
@@ -213,14 +196,12 @@ class FuzzyStrategy(Strategy):
             # rows: e, columns: position difference / rows: de/ds, columns: e
             z_static = infer_all([TABLES[el][0] for el in p.elements], en, dp)
             z_delta = infer_all([TABLES[el][1] for el in p.elements], den, en)
-            for j, el in enumerate(p.elements):
+            for j, col in enumerate(columns):
                 z_s, dz = z_static[j], z_delta[j]
                 acc = vel_acc[:, j] + dz if p.accumulate == "sum" else dz
                 acc = np.clip(acc, -p.velocity_clip, p.velocity_clip)
                 vel_acc[:, j] = np.where(active, acc, vel_acc[:, j])
-                new[:, index_of[el]] = np.where(
-                    active, (z_s + vel_acc[:, j]) * z_scale, zeta[:, index_of[el]]
-                )
+                new[:, col] = np.where(active, (z_s + vel_acc[:, j]) * z_scale, zeta[:, col])
             eta_new = np.einsum("nij,ni->nj", B, new)
             lam_new = holdable_scale(box, eta_new, p.hold_margin)
             new = new * lam_new[:, None]

@@ -240,7 +240,7 @@ def _least_violation(A: np.ndarray, bl: np.ndarray, bu: np.ndarray) -> np.ndarra
 #: the most projected rows per grid point the exact elimination may produce,
 #: ``2·C(m, k + 1)`` after :func:`~colift.constraints.dedup` (m box rows, k = w(N − 1)
 #: η coordinates). Beyond it the rows (and the memory, ~k² · 8 B per row and point in
-#: the elimination) grow combinatorially: two planar robots with every ``[limits]`` row
+#: the elimination) grow combinatorially: two w = 3 robots with every ``[limits]`` row
 #: need 2 730, three with no limits 72, three with ``internal_force`` 12 870, three with
 #: every limit 1 776 060.
 MAX_ELIMINATED_ROWS = 20_000

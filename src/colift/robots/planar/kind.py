@@ -21,7 +21,11 @@ from .model import make_arm
 from .path import PathSamples, sample_path
 from .spec import Robot
 
-__all__ = ["PLANAR", "PlanarKind"]
+__all__ = ["PLANAR", "PlanarKind", "ZETA_COLUMNS"]
+
+#: the paper's ζ numbering (12 elements, ``(f1x f1y f1z n1x n1y n1z f2x … n2z)``) → the
+#: column of the planar wrench vector ``(f1x, f1y, n1, f2x, f2y, n2)`` (design.md §2)
+ZETA_COLUMNS = {1: 0, 2: 1, 6: 2, 7: 3, 8: 4, 12: 5}
 
 
 class PlanarKind:
@@ -59,6 +63,20 @@ class PlanarKind:
 
     def panel_wrench(self, cell: Cell, ps: PathSamples) -> PanelWrench:
         return panel_wrench(cell.mass, cell.inertia, cell.gravity, ps)
+
+    # ---- strategies, diagnostics
+    def fuzzy_columns(self, elements: Sequence[int]) -> tuple[int, ...]:
+        return tuple(ZETA_COLUMNS[e] for e in elements)
+
+    def grasp_separation(self, cell: Cell) -> float:
+        g = np.asarray(cell.robots[0].grasp) - np.asarray(cell.robots[1].grasp)
+        return float(np.hypot(*g))
+
+    def altitude(self, joints: JointPath) -> np.ndarray:
+        return joints.X[:, 1]
+
+    def grasp_lever(self, cell: Cell) -> float:
+        return max(float(np.hypot(*r.grasp)) for r in cell.robots)
 
 
 PLANAR = PlanarKind()

@@ -14,7 +14,7 @@ import pinocchio as pin
 from ...core.arrays import _cut
 from ...core.dynamics import ArmDynamics
 from ...core.wrench import GraspMap, PanelWrench
-from ...errors import UnreachablePoseError
+from ...errors import StrategyError, UnreachablePoseError
 from ...layout import RobotIndex
 from ..base import Cell, JointSeeds
 from .grasp import SpatialGraspAction, grasp_map_spatial, grasp_offsets
@@ -23,7 +23,10 @@ from .panel import PanelSpec, panel_wrench_spatial
 from .path import PathSamples3D, attached, sample_spatial_path
 from .spec import SpatialRobot
 
-__all__ = ["IK_MAX_STEP", "SPATIAL", "SpatialKind"]
+__all__ = ["FUZZY_ELEMENTS", "IK_MAX_STEP", "SPATIAL", "SpatialKind"]
+
+#: the paper's ζ elements the fuzzy rules may drive for these arms
+FUZZY_ELEMENTS = (1, 7)
 
 #: the IK is continued from ``q_init`` at ``s = 0`` in steps of at most this much
 #: ``s``: points asked for anywhere (the continuous-time check, an export) are reached
@@ -139,6 +142,29 @@ class SpatialKind:
     def panel_wrench(self, cell: Cell, ps: PathSamples3D) -> PanelWrench:
         panel = PanelSpec(mass=cell.mass, com=cell.com, inertia=cell.inertia, size=cell.size)
         return panel_wrench_spatial(panel, ps, cell.gravity)
+
+    # ---- strategies, diagnostics
+    def fuzzy_columns(self, elements: Sequence[int]) -> tuple[int, ...]:
+        """ζ = (f1, n1, f2, n2): element ``e`` is column ``e − 1``; only the paper's ζ1 and
+        ζ7 (world x) have tables here (colift's vertical variant is for the x–y plane)."""
+        if not set(elements) <= set(FUZZY_ELEMENTS):
+            raise StrategyError(
+                f"fuzzy.elements: spatial robots drive the paper's ζ1 = f1x and ζ7 = f2x "
+                f"(world x) only; colift's vertical variant (ζ2/ζ8) is planar, got "
+                f"{list(elements)}"
+            )
+        return tuple(e - 1 for e in elements)
+
+    def grasp_separation(self, cell: Cell) -> float:
+        g = np.asarray(cell.robots[0].grasp_xyz) - np.asarray(cell.robots[1].grasp_xyz)
+        return float(np.linalg.norm(g))
+
+    def altitude(self, joints: JointPath3D) -> np.ndarray:
+        return joints.tool.p[:, 2]  # world z (design.md §8); the grasp point is the tool origin
+
+    def grasp_lever(self, cell: Cell) -> float:
+        com = np.asarray(cell.com)
+        return max(float(np.linalg.norm(np.asarray(r.grasp_xyz) - com)) for r in cell.robots)
 
 
 SPATIAL = SpatialKind()
