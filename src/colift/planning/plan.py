@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -17,7 +17,8 @@ from ..scenario.model import MAX_GRID_POINTS, Scenario
 from ..strategies import Strategy, get_strategy
 from ..strategies.base import Distribution, Reference
 from ..topp.reachability import Profile, switching_points, traversal_times
-from ..topp.stages import solver_for
+from ..topp.rows import BoxRows
+from ..topp.stages import StageSolver, solver_for
 from .continuous import ContinuousCheck, check_rows, refine_grid, row_ratios
 from .diagnostics import _crawl_warning, step_warnings
 from .holdable import check_holdable
@@ -74,6 +75,165 @@ def distribution_for(strat: Strategy, pb: Problem) -> Distribution:
     return strat.distribute(pb, ref)
 
 
+@dataclass(frozen=True)
+class _Motion:
+    """What a profile means for the robots: ``s̈`` at every node (N,), the internal
+    wrench's coordinates (N, k), torques (N, nq), grasp wrenches ``F`` and internal
+    wrenches (N, w·n) at the nodes and at each interval's end (N − 1, w·n), the times
+    (N,) and ``T`` (``None`` without a feasible profile)."""
+
+    u_full: np.ndarray
+    eta: np.ndarray
+    torques: np.ndarray
+    F: np.ndarray
+    F_int: np.ndarray
+    F_int_end: np.ndarray
+    t: np.ndarray
+    T: float | None
+
+
+def _distribution(
+    sc: Scenario, strat: Strategy, pb: Problem, tighten: np.ndarray | None
+) -> tuple[Problem, BoxRows, Distribution]:
+    """Holdability at rest (with the true limits, also when tightened), the tightened
+    problem, its torque rows and the strategy's decision."""
+    true = pb if pb.row_scale is None else replace(pb, row_scale=None)
+    check_holdable(true, torque_box(true))
+    if tighten is not None:
+        pb = replace(pb, row_scale=tighten)
+    return pb, torque_box(pb), distribution_for(strat, pb)
+
+
+def _stage_solver(
+    sc: Scenario, pb: Problem, dist: Distribution, box: BoxRows
+) -> tuple[StageSolver, BoxRows, BoxRows | None, dict[str, Any]]:
+    """The stage LPs through one :class:`~colift.topp.stages.StageSolver` (eliminated or
+    LP rows), with viscous friction linearised conservatively on ``[0, X]``, ``X`` the
+    frictionless MVC². Returns the solver, the torque rows it uses, the rate rows and
+    what it reports."""
+    cap = sc.planner.mvc_cap
+    method = sc.planner.optimal_method
+    rates = rate_box(pb)  # joint velocity/acceleration rows (η-free), or None
+    disc = sc.planner.discretization
+    stages, info = solver_for(dist, box, method, rates=rates, discretization=disc, grid=pb.s)
+    if pb.has_friction:
+        _, xmax0 = stages.interval(cap * cap)
+        X = np.minimum(xmax0, cap * cap)
+        box = torque_box(pb, np.maximum(X, 1e-12))
+        stages, info = solver_for(
+            dist, box, method, x_max=X, rates=rates, discretization=disc, grid=pb.s
+        )
+    return stages, box, rates, info
+
+
+def _motion(
+    pb: Problem,
+    dist: Distribution,
+    box: BoxRows,
+    stages: StageSolver,
+    prof: Profile,
+    extras: dict[str, Any],
+) -> _Motion:
+    """The motion of a profile: the strategy's ``η`` at the nodes and interval ends,
+    torques from the rows of eq. (21); zeros (and ``T = None``) without a profile."""
+    N, ix, k = pb.N, pb.index, pb.d.shape[-1]
+    if prof.status != "ok":
+        zw = np.zeros((N, ix.nw))
+        return _Motion(
+            np.zeros(N),
+            np.zeros((N, k)),
+            np.zeros((N, ix.nq)),
+            zw,
+            zw.copy(),
+            np.zeros((N - 1, ix.nw)),
+            np.zeros(N),
+            None,  # no motion: t never NaN
+        )
+    u_full = np.append(prof.u, stages.last_u(float(prof.x[-1]), float(prof.u[-1])))
+    eta, info = dist.eta(box, u_full, prof.x)
+    extras |= info
+    torques, F = recompute_torques(pb, u_full, prof.x, eta)
+    F_int = np.einsum("nij,nj->ni", pb.grasp.B, eta)
+    eta_end, info = dist.eta_end(box, prof.u, prof.x)
+    extras |= info
+    F_int_end = np.einsum("nij,nj->ni", pb.grasp.B[1:], eta_end)
+    t = traversal_times(pb.s, prof.x)
+    return _Motion(u_full, eta, torques, F, F_int, F_int_end, t, float(t[-1]))
+
+
+def _joint_rates(
+    pb: Problem, prof: Profile, sd: np.ndarray, u_full: np.ndarray
+) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Each robot's ``q̇ = q′ṡ`` and ``q̈ = q′s̈ + q″ṡ²`` (eqs. 9–12) at the nodes."""
+    if prof.status != "ok":
+        zero = [np.zeros_like(jp.q) for jp in pb.joints]
+        return zero, zero
+    qd = [jp.dq * sd[:, None] for jp in pb.joints]
+    qdd = [jp.dq * u_full[:, None] + jp.ddq * prof.x[:, None] for jp in pb.joints]
+    return qd, qdd
+
+
+def _result(
+    sc: Scenario,
+    strat: Strategy,
+    pb: Problem,
+    dist: Distribution,
+    box: BoxRows,
+    stages: StageSolver,
+    rates: BoxRows | None,
+    prof: Profile,
+    mo: _Motion,
+    timings: dict[str, float],
+    extras: dict[str, Any],
+) -> PlanResult:
+    """The :class:`PlanResult` of one plan on the grid of ``pb``."""
+    cap = sc.planner.mvc_cap
+    ix = pb.index
+    mvc_common = np.sqrt(np.clip(prof.xmax, 0.0, None))
+    mvc_common = np.where(prof.xmin > prof.xmax, 0.0, mvc_common)
+    # per-robot MVCs under the internal wrench the plan uses; the common MVC is a
+    # feasible speed for each robot's rows only when η is fixed in advance
+    eta_r = dist.eta(box, mo.u_full, prof.x)[0] if dist.fixed else mo.eta
+    common_r = mvc_common if dist.fixed else None
+    mvc_robots = dict(zip(ix.names, robot_mvcs(pb, eta_r, cap, common_r, rates), strict=True))
+    ok = prof.status == "ok"
+    checks = _limit_checks(pb, mo.F, mo.F_int, dist.enforces_limits) if ok else {}
+    sd = np.sqrt(np.maximum(prof.x, 0.0))
+    qd, qdd = _joint_rates(pb, prof, sd, mo.u_full)
+    res = PlanResult(
+        scenario=sc,
+        strategy=strat.name,
+        status=prof.status,
+        message=prof.message,
+        warnings=_crawl_warning(pb.s, prof.x) if ok else (),
+        s_fail=prof.s_fail,
+        s=pb.s,
+        sdot=sd,
+        sddot=prof.u.copy(),
+        sddot_end=float(mo.u_full[-1]),
+        t=mo.t,
+        traversal_time=mo.T,
+        mvc_common=mvc_common,
+        mvc_robots=mvc_robots,
+        mvc_capped=prof.capped,
+        q=np.stack([jp.q for jp in pb.joints]),
+        qd=np.stack(qd),
+        qdd=np.stack(qdd),
+        torques=ix.robot_major(mo.torques),
+        wrenches=ix.wrench_robot_major(mo.F),
+        internal=ix.wrench_robot_major(mo.F_int),
+        internal_end=ix.wrench_robot_major(mo.F_int_end),
+        eta=mo.eta,
+        switching=tuple(switching_points(pb.s, prof)),
+        limit_checks=checks,
+        timings=timings,
+        extras=extras,
+        controllable=(prof.K_lo, prof.K_hi),
+        sddot_range=stages.u_range(prof.x),
+    )
+    return replace(res, warnings=res.warnings + step_warnings(res))
+
+
 def _plan_once(
     sc: Scenario, strat: Strategy, pb: Problem, tighten: np.ndarray | None = None
 ) -> tuple[PlanResult, dict[str, Any]]:
@@ -87,35 +247,15 @@ def _plan_once(
     t_start = time.perf_counter()
     timings = dict(pb.timings)
     cap = sc.planner.mvc_cap
-
     t0 = time.perf_counter()
-    true = pb if pb.row_scale is None else replace(pb, row_scale=None)
-    check_holdable(true, torque_box(true))  # with the true limits, also when tightened
-    if tighten is not None:
-        pb = replace(pb, row_scale=tighten)
-    box = torque_box(pb)
-    dist = distribution_for(strat, pb)
+    pb, box, dist = _distribution(sc, strat, pb, tighten)
     extras = dict(dist.extras)
     timings["strategy"] = time.perf_counter() - t0
-
     t0 = time.perf_counter()
-    # the stage LPs through one StageSolver (colift.stages): eliminated or LP rows
-    method = sc.planner.optimal_method
-    rates = rate_box(pb)  # joint velocity/acceleration rows (η-free), or None
-    disc = sc.planner.discretization
-    stages, info = solver_for(dist, box, method, rates=rates, discretization=disc, grid=pb.s)
-    if pb.has_friction:
-        # conservative friction: linearise on [0, X] with X = frictionless MVC²
-        _, xmax0 = stages.interval(cap * cap)
-        X = np.minimum(xmax0, cap * cap)
-        box = torque_box(pb, np.maximum(X, 1e-12))
-        stages, info = solver_for(
-            dist, box, method, x_max=X, rates=rates, discretization=disc, grid=pb.s
-        )
+    stages, box, rates, info = _stage_solver(sc, pb, dist, box)
     extras |= info
     interval = stages.interval(cap * cap)
     timings["mvc"] = time.perf_counter() - t0
-
     t0 = time.perf_counter()
     prof: Profile = stages.reachability(
         pb.s,
@@ -125,82 +265,19 @@ def _plan_once(
         interval=interval,
     )
     timings["topp"] = time.perf_counter() - t0
-
     t0 = time.perf_counter()
-    mvc_common = np.sqrt(np.clip(prof.xmax, 0.0, None))
-    mvc_common = np.where(prof.xmin > prof.xmax, 0.0, mvc_common)
-    N = pb.N
-    ix = pb.index
-    k = pb.d.shape[-1]
-    if prof.status == "ok":
-        u_full = np.append(prof.u, stages.last_u(float(prof.x[-1]), float(prof.u[-1])))
-        eta, info = dist.eta(box, u_full, prof.x)
-        extras |= info
-        torques, F = recompute_torques(pb, u_full, prof.x, eta)
-        F_int = np.einsum("nij,nj->ni", pb.grasp.B, eta)
-        eta_end, info = dist.eta_end(box, prof.u, prof.x)
-        extras |= info
-        F_int_end = np.einsum("nij,nj->ni", pb.grasp.B[1:], eta_end)
-        t = traversal_times(pb.s, prof.x)
-        T: float | None = float(t[-1])
-    else:
-        u_full = np.zeros(N)
-        eta = np.zeros((N, k))
-        torques = np.zeros((N, ix.nq))
-        F = np.zeros((N, ix.nw))
-        F_int = np.zeros((N, ix.nw))
-        F_int_end = np.zeros((N - 1, ix.nw))
-        t = np.zeros(N)  # no motion: never NaN (traversal_time is None)
-        T = None
-    # per-robot MVCs under the internal wrench the plan uses; the common MVC is a
-    # feasible speed for each robot's rows only when η is fixed in advance
-    eta_r = dist.eta(box, u_full, prof.x)[0] if dist.fixed else eta
-    common_r = mvc_common if dist.fixed else None
-    mvc_robots = dict(zip(ix.names, robot_mvcs(pb, eta_r, cap, common_r, rates), strict=True))
-    checks = _limit_checks(pb, F, F_int, dist.enforces_limits) if prof.status == "ok" else {}
-    sd = np.sqrt(np.maximum(prof.x, 0.0))
-    if prof.status == "ok":
-        qd = [jp.dq * sd[:, None] for jp in pb.joints]
-        qdd = [jp.dq * u_full[:, None] + jp.ddq * prof.x[:, None] for jp in pb.joints]
-    else:
-        qd = qdd = [np.zeros_like(jp.q) for jp in pb.joints]
-    res = PlanResult(
-        scenario=sc,
-        strategy=strat.name,
-        status=prof.status,
-        message=prof.message,
-        warnings=_crawl_warning(pb.s, prof.x) if prof.status == "ok" else (),
-        s_fail=prof.s_fail,
-        s=pb.s,
-        sdot=sd,
-        sddot=prof.u.copy(),
-        sddot_end=float(u_full[-1]),
-        t=t,
-        traversal_time=T,
-        mvc_common=mvc_common,
-        mvc_robots=mvc_robots,
-        mvc_capped=prof.capped,
-        q=np.stack([jp.q for jp in pb.joints]),
-        qd=np.stack(qd),
-        qdd=np.stack(qdd),
-        torques=ix.robot_major(torques),
-        wrenches=ix.wrench_robot_major(F),
-        internal=ix.wrench_robot_major(F_int),
-        internal_end=ix.wrench_robot_major(F_int_end),
-        eta=eta,
-        switching=tuple(switching_points(pb.s, prof)),
-        limit_checks=checks,
-        timings=timings,
-        extras=extras,
-        controllable=(prof.K_lo, prof.K_hi),
-        sddot_range=stages.u_range(prof.x),
-    )
-    res = replace(res, warnings=res.warnings + step_warnings(res))
+    mo = _motion(pb, dist, box, stages, prof, extras)
+    res = _result(sc, strat, pb, dist, box, stages, rates, prof, mo, timings, extras)
     # (the result's own LPs, the s̈ ranges, count: they cost as much as the TOPP at fine
     # grids of the stage LPs)
     timings["evaluate"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_start
-    aux = {"x": prof.x, "F_int": F_int, "F_int_end": F_int_end, "limits": dist.enforces_limits}
+    aux = {
+        "x": prof.x,
+        "F_int": mo.F_int,
+        "F_int_end": mo.F_int_end,
+        "limits": dist.enforces_limits,
+    }
     return res, aux
 
 
@@ -233,6 +310,168 @@ REFINE_GROWTH = 4
 MAX_SPLIT = 16
 
 
+@dataclass
+class _Refinement:
+    """The state of the check-and-refine loop of :func:`plan`."""
+
+    pb: Problem
+    res: PlanResult
+    aux: dict[str, Any]
+    method: str  # the refinement in use ("tighten" or "insert")
+    used: str  # what the result reports ("tighten", "insert", "tighten+insert")
+    factor: np.ndarray | None = None  # tightening per node
+    rounds: int = 0
+    t_check: float = 0.0
+    t_refine: float = 0.0
+
+
+def _check(st: _Refinement, cache: dict[bytes, Points]) -> tuple[np.ndarray, Any]:
+    """The continuous-time check of the current plan: the worst ratio per interval
+    (N − 1,) and every row's ratio at every sample."""
+    pl = st.pb.scenario.planner
+    t0 = time.perf_counter()
+    res, aux = st.res, st.aux
+    out = check_rows(
+        st.pb,
+        res.sddot,
+        aux["x"],
+        res.torques,
+        res.wrenches,
+        aux["F_int"],
+        aux["F_int_end"],
+        pl.check_samples,
+        pl.tolerance,
+        cache,
+        aux["limits"],
+    )
+    st.t_check += time.perf_counter() - t0
+    return out
+
+
+def _parts(worst: np.ndarray, tol: float) -> np.ndarray:
+    """How many parts insertion cuts each offending interval into: the excess at an
+    interval's end shrinks about in proportion to its length."""
+    parts = np.ceil(1.5 * (worst - 1.0) / max(tol, 1e-6))
+    return np.clip(parts, 2, MAX_SPLIT).astype(int)
+
+
+def _refine_once(
+    st: _Refinement,
+    sc: Scenario,
+    strat: Strategy,
+    bad: np.ndarray,
+    worst: np.ndarray,
+    parts: np.ndarray,
+) -> PlanResult | None:
+    """One round of refinement; the failed plan if it ends the loop, else ``None``."""
+    t0 = time.perf_counter()
+    if st.method == "tighten":
+        # plan again on the same grid with the limits at both nodes of each offending
+        # interval scaled down by the excess measured on it (the left node's rows set
+        # the interval's s̈, the right node's its end; tightening only one of them
+        # was measured to oscillate on `curve`)
+        st.factor = np.ones(st.pb.N) if st.factor is None else st.factor
+        st.factor[bad] /= worst[bad]
+        st.factor[bad + 1] /= worst[bad]
+        pb_new = st.pb
+    else:
+        pb_new = build_problem(sc, refine_grid(st.pb.s, bad, parts), arms=st.pb.arms)
+    res_new, aux_new = _plan_once(sc, strat, pb_new, st.factor)
+    st.t_refine += time.perf_counter() - t0
+    st.rounds += 1
+    if res_new.status == "ok":
+        st.pb, st.res, st.aux = pb_new, res_new, aux_new
+        return None
+    if st.method == "tighten":
+        # tightened limits can leave no feasible profile (e.g. where the panel must be
+        # held near a limit at rest): refine the grid from here instead
+        st.method, st.used, st.factor = "insert", f"{st.used}+insert", None
+        return None
+    return replace(
+        res_new,
+        message=f"{res_new.message} (after {st.rounds} refinement(s) of the grid)",
+    )
+
+
+def _refine(
+    st: _Refinement, sc: Scenario, strat: Strategy, do_refine: bool
+) -> tuple[Any, PlanResult | None]:
+    """Check, and refine while a limit is exceeded between grid points and refinement
+    may go on. Returns the last check's rows and a failed refinement's plan, if any."""
+    pl = sc.planner
+    grid0 = st.pb.N
+    cache: dict[bytes, Points] = {}  # the check's sample points, reused while the grid stays
+    while True:
+        worst, every = _check(st, cache)
+        bad = np.flatnonzero(worst > 1.0 + pl.tolerance)
+        parts = _parts(worst[bad], pl.tolerance)
+        growth = int(np.sum(parts - 1)) if st.method == "insert" else 0
+        capped = st.pb.N + growth > min(REFINE_GROWTH * grid0, MAX_GRID_POINTS)
+        if bad.size == 0 or not do_refine or st.rounds >= pl.max_refinements or capped:
+            return every, None
+        failed = _refine_once(st, sc, strat, bad, worst, parts)
+        if failed is not None:
+            return every, failed
+
+
+def _why_not_refined(st: _Refinement, do_refine: bool, grid0: int) -> str:
+    pl = st.pb.scenario.planner
+    if not do_refine:
+        return "refinement is off"
+    if st.rounds >= pl.max_refinements:
+        return f"the refinement cap was reached ({st.rounds} round(s), grid {grid0} -> {st.pb.N})"
+    return (
+        f"refining further would grow the grid beyond {REFINE_GROWTH}x its "
+        f"{grid0} points (or {MAX_GRID_POINTS}) after {st.rounds} round(s)"
+    )
+
+
+def _verdict(
+    st: _Refinement, every: Any, do_refine: bool, grid0: int, t_start: float
+) -> PlanResult:
+    """The checked plan: ``ok`` with its :class:`ContinuousCheck`, or
+    ``limits_exceeded`` saying where, by how much and why refinement stopped."""
+    pl = st.pb.scenario.planner
+    i, j = divmod(int(np.argmax(every.ratio)), every.ratio.shape[1])
+    max_ratio = float(every.ratio[i, j])
+    chk = ContinuousCheck(
+        samples=pl.check_samples,
+        tolerance=pl.tolerance,
+        max_ratio=max_ratio,
+        where_s=float(every.s[i]),
+        joint=every.labels[j],
+        refinements=st.rounds,
+        grid_initial=grid0,
+        grid_final=st.pb.N,
+        passed=bool(max_ratio <= 1.0 + pl.tolerance),
+        method=st.used if do_refine else "none",
+    )
+    timings = dict(st.res.timings)
+    timings["check"] = st.t_check
+    timings["refine"] = st.t_refine
+    timings["total"] = time.perf_counter() - t_start
+    if chk.passed:
+        return replace(st.res, continuous_check=chk, timings=timings)
+    why = _why_not_refined(st, do_refine, grid0)
+    # every.ratio holds the nodes (N rows), then the interval ends (N − 1), then the rest
+    if i < st.pb.N:
+        where = "at the grid point"
+    elif i < 2 * st.pb.N - 1:
+        where = "at the end of the interval (with its s̈) that ends at"
+    else:
+        where = "between grid points, at"
+    return replace(
+        st.res,
+        status="limits_exceeded",
+        message=(
+            f"{every.labels[j]} needs {max_ratio:.6g} x its limit {where} "
+            f"s={every.s[i]:.6g} (tolerance {pl.tolerance:g}); {why}"
+        ),
+        continuous_check=chk,
+        timings=timings,
+    )
+
+
 def plan(
     sc: Scenario,
     strategy: str | Strategy = "none",
@@ -244,11 +483,11 @@ def plan(
     """Plan the time-optimal rest-to-rest motion of ``sc`` with a load-distribution strategy.
 
     After planning on the grid, every row is checked between grid points too
-    (:mod:`colift.continuous`, ``[planner] check_samples``). Where a limit is exceeded
-    there by more than ``[planner] tolerance`` and ``refine`` is on (default: the
-    scenario's ``[planner] refine``), the offending intervals are halved and the plan is
-    made again on the refined grid, for at most ``[planner] max_refinements`` rounds and
-    ``REFINE_GROWTH`` times the scenario's grid points (at most ``MAX_GRID_POINTS``).
+    (:mod:`colift.planning.continuous`, ``[planner] check_samples``). Where a limit is
+    exceeded there by more than ``[planner] tolerance`` and ``refine`` is on (default:
+    the scenario's ``[planner] refine``), the offending intervals are halved and the plan
+    is made again on the refined grid, for at most ``[planner] max_refinements`` rounds
+    and ``REFINE_GROWTH`` times the scenario's grid points (at most ``MAX_GRID_POINTS``).
     ``status`` is ``"ok"`` only if the check passes; ``"limits_exceeded"`` otherwise
     (the message says where and by how much). ``check=False`` skips the check
     (``continuous_check`` is then ``None``) and verifies the rows at the grid points
@@ -266,109 +505,9 @@ def plan(
         return _verdict_at_nodes(pb, res, aux["limits"], sc.planner.tolerance)
     if not check or res.status != "ok":
         return res
-    pl = sc.planner
-    do_refine = pl.refine if refine is None else refine
-    grid0 = pb.N
-    rounds = 0
-    factor: np.ndarray | None = None
-    method = used = pl.refine_method
-    t_check = 0.0
-    t_refine = 0.0
-    cache: dict[bytes, Points] = {}  # the check's sample points, reused while the grid stays
-    while True:
-        t0 = time.perf_counter()
-        worst, every = check_rows(
-            pb,
-            res.sddot,
-            aux["x"],
-            res.torques,
-            res.wrenches,
-            aux["F_int"],
-            aux["F_int_end"],
-            pl.check_samples,
-            pl.tolerance,
-            cache,
-            aux["limits"],
-        )
-        t_check += time.perf_counter() - t0
-        bad = np.flatnonzero(worst > 1.0 + pl.tolerance)
-        # the excess at an interval's end shrinks about in proportion to its length:
-        # insertion cuts each offending interval into as many parts as its excess asks for
-        parts = np.ceil(1.5 * (worst[bad] - 1.0) / max(pl.tolerance, 1e-6))
-        parts = np.clip(parts, 2, MAX_SPLIT).astype(int)
-        growth = int(np.sum(parts - 1)) if method == "insert" else 0
-        capped = pb.N + growth > min(REFINE_GROWTH * grid0, MAX_GRID_POINTS)
-        if bad.size == 0 or not do_refine or rounds >= pl.max_refinements or capped:
-            break
-        t0 = time.perf_counter()
-        if method == "tighten":
-            # plan again on the same grid with the limits at both nodes of each offending
-            # interval scaled down by the excess measured on it (the left node's rows set
-            # the interval's s̈, the right node's its end; tightening only one of them
-            # was measured to oscillate on `curve`)
-            factor = np.ones(pb.N) if factor is None else factor
-            factor[bad] /= worst[bad]
-            factor[bad + 1] /= worst[bad]
-            pb_new = pb
-        else:
-            pb_new = build_problem(sc, refine_grid(pb.s, bad, parts), arms=pb.arms)
-        res_new, aux_new = _plan_once(sc, strat, pb_new, factor)
-        t_refine += time.perf_counter() - t0
-        rounds += 1
-        if res_new.status != "ok":
-            if method == "tighten":
-                # tightened limits can leave no feasible profile (e.g. where the panel
-                # must be held near a limit at rest): refine the grid from here instead
-                method, used, factor = "insert", f"{used}+insert", None
-                continue
-            return replace(
-                res_new,
-                message=f"{res_new.message} (after {rounds} refinement(s) of the grid)",
-            )
-        pb, res, aux = pb_new, res_new, aux_new
-    i, j = divmod(int(np.argmax(every.ratio)), every.ratio.shape[1])
-    max_ratio = float(every.ratio[i, j])
-    chk = ContinuousCheck(
-        samples=pl.check_samples,
-        tolerance=pl.tolerance,
-        max_ratio=max_ratio,
-        where_s=float(every.s[i]),
-        joint=every.labels[j],
-        refinements=rounds,
-        grid_initial=grid0,
-        grid_final=pb.N,
-        passed=bool(max_ratio <= 1.0 + pl.tolerance),
-        method=used if do_refine else "none",
-    )
-    timings = dict(res.timings)
-    timings["check"] = t_check
-    timings["refine"] = t_refine
-    timings["total"] = time.perf_counter() - t_start
-    if chk.passed:
-        return replace(res, continuous_check=chk, timings=timings)
-    if not do_refine:
-        why = "refinement is off"
-    elif rounds >= pl.max_refinements:
-        why = f"the refinement cap was reached ({rounds} round(s), grid {grid0} -> {pb.N})"
-    else:
-        why = (
-            f"refining further would grow the grid beyond {REFINE_GROWTH}x its "
-            f"{grid0} points (or {MAX_GRID_POINTS}) after {rounds} round(s)"
-        )
-    # every.ratio holds the nodes (N rows), then the interval ends (N − 1), then the rest
-    if i < pb.N:
-        where = "at the grid point"
-    elif i < 2 * pb.N - 1:
-        where = "at the end of the interval (with its s̈) that ends at"
-    else:
-        where = "between grid points, at"
-    return replace(
-        res,
-        status="limits_exceeded",
-        message=(
-            f"{every.labels[j]} needs {max_ratio:.6g} x its limit {where} "
-            f"s={every.s[i]:.6g} (tolerance {pl.tolerance:g}); {why}"
-        ),
-        continuous_check=chk,
-        timings=timings,
-    )
+    do_refine = sc.planner.refine if refine is None else refine
+    st = _Refinement(pb, res, aux, sc.planner.refine_method, sc.planner.refine_method)
+    every, failed = _refine(st, sc, strat, do_refine)
+    if failed is not None:
+        return failed
+    return _verdict(st, every, do_refine, pb.N, t_start)
