@@ -215,14 +215,19 @@ def _optional_pair(doc: dict[str, Any], key: str, parts: tuple[str, str], N: int
             raise ResultFileError(f"result.{key}.{p}: must hold numbers or null")
 
 
-def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
-    """Check a result document's keys, shapes and values before anything uses it.
+def _per_robot(doc: dict[str, Any], key: str, names: list[str], shape: Any) -> None:
+    """``doc[key]`` maps every robot to an array of ``shape(name)``."""
+    per = doc[key]
+    if not isinstance(per, dict) or set(per) != set(names):
+        raise ResultFileError(
+            f"result.{key}: must map each robot ({', '.join(names)}) to its array"
+        )
+    for name in names:
+        _num_array(doc, f"{key}.{name}", shape(name), value=per[name])
 
-    Raises
-    ------
-    ResultFileError, ScenarioError
-        Naming the first key that is missing or malformed.
-    """
+
+def _check_header(doc: dict[str, Any], where: str) -> int:
+    """The required keys, the status, the strategy and the grid; returns the grid size."""
     for key in REQUIRED:
         if key not in doc:
             raise ResultFileError(f"result.{key}: missing in {where}")
@@ -235,54 +240,43 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
     grid = doc["grid"]
     if not isinstance(grid, int) or isinstance(grid, bool) or grid < 3:
         raise ResultFileError(f"result.grid: must be an integer >= 3, got {grid!r}")
-    sc = scenario_of(doc)
-    names = [r.name for r in sc.robots]
-    ix = sc.index
-    nj = dict(zip(names, ix.dofs, strict=True))  # joints per robot
-    w = ix.w  # wrench components per robot
-    N = grid
+    return grid
+
+
+def _check_profile(doc: dict[str, Any], N: int, moving: bool) -> None:
     s = _num_array(doc, "s", (N,))
     if not np.all(np.diff(s) > 0):
         raise ResultFileError("result.s: must be increasing")
     _num_array(doc, "sdot", (N,))
     _num_array(doc, "sddot", (N - 1,))
     t = _num_array(doc, "t", (N,))
-    moving = doc["status"] in ("ok", "limits_exceeded")
     if moving and not np.all(np.diff(t) > 0):
         raise ResultFileError("result.t: must be increasing for a feasible plan")
-    for key in ("q", "torques", "wrenches", "internal_wrenches", "torque_limits"):
-        per = doc[key]
-        if not isinstance(per, dict) or set(per) != set(names):
-            raise ResultFileError(
-                f"result.{key}: must map each robot ({', '.join(names)}) to its array"
-            )
-        for name in names:
-            if key == "torque_limits":
-                shape: tuple[int, ...] = (nj[name],)
-            elif key in ("q", "torques"):
-                shape = (N, nj[name])
-            else:
-                shape = (N, w)
-            _num_array(doc, f"{key}.{name}", shape, value=per[name])
+
+
+def _check_robot_arrays(doc: dict[str, Any], sc: Scenario, N: int) -> None:
+    """Every per-robot array: joints (N, nj), wrenches (N, w), limits (nj,)."""
+    names = [r.name for r in sc.robots]
+    ix = sc.index
+    nj = dict(zip(names, ix.dofs, strict=True))  # joints per robot
+    w = ix.w  # wrench components per robot
+    shapes = {
+        "q": lambda n: (N, nj[n]),
+        "torques": lambda n: (N, nj[n]),
+        "wrenches": lambda n: (N, w),
+        "internal_wrenches": lambda n: (N, w),
+        "torque_limits": lambda n: (nj[n],),
+    }
+    for key, shape in shapes.items():
+        _per_robot(doc, key, names, shape)
     for key in ("qd", "qdd"):  # schema 3; absent in older files
-        if key not in doc:
-            continue
-        per = doc[key]
-        if not isinstance(per, dict) or set(per) != set(names):
-            raise ResultFileError(
-                f"result.{key}: must map each robot ({', '.join(names)}) to its array"
-            )
-        for name in names:
-            _num_array(doc, f"{key}.{name}", (N, nj[name]), value=per[name])
-    ends = doc.get("internal_wrenches_end")  # schema 2; absent in version-1 files
-    if ends is not None:
-        if not isinstance(ends, dict) or set(ends) != set(names):
-            raise ResultFileError(
-                f"result.internal_wrenches_end: must map each robot ({', '.join(names)}) "
-                "to its array"
-            )
-        for name in names:
-            _num_array(doc, f"internal_wrenches_end.{name}", (N - 1, w), value=ends[name])
+        if key in doc:
+            _per_robot(doc, key, names, lambda n: (N, nj[n]))
+    if doc.get("internal_wrenches_end") is not None:  # schema 2; absent in version-1 files
+        _per_robot(doc, "internal_wrenches_end", names, lambda n: (N - 1, w))
+
+
+def _check_mvc(doc: dict[str, Any], names: list[str], N: int) -> None:
     mvc = doc["mvc"]
     if not isinstance(mvc, dict) or "common" not in mvc or not isinstance(mvc.get("robots"), dict):
         raise ResultFileError("result.mvc: must hold 'common' and 'robots'")
@@ -291,6 +285,10 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
         if name not in mvc["robots"]:
             raise ResultFileError(f"result.mvc.robots: missing robot {name!r}")
         _num_array(doc, f"mvc.robots.{name}", (N,), value=mvc["robots"][name])
+
+
+def _check_events(doc: dict[str, Any], N: int, moving: bool) -> None:
+    """Switching points, the traversal time and the optional per-point ranges."""
     sw = doc["switching_points"]
     if not isinstance(sw, list) or not all(
         isinstance(p, dict)
@@ -307,41 +305,62 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
     for key, parts in (("controllable_sets", ("lo", "hi")), ("sddot_range", ("min", "max"))):
         if key in doc:  # optional (newer files): arrays of numbers or null
             _optional_pair(doc, key, parts, N)
+
+
+def _check_fuzzy_data(
+    doc: dict[str, Any], data: Any, names: list[str], N: int, w: int, where: str
+) -> None:
+    """The fuzzy strategy's own output (``strategy_data``)."""
+    if not isinstance(data, dict):
+        raise ResultFileError("result.strategy_data: must be an object")
+    for key in ("zeta", "e_before", "e_after", "zeta_elements_driven", "params", "mvc_before"):
+        if key not in data:
+            raise ResultFileError(f"result.strategy_data.{key}: missing in {where}")
+    _num_array(doc, "strategy_data.zeta", (N, w * len(names)), value=data["zeta"])
+    for key in ("e_before", "e_after"):
+        _num_array(doc, f"strategy_data.{key}", (N,), value=data[key])
+    els = data["zeta_elements_driven"]
+    if not isinstance(els, list) or not set(els) <= {1, 2, 7, 8}:
+        raise ResultFileError(
+            f"result.strategy_data.zeta_elements_driven: must be drawn "
+            f"from [1, 2, 7, 8], got {els!r}"
+        )
+    params = data["params"]
+    for key in ("tol", "e_scale_used"):
+        if not isinstance(params, dict) or not isinstance(params.get(key), int | float):
+            raise ResultFileError(f"result.strategy_data.params.{key}: must be a number")
+    mb = data["mvc_before"]
+    if not (
+        isinstance(mb, dict)
+        and "common" in mb
+        and isinstance(mb.get("robots"), dict)
+        and set(mb["robots"]) == set(names)
+    ):
+        raise ResultFileError("result.strategy_data.mvc_before: must hold 'common' and 'robots'")
+    _num_array(doc, "strategy_data.mvc_before.common", (N,), value=mb["common"])
+    for name in names:
+        _num_array(doc, f"strategy_data.mvc_before.robots.{name}", (N,), value=mb["robots"][name])
+
+
+def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
+    """Check a result document's keys, shapes and values before anything uses it.
+
+    Raises
+    ------
+    ResultFileError, ScenarioError
+        Naming the first key that is missing or malformed.
+    """
+    N = _check_header(doc, where)
+    sc = scenario_of(doc)
+    names = [r.name for r in sc.robots]
+    moving = doc["status"] in ("ok", "limits_exceeded")
+    _check_profile(doc, N, moving)
+    _check_robot_arrays(doc, sc, N)
+    _check_mvc(doc, names, N)
+    _check_events(doc, N, moving)
     data = doc.get("strategy_data")
     if doc["strategy"] == "fuzzy" and data is not None:
-        if not isinstance(data, dict):
-            raise ResultFileError("result.strategy_data: must be an object")
-        for key in ("zeta", "e_before", "e_after", "zeta_elements_driven", "params", "mvc_before"):
-            if key not in data:
-                raise ResultFileError(f"result.strategy_data.{key}: missing in {where}")
-        _num_array(doc, "strategy_data.zeta", (N, w * len(names)), value=data["zeta"])
-        for key in ("e_before", "e_after"):
-            _num_array(doc, f"strategy_data.{key}", (N,), value=data[key])
-        els = data["zeta_elements_driven"]
-        if not isinstance(els, list) or not set(els) <= {1, 2, 7, 8}:
-            raise ResultFileError(
-                f"result.strategy_data.zeta_elements_driven: must be drawn "
-                f"from [1, 2, 7, 8], got {els!r}"
-            )
-        params = data["params"]
-        for key in ("tol", "e_scale_used"):
-            if not isinstance(params, dict) or not isinstance(params.get(key), int | float):
-                raise ResultFileError(f"result.strategy_data.params.{key}: must be a number")
-        mb = data["mvc_before"]
-        if not (
-            isinstance(mb, dict)
-            and "common" in mb
-            and isinstance(mb.get("robots"), dict)
-            and set(mb["robots"]) == set(names)
-        ):
-            raise ResultFileError(
-                "result.strategy_data.mvc_before: must hold 'common' and 'robots'"
-            )
-        _num_array(doc, "strategy_data.mvc_before.common", (N,), value=mb["common"])
-        for name in names:
-            _num_array(
-                doc, f"strategy_data.mvc_before.robots.{name}", (N,), value=mb["robots"][name]
-            )
+        _check_fuzzy_data(doc, data, names, N, sc.index.w, where)
 
 
 def scenario_of(doc: dict[str, Any]) -> Scenario:
