@@ -32,6 +32,7 @@ linearised at its own frictionless MVC (the planner's conservative treatment). T
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -137,109 +138,170 @@ class FuzzyStrategy(Strategy):
         StrategyError
             For a number of robots other than two, or rule tables that do not exist.
         """
-        sc = pb.scenario
-        if pb.index.n != 2:
-            raise StrategyError(
-                f"strategy: fuzzy is the paper's two-robot method (its rules compare robot "
-                f"1's MVC with robot 2's), this scenario has {pb.index.n} robots: use none or "
-                "optimal"
-            )
+        p = self.params or pb.scenario.fuzzy
+        columns = _checked(pb, p)
         if ref is None:
             raise StrategyError("strategy: fuzzy needs the reference none plan (ref)")
-        p = self.params or sc.fuzzy
-        cap = sc.planner.mvc_cap
-        for el in p.elements:
-            if el not in TABLES:
-                raise StrategyError(
-                    f"fuzzy.elements: rule tables exist for ζ1, ζ7 (the "
-                    f"paper's) and ζ2, ζ8 (colift's vertical variant), "
-                    f"got {el}"
-                )
-        kind = sc.kind
-        columns = kind.fuzzy_columns(p.elements)
-        variant = (
-            "paper"
-            if set(p.elements) <= set(PAPER_ELEMENTS)
-            else "vertical: colift's ζ2/ζ8 tables, not the paper's"
-        )
-        # the reference: the `none` plan (its MVCs are the "before" curves, Fig. 3)
-        common0 = ref.mvc_common
-        T_none = ref.traversal_time
         box = torque_box(pb)  # frictionless, for the holdability at rest
-        mvc0 = robot_mvcs(pb, None, cap)
-
-        pos_scale = p.position_scale or kind.grasp_separation(sc)
-        alt = [kind.altitude(jp) for jp in pb.joints]
-        e_scale = p.e_scale or float(np.mean(common0))
-        de_scale = p.de_scale or e_scale
-        z_scale = p.zeta_scale or sc.mass * sc.gravity
-        dp = (alt[0] - alt[1]) / pos_scale  # altitude difference P1 − P2 (against gravity)
-
-        N = pb.N
-        B = pb.grasp.B  # (N, 6, k): η = Bᵀ ζ gives B η = (I − W⁺W) ζ
-        zeta = np.zeros((N, B.shape[1]))
-        vel_acc = np.zeros((N, len(p.elements)))
-        e = mvc0[0] - mvc0[1]
-        e_before = e.copy()
-        iters = np.zeros(N, dtype=int)
-        done = np.abs(e) <= p.tol * e_scale
-        lam = np.ones(N)
-        projected = np.zeros(N, dtype=bool)
-        eta = np.zeros((N, B.shape[2]))
+        sc_ = _scales(pb, p, ref)
+        st = _start(pb, p, sc_)
         for _ in range(p.max_iter):
-            if done.all():
+            if st.done.all():
                 break
-            active = ~done
-            en = e / e_scale
-            den = np.gradient(e, pb.s) / de_scale
-            new = zeta.copy()
-            # rows: e, columns: position difference / rows: de/ds, columns: e
-            z_static = infer_all([TABLES[el][0] for el in p.elements], en, dp)
-            z_delta = infer_all([TABLES[el][1] for el in p.elements], den, en)
-            for j, col in enumerate(columns):
-                z_s, dz = z_static[j], z_delta[j]
-                acc = vel_acc[:, j] + dz if p.accumulate == "sum" else dz
-                acc = np.clip(acc, -p.velocity_clip, p.velocity_clip)
-                vel_acc[:, j] = np.where(active, acc, vel_acc[:, j])
-                new[:, col] = np.where(active, (z_s + vel_acc[:, j]) * z_scale, zeta[:, col])
-            eta_new = np.einsum("nij,ni->nj", B, new)
-            lam_new = holdable_scale(box, eta_new, p.hold_margin)
-            new = new * lam_new[:, None]
-            stuck = np.flatnonzero(active & ~_holds(box, eta_new * lam_new[:, None]))
-            if stuck.size:  # not even ζ = 0 holds the panel here: project instead
-                eta_p = project_holdable(box, eta_new, p.hold_margin, stuck)
-                new[stuck] = np.einsum("nij,nj->ni", B[stuck], eta_p[stuck])
-            projected[stuck] = True  # at some iteration
-            zeta = np.where(active[:, None], new, zeta)
-            lam = np.where(active, lam_new, lam)
-            eta = np.einsum("nij,ni->nj", B, zeta)
-            iters += active
-            mvc = robot_mvcs(pb, eta, cap)
-            e = np.where(active, mvc[0] - mvc[1], e)
-            done |= np.abs(e) <= p.tol * e_scale
-        e_after = e  # every point's e was last evaluated under its final η
-        out = {
-            "params": {
-                **dataclasses.asdict(p),
-                "position_scale_used": pos_scale,
-                "e_scale_used": e_scale,
-                "de_scale_used": de_scale,
-                "zeta_scale_used": z_scale,
-            },
-            "zeta": zeta,
-            "zeta_elements_driven": list(p.elements),
-            "variant": variant,
-            "e_before": e_before,
-            "e_after": e_after,
-            "iterations": iters,
-            "stopped_by": np.where(
-                np.abs(e_after) <= p.tol * e_scale, "tolerance", "iteration_cap"
-            ).tolist(),
-            "hold_scale": lam,
-            "hold_projected": projected,
-            "mvc_before": {"common": common0, "robots": ref.mvc_robots},
-            "traversal_time_none": T_none,
-            "mean_abs_e_before": float(np.mean(np.abs(e_before))),
-            "mean_abs_e_after": float(np.mean(np.abs(e_after))),
-        }
-        return FixedEta(strategy=self.name, values=eta, extras=out)
+            _iterate(pb, p, box, columns, sc_, st)
+        out = _extras(p, sc_, st, ref)
+        return FixedEta(strategy=self.name, values=st.eta, extras=out)
+
+
+def _checked(pb: Problem, p: FuzzyParams) -> tuple[int, ...]:
+    """The columns of ``F`` the rules drive; :class:`StrategyError` where the paper's
+    method does not apply."""
+    if pb.index.n != 2:
+        raise StrategyError(
+            f"strategy: fuzzy is the paper's two-robot method (its rules compare robot "
+            f"1's MVC with robot 2's), this scenario has {pb.index.n} robots: use none or "
+            "optimal"
+        )
+    for el in p.elements:
+        if el not in TABLES:
+            raise StrategyError(
+                f"fuzzy.elements: rule tables exist for ζ1, ζ7 (the "
+                f"paper's) and ζ2, ζ8 (colift's vertical variant), "
+                f"got {el}"
+            )
+    return pb.scenario.kind.fuzzy_columns(p.elements)
+
+
+@dataclass(frozen=True)
+class _Scales:
+    """The units of the rules' inputs and output (:class:`FuzzyParams`), and the
+    normalised altitude difference ``P1 − P2`` against gravity (N,)."""
+
+    position: float
+    e: float
+    de: float
+    zeta: float
+    dp: np.ndarray
+
+
+def _scales(pb: Problem, p: FuzzyParams, ref: Reference) -> _Scales:
+    sc = pb.scenario
+    kind = sc.kind
+    pos_scale = p.position_scale or kind.grasp_separation(sc)
+    alt = [kind.altitude(jp) for jp in pb.joints]
+    # the reference: the `none` plan (its MVCs are the "before" curves, Fig. 3)
+    e_scale = p.e_scale or float(np.mean(ref.mvc_common))
+    return _Scales(
+        position=pos_scale,
+        e=e_scale,
+        de=p.de_scale or e_scale,
+        zeta=p.zeta_scale or sc.mass * sc.gravity,
+        dp=(alt[0] - alt[1]) / pos_scale,
+    )
+
+
+@dataclass
+class _State:
+    """Every point's iterate of steps 7–12, (N, …)."""
+
+    zeta: np.ndarray  # (N, w·2) the internal-force parameter ζ
+    vel_acc: np.ndarray  # (N, elements) the velocity rule's accumulated Δζ
+    e: np.ndarray  # ṡ₁max − ṡ₂max under the current ζ
+    e_before: np.ndarray
+    iters: np.ndarray
+    done: np.ndarray
+    lam: np.ndarray  # the holdability scale applied
+    projected: np.ndarray
+    eta: np.ndarray
+
+
+def _start(pb: Problem, p: FuzzyParams, sc_: _Scales) -> _State:
+    N = pb.N
+    B = pb.grasp.B  # (N, w·2, k): η = Bᵀ ζ gives B η = (I − W⁺W) ζ
+    mvc0 = robot_mvcs(pb, None, pb.scenario.planner.mvc_cap)
+    e = mvc0[0] - mvc0[1]
+    return _State(
+        zeta=np.zeros((N, B.shape[1])),
+        vel_acc=np.zeros((N, len(p.elements))),
+        e=e,
+        e_before=e.copy(),
+        iters=np.zeros(N, dtype=int),
+        done=np.abs(e) <= p.tol * sc_.e,
+        lam=np.ones(N),
+        projected=np.zeros(N, dtype=bool),
+        eta=np.zeros((N, B.shape[2])),
+    )
+
+
+def _iterate(
+    pb: Problem,
+    p: FuzzyParams,
+    box: BoxRows,
+    columns: tuple[int, ...],
+    sc_: _Scales,
+    st: _State,
+) -> None:
+    """Steps 9–12 once at every point not yet done: the rules, holdability, new MVCs."""
+    B = pb.grasp.B
+    active = ~st.done
+    en = st.e / sc_.e
+    den = np.gradient(st.e, pb.s) / sc_.de
+    new = st.zeta.copy()
+    # rows: e, columns: position difference / rows: de/ds, columns: e
+    z_static = infer_all([TABLES[el][0] for el in p.elements], en, sc_.dp)
+    z_delta = infer_all([TABLES[el][1] for el in p.elements], den, en)
+    for j, col in enumerate(columns):
+        z_s, dz = z_static[j], z_delta[j]
+        acc = st.vel_acc[:, j] + dz if p.accumulate == "sum" else dz
+        acc = np.clip(acc, -p.velocity_clip, p.velocity_clip)
+        st.vel_acc[:, j] = np.where(active, acc, st.vel_acc[:, j])
+        new[:, col] = np.where(active, (z_s + st.vel_acc[:, j]) * sc_.zeta, st.zeta[:, col])
+    eta_new = np.einsum("nij,ni->nj", B, new)
+    lam_new = holdable_scale(box, eta_new, p.hold_margin)
+    new = new * lam_new[:, None]
+    stuck = np.flatnonzero(active & ~_holds(box, eta_new * lam_new[:, None]))
+    if stuck.size:  # not even ζ = 0 holds the panel here: project instead
+        eta_p = project_holdable(box, eta_new, p.hold_margin, stuck)
+        new[stuck] = np.einsum("nij,nj->ni", B[stuck], eta_p[stuck])
+    st.projected[stuck] = True  # at some iteration
+    st.zeta = np.where(active[:, None], new, st.zeta)
+    st.lam = np.where(active, lam_new, st.lam)
+    st.eta = np.einsum("nij,ni->nj", B, st.zeta)
+    st.iters += active
+    mvc = robot_mvcs(pb, st.eta, pb.scenario.planner.mvc_cap)
+    st.e = np.where(active, mvc[0] - mvc[1], st.e)
+    st.done |= np.abs(st.e) <= p.tol * sc_.e
+
+
+def _extras(p: FuzzyParams, sc_: _Scales, st: _State, ref: Reference) -> dict[str, object]:
+    """What the strategy reports (``strategy_data`` of the result)."""
+    e_after = st.e  # every point's e was last evaluated under its final η
+    variant = (
+        "paper"
+        if set(p.elements) <= set(PAPER_ELEMENTS)
+        else "vertical: colift's ζ2/ζ8 tables, not the paper's"
+    )
+    return {
+        "params": {
+            **dataclasses.asdict(p),
+            "position_scale_used": sc_.position,
+            "e_scale_used": sc_.e,
+            "de_scale_used": sc_.de,
+            "zeta_scale_used": sc_.zeta,
+        },
+        "zeta": st.zeta,
+        "zeta_elements_driven": list(p.elements),
+        "variant": variant,
+        "e_before": st.e_before,
+        "e_after": e_after,
+        "iterations": st.iters,
+        "stopped_by": np.where(
+            np.abs(e_after) <= p.tol * sc_.e, "tolerance", "iteration_cap"
+        ).tolist(),
+        "hold_scale": st.lam,
+        "hold_projected": st.projected,
+        "mvc_before": {"common": ref.mvc_common, "robots": ref.mvc_robots},
+        "traversal_time_none": ref.traversal_time,
+        "mean_abs_e_before": float(np.mean(np.abs(st.e_before))),
+        "mean_abs_e_after": float(np.mean(np.abs(e_after))),
+    }
