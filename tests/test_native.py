@@ -290,7 +290,7 @@ def test_kernels_refuse_sizes_that_overflow():
 def _ur5_pair_seeds(M: int = 400):
     """ur5-pair's left arm, its grid joint path (201 points), and M points between the
     nodes with their Hermite seeds and tool targets."""
-    from colift.robots.spatial.ik import _chain, hermite_seeds
+    from colift.robots.spatial.chain import _chain, hermite_seeds
     from colift.robots.spatial.path import attached, sample_spatial_path
 
     sc = __import__("colift").load_scenario("ur5-pair").with_grid(201)
@@ -311,7 +311,7 @@ def test_compiled_chain_equals_numpy(offset):
     and gives the same J, q′, q″ to round-off (Pinocchio is the oracle of both:
     test_spatial_ik.py). "mixed": seeds off by 1e-13 … 1e-9 rad, around the residual
     bound 1e-10, some converged and some not."""
-    from colift.robots.spatial.ik import _seeded_batch
+    from colift.robots.spatial.chain import _seeded_batch
 
     arm, chain, tool, seeds = _ur5_pair_seeds()
     rng = np.random.default_rng(6)
@@ -346,7 +346,7 @@ def test_compiled_joint_path_equals_numpy():
 def test_compiled_chain_reports_an_exactly_singular_jacobian():
     """A chain of five joints has a zero column in J: at converged points the LU finds a
     zero pivot, and the batch hands the points to the loop (None), as numpy's solve."""
-    from colift.robots.spatial.ik import _batch_kinematics, _seeded_batch
+    from colift.robots.spatial.chain import _batch_kinematics, _seeded_batch
     from colift.robots.spatial.path import PathSamples3D
 
     arm, chain, tool, seeds = _ur5_pair_seeds(20)
@@ -409,7 +409,7 @@ def test_compiled_chain_refuses_bad_input():
 def test_the_compiled_chain_runs_in_threads():
     from concurrent.futures import ThreadPoolExecutor
 
-    from colift.robots.spatial.ik import _seeded_batch
+    from colift.robots.spatial.chain import _seeded_batch
 
     arm, chain, tool, seeds = _ur5_pair_seeds()
     ref = _seeded_batch(arm, chain, tool, seeds, backend="c")

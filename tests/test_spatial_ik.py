@@ -232,7 +232,7 @@ def test_fast_ik_loop_equals_solve_ik_at_every_point(N):
 def test_singular_check_cholesky_agrees_with_eigenvalues():
     """_check_singular's Cholesky shortcut raises exactly where σ_min < tol."""
     from colift.errors import SingularPoseError
-    from colift.robots.spatial.ik import _check_singular, _sigma_min
+    from colift.robots.spatial.singular import _check_singular, _sigma_min
 
     arm = load_arm(LEFT)
     rng = np.random.default_rng(3)
@@ -258,7 +258,7 @@ def test_singular_check_cholesky_agrees_with_eigenvalues():
 def test_hermite_seeds_reproduce_a_quintic():
     """The seeds interpolate q, q′, q″ at the interval ends exactly (quintic Hermite):
     a quintic is reproduced; beyond the grid, the end node's Taylor predictor."""
-    from colift.robots.spatial.ik import hermite_seeds
+    from colift.robots.spatial.chain import hermite_seeds
 
     c = np.random.default_rng(0).normal(size=(6, 6))
 
@@ -292,7 +292,7 @@ PANDA = dataclasses.replace(
 def test_vectorised_kinematics_against_pinocchio(model):
     """The vectorised forward kinematics, Jacobian and classical acceleration of the
     seeded IK against Pinocchio's at random joint positions and rates."""
-    from colift.robots.spatial.ik import _batch_kinematics, _chain, _classical_acceleration
+    from colift.robots.spatial.chain import _batch_kinematics, _chain, _classical_acceleration
 
     spec = PANDA if model == "panda" else LEFT
     arm = load_arm(spec)
@@ -319,7 +319,7 @@ def test_vectorised_kinematics_against_pinocchio(model):
 def test_seeded_vectorised_equals_the_loop():
     """Seeds checked and differentiated all at once give the loop's q, q′, q″, J; seeds
     that need Newton steps go through the loop and converge as there."""
-    from colift.robots.spatial.ik import hermite_seeds
+    from colift.robots.spatial.chain import hermite_seeds
 
     arm = load_arm(LEFT)
     grid = joint_path_spatial(arm, tool_samples(LEFT, DEMO_PATH, np.linspace(0, 1, 201)))
@@ -343,7 +343,7 @@ def test_compiled_chain_against_pinocchio(model):
     world-aligned Jacobian and classical acceleration; seeds 1e-6 rad off do not
     converge. (A joint turned about the wrong axis or with the wrong sign, a joint
     given another's q, or a term of J̇q′ dropped fails here.)"""
-    from colift.robots.spatial.ik import _chain, _seeded_batch
+    from colift.robots.spatial.chain import _chain, _seeded_batch
 
     arm = load_arm(PANDA if model == "panda" else LEFT)
     chain = _chain(arm)
@@ -419,7 +419,7 @@ def test_seeded_points_at_a_singular_pose_are_refused(backend, wrist, tol, raise
     once cleared poses of the default 1e-3 only, whatever the tolerance)."""
     if backend == "c" and not COMPILED:
         pytest.skip("colift._chain was not built")
-    from colift.robots.spatial.ik import SINGULAR_TOL, _sigma_min
+    from colift.robots.spatial.singular import SINGULAR_TOL, _sigma_min
 
     arm = load_arm(LEFT)
     Q = np.tile([-0.2, -1.3, 1.9, -2.1, 0.0, -1.3], (5, 1))

@@ -17,8 +17,9 @@ from ...core.wrench import GraspMap, PanelWrench
 from ...errors import StrategyError, UnreachablePoseError
 from ...layout import RobotIndex
 from ..base import Cell, JointSeeds
+from .chain import hermite_seeds
 from .grasp import SpatialGraspAction, grasp_map_spatial, grasp_offsets
-from .ik import JointPath3D, hermite_seeds, joint_path_spatial
+from .ik import JointPath3D, joint_path_spatial
 from .panel import PanelSpec, panel_wrench_spatial
 from .path import PathSamples3D, attached, sample_spatial_path
 from .spec import SpatialRobot
