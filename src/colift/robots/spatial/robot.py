@@ -348,20 +348,8 @@ def _limits(spec: SpatialRobotSpec, key: str, urdf: np.ndarray, names: Sequence[
     return np.asarray(urdf, dtype=float).copy()
 
 
-def load_arm(spec: SpatialRobotSpec, gravity: float = 9.81) -> SpatialArm:
-    """Load, reduce and place the robot's model; check frames, joints, seed and limits.
-
-    Raises
-    ------
-    RobotModelError
-        Missing or malformed URDF, unknown model, unknown ``tool_frame`` (the message
-        lists the frames), unknown locked joint (lists the joints), not exactly 6 free
-        1-DoF joints, zero URDF limits without explicit ones.
-    ScenarioError
-        ``q_init`` of the wrong length or outside the joint limits; a locked value
-        outside its joint's limits.
-    """
-    path, full = _parse_urdf(spec)
+def _locked(full: pin.Model, spec: SpatialRobotSpec) -> pin.Model:
+    """The model with ``spec.locked_joints`` fixed at their values (checked)."""
     names = [full.names[j] for j in range(1, full.njoints)]
     lock_ids = []
     qref = pin.neutral(full)
@@ -384,7 +372,11 @@ def load_arm(spec: SpatialRobotSpec, gravity: float = 9.81) -> SpatialArm:
             )
         qref[jm.idx_q] = value
         lock_ids.append(jid)
-    model = pin.buildReducedModel(full, lock_ids, qref) if lock_ids else full
+    return pin.buildReducedModel(full, lock_ids, qref) if lock_ids else full
+
+
+def _free_joints(model: pin.Model, spec: SpatialRobotSpec) -> list[str]:
+    """The names of the free joints: exactly ``NFREE`` 1-DoF ones, and the tool frame."""
     free = [model.names[j] for j in range(1, model.njoints)]
     multi = [
         model.names[j]
@@ -414,6 +406,13 @@ def load_arm(spec: SpatialRobotSpec, gravity: float = 9.81) -> SpatialArm:
         raise RobotModelError(
             spec.f("tool_frame"), f"unknown frame {spec.tool_frame!r}; frames: {', '.join(frames)}"
         )
+    return free
+
+
+def _checked_q_init(
+    model: pin.Model, spec: SpatialRobotSpec, free: list[str]
+) -> tuple[np.ndarray, np.ndarray]:
+    """The joints' position limits (lower, upper), with ``q_init`` checked inside them."""
     q0 = np.asarray(spec.q_init)
     if q0.shape != (NFREE,):
         raise ScenarioError(
@@ -429,6 +428,26 @@ def load_arm(spec: SpatialRobotSpec, gravity: float = 9.81) -> SpatialArm:
             spec.f("q_init"),
             f"{free[j]} = {float(q0[j])!r} is outside its limits [{lo[j]:g}, {hi[j]:g}]",
         )
+    return lo, hi
+
+
+def load_arm(spec: SpatialRobotSpec, gravity: float = 9.81) -> SpatialArm:
+    """Load, reduce and place the robot's model; check frames, joints, seed and limits.
+
+    Raises
+    ------
+    RobotModelError
+        Missing or malformed URDF, unknown model, unknown ``tool_frame`` (the message
+        lists the frames), unknown locked joint (lists the joints), not exactly 6 free
+        1-DoF joints, zero URDF limits without explicit ones.
+    ScenarioError
+        ``q_init`` of the wrong length or outside the joint limits; a locked value
+        outside its joint's limits.
+    """
+    path, full = _parse_urdf(spec)
+    model = _locked(full, spec)
+    free = _free_joints(model, spec)
+    lo, hi = _checked_q_init(model, spec, free)
     _place_root(model, spec.base)
     model.gravity.linear = np.array([0.0, 0.0, -float(gravity)])
     u_eff = np.array(model.effortLimit, dtype=float)
