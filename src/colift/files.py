@@ -1,4 +1,9 @@
-"""The result JSON: writing it atomically and reading it back."""
+"""Output files written atomically: a temporary file beside the target, renamed over it.
+
+One line per failure naming the field and the path (``ResultFileError``); FIFOs,
+devices and ``/dev/stdout`` are written into, never replaced; every destination can be
+checked before any work (:func:`check_writable`, :func:`check_writable_dir`).
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Path-parametric arm dynamics through Pinocchio (eqs. 13–14).
+"""Path-parametric arm dynamics through Pinocchio, for any robot kind (eqs. 13–14).
 
 ``τ = M(s) s̈ + Q(s) ṡ² + R(s) ṡ + G(s)`` with (design.md §3)
 

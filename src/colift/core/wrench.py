@@ -1,13 +1,11 @@
-"""Panel wrench, grasp matrix, its pseudo-inverse and null space (eqs. 15–20).
+"""The panel wrench, the grasp map and its null space, for any robot kind (eqs. 15–20).
 
-``F = (F_1, …, F_N)``, ``F_i = (fx, fy, n)`` is the wrench robot *i* exerts on the
-panel at its grasp point, in world axes, robot by robot. ``W F = F₀`` with
-``W = [W_1 … W_N]``, ``W_i = [[I₂, 0], [−r_iy, r_ix, 1]]``; ``null(W)`` has dimension
-``3(N − 1)``. This module is the one home of ``W``: :func:`grasp_matrix` builds it
-from the grasp offsets ``r_i`` for any number of robots.
-
-The grasp map depends on the grasp geometry only; the panel's mass and inertia enter
-through :func:`panel_wrench` alone.
+``F = (F_1, …, F_n)``, ``F_i`` the wrench robot *i* exerts on the panel at its grasp
+point, in world axes, robot by robot; ``W F = F₀``. :class:`GraspMap` holds ``W``,
+``W⁺`` and a smooth orthonormal basis ``B`` of ``null(W)`` on a grid;
+:class:`GraspAction` applies ``W`` and ``W⁺`` at any points without ``B``. Each kind
+builds its ``W`` (``RobotKind.grasp_map``); the pseudo-inverse and the null basis are
+computed here, once for every kind.
 """
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
-"""What a plan's arrays say about themselves: admissible s̈ and steps between grid points.
+"""What a plan's arrays say about themselves: steps between grid points and crawling.
 
-Pure numpy on arrays (no matplotlib, no planning): :func:`sddot_bounds` is called by
-:func:`colift.plan` to store the admissible ``s̈`` along the profile, :func:`find_steps`
-by ``plan()`` (via :func:`step_warnings`) and by the figures (via :func:`doc_steps`),
-so the warnings and the marks in the figures are the same steps.
+Pure numpy on arrays (no matplotlib): :func:`find_steps` is called by ``plan()`` (via
+:func:`step_warnings`) and by the figures (via
+:func:`colift.results.steps.doc_steps`), so the warnings and the marks in the figures
+are the same steps; :func:`_crawl_warning` flags a profile that nearly stops.
 """
 
 from __future__ import annotations

@@ -1,4 +1,6 @@
-"""From a scenario to a time-optimal plan: the front door of the library."""
+"""Holdability at rest (design.md §5): whether any internal wrench holds the panel
+still at every grid point within the torque limits.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""From a scenario to a time-optimal plan: the front door of the library."""
+"""The frozen result of a plan (:class:`PlanResult`)."""
 
 from __future__ import annotations
 

@@ -1,18 +1,5 @@
-"""Linear stage constraints in ``(u, x) = (s̈, ṡ²)``.
-
-Two representations:
-
-- :class:`BoxRows`: ``lo(x) ≤ A u + Bx x + C + D η ≤ hi(x)``, the natural form of
-  joint torques (eq. 21) and of the ``[limits]`` of the scenario. The bounds are
-  affine in ``x`` (they are constant unless viscous friction is linearised).
-- :class:`Rows`: one-sided rows ``gu u + gx x + g0 ≤ 0``, what the MVC and the
-  reachability analysis consume.
-
-A box becomes rows either with ``η`` fixed (:func:`fix_eta`, strategies ``none`` and
-``fuzzy``) or with ``η`` eliminated exactly (:func:`eliminate_eta`, strategy
-``optimal``): ``∃η: y₀ + Dη ∈ [lo, hi]`` holds iff ``y₀`` lies in the zonotope
-``[lo, hi] + range(D)``, whose facets are, for each set ``T`` of ``k + 1`` rows, the
-combination ``ν_T`` of those rows that cancels ``D`` (a generalised cross product).
+"""The joint-torque, joint-rate and ``[limits]`` rows of a problem (eq. 21), as
+:class:`~colift.topp.rows.BoxRows`: ``lo(x) ≤ A u + Bx x + C + D η ≤ hi(x)``.
 """
 
 from __future__ import annotations

@@ -1,21 +1,6 @@
-"""Everything about a scenario that does not depend on the load distribution.
-
-Two layers:
-
-- :class:`Geometry` (:func:`build_geometry`): the path samples, each robot's joint
-  path, its payload-free arm dynamics (eq. 14) and the grasp map (``W``, ``W⁺``,
-  ``B``), all mapped to joint space. Nothing in it depends on the panel's mass or
-  inertia, so sweeps over the payload reuse it.
-- :class:`Problem` (:func:`assemble`, :func:`build_problem`): the geometry with the
-  panel wrench ``F₀`` of a payload applied (eq. 15), giving the joint-torque
-  coefficients of eq. (21):
-
-``τ_j = a_j s̈ + b_j ṡ² + c_j + r_j ṡ + d_jᵀ η``
-
-where ``a, b, c`` include each robot's pseudo-inverse share ``J_iᵀ W⁺_i F₀`` and
-``d_j`` maps the null-space coordinates ``η`` of the internal wrench ``F_int = B η``
-to joint ``j``. Joint arrays are flat over all robots' joints, laid out by the
-scenario's :class:`~colift.index.RobotIndex` (``pb.index``).
+"""What the motion needs at path points between grid nodes (:class:`Points`): the
+continuous-time check and an export at controller rate evaluate the torques there by
+inverse dynamics of the actual motion.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""From a scenario to a time-optimal plan: the front door of the library."""
+"""Joint torques and grasp wrenches along a profile, from the rows of eq. (21)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,6 @@
-"""The result JSON: writing it atomically and reading it back."""
+"""Whether a result file is what its own scenario plans: a file edited by hand would
+otherwise replay or export torques nobody checked.
+"""
 
 from __future__ import annotations
 

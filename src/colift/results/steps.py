@@ -1,9 +1,5 @@
-"""What a plan's arrays say about themselves: admissible s̈ and steps between grid points.
-
-Pure numpy on arrays (no matplotlib, no planning): :func:`sddot_bounds` is called by
-:func:`colift.plan` to store the admissible ``s̈`` along the profile, :func:`find_steps`
-by ``plan()`` (via :func:`step_warnings`) and by the figures (via :func:`doc_steps`),
-so the warnings and the marks in the figures are the same steps.
+"""The steps between grid points of a result document (:func:`doc_steps`): the same
+steps as the plan's warnings, for the figures.
 """
 
 from __future__ import annotations

@@ -1,13 +1,9 @@
-"""Panel wrench, grasp matrix, its pseudo-inverse and null space (eqs. 15–20).
+"""The planar grasp matrix and panel wrench (eqs. 15–17, design.md §2).
 
-``F = (F_1, …, F_N)``, ``F_i = (fx, fy, n)`` is the wrench robot *i* exerts on the
-panel at its grasp point, in world axes, robot by robot. ``W F = F₀`` with
-``W = [W_1 … W_N]``, ``W_i = [[I₂, 0], [−r_iy, r_ix, 1]]``; ``null(W)`` has dimension
-``3(N − 1)``. This module is the one home of ``W``: :func:`grasp_matrix` builds it
-from the grasp offsets ``r_i`` for any number of robots.
-
-The grasp map depends on the grasp geometry only; the panel's mass and inertia enter
-through :func:`panel_wrench` alone.
+``F_i = (fx, fy, n)``; ``W = [W_1 … W_n]``, ``W_i = [[I₂, 0], [−r_iy, r_ix, 1]]``;
+``null(W)`` has dimension ``3(n − 1)``. :func:`grasp_matrix` builds ``W`` from the grasp
+offsets ``r_i`` for any number of robots. The grasp map depends on the grasp geometry
+only; the panel's mass and inertia enter through :func:`panel_wrench` alone.
 """
 
 from __future__ import annotations

@@ -1,14 +1,7 @@
-"""Path-parametric arm dynamics through Pinocchio (eqs. 13–14).
+"""The Pinocchio model of a planar 3R arm: revolute-z joints in the vertical plane.
 
-``τ = M(s) s̈ + Q(s) ṡ² + R(s) ṡ + G(s)`` with (design.md §3)
-
-- ``M = D(q) q′ = ID(q, 0, q′) − G``,
-- ``Q = ID(q, q′, q″) − G``  (``= D q″ + C(q, q′) q′``),
-- ``G = ID(q, 0, 0)``,
-- ``R = R_visc q′``.
-
-No Lagrangian is written by hand: every term comes from Pinocchio's RNEA,
-evaluated over the whole grid in one batched call.
+Links lie along their local ``x``, each a uniform rod unless ``link_com`` and
+``link_inertia`` say otherwise (design.md §2); the tool frame is the far end of link 3.
 """
 
 from __future__ import annotations
