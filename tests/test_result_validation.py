@@ -236,3 +236,22 @@ def test_failed_write_of_the_data_removes_the_temporary_file(tmp_path, monkeypat
     write_json(target, {"a": math.pi})
     assert json.loads(target.read_text()) == {"a": math.pi}
     assert _leftovers(tmp_path, "out.json") == []
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "[" * 200_000,
+        '{"a": ' * 100_000 + "1" + "}" * 100_000,
+        '{"s": ' + "[" * 5000 + "]" * 5000 + "}",
+    ],
+)
+def test_deeply_nested_json_is_one_line_error(tmp_path, text):
+    """Issue 24 §4: a deeply nested file is refused in one line (no RecursionError)."""
+    from colift.results.document import read_result
+
+    p = tmp_path / "deep.json"
+    p.write_text(text)
+    with pytest.raises(ResultFileError) as e:
+        read_result(p)
+    assert "\n" not in str(e.value)

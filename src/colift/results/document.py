@@ -136,9 +136,14 @@ def read_result(path: str | Path) -> dict[str, Any]:
         raise ResultFileError(f"result: {str(path)!r} is not a text (UTF-8) file") from None
     except json.JSONDecodeError as exc:
         raise ResultFileError(f"result: {str(path)!r} is not valid JSON: {exc}") from None
+    except RecursionError:
+        raise ResultFileError(f"result: {str(path)!r} is nested too deeply for a result") from None
     if not isinstance(doc, dict):
         raise ResultFileError(f"result: {str(path)!r} is not a colift result object")
-    validate_result(doc, str(path))
+    try:
+        validate_result(doc, str(path))
+    except RecursionError:
+        raise ResultFileError(f"result: {str(path)!r} is nested too deeply for a result") from None
     return doc
 
 
