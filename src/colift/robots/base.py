@@ -113,3 +113,10 @@ class RobotKind(Protocol):
     def panel_wrench(self, cell: Cell, ps: Any) -> PanelWrench:
         """``F₀ = A₀ s̈ + B₀ ṡ² + C₀`` of the cell's panel (eq. 15)."""
         ...
+
+    # ------------------------------------------------------------ text (cli)
+    def describe(self, cell: Cell) -> tuple[str, str]:
+        """The cell's path and its robots in words, as ``colift plan``'s first line
+        says them: ``(path, robots)``, e.g. ``("line path from (x, y, θ) = (0, 0, 0) to
+        (1, 0, 0) [m, m, rad]", "2 robots (left, right)")``."""
+        ...

@@ -20,6 +20,7 @@ from .kinematics import JointPath, joint_path
 from .model import make_arm
 from .path import PathSamples, sample_path
 from .spec import Robot
+from .text import describe
 
 __all__ = ["PLANAR", "PlanarKind"]
 
@@ -59,6 +60,10 @@ class PlanarKind:
 
     def panel_wrench(self, cell: Cell, ps: PathSamples) -> PanelWrench:
         return panel_wrench(cell.mass, cell.inertia, cell.gravity, ps)
+
+    # ------------------------------------------------------------ text (cli)
+    def describe(self, cell: Cell) -> tuple[str, str]:
+        return describe(cell)
 
 
 PLANAR = PlanarKind()

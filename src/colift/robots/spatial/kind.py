@@ -22,6 +22,7 @@ from .ik import JointPath3D, hermite_seeds, joint_path_spatial
 from .panel import PanelSpec, panel_wrench_spatial
 from .path import PathSamples3D, attached, sample_spatial_path
 from .spec import SpatialRobot
+from .text import describe
 
 __all__ = ["IK_MAX_STEP", "SPATIAL", "SpatialKind"]
 
@@ -139,6 +140,10 @@ class SpatialKind:
     def panel_wrench(self, cell: Cell, ps: PathSamples3D) -> PanelWrench:
         panel = PanelSpec(mass=cell.mass, com=cell.com, inertia=cell.inertia, size=cell.size)
         return panel_wrench_spatial(panel, ps, cell.gravity)
+
+    # ------------------------------------------------------------ text (cli)
+    def describe(self, cell: Cell) -> tuple[str, str]:
+        return describe(cell)
 
 
 SPATIAL = SpatialKind()
