@@ -140,12 +140,12 @@ def test_immutable_existing_file_is_refused_before_any_work(tmp_path, capsys, mo
     target = tmp_path / "locked.json"
     target.write_text("keep me")
     _chattr("+i", target)
-    import colift.cli
+    import colift.cli.plan
 
     def no_planning(*a, **k):  # the refusal must come before planning
         raise AssertionError("planned although the output cannot be replaced")
 
-    monkeypatch.setattr(colift.cli, "plan", no_planning)
+    monkeypatch.setattr(colift.cli.plan, "plan", no_planning)
     try:
         assert main([*PLAN, "-o", str(target)]) == 2
         line = _one_line_error(capsys)
@@ -161,9 +161,11 @@ def test_file_in_an_unwritable_directory_is_refused_up_front(tmp_path, capsys, m
     locked = tmp_path / "locked"
     locked.mkdir()
     _chattr("+i", locked)
-    import colift.cli
+    import colift.cli.plan
+    import colift.cli.tradeoff
 
-    monkeypatch.setattr(colift.cli, "plan", lambda *a, **k: pytest.fail("planned"))
+    monkeypatch.setattr(colift.cli.plan, "plan", lambda *a, **k: pytest.fail("planned"))
+    monkeypatch.setattr(colift.cli.tradeoff, "tradeoff", lambda *a, **k: pytest.fail("computed"))
     try:
         for cmd, field in (
             ([*PLAN, "-o", str(locked / "r.json")], "--output"),
@@ -239,10 +241,10 @@ def test_tradeoff_checks_the_json_too(tmp_path, capsys):
 
 
 def test_tradeoff_default_base_is_checked_before_work(tmp_path, capsys, monkeypatch):
-    import colift.cli
+    import colift.cli.tradeoff
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "paper-tradeoff.csv").mkdir()
-    monkeypatch.setattr(colift.cli, "tradeoff", lambda *a, **k: pytest.fail("computed"))
+    monkeypatch.setattr(colift.cli.tradeoff, "tradeoff", lambda *a, **k: pytest.fail("computed"))
     assert main(["tradeoff", "paper", "--grid", "31"]) == 2
     assert "paper-tradeoff.csv" in _one_line_error(capsys)

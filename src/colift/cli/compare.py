@@ -1,0 +1,99 @@
+"""``colift compare``: one table row per strategy (and the strategies on one axes)."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+
+from ..planning.analysis import CompareRow, compare
+from ..results.document import result_to_dict, write_json
+from ..scenario.model import Scenario
+from ..strategies import strategy_names
+from ._args import EXIT_FAILED, EXIT_OK, Output, add_scenario, load
+
+NAME = "compare"
+HELP = "one table row per strategy"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_scenario(parser)
+    parser.add_argument("--output", "-o", default=None, help="write the table as JSON")
+    parser.add_argument(
+        "--plots", default=None, help="write the strategies-on-one-axes figures to this directory"
+    )
+
+
+def outputs(args: argparse.Namespace) -> tuple[Output, ...]:
+    # --plots is made (and so checked) by run, once the scenario has loaded
+    return () if args.output is None else (Output(args.output, "--output"),)
+
+
+def run(args: argparse.Namespace) -> int:
+    sc = load(args)
+    if args.plots:  # fail before planning if the directory cannot be made
+        from ..output.plot import ensure_dir
+
+        ensure_dir(args.plots, "plots")
+    rows, results = compare(sc)
+    print(f"colift compare: scenario {sc.name!r}, {sc.grid_points} grid points")
+    _print_table(rows)
+    _print_notes(sc, rows)
+    if args.output is not None:
+        write_json(
+            args.output,
+            {
+                "scenario": sc.name,
+                "grid": sc.grid_points,
+                "rows": [dataclasses.asdict(r) for r in rows],
+            },
+            "--output",
+        )
+        print(f"wrote {args.output}")
+    if args.plots:
+        from ..output.plot import write_compare_figures
+
+        paths = write_compare_figures(
+            {n: result_to_dict(r) for n, r in results.items()}, args.plots
+        )
+        print(f"wrote {len(paths)} files to {args.plots}")
+    return EXIT_OK if all(r.status == "ok" for r in rows) else EXIT_FAILED
+
+
+def _print_table(rows: list[CompareRow]) -> None:
+    head = (
+        f"{'strategy':<9} {'status':<10} {'T [s]':>8} {'speed-up':>8} {'MVC area':>9} "
+        f"{'mean |e|':>8} {'ṡ/MVC %':>7} {'int F [N]':>10} {'int n [N·m]':>11} {'torque %':>8} "
+        f"{'time [ms]':>9}"
+    )
+    print(head)
+    print("-" * len(head))
+    for r in rows:
+        T = f"{r.traversal_time:.4f}" if r.traversal_time is not None else "-"
+        sp = f"{r.speedup:.3f}x" if r.speedup is not None else "-"
+        print(
+            f"{r.strategy:<9} {r.status:<10} {T:>8} {sp:>8} {r.mvc_area:>9.3f} "
+            f"{r.mean_abs_e:>8.3f} {r.peak_mvc_use:>7.1f} {r.peak_internal_force:>10.1f} "
+            f"{r.peak_internal_moment:>11.1f} {r.peak_torque_use:>8.1f} "
+            f"{r.compute_time * 1e3:>9.1f}"
+        )
+
+
+def _print_notes(sc: Scenario, rows: list[CompareRow]) -> None:
+    """What the table cannot say: slower strategies, failures, warnings, skipped ones."""
+    for r in rows:
+        if r.speedup is not None and r.speedup < 1.0:
+            print(
+                f"note: {r.strategy!r} is SLOWER than 'none' on this scenario "
+                f"({r.traversal_time:.4f} s against {rows[0].traversal_time:.4f} s)"
+            )
+        if r.status != "ok":
+            print(f"note: {r.strategy!r} failed: {r.message}")
+        for w in r.warnings:
+            print(f"note: {r.strategy!r}: {w}")
+    for name in (n for n in strategy_names() if n not in {r.strategy for r in rows}):
+        print(
+            f"note: {name!r} not run: it does not apply to {len(sc.robots)} robots "
+            "(the paper's fuzzy rules compare two robots)"
+            if name == "fuzzy"
+            else f"note: {name!r} not run on this scenario"
+        )

@@ -1,0 +1,163 @@
+"""The text views of the CLI: the plan summary, the scenario line, the verdict table.
+
+Pure functions of a result (or a scenario): they print nothing themselves.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..planning.analysis import mvc_area
+from ..planning.result import PlanResult
+from ..scenario.model import Scenario
+
+__all__ = ["scenario_line", "sim_report", "summary"]
+
+
+def _fmt_ms(sec: float) -> str:
+    return f"{sec * 1e3:.1f} ms"
+
+
+def scenario_line(sc: Scenario) -> str:
+    """One line saying what the scenario is: the panel, the path, the robots."""
+    rest = sc.planner.start_speed == 0 and sc.planner.end_speed == 0
+    path, robots = sc.kind.describe(sc)
+    return f"{sc.name}: panel {sc.mass:g} kg, {path}{', rest to rest' if rest else ''}, {robots}"
+
+
+def summary(res: PlanResult, source: str | None = None) -> str:
+    """The short human summary printed by ``colift plan`` (``source``: the SCENARIO given)."""
+    sc = res.scenario
+    lines = [
+        scenario_line(sc),
+        f"colift plan: scenario {sc.name!r}, strategy {res.strategy!r}, "
+        f"{res.s.shape[0]} grid points",
+        f"  status          {res.status}" + ("" if res.ok else f" — {res.message}"),
+    ]
+    if res.continuous_check is not None:
+        lines.append(f"  continuous      {res.continuous_check.line()}")
+    disc = res.extras.get("discretization") if res.extras else None
+    if disc:
+        where = "both ends of every interval" if disc == "interpolation" else "the grid points"
+        lines.append(f"  discretization  {disc} (every row enforced at {where})")
+    lines.extend(f"  WARNING         {w}" for w in res.warnings)
+    if res.traversal_time is not None:
+        lines.append(f"  traversal time  {res.traversal_time:.4f} s")
+    mv = "  ".join(f"{k} {v.mean():.3f}" for k, v in res.mvc_robots.items())
+    low = np.min(np.array(list(res.mvc_robots.values())), axis=0)
+    if np.any(res.mvc_common > low * (1 + 1e-6) + 1e-9):  # η chosen anew at each ṡ
+        lines.append(
+            f"  mean MVC [1/s]  common {res.mvc_common.mean():.3f} (η chosen at every ṡ); "
+            f"each robot with η frozen to the plan's: {mv} (not bounds of the common MVC)"
+        )
+    else:
+        lines.append(
+            f"  mean MVC [1/s]  {mv}  common {res.mvc_common.mean():.3f} "
+            f"(≤ {'both' if len(res.mvc_robots) == 2 else 'each'} at every s)"
+        )
+    ncap = int(np.count_nonzero(res.mvc_capped))
+    if ncap:
+        lines.append(
+            f"  MVC capped      at {ncap} points (nothing bounds ṡ there; "
+            f"cap {sc.planner.mvc_cap:g} 1/s)"
+        )
+    if res.ok:
+        binding = ", ".join(res.binding_joints())
+        if not binding:  # e.g. conservative friction leaves a little slack everywhere
+            use = res.torque_use().max(axis=1)
+            i, j = np.unravel_index(int(np.argmax(use)), use.shape)
+            label = sc.index.labels[sc.index.offsets[int(i)] + int(j)]
+            binding = f"(none at the limit; peak {100 * use[i, j]:.2f} % at {label})"
+        lines.append(f"  binding joints  {binding}")
+        sw = ", ".join(f"{p.kind}@{p.s:.3f}" for p in res.switching) or "(none)"
+        lines.append(f"  switching       {sw}")
+        broken = [
+            k for k, v in res.limit_checks.items() if v["limit"] is not None and not v["satisfied"]
+        ]
+        set_ = [k for k, v in res.limit_checks.items() if v["limit"] is not None]
+        if set_:
+            lines.append(
+                "  limits          "
+                + (
+                    "VIOLATED: " + ", ".join(broken)
+                    if broken
+                    else "all satisfied: " + ", ".join(set_)
+                )
+            )
+    if res.strategy == "fuzzy" and res.extras:
+        lines.extend(_fuzzy_lines(res))
+    tm = res.timings
+    stages = ", ".join(
+        f"{k} {tm[k] * 1e3:.1f}" for k in ("kinematics", "dynamics", "mvc", "topp") if k in tm
+    )
+    lines.append(f"  compute time    {_fmt_ms(tm['total'])} ({stages} ms)")
+    if res.strategy == "none":
+        lines.append(
+            f"  faster          colift plan {source or sc.name} --strategy optimal "
+            "(exact optimal internal forces)"
+        )
+    return "\n".join(lines)
+
+
+def _fuzzy_lines(res: PlanResult) -> list[str]:
+    """What the fuzzy method achieved, said plainly."""
+    x = res.extras
+    eb, ea = x["mean_abs_e_before"], x["mean_abs_e_after"]
+    it = np.asarray(x["iterations"])
+    capped = sum(1 for v in x["stopped_by"] if v == "iteration_cap")
+    out = [
+        f"  fuzzy |e|       mean {eb:.3f} -> {ea:.3f} 1/s "
+        f"({100 * (ea - eb) / eb:+.1f} %); iterations {it.min()}-{it.max()}, "
+        f"{capped} of {it.size} points stopped by the cap, not the tolerance"
+    ]
+    area0 = mvc_area(res.s, np.asarray(x["mvc_before"]["common"]))
+    area1 = mvc_area(res.s, res.mvc_common)
+    out.append(
+        f"  fuzzy MVC area  {area0:.3f} -> {area1:.3f} 1/s ({100 * (area1 / area0 - 1):+.1f} %)"
+    )
+    T0 = x.get("traversal_time_none")
+    if res.ok and T0:
+        verdict = "SLOWER than" if res.traversal_time > T0 else "faster than"
+        out.append(
+            f"  fuzzy vs none   {res.traversal_time:.4f} s vs {T0:.4f} s: "
+            f"{verdict} the pseudo-inverse split"
+        )
+    scaled = int(np.sum(np.asarray(x["hold_scale"]) < 1.0))
+    proj = int(np.sum(x.get("hold_projected", [])))
+    if scaled or proj:
+        out.append(
+            f"  holdability     ζ scaled back at {scaled} points, projected onto the "
+            f"holdable set at {proj} (the rules' ζ would not hold the panel at rest)"
+        )
+    driven = " and ".join(f"ζ{el}" for el in x["zeta_elements_driven"])
+    if capped:
+        out.append(
+            "  note            the rules did not equalise the two MVCs (|e| above the "
+            f"tolerance) with {driven} alone"
+        )
+    if x.get("variant", "paper") != "paper":
+        out.append(f"  variant         {x['variant']}")
+    return out
+
+
+def sim_report(sim) -> str:  # noqa: ANN001 - SimResult, imported lazily
+    """The verdict table printed by ``colift simulate``."""
+    lines = [
+        f"colift simulate: MuJoCo {__import__('mujoco').__version__}, feedback "
+        f"{sim.settings.feedback!r}, timestep {sim.settings.timestep * 1e3:g} ms",
+        f"  {'check':<30} {'value':>12} {'limit':>10}  verdict",
+    ]
+    for name, c in sim.checks.items():
+        lim = "-" if c["limit"] is None else f"{c['limit']:.6g}"
+        verdict = ("ok" if c["ok"] else "FAIL") if c["limit"] is not None else "(reported)"
+        extra = f"  ({c['saturated_steps']} saturated steps)" if "saturated_steps" in c else ""
+        lines.append(f"  {name:<30} {c['value']:>12.6g} {lim:>10}  {verdict}{extra}")
+    lines.extend(f"  WARNING (MuJoCo) {w}" for w in sim.warnings)
+    f = sim.final_state
+    lines.append(
+        f"  final state at t={f['t']:.4f} s: position error {f['position_error_mm']:.3f} "
+        f"mm, angle error {f['angle_error_deg']:.4f}°, panel speed "
+        f"{f['panel_speed_mm_s']:.2f} mm/s, weld residual {f['weld_residual_mm']:.4f} mm"
+    )
+    lines.append("  verdict: " + ("PASS" if sim.passed else "FAIL"))
+    return "\n".join(lines)
