@@ -1,8 +1,8 @@
 """The one interface every robot kind implements (docs/architecture.md).
 
 A *kind* is a family of arms with one scenario schema, one joint-path method and one
-wrench space: the paper's planar 3R arm (``w = 3``: ``fx, fy, n`` in the vertical
-plane) and a URDF chain through Pinocchio (``w = 6``). Everything above
+wrench space (``w`` components per robot: 3 for the paper's 3R arms in the vertical
+plane, 6 for URDF chains); :mod:`colift.robots.registry` lists them. Everything above
 ``colift.robots`` reaches a kind only through :class:`RobotKind`, found by the
 registry (:mod:`colift.robots.registry`); no other module names one.
 
@@ -132,4 +132,11 @@ class RobotKind(Protocol):
 
     def grasp_lever(self, cell: Cell) -> float:
         """The largest distance of a grasp point from the panel's COM [m]."""
+        ...
+
+    # ------------------------------------------------------------ text (cli)
+    def describe(self, cell: Cell) -> tuple[str, str]:
+        """The cell's path and its robots in words, as ``colift plan``'s first line
+        says them: ``(path, robots)``, e.g. ``("line path from (x, y, θ) = (0, 0, 0) to
+        (1, 0, 0) [m, m, rad]", "2 robots (left, right)")``."""
         ...

@@ -20,6 +20,7 @@ from .kinematics import JointPath, joint_path
 from .model import make_arm
 from .path import PathSamples, sample_path
 from .spec import Robot
+from .text import describe
 
 __all__ = ["PLANAR", "PlanarKind", "ZETA_COLUMNS"]
 
@@ -77,6 +78,10 @@ class PlanarKind:
 
     def grasp_lever(self, cell: Cell) -> float:
         return max(float(np.hypot(*r.grasp)) for r in cell.robots)
+
+    # ------------------------------------------------------------ text (cli)
+    def describe(self, cell: Cell) -> tuple[str, str]:
+        return describe(cell)
 
 
 PLANAR = PlanarKind()

@@ -23,6 +23,7 @@ from .ik import JointPath3D, joint_path_spatial
 from .panel import PanelSpec, panel_wrench_spatial
 from .path import PathSamples3D, attached, sample_spatial_path
 from .spec import SpatialRobot
+from .text import describe
 
 __all__ = ["FUZZY_ELEMENTS", "IK_MAX_STEP", "SPATIAL", "SpatialKind"]
 
@@ -166,6 +167,10 @@ class SpatialKind:
     def grasp_lever(self, cell: Cell) -> float:
         com = np.asarray(cell.com)
         return max(float(np.linalg.norm(np.asarray(r.grasp_xyz) - com)) for r in cell.robots)
+
+    # ------------------------------------------------------------ text (cli)
+    def describe(self, cell: Cell) -> tuple[str, str]:
+        return describe(cell)
 
 
 SPATIAL = SpatialKind()
