@@ -1,4 +1,5 @@
-"""Acceptance: the public ur5-demo reference (an independent Pinocchio + cvxpy solver)."""
+"""Acceptance: the public ur5-demo reference (an independent Pinocchio + cvxpy solver),
+through colift's own pipeline: ``load_scenario`` → ``build_problem``."""
 
 from __future__ import annotations
 
@@ -8,8 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from colift.robots.spatial.assemble import build_spatial
-from colift.robots.spatial.scenario import load_spatial_scenario
+from colift import build_problem, load_scenario
 
 SHARED = Path(__file__).resolve().parent / "data"  # copied from the project's shared reference
 TOML = SHARED / "ur5-demo.toml"
@@ -22,13 +22,13 @@ ATOL = 6e-7
 
 @pytest.fixture(scope="module")
 def demo():
-    return build_spatial(load_spatial_scenario(TOML)), json.loads(REF.read_text())
+    return build_problem(load_scenario(TOML)), json.loads(REF.read_text())
 
 
 def test_q_at_s0_both_arms(demo):
     pb, ref = demo
     for i, name in enumerate(("left", "right")):
-        assert pb.arms[i].name == name
+        assert pb.index.names[i] == name
         assert np.allclose(pb.joints[i].q[0], ref["q_s0"][name], atol=ATOL, rtol=0)
 
 
@@ -51,6 +51,9 @@ def test_panel_wrench_and_torque_coefficients_at_s_half(demo):
     k = 100
     for name in ("A0", "B0", "C0"):
         assert np.allclose(getattr(pb.wrench, name)[k], r[wkey][name], atol=ATOL, rtol=0), name
-    for name in ("a", "b", "c"):
-        assert np.allclose(getattr(pb, name)[k, 0], r[tkey][name], atol=ATOL, rtol=0), name
-    assert pb.d.shape == (201, 2, 6, 6)
+    for name in ("a", "b", "c"):  # flat over joints: the left arm's are pb.robot(0, ·)
+        coef = pb.robot(0, getattr(pb, name))
+        assert np.allclose(coef[k], r[tkey][name], atol=ATOL, rtol=0), name
+    # the internal-wrench map: (N, nq, k) flat over both arms' joints, k = 6(n − 1)
+    assert (pb.index.nq, pb.index.k) == (12, 6)
+    assert pb.d.shape == (201, 12, 6)
