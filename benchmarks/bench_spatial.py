@@ -33,7 +33,7 @@ from colift.planning.plan import plan  # noqa: E402
 from colift.problem.boxes import rate_limits, torque_box  # noqa: E402
 from colift.problem.geometry import build_geometry  # noqa: E402
 from colift.problem.problem import assemble  # noqa: E402
-from colift.scenario.model import load_scenario  # noqa: E402
+from colift.scenario import load_scenario  # noqa: E402
 from colift.topp.rows import fix_eta  # noqa: E402
 
 

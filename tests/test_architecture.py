@@ -29,6 +29,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
         "colift.native",
         "colift.layout",
         "colift.files",
+        "colift.fields",
         "colift.version",
         "colift._passes",
         "colift._chain",

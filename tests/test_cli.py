@@ -8,7 +8,7 @@ import pytest
 from conftest import variant
 
 from colift.cli import main
-from colift.scenario.model import scenario_to_toml
+from colift.scenario import scenario_to_toml
 
 
 def _write_toml(path, d):

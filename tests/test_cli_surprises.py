@@ -13,7 +13,7 @@ from conftest import variant
 from colift import ColiftError, ScenarioError, scenario_from_dict
 from colift.cli import main
 from colift.output.animate import GIF_FPS, animation_gif, check_fps
-from colift.scenario.model import embedded_names, scenario_to_toml
+from colift.scenario import embedded_names, scenario_to_toml
 
 
 def _one_line_error(capsys) -> str:

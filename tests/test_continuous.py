@@ -26,7 +26,7 @@ from colift.problem.boxes import torque_box
 from colift.problem.points import build_points
 from colift.problem.problem import build_problem
 from colift.robots.planar.model import make_arm
-from colift.scenario.model import scenario_to_toml
+from colift.scenario import scenario_to_toml
 from colift.topp.rows import fix_eta
 
 TOL = 1e-3

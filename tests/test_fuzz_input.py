@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from colift.cli import main
-from colift.scenario.model import scenario_from_dict, scenario_to_toml
+from colift.scenario import scenario_from_dict, scenario_to_toml
 
 BAD_VALUES = st.one_of(
     st.none(),

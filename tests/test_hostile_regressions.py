@@ -11,7 +11,7 @@ from conftest import variant
 from colift import ColiftError, load_scenario, plan, scenario_from_dict
 from colift.cli import main
 from colift.results.document import result_to_dict, write_json
-from colift.scenario.model import scenario_to_toml
+from colift.scenario import scenario_to_toml
 
 
 @pytest.mark.parametrize("name", ["a&amp;b", 'a"b', "a\nb", "has,comma", "", "1abc", "x" * 65])

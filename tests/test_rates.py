@@ -19,7 +19,7 @@ from colift import ColiftError, load_scenario, plan, scenario_from_dict
 from colift.cli import main, summary
 from colift.problem.boxes import rate_box, torque_box
 from colift.problem.problem import build_problem
-from colift.scenario.model import scenario_to_toml
+from colift.scenario import scenario_to_toml
 from colift.topp.rows import fix_eta
 
 VEL = (3.0, 3.0, 3.0)
@@ -184,7 +184,7 @@ def test_rate_limits_round_trip_through_toml(paper_rates):
     import tempfile
     from pathlib import Path
 
-    from colift.scenario.model import load_scenario as load
+    from colift.scenario import load_scenario as load
 
     with tempfile.TemporaryDirectory() as d:
         p = Path(d) / "r.toml"

@@ -12,7 +12,7 @@ from conftest import variant
 from colift import ScenarioError, load_scenario, scenario_from_dict
 from colift.cli import main
 from colift.planning.diagnostics import _crawl_warning
-from colift.scenario.model import MAX_GRID_POINTS, scenario_to_toml
+from colift.scenario import MAX_GRID_POINTS, scenario_to_toml
 
 
 def _one_line_error(capsys) -> str:

@@ -9,7 +9,7 @@ import pytest
 from conftest import DELETE, paper_dict, variant
 
 from colift import ScenarioError, load_scenario, scenario_from_dict
-from colift.scenario.model import embedded_names, scenario_to_toml
+from colift.scenario import embedded_names, scenario_to_toml
 
 
 def test_paper_is_embedded_and_matches_table1(paper):

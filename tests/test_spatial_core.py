@@ -12,7 +12,7 @@ import pytest
 from colift.errors import ScenarioError
 from colift.planning.plan import plan
 from colift.problem.problem import build_problem
-from colift.scenario.model import load_scenario, scenario_from_dict, scenario_to_toml
+from colift.scenario import load_scenario, scenario_from_dict, scenario_to_toml
 
 DATA = Path(__file__).parent / "data"
 REF = json.loads((DATA / "ur5-demo.ref.json").read_text())

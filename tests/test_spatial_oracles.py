@@ -19,7 +19,7 @@ from colift.planning.plan import plan
 from colift.problem.boxes import limit_boxes, rate_box, rate_limits, torque_box
 from colift.problem.problem import build_problem
 from colift.results.document import result_to_dict
-from colift.scenario.model import load_scenario
+from colift.scenario import load_scenario
 from colift.topp.rows import BoxRows, fix_eta
 
 SPATIAL = ("ur5-pair", "ur10-trio", "panda-pair")

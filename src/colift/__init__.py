@@ -21,7 +21,7 @@ from .errors import (
 from .planning.plan import plan
 from .planning.result import PlanResult
 from .problem.problem import Problem, build_problem
-from .scenario.model import Scenario, load_scenario, scenario_from_dict
+from .scenario import Scenario, load_scenario, scenario_from_dict
 from .strategies import strategy_names
 from .version import __version__
 

@@ -24,7 +24,7 @@ from ..planning.analysis import compare, fmt_limit, mvc_area, tradeoff
 from ..planning.plan import plan
 from ..planning.result import PlanResult
 from ..results.document import read_result, result_to_dict, write_json
-from ..scenario.model import (
+from ..scenario import (
     MAX_GRID_POINTS,
     Scenario,
     embedded_names,

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..planning.analysis import compare, fmt_limit, mvc_area, tradeoff
 from ..results.document import result_to_dict
-from ..scenario.model import Scenario, scenario_to_toml
+from ..scenario import Scenario, scenario_to_toml
 from .animate import DEFAULT_FPS, animation_gif
 from .plot import compare_figures, fig_tradeoff, figure_bytes, figures_for
 

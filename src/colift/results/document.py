@@ -12,7 +12,7 @@ import numpy as np
 from ..errors import ResultFileError
 from ..files import atomic_write_text
 from ..planning.result import PlanResult
-from ..scenario.model import Scenario, scenario_from_dict, scenario_to_toml
+from ..scenario import Scenario, scenario_from_dict, scenario_to_toml
 
 __all__ = [
     "write_json",

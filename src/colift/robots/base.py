@@ -15,6 +15,7 @@ problem or anything above them. Grids are ``(N,)``; ``nj`` is a robot's joint co
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
@@ -75,16 +76,17 @@ class RobotKind(Protocol):
         The registry key (also what result files and messages call the kind).
     w
         Wrench components per robot: 3 ``(fx, fy, n)`` or 6 ``(fx, fy, fz, nx, ny, nz)``.
+    spec_type
+        The class of its robots' specs (what ``Scenario.robots`` holds).
+    table_keys
+        The ``[[robots]]`` keys that mark a table as this kind's (any one of them).
+    object_keys
+        The ``[object]`` fields its panel reads (``mass`` and ``inertia`` required).
     """
 
     name: str
     w: int
     spec_type: type
-
-    # ------------------------------------------------------------ scenario schema
-    def owns(self, table: Mapping[str, Any]) -> bool:
-        """Whether a ``[[robots]]`` table describes a robot of this kind."""
-        ...
 
     # ------------------------------------------------------------ layout and models
     def index(self, robots: Sequence[Any]) -> RobotIndex:
@@ -112,4 +114,46 @@ class RobotKind(Protocol):
 
     def panel_wrench(self, cell: Cell, ps: Any) -> PanelWrench:
         """``F₀ = A₀ s̈ + B₀ ṡ² + C₀`` of the cell's panel (eq. 15)."""
+        ...
+
+    # ---- schema (scenario)
+    table_keys: tuple[str, ...]
+    object_keys: frozenset[str]
+
+    def owns(self, table: Mapping[str, Any]) -> bool:
+        """Whether a ``[[robots]]`` table describes a robot of this kind."""
+        ...
+
+    def parse_robot(self, table: Any, where: str, base_dir: Path | None) -> Any:
+        """The checked spec of the ``[[robots]]`` table ``where`` (``robots[i]``): a
+        :class:`~colift.errors.ScenarioError` names the field as the file does; a
+        relative file name in it is read from ``base_dir`` (default: the current
+        directory)."""
+        ...
+
+    def check_robot(self, robot: Any, where: str) -> Any:
+        """``robot`` (a spec built in code, ``where`` = ``robots[i]``) checked like the
+        table it would be, canonical (defaults filled in)."""
+        ...
+
+    def parse_path(self, table: Any) -> Any:
+        """The checked panel path of the ``[path]`` table."""
+        ...
+
+    def check_cell(self, cell: Cell) -> dict[str, Any]:
+        """The canonical values of the cell's own fields (its robots checked already):
+        ``inertia`` and, where the kind reads them, ``com`` and ``size``, after
+        checking them and the type of ``cell.path``."""
+        ...
+
+    def robot_to_toml(self, robot: Any) -> list[str]:
+        """The lines of ``robot``'s ``[[robots]]`` table, after its header."""
+        ...
+
+    def path_to_toml(self, path: Any) -> list[str]:
+        """The lines of the ``[path]`` table, after its ``kind``."""
+        ...
+
+    def panel_to_toml(self, cell: Cell) -> list[str]:
+        """The lines of the ``[object]`` table, after its ``mass``."""
         ...

@@ -6,7 +6,7 @@ Adding a kind is one package under ``colift.robots`` and one line in :data:`KIND
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from ..errors import ScenarioError
@@ -14,10 +14,13 @@ from .base import RobotKind
 from .planar.kind import PLANAR
 from .spatial.kind import SPATIAL
 
-__all__ = ["KINDS", "kind_for_table", "kind_of"]
+__all__ = ["DEFAULT_KIND", "KINDS", "kind_for_table", "kind_of", "kind_of_robots", "kind_of_tables"]
 
-#: every kind by its name, in the order a ``[[robots]]`` table is offered to them
+#: every kind by its name
 KINDS: dict[str, RobotKind] = {k.name: k for k in (PLANAR, SPATIAL)}
+#: the kind of a ``[[robots]]`` table (or spec) no other kind claims: its parser then
+#: names what the table lacks
+DEFAULT_KIND: RobotKind = KINDS[PLANAR.name]
 
 
 def kind_of(robot: Any) -> RobotKind:
@@ -28,9 +31,52 @@ def kind_of(robot: Any) -> RobotKind:
     raise TypeError(f"no robot kind has specs of type {type(robot).__name__}")
 
 
-def kind_for_table(table: Mapping[str, Any], where: str) -> RobotKind:
-    """The kind of a ``[[robots]]`` table; :class:`ScenarioError` naming ``where``."""
-    for k in KINDS.values():
-        if k.owns(table):
-            return k
-    raise ScenarioError(where, "no robot kind owns this table")
+def kind_for_table(table: Any) -> RobotKind:
+    """The kind of a ``[[robots]]`` table: the other kind that owns it, else
+    :data:`DEFAULT_KIND`."""
+    if isinstance(table, Mapping):
+        for k in KINDS.values():
+            if k is not DEFAULT_KIND and k.owns(table):
+                return k
+    return DEFAULT_KIND
+
+
+def _spec_kind(robot: Any) -> RobotKind:
+    try:
+        return kind_of(robot)
+    except TypeError:
+        return DEFAULT_KIND  # whose check names what the object is not
+
+
+def _mixed(kinds: Sequence[RobotKind]) -> tuple[RobotKind, int | None, str]:
+    """The scenario's kind among its robots' ``kinds`` (any kind but the default claims
+    them all), the first robot not of it (``None``: none) and the message if there is."""
+    kind = next((k for k in kinds if k is not DEFAULT_KIND), DEFAULT_KIND)
+    bad = next((i for i, k in enumerate(kinds) if k is not kind), None)
+    d = DEFAULT_KIND
+    text = (
+        f"mixing {d.name} ({'/'.join(d.table_keys)}) and {kind.name} "
+        f"({'/'.join(kind.table_keys)}) robots in one scenario is not supported"
+    )
+    return kind, bad, text
+
+
+def kind_of_tables(tables: Sequence[Any]) -> RobotKind:
+    """The one kind of a scenario's ``[[robots]]`` tables; :class:`ScenarioError` naming
+    the first table of another kind where kinds mix."""
+    kind, bad, text = _mixed([kind_for_table(t) for t in tables])
+    if bad is not None:
+        raise ScenarioError(
+            f"robots[{bad}]", f"{text}: give every robot a {' or '.join(kind.table_keys)}, or none"
+        )
+    return kind
+
+
+def kind_of_robots(robots: Sequence[Any]) -> RobotKind:
+    """The one kind of a scenario's robot specs (objects of no kind count as
+    :data:`DEFAULT_KIND`'s, whose check refuses them); :class:`ScenarioError` where
+    kinds mix."""
+    kind, bad, text = _mixed([_spec_kind(r) for r in robots])
+    if bad is not None:
+        raise ScenarioError("robots", text)
+    return kind

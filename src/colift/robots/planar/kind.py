@@ -7,6 +7,7 @@ Closed-form IK, Pinocchio RZ chains for the dynamics, ``w = 3`` wrenches
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -15,11 +16,12 @@ from ...core.dynamics import ArmDynamics
 from ...core.wrench import GraspMap, MatrixGraspAction, PanelWrench, grasp_pinv
 from ...layout import RobotIndex
 from ..base import Cell
+from . import schema
 from .grasp import grasp_map, grasp_matrix, grasp_offsets, panel_wrench
 from .kinematics import JointPath, joint_path
 from .model import make_arm
 from .path import PathSamples, sample_path
-from .spec import Robot
+from .spec import PanelPath, Robot
 
 __all__ = ["PLANAR", "PlanarKind"]
 
@@ -30,9 +32,6 @@ class PlanarKind:
     name = "planar"
     w = 3
     spec_type = Robot
-
-    def owns(self, table: Mapping[str, Any]) -> bool:
-        return "link_lengths" in table
 
     def index(self, robots: Sequence[Robot]) -> RobotIndex:
         return RobotIndex(
@@ -59,6 +58,34 @@ class PlanarKind:
 
     def panel_wrench(self, cell: Cell, ps: PathSamples) -> PanelWrench:
         return panel_wrench(cell.mass, cell.inertia, cell.gravity, ps)
+
+    # ---- schema (scenario)
+    table_keys = ("link_lengths",)
+    object_keys = frozenset({"mass", "inertia"})
+
+    def owns(self, table: Mapping[str, Any]) -> bool:
+        return any(k in table for k in self.table_keys)
+
+    def parse_robot(self, table: Any, where: str, base_dir: Path | None) -> Robot:
+        return schema.parse_robot(table, where)
+
+    def check_robot(self, robot: Any, where: str) -> Robot:
+        return schema.check_robot(robot, where)
+
+    def parse_path(self, table: Any) -> PanelPath:
+        return schema.parse_path(table)
+
+    def check_cell(self, cell: Cell) -> dict[str, Any]:
+        return schema.check_cell(cell)
+
+    def robot_to_toml(self, robot: Robot) -> list[str]:
+        return schema.robot_to_toml(robot)
+
+    def path_to_toml(self, path: PanelPath) -> list[str]:
+        return schema.path_to_toml(path)
+
+    def panel_to_toml(self, cell: Cell) -> list[str]:
+        return schema.panel_to_toml(cell)
 
 
 PLANAR = PlanarKind()

@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -17,10 +18,11 @@ from ...core.wrench import GraspMap, PanelWrench
 from ...errors import UnreachablePoseError
 from ...layout import RobotIndex
 from ..base import Cell, JointSeeds
+from . import schema
 from .grasp import SpatialGraspAction, grasp_map_spatial, grasp_offsets
 from .ik import JointPath3D, hermite_seeds, joint_path_spatial
 from .panel import PanelSpec, panel_wrench_spatial
-from .path import PathSamples3D, attached, sample_spatial_path
+from .path import PathSamples3D, SpatialPath, attached, sample_spatial_path
 from .spec import SpatialRobot
 
 __all__ = ["IK_MAX_STEP", "SPATIAL", "SpatialKind"]
@@ -96,9 +98,6 @@ class SpatialKind:
     w = 6
     spec_type = SpatialRobot
 
-    def owns(self, table: Mapping[str, Any]) -> bool:
-        return "model" in table or "urdf" in table
-
     def index(self, robots: Sequence[SpatialRobot]) -> RobotIndex:
         return RobotIndex(
             tuple(r.name for r in robots),
@@ -139,6 +138,34 @@ class SpatialKind:
     def panel_wrench(self, cell: Cell, ps: PathSamples3D) -> PanelWrench:
         panel = PanelSpec(mass=cell.mass, com=cell.com, inertia=cell.inertia, size=cell.size)
         return panel_wrench_spatial(panel, ps, cell.gravity)
+
+    # ---- schema (scenario)
+    table_keys = ("model", "urdf")
+    object_keys = frozenset({"mass", "com", "inertia", "size"})
+
+    def owns(self, table: Mapping[str, Any]) -> bool:
+        return any(k in table for k in self.table_keys)
+
+    def parse_robot(self, table: Any, where: str, base_dir: Path | None) -> SpatialRobot:
+        return schema.parse_robot(table, where, base_dir)
+
+    def check_robot(self, robot: Any, where: str) -> SpatialRobot:
+        return schema.check_robot(robot, where)
+
+    def parse_path(self, table: Any) -> SpatialPath:
+        return schema.parse_path(table)
+
+    def check_cell(self, cell: Cell) -> dict[str, Any]:
+        return schema.check_cell(cell)
+
+    def robot_to_toml(self, robot: SpatialRobot) -> list[str]:
+        return schema.robot_to_toml(robot)
+
+    def path_to_toml(self, path: SpatialPath) -> list[str]:
+        return schema.path_to_toml(path)
+
+    def panel_to_toml(self, cell: Cell) -> list[str]:
+        return schema.panel_to_toml(cell)
 
 
 SPATIAL = SpatialKind()

@@ -1,9 +1,6 @@
-"""Scenario files: schema, validation and the immutable :class:`Scenario`.
-
-A scenario is a TOML file (schema in the README). :func:`load_scenario` accepts
-the name of an embedded scenario (``"paper"``) or a path. Unknown fields are an
-error, not a warning: a misspelt optional field would otherwise be silently
-replaced by its default.
+"""A spatial scenario's robot (:class:`SpatialRobot`), validated and resolved against
+its URDF on construction, and the cache of loaded arms (:func:`_load_arm_cached`)
+that every scenario, problem and replay of the same robot shares.
 """
 
 from __future__ import annotations
@@ -11,47 +8,26 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from ...errors import ColiftError
 
-if TYPE_CHECKING:
-    pass
-
-__all__ = [
-    "SpatialRobot",
-]
-
-#: ``[[robots]]`` keys of a spatial (URDF) robot
-_SPATIAL_ROBOT_KEYS = {
-    "name",
-    "model",
-    "urdf",
-    "tool_frame",
-    "base",
-    "grasp",
-    "q_init",
-    "locked_joints",
-    "torque_limits",
-    "velocity_limits",
-    "acceleration_limits",
-    "friction",
-}
-_SPATIAL_ROBOT_REQ = {"name", "tool_frame", "base", "grasp", "q_init"}
+__all__ = ["SpatialRobot"]
 
 
 @dataclass(frozen=True)
 class SpatialRobot:
     """One spatial arm from a URDF (design.md §8), validated and resolved on construction.
 
-    The fields are those of :class:`colift.spatial.robot.SpatialRobotSpec`. Construction
-    loads the URDF (cached) and checks the tool frame, the locked joints, the number of
-    free joints and ``q_init``; ``torque_limits`` and ``velocity_limits`` left ``None``
-    become the URDF's effort and velocity limits, ``friction`` ``None`` becomes zeros, so
-    that a resolved robot reads the same as one that gave every value. ``urdf`` is kept
-    as given (absolute once read from a file: :func:`scenario_from_dict` resolves it
-    against the scenario file's directory). ``joint_names`` are the free joints, in
-    ``q`` order.
+    The fields are those of :class:`~colift.robots.spatial.robot.SpatialRobotSpec`.
+    Construction loads the URDF (cached) and checks the tool frame, the locked joints,
+    the number of free joints and ``q_init``; ``torque_limits`` and ``velocity_limits``
+    left ``None`` become the URDF's effort and velocity limits, ``friction`` ``None``
+    becomes zeros, so that a resolved robot reads the same as one that gave every value
+    (a joint's velocity or acceleration limit ``inf`` leaves that joint unlimited).
+    ``urdf`` is kept as given (absolute once read from a file:
+    :func:`~colift.robots.spatial.schema.parse_robot` resolves it against the scenario
+    file's directory). ``joint_names`` are the free joints, in ``q`` order.
     """
 
     name: str
@@ -84,7 +60,7 @@ class SpatialRobot:
 
     @property
     def spec(self) -> Any:
-        """The :class:`~colift.spatial.robot.SpatialRobotSpec` of this robot."""
+        """The :class:`~colift.robots.spatial.robot.SpatialRobotSpec` of this robot."""
         from .robot import SpatialRobotSpec
 
         return SpatialRobotSpec(
@@ -105,7 +81,7 @@ class SpatialRobot:
         )
 
     def arm(self, gravity: float) -> Any:
-        """The loaded :class:`~colift.spatial.robot.SpatialArm` (cached)."""
+        """The loaded :class:`~colift.robots.spatial.robot.SpatialArm` (cached)."""
         return _load_arm_cached(self._resolved_spec, float(gravity))
 
     @cached_property
@@ -124,7 +100,7 @@ _MODEL_FILES: dict[str, Path] = {}
 
 
 def _load_arm_cached(spec: Any, gravity: float) -> Any:
-    """:func:`colift.spatial.robot.load_arm`, memoised on the (hashable) spec, the
+    """:func:`colift.robots.spatial.robot.load_arm`, memoised on the (hashable) spec, the
     gravity and the URDF file's modification time."""
     from .robot import load_arm, model_path
 
