@@ -116,3 +116,73 @@ def test_fuzzy_table_is_validated():
         scenario_from_dict(variant(**{"fuzzy.colour": 1}))
     sc = scenario_from_dict(variant(**{"fuzzy.max_iter": 5, "fuzzy.zeta_scale": 50.0}))
     assert sc.fuzzy.max_iter == 5 and sc.fuzzy.zeta_scale == 50.0
+
+
+# ------------------------------------------------------------------ joint limits of every kind
+
+
+def _kind_dict(kind: str) -> tuple[dict, str, int]:
+    """A scenario document of ``kind``, the field prefix of its first robot, its joints."""
+    if kind == "planar":
+        return paper_dict(), "robots[0]", 3
+    d = tomllib.loads(scenario_to_toml(load_scenario("ur5-pair")))
+    return d, f"robots[{d['robots'][0]['name']!r}]", 6
+
+
+@pytest.mark.parametrize("kind", ["planar", "spatial"])
+@pytest.mark.parametrize(
+    "key, value, refused",
+    [
+        pytest.param(
+            "torque_limits",
+            1e10,
+            "must be at most 1e+09 N·m, got 10000000000.0",
+            id="torque-1e10-refused",
+        ),
+        pytest.param(
+            "velocity_limits",
+            1e9,
+            "must be at most 1e+06 (or inf for no limit), got 1000000000.0",
+            id="velocity-1e9-refused",
+        ),
+        pytest.param("velocity_limits", math.inf, None, id="velocity-inf-accepted"),
+    ],
+)
+def test_joint_limits_are_validated_alike_for_every_kind(kind, key, value, refused):
+    """One rule for both kinds (issue 24 item 5): torque limits at most 1e9 N·m, rate
+    limits at most 1e6 or inf (that joint unlimited)."""
+    d, prefix, n = _kind_dict(kind)
+    lims = [3.0] * n
+    lims[1] = value
+    d["robots"][0][key] = lims
+    if refused is None:
+        assert scenario_from_dict(d).robots[0].velocity_limits == tuple(lims)
+        return
+    with pytest.raises(ScenarioError) as ei:
+        scenario_from_dict(d)
+    assert ei.value.field == f"{prefix}.{key}[1]"
+    assert str(ei.value) == f"{prefix}.{key}[1]: {refused}"
+
+
+def test_an_unlimited_joint_velocity_plans_end_to_end():
+    """Spatial velocity limits given with one ``inf`` (the others the URDF's): no row for
+    that joint, the same plan as with a limit too large to bind, and the value survives
+    the resolved TOML."""
+    from colift import plan
+
+    d = tomllib.loads(scenario_to_toml(load_scenario("ur5-pair").with_grid(41)))
+    vel = list(d["robots"][0]["velocity_limits"])
+    T = {}
+    for v in (1e6, math.inf):
+        vel[3] = v
+        d["robots"][0]["velocity_limits"] = vel
+        sc = scenario_from_dict(d)
+        res = plan(sc, "none")
+        assert res.ok, res.message
+        T[v] = res.traversal_time
+    assert sc.robots[0].velocity_limits[3] == math.inf
+    assert f"{sc.robots[0].name}.{sc.robots[0].joint_names[3]} (velocity)" not in (
+        res.binding_joints()
+    )
+    assert scenario_from_dict(tomllib.loads(scenario_to_toml(sc))) == sc
+    assert T[math.inf] == pytest.approx(T[1e6], rel=1e-9)

@@ -18,11 +18,13 @@ import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import pinocchio as pin
 
 from ...errors import RobotModelError, ScenarioError
+from ...fields import limit_vector
 from .pose import check_vector, pose_from_xyz_rpy
 
 __all__ = [
@@ -124,8 +126,10 @@ class SpatialRobotSpec:
         ``(joint name, value)`` pairs removed from the model (fingers, a Panda's 7th
         DoF) [rad or m].
     torque_limits, velocity_limits, acceleration_limits
-        Per free joint, (6,); ``None``: the URDF's effort and velocity limits, and no
-        acceleration limit.
+        Per free joint, (6,) [N·m], [rad/s], [rad/s²]: positive, at most 1e9 N·m and
+        1e6 for rates, ``inf`` for a joint without a rate limit
+        (:func:`colift.fields.limit_vector`, as for every kind); ``None``: the URDF's
+        effort and velocity limits, and no acceleration limit.
     friction
         Viscous friction per free joint, (6,) [N·m·s/rad]; default zero.
     """
@@ -192,11 +196,15 @@ class SpatialRobotSpec:
                 )
             locked.append((item[0], v))
         set_("locked_joints", tuple(locked))
-        for key in ("torque_limits", "velocity_limits", "acceleration_limits"):
-            vals = _opt_vector(getattr(self, key), NFREE, self.f(key))
-            if vals is not None and not all(v > 0 for v in vals):
-                raise ScenarioError(self.f(key), f"must be positive, got {getattr(self, key)!r}")
-            set_(key, vals)
+        limits: tuple[tuple[str, Literal["torque", "rate"]], ...] = (
+            ("torque_limits", "torque"),
+            ("velocity_limits", "rate"),
+            ("acceleration_limits", "rate"),
+        )
+        for key, limit in limits:
+            given = getattr(self, key)
+            if given is not None:
+                set_(key, limit_vector(given, self.f(key), NFREE, limit=limit, whole=True))
         fr = _opt_vector(self.friction, NFREE, self.f("friction"))
         if fr is not None and not all(v >= 0 for v in fr):
             raise ScenarioError(self.f("friction"), f"must be non-negative, got {self.friction!r}")
