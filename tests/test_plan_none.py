@@ -14,7 +14,7 @@ from oracles import toppra_time, verscheure_time
 from colift import InfeasibleProblemError, plan, scenario_from_dict
 from colift.problem.boxes import torque_box
 from colift.problem.problem import build_problem
-from colift.scenario.model import Planner
+from colift.scenario import Planner
 from colift.topp.rows import fix_eta
 
 

@@ -19,7 +19,7 @@ from collections.abc import Sequence
 
 from ..errors import ColiftError
 from ..files import check_writable, check_writable_dir
-from ..scenario.model import embedded_names
+from ..scenario import embedded_names
 from . import animate, compare, export, plan, plot, report, scenario, simulate, tradeoff
 from ._args import EXIT_ERROR, EXIT_FAILED, EXIT_OK, ArgumentParser, Verb
 from .text import _fuzzy_lines as _fuzzy_lines

@@ -12,7 +12,7 @@ from collections.abc import Callable
 from typing import NamedTuple, NoReturn, Protocol
 
 from ..errors import ColiftError
-from ..scenario.model import MAX_GRID_POINTS, Scenario, load_scenario
+from ..scenario import MAX_GRID_POINTS, Scenario, load_scenario
 from ..strategies import strategy_names
 
 __all__ = [

@@ -7,7 +7,7 @@ import dataclasses
 
 from ..planning.analysis import CompareRow, compare
 from ..results.document import result_to_dict, write_json
-from ..scenario.model import Scenario
+from ..scenario import Scenario
 from ..strategies import strategy_names
 from ._args import EXIT_FAILED, EXIT_OK, Output, add_scenario, load
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..scenario.model import load_scenario, scenario_to_toml
+from ..scenario import load_scenario, scenario_to_toml
 from ._args import EXIT_OK, ArgumentParser, Output
 
 NAME = "scenario"

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..planning.analysis import mvc_area
 from ..planning.result import PlanResult
-from ..scenario.model import Scenario
+from ..scenario import Scenario
 
 __all__ = ["scenario_line", "sim_report", "summary"]
 

@@ -43,7 +43,7 @@ from ..problem.problem import build_problem
 from ..results.consistency import check_plan_consistency
 from ..results.document import scenario_of, validate_result
 from ..robots.planar.path import sample_path
-from ..scenario.model import Scenario
+from ..scenario import Scenario
 
 __all__ = [
     "DEFAULT_RATE",

@@ -28,7 +28,7 @@ from ..results.consistency import check_plan_consistency
 from ..results.document import scenario_of
 from ..robots.planar.grasp import grasp_offsets, internal_part
 from ..robots.planar.path import sample_path
-from ..scenario.model import Scenario
+from ..scenario import Scenario
 from .export import sample_at
 
 __all__ = [

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..problem.problem import build_problem
-from ..scenario.model import Scenario
+from ..scenario import Scenario
 from ..strategies import applicable_strategies
 from .plan import plan
 from .result import PlanResult

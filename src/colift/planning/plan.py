@@ -13,7 +13,7 @@ from ..problem.mvc import robot_mvcs
 from ..problem.points import Points
 from ..problem.problem import Problem, build_problem
 from ..problem.torques import recompute_torques
-from ..scenario.model import MAX_GRID_POINTS, Scenario
+from ..scenario import MAX_GRID_POINTS, Scenario
 from ..strategies import Strategy, get_strategy
 from ..strategies.base import Distribution, Reference
 from ..topp.reachability import Profile, switching_points, traversal_times

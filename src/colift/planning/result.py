@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ..scenario.model import Scenario
+from ..scenario import Scenario
 from ..topp.reachability import SwitchingPoint
 from .continuous import ContinuousCheck
 

@@ -20,7 +20,7 @@ from ..core.dynamics import ArmDynamics, PathDynamics, path_dynamics
 from ..core.wrench import GraspMap
 from ..layout import RobotIndex
 from ..robots.base import KindSamples
-from ..scenario.model import Scenario
+from ..scenario import Scenario
 
 __all__ = [
     "Geometry",

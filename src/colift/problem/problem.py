@@ -26,7 +26,7 @@ from ..core.dynamics import ArmDynamics, PathDynamics
 from ..core.wrench import GraspMap, PanelWrench
 from ..layout import RobotIndex
 from ..robots.base import KindSamples
-from ..scenario.model import Scenario
+from ..scenario import Scenario
 from .geometry import Geometry, build_geometry
 
 __all__ = [

@@ -40,7 +40,7 @@ from ..errors import StrategyError
 from ..problem.boxes import torque_box
 from ..problem.mvc import robot_mvcs
 from ..problem.problem import Problem
-from ..scenario.model import FuzzyParams
+from ..scenario import FuzzyParams
 from ..topp.rows import BoxRows
 from .base import Distribution, FixedEta, Reference, Strategy
 from .fuzzy_engine import infer_all

@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -17,11 +18,12 @@ from ...core.wrench import GraspMap, PanelWrench
 from ...errors import StrategyError, UnreachablePoseError
 from ...layout import RobotIndex
 from ..base import Cell, JointSeeds
+from . import schema
 from .chain import hermite_seeds
 from .grasp import SpatialGraspAction, grasp_map_spatial, grasp_offsets
 from .ik import JointPath3D, joint_path_spatial
 from .panel import PanelSpec, panel_wrench_spatial
-from .path import PathSamples3D, attached, sample_spatial_path
+from .path import PathSamples3D, SpatialPath, attached, sample_spatial_path
 from .spec import SpatialRobot
 from .text import describe
 
@@ -101,9 +103,6 @@ class SpatialKind:
     w = 6
     spec_type = SpatialRobot
 
-    def owns(self, table: Mapping[str, Any]) -> bool:
-        return "model" in table or "urdf" in table
-
     def index(self, robots: Sequence[SpatialRobot]) -> RobotIndex:
         return RobotIndex(
             tuple(r.name for r in robots),
@@ -171,6 +170,34 @@ class SpatialKind:
     # ------------------------------------------------------------ text (cli)
     def describe(self, cell: Cell) -> tuple[str, str]:
         return describe(cell)
+
+    # ---- schema (scenario)
+    table_keys = ("model", "urdf")
+    object_keys = frozenset({"mass", "com", "inertia", "size"})
+
+    def owns(self, table: Mapping[str, Any]) -> bool:
+        return any(k in table for k in self.table_keys)
+
+    def parse_robot(self, table: Any, where: str, base_dir: Path | None) -> SpatialRobot:
+        return schema.parse_robot(table, where, base_dir)
+
+    def check_robot(self, robot: Any, where: str) -> SpatialRobot:
+        return schema.check_robot(robot, where)
+
+    def parse_path(self, table: Any) -> SpatialPath:
+        return schema.parse_path(table)
+
+    def check_cell(self, cell: Cell) -> dict[str, Any]:
+        return schema.check_cell(cell)
+
+    def robot_to_toml(self, robot: SpatialRobot) -> list[str]:
+        return schema.robot_to_toml(robot)
+
+    def path_to_toml(self, path: SpatialPath) -> list[str]:
+        return schema.path_to_toml(path)
+
+    def panel_to_toml(self, cell: Cell) -> list[str]:
+        return schema.panel_to_toml(cell)
 
 
 SPATIAL = SpatialKind()
