@@ -40,8 +40,8 @@ def test_the_registry_finds_the_kind(case) -> None:
     raw = tomllib.loads(
         resources.files("colift.scenarios").joinpath(f"{SCENARIOS[kind.name]}.toml").read_text()
     )
-    for i, table in enumerate(raw["robots"]):
-        assert kind_for_table(table, f"robots[{i}]") is kind
+    for table in raw["robots"]:
+        assert kind_for_table(table) is kind
         others = [k for k in KINDS.values() if k is not kind]
         assert not any(k.owns(table) for k in others)
 
