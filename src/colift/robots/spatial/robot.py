@@ -15,7 +15,7 @@ import importlib.metadata
 import logging
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -217,43 +217,6 @@ class SpatialRobotSpec:
     @property
     def grasp(self) -> pin.SE3:
         return pose_from_xyz_rpy(self.grasp_xyz, self.grasp_rpy, self.f("grasp"))
-
-    @staticmethod
-    def from_dict(t: Mapping[str, object]) -> SpatialRobotSpec:
-        """From a TOML ``[[robots]]`` table: ``base``/``grasp`` are ``{xyz, rpy}`` tables and
-        ``locked_joints`` is a table ``{name = value}`` (a list of names locks them at 0)."""
-        name = str(t.get("name", ""))
-
-        def pose(key: str) -> tuple[object, object]:
-            v = t.get(key)
-            if not isinstance(v, Mapping) or set(v) != {"xyz", "rpy"}:
-                raise ScenarioError(f"robots[{name!r}].{key}", f"expected {{xyz, rpy}}, got {v!r}")
-            return v["xyz"], v["rpy"]
-
-        lj = t.get("locked_joints", {})
-        if isinstance(lj, Mapping):
-            locked = tuple((str(k), v) for k, v in lj.items())
-        elif isinstance(lj, Sequence) and not isinstance(lj, str):
-            locked = tuple((str(k), 0.0) for k in lj)
-        else:
-            raise ScenarioError(f"robots[{name!r}].locked_joints", f"expected a table, got {lj!r}")
-        (bx, br), (gx, gr) = pose("base"), pose("grasp")
-        return SpatialRobotSpec(
-            name=name,
-            model=t.get("model"),  # type: ignore[arg-type]
-            urdf=t.get("urdf"),  # type: ignore[arg-type]
-            tool_frame=t.get("tool_frame"),  # type: ignore[arg-type]
-            base_xyz=bx,  # type: ignore[arg-type]
-            base_rpy=br,  # type: ignore[arg-type]
-            grasp_xyz=gx,  # type: ignore[arg-type]
-            grasp_rpy=gr,  # type: ignore[arg-type]
-            q_init=t.get("q_init"),  # type: ignore[arg-type]
-            locked_joints=locked,  # type: ignore[arg-type]
-            torque_limits=t.get("torque_limits"),  # type: ignore[arg-type]
-            velocity_limits=t.get("velocity_limits"),  # type: ignore[arg-type]
-            acceleration_limits=t.get("acceleration_limits"),  # type: ignore[arg-type]
-            friction=t.get("friction"),  # type: ignore[arg-type]
-        )
 
 
 @dataclass(frozen=True)
