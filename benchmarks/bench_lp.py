@@ -24,8 +24,9 @@ from scipy.optimize import linprog
 from colift import load_scenario
 from colift.problem.boxes import torque_box
 from colift.problem.problem import build_problem
+from colift.topp.eliminate import eliminate_eta
+from colift.topp.interval import x_interval
 from colift.topp.reachability import reachability
-from colift.topp.rows import eliminate_eta, x_interval
 
 
 def stage_lps(box, K_lo, K_hi, delta, idx):

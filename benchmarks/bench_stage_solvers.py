@@ -38,8 +38,10 @@ from test_stage_lp import synthetic_box  # noqa: E402
 from colift import load_scenario, plan  # noqa: E402
 from colift.problem.boxes import limit_boxes, torque_box  # noqa: E402
 from colift.problem.problem import build_problem  # noqa: E402
-from colift.topp.rows import BoxRows, eliminate_eta, fix_eta  # noqa: E402
-from colift.topp.stage_lp import DAQP_SETTINGS, LpStages  # noqa: E402
+from colift.topp.eliminate import eliminate_eta  # noqa: E402
+from colift.topp.lp import DAQP_SETTINGS  # noqa: E402
+from colift.topp.rows import BoxRows, fix_eta  # noqa: E402
+from colift.topp.stage_lp import LpStages  # noqa: E402
 from colift.topp.stages import RowsStages, choose_method, eliminated_rows  # noqa: E402
 
 ALL_LIMITS = dict(

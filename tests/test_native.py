@@ -22,8 +22,9 @@ from colift import plan
 from colift.native import COMPILED
 from colift.problem.boxes import torque_box
 from colift.problem.problem import build_problem
-from colift.topp.reachability import reachability, with_rows_ahead
-from colift.topp.rows import Rows, fix_eta, x_interval
+from colift.topp.interval import x_interval
+from colift.topp.reachability import reachability
+from colift.topp.rows import Rows, fix_eta, with_rows_ahead
 from colift.topp.stages import RowsStages
 
 needs_c = pytest.mark.skipif(not COMPILED, reason="colift._passes was not built")
@@ -127,7 +128,7 @@ def test_python_passes_match_toppra(paper_problem):
     pb = paper_problem
     rows = fix_eta(torque_box(pb), None)
     prof = reachability(rows, pb.s, backend="python")
-    from colift.topp.reachability import traversal_times
+    from colift.topp.profile import traversal_times
 
     T = float(traversal_times(pb.s, prof.x)[-1])
     assert T == pytest.approx(toppra_time(rows, pb.s), rel=1e-6)

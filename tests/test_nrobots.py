@@ -259,7 +259,7 @@ def test_optimal_three_robots_matches_convex_solve(trio):
 
 def test_optimal_three_robot_mvc_is_the_lp(trio_problem):
     from colift.strategies.optimal import OptimalStrategy
-    from colift.topp.rows import x_interval
+    from colift.topp.interval import x_interval
 
     box = torque_box(trio_problem)
     rows = OptimalStrategy().stage_rows(trio_problem, box)

@@ -16,7 +16,8 @@ from colift.planning.analysis import tradeoff
 from colift.problem.boxes import limit_boxes, torque_box
 from colift.problem.problem import build_problem
 from colift.strategies.optimal import OptimalStrategy
-from colift.topp.rows import BoxRows, x_interval
+from colift.topp.interval import x_interval
+from colift.topp.rows import BoxRows
 
 
 @pytest.fixture(scope="module")
@@ -194,8 +195,9 @@ def test_all_limits_enforced_and_none_only_checks(paper):
 @settings(max_examples=6)
 def test_pruned_rows_give_the_same_profile(seed, limit):
     """The envelope pruning used for wide rows changes nothing in the reachability."""
+    from colift.topp.eliminate import eliminate_eta
+    from colift.topp.interval import prune
     from colift.topp.reachability import reachability
-    from colift.topp.rows import eliminate_eta, prune
 
     out = random_plans(seed, (), points=81, internal_force=limit)
     assume(out is not None)

@@ -12,8 +12,10 @@ from test_spatial_reference import REF, TOML
 
 from colift.robots.spatial.assemble import build_spatial
 from colift.robots.spatial.scenario import load_spatial_scenario
-from colift.topp.reachability import reachability, traversal_times
-from colift.topp.rows import Rows, x_interval
+from colift.topp.interval import x_interval
+from colift.topp.profile import traversal_times
+from colift.topp.reachability import reachability
+from colift.topp.rows import Rows
 
 
 @pytest.fixture(scope="module")

@@ -19,8 +19,10 @@ from colift import ColiftError, load_scenario, plan, scenario_from_dict
 from colift.errors import ScenarioError, StrategyError
 from colift.problem.boxes import limit_boxes, torque_box
 from colift.problem.problem import build_problem
-from colift.topp.reachability import traversal_times
-from colift.topp.rows import BoxRows, eliminate_eta, x_interval
+from colift.topp.eliminate import eliminate_eta
+from colift.topp.interval import x_interval
+from colift.topp.profile import traversal_times
+from colift.topp.rows import BoxRows
 from colift.topp.stage_lp import LpStages
 from colift.topp.stages import RowsStages, choose_method, eliminated_rows
 
@@ -221,7 +223,7 @@ def test_auto_rule_big_k():
 def test_null_space_facets_equal_the_minors(m, k):
     """ν from the left null space (k > 3, m − k ≤ 4) against the k-minors it replaces:
     the same facet rows up to the sign of each pair, the same rank test."""
-    import colift.topp.rows as C
+    import colift.topp.eliminate as C
 
     box = synthetic_box(40, m, k, seed=m + k)
     fast = C.eliminate_eta(box)
@@ -287,7 +289,7 @@ def test_batched_lps_on_random_cells(seed, monkeypatch):
 def test_kept_rows_bound_below_dedup(name):
     """choose_method's shortcut: the probe bound never exceeds the rows dedup keeps (so
     it decides "lp" only where the full count would), with and without [limits]."""
-    from colift.topp.rows import dedup
+    from colift.topp.eliminate import dedup
     from colift.topp.stages import _kept_rows_lower_bound
 
     sc = load_scenario(name).with_grid(101)

@@ -18,7 +18,8 @@ from scipy.optimize import linprog
 from colift import load_scenario
 from colift.problem.boxes import torque_box
 from colift.problem.problem import build_problem
-from colift.topp.rows import fix_eta, x_interval
+from colift.topp.interval import x_interval
+from colift.topp.rows import fix_eta
 
 CAP2 = 1e4
 

@@ -6,7 +6,8 @@ import numpy as np
 
 from ..errors import EliminationError, InfeasibleProblemError
 from ..problem.problem import Problem
-from ..topp.rows import BoxRows, eliminate_eta, fix_eta
+from ..topp.eliminate import eliminate_eta
+from ..topp.rows import BoxRows, fix_eta
 
 __all__ = [
     "check_holdable",

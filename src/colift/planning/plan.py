@@ -16,7 +16,7 @@ from ..problem.torques import recompute_torques
 from ..scenario.model import MAX_GRID_POINTS, Scenario
 from ..strategies import Strategy, get_strategy
 from ..strategies.base import Distribution, Reference
-from ..topp.reachability import Profile, switching_points, traversal_times
+from ..topp.profile import Profile, switching_points, traversal_times
 from ..topp.stages import solver_for
 from .continuous import ContinuousCheck, check_rows, refine_grid, row_ratios
 from .diagnostics import _crawl_warning, step_warnings

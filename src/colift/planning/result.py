@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from ..scenario.model import Scenario
-from ..topp.reachability import SwitchingPoint
+from ..topp.profile import SwitchingPoint
 from .continuous import ContinuousCheck
 
 __all__ = [

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..topp.rows import BoxRows, Rows, fix_eta, x_interval
+from ..topp.interval import x_interval
+from ..topp.rows import BoxRows, Rows, fix_eta
 from .boxes import rate_box, torque_box
 from .problem import Problem
 

@@ -35,7 +35,7 @@ def check_plan_consistency(doc: dict[str, Any]) -> None:
     """
     from ..problem.problem import build_problem
     from ..problem.torques import recompute_torques
-    from ..topp.reachability import traversal_times
+    from ..topp.profile import traversal_times
 
     if doc.get("status") != "ok":
         return

@@ -27,7 +27,8 @@ from scipy.optimize import linprog
 from ..errors import EliminationError, StrategyError
 from ..problem.boxes import limit_boxes
 from ..problem.problem import Problem
-from ..topp.rows import BoxRows, Rows, dedup, eliminate_eta
+from ..topp.eliminate import dedup, eliminate_eta
+from ..topp.rows import BoxRows, Rows
 from ..topp.stage_lp import LpStages
 from ..topp.stages import RowsStages, StageSolver, choose_method, with_rates, with_x_max
 from .base import Distribution, Reference, Strategy

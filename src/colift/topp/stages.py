@@ -6,8 +6,8 @@ Two implementations:
 
 - :class:`RowsStages` works on one-sided rows in ``(s̈, ṡ²)``: the rows of a fixed
   ``η`` (strategies ``none``, ``fuzzy``) or the zonotope facets of
-  :func:`~colift.constraints.eliminate_eta` (``optimal_method = "eliminate"``);
-- :class:`~colift.stage_lp.LpStages` keeps ``η`` as variables of every stage LP
+  :func:`~colift.topp.eliminate.eliminate_eta` (``optimal_method = "eliminate"``);
+- :class:`~colift.topp.stage_lp.LpStages` keeps ``η`` as variables of every stage LP
   (``optimal_method = "lp"``).
 
 Both are exact, so they give the same profile (tested to 1e-6 relative in T; measured
@@ -22,8 +22,11 @@ from typing import Any, Literal, Protocol
 import numpy as np
 
 from .. import native
-from .reachability import Profile, reachability, with_rows_ahead
-from .rows import NULL_SPACE_MAX_R, BoxRows, Rows, dedup, fix_eta, prune, sddot_bounds, x_interval
+from .eliminate import NULL_SPACE_MAX_R, dedup
+from .interval import prune, x_interval
+from .profile import Profile
+from .reachability import reachability
+from .rows import BoxRows, Rows, fix_eta, sddot_bounds, with_rows_ahead
 
 __all__ = [
     "AUTO_MAX_K",
@@ -45,7 +48,7 @@ METHODS: tuple[str, ...] = ("auto", "eliminate", "lp")
 #: ``auto`` eliminates ``η`` while the projection has at most this many rows per point,
 #: for ``k ≤ 3`` (closed-form minors) and for ``4 ≤ k ≤ AUTO_MAX_K`` where ``ν`` comes
 #: from a left null space of dimension ``m' − k ≤``
-#: :data:`~colift.constraints.NULL_SPACE_MAX_R` (closed-form minors again); with a
+#: :data:`~colift.topp.eliminate.NULL_SPACE_MAX_R` (closed-form minors again); with a
 #: larger null space (LAPACK minors, 10x dearer per row) the LPs always win. Crossovers
 #: measured at N = 1001 with the compiled passes (bench_stage_solvers.py, table 2):
 #: k = 3 between 252 and 420 rows, k = 6 above 240 rows (the next case, 660 rows, needs
@@ -53,9 +56,9 @@ METHODS: tuple[str, ...] = ("auto", "eliminate", "lp")
 AUTO_MAX_ROWS = 300
 AUTO_MAX_ROWS_BIG_K = 250
 #: ``auto`` eliminates only up to this many internal-wrench coordinates: the ones the
-#: elimination is tested at against the LPs (k ≤ 12: three spatial robots, five planar
-#: ones; ``tests/test_stage_lp.py``). Before this session's scale-free rank test it was
-#: 10: the old test (``‖ν‖ > 1e-9‖D‖^k``) dropped genuine facets at k = 11, 12
+#: elimination is tested at against the LPs (k ≤ 12: three robots with w = 6, five
+#: with w = 3; ``tests/test_stage_lp.py``). Before this session's scale-free rank test it
+#: was 10: the old test (``‖ν‖ > 1e-9‖D‖^k``) dropped genuine facets at k = 11, 12
 AUTO_MAX_K = 12
 #: stage rows beyond this many are pruned to the envelope before the Python reachability
 #: pass (the compiled one needs no pruning)
@@ -115,7 +118,7 @@ class RowsStages:
 
     With ``grid`` (the plan's ``s``) every stage also enforces the next point's rows
     with its own ``s̈`` (``[planner] discretization = "interpolation"``,
-    :func:`~colift.topp.with_rows_ahead`); the MVC is then that of the stage rows.
+    :func:`~colift.topp.rows.with_rows_ahead`); the MVC is then that of the stage rows.
     ``u_range`` and ``last_u`` are always of the rows at the points themselves.
     """
 
@@ -163,9 +166,9 @@ class RowsStages:
 
 
 def eliminated_rows(box: BoxRows) -> int:
-    """Rows per point :func:`~colift.constraints.eliminate_eta` would make of ``box``.
+    """Rows per point :func:`~colift.topp.eliminate.eliminate_eta` would make of ``box``.
 
-    ``2·C(m', k + 1)`` with ``m'`` the rows left by :func:`~colift.constraints.dedup`,
+    ``2·C(m', k + 1)`` with ``m'`` the rows left by :func:`~colift.topp.eliminate.dedup`,
     plus ``m'`` non-negativity rows of the radius when a bound is affine in ``x``.
     """
     m, k = dedup(box).D.shape[1:]
@@ -173,7 +176,7 @@ def eliminated_rows(box: BoxRows) -> int:
 
 
 def _kept_rows_lower_bound(box: BoxRows) -> int:
-    """At most the rows :func:`~colift.constraints.dedup` keeps: those that differ, at a
+    """At most the rows :func:`~colift.topp.eliminate.dedup` keeps: those that differ, at a
     few probe points and by far more than its tolerance, from every earlier row and
     its negative (such a row is never dropped). Costs a few vectorised operations on
     the probe points where the full dedup loops over the rows."""
@@ -253,7 +256,7 @@ def solver_for(
     grid)`` method (``optimal``) chooses its own; any other gets :class:`RowsStages` on
     its ``stage_rows``. ``x_max`` (N,) is the extra row ``x ≤ x_max`` of the friction
     linearisation; ``rates`` the joint velocity and acceleration rows
-    (:func:`~colift.constraints.rate_box`), which never involve ``η``;
+    (:func:`~colift.problem.boxes.rate_box`), which never involve ``η``;
     ``discretization`` is ``[planner] discretization`` (``"auto"`` is collocation for
     fixed ``η``; interpolation needs the ``grid``). Returns the solver and facts for the
     result's ``strategy_data``.
