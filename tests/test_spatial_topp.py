@@ -14,8 +14,10 @@ from test_spatial_reference import REF, TOML
 
 from colift import build_problem, load_scenario, plan
 from colift.problem.boxes import rate_box, rate_limits, torque_box
-from colift.topp.reachability import reachability, traversal_times
-from colift.topp.rows import Rows, fix_eta, x_interval
+from colift.topp.interval import x_interval
+from colift.topp.profile import traversal_times
+from colift.topp.reachability import reachability
+from colift.topp.rows import Rows, fix_eta
 
 
 @pytest.fixture(scope="module")
