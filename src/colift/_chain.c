@@ -1,5 +1,5 @@
 /*
- * Kinematics of a serial chain of revolute joints, compiled (colift.spatial.ik).
+ * Kinematics of a serial chain of revolute joints, compiled (colift.robots.spatial.ik).
  *
  * The same quantities as the numpy functions of colift/spatial/ik.py that test the IK
  * seeds of many points at once (_batch_kinematics, _classical_acceleration and the

@@ -1,13 +1,13 @@
 /*
  * The two sequential passes of TOPP-RA (colift.topp.reachability), compiled.
  *
- * The same arithmetic as the pure-Python loops of colift/topp.py, in the same order,
+ * The same arithmetic as the pure-Python loops of colift/topp/passes.py, in the same order,
  * so both give bitwise the same profile (tests/test_native.py); built without
  * floating-point contraction (setup.py) for that reason. Only the Python C API and the
  * buffer protocol are used: no numpy headers are needed to build it.
  *
  * Rows gu u + gx x + g0 <= 0, each (N, m) row-major float64, at each grid point. Each
- * is split as colift.constraints._lines splits it: a zero-inertia row (|gu| <= ztol
+ * is split as colift.topp.rows._lines splits it: a zero-inertia row (|gu| <= ztol
  * (|gx| + |g0| + 1)) bounds x alone, any other bounds u by the line p + q x with
  * p = -g0/gu, q = -gx/gu, from below (gu < 0) or above (gu > 0); a line whose p is not
  * finite is inactive. h2[i] = 1 / (2 delta_i), delta[i] = s[i+1] - s[i].
@@ -218,7 +218,7 @@ static double newton(const double *gu, const double *gx, const double *g0, Py_ss
 /*
  * interval(N, m, gu, gx, g0, ztol, x_cap, lower, xmin, xmax) -> bool (terminated)
  *
- * colift.constraints.x_interval at each point: the admissible x = s-dot^2 in
+ * colift.topp.interval.x_interval at each point: the admissible x = s-dot^2 in
  * [lo0, hi0] (the zero-inertia rows' bounds, x >= 0, x <= x_cap), exact; xmin = inf and
  * xmax = 0 where none is admissible. With lower = 0 xmin is lo0 only.
  */

@@ -2,7 +2,7 @@
 install`` could build them.
 
 - The TOPP-RA passes (:func:`colift.topp.reachability`) and the exact admissible-speed
-  interval (:func:`colift.topp.rows.x_interval`), ``_passes``: compiled and in pure
+  interval (:func:`colift.topp.interval.x_interval`), ``_passes``: compiled and in pure
   Python, with the same arithmetic in the same order, so both give bitwise the same
   results.
 - The serial-chain kinematics that test many IK seeds at once and give ``J``, ``q′``,

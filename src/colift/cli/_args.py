@@ -131,7 +131,7 @@ def positive(name: str) -> Callable[[str], float]:
 
 
 def fps(value: str) -> float:
-    """An argparse type: a frame rate a GIF can show (:func:`colift.animate.check_fps`)."""
+    """An argparse type: a frame rate a GIF can show (:func:`colift.output.animate.check_fps`)."""
     from ..output.animate import check_fps
 
     try:

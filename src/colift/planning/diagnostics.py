@@ -141,7 +141,7 @@ def _steps_of(sc: Any, s: np.ndarray, torques: np.ndarray, internal: np.ndarray)
 
 
 def plan_steps(res: Any) -> list[Step]:
-    """The steps of a :class:`~colift.plan.PlanResult` (none for an infeasible one)."""
+    """The steps of a :class:`~colift.planning.result.PlanResult` (none for an infeasible one)."""
     if not res.ok:
         return []
     return _steps_of(res.scenario, res.s, res.torques, res.internal)

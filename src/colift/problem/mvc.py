@@ -40,12 +40,12 @@ def robot_mvcs(
     """Each robot's own MVC under the internal wrench ``B η`` (eq. 24), (n, N) [1/s].
 
     Only robot ``i``'s joint rows count. With viscous friction they are linearised
-    conservatively (:func:`~colift.constraints.torque_box`) at that robot's own
+    conservatively (:func:`~colift.problem.boxes.torque_box`) at that robot's own
     frictionless MVC², so a robot's curve is not capped by another robot's. Each
     linearisation is exact only at its own point, so where ``common`` (the planner's
     common MVC, itself a conservative bound that all rows satisfy) is larger, it is
     used: both are speeds at which the robot's true rows are feasible. ``rates``: the
-    problem's :func:`~colift.constraints.rate_box` if the caller has it (``True``:
+    problem's :func:`~colift.problem.boxes.rate_box` if the caller has it (``True``:
     build it here).
     """
     n, N = pb.index.n, pb.N

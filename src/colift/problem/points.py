@@ -32,7 +32,7 @@ class Points:
     wrenches (``grasp``: ``W F`` and ``W⁺ v``, from the robots' kind:
     ``RobotKind.grasp_action``) and the panel
     wrench; no dynamics coefficients and no null basis: the torques are found there by
-    inverse dynamics of the actual motion (:func:`colift.continuous.motion_at`).
+    inverse dynamics of the actual motion (:func:`colift.planning.continuous.motion_at`).
     """
 
     index: RobotIndex

@@ -18,7 +18,7 @@ def recompute_torques(
 
     ``τ = a s̈ + b ṡ² + c + r ṡ + d η`` (the rows the planner used), ``F = W⁺F₀ + Bη``.
     The continuous-time check evaluates the torques between the nodes by fresh inverse
-    dynamics instead (:func:`colift.continuous.motion_at`), so a mistake in these
+    dynamics instead (:func:`colift.planning.continuous.motion_at`), so a mistake in these
     coefficients cannot hide there. Returns ``(torques (N, nq) flat over joints
     (``pb.index``), F (N, w·n))``.
     """

@@ -24,7 +24,7 @@ difference ``P1y − P2y``, the ζ1/ζ7 tables): for any other number of robots
 :meth:`FuzzyStrategy.distribute` raises a one-line :class:`StrategyError`.
 
 Every per-robot MVC, in the iteration and in the output, is
-:func:`colift.mvc.robot_mvcs`: with viscous friction, each robot's rows are
+:func:`colift.problem.mvc.robot_mvcs`: with viscous friction, each robot's rows are
 linearised at its own frictionless MVC (the planner's conservative treatment). The
 "before" curves (``mvc_before``) are those of the ``none`` plan.
 """

@@ -2,7 +2,7 @@
 
 Every joint torque, and every ``[limits]`` row, is linear in ``(s̈, ṡ², η)``. So each
 TOPP-RA stage stays an LP with ``η`` free. colift solves those LPs exactly by
-eliminating ``η`` first (:func:`~colift.constraints.eliminate_eta`, a zonotope
+eliminating ``η`` first (:func:`~colift.topp.eliminate.eliminate_eta`, a zonotope
 projection): the projected rows in ``(s̈, ṡ²)`` hold iff some ``η`` satisfies the
 original ones. The backward controllable sets, the forward greedy pass and the MVC
 are then those of the LPs with ``η`` free, with no approximation.
@@ -239,7 +239,7 @@ def _least_violation(A: np.ndarray, bl: np.ndarray, bu: np.ndarray) -> np.ndarra
 
 
 #: the most projected rows per grid point the exact elimination may produce,
-#: ``2·C(m, k + 1)`` after :func:`~colift.constraints.dedup` (m box rows, k = w(N − 1)
+#: ``2·C(m, k + 1)`` after :func:`~colift.topp.eliminate.dedup` (m box rows, k = w(N − 1)
 #: η coordinates). Beyond it the rows (and the memory, ~k² · 8 B per row and point in
 #: the elimination) grow combinatorially: two w = 3 robots with every ``[limits]`` row
 #: need 2 730, three with no limits 72, three with ``internal_force`` 12 870, three with
@@ -248,7 +248,7 @@ MAX_ELIMINATED_ROWS = 20_000
 
 
 def eliminated_row_count(box: BoxRows) -> int:
-    """Rows :func:`~colift.constraints.eliminate_eta` would produce for ``box``, per point."""
+    """Rows :func:`~colift.topp.eliminate.eliminate_eta` would produce for ``box``, per point."""
     _, m, k = dedup(box).D.shape
     return 2 * math.comb(m, k + 1)
 
@@ -281,7 +281,7 @@ class OptimalDistribution(Distribution):
         grid: np.ndarray | None = None,
     ) -> tuple[StageSolver, dict[str, Any]]:
         """Eliminated rows (:class:`RowsStages`) or ``η`` as LP variables (:class:`LpStages`),
-        by ``[planner] optimal_method`` (:func:`~colift.stages.choose_method`). The
+        by ``[planner] optimal_method`` (:func:`~colift.topp.stages.choose_method`). The
         η-free ``rates`` rows join the LPs as they are, or the eliminated rows.
 
         ``discretization`` ``"auto"`` is interpolation with the eliminated rows (each

@@ -1,14 +1,14 @@
 """Path-parametric dynamics of a spatial arm by Pinocchio's RNEA (design.md §3, §8).
 
 ``τ = M(s) s̈ + Q(s) ṡ² + R(s) ṡ + G(s)`` with, exactly as the planar
-:func:`colift.dynamics.path_dynamics`:
+:func:`colift.core.dynamics.path_dynamics`:
 
 - ``M = D(q) q′ = ID(q, 0, q′) − G``,
 - ``Q = ID(q, q′, q″) − G``  (``= D q″ + C(q, q′) q′``),
 - ``G = ID(q, 0, 0)``,
 - ``R = R_visc q′``.
 
-Gravity is the model's, ``(0, 0, −g)`` in world (:func:`colift.spatial.robot.load_arm`).
+Gravity is the model's, ``(0, 0, −g)`` in world (:func:`colift.robots.spatial.robot.load_arm`).
 """
 
 from __future__ import annotations
@@ -47,7 +47,7 @@ def inverse_dynamics_batch(
 
 def path_dynamics_spatial(arm: SpatialArm, jp: JointPath3D) -> PathDynamics:
     """The coefficients ``M, Q, R, G`` on the grid, each (N, 6) (planar ``PathDynamics``):
-    :func:`colift.dynamics.path_dynamics` on the arm's model."""
+    :func:`colift.core.dynamics.path_dynamics` on the arm's model."""
     pool = pin.ModelPool(arm.model, 1)
     return path_dynamics(ArmDynamics(model=arm.model, pool=pool, friction=arm.friction), jp)
 

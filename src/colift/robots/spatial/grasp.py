@@ -91,7 +91,7 @@ def grasp_pinv_spatial(r: np.ndarray) -> np.ndarray:
 
 def grasp_map_spatial(r: np.ndarray, null_basis: bool = True) -> GraspMap:
     """``W`` (N, 6, 6n), ``W⁺ = Wᵀ(WWᵀ)⁻¹`` (N, 6n, 6), ``B`` (N, 6n, 6(n−1)) orthonormal
-    and smooth along the grid (:func:`colift.grasp.null_basis`), for ``r`` (N, n, 3);
+    and smooth along the grid (:func:`colift.core.wrench.null_basis`), for ``r`` (N, n, 3);
     ``P = I − W⁺W`` (N, 6n, 6n) is formed when asked for.
 
     ``null_basis=False`` leaves ``B`` NaN: for points where only given internal wrenches
@@ -113,7 +113,7 @@ def grasp_map_spatial(r: np.ndarray, null_basis: bool = True) -> GraspMap:
 @dataclass(frozen=True)
 class SpatialGraspAction:
     """``W F`` and ``W⁺ v`` of the spatial grasp map in closed form, from ``r`` (M, n, 3)
-    alone (:class:`colift.grasp.GraspAction`): no 6 × 6n matrix is formed.
+    alone (:class:`colift.core.wrench.GraspAction`): no 6 × 6n matrix is formed.
 
     ``W F = (Σ f_i, Σ (r_i × f_i + n_i))``. ``W⁺ v = Wᵀ y`` with ``(WWᵀ) y = v`` solved
     by the Schur complement of :func:`grasp_pinv_spatial`: for ``v = (a, b)``,

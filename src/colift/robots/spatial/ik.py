@@ -157,7 +157,7 @@ def joint_path_spatial(
     arm
         The loaded robot; ``arm.q_init`` seeds the IK at ``tool.s[0]``.
     tool
-        Target tool-frame kinematics, (N, ...); see :func:`colift.spatial.path.attached`.
+        Target tool-frame kinematics, (N, ...); see :func:`colift.robots.spatial.path.attached`.
     seeds
         Start of the IK at every point, (N, 6), instead of the continuation from
         ``q_init``: each point is solved from its own seed (e.g. interpolated from a
