@@ -442,7 +442,8 @@ def refine_grid(s: np.ndarray, bad: np.ndarray, parts: np.ndarray | int = 2) -> 
 
 
 def dense_check(res: Any, samples: int) -> tuple[float, float, str]:
-    """Re-check a feasible :class:`~colift.planning.result.PlanResult` at ``samples`` points per interval.
+    """Re-check a feasible :class:`~colift.planning.result.PlanResult` at ``samples``
+    points per interval.
 
     Rebuilds kinematics and dynamics on the plan's own grid and returns
     ``(max ratio, where s, row label)`` over the nodes, the interval ends and the
