@@ -153,52 +153,8 @@ def build_scene(
     top.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     top.compiler.autolimits = True
     for arm in arms:
-        name = arm.name
-        try:
-            child = mujoco.MjSpec.from_string(urdf_for_mujoco(arm.urdf, meshes))
-        except Exception as exc:
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            raise RobotModelError(
-                f"robots[{name!r}].urdf", f"MuJoCo cannot read it: {first}"
-            ) from None
-        for jname, value in arm.spec.locked_joints:
-            _lock(child, jname, value, name)
-        for jname, b in zip(arm.joint_names, arm.friction, strict=True):
-            joint = child.joint(jname)  # the planning model's friction, not the URDF's
-            joint.damping = np.array([float(b), 0.0, 0.0])  # linear term only
-            joint.frictionloss = 0.0
-            joint.armature = 0.0
-        tool = child.body(arm.spec.tool_frame)
-        if tool is None:
-            raise RobotModelError(
-                f"robots[{name!r}].tool_frame",
-                f"{arm.spec.tool_frame!r} is not a link, MuJoCo has no body for it",
-            )
-        tool.add_site(name="grasp_tool", size=[0.01, 0.01, 0.01])
-        base = arm.spec.base
-        frame = top.worldbody.add_frame(pos=base.translation, quat=quat_wxyz(base.rotation))
-        roots = list(child.worldbody.bodies)
-        for body in roots:
-            frame.attach_body(body, f"{name}/", "")
-    pb = top.worldbody.add_body(
-        name="panel", pos=panel_pose.translation, quat=quat_wxyz(panel_pose.rotation)
-    )
-    pb.add_freejoint(name="panel/free")
-    I = panel.inertia  # noqa: E741
-    pb.explicitinertial = True
-    pb.mass = panel.mass
-    pb.ipos = np.asarray(panel.com)
-    pb.fullinertia = np.array([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]])
-    pb.add_geom(
-        type=mujoco.mjtGeom.mjGEOM_BOX,
-        size=0.5 * panel.box_size(),
-        pos=np.asarray(panel.com),
-        mass=0.0,
-        density=0.0,
-        contype=0,
-        conaffinity=0,
-        rgba=[0.6, 0.8, 0.9, 0.5],
-    )
+        _attach_arm(top, arm, meshes)
+    pb = _add_panel(top, panel, panel_pose)
     for arm in arms:
         g = arm.spec.grasp
         pb.add_site(name=f"panel/grasp_{arm.name}", pos=g.translation, quat=quat_wxyz(g.rotation))
@@ -222,6 +178,63 @@ def build_scene(
         model = top.compile()
     except Exception as exc:
         raise RobotModelError("simulation", f"MuJoCo cannot compile the scene: {exc}") from None
+    return _indexed(model, arms, top.to_xml())
+
+
+def _attach_arm(top: mujoco.MjSpec, arm: SpatialArm, meshes: bool) -> None:
+    """The arm's URDF read by MuJoCo (locked joints folded in, the planning model's
+    friction as damping, a site on the tool frame), attached at its base as ``<name>/``."""
+    name = arm.name
+    try:
+        child = mujoco.MjSpec.from_string(urdf_for_mujoco(arm.urdf, meshes))
+    except Exception as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise RobotModelError(f"robots[{name!r}].urdf", f"MuJoCo cannot read it: {first}") from None
+    for jname, value in arm.spec.locked_joints:
+        _lock(child, jname, value, name)
+    for jname, b in zip(arm.joint_names, arm.friction, strict=True):
+        joint = child.joint(jname)  # the planning model's friction, not the URDF's
+        joint.damping = np.array([float(b), 0.0, 0.0])  # linear term only
+        joint.frictionloss = 0.0
+        joint.armature = 0.0
+    tool = child.body(arm.spec.tool_frame)
+    if tool is None:
+        raise RobotModelError(
+            f"robots[{name!r}].tool_frame",
+            f"{arm.spec.tool_frame!r} is not a link, MuJoCo has no body for it",
+        )
+    tool.add_site(name="grasp_tool", size=[0.01, 0.01, 0.01])
+    base = arm.spec.base
+    frame = top.worldbody.add_frame(pos=base.translation, quat=quat_wxyz(base.rotation))
+    roots = list(child.worldbody.bodies)
+    for body in roots:
+        frame.attach_body(body, f"{name}/", "")
+
+
+def _add_panel(top: mujoco.MjSpec, panel: PanelSpec, pose: pin.SE3) -> mujoco.MjsBody:
+    """The panel: a free body at ``pose`` with its mass, COM, inertia and box geom."""
+    pb = top.worldbody.add_body(name="panel", pos=pose.translation, quat=quat_wxyz(pose.rotation))
+    pb.add_freejoint(name="panel/free")
+    I = panel.inertia  # noqa: E741
+    pb.explicitinertial = True
+    pb.mass = panel.mass
+    pb.ipos = np.asarray(panel.com)
+    pb.fullinertia = np.array([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]])
+    pb.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=0.5 * panel.box_size(),
+        pos=np.asarray(panel.com),
+        mass=0.0,
+        density=0.0,
+        contype=0,
+        conaffinity=0,
+        rgba=[0.6, 0.8, 0.9, 0.5],
+    )
+    return pb
+
+
+def _indexed(model: mujoco.MjModel, arms: Sequence[SpatialArm], xml: str) -> SceneModel:
+    """The compiled scene with the addresses of its joints, actuators and welds."""
     jq = np.array(
         [[model.joint(f"{a.name}/{j}").qposadr[0] for j in a.joint_names] for a in arms], dtype=int
     )
@@ -236,5 +249,5 @@ def build_scene(
         panel_qpos=int(model.joint("panel/free").qposadr[0]),
         actuators=act,
         welds=tuple(int(model.equality(f"weld_{a.name}").id) for a in arms),
-        xml=top.to_xml(),
+        xml=xml,
     )
