@@ -444,7 +444,8 @@ def test_validate_result_three_robots(trio_none):
 def test_mujoco_replay_three_robots_passes(trio_none):
     import mujoco
 
-    from colift.output.simulate import SimSettings, build_mjcf, simulate
+    from colift.output.simulate import SimSettings, simulate
+    from colift.robots.planar.mjcf import build_mjcf
 
     sim = simulate(result_to_dict(trio_none))
     assert sim.passed, sim.checks

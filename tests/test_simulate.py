@@ -9,10 +9,11 @@ import pytest
 
 from colift import load_scenario, plan
 from colift.cli import main
-from colift.output.simulate import SimSettings, build_mjcf, simulate
+from colift.output.simulate import SimSettings, simulate
 from colift.problem.problem import build_problem
 from colift.problem.torques import recompute_torques
 from colift.results.document import result_to_dict
+from colift.robots.planar.mjcf import build_mjcf
 from colift.strategies import strategy_names
 
 

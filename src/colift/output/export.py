@@ -42,7 +42,6 @@ from ..problem.points import points_of
 from ..problem.problem import build_problem
 from ..results.consistency import check_plan_consistency
 from ..results.document import scenario_of, validate_result
-from ..robots.planar.path import sample_path
 from ..scenario.model import Scenario
 
 __all__ = [
@@ -90,13 +89,15 @@ class PlanNotFeasibleError(ResultFileError):
 
 @dataclass(frozen=True)
 class Trajectory:
-    """A plan sampled in time. ``M`` samples, ``n`` robots, 3 joints each.
+    """A plan sampled in time. ``M`` samples, ``n`` robots, ``nj`` joints each, ``w``
+    wrench components.
 
     ``t``, ``s``, ``sdot``, ``sddot`` (M,) [s, -, 1/s, 1/s²]; ``q``, ``qd``, ``qdd``
-    (n, M, 3) [rad, rad/s, rad/s²]; ``tau`` (n, M, 3) [N·m]; ``wrench`` and
-    ``internal`` (n, M, 3): the wrench each robot applies to the panel and its internal
-    part, world axes [N, N·m]; ``panel`` (M, 3): the panel pose ``(x, y, θ)`` [m, m, rad].
-    ``robots`` are the robot names and ``joint_names[i]`` robot ``i``'s joints
+    (n, M, nj) [rad, rad/s, rad/s²]; ``tau`` (n, M, nj) [N·m]; ``wrench`` and
+    ``internal`` (n, M, w): the wrench each robot applies to the panel and its internal
+    part, world axes [N, N·m]; ``panel`` (M, k): the panel pose, its columns named by
+    ``panel_columns`` (the robots' kind: e.g. ``panel.x, panel.y, panel.theta`` [m, m,
+    rad]). ``robots`` are the robot names and ``joint_names[i]`` robot ``i``'s joints
     (``NAME.joint1`` …).
     """
 
@@ -117,6 +118,8 @@ class Trajectory:
     wrench: np.ndarray
     internal: np.ndarray
     panel: np.ndarray
+    #: the names of ``panel``'s columns (``panel.x`` …), as the robots' kind gives them
+    panel_columns: tuple[str, ...] = ()
 
     @property
     def samples(self) -> int:
@@ -317,6 +320,7 @@ def _sample(p: _Plan, ts: np.ndarray, r: float) -> Trajectory:
         wrench=cat("wrenches", 1),
         internal=cat("internal", 1),
         panel=panel_poses(p.scenario, sq),
+        panel_columns=panel_columns(p.scenario),
     )
     for name in ("sdot", "q", "qd", "qdd", "tau", "wrench"):
         if not np.all(np.isfinite(getattr(traj, name))):
@@ -325,26 +329,14 @@ def _sample(p: _Plan, ts: np.ndarray, r: float) -> Trajectory:
 
 
 def panel_poses(sc: Scenario, s: np.ndarray) -> np.ndarray:
-    """The panel frame's pose at ``s``: planar ``(x, y, θ)`` (M, 3) [m, m, rad]; spatial
-    ``(x, y, z, qw, qx, qy, qz)`` (M, 7) [m, unit quaternion, scalar first]."""
-    if not sc.spatial:
-        return sample_path(sc.path, s).X
-    from scipy.spatial.transform import Rotation
-
-    from ..robots.spatial.path import sample_spatial_path
-
-    ps = sample_spatial_path(sc.spatial_path, np.asarray(s, dtype=float))
-    xyzw = Rotation.from_matrix(ps.R).as_quat()
-    wxyz = np.roll(xyzw, 1, axis=1)
-    wxyz *= np.where(wxyz[:, :1] < 0, -1.0, 1.0)  # qw ≥ 0
-    return np.concatenate([ps.p, wxyz], axis=1)
+    """The panel frame's pose at ``s`` in its kind's columns (:func:`panel_columns`)."""
+    return sc.kind.panel_pose(sc, np.asarray(s, dtype=float))
 
 
-#: CSV columns of the panel pose, planar and spatial
-PANEL_COLUMNS = {
-    3: ("panel.x", "panel.y", "panel.theta"),
-    7: ("panel.x", "panel.y", "panel.z", "panel.qw", "panel.qx", "panel.qy", "panel.qz"),
-}
+def panel_columns(sc: Scenario) -> tuple[str, ...]:
+    """The CSV columns of the panel pose: ``panel.x, panel.y, …`` as the kind names them."""
+    return tuple(f"panel.{c}" for c in sc.kind.pose_columns)
+
 
 _QUANTITIES = (("q", "q"), ("qd", "qd"), ("qdd", "qdd"), ("tau", "tau"))
 
@@ -355,7 +347,7 @@ def csv_columns(traj: Trajectory) -> list[str]:
     for names in traj.joint_names:
         for jn in names:
             cols.extend(f"{jn}.{suffix}" for _, suffix in _QUANTITIES)
-    return cols + list(PANEL_COLUMNS[traj.panel.shape[1]])
+    return cols + list(traj.panel_columns)
 
 
 def _table(traj: Trajectory) -> np.ndarray:
@@ -384,9 +376,9 @@ def to_csv(traj: Trajectory) -> str:
 def to_npz_bytes(traj: Trajectory) -> bytes:
     """An ``.npz`` archive of the arrays (no pickles; load with ``np.load``).
 
-    Keys: ``t, s, sdot, sddot`` (M,); ``q, qd, qdd, tau, wrench, internal`` (n, M, 3);
-    ``panel`` (M, 3); ``robots`` (n,) and ``joint_names`` (n, 3) strings; ``rate_hz``
-    and ``traversal_time`` scalars.
+    Keys: ``t, s, sdot, sddot`` (M,); ``q, qd, qdd, tau`` (n, M, nj); ``wrench,
+    internal`` (n, M, w); ``panel`` (M, k); ``robots`` (n,) and ``joint_names`` (n, nj)
+    strings; ``rate_hz`` and ``traversal_time`` scalars.
     """
     buf = io.BytesIO()
     np.savez_compressed(
@@ -464,9 +456,6 @@ def _point_format(nj: int) -> str:
         f'{{{{"positions":{arr},"velocities":{arr},"accelerations":{arr},"effort":{arr},'
         '"time_from_start":{{"sec":{:d},"nanosec":{:d}}}}}'
     )
-
-
-_POINT = _point_format(3)
 
 
 def _joint_trajectory_json(traj: Trajectory) -> bytes:

@@ -88,7 +88,7 @@ def _figure(data: bytes, mime: str, alt: str, caption: str, wide: bool = False) 
 
 def _caption(stem: str, name: str, doc: dict[str, Any], res: Any) -> str:
     """Each figure's caption for this strategy (what is drawn, not what might be)."""
-    from .plot import _eta_free
+    from .plot_style import _eta_free
 
     free = _eta_free(doc)
     steps = [w for w in res.warnings if "steps between" in w]
@@ -165,75 +165,10 @@ def _mujoco(doc: dict[str, Any]) -> tuple[str, str]:
     return ("PASS" if sim.passed else "FAIL"), detail
 
 
-def _slash(v: tuple[float, ...] | None) -> str:
-    return "/".join(f"{x:g}" for x in v or ())
-
-
-def _spatial_rows(sc: Scenario) -> list[tuple[str, str]]:
-    f3 = lambda v: "(" + ", ".join(f"{float(x):.3g}" for x in v) + ")"  # noqa: E731
-    I = np.asarray(sc.inertia)  # noqa: E741
-    inertia = (
-        "diag " + f3(np.diag(I))
-        if np.allclose(I, np.diag(np.diag(I)))
-        else str(I.round(6).tolist())
-    )
-    rows = [
-        ("panel mass", f"{sc.mass:g} kg, COM {f3(sc.com)} m in the panel frame"),
-        ("panel inertia", f"{inertia} kg·m² about the COM, panel axes"),
-        (
-            "path",
-            f"{sc.path.kind}: "
-            + " → ".join(
-                f"{f3(x)} m | rpy {f3(r)} rad"
-                for x, r in zip(sc.spatial_path.xyz, sc.spatial_path.rpy, strict=True)
-            ),
-        ),
-        ("grid", f"{sc.grid_points} points"),
-        ("gravity", f"(0, 0, −{sc.gravity:g}) m/s²"),
-    ]
-    for r in sc.spatial_robots:
-        rows.append(
-            (
-                f"robot {r.name}",
-                f"{r.model or r.urdf}, tool frame {r.tool_frame}, base {f3(r.base_xyz)} m | rpy "
-                f"{f3(r.base_rpy)}, torque limits {_slash(r.torque_limits)} N·m, velocity "
-                f"limits {_slash(r.velocity_limits)} rad/s",
-            )
-        )
-    return rows
-
-
 def _scenario_table(sc: Scenario) -> str:
-    if sc.spatial:
-        rows = _spatial_rows(sc)
-        lim = [f"{k} {fmt_limit(v)}" for k, v in sc.limits.as_dict().items() if math.isfinite(v)]
-        rows.append(("limits", ", ".join(lim) or "none"))
-        body = "".join(
-            f"<tr><td>{html.escape(a)}</td><td style='text-align:left'>{html.escape(b)}</td></tr>"
-            for a, b in rows
-        )
-        return f"<table>{body}</table>"
-    rows = [
-        ("panel mass", f"{sc.mass:g} kg"),
-        ("panel inertia", f"{sc.inertia:g} kg·m²"),
-        (
-            "path",
-            f"{sc.path.kind}: "
-            + " → ".join("(" + ", ".join(f"{v:.3g}" for v in w) + ")" for w in sc.path.waypoints),
-        ),
-        ("grid", f"{sc.grid_points} points"),
-        ("gravity", f"{sc.gravity:g} m/s²"),
-    ]
-    for r in sc.robots:
-        rows.append(
-            (
-                f"robot {r.name}",
-                f"base ({r.base[0]:g}, {r.base[1]:g}) m, links "
-                f"{'/'.join(f'{v:g}' for v in r.link_lengths)} m, "
-                f"{'/'.join(f'{v:g}' for v in r.link_masses)} kg, limits "
-                f"{'/'.join(f'{v:g}' for v in r.torque_limits)} N·m, elbow {r.elbow:+d}",
-            )
-        )
+    """The scenario as a table: the kind's rows (panel, path, grid, gravity, robots),
+    then the limits set."""
+    rows = sc.kind.scenario_rows(sc, sc.grid_points)
     lim = [f"{k} {fmt_limit(v)}" for k, v in sc.limits.as_dict().items() if math.isfinite(v)]
     rows.append(("limits", ", ".join(lim) or "none"))
     body = "".join(
@@ -275,24 +210,38 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
     verdicts = {name: _mujoco(doc) for name, doc in docs.items()}
     refs = {n: r.traversal_time for n, r in results.items() if n != "optimal"}
     tpng, pts = _tradeoff(sc, refs)
-
-    sections = [
-        ("summary", "Summary"),
-        ("scenario", "Scenario"),
-        ("strategies", "Strategies compared"),
-        ("overlays", "Strategies on one axes"),
-        ("tradeoff", "Trade-off: time against internal-force limit"),
-    ]
-    sections += [(f"strategy-{n}", f"Strategy {n}") for n in results]
-    sections.append(("resolved", "Resolved scenario"))
-
     parts = [
+        _head(sc),
+        _summary(rows, verdicts),
+        _contents(list(results)),
+        "<section id='scenario'><h2>Scenario</h2><div class='scroll'>"
+        + _scenario_table(sc)
+        + "</div></section>",
+        *_strategies(rows, verdicts),
+        _overlays(docs),
+        _tradeoff_section(sc, tpng, pts),
+    ]
+    for name, res in results.items():
+        parts += _strategy_section(name, res, docs[name], verdicts[name], fps)
+    parts.append(
+        "<section id='resolved'><h2>Resolved scenario</h2><pre>"
+        + html.escape(scenario_to_toml(sc))
+        + "</pre></section></body></html>"
+    )
+    return "\n".join(parts)
+
+
+def _head(sc: Scenario) -> str:
+    return (
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
         "<meta name='viewport' content='width=device-width, initial-scale=1'>"
         f"<title>colift report — {html.escape(sc.name)}</title><style>{CSS}</style>"
         f"</head><body><h1>colift report: scenario {html.escape(sc.name)}</h1>"
-    ]
-    # summary
+    )
+
+
+def _summary(rows: list[Any], verdicts: dict[str, tuple[str, str]]) -> str:
+    """The fastest strategy, then each one's T, MuJoCo verdict and warnings."""
     ok = [r for r in rows if r.status == "ok" and r.traversal_time]
     items = []
     if ok:
@@ -303,7 +252,7 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
             + "."
         )
     for r in rows:
-        v, detail = verdicts[r.strategy]
+        v, _ = verdicts[r.strategy]
         T = f"T = {r.traversal_time:.4f} s" if r.traversal_time else f"{r.status}"
         nw = len(r.warnings)
         items.append(
@@ -311,21 +260,32 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
             + (f"; {nw} warning{'s' * (nw > 1)}" if nw else "")
             + "."
         )
-    parts.append(
+    return (
         "<section id='summary'><h2>Summary</h2><ul>"
         + "".join(f"<li>{i}</li>" for i in items)
         + "</ul></section>"
     )
-    parts.append(
+
+
+def _contents(strategies: list[str]) -> str:
+    sections = [
+        ("summary", "Summary"),
+        ("scenario", "Scenario"),
+        ("strategies", "Strategies compared"),
+        ("overlays", "Strategies on one axes"),
+        ("tradeoff", "Trade-off: time against internal-force limit"),
+    ]
+    sections += [(f"strategy-{n}", f"Strategy {n}") for n in strategies]
+    sections.append(("resolved", "Resolved scenario"))
+    return (
         "<nav class='toc'><h2>Contents</h2><ul>"
         + "".join(f"<li><a href='#{i}'>{html.escape(tt)}</a></li>" for i, tt in sections)
         + "</ul></nav>"
     )
-    parts.append(
-        "<section id='scenario'><h2>Scenario</h2><div class='scroll'>"
-        + _scenario_table(sc)
-        + "</div></section>"
-    )
+
+
+def _strategies(rows: list[Any], verdicts: dict[str, tuple[str, str]]) -> list[str]:
+    """The comparison table, its definitions, and a note per slow or failed strategy."""
     head = (
         "<tr><th>strategy</th><th>status</th><th>T [s]</th><th>speed-up</th>"
         "<th>MVC area [1/s]</th><th>mean |e| [1/s]</th><th>peak ṡ/MVC [%]</th>"
@@ -347,7 +307,7 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
             f"<td>{r.compute_time * 1e3:.1f}</td></tr>"
         )
     defs = "".join(f"<dt>{html.escape(a)}</dt><dd>{html.escape(b)}</dd>" for a, b in DEFINITIONS)
-    parts.append(
+    parts = [
         "<section id='strategies'><h2>Strategies compared</h2><div class='scroll'>"
         "<table id='strategies-table'>"
         + head
@@ -355,7 +315,7 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
         + "</table></div><dl class='defs'>"
         + defs
         + "</dl>"
-    )
+    ]
     for r in rows:
         if r.speedup is not None and r.speedup < 1:
             parts.append(
@@ -369,20 +329,27 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
                 f"{html.escape(r.message)}</div>"
             )
     parts.append("</section>")
+    return parts
+
+
+#: the captions of :func:`~colift.output.plot.compare_figures`, in its order
+OVERLAY_CAPTIONS = (
+    "ṡ(s) of every strategy on one axes.",
+    "ṡ(t) of every strategy: each curve ends at its own traversal time T.",
+    "The common MVC of every strategy (what each strategy lets both robots reach).",
+    "Peak |τ|/limit of every joint, one bar per strategy.",
+)
+
+
+def _overlays(docs: dict[str, dict[str, Any]]) -> str:
     over = "".join(
         _figure(_png(fig), "image/png", f"comparison {stem}", cap)
-        for (stem, fig), cap in zip(
-            compare_figures(docs).items(),
-            (
-                "ṡ(s) of every strategy on one axes.",
-                "ṡ(t) of every strategy: each curve ends at its own traversal time T.",
-                "The common MVC of every strategy (what each strategy lets both robots reach).",
-                "Peak |τ|/limit of every joint, one bar per strategy.",
-            ),
-            strict=True,
-        )
+        for (stem, fig), cap in zip(compare_figures(docs).items(), OVERLAY_CAPTIONS, strict=True)
     )
-    parts.append(f"<section id='overlays'><h2>Strategies on one axes</h2>{over}</section>")
+    return f"<section id='overlays'><h2>Strategies on one axes</h2>{over}</section>"
+
+
+def _tradeoff_section(sc: Scenario, tpng: bytes, pts: list[Any]) -> str:
     tbody = "".join(
         f"<tr><td>{fmt_limit(p.internal_force)}</td><td>{p.status}</td>"
         + (f"<td>{p.traversal_time:.4f}</td>" if p.traversal_time else "<td>–</td>")
@@ -396,7 +363,7 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
         if not math.isfinite(sc.limits.internal_moment)
         else f"Internal moments are limited to {sc.limits.internal_moment:g} N·m throughout."
     )
-    parts.append(
+    return (
         "<section id='tradeoff'><h2>Trade-off: traversal time against internal-force limit</h2>"
         + _figure(
             tpng,
@@ -411,55 +378,52 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
         + tbody
         + "</table></div></section>"
     )
-    for name, res in results.items():
-        doc = docs[name]
-        parts.append(
-            f"<section id='strategy-{html.escape(name)}'><h2>Strategy {html.escape(name)}</h2>"
-        )
-        v, detail = verdicts[name]
-        cls = "good" if v == "PASS" else "bad"
-        parts.append(
-            f"<div class='note {cls}'>MuJoCo feed-forward replay: <b>{v}</b> "
-            f"({html.escape(detail)}).</div>"
-        )
-        for w in res.warnings:
-            parts.append(f"<div class='note'>Warning: {html.escape(w)}</div>")
-        if name == "fuzzy" and res.ok:
-            x = res.extras
-            a0 = mvc_area(res.s, np.asarray(x["mvc_before"]["common"]))
-            a1 = mvc_area(res.s, res.mvc_common)
-            capped = sum(v == "iteration_cap" for v in x["stopped_by"])
-            parts.append(
-                f"<div class='note'>Mean |e| {x['mean_abs_e_before']:.3f} → "
-                f"{x['mean_abs_e_after']:.3f} 1/s; common-MVC area {a0:.3f} → {a1:.3f} 1/s; "
-                f"{capped} of {res.s.size} points stopped by the iteration cap rather than "
-                "the tolerance.</div>"
-            )
-        for stem, fig in figures_for(doc).items():
-            parts.append(
-                _figure(
-                    _png(fig),
-                    "image/png",
-                    f"{name} {stem}",
-                    _caption(stem, name, doc, res),
-                    wide=stem in WIDE,
-                )
-            )
-        if res.ok:
-            gif = animation_gif(doc, fps=fps)
-            parts.append(
-                _figure(
-                    gif,
-                    "image/gif",
-                    f"{name} animation",
-                    f"The motion of {name} in real time ({fps:g} frames/s); the clock "
-                    "stops at T while the final pose is held.",
-                )
-            )
-        parts.append("</section>")
+
+
+def _strategy_section(
+    name: str, res: Any, doc: dict[str, Any], verdict: tuple[str, str], fps: float
+) -> list[str]:
+    """One strategy: its MuJoCo verdict, warnings, fuzzy note, figures and animation."""
+    parts = [f"<section id='strategy-{html.escape(name)}'><h2>Strategy {html.escape(name)}</h2>"]
+    v, detail = verdict
+    cls = "good" if v == "PASS" else "bad"
     parts.append(
-        "<section id='resolved'><h2>Resolved scenario</h2><pre>"
-        + html.escape(scenario_to_toml(sc))
-        + "</pre></section></body></html>"
+        f"<div class='note {cls}'>MuJoCo feed-forward replay: <b>{v}</b> "
+        f"({html.escape(detail)}).</div>"
     )
-    return "\n".join(parts)
+    for w in res.warnings:
+        parts.append(f"<div class='note'>Warning: {html.escape(w)}</div>")
+    if name == "fuzzy" and res.ok:
+        x = res.extras
+        a0 = mvc_area(res.s, np.asarray(x["mvc_before"]["common"]))
+        a1 = mvc_area(res.s, res.mvc_common)
+        capped = sum(v == "iteration_cap" for v in x["stopped_by"])
+        parts.append(
+            f"<div class='note'>Mean |e| {x['mean_abs_e_before']:.3f} → "
+            f"{x['mean_abs_e_after']:.3f} 1/s; common-MVC area {a0:.3f} → {a1:.3f} 1/s; "
+            f"{capped} of {res.s.size} points stopped by the iteration cap rather than "
+            "the tolerance.</div>"
+        )
+    for stem, fig in figures_for(doc).items():
+        parts.append(
+            _figure(
+                _png(fig),
+                "image/png",
+                f"{name} {stem}",
+                _caption(stem, name, doc, res),
+                wide=stem in WIDE,
+            )
+        )
+    if res.ok:
+        gif = animation_gif(doc, fps=fps)
+        parts.append(
+            _figure(
+                gif,
+                "image/gif",
+                f"{name} animation",
+                f"The motion of {name} in real time ({fps:g} frames/s); the clock "
+                "stops at T while the final pose is held.",
+            )
+        )
+    parts.append("</section>")
+    return parts

@@ -14,7 +14,8 @@ import numpy as np
 from ...core.dynamics import ArmDynamics
 from ...core.wrench import GraspMap, MatrixGraspAction, PanelWrench, grasp_pinv
 from ...layout import RobotIndex
-from ..base import Cell
+from ..base import Cell, PlannedCell, SceneSettings
+from . import views
 from .grasp import grasp_map, grasp_matrix, grasp_offsets, panel_wrench
 from .kinematics import JointPath, joint_path
 from .model import make_arm
@@ -59,6 +60,26 @@ class PlanarKind:
 
     def panel_wrench(self, cell: Cell, ps: PathSamples) -> PanelWrench:
         return panel_wrench(cell.mass, cell.inertia, cell.gravity, ps)
+
+    # ---- views (output)
+    pose_columns: tuple[str, ...] = views.POSE_COLUMNS
+    pd_gains: tuple[tuple[float, ...], tuple[float, ...]] = views.PD_GAINS
+
+    def panel_pose(self, cell: Cell, s: np.ndarray) -> np.ndarray:
+        return views.panel_pose(cell, s)
+
+    def replay(
+        self, cell: PlannedCell, q0: Sequence[np.ndarray], settings: SceneSettings
+    ) -> views.PlanarReplay:
+        return views.PlanarReplay(cell, q0, settings)
+
+    def stage(
+        self, cell: Cell, s: np.ndarray, q: Sequence[np.ndarray], colors: Sequence[str]
+    ) -> views.PlanarStage:
+        return views.PlanarStage(cell, s, q, colors)
+
+    def scenario_rows(self, cell: Cell, grid: int) -> list[tuple[str, str]]:
+        return views.scenario_rows(cell, grid)
 
 
 PLANAR = PlanarKind()

@@ -16,7 +16,8 @@ from ...core.dynamics import ArmDynamics
 from ...core.wrench import GraspMap, PanelWrench
 from ...errors import UnreachablePoseError
 from ...layout import RobotIndex
-from ..base import Cell, JointSeeds
+from ..base import Cell, JointSeeds, PlannedCell, SceneSettings
+from . import views
 from .grasp import SpatialGraspAction, grasp_map_spatial, grasp_offsets
 from .ik import JointPath3D, hermite_seeds, joint_path_spatial
 from .panel import PanelSpec, panel_wrench_spatial
@@ -139,6 +140,26 @@ class SpatialKind:
     def panel_wrench(self, cell: Cell, ps: PathSamples3D) -> PanelWrench:
         panel = PanelSpec(mass=cell.mass, com=cell.com, inertia=cell.inertia, size=cell.size)
         return panel_wrench_spatial(panel, ps, cell.gravity)
+
+    # ---- views (output)
+    pose_columns: tuple[str, ...] = views.POSE_COLUMNS
+    pd_gains: tuple[tuple[float, ...], tuple[float, ...]] = views.PD_GAINS
+
+    def panel_pose(self, cell: Cell, s: np.ndarray) -> np.ndarray:
+        return views.panel_pose(cell, s)
+
+    def replay(
+        self, cell: PlannedCell, q0: Sequence[np.ndarray], settings: SceneSettings
+    ) -> views.SpatialReplay:
+        return views.SpatialReplay(cell, q0, settings)
+
+    def stage(
+        self, cell: Cell, s: np.ndarray, q: Sequence[np.ndarray], colors: Sequence[str]
+    ) -> views.SpatialStage:
+        return views.SpatialStage(cell, s, q, colors)
+
+    def scenario_rows(self, cell: Cell, grid: int) -> list[tuple[str, str]]:
+        return views.scenario_rows(cell, grid)
 
 
 SPATIAL = SpatialKind()

@@ -1,0 +1,183 @@
+"""Figures that compare strategies: ṡ(s), ṡ(t), the common MVCs and the peak torque
+use on common axes, and the time against the internal-force limit."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")  # no display: figures are files
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from .plot_style import STRATEGY_STYLES, _area, _joint_names, _names, _sstyle, _top  # noqa: E402
+
+__all__ = ["compare_figures", "fig_tradeoff"]
+
+
+def compare_figures(docs: dict[str, dict[str, Any]]) -> dict[str, Figure]:
+    """Strategies on common axes: ṡ(s), ṡ(t), the common MVCs, and peak torque use.
+
+    ``docs`` maps strategy name → result document (the same scenario and grid).
+    Infeasible plans appear only in the MVC figure (they have no profile).
+    """
+    ok = {n: d for n, d in docs.items() if d["status"] == "ok"}
+    scen = next(iter(docs.values()))["scenario"] if docs else "?"
+    return {
+        "compare_sdot_s": _sdot_s(ok, scen),
+        "compare_sdot_t": _sdot_t(ok),
+        "compare_mvc": _mvcs(docs),
+        "compare_torque_use": _torque_use(ok),
+    }
+
+
+def _T(d: dict[str, Any]) -> str:
+    return f"T = {d['traversal_time']:.4f} s"
+
+
+def _sdot_s(ok: dict[str, dict[str, Any]], scen: str) -> Figure:
+    fig, ax = plt.subplots(figsize=(8, 4.6), layout="constrained")
+    for k, (n, d) in enumerate(ok.items()):
+        c, ls = _sstyle(n, k)
+        ax.plot(d["s"], d["sdot"], color=c, ls=ls, lw=2.2, label=f"{n} ({_T(d)})")
+    ax.set_xlabel("path parameter s [-]")
+    ax.set_ylabel("path velocity ṡ [1/s]")
+    ax.set_title(f"Time-optimal ṡ(s) of each strategy — scenario {scen!r}")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    return fig
+
+
+def _sdot_t(ok: dict[str, dict[str, Any]]) -> Figure:
+    fig, ax = plt.subplots(figsize=(8, 4.6), layout="constrained")
+    for k, (n, d) in enumerate(ok.items()):
+        c, ls = _sstyle(n, k)
+        ax.plot(d["t"], d["sdot"], color=c, ls=ls, lw=2.2, label=f"{n} ({_T(d)})")
+        ax.plot([d["t"][-1]], [0], "o", color=c, ms=6)
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("path velocity ṡ [1/s]")
+    ax.set_title("ṡ(t): the area under each curve is the whole path (s = 1); dots mark T")
+    ax.set_ylim(bottom=0)
+    ax.set_xlim(left=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    return fig
+
+
+def _mvcs(docs: dict[str, dict[str, Any]]) -> Figure:
+    fig, ax = plt.subplots(figsize=(8, 4.6), layout="constrained")
+    for k, (n, d) in enumerate(docs.items()):
+        c, ls = _sstyle(n, k)
+        ax.plot(
+            d["s"],
+            d["mvc"]["common"],
+            color=c,
+            ls=ls,
+            lw=2.2,
+            label=f"{n} common MVC (area {_area(d):.3f} 1/s)",
+        )
+    ax.set_xlabel("path parameter s [-]")
+    ax.set_ylabel("maximum velocity ṡ_max [1/s]")
+    ax.set_title("Common MVC of each strategy (MVC area = ∫ ṡ_max ds)")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, max((_top(d, [d["mvc"]["common"]]) for d in docs.values()), default=1.0))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower center")
+    return fig
+
+
+def _torque_use(ok: dict[str, dict[str, Any]]) -> Figure:
+    """One bar per strategy and joint: its peak |τ| over its limit."""
+    fig, ax = plt.subplots(figsize=(8, 4.6), layout="constrained")
+    first = next(iter(ok.values())) if ok else None
+    jn = _joint_names(first) if first is not None else {}
+    joints = [
+        (r, j) for r in (_names(first) if first is not None else []) for j in range(len(jn[r]))
+    ]
+    width = 0.8 / max(len(ok), 1)
+    for k, (n, d) in enumerate(ok.items()):
+        c, _ = _sstyle(n, k)
+        use = [
+            100
+            * float(np.max(np.abs(np.asarray(d["torques"][r])[:, j])))
+            / float(d["torque_limits"][r][j])
+            for r, j in joints
+        ]
+        x = np.arange(len(joints)) + (k - (len(ok) - 1) / 2) * width
+        ax.bar(x, use, width=width * 0.92, color=c, label=n, edgecolor="white")
+    ax.axhline(100, color="black", ls="--", lw=1, label="limit")
+    ax.set_xticks(
+        range(len(joints)),
+        [f"{r}\n{jn[r][j]}" for r, j in joints],
+        rotation=90 if len(joints) > 9 else 0,
+        fontsize=8 if len(joints) > 9 else None,
+    )
+    ax.set_xlabel("joint [-]")
+    ax.set_ylabel("peak |τ| / limit [%]")
+    ax.set_ylim(0, 118)
+    ax.set_title("Peak joint-torque use of each strategy (100 % = at the limit)")
+    ax.grid(alpha=0.3, axis="y")
+    fig.legend(fontsize=8, ncol=len(ok) + 1, loc="outside lower center")
+    return fig
+
+
+def fig_tradeoff(
+    points: list[Any],
+    references: dict[str, float | None],
+    moment_limit: float = float("inf"),
+) -> Figure:
+    """``T_optimal`` against the internal-force limit, with the other strategies' T.
+
+    ``points`` are :class:`~colift.analysis.TradeoffPoint`; the unlimited one is drawn
+    at the internal force it actually uses. ``references``: strategy → T.
+    """
+    import math
+
+    fig, ax = plt.subplots(figsize=(8, 4.8), layout="constrained")
+    fin = [p for p in points if math.isfinite(p.internal_force) and p.traversal_time]
+    ax.plot(
+        [p.internal_force for p in fin],
+        [p.traversal_time for p in fin],
+        "o-",
+        color=STRATEGY_STYLES["optimal"][0],
+        lw=2,
+        label="optimal, internal_force limit",
+    )
+    inf = [p for p in points if not math.isfinite(p.internal_force) and p.traversal_time]
+    xmax = max([p.internal_force for p in fin] + [1.0])
+    if inf:
+        p = inf[0]
+        ax.plot(
+            [p.peak_internal_force],
+            [p.traversal_time],
+            "*",
+            ms=15,
+            color="#111111",
+            ls="none",
+            label=f"optimal, no limit: {p.traversal_time:.4f} s, "
+            f"uses {p.peak_internal_force:.0f} N",
+        )
+        xmax = max(xmax, p.peak_internal_force)
+    for k, (name, T) in enumerate(references.items()):
+        if T:
+            c, ls = _sstyle(name, k)
+            ax.axhline(T, color=c, ls=ls, lw=1.6, label=f"{name}: {T:.4f} s")
+    ax.set_xlim(-0.03 * xmax, 1.06 * xmax)
+    ax.set_xlabel("internal_force limit [N] (|fx|, |fy| of each robot's internal wrench)")
+    ax.set_ylabel("traversal time T [s]")
+    mom = (
+        "internal moments stay free (internal_moment not limited), even at 0 N"
+        if not math.isfinite(moment_limit)
+        else f"internal moments limited to {moment_limit:g} N·m"
+    )
+    ax.set_title(
+        f"How hard may the grippers squeeze? Time against internal-force limit\n{mom}", fontsize=10
+    )
+    ax.grid(alpha=0.3)
+    fig.legend(fontsize=8, ncol=2, loc="outside lower center")
+    return fig
