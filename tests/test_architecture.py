@@ -185,7 +185,6 @@ def test_the_rules_catch_planted_faults() -> None:
 KIND_WORDS = re.compile(r"spatial|planar", re.IGNORECASE)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 18 in progress: views and schema still branch")
 def test_no_module_outside_the_kind_packages_names_a_kind() -> None:
     bad = []
     for m, p in MODULES.items():
@@ -197,7 +196,6 @@ def test_no_module_outside_the_kind_packages_names_a_kind() -> None:
     assert not bad, f"{len(bad)} lines name a robot kind:\n" + "\n".join(bad[:200])
 
 
-@pytest.mark.xfail(strict=True, reason="issue 18 in progress: long pieces remain")
 def test_short_functions_and_modules() -> None:
     bad = []
     for p in MODULES.values():

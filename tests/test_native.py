@@ -296,12 +296,12 @@ def _ur5_pair_seeds(M: int = 400):
 
     sc = __import__("colift").load_scenario("ur5-pair").with_grid(201)
     pb = build_problem(sc)
-    rob, jp = sc.spatial_robots[0], pb.joints[0]
+    rob, jp = sc.robots[0], pb.joints[0]
     arm = rob.arm(sc.gravity)
     s = np.sort(np.random.default_rng(5).uniform(0, 1, M))
     seeds, _ = hermite_seeds(pb.s, jp.q, jp.dq, jp.ddq, s)
     g = rob.spec.grasp
-    tool = attached(sample_spatial_path(sc.spatial_path, s), g.translation, g.rotation)
+    tool = attached(sample_spatial_path(sc.path, s), g.translation, g.rotation)
     return arm, _chain(arm), tool, seeds
 
 

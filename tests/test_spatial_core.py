@@ -24,7 +24,7 @@ def demo():
 
 
 def test_demo_is_spatial(demo):
-    assert demo.spatial
+    assert demo.kind.name == "spatial"
     ix = demo.index
     assert (ix.w, ix.dofs, ix.k) == (6, (6, 6), 6)
     assert ix.labels[0] == "left.shoulder_pan_joint"

@@ -21,10 +21,10 @@ def demo():
 
 def test_reads_ur5_demo():
     sc = load_scenario(TOML)
-    assert sc.spatial and sc.name == "ur5-demo"
+    assert sc.kind.name == "spatial" and sc.name == "ur5-demo"
     assert sc.grid_points == 201 and list(sc.robot_names) == ["left", "right"]
-    assert sc.spatial_path.kind == "spline" and len(sc.spatial_path.xyz) == 3
-    assert sc.mass == 4.0 and sc.panel.mass == 4.0
+    assert sc.path.kind == "spline" and len(sc.path.xyz) == 3
+    assert sc.mass == 4.0
 
 
 def test_locked_joints_table_and_list():
@@ -34,13 +34,13 @@ def test_locked_joints_table_and_list():
     d = tomllib.loads(text)
     fingers = ("panda_finger_joint1", "panda_finger_joint2")
     d["robots"][0]["locked_joints"] = {fingers[0]: 0.0, fingers[1]: 0.0, "panda_joint7": 0.2}
-    assert scenario_from_dict(d).spatial_robots[0].locked_joints == (
+    assert scenario_from_dict(d).robots[0].locked_joints == (
         (fingers[0], 0.0),
         (fingers[1], 0.0),
         ("panda_joint7", 0.2),
     )
     d["robots"][0]["locked_joints"] = [*fingers, "panda_joint7"]
-    assert scenario_from_dict(d).spatial_robots[0].locked_joints == (
+    assert scenario_from_dict(d).robots[0].locked_joints == (
         (fingers[0], 0.0),
         (fingers[1], 0.0),
         ("panda_joint7", 0.0),

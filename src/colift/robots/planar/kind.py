@@ -15,8 +15,8 @@ import numpy as np
 from ...core.dynamics import ArmDynamics
 from ...core.wrench import GraspMap, MatrixGraspAction, PanelWrench, grasp_pinv
 from ...layout import RobotIndex
-from ..base import Cell
-from . import schema
+from ..base import Cell, PlannedCell, SceneSettings
+from . import schema, views
 from .grasp import grasp_map, grasp_matrix, grasp_offsets, panel_wrench
 from .kinematics import JointPath, joint_path
 from .model import make_arm
@@ -109,6 +109,26 @@ class PlanarKind:
 
     def panel_to_toml(self, cell: Cell) -> list[str]:
         return schema.panel_to_toml(cell)
+
+    # ---- views (output)
+    pose_columns: tuple[str, ...] = views.POSE_COLUMNS
+    pd_gains: tuple[tuple[float, ...], tuple[float, ...]] = views.PD_GAINS
+
+    def panel_pose(self, cell: Cell, s: np.ndarray) -> np.ndarray:
+        return views.panel_pose(cell, s)
+
+    def replay(
+        self, cell: PlannedCell, q0: Sequence[np.ndarray], settings: SceneSettings
+    ) -> views.PlanarReplay:
+        return views.PlanarReplay(cell, q0, settings)
+
+    def stage(
+        self, cell: Cell, s: np.ndarray, q: Sequence[np.ndarray], colors: Sequence[str]
+    ) -> views.PlanarStage:
+        return views.PlanarStage(cell, s, q, colors)
+
+    def scenario_rows(self, cell: Cell, grid: int) -> list[tuple[str, str]]:
+        return views.scenario_rows(cell, grid)
 
 
 PLANAR = PlanarKind()

@@ -208,6 +208,40 @@ def hermite_seeds(
 _SEED_TRACE = 2.9
 
 
+def _seeded_compiled(
+    chain: _Chain, tool: PathSamples3D, q: np.ndarray, singular_tol: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool] | None:
+    """:func:`_seeded_batch` by the compiled kernel (:mod:`colift._chain`)."""
+    M = q.shape[0]
+    status, J = np.empty(M), np.empty((M, 6, 6))
+    dq, ddq = np.empty((M, 6)), np.empty((M, 6))
+    shift = _gram_shift(singular_tol) if np.isfinite(singular_tol) else np.inf
+    _, clear = native.chain_kernels().seeded(
+        M,
+        len(chain.joints),
+        chain.table,
+        chain.frame_row,
+        q,
+        f64(tool.R),
+        f64(tool.p),
+        f64(tool.twist1),
+        f64(tool.twist2),
+        _SEED_TOL2,
+        _SEED_TRACE,
+        shift,
+        status,
+        J,
+        dq,
+        ddq,
+    )
+    if np.any(status == 2.0):
+        return None
+    ok = status == 1.0
+    if ok.all():
+        return ok, q, dq, ddq, J, bool(clear)
+    return ok, q[ok], dq[ok], ddq[ok], J[ok], bool(clear)
+
+
 def _seeded_batch(
     arm: SpatialArm,
     chain: _Chain,
@@ -231,34 +265,7 @@ def _seeded_batch(
     q = np.array(seeds, dtype=float, order="C")  # a copy: returned as the joint path's q
     compiled = native.backend(backend, "_seeded_batch", "chain") == "c"
     if compiled and chain.nq == 6 and 1 <= len(chain.joints) <= 6 and q.shape[0]:
-        M = q.shape[0]
-        status, J = np.empty(M), np.empty((M, 6, 6))
-        dq, ddq = np.empty((M, 6)), np.empty((M, 6))
-        shift = _gram_shift(singular_tol) if np.isfinite(singular_tol) else np.inf
-        _, clear = native.chain_kernels().seeded(
-            M,
-            len(chain.joints),
-            chain.table,
-            chain.frame_row,
-            q,
-            f64(tool.R),
-            f64(tool.p),
-            f64(tool.twist1),
-            f64(tool.twist2),
-            _SEED_TOL2,
-            _SEED_TRACE,
-            shift,
-            status,
-            J,
-            dq,
-            ddq,
-        )
-        if np.any(status == 2.0):
-            return None
-        ok = status == 1.0
-        if ok.all():
-            return ok, q, dq, ddq, J, bool(clear)
-        return ok, q[ok], dq[ok], ddq[ok], J[ok], bool(clear)
+        return _seeded_compiled(chain, tool, q, singular_tol)
     R, p, J, axes = _batch_kinematics(chain, q)
     # RᵀR_t by its trace and skew part only: (RᵀR_t)_ij = col_i(R)·col_j(R_t)
     Rd = tool.R

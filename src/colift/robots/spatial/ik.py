@@ -288,6 +288,13 @@ def _unreachable(
     )
 
 
+def _how(k: int, continued: bool) -> str:
+    """Where the IK started from, as an unreachable pose's message says it."""
+    if not continued:
+        return " from its seed"
+    return " from q_init" if k == 0 else " (continued from the previous point)"
+
+
 def _newton_path(
     arm: SpatialArm,
     tool: PathSamples3D,
@@ -352,14 +359,7 @@ def _newton_path(
         if res >= IK_TOL:
             if k and start is None:  # a singularity before this point is the better diagnosis
                 _check_singular(arm, JJ[:k], s[:k], singular_tol, backend)
-            how = (
-                " from q_init"
-                if k == 0 and start is None
-                else " (continued from the previous point)"
-                if start is None
-                else " from its seed"
-            )
-            raise _unreachable(arm, float(s[k]), ps[k], res, it, how)
+            raise _unreachable(arm, float(s[k]), ps[k], res, it, _how(k, start is None))
         J = frame_jacobian(model, data, fid, lwa)
         lu, piv, dq, info = _gesv(J, dXl[k])
         if info != 0:  # exactly singular: reported with the singular values below
