@@ -94,7 +94,8 @@ def test_unreadable_toml(tmp_path):
 def test_missing_file_lists_embedded():
     with pytest.raises(
         ScenarioError,
-        match="embedded scenarios: asym, curve, panda-pair, paper, stretch, trio, "
+        match="embedded scenarios: asym, curve, panda-pair, paper, paper-uncertain, stretch, "
+        "trio, "
         "ur10-trio, ur5-pair",
     ):
         load_scenario("/no/such/file.toml")

@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from ..errors import ColiftError
+from ..planning.analysis import with_nominal
 from ..planning.plan import plan
 from ..results.document import result_to_dict, write_json
 from ._args import EXIT_FAILED, EXIT_OK, Output, add_scenario, add_strategy, load
@@ -43,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
             f"--feedback {args.feedback}: only used with --simulate (add it or drop --feedback)"
         )
     sc = load(args)
-    res = plan(sc, args.strategy)
+    res = with_nominal(plan(sc, args.strategy))
     print(summary(res, args.scenario))
     doc = result_to_dict(res)
     if args.output is not None:

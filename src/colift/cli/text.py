@@ -43,6 +43,8 @@ def summary(res: PlanResult, source: str | None = None) -> str:
     lines.extend(f"  WARNING         {w}" for w in res.warnings)
     if res.traversal_time is not None:
         lines.append(f"  traversal time  {res.traversal_time:.4f} s")
+    if res.payloads:
+        lines.append(f"  {_robust_line(res)}")
     mv = "  ".join(f"{k} {v.mean():.3f}" for k, v in res.mvc_robots.items())
     low = np.min(np.array(list(res.mvc_robots.values())), axis=0)
     if np.any(res.mvc_common > low * (1 + 1e-6) + 1e-9):  # η chosen anew at each ṡ
@@ -161,3 +163,18 @@ def sim_report(sim) -> str:  # noqa: ANN001 - SimResult, imported lazily
     )
     lines.append("  verdict: " + ("PASS" if sim.passed else "FAIL"))
     return "\n".join(lines)
+
+
+def _robust_line(res: PlanResult) -> str:
+    """``robust over 9 payloads: T 0.61 s (nominal 0.48 s, +28 %)``, and the payload
+    that comes nearest a limit."""
+    n = len(res.payloads)
+    head = f"robust over {n} payloads"
+    if res.traversal_time is not None:
+        head += f": T {res.traversal_time:.4g} s"
+        if res.t_nominal is not None:
+            gain = 100.0 * (res.traversal_time / res.t_nominal - 1.0)
+            head += f" (nominal {res.t_nominal:.4g} s, {gain:+.0f} %)"
+    worst = max(res.payloads, key=lambda p: p.check if p.check is not None else p.grid)
+    peak = worst.check if worst.check is not None else worst.grid
+    return f"{head}; nearest a limit: {worst.binding} at {peak:.5g}"

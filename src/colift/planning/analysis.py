@@ -6,7 +6,7 @@ import dataclasses
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -151,3 +151,13 @@ def tradeoff(sc: Scenario, internal_forces: Sequence[float]) -> list[TradeoffPoi
 
 def fmt_limit(v: float) -> str:
     return "inf" if math.isinf(v) else f"{v:g}"
+
+
+def with_nominal(res: PlanResult, check: bool = True) -> PlanResult:
+    """``res`` with :attr:`~colift.planning.result.PlanResult.t_nominal`: the time of
+    the same strategy for the nominal panel alone, what holding the whole payload set
+    costs (issue 19). Unchanged for a plan of one payload."""
+    if not res.payloads:
+        return res
+    nominal = replace(res.scenario, uncertainty=None, cases=())
+    return replace(res, t_nominal=plan(nominal, res.strategy, check=check).traversal_time)

@@ -19,10 +19,11 @@ from ..strategies.base import Distribution, Reference
 from ..topp.profile import Profile, switching_points, traversal_times
 from ..topp.rows import BoxRows
 from ..topp.stages import StageSolver, solver_for
-from .continuous import ContinuousCheck, check_rows, refine_grid, row_ratios
+from .continuous import ContinuousCheck, refine_grid
 from .diagnostics import _crawl_warning, step_warnings
 from .holdable import check_holdable
 from .result import PlanResult
+from .robust import check_payloads, node_ratios, with_peaks
 
 __all__ = [
     "distribution_for",
@@ -287,7 +288,7 @@ def _verdict_at_nodes(pb: Problem, res: PlanResult, limits: bool, tol: float) ->
     more than ``tol`` at a grid point, which the stage solvers should never allow (a
     last guard: a stage LP once took a feasible edge for infeasible and left the box
     unchecked there)."""
-    rr = row_ratios(pb, res.s, res.torques, res.wrenches, res.internal, res.qd, res.qdd, limits)
+    rr = max(node_ratios(pb, res, limits), key=lambda r: float(r.ratio.max(initial=0.0)))
     if not rr.ratio.size:
         return res
     k, j = np.unravel_index(int(np.argmax(rr.ratio)), rr.ratio.shape)
@@ -323,29 +324,20 @@ class _Refinement:
     rounds: int = 0
     t_check: float = 0.0
     t_refine: float = 0.0
+    every: list[Any] | None = None  # each payload's rows at the last check
 
 
-def _check(st: _Refinement, cache: dict[bytes, Points]) -> tuple[np.ndarray, Any]:
-    """The continuous-time check of the current plan: the worst ratio per interval
-    (N − 1,) and every row's ratio at every sample."""
+def _check(st: _Refinement, caches: dict[int, dict[bytes, Points]]) -> tuple[np.ndarray, Any]:
+    """The continuous-time check of the current plan for every payload it holds: the
+    worst ratio per interval (N − 1,) and every row's ratio at every sample (of the
+    payload that comes nearest a limit)."""
     pl = st.pb.scenario.planner
     t0 = time.perf_counter()
-    res, aux = st.res, st.aux
-    out = check_rows(
-        st.pb,
-        res.sddot,
-        aux["x"],
-        res.torques,
-        res.wrenches,
-        aux["F_int"],
-        aux["F_int_end"],
-        pl.check_samples,
-        pl.tolerance,
-        cache,
-        aux["limits"],
+    worst, top, st.every = check_payloads(
+        st.pb, st.res, st.aux, pl.check_samples, pl.tolerance, caches
     )
     st.t_check += time.perf_counter() - t0
-    return out
+    return worst, top
 
 
 def _parts(worst: np.ndarray, tol: float) -> np.ndarray:
@@ -400,9 +392,10 @@ def _refine(
     may go on. Returns the last check's rows and a failed refinement's plan, if any."""
     pl = sc.planner
     grid0 = st.pb.N
-    cache: dict[bytes, Points] = {}  # the check's sample points, reused while the grid stays
+    # the check's sample points per payload, reused while the grid stays
+    caches: dict[int, dict[bytes, Points]] = {}
     while True:
-        worst, every = _check(st, cache)
+        worst, every = _check(st, caches)
         bad = np.flatnonzero(worst > 1.0 + pl.tolerance)
         parts = _parts(worst[bad], pl.tolerance)
         growth = int(np.sum(parts - 1)) if st.method == "insert" else 0
@@ -502,7 +495,7 @@ def plan(
     pb = problem if problem is not None else build_problem(sc)
     res, aux = _plan_once(sc, strat, pb)
     if not check and res.status == "ok":
-        return _verdict_at_nodes(pb, res, aux["limits"], sc.planner.tolerance)
+        return with_peaks(pb, _verdict_at_nodes(pb, res, aux["limits"], sc.planner.tolerance), None)
     if not check or res.status != "ok":
         return res
     do_refine = sc.planner.refine if refine is None else refine
@@ -510,4 +503,4 @@ def plan(
     every, failed = _refine(st, sc, strat, do_refine)
     if failed is not None:
         return failed
-    return _verdict(st, every, do_refine, pb.N, t_start)
+    return with_peaks(st.pb, _verdict(st, every, do_refine, pb.N, t_start), st.every)

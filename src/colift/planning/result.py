@@ -63,6 +63,13 @@ class PlanResult:
     controllable: tuple[np.ndarray, np.ndarray] | None = None
     #: admissible ``s̈`` ``[min, max]`` at the planned ``ṡ`` by the stage rows, (N, 2)
     sddot_range: np.ndarray | None = None
+    #: how near each payload the plan holds comes to the limits
+    #: (:class:`~colift.planning.robust.PayloadPeak`, the nominal first); empty for a
+    #: plan of the nominal panel alone (issue 19)
+    payloads: tuple[Any, ...] = ()
+    #: T of the same strategy for the nominal panel alone, where a plan holds a set of
+    #: payloads and it was asked for (:func:`colift.planning.analysis.with_nominal`) [s]
+    t_nominal: float | None = None
     #: joint velocities ``q̇ = q′ṡ`` [rad/s] and accelerations ``q̈ = q′s̈ + q″ṡ²``
     #: [rad/s²] at the grid points, (n, N, 3); at the last point ``s̈ = sddot_end``;
     #: zeros for an infeasible plan

@@ -11,14 +11,21 @@ from .problem import Problem
 
 __all__ = [
     "limit_boxes",
+    "payload_label",
     "rate_box",
     "rate_limits",
     "torque_box",
 ]
 
 
+def payload_label(label: str, k: int) -> str:
+    """A row's label for the ``k``-th payload of the set (0: the nominal, unchanged)."""
+    return label if k == 0 else f"{label} [payload {k}]"
+
+
 def torque_box(pb: Problem, x_lin: np.ndarray | None = None) -> BoxRows:
-    """Joint-torque rows of every robot, ``|τ| ≤ U`` (eq. 22).
+    """Joint-torque rows of every robot, ``|τ| ≤ U`` (eq. 22), for every payload the
+    problem holds (:attr:`Problem.others`: one row per joint and payload, issue 19).
 
     With viscous friction ``r ṡ`` the rows are not linear in ``x = ṡ²``. colift
     treats them conservatively: on ``[0, X]`` (``X = x_lin``, per grid point) the
@@ -27,11 +34,19 @@ def torque_box(pb: Problem, x_lin: np.ndarray | None = None) -> BoxRows:
     that is worse for it. Both bounds are exact at ``x = X``. The caller adds the
     row ``x ≤ X``.
     """
+    if pb.others:
+        parts = [_torque_box(p, x_lin, k) for k, p in enumerate(pb.payload_problems())]
+        return BoxRows.stack(*parts)
+    return _torque_box(pb, x_lin, 0)
+
+
+def _torque_box(pb: Problem, x_lin: np.ndarray | None, k: int) -> BoxRows:
+    """The torque rows of ``pb``'s own payload, labelled as the ``k``-th."""
     N, m = pb.a.shape
     U = np.broadcast_to(pb.limits.reshape(1, m), (N, m))
     if pb.row_scale is not None:
         U = U * pb.row_scale[:, None]
-    labels = pb.index.labels
+    labels = tuple(payload_label(lab, k) for lab in pb.index.labels)
     A = pb.a
     Bx = pb.b
     C = pb.c
@@ -109,10 +124,19 @@ def limit_boxes(pb: Problem) -> BoxRows | None:
     """Rows of the scenario's finite ``[limits]``, or ``None`` if it sets none.
 
     - ``internal_force``/``internal_moment`` bound ``|fx|, |fy|`` / ``|n|`` of each
-      robot's internal wrench ``B_i η``;
+      robot's internal wrench ``B_i η`` (one set: it does not depend on the payload);
     - ``grasp_force``/``grasp_moment`` bound the total grasp wrench
-      ``W⁺_i F₀ + B_i η``.
+      ``W⁺_i F₀ + B_i η``, for every payload the problem holds.
     """
+    parts = []
+    for k, p in enumerate(pb.payload_problems()):
+        parts += _limit_rows(p, ("internal", "grasp") if k == 0 else ("grasp",), k)
+    return BoxRows.stack(*parts) if parts else None
+
+
+def _limit_rows(pb: Problem, kinds: tuple[str, ...], k: int) -> list[BoxRows]:
+    """The ``[limits]`` rows of ``kinds`` (``internal``, ``grasp``) for ``pb``'s own
+    payload, labelled as the ``k``-th."""
     lim = pb.scenario.limits
     gm, fw, ix = pb.grasp, pb.wrench, pb.index
     N = pb.N
@@ -125,7 +149,7 @@ def limit_boxes(pb: Problem) -> BoxRows | None:
             internal_v = lim.internal_force if is_force else lim.internal_moment
             grasp_v = lim.grasp_force if is_force else lim.grasp_moment
             for kind, v in (("internal", internal_v), ("grasp", grasp_v)):
-                if not np.isfinite(v):
+                if kind not in kinds or not np.isfinite(v):
                     continue
                 if kind == "internal":
                     A = np.zeros((N, 1))
@@ -139,17 +163,8 @@ def limit_boxes(pb: Problem) -> BoxRows | None:
                 bound: float | np.ndarray = v
                 if pb.row_scale is not None:
                     bound = v * pb.row_scale[:, None]
+                label = payload_label(f"{name}.{kind}_{cname}", k)
                 parts.append(
-                    BoxRows(
-                        A,
-                        Bx,
-                        C,
-                        Bi[:, comp][:, None, :],
-                        z,
-                        z,
-                        z + bound,
-                        z,
-                        (f"{name}.{kind}_{cname}",),
-                    )
+                    BoxRows(A, Bx, C, Bi[:, comp][:, None, :], z, z, z + bound, z, (label,))
                 )
-    return BoxRows.stack(*parts) if parts else None
+    return parts

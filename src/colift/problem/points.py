@@ -93,5 +93,5 @@ def build_points(pb: Problem, s: np.ndarray) -> Points:
         joints=joints,
         arms=pb.arms,
         grasp=kind.grasp_action(sc, ps),
-        wrench=kind.panel_wrench(sc, ps),
+        wrench=kind.panel_wrench(sc, ps, pb.payload),
     )

@@ -23,6 +23,7 @@ import numpy as np
 
 from ..core.arrays import _cut
 from ..core.dynamics import ArmDynamics, PathDynamics
+from ..core.payload import Payload
 from ..core.wrench import GraspMap, PanelWrench
 from ..layout import RobotIndex
 from ..robots.base import KindSamples
@@ -30,10 +31,23 @@ from ..scenario import Scenario
 from .geometry import Geometry, build_geometry
 
 __all__ = [
+    "PayloadRows",
     "Problem",
     "assemble",
     "build_problem",
 ]
+
+
+@dataclass(frozen=True)
+class PayloadRows:
+    """A further payload's share of eq. (21): its panel wrench ``F₀`` (about the point
+    the grasp map takes moments about) and torque coefficients ``a, b, c`` (N, nq)."""
+
+    payload: Payload
+    wrench: PanelWrench
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -55,6 +69,12 @@ class Problem:
         Internal-wrench map, (N, nq, k).
     limits
         Torque limits, flat, (nq,) [N·m].
+    payload
+        The payload ``wrench``, ``a``, ``b``, ``c`` are for (``None``: the nominal).
+    others
+        Every further payload the plan must hold (:attr:`Scenario.payloads
+        <colift.scenario.Scenario.payloads>` after the nominal), each with its own
+        ``F₀`` and ``a, b, c``; ``r`` and ``d`` do not depend on the payload (issue 19).
     """
 
     scenario: Scenario
@@ -70,6 +90,19 @@ class Problem:
     #: per grid point, a factor ≤ 1 on every limit the planning rows use (refinement by
     #: tightening); ``None`` = the true limits
     row_scale: np.ndarray | None = None
+    payload: Payload | None = None
+    others: tuple[PayloadRows, ...] = ()
+
+    def payload_problems(self) -> tuple[Problem, ...]:
+        """This problem seen for each payload in turn, the nominal (this one) first: the
+        same geometry, rows and limits, each with its own ``F₀`` and ``a, b, c``."""
+        if not self.others:
+            return (self,)
+        alone = dataclasses.replace(self, others=())
+        return (alone,) + tuple(
+            dataclasses.replace(alone, payload=o.payload, wrench=o.wrench, a=o.a, b=o.b, c=o.c)
+            for o in self.others
+        )
 
     # the geometry's parts, for convenience
     @property
@@ -151,11 +184,13 @@ def assemble(sc: Scenario, geom: Geometry) -> Problem:
     ``mass`` and ``inertia`` may differ).
     """
     t0 = time.perf_counter()
-    fw = sc.kind.panel_wrench(sc, geom.path)
-    JW = geom.jt_wpinv
-    a = geom.m0 + np.einsum("njk,nk->nj", JW, fw.A0)
-    b = geom.q0 + np.einsum("njk,nk->nj", JW, fw.B0)
-    c = geom.g0 + np.einsum("njk,nk->nj", JW, fw.C0)
+    kind = sc.kind
+    fw = kind.panel_wrench(sc, geom.path)
+    a, b, c = _coefficients(geom, fw)
+    others = []
+    for p in sc.payloads[1:]:
+        w = kind.panel_wrench(sc, geom.path, p)
+        others.append(PayloadRows(p, w, *_coefficients(geom, w)))
     timings = dict(geom.timings)
     timings["dynamics"] = timings.get("dynamics", 0.0) + time.perf_counter() - t0
     limits = np.array([v for rob in sc.robots for v in rob.torque_limits], dtype=float)
@@ -170,7 +205,18 @@ def assemble(sc: Scenario, geom: Geometry) -> Problem:
         d=geom.d,
         limits=limits,
         timings=timings,
+        others=tuple(others),
     )
+
+
+def _coefficients(geom: Geometry, fw: PanelWrench) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``a, b, c`` of eq. (21) with ``η = 0``: the arms' own terms plus each robot's
+    pseudo-inverse share ``J_iᵀ W⁺_i F₀`` of the panel wrench, (N, nq) each."""
+    JW = geom.jt_wpinv
+    a = geom.m0 + np.einsum("njk,nk->nj", JW, fw.A0)
+    b = geom.q0 + np.einsum("njk,nk->nj", JW, fw.B0)
+    c = geom.g0 + np.einsum("njk,nk->nj", JW, fw.C0)
+    return a, b, c
 
 
 def build_problem(

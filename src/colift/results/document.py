@@ -117,6 +117,9 @@ def result_to_dict(res: PlanResult) -> dict[str, Any]:
         doc["sddot_range"] = {"min": res.sddot_range[:, 0], "max": res.sddot_range[:, 1]}
     if res.extras:
         doc["strategy_data"] = res.extras
+    if res.payloads:  # issue 19: every payload the plan holds, the nominal first
+        doc["payloads"] = [p.as_dict() for p in res.payloads]
+        doc["robust"] = {"count": len(res.payloads), "T_nominal": res.t_nominal}
     return _clean(doc)
 
 

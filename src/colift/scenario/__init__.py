@@ -17,12 +17,14 @@ from ..fields import MAX_RATE_LIMIT, MAX_TORQUE_LIMIT
 from .load import EMBEDDED, embedded_names, load_scenario
 from .model import MAX_GRID_POINTS, MIN_ROBOTS, Scenario
 from .parse import scenario_from_dict
+from .payloads import MAX_PAYLOADS, Uncertainty
 from .settings import FuzzyParams, Limits, Planner
 from .toml import scenario_to_toml
 
 __all__ = [
     "EMBEDDED",
     "MAX_GRID_POINTS",
+    "MAX_PAYLOADS",
     "MAX_RATE_LIMIT",
     "MAX_TORQUE_LIMIT",
     "MIN_ROBOTS",
@@ -30,6 +32,7 @@ __all__ = [
     "Limits",
     "Planner",
     "Scenario",
+    "Uncertainty",
     "embedded_names",
     "load_scenario",
     "scenario_from_dict",

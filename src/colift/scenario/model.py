@@ -10,11 +10,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from ..core.payload import Payload
 from ..errors import ScenarioError
 from ..fields import check_keys, integer, number
 from ..layout import RobotIndex
 from ..robots.base import RobotKind
 from ..robots.registry import kind_of, kind_of_robots
+from .payloads import Uncertainty, payload_set
 from .settings import LIMIT_KEYS, PLANNER_KEYS, FuzzyParams, Limits, Planner
 
 __all__ = ["MAX_GRID_POINTS", "MIN_ROBOTS", "FuzzyParams", "Limits", "Planner", "Scenario"]
@@ -58,6 +60,11 @@ class Scenario:
     #: inertia's principal moments), for kinds whose panel has them
     com: tuple[float, ...] = (0.0, 0.0, 0.0)
     size: tuple[float, ...] | None = None
+    #: the intervals of the panel's properties the plan must hold for (issue 19)
+    uncertainty: Uncertainty | None = None
+    #: explicit payloads the plan must hold too (tables from a file: a missing key takes
+    #: the nominal value); stored as checked :class:`~colift.core.payload.Payload`
+    cases: tuple[Any, ...] = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -75,6 +82,34 @@ class Scenario:
         kind = self._check_robots()
         for k, v in kind.check_cell(self).items():
             put(k, v)
+        self._check_payloads(kind)
+
+    def _check_payloads(self, kind: RobotKind) -> None:
+        """Check and store the cases and the uncertainty; the whole set's size."""
+        if not isinstance(self.cases, list | tuple):
+            raise ScenarioError("object.cases", f"expected an array of tables, got {self.cases!r}")
+        nominal = kind.nominal(self)
+        cases = []
+        for i, c in enumerate(self.cases):
+            t = c.as_dict() if isinstance(c, Payload) else c
+            if not isinstance(t, dict):
+                raise ScenarioError(f"object.cases[{i}]", f"expected a table, got {c!r}")
+            check_keys(t, f"object.cases[{i}]", {"mass", "com", "inertia"}, set())
+            cases.append(
+                kind.check_payload(
+                    t.get("mass", nominal.mass),
+                    t.get("com", nominal.com),
+                    t.get("inertia", nominal.inertia),
+                    f"object.cases[{i}]",
+                )
+            )
+        object.__setattr__(self, "cases", tuple(cases))
+        unc = self.uncertainty
+        if unc is not None:
+            if not isinstance(unc, Uncertainty):
+                raise ScenarioError("object.uncertainty", f"expected a table, got {unc!r}")
+            object.__setattr__(self, "uncertainty", unc.check(kind.com_axes))
+        payload_set(nominal, self.cases, self.uncertainty)  # refuses too many
 
     def _check_robots(self) -> RobotKind:
         """Check and store the robots (at least :data:`MIN_ROBOTS`, of one kind, names
@@ -111,6 +146,11 @@ class Scenario:
     def with_payload(self, mass: float, inertia: Any) -> Scenario:
         """A copy with another panel mass [kg] and inertia (as :attr:`inertia`; validated)."""
         return replace(self, mass=mass, inertia=inertia)
+
+    @property
+    def payloads(self) -> tuple[Payload, ...]:
+        """Every panel the plan must hold, the nominal one first (issue 19)."""
+        return payload_set(self.kind.nominal(self), self.cases, self.uncertainty)
 
     @property
     def robot_names(self) -> tuple[str, ...]:

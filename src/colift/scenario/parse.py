@@ -16,6 +16,7 @@ from ..errors import ScenarioError
 from ..fields import check_keys, table
 from ..robots.registry import kind_of_tables
 from .model import MIN_ROBOTS, Scenario
+from .payloads import parse_cases, parse_uncertainty
 from .settings import FUZZY_KEYS, LIMIT_KEYS, PLANNER_KEYS, FuzzyParams, Limits, Planner
 
 __all__ = ["scenario_from_dict"]
@@ -69,6 +70,11 @@ def scenario_from_dict(
         raise ScenarioError("robots", f"at least {MIN_ROBOTS} robots are needed, got {len(tables)}")
     base = None if base_dir is None else Path(base_dir)
     robots = tuple(kind.parse_robot(t, f"robots[{i}]", base) for i, t in enumerate(tables))
+    obj = dict(obj)  # (the caller's document stays as it is)
+    if "uncertainty" in obj:
+        obj["uncertainty"] = parse_uncertainty(obj["uncertainty"])
+    if "cases" in obj:
+        obj["cases"] = parse_cases(obj["cases"])
     return Scenario(
         name=name,
         gravity=data.get("gravity", 9.81),

@@ -3,7 +3,7 @@ in, so that the text reads back to an equal :class:`~colift.scenario.model.Scena
 
 from __future__ import annotations
 
-from ..fields import toml_value
+from ..fields import shown, toml_value
 from .model import Scenario
 from .settings import FUZZY_KEYS, PLANNER_KEYS
 
@@ -21,6 +21,7 @@ def scenario_to_toml(sc: Scenario) -> str:
     lines = [f"name = {toml_value(sc.name)}", f"gravity = {toml_value(sc.gravity)}", ""]
     lines += ["[grid]", f"points = {sc.grid_points}", ""]
     lines += ["[object]", f"mass = {toml_value(sc.mass)}", *kind.panel_to_toml(sc)]
+    lines += _payloads_toml(sc)
     lines += ["", "[path]", f"kind = {toml_value(sc.path.kind)}", *kind.path_to_toml(sc.path)]
     lines += ["", "[planner]"]
     lines += [f"{k} = {toml_value(getattr(sc.planner, k))}" for k in PLANNER_KEYS]
@@ -34,3 +35,19 @@ def scenario_to_toml(sc: Scenario) -> str:
     for r in sc.robots:
         lines += ["", "[[robots]]", *kind.robot_to_toml(r)]
     return "\n".join(lines) + "\n"
+
+
+def _payloads_toml(sc: Scenario) -> list[str]:
+    """``[object.uncertainty]`` and ``[[object.cases]]``, where the scenario has them."""
+    lines: list[str] = []
+    unc = sc.uncertainty
+    if unc is not None:
+        lines += ["", "[object.uncertainty]"]
+        for key in ("mass", "com", "inertia_scale"):
+            v = getattr(unc, key)
+            if v is not None:
+                lines.append(f"{key} = {toml_value(shown(v))}")
+    for case in sc.cases:
+        d = case.as_dict()
+        lines += ["", "[[object.cases]]"] + [f"{k} = {toml_value(v)}" for k, v in d.items()]
+    return lines

@@ -25,17 +25,51 @@ __all__ = [
 ]
 
 
-def panel_wrench(mass: float, inertia: float, gravity: float, ps: PathSamples) -> PanelWrench:
-    """The wrench the robots must apply to the panel: ``(m(a_c + g e_y), I θ̈)``.
+def panel_wrench(
+    mass: float,
+    inertia: float,
+    gravity: float,
+    ps: PathSamples,
+    com: Sequence[float] = (0.0, 0.0),
+    ref: Sequence[float] = (0.0, 0.0),
+) -> PanelWrench:
+    """The wrench the robots must apply to the panel: ``(m(a_c + g e_y), I θ̈)``, its
+    moment about the point ``ref`` of the panel frame (eq. 15).
 
-    ``mass`` [kg], ``inertia`` about the COM [kg·m²], ``gravity`` [m/s²].
+    ``mass`` [kg], ``inertia`` about the COM [kg·m²], ``gravity`` [m/s²]; ``com`` and
+    ``ref`` in the panel frame [m] (the path is the panel frame's). With the COM at
+    ``c_w = R(θ)c`` from the frame's origin, ``a_c = p_c′ s̈ + p_c″ ṡ²`` where
+    ``p_c′ = p′ + θ′ J c_w`` and ``p_c″ = p″ + θ″ J c_w − θ′² c_w`` (``J`` the rotation
+    by +90°); the moment about ``ref`` adds ``(c_w − R(θ)ref) × f``.
     """
     scale = np.array([mass, mass, inertia])
-    A0 = ps.dX * scale
-    B0 = ps.ddX * scale
+    if not (np.any(com) or np.any(ref)):  # the COM is the path's point (the paper's case)
+        A0 = ps.dX * scale
+        B0 = ps.ddX * scale
+        C0 = np.zeros_like(A0)
+        C0[:, 1] = mass * gravity
+        return PanelWrench(A0=A0, B0=B0, C0=C0)
+    th, dth, ddth = ps.X[:, 2], ps.dX[:, 2], ps.ddX[:, 2]
+    cw = _rotate(th, np.asarray(com, dtype=float))
+    jc = np.stack([-cw[:, 1], cw[:, 0]], axis=1)
+    A0 = np.empty_like(ps.dX)
+    B0 = np.empty_like(ps.ddX)
+    A0[:, :2] = mass * (ps.dX[:, :2] + dth[:, None] * jc)
+    B0[:, :2] = mass * (ps.ddX[:, :2] + ddth[:, None] * jc - (dth * dth)[:, None] * cw)
+    A0[:, 2] = inertia * dth
+    B0[:, 2] = inertia * ddth
     C0 = np.zeros_like(A0)
     C0[:, 1] = mass * gravity
+    d = cw - _rotate(th, np.asarray(ref, dtype=float))
+    for M in (A0, B0, C0):
+        M[:, 2] += d[:, 0] * M[:, 1] - d[:, 1] * M[:, 0]
     return PanelWrench(A0=A0, B0=B0, C0=C0)
+
+
+def _rotate(theta: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``R(θ) v`` for a panel-frame vector ``v`` (2,), (N, 2)."""
+    c, s = np.cos(theta), np.sin(theta)
+    return np.stack([c * v[0] - s * v[1], s * v[0] + c * v[1]], axis=1)
 
 
 def grasp_offsets(grasps: np.ndarray, theta: np.ndarray) -> np.ndarray:
@@ -71,9 +105,13 @@ def internal_part(F: np.ndarray, r: np.ndarray) -> np.ndarray:
     return F - np.einsum("mij,mj->mi", np.linalg.pinv(W), np.einsum("mij,mj->mi", W, F))
 
 
-def grasp_map(robots: Sequence[Robot], ps: PathSamples) -> GraspMap:
-    """``W``, ``W⁺``, ``B`` and ``I − W⁺W`` at every grid point, for any number of robots."""
-    r = grasp_offsets(np.array([rob.grasp for rob in robots], dtype=float), ps.X[:, 2])
+def grasp_map(
+    robots: Sequence[Robot], ps: PathSamples, com: Sequence[float] = (0.0, 0.0)
+) -> GraspMap:
+    """``W``, ``W⁺``, ``B`` and ``I − W⁺W`` at every grid point, for any number of robots,
+    about the COM ``com`` (panel frame [m])."""
+    grasps = np.array([rob.grasp for rob in robots], dtype=float) - np.asarray(com, float)
+    r = grasp_offsets(grasps, ps.X[:, 2])
     W = grasp_matrix(r)
     Wpinv, P = pinv_and_projector(W)
     return GraspMap(r=r, W=W, Wpinv=Wpinv, B=_smooth_null_basis(P), projector=P)

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ...core.dynamics import ArmDynamics
+from ...core.payload import Payload
 from ...core.wrench import GraspMap, MatrixGraspAction, PanelWrench, grasp_pinv
 from ...layout import RobotIndex
 from ..base import Cell, PlannedCell, SceneSettings
@@ -54,15 +55,28 @@ class PlanarKind:
         return s, ps, tuple(joint_path(rob, ps) for rob in cell.robots)
 
     def grasp_map(self, cell: Cell, ps: PathSamples) -> GraspMap:
-        return grasp_map(cell.robots, ps)
+        return grasp_map(cell.robots, ps, cell.com)
 
     def grasp_action(self, cell: Cell, ps: PathSamples) -> MatrixGraspAction:
-        r = grasp_offsets(np.array([rob.grasp for rob in cell.robots], dtype=float), ps.X[:, 2])
+        grasps = np.array([rob.grasp for rob in cell.robots], dtype=float)
+        r = grasp_offsets(grasps - np.asarray(cell.com, dtype=float), ps.X[:, 2])
         W = grasp_matrix(r)
         return MatrixGraspAction(W, grasp_pinv(W))
 
-    def panel_wrench(self, cell: Cell, ps: PathSamples) -> PanelWrench:
-        return panel_wrench(cell.mass, cell.inertia, cell.gravity, ps)
+    def panel_wrench(
+        self, cell: Cell, ps: PathSamples, payload: Payload | None = None
+    ) -> PanelWrench:
+        p = payload or self.nominal(cell)
+        return panel_wrench(p.mass, p.inertia, cell.gravity, ps, p.com, cell.com)
+
+    # ---- payloads (issue 19)
+    com_axes = 2
+
+    def nominal(self, cell: Cell) -> Payload:
+        return Payload(cell.mass, tuple(cell.com), cell.inertia)
+
+    def check_payload(self, mass: Any, com: Any, inertia: Any, where: str) -> Payload:
+        return schema.check_payload(mass, com, inertia, where)
 
     # ---- strategies, diagnostics
     def fuzzy_columns(self, elements: Sequence[int]) -> tuple[int, ...]:
@@ -76,7 +90,8 @@ class PlanarKind:
         return joints.X[:, 1]
 
     def grasp_lever(self, cell: Cell) -> float:
-        return max(float(np.hypot(*r.grasp)) for r in cell.robots)
+        c = np.asarray(cell.com, dtype=float)
+        return max(float(np.hypot(*(np.asarray(r.grasp) - c))) for r in cell.robots)
 
     # ------------------------------------------------------------ text (cli)
     def describe(self, cell: Cell) -> tuple[str, str]:
@@ -84,7 +99,7 @@ class PlanarKind:
 
     # ---- schema (scenario)
     table_keys = ("link_lengths",)
-    object_keys = frozenset({"mass", "inertia"})
+    object_keys = frozenset({"mass", "inertia", "com", "uncertainty", "cases"})
 
     def owns(self, table: Mapping[str, Any]) -> bool:
         return any(k in table for k in self.table_keys)

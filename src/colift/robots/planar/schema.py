@@ -15,6 +15,7 @@ from collections.abc import Mapping
 from dataclasses import fields
 from typing import Any
 
+from ...core.payload import Payload
 from ...errors import ScenarioError
 from ...fields import (
     check_keys,
@@ -143,12 +144,28 @@ def parse_path(raw: Any) -> PanelPath:
     return PanelPath(kind=kind, waypoints=tuple(waypoints))
 
 
+#: the COM a scenario gives when its file has none (the scenario's default, 3 zeros)
+_UNSET_COM = (0.0, 0.0, 0.0)
+
+
 def check_cell(cell: Cell) -> dict[str, Any]:
-    """The checked path and panel inertia of ``cell`` (its robots checked already)."""
+    """The checked path, panel inertia and COM ``(x, y)`` in the panel frame of
+    ``cell`` (its robots checked already)."""
     inertia = number(cell.inertia, "object.inertia", positive=True)
     if not isinstance(cell.path, PanelPath):
         raise ScenarioError("path", f"expected a PanelPath, got {cell.path!r}")
-    return {"inertia": inertia}
+    com = cell.com
+    com = (0.0, 0.0) if tuple(com) == _UNSET_COM else vector(shown(com), "object.com", 2)
+    return {"inertia": inertia, "com": com}
+
+
+def check_payload(mass: Any, com: Any, inertia: Any, where: str) -> Payload:
+    """One payload of the set (issue 19): mass, COM ``(x, y)`` [m], inertia [kg·m²]."""
+    return Payload(
+        number(mass, f"{where}.mass", positive=True),
+        vector(shown(com), f"{where}.com", 2),
+        number(inertia, f"{where}.inertia", positive=True),
+    )
 
 
 def robot_to_toml(robot: Robot) -> list[str]:
@@ -169,5 +186,9 @@ def path_to_toml(path: PanelPath) -> list[str]:
 
 
 def panel_to_toml(cell: Cell) -> list[str]:
-    """The lines of the ``[object]`` table after its ``mass``."""
-    return [f"inertia = {toml_value(cell.inertia)}"]
+    """The lines of the ``[object]`` table after its ``mass`` (the COM where it is not
+    the path's point)."""
+    lines = [f"inertia = {toml_value(cell.inertia)}"]
+    if any(cell.com):
+        lines.append(f"com = {toml_value(list(cell.com))}")
+    return lines

@@ -14,6 +14,7 @@ import pinocchio as pin
 
 from ...core.arrays import _cut
 from ...core.dynamics import ArmDynamics
+from ...core.payload import Payload
 from ...core.wrench import GraspMap, PanelWrench
 from ...errors import StrategyError, UnreachablePoseError
 from ...layout import RobotIndex
@@ -22,7 +23,7 @@ from . import schema, views
 from .chain import hermite_seeds
 from .grasp import SpatialGraspAction, grasp_map_spatial, grasp_offsets
 from .ik import JointPath3D, joint_path_spatial
-from .panel import PanelSpec, panel_wrench_spatial
+from .panel import PanelSpec, panel_wrench_spatial, shifted
 from .path import PathSamples3D, SpatialPath, attached, sample_spatial_path
 from .spec import SpatialRobot
 from .text import describe
@@ -140,9 +141,26 @@ class SpatialKind:
     def grasp_action(self, cell: Cell, ps: PathSamples3D) -> SpatialGraspAction:
         return SpatialGraspAction(self._offsets(cell, ps))
 
-    def panel_wrench(self, cell: Cell, ps: PathSamples3D) -> PanelWrench:
-        panel = PanelSpec(mass=cell.mass, com=cell.com, inertia=cell.inertia, size=cell.size)
-        return panel_wrench_spatial(panel, ps, cell.gravity)
+    def panel_wrench(
+        self, cell: Cell, ps: PathSamples3D, payload: Payload | None = None
+    ) -> PanelWrench:
+        """``F₀`` of ``payload`` (default: the cell's panel), its moment about the
+        cell's own COM (the point the grasp map takes moments about)."""
+        p = payload or self.nominal(cell)
+        panel = PanelSpec(mass=p.mass, com=p.com, inertia=p.inertia, size=cell.size)
+        fw = panel_wrench_spatial(panel, ps, cell.gravity)
+        if tuple(p.com) == tuple(cell.com):
+            return fw
+        return shifted(fw, ps, np.asarray(p.com) - np.asarray(cell.com))
+
+    # ---- payloads (issue 19)
+    com_axes = 3
+
+    def nominal(self, cell: Cell) -> Payload:
+        return Payload(cell.mass, tuple(cell.com), cell.inertia)
+
+    def check_payload(self, mass: Any, com: Any, inertia: Any, where: str) -> Payload:
+        return schema.check_payload(mass, com, inertia, where)
 
     # ---- strategies, diagnostics
     def fuzzy_columns(self, elements: Sequence[int]) -> tuple[int, ...]:
@@ -173,7 +191,7 @@ class SpatialKind:
 
     # ---- schema (scenario)
     table_keys = ("model", "urdf")
-    object_keys = frozenset({"mass", "com", "inertia", "size"})
+    object_keys = frozenset({"mass", "com", "inertia", "size", "uncertainty", "cases"})
 
     def owns(self, table: Mapping[str, Any]) -> bool:
         return any(k in table for k in self.table_keys)

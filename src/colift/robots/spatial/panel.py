@@ -21,7 +21,7 @@ from ...errors import ScenarioError
 from .path import PathSamples3D, attached
 from .pose import check_vector, cross_rows
 
-__all__ = ["PanelSpec", "PanelWrench", "panel_wrench_spatial"]
+__all__ = ["PanelSpec", "PanelWrench", "panel_wrench_spatial", "shifted"]
 
 
 @dataclass(frozen=True)
@@ -116,3 +116,15 @@ def panel_wrench_spatial(panel: PanelSpec, ps: PathSamples3D, gravity: float = 9
     C0 = np.zeros_like(A0)
     C0[:, 2] = m * gravity
     return PanelWrench(A0=A0, B0=B0, C0=C0)
+
+
+def shifted(fw: PanelWrench, ps: PathSamples3D, d: np.ndarray) -> PanelWrench:
+    """``fw`` with its moments taken about a point ``d`` (panel frame (3,) [m]) from the
+    point they were about: ``n′ = n + (R d) × f`` for each of ``A₀, B₀, C₀``."""
+    dw = np.einsum("nij,j->ni", ps.R, d)  # world (N, 3)
+    out = []
+    for M in (fw.A0, fw.B0, fw.C0):
+        M = M.copy()
+        M[:, 3:] += np.cross(dw, M[:, :3])
+        out.append(M)
+    return PanelWrench(A0=out[0], B0=out[1], C0=out[2])

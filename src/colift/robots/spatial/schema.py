@@ -11,8 +11,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from ...core.payload import Payload
 from ...errors import ScenarioError
-from ...fields import check_keys, path_waypoints, robot_name, table, toml_key, toml_value
+from ...fields import check_keys, number, path_waypoints, robot_name, table, toml_key, toml_value
 from ..base import Cell
 from .panel import PanelSpec
 from .path import SpatialPath
@@ -153,6 +154,23 @@ def check_cell(cell: Cell) -> dict[str, Any]:
         "inertia": tuple(tuple(float(v) for v in row) for row in panel.inertia),
         "size": None if panel.size is None else tuple(float(v) for v in panel.size),
     }
+
+
+def check_payload(mass: Any, com: Any, inertia: Any, where: str) -> Payload:
+    """One payload of the set (issue 19): mass, COM (3,) [m], inertia (3 diagonal
+    values or 3×3) about the COM in panel axes [kg·m²], checked as ``[object]`` is."""
+    mass = number(mass, f"{where}.mass", positive=True)
+    try:
+        panel = PanelSpec(mass=mass, com=com, inertia=inertia)
+    except (TypeError, ValueError):
+        raise ScenarioError(
+            f"{where}.inertia", f"expected 3 diagonal values or a 3×3 matrix, got {inertia!r}"
+        ) from None
+    except ScenarioError as exc:
+        message = str(exc)[len(exc.field) + 2 :]
+        raise ScenarioError(exc.field.replace("object.", f"{where}.", 1), message) from None
+    rows = tuple(tuple(float(v) for v in row) for row in panel.inertia)
+    return Payload(panel.mass, tuple(float(v) for v in panel.com), rows)
 
 
 def _pose_toml(xyz: Any, rpy: Any) -> str:
