@@ -16,7 +16,7 @@ from importlib import resources
 
 import numpy as np
 import pytest
-from oracles import verscheure_time
+from oracles import mvc_lp, verscheure_time
 
 from colift import ScenarioError, build_problem, plan, scenario_from_dict
 from colift.problem.boxes import limit_boxes, rate_box, torque_box
@@ -209,3 +209,29 @@ def test_fuzzy_plans_hold_every_payload() -> None:
     res = plan(sc, "fuzzy", check=False)
     assert res.status == "ok"
     assert max(pk.grid for pk in res.payloads) <= 1.0 + 1e-6
+
+
+def test_degenerate_stage_optima_of_many_payloads_are_exact(monkeypatch) -> None:
+    """Many payloads' rows meet along edges of the stage LPs: optima that are whole
+    faces, which daqp's working set leaves uncertified. The tilted-objective certificate
+    settles them without HiGHS (it is used here) and gives the same profile as HiGHS
+    solving every such LP (its fallback, the oracle), and the MVC of scipy's HiGHS at
+    every point."""
+    from colift.topp.lp_certify import Certificates
+    from colift.topp.stage_lp import LpStages
+
+    sc = _uncertain("paper", 1001, **PAPER_UNC)  # (at 201 points no stage needs it)
+    pb = build_problem(sc)
+    box, s = torque_box(pb), pb.s
+    lp = LpStages(box)
+    xmax = lp.interval(1e4)[1]
+    some = np.arange(0, pb.N, 25)
+    exact = np.array([mvc_lp(box, int(i))[0] for i in some])
+    np.testing.assert_allclose(xmax[some], exact, rtol=1e-7, atol=1e-9)
+    prof = lp.reachability(s, x_cap=1e4)
+    assert prof.status == "ok" and lp.tie_broken > 0
+    monkeypatch.setattr(Certificates, "_tie_broken", lambda *a, **k: None)
+    ref = LpStages(box)
+    prof_ref = ref.reachability(s, x_cap=1e4)
+    assert ref.fallbacks > lp.fallbacks
+    np.testing.assert_allclose(prof.x, prof_ref.x, rtol=1e-9, atol=1e-12)

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..core.dynamics import inverse_dynamics
 from ..problem.boxes import rate_limits
-from ..problem.points import Points, build_points
+from ..problem.points import Points, build_points, points_for
 from ..problem.problem import Problem, build_problem
 
 __all__ = [
@@ -144,6 +144,7 @@ def motion_at(
     x: np.ndarray,
     F_int_lo: np.ndarray,
     F_int_hi: np.ndarray,
+    arm_memo: dict[Any, list[np.ndarray]] | None = None,
 ) -> MotionSamples:
     """The motion at the points ``pts`` (:class:`~colift.problem.Points`), inside intervals.
 
@@ -163,6 +164,10 @@ def motion_at(
     F_int_lo, F_int_hi
         Internal wrench at the left end of each interval (the node's) and at its right
         end for the interval's ``s̈``, stacked ``(N − 1, 3n)`` [N, N·m].
+    arm_memo
+        The arms' own torques ``ID + R_visc q̇`` per robot, kept across calls for the
+        same points and motion (they do not depend on the payload: the check of several
+        payloads computes them once).
     """
     uq = u[k_q]
     xq = np.maximum(x[k_q] + 2.0 * uq * (pts.s - s[k_q]), 0.0)
@@ -179,14 +184,21 @@ def motion_at(
     ix = pts.index
     tau = np.empty((pts.s.shape[0], ix.nq))
     qd, qdd = [], []
+    key = (id(pts.joints), pts.s.tobytes())
+    own = None if arm_memo is None else arm_memo.get(key)
+    if own is None:
+        own = []
     for i, (jp, arm) in enumerate(zip(pts.joints, pts.arms, strict=True)):
         v = jp.dq * sd[:, None]
         a = jp.dq * uq[:, None] + jp.ddq * xq[:, None]
-        tau_i = inverse_dynamics(arm, jp.q, v, a) + arm.friction * v
-        tau_i += np.einsum("mji,mj->mi", jp.J, F[:, ix.wrench(i)])
+        if len(own) <= i:
+            own.append(inverse_dynamics(arm, jp.q, v, a) + arm.friction * v)
+        tau_i = own[i] + np.einsum("mji,mj->mi", jp.J, F[:, ix.wrench(i)])
         tau[:, ix.joints(i)] = tau_i
         qd.append(v)
         qdd.append(a)
+    if arm_memo is not None:
+        arm_memo[key] = own
     return MotionSamples(
         s=pts.s,
         sdot=sd,
@@ -370,6 +382,7 @@ def check_rows(
     tol: float,
     cache: dict[bytes, Points] | None = None,
     limits: bool = True,
+    arm_memo: dict[Any, list[np.ndarray]] | None = None,
 ) -> tuple[np.ndarray, RowRatios]:
     """Row ratios at the nodes, at every interval's right end (with its ``s̈``) and inside.
 
@@ -408,7 +421,8 @@ def check_rows(
             pts = build_points(pb, sq)
             if cache is not None:
                 cache[key] = pts
-        mo = motion_at(pts, kq, f, s, u, x, F_int[:-1], F_int_end)
+        pts = points_for(pts, pb)  # (the cache may hold another payload's)
+        mo = motion_at(pts, kq, f, s, u, x, F_int[:-1], F_int_end, arm_memo)
         return row_ratios(pb, sq, mo.torques, mo.wrenches, mo.internal, mo.qd, mo.qdd, limits)
 
     if samples > 0:

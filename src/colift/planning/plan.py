@@ -327,14 +327,14 @@ class _Refinement:
     every: list[Any] | None = None  # each payload's rows at the last check
 
 
-def _check(st: _Refinement, caches: dict[int, dict[bytes, Points]]) -> tuple[np.ndarray, Any]:
+def _check(st: _Refinement, cache: dict[bytes, Points]) -> tuple[np.ndarray, Any]:
     """The continuous-time check of the current plan for every payload it holds: the
     worst ratio per interval (N − 1,) and every row's ratio at every sample (of the
     payload that comes nearest a limit)."""
     pl = st.pb.scenario.planner
     t0 = time.perf_counter()
     worst, top, st.every = check_payloads(
-        st.pb, st.res, st.aux, pl.check_samples, pl.tolerance, caches
+        st.pb, st.res, st.aux, pl.check_samples, pl.tolerance, cache
     )
     st.t_check += time.perf_counter() - t0
     return worst, top
@@ -392,10 +392,9 @@ def _refine(
     may go on. Returns the last check's rows and a failed refinement's plan, if any."""
     pl = sc.planner
     grid0 = st.pb.N
-    # the check's sample points per payload, reused while the grid stays
-    caches: dict[int, dict[bytes, Points]] = {}
+    cache: dict[bytes, Points] = {}  # the check's sample points, reused while the grid stays
     while True:
-        worst, every = _check(st, caches)
+        worst, every = _check(st, cache)
         bad = np.flatnonzero(worst > 1.0 + pl.tolerance)
         parts = _parts(worst[bad], pl.tolerance)
         growth = int(np.sum(parts - 1)) if st.method == "insert" else 0

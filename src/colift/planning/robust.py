@@ -52,13 +52,16 @@ def check_payloads(
     aux: dict[str, Any],
     samples: int,
     tol: float,
-    caches: dict[int, dict[bytes, Points]],
+    cache: dict[bytes, Points],
 ) -> tuple[np.ndarray, RowRatios, list[RowRatios]]:
     """The continuous-time check (:func:`~colift.planning.continuous.check_rows`) for
     every payload: the worst ratio per interval over all of them (N − 1,), the rows of
-    the payload that comes nearest a limit, and every payload's rows."""
+    the payload that comes nearest a limit, and every payload's rows. The sample
+    points' kinematics (``cache``) and the arms' own torques there are shared by every
+    payload; only the panel's wrench differs."""
     worst = np.zeros(pb.N - 1)
     every = []
+    memo: dict[Any, list[np.ndarray]] = {}
     for k, p in enumerate(pb.payload_problems()):
         tau, F = _along(p, res)
         w, rr = check_rows(
@@ -71,8 +74,9 @@ def check_payloads(
             aux["F_int_end"],
             samples,
             tol,
-            caches.setdefault(k, {}),
+            cache,
             aux["limits"],
+            memo,
         )
         worst = np.maximum(worst, w)
         every.append(_labelled(rr, k))

@@ -20,6 +20,7 @@ from .problem import Problem
 __all__ = [
     "Points",
     "build_points",
+    "points_for",
     "points_of",
 ]
 
@@ -41,6 +42,10 @@ class Points:
     arms: tuple[ArmDynamics, ...]
     grasp: GraspAction
     wrench: PanelWrench
+    #: the path samples at ``s`` (what another payload's wrench is computed from) and
+    #: the payload ``wrench`` is for (``None``: the nominal)
+    path: Any = None
+    payload: Any = None
 
     @property
     def W(self) -> np.ndarray:
@@ -62,6 +67,8 @@ def points_of(pb: Problem, idx: np.ndarray | None = None) -> Points:
         arms=pb.arms,
         grasp=MatrixGraspAction(pb.grasp.W, pb.grasp.Wpinv),
         wrench=pb.wrench,
+        path=pb.path,
+        payload=pb.payload,
     )
     if idx is None:
         return pts
@@ -71,7 +78,7 @@ def points_of(pb: Problem, idx: np.ndarray | None = None) -> Points:
         **{
             f.name: _cut(getattr(pts, f.name), idx, N)
             for f in dataclasses.fields(pts)
-            if f.name not in ("index", "arms")
+            if f.name not in ("index", "arms", "payload")
         },
     )
 
@@ -94,4 +101,16 @@ def build_points(pb: Problem, s: np.ndarray) -> Points:
         arms=pb.arms,
         grasp=kind.grasp_action(sc, ps),
         wrench=kind.panel_wrench(sc, ps, pb.payload),
+        path=ps,
+        payload=pb.payload,
     )
+
+
+def points_for(pts: Points, pb: Problem) -> Points:
+    """``pts`` with the panel wrench of ``pb``'s payload (the kinematics are the same
+    for every payload: no IK again)."""
+    if pts.payload == pb.payload:
+        return pts
+    sc = pb.scenario
+    wrench = sc.kind.panel_wrench(sc, pts.path, pb.payload)
+    return dataclasses.replace(pts, wrench=wrench, payload=pb.payload)

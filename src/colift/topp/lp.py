@@ -34,15 +34,13 @@ import numpy as np
 from scipy.optimize import linprog
 
 from .eliminate import dedup
-from .lp_certify import INF, Basis, Certificates
+from .lp_certify import DAQP_SETTINGS, INF, Basis, Certificates
 from .rows import BoxRows
 
 __all__ = ["BATCH_WINDOW", "DAQP_SETTINGS", "BoxLps", "Window"]
 
 log = logging.getLogger(__name__)
 
-#: daqp settings: proximal LP mode and a feasibility tolerance on unit-norm rows
-DAQP_SETTINGS = {"eps_prox": 1e-6, "primal_tol": 1e-9}
 
 #: points a basis is first tried on, batched, after the LP it came from (doubling)
 BATCH_WINDOW = 8
@@ -135,6 +133,7 @@ class BoxLps(Certificates):
         self.fallbacks = 0
         #: LPs daqp found infeasible, put to HiGHS (:meth:`_confirm_infeasible`)
         self.confirmed = 0
+        self.tie_broken = 0  # degenerate optima certified by a tilted objective
         #: LPs answered by a basis certified in a batch (:meth:`_try_basis`), no solve
         self.batched = 0
         #: backward-pass LPs not solved: the interval LP's optimum satisfied the K row
@@ -189,6 +188,10 @@ class BoxLps(Certificates):
             value = self._dual_value(i, c, lo, hi, v, lam)
             if value is not None:
                 return value, (act, lam[act] > 0, v)
+            tied = self._tie_broken(i, c, lo, hi)
+            if tied is not None:
+                self.tie_broken += 1
+                return float(tied[2][j]), tied
         return self._fallback(i, key, lo, hi), None
 
     def _solve_all(

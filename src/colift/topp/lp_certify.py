@@ -16,6 +16,7 @@ at one point is tried, batched, at others:
 
 from __future__ import annotations
 
+import daqp
 import numpy as np
 from scipy.linalg import lapack
 
@@ -68,6 +69,39 @@ def _lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     return lapack.dgelss(A, b, cond=np.finfo(float).eps * max(m, n), lwork=lwork)[1][:n]
 
 
+#: the tilt of :meth:`Certificates._tie_broken`'s objective, relative to its unit
+#: coefficient, in a direction with no special relation to any row
+TIE = 1e-5
+TIE_DIRECTION = np.array(
+    [
+        0.61,
+        0.0,
+        0.37,
+        -0.29,
+        0.53,
+        -0.47,
+        0.31,
+        0.43,
+        -0.59,
+        0.23,
+        0.41,
+        -0.33,
+        0.27,
+        -0.39,
+        0.57,
+        0.21,
+    ]
+)
+
+
+#: daqp settings: proximal LP mode and a feasibility tolerance on unit-norm rows
+DAQP_SETTINGS = {"eps_prox": 1e-6, "primal_tol": 1e-9}
+
+
+def _daqp_solve(*args: np.ndarray) -> tuple[np.ndarray, float, int, dict[str, np.ndarray]]:
+    return daqp.solve(*args, **DAQP_SETTINGS)
+
+
 class Certificates:
     """The certificates of :class:`~colift.topp.lp.BoxLps`, on its rows ``_full``
     (N, d + r + 1, d: the simple bounds, the box rows and the ``K`` row, unit norm) and
@@ -76,6 +110,9 @@ class Certificates:
     d: int
     _full: np.ndarray
     _c: dict[str, np.ndarray]
+    _H: np.ndarray
+    _A: np.ndarray
+    _sense: np.ndarray
 
     def _affine(
         self,
@@ -254,28 +291,76 @@ class Certificates:
         for extra in tries:
             rows = np.concatenate([act, extra])
             upper = np.concatenate([side, slack_hi[extra] <= slack_lo[extra]])
-            M = full[rows]
-            b = np.where(upper, hi[rows], lo[rows])
-            if np.any(np.abs(b) >= INF / 10):
-                continue  # an infinite bound (free η): no vertex there
-            lu, piv, vs, info = _gesv(M, b)
-            if info != 0:
-                continue  # singular
-            if np.abs(vs - v).max() > NEAR * (1.0 + np.abs(v).max()):
-                # not near daqp's point: a nearly singular working set (η-coefficients
-                # of rank < k) puts its "vertex" at ~1e14, where round-off hides any
-                # violation of the rows
-                continue
-            mu = _getrs(lu, piv, -c, trans=1)[0]
-            # optimality: upper-side multipliers ≥ 0, lower-side ≤ 0 (daqp's convention)
-            if np.any(np.where(upper, mu, -mu) < -CERT_TOL):
-                continue
-            gs = full @ vs
-            room = CERT_TOL * (1.0 + np.abs(vs).max())
-            if np.any(gs > hi + room) or np.any(gs < lo - room):
-                continue
-            return rows, upper, vs
+            basis = self._vertex(i, c, lo, hi, rows, upper, v)
+            if basis is not None:
+                return basis
         return None
+
+    def _vertex(
+        self,
+        i: int,
+        c: np.ndarray,
+        lo: np.ndarray,
+        hi: np.ndarray,
+        rows: np.ndarray,
+        upper: np.ndarray,
+        v: np.ndarray,
+    ) -> Basis | None:
+        """The vertex of the working set ``rows`` (``upper``: which side of each is
+        active), solved exactly, if it lies near ``v``, satisfies every row and its
+        multipliers for the objective ``c`` have the signs of optimality; else ``None``."""
+        full = self._full[i]
+        M = full[rows]
+        b = np.where(upper, hi[rows], lo[rows])
+        if np.any(np.abs(b) >= INF / 10):
+            return None  # an infinite bound (free η): no vertex there
+        lu, piv, vs, info = _gesv(M, b)
+        if info != 0:
+            return None  # singular
+        if np.abs(vs - v).max() > NEAR * (1.0 + np.abs(v).max()):
+            # not near daqp's point: a nearly singular working set (η-coefficients of
+            # rank < k) puts its "vertex" at ~1e14, where round-off hides any violation
+            return None
+        mu = _getrs(lu, piv, -c, trans=1)[0]
+        # optimality: upper-side multipliers ≥ 0, lower-side ≤ 0 (daqp's convention)
+        if np.any(np.where(upper, mu, -mu) < -CERT_TOL):
+            return None
+        gs = full @ vs
+        room = CERT_TOL * (1.0 + np.abs(vs).max())
+        if np.any(gs > hi + room) or np.any(gs < lo - room):
+            return None
+        return rows, upper, vs
+
+    def _tie_broken(self, i: int, c: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> Basis | None:
+        """Where the optimum is a whole face (fewer active rows than variables: many
+        payloads' rows meet along an edge), the LP with the objective tilted by
+        :data:`TIE` has a vertex of that face as its unique optimum; that vertex, solved
+        exactly and certified for the true objective ``c`` (:meth:`_vertex`), is an
+        optimum of the true LP. ``None`` if the tilted LP gives no full working set."""
+        tilt = c + TIE * TIE_DIRECTION[: self.d]
+        v, _, flag, info = _daqp_solve(self._H, tilt, self._A[i], hi, lo, self._sense)
+        if flag != 1:
+            return None
+        lam = info["lam"]
+        act = np.flatnonzero(lam)
+        if act.size != self.d:
+            return None
+        upper = lam[act] > 0
+        basis = self._vertex(i, c, lo, hi, act, upper, v)
+        if basis is None:
+            return None
+        # _vertex allows multipliers of the wrong sign up to CERT_TOL; here that slack is
+        # weighed by how far the feasible set reaches (a face 1e-10 from stationary that
+        # reaches 1e6 further is an optimum 1e-4 away, the hostile LP of test_stage_lp):
+        # along any feasible move each row changes by at most its distance, ≤ 2‖reach‖
+        M = self._full[i][act]
+        mu = np.linalg.solve(M.T, -c)
+        wrong = np.maximum(-np.where(upper, mu, -mu), 0.0).sum()
+        if wrong > 0.0:
+            reach = self._reach(np.array([i]), lo[None], hi[None])[0]
+            if not wrong * 2.0 * np.linalg.norm(reach) <= CERT_TOL * (1.0 + abs(c @ basis[2])):
+                return None
+        return basis
 
     def _dual_value(
         self, i: int, c: np.ndarray, lo: np.ndarray, hi: np.ndarray, v: np.ndarray, lam: np.ndarray
