@@ -1,0 +1,123 @@
+"""Benchmark: plans robust to the panel carried (issue 19), against the nominal plan and
+toppra, in one run; then how near random payloads inside the box come to the limits.
+
+Run:  .venv/bin/python benchmarks/bench_payloads.py [--repeat 5] [--samples 200]
+
+Table 1: ``paper`` at N = 1001 holding 1, 3, 9 and 27 payloads (the nominal; the mass
+interval's ends; the 8 corners of mass × COM x × inertia scale; 16 corners with COM y
+and 10 cases), each strategy's best wall time with the continuous-time check over
+``--repeat`` runs, T, and the ratio to the nominal plan; toppra's TOPP on the nominal
+``none`` rows in the same run is the yardstick.
+
+Table 2: the robust plans of ``paper-uncertain`` (its 9 payloads) evaluated for
+``--samples`` payloads drawn uniformly inside its box (mass, COM, inertia scale): the
+largest joint torque ``|τ|/U`` at the grid points. The corners bound the box's convex
+hull in the inertial parameters, not the box itself (the parallel-axis term), so the
+samples may exceed 1 by a little: this measures by how much.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from oracles import toppra_time  # noqa: E402
+
+from colift import build_problem, load_scenario, plan  # noqa: E402
+from colift.problem.boxes import torque_box  # noqa: E402
+from colift.scenario import Uncertainty  # noqa: E402
+from colift.topp.rows import fix_eta  # noqa: E402
+
+SETS = {
+    1: {},
+    3: {"uncertainty": Uncertainty(mass=(17.0, 26.0))},
+    9: {"uncertainty": Uncertainty((17.0, 26.0), ((-0.06, 0.06), (0.0, 0.0)), (0.9, 1.25))},
+    27: {
+        "uncertainty": Uncertainty((17.0, 26.0), ((-0.06, 0.06), (-0.02, 0.02)), (0.9, 1.25)),
+        "cases": tuple({"mass": 18.0 + 0.7 * i} for i in range(10)),
+    },
+}
+
+
+def best_of(fn, repeat: int):
+    best, out = np.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        res = fn()
+        el = time.perf_counter() - t0
+        if el < best:
+            best, out = el, res
+    return best, out
+
+
+def growth(repeat: int) -> None:
+    base = load_scenario("paper")
+    pb = build_problem(base)
+    t_tp, _ = best_of(lambda: toppra_time(fix_eta(torque_box(pb), None), pb.s), repeat)
+    print(
+        f"paper, N = 1001, best of {repeat}, with the continuous-time check; "
+        f"toppra TOPP on the nominal none rows: {t_tp * 1e3:.1f} ms"
+    )
+    print(
+        f"{'payloads':>8} {'strategy':>8} {'T [s]':>8} {'plan ms':>9} {'x nominal':>9} "
+        f"{'x toppra':>8} {'rounds':>6}"
+    )
+    nominal: dict[str, float] = {}
+    for fields in SETS.values():
+        sc = replace(base, **fields)
+        for st in ("none", "optimal"):
+            t, res = best_of(lambda sc=sc, st=st: plan(sc, st), repeat)
+            nominal.setdefault(st, t)
+            cc = res.continuous_check
+            print(
+                f"{len(sc.payloads):>8} {st:>8} {res.traversal_time:>8.4f} {t * 1e3:>9.1f} "
+                f"{t / nominal[st]:>9.2f} {t / t_tp:>8.2f} {cc.refinements if cc else 0:>6}"
+            )
+
+
+def inside_the_box(samples: int, seed: int = 1) -> None:
+    sc = load_scenario("paper-uncertain")
+    unc = sc.uncertainty
+    rng = np.random.default_rng(seed)
+    print(f"\npaper-uncertain: {samples} random payloads inside the box, along the robust plans")
+    print(f"{'strategy':>8} {'corners max |τ|/U':>18} {'samples max':>12} {'samples > 1':>12}")
+    for st in ("none", "optimal"):
+        res = plan(sc, st)
+        u = np.append(res.sddot, res.sddot_end)
+        x = res.sdot**2
+        F_int = np.concatenate(list(res.internal), axis=1)
+        worst, over = 0.0, 0
+        for _ in range(samples):
+            m = rng.uniform(*unc.mass)
+            com = tuple(rng.uniform(lo, hi) for lo, hi in unc.com)
+            f = rng.uniform(*unc.inertia_scale)
+            p = replace(sc, mass=m, com=com, inertia=sc.inertia * f, uncertainty=None, cases=())
+            pb = build_problem(p, res.s)
+            eta = np.einsum("nik,ni->nk", pb.grasp.B, F_int)
+            tau = pb.a * u[:, None] + pb.b * x[:, None] + pb.c
+            tau += np.einsum("njk,nk->nj", pb.d, eta)
+            use = float((np.abs(tau) / pb.limits).max())
+            worst = max(worst, use)
+            over += use > 1.0 + 1e-9
+        corners = max(pk.grid for pk in res.payloads)
+        print(f"{st:>8} {corners:>18.5f} {worst:>12.5f} {over:>12d}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--samples", type=int, default=200)
+    a = ap.parse_args()
+    growth(a.repeat)
+    inside_the_box(a.samples)
+
+
+if __name__ == "__main__":
+    main()
