@@ -15,7 +15,10 @@ import importlib.metadata
 import logging
 import math
 import os
-from collections.abc import Sequence
+import sys
+import tempfile
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -284,12 +287,71 @@ def _parse_urdf(spec: SpatialRobotSpec) -> tuple[Path, pin.Model]:
         fld = spec.f("urdf")
     if not path.is_file():
         raise RobotModelError(fld, f"URDF file {str(path)!r} does not exist")
-    try:
-        model = pin.buildModelFromUrdf(str(path))
-    except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with a long text
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise RobotModelError(fld, f"URDF {str(path)!r} does not parse: {first}") from None
+    with _stderr_captured() as said:
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+        except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with a long text
+            text = str(exc).strip()
+            first = text.splitlines()[0] if text else type(exc).__name__
+            raise RobotModelError(fld, f"URDF {str(path)!r} does not parse: {first}") from None
+    errors = [ln.strip() for ln in said() if ln.strip().startswith("Error:")]
+    if errors:
+        # urdfdom reports a malformed element (a mass of "nan") on stderr and drops it:
+        # the link would plan massless
+        what = errors[0].removeprefix("Error:").strip()
+        raise RobotModelError(fld, f"URDF {str(path)!r} does not parse: {what}")
+    _check_model(model, fld, path)
     return path, model
+
+
+@contextmanager
+def _stderr_captured() -> Iterator[Callable[[], list[str]]]:
+    """What the C++ parser writes to file descriptor 2, kept off the user's terminal;
+    the caller reads its lines after the block."""
+    lines: list[str] = []
+    try:
+        saved = os.dup(2)
+    except OSError:  # no stderr to redirect
+        yield lambda: lines
+        return
+    with tempfile.TemporaryFile() as tmp:
+        sys.stderr.flush()
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield lambda: lines
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            lines.extend(tmp.read().decode("utf-8", "replace").splitlines())
+
+
+def _check_model(model: pin.Model, fld: str, path: Path) -> None:
+    """The loaded model's physics: finite non-negative masses, symmetric positive
+    semi-definite inertias, finite joint limits (a URDF may read as numbers that no
+    arm has)."""
+    where = f"URDF {str(path)!r}"
+    for j in range(1, model.njoints):
+        Y = model.inertias[j]
+        m, inertia = float(Y.mass), np.asarray(Y.inertia, dtype=float)
+        name = model.names[j]
+        if not (np.isfinite(m) and m >= 0):
+            raise RobotModelError(fld, f"{where}: the body of joint {name!r} has mass {m!r}")
+        ev = (
+            np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
+            if np.all(np.isfinite(inertia))
+            else [np.nan]
+        )
+        if not (np.all(np.isfinite(ev)) and min(ev) >= -1e-12 * max(1.0, max(abs(e) for e in ev))):
+            raise RobotModelError(
+                fld,
+                f"{where}: the body of joint {name!r} has an inertia that is not "
+                f"positive semi-definite ({inertia.tolist()!r})",
+            )
+    for key in ("lowerPositionLimit", "upperPositionLimit", "effortLimit", "velocityLimit"):
+        v = np.asarray(getattr(model, key), dtype=float)
+        if np.any(np.isnan(v)):
+            raise RobotModelError(fld, f"{where}: {key} holds NaN ({v.tolist()!r})")
 
 
 def _place_root(model: pin.Model, base: pin.SE3) -> None:
