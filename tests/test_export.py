@@ -65,10 +65,11 @@ def asym_plans():
 
 @pytest.fixture(scope="module")
 def coarse():
-    """A plan on a coarse grid (no refinement): several samples per interval at 1 kHz."""
+    """A plan on a coarse grid: several samples per interval at 1 kHz (checked: an
+    unchecked plan is not exported, issue 24 §1; refinement tightens the same grid)."""
     sc = load_scenario("paper").with_grid(41)
-    res = plan(sc, "none", check=False)  # the collocation plan: its motion is defined
-    assert res.status == "ok" and res.continuous_check is None
+    res = plan(sc, "none")  # the collocation plan: its motion is defined
+    assert res.status == "ok" and res.continuous_check is not None and res.s.size == 41
     return _doc(res)
 
 

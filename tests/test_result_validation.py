@@ -255,3 +255,44 @@ def test_deeply_nested_json_is_one_line_error(tmp_path, text):
     with pytest.raises(ResultFileError) as e:
         read_result(p)
     assert "\n" not in str(e.value)
+
+
+@pytest.fixture(scope="module")
+def checked_doc():
+    res = plan(load_scenario("paper").with_grid(51), "none")
+    assert res.status == "ok" and res.continuous_check is not None
+    return result_to_dict(res)
+
+
+@pytest.mark.parametrize(
+    ("edit", "field"),
+    [
+        (lambda d: d.update(continuous_check=None), "result.continuous_check"),
+        (lambda d: d.update(traversal_time=2 * d["traversal_time"]), "result.traversal_time"),
+        (lambda d: d.update(strategy="bogus"), "result.strategy"),
+        (lambda d: d.update(schema_version=99), "result.schema_version"),
+        (lambda d: d.update(colift_version="9.9.9"), "result.colift_version"),
+        (lambda d: d["continuous_check"].update(passed=False), "result.status"),
+        (
+            lambda d: (
+                d.update(status="limits_exceeded") or d["continuous_check"].update(passed=True)
+            ),
+            "result.status",
+        ),
+    ],
+)
+def test_an_edited_result_is_not_exported(tmp_path, capsys, checked_doc, edit, field):
+    """Issue 24 §1: an ok status means the check ran and passed; a file whose status and
+    check disagree, whose T does not end its own t, of an unknown strategy, or from a
+    newer schema or colift is refused before anything is written."""
+    from colift.cli import main
+
+    d = copy.deepcopy(checked_doc)
+    edit(d)
+    src = tmp_path / "r.json"
+    src.write_text(json.dumps(d))
+    out = tmp_path / "t.csv"
+    assert main(["export", str(src), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and field in err, err
+    assert not out.exists()

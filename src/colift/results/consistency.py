@@ -19,6 +19,23 @@ __all__ = [
 CONSISTENCY_RTOL = 1e-6
 
 
+def _status_agrees(doc: dict[str, Any], cc: Any) -> bool:
+    """Refuse a status the file's own check contradicts; whether the plan is ``ok`` (and
+    so to be checked further)."""
+    if doc.get("status") != "ok":
+        return False
+    if cc is None:
+        raise ResultFileError(
+            "result.continuous_check: null: the plan was not checked between grid points "
+            "(planned with check=False?); replay and export need a checked plan"
+        )
+    if not isinstance(cc, dict) or cc.get("passed") is not True:
+        raise ResultFileError(
+            "result.status: 'ok' but continuous_check.passed is not true (an edited file?)"
+        )
+    return True
+
+
 def check_plan_consistency(doc: dict[str, Any]) -> None:
     """Refuse a feasible result whose motion does not follow from its own scenario.
 
@@ -39,13 +56,9 @@ def check_plan_consistency(doc: dict[str, Any]) -> None:
     from ..problem.torques import recompute_torques
     from ..topp.profile import traversal_times
 
-    if doc.get("status") != "ok":
-        return
     cc = doc.get("continuous_check")
-    if isinstance(cc, dict) and cc.get("passed") is not True:
-        raise ResultFileError(
-            "result.status: 'ok' but continuous_check.passed is not true (an edited file?)"
-        )
+    if not _status_agrees(doc, cc):
+        return
     s = np.asarray(doc["s"], dtype=float)
     sd = np.asarray(doc["sdot"], dtype=float)
     u = np.asarray(doc["sddot"], dtype=float)
@@ -53,6 +66,12 @@ def check_plan_consistency(doc: dict[str, Any]) -> None:
     t = np.asarray(doc["t"], dtype=float)
     T = float(t[-1])
     t_own = traversal_times(s, x)
+    T_doc = doc.get("traversal_time")
+    if not (isinstance(T_doc, int | float) and abs(T_doc - T) <= CONSISTENCY_RTOL * T):
+        raise ResultFileError(
+            f"result.traversal_time: {T_doc!r} s but the plan's t ends at {T:.6g} s (an "
+            "edited file?)"
+        )
     if not np.allclose(t_own, t, rtol=CONSISTENCY_RTOL, atol=CONSISTENCY_RTOL * T):
         k = int(np.argmax(np.abs(t_own - t)))
         raise ResultFileError(

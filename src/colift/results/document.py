@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -13,6 +14,7 @@ from ..errors import ResultFileError
 from ..files import atomic_write_text
 from ..planning.result import PlanResult
 from ..scenario import Scenario, scenario_from_dict, scenario_to_toml
+from ..strategies import strategy_names
 
 __all__ = [
     "write_json",
@@ -234,6 +236,29 @@ def _per_robot(doc: dict[str, Any], key: str, names: list[str], shape: Any) -> N
         _num_array(doc, f"{key}.{name}", shape(name), value=per[name])
 
 
+def _version_tuple(v: str) -> tuple[int, ...]:
+    return tuple(int(p) for p in re.findall(r"\d+", v)[:3])
+
+
+def _check_versions(doc: dict[str, Any]) -> None:
+    """A file of a schema or a colift newer than this one is refused: its fields may
+    mean what this version cannot know (issue 24 §1)."""
+    from ..version import __version__
+
+    sv = doc.get("schema_version", SCHEMA_VERSION)
+    if isinstance(sv, bool) or not isinstance(sv, int) or not 1 <= sv <= SCHEMA_VERSION:
+        raise ResultFileError(
+            f"result.schema_version: this colift reads schemas 1 to {SCHEMA_VERSION}, got {sv!r}"
+        )
+    cv = doc.get("colift_version", __version__)
+    if not isinstance(cv, str) or not re.fullmatch(r"\d+(\.\d+)*([.+-]\w+)*", cv):
+        raise ResultFileError(f"result.colift_version: expected a version string, got {cv!r}")
+    if _version_tuple(cv) > _version_tuple(__version__):
+        raise ResultFileError(
+            f"result.colift_version: written by colift {cv}, newer than this {__version__}"
+        )
+
+
 def _check_header(doc: dict[str, Any], where: str) -> int:
     """The required keys, the status, the strategy and the grid; returns the grid size."""
     for key in REQUIRED:
@@ -243,8 +268,17 @@ def _check_header(doc: dict[str, Any], where: str) -> int:
         raise ResultFileError(
             f"result.status: must be one of {', '.join(STATUSES)}, got {doc['status']!r}"
         )
-    if not isinstance(doc["strategy"], str):
-        raise ResultFileError(f"result.strategy: must be a string, got {doc['strategy']!r}")
+    if doc["strategy"] not in strategy_names():
+        raise ResultFileError(
+            f"result.strategy: must be one of {', '.join(strategy_names())}, "
+            f"got {doc['strategy']!r}"
+        )
+    _check_versions(doc)
+    cc = doc.get("continuous_check")
+    if doc["status"] == "limits_exceeded" and isinstance(cc, dict) and cc.get("passed") is True:
+        raise ResultFileError(
+            "result.status: 'limits_exceeded' but continuous_check.passed is true (an edited file?)"
+        )
     grid = doc["grid"]
     if not isinstance(grid, int) or isinstance(grid, bool) or grid < 3:
         raise ResultFileError(f"result.grid: must be an integer >= 3, got {grid!r}")
