@@ -11,7 +11,7 @@ from ..planning.analysis import mvc_area
 from ..planning.result import PlanResult
 from ..scenario import Scenario
 
-__all__ = ["scenario_line", "sim_report", "summary"]
+__all__ = ["payload_text", "scenario_line", "sim_payloads_report", "sim_report", "summary"]
 
 
 def _fmt_ms(sec: float) -> str:
@@ -178,3 +178,44 @@ def _robust_line(res: PlanResult) -> str:
     worst = max(res.payloads, key=lambda p: p.check if p.check is not None else p.grid)
     peak = worst.check if worst.check is not None else worst.grid
     return f"{head}; nearest a limit: {worst.binding} at {peak:.5g}"
+
+
+def payload_text(p) -> str:  # noqa: ANN001 - a colift.core.payload.Payload
+    """``20 kg, COM (0, 0) m, inertia 4.267 kg·m²``: one payload in words (a 3×3
+    inertia by its diagonal)."""
+    com = ", ".join(f"{c:g}" for c in p.com)
+    if isinstance(p.inertia, tuple):
+        inertia = "diag (" + ", ".join(f"{p.inertia[i][i]:.4g}" for i in range(3)) + ")"
+    else:
+        inertia = f"{p.inertia:.4g}"
+    return f"{p.mass:g} kg, COM ({com}) m, inertia {inertia} kg·m²"
+
+
+def sim_payloads_report(sims) -> str:  # noqa: ANN001 - SimResults, imported lazily
+    """``colift simulate --payload all``: one line per payload, then the verdict (a pass
+    only if every payload passes)."""
+    st = sims[0].settings
+    lines = [
+        f"colift simulate: MuJoCo {__import__('mujoco').__version__}, feedback "
+        f"{st.feedback!r}, timestep {st.timestep * 1e3:g} ms, every payload of the plan "
+        f"({len(sims)})",
+        f"  {'payload':<7} {'panel':<48} {'position [mm]':>13} {'angle [°]':>9} "
+        f"{'max |τ|/U':>9} {'saturated':>9}  verdict",
+    ]
+    for sim in sims:
+        c = sim.checks
+        req = c["requested_torque_use"]
+        failed = [k for k, v in c.items() if v["limit"] is not None and not v["ok"]]
+        verdict = "PASS" if sim.passed else "FAIL (" + ", ".join(failed) + ")"
+        lines.append(
+            f"  {sim.index!s:<7} {payload_text(sim.payload):<48} "
+            f"{c['panel_position_error_mm']['value']:>13.4g} "
+            f"{c['panel_angle_error_deg']['value']:>9.4g} {req['value']:>9.6f} "
+            f"{req['saturated_steps']:>9d}  {verdict}"
+        )
+        lines.extend(f"  WARNING (MuJoCo) payload {sim.index}: {w}" for w in sim.warnings)
+    ok = sum(sim.passed for sim in sims)
+    lines.append(
+        f"  verdict: {'PASS' if ok == len(sims) else 'FAIL'} ({ok} of {len(sims)} payloads pass)"
+    )
+    return "\n".join(lines)

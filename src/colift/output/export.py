@@ -28,12 +28,13 @@ from __future__ import annotations
 import io
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..core.payload import Payload
 from ..errors import ColiftError, ResultFileError
 from ..files import atomic_write_bytes
 from ..planning.continuous import motion_at
@@ -273,13 +274,21 @@ def sample_plan(plan: dict[str, Any] | PlanResult, rate: float = DEFAULT_RATE) -
     return _sample(p, sample_times(T, r), r)
 
 
-def sample_at(plan: dict[str, Any] | PlanResult, ts: np.ndarray) -> Trajectory:
+def sample_at(
+    plan: dict[str, Any] | PlanResult, ts: np.ndarray, payload: Payload | None = None
+) -> Trajectory:
     """The plan's motion at the times ``ts`` [s] (non-decreasing, clipped to ``[0, T]``).
 
     The same motion as :func:`sample_plan`; ``rate`` of the result is NaN. MuJoCo's
     replay (:func:`colift.simulate.simulate`) uses it at every simulation step.
+
+    ``payload`` (default: the scenario's own panel): the same motion ``s(t)`` and
+    internal wrench ``F_int`` with that panel carried, so the torques and wrenches are
+    its own, ``τ = ID + Jᵀ(W⁺F₀(payload) + F_int)`` (issue 19).
     """
     p = _from_result(plan) if isinstance(plan, PlanResult) else _from_doc(plan)
+    if payload is not None:
+        p = replace(p, scenario=p.scenario.carrying(payload))
     ts = np.clip(np.asarray(ts, dtype=float), 0.0, float(p.t[-1]))
     if ts.ndim != 1 or ts.size == 0 or np.any(np.diff(ts) < 0):
         raise ExportError("times: must be a non-empty, non-decreasing 1-D array")

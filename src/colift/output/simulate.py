@@ -9,6 +9,12 @@ the interval's constant ``s̈``, exactly what ``colift export`` writes), with op
 joint PD feedback about the planned ``q(t)``, ``q̇(t)``. MuJoCo's own dynamics (not
 Pinocchio, not colift's coefficients) then move the closed chain, and colift measures
 how far the panel strays from the path's pose at ``s(t)``.
+
+A plan that holds a set of payloads (issue 19) is replayed with one of them
+(``payload``; default the nominal): the scene's panel body has that payload's mass, COM
+and inertia, and the commands are the plan's motion and internal wrench with that
+payload's panel wrench, ``τ = ID + Jᵀ(W⁺F₀(payload) + F_int)``: what a controller that
+knows the payload would command. :func:`simulate_payloads` replays every one.
 """
 
 from __future__ import annotations
@@ -17,12 +23,13 @@ import logging
 import math
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 import mujoco
 import numpy as np
 
+from ..core.payload import Payload
 from ..errors import ColiftError, ResultFileError
 from ..results.consistency import check_plan_consistency
 from ..results.document import scenario_of
@@ -36,7 +43,9 @@ __all__ = [
     "SimResult",
     "SimSettings",
     "Thresholds",
+    "payload_to_replay",
     "simulate",
+    "simulate_payloads",
 ]
 
 log = logging.getLogger(__name__)
@@ -113,6 +122,10 @@ class SimResult:
     settings: SimSettings = field(default_factory=SimSettings)
     #: MuJoCo's own warnings during the replay (e.g. "the simulation is unstable")
     warnings: tuple[str, ...] = ()
+    #: the panel carried (its mass, COM and inertia) and its index in the plan's
+    #: payloads (``None``: a payload outside the plan's set)
+    payload: Payload | None = None
+    index: int | None = None
 
 
 @contextmanager
@@ -164,7 +177,7 @@ class _Drive:
     record: np.ndarray  # the steps recorded
 
 
-def _drive(doc: dict[str, Any], names: list[str], st: SimSettings) -> _Drive:
+def _drive(doc: dict[str, Any], names: list[str], st: SimSettings, payload: Payload) -> _Drive:
     """The replay's clock and commands, from the plan's own continuous motion."""
     t_plan = np.asarray(doc["t"], dtype=float) / st.time_scale
     if not (np.all(np.isfinite(t_plan)) and np.all(np.diff(t_plan) > 0)):
@@ -184,12 +197,12 @@ def _drive(doc: dict[str, Any], names: list[str], st: SimSettings) -> _Drive:
     # dynamics between grid points, the interval's s̈): what `colift export` writes and
     # the continuous-time check verifies; on a k-times faster clock (time_scale) the
     # same torques act k times sooner
-    mo = sample_at(doc, times * st.time_scale)
+    mo = sample_at(doc, times * st.time_scale, payload)
     # the command held over step [t, t + h] is the plan's mean torque over it
     # (Simpson's rule; the torque at t alone lags by h/2, measured: 4.1 mm instead
     # of 0.6 mm on `curve` at 501 points)
-    mid = sample_at(doc, np.minimum(times + 0.5 * st.timestep, T) * st.time_scale)
-    end = sample_at(doc, np.minimum(times + st.timestep, T) * st.time_scale)
+    mid = sample_at(doc, np.minimum(times + 0.5 * st.timestep, T) * st.time_scale, payload)
+    end = sample_at(doc, np.minimum(times + st.timestep, T) * st.time_scale, payload)
     tau_ff = ((mo.tau + 4.0 * mid.tau + end.tau) / 6.0).transpose(1, 0, 2)  # (steps+1, n, nj)
     pd = st.feedback == "pd"
     return _Drive(
@@ -251,8 +264,38 @@ def _run(rp: Replay, sc: Scenario, st: SimSettings, drive: _Drive) -> _Run:
     return run
 
 
-def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimResult:
-    """Replay a plan (a result document, as written by ``colift plan``) in MuJoCo."""
+def payload_to_replay(
+    sc: Scenario, payload: int | Payload, field: str = "simulate.payload"
+) -> tuple[int | None, Payload]:
+    """``(index, payload)``: the plan's ``payload``-th payload (0: the nominal), or a
+    :class:`~colift.core.payload.Payload` given as it is (its index if the plan holds it).
+
+    Raises
+    ------
+    ColiftError
+        Naming ``field``: an index outside the plan's payloads, or not an integer.
+    """
+    payloads = sc.payloads
+    if isinstance(payload, Payload):
+        return (payloads.index(payload) if payload in payloads else None), payload
+    if isinstance(payload, bool) or not isinstance(payload, int | np.integer):
+        raise ColiftError(f"{field}: expected a payload index or 'all', got {payload!r}")
+    n = len(payloads)
+    if not 0 <= payload < n:
+        held = "only payload 0 (the nominal)" if n == 1 else f"payloads 0 to {n - 1}"
+        raise ColiftError(f"{field}: {int(payload)} is out of range: the plan holds {held}")
+    return int(payload), payloads[int(payload)]
+
+
+def simulate(
+    doc: dict[str, Any], settings: SimSettings | None = None, payload: int | Payload = 0
+) -> SimResult:
+    """Replay a plan (a result document, as written by ``colift plan``) in MuJoCo.
+
+    ``payload``: which panel is carried, an index into the plan's payloads (0, the
+    default: the nominal) or any :class:`~colift.core.payload.Payload` (e.g. one the
+    plan was not made for: a negative control).
+    """
     st = settings or SimSettings()
     if doc.get("status") != "ok":
         raise ColiftError(
@@ -261,11 +304,30 @@ def simulate(doc: dict[str, Any], settings: SimSettings | None = None) -> SimRes
         )
     check_plan_consistency(doc)  # an edited file would replay torques nobody checked
     sc = scenario_of(doc)
-    drive = _drive(doc, [r.name for r in sc.robots], st)
+    index, carried = payload_to_replay(sc, payload)
+    return _replay(doc, sc.carrying(carried), st, carried, index)
+
+
+def simulate_payloads(
+    doc: dict[str, Any], settings: SimSettings | None = None
+) -> tuple[SimResult, ...]:
+    """Every payload of the plan replayed in turn (:func:`simulate`), the nominal first."""
+    sc = scenario_of(doc) if doc.get("status") == "ok" else None
+    count = 1 if sc is None else len(sc.payloads)
+    return tuple(simulate(doc, settings, k) for k in range(count))
+
+
+def _replay(
+    doc: dict[str, Any], sc: Scenario, st: SimSettings, payload: Payload, index: int | None
+) -> SimResult:
+    """One replay of ``doc``'s motion with the scene and commands of ``sc`` (the plan's
+    scenario carrying ``payload`` alone)."""
+    drive = _drive(doc, [r.name for r in sc.robots], st, payload)
     with _mujoco_warnings() as mj_warnings:
         rp = sc.kind.replay(sc, drive.q0, st)
         run = _run(rp, sc, st, drive)
-    return _result(doc, sc, st, rp, drive, run, tuple(mj_warnings))
+    res = _result(doc, sc, st, rp, drive, run, tuple(mj_warnings))
+    return replace(res, payload=payload, index=index)
 
 
 def _result(

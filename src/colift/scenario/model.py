@@ -147,6 +147,18 @@ class Scenario:
         """A copy with another panel mass [kg] and inertia (as :attr:`inertia`; validated)."""
         return replace(self, mass=mass, inertia=inertia)
 
+    def carrying(self, payload: Payload) -> Scenario:
+        """A copy whose only panel is ``payload`` (its mass, COM and inertia; no
+        uncertainty, no cases; validated): what a plan of the set shows that payload."""
+        return replace(
+            self,
+            mass=payload.mass,
+            com=tuple(payload.com),
+            inertia=payload.inertia,
+            uncertainty=None,
+            cases=(),
+        )
+
     @property
     def payloads(self) -> tuple[Payload, ...]:
         """Every panel the plan must hold, the nominal one first (issue 19)."""

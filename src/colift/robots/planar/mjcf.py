@@ -2,12 +2,12 @@
 
 Each arm a chain of hinge joints about ``z`` with the scenario's link masses, COMs
 and inertias and its viscous friction as joint damping; the panel a body with
-slide-x, slide-y and hinge-z joints (``qpos`` = the pose ``(x, y, θ)``), its mass and
-inertia and a massless box spanning the grasp points; each tool site
-equality-welded to the panel's grasp site with the settings' ``solref``/``solimp``;
-one motor per joint, saturating at the torque limit plus the tolerance the plan was
-accepted with. Gravity ``(0, −g, 0)``, contacts disabled, the implicit-fast
-integrator.
+slide-x, slide-y and hinge-z joints at the panel frame's origin (``qpos`` = the path's
+pose ``(x, y, θ)``), its mass and inertia at its COM (``[object] com``, panel frame)
+and a massless box spanning the grasp points; each tool site equality-welded to the
+panel's grasp site with the settings' ``solref``/``solimp``; one motor per joint,
+saturating at the torque limit plus the tolerance the plan was accepted with. Gravity
+``(0, −g, 0)``, contacts disabled, the implicit-fast integrator.
 """
 
 from __future__ import annotations
@@ -99,17 +99,19 @@ def _arm(rob: Robot) -> list[str]:
 
 
 def _panel(sc: PlannedCell) -> list[str]:
-    """The panel body (left open): its three joints, mass, box and grasp sites."""
+    """The panel body (left open): its three joints at the panel frame's origin (the
+    path's point), its mass and inertia at the COM, its box and grasp sites."""
     # the panel's (massless, visual) box spans every grasp point along its x axis
     gx = [r.grasp[0] for r in sc.robots]
     half = 0.5 * (max(gx) - min(gx)) or 0.5
     mid = 0.5 * (max(gx) + min(gx))
+    cx, cy = sc.com  # the COM in the panel frame: the body's frame is the path's
     parts = [
         '    <body name="panel" pos="0 0 0">',
         '      <joint name="panel_x" type="slide" axis="1 0 0"/>',
         '      <joint name="panel_y" type="slide" axis="0 1 0"/>',
         '      <joint name="panel_theta" type="hinge" axis="0 0 1"/>',
-        f'      <inertial pos="0 0 0" mass="{_fmt(sc.mass)}" '
+        f'      <inertial pos="{_fmt(cx)} {_fmt(cy)} 0" mass="{_fmt(sc.mass)}" '
         f'diaginertia="{_fmt(sc.inertia)} {_fmt(sc.inertia)} {_fmt(sc.inertia)}"/>',
         f'      <geom type="box" pos="{_fmt(mid)} 0 0" size="{_fmt(half)} 0.01 0.01" '
         'contype="0" conaffinity="0" mass="0"/>',
