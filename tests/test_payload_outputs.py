@@ -218,3 +218,94 @@ def test_a_scenario_carrying_one_payload_is_checked() -> None:
     unc = replace(sc, uncertainty=Uncertainty(mass=(18.0, 22.0)))
     heavy = unc.carrying(unc.payloads[2])
     assert heavy.mass == 22.0 and heavy.payloads == (unc.payloads[2],)
+
+
+# ------------------------------------------------------------------ colift compare
+
+
+#: the table's header for a scenario of one payload, as it was before payload sets
+PLAIN_HEAD = (
+    "strategy  status        T [s] speed-up  MVC area mean |e| ṡ/MVC %  int F [N] "
+    "int n [N·m] torque % time [ms]"
+)
+
+
+def test_compare_shows_the_nominal_and_robust_times(uncertain, tmp_path, capsys) -> None:
+    out = tmp_path / "table.json"
+    assert main(["compare", "paper-uncertain", "--grid", "101", "-o", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    head = lines[1]
+    assert head.split()[:8] == ["strategy", "status", "T", "[s]", "T", "nom", "[s]", "cost"]
+    doc = json.loads(out.read_text())
+    sc = uncertain.with_grid(101)
+    for row in doc["rows"]:
+        T, Tn = row["traversal_time"], row["t_nominal"]
+        # independently: the same strategy for the nominal panel alone
+        assert Tn == plan(_alone(sc, sc.payloads[0]), row["strategy"]).traversal_time
+        assert T > Tn and row["robust_cost"] == pytest.approx(100 * (T / Tn - 1), rel=1e-12)
+        line = next(ln for ln in lines[3:] if ln.startswith(row["strategy"]))
+        assert line.split()[2:5] == [f"{T:.4f}", f"{Tn:.4f}", f"{row['robust_cost']:+.1f}"]
+    assert any(ln.startswith("note: T holds all 9 payloads") for ln in lines)
+    # the report's table: the same two columns after T
+    from colift.output.report import _strategies
+    from colift.planning.analysis import CompareRow
+
+    rows = [CompareRow(**{**r, "warnings": tuple(r["warnings"])}) for r in doc["rows"]]
+    table = "".join(_strategies(rows, {r.strategy: ("PASS", "") for r in rows}, True))
+    assert "<th>T [s]</th><th>T nominal [s]</th><th>robust cost [%]</th>" in table
+    r0 = rows[1]
+    assert f"<td>{r0.traversal_time:.4f}</td><td>{r0.t_nominal:.4f}</td>" in table
+    assert "<dt>robust cost</dt>" in table
+
+
+def test_compare_of_one_payload_is_unchanged(tmp_path, capsys) -> None:
+    out = tmp_path / "table.json"
+    assert main(["compare", "paper", "--grid", "31", "-o", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[1] == PLAIN_HEAD and not any("payloads" in ln for ln in lines)
+    rows = json.loads(out.read_text())["rows"]
+    assert all("t_nominal" not in r and "robust_cost" not in r for r in rows)
+    from colift.output.report import _strategies
+
+    table = "".join(_strategies([], {}))
+    assert "T nominal" not in table and "robust cost" not in table
+
+
+# ------------------------------------------------------------------ the figure
+
+
+def test_the_payload_torque_figure_draws_the_envelope_over_payloads(uncertain) -> None:
+    """Each joint's drawn envelope is ``max_p |τ_p(s)|/U`` and its nominal curve the
+    nominal payload's, both recomputed from each payload's problem built alone."""
+    import matplotlib.pyplot as plt
+
+    from colift.output.plot import figures_for
+
+    sc = uncertain.with_grid(101)
+    res = plan(sc, "optimal", check=False)
+    assert res.status == "ok"
+    doc = result_to_dict(res)
+    figs = figures_for(doc)
+    fig = figs["payload_torques"]
+    own = []
+    for p in sc.payloads:
+        tau, U = _own_torques(sc, p, res)
+        own.append(np.abs(tau) / U)
+    own = np.array(own)
+    env = own.max(axis=0)
+    axes = [ax for ax in fig.axes if ax.get_visible()]
+    assert len(axes) == 6
+    for c, ax in enumerate(axes):  # robot-major, joint by joint
+        lines = {ln.get_label(): ln for ln in ax.get_lines()}
+        top = lines["max over the 9 payloads"]
+        assert np.allclose(top.get_xdata(), res.s, rtol=0, atol=0)
+        assert np.allclose(top.get_ydata(), env[:, c], rtol=1e-9, atol=1e-9), c
+        assert np.allclose(lines["nominal payload"].get_ydata(), own[0, :, c], atol=1e-9)
+    # the robust plan is bound by some payload other than the nominal one
+    assert env.max() == pytest.approx(1.0, abs=1e-6) and own[0].max() < 0.99
+    for f in figs.values():
+        plt.close(f)
+    plain = figures_for(result_to_dict(plan(load_scenario("paper").with_grid(51), "none")))
+    assert "payload_torques" not in plain
+    for f in plain.values():
+        plt.close(f)

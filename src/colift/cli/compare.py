@@ -36,7 +36,8 @@ def run(args: argparse.Namespace) -> int:
         ensure_dir(args.plots, "plots")
     rows, results = compare(sc)
     print(f"colift compare: scenario {sc.name!r}, {sc.grid_points} grid points")
-    _print_table(rows)
+    robust = len(sc.payloads) > 1
+    _print_table(rows, robust)
     _print_notes(sc, rows)
     if args.output is not None:
         write_json(
@@ -44,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
             {
                 "scenario": sc.name,
                 "grid": sc.grid_points,
-                "rows": [dataclasses.asdict(r) for r in rows],
+                "rows": [_row_doc(r, robust) for r in rows],
             },
             "--output",
         )
@@ -59,9 +60,27 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_OK if all(r.status == "ok" for r in rows) else EXIT_FAILED
 
 
-def _print_table(rows: list[CompareRow]) -> None:
+def _row_doc(r: CompareRow, robust: bool) -> dict:
+    """A row of ``--output``: the nominal time and the cost only for a payload set."""
+    d = dataclasses.asdict(r)
+    if not robust:
+        del d["t_nominal"], d["robust_cost"]
+    return d
+
+
+def _nominal_cells(r: CompareRow) -> str:
+    """The ``T nominal`` and ``cost`` cells of a plan of a payload set."""
+    tn = f"{r.t_nominal:.4f}" if r.t_nominal is not None else "-"
+    cost = f"{r.robust_cost:+.1f}" if r.robust_cost is not None else "-"
+    return f" {tn:>9} {cost:>7}"
+
+
+def _print_table(rows: list[CompareRow], robust: bool = False) -> None:
+    """The table; with a payload set ``robust``, each strategy's T for the nominal panel
+    alone and the cost of holding every payload follow its robust T."""
+    nominal = f" {'T nom [s]':>9} {'cost %':>7}" if robust else ""
     head = (
-        f"{'strategy':<9} {'status':<10} {'T [s]':>8} {'speed-up':>8} {'MVC area':>9} "
+        f"{'strategy':<9} {'status':<10} {'T [s]':>8}{nominal} {'speed-up':>8} {'MVC area':>9} "
         f"{'mean |e|':>8} {'ṡ/MVC %':>7} {'int F [N]':>10} {'int n [N·m]':>11} {'torque %':>8} "
         f"{'time [ms]':>9}"
     )
@@ -70,8 +89,9 @@ def _print_table(rows: list[CompareRow]) -> None:
     for r in rows:
         T = f"{r.traversal_time:.4f}" if r.traversal_time is not None else "-"
         sp = f"{r.speedup:.3f}x" if r.speedup is not None else "-"
+        cells = _nominal_cells(r) if robust else ""
         print(
-            f"{r.strategy:<9} {r.status:<10} {T:>8} {sp:>8} {r.mvc_area:>9.3f} "
+            f"{r.strategy:<9} {r.status:<10} {T:>8}{cells} {sp:>8} {r.mvc_area:>9.3f} "
             f"{r.mean_abs_e:>8.3f} {r.peak_mvc_use:>7.1f} {r.peak_internal_force:>10.1f} "
             f"{r.peak_internal_moment:>11.1f} {r.peak_torque_use:>8.1f} "
             f"{r.compute_time * 1e3:>9.1f}"
@@ -79,7 +99,13 @@ def _print_table(rows: list[CompareRow]) -> None:
 
 
 def _print_notes(sc: Scenario, rows: list[CompareRow]) -> None:
-    """What the table cannot say: slower strategies, failures, warnings, skipped ones."""
+    """What the table cannot say: the payload set, slower strategies, failures, warnings,
+    skipped ones."""
+    if len(sc.payloads) > 1:
+        print(
+            f"note: T holds all {len(sc.payloads)} payloads of the scenario; T nom plans the "
+            "nominal panel alone, cost % = T / T nom - 1"
+        )
     for r in rows:
         if r.speedup is not None and r.speedup < 1.0:
             print(

@@ -4,7 +4,8 @@ Every function takes a result document (the JSON of ``colift plan``) and returns
 :class:`matplotlib.figure.Figure`; :func:`write_figures` saves them as PNG and SVG.
 Each robot keeps one colour in every figure (:data:`ROBOT_COLORS`). The figures live
 by family in :mod:`.plot_mvc` (velocity limits), :mod:`.plot_loads` (torques and
-wrenches), :mod:`.plot_fuzzy` and :mod:`.plot_compare`; this module gathers them.
+wrenches), :mod:`.plot_payloads` (a payload set's torque use), :mod:`.plot_fuzzy` and
+:mod:`.plot_compare`; this module gathers them.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from .plot_compare import compare_figures, fig_tradeoff  # noqa: E402
 from .plot_fuzzy import fig_fuzzy, fig_fuzzy_sets, fig_rules  # noqa: E402
 from .plot_loads import fig_torques, fig_wrenches  # noqa: E402
 from .plot_mvc import fig_admissible, fig_mvc, fig_phase  # noqa: E402
+from .plot_payloads import fig_payload_torques  # noqa: E402
 from .plot_style import (  # noqa: E402
     ROBOT_COLORS,
     STEP_COLOR,
@@ -43,6 +45,7 @@ __all__ = [
     "fig_fuzzy",
     "fig_fuzzy_sets",
     "fig_mvc",
+    "fig_payload_torques",
     "fig_phase",
     "fig_rules",
     "fig_torques",
@@ -66,6 +69,8 @@ def figures_for(doc: dict[str, Any]) -> dict[str, Figure]:
     if doc["status"] == "ok":
         figs["torques"] = fig_torques(doc)
         figs["wrenches"] = fig_wrenches(doc)
+        if doc.get("payloads"):  # a plan of a payload set (issue 19)
+            figs["payload_torques"] = fig_payload_torques(doc)
     if doc["strategy"] == "fuzzy" and "strategy_data" in doc:
         figs["fuzzy"] = fig_fuzzy(doc)
         figs["fuzzy_sets"] = fig_fuzzy_sets()

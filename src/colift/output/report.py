@@ -138,6 +138,10 @@ def _caption(stem: str, name: str, doc: dict[str, Any], res: Any) -> str:
             text += " Pink dashed lines mark steps of the internal wrench."
         return text
     return {
+        "payload_torques": (
+            f"Joint torque use |τ|/limit of {name} against s over every payload the plan "
+            "holds: the largest over the payloads (solid) and the nominal panel's (dotted)."
+        ),
         "fuzzy": "Fuzzy: e(s) before and after the fuzzy iteration, and ζ(s).",
         "fuzzy_sets": "The five fuzzy sets on the normalised universe.",
         "fuzzy_rules": "The four rule tables of the paper's Fig. 8.",
@@ -217,7 +221,7 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
         "<section id='scenario'><h2>Scenario</h2><div class='scroll'>"
         + _scenario_table(sc)
         + "</div></section>",
-        *_strategies(rows, verdicts),
+        *_strategies(rows, verdicts, len(sc.payloads) > 1),
         _overlays(docs),
         _tradeoff_section(sc, tpng, pts),
     ]
@@ -284,10 +288,32 @@ def _contents(strategies: list[str]) -> str:
     )
 
 
-def _strategies(rows: list[Any], verdicts: dict[str, tuple[str, str]]) -> list[str]:
-    """The comparison table, its definitions, and a note per slow or failed strategy."""
+#: the columns a scenario with a payload set adds after T (issue 19)
+ROBUST_DEFINITIONS = (
+    (
+        "T nominal",
+        "T of the same strategy for the nominal panel alone [s]; T itself holds every "
+        "payload of the scenario's set.",
+    ),
+    ("robust cost", "T / T nominal − 1 [%]: what holding every payload costs."),
+)
+
+
+def _nominal_cells(r: Any) -> str:
+    """A payload set's ``T nominal`` and ``robust cost`` cells of one row."""
+    tn = f"{r.t_nominal:.4f}" if r.t_nominal is not None else "–"
+    cost = f"{r.robust_cost:+.1f}" if r.robust_cost is not None else "–"
+    return f"<td>{tn}</td><td>{cost}</td>"
+
+
+def _strategies(
+    rows: list[Any], verdicts: dict[str, tuple[str, str]], robust: bool = False
+) -> list[str]:
+    """The comparison table, its definitions, and a note per slow or failed strategy;
+    with a payload set (``robust``) each row's nominal T and robust cost follow its T."""
+    extra = "<th>T nominal [s]</th><th>robust cost [%]</th>" if robust else ""
     head = (
-        "<tr><th>strategy</th><th>status</th><th>T [s]</th><th>speed-up</th>"
+        f"<tr><th>strategy</th><th>status</th><th>T [s]</th>{extra}<th>speed-up</th>"
         "<th>MVC area [1/s]</th><th>mean |e| [1/s]</th><th>peak ṡ/MVC [%]</th>"
         "<th>peak internal force [N]</th>"
         "<th>peak internal moment [N·m]</th><th>peak torque use [%]</th>"
@@ -298,7 +324,8 @@ def _strategies(rows: list[Any], verdicts: dict[str, tuple[str, str]]) -> list[s
         T = f"{r.traversal_time:.4f}" if r.traversal_time else "–"
         sp = f"{r.speedup:.3f}×" if r.speedup else "–"
         body += (
-            f"<tr><td>{r.strategy}</td><td>{r.status}</td><td>{T}</td><td>{sp}</td>"
+            f"<tr><td>{r.strategy}</td><td>{r.status}</td><td>{T}</td>"
+            f"{_nominal_cells(r) if robust else ''}<td>{sp}</td>"
             f"<td>{r.mvc_area:.3f}</td><td>{r.mean_abs_e:.3f}</td>"
             f"<td>{r.peak_mvc_use:.1f}</td>"
             f"<td>{r.peak_internal_force:.1f}</td>"
@@ -306,7 +333,8 @@ def _strategies(rows: list[Any], verdicts: dict[str, tuple[str, str]]) -> list[s
             f"<td>{verdicts[r.strategy][0]}</td>"
             f"<td>{r.compute_time * 1e3:.1f}</td></tr>"
         )
-    defs = "".join(f"<dt>{html.escape(a)}</dt><dd>{html.escape(b)}</dd>" for a, b in DEFINITIONS)
+    terms = DEFINITIONS[:1] + (ROBUST_DEFINITIONS if robust else ()) + DEFINITIONS[1:]
+    defs = "".join(f"<dt>{html.escape(a)}</dt><dd>{html.escape(b)}</dd>" for a, b in terms)
     parts = [
         "<section id='strategies'><h2>Strategies compared</h2><div class='scroll'>"
         "<table id='strategies-table'>"

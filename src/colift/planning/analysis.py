@@ -68,11 +68,16 @@ class CompareRow:
     compute_time: float  # [s]
     message: str
     warnings: tuple[str, ...] = ()
+    #: a plan of a payload set (issue 19): the same strategy's T for the nominal panel
+    #: alone [s], and what holding every payload costs, ``100 (T / T_nominal − 1)`` [%]
+    t_nominal: float | None = None
+    robust_cost: float | None = None
 
 
 def compare_row(res: PlanResult, t_none: float | None, compute_time: float) -> CompareRow:
     T = res.traversal_time
     speedup = t_none / T if (T and t_none) else None
+    tn = res.t_nominal
     return CompareRow(
         strategy=res.strategy,
         status=res.status,
@@ -87,6 +92,8 @@ def compare_row(res: PlanResult, t_none: float | None, compute_time: float) -> C
         compute_time=compute_time,
         message=res.message,
         warnings=res.warnings,
+        t_nominal=tn,
+        robust_cost=100.0 * (T / tn - 1.0) if (T and tn) else None,
     )
 
 
@@ -94,16 +101,22 @@ def compare(
     sc: Scenario, strategies: Sequence[str] | None = None
 ) -> tuple[list[CompareRow], dict[str, PlanResult]]:
     """Plan ``sc`` with every strategy (default: all that apply to its number of robots:
-    ``fuzzy`` needs exactly two) and tabulate them."""
+    ``fuzzy`` needs exactly two) and tabulate them. A scenario with a payload set also
+    plans each strategy for the nominal panel alone (as :func:`with_nominal`: the rows'
+    ``t_nominal`` and ``robust_cost``); ``compute_time`` is the robust plan's alone."""
     names = list(strategies) if strategies is not None else applicable_strategies(len(sc.robots))
     if "none" not in names:
         names = ["none", *names]
     results: dict[str, PlanResult] = {}
     times: dict[str, float] = {}
+    nominal = sc.carrying(sc.payloads[0]) if len(sc.payloads) > 1 else None
     for name in names:
         t0 = time.perf_counter()
         results[name] = plan(sc, name)
         times[name] = time.perf_counter() - t0
+        if nominal is not None:  # even where the robust plan fails
+            t_nom = plan(nominal, name).traversal_time
+            results[name] = replace(results[name], t_nominal=t_nom)
     t_none = results["none"].traversal_time
     rows = [compare_row(results[n], t_none, times[n]) for n in names]
     return rows, results

@@ -20,7 +20,13 @@ from ..problem.torques import recompute_torques
 from .continuous import RowRatios, check_rows, row_ratios
 from .result import PlanResult
 
-__all__ = ["PayloadPeak", "check_payloads", "node_ratios", "payload_peaks"]
+__all__ = [
+    "PayloadPeak",
+    "check_payloads",
+    "node_ratios",
+    "payload_peaks",
+    "payload_torque_use",
+]
 
 
 def _labelled(rr: RowRatios, k: int) -> RowRatios:
@@ -78,6 +84,19 @@ def check_payloads(
         every.append(_labelled(rr, k))
     top = max(every, key=lambda rr: float(rr.ratio.max(initial=0.0)))
     return worst, top, every
+
+
+def payload_torque_use(pb: Problem, u: np.ndarray, x: np.ndarray, eta: np.ndarray) -> np.ndarray:
+    """``|τ_p|/U`` of every payload ``p`` at the grid points of a plan with ``s̈`` ``u``
+    (N,), ``ṡ²`` ``x`` (N,) and null-space coordinates ``eta`` (N, k): each payload's
+    own rows of eq. (21) with the plan's one internal wrench, the nominal first;
+    (payloads, N, nq) flat over joints (``pb.index``)."""
+    return np.stack(
+        [
+            np.abs(recompute_torques(p, u, x, eta)[0]) / p.limits[None, :]
+            for p in pb.payload_problems()
+        ]
+    )
 
 
 @dataclass(frozen=True)
