@@ -309,3 +309,25 @@ def test_the_payload_torque_figure_draws_the_envelope_over_payloads(uncertain) -
     assert "payload_torques" not in plain
     for f in plain.values():
         plt.close(f)
+
+
+@pytest.mark.parametrize(
+    ("edit", "verb", "says"),
+    [
+        (lambda d: d.pop("eta"), "plot", "result.eta: expected"),
+        (lambda d: d.__setitem__("eta", [[1.0, 2.0]]), "plot", "result.eta: expected"),
+        (lambda d: d.__setitem__("eta", "x"), "simulate", "result.eta: must be an array"),
+    ],
+)
+def test_a_malformed_file_is_one_line_and_writes_nothing(
+    robust_doc, tmp_path, capsys, edit, verb, says
+) -> None:
+    doc = json.loads(json.dumps(robust_doc))
+    edit(doc)
+    path, out = tmp_path / "edited.json", tmp_path / "out"
+    path.write_text(json.dumps(doc))
+    args = ["--out", str(out)] if verb == "plot" else ["--payload", "all", "-o", str(out)]
+    assert main([verb, str(path), *args]) == 2
+    err = capsys.readouterr().err
+    assert says in err and len(err.strip().splitlines()) == 1
+    assert not out.exists() or not any(out.iterdir())

@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from ..errors import ResultFileError  # noqa: E402
 from ..planning.robust import payload_torque_use  # noqa: E402
 from ..problem.problem import build_problem  # noqa: E402
 from ..results.document import scenario_of  # noqa: E402
@@ -36,7 +37,13 @@ def payload_torque_data(doc: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     u = np.append(np.asarray(doc["sddot"], dtype=float), float(doc["sddot_end"]))
     x = np.asarray(doc["sdot"], dtype=float) ** 2
     pb = build_problem(sc, s)
-    eta = np.asarray(doc["eta"], dtype=float).reshape(s.size, -1)
+    shape = (s.size, pb.d.shape[-1])
+    try:
+        eta = np.asarray(doc["eta"], dtype=float)  # every file with payloads has it
+    except (KeyError, TypeError, ValueError):
+        eta = None
+    if eta is None or eta.shape != shape or not np.all(np.isfinite(eta)):
+        raise ResultFileError(f"result.eta: expected {shape[0]} × {shape[1]} finite numbers")
     return s, payload_torque_use(pb, u, x, eta)
 
 

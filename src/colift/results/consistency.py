@@ -70,7 +70,10 @@ def check_plan_consistency(doc: dict[str, Any]) -> None:
     names = [r.name for r in sc.robots]
     pb = build_problem(sc, s)
     u_full = np.append(u, float(doc.get("sddot_end", u[-1])))
-    eta = np.asarray(doc.get("eta", np.zeros((s.size, pb.d.shape[-1]))), dtype=float)
+    try:
+        eta = np.asarray(doc.get("eta", np.zeros((s.size, pb.d.shape[-1]))), dtype=float)
+    except (TypeError, ValueError):
+        raise ResultFileError("result.eta: must be an array of numbers") from None
     if eta.shape != (s.size, pb.d.shape[-1]):
         raise ResultFileError(f"result.eta: expected shape {(s.size, pb.d.shape[-1])}")
     tau, _ = recompute_torques(pb, u_full, x, eta)
