@@ -21,6 +21,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from ..core.dynamics import ArmDynamics
+from ..core.payload import Payload
 from ..core.wrench import GraspAction, GraspMap, PanelWrench
 from ..layout import RobotIndex
 
@@ -205,8 +206,21 @@ class RobotKind(Protocol):
         """``W F`` and ``W⁺ v`` at any points, without the null basis."""
         ...
 
-    def panel_wrench(self, cell: Cell, ps: Any) -> PanelWrench:
-        """``F₀ = A₀ s̈ + B₀ ṡ² + C₀`` of the cell's panel (eq. 15)."""
+    def panel_wrench(self, cell: Cell, ps: Any, payload: Payload | None = None) -> PanelWrench:
+        """``F₀ = A₀ s̈ + B₀ ṡ² + C₀`` of ``payload`` (default: the cell's own panel), its
+        moment about the cell's COM, the point the grasp map takes moments about (eq. 15)."""
+        ...
+
+    # ------------------------------------------------------------ payloads (issue 19)
+    #: coordinates of a COM in the panel frame (2 in the vertical plane, 3 in space)
+    com_axes: int
+
+    def nominal(self, cell: Cell) -> Payload:
+        """The cell's own panel as a payload."""
+        ...
+
+    def check_payload(self, mass: Any, com: Any, inertia: Any, where: str) -> Payload:
+        """One payload of the set, checked as ``[object]`` is (``where`` names it)."""
         ...
 
     # ------------------------------------------------------------ strategies, diagnostics
