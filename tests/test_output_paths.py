@@ -248,3 +248,28 @@ def test_tradeoff_default_base_is_checked_before_work(tmp_path, capsys, monkeypa
     monkeypatch.setattr(colift.cli.tradeoff, "tradeoff", lambda *a, **k: pytest.fail("computed"))
     assert main(["tradeoff", "paper", "--grid", "31"]) == 2
     assert "paper-tradeoff.csv" in _one_line_error(capsys)
+
+
+@pytest.mark.parametrize("how", ["same", "link", "dotted"])
+def test_an_output_that_is_the_commands_own_input_is_refused(tmp_path, capsys, how):
+    """Issue 24 §2: `colift plan s.toml -o s.toml` replaced the scenario by the result,
+    `colift export r.json --out r.json` the plan by a trajectory. Refused in one line
+    (same device and inode: a symlink or another spelling of the path too), before any
+    work, and the input is left as it was."""
+    from colift import load_scenario
+    from colift.scenario import scenario_to_toml
+
+    sc = tmp_path / "s.toml"
+    text = scenario_to_toml(load_scenario("paper").with_grid(21))
+    sc.write_text(text)
+    if how == "same":
+        out = str(sc)
+    elif how == "link":
+        os.symlink(sc, tmp_path / "l.toml")
+        out = str(tmp_path / "l.toml")
+    else:
+        out = str(tmp_path / "." / "s.toml")
+    assert main(["plan", str(sc), "-o", out]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "itself" in err and err.count("\n") == 0
+    assert sc.read_text() == text

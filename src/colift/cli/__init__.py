@@ -76,10 +76,43 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+#: the arguments that name a command's inputs, and those that name what it writes
+_INPUTS = ("scenario", "result")
+_OUTPUTS = {"output": "--output", "out": "--out", "plots": "--plots"}
+
+
 def _check_destinations(verb: Verb, args: argparse.Namespace) -> None:
-    """Reject an unwritable output path before planning or rendering anything."""
+    """Reject an unwritable output path, or one that is the command's own input (the same
+    file, by device and inode: a link or another spelling included), before planning or
+    rendering anything."""
+    _refuse_overwriting_inputs(args)
     for out in verb.outputs(args):
         (check_writable_dir if out.directory else check_writable)(out.path, out.field)
+
+
+def _refuse_overwriting_inputs(args: argparse.Namespace) -> None:
+    inputs = {}
+    for key in _INPUTS:
+        path = getattr(args, key, None)
+        if isinstance(path, str):
+            try:
+                st = os.stat(path)
+            except OSError:
+                continue  # a scenario's name, or a missing file the verb reports
+            inputs[(st.st_dev, st.st_ino)] = path
+    for key, option in _OUTPUTS.items():
+        path = getattr(args, key, None)
+        if not isinstance(path, str):
+            continue
+        try:
+            st = os.stat(path)
+        except OSError:
+            continue
+        same = inputs.get((st.st_dev, st.st_ino))
+        if same is not None:
+            raise ColiftError(
+                f"{option} {path!r}: is the input {same!r} itself; refusing to replace it"
+            )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
