@@ -466,6 +466,7 @@ def test_cli_infeasible_result_exits_1(tmp_path, capsys):
 def test_cli_limits_exceeded_result_exits_1(result_file, tmp_path, capsys):
     doc = json.loads(result_file.read_text())
     doc["status"] = "limits_exceeded"
+    doc["continuous_check"]["passed"] = False  # (the status its own check gives)
     src = tmp_path / "x.json"
     src.write_text(json.dumps(doc))
     out = tmp_path / "t.json"

@@ -94,7 +94,8 @@ def test_the_commands_are_the_payloads_own_torques(uncertain, robust_doc) -> Non
     """At the grid points the replay's feed-forward (the plan's motion with payload K)
     equals payload K's torques from its own problem with the plan's internal wrench
     (and differs from the nominal's)."""
-    res = plan(uncertain.with_grid(101), "optimal", check=False)
+    res = plan(uncertain.with_grid(101), "optimal")  # (only checked plans are replayed)
+    assert res.status == "ok"
     doc = result_to_dict(res)
     for k in (0, 8):
         p = uncertain.payloads[k]
