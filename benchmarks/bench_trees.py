@@ -29,13 +29,17 @@ def _worktree(ref: str, into: Path) -> Path:
     subprocess.run(
         ["git", "-C", str(HERE), "worktree", "add", "--detach", "-q", str(tree), ref], check=True
     )
+    return tree
+
+
+def _build(tree: Path) -> None:
+    """The baseline's compiled modules, in place (needs setuptools ≥ 77 in this venv)."""
     subprocess.run(
         [sys.executable, "setup.py", "-q", "build_ext", "--inplace"],
         cwd=tree,
         check=True,
         capture_output=True,
     )
-    return tree
 
 
 def _run(tree: Path, script: str, args: list[str]) -> str:
@@ -87,6 +91,7 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         base = _worktree(a.baseline, Path(tmp))
         try:
+            _build(base)
             trees = {"baseline": base, "this": HERE}
             for _ in range(a.rounds):
                 for name, tree in trees.items():
