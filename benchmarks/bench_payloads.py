@@ -20,14 +20,15 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from bench_plan import best_of  # noqa: E402
 from oracles import toppra_time  # noqa: E402
 
 from colift import build_problem, load_scenario, plan  # noqa: E402
@@ -44,17 +45,6 @@ SETS = {
         "cases": tuple({"mass": 18.0 + 0.7 * i} for i in range(10)),
     },
 }
-
-
-def best_of(fn, repeat: int):
-    best, out = np.inf, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        res = fn()
-        el = time.perf_counter() - t0
-        if el < best:
-            best, out = el, res
-    return best, out
 
 
 def growth(repeat: int) -> None:
