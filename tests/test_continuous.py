@@ -238,7 +238,7 @@ def test_paper_reference_numbers_are_reproduced_without_refinement():
 
 def test_default_check_would_miss_the_stretch_peak_without_inside_samples(stretch):
     """The samples inside each interval are what finds the peak near full stretch."""
-    sc = stretch.with_planner(check_samples=0, refine=False)
+    sc = stretch.with_planner(check_samples=0, refine=False, accept_unchecked=True)
     res = plan(sc, "none")
     assert res.continuous_check.max_ratio < 1 + TOL  # nodes and ends alone look fine
     assert dense_check(res, 20)[0] > 1 + TOL  # but the arm exceeds between them
@@ -473,3 +473,19 @@ def test_zoom_tests_only_rows_that_can_reach_the_limit(tol):
     for v in cases:
         np.testing.assert_array_equal(_zoom_intervals(v, tol), _zoom_reference(v, tol))
     assert _zoom_intervals(edge, tol).tolist() == [True, False]
+
+
+def test_a_plan_checked_at_the_ends_only_is_never_ok(stretch):
+    """Issue 24 §1: `check_samples = 0` passed `stretch` as ok while its export at 100 kHz
+    reached 1.0647 of a limit. It is refused unless the user accepts an unchecked plan,
+    whose status then says so; export and replay refuse it."""
+    from colift import ScenarioError
+    from colift.output.export import PlanNotFeasibleError, sample_plan
+
+    with pytest.raises(ScenarioError, match=r"^planner.check_samples: 0 checks only"):
+        stretch.with_planner(check_samples=0)
+    sc = stretch.with_planner(check_samples=0, refine=False, accept_unchecked=True)
+    res = plan(sc, "none")
+    assert res.status == "unchecked" and not res.ok
+    with pytest.raises(PlanNotFeasibleError):
+        sample_plan(res, 1000)

@@ -442,6 +442,14 @@ def _verdict(
     timings["check"] = st.t_check
     timings["refine"] = st.t_refine
     timings["total"] = time.perf_counter() - t_start
+    if chk.passed and pl.check_samples == 0:
+        return replace(
+            st.res,
+            status="unchecked",
+            message="not checked inside the grid intervals (planner.check_samples = 0)",
+            continuous_check=chk,
+            timings=timings,
+        )
     if chk.passed:
         return replace(st.res, continuous_check=chk, timings=timings)
     why = _why_not_refined(st, do_refine, grid0)

@@ -154,7 +154,7 @@ def read_result(path: str | Path) -> dict[str, Any]:
 
 #: every plan status; ``limits_exceeded`` plans carry a full motion that breaks a limit
 #: between grid points by more than the tolerance
-STATUSES = ("ok", "infeasible", "limits_exceeded")
+STATUSES = ("ok", "infeasible", "limits_exceeded", "unchecked")
 
 #: keys every command that reads a result needs
 REQUIRED = (
@@ -395,7 +395,7 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
     N = _check_header(doc, where)
     sc = scenario_of(doc)
     names = [r.name for r in sc.robots]
-    moving = doc["status"] in ("ok", "limits_exceeded")
+    moving = doc["status"] in ("ok", "limits_exceeded", "unchecked")
     _check_profile(doc, N, moving)
     _check_robot_arrays(doc, sc, N)
     _check_mvc(doc, names, N)

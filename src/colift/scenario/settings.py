@@ -70,7 +70,12 @@ class Planner:
         Cap on ``ṡ`` where nothing else bounds it [1/s].
     check_samples
         Points inside each grid interval at which the continuous-time check evaluates
-        every row (besides both ends of the interval); 0 checks the ends only.
+        every row (besides both ends of the interval); 0 checks the ends only, and only
+        with ``accept_unchecked``.
+    accept_unchecked
+        Allow ``check_samples = 0``; such a plan's status is ``"unchecked"``, never
+        ``"ok"`` (issue 24 §1: the ends alone passed a 6.5 % excess inside the intervals
+        of ``stretch``), and it is neither exported nor replayed.
     tolerance
         Relative excess of a limit between grid points that triggers refinement, and
         beyond which a plan is not ``ok``.
@@ -103,6 +108,7 @@ class Planner:
     refine_method: str = "tighten"
     optimal_method: str = "auto"  # issue 10 §3
     discretization: str = "auto"
+    accept_unchecked: bool = False
 
     def __post_init__(self) -> None:
         for k, v in planner_values({f.name: getattr(self, f.name) for f in fields(self)}).items():
@@ -176,6 +182,16 @@ def planner_values(t: dict[str, Any]) -> dict[str, Any]:
         raise ScenarioError(
             "planner.check_samples", f"at most {MAX_CHECK_SAMPLES} per interval, got {samples}"
         )
+    unchecked = t.get("accept_unchecked", False)
+    if not isinstance(unchecked, bool):
+        raise ScenarioError("planner.accept_unchecked", f"must be true or false, got {unchecked!r}")
+    if samples == 0 and not unchecked:
+        raise ScenarioError(
+            "planner.check_samples",
+            "0 checks only the grid points and the interval ends (it passed a 6.5 % excess "
+            "inside the intervals of stretch): at least 1, or set planner.accept_unchecked "
+            "= true and the plan's status is 'unchecked'",
+        )
     rounds = integer(t.get("max_refinements", 8), "planner.max_refinements", minimum=0)
     if rounds > MAX_REFINEMENTS:
         raise ScenarioError("planner.max_refinements", f"at most {MAX_REFINEMENTS}, got {rounds}")
@@ -218,6 +234,7 @@ def planner_values(t: dict[str, Any]) -> dict[str, Any]:
         "refine_method": method,
         "optimal_method": optimal_method,
         "discretization": discretization,
+        "accept_unchecked": unchecked,
     }
 
 
