@@ -134,3 +134,60 @@ def test_compiled_backward_pass_never_leaves_k_lo_above_k_hi(seed: int) -> None:
     clamped = both & (interval[0] > interval[1])
     assert clamped.any()  # the case this test is for was reached
     np.testing.assert_array_equal(c.K_lo[clamped], c.K_hi[clamped])
+
+
+def test_the_mujoco_panel_body_carries_a_non_diagonal_inertia() -> None:
+    """The replay's panel body has the scenario's full inertia about its COM in panel
+    axes: MuJoCo stores principal moments and their axes; rotated back they are the
+    matrix given (every panel in the other tests is diagonal: a swapped off-diagonal
+    element passed them). Oracle: the rotation identity R diag(p) Rᵀ."""
+    import pinocchio as pin
+
+    from colift.robots.spatial.mjcf import build_scene
+    from colift.robots.spatial.panel import PanelSpec
+
+    sc = load_scenario("ur5-pair")
+    arms = [r.arm(sc.gravity) for r in sc.robots]
+    inertia = np.array([[0.5, 0.11, 0.05], [0.11, 0.4, -0.02], [0.05, -0.02, 0.6]])
+    panel = PanelSpec(mass=5.0, com=(0.01, -0.02, 0.03), inertia=inertia)
+    scene = build_scene(arms, panel, pin.SE3.Identity(), meshes=False)
+    m = scene.model
+    b = m.body("panel").id
+    R = Rotation.from_quat(np.roll(m.body_iquat[b], -1)).as_matrix()  # wxyz → xyzw
+    np.testing.assert_allclose(R @ np.diag(m.body_inertia[b]) @ R.T, inertia, atol=1e-9)
+    np.testing.assert_allclose(m.body_ipos[b], panel.com, atol=1e-12)
+    assert m.body_mass[b] == pytest.approx(5.0)
+
+
+def test_the_dual_bound_is_used_only_where_daqps_point_attains_it() -> None:
+    """A stage LP's dual bound is the optimum only where daqp's point reaches it. Here
+    max x subject to |x| ≤ 2, u + x ≤ 1.5, |u| ≤ 10 (optimum 2, scipy's HiGHS): the
+    working set {u + x ≤ 1.5, u ≥ −10} is dual feasible and bounds x by 11.5; with a
+    feasible point at x = 1 that bound is not attained and must not be returned (an MVC
+    5.75 times too high); the working set {x ≤ 2} with a point on it gives the optimum."""
+    from oracles import mvc_lp
+
+    from colift.topp.rows import BoxRows
+    from colift.topp.stage_lp import LpStages
+
+    N, m = 3, 3
+    z = np.zeros((N, m))
+    A, Bx, mid0, rad0 = z.copy(), z.copy(), z.copy(), z.copy()
+    Bx[:, 0], rad0[:, 0] = 1.0, 2.0  # |x| ≤ 2
+    A[:, 1], Bx[:, 1], mid0[:, 1], rad0[:, 1] = 1.0, 1.0, -49.25, 50.75  # u + x ≤ 1.5
+    A[:, 2], rad0[:, 2] = 1.0, 10.0  # |u| ≤ 10
+    box = BoxRows(
+        A, Bx, z.copy(), np.zeros((N, m, 1)), mid0, z.copy(), rad0, z.copy(), ("a", "b", "c")
+    )
+    assert mvc_lp(box, 0)[0] == pytest.approx(2.0)
+    lp = LpStages(box)
+    lo, hi = lp._bounds(0, 1e4)
+    c = lp._c["max_x"]
+    rows = {"x": 3, "u+x": 4, "u": 5}  # after the simple bounds of (u, x, η)
+    lam = np.zeros(lo.size)
+    lam[rows["u+x"]], lam[rows["u"]] = 1.0, -1.0  # upper side / lower side active
+    assert lp._dual_value(0, c, lo, hi, np.array([-5.0, 1.0, 0.0]), lam) is None
+    lam = np.zeros(lo.size)
+    lam[rows["x"]] = 1.0
+    got = lp._dual_value(0, c, lo, hi, np.array([-1.0, 2.0, 0.0]), lam)
+    assert got == pytest.approx(2.0, rel=1e-12)
