@@ -172,5 +172,5 @@ def with_nominal(res: PlanResult, check: bool = True) -> PlanResult:
     costs (issue 19). Unchanged for a plan of one payload."""
     if not res.payloads:
         return res
-    nominal = replace(res.scenario, uncertainty=None, cases=())
+    nominal = res.scenario.carrying(res.scenario.payloads[0])
     return replace(res, t_nominal=plan(nominal, res.strategy, check=check).traversal_time)
