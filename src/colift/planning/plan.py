@@ -69,10 +69,12 @@ def reference_of(res: PlanResult) -> Reference:
 
 
 def distribution_for(strat: Strategy, pb: Problem) -> Distribution:
-    """``strat``'s decision on ``pb``; the ``none`` plan is made first if it needs one."""
+    """``strat``'s decision on ``pb``; the ``none`` plan (of the nominal panel, where
+    ``pb`` holds a payload set) is made first if it needs one."""
     ref = None
     if strat.needs_reference:
-        ref = reference_of(_plan_once(pb.scenario, get_strategy("none"), pb)[0])
+        nominal = pb.payload_problems()[0]
+        ref = reference_of(_plan_once(pb.scenario, get_strategy("none"), nominal)[0])
     return strat.distribute(pb, ref)
 
 

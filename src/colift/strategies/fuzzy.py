@@ -23,8 +23,9 @@ The method is the paper's two-robot method (``e = ṡ₁max − ṡ₂max``, the
 difference ``P1y − P2y``, the ζ1/ζ7 tables): for any other number of robots
 :meth:`FuzzyStrategy.distribute` raises a one-line :class:`StrategyError`.
 
-Every per-robot MVC, in the iteration and in the output, is
-:func:`colift.problem.mvc.robot_mvcs`: with viscous friction, each robot's rows are
+Every per-robot MVC of the iteration is :func:`colift.problem.mvc.robot_mvcs` of the
+nominal panel (a plan of a payload set takes its ζ from the nominal panel; holdability
+and the profile hold every payload): with viscous friction, each robot's rows are
 linearised at its own frictionless MVC (the planner's conservative treatment). The
 "before" curves (``mvc_before``) are those of the ``none`` plan.
 """
@@ -218,7 +219,7 @@ class _State:
 def _start(pb: Problem, p: FuzzyParams, sc_: _Scales) -> _State:
     N = pb.N
     B = pb.grasp.B  # (N, w·2, k): η = Bᵀ ζ gives B η = (I − W⁺W) ζ
-    mvc0 = robot_mvcs(pb, None, pb.scenario.planner.mvc_cap)
+    mvc0 = robot_mvcs(pb.payload_problems()[0], None, pb.scenario.planner.mvc_cap)
     e = mvc0[0] - mvc0[1]
     return _State(
         zeta=np.zeros((N, B.shape[1])),
@@ -268,7 +269,7 @@ def _iterate(
     st.lam = np.where(active, lam_new, st.lam)
     st.eta = np.einsum("nij,ni->nj", B, st.zeta)
     st.iters += active
-    mvc = robot_mvcs(pb, st.eta, pb.scenario.planner.mvc_cap)
+    mvc = robot_mvcs(pb.payload_problems()[0], st.eta, pb.scenario.planner.mvc_cap)
     st.e = np.where(active, mvc[0] - mvc[1], st.e)
     st.done |= np.abs(st.e) <= p.tol * sc_.e
 
