@@ -130,6 +130,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ColiftError as exc:
         print(f"colift: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
+    except RecursionError:
+        # a last guard: some input nested deeper than any reader checks for
+        print("colift: error: input nested too deeply (recursion limit reached)", file=sys.stderr)
+        return EXIT_ERROR
     except KeyboardInterrupt:
         print("colift: interrupted", file=sys.stderr)
         return 130

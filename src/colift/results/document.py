@@ -416,6 +416,8 @@ def scenario_of(doc: dict[str, Any]) -> Scenario:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ResultFileError(f"result.scenario_toml: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ResultFileError("result.scenario_toml: nested too deeply for a scenario") from None
     return scenario_from_dict(data)
 
 

@@ -42,8 +42,12 @@ def load_scenario(source: str | Path) -> Scenario:
             raise ScenarioError("scenario", f"cannot read {src!r}: {exc}{hint}") from None
         default_name = p.stem
         base_dir = p.resolve().parent
+    # a UTF-8 byte order mark (some Windows editors write one) is not TOML: drop it
+    text = text.removeprefix("\ufeff")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError("scenario", f"{src!r} is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ScenarioError("scenario", f"{src!r} is nested too deeply for a scenario") from None
     return scenario_from_dict(data, default_name=default_name, base_dir=base_dir)
