@@ -99,7 +99,7 @@ def test_line_path_that_does_not_move_is_refused(tmp_path, capsys):
     src.write_text(text.replace("end = [1.2, 2.2, 0.7853981633974483]", "end = [1.2, 1.2, 0.0]"))
     out = tmp_path / "r.json"
     assert main(["plan", str(src), "-o", str(out)]) == 2
-    assert "path: start and end are the same pose (1.2, 1.2, 0.0)" in _one_line_error(capsys)
+    assert "path: start and end are the same pose [1.2, 1.2, 0.0]" in _one_line_error(capsys)
     assert not out.exists()
 
 

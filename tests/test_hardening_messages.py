@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from colift.cli import main
@@ -45,3 +47,65 @@ def test_a_utf8_bom_is_accepted(tmp_path, capsys):
     f = tmp_path / "bom.toml"
     f.write_bytes(b"\xef\xbb\xbf" + scenario_to_toml(load_scenario("paper")).encode())
     assert load_scenario(f).robots == load_scenario("paper").robots
+
+
+def _ur5(**changes):
+    """The ur5-pair scenario as a dict, with ``changes`` (dotted keys) applied."""
+    import tomllib
+    from importlib import resources
+
+    text = resources.files("colift.scenarios").joinpath("ur5-pair.toml").read_text()
+    d = tomllib.loads(text)
+    for key, value in changes.items():
+        *head, last = key.split(".")
+        node = d
+        for part in head:
+            node = node[int(part)] if part.isdigit() else node[part]
+        node[int(last) if last.isdigit() else last] = value
+    return d
+
+
+def _message(d) -> str:
+    from colift import ColiftError, scenario_from_dict
+
+    with pytest.raises(ColiftError) as exc:
+        scenario_from_dict(d)
+    return str(exc.value)
+
+
+def test_no_numpy_repr_in_messages():
+    """A path that does not move quoted its pose as ``(np.float64(0.55), ...)``."""
+    wp = {"xyz": [0.55, 0.0, 0.12], "rpy": [0.0, 0.0, 0.0]}
+    msg = _message(_ur5(**{"path.waypoints": [wp, dict(wp)]}))
+    assert "same pose" in msg and "np." not in msg and "[0.55, 0.0, 0.12]" in msg
+
+
+def test_given_shows_plain_numbers_and_cuts_long_values():
+    import numpy as np
+
+    from colift.fields import MAX_SHOWN, given
+
+    assert given(np.float64(0.0)) == "0.0"
+    assert given((np.float64(1.5), 2)) == "[1.5, 2]"
+    text = given(list(range(100000)))
+    assert len(text) < MAX_SHOWN + 60 and "100000 values" in text
+
+
+def test_a_huge_q_init_is_not_echoed_whole(tmp_path, capsys):
+    """A 100,000-element q_init was quoted whole: a 500 KB line."""
+    from colift.scenario import scenario_to_toml  # noqa: F401
+
+    f = tmp_path / "huge.toml"
+    text = (Path(__file__).parent / "data" / "ur5-demo.toml").read_text()
+    old = "q_init = [-0.16, -1.25, 2.07, -2.40, -1.57, -1.23]"
+    assert old in text
+    f.write_text(text.replace(old, "q_init = [" + ", ".join(["0.1"] * 100000) + "]", 1))
+    assert main(["plan", str(f), "--grid", "11", "-o", str(tmp_path / "r.json")]) == 2
+    line = _one_line(capsys)
+    assert "q_init" in line and len(line) < 500 and "100000 values" in line
+
+
+def test_nan_in_a_3x3_inertia_says_finite():
+    nan = float("nan")
+    msg = _message(_ur5(**{"object.inertia": [[nan, 0, 0], [0, 1, 0], [0, 0, 1]]}))
+    assert "object.inertia" in msg and "finite" in msg and "3×3" not in msg

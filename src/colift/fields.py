@@ -23,7 +23,9 @@ __all__ = [
     "MAX_RATE_LIMIT",
     "MAX_TORQUE_LIMIT",
     "ROBOT_NAME",
+    "MAX_SHOWN",
     "check_keys",
+    "given",
     "integer",
     "limit_vector",
     "number",
@@ -54,13 +56,39 @@ def shown(value: Any) -> Any:
     return [shown(v) for v in value] if isinstance(value, tuple) else value
 
 
+#: the most characters of a value a message quotes (a 100,000-element list is cut)
+MAX_SHOWN = 200
+
+
+def _plain(value: Any) -> Any:
+    """``value`` with numpy scalars and arrays as plain Python numbers and lists, and
+    tuples as lists (what a TOML file would hold)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def given(value: Any, limit: int = MAX_SHOWN) -> str:
+    """``value`` as a message quotes it: its repr with plain numbers (``0.0``, never
+    ``np.float64(0.0)``), cut after ``limit`` characters with how long it was."""
+    text = repr(_plain(value))
+    if len(text) <= limit:
+        return text
+    size = f"{len(value)} values, " if isinstance(value, list | tuple | np.ndarray) else ""
+    return f"{text[:limit]}… ({size}{len(text)} characters)"
+
+
 # ---------------------------------------------------------------- tables
 
 
 def table(value: Any, name: str) -> dict[str, Any]:
     """``value`` if it is a TOML table (a dict)."""
     if not isinstance(value, dict):
-        raise ScenarioError(name, f"expected a table, got {value!r}")
+        raise ScenarioError(name, f"expected a table, got {given(value)}")
     return value
 
 
@@ -98,25 +126,25 @@ def number(
     """A real number as a float: finite unless ``allow_inf``, ``> 0`` if ``positive``,
     ``≥ 0`` if ``nonneg`` (NaN and booleans never)."""
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ScenarioError(name, f"expected a number, got {value!r}")
+        raise ScenarioError(name, f"expected a number, got {given(value)}")
     v = float(value)
     if math.isnan(v) or (math.isinf(v) and not allow_inf):
-        raise ScenarioError(name, f"must be finite, got {value!r}")
+        raise ScenarioError(name, f"must be finite, got {given(value)}")
     if positive and not v > 0:
-        raise ScenarioError(name, f"must be positive, got {value!r}")
+        raise ScenarioError(name, f"must be positive, got {given(value)}")
     if nonneg and v < 0:
-        raise ScenarioError(name, f"must not be negative, got {value!r}")
+        raise ScenarioError(name, f"must not be negative, got {given(value)}")
     return v
 
 
 def integer(value: Any, name: str, *, minimum: int, maximum: int | None = None) -> int:
     """An integer in ``[minimum, maximum]`` (booleans never)."""
     if isinstance(value, bool) or not isinstance(value, int):
-        raise ScenarioError(name, f"expected an integer, got {value!r}")
+        raise ScenarioError(name, f"expected an integer, got {given(value)}")
     if value < minimum:
-        raise ScenarioError(name, f"must be at least {minimum}, got {value!r}")
+        raise ScenarioError(name, f"must be at least {minimum}, got {given(value)}")
     if maximum is not None and value > maximum:
-        raise ScenarioError(name, f"must be at most {maximum}, got {value!r}")
+        raise ScenarioError(name, f"must be at most {maximum}, got {given(value)}")
     return value
 
 
@@ -124,9 +152,9 @@ def vector(value: Any, name: str, length: int, **kw: bool) -> tuple[float, ...]:
     """A list (or tuple) of ``length`` numbers, each checked by :func:`number` with
     ``kw`` and named ``name[i]``."""
     if not isinstance(value, list | tuple):
-        raise ScenarioError(name, f"expected a list of {length} numbers, got {value!r}")
+        raise ScenarioError(name, f"expected a list of {length} numbers, got {given(value)}")
     if len(value) != length:
-        raise ScenarioError(name, f"expected {length} values, got {len(value)}: {value!r}")
+        raise ScenarioError(name, f"expected {length} values, got {len(value)}: {given(value)}")
     return tuple(number(v, f"{name}[{i}]", **kw) for i, v in enumerate(value))
 
 
@@ -136,7 +164,7 @@ def robot_name(value: Any, name: str) -> str:
         raise ScenarioError(
             name,
             "expected a name of letters, digits, '_' and '-' that starts with a letter "
-            f"(at most 64 characters), got {value!r}",
+            f"(at most 64 characters), got {given(value)}",
         )
     return value
 
@@ -170,19 +198,21 @@ def limit_vector(
         except (TypeError, ValueError):
             arr = None
         if arr is None or arr.shape != (length,):
-            raise ScenarioError(name, f"expected {length} numbers, got {value!r}")
+            raise ScenarioError(name, f"expected {length} numbers, got {given(value)}")
         if np.isnan(arr).any() or not (inf_ok or np.isfinite(arr).all()):
-            raise ScenarioError(name, f"must be finite numbers, got {value!r}")
+            raise ScenarioError(name, f"must be finite numbers, got {given(value)}")
         if not (arr > 0).all():
-            raise ScenarioError(name, f"must be positive, got {value!r}")
+            raise ScenarioError(name, f"must be positive, got {given(value)}")
         lims = tuple(float(v) for v in arr)
     else:
         lims = vector(value, name, length, positive=True, allow_inf=inf_ok)
     cap, what = (MAX_RATE_LIMIT, " (or inf for no limit)") if inf_ok else (MAX_TORQUE_LIMIT, " N·m")
     for i, v in enumerate(lims):
         if math.isfinite(v) and v > cap:
-            given = value[i] if isinstance(value, list | tuple) else v
-            raise ScenarioError(f"{name}[{i}]", f"must be at most {cap:g}{what}, got {given!r}")
+            entry = value[i] if isinstance(value, list | tuple) else v
+            raise ScenarioError(
+                f"{name}[{i}]", f"must be at most {cap:g}{what}, got {given(entry)}"
+            )
     return lims
 
 
@@ -198,9 +228,11 @@ def path_waypoints(raw: Any) -> tuple[Literal["line", "spline"], list[Any]]:
         check_keys(t, "path", {"kind", "waypoints"}, {"kind", "waypoints"})
         wps = t["waypoints"]
         if not isinstance(wps, list) or len(wps) < 2:
-            raise ScenarioError("path.waypoints", f"expected at least 2 waypoints, got {wps!r}")
+            raise ScenarioError(
+                "path.waypoints", f"expected at least 2 waypoints, got {given(wps)}"
+            )
         return "spline", wps
-    raise ScenarioError("path.kind", f"must be 'line' or 'spline', got {kind!r}")
+    raise ScenarioError("path.kind", f"must be 'line' or 'spline', got {given(kind)}")
 
 
 # ---------------------------------------------------------------- TOML output

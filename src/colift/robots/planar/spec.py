@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from ...errors import ScenarioError
-from ...fields import shown, vector
+from ...fields import given, shown, vector
 
 __all__ = ["MIN_PATH_MOVE", "N_LINKS", "PanelPath", "Robot"]
 
@@ -71,7 +71,7 @@ class PanelPath:
             what = "start and end are" if self.kind == "line" else "all waypoints are"
             raise ScenarioError(
                 "path",
-                f"{what} the same pose {pts[0]!r} (they must differ by more than "
+                f"{what} the same pose {given(pts[0])} (they must differ by more than "
                 f"{MIN_PATH_MOVE:g} m or rad): a path must move",
             )
         object.__setattr__(self, "waypoints", tuple((p[0], p[1], p[2]) for p in pts))

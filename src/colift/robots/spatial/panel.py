@@ -18,6 +18,7 @@ import numpy as np
 
 from ...core.wrench import PanelWrench
 from ...errors import ScenarioError
+from ...fields import given
 from .path import PathSamples3D, attached
 from .pose import check_vector, cross_rows
 
@@ -50,18 +51,23 @@ class PanelSpec:
     def __post_init__(self) -> None:
         m = float(self.mass)
         if not (np.isfinite(m) and m > 0):
-            raise ScenarioError("object.mass", f"must be a positive number, got {self.mass!r}")
+            raise ScenarioError("object.mass", f"must be a positive number, got {given(self.mass)}")
         object.__setattr__(self, "mass", m)
-        object.__setattr__(self, "com", tuple(check_vector(self.com, 3, "object.com")))
+        com = check_vector(self.com, 3, "object.com")
+        object.__setattr__(self, "com", tuple(float(v) for v in com))
         raw = np.asarray(self.inertia, dtype=float)
         if raw.shape == (3,):
             inertia = np.diag(check_vector(raw, 3, "object.inertia"))
-        elif raw.shape == (3, 3) and np.all(np.isfinite(raw)):
+        elif raw.shape == (3, 3):
+            if not np.all(np.isfinite(raw)):
+                raise ScenarioError(
+                    "object.inertia", f"must be finite numbers, got {given(self.inertia)}"
+                )
             inertia = raw.copy()
         else:
             raise ScenarioError(
                 "object.inertia",
-                f"expected 3 diagonal values or a 3×3 matrix, got {self.inertia!r}",
+                f"expected 3 diagonal values or a 3×3 matrix, got {given(self.inertia)}",
             )
         if not np.allclose(
             inertia, inertia.T, rtol=0, atol=1e-12 * max(1.0, np.abs(inertia).max())
@@ -79,8 +85,8 @@ class PanelSpec:
         if self.size is not None:
             sz = check_vector(self.size, 3, "object.size")
             if not np.all(sz > 0):
-                raise ScenarioError("object.size", f"must be positive, got {self.size!r}")
-            object.__setattr__(self, "size", tuple(sz))
+                raise ScenarioError("object.size", f"must be positive, got {given(self.size)}")
+            object.__setattr__(self, "size", tuple(float(v) for v in sz))
 
     def box_size(self) -> np.ndarray:
         """Edge lengths (3,) [m]: ``size``, or the box with the principal moments of

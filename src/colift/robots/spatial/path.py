@@ -28,6 +28,7 @@ from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 
 from ...errors import ScenarioError
+from ...fields import given
 from .pose import check_vector, cross_rows, rotation_from_rpy
 
 __all__ = ["PathKind", "PathSamples3D", "SpatialPath", "attached", "sample_spatial_path"]
@@ -67,10 +68,12 @@ class SpatialPath:
         if K < 2:
             raise ScenarioError("path.waypoints", f"expected at least 2 waypoints, got {K}")
         xyz = tuple(
-            tuple(check_vector(v, 3, f"path.waypoints[{k}].xyz")) for k, v in enumerate(self.xyz)
+            tuple(float(c) for c in check_vector(v, 3, f"path.waypoints[{k}].xyz"))
+            for k, v in enumerate(self.xyz)
         )
         rpy = tuple(
-            tuple(check_vector(v, 3, f"path.waypoints[{k}].rpy")) for k, v in enumerate(self.rpy)
+            tuple(float(c) for c in check_vector(v, 3, f"path.waypoints[{k}].rpy"))
+            for k, v in enumerate(self.rpy)
         )
         object.__setattr__(self, "xyz", xyz)
         object.__setattr__(self, "rpy", rpy)
@@ -82,7 +85,8 @@ class SpatialPath:
         )
         if not move > MIN_PATH_MOVE:
             raise ScenarioError(
-                "path.waypoints", f"all waypoints are the same pose {xyz[0]!r}, {rpy[0]!r}"
+                "path.waypoints",
+                f"all waypoints are the same pose {given(xyz[0])}, {given(rpy[0])}",
             )
 
     @cached_property

@@ -12,6 +12,7 @@ import numpy as np
 import pinocchio as pin
 
 from ...errors import ScenarioError
+from ...fields import given
 
 __all__ = [
     "check_vector",
@@ -34,11 +35,11 @@ def check_vector(value: object, length: int, field: str) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ScenarioError(field, f"expected {length} numbers, got {value!r}") from None
+        raise ScenarioError(field, f"expected {length} numbers, got {given(value)}") from None
     if arr.shape != (length,):
-        raise ScenarioError(field, f"expected {length} numbers, got {value!r}")
+        raise ScenarioError(field, f"expected {length} numbers, got {given(value)}")
     if not np.all(np.isfinite(arr)):
-        raise ScenarioError(field, f"must be finite numbers, got {value!r}")
+        raise ScenarioError(field, f"must be finite numbers, got {given(value)}")
     return arr
 
 

@@ -27,7 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from ...errors import RobotModelError, ScenarioError
-from ...fields import limit_vector
+from ...fields import given, limit_vector
 from .pose import check_vector, pose_from_xyz_rpy
 
 __all__ = [
@@ -181,10 +181,12 @@ class SpatialRobotSpec:
             q = np.asarray(self.q_init, dtype=float)
         except (TypeError, ValueError):
             raise ScenarioError(
-                self.f("q_init"), f"expected numbers, got {self.q_init!r}"
+                self.f("q_init"), f"expected numbers, got {given(self.q_init)}"
             ) from None
         if q.ndim != 1 or not np.all(np.isfinite(q)):
-            raise ScenarioError(self.f("q_init"), f"must be finite numbers, got {self.q_init!r}")
+            raise ScenarioError(
+                self.f("q_init"), f"must be finite numbers, got {given(self.q_init)}"
+            )
         set_("q_init", tuple(float(v) for v in q))  # its length is checked against the model
         locked = []
         for item in self.locked_joints:
@@ -205,9 +207,9 @@ class SpatialRobotSpec:
             ("acceleration_limits", "rate"),
         )
         for key, limit in limits:
-            given = getattr(self, key)
-            if given is not None:
-                set_(key, limit_vector(given, self.f(key), NFREE, limit=limit, whole=True))
+            value = getattr(self, key)
+            if value is not None:
+                set_(key, limit_vector(value, self.f(key), NFREE, limit=limit, whole=True))
         fr = _opt_vector(self.friction, NFREE, self.f("friction"))
         if fr is not None and not all(v >= 0 for v in fr):
             raise ScenarioError(self.f("friction"), f"must be non-negative, got {self.friction!r}")
@@ -450,7 +452,7 @@ def _checked_q_init(
     if q0.shape != (NFREE,):
         raise ScenarioError(
             spec.f("q_init"),
-            f"expected {NFREE} values (joints {', '.join(free)}), got {spec.q_init!r}",
+            f"expected {NFREE} values (joints {', '.join(free)}), got {given(spec.q_init)}",
         )
     lo = np.array(model.lowerPositionLimit, dtype=float)
     hi = np.array(model.upperPositionLimit, dtype=float)

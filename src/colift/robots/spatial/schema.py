@@ -13,7 +13,16 @@ from typing import Any
 
 from ...core.payload import Payload
 from ...errors import ScenarioError
-from ...fields import check_keys, number, path_waypoints, robot_name, table, toml_key, toml_value
+from ...fields import (
+    check_keys,
+    given,
+    number,
+    path_waypoints,
+    robot_name,
+    table,
+    toml_key,
+    toml_value,
+)
 from ..base import Cell
 from .panel import PanelSpec
 from .path import SpatialPath
@@ -104,11 +113,11 @@ def parse_robot(raw: Any, where: str, base_dir: Path | None) -> SpatialRobot:
     locked = _locked(t, label)
     q0 = t["q_init"]
     if not _numbers(q0):
-        raise ScenarioError(f"{label}.q_init", f"expected a list of numbers, got {q0!r}")
+        raise ScenarioError(f"{label}.q_init", f"expected a list of numbers, got {given(q0)}")
     for key in _JOINT_VECTORS:
         v = t.get(key)
         if v is not None and not _numbers(v):
-            raise ScenarioError(f"{label}.{key}", f"expected a list of numbers, got {v!r}")
+            raise ScenarioError(f"{label}.{key}", f"expected a list of numbers, got {given(v)}")
     (bx, br), (gx, gr) = _pose(t, "base", label), _pose(t, "grasp", label)
     return SpatialRobot(
         name=name,
