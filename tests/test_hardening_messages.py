@@ -109,3 +109,17 @@ def test_nan_in_a_3x3_inertia_says_finite():
     nan = float("nan")
     msg = _message(_ur5(**{"object.inertia": [[nan, 0, 0], [0, 1, 0], [0, 0, 1]]}))
     assert "object.inertia" in msg and "finite" in msg and "3×3" not in msg
+
+
+def test_mixing_kinds_names_the_first_robot_of_another_kind():
+    """[planar, spatial, spatial] blamed robots[0], the planar one, for the mix."""
+    import tomllib
+
+    from colift import ColiftError, load_scenario, scenario_from_dict
+    from colift.scenario import scenario_to_toml
+
+    planar = tomllib.loads(scenario_to_toml(load_scenario("paper")))
+    spatial = _ur5()
+    d = dict(planar, robots=[planar["robots"][0], *spatial["robots"]])
+    with pytest.raises(ColiftError, match=r"^robots\[1\]: a spatial robot, but robots\[0\] is"):
+        scenario_from_dict(d)

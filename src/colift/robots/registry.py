@@ -49,26 +49,28 @@ def _spec_kind(robot: Any) -> RobotKind:
 
 
 def _mixed(kinds: Sequence[RobotKind]) -> tuple[RobotKind, int | None, str]:
-    """The scenario's kind among its robots' ``kinds`` (any kind but the default claims
-    them all), the first robot not of it (``None``: none) and the message if there is."""
-    kind = next((k for k in kinds if k is not DEFAULT_KIND), DEFAULT_KIND)
-    bad = next((i for i, k in enumerate(kinds) if k is not kind), None)
-    d = DEFAULT_KIND
+    """The scenario's kind, the first robot's, the first robot of another kind
+    (``None``: none) and the message if there is one."""
+    first = kinds[0] if kinds else DEFAULT_KIND
+    bad = next((i for i, k in enumerate(kinds) if k is not first), None)
+    if bad is None:
+        return first, None, ""
+    other, d = kinds[bad], DEFAULT_KIND
+    kinds_in = {k.name: k for k in (d, first, other)}  # the default first
+    named = " and ".join(f"{k.name} ({'/'.join(k.table_keys)})" for k in kinds_in.values())
     text = (
-        f"mixing {d.name} ({'/'.join(d.table_keys)}) and {kind.name} "
-        f"({'/'.join(kind.table_keys)}) robots in one scenario is not supported"
+        f"a {other.name} robot, but robots[0] is {first.name}: mixing {named} robots in one "
+        "scenario is not supported"
     )
-    return kind, bad, text
+    return first, bad, text
 
 
 def kind_of_tables(tables: Sequence[Any]) -> RobotKind:
-    """The one kind of a scenario's ``[[robots]]`` tables; :class:`ScenarioError` naming
-    the first table of another kind where kinds mix."""
+    """The one kind of a scenario's ``[[robots]]`` tables, the first table's;
+    :class:`ScenarioError` naming the first table of another kind where kinds mix."""
     kind, bad, text = _mixed([kind_for_table(t) for t in tables])
     if bad is not None:
-        raise ScenarioError(
-            f"robots[{bad}]", f"{text}: give every robot a {' or '.join(kind.table_keys)}, or none"
-        )
+        raise ScenarioError(f"robots[{bad}]", text)
     return kind
 
 
@@ -78,5 +80,5 @@ def kind_of_robots(robots: Sequence[Any]) -> RobotKind:
     kinds mix."""
     kind, bad, text = _mixed([_spec_kind(r) for r in robots])
     if bad is not None:
-        raise ScenarioError("robots", text)
+        raise ScenarioError(f"robots[{bad}]", text)
     return kind
