@@ -106,7 +106,8 @@ grasp = [0.3, 0.0]
 grasp_angle = 0.0
 elbow = 1
 """,
-        r"robots\[1\]: a planar robot, but robots\[0\] is spatial: mixing planar .* and spatial .* robots",
+        r"robots\[1\]: a planar robot, but robots\[0\] is spatial: mixing planar .* and "
+        r"spatial .* robots",
     ),
 }
 
