@@ -123,3 +123,29 @@ def test_mixing_kinds_names_the_first_robot_of_another_kind():
     d = dict(planar, robots=[planar["robots"][0], *spatial["robots"]])
     with pytest.raises(ColiftError, match=r"^robots\[1\]: a spatial robot, but robots\[0\] is"):
         scenario_from_dict(d)
+
+
+def test_export_to_a_directory_says_it_is_one(tmp_path, capsys):
+    """``--out DIR`` said it must end in .csv, .npz or .json."""
+    doc = tmp_path / "r.json"
+    assert main(["plan", "paper", "--grid", "11", "-o", str(doc)]) == 0
+    capsys.readouterr()
+    for extra in ([], ["--format", "csv"]):
+        assert main(["export", str(doc), "--out", str(tmp_path), *extra]) == 2
+        assert "is a directory" in _one_line(capsys)
+
+
+@pytest.mark.parametrize("name", ["x.csv", "x.npz", "x.JSONL"])
+def test_plan_refuses_an_output_that_is_not_json(tmp_path, capsys, name):
+    """``plan -o x.csv`` wrote JSON into a .csv."""
+    out = tmp_path / name
+    assert main(["plan", "paper", "--grid", "11", "-o", str(out)]) == 2
+    line = _one_line(capsys)
+    assert line.startswith("colift: error: --output") and ".json" in line
+    assert not out.exists()
+
+
+def test_plan_output_json_or_no_suffix_is_accepted(tmp_path, capsys):
+    for name in ("x.json", "X.JSON", "plain"):
+        assert main(["plan", "paper", "--grid", "11", "-o", str(tmp_path / name)]) == 0
+        assert (tmp_path / name).exists()

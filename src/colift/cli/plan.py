@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import PurePath
 
 from ..errors import ColiftError
 from ..planning.analysis import with_nominal
@@ -35,7 +36,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def outputs(args: argparse.Namespace) -> tuple[Output, ...]:
-    return () if args.output is None else (Output(args.output, "--output"),)
+    if args.output is None:
+        return ()
+    suffix = PurePath(args.output).suffix
+    if suffix.lower() not in ("", ".json"):
+        raise ColiftError(
+            f"--output {args.output!r}: the result is JSON: use a .json name (or none), "
+            f"got {suffix!r} (colift export writes .csv/.npz)"
+        )
+    return (Output(args.output, "--output"),)
 
 
 def run(args: argparse.Namespace) -> int:

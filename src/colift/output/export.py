@@ -492,7 +492,12 @@ def _joint_trajectory_json(traj: Trajectory) -> bytes:
 
 def export_format(path: str | Path, field: str = "out", fmt: str | None = None) -> str:
     """The format: ``fmt`` if given (``csv``, ``npz`` or ``json``), else the one selected
-    by the extension of ``path``."""
+    by the extension of ``path``; never a directory."""
+    if Path(path).is_dir():
+        raise ExportError(
+            f"{field}: {str(path)!r} is a directory; give a file name, e.g. "
+            f"{str(Path(path) / 'plan.csv')!r}"
+        )
     if fmt is not None:
         if fmt not in FORMATS.values():
             raise ExportError(f"format: must be one of {', '.join(FORMATS.values())}, got {fmt!r}")
