@@ -149,3 +149,56 @@ def test_plan_output_json_or_no_suffix_is_accepted(tmp_path, capsys):
     for name in ("x.json", "X.JSON", "plain"):
         assert main(["plan", "paper", "--grid", "11", "-o", str(tmp_path / name)]) == 0
         assert (tmp_path / name).exists()
+
+
+def _row(strategy, T, speedup, **kw):
+    from colift.planning.analysis import CompareRow
+
+    base = dict(
+        strategy=strategy,
+        status="ok",
+        traversal_time=T,
+        speedup=speedup,
+        mvc_area=1.0,
+        mean_abs_e=0.0,
+        peak_mvc_use=100.0,
+        peak_internal_force=0.0,
+        peak_internal_moment=0.0,
+        peak_torque_use=100.0,
+        compute_time=0.1,
+        message="",
+    )
+    return CompareRow(**{**base, **kw})
+
+
+def test_compare_calls_equal_times_equal(capsys):
+    """0.334774 s was SLOWER than 0.334774 s (a 1e-12 round-off)."""
+    from colift.cli.compare import _print_notes
+    from colift.scenario import load_scenario
+
+    T = 0.334774
+    rows = [_row("none", T, 1.0), _row("optimal", T * (1 + 1e-12), 1 / (1 + 1e-12))]
+    _print_notes(load_scenario("paper"), rows)
+    out = capsys.readouterr().out
+    assert "SLOWER" not in out and "equal within 0.01 %" in out
+    rows = [_row("none", T, 1.0), _row("optimal", T * 1.01, 1 / 1.01)]
+    _print_notes(load_scenario("paper"), rows)
+    assert "'optimal' is SLOWER" in capsys.readouterr().out
+
+
+def test_compare_does_not_show_peaks_it_never_computed(capsys):
+    """A failed plan's peaks were zeros, as if measured."""
+    from conftest import variant
+
+    from colift.cli.compare import _print_table
+    from colift.planning.analysis import compare_row
+    from colift.planning.plan import plan
+    from colift.scenario import scenario_from_dict
+
+    res = plan(scenario_from_dict(variant(**{"planner.start_speed": 50.0})).with_grid(51), "none")
+    assert res.status != "ok"
+    row = compare_row(res, None, 0.1)
+    assert (row.peak_mvc_use, row.peak_internal_force, row.peak_torque_use) == (None,) * 3
+    _print_table([row])
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    assert " 0.0 " not in line and " - " in line

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 
-from ..planning.analysis import CompareRow, compare
+from ..planning.analysis import TIME_RTOL, CompareRow, compare
 from ..results.document import result_to_dict, write_json
 from ..scenario import Scenario
 from ..strategies import strategy_names
@@ -90,10 +90,18 @@ def _print_table(rows: list[CompareRow], robust: bool = False) -> None:
         T = f"{r.traversal_time:.4f}" if r.traversal_time is not None else "-"
         sp = f"{r.speedup:.3f}x" if r.speedup is not None else "-"
         cells = _nominal_cells(r) if robust else ""
+        mvc, force, moment, torque = (
+            "-" if v is None else f"{v:.1f}"
+            for v in (
+                r.peak_mvc_use,
+                r.peak_internal_force,
+                r.peak_internal_moment,
+                r.peak_torque_use,
+            )
+        )
         print(
             f"{r.strategy:<9} {r.status:<10} {T:>8}{cells} {sp:>8} {r.mvc_area:>9.3f} "
-            f"{r.mean_abs_e:>8.3f} {r.peak_mvc_use:>7.1f} {r.peak_internal_force:>10.1f} "
-            f"{r.peak_internal_moment:>11.1f} {r.peak_torque_use:>8.1f} "
+            f"{r.mean_abs_e:>8.3f} {mvc:>7} {force:>10} {moment:>11} {torque:>8} "
             f"{r.compute_time * 1e3:>9.1f}"
         )
 
@@ -107,11 +115,17 @@ def _print_notes(sc: Scenario, rows: list[CompareRow]) -> None:
             "nominal panel alone, cost % = T / T nom - 1"
         )
     for r in rows:
-        if r.speedup is not None and r.speedup < 1.0:
+        if r.comparison == "slower":
             print(
                 f"note: {r.strategy!r} is SLOWER than 'none' on this scenario "
-                f"({r.traversal_time:.4f} s against {rows[0].traversal_time:.4f} s)"
+                f"({r.traversal_time:.6g} s against {rows[0].traversal_time:.6g} s)"
             )
+        elif r.comparison == "equal" and r.strategy != "none":
+            print(
+                f"note: {r.strategy!r} takes as long as 'none' (equal within {100 * TIME_RTOL:g} %)"
+            )
+        if r.status != "ok" and r.traversal_time is not None:
+            print(f"note: {r.strategy!r} is {r.status}: its peaks are not computed (-)")
         if r.status != "ok":
             print(f"note: {r.strategy!r} failed: {r.message}")
         for w in r.warnings:

@@ -327,10 +327,16 @@ def _strategies(
             f"<tr><td>{r.strategy}</td><td>{r.status}</td><td>{T}</td>"
             f"{_nominal_cells(r) if robust else ''}<td>{sp}</td>"
             f"<td>{r.mvc_area:.3f}</td><td>{r.mean_abs_e:.3f}</td>"
-            f"<td>{r.peak_mvc_use:.1f}</td>"
-            f"<td>{r.peak_internal_force:.1f}</td>"
-            f"<td>{r.peak_internal_moment:.1f}</td><td>{r.peak_torque_use:.1f}</td>"
-            f"<td>{verdicts[r.strategy][0]}</td>"
+            + "".join(
+                f"<td>{'–' if v is None else f'{v:.1f}'}</td>"
+                for v in (
+                    r.peak_mvc_use,
+                    r.peak_internal_force,
+                    r.peak_internal_moment,
+                    r.peak_torque_use,
+                )
+            )
+            + f"<td>{verdicts[r.strategy][0]}</td>"
             f"<td>{r.compute_time * 1e3:.1f}</td></tr>"
         )
     terms = DEFINITIONS[:1] + (ROBUST_DEFINITIONS if robust else ()) + DEFINITIONS[1:]
@@ -345,7 +351,7 @@ def _strategies(
         + "</dl>"
     ]
     for r in rows:
-        if r.speedup is not None and r.speedup < 1:
+        if r.comparison == "slower":
             parts.append(
                 f"<div class='note bad'>Strategy <b>{r.strategy}</b> is slower than "
                 f"<b>none</b> on this scenario ({r.traversal_time:.4f} s against "

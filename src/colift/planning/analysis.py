@@ -17,6 +17,7 @@ from .plan import plan
 from .result import PlanResult
 
 __all__ = [
+    "TIME_RTOL",
     "CompareRow",
     "TradeoffPoint",
     "compare",
@@ -61,10 +62,11 @@ class CompareRow:
     speedup: float | None  # T_none / T
     mvc_area: float
     mean_abs_e: float  # [1/s] mean |ṡ₁max − ṡ₂max| of the per-robot MVCs the plan reports
-    peak_mvc_use: float  # [%] max over s of ṡ / common MVC: 100 where the profile touches it
-    peak_internal_force: float  # [N], max |fx|, |fy| over robots
-    peak_internal_moment: float  # [N·m]
-    peak_torque_use: float  # [%] of the limit
+    # the peaks of a plan that is not ``ok`` are not computed: None
+    peak_mvc_use: float | None  # [%] max over s of ṡ / common MVC: 100 where it touches
+    peak_internal_force: float | None  # [N], max |fx|, |fy| over robots
+    peak_internal_moment: float | None  # [N·m]
+    peak_torque_use: float | None  # [%] of the limit
     compute_time: float  # [s]
     message: str
     warnings: tuple[str, ...] = ()
@@ -72,6 +74,21 @@ class CompareRow:
     #: alone [s], and what holding every payload costs, ``100 (T / T_nominal − 1)`` [%]
     t_nominal: float | None = None
     robust_cost: float | None = None
+
+    @property
+    def comparison(self) -> str:
+        """``"slower"``, ``"faster"`` or ``"equal"`` against ``none``: equal within
+        :data:`TIME_RTOL` (``""`` without a speed-up)."""
+        if self.speedup is None:
+            return ""
+        if abs(self.speedup - 1.0) <= TIME_RTOL:
+            return "equal"
+        return "slower" if self.speedup < 1.0 else "faster"
+
+
+#: two traversal times closer than this, relatively, are equal (0.01 %): the grid's
+#: round-off, not a strategy, tells them apart
+TIME_RTOL = 1e-4
 
 
 def compare_row(res: PlanResult, t_none: float | None, compute_time: float) -> CompareRow:
@@ -85,10 +102,10 @@ def compare_row(res: PlanResult, t_none: float | None, compute_time: float) -> C
         speedup=speedup,
         mvc_area=mvc_area(res.s, res.mvc_common),
         mean_abs_e=mean_abs_e(res),
-        peak_mvc_use=peak_mvc_use(res),
-        peak_internal_force=_peak(res, "force"),
-        peak_internal_moment=_peak(res, "moment"),
-        peak_torque_use=100.0 * float(res.torque_use().max()) if res.ok else 0.0,
+        peak_mvc_use=peak_mvc_use(res) if res.ok else None,
+        peak_internal_force=_peak(res, "force") if res.ok else None,
+        peak_internal_moment=_peak(res, "moment") if res.ok else None,
+        peak_torque_use=100.0 * float(res.torque_use().max()) if res.ok else None,
         compute_time=compute_time,
         message=res.message,
         warnings=res.warnings,
