@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+import pinocchio as pin
 import pytest
 
 from colift.cli import main
@@ -202,3 +204,70 @@ def test_compare_does_not_show_peaks_it_never_computed(capsys):
     _print_table([row])
     line = capsys.readouterr().out.strip().splitlines()[-1]
     assert " 0.0 " not in line and " - " in line
+
+
+DEMO = (Path(__file__).parent / "data" / "ur5-demo.toml").read_text()
+
+
+def _plan_demo(tmp_path, capsys, old, new, grid="11"):
+    assert old in DEMO, old
+    f = tmp_path / "t.toml"
+    f.write_text(DEMO.replace(old, new, 1))
+    out = tmp_path / "t.json"
+    assert main(["plan", str(f), "--grid", grid, "-o", str(out)]) == 2
+    assert not out.exists()
+    return _one_line(capsys)
+
+
+@pytest.mark.parametrize(
+    ("frame", "says"),
+    [
+        ("base_link", "no joint moves frame 'base_link'"),
+        ("shoulder_link", "frame 'shoulder_link' is not moved by shoulder_lift_joint"),
+    ],
+)
+def test_a_tool_frame_no_joint_moves_is_a_model_error(tmp_path, capsys, frame, says):
+    """It was "the IK does not reach the grasp pose ... (pose out of reach ...)"."""
+    line = _plan_demo(tmp_path, capsys, 'tool_frame = "tool0"', f'tool_frame = "{frame}"')
+    assert "robots['left'].tool_frame: " in line and says in line
+
+
+def test_a_pose_near_the_base_is_not_called_out_of_reach(tmp_path, capsys):
+    """0.141 m from the base of a UR5 was "pose out of reach"."""
+    old = "base = { xyz = [0.12, -0.62, 0.0]"
+    line = _plan_demo(tmp_path, capsys, old, "base = { xyz = [0.5, -0.3, 0.0]")
+    assert "robot 'left' at s=0" in line and "residual" in line
+    assert "out of reach" not in line and "within the links' total length" in line
+    assert "σ_min(J) = " in line and "seeds around q_init" in line and "colift ik" in line
+
+
+def test_the_ik_failing_near_a_singular_pose_says_so(tmp_path, capsys):
+    """Lifting the panel until the arm stretches out: the continuation fails at the edge
+    of the workspace, a singular pose, which the message never said."""
+    old = "{ xyz = [0.50, 0.02, 0.32]"
+    line = _plan_demo(tmp_path, capsys, old, "{ xyz = [0.50, 0.02, 0.9]", grid="51")
+    assert "robot 'left' at s=0.8" in line and "residual" in line
+    assert "near a singular pose: σ_min(J) = " in line and "the last point reached" in line
+
+
+def test_a_pose_beyond_the_links_length_is_out_of_reach(tmp_path, capsys):
+    old = "base = { xyz = [0.12, -0.62, 0.0]"
+    line = _plan_demo(tmp_path, capsys, old, "base = { xyz = [0.12, -1.62, 0.0]")
+    assert "beyond the links' total length" in line and "the pose is out of reach" in line
+
+
+def test_a_seed_near_q_init_is_offered_where_one_reaches_the_pose():
+    import tomllib
+
+    from colift.robots.spatial.ik import IK_TOL, _seed_hint, solve_ik
+    from colift.scenario import load_scenario
+
+    arm = load_scenario("ur5-pair").robots[0].arm(9.81)
+    data = arm.model.createData()
+    q_far = arm.q_init + np.array([0.3, -0.2, 0.2, 0.1, 0.3, -0.2])
+    pin.framesForwardKinematics(arm.model, data, q_far)
+    target = pin.SE3(data.oMf[arm.tool_frame_id])
+    hint = _seed_hint(arm, target)
+    assert hint.startswith("; a seed near q_init reaches it: q_init = [")
+    q = np.array(tomllib.loads(hint.split(": ", 1)[1])["q_init"])
+    assert solve_ik(arm, arm.model.createData(), target, q)[2] < IK_TOL

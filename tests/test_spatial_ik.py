@@ -462,10 +462,17 @@ def test_seeds_in_any_memory_order_and_bad_seeds(backend):
     assert empty.q.shape == (0, 6)
 
 
-def test_tool_frame_on_the_base_is_singular_with_either_backend():
-    """A tool frame fixed to the base has no joints on its chain: J = 0. Both backends
-    say so (the compiled kernel takes chains of 1 to 6 joints only)."""
+def test_tool_frame_on_the_base_is_singular_with_either_backend(monkeypatch):
+    """A tool frame fixed to the base has no joints on its chain: J = 0. load_arm
+    refuses it; past that check, both backends say so too (the compiled kernel takes
+    chains of 1 to 6 joints only)."""
+    from colift.errors import RobotModelError
+    from colift.robots.spatial import robot
+
     spec = dataclasses.replace(LEFT, tool_frame="base_link")
+    with pytest.raises(RobotModelError, match=r"tool_frame: no joint moves frame 'base_link'"):
+        load_arm(spec)
+    monkeypatch.setattr(robot, "_check_tool_moves", lambda *a: None)
     arm = load_arm(spec)
     tool = _poses(arm, np.zeros((3, 6)))
     for backend in ("python",) + (("c",) if COMPILED else ()):

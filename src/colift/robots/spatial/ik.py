@@ -26,6 +26,7 @@ from scipy.linalg import lapack
 
 from ... import native
 from ...errors import JointLimitError, UnreachablePoseError
+from ...fields import toml_value
 from .chain import _chain, _seeded_batch, _spread, _take
 from .path import PathSamples3D
 from .robot import SpatialArm
@@ -273,18 +274,97 @@ def _from_batch(
     return _finish(arm, tool, (Q, DQ, DDQ, JJ), iters, seconds, singular)
 
 
+#: below this σ_min(J) at the IK's last iterate [m or rad per rad], a failure is told
+#: as one near a singular pose (ten times :data:`SINGULAR_TOL`)
+NEAR_SINGULAR = 10 * SINGULAR_TOL
+#: the seeds tried around ``q_init`` where the IK fails at ``s = 0``: how many, and their
+#: spread [rad] (one normal draw per joint, fixed generator: the message is reproducible)
+NEARBY_SEEDS, NEARBY_SPREAD = 12, 0.5
+
+
+def _reach(arm: SpatialArm) -> float | None:
+    """An upper bound of the distance of the tool origin from the base [m]: the links'
+    lengths summed (``None`` for an arm with a prismatic joint)."""
+    m = arm.model
+    if any("Prismatic" in m.joints[j].shortname() for j in range(1, m.njoints)):
+        return None
+    base = arm.spec.base.translation
+    r = float(np.linalg.norm(m.jointPlacements[1].translation - base))
+    r += sum(float(np.linalg.norm(m.jointPlacements[j].translation)) for j in range(2, m.njoints))
+    return r + float(np.linalg.norm(m.frames[arm.tool_frame_id].placement.translation))
+
+
+def _nearby_seed(arm: SpatialArm, target: pin.SE3) -> np.ndarray | None:
+    """A seed near ``q_init`` (within the joint limits) from which the IK reaches
+    ``target``, or ``None`` if none of :data:`NEARBY_SEEDS` does."""
+    data = arm.model.createData()
+    rng = np.random.default_rng(0)
+    for _ in range(NEARBY_SEEDS):
+        q0 = arm.q_init + rng.normal(0.0, NEARBY_SPREAD, arm.q_init.shape)
+        q0 = np.clip(q0, arm.q_lower, arm.q_upper)
+        q, _, res = solve_ik(arm, data, target, q0, max_iter=100)
+        if res < IK_TOL and np.all((q >= arm.q_lower) & (q <= arm.q_upper)):
+            return q
+    return None
+
+
 def _unreachable(
-    arm: SpatialArm, s: float, target_p: np.ndarray, res: float, it: int, how: str
+    arm: SpatialArm,
+    data: pin.Data,
+    s: float | np.floating,
+    target: pin.SE3,
+    fit: tuple[float, int],
+    how: str,
+    before: tuple[np.ndarray, np.ndarray] | None,
 ) -> UnreachablePoseError:
-    """The error of a pose the IK does not reach, with the pose's distance from the base."""
-    dist = float(np.linalg.norm(target_p - arm.spec.base.translation))
-    return UnreachablePoseError(
-        arm.name,
-        s,
-        f"the IK does not reach the grasp pose ({dist:.3g} m from the base): "
-        f"residual {res:.3g} after {it} iterations"
-        + how
-        + " (pose out of reach, or the path passes a singularity)",
+    """The error of a pose the IK does not reach (``fit``: residual and iterations):
+    the pose's distance from the base against the links' length, ``σ_min(J)`` at the
+    last iterate (``data`` holds its Jacobians) and along the points reached
+    (``before``: their ``s`` and ``J``; ``None`` at the first point, where it tells
+    whether a seed near ``q_init`` reaches the pose). Near a singular pose: ``σ_min``
+    below :data:`NEAR_SINGULAR`, or fallen to a quarter of its value at the start."""
+    res, it = fit
+    dist = float(np.linalg.norm(target.translation - arm.spec.base.translation))
+    J = pin.getFrameJacobian(arm.model, data, arm.tool_frame_id, pin.LOCAL_WORLD_ALIGNED)
+    smin = near = float(_sigma_min(J[None])[0])
+    sigmas = f"σ_min(J) = {smin:.3g} at the last iterate"
+    if before is not None:
+        s_ok, sig = before[0], _sigma_min(before[1])
+        near = min(near, float(sig[-1]))
+        if near < sig[0] / 4:
+            near = 0.0
+        sigmas = (
+            f"σ_min(J) = {sig[0]:.3g} at s={s_ok[0]:.6g}, {sig[-1]:.3g} at s={s_ok[-1]:.6g} (the "
+            f"last point reached), {smin:.3g} at the last iterate"
+        )
+    reach = _reach(arm)
+    beyond = reach is not None and dist > reach
+    where = f"{dist:.3g} m from the base"
+    if reach is not None:
+        where += f", {'beyond' if beyond else 'within'} the links' total length {reach:.3g} m"
+    if beyond:
+        why = "the pose is out of reach"
+    else:
+        why = f"near a singular pose: {sigmas}" if near < NEAR_SINGULAR else sigmas
+    text = (
+        f"the IK does not reach the grasp pose ({where}): residual {res:.3g} after {it} "
+        f"iterations{how}; {why}"
+    )
+    if before is None and how == " from q_init" and not beyond:
+        text += _seed_hint(arm, target)
+    return UnreachablePoseError(arm.name, float(s), text)
+
+
+def _seed_hint(arm: SpatialArm, target: pin.SE3) -> str:
+    """Whether a seed near ``q_init`` reaches ``target``, as the message says it."""
+    q = _nearby_seed(arm, target)
+    if q is None:
+        return (
+            f"; none of {NEARBY_SEEDS} seeds around q_init (±{NEARBY_SPREAD:g} rad) reaches "
+            "it either (choose q_init near the pose: colift ik, docs/scenarios.md)"
+        )
+    return (
+        f"; a seed near q_init reaches it: q_init = {toml_value([round(v, 4) for v in q.tolist()])}"
     )
 
 
@@ -359,7 +439,8 @@ def _newton_path(
         if res >= IK_TOL:
             if k and start is None:  # a singularity before this point is the better diagnosis
                 _check_singular(arm, JJ[:k], s[:k], singular_tol, backend)
-            raise _unreachable(arm, float(s[k]), ps[k], res, it, _how(k, start is None))
+            done = (s[:k], JJ[:k]) if k and start is None else None
+            raise _unreachable(arm, data, s[k], target, (res, it), _how(k, start is None), done)
         J = frame_jacobian(model, data, fid, lwa)
         lu, piv, dq, info = _gesv(J, dXl[k])
         if info != 0:  # exactly singular: reported with the singular values below

@@ -441,7 +441,31 @@ def _free_joints(model: pin.Model, spec: SpatialRobotSpec) -> list[str]:
         raise RobotModelError(
             spec.f("tool_frame"), f"unknown frame {spec.tool_frame!r}; frames: {', '.join(frames)}"
         )
+    _check_tool_moves(model, spec, free)
     return free
+
+
+def _check_tool_moves(model: pin.Model, spec: SpatialRobotSpec, free: list[str]) -> None:
+    """Every free joint must move the tool frame: a frame on the base or on a link
+    before the wrist cannot follow a 6-DoF grasp pose (its Jacobian is singular)."""
+    j = int(model.frames[model.getFrameId(spec.tool_frame)].parentJoint)
+    moving = set()
+    while j > 0:
+        moving.add(model.names[j])
+        j = int(model.parents[j])
+    still = [n for n in free if n not in moving]
+    if not moving:
+        raise RobotModelError(
+            spec.f("tool_frame"),
+            f"no joint moves frame {spec.tool_frame!r} (it is fixed to the base): the "
+            "tool frame must be on the last link",
+        )
+    if still:
+        raise RobotModelError(
+            spec.f("tool_frame"),
+            f"frame {spec.tool_frame!r} is not moved by {', '.join(still)}: the tool "
+            "frame must be on the last link (all 6 free joints move it)",
+        )
 
 
 def _checked_q_init(
