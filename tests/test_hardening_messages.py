@@ -271,3 +271,45 @@ def test_a_seed_near_q_init_is_offered_where_one_reaches_the_pose():
     assert hint.startswith("; a seed near q_init reaches it: q_init = [")
     q = np.array(tomllib.loads(hint.split(": ", 1)[1])["q_init"])
     assert solve_ik(arm, arm.model.createData(), target, q)[2] < IK_TOL
+
+
+def test_colift_ik_prints_a_q_init_line_per_robot(tmp_path, capsys):
+    import tomllib
+
+    from colift import load_scenario
+
+    f = tmp_path / "demo.toml"
+    f.write_text(DEMO)
+    assert main(["ik", str(f), "--s", "0"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines[0].startswith("# colift ik: scenario 'ur5-demo' at s=0")
+    sc = load_scenario(f)
+    assert len(lines) == 1 + len(sc.robots)
+    for line, rob in zip(lines[1:], sc.robots, strict=True):
+        assert line.startswith("q_init = [") and line.endswith(f"  # {rob.name}")
+        q = np.array(tomllib.loads(line)["q_init"])
+        # the IK solution from q_init: near it, and the pose it reaches is the grasp's
+        assert q.shape == (6,) and np.abs(q - np.array(rob.q_init)).max() < 0.05
+    # pasted back, the lines change nothing a plan sees at s = 0
+    text = DEMO
+    for line, rob in zip(lines[1:], sc.robots, strict=True):
+        text = text.replace(_q_init_line(DEMO, rob.name), line.split("  #")[0])
+    f.write_text(text)
+    assert main(["ik", str(f)]) == 0
+    again = capsys.readouterr().out.strip().splitlines()
+    for a, b in zip(again[1:], lines[1:], strict=True):
+        qa, qb = (np.array(tomllib.loads(x)["q_init"]) for x in (a, b))
+        assert np.abs(qa - qb).max() <= 2e-6
+
+
+def _q_init_line(text: str, name: str) -> str:
+    """The ``q_init = ...`` line of robot ``name`` in a scenario's text."""
+    block = text[text.index(f'name = "{name}"') :]
+    return next(ln for ln in block.splitlines() if ln.startswith("q_init = "))
+
+
+@pytest.mark.parametrize("value", ["-0.1", "1.5", "nan", "x"])
+def test_colift_ik_refuses_an_s_outside_the_path(capsys, value):
+    assert main(["ik", "ur5-pair", "--s", value]) == 2
+    line = _one_line(capsys)
+    assert "--s" in line and "[0, 1]" in line

@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from ..errors import ColiftError
 from ..files import check_writable, check_writable_dir
 from ..scenario import embedded_names
-from . import animate, compare, export, plan, plot, report, scenario, simulate, tradeoff
+from . import animate, compare, export, ik, plan, plot, report, scenario, simulate, tradeoff
 from ._args import EXIT_ERROR, EXIT_FAILED, EXIT_OK, ArgumentParser, Verb
 from .text import _fuzzy_lines as _fuzzy_lines
 from .text import scenario_line, sim_report, summary
@@ -48,6 +48,7 @@ COMMANDS: tuple[Verb, ...] = (
     report,
     export,
     scenario,
+    ik,
 )
 _VERBS: dict[str, Verb] = {v.NAME: v for v in COMMANDS}
 
