@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from ..errors import ColiftError
 from ..files import check_writable, check_writable_dir
 from ..scenario import embedded_names
-from . import animate, compare, export, plan, plot, report, scenario, simulate, tradeoff
+from . import animate, compare, export, ik, plan, plot, report, scenario, simulate, tradeoff
 from ._args import EXIT_ERROR, EXIT_FAILED, EXIT_OK, ArgumentParser, Verb
 from .text import _fuzzy_lines as _fuzzy_lines
 from .text import scenario_line, sim_report, summary
@@ -48,6 +48,7 @@ COMMANDS: tuple[Verb, ...] = (
     report,
     export,
     scenario,
+    ik,
 )
 _VERBS: dict[str, Verb] = {v.NAME: v for v in COMMANDS}
 
@@ -129,6 +130,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return code
     except ColiftError as exc:
         print(f"colift: error: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+    except RecursionError:
+        # a last guard: some input nested deeper than any reader checks for
+        print("colift: error: input nested too deeply (recursion limit reached)", file=sys.stderr)
         return EXIT_ERROR
     except KeyboardInterrupt:
         print("colift: interrupted", file=sys.stderr)
