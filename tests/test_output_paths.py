@@ -109,6 +109,64 @@ def test_animate_and_simulate_to_dev_full(capsys, result31):
     assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
 
 
+#: every verb that writes one file, and what its work starts with (booby-trapped)
+_WORK = {
+    "plan": ("colift.cli.plan", "plan"),
+    "compare": ("colift.cli.compare", "compare"),
+    "report": ("colift.output.report", "build_report"),
+    "simulate": ("colift.cli.simulate", "run_simulation"),
+    "animate": ("colift.output.animate", "animation_gif"),
+    "export": ("colift.output.export", "sample_plan"),
+}
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
+@pytest.mark.parametrize("verb", sorted(_WORK))
+def test_dev_full_is_refused_before_any_work(capsys, monkeypatch, result31, verb):
+    """Issue 24 §6: /dev/full is writable by permission, yet every write fails; a
+    zero-length write finds that out before the work (``report`` failed after 33 s)."""
+    import importlib
+
+    module, name = _WORK[verb]
+
+    def no_work(*a, **k):
+        raise AssertionError(f"{verb} did its work although its output cannot be written")
+
+    monkeypatch.setattr(importlib.import_module(module), name, no_work)
+    r = str(result31)
+    cmd = {
+        "plan": [*PLAN, "-o", "/dev/full"],
+        "compare": ["compare", "paper", "--grid", "31", "-o", "/dev/full"],
+        "report": ["report", "paper", "--grid", "31", "--out", "/dev/full"],
+        "simulate": ["simulate", r, "-o", "/dev/full"],
+        "animate": ["animate", r, "--out", "/dev/full"],
+        "export": ["export", r, "--out", "/dev/full", "--format", "csv"],
+    }[verb]
+    assert main(cmd) == 2
+    line = _one_line_error(capsys)
+    assert "/dev/full" in line and "No space left on device" in line
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
+def test_dev_stdout_onto_dev_full_is_refused_before_any_work(tmp_path, result31):
+    # /dev/stdout is colift's own descriptor 1: the zero-length write goes there
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    with open("/dev/full", "wb") as full:
+        r = subprocess.run(
+            [sys.executable, "-m", "colift.cli", "export", str(result31), "--out", "/dev/stdout"]
+            + ["--format", "csv"],
+            stdout=full,
+            stderr=subprocess.PIPE,
+            cwd=tmp_path,
+            env=env,
+            timeout=300,
+        )
+    assert r.returncode == 2
+    assert r.stderr.decode().strip() == (
+        "colift: error: --out: cannot write '/dev/stdout': No space left on device"
+    )
+
+
 def test_dev_stdout_into_a_pipe(tmp_path):
     # a child process whose stdout is a pipe: the JSON arrives on the pipe
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))

@@ -115,12 +115,34 @@ def _probe_dir(directory: Path, path: str | Path, field: str) -> None:
         ) from None
 
 
+def _probe_device(target: Path, st: os.stat_result, path: str | Path, field: str) -> None:
+    """A zero-length write into a character device or one of our own descriptors: the
+    driver answers it as it will answer the data (``/dev/full`` says "No space left on
+    device" at once; a terminal, ``/dev/null``, a pipe and a regular file take it and
+    change nothing). A FIFO is not opened here: opening it for writing blocks until a
+    reader comes, and closing it again would end that reader's input."""
+    fd = _own_fd(Path(os.path.abspath(target)))
+    try:
+        if fd is not None:
+            os.write(fd, b"")
+        elif stat.S_ISCHR(st.st_mode):
+            dev = os.open(target, os.O_WRONLY | os.O_NONBLOCK | os.O_NOCTTY)
+            try:
+                os.write(dev, b"")
+            finally:
+                os.close(dev)
+    except OSError as exc:
+        raise ResultFileError(_cannot(field, path, exc)) from None
+
+
 def check_writable(path: str | Path, field: str = "output") -> None:
     """Fail early, before any long computation, if ``path`` cannot be written.
 
     * a symlink is followed: its target is what gets written (the link stays);
     * a FIFO, a character device or another non-regular file is written straight
-      into (never replaced): it must be writable;
+      into (never replaced): it must be writable, and a character device or a
+      descriptor of this process (``/dev/stdout``) must take a zero-length write
+      (:func:`_probe_device`: ``/dev/full`` refuses it);
     * a regular file or a new name is replaced atomically: a temporary file is
       created (and removed) in its directory right now, and an existing file must
       not be immutable or append-only (``chattr +i`` / ``+a``).
@@ -133,6 +155,7 @@ def check_writable(path: str | Path, field: str = "output") -> None:
             raise ResultFileError(f"{field}: cannot write {str(path)!r}: no such open file")
         if not os.access(target, os.W_OK):
             raise ResultFileError(f"{field}: cannot write {str(path)!r}: permission denied")
+        _probe_device(target, st, path, field)
         return
     parent = target.parent
     if not parent.is_dir():
