@@ -79,3 +79,32 @@ def test_docs_pages_are_linked_from_the_readme():
     linked = {(README.parent / u.partition("#")[0]).resolve() for u in _links(README)}
     for page in DOCS.glob("*.md"):
         assert page.resolve() in linked, f"docs/{page.name} is not linked from README.md"
+
+
+def test_cli_md_lists_every_embedded_scenario():
+    """Issue 24 §9: docs/cli.md named 4 of the 9 embedded scenarios."""
+    from colift.scenario import embedded_names
+
+    text = (DOCS / "cli.md").read_text(encoding="utf-8")
+    m = re.search(r"`SCENARIO` is an embedded name \(([^)]*)\)", text)
+    assert m is not None, "docs/cli.md no longer says which names SCENARIO takes"
+    listed = re.findall(r"`([^`]+)`", m.group(1))
+    assert sorted(listed) == embedded_names()
+
+
+def test_cli_md_export_layout_is_the_exported_one():
+    """Issue 24 §9: the export section described the planar layout only (3 panel
+    columns, (robots, M, 3)); the names and shapes it gives now are the code's."""
+    from colift import load_scenario
+    from colift.output.export import panel_columns
+
+    text = " ".join((DOCS / "cli.md").read_text(encoding="utf-8").split())
+    for name, width in (("paper", 3), ("ur5-pair", 6)):
+        sc = load_scenario(name)
+        cols = ", ".join(f"`{c}`" for c in panel_columns(sc))
+        assert cols in text, cols
+        assert sc.index.w == width and f"{width} (`" in text
+        joints = [sc.index.labels[sl] for sl in sc.index.joint_slices]
+        assert f"`{joints[0][0]}`" in text  # the prefixed name, as the export writes it
+        for rob, names in zip(sc.robots, joints, strict=True):
+            assert all(j.startswith(f"{rob.name}.") for j in names)

@@ -6,5 +6,6 @@ blocks: SE(3) paths (:mod:`.path`, :mod:`.pose`), URDF arms (:mod:`.robot`), num
 (:mod:`.ik`), RNEA path dynamics (:mod:`.dynamics`), the panel wrench (:mod:`.panel`),
 the grasp map (:mod:`.grasp`) and the MuJoCo scene (:mod:`.mjcf`). Scenarios reach them
 through :func:`colift.load_scenario` and :func:`colift.build_problem`; import the
-submodules directly. Named robot models need ``pip install 'colift[robots]'``.
+submodules directly. Named robot models come from example-robot-data, a dependency of
+colift.
 """
