@@ -22,6 +22,7 @@ from ..files import check_writable, check_writable_dir
 from ..scenario import embedded_names
 from . import animate, compare, export, plan, plot, report, scenario, simulate, tradeoff
 from ._args import EXIT_ERROR, EXIT_FAILED, EXIT_OK, ArgumentParser, Verb
+from ._progress import progress
 from .text import _fuzzy_lines as _fuzzy_lines
 from .text import scenario_line, sim_report, summary
 
@@ -69,7 +70,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = ArgumentParser(prog="colift", description=_description())
     p.add_argument("--version", action="version", version=f"colift {__version__}")
-    p.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
+    p.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="log each phase and its time to stderr (on a terminal, a status line shows "
+        "progress without -v)",
+    )
     sub = p.add_subparsers(dest="command", required=True, parser_class=ArgumentParser)
     for verb in COMMANDS:
         verb.add_arguments(sub.add_parser(verb.NAME, help=verb.HELP))
@@ -119,12 +126,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit status (0 ok, 1 plan failed, 2 bad input)."""
     try:
         args = build_parser().parse_args(argv)
-        logging.basicConfig(
-            level=logging.INFO if args.verbose else logging.WARNING, format="colift: %(message)s"
-        )
+        logging.basicConfig(level=logging.WARNING, format="colift: %(message)s")
         verb = _VERBS[args.command]
         _check_destinations(verb, args)
-        code: int = verb.run(args)
+        with progress(args.verbose):  # -v: the library's log; a terminal: a status line
+            code: int = verb.run(args)
         sys.stdout.flush()  # a closed pipe shows here, inside the handlers below
         return code
     except ColiftError as exc:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import math
 from typing import Any
 
@@ -16,6 +17,8 @@ from ..errors import ColiftError  # noqa: E402
 from ..results.document import scenario_of  # noqa: E402
 from ..robots.base import Stage  # noqa: E402
 from .plot_style import robot_color  # noqa: E402
+
+log = logging.getLogger(__name__)
 
 __all__ = ["DEFAULT_FPS", "GIF_FPS", "animation_gif", "check_fps"]
 
@@ -88,6 +91,7 @@ def animation_gif(
     frames = np.minimum(np.arange(0.0, T * slow + hold + 1e-12, d) / slow, T)
     stage = sc.kind.stage(sc, s, q, [robot_color(i) for i in range(len(q))])
     speed = "real time" if slow == 1 else f"{slow:g}× slower than real time"
+    log.info("animation: drawing %d frames", frames.size)
     title = f"{doc['scenario']!r}, strategy {doc['strategy']!r}, T = {T:.3f} s ({speed})"
     return _encode(_frames(stage, title, t, s, q, frames, T), d)
 

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import io
 import json
+import logging
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -44,6 +45,8 @@ from ..problem.problem import build_problem
 from ..results.consistency import check_plan_consistency
 from ..results.document import scenario_of, validate_result
 from ..scenario import Scenario
+
+log = logging.getLogger(__name__)
 
 __all__ = [
     "DEFAULT_RATE",
@@ -298,6 +301,7 @@ def sample_at(
 def _sample(p: _Plan, ts: np.ndarray, r: float) -> Trajectory:
     T = float(p.t[-1])
     k, f, sq = _path_state(p, ts)
+    log.info("export: sampling %d times", ts.shape[0])
     x = p.sdot**2
     parts = []
     for lo in range(0, ts.shape[0], CHUNK):

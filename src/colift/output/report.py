@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import base64
 import html
+import logging
 import math
+import time
 from typing import Any
 
 import numpy as np
@@ -14,6 +16,8 @@ from ..results.document import result_to_dict
 from ..scenario import Scenario, scenario_to_toml
 from .animate import DEFAULT_FPS, animation_gif
 from .plot import compare_figures, fig_tradeoff, figure_bytes, figures_for
+
+log = logging.getLogger(__name__)
 
 __all__ = ["build_report"]
 
@@ -209,11 +213,15 @@ DEFINITIONS = (
 
 def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
     """The HTML text of the report for ``sc`` (every strategy, every figure)."""
+    t0 = time.perf_counter()
     rows, results = compare(sc)
     docs = {name: result_to_dict(res) for name, res in results.items()}
+    log.info("report: %d strategies planned, %.1f s", len(results), time.perf_counter() - t0)
     verdicts = {name: _mujoco(doc) for name, doc in docs.items()}
+    log.info("report: MuJoCo replays done, %.1f s", time.perf_counter() - t0)
     refs = {n: r.traversal_time for n, r in results.items() if n != "optimal"}
     tpng, pts = _tradeoff(sc, refs)
+    log.info("report: trade-off done, %.1f s", time.perf_counter() - t0)
     parts = [
         _head(sc),
         _summary(rows, verdicts),
@@ -227,6 +235,7 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
     ]
     for name, res in results.items():
         parts += _strategy_section(name, res, docs[name], verdicts[name], fps)
+        log.info("report: figures and animation of %s, %.1f s", name, time.perf_counter() - t0)
     parts.append(
         "<section id='resolved'><h2>Resolved scenario</h2><pre>"
         + html.escape(scenario_to_toml(sc))

@@ -323,6 +323,7 @@ def _replay(
     """One replay of ``doc``'s motion with the scene and commands of ``sc`` (the plan's
     scenario carrying ``payload`` alone)."""
     drive = _drive(doc, [r.name for r in sc.robots], st, payload)
+    log.info("MuJoCo: replaying the plan of %s (payload %s)", sc.name, index)
     with _mujoco_warnings() as mj_warnings:
         rp = sc.kind.replay(sc, drive.q0, st)
         run = _run(rp, sc, st, drive)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 import time
 from collections.abc import Sequence
@@ -26,6 +27,8 @@ __all__ = [
     "peak_mvc_use",
     "tradeoff",
 ]
+
+log = logging.getLogger(__name__)
 
 
 def mvc_area(s: np.ndarray, mvc: np.ndarray) -> float:
@@ -147,7 +150,8 @@ def tradeoff(sc: Scenario, internal_forces: Sequence[float]) -> list[TradeoffPoi
     """``T_optimal`` against the ``internal_force`` limit (other limits as in ``sc``)."""
     pb = build_problem(sc)
     out = []
-    for v in internal_forces:
+    for i, v in enumerate(internal_forces):
+        log.info("trade-off %d of %d: internal_force %s N", i + 1, len(internal_forces), v)
         sc_v = sc.with_limits(internal_force=float(v))
         res = plan(sc_v, "optimal", problem=dataclasses.replace(pb, scenario=sc_v))
         out.append(

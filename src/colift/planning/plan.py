@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass, replace
 from typing import Any
@@ -30,6 +31,13 @@ __all__ = [
     "plan",
     "reference_of",
 ]
+
+log = logging.getLogger(__name__)
+
+
+def _label(sc: Scenario, strat: Strategy) -> str:
+    """How the progress log names a plan: ``paper none``."""
+    return f"{sc.name} {strat.name}"
 
 
 def _limit_checks(
@@ -273,6 +281,16 @@ def _plan_once(
     # grids of the stage LPs)
     timings["evaluate"] = time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_start
+    log.info(
+        "%s: %d points: strategy %.2f s, MVC %.2f s, TOPP-RA %.2f s, evaluation %.2f s: %s",
+        _label(sc, strat),
+        pb.N,
+        timings["strategy"],
+        timings["mvc"],
+        timings["topp"],
+        timings["evaluate"],
+        prof.status,
+    )
     aux = {
         "x": prof.x,
         "F_int": mo.F_int,
@@ -327,7 +345,7 @@ class _Refinement:
     every: list[Any] | None = None  # each payload's rows at the last check
 
 
-def _check(st: _Refinement, cache: dict[bytes, Points]) -> tuple[np.ndarray, Any]:
+def _check(st: _Refinement, cache: dict[bytes, Points], label: str) -> tuple[np.ndarray, Any]:
     """The continuous-time check of the current plan for every payload it holds: the
     worst ratio per interval (N − 1,) and every row's ratio at every sample (of the
     payload that comes nearest a limit)."""
@@ -337,6 +355,13 @@ def _check(st: _Refinement, cache: dict[bytes, Points]) -> tuple[np.ndarray, Any
         st.pb, st.res, st.aux, pl.check_samples, pl.tolerance, cache
     )
     st.t_check += time.perf_counter() - t0
+    log.info(
+        "%s: continuous-time check of %d intervals: worst %.6g of a limit, %.2f s",
+        label,
+        st.pb.N - 1,
+        float(worst.max(initial=0.0)),
+        time.perf_counter() - t0,
+    )
     return worst, top
 
 
@@ -368,6 +393,15 @@ def _refine_once(
         pb_new = st.pb
     else:
         pb_new = build_problem(sc, refine_grid(st.pb.s, bad, parts), arms=st.pb.arms)
+    log.info(
+        "%s: refinement %d (%s) of %d intervals: %d -> %d points",
+        _label(sc, strat),
+        st.rounds + 1,
+        st.method,
+        bad.size,
+        st.pb.N,
+        pb_new.N,
+    )
     res_new, aux_new = _plan_once(sc, strat, pb_new, st.factor)
     st.t_refine += time.perf_counter() - t0
     st.rounds += 1
@@ -394,7 +428,7 @@ def _refine(
     grid0 = st.pb.N
     cache: dict[bytes, Points] = {}  # the check's sample points, reused while the grid stays
     while True:
-        worst, every = _check(st, cache)
+        worst, every = _check(st, cache, _label(sc, strat))
         bad = np.flatnonzero(worst > 1.0 + pl.tolerance)
         parts = _parts(worst[bad], pl.tolerance)
         growth = int(np.sum(parts - 1)) if st.method == "insert" else 0
@@ -491,15 +525,35 @@ def plan(
     """
     t_start = time.perf_counter()
     strat = get_strategy(strategy) if isinstance(strategy, str) else strategy
-    pb = problem if problem is not None else build_problem(sc)
+    pb = problem if problem is not None else _problem(sc, strat)
     res, aux = _plan_once(sc, strat, pb)
     if not check and res.status == "ok":
-        return with_peaks(pb, _verdict_at_nodes(pb, res, aux["limits"], sc.planner.tolerance), None)
-    if not check or res.status != "ok":
-        return res
-    do_refine = sc.planner.refine if refine is None else refine
-    st = _Refinement(pb, res, aux, sc.planner.refine_method, sc.planner.refine_method)
-    every, failed = _refine(st, sc, strat, do_refine)
-    if failed is not None:
-        return failed
-    return with_peaks(st.pb, _verdict(st, every, do_refine, pb.N, t_start), st.every)
+        res = with_peaks(pb, _verdict_at_nodes(pb, res, aux["limits"], sc.planner.tolerance), None)
+    elif check and res.status == "ok":
+        do_refine = sc.planner.refine if refine is None else refine
+        st = _Refinement(pb, res, aux, sc.planner.refine_method, sc.planner.refine_method)
+        every, failed = _refine(st, sc, strat, do_refine)
+        res = failed or with_peaks(st.pb, _verdict(st, every, do_refine, pb.N, t_start), st.every)
+    T = "-" if res.traversal_time is None else f"{res.traversal_time:.6g} s"
+    log.info(
+        "%s: %s, T = %s, %.2f s in all",
+        _label(sc, strat),
+        res.status,
+        T,
+        time.perf_counter() - t_start,
+    )
+    return res
+
+
+def _problem(sc: Scenario, strat: Strategy) -> Problem:
+    """:func:`build_problem` on the scenario's grid, logged."""
+    t0 = time.perf_counter()
+    log.info("%s: planning on %d points", _label(sc, strat), sc.grid_points)
+    pb = build_problem(sc)
+    log.info(
+        "%s: kinematics and dynamics on %d points, %.2f s",
+        _label(sc, strat),
+        pb.N,
+        time.perf_counter() - t0,
+    )
+    return pb
