@@ -15,6 +15,7 @@ from ..problem.problem import build_problem
 from ..scenario import Scenario
 from ..strategies import applicable_strategies
 from .plan import plan
+from .resources import check_memory
 from .result import PlanResult
 
 __all__ = [
@@ -110,6 +111,7 @@ def compare(
     names = list(strategies) if strategies is not None else applicable_strategies(len(sc.robots))
     if "none" not in names:
         names = ["none", *names]
+    check_memory(sc, names)  # every result is kept while the next one is planned
     results: dict[str, PlanResult] = {}
     times: dict[str, float] = {}
     nominal = sc.carrying(sc.payloads[0]) if len(sc.payloads) > 1 else None
@@ -148,6 +150,7 @@ def _peak(res: PlanResult, kind: str) -> float:
 
 def tradeoff(sc: Scenario, internal_forces: Sequence[float]) -> list[TradeoffPoint]:
     """``T_optimal`` against the ``internal_force`` limit (other limits as in ``sc``)."""
+    check_memory(sc, ["optimal"])
     pb = build_problem(sc)
     out = []
     for i, v in enumerate(internal_forces):

@@ -23,6 +23,7 @@ from ..topp.stages import StageSolver, solver_for
 from .continuous import ContinuousCheck, refine_grid
 from .diagnostics import _crawl_warning, step_warnings
 from .holdable import check_holdable
+from .resources import check_memory
 from .result import PlanResult
 from .robust import check_payloads, node_ratios, with_peaks
 
@@ -521,7 +522,9 @@ def plan(
 
     Never raises for an infeasible profile: the result has ``status="infeasible"``
     and ``s_fail``. Raises :class:`InfeasibleProblemError` when no load distribution
-    can hold the panel at rest, and kinematics errors for unreachable poses.
+    can hold the panel at rest, kinematics errors for unreachable poses, and (before
+    any work, without ``problem``) :class:`ScenarioError` for a grid whose plan would
+    exceed the memory budget (:mod:`colift.planning.resources`).
     """
     t_start = time.perf_counter()
     strat = get_strategy(strategy) if isinstance(strategy, str) else strategy
@@ -546,7 +549,9 @@ def plan(
 
 
 def _problem(sc: Scenario, strat: Strategy) -> Problem:
-    """:func:`build_problem` on the scenario's grid, logged."""
+    """:func:`build_problem` on the scenario's grid, logged, once the plan is known to
+    fit the memory budget (:func:`~colift.planning.resources.check_memory`)."""
+    check_memory(sc, [strat.name])
     t0 = time.perf_counter()
     log.info("%s: planning on %d points", _label(sc, strat), sc.grid_points)
     pb = build_problem(sc)

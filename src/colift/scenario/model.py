@@ -24,10 +24,9 @@ __all__ = ["MAX_GRID_POINTS", "MIN_ROBOTS", "FuzzyParams", "Limits", "Planner", 
 #: the fewest robots a scenario may have (any number above works)
 MIN_ROBOTS = 2
 #: the most grid points a plan may use (``[grid] points``, ``--grid``, ``with_grid``).
-#: A plan's peak memory grows linearly, about 11.7 kB per grid point with ``optimal``
-#: and 6.5–6.7 kB with ``none`` and ``fuzzy`` (tracemalloc, paper, at 10 001 and
-#: 40 001 points), plus 0.6–0.9 kB of result JSON per point: at the cap a plan
-#: allocates about 2.3 GB and takes minutes, not hours.
+#: A plan's peak memory grows linearly with its grid, 15–39 kB per grid point on the
+#: embedded scenarios; a plan that would exceed the memory budget is refused before
+#: it starts (:mod:`colift.planning.resources`).
 MAX_GRID_POINTS = 200_001
 
 
