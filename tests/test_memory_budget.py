@@ -97,13 +97,18 @@ def test_the_library_refuses_too(no_work):
         tradeoff(sc, [0.0])
 
 
-def test_compare_counts_every_strategy_it_keeps(monkeypatch):
+def test_compare_costs_its_largest_plan_and_report_their_sum(monkeypatch, capsys, no_work):
     sc = load_scenario("paper").with_grid(100_001)
     one = resources.estimate_bytes(sc, "optimal")
     monkeypatch.setenv(resources.BUDGET_ENV, str(one))
-    resources.check_memory(sc, ["optimal"])
+    resources.check_memory(sc, ["none", "fuzzy", "optimal"])  # compare: the results only
     with pytest.raises(ScenarioError, match=r"none, fuzzy, optimal\) needs about"):
-        resources.check_memory(sc, ["none", "fuzzy", "optimal"])
+        resources.check_memory(sc, ["none", "fuzzy", "optimal"], together=True)
+    import colift.output.report as report
+
+    monkeypatch.setattr(report, "compare", plan_module.build_problem)  # the trap
+    assert main(["report", "paper", "--grid", "100001", "--out", "/dev/null"]) == 2
+    assert "memory budget" in _one_line(capsys)
 
 
 @pytest.mark.parametrize(

@@ -12,8 +12,10 @@ from typing import Any
 import numpy as np
 
 from ..planning.analysis import compare, fmt_limit, mvc_area, tradeoff
+from ..planning.resources import check_memory
 from ..results.document import result_to_dict
 from ..scenario import Scenario, scenario_to_toml
+from ..strategies import applicable_strategies
 from .animate import DEFAULT_FPS, animation_gif
 from .plot import compare_figures, fig_tradeoff, figure_bytes, figures_for
 
@@ -214,6 +216,7 @@ DEFINITIONS = (
 def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
     """The HTML text of the report for ``sc`` (every strategy, every figure)."""
     t0 = time.perf_counter()
+    check_memory(sc, applicable_strategies(len(sc.robots)), together=True)
     rows, results = compare(sc)
     docs = {name: result_to_dict(res) for name, res in results.items()}
     log.info("report: %d strategies planned, %.1f s", len(results), time.perf_counter() - t0)

@@ -27,9 +27,13 @@ above each measurement (the most above: ``paper`` with ``optimal``; the 9 payloa
 costed as ``optimal``. A tester measured ``colift plan ur5-pair --grid 200001`` at 4.8 GB peak
 resident memory before this check existed; the model gives 5.2 GB there.
 
-``colift compare`` and ``colift report`` keep every strategy's result while they plan
-the next: they are costed as the sum over their strategies (meant as an upper bound; the
-report's figures and animations are not counted). A refinement that inserts grid
+``colift compare`` keeps every strategy's result, not their JSON documents: it is
+costed as its largest plan (measured at 2 001 and 16 001 points: 8.5 kB per point on
+``paper``, 25.0 kB on ``ur5-pair``, against the model's 18.4 and 29.4 kB of their
+largest plan). ``colift report`` keeps every result document too: it is costed as the
+sum over its strategies (its figures and animations are not counted). ``fuzzy``
+was measured at 19.6 kB per point on ``paper`` and 29.6 kB on ``ur5-pair`` (the model:
+18.4 and 29.4 kB). A refinement that inserts grid
 points may grow the grid up to 4x (``REFINE_GROWTH``); the estimate is for the grid as
 given (the default refinement tightens the limits and keeps the grid).
 """
@@ -97,10 +101,12 @@ def _gb(n: float) -> str:
     return f"{n / 1e9:.1f} GB"
 
 
-def check_memory(sc: Scenario, strategies: Sequence[str]) -> None:
+def check_memory(sc: Scenario, strategies: Sequence[str], together: bool = False) -> None:
     """Refuse, before any work, plans of ``sc`` that would need more than the budget:
-    one plan per strategy, their results kept (``compare``, ``report``)."""
-    need = BASE + sum(estimate_bytes(sc, s) - BASE for s in strategies)
+    the largest plan of ``strategies`` (``compare``, which keeps only the results), or
+    with ``together`` their sum (``report``, which keeps every result document)."""
+    each = [estimate_bytes(sc, s) - BASE for s in strategies]
+    need = BASE + (sum(each) if together else max(each))
     budget = memory_budget()
     if need <= budget:
         return
