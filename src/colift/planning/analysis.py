@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 import time
 from collections.abc import Sequence
@@ -14,6 +15,7 @@ from ..problem.problem import build_problem
 from ..scenario import Scenario
 from ..strategies import applicable_strategies
 from .plan import plan
+from .resources import check_memory
 from .result import PlanResult
 
 __all__ = [
@@ -27,6 +29,8 @@ __all__ = [
     "peak_mvc_use",
     "tradeoff",
 ]
+
+log = logging.getLogger(__name__)
 
 
 def mvc_area(s: np.ndarray, mvc: np.ndarray) -> float:
@@ -124,6 +128,7 @@ def compare(
     names = list(strategies) if strategies is not None else applicable_strategies(len(sc.robots))
     if "none" not in names:
         names = ["none", *names]
+    check_memory(sc, names)  # every result is kept while the next one is planned
     results: dict[str, PlanResult] = {}
     times: dict[str, float] = {}
     nominal = sc.carrying(sc.payloads[0]) if len(sc.payloads) > 1 else None
@@ -162,9 +167,11 @@ def _peak(res: PlanResult, kind: str) -> float:
 
 def tradeoff(sc: Scenario, internal_forces: Sequence[float]) -> list[TradeoffPoint]:
     """``T_optimal`` against the ``internal_force`` limit (other limits as in ``sc``)."""
+    check_memory(sc, ["optimal"])
     pb = build_problem(sc)
     out = []
-    for v in internal_forces:
+    for i, v in enumerate(internal_forces):
+        log.info("trade-off %d of %d: internal_force %s N", i + 1, len(internal_forces), v)
         sc_v = sc.with_limits(internal_force=float(v))
         res = plan(sc_v, "optimal", problem=dataclasses.replace(pb, scenario=sc_v))
         out.append(
