@@ -182,7 +182,8 @@ def test_the_rules_catch_planted_faults() -> None:
     assert any(c[0] in ("colift.errors", "colift.layout") for c in circles(g))
 
 
-KIND_WORDS = re.compile(r"spatial|planar", re.IGNORECASE)
+#: the kinds' words (scipy's module ``scipy.spatial`` is not a robot kind)
+KIND_WORDS = re.compile(r"(?<!scipy\.)spatial|planar", re.IGNORECASE)
 
 
 def test_no_module_outside_the_kind_packages_names_a_kind() -> None:
@@ -194,6 +195,12 @@ def test_no_module_outside_the_kind_packages_names_a_kind() -> None:
             if KIND_WORDS.search(line):
                 bad.append(f"{p.relative_to(PKG)}:{i}: {line.strip()}")
     assert not bad, f"{len(bad)} lines name a robot kind:\n" + "\n".join(bad[:200])
+
+
+def test_the_kind_words_rule_sees_through_scipy_only() -> None:
+    assert not KIND_WORDS.search("from scipy.spatial.transform import Rotation")
+    assert KIND_WORDS.search("the spatial case") and KIND_WORDS.search("Planar arms")
+    assert KIND_WORDS.search("scipy's spatial kind")
 
 
 def test_short_functions_and_modules() -> None:

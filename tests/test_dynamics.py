@@ -8,9 +8,9 @@ import numpy as np
 import pinocchio as pin
 
 from colift.core.dynamics import path_dynamics
+from colift.core.path import sample_in_plane
 from colift.robots.planar.kinematics import joint_path
 from colift.robots.planar.model import build_model, make_arm
-from colift.robots.planar.path import sample_path
 
 
 def closed_form_2link(m1, m2, l1, lc1, lc2, I1, I2, g, q, qd, qdd):
@@ -55,7 +55,7 @@ def test_path_coefficients_reproduce_rnea(paper):
     """τ = M s̈ + Q ṡ² + R ṡ + G equals RNEA(q, q′ṡ, q′s̈ + q″ṡ²) for random (s̈, ṡ)."""
     rob = dataclasses.replace(paper.robots[0], friction=(2.0, 1.0, 0.5))
     arm = make_arm(rob, paper.gravity)
-    jp = joint_path(rob, sample_path(paper.path, np.linspace(0, 1, 51)))
+    jp = joint_path(rob, sample_in_plane(paper.path, np.linspace(0, 1, 51)))
     dy = path_dynamics(arm, jp)
     data = arm.model.createData()
     rng = np.random.default_rng(4)

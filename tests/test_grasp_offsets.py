@@ -21,11 +21,11 @@ import pytest
 from conftest import variant
 
 from colift import plan, scenario_from_dict
+from colift.core.path import sample_in_plane
 from colift.output.simulate import SimSettings, simulate
 from colift.problem.problem import build_problem
 from colift.results.document import result_to_dict
 from colift.robots.planar.kinematics import forward_kinematics
-from colift.robots.planar.path import sample_path
 
 GRASPS = {0: ((-0.5, 0.08), 0.35), 1: ((0.5, -0.06), 2.84)}
 
@@ -92,7 +92,7 @@ def test_moment_row_is_r_cross_f_plus_n(pb):
 def _F0_by_hand(sc, u, x):
     """``F₀ = (m ẍ, m(ÿ + g), I θ̈)`` for ``X(s) = start + s (end − start)``: the
     acceleration is ``(end − start) s̈`` (``X″ = 0`` on a line)."""
-    d = np.asarray(sc.path.waypoints[1]) - np.asarray(sc.path.waypoints[0])
+    d = np.asarray(sc.path.poses[1]) - np.asarray(sc.path.poses[0])
     return np.column_stack(
         [sc.mass * d[0] * u, sc.mass * (d[1] * u + sc.gravity), sc.inertia * d[2] * u]
     )
@@ -135,6 +135,6 @@ def test_offset_grasps_pass_in_mujoco(strategy):
 def test_sampled_path_is_the_line_assumed_above(pb):
     sc = pb.scenario
     assert sc.path.kind == "line"
-    ps = sample_path(sc.path, np.array([0.0, 0.5, 1.0]))
-    a, b = np.asarray(sc.path.waypoints)
+    ps = sample_in_plane(sc.path, np.array([0.0, 0.5, 1.0]))
+    a, b = np.asarray(sc.path.poses)
     assert np.allclose(ps.X, [a, (a + b) / 2, b])

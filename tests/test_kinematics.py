@@ -8,6 +8,7 @@ import pytest
 from conftest import variant
 
 from colift import SingularPoseError, UnreachablePoseError, scenario_from_dict
+from colift.core.path import sample_in_plane
 from colift.robots.planar.kinematics import (
     forward_kinematics,
     grasp_path,
@@ -15,7 +16,6 @@ from colift.robots.planar.kinematics import (
     tool_jacobian,
 )
 from colift.robots.planar.model import TOOL_FRAME, build_model
-from colift.robots.planar.path import sample_path
 
 
 def _fk_pose(robot, q):
@@ -26,7 +26,7 @@ def _fk_pose(robot, q):
 @pytest.mark.parametrize("fixture", ["paper", "spline_scenario"])
 def test_ik_reproduces_grasp_pose(request, fixture):
     sc = request.getfixturevalue(fixture)
-    ps = sample_path(sc.path, np.linspace(0, 1, 201))
+    ps = sample_in_plane(sc.path, np.linspace(0, 1, 201))
     for rob in sc.robots:
         jp = joint_path(rob, ps)
         pose = _fk_pose(rob, jp.q)
@@ -70,23 +70,23 @@ def test_path_derivatives_finite_differences(request, fixture):
     s = np.linspace(0.05, 0.95, 37)
     h = 1e-4
     for rob in sc.robots:
-        jp = joint_path(rob, sample_path(sc.path, s))
-        jp_p = joint_path(rob, sample_path(sc.path, s + h))
-        jp_m = joint_path(rob, sample_path(sc.path, s - h))
+        jp = joint_path(rob, sample_in_plane(sc.path, s))
+        jp_p = joint_path(rob, sample_in_plane(sc.path, s + h))
+        jp_m = joint_path(rob, sample_in_plane(sc.path, s - h))
         dq_fd = (jp_p.q - jp_m.q) / (2 * h)
         ddq_fd = (jp_p.q - 2 * jp.q + jp_m.q) / h**2
         assert np.allclose(jp.dq, dq_fd, atol=1e-6)
         assert np.allclose(jp.ddq, ddq_fd, atol=1e-4)
-        X, dX, ddX = grasp_path(rob, sample_path(sc.path, s))
-        Xp, _, _ = grasp_path(rob, sample_path(sc.path, s + h))
-        Xm, _, _ = grasp_path(rob, sample_path(sc.path, s - h))
+        X, dX, ddX = grasp_path(rob, sample_in_plane(sc.path, s))
+        Xp, _, _ = grasp_path(rob, sample_in_plane(sc.path, s + h))
+        Xm, _, _ = grasp_path(rob, sample_in_plane(sc.path, s - h))
         assert np.allclose(dX, (Xp - Xm) / (2 * h), atol=1e-7)
         assert np.allclose(ddX, (Xp - 2 * X + Xm) / h**2, atol=1e-4)
 
 
 def test_unreachable_pose_names_robot_and_s():
     sc = scenario_from_dict(variant(**{"path.end": [1.2, 4.0, 0.0]}))
-    ps = sample_path(sc.path, np.linspace(0, 1, 101))
+    ps = sample_in_plane(sc.path, np.linspace(0, 1, 101))
     with pytest.raises(UnreachablePoseError) as ei:
         joint_path(sc.robots[0], ps)
     assert ei.value.robot == "left"
@@ -99,7 +99,7 @@ def test_singular_pose_detected():
     d = variant()
     d["robots"][0]["base"] = [1.2 - 0.5 - 0.25 - 3.0, 1.2]
     sc = scenario_from_dict(d)
-    ps = sample_path(sc.path, np.linspace(0, 1, 11))
+    ps = sample_in_plane(sc.path, np.linspace(0, 1, 11))
     with pytest.raises(SingularPoseError) as ei:
         joint_path(sc.robots[0], ps)
     assert ei.value.s == 0.0

@@ -291,8 +291,8 @@ def test_kernels_refuse_sizes_that_overflow():
 def _ur5_pair_seeds(M: int = 400):
     """ur5-pair's left arm, its grid joint path (201 points), and M points between the
     nodes with their Hermite seeds and tool targets."""
+    from colift.core.path import attached, sample_pose
     from colift.robots.spatial.chain import _chain, hermite_seeds
-    from colift.robots.spatial.path import attached, sample_spatial_path
 
     sc = __import__("colift").load_scenario("ur5-pair").with_grid(201)
     pb = build_problem(sc)
@@ -301,7 +301,7 @@ def _ur5_pair_seeds(M: int = 400):
     s = np.sort(np.random.default_rng(5).uniform(0, 1, M))
     seeds, _ = hermite_seeds(pb.s, jp.q, jp.dq, jp.ddq, s)
     g = rob.spec.grasp
-    tool = attached(sample_spatial_path(sc.path, s), g.translation, g.rotation)
+    tool = attached(sample_pose(sc.path, s), g.translation, g.rotation)
     return arm, _chain(arm), tool, seeds
 
 
@@ -347,14 +347,14 @@ def test_compiled_joint_path_equals_numpy():
 def test_compiled_chain_reports_an_exactly_singular_jacobian():
     """A chain of five joints has a zero column in J: at converged points the LU finds a
     zero pivot, and the batch hands the points to the loop (None), as numpy's solve."""
+    from colift.core.path import PoseSamples
     from colift.robots.spatial.chain import _batch_kinematics, _seeded_batch
-    from colift.robots.spatial.path import PathSamples3D
 
     arm, chain, tool, seeds = _ur5_pair_seeds(20)
     _, R6, p6 = chain.frame
     five = dataclasses.replace(chain, joints=chain.joints[:5], frame=(chain.joints[4][0], R6, p6))
     R, p, _, _ = _batch_kinematics(five, seeds)  # the poses the five joints reach
-    exact = PathSamples3D(tool.s, p, tool.dp, tool.ddp, R, tool.w1, tool.w2)
+    exact = PoseSamples(tool.s, p, tool.dp, tool.ddp, R, tool.w1, tool.w2)
     assert _seeded_batch(arm, five, exact, seeds, backend="python") is None
     assert _seeded_batch(arm, five, exact, seeds, backend="c") is None
 

@@ -19,13 +19,13 @@ from oracles import mvc_lp, panel_wrench_line, toppra_time, verscheure_time
 
 from colift import ScenarioError, StrategyError, load_scenario, plan, scenario_from_dict
 from colift.cli import main
+from colift.core.path import sample_in_plane
 from colift.layout import RobotIndex
 from colift.problem.boxes import torque_box
 from colift.problem.problem import build_problem
 from colift.results.document import read_result, result_to_dict, validate_result
 from colift.robots.planar.grasp import grasp_map
 from colift.robots.planar.kinematics import grasp_path, inverse_kinematics
-from colift.robots.planar.path import sample_path
 from colift.strategies.optimal import MAX_ELIMINATED_ROWS, eliminated_row_count
 from colift.topp.rows import fix_eta
 
@@ -191,7 +191,7 @@ def test_null_space_identities_for_n_robots(n):
         )
         for i in range(n)
     )
-    ps = sample_path(sc.path, np.linspace(0, 1, 7))
+    ps = sample_in_plane(sc.path, np.linspace(0, 1, 7))
     gm = grasp_map(robots, ps)
     k = 3 * (n - 1)
     assert gm.B.shape == (7, 3 * n, k)
@@ -213,7 +213,7 @@ def test_wrenches_sum_to_the_panel_wrench_three_robots(trio):
         u = np.append(res.sddot, res.sddot_end)
         F0 = panel_wrench_line(sc, u, res.sdot**2)
         f = res.wrenches  # (3, N, 3)
-        theta = sample_path(sc.path, res.s).X[:, 2]
+        theta = sample_in_plane(sc.path, res.s).X[:, 2]
         moment = np.zeros(res.s.shape)
         for i, rob in enumerate(sc.robots):
             px, py = rob.grasp
@@ -399,7 +399,7 @@ def test_json_qd_qdd_against_finite_differences(trio, trio_none, tmp_path):
     for rob in trio.robots:
 
         def q_at(ss, rob=rob):
-            X, _, _ = grasp_path(rob, sample_path(trio.path, ss))
+            X, _, _ = grasp_path(rob, sample_in_plane(trio.path, ss))
             return inverse_kinematics(rob, X, ss)
 
         q0, qp, qm = q_at(s), q_at(s + h), q_at(s - h)

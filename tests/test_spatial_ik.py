@@ -10,13 +10,13 @@ import pinocchio as pin
 import pytest
 from scipy.spatial.transform import Rotation
 
+from colift.core.path import PanelPath, PoseSamples, attached, sample_pose
 from colift.errors import JointLimitError, SingularPoseError, UnreachablePoseError
 from colift.native import COMPILED
 from colift.robots.spatial.ik import check_joint_limits, joint_path_spatial
-from colift.robots.spatial.path import PathSamples3D, SpatialPath, attached, sample_spatial_path
 from colift.robots.spatial.robot import SpatialRobotSpec, load_arm, model_path
 
-DEMO_PATH = SpatialPath(
+DEMO_PATH = PanelPath(
     "spline",
     ((0.55, 0.0, 0.12), (0.53, 0.03, 0.22), (0.50, 0.02, 0.32)),
     ((0.0, 0.0, 0.0), (0.05, 0.04, 0.15), (0.0, 0.10, 0.25)),
@@ -35,7 +35,7 @@ LEFT = SpatialRobotSpec(
 
 def tool_samples(spec, path, s):
     g = spec.grasp
-    return attached(sample_spatial_path(path, s), g.translation, g.rotation)
+    return attached(sample_pose(path, s), g.translation, g.rotation)
 
 
 @pytest.fixture(scope="module")
@@ -100,12 +100,12 @@ def test_dq_ddq_against_finite_differences(left, k):
 
 
 def test_unreachable_names_robot_and_s():
-    far = SpatialPath("line", ((2.5, 0.0, 0.5), (2.6, 0.0, 0.5)), ((0, 0, 0), (0, 0, 0)))
+    far = PanelPath("line", ((2.5, 0.0, 0.5), (2.6, 0.0, 0.5)), ((0, 0, 0), (0, 0, 0)))
     with pytest.raises(UnreachablePoseError) as e:
         joint_path_spatial(load_arm(LEFT), tool_samples(LEFT, far, np.linspace(0, 1, 5)))
     assert e.value.robot == "left" and e.value.s == 0.0
     assert "\n" not in str(e.value)
-    away = SpatialPath("line", ((0.55, 0.0, 0.12), (0.55, -1.5, 0.12)), ((0, 0, 0), (0, 0, 0)))
+    away = PanelPath("line", ((0.55, 0.0, 0.12), (0.55, -1.5, 0.12)), ((0, 0, 0), (0, 0, 0)))
     with pytest.raises(UnreachablePoseError) as e:
         joint_path_spatial(load_arm(LEFT), tool_samples(LEFT, away, np.linspace(0, 1, 101)))
     assert 0.0 < e.value.s < 1.0 and "robot 'left'" in str(e.value)
@@ -116,7 +116,7 @@ def test_singular_pose_names_the_wrist():
     q_sing = np.array([-0.2, -1.3, 1.9, -2.1, 0.0, -1.3])  # wrist_2 = 0: wrist singularity
     T = _fk(arm, q_sing)
     N = 3
-    tool = PathSamples3D(
+    tool = PoseSamples(
         s=np.linspace(0, 1, N),
         p=np.tile(T.translation, (N, 1)),
         dp=np.zeros((N, 3)),
@@ -174,10 +174,10 @@ def test_reduced_panda_follows_a_path():
     arm = load_arm(spec)
     pin.framesForwardKinematics(arm.model, d := arm.model.createData(), arm.q_init)
     T0 = d.oMf[arm.tool_frame_id] * spec.grasp.inverse()  # panel pose held at q_init
-    from colift.robots.spatial.pose import xyz_rpy_from_pose
+    from colift.core.pose import xyz_rpy_from_pose
 
     xyz, rpy = xyz_rpy_from_pose(T0)
-    path = SpatialPath(
+    path = PanelPath(
         "line", (tuple(xyz), tuple(xyz + [0.05, 0.05, 0.1])), (tuple(rpy), tuple(rpy + 0.1))
     )
     jp = joint_path_spatial(arm, tool_samples(spec, path, np.linspace(0, 1, 51)))
@@ -363,7 +363,7 @@ def test_compiled_chain_against_pinocchio(model):
     Q, Rt, pt, Jp = (np.array(a) for a in (Q, Rt, pt, Jp))
     M = Q.shape[0]
     dX, ddX = rng.normal(size=(M, 6)), rng.normal(size=(M, 6))
-    tool = PathSamples3D(
+    tool = PoseSamples(
         s=np.linspace(0, 1, M),
         p=pt,
         dp=dX[:, :3],
@@ -395,7 +395,7 @@ def _poses(arm, Q):
     """Tool targets (no motion) at the exact poses of the joint rows ``Q``."""
     Ts = [_fk(arm, q) for q in Q]
     z = np.zeros((len(Q), 3))
-    return PathSamples3D(
+    return PoseSamples(
         s=np.linspace(0, 1, len(Q)),
         p=np.array([T.translation for T in Ts]).reshape(-1, 3),
         dp=z,

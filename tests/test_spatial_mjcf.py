@@ -14,14 +14,14 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
+from colift.core.path import PanelPath, attached, sample_pose  # noqa: E402
+from colift.core.pose import xyz_rpy_from_pose  # noqa: E402
 from colift.robots.spatial.ik import joint_path_spatial  # noqa: E402
 from colift.robots.spatial.mjcf import build_scene, urdf_for_mujoco  # noqa: E402
 from colift.robots.spatial.panel import PanelSpec  # noqa: E402
-from colift.robots.spatial.path import SpatialPath, attached, sample_spatial_path  # noqa: E402
-from colift.robots.spatial.pose import xyz_rpy_from_pose  # noqa: E402
 from colift.robots.spatial.robot import SpatialRobotSpec, load_arm, model_path  # noqa: E402
 
-UR5_PATH = SpatialPath(
+UR5_PATH = PanelPath(
     "spline",
     ((0.55, 0.0, 0.12), (0.53, 0.03, 0.22), (0.50, 0.02, 0.32)),
     ((0.0, 0.0, 0.0), (0.05, 0.04, 0.15), (0.0, 0.10, 0.25)),
@@ -83,7 +83,7 @@ def panda_pair():
         **common,
     )
     xyz0, rpy0 = xyz_rpy_from_pose(T0)
-    path = SpatialPath(
+    path = PanelPath(
         "line",
         (tuple(xyz0), tuple(xyz0 + [0.02, 0.0, 0.05])),
         (tuple(rpy0), tuple(rpy0 + [0, 0.05, 0.1])),
@@ -93,7 +93,7 @@ def panda_pair():
 
 def _scene_at_s0(specs, path):
     arms = [load_arm(sp) for sp in specs]
-    ps = sample_spatial_path(path, np.linspace(0, 1, 11))
+    ps = sample_pose(path, np.linspace(0, 1, 11))
     q0 = []
     for arm in arms:
         g = arm.spec.grasp

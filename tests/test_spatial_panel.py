@@ -8,12 +8,12 @@ import pinocchio as pin
 import pytest
 from scipy.spatial.transform import Rotation
 
+from colift.core.path import PanelPath, sample_pose
 from colift.errors import ScenarioError
 from colift.robots.spatial.grasp import grasp_map_spatial, grasp_offsets
 from colift.robots.spatial.panel import PanelSpec, panel_wrench_spatial
-from colift.robots.spatial.path import SpatialPath, sample_spatial_path
 
-PATH = SpatialPath(
+PATH = PanelPath(
     "spline",
     ((0.55, 0.0, 0.12), (0.53, 0.03, 0.22), (0.50, 0.02, 0.32), (0.3, 0.1, 0.4)),
     ((0.0, 0.0, 0.0), (0.35, 0.24, 0.15), (-0.2, 0.5, 0.9), (0.3, 0.1, 1.6)),
@@ -42,7 +42,7 @@ def _free_flyer(panel, g):
 def test_panel_wrench_against_free_flyer_rnea(panel):
     g = 9.81
     s = np.linspace(0, 1, 23)
-    ps = sample_spatial_path(PATH, s)
+    ps = sample_pose(PATH, s)
     fw = panel_wrench_spatial(panel, ps, g)
     model = _free_flyer(panel, g)
     data = model.createData()
@@ -94,7 +94,7 @@ def test_bad_panel(kw, field):
 def test_grasp_map_identities(n):
     rng = np.random.default_rng(n)
     s = np.linspace(0, 1, 41)
-    ps = sample_spatial_path(PATH, s)
+    ps = sample_pose(PATH, s)
     com = (0.05, -0.02, 0.01)
     grasp = rng.uniform(-0.5, 0.5, size=(n, 3))
     r = grasp_offsets(ps, com, grasp)
@@ -119,8 +119,8 @@ def test_grasp_map_identities(n):
 
 def test_null_basis_is_continuous_on_a_full_turn():
     """A path whose yaw turns a full revolution: B must not jump (sign or order flips)."""
-    path = SpatialPath("line", ((0, 0, 0), (0.2, 0, 0)), ((0, 0, 0), (0.3, 0.2, 3.0)))
-    ps = sample_spatial_path(path, np.linspace(0, 1, 301))
+    path = PanelPath("line", ((0, 0, 0), (0.2, 0, 0)), ((0, 0, 0), (0.3, 0.2, 3.0)))
+    ps = sample_pose(path, np.linspace(0, 1, 301))
     gm = grasp_map_spatial(grasp_offsets(ps, (0, 0, 0), [(0, -0.4, 0), (0, 0.4, 0), (0.3, 0, 0)]))
     step = np.linalg.norm(np.diff(gm.B, axis=0), axis=(1, 2))
     assert step.max() < 5 * np.median(step) + 1e-12

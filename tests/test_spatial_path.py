@@ -6,16 +6,16 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation, RotationSpline
 
+from colift.core.path import PanelPath, attached, sample_pose
+from colift.core.pose import pose_from_xyz_rpy, rotation_from_rpy, skew
 from colift.errors import ScenarioError
-from colift.robots.spatial.path import SpatialPath, attached, sample_spatial_path
-from colift.robots.spatial.pose import pose_from_xyz_rpy, rotation_from_rpy, skew
 
-SPLINE = SpatialPath(
+SPLINE = PanelPath(
     "spline",
     ((0.55, 0.0, 0.12), (0.53, 0.03, 0.22), (0.50, 0.02, 0.32), (0.4, -0.1, 0.3)),
     ((0.0, 0.0, 0.0), (0.05, 0.4, 0.15), (-0.3, 0.10, 0.25), (0.2, -0.5, 1.2)),
 )
-LINE = SpatialPath(
+LINE = PanelPath(
     "line", ((0.1, 0.2, 0.3), (0.5, -0.2, 0.6)), ((0.3, -0.2, 0.1), (-0.4, 0.6, 1.9))
 )
 
@@ -59,7 +59,7 @@ def test_rates_against_finite_differences(path):
     s = np.linspace(0.05, 0.95, 13)
     for sk in s:
         ss = np.array([sk - h, sk, sk + h])
-        ps = sample_spatial_path(path, ss)
+        ps = sample_pose(path, ss)
         w1_fd = _fd_omega(ps.R, h)[0]
         assert np.allclose(ps.w1[1], w1_fd, atol=1e-7)
         # dR/ds = [ω′]× R
@@ -72,7 +72,7 @@ def test_rates_against_finite_differences(path):
 
 def test_scipy_rates_are_body_frame():
     """Negative control: scipy's unrotated rates fail the FD check on this path, so the
-    rotation by R(s) in ``sample_spatial_path`` is what makes the test above pass."""
+    rotation by R(s) in ``sample_pose`` is what makes the test above pass."""
     knots = np.linspace(0, 1, len(SPLINE.rpy))
     rs = RotationSpline(knots, Rotation.from_matrix([rotation_from_rpy(a) for a in SPLINE.rpy]))
     h, sk = 1e-5, 0.6
@@ -84,7 +84,7 @@ def test_scipy_rates_are_body_frame():
 
 def test_line_is_geodesic():
     s = np.linspace(0, 1, 11)
-    ps = sample_spatial_path(LINE, s)
+    ps = sample_pose(LINE, s)
     R0, R1 = (rotation_from_rpy(a) for a in LINE.rpy)
     assert np.allclose(ps.R[0], R0) and np.allclose(ps.R[-1], R1)
     assert np.allclose(ps.p[0], LINE.xyz[0]) and np.allclose(ps.p[-1], LINE.xyz[1])
@@ -95,7 +95,7 @@ def test_line_is_geodesic():
 
 
 def test_spline_interpolates_waypoints():
-    ps = sample_spatial_path(SPLINE, np.linspace(0, 1, 4))
+    ps = sample_pose(SPLINE, np.linspace(0, 1, 4))
     for k in range(4):
         assert np.allclose(ps.p[k], SPLINE.xyz[k], atol=1e-12)
         assert np.allclose(ps.R[k], rotation_from_rpy(SPLINE.rpy[k]), atol=1e-12)
@@ -105,7 +105,7 @@ def test_spline_interpolates_waypoints():
 def test_attached_frame_against_finite_differences():
     off, Roff = np.array([0.2, -0.35, 0.05]), rotation_from_rpy((np.pi, 0.1, -0.3))
     h, sk = 1e-5, 0.37
-    ps = sample_spatial_path(SPLINE, np.array([sk - h, sk, sk + h]))
+    ps = sample_pose(SPLINE, np.array([sk - h, sk, sk + h]))
     a = attached(ps, off, Roff)
     assert np.allclose(a.p[1], ps.p[1] + ps.R[1] @ off)
     assert np.allclose(a.R[1], ps.R[1] @ Roff)
@@ -132,16 +132,16 @@ def test_attached_frame_against_finite_differences():
 )
 def test_bad_paths(kind, xyz, rpy, field):
     with pytest.raises(ScenarioError) as e:
-        SpatialPath(kind, xyz, rpy)
+        PanelPath(kind, xyz, rpy)
     assert e.value.field == field
     assert "\n" not in str(e.value)
 
 
 def test_one_pass_rotation_spline_equals_scipy():
-    """sample_spatial_path evaluates the orientation spline from its pieces in one pass;
+    """sample_pose evaluates the orientation spline from its pieces in one pass;
     it must equal scipy's RotationSpline(s), (s, 1), (s, 2) everywhere: inside pieces,
     at and next to the knots (rotation vector ~0: the series branch), outside [0, 1]."""
-    from colift.robots.spatial.path import _rotation_spline_at, _splines
+    from colift.core.path import _rotation_spline_at, _splines
 
     _, rs, knot_R = _splines(SPLINE)
     t = rs.times

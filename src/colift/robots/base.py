@@ -21,6 +21,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from ..core.dynamics import ArmDynamics
+from ..core.path import PanelPath
 from ..core.payload import Payload
 from ..core.wrench import GraspAction, GraspMap, PanelWrench
 from ..layout import RobotIndex
@@ -43,7 +44,7 @@ class Cell(Protocol):
     @property
     def robots(self) -> tuple[Any, ...]: ...
     @property
-    def path(self) -> Any: ...
+    def path(self) -> PanelPath: ...
     @property
     def gravity(self) -> float: ...
     @property
@@ -270,8 +271,9 @@ class RobotKind(Protocol):
         table it would be, canonical (defaults filled in)."""
         ...
 
-    def parse_path(self, table: Any) -> Any:
-        """The checked panel path of the ``[path]`` table."""
+    def parse_path(self, table: Any) -> PanelPath:
+        """The checked panel path of the ``[path]`` table (the in-plane restriction
+        where the kind's arms move in a plane)."""
         ...
 
     def check_cell(self, cell: Cell) -> dict[str, Any]:
@@ -284,7 +286,7 @@ class RobotKind(Protocol):
         """The lines of ``robot``'s ``[[robots]]`` table, after its header."""
         ...
 
-    def path_to_toml(self, path: Any) -> list[str]:
+    def path_to_toml(self, path: PanelPath) -> list[str]:
         """The lines of the ``[path]`` table, after its ``kind``."""
         ...
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from ..core.path import PanelPath
 from ..core.payload import Payload
 from ..errors import ScenarioError
 from ..fields import check_keys, integer, number
@@ -48,8 +49,8 @@ class Scenario:
     #: the normal of a panel moving in a plane, or the 3×3 matrix in panel axes (a
     #: tuple of rows)
     inertia: Any
-    #: the panel path, of the robots' kind
-    path: Any
+    #: the panel path (the in-plane restriction for arms that move in a plane)
+    path: PanelPath
     #: the robots' specs, all of one kind (:attr:`kind`)
     robots: tuple[Any, ...]
     limits: Limits = field(default_factory=Limits)

@@ -12,8 +12,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ...core.path import InPlaneSamples
 from ...core.wrench import GraspMap, PanelWrench, _smooth_null_basis, pinv_and_projector
-from .path import PathSamples
 from .spec import Robot
 
 __all__ = [
@@ -29,7 +29,7 @@ def panel_wrench(
     mass: float,
     inertia: float,
     gravity: float,
-    ps: PathSamples,
+    ps: InPlaneSamples,
     com: Sequence[float] = (0.0, 0.0),
     ref: Sequence[float] = (0.0, 0.0),
 ) -> PanelWrench:
@@ -106,7 +106,7 @@ def internal_part(F: np.ndarray, r: np.ndarray) -> np.ndarray:
 
 
 def grasp_map(
-    robots: Sequence[Robot], ps: PathSamples, com: Sequence[float] = (0.0, 0.0)
+    robots: Sequence[Robot], ps: InPlaneSamples, com: Sequence[float] = (0.0, 0.0)
 ) -> GraspMap:
     """``W``, ``W⁺``, ``B`` and ``I − W⁺W`` at every grid point, for any number of robots,
     about the COM ``com`` (panel frame [m])."""

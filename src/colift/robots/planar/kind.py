@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ...core.dynamics import ArmDynamics
+from ...core.path import InPlaneSamples, PanelPath, sample_in_plane
 from ...core.payload import Payload
 from ...core.wrench import GraspMap, MatrixGraspAction, PanelWrench, grasp_pinv
 from ...layout import RobotIndex
@@ -21,8 +22,7 @@ from . import schema, views
 from .grasp import grasp_map, grasp_matrix, grasp_offsets, panel_wrench
 from .kinematics import JointPath, joint_path
 from .model import make_arm
-from .path import PathSamples, sample_path
-from .spec import PanelPath, Robot
+from .spec import Robot
 from .text import describe
 
 __all__ = ["PLANAR", "PlanarKind", "ZETA_COLUMNS"]
@@ -49,22 +49,22 @@ class PlanarKind:
 
     def sample(
         self, cell: Cell, s: np.ndarray, near: Any = None
-    ) -> tuple[np.ndarray, PathSamples, tuple[JointPath, ...]]:
+    ) -> tuple[np.ndarray, InPlaneSamples, tuple[JointPath, ...]]:
         """Closed-form IK at ``s`` (``near`` is not needed)."""
-        ps = sample_path(cell.path, s)
+        ps = sample_in_plane(cell.path, s)
         return s, ps, tuple(joint_path(rob, ps) for rob in cell.robots)
 
-    def grasp_map(self, cell: Cell, ps: PathSamples) -> GraspMap:
+    def grasp_map(self, cell: Cell, ps: InPlaneSamples) -> GraspMap:
         return grasp_map(cell.robots, ps, cell.com)
 
-    def grasp_action(self, cell: Cell, ps: PathSamples) -> MatrixGraspAction:
+    def grasp_action(self, cell: Cell, ps: InPlaneSamples) -> MatrixGraspAction:
         grasps = np.array([rob.grasp for rob in cell.robots], dtype=float)
         r = grasp_offsets(grasps - np.asarray(cell.com, dtype=float), ps.X[:, 2])
         W = grasp_matrix(r)
         return MatrixGraspAction(W, grasp_pinv(W))
 
     def panel_wrench(
-        self, cell: Cell, ps: PathSamples, payload: Payload | None = None
+        self, cell: Cell, ps: InPlaneSamples, payload: Payload | None = None
     ) -> PanelWrench:
         p = payload or self.nominal(cell)
         return panel_wrench(p.mass, p.inertia, cell.gravity, ps, p.com, cell.com)

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...core.arrays import inv3
+from ...core.path import InPlaneSamples
 from ...errors import SingularPoseError, UnreachablePoseError
-from .path import PathSamples
 from .spec import Robot
 
 __all__ = [
@@ -59,7 +59,7 @@ def _rot(theta: np.ndarray, p: np.ndarray) -> np.ndarray:
     return np.stack([c * p[0] - s * p[1], s * p[0] + c * p[1]], axis=-1)
 
 
-def grasp_path(robot: Robot, ps: PathSamples) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def grasp_path(robot: Robot, ps: InPlaneSamples) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Tool pose of ``robot`` and its s-derivatives along the panel path (eq. 3).
 
     ``P_i = P_o + R(θ) p_i`` and ``φ_i = θ + grasp_angle_i``. Returns three (N, 3)
@@ -168,7 +168,7 @@ def _dJ_times_dq(robot: Robot, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
     return out
 
 
-def joint_path(robot: Robot, ps: PathSamples) -> JointPath:
+def joint_path(robot: Robot, ps: InPlaneSamples) -> JointPath:
     """The robot's joint path and its s-derivatives over the whole grid (eqs. 3–12)."""
     X, dX, ddX = grasp_path(robot, ps)
     q = inverse_kinematics(robot, X, ps.s)

@@ -15,6 +15,7 @@ from collections.abc import Mapping
 from dataclasses import fields
 from typing import Any
 
+from ...core.path import PanelPath
 from ...core.payload import Payload
 from ...errors import ScenarioError
 from ...fields import (
@@ -30,7 +31,7 @@ from ...fields import (
     vector,
 )
 from ..base import Cell
-from .spec import N_LINKS, PanelPath, Robot
+from .spec import N_LINKS, Robot
 
 __all__ = [
     "check_cell",
@@ -141,7 +142,7 @@ def check_robot(robot: Any, where: str) -> Robot:
 def parse_path(raw: Any) -> PanelPath:
     """The ``[path]`` table: poses ``[x, y, θ]``."""
     kind, waypoints = path_waypoints(raw)
-    return PanelPath(kind=kind, waypoints=tuple(waypoints))
+    return PanelPath.from_plane(kind, waypoints)
 
 
 #: the COM a scenario gives when its file has none (the scenario's default, 3 zeros)
@@ -152,8 +153,10 @@ def check_cell(cell: Cell) -> dict[str, Any]:
     """The checked path, panel inertia and COM ``(x, y)`` in the panel frame of
     ``cell`` (its robots checked already)."""
     inertia = number(cell.inertia, "object.inertia", positive=True)
-    if not isinstance(cell.path, PanelPath):
-        raise ScenarioError("path", f"expected a PanelPath, got {cell.path!r}")
+    if not isinstance(cell.path, PanelPath) or not cell.path.in_plane:
+        raise ScenarioError(
+            "path", f"the planar arms need an in-plane PanelPath (x, y, θ), got {cell.path!r}"
+        )
     com = cell.com
     com = (0.0, 0.0) if tuple(com) == _UNSET_COM else vector(shown(com), "object.com", 2)
     return {"inertia": inertia, "com": com}
@@ -180,9 +183,9 @@ def robot_to_toml(robot: Robot) -> list[str]:
 def path_to_toml(path: PanelPath) -> list[str]:
     """The lines of the ``[path]`` table after its ``kind``."""
     if path.kind == "line":
-        start, end = path.waypoints
+        start, end = path.poses
         return [f"start = {toml_value(start)}", f"end = {toml_value(end)}"]
-    return ["waypoints = " + toml_value(path.waypoints)]
+    return ["waypoints = " + toml_value(path.poses)]
 
 
 def panel_to_toml(cell: Cell) -> list[str]:

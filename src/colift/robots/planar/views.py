@@ -13,10 +13,10 @@ from typing import Any
 
 import numpy as np
 
+from ...core.path import sample_in_plane
 from ..base import Cell, PlannedCell, SceneSettings
 from .grasp import grasp_offsets, internal_part
 from .kinematics import forward_kinematics
-from .path import sample_path
 from .spec import Robot
 
 __all__ = ["PD_GAINS", "POSE_COLUMNS", "PlanarReplay", "PlanarStage", "panel_pose", "scenario_rows"]
@@ -34,7 +34,7 @@ _PANEL_JOINTS = ("panel_x", "panel_y", "panel_theta")
 
 def panel_pose(cell: Cell, s: np.ndarray) -> np.ndarray:
     """The panel COM pose ``X_o(s) = (x, y, θ)``, (M, 3)."""
-    return sample_path(cell.path, s).X
+    return sample_in_plane(cell.path, s).X
 
 
 class PlanarReplay:
@@ -46,7 +46,7 @@ class PlanarReplay:
 
         from .mjcf import build_mjcf
 
-        X0 = sample_path(cell.path, np.array([0.0])).X[0]
+        X0 = sample_in_plane(cell.path, np.array([0.0])).X[0]
         self.cell = cell
         self.names = [r.name for r in cell.robots]
         self.grasp = np.array([r.grasp for r in cell.robots])
@@ -100,7 +100,7 @@ class PlanarReplay:
     def track(self, panel: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The path's ``(x, y, θ)`` at ``s``; the COM's distance [mm] and the angle
         between the poses [deg]."""
-        ref = sample_path(self.cell.path, s).X
+        ref = sample_in_plane(self.cell.path, s).X
         pos_err = np.linalg.norm(panel[:, :2] - ref[:, :2], axis=1) * 1e3
         ang_err = np.degrees(np.abs(np.angle(np.exp(1j * (panel[:, 2] - ref[:, 2])))))
         return ref, pos_err, ang_err
@@ -142,7 +142,7 @@ class PlanarStage:
         self, cell: Cell, s: np.ndarray, q: Sequence[np.ndarray], colors: Sequence[str]
     ) -> None:
         self.cell, self.s, self.q, self.colors = cell, s, q, colors
-        self.X = sample_path(cell.path, s).X
+        self.X = sample_in_plane(cell.path, s).X
         # the panel spans every grasp point along its x axis, 0.15 m beyond the outer ones
         gx = [r.grasp[0] for r in cell.robots]
         self.ends = (min(min(gx), -max(gx)) - 0.15, max(max(gx), -min(gx)) + 0.15)
@@ -188,7 +188,7 @@ class PlanarStage:
         for arm, rob, qk in zip(self.arms, self.cell.robots, q, strict=True):
             p = forward_kinematics(rob, qk)[0]
             arm.set_data(p[:, 0], p[:, 1])
-        x, y, th = sample_path(self.cell.path, np.array([s])).X[0]
+        x, y, th = sample_in_plane(self.cell.path, np.array([s])).X[0]
         d = np.array([np.cos(th), np.sin(th)])
         e = self.ends
         self.panel.set_data([x + e[0] * d[0], x + e[1] * d[0]], [y + e[0] * d[1], y + e[1] * d[1]])
@@ -211,7 +211,7 @@ def scenario_rows(cell: Cell, grid: int) -> list[tuple[str, str]]:
         (
             "path",
             f"{path.kind}: "
-            + " → ".join("(" + ", ".join(f"{v:.3g}" for v in w) + ")" for w in path.waypoints),
+            + " → ".join("(" + ", ".join(f"{v:.3g}" for v in w) + ")" for w in path.poses),
         ),
         ("grid", f"{grid} points"),
         ("gravity", f"{cell.gravity:g} m/s²"),

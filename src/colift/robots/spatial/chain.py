@@ -18,9 +18,9 @@ import numpy as np
 import pinocchio as pin
 
 from ... import native
+from ...core.path import PoseSamples
+from ...core.pose import cross_rows
 from ...native import f64
-from .path import PathSamples3D
-from .pose import cross_rows
 from .robot import SpatialArm
 from .singular import _TOL2, SINGULAR_TOL, _gram_shift
 
@@ -209,7 +209,7 @@ _SEED_TRACE = 2.9
 
 
 def _seeded_compiled(
-    chain: _Chain, tool: PathSamples3D, q: np.ndarray, singular_tol: float
+    chain: _Chain, tool: PoseSamples, q: np.ndarray, singular_tol: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool] | None:
     """:func:`_seeded_batch` by the compiled kernel (:mod:`colift._chain`)."""
     M = q.shape[0]
@@ -245,7 +245,7 @@ def _seeded_compiled(
 def _seeded_batch(
     arm: SpatialArm,
     chain: _Chain,
-    tool: PathSamples3D,
+    tool: PoseSamples,
     seeds: np.ndarray,
     backend: native.Backend | None = None,
     singular_tol: float = SINGULAR_TOL,
@@ -307,7 +307,7 @@ def _spread(a: np.ndarray, ok: np.ndarray) -> np.ndarray:
     return out
 
 
-def _take(tool: PathSamples3D, idx: np.ndarray) -> PathSamples3D:
+def _take(tool: PoseSamples, idx: np.ndarray) -> PoseSamples:
     """``tool`` at the points ``idx``."""
     return dataclasses.replace(
         tool, **{f.name: getattr(tool, f.name)[idx] for f in dataclasses.fields(tool)}

@@ -16,10 +16,10 @@ from functools import cached_property
 import numpy as np
 
 from ...core.arrays import inv3
+from ...core.path import PoseSamples
+from ...core.pose import cross_rows, skew
 from ...core.wrench import GraspMap
 from ...core.wrench import null_basis as smooth_null_basis
-from .path import PathSamples3D
-from .pose import cross_rows, skew
 
 __all__ = [
     "GraspMap",
@@ -32,7 +32,7 @@ __all__ = [
 
 
 def grasp_offsets(
-    ps: PathSamples3D, com: Sequence[float] | np.ndarray, grasp_xyz: Sequence[Sequence[float]]
+    ps: PoseSamples, com: Sequence[float] | np.ndarray, grasp_xyz: Sequence[Sequence[float]]
 ) -> np.ndarray:
     """``r_i(s) = R(s)(g_i − com)``: grasp points minus COM in world, (N, n, 3) [m].
 

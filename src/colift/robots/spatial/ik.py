@@ -25,10 +25,10 @@ import pinocchio as pin
 from scipy.linalg import lapack
 
 from ... import native
+from ...core.path import PoseSamples
 from ...errors import JointLimitError, UnreachablePoseError
 from ...fields import toml_value
 from .chain import _chain, _seeded_batch, _spread, _take
-from .path import PathSamples3D
 from .robot import SpatialArm
 from .singular import _EYE6, _TOL2, IK_TOL, SINGULAR_TOL, _check_singular, _sigma_min
 
@@ -71,7 +71,7 @@ class JointPath3D:
         Wall time of the IK loop (including ``q′``, ``q″``) [s].
     """
 
-    tool: PathSamples3D
+    tool: PoseSamples
     q: np.ndarray
     dq: np.ndarray
     ddq: np.ndarray
@@ -145,7 +145,7 @@ def check_joint_limits(arm: SpatialArm, q: np.ndarray, s: np.ndarray) -> None:
 
 def joint_path_spatial(
     arm: SpatialArm,
-    tool: PathSamples3D,
+    tool: PoseSamples,
     singular_tol: float = SINGULAR_TOL,
     seeds: np.ndarray | None = None,
     vectorised: bool = True,
@@ -158,7 +158,7 @@ def joint_path_spatial(
     arm
         The loaded robot; ``arm.q_init`` seeds the IK at ``tool.s[0]``.
     tool
-        Target tool-frame kinematics, (N, ...); see :func:`colift.robots.spatial.path.attached`.
+        Target tool-frame kinematics, (N, ...); see :func:`colift.core.path.attached`.
     seeds
         Start of the IK at every point, (N, 6), instead of the continuation from
         ``q_init``: each point is solved from its own seed (e.g. interpolated from a
@@ -193,7 +193,7 @@ def joint_path_spatial(
 
 
 def _checked_seeds(
-    singular_tol: float, seeds: np.ndarray | None, tool: PathSamples3D
+    singular_tol: float, seeds: np.ndarray | None, tool: PoseSamples
 ) -> np.ndarray | None:
     """``seeds`` as (N, 6) floats; ``ValueError`` for them or ``singular_tol`` malformed."""
     if isinstance(singular_tol, bool) or not (
@@ -217,7 +217,7 @@ def _checked_seeds(
 
 def _finish(
     arm: SpatialArm,
-    tool: PathSamples3D,
+    tool: PoseSamples,
     q: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
     iters: np.ndarray,
     seconds: float,
@@ -244,7 +244,7 @@ def _finish(
 
 def _from_batch(
     arm: SpatialArm,
-    tool: PathSamples3D,
+    tool: PoseSamples,
     seeds: np.ndarray,
     batch: tuple[Any, ...],
     singular_tol: float,
@@ -377,7 +377,7 @@ def _how(k: int, continued: bool) -> str:
 
 def _newton_path(
     arm: SpatialArm,
-    tool: PathSamples3D,
+    tool: PoseSamples,
     seeds: np.ndarray | None,
     singular_tol: float,
     backend: native.Backend | None,

@@ -14,6 +14,7 @@ import pinocchio as pin
 
 from ...core.arrays import _cut
 from ...core.dynamics import ArmDynamics
+from ...core.path import PanelPath, PoseSamples, attached, sample_pose
 from ...core.payload import Payload
 from ...core.wrench import GraspMap, PanelWrench
 from ...errors import StrategyError, UnreachablePoseError
@@ -24,7 +25,6 @@ from .chain import hermite_seeds
 from .grasp import SpatialGraspAction, grasp_map_spatial, grasp_offsets
 from .ik import JointPath3D, joint_path_spatial
 from .panel import PanelSpec, panel_wrench_spatial, shifted
-from .path import PathSamples3D, SpatialPath, attached, sample_spatial_path
 from .spec import SpatialRobot
 from .text import describe
 
@@ -57,7 +57,7 @@ def _continuation_grid(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _seeded(
     cell: Cell, s: np.ndarray, near: JointSeeds, arms: tuple[Any, ...]
-) -> tuple[PathSamples3D, list[JointPath3D]] | None:
+) -> tuple[PoseSamples, list[JointPath3D]] | None:
     """The joint paths at ``s`` from seeds interpolated along ``near``'s joint path: on
     its branch, as the continuation would be, provided no point is farther from
     ``near``'s grid than a continuation step (all robots at once: the interpolation
@@ -69,7 +69,7 @@ def _seeded(
         return None
     bounds = np.cumsum([0] + [jp.q.shape[1] for jp in near.joints])
     seeds = [q_all[:, a:b] for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
-    ps = sample_spatial_path(cell.path, s)
+    ps = sample_pose(cell.path, s)
     try:
         joints = [
             joint_path_spatial(
@@ -84,11 +84,11 @@ def _seeded(
 
 def _continued(
     cell: Cell, s: np.ndarray, arms: tuple[Any, ...]
-) -> tuple[PathSamples3D, list[JointPath3D]]:
+) -> tuple[PoseSamples, list[JointPath3D]]:
     """The joint paths at ``s`` by the IK continued from ``q_init`` at ``s = 0``."""
     aux, pick = _continuation_grid(s)
     whole = aux.shape[0] == s.shape[0] and np.array_equal(aux, s)
-    ps_aux = sample_spatial_path(cell.path, aux)
+    ps_aux = sample_pose(cell.path, aux)
     joints = []
     for rob, arm in zip(cell.robots, arms, strict=True):
         g = rob.spec.grasp
@@ -120,7 +120,7 @@ class SpatialKind:
 
     def sample(
         self, cell: Cell, s: np.ndarray, near: JointSeeds | None = None
-    ) -> tuple[np.ndarray, PathSamples3D, tuple[JointPath3D, ...]]:
+    ) -> tuple[np.ndarray, PoseSamples, tuple[JointPath3D, ...]]:
         """The numeric IK at ``s``, seeded from ``near`` where it is close enough, else
         continued along the path from ``q_init``."""
         if s.ndim != 1 or s.size == 0 or not np.all(np.isfinite(s)):
@@ -132,17 +132,17 @@ class SpatialKind:
         ps, joints = got if got is not None else _continued(cell, s, arms)
         return s, ps, tuple(joints)
 
-    def _offsets(self, cell: Cell, ps: PathSamples3D) -> np.ndarray:
+    def _offsets(self, cell: Cell, ps: PoseSamples) -> np.ndarray:
         return grasp_offsets(ps, cell.com, [r.grasp_xyz for r in cell.robots])
 
-    def grasp_map(self, cell: Cell, ps: PathSamples3D) -> GraspMap:
+    def grasp_map(self, cell: Cell, ps: PoseSamples) -> GraspMap:
         return grasp_map_spatial(self._offsets(cell, ps))
 
-    def grasp_action(self, cell: Cell, ps: PathSamples3D) -> SpatialGraspAction:
+    def grasp_action(self, cell: Cell, ps: PoseSamples) -> SpatialGraspAction:
         return SpatialGraspAction(self._offsets(cell, ps))
 
     def panel_wrench(
-        self, cell: Cell, ps: PathSamples3D, payload: Payload | None = None
+        self, cell: Cell, ps: PoseSamples, payload: Payload | None = None
     ) -> PanelWrench:
         """``F₀`` of ``payload`` (default: the cell's panel), its moment about the
         cell's own COM (the point the grasp map takes moments about)."""
@@ -202,7 +202,7 @@ class SpatialKind:
     def check_robot(self, robot: Any, where: str) -> SpatialRobot:
         return schema.check_robot(robot, where)
 
-    def parse_path(self, table: Any) -> SpatialPath:
+    def parse_path(self, table: Any) -> PanelPath:
         return schema.parse_path(table)
 
     def check_cell(self, cell: Cell) -> dict[str, Any]:
@@ -211,7 +211,7 @@ class SpatialKind:
     def robot_to_toml(self, robot: SpatialRobot) -> list[str]:
         return schema.robot_to_toml(robot)
 
-    def path_to_toml(self, path: SpatialPath) -> list[str]:
+    def path_to_toml(self, path: PanelPath) -> list[str]:
         return schema.path_to_toml(path)
 
     def panel_to_toml(self, cell: Cell) -> list[str]:

@@ -16,11 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...core.path import PoseSamples, attached
+from ...core.pose import check_vector, cross_rows
 from ...core.wrench import PanelWrench
 from ...errors import ScenarioError
 from ...fields import given
-from .path import PathSamples3D, attached
-from .pose import check_vector, cross_rows
 
 __all__ = ["PanelSpec", "PanelWrench", "panel_wrench_spatial", "shifted"]
 
@@ -103,7 +103,7 @@ class PanelSpec:
         return np.sqrt(np.maximum(sq, 1e-12))
 
 
-def panel_wrench_spatial(panel: PanelSpec, ps: PathSamples3D, gravity: float = 9.81) -> PanelWrench:
+def panel_wrench_spatial(panel: PanelSpec, ps: PoseSamples, gravity: float = 9.81) -> PanelWrench:
     """``A₀, B₀, C₀`` of ``F₀`` on the grid, each (N, 6) [N, N·m], world, about the COM.
 
     ``ps`` is the panel-frame path; the COM kinematics follow from ``panel.com``.
@@ -124,7 +124,7 @@ def panel_wrench_spatial(panel: PanelSpec, ps: PathSamples3D, gravity: float = 9
     return PanelWrench(A0=A0, B0=B0, C0=C0)
 
 
-def shifted(fw: PanelWrench, ps: PathSamples3D, d: np.ndarray) -> PanelWrench:
+def shifted(fw: PanelWrench, ps: PoseSamples, d: np.ndarray) -> PanelWrench:
     """``fw`` with its moments taken about a point ``d`` (panel frame (3,) [m]) from the
     point they were about: ``n′ = n + (R d) × f`` for each of ``A₀, B₀, C₀``."""
     dw = np.einsum("nij,j->ni", ps.R, d)  # world (N, 3)

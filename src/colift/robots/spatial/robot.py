@@ -26,9 +26,9 @@ from typing import Literal
 import numpy as np
 import pinocchio as pin
 
+from ...core.pose import check_vector, pose_from_xyz_rpy
 from ...errors import RobotModelError, ScenarioError
 from ...fields import given, limit_vector
-from .pose import check_vector, pose_from_xyz_rpy
 
 __all__ = [
     "KNOWN_MODELS",

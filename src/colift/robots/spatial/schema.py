@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from ...core.path import PanelPath
 from ...core.payload import Payload
 from ...errors import ScenarioError
 from ...fields import (
@@ -25,7 +26,6 @@ from ...fields import (
 )
 from ..base import Cell
 from .panel import PanelSpec
-from .path import SpatialPath
 from .spec import SpatialRobot
 
 __all__ = [
@@ -144,16 +144,16 @@ def check_robot(robot: Any, where: str) -> SpatialRobot:
     return robot
 
 
-def parse_path(raw: Any) -> SpatialPath:
+def parse_path(raw: Any) -> PanelPath:
     """The ``[path]`` table: ``{xyz, rpy}`` poses."""
     kind, waypoints = path_waypoints(raw)
-    return SpatialPath.from_waypoints(kind, waypoints)
+    return PanelPath.from_waypoints(kind, waypoints)
 
 
 def check_cell(cell: Cell) -> dict[str, Any]:
     """The checked path and canonical panel fields (COM, inertia rows, size) of
     ``cell`` (its robots checked already)."""
-    if not isinstance(cell.path, SpatialPath):
+    if not isinstance(cell.path, PanelPath):
         raise ScenarioError(
             "path", f"expected a spatial path ({{xyz, rpy}} poses), got {cell.path!r}"
         )
@@ -211,7 +211,7 @@ def robot_to_toml(robot: SpatialRobot) -> list[str]:
     return lines
 
 
-def path_to_toml(path: SpatialPath) -> list[str]:
+def path_to_toml(path: PanelPath) -> list[str]:
     """The lines of the ``[path]`` table after its ``kind``."""
     poses = [_pose_toml(x, r) for x, r in zip(path.xyz, path.rpy, strict=True)]
     if path.kind == "line":

@@ -12,10 +12,10 @@ from typing import Any
 
 import numpy as np
 
+from ...core.path import sample_pose
 from ..base import Cell, PlannedCell, SceneSettings
 from .grasp import grasp_map_spatial
 from .panel import PanelSpec
-from .path import sample_spatial_path
 
 __all__ = [
     "PD_GAINS",
@@ -45,7 +45,7 @@ def panel_pose(cell: Cell, s: np.ndarray) -> np.ndarray:
     """The panel frame's pose ``(x, y, z, qw, qx, qy, qz)`` at ``s``, (M, 7)."""
     from scipy.spatial.transform import Rotation
 
-    ps = sample_spatial_path(cell.path, np.asarray(s, dtype=float))
+    ps = sample_pose(cell.path, np.asarray(s, dtype=float))
     xyzw = Rotation.from_matrix(ps.R).as_quat()
     wxyz = np.roll(xyzw, 1, axis=1)
     wxyz *= np.where(wxyz[:, :1] < 0, -1.0, 1.0)  # qw ≥ 0
@@ -84,7 +84,7 @@ class SpatialReplay:
 
         self.cell = cell
         self.names = [r.name for r in cell.robots]
-        ps0 = sample_spatial_path(cell.path, np.array([0.0]))
+        ps0 = sample_pose(cell.path, np.array([0.0]))
         scene = build_scene(
             [r.arm(cell.gravity) for r in cell.robots],
             panel_of(cell),
@@ -141,7 +141,7 @@ class SpatialReplay:
     def track(self, panel: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The path's ``(p, quaternion wxyz)`` at ``s``; the frame origin's distance [mm]
         and the angle of the relative rotation [deg]."""
-        ref = sample_spatial_path(self.cell.path, s)
+        ref = sample_pose(self.cell.path, s)
         pos_err = np.linalg.norm(panel[:, :3] - ref.p, axis=1) * 1e3
         Rsim = np.array([_quat_matrix(qq) for qq in panel[:, 3:]])
         rel = np.einsum("nji,njk->nik", ref.R, Rsim)  # R_refᵀ R_sim
@@ -219,12 +219,12 @@ class SpatialStage:
 
     def box(self, sk: float) -> np.ndarray:
         """The panel box's corners at ``s = sk``, world, (8, 3)."""
-        ps = sample_spatial_path(self.cell.path, np.array([sk]))
+        ps = sample_pose(self.cell.path, np.array([sk]))
         return (ps.R[0] @ self.corners.T).T + ps.p[0]
 
     def setup(self, fig: Any, title: str) -> Any:
         s, cell = self.s, self.cell
-        path = sample_spatial_path(cell.path, s)
+        path = sample_pose(cell.path, s)
         allp = [path.p] + [
             self.chain(i, qi[k]) for i, qi in enumerate(self.q) for k in (0, len(s) // 2, -1)
         ]

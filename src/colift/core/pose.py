@@ -1,4 +1,4 @@
-"""SE(3) helpers for the spatial case (design.md §8).
+"""SE(3) helpers: poses, rotations, cross products (design.md §8).
 
 Poses are ``xyz`` plus ``rpy`` in URDF's convention, ``R = Rz(yaw) Ry(pitch) Rx(roll)``
 (``pinocchio.rpy.rpyToMatrix``). Vectors are world axes unless a name says otherwise.
@@ -11,8 +11,8 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
-from ...errors import ScenarioError
-from ...fields import given
+from ..errors import ScenarioError
+from ..fields import given
 
 __all__ = [
     "check_vector",
