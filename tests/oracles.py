@@ -168,7 +168,7 @@ def panel_wrench_line(sc, u: np.ndarray, x: np.ndarray) -> np.ndarray:
     :func:`colift.grasp.panel_wrench`.
     """
     assert sc.path.kind == "line", "derived for a straight path only"
-    d = np.asarray(sc.path.poses[1], dtype=float) - np.asarray(sc.path.poses[0])
+    d = np.asarray(sc.path.waypoints[1], dtype=float) - np.asarray(sc.path.waypoints[0])
     u = np.asarray(u, dtype=float)
     return np.column_stack(
         [sc.mass * d[0] * u, sc.mass * (d[1] * u + sc.gravity), sc.inertia * d[2] * u]

@@ -114,7 +114,7 @@ def test_spline_whose_waypoints_are_all_equal_is_refused():
 
 def test_path_moving_only_in_angle_is_a_path():
     d = variant(**{"path.end": [1.2, 1.2, 0.3]})
-    assert scenario_from_dict(d).path.poses[1] == (1.2, 1.2, 0.3)
+    assert scenario_from_dict(d).path.waypoints[1] == (1.2, 1.2, 0.3)
 
 
 # ---------------------------------------------------------------- reachability digits

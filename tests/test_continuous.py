@@ -51,7 +51,7 @@ def stretch_dict() -> dict:
 
 def test_embedded_stretch_is_the_scenario_derived_here():
     emb, own = load_scenario("stretch"), scenario_from_dict(stretch_dict())
-    np.testing.assert_allclose(emb.path.poses, own.path.poses, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(emb.path.waypoints, own.path.waypoints, rtol=0, atol=1e-15)
     assert emb.robots == own.robots and emb.mass == own.mass
 
 
@@ -108,7 +108,7 @@ def _ik_numeric(robot, panel, seed):
 
 
 def _panel(sc, s):
-    a, b = (np.asarray(w) for w in sc.path.poses)
+    a, b = (np.asarray(w) for w in sc.path.waypoints)
     return a + s * (b - a)  # the scenarios used here are lines
 
 

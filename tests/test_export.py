@@ -117,7 +117,7 @@ def test_first_and_last_samples_are_the_path_ends(paper_none, paper_optimal):
         assert tr.sdot[-1] < 1e-6 * tr.sdot.max()  # rest to rest
         assert np.all(np.diff(tr.t) > 0)
         assert np.all(np.diff(tr.s) > 0)  # s(t) strictly increasing
-        np.testing.assert_allclose(tr.panel[[0, -1]], res.scenario.path.poses, atol=1e-15)
+        np.testing.assert_allclose(tr.panel[[0, -1]], res.scenario.path.waypoints, atol=1e-15)
 
 
 def test_s_of_t_follows_the_plan_times(paper_none):
@@ -149,7 +149,7 @@ def test_q_is_the_inverse_kinematics_of_the_panel_path(which, paper_none, asym_p
     res = paper_none if which == "paper" else asym_plans["none"]
     sc = res.scenario
     tr = sample_plan(_doc(res), 500)
-    start, end = (np.asarray(w) for w in sc.path.poses)  # a line path
+    start, end = (np.asarray(w) for w in sc.path.waypoints)  # a line path
     assert sc.path.kind == "line"
     panel = start + tr.s[:, None] * (end - start)
     np.testing.assert_allclose(tr.panel, panel, atol=1e-12)
@@ -239,7 +239,7 @@ def test_wrenches_carry_the_panel_and_the_internal_part_is_internal(which, reque
     res = request.getfixturevalue(which)
     sc = res.scenario
     tr = sample_plan(_doc(res), 500)
-    start, end = (np.asarray(w) for w in sc.path.poses)
+    start, end = (np.asarray(w) for w in sc.path.waypoints)
     acc = (end - start)[None, :] * tr.sddot[:, None]  # X″ = 0 on a line
     need = np.column_stack(
         [sc.mass * acc[:, 0], sc.mass * (acc[:, 1] + sc.gravity), sc.inertia * acc[:, 2]]

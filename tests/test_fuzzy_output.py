@@ -71,7 +71,7 @@ def _one_iteration_by_hand(pb):
     e_scale = common.mean()
     delta = 1.0 / (N - 1)
     s = np.linspace(0.0, 1.0, N)
-    a, b = np.asarray(sc.path.poses)
+    a, b = np.asarray(sc.path.waypoints)
     X = a + s[:, None] * (b - a)  # the straight path
     (p1x, p1y), (p2x, p2y) = sc.robots[0].grasp, sc.robots[1].grasp
     th = X[:, 2]

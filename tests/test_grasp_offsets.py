@@ -92,7 +92,7 @@ def test_moment_row_is_r_cross_f_plus_n(pb):
 def _F0_by_hand(sc, u, x):
     """``F₀ = (m ẍ, m(ÿ + g), I θ̈)`` for ``X(s) = start + s (end − start)``: the
     acceleration is ``(end − start) s̈`` (``X″ = 0`` on a line)."""
-    d = np.asarray(sc.path.poses[1]) - np.asarray(sc.path.poses[0])
+    d = np.asarray(sc.path.waypoints[1]) - np.asarray(sc.path.waypoints[0])
     return np.column_stack(
         [sc.mass * d[0] * u, sc.mass * (d[1] * u + sc.gravity), sc.inertia * d[2] * u]
     )
@@ -136,5 +136,5 @@ def test_sampled_path_is_the_line_assumed_above(pb):
     sc = pb.scenario
     assert sc.path.kind == "line"
     ps = sample_in_plane(sc.path, np.array([0.0, 0.5, 1.0]))
-    a, b = np.asarray(sc.path.poses)
+    a, b = np.asarray(sc.path.waypoints)
     assert np.allclose(ps.X, [a, (a + b) / 2, b])

@@ -50,7 +50,7 @@ def _own_limit_rows(pb, field, value):
     sc = pb.scenario
     N = pb.N
     comps = (0, 1) if field.endswith("force") else (2,)
-    d = np.asarray(sc.path.poses[1]) - np.asarray(sc.path.poses[0])
+    d = np.asarray(sc.path.waypoints[1]) - np.asarray(sc.path.waypoints[0])
     A0 = np.tile([sc.mass * d[0], sc.mass * d[1], sc.inertia * d[2]], (N, 1))  # F₀ per s̈
     C0 = np.tile([0.0, sc.mass * sc.gravity, 0.0], (N, 1))
     Wp = np.linalg.pinv(pb.grasp.W)  # (N, 6, 3), numpy's SVD pseudo-inverse

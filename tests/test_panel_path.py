@@ -108,7 +108,7 @@ def test_the_paper_scenario_holds_the_restriction_with_its_poses():
     sc = load_scenario("paper")
     assert sc.path.in_plane and sc.path.kind == "line"
     assert [z for _, _, z in sc.path.xyz] == [0.0, 0.0]
-    assert sc.path.poses == tuple(
+    assert sc.path.waypoints == tuple(
         (p[0], p[1], a[2]) for p, a in zip(sc.path.xyz, sc.path.rpy, strict=True)
     )
 
@@ -124,4 +124,4 @@ def test_planar_arms_refuse_a_path_that_leaves_the_plane():
 
 def test_an_se3_path_has_no_in_plane_poses():
     with pytest.raises(ScenarioError, match="not an in-plane path"):
-        _ = PanelPath("line", ((0, 0, 0), (1, 0, 0)), ((0, 0, 0), (0, 0, 0))).poses
+        _ = PanelPath("line", ((0, 0, 0), (1, 0, 0)), ((0, 0, 0), (0, 0, 0))).waypoints

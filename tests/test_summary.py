@@ -21,7 +21,7 @@ def test_first_line_names_panel_mass_and_path_endpoints(name, capsys):
     assert first.startswith(f"{sc.name}: ")
     assert f"panel {sc.mass:g} kg" in first
     assert f"{sc.path.kind} path" in first
-    start, end = sc.path.poses[0], sc.path.poses[-1]
+    start, end = sc.path.waypoints[0], sc.path.waypoints[-1]
     assert f"from (x, y, θ) = {_pose(start)} to {_pose(end)}" in first
     assert f"{len(sc.robots)} robots ({', '.join(sc.robot_names)})" in first
     # strategy none closes with the pointer to the exact optimum

@@ -132,7 +132,7 @@ class PanelPath:
         )
 
     @property
-    def poses(self) -> tuple[tuple[float, float, float], ...]:
+    def waypoints(self) -> tuple[tuple[float, float, float], ...]:
         """An in-plane path's waypoints ``(x, y, θ)``."""
         if not self.in_plane:
             raise ScenarioError("path", "is not an in-plane path: its poses are (xyz, rpy)")
@@ -186,7 +186,7 @@ def _check_in_plane(path: PanelPath) -> None:
                 f"path.waypoints[{k}]",
                 f"an in-plane path has z = roll = pitch = 0, got xyz {given(p)}, rpy {given(a)}",
             )
-    pts = path.poses
+    pts = path.waypoints
     move = max(abs(a - b) for p in pts[1:] for a, b in zip(p, pts[0], strict=True))
     if not move > MIN_PATH_MOVE:
         what = "start and end are" if path.kind == "line" else "all waypoints are"
@@ -298,7 +298,7 @@ def sample_in_plane(path: PanelPath, s: np.ndarray) -> InPlaneSamples:
     ``spline``: natural cubic spline through the poses ``(x, y, θ)``, knots ``k / (K − 1)``.
     """
     s = np.asarray(s, dtype=float)
-    wp = np.asarray(path.poses, dtype=float)
+    wp = np.asarray(path.waypoints, dtype=float)
     if path.kind == "line":
         d = wp[1] - wp[0]
         X = wp[0] + s[:, None] * d

@@ -183,9 +183,9 @@ def robot_to_toml(robot: Robot) -> list[str]:
 def path_to_toml(path: PanelPath) -> list[str]:
     """The lines of the ``[path]`` table after its ``kind``."""
     if path.kind == "line":
-        start, end = path.poses
+        start, end = path.waypoints
         return [f"start = {toml_value(start)}", f"end = {toml_value(end)}"]
-    return ["waypoints = " + toml_value(path.poses)]
+    return ["waypoints = " + toml_value(path.waypoints)]
 
 
 def panel_to_toml(cell: Cell) -> list[str]:

@@ -10,7 +10,7 @@ __all__ = ["describe"]
 def describe(cell: Cell) -> tuple[str, str]:
     """``("line path from (x, y, θ) = (…) to (…) [m, m, rad]", "2 robots (a, b)")``."""
     path = cell.path
-    wp = path.poses
+    wp = path.waypoints
     pose = [f"({', '.join(f'{v:g}' for v in p)})" for p in (wp[0], wp[-1])]
     via = f" through {len(wp)} waypoints" if path.kind == "spline" else ""
     names = ", ".join(r.name for r in cell.robots)

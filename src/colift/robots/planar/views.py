@@ -211,7 +211,7 @@ def scenario_rows(cell: Cell, grid: int) -> list[tuple[str, str]]:
         (
             "path",
             f"{path.kind}: "
-            + " → ".join("(" + ", ".join(f"{v:.3g}" for v in w) + ")" for w in path.poses),
+            + " → ".join("(" + ", ".join(f"{v:.3g}" for v in w) + ")" for w in path.waypoints),
         ),
         ("grid", f"{grid} points"),
         ("gravity", f"{cell.gravity:g} m/s²"),
