@@ -41,6 +41,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("colift.strategies",),
     ("colift.planning",),
     ("colift.results",),
+    ("colift.study",),
     ("colift.output",),
     ("colift.cli", "colift"),
 )

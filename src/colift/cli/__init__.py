@@ -20,7 +20,19 @@ from collections.abc import Sequence
 from ..errors import ColiftError
 from ..files import check_writable, check_writable_dir
 from ..scenario import embedded_names
-from . import animate, compare, export, ik, plan, plot, report, scenario, simulate, tradeoff
+from . import (
+    animate,
+    compare,
+    export,
+    ik,
+    plan,
+    plot,
+    report,
+    scenario,
+    simulate,
+    sweep,
+    tradeoff,
+)
 from ._args import EXIT_ERROR, EXIT_FAILED, EXIT_OK, ArgumentParser, Verb
 from ._progress import progress
 from .text import _fuzzy_lines as _fuzzy_lines
@@ -44,6 +56,7 @@ COMMANDS: tuple[Verb, ...] = (
     simulate,
     compare,
     tradeoff,
+    sweep,
     plot,
     animate,
     report,

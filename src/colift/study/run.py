@@ -1,0 +1,316 @@
+"""A sweep run: its points checked, planned serially or on Dask, and written as they come in.
+
+:func:`prepare` checks everything before any plan (each field's path, each value's
+type, each field's extreme values in the scenario alone); :func:`run_sweep` skips the
+points a file already holds (``resume``), batches the rest into tasks
+(:func:`batch_size`), runs them in this process (``workers=0``) or on a Dask cluster
+(:mod:`.cluster`), rewrites the file each :data:`FLUSH_SECONDS` and logs its progress
+(rate and time left) at most each :data:`PROGRESS_SECONDS`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import math
+import time
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ResultFileError, ScenarioError
+from ..scenario import Scenario
+from ..strategies import applicable_strategies, strategy_names
+from ..version import __version__
+from .cluster import dask_batches
+from .paths import check_field, document_of, field_kind, scenario_of, with_values
+from .point import SweepSpec, plan_batch
+from .specs import Axis, sweep_points
+from .table import read_rows, write_rows
+
+__all__ = [
+    "FLUSH_SECONDS",
+    "PROGRESS_SECONDS",
+    "TASK_SECONDS",
+    "PreparedSweep",
+    "SweepSummary",
+    "batch_size",
+    "prepare",
+    "run_sweep",
+]
+
+log = logging.getLogger(__name__)
+
+#: the file is rewritten with the rows so far at most this often [s]
+FLUSH_SECONDS = 2.0
+#: progress is logged at most this often [s]
+PROGRESS_SECONDS = 1.0
+#: the work a task should hold [s]: a Dask task costs about 1–10 ms to schedule and
+#: ship, so a task of this length spends well under 10 % of it on scheduling
+TASK_SECONDS = 0.5
+
+
+@dataclass(frozen=True, eq=False)
+class PreparedSweep:
+    """A checked sweep: the worker's spec, its points (P, fields) and the file's metadata."""
+
+    spec: SweepSpec
+    points: np.ndarray
+    #: per field, whether it holds an integer (``grid.points``…)
+    integer: tuple[bool, ...]
+    meta: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    """What a sweep did."""
+
+    points: int  # in the sweep
+    planned: int  # planned by this run
+    skipped: int  # already in the file (``resume``)
+    rows: int  # in the file
+    failed: int  # rows of the file whose status is not ok
+    seconds: float  # planning, from the first task to the last row
+    workers: int  # 0: in this process
+    batch: int  # points per task
+    tasks: int
+
+
+def _strategies(sc: Scenario, strategies: Sequence[str]) -> tuple[str, ...]:
+    known, fits = strategy_names(), applicable_strategies(len(sc.robots))
+    for s in strategies:
+        if s not in known:
+            raise ScenarioError(
+                "--strategy", f"unknown strategy {s!r} (choose from: {', '.join(known)})"
+            )
+        if s not in fits:
+            raise ScenarioError("--strategy", f"{s!r} does not apply to {len(sc.robots)} robots")
+    if not strategies or len(set(strategies)) != len(strategies):
+        raise ScenarioError("--strategy", f"expected distinct strategies, got {list(strategies)!r}")
+    return tuple(strategies)
+
+
+def _integral(
+    points: np.ndarray, axes: Sequence[Axis], integer: Sequence[bool], sampled: bool
+) -> np.ndarray:
+    """Integer fields' values: rounded where sampled, else refused if not integral."""
+    out = points.copy()
+    for j, (a, is_int) in enumerate(zip(axes, integer, strict=True)):
+        if not is_int:
+            continue
+        if sampled:
+            out[:, j] = np.round(out[:, j])
+        elif not np.all(out[:, j] == np.round(out[:, j])):
+            bad = next(v for v in out[:, j] if v != round(v))
+            raise ScenarioError(a.field, f"holds an integer; the value {bad:g} is not one")
+    return out
+
+
+def prepare(
+    sc: Scenario,
+    axes: Sequence[Axis],
+    strategies: Sequence[str] = ("none",),
+    samples: int | None = None,
+    method: str = "sobol",
+    seed: int = 0,
+) -> PreparedSweep:
+    """Check a sweep before anything runs and make its points.
+
+    Raises
+    ------
+    ScenarioError
+        Naming the field (or the option) and the value: a path that names no number of
+        the scenario, a bad SPEC, a non-integral value of an integer field, an extreme
+        value the scenario refuses on its own (``object.mass=-1:5:3``), an unknown
+        strategy or one that does not apply.
+    """
+    doc = document_of(sc)
+    strategies = _strategies(sc, strategies)
+    integer = tuple(check_field(doc, a.field) for a in axes)
+    points = sweep_points(list(axes), samples, method, seed)  # type: ignore[arg-type]
+    points = _integral(points, axes, integer, samples is not None)
+    for j, a in enumerate(axes):
+        for v in (points[:, j].min(), points[:, j].max()):
+            scenario_of(with_values(doc, {a.field: v.item()}))
+    fields = tuple(a.field for a in axes)
+    digest = hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
+    meta = {
+        "scenario": sc.name,
+        "document_sha256": digest,
+        "fields": list(fields),
+        "strategies": list(strategies),
+        "colift": __version__,
+    }
+    return PreparedSweep(SweepSpec(doc, fields, strategies), points, integer, meta)
+
+
+def batch_size(seconds_per_point: float, remaining: int, workers: int) -> int:
+    """Points per task: :data:`TASK_SECONDS` of work, yet at least four tasks per
+    worker (so that the last ones balance and the progress moves)."""
+    if remaining <= 0:
+        return 1
+    want = math.ceil(TASK_SECONDS / max(seconds_per_point, 1e-6))
+    return max(1, min(want, math.ceil(remaining / (4 * max(workers, 1)))))
+
+
+def _key(row: dict[str, Any], fields: Sequence[str]) -> tuple[Any, ...]:
+    return tuple(row[f] for f in fields)
+
+
+def _resumed(prep: PreparedSweep, out: str | Path) -> list[dict[str, Any]]:
+    """The rows of ``out`` this sweep can keep (``--resume``)."""
+    rows, meta = read_rows(out)
+    for key in ("fields", "document_sha256"):
+        if meta.get(key) != prep.meta[key]:
+            what = (
+                f"varies {meta.get('fields')}, this sweep {prep.meta['fields']}"
+                if key == "fields"
+                else f"was planned on another scenario than {prep.meta['scenario']!r}"
+            )
+            raise ResultFileError(f"--resume: {str(out)!r} {what}")
+    return rows
+
+
+class _Writer:
+    """The rows so far, rewritten to the file at most each :data:`FLUSH_SECONDS`."""
+
+    def __init__(self, prep: PreparedSweep, out: str | Path, rows: list[dict[str, Any]]) -> None:
+        self.prep, self.out, self.rows = prep, out, rows
+        self.last = time.monotonic()
+        self.order = {s: i for i, s in enumerate(prep.spec.strategies)}
+
+    def add(self, rows: Iterable[dict[str, Any]]) -> None:
+        self.rows.extend(rows)
+        if time.monotonic() - self.last >= FLUSH_SECONDS:
+            self.flush()
+
+    def flush(self) -> None:
+        n = len(self.order)
+        self.rows.sort(key=lambda r: (r["point"], self.order.get(r["strategy"], n)))
+        p = self.prep
+        write_rows(self.out, self.rows, p.spec.fields, p.integer, p.meta)
+        self.last = time.monotonic()
+
+
+class _Progress:
+    """Logs ``sweep: [####------] 120/1000 points, 35.2 points/s, 25 s left``."""
+
+    def __init__(self, total: int) -> None:
+        self.total, self.done = total, 0
+        self.start = self.last = time.monotonic()
+        self.first: tuple[float, int] | None = None
+
+    def add(self, points: int) -> None:
+        now = time.monotonic()
+        if self.first is None:  # the rate counts from the first result (not the start-up)
+            self.first = (now, self.done)
+        self.done += points
+        if now - self.last < PROGRESS_SECONDS and self.done < self.total:
+            return
+        self.last = now
+        t1, n1 = self.first
+        rate = (
+            (self.done - n1) / (now - t1)
+            if now > t1 and self.done > n1
+            else self.done / max(now - self.start, 1e-9)
+        )
+        left = (self.total - self.done) / rate if rate > 0 else math.inf
+        filled = int(20 * self.done / max(self.total, 1))
+        bar = "#" * filled + "-" * (20 - filled)
+        log.info(
+            "sweep: [%s] %d/%d points, %.3g points/s, %s left",
+            bar,
+            self.done,
+            self.total,
+            rate,
+            f"{left:.0f} s" if math.isfinite(left) else "?",
+        )
+
+
+def _todo(prep: PreparedSweep, rows: list[dict[str, Any]]) -> tuple[list, list]:
+    """The points still to plan, and the rows to keep (a point missing a strategy is
+    planned again, its partial rows dropped)."""
+    spec = prep.spec
+    have: dict[tuple[Any, ...], set[str]] = {}
+    for r in rows:
+        have.setdefault(_key(r, spec.fields), set()).add(r["strategy"])
+    want = set(spec.strategies)
+    todo, again = [], set()
+    for i, p in enumerate(prep.points):
+        vals = tuple(
+            int(v) if isint else float(v) for v, isint in zip(p, prep.integer, strict=True)
+        )
+        got = have.get(vals, set())
+        if not want <= got:
+            todo.append((i, vals))
+            if got:
+                again.add(vals)
+    kept = [r for r in rows if _key(r, spec.fields) not in again]
+    geometry = [j for j, f in enumerate(spec.fields) if field_kind(f) == "geometry"]
+    todo.sort(key=lambda t: tuple(t[1][j] for j in geometry))  # a geometry's points together
+    return todo, kept
+
+
+def _batches(todo: list, size: int) -> list[list]:
+    return [todo[i : i + size] for i in range(0, len(todo), size)]
+
+
+def _results(
+    prep: PreparedSweep, todo: list, workers: int, scheduler: str | None, size: int
+) -> Iterator[list[dict[str, Any]]]:
+    """The rows of each batch as it completes: in this process or on Dask."""
+    batches = _batches(todo, size)
+    if workers == 0 and scheduler is None:
+        for b in batches:
+            yield plan_batch(prep.spec, b)
+    else:
+        yield from dask_batches(prep.spec, batches, workers, scheduler)
+
+
+def run_sweep(
+    prep: PreparedSweep,
+    out: str | Path,
+    *,
+    resume: bool = False,
+    workers: int = 0,
+    scheduler: str | None = None,
+    batch: int | None = None,
+) -> SweepSummary:
+    """Plan every point of ``prep`` not yet in ``out`` and write the rows to ``out``.
+
+    ``workers=0`` (and no ``scheduler``) plans in this process; otherwise a Dask
+    :class:`~distributed.LocalCluster` of ``workers`` processes (one thread each), or
+    the cluster at ``scheduler``, plans the batches. ``batch`` points per task; default
+    :func:`batch_size` of the time of the first point (planned here, its rows kept).
+    ``out`` is a valid file of the rows so far at every moment; on Ctrl-C (or any
+    exception) the rows that came in are written before it propagates.
+    """
+    rows = _resumed(prep, out) if resume and Path(out).exists() else []
+    todo, kept = _todo(prep, rows)
+    skipped = len(prep.points) - len(todo)
+    writer, progress = _Writer(prep, out, kept), _Progress(len(todo))
+    t0 = time.perf_counter()
+    size, tasks = batch or 1, 0
+    try:
+        if todo and batch is None:  # the first point, here: how long a point takes
+            writer.add(plan_batch(prep.spec, todo[:1]))
+            progress.add(1)
+            per_point = time.perf_counter() - t0
+            todo = todo[1:]
+            size, tasks = batch_size(per_point, len(todo), workers), 1
+        for got in _results(prep, todo, workers, scheduler, size):
+            writer.add(got)
+            progress.add(len(got) // len(prep.spec.strategies))
+            tasks += 1
+    finally:
+        writer.flush()
+    seconds = time.perf_counter() - t0
+    failed = sum(r["status"] != "ok" for r in writer.rows)
+    planned = len(prep.points) - skipped
+    return SweepSummary(
+        len(prep.points), planned, skipped, len(writer.rows), failed, seconds, workers, size, tasks
+    )

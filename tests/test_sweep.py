@@ -1,0 +1,299 @@
+"""``colift sweep`` and :mod:`colift.study` (issue 22): rows against independent plans,
+a sweep on a two-worker LocalCluster, resume after an interrupted run, failing points,
+bad FIELD/SPEC in one line."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import tempfile
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+import colift
+from colift.cli import main
+from colift.errors import ScenarioError, UnreachablePoseError
+from colift.scenario import load_scenario
+from colift.study import run as study_run
+from colift.study.cluster import dask_client
+from colift.study.paths import document_of, field_kind, field_value, scenario_with
+from colift.study.run import batch_size, prepare, run_sweep
+from colift.study.specs import parse_vary, sweep_points
+
+GRID = 61  # small: every plan here takes milliseconds
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load_scenario("paper").with_grid(GRID)
+
+
+@pytest.fixture(scope="module")
+def cluster_address():
+    """One two-worker LocalCluster for the module (colift's own, scratch space removed)."""
+    before = _scratch_dirs()
+    with dask_client(2) as client:
+        yield client.scheduler.address
+    assert _scratch_dirs() == before  # its scratch directory is gone
+
+
+def _scratch_dirs() -> set[str]:
+    return {d for d in os.listdir(tempfile.gettempdir()) if d.startswith("colift-dask-")}
+
+
+def _moved(sc, mass, x):
+    """``sc`` with the panel's mass and the right robot's base x, built without the
+    sweep's document paths."""
+    left, right = sc.robots
+    right = dataclasses.replace(right, base=(x, right.base[1]))
+    return dataclasses.replace(sc, mass=mass, robots=(left, right))
+
+
+def _rows(path):
+    return pq.read_table(path).to_pylist()
+
+
+def _without_time(rows):
+    return [{k: v for k, v in r.items() if k != "plan_time"} for r in rows]
+
+
+# ---------------------------------------------------------------- the field paths
+
+
+def test_a_path_names_a_robot_by_name_or_index(paper) -> None:
+    doc = document_of(paper)
+    assert field_value(doc, "robots.right.base.0") == 2.4
+    assert field_value(doc, "robots.1.base.0") == 2.4
+    assert field_value(doc, "robots.left.grasp.0") == -0.5
+    assert field_value(doc, "grid.points") == GRID
+    moved = scenario_with(paper, {"robots.right.base.0": 2.1, "object.mass": 12.0})
+    assert moved.robots[1].base == (2.1, 0.0) and moved.mass == 12.0
+    assert moved.robots[0] == paper.robots[0]  # nothing else moved
+
+
+def test_field_kinds() -> None:
+    assert field_kind("object.mass") == "payload"
+    assert field_kind("object.inertia.0.0") == "payload"
+    assert field_kind("limits.internal_force") == "settings"
+    assert field_kind("object.com.0") == "geometry"  # the COM moves the grasp loads
+    assert field_kind("robots.right.base.0") == "geometry"
+
+
+# ---------------------------------------------------------------- the points
+
+
+def test_a_grid_product_runs_the_last_axis_fastest() -> None:
+    pts = sweep_points([parse_vary("a=1:3:3"), parse_vary("b=10,20")])
+    assert pts.tolist() == [[1, 10], [1, 20], [2, 10], [2, 20], [3, 10], [3, 20]]
+
+
+@pytest.mark.parametrize("method", ["sobol", "lhs"])
+def test_samples_fill_each_range_one_point_per_stratum(method) -> None:
+    axes = [parse_vary("a=2:4"), parse_vary("b=-1:1")]
+    pts = sweep_points(axes, samples=16, method=method, seed=3)
+    assert pts.shape == (16, 2)
+    for j, (lo, hi) in enumerate([(2, 4), (-1, 1)]):
+        # Latin hypercube and a scrambled Sobol' set of 2^k points both put exactly one
+        # point in each of the 16 equal strata of every axis
+        strata = np.floor((pts[:, j] - lo) / (hi - lo) * 16).astype(int)
+        assert sorted(strata.tolist()) == list(range(16))
+    assert np.array_equal(pts, sweep_points(axes, samples=16, method=method, seed=3))
+    assert not np.array_equal(pts, sweep_points(axes, samples=16, method=method, seed=4))
+
+
+def test_batches_hold_half_a_second_yet_four_tasks_per_worker() -> None:
+    assert batch_size(0.01, 10_000, 2) == 50  # 0.5 s of 10 ms points
+    assert batch_size(0.01, 100, 2) == 13  # ceil(100 / 8): every worker gets 4 tasks
+    assert batch_size(2.0, 100, 2) == 1
+
+
+# ---------------------------------------------------------------- the rows
+
+
+@pytest.fixture(scope="module")
+def serial_rows(paper, tmp_path_factory):
+    """A 2 x 2 sweep, serially: the right base x (geometry) and the mass (payload)."""
+    out = tmp_path_factory.mktemp("serial") / "rows.parquet"
+    axes = [parse_vary("robots.right.base.0=2.3,2.5"), parse_vary("object.mass=15,25")]
+    summary = run_sweep(prepare(paper, axes, ["none", "optimal"]), out, workers=0)
+    assert (summary.points, summary.rows, summary.skipped) == (4, 8, 0)
+    return _rows(out)
+
+
+def test_rows_equal_independent_plans(paper, serial_rows) -> None:
+    assert len(serial_rows) == 8
+    for r in serial_rows:
+        sc = _moved(paper, r["object.mass"], r["robots.right.base.0"])
+        res = colift.plan(sc, r["strategy"])
+        assert r["status"] == res.status == "ok"
+        # bit for bit: the reused geometry (with_payload) is the geometry rebuilt
+        assert r["traversal_time"] == res.traversal_time
+        U = np.array([rob.torque_limits for rob in sc.robots])[:, None, :]
+        use = np.abs(res.torques) / U
+        assert r["peak_torque_use"] == pytest.approx(100 * use.max(), rel=1e-12)
+        fx_fy = np.abs(res.internal[:, :, :2]).max()  # (fx, fy, n) of the planar panel
+        assert r["max_internal_force"] == pytest.approx(fx_fy, rel=1e-12)
+        at_limit = [
+            f"{rob.name}.joint{j + 1}"
+            for i, rob in enumerate(sc.robots)
+            for j in range(3)
+            if use[i, :, j].max() >= 1 - 1e-6
+        ]
+        assert r["binding_joint"] == ", ".join(at_limit)
+        assert r["min_clearance"] is None and r["peak_velocity_use"] is None
+        assert r["plan_time"] > 0
+
+
+def test_rows_come_in_point_then_strategy_order(serial_rows) -> None:
+    keys = [(r["point"], r["strategy"]) for r in serial_rows]
+    assert keys == [(p, s) for p in range(4) for s in ("none", "optimal")]
+    # point 1 is (2.3, 25): the last axis runs fastest
+    assert (serial_rows[2]["robots.right.base.0"], serial_rows[2]["object.mass"]) == (2.3, 25.0)
+
+
+def test_a_settings_field_reuses_the_problem_yet_plans_its_own_limit(paper, tmp_path) -> None:
+    out = tmp_path / "f.parquet"
+    run_sweep(prepare(paper, [parse_vary("limits.internal_force=50,inf")], ["optimal"]), out)
+    rows = _rows(out)
+    for r in rows:
+        want = colift.plan(paper.with_limits(internal_force=r["limits.internal_force"]), "optimal")
+        assert r["traversal_time"] == want.traversal_time
+    assert rows[0]["max_internal_force"] <= 50 * (1 + 1e-6) < rows[1]["max_internal_force"]
+
+
+def test_a_failing_point_is_a_row(paper, tmp_path) -> None:
+    out = tmp_path / "fail.parquet"
+    prep = prepare(paper, [parse_vary("robots.right.base.0=2.4,9.0")], ["none", "optimal"])
+    summary = run_sweep(prep, out)
+    rows = _rows(out)
+    assert summary.failed == 2 and len(rows) == 4
+    with pytest.raises(UnreachablePoseError) as exc:
+        colift.plan(_moved(paper, paper.mass, 9.0), "none")
+    for r in rows[2:]:
+        assert r["status"] == "unreachable" and r["traversal_time"] is None
+        assert r["message"] == f"UnreachablePoseError: {exc.value}"
+    assert [r["status"] for r in rows[:2]] == ["ok", "ok"]
+
+
+def test_an_infeasible_profile_is_a_row_with_its_reason(paper, tmp_path) -> None:
+    out = tmp_path / "heavy.parquet"
+    run_sweep(prepare(paper, [parse_vary("object.mass=40")], ["none"]), out)
+    [row] = _rows(out)
+    res = colift.plan(dataclasses.replace(paper, mass=40.0), "none")
+    assert row["status"] == res.status == "infeasible"
+    assert row["message"] == res.message and row["peak_torque_use"] is None
+
+
+# ---------------------------------------------------------------- resume, Dask
+
+
+def test_resume_after_an_interrupted_run_gives_the_same_rows(
+    paper, serial_rows, tmp_path, monkeypatch
+) -> None:
+    out = tmp_path / "resumed.parquet"
+    axes = [parse_vary("robots.right.base.0=2.3,2.5"), parse_vary("object.mass=15,25")]
+    prep = prepare(paper, axes, ["none", "optimal"])
+    real, calls = study_run.plan_batch, []
+
+    def interrupted(spec, batch):
+        calls.append(batch)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(spec, batch)
+
+    monkeypatch.setattr(study_run, "plan_batch", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(prep, out, batch=1)
+    partial = _rows(out)  # a valid file of the two points done
+    assert len(partial) == 4
+    assert [p.name for p in tmp_path.iterdir()] == ["resumed.parquet"]  # no temp file
+    monkeypatch.setattr(study_run, "plan_batch", real)
+    summary = run_sweep(prep, out, resume=True)
+    assert (summary.skipped, summary.planned) == (2, 2)
+    assert _without_time(_rows(out)) == _without_time(serial_rows)
+
+
+def test_resume_refuses_a_file_of_other_fields(paper, serial_rows, tmp_path) -> None:
+    out = tmp_path / "other.parquet"
+    run_sweep(prepare(paper, [parse_vary("object.mass=15")], ["none"]), out)
+    prep = prepare(paper, [parse_vary("robots.right.base.0=2.3")], ["none"])
+    with pytest.raises(colift.ColiftError, match="varies"):
+        run_sweep(prep, out, resume=True)
+
+
+def test_a_sweep_on_a_two_worker_cluster_equals_the_serial_one(
+    paper, serial_rows, cluster_address, tmp_path
+) -> None:
+    out = tmp_path / "dask.parquet"
+    axes = [parse_vary("robots.right.base.0=2.3,2.5"), parse_vary("object.mass=15,25")]
+    summary = run_sweep(
+        prepare(paper, axes, ["none", "optimal"]), out, scheduler=cluster_address, batch=1
+    )
+    assert summary.tasks == 4 and summary.rows == 8
+    assert _without_time(_rows(out)) == _without_time(serial_rows)
+
+
+def test_an_unreachable_scheduler_is_one_line() -> None:
+    with pytest.raises(colift.ColiftError, match="--scheduler 'tcp://127.0.0.1:9'"):
+        with dask_client(0, "tcp://127.0.0.1:9", timeout=1.0):
+            pass
+
+
+# ---------------------------------------------------------------- the CLI
+
+
+def test_cli_sweep_on_its_own_local_cluster(paper, tmp_path, capsys) -> None:
+    out = tmp_path / "cli.parquet"
+    before = _scratch_dirs()
+    argv = ["sweep", "paper", "--grid", str(GRID), "--vary", "object.mass=15,20"]
+    code = main([*argv, "--workers", "1", "--out", str(out)])
+    assert code == 0
+    text = capsys.readouterr().out
+    assert "2 points x 1 strategies (none) on 1 local workers" in text
+    rows = _rows(out)
+    assert [r["object.mass"] for r in rows] == [15.0, 20.0]
+    assert rows[1]["traversal_time"] == colift.plan(paper, "none").traversal_time
+    assert _scratch_dirs() == before and os.listdir(tmp_path) == ["cli.parquet"]
+
+
+@pytest.mark.parametrize(
+    ("vary", "extra", "needle"),
+    [
+        ("objet.mass=1:2:3", [], "objet.mass: no field 'objet' in the scenario"),
+        ("robots.middle.base.0=1,2", [], "no robot named 'middle' (robots: left, right)"),
+        ("robots.right.base.7=1,2", [], "index 7 is out of range: robots.right.base has 2"),
+        ("robots.right.base=1,2", [], "robots.right.base: is list [2.4, 0.0], not a number"),
+        ("object.mass=a:b:3", [], "object.mass: lo must be a number, got 'a'"),
+        ("object.mass=1:2", [], "object.mass: a range lo:hi needs --samples N"),
+        ("object.mass=1:2:3", ["--samples", "8"], "object.mass: with --samples every --vary"),
+        ("object.mass=-1:5:3", [], "object.mass: must be positive, got -1.0"),
+        ("grid.points=10.5,20", [], "grid.points: holds an integer; the value 10.5 is not one"),
+        ("object.mass", [], "--vary: expected FIELD=SPEC"),
+        ("name=1,2", [], "name: is str 'paper', not a number"),
+    ],
+)
+def test_cli_bad_field_or_spec_is_one_line(tmp_path, capsys, vary, extra, needle) -> None:
+    out = tmp_path / "never.parquet"
+    code = main(["sweep", "paper", "--vary", vary, *extra, "--workers", "0", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.startswith("colift: error: ") and err.count("\n") == 1, err
+    assert needle in err, err
+    assert not out.exists()
+
+
+def test_cli_bad_strategy_and_workers(tmp_path, capsys) -> None:
+    out = str(tmp_path / "x.parquet")
+    base = ["sweep", "paper", "--vary", "object.mass=15", "--out", out]
+    assert main([*base, "--strategy", "none,fast"]) == 2
+    assert "unknown strategy 'fast'" in capsys.readouterr().err
+    assert main([*base, "--workers", "-1"]) == 2
+    assert "--workers: expected 0 or more, got -1" in capsys.readouterr().err
+    assert not os.path.exists(out)
+
+
+def test_an_extreme_value_is_checked_before_any_plan(paper) -> None:
+    with pytest.raises(ScenarioError, match="grid.points"):
+        prepare(paper, [parse_vary("grid.points=2,11")])
