@@ -41,6 +41,7 @@ __all__ = [
     "batch_size",
     "prepare",
     "run_sweep",
+    "sweep_rows",
 ]
 
 log = logging.getLogger(__name__)
@@ -271,6 +272,40 @@ def _results(
         yield from dask_batches(prep.spec, batches, workers, scheduler)
 
 
+def _execute(
+    prep: PreparedSweep, todo: list, workers: int, scheduler: str | None, batch: int | None
+) -> Iterator[tuple[list[dict[str, Any]], int]]:
+    """The rows of each task as it completes, with the points per task; without
+    ``batch``, the first point is planned here first and its time sets the batch."""
+    size = batch or 1
+    if todo and batch is None:  # the first point, here: how long a point takes
+        t0 = time.perf_counter()
+        first = plan_batch(prep.spec, todo[:1])
+        todo = todo[1:]
+        size = batch_size(time.perf_counter() - t0, len(todo), workers)
+        yield first, size
+    for got in _results(prep, todo, workers, scheduler, size):
+        yield got, size
+
+
+def sweep_rows(
+    prep: PreparedSweep,
+    *,
+    workers: int = 0,
+    scheduler: str | None = None,
+    batch: int | None = None,
+) -> list[dict[str, Any]]:
+    """Every row of ``prep``, in point then strategy order, kept in memory (no file):
+    planned as :func:`run_sweep` plans them."""
+    todo, _ = _todo(prep, [])
+    progress, rows = _Progress(len(todo)), []
+    for got, _size in _execute(prep, todo, workers, scheduler, batch):
+        rows.extend(got)
+        progress.add(len(got) // len(prep.spec.strategies))
+    order = {s: i for i, s in enumerate(prep.spec.strategies)}
+    return sorted(rows, key=lambda r: (r["point"], order[r["strategy"]]))
+
+
 def run_sweep(
     prep: PreparedSweep,
     out: str | Path,
@@ -296,13 +331,7 @@ def run_sweep(
     t0 = time.perf_counter()
     size, tasks = batch or 1, 0
     try:
-        if todo and batch is None:  # the first point, here: how long a point takes
-            writer.add(plan_batch(prep.spec, todo[:1]))
-            progress.add(1)
-            per_point = time.perf_counter() - t0
-            todo = todo[1:]
-            size, tasks = batch_size(per_point, len(todo), workers), 1
-        for got in _results(prep, todo, workers, scheduler, size):
+        for got, size in _execute(prep, todo, workers, scheduler, batch):  # noqa: B007
             writer.add(got)
             progress.add(len(got) // len(prep.spec.strategies))
             tasks += 1
