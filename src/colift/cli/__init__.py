@@ -32,6 +32,7 @@ from . import (
     scenario,
     simulate,
     sweep,
+    sweep_plot,
     tradeoff,
 )
 from ._args import EXIT_ERROR, EXIT_FAILED, EXIT_OK, ArgumentParser, Verb
@@ -60,6 +61,7 @@ COMMANDS: tuple[Verb, ...] = (
     sweep,
     layout,
     plot,
+    sweep_plot,
     animate,
     report,
     export,

@@ -97,7 +97,8 @@ def read_rows(path: str | Path, field: str = "--out") -> tuple[list[dict[str, An
     try:
         table = pq.read_table(path)
     except (OSError, pa.ArrowException) as exc:
-        raise ResultFileError(f"{field}: cannot read {str(path)!r}: {exc}") from None
+        why = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise ResultFileError(f"{field}: cannot read {str(path)!r}: {why}") from None
     raw = (table.schema.metadata or {}).get(META_KEY)
     if raw is None:
         raise ResultFileError(f"{field}: {str(path)!r} is not a colift sweep file")
