@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import re
 import tempfile
 
 import numpy as np
@@ -244,18 +245,28 @@ def test_an_unreachable_scheduler_is_one_line() -> None:
 # ---------------------------------------------------------------- the CLI
 
 
-def test_cli_sweep_on_its_own_local_cluster(paper, tmp_path, capsys) -> None:
+def test_cli_workers_reach_the_local_cluster(paper, tmp_path, capsys, monkeypatch) -> None:
+    """``--workers N`` asks for a LocalCluster of N (here: planned in process instead,
+    the cluster itself is the module's fixture's)."""
+    asked = []
+
+    def fake(spec, batches, workers, scheduler):
+        asked.append((workers, scheduler))
+        return [study_run.plan_batch(spec, b) for b in batches]
+
+    monkeypatch.setattr(study_run, "dask_batches", fake)
     out = tmp_path / "cli.parquet"
-    before = _scratch_dirs()
-    argv = ["sweep", "paper", "--grid", str(GRID), "--vary", "object.mass=15,20"]
-    code = main([*argv, "--workers", "1", "--out", str(out)])
-    assert code == 0
-    text = capsys.readouterr().out
-    assert "2 points x 1 strategies (none) on 1 local workers" in text
+    argv = ["sweep", "paper", "--grid", str(GRID), "--vary", "object.mass=15,20,25"]
+    assert main([*argv, "--workers", "3", "--out", str(out)]) == 0
+    assert "3 points x 1 strategies (none) on 3 local workers" in capsys.readouterr().out
+    assert asked == [(3, None)]
     rows = _rows(out)
-    assert [r["object.mass"] for r in rows] == [15.0, 20.0]
+    assert [r["object.mass"] for r in rows] == [15.0, 20.0, 25.0]
     assert rows[1]["traversal_time"] == colift.plan(paper, "none").traversal_time
-    assert _scratch_dirs() == before and os.listdir(tmp_path) == ["cli.parquet"]
+    asked.clear()
+    assert main([*argv, "--workers", "0", "--out", str(out)]) == 0
+    assert asked == []  # --workers 0: no Dask at all
+    assert os.listdir(tmp_path) == ["cli.parquet"]
 
 
 @pytest.mark.parametrize(
@@ -297,3 +308,63 @@ def test_cli_bad_strategy_and_workers(tmp_path, capsys) -> None:
 def test_an_extreme_value_is_checked_before_any_plan(paper) -> None:
     with pytest.raises(ScenarioError, match="grid.points"):
         prepare(paper, [parse_vary("grid.points=2,11")])
+
+
+def test_too_many_rows_are_refused_up_front(paper, monkeypatch) -> None:
+    monkeypatch.setattr(study_run, "MAX_ROWS", 5)
+    with pytest.raises(ScenarioError, match="3 points x 2 strategies = 6 rows, more than the 5"):
+        prepare(paper, [parse_vary("object.mass=10:20:3")], ["none", "optimal"])
+
+
+def test_payload_points_share_one_geometry(paper, tmp_path, monkeypatch) -> None:
+    """2 bases x 3 masses, the mass varying slowest: two geometries are built, not six
+    (the points are ordered so that a geometry's points meet), and one per point when
+    a geometry field varies alone."""
+    from colift.study import point as study_point
+
+    built = []
+    real = study_point.build_problem
+
+    def counting(sc, *a, **k):
+        built.append((sc.robots[1].base[0], sc.mass))
+        return real(sc, *a, **k)
+
+    monkeypatch.setattr(study_point, "build_problem", counting)
+    axes = [parse_vary("object.mass=15,20,25"), parse_vary("robots.right.base.0=2.3,2.5")]
+    run_sweep(prepare(paper, axes, ["none"]), tmp_path / "m.parquet", batch=6)
+    assert [b[0] for b in built] == [2.3, 2.5]
+    built.clear()
+    run_sweep(prepare(paper, axes[1:], ["none"]), tmp_path / "b.parquet", batch=2)
+    assert len(built) == 2
+
+
+def test_progress_logs_the_rate_and_the_time_left(paper, tmp_path, caplog) -> None:
+    caplog.set_level("INFO", logger="colift.study.run")
+    run_sweep(prepare(paper, [parse_vary("object.mass=15,20,25")], ["none"]), tmp_path / "p.pq")
+    lines = [r.getMessage() for r in caplog.records if r.name == "colift.study.run"]
+    assert lines, "no progress logged"
+    last = lines[-1]
+    assert re.fullmatch(r"sweep: \[#{20}\] 3/3 points, [0-9.e+]+ points/s, 0 s left", last), last
+
+
+def test_cli_sweep_on_a_running_cluster(paper, cluster_address, tmp_path, capsys) -> None:
+    out = tmp_path / "sched.parquet"
+    argv = ["sweep", "paper", "--grid", str(GRID), "--vary", "object.mass=15,20"]
+    assert main([*argv, "--scheduler", cluster_address, "--out", str(out)]) == 0
+    assert f"on the cluster at {cluster_address}" in capsys.readouterr().out
+    rows = _rows(out)
+    assert rows[1]["traversal_time"] == colift.plan(paper, "none").traversal_time
+    assert main([*argv, "--scheduler", cluster_address, "--workers", "2", "--out", str(out)]) == 2
+    assert "a --scheduler's cluster has its own workers" in capsys.readouterr().err
+
+
+def test_a_layout_search_on_the_cluster_equals_the_serial_one(paper, cluster_address) -> None:
+    from colift.study.layout import search_layout
+
+    free = [parse_vary("robots.left.grasp.0=-1.0:-0.2")]
+    serial = search_layout(paper, free, "none", samples=4, starts=2, max_plans=8)
+    dask = search_layout(
+        paper, free, "none", samples=4, starts=2, max_plans=8, scheduler=cluster_address
+    )
+    assert (dask.values, dask.traversal_time) == (serial.values, serial.traversal_time)
+    assert (dask.sampled, dask.local_plans) == (serial.sampled, serial.local_plans)

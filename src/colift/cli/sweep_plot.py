@@ -8,6 +8,9 @@ from ..errors import ColiftError
 from ..study.table import read_rows
 from ._args import EXIT_OK, Output
 
+#: the most rows a figure draws (each is read as a dict, about 1 kB)
+MAX_PLOT_ROWS = 200_000
+
 NAME = "sweep-plot"
 HELP = "figures of a sweep file: T against each field, a heat map, the Pareto front"
 
@@ -22,7 +25,7 @@ def outputs(args: argparse.Namespace) -> tuple[Output, ...]:
 
 
 def run(args: argparse.Namespace) -> int:
-    rows, meta = read_rows(args.result, "result")
+    rows, meta = read_rows(args.result, "result", max_rows=MAX_PLOT_ROWS)
     if not rows:
         raise ColiftError(f"result: {args.result!r} holds no rows yet")
     from ..output.plot_sweep import write_sweep_figures

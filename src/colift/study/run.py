@@ -30,10 +30,11 @@ from .cluster import dask_batches
 from .paths import check_field, document_of, field_kind, scenario_of, with_values
 from .point import SweepSpec, plan_batch
 from .specs import Axis, sweep_points
-from .table import read_rows, write_rows
+from .table import in_order, read_table, rows_table, write_table
 
 __all__ = [
     "FLUSH_SECONDS",
+    "MAX_ROWS",
     "PROGRESS_SECONDS",
     "TASK_SECONDS",
     "PreparedSweep",
@@ -50,6 +51,9 @@ log = logging.getLogger(__name__)
 FLUSH_SECONDS = 2.0
 #: progress is logged at most this often [s]
 PROGRESS_SECONDS = 1.0
+#: the most rows (points x strategies) a sweep may have: its rows are kept in memory,
+#: about 190 bytes each (columnar), and the file is rewritten whole
+MAX_ROWS = 2_000_000
 #: the work a task should hold [s]: a Dask task costs about 1–10 ms to schedule and
 #: ship, so a task of this length spends well under 10 % of it on scheduling
 TASK_SECONDS = 0.5
@@ -134,6 +138,13 @@ def prepare(
     integer = tuple(check_field(doc, a.field) for a in axes)
     points = sweep_points(list(axes), samples, method, seed)  # type: ignore[arg-type]
     points = _integral(points, axes, integer, samples is not None)
+    if len(points) * len(strategies) > MAX_ROWS:
+        raise ScenarioError(
+            "--vary",
+            f"{len(points)} points x {len(strategies)} strategies = "
+            f"{len(points) * len(strategies)} rows, more than the {MAX_ROWS} a sweep may "
+            "have (split it into several files)",
+        )
     for j, a in enumerate(axes):
         for v in (points[:, j].min(), points[:, j].max()):
             scenario_of(with_values(doc, {a.field: v.item()}))
@@ -162,9 +173,9 @@ def _key(row: dict[str, Any], fields: Sequence[str]) -> tuple[Any, ...]:
     return tuple(row[f] for f in fields)
 
 
-def _resumed(prep: PreparedSweep, out: str | Path) -> list[dict[str, Any]]:
-    """The rows of ``out`` this sweep can keep (``--resume``)."""
-    rows, meta = read_rows(out)
+def _resumed(prep: PreparedSweep, out: str | Path) -> Any:
+    """The rows of ``out`` as a table (``--resume``), if it is of this sweep."""
+    table, meta = read_table(out)
     for key in ("fields", "document_sha256"):
         if meta.get(key) != prep.meta[key]:
             what = (
@@ -173,28 +184,42 @@ def _resumed(prep: PreparedSweep, out: str | Path) -> list[dict[str, Any]]:
                 else f"was planned on another scenario than {prep.meta['scenario']!r}"
             )
             raise ResultFileError(f"--resume: {str(out)!r} {what}")
-    return rows
+    return table
 
 
 class _Writer:
-    """The rows so far, rewritten to the file at most each :data:`FLUSH_SECONDS`."""
+    """The rows so far (columnar), rewritten to the file at most each
+    :data:`FLUSH_SECONDS`, and never more often than five times the last write took
+    (a large file's rewrites stay a small part of the work)."""
 
-    def __init__(self, prep: PreparedSweep, out: str | Path, rows: list[dict[str, Any]]) -> None:
-        self.prep, self.out, self.rows = prep, out, rows
-        self.last = time.monotonic()
-        self.order = {s: i for i, s in enumerate(prep.spec.strategies)}
+    def __init__(self, prep: PreparedSweep, out: str | Path, kept: Any) -> None:
+        self.prep, self.out = prep, out
+        self.tables, self.pending = [kept], []
+        self.last, self.every = time.monotonic(), FLUSH_SECONDS
 
     def add(self, rows: Iterable[dict[str, Any]]) -> None:
-        self.rows.extend(rows)
-        if time.monotonic() - self.last >= FLUSH_SECONDS:
+        self.pending.extend(rows)
+        if time.monotonic() - self.last >= self.every:
             self.flush()
 
-    def flush(self) -> None:
-        n = len(self.order)
-        self.rows.sort(key=lambda r: (r["point"], self.order.get(r["strategy"], n)))
+    @property
+    def table(self) -> Any:
+        """Every row so far, by point and strategy."""
+        import pyarrow as pa
+
         p = self.prep
-        write_rows(self.out, self.rows, p.spec.fields, p.integer, p.meta)
+        if self.pending:
+            self.tables.append(rows_table(self.pending, p.spec.fields, p.integer, p.meta))
+            self.pending = []
+        if len(self.tables) > 1:
+            self.tables = [in_order(pa.concat_tables(self.tables), p.spec.strategies)]
+        return self.tables[0]
+
+    def flush(self) -> None:
+        t0 = time.monotonic()
+        write_table(self.out, self.table)
         self.last = time.monotonic()
+        self.every = max(FLUSH_SECONDS, 5.0 * (self.last - t0))
 
 
 class _Progress:
@@ -232,13 +257,16 @@ class _Progress:
         )
 
 
-def _todo(prep: PreparedSweep, rows: list[dict[str, Any]]) -> tuple[list, list]:
-    """The points still to plan, and the rows to keep (a point missing a strategy is
-    planned again, its partial rows dropped)."""
+def _todo(prep: PreparedSweep, table: Any) -> tuple[list, Any]:
+    """The points still to plan, and the rows of ``table`` to keep (a point missing a
+    strategy is planned again, its partial rows dropped)."""
+    import pyarrow as pa
+
     spec = prep.spec
+    keys = list(zip(*(table.column(f).to_pylist() for f in spec.fields), strict=True))
     have: dict[tuple[Any, ...], set[str]] = {}
-    for r in rows:
-        have.setdefault(_key(r, spec.fields), set()).add(r["strategy"])
+    for k, strat in zip(keys, table.column("strategy").to_pylist(), strict=True):
+        have.setdefault(k, set()).add(strat)
     want = set(spec.strategies)
     todo, again = [], set()
     for i, p in enumerate(prep.points):
@@ -250,10 +278,15 @@ def _todo(prep: PreparedSweep, rows: list[dict[str, Any]]) -> tuple[list, list]:
             todo.append((i, vals))
             if got:
                 again.add(vals)
-    kept = [r for r in rows if _key(r, spec.fields) not in again]
+    if again:
+        table = table.filter(pa.array([k not in again for k in keys], type=pa.bool_()))
     geometry = [j for j, f in enumerate(spec.fields) if field_kind(f) == "geometry"]
     todo.sort(key=lambda t: tuple(t[1][j] for j in geometry))  # a geometry's points together
-    return todo, kept
+    return todo, table
+
+
+def _empty(prep: PreparedSweep) -> Any:
+    return rows_table([], prep.spec.fields, prep.integer, prep.meta)
 
 
 def _batches(todo: list, size: int) -> list[list]:
@@ -297,7 +330,7 @@ def sweep_rows(
 ) -> list[dict[str, Any]]:
     """Every row of ``prep``, in point then strategy order, kept in memory (no file):
     planned as :func:`run_sweep` plans them."""
-    todo, _ = _todo(prep, [])
+    todo, _ = _todo(prep, _empty(prep))
     progress, rows = _Progress(len(todo)), []
     for got, _size in _execute(prep, todo, workers, scheduler, batch):
         rows.extend(got)
@@ -324,8 +357,9 @@ def run_sweep(
     ``out`` is a valid file of the rows so far at every moment; on Ctrl-C (or any
     exception) the rows that came in are written before it propagates.
     """
-    rows = _resumed(prep, out) if resume and Path(out).exists() else []
-    todo, kept = _todo(prep, rows)
+    old = _resumed(prep, out) if resume and Path(out).exists() else _empty(prep)
+    # the kept rows in this sweep's schema (its metadata: strategies, version)
+    todo, kept = _todo(prep, old.select(_empty(prep).schema.names).cast(_empty(prep).schema))
     skipped = len(prep.points) - len(todo)
     writer, progress = _Writer(prep, out, kept), _Progress(len(todo))
     t0 = time.perf_counter()
@@ -338,8 +372,9 @@ def run_sweep(
     finally:
         writer.flush()
     seconds = time.perf_counter() - t0
-    failed = sum(r["status"] != "ok" for r in writer.rows)
+    status = writer.table.column("status").to_pylist()
+    failed = sum(s != "ok" for s in status)
     planned = len(prep.points) - skipped
     return SweepSummary(
-        len(prep.points), planned, skipped, len(writer.rows), failed, seconds, workers, size, tasks
+        len(prep.points), planned, skipped, len(status), failed, seconds, workers, size, tasks
     )

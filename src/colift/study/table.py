@@ -17,7 +17,16 @@ from ..errors import ResultFileError
 from ..files import atomic_write_bytes
 from .point import RESULT_COLUMNS
 
-__all__ = ["META_KEY", "columns", "read_rows", "rows_table", "write_rows"]
+__all__ = [
+    "META_KEY",
+    "columns",
+    "in_order",
+    "read_rows",
+    "read_table",
+    "rows_table",
+    "write_rows",
+    "write_table",
+]
 
 #: the schema metadata key of a sweep file
 META_KEY = b"colift.sweep"
@@ -66,6 +75,16 @@ def rows_table(
     return pa.Table.from_pydict(data, schema=schema)
 
 
+def write_table(path: str | Path, table: Any, field: str = "--out") -> None:
+    """Write ``table`` to ``path`` as Parquet, atomically (never half a file)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink)
+    atomic_write_bytes(path, sink.getvalue().to_pybytes(), field)
+
+
 def write_rows(
     path: str | Path,
     rows: Sequence[dict[str, Any]],
@@ -74,17 +93,22 @@ def write_rows(
     meta: dict[str, Any],
     field: str = "--out",
 ) -> None:
-    """Write every row so far to ``path``, atomically (never half a file)."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    sink = pa.BufferOutputStream()
-    pq.write_table(rows_table(rows, fields, integer, meta), sink)
-    atomic_write_bytes(path, sink.getvalue().to_pybytes(), field)
+    """Write the rows to ``path``, atomically."""
+    write_table(path, rows_table(rows, fields, integer, meta), field)
 
 
-def read_rows(path: str | Path, field: str = "--out") -> tuple[list[dict[str, Any]], dict]:
-    """The rows of a sweep file and its metadata.
+def in_order(table: Any, strategies: Sequence[str]) -> Any:
+    """``table``'s rows by point, then in the order of ``strategies`` (others last)."""
+    import numpy as np
+
+    order = {s: i for i, s in enumerate(strategies)}
+    strat = [order.get(s, len(order)) for s in table.column("strategy").to_pylist()]
+    point = table.column("point").to_numpy(zero_copy_only=False)
+    return table.take(np.lexsort((np.array(strat, dtype=np.int64), point)))
+
+
+def read_table(path: str | Path, field: str = "--out") -> tuple[Any, dict]:
+    """A sweep file as a :class:`pyarrow.Table`, and its metadata.
 
     Raises
     ------
@@ -111,4 +135,18 @@ def read_rows(path: str | Path, field: str = "--out") -> tuple[list[dict[str, An
     missing = [c for c in columns(meta["fields"]) if c not in table.column_names]
     if missing:
         raise ResultFileError(f"{field}: {str(path)!r} lacks the columns {missing}")
+    return table, meta
+
+
+def read_rows(
+    path: str | Path, field: str = "--out", max_rows: int | None = None
+) -> tuple[list[dict[str, Any]], dict]:
+    """The rows of a sweep file as dicts, and its metadata; a file of more than
+    ``max_rows`` rows is refused (dicts take about 1 kB a row)."""
+    table, meta = read_table(path, field)
+    if max_rows is not None and table.num_rows > max_rows:
+        raise ResultFileError(
+            f"{field}: {str(path)!r} has {table.num_rows} rows, more than the {max_rows} "
+            "this reads at once; select the rows first (pyarrow, DuckDB)"
+        )
     return table.to_pylist(), meta
