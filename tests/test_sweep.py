@@ -368,3 +368,38 @@ def test_a_layout_search_on_the_cluster_equals_the_serial_one(paper, cluster_add
     )
     assert (dask.values, dask.traversal_time) == (serial.values, serial.traversal_time)
     assert (dask.sampled, dask.local_plans) == (serial.sampled, serial.local_plans)
+
+
+def test_sigterm_stops_a_sweep_as_ctrl_c_does() -> None:
+    import signal
+    import time
+
+    from colift.cli._args import interrupted_by_term
+
+    before = signal.getsignal(signal.SIGTERM)
+    with pytest.raises(KeyboardInterrupt), interrupted_by_term():
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(5)  # the handler raises long before
+    assert signal.getsignal(signal.SIGTERM) is before
+
+
+def test_cli_interrupted_sweep_keeps_its_rows(paper, tmp_path, capsys, monkeypatch) -> None:
+    real, calls = study_run.plan_batch, []
+
+    def interrupted(spec, batch):
+        calls.append(batch)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(spec, batch)
+
+    monkeypatch.setattr(study_run, "plan_batch", interrupted)
+    out = tmp_path / "cut.parquet"
+    argv = ["sweep", "paper", "--grid", str(GRID), "--vary", "object.mass=15,20,25"]
+    assert main([*argv, "--workers", "0", "--batch", "1", "--out", str(out)]) == 130
+    err = capsys.readouterr().err
+    assert "holds the rows so far; add --resume" in err and "colift: interrupted" in err
+    assert [r["object.mass"] for r in _rows(out)] == [15.0]
+    monkeypatch.setattr(study_run, "plan_batch", real)
+    assert main([*argv, "--workers", "0", "--resume", "--out", str(out)]) == 0
+    assert "resumed: 1 points already in" in capsys.readouterr().out
+    assert [r["object.mass"] for r in _rows(out)] == [15.0, 20.0, 25.0]

@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Callable
-from typing import NamedTuple, NoReturn, Protocol
+import signal
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any, NamedTuple, NoReturn, Protocol
 
 from ..errors import ColiftError
 from ..scenario import MAX_GRID_POINTS, Scenario, load_scenario
@@ -29,6 +31,7 @@ __all__ = [
     "floats",
     "fps",
     "grid",
+    "interrupted_by_term",
     "load",
     "positive",
     "strategy",
@@ -142,6 +145,28 @@ def fps(value: str) -> float:
         return check_fps(v, given=repr(value))
     except ColiftError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+# ---------------------------------------------------------------- signals
+
+
+@contextmanager
+def interrupted_by_term() -> Iterator[None]:
+    """While a long verb runs, SIGTERM stops it as Ctrl-C does (its ``finally`` blocks
+    run: the rows so far written, a cluster closed and its scratch space removed)."""
+
+    def stop(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    try:
+        saved = signal.signal(signal.SIGTERM, stop)
+    except ValueError:  # not the main thread: leave the signal alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, saved)
 
 
 # ---------------------------------------------------------------- builders

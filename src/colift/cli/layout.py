@@ -9,7 +9,7 @@ from ..files import atomic_write_text
 from ..scenario import scenario_to_toml
 from ..study.layout import LOCAL_METHODS, search_layout
 from ..study.specs import parse_vary
-from ._args import EXIT_OK, Output, add_scenario, load, strategy
+from ._args import EXIT_OK, Output, add_scenario, interrupted_by_term, load, strategy
 from .sweep import study_workers
 
 NAME = "layout"
@@ -66,17 +66,18 @@ def run(args: argparse.Namespace) -> int:
 
         raise ColiftError(f"--starts: expected 1 or more, got {args.starts}")
     axes = [parse_vary(f, "--free") for f in args.free]
-    res = search_layout(
-        sc,
-        axes,
-        args.strategy,
-        samples=args.samples,
-        method=args.local,
-        starts=args.starts,
-        workers=workers,
-        scheduler=args.scheduler,
-        seed=args.seed,
-    )
+    with interrupted_by_term():
+        res = search_layout(
+            sc,
+            axes,
+            args.strategy,
+            samples=args.samples,
+            method=args.local,
+            starts=args.starts,
+            workers=workers,
+            scheduler=args.scheduler,
+            seed=args.seed,
+        )
     print(
         f"colift layout: scenario {sc.name!r}, strategy {args.strategy}, "
         f"{len(res.fields)} free fields"

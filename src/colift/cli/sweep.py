@@ -4,12 +4,13 @@ row per point and strategy (docs/cli.md, "Sweeps")."""
 from __future__ import annotations
 
 import argparse
+import sys
 
 from ..errors import ColiftError
 from ..study.cluster import machine_workers
 from ..study.run import prepare, run_sweep
 from ..study.specs import METHODS, parse_vary
-from ._args import EXIT_OK, Output, add_scenario, load
+from ._args import EXIT_OK, Output, add_scenario, interrupted_by_term, load
 
 NAME = "sweep"
 HELP = "plan the scenario over a grid or samples of its fields (Parquet rows)"
@@ -98,14 +99,22 @@ def run(args: argparse.Namespace) -> int:
         f"colift sweep: scenario {sc.name!r}, {n} points x {len(strategies)} strategies "
         f"({', '.join(strategies)}) on {where}"
     )
-    s = run_sweep(
-        prep,
-        args.out,
-        resume=args.resume,
-        workers=workers,
-        scheduler=args.scheduler,
-        batch=args.batch,
-    )
+    try:
+        with interrupted_by_term():
+            s = run_sweep(
+                prep,
+                args.out,
+                resume=args.resume,
+                workers=workers,
+                scheduler=args.scheduler,
+                batch=args.batch,
+            )
+    except KeyboardInterrupt:
+        print(
+            f"colift sweep: {args.out} holds the rows so far; add --resume to plan the rest",
+            file=sys.stderr,
+        )
+        raise
     if s.skipped:
         print(f"resumed: {s.skipped} points already in {args.out}")
     rate = f", {s.planned / s.seconds:.3g} points/s" if s.planned and s.seconds > 0 else ""

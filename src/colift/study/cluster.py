@@ -82,7 +82,9 @@ def dask_client(workers: int, scheduler: str | None = None, timeout: float = 10.
     scratch = tempfile.mkdtemp(prefix="colift-dask-")
     quiet = logging.getLogger("distributed")
     level = quiet.level
-    quiet.setLevel(logging.ERROR)  # its INFO lines would pass the root handler of the CLI
+    # its INFO lines would pass the CLI's root handler, and a Ctrl-C makes its scheduler
+    # log closed connections with tracebacks; a task that fails is reported by dask_map
+    quiet.setLevel(logging.CRITICAL)
     try:
         with (
             _spawn_without_main(),
