@@ -58,16 +58,16 @@ def fig_sweep_line(rows: Sequence[dict[str, Any]], fields: Sequence[str], field:
         for status, where in failures(rows, [field], name).items():
             fails.append((name, status, [w[0] for w in where]))
     bottom = ax.get_ylim()[0]
-    for k, (name, status, xs) in enumerate(fails):
+    for k, (name, status, at) in enumerate(fails):
         ax.plot(
-            xs,
-            [bottom] * len(xs),
+            at,
+            [bottom] * len(at),
             _FAIL_MARKS.get(status, "o"),
             ls="none",
             ms=7,
             color=_color(name, _strategies(rows).index(name)),
             alpha=0.8,
-            label=f"{name}: {status} ({len(xs)})",
+            label=f"{name}: {status} ({len(at)})",
             clip_on=False,
             zorder=3 + k,
         )

@@ -194,7 +194,8 @@ class _Writer:
 
     def __init__(self, prep: PreparedSweep, out: str | Path, kept: Any) -> None:
         self.prep, self.out = prep, out
-        self.tables, self.pending = [kept], []
+        self.tables: list[Any] = [kept]
+        self.pending: list[dict[str, Any]] = []
         self.last, self.every = time.monotonic(), FLUSH_SECONDS
 
     def add(self, rows: Iterable[dict[str, Any]]) -> None:
