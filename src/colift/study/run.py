@@ -16,6 +16,7 @@ import logging
 import math
 import time
 from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -169,10 +170,6 @@ def batch_size(seconds_per_point: float, remaining: int, workers: int) -> int:
     return max(1, min(want, math.ceil(remaining / (4 * max(workers, 1)))))
 
 
-def _key(row: dict[str, Any], fields: Sequence[str]) -> tuple[Any, ...]:
-    return tuple(row[f] for f in fields)
-
-
 def _resumed(prep: PreparedSweep, out: str | Path) -> Any:
     """The rows of ``out`` as a table (``--resume``), if it is of this sweep."""
     table, meta = read_table(out)
@@ -306,11 +303,36 @@ def _results(
         yield from dask_batches(prep.spec, batches, workers, scheduler)
 
 
+#: the loggers of one plan's phases, quiet while a sweep plans in this process (its
+#: progress line is what a sweep logs)
+_PLAN_LOGGERS = ("colift.planning", "colift.strategies", "colift.topp")
+
+
+@contextmanager
+def _plans_quiet() -> Iterator[None]:
+    loggers = [logging.getLogger(n) for n in _PLAN_LOGGERS]
+    saved = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.WARNING)
+    try:
+        yield
+    finally:
+        for lg, level in zip(loggers, saved, strict=True):
+            lg.setLevel(level)
+
+
 def _execute(
     prep: PreparedSweep, todo: list, workers: int, scheduler: str | None, batch: int | None
 ) -> Iterator[tuple[list[dict[str, Any]], int]]:
     """The rows of each task as it completes, with the points per task; without
     ``batch``, the first point is planned here first and its time sets the batch."""
+    with _plans_quiet():
+        yield from _tasks(prep, todo, workers, scheduler, batch)
+
+
+def _tasks(
+    prep: PreparedSweep, todo: list, workers: int, scheduler: str | None, batch: int | None
+) -> Iterator[tuple[list[dict[str, Any]], int]]:
     size = batch or 1
     if todo and batch is None:  # the first point, here: how long a point takes
         t0 = time.perf_counter()

@@ -24,7 +24,6 @@ __all__ = [
     "read_rows",
     "read_table",
     "rows_table",
-    "write_rows",
     "write_table",
 ]
 
@@ -83,18 +82,6 @@ def write_table(path: str | Path, table: Any, field: str = "--out") -> None:
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink)
     atomic_write_bytes(path, sink.getvalue().to_pybytes(), field)
-
-
-def write_rows(
-    path: str | Path,
-    rows: Sequence[dict[str, Any]],
-    fields: Sequence[str],
-    integer: Sequence[bool],
-    meta: dict[str, Any],
-    field: str = "--out",
-) -> None:
-    """Write the rows to ``path``, atomically."""
-    write_table(path, rows_table(rows, fields, integer, meta), field)
 
 
 def in_order(table: Any, strategies: Sequence[str]) -> Any:
