@@ -63,6 +63,18 @@ def _without_time(rows):
 # ---------------------------------------------------------------- the field paths
 
 
+def test_an_integer_field_stays_an_integer(paper, tmp_path) -> None:
+    sc = scenario_with(paper, {"grid.points": 41.0})
+    assert sc.grid_points == 41 and type(sc.grid_points) is int
+    out = tmp_path / "g.parquet"
+    run_sweep(prepare(paper, [parse_vary("grid.points=41,51")], ["none"]), out)
+    table = pq.read_table(out)
+    assert str(table.schema.field("grid.points").type) == "int64"
+    for r in table.to_pylist():
+        want = colift.plan(paper.with_grid(r["grid.points"]), "none").traversal_time
+        assert r["traversal_time"] == want
+
+
 def test_a_path_names_a_robot_by_name_or_index(paper) -> None:
     doc = document_of(paper)
     assert field_value(doc, "robots.right.base.0") == 2.4
@@ -118,8 +130,9 @@ def serial_rows(paper, tmp_path_factory):
     """A 2 x 2 sweep, serially: the right base x (geometry) and the mass (payload)."""
     out = tmp_path_factory.mktemp("serial") / "rows.parquet"
     axes = [parse_vary("robots.right.base.0=2.3,2.5"), parse_vary("object.mass=15,25")]
-    summary = run_sweep(prepare(paper, axes, ["none", "optimal"]), out, workers=0)
-    assert (summary.points, summary.rows, summary.skipped) == (4, 8, 0)
+    # one task of all four points: the second mass of each base reuses its geometry
+    summary = run_sweep(prepare(paper, axes, ["none", "optimal"]), out, workers=0, batch=4)
+    assert (summary.points, summary.rows, summary.skipped, summary.tasks) == (4, 8, 0, 1)
     return _rows(out)
 
 
@@ -156,7 +169,8 @@ def test_rows_come_in_point_then_strategy_order(serial_rows) -> None:
 
 def test_a_settings_field_reuses_the_problem_yet_plans_its_own_limit(paper, tmp_path) -> None:
     out = tmp_path / "f.parquet"
-    run_sweep(prepare(paper, [parse_vary("limits.internal_force=50,inf")], ["optimal"]), out)
+    prep = prepare(paper, [parse_vary("limits.internal_force=50,inf")], ["optimal"])
+    run_sweep(prep, out, batch=2)  # one task: the second point reuses the first's problem
     rows = _rows(out)
     for r in rows:
         want = colift.plan(paper.with_limits(internal_force=r["limits.internal_force"]), "optimal")
@@ -403,3 +417,15 @@ def test_cli_interrupted_sweep_keeps_its_rows(paper, tmp_path, capsys, monkeypat
     assert main([*argv, "--workers", "0", "--resume", "--out", str(out)]) == 0
     assert "resumed: 1 points already in" in capsys.readouterr().out
     assert [r["object.mass"] for r in _rows(out)] == [15.0, 20.0, 25.0]
+
+
+def test_the_rate_counts_from_the_first_result(monkeypatch, caplog) -> None:
+    """10 s of start-up, then 10 points in 10 s: 1 point/s, and 20 points left take 20 s."""
+    clock = iter([0.0, 10.0, 20.0])
+    monkeypatch.setattr(study_run.time, "monotonic", lambda: next(clock))
+    caplog.set_level("INFO", logger="colift.study.run")
+    progress = study_run._Progress(31)  # t = 0
+    progress.add(1)  # t = 10: the first result (start-up over)
+    progress.add(10)  # t = 20
+    last = caplog.records[-1].getMessage()
+    assert last == "sweep: [#######-------------] 11/31 points, 1 points/s, 20 s left"

@@ -230,9 +230,9 @@ class _Progress:
 
     def add(self, points: int) -> None:
         now = time.monotonic()
+        self.done += points
         if self.first is None:  # the rate counts from the first result (not the start-up)
             self.first = (now, self.done)
-        self.done += points
         if now - self.last < PROGRESS_SECONDS and self.done < self.total:
             return
         self.last = now
