@@ -429,3 +429,22 @@ def test_the_rate_counts_from_the_first_result(monkeypatch, caplog) -> None:
     progress.add(10)  # t = 20
     last = caplog.records[-1].getMessage()
     assert last == "sweep: [#######-------------] 11/31 points, 1 points/s, 20 s left"
+
+
+def test_a_urdf_robots_base_by_its_path(tmp_path) -> None:
+    """``robots.right.base.xyz.0`` of ``ur5-pair`` against the same edit made in the
+    scenario's TOML text by hand."""
+    import tomllib
+
+    from colift.scenario import scenario_from_dict, scenario_to_toml
+
+    sc = load_scenario("ur5-pair").with_grid(21)
+    out = tmp_path / "ur5.parquet"
+    run_sweep(prepare(sc, [parse_vary("robots.right.base.xyz.0=0.2")], ["none"]), out)
+    [row] = _rows(out)
+    text = scenario_to_toml(sc)
+    given = "base = { xyz = [0.18, 0.66, 0.0]"
+    assert text.count(given) == 1
+    edited = scenario_from_dict(tomllib.loads(text.replace(given, given.replace("0.18", "0.2"))))
+    want = colift.plan(edited, "none")
+    assert row["status"] == want.status and row["traversal_time"] == want.traversal_time
