@@ -10,7 +10,9 @@ is ``1 - rate / (workers x serial rate)``: what scheduling, shipping rows and th
 workers' own processes cost against planning in this process. The ``batch 1`` row
 sends each point as its own task: the scheduling cost batching avoids. The last row
 varies only the panel's mass, whose points reuse one geometry
-(``Problem.with_payload``).
+(``Problem.with_payload``). The last line is the load-independent check of batching:
+what a task costs beyond its points (100 empty tasks at once on the warm worker)
+against the points a task holds.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from pathlib import Path
 
 from colift.scenario import load_scenario
 from colift.study.cluster import dask_client
+from colift.study.point import plan_batch
 from colift.study.run import prepare, run_sweep
 from colift.study.specs import parse_vary
 
@@ -42,6 +45,19 @@ def _run(sc, vary: str, points: int, out: Path, repeat: int = 1, **kw) -> tuple[
     return best
 
 
+def _empty_tasks(client, sc, n: int = 100) -> float:
+    """Seconds per task of ``n`` empty batches sent at once: what a task costs beyond
+    its points (scheduling, shipping, the result's return)."""
+    spec = prepare(sc, [parse_vary("object.mass=20")], ["none"]).spec
+    [remote] = client.scatter([spec], broadcast=True)
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        client.gather([client.submit(plan_batch, remote, [], pure=False) for _ in range(n)])
+        best = min(best, (time.perf_counter() - t0) / n)
+    return best
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--points", type=int, default=64)
@@ -53,6 +69,7 @@ def main() -> None:
     tmp = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
     out = tmp / "rows.parquet"
     rows = []
+    per_task = float("nan")
     try:
         _run(sc, base, 4, out)  # warm this process
         sec, batch, tasks = _run(sc, base, args.points, out, args.repeat)
@@ -64,6 +81,8 @@ def main() -> None:
                 start = time.perf_counter() - t0
                 addr = client.scheduler.address
                 _run(sc, base, 4 * workers, out, scheduler=addr, batch=1)  # warm workers
+                if workers == 1:
+                    per_task = _empty_tasks(client, sc)
                 for b in batches:
                     sec, batch, tasks = _run(
                         sc, base, args.points, out, args.repeat, scheduler=addr, batch=b
@@ -90,6 +109,13 @@ def main() -> None:
             f"{name:<18} {w:>7} {b!s:>5} {batch:>8} {tasks:>5} {start:>10.1f} {sec:>8.2f} "
             f"{rate:>8.1f} {over:>8}"
         )
+    per_point = 1.0 / serial
+    auto = rows[1][3]  # the points per task the 1-worker sweep chose
+    print(
+        f"a task beyond its points: {1e3 * per_task:.1f} ms (100 empty tasks, 1 worker); "
+        f"a point: {1e3 * per_point:.1f} ms serially; at {auto} points per task "
+        f"scheduling is {100 * per_task / (per_task + auto * per_point):.1f} % of a task"
+    )
 
 
 if __name__ == "__main__":
