@@ -448,3 +448,23 @@ def test_a_urdf_robots_base_by_its_path(tmp_path) -> None:
     edited = scenario_from_dict(tomllib.loads(text.replace(given, given.replace("0.18", "0.2"))))
     want = colift.plan(edited, "none")
     assert row["status"] == want.status and row["traversal_time"] == want.traversal_time
+
+
+def test_resume_refuses_a_file_of_another_scenario(paper, tmp_path) -> None:
+    out = tmp_path / "a.parquet"
+    axes = [parse_vary("object.mass=15")]
+    run_sweep(prepare(paper, axes, ["none"]), out)
+    other = paper.with_limits(internal_force=100.0)  # same name, same fields
+    with pytest.raises(colift.ColiftError, match="was planned on another scenario than 'paper'"):
+        run_sweep(prepare(other, axes, ["none"]), out, resume=True)
+
+
+def test_a_parquet_file_of_no_sweep_is_refused(tmp_path) -> None:
+    import pyarrow as pa
+
+    from colift.study.table import read_table
+
+    plain = tmp_path / "plain.parquet"
+    pq.write_table(pa.table({"x": [1.0]}), plain)
+    with pytest.raises(colift.ColiftError, match="is not a colift sweep file"):
+        read_table(plain)
