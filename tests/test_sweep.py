@@ -12,6 +12,8 @@ import tempfile
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+from hypothesis import HealthCheck, example, given, settings
+from hypothesis import strategies as st
 
 import colift
 from colift.cli import main
@@ -468,3 +470,31 @@ def test_a_parquet_file_of_no_sweep_is_refused(tmp_path) -> None:
     pq.write_table(pa.table({"x": [1.0]}), plain)
     with pytest.raises(colift.ColiftError, match="is not a colift sweep file"):
         read_table(plain)
+
+
+_SPEC_TEXT = st.text(alphabet="0123456789.:,-+einfa ", max_size=14)
+
+
+@given(
+    field=st.sampled_from(["object.mass", "grid.points", "robots.right.base.0", "limits.x"]),
+    spec=_SPEC_TEXT,
+    samples=st.one_of(st.none(), st.integers(-2, 40)),
+)
+@example(field="object.mass", spec="10:20:3", samples=None)
+@example(field="object.mass", spec="1:2", samples=8)
+@example(field="grid.points", spec="3:11:5", samples=None)
+@example(field="grid.points", spec="3:4", samples=5)
+@example(field="object.mass", spec="-1:5:3", samples=None)
+@example(field="robots.right.base.0", spec="1e400:2:3", samples=None)
+@example(field="object.mass", spec="nan,1", samples=None)
+@example(field="object.mass", spec="1:2:99999999999999999999", samples=None)
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_any_spec_is_points_or_one_clean_error(paper, field, spec, samples) -> None:
+    """No SPEC text makes anything but points or a ColiftError of one line."""
+    try:
+        prep = prepare(paper, [parse_vary(f"{field}={spec}")], ["none"], samples)
+    except colift.ColiftError as exc:
+        assert len(str(exc).splitlines()) == 1 and str(exc)
+        return
+    assert prep.points.ndim == 2 and prep.points.shape[1] == 1 and len(prep.points) >= 1
+    assert np.all(np.isfinite(prep.points))
