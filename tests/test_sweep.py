@@ -498,3 +498,9 @@ def test_any_spec_is_points_or_one_clean_error(paper, field, spec, samples) -> N
         return
     assert prep.points.ndim == 2 and prep.points.shape[1] == 1 and len(prep.points) >= 1
     assert np.all(np.isfinite(prep.points))
+
+
+def test_a_grid_over_the_memory_budget_is_refused_up_front(paper, monkeypatch) -> None:
+    monkeypatch.setenv("COLIFT_MEMORY_BUDGET", "1G")  # fits 61 points, not 150,000
+    with pytest.raises(ScenarioError, match="grid.points: 150000 points: planning 'paper'"):
+        prepare(paper, [parse_vary("grid.points=61,150000")], ["optimal"])

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ResultFileError, ScenarioError
+from ..planning.resources import check_memory
 from ..scenario import Scenario
 from ..strategies import applicable_strategies, strategy_names
 from ..version import __version__
@@ -131,8 +132,9 @@ def prepare(
     ScenarioError
         Naming the field (or the option) and the value: a path that names no number of
         the scenario, a bad SPEC, a non-integral value of an integer field, an extreme
-        value the scenario refuses on its own (``object.mass=-1:5:3``), an unknown
-        strategy or one that does not apply.
+        value the scenario refuses on its own (``object.mass=-1:5:3``) or whose plan
+        would exceed the memory budget (``grid.points``), an unknown strategy or one
+        that does not apply.
     """
     doc = document_of(sc)
     strategies = _strategies(sc, strategies)
@@ -146,9 +148,9 @@ def prepare(
             f"{len(points) * len(strategies)} rows, more than the {MAX_ROWS} a sweep may "
             "have (split it into several files)",
         )
-    for j, a in enumerate(axes):
+    for j, a in enumerate(axes):  # each field's extremes alone: values, then memory
         for v in (points[:, j].min(), points[:, j].max()):
-            scenario_of(with_values(doc, {a.field: v.item()}))
+            check_memory(scenario_of(with_values(doc, {a.field: v.item()})), list(strategies))
     fields = tuple(a.field for a in axes)
     digest = hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
     meta = {
