@@ -97,7 +97,13 @@ def field_value(doc: Mapping[str, Any], field: str) -> float | int:
     v = parent[key]
     if isinstance(v, bool) or not isinstance(v, int | float):
         kind = type(v).__name__
-        hint = " (name one element: add .0, .1, …)" if isinstance(v, list) else ""
+        hint = (
+            " (name one element: add .0, .1, …)"
+            if isinstance(v, list)
+            else f" (name one of its fields: {', '.join(sorted(v))})"
+            if isinstance(v, dict)
+            else ""
+        )
         raise ScenarioError(field, f"is {kind} {v!r}, not a number a sweep can vary{hint}")
     return v
 
