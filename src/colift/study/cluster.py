@@ -75,7 +75,7 @@ def dask_client(workers: int, scheduler: str | None = None, timeout: float = 10.
         try:
             yield client
         finally:
-            client.close()
+            _close(client)
         return
     if workers < 1:
         raise ColiftError(f"--workers: a local cluster needs at least 1 worker, got {workers}")
@@ -98,12 +98,25 @@ def dask_client(workers: int, scheduler: str | None = None, timeout: float = 10.
                 scheduler_kwargs={"dashboard": False, "dashboard_address": ":0"},
                 silence_logs=logging.ERROR,
             ) as cluster,
-            Client(cluster) as client,
         ):
-            yield client
+            client = Client(cluster)
+            try:
+                yield client
+            finally:
+                _close(client)
     finally:
         quiet.setLevel(level)
         shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _close(client: Any) -> None:
+    """Close ``client``; a loop that distributed already closed is no failure (its
+    shutdown race, dask/distributed#1761 and #4115: nothing is left to release)."""
+    try:
+        client.close()
+    except RuntimeError as exc:
+        if "IOLoop is closed" not in str(exc):
+            raise
 
 
 def dask_map(
