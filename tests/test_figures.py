@@ -105,7 +105,7 @@ def test_cli_animate_real_time(tmp_path, docs):
     src = tmp_path / "opt.json"
     src.write_text(json.dumps(docs["optimal"]))
     gif = tmp_path / "motion.gif"
-    assert main(["animate", str(src), "--out", str(gif), "--fps", "10"]) == 0
+    assert main(["animate", str(src), "--out", str(gif), "--fps", "10", "--slow", "1"]) == 0
     im = Image.open(gif)
     T = docs["optimal"]["traversal_time"]
     d = 0.1  # 10 fps: 100 ms frames, each 100 ms of plan

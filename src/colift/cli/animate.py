@@ -1,4 +1,4 @@
-"""``colift animate``: a real-time GIF of the motion."""
+"""``colift animate``: the motion as a GIF, or as an interactive 3-D view (``.html``)."""
 
 from __future__ import annotations
 
@@ -10,18 +10,24 @@ from ..results.document import read_result
 from ._args import EXIT_OK, Output, add_fps, positive
 
 NAME = "animate"
-HELP = "a real-time GIF of the motion"
+HELP = "the motion as a GIF, or an interactive 3-D view (--out NAME.html)"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("result")
-    parser.add_argument("--out", default="motion.gif")
-    add_fps(parser)
+    parser.add_argument(
+        "--out",
+        default="motion.gif",
+        help="NAME.gif: a GIF (default motion.gif); NAME.html: one self-contained 3-D "
+        "view with a time slider and play/pause (the meshes inlined, no network)",
+    )
+    add_fps(parser, "GIF frame rate")
     parser.add_argument(
         "--slow",
         type=positive("slow"),
-        default=1.0,
-        help="slow-motion factor: 4 plays the motion 4 times slower (default 1, real time)",
+        default=None,
+        help="GIF slow-motion factor: 4 plays the motion 4 times slower, 1 in real time "
+        "(default: 1, or slower so that the motion lasts at least 3 s)",
     )
 
 
@@ -30,12 +36,24 @@ def outputs(args: argparse.Namespace) -> tuple[Output, ...]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..files import atomic_write_bytes
-    from ..output.animate import animation_gif
+    from ..files import atomic_write_bytes, atomic_write_text
 
-    if not str(args.out).lower().endswith(".gif") and Path(args.out).suffix:
-        raise ColiftError(f"--out: an animation is a GIF: use a .gif name, got {args.out!r}")
+    suffix = Path(args.out).suffix.lower()
+    if suffix not in (".gif", ".html", ".htm") and suffix:
+        raise ColiftError(f"--out: an animation is a .gif or a 3-D view .html, got {args.out!r}")
     doc = read_result(args.result)
-    atomic_write_bytes(args.out, animation_gif(doc, fps=args.fps, slow=args.slow), "--out")
+    if suffix in (".html", ".htm"):
+        from ..output.view3d import view_html
+
+        if args.slow is not None:
+            raise ColiftError(
+                f"--slow: sets the GIF's speed; the 3-D view has its own speed menu, "
+                f"got --slow {args.slow:g} with --out {args.out!r}"
+            )
+        atomic_write_text(args.out, view_html(doc), "--out")
+    else:
+        from ..output.animate import animation_gif
+
+        atomic_write_bytes(args.out, animation_gif(doc, fps=args.fps, slow=args.slow), "--out")
     print(f"wrote {args.out}")
     return EXIT_OK

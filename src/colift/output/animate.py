@@ -17,6 +17,7 @@ from ..errors import ColiftError  # noqa: E402
 from ..results.document import scenario_of  # noqa: E402
 from ..robots.base import Stage  # noqa: E402
 from .plot_style import robot_color  # noqa: E402
+from .view3d import motion_slowdown  # noqa: E402
 
 log = logging.getLogger(__name__)
 
@@ -56,9 +57,13 @@ def check_fps(fps: object, given: str | None = None) -> float:
 
 
 def animation_gif(
-    doc: dict[str, Any], fps: float = DEFAULT_FPS, hold: float = 0.5, slow: float = 1.0
+    doc: dict[str, Any], fps: float = DEFAULT_FPS, hold: float = 0.5, slow: float | None = None
 ) -> bytes:
     """GIF bytes of the motion: frame ``k`` shows plan time ``t = k·d/slow``.
+
+    ``slow = None`` (the default) plays in real time a motion of at least
+    :data:`~colift.output.view3d.MIN_MOTION` (3 s) and slows a shorter one down until
+    it lasts that long (:func:`~colift.output.view3d.motion_slowdown`).
 
     ``fps`` must be one of :data:`GIF_FPS` (:func:`check_fps`), so that ``d = 1/fps``
     is a whole number of hundredths of a second, as GIF frame delays are: with
@@ -72,13 +77,19 @@ def animation_gif(
         raise ColiftError(
             f"result.status: only feasible plans can be animated, got {doc.get('status')!r}"
         )
-    if not slow > 0 or not np.isfinite(slow):
-        raise ColiftError(f"slow: must be a positive number, got {slow!r}")
     sc = scenario_of(doc)
     t = np.asarray(doc["t"], dtype=float)
     s = np.asarray(doc["s"], dtype=float)
     q = [np.asarray(doc["q"][r.name]) for r in sc.robots]
     T = float(t[-1])
+    if slow is None:
+        slow = motion_slowdown(T)
+    if (
+        isinstance(slow, bool)
+        or not isinstance(slow, int | float)
+        or not (slow > 0 and np.isfinite(slow))
+    ):
+        raise ColiftError(f"slow: must be a positive number, got {slow!r}")
     d = max(1, round(100.0 / fps)) / 100.0
     n_frames = math.floor((T * slow + hold) / d + 1e-9) + 1
     if n_frames > MAX_FRAMES:
@@ -90,7 +101,7 @@ def animation_gif(
     # frame k at GIF time k·d shows plan time min(k·d/slow, T): the hold freezes at T
     frames = np.minimum(np.arange(0.0, T * slow + hold + 1e-12, d) / slow, T)
     stage = sc.kind.stage(sc, s, q, [robot_color(i) for i in range(len(q))])
-    speed = "real time" if slow == 1 else f"{slow:g}× slower than real time"
+    speed = "real time" if slow == 1 else f"{slow:.3g}× slower than real time"
     log.info("animation: drawing %d frames", frames.size)
     title = f"{doc['scenario']!r}, strategy {doc['strategy']!r}, T = {T:.3f} s ({speed})"
     return _encode(_frames(stage, title, t, s, q, frames, T), d)

@@ -24,6 +24,7 @@ from ..core.dynamics import ArmDynamics
 from ..core.payload import Payload
 from ..core.wrench import GraspAction, GraspMap, PanelWrench
 from ..layout import RobotIndex
+from .scene3d import Scene3D
 
 __all__ = [
     "Cell",
@@ -315,6 +316,15 @@ class RobotKind(Protocol):
     ) -> Stage:
         """The animation's drawing of a plan with grid ``s`` (N,) and joint paths ``q``
         (one (N, nj) per robot), robot ``i`` in ``colors[i]``."""
+        ...
+
+    def scene3d(
+        self, cell: Cell, s: np.ndarray, q: Sequence[np.ndarray], colors: Sequence[str]
+    ) -> Scene3D:
+        """The interactive 3-D view's scene at frames ``s`` (F,) with joints ``q`` (one
+        (F, nj) per robot), robot ``i`` in ``colors[i]``: its arms (a part
+        ``NAME/tool`` at each tool frame), the panel (``panel/box``, a marker
+        ``panel/grasp_NAME`` at each grasp point), the bases and the panel's path."""
         ...
 
     def scenario_rows(self, cell: Cell, grid: int) -> list[tuple[str, str]]:

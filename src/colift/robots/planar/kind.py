@@ -17,6 +17,7 @@ from ...core.payload import Payload
 from ...core.wrench import GraspMap, MatrixGraspAction, PanelWrench, grasp_pinv
 from ...layout import RobotIndex
 from ..base import Cell, PlannedCell, SceneSettings
+from ..scene3d import Scene3D
 from . import schema, views
 from .grasp import grasp_map, grasp_matrix, grasp_offsets, panel_wrench
 from .kinematics import JointPath, joint_path
@@ -141,6 +142,13 @@ class PlanarKind:
         self, cell: Cell, s: np.ndarray, q: Sequence[np.ndarray], colors: Sequence[str]
     ) -> views.PlanarStage:
         return views.PlanarStage(cell, s, q, colors)
+
+    def scene3d(
+        self, cell: Cell, s: np.ndarray, q: Sequence[np.ndarray], colors: Sequence[str]
+    ) -> Scene3D:
+        from .scene3d import scene3d
+
+        return scene3d(cell, s, q, colors)
 
     def scenario_rows(self, cell: Cell, grid: int) -> list[tuple[str, str]]:
         return views.scenario_rows(cell, grid)

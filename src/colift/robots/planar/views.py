@@ -134,7 +134,8 @@ def _addresses(model: Any, robots: Sequence[Robot], attr: str) -> np.ndarray:
 class PlanarStage:
     """The arms and the panel in the vertical ``x–y`` plane (a
     :class:`~colift.robots.base.Stage`): each arm as the polyline through its joints,
-    the panel as a bar spanning every grasp point, its COM, the COM path dashed."""
+    the panel as a bar spanning every grasp point with a ring in the robot's colour at
+    each grasp point, its COM, the COM path dashed, the floor (altitude 0) shaded."""
 
     blit = True
 
@@ -170,6 +171,13 @@ class PlanarStage:
             [], [], color="#444444", lw=7, solid_capstyle="butt", label="panel", animated=True
         )
         (self.com,) = ax.plot([], [], "x", color="black", ms=8, animated=True)
+        # the floor (altitude 0), and a ring in the robot's colour at each grasp point
+        ax.axhspan(min(lo[1], -0.1), 0.0, color="#d9d9d9", zorder=0)
+        ax.axhline(0.0, color="#888888", lw=1.5, zorder=1)
+        self.grasps = [
+            ax.plot([], [], "o", mfc="none", mec=self.colors[i], mew=2, ms=11, animated=True)[0]
+            for i in range(len(cell.robots))
+        ]
         self.clock = ax.text(
             0.02,
             0.97,
@@ -193,8 +201,11 @@ class PlanarStage:
         e = self.ends
         self.panel.set_data([x + e[0] * d[0], x + e[1] * d[0]], [y + e[0] * d[1], y + e[1] * d[1]])
         self.com.set_data([x], [y])
+        for ring, rob in zip(self.grasps, self.cell.robots, strict=True):
+            gx, gy = rob.grasp
+            ring.set_data([x + d[0] * gx - d[1] * gy], [y + d[1] * gx + d[0] * gy])
         self.clock.set_text(clock)
-        return [*self.arms, self.panel, self.com, self.clock]
+        return [*self.arms, self.panel, self.com, *self.grasps, self.clock]
 
 
 def _slash(values: Sequence[float]) -> str:

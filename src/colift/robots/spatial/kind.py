@@ -19,6 +19,7 @@ from ...core.wrench import GraspMap, PanelWrench
 from ...errors import StrategyError, UnreachablePoseError
 from ...layout import RobotIndex
 from ..base import Cell, JointSeeds, PlannedCell, SceneSettings
+from ..scene3d import Scene3D
 from . import schema, views
 from .chain import hermite_seeds
 from .grasp import SpatialGraspAction, grasp_map_spatial, grasp_offsets
@@ -233,6 +234,13 @@ class SpatialKind:
         self, cell: Cell, s: np.ndarray, q: Sequence[np.ndarray], colors: Sequence[str]
     ) -> views.SpatialStage:
         return views.SpatialStage(cell, s, q, colors)
+
+    def scene3d(
+        self, cell: Cell, s: np.ndarray, q: Sequence[np.ndarray], colors: Sequence[str]
+    ) -> Scene3D:
+        from .scene3d import scene3d
+
+        return scene3d(cell, s, q, colors)
 
     def scenario_rows(self, cell: Cell, grid: int) -> list[tuple[str, str]]:
         return views.scenario_rows(cell, grid)

@@ -192,10 +192,12 @@ def _box_corners(panel: PanelSpec) -> np.ndarray:
 class SpatialStage:
     """The cell in 3-D (a :class:`~colift.robots.base.Stage`): each arm as the polyline
     through its joint origins (Pinocchio's placements of the URDF model) up to the tool
-    frame, the panel as its box (``[object] size``, or the box of its inertia) at
-    ``T_o(s)``, the panel frame's path dashed."""
+    frame (a yellow dot), the panel as its box (``[object] size``, or the box of its
+    inertia) at ``T_o(s)`` with a ring in the robot's colour at each grasp point, the
+    panel frame's path dashed, a floor at ``z = 0`` with the arms' and the panel's
+    shadows from straight above."""
 
-    blit = False
+    blit = True
 
     def __init__(
         self, cell: Cell, s: np.ndarray, q: Sequence[np.ndarray], colors: Sequence[str]
@@ -244,6 +246,18 @@ class SpatialStage:
         ax.set_zlabel("z [m] (up)")
         ax.view_init(elev=25, azim=-60)
         ax.plot(*path.p.T, color="#999999", ls="--", lw=1, label="panel frame path")
+        self._floor(ax, lo, hi, mid, half)
+        # the arms' and the panel's shadows on the floor (light from straight above)
+        self.shadows = [
+            ax.plot([], [], [], "-", color="#b0b0b0", lw=3, solid_capstyle="round")[0]
+            for _ in cell.robots
+        ]
+        self.panel_shadow = ax.plot([], [], [], "-", color="#c4c4c4", lw=2)[0]
+        self.grasps = [
+            ax.plot([], [], [], "o", mfc="none", mec=self.colors[i], mew=2, ms=9)[0]
+            for i in range(len(cell.robots))
+        ]
+        self.tools = ax.plot([], [], [], "o", color="#ffd400", mec="black", ms=5)[0]
         self.lines = [
             ax.plot([], [], [], "-o", color=self.colors[i], lw=3, ms=3, label=r.name)[0]
             for i, r in enumerate(cell.robots)
@@ -259,15 +273,35 @@ class SpatialStage:
         ax.legend(loc="upper right", fontsize=8)
         return ax
 
+    def _floor(self, ax: Any, lo: np.ndarray, hi: np.ndarray, mid: np.ndarray, half: float) -> None:
+        """A grey floor at ``z = 0`` under the whole cell."""
+        from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+        x0, x1, y0, y1 = mid[0] - half, mid[0] + half, mid[1] - half, mid[1] + half
+        floor = [[(x0, y0, 0.0), (x1, y0, 0.0), (x1, y1, 0.0), (x0, y1, 0.0)]]
+        ax.add_collection3d(Poly3DCollection(floor, facecolor="#e6e6e6", edgecolor="#cccccc"))
+
     def pose(self, s: float, q: Sequence[np.ndarray], clock: str) -> list[Any]:
+        tools = []
         for i, qk in enumerate(q):
             p = self.chain(i, qk)
             self.lines[i].set_data_3d(p[:, 0], p[:, 1], p[:, 2])
+            self.shadows[i].set_data_3d(p[:, 0], p[:, 1], np.zeros(len(p)))
+            tools.append(p[-1])
+        T = np.array(tools)
+        self.tools.set_data_3d(T[:, 0], T[:, 1], T[:, 2])
         c = self.box(s)
         for ln, (a, b) in zip(self.panel, _EDGES, strict=True):
             ln.set_data_3d(c[[a, b], 0], c[[a, b], 1], c[[a, b], 2])
+        ring = c[[0, 1, 2, 3, 0]]
+        self.panel_shadow.set_data_3d(ring[:, 0], ring[:, 1], np.zeros(5))
+        ps = sample_spatial_path(self.cell.path, np.array([s]))
+        for i, r in enumerate(self.cell.robots):
+            g = ps.R[0] @ np.asarray(r.grasp_xyz, dtype=float) + ps.p[0]
+            self.grasps[i].set_data_3d([g[0]], [g[1]], [g[2]])
         self.clock.set_text(clock)
-        return [*self.lines, *self.panel, self.clock]
+        moved = [*self.lines, *self.panel, *self.shadows, self.panel_shadow, *self.grasps]
+        return [*moved, self.tools, self.clock]
 
 
 def _f3(v: Iterable[float]) -> str:
