@@ -76,7 +76,7 @@ def test_gif_plays_at_the_requested_fps(result31):
     from PIL import Image
 
     doc = json.loads(result31.read_text())
-    im = Image.open(BytesIO(animation_gif(doc, fps=50)))
+    im = Image.open(BytesIO(animation_gif(doc, fps=50, slow=1)))
     assert im.info["duration"] == 20  # 1/50 s exactly, in milliseconds
     # one frame per 0.02 s of motion, then the hold: its frames show the same pose at T,
     # and the GIF merges them into one frame lasting the whole 0.5 s

@@ -147,6 +147,7 @@ def test_spatial_scene_against_pinocchio(docs):
         tool, grasp = parts[f"{r.name}/tool"].poses, parts[f"panel/grasp_{r.name}"].poses
         for k in (0, t.size - 1):
             np.testing.assert_allclose(tool[k, :3, 3], grasp[k, :3, 3], atol=1e-5)
+    assert len(scene.meshes) == 7  # the two arms share the UR5 meshes
     meshes = [p for p in scene.parts if p.shape == "mesh"]
     assert len(meshes) == 14 and all(scene.meshes[p.mesh].triangles.shape[0] > 100 for p in meshes)
 
@@ -274,10 +275,7 @@ def test_spatial_view_in_chromium(pages, docs):
             wall = np.array(page.evaluate("() => colift.matrix('obstacles/wall')")).reshape(4, 4).T
             np.testing.assert_allclose(wall, _pose([0.0, 0.0, 1.0], [0.9, 0.0, 0.25]), atol=1e-6)
             _slide(page, 0)
-            _press(page)
-            page.wait_for_function(
-                "() => Number(document.getElementById('colift-slider').value) > 0"
-            )
+            _press(page)  # play
             assert page.evaluate("() => colift.playing()")
             _press(page)  # pause
             assert not page.evaluate("() => colift.playing()")
@@ -288,6 +286,9 @@ def test_spatial_view_in_chromium(pages, docs):
             _slide(page, 0)
             t0 = page.evaluate("() => performance.now()")
             _press(page)
+            page.wait_for_function(
+                "() => Number(document.getElementById('colift-slider').value) > 0"
+            )  # it advances
             page.wait_for_function("() => !colift.playing()", timeout=30_000)
             t1 = page.evaluate("() => performance.now()")
             assert t1 - t0 >= 1000 * MIN_MOTION * 0.98

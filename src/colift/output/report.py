@@ -18,6 +18,8 @@ from ..scenario import Scenario, scenario_to_toml
 from ..strategies import applicable_strategies
 from .animate import DEFAULT_FPS, animation_gif
 from .plot import compare_figures, fig_tradeoff, figure_bytes, figures_for
+from .report_view import view_section
+from .view3d import motion_slowdown
 
 log = logging.getLogger(__name__)
 
@@ -232,6 +234,7 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
         "<section id='scenario'><h2>Scenario</h2><div class='scroll'>"
         + _scenario_table(sc)
         + "</div></section>",
+        view_section(docs),
         *_strategies(rows, verdicts, len(sc.payloads) > 1),
         _overlays(docs),
         _tradeoff_section(sc, tpng, pts),
@@ -426,6 +429,12 @@ def _tradeoff_section(sc: Scenario, tpng: bytes, pts: list[Any]) -> str:
     )
 
 
+def _pace(doc: dict[str, Any]) -> str:
+    """How fast the GIF plays the motion (slowed down to last 3 s if shorter)."""
+    slow = motion_slowdown(float(doc["traversal_time"]))
+    return "in real time" if slow == 1 else f"{slow:.3g}× slower than real time (3 s)"
+
+
 def _strategy_section(
     name: str, res: Any, doc: dict[str, Any], verdict: tuple[str, str], fps: float
 ) -> list[str]:
@@ -467,7 +476,7 @@ def _strategy_section(
                 gif,
                 "image/gif",
                 f"{name} animation",
-                f"The motion of {name} in real time ({fps:g} frames/s); the clock "
+                f"The motion of {name} {_pace(doc)} ({fps:g} frames/s); the clock "
                 "stops at T while the final pose is held.",
             )
         )

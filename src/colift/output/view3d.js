@@ -72,7 +72,7 @@
   sun.position.set(c[0] + 0.6 * r, c[1] - 0.4 * r, c[2] + 4 * r);
   sun.target.position.set(c[0], c[1], 0);
   sun.castShadow = true;
-  sun.shadow.mapSize.set(2048, 2048);
+  sun.shadow.mapSize.set(1024, 1024);
   Object.assign(sun.shadow.camera, { left: -2 * r, right: 2 * r, top: 2 * r, bottom: -2 * r, near: 0.1, far: 10 * r });
   const lights = new THREE.Group();
   lights.add(sun);

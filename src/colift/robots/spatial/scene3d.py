@@ -117,8 +117,12 @@ def _arm_parts(arm: Any, q: np.ndarray, color: str, meshes: list[Mesh3D]) -> lis
     for g, go in enumerate(geom.geometryObjects):
         label = f"{name}/{go.name}"
         if gmeshes[g] is not None:
-            meshes.append(gmeshes[g])
-            parts.append(Part3D(label, "mesh", G[g], color, mesh=len(meshes) - 1))
+            # arms of one model share its meshes (the cache returns the same objects)
+            same = [k for k, m in enumerate(meshes) if m is gmeshes[g]]
+            if not same:
+                meshes.append(gmeshes[g])
+            index = same[0] if same else len(meshes) - 1
+            parts.append(Part3D(label, "mesh", G[g], color, mesh=index))
         elif prims[g] is not None:
             parts.append(Part3D(label, prims[g][0], G[g], color, size=prims[g][1]))
     parts.append(Part3D(f"{name}/tool", "sphere", tool, "#ffd400", size=(0.025,)))
