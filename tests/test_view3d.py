@@ -427,3 +427,25 @@ def test_gif_stage_draws_floor_shadows_and_grasp_markers(docs, name):
             assert len(ax.collections) >= 1
     finally:
         plt.close(fig)
+
+
+def test_report_embeds_the_view_of_the_best_feasible_plan(docs):
+    """Catches: the report's view of another strategy than optimal when optimal is
+    feasible, a view of an infeasible plan, the page not escaped into srcdoc (an
+    iframe cut short at the first quote)."""
+    import html as html_mod
+
+    from colift.output.report_view import view_section
+
+    d = docs["paper"]
+    sec = view_section({"none": d, "optimal": dict(d, strategy="optimal")})
+    assert "strategy <b>optimal</b>" in sec
+    srcdoc = re.search(r'srcdoc="([^"]*)"', sec)
+    assert srcdoc is not None
+    page = html_mod.unescape(srcdoc.group(1))
+    assert page.startswith("<!DOCTYPE html>") and page.endswith("</html>\n")
+    assert "strategy optimal" in page and "colift-slider" in page
+    sec = view_section({"none": d, "optimal": dict(d, status="infeasible")})
+    assert "strategy <b>none</b>" in sec
+    sec = view_section({"none": dict(d, status="infeasible")})
+    assert "nothing to show" in sec and "<iframe" not in sec
