@@ -206,7 +206,7 @@ def _browser(p):
 
 def _open(browser, path):
     """The page loaded with every network request refused and recorded; the errors."""
-    page = browser.new_page(viewport={"width": 900, "height": 640})
+    page = browser.new_page(viewport={"width": 480, "height": 360})
     errors: list[str] = []
     page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
     page.on("pageerror", lambda e: errors.append(str(e)))
@@ -271,7 +271,7 @@ def test_spatial_view_in_chromium(pages, docs):
                     np.testing.assert_allclose(got.reshape(4, 4).T, tool, atol=2e-6)
             last = _canvas(page)
             moved = np.any(np.abs(first - last) > 30, axis=2).sum()
-            assert moved > 500, moved  # the arms and the panel drawn elsewhere
+            assert moved > 2000, moved  # the arms and the panel drawn elsewhere
             wall = np.array(page.evaluate("() => colift.matrix('obstacles/wall')")).reshape(4, 4).T
             np.testing.assert_allclose(wall, _pose([0.0, 0.0, 1.0], [0.9, 0.0, 0.25]), atol=1e-6)
             _slide(page, 0)
@@ -314,7 +314,8 @@ def test_planar_view_in_chromium(pages, docs):
             F = page.evaluate("() => colift.frames")
             first = _canvas(page)
             _slide(page, F - 1)
-            assert np.any(np.abs(first - _canvas(page)) > 30, axis=2).sum() > 200
+            moved = np.any(np.abs(first - _canvas(page)) > 30, axis=2).sum()
+            assert moved > 1000, moved
             for k in (F // 2, F - 1):
                 _slide(page, k)
                 tk = page.evaluate(f"() => colift.t[{k}]")
@@ -376,13 +377,13 @@ def test_gif_slows_a_short_motion_to_three_seconds(docs):
     doc = docs["paper"]
     T = doc["traversal_time"]
     assert T < MIN_MOTION
-    total = sum(_durations(animation_gif(doc, fps=10, hold=0.5))) / 1000
-    # frames every 0.1 s of the GIF up to 3 s of motion and the 0.5 s hold
-    assert total == pytest.approx(0.1 * len(np.arange(0.0, MIN_MOTION + 0.5 + 1e-12, 0.1)))
+    total = sum(_durations(animation_gif(doc, fps=2, hold=0.5))) / 1000
+    # frames every 0.5 s of the GIF up to 3 s of motion and the 0.5 s hold
+    assert total == pytest.approx(0.5 * len(np.arange(0.0, MIN_MOTION + 0.5 + 1e-12, 0.5)))
     assert total - 0.5 >= MIN_MOTION
     long = dict(doc, t=(np.asarray(doc["t"]) * 5 / T).tolist())  # the same motion in 5 s
-    total = sum(_durations(animation_gif(long, fps=10, hold=0.5))) / 1000
-    assert total == pytest.approx(0.1 * len(np.arange(0.0, 5.5 + 1e-12, 0.1)))
+    total = sum(_durations(animation_gif(long, fps=2, hold=0.5))) / 1000
+    assert total == pytest.approx(0.5 * len(np.arange(0.0, 5.5 + 1e-12, 0.5)))
 
 
 @pytest.mark.parametrize("name", ["paper", "ur5-pair"])
