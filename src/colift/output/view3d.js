@@ -79,10 +79,11 @@
   lights.add(sun.target);
   viewer.set_object(["colift_light"], lights);
 
-  // the camera looks at the cell's centre from the front right, above
+  // the camera looks at the cell's centre from the scene's direction, 2.2 radii away
   const toThree = (x, y, z) => new THREE.Vector3(x, z, -y); // meshcat's scene turns z up
   const target = toThree(c[0], c[1], c[2]);
-  viewer.camera.position.copy(toThree(c[0] + 1.2 * r, c[1] - 1.6 * r, c[2] + 0.9 * r));
+  const d = data.camera, k = (2.2 * r) / Math.hypot(d[0], d[1], d[2]);
+  viewer.camera.position.copy(toThree(c[0] + k * d[0], c[1] + k * d[1], c[2] + k * d[2]));
   viewer.controls.target.copy(target);
   viewer.controls.update();
 

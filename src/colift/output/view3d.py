@@ -146,6 +146,7 @@ def _payload(doc: dict[str, Any], obstacles: Sequence[Obstacle]) -> dict[str, An
         "speeds": list(SPEEDS),
         "display": [float(v) for v in scene.display.T.ravel()],
         "centre": centre,
+        "camera": [float(v) for v in scene.camera],
         "radius": radius,
         "path": _b64(scene.path, np.float32),
         "robots": [{"name": r.name, "color": c} for r, c in zip(sc.robots, colors, strict=True)],

@@ -80,13 +80,15 @@ class Part3D:
 @dataclass(frozen=True)
 class Scene3D:
     """What a kind draws of a plan at ``F`` frames: the meshes its parts share, the
-    parts, the panel frame's path (N, 3) [m] and ``display`` (4, 4), the viewer's frame
-    (``z`` up) from the kind's world frame."""
+    parts, the panel frame's path (N, 3) [m], ``display`` (4, 4), the viewer's frame
+    (``z`` up) from the kind's world frame, and ``camera``, the direction (viewer's
+    frame) from the cell's centre to the camera at first."""
 
     meshes: tuple[Mesh3D, ...]
     parts: tuple[Part3D, ...]
     path: np.ndarray
     display: np.ndarray = field(default_factory=lambda: np.eye(4))
+    camera: tuple[float, float, float] = (1.2, -1.6, 0.9)
 
 
 def homogeneous(R: np.ndarray, p: np.ndarray) -> np.ndarray:

@@ -102,4 +102,5 @@ def scene3d(cell: Cell, s: np.ndarray, q: Sequence[np.ndarray], colors: Sequence
             )
         )
     path = _xyz(sample_path(cell.path, np.linspace(0.0, 1.0, 101)).X[:, :2])
-    return Scene3D((), tuple(parts), path, DISPLAY)
+    # seen from the front: the plane of the arms faces the camera
+    return Scene3D((), tuple(parts), path, DISPLAY, camera=(0.3, -2.0, 0.45))
