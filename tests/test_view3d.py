@@ -450,3 +450,46 @@ def test_report_embeds_the_view_of_the_best_feasible_plan(docs):
     assert "strategy <b>none</b>" in sec
     sec = view_section({"none": dict(d, status="infeasible")})
     assert "nothing to show" in sec and "<iframe" not in sec
+
+
+def test_arms_without_readable_meshes_are_drawn_as_sticks(docs, monkeypatch, caplog):
+    """Catches: a URDF whose meshes fail to load crashing the view (or drawing
+    nothing), stick segments not between consecutive joint origins, the tool marker
+    lost in the fallback."""
+    import pinocchio as pin
+
+    from colift.robots.spatial import scene3d as spatial_scene
+
+    doc = docs["ur5-pair"]
+    sc = scenario_of(doc)
+    t, s, q = view_frames(doc)
+
+    def unreadable(*_):
+        raise ValueError("mesh file not found")
+
+    monkeypatch.setattr(spatial_scene, "_visual", unreadable)
+    with caplog.at_level("WARNING"):
+        scene = sc.kind.scene3d(sc, s, q, ["#1f77b4", "#d62728"])
+    assert "mesh file not found" in caplog.text and scene.meshes == ()
+    parts = {p.name: p for p in scene.parts}
+    ur5 = _UR5()
+    r, k = sc.robots[0], t.size // 2
+    qk = _joints_at(doc, r.name, t[k])
+    pin.forwardKinematics(ur5.model, ur5.data, qk)
+    base = np.eye(4)
+    base[:3, :3] = pin.rpy.rpyToMatrix(*r.base_rpy)
+    base[:3, 3] = r.base_xyz
+    origins = [base[:3, 3]] + [
+        (base @ ur5.data.oMi[j].homogeneous)[:3, 3] for j in range(1, ur5.model.njoints)
+    ]
+    for j in range(len(origins) - 1):
+        seg = parts[f"{r.name}/link{j}"]
+        np.testing.assert_allclose(
+            seg.poses[k, :3, 3], 0.5 * (origins[j] + origins[j + 1]), atol=1e-9
+        )
+        axis = seg.poses[k, :3, 2]
+        d = origins[j + 1] - origins[j]
+        if np.linalg.norm(d) > 1e-9:
+            np.testing.assert_allclose(axis, d / np.linalg.norm(d), atol=1e-9)
+    _, tool = ur5.placements(r, qk)
+    np.testing.assert_allclose(parts[f"{r.name}/tool"].poses[k], tool, atol=1e-9)
