@@ -163,3 +163,29 @@ def test_grasp_lever_and_separation_are_distances(case) -> None:
     kind, sc = case
     assert kind.grasp_lever(sc) > 0
     assert kind.grasp_separation(sc) > 0
+
+
+def test_scene3d_holds_the_panel_and_shows_up_as_up(case) -> None:
+    """The 3-D view's scene: a tool marker per robot on its grasp marker on the panel
+    (the joint path holds the panel, an independent route to the same points), one pose
+    per frame or one for a fixed part, rigid poses, and the altitude (the axis of the
+    force against gravity) shown up."""
+    kind, sc = case
+    s = np.linspace(0.0, 1.0, 7)
+    _, _, joints = _sample(kind, sc, s)
+    scene = kind.scene3d(sc, s, [j.q for j in joints], ["#1f77b4"] * len(sc.robots))
+    parts = {p.name: p for p in scene.parts}
+    assert len(parts) == len(scene.parts) and "panel/box" in parts
+    for r in sc.robots:
+        tool, grasp = parts[f"{r.name}/tool"].poses, parts[f"panel/grasp_{r.name}"].poses
+        np.testing.assert_allclose(tool[:, :3, 3], grasp[:, :3, 3], atol=1e-6)
+    for p in scene.parts:
+        assert p.poses.shape[0] in (1, s.size), p.name
+        R = p.poses[:, :3, :3]
+        np.testing.assert_allclose(
+            np.einsum("nji,njk->nik", R, R), np.broadcast_to(np.eye(3), R.shape), atol=1e-9
+        )
+        assert p.mesh < len(scene.meshes)
+    names = WRENCH_COMPONENTS[kind.w]
+    up = names.index("fz") if "fz" in names else names.index("fy")
+    np.testing.assert_allclose(scene.display[:3, :3] @ np.eye(3)[up], [0.0, 0.0, 1.0], atol=1e-12)
