@@ -120,8 +120,9 @@ def _frames(
     interpolated in ``t``.
 
     Blitting, where the stage allows it: the static scene is rendered once, each frame
-    redraws only the moving artists on a copy of it (the same pixels as a full redraw,
-    many times faster).
+    redraws only the moving artists on a copy of it, many times faster (in the plane the
+    same pixels as a full redraw; in 3-D the moving artists are drawn over the static
+    scene in their own order rather than depth-sorted with it).
     """
     from PIL import Image
 

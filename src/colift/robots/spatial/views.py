@@ -279,7 +279,12 @@ class SpatialStage:
 
         x0, x1, y0, y1 = mid[0] - half, mid[0] + half, mid[1] - half, mid[1] + half
         floor = [[(x0, y0, 0.0), (x1, y0, 0.0), (x1, y1, 0.0), (x0, y1, 0.0)]]
-        ax.add_collection3d(Poly3DCollection(floor, facecolor="#e6e6e6", edgecolor="#cccccc"))
+        ax.add_collection3d(
+            Poly3DCollection(floor, facecolor="#e6e6e6", edgecolor="#cccccc", zorder=0)
+        )
+        # drawn in zorder, not depth-sorted: the floor polygon would otherwise cover the
+        # arms and shadows in a full redraw (as the blitted frames never do)
+        ax.computed_zorder = False
 
     def pose(self, s: float, q: Sequence[np.ndarray], clock: str) -> list[Any]:
         tools = []
