@@ -148,7 +148,8 @@ def fps(value: str) -> float:
 
 
 def add_scenario(parser: argparse.ArgumentParser) -> None:
-    """``SCENARIO``, ``--grid`` and ``--no-refine``: what :func:`load` reads."""
+    """``SCENARIO``, ``--grid``, ``--no-refine`` and ``--no-collision-check``: what
+    :func:`load` reads."""
     parser.add_argument("scenario", help="embedded scenario name (e.g. paper) or a TOML path")
     parser.add_argument("--grid", type=grid, default=None, help="grid points (default: scenario)")
     parser.add_argument(
@@ -157,12 +158,20 @@ def add_scenario(parser: argparse.ArgumentParser) -> None:
         help="plan on the uniform grid only: no refinement where the continuous-time "
         "check finds a limit exceeded between grid points (the check still runs)",
     )
+    parser.add_argument(
+        "--no-collision-check",
+        action="store_true",
+        help="do not check the clearance between the arms, the panel and the obstacles "
+        "along the plan ([planner] collision_check = false)",
+    )
 
 
 def load(args: argparse.Namespace) -> Scenario:
     """The scenario of :func:`add_scenario`'s arguments, with its grid and refinement."""
     sc = load_scenario(args.scenario)
     sc = sc.with_grid(args.grid) if args.grid is not None else sc
+    if getattr(args, "no_collision_check", False):
+        sc = sc.with_planner(collision_check=False)
     return sc.with_planner(refine=False) if args.no_refine else sc
 
 

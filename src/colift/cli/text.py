@@ -25,6 +25,17 @@ def scenario_line(sc: Scenario) -> str:
     return f"{sc.name}: panel {sc.mass:g} kg, {path}{', rest to rest' if rest else ''}, {robots}"
 
 
+def _clearance_text(res: PlanResult) -> str:
+    """The clearance line: the smallest distance, or why there is none."""
+    if res.clearance is not None:
+        return res.clearance.line()
+    if not res.scenario.planner.collision_check:
+        return "not checked (planner.collision_check = false, or --no-collision-check)"
+    if res.traversal_time is None:
+        return "not checked (no motion)"
+    return "nothing to check (no pair of bodies)"
+
+
 def summary(res: PlanResult, source: str | None = None) -> str:
     """The short human summary printed by ``colift plan`` (``source``: the SCENARIO given)."""
     sc = res.scenario
@@ -36,6 +47,7 @@ def summary(res: PlanResult, source: str | None = None) -> str:
     ]
     if res.continuous_check is not None:
         lines.append(f"  continuous      {res.continuous_check.line()}")
+    lines.append(f"  clearance       {_clearance_text(res)}")
     disc = res.extras.get("discretization") if res.extras else None
     if disc:
         where = "both ends of every interval" if disc == "interpolation" else "the grid points"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -20,6 +20,7 @@ from ..strategies.base import Distribution, Reference
 from ..topp.profile import Profile, switching_points, traversal_times
 from ..topp.rows import BoxRows
 from ..topp.stages import StageSolver, solver_for
+from .clearance import with_clearance
 from .continuous import ContinuousCheck, refine_grid
 from .diagnostics import _crawl_warning, step_warnings
 from .holdable import check_holdable
@@ -346,6 +347,8 @@ class _Refinement:
     t_check: float = 0.0
     t_refine: float = 0.0
     every: list[Any] | None = None  # each payload's rows at the last check
+    #: the check's sample points, reused while the grid stays (and by the clearance)
+    cache: dict[bytes, Points] = field(default_factory=dict)
 
 
 def _check(st: _Refinement, cache: dict[bytes, Points], label: str) -> tuple[np.ndarray, Any]:
@@ -429,9 +432,8 @@ def _refine(
     may go on. Returns the last check's rows and a failed refinement's plan, if any."""
     pl = sc.planner
     grid0 = st.pb.N
-    cache: dict[bytes, Points] = {}  # the check's sample points, reused while the grid stays
     while True:
-        worst, every = _check(st, cache, _label(sc, strat))
+        worst, every = _check(st, st.cache, _label(sc, strat))
         bad = np.flatnonzero(worst > 1.0 + pl.tolerance)
         parts = _parts(worst[bad], pl.tolerance)
         growth = int(np.sum(parts - 1)) if st.method == "insert" else 0
@@ -540,6 +542,7 @@ def plan(
     strat = get_strategy(strategy) if isinstance(strategy, str) else strategy
     pb = problem if problem is not None else _problem(sc, strat)
     res, aux = _plan_once(sc, strat, pb)
+    st = None
     if not check and res.status == "ok":
         res = with_peaks(pb, _verdict_at_nodes(pb, res, aux["limits"], sc.planner.tolerance), None)
     elif check and res.status == "ok":
@@ -547,6 +550,8 @@ def plan(
         st = _Refinement(pb, res, aux, sc.planner.refine_method, sc.planner.refine_method)
         every, failed = _refine(st, sc, strat, do_refine)
         res = failed or with_peaks(st.pb, _verdict(st, every, do_refine, pb.N, t_start), st.every)
+    if sc.planner.collision_check and res.traversal_time is not None:
+        res = with_clearance(res, st.pb if st else pb, st.cache if st else {}, check)
     T = "-" if res.traversal_time is None else f"{res.traversal_time:.6g} s"
     log.info(
         "%s: %s, T = %s, %.2f s in all",

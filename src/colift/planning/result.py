@@ -75,6 +75,9 @@ class PlanResult:
     #: zeros for an infeasible plan
     qd: np.ndarray | None = None
     qdd: np.ndarray | None = None
+    #: the clearance check (:class:`~colift.planning.clearance.Clearance`, issue 21);
+    #: ``None`` when it was not run (``collision_check`` off, or no motion)
+    clearance: Any = None
 
     @property
     def ok(self) -> bool:

@@ -108,6 +108,7 @@ def result_to_dict(res: PlanResult) -> dict[str, Any]:
         "continuous_check": (
             res.continuous_check.as_dict() if res.continuous_check is not None else None
         ),
+        "clearance": res.clearance.as_dict() if res.clearance is not None else None,
         "eta": res.eta,
         "switching_points": [{"s": p.s, "kind": p.kind} for p in res.switching],
         "limits": res.limit_checks,
@@ -153,8 +154,9 @@ def read_result(path: str | Path) -> dict[str, Any]:
 
 
 #: every plan status; ``limits_exceeded`` plans carry a full motion that breaks a limit
-#: between grid points by more than the tolerance
-STATUSES = ("ok", "infeasible", "limits_exceeded", "unchecked")
+#: between grid points by more than the tolerance, ``collision`` plans one whose bodies
+#: come nearer than ``[planner] clearance`` (issue 21)
+STATUSES = ("ok", "infeasible", "limits_exceeded", "unchecked", "collision")
 
 #: keys every command that reads a result needs
 REQUIRED = (
@@ -395,14 +397,63 @@ def validate_result(doc: dict[str, Any], where: str = "the document") -> None:
     N = _check_header(doc, where)
     sc = scenario_of(doc)
     names = [r.name for r in sc.robots]
-    moving = doc["status"] in ("ok", "limits_exceeded", "unchecked")
+    moving = doc["status"] in ("ok", "limits_exceeded", "unchecked", "collision")
     _check_profile(doc, N, moving)
+    _check_clearance(doc, sc)
     _check_robot_arrays(doc, sc, N)
     _check_mvc(doc, names, N)
     _check_events(doc, N, moving)
     data = doc.get("strategy_data")
     if doc["strategy"] == "fuzzy" and data is not None:
         _check_fuzzy_data(doc, data, names, N, sc.index.w, where)
+
+
+def _check_clearance(doc: dict[str, Any], sc: Scenario) -> None:
+    """``clearance`` (issue 21; absent in older files): its fields, and a status that
+    agrees with it (``collision`` exactly where ``min`` is below ``required``)."""
+    c = doc.get("clearance")
+    if c is None:
+        if doc["status"] == "collision":
+            raise ResultFileError("result.clearance: null, but the status is 'collision'")
+        return
+    if not isinstance(c, dict):
+        raise ResultFileError(f"result.clearance: expected an object or null, got {c!r:.40}")
+    for key in ("min", "s", "required"):
+        v = c.get(key)
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise ResultFileError(f"result.clearance.{key}: expected a number, got {v!r:.40}")
+    if not 0.0 <= c["s"] <= 1.0:
+        raise ResultFileError(f"result.clearance.s: must be in [0, 1], got {c['s']!r}")
+    pair = c.get("pair")
+    if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(n, str) for n in pair)):
+        raise ResultFileError(f"result.clearance.pair: expected two names, got {pair!r:.60}")
+    per = c.get("per_class")
+    if not isinstance(per, dict) or not all(
+        isinstance(v, dict) and isinstance(v.get("min"), int | float) for v in per.values()
+    ):
+        raise ResultFileError(
+            f"result.clearance.per_class: expected objects with a min, got {per!r:.60}"
+        )
+    if per and min(v["min"] for v in per.values()) != c["min"]:
+        raise ResultFileError(
+            "result.clearance.min: not the smallest of per_class (an edited file?)"
+        )
+    if c["required"] != sc.planner.clearance:
+        raise ResultFileError(
+            f"result.clearance.required: {c['required']!r}, but the scenario's planner.clearance "
+            f"is {sc.planner.clearance!r}"
+        )
+    short = c["min"] < c["required"]
+    if short and doc["status"] in ("ok", "unchecked"):
+        raise ResultFileError(
+            f"result.status: {doc['status']!r} but clearance.min {c['min']!r} is below "
+            f"{c['required']!r} (an edited file?)"
+        )
+    if doc["status"] == "collision" and not short:
+        raise ResultFileError(
+            f"result.status: 'collision' but clearance.min {c['min']!r} is not below "
+            f"{c['required']!r} (an edited file?)"
+        )
 
 
 def scenario_of(doc: dict[str, Any]) -> Scenario:

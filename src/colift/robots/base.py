@@ -27,7 +27,9 @@ from ..layout import RobotIndex
 
 __all__ = [
     "Cell",
+    "CollisionWorld",
     "JointSeeds",
+    "PlacedBodies",
     "KindSamples",
     "PlannedCell",
     "Replay",
@@ -54,6 +56,39 @@ class Cell(Protocol):
     def com(self) -> tuple[float, ...]: ...
     @property
     def size(self) -> tuple[float, ...] | None: ...
+    @property
+    def obstacles(self) -> tuple[Any, ...]:
+        """:class:`~colift.core.shapes.Obstacle` each."""
+        ...
+    @property
+    def floor(self) -> float | None: ...
+
+
+class PlacedBodies(Protocol):
+    """A collision world's bodies at M path points (issue 21). Pairs are given as two
+    (P,) arrays of body indices ``a``, ``b``."""
+
+    def bounds(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """A lower bound of each pair's distance at every point, (M, P) [m] (the
+        distance itself where that costs no more)."""
+        ...
+
+    def distance(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The distance of the pairs ``(a[k], b[k])`` at the points ``m[k]``, (K,) [m]:
+        negative where they overlap."""
+        ...
+
+
+class CollisionWorld(Protocol):
+    """A cell's bodies (:class:`~colift.core.shapes.Body`: links, panel, obstacles,
+    floor) and their placement along the path."""
+
+    bodies: tuple[Any, ...]
+
+    def place(self, s: np.ndarray, joints: tuple[Any, ...]) -> PlacedBodies:
+        """Every body at the points ``s`` (M,), the robots at their joint paths there
+        (:class:`KindSamples` each)."""
+        ...
 
 
 class PlannedCell(Cell, Protocol):
@@ -290,6 +325,27 @@ class RobotKind(Protocol):
 
     def panel_to_toml(self, cell: Cell) -> list[str]:
         """The lines of the ``[object]`` table, after its ``mass``."""
+        ...
+
+    # ---- obstacles and clearance (issue 21)
+    #: a box obstacle's edges (3 in space, 2 in a plane: a rectangle)
+    obstacle_axes: int
+
+    def obstacle_pose(self, value: Any, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """An ``[[obstacles]]`` table's ``pose`` as ``(xyz, rpy)`` (checked; ``where``
+        names it)."""
+        ...
+
+    def obstacle_pose_value(self, ob: Any) -> Any:
+        """An :class:`~colift.core.shapes.Obstacle`'s pose as the table gives it."""
+        ...
+
+    def pose_to_toml(self, ob: Any) -> str:
+        """An obstacle's ``pose`` as a TOML value."""
+        ...
+
+    def collision_world(self, cell: Cell) -> CollisionWorld:
+        """The cell's bodies: each robot's links, the panel, its obstacles and floor."""
         ...
 
     # ---- views (output)

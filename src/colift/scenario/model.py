@@ -16,6 +16,7 @@ from ..fields import check_keys, integer, number
 from ..layout import RobotIndex
 from ..robots.base import RobotKind
 from ..robots.registry import kind_of, kind_of_robots
+from .obstacles import check_obstacles
 from .payloads import Uncertainty, payload_set
 from .settings import LIMIT_KEYS, PLANNER_KEYS, FuzzyParams, Limits, Planner
 
@@ -64,6 +65,10 @@ class Scenario:
     #: explicit payloads the plan must hold too (tables from a file: a missing key takes
     #: the nominal value); stored as checked :class:`~colift.core.payload.Payload`
     cases: tuple[Any, ...] = ()
+    #: the cell's fixed obstacles (:class:`~colift.core.shapes.Obstacle`, issue 21) and
+    #: the height of its floor plane against gravity [m] (``None``: no floor)
+    obstacles: tuple[Any, ...] = ()
+    floor: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -82,6 +87,26 @@ class Scenario:
         for k, v in kind.check_cell(self).items():
             put(k, v)
         self._check_payloads(kind)
+        put("obstacles", check_obstacles(self.obstacles, kind, self.robot_names))
+        if self.floor is not None:
+            put("floor", number(self.floor, "cell.floor"))
+        self._check_contacts(kind)
+
+    def _check_contacts(self, kind: RobotKind) -> None:
+        """Every name in ``[planner] allowed_contacts`` names a body of the cell."""
+        pairs = self.planner.allowed_contacts
+        if not pairs:
+            return
+        bodies = kind.collision_world(self).bodies
+        known = {b.name for b in bodies} | {b.link for b in bodies if b.link}
+        for i, pair in enumerate(pairs):
+            for name in pair:
+                if name not in known:
+                    raise ScenarioError(
+                        f"planner.allowed_contacts[{i}]",
+                        f"{name!r} names no body (robot.link, a link, panel, an obstacle "
+                        f"or floor; e.g. {', '.join(sorted(known)[:4])})",
+                    )
 
     def _check_payloads(self, kind: RobotKind) -> None:
         """Check and store the cases and the uncertainty; the whole set's size."""

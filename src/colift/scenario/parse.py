@@ -16,12 +16,25 @@ from ..errors import ScenarioError
 from ..fields import check_keys, table
 from ..robots.registry import kind_of_tables
 from .model import MIN_ROBOTS, Scenario
+from .obstacles import parse_cell, parse_obstacles
 from .payloads import parse_cases, parse_uncertainty
 from .settings import FUZZY_KEYS, LIMIT_KEYS, PLANNER_KEYS, FuzzyParams, Limits, Planner
 
 __all__ = ["scenario_from_dict"]
 
-_TOP = {"name", "gravity", "grid", "object", "path", "robots", "limits", "planner", "fuzzy"}
+_TOP = {
+    "name",
+    "gravity",
+    "grid",
+    "object",
+    "path",
+    "robots",
+    "limits",
+    "planner",
+    "fuzzy",
+    "obstacles",
+    "cell",
+}
 
 
 def _settings(data: dict[str, Any]) -> dict[str, Any]:
@@ -81,6 +94,8 @@ def scenario_from_dict(
         grid_points=grid.get("points", 1001),
         path=kind.parse_path(data["path"]),
         robots=robots,
+        obstacles=parse_obstacles(data.get("obstacles", []), kind),
+        floor=parse_cell(data.get("cell", {})),
         **obj,
         **_settings(data),
     )

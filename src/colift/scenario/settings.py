@@ -79,6 +79,16 @@ class Planner:
     tolerance
         Relative excess of a limit between grid points that triggers refinement, and
         beyond which a plan is not ``ok``.
+    clearance
+        The smallest distance [m] every pair of bodies (arms, panel, obstacles, floor)
+        must keep along the plan (issue 21); nearer is ``status = "collision"``.
+    allowed_contacts
+        Pairs of bodies that may touch, besides the defaults (each robot's links that
+        hold the panel with the panel, adjacent links of one arm, a robot's base links
+        with the floor): ``robot.link``, a link name (that link of every robot),
+        ``panel``, an obstacle's name or ``floor``.
+    collision_check
+        Check the clearance along the plan (``--no-collision-check`` turns it off).
     refine
         Insert grid points where the check finds an excess, and plan again.
     max_refinements
@@ -109,6 +119,9 @@ class Planner:
     optimal_method: str = "auto"  # issue 10 §3
     discretization: str = "auto"
     accept_unchecked: bool = False
+    clearance: float = 0.01
+    allowed_contacts: tuple[tuple[str, str], ...] = ()
+    collision_check: bool = True
 
     def __post_init__(self) -> None:
         for k, v in planner_values({f.name: getattr(self, f.name) for f in fields(self)}).items():
@@ -212,6 +225,7 @@ def planner_values(t: dict[str, Any]) -> dict[str, Any]:
             "planner.discretization",
             f"must be 'auto', 'collocation' or 'interpolation', got {discretization!r}",
         )
+    collide = _contact_values(t)
     tol = number(t.get("tolerance", 1e-3), "planner.tolerance", nonneg=True)
     if tol > 0.5:
         raise ScenarioError("planner.tolerance", f"must be in [0, 0.5], got {tol!r}")
@@ -235,7 +249,41 @@ def planner_values(t: dict[str, Any]) -> dict[str, Any]:
         "optimal_method": optimal_method,
         "discretization": discretization,
         "accept_unchecked": unchecked,
+        **collide,
     }
+
+
+#: the largest ``[planner] clearance`` accepted [m]
+MAX_CLEARANCE = 10.0
+
+
+def _contact_values(t: dict[str, Any]) -> dict[str, Any]:
+    """``clearance``, ``allowed_contacts`` and ``collision_check`` of ``t``, checked (the
+    names in the pairs are checked against the cell's bodies by the scenario)."""
+    clearance = number(t.get("clearance", 0.01), "planner.clearance", nonneg=True)
+    if clearance > MAX_CLEARANCE:
+        raise ScenarioError("planner.clearance", f"at most {MAX_CLEARANCE:g} m, got {clearance!r}")
+    on = t.get("collision_check", True)
+    if not isinstance(on, bool):
+        raise ScenarioError("planner.collision_check", f"must be true or false, got {on!r}")
+    raw = t.get("allowed_contacts", ())
+    if not isinstance(raw, list | tuple):
+        raise ScenarioError(
+            "planner.allowed_contacts", f"expected a list of name pairs, got {shown(raw)!r}"
+        )
+    pairs = []
+    for i, p in enumerate(raw):
+        if (
+            not isinstance(p, list | tuple)
+            or len(p) != 2
+            or not all(isinstance(n, str) and n for n in p)
+        ):
+            raise ScenarioError(
+                f"planner.allowed_contacts[{i}]",
+                f"expected a pair of names [a, b], got {shown(p)!r}",
+            )
+        pairs.append((p[0], p[1]))
+    return {"clearance": clearance, "allowed_contacts": tuple(pairs), "collision_check": on}
 
 
 def fuzzy_values(t: dict[str, Any]) -> dict[str, Any]:

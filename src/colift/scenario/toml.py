@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from ..fields import shown, toml_value
 from .model import Scenario
+from .obstacles import obstacles_to_toml
 from .settings import FUZZY_KEYS, PLANNER_KEYS
 
 __all__ = ["scenario_to_toml"]
@@ -34,6 +35,7 @@ def scenario_to_toml(sc: Scenario) -> str:
             lines.append(f"{k} = {toml_value(list(v) if isinstance(v, tuple) else v)}")
     for r in sc.robots:
         lines += ["", "[[robots]]", *kind.robot_to_toml(r)]
+    lines += obstacles_to_toml(sc.obstacles, sc.floor, kind)
     return "\n".join(lines) + "\n"
 
 

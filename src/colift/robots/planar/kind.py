@@ -14,10 +14,13 @@ import numpy as np
 
 from ...core.dynamics import ArmDynamics
 from ...core.payload import Payload
+from ...core.shapes import Obstacle
 from ...core.wrench import GraspMap, MatrixGraspAction, PanelWrench, grasp_pinv
+from ...fields import shown, toml_value, vector
 from ...layout import RobotIndex
 from ..base import Cell, PlannedCell, SceneSettings
 from . import schema, views
+from .collision import PlanarWorld
 from .grasp import grasp_map, grasp_matrix, grasp_offsets, panel_wrench
 from .kinematics import JointPath, joint_path
 from .model import make_arm
@@ -99,7 +102,7 @@ class PlanarKind:
 
     # ---- schema (scenario)
     table_keys = ("link_lengths",)
-    object_keys = frozenset({"mass", "inertia", "com", "uncertainty", "cases"})
+    object_keys = frozenset({"mass", "inertia", "com", "size", "uncertainty", "cases"})
 
     def owns(self, table: Mapping[str, Any]) -> bool:
         return any(k in table for k in self.table_keys)
@@ -124,6 +127,22 @@ class PlanarKind:
 
     def panel_to_toml(self, cell: Cell) -> list[str]:
         return schema.panel_to_toml(cell)
+
+    # ---- obstacles and clearance (issue 21)
+    obstacle_axes = 2
+
+    def obstacle_pose(self, value: Any, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        x, y, th = vector(shown(value), where, 3)
+        return (x, y, 0.0), (0.0, 0.0, th)
+
+    def obstacle_pose_value(self, ob: Obstacle) -> Any:
+        return [ob.xyz[0], ob.xyz[1], ob.rpy[2]]
+
+    def pose_to_toml(self, ob: Obstacle) -> str:
+        return toml_value([float(v) for v in self.obstacle_pose_value(ob)])
+
+    def collision_world(self, cell: Cell) -> PlanarWorld:
+        return PlanarWorld(cell)
 
     # ---- views (output)
     pose_columns: tuple[str, ...] = views.POSE_COLUMNS

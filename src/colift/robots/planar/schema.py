@@ -53,7 +53,16 @@ _REQUIRED = {
     "grasp_angle",
     "elbow",
 }
-_OPTIONAL = {"link_com", "link_inertia", "friction", "velocity_limits", "acceleration_limits"}
+_OPTIONAL = {
+    "link_com",
+    "link_inertia",
+    "friction",
+    "velocity_limits",
+    "acceleration_limits",
+    "link_radius",
+}
+#: a link's radius where none is given: this fraction of its length (issue 21)
+LINK_RADIUS_FRACTION = 0.05
 #: the order a robot's fields are written in
 _TOML_ORDER = (
     "name",
@@ -69,6 +78,7 @@ _TOML_ORDER = (
     "elbow",
     "velocity_limits",
     "acceleration_limits",
+    "link_radius",
 )
 
 
@@ -102,6 +112,10 @@ def robot_fields(v: Mapping[str, Any]) -> Robot:
     elbow = v["elbow"]
     if isinstance(elbow, bool) or elbow not in (1, -1):
         raise ScenarioError("elbow", f"must be 1 or -1, got {elbow!r}")
+    if v.get("link_radius") is not None:
+        radius = vector(v["link_radius"], "link_radius", N_LINKS, nonneg=True)
+    else:
+        radius = tuple(LINK_RADIUS_FRACTION * L for L in lengths)
     base = vector(v["base"], "base", 2)
     grasp = vector(v["grasp"], "grasp", 2)
     return Robot(
@@ -118,6 +132,7 @@ def robot_fields(v: Mapping[str, Any]) -> Robot:
         elbow=int(elbow),
         velocity_limits=_rate_limits(v.get("velocity_limits"), "velocity_limits"),
         acceleration_limits=_rate_limits(v.get("acceleration_limits"), "acceleration_limits"),
+        link_radius=radius,
     )
 
 
@@ -156,7 +171,8 @@ def check_cell(cell: Cell) -> dict[str, Any]:
         raise ScenarioError("path", f"expected a PanelPath, got {cell.path!r}")
     com = cell.com
     com = (0.0, 0.0) if tuple(com) == _UNSET_COM else vector(shown(com), "object.com", 2)
-    return {"inertia": inertia, "com": com}
+    size = None if cell.size is None else vector(shown(cell.size), "object.size", 2, positive=True)
+    return {"inertia": inertia, "com": com, "size": size}
 
 
 def check_payload(mass: Any, com: Any, inertia: Any, where: str) -> Payload:
@@ -191,4 +207,6 @@ def panel_to_toml(cell: Cell) -> list[str]:
     lines = [f"inertia = {toml_value(cell.inertia)}"]
     if any(cell.com):
         lines.append(f"com = {toml_value(list(cell.com))}")
+    if cell.size is not None:
+        lines.append(f"size = {toml_value(list(cell.size))}")
     return lines

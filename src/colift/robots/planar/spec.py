@@ -42,6 +42,10 @@ class Robot:
     velocity_limits: tuple[float, ...] | None = None
     #: ``|q̈_j| ≤ a_j`` [rad/s²] per joint (``inf``: unlimited); ``None``: none
     acceleration_limits: tuple[float, ...] | None = None
+    #: each link's radius [m]: the link is a capsule of this radius around the segment
+    #: between its joints (the clearance check, issue 21); ``None``: 0.05 of its length
+    #: (:data:`~colift.robots.planar.collision.LINK_RADIUS_FRACTION`)
+    link_radius: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)

@@ -15,12 +15,14 @@ import pinocchio as pin
 from ...core.arrays import _cut
 from ...core.dynamics import ArmDynamics
 from ...core.payload import Payload
+from ...core.shapes import Obstacle
 from ...core.wrench import GraspMap, PanelWrench
 from ...errors import StrategyError, UnreachablePoseError
 from ...layout import RobotIndex
 from ..base import Cell, JointSeeds, PlannedCell, SceneSettings
 from . import schema, views
 from .chain import hermite_seeds
+from .collision import SpatialWorld
 from .grasp import SpatialGraspAction, grasp_map_spatial, grasp_offsets
 from .ik import JointPath3D, joint_path_spatial
 from .panel import PanelSpec, panel_wrench_spatial, shifted
@@ -216,6 +218,21 @@ class SpatialKind:
 
     def panel_to_toml(self, cell: Cell) -> list[str]:
         return schema.panel_to_toml(cell)
+
+    # ---- obstacles and clearance (issue 21)
+    obstacle_axes = 3
+
+    def obstacle_pose(self, value: Any, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        return schema.obstacle_pose(value, where)
+
+    def obstacle_pose_value(self, ob: Obstacle) -> Any:
+        return {"xyz": list(ob.xyz), "rpy": list(ob.rpy)}
+
+    def pose_to_toml(self, ob: Obstacle) -> str:
+        return schema.pose_toml(ob.xyz, ob.rpy)
+
+    def collision_world(self, cell: Cell) -> SpatialWorld:
+        return SpatialWorld(cell)
 
     # ---- views (output)
     pose_columns: tuple[str, ...] = views.POSE_COLUMNS

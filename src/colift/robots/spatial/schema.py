@@ -19,9 +19,11 @@ from ...fields import (
     number,
     path_waypoints,
     robot_name,
+    shown,
     table,
     toml_key,
     toml_value,
+    vector,
 )
 from ..base import Cell
 from .panel import PanelSpec
@@ -180,6 +182,20 @@ def check_payload(mass: Any, com: Any, inertia: Any, where: str) -> Payload:
         raise ScenarioError(exc.field.replace("object.", f"{where}.", 1), message) from None
     rows = tuple(tuple(float(v) for v in row) for row in panel.inertia)
     return Payload(panel.mass, tuple(float(v) for v in panel.com), rows)
+
+
+def obstacle_pose(value: Any, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """An obstacle's ``pose = {xyz, rpy}`` (``where`` names it), checked."""
+    if not isinstance(value, dict) or set(value) != {"xyz", "rpy"}:
+        raise ScenarioError(where, f"expected {{xyz = [..], rpy = [..]}}, got {value!r}")
+    xyz = vector(shown(value["xyz"]), f"{where}.xyz", 3)
+    rpy = vector(shown(value["rpy"]), f"{where}.rpy", 3)
+    return xyz, rpy
+
+
+def pose_toml(xyz: Any, rpy: Any) -> str:
+    """A pose as the TOML inline table ``{ xyz = [..], rpy = [..] }``."""
+    return _pose_toml(xyz, rpy)
 
 
 def _pose_toml(xyz: Any, rpy: Any) -> str:

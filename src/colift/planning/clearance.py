@@ -1,0 +1,304 @@
+"""The clearance check (issue 21): the smallest distance between the arms, the panel,
+the obstacles and the floor along the whole plan.
+
+The robots' kind knows its bodies and their distances (``RobotKind.collision_world``:
+links, panel, obstacles, floor); this module chooses the pairs, sorts them into
+classes and finds the smallest distance of each class at every checked point:
+
+- ``arm-arm``: every link of one robot with every link of another;
+- ``arm-self``: two links of one robot, adjacent links excluded;
+- ``arm-panel``: a link with the panel, the links that hold it excluded;
+- ``arm-obstacle``: a link with an obstacle or the floor (a robot's base links with
+  the floor excluded: it stands there);
+- ``panel-obstacle``: the panel with an obstacle or the floor.
+
+Pairs named in ``[planner] allowed_contacts`` are left out too. The points are the
+plan's grid points and the continuous-time check's samples inside every interval.
+
+Exact smallest distance per class and point with few exact calls (the broad phase):
+the kind bounds every pair's distance from below at every point at once; at each point
+the pair of least bound is computed exactly, then every pair whose bound lies below
+that distance. No pair left out can be nearer than the smallest one computed.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from ..core.shapes import Body
+from ..problem.points import Points, build_points
+from ..problem.problem import Problem
+from ..scenario import Scenario
+from .continuous import interval_points
+from .result import PlanResult
+
+__all__ = [
+    "CLASSES",
+    "Clearance",
+    "Pairs",
+    "check_clearance",
+    "pairs_of",
+    "times_at",
+    "with_clearance",
+]
+
+#: the pair classes, in the order the result lists them
+CLASSES = ("arm-arm", "arm-self", "arm-panel", "arm-obstacle", "panel-obstacle")
+#: points placed and bounded at once (the bounds are (points, pairs) arrays)
+CHUNK = 4096
+
+
+@dataclass(frozen=True)
+class Pairs:
+    """The checked pairs: body indices ``a``, ``b`` (P,), class index ``cls`` (P,)."""
+
+    bodies: tuple[Body, ...]
+    a: np.ndarray
+    b: np.ndarray
+    cls: np.ndarray
+
+    def name(self, p: int) -> tuple[str, str]:
+        return self.bodies[int(self.a[p])].name, self.bodies[int(self.b[p])].name
+
+
+def _class_of(x: Body, y: Body) -> str | None:
+    """The class of the pair, ``None`` where it is not checked by default."""
+    kinds = {x.kind, y.kind}
+    if kinds == {"arm"}:
+        if x.robot != y.robot:
+            return "arm-arm"
+        return None if x.adjacent(y) else "arm-self"
+    if kinds == {"arm", "panel"}:
+        return None if (x if x.kind == "arm" else y).holds else "arm-panel"
+    if kinds == {"arm", "obstacle"}:
+        arm, ob = (x, y) if x.kind == "arm" else (y, x)
+        return None if (ob.name == "floor" and arm.root) else "arm-obstacle"
+    if kinds == {"panel", "obstacle"}:
+        return "panel-obstacle"
+    return None  # two obstacles never move
+
+
+def _matches(name: str, body: Body) -> bool:
+    return name == body.name or (bool(body.link) and name == body.link)
+
+
+def pairs_of(sc: Scenario, bodies: tuple[Body, ...]) -> Pairs:
+    """Every pair of ``bodies`` checked in ``sc`` (defaults and ``allowed_contacts``
+    left out), each with its class."""
+    allowed = sc.planner.allowed_contacts
+    a, b, cls = [], [], []
+    for i, x in enumerate(bodies):
+        for j in range(i + 1, len(bodies)):
+            y = bodies[j]
+            c = _class_of(x, y)
+            if c is None:
+                continue
+            if any(
+                (_matches(p, x) and _matches(q, y)) or (_matches(p, y) and _matches(q, x))
+                for p, q in allowed
+            ):
+                continue
+            a.append(i)
+            b.append(j)
+            cls.append(CLASSES.index(c))
+    ints = lambda v: np.asarray(v, dtype=int)  # noqa: E731
+    return Pairs(bodies, ints(a), ints(b), ints(cls))
+
+
+def _nearest(placed: Any, pairs: Pairs) -> tuple[np.ndarray, np.ndarray, int]:
+    """The smallest distance of each class at every point, (M, C), its pair (M, C)
+    (``-1``: no pair of that class) and the number of exact distances computed."""
+    lb = placed.bounds(pairs.a, pairs.b)  # (M, P)
+    M = lb.shape[0]
+    best = np.full((M, len(CLASSES)), np.inf)
+    which = np.full((M, len(CLASSES)), -1)
+    calls = 0
+    rows = np.arange(M)
+    for c in range(len(CLASSES)):
+        cols = np.flatnonzero(pairs.cls == c)
+        if not cols.size:
+            continue
+        lbc = lb[:, cols]
+        first = np.argmin(lbc, axis=1)
+        d = np.full(lbc.shape, np.nan)
+        d[rows, first] = placed.distance(rows, pairs.a[cols[first]], pairs.b[cols[first]])
+        # every pair whose bound lies below the nearest computed: one batch
+        m, j = np.nonzero((lbc < d[rows, first][:, None]) & np.isnan(d))
+        d[m, j] = placed.distance(m, pairs.a[cols[j]], pairs.b[cols[j]])
+        calls += M + m.size
+        k = np.nanargmin(d, axis=1)
+        best[:, c] = d[rows, k]
+        which[:, c] = cols[k]
+    return best, which, calls
+
+
+def times_at(s_q: np.ndarray, s: np.ndarray, x: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """The plan's time at path points ``s_q`` (grid ``s``, ``ṡ²`` at its nodes ``x``,
+    times ``t``): ``ṡ²`` is linear in ``s`` on each interval, so
+    ``t(s) = t_k + 2(s − s_k)/(ṡ_k + ṡ(s))`` exactly."""
+    k = np.clip(np.searchsorted(s, s_q, side="right") - 1, 0, s.shape[0] - 2)
+    f = (s_q - s[k]) / (s[k + 1] - s[k])
+    x_q = np.maximum(x[k] + f * (x[k + 1] - x[k]), 0.0)
+    den = np.sqrt(np.maximum(x[k], 0.0)) + np.sqrt(x_q)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dt = np.where(den > 0, 2.0 * (s_q - s[k]) / den, 0.0)
+    return t[k] + dt
+
+
+@dataclass(frozen=True)
+class Clearance:
+    """The outcome of the clearance check (JSON ``clearance``).
+
+    ``min`` [m] is the smallest distance of any checked pair at any checked point,
+    ``pair`` the two bodies, ``s`` and ``t`` [s] where; ``per_class`` the same for each
+    pair class that has pairs (``{"min", "pair", "s", "t"}``); ``required`` is
+    ``[planner] clearance``; ``passed`` is ``min ≥ required``. ``points`` and ``pairs``
+    count what was checked, ``exact`` the distances computed exactly (the rest were
+    bounded away). ``profile_s`` (M,) and ``profile`` (C, M) hold each class's
+    smallest distance at every checked point (for figures; not in the JSON).
+    """
+
+    min: float
+    pair: tuple[str, str]
+    s: float
+    t: float | None
+    required: float
+    passed: bool
+    points: int
+    pairs: int
+    exact: int
+    per_class: dict[str, dict[str, Any]]
+    profile_s: np.ndarray = field(repr=False, compare=False, default_factory=lambda: np.zeros(0))
+    profile: np.ndarray = field(repr=False, compare=False, default_factory=lambda: np.zeros(0))
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "min": self.min,
+            "pair": list(self.pair),
+            "s": self.s,
+            "t": self.t,
+            "required": self.required,
+            "passed": self.passed,
+            "points": self.points,
+            "pairs": self.pairs,
+            "exact": self.exact,
+            "per_class": self.per_class,
+        }
+
+    def message(self) -> str:
+        """The one line of a plan that collides."""
+        a, b = self.pair
+        return (
+            f"{a} and {b} come within {self.min:.4g} m at s={self.s:.4f} (clearance "
+            f"{self.required:g} m)"
+        )
+
+    def line(self) -> str:
+        """One line for the plan summary."""
+        a, b = self.pair
+        t = "" if self.t is None else f", t={self.t:.3f} s"
+        verdict = "ok" if self.passed else "COLLISION"
+        return (
+            f"smallest {self.min:.4f} m ({a} – {b}) at s={self.s:.4f}{t}, required "
+            f"{self.required:g} m: {verdict}; {self.pairs} pairs at {self.points} points"
+        )
+
+
+def check_clearance(
+    sc: Scenario, s: np.ndarray, joints: tuple[Any, ...], t: np.ndarray | None
+) -> Clearance | None:
+    """The clearance along the joint paths ``joints`` (the kind's, at points ``s``
+    (M,)); ``t`` (M,) the plan's time there (``None``: no motion). ``None`` where the
+    cell has no pair to check."""
+    world = sc.kind.collision_world(sc)
+    pairs = pairs_of(sc, world.bodies)
+    if not pairs.a.size:
+        return None
+    order = np.argsort(s, kind="stable")
+    best, which, calls = [], [], 0
+    for lo in range(0, s.shape[0], CHUNK):
+        idx = order[lo : lo + CHUNK]
+        part = tuple(_take(jp, idx) for jp in joints)
+        d, w, n = _nearest(world.place(s[idx], part), pairs)
+        best.append(d)
+        which.append(w)
+        calls += n
+    D, W, s_sorted = np.concatenate(best), np.concatenate(which), s[order]
+    t_sorted = None if t is None else t[order]
+    per_class = {}
+    for c, name in enumerate(CLASSES):
+        if not np.any(pairs.cls == c):
+            continue
+        m = int(np.argmin(D[:, c]))
+        per_class[name] = _entry(D[m, c], pairs.name(W[m, c]), s_sorted[m], t_sorted, m)
+    m, c = np.unravel_index(int(np.argmin(D)), D.shape)
+    top = _entry(D[m, c], pairs.name(W[m, c]), s_sorted[m], t_sorted, int(m))
+    return Clearance(
+        min=top["min"],
+        pair=tuple(top["pair"]),  # type: ignore[arg-type]
+        s=top["s"],
+        t=top["t"],
+        required=sc.planner.clearance,
+        passed=bool(top["min"] >= sc.planner.clearance),
+        points=int(s.shape[0]),
+        pairs=int(pairs.a.size),
+        exact=calls,
+        per_class=per_class,
+        profile_s=s_sorted,
+        profile=D.T.copy(),
+    )
+
+
+def _entry(
+    d: float, pair: tuple[str, str], s: float, t: np.ndarray | None, m: int
+) -> dict[str, Any]:
+    return {
+        "min": float(d),
+        "pair": list(pair),
+        "s": float(s),
+        "t": None if t is None else float(t[m]),
+    }
+
+
+@dataclass(frozen=True)
+class _Angles:
+    """A joint path's angles alone (all a collision world reads of it)."""
+
+    q: np.ndarray
+
+
+def _take(jp: Any, idx: np.ndarray) -> _Angles:
+    return _Angles(np.asarray(jp.q)[idx])
+
+
+def with_clearance(
+    res: PlanResult, pb: Problem, cache: dict[bytes, Points], check: bool
+) -> PlanResult:
+    """``res`` with its clearance checked (:mod:`colift.planning.clearance`) at the grid
+    points and, where the plan was checked between them, at the check's samples (their
+    joint paths from the check's ``cache`` where it holds them): ``collision`` where
+    it falls short, unless the plan failed already (then the message says it too)."""
+    t0 = time.perf_counter()
+    sc = pb.scenario
+    s, joints = pb.s, list(pb.joints)
+    samples = sc.planner.check_samples if check else 0
+    qs = [jp.q for jp in joints]
+    if samples > 0 and res.s.shape == pb.s.shape:
+        sq = interval_points(pb.s, samples)[0]
+        pts = cache.get(sq.tobytes()) or build_points(pb, sq)
+        s = np.concatenate([pb.s, sq])
+        qs = [np.concatenate([a.q, b.q]) for a, b in zip(pb.joints, pts.joints, strict=True)]
+    t = times_at(s, res.s, res.sdot**2, res.t)
+    clr = check_clearance(sc, s, tuple(_Angles(q) for q in qs), t)
+    timings = dict(res.timings)
+    timings["clearance"] = time.perf_counter() - t0
+    res = replace(res, clearance=clr, timings=timings)
+    if clr is None or clr.passed:
+        return res
+    if res.status in ("ok", "unchecked"):
+        return replace(res, status="collision", message=clr.message())
+    return replace(res, message=f"{res.message}; and {clr.message()}")

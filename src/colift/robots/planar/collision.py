@@ -1,0 +1,213 @@
+"""The planar cell's collision world (issue 21): capsules, rectangles and discs in the
+vertical plane, distances in closed form.
+
+Every body is a convex polygon of up to four vertices swept by a radius: a link is the
+segment between its joints with its ``link_radius`` (a capsule), the panel the
+rectangle of ``[object] size`` centred on its COM (without a size, the segment through
+its grasp points, as the animation draws it), an obstacle's box a rectangle and its
+sphere or cylinder a disc (a point with a radius); the floor is the half-plane above
+``y = floor``. The distance of two bodies is that of their polygons (0 where they
+overlap) less both radii, so overlapping bodies have a negative distance (at least
+minus the radii). Every function works on whole arrays of points at once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ...core.shapes import Body
+from ..base import Cell
+from .path import sample_path
+from .schema import LINK_RADIUS_FRACTION
+from .spec import Robot
+
+__all__ = ["LINK_RADIUS_FRACTION", "PlanarPlaced", "PlanarWorld", "polygon_distance"]
+
+
+#: products of cross products below this [m⁴] count as zero (collinear segments)
+_EPS2 = 1e-24
+
+
+def _point_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of points ``p`` from segments ``ab`` (``(..., 2)`` each; ``a = b`` a point)."""
+    d = b - a
+    dd = np.einsum("...i,...i->...", d, d)
+    t = np.einsum("...i,...i->...", p - a, d) / np.where(dd > 0, dd, 1.0)
+    t = np.clip(t, 0.0, 1.0)
+    return np.linalg.norm(p - (a + t[..., None] * d), axis=-1)
+
+
+def _cross(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return (a[..., 0] - o[..., 0]) * (b[..., 1] - o[..., 1]) - (a[..., 1] - o[..., 1]) * (
+        b[..., 0] - o[..., 0]
+    )
+
+
+def _inside(p: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Whether points ``p`` (..., 2) lie in the counter-clockwise quadrilaterals
+    ``poly`` (..., 4, 2) (boundary included)."""
+    c = np.stack([_cross(poly[..., k, :], poly[..., (k + 1) % 4, :], p) for k in range(4)])
+    return np.all(c >= 0, axis=0)
+
+
+def polygon_distance(
+    A: np.ndarray, B: np.ndarray, area_a: np.ndarray, area_b: np.ndarray
+) -> np.ndarray:
+    """Distance of convex polygons ``A``, ``B`` (..., 4, 2), 0 where they overlap.
+
+    A polygon of fewer vertices repeats them (a segment ``p, q, q, p``, a point four
+    times); ``area_a``/``area_b`` (broadcast to ``...``) mark the true quadrilaterals,
+    whose insides count as overlap.
+    """
+    d = np.full(A.shape[:-2], np.inf)
+    crossing = np.zeros(A.shape[:-2], dtype=bool)
+    for i in range(4):
+        a0, a1 = A[..., i, :], A[..., (i + 1) % 4, :]
+        for j in range(4):
+            b0, b1 = B[..., j, :], B[..., (j + 1) % 4, :]
+            d = np.minimum(d, _point_segment(a0, b0, b1))
+            d = np.minimum(d, _point_segment(b0, a0, a1))
+            s1, s2 = _cross(a0, a1, b0), _cross(a0, a1, b1)
+            s3, s4 = _cross(b0, b1, a0), _cross(b0, b1, a1)
+            # a proper crossing (collinear or touching pairs: the distances say 0)
+            crossing |= (s1 * s2 < -_EPS2) & (s3 * s4 < -_EPS2)
+    inside = (area_b & _inside(A[..., 0, :], B)) | (area_a & _inside(B[..., 0, :], A))
+    return np.where(crossing | inside, 0.0, d)
+
+
+def _rectangle(size: tuple[float, ...], centre: np.ndarray) -> np.ndarray:
+    """A rectangle's corners (4, 2), counter-clockwise, in its own frame."""
+    hx, hy = 0.5 * size[0], 0.5 * size[1]
+    return np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]]) + centre
+
+
+def _placed(local: np.ndarray, xy: np.ndarray, th: np.ndarray) -> np.ndarray:
+    """Local vertices (4, 2) placed at poses ``(xy (M, 2), θ (M,))``: (M, 4, 2)."""
+    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+    x, y = local[None, :, 0], local[None, :, 1]
+    return np.stack([xy[:, None, 0] + c * x - s * y, xy[:, None, 1] + s * x + c * y], axis=-1)
+
+
+@dataclass(frozen=True)
+class PlanarPlaced:
+    """The bodies at M points: vertices ``V`` (M, B, 4, 2), radii ``r`` (B,), which are
+    quadrilaterals ``area`` (B,), and the floor's index and height (``-1``: none)."""
+
+    V: np.ndarray
+    r: np.ndarray
+    area: np.ndarray
+    floor_index: int
+    floor: float
+
+    def _pairs(self, Va: np.ndarray, Vb: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Distances of bodies ``a``, ``b`` (aligned with the last axis but two of the
+        vertex arrays ``Va``, ``Vb`` (..., P, 4, 2))."""
+        out = polygon_distance(Va, Vb, self.area[a], self.area[b]) - self.r[a] - self.r[b]
+        for mine, other, Vo in ((a, b, Vb), (b, a, Va)):
+            f = np.flatnonzero(mine == self.floor_index)
+            if f.size:  # the half-plane above the floor: the lowest vertex's height
+                low = Vo[..., f, :, 1].min(axis=-1)
+                out[..., f] = low - self.floor - self.r[other[f]]
+        return out
+
+    def bounds(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The distances of the pairs ``(a[p], b[p])`` at every point, (M, P): exact
+        (closed form costs less than any bound would)."""
+        return self._pairs(self.V[:, a], self.V[:, b], a, b)
+
+    def distance(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The distances of pairs ``(a[k], b[k])`` at points ``m[k]``, (K,)."""
+        return self._pairs(self.V[m, a], self.V[m, b], a, b)
+
+
+class PlanarWorld:
+    """The bodies of a planar cell and their placement along the path."""
+
+    def __init__(self, cell: Cell) -> None:
+        bodies: list[Body] = []
+        self._local: list[np.ndarray] = []  # per body: local vertices, or world for fixtures
+        self._radius: list[float] = []
+        self._area: list[bool] = []
+        self._carrier: list[tuple[str, int]] = []  # ("link", robot*3+j) "panel" "fixed"
+        for i, rob in enumerate(cell.robots):
+            radii = link_radii(rob)
+            for j in range(len(rob.link_lengths)):
+                link = f"link{j + 1}"
+                bodies.append(Body(f"{rob.name}.{link}", "arm", i, link, j, j - 1, j == 2, j == 0))
+                self._add(np.zeros((4, 2)), radii[j], False, ("link", 3 * i + j))
+        bodies.append(Body("panel", "panel"))
+        self._add(_panel_polygon(cell), 0.0, cell.size is not None, ("panel", 0))
+        for ob in cell.obstacles:
+            bodies.append(Body(ob.name, "obstacle"))
+            th, xy = ob.rpy[2], np.asarray(ob.xyz[:2])
+            if ob.shape == "box":
+                c, s = np.cos(th), np.sin(th)
+                V = _rectangle(ob.size, np.zeros(2)) @ np.array([[c, s], [-s, c]]) + xy
+                self._add(V, 0.0, True, ("fixed", 0))
+            else:  # a disc
+                self._add(np.tile(xy, (4, 1)), float(ob.radius), False, ("fixed", 0))
+        self.floor_index = -1
+        self.floor = 0.0 if cell.floor is None else float(cell.floor)
+        if cell.floor is not None:
+            self.floor_index = len(bodies)
+            bodies.append(Body("floor", "obstacle"))
+            self._add(np.zeros((4, 2)), 0.0, False, ("fixed", 0))
+        self.bodies = tuple(bodies)
+        self._robots = cell.robots
+        self._path = cell.path
+
+    def _add(self, V: np.ndarray, r: float, area: bool, carrier: tuple[str, int]) -> None:
+        self._local.append(V)
+        self._radius.append(r)
+        self._area.append(area)
+        self._carrier.append(carrier)
+
+    def place(self, s: np.ndarray, joints: tuple[Any, ...]) -> PlanarPlaced:
+        """Every body at the points ``s`` (M,) with the robots' joint paths there."""
+        M = np.asarray(s).shape[0]
+        X = sample_path(self._path, np.asarray(s, dtype=float)).X
+        chains = [_link_segments(rob, jp.q) for rob, jp in zip(self._robots, joints, strict=True)]
+        V = np.empty((M, len(self.bodies), 4, 2))
+        for k, (what, idx) in enumerate(self._carrier):
+            if what == "link":
+                p0, p1 = chains[idx // 3][idx % 3]
+                V[:, k] = np.stack([p0, p1, p1, p0], axis=1)
+            elif what == "panel":
+                V[:, k] = _placed(self._local[k], X[:, :2], X[:, 2])
+            else:
+                V[:, k] = self._local[k]
+        r, area = np.array(self._radius), np.array(self._area)
+        return PlanarPlaced(V, r, area, self.floor_index, self.floor)
+
+
+def link_radii(rob: Robot) -> tuple[float, ...]:
+    """The links' radii [m]: ``link_radius``, or :data:`LINK_RADIUS_FRACTION` of each length."""
+    given_r = getattr(rob, "link_radius", None)
+    if given_r is not None:
+        return tuple(given_r)
+    return tuple(LINK_RADIUS_FRACTION * L for L in rob.link_lengths)
+
+
+def _link_segments(rob: Robot, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Each link's ends along joint angles ``q`` (M, 3): three ``(start, end)`` (M, 2)."""
+    p = np.broadcast_to(np.asarray(rob.base, dtype=float), (q.shape[0], 2))
+    ang = np.cumsum(q, axis=1)
+    out = []
+    for j, L in enumerate(rob.link_lengths):
+        nxt = p + L * np.stack([np.cos(ang[:, j]), np.sin(ang[:, j])], axis=1)
+        out.append((p, nxt))
+        p = nxt
+    return out
+
+
+def _panel_polygon(cell: Cell) -> np.ndarray:
+    """The panel in its frame (4, 2): the rectangle of ``size`` on the COM, or the
+    segment through the grasp points along its ``x``."""
+    if cell.size is not None:
+        return _rectangle(cell.size, np.asarray(cell.com, dtype=float))
+    gx = [r.grasp[0] for r in cell.robots]
+    a, b = np.array([min(gx), 0.0]), np.array([max(gx), 0.0])
+    return np.stack([a, b, b, a])
