@@ -15,16 +15,16 @@ classes and finds the smallest distance of each class at every checked point:
 Pairs named in ``[planner] allowed_contacts`` are left out too. The points are the
 plan's grid points and the continuous-time check's samples inside every interval.
 
-Exact smallest distance per class and point with few exact calls (the broad phase):
-the kind bounds every pair's distance from below at every point at once; at each point
-the pair of least bound is computed exactly, then every pair whose bound lies below
-that distance. No pair left out can be nearer than the smallest one computed.
+The exact smallest distance of each class with few exact distances (the broad phase):
+the kind bounds every pair's distance from below at every point at once; the pairs and
+points of a class are then computed exactly in increasing bound until the next bound
+is no smaller than the nearest distance found: none left out can be nearer.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -109,14 +109,14 @@ def pairs_of(sc: Scenario, bodies: tuple[Body, ...]) -> Pairs:
     return Pairs(bodies, ints(a), ints(b), ints(cls))
 
 
-def _nearest(placed: Any, pairs: Pairs) -> tuple[np.ndarray, np.ndarray, int]:
-    """The smallest distance of each class at every point, (M, C), its pair (M, C)
-    (``-1``: no pair of that class) and the number of exact distances computed."""
+def profile_minima(placed: Any, pairs: Pairs) -> tuple[np.ndarray, np.ndarray]:
+    """The smallest distance of each class at every point, (M, C) (``inf``: no pair of
+    that class), and its pair (M, C) (``-1``): at each point the pair of least bound
+    exactly, then every pair whose bound lies below that distance (for figures)."""
     lb = placed.bounds(pairs.a, pairs.b)  # (M, P)
     M = lb.shape[0]
     best = np.full((M, len(CLASSES)), np.inf)
     which = np.full((M, len(CLASSES)), -1)
-    calls = 0
     rows = np.arange(M)
     for c in range(len(CLASSES)):
         cols = np.flatnonzero(pairs.cls == c)
@@ -126,14 +126,45 @@ def _nearest(placed: Any, pairs: Pairs) -> tuple[np.ndarray, np.ndarray, int]:
         first = np.argmin(lbc, axis=1)
         d = np.full(lbc.shape, np.nan)
         d[rows, first] = placed.distance(rows, pairs.a[cols[first]], pairs.b[cols[first]])
-        # every pair whose bound lies below the nearest computed: one batch
         m, j = np.nonzero((lbc < d[rows, first][:, None]) & np.isnan(d))
         d[m, j] = placed.distance(m, pairs.a[cols[j]], pairs.b[cols[j]])
-        calls += M + m.size
         k = np.nanargmin(d, axis=1)
         best[:, c] = d[rows, k]
         which[:, c] = cols[k]
-    return best, which, calls
+    return best, which
+
+
+#: the first batch of exact distances per class and chunk (it doubles while needed)
+FIRST_BATCH = 32
+
+
+def _class_minima(placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple]) -> int:
+    """Update ``best[c] = (distance, pair, point's s)`` of each class with the points
+    of ``placed`` (at ``s``); returns the exact distances computed.
+
+    Branch and bound on the broad phase's lower bounds: the pairs and points of a class
+    in increasing bound, computed in growing batches until the next bound is no
+    smaller than the nearest distance found."""
+    lb = placed.bounds(pairs.a, pairs.b)  # (M, P)
+    calls = 0
+    for c in range(len(CLASSES)):
+        cols = np.flatnonzero(pairs.cls == c)
+        if not cols.size:
+            continue
+        flat = lb[:, cols].ravel()
+        order = np.argsort(flat, kind="stable")
+        pos, batch = 0, FIRST_BATCH
+        while pos < order.size and flat[order[pos]] < best[c][0]:
+            take = order[pos : pos + batch]
+            take = take[flat[take] < best[c][0]]
+            m, j = np.divmod(take, cols.size)
+            d = placed.distance(m, pairs.a[cols[j]], pairs.b[cols[j]])
+            calls += d.size
+            k = int(np.argmin(d))
+            if d[k] < best[c][0]:
+                best[c] = (float(d[k]), int(cols[j[k]]), float(s[m[k]]))
+            pos, batch = pos + batch, 2 * batch
+    return calls
 
 
 def times_at(s_q: np.ndarray, s: np.ndarray, x: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -158,8 +189,7 @@ class Clearance:
     pair class that has pairs (``{"min", "pair", "s", "t"}``); ``required`` is
     ``[planner] clearance``; ``passed`` is ``min ≥ required``. ``points`` and ``pairs``
     count what was checked, ``exact`` the distances computed exactly (the rest were
-    bounded away). ``profile_s`` (M,) and ``profile`` (C, M) hold each class's
-    smallest distance at every checked point (for figures; not in the JSON).
+    bounded away).
     """
 
     min: float
@@ -172,8 +202,6 @@ class Clearance:
     pairs: int
     exact: int
     per_class: dict[str, dict[str, Any]]
-    profile_s: np.ndarray = field(repr=False, compare=False, default_factory=lambda: np.zeros(0))
-    profile: np.ndarray = field(repr=False, compare=False, default_factory=lambda: np.zeros(0))
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -218,28 +246,21 @@ def check_clearance(
     pairs = pairs_of(sc, world.bodies)
     if not pairs.a.size:
         return None
-    order = np.argsort(s, kind="stable")
-    best, which, calls = [], [], 0
+    best: list[tuple] = [(np.inf, -1, 0.0)] * len(CLASSES)
+    calls = 0
     for lo in range(0, s.shape[0], CHUNK):
-        idx = order[lo : lo + CHUNK]
+        idx = np.arange(lo, min(lo + CHUNK, s.shape[0]))
         part = tuple(_take(jp, idx) for jp in joints)
-        d, w, n = _nearest(world.place(s[idx], part), pairs)
-        best.append(d)
-        which.append(w)
-        calls += n
-    D, W, s_sorted = np.concatenate(best), np.concatenate(which), s[order]
-    t_sorted = None if t is None else t[order]
+        calls += _class_minima(world.place(s[idx], part), pairs, s[idx], best)
     per_class = {}
     for c, name in enumerate(CLASSES):
-        if not np.any(pairs.cls == c):
-            continue
-        m = int(np.argmin(D[:, c]))
-        per_class[name] = _entry(D[m, c], pairs.name(W[m, c]), s_sorted[m], t_sorted, m)
-    m, c = np.unravel_index(int(np.argmin(D)), D.shape)
-    top = _entry(D[m, c], pairs.name(W[m, c]), s_sorted[m], t_sorted, int(m))
+        d, p, s_c = best[c]
+        if p >= 0:
+            per_class[name] = _entry(d, pairs.name(p), s_c, s, t)
+    top = min(per_class.values(), key=lambda e: e["min"])
     return Clearance(
         min=top["min"],
-        pair=tuple(top["pair"]),  # type: ignore[arg-type]
+        pair=(top["pair"][0], top["pair"][1]),
         s=top["s"],
         t=top["t"],
         required=sc.planner.clearance,
@@ -248,20 +269,14 @@ def check_clearance(
         pairs=int(pairs.a.size),
         exact=calls,
         per_class=per_class,
-        profile_s=s_sorted,
-        profile=D.T.copy(),
     )
 
 
 def _entry(
-    d: float, pair: tuple[str, str], s: float, t: np.ndarray | None, m: int
+    d: float, pair: tuple[str, str], s_c: float, s: np.ndarray, t: np.ndarray | None
 ) -> dict[str, Any]:
-    return {
-        "min": float(d),
-        "pair": list(pair),
-        "s": float(s),
-        "t": None if t is None else float(t[m]),
-    }
+    m = int(np.flatnonzero(s == s_c)[0])
+    return {"min": d, "pair": list(pair), "s": s_c, "t": None if t is None else float(t[m])}
 
 
 @dataclass(frozen=True)

@@ -33,11 +33,11 @@ _EPS2 = 1e-24
 
 def _point_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distance of points ``p`` from segments ``ab`` (``(..., 2)`` each; ``a = b`` a point)."""
-    d = b - a
-    dd = np.einsum("...i,...i->...", d, d)
-    t = np.einsum("...i,...i->...", p - a, d) / np.where(dd > 0, dd, 1.0)
-    t = np.clip(t, 0.0, 1.0)
-    return np.linalg.norm(p - (a + t[..., None] * d), axis=-1)
+    dx, dy = b[..., 0] - a[..., 0], b[..., 1] - a[..., 1]
+    px, py = p[..., 0] - a[..., 0], p[..., 1] - a[..., 1]
+    dd = dx * dx + dy * dy
+    t = np.clip((px * dx + py * dy) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    return np.hypot(px - t * dx, py - t * dy)
 
 
 def _cross(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -53,29 +53,36 @@ def _inside(p: np.ndarray, poly: np.ndarray) -> np.ndarray:
     return np.all(c >= 0, axis=0)
 
 
-def polygon_distance(
-    A: np.ndarray, B: np.ndarray, area_a: np.ndarray, area_b: np.ndarray
-) -> np.ndarray:
-    """Distance of convex polygons ``A``, ``B`` (..., 4, 2), 0 where they overlap.
+def _edges(n: int) -> list[tuple[int, int]]:
+    """The edges of a polygon of ``n`` vertices: a point's one (degenerate), a segment's
+    one, a quadrilateral's four."""
+    return [(0, 0)] if n == 1 else [(0, 1)] if n == 2 else [(k, (k + 1) % n) for k in range(n)]
 
-    A polygon of fewer vertices repeats them (a segment ``p, q, q, p``, a point four
-    times); ``area_a``/``area_b`` (broadcast to ``...``) mark the true quadrilaterals,
-    whose insides count as overlap.
-    """
+
+def polygon_distance(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Distance of convex polygons ``A`` (..., na, 2) and ``B`` (..., nb, 2), 0 where
+    they overlap; a polygon is a point (1 vertex), a segment (2) or a counter-clockwise
+    quadrilateral (4, whose inside counts as overlap)."""
+    na, nb = A.shape[-2], B.shape[-2]
     d = np.full(A.shape[:-2], np.inf)
     crossing = np.zeros(A.shape[:-2], dtype=bool)
-    for i in range(4):
-        a0, a1 = A[..., i, :], A[..., (i + 1) % 4, :]
-        for j in range(4):
-            b0, b1 = B[..., j, :], B[..., (j + 1) % 4, :]
-            d = np.minimum(d, _point_segment(a0, b0, b1))
-            d = np.minimum(d, _point_segment(b0, a0, a1))
+    for i, i1 in _edges(na):
+        a0, a1 = A[..., i, :], A[..., i1, :]
+        for j, j1 in _edges(nb):
+            b0, b1 = B[..., j, :], B[..., j1, :]
             s1, s2 = _cross(a0, a1, b0), _cross(a0, a1, b1)
             s3, s4 = _cross(b0, b1, a0), _cross(b0, b1, a1)
             # a proper crossing (collinear or touching pairs: the distances say 0)
             crossing |= (s1 * s2 < -_EPS2) & (s3 * s4 < -_EPS2)
-    inside = (area_b & _inside(A[..., 0, :], B)) | (area_a & _inside(B[..., 0, :], A))
-    return np.where(crossing | inside, 0.0, d)
+    for P, Q, nq in ((A, B, nb), (B, A, na)):
+        for k in range(P.shape[-2]):
+            for j, j1 in _edges(nq):
+                d = np.minimum(d, _point_segment(P[..., k, :], Q[..., j, :], Q[..., j1, :]))
+    if nb == 4:
+        crossing |= _inside(A[..., 0, :], B)
+    if na == 4:
+        crossing |= _inside(B[..., 0, :], A)
+    return np.where(crossing, 0.0, d)
 
 
 def _rectangle(size: tuple[float, ...], centre: np.ndarray) -> np.ndarray:
@@ -93,19 +100,25 @@ def _placed(local: np.ndarray, xy: np.ndarray, th: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class PlanarPlaced:
-    """The bodies at M points: vertices ``V`` (M, B, 4, 2), radii ``r`` (B,), which are
-    quadrilaterals ``area`` (B,), and the floor's index and height (``-1``: none)."""
+    """The bodies at M points: vertices ``V`` (M, B, 4, 2) (the first ``n`` (B,) of
+    each body's: 1, 2 or 4), radii ``r`` (B,), and the floor's index and height
+    (``-1``: none)."""
 
     V: np.ndarray
     r: np.ndarray
-    area: np.ndarray
+    n: np.ndarray
     floor_index: int
     floor: float
 
     def _pairs(self, Va: np.ndarray, Vb: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Distances of bodies ``a``, ``b`` (aligned with the last axis but two of the
         vertex arrays ``Va``, ``Vb`` (..., P, 4, 2))."""
-        out = polygon_distance(Va, Vb, self.area[a], self.area[b]) - self.r[a] - self.r[b]
+        out = np.empty(Va.shape[:-2])
+        na, nb = self.n[a], self.n[b]
+        for ka, kb in set(zip(na.tolist(), nb.tolist(), strict=True)):
+            g = np.flatnonzero((na == ka) & (nb == kb))
+            out[..., g] = polygon_distance(Va[..., g, :ka, :], Vb[..., g, :kb, :])
+        out -= self.r[a] + self.r[b]
         for mine, other, Vo in ((a, b, Vb), (b, a, Va)):
             f = np.flatnonzero(mine == self.floor_index)
             if f.size:  # the half-plane above the floor: the lowest vertex's height
@@ -130,39 +143,39 @@ class PlanarWorld:
         bodies: list[Body] = []
         self._local: list[np.ndarray] = []  # per body: local vertices, or world for fixtures
         self._radius: list[float] = []
-        self._area: list[bool] = []
+        self._n: list[int] = []
         self._carrier: list[tuple[str, int]] = []  # ("link", robot*3+j) "panel" "fixed"
         for i, rob in enumerate(cell.robots):
             radii = link_radii(rob)
             for j in range(len(rob.link_lengths)):
                 link = f"link{j + 1}"
                 bodies.append(Body(f"{rob.name}.{link}", "arm", i, link, j, j - 1, j == 2, j == 0))
-                self._add(np.zeros((4, 2)), radii[j], False, ("link", 3 * i + j))
+                self._add(np.zeros((4, 2)), radii[j], 2, ("link", 3 * i + j))
         bodies.append(Body("panel", "panel"))
-        self._add(_panel_polygon(cell), 0.0, cell.size is not None, ("panel", 0))
+        self._add(_panel_polygon(cell), 0.0, 4 if cell.size is not None else 2, ("panel", 0))
         for ob in cell.obstacles:
             bodies.append(Body(ob.name, "obstacle"))
             th, xy = ob.rpy[2], np.asarray(ob.xyz[:2])
             if ob.shape == "box":
                 c, s = np.cos(th), np.sin(th)
                 V = _rectangle(ob.size, np.zeros(2)) @ np.array([[c, s], [-s, c]]) + xy
-                self._add(V, 0.0, True, ("fixed", 0))
+                self._add(V, 0.0, 4, ("fixed", 0))
             else:  # a disc
-                self._add(np.tile(xy, (4, 1)), float(ob.radius), False, ("fixed", 0))
+                self._add(np.tile(xy, (4, 1)), float(ob.radius), 1, ("fixed", 0))
         self.floor_index = -1
         self.floor = 0.0 if cell.floor is None else float(cell.floor)
         if cell.floor is not None:
             self.floor_index = len(bodies)
             bodies.append(Body("floor", "obstacle"))
-            self._add(np.zeros((4, 2)), 0.0, False, ("fixed", 0))
+            self._add(np.zeros((4, 2)), 0.0, 1, ("fixed", 0))
         self.bodies = tuple(bodies)
         self._robots = cell.robots
         self._path = cell.path
 
-    def _add(self, V: np.ndarray, r: float, area: bool, carrier: tuple[str, int]) -> None:
+    def _add(self, V: np.ndarray, r: float, n: int, carrier: tuple[str, int]) -> None:
         self._local.append(V)
         self._radius.append(r)
-        self._area.append(area)
+        self._n.append(n)
         self._carrier.append(carrier)
 
     def place(self, s: np.ndarray, joints: tuple[Any, ...]) -> PlanarPlaced:
@@ -179,8 +192,8 @@ class PlanarWorld:
                 V[:, k] = _placed(self._local[k], X[:, :2], X[:, 2])
             else:
                 V[:, k] = self._local[k]
-        r, area = np.array(self._radius), np.array(self._area)
-        return PlanarPlaced(V, r, area, self.floor_index, self.floor)
+        r, n = np.array(self._radius), np.array(self._n)
+        return PlanarPlaced(V, r, n, self.floor_index, self.floor)
 
 
 def link_radii(rob: Robot) -> tuple[float, ...]:

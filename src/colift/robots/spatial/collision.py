@@ -8,9 +8,9 @@ the mesh's own), the URDF's primitives as they are. The panel is the box of its
 ``[object] size`` on its COM, the obstacles coal's ``Box``, ``Cylinder`` and ``Sphere``,
 the floor a ``Halfspace``.
 
-Broad phase: every body has a bounding sphere (centre and radius in its own frame);
-``|c_a − c_b| − r_a − r_b`` (the floor: the centre's height less the radius) bounds a
-pair's distance from below, for every pair at every point at once, and coal is asked
+Broad phase: every body has a bounding box in its own axes; the largest gap between two
+such boxes along their six face normals (the floor: the lowest corner's height) bounds
+a pair's distance from below, for every pair at every point at once, and coal is asked
 only where that bound could be the smallest distance (:mod:`colift.planning.clearance`).
 """
 
@@ -41,19 +41,19 @@ def hull(geometry: Any) -> Any:
     return geometry
 
 
-def _local_sphere(geometry: Any) -> tuple[np.ndarray, float]:
-    """A sphere around a coal geometry in its own frame: ``(centre (3,), radius)``."""
+def _local_box(geometry: Any) -> tuple[np.ndarray, np.ndarray]:
+    """A box around a coal geometry, in its own axes: ``(centre (3,), half edges (3,))``."""
     if isinstance(geometry, coal.ConvexBase):
         V = np.asarray(geometry.points(), dtype=float)
-        c = 0.5 * (V.min(axis=0) + V.max(axis=0))
-        return c, float(np.linalg.norm(V - c, axis=1).max())
+        lo, hi = V.min(axis=0), V.max(axis=0)
+        return 0.5 * (lo + hi), 0.5 * (hi - lo)
     if isinstance(geometry, coal.Box):
-        return np.zeros(3), float(np.linalg.norm(geometry.halfSide))
+        return np.zeros(3), np.asarray(geometry.halfSide, dtype=float)
     if isinstance(geometry, coal.Sphere):
-        return np.zeros(3), float(geometry.radius)
+        return np.zeros(3), np.full(3, float(geometry.radius))
     if isinstance(geometry, coal.Cylinder | coal.Capsule | coal.Cone):
         r, h = float(geometry.radius), float(geometry.halfLength)
-        return np.zeros(3), float(np.hypot(r, h) + (r if isinstance(geometry, coal.Capsule) else 0))
+        return np.zeros(3), np.array([r, r, h + (r if isinstance(geometry, coal.Capsule) else 0)])
     raise RobotModelError("collision", f"unsupported collision geometry {type(geometry).__name__}")
 
 
@@ -84,31 +84,38 @@ def _read_geometry(arm: Any, urdf: str) -> tuple[tuple[str, int, Any, np.ndarray
     return tuple(out)
 
 
-def _transform(T: np.ndarray) -> Any:
-    return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
-
-
 @dataclass(frozen=True)
 class SpatialPlaced:
-    """The bodies at M points: poses ``T`` (M, B, 4, 4), their bounding spheres' world
-    centres (M, B, 3) and radii (B,); the floor's index and height (``-1``: none)."""
+    """The bodies at M points: poses ``T`` (M, B, 4, 4), their bounding boxes' world
+    centres (M, B, 3) and half edges (B, 3) (in the body's axes); the floor's index
+    and height (``-1``: none)."""
 
     T: np.ndarray
     centre: np.ndarray
-    radius: np.ndarray
+    half: np.ndarray
     geometry: tuple[Any, ...]
     floor_index: int
     floor: float
 
     def bounds(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """``|c_a − c_b| − r_a − r_b`` (M, P); the floor: height of the centre less
-        the radius."""
-        out = np.linalg.norm(self.centre[:, a] - self.centre[:, b], axis=-1)
-        out -= self.radius[a] + self.radius[b]
+        """The largest gap between the two bounding boxes along any of their six face
+        normals, (M, P): a lower bound of the distance (along any axis, the gap between
+        the projections is one). The floor: the lowest corner's height above it."""
+        Ra, Rb = self.T[:, a, :3, :3], self.T[:, b, :3, :3]
+        ha, hb = self.half[a], self.half[b]  # (P, 3)
+        D = self.centre[:, b] - self.centre[:, a]  # (M, P, 3)
+        C = np.abs(np.einsum("mpji,mpjk->mpik", Ra, Rb))  # |Ra^T Rb|
+        gap_a = np.abs(np.einsum("mpji,mpj->mpi", Ra, D)) - ha - np.einsum("mpik,pk->mpi", C, hb)
+        gap_b = np.abs(np.einsum("mpjk,mpj->mpk", Rb, D)) - hb - np.einsum("mpik,pi->mpk", C, ha)
+        out = np.maximum(gap_a.max(axis=-1), gap_b.max(axis=-1))
         for mine, other in ((a, b), (b, a)):
             f = np.flatnonzero(mine == self.floor_index)
             if f.size:
-                out[:, f] = self.centre[:, other[f], 2] - self.floor - self.radius[other[f]]
+                o = other[f]
+                low = self.centre[:, o, 2] - np.einsum(
+                    "mpk,pk->mp", np.abs(self.T[:, o, 2, :3]), self.half[o]
+                )
+                out[:, f] = low - self.floor
         return out
 
     def distance(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -116,11 +123,19 @@ class SpatialPlaced:
         req, res = coal.DistanceRequest(), coal.DistanceResult()
         out = np.empty(m.shape[0])
         geo = self.geometry
+        R = np.ascontiguousarray(self.T[..., :3, :3])
+        p = np.ascontiguousarray(self.T[..., :3, 3])
+        made: dict[tuple[int, int], Any] = {}
+
+        def placed(mk: int, k: int) -> Any:
+            tf = made.get((mk, k))
+            if tf is None:
+                tf = made[(mk, k)] = coal.Transform3s(R[mk, k], p[mk, k])
+            return tf
+
         for k, (mk, ak, bk) in enumerate(zip(m.tolist(), a.tolist(), b.tolist(), strict=True)):
             res.clear()
-            out[k] = coal.distance(
-                geo[ak], _transform(self.T[mk, ak]), geo[bk], _transform(self.T[mk, bk]), req, res
-            )
+            out[k] = coal.distance(geo[ak], placed(mk, ak), geo[bk], placed(mk, bk), req, res)
         return out
 
 
@@ -159,12 +174,12 @@ class SpatialWorld:
             bodies.append(Body("floor", "obstacle"))
             geos.append(coal.Halfspace(np.array([0.0, 0.0, 1.0]), self.floor))
         self.bodies, self._geometry, self._path = tuple(bodies), tuple(geos), cell.path
-        spheres = [
-            _local_sphere(g) if k != self.floor_index else (np.zeros(3), 0.0)
+        boxes = [
+            _local_box(g) if k != self.floor_index else (np.zeros(3), np.zeros(3))
             for k, g in enumerate(geos)
         ]
-        self._centre = np.array([c for c, _ in spheres])
-        self._radius = np.array([r for _, r in spheres])
+        self._centre = np.array([c for c, _ in boxes])
+        self._half = np.array([h for _, h in boxes])
 
     def place(self, s: np.ndarray, joints: tuple[Any, ...]) -> SpatialPlaced:
         """Every body at the points ``s`` (M,): Pinocchio's joint placements along the
@@ -188,7 +203,7 @@ class SpatialWorld:
         for k, pose in self._fixed:
             T[:, k] = pose
         centre = np.einsum("mbij,bj->mbi", T[..., :3, :3], self._centre) + T[..., :3, 3]
-        return SpatialPlaced(T, centre, self._radius, self._geometry, self.floor_index, self.floor)
+        return SpatialPlaced(T, centre, self._half, self._geometry, self.floor_index, self.floor)
 
 
 def _obstacle_geometry(ob: Any) -> Any:
