@@ -1,0 +1,430 @@
+"""The clearance check (issue 21): distances against independent computations, the
+pairs it checks, a cell built to collide, the schema, the result file and the CLI.
+
+Oracles: the planar distances are closed forms written here (the clamped solution of
+the segment–segment least-squares problem; a point's distance from a box in its own
+axes, minimised along the segment); the spatial ones are coal called directly on the
+meshes Pinocchio reads from the URDF, placed by Pinocchio's own
+``updateGeometryPlacements``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+from conftest import paper_dict
+from scipy.integrate import quad
+from scipy.optimize import minimize_scalar
+
+from colift import load_scenario, scenario_from_dict
+from colift.cli import main
+from colift.core.shapes import Obstacle
+from colift.errors import ResultFileError, ScenarioError
+from colift.planning.clearance import CLASSES, check_clearance, pairs_of, times_at
+from colift.planning.plan import plan
+from colift.problem.problem import build_problem
+from colift.results.document import result_to_dict, validate_result
+from colift.robots.planar.collision import polygon_distance
+from colift.scenario import embedded_names, scenario_to_toml
+
+RNG = np.random.default_rng(21)
+
+
+# ------------------------------------------------------------------ planar oracles
+
+
+def _segment_distance(p0, p1, q0, q1) -> float:
+    """The distance of segments p0p1 and q0q1: the least-squares problem
+    min |p0 + s d1 − q0 − t d2|² over [0, 1]², solved by clamping (Ericson, Real-Time
+    Collision Detection, 5.1.9)."""
+    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
+    a, e, f = d1 @ d1, d2 @ d2, d2 @ r
+    c, b = d1 @ r, d1 @ d2
+    den = a * e - b * b
+    s = np.clip((b * f - c * e) / den, 0, 1) if den > 1e-14 else 0.0
+    t = (b * s + f) / e
+    if t < 0:
+        t, s = 0.0, np.clip(-c / a, 0, 1)
+    elif t > 1:
+        t, s = 1.0, np.clip((b - c) / a, 0, 1)
+    return float(np.linalg.norm(p0 + s * d1 - q0 - t * d2))
+
+
+def _box_segment_distance(centre, half, th, p0, p1) -> float:
+    """A segment's distance from a rotated rectangle: a point's distance from an
+    axis-aligned box in the box's axes (closed form), minimised along the segment (a
+    convex function of the parameter)."""
+    c, s = np.cos(th), np.sin(th)
+    to_box = np.array([[c, s], [-s, c]])
+
+    def dist(u: float) -> float:
+        x = to_box @ (p0 + u * (p1 - p0) - centre)
+        return float(np.hypot(*np.maximum(np.abs(x) - half, 0.0)))
+
+    best = minimize_scalar(dist, bounds=(0.0, 1.0), method="bounded", options={"xatol": 1e-12})
+    return min(best.fun, dist(0.0), dist(1.0))
+
+
+def _capsule(p0, p1):
+    return np.stack([p0, p1])
+
+
+def test_capsule_capsule_matches_the_closed_form():
+    """Random segments, some crossing, some collinear or parallel: the polygon
+    distance (0 where they cross) equals the least-squares oracle."""
+    cases = [RNG.normal(size=(4, 2)) for _ in range(300)]
+    line = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0], [3.0, 3.0]])  # collinear, apart
+    overlap = np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [3.0, 0.0]])  # collinear, overlapping
+    parallel = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 0.3], [2.0, 0.3]])
+    cases += [line, overlap, parallel]
+    A = np.stack([_capsule(c[0], c[1]) for c in cases])
+    B = np.stack([_capsule(c[2], c[3]) for c in cases])
+    got = polygon_distance(A, B)
+    want = np.array([_segment_distance(*c) for c in cases])
+    assert np.any(want < 1e-12) and np.any(want > 0.5)  # both kinds of case occur
+    np.testing.assert_allclose(got, want, atol=1e-12)
+    assert got[-3] == pytest.approx(np.sqrt(2.0), abs=1e-12)  # by hand: (1, 1) to (2, 2)
+
+
+def test_box_capsule_matches_the_closed_form():
+    """A rotated rectangle against random segments (inside, crossing, apart)."""
+    got, want = [], []
+    for _ in range(150):
+        centre, half, th = RNG.normal(size=2), RNG.uniform(0.1, 1.0, 2), RNG.uniform(-3, 3)
+        p0, p1 = 1.5 * RNG.normal(size=2), 1.5 * RNG.normal(size=2)
+        c, s = np.cos(th), np.sin(th)
+        corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * half
+        box = corners @ np.array([[c, s], [-s, c]]) + centre
+        got.append(float(polygon_distance(_capsule(p0, p1)[None], box[None])[0]))
+        want.append(_box_segment_distance(centre, half, th, p0, p1))
+    want_a = np.array(want)
+    assert np.any(want_a == 0) and np.any(want_a > 0.3)
+    np.testing.assert_allclose(got, want_a, atol=1e-7)
+
+
+def _planar_cell(**extra):
+    d = paper_dict()
+    d["grid"] = {"points": 101}
+    d.update(extra)
+    return scenario_from_dict(d)
+
+
+def test_planar_world_radii_discs_and_floor_by_hand():
+    """At one pose: a link capsule against a disc (centre-to-segment less both radii)
+    and the floor (the link's lower end less its radius), computed here from the joint
+    angles the problem holds."""
+    sc = _planar_cell(
+        obstacles=[{"name": "post", "shape": "sphere", "radius": 0.05, "pose": [0.3, 0.4, 0.0]}],
+        cell={"floor": -0.1},
+    )
+    pb = build_problem(sc, np.array([0.0, 0.3]))
+    world = sc.kind.collision_world(sc)
+    names = [b.name for b in world.bodies]
+    placed = world.place(pb.s, pb.joints)
+    rob = sc.robots[0]
+    q = pb.joints[0].q[1]
+    base = np.array(rob.base)
+    j1 = base + rob.link_lengths[0] * np.array([np.cos(q[0]), np.sin(q[0])])
+    r1 = 0.05 * rob.link_lengths[0]  # the documented default radius
+    a = np.array([names.index("left.link1"), names.index("left.link1")])
+    b = np.array([names.index("post"), names.index("floor")])
+    got = placed.distance(np.array([1, 1]), a, b)
+    t = np.clip((np.array([0.3, 0.4]) - base) @ (j1 - base) / ((j1 - base) @ (j1 - base)), 0, 1)
+    to_post = np.linalg.norm(base + t * (j1 - base) - np.array([0.3, 0.4])) - r1 - 0.05
+    to_floor = min(base[1], j1[1]) + 0.1 - r1
+    np.testing.assert_allclose(got, [to_post, to_floor], atol=1e-12)
+
+
+# ------------------------------------------------------------------ spatial oracle
+
+
+@pytest.fixture(scope="module")
+def ur5():
+    sc = load_scenario("ur5-pair").with_grid(21)
+    pb = build_problem(sc)
+    world = sc.kind.collision_world(sc)
+    return sc, pb, world, world.place(pb.s, pb.joints)
+
+
+def _coal_oracle(sc, pb, m: int):
+    """Every body's coal geometry and placement at grid point ``m``, built here:
+    Pinocchio's own geometry model of each URDF on the loaded arm, its mesh's convex
+    hull, ``updateGeometryPlacements``; the panel box at the exported pose; the table
+    from its TOML values."""
+    import coal
+    import pinocchio as pin
+    from scipy.spatial.transform import Rotation
+
+    from colift.robots.spatial.robot import robots_share_dir
+
+    share = str(robots_share_dir().parent.parent)
+    out = {}
+    for i, rob in enumerate(sc.robots):
+        arm = rob.arm(sc.gravity)
+        gm = pin.buildGeomFromUrdf(arm.model, str(arm.urdf), pin.COLLISION, package_dirs=[share])
+        data, gd = arm.model.createData(), pin.GeometryData(gm)
+        pin.updateGeometryPlacements(arm.model, data, gm, gd, pb.joints[i].q[m])
+        for k, g in enumerate(gm.geometryObjects):
+            geo = g.geometry
+            mesh = None
+            if isinstance(geo, coal.BVHModelBase):
+                mesh = geo
+                pts = np.asarray(geo.vertices())
+                geo = coal.Convex.convexHull(list(pts), False, "")
+            link = arm.model.frames[g.parentFrame].name
+            T = gd.oMg[k]
+            out[f"{rob.name}.{link}"] = (geo, coal.Transform3s(T.rotation, T.translation), mesh)
+    pose = sc.kind.panel_pose(sc, pb.s[m : m + 1])[0]  # x y z qw qx qy qz
+    R = Rotation.from_quat([*pose[4:], pose[3]]).as_matrix()
+    out["panel"] = (coal.Box(*sc.size), coal.Transform3s(R, pose[:3] + R @ sc.com), None)
+    table = sc.obstacles[0]
+    out["table"] = (coal.Box(*table.size), coal.Transform3s(np.eye(3), np.array(table.xyz)), None)
+    return out
+
+
+def test_spatial_distances_match_coal_on_the_urdf_meshes(ur5):
+    """Arm–arm, arm–panel, arm–table, self and panel–table pairs at three points: the
+    world's distance equals coal's on the hulls of the same meshes, and never exceeds
+    coal's distance between the meshes themselves (the hull is conservative)."""
+    import coal
+
+    sc, pb, world, placed = ur5
+    names = [b.name for b in world.bodies]
+    pairs = [
+        ("left.forearm_link", "right.forearm_link"),
+        ("left.wrist_1_link", "panel"),
+        ("right.upper_arm_link", "table"),
+        ("left.shoulder_link", "left.wrist_2_link"),
+        ("panel", "table"),
+    ]
+    checked = 0
+    for m in (0, 10, 20):
+        ref = _coal_oracle(sc, pb, m)
+        a = np.array([names.index(x) for x, _ in pairs])
+        b = np.array([names.index(y) for _, y in pairs])
+        got = placed.distance(np.full(len(pairs), m), a, b)
+        for (x, y), g in zip(pairs, got, strict=True):
+            ga, ta, ma = ref[x]
+            gb, tb, mb = ref[y]
+            want = coal.distance(ga, ta, gb, tb, coal.DistanceRequest(), coal.DistanceResult())
+            assert g == pytest.approx(want, abs=1e-9), (x, y, m)
+            if ma is not None and mb is not None and want > 1e-3:
+                on_mesh = coal.distance(
+                    ma, ta, mb, tb, coal.DistanceRequest(), coal.DistanceResult()
+                )
+                assert g <= on_mesh + 1e-9
+                checked += 1
+    assert checked >= 3
+
+
+def test_broad_phase_bounds_and_minima_equal_brute_force(ur5):
+    """Every lower bound is at most the exact distance; the per-class minima of the
+    check (branch and bound) equal the brute-force minima over every pair and point."""
+    sc, pb, world, placed = ur5
+    pairs = pairs_of(sc, world.bodies)
+    M, P = pb.N, pairs.a.size
+    m = np.repeat(np.arange(M), P)
+    exact = placed.distance(m, np.tile(pairs.a, M), np.tile(pairs.b, M)).reshape(M, P)
+    lb = placed.bounds(pairs.a, pairs.b)
+    assert np.all(lb <= exact + 1e-9)
+    assert np.mean(lb > 0.05) > 0.3  # the bound prunes (it is not -inf everywhere)
+    c = check_clearance(sc, pb.s, pb.joints, None)
+    for k, name in enumerate(CLASSES):
+        cols = pairs.cls == k
+        if not cols.any():
+            continue
+        assert c.per_class[name]["min"] == pytest.approx(exact[:, cols].min(), abs=1e-12)
+    assert c.min == pytest.approx(exact.min(), abs=1e-12)
+    assert c.exact < M * P / 3  # and computes few of them exactly
+
+
+def test_default_pairs_leave_out_adjacent_grasping_and_standing_links(ur5):
+    sc, _, world, _ = ur5
+    pairs = pairs_of(sc, world.bodies)
+    got = {frozenset(pairs.name(p)) for p in range(pairs.a.size)}
+    assert frozenset({"left.wrist_3_link", "left.ee_link"}) not in got  # one joint
+    assert frozenset({"left.upper_arm_link", "left.forearm_link"}) not in got  # adjacent
+    assert frozenset({"left.wrist_3_link", "panel"}) not in got  # holds the panel
+    assert frozenset({"left.base_link", "floor"}) not in got  # stands on it
+    assert frozenset({"left.shoulder_link", "left.forearm_link"}) in got
+    assert frozenset({"left.wrist_2_link", "panel"}) in got
+    assert frozenset({"left.base_link", "right.base_link"}) in got
+    assert frozenset({"panel", "table"}) in got and frozenset({"table", "floor"}) not in got
+
+
+# ------------------------------------------------------------------ a cell built to collide
+
+S_HIT = 0.5
+
+
+def _colliding():
+    """The paper cell with a small disc on the left arm's second link at s = 0.5 (the
+    link's midpoint there, from its joint angles)."""
+    sc = _planar_cell()
+    pb = build_problem(sc, np.array([S_HIT]))
+    rob, q = sc.robots[0], pb.joints[0].q[0]
+    ang = np.cumsum(q)
+    j1 = np.array(rob.base) + rob.link_lengths[0] * np.array([np.cos(ang[0]), np.sin(ang[0])])
+    mid = j1 + 0.5 * rob.link_lengths[1] * np.array([np.cos(ang[1]), np.sin(ang[1])])
+    disc = Obstacle("post", "sphere", radius=0.01, xyz=(mid[0], mid[1], 0.0))
+    return dataclasses.replace(sc, obstacles=(disc,))
+
+
+def test_an_arm_sweeping_through_an_obstacle_collides_there():
+    sc = _colliding()
+    res = plan(sc)
+    assert res.status == "collision"
+    c = res.clearance
+    assert c.pair == ("left.link2", "post")
+    step = 1.0 / (sc.grid_points - 1)
+    assert abs(c.s - S_HIT) <= step
+    # the disc's centre on the link: the distance is minus both radii
+    assert c.min == pytest.approx(-(0.05 * sc.robots[0].link_lengths[1] + 0.01), abs=1e-3)
+    assert "left.link2 and post" in res.message and f"s={c.s:.4f}" in res.message
+    assert res.traversal_time is not None and 0 < c.t < res.traversal_time
+    # allowing the pair leaves the next nearest, which is clear
+    ok = plan(sc.with_planner(allowed_contacts=(("link2", "post"),)))
+    assert ok.status == "ok" and ok.clearance.passed and ok.clearance.pair != c.pair
+
+
+def test_collision_in_the_result_file_and_the_cli(tmp_path, capsys):
+    sc = _colliding()
+    src = tmp_path / "hit.toml"
+    src.write_text(scenario_to_toml(sc))
+    out = tmp_path / "hit.json"
+    assert main(["plan", str(src), "--output", str(out)]) == 1
+    text = capsys.readouterr().out
+    assert "status          collision — left.link2 and post come within" in text
+    assert "clearance       smallest" in text and "COLLISION" in text
+    doc = json.loads(out.read_text())
+    validate_result(doc)
+    assert doc["status"] == "collision" and doc["clearance"]["pair"] == ["left.link2", "post"]
+    assert set(doc["clearance"]["per_class"]) == set(CLASSES)
+    edited = dict(doc, status="ok")
+    with pytest.raises(ResultFileError, match="clearance.min"):
+        validate_result(edited)
+    with pytest.raises(ResultFileError, match="clearance: null"):
+        validate_result(dict(doc, clearance=None))
+    assert main(["plan", str(src), "--no-collision-check"]) == 0
+    assert "clearance       not checked" in capsys.readouterr().out
+
+
+def test_an_ok_plan_with_a_clearance_below_the_limit_is_refused():
+    res = plan(_planar_cell())
+    doc = result_to_dict(res)
+    validate_result(doc)
+    assert doc["clearance"]["min"] == res.clearance.min > 0.01
+    doc["clearance"]["min"] = doc["clearance"]["per_class"]["arm-panel"]["min"] = 0.001
+    with pytest.raises(ResultFileError, match="below"):
+        validate_result(doc)
+
+
+def test_times_at_integrates_the_profile():
+    """``t(s)`` inside an interval of linear ``ṡ²`` against quadrature of ``1/ṡ``."""
+    s = np.array([0.0, 0.4, 1.0])
+    x = np.array([0.0, 2.0, 0.5])
+    t = np.array([0.0, quad(lambda v: 1 / np.sqrt(5 * v), 0, 0.4)[0]])
+    t = np.append(t, t[1] + quad(lambda v: 1 / np.sqrt(2 - 2.5 * (v - 0.4)), 0.4, 1.0)[0])
+    q = np.array([0.1, 0.4, 0.7, 1.0])
+    want = [quad(lambda v: 1 / np.sqrt(5 * v), 0, 0.1)[0], t[1]]
+    want += [t[1] + quad(lambda v: 1 / np.sqrt(2 - 2.5 * (v - 0.4)), 0.4, 0.7)[0], t[2]]
+    np.testing.assert_allclose(times_at(q, s, x, t), want, rtol=1e-9)
+
+
+def test_embedded_scenarios_are_clear():
+    """Every embedded scenario whose clearance is checked clears 1 cm (the smallest
+    distances are in docs/results.md); stretch says why it is not checked."""
+    for name in embedded_names():
+        sc = load_scenario(name)
+        if name == "stretch":
+            assert not sc.planner.collision_check
+            continue
+        pb = build_problem(sc.with_grid(51))
+        c = check_clearance(pb.scenario, pb.s, pb.joints, None)
+        assert c.passed and c.min >= 0.01, (name, c.line())
+    for name in ("ur5-pair", "ur10-trio", "panda-pair"):
+        sc = load_scenario(name)
+        assert [o.name for o in sc.obstacles] == ["table"] and sc.floor == 0.0
+
+
+# ------------------------------------------------------------------ schema
+
+
+def test_obstacles_floor_and_radii_round_trip():
+    d = paper_dict()
+    d["object"]["size"] = [1.2, 0.05]
+    d["robots"][0]["link_radius"] = [0.1, 0.08, 0.02]
+    d["cell"] = {"floor": -0.2}
+    d["obstacles"] = [
+        {"name": "bench", "shape": "box", "size": [0.4, 0.3], "pose": [1.2, 0.5, 0.1]},
+        {"name": "post", "shape": "cylinder", "radius": 0.05, "pose": [2.0, 0.2, 0.0]},
+    ]
+    d["planner"] = {"clearance": 0.02, "allowed_contacts": [["left.link1", "bench"]]}
+    sc = scenario_from_dict(d)
+    assert sc.robots[1].link_radius == pytest.approx((0.08, 0.07, 0.0125))  # 5 % default
+    assert sc.obstacles[0].transform[:2, 3].tolist() == [1.2, 0.5]
+    import tomllib
+
+    again = scenario_from_dict(tomllib.loads(scenario_to_toml(sc)))
+    assert again == sc and again.obstacles == sc.obstacles and again.floor == -0.2
+    assert again.planner.allowed_contacts == (("left.link1", "bench"),)
+
+
+def test_spatial_obstacles_round_trip():
+    import tomllib
+
+    sc = load_scenario("ur5-pair")
+    extra = (
+        Obstacle("ball", "sphere", radius=0.1, xyz=(1.0, 1.0, 1.0)),
+        Obstacle("pipe", "cylinder", radius=0.02, length=0.5, xyz=(0, 1, 0), rpy=(0.3, 0, 0)),
+    )
+    sc = dataclasses.replace(sc, obstacles=sc.obstacles + extra)
+    again = scenario_from_dict(tomllib.loads(scenario_to_toml(sc)))
+    assert again.obstacles == sc.obstacles and again.floor == 0.0
+
+
+@pytest.mark.parametrize(
+    ("change", "field", "words"),
+    [
+        ({"shape": "cone"}, "obstacles[0].shape", "must be one of box, cylinder, sphere"),
+        ({"shape": "box", "size": None}, "obstacles[0].size", "missing"),
+        ({"length": 0.3}, "obstacles[0].length", "has no length"),
+        ({"radius": -1.0}, "obstacles[0].radius", "must be positive"),
+        ({"name": "panel"}, "obstacles[0].name", "the check's own body"),
+        ({"name": "left"}, "obstacles.name", "a robot's name"),
+        ({"pose": [1.0, 2.0]}, "obstacles[0].pose", "expected 3 values"),
+    ],
+)
+def test_bad_obstacles_name_the_field(change, field, words):
+    d = paper_dict()
+    ob = {"name": "post", "shape": "cylinder", "radius": 0.05, "pose": [2.0, 0.2, 0.0]}
+    ob.update(change)
+    d["obstacles"] = [{k: v for k, v in ob.items() if v is not None}]
+    with pytest.raises(ScenarioError, match=words) as ei:
+        scenario_from_dict(d)
+    assert ei.value.field == field
+
+
+def test_bad_contacts_and_clearance_name_the_field():
+    d = paper_dict()
+    d["planner"] = {"allowed_contacts": [["left.link9", "panel"]]}
+    with pytest.raises(ScenarioError, match="'left.link9' names no body") as ei:
+        scenario_from_dict(d)
+    assert ei.value.field == "planner.allowed_contacts[0]"
+    d["planner"] = {"allowed_contacts": [["panel"]]}
+    with pytest.raises(ScenarioError, match="a pair of names"):
+        scenario_from_dict(d)
+    d["planner"] = {"clearance": -0.1}
+    with pytest.raises(ScenarioError, match="planner.clearance"):
+        scenario_from_dict(d)
+    d = paper_dict()
+    d["obstacles"] = [{"name": "a", "shape": "sphere", "radius": 1, "pose": [0, 0, 0]}] * 2
+    with pytest.raises(ScenarioError, match="another obstacle's name"):
+        scenario_from_dict(d)
+    d = paper_dict()
+    d["cell"] = {"floor": "low"}
+    with pytest.raises(ScenarioError, match="cell.floor"):
+        scenario_from_dict(d)
