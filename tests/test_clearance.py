@@ -23,7 +23,7 @@ from colift import load_scenario, scenario_from_dict
 from colift.cli import main
 from colift.core.shapes import Obstacle
 from colift.errors import ResultFileError, ScenarioError
-from colift.planning.clearance import CLASSES, check_clearance, pairs_of, times_at
+from colift.planning.clearance import CLASSES, TIE, check_clearance, pairs_of, times_at
 from colift.planning.plan import plan
 from colift.problem.problem import build_problem
 from colift.results.document import result_to_dict, validate_result
@@ -228,7 +228,7 @@ def test_broad_phase_bounds_and_minima_equal_brute_force(ur5):
     M, P = pb.N, pairs.a.size
     m = np.repeat(np.arange(M), P)
     exact = placed.distance(m, np.tile(pairs.a, M), np.tile(pairs.b, M)).reshape(M, P)
-    lb = placed.bounds(pairs.a, pairs.b)
+    lb = placed.bounds(m, np.tile(pairs.a, M), np.tile(pairs.b, M)).reshape(M, P)
     assert np.all(lb <= exact + 1e-9)
     assert np.mean(lb > 0.05) > 0.3  # the bound prunes (it is not -inf everywhere)
     c = check_clearance(sc, pb.s, pb.joints, None)
@@ -236,8 +236,10 @@ def test_broad_phase_bounds_and_minima_equal_brute_force(ur5):
         cols = pairs.cls == k
         if not cols.any():
             continue
-        assert c.per_class[name]["min"] == pytest.approx(exact[:, cols].min(), abs=1e-12)
-    assert c.min == pytest.approx(exact.min(), abs=1e-12)
+        got, want = c.per_class[name]["min"], exact[:, cols].min()
+        assert want <= got <= want + TIE  # exact to TIE (0.1 mm)
+        assert got in exact[:, cols]  # a distance computed, not a bound
+    assert exact.min() <= c.min <= exact.min() + TIE
     assert c.exact < M * P / 3  # and computes few of them exactly
 
 

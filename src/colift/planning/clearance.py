@@ -16,9 +16,11 @@ Pairs named in ``[planner] allowed_contacts`` are left out too. The points are t
 plan's grid points and the continuous-time check's samples inside every interval.
 
 The exact smallest distance of each class with few exact distances (the broad phase):
-the kind bounds every pair's distance from below at every point at once; the pairs and
-points of a class are then computed exactly in increasing bound until the next bound
-is no smaller than the nearest distance found: none left out can be nearer.
+the kind bounds every pair's distance from below at every point at once, and bounds
+how far each body moves between two points (so a distance computed at one point bounds
+it at the next); the pairs and points of a class are computed exactly in increasing
+bound, coarse to fine along ``s``, until the next bound is no smaller than the nearest
+distance found: none left out can be nearer.
 """
 
 from __future__ import annotations
@@ -109,12 +111,13 @@ def pairs_of(sc: Scenario, bodies: tuple[Body, ...]) -> Pairs:
     return Pairs(bodies, ints(a), ints(b), ints(cls))
 
 
-def profile_minima(placed: Any, pairs: Pairs) -> tuple[np.ndarray, np.ndarray]:
+def profile_minima(placed: Any, pairs: Pairs, n_points: int) -> tuple[np.ndarray, np.ndarray]:
     """The smallest distance of each class at every point, (M, C) (``inf``: no pair of
     that class), and its pair (M, C) (``-1``): at each point the pair of least bound
     exactly, then every pair whose bound lies below that distance (for figures)."""
-    lb = placed.bounds(pairs.a, pairs.b)  # (M, P)
-    M = lb.shape[0]
+    M, P = n_points, pairs.a.size
+    lb = placed.bounds(np.repeat(np.arange(M), P), np.tile(pairs.a, M), np.tile(pairs.b, M))
+    lb = lb.reshape(M, P)
     best = np.full((M, len(CLASSES)), np.inf)
     which = np.full((M, len(CLASSES)), -1)
     rows = np.arange(M)
@@ -134,36 +137,89 @@ def profile_minima(placed: Any, pairs: Pairs) -> tuple[np.ndarray, np.ndarray]:
     return best, which
 
 
-#: the first batch of exact distances per class and chunk (it doubles while needed)
+#: the first batch of exact distances per class and level (it doubles while needed)
 FIRST_BATCH = 32
+#: the strides through the points (in increasing ``s``) of the coarse-to-fine search
+STRIDES = (64, 16, 4, 1)
+#: a pair whose bound is within this of the nearest distance found is not computed [m]:
+#: the smallest distance of a class is exact to this (else the ties of an exact bound,
+#: e.g. a link turning above the floor, and the points around a flat minimum would all
+#: be computed)
+TIE = 1e-4
+
+
+def _tighten(
+    placed: Any, pairs: Pairs, L: np.ndarray, idx: np.ndarray, prev: np.ndarray | None, best: list
+) -> None:
+    """The bounds ``L`` (M, P) at the points ``idx`` of a level: from the level before
+    (``prev``), a distance falls by at most how far the two bodies move in between
+    (``PlacedBodies.sweep``); where that leaves a pair below its class's nearest
+    distance so far, the kind's own bound too (at the first level: everywhere)."""
+    if prev is not None:
+        for right in (False, True):
+            k = np.searchsorted(prev, idx, side="left" if right else "right") - (not right)
+            k = np.clip(k, 0, prev.size - 1)
+            move = placed.sweep(prev[k], idx)  # (K, B)
+            L[idx] = np.maximum(L[idx], L[prev[k]] - move[:, pairs.a] - move[:, pairs.b])
+    limit = np.array([b[0] for b in best])[pairs.cls] - TIE  # (P,)
+    r, j = np.nonzero(L[idx] < limit)
+    m = idx[r]
+    L[m, j] = np.maximum(L[m, j], placed.bounds(m, pairs.a[j], pairs.b[j]))
 
 
 def _class_minima(placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple]) -> int:
     """Update ``best[c] = (distance, pair, point's s)`` of each class with the points
-    of ``placed`` (at ``s``); returns the exact distances computed.
+    of ``placed`` (at ``s``, increasing); returns the exact distances computed.
 
-    Branch and bound on the broad phase's lower bounds: the pairs and points of a class
-    in increasing bound, computed in growing batches until the next bound is no
-    smaller than the nearest distance found."""
-    lb = placed.bounds(pairs.a, pairs.b)  # (M, P)
+    Coarse to fine (:data:`STRIDES`): at each level, the bounds of its points are first
+    tightened (:func:`_tighten`: a pair computed at a coarse point bounds it nearby),
+    then the pairs and points of each class are computed in increasing bound, in
+    growing batches, until the next bound is no smaller than the nearest distance found
+    (branch and bound; computed ones keep their distance as their bound). At the last
+    level every point is a point of the level, so no pair and point left out can be
+    nearer than the nearest found less :data:`TIE`."""
+    M = s.shape[0]
+    L = np.full((M, pairs.a.size), -np.inf)  # lower bounds, tightened in place
     calls = 0
-    for c in range(len(CLASSES)):
-        cols = np.flatnonzero(pairs.cls == c)
-        if not cols.size:
-            continue
-        flat = lb[:, cols].ravel()
-        order = np.argsort(flat, kind="stable")
-        pos, batch = 0, FIRST_BATCH
-        while pos < order.size and flat[order[pos]] < best[c][0]:
-            take = order[pos : pos + batch]
-            take = take[flat[take] < best[c][0]]
-            m, j = np.divmod(take, cols.size)
-            d = placed.distance(m, pairs.a[cols[j]], pairs.b[cols[j]])
-            calls += d.size
-            k = int(np.argmin(d))
-            if d[k] < best[c][0]:
-                best[c] = (float(d[k]), int(cols[j[k]]), float(s[m[k]]))
-            pos, batch = pos + batch, 2 * batch
+    prev = None
+    for stride in STRIDES:
+        idx = np.union1d(np.arange(0, M, stride), [M - 1])
+        _tighten(placed, pairs, L, idx, prev, best)
+        for c in range(len(CLASSES)):
+            cols = np.flatnonzero(pairs.cls == c)
+            if cols.size:
+                calls += _branch_and_bound(placed, pairs, L, idx, cols, s, best, c)
+        prev = idx
+    return calls
+
+
+def _branch_and_bound(
+    placed: Any,
+    pairs: Pairs,
+    L: np.ndarray,
+    idx: np.ndarray,
+    cols: np.ndarray,
+    s: np.ndarray,
+    best: list[tuple],
+    c: int,
+) -> int:
+    """One class at the points ``idx``: see :func:`_class_minima`."""
+    flat = L[np.ix_(idx, cols)].ravel()
+    open_ = np.flatnonzero(flat < best[c][0] - TIE)  # the rest can never be computed
+    order = open_[np.argsort(flat[open_], kind="stable")]
+    pos, batch, calls = 0, FIRST_BATCH, 0
+    while pos < order.size and flat[order[pos]] < best[c][0] - TIE:
+        take = order[pos : pos + batch]
+        take = take[flat[take] < best[c][0] - TIE]
+        r, j = np.divmod(take, cols.size)
+        m = idx[r]
+        d = placed.distance(m, pairs.a[cols[j]], pairs.b[cols[j]])
+        L[m, cols[j]] = np.maximum(L[m, cols[j]], d)  # (a bound below d never helps)
+        calls += d.size
+        k = int(np.argmin(d))
+        if d[k] < best[c][0]:
+            best[c] = (float(d[k]), int(cols[j[k]]), float(s[m[k]]))
+        pos, batch = pos + batch, 2 * batch
     return calls
 
 
@@ -248,8 +304,9 @@ def check_clearance(
         return None
     best: list[tuple] = [(np.inf, -1, 0.0)] * len(CLASSES)
     calls = 0
+    order = np.argsort(s, kind="stable")  # neighbours in s bound each other
     for lo in range(0, s.shape[0], CHUNK):
-        idx = np.arange(lo, min(lo + CHUNK, s.shape[0]))
+        idx = order[lo : lo + CHUNK]
         part = tuple(_take(jp, idx) for jp in joints)
         calls += _class_minima(world.place(s[idx], part), pairs, s[idx], best)
     per_class = {}

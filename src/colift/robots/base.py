@@ -65,17 +65,22 @@ class Cell(Protocol):
 
 
 class PlacedBodies(Protocol):
-    """A collision world's bodies at M path points (issue 21). Pairs are given as two
-    (P,) arrays of body indices ``a``, ``b``."""
+    """A collision world's bodies at M path points (issue 21). Pairs at points are
+    given as three aligned (K,) arrays: point ``m``, body indices ``a`` and ``b``."""
 
-    def bounds(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """A lower bound of each pair's distance at every point, (M, P) [m] (the
-        distance itself where that costs no more)."""
+    def bounds(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """A lower bound of the distance of the pairs ``(a[k], b[k])`` at the points
+        ``m[k]``, (K,) [m] (the distance itself where that costs no more)."""
         ...
 
     def distance(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The distance of the pairs ``(a[k], b[k])`` at the points ``m[k]``, (K,) [m]:
         negative where they overlap."""
+        ...
+
+    def sweep(self, m0: np.ndarray, m1: np.ndarray) -> np.ndarray:
+        """How far any point of each body moves at most between the points ``m0[k]``
+        and ``m1[k]``, (K, B) [m]."""
         ...
 
 

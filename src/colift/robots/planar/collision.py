@@ -126,10 +126,15 @@ class PlanarPlaced:
                 out[..., f] = low - self.floor - self.r[other[f]]
         return out
 
-    def bounds(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """The distances of the pairs ``(a[p], b[p])`` at every point, (M, P): exact
-        (closed form costs less than any bound would)."""
-        return self._pairs(self.V[:, a], self.V[:, b], a, b)
+    def bounds(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The distances themselves (K,) (closed form costs less than any bound would)."""
+        return self.distance(m, a, b)
+
+    def sweep(self, m0: np.ndarray, m1: np.ndarray) -> np.ndarray:
+        """The largest move of a vertex (K, B): a rigid motion moves every point of a
+        convex polygon by at most what it moves a vertex (the move is affine in the
+        point, its length convex), and a radius does not move."""
+        return np.linalg.norm(self.V[m1] - self.V[m0], axis=-1).max(axis=-1)
 
     def distance(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The distances of pairs ``(a[k], b[k])`` at points ``m[k]``, (K,)."""

@@ -17,6 +17,7 @@ only where that bound could be the smallest distance (:mod:`colift.planning.clea
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import coal
@@ -97,45 +98,59 @@ class SpatialPlaced:
     floor_index: int
     floor: float
 
-    def bounds(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    @cached_property
+    def R(self) -> np.ndarray:
+        """The bodies' axes (M, B, 3, 3), contiguous (what coal's transforms take)."""
+        return np.ascontiguousarray(self.T[..., :3, :3])
+
+    @cached_property
+    def p(self) -> np.ndarray:
+        """The bodies' origins (M, B, 3), contiguous."""
+        return np.ascontiguousarray(self.T[..., :3, 3])
+
+    def bounds(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The largest gap between the two bounding boxes along any of their six face
-        normals, (M, P): a lower bound of the distance (along any axis, the gap between
+        normals, (K,): a lower bound of the distance (along any axis, the gap between
         the projections is one). The floor: the lowest corner's height above it."""
-        Ra, Rb = self.T[:, a, :3, :3], self.T[:, b, :3, :3]
-        ha, hb = self.half[a], self.half[b]  # (P, 3)
-        D = self.centre[:, b] - self.centre[:, a]  # (M, P, 3)
-        C = np.abs(np.einsum("mpji,mpjk->mpik", Ra, Rb))  # |Ra^T Rb|
-        gap_a = np.abs(np.einsum("mpji,mpj->mpi", Ra, D)) - ha - np.einsum("mpik,pk->mpi", C, hb)
-        gap_b = np.abs(np.einsum("mpjk,mpj->mpk", Rb, D)) - hb - np.einsum("mpik,pi->mpk", C, ha)
+        Ra, Rb = self.R[m, a], self.R[m, b]  # (K, 3, 3)
+        ha, hb = self.half[a], self.half[b]  # (K, 3)
+        D = (self.centre[m, b] - self.centre[m, a])[..., None]  # (K, 3, 1)
+        RaT = np.swapaxes(Ra, -1, -2)
+        C = np.abs(RaT @ Rb)  # |Ra^T Rb|
+        gap_a = np.abs(RaT @ D)[..., 0] - ha - (C @ hb[..., None])[..., 0]
+        gap_b = np.abs(np.swapaxes(Rb, -1, -2) @ D)[..., 0] - hb
+        gap_b -= (np.swapaxes(C, -1, -2) @ ha[..., None])[..., 0]
         out = np.maximum(gap_a.max(axis=-1), gap_b.max(axis=-1))
         for mine, other in ((a, b), (b, a)):
             f = np.flatnonzero(mine == self.floor_index)
             if f.size:
-                o = other[f]
-                low = self.centre[:, o, 2] - np.einsum(
-                    "mpk,pk->mp", np.abs(self.T[:, o, 2, :3]), self.half[o]
-                )
-                out[:, f] = low - self.floor
+                o, mf = other[f], m[f]
+                reach = np.einsum("kj,kj->k", np.abs(self.R[mf, o, 2, :]), self.half[o])
+                out[f] = self.centre[mf, o, 2] - reach - self.floor
         return out
+
+    def sweep(self, m0: np.ndarray, m1: np.ndarray) -> np.ndarray:
+        """``|Δc| + ρ ‖R1 − R0‖₂`` (K, B): the box centre's move plus its half diagonal
+        ``ρ`` times the change of the body's axes (a point ``y`` of the box moves by
+        ``(R1 − R0)(y − c) + Δc``); ``‖R1 − R0‖₂ = 2 sin(θ/2) = √(3 − tr R0ᵀR1)`` for
+        the angle ``θ`` between the two orientations."""
+        dc = np.linalg.norm(self.centre[m1] - self.centre[m0], axis=-1)
+        tr = np.einsum("kbij,kbij->kb", self.R[m1], self.R[m0])
+        return dc + np.linalg.norm(self.half, axis=-1) * np.sqrt(np.maximum(3.0 - tr, 0.0))
 
     def distance(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """coal's distance of each pair ``(a[k], b[k])`` at point ``m[k]``, (K,)."""
         req, res = coal.DistanceRequest(), coal.DistanceResult()
         out = np.empty(m.shape[0])
-        geo = self.geometry
-        R = np.ascontiguousarray(self.T[..., :3, :3])
-        p = np.ascontiguousarray(self.T[..., :3, 3])
-        made: dict[tuple[int, int], Any] = {}
-
-        def placed(mk: int, k: int) -> Any:
-            tf = made.get((mk, k))
-            if tf is None:
-                tf = made[(mk, k)] = coal.Transform3s(R[mk, k], p[mk, k])
-            return tf
-
+        geo, R, p = self.geometry, self.R, self.p
+        ta, tb = coal.Transform3s(), coal.Transform3s()  # set anew for each pair
         for k, (mk, ak, bk) in enumerate(zip(m.tolist(), a.tolist(), b.tolist(), strict=True)):
+            ta.setRotation(R[mk, ak])
+            ta.setTranslation(p[mk, ak])
+            tb.setRotation(R[mk, bk])
+            tb.setTranslation(p[mk, bk])
             res.clear()
-            out[k] = coal.distance(geo[ak], placed(mk, ak), geo[bk], placed(mk, bk), req, res)
+            out[k] = coal.distance(geo[ak], ta, geo[bk], tb, req, res)
         return out
 
 
@@ -188,12 +203,10 @@ class SpatialWorld:
         M, B = s.shape[0], len(self.bodies)
         T = np.empty((M, B, 4, 4))
         for i, (arm, jp) in enumerate(zip(self._arms, joints, strict=True)):
-            data = arm.model.createData()
-            mine = [(k, j, P) for k, r, j, P in self._links if r == i]
-            for m in range(M):
-                pin.forwardKinematics(arm.model, data, jp.q[m])
-                for k, j, P in mine:
-                    T[m, k] = data.oMi[j].homogeneous @ P
+            oMi = joint_placements(arm.model, np.asarray(jp.q))  # (M, nj + 1, 4, 4)
+            for k, r, j, P in self._links:
+                if r == i:
+                    T[:, k] = oMi[:, j] @ P
         ps = sample_spatial_path(self._path, s)
         k, com = self._panel
         T[:, k] = 0.0
@@ -204,6 +217,38 @@ class SpatialWorld:
             T[:, k] = pose
         centre = np.einsum("mbij,bj->mbi", T[..., :3, :3], self._centre) + T[..., :3, 3]
         return SpatialPlaced(T, centre, self._half, self._geometry, self.floor_index, self.floor)
+
+
+#: a revolute joint about its own axis: Pinocchio's short name → the axis
+_AXES = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
+
+
+def joint_placements(model: Any, q: np.ndarray) -> np.ndarray:
+    """Every joint's placement in world at the configurations ``q`` (M, nq): (M, nj, 4,
+    4) (Pinocchio's ``oMi``), for all points at once where every joint is a revolute
+    joint about one of its axes (else point by point through Pinocchio)."""
+    M, nj = q.shape[0], model.njoints
+    out = np.empty((M, nj, 4, 4))
+    out[:, 0] = np.eye(4)
+    names = [model.joints[j].shortname() for j in range(1, nj)]
+    if not all(n in _AXES for n in names):
+        data = model.createData()
+        for m in range(M):
+            pin.forwardKinematics(model, data, q[m])
+            for j in range(1, nj):
+                out[m, j] = data.oMi[j].homogeneous
+        return out
+    for j in range(1, nj):
+        jm, ax = model.joints[j], _AXES[names[j - 1]]
+        c, s = np.cos(q[:, jm.idx_q]), np.sin(q[:, jm.idx_q])
+        rot = np.zeros((M, 4, 4))
+        i1, i2 = [k for k in range(3) if k != ax]
+        rot[:, ax, ax] = rot[:, 3, 3] = 1.0
+        rot[:, i1, i1], rot[:, i2, i2] = c, c
+        sign = 1.0 if ax != 1 else -1.0  # Ry: [[c, 0, s], [0, 1, 0], [-s, 0, c]]
+        rot[:, i1, i2], rot[:, i2, i1] = -sign * s, sign * s
+        out[:, j] = out[:, model.parents[j]] @ model.jointPlacements[j].homogeneous @ rot
+    return out
 
 
 def _obstacle_geometry(ob: Any) -> Any:
