@@ -111,13 +111,12 @@ def pairs_of(sc: Scenario, bodies: tuple[Body, ...]) -> Pairs:
     return Pairs(bodies, ints(a), ints(b), ints(cls))
 
 
-def profile_minima(placed: Any, pairs: Pairs, n_points: int) -> tuple[np.ndarray, np.ndarray]:
+def profile_minima(placed: Any, pairs: Pairs) -> tuple[np.ndarray, np.ndarray]:
     """The smallest distance of each class at every point, (M, C) (``inf``: no pair of
     that class), and its pair (M, C) (``-1``): at each point the pair of least bound
     exactly, then every pair whose bound lies below that distance (for figures)."""
-    M, P = n_points, pairs.a.size
-    lb = placed.bounds(np.repeat(np.arange(M), P), np.tile(pairs.a, M), np.tile(pairs.b, M))
-    lb = lb.reshape(M, P)
+    lb = placed.grid(pairs.a, pairs.b)  # (M, P)
+    M = lb.shape[0]
     best = np.full((M, len(CLASSES)), np.inf)
     which = np.full((M, len(CLASSES)), -1)
     rows = np.arange(M)
@@ -179,6 +178,8 @@ def _class_minima(placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple]) -
     level every point is a point of the level, so no pair and point left out can be
     nearer than the nearest found less :data:`TIE`."""
     M = s.shape[0]
+    if getattr(placed, "exact", False):  # the bounds are the distances: one pass
+        return _exact_minima(placed, pairs, s, best)
     L = np.full((M, pairs.a.size), -np.inf)  # lower bounds, tightened in place
     calls = 0
     prev = None
@@ -191,6 +192,20 @@ def _class_minima(placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple]) -
                 calls += _branch_and_bound(placed, pairs, L, idx, cols, s, best, c)
         prev = idx
     return calls
+
+
+def _exact_minima(placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple]) -> int:
+    """:func:`_class_minima` where the kind's bounds are its distances: every pair at
+    every point at once."""
+    M, P = s.shape[0], pairs.a.size
+    d = placed.grid(pairs.a, pairs.b)
+    for c in range(len(CLASSES)):
+        cols = np.flatnonzero(pairs.cls == c)
+        if cols.size:
+            m, j = np.unravel_index(int(np.argmin(d[:, cols])), (M, cols.size))
+            if d[m, cols[j]] < best[c][0]:
+                best[c] = (float(d[m, cols[j]]), int(cols[j]), float(s[m]))
+    return M * P
 
 
 def _branch_and_bound(

@@ -66,7 +66,11 @@ class Cell(Protocol):
 
 class PlacedBodies(Protocol):
     """A collision world's bodies at M path points (issue 21). Pairs at points are
-    given as three aligned (K,) arrays: point ``m``, body indices ``a`` and ``b``."""
+    given as three aligned (K,) arrays: point ``m``, body indices ``a`` and ``b``.
+    ``exact``: whether :meth:`bounds` are the distances themselves (then the check
+    computes every pair at every point in one call)."""
+
+    exact: bool
 
     def bounds(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """A lower bound of the distance of the pairs ``(a[k], b[k])`` at the points
@@ -76,6 +80,10 @@ class PlacedBodies(Protocol):
     def distance(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The distance of the pairs ``(a[k], b[k])`` at the points ``m[k]``, (K,) [m]:
         negative where they overlap."""
+        ...
+
+    def grid(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """:meth:`bounds` of the pairs ``(a[p], b[p])`` at every point, (M, P)."""
         ...
 
     def sweep(self, m0: np.ndarray, m1: np.ndarray) -> np.ndarray:

@@ -109,15 +109,22 @@ class PlanarPlaced:
     n: np.ndarray
     floor_index: int
     floor: float
+    #: :meth:`bounds` are the distances themselves (the check needs no search)
+    exact: bool = True
 
     def _pairs(self, Va: np.ndarray, Vb: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Distances of bodies ``a``, ``b`` (aligned with the last axis but two of the
         vertex arrays ``Va``, ``Vb`` (..., P, 4, 2))."""
-        out = np.empty(Va.shape[:-2])
         na, nb = self.n[a], self.n[b]
-        for ka, kb in set(zip(na.tolist(), nb.tolist(), strict=True)):
-            g = np.flatnonzero((na == ka) & (nb == kb))
-            out[..., g] = polygon_distance(Va[..., g, :ka, :], Vb[..., g, :kb, :])
+        kinds = set(zip(na.tolist(), nb.tolist(), strict=True))
+        if len(kinds) == 1:  # one kind of pair (the arms alone): no regrouping
+            ka, kb = kinds.pop()
+            out = polygon_distance(Va[..., :ka, :], Vb[..., :kb, :])
+        else:
+            out = np.empty(Va.shape[:-2])
+            for ka, kb in kinds:
+                g = np.flatnonzero((na == ka) & (nb == kb))
+                out[..., g] = polygon_distance(Va[..., g, :ka, :], Vb[..., g, :kb, :])
         out -= self.r[a] + self.r[b]
         for mine, other, Vo in ((a, b, Vb), (b, a, Va)):
             f = np.flatnonzero(mine == self.floor_index)
@@ -129,6 +136,10 @@ class PlanarPlaced:
     def bounds(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The distances themselves (K,) (closed form costs less than any bound would)."""
         return self.distance(m, a, b)
+
+    def grid(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The distances of the pairs ``(a[p], b[p])`` at every point, (M, P)."""
+        return self._pairs(self.V[:, a], self.V[:, b], a, b)
 
     def sweep(self, m0: np.ndarray, m1: np.ndarray) -> np.ndarray:
         """The largest move of a vertex (K, B): a rigid motion moves every point of a

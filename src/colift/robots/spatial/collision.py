@@ -97,6 +97,8 @@ class SpatialPlaced:
     geometry: tuple[Any, ...]
     floor_index: int
     floor: float
+    #: the bounds are bounds (coal computes the distances)
+    exact: bool = False
 
     @cached_property
     def R(self) -> np.ndarray:
@@ -128,6 +130,12 @@ class SpatialPlaced:
                 reach = np.einsum("kj,kj->k", np.abs(self.R[mf, o, 2, :]), self.half[o])
                 out[f] = self.centre[mf, o, 2] - reach - self.floor
         return out
+
+    def grid(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """:meth:`bounds` of the pairs ``(a[p], b[p])`` at every point, (M, P)."""
+        M, P = self.T.shape[0], a.size
+        m = np.repeat(np.arange(M), P)
+        return self.bounds(m, np.tile(a, M), np.tile(b, M)).reshape(M, P)
 
     def sweep(self, m0: np.ndarray, m1: np.ndarray) -> np.ndarray:
         """``|Δc| + ρ ‖R1 − R0‖₂`` (K, B): the box centre's move plus its half diagonal
