@@ -3,7 +3,8 @@
     PYTHONPATH=src python benchmarks/bench_clearance.py [--scenario ur5-pair]
         [--points 1001] [--repeat 3]
 
-Columns (best of ``--repeat``, wall time):
+Columns (best of ``--repeat``, wall and CPU time; CPU time is steadier on a loaded
+machine):
 
 - ``plan``: ``plan(sc)`` with ``[planner] collision_check = false``: the problem, the
   TOPP, the continuous-time check at its samples and any refinement;
@@ -39,12 +40,13 @@ class Angles:
 
 
 def best(fn, repeat):  # noqa: ANN001, ANN201
-    out, t = None, np.inf
+    """``(best wall time, best CPU time, result)`` of ``repeat`` calls."""
+    out, t, c = None, np.inf, np.inf
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = fn()
-        t = min(t, time.perf_counter() - t0)
-    return t, out
+        t, c = min(t, time.perf_counter() - t0), min(c, time.process_time() - c0)
+    return t, c, out
 
 
 def main() -> None:
@@ -55,11 +57,11 @@ def main() -> None:
     args = ap.parse_args()
     sc = load_scenario(args.scenario).with_grid(args.points)
     off = sc.with_planner(collision_check=False)
-    t_plan, res = best(lambda: plan(off), args.repeat)
+    t_plan, c_plan, res = best(lambda: plan(off), args.repeat)
     pb = build_problem(sc, res.s)  # the plan's final grid, as the check sees it
     sq = interval_points(pb.s, sc.planner.check_samples)[0]
     cache = {sq.tobytes(): build_points(pb, sq)}  # what the continuous-time check left
-    t_clr, checked = best(lambda: with_clearance(res, pb, cache, True), args.repeat)
+    t_clr, c_clr, checked = best(lambda: with_clearance(res, pb, cache, True), args.repeat)
     c = checked.clearance
     world = sc.kind.collision_world(sc)
     s_all = np.concatenate([pb.s, sq])
@@ -67,14 +69,14 @@ def main() -> None:
         Angles(np.concatenate([a.q, b.q]))
         for a, b in zip(pb.joints, cache[sq.tobytes()].joints, strict=True)
     )
-    t_place, _ = best(lambda: world.place(s_all, q_all), args.repeat)
+    t_place, c_place, _ = best(lambda: world.place(s_all, q_all), args.repeat)
     P = pairs_of(sc, world.bodies).a.size
     print(f"{args.scenario}, {args.points} grid points, {sc.planner.check_samples} samples")
-    print(f"{'':24}{'time [s]':>10}")
-    print(f"{'plan (no clearance)':24}{t_plan:>10.3f}")
-    print(f"{'clearance':24}{t_clr:>10.3f}")
-    print(f"{'  of which place':24}{t_place:>10.3f}")
-    print(f"{'clearance / plan':24}{t_clr / t_plan:>10.2f}")
+    print(f"{'':24}{'wall [s]':>10}{'CPU [s]':>10}")
+    print(f"{'plan (no clearance)':24}{t_plan:>10.3f}{c_plan:>10.3f}")
+    print(f"{'clearance':24}{t_clr:>10.3f}{c_clr:>10.3f}")
+    print(f"{'  of which place':24}{t_place:>10.3f}{c_place:>10.3f}")
+    print(f"{'clearance / plan':24}{t_clr / t_plan:>10.2f}{c_clr / c_plan:>10.2f}")
     print(
         f"pairs {P}, points {c.points}, exact {c.exact} of {P * c.points} "
         f"({100 * c.exact / (P * c.points):.1f} %)"

@@ -149,11 +149,12 @@ TIE = 1e-4
 
 def _tighten(
     placed: Any, pairs: Pairs, L: np.ndarray, idx: np.ndarray, prev: np.ndarray | None, best: list
-) -> None:
+) -> tuple[np.ndarray, np.ndarray]:
     """The bounds ``L`` (M, P) at the points ``idx`` of a level: from the level before
     (``prev``), a distance falls by at most how far the two bodies move in between
     (``PlacedBodies.sweep``); where that leaves a pair below its class's nearest
-    distance so far, the kind's own bound too (at the first level: everywhere)."""
+    distance so far, the kind's own bound too (at the first level: everywhere). Returns
+    the points and pairs whose own bound was computed."""
     if prev is not None:
         for right in (False, True):
             k = np.searchsorted(prev, idx, side="left" if right else "right") - (not right)
@@ -164,6 +165,7 @@ def _tighten(
     r, j = np.nonzero(L[idx] < limit)
     m = idx[r]
     L[m, j] = np.maximum(L[m, j], placed.bounds(m, pairs.a[j], pairs.b[j]))
+    return m, j
 
 
 def _class_minima(placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple]) -> int:
@@ -178,7 +180,7 @@ def _class_minima(placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple]) -
     level every point is a point of the level, so no pair and point left out can be
     nearer than the nearest found less :data:`TIE`."""
     M = s.shape[0]
-    if getattr(placed, "exact", False):  # the bounds are the distances: one pass
+    if placed.exact:  # the bounds are the distances
         return _exact_minima(placed, pairs, s, best)
     L = np.full((M, pairs.a.size), -np.inf)  # lower bounds, tightened in place
     calls = 0
@@ -194,18 +196,30 @@ def _class_minima(placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple]) -
     return calls
 
 
+#: the strides of the search where the kind's bounds are its distances: the grid
+#: points (every third point with two samples per interval), then every point
+EXACT_STRIDES = (3, 1)
+
+
 def _exact_minima(placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple]) -> int:
-    """:func:`_class_minima` where the kind's bounds are its distances: every pair at
-    every point at once."""
-    M, P = s.shape[0], pairs.a.size
-    d = placed.grid(pairs.a, pairs.b)
-    for c in range(len(CLASSES)):
-        cols = np.flatnonzero(pairs.cls == c)
-        if cols.size:
-            m, j = np.unravel_index(int(np.argmin(d[:, cols])), (M, cols.size))
-            if d[m, cols[j]] < best[c][0]:
-                best[c] = (float(d[m, cols[j]]), int(cols[j]), float(s[m]))
-    return M * P
+    """:func:`_class_minima` where the kind's bounds are its distances: each level's
+    points whose bound (after :func:`_tighten`) is below their class's nearest are
+    computed, and those are the distances."""
+    M = s.shape[0]
+    L = np.full((M, pairs.a.size), -np.inf)
+    calls, prev = 0, None
+    for stride in EXACT_STRIDES:
+        idx = np.union1d(np.arange(0, M, stride), [M - 1])
+        m, j = _tighten(placed, pairs, L, idx, prev, best)
+        calls += m.size
+        for c in range(len(CLASSES)):
+            k = np.flatnonzero(pairs.cls[j] == c)
+            if k.size:
+                i = k[int(np.argmin(L[m[k], j[k]]))]
+                if L[m[i], j[i]] < best[c][0]:
+                    best[c] = (float(L[m[i], j[i]]), int(j[i]), float(s[m[i]]))
+        prev = idx
+    return calls
 
 
 def _branch_and_bound(

@@ -149,7 +149,9 @@ class PlanarPlaced:
 
     def distance(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The distances of pairs ``(a[k], b[k])`` at points ``m[k]``, (K,)."""
-        return self._pairs(self.V[m, a], self.V[m, b], a, b)
+        B = self.V.shape[1]
+        flat = self.V.reshape(-1, 4, 2)  # (a take on one axis gathers faster)
+        return self._pairs(np.take(flat, m * B + a, axis=0), np.take(flat, m * B + b, axis=0), a, b)
 
 
 class PlanarWorld:
