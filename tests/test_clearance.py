@@ -141,9 +141,14 @@ def test_planar_world_radii_discs_and_floor_by_hand():
 # ------------------------------------------------------------------ spatial oracle
 
 
+#: a pipe turned about x and y near the right arm (nothing collides with it)
+PIPE = Obstacle("pipe", "cylinder", radius=0.03, length=0.6, xyz=(0.3, 0.5, 0.5), rpy=(0.7, 0.4, 0))
+
+
 @pytest.fixture(scope="module")
 def ur5():
     sc = load_scenario("ur5-pair").with_grid(21)
+    sc = dataclasses.replace(sc, obstacles=sc.obstacles + (PIPE,))
     pb = build_problem(sc)
     world = sc.kind.collision_world(sc)
     return sc, pb, world, world.place(pb.s, pb.joints)
@@ -182,6 +187,11 @@ def _coal_oracle(sc, pb, m: int):
     out["panel"] = (coal.Box(*sc.size), coal.Transform3s(R, pose[:3] + R @ sc.com), None)
     table = sc.obstacles[0]
     out["table"] = (coal.Box(*table.size), coal.Transform3s(np.eye(3), np.array(table.xyz)), None)
+    Rp = Rotation.from_euler("xyz", PIPE.rpy).as_matrix()  # extrinsic x, y, z: URDF's rpy
+    pipe = coal.Cylinder(PIPE.radius, PIPE.length)
+    out["pipe"] = (pipe, coal.Transform3s(Rp, np.array(PIPE.xyz)), None)
+    floor = coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
+    out["floor"] = (floor, coal.Transform3s(), None)
     return out
 
 
@@ -199,6 +209,9 @@ def test_spatial_distances_match_coal_on_the_urdf_meshes(ur5):
         ("right.upper_arm_link", "table"),
         ("left.shoulder_link", "left.wrist_2_link"),
         ("panel", "table"),
+        ("right.wrist_1_link", "pipe"),
+        ("left.forearm_link", "floor"),
+        ("panel", "pipe"),
     ]
     checked = 0
     for m in (0, 10, 20):
@@ -241,6 +254,45 @@ def test_broad_phase_bounds_and_minima_equal_brute_force(ur5):
         assert got in exact[:, cols]  # a distance computed, not a bound
     assert exact.min() <= c.min <= exact.min() + TIE
     assert c.exact < M * P / 3  # and computes few of them exactly
+
+
+def test_planar_search_equals_every_distance():
+    """The planar search (grid points, then the samples the sweep bounds cannot clear)
+    against every pair at every point, with a rectangle, a disc and a floor."""
+    sc = _planar_cell(
+        obstacles=[
+            {"name": "bench", "shape": "box", "size": [0.6, 0.3], "pose": [1.2, 0.5, 0.2]},
+            {"name": "post", "shape": "sphere", "radius": 0.05, "pose": [0.6, 1.5, 0.0]},
+        ],
+        cell={"floor": -0.05},
+    )
+    pb = build_problem(sc, np.linspace(0, 1, 301))
+    world = sc.kind.collision_world(sc)
+    pairs = pairs_of(sc, world.bodies)
+    full = world.place(pb.s, pb.joints).grid(pairs.a, pairs.b)  # (M, P): every distance
+    c = check_clearance(sc, pb.s, pb.joints, None)
+    assert c.exact < full.size  # the search skipped some
+    for k, name in enumerate(CLASSES):
+        want = full[:, pairs.cls == k].min()
+        assert want <= c.per_class[name]["min"] <= want + TIE, name
+
+
+def test_rpy_matrix_is_urdf_convention():
+    from scipy.spatial.transform import Rotation
+
+    from colift.core.shapes import rpy_matrix
+
+    for rpy in RNG.uniform(-3, 3, (20, 3)):
+        want = Rotation.from_euler("xyz", rpy).as_matrix()  # Rz(y) Ry(p) Rx(r)
+        np.testing.assert_allclose(rpy_matrix(rpy), want, atol=1e-14)
+
+
+def test_a_planar_obstacle_off_the_plane_is_refused():
+    sc = _planar_cell()
+    ball = Obstacle("ball", "sphere", radius=0.1, xyz=(1.0, 1.0, 0.5))
+    with pytest.raises(ScenarioError, match="give a pose it can hold") as ei:
+        dataclasses.replace(sc, obstacles=(ball,))
+    assert ei.value.field == "obstacles[0].pose"
 
 
 def test_default_pairs_leave_out_adjacent_grasping_and_standing_links(ur5):
@@ -290,6 +342,10 @@ def test_an_arm_sweeping_through_an_obstacle_collides_there():
     # allowing the pair leaves the next nearest, which is clear
     ok = plan(sc.with_planner(allowed_contacts=(("link2", "post"),)))
     assert ok.status == "ok" and ok.clearance.passed and ok.clearance.pair != c.pair
+    # without the continuous-time check: the grid points alone, and the same verdict
+    nodes = plan(sc, check=False)
+    assert nodes.status == "collision" and nodes.clearance.points == sc.grid_points
+    assert abs(nodes.clearance.s - S_HIT) <= step
 
 
 def test_collision_in_the_result_file_and_the_cli(tmp_path, capsys):

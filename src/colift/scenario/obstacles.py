@@ -98,6 +98,12 @@ def check_obstacles(
         t |= {"size": list(ob.size)} if ob.size else {}
         t |= {k: getattr(ob, k) for k in ("radius", "length") if getattr(ob, k) is not None}
         xyz, rpy = kind.obstacle_pose(kind.obstacle_pose_value(ob), f"{where}.pose")
+        if not _same(xyz, ob.xyz) or not _same(rpy, ob.rpy):
+            raise ScenarioError(
+                f"{where}.pose",
+                f"the robots' kind places obstacles at {given(xyz)} {given(rpy)} (xyz, rpy), "
+                f"not {given(ob.xyz)} {given(ob.rpy)}: give a pose it can hold",
+            )
         out.append(_one(t, where, kind, xyz, rpy))
     names = [o.name for o in out]
     for n in names:
@@ -105,6 +111,14 @@ def check_obstacles(
             what = "another obstacle's" if names.count(n) > 1 else "a robot's"
             raise ScenarioError("obstacles.name", f"{n!r} is already {what} name")
     return tuple(out)
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Whether two poses' parts are the same numbers (the kind dropped none)."""
+    try:
+        return len(a) == len(b) and all(float(x) == float(y) for x, y in zip(a, b, strict=True))
+    except (TypeError, ValueError):
+        return False
 
 
 def parse_cell(raw: Any) -> float | None:

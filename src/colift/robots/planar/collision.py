@@ -129,7 +129,7 @@ class PlanarPlaced:
         for mine, other, Vo in ((a, b, Vb), (b, a, Va)):
             f = np.flatnonzero(mine == self.floor_index)
             if f.size:  # the half-plane above the floor: the lowest vertex's height
-                low = Vo[..., f, :, 1].min(axis=-1)
+                low = np.take(Vo[..., 1], f, axis=-2).min(axis=-1)  # (…, f)
                 out[..., f] = low - self.floor - self.r[other[f]]
         return out
 
