@@ -486,3 +486,29 @@ def test_bad_contacts_and_clearance_name_the_field():
     d["cell"] = {"floor": "low"}
     with pytest.raises(ScenarioError, match="cell.floor"):
         scenario_from_dict(d)
+
+
+def test_the_clearance_figure_draws_what_the_check_found():
+    """The figure recomputes the distances at the check's points: each class's curve
+    has the result's minimum (to the search's 0.1 mm), the collision where it was found,
+    the required clearance as a line, and labelled axes with units."""
+    import matplotlib.pyplot as plt
+
+    from colift.output.plot_clearance import clearance_profile, fig_clearance
+
+    res = plan(_colliding())
+    doc = result_to_dict(res)
+    s, curves = clearance_profile(doc)
+    assert s.size == res.clearance.points and np.all(np.diff(s) >= 0)
+    assert set(curves) == set(doc["clearance"]["per_class"])
+    for name, d in curves.items():
+        want = doc["clearance"]["per_class"][name]["min"]
+        assert d.min() <= want <= d.min() + TIE, name
+    hit = curves["arm-obstacle"]
+    assert abs(s[np.argmin(hit)] - S_HIT) <= 1.0 / (res.scenario.grid_points - 1)
+    fig = fig_clearance(doc)
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "path parameter s [-]" and "[m]" in ax.get_ylabel()
+    dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+    assert [ln.get_ydata()[0] for ln in dashed] == [res.scenario.planner.clearance]
+    plt.close(fig)

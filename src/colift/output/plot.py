@@ -84,8 +84,15 @@ def figures_for(doc: dict[str, Any]) -> dict[str, Figure]:
 
 
 def write_figures(doc: dict[str, Any], out_dir: str | Path, prefix: str = "") -> list[Path]:
-    """Save every figure as PNG and SVG in ``out_dir``; returns the paths written."""
-    return _write_all(figures_for(doc), ensure_dir(out_dir), prefix)
+    """Save every figure as PNG and SVG in ``out_dir``, and the clearance along the plan
+    where the result has one (:func:`~colift.output.plot_clearance.fig_clearance`,
+    which computes the distances again); returns the paths written."""
+    figs = figures_for(doc)
+    if doc.get("clearance") is not None:
+        from .plot_clearance import fig_clearance
+
+        figs["clearance"] = fig_clearance(doc)
+    return _write_all(figs, ensure_dir(out_dir), prefix)
 
 
 def ensure_dir(out_dir: str | Path, field: str = "out") -> Path:
