@@ -34,7 +34,7 @@ class _Angles:
 def clearance_profile(doc: dict[str, Any]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """``(s (M,), {class: smallest distance at every point (M,)})`` of a result's plan,
     at its grid points and the check's samples, in increasing ``s``."""
-    from ..planning.clearance import CLASSES, pairs_of, profile_minima
+    from ..planning.clearance import CHUNK, CLASSES, pairs_of, profile_minima
     from ..planning.continuous import interval_points
     from ..problem.points import build_points
     from ..problem.problem import build_problem
@@ -53,8 +53,12 @@ def clearance_profile(doc: dict[str, Any]) -> tuple[np.ndarray, dict[str, np.nda
     order = np.argsort(s_all, kind="stable")
     world = sc.kind.collision_world(sc)
     pairs = pairs_of(sc, world.bodies)
-    placed = world.place(s_all[order], tuple(_Angles(q[order]) for q in qs))
-    best, _ = profile_minima(placed, pairs)
+    parts = []
+    for lo in range(0, order.size, CHUNK):  # (points, pairs) arrays a chunk at a time
+        idx = order[lo : lo + CHUNK]
+        placed = world.place(s_all[idx], tuple(_Angles(q[idx]) for q in qs))
+        parts.append(profile_minima(placed, pairs)[0])
+    best = np.concatenate(parts)
     present = {CLASSES[c] for c in pairs.cls.tolist()}
     return s_all[order], {k: best[:, c] for c, k in enumerate(CLASSES) if k in present}
 
