@@ -512,3 +512,23 @@ def test_the_clearance_figure_draws_what_the_check_found():
     dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
     assert [ln.get_ydata()[0] for ln in dashed] == [res.scenario.planner.clearance]
     plt.close(fig)
+
+
+def test_a_collision_mesh_that_cannot_be_read_is_refused_before_planning(tmp_path):
+    import tomllib
+
+    from colift.errors import RobotModelError
+    from colift.robots.spatial.robot import model_path
+
+    ur5 = model_path("ur5").read_text()
+    bad = tmp_path / "ur5.urdf"
+    bad.write_text(ur5.replace("meshes/ur5/collision/forearm.stl", "meshes/gone.stl"))
+    d = tomllib.loads(scenario_to_toml(load_scenario("ur5-pair")))
+    for r in d["robots"]:
+        r.pop("model")
+        r["urdf"] = str(bad)
+    sc = scenario_from_dict(d).with_grid(11)
+    with pytest.raises(RobotModelError, match="cannot read the collision geometry") as ei:
+        plan(sc)
+    assert ei.value.field == "robots['left'].urdf" and "collision_check = false" in str(ei.value)
+    assert plan(sc.with_planner(collision_check=False)).clearance is None

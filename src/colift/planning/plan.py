@@ -540,6 +540,8 @@ def plan(
     """
     t_start = time.perf_counter()
     strat = get_strategy(strategy) if isinstance(strategy, str) else strategy
+    if sc.planner.collision_check:
+        sc.kind.collision_world(sc)  # unreadable collision geometry: refused before any work
     pb = problem if problem is not None else _problem(sc, strat)
     res, aux = _plan_once(sc, strat, pb)
     st = None

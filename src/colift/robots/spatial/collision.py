@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from pathlib import Path
 from typing import Any
 
 import coal
@@ -61,6 +62,14 @@ def _local_box(geometry: Any) -> tuple[np.ndarray, np.ndarray]:
 _GEOMETRY: dict[Any, tuple[tuple[str, int, Any, np.ndarray], ...]] = {}
 
 
+def _share() -> Path | None:
+    """example-robot-data's ``share/`` (where its ``package://`` paths start), if installed."""
+    try:
+        return robots_share_dir().parent.parent
+    except RobotModelError:
+        return None
+
+
 def robot_geometry(arm: Any) -> tuple[tuple[str, int, Any, np.ndarray], ...]:
     """The collision geometry of a loaded arm: ``(link, joint, geometry, placement
     in its joint's frame (4, 4))`` each (cached per arm's spec and URDF)."""
@@ -73,11 +82,21 @@ def robot_geometry(arm: Any) -> tuple[tuple[str, int, Any, np.ndarray], ...]:
 
 
 def _read_geometry(arm: Any, urdf: str) -> tuple[tuple[str, int, Any, np.ndarray], ...]:
-    share = robots_share_dir().parent.parent
+    """Pinocchio's collision model of the URDF on the loaded arm (``package://`` found
+    in example-robot-data's ``share/`` or beside the URDF); a mesh it cannot read is
+    an error naming the robot (the check would otherwise pass a link it never saw)."""
+    here = Path(urdf).resolve().parent
+    dirs = [str(d) for d in (_share(), here, here.parent, here.parent.parent) if d is not None]
+    field = arm.spec.f("model" if arm.spec.model is not None else "urdf")
     try:
-        gm = pin.buildGeomFromUrdf(arm.model, urdf, pin.COLLISION, package_dirs=[str(share)])
-    except ValueError as exc:
-        raise RobotModelError("urdf", f"collision geometry of {urdf!r}: {exc}") from None
+        gm = pin.buildGeomFromUrdf(arm.model, urdf, pin.COLLISION, package_dirs=dirs)
+    except (ValueError, RuntimeError) as exc:
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise RobotModelError(
+            field,
+            f"cannot read the collision geometry of {urdf!r} for the clearance check: {first} "
+            "(fix the mesh paths, or set [planner] collision_check = false)",
+        ) from None
     out = []
     for g in gm.geometryObjects:
         link = arm.model.frames[g.parentFrame].name
