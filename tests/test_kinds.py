@@ -163,3 +163,43 @@ def test_grasp_lever_and_separation_are_distances(case) -> None:
     kind, sc = case
     assert kind.grasp_lever(sc) > 0
     assert kind.grasp_separation(sc) > 0
+
+
+def test_collision_world_bounds_sweeps_and_obstacle_poses(case) -> None:
+    """``collision_world``: unique body names, one ``robot.link`` per body of a robot,
+    the panel; every bound at most the distance; two points' distances differ by at
+    most the two bodies' sweeps between them (a sweep that undercounts a motion would
+    let the search skip a near pair); an obstacle's pose back through its TOML value."""
+    kind, sc = case
+    world = kind.collision_world(sc)
+    names = [b.name for b in world.bodies]
+    assert len(set(names)) == len(names) and "panel" in names
+    for b in world.bodies:
+        if b.robot is not None:
+            assert b.name == f"{sc.robots[b.robot].name}.{b.link}"
+    s = np.linspace(0.0, 1.0, 41)
+    _, _, joints = _sample(kind, sc, s)
+    placed = world.place(s, joints)
+    B = len(world.bodies)
+    a, b = np.triu_indices(B, 1)
+    m = np.repeat(np.arange(40), a.size)
+    aa, bb = np.tile(a, 40), np.tile(b, 40)
+    d0, d1 = placed.distance(m, aa, bb), placed.distance(m + 1, aa, bb)
+    assert np.all(placed.bounds(m, aa, bb) <= d0 + 1e-9)
+    move = placed.sweep(np.arange(40), np.arange(1, 41))  # (40, B)
+    reach = move[m, aa] + move[m, bb]
+    assert np.all(np.abs(d1 - d0) <= reach + 1e-9)
+    assert np.any(reach > 1e-3)  # the bodies do move
+    ob = kind.obstacle_pose(kind.obstacle_pose_value(_obstacle(kind)), "pose")
+    assert ob == (_obstacle(kind).xyz, _obstacle(kind).rpy)
+    assert tomllib.loads(f"pose = {kind.pose_to_toml(_obstacle(kind))}")["pose"] == (
+        kind.obstacle_pose_value(_obstacle(kind))
+    )
+
+
+def _obstacle(kind):
+    from colift.core.shapes import Obstacle
+
+    rpy = (0.0, 0.0, 0.4) if kind.obstacle_axes == 2 else (0.1, -0.2, 0.4)
+    z = 0.0 if kind.obstacle_axes == 2 else 0.3
+    return Obstacle("post", "sphere", radius=0.1, xyz=(0.5, -0.25, z), rpy=rpy)
