@@ -141,8 +141,8 @@ def test_planar_world_radii_discs_and_floor_by_hand():
 # ------------------------------------------------------------------ spatial oracle
 
 
-#: a pipe turned about x and y near the right arm (nothing collides with it)
-PIPE = Obstacle("pipe", "cylinder", radius=0.03, length=0.6, xyz=(0.3, 0.5, 0.5), rpy=(0.7, 0.4, 0))
+#: a pipe turned about x and y above the right arm (clear of everything: 2.4 cm or more)
+PIPE = Obstacle("pipe", "cylinder", radius=0.03, length=0.6, xyz=(0.3, 0.5, 0.9), rpy=(0.7, 0.4, 0))
 
 
 @pytest.fixture(scope="module")
@@ -254,6 +254,26 @@ def test_broad_phase_bounds_and_minima_equal_brute_force(ur5):
         assert got in exact[:, cols]  # a distance computed, not a bound
     assert exact.min() <= c.min <= exact.min() + TIE
     assert c.exact < M * P / 3  # and computes few of them exactly
+
+
+def test_a_coarse_search_still_gets_the_verdict_right(ur5, monkeypatch):
+    """With a search tolerance (5 cm) far coarser than the margin, a plan whose true
+    smallest distance is below the required clearance is still not passed."""
+    import colift.planning.clearance as clr
+
+    sc, pb, world, placed = ur5
+    pairs = pairs_of(sc, world.bodies)
+    M, P = pb.N, pairs.a.size
+    m = np.repeat(np.arange(M), P)
+    true_min = placed.distance(m, np.tile(pairs.a, M), np.tile(pairs.b, M)).min()
+    monkeypatch.setattr(clr, "TIE", 0.05)
+    # with no clearance required, the coarse search stops above the true minimum ...
+    loose = check_clearance(sc.with_planner(clearance=0.0), pb.s, pb.joints, None)
+    assert loose.min > true_min + 1e-4
+    # ... but a clearance between the two is found violated all the same
+    strict = sc.with_planner(clearance=float(0.5 * (true_min + loose.min)))
+    c = check_clearance(strict, pb.s, pb.joints, None)
+    assert not c.passed and c.min < strict.planner.clearance
 
 
 def test_planar_search_equals_every_distance():

@@ -19,8 +19,8 @@ The exact smallest distance of each class with few exact distances (the broad ph
 the kind bounds every pair's distance from below at every point at once, and bounds
 how far each body moves between two points (so a distance computed at one point bounds
 it at the next); the pairs and points of a class are computed exactly in increasing
-bound, coarse to fine along ``s``, until the next bound is no smaller than the nearest
-distance found: none left out can be nearer.
+bound, coarse to fine along ``s``, until the next bound is within :data:`TIE` (0.1 mm)
+of the nearest distance found: none left out can be nearer than that less 0.1 mm.
 """
 
 from __future__ import annotations
@@ -40,10 +40,12 @@ from .result import PlanResult
 
 __all__ = [
     "CLASSES",
+    "TIE",
     "Clearance",
     "Pairs",
     "check_clearance",
     "pairs_of",
+    "profile_minima",
     "times_at",
     "with_clearance",
 ]
@@ -147,8 +149,21 @@ STRIDES = (64, 16, 4, 1)
 TIE = 1e-4
 
 
+def _cutoff(nearest: Any, required: float) -> Any:
+    """Below which a bound is computed, given a class's nearest distance so far: within
+    :data:`TIE` of it, and any bound that could be below both it and the required
+    clearance (so the verdict is exact, whatever ``TIE``)."""
+    return np.maximum(nearest - TIE, np.minimum(nearest, required))
+
+
 def _tighten(
-    placed: Any, pairs: Pairs, L: np.ndarray, idx: np.ndarray, prev: np.ndarray | None, best: list
+    placed: Any,
+    pairs: Pairs,
+    L: np.ndarray,
+    idx: np.ndarray,
+    prev: np.ndarray | None,
+    best: list,
+    required: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The bounds ``L`` (M, P) at the points ``idx`` of a level: from the level before
     (``prev``), a distance falls by at most how far the two bodies move in between
@@ -161,14 +176,16 @@ def _tighten(
             k = np.clip(k, 0, prev.size - 1)
             move = placed.sweep(prev[k], idx)  # (K, B)
             L[idx] = np.maximum(L[idx], L[prev[k]] - move[:, pairs.a] - move[:, pairs.b])
-    limit = np.array([b[0] for b in best])[pairs.cls] - TIE  # (P,)
+    limit = _cutoff(np.array([b[0] for b in best]), required)[pairs.cls]  # (P,)
     r, j = np.nonzero(L[idx] < limit)
     m = idx[r]
     L[m, j] = np.maximum(L[m, j], placed.bounds(m, pairs.a[j], pairs.b[j]))
     return m, j
 
 
-def _class_minima(placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple]) -> int:
+def _class_minima(
+    placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple], required: float
+) -> int:
     """Update ``best[c] = (distance, pair, point's s)`` of each class with the points
     of ``placed`` (at ``s``, increasing); returns the exact distances computed.
 
@@ -178,20 +195,21 @@ def _class_minima(placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple]) -
     growing batches, until the next bound is no smaller than the nearest distance found
     (branch and bound; computed ones keep their distance as their bound). At the last
     level every point is a point of the level, so no pair and point left out can be
-    nearer than the nearest found less :data:`TIE`."""
+    nearer than the nearest found less :data:`TIE`, nor below ``required`` where the
+    nearest found is not (:func:`_cutoff`)."""
     M = s.shape[0]
     if placed.exact:  # the bounds are the distances
-        return _exact_minima(placed, pairs, s, best)
+        return _exact_minima(placed, pairs, s, best, required)
     L = np.full((M, pairs.a.size), -np.inf)  # lower bounds, tightened in place
     calls = 0
     prev = None
     for stride in STRIDES:
         idx = np.union1d(np.arange(0, M, stride), [M - 1])
-        _tighten(placed, pairs, L, idx, prev, best)
+        _tighten(placed, pairs, L, idx, prev, best, required)
         for c in range(len(CLASSES)):
             cols = np.flatnonzero(pairs.cls == c)
             if cols.size:
-                calls += _branch_and_bound(placed, pairs, L, idx, cols, s, best, c)
+                calls += _branch_and_bound(placed, pairs, L, idx, cols, s, best, c, required)
         prev = idx
     return calls
 
@@ -201,7 +219,9 @@ def _class_minima(placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple]) -
 EXACT_STRIDES = (3, 1)
 
 
-def _exact_minima(placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple]) -> int:
+def _exact_minima(
+    placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple], required: float
+) -> int:
     """:func:`_class_minima` where the kind's bounds are its distances: each level's
     points whose bound (after :func:`_tighten`) is below their class's nearest are
     computed, and those are the distances."""
@@ -210,7 +230,7 @@ def _exact_minima(placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple]) -
     calls, prev = 0, None
     for stride in EXACT_STRIDES:
         idx = np.union1d(np.arange(0, M, stride), [M - 1])
-        m, j = _tighten(placed, pairs, L, idx, prev, best)
+        m, j = _tighten(placed, pairs, L, idx, prev, best, required)
         calls += m.size
         for c in range(len(CLASSES)):
             k = np.flatnonzero(pairs.cls[j] == c)
@@ -231,15 +251,16 @@ def _branch_and_bound(
     s: np.ndarray,
     best: list[tuple],
     c: int,
+    required: float,
 ) -> int:
     """One class at the points ``idx``: see :func:`_class_minima`."""
     flat = L[np.ix_(idx, cols)].ravel()
-    open_ = np.flatnonzero(flat < best[c][0] - TIE)  # the rest can never be computed
+    open_ = np.flatnonzero(flat < _cutoff(best[c][0], required))  # the rest: never computed
     order = open_[np.argsort(flat[open_], kind="stable")]
     pos, batch, calls = 0, FIRST_BATCH, 0
-    while pos < order.size and flat[order[pos]] < best[c][0] - TIE:
+    while pos < order.size and flat[order[pos]] < _cutoff(best[c][0], required):
         take = order[pos : pos + batch]
-        take = take[flat[take] < best[c][0] - TIE]
+        take = take[flat[take] < _cutoff(best[c][0], required)]
         r, j = np.divmod(take, cols.size)
         m = idx[r]
         d = placed.distance(m, pairs.a[cols[j]], pairs.b[cols[j]])
@@ -337,7 +358,8 @@ def check_clearance(
     for lo in range(0, s.shape[0], CHUNK):
         idx = order[lo : lo + CHUNK]
         part = tuple(_take(jp, idx) for jp in joints)
-        calls += _class_minima(world.place(s[idx], part), pairs, s[idx], best)
+        placed = world.place(s[idx], part)
+        calls += _class_minima(placed, pairs, s[idx], best, sc.planner.clearance)
     per_class = {}
     for c, name in enumerate(CLASSES):
         d, p, s_c = best[c]
