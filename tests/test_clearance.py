@@ -552,3 +552,52 @@ def test_a_collision_mesh_that_cannot_be_read_is_refused_before_planning(tmp_pat
         plan(sc)
     assert ei.value.field == "robots['left'].urdf" and "collision_check = false" in str(ei.value)
     assert plan(sc.with_planner(collision_check=False)).clearance is None
+
+
+def test_a_plan_over_a_limit_keeps_its_status_and_names_the_collision_too():
+    """``stretch`` on a coarse uniform grid exceeds a torque limit between grid points,
+    and its arms cross in the plane: the status stays ``limits_exceeded`` (the worse
+    failure is not hidden) and the message adds the collision."""
+    sc = load_scenario("stretch").with_planner(collision_check=True, refine=False)
+    res = plan(sc.with_grid(121))
+    assert res.status == "limits_exceeded"
+    assert not res.clearance.passed and res.clearance.min < 0
+    assert "needs" in res.message and "; and left.link1 and right.link2 come within" in (
+        res.message
+    )
+    validate_result(result_to_dict(res))
+
+
+def test_edited_clearance_fields_are_refused():
+    doc = result_to_dict(plan(_planar_cell()))
+    per = doc["clearance"]["per_class"]
+    smallest = min(per, key=lambda k: per[k]["min"])
+    edited = json.loads(json.dumps(doc))
+    edited["clearance"]["min"] += 0.05  # no longer the smallest of per_class
+    with pytest.raises(ResultFileError, match="not the smallest of per_class"):
+        validate_result(edited)
+    edited = json.loads(json.dumps(doc))
+    edited["clearance"]["required"] = 0.001
+    with pytest.raises(ResultFileError, match="planner.clearance"):
+        validate_result(edited)
+    edited = json.loads(json.dumps(doc))
+    edited["clearance"]["s"] = 1.5
+    with pytest.raises(ResultFileError, match=r"clearance.s: must be in \[0, 1\]"):
+        validate_result(edited)
+    edited = json.loads(json.dumps(doc))
+    edited["clearance"]["pair"] = [smallest]
+    with pytest.raises(ResultFileError, match="clearance.pair"):
+        validate_result(edited)
+
+
+def test_adjacency_either_way_round():
+    from colift.core.shapes import Body
+
+    l1 = Body("a.l1", "arm", 0, "l1", joint=1, parent=0)
+    l2 = Body("a.l2", "arm", 0, "l2", joint=2, parent=1)
+    l2b = Body("a.l2#2", "arm", 0, "l2", joint=2, parent=1)
+    l3 = Body("a.l3", "arm", 0, "l3", joint=3, parent=2)
+    other = Body("b.l2", "arm", 1, "l2", joint=2, parent=1)
+    assert l1.adjacent(l2) and l2.adjacent(l1) and l2.adjacent(l2b)
+    assert not l1.adjacent(l3) and not l3.adjacent(l1)
+    assert not l2.adjacent(other) and not Body("panel", "panel").adjacent(l1)
