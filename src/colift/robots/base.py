@@ -29,7 +29,9 @@ from .scene3d import Scene3D
 
 __all__ = [
     "Cell",
+    "CollisionWorld",
     "JointSeeds",
+    "PlacedBodies",
     "KindSamples",
     "PlannedCell",
     "Replay",
@@ -56,6 +58,52 @@ class Cell(Protocol):
     def com(self) -> tuple[float, ...]: ...
     @property
     def size(self) -> tuple[float, ...] | None: ...
+    @property
+    def obstacles(self) -> tuple[Any, ...]:
+        """:class:`~colift.core.shapes.Obstacle` each."""
+        ...
+    @property
+    def floor(self) -> float | None: ...
+
+
+class PlacedBodies(Protocol):
+    """A collision world's bodies at M path points (issue 21). Pairs at points are
+    given as three aligned (K,) arrays: point ``m``, body indices ``a`` and ``b``.
+    ``exact``: whether :meth:`bounds` are the distances themselves (then the check
+    computes every pair at every point in one call)."""
+
+    exact: bool
+
+    def bounds(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """A lower bound of the distance of the pairs ``(a[k], b[k])`` at the points
+        ``m[k]``, (K,) [m] (the distance itself where that costs no more)."""
+        ...
+
+    def distance(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """The distance of the pairs ``(a[k], b[k])`` at the points ``m[k]``, (K,) [m]:
+        negative where they overlap."""
+        ...
+
+    def grid(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """:meth:`bounds` of the pairs ``(a[p], b[p])`` at every point, (M, P)."""
+        ...
+
+    def sweep(self, m0: np.ndarray, m1: np.ndarray) -> np.ndarray:
+        """How far any point of each body moves at most between the points ``m0[k]``
+        and ``m1[k]``, (K, B) [m]."""
+        ...
+
+
+class CollisionWorld(Protocol):
+    """A cell's bodies (:class:`~colift.core.shapes.Body`: links, panel, obstacles,
+    floor) and their placement along the path."""
+
+    bodies: tuple[Any, ...]
+
+    def place(self, s: np.ndarray, joints: tuple[Any, ...]) -> PlacedBodies:
+        """Every body at the points ``s`` (M,), the robots at their joint paths there
+        (:class:`KindSamples` each)."""
+        ...
 
 
 class PlannedCell(Cell, Protocol):
@@ -293,6 +341,27 @@ class RobotKind(Protocol):
 
     def panel_to_toml(self, cell: Cell) -> list[str]:
         """The lines of the ``[object]`` table, after its ``mass``."""
+        ...
+
+    # ---- obstacles and clearance (issue 21)
+    #: a box obstacle's edges (3 in space, 2 in a plane: a rectangle)
+    obstacle_axes: int
+
+    def obstacle_pose(self, value: Any, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """An ``[[obstacles]]`` table's ``pose`` as ``(xyz, rpy)`` (checked; ``where``
+        names it)."""
+        ...
+
+    def obstacle_pose_value(self, ob: Any) -> Any:
+        """An :class:`~colift.core.shapes.Obstacle`'s pose as the table gives it."""
+        ...
+
+    def pose_to_toml(self, ob: Any) -> str:
+        """An obstacle's ``pose`` as a TOML value."""
+        ...
+
+    def collision_world(self, cell: Cell) -> CollisionWorld:
+        """The cell's bodies: each robot's links, the panel, its obstacles and floor."""
         ...
 
     # ---- views (output)

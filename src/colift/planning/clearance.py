@@ -1,0 +1,427 @@
+"""The clearance check (issue 21): the smallest distance between the arms, the panel,
+the obstacles and the floor along the whole plan.
+
+The robots' kind knows its bodies and their distances (``RobotKind.collision_world``:
+links, panel, obstacles, floor); this module chooses the pairs, sorts them into
+classes and finds the smallest distance of each class at every checked point:
+
+- ``arm-arm``: every link of one robot with every link of another;
+- ``arm-self``: two links of one robot, adjacent links excluded;
+- ``arm-panel``: a link with the panel, the links that hold it excluded;
+- ``arm-obstacle``: a link with an obstacle or the floor (a robot's base links with
+  the floor excluded: it stands there);
+- ``panel-obstacle``: the panel with an obstacle or the floor.
+
+Pairs named in ``[planner] allowed_contacts`` are left out too. The points are the
+plan's grid points and the continuous-time check's samples inside every interval.
+
+The exact smallest distance of each class with few exact distances (the broad phase):
+the kind bounds every pair's distance from below at every point at once, and bounds
+how far each body moves between two points (so a distance computed at one point bounds
+it at the next); the pairs and points of a class are computed exactly in increasing
+bound, coarse to fine along ``s``, until the next bound is within :data:`TIE` (0.1 mm)
+of the nearest distance found: none left out can be nearer than that less 0.1 mm.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from ..core.shapes import Body
+from ..problem.points import Points, build_points
+from ..problem.problem import Problem
+from ..scenario import Scenario
+from .continuous import interval_points
+from .result import PlanResult
+
+__all__ = [
+    "CLASSES",
+    "TIE",
+    "Clearance",
+    "Pairs",
+    "check_clearance",
+    "pairs_of",
+    "profile_minima",
+    "times_at",
+    "with_clearance",
+]
+
+#: the pair classes, in the order the result lists them
+CLASSES = ("arm-arm", "arm-self", "arm-panel", "arm-obstacle", "panel-obstacle")
+#: points placed and bounded at once (the bounds are (points, pairs) arrays)
+CHUNK = 4096
+
+
+@dataclass(frozen=True)
+class Pairs:
+    """The checked pairs: body indices ``a``, ``b`` (P,), class index ``cls`` (P,)."""
+
+    bodies: tuple[Body, ...]
+    a: np.ndarray
+    b: np.ndarray
+    cls: np.ndarray
+
+    def name(self, p: int) -> tuple[str, str]:
+        return self.bodies[int(self.a[p])].name, self.bodies[int(self.b[p])].name
+
+
+def _class_of(x: Body, y: Body) -> str | None:
+    """The class of the pair, ``None`` where it is not checked by default."""
+    kinds = {x.kind, y.kind}
+    if kinds == {"arm"}:
+        if x.robot != y.robot:
+            return "arm-arm"
+        return None if x.adjacent(y) else "arm-self"
+    if kinds == {"arm", "panel"}:
+        return None if (x if x.kind == "arm" else y).holds else "arm-panel"
+    if kinds == {"arm", "obstacle"}:
+        arm, ob = (x, y) if x.kind == "arm" else (y, x)
+        return None if (ob.name == "floor" and arm.root) else "arm-obstacle"
+    if kinds == {"panel", "obstacle"}:
+        return "panel-obstacle"
+    return None  # two obstacles never move
+
+
+def _matches(name: str, body: Body) -> bool:
+    return name == body.name or (bool(body.link) and name == body.link)
+
+
+def pairs_of(sc: Scenario, bodies: tuple[Body, ...]) -> Pairs:
+    """Every pair of ``bodies`` checked in ``sc`` (defaults and ``allowed_contacts``
+    left out), each with its class."""
+    allowed = sc.planner.allowed_contacts
+    a, b, cls = [], [], []
+    for i, x in enumerate(bodies):
+        for j in range(i + 1, len(bodies)):
+            y = bodies[j]
+            c = _class_of(x, y)
+            if c is None:
+                continue
+            if any(
+                (_matches(p, x) and _matches(q, y)) or (_matches(p, y) and _matches(q, x))
+                for p, q in allowed
+            ):
+                continue
+            a.append(i)
+            b.append(j)
+            cls.append(CLASSES.index(c))
+    ints = lambda v: np.asarray(v, dtype=int)  # noqa: E731
+    return Pairs(bodies, ints(a), ints(b), ints(cls))
+
+
+def profile_minima(placed: Any, pairs: Pairs) -> tuple[np.ndarray, np.ndarray]:
+    """The smallest distance of each class at every point, (M, C) (``inf``: no pair of
+    that class), and its pair (M, C) (``-1``): at each point the pair of least bound
+    exactly, then every pair whose bound lies below that distance (for figures)."""
+    lb = placed.grid(pairs.a, pairs.b)  # (M, P)
+    M = lb.shape[0]
+    best = np.full((M, len(CLASSES)), np.inf)
+    which = np.full((M, len(CLASSES)), -1)
+    rows = np.arange(M)
+    for c in range(len(CLASSES)):
+        cols = np.flatnonzero(pairs.cls == c)
+        if not cols.size:
+            continue
+        lbc = lb[:, cols]
+        first = np.argmin(lbc, axis=1)
+        d = np.full(lbc.shape, np.nan)
+        d[rows, first] = placed.distance(rows, pairs.a[cols[first]], pairs.b[cols[first]])
+        m, j = np.nonzero((lbc < d[rows, first][:, None]) & np.isnan(d))
+        d[m, j] = placed.distance(m, pairs.a[cols[j]], pairs.b[cols[j]])
+        k = np.nanargmin(d, axis=1)
+        best[:, c] = d[rows, k]
+        which[:, c] = cols[k]
+    return best, which
+
+
+#: the first batch of exact distances per class and level (it doubles while needed)
+FIRST_BATCH = 32
+#: the strides through the points (in increasing ``s``) of the coarse-to-fine search
+STRIDES = (64, 16, 4, 1)
+#: a pair whose bound is within this of the nearest distance found is not computed [m]:
+#: the smallest distance of a class is exact to this (else the ties of an exact bound,
+#: e.g. a link turning above the floor, and the points around a flat minimum would all
+#: be computed)
+TIE = 1e-4
+
+
+def _cutoff(nearest: Any, required: float) -> Any:
+    """Below which a bound is computed, given a class's nearest distance so far: within
+    :data:`TIE` of it, and any bound that could be below both it and the required
+    clearance (so the verdict is exact, whatever ``TIE``)."""
+    return np.maximum(nearest - TIE, np.minimum(nearest, required))
+
+
+def _tighten(
+    placed: Any,
+    pairs: Pairs,
+    L: np.ndarray,
+    idx: np.ndarray,
+    prev: np.ndarray | None,
+    best: list,
+    required: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The bounds ``L`` (M, P) at the points ``idx`` of a level: from the level before
+    (``prev``), a distance falls by at most how far the two bodies move in between
+    (``PlacedBodies.sweep``); where that leaves a pair below its class's nearest
+    distance so far, the kind's own bound too (at the first level: everywhere). Returns
+    the points and pairs whose own bound was computed."""
+    if prev is not None:
+        for right in (False, True):
+            k = np.searchsorted(prev, idx, side="left" if right else "right") - (not right)
+            k = np.clip(k, 0, prev.size - 1)
+            move = placed.sweep(prev[k], idx)  # (K, B)
+            L[idx] = np.maximum(L[idx], L[prev[k]] - move[:, pairs.a] - move[:, pairs.b])
+    limit = _cutoff(np.array([b[0] for b in best]), required)[pairs.cls]  # (P,)
+    r, j = np.nonzero(L[idx] < limit)
+    m = idx[r]
+    L[m, j] = np.maximum(L[m, j], placed.bounds(m, pairs.a[j], pairs.b[j]))
+    return m, j
+
+
+def _class_minima(
+    placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple], required: float
+) -> int:
+    """Update ``best[c] = (distance, pair, point's s)`` of each class with the points
+    of ``placed`` (at ``s``, increasing); returns the exact distances computed.
+
+    Coarse to fine (:data:`STRIDES`): at each level, the bounds of its points are first
+    tightened (:func:`_tighten`: a pair computed at a coarse point bounds it nearby),
+    then the pairs and points of each class are computed in increasing bound, in
+    growing batches, until the next bound is no smaller than the nearest distance found
+    (branch and bound; computed ones keep their distance as their bound). At the last
+    level every point is a point of the level, so no pair and point left out can be
+    nearer than the nearest found less :data:`TIE`, nor below ``required`` where the
+    nearest found is not (:func:`_cutoff`)."""
+    M = s.shape[0]
+    if placed.exact:  # the bounds are the distances
+        return _exact_minima(placed, pairs, s, best, required)
+    L = np.full((M, pairs.a.size), -np.inf)  # lower bounds, tightened in place
+    calls = 0
+    prev = None
+    for stride in STRIDES:
+        idx = np.union1d(np.arange(0, M, stride), [M - 1])
+        _tighten(placed, pairs, L, idx, prev, best, required)
+        for c in range(len(CLASSES)):
+            cols = np.flatnonzero(pairs.cls == c)
+            if cols.size:
+                calls += _branch_and_bound(placed, pairs, L, idx, cols, s, best, c, required)
+        prev = idx
+    return calls
+
+
+#: the strides of the search where the kind's bounds are its distances: the grid
+#: points (every third point with two samples per interval), then every point
+EXACT_STRIDES = (3, 1)
+
+
+def _exact_minima(
+    placed: Any, pairs: Pairs, s: np.ndarray, best: list[tuple], required: float
+) -> int:
+    """:func:`_class_minima` where the kind's bounds are its distances: each level's
+    points whose bound (after :func:`_tighten`) is below their class's nearest are
+    computed, and those are the distances."""
+    M = s.shape[0]
+    L = np.full((M, pairs.a.size), -np.inf)
+    calls, prev = 0, None
+    for stride in EXACT_STRIDES:
+        idx = np.union1d(np.arange(0, M, stride), [M - 1])
+        m, j = _tighten(placed, pairs, L, idx, prev, best, required)
+        calls += m.size
+        for c in range(len(CLASSES)):
+            k = np.flatnonzero(pairs.cls[j] == c)
+            if k.size:
+                i = k[int(np.argmin(L[m[k], j[k]]))]
+                if L[m[i], j[i]] < best[c][0]:
+                    best[c] = (float(L[m[i], j[i]]), int(j[i]), float(s[m[i]]))
+        prev = idx
+    return calls
+
+
+def _branch_and_bound(
+    placed: Any,
+    pairs: Pairs,
+    L: np.ndarray,
+    idx: np.ndarray,
+    cols: np.ndarray,
+    s: np.ndarray,
+    best: list[tuple],
+    c: int,
+    required: float,
+) -> int:
+    """One class at the points ``idx``: see :func:`_class_minima`."""
+    flat = L[np.ix_(idx, cols)].ravel()
+    open_ = np.flatnonzero(flat < _cutoff(best[c][0], required))  # the rest: never computed
+    order = open_[np.argsort(flat[open_], kind="stable")]
+    pos, batch, calls = 0, FIRST_BATCH, 0
+    while pos < order.size and flat[order[pos]] < _cutoff(best[c][0], required):
+        take = order[pos : pos + batch]
+        take = take[flat[take] < _cutoff(best[c][0], required)]
+        r, j = np.divmod(take, cols.size)
+        m = idx[r]
+        d = placed.distance(m, pairs.a[cols[j]], pairs.b[cols[j]])
+        L[m, cols[j]] = np.maximum(L[m, cols[j]], d)  # (a bound below d never helps)
+        calls += d.size
+        k = int(np.argmin(d))
+        if d[k] < best[c][0]:
+            best[c] = (float(d[k]), int(cols[j[k]]), float(s[m[k]]))
+        pos, batch = pos + batch, 2 * batch
+    return calls
+
+
+def times_at(s_q: np.ndarray, s: np.ndarray, x: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """The plan's time at path points ``s_q`` (grid ``s``, ``ṡ²`` at its nodes ``x``,
+    times ``t``): ``ṡ²`` is linear in ``s`` on each interval, so
+    ``t(s) = t_k + 2(s − s_k)/(ṡ_k + ṡ(s))`` exactly."""
+    k = np.clip(np.searchsorted(s, s_q, side="right") - 1, 0, s.shape[0] - 2)
+    f = (s_q - s[k]) / (s[k + 1] - s[k])
+    x_q = np.maximum(x[k] + f * (x[k + 1] - x[k]), 0.0)
+    den = np.sqrt(np.maximum(x[k], 0.0)) + np.sqrt(x_q)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dt = np.where(den > 0, 2.0 * (s_q - s[k]) / den, 0.0)
+    return t[k] + dt
+
+
+@dataclass(frozen=True)
+class Clearance:
+    """The outcome of the clearance check (JSON ``clearance``).
+
+    ``min`` [m] is the smallest distance of any checked pair at any checked point,
+    ``pair`` the two bodies, ``s`` and ``t`` [s] where; ``per_class`` the same for each
+    pair class that has pairs (``{"min", "pair", "s", "t"}``); ``required`` is
+    ``[planner] clearance``; ``passed`` is ``min ≥ required``. ``points`` and ``pairs``
+    count what was checked, ``exact`` the distances computed exactly (the rest were
+    bounded away).
+    """
+
+    min: float
+    pair: tuple[str, str]
+    s: float
+    t: float | None
+    required: float
+    passed: bool
+    points: int
+    pairs: int
+    exact: int
+    per_class: dict[str, dict[str, Any]]
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "min": self.min,
+            "pair": list(self.pair),
+            "s": self.s,
+            "t": self.t,
+            "required": self.required,
+            "passed": self.passed,
+            "points": self.points,
+            "pairs": self.pairs,
+            "exact": self.exact,
+            "per_class": self.per_class,
+        }
+
+    def message(self) -> str:
+        """The one line of a plan that collides."""
+        a, b = self.pair
+        return (
+            f"{a} and {b} come within {self.min:.4g} m at s={self.s:.4f} (clearance "
+            f"{self.required:g} m)"
+        )
+
+    def line(self) -> str:
+        """One line for the plan summary."""
+        a, b = self.pair
+        t = "" if self.t is None else f", t={self.t:.3f} s"
+        verdict = "ok" if self.passed else "COLLISION"
+        return (
+            f"smallest {self.min:.4f} m ({a} – {b}) at s={self.s:.4f}{t}, required "
+            f"{self.required:g} m: {verdict}; {self.pairs} pairs at {self.points} points"
+        )
+
+
+def check_clearance(
+    sc: Scenario, s: np.ndarray, joints: tuple[Any, ...], t: np.ndarray | None
+) -> Clearance | None:
+    """The clearance along the joint paths ``joints`` (the kind's, at points ``s``
+    (M,)); ``t`` (M,) the plan's time there (``None``: no motion). ``None`` where the
+    cell has no pair to check."""
+    world = sc.kind.collision_world(sc)
+    pairs = pairs_of(sc, world.bodies)
+    if not pairs.a.size:
+        return None
+    best: list[tuple] = [(np.inf, -1, 0.0)] * len(CLASSES)
+    calls = 0
+    order = np.argsort(s, kind="stable")  # neighbours in s bound each other
+    for lo in range(0, s.shape[0], CHUNK):
+        idx = order[lo : lo + CHUNK]
+        part = tuple(_take(jp, idx) for jp in joints)
+        placed = world.place(s[idx], part)
+        calls += _class_minima(placed, pairs, s[idx], best, sc.planner.clearance)
+    per_class = {}
+    for c, name in enumerate(CLASSES):
+        d, p, s_c = best[c]
+        if p >= 0:
+            per_class[name] = _entry(d, pairs.name(p), s_c, s, t)
+    top = min(per_class.values(), key=lambda e: e["min"])
+    return Clearance(
+        min=top["min"],
+        pair=(top["pair"][0], top["pair"][1]),
+        s=top["s"],
+        t=top["t"],
+        required=sc.planner.clearance,
+        passed=bool(top["min"] >= sc.planner.clearance),
+        points=int(s.shape[0]),
+        pairs=int(pairs.a.size),
+        exact=calls,
+        per_class=per_class,
+    )
+
+
+def _entry(
+    d: float, pair: tuple[str, str], s_c: float, s: np.ndarray, t: np.ndarray | None
+) -> dict[str, Any]:
+    m = int(np.flatnonzero(s == s_c)[0])
+    return {"min": d, "pair": list(pair), "s": s_c, "t": None if t is None else float(t[m])}
+
+
+@dataclass(frozen=True)
+class _Angles:
+    """A joint path's angles alone (all a collision world reads of it)."""
+
+    q: np.ndarray
+
+
+def _take(jp: Any, idx: np.ndarray) -> _Angles:
+    return _Angles(np.asarray(jp.q)[idx])
+
+
+def with_clearance(
+    res: PlanResult, pb: Problem, cache: dict[bytes, Points], check: bool
+) -> PlanResult:
+    """``res`` with its clearance checked (:mod:`colift.planning.clearance`) at the grid
+    points and, where the plan was checked between them, at the check's samples (their
+    joint paths from the check's ``cache`` where it holds them): ``collision`` where
+    it falls short, unless the plan failed already (then the message says it too)."""
+    t0 = time.perf_counter()
+    sc = pb.scenario
+    s, joints = pb.s, list(pb.joints)
+    samples = sc.planner.check_samples if check else 0
+    qs = [jp.q for jp in joints]
+    if samples > 0 and res.s.shape == pb.s.shape:
+        sq = interval_points(pb.s, samples)[0]
+        pts = cache.get(sq.tobytes()) or build_points(pb, sq)
+        s = np.concatenate([pb.s, sq])
+        qs = [np.concatenate([a.q, b.q]) for a, b in zip(pb.joints, pts.joints, strict=True)]
+    t = times_at(s, res.s, res.sdot**2, res.t)
+    clr = check_clearance(sc, s, tuple(_Angles(q) for q in qs), t)
+    timings = dict(res.timings)
+    timings["clearance"] = time.perf_counter() - t0
+    res = replace(res, clearance=clr, timings=timings)
+    if clr is None or clr.passed:
+        return res
+    if res.status in ("ok", "unchecked"):
+        return replace(res, status="collision", message=clr.message())
+    return replace(res, message=f"{res.message}; and {clr.message()}")
