@@ -158,7 +158,8 @@ def test_rows_equal_independent_plans(paper, serial_rows) -> None:
             if use[i, :, j].max() >= 1 - 1e-6
         ]
         assert r["binding_joint"] == ", ".join(at_limit)
-        assert r["min_clearance"] is None and r["peak_velocity_use"] is None
+        assert r["min_clearance"] == res.clearance.min  # the plan's own check, not a copy
+        assert r["peak_velocity_use"] is None
         assert r["plan_time"] > 0
 
 

@@ -87,7 +87,8 @@ def result_row(res: PlanResult, seconds: float) -> dict[str, Any]:
         "peak_torque_use": r.peak_torque_use,
         "peak_velocity_use": _velocity_use(res) if res.ok else None,
         "max_internal_force": r.peak_internal_force,
-        "min_clearance": None,  # no clearance check exists yet: null, never a made-up 0
+        # the smallest distance of the clearance check; null where it did not run
+        "min_clearance": res.clearance.min if res.clearance is not None else None,
         "plan_time": seconds,
     }
 
