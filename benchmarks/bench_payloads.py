@@ -6,8 +6,12 @@ Run:  .venv/bin/python benchmarks/bench_payloads.py [--repeat 5] [--samples 200]
 Table 1: ``paper`` at N = 1001 holding 1, 3, 9 and 27 payloads (the nominal; the mass
 interval's ends; the 8 corners of mass × COM x × inertia scale; 16 corners with COM y
 and 10 cases), each strategy's best wall time with the continuous-time check over
-``--repeat`` runs, T, and the ratio to the nominal plan; toppra's TOPP on the nominal
-``none`` rows in the same run is the yardstick.
+``--repeat`` runs, T (every digit), the stage solver (``optimal_method``: ``eliminate``,
+``cuts`` or ``lp``) and the ratio to the nominal plan of the strategy (issue 19's
+target: the robust ``optimal`` of 9 payloads within 3x); up to 9 payloads ``optimal``
+also runs with ``optimal_method = "lp"``, the stage LPs the cutting planes replace (the
+same T to the last digits); toppra's TOPP on the nominal ``none`` rows in the same run
+is the yardstick.
 
 Table 2: the robust plans of ``paper-uncertain`` (its 9 payloads) evaluated for
 ``--samples`` payloads drawn uniformly inside its box (mass, COM, inertia scale): the
@@ -56,19 +60,25 @@ def growth(repeat: int) -> None:
         f"toppra TOPP on the nominal none rows: {t_tp * 1e3:.1f} ms"
     )
     print(
-        f"{'payloads':>8} {'strategy':>8} {'T [s]':>8} {'plan ms':>9} {'x nominal':>9} "
-        f"{'x toppra':>8} {'rounds':>6}"
+        f"{'payloads':>8} {'strategy':>8} {'solver':>9} {'T [s]':>18} {'plan ms':>9} "
+        f"{'x nominal':>9} {'x toppra':>8} {'rounds':>6}"
     )
     nominal: dict[str, float] = {}
     for fields in SETS.values():
         sc = replace(base, **fields)
-        for st in ("none", "optimal"):
-            t, res = best_of(lambda sc=sc, st=st: plan(sc, st), repeat)
+        runs = [("none", sc), ("optimal", sc)]
+        if sc.payloads[1:] and len(sc.payloads) <= 9:
+            # the stage LPs on the same set: the solver the cutting planes replace
+            runs.append(("optimal", sc.with_planner(optimal_method="lp")))
+        for st, s in runs:
+            t, res = best_of(lambda s=s, st=st: plan(s, st), repeat)
             nominal.setdefault(st, t)
             cc = res.continuous_check
+            how = res.extras.get("optimal_method", "rows")
             print(
-                f"{len(sc.payloads):>8} {st:>8} {res.traversal_time:>8.4f} {t * 1e3:>9.1f} "
-                f"{t / nominal[st]:>9.2f} {t / t_tp:>8.2f} {cc.refinements if cc else 0:>6}"
+                f"{len(sc.payloads):>8} {st:>8} {how:>9} {res.traversal_time!r:>18} "
+                f"{t * 1e3:>9.1f} {t / nominal[st]:>9.2f} {t / t_tp:>8.2f} "
+                f"{cc.refinements if cc else 0:>6}"
             )
 
 

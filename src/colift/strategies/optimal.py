@@ -28,6 +28,7 @@ from ..errors import EliminationError, StrategyError
 from ..problem.boxes import limit_boxes
 from ..problem.problem import Problem
 from ..topp.eliminate import dedup, eliminate_eta
+from ..topp.envelope import CutStages, row_groups, shared_rows
 from ..topp.rows import BoxRows, Rows
 from ..topp.stage_lp import LpStages
 from ..topp.stages import RowsStages, StageSolver, choose_method, with_rates, with_x_max
@@ -60,7 +61,9 @@ def full_box(pb: Problem, box: BoxRows) -> BoxRows:
 PROBE_STRIDE = 16
 
 
-def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, float, int]:
+def min_norm_eta(
+    box: BoxRows, u: np.ndarray, x: np.ndarray, shared: bool = False
+) -> tuple[np.ndarray, float, int]:
     """``argmin ‖η‖`` subject to every row of ``box`` at each ``(u_i, x_i)``.
 
     Returns ``(η (N, k), worst relative row violation, fallbacks)``. The violation is 0
@@ -74,8 +77,10 @@ def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray
     equalities is the QP's optimum iff it satisfies every row and its multipliers have
     the active sides' signs (the KKT conditions of a strictly convex QP). Points where
     that certificate fails get daqp of their own.
+
+    With ``shared`` (a payload set) the rows that share their η-coefficients are merged
+    into one each first, with the tightest of their bounds: the same QP in fewer rows.
     """
-    N, m, k = box.D.shape
     y0 = box.value(u, x, None)
     lo, hi = box.bounds(x)
     scale = np.maximum(np.abs(lo), np.abs(hi))
@@ -83,6 +88,38 @@ def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray
     slack = ETA_SLACK * np.maximum(scale, 1.0)
     bl = np.where(np.isfinite(lo), lo - y0 - slack, -_BIG)
     bu = np.where(np.isfinite(hi), hi - y0 + slack, _BIG)
+    if shared:
+        eta, fallbacks = _min_norm(*_grouped(box, bl, bu, scale))
+    else:
+        eta, fallbacks = _min_norm(box.D, bl, bu, scale)
+    y = y0 + np.einsum("nmk,nk->nm", box.D, eta)
+    viol = np.maximum(lo - y, y - hi) / np.maximum(scale, 1.0)
+    worst = float(np.max(viol, initial=0.0))
+    return eta, max(worst, 0.0), fallbacks
+
+
+def _grouped(
+    box: BoxRows, bl: np.ndarray, bu: np.ndarray, scale: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The rows of ``box`` that share their η-coefficients (up to sign) merged into one
+    row each, bounds ``bl ≤ Dη ≤ bu`` the tightest of theirs: the same set of ``η``, in
+    fewer rows (a payload set's, :func:`~colift.topp.envelope.row_groups`)."""
+    groups = row_groups(box)
+    P = max(len(g) for g in groups)
+    rows = np.array([[r for r, _ in g] + [g[0][0]] * (P - len(g)) for g in groups])
+    flip = np.array([[s < 0 for _, s in g] + [False] * (P - len(g)) for g in groups])
+    lo = np.where(flip, -bu[:, rows], bl[:, rows]).max(axis=2)
+    hi = np.where(flip, -bl[:, rows], bu[:, rows]).min(axis=2)
+    D = np.ascontiguousarray(box.D[:, rows[:, 0], :])
+    return D, lo, hi, scale[:, rows].max(axis=2)
+
+
+def _min_norm(
+    D: np.ndarray, bl: np.ndarray, bu: np.ndarray, scale: np.ndarray
+) -> tuple[np.ndarray, int]:
+    """``argmin ‖η‖`` subject to ``bl ≤ Dη ≤ bu`` per point (D (N, m, k)): η (N, k) and
+    the points that fell back to the least-violation choice (:func:`min_norm_eta`)."""
+    N, m, k = D.shape
     H = np.eye(k)
     f = np.zeros(k)
     sense = np.zeros(m, dtype=np.int32)
@@ -94,7 +131,7 @@ def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray
 
     def exact(i: int) -> None:
         nonlocal fallbacks
-        A = np.ascontiguousarray(box.D[i])
+        A = np.ascontiguousarray(D[i])
         sol, _, flag, info = daqp.solve(
             H, f, A, np.ascontiguousarray(bu[i]), np.ascontiguousarray(bl[i]), sense
         )
@@ -118,15 +155,12 @@ def min_norm_eta(box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray
         for guess in (probes[np.maximum(pos - 1, 0)], probes[np.minimum(pos, probes.size - 1)]):
             todo = np.flatnonzero(~done & known[guess])
             if todo.size:
-                ok, sol = _certify(box.D[todo], bl[todo], bu[todo], side[guess[todo]], scale[todo])
+                ok, sol = _certify(D[todo], bl[todo], bu[todo], side[guess[todo]], scale[todo])
                 hit = todo[ok]
                 eta[hit], side[hit], known[hit], done[hit] = sol[ok], side[guess[hit]], True, True
         for i in np.flatnonzero(~done).tolist():
             exact(i)
-    y = y0 + np.einsum("nmk,nk->nm", box.D, eta)
-    viol = np.maximum(lo - y, y - hi) / np.maximum(scale, 1.0)
-    worst = float(np.max(viol, initial=0.0))
-    return eta, max(worst, 0.0), fallbacks
+    return eta, fallbacks
 
 
 #: relative tolerance of :func:`_certify` on the rows and on the multipliers' signs
@@ -246,6 +280,11 @@ def _least_violation(A: np.ndarray, bl: np.ndarray, bu: np.ndarray) -> np.ndarra
 #: every limit 1 776 060.
 MAX_ELIMINATED_ROWS = 20_000
 
+#: the most facets (both signs) per point of a payload set's groups for the
+#: cutting-plane stage solver (it starts from all of them); beyond, the stage LPs
+#: (``paper``: 30, with force [limits] 420; ``trio``: 72; ``ur5-pair``: 1 584)
+MAX_SHARED_FACETS = 500
+
 
 def eliminated_row_count(box: BoxRows) -> int:
     """Rows :func:`~colift.topp.eliminate.eliminate_eta` would produce for ``box``, per point."""
@@ -255,7 +294,14 @@ def eliminated_row_count(box: BoxRows) -> int:
 
 @dataclass(frozen=True)
 class OptimalDistribution(Distribution):
-    """``η`` free: eliminated from the stage rows, then chosen per point along the profile."""
+    """``η`` free: eliminated from the stage rows, then chosen per point along the profile.
+
+    ``shared``: the rows hold a set of payloads, each joint's rows sharing one
+    η-coefficient (the cutting-plane stage solver, :class:`~colift.topp.envelope.CutStages`,
+    applies where ``auto`` would take the stage LPs).
+    """
+
+    shared: bool = False
 
     def stage_rows(self, box: BoxRows) -> tuple[Rows, dict[str, Any]]:
         full = self.full_box(box)
@@ -299,6 +345,15 @@ class OptimalDistribution(Distribution):
                     "uses the stage LPs"
                 )
             lp_box = full if rates is None else BoxRows.stack(full, rates)
+            cuts = self._cut_stages(full, lp_box, method, x_max, rates)
+            if cuts is not None:
+                return cuts, {
+                    "optimal_method": "cuts",
+                    "method": "η eliminated per payload set: zonotope facets over each "
+                    "joint's payload envelope, the binding rows by cutting planes",
+                    "projected_rows": 0,
+                    "discretization": "collocation",
+                }
             return LpStages(lp_box, x_max), {
                 "optimal_method": "lp",
                 "method": "η as variables of every stage LP (daqp, certified; HiGHS fallback)",
@@ -332,8 +387,31 @@ class OptimalDistribution(Distribution):
             "discretization": "interpolation" if ahead else "collocation",
         }
 
+    def _cut_stages(
+        self,
+        full: BoxRows,
+        lp_box: BoxRows,
+        method: str,
+        x_max: np.ndarray | None,
+        rates: BoxRows | None,
+    ) -> CutStages | None:
+        """The cutting-plane stage solver where ``auto`` chose the LPs for a payload set
+        whose facets are few enough (:data:`MAX_SHARED_FACETS`); else ``None``."""
+        if not (self.shared and method == "auto"):
+            return None
+        try:
+            sh = shared_rows(full, MAX_SHARED_FACETS)
+        except EliminationError:
+            return None
+        if sh is None:
+            return None
+        N = full.D.shape[0]
+        empty = Rows(gu=np.zeros((N, 0)), gx=np.zeros((N, 0)), g0=np.zeros((N, 0)))
+        fixed = with_rates(with_x_max(empty, x_max), rates)
+        return CutStages(sh, fixed if fixed.m else None, lambda: LpStages(lp_box, x_max))
+
     def eta(self, box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, dict[str, Any]]:
-        eta, viol, fb = min_norm_eta(self.full_box(box), u, x)
+        eta, viol, fb = min_norm_eta(self.full_box(box), u, x, self.shared)
         return eta, {"eta_max_relative_violation": viol, "eta_lp_fallbacks": fb}
 
     def eta_end(
@@ -348,7 +426,7 @@ class OptimalDistribution(Distribution):
             },
             labels=full.labels,
         )
-        eta, viol, fb = min_norm_eta(sub, u, x[1:])
+        eta, viol, fb = min_norm_eta(sub, u, x[1:], self.shared)
         return eta, {"eta_end_max_relative_violation": viol, "eta_end_lp_fallbacks": fb}
 
 
@@ -361,6 +439,7 @@ class OptimalStrategy(Strategy):
         return OptimalDistribution(
             strategy=self.name,
             limits=limit_boxes(pb),
+            shared=bool(pb.others),
             extras={
                 "method": "exact elimination of η (zonotope facets), then TOPP-RA on (s̈, ṡ²)",
                 "eta_choice": "per point, min ‖η‖ (= smallest internal wrench) subject to all "

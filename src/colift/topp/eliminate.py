@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import EliminationError
 from .rows import BoxRows, Rows, box_to_rows
 
-__all__ = ["NULL_SPACE_MAX_R", "RANK_TOL", "dedup", "eliminate_eta"]
+__all__ = ["NULL_SPACE_MAX_R", "RANK_TOL", "dedup", "eliminate_eta", "facet_normals"]
 
 
 def _det(M: np.ndarray) -> np.ndarray:
@@ -200,6 +200,50 @@ def eliminate_eta(box: BoxRows, chunk: int = 128) -> Rows:
     # a radius that shrinks with x (friction) empties the box where it turns negative
     nonneg = Rows(gu=np.zeros((N, m)), gx=-box.rad1, g0=-box.rad0)
     return Rows.stack(rows, nonneg)
+
+
+def facet_normals(D: np.ndarray) -> np.ndarray:
+    """The facet normals of :func:`eliminate_eta` for the η-coefficients ``D`` (N, m, k)
+    alone: for every set ``T`` of ``k + 1`` rows the unit ``ν_T`` over all ``m`` rows
+    (zero off ``T``) with ``ν_Tᵀ D = 0``, (N, S, m), ``S = C(m, k + 1)``; the same
+    numbers as there, by the same steps (no :func:`dedup`: the caller's rows differ).
+
+    Raises
+    ------
+    EliminationError
+        Where ``D`` has rank below ``k`` (as :func:`eliminate_eta`).
+    """
+    N, m, k = D.shape
+    subsets = np.array(list(combinations(range(m), k + 1)), dtype=int).reshape(-1, k + 1)
+    S = subsets.shape[0]
+    out = np.zeros((N, S, m))
+    if not S:
+        return out
+    inside = np.zeros((S, m))
+    inside[np.arange(S)[:, None], subsets] = 1.0
+    outside = None
+    if k > 3 and 1 <= m - k <= NULL_SPACE_MAX_R:
+        outside = np.nonzero(inside == 0)[1].reshape(S, m - k - 1)
+    chunk = max(1, 2_000_000 // max(S * max(m, (k + 1) * k), 1))
+    good = np.ones(N, dtype=bool)
+    for lo in range(0, N, chunk):
+        sl = slice(lo, lo + chunk)
+        Dh, rn = _normalised(D[sl])
+        Wt, vol, size = _subset_weights(Dh, subsets, inside, outside)
+        kept = size > RANK_TOL
+        inv = 1.0 / rn
+        norm = np.sqrt(np.einsum("nsm,nsm,nm->ns", Wt, Wt, inv * inv))
+        f = np.where(kept, 1.0 / np.where(kept, norm, 1.0), 0.0)
+        good[sl] = (vol > RANK_TOL) & kept.any(axis=1)
+        out[sl] = Wt * inv[:, None, :] * f[..., None]
+    if not good.all():
+        i = int(np.flatnonzero(~good)[0])
+        raise EliminationError(
+            f"strategy: the exact elimination of η does not apply at grid point {i}: the "
+            f"rows' η-coefficients (D, {m}×{k}) have rank below {k} there (up to "
+            'round-off); use the stage LPs ([planner] optimal_method = "lp")'
+        )
+    return out
 
 
 def _subset_weights(

@@ -1,0 +1,366 @@
+"""Exact stage rows where groups of rows share their η-coefficients, by cutting planes.
+
+A set of payloads (issue 19) gives every joint one torque row per payload, and all of
+them carry the same ``d_j η`` (``d_j = J_jᵀ B`` does not depend on the panel). So group
+``j``'s rows hold for some ``η`` iff ``z_j = d_j η`` lies in ``[L_j, H_j]`` with
+``L_j = max_p (lo_pj − y_pj)`` and ``H_j = min_p (hi_pj − y_pj)``, each affine in
+``(u, x) = (s̈, ṡ²)`` per row. The zonotope facets ``ν`` of the groups' ``D``
+(:func:`~colift.topp.eliminate.facet_normals`, as for one payload) then give the exact
+projection: for ``μ = ±ν``, ``Σ_j max(μ_j, 0) L_j + min(μ_j, 0) H_j ≤ 0``, and
+``L_j ≤ H_j``. Each is a maximum of affine rows, one per choice of a payload per group
+(``P^(k+1)`` of them per facet), too many to list.
+
+:class:`CutStages` keeps only the rows that bind: it plans on a subset (every facet with
+the payloads that bind at rest), evaluates the exact conditions at each optimum the
+planner uses (the MVC's top and bottom, the controllable sets' optima, the forward
+pass's ``(s̈, ṡ²)``, the ``s̈`` range), adds the row of the payloads that are maximal
+there wherever one is violated, and solves again. The subset's set contains the exact
+one, so an optimum of it that satisfies the exact conditions is the exact optimum: the
+same profile as every row listed, up to round-off.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .eliminate import facet_normals
+from .interval import x_interval
+from .profile import Profile
+from .reachability import reachability
+from .rows import BoxRows, Rows, sddot_bounds
+
+__all__ = ["CUT_RTOL", "MAX_ROUNDS", "CutStages", "SharedRows", "row_groups", "shared_rows"]
+
+log = logging.getLogger(__name__)
+
+#: an exact condition counts as violated above this fraction of its terms' size
+CUT_RTOL = 1e-11
+#: cutting rounds per question before :class:`CutStages` hands it to its fallback
+MAX_ROUNDS = 60
+
+
+def row_groups(box: BoxRows) -> list[list[tuple[int, int]]]:
+    """The rows of ``box`` with the same η-coefficients at every point, up to sign:
+    groups of ``(row, ±1)`` in the order of their first rows (bitwise equality)."""
+    N, m, k = box.D.shape
+    flat = np.ascontiguousarray(np.swapaxes(box.D, 0, 1)).reshape(m, N * k) + 0.0
+    seen: dict[bytes, int] = {}
+    groups: list[list[tuple[int, int]]] = []
+    for r in range(m):
+        g = seen.get(flat[r].tobytes())
+        sign = 1
+        if g is None:
+            g, sign = seen.get((0.0 - flat[r]).tobytes()), -1
+        if g is None:
+            seen[flat[r].tobytes()] = len(groups)
+            groups.append([(r, 1)])
+        else:
+            groups[g].append((r, sign))
+    return groups
+
+
+@dataclass(frozen=True)
+class SharedRows:
+    """Rows in ``g`` groups of one η-coefficient each, ``P`` members at most (fewer are
+    padded by repeating the first).
+
+    ``lo``, ``hi`` (3, N, g, P): the coefficients of ``u``, ``x`` and ``1`` of each
+    member's ``lo − y`` and ``hi − y``; ``nu`` (N, F, g): the facet normals, both signs.
+    """
+
+    lo: np.ndarray
+    hi: np.ndarray
+    nu: np.ndarray
+
+    @property
+    def nu_pos(self) -> np.ndarray:
+        return self._parts()[0]
+
+    @property
+    def nu_neg(self) -> np.ndarray:
+        return self._parts()[1]
+
+    @property
+    def nu_both(self) -> np.ndarray:
+        """``[max(ν, 0), min(ν, 0)]`` side by side, (N, F, 2g)."""
+        return self._parts()[2]
+
+    def _parts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        got = self.__dict__.get("_nu_parts")
+        if got is None:
+            mp, mm = np.maximum(self.nu, 0.0), np.minimum(self.nu, 0.0)
+            got = (mp, mm, np.ascontiguousarray(np.concatenate([mp, mm], axis=2)))
+            object.__setattr__(self, "_nu_parts", got)
+        return got  # type: ignore[no-any-return]
+
+    @property
+    def N(self) -> int:
+        return int(self.lo.shape[1])
+
+
+def shared_rows(box: BoxRows, max_facets: int | None = None) -> SharedRows | None:
+    """``box`` as :class:`SharedRows`, or ``None`` where no two rows share their
+    η-coefficients, a group's are zero, a bound is not finite, or the groups would have
+    more than ``max_facets`` facets (both signs, ``2·C(g, k + 1)``).
+
+    Raises
+    ------
+    EliminationError
+        Where the groups' η-coefficients have rank below ``k`` (the stage LPs apply).
+    """
+    groups = row_groups(box)
+    N, m, k = box.D.shape
+    if len(groups) == m:
+        return None
+    if max_facets is not None and 2 * math.comb(len(groups), k + 1) > max_facets:
+        return None
+    first = np.array([g[0][0] for g in groups])
+    if not np.all(np.any(box.D[:, first, :] != 0, axis=(0, 2))):
+        return None
+    P = max(len(g) for g in groups)
+    rows = np.array([[r for r, _ in g] + [g[0][0]] * (P - len(g)) for g in groups])
+    sign = np.array([[s for _, s in g] + [1] * (P - len(g)) for g in groups])
+    # lo − y and hi − y of every row: coefficients of (u, x, 1), (N, m, 3)
+    low = np.stack([-box.A, box.mid1 - box.rad1 - box.Bx, box.mid0 - box.rad0 - box.C], 2)
+    high = np.stack([-box.A, box.mid1 + box.rad1 - box.Bx, box.mid0 + box.rad0 - box.C], 2)
+    if not (np.isfinite(low).all() and np.isfinite(high).all()):
+        return None
+    # a row of the opposite sign reads −hi ≤ −y + Dη ≤ −lo
+    flip = (sign < 0)[None, :, :, None]
+    lo = np.where(flip, -high[:, rows], low[:, rows]).transpose(3, 0, 1, 2)
+    hi = np.where(flip, -low[:, rows], high[:, rows]).transpose(3, 0, 1, 2)
+    nu = facet_normals(np.ascontiguousarray(box.D[:, first, :]))
+    return SharedRows(
+        lo=np.ascontiguousarray(lo), hi=np.ascontiguousarray(hi), nu=np.concatenate([nu, -nu], 1)
+    )
+
+
+def exact_conditions(
+    sh: SharedRows, u: np.ndarray, x: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, Callable[[np.ndarray, np.ndarray], np.ndarray]]:
+    """The exact conditions at ``(u, x)`` (B, N): ``B`` points at every stage. Returns
+    their values (B, N, F + g; ``≤ 0`` where they hold: the facets, then
+    ``L_j − H_j``), the size of their terms (B, N, F + g), and a function of some of the
+    points (indices ``b``, ``n``) giving the row of the payloads maximal there for each
+    condition, as coefficients of ``(u, x, 1)`` (n', F + g, 3)."""
+    uu, xx = u[..., None, None], x[..., None, None]
+    lo, hi = sh.lo, sh.hi
+    lv = lo[0] * uu + lo[1] * xx + lo[2]  # (B, N, g, P)
+    hv = hi[0] * uu + hi[1] * xx + hi[2]
+    pl = np.argmax(lv, axis=3)
+    ph = np.argmin(hv, axis=3)
+    L = np.take_along_axis(lv, pl[..., None], 3)[..., 0]  # (B, N, g)
+    H = np.take_along_axis(hv, ph[..., None], 3)[..., 0]
+    mp, mm = sh.nu_pos, sh.nu_neg
+    LH = np.ascontiguousarray(np.concatenate([L, H], 2).transpose(1, 2, 0))  # (N, 2g, B)
+    facets = (sh.nu_both @ LH).transpose(2, 0, 1)  # (B, N, F)
+    value = np.concatenate([facets, L - H], 2)
+    # the terms' size: ‖ν‖₁ ≤ √(k + 1) ≤ the number of groups, times the largest bound
+    size = np.abs(L).max(axis=2) + np.abs(H).max(axis=2)
+    scale = (L.shape[2] * size)[..., None]
+    F = mp.shape[1]
+
+    def rows(b: np.ndarray, n: np.ndarray, c: np.ndarray) -> np.ndarray:
+        g = np.arange(lo.shape[2])[None, :]
+        cl = np.stack([lo[i][n[:, None], g, pl[b, n]] for i in range(3)], 2)  # (t, g, 3)
+        ch = np.stack([hi[i][n[:, None], g, ph[b, n]] for i in range(3)], 2)
+        f = np.minimum(c, F - 1)
+        facet = np.einsum("tg,tgc->tc", mp[n, f], cl) + np.einsum("tg,tgc->tc", mm[n, f], ch)
+        own = np.take_along_axis(cl - ch, np.maximum(c - F, 0)[:, None, None], 1)[:, 0]
+        return np.where((c < F)[:, None], facet, own)
+
+    def seed(b: int) -> np.ndarray:
+        """Every facet's row at every stage at the points ``b``, (N, F, 3)."""
+        n = np.arange(lo.shape[1])[:, None]
+        g = np.arange(lo.shape[2])[None, :]
+        cl = np.stack([lo[i][n, g, pl[b]] for i in range(3)], 2)  # (N, g, 3)
+        ch = np.stack([hi[i][n, g, ph[b]] for i in range(3)], 2)
+        return np.asarray(mp @ cl + mm @ ch)
+
+    rows.seed = seed  # type: ignore[attr-defined]
+    return value, scale, rows
+
+
+class _Cuts:
+    """Rows per stage, padded to one width with the trivial row ``−1 ≤ 0``."""
+
+    def __init__(self, N: int) -> None:
+        self.g = np.zeros((N, 0, 3))
+        self.count = np.zeros(N, dtype=int)
+
+    def add(self, st: np.ndarray, rows: np.ndarray) -> int:
+        """Add ``rows[t]`` (coefficients of ``(u, x, 1)``) to stage ``st[t]``; returns
+        how many."""
+        if not st.size:
+            return 0
+        order = np.argsort(st, kind="stable")
+        st, rows = st[order], rows[order]
+        start = np.r_[True, st[1:] != st[:-1]]
+        rank = np.arange(st.size) - np.maximum.accumulate(np.where(start, np.arange(st.size), 0))
+        slot = self.count[st] + rank
+        width = int(slot.max()) + 1
+        if width > self.g.shape[1]:
+            pad = np.zeros((self.g.shape[0], width - self.g.shape[1], 3))
+            pad[..., 2] = -1.0
+            self.g = np.concatenate([self.g, pad], axis=1)
+        self.g[st, slot] = rows
+        np.add.at(self.count, st, 1)
+        return int(st.size)
+
+    def rows(self) -> Rows:
+        g = self.g
+        return Rows(gu=g[..., 0].copy(), gx=g[..., 1].copy(), g0=g[..., 2].copy())
+
+
+def _mid(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The middle of ``[lo, hi]``, its finite end where the other is not, else 0."""
+    flo, fhi = np.isfinite(lo), np.isfinite(hi)
+    with np.errstate(invalid="ignore"):
+        mid = 0.5 * (lo + hi)
+    return np.where(flo & fhi, mid, np.where(flo, lo, np.where(fhi, hi, 0.0)))
+
+
+def _u_at(rows: Rows, x: np.ndarray) -> np.ndarray:
+    """The ``s̈`` range of ``rows`` at ``ṡ² = x`` (N,), (N, 2)."""
+    return sddot_bounds(rows.gu, rows.gx, rows.g0, x)
+
+
+class CutStages:
+    """The stage solver of :class:`SharedRows` (:class:`~colift.topp.stages.StageSolver`):
+    the rows that bind, found by cutting planes, and ``fixed`` η-free rows (joint rates,
+    the friction cap). Collocation; each question is answered exactly or, after
+    :data:`MAX_ROUNDS` rounds, by ``fallback`` (the stage LPs of the same rows).
+    """
+
+    name = "cuts"
+
+    def __init__(
+        self,
+        shared: SharedRows,
+        fixed: Rows | None = None,
+        fallback: Callable[[], object] | None = None,
+    ) -> None:
+        self.shared = shared
+        self.fixed = fixed
+        self._fallback_make = fallback
+        self._fallback: object | None = None
+        self._cuts = _Cuts(shared.N)
+        self.rounds = 0
+        self.fallbacks = 0
+        # every facet with the payloads that bind at rest
+        zero = np.zeros((1, shared.N))
+        value, _, rows = exact_conditions(shared, zero, zero)
+        seed = rows.seed(0)  # type: ignore[attr-defined]
+        self._cuts.add(np.repeat(np.arange(shared.N), seed.shape[1]), seed.reshape(-1, 3))
+
+    @property
+    def rows(self) -> int:
+        return self._all().m
+
+    def _all(self) -> Rows:
+        cuts = self._cuts.rows()
+        return cuts if self.fixed is None else Rows.stack(self.fixed, cuts)
+
+    def _cut(self, u: np.ndarray, x: np.ndarray) -> bool:
+        """Add the rows of the exact conditions violated at the points ``(u, x)`` (B, N;
+        NaN: no point), stage by stage; whether any was."""
+        ok = np.isfinite(u) & np.isfinite(x)
+        if not ok.any():
+            return False
+        u, x = np.where(ok, u, 0.0), np.where(ok, x, 0.0)
+        value, scale, rows = exact_conditions(self.shared, u, x)
+        self.rounds += 1
+        bad = (value > CUT_RTOL * (scale + 1.0)) & ok[..., None]
+        b, n, c = np.nonzero(bad)
+        return self._cuts.add(n, rows(b, n, c)) > 0
+
+    def _given_up(self, what: str) -> object:
+        self.fallbacks += 1
+        log.warning("cutting planes did not settle the %s in %d rounds", what, MAX_ROUNDS)
+        if self._fallback is None:
+            if self._fallback_make is None:
+                raise RuntimeError(f"CutStages: the {what} did not settle in {MAX_ROUNDS} rounds")
+            self._fallback = self._fallback_make()
+        return self._fallback
+
+    def interval(self, x_cap: float, lower: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        for _ in range(MAX_ROUNDS):
+            rows = self._all()
+            xmin, xmax = x_interval(rows, x_cap, lower=lower)
+            ok = xmin <= xmax
+            X = np.stack([xmax, xmin] if lower else [xmax])
+            U = np.stack([_mid(*_u_at(rows, x).T) for x in X])
+            if not self._cut(np.where(ok, U, np.nan), X):
+                return xmin, xmax
+        return self._given_up("MVC").interval(x_cap, lower)  # type: ignore[attr-defined, no-any-return]
+
+    def reachability(
+        self,
+        s: np.ndarray,
+        *,
+        x_start: float = 0.0,
+        x_end: float = 0.0,
+        x_cap: float = 1e4,
+        interval: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> Profile:
+        if interval is None:
+            interval = self.interval(x_cap)
+        d2 = 2.0 * np.diff(s)
+        for _ in range(MAX_ROUNDS):
+            rows = self._all()
+            prof = reachability(
+                rows, s, x_start=x_start, x_end=x_end, x_cap=x_cap, interval=interval
+            )
+            if not self._cut(*_optima(rows, prof, d2)):
+                return prof
+        fb = self._given_up("profile")
+        return fb.reachability(  # type: ignore[attr-defined, no-any-return]
+            s, x_start=x_start, x_end=x_end, x_cap=x_cap, interval=interval
+        )
+
+    def u_range(self, x: np.ndarray) -> np.ndarray:
+        for _ in range(MAX_ROUNDS):
+            b = _u_at(self._all(), x)
+            U = np.where(b[:, 0] <= b[:, 1], b.T, np.nan)
+            if not self._cut(U, np.stack([x, x])):
+                return b
+        return self._given_up("s̈ range").u_range(x)  # type: ignore[attr-defined, no-any-return]
+
+    def last_u(self, x_last: float, u_prev: float) -> float:
+        N = self.shared.N
+        for _ in range(MAX_ROUNDS):
+            r = self._all()
+            lo, hi = sddot_bounds(r.gu[-1:], r.gx[-1:], r.g0[-1:], np.array([x_last]))[0]
+            if lo > hi:
+                return u_prev
+            u = float(np.clip(u_prev, lo, hi))
+            U, X = np.full((1, N), np.nan), np.full((1, N), np.nan)
+            U[0, -1], X[0, -1] = u, x_last
+            if not self._cut(U, X):
+                return u
+        return self._given_up("last s̈").last_u(x_last, u_prev)  # type: ignore[attr-defined, no-any-return]
+
+
+def _optima(rows: Rows, prof: Profile, d2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The points ``(s̈, ṡ²)`` (B, N; NaN: none) whose exactness makes ``prof`` exact:
+    each stage's optima of the backward pass (``ṡ² = K_lo, K_hi``, ``s̈`` in the middle
+    of what reaches ``K`` ahead) and the forward pass's ``(s̈_i, ṡ²_i)``."""
+    Kl, Kh = prof.K_lo, prof.K_hi
+    U, X = [], []
+    for K in (Kh, Kl):
+        x = np.append(K[:-1], np.nan)
+        with np.errstate(invalid="ignore"):
+            b = _u_at(rows, np.where(np.isfinite(x), x, 0.0))
+            lo = np.maximum(b[:-1, 0], (Kl[1:] - x[:-1]) / d2)
+            hi = np.minimum(b[:-1, 1], (Kh[1:] - x[:-1]) / d2)
+        U.append(np.append(_mid(lo, hi), np.nan))
+        X.append(x)
+    if prof.status == "ok":
+        U.append(np.append(prof.u, np.nan))
+        X.append(np.append(prof.x[:-1], np.nan))
+    return np.stack(U), np.stack(X)

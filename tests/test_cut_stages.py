@@ -1,0 +1,256 @@
+"""The cutting-plane stage solver of a payload set (issue 19's performance target).
+
+``CutStages`` keeps only the binding rows of the exact projection of every payload's rows
+with one shared ``η``. Its oracle is the stage-LP solver (``LpStages``: ``η`` as
+variables of every stage LP over all the payloads' rows, certified, HiGHS fallback),
+which never forms those rows: the MVC, the controllable sets, the profile and the ``s̈``
+ranges must agree. Planted one-line bugs (:data:`MUTATIONS`, each a line of
+``colift/topp/envelope.py`` changed) must fail these tests.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+import types
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from colift import build_problem, plan, scenario_from_dict
+from colift.problem.boxes import limit_boxes, torque_box
+from colift.topp import envelope
+from colift.topp.envelope import CutStages, row_groups, shared_rows
+from colift.topp.profile import traversal_times
+from colift.topp.rows import BoxRows
+from colift.topp.stage_lp import LpStages
+
+UNC = {
+    "uncertainty": {"mass": [17.0, 26.0], "com": [[-0.06, 0.06], [0.0, 0.0]]},
+    "cases": [{"mass": 24.0, "com": [0.03, 0.01], "inertia": 5.0}],
+}
+LIMITS = {"internal_force": 150.0, "grasp_force": 400.0}
+CAP = 1e4
+
+
+def _scenario(grid: int, limits: bool = False):
+    d = tomllib.loads(resources.files("colift.scenarios").joinpath("paper.toml").read_text())
+    d["grid"] = {"points": grid}
+    d["object"].update(UNC)
+    if limits:
+        d["limits"] = dict(LIMITS)
+    return scenario_from_dict(d)
+
+
+def _box(sc) -> tuple[BoxRows, np.ndarray]:
+    pb = build_problem(sc)
+    lim = limit_boxes(pb)
+    box = torque_box(pb)
+    return (box if lim is None else BoxRows.stack(box, lim)), pb.s
+
+
+def _negated(box_s: tuple[BoxRows, np.ndarray]) -> tuple[BoxRows, np.ndarray]:
+    """The rows with the last payload's written with the opposite sign: the same set."""
+    box, s = box_s
+    neg = np.zeros(box.A.shape[1], dtype=bool)
+    neg[-6:] = True
+    flip = {
+        f: np.where(neg, -getattr(box, f), getattr(box, f))
+        for f in ("A", "Bx", "C", "mid0", "mid1")
+    }
+    D = np.where(neg[None, :, None], -box.D, box.D)
+    return dataclasses.replace(box, D=D, **flip), s
+
+
+@pytest.fixture(scope="module", params=["torques", "limits", "negated"])
+def solved(request):
+    """Both solvers on one payload set (61 points): its torque rows; with ``[limits]``
+    rows (groups whose members have bounds of their own); with one payload's rows
+    negated."""
+    box, s = _box(_scenario(61, request.param == "limits"))
+    if request.param == "negated":
+        box, s = _negated((box, s))
+    return box, s, _solve(box, s), _solve_lp(box, s)
+
+
+def _solve(box: BoxRows, s: np.ndarray, stages=CutStages, shared=shared_rows):
+    return _answers(stages(shared(box)), s)
+
+
+def _solve_lp(box: BoxRows, s: np.ndarray):
+    return _answers(LpStages(box), s)
+
+
+def _answers(st, s: np.ndarray):
+    """MVC, profile, the s̈ ranges along the profile and at half the MVC², the solver."""
+    iv = st.interval(CAP)
+    prof = st.reachability(s, x_cap=CAP, interval=iv)
+    ur = np.concatenate([st.u_range(prof.x), st.u_range(0.5 * iv[1])])
+    return iv, prof, ur, st
+
+
+def _assert_same(cut, lp, s) -> None:
+    (xmin, xmax), prof, ur, _ = cut
+    (xmin_l, xmax_l), prof_l, ur_l, _ = lp
+    np.testing.assert_allclose(xmax, xmax_l, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(xmin, xmin_l, rtol=1e-9, atol=1e-9)
+    assert prof.status == prof_l.status == "ok", (prof.message, prof_l.message)
+    for a, b in ((prof.K_lo, prof_l.K_lo), (prof.K_hi, prof_l.K_hi), (prof.x, prof_l.x)):
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(ur, ur_l, rtol=1e-8, atol=1e-8)
+    T, T_l = traversal_times(s, prof.x)[-1], traversal_times(s, prof_l.x)[-1]
+    assert T == pytest.approx(T_l, rel=1e-12)
+
+
+def test_the_groups_are_each_joints_rows_over_the_payloads() -> None:
+    """Torque rows: one group per joint, one member per payload, all of the same sign."""
+    sc = _scenario(21)
+    box, _ = _box(sc)
+    groups = row_groups(box)
+    nq, P = 6, len(sc.payloads)
+    assert len(groups) == nq and all(len(g) == P for g in groups)
+    rows = [[j + nq * p for p in range(P)] for j in range(nq)]
+    assert [[r for r, _ in g] for g in groups] == rows
+    assert all(sign == 1 for g in groups for _, sign in g)
+
+
+def test_negated_rows_join_their_groups_with_a_sign() -> None:
+    """A row written with the opposite sign (−hi ≤ −y − Dη ≤ −lo) joins its group
+    negated; ``[limits]`` rows join the groups of their robot's wrench components."""
+    box, _ = _negated(_box(_scenario(21)))
+    assert {s for g in row_groups(box) for _, s in g} == {1, -1}
+    lim, _ = _box(_scenario(21, limits=True))
+    assert len(row_groups(lim)) == 6 + 4  # 6 joints; fx, fy of 2 robots
+
+
+def test_the_cuts_give_the_stage_lps_optimum(solved) -> None:
+    """MVC, controllable sets, profile and s̈ range equal the stage LPs' (1e-9)."""
+    box, s, cut, lp = solved
+    _assert_same(cut, lp, s)
+    # a small part of the exact projection's rows (a row per facet and choice of a
+    # payload for each of its k + 1 = 4 groups) is formed
+    P = max(len(g) for g in row_groups(box))
+    assert cut[3].rows < cut[3].shared.nu.shape[1] * P
+
+
+def test_the_profile_holds_every_payloads_rows(solved) -> None:
+    """Along the cut solver's profile some η satisfies every row of every payload at
+    every stage (the min-norm QP over all the box's rows, not the merged ones)."""
+    from colift.strategies.optimal import min_norm_eta
+
+    box, s, cut, _ = solved
+    prof = cut[1]
+    sub = BoxRows(
+        **{f: getattr(box, f)[:-1] for f in ("A", "Bx", "C", "D", "mid0", "mid1", "rad0", "rad1")},
+        labels=box.labels,
+    )
+    _, viol, _ = min_norm_eta(sub, prof.u, prof.x[:-1])
+    assert viol <= 1e-9
+
+
+def _spread_box(s_points: int = 61) -> tuple[BoxRows, np.ndarray]:
+    """One panel's torque rows and a copy whose wrist joint reads ``τ + 40 s̈``: the two
+    members' spread ``40|s̈|`` must stay within ``2U = 160`` N·m, a condition
+    (``L ≤ H``) that no facet implies."""
+    sc = _scenario(s_points)
+    pb = build_problem(dataclasses.replace(sc, uncertainty=None, cases=()))
+    box = torque_box(pb)
+    A = box.A.copy()
+    A[:, 2] += 40.0
+    return BoxRows.stack(box, dataclasses.replace(box, A=A)), pb.s
+
+
+def test_the_spread_of_a_group_binds_where_it_must() -> None:
+    """The ``L ≤ H`` rows: with a member whose wrist torque moves 40 N·m per unit s̈ the
+    cut solver still gives the stage LPs' profile, and that profile is slower than
+    without the copy."""
+    box, s = _spread_box()
+    cut, lp = _solve(box, s), _solve_lp(box, s)
+    _assert_same(cut, lp, s)
+    alone = _solve_lp(box.select(np.arange(6)), s)
+    assert traversal_times(s, cut[1].x)[-1] > 1.01 * traversal_times(s, alone[1].x)[-1]
+
+
+#: one-line mutations of colift/topp/envelope.py, each with the rows it shows on
+MUTATIONS = {
+    "upper envelope from the largest bound": (
+        "ph = np.argmin(hv, axis=3)",
+        "ph = np.argmax(hv, axis=3)",
+        "torques",
+    ),
+    "no L ≤ H rows": (
+        "value = np.concatenate([facets, L - H], 2)",
+        "value = np.concatenate([facets, 0.0 * (L - H) - 1.0], 2)",
+        "spread",
+    ),
+    "a negated row's bounds not swapped": (
+        "lo = np.where(flip, -high[:, rows], low[:, rows]).transpose(3, 0, 1, 2)",
+        "lo = np.where(flip, -low[:, rows], low[:, rows]).transpose(3, 0, 1, 2)",
+        "negated",
+    ),
+    "the backward pass's optima not verified": (
+        "for K in (Kh, Kl):",
+        "for K in ():",
+        "torques",
+    ),
+    "the forward pass not verified": (
+        'if prof.status == "ok":',
+        "if False:",
+        "torques",
+    ),
+    "the s̈ range not verified": (
+        "if not self._cut(U, np.stack([x, x])):",
+        "if True:",
+        "torques",
+    ),
+    "the MVC's top not verified": (
+        "X = np.stack([xmax, xmin] if lower else [xmax])",
+        "X = np.stack([xmin])",
+        "torques",
+    ),
+    "the cut taken at the wrong payload": (
+        "cl = np.stack([lo[i][n[:, None], g, pl[b, n]] for i in range(3)], 2)  # (t, g, 3)",
+        "cl = np.stack([lo[i][n[:, None], g, 0 * pl[b, n]] for i in range(3)], 2)",
+        "torques",
+    ),
+}
+
+
+def _mutant(old: str, new: str) -> types.ModuleType:
+    """colift.topp.envelope with the line ``old`` replaced by ``new``."""
+    src = Path(envelope.__file__).read_text()
+    assert src.count(old) == 1, old
+    mod = types.ModuleType("colift.topp._envelope_mutant")
+    mod.__package__ = "colift.topp"
+    exec(compile(src.replace(old, new), envelope.__file__, "exec"), mod.__dict__)
+    return mod
+
+
+@pytest.mark.parametrize("bug", list(MUTATIONS))
+def test_a_planted_bug_is_caught(bug) -> None:
+    """Each plausible one-line bug makes the cut solver disagree with the stage LPs."""
+    old, new, rows = MUTATIONS[bug]
+    if rows == "spread":
+        box, s = _spread_box()
+    elif rows == "negated":
+        box, s = _negated(_box(_scenario(61)))
+    else:
+        box, s = _box(_scenario(61))
+    lp = _solve_lp(box, s)
+    mod = _mutant(old, new)
+    # (a mutant that never settles raises: it has no fallback here)
+    with pytest.raises((AssertionError, RuntimeError)):
+        _assert_same(_solve(box, s, mod.CutStages, mod.shared_rows), lp, s)
+
+
+def test_plan_uses_the_cuts_and_matches_the_stage_lps() -> None:
+    """``plan`` picks the cut solver for a payload set under ``auto`` and gets the stage
+    LPs' time (the refinement round included)."""
+    sc = _scenario(61)
+    cut = plan(sc, "optimal")
+    lp = plan(sc.with_planner(optimal_method="lp"), "optimal")
+    assert cut.extras["optimal_method"] == "cuts" and lp.extras["optimal_method"] == "lp"
+    assert cut.status == lp.status == "ok"
+    assert cut.traversal_time == pytest.approx(lp.traversal_time, rel=1e-9)
