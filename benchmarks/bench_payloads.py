@@ -6,7 +6,8 @@ Run:  .venv/bin/python benchmarks/bench_payloads.py [--repeat 5] [--samples 200]
 Table 1: ``paper`` at N = 1001 holding 1, 3, 9 and 27 payloads (the nominal; the mass
 interval's ends; the 8 corners of mass × COM x × inertia scale; 16 corners with COM y
 and 10 cases), each strategy's best wall time with the continuous-time check over
-``--repeat`` runs, T (every digit), the stage solver (``optimal_method``: ``eliminate``,
+``--repeat`` runs (wall, and CPU time of this process: less sensitive to a loaded
+machine), T (every digit), the stage solver (``optimal_method``: ``eliminate``,
 ``cuts`` or ``lp``) and the ratio to the nominal plan of the strategy (issue 19's
 target: the robust ``optimal`` of 9 payloads within 3x); up to 9 payloads ``optimal``
 also runs with ``optimal_method = "lp"``, the stage LPs the cutting planes replace (the
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -51,6 +53,20 @@ SETS = {
 }
 
 
+def best_of_cpu(fn, repeat: int) -> tuple[float, float, object]:
+    """Best wall time and best CPU time of this process (less sensitive to other
+    processes on the machine) of ``repeat`` calls, and the result of the fastest call."""
+    best, cpu, out = np.inf, np.inf, None
+    for _ in range(repeat):
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = fn()
+        el, cp = time.perf_counter() - t0, time.process_time() - c0
+        cpu = min(cpu, cp)
+        if el < best:
+            best, out = el, res
+    return best, cpu, out
+
+
 def growth(repeat: int) -> None:
     base = load_scenario("paper")
     pb = build_problem(base)
@@ -60,10 +76,11 @@ def growth(repeat: int) -> None:
         f"toppra TOPP on the nominal none rows: {t_tp * 1e3:.1f} ms"
     )
     print(
-        f"{'payloads':>8} {'strategy':>8} {'solver':>9} {'T [s]':>18} {'plan ms':>9} "
-        f"{'x nominal':>9} {'x toppra':>8} {'rounds':>6}"
+        f"{'payloads':>8} {'strategy':>8} {'solver':>9} {'T [s]':>20} {'plan ms':>8} "
+        f"{'x nominal':>9} {'cpu ms':>7} {'x nominal':>9} {'x toppra':>8} {'rounds':>6}"
     )
     nominal: dict[str, float] = {}
+    nominal_cpu: dict[str, float] = {}
     for fields in SETS.values():
         sc = replace(base, **fields)
         runs = [("none", sc), ("optimal", sc)]
@@ -71,14 +88,15 @@ def growth(repeat: int) -> None:
             # the stage LPs on the same set: the solver the cutting planes replace
             runs.append(("optimal", sc.with_planner(optimal_method="lp")))
         for st, s in runs:
-            t, res = best_of(lambda s=s, st=st: plan(s, st), repeat)
+            t, c, res = best_of_cpu(lambda s=s, st=st: plan(s, st), repeat)
             nominal.setdefault(st, t)
+            nominal_cpu.setdefault(st, c)
             cc = res.continuous_check
             how = res.extras.get("optimal_method", "rows")
             print(
-                f"{len(sc.payloads):>8} {st:>8} {how:>9} {res.traversal_time!r:>18} "
-                f"{t * 1e3:>9.1f} {t / nominal[st]:>9.2f} {t / t_tp:>8.2f} "
-                f"{cc.refinements if cc else 0:>6}"
+                f"{len(sc.payloads):>8} {st:>8} {how:>9} {res.traversal_time!r:>20} "
+                f"{t * 1e3:>8.1f} {t / nominal[st]:>9.2f} {c * 1e3:>7.1f} "
+                f"{c / nominal_cpu[st]:>9.2f} {t / t_tp:>8.2f} {cc.refinements if cc else 0:>6}"
             )
 
 

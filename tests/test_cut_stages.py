@@ -176,13 +176,13 @@ def test_the_spread_of_a_group_binds_where_it_must() -> None:
 #: one-line mutations of colift/topp/envelope.py, each with the rows it shows on
 MUTATIONS = {
     "upper envelope from the largest bound": (
-        "ph = np.argmin(hv, axis=3)",
-        "ph = np.argmax(hv, axis=3)",
+        "ph = np.argmin(hv, axis=2)",
+        "ph = np.argmax(hv, axis=2)",
         "torques",
     ),
     "no L ≤ H rows": (
-        "value = np.concatenate([facets, L - H], 2)",
-        "value = np.concatenate([facets, 0.0 * (L - H) - 1.0], 2)",
+        "value = np.concatenate([facets, L - H], 1)",
+        "value = np.concatenate([facets, 0.0 * (L - H) - 1.0], 1)",
         "spread",
     ),
     "a negated row's bounds not swapped": (
@@ -201,7 +201,7 @@ MUTATIONS = {
         "torques",
     ),
     "the s̈ range not verified": (
-        "if not self._cut(U, np.stack([x, x])):",
+        "if not self._cut(U, np.stack([x, x]), (\"s̈ min\", \"s̈ max\")):",
         "if True:",
         "torques",
     ),
@@ -211,8 +211,8 @@ MUTATIONS = {
         "torques",
     ),
     "the cut taken at the wrong payload": (
-        "cl = np.stack([lo[i][n[:, None], g, pl[b, n]] for i in range(3)], 2)  # (t, g, 3)",
-        "cl = np.stack([lo[i][n[:, None], g, 0 * pl[b, n]] for i in range(3)], 2)",
+        "cl = np.stack([lo[k][i[:, None], g, pl[i]] for k in range(3)], 2)  # (t', g, 3)",
+        "cl = np.stack([lo[k][i[:, None], g, 0 * pl[i]] for k in range(3)], 2)",
         "torques",
     ),
 }

@@ -380,7 +380,7 @@ def check_rows(
     F_int_end: np.ndarray,
     samples: int,
     tol: float,
-    cache: dict[bytes, Points] | None = None,
+    cache: dict[Any, Points] | None = None,
     limits: bool = True,
     arm_memo: dict[Any, list[np.ndarray]] | None = None,
 ) -> tuple[np.ndarray, RowRatios]:
@@ -392,8 +392,9 @@ def check_rows(
     where they suggest a peak between them (:func:`_zoom_intervals`), the interval is
     sampled again at ``ZOOM_SAMPLES`` points. Returns the worst ratio per interval
     (N − 1,; the left node counts for its interval) and the ratios at every checked
-    point. ``cache`` keeps the problems built at the inside points across calls on the
-    same grid (refinement by tightening re-checks the same points). ``limits=False``
+    point. ``cache`` keeps the problems built at the inside points (and each payload's
+    panel wrench there) across calls on the same grid (refinement by tightening
+    re-checks the same points). ``limits=False``
     leaves out the ``[limits]`` rows (strategies that do not enforce them: ``none``,
     ``fuzzy`` only report them, at the grid points).
     """
@@ -421,7 +422,11 @@ def check_rows(
             pts = build_points(pb, sq)
             if cache is not None:
                 cache[key] = pts
-        pts = points_for(pts, pb)  # (the cache may hold another payload's)
+        if pts.payload != pb.payload:  # the cache holds another payload's: this one's wrench
+            own = None if cache is None else cache.get((key, pb.payload))
+            pts = own if own is not None else points_for(pts, pb)
+            if cache is not None and own is None:
+                cache[(key, pb.payload)] = pts
         mo = motion_at(pts, kq, f, s, u, x, F_int[:-1], F_int_end, arm_memo)
         return row_ratios(pb, sq, mo.torques, mo.wrenches, mo.internal, mo.qd, mo.qdd, limits)
 

@@ -21,6 +21,7 @@ same profile as every row listed, up to round-off.
 
 from __future__ import annotations
 
+import hashlib
 import logging
 import math
 from collections.abc import Callable
@@ -134,56 +135,90 @@ def shared_rows(box: BoxRows, max_facets: int | None = None) -> SharedRows | Non
     flip = (sign < 0)[None, :, :, None]
     lo = np.where(flip, -high[:, rows], low[:, rows]).transpose(3, 0, 1, 2)
     hi = np.where(flip, -low[:, rows], high[:, rows]).transpose(3, 0, 1, 2)
-    nu = facet_normals(np.ascontiguousarray(box.D[:, first, :]))
+    nu = _normals(np.ascontiguousarray(box.D[:, first, :]))
     return SharedRows(
         lo=np.ascontiguousarray(lo), hi=np.ascontiguousarray(hi), nu=np.concatenate([nu, -nu], 1)
     )
 
 
+#: the facet normals of the last few η-coefficient arrays, by their bytes (the replan of
+#: a refinement by tightening has the same ``D``)
+_NORMALS: dict[bytes, np.ndarray] = {}
+
+
+def _normals(D: np.ndarray) -> np.ndarray:
+    """:func:`~colift.topp.eliminate.facet_normals` of ``D``, remembered."""
+    key = hashlib.blake2b(D.tobytes(), digest_size=16).digest() + repr(D.shape).encode()
+    nu = _NORMALS.get(key)
+    if nu is None:
+        nu = facet_normals(D)
+        if len(_NORMALS) >= 4:
+            _NORMALS.pop(next(iter(_NORMALS)))
+        _NORMALS[key] = nu
+    return nu
+
+
 def exact_conditions(
-    sh: SharedRows, u: np.ndarray, x: np.ndarray
+    sh: SharedRows, n: np.ndarray, u: np.ndarray, x: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, Callable[[np.ndarray, np.ndarray], np.ndarray]]:
-    """The exact conditions at ``(u, x)`` (B, N): ``B`` points at every stage. Returns
-    their values (B, N, F + g; ``≤ 0`` where they hold: the facets, then
-    ``L_j − H_j``), the size of their terms (B, N, F + g), and a function of some of the
-    points (indices ``b``, ``n``) giving the row of the payloads maximal there for each
-    condition, as coefficients of ``(u, x, 1)`` (n', F + g, 3)."""
-    uu, xx = u[..., None, None], x[..., None, None]
-    lo, hi = sh.lo, sh.hi
-    lv = lo[0] * uu + lo[1] * xx + lo[2]  # (B, N, g, P)
+    """The exact conditions at the points ``(u, x)`` of stages ``n`` (t,). Returns their
+    values (t, F + g; ``≤ 0`` where they hold: the facets, then ``L_j − H_j``), the size
+    of their terms (t, 1), and a function of some of the points (positions ``i`` in the
+    t) and conditions ``c`` giving the row of the payloads maximal there, as
+    coefficients of ``(u, x, 1)`` (t', 3)."""
+    lo, hi = sh.lo[:, n], sh.hi[:, n]  # (3, t, g, P)
+    uu, xx = u[:, None, None], x[:, None, None]
+    lv = lo[0] * uu + lo[1] * xx + lo[2]  # (t, g, P)
     hv = hi[0] * uu + hi[1] * xx + hi[2]
-    pl = np.argmax(lv, axis=3)
-    ph = np.argmin(hv, axis=3)
-    L = np.take_along_axis(lv, pl[..., None], 3)[..., 0]  # (B, N, g)
-    H = np.take_along_axis(hv, ph[..., None], 3)[..., 0]
-    mp, mm = sh.nu_pos, sh.nu_neg
-    LH = np.ascontiguousarray(np.concatenate([L, H], 2).transpose(1, 2, 0))  # (N, 2g, B)
-    facets = (sh.nu_both @ LH).transpose(2, 0, 1)  # (B, N, F)
-    value = np.concatenate([facets, L - H], 2)
+    pl = np.argmax(lv, axis=2)
+    ph = np.argmin(hv, axis=2)
+    L = np.take_along_axis(lv, pl[..., None], 2)[..., 0]  # (t, g)
+    H = np.take_along_axis(hv, ph[..., None], 2)[..., 0]
+    # the facets by one product per stage: the points of a stage side by side
+    slot = _slots(n)
+    LH = np.zeros((sh.N, 2 * L.shape[1], int(slot.max(initial=-1)) + 1))
+    LH[n, :, slot] = np.concatenate([L, H], 1)
+    facets = (sh.nu_both @ LH)[n, :, slot]  # (t, F)
+    value = np.concatenate([facets, L - H], 1)
     # the terms' size: ‖ν‖₁ ≤ √(k + 1) ≤ the number of groups, times the largest bound
-    size = np.abs(L).max(axis=2) + np.abs(H).max(axis=2)
-    scale = (L.shape[2] * size)[..., None]
+    scale = (L.shape[1] * (np.abs(L).max(axis=1) + np.abs(H).max(axis=1)))[:, None]
+    mp, mm = sh.nu_pos, sh.nu_neg
     F = mp.shape[1]
 
-    def rows(b: np.ndarray, n: np.ndarray, c: np.ndarray) -> np.ndarray:
+    def rows(i: np.ndarray, c: np.ndarray) -> np.ndarray:
         g = np.arange(lo.shape[2])[None, :]
-        cl = np.stack([lo[i][n[:, None], g, pl[b, n]] for i in range(3)], 2)  # (t, g, 3)
-        ch = np.stack([hi[i][n[:, None], g, ph[b, n]] for i in range(3)], 2)
-        f = np.minimum(c, F - 1)
-        facet = np.einsum("tg,tgc->tc", mp[n, f], cl) + np.einsum("tg,tgc->tc", mm[n, f], ch)
+        cl = np.stack([lo[k][i[:, None], g, pl[i]] for k in range(3)], 2)  # (t', g, 3)
+        ch = np.stack([hi[k][i[:, None], g, ph[i]] for k in range(3)], 2)
+        f, st = np.minimum(c, F - 1), n[i]
+        facet = np.einsum("tg,tgc->tc", mp[st, f], cl) + np.einsum("tg,tgc->tc", mm[st, f], ch)
         own = np.take_along_axis(cl - ch, np.maximum(c - F, 0)[:, None, None], 1)[:, 0]
         return np.where((c < F)[:, None], facet, own)
 
-    def seed(b: int) -> np.ndarray:
-        """Every facet's row at every stage at the points ``b``, (N, F, 3)."""
-        n = np.arange(lo.shape[1])[:, None]
-        g = np.arange(lo.shape[2])[None, :]
-        cl = np.stack([lo[i][n, g, pl[b]] for i in range(3)], 2)  # (N, g, 3)
-        ch = np.stack([hi[i][n, g, ph[b]] for i in range(3)], 2)
-        return np.asarray(mp @ cl + mm @ ch)
-
-    rows.seed = seed  # type: ignore[attr-defined]
     return value, scale, rows
+
+
+def _slots(st: np.ndarray) -> np.ndarray:
+    """Each entry's rank among the equal entries of ``st`` before it (t,)."""
+    if not st.size:
+        return np.zeros(0, dtype=int)
+    order = np.argsort(st, kind="stable")
+    s = st[order]
+    start = np.r_[True, s[1:] != s[:-1]]
+    rank = np.arange(s.size) - np.maximum.accumulate(np.where(start, np.arange(s.size), 0))
+    out = np.empty_like(rank)
+    out[order] = rank
+    return out
+
+
+def _seed(sh: SharedRows) -> np.ndarray:
+    """Every facet's row at every stage with the payloads that bind at rest, (N, F, 3)."""
+    lv, hv = sh.lo[2], sh.hi[2]  # at (u, x) = (0, 0)
+    pl, ph = np.argmax(lv, axis=2), np.argmin(hv, axis=2)
+    n = np.arange(sh.N)[:, None]
+    g = np.arange(lv.shape[1])[None, :]
+    cl = np.stack([sh.lo[k][n, g, pl] for k in range(3)], 2)  # (N, g, 3)
+    ch = np.stack([sh.hi[k][n, g, ph] for k in range(3)], 2)
+    return np.asarray(sh.nu_pos @ cl + sh.nu_neg @ ch)
 
 
 class _Cuts:
@@ -198,11 +233,7 @@ class _Cuts:
         how many."""
         if not st.size:
             return 0
-        order = np.argsort(st, kind="stable")
-        st, rows = st[order], rows[order]
-        start = np.r_[True, st[1:] != st[:-1]]
-        rank = np.arange(st.size) - np.maximum.accumulate(np.where(start, np.arange(st.size), 0))
-        slot = self.count[st] + rank
+        slot = self.count[st] + _slots(st)
         width = int(slot.max()) + 1
         if width > self.g.shape[1]:
             pad = np.zeros((self.g.shape[0], width - self.g.shape[1], 3))
@@ -253,10 +284,11 @@ class CutStages:
         self.rounds = 0
         self.fallbacks = 0
         # every facet with the payloads that bind at rest
-        zero = np.zeros((1, shared.N))
-        value, _, rows = exact_conditions(shared, zero, zero)
-        seed = rows.seed(0)  # type: ignore[attr-defined]
+        seed = _seed(shared)
         self._cuts.add(np.repeat(np.arange(shared.N), seed.shape[1]), seed.reshape(-1, 3))
+        # the points already found exact, per kind of question: a point asked again
+        # unchanged is not evaluated again
+        self._known: dict[str, tuple[np.ndarray, np.ndarray]] = {}
 
     @property
     def rows(self) -> int:
@@ -266,18 +298,35 @@ class CutStages:
         cuts = self._cuts.rows()
         return cuts if self.fixed is None else Rows.stack(self.fixed, cuts)
 
-    def _cut(self, u: np.ndarray, x: np.ndarray) -> bool:
+    def _cut(self, u: np.ndarray, x: np.ndarray, tags: tuple[str, ...]) -> bool:
         """Add the rows of the exact conditions violated at the points ``(u, x)`` (B, N;
-        NaN: no point), stage by stage; whether any was."""
-        ok = np.isfinite(u) & np.isfinite(x)
-        if not ok.any():
+        NaN: no point; row ``b`` is a question of kind ``tags[b]``), stage by stage;
+        whether any was."""
+        ask = np.isfinite(u) & np.isfinite(x)
+        tags = tags[: u.shape[0]]  # (an infeasible profile has no forward pass)
+        for b, tag in enumerate(tags):
+            if tag in self._known:
+                ku, kx = self._known[tag]
+                ask[b] &= ~((ku == u[b]) & (kx == x[b]))
+        b, n = np.nonzero(ask)
+        bad = np.zeros((0, 1), dtype=bool)
+        if n.size:
+            value, scale, rows = exact_conditions(self.shared, n, u[b, n], x[b, n])
+            self.rounds += 1
+            bad = value > CUT_RTOL * (scale + 1.0)
+        for k, tag in enumerate(tags):  # remember what holds
+            good = np.zeros(u.shape[1], dtype=bool)
+            good[n[(b == k) & ~bad.any(axis=1)]] = True
+            ku, kx = self._known.get(tag, (np.full(u.shape[1], np.nan),) * 2)
+            ku, kx = ku.copy(), kx.copy()
+            fresh = good | ~ask[k]
+            ku[good], kx[good] = u[k, good], x[k, good]
+            ku[~fresh], kx[~fresh] = np.nan, np.nan
+            self._known[tag] = (ku, kx)
+        if not bad.any():
             return False
-        u, x = np.where(ok, u, 0.0), np.where(ok, x, 0.0)
-        value, scale, rows = exact_conditions(self.shared, u, x)
-        self.rounds += 1
-        bad = (value > CUT_RTOL * (scale + 1.0)) & ok[..., None]
-        b, n, c = np.nonzero(bad)
-        return self._cuts.add(n, rows(b, n, c)) > 0
+        i, c = np.nonzero(bad)
+        return self._cuts.add(n[i], rows(i, c)) > 0
 
     def _given_up(self, what: str) -> object:
         self.fallbacks += 1
@@ -295,7 +344,8 @@ class CutStages:
             ok = xmin <= xmax
             X = np.stack([xmax, xmin] if lower else [xmax])
             U = np.stack([_mid(*_u_at(rows, x).T) for x in X])
-            if not self._cut(np.where(ok, U, np.nan), X):
+            tags = ("top", "bottom")[: X.shape[0]]
+            if not self._cut(np.where(ok, U, np.nan), X, tags):
                 return xmin, xmax
         return self._given_up("MVC").interval(x_cap, lower)  # type: ignore[attr-defined, no-any-return]
 
@@ -316,7 +366,7 @@ class CutStages:
             prof = reachability(
                 rows, s, x_start=x_start, x_end=x_end, x_cap=x_cap, interval=interval
             )
-            if not self._cut(*_optima(rows, prof, d2)):
+            if not self._cut(*_optima(rows, prof, d2), OPTIMA):
                 return prof
         fb = self._given_up("profile")
         return fb.reachability(  # type: ignore[attr-defined, no-any-return]
@@ -327,7 +377,7 @@ class CutStages:
         for _ in range(MAX_ROUNDS):
             b = _u_at(self._all(), x)
             U = np.where(b[:, 0] <= b[:, 1], b.T, np.nan)
-            if not self._cut(U, np.stack([x, x])):
+            if not self._cut(U, np.stack([x, x]), ("s̈ min", "s̈ max")):
                 return b
         return self._given_up("s̈ range").u_range(x)  # type: ignore[attr-defined, no-any-return]
 
@@ -341,15 +391,20 @@ class CutStages:
             u = float(np.clip(u_prev, lo, hi))
             U, X = np.full((1, N), np.nan), np.full((1, N), np.nan)
             U[0, -1], X[0, -1] = u, x_last
-            if not self._cut(U, X):
+            if not self._cut(U, X, ("last s̈",)):
                 return u
         return self._given_up("last s̈").last_u(x_last, u_prev)  # type: ignore[attr-defined, no-any-return]
+
+
+#: the kinds of the points of :func:`_optima`
+OPTIMA = ("K max", "K min", "forward", "s̈ min", "s̈ max")
 
 
 def _optima(rows: Rows, prof: Profile, d2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The points ``(s̈, ṡ²)`` (B, N; NaN: none) whose exactness makes ``prof`` exact:
     each stage's optima of the backward pass (``ṡ² = K_lo, K_hi``, ``s̈`` in the middle
-    of what reaches ``K`` ahead) and the forward pass's ``(s̈_i, ṡ²_i)``."""
+    of what reaches ``K`` ahead) and the forward pass's ``(s̈_i, ṡ²_i)``; and the ends
+    of the admissible ``s̈`` at the profile's ``ṡ²`` (:meth:`CutStages.u_range`)."""
     Kl, Kh = prof.K_lo, prof.K_hi
     U, X = [], []
     for K in (Kh, Kl):
@@ -363,4 +418,9 @@ def _optima(rows: Rows, prof: Profile, d2: np.ndarray) -> tuple[np.ndarray, np.n
     if prof.status == "ok":
         U.append(np.append(prof.u, np.nan))
         X.append(np.append(prof.x[:-1], np.nan))
+        # and the ends of the s̈ range there, which the plan reports
+        b = _u_at(rows, prof.x)
+        ok = b[:, 0] <= b[:, 1]
+        U += [np.where(ok, b[:, 0], np.nan), np.where(ok, b[:, 1], np.nan)]
+        X += [prof.x, prof.x]
     return np.stack(U), np.stack(X)
