@@ -186,8 +186,8 @@ MUTATIONS = {
         "spread",
     ),
     "a negated row's bounds not swapped": (
-        "lo = np.where(flip, -high[:, rows], low[:, rows]).transpose(3, 0, 1, 2)",
-        "lo = np.where(flip, -low[:, rows], low[:, rows]).transpose(3, 0, 1, 2)",
+        "lo, hi = np.where(flip, -hi, lo), np.where(flip, -lo, hi)",
+        "lo, hi = np.where(flip, -lo, lo), np.where(flip, -hi, hi)",
         "negated",
     ),
     "the backward pass's optima not verified": (

@@ -35,7 +35,14 @@ from .profile import Profile
 from .reachability import reachability
 from .rows import BoxRows, Rows, sddot_bounds
 
-__all__ = ["CUT_RTOL", "MAX_ROUNDS", "CutStages", "SharedRows", "row_groups", "shared_rows"]
+__all__ = [
+    "CUT_RTOL",
+    "MAX_ROUNDS",
+    "CutStages",
+    "SharedRows",
+    "row_groups",
+    "shared_rows",
+]
 
 log = logging.getLogger(__name__)
 
@@ -126,19 +133,17 @@ def shared_rows(box: BoxRows, max_facets: int | None = None) -> SharedRows | Non
     P = max(len(g) for g in groups)
     rows = np.array([[r for r, _ in g] + [g[0][0]] * (P - len(g)) for g in groups])
     sign = np.array([[s for _, s in g] + [1] * (P - len(g)) for g in groups])
-    # lo − y and hi − y of every row: coefficients of (u, x, 1), (N, m, 3)
-    low = np.stack([-box.A, box.mid1 - box.rad1 - box.Bx, box.mid0 - box.rad0 - box.C], 2)
-    high = np.stack([-box.A, box.mid1 + box.rad1 - box.Bx, box.mid0 + box.rad0 - box.C], 2)
+    # lo − y and hi − y of every row, per coefficient of (u, x, 1): (3, N, m) each
+    low = np.stack([-box.A, box.mid1 - box.rad1 - box.Bx, box.mid0 - box.rad0 - box.C])
+    high = np.stack([-box.A, box.mid1 + box.rad1 - box.Bx, box.mid0 + box.rad0 - box.C])
     if not (np.isfinite(low).all() and np.isfinite(high).all()):
         return None
-    # a row of the opposite sign reads −hi ≤ −y + Dη ≤ −lo
-    flip = (sign < 0)[None, :, :, None]
-    lo = np.where(flip, -high[:, rows], low[:, rows]).transpose(3, 0, 1, 2)
-    hi = np.where(flip, -low[:, rows], high[:, rows]).transpose(3, 0, 1, 2)
+    lo, hi = low[:, :, rows], high[:, :, rows]  # (3, N, g, P)
+    if (sign < 0).any():  # a row of the opposite sign reads −hi ≤ −y + Dη ≤ −lo
+        flip = sign < 0
+        lo, hi = np.where(flip, -hi, lo), np.where(flip, -lo, hi)
     nu = _normals(np.ascontiguousarray(box.D[:, first, :]))
-    return SharedRows(
-        lo=np.ascontiguousarray(lo), hi=np.ascontiguousarray(hi), nu=np.concatenate([nu, -nu], 1)
-    )
+    return SharedRows(lo=lo, hi=hi, nu=np.concatenate([nu, -nu], 1))
 
 
 #: the facet normals of the last few η-coefficient arrays, by their bytes (the replan of
