@@ -24,6 +24,7 @@ from __future__ import annotations
 import hashlib
 import logging
 import math
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -146,20 +147,27 @@ def shared_rows(box: BoxRows, max_facets: int | None = None) -> SharedRows | Non
     return SharedRows(lo=lo, hi=hi, nu=np.concatenate([nu, -nu], 1))
 
 
-#: the facet normals of the last few η-coefficient arrays, by their bytes (the replan of
-#: a refinement by tightening has the same ``D``)
+#: the facet normals of the last two η-coefficient arrays, by their bytes (the replan of
+#: a refinement by tightening has the same ``D``); none above :data:`NORMALS_MAX_BYTES`
 _NORMALS: dict[bytes, np.ndarray] = {}
+_NORMALS_LOCK = threading.Lock()
+NORMALS_MAX_BYTES = 32_000_000
 
 
 def _normals(D: np.ndarray) -> np.ndarray:
-    """:func:`~colift.topp.eliminate.facet_normals` of ``D``, remembered."""
+    """:func:`~colift.topp.eliminate.facet_normals` of ``D``, remembered (read-only)."""
     key = hashlib.blake2b(D.tobytes(), digest_size=16).digest() + repr(D.shape).encode()
-    nu = _NORMALS.get(key)
-    if nu is None:
-        nu = facet_normals(D)
-        if len(_NORMALS) >= 4:
-            _NORMALS.pop(next(iter(_NORMALS)))
-        _NORMALS[key] = nu
+    with _NORMALS_LOCK:
+        nu = _NORMALS.get(key)
+    if nu is not None:
+        return nu
+    nu = facet_normals(D)
+    nu.setflags(write=False)
+    if nu.nbytes <= NORMALS_MAX_BYTES:
+        with _NORMALS_LOCK:
+            while len(_NORMALS) >= 2:
+                _NORMALS.pop(next(iter(_NORMALS)))
+            _NORMALS[key] = nu
     return nu
 
 
