@@ -254,3 +254,17 @@ def test_plan_uses_the_cuts_and_matches_the_stage_lps() -> None:
     assert cut.extras["optimal_method"] == "cuts" and lp.extras["optimal_method"] == "lp"
     assert cut.status == lp.status == "ok"
     assert cut.traversal_time == pytest.approx(lp.traversal_time, rel=1e-9)
+
+
+def test_a_question_that_does_not_settle_goes_to_the_stage_lps(monkeypatch) -> None:
+    """With one round allowed, the cut solver hands its questions to its fallback (the
+    stage LPs) and says so, and the answers are the LPs'; without a fallback it raises
+    rather than answer from rows it could not verify."""
+    box, s = _box(_scenario(61))
+    lp = _solve_lp(box, s)
+    monkeypatch.setattr(envelope, "MAX_ROUNDS", 1)
+    st = CutStages(shared_rows(box), fallback=lambda: LpStages(box))
+    _assert_same(_answers(st, s), lp, s)
+    assert st.fallbacks > 0
+    with pytest.raises(RuntimeError, match="did not settle"):
+        _solve(box, s)
