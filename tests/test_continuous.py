@@ -46,6 +46,9 @@ def stretch_dict() -> dict:
     px = py = r * np.cos(np.pi / 4)
     th = np.pi / 4 - np.pi
     d["path"] = {"kind": "line", "start": [px, py, th - 0.3], "end": [px, py, th + 0.3]}
+    # as the embedded file: its arms pass through each other in the plane (a planner
+    # stress test, not a cell), so its clearance is not checked
+    d.setdefault("planner", {})["collision_check"] = False
     return d
 
 
@@ -53,6 +56,7 @@ def test_embedded_stretch_is_the_scenario_derived_here():
     emb, own = load_scenario("stretch"), scenario_from_dict(stretch_dict())
     np.testing.assert_allclose(emb.path.waypoints, own.path.waypoints, rtol=0, atol=1e-15)
     assert emb.robots == own.robots and emb.mass == own.mass
+    assert emb.planner.collision_check is own.planner.collision_check is False
 
 
 @pytest.fixture(scope="module")

@@ -468,9 +468,10 @@ def test_plot_and_animate_three_robots(trio_none, tmp_path):
     gif = tmp_path / "m.gif"
     gif.write_bytes(animation_gif(doc, fps=10))
     im = Image.open(gif).convert("RGB")
-    colours = {tuple(int(robot_color(i)[k : k + 2], 16) for k in (1, 3, 5)) for i in range(3)}
-    pixels = {tuple(v) for v in np.asarray(im).reshape(-1, 3).tolist()}
-    assert colours <= pixels  # every robot is drawn in its own colour
+    px = np.asarray(im).reshape(-1, 3).astype(int)
+    for i in range(3):  # every robot is drawn in its own colour (GIF palettes shift it a few
+        c = np.array([int(robot_color(i)[k : k + 2], 16) for k in (1, 3, 5)])  # units)
+        assert (np.abs(px - c).sum(axis=1) <= 12).sum() > 200, robot_color(i)
 
 
 # ------------------------------------------------------------------ import structure

@@ -157,7 +157,7 @@ def test_animation_of_a_spatial_plan(demo):
     from colift.results.document import result_to_dict
 
     doc = result_to_dict(plan(demo.with_grid(41), "none", check=False))
-    gif = animation_gif(doc, fps=5.0, hold=0.2)
+    gif = animation_gif(doc, fps=5.0, hold=0.2, slow=1.0)  # real time: frames every 0.2 s
     import io
 
     im = Image.open(io.BytesIO(gif))
