@@ -30,7 +30,7 @@ def test_every_axis_has_labels_with_units(docs, strategy):
     import matplotlib.pyplot as plt
 
     figs = figures_for(docs[strategy])
-    expected = {"mvc", "phase", "admissible", "torques", "wrenches"}
+    expected = {"mvc", "phase", "admissible", "torques", "velocities", "wrenches"}
     if strategy == "fuzzy":
         expected |= {"fuzzy", "fuzzy_sets", "fuzzy_rules"}
     assert set(figs) == expected

@@ -227,7 +227,7 @@ def test_a_scenario_carrying_one_payload_is_checked() -> None:
 #: the table's header for a scenario of one payload, as it was before payload sets
 PLAIN_HEAD = (
     "strategy  status        T [s] speed-up  MVC area mean |e| ṡ/MVC %  int F [N] "
-    "int n [N·m] torque % time [ms]"
+    "int n [N·m] torque %  vel % time [ms]"
 )
 
 

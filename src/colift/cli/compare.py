@@ -82,7 +82,7 @@ def _print_table(rows: list[CompareRow], robust: bool = False) -> None:
     head = (
         f"{'strategy':<9} {'status':<10} {'T [s]':>8}{nominal} {'speed-up':>8} {'MVC area':>9} "
         f"{'mean |e|':>8} {'ṡ/MVC %':>7} {'int F [N]':>10} {'int n [N·m]':>11} {'torque %':>8} "
-        f"{'time [ms]':>9}"
+        f"{'vel %':>6} {'time [ms]':>9}"
     )
     print(head)
     print("-" * len(head))
@@ -90,18 +90,19 @@ def _print_table(rows: list[CompareRow], robust: bool = False) -> None:
         T = f"{r.traversal_time:.4f}" if r.traversal_time is not None else "-"
         sp = f"{r.speedup:.3f}x" if r.speedup is not None else "-"
         cells = _nominal_cells(r) if robust else ""
-        mvc, force, moment, torque = (
+        mvc, force, moment, torque, vel = (
             "-" if v is None else f"{v:.1f}"
             for v in (
                 r.peak_mvc_use,
                 r.peak_internal_force,
                 r.peak_internal_moment,
                 r.peak_torque_use,
+                r.peak_velocity_use,
             )
         )
         print(
             f"{r.strategy:<9} {r.status:<10} {T:>8}{cells} {sp:>8} {r.mvc_area:>9.3f} "
-            f"{r.mean_abs_e:>8.3f} {mvc:>7} {force:>10} {moment:>11} {torque:>8} "
+            f"{r.mean_abs_e:>8.3f} {mvc:>7} {force:>10} {moment:>11} {torque:>8} {vel:>6} "
             f"{r.compute_time * 1e3:>9.1f}"
         )
 

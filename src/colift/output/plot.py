@@ -23,7 +23,8 @@ from matplotlib.figure import Figure  # noqa: E402
 from ..strategies.fuzzy_rules import VERTICAL  # noqa: E402
 from .plot_compare import compare_figures, fig_tradeoff  # noqa: E402
 from .plot_fuzzy import fig_fuzzy, fig_fuzzy_sets, fig_rules  # noqa: E402
-from .plot_loads import fig_torques, fig_wrenches  # noqa: E402
+from .plot_joints import fig_accelerations, fig_torques, fig_velocities  # noqa: E402
+from .plot_loads import fig_wrenches  # noqa: E402
 from .plot_mvc import fig_admissible, fig_mvc, fig_phase  # noqa: E402
 from .plot_payloads import fig_payload_torques  # noqa: E402
 from .plot_style import (  # noqa: E402
@@ -41,6 +42,7 @@ __all__ = [
     "STRATEGY_STYLES",
     "compare_figures",
     "ensure_dir",
+    "fig_accelerations",
     "fig_admissible",
     "fig_fuzzy",
     "fig_fuzzy_sets",
@@ -50,6 +52,7 @@ __all__ = [
     "fig_rules",
     "fig_torques",
     "fig_tradeoff",
+    "fig_velocities",
     "fig_wrenches",
     "figure_bytes",
     "figures_for",
@@ -68,6 +71,9 @@ def figures_for(doc: dict[str, Any]) -> dict[str, Figure]:
         figs["admissible"] = adm
     if doc["status"] == "ok":
         figs["torques"] = fig_torques(doc)
+        figs["velocities"] = fig_velocities(doc)
+        if any(v is not None for v in (doc.get("acceleration_limits") or {}).values()):
+            figs["accelerations"] = fig_accelerations(doc)
         figs["wrenches"] = fig_wrenches(doc)
         if doc.get("payloads"):  # a plan of a payload set (issue 19)
             figs["payload_torques"] = fig_payload_torques(doc)

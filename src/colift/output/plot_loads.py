@@ -1,5 +1,5 @@
-"""Figures of the loads along a plan: the joint torques against their limits, the
-grasp wrenches and their internal parts."""
+"""Figures of the loads along a plan: the grasp wrenches and their internal parts
+(the joint torques are in :mod:`.plot_joints`)."""
 
 from __future__ import annotations
 
@@ -17,76 +17,13 @@ from ..layout import WRENCH_COMPONENTS  # noqa: E402
 from .plot_style import (  # noqa: E402
     ROBOT_WIDTHS,
     STEP_COLOR,
-    _joint_names,
-    _joint_title,
     _names,
     _step_label,
     robot_color,
     robot_style,
 )
 
-__all__ = ["fig_torques", "fig_wrenches"]
-
-
-def fig_torques(doc: dict[str, Any]) -> Figure:
-    """Joint torques against time with their limits; each panel shows the peak use
-    and marks steps between neighbouring grid points (:mod:`colift.diagnostics`)."""
-    from ..results.steps import doc_steps
-
-    names = _names(doc)
-    t = np.asarray(doc["t"])
-    steps = [st for st in doc_steps(doc) if st.quantity == "torque"]
-    jnames = _joint_names(doc)
-    nj = max(len(v) for v in jnames.values())
-    fig, axes = plt.subplots(
-        len(names),
-        nj,
-        figsize=(11 * nj / 3, 3.3 * len(names) + 0.5),
-        sharex=True,
-        layout="constrained",
-        squeeze=False,
-    )
-    done: list[bool] = []
-    for i, name in enumerate(names):
-        tau = np.asarray(doc["torques"][name])
-        U = np.asarray(doc["torque_limits"][name])
-        for j in range(nj):
-            ax = axes[i, j]
-            if j >= tau.shape[1]:
-                ax.set_visible(False)
-                continue
-            use = float(np.max(np.abs(tau[:, j])) / U[j]) if tau.size else 0.0
-            ax.axhline(U[j], color="#555555", ls="--", lw=1)
-            ax.axhline(-U[j], color="#555555", ls="--", lw=1)
-            ax.fill_between(t, -U[j], U[j], color="#eeeeee", zorder=0)
-            ax.plot(t, tau[:, j], color=robot_color(i), lw=1.8)
-            mine = [st for st in steps if st.where == f"{name}.{jnames[name][j]}"]
-            for st in mine:
-                ax.axvline(
-                    0.5 * (t[st.i] + t[st.i + 1]),
-                    color=STEP_COLOR,
-                    lw=1.4,
-                    ls=(0, (2, 1.5)),
-                    zorder=0.5,
-                    label=_step_label(done, "the joint's torque limit"),
-                )
-            binding = use >= 1 - 1e-6
-            ax.set_title(
-                f"{name} {_joint_title(jnames[name][j])}"
-                + (" — binding" if binding else "")
-                + (f" — {len(mine)} step{'s' * (len(mine) > 1)}" if mine else "")
-                + f"\npeak |τ| = {100 * use:.1f} % of {U[j]:g} N·m",
-                fontsize=9,
-                fontweight="bold" if binding else "normal",
-            )
-            ax.set_ylabel("torque τ [N·m]")
-            ax.set_ylim(-1.15 * U[j], 1.15 * U[j])
-            ax.grid(alpha=0.3)
-            ax.set_xlabel("time t [s]")
-    fig.suptitle(f"Joint torques along the plan — strategy {doc['strategy']!r} (dashed: limits)")
-    if done:
-        fig.legend(fontsize=8, loc="outside lower center")
-    return fig
+__all__ = ["fig_wrenches"]
 
 
 def _wrench_layout(w: int) -> tuple[tuple[str, ...], list[tuple[int, tuple[int, ...]]], set[int]]:

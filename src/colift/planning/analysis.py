@@ -78,6 +78,9 @@ class CompareRow:
     #: alone [s], and what holding every payload costs, ``100 (T / T_nominal − 1)`` [%]
     t_nominal: float | None = None
     robust_cost: float | None = None
+    #: [%] max over joints and s of |q̇| / velocity limit; None without a velocity limit
+    #: (or a plan that is not ``ok``)
+    peak_velocity_use: float | None = None
 
     @property
     def comparison(self) -> str:
@@ -115,7 +118,15 @@ def compare_row(res: PlanResult, t_none: float | None, compute_time: float) -> C
         warnings=res.warnings,
         t_nominal=tn,
         robust_cost=100.0 * (T / tn - 1.0) if (T and tn) else None,
+        peak_velocity_use=_velocity_use(res) if res.ok else None,
     )
+
+
+def _velocity_use(res: PlanResult) -> float | None:
+    """``100 max |q̇| / v`` over the joints with a velocity limit [%]; ``None`` if none has."""
+    if not any(r.velocity_limits for r in res.scenario.robots):
+        return None
+    return 100.0 * float(res.rate_use()[0].max())
 
 
 def compare(

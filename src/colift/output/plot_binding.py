@@ -1,0 +1,105 @@
+"""What binds where, drawn: the binding map (one strip per limit row, filled where the
+row is within 0.1 % of its limit) and the labels of the curves those rows make
+(:mod:`colift.results.binding`)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")  # no display: figures are files
+
+import numpy as np  # noqa: E402
+
+from ..results.binding import BIND_TOL, RowUse, edge_labels, segments, time_share  # noqa: E402
+
+__all__ = ["KIND_COLORS", "draw_binding_map", "label_edge", "on_curve"]
+
+#: one colour per kind of row in the binding map
+KIND_COLORS = {
+    "torque": "#3182bd",
+    "velocity": "#e6550d",
+    "acceleration": "#31a354",
+    "force": "#756bb1",
+    "moment": "#8c6d31",
+}
+
+
+def _kind(label: str) -> str:
+    return label.rsplit(" ", 1)[-1]
+
+
+def draw_binding_map(ax: Any, use: RowUse) -> list[str]:
+    """One strip per row that binds somewhere, filled where it does; each strip's label
+    gives the share of the motion's time at the limit. Returns the rows drawn."""
+    binds = use.binds
+    drawn = [r for r in range(len(use.labels)) if binds[:, r].any()]
+    for k, r in enumerate(drawn):
+        spans = [(a, b - a) for a, b in segments(binds[:, r], use.s)]
+        ax.broken_barh(
+            spans, (k - 0.4, 0.8), color=KIND_COLORS.get(_kind(use.labels[r]), "#555555")
+        )
+    ax.set_yticks(
+        range(len(drawn)),
+        [
+            f"{use.labels[r]} ({100 * time_share(binds[:, r], use.t):.0f} % of T)"
+            for r in drawn
+        ],
+        fontsize=7,
+    )
+    ax.set_ylim(len(drawn) - 0.5 if drawn else 0.5, -0.5)
+    ax.set_xlim(0, 1)
+    ax.grid(alpha=0.3, axis="x")
+    ax.set_xlabel("path parameter s [-]")
+    ax.set_ylabel("row at its limit [-]", fontsize=8)
+    quiet = len(use.labels) - len(drawn)
+    ax.set_title(
+        f"Binding map: where each row is within {100 * BIND_TOL:g} % of its limit"
+        + (f" ({quiet} other rows never are)" if quiet else ""),
+        fontsize=9,
+    )
+    if not drawn:
+        ax.text(
+            0.5,
+            0.5,
+            f"no row comes within {100 * BIND_TOL:g} % of its limit",
+            transform=ax.transAxes,
+            ha="center",
+            va="center",
+            fontsize=9,
+        )
+        ax.set_yticks([])
+    return [use.labels[r] for r in drawn]
+
+
+def on_curve(value: np.ndarray, curve: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """Grid points where ``value`` meets ``curve`` within :data:`BIND_TOL` of ``scale``."""
+    with np.errstate(invalid="ignore"):
+        return np.isfinite(curve) & (np.abs(value - curve) <= BIND_TOL * np.abs(scale) + 1e-12)
+
+
+def label_edge(
+    ax: Any, use: RowUse, on_edge: np.ndarray, curve: np.ndarray, color: str, below: bool = False
+) -> list[tuple[float, float, str]]:
+    """Write, along ``curve``, the row that makes it on each run where the plan meets it
+    (runs shorter than 2 % of the path are left to the binding map); returns every run."""
+    runs = edge_labels(use, on_edge)
+    for a, b, lab in runs:
+        if b - a < 0.02:
+            continue
+        mid = 0.5 * (a + b)
+        y = float(np.interp(mid, use.s, np.nan_to_num(curve)))
+        ax.annotate(
+            f"{lab}\ns {a:.2f}–{b:.2f}",
+            (mid, y),
+            xytext=(0, -14 if below else 6),
+            textcoords="offset points",
+            ha="center",
+            va="top" if below else "bottom",
+            fontsize=7,
+            color=color,
+            bbox={"fc": "white", "ec": "none", "alpha": 0.75, "pad": 0.5},
+            zorder=6,
+        )
+    return runs
