@@ -1,0 +1,245 @@
+"""Views an engineer trusts (issue 23): each test reads the data a figure draws and
+checks it against the result document's own arrays, computed here independently of
+the plotting code, and names the planted one-line bug it catches."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.collections import PolyCollection  # noqa: E402
+
+from colift import load_scenario, plan  # noqa: E402
+from colift.output.plot import (  # noqa: E402
+    fig_mvc,
+    fig_phase,
+    fig_torques,
+    fig_velocities,
+    figures_for,
+)
+from colift.planning.analysis import compare_row  # noqa: E402
+from colift.results.document import result_to_dict  # noqa: E402
+
+GRID = 41
+
+
+@pytest.fixture(scope="module")
+def plans():
+    """Small grids of the scenarios the issue names: ur5-pair (velocity-bound), trio
+    (η frozen curves under the profile), panda-pair (locked joint 7), paper."""
+    out = {}
+    for name, strategies in (
+        ("ur5-pair", ("none", "optimal")),
+        ("trio", ("optimal",)),
+        ("panda-pair", ("optimal",)),
+        ("paper", ("none", "optimal")),
+    ):
+        sc = load_scenario(name).with_grid(GRID)
+        for st in strategies:
+            res = plan(sc, st)
+            assert res.ok, (name, st, res.message)
+            out[name, st] = (res, result_to_dict(res))
+    return out
+
+
+def _close(fig):
+    plt.close(fig)
+
+
+def _at_limit(values: np.ndarray, limit: float) -> np.ndarray:
+    return np.abs(values) >= 0.999 * limit
+
+
+# ---------------------------------------------------------------- item 2
+
+
+def test_phase_plane_of_optimal_draws_no_frozen_robot_curve(plans):
+    """Catches: the η-frozen robot curves drawn on optimal's phase plane (on trio the
+    right robot's lies at ṡ = 0 under the profile and reads as a broken limit)."""
+    _, doc = plans["trio", "optimal"]
+    fig = fig_phase(doc)
+    drawn = [np.asarray(ln.get_ydata(), dtype=float) for ln in fig.axes[0].get_lines()]
+    for name, curve in doc["mvc"]["robots"].items():
+        curve = np.asarray(curve, dtype=float)
+        assert not any(d.shape == curve.shape and np.allclose(d, curve) for d in drawn), name
+    _close(fig)
+
+
+def test_mvc_figure_puts_frozen_curves_on_a_grey_panel_of_their_own(plans):
+    """Catches: the frozen curves back on the main MVC axes, or drawn in robot colours
+    (which read as the robots' limits)."""
+    _, doc = plans["trio", "optimal"]
+    fig = fig_mvc(doc)
+    main, diag = fig.axes[0], fig.axes[1]
+    for name, curve in doc["mvc"]["robots"].items():
+        curve = np.asarray(curve, dtype=float)
+
+        def same(ln, c=curve):
+            y = np.asarray(ln.get_ydata(), dtype=float)
+            return y.shape == c.shape and np.allclose(y, c)
+
+        assert not any(same(ln) for ln in main.get_lines()), name
+        hits = [ln for ln in diag.get_lines() if same(ln)]
+        assert len(hits) == 1 and hits[0].get_color() == "#777777", name
+        assert "no bound" in hits[0].get_label()
+    assert "not a limit" in diag.get_title()
+    _close(fig)
+
+
+# ---------------------------------------------------------------- item 3
+
+
+def test_velocity_figure_draws_qd_with_its_limits_and_peak(plans):
+    """Catches: the velocity panels drawing torques (or another joint's column), the
+    limit lines at the torque limit, a peak use over the wrong limit."""
+    res, doc = plans["ur5-pair", "optimal"]
+    fig = fig_velocities(doc, "right")
+    V = np.asarray(doc["velocity_limits"]["right"], dtype=float)
+    qd = np.asarray(doc["qd"]["right"], dtype=float)
+    panels = [ax for ax in fig.axes if ax.get_visible() and ax.get_lines()]
+    assert len(panels) == qd.shape[1]
+    for j, ax in enumerate(panels):
+        curve = [ln for ln in ax.get_lines() if len(ln.get_ydata()) == qd.shape[0]]
+        np.testing.assert_array_equal(curve[0].get_ydata(), qd[:, j])
+        levels = sorted(
+            {float(ln.get_ydata()[0]) for ln in ax.get_lines() if len(ln.get_ydata()) == 2}
+        )
+        assert levels == [-V[j], V[j]]
+        assert f"{100 * np.abs(qd[:, j]).max() / V[j]:.1f} % of {V[j]:g} rad/s" in ax.get_title()
+    _close(fig)
+    assert "velocities" in figures_for(doc)
+    plt.close("all")
+
+
+def test_compare_row_has_the_peak_velocity_use(plans):
+    """Catches: a velocity-use column from the torque use, or one invented (not None)
+    for a scenario without velocity limits."""
+    res, doc = plans["ur5-pair", "optimal"]
+    row = compare_row(res, None, 0.0)
+    expect = max(
+        100 * np.max(np.abs(np.asarray(doc["qd"][n])) / np.asarray(doc["velocity_limits"][n]))
+        for n in doc["qd"]
+    )
+    assert row.peak_velocity_use == pytest.approx(expect, rel=1e-12)
+    assert expect > 99.9  # ur5-pair is velocity-bound
+    res_p, _ = plans["paper", "optimal"]
+    assert compare_row(res_p, None, 0.0).peak_velocity_use is None
+
+
+# ---------------------------------------------------------------- item 4
+
+
+def test_binding_map_fills_where_the_velocity_row_is_at_its_limit(plans):
+    """Catches: a binding map that fills a row where it is not within 0.1 % of its limit
+    (a wrong tolerance, a shifted column), or omits a binding row."""
+    _, doc = plans["ur5-pair", "optimal"]
+    fig = fig_phase(doc)
+    bmap = fig.axes[1]
+    labels = [t.get_text() for t in bmap.get_yticklabels()]
+    s = np.asarray(doc["s"])
+    edges = np.concatenate([[s[0]], 0.5 * (s[1:] + s[:-1]), [s[-1]]])
+    bars = [c for c in bmap.collections if isinstance(c, PolyCollection)]
+    assert len(bars) == len(labels)
+    for robot in ("left", "right"):
+        V = np.asarray(doc["velocity_limits"][robot])
+        qd = np.asarray(doc["qd"][robot])
+        for j, jn in enumerate(
+            ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
+        ):
+            at = _at_limit(qd[:, j], V[j])
+            row = [
+                k for k, lab in enumerate(labels) if lab.startswith(f"{robot}.{jn}_joint velocity")
+            ]
+            assert bool(row) == bool(at.any()), (robot, jn)
+            if row:
+                filled = sum(float(np.ptp(p.vertices[:, 0])) for p in bars[row[0]].get_paths())
+                expect = float(np.sum((edges[1:] - edges[:-1])[at]))
+                assert filled == pytest.approx(expect, abs=1e-12), (robot, jn)
+    _close(fig)
+
+
+def test_common_mvc_is_labelled_by_the_velocity_row_that_makes_it(plans):
+    """Catches: no labels on the MVC, or a label naming a row that is not at its limit
+    where the plan runs on the MVC (e.g. the row of the smallest use)."""
+    _, doc = plans["ur5-pair", "optimal"]
+    fig = fig_phase(doc)
+    notes = [t.get_text() for t in fig.axes[0].texts]
+    _close(fig)
+    named = [n for n in notes if " velocity" in n]
+    assert named, notes
+    s = np.asarray(doc["s"])
+    sdot, mvc = np.asarray(doc["sdot"]), np.asarray(doc["mvc"]["common"])
+    for note in named:
+        row, span = note.split("\n")
+        robot, rest = row.split(".", 1)
+        joint = rest.split(" ")[0]
+        a, b = (float(v) for v in span[2:].split("–"))
+        j = [
+            lab.split(".", 1)[1]
+            for lab in load_scenario("ur5-pair").index.labels
+            if lab.startswith(robot + ".")
+        ].index(joint)
+        inside = (s > a) & (s < b)
+        assert np.all(sdot[inside] >= 0.999 * mvc[inside])  # on the MVC there
+        V = doc["velocity_limits"][robot][j]
+        assert np.all(_at_limit(np.asarray(doc["qd"][robot])[inside, j], V)), note
+
+
+def test_torque_titles_state_the_share_at_the_limit(plans):
+    """Catches: every joint that touches its limit once titled bold 'binding' (the old
+    figure), or a share computed over grid points instead of time."""
+    _, doc = plans["trio", "optimal"]
+    fig = fig_torques(doc, "middle")
+    t = np.asarray(doc["t"])
+    tau = np.asarray(doc["torques"]["middle"])
+    U = np.asarray(doc["torque_limits"]["middle"])
+    T = t[-1] - t[0]
+    panels = [ax for ax in fig.axes if ax.get_visible() and ax.get_lines()]
+    for j, ax in enumerate(panels):
+        at = _at_limit(tau[:, j], U[j]).astype(float)
+        share = float(np.sum(np.diff(t) * 0.5 * (at[1:] + at[:-1]))) / T
+        title = ax.get_title()
+        if at.any():
+            assert f"at the limit {100 * share:.0f} % of T ({share * T:.3f} s)" in title
+        else:
+            assert "never at the limit" in title
+        assert (ax.title.get_fontweight() == "bold") == (share >= 0.1), title
+    _close(fig)
+
+
+# ---------------------------------------------------------------- item 8
+
+
+def test_panda_torque_figure_says_the_locked_joint_is_not_checked(plans):
+    """Catches: the locked joint 7 silently left out of the torque figure."""
+    _, doc = plans["panda-pair", "optimal"]
+    fig = fig_torques(doc, "left")
+    title = fig.get_suptitle()
+    assert "panda_joint7" in title and "NOT checked" in title
+    _close(fig)
+    _, ur5 = plans["ur5-pair", "optimal"]
+    fig = fig_torques(ur5, "left")
+    assert "Locked" not in fig.get_suptitle()
+    _close(fig)
+
+
+# ---------------------------------------------------------------- item 11
+
+
+def test_change_bands_are_coloured_by_direction_and_empty_ones_unlisted(plans):
+    """Catches: one colour for a raised and a lowered MVC, or a legend entry for a band
+    with nothing in it."""
+    _, doc = plans["paper", "optimal"]
+    none = np.asarray(plans["paper", "none"][1]["mvc"]["common"])
+    common = np.asarray(doc["mvc"]["common"])
+    fig = fig_mvc(doc)
+    labels = [c.get_label() for c in fig.axes[0].collections]
+    up, down = bool(np.any(common > none * (1 + 1e-6))), bool(np.any(common < none * (1 - 1e-6)))
+    assert ("common MVC raised against none" in labels) == up
+    assert ("common MVC lowered against none" in labels) == down
+    assert up  # optimal raises the paper's common MVC
+    _close(fig)
