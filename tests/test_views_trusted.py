@@ -243,3 +243,80 @@ def test_change_bands_are_coloured_by_direction_and_empty_ones_unlisted(plans):
     assert ("common MVC lowered against none" in labels) == down
     assert up  # optimal raises the paper's common MVC
     _close(fig)
+
+
+# ---------------------------------------------------------------- item 1
+
+
+def test_fuzzy_figure_says_when_e_after_equals_e_before():
+    """Catches: no word on the figure when ζ leaves e unchanged (ur5-pair: the MVCs are
+    velocity-bound), or the word shown where the iteration did change e (paper)."""
+    from colift.output.plot import fig_fuzzy
+
+    for name, same in (("ur5-pair", True), ("paper", False)):
+        doc = result_to_dict(plan(load_scenario(name).with_grid(GRID), "fuzzy"))
+        data = doc["strategy_data"]
+        before, after = np.asarray(data["e_before"]), np.asarray(data["e_after"])
+        assert bool(np.array_equal(before, after)) == same, name
+        fig = fig_fuzzy(doc)
+        title = fig.axes[0].get_title()
+        assert ("e after = e before at every s" in title) == same, (name, title)
+        if same:
+            assert np.abs(np.asarray(data["zeta"])).max() > 1.0  # ζ moved, e did not
+            assert "joint velocities" in title
+        _close(fig)
+
+
+# ---------------------------------------------------------------- item 5
+
+
+def _tp(limit, T, used):
+    from colift.planning.analysis import TradeoffPoint
+
+    return TradeoffPoint(limit, "ok", T, used, 8.0)
+
+
+def test_tradeoff_draws_the_scenarios_limit_its_plan_and_greys_the_rest():
+    """Catches: the scenario's own limit and plan missing, points above the limit drawn
+    as allowed, no speed-up against none, a y axis spanning only the 1 % of the data,
+    spatial axes naming only fx and fy."""
+    import math
+
+    from colift.output.plot_compare import scenario_tradeoff
+
+    sc = load_scenario("ur5-pair")
+    assert sc.limits.internal_force == 40.0
+    pts = [_tp(0.0, 0.3317, 0.0), _tp(25.0, 0.3295, 25.0), _tp(40.0, 0.3294, 40.0)]
+    pts += [_tp(100.0, 0.3291, 100.0), _tp(math.inf, 0.3286, 228.0)]
+    t_none = 0.3349
+    fig = scenario_tradeoff(sc, pts, {"none": t_none})
+    ax = fig.axes[0]
+    lines = {ln.get_label(): ln for ln in ax.get_lines()}
+    allowed = lines["optimal, internal_force limit"]
+    assert list(allowed.get_xdata()) == [0.0, 25.0, 40.0]
+    grey = [ln for lab, ln in lines.items() if "not allowed" in lab and "no limit" not in lab]
+    assert list(grey[0].get_xdata()) == [40.0, 100.0] and grey[0].get_color() == "#aaaaaa"
+    own = [ln for lab, ln in lines.items() if lab.startswith("the scenario's own plan")]
+    assert list(own[0].get_xdata()) == [40.0] and list(own[0].get_ydata()) == [0.3294]
+    assert f"({t_none / 0.3294:.3f}× none)" in own[0].get_label()
+    assert any(ln.get_xdata()[0] == 40.0 and ln.get_linestyle() == ":" for ln in ax.get_lines())
+    lo, hi = ax.get_ylim()
+    assert hi - lo >= 0.1 * t_none
+    assert "|fz|" in ax.get_xlabel()
+    _close(fig)
+    paper = scenario_tradeoff(load_scenario("paper"), pts, {"none": t_none})
+    assert "|fz|" not in paper.axes[0].get_xlabel()
+    assert not any("own plan" in ln.get_label() for ln in paper.axes[0].get_lines())
+    _close(paper)
+
+
+def test_cli_tradeoff_writes_the_figure(tmp_path):
+    """Catches: `colift tradeoff` writing the table but not the figure."""
+    from colift.cli import main
+
+    base = tmp_path / "t"
+    args = ["tradeoff", "paper", "--grid", "21", "--internal-force", "0,inf", "-o", str(base)]
+    assert main(args) == 0
+    assert (tmp_path / "t.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert b"<svg" in (tmp_path / "t.svg").read_bytes()[:400]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.csv", "t.json", "t.png", "t.svg"]

@@ -47,6 +47,7 @@ def fig_fuzzy(doc: dict[str, Any]) -> Figure:
     a1.set_title("MVC difference between the robots")
     a1.grid(alpha=0.3)
     a1.legend(fontsize=8)
+    _same_note(a1, doc)  # after the title: it extends it
     zeta = np.asarray(data["zeta"])
     index = _index(doc)
     for el in data["zeta_elements_driven"]:
@@ -115,3 +116,26 @@ def fig_rules(
         ax.set_title(f"{tab.output} ({name.split('_')[1]} rule)")
     fig.suptitle(title)
     return fig
+
+
+def _same_note(ax: Any, doc: dict[str, Any]) -> None:
+    """Say so on the figure where e after the iteration equals e before it: ζ could not
+    change the robots' MVCs there (they are bound by rows ζ does not enter)."""
+    data = doc["strategy_data"]
+    before = np.asarray(data["e_before"], dtype=float)
+    after = np.asarray(data["e_after"], dtype=float)
+    same = np.isclose(after, before, rtol=1e-9, atol=1e-12)
+    if not same.any():
+        return
+    try:
+        from ..results.document import scenario_of
+
+        rates = any(r.velocity_limits for r in scenario_of(doc).robots)
+    except Exception:  # noqa: BLE001 - a document without a readable scenario
+        rates = False
+    where = "at every s" if same.all() else f"at {int(same.sum())} of {same.size} points"
+    text = f"e after = e before {where}: ζ did not change the robots' MVCs there"
+    moved = np.abs(np.asarray(data["zeta"], dtype=float)).max(axis=1) > 0
+    if rates and np.any(moved & same):  # ζ moved, e did not: rows ζ does not enter bound
+        text += "\nalthough ζ ≠ 0: the MVCs are bound by rows ζ does not enter (joint velocities)"
+    ax.set_title(f"{ax.get_title()}\n{text}", fontsize=9, color="#7a5200")

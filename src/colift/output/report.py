@@ -17,7 +17,8 @@ from ..results.document import result_to_dict
 from ..scenario import Scenario, scenario_to_toml
 from ..strategies import applicable_strategies
 from .animate import DEFAULT_FPS, animation_gif
-from .plot import compare_figures, fig_tradeoff, figure_bytes, figures_for
+from .plot import compare_figures, figure_bytes, figures_for
+from .plot_compare import scenario_tradeoff, tradeoff_with_own
 
 log = logging.getLogger(__name__)
 
@@ -77,11 +78,14 @@ def tradeoff_limits(peak: float) -> tuple[float, ...]:
 
 
 def _tradeoff(sc: Scenario, refs: dict[str, float | None]) -> tuple[bytes, list[Any]]:
+    """The trade-off figure and points: the default limits, the scenario's own one, every
+    100 N up to what the unlimited optimum uses, and no limit."""
     unlimited = tradeoff(sc, [math.inf])[0]
-    limits = tradeoff_limits(unlimited.peak_internal_force)
-    pts = tradeoff(sc, limits[:-1]) + [unlimited]
-    fig = fig_tradeoff(pts, refs, sc.limits.internal_moment)
-    return _png(fig), pts
+    limits = tradeoff_with_own(
+        tradeoff_limits(unlimited.peak_internal_force)[:-1], sc.limits.internal_force
+    )
+    pts = tradeoff(sc, limits) + [unlimited]
+    return _png(scenario_tradeoff(sc, pts, refs)), pts
 
 
 def _figure(data: bytes, mime: str, alt: str, caption: str, wide: bool = False) -> str:
