@@ -29,7 +29,7 @@ def report(tmp_path_factory):
 
 
 def _sections(text: str) -> dict[str, str]:
-    return dict(re.findall(r"<section id='strategy-(\w+)'>(.*?)</section>", text, re.S))
+    return dict(re.findall(r"<section id='strategy-(\w+)'[^>]*>(.*?)</section>", text, re.S))
 
 
 def test_report_structure(report):
@@ -101,10 +101,58 @@ def test_report_fits_every_width(report):
                 assert len(images) >= 3 * 5 + 4 + 1
                 bad = [a for a, done, nw, _ in images if not (done and nw > 0)]
                 assert bad == [], f"{width} px: not decoded: {bad}"
-                torques = [w for a, _, _, w in images if a.endswith(" torques")]
+                # one torque figure per robot; at >= 1200 px the strategies are tabs, so
+                # only the open tab's figures are laid out (the others have width 0)
+                torques = [w for a, _, _, w in images if " torques " in a and w > 0]
                 # six-panel figures keep a readable width (scrolling in their own box)
                 assert torques and min(torques) >= 600, (width, torques)
+                _layout_of_figures(page, width)
                 assert errors == [], f"{width} px: {errors}"
                 page.close()
         finally:
             browser.close()
+
+
+def _layout_of_figures(page, width: int) -> None:
+    """Catches (issue 23 §10): a figure shown below 70 % of its size (a 12-panel torque
+    figure at 32 % on a tablet), 1× PNGs, no picture of the cell at the top, the
+    strategies in one long column on a wide screen (or hidden on a narrow one)."""
+    figs = page.evaluate(
+        "() => Array.from(document.querySelectorAll('.fig img[width]')).map(i => "
+        "[i.alt, i.getBoundingClientRect().width, +i.getAttribute('width'), i.naturalWidth,"
+        " i.parentElement.scrollWidth > i.parentElement.clientWidth])"
+    )
+    shown = [f for f in figs if f[1] > 0]
+    assert shown, width
+    for alt, w, css, natural, scrolls in shown:
+        assert w >= 0.7 * css - 1, (width, alt, w, css)
+        if alt != "the cell":
+            assert abs(natural - 2 * css) <= 2, (width, alt, natural, css)  # 2× PNG
+        if w < css - 1 and width < 800:
+            assert scrolls or w >= css - 1, (width, alt)
+    assert page.evaluate("() => document.querySelector('figure').id") == "cell"
+    visible = page.evaluate(
+        "() => Array.from(document.querySelectorAll('section.tab'))"
+        ".filter(s => getComputedStyle(s).display !== 'none').length"
+    )
+    tabs = page.evaluate(
+        "() => Array.from(document.querySelectorAll('.tabs>label'))"
+        ".filter(l => getComputedStyle(l).display !== 'none').length"
+    )
+    if width >= 1200:
+        assert (visible, tabs) == (1, 3), width
+        page.click("label[for='tab-optimal']")
+        assert (
+            page.evaluate(
+                "() => getComputedStyle(document.getElementById('strategy-optimal')).display"
+            )
+            == "block"
+        )
+        assert (
+            page.evaluate(
+                "() => getComputedStyle(document.getElementById('strategy-none')).display"
+            )
+            == "none"
+        )
+    else:
+        assert (visible, tabs) == (3, 0), width

@@ -27,7 +27,7 @@ def _images(text: str) -> dict[str, Image.Image]:
 def test_spatial_report_has_every_strategy_and_the_cell(report):
     """Catches: a strategy section missing, the scenario table without the URDF arms,
     the planar gravity axis, a missing MuJoCo verdict."""
-    secs = dict(re.findall(r"<section id='strategy-(\w+)'>(.*?)</section>", report, re.S))
+    secs = dict(re.findall(r"<section id='strategy-(\w+)'[^>]*>(.*?)</section>", report, re.S))
     assert set(secs) == {"none", "optimal", "fuzzy"}
     for name, body in secs.items():
         assert re.search(r"MuJoCo feed-forward replay: <b>(PASS|FAIL)</b>", body), name
@@ -40,8 +40,10 @@ def test_spatial_report_figures_show_six_joints_and_six_components(report):
     three components, a still or missing 3-D animation, an image that does not decode."""
     imgs = _images(report)
     for name in ("none", "optimal", "fuzzy"):
-        tq, wr, an = imgs[f"{name} torques"], imgs[f"{name} wrenches"], imgs[f"{name} animation"]
-        assert tq.size[0] / tq.size[1] > 2.5, tq.size  # six joints side by side
+        wr, an = imgs[f"{name} wrenches"], imgs[f"{name} animation"]
+        for robot in ("left", "right"):  # one figure per robot: two rows of three joints
+            tq = imgs[f"{name} torques {robot}"]
+            assert 1.3 < tq.size[0] / tq.size[1] < 2.2, tq.size  # three joints: 3.0
         assert wr.size[1] / wr.size[0] > 1.0, wr.size  # six components stacked
         assert an.format == "GIF" and an.n_frames >= 2
     for alt, im in imgs.items():

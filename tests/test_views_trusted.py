@@ -15,6 +15,7 @@ from matplotlib.collections import PolyCollection  # noqa: E402
 
 from colift import load_scenario, plan  # noqa: E402
 from colift.output.plot import (  # noqa: E402
+    compare_figures,
     fig_mvc,
     fig_phase,
     fig_torques,
@@ -320,3 +321,111 @@ def test_cli_tradeoff_writes_the_figure(tmp_path):
     assert (tmp_path / "t.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert b"<svg" in (tmp_path / "t.svg").read_bytes()[:400]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["t.csv", "t.json", "t.png", "t.svg"]
+
+
+# ---------------------------------------------------------------- item 6
+
+
+def test_compare_mvc_overlays_each_profile_with_its_peak_use(plans):
+    """Catches: the MVC comparison without the profiles (inviting the MVC area as the
+    reason for a speed-up), or a peak ṡ/MVC in the legend not from the data drawn."""
+    docs = {st: doc for (name, st), (_, doc) in plans.items() if name == "paper"}
+    fig = compare_figures(docs)["compare_mvc"]
+    lines = {
+        ln.get_label(): np.asarray(ln.get_ydata(), dtype=float) for ln in fig.axes[0].get_lines()
+    }
+    for st, doc in docs.items():
+        sdot, mvc = np.asarray(doc["sdot"]), np.asarray(doc["mvc"]["common"])
+        peak = 100 * np.max(sdot[mvc > 0] / mvc[mvc > 0])
+        label = f"{st} ṡ(s): peak ṡ/MVC {peak:.0f} %"
+        assert label in lines, (label, list(lines))
+        np.testing.assert_array_equal(lines[label], sdot)
+    plt.close("all")
+
+
+# ---------------------------------------------------------------- item 7
+
+
+def _row(strategy, T, t_none):
+    from colift.planning.analysis import CompareRow
+
+    return CompareRow(strategy, "ok", T, t_none / T, 1.0, 0.1, 50.0, 0.0, 0.0, 90.0, 0.01, "ok")
+
+
+def test_report_notes_use_a_tolerance_and_say_why_fuzzy_is_missing():
+    """Catches: 'fuzzy is slower (0.3348 s against 0.3348 s)' for a 1e-6 s difference,
+    a slower note that rounds both times alike, trio's missing fuzzy left unexplained."""
+    from colift.output.report import _strategies
+
+    sc = load_scenario("paper")
+    t_none = 0.33477378
+    rows = [_row("none", t_none, t_none), _row("fuzzy", t_none + 1.2e-6, t_none)]
+    rows.append(_row("optimal", 0.33480, t_none))  # 0.0078 % slower: equal too
+    text = "".join(_strategies(rows, {r.strategy: ("PASS", "") for r in rows}, False, sc))
+    assert "slower" not in text
+    assert text.count("equal within 0.01 %") == 2
+    rows[2] = _row("optimal", 0.33484, t_none)  # 0.0197 % slower
+    text = "".join(_strategies(rows, {r.strategy: ("PASS", "") for r in rows}, False, sc))
+    assert "<b>optimal</b> is slower" in text and "0.33484 s against 0.334774 s" in text
+    trio = load_scenario("trio")
+    text = "".join(_strategies(rows[:1], {"none": ("PASS", "")}, False, trio))
+    assert "<b>fuzzy</b> is not run" in text and "3 robots" in text
+    assert "<b>optimal</b> is not run" in text  # not in the rows given
+
+
+def test_definitions_fit_the_scenario_and_limits_have_units():
+    """Catches: definitions that assume two planar robots (ṡ₁max − ṡ₂max, |fx|, |fy|
+    and |n| only) on trio and ur5-pair, limits without units."""
+    from colift.output.report import _scenario_table, definitions
+
+    trio = dict(definitions(load_scenario("trio")))
+    assert "ṡ₁max − ṡ₂max" not in trio["mean |e|"] and "3 robots" in trio["mean |e|"]
+    ur5 = load_scenario("ur5-pair")
+    spatial = dict(definitions(ur5))
+    assert "|fz|" in spatial["peak internal force / moment"]
+    assert "|nz|" in spatial["peak internal force / moment"]
+    assert "ṡ₁max − ṡ₂max" in spatial["mean |e|"]
+    assert "internal_force 40 N, internal_moment 8 N·m" in _scenario_table(ur5)
+
+
+def test_finding_line_names_what_binds_for_how_long(plans):
+    """Catches: a findings line that does not name the velocity rows that bound ur5-pair,
+    quotes a share over grid points rather than time, or omits the check's maximum."""
+    from colift.output.findings import finding
+
+    res, doc = plans["ur5-pair", "optimal"]
+    line = finding(doc, 1.017)
+    t = np.asarray(doc["t"])
+    qd = np.asarray(doc["qd"]["right"])[:, 3]
+    at = _at_limit(qd, doc["velocity_limits"]["right"][3]).astype(float)
+    share = float(np.sum(np.diff(t) * 0.5 * (at[1:] + at[:-1]))) / (t[-1] - t[0])
+    assert f"right.wrist_1_joint velocity {100 * share:.0f} %" in line
+    cc = doc["continuous_check"]
+    assert f"{100 * cc['max_ratio']:.2f} % of a limit" in line
+    assert "speed-up 1.017× none" in line
+    sdot, mvc = np.asarray(doc["sdot"]), np.asarray(doc["mvc"]["common"])
+    on = (sdot >= 0.999 * mvc).astype(float)
+    on_share = float(np.sum(np.diff(t) * 0.5 * (on[1:] + on[:-1]))) / (t[-1] - t[0])
+    assert line.startswith(f"On the MVC {100 * on_share:.0f} % of T")
+
+
+def test_mujoco_note_quotes_the_maximum_saturation_and_deviation(plans):
+    """Catches: the MuJoCo note quoting only the final error (0.236 mm where the replay
+    reaches 1.04 mm), or dropping the saturated steps and the internal-force deviation;
+    a tracking figure not drawing the replay's error."""
+    from colift.output.report_strategy import fig_tracking, replay
+    from colift.output.simulate import simulate
+
+    _, doc = plans["paper", "none"]
+    sim = simulate(doc)
+    rep = replay(doc)
+    c = sim.checks
+    assert f"position error max {c['panel_position_error_mm']['value']:.3f} mm" in rep.detail
+    assert f"final {sim.final_state['position_error_mm']:.3f} mm" in rep.detail
+    assert f"{c['requested_torque_use']['saturated_steps']} saturated steps" in rep.detail
+    assert f"up to {c['internal_force_deviation_N']['value']:.1f} N" in rep.detail
+    fig = fig_tracking(rep.sim, "none")
+    np.testing.assert_allclose(
+        fig.axes[0].get_lines()[0].get_ydata(), sim.series["position_error_mm"]
+    )
+    _close(fig)

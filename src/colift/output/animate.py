@@ -162,3 +162,26 @@ def _encode(images: list[Any], d: float) -> bytes:
         loop=0,
     )
     return buf.getvalue()
+
+
+def cell_picture(doc: dict[str, Any]) -> tuple[bytes, tuple[float, float]]:
+    """A still PNG of the cell at the start and at the end of a feasible plan, side by
+    side (drawn by the kind's stage, as the animation), and its size in px."""
+    import io
+
+    from PIL import Image
+
+    sc = scenario_of(doc)
+    t = np.asarray(doc["t"], dtype=float)
+    s = np.asarray(doc["s"], dtype=float)
+    q = [np.asarray(doc["q"][r.name]) for r in sc.robots]
+    T = float(t[-1])
+    stage = sc.kind.stage(sc, s, q, [robot_color(i) for i in range(len(q))])
+    title = f"{doc['scenario']!r}: the cell at the start and at the end"
+    first, last = _frames(stage, title, t, s, q, np.array([0.0, T]), T)
+    both = Image.new("RGB", (first.width + last.width, first.height), "white")
+    both.paste(first, (0, 0))
+    both.paste(last, (first.width, 0))
+    buf = io.BytesIO()
+    both.save(buf, format="PNG", optimize=True)
+    return buf.getvalue(), (float(both.width), float(both.height))

@@ -71,24 +71,38 @@ def _sdot_t(ok: dict[str, dict[str, Any]]) -> Figure:
 
 
 def _mvcs(docs: dict[str, dict[str, Any]]) -> Figure:
-    fig, ax = plt.subplots(figsize=(8, 4.6), layout="constrained")
+    """Each strategy's common MVC (thick, light) with its own ṡ(s) over it (thin, same
+    colour): the area tells how much room a strategy has, ṡ/MVC how much it uses."""
+    fig, ax = plt.subplots(figsize=(8, 5.0), layout="constrained")
     for k, (n, d) in enumerate(docs.items()):
         c, ls = _sstyle(n, k)
+        mvc = np.asarray(d["mvc"]["common"], dtype=float)
         ax.plot(
             d["s"],
-            d["mvc"]["common"],
+            mvc,
             color=c,
             ls=ls,
-            lw=2.2,
+            lw=3.0,
+            alpha=0.45,
             label=f"{n} common MVC (area {_area(d):.3f} 1/s)",
         )
+        if d["status"] == "ok":
+            sdot = np.asarray(d["sdot"], dtype=float)
+            use = np.divide(sdot, mvc, out=np.zeros_like(mvc), where=mvc > 0).max()
+            ax.plot(
+                d["s"], sdot, color=c, lw=1.6, label=f"{n} ṡ(s): peak ṡ/MVC {100 * use:.0f} %"
+            )
     ax.set_xlabel("path parameter s [-]")
-    ax.set_ylabel("maximum velocity ṡ_max [1/s]")
-    ax.set_title("Common MVC of each strategy (MVC area = ∫ ṡ_max ds)")
+    ax.set_ylabel("ṡ_max (thick) and ṡ (thin) [1/s]")
+    ax.set_title(
+        "Common MVC of each strategy and its profile (MVC area = ∫ ṡ_max ds):\n"
+        "a larger MVC helps only where the profile reaches it",
+        fontsize=10,
+    )
     ax.set_xlim(0, 1)
     ax.set_ylim(0, max((_top(d, [d["mvc"]["common"]]) for d in docs.values()), default=1.0))
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="lower center")
+    fig.legend(fontsize=8, ncol=2, loc="outside lower center")
     return fig
 
 

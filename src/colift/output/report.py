@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import base64
 import html
 import logging
 import math
@@ -11,63 +10,23 @@ from typing import Any
 
 import numpy as np
 
-from ..planning.analysis import compare, fmt_limit, mvc_area, tradeoff
+from ..planning.analysis import TIME_RTOL, compare, fmt_limit, tradeoff
 from ..planning.resources import check_memory
 from ..results.document import result_to_dict
 from ..scenario import Scenario, scenario_to_toml
-from ..strategies import applicable_strategies
-from .animate import DEFAULT_FPS, animation_gif
-from .plot import compare_figures, figure_bytes, figures_for
+from ..strategies import applicable_strategies, strategy_names
+from .animate import DEFAULT_FPS, cell_picture
+from .findings import finding
+from .plot import compare_figures
 from .plot_compare import scenario_tradeoff, tradeoff_with_own
+from .report_html import CSS, figure_html, img_html, strategy_tabs
+from .report_strategy import replay, strategy_section
 
 log = logging.getLogger(__name__)
 
 __all__ = ["build_report"]
 
 TRADEOFF_LIMITS = (0.0, 25.0, 50.0, 100.0, 200.0, math.inf)
-
-#: figures with a grid of panels: on a narrow screen they keep a readable width and
-#: scroll sideways inside their own box (the page itself never scrolls sideways)
-WIDE = {"torques", "wrenches", "fuzzy_rules", "fuzzy_rules_vertical", "mvc", "admissible"}
-
-CSS = """
-*{box-sizing:border-box}
-body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1180px;margin:2em auto;
-padding:0 1em;color:#222;line-height:1.45;overflow-wrap:anywhere}
-h1{margin-bottom:.2em} h2{border-bottom:2px solid #ddd;padding-bottom:.2em;margin-top:2em}
-.scroll{overflow-x:auto;max-width:100%}
-table{border-collapse:collapse;margin:1em 0;font-size:.95em}
-th,td{border:1px solid #ccc;padding:.3em .7em;text-align:right;overflow-wrap:normal}
-th{background:#f3f3f3} td:first-child,th:first-child{text-align:left}
-img{max-width:100%;height:auto;border:1px solid #eee;margin:.5em 0}
-.note{background:#fff8e1;border-left:4px solid #f0b400;padding:.6em 1em;margin:1em 0}
-.bad{background:#fdecea;border-left-color:#d62728}
-.good{background:#e8f5e9;border-left-color:#2ca02c}
-pre{background:#f7f7f7;padding:1em;overflow-x:auto;font-size:.85em;overflow-wrap:normal}
-figure{margin:1em 0} figcaption{color:#555;font-size:.9em}
-.fig{overflow-x:auto;max-width:100%}
-dl.defs dt{font-weight:600;margin-top:.4em} dl.defs dd{margin-left:1.2em}
-nav.toc ul{columns:2;padding-left:1.2em}
-@media (max-width:1000px){table{font-size:.8em} th,td{padding:.25em .35em}}
-@media (max-width:640px){
-body{margin:1em auto;font-size:15px} nav.toc ul{columns:1}
-.fig.wide img{width:720px;max-width:none}
-}
-"""
-
-
-def _img(data: bytes, mime: str, alt: str) -> str:
-    b64 = base64.b64encode(data).decode("ascii")
-    return f'<img src="data:{mime};base64,{b64}" alt="{html.escape(alt)}">'
-
-
-def _png(fig: Any) -> bytes:
-    import matplotlib.pyplot as plt
-
-    data = figure_bytes(fig, "png")
-    plt.close(fig)
-    return data
-
 
 def tradeoff_limits(peak: float) -> tuple[float, ...]:
     """The report's internal-force limits: the defaults, then every 100 N up to the
@@ -77,7 +36,7 @@ def tradeoff_limits(peak: float) -> tuple[float, ...]:
     return (*TRADEOFF_LIMITS[:-1], *extra, math.inf)
 
 
-def _tradeoff(sc: Scenario, refs: dict[str, float | None]) -> tuple[bytes, list[Any]]:
+def _tradeoff(sc: Scenario, refs: dict[str, float | None]) -> tuple[Any, list[Any]]:
     """The trade-off figure and points: the default limits, the scenario's own one, every
     100 N up to what the unlimited optimum uses, and no limit."""
     unlimited = tradeoff(sc, [math.inf])[0]
@@ -85,105 +44,27 @@ def _tradeoff(sc: Scenario, refs: dict[str, float | None]) -> tuple[bytes, list[
         tradeoff_limits(unlimited.peak_internal_force)[:-1], sc.limits.internal_force
     )
     pts = tradeoff(sc, limits) + [unlimited]
-    return _png(scenario_tradeoff(sc, pts, refs)), pts
+    return scenario_tradeoff(sc, pts, refs), pts
 
 
-def _figure(data: bytes, mime: str, alt: str, caption: str, wide: bool = False) -> str:
-    cls = "fig wide" if wide else "fig"
-    return (
-        f"<figure><div class='{cls}'>{_img(data, mime, alt)}</div>"
-        f"<figcaption>{html.escape(caption)}</figcaption></figure>"
-    )
-
-
-def _caption(stem: str, name: str, doc: dict[str, Any], res: Any) -> str:
-    """Each figure's caption for this strategy (what is drawn, not what might be)."""
-    from .plot_style import _eta_free
-
-    free = _eta_free(doc)
-    steps = [w for w in res.warnings if "steps between" in w]
-    if stem == "mvc":
-        if name == "none":
-            return (
-                "Maximum velocity curves (the paper's Fig. 3): each robot's MVC under the "
-                "pseudo-inverse load split, and the common MVC that both reach at once "
-                "(never above either)."
-            )
-        text = (
-            f"Maximum velocity curves of {name} against none (dotted and dashed: the none "
-            "curves, the paper's Fig. 7; shaded: the change of the common MVC)."
-        )
-        if free:
-            text += (
-                " The thin solid robot curves hold the internal wrench η fixed to the one "
-                "the plan uses at each s; they are not bounds of the common MVC, which "
-                "chooses η anew at every ṡ and so lies above them."
-            )
-        return text
-    if stem == "phase":
-        return (
-            f"Phase plane of {name}: the MVCs, the time-optimal ṡ(s) and its switching "
-            "points (every curve in the legend lies inside the axes)."
-        )
-    if stem == "admissible":
-        return (
-            f"What bounds {name}: the TOPP-RA controllable sets K(s) (top) and the planned "
-            "s̈ inside the admissible range at the planned ṡ (bottom). Where the planned "
-            "s̈ runs along an edge of the band, acceleration — not the MVC — limits the "
-            "motion."
-        )
-    if stem == "torques":
-        text = f"Joint torques of {name} against time, limits dashed; binding joints in bold."
-        if steps:
-            text += " Pink dashed lines mark steps between neighbouring grid points."
-        return text
-    if stem == "wrenches":
-        text = (
-            f"Grasp wrenches of {name} and their internal parts against s (one colour "
-            "and line style per robot, so coincident curves all show)."
-        )
-        if name == "none":
-            text += " The pseudo-inverse split has no internal wrench: the lower row is zero."
-        elif steps:
-            text += " Pink dashed lines mark steps of the internal wrench."
-        return text
-    return {
-        "payload_torques": (
-            f"Joint torque use |τ|/limit of {name} against s over every payload the plan "
-            "holds: the largest over the payloads (solid) and the nominal panel's (dotted)."
-        ),
-        "fuzzy": "Fuzzy: e(s) before and after the fuzzy iteration, and ζ(s).",
-        "fuzzy_sets": "The five fuzzy sets on the normalised universe.",
-        "fuzzy_rules": "The four rule tables of the paper's Fig. 8.",
-        "fuzzy_rules_vertical": "colift's vertical-variant tables (not the paper's).",
-    }.get(stem, stem)
-
-
-def _mujoco(doc: dict[str, Any]) -> tuple[str, str]:
-    """(verdict word, detail) of a feed-forward MuJoCo replay of one plan."""
-    if doc["status"] != "ok":
-        return "not run", "no feasible plan to replay"
-    try:
-        from .simulate import simulate
-
-        sim = simulate(doc)
-    except Exception as exc:  # noqa: BLE001 - e.g. MuJoCo missing: say so, keep the page
-        return "not run", f"{type(exc).__name__}: {exc}"
-    f = sim.final_state
-    failed = [k for k, c in sim.checks.items() if c["limit"] is not None and not c["ok"]]
-    detail = (
-        f"final position error {f['position_error_mm']:.3f} mm, angle error "
-        f"{f['angle_error_deg']:.4f}°, weld residual {f['weld_residual_mm']:.4f} mm"
-        + (f"; failed: {', '.join(failed)}" if failed else "")
-    )
-    return ("PASS" if sim.passed else "FAIL"), detail
+#: the unit of each ``[limits]`` field
+LIMIT_UNITS = {
+    "internal_force": "N",
+    "internal_moment": "N·m",
+    "grasp_force": "N",
+    "grasp_moment": "N·m",
+}
 
 
 def _scenario_table(sc: Scenario) -> str:
     """The scenario as a table: the kind's rows (panel, path, grid, gravity, robots),
-    then the limits set."""
+    then the limits set, with their units."""
     rows = sc.kind.scenario_rows(sc, sc.grid_points)
-    lim = [f"{k} {fmt_limit(v)}" for k, v in sc.limits.as_dict().items() if math.isfinite(v)]
+    lim = [
+        f"{k} {fmt_limit(v)} {LIMIT_UNITS.get(k, '')}".rstrip()
+        for k, v in sc.limits.as_dict().items()
+        if math.isfinite(v)
+    ]
     rows.append(("limits", ", ".join(lim) or "none"))
     body = "".join(
         f"<tr><td>{html.escape(a)}</td><td style='text-align:left'>{html.escape(b)}</td></tr>"
@@ -192,29 +73,50 @@ def _scenario_table(sc: Scenario) -> str:
     return f"<table>{body}</table>"
 
 
-DEFINITIONS = (
-    ("T", "traversal time of the time-optimal rest-to-rest motion [s]."),
-    ("speed-up", "T of none divided by T of the strategy (above 1: faster than none)."),
-    (
-        "MVC area",
-        "∫₀¹ ṡ_max(s) ds of the common maximum velocity curve, by the trapezoid rule "
-        "[1/s]; larger means more room for speed, but the motion may be bounded by s̈ "
-        "long before the MVC (see peak ṡ/MVC).",
-    ),
-    (
-        "mean |e|",
-        "the mean over s of |ṡ₁max − ṡ₂max|, the gap between the two robots' own MVCs "
-        "[1/s] (the quantity the fuzzy rules drive towards zero). For optimal the robots' "
-        "MVCs hold η fixed to the plan's, so this gap says little there.",
-    ),
-    ("peak ṡ/MVC", "max over s of ṡ / common MVC [%]; below 100 the MVC never binds."),
-    (
-        "peak internal force / moment",
-        "max |fx|, |fy| (and |n|) of the robots' internal wrenches along the plan.",
-    ),
-    ("peak torque use", "max over joints and s of |τ| / limit [%]."),
-    ("MuJoCo", "feed-forward replay of the planned torques in MuJoCo (colift simulate)."),
-)
+def definitions(sc: Scenario) -> tuple[tuple[str, str], ...]:
+    """The terms of the strategies table, for this scenario's robots and wrench."""
+    ix = sc.index
+    n = len(ix.names)
+    forces = ", ".join(f"|{ix.components[c]}|" for c in ix.force_components)
+    moments = ", ".join(f"|{ix.components[c]}|" for c in ix.moment_components)
+    gap = (
+        "|ṡ₁max − ṡ₂max|, the gap between the two robots' own MVCs"
+        if n == 2
+        else f"max − min over the {n} robots of their own MVCs (their spread)"
+    )
+    return (
+        ("T", "traversal time of the time-optimal rest-to-rest motion [s]."),
+        ("speed-up", "T of none divided by T of the strategy (above 1: faster than none)."),
+        (
+            "MVC area",
+            "∫₀¹ ṡ_max(s) ds of the common maximum velocity curve, by the trapezoid rule "
+            "[1/s]; larger means more room for speed, but the motion may be bounded by s̈ "
+            "long before the MVC (see peak ṡ/MVC).",
+        ),
+        (
+            "mean |e|",
+            f"the mean over s of {gap} [1/s] (the quantity the fuzzy rules drive towards "
+            "zero). For optimal the robots' MVCs hold η fixed to the plan's, so this "
+            "gap says little there.",
+        ),
+        ("peak ṡ/MVC", "max over s of ṡ / common MVC [%]; below 100 the MVC never binds."),
+        (
+            "peak internal force / moment",
+            f"max {forces} (and {moments}) of the {n} robots' internal wrenches along the "
+            "plan [N, N·m].",
+        ),
+        ("peak torque use", "max over joints and s of |τ| / limit [%]."),
+        (
+            "peak velocity use",
+            "max over joints and s of |q̇| / velocity limit [%]; – where no joint has a "
+            "velocity limit.",
+        ),
+        (
+            "MuJoCo",
+            "feed-forward replay of the planned torques in MuJoCo (colift simulate): the "
+            "verdict, the largest panel errors, saturated steps, internal-wrench deviation.",
+        ),
+    )
 
 
 def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
@@ -224,31 +126,51 @@ def build_report(sc: Scenario, fps: float = DEFAULT_FPS) -> str:
     rows, results = compare(sc)
     docs = {name: result_to_dict(res) for name, res in results.items()}
     log.info("report: %d strategies planned, %.1f s", len(results), time.perf_counter() - t0)
-    verdicts = {name: _mujoco(doc) for name, doc in docs.items()}
+    replays = {name: replay(doc) for name, doc in docs.items()}
+    verdicts = {name: (r.verdict, r.detail) for name, r in replays.items()}
     log.info("report: MuJoCo replays done, %.1f s", time.perf_counter() - t0)
     refs = {n: r.traversal_time for n, r in results.items() if n != "optimal"}
-    tpng, pts = _tradeoff(sc, refs)
+    tfig, pts = _tradeoff(sc, refs)
     log.info("report: trade-off done, %.1f s", time.perf_counter() - t0)
+    lines = {r.strategy: finding(docs[r.strategy], r.speedup) for r in rows}
     parts = [
         _head(sc),
-        _summary(rows, verdicts),
+        _cell(docs),
+        _summary(rows, verdicts, lines),
         _contents(list(results)),
         "<section id='scenario'><h2>Scenario</h2><div class='scroll'>"
         + _scenario_table(sc)
         + "</div></section>",
-        *_strategies(rows, verdicts, len(sc.payloads) > 1),
+        *_strategies(rows, verdicts, len(sc.payloads) > 1, sc),
         _overlays(docs),
-        _tradeoff_section(sc, tpng, pts),
+        _tradeoff_section(sc, tfig, pts, refs),
     ]
+    sections = {}
     for name, res in results.items():
-        parts += _strategy_section(name, res, docs[name], verdicts[name], fps)
+        sections[name] = strategy_section(name, res, docs[name], replays[name], fps, lines[name])
         log.info("report: figures and animation of %s, %.1f s", name, time.perf_counter() - t0)
+    parts.append(strategy_tabs(sections))
     parts.append(
         "<section id='resolved'><h2>Resolved scenario</h2><pre>"
         + html.escape(scenario_to_toml(sc))
         + "</pre></section></body></html>"
     )
     return "\n".join(parts)
+
+
+def _cell(docs: dict[str, dict[str, Any]]) -> str:
+    """A still picture of the cell at the start and the end of the motion (of the first
+    feasible plan), or nothing if no plan is feasible."""
+    doc = next((d for d in docs.values() if d["status"] == "ok"), None)
+    if doc is None:
+        return ""
+    data, size = cell_picture(doc)
+    return (
+        "<figure id='cell'><div class='fig'>"
+        + img_html(data, "image/png", "the cell", size)
+        + "</div><figcaption>The cell: the robots holding the panel at the start (left) "
+        "and at the end (right) of the path.</figcaption></figure>"
+    )
 
 
 def _head(sc: Scenario) -> str:
@@ -260,15 +182,20 @@ def _head(sc: Scenario) -> str:
     )
 
 
-def _summary(rows: list[Any], verdicts: dict[str, tuple[str, str]]) -> str:
-    """The fastest strategy, then each one's T, MuJoCo verdict and warnings."""
+def _summary(
+    rows: list[Any], verdicts: dict[str, tuple[str, str]], lines: dict[str, str]
+) -> str:
+    """The fastest strategy, then each one's T, MuJoCo verdict, warnings and its
+    findings line (:func:`~colift.output.findings.finding`)."""
     ok = [r for r in rows if r.status == "ok" and r.traversal_time]
     items = []
     if ok:
         best = min(ok, key=lambda r: r.traversal_time or math.inf)
+        ties = [r.strategy for r in ok if r is not best and _equal(r.traversal_time, best)]
         items.append(
             f"Fastest: <b>{html.escape(best.strategy)}</b>, T = {best.traversal_time:.4f} s"
             + (f" ({best.speedup:.3f}× none)" if best.speedup else "")
+            + (f"; equal within {100 * TIME_RTOL:g} %: {', '.join(ties)}" if ties else "")
             + "."
         )
     for r in rows:
@@ -278,13 +205,17 @@ def _summary(rows: list[Any], verdicts: dict[str, tuple[str, str]]) -> str:
         items.append(
             f"<b>{html.escape(r.strategy)}</b>: {T}; MuJoCo replay <b>{v}</b>"
             + (f"; {nw} warning{'s' * (nw > 1)}" if nw else "")
-            + "."
+            + f". {html.escape(lines[r.strategy])}"
         )
     return (
         "<section id='summary'><h2>Summary</h2><ul>"
         + "".join(f"<li>{i}</li>" for i in items)
         + "</ul></section>"
     )
+
+
+def _equal(T: float | None, best: Any) -> bool:
+    return bool(T and best.traversal_time and abs(T / best.traversal_time - 1) <= TIME_RTOL)
 
 
 def _contents(strategies: list[str]) -> str:
@@ -322,18 +253,16 @@ def _nominal_cells(r: Any) -> str:
     return f"<td>{tn}</td><td>{cost}</td>"
 
 
-def _strategies(
-    rows: list[Any], verdicts: dict[str, tuple[str, str]], robust: bool = False
-) -> list[str]:
-    """The comparison table, its definitions, and a note per slow or failed strategy;
-    with a payload set (``robust``) each row's nominal T and robust cost follow its T."""
+def _table(rows: list[Any], verdicts: dict[str, tuple[str, str]], robust: bool) -> str:
+    """The strategies table; with a payload set (``robust``) each row's nominal T and
+    robust cost follow its T."""
     extra = "<th>T nominal [s]</th><th>robust cost [%]</th>" if robust else ""
     head = (
         f"<tr><th>strategy</th><th>status</th><th>T [s]</th>{extra}<th>speed-up</th>"
         "<th>MVC area [1/s]</th><th>mean |e| [1/s]</th><th>peak ṡ/MVC [%]</th>"
         "<th>peak internal force [N]</th>"
         "<th>peak internal moment [N·m]</th><th>peak torque use [%]</th>"
-        "<th>MuJoCo</th><th>compute [ms]</th></tr>"
+        "<th>peak velocity use [%]</th><th>MuJoCo</th><th>compute [ms]</th></tr>"
     )
     body = ""
     for r in rows:
@@ -350,34 +279,58 @@ def _strategies(
                     r.peak_internal_force,
                     r.peak_internal_moment,
                     r.peak_torque_use,
+                    r.peak_velocity_use,
                 )
             )
             + f"<td>{verdicts[r.strategy][0]}</td>"
             f"<td>{r.compute_time * 1e3:.1f}</td></tr>"
         )
-    terms = DEFINITIONS[:1] + (ROBUST_DEFINITIONS if robust else ()) + DEFINITIONS[1:]
+    return f"<table id='strategies-table'>{head}{body}</table>"
+
+
+def _strategies(
+    rows: list[Any], verdicts: dict[str, tuple[str, str]], robust: bool, sc: Scenario
+) -> list[str]:
+    """The comparison table, its definitions, a note per slower, equal, failed or
+    skipped strategy."""
+    terms = definitions(sc)
+    terms = terms[:1] + (ROBUST_DEFINITIONS if robust else ()) + terms[1:]
     defs = "".join(f"<dt>{html.escape(a)}</dt><dd>{html.escape(b)}</dd>" for a, b in terms)
     parts = [
         "<section id='strategies'><h2>Strategies compared</h2><div class='scroll'>"
-        "<table id='strategies-table'>"
-        + head
-        + body
-        + "</table></div><dl class='defs'>"
+        + _table(rows, verdicts, robust)
+        + "</div><dl class='defs'>"
         + defs
         + "</dl>"
     ]
+    t_none = rows[0].traversal_time
     for r in rows:
         if r.comparison == "slower":
             parts.append(
                 f"<div class='note bad'>Strategy <b>{r.strategy}</b> is slower than "
-                f"<b>none</b> on this scenario ({r.traversal_time:.4f} s against "
-                f"{rows[0].traversal_time:.4f} s).</div>"
+                f"<b>none</b> on this scenario ({r.traversal_time:.6g} s against "
+                f"{t_none:.6g} s, {100 * (r.traversal_time / t_none - 1):+.3f} %).</div>"
+            )
+        elif r.comparison == "equal" and r.strategy != "none":
+            parts.append(
+                f"<div class='note'>Strategy <b>{r.strategy}</b> takes as long as "
+                f"<b>none</b>: equal within {100 * TIME_RTOL:g} % ({r.traversal_time:.6g} s "
+                f"against {t_none:.6g} s).</div>"
             )
         if r.status != "ok":
             parts.append(
                 f"<div class='note bad'>Strategy <b>{r.strategy}</b> failed: "
                 f"{html.escape(r.message)}</div>"
             )
+    ran = {r.strategy for r in rows}
+    for name in (n for n in strategy_names() if n not in ran):
+        why = (
+            f"the paper's fuzzy rules compare robot 1's MVC with robot 2's; this scenario "
+            f"has {len(sc.robots)} robots"
+            if name == "fuzzy"
+            else "it does not apply to this scenario"
+        )
+        parts.append(f"<div class='note'>Strategy <b>{name}</b> is not run: {why}.</div>")
     parts.append("</section>")
     return parts
 
@@ -386,94 +339,58 @@ def _strategies(
 OVERLAY_CAPTIONS = (
     "ṡ(s) of every strategy on one axes.",
     "ṡ(t) of every strategy: each curve ends at its own traversal time T.",
-    "The common MVC of every strategy (what each strategy lets both robots reach).",
+    "The common MVC of every strategy (thick) with its own ṡ(s) over it (thin): a larger "
+    "MVC area helps only where a profile reaches its MVC (peak ṡ/MVC in the legend).",
     "Peak |τ|/limit of every joint, one bar per strategy.",
 )
 
 
 def _overlays(docs: dict[str, dict[str, Any]]) -> str:
     over = "".join(
-        _figure(_png(fig), "image/png", f"comparison {stem}", cap)
+        figure_html(fig, f"comparison {stem}", cap)
         for (stem, fig), cap in zip(compare_figures(docs).items(), OVERLAY_CAPTIONS, strict=True)
     )
     return f"<section id='overlays'><h2>Strategies on one axes</h2>{over}</section>"
 
 
-def _tradeoff_section(sc: Scenario, tpng: bytes, pts: list[Any]) -> str:
+def _tradeoff_section(
+    sc: Scenario, tfig: Any, pts: list[Any], refs: dict[str, float | None]
+) -> str:
     tbody = "".join(
         f"<tr><td>{fmt_limit(p.internal_force)}</td><td>{p.status}</td>"
         + (f"<td>{p.traversal_time:.4f}</td>" if p.traversal_time else "<td>–</td>")
         + f"<td>{p.peak_internal_force:.1f}</td><td>{p.peak_internal_moment:.1f}</td></tr>"
         for p in pts
     )
+    ix = sc.index
+    forces = " and ".join(f"|{ix.components[c]}|" for c in ix.force_components)
     mom = (
-        "Only |fx| and |fy| of the internal wrench are limited: the internal moments stay "
+        f"Only {forces} of the internal wrench are limited: the internal moments stay "
         "free (internal_moment is not limited), so even at 0 N the robots still squeeze "
         "the panel through moments."
         if not math.isfinite(sc.limits.internal_moment)
         else f"Internal moments are limited to {sc.limits.internal_moment:g} N·m throughout."
     )
+    others = [n for n, T in refs.items() if T]
+    lim = sc.limits.internal_force
+    own = (
+        f" The scenario's own limit is {lim:g} N: its plan is the diamond, what exceeds "
+        "the limit is grey (the unlimited star included)."
+        if math.isfinite(lim)
+        else ""
+    )
+    cap = (
+        "T of optimal under each internal_force limit"
+        + (f", with {' and '.join(others)} as reference lines" if others else "")
+        + "; the star is the unlimited optimum at the force it uses; the right axis is "
+        "the speed-up against none." + own
+    )
     return (
         "<section id='tradeoff'><h2>Trade-off: traversal time against internal-force limit</h2>"
-        + _figure(
-            tpng,
-            "image/png",
-            "trade-off curve",
-            "T of optimal under each internal_force limit, with none and fuzzy as "
-            "reference lines; the star is the unlimited optimum at the force it uses.",
-        )
+        + figure_html(tfig, "trade-off curve", cap)
         + f"<p>{html.escape(mom)}</p>"
         + "<div class='scroll'><table><tr><th>internal_force [N]</th><th>status</th>"
         "<th>T [s]</th><th>peak internal force [N]</th><th>peak internal moment [N·m]</th></tr>"
         + tbody
         + "</table></div></section>"
     )
-
-
-def _strategy_section(
-    name: str, res: Any, doc: dict[str, Any], verdict: tuple[str, str], fps: float
-) -> list[str]:
-    """One strategy: its MuJoCo verdict, warnings, fuzzy note, figures and animation."""
-    parts = [f"<section id='strategy-{html.escape(name)}'><h2>Strategy {html.escape(name)}</h2>"]
-    v, detail = verdict
-    cls = "good" if v == "PASS" else "bad"
-    parts.append(
-        f"<div class='note {cls}'>MuJoCo feed-forward replay: <b>{v}</b> "
-        f"({html.escape(detail)}).</div>"
-    )
-    for w in res.warnings:
-        parts.append(f"<div class='note'>Warning: {html.escape(w)}</div>")
-    if name == "fuzzy" and res.ok:
-        x = res.extras
-        a0 = mvc_area(res.s, np.asarray(x["mvc_before"]["common"]))
-        a1 = mvc_area(res.s, res.mvc_common)
-        capped = sum(v == "iteration_cap" for v in x["stopped_by"])
-        parts.append(
-            f"<div class='note'>Mean |e| {x['mean_abs_e_before']:.3f} → "
-            f"{x['mean_abs_e_after']:.3f} 1/s; common-MVC area {a0:.3f} → {a1:.3f} 1/s; "
-            f"{capped} of {res.s.size} points stopped by the iteration cap rather than "
-            "the tolerance.</div>"
-        )
-    for stem, fig in figures_for(doc).items():
-        parts.append(
-            _figure(
-                _png(fig),
-                "image/png",
-                f"{name} {stem}",
-                _caption(stem, name, doc, res),
-                wide=stem in WIDE,
-            )
-        )
-    if res.ok:
-        gif = animation_gif(doc, fps=fps)
-        parts.append(
-            _figure(
-                gif,
-                "image/gif",
-                f"{name} animation",
-                f"The motion of {name} in real time ({fps:g} frames/s); the clock "
-                "stops at T while the final pose is held.",
-            )
-        )
-    parts.append("</section>")
-    return parts
