@@ -429,3 +429,13 @@ def test_mujoco_note_quotes_the_maximum_saturation_and_deviation(plans):
         fig.axes[0].get_lines()[0].get_ydata(), sim.series["position_error_mm"]
     )
     _close(fig)
+
+
+def test_wrench_figure_names_its_frame(plans):
+    """Catches: wrench figures that do not say in which frame and about which point the
+    components are (docs/conventions.md: at the grasp point, world axes)."""
+    from colift.output.plot import fig_wrenches
+
+    fig = fig_wrenches(plans["ur5-pair", "optimal"][1])
+    assert "at each grasp point in world axes" in fig.get_suptitle()
+    _close(fig)

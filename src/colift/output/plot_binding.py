@@ -93,7 +93,7 @@ def label_edge(
         ax.annotate(
             f"{lab}\ns {a:.2f}–{b:.2f}",
             (mid, y),
-            xytext=(0, -14 if below else 6),
+            xytext=(0, -16 if below else 10),
             textcoords="offset points",
             ha="center",
             va="top" if below else "bottom",

@@ -60,7 +60,10 @@ def fig_wrenches(doc: dict[str, Any]) -> Figure:
             title = f"{label}: {comps[j].split()[0]}"
             _wrench_panel(axes[row, col], doc, key, j, comps[j], title, j in moments, steps, done)
     axes[0, 0].legend(fontsize=8)
-    fig.suptitle(f"Wrenches the robots exert on the panel — strategy {doc['strategy']!r}")
+    fig.suptitle(
+        "Wrenches the robots exert on the panel, at each grasp point in world axes — "
+        f"strategy {doc['strategy']!r}"
+    )
     if done:
         marks = [
             ln

@@ -296,7 +296,7 @@ def fig_admissible(doc: dict[str, Any]) -> Figure | None:
     a2.axhline(0, color="black", lw=0.7)
     fin = np.concatenate([v[np.isfinite(v)] for v in (umin, umax, u if ok else umin)])
     if fin.size:
-        pad = 0.08 * (fin.max() - fin.min() + 1e-9)
+        pad = 0.2 * (fin.max() - fin.min() + 1e-9)  # room for the edge labels
         a2.set_ylim(fin.min() - pad, fin.max() + pad)
     if ok:
         _label_band(a2, doc, u, umin, umax)
