@@ -85,13 +85,13 @@ def label_edge(
     """Write, along ``curve``, the row that makes it on each run where the plan meets it
     (runs shorter than 2 % of the path are left to the binding map); returns every run."""
     runs = edge_labels(use, on_edge)
-    for a, b, lab in runs:
+    for a, b, lab, gaps in _merged(runs):
         if b - a < 0.02:
             continue
         mid = 0.5 * (a + b)
         y = float(np.interp(mid, use.s, np.nan_to_num(curve)))
         ax.annotate(
-            f"{lab}\ns {a:.2f}–{b:.2f}",
+            f"{lab}\ns {a:.2f}–{b:.2f}" + (" (with gaps)" if gaps else ""),
             (mid, y),
             xytext=(0, -16 if below else 10),
             textcoords="offset points",
@@ -103,3 +103,23 @@ def label_edge(
             zorder=6,
         )
     return runs
+
+
+def _merged(runs: list[tuple[float, float, str]]) -> list[tuple[float, float, str, bool]]:
+    """Runs of one row less than :data:`GAP` apart as one (and whether it has gaps),
+    with the largest ``+k`` of its pieces."""
+    out: list[list[Any]] = []
+    for a, b, lab in sorted(runs):
+        row, _, k = lab.partition(" +")
+        last = out[-1] if out else None
+        if last is not None and last[2] == row and a - last[1] < GAP:
+            last[1] = max(last[1], b)
+            last[3] = max(last[3], int(k or 0))
+            last[4] = True  # two runs of one row always have a gap between them
+        else:
+            out.append([a, b, row, int(k or 0), False])
+    return [(a, b, row + (f" +{k}" if k else ""), gaps) for a, b, row, k, gaps in out]
+
+
+#: runs of one row closer than this (in s) are labelled as one
+GAP = 0.05

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["BIND_TOL", "RowUse", "edge_labels", "row_use", "segments", "time_share"]
+__all__ = ["BIND_TOL", "COVER", "RowUse", "edge_labels", "row_use", "segments", "time_share"]
 
 #: a row within 0.1 % of its limit binds there
 BIND_TOL = 1e-3
@@ -123,14 +123,28 @@ def segments(mask: np.ndarray, s: np.ndarray) -> list[tuple[float, float]]:
     return [(float(edges[a]), float(edges[b])) for a, b in zip(starts, ends, strict=True)]
 
 
+#: a row at its limit at this share of a run's points names the whole run
+COVER = 0.8
+
+
 def edge_labels(use: RowUse, on_edge: np.ndarray) -> list[tuple[float, float, str]]:
     """``(s_start, s_end, row)`` of each run of grid points where a curve is met
-    (``on_edge``, N) by the row that binds most there (the one making the curve)."""
+    (``on_edge``, N) by rows at their limit. A run in which one row is at its limit at
+    :data:`COVER` of the points is named by it, with ``+k`` for the k other rows at
+    their limit somewhere in it (rows that take turns within :data:`BIND_TOL` do not
+    cut it into pieces); otherwise each point is named by its most used row."""
     binds = use.binds & on_edge[:, None]
-    top = np.where(binds, use.ratio, -np.inf)
-    who = np.where(binds.any(axis=1), np.argmax(top, axis=1), -1)
     out = []
-    for r in np.unique(who[who >= 0]):
-        for a, b in segments(who == r, use.s):
-            out.append((a, b, use.labels[r]))
+    for a, b in segments(binds.any(axis=1), use.s):
+        inside = (use.s >= a) & (use.s <= b) & binds.any(axis=1)
+        cover = binds[inside].mean(axis=0)
+        best = int(np.argmax(cover))
+        if cover[best] >= COVER:
+            k = int(np.count_nonzero(cover > 0)) - 1
+            out.append((a, b, use.labels[best] + (f" +{k}" if k else "")))
+            continue
+        top = np.where(binds, use.ratio, -np.inf)
+        who = np.where(inside, np.argmax(top, axis=1), -1)
+        for r in np.unique(who[who >= 0]):
+            out += [(c, d, use.labels[r]) for c, d in segments(who == r, use.s)]
     return sorted(out)
