@@ -7,7 +7,7 @@ For each scenario and strategy it plans once, then times :func:`figures_for` (ev
 figure of ``colift plot``, the binding map included), the binding analysis alone
 (:func:`colift.results.binding.row_use`) and the PNG encoding of every figure at 110
 and at 220 dpi, with the bytes each writes. Best of ``--repeat`` runs. A quick script
-(about a minute on a quiet two-core machine).
+(about a minute on a quiet two-core machine with the default of one run).
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ def _png_bytes(figs: dict, dpi: int) -> int:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grid", type=int, default=201)
-    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=1)
     args = ap.parse_args()
     head = (
         f"{'scenario':<11} {'strategy':<8} {'figures':>7} {'draw [s]':>9} {'binding [ms]':>12} "

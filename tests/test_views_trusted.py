@@ -439,3 +439,22 @@ def test_wrench_figure_names_its_frame(plans):
     fig = fig_wrenches(plans["ur5-pair", "optimal"][1])
     assert "at each grasp point in world axes" in fig.get_suptitle()
     _close(fig)
+
+
+def test_edge_labels_split_rows_in_turn_and_keep_a_dominant_row_whole():
+    """Catches: a curve made by two rows in turn (ur5-pair's wrists) labelled as one,
+    or a run cut into pieces by a second row at its limit at one point."""
+    from colift.results.binding import RowUse, edge_labels
+
+    s = np.linspace(0.0, 1.0, 11)
+    ratio = np.zeros((11, 2))
+    ratio[:5, 0] = ratio[5:, 1] = 1.0  # A on the first half, B on the second
+    use = RowUse(s, s, ratio, ("A velocity", "B velocity"))
+    every = np.ones(11, bool)
+    assert edge_labels(use, every) == [(0.0, 0.45, "A velocity"), (0.45, 1.0, "B velocity")]
+    ratio = np.zeros((11, 2))
+    ratio[:, 0] = 1.0
+    ratio[3, 0], ratio[3, 1] = 0.5, 1.0  # B takes over at one point only
+    use = RowUse(s, s, ratio, ("A torque", "B torque"))
+    assert edge_labels(use, every) == [(0.0, 1.0, "A torque +1")]
+    assert edge_labels(use, np.zeros(11, bool)) == []

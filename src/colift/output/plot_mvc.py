@@ -133,7 +133,7 @@ def _frozen_panel(ax: Any, doc: dict[str, Any]) -> None:
             color="#777777",
             lw=1.2,
             ls=robot_style(i),
-            label=f"{name} robot alone, η frozen to the plan's η(s) (diagnostic, no bound)",
+            label=f"{name} robot alone, η frozen (no bound)",
         )
     ax.set_title(
         "Diagnostic, not a limit: each robot's MVC with η frozen to the plan's η(s).\n"

@@ -381,7 +381,11 @@ def _tradeoff_section(
     )
     cap = (
         "T of optimal under each internal_force limit"
-        + (f", with {' and '.join(others)} as reference lines" if others else "")
+        + (
+            f", with {' and '.join(others)} as reference line{'s' * (len(others) > 1)}"
+            if others
+            else ""
+        )
         + "; the star is the unlimited optimum at the force it uses; the right axis is "
         "the speed-up against none." + own
     )
