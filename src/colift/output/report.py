@@ -73,12 +73,16 @@ def _scenario_table(sc: Scenario) -> str:
     return f"<table>{body}</table>"
 
 
-def definitions(sc: Scenario) -> tuple[tuple[str, str], ...]:
-    """The terms of the strategies table, for this scenario's robots and wrench."""
-    ix = sc.index
-    n = len(ix.names)
-    forces = ", ".join(f"|{ix.components[c]}|" for c in ix.force_components)
-    moments = ", ".join(f"|{ix.components[c]}|" for c in ix.moment_components)
+def definitions(sc: Scenario | None) -> tuple[tuple[str, str], ...]:
+    """The terms of the strategies table, for this scenario's robots and wrench (without
+    a scenario: two robots, the wrench ``fx, fy, n``)."""
+    if sc is None:
+        n, forces, moments = 2, "|fx|, |fy|", "|n|"
+    else:
+        ix = sc.index
+        n = len(ix.names)
+        forces = ", ".join(f"|{ix.components[c]}|" for c in ix.force_components)
+        moments = ", ".join(f"|{ix.components[c]}|" for c in ix.moment_components)
     gap = (
         "|ṡ₁max − ṡ₂max|, the gap between the two robots' own MVCs"
         if n == 2
@@ -289,10 +293,13 @@ def _table(rows: list[Any], verdicts: dict[str, tuple[str, str]], robust: bool) 
 
 
 def _strategies(
-    rows: list[Any], verdicts: dict[str, tuple[str, str]], robust: bool, sc: Scenario
+    rows: list[Any],
+    verdicts: dict[str, tuple[str, str]],
+    robust: bool = False,
+    sc: Scenario | None = None,
 ) -> list[str]:
     """The comparison table, its definitions, a note per slower, equal, failed or
-    skipped strategy."""
+    (given the scenario ``sc``) skipped strategy."""
     terms = definitions(sc)
     terms = terms[:1] + (ROBUST_DEFINITIONS if robust else ()) + terms[1:]
     defs = "".join(f"<dt>{html.escape(a)}</dt><dd>{html.escape(b)}</dd>" for a, b in terms)
@@ -303,7 +310,7 @@ def _strategies(
         + defs
         + "</dl>"
     ]
-    t_none = rows[0].traversal_time
+    t_none = rows[0].traversal_time if rows else None
     for r in rows:
         if r.comparison == "slower":
             parts.append(
@@ -323,10 +330,10 @@ def _strategies(
                 f"{html.escape(r.message)}</div>"
             )
     ran = {r.strategy for r in rows}
-    for name in (n for n in strategy_names() if n not in ran):
+    for name in (n for n in strategy_names() if sc is not None and n not in ran):
         why = (
             f"the paper's fuzzy rules compare robot 1's MVC with robot 2's; this scenario "
-            f"has {len(sc.robots)} robots"
+            f"has {len(sc.robots) if sc is not None else '?'} robots"
             if name == "fuzzy"
             else "it does not apply to this scenario"
         )
