@@ -262,6 +262,7 @@ def test_fuzzy_figure_says_when_e_after_equals_e_before():
         fig = fig_fuzzy(doc)
         title = fig.axes[0].get_title()
         assert ("e after = e before at every s" in title) == same, (name, title)
+        assert ("e after = e before" in title) == same, (name, title)  # no note for 1 point
         if same:
             assert np.abs(np.asarray(data["zeta"])).max() > 1.0  # ζ moved, e did not
             assert "joint velocities" in title

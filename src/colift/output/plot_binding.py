@@ -56,7 +56,7 @@ def draw_binding_map(ax: Any, use: RowUse) -> list[str]:
     quiet = len(use.labels) - len(drawn)
     ax.set_title(
         f"Binding map: where each row is within {100 * BIND_TOL:g} % of its limit"
-        + (f" ({quiet} other rows never are)" if quiet else ""),
+        + (f" ({quiet} other row{'s never are' if quiet > 1 else ' never is'})" if quiet else ""),
         fontsize=9,
     )
     if not drawn:

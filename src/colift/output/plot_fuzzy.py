@@ -119,13 +119,14 @@ def fig_rules(
 
 
 def _same_note(ax: Any, doc: dict[str, Any]) -> None:
-    """Say so on the figure where e after the iteration equals e before it: ζ could not
-    change the robots' MVCs there (they are bound by rows ζ does not enter)."""
+    """Say so on the figure where e after the iteration equals e before it at half the
+    points or more: ζ did not change the robots' MVCs there (with ζ ≠ 0 and joint
+    velocity limits set: they are bound by rows ζ does not enter)."""
     data = doc["strategy_data"]
     before = np.asarray(data["e_before"], dtype=float)
     after = np.asarray(data["e_after"], dtype=float)
     same = np.isclose(after, before, rtol=1e-9, atol=1e-12)
-    if not same.any():
+    if same.mean() < 0.5:  # a few points (e.g. the ends) where ζ happens not to act
         return
     try:
         from ..results.document import scenario_of
