@@ -125,6 +125,9 @@ def _layout_of_figures(page, width: int) -> None:
     shown = [f for f in figs if f[1] > 0]
     assert shown, width
     for alt, w, css, natural, scrolls in shown:
+        if alt == "the cell":  # a picture without text shrinks to the page
+            assert w <= width, (width, w)
+            continue
         assert w >= 0.7 * css - 1, (width, alt, w, css)
         if alt != "the cell":
             assert abs(natural - 2 * css) <= 2, (width, alt, natural, css)  # 2× PNG

@@ -171,7 +171,7 @@ def _cell(docs: dict[str, dict[str, Any]]) -> str:
     data, size = cell_picture(doc)
     return (
         "<figure id='cell'><div class='fig'>"
-        + img_html(data, "image/png", "the cell", size)
+        + img_html(data, "image/png", "the cell", size, min_scale=0.0)  # a picture: may shrink
         + "</div><figcaption>The cell: the robots holding the panel at the start (left) "
         "and at the end (right) of the path.</figcaption></figure>"
     )

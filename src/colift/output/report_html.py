@@ -52,14 +52,22 @@ border-bottom:none;border-radius:6px 6px 0 0;cursor:pointer;background:#f3f3f3;f
 """
 
 
-def img_html(data: bytes, mime: str, alt: str, size: tuple[float, float] | None = None) -> str:
+def img_html(
+    data: bytes,
+    mime: str,
+    alt: str,
+    size: tuple[float, float] | None = None,
+    min_scale: float = MIN_SCALE,
+) -> str:
     """An ``<img>`` of ``data``; with ``size`` (CSS px) it keeps that width at most and
-    :data:`MIN_SCALE` of it at least."""
+    ``min_scale`` of it at least (a picture without text may shrink freely: 0)."""
     b64 = base64.b64encode(data).decode("ascii")
     attrs = ""
     if size is not None:
         w, h = size
-        attrs = f" width='{w:.0f}' height='{h:.0f}' style='min-width:{MIN_SCALE * w:.0f}px'"
+        attrs = f" width='{w:.0f}' height='{h:.0f}'"
+        if min_scale > 0:
+            attrs += f" style='min-width:{min_scale * w:.0f}px'"
     return f'<img src="data:{mime};base64,{b64}" alt="{html.escape(alt)}"{attrs}>'
 
 
