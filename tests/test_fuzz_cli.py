@@ -51,7 +51,7 @@ COMMANDS = {
     "compare": (lambda a, b, r: ["compare", "paper", f"--grid={a}", "-o", "c.json"], {"c.json"}),
     "tradeoff": (
         lambda a, b, r: ["tradeoff", "paper", f"--grid={a}", f"--internal-force={b}", "-o", "t"],
-        {"t.csv", "t.json"},
+        {"t.csv", "t.json", "t.png", "t.svg"},  # the table and the figure
     ),
     "simulate": (lambda a, b, r: ["simulate", r, f"--time-scale={a}", "-o", "s.json"], {"s.json"}),
     "animate": (lambda a, b, r: ["animate", r, f"--fps={a}", "--out", "m.gif"], {"m.gif"}),
