@@ -6,7 +6,8 @@ Run:  .venv/bin/python benchmarks/bench_views.py [--grid 201]
 For each scenario and strategy it plans once, then times :func:`figures_for` (every
 figure of ``colift plot``, the binding map included), the binding analysis alone
 (:func:`colift.results.binding.row_use`) and the PNG encoding of every figure at 110
-and at 220 dpi, with the bytes each writes. Best of ``--repeat`` runs. A quick script
+and at 220 dpi, with the bytes each writes, and as the report embeds them (220 dpi,
+quantised to a 256-colour palette). Best of ``--repeat`` runs. A quick script
 (about a minute on a quiet two-core machine with the default of one run).
 """
 
@@ -49,6 +50,13 @@ def _png_bytes(figs: dict, dpi: int) -> int:
     return total
 
 
+def _report_bytes(figs: dict) -> int:
+    """The bytes of the figures as the report embeds them (2×, 256-colour palette)."""
+    from colift.output.report_html import _png2x
+
+    return sum(len(_png2x(fig)[0]) for fig in figs.values())
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grid", type=int, default=201)
@@ -56,7 +64,8 @@ def main() -> None:
     args = ap.parse_args()
     head = (
         f"{'scenario':<11} {'strategy':<8} {'figures':>7} {'draw [s]':>9} {'binding [ms]':>12} "
-        f"{'PNG 1x [s]':>10} {'1x [kB]':>8} {'PNG 2x [s]':>10} {'2x [kB]':>8}"
+        f"{'PNG 1x [s]':>10} {'1x [kB]':>8} {'PNG 2x [s]':>10} {'2x [kB]':>8} "
+        f"{'report [s]':>10} {'report [kB]':>11}"
     )
     print(f"grid {args.grid}, best of {args.repeat}")
     print(head)
@@ -74,10 +83,12 @@ def main() -> None:
         figs = figures_for(doc)
         t1, b1 = _best(lambda figs=figs: _png_bytes(figs, 110), args.repeat)
         t2, b2 = _best(lambda figs=figs: _png_bytes(figs, 220), args.repeat)
+        t3, b3 = _best(lambda figs=figs: _report_bytes(figs), 1)  # closes the figures
         plt.close("all")
         print(
             f"{name:<11} {strategy:<8} {n:>7} {t_draw:>9.2f} {1e3 * t_bind:>12.1f} "
-            f"{t1:>10.2f} {b1 / 1e3:>8.0f} {t2:>10.2f} {b2 / 1e3:>8.0f}"
+            f"{t1:>10.2f} {b1 / 1e3:>8.0f} {t2:>10.2f} {b2 / 1e3:>8.0f} "
+            f"{t3:>10.2f} {b3 / 1e3:>11.0f}"
         )
 
 

@@ -76,12 +76,20 @@ def _png2x(fig: Any) -> tuple[bytes, tuple[float, float]]:
     import io
 
     import matplotlib.pyplot as plt
+    from PIL import Image
 
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=DPI)
     w, h = fig.get_size_inches()
     plt.close(fig)
-    return buf.getvalue(), (float(w) * CSS_DPI, float(h) * CSS_DPI)
+    # a figure has few colours: a 256-colour palette (no dithering) keeps every line and
+    # letter as drawn and the file at about 40 % of its size (benchmarks/bench_views.py)
+    rgb = Image.open(io.BytesIO(buf.getvalue())).convert("RGB")
+    out = io.BytesIO()
+    rgb.quantize(colors=256, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE).save(
+        out, format="PNG"
+    )
+    return out.getvalue(), (float(w) * CSS_DPI, float(h) * CSS_DPI)
 
 
 def figure_html(fig: Any, alt: str, caption: str) -> str:
