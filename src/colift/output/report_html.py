@@ -83,7 +83,7 @@ def _png2x(fig: Any) -> tuple[bytes, tuple[float, float]]:
     w, h = fig.get_size_inches()
     plt.close(fig)
     # a figure has few colours: a 256-colour palette (no dithering) keeps every line and
-    # letter as drawn and the file at about 40 % of its size (benchmarks/bench_views.py)
+    # letter as drawn and the file at 34–37 % of its size (benchmarks/bench_views.py)
     rgb = Image.open(io.BytesIO(buf.getvalue())).convert("RGB")
     out = io.BytesIO()
     rgb.quantize(colors=256, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE).save(
