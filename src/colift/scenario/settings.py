@@ -96,6 +96,10 @@ class Planner:
         stage's ``s̈``) or ``"auto"``: interpolation for ``optimal`` solved by
         elimination (its profile rides several rows at once, so collocation exceeds
         them at the interval ends: 0.3 % on ``paper``), collocation otherwise.
+    smooth_ends
+        ``s̈ = 0`` at both ends of the path (issue 20), so that ``q̈ = 0`` there and the
+        torques start and end at the holding torques; the plan is then a smooth plan
+        (:mod:`colift.planning.smooth`), as it is with any joint jerk or torque-rate limit.
     """
 
     start_speed: float = 0.0
@@ -109,6 +113,7 @@ class Planner:
     optimal_method: str = "auto"  # issue 10 §3
     discretization: str = "auto"
     accept_unchecked: bool = False
+    smooth_ends: bool = False
 
     def __post_init__(self) -> None:
         for k, v in planner_values({f.name: getattr(self, f.name) for f in fields(self)}).items():
@@ -192,6 +197,9 @@ def planner_values(t: dict[str, Any]) -> dict[str, Any]:
             "inside the intervals of stretch): at least 1, or set planner.accept_unchecked "
             "= true and the plan's status is 'unchecked'",
         )
+    smooth = t.get("smooth_ends", False)
+    if not isinstance(smooth, bool):
+        raise ScenarioError("planner.smooth_ends", f"must be true or false, got {smooth!r}")
     rounds = integer(t.get("max_refinements", 8), "planner.max_refinements", minimum=0)
     if rounds > MAX_REFINEMENTS:
         raise ScenarioError("planner.max_refinements", f"at most {MAX_REFINEMENTS}, got {rounds}")
@@ -235,6 +243,7 @@ def planner_values(t: dict[str, Any]) -> dict[str, Any]:
         "optimal_method": optimal_method,
         "discretization": discretization,
         "accept_unchecked": unchecked,
+        "smooth_ends": smooth,
     }
 
 

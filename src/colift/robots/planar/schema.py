@@ -53,7 +53,15 @@ _REQUIRED = {
     "grasp_angle",
     "elbow",
 }
-_OPTIONAL = {"link_com", "link_inertia", "friction", "velocity_limits", "acceleration_limits"}
+_OPTIONAL = {
+    "link_com",
+    "link_inertia",
+    "friction",
+    "velocity_limits",
+    "acceleration_limits",
+    "jerk_limits",
+    "torque_rate_limits",
+}
 #: the order a robot's fields are written in
 _TOML_ORDER = (
     "name",
@@ -69,11 +77,13 @@ _TOML_ORDER = (
     "elbow",
     "velocity_limits",
     "acceleration_limits",
+    "jerk_limits",
+    "torque_rate_limits",
 )
 
 
 def _rate_limits(value: Any, name: str) -> tuple[float, ...] | None:
-    """Joint velocity or acceleration limits; ``None`` (absent, or every joint
+    """Joint velocity, acceleration, jerk or torque-rate limits; ``None`` (absent, or every joint
     unlimited) means no rows at all."""
     if value is None:
         return None
@@ -118,6 +128,8 @@ def robot_fields(v: Mapping[str, Any]) -> Robot:
         elbow=int(elbow),
         velocity_limits=_rate_limits(v.get("velocity_limits"), "velocity_limits"),
         acceleration_limits=_rate_limits(v.get("acceleration_limits"), "acceleration_limits"),
+        jerk_limits=_rate_limits(v.get("jerk_limits"), "jerk_limits"),
+        torque_rate_limits=_rate_limits(v.get("torque_rate_limits"), "torque_rate_limits"),
     )
 
 

@@ -42,6 +42,10 @@ class Robot:
     velocity_limits: tuple[float, ...] | None = None
     #: ``|q̈_j| ≤ a_j`` [rad/s²] per joint (``inf``: unlimited); ``None``: none
     acceleration_limits: tuple[float, ...] | None = None
+    #: ``|q⃛_j| ≤ j_j`` [rad/s³] per joint (``inf``: unlimited); ``None``: none (issue 20)
+    jerk_limits: tuple[float, ...] | None = None
+    #: ``|τ̇_j| ≤ r_j`` [N·m/s] per joint (``inf``: unlimited); ``None``: none (issue 20)
+    torque_rate_limits: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)

@@ -133,6 +133,9 @@ class SpatialRobotSpec:
         1e6 for rates, ``inf`` for a joint without a rate limit
         (:func:`colift.fields.limit_vector`, as for every kind); ``None``: the URDF's
         effort and velocity limits, and no acceleration limit.
+    jerk_limits, torque_rate_limits
+        Per free joint, (6,) [rad/s³], [N·m/s] (issue 20), checked as the rate limits
+        are; ``None``: none.
     friction
         Viscous friction per free joint, (6,) [N·m·s/rad]; default zero.
     """
@@ -150,6 +153,8 @@ class SpatialRobotSpec:
     torque_limits: tuple[float, ...] | None = None
     velocity_limits: tuple[float, ...] | None = None
     acceleration_limits: tuple[float, ...] | None = None
+    jerk_limits: tuple[float, ...] | None = None
+    torque_rate_limits: tuple[float, ...] | None = None
     friction: tuple[float, ...] | None = None
 
     def f(self, what: str) -> str:
@@ -205,6 +210,8 @@ class SpatialRobotSpec:
             ("torque_limits", "torque"),
             ("velocity_limits", "rate"),
             ("acceleration_limits", "rate"),
+            ("jerk_limits", "rate"),
+            ("torque_rate_limits", "rate"),
         )
         for key, limit in limits:
             value = getattr(self, key)

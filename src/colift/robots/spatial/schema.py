@@ -51,11 +51,20 @@ _KEYS = {
     "torque_limits",
     "velocity_limits",
     "acceleration_limits",
+    "jerk_limits",
+    "torque_rate_limits",
     "friction",
 }
 _REQUIRED = {"name", "tool_frame", "base", "grasp", "q_init"}
 #: the per-joint vectors a robot may give
-_JOINT_VECTORS = ("torque_limits", "velocity_limits", "acceleration_limits", "friction")
+_JOINT_VECTORS = (
+    "torque_limits",
+    "velocity_limits",
+    "acceleration_limits",
+    "jerk_limits",
+    "torque_rate_limits",
+    "friction",
+)
 
 
 def _numbers(v: Any) -> bool:
@@ -133,6 +142,8 @@ def parse_robot(raw: Any, where: str, base_dir: Path | None) -> SpatialRobot:
         torque_limits=t.get("torque_limits"),
         velocity_limits=t.get("velocity_limits"),
         acceleration_limits=t.get("acceleration_limits"),
+        jerk_limits=t.get("jerk_limits"),
+        torque_rate_limits=t.get("torque_rate_limits"),
         friction=t.get("friction"),
     )
 

@@ -43,6 +43,8 @@ class SpatialRobot:
     torque_limits: tuple[float, ...] | None = None
     velocity_limits: tuple[float, ...] | None = None
     acceleration_limits: tuple[float, ...] | None = None
+    jerk_limits: tuple[float, ...] | None = None
+    torque_rate_limits: tuple[float, ...] | None = None
     friction: tuple[float, ...] | None = None
     joint_names: tuple[str, ...] = field(default=(), compare=False)
 
@@ -55,6 +57,8 @@ class SpatialRobot:
         put("torque_limits", tuple(float(v) for v in arm.torque_limits))
         put("velocity_limits", tuple(float(v) for v in arm.velocity_limits))
         put("acceleration_limits", spec.acceleration_limits)
+        put("jerk_limits", _none_if_unlimited(spec.jerk_limits))
+        put("torque_rate_limits", _none_if_unlimited(spec.torque_rate_limits))
         put("friction", tuple(float(v) for v in arm.friction))
         put("joint_names", tuple(arm.joint_names))
 
@@ -77,6 +81,8 @@ class SpatialRobot:
             torque_limits=self.torque_limits,
             velocity_limits=self.velocity_limits,
             acceleration_limits=self.acceleration_limits,
+            jerk_limits=self.jerk_limits,
+            torque_rate_limits=self.torque_rate_limits,
             friction=self.friction,
         )
 
@@ -92,6 +98,13 @@ class SpatialRobot:
     @property
     def dofs(self) -> int:
         return len(self.q_init)
+
+
+def _none_if_unlimited(lims: tuple[float, ...] | None) -> tuple[float, ...] | None:
+    """``None`` for no limits or every joint ``inf`` (no rows at all, as the planar kind)."""
+    if lims is None or all(v == float("inf") for v in lims):
+        return None
+    return lims
 
 
 _ARM_CACHE: dict[Any, Any] = {}
