@@ -145,6 +145,7 @@ def motion_at(
     F_int_lo: np.ndarray,
     F_int_hi: np.ndarray,
     arm_memo: dict[Any, list[np.ndarray]] | None = None,
+    state: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> MotionSamples:
     """The motion at the points ``pts`` (:class:`~colift.problem.Points`), inside intervals.
 
@@ -168,9 +169,11 @@ def motion_at(
         The arms' own torques ``ID + R_visc q̇`` per robot, kept across calls for the
         same points and motion (they do not depend on the payload: the check of several
         payloads computes them once).
+    state
+        ``(s̈, ṡ²)`` (M,) each of a smooth plan (:mod:`colift.topp.smooth`), not ``u``, ``x``.
     """
-    uq = u[k_q]
-    xq = np.maximum(x[k_q] + 2.0 * uq * (pts.s - s[k_q]), 0.0)
+    uq = u[k_q] if state is None else state[0]
+    xq = np.maximum(x[k_q] + 2.0 * uq * (pts.s - s[k_q]) if state is None else state[1], 0.0)
     sd = np.sqrt(xq)
     g = pts.grasp
     if F_int_lo.any() or F_int_hi.any():

@@ -18,6 +18,7 @@ __all__ = [
     "STEP_FRACTION",
     "Step",
     "find_steps",
+    "limit_checks",
     "step_warnings",
 ]
 
@@ -226,3 +227,32 @@ def _crawl_warning(s: np.ndarray, x: np.ndarray) -> tuple[str, ...]:
         f"the profile nearly stops at s={s[i]:.4g} (ṡ = {sd[i]:.3g} 1/s, peak "
         f"{sd.max():.3g} 1/s), which makes the motion very slow",
     )
+
+
+def limit_checks(
+    pb: Any, F: np.ndarray, F_int: np.ndarray, enforced: bool
+) -> dict[str, dict[str, Any]]:
+    """Each ``[limits]`` quantity's limit, peak along the plan's nodes, whether it was
+    enforced and is satisfied (JSON ``limits``)."""
+    lim = pb.scenario.limits
+    out: dict[str, dict[str, Any]] = {}
+    fc, mc = pb.index.force_components, pb.index.moment_components
+    spec = [
+        ("internal_force", F_int, fc),
+        ("internal_moment", F_int, mc),
+        ("grasp_force", F, fc),
+        ("grasp_moment", F, mc),
+    ]
+    ix = pb.index
+    for name, arr, comps in spec:
+        v = getattr(lim, name)
+        a = arr.reshape(arr.shape[0], ix.n, ix.w)[:, :, list(comps)]
+        peak = float(np.max(np.abs(a))) if a.size else 0.0
+        ok = bool(peak <= v * (1 + 1e-6) + 1e-9)
+        out[name] = {
+            "limit": v if np.isfinite(v) else None,
+            "peak": peak,
+            "enforced": enforced and bool(np.isfinite(v)),
+            "satisfied": ok,
+        }
+    return out

@@ -21,11 +21,12 @@ from ..topp.profile import Profile, switching_points, traversal_times
 from ..topp.rows import BoxRows
 from ..topp.stages import StageSolver, solver_for
 from .continuous import ContinuousCheck, refine_grid
-from .diagnostics import _crawl_warning, step_warnings
+from .diagnostics import _crawl_warning, limit_checks, step_warnings
 from .holdable import check_holdable
 from .resources import check_memory
 from .result import PlanResult
 from .robust import check_payloads, node_ratios, with_peaks
+from .smooth import needs_smooth, plan_smooth, refuse_smooth
 
 __all__ = [
     "distribution_for",
@@ -39,33 +40,6 @@ log = logging.getLogger(__name__)
 def _label(sc: Scenario, strat: Strategy) -> str:
     """How the progress log names a plan: ``paper none``."""
     return f"{sc.name} {strat.name}"
-
-
-def _limit_checks(
-    pb: Problem, F: np.ndarray, F_int: np.ndarray, enforced: bool
-) -> dict[str, dict[str, Any]]:
-    lim = pb.scenario.limits
-    out: dict[str, dict[str, Any]] = {}
-    fc, mc = pb.index.force_components, pb.index.moment_components
-    spec = [
-        ("internal_force", F_int, fc),
-        ("internal_moment", F_int, mc),
-        ("grasp_force", F, fc),
-        ("grasp_moment", F, mc),
-    ]
-    ix = pb.index
-    for name, arr, comps in spec:
-        v = getattr(lim, name)
-        a = arr.reshape(arr.shape[0], ix.n, ix.w)[:, :, list(comps)]
-        peak = float(np.max(np.abs(a))) if a.size else 0.0
-        ok = bool(peak <= v * (1 + 1e-6) + 1e-9)
-        out[name] = {
-            "limit": v if np.isfinite(v) else None,
-            "peak": peak,
-            "enforced": enforced and bool(np.isfinite(v)),
-            "satisfied": ok,
-        }
-    return out
 
 
 def reference_of(res: PlanResult) -> Reference:
@@ -209,7 +183,7 @@ def _result(
     common_r = mvc_common if dist.fixed else None
     mvc_robots = dict(zip(ix.names, robot_mvcs(pb, eta_r, cap, common_r, rates), strict=True))
     ok = prof.status == "ok"
-    checks = _limit_checks(pb, mo.F, mo.F_int, dist.enforces_limits) if ok else {}
+    checks = limit_checks(pb, mo.F, mo.F_int, dist.enforces_limits) if ok else {}
     sd = np.sqrt(np.maximum(prof.x, 0.0))
     qd, qdd = _joint_rates(pb, prof, sd, mo.u_full)
     res = PlanResult(
@@ -539,8 +513,14 @@ def plan(
     t_start = time.perf_counter()
     strat = get_strategy(strategy) if isinstance(strategy, str) else strategy
     pb = problem if problem is not None else _problem(sc, strat)
+    smooth = needs_smooth(sc)
+    if smooth:
+        refuse_smooth(strat, pb)
     res, aux = _plan_once(sc, strat, pb)
-    if not check and res.status == "ok":
+    if smooth:
+        do_refine = sc.planner.refine if refine is None else refine
+        res = plan_smooth(sc, strat, pb, res, aux["x"], check, do_refine)
+    elif not check and res.status == "ok":
         res = with_peaks(pb, _verdict_at_nodes(pb, res, aux["limits"], sc.planner.tolerance), None)
     elif check and res.status == "ok":
         do_refine = sc.planner.refine if refine is None else refine

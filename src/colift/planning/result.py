@@ -75,6 +75,14 @@ class PlanResult:
     #: zeros for an infeasible plan
     qd: np.ndarray | None = None
     qdd: np.ndarray | None = None
+    #: a smooth plan's (issue 20) ``s̈`` at the grid points (N,): linear in ``s`` between
+    #: them (:mod:`colift.topp.smooth`); ``sddot`` then holds each interval's mean
+    #: ``(ṡ²_{k+1} − ṡ²_k)/2Δ``. ``None``: a time-optimal plan (constant ``s̈`` per interval)
+    sddot_nodes: np.ndarray | None = None
+    #: a smooth plan's joint jerk [rad/s³] and torque rate [N·m/s] just after each grid
+    #: point (the last: just before it), (n, N, nj) each; ``None`` otherwise
+    qddd: np.ndarray | None = None
+    tau_dot: np.ndarray | None = None
 
     @property
     def ok(self) -> bool:

@@ -1,0 +1,242 @@
+"""Smooth plans (issue 20): joint jerk and torque-rate limits, ``s̈ = 0`` at both ends.
+
+A scenario with a finite ``jerk_limits`` or ``torque_rate_limits`` entry, or with
+``[planner] smooth_ends``, is planned in two steps: the time-optimal plan of the same
+strategy (TOPP-RA) is the seed and the upper bound of ``ṡ²``, then the sequential LP
+of :mod:`colift.topp.smooth_lp` finds the smooth profile (``η`` a variable with
+``optimal``). The continuous-time check of :mod:`colift.planning.continuous_smooth`
+judges it; where it finds an excess, the limits of the offending intervals are
+tightened by it and the LP solved again (as refinement by tightening does for the
+time-optimal plan). ``fuzzy`` does not plan smooth motions (it is refused).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from ..errors import ScenarioError
+from ..problem.boxes import rate_box, torque_box
+from ..problem.problem import Problem
+from ..problem.smooth_rows import jerk_family, torque_rate_family
+from ..problem.torques import recompute_torques
+from ..scenario import Scenario
+from ..strategies import Strategy
+from ..strategies.base import Distribution
+from ..topp.rows import BoxRows
+from ..topp.smooth import smooth_times
+from ..topp.smooth_lp import SmoothLP, SmoothSolution, solve_smooth
+from .continuous import ContinuousCheck
+from .continuous_smooth import EDGE, check_smooth, smooth_motion
+from .diagnostics import limit_checks
+from .result import PlanResult
+
+__all__ = ["needs_smooth", "plan_smooth", "refuse_smooth"]
+
+
+def needs_smooth(sc: Scenario) -> bool:
+    """Whether ``sc`` asks for a smooth plan (a finite jerk or torque-rate limit, or
+    ``[planner] smooth_ends``)."""
+    if sc.planner.smooth_ends:
+        return True
+    for r in sc.robots:
+        for key in ("jerk_limits", "torque_rate_limits"):
+            lims = getattr(r, key, None)
+            if lims is not None and any(np.isfinite(v) for v in lims):
+                return True
+    return False
+
+
+def refuse_smooth(strat: Strategy, pb: Problem) -> None:
+    """A one-line error where a smooth plan cannot be made: ``fuzzy``, a payload set."""
+    if strat.name not in ("none", "optimal"):
+        raise ScenarioError(
+            "strategy",
+            f"{strat.name!r} does not plan smooth motions (jerk_limits, torque_rate_limits, "
+            "planner.smooth_ends): use 'none' or 'optimal'",
+        )
+    if pb.others:
+        raise ScenarioError(
+            "payloads", "a smooth plan holds the nominal panel only; remove [[payloads]]"
+        )
+
+
+def _lp(
+    pb: Problem, dist: Distribution, x_topp: np.ndarray, factor: np.ndarray | None, jerk
+) -> SmoothLP:
+    """The sequential LP of ``pb`` with the limits scaled by ``factor`` (N,) per node."""
+    pbt = pb if factor is None else replace(pb, row_scale=factor)
+    box = torque_box(pbt, np.maximum(x_topp, 1e-12)) if pb.has_friction else torque_box(pbt)
+    full = dist.full_box(box)
+    rates = rate_box(pbt)
+    if rates is not None:
+        full = BoxRows.stack(full, rates)
+    eta = dist.eta(box, np.zeros(pb.N), x_topp)[0] if dist.fixed else None
+    fams = []
+    if jerk is not None:
+        fams.append(jerk if factor is None else replace(jerk, lim=jerk.lim * factor[:, None]))
+    rate = torque_rate_family(pb, eta, factor)
+    if rate is not None:
+        fams.append(rate)
+    pl = pb.scenario.planner
+    return SmoothLP(
+        s=pb.s,
+        x_start=pl.start_speed**2,
+        x_end=pl.end_speed**2,
+        smooth_ends=pl.smooth_ends,
+        x_topp=x_topp,
+        box=full,
+        eta=eta,
+        families=tuple(fams),
+    )
+
+
+def _at_nodes(pb: Problem, x: np.ndarray, u: np.ndarray, F_int: np.ndarray):
+    """Joint jerk and torque rate just after each node (just before the last), (N, nq)."""
+    N = pb.N
+    k = np.append(np.arange(N - 1), N - 2)
+    f = np.append(np.full(N - 1, EDGE), 1.0 - EDGE)
+    sm = smooth_motion(pb, x, u, F_int, k, f)
+    return sm.qddd, sm.tau_dot
+
+
+def _result(
+    pb: Problem, dist: Distribution, seed: PlanResult, sol: SmoothSolution, info: dict
+) -> PlanResult:
+    """The :class:`PlanResult` of the smooth solution ``sol``."""
+    ix = pb.index
+    if sol.status != "ok":
+        return replace(
+            seed,
+            status="infeasible",
+            message=f"no smooth profile: {sol.message}",
+            traversal_time=None,
+            extras=seed.extras | {"smooth": info},
+        )
+    x, u, eta = sol.x, sol.u, sol.eta
+    t = smooth_times(pb.s, x, u)
+    tau, F = recompute_torques(pb, u, x, eta)
+    F_int = np.einsum("nij,nj->ni", pb.grasp.B, eta)
+    sd = np.sqrt(np.maximum(x, 0.0))
+    qddd, tau_dot = _at_nodes(pb, x, u, F_int)
+    return replace(
+        seed,
+        status="ok",
+        message="",
+        sdot=sd,
+        sddot=np.diff(x) / (2.0 * np.diff(pb.s)),
+        sddot_end=float(u[-1]),
+        sddot_nodes=u.copy(),
+        t=t,
+        traversal_time=float(t[-1]),
+        torques=ix.robot_major(tau),
+        wrenches=ix.wrench_robot_major(F),
+        internal=ix.wrench_robot_major(F_int),
+        internal_end=ix.wrench_robot_major(F_int[1:]),
+        eta=eta,
+        switching=(),
+        limit_checks=limit_checks(pb, F, F_int, dist.enforces_limits),
+        sddot_range=None,
+        qd=np.stack([jp.dq * sd[:, None] for jp in pb.joints]),
+        qdd=np.stack([jp.dq * u[:, None] + jp.ddq * x[:, None] for jp in pb.joints]),
+        qddd=ix.robot_major(qddd),
+        tau_dot=ix.robot_major(tau_dot),
+        extras=seed.extras | {"smooth": info},
+        warnings=(),
+    )
+
+
+def _info(sol: SmoothSolution, seed: PlanResult, rounds: int) -> dict:
+    return {
+        "method": "sequential LP (HiGHS), seeded by TOPP-RA",
+        "iterations": sol.iterations,
+        "T_history": list(sol.history),
+        "T_time_optimal": seed.traversal_time,
+        "tightenings": rounds,
+    }
+
+
+def plan_smooth(
+    sc: Scenario,
+    strat: Strategy,
+    pb: Problem,
+    seed: PlanResult,
+    x_topp: np.ndarray,
+    check: bool,
+    do_refine: bool,
+) -> PlanResult:
+    """The smooth plan of ``sc`` (module docstring) from the time-optimal ``seed`` (its
+    ``ṡ²`` ``x_topp`` on the grid of ``pb``)."""
+    if seed.status != "ok":
+        return replace(seed, message=f"{seed.message} (no time-optimal seed for a smooth plan)")
+    t0 = time.perf_counter()
+    dist = strat.distribute(pb, None)
+    jerk = jerk_family(pb)
+    sol = solve_smooth(_lp(pb, dist, x_topp, None, jerk))
+    t_lp = time.perf_counter() - t0
+    pl = sc.planner
+    if sol.status != "ok" or not check:
+        res = _result(pb, dist, seed, sol, _info(sol, seed, 0))
+        return replace(res, timings=res.timings | {"smooth": t_lp})
+    factor = np.ones(pb.N)
+    rounds = 0
+    cache: dict = {}
+    t_check = 0.0
+    while True:
+        t1 = time.perf_counter()
+        worst, every = check_smooth(
+            pb, sol.x, sol.u, sol.eta, pl.check_samples, dist.enforces_limits, cache
+        )
+        t_check += time.perf_counter() - t1
+        bad = np.flatnonzero(worst > 1.0 + pl.tolerance)
+        if not bad.size or not do_refine or rounds >= pl.max_refinements:
+            break
+        factor[bad] /= worst[bad]
+        factor[bad + 1] /= worst[bad]
+        t1 = time.perf_counter()
+        new = solve_smooth(_lp(pb, dist, x_topp, factor, jerk))
+        t_lp += time.perf_counter() - t1
+        rounds += 1
+        if new.status != "ok":
+            break
+        sol = new
+    res = _result(pb, dist, seed, sol, _info(sol, seed, rounds))
+    return _verdict(res, every, rounds, do_refine, pb.N, {"smooth": t_lp, "check": t_check})
+
+
+def _verdict(res: PlanResult, every, rounds: int, do_refine: bool, N: int, t: dict) -> PlanResult:
+    pl = res.scenario.planner
+    i, j = divmod(int(np.argmax(every.ratio)), every.ratio.shape[1])
+    worst = float(every.ratio[i, j])
+    chk = ContinuousCheck(
+        samples=pl.check_samples,
+        tolerance=pl.tolerance,
+        max_ratio=worst,
+        where_s=float(every.s[i]),
+        joint=every.labels[j],
+        refinements=rounds,
+        grid_initial=N,
+        grid_final=N,
+        passed=bool(worst <= 1.0 + pl.tolerance),
+        method="tighten" if do_refine else "none",
+    )
+    res = replace(res, continuous_check=chk, timings=res.timings | t)
+    if chk.passed and pl.check_samples == 0:
+        return replace(
+            res,
+            status="unchecked",
+            message="not checked inside the grid intervals (planner.check_samples = 0)",
+        )
+    if chk.passed:
+        return res
+    why = "refinement is off" if not do_refine else f"after {rounds} tightening(s) of the limits"
+    return replace(
+        res,
+        status="limits_exceeded",
+        message=(
+            f"{chk.joint} needs {worst:.6g} x its limit at s={chk.where_s:.6g} "
+            f"(tolerance {pl.tolerance:g}); {why}"
+        ),
+    )

@@ -1,0 +1,286 @@
+"""The smooth plan's sequential LP (issue 20): ``ṡ²``, ``s̈`` (and ``η``) at every grid
+point, jerk and torque-rate rows made convex conservatively.
+
+Variables ``z = [x (N), u (N), η (N·k)]`` (``η`` only where it is free). The model of
+:mod:`colift.topp.smooth` ties them: ``x_{k+1} = x_k + (u_k + u_{k+1}) Δ_k`` (a cubic
+end: ``x_1 = 1.5 u_1 Δ_0``). The torque, ``[limits]`` and joint-rate rows hold at every
+node with its own ``s̈`` (linear). A rate row (joint jerk, torque rate) at node ``p`` of
+interval ``k`` reads ``ṡ_p · L`` with ``L = a g_k + b u_p + c x_p + d + E η_p + F η′_k``
+linear (``g_k = (u_{k+1} − u_k)/Δ_k`` is ``u′``, ``η′_k = (η_{k+1} − η_k)/Δ_k``); it is
+not convex in ``(x, u)``. Every LP bounds ``x_p ≤ X̄_p`` and asks ``|L| ≤ lim/√X̄_p``,
+which implies the true row ``√x_p |L| ≤ lim`` for every point it admits: each iterate
+satisfies the true limits at the nodes. ``X̄`` starts at the time-optimal profile (no
+slower profile's ``x`` exceeds it: every row of the smooth plan is one of the
+time-optimal plan's or an extra one) and follows the iterates,
+``X̄ = min(x_topp, (1 + δ) x)`` with ``δ`` shrinking; the objective is the traversal
+time linearised at the last iterate (``T`` is convex in ``x``). HiGHS (scipy) solves
+each LP; the best iterate by the true ``T`` is kept.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.optimize import linprog
+
+from .rows import BoxRows
+from .smooth import smooth_times
+
+__all__ = ["RateFamily", "SmoothLP", "SmoothSolution", "solve_smooth"]
+
+#: the trust factors ``δ`` of the iterations after the first (then the last repeats)
+TRUST = (0.3, 0.3, 0.1, 0.1, 0.03, 0.03, 0.01, 0.01, 0.003, 0.003, 0.001)
+#: iterations stop when ``T`` improves by less than this (relative)
+T_RTOL = 2e-4
+
+
+@dataclass(frozen=True)
+class RateFamily:
+    """Rows ``|ṡ_p (a g + b u_p + c x_p + d + E η_p + F η′)| ≤ lim`` (N, r) each;
+    ``E``, ``F`` (N, r, k) or ``None``; ``labels`` (r,)."""
+
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+    lim: np.ndarray
+    labels: tuple[str, ...]
+    E: np.ndarray | None = None
+    F: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class SmoothLP:
+    """What the sequential LP is given: the grid ``s``, the boundary ``ṡ²``, whether
+    ``s̈ = 0`` at both ends, the time-optimal ``x_topp`` (N,), the node rows ``box``
+    with ``eta`` fixed (N, k) or free (``None``), and the rate families."""
+
+    s: np.ndarray
+    x_start: float
+    x_end: float
+    smooth_ends: bool
+    x_topp: np.ndarray
+    box: BoxRows
+    eta: np.ndarray | None
+    families: tuple[RateFamily, ...]
+    max_iter: int = 30
+
+
+@dataclass(frozen=True)
+class SmoothSolution:
+    """The best iterate: ``x``, ``u`` (N,), ``eta`` (N, k), its ``T``, the iterations,
+    ``status`` ``"ok"`` or ``"infeasible"`` and a message."""
+
+    x: np.ndarray
+    u: np.ndarray
+    eta: np.ndarray
+    T: float
+    iterations: int
+    status: str
+    message: str
+    history: tuple[float, ...]
+
+
+def _cols(N: int, k: int, free: bool) -> tuple[int, int, int]:
+    """Offsets of ``x``, ``u``, ``η`` in ``z`` and its length."""
+    return 0, N, (2 * N + N * k if free else 2 * N)
+
+
+def _box_rows(lp: SmoothLP) -> tuple[sp.csr_matrix, np.ndarray]:
+    """``G z ≤ h`` of the node rows, both sides of each box row."""
+    N = lp.s.shape[0]
+    bx = lp.box
+    m, k = bx.A.shape[1], bx.D.shape[2]
+    free = lp.eta is None
+    C = bx.C if free else bx.C + np.einsum("nmk,nk->nm", bx.D, lp.eta)
+    p = np.repeat(np.arange(N), m)
+    blocks, rhs = [], []
+    for sign, rad1, bound in (
+        (1.0, bx.rad1, bx.rad0 + bx.mid0 - C),
+        (-1.0, -bx.rad1, bx.rad0 - bx.mid0 + C),
+    ):
+        keep = np.isfinite(bound).ravel()
+        r = np.arange(N * m)
+        rows = [r, r]
+        cols = [p, N + p]
+        vals = [(sign * (bx.Bx - bx.mid1) - rad1).ravel(), sign * bx.A.ravel()]
+        if free and k:
+            rows.append(np.repeat(r, k))
+            cols.append(2 * N + (p[:, None] * k + np.arange(k)[None, :]).ravel())
+            vals.append(sign * bx.D.reshape(N * m, k).ravel())
+        G = sp.csr_matrix(
+            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+            shape=(N * m, _cols(N, k, free)[2]),
+        )
+        blocks.append(G[keep])
+        rhs.append(bound.ravel()[keep])
+    return sp.vstack(blocks).tocsr(), np.concatenate(rhs)
+
+
+def _family_rows(
+    lp: SmoothLP, fam: RateFamily, first: bool, last: bool
+) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray, np.ndarray]:
+    """``L z + d`` of each row of ``fam`` at both ends of every interval, its limit and
+    the node ``p*`` whose ``X̄`` scales it (rows at a node at rest drop out)."""
+    s = lp.s
+    N, r = fam.a.shape
+    k = 0 if lp.eta is not None or fam.E is None else fam.E.shape[2]
+    nz = _cols(N, lp.box.D.shape[2], lp.eta is None)[2]
+    d = np.diff(s)
+    K = np.repeat(np.arange(N - 1), 2 * r)
+    e = np.tile(np.repeat([0, 1], r), N - 1)
+    j = np.tile(np.arange(r), 2 * (N - 1))
+    p = K + e
+    R = np.arange(K.size)
+    a, b, c = fam.a[p, j], fam.b[p, j], fam.c[p, j]
+    ga = a / d[K]
+    lo_u, hi_u = ga * -1.0, ga
+    full = np.ones(K.size, dtype=bool)  # rows with every term (ṡ_p > 0 possible)
+    pstar = p.copy()
+    if first:
+        m0 = K == 0
+        lo_u[m0] = 0.0
+        hi_u[m0] = a[m0] / (3.0 * d[0])
+        full[m0 & (e == 0)] = False
+        pstar[m0] = 1
+    if last:
+        m1 = K == N - 2
+        hi_u[m1] = 0.0
+        lo_u[m1] = -a[m1] / (3.0 * d[-1])
+        full[m1 & (e == 1)] = False
+        pstar[m1] = N - 2
+    rows = [R, R, R[full], R[full]]
+    cols = [N + K, N + K + 1, N + p[full], p[full]]
+    vals = [lo_u, hi_u, b[full], c[full]]
+    if k:
+        rk = np.repeat(R[full], k)
+        kk = np.tile(np.arange(k), int(full.sum()))
+        pf, Kf = np.repeat(p[full], k), np.repeat(K[full], k)
+        E = fam.E[p[full], j[full]].ravel()
+        F = (fam.F[p[full], j[full]] / d[K[full]][:, None]).ravel()
+        rows += [rk, rk, rk]
+        cols += [2 * N + pf * k + kk, 2 * N + (Kf + 1) * k + kk, 2 * N + Kf * k + kk]
+        vals += [E, F, -F]
+    L = sp.csr_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(K.size, nz)
+    )
+    const = np.where(full, fam.d[p, j], 0.0)
+    lim = fam.lim[p, j]
+    keep = np.isfinite(lim)
+    return L[keep], const[keep], lim[keep], pstar[keep]
+
+
+def _equalities(lp: SmoothLP, first: bool, last: bool, nz: int) -> sp.csr_matrix:
+    """Continuity of the model: ``x_{k+1} − x_k − (u_k + u_{k+1}) Δ_k = 0``."""
+    N = lp.s.shape[0]
+    d = np.diff(lp.s)
+    K = np.arange(N - 1)
+    cu0, cu1 = -d.copy(), -d.copy()
+    cx0 = -np.ones(N - 1)
+    cx1 = np.ones(N - 1)
+    if first:  # x_1 = 1.5 u_1 Δ_0
+        cx0[0], cu0[0], cu1[0] = 0.0, 0.0, -1.5 * d[0]
+    if last:  # x_{N−2} = −1.5 u_{N−2} Δ
+        cx1[-1], cx0[-1], cu0[-1], cu1[-1] = 0.0, 1.0, 1.5 * d[-1], 0.0
+    rows = np.concatenate([K, K, K, K])
+    cols = np.concatenate([K, K + 1, N + K, N + K + 1])
+    vals = np.concatenate([cx0, cx1, cu0, cu1])
+    return sp.csr_matrix((vals, (rows, cols)), shape=(N - 1, nz))
+
+
+def _weights(s: np.ndarray, x: np.ndarray, first: bool, last: bool) -> np.ndarray:
+    """``∂T/∂x`` of the surrogate ``T = Σ 2Δ/(√x_k + √x_{k+1})`` (``3Δ/√x`` on a cubic
+    end interval) at ``x``, (N,); ``x`` clipped away from 0."""
+    r = np.sqrt(np.maximum(x, 1e-12 * max(float(x.max()), 1e-12)))
+    d = np.diff(s)
+    gi = -d / (r[:-1] + r[1:]) ** 2
+    w = np.zeros_like(x)
+    w[:-1] += gi / r[:-1]
+    w[1:] += gi / r[1:]
+    if first:
+        w[0], w[1] = 0.0, w[1] - gi[0] / r[1] - 1.5 * d[0] / r[1] ** 3
+    if last:
+        w[-1], w[-2] = 0.0, w[-2] - gi[-1] / r[-2] - 1.5 * d[-1] / r[-2] ** 3
+    return w
+
+
+def solve_smooth(lp: SmoothLP) -> SmoothSolution:
+    """The sequential LP of the module docstring, from ``X̄ = x_topp``."""
+    N = lp.s.shape[0]
+    kb = lp.box.D.shape[2]
+    free = lp.eta is None
+    nz = _cols(N, kb, free)[2]
+    first = lp.smooth_ends and lp.x_start == 0.0
+    last = lp.smooth_ends and lp.x_end == 0.0
+    G, h = _box_rows(lp)
+    fams = [_family_rows(lp, f, first, last) for f in lp.families]
+    Aeq = _equalities(lp, first, last, nz)
+    Lall = sp.vstack([f[0] for f in fams] + [sp.csr_matrix((0, nz))]).tocsr()
+    const = np.concatenate([f[1] for f in fams] + [np.zeros(0)])
+    lim = np.concatenate([f[2] for f in fams] + [np.zeros(0)])
+    pstar = np.concatenate([f[3] for f in fams] + [np.zeros(0, dtype=int)]).astype(int)
+    A_rate = sp.vstack([Lall, -Lall]).tocsr()
+    u_lo = np.full(N, -np.inf)
+    u_hi = np.full(N, np.inf)
+    if lp.smooth_ends:
+        u_lo[0] = u_hi[0] = u_lo[-1] = u_hi[-1] = 0.0
+    x_cap = np.maximum(lp.x_topp, 0.0)
+    Xbar = x_cap.copy()
+    x_prev = x_cap.copy()
+    best: SmoothSolution | None = None
+    hist: list[float] = []
+    msg = ""
+    for it in range(lp.max_iter):
+        with np.errstate(divide="ignore"):
+            rhs = lim / np.sqrt(Xbar[pstar])
+        ok = np.isfinite(np.concatenate([rhs, rhs]))
+        A_ub = sp.vstack([G, A_rate[ok]]).tocsr()
+        b_ub = np.concatenate([h, np.concatenate([rhs - const, rhs + const])[ok]])
+        x_lo, x_hi = np.zeros(N), Xbar.copy()
+        x_lo[0] = x_hi[0] = lp.x_start
+        x_lo[-1] = x_hi[-1] = lp.x_end
+        bounds = np.concatenate(
+            [np.stack([x_lo, x_hi], 1), np.stack([u_lo, u_hi], 1), np.full((nz - 2 * N, 2), np.nan)]
+        )
+        bounds[2 * N :] = [-np.inf, np.inf]
+        c = np.zeros(nz)
+        c[:N] = _weights(lp.s, x_prev, first, last)
+        c[:N] /= max(float(np.abs(c[:N]).max()), 1e-300)
+        res = linprog(
+            c, A_ub=A_ub, b_ub=b_ub, A_eq=Aeq, b_eq=np.zeros(N - 1), bounds=bounds, method="highs"
+        )
+        if res.status != 0 or res.x is None:
+            msg = f"the LP of iteration {it + 1} failed: {res.message}"
+            break
+        z = res.x
+        x = np.maximum(z[:N], 0.0)
+        u = z[N : 2 * N].copy()
+        x[0], x[-1] = lp.x_start, lp.x_end
+        if lp.smooth_ends:
+            u[0] = u[-1] = 0.0
+        eta = z[2 * N :].reshape(N, kb) if free else lp.eta
+        T = float(smooth_times(lp.s, x, u)[-1])
+        hist.append(T)
+        if best is None or T < best.T:
+            best = SmoothSolution(x, u, eta, T, it + 1, "ok", "", ())
+        if len(hist) > 2 and abs(hist[-2] - T) <= T_RTOL * T and it >= len(TRUST) // 2:
+            break
+        delta = TRUST[min(it, len(TRUST) - 1)]
+        Xbar = np.minimum(x_cap, (1.0 + delta) * x)
+        Xbar[0], Xbar[-1] = lp.x_start, lp.x_end
+        x_prev = x
+    if best is None or not np.isfinite(best.T):
+        z0 = np.zeros(N)
+        return SmoothSolution(
+            z0,
+            z0.copy(),
+            np.zeros((N, kb)),
+            np.inf,
+            len(hist),
+            "infeasible",
+            msg or "no iterate reaches the end",
+            tuple(hist),
+        )
+    return SmoothSolution(best.x, best.u, best.eta, best.T, len(hist), "ok", msg, tuple(hist))
