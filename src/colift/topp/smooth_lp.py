@@ -13,17 +13,18 @@ satisfies the true limits at the nodes. ``X̄`` starts at the time-optimal profi
 slower profile's ``x`` exceeds it: every row of the smooth plan is one of the
 time-optimal plan's or an extra one) and follows the iterates,
 ``X̄ = min(x_topp, (1 + δ) x)`` with ``δ`` shrinking; the objective is the traversal
-time linearised at the last iterate (``T`` is convex in ``x``). HiGHS (scipy) solves
-each LP; the best iterate by the true ``T`` is kept.
+time linearised at the last iterate (``T`` is convex in ``x``). One HiGHS model
+(highspy) solves every LP, each warm-started from the last basis; the best iterate by
+the true ``T`` is kept.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import highspy
 import numpy as np
 import scipy.sparse as sp
-from scipy.optimize import linprog
 
 from .rows import BoxRows
 from .smooth import smooth_times
@@ -206,6 +207,84 @@ def _weights(s: np.ndarray, x: np.ndarray, first: bool, last: bool) -> np.ndarra
     return w
 
 
+class _Model:
+    """The LP of every iteration in one HiGHS instance: rows ``[G; L; Aeq]`` with ``G z ≤ h``,
+    ``−rhs − d ≤ L z ≤ rhs − d`` and ``Aeq z = 0``; an iteration changes the bounds of the
+    ``L`` rows and of ``x`` and the costs only, so HiGHS starts from the last basis."""
+
+    def __init__(self, G: sp.csr_matrix, h: np.ndarray, L: sp.csr_matrix, Aeq: sp.csr_matrix):
+        A = sp.vstack([G, L, Aeq]).tocsc()
+        nz = A.shape[1]
+        self.nG, self.nL, self.nz = G.shape[0], L.shape[0], nz
+        lp = highspy.HighsLp()
+        lp.num_col_, lp.num_row_ = nz, A.shape[0]
+        lp.col_cost_ = np.zeros(nz)
+        lp.col_lower_ = np.full(nz, -highspy.kHighsInf)
+        lp.col_upper_ = np.full(nz, highspy.kHighsInf)
+        inf = np.full(self.nL, highspy.kHighsInf)
+        lp.row_lower_ = np.concatenate(
+            [np.full(self.nG, -highspy.kHighsInf), -inf, np.zeros(Aeq.shape[0])]
+        )
+        lp.row_upper_ = np.concatenate([h, inf, np.zeros(Aeq.shape[0])])
+        lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+        lp.a_matrix_.start_ = A.indptr
+        lp.a_matrix_.index_ = A.indices
+        lp.a_matrix_.value_ = A.data
+        self.h = highspy.Highs()
+        self.h.setOptionValue("output_flag", False)
+        # (measured on `paper` at 1001 points: presolve off saves 40 % over the warm starts)
+        self.h.setOptionValue("presolve", "off")
+        self.h.passModel(lp)
+        self.cols = np.arange(nz, dtype=np.int32)
+        self.rows = np.arange(self.nG, self.nG + self.nL, dtype=np.int32)
+
+    def solve(
+        self, c: np.ndarray, lo: np.ndarray, hi: np.ndarray, r_lo: np.ndarray, r_hi: np.ndarray
+    ) -> tuple[np.ndarray | None, str]:
+        big = highspy.kHighsInf
+        h = self.h
+        h.changeColsCost(self.nz, self.cols, c)
+        h.changeColsBounds(self.nz, self.cols, np.clip(lo, -big, big), np.clip(hi, -big, big))
+        if self.nL:
+            h.changeRowsBounds(
+                self.nL, self.rows, np.clip(r_lo, -big, big), np.clip(r_hi, -big, big)
+            )
+        h.run()
+        status = h.getModelStatus()
+        if status != highspy.HighsModelStatus.kOptimal:
+            return None, h.modelStatusToString(status)
+        return np.asarray(h.getSolution().col_value, dtype=float), ""
+
+
+def _assemble(lp: SmoothLP, first: bool, last: bool):
+    """The :class:`_Model` of ``lp`` and its rate rows' constants, limits and ``p*``."""
+    N = lp.s.shape[0]
+    nz = _cols(N, lp.box.D.shape[2], lp.eta is None)[2]
+    G, h = _box_rows(lp)
+    fams = [_family_rows(lp, f, first, last) for f in lp.families]
+    L = sp.vstack([f[0] for f in fams] + [sp.csr_matrix((0, nz))]).tocsr()
+    const = np.concatenate([f[1] for f in fams] + [np.zeros(0)])
+    lim = np.concatenate([f[2] for f in fams] + [np.zeros(0)])
+    pstar = np.concatenate([f[3] for f in fams] + [np.zeros(0, dtype=int)]).astype(int)
+    return _Model(G, h, L, _equalities(lp, first, last, nz)), const, lim, pstar
+
+
+def _bounds(lp: SmoothLP, Xbar: np.ndarray, nz: int) -> tuple[np.ndarray, np.ndarray]:
+    """Column bounds: ``0 ≤ x ≤ X̄`` (the ends fixed), ``s̈`` free but ``0`` at a smooth
+    end and ``≥ 0`` (``≤ 0``) at a start from (a stop at) rest, ``η`` free."""
+    N = lp.s.shape[0]
+    lo, hi = np.full(nz, -np.inf), np.full(nz, np.inf)
+    lo[:N], hi[:N] = 0.0, Xbar
+    lo[0] = hi[0] = lp.x_start
+    lo[N - 1] = hi[N - 1] = lp.x_end
+    if lp.smooth_ends:
+        lo[N] = hi[N] = lo[2 * N - 1] = hi[2 * N - 1] = 0.0
+    else:
+        lo[N] = 0.0 if lp.x_start == 0.0 else -np.inf
+        hi[2 * N - 1] = 0.0 if lp.x_end == 0.0 else np.inf
+    return lo, hi
+
+
 def solve_smooth(lp: SmoothLP) -> SmoothSolution:
     """The sequential LP of the module docstring, from ``X̄ = x_topp``."""
     N = lp.s.shape[0]
@@ -214,18 +293,7 @@ def solve_smooth(lp: SmoothLP) -> SmoothSolution:
     nz = _cols(N, kb, free)[2]
     first = lp.smooth_ends and lp.x_start == 0.0
     last = lp.smooth_ends and lp.x_end == 0.0
-    G, h = _box_rows(lp)
-    fams = [_family_rows(lp, f, first, last) for f in lp.families]
-    Aeq = _equalities(lp, first, last, nz)
-    Lall = sp.vstack([f[0] for f in fams] + [sp.csr_matrix((0, nz))]).tocsr()
-    const = np.concatenate([f[1] for f in fams] + [np.zeros(0)])
-    lim = np.concatenate([f[2] for f in fams] + [np.zeros(0)])
-    pstar = np.concatenate([f[3] for f in fams] + [np.zeros(0, dtype=int)]).astype(int)
-    A_rate = sp.vstack([Lall, -Lall]).tocsr()
-    u_lo = np.full(N, -np.inf)
-    u_hi = np.full(N, np.inf)
-    if lp.smooth_ends:
-        u_lo[0] = u_hi[0] = u_lo[-1] = u_hi[-1] = 0.0
+    model, const, lim, pstar = _assemble(lp, first, last)
     x_cap = np.maximum(lp.x_topp, 0.0)
     Xbar = x_cap.copy()
     x_prev = x_cap.copy()
@@ -235,26 +303,13 @@ def solve_smooth(lp: SmoothLP) -> SmoothSolution:
     for it in range(lp.max_iter):
         with np.errstate(divide="ignore"):
             rhs = lim / np.sqrt(Xbar[pstar])
-        ok = np.isfinite(np.concatenate([rhs, rhs]))
-        A_ub = sp.vstack([G, A_rate[ok]]).tocsr()
-        b_ub = np.concatenate([h, np.concatenate([rhs - const, rhs + const])[ok]])
-        x_lo, x_hi = np.zeros(N), Xbar.copy()
-        x_lo[0] = x_hi[0] = lp.x_start
-        x_lo[-1] = x_hi[-1] = lp.x_end
-        bounds = np.concatenate(
-            [np.stack([x_lo, x_hi], 1), np.stack([u_lo, u_hi], 1), np.full((nz - 2 * N, 2), np.nan)]
-        )
-        bounds[2 * N :] = [-np.inf, np.inf]
         c = np.zeros(nz)
         c[:N] = _weights(lp.s, x_prev, first, last)
         c[:N] /= max(float(np.abs(c[:N]).max()), 1e-300)
-        res = linprog(
-            c, A_ub=A_ub, b_ub=b_ub, A_eq=Aeq, b_eq=np.zeros(N - 1), bounds=bounds, method="highs"
-        )
-        if res.status != 0 or res.x is None:
-            msg = f"the LP of iteration {it + 1} failed: {res.message}"
+        z, why = model.solve(c, *_bounds(lp, Xbar, nz), -rhs - const, rhs - const)
+        if z is None:
+            msg = f"the LP of iteration {it + 1} failed: {why}"
             break
-        z = res.x
         x = np.maximum(z[:N], 0.0)
         u = z[N : 2 * N].copy()
         x[0], x[-1] = lp.x_start, lp.x_end
@@ -273,14 +328,8 @@ def solve_smooth(lp: SmoothLP) -> SmoothSolution:
         x_prev = x
     if best is None or not np.isfinite(best.T):
         z0 = np.zeros(N)
+        why = msg or "no iterate reaches the end"
         return SmoothSolution(
-            z0,
-            z0.copy(),
-            np.zeros((N, kb)),
-            np.inf,
-            len(hist),
-            "infeasible",
-            msg or "no iterate reaches the end",
-            tuple(hist),
+            z0, z0.copy(), np.zeros((N, kb)), np.inf, len(hist), "infeasible", why, tuple(hist)
         )
     return SmoothSolution(best.x, best.u, best.eta, best.T, len(hist), "ok", msg, tuple(hist))
