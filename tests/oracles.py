@@ -218,3 +218,74 @@ def toppra_time_with_rates(rows, s, dq, ddq, vlim, alim) -> float | None:
     if sd is None:
         return None
     return float(np.sum(2 * np.diff(s) / (sd[:-1] + sd[1:])))
+
+
+def smooth_time_ipopt(s, A, B, C, U, dq, ddq, J, R, guess, K: int = 60, full: bool = False):
+    """The least ``T`` of a rest-to-rest motion with ``s̈ = 0`` at both ends, by a direct
+    collocation in time (casadi + IPOPT): states ``s, ṡ, s̈`` at ``K + 1`` times, the
+    path jerk constant on each of the ``K`` steps (integrated exactly), ``T`` free.
+
+    At every time node: ``|A s̈ + B ṡ² + C| ≤ U`` (eq. 21 with ``η`` fixed, (N, m) on the
+    grid ``s``), ``|q′ s⃛ + 3 q″ ṡ s̈ + q‴ ṡ³| ≤ J`` with the step's jerk on both sides,
+    and ``|A′ ṡ s̈ + A s⃛ + B′ ṡ³ + 2B ṡ s̈ + C′ ṡ| ≤ R``. ``q‴``, ``A′``, ``B′``, ``C′``
+    are casadi's derivatives of B-spline interpolants of ``q″``, ``A``, ``B``, ``C``
+    (not colift's differences). ``guess``: ``(t, s, ṡ, s̈)`` arrays of a plan, the
+    starting point. Returns ``T`` [s]; raises if IPOPT does not converge.
+    """
+    import casadi as ca
+
+    grid = [np.asarray(s, dtype=float).tolist()]
+    sym = ca.MX.sym("s")
+
+    def spline(name, arr):
+        f = ca.interpolant(name, "bspline", grid, np.asarray(arr, dtype=float).ravel().tolist())
+        val = f(sym)
+        return ca.Function(name, [sym], [val, ca.jacobian(val, sym)])
+
+    fA, fB, fC = spline("A", A), spline("B", B), spline("C", C)
+    fdq, fddq = spline("dq", dq), spline("ddq", ddq)
+    opti = ca.Opti()
+    T = opti.variable()
+    S, V, Acc = opti.variable(K + 1), opti.variable(K + 1), opti.variable(K + 1)
+    Jk = opti.variable(K)
+    h = T / K
+    opti.subject_to(S[1:] == S[:-1] + V[:-1] * h + Acc[:-1] * h**2 / 2 + Jk * h**3 / 6)
+    opti.subject_to(V[1:] == V[:-1] + Acc[:-1] * h + Jk * h**2 / 2)
+    opti.subject_to(Acc[1:] == Acc[:-1] + Jk * h)
+    for var, a, b in ((S, 0.0, 1.0), (V, 0.0, 0.0), (Acc, 0.0, 0.0)):
+        opti.subject_to(var[0] == a)
+        opti.subject_to(var[K] == b)
+    opti.subject_to(opti.bounded(0, S, 1))
+    opti.subject_to(V >= 0)
+    opti.subject_to(T >= 1e-3)
+    U, J = np.asarray(U, dtype=float), np.asarray(J, dtype=float)
+    R = None if R is None else np.asarray(R, dtype=float)
+    for i in range(K + 1):
+        si, vi, ai = S[i], V[i], Acc[i]
+        a_, da = fA(si)
+        b_, db = fB(si)
+        c_, dc = fC(si)
+        opti.subject_to(opti.bounded(-U, a_ * ai + b_ * vi**2 + c_, U))
+        q1, _ = fdq(si)
+        q2, q3 = fddq(si)
+        for j in {max(i - 1, 0), min(i, K - 1)}:
+            jerk = q1 * Jk[j] + 3 * q2 * vi * ai + q3 * vi**3
+            opti.subject_to(opti.bounded(-J, jerk, J))
+            if R is not None:
+                rate = da * vi * ai + a_ * Jk[j] + db * vi**3 + 2 * b_ * vi * ai + dc * vi
+                opti.subject_to(opti.bounded(-R, rate, R))
+    t0, s0, v0, a0 = (np.asarray(g, dtype=float) for g in guess)
+    tg = np.linspace(0.0, t0[-1], K + 1)
+    opti.set_initial(T, t0[-1])
+    opti.set_initial(S, np.interp(tg, t0, s0))
+    opti.set_initial(V, np.interp(tg, t0, v0))
+    opti.set_initial(Acc, np.interp(tg, t0, a0))
+    opti.set_initial(Jk, np.diff(np.interp(tg, t0, a0)) / (t0[-1] / K))
+    opti.minimize(T)
+    ipopt = {"print_level": 0, "max_iter": 3000, "tol": 1e-9, "sb": "yes"}
+    ipopt["mu_strategy"] = "adaptive"
+    opti.solver("ipopt", {"print_time": False}, ipopt)
+    sol = opti.solve()
+    if full:
+        return float(sol.value(T)), sol.value(S), sol.value(V), sol.value(Acc), sol.value(Jk)
+    return float(sol.value(T))

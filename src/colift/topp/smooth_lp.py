@@ -7,15 +7,17 @@ end: ``x_1 = 1.5 u_1 Δ_0``). The torque, ``[limits]`` and joint-rate rows hold 
 node with its own ``s̈`` (linear). A rate row (joint jerk, torque rate) at node ``p`` of
 interval ``k`` reads ``ṡ_p · L`` with ``L = a g_k + b u_p + c x_p + d + E η_p + F η′_k``
 linear (``g_k = (u_{k+1} − u_k)/Δ_k`` is ``u′``, ``η′_k = (η_{k+1} − η_k)/Δ_k``); it is
-not convex in ``(x, u)``. Every LP bounds ``x_p ≤ X̄_p`` and asks ``|L| ≤ lim/√X̄_p``,
-which implies the true row ``√x_p |L| ≤ lim`` for every point it admits: each iterate
-satisfies the true limits at the nodes. ``X̄`` starts at the time-optimal profile (no
-slower profile's ``x`` exceeds it: every row of the smooth plan is one of the
-time-optimal plan's or an extra one) and follows the iterates,
-``X̄ = min(x_topp, (1 + δ) x)`` with ``δ`` shrinking; the objective is the traversal
-time linearised at the last iterate (``T`` is convex in ``x``). One HiGHS model
-(highspy) solves every LP, each warm-started from the last basis; the best iterate by
-the true ``T`` is kept.
+not convex in ``(x, u)``: it is the set ``|L| ≤ lim/√x_p``, below a convex function of
+``x_p``. The LP takes the tangent at the last iterate ``x̄``,
+``|L| ≤ (lim/√x̄_p)(3/2 − x_p/(2x̄_p))``, which lies below ``lim/√x_p`` for every
+``x_p > 0``: every point the LP admits satisfies the true rows at the nodes, and at
+``x = x̄`` the tangent is exact. The first ``x̄`` is the time-optimal profile ``x_topp``,
+and ``x ≤ x_topp`` (nearly implied: the smooth plan has the time-optimal plan's rows and
+more; measured, IPOPT's smooth optimum of ``paper`` at 101 points exceeds it by 0.3 %
+at most); then ``x ≤ (1 + δ) x̄`` keeps each step near the point where the objective,
+the traversal time linearised there (``T`` is convex in ``x``), is exact, ``δ``
+shrinking. One HiGHS model (highspy) solves every LP, each warm-started from the last
+basis; the best iterate by the true ``T`` is kept.
 """
 
 from __future__ import annotations
@@ -208,56 +210,77 @@ def _weights(s: np.ndarray, x: np.ndarray, first: bool, last: bool) -> np.ndarra
 
 
 class _Model:
-    """The LP of every iteration in one HiGHS instance: rows ``[G; L; Aeq]`` with ``G z ≤ h``,
-    ``−rhs − d ≤ L z ≤ rhs − d`` and ``Aeq z = 0``; an iteration changes the bounds of the
-    ``L`` rows and of ``x`` and the costs only, so HiGHS starts from the last basis."""
+    """The LP of every iteration, warm-started in one HiGHS instance. Rows ``G z ≤ h``;
+    ``±(√x̄_{p*}/lim)(L z + d) + x_{p*}/(2x̄_{p*}) ≤ 3/2`` (the tangent at ``x̄`` of
+    ``lim/√x``, which lies below it: ``1/√x`` is convex; scaled by ``√x̄`` so that the
+    coefficients stay of order one near the ends); ``Aeq z = 0``. An iteration passes
+    the model with new tangents, bounds and costs and the last basis."""
 
-    def __init__(self, G: sp.csr_matrix, h: np.ndarray, L: sp.csr_matrix, Aeq: sp.csr_matrix):
-        A = sp.vstack([G, L, Aeq]).tocsc()
-        nz = A.shape[1]
-        self.nG, self.nL, self.nz = G.shape[0], L.shape[0], nz
-        lp = highspy.HighsLp()
-        lp.num_col_, lp.num_row_ = nz, A.shape[0]
-        lp.col_cost_ = np.zeros(nz)
-        lp.col_lower_ = np.full(nz, -highspy.kHighsInf)
-        lp.col_upper_ = np.full(nz, highspy.kHighsInf)
-        inf = np.full(self.nL, highspy.kHighsInf)
-        lp.row_lower_ = np.concatenate(
-            [np.full(self.nG, -highspy.kHighsInf), -inf, np.zeros(Aeq.shape[0])]
+    def __init__(self, G, h: np.ndarray, L, d: np.ndarray, lim: np.ndarray, pstar, Aeq) -> None:
+        self.N, self.nz = Aeq.shape[0] + 1, G.shape[1]
+        self.G, self.h_ub, self.Aeq = G, h, Aeq
+        self.L = (sp.diags(1.0 / lim) @ L).tocsr()
+        self.dl, self.pstar = d / lim, pstar
+        self.tan = sp.csr_matrix(
+            (np.ones(pstar.size), (np.arange(pstar.size), pstar)), shape=(pstar.size, self.nz)
         )
-        lp.row_upper_ = np.concatenate([h, inf, np.zeros(Aeq.shape[0])])
+        self.h = highspy.Highs()
+        self.h.setOptionValue("output_flag", False)
+        self.basis = None
+
+    def _lp(self, c, lo, hi, xbar: np.ndarray) -> highspy.HighsLp:
+        big = highspy.kHighsInf
+        on = xbar[self.pstar] > 0.0
+        xb = np.where(on, xbar[self.pstar], 1.0)
+        sc = np.where(on, np.sqrt(xb), 0.0)
+        tan = sp.diags(np.where(on, 0.5 / xb, 0.0)) @ self.tan
+        SL = sp.diags(sc) @ self.L
+        A = sp.vstack([self.G, SL + tan, -SL + tan, self.Aeq]).tocsc()
+        up = np.where(on, 1.5, big)
+        lp = highspy.HighsLp()
+        lp.num_col_, lp.num_row_ = self.nz, A.shape[0]
+        lp.col_cost_ = c
+        lp.col_lower_ = np.clip(lo, -big, big)
+        lp.col_upper_ = np.clip(hi, -big, big)
+        ne = self.Aeq.shape[0]
+        lp.row_lower_ = np.concatenate([np.full(A.shape[0] - ne, -big), np.zeros(ne)])
+        lp.row_upper_ = np.concatenate(
+            [
+                self.h_ub,
+                np.minimum(up - sc * self.dl, big),
+                np.minimum(up + sc * self.dl, big),
+                np.zeros(ne),
+            ]
+        )
         lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
         lp.a_matrix_.start_ = A.indptr
         lp.a_matrix_.index_ = A.indices
         lp.a_matrix_.value_ = A.data
-        self.h = highspy.Highs()
-        self.h.setOptionValue("output_flag", False)
-        # (measured on `paper` at 1001 points: presolve off saves 40 % over the warm starts)
-        self.h.setOptionValue("presolve", "off")
-        self.h.passModel(lp)
-        self.cols = np.arange(nz, dtype=np.int32)
-        self.rows = np.arange(self.nG, self.nG + self.nL, dtype=np.int32)
+        return lp
 
     def solve(
-        self, c: np.ndarray, lo: np.ndarray, hi: np.ndarray, r_lo: np.ndarray, r_hi: np.ndarray
+        self, c: np.ndarray, lo: np.ndarray, hi: np.ndarray, xbar: np.ndarray
     ) -> tuple[np.ndarray | None, str]:
-        big = highspy.kHighsInf
+        """The LP with the tangents at ``xbar`` (N,) (none where it is 0)."""
         h = self.h
-        h.changeColsCost(self.nz, self.cols, c)
-        h.changeColsBounds(self.nz, self.cols, np.clip(lo, -big, big), np.clip(hi, -big, big))
-        if self.nL:
-            h.changeRowsBounds(
-                self.nL, self.rows, np.clip(r_lo, -big, big), np.clip(r_hi, -big, big)
-            )
+        h.passModel(self._lp(c, lo, hi, xbar))
+        if self.basis is not None:  # warm start: the structure is the same
+            # presolve would discard the basis, and the steepest-edge weights of a warm
+            # basis cost seconds to set up (measured on `paper` at 1001 points, under
+            # load: 3.5 s against 0.3 s with Devex pricing for an LP of 12 iterations)
+            h.setOptionValue("presolve", "off")
+            h.setOptionValue("simplex_dual_edge_weight_strategy", 1)
+            h.setBasis(self.basis)
         h.run()
         status = h.getModelStatus()
         if status != highspy.HighsModelStatus.kOptimal:
             return None, h.modelStatusToString(status)
+        self.basis = h.getBasis()
         return np.asarray(h.getSolution().col_value, dtype=float), ""
 
 
-def _assemble(lp: SmoothLP, first: bool, last: bool):
-    """The :class:`_Model` of ``lp`` and its rate rows' constants, limits and ``p*``."""
+def _assemble(lp: SmoothLP, first: bool, last: bool) -> _Model:
+    """The :class:`_Model` of ``lp``."""
     N = lp.s.shape[0]
     nz = _cols(N, lp.box.D.shape[2], lp.eta is None)[2]
     G, h = _box_rows(lp)
@@ -266,7 +289,7 @@ def _assemble(lp: SmoothLP, first: bool, last: bool):
     const = np.concatenate([f[1] for f in fams] + [np.zeros(0)])
     lim = np.concatenate([f[2] for f in fams] + [np.zeros(0)])
     pstar = np.concatenate([f[3] for f in fams] + [np.zeros(0, dtype=int)]).astype(int)
-    return _Model(G, h, L, _equalities(lp, first, last, nz)), const, lim, pstar
+    return _Model(G, h, L, const, lim, pstar, _equalities(lp, first, last, nz))
 
 
 def _bounds(lp: SmoothLP, Xbar: np.ndarray, nz: int) -> tuple[np.ndarray, np.ndarray]:
@@ -293,7 +316,7 @@ def solve_smooth(lp: SmoothLP) -> SmoothSolution:
     nz = _cols(N, kb, free)[2]
     first = lp.smooth_ends and lp.x_start == 0.0
     last = lp.smooth_ends and lp.x_end == 0.0
-    model, const, lim, pstar = _assemble(lp, first, last)
+    model = _assemble(lp, first, last)
     x_cap = np.maximum(lp.x_topp, 0.0)
     Xbar = x_cap.copy()
     x_prev = x_cap.copy()
@@ -301,12 +324,10 @@ def solve_smooth(lp: SmoothLP) -> SmoothSolution:
     hist: list[float] = []
     msg = ""
     for it in range(lp.max_iter):
-        with np.errstate(divide="ignore"):
-            rhs = lim / np.sqrt(Xbar[pstar])
         c = np.zeros(nz)
         c[:N] = _weights(lp.s, x_prev, first, last)
         c[:N] /= max(float(np.abs(c[:N]).max()), 1e-300)
-        z, why = model.solve(c, *_bounds(lp, Xbar, nz), -rhs - const, rhs - const)
+        z, why = model.solve(c, *_bounds(lp, Xbar, nz), x_prev)
         if z is None:
             msg = f"the LP of iteration {it + 1} failed: {why}"
             break
