@@ -8,12 +8,20 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 from conftest import variant
+from scipy.integrate import quad
+from scipy.optimize import brentq
 
-from colift import ColiftError, load_scenario, scenario_from_dict
+from colift import ColiftError, load_scenario, plan, scenario_from_dict
 from colift.cli import main
+from colift.planning.continuous_smooth import EDGE, check_smooth, smooth_motion
+from colift.problem.points import build_points
+from colift.problem.problem import build_problem
+from colift.problem.smooth_rows import jerk_family, torque_rate_family
 from colift.scenario import scenario_to_toml
+from colift.topp.smooth import smooth_at
 
 JERK = (400.0, 400.0, 400.0)
 RATE = (4000.0, 4000.0, 4000.0)
@@ -83,3 +91,149 @@ def test_spatial_smooth_fields_round_trip(tmp_path):
     assert back.robots[0].jerk_limits == (500.0,) * 6 and back.robots[1].torque_rate_limits is None
     with pytest.raises(ColiftError, match=r"robots\['left'\]\.jerk_limits"):
         dataclasses.replace(sc.robots[0], jerk_limits=(1.0, -2.0, 1.0, 1.0, 1.0, 1.0))
+
+
+# ---------------------------------------------------------------- the plan and its check
+
+N_PAPER = 121
+#: about 70 % of the smooth plan's peak torque rate with the jerk limit alone (measured:
+#: 3643 N·m/s on right.joint2), so that both families bind
+PAPER_RATE = (2500.0,) * 3
+
+
+@pytest.fixture(scope="module")
+def paper_smooth():
+    """The smooth ``none`` plan of `paper` (jerk and torque-rate limits, smooth ends)."""
+    sc = with_smooth(
+        load_scenario("paper").with_grid(N_PAPER),
+        jerk=(200.0,) * 3,
+        rate=PAPER_RATE,
+        smooth_ends=True,
+    )
+    res = plan(sc, "none")
+    return sc, res, build_problem(sc, res.s)
+
+
+def test_smooth_plan_is_ok_and_within_every_limit(paper_smooth):
+    sc, res, pb = paper_smooth
+    assert res.status == "ok", res.message
+    chk = res.continuous_check
+    assert chk.passed and chk.max_ratio <= 1 + sc.planner.tolerance
+    # the check covered both families (their labels are among its rows)
+    _, every = check_smooth(pb, res.sdot**2, res.sddot_nodes, res.eta, 2, False)
+    assert any(lab.endswith(".jerk") for lab in every.labels)
+    assert any(lab.endswith(".torque_rate") for lab in every.labels)
+    assert np.abs(res.qddd).max() <= 200.0 * (1 + sc.planner.tolerance)
+    assert np.abs(res.tau_dot).max() <= 2500.0 * (1 + sc.planner.tolerance)
+    # and it is slower than the time-optimal plan, which it must not claim to be
+    assert res.traversal_time > plan(load_scenario("paper").with_grid(N_PAPER)).traversal_time
+
+
+def test_smooth_ends_start_and_stop_at_the_holding_torques(paper_smooth):
+    sc, res, pb = paper_smooth
+    assert res.sddot_nodes[0] == 0.0 and res.sddot_nodes[-1] == 0.0
+    assert res.sddot_end == 0.0
+    assert np.all(res.qdd[:, [0, -1]] == 0.0)
+    # at rest with s̈ = 0 the torque is the gravity row of eq. (21) alone
+    tau = pb.index.join(list(res.torques))
+    np.testing.assert_allclose(tau[[0, -1]], pb.c[[0, -1]], rtol=0, atol=1e-9)
+    # without smooth_ends the same limits start with s̈ > 0 (the flag does something)
+    free = plan(sc.with_planner(smooth_ends=False), "none", check=False)
+    assert free.sddot_nodes[0] > 1.0 and free.sddot_nodes[-1] < -1.0
+
+
+def _time_of(pb, x, u, k):
+    """``t(s) − t(s_k)`` inside interval ``k`` by adaptive quadrature of ``1/ṡ``."""
+    s0, s1 = pb.s[k], pb.s[k + 1]
+
+    def sd(r):
+        f = np.array([(r - s0) / (s1 - s0)])
+        return float(np.sqrt(smooth_at(pb.s, x, u, np.array([k]), f)[0][0]))
+
+    return lambda r: quad(lambda v: 1.0 / sd(v), s0, r, epsabs=1e-15, epsrel=1e-13)[0]
+
+
+def test_jerk_is_the_second_time_difference_of_the_planned_joint_velocity(paper_smooth):
+    """``q⃛`` of the check against a five-point difference in time of ``q̇ = q′ṡ`` on the
+    plan's own motion: ``s(t)`` by quadrature of ``1/ṡ`` and root finding, ``q′`` from
+    the kind at those ``s``; no ``q‴`` and no ``3 q″ ṡ s̈`` term involved."""
+    sc, res, pb = paper_smooth
+    x, u = res.sdot**2, res.sddot_nodes
+    F_int = np.einsum("nij,nj->ni", pb.grasp.B, res.eta)
+    for k in (8, N_PAPER // 2, N_PAPER - 12):
+        t_of = _time_of(pb, x, u, k)
+        s0, s1 = pb.s[k], pb.s[k + 1]
+        sc_ = 0.5 * (s0 + s1)
+        tc = t_of(sc_)
+        tau = 0.04 * t_of(s1)
+        ss = [
+            brentq(lambda r, t=tc + j * tau, f=t_of: f(r) - t, s0, s1, xtol=1e-16)
+            for j in range(-2, 3)
+        ]
+        pts = build_points(pb, np.array(ss))
+        kk = np.full(5, k)
+        xs = smooth_at(pb.s, x, u, kk, (np.array(ss) - s0) / (s1 - s0))[0]
+        qd = np.concatenate([jp.dq for jp in pts.joints], axis=1) * np.sqrt(xs)[:, None]
+        fd = (-qd[4] + 16 * qd[3] - 30 * qd[2] + 16 * qd[1] - qd[0]) / (12 * tau**2)
+        sm = smooth_motion(pb, x, u, F_int, np.array([k]), np.array([0.5]))
+        err = np.abs(sm.qddd[0] - fd).max()
+        assert err <= 1e-4 * 200.0, (k, sm.qddd[0], fd)
+        # the 3 q″ ṡ s̈ term is far above that error there (dropping it would fail)
+        ddq = np.concatenate([jp.ddq for jp in pts.joints], axis=1)[2]
+        uc = smooth_at(pb.s, x, u, np.array([k]), np.array([0.5]))[1][0]
+        assert np.abs(3 * ddq * np.sqrt(xs[2]) * uc).max() > 100 * 1e-4 * 200.0
+
+
+def test_planner_rows_are_the_motions_jerk_and_torque_rate(paper_smooth):
+    """The LP's rows (RateFamily at the nodes, with the interval's u′) against the
+    check's values just after each node (``f = EDGE``), which differentiate the motion
+    itself; a sign flipped in a row's coefficients misses by far more."""
+    sc, res, pb = paper_smooth
+    x, u = res.sdot**2, res.sddot_nodes
+    N = pb.N
+    p = np.arange(1, N - 2)
+    g = (u[p + 1] - u[p]) / np.diff(pb.s)[p]
+    F_int = np.einsum("nij,nj->ni", pb.grasp.B, res.eta)
+    sm = smooth_motion(pb, x, u, F_int, p, np.full(p.size, EDGE))
+    sd = np.sqrt(x[p])[:, None]
+    jf = jerk_family(pb)
+    rf = torque_rate_family(pb, np.zeros((N, pb.d.shape[-1])))
+    for fam, got, lim in ((jf, sm.qddd, 200.0), (rf, sm.tau_dot, 2500.0)):
+        row = sd * (
+            fam.a[p] * g[:, None] + fam.b[p] * u[p, None] + fam.c[p] * x[p, None] + fam.d[p]
+        )
+        assert np.abs(row - got).max() <= 0.02 * lim
+        flipped = sd * (fam.a[p] * g[:, None] - fam.b[p] * u[p, None] + fam.c[p] * x[p, None])
+        assert np.abs(flipped + sd * fam.d[p] - got).max() > 0.2 * lim
+
+
+def test_check_finds_jerk_and_torque_rate_beyond_lower_limits(paper_smooth):
+    sc, res, pb = paper_smooth
+    half = with_smooth(sc, jerk=(100.0,) * 3, rate=(1250.0,) * 3)
+    pbh = build_problem(half, res.s)
+    worst, every = check_smooth(pbh, res.sdot**2, res.sddot_nodes, res.eta, 2, False)
+    i, j = divmod(int(np.argmax(every.ratio)), every.ratio.shape[1])
+    assert worst.max() == pytest.approx(2.0, rel=2e-3)
+    assert every.labels[j].endswith((".jerk", ".torque_rate"))
+
+
+def test_fuzzy_refuses_smooth_limits_in_one_line(tmp_path, capsys):
+    sc = with_smooth(load_scenario("paper").with_grid(41))
+    with pytest.raises(ColiftError, match="strategy.*fuzzy.*smooth"):
+        plan(sc, "fuzzy")
+    p = tmp_path / "s.toml"
+    p.write_text(scenario_to_toml(sc))
+    out = tmp_path / "o.json"
+    assert main(["plan", str(p), "--strategy", "fuzzy", "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "fuzzy" in err[0] and not out.exists()
+
+
+def test_optimal_smooth_plan_is_faster_than_none_and_checked(paper_smooth):
+    sc, res, pb = paper_smooth
+    opt = plan(sc, "optimal")
+    assert opt.status == "ok", opt.message
+    assert opt.traversal_time < res.traversal_time
+    # its internal wrench moves (η is a variable), and the torque rate stays bounded
+    assert np.abs(np.diff(opt.eta, axis=0)).max() > 0
+    assert np.abs(opt.tau_dot).max() <= 2500.0 * (1 + sc.planner.tolerance)

@@ -70,6 +70,10 @@ def _lp(
     pbt = pb if factor is None else replace(pb, row_scale=factor)
     box = torque_box(pbt, np.maximum(x_topp, 1e-12)) if pb.has_friction else torque_box(pbt)
     full = dist.full_box(box)
+    if factor is not None and dist.limits is not None:  # tighten the [limits] rows too
+        lim = dist.limits
+        f = factor[:, None]
+        full = BoxRows.stack(box, replace(lim, rad0=lim.rad0 * f, rad1=lim.rad1 * f))
     rates = rate_box(pbt)
     if rates is not None:
         full = BoxRows.stack(full, rates)
