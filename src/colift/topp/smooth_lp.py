@@ -333,9 +333,6 @@ def solve_smooth(lp: SmoothLP) -> SmoothSolution:
             break
         x = np.maximum(z[:N], 0.0)
         u = z[N : 2 * N].copy()
-        x[0], x[-1] = lp.x_start, lp.x_end
-        if lp.smooth_ends:
-            u[0] = u[-1] = 0.0
         eta = z[2 * N :].reshape(N, kb) if free else lp.eta
         T = float(smooth_times(lp.s, x, u)[-1])
         hist.append(T)
