@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 from conftest import variant
+from oracles import smooth_time_ipopt
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
@@ -237,3 +238,44 @@ def test_optimal_smooth_plan_is_faster_than_none_and_checked(paper_smooth):
     # its internal wrench moves (η is a variable), and the torque rate stays bounded
     assert np.abs(np.diff(opt.eta, axis=0)).max() > 0
     assert np.abs(opt.tau_dot).max() <= 2500.0 * (1 + sc.planner.tolerance)
+
+
+# ------------------------------------------------- the gap to an independent NLP (IPOPT)
+
+
+def _ipopt_gap(sc, jerk, rate, K):
+    """``(T_colift − T_ipopt)/T_ipopt`` of the smooth ``none`` plan of ``sc`` against the
+    direct collocation in time of :func:`oracles.smooth_time_ipopt` (the same torque rows
+    with ``η = 0``, the same jerk and torque-rate limits, ``s̈ = 0`` at both ends)."""
+    res = plan(sc, "none")
+    assert res.status == "ok", res.message
+    pb = build_problem(sc, res.s)
+    dq = np.concatenate([jp.dq for jp in pb.joints], axis=1)
+    ddq = np.concatenate([jp.ddq for jp in pb.joints], axis=1)
+    nq = dq.shape[1]
+    R = None if rate is None else np.full(nq, rate)
+    guess = (res.t, res.s, res.sdot, res.sddot_nodes)
+    T = smooth_time_ipopt(
+        pb.s, pb.a, pb.b, pb.c, pb.limits, dq, ddq, np.full(nq, jerk), R, guess, K
+    )
+    return (res.traversal_time - T) / T
+
+
+def test_gap_to_ipopt_planar():
+    """Measured: +2.0 % on `paper` at 201 points against IPOPT's 41 time nodes (+1.3 % at
+    301 and 61; the gap shrinks with the grid: the first and last intervals are a
+    constant path jerk, a restriction of the true jerk-limited start)."""
+    sc = with_smooth(
+        load_scenario("paper").with_grid(201), (200.0,) * 3, (2500.0,) * 3, smooth_ends=True
+    )
+    gap = _ipopt_gap(sc, 200.0, 2500.0, 40)
+    assert -0.005 < gap < 0.03, gap
+
+
+def test_gap_to_ipopt_spatial():
+    """Measured: +4.4 % on `ur5-pair` at 61 points (jerk limits only) against IPOPT's 41
+    time nodes (docs/results.md)."""
+    sc = load_scenario("ur5-pair").with_grid(61).with_planner(smooth_ends=True)
+    rob = tuple(dataclasses.replace(r, jerk_limits=(200.0,) * 6) for r in sc.robots)
+    gap = _ipopt_gap(dataclasses.replace(sc, robots=rob), 200.0, None, 40)
+    assert -0.005 < gap < 0.06, gap
