@@ -96,7 +96,7 @@ def test_missing_file_lists_embedded():
         ScenarioError,
         match="embedded scenarios: asym, curve, panda-pair, paper, paper-uncertain, stretch, "
         "trio, "
-        "ur10-trio, ur5-pair",
+        "ur10-trio, ur5-pair, ur5-pair-smooth",
     ):
         load_scenario("/no/such/file.toml")
 

@@ -6,6 +6,7 @@ Schema and bad input here; the jerk along the path, the check and the planner be
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 
 import numpy as np
@@ -21,6 +22,8 @@ from colift.planning.continuous_smooth import EDGE, check_smooth, smooth_motion
 from colift.problem.points import build_points
 from colift.problem.problem import build_problem
 from colift.problem.smooth_rows import jerk_family, torque_rate_family
+from colift.results.consistency import check_plan_consistency
+from colift.results.document import result_to_dict, validate_result
 from colift.scenario import scenario_to_toml
 from colift.topp.smooth import smooth_at
 
@@ -279,3 +282,32 @@ def test_gap_to_ipopt_spatial():
     rob = tuple(dataclasses.replace(r, jerk_limits=(200.0,) * 6) for r in sc.robots)
     gap = _ipopt_gap(dataclasses.replace(sc, robots=rob), 200.0, None, 40)
     assert -0.005 < gap < 0.06, gap
+
+
+# ------------------------------------------------------------------------ the result file
+
+
+def test_result_json_carries_the_smooth_motion_and_is_consistent(paper_smooth, tmp_path, capsys):
+    sc, res, pb = paper_smooth
+    doc = json.loads(json.dumps(result_to_dict(res)))
+    validate_result(doc)
+    check_plan_consistency(doc)  # t by quadrature, torques with the nodes' own s̈
+    assert doc["sddot_nodes"][0] == 0.0 and len(doc["sddot_nodes"]) == pb.N
+    assert np.asarray(doc["qddd"]["left"]).shape == (pb.N, 3)
+    np.testing.assert_array_equal(np.asarray(doc["tau_dot"]["right"]), res.tau_dot[1])
+    assert doc["jerk_limits"]["left"] == [200.0] * 3
+    # an edited s̈ at a node no longer matches the file's torques
+    bad = json.loads(json.dumps(doc))
+    bad["sddot_nodes"][40] *= 1.5
+    with pytest.raises(ColiftError, match=r"result\.(t|torques):"):
+        check_plan_consistency(bad)
+    # a time-optimal plan has none of it
+    plain = result_to_dict(plan(load_scenario("paper").with_grid(41), "none"))
+    assert plain["sddot_nodes"] is None and plain["qddd"] is None
+    # export refuses a smooth plan in one line (its s(t) is not the sampler's)
+    p = tmp_path / "r.json"
+    p.write_text(json.dumps(doc))
+    out = tmp_path / "e.csv"
+    assert main(["export", str(p), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "smooth plan" in err[0] and not out.exists()

@@ -185,9 +185,19 @@ def _not_ok(status: Any, message: Any) -> PlanNotFeasibleError:
     )
 
 
+def _smooth_refused() -> ExportError:
+    """A smooth plan (issue 20): its ``s(t)`` is not the constant-``s̈`` motion sampled here."""
+    return ExportError(
+        "result.sddot_nodes: a smooth plan (jerk_limits, torque_rate_limits or "
+        "planner.smooth_ends) cannot be sampled in time yet; export the time-optimal plan"
+    )
+
+
 def _from_result(res: PlanResult) -> _Plan:
     if res.status != "ok":
         raise _not_ok(res.status, res.message)
+    if res.sddot_nodes is not None:
+        raise _smooth_refused()
     nw = res.scenario.index.nw
     N = res.s.shape[0]
     F = res.internal.transpose(1, 0, 2).reshape(N, nw)
@@ -210,6 +220,8 @@ def _from_doc(doc: dict[str, Any]) -> _Plan:
         raise _not_ok(doc.get("status"), doc.get("message"))
     validate_result(doc)
     check_plan_consistency(doc)
+    if doc.get("sddot_nodes") is not None:
+        raise _smooth_refused()
     sc = scenario_of(doc)
     names = [r.name for r in sc.robots]
     N = int(doc["grid"])

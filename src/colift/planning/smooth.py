@@ -183,7 +183,8 @@ def plan_smooth(
     pl = sc.planner
     if sol.status != "ok" or not check:
         res = _result(pb, dist, seed, sol, _info(sol, seed, 0))
-        return replace(res, timings=res.timings | {"smooth": t_lp})
+        total = res.timings.get("total", 0.0) + t_lp
+        return replace(res, timings=res.timings | {"smooth": t_lp, "total": total})
     factor = np.ones(pb.N)
     rounds = 0
     cache: dict = {}
@@ -226,7 +227,9 @@ def _verdict(res: PlanResult, every, rounds: int, do_refine: bool, N: int, t: di
         passed=bool(worst <= 1.0 + pl.tolerance),
         method="tighten" if do_refine else "none",
     )
-    res = replace(res, continuous_check=chk, timings=res.timings | t)
+    timings = res.timings | t
+    timings["total"] = res.timings.get("total", 0.0) + sum(t.values())
+    res = replace(res, continuous_check=chk, timings=timings)
     if chk.passed and pl.check_samples == 0:
         return replace(
             res,

@@ -42,7 +42,8 @@ def check_plan_consistency(doc: dict[str, Any]) -> None:
     A result file can be valid in shape and still be edited (a changed mass, a profile
     scaled by hand, a status set to ``ok``): replaying or exporting it would send
     torques the plan never checked. Recomputed here, independently of the file's own
-    numbers: ``t`` from ``s`` and ``ṡ`` (exact for constant ``s̈``), ``ṡ²`` from ``s̈``
+    numbers: ``t`` from ``s`` and ``ṡ`` (exact for constant ``s̈``; for a smooth plan's
+``sddot_nodes``, :func:`~colift.topp.smooth.smooth_times`), ``ṡ²`` from ``s̈``
     (``x_{k+1} = x_k + 2Δu_k``), the joint torques at every grid point from eq. (21)
     of the embedded scenario with the file's internal wrench, and ``status = "ok"`` only
     with a passed ``continuous_check`` (when the file has one).
@@ -55,6 +56,7 @@ def check_plan_consistency(doc: dict[str, Any]) -> None:
     from ..problem.problem import build_problem
     from ..problem.torques import recompute_torques
     from ..topp.profile import traversal_times
+    from ..topp.smooth import smooth_times
 
     cc = doc.get("continuous_check")
     if not _status_agrees(doc, cc):
@@ -65,7 +67,9 @@ def check_plan_consistency(doc: dict[str, Any]) -> None:
     x = sd * sd
     t = np.asarray(doc["t"], dtype=float)
     T = float(t[-1])
-    t_own = traversal_times(s, x)
+    un = doc.get("sddot_nodes")  # a smooth plan (issue 20): s̈ linear between nodes
+    un = None if un is None else np.asarray(un, dtype=float)
+    t_own = traversal_times(s, x) if un is None else smooth_times(s, x, un)
     T_doc = doc.get("traversal_time")
     if not (isinstance(T_doc, int | float) and abs(T_doc - T) <= CONSISTENCY_RTOL * T):
         raise ResultFileError(
@@ -88,7 +92,7 @@ def check_plan_consistency(doc: dict[str, Any]) -> None:
     sc = scenario_of(doc)
     names = [r.name for r in sc.robots]
     pb = build_problem(sc, s)
-    u_full = np.append(u, float(doc.get("sddot_end", u[-1])))
+    u_full = np.append(u, float(doc.get("sddot_end", u[-1]))) if un is None else un
     try:
         eta = np.asarray(doc.get("eta", np.zeros((s.size, pb.d.shape[-1]))), dtype=float)
     except (TypeError, ValueError):
@@ -105,7 +109,9 @@ def check_plan_consistency(doc: dict[str, Any]) -> None:
             f"in the file but {tau[p, j]:.6g} N·m by the scenario's own dynamics (an "
             "edited file?)"
         )
-    if isinstance(cc, dict) and "internal_wrenches" in doc and "internal_wrenches_end" in doc:
+    if isinstance(cc, dict) and un is not None:
+        _recheck_smooth(doc, pb, un, x, eta)
+    elif isinstance(cc, dict) and "internal_wrenches" in doc and "internal_wrenches_end" in doc:
         _recheck(doc, cc, pb, u, x, names)
 
 
@@ -143,4 +149,22 @@ def _recheck(
         raise ResultFileError(
             f"result.continuous_check: passed, but the motion needs {ratio:.6g} x a limit "
             f"between grid points (tolerance {tol:g}; an edited file?)"
+        )
+
+
+def _recheck_smooth(doc: dict[str, Any], pb: Any, un: np.ndarray, x: np.ndarray, eta) -> None:
+    """A smooth plan's continuous-time check (jerk and torque rate too), run again."""
+    from ..planning.continuous_smooth import check_smooth
+
+    limits = doc.get("limits")
+    enforced = isinstance(limits, dict) and any(
+        isinstance(v, dict) and v.get("enforced") for v in limits.values()
+    )
+    pl = pb.scenario.planner
+    worst, _ = check_smooth(pb, x, un, eta, pl.check_samples, enforced)
+    ratio = float(worst.max(initial=0.0))
+    if ratio > 1.0 + pl.tolerance + 1e-6:
+        raise ResultFileError(
+            f"result.continuous_check: passed, but the motion needs {ratio:.6g} x a limit "
+            f"(tolerance {pl.tolerance:g}; an edited file?)"
         )

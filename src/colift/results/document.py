@@ -51,6 +51,26 @@ def _or_zeros(a: np.ndarray | None, like: np.ndarray) -> np.ndarray:
     return np.zeros_like(like) if a is None else a
 
 
+def _smooth_keys(res: PlanResult, names: list[str]) -> dict[str, Any]:
+    """Issue 20: the jerk and torque-rate limits; a smooth plan's ``s̈`` at the nodes,
+    joint jerk ``qddd`` and torque rate ``tau_dot`` (``null`` for a time-optimal plan)."""
+    robots = res.scenario.robots
+    per = lambda a: None if a is None else {n: a[i] for i, n in enumerate(names)}  # noqa: E731
+    return {
+        "jerk_limits": {r.name: _listed(getattr(r, "jerk_limits", None)) for r in robots},
+        "torque_rate_limits": {
+            r.name: _listed(getattr(r, "torque_rate_limits", None)) for r in robots
+        },
+        "sddot_nodes": res.sddot_nodes,
+        "qddd": per(res.qddd),
+        "tau_dot": per(res.tau_dot),
+    }
+
+
+def _listed(v: Any) -> list[float] | None:
+    return None if v is None else list(v)
+
+
 def result_to_dict(res: PlanResult) -> dict[str, Any]:
     """The result JSON document (schema in the README)."""
     from ..version import __version__
@@ -99,6 +119,7 @@ def result_to_dict(res: PlanResult) -> dict[str, Any]:
             r.name: None if r.acceleration_limits is None else list(r.acceleration_limits)
             for r in res.scenario.robots
         },
+        **_smooth_keys(res, names),
         "peak_velocity_use": {n: vuse[i] for i, n in enumerate(names)},
         "peak_acceleration_use": {n: ause[i] for i, n in enumerate(names)},
         "binding_joints": res.binding_joints(),
@@ -314,6 +335,11 @@ def _check_robot_arrays(doc: dict[str, Any], sc: Scenario, N: int) -> None:
     for key in ("qd", "qdd"):  # schema 3; absent in older files
         if key in doc:
             _per_robot(doc, key, names, lambda n: (N, nj[n]))
+    for key in ("qddd", "tau_dot"):  # issue 20: a smooth plan's
+        if doc.get(key) is not None:
+            _per_robot(doc, key, names, lambda n: (N, nj[n]))
+    if doc.get("sddot_nodes") is not None:
+        _num_array(doc, "sddot_nodes", (N,))
     if doc.get("internal_wrenches_end") is not None:  # schema 2; absent in version-1 files
         _per_robot(doc, "internal_wrenches_end", names, lambda n: (N - 1, w))
 
