@@ -18,6 +18,7 @@ from scipy.optimize import brentq
 
 from colift import ColiftError, load_scenario, plan, scenario_from_dict
 from colift.cli import main
+from colift.output.export import sample_plan
 from colift.planning.continuous_smooth import EDGE, check_smooth, smooth_motion
 from colift.problem.points import build_points
 from colift.problem.problem import build_problem
@@ -287,7 +288,7 @@ def test_gap_to_ipopt_spatial():
 # ------------------------------------------------------------------------ the result file
 
 
-def test_result_json_carries_the_smooth_motion_and_is_consistent(paper_smooth, tmp_path, capsys):
+def test_result_json_carries_the_smooth_motion_and_is_consistent(paper_smooth, tmp_path):
     sc, res, pb = paper_smooth
     doc = json.loads(json.dumps(result_to_dict(res)))
     validate_result(doc)
@@ -304,10 +305,30 @@ def test_result_json_carries_the_smooth_motion_and_is_consistent(paper_smooth, t
     # a time-optimal plan has none of it
     plain = result_to_dict(plan(load_scenario("paper").with_grid(41), "none"))
     assert plain["sddot_nodes"] is None and plain["qddd"] is None
-    # export refuses a smooth plan in one line (its s(t) is not the sampler's)
+    # export samples the smooth motion itself, with its jerk and torque rate
     p = tmp_path / "r.json"
     p.write_text(json.dumps(doc))
     out = tmp_path / "e.csv"
-    assert main(["export", str(p), "--out", str(out)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "smooth plan" in err[0] and not out.exists()
+    assert main(["export", str(p), "--out", str(out), "--rate", "1000"]) == 0
+    header = out.read_text().splitlines()[0].split(",")
+    assert "left.joint1.qddd" in header and "right.joint3.tau_dot" in header
+
+
+def test_exported_smooth_motion_keeps_its_limits_in_time(paper_smooth):
+    """At 1 kHz, the sampled motion's own differences in time: ``Δq̈/Δt`` within the
+    jerk limit, ``Δτ/Δt`` within the torque-rate limit, ``s̈ = 0`` at both ends; the
+    time-optimal plan's torque changes by a large part of its limit in one period."""
+    sc, res, pb = paper_smooth
+    tr = sample_plan(res, 1000.0)
+    assert tr.sddot[0] == 0.0 and abs(tr.sddot[-1]) < 1e-9
+    assert tr.t[-1] == res.traversal_time and tr.s[-1] == 1.0
+    dt = np.diff(tr.t)[:, None]
+    qdd = np.concatenate(list(tr.qdd), axis=1)
+    tau = np.concatenate(list(tr.tau), axis=1)
+    tol = 1 + sc.planner.tolerance
+    assert (np.abs(np.diff(qdd, axis=0)) / dt).max() <= 200.0 * tol
+    assert (np.abs(np.diff(tau, axis=0)) / dt).max() <= 2500.0 * tol
+    assert np.abs(tr.qddd).max() <= 200.0 * tol
+    bang = sample_plan(plan(load_scenario("paper").with_grid(N_PAPER)), 1000.0)
+    tau_b = np.concatenate(list(bang.tau), axis=1)
+    assert (np.abs(np.diff(tau_b, axis=0)) / np.diff(bang.t)[:, None]).max() > 10 * 2500.0

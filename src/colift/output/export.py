@@ -39,12 +39,14 @@ from ..core.payload import Payload
 from ..errors import ColiftError, ResultFileError
 from ..files import atomic_write_bytes
 from ..planning.continuous import motion_at
+from ..planning.continuous_smooth import EDGE, smooth_motion
 from ..planning.result import PlanResult
 from ..problem.points import points_of
 from ..problem.problem import build_problem
 from ..results.consistency import check_plan_consistency
 from ..results.document import scenario_of, validate_result
 from ..scenario import Scenario
+from ..topp.smooth import smooth_at, smooth_fractions
 
 log = logging.getLogger(__name__)
 
@@ -124,6 +126,10 @@ class Trajectory:
     panel: np.ndarray
     #: the names of ``panel``'s columns (``panel.x`` …), as the robots' kind gives them
     panel_columns: tuple[str, ...] = ()
+    #: a smooth plan's joint jerk [rad/s³] and torque rate [N·m/s] (n, M, nj), within
+    #: 10⁻³ of an interval of each sample (issue 20); ``None`` for a time-optimal plan
+    qddd: np.ndarray | None = None
+    tau_dot: np.ndarray | None = None
 
     @property
     def samples(self) -> int:
@@ -176,6 +182,7 @@ class _Plan:
     t: np.ndarray
     F_lo: np.ndarray  # (N − 1, 3n)
     F_hi: np.ndarray  # (N − 1, 3n)
+    u_nodes: np.ndarray | None = None  # a smooth plan's s̈ at the nodes (issue 20)
 
 
 def _not_ok(status: Any, message: Any) -> PlanNotFeasibleError:
@@ -185,19 +192,9 @@ def _not_ok(status: Any, message: Any) -> PlanNotFeasibleError:
     )
 
 
-def _smooth_refused() -> ExportError:
-    """A smooth plan (issue 20): its ``s(t)`` is not the constant-``s̈`` motion sampled here."""
-    return ExportError(
-        "result.sddot_nodes: a smooth plan (jerk_limits, torque_rate_limits or "
-        "planner.smooth_ends) cannot be sampled in time yet; export the time-optimal plan"
-    )
-
-
 def _from_result(res: PlanResult) -> _Plan:
     if res.status != "ok":
         raise _not_ok(res.status, res.message)
-    if res.sddot_nodes is not None:
-        raise _smooth_refused()
     nw = res.scenario.index.nw
     N = res.s.shape[0]
     F = res.internal.transpose(1, 0, 2).reshape(N, nw)
@@ -210,6 +207,7 @@ def _from_result(res: PlanResult) -> _Plan:
         t=np.asarray(res.t, dtype=float),
         F_lo=F[:-1],
         F_hi=res.internal_end.transpose(1, 0, 2).reshape(N - 1, nw),
+        u_nodes=res.sddot_nodes,
     )
 
 
@@ -220,8 +218,6 @@ def _from_doc(doc: dict[str, Any]) -> _Plan:
         raise _not_ok(doc.get("status"), doc.get("message"))
     validate_result(doc)
     check_plan_consistency(doc)
-    if doc.get("sddot_nodes") is not None:
-        raise _smooth_refused()
     sc = scenario_of(doc)
     names = [r.name for r in sc.robots]
     N = int(doc["grid"])
@@ -249,13 +245,18 @@ def _from_doc(doc: dict[str, Any]) -> _Plan:
         t=np.asarray(doc["t"], dtype=float),
         F_lo=F[:-1],
         F_hi=F_hi,
+        u_nodes=None if doc.get("sddot_nodes") is None else np.asarray(doc["sddot_nodes"], float),
     )
 
 
 def _path_state(p: _Plan, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Interval ``k``, fraction ``f`` and ``s`` at each time: the plan's constant ``s̈``."""
+    """Interval ``k``, fraction ``f`` and ``s`` at each time: the plan's constant ``s̈``
+    (a smooth plan's: :func:`~colift.topp.smooth.smooth_fractions`)."""
     s, t = p.s, p.t
     N = s.shape[0]
+    if p.u_nodes is not None:
+        k, f = smooth_fractions(s, p.sdot**2, p.u_nodes, t, ts)
+        return k, f, np.maximum.accumulate(s[k] + f * (s[k + 1] - s[k]))
     k = np.clip(np.searchsorted(t, ts, side="right") - 1, 0, N - 2)
     tau = np.maximum(ts - t[k], 0.0)
     sq = s[k] + p.sdot[k] * tau + 0.5 * p.u[k] * tau * tau
@@ -316,10 +317,18 @@ def _sample(p: _Plan, ts: np.ndarray, r: float) -> Trajectory:
     log.info("export: sampling %d times", ts.shape[0])
     x = p.sdot**2
     parts = []
+    rates = []
     for lo in range(0, ts.shape[0], CHUNK):
         sl = slice(lo, lo + CHUNK)
         pts = points_of(build_problem(p.scenario, sq[sl]))
-        parts.append(motion_at(pts, k[sl], f[sl], p.s, p.u, x, p.F_lo, p.F_hi))
+        if p.u_nodes is None:
+            parts.append(motion_at(pts, k[sl], f[sl], p.s, p.u, x, p.F_lo, p.F_hi))
+            continue
+        xq, uq, _ = smooth_at(p.s, x, p.u_nodes, k[sl], f[sl])
+        F = np.concatenate([p.F_lo, p.F_hi[-1:]])
+        z = np.zeros(p.s.shape[0] - 1)
+        parts.append(motion_at(pts, k[sl], f[sl], p.s, z, x, F[:-1], F[1:], state=(uq, xq)))
+        rates.append(_smooth_rates(p, x, k[sl], f[sl]))
 
     def cat(name: str, axis: int) -> np.ndarray:
         return np.concatenate([getattr(m, name) for m in parts], axis=axis)
@@ -346,11 +355,25 @@ def _sample(p: _Plan, ts: np.ndarray, r: float) -> Trajectory:
         internal=cat("internal", 1),
         panel=panel_poses(p.scenario, sq),
         panel_columns=panel_columns(p.scenario),
+        qddd=np.concatenate([r[0] for r in rates], axis=1) if rates else None,
+        tau_dot=np.concatenate([r[1] for r in rates], axis=1) if rates else None,
     )
     for name in ("sdot", "q", "qd", "qdd", "tau", "wrench"):
         if not np.all(np.isfinite(getattr(traj, name))):
             raise ExportError(f"{name}: the sampled motion is not finite (a malformed plan?)")
     return traj
+
+
+def _smooth_rates(p: _Plan, x: np.ndarray, k: np.ndarray, f: np.ndarray) -> tuple[Any, Any]:
+    """A smooth plan's joint jerk and torque rate (n, M, nj) at the samples, by the
+    check's own evaluation (:func:`~colift.planning.continuous_smooth.smooth_motion`)
+    within ``EDGE`` of the interval (the differences stay inside it)."""
+    pb = build_problem(p.scenario, p.s)
+    F = np.concatenate([p.F_lo, p.F_hi[-1:]])
+    fe = np.clip(f, EDGE, 1.0 - EDGE)
+    sm = smooth_motion(pb, x, np.asarray(p.u_nodes), F, k, fe)
+    ix = p.scenario.index
+    return ix.robot_major(sm.qddd), ix.robot_major(sm.tau_dot)
 
 
 def panel_poses(sc: Scenario, s: np.ndarray) -> np.ndarray:
@@ -366,12 +389,19 @@ def panel_columns(sc: Scenario) -> tuple[str, ...]:
 _QUANTITIES = (("q", "q"), ("qd", "qd"), ("qdd", "qdd"), ("tau", "tau"))
 
 
+def _quantities(traj: Trajectory) -> tuple[tuple[str, str], ...]:
+    """Per joint: ``q qd qdd tau``, and a smooth plan's ``qddd tau_dot`` (issue 20)."""
+    smooth = (("qddd", "qddd"), ("tau_dot", "tau_dot")) if traj.qddd is not None else ()
+    return _QUANTITIES + smooth
+
+
 def csv_columns(traj: Trajectory) -> list[str]:
-    """The CSV header: ``t, s, sdot``, per robot and joint ``.q .qd .qdd .tau``, the panel."""
+    """The CSV header: ``t, s, sdot``, per robot and joint ``.q .qd .qdd .tau`` (and a
+    smooth plan's ``.qddd .tau_dot``), the panel."""
     cols = ["t", "s", "sdot"]
     for names in traj.joint_names:
         for jn in names:
-            cols.extend(f"{jn}.{suffix}" for _, suffix in _QUANTITIES)
+            cols.extend(f"{jn}.{suffix}" for _, suffix in _quantities(traj))
     return cols + list(traj.panel_columns)
 
 
@@ -379,7 +409,7 @@ def _table(traj: Trajectory) -> np.ndarray:
     cols = [traj.t, traj.s, traj.sdot]
     for i in range(len(traj.robots)):
         for j in range(len(traj.joint_names[i])):
-            cols.extend(getattr(traj, attr)[i, :, j] for attr, _ in _QUANTITIES)
+            cols.extend(getattr(traj, attr)[i, :, j] for attr, _ in _quantities(traj))
     cols.extend(traj.panel.T)
     return np.column_stack(cols)
 
@@ -423,6 +453,7 @@ def to_npz_bytes(traj: Trajectory) -> bytes:
         joint_names=np.array(traj.joint_names, dtype=str),
         rate_hz=np.float64(traj.rate),
         traversal_time=np.float64(traj.traversal_time),
+        **({} if traj.qddd is None else {"qddd": traj.qddd, "tau_dot": traj.tau_dot}),
     )
     return buf.getvalue()
 

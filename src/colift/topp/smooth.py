@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["cubic_ends", "smooth_at", "smooth_times"]
+__all__ = ["cubic_ends", "smooth_at", "smooth_fractions", "smooth_times"]
 
 #: Gauss–Legendre points of the interval times (measured: 16 points and 64 agree to
 #: 1e-13 relative on `paper` at 201 points)
@@ -100,3 +100,44 @@ def _dips(x: np.ndarray, u: np.ndarray, d: np.ndarray) -> np.ndarray:
     inside = (fs > 0) & (fs < 1)
     xmin = x[:-1] + (2.0 * u[:-1] + du * fs) * fs * d
     return inside & (xmin <= 0.0)
+
+
+def smooth_fractions(
+    s: np.ndarray, x: np.ndarray, u: np.ndarray, t: np.ndarray, ts: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Interval ``k`` and fraction ``f`` (M,) each where the smooth plan ``(x, u)`` with
+    node times ``t`` (:func:`smooth_times`) is at the times ``ts``: ``f`` solves
+    ``t_k + ∫ ds/ṡ = ts`` by bisection (60 halvings: to the last bit of ``f``) with the
+    quadrature of :func:`smooth_times` on ``[0, f]``; in closed form on a cubic end."""
+    N = s.shape[0]
+    ts = np.clip(np.asarray(ts, dtype=float), 0.0, t[-1])
+    k = np.clip(np.searchsorted(t, ts, side="right") - 1, 0, N - 2)
+    d = (s[k + 1] - s[k])[:, None]
+    w, wt = _GL
+    w = 0.5 * (w + 1.0)
+    wt = 0.5 * wt
+    target = ts - t[k]
+
+    def elapsed(f: np.ndarray) -> np.ndarray:  # ∫_0^f of the interval, σ = f w²
+        ff = f[:, None] * w[None, :] ** 2
+        kk = np.repeat(k, w.size)
+        xq = smooth_at(s, x, u, kk, ff.ravel())[0].reshape(ff.shape)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            g = 2.0 * f[:, None] * w[None, :] / np.sqrt(np.where(xq > 0, xq, np.nan))
+        return (d * np.nan_to_num(g, nan=np.inf) * wt[None, :]).sum(axis=1)
+
+    lo, hi = np.zeros(ts.shape), np.ones(ts.shape)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        ahead = elapsed(mid) < target
+        lo, hi = np.where(ahead, mid, lo), np.where(ahead, hi, mid)
+    f = 0.5 * (lo + hi)
+    first, last = cubic_ends(x, u)
+    if first:
+        m = k == 0
+        f[m] = np.minimum(target[m] / (t[1] - t[0]), 1.0) ** 3
+    if last:
+        m = k == N - 2
+        f[m] = 1.0 - np.maximum(1.0 - target[m] / (t[-1] - t[-2]), 0.0) ** 3
+    f[ts >= t[-1]] = 1.0
+    return k, f

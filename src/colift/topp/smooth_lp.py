@@ -264,7 +264,12 @@ class _Model:
         """The LP with the tangents at ``xbar`` (N,) (none where it is 0)."""
         h = self.h
         h.passModel(self._lp(c, lo, hi, xbar))
-        if self.basis is not None:  # warm start: the structure is the same
+        if self.basis is None:
+            # the first LP, cold: the interior point method and crossover (measured on
+            # `paper` optimal at 501 points, under load: 5.9 s against 33 s by dual simplex)
+            h.setOptionValue("solver", "ipm")
+        else:  # warm start: the structure is the same
+            h.setOptionValue("solver", "simplex")
             # presolve would discard the basis, and the steepest-edge weights of a warm
             # basis cost seconds to set up (measured on `paper` at 1001 points, under
             # load: 3.5 s against 0.3 s with Devex pricing for an LP of 12 iterations)

@@ -1,0 +1,111 @@
+"""Smooth plans (issue 20): cost and growth with N, the gap to IPOPT, torque steps.
+
+    PYTHONPATH=src python benchmarks/bench_smooth.py [--points 501,1001,2001,4001]
+
+The scenario is ``paper`` with joint jerk limits 200 rad/s³ and torque-rate limits
+2500 N·m/s on every joint and ``[planner] smooth_ends = true``. Tables:
+
+1. the smooth ``optimal`` plan at each N (one run, wall time): the time-optimal T it is
+   seeded by, its own T, the LP iterations and tightening rounds, the seconds in the
+   LPs, in the continuous-time check and in all (``plan()`` from the scenario);
+2. the gap of the smooth ``none`` plan at 301 points to an independent direct
+   collocation in time (casadi + IPOPT, ``tests/oracles.py``, 61 time nodes);
+3. the largest torque change in one 1 ms control period, as a fraction of the joint's
+   limit, of the time-optimal and of the smooth plan (both ``optimal`` at 1001 points,
+   sampled at 1 kHz by ``colift export``'s sampler), and their largest joint jerk there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from colift import load_scenario, plan  # noqa: E402
+from colift.output.export import sample_plan  # noqa: E402
+from colift.problem.problem import build_problem  # noqa: E402
+
+JERK, RATE = 200.0, 2500.0
+
+
+def smooth_paper(points: int):  # noqa: ANN201
+    sc = load_scenario("paper").with_grid(points)
+    rob = tuple(
+        dataclasses.replace(r, jerk_limits=(JERK,) * 3, torque_rate_limits=(RATE,) * 3)
+        for r in sc.robots
+    )
+    return dataclasses.replace(sc, robots=rob).with_planner(smooth_ends=True)
+
+
+def growth(points: list[int]) -> None:
+    print("smooth optimal on paper (jerk 200 rad/s³, torque rate 2500 N·m/s, smooth ends)")
+    print(f"{'N':>6} {'status':>8} {'T topp':>9} {'T smooth':>9} {'iters':>5} {'tight':>5} "
+          f"{'LP s':>7} {'check s':>7} {'total s':>7}")
+    for n in points:
+        t0 = time.perf_counter()
+        res = plan(smooth_paper(n), "optimal")
+        total = time.perf_counter() - t0
+        sm = res.extras["smooth"]
+        T = res.traversal_time if res.traversal_time is not None else float("nan")
+        print(f"{n:>6} {res.status:>8} {sm['T_time_optimal']:9.5f} {T:9.5f} "
+              f"{sm['iterations']:>5} {sm['tightenings']:>5} {res.timings.get('smooth', 0):7.2f} "
+              f"{res.timings.get('check', 0):7.2f} {total:7.2f}")
+
+
+def gap() -> None:
+    from oracles import smooth_time_ipopt
+
+    sc = smooth_paper(301)
+    res = plan(sc, "none")
+    pb = build_problem(sc, res.s)
+    dq = np.concatenate([jp.dq for jp in pb.joints], axis=1)
+    ddq = np.concatenate([jp.ddq for jp in pb.joints], axis=1)
+    nq = dq.shape[1]
+    t0 = time.perf_counter()
+    T = smooth_time_ipopt(
+        pb.s, pb.a, pb.b, pb.c, pb.limits, dq, ddq, np.full(nq, JERK), np.full(nq, RATE),
+        (res.t, res.s, res.sdot, res.sddot_nodes), K=60,
+    )
+    t_ip = time.perf_counter() - t0
+    print("\ngap to IPOPT (smooth none, paper at 301 points; IPOPT 61 time nodes)")
+    print(f"{'T colift':>9} {'T IPOPT':>9} {'gap':>7} {'IPOPT s':>7}")
+    pct = 100 * (res.traversal_time - T) / T
+    print(f"{res.traversal_time:9.5f} {T:9.5f} {pct:+6.2f}% {t_ip:7.2f}")
+
+
+def steps() -> None:
+    print("\nlargest change in one 1 ms control period (optimal, paper at 1001 points, 1 kHz)")
+    print(f"{'plan':>13} {'T':>8} {'peak Δτ/U':>9} {'joint':>12} {'peak |q⃛|':>10}")
+    plain = load_scenario("paper").with_grid(1001)
+    U = np.concatenate([r.torque_limits for r in plain.robots])
+    for label, sc in (("time-optimal", plain), ("smooth", smooth_paper(1001))):
+        res = plan(sc, "optimal")
+        tr = sample_plan(res, 1000.0)
+        tau = np.concatenate(list(tr.tau), axis=1)  # (M, nq)
+        dtau = np.abs(np.diff(tau, axis=0)) / U[None, :]
+        dtau = dtau[np.diff(tr.t) > 0.999e-3]  # whole periods only (not the last one)
+        j = int(np.argmax(dtau.max(axis=0)))
+        qdd = np.concatenate(list(tr.qdd), axis=1)
+        jerk = np.abs(np.diff(qdd, axis=0)) / np.diff(tr.t)[:, None]
+        name = sc.index.labels[j]
+        print(f"{label:>13} {res.traversal_time:8.4f} {100 * dtau.max():8.1f}% {name:>12} "
+              f"{jerk.max():10.1f}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--points", default="501,1001,2001,4001")
+    args = ap.parse_args()
+    growth([int(v) for v in args.points.split(",")])
+    gap()
+    steps()
+
+
+if __name__ == "__main__":
+    main()
