@@ -332,3 +332,23 @@ def test_exported_smooth_motion_keeps_its_limits_in_time(paper_smooth):
     bang = sample_plan(plan(load_scenario("paper").with_grid(N_PAPER)), 1000.0)
     tau_b = np.concatenate(list(bang.tau), axis=1)
     assert (np.abs(np.diff(tau_b, axis=0)) / np.diff(bang.t)[:, None]).max() > 10 * 2500.0
+
+
+def test_compare_smooth_sets_the_plans_side_by_side(capsys, tmp_path):
+    sc = with_smooth(load_scenario("paper").with_grid(61), (200.0,) * 3, PAPER_RATE)
+    p = tmp_path / "s.toml"
+    p.write_text(scenario_to_toml(sc))
+    out = tmp_path / "c.json"
+    assert main(["compare", str(p), "--smooth", "-o", str(out)]) == 0
+    rows = json.loads(out.read_text())["smooth_rows"]
+    assert [r["strategy"] for r in rows] == ["none", "optimal"]
+    for r in rows:
+        t_opt, t_smooth = r["traversal_time"]
+        assert t_smooth > t_opt  # smooth costs time, and the table says so
+        # the time-optimal torque steps by far more in 1 ms than 2500 N·m/s allows
+        assert r["torque_step"][1] <= 100 * 2.5 / min(sc.robots[0].torque_limits) * 1.001
+        assert r["torque_step"][0] > 5 * r["torque_step"][1]
+    # a scenario with nothing to smooth: one line, exit 2
+    assert main(["compare", "paper", "--smooth"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--smooth" in err[0]

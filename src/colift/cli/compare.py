@@ -6,6 +6,7 @@ import argparse
 import dataclasses
 
 from ..planning.analysis import TIME_RTOL, CompareRow, compare
+from ..planning.smooth import needs_smooth
 from ..results.document import result_to_dict, write_json
 from ..scenario import Scenario
 from ..strategies import strategy_names
@@ -21,6 +22,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--plots", default=None, help="write the strategies-on-one-axes figures to this directory"
     )
+    parser.add_argument(
+        "--smooth",
+        action="store_true",
+        help="set each strategy's smooth plan (the scenario's jerk_limits, torque_rate_limits,"
+        " smooth_ends) beside its time-optimal one: T, torque step per 1 ms, peak jerk",
+    )
 
 
 def outputs(args: argparse.Namespace) -> tuple[Output, ...]:
@@ -34,6 +41,8 @@ def run(args: argparse.Namespace) -> int:
         from ..output.plot import ensure_dir
 
         ensure_dir(args.plots, "plots")
+    if args.smooth:
+        return _run_smooth(sc, args)
     rows, results = compare(sc)
     print(f"colift compare: scenario {sc.name!r}, {sc.grid_points} grid points")
     robust = len(sc.payloads) > 1
@@ -131,9 +140,55 @@ def _print_notes(sc: Scenario, rows: list[CompareRow]) -> None:
         for w in r.warnings:
             print(f"note: {r.strategy!r}: {w}")
     for name in (n for n in strategy_names() if n not in {r.strategy for r in rows}):
+        if name == "fuzzy" and needs_smooth(sc):
+            print("note: 'fuzzy' not run: it does not plan smooth motions (jerk or torque-rate")
+            print("      limits, planner.smooth_ends)")
+            continue
         print(
             f"note: {name!r} not run: it does not apply to {len(sc.robots)} robots "
             "(the paper's fuzzy rules compare two robots)"
             if name == "fuzzy"
             else f"note: {name!r} not run on this scenario"
         )
+
+
+def _run_smooth(sc: Scenario, args: argparse.Namespace) -> int:
+    """``--smooth``: the table of :func:`colift.output.smooth_compare.smooth_compare`."""
+    from ..errors import ScenarioError
+    from ..output.smooth_compare import CONTROL_RATE, smooth_compare
+
+    if not needs_smooth(sc):
+        raise ScenarioError(
+            "--smooth",
+            f"scenario {sc.name!r} sets no jerk_limits, torque_rate_limits or "
+            "planner.smooth_ends: nothing to smooth",
+        )
+    rows, _ = smooth_compare(sc)
+    print(f"colift compare --smooth: scenario {sc.name!r}, {sc.grid_points} grid points")
+    head = (
+        f"{'strategy':<9} {'plan':<12} {'status':<16} {'T [s]':>8} "
+        f"{'Δτ/U per 1 ms':>13} {'joint':>16} {'|Δq̈/Δt| [rad/s³]':>18}"
+    )
+    print(head)
+    print("-" * len(head))
+    cell = lambda v, f: "-" if v is None else format(v, f)  # noqa: E731
+    for r in rows:
+        for i, label in enumerate(("time-optimal", "smooth")):
+            print(
+                f"{r.strategy:<9} {label:<12} {r.status[i]:<16} "
+                f"{cell(r.traversal_time[i], '.4f'):>8} {cell(r.torque_step[i], '.1f') + ' %':>13} "
+                f"{r.step_joint[i] or '-':>16} {cell(r.peak_jerk[i], '.1f'):>18}"
+            )
+    print(f"(sampled at {CONTROL_RATE:g} Hz on each plan's own motion, as colift export does)")
+    if args.output is not None:
+        write_json(
+            args.output,
+            {
+                "scenario": sc.name,
+                "grid": sc.grid_points,
+                "smooth_rows": [dataclasses.asdict(r) for r in rows],
+            },
+            "--output",
+        )
+        print(f"wrote {args.output}")
+    return EXIT_OK if all(r.status == ("ok", "ok") for r in rows) else EXIT_FAILED

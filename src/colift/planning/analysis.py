@@ -17,6 +17,7 @@ from ..strategies import applicable_strategies
 from .plan import plan
 from .resources import check_memory
 from .result import PlanResult
+from .smooth import needs_smooth
 
 __all__ = [
     "TIME_RTOL",
@@ -126,6 +127,8 @@ def compare(
     plans each strategy for the nominal panel alone (as :func:`with_nominal`: the rows'
     ``t_nominal`` and ``robust_cost``); ``compute_time`` is the robust plan's alone."""
     names = list(strategies) if strategies is not None else applicable_strategies(len(sc.robots))
+    if strategies is None and needs_smooth(sc):  # fuzzy plans no smooth motion (issue 20)
+        names = [n for n in names if n != "fuzzy"]
     if "none" not in names:
         names = ["none", *names]
     check_memory(sc, names)  # every result is kept while the next one is planned
