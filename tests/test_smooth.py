@@ -352,3 +352,18 @@ def test_compare_smooth_sets_the_plans_side_by_side(capsys, tmp_path):
     assert main(["compare", "paper", "--smooth"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--smooth" in err[0]
+
+
+def test_smooth_figure_shows_sddot_and_the_limits_use(paper_smooth):
+    from colift.output.plot import figures_for
+
+    sc, res, pb = paper_smooth
+    doc = json.loads(json.dumps(result_to_dict(res)))
+    fig = figures_for(doc)["smooth"]
+    a0, a1, a2 = fig.axes[:3]
+    np.testing.assert_array_equal(a0.lines[0].get_ydata(), res.sddot_nodes)
+    assert "[1/s²]" in a0.get_ylabel() and "limit" in a1.get_ylabel() and "limit" in a2.get_ylabel()
+    # the jerk panel's curves are |q⃛|/limit of every joint: their peak is the plan's
+    peak = max(float(np.max(line.get_ydata())) for line in a1.lines[:6])
+    assert peak == pytest.approx(np.abs(res.qddd).max() / 200.0)
+    assert "smooth" not in figures_for(result_to_dict(plan(load_scenario("paper").with_grid(41))))

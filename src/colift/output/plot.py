@@ -26,6 +26,7 @@ from .plot_fuzzy import fig_fuzzy, fig_fuzzy_sets, fig_rules  # noqa: E402
 from .plot_loads import fig_torques, fig_wrenches  # noqa: E402
 from .plot_mvc import fig_admissible, fig_mvc, fig_phase  # noqa: E402
 from .plot_payloads import fig_payload_torques  # noqa: E402
+from .plot_smooth import fig_smooth  # noqa: E402
 from .plot_style import (  # noqa: E402
     ROBOT_COLORS,
     STEP_COLOR,
@@ -71,6 +72,8 @@ def figures_for(doc: dict[str, Any]) -> dict[str, Figure]:
         figs["wrenches"] = fig_wrenches(doc)
         if doc.get("payloads"):  # a plan of a payload set (issue 19)
             figs["payload_torques"] = fig_payload_torques(doc)
+        if doc.get("sddot_nodes") is not None:  # a smooth plan (issue 20)
+            figs["smooth"] = fig_smooth(doc)
     if doc["strategy"] == "fuzzy" and "strategy_data" in doc:
         figs["fuzzy"] = fig_fuzzy(doc)
         figs["fuzzy_sets"] = fig_fuzzy_sets()
