@@ -22,7 +22,8 @@ basis; the best iterate by the true ``T`` is kept.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import highspy
 import numpy as np
@@ -84,6 +85,8 @@ class SmoothSolution:
     status: str
     message: str
     history: tuple[float, ...]
+    #: HiGHS's last basis, to warm-start another LP of the same structure (tightened limits)
+    basis: Any = field(default=None, compare=False, repr=False)
 
 
 def _cols(N: int, k: int, free: bool) -> tuple[int, int, int]:
@@ -313,8 +316,9 @@ def _bounds(lp: SmoothLP, Xbar: np.ndarray, nz: int) -> tuple[np.ndarray, np.nda
     return lo, hi
 
 
-def solve_smooth(lp: SmoothLP) -> SmoothSolution:
-    """The sequential LP of the module docstring, from ``X̄ = x_topp``."""
+def solve_smooth(lp: SmoothLP, basis: Any = None) -> SmoothSolution:
+    """The sequential LP of the module docstring, from ``X̄ = x_topp``; ``basis`` (of an
+    earlier solution of the same structure) warm-starts its first LP."""
     N = lp.s.shape[0]
     kb = lp.box.D.shape[2]
     free = lp.eta is None
@@ -322,6 +326,7 @@ def solve_smooth(lp: SmoothLP) -> SmoothSolution:
     first = lp.smooth_ends and lp.x_start == 0.0
     last = lp.smooth_ends and lp.x_end == 0.0
     model = _assemble(lp, first, last)
+    model.basis = basis
     x_cap = np.maximum(lp.x_topp, 0.0)
     Xbar = x_cap.copy()
     x_prev = x_cap.copy()
@@ -355,4 +360,6 @@ def solve_smooth(lp: SmoothLP) -> SmoothSolution:
         return SmoothSolution(
             z0, z0.copy(), np.zeros((N, kb)), np.inf, len(hist), "infeasible", why, tuple(hist)
         )
-    return SmoothSolution(best.x, best.u, best.eta, best.T, len(hist), "ok", msg, tuple(hist))
+    return SmoothSolution(
+        best.x, best.u, best.eta, best.T, len(hist), "ok", msg, tuple(hist), model.basis
+    )
