@@ -277,12 +277,12 @@ def test_gap_to_ipopt_planar():
 
 
 def test_gap_to_ipopt_spatial():
-    """Measured: +4.4 % on `ur5-pair` at 61 points (jerk limits only) against IPOPT's 41
+    """Measured: +1.5 % on `ur5-pair` at 61 points (jerk limits only) against IPOPT's 41
     time nodes (docs/results.md)."""
     sc = load_scenario("ur5-pair").with_grid(61).with_planner(smooth_ends=True)
     rob = tuple(dataclasses.replace(r, jerk_limits=(200.0,) * 6) for r in sc.robots)
     gap = _ipopt_gap(dataclasses.replace(sc, robots=rob), 200.0, None, 40)
-    assert -0.005 < gap < 0.06, gap
+    assert -0.005 < gap < 0.03, gap
 
 
 # ------------------------------------------------------------------------ the result file

@@ -15,9 +15,10 @@ not convex in ``(x, u)``: it is the set ``|L| ≤ lim/√x_p``, below a convex f
 and ``x ≤ x_topp`` (nearly implied: the smooth plan has the time-optimal plan's rows and
 more; measured, IPOPT's smooth optimum of ``paper`` at 101 points exceeds it by 0.3 %
 at most); then ``x ≤ (1 + δ) x̄`` keeps each step near the point where the objective,
-the traversal time linearised there (``T`` is convex in ``x``), is exact, ``δ``
-shrinking. One HiGHS model (highspy) solves every LP, each warm-started from the last
-basis; the best iterate by the true ``T`` is kept.
+the traversal time linearised there (``T`` is convex in ``x``), is exact; ``δ`` shrinks
+where a step improves little or not at all (a trust region). One HiGHS model (highspy)
+solves every LP, each warm-started from the last basis; the best iterate by the true
+``T`` is kept.
 """
 
 from __future__ import annotations
@@ -34,9 +35,11 @@ from .smooth import smooth_times
 
 __all__ = ["RateFamily", "SmoothLP", "SmoothSolution", "solve_smooth"]
 
-#: the trust factors ``δ`` of the iterations after the first (then the last repeats)
-TRUST = (0.3, 0.3, 0.1, 0.1, 0.03, 0.03, 0.01, 0.01, 0.003, 0.003, 0.001)
-#: iterations stop when ``T`` improves by less than this (relative)
+#: the trust factor ``δ`` of the steps: it starts here, is divided by 3 after a step that
+#: improves ``T`` by less than ``T_RTOL`` (relative) or not at all (the next step is
+#: taken from the best iterate), and the iterations stop once it is below ``TRUST_END``
+TRUST_START = 0.3
+TRUST_END = 1e-3
 T_RTOL = 2e-4
 
 
@@ -333,6 +336,7 @@ def solve_smooth(lp: SmoothLP, basis: Any = None) -> SmoothSolution:
     best: SmoothSolution | None = None
     hist: list[float] = []
     msg = ""
+    delta = TRUST_START
     for it in range(lp.max_iter):
         c = np.zeros(nz)
         c[:N] = _weights(lp.s, x_prev, first, last)
@@ -346,14 +350,16 @@ def solve_smooth(lp: SmoothLP, basis: Any = None) -> SmoothSolution:
         eta = z[2 * N :].reshape(N, kb) if free else lp.eta
         T = float(smooth_times(lp.s, x, u)[-1])
         hist.append(T)
-        if best is None or T < best.T:
+        gain = np.inf if best is None else (best.T - T) / T
+        if gain > 0:  # accepted: linearise at it next
             best = SmoothSolution(x, u, eta, T, it + 1, "ok", "", ())
-        if len(hist) > 2 and abs(hist[-2] - T) <= T_RTOL * T and it >= len(TRUST) // 2:
+            x_prev = x
+        if gain <= T_RTOL:  # a poor or no improvement: a smaller step from the best
+            delta /= 3.0
+        if delta < TRUST_END:
             break
-        delta = TRUST[min(it, len(TRUST) - 1)]
-        Xbar = np.minimum(x_cap, (1.0 + delta) * x)
+        Xbar = np.minimum(x_cap, (1.0 + delta) * x_prev)
         Xbar[0], Xbar[-1] = lp.x_start, lp.x_end
-        x_prev = x
     if best is None or not np.isfinite(best.T):
         z0 = np.zeros(N)
         why = msg or "no iterate reaches the end"
