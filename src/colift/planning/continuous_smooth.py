@@ -18,7 +18,7 @@ Neither uses the planner's rows: the check does not inherit a mistake in them.
 
 from __future__ import annotations
 
-from typing import Any
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -27,7 +27,7 @@ from ..problem.problem import Problem
 from ..problem.smooth_rows import smooth_limits
 from ..problem.torques import recompute_torques
 from ..topp.smooth import smooth_at
-from .continuous import RowRatios, motion_at, row_ratios
+from .continuous import MotionSamples, RowRatios, motion_at, row_ratios
 
 __all__ = ["EDGE", "STEP", "SmoothMotion", "check_smooth", "smooth_motion"]
 
@@ -38,12 +38,14 @@ EDGE = 1e-3
 STEP = 0.02
 
 
+@dataclass(frozen=True)
 class SmoothMotion:
     """A smooth plan's motion at points: :class:`~colift.planning.continuous.MotionSamples`
     ``mo`` and the joint jerk ``qddd`` and torque rate ``tau_dot`` (M, nq) each."""
 
-    def __init__(self, mo: Any, qddd: np.ndarray, tau_dot: np.ndarray) -> None:
-        self.mo, self.qddd, self.tau_dot = mo, qddd, tau_dot
+    mo: MotionSamples
+    qddd: np.ndarray
+    tau_dot: np.ndarray
 
 
 def _flat(pb: Problem, arr: np.ndarray) -> np.ndarray:
@@ -86,7 +88,7 @@ def smooth_motion(
     dddq = (ddq[2 * M :] - ddq[M : 2 * M]) / (2.0 * hs)
     qddd = dq * jq[:M, None] + 3.0 * ddq[:M] * (sd * uq[:M, None]) + dddq * sd**3
     cut = lambda a: a[:, :M] if a.ndim == 3 else a[:M]  # noqa: E731
-    mo_m = type(mo)(**{name: cut(getattr(mo, name)) for name in mo.__dataclass_fields__})
+    mo_m = MotionSamples(**{f.name: cut(getattr(mo, f.name)) for f in fields(mo)})
     return SmoothMotion(mo_m, qddd, tau_dot)
 
 
