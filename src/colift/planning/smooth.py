@@ -201,7 +201,7 @@ def plan_smooth(
         factor[bad] /= worst[bad]
         factor[bad + 1] /= worst[bad]
         t1 = time.perf_counter()
-        new = solve_smooth(_lp(pb, dist, x_topp, factor, jerk), sol.basis)
+        new = solve_smooth(_lp(pb, dist, x_topp, factor, jerk), sol.basis, sol.x)
         t_lp += time.perf_counter() - t1
         rounds += 1
         if new.status != "ok":

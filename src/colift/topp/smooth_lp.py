@@ -39,6 +39,8 @@ __all__ = ["RateFamily", "SmoothLP", "SmoothSolution", "solve_smooth"]
 #: improves ``T`` by less than ``T_RTOL`` (relative) or not at all (the next step is
 #: taken from the best iterate), and the iterations stop once it is below ``TRUST_END``
 TRUST_START = 0.3
+#: the first trust factor of a re-solve from an earlier solution (tightened limits)
+TRUST_AGAIN = 0.03
 TRUST_END = 1e-3
 T_RTOL = 2e-4
 
@@ -319,9 +321,10 @@ def _bounds(lp: SmoothLP, Xbar: np.ndarray, nz: int) -> tuple[np.ndarray, np.nda
     return lo, hi
 
 
-def solve_smooth(lp: SmoothLP, basis: Any = None) -> SmoothSolution:
+def solve_smooth(lp: SmoothLP, basis: Any = None, x0: np.ndarray | None = None) -> SmoothSolution:
     """The sequential LP of the module docstring, from ``X̄ = x_topp``; ``basis`` (of an
-    earlier solution of the same structure) warm-starts its first LP."""
+    earlier solution of the same structure) warm-starts its first LP, and ``x0`` (that
+    solution's ``ṡ²``) is its first linearisation point, with a small trust region."""
     N = lp.s.shape[0]
     kb = lp.box.D.shape[2]
     free = lp.eta is None
@@ -331,12 +334,12 @@ def solve_smooth(lp: SmoothLP, basis: Any = None) -> SmoothSolution:
     model = _assemble(lp, first, last)
     model.basis = basis
     x_cap = np.maximum(lp.x_topp, 0.0)
-    Xbar = x_cap.copy()
-    x_prev = x_cap.copy()
+    x_prev = x_cap.copy() if x0 is None else np.minimum(x0, x_cap)
+    delta = TRUST_START if x0 is None else TRUST_AGAIN
+    Xbar = x_cap.copy() if x0 is None else np.minimum(x_cap, (1.0 + delta) * x_prev)
     best: SmoothSolution | None = None
     hist: list[float] = []
     msg = ""
-    delta = TRUST_START
     for it in range(lp.max_iter):
         c = np.zeros(nz)
         c[:N] = _weights(lp.s, x_prev, first, last)
