@@ -1,6 +1,8 @@
 """Smooth plans (issue 20): cost and growth with N, the gap to IPOPT, torque steps.
 
-    PYTHONPATH=src python benchmarks/bench_smooth.py [--points 501,1001,2001,4001]
+    PYTHONPATH=src python benchmarks/bench_smooth.py [--points 501,1001]
+
+(``--points 501,1001,2001,4001`` for the growth with N the issue asks for: minutes.)
 
 The scenario is ``paper`` with joint jerk limits 200 rad/s³ and torque-rate limits
 2500 N·m/s on every joint and ``[planner] smooth_ends = true``. Tables:
@@ -100,7 +102,7 @@ def steps() -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--points", default="501,1001,2001,4001")
+    ap.add_argument("--points", default="501,1001")
     args = ap.parse_args()
     growth([int(v) for v in args.points.split(",")])
     gap()
