@@ -61,6 +61,8 @@ _OPTIONAL = {
     "velocity_limits",
     "acceleration_limits",
     "link_radius",
+    "jerk_limits",
+    "torque_rate_limits",
 }
 #: a link's radius where none is given: this fraction of its length (issue 21)
 LINK_RADIUS_FRACTION = 0.05
@@ -80,11 +82,13 @@ _TOML_ORDER = (
     "velocity_limits",
     "acceleration_limits",
     "link_radius",
+    "jerk_limits",
+    "torque_rate_limits",
 )
 
 
 def _rate_limits(value: Any, name: str) -> tuple[float, ...] | None:
-    """Joint velocity or acceleration limits; ``None`` (absent, or every joint
+    """Joint velocity, acceleration, jerk or torque-rate limits; ``None`` (absent, or every joint
     unlimited) means no rows at all."""
     if value is None:
         return None
@@ -134,6 +138,8 @@ def robot_fields(v: Mapping[str, Any]) -> Robot:
         velocity_limits=_rate_limits(v.get("velocity_limits"), "velocity_limits"),
         acceleration_limits=_rate_limits(v.get("acceleration_limits"), "acceleration_limits"),
         link_radius=radius,
+        jerk_limits=_rate_limits(v.get("jerk_limits"), "jerk_limits"),
+        torque_rate_limits=_rate_limits(v.get("torque_rate_limits"), "torque_rate_limits"),
     )
 
 

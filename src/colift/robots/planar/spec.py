@@ -41,4 +41,8 @@ class Robot:
     #: between its joints (the clearance check, issue 21); ``None``: 0.05 of its length
     #: (:data:`~colift.robots.planar.collision.LINK_RADIUS_FRACTION`)
     link_radius: tuple[float, ...] | None = None
+    #: ``|q⃛_j| ≤ j_j`` [rad/s³] per joint (``inf``: unlimited); ``None``: none (issue 20)
+    jerk_limits: tuple[float, ...] | None = None
+    #: ``|τ̇_j| ≤ r_j`` [N·m/s] per joint (``inf``: unlimited); ``None``: none (issue 20)
+    torque_rate_limits: tuple[float, ...] | None = None
 

@@ -1,0 +1,369 @@
+"""Smooth plans (issue 20): joint jerk and torque-rate limits, ``s̈ = 0`` at both ends.
+
+Schema and bad input here; the jerk along the path, the check and the planner below.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+from conftest import variant
+from oracles import smooth_time_ipopt
+from scipy.integrate import quad
+from scipy.optimize import brentq
+
+from colift import ColiftError, load_scenario, plan, scenario_from_dict
+from colift.cli import main
+from colift.output.export import sample_plan
+from colift.planning.continuous_smooth import EDGE, check_smooth, smooth_motion
+from colift.problem.points import build_points
+from colift.problem.problem import build_problem
+from colift.problem.smooth_rows import jerk_family, torque_rate_family
+from colift.results.consistency import check_plan_consistency
+from colift.results.document import result_to_dict, validate_result
+from colift.scenario import scenario_to_toml
+from colift.topp.smooth import smooth_at
+
+JERK = (400.0, 400.0, 400.0)
+RATE = (4000.0, 4000.0, 4000.0)
+
+
+def with_smooth(sc, jerk=JERK, rate=RATE, **planner):
+    rob = tuple(
+        dataclasses.replace(r, jerk_limits=jerk, torque_rate_limits=rate) for r in sc.robots
+    )
+    sc = dataclasses.replace(sc, robots=rob)
+    return sc.with_planner(**planner) if planner else sc
+
+
+@pytest.mark.parametrize(
+    "field, value, needle",
+    [
+        ("jerk_limits", [3.0, -1.0, 3.0], "robots[0].jerk_limits[1]"),
+        ("jerk_limits", [3.0, 3.0], "robots[0].jerk_limits"),
+        ("torque_rate_limits", [3.0, float("nan"), 3.0], "robots[0].torque_rate_limits[1]"),
+        ("torque_rate_limits", "fast", "robots[0].torque_rate_limits"),
+    ],
+)
+def test_bad_smooth_limits_name_robot_and_field(tmp_path, capsys, field, value, needle):
+    d = variant()
+    d["robots"][0][field] = value
+    with pytest.raises(ColiftError, match=needle.replace("[", r"\[").replace("]", r"\]")):
+        scenario_from_dict(d)
+    text = scenario_to_toml(scenario_from_dict(variant()))
+    if isinstance(value, list):
+        val = "[" + ", ".join("nan" if v != v else repr(float(v)) for v in value) + "]"
+    else:
+        val = f'"{value}"'
+    text = text.replace("[[robots]]\n", f"[[robots]]\n{field} = {val}\n", 1)
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    out = tmp_path / "o.json"
+    assert main(["plan", str(p), "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0] and not out.exists()
+
+
+def test_bad_smooth_ends_names_the_field():
+    d = variant()
+    d.setdefault("planner", {})["smooth_ends"] = "yes"
+    with pytest.raises(ColiftError, match=r"planner\.smooth_ends.*'yes'"):
+        scenario_from_dict(d)
+
+
+def test_smooth_fields_round_trip_through_toml(tmp_path):
+    sc = with_smooth(load_scenario("paper"), jerk=(math.inf, 50.0, 60.0), smooth_ends=True)
+    text = scenario_to_toml(sc)
+    assert "jerk_limits = [inf, 50.0, 60.0]" in text and "smooth_ends = true" in text
+    p = tmp_path / "r.toml"
+    p.write_text(text)
+    back = load_scenario(str(p))
+    assert back.robots == sc.robots and back.planner.smooth_ends
+
+
+def test_spatial_smooth_fields_round_trip(tmp_path):
+    sc = load_scenario("ur5-pair")
+    rob = tuple(dataclasses.replace(r, jerk_limits=(500.0,) * 6) for r in sc.robots)
+    sc = dataclasses.replace(sc, robots=rob)
+    assert sc.robots[0].jerk_limits == (500.0,) * 6
+    p = tmp_path / "r.toml"
+    p.write_text(scenario_to_toml(sc))
+    back = load_scenario(str(p))
+    assert back.robots[0].jerk_limits == (500.0,) * 6 and back.robots[1].torque_rate_limits is None
+    with pytest.raises(ColiftError, match=r"robots\['left'\]\.jerk_limits"):
+        dataclasses.replace(sc.robots[0], jerk_limits=(1.0, -2.0, 1.0, 1.0, 1.0, 1.0))
+
+
+# ---------------------------------------------------------------- the plan and its check
+
+N_PAPER = 121
+#: about 70 % of the smooth plan's peak torque rate with the jerk limit alone (measured:
+#: 3643 N·m/s on right.joint2), so that both families bind
+PAPER_RATE = (2500.0,) * 3
+
+
+@pytest.fixture(scope="module")
+def paper_smooth():
+    """The smooth ``none`` plan of `paper` (jerk and torque-rate limits, smooth ends)."""
+    sc = with_smooth(
+        load_scenario("paper").with_grid(N_PAPER),
+        jerk=(200.0,) * 3,
+        rate=PAPER_RATE,
+        smooth_ends=True,
+    )
+    res = plan(sc, "none")
+    return sc, res, build_problem(sc, res.s)
+
+
+def test_smooth_plan_is_ok_and_within_every_limit(paper_smooth):
+    sc, res, pb = paper_smooth
+    assert res.status == "ok", res.message
+    chk = res.continuous_check
+    assert chk.passed and chk.max_ratio <= 1 + sc.planner.tolerance
+    # the check covered both families (their labels are among its rows)
+    _, every = check_smooth(pb, res.sdot**2, res.sddot_nodes, res.eta, 2, False)
+    assert any(lab.endswith(".jerk") for lab in every.labels)
+    assert any(lab.endswith(".torque_rate") for lab in every.labels)
+    assert np.abs(res.qddd).max() <= 200.0 * (1 + sc.planner.tolerance)
+    assert np.abs(res.tau_dot).max() <= 2500.0 * (1 + sc.planner.tolerance)
+    # and it is slower than the time-optimal plan, which it must not claim to be
+    assert res.traversal_time > plan(load_scenario("paper").with_grid(N_PAPER)).traversal_time
+
+
+def test_smooth_ends_start_and_stop_at_the_holding_torques(paper_smooth):
+    sc, res, pb = paper_smooth
+    assert res.sddot_nodes[0] == 0.0 and res.sddot_nodes[-1] == 0.0
+    assert res.sddot_end == 0.0
+    assert np.all(res.qdd[:, [0, -1]] == 0.0)
+    # at rest with s̈ = 0 the torque is the gravity row of eq. (21) alone
+    tau = pb.index.join(list(res.torques))
+    np.testing.assert_allclose(tau[[0, -1]], pb.c[[0, -1]], rtol=0, atol=1e-9)
+    # without smooth_ends the same limits start with s̈ > 0 (the flag does something)
+    free = plan(sc.with_planner(smooth_ends=False), "none", check=False)
+    assert free.sddot_nodes[0] > 1.0 and free.sddot_nodes[-1] < -1.0
+
+
+def _time_of(pb, x, u, k):
+    """``t(s) − t(s_k)`` inside interval ``k`` by adaptive quadrature of ``1/ṡ``."""
+    s0, s1 = pb.s[k], pb.s[k + 1]
+
+    def sd(r):
+        f = np.array([(r - s0) / (s1 - s0)])
+        return float(np.sqrt(smooth_at(pb.s, x, u, np.array([k]), f)[0][0]))
+
+    return lambda r: quad(lambda v: 1.0 / sd(v), s0, r, epsabs=1e-15, epsrel=1e-13)[0]
+
+
+def test_jerk_is_the_second_time_difference_of_the_planned_joint_velocity(paper_smooth):
+    """``q⃛`` of the check against a five-point difference in time of ``q̇ = q′ṡ`` on the
+    plan's own motion: ``s(t)`` by quadrature of ``1/ṡ`` and root finding, ``q′`` from
+    the kind at those ``s``; no ``q‴`` and no ``3 q″ ṡ s̈`` term involved."""
+    sc, res, pb = paper_smooth
+    x, u = res.sdot**2, res.sddot_nodes
+    F_int = np.einsum("nij,nj->ni", pb.grasp.B, res.eta)
+    for k in (8, N_PAPER // 2, N_PAPER - 12):
+        t_of = _time_of(pb, x, u, k)
+        s0, s1 = pb.s[k], pb.s[k + 1]
+        sc_ = 0.5 * (s0 + s1)
+        tc = t_of(sc_)
+        tau = 0.04 * t_of(s1)
+        ss = [
+            brentq(lambda r, t=tc + j * tau, f=t_of: f(r) - t, s0, s1, xtol=1e-16)
+            for j in range(-2, 3)
+        ]
+        pts = build_points(pb, np.array(ss))
+        kk = np.full(5, k)
+        xs = smooth_at(pb.s, x, u, kk, (np.array(ss) - s0) / (s1 - s0))[0]
+        qd = np.concatenate([jp.dq for jp in pts.joints], axis=1) * np.sqrt(xs)[:, None]
+        fd = (-qd[4] + 16 * qd[3] - 30 * qd[2] + 16 * qd[1] - qd[0]) / (12 * tau**2)
+        sm = smooth_motion(pb, x, u, F_int, np.array([k]), np.array([0.5]))
+        err = np.abs(sm.qddd[0] - fd).max()
+        assert err <= 1e-4 * 200.0, (k, sm.qddd[0], fd)
+        # the 3 q″ ṡ s̈ term is far above that error there (dropping it would fail)
+        ddq = np.concatenate([jp.ddq for jp in pts.joints], axis=1)[2]
+        uc = smooth_at(pb.s, x, u, np.array([k]), np.array([0.5]))[1][0]
+        assert np.abs(3 * ddq * np.sqrt(xs[2]) * uc).max() > 100 * 1e-4 * 200.0
+
+
+def test_planner_rows_are_the_motions_jerk_and_torque_rate(paper_smooth):
+    """The LP's rows (RateFamily at the nodes, with the interval's u′) against the
+    check's values just after each node (``f = EDGE``), which differentiate the motion
+    itself; a sign flipped in a row's coefficients misses by far more."""
+    sc, res, pb = paper_smooth
+    x, u = res.sdot**2, res.sddot_nodes
+    N = pb.N
+    p = np.arange(1, N - 2)
+    g = (u[p + 1] - u[p]) / np.diff(pb.s)[p]
+    F_int = np.einsum("nij,nj->ni", pb.grasp.B, res.eta)
+    sm = smooth_motion(pb, x, u, F_int, p, np.full(p.size, EDGE))
+    sd = np.sqrt(x[p])[:, None]
+    jf = jerk_family(pb)
+    rf = torque_rate_family(pb, np.zeros((N, pb.d.shape[-1])))
+    for fam, got, lim in ((jf, sm.qddd, 200.0), (rf, sm.tau_dot, 2500.0)):
+        row = sd * (
+            fam.a[p] * g[:, None] + fam.b[p] * u[p, None] + fam.c[p] * x[p, None] + fam.d[p]
+        )
+        assert np.abs(row - got).max() <= 0.02 * lim
+        flipped = sd * (fam.a[p] * g[:, None] - fam.b[p] * u[p, None] + fam.c[p] * x[p, None])
+        assert np.abs(flipped + sd * fam.d[p] - got).max() > 0.2 * lim
+
+
+def test_check_finds_jerk_and_torque_rate_beyond_lower_limits(paper_smooth):
+    sc, res, pb = paper_smooth
+    half = with_smooth(sc, jerk=(100.0,) * 3, rate=(1250.0,) * 3)
+    pbh = build_problem(half, res.s)
+    worst, every = check_smooth(pbh, res.sdot**2, res.sddot_nodes, res.eta, 2, False)
+    i, j = divmod(int(np.argmax(every.ratio)), every.ratio.shape[1])
+    assert worst.max() == pytest.approx(2.0, rel=2e-3)
+    assert every.labels[j].endswith((".jerk", ".torque_rate"))
+
+
+def test_fuzzy_refuses_smooth_limits_in_one_line(tmp_path, capsys):
+    sc = with_smooth(load_scenario("paper").with_grid(41))
+    with pytest.raises(ColiftError, match="strategy.*fuzzy.*smooth"):
+        plan(sc, "fuzzy")
+    p = tmp_path / "s.toml"
+    p.write_text(scenario_to_toml(sc))
+    out = tmp_path / "o.json"
+    assert main(["plan", str(p), "--strategy", "fuzzy", "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "fuzzy" in err[0] and not out.exists()
+
+
+def test_optimal_smooth_plan_is_faster_than_none_and_checked(paper_smooth):
+    sc, res, pb = paper_smooth
+    opt = plan(sc, "optimal")
+    assert opt.status == "ok", opt.message
+    assert opt.traversal_time < res.traversal_time
+    # its internal wrench moves (η is a variable), and the torque rate stays bounded
+    assert np.abs(np.diff(opt.eta, axis=0)).max() > 0
+    assert np.abs(opt.tau_dot).max() <= 2500.0 * (1 + sc.planner.tolerance)
+
+
+# ------------------------------------------------- the gap to an independent NLP (IPOPT)
+
+
+def _ipopt_gap(sc, jerk, rate, K):
+    """``(T_colift − T_ipopt)/T_ipopt`` of the smooth ``none`` plan of ``sc`` against the
+    direct collocation in time of :func:`oracles.smooth_time_ipopt` (the same torque rows
+    with ``η = 0``, the same jerk and torque-rate limits, ``s̈ = 0`` at both ends)."""
+    res = plan(sc, "none")
+    assert res.status == "ok", res.message
+    pb = build_problem(sc, res.s)
+    dq = np.concatenate([jp.dq for jp in pb.joints], axis=1)
+    ddq = np.concatenate([jp.ddq for jp in pb.joints], axis=1)
+    nq = dq.shape[1]
+    R = None if rate is None else np.full(nq, rate)
+    guess = (res.t, res.s, res.sdot, res.sddot_nodes)
+    T = smooth_time_ipopt(
+        pb.s, pb.a, pb.b, pb.c, pb.limits, dq, ddq, np.full(nq, jerk), R, guess, K
+    )
+    return (res.traversal_time - T) / T
+
+
+def test_gap_to_ipopt_planar():
+    """Measured: +2.0 % on `paper` at 201 points against IPOPT's 41 time nodes (+1.3 % at
+    301 and 61; the gap shrinks with the grid: the first and last intervals are a
+    constant path jerk, a restriction of the true jerk-limited start)."""
+    sc = with_smooth(
+        load_scenario("paper").with_grid(201), (200.0,) * 3, (2500.0,) * 3, smooth_ends=True
+    )
+    gap = _ipopt_gap(sc, 200.0, 2500.0, 40)
+    assert -0.005 < gap < 0.03, gap
+
+
+def test_gap_to_ipopt_spatial():
+    """Measured: +1.5 % on `ur5-pair` at 61 points (jerk limits only) against IPOPT's 41
+    time nodes (docs/results.md)."""
+    sc = load_scenario("ur5-pair").with_grid(61).with_planner(smooth_ends=True)
+    rob = tuple(dataclasses.replace(r, jerk_limits=(200.0,) * 6) for r in sc.robots)
+    gap = _ipopt_gap(dataclasses.replace(sc, robots=rob), 200.0, None, 40)
+    assert -0.005 < gap < 0.03, gap
+
+
+# ------------------------------------------------------------------------ the result file
+
+
+def test_result_json_carries_the_smooth_motion_and_is_consistent(paper_smooth, tmp_path):
+    sc, res, pb = paper_smooth
+    doc = json.loads(json.dumps(result_to_dict(res)))
+    validate_result(doc)
+    check_plan_consistency(doc)  # t by quadrature, torques with the nodes' own s̈
+    assert doc["sddot_nodes"][0] == 0.0 and len(doc["sddot_nodes"]) == pb.N
+    assert np.asarray(doc["qddd"]["left"]).shape == (pb.N, 3)
+    np.testing.assert_array_equal(np.asarray(doc["tau_dot"]["right"]), res.tau_dot[1])
+    assert doc["jerk_limits"]["left"] == [200.0] * 3
+    # an edited s̈ at a node no longer matches the file's torques
+    bad = json.loads(json.dumps(doc))
+    bad["sddot_nodes"][40] *= 1.5
+    with pytest.raises(ColiftError, match=r"result\.(t|torques):"):
+        check_plan_consistency(bad)
+    # a time-optimal plan has none of it
+    plain = result_to_dict(plan(load_scenario("paper").with_grid(41), "none"))
+    assert plain["sddot_nodes"] is None and plain["qddd"] is None
+    # export samples the smooth motion itself, with its jerk and torque rate
+    p = tmp_path / "r.json"
+    p.write_text(json.dumps(doc))
+    out = tmp_path / "e.csv"
+    assert main(["export", str(p), "--out", str(out), "--rate", "1000"]) == 0
+    header = out.read_text().splitlines()[0].split(",")
+    assert "left.joint1.qddd" in header and "right.joint3.tau_dot" in header
+
+
+def test_exported_smooth_motion_keeps_its_limits_in_time(paper_smooth):
+    """At 1 kHz, the sampled motion's own differences in time: ``Δq̈/Δt`` within the
+    jerk limit, ``Δτ/Δt`` within the torque-rate limit, ``s̈ = 0`` at both ends; the
+    time-optimal plan's torque changes by a large part of its limit in one period."""
+    sc, res, pb = paper_smooth
+    tr = sample_plan(res, 1000.0)
+    assert tr.sddot[0] == 0.0 and abs(tr.sddot[-1]) < 1e-9
+    assert tr.t[-1] == res.traversal_time and tr.s[-1] == 1.0
+    dt = np.diff(tr.t)[:, None]
+    qdd = np.concatenate(list(tr.qdd), axis=1)
+    tau = np.concatenate(list(tr.tau), axis=1)
+    tol = 1 + sc.planner.tolerance
+    assert (np.abs(np.diff(qdd, axis=0)) / dt).max() <= 200.0 * tol
+    assert (np.abs(np.diff(tau, axis=0)) / dt).max() <= 2500.0 * tol
+    assert np.abs(tr.qddd).max() <= 200.0 * tol
+    bang = sample_plan(plan(load_scenario("paper").with_grid(N_PAPER)), 1000.0)
+    tau_b = np.concatenate(list(bang.tau), axis=1)
+    assert (np.abs(np.diff(tau_b, axis=0)) / np.diff(bang.t)[:, None]).max() > 10 * 2500.0
+
+
+def test_compare_smooth_sets_the_plans_side_by_side(capsys, tmp_path):
+    sc = with_smooth(load_scenario("paper").with_grid(61), (200.0,) * 3, PAPER_RATE)
+    p = tmp_path / "s.toml"
+    p.write_text(scenario_to_toml(sc))
+    out = tmp_path / "c.json"
+    assert main(["compare", str(p), "--smooth", "-o", str(out)]) == 0
+    rows = json.loads(out.read_text())["smooth_rows"]
+    assert [r["strategy"] for r in rows] == ["none", "optimal"]
+    for r in rows:
+        t_opt, t_smooth = r["traversal_time"]
+        assert t_smooth > t_opt  # smooth costs time, and the table says so
+        # the time-optimal torque steps by far more in 1 ms than 2500 N·m/s allows
+        assert r["torque_step"][1] <= 100 * 2.5 / min(sc.robots[0].torque_limits) * 1.001
+        assert r["torque_step"][0] > 5 * r["torque_step"][1]
+    # a scenario with nothing to smooth: one line, exit 2
+    assert main(["compare", "paper", "--smooth"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--smooth" in err[0]
+
+
+def test_smooth_figure_shows_sddot_and_the_limits_use(paper_smooth):
+    from colift.output.plot import figures_for
+
+    sc, res, pb = paper_smooth
+    doc = json.loads(json.dumps(result_to_dict(res)))
+    fig = figures_for(doc)["smooth"]
+    a0, a1, a2 = fig.axes[:3]
+    np.testing.assert_array_equal(a0.lines[0].get_ydata(), res.sddot_nodes)
+    assert "[1/s²]" in a0.get_ylabel() and "limit" in a1.get_ylabel() and "limit" in a2.get_ylabel()
+    # the jerk panel's curves are |q⃛|/limit of every joint: their peak is the plan's
+    peak = max(float(np.max(line.get_ydata())) for line in a1.lines[:6])
+    assert peak == pytest.approx(np.abs(res.qddd).max() / 200.0)
+    assert "smooth" not in figures_for(result_to_dict(plan(load_scenario("paper").with_grid(41))))
