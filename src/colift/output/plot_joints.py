@@ -170,7 +170,7 @@ def _panel(
     ax.plot(t, y, color=robot_color(i), lw=1.8)
     _mark_steps(ax, t, steps, done)
     ax.set_title(
-        f"{name} {_joint_title(jname)}: {state}\n{head}",
+        f"{name} {_joint_title(jname)}:\n{state}\n{head}",
         fontsize=9,
         fontweight="bold" if share >= BOLD_SHARE else "normal",
     )
