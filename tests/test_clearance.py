@@ -256,6 +256,93 @@ def test_broad_phase_bounds_and_minima_equal_brute_force(ur5):
     assert c.exact < M * P / 3  # and computes few of them exactly
 
 
+def test_interval_search_on_a_fine_grid_equals_brute_force(monkeypatch):
+    """On 201 points (the coarse-to-fine levels and their interval bounds at work, and
+    the pair steps of two links of one arm), each class's minimum against coal at
+    every pair and point, to 1 µm (the search's tolerance made that small), and the
+    pair steps bound every step of those links."""
+    import colift.planning.clearance as clr
+
+    monkeypatch.setattr(clr, "TIE", 1e-6)
+    sc = load_scenario("ur5-pair").with_grid(201)
+    sc = dataclasses.replace(sc, obstacles=sc.obstacles + (PIPE,))
+    pb = build_problem(sc)
+    world = sc.kind.collision_world(sc)
+    placed = world.place(pb.s, pb.joints)
+    pairs = pairs_of(sc, world.bodies)
+    M, P = pb.N, pairs.a.size
+    m = np.repeat(np.arange(M), P)
+    exact = placed.distance(m, np.tile(pairs.a, M), np.tile(pairs.b, M)).reshape(M, P)
+    c = check_clearance(sc, pb.s, pb.joints, None)
+    for k, name in enumerate(CLASSES):
+        cols = pairs.cls == k
+        if cols.any():
+            want = exact[:, cols].min()
+            assert want <= c.per_class[name]["min"] <= want + 1e-6, name
+    assert c.exact < M * P / 10  # the intervals closed most of the work
+    steps = placed.pair_steps(pairs.a, pairs.b)  # (M - 1, P)
+    own = np.isfinite(steps).all(axis=0)
+    assert own.any() and np.array_equal(own, pairs.cls == CLASSES.index("arm-self"))
+    assert np.all(np.abs(np.diff(exact, axis=0))[:, own] <= steps[:, own] + 1e-9)
+    move = placed.sweep(np.arange(M - 1), np.arange(1, M))
+    both = move[:, pairs.a] + move[:, pairs.b]
+    assert np.mean(steps[:, own] < 0.5 * both[:, own]) > 0.3  # and often much tighter
+
+
+class _Line:
+    """Bodies as points moving on a line (random walks): a pair's distance is
+    ``|x_a − x_b| − 0.05``, each body's sweep its own move, bounds the distance less
+    a random slack; what the search must find is then plain ``min`` over arrays."""
+
+    exact = False
+
+    def __init__(self, x, slack):
+        self.x, self.slack = x, slack
+
+    def distance(self, m, a, b):
+        return np.abs(self.x[m, a] - self.x[m, b]) - 0.05
+
+    def bounds(self, m, a, b):
+        return self.distance(m, a, b) - self.slack[m, a, b]
+
+    def sweep(self, m0, m1):
+        return np.abs(self.x[m1] - self.x[m0])
+
+    def pair_steps(self, a, b):
+        return np.full((self.x.shape[0] - 1, a.size), np.inf)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_search_finds_each_class_minimum_of_random_walks(monkeypatch, seed):
+    """The branch and bound over levels and intervals (with the search's tolerance
+    made 1e-12) against ``min`` over every pair and point, on walks with many local
+    minima: a bound that closes an interval too early, or a point left unvisited,
+    misses one."""
+    import colift.planning.clearance as clr
+    from colift.core.shapes import Body
+    from colift.planning.clearance import Pairs
+
+    monkeypatch.setattr(clr, "TIE", 1e-12)
+    rng = np.random.default_rng(seed)
+    M, B = 700, 7
+    x = np.cumsum(rng.normal(0.0, 0.01, (M, B)), axis=0) + rng.uniform(0, 1, B)
+    line = _Line(x, rng.uniform(0.0, 0.2, (M, B, B)))
+    a, b = np.triu_indices(B, 1)
+    pairs = Pairs(tuple(Body(f"b{k}", "arm") for k in range(B)), a, b, rng.integers(0, 5, a.size))
+    best = [(np.inf, -1, 0.0)] * len(CLASSES)
+    s = np.linspace(0.0, 1.0, M)
+    calls = clr._class_minima(line, pairs, s, best, 0.0)
+    d = line.distance(np.repeat(np.arange(M), a.size), np.tile(a, M), np.tile(b, M))
+    d = d.reshape(M, a.size)
+    for c in range(len(CLASSES)):
+        cols = np.flatnonzero(pairs.cls == c)
+        if cols.size:
+            assert best[c][0] == pytest.approx(d[:, cols].min(), abs=1e-12), c
+            m = int(np.flatnonzero(s == best[c][2])[0])
+            assert d[m, best[c][1]] == best[c][0]  # the pair and s it names
+    assert calls < d.size / 2
+
+
 def test_a_coarse_search_still_gets_the_verdict_right(ur5, monkeypatch):
     """With a search tolerance (5 cm) far coarser than the margin, a plan whose true
     smallest distance is below the required clearance is still not passed."""

@@ -194,8 +194,9 @@ def test_scene3d_holds_the_panel_and_shows_up_as_up(case) -> None:
 def test_collision_world_bounds_sweeps_and_obstacle_poses(case) -> None:
     """``collision_world``: unique body names, one ``robot.link`` per body of a robot,
     the panel; every bound at most the distance; two points' distances differ by at
-    most the two bodies' sweeps between them (a sweep that undercounts a motion would
-    let the search skip a near pair); an obstacle's pose back through its TOML value."""
+    most the two bodies' sweeps between them, and at most the kind's pair steps (a
+    sweep that undercounts a motion would let the search skip a near pair); an
+    obstacle's pose back through its TOML value."""
     kind, sc = case
     world = kind.collision_world(sc)
     names = [b.name for b in world.bodies]
@@ -216,6 +217,8 @@ def test_collision_world_bounds_sweeps_and_obstacle_poses(case) -> None:
     reach = move[m, aa] + move[m, bb]
     assert np.all(np.abs(d1 - d0) <= reach + 1e-9)
     assert np.any(reach > 1e-3)  # the bodies do move
+    steps = placed.pair_steps(a, b).ravel()  # (40, P), point-major like m
+    assert steps.shape == d0.shape and np.all(np.abs(d1 - d0) <= steps + 1e-9)
     ob = kind.obstacle_pose(kind.obstacle_pose_value(_obstacle(kind)), "pose")
     assert ob == (_obstacle(kind).xyz, _obstacle(kind).rpy)
     assert tomllib.loads(f"pose = {kind.pose_to_toml(_obstacle(kind))}")["pose"] == (

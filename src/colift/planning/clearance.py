@@ -189,28 +189,145 @@ def _class_minima(
     """Update ``best[c] = (distance, pair, point's s)`` of each class with the points
     of ``placed`` (at ``s``, increasing); returns the exact distances computed.
 
-    Coarse to fine (:data:`STRIDES`): at each level, the bounds of its points are first
-    tightened (:func:`_tighten`: a pair computed at a coarse point bounds it nearby),
-    then the pairs and points of each class are computed in increasing bound, in
-    growing batches, until the next bound is no smaller than the nearest distance found
-    (branch and bound; computed ones keep their distance as their bound). At the last
-    level every point is a point of the level, so no pair and point left out can be
-    nearer than the nearest found less :data:`TIE`, nor below ``required`` where the
-    nearest found is not (:func:`_cutoff`)."""
-    M = s.shape[0]
+    Each pair's distance changes between two points by at most its reach ``S``
+    (:func:`_reach`), so between two points ``k0 < k1`` where it is at least ``L0`` and
+    ``L1`` it is at least ``(L0 + L1 − (S(k1) − S(k0))) / 2`` everywhere. Coarse to fine
+    (:data:`STRIDES`): at the first level every pair is bounded (the kind's bound) at
+    every point of the level, and computed in increasing bound while that bound is
+    below its class's cutoff (:func:`_settle`); at each next level, only the pairs and
+    intervals whose bound is below the cutoff are opened, their points inside bounded
+    from the interval's ends and settled alike. An interval closed, or a point settled,
+    at some level stays so (cutoffs only fall), so at the last level no pair and point
+    left out can be nearer than the nearest found less :data:`TIE`, nor below
+    ``required`` where the nearest found is not (:func:`_cutoff`)."""
+    M, P = s.shape[0], pairs.a.size
     if placed.exact:  # the bounds are the distances
         return _exact_minima(placed, pairs, s, best, required)
-    L = np.full((M, pairs.a.size), -np.inf)  # lower bounds, tightened in place
+    L = np.full((M, P), -np.inf)  # lower bounds, tightened in place
+    reach = _Reach(placed, pairs, M)
+    level = np.union1d(np.arange(0, M, STRIDES[0]), [M - 1])
+    cols = np.arange(P)
+    m, j = np.repeat(level, P), np.tile(cols, level.size)
+    calls = _settle(placed, pairs, L, m, j, s, best, required)
+    lo, hi, j = np.repeat(level[:-1], P), np.repeat(level[1:], P), np.tile(cols, level.size - 1)
+    for before, stride in zip(STRIDES[:-1], STRIDES[1:], strict=True):
+        lo, hi, j = _open(L, reach, lo, hi, j, pairs, best, required)
+        if before == STRIDES[0]:  # the pairs still open: their own, tighter, reach
+            reach.refine(placed, np.unique(j))
+            lo, hi, j = _open(L, reach, lo, hi, j, pairs, best, required)
+        q = lo[:, None] + stride * np.arange(before // stride)[None, :]  # sub-intervals' starts
+        inside = q < hi[:, None]
+        sub_lo, row = q[inside], np.nonzero(inside)[0]
+        sub_hi = np.minimum(sub_lo + stride, hi[row])
+        new = sub_lo > lo[row]  # the points of this level inside an open interval
+        m, r = sub_lo[new], row[new]
+        jm = j[r]
+        L[m, jm] = np.maximum(
+            L[lo[r], jm] - reach.span(lo[r], m, jm), L[hi[r], jm] - reach.span(m, hi[r], jm)
+        )
+        calls += _settle(placed, pairs, L, m, jm, s, best, required)
+        lo, hi, j = sub_lo, sub_hi, j[row]
+    return calls
+
+
+def _open(
+    L: np.ndarray,
+    reach: _Reach,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    j: np.ndarray,
+    pairs: Pairs,
+    best: list[tuple],
+    required: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The intervals ``(lo, hi)`` of the pairs ``j`` with points inside where the
+    distance may be below the class's cutoff: ``(L(lo) + L(hi) − span) / 2`` is the
+    least it can be between (it falls from either end by at most the reach)."""
+    cut = _cutoff(np.array([b[0] for b in best]), required)[pairs.cls[j]]
+    low = 0.5 * (L[lo, j] + L[hi, j] - reach.span(lo, hi, j))
+    keep = (hi - lo > 1) & (low < cut)
+    return lo[keep], hi[keep], j[keep]
+
+
+class _Reach:
+    """How far each pair's distance may change between two points, at most: the sum
+    of the two bodies' sweeps over every step between them (the bound of one move is
+    at most the sum of its steps'), or where :meth:`refine` d, the sum over the steps of
+    the kind's pair steps where they are tighter."""
+
+    def __init__(self, placed: Any, pairs: Pairs, M: int) -> None:
+        k = np.arange(M - 1)
+        self.pairs, self.move = pairs, placed.sweep(k, k + 1)  # (M − 1, B)
+        self.body = np.zeros((M, self.move.shape[1]))
+        np.cumsum(self.move, axis=0, out=self.body[1:])
+        self.col = np.full(pairs.a.size, -1)  # the pair's column of ``own``, -1: none
+        self.own = np.zeros((M, 0))
+
+    def span(self, k0: np.ndarray, k1: np.ndarray, j: np.ndarray) -> np.ndarray:
+        """The reach of pairs ``j`` from points ``k0`` to ``k1 ≥ k0`` (aligned), (K,)."""
+        a, b, S = self.pairs.a[j], self.pairs.b[j], self.body
+        out = (S[k1, a] - S[k0, a]) + (S[k1, b] - S[k0, b])
+        c = self.col[j]
+        t = np.flatnonzero(c >= 0)
+        if t.size:
+            own = self.own[k1[t], c[t]] - self.own[k0[t], c[t]]
+            out[t] = np.minimum(out[t], own)
+        return out
+
+    def refine(self, placed: Any, cols: np.ndarray) -> None:
+        """The pairs ``cols``' steps bounded by the kind's pair steps too."""
+        cols = cols[self.col[cols] < 0]
+        M = self.body.shape[0]
+        if M < 2 or not cols.size:
+            return
+        own = placed.pair_steps(self.pairs.a[cols], self.pairs.b[cols])  # (M − 1, n)
+        some = np.isfinite(own).any(axis=0)  # the kind's own bound for the pair
+        cols, own = cols[some], own[:, some]
+        step = np.minimum(self.move[:, self.pairs.a[cols]] + self.move[:, self.pairs.b[cols]], own)
+        S = np.zeros((M, cols.size))
+        np.cumsum(step, axis=0, out=S[1:])
+        self.col[cols] = self.own.shape[1] + np.arange(cols.size)
+        self.own = np.hstack([self.own, S])
+
+
+def _settle(
+    placed: Any,
+    pairs: Pairs,
+    L: np.ndarray,
+    m: np.ndarray,
+    j: np.ndarray,
+    s: np.ndarray,
+    best: list[tuple],
+    required: float,
+) -> int:
+    """The pairs ``j`` at the points ``m`` (aligned) whose bound ``L`` is below their
+    class's cutoff: the kind's own bound, then exact distances in increasing bound, in
+    growing batches, while the next bound is below the class's cutoff (computed ones
+    keep their distance as their bound). Returns the distances computed."""
+    near = L[m, j] < _cutoff(np.array([b[0] for b in best]), required)[pairs.cls[j]]
+    m, j = m[near], j[near]
+    L[m, j] = np.maximum(L[m, j], placed.bounds(m, pairs.a[j], pairs.b[j]))
     calls = 0
-    prev = None
-    for stride in STRIDES:
-        idx = np.union1d(np.arange(0, M, stride), [M - 1])
-        _tighten(placed, pairs, L, idx, prev, best, required)
-        for c in range(len(CLASSES)):
-            cols = np.flatnonzero(pairs.cls == c)
-            if cols.size:
-                calls += _branch_and_bound(placed, pairs, L, idx, cols, s, best, c, required)
-        prev = idx
+    for c in range(len(CLASSES)):
+        k = np.flatnonzero(pairs.cls[j] == c)
+        if not k.size:
+            continue
+        mc, jc = m[k], j[k]
+        flat = L[mc, jc]
+        open_ = np.flatnonzero(flat < _cutoff(best[c][0], required))
+        order = open_[np.argsort(flat[open_], kind="stable")]
+        pos, batch = 0, FIRST_BATCH
+        while pos < order.size and flat[order[pos]] < _cutoff(best[c][0], required):
+            take = order[pos : pos + batch]
+            take = take[flat[take] < _cutoff(best[c][0], required)]
+            mm, jj = mc[take], jc[take]
+            d = placed.distance(mm, pairs.a[jj], pairs.b[jj])
+            L[mm, jj] = np.maximum(L[mm, jj], d)  # (a bound below d never helps)
+            calls += d.size
+            i = int(np.argmin(d))
+            if d[i] < best[c][0]:
+                best[c] = (float(d[i]), int(jj[i]), float(s[mm[i]]))
+            pos, batch = pos + batch, 2 * batch
     return calls
 
 
@@ -239,37 +356,6 @@ def _exact_minima(
                 if L[m[i], j[i]] < best[c][0]:
                     best[c] = (float(L[m[i], j[i]]), int(j[i]), float(s[m[i]]))
         prev = idx
-    return calls
-
-
-def _branch_and_bound(
-    placed: Any,
-    pairs: Pairs,
-    L: np.ndarray,
-    idx: np.ndarray,
-    cols: np.ndarray,
-    s: np.ndarray,
-    best: list[tuple],
-    c: int,
-    required: float,
-) -> int:
-    """One class at the points ``idx``: see :func:`_class_minima`."""
-    flat = L[np.ix_(idx, cols)].ravel()
-    open_ = np.flatnonzero(flat < _cutoff(best[c][0], required))  # the rest: never computed
-    order = open_[np.argsort(flat[open_], kind="stable")]
-    pos, batch, calls = 0, FIRST_BATCH, 0
-    while pos < order.size and flat[order[pos]] < _cutoff(best[c][0], required):
-        take = order[pos : pos + batch]
-        take = take[flat[take] < _cutoff(best[c][0], required)]
-        r, j = np.divmod(take, cols.size)
-        m = idx[r]
-        d = placed.distance(m, pairs.a[cols[j]], pairs.b[cols[j]])
-        L[m, cols[j]] = np.maximum(L[m, cols[j]], d)  # (a bound below d never helps)
-        calls += d.size
-        k = int(np.argmin(d))
-        if d[k] < best[c][0]:
-            best[c] = (float(d[k]), int(cols[j[k]]), float(s[m[k]]))
-        pos, batch = pos + batch, 2 * batch
     return calls
 
 

@@ -93,6 +93,12 @@ class PlacedBodies(Protocol):
         and ``m1[k]``, (K, B) [m]."""
         ...
 
+    def pair_steps(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """How far the distance of each pair ``(a[p], b[p])`` may change at most from
+        each point to the next, (M − 1, P) [m], where the kind knows a bound tighter
+        than the two bodies' :meth:`sweep` (``inf`` elsewhere)."""
+        ...
+
 
 class CollisionWorld(Protocol):
     """A cell's bodies (:class:`~colift.core.shapes.Body`: links, panel, obstacles,

@@ -147,6 +147,10 @@ class PlanarPlaced:
         point, its length convex), and a radius does not move."""
         return np.linalg.norm(self.V[m1] - self.V[m0], axis=-1).max(axis=-1)
 
+    def pair_steps(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """No tighter bound than the two bodies' :meth:`sweep`: ``inf`` (M − 1, P)."""
+        return np.full((max(self.V.shape[0] - 1, 0), a.size), np.inf)
+
     def distance(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The distances of pairs ``(a[k], b[k])`` at points ``m[k]``, (K,)."""
         B = self.V.shape[1]

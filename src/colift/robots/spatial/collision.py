@@ -116,6 +116,8 @@ class SpatialPlaced:
     geometry: tuple[Any, ...]
     floor_index: int
     floor: float
+    #: each body's robot (B,): its index, ``-1`` for the panel, obstacles and floor
+    robot: np.ndarray
     #: the bounds are bounds (coal computes the distances)
     exact: bool = False
 
@@ -164,6 +166,30 @@ class SpatialPlaced:
         dc = np.linalg.norm(self.centre[m1] - self.centre[m0], axis=-1)
         tr = np.einsum("kbij,kbij->kb", self.R[m1], self.R[m0])
         return dc + np.linalg.norm(self.half, axis=-1) * np.sqrt(np.maximum(3.0 - tr, 0.0))
+
+    def pair_steps(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """How far the distance of each pair ``(a[p], b[p])`` may change from each
+        point to the next, (M − 1, P), for two links of one robot (``inf`` elsewhere):
+        how far the box of the one with the smaller half diagonal moves in the other's
+        axes, ``|Δc| + ρ ‖ΔQ‖₂`` as in :meth:`sweep` with its axes ``Q = R_xᵀ R_y`` and
+        box centre ``c = R_xᵀ (centre_y − p_x)`` there (a distance is the same seen
+        from either body, and the joints between two links of one arm often move much
+        less than the arm)."""
+        M = self.T.shape[0]
+        out = np.full((max(M - 1, 0), a.size), np.inf)
+        own = np.flatnonzero((self.robot[a] >= 0) & (self.robot[a] == self.robot[b]))
+        if not own.size or M < 2:
+            return out
+        rho = np.linalg.norm(self.half, axis=-1)
+        x, y = a[own], b[own]
+        x, y = np.where(rho[x] < rho[y], y, x), np.where(rho[x] < rho[y], x, y)  # y: smaller
+        RxT = np.swapaxes(self.R[:, x], -1, -2)  # (M, n, 3, 3)
+        Q = RxT @ self.R[:, y]
+        c = (RxT @ (self.centre[:, y] - self.p[:, x])[..., None])[..., 0]
+        tr = (Q[1:] * Q[:-1]).sum(axis=(-1, -2))
+        turn = np.sqrt(np.maximum(3.0 - tr, 0.0))
+        out[:, own] = np.linalg.norm(c[1:] - c[:-1], axis=-1) + rho[y] * turn
+        return out
 
     def distance(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """coal's distance of each pair ``(a[k], b[k])`` at point ``m[k]``, (K,)."""
@@ -221,6 +247,7 @@ class SpatialWorld:
             for k, g in enumerate(geos)
         ]
         self._centre = np.array([c for c, _ in boxes])
+        self._robot = np.array([-1 if b.robot is None else b.robot for b in bodies])
         self._half = np.array([h for _, h in boxes])
 
     def place(self, s: np.ndarray, joints: tuple[Any, ...]) -> SpatialPlaced:
@@ -242,8 +269,10 @@ class SpatialWorld:
         T[:, k, 3, 3] = 1.0
         for k, pose in self._fixed:
             T[:, k] = pose
-        centre = np.einsum("mbij,bj->mbi", T[..., :3, :3], self._centre) + T[..., :3, 3]
-        return SpatialPlaced(T, centre, self._half, self._geometry, self.floor_index, self.floor)
+        centre = (T[..., :3, :3] @ self._centre[..., None])[..., 0] + T[..., :3, 3]
+        return SpatialPlaced(
+            T, centre, self._half, self._geometry, self.floor_index, self.floor, self._robot
+        )
 
 
 #: a revolute joint about its own axis: Pinocchio's short name → the axis
