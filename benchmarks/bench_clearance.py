@@ -1,10 +1,11 @@
 """The clearance check's cost against the plan's (issue 21 §4).
 
     PYTHONPATH=src python benchmarks/bench_clearance.py [--scenario ur5-pair]
-        [--points 1001] [--repeat 3]
+        [--points 1001] [--repeat 7]
 
-Columns (best of ``--repeat``, wall and CPU time; CPU time is steadier on a loaded
-machine):
+Columns (best of ``--repeat`` rounds, wall and CPU time; CPU time is steadier on a
+loaded machine; each round times the plan and then the check, so a burst of load
+elsewhere falls on both, and ``median round`` is the median of the rounds' ratios):
 
 - ``plan``: ``plan(sc)`` with ``[planner] collision_check = false``: the problem, the
   TOPP, the continuous-time check at its samples and any refinement;
@@ -39,29 +40,40 @@ class Angles:
     q: np.ndarray
 
 
+def timed(fn):  # noqa: ANN001, ANN201
+    """``(wall time, CPU time, result)`` of one call."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    out = fn()
+    return time.perf_counter() - t0, time.process_time() - c0, out
+
+
 def best(fn, repeat):  # noqa: ANN001, ANN201
     """``(best wall time, best CPU time, result)`` of ``repeat`` calls."""
-    out, t, c = None, np.inf, np.inf
-    for _ in range(repeat):
-        t0, c0 = time.perf_counter(), time.process_time()
-        out = fn()
-        t, c = min(t, time.perf_counter() - t0), min(c, time.process_time() - c0)
-    return t, c, out
+    runs = [timed(fn) for _ in range(repeat)]
+    return min(r[0] for r in runs), min(r[1] for r in runs), runs[-1][2]
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default="ur5-pair")
     ap.add_argument("--points", type=int, default=1001)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=7)
     args = ap.parse_args()
     sc = load_scenario(args.scenario).with_grid(args.points)
     off = sc.with_planner(collision_check=False)
-    t_plan, c_plan, res = best(lambda: plan(off), args.repeat)
+    res = plan(off)
     pb = build_problem(sc, res.s)  # the plan's final grid, as the check sees it
     sq = interval_points(pb.s, sc.planner.check_samples)[0]
     cache = {sq.tobytes(): build_points(pb, sq)}  # what the continuous-time check left
-    t_clr, c_clr, checked = best(lambda: with_clearance(res, pb, cache, True), args.repeat)
+    with_clearance(res, pb, cache, True)  # (warm: the URDFs' collision meshes read once)
+    rounds = [
+        (timed(lambda: plan(off)), timed(lambda: with_clearance(res, pb, cache, True)))
+        for _ in range(args.repeat)
+    ]
+    t_plan, c_plan = (min(r[0][i] for r in rounds) for i in (0, 1))
+    t_clr, c_clr = (min(r[1][i] for r in rounds) for i in (0, 1))
+    checked = rounds[-1][1][2]
+    ratio = [np.median([r[1][i] / r[0][i] for r in rounds]) for i in (0, 1)]
     c = checked.clearance
     world = sc.kind.collision_world(sc)
     s_all = np.concatenate([pb.s, sq])
@@ -77,6 +89,7 @@ def main() -> None:
     print(f"{'clearance':24}{t_clr:>10.3f}{c_clr:>10.3f}")
     print(f"{'  of which place':24}{t_place:>10.3f}{c_place:>10.3f}")
     print(f"{'clearance / plan':24}{t_clr / t_plan:>10.2f}{c_clr / c_plan:>10.2f}")
+    print(f"{'  median round':24}{ratio[0]:>10.2f}{ratio[1]:>10.2f}")
     print(
         f"pairs {P}, points {c.points}, exact {c.exact} of {P * c.points} "
         f"({100 * c.exact / (P * c.points):.1f} %)"

@@ -16,11 +16,15 @@ Pairs named in ``[planner] allowed_contacts`` are left out too. The points are t
 plan's grid points and the continuous-time check's samples inside every interval.
 
 The exact smallest distance of each class with few exact distances (the broad phase):
-the kind bounds every pair's distance from below at every point at once, and bounds
-how far each body moves between two points (so a distance computed at one point bounds
-it at the next); the pairs and points of a class are computed exactly in increasing
-bound, coarse to fine along ``s``, until the next bound is within :data:`TIE` (0.1 mm)
-of the nearest distance found: none left out can be nearer than that less 0.1 mm.
+the kind bounds a pair's distance from below at any point, and bounds how far each body
+moves from one point to the next (a two-link pair of one arm: how far one moves in the
+other's axes), so between two points a pair's distance is at least the mean of its
+bounds there less half of how far it may change in between. Coarse to fine along ``s``,
+only the intervals and pairs where that could be below the class's nearest distance
+found are opened; the points inside them bounded, then computed exactly in increasing
+bound until the next bound is within :data:`TIE` (0.1 mm) of the nearest found: none
+left out can be nearer than that less 0.1 mm (nor below the required clearance where
+the nearest found is not).
 """
 
 from __future__ import annotations
