@@ -20,8 +20,9 @@ import pytest
 
 from colift import plan
 from colift.cli import main
+from colift.core.shapes import Obstacle
 from colift.errors import ColiftError
-from colift.output.view3d import MIN_MOTION, Obstacle, view_frames, view_html
+from colift.output.view3d import MIN_MOTION, view_frames, view_html
 from colift.results.document import result_to_dict, scenario_of
 from colift.scenario import load_scenario
 
@@ -36,14 +37,21 @@ def docs():
     }
 
 
+#: an obstacle given to the view besides the scenario's (its pose: Rz(0.3) by rpy)
+WALL = Obstacle("wall", "box", size=(0.1, 0.8, 0.5), xyz=(0.9, 0.0, 0.25), rpy=(0.0, 0.0, 0.3))
+
+
 @pytest.fixture(scope="module")
 def pages(docs, tmp_path_factory):
+    """The plans' pages: ``ur5-pair`` written by ``colift animate --out view.html`` (the
+    scenario's table and floor), then again with :data:`WALL` added; ``paper`` alone."""
     d = tmp_path_factory.mktemp("view")
-    wall = Obstacle("box", (0.1, 0.8, 0.5), _pose([0.0, 0.0, 1.0], [0.9, 0.0, 0.25]), "wall")
-    out = {}
-    for name, doc in docs.items():
-        out[name] = d / f"{name}.html"
-        out[name].write_text(view_html(doc, obstacles=[wall] if name == "ur5-pair" else ()))
+    out = {"paper": d / "paper.html", "ur5-pair": d / "ur5-pair.html", "wall": d / "wall.html"}
+    out["paper"].write_text(view_html(docs["paper"]))
+    (d / "r.json").write_text(json.dumps(docs["ur5-pair"]))
+    assert main(["animate", str(d / "r.json"), "--out", str(out["ur5-pair"])]) == 0
+    sc = scenario_of(docs["ur5-pair"])
+    out["wall"].write_text(view_html(docs["ur5-pair"], (*sc.obstacles, WALL), sc.floor))
     return out
 
 
@@ -170,17 +178,37 @@ def test_decimation_keeps_the_shape():
     assert np.all((t[:, 0] != t[:, 1]) & (t[:, 1] != t[:, 2]) & (t[:, 0] != t[:, 2]))
 
 
-def test_obstacles_are_checked():
-    """Catches: a bad shape, a size of the wrong length or sign, or a pose that is not
-    a rigid transform accepted silently."""
-    with pytest.raises(ColiftError, match=r"obstacle 'w'\.shape: .*'cone'"):
-        Obstacle("cone", (1.0,), None, "w")  # type: ignore[arg-type]
-    with pytest.raises(ColiftError, match=r"obstacle\.size: a box takes 3 .*\(1\.0, 2\.0\)"):
-        Obstacle("box", (1.0, 2.0))
-    with pytest.raises(ColiftError, match=r"\.size: a sphere .* \(-1\.0,\)"):
-        Obstacle("sphere", (-1.0,))
-    with pytest.raises(ColiftError, match=r"\.pose: must be a 4x4 rigid transform"):
-        Obstacle("sphere", (1.0,), 2 * np.eye(4))
+def test_obstacles_are_checked(docs):
+    """Catches: something other than a scenario's obstacle drawn as one."""
+    with pytest.raises(ColiftError, match=r"obstacles\[1\]: must be an Obstacle, got dict"):
+        view_html(docs["ur5-pair"], (WALL, {"shape": "box"}))  # type: ignore[arg-type]
+
+
+def _payload(path):
+    text = path.read_text()
+    m = re.search(r"<script type='application/json' id='colift-scene'>(.*?)</script>", text)
+    return json.loads(m.group(1).replace("<\\/", "</"))
+
+
+def test_the_scenarios_obstacles_and_floor_are_in_the_page(pages, docs):
+    """Catches: the CLI's page without the scenario's table or floor, a box drawn at the
+    wrong size, a floor whose top is not the scenario's floor height, an obstacle's
+    rotation lost or transposed (the wall's ``rpy`` against Pinocchio's ``exp3``)."""
+    import base64
+
+    sc = scenario_of(docs["ur5-pair"])
+    parts = {p["name"]: p for p in _payload(pages["ur5-pair"])["parts"]}
+    (table,) = sc.obstacles
+    got = parts["obstacles/table"]
+    assert got["shape"] == "box" and got["size"] == pytest.approx(table.size)
+    floor = parts["obstacles/floor"]
+    T = np.frombuffer(base64.b64decode(floor["poses"]), np.float32).reshape(4, 4).T
+    assert T[2, 3] + 0.5 * floor["size"][2] == pytest.approx(sc.floor, abs=1e-6)
+    assert "obstacles/wall" not in parts
+    wall = {p["name"]: p for p in _payload(pages["wall"])["parts"]}["obstacles/wall"]
+    T = np.frombuffer(base64.b64decode(wall["poses"]), np.float32).reshape(4, 4).T
+    np.testing.assert_allclose(T, _pose([0.0, 0.0, 1.0], [0.9, 0.0, 0.25]), atol=1e-6)
+    assert not any(p["name"].startswith("obstacles/") for p in _payload(pages["paper"])["parts"])
 
 
 def test_page_is_self_contained(pages):
@@ -244,7 +272,8 @@ def _canvas(page):
 def test_spatial_view_in_chromium(pages, docs):
     """Catches: console errors, a blank canvas, a slider that does not move the arms,
     poses written row-major or in float16, the slider's frame not at its time, play
-    that does not advance, pause that does not stop, a missing obstacle."""
+    that does not advance, pause that does not stop, the scenario's table missing from
+    the page ``colift animate`` writes or drawn elsewhere."""
     from playwright.sync_api import sync_playwright
 
     doc = docs["ur5-pair"]
@@ -272,8 +301,11 @@ def test_spatial_view_in_chromium(pages, docs):
             last = _canvas(page)
             moved = np.any(np.abs(first - last) > 30, axis=2).sum()
             assert moved > 2000, moved  # the arms and the panel drawn elsewhere
-            wall = np.array(page.evaluate("() => colift.matrix('obstacles/wall')")).reshape(4, 4).T
-            np.testing.assert_allclose(wall, _pose([0.0, 0.0, 1.0], [0.9, 0.0, 0.25]), atol=1e-6)
+            (table,) = sc.obstacles  # the scenario's, as its TOML places it
+            got = np.array(page.evaluate("() => colift.matrix('obstacles/table')")).reshape(4, 4).T
+            want = np.eye(4)
+            want[:3, 3] = [0.55, 0.0, 0.0485]  # ur5-pair.toml: pose = {xyz = [0.55, 0, 0.0485]}
+            np.testing.assert_allclose(got, want, atol=1e-6)
             _slide(page, 0)
             _press(page)  # play
             assert page.evaluate("() => colift.playing()")

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import ColiftError
-from ..results.document import read_result
+from ..results.document import read_result, scenario_of
 from ._args import EXIT_OK, Output, add_fps, positive
 
 NAME = "animate"
@@ -50,7 +50,8 @@ def run(args: argparse.Namespace) -> int:
                 f"--slow: sets the GIF's speed; the 3-D view has its own speed menu, "
                 f"got --slow {args.slow:g} with --out {args.out!r}"
             )
-        atomic_write_text(args.out, view_html(doc), "--out")
+        sc = scenario_of(doc)  # the cell's obstacles and floor drawn with it
+        atomic_write_text(args.out, view_html(doc, sc.obstacles, sc.floor), "--out")
     else:
         from ..output.animate import animation_gif
 

@@ -9,6 +9,7 @@ import html
 import logging
 from typing import Any
 
+from ..results.document import scenario_of
 from .view3d import view_html
 
 log = logging.getLogger(__name__)
@@ -33,7 +34,8 @@ def view_section(docs: dict[str, dict[str, Any]]) -> str:
             "in 3-D.</div></section>"
         )
     name = ok[0]
-    page = view_html(docs[name])
+    sc = scenario_of(docs[name])  # the cell's obstacles and floor drawn with it
+    page = view_html(docs[name], sc.obstacles, sc.floor)
     log.info("report: 3-D view of %s, %.1f MB", name, len(page) / 1e6)
     return (
         head + f"<p>The plan of strategy <b>{html.escape(name)}</b>: drag to turn the view, "

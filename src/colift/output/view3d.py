@@ -20,18 +20,18 @@ import importlib.util
 import json
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
+from ..core.shapes import Obstacle
 from ..errors import ColiftError
 from ..results.document import scenario_of
 from ..robots.scene3d import Part3D, Scene3D, static
 from .plot_style import robot_color
 
-__all__ = ["MIN_MOTION", "Obstacle", "motion_slowdown", "view_frames", "view_html"]
+__all__ = ["MIN_MOTION", "motion_slowdown", "view_frames", "view_html"]
 
 #: frames per second of plan time, and the fewest and most frames of a view
 FRAME_RATE, MIN_FRAMES, MAX_FRAMES = 120.0, 121, 601
@@ -41,41 +41,66 @@ MIN_MOTION = 3.0
 SPEEDS = (1.0, 0.5, 0.25, 0.1)
 
 
-@dataclass(frozen=True)
-class Obstacle:
-    """A fixed obstacle in the cell: a ``box`` of edges ``size = (x, y, z)``, a
-    ``sphere`` ``(r,)`` or a ``cylinder`` ``(r, h)`` along its own ``z`` [m], centred
-    at ``pose`` (4, 4) in the kind's world frame; ``name`` labels it."""
+#: how deep an obstacle of a cell in a plane is drawn (out of its plane), and how thick
+#: the cell's floor [m] (for show: the check's floor is a half-space)
+PLANE_DEPTH, FLOOR_T = 0.3, 0.01
+#: how far the drawn floor reaches beyond everything else [m]
+FLOOR_MARGIN = 0.3
+OBSTACLE_COLOR, FLOOR_COLOR = "#c0392b", "#8d6e63"
 
-    shape: Literal["box", "sphere", "cylinder"]
-    size: tuple[float, ...]
-    pose: Any = None
-    name: str = ""
 
-    def __post_init__(self) -> None:
-        n = {"box": 3, "sphere": 1, "cylinder": 2}.get(self.shape)
-        where = f"obstacle {self.name!r}" if self.name else "obstacle"
-        if n is None:
-            raise ColiftError(
-                f"{where}.shape: must be one of box, sphere, cylinder, got {self.shape!r}"
+def _obstacle_size(o: Obstacle, axes: int) -> tuple[str, tuple[float, ...]]:
+    """The drawn shape and size of a scenario's obstacle (:class:`Part3D`'s): in a
+    plane (``axes == 2``) a rectangle is a box and a disc a cylinder along its ``z``,
+    both :data:`PLANE_DEPTH` deep."""
+    if o.shape == "box":
+        size = tuple(float(v) for v in o.size)
+        return "box", size if axes == 3 else (*size[:2], PLANE_DEPTH)
+    if o.shape == "sphere" and axes == 3:
+        return "sphere", (float(o.radius),)
+    if axes == 3:
+        return "cylinder", (float(o.radius), float(o.length))
+    return "cylinder", (float(o.radius), PLANE_DEPTH)
+
+
+def _obstacle_parts(
+    obstacles: Sequence[Obstacle], floor: float | None, axes: int, scene: Scene3D
+) -> list[Part3D]:
+    """The scenario's obstacles at their poses (``obstacles/NAME``) and its floor
+    (``obstacles/floor``: a slab whose top is the floor, ``z = floor`` in space, ``y =
+    floor`` in a plane, reaching :data:`FLOOR_MARGIN` beyond the scene)."""
+    parts = []
+    for o in obstacles:
+        shape, size = _obstacle_size(o, axes)
+        parts.append(
+            Part3D(
+                f"obstacles/{o.name}", shape, static(o.transform), OBSTACLE_COLOR, size, opacity=0.6
             )
-        size = np.asarray(self.size, dtype=float).ravel()
-        if size.size != n or not np.all(np.isfinite(size)) or np.any(size <= 0):
-            raise ColiftError(
-                f"{where}.size: a {self.shape} takes {n} positive lengths [m], got {self.size!r}"
-            )
-        pose = np.eye(4) if self.pose is None else np.asarray(self.pose, dtype=float)
-        ok = pose.shape == (4, 4) and np.all(np.isfinite(pose))
-        if (
-            not ok
-            or not np.allclose(pose[3], [0, 0, 0, 1])
-            or not np.allclose(pose[:3, :3].T @ pose[:3, :3], np.eye(3), atol=1e-6)
-        ):
-            raise ColiftError(
-                f"{where}.pose: must be a 4x4 rigid transform, got {np.asarray(self.pose)!r:.80}"
-            )
-        object.__setattr__(self, "size", tuple(float(v) for v in size))
-        object.__setattr__(self, "pose", pose)
+        )
+    if floor is None:
+        return parts
+    P = np.concatenate([scene.path] + [p.poses[:, :3, 3] for p in (*scene.parts, *parts)])
+    lo, hi = P.min(axis=0) - FLOOR_MARGIN, P.max(axis=0) + FLOOR_MARGIN
+    up = axes - 1  # the vertical axis of the kind's frame: z in space, y in a plane
+    centre = 0.5 * (lo + hi)
+    centre[up] = float(floor) - 0.5 * FLOOR_T
+    size = hi - lo
+    size[up] = FLOOR_T
+    if axes == 2:
+        centre[2], size[2] = 0.0, PLANE_DEPTH
+    T = np.eye(4)
+    T[:3, 3] = centre
+    parts.append(
+        Part3D(
+            "obstacles/floor",
+            "box",
+            static(T),
+            FLOOR_COLOR,
+            tuple(float(v) for v in size),
+            opacity=0.35,
+        )
+    )
+    return parts
 
 
 def motion_slowdown(T: float) -> float:
@@ -109,15 +134,6 @@ def _b64(a: np.ndarray, dtype: Any) -> str:
     return base64.b64encode(np.ascontiguousarray(a, dtype=dtype).tobytes()).decode("ascii")
 
 
-def _obstacle_parts(obstacles: Sequence[Obstacle]) -> list[Part3D]:
-    return [
-        Part3D(
-            f"obstacles/{o.name or k}", o.shape, static(o.pose), "#c0392b", size=o.size, opacity=0.6
-        )
-        for k, o in enumerate(obstacles)
-    ]
-
-
 def _bounds(scene: Scene3D, parts: Sequence[Part3D]) -> tuple[list[float], float]:
     """Centre and radius [m] of everything drawn, in the viewer's frame."""
     pts = [scene.path] + [p.poses[:, :3, 3] for p in parts]
@@ -128,13 +144,15 @@ def _bounds(scene: Scene3D, parts: Sequence[Part3D]) -> tuple[list[float], float
     return [float(v) for v in 0.5 * (lo + hi)], float(max(0.5 * np.linalg.norm(hi - lo), 0.3))
 
 
-def _payload(doc: dict[str, Any], obstacles: Sequence[Obstacle]) -> dict[str, Any]:
+def _payload(
+    doc: dict[str, Any], obstacles: Sequence[Obstacle], floor: float | None
+) -> dict[str, Any]:
     """What the page's script reads: the frames, the meshes, the parts and their poses."""
     sc = scenario_of(doc)
     tf, sf, q = view_frames(doc)
     colors = [robot_color(i) for i in range(len(sc.robots))]
     scene = sc.kind.scene3d(sc, sf, q, colors)
-    parts = list(scene.parts) + _obstacle_parts(obstacles)
+    parts = list(scene.parts) + _obstacle_parts(obstacles, floor, sc.kind.obstacle_axes, scene)
     centre, radius = _bounds(scene, parts)
     T = float(tf[-1])
     return {
@@ -181,19 +199,23 @@ def _asset(package: str, name: str) -> str:
     return (Path(list(spec.submodule_search_locations)[0]) / name).read_text(encoding="utf-8")
 
 
-def view_html(doc: dict[str, Any], obstacles: Sequence[Obstacle] = ()) -> str:
+def view_html(
+    doc: dict[str, Any], obstacles: Sequence[Obstacle] = (), floor: float | None = None
+) -> str:
     """The interactive 3-D view of the plan ``doc`` (a result document), with the fixed
-    ``obstacles``, as one self-contained HTML page (no network needed).
+    ``obstacles`` (a scenario's :class:`~colift.core.shapes.Obstacle`, e.g. the plan's
+    own ``scenario_of(doc).obstacles``) and the ``floor`` height (``None``: none
+    drawn), as one self-contained HTML page (no network needed).
 
     Raises
     ------
     ColiftError
-        An infeasible plan (nothing to show), a malformed obstacle.
+        An infeasible plan (nothing to show), an obstacle that is not an ``Obstacle``.
     """
     for k, o in enumerate(obstacles):
         if not isinstance(o, Obstacle):
             raise ColiftError(f"obstacles[{k}]: must be an Obstacle, got {type(o).__name__}")
-    payload = _payload(doc, obstacles)
+    payload = _payload(doc, obstacles, floor)
     viewer = _asset("meshcat", "viewer/dist/main.min.js").replace("</script", "<\\/script")
     script = (Path(__file__).parent / "view3d.js").read_text(encoding="utf-8")
     data = json.dumps(payload, separators=(",", ":")).replace("</", "<\\/")
