@@ -211,6 +211,44 @@ def test_the_scenarios_obstacles_and_floor_are_in_the_page(pages, docs):
     assert not any(p["name"].startswith("obstacles/") for p in _payload(pages["paper"])["parts"])
 
 
+def test_a_plane_cells_obstacles_are_drawn_in_its_plane(docs):
+    """Catches: a rectangle or a disc of a cell in a plane drawn with no depth or off its
+    pose, a floor drawn along the wrong axis (in a plane it is ``y = floor``)."""
+    import base64
+
+    from conftest import paper_dict
+
+    from colift import scenario_from_dict
+
+    d = paper_dict()
+    d["grid"] = {"points": 31}
+    d["obstacles"] = [
+        {"name": "bench", "shape": "box", "size": [0.6, 0.3], "pose": [1.2, 0.5, 0.2]},
+        {"name": "post", "shape": "sphere", "radius": 0.05, "pose": [0.6, 1.5, 0.0]},
+    ]
+    d["cell"] = {"floor": -0.05}
+    sc = scenario_from_dict(d)
+    doc = result_to_dict(plan(sc.with_planner(collision_check=False), "none"))
+    page = view_html(doc, sc.obstacles, sc.floor)
+    m = re.search(r"<script type='application/json' id='colift-scene'>(.*?)</script>", page)
+    parts = {p["name"]: p for p in json.loads(m.group(1).replace("<\\/", "</"))["parts"]}
+
+    def pose(name):
+        raw = base64.b64decode(parts[name]["poses"])
+        return np.frombuffer(raw, np.float32).reshape(4, 4).T
+
+    c, s_ = np.cos(0.2), np.sin(0.2)  # the bench's pose [x, y, θ] by hand
+    want = np.array([[c, -s_, 0, 1.2], [s_, c, 0, 0.5], [0, 0, 1, 0], [0, 0, 0, 1]])
+    np.testing.assert_allclose(pose("obstacles/bench"), want, atol=1e-6)
+    assert parts["obstacles/bench"]["size"][:2] == pytest.approx([0.6, 0.3])
+    assert parts["obstacles/bench"]["size"][2] > 0
+    assert parts["obstacles/post"]["shape"] == "cylinder"  # a disc, along the plane's normal
+    assert parts["obstacles/post"]["size"][0] == pytest.approx(0.05)
+    np.testing.assert_allclose(pose("obstacles/post")[:3, 3], [0.6, 1.5, 0.0], atol=1e-6)
+    top = pose("obstacles/floor")[1, 3] + 0.5 * parts["obstacles/floor"]["size"][1]
+    assert top == pytest.approx(-0.05, abs=1e-6)
+
+
 def test_page_is_self_contained(pages):
     """Catches: a script, stylesheet or image fetched from a URL instead of inlined."""
     for path in pages.values():
