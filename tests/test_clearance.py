@@ -343,6 +343,66 @@ def test_search_finds_each_class_minimum_of_random_walks(monkeypatch, seed):
     assert calls < d.size / 2
 
 
+def test_nearest_points_lie_on_their_bodies_at_the_distance(ur5):
+    """Each class's nearest points (coal's): apart by its distance, and each on its
+    own body (a point there is within 1 µm of it, by coal's distance of a tiny sphere
+    placed at the point, a query apart from the pair's)."""
+    import coal
+
+    sc, pb, world, placed = ur5
+    c = check_clearance(sc, pb.s, pb.joints, None)
+    names = [b.name for b in world.bodies]
+    assert (
+        c.nearest == c.per_class[min(c.per_class, key=lambda k: c.per_class[k]["min"])]["nearest"]
+    )
+    for entry in c.per_class.values():
+        P = np.array(entry["nearest"])
+        assert np.linalg.norm(P[1] - P[0]) == pytest.approx(abs(entry["min"]), abs=1e-6)
+        m = int(np.flatnonzero(pb.s == entry["s"])[0])
+        for point, name in zip(P, entry["pair"], strict=True):
+            k = names.index(name)
+            tf, dot = coal.Transform3s(), coal.Transform3s()
+            tf.setRotation(placed.R[m, k])
+            tf.setTranslation(placed.p[m, k])
+            dot.setTranslation(point)
+            d = coal.distance(
+                placed.geometry[k],
+                tf,
+                coal.Sphere(1e-9),
+                dot,
+                coal.DistanceRequest(),
+                coal.DistanceResult(),
+            )
+            assert abs(d) < 1e-6, (name, d)
+
+
+def test_planar_nearest_points_by_the_closed_form():
+    """A planar cell's nearest points: apart by the distance, each at its body's radius
+    from the body's polygon (the closed-form distance), the floor's on ``y = floor``."""
+    sc = _planar_cell(
+        obstacles=[{"name": "bench", "shape": "box", "size": [0.6, 0.3], "pose": [1.2, 0.5, 0.2]}],
+        cell={"floor": -0.05},
+    )
+    pb = build_problem(sc, np.linspace(0, 1, 101))
+    world = sc.kind.collision_world(sc)
+    placed = world.place(pb.s, pb.joints)
+    c = check_clearance(sc, pb.s, pb.joints, None)
+    names = [b.name for b in world.bodies]
+    for entry in c.per_class.values():
+        P = np.array(entry["nearest"])
+        assert np.all(P[:, 2] == 0.0)
+        assert np.hypot(*(P[1, :2] - P[0, :2])) == pytest.approx(abs(entry["min"]), abs=1e-9)
+        m = int(np.flatnonzero(pb.s == entry["s"])[0])
+        for point, name in zip(P, entry["pair"], strict=True):
+            k = names.index(name)
+            if name == "floor":
+                assert point[1] == pytest.approx(-0.05)
+                continue
+            poly = placed.V[m, k, : placed.n[k]][None]
+            d = polygon_distance(point[None, None, :2], poly)[0]
+            assert d == pytest.approx(placed.r[k], abs=1e-9), name
+
+
 def test_a_coarse_search_still_gets_the_verdict_right(ur5, monkeypatch):
     """With a search tolerance (5 cm) far coarser than the margin, a plan whose true
     smallest distance is below the required clearance is still not passed."""
@@ -473,6 +533,13 @@ def test_collision_in_the_result_file_and_the_cli(tmp_path, capsys):
         validate_result(edited)
     with pytest.raises(ResultFileError, match="clearance: null"):
         validate_result(dict(doc, clearance=None))
+    far = json.loads(json.dumps(doc))
+    far["clearance"]["nearest"][1][0] += 0.5  # the points moved apart
+    with pytest.raises(ResultFileError, match=r"clearance\.nearest: the points are"):
+        validate_result(far)
+    far["clearance"]["nearest"] = [[0.0, 0.0]]
+    with pytest.raises(ResultFileError, match=r"clearance\.nearest: expected two points"):
+        validate_result(far)
     assert main(["plan", str(src), "--no-collision-check"]) == 0
     assert "clearance       not checked" in capsys.readouterr().out
 

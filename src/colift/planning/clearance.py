@@ -385,7 +385,9 @@ class Clearance:
     pair class that has pairs (``{"min", "pair", "s", "t"}``); ``required`` is
     ``[planner] clearance``; ``passed`` is ``min ≥ required``. ``points`` and ``pairs``
     count what was checked, ``exact`` the distances computed exactly (the rest were
-    bounded away).
+    bounded away). ``nearest`` is the pair's two nearest points there (on the first
+    body, then the second; in the kind's world frame [m], a plane's ``z`` 0; in
+    penetration the deepest points), each class's in its ``per_class`` entry too.
     """
 
     min: float
@@ -398,6 +400,7 @@ class Clearance:
     pairs: int
     exact: int
     per_class: dict[str, dict[str, Any]]
+    nearest: list[list[float]] | None = None
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -411,6 +414,7 @@ class Clearance:
             "pairs": self.pairs,
             "exact": self.exact,
             "per_class": self.per_class,
+            "nearest": self.nearest,
         }
 
     def message(self) -> str:
@@ -455,6 +459,7 @@ def check_clearance(
         d, p, s_c = best[c]
         if p >= 0:
             per_class[name] = _entry(d, pairs.name(p), s_c, s, t)
+            per_class[name]["nearest"] = _nearest(world, pairs, p, s_c, s, joints)
     top = min(per_class.values(), key=lambda e: e["min"])
     return Clearance(
         min=top["min"],
@@ -467,7 +472,19 @@ def check_clearance(
         pairs=int(pairs.a.size),
         exact=calls,
         per_class=per_class,
+        nearest=top["nearest"],
     )
+
+
+def _nearest(
+    world: Any, pairs: Pairs, p: int, s_c: float, s: np.ndarray, joints: tuple[Any, ...]
+) -> list[list[float]]:
+    """The pair ``p``'s nearest points at the point ``s_c`` of ``s`` (the kind's
+    :meth:`~colift.robots.base.PlacedBodies.witness`), as two ``[x, y, z]``."""
+    m = np.flatnonzero(s == s_c)[:1]
+    placed = world.place(s[m], tuple(_take(jp, m) for jp in joints))
+    w = placed.witness(0, int(pairs.a[p]), int(pairs.b[p]))
+    return [[float(v) for v in row] for row in w]
 
 
 def _entry(

@@ -454,6 +454,29 @@ def _check_clearance(doc: dict[str, Any], sc: Scenario) -> None:
             f"result.status: 'collision' but clearance.min {c['min']!r} is not below "
             f"{c['required']!r} (an edited file?)"
         )
+    _check_nearest(c, "result.clearance")
+    for name, v in per.items():
+        _check_nearest(v, f"result.clearance.per_class.{name}")
+
+
+def _check_nearest(c: dict[str, Any], where: str) -> None:
+    """``nearest`` (absent in older files): two points ``[x, y, z]`` [m] no farther
+    apart than ``|min|`` (apart by it, unless the bodies overlap)."""
+    w = c.get("nearest")
+    if w is None:
+        return
+    try:
+        P = np.asarray(w, dtype=float)
+    except (TypeError, ValueError):
+        P = np.zeros(0)
+    if P.shape != (2, 3) or not np.all(np.isfinite(P)):
+        raise ResultFileError(f"{where}.nearest: expected two points [x, y, z], got {w!r:.60}")
+    gap = float(np.linalg.norm(P[1] - P[0]))
+    if gap > abs(c["min"]) + 1e-6:
+        raise ResultFileError(
+            f"{where}.nearest: the points are {gap:.6g} m apart, farther than the distance "
+            f"{c['min']!r} (an edited file?)"
+        )
 
 
 def scenario_of(doc: dict[str, Any]) -> Scenario:

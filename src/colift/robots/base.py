@@ -88,6 +88,11 @@ class PlacedBodies(Protocol):
         """:meth:`bounds` of the pairs ``(a[p], b[p])`` at every point, (M, P)."""
         ...
 
+    def witness(self, m: int, a: int, b: int) -> np.ndarray:
+        """The nearest points (2, 3) of bodies ``a`` and ``b`` at point ``m`` [m], on
+        ``a`` then on ``b``, in the kind's world frame (a plane's ``z`` is 0)."""
+        ...
+
     def sweep(self, m0: np.ndarray, m1: np.ndarray) -> np.ndarray:
         """How far any point of each body moves at most between the points ``m0[k]``
         and ``m1[k]``, (K, B) [m]."""

@@ -85,6 +85,40 @@ def polygon_distance(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return np.where(crossing, 0.0, d)
 
 
+def _nearest_on_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    d = b - a
+    dd = float(d @ d)
+    return a + (0.0 if dd <= 0 else float(np.clip((p - a) @ d / dd, 0.0, 1.0))) * d
+
+
+def polygon_witness(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """The nearest points (2, 2) of the convex polygons ``A`` (na, 2) and ``B`` (nb, 2)
+    of :func:`polygon_distance`, on ``A`` then on ``B``; where they overlap, one point
+    of both twice (where two edges cross, or the vertex inside)."""
+    na, nb = A.shape[0], B.shape[0]
+    for i, i1 in _edges(na):
+        for j, j1 in _edges(nb):
+            a0, a1, b0, b1 = A[i], A[i1], B[j], B[j1]
+            s1, s2 = _cross(a0, a1, b0), _cross(a0, a1, b1)
+            s3, s4 = _cross(b0, b1, a0), _cross(b0, b1, a1)
+            if s1 * s2 < -_EPS2 and s3 * s4 < -_EPS2:
+                x = a0 + s3 / (s3 - s4) * (a1 - a0)
+                return np.array([x, x])
+    if nb == 4 and _inside(A[0], B):
+        return np.array([A[0], A[0]])
+    if na == 4 and _inside(B[0], A):
+        return np.array([B[0], B[0]])
+    best, out = np.inf, np.array([A[0], B[0]])
+    for P, Q, flip in ((A, B, False), (B, A, True)):
+        for k in range(P.shape[0]):
+            for j, j1 in _edges(Q.shape[0]):
+                q = _nearest_on_segment(P[k], Q[j], Q[j1])
+                d = float(np.hypot(*(q - P[k])))
+                if d < best:
+                    best, out = d, np.array([q, P[k]] if flip else [P[k], q])
+    return out
+
+
 def _rectangle(size: tuple[float, ...], centre: np.ndarray) -> np.ndarray:
     """A rectangle's corners (4, 2), counter-clockwise, in its own frame."""
     hx, hy = 0.5 * size[0], 0.5 * size[1]
@@ -150,6 +184,24 @@ class PlanarPlaced:
     def pair_steps(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """No tighter bound than the two bodies' :meth:`sweep`: ``inf`` (M − 1, P)."""
         return np.full((max(self.V.shape[0] - 1, 0), a.size), np.inf)
+
+    def witness(self, m: int, a: int, b: int) -> np.ndarray:
+        """The nearest points (2, 3) of bodies ``a`` and ``b`` at point ``m``, ``(x, y,
+        0)`` each: their polygons' nearest points (:func:`polygon_witness`) moved by
+        each radius towards the other; the floor's, below the body's lowest vertex."""
+        if self.floor_index in (a, b):
+            o = b if a == self.floor_index else a
+            V = self.V[m, o, : self.n[o]]
+            v = V[int(np.argmin(V[:, 1]))]
+            pair = [v - [0.0, self.r[o]], np.array([v[0], self.floor])]
+            P = np.array(pair if o == a else pair[::-1])
+        else:
+            P = polygon_witness(self.V[m, a, : self.n[a]], self.V[m, b, : self.n[b]])
+            gap = P[1] - P[0]
+            norm = float(np.hypot(*gap))
+            if norm > 0:  # (overlapping polygons: one point, no direction to move along)
+                P = P + np.outer([1.0, -1.0], gap / norm) * [[self.r[a]], [self.r[b]]]
+        return np.column_stack([P, np.zeros(2)])
 
     def distance(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """The distances of pairs ``(a[k], b[k])`` at points ``m[k]``, (K,)."""

@@ -191,6 +191,17 @@ class SpatialPlaced:
         out[:, own] = np.linalg.norm(c[1:] - c[:-1], axis=-1) + rho[y] * turn
         return out
 
+    def witness(self, m: int, a: int, b: int) -> np.ndarray:
+        """coal's nearest points (2, 3) of bodies ``a`` and ``b`` at point ``m``, in
+        world (in penetration: the deepest points)."""
+        req, res = coal.DistanceRequest(), coal.DistanceResult()
+        ta, tb = coal.Transform3s(), coal.Transform3s()
+        for tf, k in ((ta, a), (tb, b)):
+            tf.setRotation(self.R[m, k])
+            tf.setTranslation(self.p[m, k])
+        coal.distance(self.geometry[a], ta, self.geometry[b], tb, req, res)
+        return np.array([res.getNearestPoint1(), res.getNearestPoint2()], dtype=float)
+
     def distance(self, m: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """coal's distance of each pair ``(a[k], b[k])`` at point ``m[k]``, (K,)."""
         req, res = coal.DistanceRequest(), coal.DistanceResult()
