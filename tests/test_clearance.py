@@ -755,3 +755,73 @@ def test_adjacency_either_way_round():
     assert l1.adjacent(l2) and l2.adjacent(l1) and l2.adjacent(l2b)
     assert not l1.adjacent(l3) and not l3.adjacent(l1)
     assert not l2.adjacent(other) and not Body("panel", "panel").adjacent(l1)
+
+
+def test_the_closest_pair_is_drawn_in_the_animation_at_its_frame(monkeypatch):
+    """The GIF draws the result's nearest points and their distance on the frame(s)
+    nearest the clearance's ``t`` (frame ``k`` shows ``min(k d, T)`` at ``slow = 1``)
+    and on no other: a line in the mark's colour there, none on the first frame (the
+    encoder merges the identical frames of the final hold, so the drawn frames are
+    counted at the stage)."""
+    import io
+
+    from PIL import Image
+
+    from colift.output.animate import animation_gif
+    from colift.robots.planar import views
+
+    doc = result_to_dict(plan(_planar_cell()))
+    c = doc["clearance"]
+    calls = []
+    original = views.PlanarStage.mark
+
+    def spy(self, points, label):
+        calls.append((points, label))
+        return original(self, points, label)
+
+    monkeypatch.setattr(views.PlanarStage, "mark", spy)
+    gif = Image.open(io.BytesIO(animation_gif(doc, fps=10, hold=0.2, slow=1)))
+    T, d = doc["traversal_time"], 0.1
+    n = int(np.floor((T + 0.2) / d + 1e-9)) + 1
+    times = np.minimum(d * np.arange(n), T)
+    want = np.abs(times - c["t"]) <= np.abs(times - c["t"]).min() + 1e-9
+    got = np.array([p is not None for p, _ in calls])
+    assert len(calls) == n and np.array_equal(got, want)
+    for p, label in calls:
+        if p is not None:
+            np.testing.assert_array_equal(p, c["nearest"])
+            assert f"{1000 * c['min']:.1f} mm" in label and c["pair"][0] in label
+    assert not want[0]
+    # the GIF's frame of the first marked one (before it, distinct frames one each)
+    k = min(int(np.flatnonzero(want)[0]), gif.n_frames - 1)
+
+    def magenta(i):
+        gif.seek(i)
+        rgb = np.asarray(gif.convert("RGB"), dtype=int)
+        return int((np.abs(rgb - [0xE6, 0x00, 0x7E]).max(axis=-1) < 40).sum())
+
+    assert magenta(k) > 20 and magenta(0) == 0
+
+
+def test_the_closest_pair_is_drawn_mid_motion_in_a_spatial_gif():
+    """On ``ur5-pair`` the closest pair occurs before the end: its frame (the one
+    nearest ``t``) shows the mark's colour (the clip's palette holds it), the first
+    frame and the one before it do not."""
+    import io
+
+    from PIL import Image
+
+    from colift.output.animate import animation_gif
+
+    doc = result_to_dict(plan(load_scenario("ur5-pair").with_grid(31), "none"))
+    t, T, d = doc["clearance"]["t"], doc["traversal_time"], 0.1
+    k = int(np.argmin(np.abs(np.minimum(d * np.arange(int(T / d) + 3), T) - t)))
+    assert 1 <= k and k * d < T  # mid-motion, not on the final hold
+    gif = Image.open(io.BytesIO(animation_gif(doc, fps=10, hold=0.2, slow=1)))
+
+    def marked(i):
+        gif.seek(i)
+        rgb = np.asarray(gif.convert("RGB"), dtype=int)
+        return int((np.abs(rgb - [0xE6, 0x00, 0x7E]).max(axis=-1) < 40).sum())
+
+    assert marked(k) > 50 and marked(0) == 0 and marked(k - 1) == 0

@@ -104,7 +104,21 @@ def animation_gif(
     speed = "real time" if slow == 1 else f"{slow:.3g}× slower than real time"
     log.info("animation: drawing %d frames", frames.size)
     title = f"{doc['scenario']!r}, strategy {doc['strategy']!r}, T = {T:.3f} s ({speed})"
-    return _encode(_frames(stage, title, t, s, q, frames, T), d)
+    near = _nearest(doc, frames)
+    keys = [] if near is None else np.flatnonzero(near[0])[:1].tolist()
+    return _encode(_frames(stage, title, t, s, q, frames, T, near), d, keys)
+
+
+def _nearest(doc: dict[str, Any], frames: np.ndarray) -> tuple[np.ndarray, Any, str] | None:
+    """The clearance check's closest pair to draw (result ``clearance``: its
+    ``nearest`` points, at ``t``): the frames nearest that time (a mask), the points and
+    the label (its distance and pair); ``None`` where the result has none."""
+    c = doc.get("clearance")
+    if not c or c.get("nearest") is None or c.get("t") is None:
+        return None
+    at = np.abs(frames - float(c["t"]))
+    label = f"{1000 * float(c['min']):.1f} mm\n{c['pair'][0]} – {c['pair'][1]}"
+    return at <= at.min() + 1e-12, np.asarray(c["nearest"], dtype=float), label
 
 
 def _frames(
@@ -115,9 +129,11 @@ def _frames(
     q: list[np.ndarray],
     frames: np.ndarray,
     T: float,
+    near: tuple[np.ndarray, Any, str] | None = None,
 ) -> list[Any]:
     """The images of ``stage`` at the plan times ``frames``, the joints and ``s``
-    interpolated in ``t``.
+    interpolated in ``t``; the closest pair ``near`` (:func:`_nearest`) drawn on its
+    frames.
 
     Blitting, where the stage allows it: the static scene is rendered once, each frame
     redraws only the moving artists on a copy of it, many times faster (in the plane the
@@ -133,12 +149,14 @@ def _frames(
         canvas.draw()
         background = canvas.copy_from_bbox(fig.bbox)  # type: ignore[attr-defined]
     images = []
-    for tk in frames:
+    for k, tk in enumerate(frames):
         tk = float(tk)
         sk = float(np.interp(tk, t, s))
         qk = [np.array([np.interp(tk, t, qi[:, j]) for j in range(qi.shape[1])]) for qi in q]
         clock = f"t = {tk:6.3f} s{' (end)' if tk >= T else ''}\ns = {sk:6.3f}"
         artists = stage.pose(sk, qk, clock)
+        if near is not None:
+            artists += stage.mark(near[1] if near[0][k] else None, near[2])
         if stage.blit:
             canvas.restore_region(background)  # type: ignore[attr-defined]
             for artist in artists:
@@ -151,17 +169,21 @@ def _frames(
     return images
 
 
-def _encode(images: list[Any], d: float) -> bytes:
-    """The frames as one GIF with a frame delay of ``d`` seconds."""
+def _encode(images: list[Any], d: float, keys: list[int] | tuple[int, ...] = ()) -> bytes:
+    """The frames as one GIF with a frame delay of ``d`` seconds; the frames ``keys``
+    show colours the first and last may not (the closest pair's mark)."""
     import io
 
     from PIL import Image
 
     # one palette for the whole clip (from the first and last frames, which between
-    # them show every colour), mapped without dithering: no flicker, and fast
-    strip = Image.new("RGB", (images[0].width, 2 * images[0].height))
-    strip.paste(images[0], (0, 0))
-    strip.paste(images[-1], (0, images[0].height))
+    # them show every colour, and the marked one), mapped without dithering: no
+    # flicker, and fast
+    use = [images[k] for k in dict.fromkeys([0, len(images) - 1, *keys])]
+    h = images[0].height
+    strip = Image.new("RGB", (images[0].width, len(use) * h))
+    for i, im in enumerate(use):
+        strip.paste(im, (0, i * h))
     palette = strip.quantize(colors=255, method=Image.Quantize.MEDIANCUT)
     frames_p = [im.quantize(palette=palette, dither=Image.Dither.NONE) for im in images]
     buf = io.BytesIO()

@@ -221,6 +221,12 @@ class Stage(Protocol):
         show ``clock``; returns the artists moved."""
         ...
 
+    def mark(self, points: np.ndarray | None, label: str) -> list[Any]:
+        """Draw a line between the two ``points`` (2, 3) (the kind's world frame; a
+        plane's ``z`` ignored) with ``label`` at its middle, or (``None``) nothing;
+        returns its artists."""
+        ...
+
 
 class RobotKind(Protocol):
     """A robot kind: its schema, its kinematics and dynamics, its wrench space.

@@ -131,6 +131,10 @@ def _addresses(model: Any, robots: Sequence[Robot], attr: str) -> np.ndarray:
     )
 
 
+#: the colour of the closest pair drawn in the animation
+NEAR_COLOR = "#e6007e"
+
+
 class PlanarStage:
     """The arms and the panel in the vertical ``x–y`` plane (a
     :class:`~colift.robots.base.Stage`): each arm as the polyline through its joints,
@@ -188,9 +192,22 @@ class PlanarStage:
             family="monospace",
             animated=True,
         )
+        # the closest pair of the clearance check, at its frame (:meth:`mark`)
+        (self.near,) = ax.plot([], [], "-o", color=NEAR_COLOR, lw=3, ms=6, animated=True)
+        self.near_label = ax.text(
+            0, 0, "", color=NEAR_COLOR, fontsize=9, fontweight="bold", animated=True
+        )
         ax.set_title(title)
         ax.legend(loc="lower right", fontsize=8)
         return ax
+
+    def mark(self, points: np.ndarray | None, label: str) -> list[Any]:
+        P = np.zeros((0, 3)) if points is None else np.asarray(points, dtype=float)
+        self.near.set_data(P[:, 0], P[:, 1])
+        self.near_label.set_text("" if points is None else label)
+        if points is not None:
+            self.near_label.set_position((float(P[:, 0].mean()), float(P[:, 1].mean())))
+        return [self.near, self.near_label]
 
     def pose(self, s: float, q: Sequence[np.ndarray], clock: str) -> list[Any]:
         for arm, rob, qk in zip(self.arms, self.cell.robots, q, strict=True):

@@ -189,6 +189,10 @@ def _box_corners(panel: PanelSpec) -> np.ndarray:
     return corners + np.asarray(panel.com)
 
 
+#: the colour of the closest pair drawn in the animation
+NEAR_COLOR = "#e6007e"
+
+
 class SpatialStage:
     """The cell in 3-D (a :class:`~colift.robots.base.Stage`): each arm as the polyline
     through its joint origins (Pinocchio's placements of the URDF model) up to the tool
@@ -269,9 +273,20 @@ class SpatialStage:
         self.clock = ax.text2D(
             0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=11, family="monospace"
         )
+        # the closest pair of the clearance check, at its frame (:meth:`mark`)
+        self.near = ax.plot([], [], [], "-o", color=NEAR_COLOR, lw=3, ms=6)[0]
+        self.near_label = ax.text(0, 0, 0, "", color=NEAR_COLOR, fontsize=9, fontweight="bold")
         ax.set_title(title, fontsize=10)
         ax.legend(loc="upper right", fontsize=8)
         return ax
+
+    def mark(self, points: np.ndarray | None, label: str) -> list[Any]:
+        P = np.zeros((0, 3)) if points is None else np.asarray(points, dtype=float)
+        self.near.set_data_3d(P[:, 0], P[:, 1], P[:, 2])
+        self.near_label.set_text("" if points is None else label)
+        if points is not None:
+            self.near_label.set_position_3d(tuple(float(v) for v in P.mean(axis=0)))
+        return [self.near, self.near_label]
 
     def _floor(self, ax: Any, lo: np.ndarray, hi: np.ndarray, mid: np.ndarray, half: float) -> None:
         """A grey floor at ``z = 0`` under the whole cell."""
