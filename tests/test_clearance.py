@@ -256,6 +256,153 @@ def test_broad_phase_bounds_and_minima_equal_brute_force(ur5):
     assert c.exact < M * P / 3  # and computes few of them exactly
 
 
+def test_interval_search_on_a_fine_grid_equals_brute_force(monkeypatch):
+    """On 201 points (the coarse-to-fine levels and their interval bounds at work, and
+    the pair steps of two links of one arm), each class's minimum against coal at
+    every pair and point, to 1 µm (the search's tolerance made that small), and the
+    pair steps bound every step of those links."""
+    import colift.planning.clearance as clr
+
+    monkeypatch.setattr(clr, "TIE", 1e-6)
+    sc = load_scenario("ur5-pair").with_grid(201)
+    sc = dataclasses.replace(sc, obstacles=sc.obstacles + (PIPE,))
+    pb = build_problem(sc)
+    world = sc.kind.collision_world(sc)
+    placed = world.place(pb.s, pb.joints)
+    pairs = pairs_of(sc, world.bodies)
+    M, P = pb.N, pairs.a.size
+    m = np.repeat(np.arange(M), P)
+    exact = placed.distance(m, np.tile(pairs.a, M), np.tile(pairs.b, M)).reshape(M, P)
+    c = check_clearance(sc, pb.s, pb.joints, None)
+    for k, name in enumerate(CLASSES):
+        cols = pairs.cls == k
+        if cols.any():
+            want = exact[:, cols].min()
+            assert want <= c.per_class[name]["min"] <= want + 1e-6, name
+    assert c.exact < M * P / 10  # the intervals closed most of the work
+    steps = placed.pair_steps(pairs.a, pairs.b)  # (M - 1, P)
+    own = np.isfinite(steps).all(axis=0)
+    assert own.any() and np.array_equal(own, pairs.cls == CLASSES.index("arm-self"))
+    assert np.all(np.abs(np.diff(exact, axis=0))[:, own] <= steps[:, own] + 1e-9)
+    move = placed.sweep(np.arange(M - 1), np.arange(1, M))
+    both = move[:, pairs.a] + move[:, pairs.b]
+    assert np.mean(steps[:, own] < 0.5 * both[:, own]) > 0.3  # and often much tighter
+
+
+class _Line:
+    """Bodies as points moving on a line (random walks): a pair's distance is
+    ``|x_a − x_b| − 0.05``, each body's sweep its own move, bounds the distance less
+    a random slack; what the search must find is then plain ``min`` over arrays."""
+
+    exact = False
+
+    def __init__(self, x, slack):
+        self.x, self.slack = x, slack
+
+    def distance(self, m, a, b):
+        return np.abs(self.x[m, a] - self.x[m, b]) - 0.05
+
+    def bounds(self, m, a, b):
+        return self.distance(m, a, b) - self.slack[m, a, b]
+
+    def sweep(self, m0, m1):
+        return np.abs(self.x[m1] - self.x[m0])
+
+    def pair_steps(self, a, b):
+        return np.full((self.x.shape[0] - 1, a.size), np.inf)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_search_finds_each_class_minimum_of_random_walks(monkeypatch, seed):
+    """The branch and bound over levels and intervals (with the search's tolerance
+    made 1e-12) against ``min`` over every pair and point, on walks with many local
+    minima: a bound that closes an interval too early, or a point left unvisited,
+    misses one."""
+    import colift.planning.clearance as clr
+    from colift.core.shapes import Body
+    from colift.planning.clearance import Pairs
+
+    monkeypatch.setattr(clr, "TIE", 1e-12)
+    rng = np.random.default_rng(seed)
+    M, B = 700, 7
+    x = np.cumsum(rng.normal(0.0, 0.01, (M, B)), axis=0) + rng.uniform(0, 1, B)
+    line = _Line(x, rng.uniform(0.0, 0.2, (M, B, B)))
+    a, b = np.triu_indices(B, 1)
+    pairs = Pairs(tuple(Body(f"b{k}", "arm") for k in range(B)), a, b, rng.integers(0, 5, a.size))
+    best = [(np.inf, -1, 0.0)] * len(CLASSES)
+    s = np.linspace(0.0, 1.0, M)
+    calls = clr._class_minima(line, pairs, s, best, 0.0)
+    d = line.distance(np.repeat(np.arange(M), a.size), np.tile(a, M), np.tile(b, M))
+    d = d.reshape(M, a.size)
+    for c in range(len(CLASSES)):
+        cols = np.flatnonzero(pairs.cls == c)
+        if cols.size:
+            assert best[c][0] == pytest.approx(d[:, cols].min(), abs=1e-12), c
+            m = int(np.flatnonzero(s == best[c][2])[0])
+            assert d[m, best[c][1]] == best[c][0]  # the pair and s it names
+    assert calls < d.size / 2
+
+
+def test_nearest_points_lie_on_their_bodies_at_the_distance(ur5):
+    """Each class's nearest points (coal's): apart by its distance, and each on its
+    own body (a point there is within 1 µm of it, by coal's distance of a tiny sphere
+    placed at the point, a query apart from the pair's)."""
+    import coal
+
+    sc, pb, world, placed = ur5
+    c = check_clearance(sc, pb.s, pb.joints, None)
+    names = [b.name for b in world.bodies]
+    assert (
+        c.nearest == c.per_class[min(c.per_class, key=lambda k: c.per_class[k]["min"])]["nearest"]
+    )
+    for entry in c.per_class.values():
+        P = np.array(entry["nearest"])
+        assert np.linalg.norm(P[1] - P[0]) == pytest.approx(abs(entry["min"]), abs=1e-6)
+        m = int(np.flatnonzero(pb.s == entry["s"])[0])
+        for point, name in zip(P, entry["pair"], strict=True):
+            k = names.index(name)
+            tf, dot = coal.Transform3s(), coal.Transform3s()
+            tf.setRotation(placed.R[m, k])
+            tf.setTranslation(placed.p[m, k])
+            dot.setTranslation(point)
+            d = coal.distance(
+                placed.geometry[k],
+                tf,
+                coal.Sphere(1e-9),
+                dot,
+                coal.DistanceRequest(),
+                coal.DistanceResult(),
+            )
+            assert abs(d) < 1e-6, (name, d)
+
+
+def test_planar_nearest_points_by_the_closed_form():
+    """A planar cell's nearest points: apart by the distance, each at its body's radius
+    from the body's polygon (the closed-form distance), the floor's on ``y = floor``."""
+    sc = _planar_cell(
+        obstacles=[{"name": "bench", "shape": "box", "size": [0.6, 0.3], "pose": [1.2, 0.5, 0.2]}],
+        cell={"floor": -0.05},
+    )
+    pb = build_problem(sc, np.linspace(0, 1, 101))
+    world = sc.kind.collision_world(sc)
+    placed = world.place(pb.s, pb.joints)
+    c = check_clearance(sc, pb.s, pb.joints, None)
+    names = [b.name for b in world.bodies]
+    for entry in c.per_class.values():
+        P = np.array(entry["nearest"])
+        assert np.all(P[:, 2] == 0.0)
+        assert np.hypot(*(P[1, :2] - P[0, :2])) == pytest.approx(abs(entry["min"]), abs=1e-9)
+        m = int(np.flatnonzero(pb.s == entry["s"])[0])
+        for point, name in zip(P, entry["pair"], strict=True):
+            k = names.index(name)
+            if name == "floor":
+                assert point[1] == pytest.approx(-0.05)
+                continue
+            poly = placed.V[m, k, : placed.n[k]][None]
+            d = polygon_distance(point[None, None, :2], poly)[0]
+            assert d == pytest.approx(placed.r[k], abs=1e-9), name
+
+
 def test_a_coarse_search_still_gets_the_verdict_right(ur5, monkeypatch):
     """With a search tolerance (5 cm) far coarser than the margin, a plan whose true
     smallest distance is below the required clearance is still not passed."""
@@ -386,6 +533,13 @@ def test_collision_in_the_result_file_and_the_cli(tmp_path, capsys):
         validate_result(edited)
     with pytest.raises(ResultFileError, match="clearance: null"):
         validate_result(dict(doc, clearance=None))
+    far = json.loads(json.dumps(doc))
+    far["clearance"]["nearest"][1][0] += 0.5  # the points moved apart
+    with pytest.raises(ResultFileError, match=r"clearance\.nearest: the points are"):
+        validate_result(far)
+    far["clearance"]["nearest"] = [[0.0, 0.0]]
+    with pytest.raises(ResultFileError, match=r"clearance\.nearest: expected two points"):
+        validate_result(far)
     assert main(["plan", str(src), "--no-collision-check"]) == 0
     assert "clearance       not checked" in capsys.readouterr().out
 
@@ -601,3 +755,73 @@ def test_adjacency_either_way_round():
     assert l1.adjacent(l2) and l2.adjacent(l1) and l2.adjacent(l2b)
     assert not l1.adjacent(l3) and not l3.adjacent(l1)
     assert not l2.adjacent(other) and not Body("panel", "panel").adjacent(l1)
+
+
+def test_the_closest_pair_is_drawn_in_the_animation_at_its_frame(monkeypatch):
+    """The GIF draws the result's nearest points and their distance on the frame(s)
+    nearest the clearance's ``t`` (frame ``k`` shows ``min(k d, T)`` at ``slow = 1``)
+    and on no other: a line in the mark's colour there, none on the first frame (the
+    encoder merges the identical frames of the final hold, so the drawn frames are
+    counted at the stage)."""
+    import io
+
+    from PIL import Image
+
+    from colift.output.animate import animation_gif
+    from colift.robots.planar import views
+
+    doc = result_to_dict(plan(_planar_cell()))
+    c = doc["clearance"]
+    calls = []
+    original = views.PlanarStage.mark
+
+    def spy(self, points, label):
+        calls.append((points, label))
+        return original(self, points, label)
+
+    monkeypatch.setattr(views.PlanarStage, "mark", spy)
+    gif = Image.open(io.BytesIO(animation_gif(doc, fps=10, hold=0.2, slow=1)))
+    T, d = doc["traversal_time"], 0.1
+    n = int(np.floor((T + 0.2) / d + 1e-9)) + 1
+    times = np.minimum(d * np.arange(n), T)
+    want = np.abs(times - c["t"]) <= np.abs(times - c["t"]).min() + 1e-9
+    got = np.array([p is not None for p, _ in calls])
+    assert len(calls) == n and np.array_equal(got, want)
+    for p, label in calls:
+        if p is not None:
+            np.testing.assert_array_equal(p, c["nearest"])
+            assert f"{1000 * c['min']:.1f} mm" in label and c["pair"][0] in label
+    assert not want[0]
+    # the GIF's frame of the first marked one (before it, distinct frames one each)
+    k = min(int(np.flatnonzero(want)[0]), gif.n_frames - 1)
+
+    def magenta(i):
+        gif.seek(i)
+        rgb = np.asarray(gif.convert("RGB"), dtype=int)
+        return int((np.abs(rgb - [0xE6, 0x00, 0x7E]).max(axis=-1) < 40).sum())
+
+    assert magenta(k) > 20 and magenta(0) == 0
+
+
+def test_the_closest_pair_is_drawn_mid_motion_in_a_spatial_gif():
+    """On ``ur5-pair`` the closest pair occurs before the end: its frame (the one
+    nearest ``t``) shows the mark's colour (the clip's palette holds it), the first
+    frame and the one before it do not."""
+    import io
+
+    from PIL import Image
+
+    from colift.output.animate import animation_gif
+
+    doc = result_to_dict(plan(load_scenario("ur5-pair").with_grid(31), "none"))
+    t, T, d = doc["clearance"]["t"], doc["traversal_time"], 0.1
+    k = int(np.argmin(np.abs(np.minimum(d * np.arange(int(T / d) + 3), T) - t)))
+    assert 1 <= k and k * d < T  # mid-motion, not on the final hold
+    gif = Image.open(io.BytesIO(animation_gif(doc, fps=10, hold=0.2, slow=1)))
+
+    def marked(i):
+        gif.seek(i)
+        rgb = np.asarray(gif.convert("RGB"), dtype=int)
+        return int((np.abs(rgb - [0xE6, 0x00, 0x7E]).max(axis=-1) < 40).sum())
+
+    assert marked(k) > 50 and marked(0) == 0 and marked(k - 1) == 0

@@ -88,9 +88,20 @@ class PlacedBodies(Protocol):
         """:meth:`bounds` of the pairs ``(a[p], b[p])`` at every point, (M, P)."""
         ...
 
+    def witness(self, m: int, a: int, b: int) -> np.ndarray:
+        """The nearest points (2, 3) of bodies ``a`` and ``b`` at point ``m`` [m], on
+        ``a`` then on ``b``, in the kind's world frame (a plane's ``z`` is 0)."""
+        ...
+
     def sweep(self, m0: np.ndarray, m1: np.ndarray) -> np.ndarray:
         """How far any point of each body moves at most between the points ``m0[k]``
         and ``m1[k]``, (K, B) [m]."""
+        ...
+
+    def pair_steps(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """How far the distance of each pair ``(a[p], b[p])`` may change at most from
+        each point to the next, (M − 1, P) [m], where the kind knows a bound tighter
+        than the two bodies' :meth:`sweep` (``inf`` elsewhere)."""
         ...
 
 
@@ -208,6 +219,12 @@ class Stage(Protocol):
     def pose(self, s: float, q: Sequence[np.ndarray], clock: str) -> list[Any]:
         """Move the arms to joints ``q`` (one (nj,) per robot), the panel to ``s`` and
         show ``clock``; returns the artists moved."""
+        ...
+
+    def mark(self, points: np.ndarray | None, label: str) -> list[Any]:
+        """Draw a line between the two ``points`` (2, 3) (the kind's world frame; a
+        plane's ``z`` ignored) with ``label`` at its middle, or (``None``) nothing;
+        returns its artists."""
         ...
 
 
