@@ -76,6 +76,29 @@ class ContinuousCheck:
     passed: bool
     method: str
 
+    @staticmethod
+    def of(
+        every: Any, planner: Any, refinements: int, grids: tuple[int, int], method: str
+    ) -> tuple[ContinuousCheck, int, int]:
+        """The check's outcome from the row ratios ``every`` (``ratio`` (M, R) over the
+        checked points, ``s``, ``labels``) under ``planner``'s samples and tolerance;
+        also the worst point's and row's indices."""
+        i, j = divmod(int(np.argmax(every.ratio)), every.ratio.shape[1])
+        worst = float(every.ratio[i, j])
+        chk = ContinuousCheck(
+            samples=planner.check_samples,
+            tolerance=planner.tolerance,
+            max_ratio=worst,
+            where_s=float(every.s[i]),
+            joint=every.labels[j],
+            refinements=refinements,
+            grid_initial=grids[0],
+            grid_final=grids[1],
+            passed=bool(worst <= 1.0 + planner.tolerance),
+            method=method,
+        )
+        return chk, i, j
+
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
 

@@ -437,20 +437,9 @@ def _verdict(
     """The checked plan: ``ok`` with its :class:`ContinuousCheck`, or
     ``limits_exceeded`` saying where, by how much and why refinement stopped."""
     pl = st.pb.scenario.planner
-    i, j = divmod(int(np.argmax(every.ratio)), every.ratio.shape[1])
-    max_ratio = float(every.ratio[i, j])
-    chk = ContinuousCheck(
-        samples=pl.check_samples,
-        tolerance=pl.tolerance,
-        max_ratio=max_ratio,
-        where_s=float(every.s[i]),
-        joint=every.labels[j],
-        refinements=st.rounds,
-        grid_initial=grid0,
-        grid_final=st.pb.N,
-        passed=bool(max_ratio <= 1.0 + pl.tolerance),
-        method=st.used if do_refine else "none",
-    )
+    method = st.used if do_refine else "none"
+    chk, i, j = ContinuousCheck.of(every, pl, st.rounds, (grid0, st.pb.N), method)
+    max_ratio = chk.max_ratio
     timings = dict(st.res.timings)
     timings["check"] = st.t_check
     timings["refine"] = st.t_refine

@@ -213,20 +213,9 @@ def plan_smooth(
 
 def _verdict(res: PlanResult, every, rounds: int, do_refine: bool, N: int, t: dict) -> PlanResult:
     pl = res.scenario.planner
-    i, j = divmod(int(np.argmax(every.ratio)), every.ratio.shape[1])
-    worst = float(every.ratio[i, j])
-    chk = ContinuousCheck(
-        samples=pl.check_samples,
-        tolerance=pl.tolerance,
-        max_ratio=worst,
-        where_s=float(every.s[i]),
-        joint=every.labels[j],
-        refinements=rounds,
-        grid_initial=N,
-        grid_final=N,
-        passed=bool(worst <= 1.0 + pl.tolerance),
-        method="tighten" if do_refine else "none",
-    )
+    method = "tighten" if do_refine else "none"
+    chk, _, _ = ContinuousCheck.of(every, pl, rounds, (N, N), method)
+    worst = chk.max_ratio
     timings = res.timings | t
     timings["total"] = res.timings.get("total", 0.0) + sum(t.values())
     res = replace(res, continuous_check=chk, timings=timings)
