@@ -244,6 +244,32 @@ def test_optimal_smooth_plan_is_faster_than_none_and_checked(paper_smooth):
     assert np.abs(opt.tau_dot).max() <= 2500.0 * (1 + sc.planner.tolerance)
 
 
+def test_sequential_lp_stops_only_where_no_step_gains(paper_smooth, monkeypatch):
+    """The iterations stop at a point from which the sequential LP, started again there
+    with a trust region of its own, gains less than twice ``T_RTOL``. Measured: a stop
+    on the wrong sign of the predicted gain (after the second LP), or an iteration cap
+    of 2, ends at T = 0.966 s on this plan, from which the re-start gains 0.7 %."""
+    import colift.planning.smooth as smooth_mod
+    from colift.topp.smooth_lp import T_RTOL, solve_smooth
+
+    sc, _, _ = paper_smooth
+    seen = []
+
+    def recording(lp, basis=None, x0=None):
+        sol = solve_smooth(lp, basis, x0)
+        seen.append((lp, sol))
+        return sol
+
+    monkeypatch.setattr(smooth_mod, "solve_smooth", recording)
+    res = plan(sc, "none", check=False)
+    lp, sol = seen[0]
+    assert sol.status == "ok"
+    again = solve_smooth(lp, None, sol.x)
+    assert again.status == "ok"
+    assert again.T >= sol.T * (1.0 - 2.0 * T_RTOL)
+    assert res.traversal_time == pytest.approx(sol.T, rel=1e-12)
+
+
 # ------------------------------------------------- the gap to an independent NLP (IPOPT)
 
 

@@ -324,7 +324,13 @@ def _bounds(lp: SmoothLP, Xbar: np.ndarray, nz: int) -> tuple[np.ndarray, np.nda
 def solve_smooth(lp: SmoothLP, basis: Any = None, x0: np.ndarray | None = None) -> SmoothSolution:
     """The sequential LP of the module docstring, from ``X̄ = x_topp``; ``basis`` (of an
     earlier solution of the same structure) warm-starts its first LP, and ``x0`` (that
-    solution's ``ṡ²``) is its first linearisation point, with a small trust region."""
+    solution's ``ṡ²``) is its first linearisation point, with a small trust region.
+
+    The iterations stop when the trust factor falls below ``TRUST_END`` or when the LP
+    linearised at the best iterate ``x̄`` predicts a gain below ``T_RTOL``: the
+    predicted gain ``∇T(x̄)·(x̄ − x)/T`` of a smaller trust region cannot be larger (its
+    LP is the same one with tighter bounds on ``x``, and ``x̄`` is feasible in both, the
+    tangents being exact there), so no smaller step of the linear model gains more."""
     N = lp.s.shape[0]
     kb = lp.box.D.shape[2]
     free = lp.eta is None
@@ -341,9 +347,9 @@ def solve_smooth(lp: SmoothLP, basis: Any = None, x0: np.ndarray | None = None) 
     hist: list[float] = []
     msg = ""
     for it in range(lp.max_iter):
+        grad = _weights(lp.s, x_prev, first, last)
         c = np.zeros(nz)
-        c[:N] = _weights(lp.s, x_prev, first, last)
-        c[:N] /= max(float(np.abs(c[:N]).max()), 1e-300)
+        c[:N] = grad / max(float(np.abs(grad).max()), 1e-300)
         z, why = model.solve(c, *_bounds(lp, Xbar, nz), x_prev)
         if z is None:
             msg = f"the LP of iteration {it + 1} failed: {why}"
@@ -353,10 +359,14 @@ def solve_smooth(lp: SmoothLP, basis: Any = None, x0: np.ndarray | None = None) 
         eta = z[2 * N :].reshape(N, kb) if free else lp.eta
         T = float(smooth_times(lp.s, x, u)[-1])
         hist.append(T)
+        at_best = best is not None and x_prev is best.x
+        predicted = float(grad @ (x_prev - x)) / best.T if at_best else np.inf
         gain = np.inf if best is None else (best.T - T) / T
         if gain > 0:  # accepted: linearise at it next
             best = SmoothSolution(x, u, eta, T, it + 1, "ok", "", ())
             x_prev = x
+        if predicted <= T_RTOL:  # converged (docstring)
+            break
         if gain <= T_RTOL:  # a poor or no improvement: a smaller step from the best
             delta /= 3.0
         if delta < TRUST_END:
