@@ -83,26 +83,50 @@ def label_edge(
     ax: Any, use: RowUse, on_edge: np.ndarray, curve: np.ndarray, color: str, below: bool = False
 ) -> list[tuple[float, float, str]]:
     """Write, along ``curve``, the row that makes it on each run where the plan meets it
-    (runs shorter than 2 % of the path are left to the binding map); returns every run."""
+    (runs shorter than 2 % of the path are left to the binding map); returns every run.
+
+    The axes' limits must be set: a label is placed beside the curve (above it, or below
+    with ``below``) unless it would leave the axes there, then on the other side, and a
+    run near either end of the s axis is labelled from that end inward."""
     runs = edge_labels(use, on_edge)
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    fig = ax.get_figure()
+    height = ax.get_position().height * fig.get_figheight() * 72.0  # [pt], before layout
     for a, b, lab, gaps in _merged(runs):
         if b - a < 0.02:
             continue
         mid = 0.5 * (a + b)
         y = float(np.interp(mid, use.s, np.nan_to_num(curve)))
+        fy = (y - y0) / (y1 - y0) if y1 > y0 else 0.5
+        # two 7-pt lines with their box, plus the gap to the curve
+        need = (LABEL_GAP + LABEL_HEIGHT) / max(height, 1.0)
+        down = fy - need >= 0.0 if below else fy + need > 1.0
+        fx = (mid - x0) / (x1 - x0) if x1 > x0 else 0.5
+        x, ha = (
+            (max(a, x0), "left")
+            if fx < EDGE_FRACTION
+            else ((min(b, x1), "right") if fx > 1.0 - EDGE_FRACTION else (mid, "center"))
+        )
         ax.annotate(
             f"{lab}\ns {a:.2f}–{b:.2f}" + (" (with gaps)" if gaps else ""),
-            (mid, y),
-            xytext=(0, -16 if below else 10),
+            (x, y),
+            xytext=(0, -LABEL_GAP if down else LABEL_GAP),
             textcoords="offset points",
-            ha="center",
-            va="top" if below else "bottom",
+            ha=ha,
+            va="top" if down else "bottom",
             fontsize=7,
             color=color,
             bbox={"fc": "white", "ec": "none", "alpha": 0.75, "pad": 0.5},
             zorder=6,
         )
     return runs
+
+
+#: [pt] between a label and the curve it names; the height of a two-line label
+LABEL_GAP, LABEL_HEIGHT = 8.0, 24.0
+#: a run whose middle lies this near an end of the s axis is labelled from that end
+EDGE_FRACTION = 0.15
 
 
 def _merged(runs: list[tuple[float, float, str]]) -> list[tuple[float, float, str, bool]]:

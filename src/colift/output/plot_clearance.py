@@ -19,11 +19,14 @@ matplotlib.use("Agg")  # no display: figures are files
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
 
 __all__ = ["clearance_profile", "fig_clearance"]
 
 #: one colour per pair class, in :data:`colift.planning.clearance.CLASSES` order
 CLASS_COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd")
+#: distances spanning more than this factor are drawn on a log axis
+LOG_SPAN = 10.0
 
 
 @dataclass(frozen=True)
@@ -65,7 +68,9 @@ def clearance_profile(doc: dict[str, Any]) -> tuple[np.ndarray, dict[str, np.nda
 
 def fig_clearance(doc: dict[str, Any]) -> Figure:
     """The smallest distance of each pair class against ``s``, the required clearance
-    (dashed) and the nearest point of the plan (its pair named)."""
+    (dashed) and the nearest point of the plan (its pair named); on a log axis where the
+    distances span more than :data:`LOG_SPAN` (else a 0.6 m pair flattens the 14 mm one
+    that matters onto the 10 mm line)."""
     s, curves = clearance_profile(doc)
     c = doc["clearance"]
     fig, ax = plt.subplots(figsize=(8, 4.2), layout="constrained")
@@ -73,13 +78,22 @@ def fig_clearance(doc: dict[str, Any]) -> Figure:
         ax.plot(s, d, color=color, lw=1.5, label=f"{name} (min {d.min():.4f} m)")
     ax.axhline(c["required"], color="k", ls="--", lw=1.0, label=f"clearance {c['required']:g} m")
     ax.plot([c["s"]], [c["min"]], "o", color="k", ms=5)
+    right = float(c["s"]) > 0.6  # name the pair inward, inside the axes
     ax.annotate(
         f"{c['pair'][0]} – {c['pair'][1]}: {c['min']:.4f} m",
         (c["s"], c["min"]),
         textcoords="offset points",
-        xytext=(6, 8),
+        xytext=(-6 if right else 6, 8),
+        ha="right" if right else "left",
         fontsize=8,
     )
+    values = np.concatenate([*curves.values(), [float(c["required"])]])
+    if values.size and values.min() > 0 and values.max() > LOG_SPAN * values.min():
+        # a far pair (0.6 m) would squash the near ones onto the required clearance
+        ax.set_yscale("log")
+        ax.yaxis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("path parameter s [-]")
     ax.set_ylabel("smallest distance [m]")
     ax.set_xlim(0.0, 1.0)

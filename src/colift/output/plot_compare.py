@@ -50,7 +50,9 @@ def _sdot_s(ok: dict[str, dict[str, Any]], scen: str) -> Figure:
     ax.set_xlim(0, 1)
     ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper left")
+    # beside the axes, not over them: a profile that rises at once (`panda-pair` reaches
+    # its MVC by s = 0.02) peaks in the upper left corner
+    fig.legend(fontsize=8, ncol=max(len(ok), 1), loc="outside lower center")
     return fig
 
 
@@ -59,14 +61,14 @@ def _sdot_t(ok: dict[str, dict[str, Any]]) -> Figure:
     for k, (n, d) in enumerate(ok.items()):
         c, ls = _sstyle(n, k)
         ax.plot(d["t"], d["sdot"], color=c, ls=ls, lw=2.2, label=f"{n} ({_T(d)})")
-        ax.plot([d["t"][-1]], [0], "o", color=c, ms=6)
+        ax.plot([d["t"][-1]], [0], "o", color=c, ms=6, clip_on=False, zorder=4)
     ax.set_xlabel("time t [s]")
     ax.set_ylabel("path velocity ṡ [1/s]")
     ax.set_title("ṡ(t): the area under each curve is the whole path (s = 1); dots mark T")
     ax.set_ylim(bottom=0)
     ax.set_xlim(left=0)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper left")
+    fig.legend(fontsize=8, ncol=max(len(ok), 1), loc="outside lower center")
     return fig
 
 

@@ -178,6 +178,9 @@ def _panel(
     ax.set_xlabel("time t [s]")
     ax.grid(alpha=0.3)
     if t[-1] > t[0]:
+        # the top axis maps t to s through the plan's own s(t), which is flat beyond the
+        # motion: the axes span exactly [0, T] so that its ticks sit over their times
+        ax.set_xlim(t[0], t[-1])
         sec = ax.secondary_xaxis(
             "top",
             functions=(lambda v: np.interp(v, t, s), lambda v: np.interp(v, s, t)),

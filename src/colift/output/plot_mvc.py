@@ -215,11 +215,6 @@ def fig_phase(doc: dict[str, Any]) -> Figure:
     sdot = np.asarray(doc["sdot"])
     ax.plot(s, sdot, color="#ff7f0e", lw=2.4, label="time-optimal ṡ(s)", zorder=3)
     _switches(ax, doc, s, sdot)
-    if use is not None:
-        label_edge(ax, use, on_curve(sdot, common, common), common, COMMON_COLOR)
-        draw_binding_map(bx, use)
-    else:
-        bx.set_visible(False)
     T = doc.get("traversal_time")
     title = f"Phase plane — {doc['strategy']!r}"
     title += f", traversal time {T:.4f} s" if T else f" ({doc['status']})"
@@ -229,6 +224,11 @@ def fig_phase(doc: dict[str, Any]) -> Figure:
     robots = [] if free else list(doc["mvc"]["robots"].values())
     ax.set_ylim(0, 1.1 * _top(doc, [common, sdot, *robots]))
     ax.set_xlim(0, 1)
+    if use is not None:  # after the limits: the labels stay inside them
+        label_edge(ax, use, on_curve(sdot, common, common), common, COMMON_COLOR)
+        draw_binding_map(bx, use)
+    else:
+        bx.set_visible(False)
     ax.grid(alpha=0.3)
     fig.legend(fontsize=8, ncol=3, loc="outside lower center")
     return fig

@@ -1,0 +1,141 @@
+"""The closing review of issue 23: every figure of `paper`, `trio`, `ur5-pair` and
+`panda-pair` looked at; what was still wrong is fixed and tested here on the data and
+the geometry the figure draws, each test naming the one-line bug it catches."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from colift import load_scenario, plan  # noqa: E402
+from colift.output.plot import fig_admissible, fig_torques, fig_velocities  # noqa: E402
+from colift.results.document import result_to_dict  # noqa: E402
+
+GRID = 41
+
+
+@pytest.fixture(scope="module")
+def docs():
+    """Small grids: `paper` none (a long braking run on the s̈ band's lower edge) and
+    `trio` (three robots; its braking run reaches s = 1), `ur5-pair` none (pairs from
+    13.6 mm to 0.62 m apart)."""
+    out = {}
+    cases = (("paper", "none"), ("trio", "optimal"), ("trio", "none"), ("ur5-pair", "none"))
+    for name, strategy in cases:
+        res = plan(load_scenario(name).with_grid(GRID), strategy)
+        assert res.ok, (name, strategy, res.message)
+        out[name, strategy] = result_to_dict(res)
+    return out
+
+
+@pytest.mark.parametrize("figure", [fig_torques, fig_velocities])
+def test_the_top_s_axis_sits_over_the_time_of_each_s(docs, figure):
+    """Catches: the path-parameter axis on top of the joint panels drawn through s(t)
+    while the time axis keeps matplotlib's 5 % margins (the secondary axis then spans
+    [0, T] over the margins: s = 1 stood 14 px right of t = T, s = 0.5 5 px off)."""
+    doc = docs["paper", "none"]
+    s, t = np.asarray(doc["s"]), np.asarray(doc["t"])
+    fig = figure(doc)
+    fig.canvas.draw()
+    panels = [ax for ax in fig.axes if ax.get_visible() and ax.child_axes]
+    assert len(panels) == 6
+    for ax in panels:
+        sec = ax.child_axes[0]
+        for sv in (0.0, 0.25, 0.5, 0.855, 1.0):
+            t_of_s = float(np.interp(sv, s, t))  # the plan's own t(s), s increasing
+            x_top = sec.transData.transform((sv, 0.0))[0]
+            x_bottom = ax.transData.transform((t_of_s, 0.0))[0]
+            assert x_top == pytest.approx(x_bottom, abs=0.5), (ax.get_title(), sv)
+    plt.close(fig)
+
+
+def _boxes_inside(fig, ax) -> list[str]:
+    """The texts of ``ax`` whose drawn box leaves the axes (by more than 1 px)."""
+    fig.canvas.draw()
+    box = ax.get_window_extent()
+    out = []
+    for txt in ax.texts:
+        bb = txt.get_window_extent()
+        if bb.x0 < box.x0 - 1 or bb.x1 > box.x1 + 1 or bb.y0 < box.y0 - 1 or bb.y1 > box.y1 + 1:
+            out.append(txt.get_text().replace("\n", " "))
+    return out
+
+
+@pytest.mark.parametrize("key", [("trio", "optimal"), ("trio", "none"), ("ur5-pair", "none")])
+def test_band_edge_labels_stay_inside_the_axes(docs, key):
+    """Catches: the label of the s̈ band's lower edge written under the axes' bottom
+    spine (over the tick labels), or centred on a run that ends at s = 1 so that half
+    of it hangs out of the right edge (`trio` none: `right.joint2 torque s 0.94–1.00`),
+    or out of the left edge over the tick labels (`ur5-pair`'s run from s = 0)."""
+    doc = docs[key]
+    fig = fig_admissible(doc)
+    ax = fig.axes[1]
+    assert ax.texts, "no edge label on the s̈ band"
+    assert _boxes_inside(fig, ax) == []
+    plt.close(fig)
+
+
+def test_clearance_keeps_the_nearest_pair_apart_from_the_required_line(docs):
+    """Catches: a linear distance axis on `ur5-pair`, where the arm-arm pair's 0.62 m
+    flattens the 13.6 mm arm-self pair onto the 10 mm clearance line (0.5 % of the axes
+    apart), and the nearest pair's name written past the right edge of the axes."""
+    from colift.output.plot_clearance import clearance_profile, fig_clearance
+
+    doc = docs["ur5-pair", "none"]
+    _, curves = clearance_profile(doc)
+    nearest = min(float(d.min()) for d in curves.values())
+    assert nearest == pytest.approx(doc["clearance"]["min"], abs=1e-9)
+    fig = fig_clearance(doc)
+    ax = fig.axes[0]
+    fig.canvas.draw()
+    y_near = ax.transData.transform((0.5, nearest))[1]
+    y_req = ax.transData.transform((0.5, doc["clearance"]["required"]))[1]
+    assert (y_near - y_req) / ax.get_window_extent().height >= 0.04
+    assert _boxes_inside(fig, ax) == []
+    plt.close(fig)
+
+
+def _early_peak(T: float) -> dict:
+    """A profile shaped like `panda-pair`'s: on its MVC from s = 0.02, braking at the
+    end; ``t`` from ``dt = 2 ds / (ṡ_k + ṡ_k+1)``."""
+    s = np.linspace(0.0, 1.0, 201)
+    sdot = (
+        3.6
+        * np.sqrt(np.clip(s / 0.02, 0, 1))
+        * (1 - 0.4 * s)
+        * np.sqrt(np.clip((1 - s) / 0.01, 0, 1))
+    )
+    dt = 2 * np.diff(s) / np.maximum(sdot[1:] + sdot[:-1], 1e-9)
+    t = np.concatenate([[0.0], np.cumsum(dt)]) * T / np.sum(dt)
+    return {"s": s.tolist(), "sdot": sdot.tolist(), "t": t.tolist(), "traversal_time": T}
+
+
+def test_compare_profile_legends_cover_no_curve():
+    """Catches: the ṡ(s) and ṡ(t) legends put in the upper left corner of the axes, where
+    a profile that reaches its MVC at once (`panda-pair`, `ur5-pair`) has its peak."""
+    from colift.output.plot_compare import _sdot_s, _sdot_t
+
+    ok = {"none": _early_peak(0.3717), "optimal": _early_peak(0.3628)}
+    for fig in (_sdot_s(ok, "early"), _sdot_t(ok)):
+        fig.canvas.draw()
+        legends = [*fig.legends, *(ax.get_legend() for ax in fig.axes)]
+        boxes = [lg.get_window_extent() for lg in legends if lg is not None]
+        assert boxes, "no legend"
+        curves = [ln for ax in fig.axes for ln in ax.get_lines() if len(ln.get_xdata()) > 2]
+        assert len(curves) == 2
+        for ln in curves:
+            pts = ln.get_transform().transform(np.asarray(ln.get_xydata()))
+            for bb in boxes:
+                inside = (
+                    (pts[:, 0] > bb.x0)
+                    & (pts[:, 0] < bb.x1)
+                    & (pts[:, 1] > bb.y0)
+                    & (pts[:, 1] < bb.y1)
+                )
+                assert not inside.any(), (ln.get_label(), pts[inside][:3])
+        plt.close(fig)
