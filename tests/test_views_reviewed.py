@@ -139,3 +139,84 @@ def test_compare_profile_legends_cover_no_curve():
                 )
                 assert not inside.any(), (ln.get_label(), pts[inside][:3])
         plt.close(fig)
+
+
+@pytest.mark.parametrize("s_at", [0.0, 1.0])
+def test_planar_cell_legend_hides_no_arm_and_no_base(docs, s_at):
+    """Catches: the animation's and the report's cell picture legend drawn in the lower
+    right corner of the axes, over `trio`'s right robot base at (3.8, 0)."""
+    from colift.output.plot import robot_color
+
+    doc = docs["trio", "optimal"]
+    sc = load_scenario("trio").with_grid(GRID)
+    s = np.asarray(doc["s"], dtype=float)
+    q = [np.asarray(doc["q"][r.name], dtype=float) for r in sc.robots]
+    stage = sc.kind.stage(sc, s, q, [robot_color(i) for i in range(len(q))])
+    fig = plt.figure(figsize=(6.4, 5.4), layout="constrained")
+    ax = stage.setup(fig, "trio")
+    k = int(np.argmin(np.abs(s - s_at)))
+    stage.pose(float(s[k]), [qi[k] for qi in q], "clock")
+    fig.canvas.draw()
+    boxes = [lg.get_window_extent() for lg in [*fig.legends, ax.get_legend()] if lg]
+    assert boxes
+    drawn = [ln for ln in ax.get_lines() if len(ln.get_xdata())]
+    bases = [ln for ln in drawn if ln.get_marker() == "s"]
+    assert len(bases) == len(sc.robots)  # one square per base
+    for ln in drawn:
+        pts = ax.transData.transform(np.asarray(ln.get_xydata(), dtype=float))
+        for bb in boxes:
+            inside = (
+                (pts[:, 0] > bb.x0)
+                & (pts[:, 0] < bb.x1)
+                & (pts[:, 1] > bb.y0)
+                & (pts[:, 1] < bb.y1)
+            )
+            assert not inside.any(), (ln.get_label(), ln.get_xydata()[inside][:2])
+    plt.close(fig)
+
+
+def _rects_in_chromium(html_path, width: int) -> tuple[dict, dict]:
+    import os
+    import shutil
+
+    exe = shutil.which("chromium") or shutil.which("chromium-browser")
+    if exe is None:
+        if os.environ.get("COLIFT_REQUIRE_BROWSER"):
+            pytest.fail("chromium is required (COLIFT_REQUIRE_BROWSER) but not installed")
+        pytest.skip("chromium not installed")
+    from playwright.sync_api import sync_playwright
+
+    box = (
+        "(e) => { const r = e.getBoundingClientRect();"
+        " return {l: r.left, r: r.right, t: r.top, b: r.bottom}; }"
+    )
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=exe, args=["--no-sandbox", "--disable-gpu"])
+        try:
+            page = browser.new_page(viewport={"width": width, "height": 500})
+            page.goto(html_path.as_uri())
+            page.wait_for_function("() => window.colift !== undefined")
+            title = page.eval_on_selector("#colift-title", box)
+            controls = page.eval_on_selector(".dg.main .close-button", box)
+        finally:
+            browser.close()
+    return title, controls
+
+
+@pytest.mark.parametrize("width", [358, 1000])
+def test_3d_view_title_clear_of_the_viewer_controls(docs, tmp_path, width):
+    """Catches: the 3-D view's title (scenario, strategy, T, the robots' colours) under
+    meshcat's "Open Controls" bar in the report's iframe on a phone (358 px wide)."""
+    from colift.output.view3d import view_html
+
+    page = tmp_path / "view.html"
+    page.write_text(view_html(docs["paper", "none"]))
+    title, controls = _rects_in_chromium(page, width)
+    assert controls["r"] - controls["l"] > 100 and controls["b"] - controls["t"] > 10  # the bar
+    apart = (
+        title["r"] <= controls["l"]
+        or controls["r"] <= title["l"]
+        or title["b"] <= controls["t"]
+        or controls["b"] <= title["t"]
+    )
+    assert apart, (title, controls)

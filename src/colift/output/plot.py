@@ -10,6 +10,8 @@ wrenches), :mod:`.plot_payloads` (a payload set's torque use), :mod:`.plot_fuzzy
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -56,6 +58,7 @@ __all__ = [
     "fig_velocities",
     "fig_wrenches",
     "figure_bytes",
+    "figure_makers",
     "figures_for",
     "robot_color",
     "robot_style",
@@ -66,26 +69,36 @@ __all__ = [
 
 def figures_for(doc: dict[str, Any]) -> dict[str, Figure]:
     """Every figure that applies to this result, by file stem."""
-    figs = {"mvc": fig_mvc(doc), "phase": fig_phase(doc)}
-    adm = fig_admissible(doc)
-    if adm is not None:
-        figs["admissible"] = adm
+    figs = {stem: make() for stem, make in figure_makers(doc).items()}
+    return {stem: fig for stem, fig in figs.items() if fig is not None}
+
+
+def figure_makers(doc: dict[str, Any]) -> dict[str, Callable[[], Figure]]:
+    """:func:`figures_for` not yet drawn: by file stem, a function that makes the figure
+    (the report draws the joint figures one robot at a time and never calls those)."""
+    figs: dict[str, Callable[[], Figure]] = {
+        "mvc": partial(fig_mvc, doc),
+        "phase": partial(fig_phase, doc),
+    }
+    if "controllable_sets" in doc and "sddot_range" in doc:  # else an older result file
+        figs["admissible"] = partial(fig_admissible, doc)
     if doc["status"] == "ok":
-        figs["torques"] = fig_torques(doc)
-        figs["velocities"] = fig_velocities(doc)
+        figs["torques"] = partial(fig_torques, doc)
+        figs["velocities"] = partial(fig_velocities, doc)
         if any(v is not None for v in (doc.get("acceleration_limits") or {}).values()):
-            figs["accelerations"] = fig_accelerations(doc)
-        figs["wrenches"] = fig_wrenches(doc)
+            figs["accelerations"] = partial(fig_accelerations, doc)
+        figs["wrenches"] = partial(fig_wrenches, doc)
         if doc.get("payloads"):  # a plan of a payload set (issue 19)
-            figs["payload_torques"] = fig_payload_torques(doc)
+            figs["payload_torques"] = partial(fig_payload_torques, doc)
         if doc.get("sddot_nodes") is not None:  # a smooth plan (issue 20)
-            figs["smooth"] = fig_smooth(doc)
+            figs["smooth"] = partial(fig_smooth, doc)
     if doc["strategy"] == "fuzzy" and "strategy_data" in doc:
-        figs["fuzzy"] = fig_fuzzy(doc)
-        figs["fuzzy_sets"] = fig_fuzzy_sets()
-        figs["fuzzy_rules"] = fig_rules()
+        figs["fuzzy"] = partial(fig_fuzzy, doc)
+        figs["fuzzy_sets"] = fig_fuzzy_sets
+        figs["fuzzy_rules"] = fig_rules
         if any(el not in (1, 7) for el in doc["strategy_data"]["zeta_elements_driven"]):
-            figs["fuzzy_rules_vertical"] = fig_rules(
+            figs["fuzzy_rules_vertical"] = partial(
+                fig_rules,
                 VERTICAL,
                 "colift's vertical variant tables, not the paper's (row AND column → output)",
             )

@@ -72,19 +72,26 @@ def img_html(
 
 
 def _png2x(fig: Any) -> tuple[bytes, tuple[float, float]]:
-    """The figure as PNG at :data:`DPI` and its layout size in CSS px (then closed)."""
+    """The figure as PNG at :data:`DPI` and its layout size in CSS px (then closed).
+
+    Drawn once on its own canvas and read from the pixel buffer: ``savefig`` would lay a
+    constrained figure out in a first drawing pass, encode a full-colour PNG and have it
+    decoded again here; the pixels are the same (``benchmarks/bench_report.py``)."""
     import io
 
     import matplotlib.pyplot as plt
+    import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from PIL import Image
 
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI)
     w, h = fig.get_size_inches()
+    canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
+    fig.set_dpi(DPI)
+    canvas.draw()
+    rgb = Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy())
     plt.close(fig)
     # a figure has few colours: a 256-colour palette (no dithering) keeps every line and
     # letter as drawn and the file at 34–37 % of its size (benchmarks/bench_views.py)
-    rgb = Image.open(io.BytesIO(buf.getvalue())).convert("RGB")
     out = io.BytesIO()
     rgb.quantize(colors=256, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE).save(
         out, format="PNG"

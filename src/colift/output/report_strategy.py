@@ -18,7 +18,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from ..planning.analysis import mvc_area  # noqa: E402
 from .animate import animation_gif  # noqa: E402
 from .findings import caption_finding  # noqa: E402
-from .plot import figures_for  # noqa: E402
+from .plot import figure_makers  # noqa: E402
 from .plot_joints import fig_accelerations, fig_torques, fig_velocities  # noqa: E402
 from .report_html import figure_html, img_html  # noqa: E402
 from .view3d import motion_slowdown  # noqa: E402
@@ -202,12 +202,13 @@ def strategy_section(
     parts += [f"<div class='note'>Warning: {html.escape(w)}</div>" for w in res.warnings]
     if name == "fuzzy" and res.ok:
         parts.append(_fuzzy_note(res))
-    for stem, fig in figures_for(doc).items():
+    for stem, make in figure_makers(doc).items():
         if stem not in PER_ROBOT:
-            parts.append(figure_html(fig, f"{name} {stem}", caption(stem, name, doc, res)))
+            fig = make()
+            if fig is not None:
+                parts.append(figure_html(fig, f"{name} {stem}", caption(stem, name, doc, res)))
             continue
-        plt.close(fig)  # the report draws one figure per robot
-        for robot in doc["torques"]:
+        for robot in doc["torques"]:  # the report draws one figure per robot
             parts.append(
                 figure_html(
                     PER_ROBOT[stem](doc, robot),

@@ -244,4 +244,6 @@ _CSS = (
     "align-items:center;padding:6px 10px;background:#fffd;flex-wrap:wrap}"
     "#colift-slider{flex:1;min-width:150px}"
     "#colift-clock{font-family:monospace;white-space:pre}"
+    # meshcat's "Open Controls" bar (245 px, top right) would cover the title on a phone
+    "@media (max-width:640px){#colift-title{top:30px;max-width:calc(100vw - 32px)}}"
 )

@@ -198,7 +198,8 @@ class PlanarStage:
             0, 0, "", color=NEAR_COLOR, fontsize=9, fontweight="bold", animated=True
         )
         ax.set_title(title)
-        ax.legend(loc="lower right", fontsize=8)
+        # under the axes: inside them it hid the base of an arm (trio's right one)
+        fig.legend(loc="outside lower center", fontsize=8, ncol=len(cell.robots) + 2)
         return ax
 
     def mark(self, points: np.ndarray | None, label: str) -> list[Any]:
