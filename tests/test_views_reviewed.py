@@ -83,7 +83,8 @@ def test_band_edge_labels_stay_inside_the_axes(docs, key):
 def test_clearance_keeps_the_nearest_pair_apart_from_the_required_line(docs):
     """Catches: a linear distance axis on `ur5-pair`, where the arm-arm pair's 0.62 m
     flattens the 13.6 mm arm-self pair onto the 10 mm clearance line (0.5 % of the axes
-    apart), and the nearest pair's name written past the right edge of the axes."""
+    apart), the nearest pair's name written past the right edge of the axes, and the
+    legend inside the axes (on `panda-pair` it covered the required-clearance line)."""
     from colift.output.plot_clearance import clearance_profile, fig_clearance
 
     doc = docs["ur5-pair", "none"]
@@ -97,6 +98,9 @@ def test_clearance_keeps_the_nearest_pair_apart_from_the_required_line(docs):
     y_req = ax.transData.transform((0.5, doc["clearance"]["required"]))[1]
     assert (y_near - y_req) / ax.get_window_extent().height >= 0.04
     assert _boxes_inside(fig, ax) == []
+    # the legend beside the axes, over no curve and not over the required line
+    legend, box = ax.get_legend().get_window_extent(), ax.get_window_extent()
+    assert legend.x0 >= box.x1 - 1, (legend, box)
     plt.close(fig)
 
 

@@ -77,7 +77,7 @@ def fig_clearance(doc: dict[str, Any]) -> Figure:
     for (name, d), color in zip(curves.items(), CLASS_COLORS, strict=False):
         ax.plot(s, d, color=color, lw=1.5, label=f"{name} (min {d.min():.4f} m)")
     ax.axhline(c["required"], color="k", ls="--", lw=1.0, label=f"clearance {c['required']:g} m")
-    ax.plot([c["s"]], [c["min"]], "o", color="k", ms=5)
+    ax.plot([c["s"]], [c["min"]], "o", color="k", ms=5, clip_on=False, zorder=4)
     right = float(c["s"]) > 0.6  # name the pair inward, inside the axes
     ax.annotate(
         f"{c['pair'][0]} – {c['pair'][1]}: {c['min']:.4f} m",
@@ -98,6 +98,7 @@ def fig_clearance(doc: dict[str, Any]) -> Figure:
     ax.set_ylabel("smallest distance [m]")
     ax.set_xlim(0.0, 1.0)
     ax.set_title(f"{doc['scenario']}: clearance per pair class")
-    ax.legend(loc="best", fontsize=8)
+    # beside the axes: inside them it covered the required-clearance line (`panda-pair`)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, fontsize=8)
     ax.grid(alpha=0.3)
     return fig
