@@ -224,3 +224,32 @@ def test_3d_view_title_clear_of_the_viewer_controls(docs, tmp_path, width):
         or controls["b"] <= title["t"]
     )
     assert apart, (title, controls)
+
+
+def test_a_band_edge_run_without_a_binding_row_names_the_nearest_one(docs):
+    """Catches: `paper` none's braking run on the s̈ band's lower edge left unlabelled
+    (at 41 points no row is within 0.1 % of its limit there: left.joint2 peaks at
+    99.5 %), or named by a row other than the one nearest its limit, or with its use
+    wrong. The run and the use are recomputed here from the document's s̈, band and
+    torques."""
+    doc = docs["paper", "none"]
+    s = np.asarray(doc["s"], dtype=float)
+    u = np.append(np.asarray(doc["sddot"], dtype=float), doc["sddot_end"])
+    lo = np.asarray(doc["sddot_range"]["min"], dtype=float)
+    hi = np.asarray(doc["sddot_range"]["max"], dtype=float)
+    on_low = np.abs(u - lo) <= 1e-3 * (np.abs(hi - lo) + np.abs(u)) + 1e-12
+    k = np.flatnonzero(on_low)
+    assert k.size >= 3 and s[k[0]] > 0.8 and s[k[-1]] == 1.0  # the braking run
+    use = {
+        f"{r}.joint{j + 1} torque": np.abs(np.asarray(doc["torques"][r])[k, j])
+        / doc["torque_limits"][r][j]
+        for r in doc["torques"]
+        for j in range(3)
+    }
+    row = max(use, key=lambda n: use[n].max())
+    assert 0.99 < use[row].max() < 0.999  # near its limit, yet not within 0.1 %
+    fig = fig_admissible(doc)
+    notes = [t.get_text() for t in fig.axes[1].texts]
+    plt.close(fig)
+    start = 0.5 * (s[k[0] - 1] + s[k[0]])  # the run begins half-way to the previous point
+    assert f"{row} at {100 * use[row].max():.1f} %\ns {start:.2f}–1.00" in notes, notes

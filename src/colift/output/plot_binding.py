@@ -93,7 +93,7 @@ def label_edge(
     y0, y1 = ax.get_ylim()
     fig = ax.get_figure()
     height = ax.get_position().height * fig.get_figheight() * 72.0  # [pt], before layout
-    for a, b, lab, gaps in _merged(runs):
+    for a, b, lab, gaps in sorted(_merged(runs) + _nearest_rows(use, on_edge, runs)):
         if b - a < 0.02:
             continue
         mid = 0.5 * (a + b)
@@ -121,6 +121,24 @@ def label_edge(
             zorder=6,
         )
     return runs
+
+
+def _nearest_rows(
+    use: RowUse, on_edge: np.ndarray, runs: list[tuple[float, float, str]]
+) -> list[tuple[float, float, str, bool]]:
+    """Runs on the curve where no row is within :data:`BIND_TOL` of its limit at the grid
+    points (a coarse grid's braking run, held by the controllable set: `paper` at 101
+    points brakes with `left.joint2` at 99.6 %), named by the row nearest its limit
+    there, with its largest use."""
+    out = []
+    for a, b in segments(on_edge, use.s):
+        if any(ra < b and a < rb for ra, rb, _ in runs) or not use.labels:
+            continue
+        inside = (use.s >= a) & (use.s <= b) & on_edge
+        peak = use.ratio[inside].max(axis=0)
+        r = int(np.argmax(peak))
+        out.append((a, b, f"{use.labels[r]} at {100 * float(peak[r]):.1f} %", False))
+    return out
 
 
 #: [pt] between a label and the curve it names; the height of a two-line label
