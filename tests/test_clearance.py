@@ -343,6 +343,91 @@ def test_search_finds_each_class_minimum_of_random_walks(monkeypatch, seed):
     assert calls < d.size / 2
 
 
+@pytest.mark.parametrize("M", [23, 67, 83, 703])
+def test_search_visits_every_point_even_the_last_intervals_one_inside(monkeypatch, M):
+    """Two bodies far apart on a line but for one point where they dip to 1 cm; each
+    point in turn (M − 1 ≡ 2 mod 4: the coarse-to-fine levels end in an interval of
+    two steps whose one inner point is the path's last but one, and M = 67 and 83
+    leave that interval already at the 64 and 16 strides). The search must report
+    the dip wherever it is: ``hi − lo > 2`` in :func:`_open` closes those two-step
+    intervals unopened and misses the dip at the point ``M − 2``."""
+    import colift.planning.clearance as clr
+    from colift.core.shapes import Body
+    from colift.planning.clearance import Pairs
+
+    monkeypatch.setattr(clr, "TIE", 1e-12)
+    s = np.linspace(0.0, 1.0, M)
+    pairs = Pairs((Body("a", "arm"), Body("b", "arm")), np.array([0]), np.array([1]), np.array([0]))
+    for k in sorted({0, 1, M // 2, M - 3, M - 2, M - 1} | set(range(M - 6, M))):
+        x = np.zeros((M, 2))
+        x[:, 1] = 0.5 + 0.1 * s  # 0.45 m to 0.55 m apart (less the 0.05 of _Line) ...
+        x[k, 1] = 0.06  # ... but 1 cm at point k: only visiting k finds it
+        line = _Line(x, np.zeros((M, 2, 2)))
+        best = [(np.inf, -1, 0.0)] * len(CLASSES)
+        clr._class_minima(line, pairs, s, best, 0.0)
+        assert best[0][0] == pytest.approx(0.01, abs=1e-12), (M, k)
+        assert best[0][2] == s[k]
+
+
+class _ExactLine(_Line):
+    """:class:`_Line` whose bounds are its distances (as the planar kind's are)."""
+
+    exact = True
+
+
+@pytest.mark.parametrize("M", [23, 100])
+def test_exact_search_visits_every_point(monkeypatch, M):
+    """The search where bounds are distances (the planar kind's), with the dip of
+    the test above at each point in turn, made by the pair's second body: a last
+    level that skips points (strides ``(3, 2)``) or a bound carried from the level
+    before with the wrong sign of the second body's move misses it."""
+    import colift.planning.clearance as clr
+    from colift.core.shapes import Body
+    from colift.planning.clearance import Pairs
+
+    monkeypatch.setattr(clr, "TIE", 1e-12)
+    s = np.linspace(0.0, 1.0, M)
+    pairs = Pairs((Body("a", "arm"), Body("b", "arm")), np.array([0]), np.array([1]), np.array([0]))
+    for k in range(M):
+        x = np.zeros((M, 2))
+        x[:, 1] = 0.5 + 0.1 * s
+        x[k, 1] = 0.06
+        best = [(np.inf, -1, 0.0)] * len(CLASSES)
+        clr._class_minima(_ExactLine(x, np.zeros((M, 2, 2))), pairs, s, best, 0.0)
+        assert best[0][0] == pytest.approx(0.01, abs=1e-12) and best[0][2] == s[k], (M, k)
+
+
+def test_allowed_contacts_match_either_way_round():
+    """``allowed_contacts`` names a pair in either order: ``[post, link2]`` leaves
+    out the same pairs as ``[link2, post]`` (the link's body comes first in the
+    world), and only those."""
+    sc = _colliding()
+    world = sc.kind.collision_world(sc)
+
+    def names(contacts):
+        p = pairs_of(sc.with_planner(allowed_contacts=contacts), world.bodies)
+        return {frozenset(p.name(k)) for k in range(p.a.size)}
+
+    every = names(())
+    gone = {frozenset({"left.link2", "post"}), frozenset({"right.link2", "post"})}
+    assert gone <= every
+    assert names((("link2", "post"),)) == every - gone
+    assert names((("post", "link2"),)) == every - gone
+    assert names((("post", "left.link2"),)) == every - {frozenset({"left.link2", "post"})}
+
+
+def test_passed_means_at_least_the_required_clearance():
+    """A plan whose smallest distance equals ``[planner] clearance`` passes (``min ≥
+    required``); one a hair above it does not."""
+    sc = _planar_cell()
+    pb = build_problem(sc, np.linspace(0, 1, 21))
+    c = check_clearance(sc, pb.s, pb.joints, None)
+    at = check_clearance(sc.with_planner(clearance=c.min), pb.s, pb.joints, None)
+    assert at.min == c.min and at.passed
+    above = sc.with_planner(clearance=float(np.nextafter(c.min, np.inf)))
+    assert not check_clearance(above, pb.s, pb.joints, None).passed
+
+
 def test_nearest_points_lie_on_their_bodies_at_the_distance(ur5):
     """Each class's nearest points (coal's): apart by its distance, and each on its
     own body (a point there is within 1 µm of it, by coal's distance of a tiny sphere
@@ -474,6 +559,9 @@ def test_default_pairs_leave_out_adjacent_grasping_and_standing_links(ur5):
     assert frozenset({"left.wrist_2_link", "panel"}) in got
     assert frozenset({"left.base_link", "right.base_link"}) in got
     assert frozenset({"panel", "table"}) in got and frozenset({"table", "floor"}) not in got
+    # a base link stands on the floor, not on the table; a moving link meets the floor
+    assert frozenset({"left.base_link", "table"}) in got
+    assert frozenset({"left.shoulder_link", "floor"}) in got
 
 
 # ------------------------------------------------------------------ a cell built to collide
