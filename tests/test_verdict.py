@@ -83,6 +83,9 @@ def test_each_check_follows_its_own_value_and_limit(replays, fb, k):
     for name, chk in sim.checks.items():
         if name == "mujoco_warnings":  # a count of MuJoCo's own warnings, limit 0
             assert chk["limit"] == 0 and chk["ok"] is (chk["value"] <= 0), chk
+        elif name == "contacts":  # pairs MuJoCo finds touching, limit 0 (test_contacts.py)
+            assert chk["limit"] == 0 and chk["ok"] is (chk["value"] <= 0), chk
+            assert chk["value"] == len(chk["pairs"]) == len(sim.contacts.touching)
         elif name in DOCUMENTED[fb]:
             assert chk["limit"] == pytest.approx(DOCUMENTED[fb][name], rel=1e-12), name
             # the recorded series are sampled every `record_every` steps; the torque
@@ -107,11 +110,11 @@ def test_replays_pass_and_fail_checks_independently(replays):
     mixed = []
     for key, sim in sims.items():
         # MuJoCo's warning count never trips on these replays (tests/test_resources.py
-        # makes it fail on an unstable one)
+        # makes it fail on an unstable one), nor do its contacts (tests/test_contacts.py)
         oks = {
             n: c["ok"]
             for n, c in sim.checks.items()
-            if c["limit"] is not None and n != "mujoco_warnings"
+            if c["limit"] is not None and n not in ("mujoco_warnings", "contacts")
         }
         for n, ok in oks.items():
             seen.setdefault(n, set()).add(ok)

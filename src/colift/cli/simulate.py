@@ -47,6 +47,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "the scene, its own feed-forward torques), or all of them in turn (default 0, "
         "the nominal)",
     )
+    parser.add_argument(
+        "--no-contacts",
+        action="store_true",
+        help="do not measure the clearance check's pairs on the replay (MuJoCo's distances)",
+    )
 
 
 def outputs(args: argparse.Namespace) -> tuple[Output, ...]:
@@ -55,7 +60,9 @@ def outputs(args: argparse.Namespace) -> tuple[Output, ...]:
 
 def run(args: argparse.Namespace) -> int:
     doc = read_result(args.result)
-    return run_simulation(doc, args.feedback, args.output, args.time_scale, args.payload)
+    return run_simulation(
+        doc, args.feedback, args.output, args.time_scale, args.payload, not args.no_contacts
+    )
 
 
 def run_simulation(
@@ -64,6 +71,7 @@ def run_simulation(
     output: str | None,
     time_scale: float = 1.0,
     payload: int | str = 0,
+    contacts: bool = True,
 ) -> int:
     """Replay a plan in MuJoCo, print the verdict table and write it.
 
@@ -79,6 +87,8 @@ def run_simulation(
         Replay the same torques this many times faster (1: as planned).
     payload
         The plan's payload carried (0: the nominal), or ``"all"``: each in turn.
+    contacts
+        Measure the clearance check's pairs on the replay (MuJoCo's distances).
 
     Returns
     -------
@@ -87,7 +97,7 @@ def run_simulation(
     """
     from ..output.simulate import SimSettings, payload_to_replay, simulate, simulate_payloads
 
-    settings = SimSettings(feedback=feedback, time_scale=time_scale)
+    settings = SimSettings(feedback=feedback, time_scale=time_scale, contacts=contacts)
     count = 1
     if doc.get("status") == "ok":  # else simulate refuses the plan itself
         count = len(scenario_of(doc).payloads)
@@ -123,6 +133,7 @@ def _run_doc(sim: Any, with_payload: bool, settings: dict | None = None) -> dict
         "final_state": sim.final_state,
         **({} if settings is None else {"settings": settings}),
         "mujoco_warnings": list(sim.warnings),
+        "contacts": None if sim.contacts is None else sim.contacts.as_dict(),
         "series": sim.series,
     }
     if with_payload:

@@ -165,7 +165,13 @@ def sim_report(sim) -> str:  # noqa: ANN001 - SimResult, imported lazily
         lim = "-" if c["limit"] is None else f"{c['limit']:.6g}"
         verdict = ("ok" if c["ok"] else "FAIL") if c["limit"] is not None else "(reported)"
         extra = f"  ({c['saturated_steps']} saturated steps)" if "saturated_steps" in c else ""
+        if "steps" in c:  # contacts
+            extra = f"  (pairs in contact, at {c['steps']} steps)"
         lines.append(f"  {name:<30} {c['value']:>12.6g} {lim:>10}  {verdict}{extra}")
+    if sim.contacts is not None:
+        lines.append(f"  {sim.contacts.line()}")
+        if not sim.contacts.judged:
+            lines.append("  contacts reported, not judged: planner.collision_check = false")
     lines.extend(f"  WARNING (MuJoCo) {w}" for w in sim.warnings)
     f = sim.final_state
     lines.append(

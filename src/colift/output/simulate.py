@@ -31,10 +31,12 @@ import numpy as np
 
 from ..core.payload import Payload
 from ..errors import ColiftError, ResultFileError
+from ..planning.clearance import pairs_of
 from ..results.consistency import check_plan_consistency
 from ..results.document import scenario_of
 from ..robots.base import Replay
 from ..scenario import Scenario
+from .contacts import Contacts, measure_contacts
 from .export import Trajectory, sample_at
 
 __all__ = [
@@ -76,6 +78,8 @@ class SimSettings:
     kd: tuple[float, float, float] = (300.0, 200.0, 20.0)  # [N·m·s/rad]
     time_scale: float = 1.0  # >1 replays the same torques faster (a negative control)
     record_every: int = 4
+    #: measure the clearance check's pairs on the replay (:mod:`colift.output.contacts`)
+    contacts: bool = True
 
     def __post_init__(self) -> None:
         for name in ("timestep", "time_scale"):
@@ -92,6 +96,8 @@ class SimSettings:
             raise ColiftError(
                 f"simulate.record_every: must be an integer >= 1, got {self.record_every!r}"
             )
+        if not isinstance(self.contacts, bool):
+            raise ColiftError(f"simulate.contacts: must be true or false, got {self.contacts!r}")
 
 
 @dataclass(frozen=True)
@@ -126,6 +132,9 @@ class SimResult:
     #: payloads (``None``: a payload outside the plan's set)
     payload: Payload | None = None
     index: int | None = None
+    #: MuJoCo's distances of the clearance check's pairs (``None``: not measured, or
+    #: no pair)
+    contacts: Contacts | None = None
 
 
 @contextmanager
@@ -224,6 +233,7 @@ class _Run:
     """What one replay recorded."""
 
     rec: dict[str, list[Any]]
+    geoms: list[tuple[np.ndarray, np.ndarray]]  # the contact geoms' poses when recorded
     max_req: float = 0.0  # the largest requested |τ|/U
     sat_steps: int = 0  # steps with a request beyond a limit
     mujoco_warnings: int = 0  # MuJoCo's warning count
@@ -237,7 +247,8 @@ def _run(rp: Replay, sc: Scenario, st: SimSettings, drive: _Drive) -> _Run:
     nj = drive.tau_ff.shape[2]
     kp = _gains(tuple(st.kp), sc.kind.pd_gains[0], nj)
     kd = _gains(tuple(st.kd), sc.kind.pd_gains[1], nj)
-    run = _Run({k: [] for k in ("panel", "tau_req", "F_sim", "F_int_sim")})
+    run = _Run({k: [] for k in ("panel", "q", "tau_req", "F_sim", "F_int_sim")}, [])
+    g = rp.contact_geoms
     recording = set(drive.record.tolist())
     steps = drive.times.shape[0] - 1
     for step in range(steps + 1):
@@ -255,6 +266,9 @@ def _run(rp: Replay, sc: Scenario, st: SimSettings, drive: _Drive) -> _Run:
             pose = rp.panel_pose()
             F, F_int = rp.weld_wrenches(pose)
             run.rec["panel"].append(pose)
+            run.rec["q"].append(data.qpos[rp.qpos])  # (a copy: fancy indexing)
+            if g.size:
+                run.geoms.append((data.geom_xpos[g], data.geom_xmat[g]))
             run.rec["tau_req"].append(tau)
             run.rec["F_sim"].append(F)
             run.rec["F_int_sim"].append(F_int)
@@ -325,10 +339,27 @@ def _replay(
     drive = _drive(doc, [r.name for r in sc.robots], st, payload)
     log.info("MuJoCo: replaying the plan of %s (payload %s)", sc.name, index)
     with _mujoco_warnings() as mj_warnings:
-        rp = sc.kind.replay(sc, drive.q0, st)
+        rp = sc.kind.replay(sc, drive.q0, st, contacts=st.contacts)
         run = _run(rp, sc, st, drive)
     res = _result(doc, sc, st, rp, drive, run, tuple(mj_warnings))
-    return replace(res, payload=payload, index=index)
+    found = _contacts(sc, rp, run, drive) if st.contacts else None
+    if found is not None:
+        checks = {**res.checks, "contacts": found.row()}
+        res = replace(res, checks=checks, passed=all(c["ok"] for c in checks.values()))
+    return replace(res, payload=payload, index=index, contacts=found)
+
+
+def _contacts(sc: Scenario, rp: Replay, run: _Run, drive: _Drive) -> Contacts | None:
+    """MuJoCo's distances of the clearance check's pairs at the recorded steps, judged
+    where the plan's scenario checks its clearance."""
+    pairs = pairs_of(sc, sc.kind.collision_world(sc).bodies)
+    if not run.geoms:
+        return None
+    xpos = np.array([p for p, _ in run.geoms])
+    xmat = np.array([m for _, m in run.geoms])
+    t, s = drive.times[drive.record], drive.motion.s[drive.record]
+    judged = bool(sc.planner.collision_check)
+    return measure_contacts(rp.model, rp.contact_geoms, pairs, xpos, xmat, t, s, judged)
 
 
 def _result(

@@ -169,7 +169,11 @@ class Replay(Protocol):
 
     ``model``/``data`` are MuJoCo's ``MjModel``/``MjData``; ``qpos``, ``dofs`` and
     ``actuators`` (n, nj) int index ``data.qpos``, ``data.qvel`` and ``data.ctrl`` in
-    the plan's joint order.
+    the plan's joint order. ``contact_geoms`` (B,) int are the geoms of the kind's
+    collision world's bodies (:meth:`RobotKind.collision_world`, in its order) where
+    the scene was built with them (``contacts=True``; else empty): the same shapes,
+    detection only (``contype = conaffinity = 0``, massless), so they change nothing
+    the replay computes.
     """
 
     model: Any
@@ -177,6 +181,7 @@ class Replay(Protocol):
     qpos: np.ndarray
     dofs: np.ndarray
     actuators: np.ndarray
+    contact_geoms: np.ndarray
 
     def panel_pose(self) -> np.ndarray:
         """The panel's pose now, (k,) (a copy)."""
@@ -393,10 +398,15 @@ class RobotKind(Protocol):
         ...
 
     def replay(
-        self, cell: PlannedCell, q0: Sequence[np.ndarray], settings: SceneSettings
+        self,
+        cell: PlannedCell,
+        q0: Sequence[np.ndarray],
+        settings: SceneSettings,
+        contacts: bool = False,
     ) -> Replay:
         """The cell's MuJoCo scene with the arms at ``q0`` (one (nj,) per robot) and the
-        panel at the path's start (imports MuJoCo)."""
+        panel at the path's start (imports MuJoCo); ``contacts``: with the collision
+        world's bodies as detection-only geoms (:attr:`Replay.contact_geoms`)."""
         ...
 
     def stage(

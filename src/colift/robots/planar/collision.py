@@ -246,6 +246,16 @@ class PlanarWorld:
         self._robots = cell.robots
         self._path = cell.path
 
+    def part(self, k: int) -> tuple[str, int, np.ndarray, int, float]:
+        """Body ``k`` as the replay's scene builds it: what carries it (``"link"`` and
+        the link's ``robot * 3 + j``, ``"panel"``, ``"fixed"``, ``"floor"``), its
+        polygon's ``n`` vertices (4, 2) (a link's: none, it spans its link; the
+        panel's in its frame; a fixture's in world) and its radius [m]."""
+        what, idx = self._carrier[k]
+        if k == self.floor_index:
+            what = "floor"
+        return what, idx, self._local[k], self._n[k], self._radius[k]
+
     def _add(self, V: np.ndarray, r: float, n: int, carrier: tuple[str, int]) -> None:
         self._local.append(V)
         self._radius.append(r)

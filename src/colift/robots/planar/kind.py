@@ -153,9 +153,13 @@ class PlanarKind:
         return views.panel_pose(cell, s)
 
     def replay(
-        self, cell: PlannedCell, q0: Sequence[np.ndarray], settings: SceneSettings
+        self,
+        cell: PlannedCell,
+        q0: Sequence[np.ndarray],
+        settings: SceneSettings,
+        contacts: bool = False,
     ) -> views.PlanarReplay:
-        return views.PlanarReplay(cell, q0, settings)
+        return views.PlanarReplay(cell, q0, settings, contacts)
 
     def stage(
         self, cell: Cell, s: np.ndarray, q: Sequence[np.ndarray], colors: Sequence[str]

@@ -8,6 +8,16 @@ and a massless box spanning the grasp points; each tool site equality-welded to 
 panel's grasp site with the settings' ``solref``/``solimp``; one motor per joint,
 saturating at the torque limit plus the tolerance the plan was accepted with. Gravity
 ``(0, −g, 0)``, contacts disabled, the implicit-fast integrator.
+
+With ``contacts``, the collision world's bodies (:class:`.collision.PlanarWorld`, the
+clearance check's) join as detection-only geoms named ``contact/<body>`` (``contype =
+conaffinity = 0``, massless, in bodies whose inertia is given, so the dynamics do not
+change): a link the capsule of its ``link_radius`` between its joints, the panel its
+box (or the segment through the grasp points: a capsule of 1 nm), a rectangle a box
+and a disc a sphere of its radius, all centred on the plane ``z = 0`` (a box 2 m deep),
+the floor a plane facing ``+y``. A body symmetric about that plane meets another there,
+so each pair's distance is the planar one; overlapping, MuJoCo's penetration depth
+and the check's overlap (polygons at 0, less the radii) differ.
 """
 
 from __future__ import annotations
@@ -18,9 +28,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..base import PlannedCell, SceneSettings
+from .collision import PlanarWorld
 from .spec import Robot
 
-__all__ = ["build_mjcf"]
+__all__ = ["build_mjcf", "contact_geoms"]
 
 
 def _fmt(v: float) -> str:
@@ -28,11 +39,17 @@ def _fmt(v: float) -> str:
 
 
 def build_mjcf(
-    sc: PlannedCell, q0: Sequence[np.ndarray], X0: np.ndarray, settings: SceneSettings
+    sc: PlannedCell,
+    q0: Sequence[np.ndarray],
+    X0: np.ndarray,
+    settings: SceneSettings,
+    contacts: bool = False,
 ) -> str:
-    """MJCF text for the cell (its arms, panel, welds and motors); the start, joint
-    angles ``q0`` and panel pose ``X0``, is set on the data
+    """MJCF text for the cell (its arms, panel, welds and motors; with ``contacts``
+    the collision world's bodies as detection-only geoms); the start, joint angles
+    ``q0`` and panel pose ``X0``, is set on the data
     (:class:`~colift.robots.planar.views.PlanarReplay`), not in the model."""
+    extra = contact_geoms(sc) if contacts else {}
     parts = [
         f'<mujoco model="colift_{sc.name}">',
         '  <compiler angle="radian" autolimits="true"/>',
@@ -43,8 +60,9 @@ def build_mjcf(
         "  <worldbody>",
     ]
     for rob in sc.robots:
-        parts += _arm(rob)
-    parts += _panel(sc)
+        parts += _arm(rob, extra)
+    parts += [f"    {g}" for g in extra.get("world", [])]
+    parts += _panel(sc) + [f"      {g}" for g in extra.get("panel", [])]
     parts += ["    </body>", "  </worldbody>", "  <equality>"]
     sr = " ".join(_fmt(v) for v in settings.solref)
     si = " ".join(_fmt(v) for v in settings.solimp)
@@ -69,8 +87,9 @@ def build_mjcf(
     return "\n".join(parts) + "\n"
 
 
-def _arm(rob: Robot) -> list[str]:
-    """One arm's nested link bodies, from its base to the tool site."""
+def _arm(rob: Robot, extra: dict[str, list[str]]) -> list[str]:
+    """One arm's nested link bodies, from its base to the tool site (each with its
+    ``extra`` geoms)."""
     parts = []
     indent = "    "
     closers = []
@@ -91,6 +110,7 @@ def _arm(rob: Robot) -> list[str]:
             f'{indent}  <geom type="capsule" fromto="0 0 0 {_fmt(L)} 0 0" size="0.03" '
             'contype="0" conaffinity="0" mass="0"/>',
         ]
+        parts += [f"{indent}  {g}" for g in extra.get(f"{rob.name}_link{k + 1}", [])]
         closers.append(f"{indent}</body>")
         indent += "  "
     tool = _fmt(rob.link_lengths[-1])
@@ -123,3 +143,62 @@ def _panel(sc: PlannedCell) -> list[str]:
             f'{_fmt(rob.grasp[1])} 0" quat="{_fmt(c)} 0 0 {_fmt(s)}"/>'
         )
     return parts
+
+
+#: a detection geom's flags: no contact in the physics, no mass, drawn in group 3
+_DETECT = 'contype="0" conaffinity="0" mass="0" group="3"'
+#: the depth [m] of a rectangle's box across the plane (any positive value measures
+#: the same distances in the plane; a deep box keeps MuJoCo's overlaps in the plane)
+_DEPTH = 1.0
+#: the radius [m] of a body the check treats as a segment (a panel without a size, a
+#: link of ``link_radius`` 0): MuJoCo's capsules need one
+_THIN = 1e-9
+
+
+def contact_geoms(sc: PlannedCell) -> dict[str, list[str]]:
+    """The collision world's bodies as detection-only geoms, by the MJCF body that
+    carries them (``"world"`` for the fixtures), each named ``contact/<body name>``
+    (:data:`_DETECT`)."""
+    world = PlanarWorld(sc)
+    out: dict[str, list[str]] = {}
+    for k, body in enumerate(world.bodies):
+        what, idx, V, n, r = world.part(k)
+        name = f'name="contact/{body.name}"'
+        if what == "link":
+            rob = sc.robots[idx // 3]
+            L = rob.link_lengths[idx % 3]
+            where, geom = f"{rob.name}_link{idx % 3 + 1}", _capsule(0.0, L, r)
+        elif what == "floor":  # a plane through y = floor, its normal (local z) along +y
+            c = math.sqrt(0.5)
+            where = "world"
+            geom = f'type="plane" pos="0 {_fmt(world.floor)} 0" quat="{_fmt(c)} {_fmt(-c)} 0 0"'
+            geom += ' size="0 0 1"'
+        else:
+            where = "panel" if what == "panel" else "world"
+            geom = _polygon(V, n, r)
+        out.setdefault(where, []).append(f"<geom {name} {geom} {_DETECT}/>")
+    return out
+
+
+def _capsule(a: float, b: float, r: float) -> str:
+    """A capsule along the local ``x`` from ``a`` to ``b`` of radius ``r``."""
+    return f'type="capsule" fromto="{_fmt(a)} 0 0 {_fmt(b)} 0 0" size="{_fmt(max(r, _THIN))}"'
+
+
+def _polygon(V: np.ndarray, n: int, r: float) -> str:
+    """The geom of a polygon of ``n`` vertices ``V`` swept by ``r``: a disc (one
+    vertex) a sphere, a segment a capsule, a rectangle a box (its centre and the
+    direction of its first edge)."""
+    if n == 1:
+        return f'type="sphere" pos="{_fmt(V[0, 0])} {_fmt(V[0, 1])} 0" size="{_fmt(r)}"'
+    if n == 2:  # the segment through the panel's grasp points, along its x
+        return _capsule(float(V[0, 0]), float(V[1, 0]), r)
+    c = V[:4].mean(axis=0)
+    e1, e2 = V[1] - V[0], V[3] - V[0]
+    th = math.atan2(e1[1], e1[0])
+    half = (0.5 * float(np.hypot(*e1)), 0.5 * float(np.hypot(*e2)), 0.5 * _DEPTH)
+    return (
+        f'type="box" pos="{_fmt(c[0])} {_fmt(c[1])} 0" '
+        f'quat="{_fmt(math.cos(th / 2))} 0 0 {_fmt(math.sin(th / 2))}" '
+        f'size="{" ".join(_fmt(h) for h in half)}"'
+    )

@@ -41,17 +41,27 @@ class PlanarReplay:
     """The MJCF scene of :func:`~.mjcf.build_mjcf` compiled, the arms at ``q0`` and the
     panel at ``X_o(0)``, forwarded once (a :class:`~colift.robots.base.Replay`)."""
 
-    def __init__(self, cell: PlannedCell, q0: Sequence[np.ndarray], settings: SceneSettings):
+    def __init__(
+        self,
+        cell: PlannedCell,
+        q0: Sequence[np.ndarray],
+        settings: SceneSettings,
+        contacts: bool = False,
+    ):
         import mujoco
 
+        from .collision import PlanarWorld
         from .mjcf import build_mjcf
 
         X0 = sample_in_plane(cell.path, np.array([0.0])).X[0]
         self.cell = cell
         self.names = [r.name for r in cell.robots]
         self.grasp = np.array([r.grasp for r in cell.robots])
-        model = mujoco.MjModel.from_xml_string(build_mjcf(cell, list(q0), X0, settings))
+        text = build_mjcf(cell, list(q0), X0, settings, contacts)
+        model = mujoco.MjModel.from_xml_string(text)
         self.model, self.data = model, mujoco.MjData(model)
+        bodies = PlanarWorld(cell).bodies if contacts else ()
+        self.contact_geoms = np.array([model.geom(f"contact/{b.name}").id for b in bodies], int)
 
         self.qpos = _addresses(model, cell.robots, "qposadr")
         self.dofs = _addresses(model, cell.robots, "dofadr")

@@ -261,6 +261,21 @@ class SpatialWorld:
         self._robot = np.array([-1 if b.robot is None else b.robot for b in bodies])
         self._half = np.array([h for _, h in boxes])
 
+    def part(self, k: int) -> tuple[str, int, int, Any, np.ndarray]:
+        """Body ``k`` as the replay's scene builds it: what carries it (``"link"``
+        with its robot and Pinocchio joint, ``"panel"``, ``"fixed"``: the world), its
+        coal geometry and its pose (4, 4) in the carrier's frame (a link's in its
+        joint's, the panel's box on the COM in the panel frame, a fixture's in world)."""
+        for b, i, j, P in self._links:
+            if b == k:
+                return "link", i, j, self._geometry[k], P
+        if k == self._panel[0]:
+            T = np.eye(4)
+            T[:3, 3] = self._panel[1]
+            return "panel", -1, -1, self._geometry[k], T
+        pose = next(T for b, T in self._fixed if b == k)
+        return "fixed", -1, -1, self._geometry[k], pose
+
     def place(self, s: np.ndarray, joints: tuple[Any, ...]) -> SpatialPlaced:
         """Every body at the points ``s`` (M,): Pinocchio's joint placements along the
         joint paths, the panel frame's pose along the path."""

@@ -243,9 +243,13 @@ class SpatialKind:
         return views.panel_pose(cell, s)
 
     def replay(
-        self, cell: PlannedCell, q0: Sequence[np.ndarray], settings: SceneSettings
+        self,
+        cell: PlannedCell,
+        q0: Sequence[np.ndarray],
+        settings: SceneSettings,
+        contacts: bool = False,
     ) -> views.SpatialReplay:
-        return views.SpatialReplay(cell, q0, settings)
+        return views.SpatialReplay(cell, q0, settings, contacts)
 
     def stage(
         self, cell: Cell, s: np.ndarray, q: Sequence[np.ndarray], colors: Sequence[str]

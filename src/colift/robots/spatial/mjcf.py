@@ -12,14 +12,23 @@ pose. The panel is a free body with its mass, COM and inertia and a box geom; on
 per grasp ties the site ``"<name>/grasp_tool"`` (the tool frame) to the panel site
 ``"panel/grasp_<name>"`` (the grasp pose ``G``); one motor per free joint with
 ``ctrlrange = ±torque_limit``. Contacts are disabled; gravity ``(0, 0, −g)``.
+
+With a collision ``world`` (:class:`.collision.SpatialWorld`, the clearance check's),
+its bodies join as detection-only geoms named ``contact/<body>`` (``contype =
+conaffinity = 0``, no mass, no density; the dynamics do not change): each link's coal
+geometry on the MuJoCo body of its Pinocchio joint at the same placement (a mesh's
+convex hull as a MuJoCo mesh of the hull's vertices: MuJoCo measures a mesh by its
+convex hull, the same one), the panel's box on its COM, the obstacles' boxes,
+cylinders and spheres, the floor a plane.
 """
 
 from __future__ import annotations
 
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -135,6 +144,8 @@ class SceneModel:
     actuators: np.ndarray
     welds: tuple[int, ...]
     xml: str
+    #: the geom of each of the collision world's bodies (empty: built without)
+    contact_geoms: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
 
 
 def build_scene(
@@ -144,8 +155,10 @@ def build_scene(
     gravity: float = 9.81,
     timestep: float = 1e-3,
     meshes: bool = True,
+    world: Any = None,
 ) -> SceneModel:
-    """Compile the scene; ``panel_pose`` is the panel frame's initial pose ``T_o(0)``."""
+    """Compile the scene; ``panel_pose`` is the panel frame's initial pose ``T_o(0)``;
+    ``world``: a collision world whose bodies join as detection-only geoms."""
     top = mujoco.MjSpec()
     top.modelname = "colift"
     top.option.gravity = np.array([0.0, 0.0, -gravity])
@@ -174,11 +187,17 @@ def build_scene(
                 ctrllimited=1,
                 gainprm=[1.0] + [0.0] * 9,
             )
+    if world is not None:
+        _add_contact_geoms(top, arms, pb, world)
     try:
         model = top.compile()
     except Exception as exc:
         raise RobotModelError("simulation", f"MuJoCo cannot compile the scene: {exc}") from None
-    return _indexed(model, arms, top.to_xml())
+    scene = _indexed(model, arms, top.to_xml())
+    if world is None:
+        return scene
+    ids = np.array([model.geom(f"contact/{b.name}").id for b in world.bodies], dtype=int)
+    return replace(scene, contact_geoms=ids)
 
 
 def _attach_arm(top: mujoco.MjSpec, arm: SpatialArm, meshes: bool) -> None:
@@ -250,4 +269,51 @@ def _indexed(model: mujoco.MjModel, arms: Sequence[SpatialArm], xml: str) -> Sce
         actuators=act,
         welds=tuple(int(model.equality(f"weld_{a.name}").id) for a in arms),
         xml=xml,
+    )
+
+
+def _add_contact_geoms(
+    top: mujoco.MjSpec, arms: Sequence[SpatialArm], panel: mujoco.MjsBody, world: Any
+) -> None:
+    """Each body of the collision ``world`` as a detection-only geom ``contact/<name>``
+    on its carrier: a link on the body of its joint (the world for the base's), the
+    panel's box on the panel, the fixtures on the world."""
+    for k, body in enumerate(world.bodies):
+        what, i, j, geometry, T = world.part(k)
+        parent = top.worldbody if what == "fixed" else panel
+        if what == "link" and j > 0:
+            arm = arms[i]
+            parent = top.joint(f"{arm.name}/{arm.model.names[j]}").parent
+        elif what == "link":
+            parent = top.worldbody  # a base link: the model's root sits at the base
+        name = f"contact/{body.name}"
+        kw: dict[str, Any] = {"name": name, "pos": T[:3, 3], "quat": quat_wxyz(T[:3, :3])}
+        kw.update(_geom_shape(top, name, geometry))
+        parent.add_geom(contype=0, conaffinity=0, mass=0.0, density=0.0, group=3, **kw)
+
+
+def _geom_shape(top: mujoco.MjSpec, name: str, geometry: Any) -> dict[str, Any]:
+    """MuJoCo's ``type`` and ``size`` (or mesh) of a coal geometry; a halfspace (the
+    floor) a plane through its offset along its normal."""
+    import coal
+
+    if isinstance(geometry, coal.ConvexBase):
+        top.add_mesh(name=name, uservert=np.asarray(geometry.points(), dtype=float).ravel())
+        return {"type": mujoco.mjtGeom.mjGEOM_MESH, "meshname": name}
+    if isinstance(geometry, coal.Box):
+        return {"type": mujoco.mjtGeom.mjGEOM_BOX, "size": np.asarray(geometry.halfSide)}
+    if isinstance(geometry, coal.Sphere):
+        return {"type": mujoco.mjtGeom.mjGEOM_SPHERE, "size": [float(geometry.radius), 0, 0]}
+    if isinstance(geometry, coal.Cylinder | coal.Capsule):
+        kind = "CYLINDER" if isinstance(geometry, coal.Cylinder) else "CAPSULE"
+        size = [float(geometry.radius), float(geometry.halfLength), 0.0]
+        return {"type": getattr(mujoco.mjtGeom, f"mjGEOM_{kind}"), "size": size}
+    if isinstance(geometry, coal.Halfspace):
+        n = np.asarray(geometry.n, dtype=float)
+        z = np.array([0.0, 0.0, 1.0])
+        R = np.eye(3) if np.allclose(n, z) else pin.Quaternion.FromTwoVectors(z, n).matrix()
+        out = {"type": mujoco.mjtGeom.mjGEOM_PLANE, "size": [0.0, 0.0, 1.0]}
+        return out | {"pos": n * float(geometry.d), "quat": quat_wxyz(R)}
+    raise RobotModelError(
+        "simulation", f"no MuJoCo geom for the collision geometry {type(geometry).__name__}"
     )

@@ -72,14 +72,22 @@ def _matrix_quat(R: np.ndarray) -> np.ndarray:
 
 
 class SpatialReplay:
-    """The scene of :func:`~.mjcf.build_scene` from the same URDFs (no meshes), the
+    """The scene of :func:`~.mjcf.build_scene` from the same URDFs (no meshes; with
+    ``contacts``, the clearance check's collision world as detection-only geoms), the
     panel a free body at ``T_o(0)``, stiff welds, the arms at ``q0``, forwarded once (a
     :class:`~colift.robots.base.Replay`)."""
 
-    def __init__(self, cell: PlannedCell, q0: Sequence[np.ndarray], settings: SceneSettings):
+    def __init__(
+        self,
+        cell: PlannedCell,
+        q0: Sequence[np.ndarray],
+        settings: SceneSettings,
+        contacts: bool = False,
+    ):
         import mujoco
         import pinocchio as pin
 
+        from .collision import SpatialWorld
         from .mjcf import build_scene
 
         self.cell = cell
@@ -92,6 +100,7 @@ class SpatialReplay:
             gravity=cell.gravity,
             timestep=settings.timestep,
             meshes=False,
+            world=SpatialWorld(cell) if contacts else None,
         )
         model = scene.model
         model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
@@ -101,6 +110,7 @@ class SpatialReplay:
             model.eq_solimp[eid] = np.asarray(settings.solimp)
         self.model, self.data = model, mujoco.MjData(model)
         self.qpos, self.dofs, self.actuators = scene.joint_qpos, scene.joint_dof, scene.actuators
+        self.contact_geoms = scene.contact_geoms
         self._welds = scene.welds
         self._pq = scene.panel_qpos
         self._pv = int(model.joint("panel/free").dofadr[0])

@@ -1,0 +1,152 @@
+"""MuJoCo's own distances along a replay (issue 21): the clearance check's pairs
+measured on the replay's detection-only geoms.
+
+The kind builds the replay's scene with its collision world's bodies as geoms that
+take no part in the physics (:attr:`~colift.robots.base.Replay.contact_geoms`: the
+same shapes as the clearance check's, ``contype = conaffinity = 0``, massless); the
+replay records their poses at its recorded steps, and here ``mujoco.mj_geomDistance``
+measures every pair the clearance check would (:func:`~colift.planning.clearance.pairs_of`:
+the same classes, defaults and ``allowed_contacts`` left out) at every recorded step,
+on a scratch ``MjData`` so the replay's own state is never touched. A pair is in
+contact where its distance is below 0 (MuJoCo's penetration depth).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from ..planning.clearance import CLASSES, Pairs
+
+__all__ = ["DISTMAX", "Contacts", "measure_contacts"]
+
+#: the farthest distance MuJoCo is asked to measure [m]: a pair farther apart is
+#: reported at this distance (``mj_geomDistance``'s ``distmax``)
+DISTMAX = 1000.0
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """What MuJoCo measured along a replay (the simulate output's ``contacts``).
+
+    ``min`` [m] is the smallest distance of any checked pair at any recorded step,
+    ``pair`` the two bodies, ``t`` [s] (the replay's clock) and ``s`` (the path's
+    ``s(t)`` there) where; ``per_class`` the same for each class that has pairs
+    (``{"min", "pair", "t", "s", "steps_in_contact"}``). ``steps`` and ``pairs``
+    count what was measured; ``touching`` names the pairs below 0 at some step and
+    ``steps_in_contact`` counts the steps where any pair is; ``judged``: whether the
+    verdict holds contacts against its limit of 0 (the plan's scenario checks its
+    clearance, ``[planner] collision_check``), else they are reported only.
+    """
+
+    min: float
+    pair: tuple[str, str]
+    t: float
+    s: float
+    per_class: dict[str, dict[str, Any]]
+    steps: int
+    pairs: int
+    touching: tuple[tuple[str, str], ...]
+    steps_in_contact: int
+    judged: bool
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "min": self.min,
+            "pair": list(self.pair),
+            "t": self.t,
+            "s": self.s,
+            "per_class": self.per_class,
+            "steps": self.steps,
+            "pairs": self.pairs,
+            "touching": [list(p) for p in self.touching],
+            "steps_in_contact": self.steps_in_contact,
+            "judged": self.judged,
+        }
+
+    def row(self) -> dict[str, Any]:
+        """The verdict's ``contacts`` row: the pairs in contact (limit 0 where judged)."""
+        n = len(self.touching)
+        return {
+            "value": n,
+            "limit": 0 if self.judged else None,
+            "ok": n == 0 or not self.judged,
+            "steps": self.steps_in_contact,
+            "pairs": [list(p) for p in self.touching],
+        }
+
+    def line(self) -> str:
+        """One line for the verdict table."""
+        a, b = self.pair
+        return (
+            f"MuJoCo's smallest distance {self.min:.4f} m ({a} – {b}) at t={self.t:.4f} s, "
+            f"s={self.s:.4f}; {len(self.touching)} pairs in contact at {self.steps_in_contact} "
+            f"of {self.steps} steps ({self.pairs} pairs)"
+        )
+
+
+def measure_contacts(
+    model: Any,
+    geoms: np.ndarray,
+    pairs: Pairs,
+    xpos: np.ndarray,
+    xmat: np.ndarray,
+    t: np.ndarray,
+    s: np.ndarray,
+    judged: bool,
+) -> Contacts | None:
+    """Every pair's distance at every recorded step: the geoms ``geoms`` (B,) of the
+    bodies ``pairs`` indexes, at poses ``xpos`` (R, B, 3) and ``xmat`` (R, B, 9)
+    (``data.geom_xpos``/``geom_xmat`` at the recorded steps, times ``t`` (R,), the
+    path's ``s`` (R,)). ``None`` where there is no pair."""
+    if not pairs.a.size or not t.size:
+        return None
+    D = distances(model, geoms, pairs, xpos, xmat)  # (R, P)
+    per_class = {}
+    for c, name in enumerate(CLASSES):
+        cols = np.flatnonzero(pairs.cls == c)
+        if cols.size:
+            r, k = np.unravel_index(int(np.argmin(D[:, cols])), (D.shape[0], cols.size))
+            per_class[name] = {
+                "min": float(D[r, cols[k]]),
+                "pair": list(pairs.name(int(cols[k]))),
+                "t": float(t[r]),
+                "s": float(s[r]),
+                "steps_in_contact": int(np.any(D[:, cols] < 0, axis=1).sum()),
+            }
+    top = min(per_class.values(), key=lambda e: e["min"])
+    hit = np.flatnonzero(np.any(D < 0, axis=0))
+    return Contacts(
+        min=top["min"],
+        pair=(top["pair"][0], top["pair"][1]),
+        t=top["t"],
+        s=top["s"],
+        per_class=per_class,
+        steps=int(D.shape[0]),
+        pairs=int(D.shape[1]),
+        touching=tuple(pairs.name(int(p)) for p in hit),
+        steps_in_contact=int(np.any(D < 0, axis=1).sum()),
+        judged=judged,
+    )
+
+
+def distances(
+    model: Any, geoms: np.ndarray, pairs: Pairs, xpos: np.ndarray, xmat: np.ndarray
+) -> np.ndarray:
+    """MuJoCo's distance (``mj_geomDistance``, up to :data:`DISTMAX`) of every pair
+    at every pose, (R, P) [m]: the geoms placed on a scratch ``MjData`` (it reads
+    their world poses alone)."""
+    data = mujoco.MjData(model)
+    ga, gb = geoms[pairs.a].tolist(), geoms[pairs.b].tolist()
+    out = np.empty((xpos.shape[0], len(ga)))
+    for r in range(xpos.shape[0]):
+        data.geom_xpos[geoms] = xpos[r]
+        data.geom_xmat[geoms] = xmat[r]
+        out[r] = [
+            mujoco.mj_geomDistance(model, data, a, b, DISTMAX, None)
+            for a, b in zip(ga, gb, strict=True)
+        ]
+    return out

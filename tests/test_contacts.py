@@ -1,0 +1,248 @@
+"""MuJoCo's contact report along a replay (issue 21): the replay's scene carries the
+clearance check's geometry as detection-only geoms, and ``mj_geomDistance`` measures
+the check's pairs at the recorded steps.
+
+Oracles: the clearance check's own distance functions (the planar closed form; coal
+on the convex hulls of the URDF meshes, placed by Pinocchio) at the replay's recorded
+joint angles, computed here pair by pair; the replay without the geoms (the motion
+must be the same to the bit); a cell built to collide at a known ``s``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+from conftest import paper_dict
+from test_clearance import PIPE, S_HIT, _colliding
+
+from colift import load_scenario, plan, scenario_from_dict
+from colift.cli import main
+from colift.core.shapes import Obstacle
+from colift.errors import ColiftError
+from colift.output.simulate import SimSettings, simulate
+from colift.planning.clearance import CLASSES, pairs_of
+from colift.problem.problem import build_problem
+from colift.results.document import result_to_dict
+
+#: MuJoCo's convex-convex distance (its own GJK, ``opt.ccd_tolerance`` 1e-6) against
+#: coal's on the same hull vertices [m]: measured up to 1.1e-6 on the embedded cells
+SPATIAL_TOL = 1e-5
+#: the planar panel without a size is a segment, MuJoCo's capsule of 1 nm radius
+PLANAR_TOL = 1e-8
+
+
+def _replays(sc):
+    doc = result_to_dict(plan(sc, "none"))
+    assert doc["status"] == "ok"
+    return doc, simulate(doc), simulate(doc, SimSettings(contacts=False))
+
+
+#: a turned bench clear of the paper cell's arms and panel, and a floor below it
+BENCH = {"name": "bench", "shape": "box", "size": [0.6, 0.3], "pose": [1.2, 0.5, 0.2]}
+
+
+@pytest.fixture(scope="module")
+def paper_runs():
+    """The paper cell with a bench, a floor and a panel of 1 m by 5 cm (a box)."""
+    d = paper_dict()
+    d["grid"] = {"points": 101}
+    d["object"]["size"] = [1.0, 0.05]
+    d.update(obstacles=[BENCH], cell={"floor": -0.05})
+    sc = scenario_from_dict(d)
+    return sc, *_replays(sc)
+
+
+@pytest.mark.parametrize("runs", ["paper_runs", "ur5_runs"])
+def test_every_pair_measures_the_same_in_mujoco_as_in_the_check(runs, request):
+    """At the replay's first pose (the plan's ``q(0)``, the panel on the path's start),
+    every checked pair's distance, MuJoCo's on the replay's geoms against the check's
+    (closed form; coal): a geom on the wrong body, turned or sized wrong, or the
+    floor facing the wrong way, is off."""
+    from colift.output.contacts import distances
+
+    sc, doc, _, _ = request.getfixturevalue(runs)
+    q0 = [np.asarray(doc["q"][r.name])[0] for r in sc.robots]
+    rp = sc.kind.replay(sc, q0, SimSettings(), contacts=True)
+    world = sc.kind.collision_world(sc)
+    pairs = pairs_of(sc, world.bodies)
+    g = rp.contact_geoms
+    got = distances(rp.model, g, pairs, rp.data.geom_xpos[g][None], rp.data.geom_xmat[g][None])[0]
+    joints = tuple(type("Q", (), {"q": q[None]})() for q in q0)
+    want = world.place(np.zeros(1), joints).distance(np.zeros(pairs.a.size, int), pairs.a, pairs.b)
+    tol = PLANAR_TOL if len(q0[0]) == 3 else SPATIAL_TOL
+    names = {n for p in range(pairs.a.size) for n in pairs.name(p)}
+    assert {"floor", "panel"} <= names and len({"bench", "table"} & names) == 1
+    np.testing.assert_allclose(got, want, atol=tol, rtol=0)
+
+
+@pytest.fixture(scope="module")
+def ur5_runs():
+    sc = load_scenario("ur5-pair").with_grid(21)
+    sc = dataclasses.replace(sc, obstacles=sc.obstacles + (PIPE,))
+    return sc, *_replays(sc)
+
+
+@pytest.mark.parametrize("runs", ["paper_runs", "ur5_runs"])
+def test_the_detection_geoms_change_nothing_in_the_replay(runs, request):
+    """With and without the contact geoms: the same motion, forces and verdict rows
+    to the bit (a geom that weighed something, or collided, would move them)."""
+    _, _, with_, without = request.getfixturevalue(runs)
+    assert with_.contacts is not None and without.contacts is None
+    assert set(with_.series) == set(without.series)
+    for key, v in without.series.items():
+        np.testing.assert_array_equal(with_.series[key], v, err_msg=key)
+    assert with_.final_state == without.final_state
+    assert {k: v for k, v in with_.checks.items() if k != "contacts"} == without.checks
+    assert "contacts" in with_.checks and "contacts" not in without.checks
+
+
+def _at_recorded_steps(sc, sim):
+    """The clearance check's distance of every pair at the replay's recorded joint
+    angles (its ``s`` the path's at each step's time): (R, P) and the pairs."""
+    world = sc.kind.collision_world(sc)
+    pairs = pairs_of(sc, world.bodies)
+    q = sim.series["q"]  # (R, n, nj)
+    s = sim.series["s_ref"]
+    joints = tuple(type("Q", (), {"q": q[:, i]})() for i in range(q.shape[1]))
+    placed = world.place(s, joints)
+    R, P = s.size, pairs.a.size
+    m = np.repeat(np.arange(R), P)
+    return placed.distance(m, np.tile(pairs.a, R), np.tile(pairs.b, R)).reshape(R, P), pairs
+
+
+def _panel_reach(sc) -> float:
+    """How far any point of the panel's body lies from its frame's origin, at most [m]."""
+    world = sc.kind.collision_world(sc)
+    k = [b.name for b in world.bodies].index("panel")
+    part = world.part(k)
+    if len(part) == 5 and isinstance(part[2], np.ndarray):  # planar: its vertices
+        return float(np.linalg.norm(part[2][: part[3]], axis=1).max())
+    T, half = part[4], np.asarray(part[3].halfSide)  # spatial: its box on the COM
+    return float(np.linalg.norm(T[:3, 3]) + np.linalg.norm(half))
+
+
+@pytest.mark.parametrize(("runs", "tol"), [("paper_runs", PLANAR_TOL), ("ur5_runs", SPATIAL_TOL)])
+def test_mujoco_distances_equal_the_clearance_checks_at_the_same_instants(runs, tol, request):
+    """Each class's smallest distance over the replay, MuJoCo's against the clearance
+    check's distance functions at the same recorded joint angles: equal to ``tol``
+    (the same shapes; two distance algorithms). Pairs with the panel also differ by
+    how far the replay's panel strays from the path's pose there (the check places
+    the panel on the path): its position error plus its angle error times the panel's
+    reach from its frame's origin."""
+    sc, _, sim, _ = request.getfixturevalue(runs)
+    D, pairs = _at_recorded_steps(sc, sim)
+    c = sim.contacts
+    assert c.steps == D.shape[0] and c.pairs == D.shape[1]
+    stray = np.max(
+        sim.series["position_error_mm"] * 1e-3
+        + np.radians(sim.series["angle_error_deg"]) * _panel_reach(sc)
+    )
+    assert 0 < stray < 5e-3
+    for k, name in enumerate(CLASSES):
+        cols = pairs.cls == k
+        if not cols.any():
+            assert name not in c.per_class
+            continue
+        want = D[:, cols].min()
+        slack = tol + (stray if "panel" in name else 0.0)
+        assert c.per_class[name]["min"] == pytest.approx(want, abs=slack), name
+        assert c.per_class[name]["steps_in_contact"] == 0
+    assert c.min == min(e["min"] for e in c.per_class.values()) > 0
+    assert c.touching == () and c.steps_in_contact == 0 and c.judged
+    assert sim.checks["contacts"] == {"value": 0, "limit": 0, "ok": True, "steps": 0, "pairs": []}
+
+
+def test_the_pipe_is_measured_on_its_own_shape(ur5_runs):
+    """The extra obstacle (a turned cylinder) is among MuJoCo's pairs: its nearest
+    link's distance, at MuJoCo's instant, is the check's there."""
+    sc, _, sim, _ = ur5_runs
+    D, pairs = _at_recorded_steps(sc, sim)
+    cols = [p for p in range(pairs.a.size) if "pipe" in pairs.name(p)]
+    assert len(cols) > 10
+    near = D[:, cols].min()
+    assert 0.02 < near < 0.2  # a pair that matters, not one of the floor's
+    # the class holds the pipe's pairs: its minimum is at most the pipe's nearest
+    assert sim.contacts.per_class["arm-obstacle"]["min"] <= near + SPATIAL_TOL
+
+
+def _collision_and_replay(sc):
+    """The clearance check's collision, and the replay of the same plan made without
+    the check (a plan that collides is not simulated; this one is the same motion)."""
+    hit = plan(sc)
+    assert hit.status == "collision"
+    doc = result_to_dict(plan(sc.with_planner(collision_check=False)))
+    assert doc["status"] == "ok" and doc["traversal_time"] == hit.traversal_time
+    return hit.clearance, simulate(doc)
+
+
+def test_a_planar_arm_sweeping_through_a_disc_touches_it_in_mujoco():
+    """The disc on the left arm's second link at s = 0.5: MuJoCo finds that pair in
+    contact, deepest within one grid step of where the check found it, the disc's
+    centre on the link (distance minus both radii, as the check measures it); the
+    plan does not check its clearance, so the contacts are reported, not judged."""
+    sc = _colliding()
+    clr, sim = _collision_and_replay(sc)
+    c = sim.contacts
+    e = c.per_class["arm-obstacle"]
+    step = 1.0 / (sc.grid_points - 1)
+    assert e["pair"] == ["left.link2", "post"] == list(clr.pair)
+    assert abs(e["s"] - clr.s) <= step and abs(e["s"] - S_HIT) <= step
+    assert e["min"] == pytest.approx(clr.min, abs=2e-3) and e["min"] < -0.01
+    assert e["steps_in_contact"] > 0 and ("left.link2", "post") in c.touching
+    row = sim.checks["contacts"]
+    assert row["value"] == len(c.touching) >= 1 and row["limit"] is None and row["ok"]
+    assert not c.judged and sim.passed
+    # the instant: MuJoCo's deepest step lies within one grid step's time of the check's
+    ts = np.asarray(sim.series["t"])
+    s_ref = np.asarray(sim.series["s_ref"])
+    near = ts[np.abs(s_ref - clr.s) <= step]
+    assert near.min() <= e["t"] <= near.max() and near.min() <= clr.t <= near.max()
+    # judged (a plan whose scenario checks its clearance), the same contacts fail
+    judged = dataclasses.replace(c, judged=True).row()
+    assert judged["limit"] == 0 and not judged["ok"] and judged["value"] == row["value"]
+
+
+def test_a_spatial_arm_through_a_ball_touches_it_in_mujoco():
+    """``ur5-pair`` (a coarse grid) with a ball on the right forearm's box centre at
+    s = 0.5 (from the check's own placement there): MuJoCo finds that pair in
+    contact within one grid step of the check's ``s``."""
+    sc = load_scenario("ur5-pair").with_grid(21)
+    pb = build_problem(sc, np.array([0.0, 0.5]))
+    world = sc.kind.collision_world(sc)
+    k = [b.name for b in world.bodies].index("right.forearm_link")
+    centre = world.place(pb.s, pb.joints).centre[1, k]
+    ball = Obstacle("ball", "sphere", radius=0.03, xyz=tuple(float(v) for v in centre))
+    sc = dataclasses.replace(sc, obstacles=sc.obstacles + (ball,))
+    clr, sim = _collision_and_replay(sc)
+    e = sim.contacts.per_class["arm-obstacle"]
+    assert clr.pair == ("right.forearm_link", "ball") and tuple(e["pair"]) == clr.pair
+    step = 1.0 / (sc.grid_points - 1)
+    assert abs(e["s"] - clr.s) <= step and abs(clr.s - 0.5) <= step
+    assert e["min"] < -0.03 and clr.min < -0.03
+    assert ("right.forearm_link", "ball") in sim.contacts.touching
+
+
+def test_cli_writes_the_contacts_and_no_contacts_turns_them_off(tmp_path, capsys):
+    out = tmp_path / "plan.json"
+    assert main(["plan", "paper", "--grid", "51", "-o", str(out)]) == 0
+    sim_out = tmp_path / "sim.json"
+    assert main(["simulate", str(out), "-o", str(sim_out)]) == 0
+    text = capsys.readouterr().out
+    assert "contacts" in text and "MuJoCo's smallest distance" in text
+    doc = json.loads(sim_out.read_text())
+    assert doc["settings"]["contacts"] is True
+    assert set(doc["contacts"]["per_class"]) == {"arm-arm", "arm-self", "arm-panel"}
+    assert doc["checks"]["contacts"]["limit"] == 0
+    assert np.asarray(doc["series"]["q"]).shape == (len(doc["series"]["t"]), 2, 3)
+    assert main(["simulate", str(out), "--no-contacts", "-o", str(sim_out)]) == 0
+    assert "MuJoCo's smallest distance" not in capsys.readouterr().out
+    doc = json.loads(sim_out.read_text())
+    assert doc["contacts"] is None and "contacts" not in doc["checks"]
+
+
+def test_bad_contacts_setting_is_named():
+    with pytest.raises(ColiftError, match=r"simulate.contacts: must be true or false, got 'yes'"):
+        SimSettings(contacts="yes")
