@@ -192,6 +192,11 @@ def test_a_planar_arm_sweeping_through_a_disc_touches_it_in_mujoco():
     assert abs(e["s"] - clr.s) <= step and abs(e["s"] - S_HIT) <= step
     assert e["min"] == pytest.approx(clr.min, abs=2e-3) and e["min"] < -0.01
     assert e["steps_in_contact"] > 0 and ("left.link2", "post") in c.touching
+    # the steps in contact: the check's own distance at the recorded angles (a sphere
+    # and a capsule overlap by the same depth in both)
+    D, pairs = _at_recorded_steps(sc, sim)
+    cols = pairs.cls == CLASSES.index("arm-obstacle")
+    assert e["steps_in_contact"] == int(np.any(D[:, cols] < 0, axis=1).sum())
     row = sim.checks["contacts"]
     assert row["value"] == len(c.touching) >= 1 and row["limit"] is None and row["ok"]
     assert not c.judged and sim.passed
@@ -246,3 +251,89 @@ def test_cli_writes_the_contacts_and_no_contacts_turns_them_off(tmp_path, capsys
 def test_bad_contacts_setting_is_named():
     with pytest.raises(ColiftError, match=r"simulate.contacts: must be true or false, got 'yes'"):
         SimSettings(contacts="yes")
+
+
+def test_a_cell_without_readable_collision_meshes_still_replays(tmp_path):
+    """A URDF whose collision mesh is missing: the clearance check is turned off in
+    the scenario (its error says to), and the replay runs as before, without contacts
+    (the plan would not have been made with the check on)."""
+    import tomllib
+
+    from colift.robots.spatial.robot import model_path
+    from colift.scenario import scenario_to_toml
+
+    bad = tmp_path / "ur5.urdf"
+    bad.write_text(
+        model_path("ur5").read_text().replace("meshes/ur5/collision/forearm.stl", "gone.stl")
+    )
+    d = tomllib.loads(scenario_to_toml(load_scenario("ur5-pair")))
+    for r in d["robots"]:
+        r.pop("model")
+        r["urdf"] = str(bad)
+    sc = scenario_from_dict(d).with_grid(11).with_planner(collision_check=False)
+    sim = simulate(result_to_dict(plan(sc, "none")))
+    assert sim.contacts is None and "contacts" not in sim.checks
+    assert sim.checks["panel_position_error_mm"]["ok"]
+
+
+def _captured(doc, monkeypatch):
+    """The arguments ``simulate`` hands :func:`measure_contacts` (the recorded poses)."""
+    import colift.output.simulate as sim_mod
+
+    seen = []
+    real = sim_mod.measure_contacts
+
+    def spy(*args):
+        seen.append(args)
+        return real(*args)
+
+    monkeypatch.setattr(sim_mod, "measure_contacts", spy)
+    simulate(doc)
+    return seen[0]
+
+
+def test_the_bounds_leave_out_no_nearer_pair(ur5_runs, monkeypatch):
+    """The report computes only what its bounds cannot clear. With bounds that are
+    valid but mislead (every distance less 0.3 m, each class's nearest less nothing,
+    so it comes last; then exact where pairs touch and each class's nearest less 1 m,
+    so a class's search stops at its deepest contact and leaves the shallower ones to
+    the pass over every bound below 0), each class's minimum, its pair and instant,
+    the pairs and steps in contact equal brute force over every pair at every step
+    (``distances``): a search that stops after its first batch, or a pass that leaves
+    out a pair that may touch, misses them. On ``ur5-pair`` and on the planar cell
+    built to collide."""
+    import colift.output.contacts as C
+
+    planar = result_to_dict(plan(_colliding().with_planner(collision_check=False)))
+    for args in [_captured(doc, monkeypatch) for doc in (ur5_runs[1], planar)]:
+        model, geoms, pairs, xpos, xmat = args[:5]
+        full = C.distances(model, geoms, pairs, xpos, xmat)
+        last, first = full - 0.3, np.where(full < 0, full, full - 0.3)
+        for c in range(len(CLASSES)):
+            cols = np.flatnonzero(pairs.cls == c)
+            if cols.size:
+                r, k = np.unravel_index(np.argmin(full[:, cols]), (full.shape[0], cols.size))
+                last[r, cols[k]] = full[r, cols[k]]
+                first[r, cols[k]] = full[r, cols[k]] - 1.0
+        for bounds in (last, first):
+            monkeypatch.setattr(C, "lower_bounds", lambda *a, b=bounds: b)
+            _same_as_brute_force(C.measure_contacts(*args), full, pairs, args[5])
+    assert (full < 0).sum() > 10  # the planar cell: the search had contacts to find
+
+
+def _same_as_brute_force(got, full, pairs, t):
+    """The report ``got`` against every distance ``full`` (R, P) at the steps ``t``."""
+    for c, name in enumerate(CLASSES):
+        cols = np.flatnonzero(pairs.cls == c)
+        if not cols.size:
+            continue
+        e = got.per_class[name]
+        assert e["min"] == full[:, cols].min()
+        # the pair and instant it names have that distance (several may tie)
+        r = int(np.flatnonzero(t == e["t"])[0])
+        p = next(p for p in cols if list(pairs.name(p)) == e["pair"])
+        assert full[r, p] == e["min"]
+        assert e["steps_in_contact"] == int(np.any(full[:, cols] < 0, axis=1).sum())
+    hit = np.flatnonzero(np.any(full < 0, axis=0))
+    assert got.touching == tuple(pairs.name(p) for p in hit)
+    assert got.steps_in_contact == int(np.any(full < 0, axis=1).sum())

@@ -104,12 +104,12 @@ def measure_contacts(
     path's ``s`` (R,)). ``None`` where there is no pair."""
     if not pairs.a.size or not t.size:
         return None
-    D = distances(model, geoms, pairs, xpos, xmat)  # (R, P)
+    D = _needed_distances(model, geoms, pairs, xpos, xmat)  # (R, P), NaN: bounded away
     per_class = {}
     for c, name in enumerate(CLASSES):
         cols = np.flatnonzero(pairs.cls == c)
         if cols.size:
-            r, k = np.unravel_index(int(np.argmin(D[:, cols])), (D.shape[0], cols.size))
+            r, k = np.unravel_index(int(np.nanargmin(D[:, cols])), (D.shape[0], cols.size))
             per_class[name] = {
                 "min": float(D[r, cols[k]]),
                 "pair": list(pairs.name(int(cols[k]))),
@@ -137,16 +137,88 @@ def distances(
     model: Any, geoms: np.ndarray, pairs: Pairs, xpos: np.ndarray, xmat: np.ndarray
 ) -> np.ndarray:
     """MuJoCo's distance (``mj_geomDistance``, up to :data:`DISTMAX`) of every pair
-    at every pose, (R, P) [m]: the geoms placed on a scratch ``MjData`` (it reads
-    their world poses alone)."""
+    at every pose, (R, P) [m]."""
+    R, P = xpos.shape[0], pairs.a.size
+    return _at(
+        model, geoms, pairs, xpos, xmat, np.repeat(np.arange(R), P), np.tile(np.arange(P), R)
+    ).reshape(R, P)
+
+
+def _at(
+    model: Any,
+    geoms: np.ndarray,
+    pairs: Pairs,
+    xpos: np.ndarray,
+    xmat: np.ndarray,
+    r: np.ndarray,
+    p: np.ndarray,
+) -> np.ndarray:
+    """MuJoCo's distances of the pairs ``p`` at the poses ``r`` (aligned (K,)): the
+    geoms placed on a scratch ``MjData`` (``mj_geomDistance`` reads their world poses
+    alone), pose by pose."""
     data = mujoco.MjData(model)
-    ga, gb = geoms[pairs.a].tolist(), geoms[pairs.b].tolist()
-    out = np.empty((xpos.shape[0], len(ga)))
-    for r in range(xpos.shape[0]):
-        data.geom_xpos[geoms] = xpos[r]
-        data.geom_xmat[geoms] = xmat[r]
-        out[r] = [
-            mujoco.mj_geomDistance(model, data, a, b, DISTMAX, None)
-            for a, b in zip(ga, gb, strict=True)
-        ]
+    out = np.empty(r.size)
+    order = np.argsort(r, kind="stable")
+    ga, gb = geoms[pairs.a[p]].tolist(), geoms[pairs.b[p]].tolist()
+    last = -1
+    for k in order.tolist():
+        if r[k] != last:
+            last = int(r[k])
+            data.geom_xpos[geoms] = xpos[last]
+            data.geom_xmat[geoms] = xmat[last]
+        out[k] = mujoco.mj_geomDistance(model, data, ga[k], gb[k], DISTMAX, None)
+    return out
+
+
+#: the first batch of distances computed per class (it doubles while needed)
+FIRST_BATCH = 64
+
+
+def _needed_distances(
+    model: Any, geoms: np.ndarray, pairs: Pairs, xpos: np.ndarray, xmat: np.ndarray
+) -> np.ndarray:
+    """The distances (R, P) that decide the report, ``NaN`` elsewhere: every pair and
+    step whose bound (:func:`lower_bounds`) is below 0 (it may touch), and in each
+    class, in increasing bound, every one whose bound is below the class's nearest
+    distance computed so far (none left out can be nearer)."""
+    lb = lower_bounds(model, geoms, pairs, xpos, xmat)
+    D = np.full(lb.shape, np.nan)
+    r, p = np.nonzero(lb < 0)
+    D[r, p] = _at(model, geoms, pairs, xpos, xmat, r, p)
+    for c in range(len(CLASSES)):
+        cols = np.flatnonzero(pairs.cls == c)
+        if not cols.size:
+            continue
+        flat = lb[:, cols].ravel()
+        order = np.argsort(flat, kind="stable")
+        best = np.nanmin(D[:, cols]) if np.isfinite(D[:, cols]).any() else np.inf
+        pos, batch = 0, FIRST_BATCH
+        while pos < order.size and flat[order[pos]] < best:
+            take = order[pos : pos + batch]
+            take = take[flat[take] < best]
+            rr, pp = take // cols.size, cols[take % cols.size]
+            todo = np.isnan(D[rr, pp])
+            D[rr[todo], pp[todo]] = _at(model, geoms, pairs, xpos, xmat, rr[todo], pp[todo])
+            best = min(best, float(np.nanmin(D[rr, pp])))
+            pos, batch = pos + batch, 2 * batch
+    return D
+
+
+def lower_bounds(
+    model: Any, geoms: np.ndarray, pairs: Pairs, xpos: np.ndarray, xmat: np.ndarray
+) -> np.ndarray:
+    """A lower bound of every pair's distance at every pose, (R, P) [m]: the gap
+    between the geoms' bounding spheres (MuJoCo's ``geom_rbound`` about each geom's
+    origin); with a plane (its ``rbound`` is 0), the other's centre's height above it
+    less its radius."""
+    rb = model.geom_rbound[geoms]
+    plane = model.geom_type[geoms] == mujoco.mjtGeom.mjGEOM_PLANE
+    a, b = pairs.a, pairs.b
+    out = np.linalg.norm(xpos[:, b] - xpos[:, a], axis=-1) - rb[a] - rb[b]
+    for mine, other in ((a, b), (b, a)):
+        f = np.flatnonzero(plane[mine])
+        if f.size:
+            normal = xmat[:, mine[f]][..., [2, 5, 8]]  # the plane's z axis, (R, f, 3)
+            up = xpos[:, other[f]] - xpos[:, mine[f]]
+            out[:, f] = np.einsum("rfk,rfk->rf", normal, up) - rb[other[f]]
     return out

@@ -30,7 +30,7 @@ import mujoco
 import numpy as np
 
 from ..core.payload import Payload
-from ..errors import ColiftError, ResultFileError
+from ..errors import ColiftError, ResultFileError, RobotModelError
 from ..planning.clearance import pairs_of
 from ..results.consistency import check_plan_consistency
 from ..results.document import scenario_of
@@ -339,14 +339,29 @@ def _replay(
     drive = _drive(doc, [r.name for r in sc.robots], st, payload)
     log.info("MuJoCo: replaying the plan of %s (payload %s)", sc.name, index)
     with _mujoco_warnings() as mj_warnings:
-        rp = sc.kind.replay(sc, drive.q0, st, contacts=st.contacts)
+        rp = _scene(sc, drive, st)
         run = _run(rp, sc, st, drive)
     res = _result(doc, sc, st, rp, drive, run, tuple(mj_warnings))
-    found = _contacts(sc, rp, run, drive) if st.contacts else None
+    found = _contacts(sc, rp, run, drive) if rp.contact_geoms.size else None
     if found is not None:
         checks = {**res.checks, "contacts": found.row()}
         res = replace(res, checks=checks, passed=all(c["ok"] for c in checks.values()))
     return replace(res, payload=payload, index=index, contacts=found)
+
+
+def _scene(sc: Scenario, drive: _Drive, st: SimSettings) -> Replay:
+    """The kind's replay scene, with the contact geoms where ``st.contacts``; a cell
+    that does not check its clearance may have no collision geometry to read (a mesh
+    the check could not read is why it was turned off): it is replayed without them."""
+    if not st.contacts:
+        return sc.kind.replay(sc, drive.q0, st)
+    try:
+        return sc.kind.replay(sc, drive.q0, st, contacts=True)
+    except RobotModelError as exc:
+        if sc.planner.collision_check:
+            raise
+        log.info("no contacts measured: %s", exc)
+        return sc.kind.replay(sc, drive.q0, st)
 
 
 def _contacts(sc: Scenario, rp: Replay, run: _Run, drive: _Drive) -> Contacts | None:
