@@ -139,35 +139,36 @@ def distances(
     """MuJoCo's distance (``mj_geomDistance``, up to :data:`DISTMAX`) of every pair
     at every pose, (R, P) [m]."""
     R, P = xpos.shape[0], pairs.a.size
-    return _at(
-        model, geoms, pairs, xpos, xmat, np.repeat(np.arange(R), P), np.tile(np.arange(P), R)
-    ).reshape(R, P)
+    poses = _Poses(model, mujoco.MjData(model), geoms, pairs, xpos, xmat)
+    return poses.at(np.repeat(np.arange(R), P), np.tile(np.arange(P), R)).reshape(R, P)
 
 
-def _at(
-    model: Any,
-    geoms: np.ndarray,
-    pairs: Pairs,
-    xpos: np.ndarray,
-    xmat: np.ndarray,
-    r: np.ndarray,
-    p: np.ndarray,
-) -> np.ndarray:
-    """MuJoCo's distances of the pairs ``p`` at the poses ``r`` (aligned (K,)): the
-    geoms placed on a scratch ``MjData`` (``mj_geomDistance`` reads their world poses
-    alone), pose by pose."""
-    data = mujoco.MjData(model)
-    out = np.empty(r.size)
-    order = np.argsort(r, kind="stable")
-    ga, gb = geoms[pairs.a[p]].tolist(), geoms[pairs.b[p]].tolist()
-    last = -1
-    for k in order.tolist():
-        if r[k] != last:
-            last = int(r[k])
-            data.geom_xpos[geoms] = xpos[last]
-            data.geom_xmat[geoms] = xmat[last]
-        out[k] = mujoco.mj_geomDistance(model, data, ga[k], gb[k], DISTMAX, None)
-    return out
+@dataclass(frozen=True)
+class _Poses:
+    """The geoms ``geoms`` of the bodies ``pairs`` indexes at the recorded poses
+    ``xpos`` (R, B, 3), ``xmat`` (R, B, 9), placed on a scratch ``data`` to measure."""
+
+    model: Any
+    data: Any
+    geoms: np.ndarray
+    pairs: Pairs
+    xpos: np.ndarray
+    xmat: np.ndarray
+
+    def at(self, r: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """MuJoCo's distances of the pairs ``p`` at the poses ``r`` (aligned (K,)),
+        pose by pose (``mj_geomDistance`` reads the geoms' world poses alone)."""
+        out = np.empty(r.size)
+        ga = self.geoms[self.pairs.a[p]].tolist()
+        gb = self.geoms[self.pairs.b[p]].tolist()
+        data, last = self.data, -1
+        for k in np.argsort(r, kind="stable").tolist():
+            if r[k] != last:
+                last = int(r[k])
+                data.geom_xpos[self.geoms] = self.xpos[last]
+                data.geom_xmat[self.geoms] = self.xmat[last]
+            out[k] = mujoco.mj_geomDistance(self.model, data, ga[k], gb[k], DISTMAX, None)
+        return out
 
 
 #: the first batch of distances computed per class (it doubles while needed)
@@ -182,9 +183,10 @@ def _needed_distances(
     class, in increasing bound, every one whose bound is below the class's nearest
     distance computed so far (none left out can be nearer)."""
     lb = lower_bounds(model, geoms, pairs, xpos, xmat)
+    poses = _Poses(model, mujoco.MjData(model), geoms, pairs, xpos, xmat)
     D = np.full(lb.shape, np.nan)
     r, p = np.nonzero(lb < 0)
-    D[r, p] = _at(model, geoms, pairs, xpos, xmat, r, p)
+    D[r, p] = poses.at(r, p)
     for c in range(len(CLASSES)):
         cols = np.flatnonzero(pairs.cls == c)
         if not cols.size:
@@ -198,7 +200,7 @@ def _needed_distances(
             take = take[flat[take] < best]
             rr, pp = take // cols.size, cols[take % cols.size]
             todo = np.isnan(D[rr, pp])
-            D[rr[todo], pp[todo]] = _at(model, geoms, pairs, xpos, xmat, rr[todo], pp[todo])
+            D[rr[todo], pp[todo]] = poses.at(rr[todo], pp[todo])
             best = min(best, float(np.nanmin(D[rr, pp])))
             pos, batch = pos + batch, 2 * batch
     return D
