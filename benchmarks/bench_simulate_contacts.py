@@ -14,7 +14,8 @@ median of the rounds' CPU ratios):
 
 - ``off``, ``on``: the whole ``simulate`` call without and with the report;
 - ``on / off``: the cost of the report relative to the replay;
-- ``calls``: the distances MuJoCo computed (pairs × recorded steps).
+- ``pairs × steps``: what is measured; ``exact``: the distances MuJoCo computed (the
+  rest bounded away by the geoms' bounding spheres).
 
 A second table puts MuJoCo's smallest distance of each pair class (over the recorded
 steps of the replay, which strays from the plan by its tracking error) beside the plan's
@@ -47,9 +48,9 @@ def main() -> None:
     args = ap.parse_args()
     print(
         "| scenario | grid | off: wall / CPU [s] | on: wall / CPU [s] | on / off (CPU, best; "
-        "median round) | pairs × steps |"
+        "median round) | pairs × steps | exact |"
     )
-    print("| --- | --- | --- | --- | --- | --- |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
     found = []
     for name in args.scenario:
         sc = load_scenario(name)
@@ -65,7 +66,7 @@ def main() -> None:
         med = statistics.median(b[1] / a[1] for a, b in zip(off_runs, on_runs, strict=True))
         print(
             f"| `{name}` | {sc.grid_points} | {w0:.3f} / {c0:.3f} | {w1:.3f} / {c1:.3f} | "
-            f"{c1 / c0:.3f}; {med:.3f} | {c.pairs} × {c.steps} = {c.pairs * c.steps} |"
+            f"{c1 / c0:.3f}; {med:.3f} | {c.pairs} × {c.steps} = {c.pairs * c.steps} | {c.exact} |"
         )
         found.append((name, doc["clearance"], c))
     print()

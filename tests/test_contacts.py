@@ -152,6 +152,7 @@ def test_mujoco_distances_equal_the_clearance_checks_at_the_same_instants(runs, 
         assert c.per_class[name]["steps_in_contact"] == 0
     assert c.min == min(e["min"] for e in c.per_class.values()) > 0
     assert c.touching == () and c.steps_in_contact == 0 and c.judged
+    assert 0 < c.exact < c.pairs * c.steps  # the bounding spheres cleared some
     assert sim.checks["contacts"] == {"value": 0, "limit": 0, "ok": True, "steps": 0, "pairs": []}
 
 

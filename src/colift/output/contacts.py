@@ -8,7 +8,11 @@ replay records their poses at its recorded steps, and here ``mujoco.mj_geomDista
 measures every pair the clearance check would (:func:`~colift.planning.clearance.pairs_of`:
 the same classes, defaults and ``allowed_contacts`` left out) at every recorded step,
 on a scratch ``MjData`` so the replay's own state is never touched. A pair is in
-contact where its distance is below 0 (MuJoCo's penetration depth).
+contact where its distance is below 0 (MuJoCo's penetration depth). The geoms'
+bounding spheres bound every distance from below at once; MuJoCo computes only where
+a bound is below 0 (the pair may touch) or, in increasing bound, below its class's
+nearest distance found (it may be the class's smallest): the report is what every
+distance would give.
 """
 
 from __future__ import annotations
@@ -39,7 +43,8 @@ class Contacts:
     count what was measured; ``touching`` names the pairs below 0 at some step and
     ``steps_in_contact`` counts the steps where any pair is; ``judged``: whether the
     verdict holds contacts against its limit of 0 (the plan's scenario checks its
-    clearance, ``[planner] collision_check``), else they are reported only.
+    clearance, ``[planner] collision_check``), else they are reported only; ``exact``
+    the distances MuJoCo computed (the rest were bounded away, :func:`lower_bounds`).
     """
 
     min: float
@@ -52,6 +57,7 @@ class Contacts:
     touching: tuple[tuple[str, str], ...]
     steps_in_contact: int
     judged: bool
+    exact: int = 0
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -65,6 +71,7 @@ class Contacts:
             "touching": [list(p) for p in self.touching],
             "steps_in_contact": self.steps_in_contact,
             "judged": self.judged,
+            "exact": self.exact,
         }
 
     def row(self) -> dict[str, Any]:
@@ -130,6 +137,7 @@ def measure_contacts(
         touching=tuple(pairs.name(int(p)) for p in hit),
         steps_in_contact=int(np.any(D < 0, axis=1).sum()),
         judged=judged,
+        exact=int(np.isfinite(D).sum()),
     )
 
 
