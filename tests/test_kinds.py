@@ -232,3 +232,31 @@ def _obstacle(kind):
     rpy = (0.0, 0.0, 0.4) if kind.obstacle_axes == 2 else (0.1, -0.2, 0.4)
     z = 0.0 if kind.obstacle_axes == 2 else 0.3
     return Obstacle("post", "sphere", radius=0.1, xyz=(0.5, -0.25, z), rpy=rpy)
+
+
+def test_replay_carries_the_collision_world_as_detection_geoms(case) -> None:
+    """``replay(..., contacts=True)``: one geom per collision-world body, named after
+    it, that takes no part in the physics (no contact type or affinity, no mass) and
+    leaves every body's mass and inertia as they are; MuJoCo's distance of each checked
+    pair at the start equals the world's (1e-5 m: two distance algorithms, one shape)."""
+    from colift.output.contacts import distances
+    from colift.output.simulate import SimSettings
+    from colift.planning.clearance import pairs_of
+
+    kind, sc = case
+    s = np.zeros(1)
+    _, _, joints = _sample(kind, sc, s)
+    q0 = [np.asarray(jp.q)[0] for jp in joints]
+    plain = kind.replay(sc, q0, SimSettings())
+    rp = kind.replay(sc, q0, SimSettings(), contacts=True)
+    world = kind.collision_world(sc)
+    g = rp.contact_geoms
+    assert plain.contact_geoms.size == 0 and g.size == len(world.bodies)
+    assert [rp.model.geom(int(k)).name for k in g] == [f"contact/{b.name}" for b in world.bodies]
+    assert not rp.model.geom_contype[g].any() and not rp.model.geom_conaffinity[g].any()
+    np.testing.assert_array_equal(rp.model.body_mass, plain.model.body_mass)
+    np.testing.assert_array_equal(rp.model.body_inertia, plain.model.body_inertia)
+    pairs = pairs_of(sc, world.bodies)
+    got = distances(rp.model, g, pairs, rp.data.geom_xpos[g][None], rp.data.geom_xmat[g][None])
+    want = world.place(s, joints).distance(np.zeros(pairs.a.size, int), pairs.a, pairs.b)
+    np.testing.assert_allclose(got[0], want, atol=1e-5, rtol=0)
