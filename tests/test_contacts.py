@@ -28,7 +28,8 @@ from colift.problem.problem import build_problem
 from colift.results.document import result_to_dict
 
 #: MuJoCo's convex-convex distance (its own GJK, ``opt.ccd_tolerance`` 1e-6) against
-#: coal's on the same hull vertices [m]: measured up to 1.1e-6 on the embedded cells
+#: coal's on the same hull vertices [m]: measured up to 1.1e-6 at the first pose of the
+#: embedded ur5-pair, panda-pair and ur10-trio
 SPATIAL_TOL = 1e-5
 #: the planar panel without a size is a segment, MuJoCo's capsule of 1 nm radius
 PLANAR_TOL = 1e-8

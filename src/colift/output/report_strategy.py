@@ -66,9 +66,19 @@ def replay(doc: dict[str, Any]) -> Replayed:
         f"|τ|/limit up to {req['value']:.5f}); internal force deviates from the plan's by "
         f"up to {c['internal_force_deviation_N']['value']:.1f} N, internal moment by "
         f"{c['internal_moment_deviation_Nm']['value']:.2f} N·m; weld residual "
-        f"{f['weld_residual_mm']:.4f} mm" + (f"; failed: {', '.join(failed)}" if failed else "")
+        f"{f['weld_residual_mm']:.4f} mm"
+        + _contacts_text(sim.contacts)
+        + (f"; failed: {', '.join(failed)}" if failed else "")
     )
     return Replayed("PASS" if sim.passed else "FAIL", detail, sim)
+
+
+def _contacts_text(c: Any) -> str:
+    """MuJoCo's smallest distance of the clearance check's pairs, and any contacts."""
+    if c is None:
+        return ""
+    touching = f", {len(c.touching)} pairs in contact" if c.touching else ", no contact"
+    return f"; MuJoCo's smallest distance {c.min:.4f} m ({c.pair[0]} – {c.pair[1]}){touching}"
 
 
 def fig_tracking(sim: Any, name: str) -> Figure:
