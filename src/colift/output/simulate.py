@@ -15,6 +15,10 @@ A plan that holds a set of payloads (issue 19) is replayed with one of them
 and inertia, and the commands are the plan's motion and internal wrench with that
 payload's panel wrench, ``τ = ID + Jᵀ(W⁺F₀(payload) + F_int)``: what a controller that
 knows the payload would command. :func:`simulate_payloads` replays every one.
+
+The scene also carries the clearance check's own bodies as geoms that take no part in
+the physics, and MuJoCo measures the check's pairs at the recorded steps
+(:mod:`colift.output.contacts`): the verdict's ``contacts`` row.
 """
 
 from __future__ import annotations
@@ -68,6 +72,9 @@ class SimSettings:
     ``refsafe`` allows at a 0.5 ms step) and an impedance near 1. ``kp``/``kd`` are the
     PD gains per joint, shoulder first; where their length is not the arms' joint count,
     the robots' kind's own gains apply (:attr:`~colift.robots.base.RobotKind.pd_gains`).
+    ``contacts``: the scene carries the clearance check's bodies as detection-only
+    geoms and the replay reports MuJoCo's distances of the check's pairs
+    (:mod:`colift.output.contacts`); they change nothing else.
     """
 
     timestep: float = 5e-4
