@@ -240,6 +240,11 @@ def test_cli_writes_the_contacts_and_no_contacts_turns_them_off(tmp_path, capsys
     text = capsys.readouterr().out
     assert "contacts" in text and "MuJoCo's smallest distance" in text
     doc = json.loads(sim_out.read_text())
+    for cls, e in doc["contacts"]["per_class"].items():  # one line per class, as measured
+        line = next(ln for ln in text.splitlines() if ln.strip().startswith(cls + " "))
+        assert f"{e['min']:.4f} m" in line and f"t={e['t']:.4f} s" in line
+        assert f"{e['steps_in_contact']} steps in contact" in line
+    doc = json.loads(sim_out.read_text())
     assert doc["settings"]["contacts"] is True
     assert set(doc["contacts"]["per_class"]) == {"arm-arm", "arm-self", "arm-panel"}
     assert doc["checks"]["contacts"]["limit"] == 0

@@ -170,6 +170,11 @@ def sim_report(sim) -> str:  # noqa: ANN001 - SimResult, imported lazily
         lines.append(f"  {name:<30} {c['value']:>12.6g} {lim:>10}  {verdict}{extra}")
     if sim.contacts is not None:
         lines.append(f"  {sim.contacts.line()}")
+        for cls, e in sim.contacts.per_class.items():
+            lines.append(
+                f"    {cls:<15} {e['min']:>9.4f} m  {e['pair'][0]} – {e['pair'][1]} at "
+                f"t={e['t']:.4f} s, s={e['s']:.4f}; {e['steps_in_contact']} steps in contact"
+            )
         if not sim.contacts.judged:
             lines.append("  contacts reported, not judged: planner.collision_check = false")
     lines.extend(f"  WARNING (MuJoCo) {w}" for w in sim.warnings)
