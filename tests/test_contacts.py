@@ -344,3 +344,21 @@ def _same_as_brute_force(got, full, pairs, t):
     hit = np.flatnonzero(np.any(full < 0, axis=0))
     assert got.touching == tuple(pairs.name(p) for p in hit)
     assert got.steps_in_contact == int(np.any(full < 0, axis=1).sum())
+
+
+def test_chunks_of_steps_report_what_all_steps_at_once_do(monkeypatch):
+    """The recorded steps measured 7 at a time (``CHUNK`` made that small) on the
+    planar cell built to collide: the same report as all steps at once but for how
+    many distances were computed, and brute force's; a chunk's step offset lost
+    misplaces ``t``, pairs in contact in one chunk only are forgotten by the next."""
+    import colift.output.contacts as C
+
+    planar = result_to_dict(plan(_colliding().with_planner(collision_check=False)))
+    args = _captured(planar, monkeypatch)
+    whole = C.measure_contacts(*args)
+    monkeypatch.setattr(C, "CHUNK", 7 * args[2].a.size)
+    chunked = C.measure_contacts(*args)
+    assert dataclasses.replace(chunked, exact=whole.exact) == whole
+    full = C.distances(*args[:5])
+    _same_as_brute_force(chunked, full, args[2], args[5])
+    assert args[5].size > 7 * 10 and chunked.steps_in_contact > 10

@@ -95,6 +95,11 @@ class Contacts:
         )
 
 
+#: distances held at once [entries]: the recorded steps are measured in chunks of
+#: this many pairs × steps (a 100 s replay of 500 pairs would hold 2.5e7)
+CHUNK = 1_000_000
+
+
 def measure_contacts(
     model: Any,
     geoms: np.ndarray,
@@ -108,37 +113,69 @@ def measure_contacts(
     """Every pair's distance at every recorded step: the geoms ``geoms`` (B,) of the
     bodies ``pairs`` indexes, at poses ``xpos`` (R, B, 3) and ``xmat`` (R, B, 9)
     (``data.geom_xpos``/``geom_xmat`` at the recorded steps, times ``t`` (R,), the
-    path's ``s`` (R,)). ``None`` where there is no pair."""
+    path's ``s`` (R,)), a chunk of steps at a time (:data:`CHUNK`). ``None`` where
+    there is no pair."""
     if not pairs.a.size or not t.size:
         return None
-    D = _needed_distances(model, geoms, pairs, xpos, xmat)  # (R, P), NaN: bounded away
+    tally = _Tally(pairs)
+    step = max(1, CHUNK // pairs.a.size)
+    for lo in range(0, t.size, step):
+        tally.add(
+            _needed_distances(model, geoms, pairs, xpos[lo : lo + step], xmat[lo : lo + step]), lo
+        )
     per_class = {}
     for c, name in enumerate(CLASSES):
-        cols = np.flatnonzero(pairs.cls == c)
-        if cols.size:
-            r, k = np.unravel_index(int(np.nanargmin(D[:, cols])), (D.shape[0], cols.size))
+        if np.any(pairs.cls == c):
+            r, p = (int(v) for v in tally.where[c])
             per_class[name] = {
-                "min": float(D[r, cols[k]]),
-                "pair": list(pairs.name(int(cols[k]))),
+                "min": float(tally.best[c]),
+                "pair": list(pairs.name(p)),
                 "t": float(t[r]),
                 "s": float(s[r]),
-                "steps_in_contact": int(np.any(D[:, cols] < 0, axis=1).sum()),
+                "steps_in_contact": int(tally.in_contact[c]),
             }
     top = min(per_class.values(), key=lambda e: e["min"])
-    hit = np.flatnonzero(np.any(D < 0, axis=0))
     return Contacts(
         min=top["min"],
         pair=(top["pair"][0], top["pair"][1]),
         t=top["t"],
         s=top["s"],
         per_class=per_class,
-        steps=int(D.shape[0]),
-        pairs=int(D.shape[1]),
-        touching=tuple(pairs.name(int(p)) for p in hit),
-        steps_in_contact=int(np.any(D < 0, axis=1).sum()),
+        steps=int(t.size),
+        pairs=int(pairs.a.size),
+        touching=tuple(pairs.name(int(p)) for p in np.flatnonzero(tally.hit)),
+        steps_in_contact=tally.steps,
         judged=judged,
-        exact=int(np.isfinite(D).sum()),
+        exact=tally.exact,
     )
+
+
+class _Tally:
+    """What the report keeps of the chunks' distances: each class's smallest and its
+    step and pair, its steps in contact; the pairs ever in contact, the steps with any,
+    the distances computed."""
+
+    def __init__(self, pairs: Pairs) -> None:
+        C = len(CLASSES)
+        self.cls = pairs.cls
+        self.best, self.where = np.full(C, np.inf), np.zeros((C, 2), dtype=int)
+        self.in_contact = np.zeros(C, dtype=int)
+        self.hit = np.zeros(pairs.a.size, dtype=bool)
+        self.steps = self.exact = 0
+
+    def add(self, D: np.ndarray, lo: int) -> None:
+        """The distances ``D`` (steps, P) of the steps from ``lo`` (NaN: bounded away)."""
+        touch = D < 0  # (NaN is not)
+        for c in range(len(CLASSES)):
+            cols = np.flatnonzero(self.cls == c)
+            if cols.size:
+                r, k = np.unravel_index(int(np.nanargmin(D[:, cols])), (D.shape[0], cols.size))
+                if D[r, cols[k]] < self.best[c]:
+                    self.best[c], self.where[c] = D[r, cols[k]], (lo + r, cols[k])
+                self.in_contact[c] += int(np.any(touch[:, cols], axis=1).sum())
+        self.hit |= np.any(touch, axis=0)
+        self.steps += int(np.any(touch, axis=1).sum())
+        self.exact += int(np.isfinite(D).sum())
 
 
 def distances(
