@@ -62,3 +62,27 @@ def test_newton_schulz_polar_factor_is_the_svd_one():
     U, _, Vt = np.linalg.svd(M, full_matrices=False)
     np.testing.assert_allclose(_polar_newton_schulz(M), U @ Vt, atol=1e-13)
     assert _polar_newton_schulz(0.3 * M) is None  # singular values near 0.3: not certain
+
+
+def test_null_basis_stays_smooth_through_a_full_turn_of_a_wide_panel():
+    """Grasps 6 m apart turned once round: the null space turns so far from the one at
+    s = 0 (the smallest eigenvalue of the polar Gram matrix falls to 4e-6) that a basis
+    projected from that fixed reference would flip sign where the Gram matrix is nearly
+    singular; the chained basis must stay continuous (each step of B of the order of
+    the turn per step, hand bound 3Δθ), orthonormal and in null(W). Built here from
+    the grasp offsets by hand, not from a scenario."""
+    from colift.core.wrench import grasp_pinv, null_basis
+    from colift.robots.planar.grasp import grasp_matrix
+
+    th = np.linspace(0.0, 2.0 * np.pi, 721)
+    c, s = np.cos(th), np.sin(th)
+    r = np.zeros((th.size, 2, 2))
+    for i, gx in enumerate((-3.0, 3.0)):  # R(θ) (gx, 0)
+        r[:, i, 0], r[:, i, 1] = c * gx, s * gx
+    W = grasp_matrix(r)
+    B = null_basis(W, grasp_pinv(W))
+    np.testing.assert_allclose(W @ B, 0.0, atol=1e-12)
+    eye = np.broadcast_to(np.eye(3), (721, 3, 3))
+    np.testing.assert_allclose(np.swapaxes(B, 1, 2) @ B, eye, atol=1e-12)
+    step = np.linalg.norm(np.diff(B, axis=0), axis=(1, 2))
+    assert step.max() < 3.0 * (th[1] - th[0])

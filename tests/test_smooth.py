@@ -270,6 +270,45 @@ def test_sequential_lp_stops_only_where_no_step_gains(paper_smooth, monkeypatch)
     assert res.traversal_time == pytest.approx(sol.T, rel=1e-12)
 
 
+def test_an_interval_whose_sdot_squared_dips_below_zero_never_ends():
+    """One interval, ``s̈`` linear from −1.4 to 0.6 (``Δ = 1``): ``ṡ²(σ) = x₀ − 2.8σ + 2σ²``
+    has its minimum ``x₀ − 0.98`` at ``σ = 0.7`` (by hand). 1e-10 below zero the motion
+    stops inside (T = inf) although every quadrature node misses the 1.4e-5 wide dip;
+    0.2 above it, T is ``∫ dσ/√ṡ²`` (scipy's quad; measured: 1e-2 above, the 16-point
+    quadrature is 0.65 % off, the one place where the interval times are not accurate)."""
+    from colift.topp.smooth import smooth_times
+
+    s, u = np.array([0.0, 1.0]), np.array([-1.4, 0.6])
+    for x_min, finite in ((-1e-10, False), (0.2, True)):
+        x0 = 0.98 + x_min
+        x = np.array([x0, x0 - 0.8])  # x₁ = x₀ + (u₀ + u₁) Δ
+        T = smooth_times(s, x, u)[-1]
+        if not finite:
+            assert T == np.inf
+            continue
+        ref = quad(lambda v, a=x0: 1.0 / math.sqrt(a - 2.8 * v + 2 * v * v), 0, 1, points=[0.7])[0]
+        assert T == pytest.approx(ref, rel=1e-3)
+
+
+def test_third_derivative_at_the_ends_of_the_path(paper_smooth):
+    """``q‴`` at s = 0 and 1 (one-sided stencils) and inside, against a quartic fitted
+    by least squares to the kind's exact ``q″`` at nine points 2e-3 apart (numpy's
+    polyfit: an independent difference rule)."""
+    from colift.problem.smooth_rows import third_derivative
+
+    _, _, pb = paper_smooth
+    at = np.array([0.0, 0.37, 1.0])
+    got = third_derivative(pb, at)
+    for i, s0 in enumerate(at):
+        side = 1.0 if s0 == 0.0 else (-1.0 if s0 == 1.0 else 0.0)
+        off = 2e-3 * (np.arange(9) - (0 if side else 4)) * (side or 1.0)
+        pts = build_points(pb, s0 + off)
+        ddq = np.concatenate([jp.ddq for jp in pts.joints], axis=1)
+        fits = [np.polyfit(off, ddq[:, j], 4) for j in range(ddq.shape[1])]
+        ref = np.array([np.polyval(np.polyder(c), 0.0) for c in fits])
+        np.testing.assert_allclose(got[i], ref, atol=1e-4 * np.abs(ref).max())
+
+
 # ------------------------------------------------- the gap to an independent NLP (IPOPT)
 
 
