@@ -200,3 +200,32 @@ def test_cap_flags_unbounded_points():
     assert res.status == "ok"
     assert res.mvc_capped.any()
     assert res.mvc_common.max() <= 100.0 + 1e-9
+
+
+def test_switching_points_of_a_profile_built_by_hand():
+    """A hand-made profile on 9 points: ``s̈`` +, noise of 0.8e-6 s⁻² (below the absolute
+    floor ``rel · 1 s⁻²``: no switch), −, + gives one switch of each kind where the sign
+    changes; ``ṡ²`` on the MVC at points 2 and 4 (two contacts: point 3 lies between
+    them, off it) and at 6–7, where only the speed cap bounds ṡ (no contact)."""
+    from colift.topp.profile import Profile, switching_points
+
+    s = np.linspace(0.0, 1.0, 9)
+    u = np.array([2.0, 0.8e-6, -3.0, -3.0, 0.8e-6, 1.0, 1.0, -1.0])
+    xmax = np.full(9, 4.0)
+    x = np.array([0.0, 1.0, 4.0, 3.0, 4.0, 2.0, 4.0, 4.0, 0.0])
+    capped = np.zeros(9, dtype=bool)
+    capped[6:8] = True
+    nan = np.full(9, np.nan)
+    prof = Profile("ok", "", None, x, u, nan, nan, np.zeros(9), xmax, capped)
+    got = [(p.s, p.kind) for p in switching_points(s, prof)]
+    assert got == [
+        (s[2], "accel_to_brake"),
+        (s[2], "mvc_touch"),
+        (s[4], "mvc_touch"),
+        (s[5], "brake_to_accel"),
+        (s[7], "accel_to_brake"),
+    ]
+    # a slow profile (|s̈| ≤ 0.5 s⁻²): the floor stays 1e-6 s⁻², so the noise is no switch
+    slow = Profile("ok", "", None, x[:4] / 8, np.array([-0.5, 0.8e-6, -0.5]), nan[:4],
+                   nan[:4], np.zeros(4), xmax[:4], capped[:4])
+    assert [p.kind for p in switching_points(s[:4], slow)] == []
