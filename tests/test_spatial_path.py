@@ -149,6 +149,8 @@ def test_one_pass_rotation_spline_equals_scipy():
         [np.linspace(-0.05, 1.05, 401), t, t + 1e-7, t - 1e-7, t + 2e-4, t[1:] - 3e-5]
     )
     R, w1, w2 = _rotation_spline_at(rs, knot_R, s)
-    np.testing.assert_allclose(R, rs(s).as_matrix(), atol=1e-14)
-    np.testing.assert_allclose(w1, rs(s, 1), atol=1e-13)
-    np.testing.assert_allclose(w2, rs(s, 2), atol=1e-12)
+    # rtol=0: assert_allclose's default rtol of 1e-7 let a series used up to |φ| = 0.1
+    # (errors of 4e-9 in ω′ and 1.3e-7 in ω″) pass
+    np.testing.assert_allclose(R, rs(s).as_matrix(), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(w1, rs(s, 1), rtol=0, atol=1e-13)
+    np.testing.assert_allclose(w2, rs(s, 2), rtol=0, atol=1e-12)

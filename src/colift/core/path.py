@@ -267,6 +267,8 @@ def _rotation_spline_at(
     k1 = np.where(big, (1 - cs) / t**2, 0.5 - t2 / 24)
     k2 = np.where(big, (t - sn) / t**3, 1 / 6 - t2 / 120)
     n1 = np.where(big, (-t * sn - 2 * (cs - 1)) / t**4, 1 / 12 - t2 / 180)
+    # scipy's series (_rotation_spline.py) has t²/12604 where the Taylor term is t²/1260;
+    # below |φ| = 1e-4 the two differ by < 1e-11 of n2: kept, to equal scipy's rates
     n2 = np.where(big, (-2 * t + 3 * sn - t * cs) / t**5, -1 / 60 + t2 / 12604)
 
     def rate(v: np.ndarray) -> np.ndarray:  # φ × (φ × v) = φ (φ·v) − θ² v
