@@ -85,7 +85,7 @@ def test_capsule_capsule_matches_the_closed_form():
     got = polygon_distance(A, B)
     want = np.array([_segment_distance(*c) for c in cases])
     assert np.any(want < 1e-12) and np.any(want > 0.5)  # both kinds of case occur
-    np.testing.assert_allclose(got, want, atol=1e-12)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
     assert got[-3] == pytest.approx(np.sqrt(2.0), abs=1e-12)  # by hand: (1, 1) to (2, 2)
 
 
@@ -102,7 +102,7 @@ def test_box_capsule_matches_the_closed_form():
         want.append(_box_segment_distance(centre, half, th, p0, p1))
     want_a = np.array(want)
     assert np.any(want_a == 0) and np.any(want_a > 0.3)
-    np.testing.assert_allclose(got, want_a, atol=1e-7)
+    np.testing.assert_allclose(got, want_a, rtol=0, atol=1e-7)
 
 
 def _planar_cell(**extra):
@@ -135,7 +135,7 @@ def test_planar_world_radii_discs_and_floor_by_hand():
     t = np.clip((np.array([0.3, 0.4]) - base) @ (j1 - base) / ((j1 - base) @ (j1 - base)), 0, 1)
     to_post = np.linalg.norm(base + t * (j1 - base) - np.array([0.3, 0.4])) - r1 - 0.05
     to_floor = min(base[1], j1[1]) + 0.1 - r1
-    np.testing.assert_allclose(got, [to_post, to_floor], atol=1e-12)
+    np.testing.assert_allclose(got, [to_post, to_floor], rtol=0, atol=1e-12)
 
 
 # ------------------------------------------------------------------ spatial oracle
@@ -536,7 +536,7 @@ def test_rpy_matrix_is_urdf_convention():
 
     for rpy in RNG.uniform(-3, 3, (20, 3)):
         want = Rotation.from_euler("xyz", rpy).as_matrix()  # Rz(y) Ry(p) Rx(r)
-        np.testing.assert_allclose(rpy_matrix(rpy), want, atol=1e-14)
+        np.testing.assert_allclose(rpy_matrix(rpy), want, rtol=0, atol=1e-14)
 
 
 def test_a_planar_obstacle_off_the_plane_is_refused():

@@ -185,7 +185,7 @@ def test_internal_wrench_between_nodes_is_interpolated_and_internal():
     pbq = build_problem(sc, s_q)
     mo = motion_at(build_points(pb, s_q), k_q, f_q, pb.s, res.sddot, res.sdot**2, F_lo, F_hi)
     F_int = mo.internal.transpose(1, 0, 2).reshape(-1, 3 * n)
-    np.testing.assert_allclose(np.einsum("mij,mj->mi", pbq.grasp.W, F_int), 0.0, atol=1e-8)
+    np.testing.assert_allclose(np.einsum("mij,mj->mi", pbq.grasp.W, F_int), 0.0, rtol=0, atol=1e-8)
     # at f → 0 and f → 1 the interpolation meets the node value and the end value
     for f, want in ((1e-9, F_lo), (1 - 1e-9, F_hi)):
         k = np.arange(pb.N - 1)
@@ -194,7 +194,7 @@ def test_internal_wrench_between_nodes_is_interpolated_and_internal():
             build_points(pb, s_e), k, np.full(k.size, f), pb.s, res.sddot, res.sdot**2, F_lo, F_hi
         )
         got = m.internal.transpose(1, 0, 2).reshape(-1, 3 * n)
-        np.testing.assert_allclose(got, want, atol=1e-4 * np.abs(want).max())
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-4 * np.abs(want).max())
 
 
 # ------------------------------------------------------------------ targets of the issue

@@ -117,7 +117,9 @@ def test_first_and_last_samples_are_the_path_ends(paper_none, paper_optimal):
         assert tr.sdot[-1] < 1e-6 * tr.sdot.max()  # rest to rest
         assert np.all(np.diff(tr.t) > 0)
         assert np.all(np.diff(tr.s) > 0)  # s(t) strictly increasing
-        np.testing.assert_allclose(tr.panel[[0, -1]], res.scenario.path.waypoints, atol=1e-15)
+        np.testing.assert_allclose(
+            tr.panel[[0, -1]], res.scenario.path.waypoints, rtol=0, atol=1e-15
+        )
 
 
 def test_s_of_t_follows_the_plan_times(paper_none):
@@ -152,13 +154,13 @@ def test_q_is_the_inverse_kinematics_of_the_panel_path(which, paper_none, asym_p
     start, end = (np.asarray(w) for w in sc.path.waypoints)  # a line path
     assert sc.path.kind == "line"
     panel = start + tr.s[:, None] * (end - start)
-    np.testing.assert_allclose(tr.panel, panel, atol=1e-12)
+    np.testing.assert_allclose(tr.panel, panel, rtol=0, atol=1e-12)
     for i, rob in enumerate(sc.robots):
         tool = forward_kinematics(rob, tr.q[i])[:, 3]  # (M, 2)
         grasp = panel[:, :2] + _rot(panel[:, 2], np.asarray(rob.grasp))
-        np.testing.assert_allclose(tool, grasp, atol=1e-9)
+        np.testing.assert_allclose(tool, grasp, rtol=0, atol=1e-9)
         phi = tr.q[i].sum(axis=1) - (panel[:, 2] + rob.grasp_angle)
-        np.testing.assert_allclose(np.angle(np.exp(1j * phi)), 0.0, atol=1e-9)
+        np.testing.assert_allclose(np.angle(np.exp(1j * phi)), 0.0, rtol=0, atol=1e-9)
 
 
 def _smooth_stencils(doc, tr, dt, jump=0.05):
@@ -254,13 +256,13 @@ def test_wrenches_carry_the_panel_and_the_internal_part_is_internal(which, reque
         return tot
 
     np.testing.assert_allclose(resultant(tr.wrench), need, rtol=0, atol=1e-9 * sc.mass * 10)
-    np.testing.assert_allclose(resultant(tr.internal), 0.0, atol=1e-8)
+    np.testing.assert_allclose(resultant(tr.internal), 0.0, rtol=0, atol=1e-8)
     doc = _doc(res)
     names = [r.name for r in sc.robots]
     first = np.array([doc["internal_wrenches"][n][0] for n in names])
     last = np.array([doc["internal_wrenches_end"][n][-1] for n in names])
-    np.testing.assert_allclose(tr.internal[:, 0], first, atol=1e-9)
-    np.testing.assert_allclose(tr.internal[:, -1], last, atol=1e-9)
+    np.testing.assert_allclose(tr.internal[:, 0], first, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(tr.internal[:, -1], last, rtol=0, atol=1e-9)
 
 
 @pytest.mark.parametrize("strategy", ["none", "fuzzy"])
@@ -298,7 +300,9 @@ def test_schema_1_documents(paper_none, paper_optimal):
     an optimal plan is refused, naming the key."""
     doc = _doc(paper_none)
     old = {k: v for k, v in doc.items() if k != "internal_wrenches_end"}
-    np.testing.assert_allclose(sample_plan(old, 500).tau, sample_plan(doc, 500).tau, atol=1e-9)
+    np.testing.assert_allclose(
+        sample_plan(old, 500).tau, sample_plan(doc, 500).tau, rtol=0, atol=1e-9
+    )
     doc = _doc(paper_optimal)
     del doc["internal_wrenches_end"]
     with pytest.raises(Exception, match="internal_wrenches_end"):
@@ -362,7 +366,7 @@ def test_joint_trajectory_document(paper_none):
         assert all(isinstance(d["sec"], int) and 0 <= d["nanosec"] < 10**9 for d in stamps)
         ns = np.array([d["sec"] * 10**9 + d["nanosec"] for d in stamps])
         assert np.all(np.diff(ns) > 0)
-        np.testing.assert_allclose(ns * 1e-9, tr.t, atol=0.6e-9)
+        np.testing.assert_allclose(ns * 1e-9, tr.t, rtol=0, atol=0.6e-9)
 
 
 def test_json_file_is_the_joint_trajectory_document(paper_optimal):

@@ -60,7 +60,7 @@ def test_newton_schulz_polar_factor_is_the_svd_one():
     Q, _ = np.linalg.qr(rng.normal(size=(200, 9, 6)))
     M = Q @ (np.eye(6) + 0.03 * rng.normal(size=(200, 6, 6)))  # near-orthonormal columns
     U, _, Vt = np.linalg.svd(M, full_matrices=False)
-    np.testing.assert_allclose(_polar_newton_schulz(M), U @ Vt, atol=1e-13)
+    np.testing.assert_allclose(_polar_newton_schulz(M), U @ Vt, rtol=0, atol=1e-13)
     assert _polar_newton_schulz(0.3 * M) is None  # singular values near 0.3: not certain
 
 
@@ -81,8 +81,8 @@ def test_null_basis_stays_smooth_through_a_full_turn_of_a_wide_panel():
         r[:, i, 0], r[:, i, 1] = c * gx, s * gx
     W = grasp_matrix(r)
     B = null_basis(W, grasp_pinv(W))
-    np.testing.assert_allclose(W @ B, 0.0, atol=1e-12)
+    np.testing.assert_allclose(W @ B, 0.0, rtol=0, atol=1e-12)
     eye = np.broadcast_to(np.eye(3), (721, 3, 3))
-    np.testing.assert_allclose(np.swapaxes(B, 1, 2) @ B, eye, atol=1e-12)
+    np.testing.assert_allclose(np.swapaxes(B, 1, 2) @ B, eye, rtol=0, atol=1e-12)
     step = np.linalg.norm(np.diff(B, axis=0), axis=(1, 2))
     assert step.max() < 3.0 * (th[1] - th[0])

@@ -93,7 +93,7 @@ def test_sample_near_a_grid_gives_the_same_joint_path(case) -> None:
     _, _, free = _sample(kind, sc, s)
     _, _, seeded = kind.sample(sc, s, Near(g, jg))
     for a, b in zip(free, seeded, strict=True):
-        np.testing.assert_allclose(a.q, b.q, atol=1e-9)
+        np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-9)
 
 
 def test_grasp_map_identities(case) -> None:
@@ -105,15 +105,18 @@ def test_grasp_map_identities(case) -> None:
     n, w = len(sc.robots), kind.w
     assert gm.W.shape == (s.size, w, w * n)
     eye = np.broadcast_to(np.eye(w), (s.size, w, w))
-    np.testing.assert_allclose(gm.W @ gm.Wpinv, eye, atol=1e-12)
-    np.testing.assert_allclose(gm.W @ gm.B, 0.0, atol=1e-12)
+    np.testing.assert_allclose(gm.W @ gm.Wpinv, eye, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(gm.W @ gm.B, 0.0, rtol=0, atol=1e-12)
     k = w * (n - 1)
     np.testing.assert_allclose(
-        np.swapaxes(gm.B, 1, 2) @ gm.B, np.broadcast_to(np.eye(k), (s.size, k, k)), atol=1e-12
+        np.swapaxes(gm.B, 1, 2) @ gm.B,
+        np.broadcast_to(np.eye(k), (s.size, k, k)),
+        rtol=0,
+        atol=1e-12,
     )
     act = kind.grasp_action(sc, ps)
-    np.testing.assert_allclose(act.W, gm.W, atol=1e-12)
-    np.testing.assert_allclose(act.Wpinv, gm.Wpinv, atol=1e-12)
+    np.testing.assert_allclose(act.W, gm.W, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(act.Wpinv, gm.Wpinv, rtol=0, atol=1e-12)
 
 
 def test_panel_wrench_at_rest_is_the_weight(case) -> None:
@@ -127,7 +130,7 @@ def test_panel_wrench_at_rest_is_the_weight(case) -> None:
     forces = [i for i, c in enumerate(names) if c.startswith("f")]
     np.testing.assert_allclose(fw.C0[:, up], sc.mass * sc.gravity, rtol=1e-12)
     others = [i for i in forces if i != up]
-    np.testing.assert_allclose(fw.C0[:, others], 0.0, atol=1e-9)
+    np.testing.assert_allclose(fw.C0[:, others], 0.0, rtol=0, atol=1e-9)
 
 
 def test_fuzzy_columns_are_the_world_x_forces(case) -> None:
@@ -178,17 +181,19 @@ def test_scene3d_holds_the_panel_and_shows_up_as_up(case) -> None:
     assert len(parts) == len(scene.parts) and "panel/box" in parts
     for r in sc.robots:
         tool, grasp = parts[f"{r.name}/tool"].poses, parts[f"panel/grasp_{r.name}"].poses
-        np.testing.assert_allclose(tool[:, :3, 3], grasp[:, :3, 3], atol=1e-6)
+        np.testing.assert_allclose(tool[:, :3, 3], grasp[:, :3, 3], rtol=0, atol=1e-6)
     for p in scene.parts:
         assert p.poses.shape[0] in (1, s.size), p.name
         R = p.poses[:, :3, :3]
         np.testing.assert_allclose(
-            np.einsum("nji,njk->nik", R, R), np.broadcast_to(np.eye(3), R.shape), atol=1e-9
+            np.einsum("nji,njk->nik", R, R), np.broadcast_to(np.eye(3), R.shape), rtol=0, atol=1e-9
         )
         assert p.mesh < len(scene.meshes)
     names = WRENCH_COMPONENTS[kind.w]
     up = names.index("fz") if "fz" in names else names.index("fy")
-    np.testing.assert_allclose(scene.display[:3, :3] @ np.eye(3)[up], [0.0, 0.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(
+        scene.display[:3, :3] @ np.eye(3)[up], [0.0, 0.0, 1.0], rtol=0, atol=1e-12
+    )
 
 
 def test_collision_world_bounds_sweeps_and_obstacle_poses(case) -> None:

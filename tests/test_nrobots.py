@@ -174,11 +174,11 @@ def test_grasp_matrix_three_robots_by_hand(trio, trio_problem):
         dtype=float,
     )
     gm = trio_problem.grasp
-    np.testing.assert_allclose(gm.W[0], W0, atol=1e-15)
+    np.testing.assert_allclose(gm.W[0], W0, rtol=0, atol=1e-15)
     grasps = [r.grasp for r in trio.robots]
     for i in (trio_problem.N // 3, trio_problem.N - 1):
         theta = 0.25 * float(trio_problem.s[i])  # the path turns θ from 0 to 0.25 rad
-        np.testing.assert_allclose(gm.W[i], _W_by_hand(theta, grasps), atol=1e-12)
+        np.testing.assert_allclose(gm.W[i], _W_by_hand(theta, grasps), rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("n", [2, 3, 4, 5])
@@ -195,12 +195,14 @@ def test_null_space_identities_for_n_robots(n):
     gm = grasp_map(robots, ps)
     k = 3 * (n - 1)
     assert gm.B.shape == (7, 3 * n, k)
-    np.testing.assert_allclose(gm.W @ gm.B, 0.0, atol=1e-12)
+    np.testing.assert_allclose(gm.W @ gm.B, 0.0, rtol=0, atol=1e-12)
     BtB = np.swapaxes(gm.B, 1, 2) @ gm.B
-    np.testing.assert_allclose(BtB, np.broadcast_to(np.eye(k), BtB.shape), atol=1e-12)
+    np.testing.assert_allclose(BtB, np.broadcast_to(np.eye(k), BtB.shape), rtol=0, atol=1e-12)
     assert all(np.linalg.matrix_rank(W) == 3 for W in gm.W)
     assert all(np.linalg.matrix_rank(B) == k for B in gm.B)
-    np.testing.assert_allclose(gm.W @ gm.Wpinv, np.broadcast_to(np.eye(3), (7, 3, 3)), atol=1e-12)
+    np.testing.assert_allclose(
+        gm.W @ gm.Wpinv, np.broadcast_to(np.eye(3), (7, 3, 3)), rtol=0, atol=1e-12
+    )
 
 
 def test_wrenches_sum_to_the_panel_wrench_three_robots(trio):
@@ -221,9 +223,9 @@ def test_wrenches_sum_to_the_panel_wrench_three_robots(trio):
             ry = np.sin(theta) * px + np.cos(theta) * py
             moment += f[i, :, 2] + rx * f[i, :, 1] - ry * f[i, :, 0]
         scale = sc.mass * sc.gravity
-        np.testing.assert_allclose(f[:, :, 0].sum(axis=0), F0[:, 0], atol=1e-9 * scale)
-        np.testing.assert_allclose(f[:, :, 1].sum(axis=0), F0[:, 1], atol=1e-9 * scale)
-        np.testing.assert_allclose(moment, F0[:, 2], atol=1e-9 * scale)
+        np.testing.assert_allclose(f[:, :, 0].sum(axis=0), F0[:, 0], rtol=0, atol=1e-9 * scale)
+        np.testing.assert_allclose(f[:, :, 1].sum(axis=0), F0[:, 1], rtol=0, atol=1e-9 * scale)
+        np.testing.assert_allclose(moment, F0[:, 2], rtol=0, atol=1e-9 * scale)
         if strategy == "optimal":
             assert np.abs(res.internal).max() > 0.1 * scale  # the internal part is real
 
@@ -408,10 +410,12 @@ def test_json_qd_qdd_against_finite_differences(trio, trio_none, tmp_path):
         qd = np.asarray(doc["qd"][rob.name])
         qdd = np.asarray(doc["qdd"][rob.name])
         assert qd.shape == qdd.shape == (s.size, 3)
-        np.testing.assert_allclose(qd, d1 * sd[:, None], atol=1e-6 * max(1, np.abs(qd).max()))
+        np.testing.assert_allclose(
+            qd, d1 * sd[:, None], rtol=0, atol=1e-6 * max(1, np.abs(qd).max())
+        )
         ref = d1 * u[:, None] + d2 * sd[:, None] ** 2
-        np.testing.assert_allclose(qdd, ref, atol=1e-4 * max(1, np.abs(qdd).max()))
-        np.testing.assert_allclose(np.asarray(doc["q"][rob.name]), q0, atol=1e-12)
+        np.testing.assert_allclose(qdd, ref, rtol=0, atol=1e-4 * max(1, np.abs(qdd).max()))
+        np.testing.assert_allclose(np.asarray(doc["q"][rob.name]), q0, rtol=0, atol=1e-12)
 
 
 def test_json_of_two_robots_keeps_every_key(paper):

@@ -30,7 +30,9 @@ def test_an_in_plane_line_is_the_se3_line():
     plane = PanelPath.from_plane("line", LINE)
     a, b = sample_pose(plane, S), sample_pose(_se3_twin(plane), S)
     for name in ("p", "dp", "ddp", "R", "w1", "w2"):
-        np.testing.assert_allclose(getattr(a, name), getattr(b, name), atol=1e-12, err_msg=name)
+        np.testing.assert_allclose(
+            getattr(a, name), getattr(b, name), rtol=0, atol=1e-12, err_msg=name
+        )
 
 
 def test_an_in_plane_spline_is_natural_in_theta_where_the_se3_spline_is_not():
@@ -40,7 +42,9 @@ def test_an_in_plane_spline_is_natural_in_theta_where_the_se3_spline_is_not():
     plane = PanelPath.from_plane("spline", SPLINE)
     a, b = sample_pose(plane, S), sample_pose(_se3_twin(plane), S)
     for name in ("p", "dp", "ddp"):
-        np.testing.assert_allclose(getattr(a, name), getattr(b, name), atol=1e-12, err_msg=name)
+        np.testing.assert_allclose(
+            getattr(a, name), getattr(b, name), rtol=0, atol=1e-12, err_msg=name
+        )
     assert abs(a.w2[0, 2]) < 1e-12 and abs(a.w2[-1, 2]) < 1e-12
     th = np.array([p[2] for p in SPLINE])
     chords = np.diff(th) * (len(th) - 1)
@@ -58,16 +62,16 @@ def test_in_plane_theta_against_finite_differences():
     s, h = np.linspace(0.05, 0.95, 19), 1e-5
     th = lambda v: sample_in_plane(plane, v).X[:, 2]  # noqa: E731
     xs = sample_in_plane(plane, s)
-    np.testing.assert_allclose(xs.dX[:, 2], (th(s + h) - th(s - h)) / (2 * h), atol=1e-8)
+    np.testing.assert_allclose(xs.dX[:, 2], (th(s + h) - th(s - h)) / (2 * h), rtol=0, atol=1e-8)
     d2 = (th(s + h) - 2 * th(s) + th(s - h)) / h**2
-    np.testing.assert_allclose(xs.ddX[:, 2], d2, atol=1e-4)
+    np.testing.assert_allclose(xs.ddX[:, 2], d2, rtol=0, atol=1e-4)
 
 
 def test_embedding_is_rz_of_theta_at_zero_height():
     plane = PanelPath.from_plane("spline", SPLINE)
     a, xs = sample_pose(plane, S), sample_in_plane(plane, S)
     want = np.stack([pin.rpy.rpyToMatrix(0.0, 0.0, float(t)) for t in xs.X[:, 2]])
-    np.testing.assert_allclose(a.R, want, atol=1e-15)
+    np.testing.assert_allclose(a.R, want, rtol=0, atol=1e-15)
     assert not np.any(a.p[:, 2]) and not np.any(a.w1[:, :2]) and not np.any(a.w2[:, :2])
 
 

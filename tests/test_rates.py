@@ -81,7 +81,7 @@ def test_plans_respect_velocity_and_acceleration_everywhere(paper_rates):
             qdd = jp.dq * u[:, None] + jp.ddq * (res.sdot**2)[:, None]
             assert np.all(np.abs(qd).max(axis=0) <= np.array(VEL) * (1 + 1e-6))
             assert np.all(np.abs(qdd[:-1]).max(axis=0) <= np.array(ACC) * (1 + 1e-6))
-            np.testing.assert_allclose(res.qd[i], qd, atol=1e-12)
+            np.testing.assert_allclose(res.qd[i], qd, rtol=0, atol=1e-12)
         # between grid points too (the continuous-time check sees the rate rows)
         assert res.continuous_check.max_ratio <= 1 + paper_rates.planner.tolerance
 

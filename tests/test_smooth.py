@@ -306,7 +306,7 @@ def test_third_derivative_at_the_ends_of_the_path(paper_smooth):
         ddq = np.concatenate([jp.ddq for jp in pts.joints], axis=1)
         fits = [np.polyfit(off, ddq[:, j], 4) for j in range(ddq.shape[1])]
         ref = np.array([np.polyval(np.polyder(c), 0.0) for c in fits])
-        np.testing.assert_allclose(got[i], ref, atol=1e-4 * np.abs(ref).max())
+        np.testing.assert_allclose(got[i], ref, rtol=0, atol=1e-4 * np.abs(ref).max())
 
 
 # ------------------------------------------------- the gap to an independent NLP (IPOPT)

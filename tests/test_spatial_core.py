@@ -61,9 +61,9 @@ def test_ik_between_grid_points_stays_on_branch(demo):
     mid = build_problem(demo, np.array([0.4, 0.40001, 0.9]))
     for jp, jq in zip(pb.joints, mid.joints, strict=True):
         k = int(np.argmin(np.abs(pb.s - 0.4)))
-        np.testing.assert_allclose(jq.q[0], jp.q[k], atol=1e-9)
+        np.testing.assert_allclose(jq.q[0], jp.q[k], rtol=0, atol=1e-9)
         k = int(np.argmin(np.abs(pb.s - 0.9)))
-        np.testing.assert_allclose(jq.q[2], jp.q[k], atol=1e-9)
+        np.testing.assert_allclose(jq.q[2], jp.q[k], rtol=0, atol=1e-9)
 
 
 def test_reference_left_arm_at_half(demo):
@@ -71,13 +71,15 @@ def test_reference_left_arm_at_half(demo):
     ref = REF["at_s_0.5"]
     pb = build_problem(demo, np.array([0.5]))
     jp = pb.joints[0]
-    np.testing.assert_allclose(jp.q[0], ref["q_left"], atol=2e-6)
-    np.testing.assert_allclose(jp.dq[0], ref["dq_ds_left"], atol=2e-6)
-    np.testing.assert_allclose(jp.ddq[0], ref["d2q_ds2_left"], atol=2e-6)
+    np.testing.assert_allclose(jp.q[0], ref["q_left"], rtol=0, atol=2e-6)
+    np.testing.assert_allclose(jp.dq[0], ref["dq_ds_left"], rtol=0, atol=2e-6)
+    np.testing.assert_allclose(jp.ddq[0], ref["d2q_ds2_left"], rtol=0, atol=2e-6)
     tau = ref["left torques with the pseudo-inverse share: tau = a sddot + b sdot^2 + c"]
     sl = pb.index.joints(0)
     for key, arr in (("a", pb.a), ("b", pb.b), ("c", pb.c)):
-        np.testing.assert_allclose(arr[0, sl], tau[key], atol=2e-5 * max(1, np.abs(tau[key]).max()))
+        np.testing.assert_allclose(
+            arr[0, sl], tau[key], rtol=0, atol=2e-5 * max(1, np.abs(tau[key]).max())
+        )
 
 
 def test_peak_torque_use_matches_reference(demo):
@@ -85,7 +87,9 @@ def test_peak_torque_use_matches_reference(demo):
     res = plan(demo, "none", check=False)
     use = res.torque_use()[:, :-1].max(axis=1)  # torques recomputed by fresh RNEA
     for i, name in enumerate(("left", "right")):
-        np.testing.assert_allclose(use[i], REF["peak_torque_use_none_per_joint"][name], atol=2e-4)
+        np.testing.assert_allclose(
+            use[i], REF["peak_torque_use_none_per_joint"][name], rtol=0, atol=2e-4
+        )
 
 
 def test_mixing_planar_and_spatial_is_an_error(demo):
@@ -111,7 +115,7 @@ def test_cli_plan_export_simulate_round_trip(demo, tmp_path, monkeypatch):
     doc = read_result(out)
     traj = sample_plan(doc, 500.0)
     assert traj.q.shape[2] == 6 and traj.panel.shape[1] == 7
-    np.testing.assert_allclose(np.linalg.norm(traj.panel[:, 3:], axis=1), 1.0, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(traj.panel[:, 3:], axis=1), 1.0, rtol=0, atol=1e-12)
     sim = simulate(doc)
     assert sim.passed, sim.checks
     # the negative control: the same torques 30 % faster must fail
@@ -217,18 +221,18 @@ def test_near_seeds_give_the_continuation_kinematics(demo):
     fast = build_problem(demo, sq, arms=pb.arms, near=pb.geometry)
     for js, jf in zip(slow.joints, fast.joints, strict=True):
         assert jf.iterations.max() == 0
-        np.testing.assert_allclose(jf.q, js.q, atol=1e-9)
-        np.testing.assert_allclose(jf.dq, js.dq, atol=1e-8)
-        np.testing.assert_allclose(jf.ddq, js.ddq, atol=1e-7)
-        np.testing.assert_allclose(jf.J, js.J, atol=1e-9)
+        np.testing.assert_allclose(jf.q, js.q, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(jf.dq, js.dq, rtol=0, atol=1e-8)
+        np.testing.assert_allclose(jf.ddq, js.ddq, rtol=0, atol=1e-7)
+        np.testing.assert_allclose(jf.J, js.J, rtol=0, atol=1e-9)
     for f in ("a", "b", "c"):
         scale = np.abs(getattr(slow, f)).max()
-        np.testing.assert_allclose(getattr(fast, f), getattr(slow, f), atol=1e-8 * scale)
-    np.testing.assert_allclose(fast.grasp.P, slow.grasp.P, atol=1e-12)
-    np.testing.assert_allclose(fast.grasp.Wpinv, slow.grasp.Wpinv, atol=1e-12)
+        np.testing.assert_allclose(getattr(fast, f), getattr(slow, f), rtol=0, atol=1e-8 * scale)
+    np.testing.assert_allclose(fast.grasp.P, slow.grasp.P, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fast.grasp.Wpinv, slow.grasp.Wpinv, rtol=0, atol=1e-12)
     # a whole problem with near: the null basis too (a problem one may plan on)
     np.testing.assert_allclose(
-        np.einsum("nij,njk->nik", fast.grasp.W, fast.grasp.B), 0.0, atol=1e-12
+        np.einsum("nij,njk->nik", fast.grasp.W, fast.grasp.B), 0.0, rtol=0, atol=1e-12
     )
     # the check's points (build_points): the same kinematics and grasp map, no basis
     from colift.problem.points import build_points
@@ -236,8 +240,8 @@ def test_near_seeds_give_the_continuation_kinematics(demo):
     pts = build_points(pb, sq)
     for jf, jp in zip(fast.joints, pts.joints, strict=True):
         np.testing.assert_array_equal(jp.q, jf.q)
-    np.testing.assert_allclose(pts.W, slow.grasp.W, atol=1e-12)
-    np.testing.assert_allclose(pts.Wpinv, slow.grasp.Wpinv, atol=1e-12)
+    np.testing.assert_allclose(pts.W, slow.grasp.W, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(pts.Wpinv, slow.grasp.Wpinv, rtol=0, atol=1e-12)
     np.testing.assert_allclose(pts.wrench.at(sq * 0 + 1.0, sq), slow.wrench.at(sq * 0 + 1.0, sq))
 
 

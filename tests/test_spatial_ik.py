@@ -268,11 +268,11 @@ def test_hermite_seeds_reproduce_a_quintic():
     g = np.array([0.0, 0.3, 0.35, 1.0])
     s = np.array([-0.05, 0.0, 0.1, 0.3, 0.33, 0.5, 0.99, 1.0, 1.02])
     seeds, dist = hermite_seeds(g, poly(g), poly(g, 1), poly(g, 2), s)
-    np.testing.assert_allclose(seeds[1:-1], poly(s[1:-1]), atol=1e-13)
+    np.testing.assert_allclose(seeds[1:-1], poly(s[1:-1]), rtol=0, atol=1e-13)
     np.testing.assert_allclose(dist, [0.05, 0.0, 0.1, 0.0, 0.02, 0.15, 0.01, 0.0, 0.02])
     h = 0.02
     taylor = poly(g[-1:]) + h * poly(g[-1:], 1) + 0.5 * h * h * poly(g[-1:], 2)
-    np.testing.assert_allclose(seeds[-1], taylor[0], atol=1e-13)
+    np.testing.assert_allclose(seeds[-1], taylor[0], rtol=0, atol=1e-13)
 
 
 PANDA = dataclasses.replace(
@@ -307,13 +307,13 @@ def test_vectorised_kinematics_against_pinocchio(model):
     for k in range(40):
         pin.computeJointJacobians(model_, data, Q[k])
         T = pin.updateFramePlacement(model_, data, fid)
-        np.testing.assert_allclose(R[k], T.rotation, atol=1e-14)
-        np.testing.assert_allclose(p[k], T.translation, atol=1e-14)
+        np.testing.assert_allclose(R[k], T.rotation, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(p[k], T.translation, rtol=0, atol=1e-14)
         Jp = pin.getFrameJacobian(model_, data, fid, pin.LOCAL_WORLD_ALIGNED)
-        np.testing.assert_allclose(J[k], Jp, atol=1e-14)
+        np.testing.assert_allclose(J[k], Jp, rtol=0, atol=1e-14)
         pin.forwardKinematics(model_, data, Q[k], V[k], np.zeros(6))
         a = pin.getFrameClassicalAcceleration(model_, data, fid, pin.LOCAL_WORLD_ALIGNED)
-        np.testing.assert_allclose(acc[k], a.vector, atol=1e-13)
+        np.testing.assert_allclose(acc[k], a.vector, rtol=0, atol=1e-13)
 
 
 def test_seeded_vectorised_equals_the_loop():
@@ -381,7 +381,7 @@ def test_compiled_chain_against_pinocchio(model):
     assert np.array_equal(ok, np.arange(M) % 7 != 0)
     idx = np.flatnonzero(ok)
     np.testing.assert_array_equal(q, Q[idx])
-    np.testing.assert_allclose(J, Jp[idx], atol=1e-14)
+    np.testing.assert_allclose(J, Jp[idx], rtol=0, atol=1e-14)
     dq_ref = np.linalg.solve(Jp[idx], dX[idx][..., None])[..., 0]
     np.testing.assert_allclose(dq, dq_ref, rtol=1e-9, atol=1e-11)
     for j, k in enumerate(idx):

@@ -135,7 +135,7 @@ def test_closed_form_pinv_is_the_moore_penrose_inverse(n):
 
     r = np.random.default_rng(n).normal(scale=0.5, size=(200, n, 3))
     W = grasp_matrix_spatial(r)
-    np.testing.assert_allclose(grasp_pinv_spatial(r), np.linalg.pinv(W), atol=1e-12)
+    np.testing.assert_allclose(grasp_pinv_spatial(r), np.linalg.pinv(W), rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4])
@@ -154,7 +154,9 @@ def test_grasp_action_is_W_and_its_moore_penrose_inverse(n):
     WF = np.concatenate(
         [f[:, :, :3].sum(axis=1), (np.cross(r, f[:, :, :3]) + f[:, :, 3:]).sum(axis=1)], axis=1
     )
-    np.testing.assert_allclose(g.times(F), WF, atol=1e-12)
+    np.testing.assert_allclose(g.times(F), WF, rtol=0, atol=1e-12)
     pinv = np.linalg.pinv(grasp_matrix_spatial(r))
-    np.testing.assert_allclose(g.pinv_times(v), np.einsum("mij,mj->mi", pinv, v), atol=1e-12)
-    np.testing.assert_allclose(g.Wpinv, pinv, atol=1e-12)
+    np.testing.assert_allclose(
+        g.pinv_times(v), np.einsum("mij,mj->mi", pinv, v), rtol=0, atol=1e-12
+    )
+    np.testing.assert_allclose(g.Wpinv, pinv, rtol=0, atol=1e-12)

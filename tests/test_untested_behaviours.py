@@ -50,8 +50,8 @@ def test_exported_spatial_orientation_is_the_paths_rotation() -> None:
     qw, qx, qy, qz = tr.panel[:, 3:7].T
     R = Rotation.from_quat(np.stack([qx, qy, qz, qw], axis=1)).as_matrix()
     _, ps, _ = sc.kind.sample(sc, tr.s)
-    np.testing.assert_allclose(R, ps.R, atol=1e-12)
-    np.testing.assert_allclose(tr.panel[:, :3], ps.p, atol=1e-12)
+    np.testing.assert_allclose(R, ps.R, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(tr.panel[:, :3], ps.p, rtol=0, atol=1e-12)
 
 
 def test_sddot_bounds_is_empty_where_a_speed_breaks_a_row_without_sddot() -> None:
@@ -154,8 +154,8 @@ def test_the_mujoco_panel_body_carries_a_non_diagonal_inertia() -> None:
     m = scene.model
     b = m.body("panel").id
     R = Rotation.from_quat(np.roll(m.body_iquat[b], -1)).as_matrix()  # wxyz → xyzw
-    np.testing.assert_allclose(R @ np.diag(m.body_inertia[b]) @ R.T, inertia, atol=1e-9)
-    np.testing.assert_allclose(m.body_ipos[b], panel.com, atol=1e-12)
+    np.testing.assert_allclose(R @ np.diag(m.body_inertia[b]) @ R.T, inertia, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(m.body_ipos[b], panel.com, rtol=0, atol=1e-12)
     assert m.body_mass[b] == pytest.approx(5.0)
 
 

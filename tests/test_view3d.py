@@ -123,18 +123,20 @@ def test_planar_scene_follows_the_arms_and_holds_the_panel(docs):
     for r in sc.robots:
         k = t.size // 3
         pts = _hand_fk(r, _joints_at(doc, r.name, t[k]))
-        np.testing.assert_allclose(parts[f"{r.name}/tool"].poses[k, :2, 3], pts[-1], atol=1e-9)
         np.testing.assert_allclose(
-            parts[f"{r.name}/link2"].poses[k, :2, 3], 0.5 * (pts[1] + pts[2]), atol=1e-9
+            parts[f"{r.name}/tool"].poses[k, :2, 3], pts[-1], rtol=0, atol=1e-9
+        )
+        np.testing.assert_allclose(
+            parts[f"{r.name}/link2"].poses[k, :2, 3], 0.5 * (pts[1] + pts[2]), rtol=0, atol=1e-9
         )
         # the arms hold the panel: exactly at the plan's grid points, closely between
         tool, grasp = parts[f"{r.name}/tool"].poses, parts[f"panel/grasp_{r.name}"].poses
         for k in (0, t.size - 1):
-            np.testing.assert_allclose(tool[k, :3, 3], grasp[k, :3, 3], atol=1e-6)
+            np.testing.assert_allclose(tool[k, :3, 3], grasp[k, :3, 3], rtol=0, atol=1e-6)
         assert np.abs(tool[:, :3, 3] - grasp[:, :3, 3]).max() < 5e-3
         assert np.all(tool[:, 2, 3] == 0)  # in the plane z = 0
     # the display turns the arms' altitude y up
-    np.testing.assert_allclose(scene.display[:3, :3] @ [0, 1, 0], [0, 0, 1], atol=1e-15)
+    np.testing.assert_allclose(scene.display[:3, :3] @ [0, 1, 0], [0, 0, 1], rtol=0, atol=1e-15)
 
 
 def test_spatial_scene_against_pinocchio(docs):
@@ -150,11 +152,13 @@ def test_spatial_scene_against_pinocchio(docs):
     for r in sc.robots:
         for k in (0, t.size // 2, t.size - 1):
             wrist, tool = ur5.placements(r, _joints_at(doc, r.name, t[k]))
-            np.testing.assert_allclose(parts[f"{r.name}/wrist_3_link_0"].poses[k], wrist, atol=1e-9)
-            np.testing.assert_allclose(parts[f"{r.name}/tool"].poses[k], tool, atol=1e-9)
+            np.testing.assert_allclose(
+                parts[f"{r.name}/wrist_3_link_0"].poses[k], wrist, rtol=0, atol=1e-9
+            )
+            np.testing.assert_allclose(parts[f"{r.name}/tool"].poses[k], tool, rtol=0, atol=1e-9)
         tool, grasp = parts[f"{r.name}/tool"].poses, parts[f"panel/grasp_{r.name}"].poses
         for k in (0, t.size - 1):
-            np.testing.assert_allclose(tool[k, :3, 3], grasp[k, :3, 3], atol=1e-5)
+            np.testing.assert_allclose(tool[k, :3, 3], grasp[k, :3, 3], rtol=0, atol=1e-5)
     assert len(scene.meshes) == 7  # the two arms share the UR5 meshes
     meshes = [p for p in scene.parts if p.shape == "mesh"]
     assert len(meshes) == 14 and all(scene.meshes[p.mesh].triangles.shape[0] > 100 for p in meshes)
@@ -207,7 +211,7 @@ def test_the_scenarios_obstacles_and_floor_are_in_the_page(pages, docs):
     assert "obstacles/wall" not in parts
     wall = {p["name"]: p for p in _payload(pages["wall"])["parts"]}["obstacles/wall"]
     T = np.frombuffer(base64.b64decode(wall["poses"]), np.float32).reshape(4, 4).T
-    np.testing.assert_allclose(T, _pose([0.0, 0.0, 1.0], [0.9, 0.0, 0.25]), atol=1e-6)
+    np.testing.assert_allclose(T, _pose([0.0, 0.0, 1.0], [0.9, 0.0, 0.25]), rtol=0, atol=1e-6)
     assert not any(p["name"].startswith("obstacles/") for p in _payload(pages["paper"])["parts"])
 
 
@@ -239,12 +243,12 @@ def test_a_plane_cells_obstacles_are_drawn_in_its_plane(docs):
 
     c, s_ = np.cos(0.2), np.sin(0.2)  # the bench's pose [x, y, θ] by hand
     want = np.array([[c, -s_, 0, 1.2], [s_, c, 0, 0.5], [0, 0, 1, 0], [0, 0, 0, 1]])
-    np.testing.assert_allclose(pose("obstacles/bench"), want, atol=1e-6)
+    np.testing.assert_allclose(pose("obstacles/bench"), want, rtol=0, atol=1e-6)
     assert parts["obstacles/bench"]["size"][:2] == pytest.approx([0.6, 0.3])
     assert parts["obstacles/bench"]["size"][2] > 0
     assert parts["obstacles/post"]["shape"] == "cylinder"  # a disc, along the plane's normal
     assert parts["obstacles/post"]["size"][0] == pytest.approx(0.05)
-    np.testing.assert_allclose(pose("obstacles/post")[:3, 3], [0.6, 1.5, 0.0], atol=1e-6)
+    np.testing.assert_allclose(pose("obstacles/post")[:3, 3], [0.6, 1.5, 0.0], rtol=0, atol=1e-6)
     top = pose("obstacles/floor")[1, 3] + 0.5 * parts["obstacles/floor"]["size"][1]
     assert top == pytest.approx(-0.05, abs=1e-6)
 
@@ -333,9 +337,9 @@ def test_spatial_view_in_chromium(pages, docs):
                 for r in sc.robots:
                     wrist, tool = ur5.placements(r, _joints_at(doc, r.name, tk))
                     got = np.array(page.evaluate(f"() => colift.matrix('{r.name}/wrist_3_link_0')"))
-                    np.testing.assert_allclose(got.reshape(4, 4).T, wrist, atol=2e-6)
+                    np.testing.assert_allclose(got.reshape(4, 4).T, wrist, rtol=0, atol=2e-6)
                     got = np.array(page.evaluate(f"() => colift.matrix('{r.name}/tool')"))
-                    np.testing.assert_allclose(got.reshape(4, 4).T, tool, atol=2e-6)
+                    np.testing.assert_allclose(got.reshape(4, 4).T, tool, rtol=0, atol=2e-6)
             last = _canvas(page)
             moved = np.any(np.abs(first - last) > 30, axis=2).sum()
             assert moved > 2000, moved  # the arms and the panel drawn elsewhere
@@ -343,7 +347,7 @@ def test_spatial_view_in_chromium(pages, docs):
             got = np.array(page.evaluate("() => colift.matrix('obstacles/table')")).reshape(4, 4).T
             want = np.eye(4)
             want[:3, 3] = [0.55, 0.0, 0.0485]  # ur5-pair.toml: pose = {xyz = [0.55, 0, 0.0485]}
-            np.testing.assert_allclose(got, want, atol=1e-6)
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-6)
             _slide(page, 0)
             _press(page)  # play
             assert page.evaluate("() => colift.playing()")
@@ -392,7 +396,7 @@ def test_planar_view_in_chromium(pages, docs):
                 for r in sc.robots:
                     tool = _hand_fk(r, _joints_at(doc, r.name, tk))[-1]
                     got = np.array(page.evaluate(f"() => colift.matrix('{r.name}/tool')"))
-                    np.testing.assert_allclose(got[12:15], [*tool, 0.0], atol=2e-6)
+                    np.testing.assert_allclose(got[12:15], [*tool, 0.0], rtol=0, atol=2e-6)
             T = doc["traversal_time"]
             speed = float(page.evaluate("() => document.getElementById('colift-speed').value"))
             assert T < MIN_MOTION and T / speed == pytest.approx(MIN_MOTION)
@@ -477,12 +481,12 @@ def test_gif_stage_draws_floor_shadows_and_grasp_markers(docs, name):
             if name == "paper":
                 tool = _hand_fk(r, q[i][k])[-1]
                 np.testing.assert_allclose(
-                    [ring.get_xdata()[0], ring.get_ydata()[0]], tool, atol=1e-6
+                    [ring.get_xdata()[0], ring.get_ydata()[0]], tool, rtol=0, atol=1e-6
                 )
             else:
                 xs, ys, zs = ring.get_data_3d()
                 tool = stage.chain(i, q[i][k])[-1]
-                np.testing.assert_allclose([xs[0], ys[0], zs[0]], tool, atol=1e-5)
+                np.testing.assert_allclose([xs[0], ys[0], zs[0]], tool, rtol=0, atol=1e-5)
                 sx, sy, sz = stage.shadows[i].get_data_3d()
                 arm = stage.chain(i, q[i][k])
                 np.testing.assert_allclose(np.column_stack([sx, sy]), arm[:, :2])
@@ -555,11 +559,11 @@ def test_arms_without_readable_meshes_are_drawn_as_sticks(docs, monkeypatch, cap
     for j in range(len(origins) - 1):
         seg = parts[f"{r.name}/link{j}"]
         np.testing.assert_allclose(
-            seg.poses[k, :3, 3], 0.5 * (origins[j] + origins[j + 1]), atol=1e-9
+            seg.poses[k, :3, 3], 0.5 * (origins[j] + origins[j + 1]), rtol=0, atol=1e-9
         )
         axis = seg.poses[k, :3, 2]
         d = origins[j + 1] - origins[j]
         if np.linalg.norm(d) > 1e-9:
-            np.testing.assert_allclose(axis, d / np.linalg.norm(d), atol=1e-9)
+            np.testing.assert_allclose(axis, d / np.linalg.norm(d), rtol=0, atol=1e-9)
     _, tool = ur5.placements(r, qk)
-    np.testing.assert_allclose(parts[f"{r.name}/tool"].poses[k], tool, atol=1e-9)
+    np.testing.assert_allclose(parts[f"{r.name}/tool"].poses[k], tool, rtol=0, atol=1e-9)
