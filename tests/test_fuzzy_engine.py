@@ -60,7 +60,7 @@ def test_exact_centroid_matches_a_fine_sampled_universe():
     for table in FIG8.values():
         exact = infer(table, r_in, c_in)
         sampled = infer(table, r_in, c_in, output_universe(40001))
-        assert np.allclose(exact, sampled, atol=1e-8)
+        assert np.allclose(exact, sampled, rtol=0, atol=1e-8)
 
 
 def _skfuzzy_system(table, z):

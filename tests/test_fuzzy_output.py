@@ -121,10 +121,10 @@ def test_zeta_after_one_iteration_is_the_engine_on_own_inputs(one_iteration):
     mg = pb.scenario.mass * pb.scenario.gravity
     assert np.allclose(zeta[full], zeta_hand[full], rtol=0, atol=1e-7 * mg)
     # where the holdability limiter acted, ζ is the rule output scaled by λ ∈ [0, 1)
-    assert np.allclose(zeta[~full], lam[~full, None] * zeta_hand[~full], atol=1e-7 * mg)
+    assert np.allclose(zeta[~full], lam[~full, None] * zeta_hand[~full], rtol=0, atol=1e-7 * mg)
     assert np.all((lam >= 0) & (lam <= 1))
     assert np.all(zeta[:, [1, 2, 4, 5]] == 0.0)
     # and the plan's internal wrench is (I − W⁺W) ζ of that ζ
     P = pb.grasp.P
     Fint = np.einsum("nij,nj->ni", P, zeta)
-    assert np.allclose(res.internal.transpose(1, 0, 2).reshape(pb.N, -1), Fint, atol=1e-9)
+    assert np.allclose(res.internal.transpose(1, 0, 2).reshape(pb.N, -1), Fint, rtol=0, atol=1e-9)

@@ -11,10 +11,10 @@ from colift import plan
 def test_grasp_identities(paper_problem):
     gm = paper_problem.grasp
     eye3 = np.eye(3)
-    assert np.allclose(gm.W @ gm.Wpinv, eye3, atol=1e-12)
-    assert np.allclose(gm.W @ gm.B, 0.0, atol=1e-12)
-    assert np.allclose(np.swapaxes(gm.B, 1, 2) @ gm.B, np.eye(3), atol=1e-12)
-    assert np.allclose(gm.P @ gm.B, gm.B, atol=1e-12)
+    assert np.allclose(gm.W @ gm.Wpinv, eye3, rtol=0, atol=1e-12)
+    assert np.allclose(gm.W @ gm.B, 0.0, rtol=0, atol=1e-12)
+    assert np.allclose(np.swapaxes(gm.B, 1, 2) @ gm.B, np.eye(3), rtol=0, atol=1e-12)
+    assert np.allclose(gm.P @ gm.B, gm.B, rtol=0, atol=1e-12)
     # smooth in s: neighbouring bases differ by O(Δ)
     step = np.linalg.norm(np.diff(gm.B, axis=0), axis=(1, 2))
     assert step.max() < 20 * paper_problem.delta.max()

@@ -60,11 +60,11 @@ def test_moment_arm_is_the_tool_point_from_forward_kinematics(pb):
     tools = _tool_points(pb)
     for i, ((px, py), _) in GRASPS.items():
         r_fk = tools[i] - com
-        assert np.allclose(pb.grasp.r[:, i], r_fk, atol=1e-10)
+        assert np.allclose(pb.grasp.r[:, i], r_fk, rtol=0, atol=1e-10)
         by_hand = np.column_stack(
             [np.cos(th) * px - np.sin(th) * py, np.sin(th) * px + np.cos(th) * py]
         )
-        assert np.allclose(pb.grasp.r[:, i], by_hand, atol=1e-12)
+        assert np.allclose(pb.grasp.r[:, i], by_hand, rtol=0, atol=1e-12)
         # the offset matters here: py moves the arm by |py| at every point
         assert np.abs(np.linalg.norm(r_fk, axis=1) - np.hypot(px, py)).max() < 1e-10
         assert abs(py) > 0.05
@@ -86,7 +86,7 @@ def test_moment_row_is_r_cross_f_plus_n(pb):
     f = F.reshape(pb.N, 2, 3)
     moment = sum(r[i, :, 0] * f[:, i, 1] - r[i, :, 1] * f[:, i, 0] + f[:, i, 2] for i in (0, 1))
     assert np.allclose(total[:, 2], moment, rtol=1e-12, atol=1e-9)
-    assert np.allclose(total[:, :2], f[:, 0, :2] + f[:, 1, :2], atol=1e-12)
+    assert np.allclose(total[:, :2], f[:, 0, :2] + f[:, 1, :2], rtol=0, atol=1e-12)
 
 
 def _F0_by_hand(sc, u, x):
@@ -115,9 +115,9 @@ def test_grasp_wrenches_apply_the_panel_wrench(pb, strategy):
     assert res.torque_use().max() <= 1 + 1e-6
     # the internal part produces no net wrench
     Fi = res.internal
-    assert np.allclose(Fi[0, :, :2] + Fi[1, :, :2], 0, atol=1e-9 * scale)
+    assert np.allclose(Fi[0, :, :2] + Fi[1, :, :2], 0, rtol=0, atol=1e-9 * scale)
     ni = sum(r[i, :, 0] * Fi[i, :, 1] - r[i, :, 1] * Fi[i, :, 0] + Fi[i, :, 2] for i in (0, 1))
-    assert np.allclose(ni, 0, atol=1e-9 * scale)
+    assert np.allclose(ni, 0, rtol=0, atol=1e-9 * scale)
 
 
 @pytest.mark.parametrize("strategy", ["none", "optimal"])

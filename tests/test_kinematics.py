@@ -30,8 +30,8 @@ def test_ik_reproduces_grasp_pose(request, fixture):
     for rob in sc.robots:
         jp = joint_path(rob, ps)
         pose = _fk_pose(rob, jp.q)
-        assert np.allclose(pose[:, :2], jp.X[:, :2], atol=1e-12)
-        assert np.allclose(np.angle(np.exp(1j * (pose[:, 2] - jp.X[:, 2]))), 0, atol=1e-12)
+        assert np.allclose(pose[:, :2], jp.X[:, :2], rtol=0, atol=1e-12)
+        assert np.allclose(np.angle(np.exp(1j * (pose[:, 2] - jp.X[:, 2]))), 0, rtol=0, atol=1e-12)
         assert np.all(np.sign(np.sin(jp.q[:, 1])) == rob.elbow)
 
 
@@ -45,7 +45,7 @@ def test_jacobian_finite_differences(paper):
         dq = np.zeros(3)
         dq[j] = h
         fd = (_fk_pose(rob, q + dq) - _fk_pose(rob, q - dq)) / (2 * h)
-        assert np.allclose(J[:, :, j], fd, atol=1e-8)
+        assert np.allclose(J[:, :, j], fd, rtol=0, atol=1e-8)
 
 
 def test_jacobian_matches_pinocchio(paper):
@@ -59,7 +59,7 @@ def test_jacobian_matches_pinocchio(paper):
         pin.updateFramePlacements(model, data)
         Jp = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         ours = tool_jacobian(rob, q[None])[0]
-        assert np.allclose(ours, Jp[[0, 1, 5], :], atol=1e-12)
+        assert np.allclose(ours, Jp[[0, 1, 5], :], rtol=0, atol=1e-12)
         assert np.allclose(data.oMf[fid].translation[:2], forward_kinematics(rob, q)[0, -1])
 
 
@@ -75,13 +75,13 @@ def test_path_derivatives_finite_differences(request, fixture):
         jp_m = joint_path(rob, sample_in_plane(sc.path, s - h))
         dq_fd = (jp_p.q - jp_m.q) / (2 * h)
         ddq_fd = (jp_p.q - 2 * jp.q + jp_m.q) / h**2
-        assert np.allclose(jp.dq, dq_fd, atol=1e-6)
-        assert np.allclose(jp.ddq, ddq_fd, atol=1e-4)
+        assert np.allclose(jp.dq, dq_fd, rtol=0, atol=1e-6)
+        assert np.allclose(jp.ddq, ddq_fd, rtol=0, atol=1e-4)
         X, dX, ddX = grasp_path(rob, sample_in_plane(sc.path, s))
         Xp, _, _ = grasp_path(rob, sample_in_plane(sc.path, s + h))
         Xm, _, _ = grasp_path(rob, sample_in_plane(sc.path, s - h))
-        assert np.allclose(dX, (Xp - Xm) / (2 * h), atol=1e-7)
-        assert np.allclose(ddX, (Xp - 2 * X + Xm) / h**2, atol=1e-4)
+        assert np.allclose(dX, (Xp - Xm) / (2 * h), rtol=0, atol=1e-7)
+        assert np.allclose(ddX, (Xp - 2 * X + Xm) / h**2, rtol=0, atol=1e-4)
 
 
 def test_unreachable_pose_names_robot_and_s():

@@ -83,7 +83,7 @@ def test_a_spatial_payloads_scene_has_its_com_and_full_inertia() -> None:
     mujoco.mju_quat2Mat(R, m.body_iquat[b])
     R = R.reshape(3, 3)
     assert np.allclose(m.body_ipos[b], case.com)
-    assert np.allclose(R @ np.diag(m.body_inertia[b]) @ R.T, np.array(I), atol=1e-12)
+    assert np.allclose(R @ np.diag(m.body_inertia[b]) @ R.T, np.array(I), rtol=0, atol=1e-12)
     assert m.body_mass[b] == pytest.approx(5.5)
     doc = result_to_dict(plan(sc, "optimal"))
     sim = simulate(doc, payload=1)
@@ -301,7 +301,7 @@ def test_the_payload_torque_figure_draws_the_envelope_over_payloads(uncertain) -
         top = lines["max over the 9 payloads"]
         assert np.allclose(top.get_xdata(), res.s, rtol=0, atol=0)
         assert np.allclose(top.get_ydata(), env[:, c], rtol=1e-9, atol=1e-9), c
-        assert np.allclose(lines["nominal payload"].get_ydata(), own[0, :, c], atol=1e-9)
+        assert np.allclose(lines["nominal payload"].get_ydata(), own[0, :, c], rtol=0, atol=1e-9)
     # the robust plan is bound by some payload other than the nominal one
     assert env.max() == pytest.approx(1.0, abs=1e-6) and own[0].max() < 0.99
     for f in figs.values():

@@ -41,7 +41,7 @@ def test_fuzzy_plan_records_everything(fuzzy_plan, paper_problem):
     assert np.allclose(x["e_after"], r.mvc_robots["left"] - r.mvc_robots["right"])
     # the internal wrench is the projection (I − W⁺W) ζ of eq. (17)
     Fint = np.einsum("nij,nj->ni", paper_problem.grasp.P, zeta)
-    assert np.allclose(r.internal.transpose(1, 0, 2).reshape(N, -1), Fint, atol=1e-9)
+    assert np.allclose(r.internal.transpose(1, 0, 2).reshape(N, -1), Fint, rtol=0, atol=1e-9)
     assert r.torque_use().max() <= 1 + 1e-6
 
 

@@ -51,7 +51,7 @@ def _check_plan_invariants(res, pb):
     assert np.allclose(
         np.einsum("nij,nj->ni", pb.grasp.W, res.internal.transpose(1, 0, 2).reshape(pb.N, -1)),
         0,
-        atol=1e-8,
+        rtol=0, atol=1e-8,
     )
     for name, chk in res.limit_checks.items():
         if chk["limit"] is not None:

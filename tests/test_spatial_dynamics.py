@@ -31,7 +31,7 @@ def test_coefficients_reproduce_rnea_along_the_path():
         tau = pin.rnea(arm.model, data, jp.q[k], jp.dq[k] * sd, jp.dq[k] * sdd + jp.ddq[k] * sd**2)
         tau = tau + np.array(fr) * jp.dq[k] * sd
         mine = dy.M[k] * sdd + dy.Q[k] * sd**2 + dy.R[k] * sd + dy.G[k]
-        assert np.allclose(mine, tau, atol=1e-9)
+        assert np.allclose(mine, tau, rtol=0, atol=1e-9)
 
 
 def test_against_crba_and_coriolis_matrix():
@@ -43,6 +43,6 @@ def test_against_crba_and_coriolis_matrix():
         D = np.triu(D) + np.triu(D, 1).T
         C = pin.computeCoriolisMatrix(arm.model, data, q, dq)
         G = pin.computeGeneralizedGravity(arm.model, data, q)
-        assert np.allclose(dy.M[k], D @ dq, atol=1e-10)
-        assert np.allclose(dy.Q[k], D @ ddq + C @ dq, atol=1e-10)
-        assert np.allclose(dy.G[k], G, atol=1e-10)
+        assert np.allclose(dy.M[k], D @ dq, rtol=0, atol=1e-10)
+        assert np.allclose(dy.Q[k], D @ ddq + C @ dq, rtol=0, atol=1e-10)
+        assert np.allclose(dy.G[k], G, rtol=0, atol=1e-10)

@@ -80,7 +80,7 @@ def test_jacobian_against_finite_differences(left):
             Tp, Tm = _fk(arm, q + e), _fk(arm, q - e)
             J_fd[:3, j] = (Tp.translation - Tm.translation) / (2 * h)
             J_fd[3:, j] = Rotation.from_matrix(Tp.rotation @ Tm.rotation.T).as_rotvec() / (2 * h)
-        assert np.allclose(jp.J[k], J_fd, atol=1e-8)
+        assert np.allclose(jp.J[k], J_fd, rtol=0, atol=1e-8)
 
 
 @pytest.mark.parametrize("k", [20, 91, 166])  # not at the spline's knot s = 0.5 (q‴ jumps)
@@ -90,13 +90,13 @@ def test_dq_ddq_against_finite_differences(left, k):
     s = jp.tool.s[k] + np.array([-2 * h, -h, 0.0, h, 2 * h])
     spec = dataclasses.replace(LEFT, q_init=tuple(jp.q[k] - 2 * h * jp.dq[k]))
     fd = joint_path_spatial(load_arm(spec), tool_samples(LEFT, DEMO_PATH, s))
-    assert np.allclose(fd.q[2], jp.q[k], atol=1e-9)
+    assert np.allclose(fd.q[2], jp.q[k], rtol=0, atol=1e-9)
     q = fd.q
     dq_fd = (-q[4] + 8 * q[3] - 8 * q[1] + q[0]) / (12 * h)
     ddq_fd = (-q[4] + 16 * q[3] - 30 * q[2] + 16 * q[1] - q[0]) / (12 * h * h)
-    assert np.allclose(jp.dq[k], dq_fd, atol=1e-8)
-    assert np.allclose(jp.ddq[k], ddq_fd, atol=1e-5)
-    assert np.allclose(jp.ddq[k], (fd.dq[3] - fd.dq[1]) / (2 * h), atol=1e-7)
+    assert np.allclose(jp.dq[k], dq_fd, rtol=0, atol=1e-8)
+    assert np.allclose(jp.ddq[k], ddq_fd, rtol=0, atol=1e-5)
+    assert np.allclose(jp.ddq[k], (fd.dq[3] - fd.dq[1]) / (2 * h), rtol=0, atol=1e-7)
 
 
 def test_unreachable_names_robot_and_s():
@@ -252,7 +252,7 @@ def test_singular_check_cholesky_agrees_with_eigenvalues():
     jp = joint_path_spatial(arm, tool_samples(LEFT, DEMO_PATH, np.linspace(0, 1, 21)))
     assert jp.sigma_min.shape == (21,) and np.all(jp.sigma_min > tol)
     svd = np.linalg.svd(jp.J, compute_uv=False)[:, -1]
-    assert np.allclose(jp.sigma_min, svd, atol=1e-9)
+    assert np.allclose(jp.sigma_min, svd, rtol=0, atol=1e-9)
 
 
 def test_hermite_seeds_reproduce_a_quintic():

@@ -63,12 +63,12 @@ def test_panel_wrench_against_free_flyer_rnea(panel):
         n_origin = R @ tau[3:]
         n_com = n_origin - np.cross(R @ np.array(panel.com), f)
         F0 = fw.A0[k] * sdd + fw.B0[k] * sd**2 + fw.C0[k]
-        assert np.allclose(F0, np.concatenate([f, n_com]), atol=1e-10)
+        assert np.allclose(F0, np.concatenate([f, n_com]), rtol=0, atol=1e-10)
 
 
 def test_panel_box_size_from_inertia():
     p = PanelSpec(mass=4.0, com=(0, 0, 0), inertia=(0.213338667, 0.083338667, 0.296666667))
-    assert np.allclose(p.box_size(), [0.5, 0.8, 0.004], atol=1e-6)
+    assert np.allclose(p.box_size(), [0.5, 0.8, 0.004], rtol=0, atol=1e-6)
 
 
 @pytest.mark.parametrize(
@@ -102,9 +102,9 @@ def test_grasp_map_identities(n):
     gm = grasp_map_spatial(r)
     k = 6 * (n - 1)
     assert gm.W.shape == (41, 6, 6 * n) and gm.B.shape == (41, 6 * n, k)
-    assert np.allclose(gm.W @ gm.Wpinv, np.eye(6), atol=1e-12)
-    assert np.allclose(gm.W @ gm.B, 0, atol=1e-12)
-    assert np.allclose(np.swapaxes(gm.B, 1, 2) @ gm.B, np.eye(k), atol=1e-12)
+    assert np.allclose(gm.W @ gm.Wpinv, np.eye(6), rtol=0, atol=1e-12)
+    assert np.allclose(gm.W @ gm.B, 0, rtol=0, atol=1e-12)
+    assert np.allclose(np.swapaxes(gm.B, 1, 2) @ gm.B, np.eye(k), rtol=0, atol=1e-12)
     if n > 1:  # smooth along s: neighbouring bases differ by O(Δs)
         assert np.abs(np.diff(gm.B, axis=0)).max() < 0.2
     # each robot's wrench at its grasp point sums to F₀ about the COM (explicit moments)
@@ -114,7 +114,7 @@ def test_grasp_map_identities(n):
     F = F.reshape(41, n, 6)
     force = F[:, :, :3].sum(axis=1)
     moment = (np.cross(r, F[:, :, :3]) + F[:, :, 3:]).sum(axis=1)
-    assert np.allclose(np.concatenate([force, moment], axis=1), F0, atol=1e-12)
+    assert np.allclose(np.concatenate([force, moment], axis=1), F0, rtol=0, atol=1e-12)
 
 
 def test_null_basis_is_continuous_on_a_full_turn():

@@ -37,7 +37,7 @@ def _rx(a):
 
 def test_rpy_is_urdf_convention():
     r, p, y = 0.3, -0.7, 2.1
-    assert np.allclose(rotation_from_rpy((r, p, y)), _rz(y) @ _ry(p) @ _rx(r), atol=1e-15)
+    assert np.allclose(rotation_from_rpy((r, p, y)), _rz(y) @ _ry(p) @ _rx(r), rtol=0, atol=1e-15)
     T = pose_from_xyz_rpy((1, 2, 3), (r, p, y))
     assert np.allclose(T.translation, [1, 2, 3])
 
@@ -61,13 +61,13 @@ def test_rates_against_finite_differences(path):
         ss = np.array([sk - h, sk, sk + h])
         ps = sample_pose(path, ss)
         w1_fd = _fd_omega(ps.R, h)[0]
-        assert np.allclose(ps.w1[1], w1_fd, atol=1e-7)
+        assert np.allclose(ps.w1[1], w1_fd, rtol=0, atol=1e-7)
         # dR/ds = [ω′]× R
         dR = (ps.R[2] - ps.R[0]) / (2 * h)
-        assert np.allclose(dR, skew(ps.w1[1]) @ ps.R[1], atol=1e-7)
-        assert np.allclose(ps.w2[1], (ps.w1[2] - ps.w1[0]) / (2 * h), atol=1e-5)
-        assert np.allclose(ps.dp[1], (ps.p[2] - ps.p[0]) / (2 * h), atol=1e-8)
-        assert np.allclose(ps.ddp[1], (ps.dp[2] - ps.dp[0]) / (2 * h), atol=1e-5)
+        assert np.allclose(dR, skew(ps.w1[1]) @ ps.R[1], rtol=0, atol=1e-7)
+        assert np.allclose(ps.w2[1], (ps.w1[2] - ps.w1[0]) / (2 * h), rtol=0, atol=1e-5)
+        assert np.allclose(ps.dp[1], (ps.p[2] - ps.p[0]) / (2 * h), rtol=0, atol=1e-8)
+        assert np.allclose(ps.ddp[1], (ps.dp[2] - ps.dp[0]) / (2 * h), rtol=0, atol=1e-5)
 
 
 def test_scipy_rates_are_body_frame():
@@ -78,8 +78,8 @@ def test_scipy_rates_are_body_frame():
     h, sk = 1e-5, 0.6
     R = rs([sk - h, sk, sk + h]).as_matrix()
     fd = _fd_omega(R, h)[0]
-    assert not np.allclose(rs(sk, 1), fd, atol=1e-3)
-    assert np.allclose(R[1] @ rs(sk, 1), fd, atol=1e-7)
+    assert not np.allclose(rs(sk, 1), fd, rtol=0, atol=1e-3)
+    assert np.allclose(R[1] @ rs(sk, 1), fd, rtol=0, atol=1e-7)
 
 
 def test_line_is_geodesic():
@@ -97,9 +97,9 @@ def test_line_is_geodesic():
 def test_spline_interpolates_waypoints():
     ps = sample_pose(SPLINE, np.linspace(0, 1, 4))
     for k in range(4):
-        assert np.allclose(ps.p[k], SPLINE.xyz[k], atol=1e-12)
-        assert np.allclose(ps.R[k], rotation_from_rpy(SPLINE.rpy[k]), atol=1e-12)
-    assert np.allclose(ps.ddp[[0, -1]], 0, atol=1e-12)  # natural end conditions
+        assert np.allclose(ps.p[k], SPLINE.xyz[k], rtol=0, atol=1e-12)
+        assert np.allclose(ps.R[k], rotation_from_rpy(SPLINE.rpy[k]), rtol=0, atol=1e-12)
+    assert np.allclose(ps.ddp[[0, -1]], 0, rtol=0, atol=1e-12)  # natural end conditions
 
 
 def test_attached_frame_against_finite_differences():
@@ -109,9 +109,9 @@ def test_attached_frame_against_finite_differences():
     a = attached(ps, off, Roff)
     assert np.allclose(a.p[1], ps.p[1] + ps.R[1] @ off)
     assert np.allclose(a.R[1], ps.R[1] @ Roff)
-    assert np.allclose(a.dp[1], (a.p[2] - a.p[0]) / (2 * h), atol=1e-8)
-    assert np.allclose(a.ddp[1], (a.dp[2] - a.dp[0]) / (2 * h), atol=1e-5)
-    assert np.allclose(a.w1[1], _fd_omega(a.R, h)[0], atol=1e-7)
+    assert np.allclose(a.dp[1], (a.p[2] - a.p[0]) / (2 * h), rtol=0, atol=1e-8)
+    assert np.allclose(a.ddp[1], (a.dp[2] - a.dp[0]) / (2 * h), rtol=0, atol=1e-5)
+    assert np.allclose(a.w1[1], _fd_omega(a.R, h)[0], rtol=0, atol=1e-7)
 
 
 @pytest.mark.parametrize(

@@ -79,7 +79,7 @@ def test_base_places_the_root_link():
     pin.framesForwardKinematics(plain, pdata, q)
     f = arm.tool_frame_id
     expected = spec().base * pdata.oMf[plain.getFrameId("tool0")]
-    assert np.allclose(data.oMf[f].homogeneous, expected.homogeneous, atol=1e-14)
+    assert np.allclose(data.oMf[f].homogeneous, expected.homogeneous, rtol=0, atol=1e-14)
     root = arm.model.getFrameId("world")  # the URDF's root link
     assert np.allclose(data.oMf[root].homogeneous, spec().base.homogeneous)
 
@@ -96,7 +96,7 @@ def test_gravity_stays_world_minus_z_for_a_tilted_base():
     z = np.zeros(6)
     G1 = pin.rnea(arm.model, arm.model.createData(), q, z, z)
     G2 = pin.rnea(plain, plain.createData(), q, z, z)
-    assert np.allclose(G1, G2, atol=1e-10) and np.abs(G1).max() > 1
+    assert np.allclose(G1, G2, rtol=0, atol=1e-10) and np.abs(G1).max() > 1
 
 
 def test_model_path_inside_the_wheel():

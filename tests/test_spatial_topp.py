@@ -62,5 +62,6 @@ def test_traversal_time_and_peak_torque_use(rows):
     use = (np.abs(tau).max(axis=0) / pb.limits).reshape(2, 6)
     plan_use = res.torque_use()[:, : N - 1].max(axis=1)  # the plan's, over the same stages
     for i, name in enumerate(("left", "right")):
-        assert np.allclose(use[i], ref["peak_torque_use_none_per_joint"][name], atol=2e-6)
-        assert np.allclose(plan_use[i], ref["peak_torque_use_none_per_joint"][name], atol=2e-6)
+        want = ref["peak_torque_use_none_per_joint"][name]
+        assert np.allclose(use[i], want, rtol=0, atol=2e-6)
+        assert np.allclose(plan_use[i], want, rtol=0, atol=2e-6)
