@@ -493,3 +493,37 @@ def test_a_plan_checked_at_the_ends_only_is_never_ok(stretch):
     assert res.status == "unchecked" and not res.ok
     with pytest.raises(PlanNotFeasibleError):
         sample_plan(res, 1000)
+
+
+def test_interval_points_are_evenly_inside_each_interval():
+    """By hand: 3 points inside [0, 1] and [1, 3] at quarters of each."""
+    s_q, k_q, f_q = interval_points(np.array([0.0, 1.0, 3.0]), 3)
+    np.testing.assert_allclose(s_q, [0.25, 0.5, 0.75, 1.5, 2.0, 2.5], rtol=0, atol=1e-15)
+    assert k_q.tolist() == [0, 0, 0, 1, 1, 1]
+    np.testing.assert_allclose(f_q, [0.25, 0.5, 0.75] * 2, rtol=0, atol=1e-15)
+
+
+def _parabola_samples(vertex: float, peak: float, curv: float = 0.05, n: int = 5) -> np.ndarray:
+    """Samples ``j = 0 … n − 1`` (one spacing apart) of ``peak − curv (j − vertex)²``."""
+    j = np.arange(n, dtype=float)
+    return peak - curv * (j - vertex) ** 2
+
+
+@pytest.mark.parametrize(
+    "vertex, peak, suspect, why",
+    [
+        (0.3, 1.01, True, "vertex 0.7 spacings left of the only triple's middle"),
+        (2.5, 1.01, True, "vertex midway between two samples"),
+        (2.5, 0.99, False, "a peak between samples but below the limit"),
+        (2.0, 1.01, False, "the peak is a sample: nothing hides between samples"),
+        (1.5, 1.0004, False, "1e-4 under 1 + tol/2: an estimate of twice the rise would pass it"),
+    ],
+)
+def test_peak_suspects_of_parabolas_sampled_by_hand(vertex, peak, suspect, why):
+    """The three-point parabola of the check recovers an exact parabola's vertex
+    (tolerance 1e-3, so the line is at 1.0005); the rows are flagged exactly where the
+    hidden peak passes it. One row per case, samples built by hand."""
+    from colift.planning.continuous import _peak_suspects
+
+    v = _parabola_samples(vertex, peak)[None, :]
+    assert bool(_peak_suspects(v, v.max(axis=1), 1e-3)[0]) is suspect, why
