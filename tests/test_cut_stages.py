@@ -104,6 +104,30 @@ def _assert_same(cut, lp, s) -> None:
     assert T == pytest.approx(T_l, rel=1e-12)
 
 
+def _solve_warm(box: BoxRows, s: np.ndarray, stages=CutStages, shared=shared_rows):
+    """The cut solver of ``box`` started from the cuts of a solver of the same rows with
+    every limit at 80 % (as the refinement by tightening replans, but with the limits of
+    the warm start tighter, not looser: its own rows would not hold here)."""
+    tight = dataclasses.replace(box, rad0=0.8 * box.rad0, rad1=0.8 * box.rad1)
+    first = _answers(stages(shared(tight)), s)[3]
+    st = stages(shared(box))
+    assert st.warm(first) > 0
+    return _answers(st, s)
+
+
+def test_a_warm_start_gives_the_stage_lps_optimum() -> None:
+    """Started from another solver's cuts (the same payloads per stage and condition,
+    as rows of its own data) the cut solver still gets the stage LPs' answers, and
+    needs no more cutting rounds than from scratch."""
+    box, s = _box(_scenario(61))
+    warm, cold = _solve_warm(box, s), _solve(box, s)
+    _assert_same(warm, _solve_lp(box, s), s)
+    assert warm[3].rounds <= cold[3].rounds
+    # rows of another shape are not taken
+    other, _ = _box(_scenario(31))
+    assert CutStages(shared_rows(other)).warm(cold[3]) == 0
+
+
 def test_the_groups_are_each_joints_rows_over_the_payloads() -> None:
     """Torque rows: one group per joint, one member per payload, all of the same sign."""
     sc = _scenario(21)
@@ -176,8 +200,8 @@ def test_the_spread_of_a_group_binds_where_it_must() -> None:
 #: one-line mutations of colift/topp/envelope.py, each with the rows it shows on
 MUTATIONS = {
     "upper envelope from the largest bound": (
-        "ph = np.argmin(hv, axis=2)",
-        "ph = np.argmax(hv, axis=2)",
+        "pls, phs = np.argmax(lv, axis=3), np.argmin(hv, axis=3)",
+        "pls, phs = np.argmax(lv, axis=3), np.argmax(hv, axis=3)",
         "torques",
     ),
     "no L ≤ H rows": (
@@ -210,9 +234,15 @@ MUTATIONS = {
         "X = np.stack([xmin])",
         "torques",
     ),
+    "a warm start from the other solver's rows": (
+        "return self._add(tuple(np.concatenate(p) for p in parts))",
+        "return self._cuts.add(np.concatenate(parts[0]), choice_rows(b, "
+        "tuple(np.concatenate(p) for p in parts)))",
+        "warm",
+    ),
     "the cut taken at the wrong payload": (
-        "cl = np.stack([lo[k][i[:, None], g, pl[i]] for k in range(3)], 2)  # (t', g, 3)",
-        "cl = np.stack([lo[k][i[:, None], g, 0 * pl[i]] for k in range(3)], 2)",
+        "cl = np.stack([sh.lo[k][st[:, None], g, pl] for k in range(3)], 2)  # (t', g, 3)",
+        "cl = np.stack([sh.lo[k][st[:, None], g, 0 * pl] for k in range(3)], 2)",
         "torques",
     ),
 }
@@ -240,9 +270,10 @@ def test_a_planted_bug_is_caught(bug) -> None:
         box, s = _box(_scenario(61))
     lp = _solve_lp(box, s)
     mod = _mutant(old, new)
+    solve = _solve_warm if rows == "warm" else _solve
     # (a mutant that never settles raises: it has no fallback here)
     with pytest.raises((AssertionError, RuntimeError)):
-        _assert_same(_solve(box, s, mod.CutStages, mod.shared_rows), lp, s)
+        _assert_same(solve(box, s, mod.CutStages, mod.shared_rows), lp, s)
 
 
 def test_plan_uses_the_cuts_and_matches_the_stage_lps() -> None:

@@ -92,12 +92,13 @@ def _distribution(
 
 
 def _stage_solver(
-    sc: Scenario, pb: Problem, dist: Distribution, box: BoxRows
+    sc: Scenario, pb: Problem, dist: Distribution, box: BoxRows, warm: Any = None
 ) -> tuple[StageSolver, BoxRows, BoxRows | None, dict[str, Any]]:
     """The stage LPs through one :class:`~colift.topp.stages.StageSolver` (eliminated or
     LP rows), with viscous friction linearised conservatively on ``[0, X]``, ``X`` the
     frictionless MVC². Returns the solver, the torque rows it uses, the rate rows and
-    what it reports."""
+    what it reports. ``warm``: the solver of a plan of the same rows with other limits
+    (the refinement by tightening), whose cutting planes a solver of cuts starts from."""
     cap = sc.planner.mvc_cap
     method = sc.planner.optimal_method
     rates = rate_box(pb)  # joint velocity/acceleration rows (η-free), or None
@@ -110,6 +111,8 @@ def _stage_solver(
         stages, info = solver_for(
             dist, box, method, x_max=X, rates=rates, discretization=disc, grid=pb.s
         )
+    if warm is not None and hasattr(stages, "warm") and type(warm) is type(stages):
+        stages.warm(warm)
     return stages, box, rates, info
 
 
@@ -222,14 +225,18 @@ def _result(
 
 
 def _plan_once(
-    sc: Scenario, strat: Strategy, pb: Problem, tighten: np.ndarray | None = None
+    sc: Scenario,
+    strat: Strategy,
+    pb: Problem,
+    tighten: np.ndarray | None = None,
+    warm: Any = None,
 ) -> tuple[PlanResult, dict[str, Any]]:
     """One plan on the grid of ``pb``, with no continuous-time check.
 
     ``tighten`` (N,) scales every limit per grid point for the planning rows
     (refinement by tightening); the check always uses the true limits. Returns the
     result and what the check needs: ``x`` (N,), ``F_int`` (N, w·n), ``F_int_end``
-    (N − 1, w·n).
+    (N − 1, w·n); and the stage solver (``warm`` for a replan of the same grid).
     """
     t_start = time.perf_counter()
     timings = dict(pb.timings)
@@ -239,7 +246,7 @@ def _plan_once(
     extras = dict(dist.extras)
     timings["strategy"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    stages, box, rates, info = _stage_solver(sc, pb, dist, box)
+    stages, box, rates, info = _stage_solver(sc, pb, dist, box, warm)
     extras |= info
     interval = stages.interval(cap * cap)
     timings["mvc"] = time.perf_counter() - t0
@@ -274,6 +281,7 @@ def _plan_once(
         "F_int": mo.F_int,
         "F_int_end": mo.F_int_end,
         "limits": dist.enforces_limits,
+        "stages": stages,
     }
     return res, aux
 
@@ -370,8 +378,9 @@ def _refine_once(
         st.factor = np.ones(st.pb.N) if st.factor is None else st.factor
         st.factor[bad] /= worst[bad]
         st.factor[bad + 1] /= worst[bad]
-        pb_new = st.pb
+        pb_new, warm = st.pb, st.aux.get("stages")
     else:
+        warm = None
         pb_new = build_problem(sc, refine_grid(st.pb.s, bad, parts), arms=st.pb.arms)
     log.info(
         "%s: refinement %d (%s) of %d intervals: %d -> %d points",
@@ -382,7 +391,7 @@ def _refine_once(
         st.pb.N,
         pb_new.N,
     )
-    res_new, aux_new = _plan_once(sc, strat, pb_new, st.factor)
+    res_new, aux_new = _plan_once(sc, strat, pb_new, st.factor, warm)
     st.t_refine += time.perf_counter() - t0
     st.rounds += 1
     if res_new.status == "ok":

@@ -173,41 +173,63 @@ def _normals(D: np.ndarray) -> np.ndarray:
 
 def exact_conditions(
     sh: SharedRows, n: np.ndarray, u: np.ndarray, x: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, Callable[[np.ndarray, np.ndarray], np.ndarray]]:
+) -> tuple[np.ndarray, np.ndarray, Callable[[np.ndarray, np.ndarray], Choice]]:
     """The exact conditions at the points ``(u, x)`` of stages ``n`` (t,). Returns their
     values (t, F + g; ``≤ 0`` where they hold: the facets, then ``L_j − H_j``), the size
     of their terms (t, 1), and a function of some of the points (positions ``i`` in the
-    t) and conditions ``c`` giving the row of the payloads maximal there, as
-    coefficients of ``(u, x, 1)`` (t', 3)."""
-    lo, hi = sh.lo[:, n], sh.hi[:, n]  # (3, t, g, P)
-    uu, xx = u[:, None, None], x[:, None, None]
-    lv = lo[0] * uu + lo[1] * xx + lo[2]  # (t, g, P)
-    hv = hi[0] * uu + hi[1] * xx + hi[2]
-    pl = np.argmax(lv, axis=2)
-    ph = np.argmin(hv, axis=2)
-    L = np.take_along_axis(lv, pl[..., None], 2)[..., 0]  # (t, g)
-    H = np.take_along_axis(hv, ph[..., None], 2)[..., 0]
-    # the facets by one product per stage: the points of a stage side by side
+    t) and conditions ``c`` giving the payloads maximal there (:data:`Choice`; their
+    rows: :func:`choice_rows`).
+
+    The points are laid out per stage asked, side by side (``S`` slots: a stage is asked
+    at most a few points at once), so each stage's coefficients are read once, not once
+    per point (the same products, term by term, as point by point)."""
+    stages, at = np.unique(n, return_inverse=True)
     slot = _slots(n)
-    LH = np.zeros((sh.N, 2 * L.shape[1], int(slot.max(initial=-1)) + 1))
-    LH[n, :, slot] = np.concatenate([L, H], 1)
-    facets = (sh.nu_both @ LH)[n, :, slot]  # (t, F)
+    shape = (stages.size, int(slot.max(initial=-1)) + 1)
+    U, X, have = np.zeros(shape), np.zeros(shape), np.zeros(shape, dtype=bool)
+    U[at, slot], X[at, slot], have[at, slot] = u, x, True
+    lo, hi = sh.lo[:, stages, None], sh.hi[:, stages, None]  # (3, n', 1, g, P)
+    uu, xx = U[:, :, None, None], X[:, :, None, None]
+    lv = lo[0] * uu + lo[1] * xx + lo[2]  # (n', S, g, P)
+    hv = hi[0] * uu + hi[1] * xx + hi[2]
+    pls, phs = np.argmax(lv, axis=3), np.argmin(hv, axis=3)
+    Ls = np.take_along_axis(lv, pls[..., None], 3)[..., 0]  # (n', S, g)
+    Hs = np.take_along_axis(hv, phs[..., None], 3)[..., 0]
+    # the facets by one product per stage: the points of a stage side by side
+    LH = np.where(have[:, None, :], np.concatenate([Ls, Hs], 2).transpose(0, 2, 1), 0.0)
+    facets = (sh.nu_both[stages] @ LH)[at, :, slot]  # (t, F)
+    L, H, pl, ph = Ls[at, slot], Hs[at, slot], pls[at, slot], phs[at, slot]  # (t, g)
     value = np.concatenate([facets, L - H], 1)
     # the terms' size: ‖ν‖₁ ≤ √(k + 1) ≤ the number of groups, times the largest bound
     scale = (L.shape[1] * (np.abs(L).max(axis=1) + np.abs(H).max(axis=1)))[:, None]
-    mp, mm = sh.nu_pos, sh.nu_neg
-    F = mp.shape[1]
 
-    def rows(i: np.ndarray, c: np.ndarray) -> np.ndarray:
-        g = np.arange(lo.shape[2])[None, :]
-        cl = np.stack([lo[k][i[:, None], g, pl[i]] for k in range(3)], 2)  # (t', g, 3)
-        ch = np.stack([hi[k][i[:, None], g, ph[i]] for k in range(3)], 2)
-        f, st = np.minimum(c, F - 1), n[i]
-        facet = np.einsum("tg,tgc->tc", mp[st, f], cl) + np.einsum("tg,tgc->tc", mm[st, f], ch)
-        own = np.take_along_axis(cl - ch, np.maximum(c - F, 0)[:, None, None], 1)[:, 0]
-        return np.where((c < F)[:, None], facet, own)
+    def choice(i: np.ndarray, c: np.ndarray) -> Choice:
+        return n[i], c, pl[i], ph[i]
 
-    return value, scale, rows
+    return value, scale, choice
+
+
+#: exact conditions with a member chosen per group: stages ``st`` (t',), conditions
+#: ``c`` (t',; the facets first, then the groups' ``L_j − H_j``), the members taken for
+#: each group's ``L`` and ``H`` (t', g) each
+Choice = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+def choice_rows(sh: SharedRows, choice: Choice) -> np.ndarray:
+    """The rows (t', 3; coefficients of ``(u, x, 1)``) of the exact conditions with the
+    members of ``choice`` (:data:`Choice`). Whatever members are chosen, a row is implied
+    by the exact conditions (each ``L_j`` is a maximum over the members, each ``H_j`` a
+    minimum), so it is a valid cut of any :class:`SharedRows` of the same shape."""
+    st, c, pl, ph = choice
+    F = sh.nu_pos.shape[1]
+    g = np.arange(sh.lo.shape[2])[None, :]
+    cl = np.stack([sh.lo[k][st[:, None], g, pl] for k in range(3)], 2)  # (t', g, 3)
+    ch = np.stack([sh.hi[k][st[:, None], g, ph] for k in range(3)], 2)
+    f = np.minimum(c, F - 1)
+    facet = np.einsum("tg,tgc->tc", sh.nu_pos[st, f], cl)
+    facet += np.einsum("tg,tgc->tc", sh.nu_neg[st, f], ch)
+    own = np.take_along_axis(cl - ch, np.maximum(c - F, 0)[:, None, None], 1)[:, 0]
+    return np.where((c < F)[:, None], facet, own)
 
 
 def _slots(st: np.ndarray) -> np.ndarray:
@@ -296,6 +318,8 @@ class CutStages:
         self._cuts = _Cuts(shared.N)
         self.rounds = 0
         self.fallbacks = 0
+        #: the exact conditions cut so far (:data:`Choice` each), for :meth:`warm`
+        self.choices: list[Choice] = []
         # every facet with the payloads that bind at rest
         seed = _seed(shared)
         self._cuts.add(np.repeat(np.arange(shared.N), seed.shape[1]), seed.reshape(-1, 3))
@@ -324,7 +348,7 @@ class CutStages:
         b, n = np.nonzero(ask)
         bad = np.zeros((0, 1), dtype=bool)
         if n.size:
-            value, scale, rows = exact_conditions(self.shared, n, u[b, n], x[b, n])
+            value, scale, choice = exact_conditions(self.shared, n, u[b, n], x[b, n])
             self.rounds += 1
             bad = value > CUT_RTOL * (scale + 1.0)
         for k, tag in enumerate(tags):  # remember what holds
@@ -339,7 +363,22 @@ class CutStages:
         if not bad.any():
             return False
         i, c = np.nonzero(bad)
-        return self._cuts.add(n[i], rows(i, c)) > 0
+        return self._add(choice(i, c)) > 0
+
+    def _add(self, choice: Choice) -> int:
+        self.choices.append(choice)
+        return self._cuts.add(choice[0], choice_rows(self.shared, choice))
+
+    def warm(self, other: CutStages) -> int:
+        """Start from the cuts ``other`` found: the same payloads per stage and
+        condition, as rows of this solver's own data (a replan of the same payload set
+        with tightened limits needs most of them again). Nothing where the two sets'
+        shapes differ; returns how many rows were added."""
+        a, b = self.shared, other.shared
+        if a.lo.shape != b.lo.shape or a.nu.shape != b.nu.shape or not other.choices:
+            return 0
+        parts = list(zip(*other.choices, strict=True))
+        return self._add(tuple(np.concatenate(p) for p in parts))  # type: ignore[arg-type]
 
     def _given_up(self, what: str) -> object:
         self.fallbacks += 1
