@@ -128,6 +128,35 @@ def test_a_warm_start_gives_the_stage_lps_optimum() -> None:
     assert CutStages(shared_rows(other)).warm(cold[3]) == 0
 
 
+def test_a_warm_start_keeps_what_it_knows_only_where_the_data_are_the_same() -> None:
+    """Warmed from a solver whose limits are 25 % looser at stages 20–40 only, the cut
+    solver takes over the points found exact at the other stages (they are not
+    evaluated again) but not at those: there the looser plan's forward points violate
+    its own conditions, and asking them adds cuts. Its answers are the stage LPs'."""
+    _warm_knowledge(envelope)
+
+
+def _warm_knowledge(env: types.ModuleType) -> None:
+    """The test above on the module ``env`` (colift.topp.envelope or a mutant)."""
+    box, s = _box(_scenario(61))
+    looser = np.ones(s.size)
+    looser[20:41] = 1.25
+    loose = dataclasses.replace(box, rad0=box.rad0 * looser[:, None])
+    first = _answers(env.CutStages(env.shared_rows(loose)), s)[3]
+    st = env.CutStages(env.shared_rows(box))
+    assert st.warm(first) > 0
+    ku, kx = st._known["forward"]
+    assert np.isfinite(ku[:20]).all() and np.isnan(ku[20:41]).all()
+    u, x = first._known["forward"]
+    n = np.arange(20, 41)
+    value, scale, _ = env.exact_conditions(st.shared, n, u[n], x[n])
+    assert (value > 1e-9 * (scale + 1.0)).any()  # the looser plan breaks the true rows
+    U, X = np.full((1, s.size), np.nan), np.full((1, s.size), np.nan)
+    U[0, n], X[0, n] = u[n], x[n]
+    assert st._cut(U, X, ("forward",))
+    _assert_same(_answers(st, s), _solve_lp(box, s), s)
+
+
 def test_the_groups_are_each_joints_rows_over_the_payloads() -> None:
     """Torque rows: one group per joint, one member per payload, all of the same sign."""
     sc = _scenario(21)
@@ -240,6 +269,11 @@ MUTATIONS = {
         "tuple(np.concatenate(p) for p in parts)))",
         "warm",
     ),
+    "a warm start's knowledge taken at changed stages": (
+        "same &= np.all(a.nu == b.nu, axis=(1, 2))",
+        "same |= True",
+        "known",
+    ),
     "the cut taken at the wrong payload": (
         "cl = np.stack([sh.lo[k][st[:, None], g, pl] for k in range(3)], 2)  # (t', g, 3)",
         "cl = np.stack([sh.lo[k][st[:, None], g, 0 * pl] for k in range(3)], 2)",
@@ -270,6 +304,10 @@ def test_a_planted_bug_is_caught(bug) -> None:
         box, s = _box(_scenario(61))
     lp = _solve_lp(box, s)
     mod = _mutant(old, new)
+    if rows == "known":
+        with pytest.raises(AssertionError):
+            _warm_knowledge(mod)
+        return
     solve = _solve_warm if rows == "warm" else _solve
     # (a mutant that never settles raises: it has no fallback here)
     with pytest.raises((AssertionError, RuntimeError)):

@@ -372,11 +372,17 @@ class CutStages:
     def warm(self, other: CutStages) -> int:
         """Start from the cuts ``other`` found: the same payloads per stage and
         condition, as rows of this solver's own data (a replan of the same payload set
-        with tightened limits needs most of them again). Nothing where the two sets'
-        shapes differ; returns how many rows were added."""
+        with tightened limits needs most of them again); and, at the stages whose data
+        are the same as ``other``'s to the bit, the points it found exact (they are
+        not evaluated again). Nothing where the two sets' shapes differ; returns how
+        many rows were added."""
         a, b = self.shared, other.shared
         if a.lo.shape != b.lo.shape or a.nu.shape != b.nu.shape or not other.choices:
             return 0
+        same = np.all(a.lo == b.lo, axis=(0, 2, 3)) & np.all(a.hi == b.hi, axis=(0, 2, 3))
+        same &= np.all(a.nu == b.nu, axis=(1, 2))
+        for tag, (ku, kx) in other._known.items():
+            self._known[tag] = (np.where(same, ku, np.nan), np.where(same, kx, np.nan))
         parts = list(zip(*other.choices, strict=True))
         return self._add(tuple(np.concatenate(p) for p in parts))  # type: ignore[arg-type]
 
