@@ -235,3 +235,43 @@ def test_degenerate_stage_optima_of_many_payloads_are_exact(monkeypatch) -> None
     prof_ref = ref.reachability(s, x_cap=1e4)
     assert ref.fallbacks > lp.fallbacks
     np.testing.assert_allclose(prof.x, prof_ref.x, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("name", "obj", "grid", "zooms"),
+    [("paper", PAPER_UNC, 61, "differ"), ("ur5-pair", UR5_UNC, 41, "agree")],
+)
+def test_the_check_of_all_payloads_at_once_is_each_payloads_own(name, obj, grid, zooms) -> None:
+    """``check_payloads`` searches the samples of every payload for peaks at once
+    (``check_rows_many``); the oracle checks each payload on its own (``check_rows``, no
+    cache or memo shared): the same ratios at the same points, to the bit, and the same
+    worst per interval. On ``paper`` the payloads zoom into different intervals, so a
+    payload given another's zoom shows there (on ``ur5-pair`` they zoom alike: measured
+    with 1–4 samples and tolerances 1e-2 to 1e-6)."""
+    from colift.planning.continuous import check_rows
+    from colift.planning.robust import _along, check_payloads
+
+    sc = _uncertain(name, grid, **obj)
+    res = plan(sc, "optimal", check=False)
+    pb = build_problem(sc, res.s)
+    n = pb.N
+    aux = {
+        "x": res.sdot**2,
+        "F_int": res.internal.transpose(1, 0, 2).reshape(n, -1),
+        "F_int_end": res.internal_end.transpose(1, 0, 2).reshape(n - 1, -1),
+        "limits": True,
+    }
+    samples, tol = 3, 1e-4
+    worst, _, every = check_payloads(pb, res, aux, samples, tol, {})
+    own_worst, sizes = np.zeros(n - 1), set()  # (the points each payload checked)
+    for k, p in enumerate(pb.payload_problems()):
+        w, rr = check_rows(
+            p, res.sddot, aux["x"], *_along(p, res), aux["F_int"], aux["F_int_end"], samples, tol
+        )
+        assert np.isfinite(rr.ratio).all() and rr.ratio.max() > 0.5
+        np.testing.assert_array_equal(every[k].ratio, rr.ratio)
+        np.testing.assert_array_equal(every[k].s, rr.s)
+        own_worst = np.maximum(own_worst, w)
+        sizes.add(rr.s.tobytes())
+    np.testing.assert_array_equal(worst, own_worst)
+    assert (len(sizes) > 1) == (zooms == "differ")

@@ -42,6 +42,7 @@ __all__ = [
     "MotionSamples",
     "RowRatios",
     "check_rows",
+    "check_rows_many",
     "dense_check",
     "interval_points",
     "motion_at",
@@ -309,14 +310,22 @@ def _peak_suspects(values: np.ndarray, top: np.ndarray, tol: float) -> np.ndarra
     around the largest sample: a peak between the last inner sample and the interval's
     end has its largest sample at the end.)
     """
-    a, b, c = values[:, :-2], values[:, 1:-1], values[:, 2:]
-    curv = a - 2.0 * b + c  # < 0 where concave (equal spacing of the samples)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        off = (a - c) / (2.0 * curv)  # vertex, in sample spacings from the middle one
-        peak = b - (c - a) ** 2 / (8.0 * curv)
-    inside = (curv < 0) & (np.abs(off) <= 1.0)
-    est = np.where(inside, peak, -np.inf).max(axis=1)
+    cols = _columns(values)
+    est = np.full(values.shape[0], -np.inf)
+    for a, b, c in zip(cols, cols[1:], cols[2:], strict=False):  # each triple, every row
+        curv = a - 2.0 * b + c  # < 0 where concave (equal spacing of the samples)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            off = (a - c) / (2.0 * curv)  # vertex, in sample spacings from the middle one
+            peak = b - (c - a) ** 2 / (8.0 * curv)
+        inside = (curv < 0) & (np.abs(off) <= 1.0)
+        est = np.maximum(est, np.where(inside, peak, -np.inf))
     return (est > 1.0 + tol / 2) & (est > top + PEAK_GAIN)
+
+
+def _columns(values: np.ndarray) -> np.ndarray:
+    """The columns of ``values`` (n, P) as contiguous rows (P, n): the samples are few,
+    the rows many, so the arithmetic runs along the rows."""
+    return np.ascontiguousarray(values.T)
 
 
 #: a row that moves by more than this fraction of its limit between two samples of an
@@ -331,7 +340,10 @@ def _steep(values: np.ndarray, top: np.ndarray, tol: float) -> np.ndarray:
     ``stretch`` at 121 points a torque passes zero and peaks at 1.083 between the last
     inner sample, 0.491, and the interval's end, 0.889; no parabola through the
     samples shows it)."""
-    step = np.abs(np.diff(values, axis=1)).max(axis=1)
+    cols = _columns(values)
+    step = np.zeros(values.shape[0])
+    for a, b in zip(cols, cols[1:], strict=False):
+        step = np.maximum(step, np.abs(b - a))
     return (step > ZOOM_STEP) & (top + step > 1.0 + tol / 2)
 
 
@@ -362,9 +374,8 @@ def _zoom_of_parts(
     ki, ri = np.nonzero(top > 0.5 * (1.0 + tol / 2))
     out = np.zeros(first.shape[0], dtype=bool)
     if ki.size:
-        v = np.concatenate(
-            [first[ki, ri][:, None], inner[ki, :, ri], last[ki, ri][:, None]], axis=1
-        )  # (n, P)
+        cols = [first[ki, ri], *(inner[ki, j, ri] for j in range(inner.shape[1])), last[ki, ri]]
+        v = np.stack(cols).T  # (n, P), each sample's column contiguous
         t = top[ki, ri]
         out[ki[_peak_suspects(v, t, tol) | _steep(v, t, tol)]] = True
     return out, top
@@ -424,9 +435,102 @@ def check_rows(
     leaves out the ``[limits]`` rows (strategies that do not enforce them: ``none``,
     ``fuzzy`` only report them, at the grid points).
     """
+    return check_rows_many(
+        [(pb, torques, wrenches)],
+        u,
+        x,
+        F_int,
+        F_int_end,
+        samples,
+        tol,
+        cache,
+        limits,
+        arm_memo,
+    )[0]
+
+
+def check_rows_many(
+    payloads: list[tuple[Problem, np.ndarray, np.ndarray]],
+    u: np.ndarray,
+    x: np.ndarray,
+    F_int: np.ndarray,
+    F_int_end: np.ndarray,
+    samples: int,
+    tol: float,
+    cache: dict[Any, Points] | None = None,
+    limits: bool = True,
+    arm_memo: dict[Any, list[np.ndarray]] | None = None,
+) -> list[tuple[np.ndarray, RowRatios]]:
+    """:func:`check_rows` of one motion for several problems (the payloads of a set:
+    one grid, the same rows), each with its node ``torques`` and ``wrenches``: the
+    same answers, with the samples' search for peaks between them
+    (:func:`_zoom_of_parts`) done for all of them at once."""
+    got = [
+        _sampled(p, u, x, tau, F, F_int, F_int_end, samples, cache, limits, arm_memo)
+        for p, tau, F in payloads
+    ]
+    if samples > 0:
+        zoom, top = _zoom_of_parts(
+            np.concatenate([g.first for g in got]),
+            np.concatenate([g.inner for g in got]),
+            np.concatenate([g.last for g in got]),
+            tol,
+        )
+        n = got[0].first.shape[0]
+        for i, g in enumerate(got):
+            g.zoomed(zoom[i * n : (i + 1) * n], top[i * n : (i + 1) * n])
+    return [(g.worst, g.rows()) for g in got]
+
+
+@dataclass
+class _Sampled:
+    """One problem's check before the zoom: the ratios at the nodes, the interval ends
+    and the samples (``parts``), the worst per interval so far, the samples of each
+    interval and row (``first``, ``inner``, ``last``; :func:`_zoom_of_parts`), and how
+    to evaluate more points inside intervals (``inside(intervals, m)``)."""
+
+    parts: list[RowRatios]
+    worst: np.ndarray
+    first: np.ndarray
+    inner: np.ndarray
+    last: np.ndarray
+    inside: Any
+
+    def zoomed(self, zoom_mask: np.ndarray, top: np.ndarray) -> None:
+        """Take the largest sample per interval, and evaluate the zoomed intervals."""
+        self.worst = np.maximum(self.worst, top.max(axis=1))
+        zoom = np.flatnonzero(zoom_mask)
+        if zoom.size:
+            dense = self.inside(zoom, ZOOM_SAMPLES)
+            self.worst[zoom] = np.maximum(
+                self.worst[zoom], dense.ratio.max(axis=1).reshape(zoom.size, -1).max(axis=1)
+            )
+            self.parts.append(dense)
+
+    def rows(self) -> RowRatios:
+        return RowRatios(
+            s=np.concatenate([r.s for r in self.parts]),
+            ratio=np.concatenate([r.ratio for r in self.parts], axis=0),
+            labels=self.parts[0].labels,
+        )
+
+
+def _sampled(
+    pb: Problem,
+    u: np.ndarray,
+    x: np.ndarray,
+    torques: np.ndarray,
+    wrenches: np.ndarray,
+    F_int: np.ndarray,
+    F_int_end: np.ndarray,
+    samples: int,
+    cache: dict[Any, Points] | None,
+    limits: bool,
+    arm_memo: dict[Any, list[np.ndarray]] | None,
+) -> _Sampled:
+    """:func:`check_rows` up to the zoom (its arguments)."""
     s = pb.s
     N = s.shape[0]
-    k = np.arange(N - 1)
     u_nodes = np.append(u, u[-1])  # the last node: the last interval's s̈
     sd = np.sqrt(np.maximum(x, 0.0))
     qd = np.stack([jp.dq * sd[:, None] for jp in pb.joints])
@@ -435,7 +539,6 @@ def check_rows(
     nodes = row_ratios(pb, s, torques, wrenches, F_nodes, qd, qdd, limits)
     end = _ends(pb, u, x, F_int_end)
     ends = row_ratios(pb, s[1:], end.torques, end.wrenches, end.internal, end.qd, end.qdd, limits)
-    parts = [nodes, ends]
     worst = np.maximum(nodes.ratio[:-1].max(axis=1), ends.ratio.max(axis=1))
 
     def inside(ks: np.ndarray, m: int) -> RowRatios:
@@ -456,26 +559,13 @@ def check_rows(
         mo = motion_at(pts, kq, f, s, u, x, F_int[:-1], F_int_end, arm_memo)
         return row_ratios(pb, sq, mo.torques, mo.wrenches, mo.internal, mo.qd, mo.qdd, limits)
 
-    if samples > 0:
-        mid = inside(k, samples)
-        R = mid.ratio.shape[1]
-        zoom_mask, top = _zoom_of_parts(
-            nodes.ratio[:-1], mid.ratio.reshape(N - 1, samples, R), ends.ratio, tol
-        )
-        worst = np.maximum(worst, top.max(axis=1))
-        parts.append(mid)
-        zoom = np.flatnonzero(zoom_mask)
-        if zoom.size:
-            dense = inside(zoom, ZOOM_SAMPLES)
-            worst[zoom] = np.maximum(
-                worst[zoom], dense.ratio.max(axis=1).reshape(zoom.size, -1).max(axis=1)
-            )
-            parts.append(dense)
-    return worst, RowRatios(
-        s=np.concatenate([r.s for r in parts]),
-        ratio=np.concatenate([r.ratio for r in parts], axis=0),
-        labels=nodes.labels,
-    )
+    parts = [nodes, ends]
+    if samples <= 0:
+        return _Sampled(parts, worst, nodes.ratio[:-1], nodes.ratio[:0], ends.ratio, inside)
+    mid = inside(np.arange(N - 1), samples)
+    parts.append(mid)
+    inner = mid.ratio.reshape(N - 1, samples, mid.ratio.shape[1])
+    return _Sampled(parts, worst, nodes.ratio[:-1], inner, ends.ratio, inside)
 
 
 def refine_grid(s: np.ndarray, bad: np.ndarray, parts: np.ndarray | int = 2) -> np.ndarray:

@@ -17,7 +17,7 @@ from ..problem.boxes import payload_label
 from ..problem.points import Points
 from ..problem.problem import Problem
 from ..problem.torques import recompute_torques
-from .continuous import RowRatios, check_rows, row_ratios
+from .continuous import RowRatios, check_rows_many, row_ratios
 from .result import PlanResult
 
 __all__ = [
@@ -64,26 +64,25 @@ def check_payloads(
     every payload: the worst ratio per interval over all of them (N − 1,), the rows of
     the payload that comes nearest a limit, and every payload's rows. The sample
     points' kinematics (``cache``) and the arms' own torques there are shared by every
-    payload; only the panel's wrench differs."""
+    payload; only the panel's wrench differs; the search for peaks between the samples
+    runs for every payload at once (:func:`~colift.planning.continuous.check_rows_many`)."""
+    memo: dict[Any, list[np.ndarray]] = {}
+    problems = pb.payload_problems()
+    got = check_rows_many(
+        [(p, *_along(p, res)) for p in problems],
+        res.sddot,
+        aux["x"],
+        aux["F_int"],
+        aux["F_int_end"],
+        samples,
+        tol,
+        cache,
+        aux["limits"],
+        memo,
+    )
     worst = np.zeros(pb.N - 1)
     every = []
-    memo: dict[Any, list[np.ndarray]] = {}
-    for k, p in enumerate(pb.payload_problems()):
-        tau, F = _along(p, res)
-        w, rr = check_rows(
-            p,
-            res.sddot,
-            aux["x"],
-            tau,
-            F,
-            aux["F_int"],
-            aux["F_int_end"],
-            samples,
-            tol,
-            cache,
-            aux["limits"],
-            memo,
-        )
+    for k, (w, rr) in enumerate(got):
         worst = np.maximum(worst, w)
         every.append(_labelled(rr, k))
     top = max(every, key=lambda rr: float(rr.ratio.max(initial=0.0)))
