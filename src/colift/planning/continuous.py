@@ -168,7 +168,7 @@ def motion_at(
     x: np.ndarray,
     F_int_lo: np.ndarray,
     F_int_hi: np.ndarray,
-    arm_memo: dict[Any, list[np.ndarray]] | None = None,
+    arm_memo: dict[Any, Any] | None = None,
     state: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> MotionSamples:
     """The motion at the points ``pts`` (:class:`~colift.problem.Points`), inside intervals.
@@ -190,53 +190,67 @@ def motion_at(
         Internal wrench at the left end of each interval (the node's) and at its right
         end for the interval's ``s̈``, stacked ``(N − 1, 3n)`` [N, N·m].
     arm_memo
-        The arms' own torques ``ID + R_visc q̇`` per robot, kept across calls for the
-        same points and motion (they do not depend on the payload: the check of several
-        payloads computes them once).
+        What no payload changes (:func:`_arm_part`: the arms' own torques
+        ``ID + R_visc q̇`` per robot, the projected internal wrench, ``q``, ``q̇``,
+        ``q̈``), kept across calls for the same points and motion: the check of several
+        payloads computes them once.
     state
         ``(s̈, ṡ²)`` (M,) each of a smooth plan (:mod:`colift.topp.smooth`), not ``u``, ``x``.
     """
     uq = u[k_q] if state is None else state[0]
     xq = np.maximum(x[k_q] + 2.0 * uq * (pts.s - s[k_q]) if state is None else state[1], 0.0)
     sd = np.sqrt(xq)
-    g = pts.grasp
-    if F_int_lo.any() or F_int_hi.any():
-        lerp = (1.0 - f_q)[:, None] * F_int_lo[k_q] + f_q[:, None] * F_int_hi[k_q]
-        # the interpolated internal wrench projected onto null(W): (I − W⁺W) v = v − W⁺(Wv)
-        F_int = lerp - g.pinv_times(g.times(lerp))
-        F = g.pinv_times(pts.wrench.at(uq, xq)) + F_int
-    else:  # no internal wrench (none)
-        F = g.pinv_times(pts.wrench.at(uq, xq))
-        F_int = np.zeros_like(F)
+    key = (id(pts.joints), pts.s.tobytes())
+    part = None if arm_memo is None else arm_memo.get(key)
+    if part is None:
+        part = _arm_part(pts, k_q, f_q, uq, xq, sd, F_int_lo, F_int_hi)
+        if arm_memo is not None:
+            arm_memo[key] = part
+    own, F_int, q, qd, qdd, moving = part
+    F = pts.grasp.pinv_times(pts.wrench.at(uq, xq))
+    if moving:
+        F = F + F_int
     ix = pts.index
     tau = np.empty((pts.s.shape[0], ix.nq))
-    qd, qdd = [], []
-    key = (id(pts.joints), pts.s.tobytes())
-    own = None if arm_memo is None else arm_memo.get(key)
-    if own is None:
-        own = []
-    for i, (jp, arm) in enumerate(zip(pts.joints, pts.arms, strict=True)):
-        v = jp.dq * sd[:, None]
-        a = jp.dq * uq[:, None] + jp.ddq * xq[:, None]
-        if len(own) <= i:
-            own.append(inverse_dynamics(arm, jp.q, v, a) + arm.friction * v)
-        tau_i = own[i] + np.einsum("mji,mj->mi", jp.J, F[:, ix.wrench(i)])
-        tau[:, ix.joints(i)] = tau_i
-        qd.append(v)
-        qdd.append(a)
-    if arm_memo is not None:
-        arm_memo[key] = own
+    for i, jp in enumerate(pts.joints):
+        tau[:, ix.joints(i)] = own[i] + np.einsum("mji,mj->mi", jp.J, F[:, ix.wrench(i)])
     return MotionSamples(
         s=pts.s,
         sdot=sd,
         sddot=uq,
-        q=np.stack([jp.q for jp in pts.joints]),
-        qd=np.stack(qd),
-        qdd=np.stack(qdd),
+        q=q,
+        qd=qd,
+        qdd=qdd,
         torques=ix.robot_major(tau),
         wrenches=ix.wrench_robot_major(F),
         internal=ix.wrench_robot_major(F_int),
     )
+
+
+def _arm_part(
+    pts: Points, k_q: np.ndarray, f_q: np.ndarray, uq: np.ndarray, xq: np.ndarray,
+    sd: np.ndarray, F_int_lo: np.ndarray, F_int_hi: np.ndarray,
+) -> tuple[list[np.ndarray], np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]:
+    """What :func:`motion_at` computes that no payload changes: the arms' own torques
+    ``ID + R_visc q̇`` per robot, the internal wrench (projected onto null(W)), ``q``,
+    ``q̇``, ``q̈`` (n, M, ·), and whether there is an internal wrench at all."""
+    moving = bool(F_int_lo.any() or F_int_hi.any())
+    g = pts.grasp
+    if moving:
+        lerp = (1.0 - f_q)[:, None] * F_int_lo[k_q] + f_q[:, None] * F_int_hi[k_q]
+        # the interpolated internal wrench projected onto null(W): (I − W⁺W) v = v − W⁺(Wv)
+        F_int = lerp - g.pinv_times(g.times(lerp))
+    else:  # no internal wrench (none)
+        F_int = np.zeros((pts.s.shape[0], pts.index.nw))
+    own, qd, qdd = [], [], []
+    for jp, arm in zip(pts.joints, pts.arms, strict=True):
+        v = jp.dq * sd[:, None]
+        a = jp.dq * uq[:, None] + jp.ddq * xq[:, None]
+        own.append(inverse_dynamics(arm, jp.q, v, a) + arm.friction * v)
+        qd.append(v)
+        qdd.append(a)
+    q = np.stack([jp.q for jp in pts.joints])
+    return own, F_int, q, np.stack(qd), np.stack(qdd), moving
 
 
 def row_ratios(
@@ -419,7 +433,7 @@ def check_rows(
     tol: float,
     cache: dict[Any, Points] | None = None,
     limits: bool = True,
-    arm_memo: dict[Any, list[np.ndarray]] | None = None,
+    arm_memo: dict[Any, Any] | None = None,
 ) -> tuple[np.ndarray, RowRatios]:
     """Row ratios at the nodes, at every interval's right end (with its ``s̈``) and inside.
 
@@ -435,18 +449,8 @@ def check_rows(
     leaves out the ``[limits]`` rows (strategies that do not enforce them: ``none``,
     ``fuzzy`` only report them, at the grid points).
     """
-    return check_rows_many(
-        [(pb, torques, wrenches)],
-        u,
-        x,
-        F_int,
-        F_int_end,
-        samples,
-        tol,
-        cache,
-        limits,
-        arm_memo,
-    )[0]
+    one = [(pb, torques, wrenches)]
+    return check_rows_many(one, u, x, F_int, F_int_end, samples, tol, cache, limits, arm_memo)[0]
 
 
 def check_rows_many(
@@ -459,12 +463,11 @@ def check_rows_many(
     tol: float,
     cache: dict[Any, Points] | None = None,
     limits: bool = True,
-    arm_memo: dict[Any, list[np.ndarray]] | None = None,
+    arm_memo: dict[Any, Any] | None = None,
 ) -> list[tuple[np.ndarray, RowRatios]]:
-    """:func:`check_rows` of one motion for several problems (the payloads of a set:
-    one grid, the same rows), each with its node ``torques`` and ``wrenches``: the
-    same answers, with the samples' search for peaks between them
-    (:func:`_zoom_of_parts`) done for all of them at once."""
+    """:func:`check_rows` of one motion for several problems (a payload set's: one grid,
+    the same rows), each with its node ``torques`` and ``wrenches``: the same answers,
+    the search for peaks between samples (:func:`_zoom_of_parts`) done for all at once."""
     got = [
         _sampled(p, u, x, tau, F, F_int, F_int_end, samples, cache, limits, arm_memo)
         for p, tau, F in payloads
@@ -526,7 +529,7 @@ def _sampled(
     samples: int,
     cache: dict[Any, Points] | None,
     limits: bool,
-    arm_memo: dict[Any, list[np.ndarray]] | None,
+    arm_memo: dict[Any, Any] | None,
 ) -> _Sampled:
     """:func:`check_rows` up to the zoom (its arguments)."""
     s = pb.s
