@@ -229,8 +229,13 @@ def test_the_spread_of_a_group_binds_where_it_must() -> None:
 #: one-line mutations of colift/topp/envelope.py, each with the rows it shows on
 MUTATIONS = {
     "upper envelope from the largest bound": (
-        "pls, phs = np.argmax(lv, axis=3), np.argmin(hv, axis=3)",
-        "pls, phs = np.argmax(lv, axis=3), np.argmax(hv, axis=3)",
+        "Ls, Hs = lv.max(axis=3), hv.min(axis=3)  # (n', S, g)",
+        "Ls, Hs = lv.max(axis=3), hv.max(axis=3)  # (n', S, g)",
+        "torques",
+    ),
+    "the cut's upper members from the largest bound": (
+        "return n[i], c, np.argmax(lv[where], axis=2), np.argmin(hv[where], axis=2)",
+        "return n[i], c, np.argmax(lv[where], axis=2), np.argmax(hv[where], axis=2)",
         "torques",
     ),
     "no L ≤ H rows": (

@@ -192,19 +192,19 @@ def exact_conditions(
     uu, xx = U[:, :, None, None], X[:, :, None, None]
     lv = lo[0] * uu + lo[1] * xx + lo[2]  # (n', S, g, P)
     hv = hi[0] * uu + hi[1] * xx + hi[2]
-    pls, phs = np.argmax(lv, axis=3), np.argmin(hv, axis=3)
-    Ls = np.take_along_axis(lv, pls[..., None], 3)[..., 0]  # (n', S, g)
-    Hs = np.take_along_axis(hv, phs[..., None], 3)[..., 0]
+    Ls, Hs = lv.max(axis=3), hv.min(axis=3)  # (n', S, g)
     # the facets by one product per stage: the points of a stage side by side
     LH = np.where(have[:, None, :], np.concatenate([Ls, Hs], 2).transpose(0, 2, 1), 0.0)
     facets = (sh.nu_both[stages] @ LH)[at, :, slot]  # (t, F)
-    L, H, pl, ph = Ls[at, slot], Hs[at, slot], pls[at, slot], phs[at, slot]  # (t, g)
+    L, H = Ls[at, slot], Hs[at, slot]  # (t, g)
     value = np.concatenate([facets, L - H], 1)
     # the terms' size: ‖ν‖₁ ≤ √(k + 1) ≤ the number of groups, times the largest bound
     scale = (L.shape[1] * (np.abs(L).max(axis=1) + np.abs(H).max(axis=1)))[:, None]
 
     def choice(i: np.ndarray, c: np.ndarray) -> Choice:
-        return n[i], c, pl[i], ph[i]
+        # the members that are maximal (minimal) there, only where asked
+        where = (at[i], slot[i])
+        return n[i], c, np.argmax(lv[where], axis=2), np.argmin(hv[where], axis=2)
 
     return value, scale, choice
 
