@@ -268,10 +268,9 @@ MUTATIONS = {
         "X = np.stack([xmin])",
         "torques",
     ),
-    "a warm start from the other solver's rows": (
-        "return self._add(tuple(np.concatenate(p) for p in parts))",
-        "return self._cuts.add(np.concatenate(parts[0]), choice_rows(b, "
-        "tuple(np.concatenate(p) for p in parts)))",
+    "a warm start that keeps the other solver's rows where its data changed": (
+        "redo = ~same[choice[0]]",
+        "redo = np.zeros_like(same[choice[0]])",
         "warm",
     ),
     "a warm start's knowledge taken at changed stages": (

@@ -320,6 +320,7 @@ class CutStages:
         self.fallbacks = 0
         #: the exact conditions cut so far (:data:`Choice` each), for :meth:`warm`
         self.choices: list[Choice] = []
+        self._choice_rows: list[np.ndarray] = []  # the rows of each, (t', 3)
         # every facet with the payloads that bind at rest
         seed = _seed(shared)
         self._cuts.add(np.repeat(np.arange(shared.N), seed.shape[1]), seed.reshape(-1, 3))
@@ -365,9 +366,11 @@ class CutStages:
         i, c = np.nonzero(bad)
         return self._add(choice(i, c)) > 0
 
-    def _add(self, choice: Choice) -> int:
+    def _add(self, choice: Choice, rows: np.ndarray | None = None) -> int:
+        rows = choice_rows(self.shared, choice) if rows is None else rows
         self.choices.append(choice)
-        return self._cuts.add(choice[0], choice_rows(self.shared, choice))
+        self._choice_rows.append(rows)
+        return self._cuts.add(choice[0], rows)
 
     def warm(self, other: CutStages) -> int:
         """Start from the cuts ``other`` found: the same payloads per stage and
@@ -384,7 +387,12 @@ class CutStages:
         for tag, (ku, kx) in other._known.items():
             self._known[tag] = (np.where(same, ku, np.nan), np.where(same, kx, np.nan))
         parts = list(zip(*other.choices, strict=True))
-        return self._add(tuple(np.concatenate(p) for p in parts))  # type: ignore[arg-type]
+        choice: Choice = tuple(np.concatenate(p) for p in parts)  # type: ignore[assignment]
+        # a row depends on its stage's data only: where those are the same, it is too
+        rows = np.concatenate(other._choice_rows)
+        redo = ~same[choice[0]]
+        rows[redo] = choice_rows(a, tuple(p[redo] for p in choice))  # type: ignore[arg-type]
+        return self._add(choice, rows)
 
     def _given_up(self, what: str) -> object:
         self.fallbacks += 1
