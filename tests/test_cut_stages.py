@@ -104,6 +104,59 @@ def _assert_same(cut, lp, s) -> None:
     assert T == pytest.approx(T_l, rel=1e-12)
 
 
+def _solve_warm(box: BoxRows, s: np.ndarray, stages=CutStages, shared=shared_rows):
+    """The cut solver of ``box`` started from the cuts of a solver of the same rows with
+    every limit at 80 % (as the refinement by tightening replans, but with the limits of
+    the warm start tighter, not looser: its own rows would not hold here)."""
+    tight = dataclasses.replace(box, rad0=0.8 * box.rad0, rad1=0.8 * box.rad1)
+    first = _answers(stages(shared(tight)), s)[3]
+    st = stages(shared(box))
+    assert st.warm(first) > 0
+    return _answers(st, s)
+
+
+def test_a_warm_start_gives_the_stage_lps_optimum() -> None:
+    """Started from another solver's cuts (the same payloads per stage and condition,
+    as rows of its own data) the cut solver still gets the stage LPs' answers, and
+    needs no more cutting rounds than from scratch."""
+    box, s = _box(_scenario(61))
+    warm, cold = _solve_warm(box, s), _solve(box, s)
+    _assert_same(warm, _solve_lp(box, s), s)
+    assert warm[3].rounds <= cold[3].rounds
+    # rows of another shape are not taken
+    other, _ = _box(_scenario(31))
+    assert CutStages(shared_rows(other)).warm(cold[3]) == 0
+
+
+def test_a_warm_start_keeps_what_it_knows_only_where_the_data_are_the_same() -> None:
+    """Warmed from a solver whose limits are 25 % looser at stages 20–40 only, the cut
+    solver takes over the points found exact at the other stages (they are not
+    evaluated again) but not at those: there the looser plan's forward points violate
+    its own conditions, and asking them adds cuts. Its answers are the stage LPs'."""
+    _warm_knowledge(envelope)
+
+
+def _warm_knowledge(env: types.ModuleType) -> None:
+    """The test above on the module ``env`` (colift.topp.envelope or a mutant)."""
+    box, s = _box(_scenario(61))
+    looser = np.ones(s.size)
+    looser[20:41] = 1.25
+    loose = dataclasses.replace(box, rad0=box.rad0 * looser[:, None])
+    first = _answers(env.CutStages(env.shared_rows(loose)), s)[3]
+    st = env.CutStages(env.shared_rows(box))
+    assert st.warm(first) > 0
+    ku, kx = st._known["forward"]
+    assert np.isfinite(ku[:20]).all() and np.isnan(ku[20:41]).all()
+    u, x = first._known["forward"]
+    n = np.arange(20, 41)
+    value, scale, _ = env.exact_conditions(st.shared, n, u[n], x[n])
+    assert (value > 1e-9 * (scale + 1.0)).any()  # the looser plan breaks the true rows
+    U, X = np.full((1, s.size), np.nan), np.full((1, s.size), np.nan)
+    U[0, n], X[0, n] = u[n], x[n]
+    assert st._cut(U, X, ("forward",))
+    _assert_same(_answers(st, s), _solve_lp(box, s), s)
+
+
 def test_the_groups_are_each_joints_rows_over_the_payloads() -> None:
     """Torque rows: one group per joint, one member per payload, all of the same sign."""
     sc = _scenario(21)
@@ -176,8 +229,13 @@ def test_the_spread_of_a_group_binds_where_it_must() -> None:
 #: one-line mutations of colift/topp/envelope.py, each with the rows it shows on
 MUTATIONS = {
     "upper envelope from the largest bound": (
-        "ph = np.argmin(hv, axis=2)",
-        "ph = np.argmax(hv, axis=2)",
+        "Ls, Hs = lv.max(axis=3), hv.min(axis=3)  # (n', S, g)",
+        "Ls, Hs = lv.max(axis=3), hv.max(axis=3)  # (n', S, g)",
+        "torques",
+    ),
+    "the cut's upper members from the largest bound": (
+        "return n[i], c, np.argmax(lv[where], axis=2), np.argmin(hv[where], axis=2)",
+        "return n[i], c, np.argmax(lv[where], axis=2), np.argmax(hv[where], axis=2)",
         "torques",
     ),
     "no L ≤ H rows": (
@@ -210,9 +268,19 @@ MUTATIONS = {
         "X = np.stack([xmin])",
         "torques",
     ),
+    "a warm start that keeps the other solver's rows where its data changed": (
+        "redo = ~same[choice[0]]",
+        "redo = np.zeros_like(same[choice[0]])",
+        "warm",
+    ),
+    "a warm start's knowledge taken at changed stages": (
+        "same &= np.all(a.nu == b.nu, axis=(1, 2))",
+        "same |= True",
+        "known",
+    ),
     "the cut taken at the wrong payload": (
-        "cl = np.stack([lo[k][i[:, None], g, pl[i]] for k in range(3)], 2)  # (t', g, 3)",
-        "cl = np.stack([lo[k][i[:, None], g, 0 * pl[i]] for k in range(3)], 2)",
+        "cl = np.stack([sh.lo[k][st[:, None], g, pl] for k in range(3)], 2)  # (t', g, 3)",
+        "cl = np.stack([sh.lo[k][st[:, None], g, 0 * pl] for k in range(3)], 2)",
         "torques",
     ),
 }
@@ -240,9 +308,14 @@ def test_a_planted_bug_is_caught(bug) -> None:
         box, s = _box(_scenario(61))
     lp = _solve_lp(box, s)
     mod = _mutant(old, new)
+    if rows == "known":
+        with pytest.raises(AssertionError):
+            _warm_knowledge(mod)
+        return
+    solve = _solve_warm if rows == "warm" else _solve
     # (a mutant that never settles raises: it has no fallback here)
     with pytest.raises((AssertionError, RuntimeError)):
-        _assert_same(_solve(box, s, mod.CutStages, mod.shared_rows), lp, s)
+        _assert_same(solve(box, s, mod.CutStages, mod.shared_rows), lp, s)
 
 
 def test_plan_uses_the_cuts_and_matches_the_stage_lps() -> None:

@@ -42,6 +42,7 @@ __all__ = [
     "MotionSamples",
     "RowRatios",
     "check_rows",
+    "check_rows_many",
     "dense_check",
     "interval_points",
     "motion_at",
@@ -167,7 +168,7 @@ def motion_at(
     x: np.ndarray,
     F_int_lo: np.ndarray,
     F_int_hi: np.ndarray,
-    arm_memo: dict[Any, list[np.ndarray]] | None = None,
+    arm_memo: dict[Any, Any] | None = None,
     state: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> MotionSamples:
     """The motion at the points ``pts`` (:class:`~colift.problem.Points`), inside intervals.
@@ -189,53 +190,67 @@ def motion_at(
         Internal wrench at the left end of each interval (the node's) and at its right
         end for the interval's ``s̈``, stacked ``(N − 1, 3n)`` [N, N·m].
     arm_memo
-        The arms' own torques ``ID + R_visc q̇`` per robot, kept across calls for the
-        same points and motion (they do not depend on the payload: the check of several
-        payloads computes them once).
+        What no payload changes (:func:`_arm_part`: the arms' own torques
+        ``ID + R_visc q̇`` per robot, the projected internal wrench, ``q``, ``q̇``,
+        ``q̈``), kept across calls for the same points and motion: the check of several
+        payloads computes them once.
     state
         ``(s̈, ṡ²)`` (M,) each of a smooth plan (:mod:`colift.topp.smooth`), not ``u``, ``x``.
     """
     uq = u[k_q] if state is None else state[0]
     xq = np.maximum(x[k_q] + 2.0 * uq * (pts.s - s[k_q]) if state is None else state[1], 0.0)
     sd = np.sqrt(xq)
-    g = pts.grasp
-    if F_int_lo.any() or F_int_hi.any():
-        lerp = (1.0 - f_q)[:, None] * F_int_lo[k_q] + f_q[:, None] * F_int_hi[k_q]
-        # the interpolated internal wrench projected onto null(W): (I − W⁺W) v = v − W⁺(Wv)
-        F_int = lerp - g.pinv_times(g.times(lerp))
-        F = g.pinv_times(pts.wrench.at(uq, xq)) + F_int
-    else:  # no internal wrench (none)
-        F = g.pinv_times(pts.wrench.at(uq, xq))
-        F_int = np.zeros_like(F)
+    key = (id(pts.joints), pts.s.tobytes())
+    part = None if arm_memo is None else arm_memo.get(key)
+    if part is None:
+        part = _arm_part(pts, k_q, f_q, uq, xq, sd, F_int_lo, F_int_hi)
+        if arm_memo is not None:
+            arm_memo[key] = part
+    own, F_int, q, qd, qdd, moving = part
+    F = pts.grasp.pinv_times(pts.wrench.at(uq, xq))
+    if moving:
+        F = F + F_int
     ix = pts.index
     tau = np.empty((pts.s.shape[0], ix.nq))
-    qd, qdd = [], []
-    key = (id(pts.joints), pts.s.tobytes())
-    own = None if arm_memo is None else arm_memo.get(key)
-    if own is None:
-        own = []
-    for i, (jp, arm) in enumerate(zip(pts.joints, pts.arms, strict=True)):
-        v = jp.dq * sd[:, None]
-        a = jp.dq * uq[:, None] + jp.ddq * xq[:, None]
-        if len(own) <= i:
-            own.append(inverse_dynamics(arm, jp.q, v, a) + arm.friction * v)
-        tau_i = own[i] + np.einsum("mji,mj->mi", jp.J, F[:, ix.wrench(i)])
-        tau[:, ix.joints(i)] = tau_i
-        qd.append(v)
-        qdd.append(a)
-    if arm_memo is not None:
-        arm_memo[key] = own
+    for i, jp in enumerate(pts.joints):
+        tau[:, ix.joints(i)] = own[i] + np.einsum("mji,mj->mi", jp.J, F[:, ix.wrench(i)])
     return MotionSamples(
         s=pts.s,
         sdot=sd,
         sddot=uq,
-        q=np.stack([jp.q for jp in pts.joints]),
-        qd=np.stack(qd),
-        qdd=np.stack(qdd),
+        q=q,
+        qd=qd,
+        qdd=qdd,
         torques=ix.robot_major(tau),
         wrenches=ix.wrench_robot_major(F),
         internal=ix.wrench_robot_major(F_int),
     )
+
+
+def _arm_part(
+    pts: Points, k_q: np.ndarray, f_q: np.ndarray, uq: np.ndarray, xq: np.ndarray,
+    sd: np.ndarray, F_int_lo: np.ndarray, F_int_hi: np.ndarray,
+) -> tuple[list[np.ndarray], np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]:
+    """What :func:`motion_at` computes that no payload changes: the arms' own torques
+    ``ID + R_visc q̇`` per robot, the internal wrench (projected onto null(W)), ``q``,
+    ``q̇``, ``q̈`` (n, M, ·), and whether there is an internal wrench at all."""
+    moving = bool(F_int_lo.any() or F_int_hi.any())
+    g = pts.grasp
+    if moving:
+        lerp = (1.0 - f_q)[:, None] * F_int_lo[k_q] + f_q[:, None] * F_int_hi[k_q]
+        # the interpolated internal wrench projected onto null(W): (I − W⁺W) v = v − W⁺(Wv)
+        F_int = lerp - g.pinv_times(g.times(lerp))
+    else:  # no internal wrench (none)
+        F_int = np.zeros((pts.s.shape[0], pts.index.nw))
+    own, qd, qdd = [], [], []
+    for jp, arm in zip(pts.joints, pts.arms, strict=True):
+        v = jp.dq * sd[:, None]
+        a = jp.dq * uq[:, None] + jp.ddq * xq[:, None]
+        own.append(inverse_dynamics(arm, jp.q, v, a) + arm.friction * v)
+        qd.append(v)
+        qdd.append(a)
+    q = np.stack([jp.q for jp in pts.joints])
+    return own, F_int, q, np.stack(qd), np.stack(qdd), moving
 
 
 def row_ratios(
@@ -309,14 +324,22 @@ def _peak_suspects(values: np.ndarray, top: np.ndarray, tol: float) -> np.ndarra
     around the largest sample: a peak between the last inner sample and the interval's
     end has its largest sample at the end.)
     """
-    a, b, c = values[:, :-2], values[:, 1:-1], values[:, 2:]
-    curv = a - 2.0 * b + c  # < 0 where concave (equal spacing of the samples)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        off = (a - c) / (2.0 * curv)  # vertex, in sample spacings from the middle one
-        peak = b - (c - a) ** 2 / (8.0 * curv)
-    inside = (curv < 0) & (np.abs(off) <= 1.0)
-    est = np.where(inside, peak, -np.inf).max(axis=1)
+    cols = _columns(values)
+    est = np.full(values.shape[0], -np.inf)
+    for a, b, c in zip(cols, cols[1:], cols[2:], strict=False):  # each triple, every row
+        curv = a - 2.0 * b + c  # < 0 where concave (equal spacing of the samples)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            off = (a - c) / (2.0 * curv)  # vertex, in sample spacings from the middle one
+            peak = b - (c - a) ** 2 / (8.0 * curv)
+        inside = (curv < 0) & (np.abs(off) <= 1.0)
+        est = np.maximum(est, np.where(inside, peak, -np.inf))
     return (est > 1.0 + tol / 2) & (est > top + PEAK_GAIN)
+
+
+def _columns(values: np.ndarray) -> np.ndarray:
+    """The columns of ``values`` (n, P) as contiguous rows (P, n): the samples are few,
+    the rows many, so the arithmetic runs along the rows."""
+    return np.ascontiguousarray(values.T)
 
 
 #: a row that moves by more than this fraction of its limit between two samples of an
@@ -331,7 +354,10 @@ def _steep(values: np.ndarray, top: np.ndarray, tol: float) -> np.ndarray:
     ``stretch`` at 121 points a torque passes zero and peaks at 1.083 between the last
     inner sample, 0.491, and the interval's end, 0.889; no parabola through the
     samples shows it)."""
-    step = np.abs(np.diff(values, axis=1)).max(axis=1)
+    cols = _columns(values)
+    step = np.zeros(values.shape[0])
+    for a, b in zip(cols, cols[1:], strict=False):
+        step = np.maximum(step, np.abs(b - a))
     return (step > ZOOM_STEP) & (top + step > 1.0 + tol / 2)
 
 
@@ -362,9 +388,8 @@ def _zoom_of_parts(
     ki, ri = np.nonzero(top > 0.5 * (1.0 + tol / 2))
     out = np.zeros(first.shape[0], dtype=bool)
     if ki.size:
-        v = np.concatenate(
-            [first[ki, ri][:, None], inner[ki, :, ri], last[ki, ri][:, None]], axis=1
-        )  # (n, P)
+        cols = [first[ki, ri], *(inner[ki, j, ri] for j in range(inner.shape[1])), last[ki, ri]]
+        v = np.stack(cols).T  # (n, P), each sample's column contiguous
         t = top[ki, ri]
         out[ki[_peak_suspects(v, t, tol) | _steep(v, t, tol)]] = True
     return out, top
@@ -408,7 +433,7 @@ def check_rows(
     tol: float,
     cache: dict[Any, Points] | None = None,
     limits: bool = True,
-    arm_memo: dict[Any, list[np.ndarray]] | None = None,
+    arm_memo: dict[Any, Any] | None = None,
 ) -> tuple[np.ndarray, RowRatios]:
     """Row ratios at the nodes, at every interval's right end (with its ``s̈``) and inside.
 
@@ -424,9 +449,91 @@ def check_rows(
     leaves out the ``[limits]`` rows (strategies that do not enforce them: ``none``,
     ``fuzzy`` only report them, at the grid points).
     """
+    one = [(pb, torques, wrenches)]
+    return check_rows_many(one, u, x, F_int, F_int_end, samples, tol, cache, limits, arm_memo)[0]
+
+
+def check_rows_many(
+    payloads: list[tuple[Problem, np.ndarray, np.ndarray]],
+    u: np.ndarray,
+    x: np.ndarray,
+    F_int: np.ndarray,
+    F_int_end: np.ndarray,
+    samples: int,
+    tol: float,
+    cache: dict[Any, Points] | None = None,
+    limits: bool = True,
+    arm_memo: dict[Any, Any] | None = None,
+) -> list[tuple[np.ndarray, RowRatios]]:
+    """:func:`check_rows` of one motion for several problems (a payload set's: one grid,
+    the same rows), each with its node ``torques`` and ``wrenches``: the same answers,
+    the search for peaks between samples (:func:`_zoom_of_parts`) done for all at once."""
+    got = [
+        _sampled(p, u, x, tau, F, F_int, F_int_end, samples, cache, limits, arm_memo)
+        for p, tau, F in payloads
+    ]
+    if samples > 0:
+        zoom, top = _zoom_of_parts(
+            np.concatenate([g.first for g in got]),
+            np.concatenate([g.inner for g in got]),
+            np.concatenate([g.last for g in got]),
+            tol,
+        )
+        n = got[0].first.shape[0]
+        for i, g in enumerate(got):
+            g.zoomed(zoom[i * n : (i + 1) * n], top[i * n : (i + 1) * n])
+    return [(g.worst, g.rows()) for g in got]
+
+
+@dataclass
+class _Sampled:
+    """One problem's check before the zoom: the ratios at the nodes, the interval ends
+    and the samples (``parts``), the worst per interval so far, the samples of each
+    interval and row (``first``, ``inner``, ``last``; :func:`_zoom_of_parts`), and how
+    to evaluate more points inside intervals (``inside(intervals, m)``)."""
+
+    parts: list[RowRatios]
+    worst: np.ndarray
+    first: np.ndarray
+    inner: np.ndarray
+    last: np.ndarray
+    inside: Any
+
+    def zoomed(self, zoom_mask: np.ndarray, top: np.ndarray) -> None:
+        """Take the largest sample per interval, and evaluate the zoomed intervals."""
+        self.worst = np.maximum(self.worst, top.max(axis=1))
+        zoom = np.flatnonzero(zoom_mask)
+        if zoom.size:
+            dense = self.inside(zoom, ZOOM_SAMPLES)
+            self.worst[zoom] = np.maximum(
+                self.worst[zoom], dense.ratio.max(axis=1).reshape(zoom.size, -1).max(axis=1)
+            )
+            self.parts.append(dense)
+
+    def rows(self) -> RowRatios:
+        return RowRatios(
+            s=np.concatenate([r.s for r in self.parts]),
+            ratio=np.concatenate([r.ratio for r in self.parts], axis=0),
+            labels=self.parts[0].labels,
+        )
+
+
+def _sampled(
+    pb: Problem,
+    u: np.ndarray,
+    x: np.ndarray,
+    torques: np.ndarray,
+    wrenches: np.ndarray,
+    F_int: np.ndarray,
+    F_int_end: np.ndarray,
+    samples: int,
+    cache: dict[Any, Points] | None,
+    limits: bool,
+    arm_memo: dict[Any, Any] | None,
+) -> _Sampled:
+    """:func:`check_rows` up to the zoom (its arguments)."""
     s = pb.s
     N = s.shape[0]
-    k = np.arange(N - 1)
     u_nodes = np.append(u, u[-1])  # the last node: the last interval's s̈
     sd = np.sqrt(np.maximum(x, 0.0))
     qd = np.stack([jp.dq * sd[:, None] for jp in pb.joints])
@@ -435,7 +542,6 @@ def check_rows(
     nodes = row_ratios(pb, s, torques, wrenches, F_nodes, qd, qdd, limits)
     end = _ends(pb, u, x, F_int_end)
     ends = row_ratios(pb, s[1:], end.torques, end.wrenches, end.internal, end.qd, end.qdd, limits)
-    parts = [nodes, ends]
     worst = np.maximum(nodes.ratio[:-1].max(axis=1), ends.ratio.max(axis=1))
 
     def inside(ks: np.ndarray, m: int) -> RowRatios:
@@ -456,26 +562,13 @@ def check_rows(
         mo = motion_at(pts, kq, f, s, u, x, F_int[:-1], F_int_end, arm_memo)
         return row_ratios(pb, sq, mo.torques, mo.wrenches, mo.internal, mo.qd, mo.qdd, limits)
 
-    if samples > 0:
-        mid = inside(k, samples)
-        R = mid.ratio.shape[1]
-        zoom_mask, top = _zoom_of_parts(
-            nodes.ratio[:-1], mid.ratio.reshape(N - 1, samples, R), ends.ratio, tol
-        )
-        worst = np.maximum(worst, top.max(axis=1))
-        parts.append(mid)
-        zoom = np.flatnonzero(zoom_mask)
-        if zoom.size:
-            dense = inside(zoom, ZOOM_SAMPLES)
-            worst[zoom] = np.maximum(
-                worst[zoom], dense.ratio.max(axis=1).reshape(zoom.size, -1).max(axis=1)
-            )
-            parts.append(dense)
-    return worst, RowRatios(
-        s=np.concatenate([r.s for r in parts]),
-        ratio=np.concatenate([r.ratio for r in parts], axis=0),
-        labels=nodes.labels,
-    )
+    parts = [nodes, ends]
+    if samples <= 0:
+        return _Sampled(parts, worst, nodes.ratio[:-1], nodes.ratio[:0], ends.ratio, inside)
+    mid = inside(np.arange(N - 1), samples)
+    parts.append(mid)
+    inner = mid.ratio.reshape(N - 1, samples, mid.ratio.shape[1])
+    return _Sampled(parts, worst, nodes.ratio[:-1], inner, ends.ratio, inside)
 
 
 def refine_grid(s: np.ndarray, bad: np.ndarray, parts: np.ndarray | int = 2) -> np.ndarray:
