@@ -187,3 +187,31 @@ def test_fuzzy_projects_where_not_even_zeta_zero_holds_the_panel():
 
     n = int(np.sum(res.extras["hold_projected"]))
     assert f"projected onto the holdable set at {n}" in summary(res)
+
+
+@pytest.mark.parametrize(
+    "C, d, margin, want",
+    [
+        (5.0, 2.0, 0.0, 0.0),  # |5 + 2λ| ≤ 1 for λ ∈ [−3, −2] only: none in [0, 1] holds
+        (-3.0, 8.0, 0.0, 0.5),  # |−3 + 8λ| ≤ 1: λ ∈ [0.25, 0.5]
+        (-3.0, 8.0, 0.5, 0.4375),  # with the margin, |−3 + 8λ| ≤ 0.5: λ ∈ [0.3125, 0.4375]
+        (0.5, 0.0, 0.0, 1.0),  # λ does not matter and the panel is held: the whole segment
+    ],
+)
+def test_holdable_scale_of_one_joint_by_hand(C, d, margin, want):
+    """One joint at rest, ``τ = C + λ d`` against the limit 1, solved by hand."""
+    from types import SimpleNamespace
+
+    box = SimpleNamespace(C=np.array([[C]]), D=np.array([[[d]]]), rad0=np.array([[1.0]]))
+    assert holdable_scale(box, np.ones((1, 1)), margin)[0] == pytest.approx(want, abs=1e-15)
+
+
+def test_holding_at_rest_allows_round_off_only():
+    """0.5 % over a limit is not held; a last-bit excess is (the plan's own round-off)."""
+    from types import SimpleNamespace
+
+    from colift.strategies.fuzzy import _holds
+
+    box = SimpleNamespace(C=np.array([[1.005], [1.0 + 1e-15]]), D=np.zeros((2, 1, 1)),
+                          rad0=np.ones((2, 1)))
+    assert _holds(box, np.zeros((2, 1))).tolist() == [False, True]
