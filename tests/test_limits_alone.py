@@ -139,3 +139,22 @@ def test_fuzzy_with_a_limit_it_does_not_enforce_plans_and_reports_it():
     # a refined fuzzy plan (tightened torque rows) plans its none reference too
     curve = plan(load_scenario("curve").with_grid(5), "fuzzy")
     assert curve.status in ("ok", "limits_exceeded") and curve.continuous_check.refinements >= 1
+
+
+def test_refinement_tightens_the_limits_rows_too():
+    """`paper` at 61 points with ``grasp_force = 200`` N and ``internal_force = 120`` N:
+    the plan exceeds the internal-force limit between grid points at first (measured:
+    left fx, 2.6 % over when the tightening leaves the ``[limits]`` rows alone), and the
+    refinement by tightening must bring it within tolerance like a torque row."""
+    import dataclasses
+
+    from colift.scenario import Limits
+
+    sc = load_scenario("paper").with_grid(61)
+    sc = dataclasses.replace(sc, limits=Limits(grasp_force=200.0, internal_force=120.0))
+    res = plan(sc, "optimal")
+    assert res.status == "ok", res.message
+    chk = res.continuous_check
+    assert chk.passed and chk.refinements >= 1
+    F = np.abs(res.internal[:, :, :2]).max()
+    assert F <= 120.0 * (1 + sc.planner.tolerance)

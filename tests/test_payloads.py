@@ -275,3 +275,28 @@ def test_the_check_of_all_payloads_at_once_is_each_payloads_own(name, obj, grid,
         sizes.add(rr.s.tobytes())
     np.testing.assert_array_equal(worst, own_worst)
     assert (len(sizes) > 1) == (zooms == "differ")
+
+
+def test_every_payloads_grasp_force_limit_holds_along_the_plan() -> None:
+    """``[limits] grasp_force = 200 N`` with the paper's uncertain panel: each payload's
+    grasp forces, recomputed from a problem of that payload alone (its min-norm
+    wrenches ``W⁺ F₀`` plus the plan's one internal wrench), stay within 200 N; the
+    limit binds for a payload other than the nominal one (measured: the nominal panel
+    uses 153.5 N, two heavy corners 200 N)."""
+    d = _doc("paper")
+    d["grid"] = {"points": 61}
+    d["object"].update(PAPER_UNC)
+    d["limits"] = {"grasp_force": 200.0}
+    sc = scenario_from_dict(d)
+    res = plan(sc, "optimal", check=False)
+    assert res.status == "ok", res.message
+    u, x = np.append(res.sddot, res.sddot_end), res.sdot**2
+    F_int = np.concatenate(list(res.internal), axis=1)
+    peaks = []
+    for p in sc.payloads:
+        pb = build_problem(_alone(sc, p), res.s)
+        F = np.einsum("nij,nj->ni", pb.grasp.Wpinv, pb.wrench.at(u, x)) + F_int
+        peaks.append(np.abs(F.reshape(pb.N, 2, 3)[:, :, :2]).max())
+    assert max(peaks) <= 200.0 * (1 + 1e-6)
+    assert max(peaks) == pytest.approx(200.0, rel=1e-6)
+    assert peaks[0] < 0.9 * 200.0

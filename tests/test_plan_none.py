@@ -229,3 +229,28 @@ def test_switching_points_of_a_profile_built_by_hand():
     slow = Profile("ok", "", None, x[:4] / 8, np.array([-0.5, 0.8e-6, -0.5]), nan[:4],
                    nan[:4], np.zeros(4), xmax[:4], capped[:4])
     assert [p.kind for p in switching_points(s[:4], slow)] == []
+
+
+def test_friction_rows_are_safe_on_the_speed_range_and_exact_at_its_top(paper):
+    """With viscous friction ``τ = τ_lin(u, x) + r √x``, the true limits on ``τ_lin`` are
+    ``−U − r√x ≤ τ_lin ≤ U − r√x``; the linear rows on ``[0, X]`` must lie inside them at
+    every ``x`` there (√x by its tangent at X above, its chord below) and meet them at
+    ``x = X`` (by hand; both signs of ``r`` occur along the path)."""
+    fr = (15.0, 10.0, 2.0)
+    sc = dataclasses.replace(
+        paper, robots=tuple(dataclasses.replace(r, friction=fr) for r in paper.robots)
+    ).with_grid(61)
+    pb = build_problem(sc)
+    assert (pb.r > 0).any() and (pb.r < 0).any()
+    X = np.linspace(0.5, 30.0, pb.N)
+    box = torque_box(pb, X)
+    U = box.rad0 * 0 + pb.limits[None, :]
+    for f in (0.0, 0.1, 0.37, 0.5, 0.8, 1.0):
+        x = (f * X)[:, None]
+        lo = box.mid0 + box.mid1 * x - (box.rad0 + box.rad1 * x)
+        hi = box.mid0 + box.mid1 * x + (box.rad0 + box.rad1 * x)
+        true_lo, true_hi = -U - pb.r * np.sqrt(x), U - pb.r * np.sqrt(x)
+        assert np.all(lo >= true_lo - 1e-9) and np.all(hi <= true_hi + 1e-9), f
+        if f == 1.0:
+            np.testing.assert_allclose(lo, true_lo, rtol=0, atol=1e-9)
+            np.testing.assert_allclose(hi, true_hi, rtol=0, atol=1e-9)
