@@ -158,3 +158,33 @@ def test_refinement_tightens_the_limits_rows_too():
     assert chk.passed and chk.refinements >= 1
     F = np.abs(res.internal[:, :, :2]).max()
     assert F <= 120.0 * (1 + sc.planner.tolerance)
+
+
+def test_steps_are_found_both_ways_by_hand():
+    """A torque rising by 60 N·m then falling by 70 N·m between grid points (limit 100,
+    threshold 50 %): two steps, the fall as large as it is; 40 N·m is none."""
+    from colift.planning.diagnostics import find_steps
+
+    s = np.linspace(0.0, 1.0, 5)
+    tau = np.array([0.0, 60.0, -10.0, 30.0, 30.0])[None, :, None]
+    steps = find_steps(s, ["left"], tau, np.array([[100.0]]), np.zeros((1, 5, 3)),
+                       (1e3, "f"), (1e3, "m"))
+    assert [(st.i, st.jump) for st in steps] == [(0, 60.0), (1, 70.0)]
+
+
+def test_a_limit_is_satisfied_within_round_off_only():
+    """The ``[limits]`` report: an internal force 0.5 % over its 100 N limit is not
+    satisfied, one 1e-5 N (1e-7 relative) over is (the plan's own round-off)."""
+    import dataclasses
+
+    from colift.planning.diagnostics import limit_checks
+    from colift.scenario import Limits
+
+    sc = load_scenario("paper").with_grid(5)
+    sc = dataclasses.replace(sc, limits=Limits(internal_force=100.0))
+    pb = build_problem(sc)
+    for peak, ok in ((100.5, False), (100.0 + 1e-5, True)):
+        F_int = np.zeros((pb.N, 6))
+        F_int[2, 0] = peak
+        got = limit_checks(pb, np.zeros((pb.N, 6)), F_int, True)["internal_force"]
+        assert got["peak"] == peak and got["satisfied"] is ok
