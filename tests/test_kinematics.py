@@ -114,3 +114,33 @@ def test_inv3_matches_lapack_on_random_matrices():
     rng = np.random.default_rng(7)
     A = rng.normal(size=(500, 3, 3)) + 2.0 * np.eye(3)
     np.testing.assert_allclose(inv3(A), np.linalg.inv(A), rtol=1e-10, atol=1e-12)
+
+
+def _pose_at_elbow_cosine(rob, c2: float) -> np.ndarray:
+    """A tool pose (φ = 0) whose wrist lies where ``cos q2 = c2`` (law of cosines, by
+    hand), along the x axis from the base."""
+    L1, L2, L3 = rob.link_lengths
+    d = np.sqrt(L1**2 + L2**2 + 2.0 * L1 * L2 * c2)
+    return np.array([[rob.base[0] + d + L3, rob.base[1], 0.0]])
+
+
+@pytest.mark.parametrize(
+    "c2, error",
+    [
+        (1.0 + 2e-11, UnreachablePoseError),  # just outside the annulus: not "singular"
+        (np.sqrt(1.0 - 0.5e-3**2), SingularPoseError),  # |sin q2| = 0.5e-3 < 1e-3
+        (np.sqrt(1.0 - 2e-3**2), None),  # |sin q2| = 2e-3: a pose
+    ],
+)
+def test_reach_and_singularity_thresholds_by_hand(c2, error):
+    from colift import load_scenario
+    from colift.robots.planar.kinematics import inverse_kinematics
+
+    rob = load_scenario("paper").robots[0]
+    X = _pose_at_elbow_cosine(rob, c2)
+    if error is None:
+        q = inverse_kinematics(rob, X, np.zeros(1))
+        assert abs(np.sin(q[0, 1])) == pytest.approx(2e-3, rel=1e-6)
+        return
+    with pytest.raises(error):
+        inverse_kinematics(rob, X, np.zeros(1))
