@@ -521,3 +521,18 @@ def test_format_option_refuses_an_unknown_format(result_file, tmp_path, capsys):
     out = tmp_path / "x.csv"
     assert main(["export", str(result_file), "--out", str(out), "--format", "xml"]) == 2
     assert "--format" in capsys.readouterr().err and not out.exists()
+
+
+def test_chunked_sampling_is_the_same_motion_to_the_last_sample(paper_none, monkeypatch):
+    """15 times in chunks of 7 (the last chunk a single sample) give the arrays of one
+    chunk, every sample included."""
+    import colift.output.export as ex
+
+    ts = np.linspace(0.0, paper_none.traversal_time, 15)
+    whole = ex.sample_at(paper_none, ts)
+    monkeypatch.setattr(ex, "CHUNK", 7)
+    parts = ex.sample_at(paper_none, ts)
+    for name in ("sdot", "sddot", "q", "qd", "qdd", "tau", "wrench", "internal"):
+        a, b = getattr(whole, name), getattr(parts, name)
+        assert a.shape == b.shape, name
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-12, err_msg=name)

@@ -379,6 +379,19 @@ def test_result_json_carries_the_smooth_motion_and_is_consistent(paper_smooth, t
     assert "left.joint1.qddd" in header and "right.joint3.tau_dot" in header
 
 
+def test_exported_smooth_optimal_motion_ends_at_the_plans_last_internal_wrench(paper_smooth):
+    """A smooth ``optimal`` plan moves its internal wrench along the path (η is a
+    variable); sampled at its end time, the export gives the plan's own last node's
+    wrench (not the last interval's first) and joint torques."""
+    sc, _, _ = paper_smooth
+    res = plan(sc, "optimal")
+    assert res.status == "ok", res.message
+    assert np.abs(res.internal[:, -1] - res.internal[:, -2]).max() > 1e-6
+    tr = sample_plan(res, 1000.0)
+    np.testing.assert_allclose(tr.internal[:, -1], res.internal[:, -1], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(tr.tau[:, -1], res.torques[:, -1], rtol=0, atol=1e-6)
+
+
 def test_exported_smooth_motion_keeps_its_limits_in_time(paper_smooth):
     """At 1 kHz, the sampled motion's own differences in time: ``Δq̈/Δt`` within the
     jerk limit, ``Δτ/Δt`` within the torque-rate limit, ``s̈ = 0`` at both ends; the
