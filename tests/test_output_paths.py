@@ -331,3 +331,25 @@ def test_an_output_that_is_the_commands_own_input_is_refused(tmp_path, capsys, h
     err = capsys.readouterr().err.strip()
     assert "itself" in err and err.count("\n") == 0
     assert sc.read_text() == text
+
+
+@pytest.mark.parametrize(
+    "argv, said",
+    [
+        (["plan", "paper", "--grid", "41"], "traversal time"),
+        (["compare", "paper", "--grid", "41"], "optimal"),
+    ],
+)
+def test_data_on_stdout_is_the_whole_of_stdout(argv, said):
+    """``-o /dev/stdout``: the JSON is all that stdout carries (``| jq`` works), and
+    what the command says for the reader goes to stderr instead; a bug that leaves the
+    summary on stdout makes stdout unreadable as JSON."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "colift.cli", *argv, "-o", "/dev/stdout"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    json.loads(proc.stdout)
+    assert said in proc.stderr

@@ -18,6 +18,7 @@ from pathlib import Path
 from .errors import ResultFileError
 
 __all__ = [
+    "is_stdout",
     "atomic_write_bytes",
     "atomic_write_text",
     "check_writable",
@@ -55,6 +56,19 @@ def _own_fd(path: Path) -> int | None:
     if m[3] is not None and m[3] not in ("self", str(os.getpid())):
         return None  # another process's descriptor: opened like any file
     return int(m[2] or m[4])
+
+
+def is_stdout(path: str | Path) -> bool:
+    """Whether writing ``path`` writes this process's standard output: ``/dev/stdout``,
+    ``/dev/fd/1``, ``/proc/self/fd/1``, or any path to the very file, pipe or device
+    stdout is (by device and inode, a symlink included)."""
+    if _own_fd(Path(os.path.abspath(path))) == 1:
+        return True
+    try:
+        st, out = os.stat(path), os.fstat(1)
+    except (OSError, ValueError):
+        return False
+    return (st.st_dev, st.st_ino) == (out.st_dev, out.st_ino)
 
 
 def _write_fd(fd: int, data: bytes) -> None:

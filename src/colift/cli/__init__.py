@@ -12,13 +12,14 @@ status 2; an infeasible plan is reported, written, and exits with status 1.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 from ..errors import ColiftError
-from ..files import check_writable, check_writable_dir
+from ..files import check_writable, check_writable_dir, is_stdout
 from ..scenario import embedded_names
 from . import (
     animate,
@@ -140,6 +141,27 @@ def _refuse_overwriting_inputs(args: argparse.Namespace) -> None:
             )
 
 
+def _data_on_stdout(args: argparse.Namespace) -> bool:
+    """Whether the file the command writes (``--output``, ``--out``) is standard output."""
+    paths = (getattr(args, key, None) for key in ("output", "out"))
+    return any(isinstance(p, str) and p != "" and is_stdout(p) for p in paths)
+
+
+@contextlib.contextmanager
+def _report_on_stderr(on: bool) -> Iterator[None]:
+    """While ``on``, what the command prints for the reader goes to stderr: the data it
+    writes to ``/dev/stdout`` (straight into descriptor 1) is then the whole of stdout,
+    so ``colift plan paper -o /dev/stdout | jq`` works."""
+    if not on:
+        yield
+        return
+    saved, sys.stdout = sys.stdout, sys.stderr
+    try:
+        yield
+    finally:
+        sys.stdout = saved
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit status (0 ok, 1 plan failed, 2 bad input)."""
     try:
@@ -147,8 +169,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         logging.basicConfig(level=logging.WARNING, format="colift: %(message)s")
         verb = _VERBS[args.command]
         _check_destinations(verb, args)
-        with progress(args.verbose):  # -v: the library's log; a terminal: a status line
-            code: int = verb.run(args)
+        with progress(args.verbose), _report_on_stderr(_data_on_stdout(args)):
+            code: int = verb.run(args)  # -v: the library's log; a terminal: a status line
         sys.stdout.flush()  # a closed pipe shows here, inside the handlers below
         return code
     except ColiftError as exc:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 
 from ..files import check_writable
@@ -54,14 +53,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"colift: {exc}", file=sys.stderr)
         return EXIT_FAILED
     fmt = write_export(args.out, traj, "--out", args.format)
-    to_stdout = os.path.realpath(args.out) in (
-        os.path.realpath("/dev/stdout"),
-        os.path.realpath("/dev/fd/1"),
-        "/proc/self/fd/1",
-    )
-    print(
+    print(  # on stderr where the data owns stdout (the dispatcher's _report_on_stderr)
         f"wrote {args.out}: {traj.samples} samples at {rate:g} Hz over "
-        f"{traj.traversal_time:.6g} s ({fmt})",
-        file=sys.stderr if to_stdout else sys.stdout,  # the data owns stdout then
+        f"{traj.traversal_time:.6g} s ({fmt})"
     )
     return EXIT_OK
