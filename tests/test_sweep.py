@@ -424,8 +424,17 @@ def test_cli_interrupted_sweep_keeps_its_rows(paper, tmp_path, capsys, monkeypat
 
 def test_the_rate_counts_from_the_first_result(monkeypatch, caplog) -> None:
     """10 s of start-up, then 10 points in 10 s: 1 point/s, and 20 points left take 20 s."""
+    import threading
+
     clock = iter([0.0, 10.0, 20.0])
-    monkeypatch.setattr(study_run.time, "monotonic", lambda: next(clock))
+    real, me = study_run.time.monotonic, threading.get_ident()
+    # the fake clock is this thread's only: a thread left from an earlier test (Dask's
+    # event loop) reading the clock took a value once and the test failed on its own
+    monkeypatch.setattr(
+        study_run.time,
+        "monotonic",
+        lambda: next(clock) if threading.get_ident() == me else real(),
+    )
     caplog.set_level("INFO", logger="colift.study.run")
     progress = study_run._Progress(31)  # t = 0
     progress.add(1)  # t = 10: the first result (start-up over)
