@@ -255,8 +255,8 @@ def test_sequential_lp_stops_only_where_no_step_gains(paper_smooth, monkeypatch)
     sc, _, _ = paper_smooth
     seen = []
 
-    def recording(lp, basis=None, x0=None):
-        sol = solve_smooth(lp, basis, x0)
+    def recording(lp, warm=None, x0=None):
+        sol = solve_smooth(lp, warm, x0)
         seen.append((lp, sol))
         return sol
 
@@ -445,3 +445,40 @@ def test_smooth_figure_shows_sddot_and_the_limits_use(paper_smooth):
     peak = max(float(np.max(line.get_ydata())) for line in a1.lines[:6])
     assert peak == pytest.approx(np.abs(res.qddd).max() / 200.0)
     assert "smooth" not in figures_for(result_to_dict(plan(load_scenario("paper").with_grid(41))))
+
+
+def test_banded_interior_point_and_highs_end_at_the_same_smooth_plan(paper_smooth, monkeypatch):
+    """The sequential LP with every LP by the banded interior point method against the
+    same with every LP by HiGHS (the banded solver made to fail, so each LP falls back):
+    the same T within T_RTOL (the two solvers may take different optima of one LP where
+    it has several, so the iterates differ), and the plan says which solver it used."""
+    import colift.planning.smooth as smooth_mod
+    from colift.topp import banded_lp
+    from colift.topp.smooth_lp import T_RTOL, solve_smooth
+
+    sc, res, _ = paper_smooth
+    seen = []
+
+    def recording(lp, warm=None, x0=None):
+        sol = solve_smooth(lp, warm, x0)
+        seen.append((lp, sol))
+        return sol
+
+    monkeypatch.setattr(smooth_mod, "solve_smooth", recording)
+    plan(sc, "none", check=False)
+    lp, ipm = seen[0]
+    assert ipm.fallbacks == 0 and len(ipm.ipm_iterations) == ipm.iterations
+    assert "banded interior point" in res.extras["smooth"]["method"]
+    assert "HiGHS" not in res.extras["smooth"]["method"]
+
+    def failing(self, *args):
+        return banded_lp.BandedLPResult(None, 100, "iteration_limit", (1.0, 1.0, 1.0))
+
+    monkeypatch.setattr(banded_lp.BandedLP, "solve", failing)
+    by_highs = solve_smooth(lp)
+    assert by_highs.status == "ok"
+    assert by_highs.fallbacks == by_highs.iterations
+    assert by_highs.T == pytest.approx(ipm.T, rel=T_RTOL)
+    fell = plan(sc, "none", check=False)
+    n = fell.extras["smooth"]["lp_fallbacks"]
+    assert n > 0 and f"HiGHS for {n} of {n} LPs" in fell.extras["smooth"]["method"]

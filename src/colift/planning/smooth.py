@@ -153,9 +153,15 @@ def _result(
 
 
 def _info(sol: SmoothSolution, seed: PlanResult, rounds: int) -> dict:
+    n_lp = len(sol.ipm_iterations)
+    by = "banded interior point" if not sol.fallbacks else (
+        f"banded interior point, HiGHS for {sol.fallbacks} of {n_lp} LPs"
+    )
     return {
-        "method": "sequential LP (HiGHS), seeded by TOPP-RA",
+        "method": f"sequential LP ({by}), seeded by TOPP-RA",
         "iterations": sol.iterations,
+        "ipm_iterations": list(sol.ipm_iterations),
+        "lp_fallbacks": sol.fallbacks,
         "T_history": list(sol.history),
         "T_time_optimal": seed.traversal_time,
         "tightenings": rounds,
@@ -201,7 +207,7 @@ def plan_smooth(
         factor[bad] /= worst[bad]
         factor[bad + 1] /= worst[bad]
         t1 = time.perf_counter()
-        new = solve_smooth(_lp(pb, dist, x_topp, factor, jerk), sol.basis, sol.x)
+        new = solve_smooth(_lp(pb, dist, x_topp, factor, jerk), sol.warm, sol.x)
         t_lp += time.perf_counter() - t1
         rounds += 1
         if new.status != "ok":

@@ -16,9 +16,11 @@ and ``x ≤ x_topp`` (nearly implied: the smooth plan has the time-optimal plan'
 more; measured, IPOPT's smooth optimum of ``paper`` at 101 points exceeds it by 0.3 %
 at most); then ``x ≤ (1 + δ) x̄`` keeps each step near the point where the objective,
 the traversal time linearised there (``T`` is convex in ``x``), is exact; ``δ`` shrinks
-where a step improves little or not at all (a trust region). One HiGHS model (highspy)
-solves every LP, each warm-started from the last basis; the best iterate by the true
-``T`` is kept.
+where a step improves little or not at all (a trust region). Every LP is solved by the
+banded interior point method of :mod:`colift.topp.banded_lp` (its rows read at most two
+neighbouring grid points, so its work per iteration is linear in N); where that does not
+converge, by HiGHS (highspy: the interior point method and crossover, or the dual
+simplex from its last basis). The best iterate by the true ``T`` is kept.
 """
 
 from __future__ import annotations
@@ -30,15 +32,18 @@ import highspy
 import numpy as np
 import scipy.sparse as sp
 
+from .banded_lp import BandedLP
 from .rows import BoxRows
 from .smooth import smooth_times
 
-__all__ = ["RateFamily", "SmoothLP", "SmoothSolution", "solve_smooth"]
+__all__ = ["RateFamily", "SmoothLP", "SmoothSolution", "Warm", "solve_smooth"]
 
 #: the trust factor ``δ`` of the steps: it starts here, is divided by 3 after a step that
 #: improves ``T`` by less than ``T_RTOL`` (relative) or not at all (the next step is
 #: taken from the best iterate), and the iterations stop once it is below ``TRUST_END``
-TRUST_START = 0.3
+#: (measured on `paper`, smooth `optimal` at 1001 points: from 0.3, 7 LPs; from 1.0, 5 LPs
+#: to the same T within 3e-9 s: the early steps were held by the trust region)
+TRUST_START = 1.0
 #: the first trust factor of a re-solve from an earlier solution (tightened limits)
 TRUST_AGAIN = 0.03
 TRUST_END = 1e-3
@@ -90,8 +95,21 @@ class SmoothSolution:
     status: str
     message: str
     history: tuple[float, ...]
-    #: HiGHS's last basis, to warm-start another LP of the same structure (tightened limits)
-    basis: Any = field(default=None, compare=False, repr=False)
+    #: the LP solvers' state, to warm-start another sequence of the same structure
+    #: (tightened limits): the banded solver's structure and HiGHS's last basis
+    warm: Warm | None = field(default=None, compare=False, repr=False)
+    #: the interior point iterations of each LP, and how many LPs HiGHS solved instead
+    ipm_iterations: tuple[int, ...] = ()
+    fallbacks: int = 0
+
+
+@dataclass
+class Warm:
+    """What one sequence of LPs hands the next of the same structure: the banded
+    solver (it keeps the structure of the last pattern) and HiGHS's last basis."""
+
+    ipm: BandedLP = field(default_factory=BandedLP)
+    basis: Any = None
 
 
 def _cols(N: int, k: int, free: bool) -> tuple[int, int, int]:
@@ -234,47 +252,60 @@ class _Model:
         )
         self.h = highspy.Highs()
         self.h.setOptionValue("output_flag", False)
-        self.basis = None
+        N, nz = self.N, self.nz
+        k = (nz - 2 * N) // N
+        self.block = np.concatenate([np.arange(N), np.arange(N), np.repeat(np.arange(N), k)])
+        self.warm = Warm()
+        self.ipm_iterations: list[int] = []
+        self.fallbacks = 0
 
-    def _lp(self, c, lo, hi, xbar: np.ndarray) -> highspy.HighsLp:
-        big = highspy.kHighsInf
+    def _arrays(self, c, lo, hi, xbar: np.ndarray):
+        """The LP with the tangents at ``xbar``: ``(c, A, rl, ru, lo, hi)``, ``A`` CSC."""
         on = xbar[self.pstar] > 0.0
         xb = np.where(on, xbar[self.pstar], 1.0)
         sc = np.where(on, np.sqrt(xb), 0.0)
         tan = sp.diags(np.where(on, 0.5 / xb, 0.0)) @ self.tan
         SL = sp.diags(sc) @ self.L
         A = sp.vstack([self.G, SL + tan, -SL + tan, self.Aeq]).tocsc()
-        up = np.where(on, 1.5, big)
+        up = np.where(on, 1.5, np.inf)
+        ne = self.Aeq.shape[0]
+        rl = np.concatenate([np.full(A.shape[0] - ne, -np.inf), np.zeros(ne)])
+        ru = np.concatenate([self.h_ub, up - sc * self.dl, up + sc * self.dl, np.zeros(ne)])
+        return c, A, rl, ru, lo, hi
+
+    def solve(
+        self, c: np.ndarray, lo: np.ndarray, hi: np.ndarray, xbar: np.ndarray
+    ) -> tuple[np.ndarray | None, str]:
+        """The LP with the tangents at ``xbar`` (N,) (none where it is 0): by the banded
+        interior point method, or by HiGHS where that does not converge."""
+        args = self._arrays(c, lo, hi, xbar)
+        res = self.warm.ipm.solve(*args, self.block)
+        self.ipm_iterations.append(res.iterations)
+        if res.status == "optimal":
+            return res.z, ""
+        self.fallbacks += 1
+        return self._highs(*args)
+
+    def _highs(self, c, A, rl, ru, lo, hi) -> tuple[np.ndarray | None, str]:
+        """The LP by HiGHS (the interior point method and crossover, cold; or the dual
+        simplex from the basis of its last solve)."""
+        big = highspy.kHighsInf
         lp = highspy.HighsLp()
         lp.num_col_, lp.num_row_ = self.nz, A.shape[0]
         lp.col_cost_ = c
         lp.col_lower_ = np.clip(lo, -big, big)
         lp.col_upper_ = np.clip(hi, -big, big)
-        ne = self.Aeq.shape[0]
-        lp.row_lower_ = np.concatenate([np.full(A.shape[0] - ne, -big), np.zeros(ne)])
-        lp.row_upper_ = np.concatenate(
-            [
-                self.h_ub,
-                np.minimum(up - sc * self.dl, big),
-                np.minimum(up + sc * self.dl, big),
-                np.zeros(ne),
-            ]
-        )
+        lp.row_lower_ = np.clip(rl, -big, big)
+        lp.row_upper_ = np.clip(ru, -big, big)
         lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
         lp.a_matrix_.start_ = A.indptr
         lp.a_matrix_.index_ = A.indices
         lp.a_matrix_.value_ = A.data
-        return lp
-
-    def solve(
-        self, c: np.ndarray, lo: np.ndarray, hi: np.ndarray, xbar: np.ndarray
-    ) -> tuple[np.ndarray | None, str]:
-        """The LP with the tangents at ``xbar`` (N,) (none where it is 0)."""
         h = self.h
-        h.passModel(self._lp(c, lo, hi, xbar))
-        if self.basis is None:
-            # the first LP, cold: the interior point method and crossover (measured on
-            # `paper` optimal at 501 points, under load: 5.9 s against 33 s by dual simplex)
+        h.passModel(lp)
+        if self.warm.basis is None:
+            # cold: the interior point method and crossover (measured on `paper` optimal
+            # at 501 points, under load: 5.9 s against 33 s by dual simplex)
             h.setOptionValue("solver", "ipm")
         else:  # warm start: the structure is the same
             h.setOptionValue("solver", "simplex")
@@ -283,12 +314,12 @@ class _Model:
             # load: 3.5 s against 0.3 s with Devex pricing for an LP of 12 iterations)
             h.setOptionValue("presolve", "off")
             h.setOptionValue("simplex_dual_edge_weight_strategy", 1)
-            h.setBasis(self.basis)
+            h.setBasis(self.warm.basis)
         h.run()
         status = h.getModelStatus()
         if status != highspy.HighsModelStatus.kOptimal:
             return None, h.modelStatusToString(status)
-        self.basis = h.getBasis()
+        self.warm.basis = h.getBasis()
         return np.asarray(h.getSolution().col_value, dtype=float), ""
 
 
@@ -321,9 +352,11 @@ def _bounds(lp: SmoothLP, Xbar: np.ndarray, nz: int) -> tuple[np.ndarray, np.nda
     return lo, hi
 
 
-def solve_smooth(lp: SmoothLP, basis: Any = None, x0: np.ndarray | None = None) -> SmoothSolution:
-    """The sequential LP of the module docstring, from ``X̄ = x_topp``; ``basis`` (of an
-    earlier solution of the same structure) warm-starts its first LP, and ``x0`` (that
+def solve_smooth(
+    lp: SmoothLP, warm: Warm | None = None, x0: np.ndarray | None = None
+) -> SmoothSolution:
+    """The sequential LP of the module docstring, from ``X̄ = x_topp``; ``warm`` (of an
+    earlier solution of the same structure) warm-starts its LPs, and ``x0`` (that
     solution's ``ṡ²``) is its first linearisation point, with a small trust region.
 
     The iterations stop when the trust factor falls below ``TRUST_END`` or when the LP
@@ -338,7 +371,8 @@ def solve_smooth(lp: SmoothLP, basis: Any = None, x0: np.ndarray | None = None) 
     first = lp.smooth_ends and lp.x_start == 0.0
     last = lp.smooth_ends and lp.x_end == 0.0
     model = _assemble(lp, first, last)
-    model.basis = basis
+    if warm is not None:
+        model.warm = warm
     x_cap = np.maximum(lp.x_topp, 0.0)
     x_prev = x_cap.copy() if x0 is None else np.minimum(x0, x_cap)
     delta = TRUST_START if x0 is None else TRUST_AGAIN
@@ -377,8 +411,10 @@ def solve_smooth(lp: SmoothLP, basis: Any = None, x0: np.ndarray | None = None) 
         z0 = np.zeros(N)
         why = msg or "no iterate reaches the end"
         return SmoothSolution(
-            z0, z0.copy(), np.zeros((N, kb)), np.inf, len(hist), "infeasible", why, tuple(hist)
+            z0, z0.copy(), np.zeros((N, kb)), np.inf, len(hist), "infeasible", why, tuple(hist),
+            model.warm, tuple(model.ipm_iterations), model.fallbacks,
         )
     return SmoothSolution(
-        best.x, best.u, best.eta, best.T, len(hist), "ok", msg, tuple(hist), model.basis
+        best.x, best.u, best.eta, best.T, len(hist), "ok", msg, tuple(hist),
+        model.warm, tuple(model.ipm_iterations), model.fallbacks,
     )

@@ -1,0 +1,406 @@
+"""A primal-dual interior point method for LPs whose rows each touch a few neighbouring
+blocks of columns (the smooth plan's LP, issue 20: every row of it reads the variables of
+at most two adjacent grid points).
+
+``min cᵀz  s.t.  rl ≤ A z ≤ ru,  lo ≤ z ≤ hi``, each column in a block (``block``, (n,)
+ints, e.g. the grid point whose ``ṡ²``, ``s̈`` or ``η`` it is). With the columns ordered
+by block and each equality row's multiplier placed after the last column it reads, the
+Newton system of every iteration,
+
+    [AᵀDA + ρI   Eᵀ ] [dz]
+    [E          −δI ] [dλ]
+
+(``D`` the diagonal of the inequality rows' duals over their slacks, ``E`` the equality
+rows), is banded, its half-bandwidth that of the rows (about twice a block), so LAPACK's
+banded LU (``gbtrf``, partial pivoting) factors it in O(n·bw²): the work per iteration is
+linear in the number of grid points, where a general sparse LP solver's is not (measured
+on ``paper`` at 1001 points, docs/results.md "Smooth plans").
+
+Mehrotra's predictor-corrector (Nocedal & Wright, *Numerical Optimization*, 2nd ed.,
+§14.2, Algorithm 14.3) with separate primal and dual steps, from an infeasible start, on
+a Ruiz-equilibrated copy of the LP (rows and columns scaled to unit infinity norm).
+Fixed columns (``lo = hi``) are substituted out. It stops when the scaled primal and dual
+residuals and the duality gap are below ``tol`` (relative), or reports why not: the
+caller falls back to a simplex solver then.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.linalg import lapack
+
+__all__ = ["BandedLP", "BandedLPResult", "solve_banded_lp"]
+
+#: the step taken towards the boundary of the positive orthant (fraction of the longest)
+STEP = 0.995
+RUIZ_PASSES = 8
+#: the primal and dual regularisation of the Newton matrix (of the scaled LP)
+RHO = 1e-13
+#: Gondzio's centrality correctors per iteration, at most (measured on the LPs of `paper`
+#: at 1001 points: 0 / 1 / 2 / 3 correctors take 425 / 329 / 308 / 302 iterations in
+#: all, and the fewest seconds with 1)
+CORRECTORS = 1
+
+
+@dataclass(frozen=True)
+class BandedLPResult:
+    """``z`` (n,) the primal solution (``None`` unless ``status == "optimal"``), the
+    iterations, ``status`` (``"optimal"``, ``"iteration_limit"``, ``"singular"``) and the
+    final scaled residuals ``(primal, dual, gap)``."""
+
+    z: np.ndarray | None
+    iterations: int
+    status: str
+    residuals: tuple[float, float, float]
+
+
+
+def _ranks(mask: np.ndarray) -> np.ndarray:
+    """The rank of each ``True`` of ``mask`` among them (−1 elsewhere)."""
+    r = np.cumsum(mask) - 1
+    return np.where(mask, r, -1)
+
+
+class _Structure:
+    """Everything about one sparsity pattern of the LP (which entries of ``A``, which
+    rows equalities or one- or two-sided, which bounds finite, which columns fixed, the
+    blocks): the one-sided rows ``G`` and equality rows ``E`` of the kept columns in band
+    order, where each entry's value comes from, and the Newton matrix's band layout.
+    Built once and reused while the pattern does not change (the sequential LP)."""
+
+    def __init__(self, key: tuple) -> None:
+        indptr, indices, eq, up, dn, bu, bl, fixed, block = key
+        self.key = key
+        n = fixed.size
+        keep = np.flatnonzero(~fixed)
+        order = keep[np.lexsort((keep, block[keep]))]
+        colpos = np.full(n, -1)
+        colpos[order] = np.arange(order.size)
+        self.order, self.fixed, self.nk = order, fixed, order.size
+        row_of = np.repeat(np.arange(eq.size), np.diff(indptr))
+        ok = ~fixed[indices]
+        ent = np.arange(indices.size)
+        g_parts = []  # (row id within its part, entry of A or −1, column, sign)
+        for sel_rows, sign in ((up, 1.0), (dn, -1.0)):
+            e = ent[ok & sel_rows[row_of]]
+            g_parts.append((_ranks(sel_rows)[row_of[e]], e, colpos[indices[e]], sign))
+        for sel_cols, sign in ((bu & ~fixed, 1.0), (bl & ~fixed, -1.0)):
+            cc = np.flatnonzero(sel_cols)
+            g_parts.append((np.arange(cc.size), np.full(cc.size, -1), colpos[cc], sign))
+        sizes = [int(up.sum()), int(dn.sum()), int((bu & ~fixed).sum()), int((bl & ~fixed).sum())]
+        offs = np.concatenate([[0], np.cumsum(sizes)])
+        rows = np.concatenate([p[0] + o for p, o in zip(g_parts, offs[:-1], strict=True)])
+        self.g_src = np.concatenate([p[1] for p in g_parts])
+        self.g_sign = np.concatenate([np.full(p[1].size, p[3]) for p in g_parts])
+        g_cols = np.concatenate([p[2] for p in g_parts])
+        self.g_up, self.g_dn = np.flatnonzero(up), np.flatnonzero(dn)
+        self.g_bu, self.g_bl = np.flatnonzero(bu & ~fixed), np.flatnonzero(bl & ~fixed)
+        self.g_rows_all = int(offs[-1])
+        self._compress_g(rows, g_cols)
+        e = ent[ok & eq[row_of]]
+        self.e_rows_all = np.flatnonzero(eq)
+        self._compress_e(_ranks(eq)[row_of[e]], e, colpos[indices[e]])
+        self._layout()
+
+    def _compress_g(self, rows: np.ndarray, cols: np.ndarray) -> None:
+        """``G``'s CSR pattern, its empty rows dropped (their right-hand sides are only
+        checked)."""
+        counts = np.bincount(rows, minlength=self.g_rows_all)
+        self.g_live = np.flatnonzero(counts > 0)
+        new = np.full(self.g_rows_all, -1)
+        new[self.g_live] = np.arange(self.g_live.size)
+        self.g_row = new[rows]
+        self.g_col = cols
+        self.g_indptr = np.concatenate([[0], np.cumsum(counts[self.g_live])])
+
+    def _compress_e(self, rows: np.ndarray, src: np.ndarray, cols: np.ndarray) -> None:
+        """``E``'s CSR pattern, its empty rows dropped likewise."""
+        m = self.e_rows_all.size
+        counts = np.bincount(rows, minlength=m)
+        self.e_live = np.flatnonzero(counts > 0)
+        new = np.full(m, -1)
+        new[self.e_live] = np.arange(self.e_live.size)
+        self.e_row, self.e_src, self.e_col = new[rows], src, cols
+        self.e_indptr = np.concatenate([[0], np.cumsum(counts[self.e_live])])
+
+    def _layout(self) -> None:
+        """The Newton matrix's band: each column's and multiplier's place (a multiplier
+        right after the last column its row reads), the half-bandwidth, the pairs of
+        ``G`` entries whose products ``M`` sums with the weights ``d``, and where ``E``
+        goes."""
+        self.pz, self.pl, self.n = self._place()
+        ia, ib = self._pairs()
+        pi, pj = self.pz[self.g_col[ia]], self.pz[self.g_col[ib]]
+        ei, ej = self.pl[self.e_row], self.pz[self.e_col]
+        self.bw = bw = int(max(np.abs(pi - pj).max(initial=0), np.abs(ei - ej).max(initial=0), 1))
+        n = self.n
+        self.h = 3 * bw + 1
+
+        def flat(i, j):
+            return (2 * bw + i - j) * n + j
+
+        lower = flat(pi, pj)
+        mark = np.zeros(self.h * n, dtype=bool)
+        mark[lower] = True
+        U = np.flatnonzero(mark)
+        inv = (np.cumsum(mark) - 1)[lower]
+        M = sp.csr_matrix(
+            (np.arange(ia.size, dtype=float), (inv, self.g_row[ia])),
+            shape=(U.size, self.g_live.size),
+        )
+        perm = M.data.astype(np.int64)
+        self.M, self.m_a, self.m_b = M, ia[perm], ib[perm]
+        self.U = U
+        uj = U % n  # the column and row of each lower place
+        ui = U // n - 2 * bw + uj
+        off = ui != uj
+        self.U_off, self.U_mirror = np.flatnonzero(off), flat(uj[off], ui[off])
+        self.e_flat, self.e_mirror = flat(ei, ej), flat(ej, ei)
+        self.z_diag, self.l_diag = flat(self.pz, self.pz), flat(self.pl, self.pl)
+        allc = np.concatenate([self.g_col, self.e_col])
+        self.c_order = np.argsort(allc, kind="stable")
+        self.c_starts = np.flatnonzero(np.diff(np.concatenate([[-1], allc[self.c_order]])))
+        self.c_ids = allc[self.c_order][self.c_starts]
+
+    def _place(self) -> tuple[np.ndarray, np.ndarray, int]:
+        """Places of the columns and of the multipliers in the Newton matrix, each
+        multiplier right after the last column its row reads."""
+        nz, ne = self.nk, self.e_live.size
+        last = np.full(ne, -1, dtype=np.int64)
+        np.maximum.at(last, self.e_row, self.e_col)
+        key = np.concatenate([2 * np.arange(nz), 2 * last + 1])
+        pos = np.empty(nz + ne, dtype=np.int64)
+        pos[np.argsort(key, kind="stable")] = np.arange(nz + ne)
+        return pos[:nz], pos[nz:], nz + ne
+
+    def _pairs(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every pair ``(a, b)`` of entries of one row of ``G`` with ``b`` at or before
+        ``a`` in band order (each unordered pair once, and each entry with itself)."""
+        counts = np.diff(self.g_indptr)
+        A_, B_ = [], []
+        for k in np.unique(counts):
+            r = np.flatnonzero(counts == k)
+            idx = self.g_indptr[r][:, None] + np.arange(k)[None, :]
+            o = np.argsort(self.pz[self.g_col[idx]], axis=1, kind="stable")
+            idx = np.take_along_axis(idx, o, axis=1)
+            ti, tj = np.tril_indices(k)
+            A_.append(idx[:, ti].ravel())
+            B_.append(idx[:, tj].ravel())
+        return np.concatenate(A_), np.concatenate(B_)
+
+
+@dataclass(frozen=True)
+class _Scaled:
+    """One LP on a :class:`_Structure`, Ruiz-scaled: ``min cᵀz, G z ≤ g, E z = f``,
+    ``z = col ∘ z_caller[order]``; ``M`` sums ``AᵀDA``, ``base`` the constant part of the
+    Newton matrix; ``feasible`` is ``False`` if an empty row cannot hold."""
+
+    c: np.ndarray
+    G: sp.csr_matrix
+    GT: sp.csr_matrix
+    g: np.ndarray
+    E: sp.csr_matrix
+    f: np.ndarray
+    col: np.ndarray
+    M: sp.csr_matrix
+    base: np.ndarray
+    feasible: bool
+
+
+def _ruiz(st: _Structure, gd: np.ndarray, ed: np.ndarray):
+    """Row scales of ``G``, ``E`` and column scales bringing every row and column of
+    ``[G; E]`` near unit infinity norm."""
+    mg, me = st.g_live.size, st.e_live.size
+    rg, re, col = np.ones(mg), np.ones(me), np.ones(st.nk)
+    ag, ae = np.abs(gd), np.abs(ed)
+    for _ in range(RUIZ_PASSES):
+        sg = ag * rg[st.g_row] * col[st.g_col]
+        se = ae * re[st.e_row] * col[st.e_col]
+        if mg:
+            rg /= np.sqrt(np.maximum.reduceat(sg, st.g_indptr[:-1]))
+        if me:
+            re /= np.sqrt(np.maximum.reduceat(se, st.e_indptr[:-1]))
+        cm = np.maximum.reduceat(np.concatenate([sg, se])[st.c_order], st.c_starts)
+        col[st.c_ids] /= np.sqrt(np.where(cm > 0, cm, 1.0))
+    return rg, re, col
+
+
+def _scaled(st: _Structure, c, A: sp.csr_matrix, rl, ru, lo, hi) -> _Scaled:
+    """The LP's values on the structure ``st``."""
+    zf = np.where(st.fixed, lo, 0.0)
+    shift = A @ zf
+    g_all = np.concatenate(
+        [ru[st.g_up] - shift[st.g_up], shift[st.g_dn] - rl[st.g_dn], hi[st.g_bu], -lo[st.g_bl]]
+    )
+    f_all = ru[st.e_rows_all] - shift[st.e_rows_all]
+    dead_g = np.setdiff1d(np.arange(g_all.size), st.g_live)
+    dead_e = np.setdiff1d(np.arange(f_all.size), st.e_live)
+    feasible = bool(np.all(g_all[dead_g] >= -1e-9) and np.all(np.abs(f_all[dead_e]) <= 1e-9))
+    gd = st.g_sign * np.where(st.g_src >= 0, A.data[st.g_src], 1.0)
+    ed = A.data[st.e_src]
+    rg, re, col = _ruiz(st, gd, ed)
+    gd = gd * rg[st.g_row] * col[st.g_col]
+    ed = ed * re[st.e_row] * col[st.e_col]
+    G = sp.csr_matrix((gd, st.g_col, st.g_indptr), shape=(st.g_live.size, st.nk))
+    E = sp.csr_matrix((ed, st.e_col, st.e_indptr), shape=(st.e_live.size, st.nk))
+    M = sp.csr_matrix((gd[st.m_a] * gd[st.m_b], st.M.indices, st.M.indptr), shape=st.M.shape)
+    base = np.zeros(st.h * st.n)
+    base[st.e_flat] += ed
+    base[st.e_mirror] += ed
+    base[st.z_diag] += RHO
+    base[st.l_diag] -= RHO
+    ck = np.asarray(c, float)[st.order] * col
+    ck = ck / max(float(np.abs(ck).max(initial=0.0)), 1e-300)
+    g, f = g_all[st.g_live] * rg, f_all[st.e_live] * re
+    return _Scaled(ck, G, G.T.tocsr(), g, E, f, col, M, base, feasible)
+
+
+def newton_band(st: _Structure, lp: _Scaled, d: np.ndarray) -> np.ndarray:
+    """The Newton matrix for the weights ``d`` in LAPACK's band storage for ``gbtrf``
+    (``(3 bw + 1, n)``; entry ``(i, j)`` at row ``2 bw + i − j``)."""
+    band = lp.base.copy()
+    v = lp.M @ d
+    band[st.U] += v
+    band[st.U_mirror] += v[st.U_off]
+    return band.reshape(st.h, st.n)
+
+
+class _Newton:
+    """The Newton system at one iterate (module docstring), factored once and solved
+    for the predictor and the corrector."""
+
+    def __init__(self, st: _Structure, lp: _Scaled, d: np.ndarray) -> None:
+        ab = newton_band(st, lp, d)
+        self.lu, self.piv, info = lapack.dgbtrf(ab, st.bw, st.bw, overwrite_ab=1)
+        self.ok = info == 0
+        self.st, self.lp, self.d = st, lp, d
+
+    def step(self, rd, rp, re, rc, w):
+        """``(dz, dw, dy, dλ)`` for the complementarity target ``rc``."""
+        st, lp, d = self.st, self.lp, self.d
+        rhs = np.empty(st.n)
+        rhs[st.pz] = -rd - lp.GT @ (d * rp + rc / w)
+        rhs[st.pl] = -re
+        sol, _ = lapack.dgbtrs(self.lu, st.bw, st.bw, rhs, self.piv)
+        dz, dl = sol[st.pz], sol[st.pl]
+        Gdz = lp.G @ dz
+        return dz, -rp - Gdz, d * (Gdz + rp) + rc / w, dl
+
+
+def _longest(v: np.ndarray, dv: np.ndarray) -> float:
+    """The largest ``α ≤ 1`` with ``v + α dv ≥ 0`` (``v > 0``)."""
+    return 1.0 / max(1.0, float(np.max(-dv / v, initial=0.0)))
+
+
+def _measure(lp: _Scaled, z, w, y, lam):
+    """The residuals and their scaled norms: primal, dual, relative gap."""
+    rd = lp.c + lp.GT @ y + lp.E.T @ lam
+    rp = lp.G @ z + w - lp.g
+    re = lp.E @ z - lp.f
+    pri = max(np.abs(rp).max(initial=0.0), np.abs(re).max(initial=0.0))
+    pri /= 1.0 + max(np.abs(lp.g).max(initial=0.0), np.abs(lp.f).max(initial=0.0))
+    dua = np.abs(rd).max(initial=0.0) / (1.0 + np.abs(lp.c).max(initial=0.0))
+    pobj = float(lp.c @ z)
+    gap = abs(pobj + float(lp.g @ y) + float(lp.f @ lam)) / (1.0 + abs(pobj))
+    return (rd, rp, re), (float(pri), float(dua), float(gap))
+
+
+def _iterate(st: _Structure, lp: _Scaled, tol: float, max_iter: int):
+    """Mehrotra's predictor-corrector from ``z = 0``; ``(z, iterations, status, res)``."""
+    m = lp.G.shape[0]
+    z = np.zeros(st.nk)
+    w = np.maximum(lp.g - lp.G @ z, 1.0)
+    y = np.ones(m)
+    lam = np.zeros(lp.E.shape[0])
+    res = (np.inf, np.inf, np.inf)
+    for it in range(max_iter):
+        (rd, rp, re), res = _measure(lp, z, w, y, lam)
+        if max(res) <= tol:
+            return z, it, "optimal", res
+        mu = float(w @ y) / m
+        nt = _Newton(st, lp, y / w)
+        if not nt.ok:
+            return z, it, "singular", res
+        dz, dw, dy, dl = nt.step(rd, rp, re, -w * y, w)
+        ap, ad = _longest(w, dw), _longest(y, dy)
+        sigma = (float((w + ap * dw) @ (y + ad * dy)) / m / mu) ** 3
+        dz, dw, dy, dl = nt.step(rd, rp, re, sigma * mu - w * y - dw * dy, w)
+        dz, dw, dy, dl = _gondzio(nt, (dz, dw, dy, dl), w, y, sigma * mu)
+        ap, ad = STEP * _longest(w, dw), STEP * _longest(y, dy)
+        z, w = z + ap * dz, w + ap * dw
+        y, lam = y + ad * dy, lam + ad * dl
+    return z, max_iter, "iteration_limit", res
+
+
+def _gondzio(nt: _Newton, d0: tuple, w, y, mu_t: float) -> tuple:
+    """Gondzio's centrality correctors (Gondzio 1996, *Comput. Optim. Appl.* 6): each
+    aims the complementarity products of a longer trial step at ``[β_min μ, β_max μ]``
+    and is kept while it lengthens the step."""
+    zero_d, zero_p, zero_e = np.zeros(nt.st.nk), np.zeros(w.size), np.zeros(nt.lp.E.shape[0])
+    best = d0
+    a_best = min(_longest(w, d0[1]), _longest(y, d0[2]))
+    for _ in range(CORRECTORS):
+        a_try = min(1.0, 1.5 * a_best + 0.1)
+        v = (w + a_try * best[1]) * (y + a_try * best[2])
+        t = np.clip(v, 0.1 * mu_t, 10.0 * mu_t) - v
+        t = np.maximum(t, -10.0 * mu_t)
+        c = nt.step(zero_d, zero_p, zero_e, t, w)
+        cand = tuple(a + b for a, b in zip(best, c, strict=True))
+        a_new = min(_longest(w, cand[1]), _longest(y, cand[2]))
+        if a_new < 1.01 * a_best:
+            break
+        best, a_best = cand, a_new
+    return best
+
+
+def _key(A: sp.csr_matrix, rl, ru, lo, hi, block) -> tuple:
+    eq = rl == ru
+    fixed = lo == hi
+    return (
+        A.indptr, A.indices, eq, np.isfinite(ru) & ~eq, np.isfinite(rl) & ~eq,
+        np.isfinite(hi), np.isfinite(lo), fixed, np.asarray(block),
+    )
+
+
+class BandedLP:
+    """Solves LPs ``min cᵀz, rl ≤ A z ≤ ru, lo ≤ z ≤ hi`` whose columns fall in
+    ``block`` s (module docstring); keeps the structure of the last pattern it saw, so
+    that a sequence of LPs of one pattern (the sequential LP) builds it once."""
+
+    def __init__(self, tol: float = 1e-9, max_iter: int = 100) -> None:
+        self.tol, self.max_iter = tol, max_iter
+        self._st: _Structure | None = None
+
+    def _structure(self, key: tuple) -> _Structure:
+        old = self._st
+        same = old is not None and all(
+            np.array_equal(a, b) for a, b in zip(old.key, key, strict=True)
+        )
+        if not same:
+            self._st = _Structure(tuple(np.array(k, copy=True) for k in key))
+        return self._st
+
+    def solve(self, c, A, rl, ru, lo, hi, block) -> BandedLPResult:
+        """The LP; ``z`` in the caller's columns, or why not (``status``)."""
+        A = sp.csr_matrix(A, dtype=float, copy=True)
+        A.sum_duplicates()
+        rl, ru, lo, hi = (np.asarray(v, dtype=float) for v in (rl, ru, lo, hi))
+        st = self._structure(_key(A, rl, ru, lo, hi, block))
+        lp = _scaled(st, c, A, rl, ru, lo, hi)
+        if not lp.feasible:
+            return BandedLPResult(None, 0, "infeasible", (np.inf, np.inf, np.inf))
+        zb, it, status, res = _iterate(st, lp, self.tol, self.max_iter)
+        if status != "optimal":
+            return BandedLPResult(None, it, status, res)
+        z = np.empty(lo.size)
+        z[st.order] = zb * lp.col
+        z[st.fixed] = lo[st.fixed]
+        return BandedLPResult(z, it, status, res)
+
+
+def solve_banded_lp(c, A, rl, ru, lo, hi, block, tol: float = 1e-9) -> BandedLPResult:
+    """One LP by :class:`BandedLP`."""
+    return BandedLP(tol).solve(c, A, rl, ru, lo, hi, block)
