@@ -152,16 +152,19 @@ def _result(
     )
 
 
-def _info(sol: SmoothSolution, seed: PlanResult, rounds: int) -> dict:
-    n_lp = len(sol.ipm_iterations)
-    by = "banded interior point" if not sol.fallbacks else (
-        f"banded interior point, HiGHS for {sol.fallbacks} of {n_lp} LPs"
-    )
+def _info(sol: SmoothSolution, seed: PlanResult, rounds: int, every: list) -> dict:
+    """The plan's ``extras["smooth"]``; ``every`` is each sequential LP's solution (the
+    first and those of the tightenings), for the LP solvers' account."""
+    ipm = [n for s in every for n in s.ipm_iterations]
+    fell = sum(s.fallbacks for s in every)
+    by = "banded interior point"
+    if fell:
+        by += f", HiGHS for {fell} of {len(ipm)} LPs"
     return {
         "method": f"sequential LP ({by}), seeded by TOPP-RA",
         "iterations": sol.iterations,
-        "ipm_iterations": list(sol.ipm_iterations),
-        "lp_fallbacks": sol.fallbacks,
+        "ipm_iterations": ipm,
+        "lp_fallbacks": fell,
         "T_history": list(sol.history),
         "T_time_optimal": seed.traversal_time,
         "tightenings": rounds,
@@ -185,10 +188,11 @@ def plan_smooth(
     dist = strat.distribute(pb, None)
     jerk = jerk_family(pb)
     sol = solve_smooth(_lp(pb, dist, x_topp, None, jerk))
+    solved = [sol]
     t_lp = time.perf_counter() - t0
     pl = sc.planner
     if sol.status != "ok" or not check:
-        res = _result(pb, dist, seed, sol, _info(sol, seed, 0))
+        res = _result(pb, dist, seed, sol, _info(sol, seed, 0, solved))
         total = res.timings.get("total", 0.0) + t_lp
         return replace(res, timings=res.timings | {"smooth": t_lp, "total": total})
     factor = np.ones(pb.N)
@@ -208,12 +212,13 @@ def plan_smooth(
         factor[bad + 1] /= worst[bad]
         t1 = time.perf_counter()
         new = solve_smooth(_lp(pb, dist, x_topp, factor, jerk), sol.warm, sol.x)
+        solved.append(new)
         t_lp += time.perf_counter() - t1
         rounds += 1
         if new.status != "ok":
             break
         sol = new
-    res = _result(pb, dist, seed, sol, _info(sol, seed, rounds))
+    res = _result(pb, dist, seed, sol, _info(sol, seed, rounds, solved))
     return _verdict(res, every, rounds, do_refine, pb.N, {"smooth": t_lp, "check": t_check})
 
 

@@ -109,7 +109,7 @@ class _Structure:
         """``G``'s CSR pattern, its empty rows dropped (their right-hand sides are only
         checked)."""
         counts = np.bincount(rows, minlength=self.g_rows_all)
-        self.g_live = np.flatnonzero(counts > 0)
+        self.g_live, self.g_dead = np.flatnonzero(counts > 0), np.flatnonzero(counts == 0)
         new = np.full(self.g_rows_all, -1)
         new[self.g_live] = np.arange(self.g_live.size)
         self.g_row = new[rows]
@@ -120,7 +120,7 @@ class _Structure:
         """``E``'s CSR pattern, its empty rows dropped likewise."""
         m = self.e_rows_all.size
         counts = np.bincount(rows, minlength=m)
-        self.e_live = np.flatnonzero(counts > 0)
+        self.e_live, self.e_dead = np.flatnonzero(counts > 0), np.flatnonzero(counts == 0)
         new = np.full(m, -1)
         new[self.e_live] = np.arange(self.e_live.size)
         self.e_row, self.e_src, self.e_col = new[rows], src, cols
@@ -210,6 +210,11 @@ class _Scaled:
     feasible: bool
 
 
+def _root(v: np.ndarray) -> np.ndarray:
+    """``√v``, and 1 where ``v`` is 0 (a row or column of explicit zeros keeps its scale)."""
+    return np.sqrt(np.where(v > 0, v, 1.0))
+
+
 def _ruiz(st: _Structure, gd: np.ndarray, ed: np.ndarray):
     """Row scales of ``G``, ``E`` and column scales bringing every row and column of
     ``[G; E]`` near unit infinity norm."""
@@ -220,11 +225,11 @@ def _ruiz(st: _Structure, gd: np.ndarray, ed: np.ndarray):
         sg = ag * rg[st.g_row] * col[st.g_col]
         se = ae * re[st.e_row] * col[st.e_col]
         if mg:
-            rg /= np.sqrt(np.maximum.reduceat(sg, st.g_indptr[:-1]))
+            rg /= _root(np.maximum.reduceat(sg, st.g_indptr[:-1]))
         if me:
-            re /= np.sqrt(np.maximum.reduceat(se, st.e_indptr[:-1]))
+            re /= _root(np.maximum.reduceat(se, st.e_indptr[:-1]))
         cm = np.maximum.reduceat(np.concatenate([sg, se])[st.c_order], st.c_starts)
-        col[st.c_ids] /= np.sqrt(np.where(cm > 0, cm, 1.0))
+        col[st.c_ids] /= _root(cm)
     return rg, re, col
 
 
@@ -236,9 +241,7 @@ def _scaled(st: _Structure, c, A: sp.csr_matrix, rl, ru, lo, hi) -> _Scaled:
         [ru[st.g_up] - shift[st.g_up], shift[st.g_dn] - rl[st.g_dn], hi[st.g_bu], -lo[st.g_bl]]
     )
     f_all = ru[st.e_rows_all] - shift[st.e_rows_all]
-    dead_g = np.setdiff1d(np.arange(g_all.size), st.g_live)
-    dead_e = np.setdiff1d(np.arange(f_all.size), st.e_live)
-    feasible = bool(np.all(g_all[dead_g] >= -1e-9) and np.all(np.abs(f_all[dead_e]) <= 1e-9))
+    feasible = bool(np.all(g_all[st.g_dead] >= -1e-9) and np.all(np.abs(f_all[st.e_dead]) <= 1e-9))
     gd = st.g_sign * np.where(st.g_src >= 0, A.data[st.g_src], 1.0)
     ed = A.data[st.e_src]
     rg, re, col = _ruiz(st, gd, ed)
