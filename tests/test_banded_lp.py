@@ -177,3 +177,17 @@ def test_an_empty_row_that_cannot_hold_is_infeasible_and_one_that_can_is_ignored
     ok = B.solve_banded_lp(c, A, np.array([-np.inf, -1.0]), np.array([0.5, np.inf]), lo, hi, block)
     assert ok.status == "optimal"
     assert ok.z == pytest.approx([0.2, -1.0], abs=1e-9)
+
+
+def test_a_row_reading_far_apart_blocks_is_refused_before_any_band_is_built():
+    """One row reading the first and the last block of 200 makes the half-bandwidth
+    about 600: refused as ``too_wide`` (the caller's other solver takes it), with no
+    iteration and no band allocated."""
+    c, A, rl, ru, lo, hi, block = random_lp(5, nb=200)
+    first = np.flatnonzero(block == 0)[0]
+    last = np.flatnonzero(block == 199)[0]
+    wide = sp.csr_matrix(([1.0, 1.0], ([0, 0], [first, last])), shape=(1, A.shape[1]))
+    A2 = sp.vstack([A, wide]).tocsr()
+    res = B.solve_banded_lp(c, A2, np.append(rl, -np.inf), np.append(ru, 1e9), lo, hi, block)
+    assert res.status == "too_wide" and res.z is None and res.iterations == 0
+    assert B.solve_banded_lp(c, A, rl, ru, lo, hi, block).status == "optimal"

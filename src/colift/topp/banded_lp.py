@@ -39,6 +39,10 @@ STEP = 0.995
 RUIZ_PASSES = 8
 #: the primal and dual regularisation of the Newton matrix (of the scaled LP)
 RHO = 1e-13
+#: the widest half-bandwidth solved (measured on the smooth plans' LPs: 12 on `paper`, 11 on
+#: `ur5-pair-smooth`, 18 on `trio`, 30 on `ur10-trio` with η free);
+#: a wider pattern is refused with status ``"too_wide"`` before any memory is taken
+MAX_BAND = 64
 #: Gondzio's centrality correctors per iteration, at most (measured on the LPs of `paper`
 #: at 1001 points: 0 / 1 / 2 / 3 correctors take 425 / 329 / 308 / 302 iterations in
 #: all, and the fewest seconds with 1)
@@ -48,8 +52,10 @@ CORRECTORS = 1
 @dataclass(frozen=True)
 class BandedLPResult:
     """``z`` (n,) the primal solution (``None`` unless ``status == "optimal"``), the
-    iterations, ``status`` (``"optimal"``, ``"iteration_limit"``, ``"singular"``) and the
-    final scaled residuals ``(primal, dual, gap)``."""
+    iterations, ``status`` (``"optimal"``, ``"iteration_limit"``, ``"singular"``,
+    ``"infeasible"`` (a row of fixed columns only that cannot hold), ``"too_wide"``
+    (half-bandwidth over ``MAX_BAND``)) and the final scaled residuals
+    ``(primal, dual, gap)``."""
 
     z: np.ndarray | None
     iterations: int
@@ -132,10 +138,16 @@ class _Structure:
         ``G`` entries whose products ``M`` sums with the weights ``d``, and where ``E``
         goes."""
         self.pz, self.pl, self.n = self._place()
+        p = self.pz[self.g_col]
+        starts = self.g_indptr[:-1]
+        span = np.maximum.reduceat(p, starts) - np.minimum.reduceat(p, starts) if p.size else p
+        ei, ej = self.pl[self.e_row], self.pz[self.e_col]
+        self.bw = bw = int(max(span.max(initial=0), np.abs(ei - ej).max(initial=0), 1))
+        self.too_wide = bw > MAX_BAND
+        if self.too_wide:
+            return
         ia, ib = self._pairs()
         pi, pj = self.pz[self.g_col[ia]], self.pz[self.g_col[ib]]
-        ei, ej = self.pl[self.e_row], self.pz[self.e_col]
-        self.bw = bw = int(max(np.abs(pi - pj).max(initial=0), np.abs(ei - ej).max(initial=0), 1))
         n = self.n
         self.h = 3 * bw + 1
 
@@ -285,12 +297,13 @@ class _Newton:
         """``(dz, dw, dy, dλ)`` for the complementarity target ``rc``."""
         st, lp, d = self.st, self.lp, self.d
         rhs = np.empty(st.n)
-        rhs[st.pz] = -rd - lp.GT @ (d * rp + rc / w)
+        q = rc / w
+        rhs[st.pz] = -rd - lp.GT @ (d * rp + q)
         rhs[st.pl] = -re
         sol, _ = lapack.dgbtrs(self.lu, st.bw, st.bw, rhs, self.piv)
         dz, dl = sol[st.pz], sol[st.pl]
-        Gdz = lp.G @ dz
-        return dz, -rp - Gdz, d * (Gdz + rp) + rc / w, dl
+        dw = -rp - lp.G @ dz
+        return dz, dw, q - d * dw, dl
 
 
 def _longest(v: np.ndarray, dv: np.ndarray) -> float:
@@ -298,10 +311,11 @@ def _longest(v: np.ndarray, dv: np.ndarray) -> float:
     return 1.0 / max(1.0, float(np.max(-dv / v, initial=0.0)))
 
 
-def _measure(lp: _Scaled, z, w, y, lam):
-    """The residuals and their scaled norms: primal, dual, relative gap."""
+def _measure(lp: _Scaled, z, Gz, w, y, lam):
+    """The residuals and their scaled norms: primal, dual, relative gap (``Gz`` is
+    ``G z``)."""
     rd = lp.c + lp.GT @ y + lp.E.T @ lam
-    rp = lp.G @ z + w - lp.g
+    rp = Gz + w - lp.g
     re = lp.E @ z - lp.f
     pri = max(np.abs(rp).max(initial=0.0), np.abs(re).max(initial=0.0))
     pri /= 1.0 + max(np.abs(lp.g).max(initial=0.0), np.abs(lp.f).max(initial=0.0))
@@ -314,15 +328,18 @@ def _measure(lp: _Scaled, z, w, y, lam):
 def _iterate(st: _Structure, lp: _Scaled, tol: float, max_iter: int):
     """Mehrotra's predictor-corrector from ``z = 0``; ``(z, iterations, status, res)``."""
     m = lp.G.shape[0]
-    z = np.zeros(st.nk)
-    w = np.maximum(lp.g - lp.G @ z, 1.0)
+    z, Gz = np.zeros(st.nk), np.zeros(m)
+    w = np.maximum(lp.g, 1.0)
     y = np.ones(m)
     lam = np.zeros(lp.E.shape[0])
     res = (np.inf, np.inf, np.inf)
     for it in range(max_iter):
-        (rd, rp, re), res = _measure(lp, z, w, y, lam)
-        if max(res) <= tol:
-            return z, it, "optimal", res
+        (rd, rp, re), res = _measure(lp, z, Gz, w, y, lam)
+        if max(res) <= tol:  # G z is carried along the steps: confirm it afresh
+            Gz = lp.G @ z
+            (rd, rp, re), res = _measure(lp, z, Gz, w, y, lam)
+            if max(res) <= tol:
+                return z, it, "optimal", res
         mu = float(w @ y) / m
         nt = _Newton(st, lp, y / w)
         if not nt.ok:
@@ -333,6 +350,7 @@ def _iterate(st: _Structure, lp: _Scaled, tol: float, max_iter: int):
         dz, dw, dy, dl = nt.step(rd, rp, re, sigma * mu - w * y - dw * dy, w)
         dz, dw, dy, dl = _gondzio(nt, (dz, dw, dy, dl), w, y, sigma * mu)
         ap, ad = STEP * _longest(w, dw), STEP * _longest(y, dy)
+        Gz = Gz - ap * (rp + dw)  # G dz = −rp − dw for every direction
         z, w = z + ap * dz, w + ap * dw
         y, lam = y + ad * dy, lam + ad * dl
     return z, max_iter, "iteration_limit", res
@@ -392,6 +410,8 @@ class BandedLP:
         A.sum_duplicates()
         rl, ru, lo, hi = (np.asarray(v, dtype=float) for v in (rl, ru, lo, hi))
         st = self._structure(_key(A, rl, ru, lo, hi, block))
+        if st.too_wide:  # the band would not pay (nor, wide enough, fit in memory)
+            return BandedLPResult(None, 0, "too_wide", (np.inf, np.inf, np.inf))
         lp = _scaled(st, c, A, rl, ru, lo, hi)
         if not lp.feasible:
             return BandedLPResult(None, 0, "infeasible", (np.inf, np.inf, np.inf))
