@@ -7,9 +7,11 @@
 The scenario is ``paper`` with joint jerk limits 200 rad/s³ and torque-rate limits
 2500 N·m/s on every joint and ``[planner] smooth_ends = true``. Tables:
 
-1. the smooth ``optimal`` plan at each N (one run, wall time): the time-optimal T it is
-   seeded by, its own T, the LP iterations and tightening rounds, the seconds in the
-   LPs, in the continuous-time check and in all (``plan()`` from the scenario);
+1. the smooth ``optimal`` plan at each N (wall time of ``plan()`` from the scenario, the
+   best of ``--repeat`` runs and their median): the time-optimal T it is seeded by, its
+   own T, the LPs solved (every sequential LP, tightenings included), their interior
+   point iterations, how many HiGHS solved instead, the tightening rounds, the seconds in
+   the LPs, in the continuous-time check and in all;
 2. the gap of the smooth ``none`` plan at 301 points to an independent direct
    collocation in time (casadi + IPOPT, ``tests/oracles.py``, 61 time nodes);
 3. the largest torque change in one 1 ms control period, as a fraction of the joint's
@@ -45,19 +47,27 @@ def smooth_paper(points: int):  # noqa: ANN201
     return dataclasses.replace(sc, robots=rob).with_planner(smooth_ends=True)
 
 
-def growth(points: list[int]) -> None:
+def growth(points: list[int], repeat: int) -> None:
     print("smooth optimal on paper (jerk 200 rad/s³, torque rate 2500 N·m/s, smooth ends)")
-    print(f"{'N':>6} {'status':>8} {'T topp':>9} {'T smooth':>9} {'iters':>5} {'tight':>5} "
-          f"{'LP s':>7} {'check s':>7} {'total s':>7}")
+    print(f"(wall time of plan(): the best of {repeat} runs, and their median; 'LPs' counts the "
+          "LPs of every sequential LP, 'ipm it' their interior point iterations)")
+    print(f"{'N':>6} {'status':>8} {'T topp':>9} {'T smooth':>9} {'LPs':>4} {'ipm it':>6} "
+          f"{'HiGHS':>5} {'tight':>5} {'LP s':>7} {'check s':>7} {'best s':>7} {'median':>7}")
     for n in points:
-        t0 = time.perf_counter()
-        res = plan(smooth_paper(n), "optimal")
-        total = time.perf_counter() - t0
+        walls, best = [], None
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            res = plan(smooth_paper(n), "optimal")
+            walls.append(time.perf_counter() - t0)
+            if walls[-1] == min(walls):
+                best = res
+        res = best
         sm = res.extras["smooth"]
         T = res.traversal_time if res.traversal_time is not None else float("nan")
         print(f"{n:>6} {res.status:>8} {sm['T_time_optimal']:9.5f} {T:9.5f} "
-              f"{sm['iterations']:>5} {sm['tightenings']:>5} {res.timings.get('smooth', 0):7.2f} "
-              f"{res.timings.get('check', 0):7.2f} {total:7.2f}")
+              f"{len(sm['ipm_iterations']):>4} {sum(sm['ipm_iterations']):>6} "
+              f"{sm['lp_fallbacks']:>5} {sm['tightenings']:>5} {res.timings.get('smooth', 0):7.2f} "
+              f"{res.timings.get('check', 0):7.2f} {min(walls):7.2f} {np.median(walls):7.2f}")
 
 
 def gap() -> None:
@@ -103,8 +113,9 @@ def steps() -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--points", default="501,1001")
+    ap.add_argument("--repeat", type=int, default=3, help="runs per N (the best is shown)")
     args = ap.parse_args()
-    growth([int(v) for v in args.points.split(",")])
+    growth([int(v) for v in args.points.split(",")], args.repeat)
     gap()
     steps()
 

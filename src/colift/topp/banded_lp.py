@@ -36,7 +36,10 @@ __all__ = ["BandedLP", "BandedLPResult", "solve_banded_lp"]
 
 #: the step taken towards the boundary of the positive orthant (fraction of the longest)
 STEP = 0.995
-RUIZ_PASSES = 8
+#: Ruiz equilibration passes (measured: 2 and 8 take the same iterations within ±10 % on
+#: the LPs of `paper`, `trio`, `ur5-pair-smooth` and `ur10-trio`; a pass costs ~4 ms at
+#: 1001 points)
+RUIZ_PASSES = 2
 #: the primal and dual regularisation of the Newton matrix (of the scaled LP)
 RHO = 1e-13
 #: the widest half-bandwidth solved (measured on the smooth plans' LPs: 12 on `paper`, 11 on
@@ -306,6 +309,12 @@ class _Newton:
         return dz, dw, q - d * dw, dl
 
 
+def _dot(a: np.ndarray, b: np.ndarray) -> float:
+    """``a · b`` without BLAS: a threaded ``ddot`` on a 62 000-long vector took 3 ms
+    (against 0.03) on this 2-core machine with another process running."""
+    return float(np.einsum("i,i->", a, b))
+
+
 def _longest(v: np.ndarray, dv: np.ndarray) -> float:
     """The largest ``α ≤ 1`` with ``v + α dv ≥ 0`` (``v > 0``)."""
     return 1.0 / max(1.0, float(np.max(-dv / v, initial=0.0)))
@@ -320,8 +329,8 @@ def _measure(lp: _Scaled, z, Gz, w, y, lam):
     pri = max(np.abs(rp).max(initial=0.0), np.abs(re).max(initial=0.0))
     pri /= 1.0 + max(np.abs(lp.g).max(initial=0.0), np.abs(lp.f).max(initial=0.0))
     dua = np.abs(rd).max(initial=0.0) / (1.0 + np.abs(lp.c).max(initial=0.0))
-    pobj = float(lp.c @ z)
-    gap = abs(pobj + float(lp.g @ y) + float(lp.f @ lam)) / (1.0 + abs(pobj))
+    pobj = _dot(lp.c, z)
+    gap = abs(pobj + _dot(lp.g, y) + _dot(lp.f, lam)) / (1.0 + abs(pobj))
     return (rd, rp, re), (float(pri), float(dua), float(gap))
 
 
@@ -340,13 +349,13 @@ def _iterate(st: _Structure, lp: _Scaled, tol: float, max_iter: int):
             (rd, rp, re), res = _measure(lp, z, Gz, w, y, lam)
             if max(res) <= tol:
                 return z, it, "optimal", res
-        mu = float(w @ y) / m
+        mu = _dot(w, y) / m
         nt = _Newton(st, lp, y / w)
         if not nt.ok:
             return z, it, "singular", res
         dz, dw, dy, dl = nt.step(rd, rp, re, -w * y, w)
         ap, ad = _longest(w, dw), _longest(y, dy)
-        sigma = (float((w + ap * dw) @ (y + ad * dy)) / m / mu) ** 3
+        sigma = (_dot(w + ap * dw, y + ad * dy) / m / mu) ** 3
         dz, dw, dy, dl = nt.step(rd, rp, re, sigma * mu - w * y - dw * dy, w)
         dz, dw, dy, dl = _gondzio(nt, (dz, dw, dy, dl), w, y, sigma * mu)
         ap, ad = STEP * _longest(w, dw), STEP * _longest(y, dy)
