@@ -246,9 +246,10 @@ def test_optimal_smooth_plan_is_faster_than_none_and_checked(paper_smooth):
 
 def test_sequential_lp_stops_only_where_no_step_gains(paper_smooth, monkeypatch):
     """The iterations stop at a point from which the sequential LP, started again there
-    with a trust region of its own, gains less than twice ``T_RTOL``. Measured: a stop
-    on the wrong sign of the predicted gain (after the second LP), or an iteration cap
-    of 2, ends at T = 0.966 s on this plan, from which the re-start gains 0.7 %."""
+    with a trust region of its own, gains less than twice ``T_RTOL``. Measured: an
+    iteration cap of 2 ends at T = 0.947 s on this plan, from which the re-start gains
+    0.85 %; a wrong sign of the predicted gain fails it too (the LPs by the banded
+    interior point method; with HiGHS: 0.966 s and 0.7 %)."""
     import colift.planning.smooth as smooth_mod
     from colift.topp.smooth_lp import T_RTOL, solve_smooth
 
