@@ -56,7 +56,9 @@ CORRECTORS = 1
 class BandedLPResult:
     """``z`` (n,) the primal solution (``None`` unless ``status == "optimal"``), the
     iterations, ``status`` (``"optimal"``, ``"iteration_limit"``, ``"singular"``,
-    ``"infeasible"`` (a row of fixed columns only that cannot hold), ``"too_wide"``
+    ``"infeasible"`` (a row of fixed columns only that cannot hold, or bounds no real
+    value meets: ``rl > ru``, ``rl = +∞``, ``ru = −∞``, likewise ``lo``, ``hi``),
+    ``"invalid"`` (a NaN anywhere, an infinite cost or coefficient), ``"too_wide"``
     (half-bandwidth over ``MAX_BAND``)) and the final scaled residuals
     ``(primal, dual, gap)``."""
 
@@ -195,7 +197,7 @@ class _Structure:
         """Every pair ``(a, b)`` of entries of one row of ``G`` with ``b`` at or before
         ``a`` in band order (each unordered pair once, and each entry with itself)."""
         counts = np.diff(self.g_indptr)
-        A_, B_ = [], []
+        A_, B_ = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]  # no rows
         for k in np.unique(counts):
             r = np.flatnonzero(counts == k)
             idx = self.g_indptr[r][:, None] + np.arange(k)[None, :]
@@ -248,6 +250,13 @@ def _ruiz(st: _Structure, gd: np.ndarray, ed: np.ndarray):
     return rg, re, col
 
 
+def _zero_rows(v: np.ndarray, indptr: np.ndarray) -> np.ndarray:
+    """The rows of a CSR matrix (``v`` its values, every row non-empty) of zeros only."""
+    if indptr.size < 2:
+        return np.zeros(0, dtype=np.int64)
+    return np.flatnonzero(np.maximum.reduceat(np.abs(v), indptr[:-1]) == 0.0)
+
+
 def _scaled(st: _Structure, c, A: sp.csr_matrix, rl, ru, lo, hi) -> _Scaled:
     """The LP's values on the structure ``st``."""
     zf = np.where(st.fixed, lo, 0.0)
@@ -256,9 +265,12 @@ def _scaled(st: _Structure, c, A: sp.csr_matrix, rl, ru, lo, hi) -> _Scaled:
         [ru[st.g_up] - shift[st.g_up], shift[st.g_dn] - rl[st.g_dn], hi[st.g_bu], -lo[st.g_bl]]
     )
     f_all = ru[st.e_rows_all] - shift[st.e_rows_all]
-    feasible = bool(np.all(g_all[st.g_dead] >= -1e-9) and np.all(np.abs(f_all[st.e_dead]) <= 1e-9))
-    gd = st.g_sign * np.where(st.g_src >= 0, A.data[st.g_src], 1.0)
+    gd = st.g_sign * np.append(A.data, 1.0)[st.g_src]  # a bound's entry (−1) is 1
     ed = A.data[st.e_src]
+    # rows that read no kept column, or read them with explicit zeros only: checked
+    g_zero = np.concatenate([st.g_dead, st.g_live[_zero_rows(gd, st.g_indptr)]])
+    e_zero = np.concatenate([st.e_dead, st.e_live[_zero_rows(ed, st.e_indptr)]])
+    feasible = bool(np.all(g_all[g_zero] >= -1e-9) and np.all(np.abs(f_all[e_zero]) <= 1e-9))
     rg, re, col = _ruiz(st, gd, ed)
     gd = gd * rg[st.g_row] * col[st.g_col]
     ed = ed * re[st.e_row] * col[st.e_col]
@@ -344,18 +356,18 @@ def _iterate(st: _Structure, lp: _Scaled, tol: float, max_iter: int):
     res = (np.inf, np.inf, np.inf)
     for it in range(max_iter):
         (rd, rp, re), res = _measure(lp, z, Gz, w, y, lam)
-        if max(res) <= tol:  # G z is carried along the steps: confirm it afresh
-            Gz = lp.G @ z
+        if all(r <= tol for r in res):  # G z is carried along the steps: confirm it
+            Gz = lp.G @ z  # afresh (all(), not max(): max() skips a NaN after the first)
             (rd, rp, re), res = _measure(lp, z, Gz, w, y, lam)
-            if max(res) <= tol:
+            if all(r <= tol for r in res):
                 return z, it, "optimal", res
-        mu = _dot(w, y) / m
+        mu = _dot(w, y) / max(m, 1)
         nt = _Newton(st, lp, y / w)
         if not nt.ok:
             return z, it, "singular", res
         dz, dw, dy, dl = nt.step(rd, rp, re, -w * y, w)
         ap, ad = _longest(w, dw), _longest(y, dy)
-        sigma = (_dot(w + ap * dw, y + ad * dy) / m / mu) ** 3
+        sigma = (_dot(w + ap * dw, y + ad * dy) / m / mu) ** 3 if mu > 0 else 0.0
         dz, dw, dy, dl = nt.step(rd, rp, re, sigma * mu - w * y - dw * dy, w)
         dz, dw, dy, dl = _gondzio(nt, (dz, dw, dy, dl), w, y, sigma * mu)
         ap, ad = STEP * _longest(w, dw), STEP * _longest(y, dy)
@@ -384,6 +396,19 @@ def _gondzio(nt: _Newton, d0: tuple, w, y, mu_t: float) -> tuple:
             break
         best, a_best = cand, a_new
     return best
+
+
+def _refused(c, A: sp.csr_matrix, rl, ru, lo, hi) -> str | None:
+    """``"invalid"`` or ``"infeasible"`` where the data alone says so (see
+    :class:`BandedLPResult`), before any structure is built; else ``None``."""
+    if not (np.isfinite(c).all() and np.isfinite(A.data).all()):
+        return "invalid"
+    if any(np.isnan(v).any() for v in (rl, ru, lo, hi)):
+        return "invalid"
+    for low, up in ((rl, ru), (lo, hi)):
+        if np.any(low > up) or np.any(low == np.inf) or np.any(up == -np.inf):
+            return "infeasible"
+    return None
 
 
 def _key(A: sp.csr_matrix, rl, ru, lo, hi, block) -> tuple:
@@ -417,7 +442,10 @@ class BandedLP:
         """The LP; ``z`` in the caller's columns, or why not (``status``)."""
         A = sp.csr_matrix(A, dtype=float, copy=True)
         A.sum_duplicates()
-        rl, ru, lo, hi = (np.asarray(v, dtype=float) for v in (rl, ru, lo, hi))
+        c, rl, ru, lo, hi = (np.asarray(v, dtype=float) for v in (c, rl, ru, lo, hi))
+        refused = _refused(c, A, rl, ru, lo, hi)
+        if refused is not None:
+            return BandedLPResult(None, 0, refused, (np.inf, np.inf, np.inf))
         st = self._structure(_key(A, rl, ru, lo, hi, block))
         if st.too_wide:  # the band would not pay (nor, wide enough, fit in memory)
             return BandedLPResult(None, 0, "too_wide", (np.inf, np.inf, np.inf))
