@@ -234,3 +234,36 @@ def test_an_unbounded_lp_is_not_optimal():
     with np.errstate(all="ignore"):
         res = solve(*args, [0, 0])
     assert res.status != "optimal" and res.z is None
+
+
+@pytest.mark.parametrize("far", [B.MAX_BAND, B.MAX_BAND + 1])
+def test_the_widest_band_solved_is_max_band(far):
+    """Columns ``0 … far`` each their own block, one row ``x₀ + x_far ≥ 1`` (half-bandwidth
+    ``far`` exactly), ``0 ≤ x ≤ 1``, ``min Σ (k + 1) x_k``: by hand ``x₀ = 1``, the rest 0,
+    solved at ``MAX_BAND``, refused as ``too_wide`` one past it (an off-by-one in the
+    refusal fails)."""
+    n = far + 1
+    A = sp.csr_matrix(([1.0, 1.0], ([0, 0], [0, far])), shape=(1, n))
+    c = np.arange(1.0, n + 1)
+    res = solve(c, A, [1.0], [INF], np.zeros(n), np.ones(n), np.arange(n))
+    if far > B.MAX_BAND:
+        assert (res.status, res.z) == ("too_wide", None)
+    else:
+        assert res.status == "optimal", res
+        assert res.z == pytest.approx(np.eye(n)[0], abs=1e-8)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="a zero pivot: the row's weight (~1e9 near the optimum) swamps ρ = 1e-13 and the "
+    "bound weights in the 2×2 block [a b; b a] of its two columns, so gbtrf finds it "
+    "singular; the caller's HiGHS takes the LP (a regularisation change is the algorithm's)",
+)
+def test_a_degenerate_lp_with_a_non_unique_optimum_is_solved():
+    """``min x₀ + x₁ + x₂``, ``x₀ + x₂ ≥ 1``, ``0 ≤ x ≤ 1`` (blocks 0, 1, 2): by hand the
+    optimum 1 on the face ``x₀ + x₂ = 1``, ``x₁ = 0``; the solver ends "singular" at
+    iteration 4 with every residual below 1e-7."""
+    A = sp.csr_matrix(([1.0, 1.0], ([0, 0], [0, 2])), shape=(1, 3))
+    res = solve(np.ones(3), A, [1.0], [INF], np.zeros(3), np.ones(3), np.arange(3))
+    assert res.status == "optimal", res
+    assert float(res.z.sum()) == pytest.approx(1.0, abs=1e-8)
