@@ -267,3 +267,37 @@ def test_a_degenerate_lp_with_a_non_unique_optimum_is_solved():
     res = solve(np.ones(3), A, [1.0], [INF], np.zeros(3), np.ones(3), np.arange(3))
     assert res.status == "optimal", res
     assert float(res.z.sum()) == pytest.approx(1.0, abs=1e-8)
+
+
+def _peak(fn) -> int:
+    """The peak of the memory ``tracemalloc`` traces (numpy's buffers included) in ``fn``."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        fn()
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_memory_grows_linearly_and_a_too_wide_band_takes_none():
+    """Four times the blocks take at most ~4× the peak memory (a dense ``n × n`` or
+    ``nnz × nnz`` array anywhere would take 16×): bounded by 6×. A pattern of half-bandwidth
+    ~600 is refused before its band (``(3·bw + 1)·n`` floats, over 7 MB here) exists: the
+    refusal's peak stays under a tenth of that."""
+    small, big = random_lp(7, nb=60), random_lp(7, nb=240)
+    p_small = _peak(lambda: B.solve_banded_lp(*small))
+    p_big = _peak(lambda: B.solve_banded_lp(*big))
+    assert p_big < 6 * p_small, (p_small, p_big)
+    c, A, rl, ru, lo, hi, block = random_lp(5, nb=200)
+    first, last = np.flatnonzero(block == 0)[0], np.flatnonzero(block == 199)[0]
+    wide = sp.csr_matrix(([1.0, 1.0], ([0, 0], [first, last])), shape=(1, A.shape[1]))
+    A2 = sp.vstack([A, wide]).tocsr()
+    args = (c, A2, np.append(rl, -INF), np.append(ru, 1e9), lo, hi, block)
+    out = []
+    p_wide = _peak(lambda: out.append(B.solve_banded_lp(*args)))
+    assert out[0].status == "too_wide"
+    bw = 3 * 198 - int((lo == hi).sum())  # at least the kept columns of blocks 1 … 198
+    assert bw > 500
+    assert p_wide < 0.1 * (3 * bw + 1) * A.shape[1] * 8, p_wide
