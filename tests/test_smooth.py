@@ -482,3 +482,63 @@ def test_banded_interior_point_and_highs_end_at_the_same_smooth_plan(paper_smoot
     fell = plan(sc, "none", check=False)
     n = fell.extras["smooth"]["lp_fallbacks"]
     assert n > 0 and f"HiGHS for {n} of {n} LPs" in fell.extras["smooth"]["method"]
+
+
+def test_two_arms_with_a_tightening_end_alike_by_either_lp_solver(monkeypatch):
+    """`ur5-pair-smooth` ``none`` at 41 points, its jerk limits and 3000 N·m/s on every
+    joint, checked and tightened once: every LP by the banded solver, then every LP by
+    HiGHS (the banded one made to fail). The same T within T_RTOL (``none``: one optimum
+    per LP), each plan's ``method`` and counts say which solver took how many LPs, and
+    each plan's jerk and torque rate at the grid points are within each joint's limit
+    (× 1 + tolerance), straight from its arrays."""
+    from colift.topp import banded_lp
+    from colift.topp.smooth_lp import T_RTOL
+
+    sc = load_scenario("ur5-pair-smooth").with_grid(41)
+    rob = tuple(dataclasses.replace(r, torque_rate_limits=(3000.0,) * 6) for r in sc.robots)
+    sc = dataclasses.replace(sc, robots=rob)
+    jerk = np.array([r.jerk_limits for r in sc.robots])[:, None, :]  # (robots, 1, joints)
+    by_ipm = plan(sc, "none")
+
+    def failing(self, *args):
+        return banded_lp.BandedLPResult(None, 0, "iteration_limit", (1.0, 1.0, 1.0))
+
+    monkeypatch.setattr(banded_lp.BandedLP, "solve", failing)
+    by_highs = plan(sc, "none")
+    for res in (by_ipm, by_highs):
+        assert res.status == "ok", res.message
+        assert res.extras["smooth"]["tightenings"] == 1
+        assert (np.abs(res.qddd) / jerk).max() <= 1 + sc.planner.tolerance
+        assert np.abs(res.tau_dot).max() <= 3000.0 * (1 + sc.planner.tolerance)
+    assert by_ipm.traversal_time == pytest.approx(by_highs.traversal_time, rel=T_RTOL)
+    a, b = by_ipm.extras["smooth"], by_highs.extras["smooth"]
+    assert a["lp_fallbacks"] == 0 and "HiGHS" not in a["method"]
+    n = len(b["ipm_iterations"])
+    assert n > 0 and b["lp_fallbacks"] == n and f"HiGHS for {n} of {n} LPs" in b["method"]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="HiGHS's default feasibility tolerances (1e-7, absolute) are loose for these LPs "
+    "(objective ~1e-4 with costs ~1): it stops up to 2e-4 (relative) short of the optimum "
+    "the banded solver and HiGHS at 1e-10 agree on (measured on ur10-trio's LPs), so its "
+    "path ends elsewhere; tightening them is the fallback's change, not measured at 1001 points",
+)
+def test_the_highs_fallback_ends_at_the_banded_smooth_optimal_plan(monkeypatch):
+    """`trio` ``optimal`` at 41 points, 5000 N·m/s on every joint: every LP by HiGHS (the
+    banded solver made to fail) against every LP by the banded solver: the same T within
+    T_RTOL. Measured: 0.45526 s by HiGHS against 0.45555 s (+6.5e-4); HiGHS with its
+    primal and dual feasibility tolerances at 1e-10 ends at 0.45555 s too (1e-9)."""
+    from colift.topp import banded_lp
+    from colift.topp.smooth_lp import T_RTOL
+
+    sc = with_smooth(load_scenario("trio").with_grid(41), jerk=None, rate=(5000.0,) * 3)
+    by_ipm = plan(sc, "optimal")
+
+    def failing(self, *args):
+        return banded_lp.BandedLPResult(None, 0, "iteration_limit", (1.0, 1.0, 1.0))
+
+    monkeypatch.setattr(banded_lp.BandedLP, "solve", failing)
+    by_highs = plan(sc, "optimal")
+    assert by_ipm.status == by_highs.status == "ok"
+    assert by_highs.traversal_time == pytest.approx(by_ipm.traversal_time, rel=T_RTOL)
