@@ -78,6 +78,20 @@ def test_an_infinite_cost_or_coefficient_is_invalid():
         assert res.status == "invalid" and res.z is None
 
 
+@pytest.mark.parametrize("field", ["c", "rl", "ru", "lo", "hi", "block"])
+def test_an_array_whose_size_does_not_match_a_is_invalid(field):
+    """One entry too many in one array: ``invalid``, not an LP silently cut to size
+    (before: a cost or a ``block`` one too long was "optimal", a row bound too many a
+    broadcasting ValueError)."""
+    d = {k: np.array(v, dtype=float) for k, v in BASE.items()}
+    d["block"] = np.array([0, 0])
+    d[field] = np.append(d[field], d[field][-1])
+    res = B.BandedLP().solve(
+        d["c"], sp.csr_matrix(d["A"]), d["rl"], d["ru"], d["lo"], d["hi"], d["block"]
+    )
+    assert (res.status, res.z) == ("invalid", None)
+
+
 @pytest.mark.parametrize(
     ("rl", "ru", "lo", "hi"),
     [

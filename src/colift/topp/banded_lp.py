@@ -58,7 +58,8 @@ class BandedLPResult:
     iterations, ``status`` (``"optimal"``, ``"iteration_limit"``, ``"singular"``,
     ``"infeasible"`` (a row of fixed columns only that cannot hold, or bounds no real
     value meets: ``rl > ru``, ``rl = +∞``, ``ru = −∞``, likewise ``lo``, ``hi``),
-    ``"invalid"`` (a NaN anywhere, an infinite cost or coefficient), ``"too_wide"``
+    ``"invalid"`` (a NaN anywhere, an infinite cost or coefficient, a size that does
+    not match ``A``'s), ``"too_wide"``
     (half-bandwidth over ``MAX_BAND``)) and the final scaled residuals
     ``(primal, dual, gap)``."""
 
@@ -398,9 +399,13 @@ def _gondzio(nt: _Newton, d0: tuple, w, y, mu_t: float) -> tuple:
     return best
 
 
-def _refused(c, A: sp.csr_matrix, rl, ru, lo, hi) -> str | None:
+def _refused(c, A: sp.csr_matrix, rl, ru, lo, hi, block) -> str | None:
     """``"invalid"`` or ``"infeasible"`` where the data alone says so (see
     :class:`BandedLPResult`), before any structure is built; else ``None``."""
+    m, n = A.shape
+    sizes = (c.shape, lo.shape, hi.shape, np.shape(block), rl.shape, ru.shape)
+    if sizes != ((n,),) * 4 + ((m,),) * 2:
+        return "invalid"
     if not (np.isfinite(c).all() and np.isfinite(A.data).all()):
         return "invalid"
     if any(np.isnan(v).any() for v in (rl, ru, lo, hi)):
@@ -443,7 +448,7 @@ class BandedLP:
         A = sp.csr_matrix(A, dtype=float, copy=True)
         A.sum_duplicates()
         c, rl, ru, lo, hi = (np.asarray(v, dtype=float) for v in (c, rl, ru, lo, hi))
-        refused = _refused(c, A, rl, ru, lo, hi)
+        refused = _refused(c, A, rl, ru, lo, hi, block)
         if refused is not None:
             return BandedLPResult(None, 0, refused, (np.inf, np.inf, np.inf))
         st = self._structure(_key(A, rl, ru, lo, hi, block))
