@@ -178,6 +178,74 @@ def test_negated_rows_join_their_groups_with_a_sign() -> None:
     assert len(row_groups(lim)) == 6 + 4  # 6 joints; fx, fy of 2 robots
 
 
+def _groups_by_hand(D: np.ndarray) -> list[list[tuple[int, int]]]:
+    """Row by row: the first group whose first row it equals at every point (as numbers,
+    NaN never), else the one whose first row it negates, else a new group."""
+    groups: list[list[tuple[int, int]]] = []
+    for r in range(D.shape[1]):
+        for sign in (1, -1):
+            hit = [g for g in groups if np.array_equal(D[:, r], sign * D[:, g[0][0]])]
+            if hit:
+                hit[0].append((r, sign))
+                break
+        else:
+            groups.append([(r, 1)])
+    return groups
+
+
+def _group_boxes() -> list[BoxRows]:
+    """Payload sets' rows, planar (torques, [limits], a payload negated) and spatial,
+    and rows built to trip a shortcut: equal to another's at all but one point (the
+    middle one, between the points a quick look would probe), negated but for one
+    point, zero, ``−0.0``, NaN."""
+    box, _ = _box(_scenario(21))
+    lim, _ = _box(_scenario(21, limits=True))
+    neg, _ = _negated((box, None))
+    doc = tomllib.loads(resources.files("colift.scenarios").joinpath("ur5-pair.toml").read_text())
+    doc["grid"] = {"points": 21}
+    doc["object"]["uncertainty"] = {"mass": [3.0, 5.0], "com": [[-0.02, 0.02], [0, 0], [0, 0]]}
+    spatial = torque_box(build_problem(scenario_from_dict(doc)))
+    D = box.D.copy()
+    D[:, 8] = D[:, 2]
+    D[10, 8, 1] = np.nextafter(D[10, 8, 1], np.inf)  # joins no group: one bit off
+    D[:, 9] = -D[:, 3]
+    D[7, 9, 0] += 1.0  # nor this
+    D[:, 12], D[:, 13] = 0.0, -0.0  # one group
+    D[:, 14] = -D[:, 14]  # joins its joint's group negated
+    odd = dataclasses.replace(box, D=D)
+    D = D.copy()
+    D[:, 20] = np.nan
+    return [box, lim, neg, spatial, odd, dataclasses.replace(box, D=D)]
+
+
+def test_the_groups_are_those_found_row_by_row() -> None:
+    """``row_groups`` (a few points first, every point where they agree) gives the
+    groups of comparing every row with every group's first row at every point."""
+    for box in _group_boxes():
+        assert row_groups(box) == _groups_by_hand(box.D)
+
+
+#: one-line mutations of row_groups, each caught by the test above
+GROUP_MUTATIONS = {
+    "rows equal at the probed points taken as equal": (
+        "same = np.all(D[:, cand, :] == sign * D[:, r : r + 1, :], axis=(0, 2))",
+        "same = np.ones(cand.size, dtype=bool)",
+    ),
+    "negated rows not looked for": ("for sign in (1, -1):", "for sign in (1,):"),
+    "a negated member's sign lost": (
+        "members += [(int(c), sign) for c in cand[same]]",
+        "members += [(int(c), 1) for c in cand[same]]",
+    ),
+    "placed rows placed again": ("free[cand[same]] = False", "pass"),
+}
+
+
+@pytest.mark.parametrize("bug", list(GROUP_MUTATIONS))
+def test_a_planted_bug_in_the_groups_is_caught(bug) -> None:
+    mod = _mutant(*GROUP_MUTATIONS[bug])
+    assert any(mod.row_groups(b) != _groups_by_hand(b.D) for b in _group_boxes())
+
+
 def test_the_cuts_give_the_stage_lps_optimum(solved) -> None:
     """MVC, controllable sets, profile and s̈ range equal the stage LPs' (1e-9)."""
     box, s, cut, lp = solved
@@ -229,13 +297,28 @@ def test_the_spread_of_a_group_binds_where_it_must() -> None:
 #: one-line mutations of colift/topp/envelope.py, each with the rows it shows on
 MUTATIONS = {
     "upper envelope from the largest bound": (
-        "Ls, Hs = lv.max(axis=3), hv.min(axis=3)  # (n', S, g)",
-        "Ls, Hs = lv.max(axis=3), hv.max(axis=3)  # (n', S, g)",
+        "H = _envelope(hi, n, u, x, np.minimum).T",
+        "H = _envelope(hi, n, u, x, np.maximum).T",
         "torques",
     ),
     "the cut's upper members from the largest bound": (
-        "return n[i], c, np.argmax(lv[where], axis=2), np.argmin(hv[where], axis=2)",
-        "return n[i], c, np.argmax(lv[where], axis=2), np.argmax(hv[where], axis=2)",
+        "return ni, c, pl, np.argmin(_member_values(hi, ni, ui, xi), axis=0).T",
+        "return ni, c, pl, np.argmax(_member_values(hi, ni, ui, xi), axis=0).T",
+        "torques",
+    ),
+    "the envelope of the last member only": (
+        "out = v if p == 0 else pick(out, v, out=out)",
+        "out = v",
+        "torques",
+    ),
+    "a member's bound with u for x": (
+        "v += a[1] * x",
+        "v += a[1] * u",
+        "torques",
+    ),
+    "the cut's members' bounds with u for x": (
+        "out += a[:, 1] * x",
+        "out += a[:, 1] * u",
         "torques",
     ),
     "no L ≤ H rows": (

@@ -55,7 +55,37 @@ MAX_ROUNDS = 60
 
 def row_groups(box: BoxRows) -> list[list[tuple[int, int]]]:
     """The rows of ``box`` with the same η-coefficients at every point, up to sign:
-    groups of ``(row, ±1)`` in the order of their first rows (bitwise equality)."""
+    groups of ``(row, ±1)`` in the order of their first rows (equal as numbers, so
+    ``−0.0`` equals ``0.0``; a row joins the group whose first row it equals, else the
+    one whose first row it negates, else starts one).
+
+    Each new group's first row is compared with the rows not yet placed, at a few
+    points first and at every point only where those agree."""
+    D = box.D
+    N, m, k = D.shape
+    if np.isnan(D).any():  # NaN is not equal to itself: as bytes, as written first
+        return _row_groups_by_bytes(box)
+    probe = D[np.unique(np.linspace(0, N - 1, min(N, 4)).astype(int))]  # (p, m, k)
+    free = np.ones(m, dtype=bool)
+    groups: list[list[tuple[int, int]]] = []
+    for r in range(m):
+        if not free[r]:
+            continue
+        free[r] = False
+        members = [(r, 1)]
+        for sign in (1, -1):
+            ref = sign * probe[:, r : r + 1, :]
+            cand = np.flatnonzero(free & np.all(probe == ref, axis=(0, 2)))
+            if cand.size:
+                same = np.all(D[:, cand, :] == sign * D[:, r : r + 1, :], axis=(0, 2))
+                members += [(int(c), sign) for c in cand[same]]
+                free[cand[same]] = False
+        groups.append(sorted(members))
+    return groups
+
+
+def _row_groups_by_bytes(box: BoxRows) -> list[list[tuple[int, int]]]:
+    """:func:`row_groups` by the rows' bytes (``−0.0`` made ``0.0``)."""
     N, m, k = box.D.shape
     flat = np.ascontiguousarray(np.swapaxes(box.D, 0, 1)).reshape(m, N * k) + 0.0
     seen: dict[bytes, int] = {}
@@ -105,6 +135,15 @@ class SharedRows:
             mp, mm = np.maximum(self.nu, 0.0), np.minimum(self.nu, 0.0)
             got = (mp, mm, np.ascontiguousarray(np.concatenate([mp, mm], axis=2)))
             object.__setattr__(self, "_nu_parts", got)
+        return got  # type: ignore[no-any-return]
+
+    @property
+    def by_member(self) -> tuple[np.ndarray, np.ndarray]:
+        """``lo`` and ``hi`` by member, the stages last: (P, 3, g, N) each (contiguous)."""
+        got = self.__dict__.get("_by_member")
+        if got is None:
+            got = tuple(np.ascontiguousarray(a.transpose(3, 0, 2, 1)) for a in (self.lo, self.hi))
+            object.__setattr__(self, "_by_member", got)
         return got  # type: ignore[no-any-return]
 
     @property
@@ -180,33 +219,60 @@ def exact_conditions(
     t) and conditions ``c`` giving the payloads maximal there (:data:`Choice`; their
     rows: :func:`choice_rows`).
 
-    The points are laid out per stage asked, side by side (``S`` slots: a stage is asked
-    at most a few points at once), so each stage's coefficients are read once, not once
-    per point (the same products, term by term, as point by point)."""
+    The members' bounds are evaluated with the points along the last axis, a member at
+    a time (:attr:`SharedRows.by_member`: each product a long contiguous run), and the facets
+    with the points of a stage side by side (``S`` slots: a stage is asked at most a
+    few points at once), so each stage's normals are read once, not once per point (the
+    same products, term by term, as point by point)."""
     stages, at = np.unique(n, return_inverse=True)
     slot = _slots(n)
     shape = (stages.size, int(slot.max(initial=-1)) + 1)
-    U, X, have = np.zeros(shape), np.zeros(shape), np.zeros(shape, dtype=bool)
-    U[at, slot], X[at, slot], have[at, slot] = u, x, True
-    lo, hi = sh.lo[:, stages, None], sh.hi[:, stages, None]  # (3, n', 1, g, P)
-    uu, xx = U[:, :, None, None], X[:, :, None, None]
-    lv = lo[0] * uu + lo[1] * xx + lo[2]  # (n', S, g, P)
-    hv = hi[0] * uu + hi[1] * xx + hi[2]
-    Ls, Hs = lv.max(axis=3), hv.min(axis=3)  # (n', S, g)
+    lo, hi = sh.by_member
+    L = _envelope(lo, n, u, x, np.maximum).T  # (t, g)
+    H = _envelope(hi, n, u, x, np.minimum).T
     # the facets by one product per stage: the points of a stage side by side
-    LH = np.where(have[:, None, :], np.concatenate([Ls, Hs], 2).transpose(0, 2, 1), 0.0)
+    g = L.shape[1]
+    LH = np.zeros((shape[0], 2 * g, shape[1]))
+    LH[at, :, slot] = np.concatenate([L, H], 1)
     facets = (sh.nu_both[stages] @ LH)[at, :, slot]  # (t, F)
-    L, H = Ls[at, slot], Hs[at, slot]  # (t, g)
     value = np.concatenate([facets, L - H], 1)
     # the terms' size: ‖ν‖₁ ≤ √(k + 1) ≤ the number of groups, times the largest bound
-    scale = (L.shape[1] * (np.abs(L).max(axis=1) + np.abs(H).max(axis=1)))[:, None]
+    scale = (g * (np.abs(L).max(axis=1) + np.abs(H).max(axis=1)))[:, None]
 
     def choice(i: np.ndarray, c: np.ndarray) -> Choice:
-        # the members that are maximal (minimal) there, only where asked
-        where = (at[i], slot[i])
-        return n[i], c, np.argmax(lv[where], axis=2), np.argmin(hv[where], axis=2)
+        # the members that are maximal (minimal) there, only where asked: their values
+        # again, by the same products
+        ni, ui, xi = n[i], u[i], x[i]
+        pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T
+        return ni, c, pl, np.argmin(_member_values(hi, ni, ui, xi), axis=0).T
 
     return value, scale, choice
+
+
+def _member_values(coef: np.ndarray, n: np.ndarray, u: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``a u + b x + c`` of every member at the points ``(u, x)`` of stages ``n`` (t,),
+    from ``coef`` (P, 3, g, N) (:attr:`SharedRows.by_member`): (P, g, t)."""
+    a = coef.take(n, axis=3)
+    out = a[:, 0] * u
+    out += a[:, 1] * x
+    out += a[:, 2]
+    return out
+
+
+def _envelope(
+    coef: np.ndarray, n: np.ndarray, u: np.ndarray, x: np.ndarray, pick: np.ufunc
+) -> np.ndarray:
+    """The largest (``pick = np.maximum``) or smallest member of each group at the points
+    ``(u, x)`` of stages ``n`` (t,), (g, t): :func:`_member_values` one member at a time
+    (the same products; a few small arrays instead of one of every member)."""
+    out = np.empty(0)
+    for p in range(coef.shape[0]):
+        a = coef[p].take(n, axis=2)
+        v = a[0] * u
+        v += a[1] * x
+        v += a[2]
+        out = v if p == 0 else pick(out, v, out=out)
+    return out
 
 
 #: exact conditions with a member chosen per group: stages ``st`` (t',), conditions
