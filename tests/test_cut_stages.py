@@ -201,10 +201,7 @@ def _group_boxes() -> list[BoxRows]:
     box, _ = _box(_scenario(21))
     lim, _ = _box(_scenario(21, limits=True))
     neg, _ = _negated((box, None))
-    doc = tomllib.loads(resources.files("colift.scenarios").joinpath("ur5-pair.toml").read_text())
-    doc["grid"] = {"points": 21}
-    doc["object"]["uncertainty"] = {"mass": [3.0, 5.0], "com": [[-0.02, 0.02], [0, 0], [0, 0]]}
-    spatial = torque_box(build_problem(scenario_from_dict(doc)))
+    spatial = _ur5_box(21)
     D = box.D.copy()
     D[:, 8] = D[:, 2]
     D[10, 8, 1] = np.nextafter(D[10, 8, 1], np.inf)  # joins no group: one bit off
@@ -294,6 +291,84 @@ def test_the_spread_of_a_group_binds_where_it_must() -> None:
     assert traversal_times(s, cut[1].x)[-1] > 1.01 * traversal_times(s, alone[1].x)[-1]
 
 
+def _conditions_by_hand(sh, n, u, x):
+    """Every member's bounds point by point, each group's envelope, the facets and
+    ``L − H``, and the members maximal (minimal) there."""
+    lv = sh.lo[0][n] * u[:, None, None] + sh.lo[1][n] * x[:, None, None] + sh.lo[2][n]
+    hv = sh.hi[0][n] * u[:, None, None] + sh.hi[1][n] * x[:, None, None] + sh.hi[2][n]
+    L, H = lv.max(axis=2), hv.min(axis=2)  # (t, g)
+    facets = np.einsum("tfg,tg->tf", sh.nu_both[n], np.concatenate([L, H], 1))
+    return facets, L - H, lv.argmax(axis=2), hv.argmin(axis=2)
+
+
+def _ur5_box(grid: int) -> BoxRows:
+    """Two UR5s' torque rows for a panel of uncertain mass and COM (spatial)."""
+    doc = tomllib.loads(resources.files("colift.scenarios").joinpath("ur5-pair.toml").read_text())
+    doc["grid"] = {"points": grid}
+    doc["object"]["uncertainty"] = {"mass": [3.0, 5.0], "com": [[-0.02, 0.02], [0, 0], [0, 0]]}
+    return torque_box(build_problem(scenario_from_dict(doc)))
+
+
+def _asked_points(env=envelope, kind: str = "planar"):
+    """Points of a payload set's stages (``paper``'s or two UR5s'), several at some
+    stages, with the conditions each violates (several per point)."""
+    box = _box(_scenario(21))[0] if kind == "planar" else _ur5_box(21)
+    sh = env.shared_rows(box)
+    rng = np.random.default_rng(3)
+    n = np.concatenate([np.arange(21), rng.integers(0, 21, 30)])
+    big = 1.0 if kind == "planar" else 5.0  # (both: some points violate, some not)
+    u = rng.uniform(-50.0, 50.0, n.size) * big
+    x = rng.uniform(0.0, 100.0, n.size) * big
+    return sh, n, u, x
+
+
+@pytest.mark.parametrize("kind", ["planar", "spatial"])
+def test_the_exact_conditions_are_every_members_by_hand(kind) -> None:
+    """The exact conditions at points of the stages (several at one stage, in any
+    order) are the facets of each group's envelope over its members and ``L − H``,
+    formed point by point; the members the cut takes are the maximal (minimal) ones
+    of the point of each violated condition."""
+    _members_by_hand(envelope, kind)
+
+
+def _members_by_hand(env: types.ModuleType, kind: str = "planar") -> None:
+    sh, n, u, x = _asked_points(env, kind)
+    value, scale, choice = env.exact_conditions(sh, n, u, x)
+    facets, spread, pl, ph = _conditions_by_hand(sh, n, u, x)
+    F = facets.shape[1]
+    np.testing.assert_allclose(value[:, :F], facets, rtol=0, atol=1e-12 * scale.max())
+    np.testing.assert_array_equal(value[:, F:], spread)
+    i, c = np.nonzero(value > 0)
+    assert np.unique(i).size < i.size and np.unique(i).size > 10  # repeats, many points
+    st, cc, got_l, got_h = choice(i, c)
+    np.testing.assert_array_equal(st, n[i])
+    np.testing.assert_array_equal(cc, c)
+    np.testing.assert_array_equal(got_l, pl[i])
+    np.testing.assert_array_equal(got_h, ph[i])
+
+
+CONDITION_MUTATIONS = {
+    "each condition's members taken from the first point asked": (
+        "pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T[back]",
+        "pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T[back * 0]",
+    ),
+    "the lower members' maximum from the wrong axis": (
+        "pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T[back]",
+        "pl = np.argmax(_member_values(lo, ni, ui, xi), axis=1)[back]",
+    ),
+    "a point's slot from its stage's first": (
+        "LH[at, :, slot] = np.concatenate([L, H], 1)",
+        "LH[at, :, 0 * slot] = np.concatenate([L, H], 1)",
+    ),
+}
+
+
+@pytest.mark.parametrize("bug", list(CONDITION_MUTATIONS))
+def test_a_planted_bug_in_the_conditions_is_caught(bug) -> None:
+    with pytest.raises((AssertionError, IndexError, ValueError)):
+        _members_by_hand(_mutant(*CONDITION_MUTATIONS[bug]))
+
+
 #: one-line mutations of colift/topp/envelope.py, each with the rows it shows on
 MUTATIONS = {
     "upper envelope from the largest bound": (
@@ -302,8 +377,8 @@ MUTATIONS = {
         "torques",
     ),
     "the cut's upper members from the largest bound": (
-        "return ni, c, pl, np.argmin(_member_values(hi, ni, ui, xi), axis=0).T",
-        "return ni, c, pl, np.argmax(_member_values(hi, ni, ui, xi), axis=0).T",
+        "return n[i], c, pl, np.argmin(_member_values(hi, ni, ui, xi), axis=0).T[back]",
+        "return n[i], c, pl, np.argmax(_member_values(hi, ni, ui, xi), axis=0).T[back]",
         "torques",
     ),
     "the envelope of the last member only": (

@@ -80,15 +80,20 @@ class _Motion:
 
 
 def _distribution(
-    sc: Scenario, strat: Strategy, pb: Problem, tighten: np.ndarray | None
+    sc: Scenario, strat: Strategy, pb: Problem, tighten: np.ndarray | None, held: bool = False
 ) -> tuple[Problem, BoxRows, Distribution]:
-    """Holdability at rest (with the true limits, also when tightened), the tightened
-    problem, its torque rows and the strategy's decision."""
-    true = pb if pb.row_scale is None else replace(pb, row_scale=None)
-    check_holdable(true, torque_box(true))
+    """Holdability at rest (with the true limits, also when tightened; not again where
+    ``held``: an earlier plan of the same problem checked it), the tightened problem,
+    its torque rows and the strategy's decision."""
+    box = None
+    if not held:
+        true = pb if pb.row_scale is None else replace(pb, row_scale=None)
+        box = torque_box(true)
+        check_holdable(true, box)
+        box = box if true is pb else None
     if tighten is not None:
-        pb = replace(pb, row_scale=tighten)
-    return pb, torque_box(pb), distribution_for(strat, pb)
+        pb, box = replace(pb, row_scale=tighten), None
+    return pb, torque_box(pb) if box is None else box, distribution_for(strat, pb)
 
 
 def _stage_solver(
@@ -185,7 +190,8 @@ def _result(
     # feasible speed for each robot's rows only when η is fixed in advance
     eta_r = dist.eta(box, mo.u_full, prof.x)[0] if dist.fixed else mo.eta
     common_r = mvc_common if dist.fixed else None
-    mvc_robots = dict(zip(ix.names, robot_mvcs(pb, eta_r, cap, common_r, rates), strict=True))
+    own = None if pb.has_friction else box  # (then the stage rows are pb's torque rows)
+    mvc_robots = dict(zip(ix.names, robot_mvcs(pb, eta_r, cap, common_r, rates, own), strict=True))
     ok = prof.status == "ok"
     checks = limit_checks(pb, mo.F, mo.F_int, dist.enforces_limits) if ok else {}
     sd = np.sqrt(np.maximum(prof.x, 0.0))
@@ -230,6 +236,7 @@ def _plan_once(
     pb: Problem,
     tighten: np.ndarray | None = None,
     warm: Any = None,
+    held: bool = False,
 ) -> tuple[PlanResult, dict[str, Any]]:
     """One plan on the grid of ``pb``, with no continuous-time check.
 
@@ -237,12 +244,13 @@ def _plan_once(
     (refinement by tightening); the check always uses the true limits. Returns the
     result and what the check needs: ``x`` (N,), ``F_int`` (N, w·n), ``F_int_end``
     (N − 1, w·n); and the stage solver (``warm`` for a replan of the same grid).
+    ``held``: ``pb`` (its true limits) was found holdable at rest by an earlier plan.
     """
     t_start = time.perf_counter()
     timings = dict(pb.timings)
     cap = sc.planner.mvc_cap
     t0 = time.perf_counter()
-    pb, box, dist = _distribution(sc, strat, pb, tighten)
+    pb, box, dist = _distribution(sc, strat, pb, tighten, held)
     extras = dict(dist.extras)
     timings["strategy"] = time.perf_counter() - t0
     t0 = time.perf_counter()
@@ -378,9 +386,9 @@ def _refine_once(
         st.factor = np.ones(st.pb.N) if st.factor is None else st.factor
         st.factor[bad] /= worst[bad]
         st.factor[bad + 1] /= worst[bad]
-        pb_new, warm = st.pb, st.aux.get("stages")
+        pb_new, warm, held = st.pb, st.aux.get("stages"), True
     else:
-        warm = None
+        warm, held = None, False
         pb_new = build_problem(sc, refine_grid(st.pb.s, bad, parts), arms=st.pb.arms)
     log.info(
         "%s: refinement %d (%s) of %d intervals: %d -> %d points",
@@ -391,7 +399,7 @@ def _refine_once(
         st.pb.N,
         pb_new.N,
     )
-    res_new, aux_new = _plan_once(sc, strat, pb_new, st.factor, warm)
+    res_new, aux_new = _plan_once(sc, strat, pb_new, st.factor, warm, held)
     st.t_refine += time.perf_counter() - t0
     st.rounds += 1
     if res_new.status == "ok":

@@ -36,6 +36,7 @@ def robot_mvcs(
     cap: float,
     common: np.ndarray | None = None,
     rates: BoxRows | None | bool = True,
+    box: BoxRows | None = None,
 ) -> np.ndarray:
     """Each robot's own MVC under the internal wrench ``B η`` (eq. 24), (n, N) [1/s].
 
@@ -46,7 +47,8 @@ def robot_mvcs(
     common MVC, itself a conservative bound that all rows satisfy) is larger, it is
     used: both are speeds at which the robot's true rows are feasible. ``rates``: the
     problem's :func:`~colift.problem.boxes.rate_box` if the caller has it (``True``:
-    build it here).
+    build it here). ``box``: ``pb``'s :func:`~colift.problem.boxes.torque_box` (no
+    friction linearisation) if the caller has it.
     """
     n, N = pb.index.n, pb.N
     robots = pb.index.joint_slices
@@ -63,7 +65,7 @@ def robot_mvcs(
                 getattr(stacked, name)[i * N : (i + 1) * N, : r.m] = getattr(r, name)
         return mvc_of(stacked, cap)[0].reshape(n, N)
 
-    box0 = torque_box(pb)
+    box0 = torque_box(pb) if box is None else box
     rbox = rate_box(pb) if rates is True else rates
     # the rows of all robots once, each robot's picked from them: a box's rows are its
     # upper sides then its lower sides (fix_eta), so joint j is rows j and m + j

@@ -127,24 +127,20 @@ def _min_norm(
     side = np.zeros((N, m), dtype=np.int8)  # +1 upper / −1 lower bound active
     known = np.zeros(N, dtype=bool)  # side is a certified working set
     done = np.zeros(N, dtype=bool)
-    fallbacks = 0
+    failed: list[int] = []  # where daqp finds no η: the soft QP's, after the loops
 
     def exact(i: int) -> None:
-        nonlocal fallbacks
         A = np.ascontiguousarray(D[i])
         sol, _, flag, info = daqp.solve(
             H, f, A, np.ascontiguousarray(bu[i]), np.ascontiguousarray(bl[i]), sense
         )
         if flag < 1:
-            sol = _soft_min_norm(A, bl[i], bu[i], scale[i])
-            if sol is None:
-                sol = _least_violation(A, bl[i], bu[i])
-            fallbacks += 1
+            failed.append(i)
         else:
             lam = np.asarray(info["lam"])
             side[i] = np.sign(lam) * (np.abs(lam) > 0)
             known[i] = True
-        eta[i] = sol
+            eta[i] = sol
         done[i] = True
 
     probes = np.unique(np.r_[np.arange(0, N, PROBE_STRIDE), N - 1]) if N else np.array([], int)
@@ -160,7 +156,11 @@ def _min_norm(
                 eta[hit], side[hit], known[hit], done[hit] = sol[ok], side[guess[hit]], True, True
         for i in np.flatnonzero(~done).tolist():
             exact(i)
-    return eta, fallbacks
+    if failed:
+        bad = np.array(failed)
+        for i, sol in zip(bad, _soft_min_norm(D[bad], bl[bad], bu[bad], scale[bad]), strict=True):
+            eta[i] = _least_violation(D[i], bl[i], bu[i]) if sol is None else sol
+    return eta, len(failed)
 
 
 #: relative tolerance of :func:`_certify` on the rows and on the multipliers' signs
@@ -222,39 +222,38 @@ SOFT_WEIGHT = 1e12
 
 def _soft_min_norm(
     A: np.ndarray, bl: np.ndarray, bu: np.ndarray, scale: np.ndarray
-) -> np.ndarray | None:
+) -> list[np.ndarray | None]:
     """Where no ``η`` satisfies every row: ``min ‖η‖² + w v²`` with every row relaxed by
-    ``v`` times its own scale, rows with zero limits kept hard (one daqp QP, variables
-    ``(η, v)``). ``None`` if it fails.
+    ``v`` times its own scale, rows with zero limits kept hard (one daqp QP per point,
+    variables ``(η, v)``); ``None`` where it fails. ``A`` (n, m, k), the rest (n, m):
+    the QPs' data are made for all the points at once.
 
     This is the least-violation choice up to the regularisation ``‖η‖²/w``; the
     continuous-time check measures whatever violation remains.
     """
-    m, k = A.shape
+    n, m, k = A.shape
     sc = np.maximum(scale, 1.0)
     # a row whose limits are zero (e.g. internal_force = 0) stays hard: relaxing it
     # would trade a force the user forbade against a torque excess
     sc = np.where(bu - bl <= 4 * ETA_SLACK * sc, 0.0, sc)
     inf = np.isinf(bl) | (bl <= -_BIG)
     sup = np.isinf(bu) | (bu >= _BIG)
-    Ab = np.hstack([A, np.zeros((m, 1))])
     # the lower and upper sides of each row get the slack with opposite signs, so each
     # side is its own one-sided row: A η + v·sc ≥ bl and A η − v·sc ≤ bu
-    A2 = np.vstack([Ab, Ab]).copy()
-    A2[:m, k] = sc
-    A2[m:, k] = -sc
-    upper = np.concatenate([np.full(m, _BIG), np.where(sup, _BIG, bu)])
-    lower = np.concatenate([np.where(inf, -_BIG, bl), np.full(m, -_BIG)])
+    A2 = np.zeros((n, 2 * m, k + 1))
+    A2[:, :m, :k] = A
+    A2[:, m:, :k] = A
+    A2[:, :m, k] = sc
+    A2[:, m:, k] = -sc
+    upper = np.concatenate([np.full((n, m), _BIG), np.where(sup, _BIG, bu)], axis=1)
+    lower = np.concatenate([np.where(inf, -_BIG, bl), np.full((n, m), -_BIG)], axis=1)
     H = np.diag(np.append(np.ones(k), SOFT_WEIGHT))
-    sol, _, flag, _ = daqp.solve(
-        H,
-        np.zeros(k + 1),
-        np.ascontiguousarray(A2),
-        np.ascontiguousarray(upper),
-        np.ascontiguousarray(lower),
-        np.zeros(2 * m, dtype=np.int32),
-    )
-    return None if flag < 1 else np.asarray(sol[:k])
+    f, sense = np.zeros(k + 1), np.zeros(2 * m, dtype=np.int32)
+    out: list[np.ndarray | None] = []
+    for j in range(n):
+        sol, _, flag, _ = daqp.solve(H, f, A2[j], upper[j], lower[j], sense)
+        out.append(None if flag < 1 else np.asarray(sol[:k]))
+    return out
 
 
 def _least_violation(A: np.ndarray, bl: np.ndarray, bu: np.ndarray) -> np.ndarray:

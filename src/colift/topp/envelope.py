@@ -240,11 +240,13 @@ def exact_conditions(
     scale = (g * (np.abs(L).max(axis=1) + np.abs(H).max(axis=1)))[:, None]
 
     def choice(i: np.ndarray, c: np.ndarray) -> Choice:
-        # the members that are maximal (minimal) there, only where asked: their values
-        # again, by the same products
-        ni, ui, xi = n[i], u[i], x[i]
-        pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T
-        return ni, c, pl, np.argmin(_member_values(hi, ni, ui, xi), axis=0).T
+        # the members that are maximal (minimal) there, only where asked (once per
+        # point, however many of its conditions are): their values again, by the same
+        # products
+        pts, back = np.unique(i, return_inverse=True)
+        ni, ui, xi = n[pts], u[pts], x[pts]
+        pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T[back]
+        return n[i], c, pl, np.argmin(_member_values(hi, ni, ui, xi), axis=0).T[back]
 
     return value, scale, choice
 
