@@ -333,6 +333,12 @@ def test_the_exact_conditions_are_every_members_by_hand(kind) -> None:
 
 def _members_by_hand(env: types.ModuleType, kind: str = "planar") -> None:
     sh, n, u, x = _asked_points(env, kind)
+    _conditions_match(env, sh, n, u, x)  # every stage asked
+    some = n % 7 != 3
+    _conditions_match(env, sh, n[some], u[some], x[some])  # some stages not
+
+
+def _conditions_match(env: types.ModuleType, sh, n, u, x) -> None:
     value, scale, choice = env.exact_conditions(sh, n, u, x)
     facets, spread, pl, ph = _conditions_by_hand(sh, n, u, x)
     F = facets.shape[1]
@@ -348,6 +354,10 @@ def _members_by_hand(env: types.ModuleType, kind: str = "planar") -> None:
 
 
 CONDITION_MUTATIONS = {
+    "every stage's normals where some are asked": (
+        "nu = sh.nu_both if stages.size == sh.N else sh.nu_both[stages]  # (all: no copy)",
+        "nu = sh.nu_both if stages.size > 0 else sh.nu_both[stages]",
+    ),
     "each condition's members taken from the first point asked": (
         "pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T[back]",
         "pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T[back * 0]",
@@ -437,8 +447,18 @@ MUTATIONS = {
         "known",
     ),
     "the cut taken at the wrong payload": (
-        "cl = np.stack([sh.lo[k][st[:, None], g, pl] for k in range(3)], 2)  # (t', g, 3)",
-        "cl = np.stack([sh.lo[k][st[:, None], g, 0 * pl] for k in range(3)], 2)",
+        "at = (p * 3 * g + np.arange(g)[None, :]) * N + st[:, None]  # coefficient 0's",
+        "at = (0 * p * 3 * g + np.arange(g)[None, :]) * N + st[:, None]",
+        "torques",
+    ),
+    "the cut's rows of one coefficient only": (
+        "got[..., k] = flat.take(at + k * g * N)",
+        "got[..., k] = flat.take(at)",
+        "torques",
+    ),
+    "the cut's rows of the next group's members": (
+        "at = (p * 3 * g + np.arange(g)[None, :]) * N + st[:, None]  # coefficient 0's",
+        "at = (p * 3 * g + (np.arange(g)[None, :] + 1) % g) * N + st[:, None]",
         "torques",
     ),
 }

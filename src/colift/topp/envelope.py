@@ -234,7 +234,8 @@ def exact_conditions(
     g = L.shape[1]
     LH = np.zeros((shape[0], 2 * g, shape[1]))
     LH[at, :, slot] = np.concatenate([L, H], 1)
-    facets = (sh.nu_both[stages] @ LH)[at, :, slot]  # (t, F)
+    nu = sh.nu_both if stages.size == sh.N else sh.nu_both[stages]  # (all: no copy)
+    facets = (nu @ LH)[at, :, slot]  # (t, F)
     value = np.concatenate([facets, L - H], 1)
     # the terms' size: ‖ν‖₁ ≤ √(k + 1) ≤ the number of groups, times the largest bound
     scale = (g * (np.abs(L).max(axis=1) + np.abs(H).max(axis=1)))[:, None]
@@ -290,14 +291,30 @@ def choice_rows(sh: SharedRows, choice: Choice) -> np.ndarray:
     minimum), so it is a valid cut of any :class:`SharedRows` of the same shape."""
     st, c, pl, ph = choice
     F = sh.nu_pos.shape[1]
-    g = np.arange(sh.lo.shape[2])[None, :]
-    cl = np.stack([sh.lo[k][st[:, None], g, pl] for k in range(3)], 2)  # (t', g, 3)
-    ch = np.stack([sh.hi[k][st[:, None], g, ph] for k in range(3)], 2)
+    cl, ch = _members(sh, st, pl, ph)  # (t', g, 3) each
     f = np.minimum(c, F - 1)
     facet = np.einsum("tg,tgc->tc", sh.nu_pos[st, f], cl)
     facet += np.einsum("tg,tgc->tc", sh.nu_neg[st, f], ch)
     own = np.take_along_axis(cl - ch, np.maximum(c - F, 0)[:, None, None], 1)[:, 0]
     return np.where((c < F)[:, None], facet, own)
+
+
+def _members(
+    sh: SharedRows, st: np.ndarray, pl: np.ndarray, ph: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The coefficients of ``(u, x, 1)`` of member ``pl`` (``ph``) of each group's lower
+    (upper) bound at stages ``st`` (t,), (t, g, 3) each: ``sh.lo[:, st, j, pl[:, j]]``,
+    read from :attr:`SharedRows.by_member` by flat index."""
+    P, _, g, N = sh.by_member[0].shape
+    out = []
+    for coef, p in zip(sh.by_member, (pl, ph), strict=True):
+        flat = coef.reshape(-1)
+        at = (p * 3 * g + np.arange(g)[None, :]) * N + st[:, None]  # coefficient 0's
+        got = np.empty(at.shape + (3,))
+        for k in range(3):
+            got[..., k] = flat.take(at + k * g * N)
+        out.append(got)
+    return out[0], out[1]
 
 
 def _slots(st: np.ndarray) -> np.ndarray:
@@ -317,10 +334,7 @@ def _seed(sh: SharedRows) -> np.ndarray:
     """Every facet's row at every stage with the payloads that bind at rest, (N, F, 3)."""
     lv, hv = sh.lo[2], sh.hi[2]  # at (u, x) = (0, 0)
     pl, ph = np.argmax(lv, axis=2), np.argmin(hv, axis=2)
-    n = np.arange(sh.N)[:, None]
-    g = np.arange(lv.shape[1])[None, :]
-    cl = np.stack([sh.lo[k][n, g, pl] for k in range(3)], 2)  # (N, g, 3)
-    ch = np.stack([sh.hi[k][n, g, ph] for k in range(3)], 2)
+    cl, ch = _members(sh, np.arange(sh.N), pl, ph)  # (N, g, 3) each
     return np.asarray(sh.nu_pos @ cl + sh.nu_neg @ ch)
 
 
