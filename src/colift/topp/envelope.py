@@ -132,8 +132,7 @@ class SharedRows:
     def _parts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         got = self.__dict__.get("_nu_parts")
         if got is None:
-            mp, mm = np.maximum(self.nu, 0.0), np.minimum(self.nu, 0.0)
-            got = (mp, mm, np.ascontiguousarray(np.concatenate([mp, mm], axis=2)))
+            got = _signed_parts(self.nu)
             object.__setattr__(self, "_nu_parts", got)
         return got  # type: ignore[no-any-return]
 
@@ -182,32 +181,45 @@ def shared_rows(box: BoxRows, max_facets: int | None = None) -> SharedRows | Non
     if (sign < 0).any():  # a row of the opposite sign reads −hi ≤ −y + Dη ≤ −lo
         flip = sign < 0
         lo, hi = np.where(flip, -hi, lo), np.where(flip, -lo, hi)
-    nu = _normals(np.ascontiguousarray(box.D[:, first, :]))
-    return SharedRows(lo=lo, hi=hi, nu=np.concatenate([nu, -nu], 1))
+    nu, parts = _normals(np.ascontiguousarray(box.D[:, first, :]))
+    sh = SharedRows(lo=lo, hi=hi, nu=nu)
+    object.__setattr__(sh, "_nu_parts", parts)
+    return sh
 
 
-#: the facet normals of the last two η-coefficient arrays, by their bytes (the replan of
-#: a refinement by tightening has the same ``D``); none above :data:`NORMALS_MAX_BYTES`
-_NORMALS: dict[bytes, np.ndarray] = {}
+def _signed_parts(nu: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``max(ν, 0)``, ``min(ν, 0)`` and the two side by side (:attr:`SharedRows.nu_both`)."""
+    mp, mm = np.maximum(nu, 0.0), np.minimum(nu, 0.0)
+    return mp, mm, np.ascontiguousarray(np.concatenate([mp, mm], axis=2))
+
+
+#: the facet normals (both signs, and their parts: :func:`_signed_parts`) of the last
+#: two η-coefficient arrays, by their bytes (the replan of a refinement by tightening
+#: has the same ``D``); none whose arrays take more than :data:`NORMALS_MAX_BYTES`
+_NORMALS: dict[bytes, tuple[np.ndarray, tuple[np.ndarray, ...]]] = {}
 _NORMALS_LOCK = threading.Lock()
 NORMALS_MAX_BYTES = 32_000_000
 
 
-def _normals(D: np.ndarray) -> np.ndarray:
-    """:func:`~colift.topp.eliminate.facet_normals` of ``D``, remembered (read-only)."""
+def _normals(D: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """:func:`~colift.topp.eliminate.facet_normals` ``ν`` of ``D`` with ``−ν`` after
+    them, and their :func:`_signed_parts`; remembered (read-only)."""
     key = hashlib.blake2b(D.tobytes(), digest_size=16).digest() + repr(D.shape).encode()
     with _NORMALS_LOCK:
-        nu = _NORMALS.get(key)
-    if nu is not None:
-        return nu
+        got = _NORMALS.get(key)
+    if got is not None:
+        return got  # type: ignore[return-value]
     nu = facet_normals(D)
-    nu.setflags(write=False)
-    if nu.nbytes <= NORMALS_MAX_BYTES:
+    nu = np.concatenate([nu, -nu], 1)
+    parts = _signed_parts(nu)
+    for a in (nu, *parts):
+        a.setflags(write=False)
+    if sum(a.nbytes for a in (nu, *parts)) <= NORMALS_MAX_BYTES:
         with _NORMALS_LOCK:
             while len(_NORMALS) >= 2:
                 _NORMALS.pop(next(iter(_NORMALS)))
-            _NORMALS[key] = nu
-    return nu
+            _NORMALS[key] = (nu, parts)
+    return nu, parts
 
 
 def exact_conditions(
