@@ -417,12 +417,12 @@ MUTATIONS = {
         "negated",
     ),
     "the backward pass's optima not verified": (
-        "for K in (Kh, Kl):",
-        "for K in ():",
+        "for x, b in zip(xs, bs, strict=False):",
+        "for x, b in zip(xs, bs[:0], strict=False):",
         "torques",
     ),
     "the forward pass not verified": (
-        'if prof.status == "ok":',
+        "if feasible:",
         "if False:",
         "torques",
     ),

@@ -285,10 +285,12 @@ def test_batched_lps_on_random_cells(seed, monkeypatch):
         np.testing.assert_allclose(fast.sddot_range, slow.sddot_range, rtol=1e-8, atol=1e-9)
 
 
-@pytest.mark.parametrize("name", ["paper", "trio", "ur5-pair", "asym"])
+@pytest.mark.parametrize("name", ["paper", "trio", "ur5-pair", "asym", "paper-uncertain"])
 def test_kept_rows_bound_below_dedup(name):
     """choose_method's shortcut: the probe bound never exceeds the rows dedup keeps (so
-    it decides "lp" only where the full count would), with and without [limits]."""
+    it decides "lp" only where the full count would), with and without [limits]; with
+    two probe points it is no larger than with eight (tried first: a payload set's rows
+    decide there)."""
     from colift.topp.eliminate import dedup
     from colift.topp.stages import _kept_rows_lower_bound
 
@@ -301,7 +303,9 @@ def test_kept_rows_bound_below_dedup(name):
             doubled = BoxRows.stack(b, b)  # every row twice: dedup keeps one of each
             for bb in (b, doubled):
                 assert _kept_rows_lower_bound(bb) <= dedup(bb).D.shape[1]
+                assert _kept_rows_lower_bound(bb, 2) <= _kept_rows_lower_bound(bb)
     assert _kept_rows_lower_bound(synthetic_box(5, 9, 6, seed=1)) == 9
+    assert _kept_rows_lower_bound(synthetic_box(5, 9, 6, seed=1), 2) <= 9
 
 
 @pytest.mark.parametrize("name", ["trio", "ur5-pair", "paper"])

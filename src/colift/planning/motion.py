@@ -72,23 +72,25 @@ def motion_at(
         Internal wrench at the left end of each interval (the node's) and at its right
         end for the interval's ``s̈``, stacked ``(N − 1, 3n)`` [N, N·m].
     arm_memo
-        What no payload changes (:func:`_arm_part`: the arms' own torques
-        ``ID + R_visc q̇`` per robot, the projected internal wrench, ``q``, ``q̇``,
-        ``q̈``), kept across calls for the same points and motion: the check of several
-        payloads computes them once.
+        What no payload changes (``s̈``, ``ṡ²``, ``ṡ`` there and :func:`_arm_part`: the
+        arms' own torques ``ID + R_visc q̇`` per robot, the projected internal wrench,
+        ``q``, ``q̇``, ``q̈``), kept across calls for the same points and motion: the
+        check of several payloads computes them once.
     state
         ``(s̈, ṡ²)`` (M,) each of a smooth plan (:mod:`colift.topp.smooth`), not ``u``, ``x``.
     """
-    uq = u[k_q] if state is None else state[0]
-    xq = np.maximum(x[k_q] + 2.0 * uq * (pts.s - s[k_q]) if state is None else state[1], 0.0)
-    sd = np.sqrt(xq)
     key = (id(pts.joints), pts.s.tobytes())
-    part = None if arm_memo is None else arm_memo.get(key)
-    if part is None:
+    got = None if arm_memo is None else arm_memo.get(key)
+    if got is None:
+        uq = u[k_q] if state is None else state[0]
+        xq = x[k_q] + 2.0 * uq * (pts.s - s[k_q]) if state is None else state[1]
+        xq = np.maximum(xq, 0.0)
+        sd = np.sqrt(xq)
         part = _arm_part(pts, k_q, f_q, uq, xq, sd, F_int_lo, F_int_hi)
+        got = (uq, xq, sd, part, pts.index.wrench_robot_major(part[1]))
         if arm_memo is not None:
-            arm_memo[key] = part
-    own, F_int, q, qd, qdd, moving = part
+            arm_memo[key] = got
+    uq, xq, sd, (own, F_int, q, qd, qdd, moving), internal = got
     F = pts.grasp.pinv_times(pts.wrench.at(uq, xq))
     if moving:
         F = F + F_int
@@ -105,7 +107,7 @@ def motion_at(
         qdd=qdd,
         torques=ix.robot_major(tau),
         wrenches=ix.wrench_robot_major(F),
-        internal=ix.wrench_robot_major(F_int),
+        internal=internal,
     )
 
 

@@ -34,7 +34,7 @@ from .eliminate import facet_normals
 from .interval import x_interval
 from .profile import Profile
 from .reachability import reachability
-from .rows import BoxRows, Rows, sddot_bounds
+from .rows import BoxRows, Rows, sddot_bounds, sddot_bounds_at
 
 __all__ = [
     "CUT_RTOL",
@@ -390,6 +390,11 @@ def _u_at(rows: Rows, x: np.ndarray) -> np.ndarray:
     return sddot_bounds(rows.gu, rows.gx, rows.g0, x)
 
 
+def _u_ats(rows: Rows, xs: list[np.ndarray]) -> list[np.ndarray]:
+    """:func:`_u_at` at each ``ṡ²`` of ``xs``, the rows' own parts formed once."""
+    return sddot_bounds_at(rows.gu, rows.gx, rows.g0, xs)
+
+
 class CutStages:
     """The stage solver of :class:`SharedRows` (:class:`~colift.topp.stages.StageSolver`):
     the rows that bind, found by cutting planes, and ``fixed`` η-free rows (joint rates,
@@ -503,7 +508,7 @@ class CutStages:
             xmin, xmax = x_interval(rows, x_cap, lower=lower)
             ok = xmin <= xmax
             X = np.stack([xmax, xmin] if lower else [xmax])
-            U = np.stack([_mid(*_u_at(rows, x).T) for x in X])
+            U = np.stack([_mid(*b.T) for b in _u_ats(rows, list(X))])
             tags = ("top", "bottom")[: X.shape[0]]
             if not self._cut(np.where(ok, U, np.nan), X, tags):
                 return xmin, xmax
@@ -567,19 +572,20 @@ def _optima(rows: Rows, prof: Profile, d2: np.ndarray) -> tuple[np.ndarray, np.n
     of the admissible ``s̈`` at the profile's ``ṡ²`` (:meth:`CutStages.u_range`)."""
     Kl, Kh = prof.K_lo, prof.K_hi
     U, X = [], []
-    for K in (Kh, Kl):
-        x = np.append(K[:-1], np.nan)
+    xs = [np.append(K[:-1], np.nan) for K in (Kh, Kl)]
+    feasible = prof.status == "ok"
+    bs = _u_ats(rows, [np.where(np.isfinite(x), x, 0.0) for x in xs] + [prof.x] * feasible)
+    for x, b in zip(xs, bs, strict=False):
         with np.errstate(invalid="ignore"):
-            b = _u_at(rows, np.where(np.isfinite(x), x, 0.0))
             lo = np.maximum(b[:-1, 0], (Kl[1:] - x[:-1]) / d2)
             hi = np.minimum(b[:-1, 1], (Kh[1:] - x[:-1]) / d2)
         U.append(np.append(_mid(lo, hi), np.nan))
         X.append(x)
-    if prof.status == "ok":
+    if feasible:
         U.append(np.append(prof.u, np.nan))
         X.append(np.append(prof.x[:-1], np.nan))
         # and the ends of the s̈ range there, which the plan reports
-        b = _u_at(rows, prof.x)
+        b = bs[2]
         ok = b[:, 0] <= b[:, 1]
         U += [np.where(ok, b[:, 0], np.nan), np.where(ok, b[:, 1], np.nan)]
         X += [prof.x, prof.x]

@@ -32,6 +32,7 @@ __all__ = [
     "checked_rows",
     "fix_eta",
     "sddot_bounds",
+    "sddot_bounds_at",
     "with_rows_ahead",
 ]
 
@@ -241,13 +242,27 @@ def sddot_bounds(gu: np.ndarray, gx: np.ndarray, g0: np.ndarray, x: np.ndarray) 
     each point (``±inf`` where no row bounds that side; ``min > max`` where ``x`` is
     not admissible).
     """
-    rhs = -(gx * x[:, None] + g0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        b = rhs / gu
-    hi = np.where(gu > 0, b, np.inf).min(axis=1, initial=np.inf)
-    lo = np.where(gu < 0, b, -np.inf).max(axis=1, initial=-np.inf)
-    # rows without s̈ (gu = 0): violated ones empty the range
-    bad = np.any((gu == 0) & (rhs < -1e-9 * (1 + np.abs(g0))), axis=1)
-    lo = np.where(bad, np.inf, lo)
-    hi = np.where(bad, -np.inf, hi)
-    return np.stack([lo, hi], axis=1)
+    return sddot_bounds_at(gu, gx, g0, [x])[0]
+
+
+def sddot_bounds_at(
+    gu: np.ndarray, gx: np.ndarray, g0: np.ndarray, xs: list[np.ndarray]
+) -> list[np.ndarray]:
+    """:func:`sddot_bounds` of the same rows at each ``ṡ²`` of ``xs`` ((N,) each); what
+    depends on the rows alone (the signs of ``gu``, the tolerance of the rows without
+    ``s̈``) is formed once."""
+    up, down = gu > 0, gu < 0
+    # rows without s̈ (gu = 0): violated ones empty the range; no other row can be
+    flat = np.where(gu == 0, -1e-9 * (1 + np.abs(g0)), -np.inf)
+    out = []
+    for x in xs:
+        rhs = -(gx * x[:, None] + g0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            b = rhs / gu
+        hi = np.where(up, b, np.inf).min(axis=1, initial=np.inf)
+        lo = np.where(down, b, -np.inf).max(axis=1, initial=-np.inf)
+        bad = np.any(rhs < flat, axis=1)
+        lo = np.where(bad, np.inf, lo)
+        hi = np.where(bad, -np.inf, hi)
+        out.append(np.stack([lo, hi], axis=1))
+    return out

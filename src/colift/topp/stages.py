@@ -175,13 +175,14 @@ def eliminated_rows(box: BoxRows) -> int:
     return 2 * comb(m, k + 1) + (m if np.any(box.rad1) else 0)
 
 
-def _kept_rows_lower_bound(box: BoxRows) -> int:
-    """At most the rows :func:`~colift.topp.eliminate.dedup` keeps: those that differ, at a
-    few probe points and by far more than its tolerance, from every earlier row and
-    its negative (such a row is never dropped). Costs a few vectorised operations on
-    the probe points where the full dedup loops over the rows."""
+def _kept_rows_lower_bound(box: BoxRows, probes: int = 8) -> int:
+    """At most the rows :func:`~colift.topp.eliminate.dedup` keeps: those that differ, at
+    ``probes`` probe points and by far more than its tolerance, from every earlier row
+    and its negative (such a row is never dropped; fewer probes find fewer, a lower
+    bound still). Costs a few vectorised operations on the probe points where the full
+    dedup loops over the rows."""
     N, m, _ = box.D.shape
-    probe = np.unique(np.linspace(0, N - 1, min(N, 8)).astype(int))
+    probe = np.unique(np.linspace(0, N - 1, min(N, probes)).astype(int))
     sig = np.concatenate(
         [
             box.A[probe, :, None],
@@ -232,9 +233,11 @@ def choose_method(box: BoxRows, method: str = "auto") -> Literal["eliminate", "l
     if k > AUTO_MAX_K:
         return "lp"
     # the facet count grows with the rows kept: a lower bound of them may decide already
-    lb = _kept_rows_lower_bound(box)
-    if 2 * comb(lb, k + 1) + (lb if np.any(box.rad1) else 0) > budget:
-        return "lp"
+    # (one of two probe points first: a payload set's many rows decide there)
+    for probes in (2, 8):
+        lb = _kept_rows_lower_bound(box, probes)
+        if 2 * comb(lb, k + 1) + (lb if np.any(box.rad1) else 0) > budget:
+            return "lp"
     if k > 3 and dedup(box).D.shape[1] - k > NULL_SPACE_MAX_R:
         return "lp"
     small = eliminated_rows(box) <= budget
