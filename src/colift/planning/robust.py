@@ -16,7 +16,7 @@ import numpy as np
 from ..problem.boxes import payload_label
 from ..problem.points import Points
 from ..problem.problem import Problem
-from ..problem.torques import recompute_torques
+from ..problem.torques import recompute_torques_many
 from .continuous import RowRatios, check_rows_many, row_ratios
 from .result import PlanResult
 
@@ -35,18 +35,31 @@ def _labelled(rr: RowRatios, k: int) -> RowRatios:
 
 def _along(p: Problem, res: PlanResult) -> tuple[np.ndarray, np.ndarray]:
     """Payload ``p``'s node torques and grasp wrenches along ``res`` (robot-major)."""
-    if p.payload is None:  # the plan's own payload: its arrays as they are
-        return res.torques, res.wrenches
+    return _along_all((p,), res)[0]
+
+
+def _along_all(
+    problems: tuple[Problem, ...], res: PlanResult
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """:func:`_along` of each payload's problem (what they share formed once)."""
     u = np.append(res.sddot, res.sddot_end)
-    tau, F = recompute_torques(p, u, res.sdot**2, res.eta)
-    return p.index.robot_major(tau), p.index.wrench_robot_major(F)
+    others = [p for p in problems if p.payload is not None]
+    got = iter(recompute_torques_many(others, u, res.sdot**2, res.eta) if others else ())
+    out = []
+    for p in problems:
+        if p.payload is None:  # the plan's own payload: its arrays as they are
+            out.append((res.torques, res.wrenches))
+        else:
+            tau, F = next(got)
+            out.append((p.index.robot_major(tau), p.index.wrench_robot_major(F)))
+    return out
 
 
 def node_ratios(pb: Problem, res: PlanResult, limits: bool) -> list[RowRatios]:
     """Every row's ratio at the grid points, per payload (the nominal first)."""
     out = []
-    for k, p in enumerate(pb.payload_problems()):
-        tau, F = _along(p, res)
+    problems = pb.payload_problems()
+    for k, (p, (tau, F)) in enumerate(zip(problems, _along_all(problems, res), strict=True)):
         rr = row_ratios(p, res.s, tau, F, res.internal, res.qd, res.qdd, limits)
         out.append(_labelled(rr, k))
     return out
@@ -69,7 +82,7 @@ def check_payloads(
     memo: dict[Any, list[np.ndarray]] = {}
     problems = pb.payload_problems()
     got = check_rows_many(
-        [(p, *_along(p, res)) for p in problems],
+        [(p, *a) for p, a in zip(problems, _along_all(problems, res), strict=True)],
         res.sddot,
         aux["x"],
         aux["F_int"],
@@ -94,11 +107,10 @@ def payload_torque_use(pb: Problem, u: np.ndarray, x: np.ndarray, eta: np.ndarra
     (N,), ``ṡ²`` ``x`` (N,) and null-space coordinates ``eta`` (N, k): each payload's
     own rows of eq. (21) with the plan's one internal wrench, the nominal first;
     (payloads, N, nq) flat over joints (``pb.index``)."""
+    problems = pb.payload_problems()
+    along = recompute_torques_many(problems, u, x, eta)
     return np.stack(
-        [
-            np.abs(recompute_torques(p, u, x, eta)[0]) / p.limits[None, :]
-            for p in pb.payload_problems()
-        ]
+        [np.abs(tau) / p.limits[None, :] for p, (tau, _) in zip(problems, along, strict=True)]
     )
 
 
@@ -130,8 +142,8 @@ def payload_peaks(
 ) -> tuple[PayloadPeak, ...]:
     """Each payload's peaks along ``res`` (``every``: its check's rows, if it ran)."""
     out = []
-    for k, p in enumerate(pb.payload_problems()):
-        tau, _ = _along(p, res)
+    problems = pb.payload_problems()
+    for k, (p, (tau, _)) in enumerate(zip(problems, _along_all(problems, res), strict=True)):
         use = np.abs(p.index.join(list(tau))) / p.limits[None, :]
         j = int(np.argmax(use.max(axis=0)))
         binding, chk = payload_label(p.index.labels[j], k), None
