@@ -80,20 +80,26 @@ class _Motion:
 
 
 def _distribution(
-    sc: Scenario, strat: Strategy, pb: Problem, tighten: np.ndarray | None, held: bool = False
+    sc: Scenario,
+    strat: Strategy,
+    pb: Problem,
+    tighten: np.ndarray | None,
+    prior: BoxRows | None = None,
 ) -> tuple[Problem, BoxRows, Distribution]:
     """Holdability at rest (with the true limits, also when tightened; not again where
-    ``held``: an earlier plan of the same problem checked it), the tightened problem,
-    its torque rows and the strategy's decision."""
+    ``prior``, the torque rows of an earlier plan of the same problem, is given: that
+    plan checked it, and its rows that the limits do not change are taken over), the
+    tightened problem, its torque rows and the strategy's decision."""
     box = None
-    if not held:
+    if prior is None:
         true = pb if pb.row_scale is None else replace(pb, row_scale=None)
         box = torque_box(true)
         check_holdable(true, box)
         box = box if true is pb else None
     if tighten is not None:
         pb, box = replace(pb, row_scale=tighten), None
-    return pb, torque_box(pb) if box is None else box, distribution_for(strat, pb)
+    box = torque_box(pb, like=prior) if box is None else box
+    return pb, box, distribution_for(strat, pb)
 
 
 def _stage_solver(
@@ -236,7 +242,7 @@ def _plan_once(
     pb: Problem,
     tighten: np.ndarray | None = None,
     warm: Any = None,
-    held: bool = False,
+    prior: BoxRows | None = None,
 ) -> tuple[PlanResult, dict[str, Any]]:
     """One plan on the grid of ``pb``, with no continuous-time check.
 
@@ -244,13 +250,15 @@ def _plan_once(
     (refinement by tightening); the check always uses the true limits. Returns the
     result and what the check needs: ``x`` (N,), ``F_int`` (N, w·n), ``F_int_end``
     (N − 1, w·n); and the stage solver (``warm`` for a replan of the same grid).
-    ``held``: ``pb`` (its true limits) was found holdable at rest by an earlier plan.
+    ``prior``: the torque rows (``torque_rows`` of that plan's ``aux``) of an earlier
+    plan of ``pb`` (it found ``pb`` holdable at rest).
     """
     t_start = time.perf_counter()
     timings = dict(pb.timings)
     cap = sc.planner.mvc_cap
     t0 = time.perf_counter()
-    pb, box, dist = _distribution(sc, strat, pb, tighten, held)
+    pb, box, dist = _distribution(sc, strat, pb, tighten, prior)
+    rows = box
     extras = dict(dist.extras)
     timings["strategy"] = time.perf_counter() - t0
     t0 = time.perf_counter()
@@ -290,6 +298,7 @@ def _plan_once(
         "F_int_end": mo.F_int_end,
         "limits": dist.enforces_limits,
         "stages": stages,
+        "torque_rows": rows,
     }
     return res, aux
 
@@ -386,9 +395,9 @@ def _refine_once(
         st.factor = np.ones(st.pb.N) if st.factor is None else st.factor
         st.factor[bad] /= worst[bad]
         st.factor[bad + 1] /= worst[bad]
-        pb_new, warm, held = st.pb, st.aux.get("stages"), True
+        pb_new, warm, prior = st.pb, st.aux.get("stages"), st.aux.get("torque_rows")
     else:
-        warm, held = None, False
+        warm, prior = None, None
         pb_new = build_problem(sc, refine_grid(st.pb.s, bad, parts), arms=st.pb.arms)
     log.info(
         "%s: refinement %d (%s) of %d intervals: %d -> %d points",
@@ -399,7 +408,7 @@ def _refine_once(
         st.pb.N,
         pb_new.N,
     )
-    res_new, aux_new = _plan_once(sc, strat, pb_new, st.factor, warm, held)
+    res_new, aux_new = _plan_once(sc, strat, pb_new, st.factor, warm, prior)
     st.t_refine += time.perf_counter() - t0
     st.rounds += 1
     if res_new.status == "ok":

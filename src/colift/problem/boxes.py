@@ -4,6 +4,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..topp.rows import BoxRows
@@ -23,7 +25,9 @@ def payload_label(label: str, k: int) -> str:
     return label if k == 0 else f"{label} [payload {k}]"
 
 
-def torque_box(pb: Problem, x_lin: np.ndarray | None = None) -> BoxRows:
+def torque_box(
+    pb: Problem, x_lin: np.ndarray | None = None, like: BoxRows | None = None
+) -> BoxRows:
     """Joint-torque rows of every robot, ``|τ| ≤ U`` (eq. 22), for every payload the
     problem holds (:attr:`Problem.others`: one row per joint and payload, issue 19).
 
@@ -33,19 +37,42 @@ def torque_box(pb: Problem, x_lin: np.ndarray | None = None) -> BoxRows:
     ``(X + x)/(2√X)``, from above; each side of the torque limit uses the bound
     that is worse for it. Both bounds are exact at ``x = X``. The caller adds the
     row ``x ≤ X``.
+
+    ``like``: the rows of the same problem with other limits (``row_scale``), without
+    ``x_lin``: only the limits ``rad0`` are formed again, the rest taken over.
     """
+    if like is not None and x_lin is None:
+        return _rescaled(pb, like)
     if pb.others:
         parts = [_torque_box(p, x_lin, k) for k, p in enumerate(pb.payload_problems())]
         return BoxRows.stack(*parts)
     return _torque_box(pb, x_lin, 0)
 
 
-def _torque_box(pb: Problem, x_lin: np.ndarray | None, k: int) -> BoxRows:
-    """The torque rows of ``pb``'s own payload, labelled as the ``k``-th."""
+def _rescaled(pb: Problem, like: BoxRows) -> BoxRows:
+    """:func:`torque_box` of ``pb`` (no ``x_lin``) from ``like``, the same problem's rows
+    under other limits: every payload's limits ``U`` (times ``row_scale``) as ``rad0``."""
+    U = _limits(pb)
+    P = len(pb.payload_problems())
+    rad0 = np.concatenate([U] * P, axis=1) if pb.others else U.copy()
+    if rad0.shape != like.rad0.shape:
+        raise ValueError(f"torque_box: like has rows {like.rad0.shape}, the problem {rad0.shape}")
+    return replace(like, rad0=rad0)
+
+
+def _limits(pb: Problem) -> np.ndarray:
+    """Each joint's torque limit at every point, times ``row_scale`` if any, (N, nq)."""
     N, m = pb.a.shape
     U = np.broadcast_to(pb.limits.reshape(1, m), (N, m))
     if pb.row_scale is not None:
         U = U * pb.row_scale[:, None]
+    return U
+
+
+def _torque_box(pb: Problem, x_lin: np.ndarray | None, k: int) -> BoxRows:
+    """The torque rows of ``pb``'s own payload, labelled as the ``k``-th."""
+    N, m = pb.a.shape
+    U = _limits(pb)
     labels = tuple(payload_label(lab, k) for lab in pb.index.labels)
     A = pb.a
     Bx = pb.b

@@ -357,6 +357,11 @@ class _Cuts:
         self.g = np.zeros((N, 0, 3))
         self.count = np.zeros(N, dtype=int)
 
+    def seed(self, rows: np.ndarray) -> None:
+        """Start with ``rows`` (N, F, 3): ``F`` rows at every stage (no rows yet)."""
+        self.g = np.array(rows, dtype=float)
+        self.count[:] = rows.shape[1]
+
     def add(self, st: np.ndarray, rows: np.ndarray) -> int:
         """Add ``rows[t]`` (coefficients of ``(u, x, 1)``) to stage ``st[t]``; returns
         how many."""
@@ -421,8 +426,7 @@ class CutStages:
         self.choices: list[Choice] = []
         self._choice_rows: list[np.ndarray] = []  # the rows of each, (t', 3)
         # every facet with the payloads that bind at rest
-        seed = _seed(shared)
-        self._cuts.add(np.repeat(np.arange(shared.N), seed.shape[1]), seed.reshape(-1, 3))
+        self._cuts.seed(_seed(shared))
         # the points already found exact, per kind of question: a point asked again
         # unchanged is not evaluated again
         self._known: dict[str, tuple[np.ndarray, np.ndarray]] = {}
