@@ -21,7 +21,7 @@ import pytest
 
 from colift import build_problem, plan, scenario_from_dict
 from colift.problem.boxes import limit_boxes, torque_box
-from colift.topp import envelope
+from colift.topp import envelope, groups
 from colift.topp.envelope import CutStages, row_groups, shared_rows
 from colift.topp.profile import traversal_times
 from colift.topp.rows import BoxRows
@@ -219,7 +219,11 @@ def test_the_groups_are_those_found_row_by_row() -> None:
     """``row_groups`` (a few points first, every point where they agree) gives the
     groups of comparing every row with every group's first row at every point."""
     for box in _group_boxes():
-        assert row_groups(box) == _groups_by_hand(box.D)
+        want = _groups_by_hand(box.D)
+        got = row_groups(box)
+        assert got == want
+        got[0].append((999, 1))  # the caller's lists: what is remembered does not change
+        assert row_groups(box) == want  # (remembered by the array's identity)
 
 
 #: one-line mutations of row_groups, each caught by the test above
@@ -234,13 +238,24 @@ GROUP_MUTATIONS = {
         "members += [(int(c), 1) for c in cand[same]]",
     ),
     "placed rows placed again": ("free[cand[same]] = False", "pass"),
+    "the caller given what is remembered": (
+        "return [list(g) for g in got[1]]",
+        "return got[1]  # type: ignore",
+    ),
 }
 
 
 @pytest.mark.parametrize("bug", list(GROUP_MUTATIONS))
 def test_a_planted_bug_in_the_groups_is_caught(bug) -> None:
-    mod = _mutant(*GROUP_MUTATIONS[bug])
-    assert any(mod.row_groups(b) != _groups_by_hand(b.D) for b in _group_boxes())
+    mod = _mutant(*GROUP_MUTATIONS[bug], of=groups)
+    bad = False
+    for b in _group_boxes():
+        got = mod.row_groups(b)
+        bad |= got != _groups_by_hand(b.D)
+        if isinstance(got[0], list):
+            got[0].append((999, 1))
+        bad |= mod.row_groups(b) != _groups_by_hand(b.D)
+    assert bad
 
 
 def test_the_cuts_give_the_stage_lps_optimum(solved) -> None:
@@ -464,13 +479,13 @@ MUTATIONS = {
 }
 
 
-def _mutant(old: str, new: str) -> types.ModuleType:
-    """colift.topp.envelope with the line ``old`` replaced by ``new``."""
-    src = Path(envelope.__file__).read_text()
+def _mutant(old: str, new: str, of: types.ModuleType = envelope) -> types.ModuleType:
+    """colift.topp.envelope (or ``of``) with the line ``old`` replaced by ``new``."""
+    src = Path(of.__file__).read_text()
     assert src.count(old) == 1, old
-    mod = types.ModuleType("colift.topp._envelope_mutant")
+    mod = types.ModuleType(f"{of.__name__}_mutant")
     mod.__package__ = "colift.topp"
-    exec(compile(src.replace(old, new), envelope.__file__, "exec"), mod.__dict__)
+    exec(compile(src.replace(old, new), of.__file__, "exec"), mod.__dict__)
     return mod
 
 

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .eliminate import facet_normals
+from .groups import row_groups
 from .interval import x_interval
 from .profile import Profile
 from .reachability import reachability
@@ -51,56 +52,6 @@ log = logging.getLogger(__name__)
 CUT_RTOL = 1e-11
 #: cutting rounds per question before :class:`CutStages` hands it to its fallback
 MAX_ROUNDS = 60
-
-
-def row_groups(box: BoxRows) -> list[list[tuple[int, int]]]:
-    """The rows of ``box`` with the same η-coefficients at every point, up to sign:
-    groups of ``(row, ±1)`` in the order of their first rows (equal as numbers, so
-    ``−0.0`` equals ``0.0``; a row joins the group whose first row it equals, else the
-    one whose first row it negates, else starts one).
-
-    Each new group's first row is compared with the rows not yet placed, at a few
-    points first and at every point only where those agree."""
-    D = box.D
-    N, m, k = D.shape
-    if np.isnan(D).any():  # NaN is not equal to itself: as bytes, as written first
-        return _row_groups_by_bytes(box)
-    probe = D[np.unique(np.linspace(0, N - 1, min(N, 4)).astype(int))]  # (p, m, k)
-    free = np.ones(m, dtype=bool)
-    groups: list[list[tuple[int, int]]] = []
-    for r in range(m):
-        if not free[r]:
-            continue
-        free[r] = False
-        members = [(r, 1)]
-        for sign in (1, -1):
-            ref = sign * probe[:, r : r + 1, :]
-            cand = np.flatnonzero(free & np.all(probe == ref, axis=(0, 2)))
-            if cand.size:
-                same = np.all(D[:, cand, :] == sign * D[:, r : r + 1, :], axis=(0, 2))
-                members += [(int(c), sign) for c in cand[same]]
-                free[cand[same]] = False
-        groups.append(sorted(members))
-    return groups
-
-
-def _row_groups_by_bytes(box: BoxRows) -> list[list[tuple[int, int]]]:
-    """:func:`row_groups` by the rows' bytes (``−0.0`` made ``0.0``)."""
-    N, m, k = box.D.shape
-    flat = np.ascontiguousarray(np.swapaxes(box.D, 0, 1)).reshape(m, N * k) + 0.0
-    seen: dict[bytes, int] = {}
-    groups: list[list[tuple[int, int]]] = []
-    for r in range(m):
-        g = seen.get(flat[r].tobytes())
-        sign = 1
-        if g is None:
-            g, sign = seen.get((0.0 - flat[r]).tobytes()), -1
-        if g is None:
-            seen[flat[r].tobytes()] = len(groups)
-            groups.append([(r, 1)])
-        else:
-            groups[g].append((r, sign))
-    return groups
 
 
 @dataclass(frozen=True)
