@@ -148,15 +148,20 @@ def test_robust_time_against_a_convex_oracle(name, obj, grid, strategy) -> None:
     assert res.traversal_time == pytest.approx(T, rel=5e-3)
 
 
+@pytest.mark.parametrize("check", [False, True])
 @pytest.mark.parametrize(
     ("name", "obj", "grid"), [("paper", PAPER_UNC, 61), ("ur5-pair", UR5_UNC, 41)]
 )
-def test_every_payloads_torques_along_the_final_plan_are_within_limits(name, obj, grid) -> None:
+def test_every_payloads_torques_along_the_final_plan_are_within_limits(
+    name, obj, grid, check
+) -> None:
     """Along the robust optimal plan, each payload's torques, recomputed from a problem
     of that payload alone with the plan's s̈, ṡ² and internal wrench, stay within the
-    limits at every grid point, and the result's per-payload peaks say the same."""
+    limits at every grid point, and the result's per-payload peaks say the same (with
+    the check, read from its rows at the grid points; without, formed)."""
     sc = _uncertain(name, grid, **obj)
-    res = plan(sc, "optimal", check=False)
+    res = plan(sc, "optimal", check=check)
+    assert (res.continuous_check is not None) == check
     u = np.append(res.sddot, res.sddot_end)
     x = res.sdot**2
     assert len(res.payloads) == len(sc.payloads)

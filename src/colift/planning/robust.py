@@ -140,11 +140,17 @@ class PayloadPeak:
 def payload_peaks(
     pb: Problem, res: PlanResult, every: list[RowRatios] | None
 ) -> tuple[PayloadPeak, ...]:
-    """Each payload's peaks along ``res`` (``every``: its check's rows, if it ran)."""
+    """Each payload's peaks along ``res`` (``every``: its check's rows, if it ran: their
+    first ``N`` rows and ``nq`` columns are the torque use at the grid points, the same
+    numbers, not formed again)."""
     out = []
     problems = pb.payload_problems()
-    for k, (p, (tau, _)) in enumerate(zip(problems, _along_all(problems, res), strict=True)):
-        use = np.abs(p.index.join(list(tau))) / p.limits[None, :]
+    along = _along_all(problems, res) if every is None else [None] * len(problems)
+    for k, (p, a) in enumerate(zip(problems, along, strict=True)):
+        if a is None:
+            use = every[k].ratio[: p.N, : p.index.nq]  # type: ignore[index]
+        else:
+            use = np.abs(p.index.join(list(a[0]))) / p.limits[None, :]
         j = int(np.argmax(use.max(axis=0)))
         binding, chk = payload_label(p.index.labels[j], k), None
         if every is not None:
