@@ -394,6 +394,51 @@ def test_a_planted_bug_in_the_conditions_is_caught(bug) -> None:
         _members_by_hand(_mutant(*CONDITION_MUTATIONS[bug]))
 
 
+def test_the_cuts_handed_out_never_change() -> None:
+    """Rows handed out by the cut solver's store are not copies, so an addition makes
+    new arrays: the rows handed out before stay as they were, the new ones hold them
+    and the additions (at their stages, the rest padded with ``−1 ≤ 0``)."""
+    _cuts_stay(envelope)
+
+
+def _cuts_stay(env: types.ModuleType) -> None:
+    cuts = env._Cuts(4)
+    cuts.seed(np.arange(24.0).reshape(4, 2, 3))
+    before = cuts.rows()
+    kept = [a.copy() for a in (before.gu, before.gx, before.g0)]
+    for st in (np.array([1, 1, 3]), np.array([0])):  # the store widens, then does not
+        rows = np.arange(3.0 * st.size).reshape(-1, 3) + 100.0
+        assert cuts.add(st, rows) == st.size
+        for a, b in zip((before.gu, before.gx, before.g0), kept, strict=True):
+            np.testing.assert_array_equal(a, b)
+        before = cuts.rows()
+        kept = [a.copy() for a in (before.gu, before.gx, before.g0)]
+        assert before.gu.shape == (4, 4)
+    r = cuts.rows()
+    np.testing.assert_array_equal(r.gu[1, 2:], [100.0, 103.0])  # stage 1: two rows
+    np.testing.assert_array_equal(r.g0[3], [20.0, 23.0, 108.0, -1.0])  # one, then padding
+    np.testing.assert_array_equal(r.gx[0], [1.0, 4.0, 101.0, 0.0])  # the later addition
+    np.testing.assert_array_equal(r.g0[2, 2:], [-1.0, -1.0])  # none: padding
+
+
+CUTS_MUTATIONS = {
+    "an addition written into the rows handed out": (
+        "new[:, :w] = old",
+        "new = old if old.shape[1] == width else np.concatenate([old, new[:, w:]], 1)",
+    ),
+    "the padding of the constant term 0": (
+        "new = np.full((N, width), -1.0 if c == 2 else 0.0)",
+        "new = np.full((N, width), 0.0)",
+    ),
+}
+
+
+@pytest.mark.parametrize("bug", list(CUTS_MUTATIONS))
+def test_a_planted_bug_in_the_cuts_store_is_caught(bug) -> None:
+    with pytest.raises(AssertionError):
+        _cuts_stay(_mutant(*CUTS_MUTATIONS[bug]))
+
+
 #: one-line mutations of colift/topp/envelope.py, each with the rows it shows on
 MUTATIONS = {
     "upper envelope from the largest bound": (

@@ -302,15 +302,17 @@ def _seed(sh: SharedRows) -> np.ndarray:
 
 
 class _Cuts:
-    """Rows per stage, padded to one width with the trivial row ``−1 ≤ 0``."""
+    """Rows per stage, padded to one width with the trivial row ``−1 ≤ 0``: the
+    coefficients of ``u``, ``x`` and ``1``, (N, width) each. An addition makes new
+    arrays, so the :class:`Rows` handed out (no copies) never change."""
 
     def __init__(self, N: int) -> None:
-        self.g = np.zeros((N, 0, 3))
+        self.g = tuple(np.zeros((N, 0)) for _ in range(3))
         self.count = np.zeros(N, dtype=int)
 
     def seed(self, rows: np.ndarray) -> None:
         """Start with ``rows`` (N, F, 3): ``F`` rows at every stage (no rows yet)."""
-        self.g = np.array(rows, dtype=float)
+        self.g = tuple(np.ascontiguousarray(rows[..., c], dtype=float) for c in range(3))
         self.count[:] = rows.shape[1]
 
     def add(self, st: np.ndarray, rows: np.ndarray) -> int:
@@ -319,18 +321,20 @@ class _Cuts:
         if not st.size:
             return 0
         slot = self.count[st] + _slots(st)
-        width = int(slot.max()) + 1
-        if width > self.g.shape[1]:
-            pad = np.zeros((self.g.shape[0], width - self.g.shape[1], 3))
-            pad[..., 2] = -1.0
-            self.g = np.concatenate([self.g, pad], axis=1)
-        self.g[st, slot] = rows
+        N, w = self.g[0].shape
+        width = max(int(slot.max()) + 1, w)
+        g = []
+        for c, old in enumerate(self.g):
+            new = np.full((N, width), -1.0 if c == 2 else 0.0)
+            new[:, :w] = old
+            new[st, slot] = rows[:, c]
+            g.append(new)
+        self.g = tuple(g)
         np.add.at(self.count, st, 1)
         return int(st.size)
 
     def rows(self) -> Rows:
-        g = self.g
-        return Rows(gu=g[..., 0].copy(), gx=g[..., 1].copy(), g0=g[..., 2].copy())
+        return Rows(gu=self.g[0], gx=self.g[1], g0=self.g[2])
 
 
 def _mid(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
