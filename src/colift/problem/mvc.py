@@ -82,7 +82,9 @@ def robot_mvcs(
         mine = np.array([j for j, lab in enumerate(rbox.labels) if lab.startswith(prefix)])
         return [_cols(rate_rows, both(mine, len(rbox.labels)))] if mine.size else []
 
-    m = box0.A.shape[1]
+    m = pb.index.nq  # the problem's own joint rows (a payload set's first payload's)
+    if box0.A.shape[1] > m:
+        box0 = box0.select(slice(0, m))
     joints = [np.arange(m)[c] for c in robots]
     full = fix_eta(box0, eta)
     out = mvcs([Rows.stack(_cols(full, both(j, m)), *own_rates(i)) for i, j in enumerate(joints)])
