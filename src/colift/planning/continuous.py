@@ -210,8 +210,12 @@ def _peak_suspects(values: np.ndarray, top: np.ndarray, tol: float) -> np.ndarra
     around the largest sample: a peak between the last inner sample and the interval's
     end has its largest sample at the end.)
     """
-    cols = _columns(values)
-    est = np.full(values.shape[0], -np.inf)
+    return _peaks_of_columns(_columns(values), top, tol)
+
+
+def _peaks_of_columns(cols: np.ndarray, top: np.ndarray, tol: float) -> np.ndarray:
+    """:func:`_peak_suspects` of the samples' columns ``cols`` (P, n), contiguous rows."""
+    est = np.full(cols.shape[1], -np.inf)
     for a, b, c in zip(cols, cols[1:], cols[2:], strict=False):  # each triple, every row
         curv = a - 2.0 * b + c  # < 0 where concave (equal spacing of the samples)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -240,8 +244,12 @@ def _steep(values: np.ndarray, top: np.ndarray, tol: float) -> np.ndarray:
     ``stretch`` at 121 points a torque passes zero and peaks at 1.083 between the last
     inner sample, 0.491, and the interval's end, 0.889; no parabola through the
     samples shows it)."""
-    cols = _columns(values)
-    step = np.zeros(values.shape[0])
+    return _steep_of_columns(_columns(values), top, tol)
+
+
+def _steep_of_columns(cols: np.ndarray, top: np.ndarray, tol: float) -> np.ndarray:
+    """:func:`_steep` of the samples' columns ``cols`` (P, n), contiguous rows."""
+    step = np.zeros(cols.shape[1])
     for a, b in zip(cols, cols[1:], strict=False):
         step = np.maximum(step, np.abs(b - a))
     return (step > ZOOM_STEP) & (top + step > 1.0 + tol / 2)
@@ -275,9 +283,9 @@ def _zoom_of_parts(
     out = np.zeros(first.shape[0], dtype=bool)
     if ki.size:
         cols = [first[ki, ri], *(inner[ki, j, ri] for j in range(inner.shape[1])), last[ki, ri]]
-        v = np.stack(cols).T  # (n, P), each sample's column contiguous
+        c = np.stack(cols)  # (P, n): each sample's column a contiguous row
         t = top[ki, ri]
-        out[ki[_peak_suspects(v, t, tol) | _steep(v, t, tol)]] = True
+        out[ki[_peaks_of_columns(c, t, tol) | _steep_of_columns(c, t, tol)]] = True
     return out, top
 
 
