@@ -49,8 +49,9 @@ def panel_wrench(
         C0 = np.zeros_like(A0)
         C0[:, 1] = mass * gravity
         return PanelWrench(A0=A0, B0=B0, C0=C0)
-    th, dth, ddth = ps.X[:, 2], ps.dX[:, 2], ps.ddX[:, 2]
-    cw = _rotate(th, np.asarray(com, dtype=float))
+    dth, ddth = ps.dX[:, 2], ps.ddX[:, 2]
+    trig = _trig(ps)
+    cw = _rotate_by(trig, np.asarray(com, dtype=float))
     jc = np.stack([-cw[:, 1], cw[:, 0]], axis=1)
     A0 = np.empty_like(ps.dX)
     B0 = np.empty_like(ps.ddX)
@@ -60,16 +61,28 @@ def panel_wrench(
     B0[:, 2] = inertia * ddth
     C0 = np.zeros_like(A0)
     C0[:, 1] = mass * gravity
-    d = cw - _rotate(th, np.asarray(ref, dtype=float))
+    d = cw - _rotate_by(trig, np.asarray(ref, dtype=float))
     for M in (A0, B0, C0):
         M[:, 2] += d[:, 0] * M[:, 1] - d[:, 1] * M[:, 0]
     return PanelWrench(A0=A0, B0=B0, C0=C0)
 
 
-def _rotate(theta: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """``R(θ) v`` for a panel-frame vector ``v`` (2,), (N, 2)."""
-    c, s = np.cos(theta), np.sin(theta)
+def _rotate_by(trig: tuple[np.ndarray, np.ndarray], v: np.ndarray) -> np.ndarray:
+    """``R(θ) v`` for a panel-frame vector ``v`` (2,) with ``trig = (cos θ, sin θ)``,
+    (N, 2)."""
+    c, s = trig
     return np.stack([c * v[0] - s * v[1], s * v[0] + c * v[1]], axis=1)
+
+
+def _trig(ps: InPlaneSamples) -> tuple[np.ndarray, np.ndarray]:
+    """``cos θ``, ``sin θ`` of the path's samples, kept with them (every payload's panel
+    wrench at the same samples needs them)."""
+    got = ps.__dict__.get("_trig")
+    if got is None:
+        th = ps.X[:, 2]
+        got = (np.cos(th), np.sin(th))
+        object.__setattr__(ps, "_trig", got)
+    return got  # type: ignore[no-any-return]
 
 
 def grasp_offsets(grasps: np.ndarray, theta: np.ndarray) -> np.ndarray:
