@@ -21,7 +21,7 @@ import pytest
 
 from colift import build_problem, plan, scenario_from_dict
 from colift.problem.boxes import limit_boxes, torque_box
-from colift.topp import envelope
+from colift.topp import envelope, groups
 from colift.topp.envelope import CutStages, row_groups, shared_rows
 from colift.topp.profile import traversal_times
 from colift.topp.rows import BoxRows
@@ -178,6 +178,86 @@ def test_negated_rows_join_their_groups_with_a_sign() -> None:
     assert len(row_groups(lim)) == 6 + 4  # 6 joints; fx, fy of 2 robots
 
 
+def _groups_by_hand(D: np.ndarray) -> list[list[tuple[int, int]]]:
+    """Row by row: the first group whose first row it equals at every point (as numbers,
+    NaN never), else the one whose first row it negates, else a new group."""
+    groups: list[list[tuple[int, int]]] = []
+    for r in range(D.shape[1]):
+        for sign in (1, -1):
+            hit = [g for g in groups if np.array_equal(D[:, r], sign * D[:, g[0][0]])]
+            if hit:
+                hit[0].append((r, sign))
+                break
+        else:
+            groups.append([(r, 1)])
+    return groups
+
+
+def _group_boxes() -> list[BoxRows]:
+    """Payload sets' rows, planar (torques, [limits], a payload negated) and spatial,
+    and rows built to trip a shortcut: equal to another's at all but one point (the
+    middle one, between the points a quick look would probe), negated but for one
+    point, zero, ``−0.0``, NaN."""
+    box, _ = _box(_scenario(21))
+    lim, _ = _box(_scenario(21, limits=True))
+    neg, _ = _negated((box, None))
+    spatial = _ur5_box(21)
+    D = box.D.copy()
+    D[:, 8] = D[:, 2]
+    D[10, 8, 1] = np.nextafter(D[10, 8, 1], np.inf)  # joins no group: one bit off
+    D[:, 9] = -D[:, 3]
+    D[7, 9, 0] += 1.0  # nor this
+    D[:, 12], D[:, 13] = 0.0, -0.0  # one group
+    D[:, 14] = -D[:, 14]  # joins its joint's group negated
+    odd = dataclasses.replace(box, D=D)
+    D = D.copy()
+    D[:, 20] = np.nan
+    return [box, lim, neg, spatial, odd, dataclasses.replace(box, D=D)]
+
+
+def test_the_groups_are_those_found_row_by_row() -> None:
+    """``row_groups`` (a few points first, every point where they agree) gives the
+    groups of comparing every row with every group's first row at every point."""
+    for box in _group_boxes():
+        want = _groups_by_hand(box.D)
+        got = row_groups(box)
+        assert got == want
+        got[0].append((999, 1))  # the caller's lists: what is remembered does not change
+        assert row_groups(box) == want  # (remembered by the array's identity)
+
+
+#: one-line mutations of row_groups, each caught by the test above
+GROUP_MUTATIONS = {
+    "rows equal at the probed points taken as equal": (
+        "same = np.all(D[:, cand, :] == sign * D[:, r : r + 1, :], axis=(0, 2))",
+        "same = np.ones(cand.size, dtype=bool)",
+    ),
+    "negated rows not looked for": ("for sign in (1, -1):", "for sign in (1,):"),
+    "a negated member's sign lost": (
+        "members += [(int(c), sign) for c in cand[same]]",
+        "members += [(int(c), 1) for c in cand[same]]",
+    ),
+    "placed rows placed again": ("free[cand[same]] = False", "pass"),
+    "the caller given what is remembered": (
+        "return [list(g) for g in got[1]]",
+        "return got[1]  # type: ignore",
+    ),
+}
+
+
+@pytest.mark.parametrize("bug", list(GROUP_MUTATIONS))
+def test_a_planted_bug_in_the_groups_is_caught(bug) -> None:
+    mod = _mutant(*GROUP_MUTATIONS[bug], of=groups)
+    bad = False
+    for b in _group_boxes():
+        got = mod.row_groups(b)
+        bad |= got != _groups_by_hand(b.D)
+        if isinstance(got[0], list):
+            got[0].append((999, 1))
+        bad |= mod.row_groups(b) != _groups_by_hand(b.D)
+    assert bad
+
+
 def test_the_cuts_give_the_stage_lps_optimum(solved) -> None:
     """MVC, controllable sets, profile and s̈ range equal the stage LPs' (1e-9)."""
     box, s, cut, lp = solved
@@ -226,16 +306,164 @@ def test_the_spread_of_a_group_binds_where_it_must() -> None:
     assert traversal_times(s, cut[1].x)[-1] > 1.01 * traversal_times(s, alone[1].x)[-1]
 
 
+def _conditions_by_hand(sh, n, u, x):
+    """Every member's bounds point by point, each group's envelope, the facets and
+    ``L − H``, and the members maximal (minimal) there."""
+    lv = sh.lo[0][n] * u[:, None, None] + sh.lo[1][n] * x[:, None, None] + sh.lo[2][n]
+    hv = sh.hi[0][n] * u[:, None, None] + sh.hi[1][n] * x[:, None, None] + sh.hi[2][n]
+    L, H = lv.max(axis=2), hv.min(axis=2)  # (t, g)
+    facets = np.einsum("tfg,tg->tf", sh.nu_both[n], np.concatenate([L, H], 1))
+    return facets, L - H, lv.argmax(axis=2), hv.argmin(axis=2)
+
+
+def _ur5_box(grid: int) -> BoxRows:
+    """Two UR5s' torque rows for a panel of uncertain mass and COM (spatial)."""
+    doc = tomllib.loads(resources.files("colift.scenarios").joinpath("ur5-pair.toml").read_text())
+    doc["grid"] = {"points": grid}
+    doc["object"]["uncertainty"] = {"mass": [3.0, 5.0], "com": [[-0.02, 0.02], [0, 0], [0, 0]]}
+    return torque_box(build_problem(scenario_from_dict(doc)))
+
+
+def _asked_points(env=envelope, kind: str = "planar"):
+    """Points of a payload set's stages (``paper``'s or two UR5s'), several at some
+    stages, with the conditions each violates (several per point)."""
+    box = _box(_scenario(21))[0] if kind == "planar" else _ur5_box(21)
+    sh = env.shared_rows(box)
+    rng = np.random.default_rng(3)
+    n = np.concatenate([np.arange(21), rng.integers(0, 21, 30)])
+    big = 1.0 if kind == "planar" else 5.0  # (both: some points violate, some not)
+    u = rng.uniform(-50.0, 50.0, n.size) * big
+    x = rng.uniform(0.0, 100.0, n.size) * big
+    return sh, n, u, x
+
+
+@pytest.mark.parametrize("kind", ["planar", "spatial"])
+def test_the_exact_conditions_are_every_members_by_hand(kind) -> None:
+    """The exact conditions at points of the stages (several at one stage, in any
+    order) are the facets of each group's envelope over its members and ``L − H``,
+    formed point by point; the members the cut takes are the maximal (minimal) ones
+    of the point of each violated condition."""
+    _members_by_hand(envelope, kind)
+
+
+def _members_by_hand(env: types.ModuleType, kind: str = "planar") -> None:
+    sh, n, u, x = _asked_points(env, kind)
+    _conditions_match(env, sh, n, u, x)  # every stage asked
+    some = n % 7 != 3
+    _conditions_match(env, sh, n[some], u[some], x[some])  # some stages not
+
+
+def _conditions_match(env: types.ModuleType, sh, n, u, x) -> None:
+    value, scale, choice = env.exact_conditions(sh, n, u, x)
+    facets, spread, pl, ph = _conditions_by_hand(sh, n, u, x)
+    F = facets.shape[1]
+    np.testing.assert_allclose(value[:, :F], facets, rtol=0, atol=1e-12 * scale.max())
+    np.testing.assert_array_equal(value[:, F:], spread)
+    i, c = np.nonzero(value > 0)
+    assert np.unique(i).size < i.size and np.unique(i).size > 10  # repeats, many points
+    st, cc, got_l, got_h = choice(i, c)
+    np.testing.assert_array_equal(st, n[i])
+    np.testing.assert_array_equal(cc, c)
+    np.testing.assert_array_equal(got_l, pl[i])
+    np.testing.assert_array_equal(got_h, ph[i])
+
+
+CONDITION_MUTATIONS = {
+    "every stage's normals where some are asked": (
+        "nu = sh.nu_both if stages.size == sh.N else sh.nu_both[stages]  # (all: no copy)",
+        "nu = sh.nu_both if stages.size > 0 else sh.nu_both[stages]",
+    ),
+    "each condition's members taken from the first point asked": (
+        "pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T[back]",
+        "pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T[back * 0]",
+    ),
+    "the lower members' maximum from the wrong axis": (
+        "pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T[back]",
+        "pl = np.argmax(_member_values(lo, ni, ui, xi), axis=1)[back]",
+    ),
+    "a point's slot from its stage's first": (
+        "LH[at, :, slot] = np.concatenate([L, H], 1)",
+        "LH[at, :, 0 * slot] = np.concatenate([L, H], 1)",
+    ),
+}
+
+
+@pytest.mark.parametrize("bug", list(CONDITION_MUTATIONS))
+def test_a_planted_bug_in_the_conditions_is_caught(bug) -> None:
+    with pytest.raises((AssertionError, IndexError, ValueError)):
+        _members_by_hand(_mutant(*CONDITION_MUTATIONS[bug]))
+
+
+def test_the_cuts_handed_out_never_change() -> None:
+    """Rows handed out by the cut solver's store are not copies, so an addition makes
+    new arrays: the rows handed out before stay as they were, the new ones hold them
+    and the additions (at their stages, the rest padded with ``−1 ≤ 0``)."""
+    _cuts_stay(envelope)
+
+
+def _cuts_stay(env: types.ModuleType) -> None:
+    cuts = env._Cuts(4)
+    cuts.seed(np.arange(24.0).reshape(4, 2, 3))
+    before = cuts.rows()
+    kept = [a.copy() for a in (before.gu, before.gx, before.g0)]
+    for st in (np.array([1, 1, 3]), np.array([0])):  # the store widens, then does not
+        rows = np.arange(3.0 * st.size).reshape(-1, 3) + 100.0
+        assert cuts.add(st, rows) == st.size
+        for a, b in zip((before.gu, before.gx, before.g0), kept, strict=True):
+            np.testing.assert_array_equal(a, b)
+        before = cuts.rows()
+        kept = [a.copy() for a in (before.gu, before.gx, before.g0)]
+        assert before.gu.shape == (4, 4)
+    r = cuts.rows()
+    np.testing.assert_array_equal(r.gu[1, 2:], [100.0, 103.0])  # stage 1: two rows
+    np.testing.assert_array_equal(r.g0[3], [20.0, 23.0, 108.0, -1.0])  # one, then padding
+    np.testing.assert_array_equal(r.gx[0], [1.0, 4.0, 101.0, 0.0])  # the later addition
+    np.testing.assert_array_equal(r.g0[2, 2:], [-1.0, -1.0])  # none: padding
+
+
+CUTS_MUTATIONS = {
+    "an addition written into the rows handed out": (
+        "new[:, :w] = old",
+        "new = old if old.shape[1] == width else np.concatenate([old, new[:, w:]], 1)",
+    ),
+    "the padding of the constant term 0": (
+        "new = np.full((N, width), -1.0 if c == 2 else 0.0)",
+        "new = np.full((N, width), 0.0)",
+    ),
+}
+
+
+@pytest.mark.parametrize("bug", list(CUTS_MUTATIONS))
+def test_a_planted_bug_in_the_cuts_store_is_caught(bug) -> None:
+    with pytest.raises(AssertionError):
+        _cuts_stay(_mutant(*CUTS_MUTATIONS[bug]))
+
+
 #: one-line mutations of colift/topp/envelope.py, each with the rows it shows on
 MUTATIONS = {
     "upper envelope from the largest bound": (
-        "Ls, Hs = lv.max(axis=3), hv.min(axis=3)  # (n', S, g)",
-        "Ls, Hs = lv.max(axis=3), hv.max(axis=3)  # (n', S, g)",
+        "H = _envelope(hi, n, u, x, np.minimum).T",
+        "H = _envelope(hi, n, u, x, np.maximum).T",
         "torques",
     ),
     "the cut's upper members from the largest bound": (
-        "return n[i], c, np.argmax(lv[where], axis=2), np.argmin(hv[where], axis=2)",
-        "return n[i], c, np.argmax(lv[where], axis=2), np.argmax(hv[where], axis=2)",
+        "return n[i], c, pl, np.argmin(_member_values(hi, ni, ui, xi), axis=0).T[back]",
+        "return n[i], c, pl, np.argmax(_member_values(hi, ni, ui, xi), axis=0).T[back]",
+        "torques",
+    ),
+    "the envelope of the last member only": (
+        "out = v if p == 0 else pick(out, v, out=out)",
+        "out = v",
+        "torques",
+    ),
+    "a member's bound with u for x": (
+        "v += a[1] * x",
+        "v += a[1] * u",
+        "torques",
+    ),
+    "the cut's members' bounds with u for x": (
+        "out += a[:, 1] * x",
+        "out += a[:, 1] * u",
         "torques",
     ),
     "no L ≤ H rows": (
@@ -249,12 +477,12 @@ MUTATIONS = {
         "negated",
     ),
     "the backward pass's optima not verified": (
-        "for K in (Kh, Kl):",
-        "for K in ():",
+        "for x, b in zip(xs, bs, strict=False):",
+        "for x, b in zip(xs, bs[:0], strict=False):",
         "torques",
     ),
     "the forward pass not verified": (
-        'if prof.status == "ok":',
+        "if feasible:",
         "if False:",
         "torques",
     ),
@@ -279,20 +507,30 @@ MUTATIONS = {
         "known",
     ),
     "the cut taken at the wrong payload": (
-        "cl = np.stack([sh.lo[k][st[:, None], g, pl] for k in range(3)], 2)  # (t', g, 3)",
-        "cl = np.stack([sh.lo[k][st[:, None], g, 0 * pl] for k in range(3)], 2)",
+        "at = (p * 3 * g + np.arange(g)[None, :]) * N + st[:, None]  # coefficient 0's",
+        "at = (0 * p * 3 * g + np.arange(g)[None, :]) * N + st[:, None]",
+        "torques",
+    ),
+    "the cut's rows of one coefficient only": (
+        "got[..., k] = flat.take(at + k * g * N)",
+        "got[..., k] = flat.take(at)",
+        "torques",
+    ),
+    "the cut's rows of the next group's members": (
+        "at = (p * 3 * g + np.arange(g)[None, :]) * N + st[:, None]  # coefficient 0's",
+        "at = (p * 3 * g + (np.arange(g)[None, :] + 1) % g) * N + st[:, None]",
         "torques",
     ),
 }
 
 
-def _mutant(old: str, new: str) -> types.ModuleType:
-    """colift.topp.envelope with the line ``old`` replaced by ``new``."""
-    src = Path(envelope.__file__).read_text()
+def _mutant(old: str, new: str, of: types.ModuleType = envelope) -> types.ModuleType:
+    """colift.topp.envelope (or ``of``) with the line ``old`` replaced by ``new``."""
+    src = Path(of.__file__).read_text()
     assert src.count(old) == 1, old
-    mod = types.ModuleType("colift.topp._envelope_mutant")
+    mod = types.ModuleType(f"{of.__name__}_mutant")
     mod.__package__ = "colift.topp"
-    exec(compile(src.replace(old, new), envelope.__file__, "exec"), mod.__dict__)
+    exec(compile(src.replace(old, new), of.__file__, "exec"), mod.__dict__)
     return mod
 
 

@@ -31,10 +31,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .eliminate import facet_normals
+from .groups import row_groups
 from .interval import x_interval
 from .profile import Profile
 from .reachability import reachability
-from .rows import BoxRows, Rows, sddot_bounds
+from .rows import BoxRows, Rows, sddot_bounds, sddot_bounds_at
 
 __all__ = [
     "CUT_RTOL",
@@ -51,26 +52,6 @@ log = logging.getLogger(__name__)
 CUT_RTOL = 1e-11
 #: cutting rounds per question before :class:`CutStages` hands it to its fallback
 MAX_ROUNDS = 60
-
-
-def row_groups(box: BoxRows) -> list[list[tuple[int, int]]]:
-    """The rows of ``box`` with the same η-coefficients at every point, up to sign:
-    groups of ``(row, ±1)`` in the order of their first rows (bitwise equality)."""
-    N, m, k = box.D.shape
-    flat = np.ascontiguousarray(np.swapaxes(box.D, 0, 1)).reshape(m, N * k) + 0.0
-    seen: dict[bytes, int] = {}
-    groups: list[list[tuple[int, int]]] = []
-    for r in range(m):
-        g = seen.get(flat[r].tobytes())
-        sign = 1
-        if g is None:
-            g, sign = seen.get((0.0 - flat[r]).tobytes()), -1
-        if g is None:
-            seen[flat[r].tobytes()] = len(groups)
-            groups.append([(r, 1)])
-        else:
-            groups[g].append((r, sign))
-    return groups
 
 
 @dataclass(frozen=True)
@@ -102,9 +83,17 @@ class SharedRows:
     def _parts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         got = self.__dict__.get("_nu_parts")
         if got is None:
-            mp, mm = np.maximum(self.nu, 0.0), np.minimum(self.nu, 0.0)
-            got = (mp, mm, np.ascontiguousarray(np.concatenate([mp, mm], axis=2)))
+            got = _signed_parts(self.nu)
             object.__setattr__(self, "_nu_parts", got)
+        return got  # type: ignore[no-any-return]
+
+    @property
+    def by_member(self) -> tuple[np.ndarray, np.ndarray]:
+        """``lo`` and ``hi`` by member, the stages last: (P, 3, g, N) each (contiguous)."""
+        got = self.__dict__.get("_by_member")
+        if got is None:
+            got = tuple(np.ascontiguousarray(a.transpose(3, 0, 2, 1)) for a in (self.lo, self.hi))
+            object.__setattr__(self, "_by_member", got)
         return got  # type: ignore[no-any-return]
 
     @property
@@ -143,32 +132,45 @@ def shared_rows(box: BoxRows, max_facets: int | None = None) -> SharedRows | Non
     if (sign < 0).any():  # a row of the opposite sign reads −hi ≤ −y + Dη ≤ −lo
         flip = sign < 0
         lo, hi = np.where(flip, -hi, lo), np.where(flip, -lo, hi)
-    nu = _normals(np.ascontiguousarray(box.D[:, first, :]))
-    return SharedRows(lo=lo, hi=hi, nu=np.concatenate([nu, -nu], 1))
+    nu, parts = _normals(np.ascontiguousarray(box.D[:, first, :]))
+    sh = SharedRows(lo=lo, hi=hi, nu=nu)
+    object.__setattr__(sh, "_nu_parts", parts)
+    return sh
 
 
-#: the facet normals of the last two η-coefficient arrays, by their bytes (the replan of
-#: a refinement by tightening has the same ``D``); none above :data:`NORMALS_MAX_BYTES`
-_NORMALS: dict[bytes, np.ndarray] = {}
+def _signed_parts(nu: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``max(ν, 0)``, ``min(ν, 0)`` and the two side by side (:attr:`SharedRows.nu_both`)."""
+    mp, mm = np.maximum(nu, 0.0), np.minimum(nu, 0.0)
+    return mp, mm, np.ascontiguousarray(np.concatenate([mp, mm], axis=2))
+
+
+#: the facet normals (both signs, and their parts: :func:`_signed_parts`) of the last
+#: two η-coefficient arrays, by their bytes (the replan of a refinement by tightening
+#: has the same ``D``); none whose arrays take more than :data:`NORMALS_MAX_BYTES`
+_NORMALS: dict[bytes, tuple[np.ndarray, tuple[np.ndarray, ...]]] = {}
 _NORMALS_LOCK = threading.Lock()
 NORMALS_MAX_BYTES = 32_000_000
 
 
-def _normals(D: np.ndarray) -> np.ndarray:
-    """:func:`~colift.topp.eliminate.facet_normals` of ``D``, remembered (read-only)."""
+def _normals(D: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """:func:`~colift.topp.eliminate.facet_normals` ``ν`` of ``D`` with ``−ν`` after
+    them, and their :func:`_signed_parts`; remembered (read-only)."""
     key = hashlib.blake2b(D.tobytes(), digest_size=16).digest() + repr(D.shape).encode()
     with _NORMALS_LOCK:
-        nu = _NORMALS.get(key)
-    if nu is not None:
-        return nu
+        got = _NORMALS.get(key)
+    if got is not None:
+        return got  # type: ignore[return-value]
     nu = facet_normals(D)
-    nu.setflags(write=False)
-    if nu.nbytes <= NORMALS_MAX_BYTES:
+    nu = np.concatenate([nu, -nu], 1)
+    parts = _signed_parts(nu)
+    for a in (nu, *parts):
+        a.setflags(write=False)
+    if sum(a.nbytes for a in (nu, *parts)) <= NORMALS_MAX_BYTES:
         with _NORMALS_LOCK:
             while len(_NORMALS) >= 2:
                 _NORMALS.pop(next(iter(_NORMALS)))
-            _NORMALS[key] = nu
-    return nu
+            _NORMALS[key] = (nu, parts)
+    return nu, parts
 
 
 def exact_conditions(
@@ -180,33 +182,63 @@ def exact_conditions(
     t) and conditions ``c`` giving the payloads maximal there (:data:`Choice`; their
     rows: :func:`choice_rows`).
 
-    The points are laid out per stage asked, side by side (``S`` slots: a stage is asked
-    at most a few points at once), so each stage's coefficients are read once, not once
-    per point (the same products, term by term, as point by point)."""
+    The members' bounds are evaluated with the points along the last axis, a member at
+    a time (:attr:`SharedRows.by_member`: each product a long contiguous run), and the facets
+    with the points of a stage side by side (``S`` slots: a stage is asked at most a
+    few points at once), so each stage's normals are read once, not once per point (the
+    same products, term by term, as point by point)."""
     stages, at = np.unique(n, return_inverse=True)
     slot = _slots(n)
     shape = (stages.size, int(slot.max(initial=-1)) + 1)
-    U, X, have = np.zeros(shape), np.zeros(shape), np.zeros(shape, dtype=bool)
-    U[at, slot], X[at, slot], have[at, slot] = u, x, True
-    lo, hi = sh.lo[:, stages, None], sh.hi[:, stages, None]  # (3, n', 1, g, P)
-    uu, xx = U[:, :, None, None], X[:, :, None, None]
-    lv = lo[0] * uu + lo[1] * xx + lo[2]  # (n', S, g, P)
-    hv = hi[0] * uu + hi[1] * xx + hi[2]
-    Ls, Hs = lv.max(axis=3), hv.min(axis=3)  # (n', S, g)
+    lo, hi = sh.by_member
+    L = _envelope(lo, n, u, x, np.maximum).T  # (t, g)
+    H = _envelope(hi, n, u, x, np.minimum).T
     # the facets by one product per stage: the points of a stage side by side
-    LH = np.where(have[:, None, :], np.concatenate([Ls, Hs], 2).transpose(0, 2, 1), 0.0)
-    facets = (sh.nu_both[stages] @ LH)[at, :, slot]  # (t, F)
-    L, H = Ls[at, slot], Hs[at, slot]  # (t, g)
+    g = L.shape[1]
+    LH = np.zeros((shape[0], 2 * g, shape[1]))
+    LH[at, :, slot] = np.concatenate([L, H], 1)
+    nu = sh.nu_both if stages.size == sh.N else sh.nu_both[stages]  # (all: no copy)
+    facets = (nu @ LH)[at, :, slot]  # (t, F)
     value = np.concatenate([facets, L - H], 1)
     # the terms' size: ‖ν‖₁ ≤ √(k + 1) ≤ the number of groups, times the largest bound
-    scale = (L.shape[1] * (np.abs(L).max(axis=1) + np.abs(H).max(axis=1)))[:, None]
+    scale = (g * (np.abs(L).max(axis=1) + np.abs(H).max(axis=1)))[:, None]
 
     def choice(i: np.ndarray, c: np.ndarray) -> Choice:
-        # the members that are maximal (minimal) there, only where asked
-        where = (at[i], slot[i])
-        return n[i], c, np.argmax(lv[where], axis=2), np.argmin(hv[where], axis=2)
+        # the members that are maximal (minimal) there, only where asked (once per
+        # point, however many of its conditions are): their values again, by the same
+        # products
+        pts, back = np.unique(i, return_inverse=True)
+        ni, ui, xi = n[pts], u[pts], x[pts]
+        pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T[back]
+        return n[i], c, pl, np.argmin(_member_values(hi, ni, ui, xi), axis=0).T[back]
 
     return value, scale, choice
+
+
+def _member_values(coef: np.ndarray, n: np.ndarray, u: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``a u + b x + c`` of every member at the points ``(u, x)`` of stages ``n`` (t,),
+    from ``coef`` (P, 3, g, N) (:attr:`SharedRows.by_member`): (P, g, t)."""
+    a = coef.take(n, axis=3)
+    out = a[:, 0] * u
+    out += a[:, 1] * x
+    out += a[:, 2]
+    return out
+
+
+def _envelope(
+    coef: np.ndarray, n: np.ndarray, u: np.ndarray, x: np.ndarray, pick: np.ufunc
+) -> np.ndarray:
+    """The largest (``pick = np.maximum``) or smallest member of each group at the points
+    ``(u, x)`` of stages ``n`` (t,), (g, t): :func:`_member_values` one member at a time
+    (the same products; a few small arrays instead of one of every member)."""
+    out = np.empty(0)
+    for p in range(coef.shape[0]):
+        a = coef[p].take(n, axis=2)
+        v = a[0] * u
+        v += a[1] * x
+        v += a[2]
+        out = v if p == 0 else pick(out, v, out=out)
+    return out
 
 
 #: exact conditions with a member chosen per group: stages ``st`` (t',), conditions
@@ -222,14 +254,30 @@ def choice_rows(sh: SharedRows, choice: Choice) -> np.ndarray:
     minimum), so it is a valid cut of any :class:`SharedRows` of the same shape."""
     st, c, pl, ph = choice
     F = sh.nu_pos.shape[1]
-    g = np.arange(sh.lo.shape[2])[None, :]
-    cl = np.stack([sh.lo[k][st[:, None], g, pl] for k in range(3)], 2)  # (t', g, 3)
-    ch = np.stack([sh.hi[k][st[:, None], g, ph] for k in range(3)], 2)
+    cl, ch = _members(sh, st, pl, ph)  # (t', g, 3) each
     f = np.minimum(c, F - 1)
     facet = np.einsum("tg,tgc->tc", sh.nu_pos[st, f], cl)
     facet += np.einsum("tg,tgc->tc", sh.nu_neg[st, f], ch)
     own = np.take_along_axis(cl - ch, np.maximum(c - F, 0)[:, None, None], 1)[:, 0]
     return np.where((c < F)[:, None], facet, own)
+
+
+def _members(
+    sh: SharedRows, st: np.ndarray, pl: np.ndarray, ph: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The coefficients of ``(u, x, 1)`` of member ``pl`` (``ph``) of each group's lower
+    (upper) bound at stages ``st`` (t,), (t, g, 3) each: ``sh.lo[:, st, j, pl[:, j]]``,
+    read from :attr:`SharedRows.by_member` by flat index."""
+    P, _, g, N = sh.by_member[0].shape
+    out = []
+    for coef, p in zip(sh.by_member, (pl, ph), strict=True):
+        flat = coef.reshape(-1)
+        at = (p * 3 * g + np.arange(g)[None, :]) * N + st[:, None]  # coefficient 0's
+        got = np.empty(at.shape + (3,))
+        for k in range(3):
+            got[..., k] = flat.take(at + k * g * N)
+        out.append(got)
+    return out[0], out[1]
 
 
 def _slots(st: np.ndarray) -> np.ndarray:
@@ -249,19 +297,23 @@ def _seed(sh: SharedRows) -> np.ndarray:
     """Every facet's row at every stage with the payloads that bind at rest, (N, F, 3)."""
     lv, hv = sh.lo[2], sh.hi[2]  # at (u, x) = (0, 0)
     pl, ph = np.argmax(lv, axis=2), np.argmin(hv, axis=2)
-    n = np.arange(sh.N)[:, None]
-    g = np.arange(lv.shape[1])[None, :]
-    cl = np.stack([sh.lo[k][n, g, pl] for k in range(3)], 2)  # (N, g, 3)
-    ch = np.stack([sh.hi[k][n, g, ph] for k in range(3)], 2)
+    cl, ch = _members(sh, np.arange(sh.N), pl, ph)  # (N, g, 3) each
     return np.asarray(sh.nu_pos @ cl + sh.nu_neg @ ch)
 
 
 class _Cuts:
-    """Rows per stage, padded to one width with the trivial row ``−1 ≤ 0``."""
+    """Rows per stage, padded to one width with the trivial row ``−1 ≤ 0``: the
+    coefficients of ``u``, ``x`` and ``1``, (N, width) each. An addition makes new
+    arrays, so the :class:`Rows` handed out (no copies) never change."""
 
     def __init__(self, N: int) -> None:
-        self.g = np.zeros((N, 0, 3))
+        self.g = tuple(np.zeros((N, 0)) for _ in range(3))
         self.count = np.zeros(N, dtype=int)
+
+    def seed(self, rows: np.ndarray) -> None:
+        """Start with ``rows`` (N, F, 3): ``F`` rows at every stage (no rows yet)."""
+        self.g = tuple(np.ascontiguousarray(rows[..., c], dtype=float) for c in range(3))
+        self.count[:] = rows.shape[1]
 
     def add(self, st: np.ndarray, rows: np.ndarray) -> int:
         """Add ``rows[t]`` (coefficients of ``(u, x, 1)``) to stage ``st[t]``; returns
@@ -269,18 +321,20 @@ class _Cuts:
         if not st.size:
             return 0
         slot = self.count[st] + _slots(st)
-        width = int(slot.max()) + 1
-        if width > self.g.shape[1]:
-            pad = np.zeros((self.g.shape[0], width - self.g.shape[1], 3))
-            pad[..., 2] = -1.0
-            self.g = np.concatenate([self.g, pad], axis=1)
-        self.g[st, slot] = rows
+        N, w = self.g[0].shape
+        width = max(int(slot.max()) + 1, w)
+        g = []
+        for c, old in enumerate(self.g):
+            new = np.full((N, width), -1.0 if c == 2 else 0.0)
+            new[:, :w] = old
+            new[st, slot] = rows[:, c]
+            g.append(new)
+        self.g = tuple(g)
         np.add.at(self.count, st, 1)
         return int(st.size)
 
     def rows(self) -> Rows:
-        g = self.g
-        return Rows(gu=g[..., 0].copy(), gx=g[..., 1].copy(), g0=g[..., 2].copy())
+        return Rows(gu=self.g[0], gx=self.g[1], g0=self.g[2])
 
 
 def _mid(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -294,6 +348,11 @@ def _mid(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
 def _u_at(rows: Rows, x: np.ndarray) -> np.ndarray:
     """The ``s̈`` range of ``rows`` at ``ṡ² = x`` (N,), (N, 2)."""
     return sddot_bounds(rows.gu, rows.gx, rows.g0, x)
+
+
+def _u_ats(rows: Rows, xs: list[np.ndarray]) -> list[np.ndarray]:
+    """:func:`_u_at` at each ``ṡ²`` of ``xs``, the rows' own parts formed once."""
+    return sddot_bounds_at(rows.gu, rows.gx, rows.g0, xs)
 
 
 class CutStages:
@@ -322,8 +381,7 @@ class CutStages:
         self.choices: list[Choice] = []
         self._choice_rows: list[np.ndarray] = []  # the rows of each, (t', 3)
         # every facet with the payloads that bind at rest
-        seed = _seed(shared)
-        self._cuts.add(np.repeat(np.arange(shared.N), seed.shape[1]), seed.reshape(-1, 3))
+        self._cuts.seed(_seed(shared))
         # the points already found exact, per kind of question: a point asked again
         # unchanged is not evaluated again
         self._known: dict[str, tuple[np.ndarray, np.ndarray]] = {}
@@ -409,7 +467,7 @@ class CutStages:
             xmin, xmax = x_interval(rows, x_cap, lower=lower)
             ok = xmin <= xmax
             X = np.stack([xmax, xmin] if lower else [xmax])
-            U = np.stack([_mid(*_u_at(rows, x).T) for x in X])
+            U = np.stack([_mid(*b.T) for b in _u_ats(rows, list(X))])
             tags = ("top", "bottom")[: X.shape[0]]
             if not self._cut(np.where(ok, U, np.nan), X, tags):
                 return xmin, xmax
@@ -473,19 +531,20 @@ def _optima(rows: Rows, prof: Profile, d2: np.ndarray) -> tuple[np.ndarray, np.n
     of the admissible ``s̈`` at the profile's ``ṡ²`` (:meth:`CutStages.u_range`)."""
     Kl, Kh = prof.K_lo, prof.K_hi
     U, X = [], []
-    for K in (Kh, Kl):
-        x = np.append(K[:-1], np.nan)
+    xs = [np.append(K[:-1], np.nan) for K in (Kh, Kl)]
+    feasible = prof.status == "ok"
+    bs = _u_ats(rows, [np.where(np.isfinite(x), x, 0.0) for x in xs] + [prof.x] * feasible)
+    for x, b in zip(xs, bs, strict=False):
         with np.errstate(invalid="ignore"):
-            b = _u_at(rows, np.where(np.isfinite(x), x, 0.0))
             lo = np.maximum(b[:-1, 0], (Kl[1:] - x[:-1]) / d2)
             hi = np.minimum(b[:-1, 1], (Kh[1:] - x[:-1]) / d2)
         U.append(np.append(_mid(lo, hi), np.nan))
         X.append(x)
-    if prof.status == "ok":
+    if feasible:
         U.append(np.append(prof.u, np.nan))
         X.append(np.append(prof.x[:-1], np.nan))
         # and the ends of the s̈ range there, which the plan reports
-        b = _u_at(rows, prof.x)
+        b = bs[2]
         ok = b[:, 0] <= b[:, 1]
         U += [np.where(ok, b[:, 0], np.nan), np.where(ok, b[:, 1], np.nan)]
         X += [prof.x, prof.x]
