@@ -47,7 +47,22 @@ def smooth_paper(points: int):  # noqa: ANN201
     return dataclasses.replace(sc, robots=rob).with_planner(smooth_ends=True)
 
 
+def machine(repeat: int) -> None:
+    """toppra's TOPP of `paper`'s nominal `none` rows at 1001 points, in the same run: how
+    fast this machine is at the moment (the other benchmarks print the same)."""
+    from bench_plan import best_of
+    from oracles import toppra_time
+
+    from colift.problem.boxes import torque_box
+    from colift.topp.rows import fix_eta
+
+    pb = build_problem(load_scenario("paper"))
+    t_tp, _ = best_of(lambda: toppra_time(fix_eta(torque_box(pb), None), pb.s), repeat)
+    print(f"toppra TOPP on paper's none rows at 1001 points, same run: {t_tp * 1e3:.1f} ms")
+
+
 def growth(points: list[int], repeat: int) -> None:
+    machine(max(repeat, 3))
     print("smooth optimal on paper (jerk 200 rad/s³, torque rate 2500 N·m/s, smooth ends)")
     print(f"(wall time of plan(): the best of {repeat} runs, and their median; 'LPs' counts the "
           "LPs of every sequential LP, 'ipm it' their interior point iterations)")
