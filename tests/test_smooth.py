@@ -543,3 +543,81 @@ def test_the_highs_fallback_ends_at_the_banded_smooth_optimal_plan(monkeypatch):
     by_highs = plan(sc, "optimal")
     assert by_ipm.status == by_highs.status == "ok"
     assert by_highs.traversal_time == pytest.approx(by_ipm.traversal_time, rel=T_RTOL)
+
+
+def test_grid_continuation_ends_where_the_direct_sequential_lp_ends(monkeypatch):
+    """At 251 points the sequential LP starts from the plan of every second point (126):
+    the same T as the sequential LP from the time-optimal profile (the continuation off)
+    within T_RTOL, every limit held, fewer LPs on the fine grid, and the plan says so."""
+    import colift.planning.smooth as smooth_mod
+    from colift.topp.smooth_lp import T_RTOL
+
+    sc = with_smooth(
+        load_scenario("paper").with_grid(251), (200.0,) * 3, PAPER_RATE, smooth_ends=True
+    )
+    cont = plan(sc, "none")
+    info = cont.extras["smooth"]
+    assert cont.status == "ok", cont.message
+    assert info["coarse_points"] == 126 and "from a plan on 126 of the points" in info["method"]
+    monkeypatch.setattr(smooth_mod, "COARSE", 10**9)
+    direct = plan(sc, "none")
+    assert direct.extras["smooth"]["coarse_points"] is None
+    assert cont.traversal_time == pytest.approx(direct.traversal_time, rel=T_RTOL)
+    assert info["iterations"] < direct.extras["smooth"]["iterations"]
+    assert np.abs(cont.qddd).max() <= 200.0 * (1 + sc.planner.tolerance)
+    assert np.abs(cont.tau_dot).max() <= 2500.0 * (1 + sc.planner.tolerance)
+
+
+def test_a_coarse_plan_that_fails_leaves_the_direct_sequential_lp(monkeypatch):
+    """Where the coarse sequential LP finds nothing, the fine one starts from the
+    time-optimal profile as without the continuation: the same plan to the bit."""
+    import colift.planning.smooth as smooth_mod
+
+    sc = with_smooth(
+        load_scenario("paper").with_grid(251), (200.0,) * 3, PAPER_RATE, smooth_ends=True
+    )
+    real = smooth_mod.solve_smooth
+    calls = []
+
+    def failing_coarse(lp, *args):
+        calls.append(lp.s.size)
+        if lp.s.size < 251:
+            return dataclasses.replace(real(lp), status="infeasible", T=np.inf)
+        return real(lp, *args)
+
+    monkeypatch.setattr(smooth_mod, "solve_smooth", failing_coarse)
+    fell = plan(sc, "none")
+    monkeypatch.setattr(smooth_mod, "COARSE", 10**9)
+    monkeypatch.setattr(smooth_mod, "solve_smooth", real)
+    direct = plan(sc, "none")
+    assert calls[0] == 126
+    assert fell.extras["smooth"]["coarse_points"] is None
+    assert fell.traversal_time == direct.traversal_time
+
+
+def test_a_fine_lp_that_fails_from_the_coarse_profile_starts_again_from_the_seed(monkeypatch):
+    """Where the fine sequential LP from the coarse profile finds nothing, it is solved
+    again from the time-optimal profile: the plan is the direct one to the bit, and the
+    account lists the LPs of all three sequential LPs."""
+    import colift.planning.smooth as smooth_mod
+
+    sc = with_smooth(
+        load_scenario("paper").with_grid(251), (200.0,) * 3, PAPER_RATE, smooth_ends=True
+    )
+    real = smooth_mod.solve_smooth
+
+    def failing_from_coarse(lp, *args):
+        sol = real(lp, *args)
+        if lp.s.size == 251 and len(args) == 3:  # (warm, x0, trust): from the coarse plan
+            return dataclasses.replace(sol, status="infeasible", T=np.inf)
+        return sol
+
+    monkeypatch.setattr(smooth_mod, "solve_smooth", failing_from_coarse)
+    again = plan(sc, "none")
+    monkeypatch.setattr(smooth_mod, "COARSE", 10**9)
+    monkeypatch.setattr(smooth_mod, "solve_smooth", real)
+    direct = plan(sc, "none")
+    assert again.status == "ok"
+    assert again.traversal_time == direct.traversal_time
+    n_direct = len(direct.extras["smooth"]["ipm_iterations"])
+    assert len(again.extras["smooth"]["ipm_iterations"]) > n_direct

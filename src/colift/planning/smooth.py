@@ -19,21 +19,31 @@ import numpy as np
 
 from ..errors import ScenarioError
 from ..problem.boxes import rate_box, torque_box
-from ..problem.problem import Problem
+from ..problem.problem import Problem, build_problem
 from ..problem.smooth_rows import jerk_family, torque_rate_family
 from ..problem.torques import recompute_torques
 from ..scenario import Scenario
 from ..strategies import Strategy
 from ..strategies.base import Distribution
 from ..topp.rows import BoxRows
-from ..topp.smooth import smooth_times
+from ..topp.smooth import smooth_at, smooth_times
 from ..topp.smooth_lp import SmoothLP, SmoothSolution, solve_smooth
 from .continuous import ContinuousCheck
 from .continuous_smooth import EDGE, check_smooth, smooth_motion
 from .diagnostics import limit_checks
 from .result import PlanResult
 
-__all__ = ["needs_smooth", "plan_smooth", "refuse_smooth"]
+__all__ = ["COARSE", "COARSE_TRUST", "needs_smooth", "plan_smooth", "refuse_smooth"]
+
+#: grid continuation: a plan of 2·(COARSE − 1) + 1 points or more first solves its
+#: sequential LP on about COARSE of its points and starts from that profile (measured on
+#: `paper`, smooth `optimal` at 1001 points: 5 LPs at 1001 points, or 5 at 126 and 2 at
+#: 1001, to the same T within 3e-9 s; docs/methods.md "Smooth plans")
+COARSE = 126
+#: the first trust factor of the fine sequential LP from the coarse profile (measured
+#: there: 0.03, 0.1 and 0.3 all take 2 LPs; 0.3 leaves room where the fine grid's profile
+#: lies above the coarse one's)
+COARSE_TRUST = 0.3
 
 
 def needs_smooth(sc: Scenario) -> bool:
@@ -97,6 +107,28 @@ def _lp(
     )
 
 
+def _coarse_start(
+    sc: Scenario, strat: Strategy, pb: Problem, x_topp: np.ndarray
+) -> tuple[np.ndarray, SmoothSolution] | None:
+    """Grid continuation: the smooth plan of every k-th grid point (``k = ⌊(N − 1) /
+    (COARSE − 1)⌋``, the last point kept), its ``ṡ²`` at the fine nodes by the motion's
+    own model (quadratic ``ṡ²``, the constant-jerk ends), and that solution; ``None``
+    where ``k < 2`` or the coarse sequential LP fails."""
+    k = (pb.N - 1) // (COARSE - 1)
+    if k < 2:
+        return None
+    idx = np.unique(np.append(np.arange(0, pb.N, k), pb.N - 1))
+    pbc = build_problem(sc, pb.s[idx])
+    sol = solve_smooth(
+        _lp(pbc, strat.distribute(pbc, None), x_topp[idx], None, jerk_family(pbc))
+    )
+    if sol.status != "ok":
+        return None
+    j = np.clip(np.searchsorted(pbc.s, pb.s, side="right") - 1, 0, idx.size - 2)
+    f = (pb.s - pbc.s[j]) / np.diff(pbc.s)[j]
+    return np.maximum(smooth_at(pbc.s, sol.x, sol.u, j, f)[0], 0.0), sol
+
+
 def _at_nodes(pb: Problem, x: np.ndarray, u: np.ndarray, F_int: np.ndarray):
     """Joint jerk and torque rate just after each node (just before the last), (N, nq)."""
     N = pb.N
@@ -152,16 +184,22 @@ def _result(
     )
 
 
-def _info(sol: SmoothSolution, seed: PlanResult, rounds: int, every: list) -> dict:
+def _info(
+    sol: SmoothSolution, seed: PlanResult, rounds: int, every: list, coarse: int | None
+) -> dict:
     """The plan's ``extras["smooth"]``; ``every`` is each sequential LP's solution (the
-    first and those of the tightenings), for the LP solvers' account."""
+    coarse one, the first and those of the tightenings), for the LP solvers' account;
+    ``coarse`` the points of the grid continuation's coarse plan (``None``: none)."""
     ipm = [n for s in every for n in s.ipm_iterations]
     fell = sum(s.fallbacks for s in every)
     by = "banded interior point"
     if fell:
         by += f", HiGHS for {fell} of {len(ipm)} LPs"
+    if coarse is not None:
+        by += f"; from a plan on {coarse} of the points"
     return {
         "method": f"sequential LP ({by}), seeded by TOPP-RA",
+        "coarse_points": coarse,
         "iterations": sol.iterations,
         "ipm_iterations": ipm,
         "lp_fallbacks": fell,
@@ -187,12 +225,18 @@ def plan_smooth(
     t0 = time.perf_counter()
     dist = strat.distribute(pb, None)
     jerk = jerk_family(pb)
-    sol = solve_smooth(_lp(pb, dist, x_topp, None, jerk))
-    solved = [sol]
+    lp0 = _lp(pb, dist, x_topp, None, jerk)
+    start = _coarse_start(sc, strat, pb, x_topp)
+    sol = solve_smooth(lp0) if start is None else solve_smooth(lp0, None, start[0], COARSE_TRUST)
+    solved = [sol] if start is None else [start[1], sol]
+    coarse = None if start is None else start[1].x.size
+    if start is not None and sol.status != "ok":  # the coarse profile led nowhere
+        sol = solve_smooth(lp0)
+        solved.append(sol)
     t_lp = time.perf_counter() - t0
     pl = sc.planner
     if sol.status != "ok" or not check:
-        res = _result(pb, dist, seed, sol, _info(sol, seed, 0, solved))
+        res = _result(pb, dist, seed, sol, _info(sol, seed, 0, solved, coarse))
         total = res.timings.get("total", 0.0) + t_lp
         return replace(res, timings=res.timings | {"smooth": t_lp, "total": total})
     factor = np.ones(pb.N)
@@ -218,7 +262,7 @@ def plan_smooth(
         if new.status != "ok":
             break
         sol = new
-    res = _result(pb, dist, seed, sol, _info(sol, seed, rounds, solved))
+    res = _result(pb, dist, seed, sol, _info(sol, seed, rounds, solved, coarse))
     return _verdict(res, every, rounds, do_refine, pb.N, {"smooth": t_lp, "check": t_check})
 
 

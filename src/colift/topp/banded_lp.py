@@ -309,16 +309,23 @@ class _Newton:
         self.ok = info == 0
         self.st, self.lp, self.d = st, lp, d
 
-    def step(self, rd, rp, re, rc, w):
-        """``(dz, dw, dy, dλ)`` for the complementarity target ``rc``."""
+    def step(self, rd, rp, re, q):
+        """``(dz, dw, dy, dλ)`` for the complementarity target ``rc = q ∘ w``
+        (``q = rc/w``); ``rd, rp, re = None`` for a corrector (zero residuals)."""
         st, lp, d = self.st, self.lp, self.d
         rhs = np.empty(st.n)
-        q = rc / w
-        rhs[st.pz] = -rd - lp.GT @ (d * rp + q)
-        rhs[st.pl] = -re
+        if rp is None:
+            rhs[st.pz] = -(lp.GT @ q)
+            rhs[st.pl] = 0.0
+        else:
+            rhs[st.pz] = -rd - lp.GT @ (d * rp + q)
+            rhs[st.pl] = -re
         sol, _ = lapack.dgbtrs(self.lu, st.bw, st.bw, rhs, self.piv)
         dz, dl = sol[st.pz], sol[st.pl]
-        dw = -rp - lp.G @ dz
+        dw = lp.G @ dz
+        if rp is not None:
+            dw += rp
+        np.negative(dw, out=dw)  # dw = −rp − G dz
         return dz, dw, q - d * dw, dl
 
 
@@ -330,21 +337,27 @@ def _dot(a: np.ndarray, b: np.ndarray) -> float:
 
 def _longest(v: np.ndarray, dv: np.ndarray) -> float:
     """The largest ``α ≤ 1`` with ``v + α dv ≥ 0`` (``v > 0``)."""
-    return 1.0 / max(1.0, float(np.max(-dv / v, initial=0.0)))
+    return 1.0 / max(1.0, -float(np.min(dv / v, initial=0.0)))
 
 
-def _measure(lp: _Scaled, z, Gz, w, y, lam):
+def _inf_norm(v: np.ndarray) -> float:
+    return max(float(v.max(initial=0.0)), -float(v.min(initial=0.0)))
+
+
+def _measure(lp: _Scaled, z, Gz, w, y, lam, scales: tuple[float, float]):
     """The residuals and their scaled norms: primal, dual, relative gap (``Gz`` is
-    ``G z``)."""
-    rd = lp.c + lp.GT @ y + lp.E.T @ lam
-    rp = Gz + w - lp.g
+    ``G z``; ``scales`` are ``1 + ‖(g, f)‖∞`` and ``1 + ‖c‖∞``)."""
+    rd = lp.GT @ y
+    rd += lp.c
+    rd += lp.E.T @ lam
+    rp = Gz + w
+    rp -= lp.g
     re = lp.E @ z - lp.f
-    pri = max(np.abs(rp).max(initial=0.0), np.abs(re).max(initial=0.0))
-    pri /= 1.0 + max(np.abs(lp.g).max(initial=0.0), np.abs(lp.f).max(initial=0.0))
-    dua = np.abs(rd).max(initial=0.0) / (1.0 + np.abs(lp.c).max(initial=0.0))
+    pri = max(_inf_norm(rp), _inf_norm(re)) / scales[0]
+    dua = _inf_norm(rd) / scales[1]
     pobj = _dot(lp.c, z)
     gap = abs(pobj + _dot(lp.g, y) + _dot(lp.f, lam)) / (1.0 + abs(pobj))
-    return (rd, rp, re), (float(pri), float(dua), float(gap))
+    return (rd, rp, re), (pri, dua, gap)
 
 
 def _iterate(st: _Structure, lp: _Scaled, tol: float, max_iter: int):
@@ -355,48 +368,55 @@ def _iterate(st: _Structure, lp: _Scaled, tol: float, max_iter: int):
     y = np.ones(m)
     lam = np.zeros(lp.E.shape[0])
     res = (np.inf, np.inf, np.inf)
+    scales = (1.0 + max(_inf_norm(lp.g), _inf_norm(lp.f)), 1.0 + _inf_norm(lp.c))
     for it in range(max_iter):
-        (rd, rp, re), res = _measure(lp, z, Gz, w, y, lam)
+        (rd, rp, re), res = _measure(lp, z, Gz, w, y, lam, scales)
         if all(r <= tol for r in res):  # G z is carried along the steps: confirm it
             Gz = lp.G @ z  # afresh (all(), not max(): max() skips a NaN after the first)
-            (rd, rp, re), res = _measure(lp, z, Gz, w, y, lam)
+            (rd, rp, re), res = _measure(lp, z, Gz, w, y, lam, scales)
             if all(r <= tol for r in res):
                 return z, it, "optimal", res
-        mu = _dot(w, y) / max(m, 1)
+        wy = w * y
+        mu = float(wy.sum()) / max(m, 1)
         nt = _Newton(st, lp, y / w)
         if not nt.ok:
             return z, it, "singular", res
-        dz, dw, dy, dl = nt.step(rd, rp, re, -w * y, w)
+        dz, dw, dy, dl = nt.step(rd, rp, re, -y)  # rc = −w y
         ap, ad = _longest(w, dw), _longest(y, dy)
         sigma = (_dot(w + ap * dw, y + ad * dy) / m / mu) ** 3 if mu > 0 else 0.0
-        dz, dw, dy, dl = nt.step(rd, rp, re, sigma * mu - w * y - dw * dy, w)
-        dz, dw, dy, dl = _gondzio(nt, (dz, dw, dy, dl), w, y, sigma * mu)
-        ap, ad = STEP * _longest(w, dw), STEP * _longest(y, dy)
-        Gz = Gz - ap * (rp + dw)  # G dz = −rp − dw for every direction
-        z, w = z + ap * dz, w + ap * dw
-        y, lam = y + ad * dy, lam + ad * dl
+        rc = sigma * mu - wy - dw * dy
+        dz, dw, dy, dl = nt.step(rd, rp, re, rc / w)
+        (dz, dw, dy, dl), ap, ad = _gondzio(nt, (dz, dw, dy, dl), w, y, sigma * mu)
+        ap, ad = STEP * ap, STEP * ad
+        Gz -= ap * (rp + dw)  # G dz = −rp − dw for every direction
+        z += ap * dz
+        w += ap * dw
+        y += ad * dy
+        lam += ad * dl
     return z, max_iter, "iteration_limit", res
 
 
 def _gondzio(nt: _Newton, d0: tuple, w, y, mu_t: float) -> tuple:
     """Gondzio's centrality correctors (Gondzio 1996, *Comput. Optim. Appl.* 6): each
     aims the complementarity products of a longer trial step at ``[β_min μ, β_max μ]``
-    and is kept while it lengthens the step."""
-    zero_d, zero_p, zero_e = np.zeros(nt.st.nk), np.zeros(w.size), np.zeros(nt.lp.E.shape[0])
+    and is kept while it lengthens the step. The direction kept and its longest primal
+    and dual steps."""
     best = d0
-    a_best = min(_longest(w, d0[1]), _longest(y, d0[2]))
+    ap, ad = _longest(w, d0[1]), _longest(y, d0[2])
     for _ in range(CORRECTORS):
+        a_best = min(ap, ad)
         a_try = min(1.0, 1.5 * a_best + 0.1)
         v = (w + a_try * best[1]) * (y + a_try * best[2])
-        t = np.clip(v, 0.1 * mu_t, 10.0 * mu_t) - v
-        t = np.maximum(t, -10.0 * mu_t)
-        c = nt.step(zero_d, zero_p, zero_e, t, w)
+        t = np.clip(v, 0.1 * mu_t, 10.0 * mu_t)
+        t -= v
+        np.maximum(t, -10.0 * mu_t, out=t)
+        c = nt.step(None, None, None, t / w)
         cand = tuple(a + b for a, b in zip(best, c, strict=True))
-        a_new = min(_longest(w, cand[1]), _longest(y, cand[2]))
-        if a_new < 1.01 * a_best:
+        ap_new, ad_new = _longest(w, cand[1]), _longest(y, cand[2])
+        if min(ap_new, ad_new) < 1.01 * a_best:
             break
-        best, a_best = cand, a_new
-    return best
+        best, ap, ad = cand, ap_new, ad_new
+    return best, ap, ad
 
 
 def _refused(c, A: sp.csr_matrix, rl, ru, lo, hi, block) -> str | None:

@@ -353,7 +353,10 @@ def _bounds(lp: SmoothLP, Xbar: np.ndarray, nz: int) -> tuple[np.ndarray, np.nda
 
 
 def solve_smooth(
-    lp: SmoothLP, warm: Warm | None = None, x0: np.ndarray | None = None
+    lp: SmoothLP,
+    warm: Warm | None = None,
+    x0: np.ndarray | None = None,
+    trust: float = TRUST_AGAIN,
 ) -> SmoothSolution:
     """The sequential LP of the module docstring, from ``X̄ = x_topp``; ``warm`` (of an
     earlier solution of the same structure) warm-starts its LPs, and ``x0`` (that
@@ -375,7 +378,7 @@ def solve_smooth(
         model.warm = warm
     x_cap = np.maximum(lp.x_topp, 0.0)
     x_prev = x_cap.copy() if x0 is None else np.minimum(x0, x_cap)
-    delta = TRUST_START if x0 is None else TRUST_AGAIN
+    delta = TRUST_START if x0 is None else trust
     Xbar = x_cap.copy() if x0 is None else np.minimum(x_cap, (1.0 + delta) * x_prev)
     best: SmoothSolution | None = None
     hist: list[float] = []
