@@ -190,3 +190,23 @@ def test_a_profile_slow_everywhere_is_reported():
     (w,) = _crawl_warning(s, x)
     assert "nearly stops everywhere" in w
     assert _crawl_warning(s, 1e-6 * np.minimum(s, 1.0 - s) + 1e-8) == ()
+
+
+def test_a_smooth_plan_is_costed_with_its_sequential_lp(monkeypatch):
+    """A smooth plan's sequential LP needs far more memory per point than the
+    time-optimal plan (measured: 380 kB per point for `ur5-pair-smooth` with `optimal`,
+    against 32 kB for `ur5-pair`; the numbers in colift.planning.resources): at 5001
+    points and a 1 GB budget `ur5-pair` plans with `optimal` and `ur5-pair-smooth` is
+    refused, with the points that fit; with `none` both plan."""
+    from colift.planning.resources import BASE, BUDGET_ENV, check_memory, estimate_bytes
+
+    monkeypatch.setenv(BUDGET_ENV, "1G")
+    plain = load_scenario("ur5-pair").with_grid(5001)
+    smooth = load_scenario("ur5-pair-smooth").with_grid(5001)
+    check_memory(plain, ["optimal"])
+    check_memory(smooth, ["none"])
+    with pytest.raises(ScenarioError, match=r"grid\.points.*5001 points.*at most \d+ points fit"):
+        check_memory(smooth, ["optimal"])
+    # the measured growth, 380 kB per point, must not exceed the estimate by more than 20 %
+    est = (estimate_bytes(smooth, "optimal") - BASE) / smooth.grid_points
+    assert 380_000 / 1.2 <= est <= 380_000 * 1.2

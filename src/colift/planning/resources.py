@@ -46,6 +46,7 @@ from collections.abc import Sequence
 
 from ..errors import ScenarioError
 from ..scenario import Scenario
+from .smooth import needs_smooth
 
 __all__ = [
     "BASE",
@@ -53,6 +54,7 @@ __all__ = [
     "MEMORY_BUDGET",
     "PER_PAYLOAD",
     "PER_POINT",
+    "SMOOTH_PER_JOINT",
     "check_memory",
     "estimate_bytes",
     "memory_budget",
@@ -72,6 +74,13 @@ PER_POINT: dict[str, tuple[float, float]] = {
 }
 #: the cost of each payload beyond the first, per joint [bytes per grid point]
 PER_PAYLOAD = 122.0
+#: a smooth plan's extra cost (its sequential LP: the rows, the banded Newton matrix and
+#: its products), per joint [bytes per grid point], per strategy: measured as the growth
+#: of the peak resident memory of ``plan()`` on `paper` (6 joints; jerk 200 rad/s³,
+#: torque rate 2500 N·m/s, smooth ends) from 2001 to 4001 points, 63 kB (none) and
+#: 184 kB (optimal) per point, and on `ur5-pair-smooth` (12 joints) from 1001 to 2001,
+#: 102 and 380 kB, less :data:`PER_POINT`'s share: 8.0 / 6.4 and 28 / 29 kB per joint
+SMOOTH_PER_JOINT: dict[str, float] = {"none": 8_000.0, "optimal": 29_000.0}
 
 _UNITS = {"": 1, "k": 10**3, "m": 10**6, "g": 10**9, "t": 10**12}
 
@@ -94,6 +103,8 @@ def estimate_bytes(sc: Scenario, strategy: str) -> int:
     """The peak resident memory of a plan of ``sc`` with ``strategy`` [bytes]."""
     a, b = PER_POINT.get(strategy, PER_POINT["optimal"])
     nq = sc.index.nq
+    if needs_smooth(sc):
+        b += SMOOTH_PER_JOINT.get(strategy, SMOOTH_PER_JOINT["optimal"])
     return int(BASE + sc.grid_points * (a + b * nq + PER_PAYLOAD * (len(sc.payloads) - 1) * nq))
 
 
