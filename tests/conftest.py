@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import os
+import sys
 import tomllib
 from importlib import resources
 from typing import Any
@@ -21,6 +22,16 @@ settings.register_profile(
     "colift", deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True
 )
 settings.load_profile("colift")
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    """Close every pyplot figure a test left open (more than 20 open figures warn, and
+    each holds its canvas in memory); a no-op where pyplot was never imported."""
+    yield
+    plt = sys.modules.get("matplotlib.pyplot")
+    if plt is not None:
+        plt.close("all")
 
 
 def paper_dict() -> dict[str, Any]:
