@@ -130,6 +130,8 @@ def main() -> None:
     ap.add_argument("--points", default="501,1001")
     ap.add_argument("--repeat", type=int, default=3, help="runs per N (the best is shown)")
     args = ap.parse_args()
+    if args.repeat < 1:
+        ap.error(f"--repeat: at least 1, got {args.repeat}")
     growth([int(v) for v in args.points.split(",")], args.repeat)
     gap()
     steps()
