@@ -244,24 +244,32 @@ def test_optimal_smooth_plan_is_faster_than_none_and_checked(paper_smooth):
     assert np.abs(opt.tau_dot).max() <= 2500.0 * (1 + sc.planner.tolerance)
 
 
+
+def record_smooth_solves(monkeypatch) -> list:
+    """Every sequential LP a plan solves, as ``(lp, solution)``, in order."""
+    import colift.planning.smooth as smooth_mod
+
+    real, seen = smooth_mod.solve_smooth, []
+
+    def recording(lp, *args):
+        sol = real(lp, *args)
+        seen.append((lp, sol))
+        return sol
+
+    monkeypatch.setattr(smooth_mod, "solve_smooth", recording)
+    return seen
+
+
 def test_sequential_lp_stops_only_where_no_step_gains(paper_smooth, monkeypatch):
     """The iterations stop at a point from which the sequential LP, started again there
     with a trust region of its own, gains less than twice ``T_RTOL``. Measured: an
     iteration cap of 2 ends at T = 0.947 s on this plan, from which the re-start gains
     0.85 %; a wrong sign of the predicted gain fails it too (the LPs by the banded
     interior point method; with HiGHS: 0.966 s and 0.7 %)."""
-    import colift.planning.smooth as smooth_mod
     from colift.topp.smooth_lp import T_RTOL, solve_smooth
 
     sc, _, _ = paper_smooth
-    seen = []
-
-    def recording(lp, warm=None, x0=None):
-        sol = solve_smooth(lp, warm, x0)
-        seen.append((lp, sol))
-        return sol
-
-    monkeypatch.setattr(smooth_mod, "solve_smooth", recording)
+    seen = record_smooth_solves(monkeypatch)
     res = plan(sc, "none", check=False)
     lp, sol = seen[0]
     assert sol.status == "ok"
@@ -453,19 +461,11 @@ def test_banded_interior_point_and_highs_end_at_the_same_smooth_plan(paper_smoot
     same with every LP by HiGHS (the banded solver made to fail, so each LP falls back):
     the same T within T_RTOL (the two solvers may take different optima of one LP where
     it has several, so the iterates differ), and the plan says which solver it used."""
-    import colift.planning.smooth as smooth_mod
     from colift.topp import banded_lp
     from colift.topp.smooth_lp import T_RTOL, solve_smooth
 
     sc, res, _ = paper_smooth
-    seen = []
-
-    def recording(lp, warm=None, x0=None):
-        sol = solve_smooth(lp, warm, x0)
-        seen.append((lp, sol))
-        return sol
-
-    monkeypatch.setattr(smooth_mod, "solve_smooth", recording)
+    seen = record_smooth_solves(monkeypatch)
     plan(sc, "none", check=False)
     lp, ipm = seen[0]
     assert ipm.fallbacks == 0 and len(ipm.ipm_iterations) == ipm.iterations
