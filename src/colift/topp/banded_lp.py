@@ -76,6 +76,17 @@ def _ranks(mask: np.ndarray) -> np.ndarray:
     return np.where(mask, r, -1)
 
 
+def _compress(rows: np.ndarray, m: int):
+    """A CSR pattern of the entries' rows ``rows`` (sorted) among ``m`` rows, its empty
+    rows dropped (their right-hand sides are only checked): the live and the dead rows,
+    each entry's new row, the row pointers."""
+    counts = np.bincount(rows, minlength=m)
+    live, dead = np.flatnonzero(counts > 0), np.flatnonzero(counts == 0)
+    new = np.full(m, -1)
+    new[live] = np.arange(live.size)
+    return live, dead, new[rows], np.concatenate([[0], np.cumsum(counts[live])])
+
+
 class _Structure:
     """Everything about one sparsity pattern of the LP (which entries of ``A``, which
     rows equalities or one- or two-sided, which bounds finite, which columns fixed, the
@@ -111,32 +122,15 @@ class _Structure:
         self.g_up, self.g_dn = np.flatnonzero(up), np.flatnonzero(dn)
         self.g_bu, self.g_bl = np.flatnonzero(bu & ~fixed), np.flatnonzero(bl & ~fixed)
         self.g_rows_all = int(offs[-1])
-        self._compress_g(rows, g_cols)
+        self.g_live, self.g_dead, self.g_row, self.g_indptr = _compress(rows, self.g_rows_all)
+        self.g_col = g_cols
         e = ent[ok & eq[row_of]]
         self.e_rows_all = np.flatnonzero(eq)
-        self._compress_e(_ranks(eq)[row_of[e]], e, colpos[indices[e]])
+        self.e_live, self.e_dead, self.e_row, self.e_indptr = _compress(
+            _ranks(eq)[row_of[e]], self.e_rows_all.size
+        )
+        self.e_src, self.e_col = e, colpos[indices[e]]
         self._layout()
-
-    def _compress_g(self, rows: np.ndarray, cols: np.ndarray) -> None:
-        """``G``'s CSR pattern, its empty rows dropped (their right-hand sides are only
-        checked)."""
-        counts = np.bincount(rows, minlength=self.g_rows_all)
-        self.g_live, self.g_dead = np.flatnonzero(counts > 0), np.flatnonzero(counts == 0)
-        new = np.full(self.g_rows_all, -1)
-        new[self.g_live] = np.arange(self.g_live.size)
-        self.g_row = new[rows]
-        self.g_col = cols
-        self.g_indptr = np.concatenate([[0], np.cumsum(counts[self.g_live])])
-
-    def _compress_e(self, rows: np.ndarray, src: np.ndarray, cols: np.ndarray) -> None:
-        """``E``'s CSR pattern, its empty rows dropped likewise."""
-        m = self.e_rows_all.size
-        counts = np.bincount(rows, minlength=m)
-        self.e_live, self.e_dead = np.flatnonzero(counts > 0), np.flatnonzero(counts == 0)
-        new = np.full(m, -1)
-        new[self.e_live] = np.arange(self.e_live.size)
-        self.e_row, self.e_src, self.e_col = new[rows], src, cols
-        self.e_indptr = np.concatenate([[0], np.cumsum(counts[self.e_live])])
 
     def _layout(self) -> None:
         """The Newton matrix's band: each column's and multiplier's place (a multiplier
