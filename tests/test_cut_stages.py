@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from colift import build_problem, plan, scenario_from_dict
+from colift import build_problem, load_scenario, plan, scenario_from_dict
 from colift.problem.boxes import limit_boxes, torque_box
 from colift.topp import envelope, groups
 from colift.topp.envelope import CutStages, row_groups, shared_rows
@@ -374,12 +374,16 @@ CONDITION_MUTATIONS = {
         "nu = sh.nu_both if stages.size > 0 else sh.nu_both[stages]",
     ),
     "each condition's members taken from the first point asked": (
-        "pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T[back]",
-        "pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T[back * 0]",
+        "return n[i], c, pl_all[:, i].T, ph_all[:, i].T",
+        "return n[i], c, pl_all[:, i * 0].T, ph_all[:, i * 0].T",
     ),
-    "the lower members' maximum from the wrong axis": (
-        "pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T[back]",
-        "pl = np.argmax(_member_values(lo, ni, ui, xi), axis=1)[back]",
+    "the maximal member never recorded": (
+        "which[new] = p",
+        "which[new] = 0",
+    ),
+    "the maximal member recorded where it does not beat the others": (
+        "which[new] = p",
+        "which[~new] = p",
     ),
     "a point's slot from its stage's first": (
         "LH[at, :, slot] = np.concatenate([L, H], 1)",
@@ -442,28 +446,23 @@ def test_a_planted_bug_in_the_cuts_store_is_caught(bug) -> None:
 #: one-line mutations of colift/topp/envelope.py, each with the rows it shows on
 MUTATIONS = {
     "upper envelope from the largest bound": (
-        "H = _envelope(hi, n, u, x, np.minimum).T",
-        "H = _envelope(hi, n, u, x, np.maximum).T",
+        "H, ph_all = _envelope(hi, n, u, x, np.less)",
+        "H, ph_all = _envelope(hi, n, u, x, np.greater)",
         "torques",
     ),
-    "the cut's upper members from the largest bound": (
-        "return n[i], c, pl, np.argmin(_member_values(hi, ni, ui, xi), axis=0).T[back]",
-        "return n[i], c, pl, np.argmax(_member_values(hi, ni, ui, xi), axis=0).T[back]",
+    "the cut's upper members those of the lower bound": (
+        "return n[i], c, pl_all[:, i].T, ph_all[:, i].T",
+        "return n[i], c, pl_all[:, i].T, pl_all[:, i].T",
         "torques",
     ),
     "the envelope of the last member only": (
-        "out = v if p == 0 else pick(out, v, out=out)",
-        "out = v",
+        "np.copyto(out, v, where=new)",
+        "np.copyto(out, v)",
         "torques",
     ),
     "a member's bound with u for x": (
         "v += a[1] * x",
         "v += a[1] * u",
-        "torques",
-    ),
-    "the cut's members' bounds with u for x": (
-        "out += a[:, 1] * x",
-        "out += a[:, 1] * u",
         "torques",
     ),
     "no L ≤ H rows": (
@@ -557,14 +556,132 @@ def test_a_planted_bug_is_caught(bug) -> None:
 
 
 def test_plan_uses_the_cuts_and_matches_the_stage_lps() -> None:
-    """``plan`` picks the cut solver for a payload set under ``auto`` and gets the stage
-    LPs' time (the refinement round included)."""
-    sc = _scenario(61)
+    """``plan`` picks the cut solver for a payload set under ``auto``; with collocation
+    (the stage LPs' only scheme) it gets the stage LPs' time, the refinement round
+    included."""
+    sc = _scenario(61).with_planner(discretization="collocation")
     cut = plan(sc, "optimal")
     lp = plan(sc.with_planner(optimal_method="lp"), "optimal")
     assert cut.extras["optimal_method"] == "cuts" and lp.extras["optimal_method"] == "lp"
+    assert cut.extras["discretization"] == lp.extras["discretization"] == "collocation"
     assert cut.status == lp.status == "ok"
     assert cut.traversal_time == pytest.approx(lp.traversal_time, rel=1e-9)
+
+
+# ------------------------------------------------------------------ interpolation
+
+#: three payloads (the mass interval's ends and the nominal): few enough that the
+#: elimination lists the exact projection's rows (6 120 per point), the oracle
+MASS_ONLY = {"uncertainty": {"mass": [17.0, 26.0]}}
+
+
+def _three(grid: int):
+    d = tomllib.loads(resources.files("colift.scenarios").joinpath("paper.toml").read_text())
+    d["grid"] = {"points": grid}
+    d["object"].update(MASS_ONLY)
+    return scenario_from_dict(d)
+
+
+def _interpolated(box: BoxRows, s: np.ndarray, stages=CutStages, shared=shared_rows):
+    return _answers(stages(shared(box), grid=s), s)
+
+
+def _eliminated_interpolation(box: BoxRows, s: np.ndarray):
+    """Every row of the exact projection (the zonotope facets of all the payloads'
+    rows, :func:`~colift.topp.eliminate.eliminate_eta`) with the next point's rows at
+    each stage (the eliminated solver's interpolation): the oracle of the cuts with a
+    grid."""
+    from colift.topp.eliminate import eliminate_eta
+    from colift.topp.stages import RowsStages
+
+    return _answers(RowsStages(eliminate_eta(box), grid=s), s)
+
+
+def _assert_same_interpolation(cut, oracle, s) -> None:
+    (xmin, xmax), prof, ur, _ = cut
+    (xmin_o, xmax_o), prof_o, ur_o, _ = oracle
+    np.testing.assert_allclose(xmax, xmax_o, rtol=1e-9, atol=1e-9)
+    assert prof.status == prof_o.status == "ok", (prof.message, prof_o.message)
+    for a, b in ((prof.K_lo, prof_o.K_lo), (prof.K_hi, prof_o.K_hi), (prof.x, prof_o.x)):
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9)
+    # (the oracle's u_range is of its points' own rows, as the cuts' is)
+    np.testing.assert_allclose(ur, ur_o, rtol=1e-8, atol=1e-8)
+
+
+@pytest.fixture(scope="module")
+def interpolated():
+    box, s = _box(_three(41))
+    return box, s, _interpolated(box, s), _eliminated_interpolation(box, s)
+
+
+def test_the_cuts_with_a_grid_are_the_eliminated_rows_interpolation(interpolated) -> None:
+    """With the plan's grid the cut solver holds each stage's rows at both of its ends
+    (interpolation): MVC, controllable sets, profile and s̈ ranges equal those of every
+    row of the exact projection with the rows ahead (1e-9), and differ from the cuts'
+    own collocation profile (so the comparison can tell the schemes apart)."""
+    box, s, cut, oracle = interpolated
+    _assert_same_interpolation(cut, oracle, s)
+    colloc = _solve(box, s)[1]
+    T_i, T_c = traversal_times(s, cut[1].x)[-1], traversal_times(s, colloc.x)[-1]
+    assert T_i > T_c * (1 + 1e-3)
+
+
+def test_a_plan_of_a_payload_set_interpolates_and_needs_no_refinement() -> None:
+    """Under ``auto`` the cut solver interpolates, as the elimination does: the plan of
+    three payloads equals the eliminated one's (every row listed); for a set of six the
+    end of every interval has an η for all payloads (no soft QP at the interval ends,
+    which collocation needs at 201 points), and ``paper-uncertain`` (nine, 1001 points)
+    passes the check with no refinement (collocation: one round)."""
+    sc = _three(61)
+    cut = plan(sc, "optimal")
+    elim = plan(sc.with_planner(optimal_method="eliminate"), "optimal")
+    assert cut.extras["optimal_method"] == "cuts" and elim.extras["optimal_method"] == "eliminate"
+    assert cut.extras["discretization"] == elim.extras["discretization"] == "interpolation"
+    assert cut.traversal_time == pytest.approx(elim.traversal_time, rel=1e-9)
+    np.testing.assert_allclose(cut.sdot, elim.sdot, rtol=1e-8, atol=1e-10)
+    six = plan(_scenario(201), "optimal", check=False)
+    assert six.status == "ok" and six.extras["eta_end_lp_fallbacks"] == 0
+    assert six.extras["eta_end_max_relative_violation"] <= 1e-9
+    six_c = plan(_scenario(201).with_planner(discretization="collocation"), "optimal", check=False)
+    assert six_c.extras["eta_end_lp_fallbacks"] > 0
+    nine = load_scenario("paper-uncertain")
+    assert len(nine.payloads) == 9 and nine.grid_points == 1001
+    for disc, rounds in (("auto", 0), ("collocation", 1)):
+        res = plan(nine.with_planner(discretization=disc), "optimal")
+        assert res.status == "ok" and res.continuous_check.refinements == rounds
+
+
+#: one-line mutations of the interpolation in colift/topp/envelope.py
+AHEAD_MUTATIONS = {
+    "no rows ahead in the stages": (
+        "return rows if self._d2 is None else with_rows_ahead(rows, self._d2 / 2.0)",
+        "return rows",
+    ),
+    "the passes' ends ahead not asked": (
+        "return self._with_ahead(U[:3], X[:3], OPTIMA[:3])",
+        "return U[:3], X[:3], OPTIMA[:3]",
+    ),
+    "the MVC's ends ahead not asked": (
+        "if not self._cut(*self._with_ahead(np.where(ok, U, np.nan), X, tags)):",
+        "if not self._cut(np.where(ok, U, np.nan), X, tags):",
+    ),
+    "an end ahead asked at the stage's own ṡ²": (
+        "xa[:, 1:] = x[:, :-1] + self._d2 * u[:, :-1]",
+        "xa[:, 1:] = x[:, :-1]",
+    ),
+    "the s̈ range of the stage rows, not the point's": (
+        "b = _u_at(self._all(), x)",
+        "b = _u_at(self._stage(), x)",
+    ),
+}
+
+
+@pytest.mark.parametrize("bug", list(AHEAD_MUTATIONS))
+def test_a_planted_bug_in_the_interpolation_is_caught(bug, interpolated) -> None:
+    box, s, _, oracle = interpolated
+    mod = _mutant(*AHEAD_MUTATIONS[bug])
+    with pytest.raises((AssertionError, RuntimeError)):
+        _assert_same_interpolation(_interpolated(box, s, mod.CutStages, mod.shared_rows), oracle, s)
 
 
 def test_a_question_that_does_not_settle_goes_to_the_stage_lps(monkeypatch) -> None:

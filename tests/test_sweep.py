@@ -38,8 +38,12 @@ def cluster_address():
     """One two-worker LocalCluster for the module (colift's own, scratch space removed)."""
     before = _scratch_dirs()
     with dask_client(2) as client:
+        # (another test process may make and remove its own meanwhile: only this
+        # cluster's counts)
+        own = _scratch_dirs() - before
+        assert own  # the cluster made its scratch directory there
         yield client.scheduler.address
-    assert _scratch_dirs() == before  # its scratch directory is gone
+    assert not own & _scratch_dirs()  # and it is gone
 
 
 def _scratch_dirs() -> set[str]:

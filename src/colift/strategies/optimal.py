@@ -337,22 +337,24 @@ class OptimalDistribution(Distribution):
         """
         full = self.full_box(box)
         if choose_method(full, method) == "lp":
-            if discretization == "interpolation":
-                raise StrategyError(
-                    "planner.discretization: 'interpolation' needs optimal_method = "
-                    "'eliminate' (the stage LPs have one η per stage); this scenario "
-                    "uses the stage LPs"
-                )
             lp_box = full if rates is None else BoxRows.stack(full, rates)
-            cuts = self._cut_stages(full, lp_box, method, x_max, rates)
+            # the cuts eliminate η exactly, as the facets do: `auto` is interpolation
+            ahead = discretization != "collocation" and grid is not None
+            cuts = self._cut_stages(full, lp_box, method, x_max, rates, grid if ahead else None)
             if cuts is not None:
                 return cuts, {
                     "optimal_method": "cuts",
                     "method": "η eliminated per payload set: zonotope facets over each "
                     "joint's payload envelope, the binding rows by cutting planes",
                     "projected_rows": 0,
-                    "discretization": "collocation",
+                    "discretization": "interpolation" if ahead else "collocation",
                 }
+            if discretization == "interpolation":
+                raise StrategyError(
+                    "planner.discretization: 'interpolation' needs optimal_method = "
+                    "'eliminate' or, for a payload set, 'auto' (the stage LPs have one η "
+                    "per stage); this scenario uses the stage LPs"
+                )
             return LpStages(lp_box, x_max), {
                 "optimal_method": "lp",
                 "method": "η as variables of every stage LP (daqp, certified; HiGHS fallback)",
@@ -393,6 +395,7 @@ class OptimalDistribution(Distribution):
         method: str,
         x_max: np.ndarray | None,
         rates: BoxRows | None,
+        grid: np.ndarray | None = None,
     ) -> CutStages | None:
         """The cutting-plane stage solver where ``auto`` chose the LPs for a payload set
         whose facets are few enough (:data:`MAX_SHARED_FACETS`); else ``None``."""
@@ -407,7 +410,8 @@ class OptimalDistribution(Distribution):
         N = full.D.shape[0]
         empty = Rows(gu=np.zeros((N, 0)), gx=np.zeros((N, 0)), g0=np.zeros((N, 0)))
         fixed = with_rates(with_x_max(empty, x_max), rates)
-        return CutStages(sh, fixed if fixed.m else None, lambda: LpStages(lp_box, x_max))
+        fallback = lambda: LpStages(lp_box, x_max)  # noqa: E731
+        return CutStages(sh, fixed if fixed.m else None, fallback, grid)
 
     def eta(self, box: BoxRows, u: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, dict[str, Any]]:
         eta, viol, fb = min_norm_eta(self.full_box(box), u, x, self.shared)

@@ -35,7 +35,7 @@ from .groups import row_groups
 from .interval import x_interval
 from .profile import Profile
 from .reachability import reachability
-from .rows import BoxRows, Rows, sddot_bounds, sddot_bounds_at
+from .rows import BoxRows, Rows, sddot_bounds, sddot_bounds_at, with_rows_ahead
 
 __all__ = [
     "CUT_RTOL",
@@ -191,8 +191,9 @@ def exact_conditions(
     slot = _slots(n)
     shape = (stages.size, int(slot.max(initial=-1)) + 1)
     lo, hi = sh.by_member
-    L = _envelope(lo, n, u, x, np.maximum).T  # (t, g)
-    H = _envelope(hi, n, u, x, np.minimum).T
+    L, pl_all = _envelope(lo, n, u, x, np.greater)  # (g, t) each
+    H, ph_all = _envelope(hi, n, u, x, np.less)
+    L, H = L.T, H.T  # (t, g)
     # the facets by one product per stage: the points of a stage side by side
     g = L.shape[1]
     LH = np.zeros((shape[0], 2 * g, shape[1]))
@@ -204,41 +205,34 @@ def exact_conditions(
     scale = (g * (np.abs(L).max(axis=1) + np.abs(H).max(axis=1)))[:, None]
 
     def choice(i: np.ndarray, c: np.ndarray) -> Choice:
-        # the members that are maximal (minimal) there, only where asked (once per
-        # point, however many of its conditions are): their values again, by the same
-        # products
-        pts, back = np.unique(i, return_inverse=True)
-        ni, ui, xi = n[pts], u[pts], x[pts]
-        pl = np.argmax(_member_values(lo, ni, ui, xi), axis=0).T[back]
-        return n[i], c, pl, np.argmin(_member_values(hi, ni, ui, xi), axis=0).T[back]
+        # the members that are maximal (minimal) there: the first of the largest
+        # (smallest), as np.argmax (np.argmin) of the members' values would pick
+        return n[i], c, pl_all[:, i].T, ph_all[:, i].T
 
     return value, scale, choice
 
 
-def _member_values(coef: np.ndarray, n: np.ndarray, u: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """``a u + b x + c`` of every member at the points ``(u, x)`` of stages ``n`` (t,),
-    from ``coef`` (P, 3, g, N) (:attr:`SharedRows.by_member`): (P, g, t)."""
-    a = coef.take(n, axis=3)
-    out = a[:, 0] * u
-    out += a[:, 1] * x
-    out += a[:, 2]
-    return out
-
-
 def _envelope(
-    coef: np.ndarray, n: np.ndarray, u: np.ndarray, x: np.ndarray, pick: np.ufunc
-) -> np.ndarray:
-    """The largest (``pick = np.maximum``) or smallest member of each group at the points
-    ``(u, x)`` of stages ``n`` (t,), (g, t): :func:`_member_values` one member at a time
-    (the same products; a few small arrays instead of one of every member)."""
-    out = np.empty(0)
+    coef: np.ndarray, n: np.ndarray, u: np.ndarray, x: np.ndarray, beats: np.ufunc
+) -> tuple[np.ndarray, np.ndarray]:
+    """The largest (``beats = np.greater``) or smallest (``np.less``) member of each
+    group at the points ``(u, x)`` of stages ``n`` (t,), (g, t), and which member it is
+    (the first of equal ones, as ``np.argmax``/``np.argmin`` pick), (g, t):
+    each member's ``a u + b x + c`` one member at a time (a few small arrays instead
+    of one of every member)."""
+    out, which = np.empty(0), np.zeros(0, dtype=np.intp)
     for p in range(coef.shape[0]):
         a = coef[p].take(n, axis=2)
         v = a[0] * u
         v += a[1] * x
         v += a[2]
-        out = v if p == 0 else pick(out, v, out=out)
-    return out
+        if p == 0:
+            out, which = v, np.zeros(v.shape, dtype=np.intp)
+            continue
+        new = beats(v, out)
+        which[new] = p
+        np.copyto(out, v, where=new)
+    return out, which
 
 
 #: exact conditions with a member chosen per group: stages ``st`` (t',), conditions
@@ -358,8 +352,14 @@ def _u_ats(rows: Rows, xs: list[np.ndarray]) -> list[np.ndarray]:
 class CutStages:
     """The stage solver of :class:`SharedRows` (:class:`~colift.topp.stages.StageSolver`):
     the rows that bind, found by cutting planes, and ``fixed`` η-free rows (joint rates,
-    the friction cap). Collocation; each question is answered exactly or, after
-    :data:`MAX_ROUNDS` rounds, by ``fallback`` (the stage LPs of the same rows).
+    the friction cap). Each question is answered exactly or, after :data:`MAX_ROUNDS`
+    rounds, by ``fallback`` (the stage LPs of the same rows).
+
+    Collocation; with ``grid`` (the plan's ``s``) interpolation: every stage also holds
+    the next point's rows at its own ``s̈`` (:func:`~colift.topp.rows.with_rows_ahead`
+    of the cuts), and each point ``(u, x)`` of stage ``i`` asked is also asked at stage
+    ``i + 1`` as ``(u, x + 2Δ_i u)``: a cut found there is a row of point ``i + 1``, which
+    stage ``i`` holds shifted. ``u_range`` and ``last_u`` are of the points' own rows.
     """
 
     name = "cuts"
@@ -369,9 +369,12 @@ class CutStages:
         shared: SharedRows,
         fixed: Rows | None = None,
         fallback: Callable[[], object] | None = None,
+        grid: np.ndarray | None = None,
     ) -> None:
         self.shared = shared
         self.fixed = fixed
+        #: 2Δ_i of the interpolation scheme (N − 1,), or None (collocation)
+        self._d2 = None if grid is None else 2.0 * np.diff(np.asarray(grid, dtype=float))
         self._fallback_make = fallback
         self._fallback: object | None = None
         self._cuts = _Cuts(shared.N)
@@ -390,9 +393,44 @@ class CutStages:
     def rows(self) -> int:
         return self._all().m
 
+    @property
+    def ahead(self) -> bool:
+        """Whether the stages hold the next point's rows too (interpolation)."""
+        return self._d2 is not None
+
     def _all(self) -> Rows:
+        """The rows of each point itself: the fixed rows and the cuts."""
         cuts = self._cuts.rows()
         return cuts if self.fixed is None else Rows.stack(self.fixed, cuts)
+
+    def _stage(self) -> Rows:
+        """The rows of each stage: its point's, and with interpolation the next's."""
+        rows = self._all()
+        return rows if self._d2 is None else with_rows_ahead(rows, self._d2 / 2.0)
+
+    def _with_ahead(
+        self, u: np.ndarray, x: np.ndarray, tags: tuple[str, ...]
+    ) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+        """The points ``(u, x)`` (B, N) of the stages and, with interpolation, each one's
+        end ``(u, x + 2Δu)`` at the next stage (B more rows, kinds ``"<tag> ahead"``)."""
+        if self._d2 is None:
+            return u, x, tags
+        B = u.shape[0]
+        ua, xa = np.full_like(u, np.nan), np.full_like(x, np.nan)
+        ua[:, 1:] = u[:, :-1]
+        xa[:, 1:] = x[:, :-1] + self._d2 * u[:, :-1]
+        more = tuple(f"{t} ahead" for t in tags[:B])
+        return np.concatenate([u, ua]), np.concatenate([x, xa]), tags[:B] + more
+
+    def _ranged(
+        self, U: np.ndarray, X: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+        """The points of :func:`_optima` to ask: with interpolation the backward and
+        forward passes' with their ends ahead, and not the ends of the stage rows' ``s̈``
+        range (the plan reports that of the points' own rows, :meth:`u_range`)."""
+        if self._d2 is None:
+            return U, X, OPTIMA
+        return self._with_ahead(U[:3], X[:3], OPTIMA[:3])
 
     def _cut(self, u: np.ndarray, x: np.ndarray, tags: tuple[str, ...]) -> bool:
         """Add the rows of the exact conditions violated at the points ``(u, x)`` (B, N;
@@ -463,13 +501,13 @@ class CutStages:
 
     def interval(self, x_cap: float, lower: bool = True) -> tuple[np.ndarray, np.ndarray]:
         for _ in range(MAX_ROUNDS):
-            rows = self._all()
+            rows = self._stage()
             xmin, xmax = x_interval(rows, x_cap, lower=lower)
             ok = xmin <= xmax
             X = np.stack([xmax, xmin] if lower else [xmax])
             U = np.stack([_mid(*b.T) for b in _u_ats(rows, list(X))])
             tags = ("top", "bottom")[: X.shape[0]]
-            if not self._cut(np.where(ok, U, np.nan), X, tags):
+            if not self._cut(*self._with_ahead(np.where(ok, U, np.nan), X, tags)):
                 return xmin, xmax
         return self._given_up("MVC").interval(x_cap, lower)  # type: ignore[attr-defined, no-any-return]
 
@@ -486,11 +524,13 @@ class CutStages:
             interval = self.interval(x_cap)
         d2 = 2.0 * np.diff(s)
         for _ in range(MAX_ROUNDS):
-            rows = self._all()
+            rows = self._stage()
             prof = reachability(
                 rows, s, x_start=x_start, x_end=x_end, x_cap=x_cap, interval=interval
             )
-            if not self._cut(*_optima(rows, prof, d2), OPTIMA):
+            U, X = _optima(rows, prof, d2)
+            # (the ends of the s̈ range are of the points' own rows: not asked ahead)
+            if not self._cut(*self._ranged(U, X)):
                 return prof
         fb = self._given_up("profile")
         return fb.reachability(  # type: ignore[attr-defined, no-any-return]
