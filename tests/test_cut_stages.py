@@ -11,6 +11,7 @@ ranges must agree. Planted one-line bugs (:data:`MUTATIONS`, each a line of
 from __future__ import annotations
 
 import dataclasses
+import functools
 import tomllib
 import types
 from importlib import resources
@@ -19,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from colift import build_problem, load_scenario, plan, scenario_from_dict
+from colift import build_problem, load_scenario, native, plan, scenario_from_dict
 from colift.problem.boxes import limit_boxes, torque_box
 from colift.topp import envelope, groups
 from colift.topp.envelope import CutStages, row_groups, shared_rows
@@ -33,6 +34,8 @@ UNC = {
 }
 LIMITS = {"internal_force": 150.0, "grasp_force": 400.0}
 CAP = 1e4
+#: the kernels the exact conditions are tested with (compiled where it was built)
+BACKENDS = ["python"] + (["c"] if native.PASSES else [])
 
 
 def _scenario(grid: int, limits: bool = False):
@@ -337,24 +340,25 @@ def _asked_points(env=envelope, kind: str = "planar"):
     return sh, n, u, x
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("kind", ["planar", "spatial"])
-def test_the_exact_conditions_are_every_members_by_hand(kind) -> None:
+def test_the_exact_conditions_are_every_members_by_hand(kind, backend) -> None:
     """The exact conditions at points of the stages (several at one stage, in any
     order) are the facets of each group's envelope over its members and ``L − H``,
     formed point by point; the members the cut takes are the maximal (minimal) ones
-    of the point of each violated condition."""
-    _members_by_hand(envelope, kind)
+    of the point of each violated condition (compiled and in numpy)."""
+    _members_by_hand(envelope, kind, backend)
 
 
-def _members_by_hand(env: types.ModuleType, kind: str = "planar") -> None:
+def _members_by_hand(env: types.ModuleType, kind: str = "planar", backend="python") -> None:
     sh, n, u, x = _asked_points(env, kind)
-    _conditions_match(env, sh, n, u, x)  # every stage asked
+    _conditions_match(env, sh, n, u, x, backend)  # every stage asked
     some = n % 7 != 3
-    _conditions_match(env, sh, n[some], u[some], x[some])  # some stages not
+    _conditions_match(env, sh, n[some], u[some], x[some], backend)  # some stages not
 
 
-def _conditions_match(env: types.ModuleType, sh, n, u, x) -> None:
-    value, scale, choice = env.exact_conditions(sh, n, u, x)
+def _conditions_match(env: types.ModuleType, sh, n, u, x, backend) -> None:
+    value, scale, choice = env.exact_conditions(sh, n, u, x, backend)
     facets, spread, pl, ph = _conditions_by_hand(sh, n, u, x)
     F = facets.shape[1]
     np.testing.assert_allclose(value[:, :F], facets, rtol=0, atol=1e-12 * scale.max())
@@ -446,8 +450,8 @@ def test_a_planted_bug_in_the_cuts_store_is_caught(bug) -> None:
 #: one-line mutations of colift/topp/envelope.py, each with the rows it shows on
 MUTATIONS = {
     "upper envelope from the largest bound": (
-        "H, ph_all = _envelope(hi, n, u, x, np.less)",
-        "H, ph_all = _envelope(hi, n, u, x, np.greater)",
+        "H, ph_all = _envelope(hi, n, u, x, np.less, backend)",
+        "H, ph_all = _envelope(hi, n, u, x, np.greater, backend)",
         "torques",
     ),
     "the cut's upper members those of the lower bound": (
@@ -486,7 +490,7 @@ MUTATIONS = {
         "torques",
     ),
     "the s̈ range not verified": (
-        "if not self._cut(U, np.stack([x, x]), (\"s̈ min\", \"s̈ max\")):",
+        'if not self._cut(U, np.stack([x, x]), ("s̈ min", "s̈ max")):',
         "if True:",
         "torques",
     ),
@@ -550,9 +554,11 @@ def test_a_planted_bug_is_caught(bug) -> None:
             _warm_knowledge(mod)
         return
     solve = _solve_warm if rows == "warm" else _solve
-    # (a mutant that never settles raises: it has no fallback here)
+    # (a mutant that never settles raises: it has no fallback here; the numpy kernels,
+    # where the mutations are)
+    stages = functools.partial(mod.CutStages, backend="python")
     with pytest.raises((AssertionError, RuntimeError)):
-        _assert_same(solve(box, s, mod.CutStages, mod.shared_rows), lp, s)
+        _assert_same(solve(box, s, stages, mod.shared_rows), lp, s)
 
 
 def test_plan_uses_the_cuts_and_matches_the_stage_lps() -> None:
@@ -670,8 +676,8 @@ AHEAD_MUTATIONS = {
         "xa[:, 1:] = x[:, :-1]",
     ),
     "the s̈ range of the stage rows, not the point's": (
-        "b = _u_at(self._all(), x)",
-        "b = _u_at(self._stage(), x)",
+        "b = _u_at(self._all(), x, self.backend)",
+        "b = _u_at(self._stage(), x, self.backend)",
     ),
 }
 
@@ -682,6 +688,27 @@ def test_a_planted_bug_in_the_interpolation_is_caught(bug, interpolated) -> None
     mod = _mutant(*AHEAD_MUTATIONS[bug])
     with pytest.raises((AssertionError, RuntimeError)):
         _assert_same_interpolation(_interpolated(box, s, mod.CutStages, mod.shared_rows), oracle, s)
+
+
+@pytest.mark.skipif(not native.PASSES, reason="colift._passes was not built")
+@pytest.mark.parametrize("ahead", [False, True])
+@pytest.mark.parametrize("kind", ["planar", "spatial"])
+def test_the_compiled_and_numpy_kernels_give_the_same_cuts(kind, ahead) -> None:
+    """The cut solver with the compiled kernels (the envelope, the s̈ bounds, the MVC,
+    the passes) and with numpy's: the same MVC, profile, s̈ ranges and cuts, to the
+    bit, with collocation and with interpolation."""
+    box, s = _box(_scenario(41)) if kind == "planar" else (_ur5_box(41), None)
+    s = np.linspace(0.0, 1.0, box.D.shape[0]) if s is None else s
+    grid = s if ahead else None
+    c = _answers(CutStages(shared_rows(box), grid=grid, backend="c"), s)
+    py = _answers(CutStages(shared_rows(box), grid=grid, backend="python"), s)
+    for a, b in zip(
+        c[0] + (c[1].x, c[1].K_lo, c[1].K_hi, c[2]),
+        py[0] + (py[1].x, py[1].K_lo, py[1].K_hi, py[2]),
+        strict=True,
+    ):
+        assert np.array_equal(a, b, equal_nan=True)
+    assert c[3].rounds == py[3].rounds and c[3].rows == py[3].rows
 
 
 def test_a_question_that_does_not_settle_goes_to_the_stage_lps(monkeypatch) -> None:

@@ -452,3 +452,109 @@ def test_one_module_missing_leaves_the_other_compiled(monkeypatch):
     monkeypatch.setattr(native, "PASSES", False)
     assert native.backend(None, "x", "passes") == "python"
     assert native.backend(None, "x", "chain") == "c"
+
+
+# ------------------------------------- the s̈ bounds and the payloads' envelope (colift._passes)
+
+
+def _bounds_rows(seed: int, N: int, m: int):
+    """Random rows with every kind the bounds tell apart: u-rows of both signs, rows
+    without u that hold, that fail by less than their tolerance and by more, exact
+    zeros of the numerator, and non-finite coefficients."""
+    rows, _ = random_rows(seed, N, m)
+    gu, gx, g0 = (a.copy() for a in (rows.gu, rows.gx, rows.g0))
+    rng = np.random.default_rng(seed)
+    i, j = rng.integers(1, N, 2)
+    gu[i, 0], gx[i, 0], g0[i, 0] = 0.0, 0.0, 0.5e-9  # fails by less than 1e-9 (1 + |g0|)
+    gu[j, -1], gx[j, -1], g0[j, -1] = 0.0, 1.0, 3.0  # no u, and x·1 + 3 ≤ 0 never holds
+    k = rng.integers(0, N)
+    gx[k, 1], g0[k, 1] = 0.0, 0.0  # rhs 0: a bound of ±0
+    if seed % 3 == 0:
+        gx[rng.integers(0, N), 2] = np.inf  # inf · x, NaN at x = 0
+    return gu, gx, g0
+
+
+@needs_c
+@given(seed=st.integers(0, 100_000), m=st.integers(1, 10))
+@settings(max_examples=60, deadline=None)
+def test_compiled_and_numpy_sddot_bounds_are_equal(seed, m):
+    """The compiled s̈ bounds are numpy's (the same values, NaN where numpy's are, the
+    empty ranges), up to the sign of a zero bound."""
+    from colift.topp.rows import sddot_bounds_at
+
+    gu, gx, g0 = _bounds_rows(seed, 30, m)
+    rng = np.random.default_rng(seed)
+    xs = [rng.uniform(0.0, 50.0, 30), np.zeros(30), np.full(30, 1e3)]
+    with np.errstate(invalid="ignore"):  # (inf · 0 in numpy's)
+        py_all = sddot_bounds_at(gu, gx, g0, xs, "python")
+    for c, py in zip(sddot_bounds_at(gu, gx, g0, xs, "c"), py_all, strict=True):
+        assert np.array_equal(c, py, equal_nan=True)
+        assert np.isinf(c[..., 0]).sum() >= 1  # the row that never holds empties its point
+
+
+@needs_c
+@pytest.mark.parametrize("backend", ["c", "python"])
+def test_a_row_without_sddot_is_held_within_its_tolerance(backend):
+    """``x − 2 ≤ 0`` at ``x = 2 + 2.5e-9`` holds within ``1e-9 (1 + |g0|) = 3e-9``
+    (without the ``| |``: −1e-9, and the range would be empty); at ``2 + 4e-9`` not."""
+    from colift.topp.rows import sddot_bounds
+
+    gu, gx, g0 = (
+        np.array([[1.0, -1.0, 0.0]]),
+        np.array([[0.0, 0.0, 1.0]]),
+        np.array([[-1.0, -1.0, -2.0]]),
+    )
+    held = sddot_bounds(gu, gx, g0, np.array([2.0 + 2.5e-9]), backend)[0]
+    assert held.tolist() == [-1.0, 1.0]
+    empty = sddot_bounds(gu, gx, g0, np.array([2.0 + 4e-9]), backend)[0]
+    assert empty.tolist() == [np.inf, -np.inf]
+
+
+def _envelope_by_hand(coef, n, u, x, largest: bool):
+    """Every member's ``a u + b x + c`` (P, g, t), the extreme one per group and the
+    first member that attains it."""
+    a = coef[:, :, :, n]  # (P, 3, g, t)
+    v = a[:, 0] * u + a[:, 1] * x + a[:, 2]
+    pick = np.argmax if largest else np.argmin
+    return (v.max(axis=0) if largest else v.min(axis=0)), pick(v, axis=0)
+
+
+@needs_c
+@pytest.mark.parametrize("largest", [True, False])
+def test_compiled_and_numpy_envelopes_are_equal_and_by_hand(largest):
+    """The payloads' envelope of each group at points of the stages (some asked
+    twice, some not at all): compiled and numpy bitwise equal; both the extreme member
+    by hand, ties (repeated members, as a padded group has) to the first."""
+    from colift.topp.envelope import _envelope
+
+    rng = np.random.default_rng(7)
+    P, g, N = 5, 4, 30
+    coef = rng.normal(size=(P, 3, g, N))
+    coef[3] = coef[1]  # member 3 repeats member 1: a tie wherever 1 is the extreme
+    n = np.concatenate([rng.integers(0, N, 50), [0, N - 1, 0]])
+    u, x = rng.normal(size=n.size), rng.uniform(0.0, 5.0, n.size)
+    beats = np.greater if largest else np.less
+    c = _envelope(coef, n, u, x, beats, "c")
+    py = _envelope(coef, n, u, x, beats, "python")
+    assert np.array_equal(c[0], py[0]) and np.array_equal(c[1], py[1])
+    value, which = _envelope_by_hand(coef, n, u, x, largest)
+    np.testing.assert_allclose(c[0], value, rtol=1e-14, atol=1e-14)
+    assert np.array_equal(c[1], which) and not (c[1] == 3).any() and (c[1] == 1).any()
+
+
+@needs_c
+def test_the_new_kernels_refuse_bad_input():
+    from colift import _passes
+
+    a, out = np.zeros(4), np.zeros(2)
+    with pytest.raises(ValueError, match="x must be 1 contiguous float64"):
+        _passes.bounds_at(1, 4, a, a, a, a, out)
+    coef = np.zeros((2, 3, 1, 4))
+    n = np.array([0, 4])  # stage 4 of 0..3
+    o, w = np.zeros((1, 2)), np.zeros((1, 2), dtype=np.int64)
+    with pytest.raises(ValueError, match=r"n\[1\] is not a stage of 0..3"):
+        _passes.envelope(2, 1, 4, 2, coef, n, np.zeros(2), np.zeros(2), True, o, w)
+    with pytest.raises(ValueError, match="n must be 2 contiguous int64"):
+        _passes.envelope(2, 1, 4, 2, coef, n.astype(float), np.zeros(2), np.zeros(2), True, o, w)
+    with pytest.raises(ValueError, match="which must be 2 contiguous int64"):
+        _passes.envelope(2, 1, 4, 2, coef, n, np.zeros(2), np.zeros(2), True, o, o)

@@ -280,7 +280,173 @@ static PyObject *interval(PyObject *self, PyObject *args) {
     return PyBool_FromLong(!stuck);
 }
 
+/*
+ * bounds_at(N, m, gu, gx, g0, x, out) -> None
+ *
+ * colift.topp.rows.sddot_bounds_at at one x (N,): out (N, 2) = [s-ddot min, max] of the
+ * rows gu u + gx x + g0 <= 0, the same arithmetic as numpy's: rhs = -(gx x + g0) and
+ * rhs / gu for the rows with gu > 0 (upper) and gu < 0 (lower); a row without u
+ * (gu == 0) whose rhs is below -1e-9 (1 + |g0|) empties the range (out = [inf, -inf]).
+ * A NaN bound propagates, as numpy's min and max do.
+ */
+static PyObject *bounds_at(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *o[5];
+    Py_ssize_t N, m;
+    if (!PyArg_ParseTuple(args, "nnOOOOO", &N, &m, &o[0], &o[1], &o[2], &o[3], &o[4]))
+        return NULL;
+    if (!sizes_ok(N, m))
+        return NULL;
+    const char *names[5] = {"gu", "gx", "g0", "x", "out"};
+    const Py_ssize_t sizes[5] = {N * m, N * m, N * m, N, 2 * N};
+    Buffers b;
+    if (get_all(&b, o, sizes, names, 5, 4) < 0) {
+        release(&b);
+        return NULL;
+    }
+    const double *gu = b.v[0].buf, *gx = b.v[1].buf, *g0 = b.v[2].buf, *x = b.v[3].buf;
+    double *out = b.v[4].buf;
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t i = 0; i < N; i++) {
+        const double *GU = gu + i * m, *GX = gx + i * m, *G0 = g0 + i * m;
+        const double xi = x[i];
+        double lo = -INFINITY, hi = INFINITY;
+        int bad = 0, lo_nan = 0, hi_nan = 0;
+        for (Py_ssize_t j = 0; j < m; j++) {
+            const double t = GX[j] * xi;
+            const double rhs = -(t + G0[j]);
+            const double a = GU[j];
+            if (a > 0.0) {
+                const double v = rhs / a;
+                if (isnan(v))
+                    hi_nan = 1;
+                else if (v < hi)
+                    hi = v;
+            } else if (a < 0.0) {
+                const double v = rhs / a;
+                if (isnan(v))
+                    lo_nan = 1;
+                else if (v > lo)
+                    lo = v;
+            } else if (a == 0.0 && rhs < -1e-9 * (1.0 + fabs(G0[j]))) {
+                bad = 1;
+            }
+        }
+        out[2 * i] = bad ? INFINITY : (lo_nan ? NAN : lo);
+        out[2 * i + 1] = bad ? -INFINITY : (hi_nan ? NAN : hi);
+    }
+    Py_END_ALLOW_THREADS
+    release(&b);
+    Py_RETURN_NONE;
+}
+
+/* an int64 buffer of exactly n values (numpy's intp on 64-bit platforms) */
+static int get_index(PyObject *obj, Py_buffer *view, Py_ssize_t n, int writable, const char *name) {
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, view, flags) < 0)
+        return -1;
+    const char *f = view->format;
+    if (view->itemsize != 8 || f == NULL || !(strcmp(f, "l") == 0 || strcmp(f, "q") == 0) ||
+        view->len != n * 8) {
+        PyErr_Format(PyExc_ValueError, MODULE_NAME ": %s must be %zd contiguous int64 values",
+                     name, n);
+        PyBuffer_Release(view);
+        return -1;
+    }
+    return 0;
+}
+
+/*
+ * envelope(P, g, N, t, coef, n, u, x, largest, out, which) -> None
+ *
+ * colift.topp.envelope._envelope: coef (P, 3, g, N) the members' coefficients of
+ * (u, x, 1) per group and stage; at the points (u[i], x[i]) of stages n[i] (t,), out
+ * (g, t) the largest (largest = 1) or smallest member's value a u + b x + c (formed in
+ * that order, as numpy's), and which (g, t, int64) the first member that attains it.
+ * A stage outside [0, N) is refused.
+ */
+static PyObject *envelope(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *o[6];
+    Py_ssize_t P, g, N, t;
+    int largest;
+    if (!PyArg_ParseTuple(args, "nnnnOOOOpOO", &P, &g, &N, &t, &o[0], &o[1], &o[2], &o[3],
+                          &largest, &o[4], &o[5]))
+        return NULL;
+    if (P < 1 || g < 1 || !sizes_ok(N, 3 * g) || !sizes_ok(P, 3 * g * N) || !sizes_ok(g, t)) {
+        if (!PyErr_Occurred())
+            PyErr_Format(PyExc_ValueError, MODULE_NAME ": bad sizes P = %zd, g = %zd", P, g);
+        return NULL;
+    }
+    Py_buffer vc, vn, vu, vx, vo, vw;
+    if (get(o[0], &vc, P * 3 * g * N, 0, "coef") < 0)
+        return NULL;
+    if (get_index(o[1], &vn, t, 0, "n") < 0) {
+        PyBuffer_Release(&vc);
+        return NULL;
+    }
+    int ok = get(o[2], &vu, t, 0, "u") == 0;
+    ok = ok && (get(o[3], &vx, t, 0, "x") == 0 || (PyBuffer_Release(&vu), 0));
+    ok = ok && (get(o[4], &vo, g * t, 1, "out") == 0 || (PyBuffer_Release(&vx), PyBuffer_Release(&vu), 0));
+    ok = ok && (get_index(o[5], &vw, g * t, 1, "which") == 0 ||
+                (PyBuffer_Release(&vo), PyBuffer_Release(&vx), PyBuffer_Release(&vu), 0));
+    if (!ok) {
+        PyBuffer_Release(&vn);
+        PyBuffer_Release(&vc);
+        return NULL;
+    }
+    const double *coef = vc.buf, *u = vu.buf, *x = vx.buf;
+    const long long *n = vn.buf;
+    double *out = vo.buf;
+    long long *which = vw.buf;
+    Py_ssize_t bad = -1;
+    for (Py_ssize_t i = 0; i < t; i++)
+        if (n[i] < 0 || n[i] >= N) {
+            bad = i;
+            break;
+        }
+    if (bad < 0) {
+        Py_BEGIN_ALLOW_THREADS
+        const Py_ssize_t stride_c = g * N, stride_p = 3 * g * N;
+        for (Py_ssize_t j = 0; j < g; j++) {
+            double *oj = out + j * t;
+            long long *wj = which + j * t;
+            for (Py_ssize_t i = 0; i < t; i++) {
+                const double *c = coef + j * N + n[i];
+                double best = 0.0;
+                long long arg = 0;
+                for (Py_ssize_t p = 0; p < P; p++) {
+                    const double *cp = c + p * stride_p;
+                    double v = cp[0] * u[i];
+                    v = v + cp[stride_c] * x[i];
+                    v = v + cp[2 * stride_c];
+                    if (p == 0 || (largest ? v > best : v < best)) {
+                        best = v;
+                        arg = p;
+                    }
+                }
+                oj[i] = best;
+                wj[i] = arg;
+            }
+        }
+        Py_END_ALLOW_THREADS
+    }
+    PyBuffer_Release(&vw);
+    PyBuffer_Release(&vo);
+    PyBuffer_Release(&vx);
+    PyBuffer_Release(&vu);
+    PyBuffer_Release(&vn);
+    PyBuffer_Release(&vc);
+    if (bad >= 0) {
+        PyErr_Format(PyExc_ValueError, MODULE_NAME ": n[%zd] is not a stage of 0..%zd", bad, N - 1);
+        return NULL;
+    }
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
+    {"bounds_at", bounds_at, METH_VARARGS, "Admissible s-ddot range at one s-dot^2 per point."},
+    {"envelope", envelope, METH_VARARGS, "Largest or smallest member of each group at points."},
     {"backward", backward, METH_VARARGS, "TOPP-RA backward pass (controllable sets)."},
     {"forward", forward, METH_VARARGS, "TOPP-RA forward greedy pass."},
     {"interval", interval, METH_VARARGS, "Admissible s-dot^2 at each point (x_interval)."},

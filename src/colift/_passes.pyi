@@ -47,3 +47,27 @@ def interval(
     xmax: np.ndarray,
     /,
 ) -> bool: ...
+def bounds_at(
+    N: int,
+    m: int,
+    gu: np.ndarray,
+    gx: np.ndarray,
+    g0: np.ndarray,
+    x: np.ndarray,
+    out: np.ndarray,
+    /,
+) -> None: ...
+def envelope(
+    P: int,
+    g: int,
+    N: int,
+    t: int,
+    coef: np.ndarray,
+    n: np.ndarray,
+    u: np.ndarray,
+    x: np.ndarray,
+    largest: bool,
+    out: np.ndarray,
+    which: np.ndarray,
+    /,
+) -> None: ...

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import native
 from .eliminate import facet_normals
 from .groups import row_groups
 from .interval import x_interval
@@ -174,7 +175,11 @@ def _normals(D: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray, n
 
 
 def exact_conditions(
-    sh: SharedRows, n: np.ndarray, u: np.ndarray, x: np.ndarray
+    sh: SharedRows,
+    n: np.ndarray,
+    u: np.ndarray,
+    x: np.ndarray,
+    backend: native.Backend | None = None,
 ) -> tuple[np.ndarray, np.ndarray, Callable[[np.ndarray, np.ndarray], Choice]]:
     """The exact conditions at the points ``(u, x)`` of stages ``n`` (t,). Returns their
     values (t, F + g; ``≤ 0`` where they hold: the facets, then ``L_j − H_j``), the size
@@ -191,8 +196,8 @@ def exact_conditions(
     slot = _slots(n)
     shape = (stages.size, int(slot.max(initial=-1)) + 1)
     lo, hi = sh.by_member
-    L, pl_all = _envelope(lo, n, u, x, np.greater)  # (g, t) each
-    H, ph_all = _envelope(hi, n, u, x, np.less)
+    L, pl_all = _envelope(lo, n, u, x, np.greater, backend)  # (g, t) each
+    H, ph_all = _envelope(hi, n, u, x, np.less, backend)
     L, H = L.T, H.T  # (t, g)
     # the facets by one product per stage: the points of a stage side by side
     g = L.shape[1]
@@ -213,13 +218,29 @@ def exact_conditions(
 
 
 def _envelope(
-    coef: np.ndarray, n: np.ndarray, u: np.ndarray, x: np.ndarray, beats: np.ufunc
+    coef: np.ndarray,
+    n: np.ndarray,
+    u: np.ndarray,
+    x: np.ndarray,
+    beats: np.ufunc,
+    backend: native.Backend | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The largest (``beats = np.greater``) or smallest (``np.less``) member of each
     group at the points ``(u, x)`` of stages ``n`` (t,), (g, t), and which member it is
-    (the first of equal ones, as ``np.argmax``/``np.argmin`` pick), (g, t):
-    each member's ``a u + b x + c`` one member at a time (a few small arrays instead
-    of one of every member)."""
+    (the first of equal ones, as ``np.argmax``/``np.argmin`` pick), (g, t): each
+    member's ``a u + b x + c``, compiled (:mod:`colift.native`) or in numpy one member
+    at a time (a few small arrays instead of one of every member); the same arithmetic,
+    bitwise the same result."""
+    P, _, g, N = coef.shape
+    if native.backend(backend, "envelope") == "c" and n.size:
+        t = n.size
+        env, arg = np.empty((g, t)), np.empty((g, t), dtype=np.int64)
+        n64 = np.ascontiguousarray(n, dtype=np.int64)
+        largest = beats is np.greater
+        native.kernels().envelope(
+            P, g, N, t, native.f64(coef), n64, native.f64(u), native.f64(x), largest, env, arg
+        )
+        return env, arg
     out, which = np.empty(0), np.zeros(0, dtype=np.intp)
     for p in range(coef.shape[0]):
         a = coef[p].take(n, axis=2)
@@ -248,12 +269,24 @@ def choice_rows(sh: SharedRows, choice: Choice) -> np.ndarray:
     minimum), so it is a valid cut of any :class:`SharedRows` of the same shape."""
     st, c, pl, ph = choice
     F = sh.nu_pos.shape[1]
-    cl, ch = _members(sh, st, pl, ph)  # (t', g, 3) each
+    # the members' coefficients once per run of conditions with the same stage and
+    # members (a point's violated conditions come together), then one per condition
+    if st.size:
+        new = np.r_[True, (st[1:] != st[:-1]) | np.any(pl[1:] != pl[:-1], 1)]
+        new[1:] |= np.any(ph[1:] != ph[:-1], 1)
+        first = np.flatnonzero(new)
+        run = np.cumsum(new) - 1
+        cl, ch = (a[run] for a in _members(sh, st[first], pl[first], ph[first]))  # (t', g, 3)
+    else:
+        cl, ch = _members(sh, st, pl, ph)
     f = np.minimum(c, F - 1)
     facet = np.einsum("tg,tgc->tc", sh.nu_pos[st, f], cl)
     facet += np.einsum("tg,tgc->tc", sh.nu_neg[st, f], ch)
-    own = np.take_along_axis(cl - ch, np.maximum(c - F, 0)[:, None, None], 1)[:, 0]
-    return np.where((c < F)[:, None], facet, own)
+    spread = np.flatnonzero(c >= F)  # the groups' own L_j − H_j ≤ 0
+    if spread.size:
+        j = c[spread] - F
+        facet[spread] = cl[spread, j] - ch[spread, j]
+    return facet
 
 
 def _members(
@@ -339,14 +372,16 @@ def _mid(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return np.where(flo & fhi, mid, np.where(flo, lo, np.where(fhi, hi, 0.0)))
 
 
-def _u_at(rows: Rows, x: np.ndarray) -> np.ndarray:
+def _u_at(rows: Rows, x: np.ndarray, backend: native.Backend | None = None) -> np.ndarray:
     """The ``s̈`` range of ``rows`` at ``ṡ² = x`` (N,), (N, 2)."""
-    return sddot_bounds(rows.gu, rows.gx, rows.g0, x)
+    return sddot_bounds(rows.gu, rows.gx, rows.g0, x, backend)
 
 
-def _u_ats(rows: Rows, xs: list[np.ndarray]) -> list[np.ndarray]:
-    """:func:`_u_at` at each ``ṡ²`` of ``xs``, the rows' own parts formed once."""
-    return sddot_bounds_at(rows.gu, rows.gx, rows.g0, xs)
+def _u_ats(
+    rows: Rows, xs: list[np.ndarray], backend: native.Backend | None = None
+) -> list[np.ndarray]:
+    """:func:`_u_at` at each ``ṡ²`` of ``xs``."""
+    return sddot_bounds_at(rows.gu, rows.gx, rows.g0, xs, backend)
 
 
 class CutStages:
@@ -360,6 +395,8 @@ class CutStages:
     of the cuts), and each point ``(u, x)`` of stage ``i`` asked is also asked at stage
     ``i + 1`` as ``(u, x + 2Δ_i u)``: a cut found there is a row of point ``i + 1``, which
     stage ``i`` holds shifted. ``u_range`` and ``last_u`` are of the points' own rows.
+    ``backend`` as for :func:`~colift.topp.reachability.reachability`: the compiled or
+    the Python kernels, bitwise the same answers.
     """
 
     name = "cuts"
@@ -370,9 +407,12 @@ class CutStages:
         fixed: Rows | None = None,
         fallback: Callable[[], object] | None = None,
         grid: np.ndarray | None = None,
+        backend: native.Backend | None = None,
     ) -> None:
         self.shared = shared
         self.fixed = fixed
+        #: the kernels' (:mod:`colift.native`): compiled by default, the same answers
+        self.backend = native.backend(backend, "CutStages")
         #: 2Δ_i of the interpolation scheme (N − 1,), or None (collocation)
         self._d2 = None if grid is None else 2.0 * np.diff(np.asarray(grid, dtype=float))
         self._fallback_make = fallback
@@ -438,19 +478,23 @@ class CutStages:
         whether any was."""
         ask = np.isfinite(u) & np.isfinite(x)
         tags = tags[: u.shape[0]]  # (an infeasible profile has no forward pass)
-        for b, tag in enumerate(tags):
+        for r, tag in enumerate(tags):
             if tag in self._known:
                 ku, kx = self._known[tag]
-                ask[b] &= ~((ku == u[b]) & (kx == x[b]))
+                ask[r] &= ~((ku == u[r]) & (kx == x[r]))
         b, n = np.nonzero(ask)
         bad = np.zeros((0, 1), dtype=bool)
         if n.size:
-            value, scale, choice = exact_conditions(self.shared, n, u[b, n], x[b, n])
+            value, scale, choice = exact_conditions(
+                self.shared, n, u[b, n], x[b, n], self.backend
+            )
             self.rounds += 1
             bad = value > CUT_RTOL * (scale + 1.0)
+        held = n[~bad.any(axis=1)] if n.size else n  # the stages of the points that hold
+        kind = b[~bad.any(axis=1)] if n.size else b
         for k, tag in enumerate(tags):  # remember what holds
             good = np.zeros(u.shape[1], dtype=bool)
-            good[n[(b == k) & ~bad.any(axis=1)]] = True
+            good[held[kind == k]] = True
             ku, kx = self._known.get(tag, (np.full(u.shape[1], np.nan),) * 2)
             ku, kx = ku.copy(), kx.copy()
             fresh = good | ~ask[k]
@@ -502,10 +546,10 @@ class CutStages:
     def interval(self, x_cap: float, lower: bool = True) -> tuple[np.ndarray, np.ndarray]:
         for _ in range(MAX_ROUNDS):
             rows = self._stage()
-            xmin, xmax = x_interval(rows, x_cap, lower=lower)
+            xmin, xmax = x_interval(rows, x_cap, lower=lower, backend=self.backend)
             ok = xmin <= xmax
             X = np.stack([xmax, xmin] if lower else [xmax])
-            U = np.stack([_mid(*b.T) for b in _u_ats(rows, list(X))])
+            U = np.stack([_mid(*b.T) for b in _u_ats(rows, list(X), self.backend)])
             tags = ("top", "bottom")[: X.shape[0]]
             if not self._cut(*self._with_ahead(np.where(ok, U, np.nan), X, tags)):
                 return xmin, xmax
@@ -526,9 +570,15 @@ class CutStages:
         for _ in range(MAX_ROUNDS):
             rows = self._stage()
             prof = reachability(
-                rows, s, x_start=x_start, x_end=x_end, x_cap=x_cap, interval=interval
+                rows,
+                s,
+                x_start=x_start,
+                x_end=x_end,
+                x_cap=x_cap,
+                interval=interval,
+                backend=self.backend,
             )
-            U, X = _optima(rows, prof, d2)
+            U, X = _optima(rows, prof, d2, self.backend)
             # (the ends of the s̈ range are of the points' own rows: not asked ahead)
             if not self._cut(*self._ranged(U, X)):
                 return prof
@@ -539,7 +589,7 @@ class CutStages:
 
     def u_range(self, x: np.ndarray) -> np.ndarray:
         for _ in range(MAX_ROUNDS):
-            b = _u_at(self._all(), x)
+            b = _u_at(self._all(), x, self.backend)
             U = np.where(b[:, 0] <= b[:, 1], b.T, np.nan)
             if not self._cut(U, np.stack([x, x]), ("s̈ min", "s̈ max")):
                 return b
@@ -549,7 +599,8 @@ class CutStages:
         N = self.shared.N
         for _ in range(MAX_ROUNDS):
             r = self._all()
-            lo, hi = sddot_bounds(r.gu[-1:], r.gx[-1:], r.g0[-1:], np.array([x_last]))[0]
+            x1 = np.array([x_last])
+            lo, hi = sddot_bounds(r.gu[-1:], r.gx[-1:], r.g0[-1:], x1, self.backend)[0]
             if lo > hi:
                 return u_prev
             u = float(np.clip(u_prev, lo, hi))
@@ -564,7 +615,9 @@ class CutStages:
 OPTIMA = ("K max", "K min", "forward", "s̈ min", "s̈ max")
 
 
-def _optima(rows: Rows, prof: Profile, d2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _optima(
+    rows: Rows, prof: Profile, d2: np.ndarray, backend: native.Backend | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """The points ``(s̈, ṡ²)`` (B, N; NaN: none) whose exactness makes ``prof`` exact:
     each stage's optima of the backward pass (``ṡ² = K_lo, K_hi``, ``s̈`` in the middle
     of what reaches ``K`` ahead) and the forward pass's ``(s̈_i, ṡ²_i)``; and the ends
@@ -573,7 +626,8 @@ def _optima(rows: Rows, prof: Profile, d2: np.ndarray) -> tuple[np.ndarray, np.n
     U, X = [], []
     xs = [np.append(K[:-1], np.nan) for K in (Kh, Kl)]
     feasible = prof.status == "ok"
-    bs = _u_ats(rows, [np.where(np.isfinite(x), x, 0.0) for x in xs] + [prof.x] * feasible)
+    at = [np.where(np.isfinite(x), x, 0.0) for x in xs] + [prof.x] * feasible
+    bs = _u_ats(rows, at, backend)
     for x, b in zip(xs, bs, strict=False):
         with np.errstate(invalid="ignore"):
             lo = np.maximum(b[:-1, 0], (Kl[1:] - x[:-1]) / d2)

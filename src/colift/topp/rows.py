@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import native
+
 __all__ = [
     "ZERO_INERTIA_TOL",
     "BoxRows",
@@ -235,22 +237,45 @@ def bound_lines(rows: Rows, pack: bool = True) -> tuple[np.ndarray, ...]:
     return lp, lq, up, uq, zx, z0
 
 
-def sddot_bounds(gu: np.ndarray, gx: np.ndarray, g0: np.ndarray, x: np.ndarray) -> np.ndarray:
+def sddot_bounds(
+    gu: np.ndarray,
+    gx: np.ndarray,
+    g0: np.ndarray,
+    x: np.ndarray,
+    backend: native.Backend | None = None,
+) -> np.ndarray:
     """Admissible ``s̈`` range at ``ṡ² = x`` of the rows ``gu·s̈ + gx·ṡ² + g0 ≤ 0``.
 
     ``gu, gx, g0`` are (N, m), ``x`` is (N,). Returns (N, 2): ``[s̈_min, s̈_max]`` at
     each point (``±inf`` where no row bounds that side; ``min > max`` where ``x`` is
     not admissible).
     """
-    return sddot_bounds_at(gu, gx, g0, [x])[0]
+    return sddot_bounds_at(gu, gx, g0, [x], backend)[0]
 
 
 def sddot_bounds_at(
-    gu: np.ndarray, gx: np.ndarray, g0: np.ndarray, xs: list[np.ndarray]
+    gu: np.ndarray,
+    gx: np.ndarray,
+    g0: np.ndarray,
+    xs: list[np.ndarray],
+    backend: native.Backend | None = None,
 ) -> list[np.ndarray]:
-    """:func:`sddot_bounds` of the same rows at each ``ṡ²`` of ``xs`` ((N,) each); what
-    depends on the rows alone (the signs of ``gu``, the tolerance of the rows without
-    ``s̈``) is formed once."""
+    """:func:`sddot_bounds` of the same rows at each ``ṡ²`` of ``xs`` ((N,) each).
+
+    ``backend`` as for :func:`colift.topp.reachability.reachability`: compiled, a
+    point at a time in one pass over its rows (:mod:`colift.native`), or in numpy,
+    where what depends on the rows alone (the signs of ``gu``, the tolerance of the
+    rows without ``s̈``) is formed once; the same arithmetic, bitwise the same bounds
+    (up to the sign of a zero bound)."""
+    if native.backend(backend, "sddot_bounds_at") == "c" and gu.ndim == 2:
+        N, m = gu.shape
+        rows = [native.f64(a) for a in (gu, gx, g0)]
+        out = []
+        for x in xs:
+            b = np.empty((N, 2))
+            native.kernels().bounds_at(N, m, *rows, native.f64(x), b)
+            out.append(b)
+        return out
     up, down = gu > 0, gu < 0
     # rows without s̈ (gu = 0): violated ones empty the range; no other row can be
     flat = np.where(gu == 0, -1e-9 * (1 + np.abs(g0)), -np.inf)
