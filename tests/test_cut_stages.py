@@ -25,7 +25,7 @@ from colift.problem.boxes import limit_boxes, torque_box
 from colift.topp import envelope, groups
 from colift.topp.envelope import CutStages, row_groups, shared_rows
 from colift.topp.profile import traversal_times
-from colift.topp.rows import BoxRows
+from colift.topp.rows import BoxRows, Rows
 from colift.topp.stage_lp import LpStages
 
 UNC = {
@@ -588,11 +588,11 @@ def _three(grid: int):
     return scenario_from_dict(d)
 
 
-def _interpolated(box: BoxRows, s: np.ndarray, stages=CutStages, shared=shared_rows):
-    return _answers(stages(shared(box), grid=s), s)
+def _interpolated(box: BoxRows, s: np.ndarray, stages=CutStages, shared=shared_rows, fixed=None):
+    return _answers(stages(shared(box), fixed, grid=s), s)
 
 
-def _eliminated_interpolation(box: BoxRows, s: np.ndarray):
+def _eliminated_interpolation(box: BoxRows, s: np.ndarray, fixed: Rows | None = None):
     """Every row of the exact projection (the zonotope facets of all the payloads'
     rows, :func:`~colift.topp.eliminate.eliminate_eta`) with the next point's rows at
     each stage (the eliminated solver's interpolation): the oracle of the cuts with a
@@ -600,7 +600,8 @@ def _eliminated_interpolation(box: BoxRows, s: np.ndarray):
     from colift.topp.eliminate import eliminate_eta
     from colift.topp.stages import RowsStages
 
-    return _answers(RowsStages(eliminate_eta(box), grid=s), s)
+    rows = eliminate_eta(box)
+    return _answers(RowsStages(rows if fixed is None else Rows.stack(fixed, rows), grid=s), s)
 
 
 def _assert_same_interpolation(cut, oracle, s) -> None:
@@ -614,10 +615,33 @@ def _assert_same_interpolation(cut, oracle, s) -> None:
     np.testing.assert_allclose(ur, ur_o, rtol=1e-8, atol=1e-8)
 
 
+def _fixed(box: BoxRows, s: np.ndarray) -> Rows:
+    """η-free rows of the kinds the plan adds (the friction cap, joint accelerations):
+    a cap ``ṡ² ≤ 4`` and ``s̈ + 3(1 + s) ṡ² ≤ 12``, which binds on ``paper``'s set and,
+    unlike the cap, is not implied at the next point by that point's own rows."""
+    N = box.D.shape[0]
+    z, one = np.zeros((N, 1)), np.ones((N, 1))
+    acc = Rows(gu=one, gx=3.0 * (1.0 + s[:, None]), g0=-12.0 * one)
+    return Rows.stack(Rows(gu=z, gx=one, g0=-4.0 * one), acc)
+
+
 @pytest.fixture(scope="module")
-def interpolated():
+def interpolated_plain():
     box, s = _box(_three(41))
-    return box, s, _interpolated(box, s), _eliminated_interpolation(box, s)
+    return box, s, None, None, _eliminated_interpolation(box, s)
+
+
+@pytest.fixture(scope="module", params=["cuts only", "with fixed rows"])
+def interpolated(request):
+    box, s = _box(_three(41))
+    fixed = _fixed(box, s) if request.param == "with fixed rows" else None
+    return (
+        box,
+        s,
+        fixed,
+        _interpolated(box, s, fixed=fixed),
+        _eliminated_interpolation(box, s, fixed),
+    )
 
 
 def test_the_cuts_with_a_grid_are_the_eliminated_rows_interpolation(interpolated) -> None:
@@ -625,9 +649,9 @@ def test_the_cuts_with_a_grid_are_the_eliminated_rows_interpolation(interpolated
     (interpolation): MVC, controllable sets, profile and s̈ ranges equal those of every
     row of the exact projection with the rows ahead (1e-9), and differ from the cuts'
     own collocation profile (so the comparison can tell the schemes apart)."""
-    box, s, cut, oracle = interpolated
+    box, s, fixed, cut, oracle = interpolated
     _assert_same_interpolation(cut, oracle, s)
-    colloc = _solve(box, s)[1]
+    colloc = _answers(CutStages(shared_rows(box), fixed), s)[1]
     T_i, T_c = traversal_times(s, cut[1].x)[-1], traversal_times(s, colloc.x)[-1]
     assert T_i > T_c * (1 + 1e-3)
 
@@ -660,8 +684,24 @@ def test_a_plan_of_a_payload_set_interpolates_and_needs_no_refinement() -> None:
 #: one-line mutations of the interpolation in colift/topp/envelope.py
 AHEAD_MUTATIONS = {
     "no rows ahead in the stages": (
-        "return rows if self._d2 is None else with_rows_ahead(rows, self._d2 / 2.0)",
-        "return rows",
+        "return Rows.stack(cuts, ahead)",
+        "return cuts",
+    ),
+    "no fixed rows ahead in the stages": (
+        "return Rows.stack(self.fixed, cuts, self._fixed_ahead, ahead)",
+        "return Rows.stack(self.fixed, cuts, ahead)",
+    ),
+    "the cuts ahead at their own stage": (
+        "self.a = _widened(self.a, width, prev, slot[st >= 1], shifted)",
+        "self.a = _widened(self.a, width, prev + 1, slot[st >= 1], shifted)",
+    ),
+    "the cuts ahead without the shift 2Δ ẋ": (
+        "out[:, 0] = r[:, 0] + self.d2[prev] * r[:, 1]",
+        "out[:, 0] = r[:, 0]",
+    ),
+    "the seed's rows not ahead": (
+        "np.concatenate([gu[1:] + d2 * gx[1:], last]),",
+        "np.concatenate([gu[1:], last]),",
     ),
     "the passes' ends ahead not asked": (
         "return self._with_ahead(U[:3], X[:3], OPTIMA[:3])",
@@ -682,12 +722,55 @@ AHEAD_MUTATIONS = {
 }
 
 
+@pytest.fixture(scope="module")
+def interpolated_fixed():
+    box, s = _box(_three(41))
+    fixed = _fixed(box, s)
+    return box, s, fixed, None, _eliminated_interpolation(box, s, fixed)
+
+
 @pytest.mark.parametrize("bug", list(AHEAD_MUTATIONS))
-def test_a_planted_bug_in_the_interpolation_is_caught(bug, interpolated) -> None:
-    box, s, _, oracle = interpolated
+def test_a_planted_bug_in_the_interpolation_is_caught(bug, request) -> None:
+    """Each mutation fails against the oracle (with fixed rows where the mutated line
+    needs them, else without) or the store's own check."""
+    with_fixed = "fixed rows" in bug
+    interpolated = request.getfixturevalue(
+        "interpolated_fixed" if with_fixed else "interpolated_plain"
+    )
+    box, s, fixed, _, oracle = interpolated
     mod = _mutant(*AHEAD_MUTATIONS[bug])
     with pytest.raises((AssertionError, RuntimeError)):
-        _assert_same_interpolation(_interpolated(box, s, mod.CutStages, mod.shared_rows), oracle, s)
+        got = _interpolated(box, s, mod.CutStages, mod.shared_rows, fixed)
+        _assert_same_interpolation(got, oracle, s)
+        _ahead_store_matches(mod)
+
+
+def _ahead_store_matches(env: types.ModuleType = envelope) -> None:
+    """The store's rows ahead, seeded and after additions at every kind of stage (the
+    first, the last, several at one), are :func:`with_rows_ahead` of its rows, to the
+    bit, and the rows handed out before an addition do not change."""
+    from colift.topp.rows import with_rows_ahead
+
+    rng = np.random.default_rng(5)
+    N = 7
+    s = np.cumsum(rng.uniform(0.5, 1.5, N))
+    d2 = 2.0 * np.diff(s)
+    cuts = env._Cuts(N, d2)
+    cuts.seed(rng.normal(size=(N, 2, 3)))
+    for st in (np.array([0, 3, 3, N - 1]), np.array([1, N - 1])):
+        before = cuts.ahead()
+        kept = before.gu.copy()
+        cuts.add(st, rng.normal(size=(st.size, 3)))
+        np.testing.assert_array_equal(before.gu, kept)
+        want = with_rows_ahead(cuts.rows(), d2 / 2.0)
+        got = cuts.ahead()
+        m = cuts.rows().m
+        for a, b in zip((got.gu, got.gx, got.g0), (want.gu, want.gx, want.g0), strict=True):
+            np.testing.assert_array_equal(a, b[:, m:])
+
+
+def test_the_store_keeps_its_rows_ahead() -> None:
+    _ahead_store_matches()
 
 
 @pytest.mark.skipif(not native.PASSES, reason="colift._passes was not built")
@@ -700,8 +783,9 @@ def test_the_compiled_and_numpy_kernels_give_the_same_cuts(kind, ahead) -> None:
     box, s = _box(_scenario(41)) if kind == "planar" else (_ur5_box(41), None)
     s = np.linspace(0.0, 1.0, box.D.shape[0]) if s is None else s
     grid = s if ahead else None
-    c = _answers(CutStages(shared_rows(box), grid=grid, backend="c"), s)
-    py = _answers(CutStages(shared_rows(box), grid=grid, backend="python"), s)
+    fixed = _fixed(box, s)
+    c = _answers(CutStages(shared_rows(box), fixed, grid=grid, backend="c"), s)
+    py = _answers(CutStages(shared_rows(box), fixed, grid=grid, backend="python"), s)
     for a, b in zip(
         c[0] + (c[1].x, c[1].K_lo, c[1].K_hi, c[2]),
         py[0] + (py[1].x, py[1].K_lo, py[1].K_hi, py[2]),

@@ -331,16 +331,44 @@ def _seed(sh: SharedRows) -> np.ndarray:
 class _Cuts:
     """Rows per stage, padded to one width with the trivial row ``−1 ≤ 0``: the
     coefficients of ``u``, ``x`` and ``1``, (N, width) each. An addition makes new
-    arrays, so the :class:`Rows` handed out (no copies) never change."""
+    arrays, so the :class:`Rows` handed out (no copies) never change.
 
-    def __init__(self, N: int) -> None:
+    With ``d2`` (``2Δ_i``, (N − 1,): interpolation) the store also keeps each row
+    written in the previous stage's variables, ``gu + 2Δ_{i−1} gx``, ``gx``, ``g0``
+    (:meth:`ahead`: the part :func:`~colift.topp.rows.with_rows_ahead` adds, the same
+    numbers), kept up with every addition instead of formed again each time."""
+
+    def __init__(self, N: int, d2: np.ndarray | None = None) -> None:
         self.g = tuple(np.zeros((N, 0)) for _ in range(3))
+        self.a = self.g
         self.count = np.zeros(N, dtype=int)
+        self.d2 = d2
+
+    def _shifted(self, st: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The stages ``st − 1`` of the rows of stages ``st ≥ 1`` and those rows written
+        there."""
+        assert self.d2 is not None
+        keep = st >= 1
+        prev = st[keep] - 1
+        r = rows[keep]
+        out = np.empty_like(r)
+        out[:, 0] = r[:, 0] + self.d2[prev] * r[:, 1]
+        out[:, 1], out[:, 2] = r[:, 1], r[:, 2]
+        return prev, out
 
     def seed(self, rows: np.ndarray) -> None:
         """Start with ``rows`` (N, F, 3): ``F`` rows at every stage (no rows yet)."""
         self.g = tuple(np.ascontiguousarray(rows[..., c], dtype=float) for c in range(3))
         self.count[:] = rows.shape[1]
+        if self.d2 is not None:
+            gu, gx, g0 = self.g
+            d2 = self.d2[:, None]
+            last = np.zeros((1, gu.shape[1]))
+            self.a = (
+                np.concatenate([gu[1:] + d2 * gx[1:], last]),
+                np.concatenate([gx[1:], last]),
+                np.concatenate([g0[1:], last - 1.0]),
+            )
 
     def add(self, st: np.ndarray, rows: np.ndarray) -> int:
         """Add ``rows[t]`` (coefficients of ``(u, x, 1)``) to stage ``st[t]``; returns
@@ -350,18 +378,34 @@ class _Cuts:
         slot = self.count[st] + _slots(st)
         N, w = self.g[0].shape
         width = max(int(slot.max()) + 1, w)
-        g = []
-        for c, old in enumerate(self.g):
-            new = np.full((N, width), -1.0 if c == 2 else 0.0)
-            new[:, :w] = old
-            new[st, slot] = rows[:, c]
-            g.append(new)
-        self.g = tuple(g)
+        self.g = _widened(self.g, width, st, slot, rows)
+        if self.d2 is not None:
+            prev, shifted = self._shifted(st, rows)
+            self.a = _widened(self.a, width, prev, slot[st >= 1], shifted)
         np.add.at(self.count, st, 1)
         return int(st.size)
 
     def rows(self) -> Rows:
         return Rows(gu=self.g[0], gx=self.g[1], g0=self.g[2])
+
+    def ahead(self) -> Rows:
+        """Each stage's next point's rows in its own variables (the last: trivial)."""
+        return Rows(gu=self.a[0], gx=self.a[1], g0=self.a[2])
+
+
+def _widened(
+    g: tuple[np.ndarray, ...], width: int, st: np.ndarray, slot: np.ndarray, rows: np.ndarray
+) -> tuple[np.ndarray, ...]:
+    """New arrays of ``width`` columns holding ``g`` and ``rows[t]`` at ``(st[t],
+    slot[t])``, the rest padded with the trivial row."""
+    N, w = g[0].shape
+    out = []
+    for c, old in enumerate(g):
+        new = np.full((N, width), -1.0 if c == 2 else 0.0)
+        new[:, :w] = old
+        new[st, slot] = rows[:, c]
+        out.append(new)
+    return tuple(out)
 
 
 def _mid(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -417,7 +461,13 @@ class CutStages:
         self._d2 = None if grid is None else 2.0 * np.diff(np.asarray(grid, dtype=float))
         self._fallback_make = fallback
         self._fallback: object | None = None
-        self._cuts = _Cuts(shared.N)
+        self._cuts = _Cuts(shared.N, self._d2)
+        #: the fixed rows ahead, formed once (interpolation)
+        self._fixed_ahead: Rows | None = None
+        if fixed is not None and self._d2 is not None:
+            both = with_rows_ahead(fixed, self._d2 / 2.0)
+            m = fixed.m
+            self._fixed_ahead = Rows(gu=both.gu[:, m:], gx=both.gx[:, m:], g0=both.g0[:, m:])
         self.rounds = 0
         self.fallbacks = 0
         #: the exact conditions cut so far (:data:`Choice` each), for :meth:`warm`
@@ -445,8 +495,12 @@ class CutStages:
 
     def _stage(self) -> Rows:
         """The rows of each stage: its point's, and with interpolation the next's."""
-        rows = self._all()
-        return rows if self._d2 is None else with_rows_ahead(rows, self._d2 / 2.0)
+        if self._d2 is None:
+            return self._all()
+        cuts, ahead = self._cuts.rows(), self._cuts.ahead()
+        if self.fixed is None or self._fixed_ahead is None:
+            return Rows.stack(cuts, ahead)
+        return Rows.stack(self.fixed, cuts, self._fixed_ahead, ahead)
 
     def _with_ahead(
         self, u: np.ndarray, x: np.ndarray, tags: tuple[str, ...]
