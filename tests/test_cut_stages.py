@@ -22,7 +22,8 @@ import pytest
 
 from colift import build_problem, load_scenario, native, plan, scenario_from_dict
 from colift.problem.boxes import limit_boxes, torque_box
-from colift.topp import envelope, groups
+from colift.topp import cut_store, envelope, groups
+from colift.topp import shared_rows as shared_rows_module
 from colift.topp.envelope import CutStages, row_groups, shared_rows
 from colift.topp.profile import traversal_times
 from colift.topp.rows import BoxRows, Rows
@@ -410,7 +411,7 @@ def test_the_cuts_handed_out_never_change() -> None:
 
 
 def _cuts_stay(env: types.ModuleType) -> None:
-    cuts = env._Cuts(4)
+    cuts = env.CutStore(4)
     cuts.seed(np.arange(24.0).reshape(4, 2, 3))
     before = cuts.rows()
     kept = [a.copy() for a in (before.gu, before.gx, before.g0)]
@@ -527,14 +528,33 @@ MUTATIONS = {
 }
 
 
-def _mutant(old: str, new: str, of: types.ModuleType = envelope) -> types.ModuleType:
-    """colift.topp.envelope (or ``of``) with the line ``old`` replaced by ``new``."""
-    src = Path(of.__file__).read_text()
-    assert src.count(old) == 1, old
+def _exec(of: types.ModuleType, src: str) -> types.ModuleType:
     mod = types.ModuleType(f"{of.__name__}_mutant")
     mod.__package__ = "colift.topp"
-    exec(compile(src.replace(old, new), of.__file__, "exec"), mod.__dict__)
+    exec(compile(src, of.__file__, "exec"), mod.__dict__)
     return mod
+
+
+#: the modules of the cut solver: a mutation of the store or of the shared rows is
+#: seen by a copy of the solver's module that uses the mutant's names
+SOLVER_PARTS = (envelope, cut_store, shared_rows_module)
+
+
+def _mutant(old: str, new: str, of: types.ModuleType | None = None) -> types.ModuleType:
+    """colift.topp.envelope with the line ``old`` replaced by ``new`` in it or in the
+    module of the solver's parts that holds it (or in ``of``, returned itself)."""
+    where = [m for m in SOLVER_PARTS if of is None and old in Path(m.__file__).read_text()]
+    part = of if of is not None else (where[0] if len(where) == 1 else envelope)
+    src = Path(part.__file__).read_text()
+    assert src.count(old) == 1, old
+    mod = _exec(part, src.replace(old, new))
+    if of is not None or part is envelope:
+        return mod
+    solver = _exec(envelope, Path(envelope.__file__).read_text())
+    for name in ("CutStore", "slots", "SharedRows", "shared_rows"):
+        if name in mod.__dict__:
+            solver.__dict__[name] = mod.__dict__[name]
+    return solver
 
 
 @pytest.mark.parametrize("bug", list(MUTATIONS))
@@ -755,7 +775,7 @@ def _ahead_store_matches(env: types.ModuleType = envelope) -> None:
     N = 7
     s = np.cumsum(rng.uniform(0.5, 1.5, N))
     d2 = 2.0 * np.diff(s)
-    cuts = env._Cuts(N, d2)
+    cuts = env.CutStore(N, d2)
     cuts.seed(rng.normal(size=(N, 2, 3)))
     for st in (np.array([0, 3, 3, N - 1]), np.array([1, N - 1])):
         before = cuts.ahead()

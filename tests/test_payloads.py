@@ -267,7 +267,15 @@ def test_the_check_of_all_payloads_at_once_is_each_payloads_own(name, obj, grid,
         "limits": True,
     }
     samples, tol = 3, 1e-4
-    worst, _, every = check_payloads(pb, res, aux, samples, tol, {})
+    import colift.planning.continuous as continuous
+
+    built = []
+    real = continuous.build_points
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(continuous, "build_points", lambda p, s: built.append(s.size) or real(p, s))
+        worst, _, every = check_payloads(pb, res, aux, samples, tol, {})
+    # the samples' points made once, and the zoomed intervals' of every payload once
+    assert len(built) == 2
     own_worst, sizes = np.zeros(n - 1), set()  # (the points each payload checked)
     for k, p in enumerate(pb.payload_problems()):
         w, rr = check_rows(
@@ -305,3 +313,70 @@ def test_every_payloads_grasp_force_limit_holds_along_the_plan() -> None:
     assert max(peaks) <= 200.0 * (1 + 1e-6)
     assert max(peaks) == pytest.approx(200.0, rel=1e-6)
     assert peaks[0] < 0.9 * 200.0
+
+
+@pytest.mark.parametrize(("name", "grid"), [("paper", 31), ("ur5-pair", 21)])
+def test_points_taken_from_more_points_are_those_made_for_them(name, grid) -> None:
+    """``points_subset`` of the points of many path samples is, to the bit, the points
+    made for the subset alone (kinematics, grasp action, wrench, path samples), where
+    the kind samples point by point (planar: what the check takes the zoomed intervals
+    of each payload from); the spatial kind's numeric IK says it does not, and its
+    points differ in their last digits."""
+    from colift.problem.points import build_points, points_subset
+
+    sc = _uncertain(name, grid, **(PAPER_UNC if name == "paper" else UR5_UNC))
+    pb = build_problem(sc)
+    s_all = np.sort(np.random.default_rng(2).uniform(0.0, 1.0, 40))
+    idx = np.array([3, 4, 5, 17, 30, 39])
+    got = points_subset(build_points(pb, s_all), idx)
+    want = build_points(pb, s_all[idx])
+    leaves_got, leaves_want = _leaves(got), _leaves(want)
+    assert len(leaves_got) == len(leaves_want) > 5
+    same = all(
+        a.shape == b.shape and np.array_equal(a, b)
+        for (_, a), (_, b) in zip(leaves_got, leaves_want, strict=True)
+    )
+    assert same == sc.kind.pointwise == (name == "paper")
+    for (path, a), (_, b) in zip(leaves_got, leaves_want, strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9, err_msg=path)
+
+
+def _leaves(obj, path="") -> list:
+    """Every array inside a dataclass of dataclasses and tuples, with its path."""
+    import dataclasses
+
+    if isinstance(obj, np.ndarray):
+        return [(path, obj)]
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        out = []
+        for f in dataclasses.fields(obj):
+            if f.name not in ("index", "arms", "payload"):
+                out += _leaves(getattr(obj, f.name), f"{path}.{f.name}")
+        return out
+    if isinstance(obj, tuple):
+        return [leaf for i, o in enumerate(obj) for leaf in _leaves(o, f"{path}[{i}]")]
+    return []
+
+
+def test_a_superset_of_another_grid_is_not_taken() -> None:
+    """The check keeps the zoomed intervals' points of every payload under one key of
+    its cache; the cache lives across refinements, and an inserted grid numbers its
+    intervals anew: points of the same interval numbers on another grid are refused
+    (and the very points are taken)."""
+    from colift.planning.continuous import _from_superset
+    from colift.problem.points import build_points
+
+    sc = _uncertain("paper", 31, **PAPER_UNC)
+    pb = build_problem(sc)
+    m, ks = 4, np.array([2, 5, 9])
+    f = np.tile(np.arange(1, m + 1) / (m + 1.0), ks.size)
+
+    def at(s):
+        kq = np.repeat(ks, m)
+        return s[kq] + f * (s[kq + 1] - s[kq])
+
+    cache = {("superset", m): (ks, build_points(pb, at(pb.s)))}
+    other = np.union1d(pb.s, [0.011, 0.52])  # two points inserted
+    assert _from_superset(cache, ks[1:], m, at(other)[m:]) is None
+    got = _from_superset(cache, ks[1:], m, at(pb.s)[m:])
+    assert got is not None and np.array_equal(got.s, at(pb.s)[m:])

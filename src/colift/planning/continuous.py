@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from ..problem.boxes import rate_limits
-from ..problem.points import Points, build_points, points_for
+from ..problem.points import Points, build_points, points_for, points_subset
 from ..problem.problem import Problem, build_problem
 from .motion import MotionSamples, ends_motion, motion_at, node_rates
 
@@ -348,8 +348,14 @@ def check_rows_many(
             tol,
         )
         n = got[0].first.shape[0]
+        masks = zoom.reshape(len(got), n)
+        pointwise = payloads[0][0].scenario.kind.pointwise
+        if cache is not None and pointwise and len(got) > 1 and (masks != masks[0]).any():
+            # the payloads zoom into different intervals: the points of all of them
+            # made once, each payload's taken from there
+            got[0].prepare(np.flatnonzero(masks.any(axis=0)), ZOOM_SAMPLES)
         for i, g in enumerate(got):
-            g.zoomed(zoom[i * n : (i + 1) * n], top[i * n : (i + 1) * n])
+            g.zoomed(masks[i], top[i * n : (i + 1) * n])
     return [(g.worst, g.rows()) for g in got]
 
 
@@ -366,6 +372,9 @@ class _Sampled:
     inner: np.ndarray
     last: np.ndarray
     inside: Any
+    #: ``prepare(intervals, m)``: the points of ``m`` samples in each of ``intervals``
+    #: made (and kept in the cache) for :attr:`inside` to take its subsets from
+    prepare: Any = None
 
     def zoomed(self, zoom_mask: np.ndarray, top: np.ndarray) -> None:
         """Take the largest sample per interval, and evaluate the zoomed intervals."""
@@ -395,7 +404,7 @@ def _sampled(
     F_int: np.ndarray,
     F_int_end: np.ndarray,
     samples: int,
-    cache: dict[Any, Points] | None,
+    cache: dict[Any, Any] | None,
     limits: bool,
     arm_memo: dict[Any, Any] | None,
 ) -> _Sampled:
@@ -408,16 +417,30 @@ def _sampled(
     ends = row_ratios(pb, s[1:], end.torques, end.wrenches, end.internal, end.qd, end.qdd, limits)
     worst = np.maximum(nodes.ratio[:-1].max(axis=1), ends.ratio.max(axis=1))
 
-    def inside(ks: np.ndarray, m: int) -> RowRatios:
+    def at(ks: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         f = np.tile(np.arange(1, m + 1) / (m + 1.0), ks.size)
         kq = np.repeat(ks, m)
-        sq = s[kq] + f * (s[kq + 1] - s[kq])
+        return f, kq, s[kq] + f * (s[kq + 1] - s[kq])
+
+    def prepare(ks: np.ndarray, m: int) -> None:
+        if cache is None:
+            return
+        sq = at(ks, m)[2]
+        pts = cache.get(sq.tobytes())
+        if pts is None:
+            pts = cache[sq.tobytes()] = build_points(pb, sq)
+        cache[("superset", m)] = (ks, pts)
+
+    def inside(ks: np.ndarray, m: int) -> RowRatios:
+        f, kq, sq = at(ks, m)
         key = sq.tobytes()
         pts = None if cache is None else cache.get(key)
         if pts is None:
+            pts = _from_superset(cache, ks, m, sq)
+        if pts is None:
             pts = build_points(pb, sq)
-            if cache is not None:
-                cache[key] = pts
+        if cache is not None:
+            cache[key] = pts
         if pts.payload != pb.payload:  # the cache holds another payload's: this one's wrench
             own = None if cache is None else cache.get((key, pb.payload))
             pts = own if own is not None else points_for(pts, pb)
@@ -432,7 +455,27 @@ def _sampled(
     mid = inside(np.arange(N - 1), samples)
     parts.append(mid)
     inner = mid.ratio.reshape(N - 1, samples, mid.ratio.shape[1])
-    return _Sampled(parts, worst, nodes.ratio[:-1], inner, ends.ratio, inside)
+    return _Sampled(parts, worst, nodes.ratio[:-1], inner, ends.ratio, inside, prepare)
+
+
+def _from_superset(
+    cache: dict[Any, Any] | None, ks: np.ndarray, m: int, sq: np.ndarray
+) -> Points | None:
+    """The points ``sq`` (``m`` samples in each interval ``ks``) taken from the cache's
+    points of a superset of intervals (:meth:`_Sampled.prepare`: each point's numbers
+    are those made for it alone), or ``None`` where it holds no such superset (of this
+    grid: the points' ``s`` must be ``sq``)."""
+    got = None if cache is None else cache.get(("superset", m))
+    if got is None:
+        return None
+    sup, pts = got
+    pos = np.searchsorted(sup, ks)
+    if np.any(pos >= sup.size) or np.any(sup[np.minimum(pos, sup.size - 1)] != ks):
+        return None
+    idx = (pos[:, None] * m + np.arange(m)[None, :]).reshape(-1)
+    if not np.array_equal(pts.s[idx], sq):  # another grid's intervals
+        return None
+    return points_subset(pts, idx)
 
 
 def refine_grid(s: np.ndarray, bad: np.ndarray, parts: np.ndarray | int = 2) -> np.ndarray:

@@ -22,6 +22,7 @@ __all__ = [
     "build_points",
     "points_for",
     "points_of",
+    "points_subset",
 ]
 
 
@@ -103,6 +104,21 @@ def build_points(pb: Problem, s: np.ndarray) -> Points:
         wrench=kind.panel_wrench(sc, ps, pb.payload),
         path=ps,
         payload=pb.payload,
+    )
+
+
+def points_subset(pts: Points, idx: np.ndarray) -> Points:
+    """``pts`` at its points ``idx`` only: every per-point array (first axis of length
+    ``M``) of the kinematics, the grasp action, the wrench and the path samples taken
+    (each point's numbers are its own: the same as made for those points alone)."""
+    M = pts.s.shape[0]
+    return dataclasses.replace(
+        pts,
+        **{
+            f.name: _cut(getattr(pts, f.name), idx, M)
+            for f in dataclasses.fields(pts)
+            if f.name not in ("index", "arms", "payload")
+        },
     )
 
 

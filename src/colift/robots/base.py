@@ -248,11 +248,16 @@ class RobotKind(Protocol):
         The ``[[robots]]`` keys that mark a table as this kind's (any one of them).
     object_keys
         The ``[object]`` fields its panel reads (``mass`` and ``inertia`` required).
+    pointwise
+        Whether :meth:`sample` gives each path point the same numbers whatever other
+        points it is asked with (closed-form IK: the check may take the points of some
+        intervals from those of more; a numeric IK seeded along the path may not).
     """
 
     name: str
     w: int
     spec_type: type
+    pointwise: bool
 
     # ------------------------------------------------------------ layout and models
     def index(self, robots: Sequence[Any]) -> RobotIndex:

@@ -21,22 +21,19 @@ same profile as every row listed, up to round-off.
 
 from __future__ import annotations
 
-import hashlib
 import logging
-import math
-import threading
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
 from .. import native
-from .eliminate import facet_normals
+from .cut_store import CutStore, slots
 from .groups import row_groups
 from .interval import x_interval
 from .profile import Profile
 from .reachability import reachability
-from .rows import BoxRows, Rows, sddot_bounds, sddot_bounds_at, with_rows_ahead
+from .rows import Rows, sddot_bounds, sddot_bounds_at, with_rows_ahead
+from .shared_rows import SharedRows, shared_rows
 
 __all__ = [
     "CUT_RTOL",
@@ -53,125 +50,6 @@ log = logging.getLogger(__name__)
 CUT_RTOL = 1e-11
 #: cutting rounds per question before :class:`CutStages` hands it to its fallback
 MAX_ROUNDS = 60
-
-
-@dataclass(frozen=True)
-class SharedRows:
-    """Rows in ``g`` groups of one η-coefficient each, ``P`` members at most (fewer are
-    padded by repeating the first).
-
-    ``lo``, ``hi`` (3, N, g, P): the coefficients of ``u``, ``x`` and ``1`` of each
-    member's ``lo − y`` and ``hi − y``; ``nu`` (N, F, g): the facet normals, both signs.
-    """
-
-    lo: np.ndarray
-    hi: np.ndarray
-    nu: np.ndarray
-
-    @property
-    def nu_pos(self) -> np.ndarray:
-        return self._parts()[0]
-
-    @property
-    def nu_neg(self) -> np.ndarray:
-        return self._parts()[1]
-
-    @property
-    def nu_both(self) -> np.ndarray:
-        """``[max(ν, 0), min(ν, 0)]`` side by side, (N, F, 2g)."""
-        return self._parts()[2]
-
-    def _parts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        got = self.__dict__.get("_nu_parts")
-        if got is None:
-            got = _signed_parts(self.nu)
-            object.__setattr__(self, "_nu_parts", got)
-        return got  # type: ignore[no-any-return]
-
-    @property
-    def by_member(self) -> tuple[np.ndarray, np.ndarray]:
-        """``lo`` and ``hi`` by member, the stages last: (P, 3, g, N) each (contiguous)."""
-        got = self.__dict__.get("_by_member")
-        if got is None:
-            got = tuple(np.ascontiguousarray(a.transpose(3, 0, 2, 1)) for a in (self.lo, self.hi))
-            object.__setattr__(self, "_by_member", got)
-        return got  # type: ignore[no-any-return]
-
-    @property
-    def N(self) -> int:
-        return int(self.lo.shape[1])
-
-
-def shared_rows(box: BoxRows, max_facets: int | None = None) -> SharedRows | None:
-    """``box`` as :class:`SharedRows`, or ``None`` where no two rows share their
-    η-coefficients, a group's are zero, a bound is not finite, or the groups would have
-    more than ``max_facets`` facets (both signs, ``2·C(g, k + 1)``).
-
-    Raises
-    ------
-    EliminationError
-        Where the groups' η-coefficients have rank below ``k`` (the stage LPs apply).
-    """
-    groups = row_groups(box)
-    N, m, k = box.D.shape
-    if len(groups) == m:
-        return None
-    if max_facets is not None and 2 * math.comb(len(groups), k + 1) > max_facets:
-        return None
-    first = np.array([g[0][0] for g in groups])
-    if not np.all(np.any(box.D[:, first, :] != 0, axis=(0, 2))):
-        return None
-    P = max(len(g) for g in groups)
-    rows = np.array([[r for r, _ in g] + [g[0][0]] * (P - len(g)) for g in groups])
-    sign = np.array([[s for _, s in g] + [1] * (P - len(g)) for g in groups])
-    # lo − y and hi − y of every row, per coefficient of (u, x, 1): (3, N, m) each
-    low = np.stack([-box.A, box.mid1 - box.rad1 - box.Bx, box.mid0 - box.rad0 - box.C])
-    high = np.stack([-box.A, box.mid1 + box.rad1 - box.Bx, box.mid0 + box.rad0 - box.C])
-    if not (np.isfinite(low).all() and np.isfinite(high).all()):
-        return None
-    lo, hi = low[:, :, rows], high[:, :, rows]  # (3, N, g, P)
-    if (sign < 0).any():  # a row of the opposite sign reads −hi ≤ −y + Dη ≤ −lo
-        flip = sign < 0
-        lo, hi = np.where(flip, -hi, lo), np.where(flip, -lo, hi)
-    nu, parts = _normals(np.ascontiguousarray(box.D[:, first, :]))
-    sh = SharedRows(lo=lo, hi=hi, nu=nu)
-    object.__setattr__(sh, "_nu_parts", parts)
-    return sh
-
-
-def _signed_parts(nu: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``max(ν, 0)``, ``min(ν, 0)`` and the two side by side (:attr:`SharedRows.nu_both`)."""
-    mp, mm = np.maximum(nu, 0.0), np.minimum(nu, 0.0)
-    return mp, mm, np.ascontiguousarray(np.concatenate([mp, mm], axis=2))
-
-
-#: the facet normals (both signs, and their parts: :func:`_signed_parts`) of the last
-#: two η-coefficient arrays, by their bytes (the replan of a refinement by tightening
-#: has the same ``D``); none whose arrays take more than :data:`NORMALS_MAX_BYTES`
-_NORMALS: dict[bytes, tuple[np.ndarray, tuple[np.ndarray, ...]]] = {}
-_NORMALS_LOCK = threading.Lock()
-NORMALS_MAX_BYTES = 32_000_000
-
-
-def _normals(D: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """:func:`~colift.topp.eliminate.facet_normals` ``ν`` of ``D`` with ``−ν`` after
-    them, and their :func:`_signed_parts`; remembered (read-only)."""
-    key = hashlib.blake2b(D.tobytes(), digest_size=16).digest() + repr(D.shape).encode()
-    with _NORMALS_LOCK:
-        got = _NORMALS.get(key)
-    if got is not None:
-        return got  # type: ignore[return-value]
-    nu = facet_normals(D)
-    nu = np.concatenate([nu, -nu], 1)
-    parts = _signed_parts(nu)
-    for a in (nu, *parts):
-        a.setflags(write=False)
-    if sum(a.nbytes for a in (nu, *parts)) <= NORMALS_MAX_BYTES:
-        with _NORMALS_LOCK:
-            while len(_NORMALS) >= 2:
-                _NORMALS.pop(next(iter(_NORMALS)))
-            _NORMALS[key] = (nu, parts)
-    return nu, parts
 
 
 def exact_conditions(
@@ -193,7 +71,7 @@ def exact_conditions(
     few points at once), so each stage's normals are read once, not once per point (the
     same products, term by term, as point by point)."""
     stages, at = np.unique(n, return_inverse=True)
-    slot = _slots(n)
+    slot = slots(n)
     shape = (stages.size, int(slot.max(initial=-1)) + 1)
     lo, hi = sh.by_member
     L, pl_all = _envelope(lo, n, u, x, np.greater, backend)  # (g, t) each
@@ -307,105 +185,12 @@ def _members(
     return out[0], out[1]
 
 
-def _slots(st: np.ndarray) -> np.ndarray:
-    """Each entry's rank among the equal entries of ``st`` before it (t,)."""
-    if not st.size:
-        return np.zeros(0, dtype=int)
-    order = np.argsort(st, kind="stable")
-    s = st[order]
-    start = np.r_[True, s[1:] != s[:-1]]
-    rank = np.arange(s.size) - np.maximum.accumulate(np.where(start, np.arange(s.size), 0))
-    out = np.empty_like(rank)
-    out[order] = rank
-    return out
-
-
 def _seed(sh: SharedRows) -> np.ndarray:
     """Every facet's row at every stage with the payloads that bind at rest, (N, F, 3)."""
     lv, hv = sh.lo[2], sh.hi[2]  # at (u, x) = (0, 0)
     pl, ph = np.argmax(lv, axis=2), np.argmin(hv, axis=2)
     cl, ch = _members(sh, np.arange(sh.N), pl, ph)  # (N, g, 3) each
     return np.asarray(sh.nu_pos @ cl + sh.nu_neg @ ch)
-
-
-class _Cuts:
-    """Rows per stage, padded to one width with the trivial row ``−1 ≤ 0``: the
-    coefficients of ``u``, ``x`` and ``1``, (N, width) each. An addition makes new
-    arrays, so the :class:`Rows` handed out (no copies) never change.
-
-    With ``d2`` (``2Δ_i``, (N − 1,): interpolation) the store also keeps each row
-    written in the previous stage's variables, ``gu + 2Δ_{i−1} gx``, ``gx``, ``g0``
-    (:meth:`ahead`: the part :func:`~colift.topp.rows.with_rows_ahead` adds, the same
-    numbers), kept up with every addition instead of formed again each time."""
-
-    def __init__(self, N: int, d2: np.ndarray | None = None) -> None:
-        self.g = tuple(np.zeros((N, 0)) for _ in range(3))
-        self.a = self.g
-        self.count = np.zeros(N, dtype=int)
-        self.d2 = d2
-
-    def _shifted(self, st: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The stages ``st − 1`` of the rows of stages ``st ≥ 1`` and those rows written
-        there."""
-        assert self.d2 is not None
-        keep = st >= 1
-        prev = st[keep] - 1
-        r = rows[keep]
-        out = np.empty_like(r)
-        out[:, 0] = r[:, 0] + self.d2[prev] * r[:, 1]
-        out[:, 1], out[:, 2] = r[:, 1], r[:, 2]
-        return prev, out
-
-    def seed(self, rows: np.ndarray) -> None:
-        """Start with ``rows`` (N, F, 3): ``F`` rows at every stage (no rows yet)."""
-        self.g = tuple(np.ascontiguousarray(rows[..., c], dtype=float) for c in range(3))
-        self.count[:] = rows.shape[1]
-        if self.d2 is not None:
-            gu, gx, g0 = self.g
-            d2 = self.d2[:, None]
-            last = np.zeros((1, gu.shape[1]))
-            self.a = (
-                np.concatenate([gu[1:] + d2 * gx[1:], last]),
-                np.concatenate([gx[1:], last]),
-                np.concatenate([g0[1:], last - 1.0]),
-            )
-
-    def add(self, st: np.ndarray, rows: np.ndarray) -> int:
-        """Add ``rows[t]`` (coefficients of ``(u, x, 1)``) to stage ``st[t]``; returns
-        how many."""
-        if not st.size:
-            return 0
-        slot = self.count[st] + _slots(st)
-        N, w = self.g[0].shape
-        width = max(int(slot.max()) + 1, w)
-        self.g = _widened(self.g, width, st, slot, rows)
-        if self.d2 is not None:
-            prev, shifted = self._shifted(st, rows)
-            self.a = _widened(self.a, width, prev, slot[st >= 1], shifted)
-        np.add.at(self.count, st, 1)
-        return int(st.size)
-
-    def rows(self) -> Rows:
-        return Rows(gu=self.g[0], gx=self.g[1], g0=self.g[2])
-
-    def ahead(self) -> Rows:
-        """Each stage's next point's rows in its own variables (the last: trivial)."""
-        return Rows(gu=self.a[0], gx=self.a[1], g0=self.a[2])
-
-
-def _widened(
-    g: tuple[np.ndarray, ...], width: int, st: np.ndarray, slot: np.ndarray, rows: np.ndarray
-) -> tuple[np.ndarray, ...]:
-    """New arrays of ``width`` columns holding ``g`` and ``rows[t]`` at ``(st[t],
-    slot[t])``, the rest padded with the trivial row."""
-    N, w = g[0].shape
-    out = []
-    for c, old in enumerate(g):
-        new = np.full((N, width), -1.0 if c == 2 else 0.0)
-        new[:, :w] = old
-        new[st, slot] = rows[:, c]
-        out.append(new)
-    return tuple(out)
 
 
 def _mid(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -461,7 +246,7 @@ class CutStages:
         self._d2 = None if grid is None else 2.0 * np.diff(np.asarray(grid, dtype=float))
         self._fallback_make = fallback
         self._fallback: object | None = None
-        self._cuts = _Cuts(shared.N, self._d2)
+        self._cuts = CutStore(shared.N, self._d2)
         #: the fixed rows ahead, formed once (interpolation)
         self._fixed_ahead: Rows | None = None
         if fixed is not None and self._d2 is not None:

@@ -42,6 +42,7 @@ class PlanarKind:
     name = "planar"
     w = 3
     spec_type = Robot
+    pointwise = True  # closed-form IK point by point
 
     def index(self, robots: Sequence[Robot]) -> RobotIndex:
         return RobotIndex(

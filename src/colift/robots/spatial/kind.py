@@ -106,6 +106,9 @@ class SpatialKind:
     name = "spatial"
     w = 6
     spec_type = SpatialRobot
+    # a numeric IK seeded from the grid and iterated for a batch at once: a point's
+    # last digits depend on the others asked with it
+    pointwise = False
 
     def index(self, robots: Sequence[SpatialRobot]) -> RobotIndex:
         return RobotIndex(
