@@ -8,11 +8,16 @@ interval's ends; the 8 corners of mass × COM x × inertia scale; 16 corners wit
 and 10 cases), each strategy's best wall time with the continuous-time check over
 ``--repeat`` runs (wall, and CPU time of this process: less sensitive to a loaded
 machine), T (every digit), the stage solver (``optimal_method``: ``eliminate``,
-``cuts`` or ``lp``) and the ratio to the nominal plan of the strategy (issue 19's
-target: the robust ``optimal`` of 9 payloads within 3x); up to 9 payloads ``optimal``
-also runs with ``optimal_method = "lp"``, the stage LPs the cutting planes replace (the
-same T to the last digits); toppra's TOPP on the nominal ``none`` rows in the same run
-is the yardstick.
+``cuts`` or ``lp``), the scheme (``interpolation`` or ``collocation``) and the ratio to
+the nominal plan of the strategy (issue 19's target: the robust ``optimal`` of 9
+payloads within 3x). Each row's runs alternate with as many runs of the nominal plan of
+its strategy, and the row is divided by the best of those: both see the same phases of
+a machine whose speed moves (on the 2-core machine used, by up to 2x within minutes).
+Up to 9 payloads ``optimal`` also runs with ``optimal_method = "lp"``, the stage LPs the
+cutting planes replace; they have one η per stage and plan with collocation and a
+refinement round (the cuts, with ``discretization = "collocation"``, give their T to the
+last digits). toppra's TOPP on the nominal ``none`` rows in the same run is the
+yardstick.
 
 Table 2: the robust plans of ``paper-uncertain`` (its 9 payloads) evaluated for
 ``--samples`` payloads drawn uniformly inside its box (mass, COM, inertia scale): the
@@ -53,18 +58,27 @@ SETS = {
 }
 
 
-def best_of_cpu(fn, repeat: int) -> tuple[float, float, object]:
+def _timed(fn) -> tuple[float, float, object]:
+    t0, c0 = time.perf_counter(), time.process_time()
+    res = fn()
+    return time.perf_counter() - t0, time.process_time() - c0, res
+
+
+def best_of_cpu(fn, repeat: int, other=None) -> tuple[float, float, object, float, float]:
     """Best wall time and best CPU time of this process (less sensitive to other
-    processes on the machine) of ``repeat`` calls, and the result of the fastest call."""
+    processes on the machine) of ``repeat`` calls, the result of the fastest call, and
+    the best wall and CPU times of ``other``, called after each (``inf`` without)."""
     best, cpu, out = np.inf, np.inf, None
+    o_best = o_cpu = np.inf
     for _ in range(repeat):
-        t0, c0 = time.perf_counter(), time.process_time()
-        res = fn()
-        el, cp = time.perf_counter() - t0, time.process_time() - c0
+        el, cp, res = _timed(fn)
         cpu = min(cpu, cp)
         if el < best:
             best, out = el, res
-    return best, cpu, out
+        if other is not None:
+            el, cp, _ = _timed(other)
+            o_best, o_cpu = min(o_best, el), min(o_cpu, cp)
+    return best, cpu, out, o_best, o_cpu
 
 
 def growth(repeat: int) -> None:
@@ -76,11 +90,10 @@ def growth(repeat: int) -> None:
         f"toppra TOPP on the nominal none rows: {t_tp * 1e3:.1f} ms"
     )
     print(
-        f"{'payloads':>8} {'strategy':>8} {'solver':>9} {'T [s]':>20} {'plan ms':>8} "
-        f"{'x nominal':>9} {'cpu ms':>7} {'x nominal':>9} {'x toppra':>8} {'rounds':>6}"
+        f"{'payloads':>8} {'strategy':>8} {'solver':>9} {'scheme':>13} {'T [s]':>20} "
+        f"{'plan ms':>8} {'nominal':>7} {'x nominal':>9} {'cpu ms':>7} {'x nominal':>9} "
+        f"{'x toppra':>8} {'rounds':>6}"
     )
-    nominal: dict[str, float] = {}
-    nominal_cpu: dict[str, float] = {}
     for fields in SETS.values():
         sc = replace(base, **fields)
         runs = [("none", sc), ("optimal", sc)]
@@ -88,15 +101,16 @@ def growth(repeat: int) -> None:
             # the stage LPs on the same set: the solver the cutting planes replace
             runs.append(("optimal", sc.with_planner(optimal_method="lp")))
         for st, s in runs:
-            t, c, res = best_of_cpu(lambda s=s, st=st: plan(s, st), repeat)
-            nominal.setdefault(st, t)
-            nominal_cpu.setdefault(st, c)
+            nominal = None if not sc.payloads[1:] else (lambda st=st: plan(base, st))
+            t, c, res, tn, cn = best_of_cpu(lambda s=s, st=st: plan(s, st), repeat, nominal)
+            tn, cn = (t, c) if nominal is None else (tn, cn)
             cc = res.continuous_check
             how = res.extras.get("optimal_method", "rows")
+            scheme = res.extras.get("discretization", "-")
             print(
-                f"{len(sc.payloads):>8} {st:>8} {how:>9} {res.traversal_time!r:>20} "
-                f"{t * 1e3:>8.1f} {t / nominal[st]:>9.2f} {c * 1e3:>7.1f} "
-                f"{c / nominal_cpu[st]:>9.2f} {t / t_tp:>8.2f} {cc.refinements if cc else 0:>6}"
+                f"{len(sc.payloads):>8} {st:>8} {how:>9} {scheme:>13} "
+                f"{res.traversal_time!r:>20} {t * 1e3:>8.1f} {tn * 1e3:>7.1f} {t / tn:>9.2f} "
+                f"{c * 1e3:>7.1f} {c / cn:>9.2f} {t / t_tp:>8.2f} {cc.refinements if cc else 0:>6}"
             )
 
 

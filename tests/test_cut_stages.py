@@ -404,40 +404,49 @@ def test_a_planted_bug_in_the_conditions_is_caught(bug) -> None:
 
 
 def test_the_cuts_handed_out_never_change() -> None:
-    """Rows handed out by the cut solver's store are not copies, so an addition makes
-    new arrays: the rows handed out before stay as they were, the new ones hold them
-    and the additions (at their stages, the rest padded with ``−1 ≤ 0``)."""
+    """The store keeps its rows in buffers that grow: each addition lands at its stage
+    (the rest padded with ``−1 ≤ 0``), through a growth of the buffers too; the rows
+    the solver hands out are its own arrays, which later cuts do not change."""
     _cuts_stay(envelope)
 
 
 def _cuts_stay(env: types.ModuleType) -> None:
     cuts = env.CutStore(4)
     cuts.seed(np.arange(24.0).reshape(4, 2, 3))
-    before = cuts.rows()
-    kept = [a.copy() for a in (before.gu, before.gx, before.g0)]
-    for st in (np.array([1, 1, 3]), np.array([0])):  # the store widens, then does not
+    for st in (np.array([1, 1, 3]), np.array([0]), np.array([2, 2, 2])):  # grows twice
         rows = np.arange(3.0 * st.size).reshape(-1, 3) + 100.0
         assert cuts.add(st, rows) == st.size
-        for a, b in zip((before.gu, before.gx, before.g0), kept, strict=True):
-            np.testing.assert_array_equal(a, b)
-        before = cuts.rows()
-        kept = [a.copy() for a in (before.gu, before.gx, before.g0)]
-        assert before.gu.shape == (4, 4)
     r = cuts.rows()
-    np.testing.assert_array_equal(r.gu[1, 2:], [100.0, 103.0])  # stage 1: two rows
-    np.testing.assert_array_equal(r.g0[3], [20.0, 23.0, 108.0, -1.0])  # one, then padding
-    np.testing.assert_array_equal(r.gx[0], [1.0, 4.0, 101.0, 0.0])  # the later addition
-    np.testing.assert_array_equal(r.g0[2, 2:], [-1.0, -1.0])  # none: padding
+    assert r.gu.shape == (4, 5)
+    np.testing.assert_array_equal(r.gu[1, 2:], [100.0, 103.0, 0.0])  # stage 1: two rows
+    np.testing.assert_array_equal(r.g0[3], [20.0, 23.0, 108.0, -1.0, -1.0])  # one, padding
+    np.testing.assert_array_equal(r.gx[0], [1.0, 4.0, 101.0, 0.0, 0.0])  # the later one
+    np.testing.assert_array_equal(r.g0[2, 2:], [102.0, 105.0, 108.0])  # three, past 4
+    np.testing.assert_array_equal(r.gu[:, :2], np.arange(0.0, 24.0, 3).reshape(4, 2))
+    box, s = _box(_three(21))
+    st = env.CutStages(env.shared_rows(box), grid=s)
+    st.interval(CAP)
+    handed = [st._all(), st._stage()]
+    kept = [(h.gu.copy(), h.gx.copy(), h.g0.copy()) for h in handed]
+    st.reachability(s, x_cap=CAP)
+    assert st._all().m > handed[0].m  # more cuts since
+    for h, k in zip(handed, kept, strict=True):
+        for a, b in zip((h.gu, h.gx, h.g0), k, strict=True):
+            np.testing.assert_array_equal(a, b)
 
 
 CUTS_MUTATIONS = {
-    "an addition written into the rows handed out": (
-        "new[:, :w] = old",
-        "new = old if old.shape[1] == width else np.concatenate([old, new[:, w:]], 1)",
+    "the rows handed out the store's own": (
+        "return Rows(gu=cuts.gu.copy(), gx=cuts.gx.copy(), g0=cuts.g0.copy())",
+        "return cuts",
     ),
     "the padding of the constant term 0": (
-        "new = np.full((N, width), -1.0 if c == 2 else 0.0)",
-        "new = np.full((N, width), 0.0)",
+        "return np.zeros((N, cap)), np.zeros((N, cap)), np.full((N, cap), -1.0)",
+        "return np.zeros((N, cap)), np.zeros((N, cap)), np.zeros((N, cap))",
+    ),
+    "grown buffers without their rows": (
+        "new[:, :width] = old[:, :width]",
+        "new[:, :width] = 0.0",
     ),
 }
 
@@ -712,16 +721,16 @@ AHEAD_MUTATIONS = {
         "return Rows.stack(self.fixed, cuts, ahead)",
     ),
     "the cuts ahead at their own stage": (
-        "self.a = _widened(self.a, width, prev, slot[st >= 1], shifted)",
-        "self.a = _widened(self.a, width, prev + 1, slot[st >= 1], shifted)",
+        "self._a[c][prev, slot[st >= 1]] = shifted[:, c]",
+        "self._a[c][prev + 1, slot[st >= 1]] = shifted[:, c]",
     ),
     "the cuts ahead without the shift 2Δ ẋ": (
         "out[:, 0] = r[:, 0] + self.d2[prev] * r[:, 1]",
         "out[:, 0] = r[:, 0]",
     ),
     "the seed's rows not ahead": (
-        "np.concatenate([gu[1:] + d2 * gx[1:], last]),",
-        "np.concatenate([gu[1:], last]),",
+        "self._a[0][:-1, :F] = gu[1:] + d2 * gx[1:]",
+        "self._a[0][:-1, :F] = gu[1:]",
     ),
     "the passes' ends ahead not asked": (
         "return self._with_ahead(U[:3], X[:3], OPTIMA[:3])",
@@ -768,7 +777,7 @@ def test_a_planted_bug_in_the_interpolation_is_caught(bug, request) -> None:
 def _ahead_store_matches(env: types.ModuleType = envelope) -> None:
     """The store's rows ahead, seeded and after additions at every kind of stage (the
     first, the last, several at one), are :func:`with_rows_ahead` of its rows, to the
-    bit, and the rows handed out before an addition do not change."""
+    bit (through a growth of the buffers too)."""
     from colift.topp.rows import with_rows_ahead
 
     rng = np.random.default_rng(5)
@@ -777,11 +786,8 @@ def _ahead_store_matches(env: types.ModuleType = envelope) -> None:
     d2 = 2.0 * np.diff(s)
     cuts = env.CutStore(N, d2)
     cuts.seed(rng.normal(size=(N, 2, 3)))
-    for st in (np.array([0, 3, 3, N - 1]), np.array([1, N - 1])):
-        before = cuts.ahead()
-        kept = before.gu.copy()
+    for st in (np.array([0, 3, 3, N - 1]), np.array([1, N - 1]), np.array([2, 2, 2, 2])):
         cuts.add(st, rng.normal(size=(st.size, 3)))
-        np.testing.assert_array_equal(before.gu, kept)
         want = with_rows_ahead(cuts.rows(), d2 / 2.0)
         got = cuts.ahead()
         m = cuts.rows().m

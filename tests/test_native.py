@@ -558,3 +558,43 @@ def test_the_new_kernels_refuse_bad_input():
         _passes.envelope(2, 1, 4, 2, coef, n.astype(float), np.zeros(2), np.zeros(2), True, o, w)
     with pytest.raises(ValueError, match="which must be 2 contiguous int64"):
         _passes.envelope(2, 1, 4, 2, coef, n, np.zeros(2), np.zeros(2), True, o, o)
+
+
+@needs_c
+def test_compiled_and_numpy_cut_rows_are_equal():
+    """The rows of chosen exact conditions (facets and each group's own ``L − H``) of a
+    payload set's stages: compiled and numpy to the bit, a facet's against its sum by
+    hand; an out-of-range member is refused."""
+    import tomllib
+    from importlib import resources
+
+    from colift import build_problem, scenario_from_dict
+    from colift.topp.envelope import choice_rows
+    from colift.topp.shared_rows import shared_rows
+
+    d = tomllib.loads(resources.files("colift.scenarios").joinpath("paper.toml").read_text())
+    d["grid"] = {"points": 21}
+    d["object"]["uncertainty"] = {"mass": [17.0, 26.0], "com": [[-0.06, 0.06], [0.0, 0.0]]}
+    sh = shared_rows(torque_box(build_problem(scenario_from_dict(d))))
+    N, F, g = sh.nu_pos.shape
+    P = sh.lo.shape[3]
+    rng = np.random.default_rng(11)
+    t = 300
+    st, c = rng.integers(0, N, t), rng.integers(0, F + g, t)
+    pl, ph = rng.integers(0, P, (t, g)), rng.integers(0, P, (t, g))
+    assert (c >= F).any() and (c < F).any()
+    got = choice_rows(sh, (st, c, pl, ph), "c")
+    assert np.array_equal(got, choice_rows(sh, (st, c, pl, ph), "python"))
+    i = int(np.flatnonzero(c < F)[0])
+    lo = [sh.lo[:, st[i], j, pl[i, j]] for j in range(g)]  # (3,) each
+    hi = [sh.hi[:, st[i], j, ph[i, j]] for j in range(g)]
+    want = sum(
+        sh.nu_pos[st[i], c[i], j] * lo[j] + sh.nu_neg[st[i], c[i], j] * hi[j] for j in range(g)
+    )
+    np.testing.assert_allclose(got[i], want, rtol=1e-12, atol=1e-12)
+    j = int(np.flatnonzero(c >= F)[0])
+    k = c[j] - F
+    assert np.array_equal(got[j], sh.lo[:, st[j], k, pl[j, k]] - sh.hi[:, st[j], k, ph[j, k]])
+    pl[5, 0] = P
+    with pytest.raises(ValueError, match="condition 5 names"):
+        choice_rows(sh, (st, c, pl, ph), "c")

@@ -444,7 +444,97 @@ static PyObject *envelope(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/*
+ * cut_rows(P, g, N, F, t, lo, hi, nu_pos, nu_neg, st, c, pl, ph, out) -> None
+ *
+ * colift.topp.envelope.choice_rows: the rows (t, 3) of the exact conditions c[i] at
+ * stages st[i] with the members pl[i, j] (lower bounds) and ph[i, j] (upper) of each
+ * group j. lo, hi (P, 3, g, N) are the members' coefficients of (u, x, 1), nu_pos,
+ * nu_neg (N, F, g) the facets' positive and negative parts. A facet (c < F) is
+ * sum_j nu_pos lo + sum_j nu_neg hi, each sum from 0 in the order of j (numpy's
+ * einsum's); a group's own condition (c = F + j) is lo_j - hi_j. Indices out of range
+ * are refused.
+ */
+static PyObject *cut_rows(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *o[9];
+    Py_ssize_t P, g, N, F, t;
+    if (!PyArg_ParseTuple(args, "nnnnnOOOOOOOOO", &P, &g, &N, &F, &t, &o[0], &o[1], &o[2],
+                          &o[3], &o[4], &o[5], &o[6], &o[7], &o[8]))
+        return NULL;
+    if (P < 1 || g < 1 || F < 0 || t < 0 || !sizes_ok(N, 3 * g) || !sizes_ok(P, 3 * g * N) ||
+        !sizes_ok(N, F * g) || (t > 0 && !sizes_ok(t, g))) {
+        if (!PyErr_Occurred())
+            PyErr_Format(PyExc_ValueError, MODULE_NAME ": bad sizes P = %zd, g = %zd", P, g);
+        return NULL;
+    }
+    Py_buffer v[9];
+    int got = 0, fail = 0;
+    const Py_ssize_t sizes[9] = {P * 3 * g * N, P * 3 * g * N, N * F * g, N * F * g,
+                                 t, t, t * g, t * g, 3 * t};
+    const char *names[9] = {"lo", "hi", "nu_pos", "nu_neg", "st", "c", "pl", "ph", "out"};
+    const int index[9] = {0, 0, 0, 0, 1, 1, 1, 1, 0};
+    for (; got < 9; got++) {
+        const int r = index[got] ? get_index(o[got], &v[got], sizes[got], 0, names[got])
+                                 : get(o[got], &v[got], sizes[got], got == 8, names[got]);
+        if (r < 0) {
+            fail = 1;
+            break;
+        }
+    }
+    Py_ssize_t bad = -1;
+    if (!fail) {
+        const double *lo = v[0].buf, *hi = v[1].buf, *np_ = v[2].buf, *nn = v[3].buf;
+        const long long *st = v[4].buf, *c = v[5].buf, *pl = v[6].buf, *ph = v[7].buf;
+        double *out = v[8].buf;
+        for (Py_ssize_t i = 0; i < t && bad < 0; i++) {
+            if (st[i] < 0 || st[i] >= N || c[i] < 0 || c[i] >= F + g)
+                bad = i;
+            for (Py_ssize_t j = 0; j < g && bad < 0; j++)
+                if (pl[i * g + j] < 0 || pl[i * g + j] >= P || ph[i * g + j] < 0 ||
+                    ph[i * g + j] >= P)
+                    bad = i;
+        }
+        if (bad < 0) {
+            Py_BEGIN_ALLOW_THREADS
+            const Py_ssize_t sk = g * N, sp = 3 * g * N;
+            for (Py_ssize_t i = 0; i < t; i++) {
+                const Py_ssize_t s = st[i];
+                const long long *PL = pl + i * g, *PH = ph + i * g;
+                for (Py_ssize_t k = 0; k < 3; k++) {
+                    double row;
+                    if (c[i] < F) {
+                        const double *a = np_ + (s * F + c[i]) * g, *b = nn + (s * F + c[i]) * g;
+                        double up = 0.0, down = 0.0;
+                        for (Py_ssize_t j = 0; j < g; j++)
+                            up += a[j] * lo[PL[j] * sp + k * sk + j * N + s];
+                        for (Py_ssize_t j = 0; j < g; j++)
+                            down += b[j] * hi[PH[j] * sp + k * sk + j * N + s];
+                        row = up + down;
+                    } else {
+                        const Py_ssize_t j = c[i] - F;
+                        row = lo[PL[j] * sp + k * sk + j * N + s] - hi[PH[j] * sp + k * sk + j * N + s];
+                    }
+                    out[3 * i + k] = row;
+                }
+            }
+            Py_END_ALLOW_THREADS
+        }
+    }
+    for (int k = 0; k < got; k++)
+        PyBuffer_Release(&v[k]);
+    if (fail)
+        return NULL;
+    if (bad >= 0) {
+        PyErr_Format(PyExc_ValueError, MODULE_NAME ": condition %zd names a stage, condition or "
+                     "member out of range", bad);
+        return NULL;
+    }
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
+    {"cut_rows", cut_rows, METH_VARARGS, "Rows of exact conditions with chosen members."},
     {"bounds_at", bounds_at, METH_VARARGS, "Admissible s-ddot range at one s-dot^2 per point."},
     {"envelope", envelope, METH_VARARGS, "Largest or smallest member of each group at points."},
     {"backward", backward, METH_VARARGS, "TOPP-RA backward pass (controllable sets)."},

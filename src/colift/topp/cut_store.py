@@ -25,8 +25,9 @@ def slots(st: np.ndarray) -> np.ndarray:
 
 class CutStore:
     """Rows per stage, padded to one width with the trivial row ``−1 ≤ 0``: the
-    coefficients of ``u``, ``x`` and ``1``, (N, width) each. An addition makes new
-    arrays, so the :class:`Rows` handed out (no copies) never change.
+    coefficients of ``u``, ``x`` and ``1``, (N, width) each (:meth:`rows`: views, valid
+    until the next addition; the solver hands out copies). The columns are kept in
+    buffers that grow by doubling, so an addition writes its rows only.
 
     With ``d2`` (``2Δ_i``, (N − 1,): interpolation) the store also keeps each row
     written in the previous stage's variables, ``gu + 2Δ_{i−1} gx``, ``gx``, ``g0``
@@ -34,10 +35,16 @@ class CutStore:
     numbers), kept up with every addition instead of formed again each time."""
 
     def __init__(self, N: int, d2: np.ndarray | None = None) -> None:
-        self.g = tuple(np.zeros((N, 0)) for _ in range(3))
-        self.a = self.g
+        self._g = _trivial(N, 0)
+        self._a = _trivial(N, 0)  # (interpolation only)
+        self.width = 0
         self.count = np.zeros(N, dtype=int)
         self.d2 = d2
+
+    @property
+    def g(self) -> tuple[np.ndarray, ...]:
+        """The coefficients of ``u``, ``x``, ``1`` of the rows, (N, width) views."""
+        return tuple(b[:, : self.width] for b in self._g)
 
     def _shifted(self, st: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The stages ``st − 1`` of the rows of stages ``st ≥ 1`` and those rows written
@@ -53,17 +60,19 @@ class CutStore:
 
     def seed(self, rows: np.ndarray) -> None:
         """Start with ``rows`` (N, F, 3): ``F`` rows at every stage (no rows yet)."""
-        self.g = tuple(np.ascontiguousarray(rows[..., c], dtype=float) for c in range(3))
-        self.count[:] = rows.shape[1]
+        N, F = rows.shape[:2]
+        self._g = _trivial(N, 2 * F)
+        for c in range(3):
+            self._g[c][:, :F] = rows[..., c]
+        self.width = F
+        self.count[:] = F
         if self.d2 is not None:
-            gu, gx, g0 = self.g
+            gu, gx, g0 = (b[:, :F] for b in self._g)
             d2 = self.d2[:, None]
-            last = np.zeros((1, gu.shape[1]))
-            self.a = (
-                np.concatenate([gu[1:] + d2 * gx[1:], last]),
-                np.concatenate([gx[1:], last]),
-                np.concatenate([g0[1:], last - 1.0]),
-            )
+            self._a = _trivial(N, 2 * F)
+            self._a[0][:-1, :F] = gu[1:] + d2 * gx[1:]
+            self._a[1][:-1, :F] = gx[1:]
+            self._a[2][:-1, :F] = g0[1:]
 
     def add(self, st: np.ndarray, rows: np.ndarray) -> int:
         """Add ``rows[t]`` (coefficients of ``(u, x, 1)``) to stage ``st[t]``; returns
@@ -71,33 +80,42 @@ class CutStore:
         if not st.size:
             return 0
         slot = self.count[st] + slots(st)
-        N, w = self.g[0].shape
-        width = max(int(slot.max()) + 1, w)
-        self.g = _widened(self.g, width, st, slot, rows)
+        width = max(int(slot.max()) + 1, self.width)
+        if width > self._g[0].shape[1]:
+            cap = max(width, 2 * self._g[0].shape[1])
+            self._g = _grown(self._g, cap, self.width)
+            if self.d2 is not None:
+                self._a = _grown(self._a, cap, self.width)
+        for c in range(3):
+            self._g[c][st, slot] = rows[:, c]
         if self.d2 is not None:
             prev, shifted = self._shifted(st, rows)
-            self.a = _widened(self.a, width, prev, slot[st >= 1], shifted)
+            for c in range(3):
+                self._a[c][prev, slot[st >= 1]] = shifted[:, c]
+        self.width = width
         np.add.at(self.count, st, 1)
         return int(st.size)
 
     def rows(self) -> Rows:
-        return Rows(gu=self.g[0], gx=self.g[1], g0=self.g[2])
+        gu, gx, g0 = self.g
+        return Rows(gu=gu, gx=gx, g0=g0)
 
     def ahead(self) -> Rows:
         """Each stage's next point's rows in its own variables (the last: trivial)."""
-        return Rows(gu=self.a[0], gx=self.a[1], g0=self.a[2])
+        gu, gx, g0 = (b[:, : self.width] for b in self._a)
+        return Rows(gu=gu, gx=gx, g0=g0)
 
 
-def _widened(
-    g: tuple[np.ndarray, ...], width: int, st: np.ndarray, slot: np.ndarray, rows: np.ndarray
-) -> tuple[np.ndarray, ...]:
-    """New arrays of ``width`` columns holding ``g`` and ``rows[t]`` at ``(st[t],
-    slot[t])``, the rest padded with the trivial row."""
-    N, w = g[0].shape
-    out = []
-    for c, old in enumerate(g):
-        new = np.full((N, width), -1.0 if c == 2 else 0.0)
-        new[:, :w] = old
-        new[st, slot] = rows[:, c]
-        out.append(new)
-    return tuple(out)
+def _trivial(N: int, cap: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Buffers of ``cap`` trivial rows ``0 u + 0 x − 1 ≤ 0`` per stage."""
+    return np.zeros((N, cap)), np.zeros((N, cap)), np.full((N, cap), -1.0)
+
+
+def _grown(
+    g: tuple[np.ndarray, ...], cap: int, width: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Buffers of ``cap`` columns holding the first ``width`` of ``g``, the rest trivial."""
+    out = _trivial(g[0].shape[0], cap)
+    for new, old in zip(out, g, strict=True):
+        new[:, :width] = old[:, :width]
+    return out

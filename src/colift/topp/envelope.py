@@ -140,13 +140,24 @@ def _envelope(
 Choice = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
-def choice_rows(sh: SharedRows, choice: Choice) -> np.ndarray:
+def choice_rows(
+    sh: SharedRows, choice: Choice, backend: native.Backend | None = None
+) -> np.ndarray:
     """The rows (t', 3; coefficients of ``(u, x, 1)``) of the exact conditions with the
     members of ``choice`` (:data:`Choice`). Whatever members are chosen, a row is implied
     by the exact conditions (each ``L_j`` is a maximum over the members, each ``H_j`` a
-    minimum), so it is a valid cut of any :class:`SharedRows` of the same shape."""
+    minimum), so it is a valid cut of any :class:`SharedRows` of the same shape.
+    Compiled (:mod:`colift.native`) or in numpy: the same sums in the same order."""
     st, c, pl, ph = choice
     F = sh.nu_pos.shape[1]
+    if native.backend(backend, "choice_rows") == "c" and st.size:
+        lo, hi = sh.by_member
+        P, _, g, N = lo.shape
+        out = np.empty((st.size, 3))
+        i64 = [np.ascontiguousarray(a, dtype=np.int64) for a in (st, c, pl, ph)]
+        nu = [native.f64(a) for a in (sh.nu_pos, sh.nu_neg)]
+        native.kernels().cut_rows(P, g, N, F, st.size, lo, hi, *nu, *i64, out)
+        return out
     # the members' coefficients once per run of conditions with the same stage and
     # members (a point's violated conditions come together), then one per condition
     if st.size:
@@ -274,9 +285,12 @@ class CutStages:
         return self._d2 is not None
 
     def _all(self) -> Rows:
-        """The rows of each point itself: the fixed rows and the cuts."""
+        """The rows of each point itself: the fixed rows and the cuts (new arrays: the
+        store's own change with its next addition)."""
         cuts = self._cuts.rows()
-        return cuts if self.fixed is None else Rows.stack(self.fixed, cuts)
+        if self.fixed is None:
+            return Rows(gu=cuts.gu.copy(), gx=cuts.gx.copy(), g0=cuts.g0.copy())
+        return Rows.stack(self.fixed, cuts)
 
     def _stage(self) -> Rows:
         """The rows of each stage: its point's, and with interpolation the next's."""
@@ -346,7 +360,7 @@ class CutStages:
         return self._add(choice(i, c)) > 0
 
     def _add(self, choice: Choice, rows: np.ndarray | None = None) -> int:
-        rows = choice_rows(self.shared, choice) if rows is None else rows
+        rows = choice_rows(self.shared, choice, self.backend) if rows is None else rows
         self.choices.append(choice)
         self._choice_rows.append(rows)
         return self._cuts.add(choice[0], rows)
@@ -370,7 +384,8 @@ class CutStages:
         # a row depends on its stage's data only: where those are the same, it is too
         rows = np.concatenate(other._choice_rows)
         redo = ~same[choice[0]]
-        rows[redo] = choice_rows(a, tuple(p[redo] for p in choice))  # type: ignore[arg-type]
+        redone = tuple(p[redo] for p in choice)
+        rows[redo] = choice_rows(a, redone, self.backend)  # type: ignore[arg-type]
         return self._add(choice, rows)
 
     def _given_up(self, what: str) -> object:
