@@ -399,8 +399,9 @@ CONDITION_MUTATIONS = {
 
 @pytest.mark.parametrize("bug", list(CONDITION_MUTATIONS))
 def test_a_planted_bug_in_the_conditions_is_caught(bug) -> None:
+    mod = _mutant(*CONDITION_MUTATIONS[bug])  # (outside: a line not found must fail)
     with pytest.raises((AssertionError, IndexError, ValueError)):
-        _members_by_hand(_mutant(*CONDITION_MUTATIONS[bug]))
+        _members_by_hand(mod)
 
 
 def test_the_cuts_handed_out_never_change() -> None:
@@ -453,8 +454,9 @@ CUTS_MUTATIONS = {
 
 @pytest.mark.parametrize("bug", list(CUTS_MUTATIONS))
 def test_a_planted_bug_in_the_cuts_store_is_caught(bug) -> None:
+    mod = _mutant(*CUTS_MUTATIONS[bug])  # (outside: a line not found must fail)
     with pytest.raises(AssertionError):
-        _cuts_stay(_mutant(*CUTS_MUTATIONS[bug]))
+        _cuts_stay(mod)
 
 
 #: one-line mutations of colift/topp/envelope.py, each with the rows it shows on

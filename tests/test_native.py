@@ -598,3 +598,35 @@ def test_compiled_and_numpy_cut_rows_are_equal():
     pl[5, 0] = P
     with pytest.raises(ValueError, match="condition 5 names"):
         choice_rows(sh, (st, c, pl, ph), "c")
+
+
+@needs_c
+def test_compiled_exact_conditions_are_numpys():
+    """The exact conditions of a payload set compiled a point at a time: numpy's
+    envelopes' spreads ``L − H``, members and scales to the bit, the facets (summed in
+    another order than numpy's product) to round-off; a stage out of range refused."""
+    import tomllib
+    from importlib import resources
+
+    from colift import build_problem, scenario_from_dict
+    from colift.topp.envelope import exact_conditions
+    from colift.topp.shared_rows import shared_rows
+
+    d = tomllib.loads(resources.files("colift.scenarios").joinpath("paper.toml").read_text())
+    d["grid"] = {"points": 21}
+    d["object"]["uncertainty"] = {"mass": [17.0, 26.0], "com": [[-0.06, 0.06], [0.0, 0.0]]}
+    sh = shared_rows(torque_box(build_problem(scenario_from_dict(d))))
+    F = sh.nu_both.shape[1]
+    rng = np.random.default_rng(4)
+    n = np.concatenate([np.arange(21), rng.integers(0, 21, 40)])
+    u, x = rng.uniform(-40.0, 40.0, n.size), rng.uniform(0.0, 60.0, n.size)
+    vc, sc_, chc = exact_conditions(sh, n, u, x, "c")
+    vp, sp, chp = exact_conditions(sh, n, u, x, "python")
+    assert np.array_equal(vc[:, F:], vp[:, F:]) and np.array_equal(sc_, sp)
+    np.testing.assert_allclose(vc[:, :F], vp[:, :F], rtol=0, atol=1e-13 * sp.max())
+    i, c = np.nonzero(vp > 0)
+    assert i.size > 20
+    for a, b in zip(chc(i, c), chp(i, c), strict=True):
+        assert np.array_equal(a, b)
+    with pytest.raises(ValueError, match=r"n\[3\] is not a stage of 0..20"):
+        exact_conditions(sh, np.array([0, 1, 2, 21]), u[:4], x[:4], "c")

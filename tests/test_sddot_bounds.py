@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from colift import build_problem, load_scenario
+from colift.native import PASSES
 from colift.problem.boxes import torque_box
 from colift.topp import rows as rows_mod
 from colift.topp.rows import Rows, fix_eta
@@ -64,16 +65,19 @@ def cases():
     return _rows()
 
 
-def test_the_s_ddot_range_is_every_rows_by_hand(cases) -> None:
-    """At each ṡ² alone and at all of them at once: the ranges walked row by row
-    (to the bit: the same quotients, and a minimum and maximum of them)."""
+@pytest.mark.parametrize("backend", ["python"] + (["c"] if PASSES else []))
+def test_the_s_ddot_range_is_every_rows_by_hand(cases, backend) -> None:
+    """At each ṡ² alone and at all of them at once, in numpy and compiled: the ranges
+    walked row by row (to the bit: the same quotients, and a minimum and maximum of
+    them)."""
     for r, xs in cases:
-        many = rows_mod.sddot_bounds_at(r.gu, r.gx, r.g0, xs)
+        many = rows_mod.sddot_bounds_at(r.gu, r.gx, r.g0, xs, backend)
         assert len(many) == len(xs)
         for x, b in zip(xs, many, strict=True):
             want = _by_hand(r, x)
             np.testing.assert_array_equal(b, want)
-            np.testing.assert_array_equal(rows_mod.sddot_bounds(r.gu, r.gx, r.g0, x), want)
+            one = rows_mod.sddot_bounds(r.gu, r.gx, r.g0, x, backend)
+            np.testing.assert_array_equal(one, want)
         assert any((b[:, 0] > b[:, 1]).any() for b in many)  # some range is empty
         assert any((b[:, 0] <= b[:, 1]).any() for b in many)  # and some is not
 
@@ -114,5 +118,7 @@ def test_a_planted_bug_is_caught(bug, cases) -> None:
     mod = _mutant(*MUTATIONS[bug])
     with pytest.raises(AssertionError):
         for r, xs in cases:
-            for x, b in zip(xs, mod.sddot_bounds_at(r.gu, r.gx, r.g0, xs), strict=True):
+            # (the numpy code, where the mutations are)
+            got = mod.sddot_bounds_at(r.gu, r.gx, r.g0, xs, "python")
+            for x, b in zip(xs, got, strict=True):
                 np.testing.assert_array_equal(b, _by_hand(r, x))

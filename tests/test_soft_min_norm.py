@@ -133,5 +133,6 @@ def _mutant(old: str, new: str) -> types.ModuleType:
 @pytest.mark.parametrize("bug", list(MUTATIONS))
 def test_a_planted_bug_is_caught(bug) -> None:
     pts = _infeasible(*CASES["planar, internal force 0 (hard rows)"])
+    mod = _mutant(*MUTATIONS[bug])  # (outside: a line not found must fail)
     with pytest.raises(AssertionError):
-        _same(_mutant(*MUTATIONS[bug])._soft_min_norm, *pts)
+        _same(mod._soft_min_norm, *pts)

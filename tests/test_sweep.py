@@ -36,14 +36,24 @@ def paper():
 @pytest.fixture(scope="module")
 def cluster_address():
     """One two-worker LocalCluster for the module (colift's own, scratch space removed)."""
-    before = _scratch_dirs()
-    with dask_client(2) as client:
-        # (another test process may make and remove its own meanwhile: only this
-        # cluster's counts)
-        own = _scratch_dirs() - before
-        assert own  # the cluster made its scratch directory there
-        yield client.scheduler.address
-    assert not own & _scratch_dirs()  # and it is gone
+    import colift.study.cluster as cluster
+
+    made: list[str] = []  # (other test processes make and remove their own meanwhile)
+    real = tempfile.mkdtemp
+
+    def mkdtemp(*a, **k):
+        path = real(*a, **k)
+        if os.path.basename(path).startswith("colift-dask-"):  # (not dask's own)
+            made.append(path)
+        return path
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(cluster.tempfile, "mkdtemp", mkdtemp)
+        with dask_client(2) as client:
+            assert len(made) == 1 and os.path.isdir(made[0])  # its scratch directory
+            assert os.path.basename(made[0]) in _scratch_dirs()
+            yield client.scheduler.address
+    assert not os.path.exists(made[0])  # and it is gone
 
 
 def _scratch_dirs() -> set[str]:

@@ -86,5 +86,6 @@ def _mutant(old: str, new: str) -> types.ModuleType:
 
 @pytest.mark.parametrize("bug", list(MUTATIONS))
 def test_a_planted_bug_is_caught(bug, along) -> None:
+    mod = _mutant(*MUTATIONS[bug])  # (outside: a line not found must fail)
     with pytest.raises(AssertionError):
-        _same(_mutant(*MUTATIONS[bug]), *along)
+        _same(mod, *along)

@@ -533,7 +533,119 @@ static PyObject *cut_rows(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/*
+ * conditions(P, g, N, F, t, lo, hi, nu, n, u, x, value, scale, pl, ph) -> None
+ *
+ * colift.topp.envelope.exact_conditions at the points (u[i], x[i]) of stages n[i]: each
+ * group's L_j (the largest member of lo) and H_j (the smallest of hi), as envelope()
+ * forms them, with the members in pl, ph (g, t); value (t, F + g) the facets
+ * sum_k nu[n, f, k] [L, H]_k (from 0 in the order of k; numpy's product sums in its
+ * own order, so the facets agree to round-off) and L_j - H_j; scale (t,) the terms'
+ * size g (max_j |L_j| + max_j |H_j|). A stage outside [0, N) is refused.
+ */
+static PyObject *conditions(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *o[10];
+    Py_ssize_t P, g, N, F, t;
+    if (!PyArg_ParseTuple(args, "nnnnnOOOOOOOOOO", &P, &g, &N, &F, &t, &o[0], &o[1], &o[2],
+                          &o[3], &o[4], &o[5], &o[6], &o[7], &o[8], &o[9]))
+        return NULL;
+    if (P < 1 || g < 1 || g > 256 || F < 0 || t < 0 || !sizes_ok(N, 3 * g) ||
+        !sizes_ok(P, 3 * g * N) || !sizes_ok(N, 2 * F * g) || (t > 0 && !sizes_ok(t, F + g))) {
+        if (!PyErr_Occurred())
+            PyErr_Format(PyExc_ValueError, MODULE_NAME ": bad sizes P = %zd, g = %zd", P, g);
+        return NULL;
+    }
+    Py_buffer v[10];
+    int got = 0, fail = 0;
+    const Py_ssize_t sizes[10] = {P * 3 * g * N, P * 3 * g * N, N * F * 2 * g, t, t, t,
+                                  t * (F + g), t, g * t, g * t};
+    const char *names[10] = {"lo", "hi", "nu", "n", "u", "x", "value", "scale", "pl", "ph"};
+    const int kinds[10] = {0, 0, 0, 1, 0, 0, 2, 2, 3, 3}; /* 1 index in, 2 out, 3 index out */
+    for (; got < 10; got++) {
+        const int k = kinds[got];
+        const int r = (k == 1 || k == 3)
+                          ? get_index(o[got], &v[got], sizes[got], k == 3, names[got])
+                          : get(o[got], &v[got], sizes[got], k == 2, names[got]);
+        if (r < 0) {
+            fail = 1;
+            break;
+        }
+    }
+    Py_ssize_t bad = -1;
+    if (!fail) {
+        const double *lo = v[0].buf, *hi = v[1].buf, *nu = v[2].buf, *u = v[4].buf, *x = v[5].buf;
+        const long long *n = v[3].buf;
+        double *value = v[6].buf, *scale = v[7].buf;
+        long long *pl = v[8].buf, *ph = v[9].buf;
+        for (Py_ssize_t i = 0; i < t; i++)
+            if (n[i] < 0 || n[i] >= N) {
+                bad = i;
+                break;
+            }
+        if (bad < 0) {
+            Py_BEGIN_ALLOW_THREADS
+            const Py_ssize_t sk = g * N, sp = 3 * g * N;
+            double LH[512];
+            for (Py_ssize_t i = 0; i < t; i++) {
+                const Py_ssize_t s = n[i];
+                double mL = 0.0, mH = 0.0;
+                for (int side = 0; side < 2; side++) {
+                    const double *c = side ? hi : lo;
+                    long long *arg = side ? ph : pl;
+                    for (Py_ssize_t j = 0; j < g; j++) {
+                        const double *cj = c + j * N + s;
+                        double best = 0.0;
+                        long long a = 0;
+                        for (Py_ssize_t p = 0; p < P; p++) {
+                            const double *cp = cj + p * sp;
+                            double w = cp[0] * u[i];
+                            w = w + cp[sk] * x[i];
+                            w = w + cp[2 * sk];
+                            if (p == 0 || (side ? w < best : w > best)) {
+                                best = w;
+                                a = p;
+                            }
+                        }
+                        LH[side * g + j] = best;
+                        arg[j * t + i] = a;
+                        const double m = fabs(best);
+                        if (side ? (j == 0 || m > mH) : (j == 0 || m > mL)) {
+                            if (side)
+                                mH = m;
+                            else
+                                mL = m;
+                        }
+                    }
+                }
+                double *vi = value + i * (F + g);
+                const double *nf = nu + s * F * 2 * g;
+                for (Py_ssize_t f = 0; f < F; f++) {
+                    double acc = 0.0;
+                    for (Py_ssize_t k = 0; k < 2 * g; k++)
+                        acc += nf[f * 2 * g + k] * LH[k];
+                    vi[f] = acc;
+                }
+                for (Py_ssize_t j = 0; j < g; j++)
+                    vi[F + j] = LH[j] - LH[g + j];
+                scale[i] = (double)g * (mL + mH);
+            }
+            Py_END_ALLOW_THREADS
+        }
+    }
+    for (int k = 0; k < got; k++)
+        PyBuffer_Release(&v[k]);
+    if (fail)
+        return NULL;
+    if (bad >= 0) {
+        PyErr_Format(PyExc_ValueError, MODULE_NAME ": n[%zd] is not a stage of 0..%zd", bad, N - 1);
+        return NULL;
+    }
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
+    {"conditions", conditions, METH_VARARGS, "Exact conditions of a payload set at points."},
     {"cut_rows", cut_rows, METH_VARARGS, "Rows of exact conditions with chosen members."},
     {"bounds_at", bounds_at, METH_VARARGS, "Admissible s-ddot range at one s-dot^2 per point."},
     {"envelope", envelope, METH_VARARGS, "Largest or smallest member of each group at points."},

@@ -69,7 +69,12 @@ def exact_conditions(
     a time (:attr:`SharedRows.by_member`: each product a long contiguous run), and the facets
     with the points of a stage side by side (``S`` slots: a stage is asked at most a
     few points at once), so each stage's normals are read once, not once per point (the
-    same products, term by term, as point by point)."""
+    same products, term by term, as point by point).
+
+    Compiled (:mod:`colift.native`) a point at a time: the same envelopes and members,
+    the facets' sums in another order (equal to round-off)."""
+    if native.backend(backend, "exact_conditions") == "c" and n.size:
+        return _exact_compiled(sh, n, u, x)
     stages, at = np.unique(n, return_inverse=True)
     slot = slots(n)
     shape = (stages.size, int(slot.max(initial=-1)) + 1)
@@ -93,6 +98,27 @@ def exact_conditions(
         return n[i], c, pl_all[:, i].T, ph_all[:, i].T
 
     return value, scale, choice
+
+
+def _exact_compiled(
+    sh: SharedRows, n: np.ndarray, u: np.ndarray, x: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, Callable[[np.ndarray, np.ndarray], Choice]]:
+    """:func:`exact_conditions` by ``colift._passes.conditions``."""
+    lo, hi = sh.by_member
+    P, _, g, N = lo.shape
+    F, t = sh.nu_both.shape[1], n.size
+    value, scale = np.empty((t, F + g)), np.empty(t)
+    low, high = np.empty((g, t), dtype=np.int64), np.empty((g, t), dtype=np.int64)
+    n64 = np.ascontiguousarray(n, dtype=np.int64)
+    native.kernels().conditions(
+        P, g, N, F, t, lo, hi, native.f64(sh.nu_both), n64, native.f64(u), native.f64(x),
+        value, scale, low, high,
+    )
+
+    def choice(i: np.ndarray, c: np.ndarray) -> Choice:
+        return n[i], c, low[:, i].T, high[:, i].T
+
+    return value, scale[:, None], choice
 
 
 def _envelope(
