@@ -538,10 +538,11 @@ static PyObject *cut_rows(PyObject *self, PyObject *args) {
  *
  * colift.topp.envelope.exact_conditions at the points (u[i], x[i]) of stages n[i]: each
  * group's L_j (the largest member of lo) and H_j (the smallest of hi), as envelope()
- * forms them, with the members in pl, ph (g, t); value (t, F + g) the facets
- * sum_k nu[n, f, k] [L, H]_k (from 0 in the order of k; numpy's product sums in its
- * own order, so the facets agree to round-off) and L_j - H_j; scale (t,) the terms'
- * size g (max_j |L_j| + max_j |H_j|). A stage outside [0, N) is refused.
+ * forms them (lo, hi here (N, P, 3, g): a stage's coefficients side by side), with the members in pl, ph (g, t); value (t, F + g) the facets
+ * sum_k nu[n, k, f] [L, H]_k (nu (N, 2g, F): the normals' parts transposed; each sum
+ * from 0 in the order of k; numpy's product sums in its own order, so the facets
+ * agree to round-off) and L_j - H_j; scale (t,) the terms' size
+ * g (max_j |L_j| + max_j |H_j|). A stage outside [0, N) is refused.
  */
 static PyObject *conditions(PyObject *self, PyObject *args) {
     (void)self;
@@ -585,16 +586,16 @@ static PyObject *conditions(PyObject *self, PyObject *args) {
             }
         if (bad < 0) {
             Py_BEGIN_ALLOW_THREADS
-            const Py_ssize_t sk = g * N, sp = 3 * g * N;
+            const Py_ssize_t sk = g, sp = 3 * g;
             double LH[512];
             for (Py_ssize_t i = 0; i < t; i++) {
                 const Py_ssize_t s = n[i];
                 double mL = 0.0, mH = 0.0;
                 for (int side = 0; side < 2; side++) {
-                    const double *c = side ? hi : lo;
+                    const double *c = (side ? hi : lo) + s * P * 3 * g;
                     long long *arg = side ? ph : pl;
                     for (Py_ssize_t j = 0; j < g; j++) {
-                        const double *cj = c + j * N + s;
+                        const double *cj = c + j;
                         double best = 0.0;
                         long long a = 0;
                         for (Py_ssize_t p = 0; p < P; p++) {
@@ -620,11 +621,15 @@ static PyObject *conditions(PyObject *self, PyObject *args) {
                 }
                 double *vi = value + i * (F + g);
                 const double *nf = nu + s * F * 2 * g;
-                for (Py_ssize_t f = 0; f < F; f++) {
-                    double acc = 0.0;
-                    for (Py_ssize_t k = 0; k < 2 * g; k++)
-                        acc += nf[f * 2 * g + k] * LH[k];
-                    vi[f] = acc;
+                /* each facet's sum from 0 in the order of k; the facets side by side (nu
+                   of the stage is (2g, F) here: contiguous across f) */
+                for (Py_ssize_t f = 0; f < F; f++)
+                    vi[f] = 0.0;
+                for (Py_ssize_t k = 0; k < 2 * g; k++) {
+                    const double lk = LH[k];
+                    const double *row = nf + k * F;
+                    for (Py_ssize_t f = 0; f < F; f++)
+                        vi[f] += row[f] * lk;
                 }
                 for (Py_ssize_t j = 0; j < g; j++)
                     vi[F + j] = LH[j] - LH[g + j];

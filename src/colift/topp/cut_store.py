@@ -93,7 +93,7 @@ class CutStore:
             for c in range(3):
                 self._a[c][prev, slot[st >= 1]] = shifted[:, c]
         self.width = width
-        np.add.at(self.count, st, 1)
+        self.count += np.bincount(st, minlength=self.count.size)
         return int(st.size)
 
     def rows(self) -> Rows:

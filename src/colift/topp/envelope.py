@@ -104,14 +104,14 @@ def _exact_compiled(
     sh: SharedRows, n: np.ndarray, u: np.ndarray, x: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, Callable[[np.ndarray, np.ndarray], Choice]]:
     """:func:`exact_conditions` by ``colift._passes.conditions``."""
-    lo, hi = sh.by_member
-    P, _, g, N = lo.shape
+    lo, hi = sh.by_stage
+    N, P, _, g = lo.shape
     F, t = sh.nu_both.shape[1], n.size
     value, scale = np.empty((t, F + g)), np.empty(t)
     low, high = np.empty((g, t), dtype=np.int64), np.empty((g, t), dtype=np.int64)
     n64 = np.ascontiguousarray(n, dtype=np.int64)
     native.kernels().conditions(
-        P, g, N, F, t, lo, hi, native.f64(sh.nu_both), n64, native.f64(u), native.f64(x),
+        P, g, N, F, t, lo, hi, sh.nu_both_t, n64, native.f64(u), native.f64(x),
         value, scale, low, high,
     )
 
