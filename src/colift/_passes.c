@@ -539,8 +539,7 @@ static PyObject *cut_rows(PyObject *self, PyObject *args) {
  * colift.topp.envelope.exact_conditions at the points (u[i], x[i]) of stages n[i]: each
  * group's L_j (the largest member of lo) and H_j (the smallest of hi), as envelope()
  * forms them (lo, hi here (N, P, 3, g): a stage's coefficients side by side), with the members in pl, ph (g, t); value (t, F + g) the facets
- * sum_k nu[n, k, f] [L, H]_k (nu (N, 2g, F): the normals' parts transposed; each sum
- * from 0 in the order of k; numpy's product sums in its own order, so the facets
+ * sum_k nu[n, f, k] [L, H]_k (each sum from 0 in the order of k; numpy's product sums in its own order, so the facets
  * agree to round-off) and L_j - H_j; scale (t,) the terms' size
  * g (max_j |L_j| + max_j |H_j|). A stage outside [0, N) is refused.
  */
@@ -590,46 +589,49 @@ static PyObject *conditions(PyObject *self, PyObject *args) {
             double LH[512];
             for (Py_ssize_t i = 0; i < t; i++) {
                 const Py_ssize_t s = n[i];
+                const double ui = u[i], xi = x[i];
+                const double *cl = lo + s * P * 3 * g, *ch = hi + s * P * 3 * g;
                 double mL = 0.0, mH = 0.0;
-                for (int side = 0; side < 2; side++) {
-                    const double *c = (side ? hi : lo) + s * P * 3 * g;
-                    long long *arg = side ? ph : pl;
-                    for (Py_ssize_t j = 0; j < g; j++) {
-                        const double *cj = c + j;
-                        double best = 0.0;
-                        long long a = 0;
-                        for (Py_ssize_t p = 0; p < P; p++) {
-                            const double *cp = cj + p * sp;
-                            double w = cp[0] * u[i];
-                            w = w + cp[sk] * x[i];
-                            w = w + cp[2 * sk];
-                            if (p == 0 || (side ? w < best : w > best)) {
-                                best = w;
-                                a = p;
-                            }
-                        }
-                        LH[side * g + j] = best;
-                        arg[j * t + i] = a;
-                        const double m = fabs(best);
-                        if (side ? (j == 0 || m > mH) : (j == 0 || m > mL)) {
-                            if (side)
-                                mH = m;
-                            else
-                                mL = m;
-                        }
+                /* the first member of the largest (smallest) value, without branches:
+                   the comparisons are as unpredictable as the payloads */
+                for (Py_ssize_t j = 0; j < g; j++) {
+                    double bl = (cl[j] * ui + cl[sk + j] * xi) + cl[2 * sk + j];
+                    double bh = (ch[j] * ui + ch[sk + j] * xi) + ch[2 * sk + j];
+                    long long al = 0, ah = 0;
+                    for (Py_ssize_t p = 1; p < P; p++) {
+                        const double *ql = cl + p * sp + j, *qh = ch + p * sp + j;
+                        double wl = ql[0] * ui;
+                        wl = wl + ql[sk] * xi;
+                        wl = wl + ql[2 * sk];
+                        double wh = qh[0] * ui;
+                        wh = wh + qh[sk] * xi;
+                        wh = wh + qh[2 * sk];
+                        const int gl = wl > bl, gh = wh < bh;
+                        bl = gl ? wl : bl;
+                        al = gl ? p : al;
+                        bh = gh ? wh : bh;
+                        ah = gh ? p : ah;
                     }
+                    LH[j] = bl;
+                    LH[g + j] = bh;
+                    pl[j * t + i] = al;
+                    ph[j * t + i] = ah;
+                    const double fl = fabs(bl), fh = fabs(bh);
+                    mL = (j == 0 || fl > mL) ? fl : mL;
+                    mH = (j == 0 || fh > mH) ? fh : mH;
                 }
                 double *vi = value + i * (F + g);
                 const double *nf = nu + s * F * 2 * g;
-                /* each facet's sum from 0 in the order of k; the facets side by side (nu
-                   of the stage is (2g, F) here: contiguous across f) */
-                for (Py_ssize_t f = 0; f < F; f++)
-                    vi[f] = 0.0;
-                for (Py_ssize_t k = 0; k < 2 * g; k++) {
-                    const double lk = LH[k];
-                    const double *row = nf + k * F;
-                    for (Py_ssize_t f = 0; f < F; f++)
-                        vi[f] += row[f] * lk;
+                /* each facet's sum from 0 in the order of k; a facet reads k + 1 of the g
+                   groups, each in one of its two parts: the zero terms (two thirds) are
+                   skipped, which leaves every sum as it is (finite bounds) */
+                for (Py_ssize_t f = 0; f < F; f++) {
+                    const double *row = nf + f * 2 * g;
+                    double acc = 0.0;
+                    for (Py_ssize_t k = 0; k < 2 * g; k++)
+                        if (row[k] != 0.0)
+                            acc += row[k] * LH[k];
+                    vi[f] = acc;
                 }
                 for (Py_ssize_t j = 0; j < g; j++)
                     vi[F + j] = LH[j] - LH[g + j];

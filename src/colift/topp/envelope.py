@@ -111,7 +111,7 @@ def _exact_compiled(
     low, high = np.empty((g, t), dtype=np.int64), np.empty((g, t), dtype=np.int64)
     n64 = np.ascontiguousarray(n, dtype=np.int64)
     native.kernels().conditions(
-        P, g, N, F, t, lo, hi, sh.nu_both_t, n64, native.f64(u), native.f64(x),
+        P, g, N, F, t, lo, hi, native.f64(sh.nu_both), n64, native.f64(u), native.f64(x),
         value, scale, low, high,
     )
 

@@ -68,15 +68,6 @@ class SharedRows:
         return got  # type: ignore[no-any-return]
 
     @property
-    def nu_both_t(self) -> np.ndarray:
-        """:attr:`nu_both` with its last two axes swapped, (N, 2g, F) (contiguous)."""
-        got = self.__dict__.get("_nu_both_t")
-        if got is None:
-            got = np.ascontiguousarray(self.nu_both.transpose(0, 2, 1))
-            object.__setattr__(self, "_nu_both_t", got)
-        return got  # type: ignore[no-any-return]
-
-    @property
     def by_member(self) -> tuple[np.ndarray, np.ndarray]:
         """``lo`` and ``hi`` by member, the stages last: (P, 3, g, N) each (contiguous)."""
         got = self.__dict__.get("_by_member")
