@@ -521,6 +521,11 @@ MUTATIONS = {
         "same |= True",
         "known",
     ),
+    "the rows formed once, never again after new cuts": (
+        "if got is None or got[0] != self._cuts.added:",
+        "if got is None:",
+        "torques",
+    ),
     "the cut taken at the wrong payload": (
         "at = (p * 3 * g + np.arange(g)[None, :]) * N + st[:, None]  # coefficient 0's",
         "at = (0 * p * 3 * g + np.arange(g)[None, :]) * N + st[:, None]",

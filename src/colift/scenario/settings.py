@@ -104,8 +104,9 @@ class Planner:
         Where a stage's rows hold: ``"collocation"`` (at its left grid point, toppra's
         default), ``"interpolation"`` (at both of its grid points, each with the
         stage's ``s̈``) or ``"auto"``: interpolation for ``optimal`` solved by
-        elimination (its profile rides several rows at once, so collocation exceeds
-        them at the interval ends: 0.3 % on ``paper``), collocation otherwise.
+        elimination or, for a payload set, by cutting planes (its profile rides several
+        rows at once, so collocation exceeds them at the interval ends: 0.3 % on
+        ``paper``), collocation otherwise.
     smooth_ends
         ``s̈ = 0`` at both ends of the path (issue 20), so that ``q̈ = 0`` there and the
         torques start and end at the holding torques; the plan is then a smooth plan

@@ -39,6 +39,8 @@ class CutStore:
         self._a = _trivial(N, 0)  # (interpolation only)
         self.width = 0
         self.count = np.zeros(N, dtype=int)
+        #: how many rows were added (seed included): the version of the rows
+        self.added = 0
         self.d2 = d2
 
     @property
@@ -66,6 +68,7 @@ class CutStore:
             self._g[c][:, :F] = rows[..., c]
         self.width = F
         self.count[:] = F
+        self.added += N * F
         if self.d2 is not None:
             gu, gx, g0 = (b[:, :F] for b in self._g)
             d2 = self.d2[:, None]
@@ -94,6 +97,7 @@ class CutStore:
                 self._a[c][prev, slot[st >= 1]] = shifted[:, c]
         self.width = width
         self.count += np.bincount(st, minlength=self.count.size)
+        self.added += int(st.size)
         return int(st.size)
 
     def rows(self) -> Rows:

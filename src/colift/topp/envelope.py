@@ -284,6 +284,8 @@ class CutStages:
         self._fallback_make = fallback
         self._fallback: object | None = None
         self._cuts = CutStore(shared.N, self._d2)
+        #: the rows last formed of each kind, with the store's count of cuts then
+        self._rows_made: dict[str, tuple[int, Rows]] = {}
         #: the fixed rows ahead, formed once (interpolation)
         self._fixed_ahead: Rows | None = None
         if fixed is not None and self._d2 is not None:
@@ -312,7 +314,10 @@ class CutStages:
 
     def _all(self) -> Rows:
         """The rows of each point itself: the fixed rows and the cuts (new arrays: the
-        store's own change with its next addition)."""
+        store's own change with its next addition; the same ones until then)."""
+        return self._formed("all", self._form_all)
+
+    def _form_all(self) -> Rows:
         cuts = self._cuts.rows()
         if self.fixed is None:
             return Rows(gu=cuts.gu.copy(), gx=cuts.gx.copy(), g0=cuts.g0.copy())
@@ -322,10 +327,20 @@ class CutStages:
         """The rows of each stage: its point's, and with interpolation the next's."""
         if self._d2 is None:
             return self._all()
+        return self._formed("stage", self._form_stage)
+
+    def _form_stage(self) -> Rows:
         cuts, ahead = self._cuts.rows(), self._cuts.ahead()
         if self.fixed is None or self._fixed_ahead is None:
             return Rows.stack(cuts, ahead)
         return Rows.stack(self.fixed, cuts, self._fixed_ahead, ahead)
+
+    def _formed(self, what: str, form: Callable[[], Rows]) -> Rows:
+        """The rows ``form`` makes, made again only after the store took new cuts."""
+        got = self._rows_made.get(what)
+        if got is None or got[0] != self._cuts.added:
+            got = self._rows_made[what] = (self._cuts.added, form())
+        return got[1]
 
     def _with_ahead(
         self, u: np.ndarray, x: np.ndarray, tags: tuple[str, ...]
