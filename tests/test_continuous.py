@@ -18,7 +18,7 @@ from conftest import variant
 from oracles import toppra_time
 from scipy.optimize import least_squares
 
-from colift import load_scenario, plan, scenario_from_dict
+from colift import load_scenario, native, plan, scenario_from_dict
 from colift.cli import main
 from colift.core.dynamics import inverse_dynamics
 from colift.planning.continuous import dense_check, interval_points, motion_at, refine_grid
@@ -452,13 +452,15 @@ def _zoom_reference(values, tol):
     return hit
 
 
+@pytest.mark.parametrize("backend", ["python"] + (["c"] if native.PASSES else []))
 @pytest.mark.parametrize("tol", [0.0, 1e-3])
-def test_zoom_tests_only_rows_that_can_reach_the_limit(tol):
+def test_zoom_tests_only_rows_that_can_reach_the_limit(tol, backend):
     """_zoom_intervals skips rows whose samples stay below (1 + tol/2)/2; it must flag the
     same intervals as the rule applied to every row, on random samples, on parabolas
     peaking near the limit, and on the tightest steep case (a step from 0 to just over
-    half the limit), which a higher cut-off would miss."""
-    from colift.planning.continuous import _zoom_intervals
+    half the limit), which a higher cut-off would miss (in numpy and compiled; the
+    largest sample per interval and row the same to the bit)."""
+    from colift.planning.continuous import _zoom_intervals, _zoom_of_parts
 
     rng = np.random.default_rng(9)
     x = np.linspace(-1, 1, 4)[None, :, None]
@@ -475,8 +477,11 @@ def test_zoom_tests_only_rows_that_can_reach_the_limit(tol):
     edge[1, 3, 0] -= 2e-9  # just under: no row can be flagged
     cases.append(edge)
     for v in cases:
-        np.testing.assert_array_equal(_zoom_intervals(v, tol), _zoom_reference(v, tol))
-    assert _zoom_intervals(edge, tol).tolist() == [True, False]
+        np.testing.assert_array_equal(_zoom_intervals(v, tol, backend), _zoom_reference(v, tol))
+        parts = (np.ascontiguousarray(v[:, 0]), np.ascontiguousarray(v[:, 1:-1]), v[:, -1])
+        top = _zoom_of_parts(*parts, tol, backend)[1]
+        assert np.array_equal(top, v.max(axis=1))
+    assert _zoom_intervals(edge, tol, backend).tolist() == [True, False]
 
 
 def test_a_plan_checked_at_the_ends_only_is_never_ok(stretch):
@@ -523,7 +528,13 @@ def test_peak_suspects_of_parabolas_sampled_by_hand(vertex, peak, suspect, why):
     """The three-point parabola of the check recovers an exact parabola's vertex
     (tolerance 1e-3, so the line is at 1.0005); the rows are flagged exactly where the
     hidden peak passes it. One row per case, samples built by hand."""
-    from colift.planning.continuous import _peak_suspects
+    from colift.planning.continuous import _peak_suspects, _zoom_intervals
 
     v = _parabola_samples(vertex, peak)[None, :]
     assert bool(_peak_suspects(v, v.max(axis=1), 1e-3)[0]) is suspect, why
+    # and the zoom's rule, which adds the steep rows (none on a flatter parabola: its
+    # steps stay under ZOOM_STEP), in numpy and compiled
+    flat = _parabola_samples(vertex, peak, curv=0.005)[None, :, None]
+    assert np.abs(np.diff(flat, axis=1)).max() < 0.1
+    for backend in ["python"] + (["c"] if native.PASSES else []):
+        assert bool(_zoom_intervals(flat, 1e-3, backend)[0]) is suspect, (why, backend)

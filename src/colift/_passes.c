@@ -651,7 +651,96 @@ static PyObject *conditions(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/*
+ * zoom(K, S, R, first, inner, last, tol, gain, step_min, out, top) -> None
+ *
+ * colift.planning.continuous._zoom_of_parts: the samples [first, inner..., last] (K, R),
+ * (K, S, R), (K, R) of each interval and row; top (K, R) their largest, and out[k] = 1
+ * where a row whose top exceeds (1 + tol/2)/2 has a parabola through three
+ * neighbouring samples, concave with its vertex between the outer two, peaking above
+ * both 1 + tol/2 and top + gain, or a step between neighbours above step_min with
+ * top + step above 1 + tol/2: the same arithmetic as numpy's, the same decisions.
+ */
+static PyObject *zoom(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *o[5];
+    Py_ssize_t K, S, R;
+    double tol, gain, step_min;
+    if (!PyArg_ParseTuple(args, "nnnOOOdddOO", &K, &S, &R, &o[0], &o[1], &o[2], &tol, &gain,
+                          &step_min, &o[3], &o[4]))
+        return NULL;
+    if (K < 0 || S < 0 || S > 64 || !sizes_ok(K > 0 ? K : 1, R * (S + 2))) {
+        if (!PyErr_Occurred())
+            PyErr_Format(PyExc_ValueError, MODULE_NAME ": bad sizes K = %zd, S = %zd", K, S);
+        return NULL;
+    }
+    Py_buffer v[5];
+    int got = 0, fail = 0;
+    const Py_ssize_t sizes[5] = {K * R, K * S * R, K * R, K, K * R};
+    const char *names[5] = {"first", "inner", "last", "out", "top"};
+    for (; got < 5; got++) {
+        const int r = got == 3 ? get_index(o[got], &v[got], sizes[got], 1, names[got])
+                               : get(o[got], &v[got], sizes[got], got == 4, names[got]);
+        if (r < 0) {
+            fail = 1;
+            break;
+        }
+    }
+    if (!fail) {
+        const double *first = v[0].buf, *inner = v[1].buf, *last = v[2].buf;
+        long long *out = v[3].buf;
+        double *top = v[4].buf;
+        const double lim = 1.0 + tol / 2, cut = 0.5 * (1.0 + tol / 2);
+        Py_BEGIN_ALLOW_THREADS
+        double col[66];
+        for (Py_ssize_t k = 0; k < K; k++) {
+            long long flag = 0;
+            for (Py_ssize_t r = 0; r < R; r++) {
+                const Py_ssize_t at = k * R + r;
+                double t = first[at] > last[at] ? first[at] : last[at];
+                if (isnan(first[at]) || isnan(last[at]))
+                    t = NAN;
+                for (Py_ssize_t j = 0; j < S; j++) {
+                    const double w = inner[(k * S + j) * R + r];
+                    t = (isnan(t) || isnan(w)) ? NAN : (w > t ? w : t);
+                }
+                top[at] = t;
+                if (flag || !(t > cut))
+                    continue;
+                col[0] = first[at];
+                for (Py_ssize_t j = 0; j < S; j++)
+                    col[j + 1] = inner[(k * S + j) * R + r];
+                col[S + 1] = last[at];
+                double est = -INFINITY, step = 0.0;
+                for (Py_ssize_t j = 0; j + 2 < S + 2; j++) {
+                    const double a = col[j], b = col[j + 1], c = col[j + 2];
+                    const double curv = (a - 2.0 * b) + c;
+                    const double off = (a - c) / (2.0 * curv);
+                    const double d = c - a;
+                    const double peak = b - (d * d) / (8.0 * curv);
+                    if (curv < 0 && fabs(off) <= 1.0 && peak > est)
+                        est = peak;
+                }
+                for (Py_ssize_t j = 0; j + 1 < S + 2; j++) {
+                    const double d = fabs(col[j + 1] - col[j]);
+                    step = d > step ? d : step;
+                }
+                if ((est > lim && est > t + gain) || (step > step_min && t + step > lim))
+                    flag = 1;
+            }
+            out[k] = flag;
+        }
+        Py_END_ALLOW_THREADS
+    }
+    for (int k = 0; k < got; k++)
+        PyBuffer_Release(&v[k]);
+    if (fail)
+        return NULL;
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
+    {"zoom", zoom, METH_VARARGS, "Intervals whose samples suggest a peak between them."},
     {"conditions", conditions, METH_VARARGS, "Exact conditions of a payload set at points."},
     {"cut_rows", cut_rows, METH_VARARGS, "Rows of exact conditions with chosen members."},
     {"bounds_at", bounds_at, METH_VARARGS, "Admissible s-ddot range at one s-dot^2 per point."},

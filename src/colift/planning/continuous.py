@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import native
 from ..problem.boxes import rate_limits
 from ..problem.points import Points, build_points, points_for, points_subset
 from ..problem.problem import Problem, build_problem
@@ -255,14 +256,21 @@ def _steep_of_columns(cols: np.ndarray, top: np.ndarray, tol: float) -> np.ndarr
     return (step > ZOOM_STEP) & (top + step > 1.0 + tol / 2)
 
 
-def _zoom_intervals(values: np.ndarray, tol: float) -> np.ndarray:
+def _zoom_intervals(
+    values: np.ndarray, tol: float, backend: native.Backend | None = None
+) -> np.ndarray:
     """Intervals (N − 1,) whose sampled ratios (N − 1, P, R), ends included, have a row
     that :func:`_peak_suspects` or :func:`_steep` flags (:func:`_zoom_of_parts`)."""
-    return _zoom_of_parts(values[:, 0], values[:, 1:-1], values[:, -1], tol)[0]
+    parts = (np.ascontiguousarray(values[:, 0]), values[:, 1:-1], values[:, -1])
+    return _zoom_of_parts(*parts, tol, backend)[0]
 
 
 def _zoom_of_parts(
-    first: np.ndarray, inner: np.ndarray, last: np.ndarray, tol: float
+    first: np.ndarray,
+    inner: np.ndarray,
+    last: np.ndarray,
+    tol: float,
+    backend: native.Backend | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`_zoom_intervals` of the samples ``[first, *inner, last]`` of each interval
     and row (``first``, ``last`` (N − 1, R), ``inner`` (N − 1, P − 2, R)), without
@@ -274,8 +282,27 @@ def _zoom_of_parts(
     samples ``≥ 0`` with its vertex between the outer two peaks at most ``9/8`` of their
     largest (its vertex is within half a spacing of a sample and within two of the
     farthest, which is ``≥ 0``). On a time-optimal plan that leaves about a fifth of the
-    rows to test.
+    rows to test. Compiled (:mod:`colift.native`: the same arithmetic and decisions) or
+    in numpy.
     """
+    if native.backend(backend, "zoom") == "c" and first.shape[0] and first.shape[1]:
+        K, R = first.shape
+        S = inner.shape[1]
+        flags, top = np.empty(K, dtype=np.int64), np.empty((K, R))
+        native.kernels().zoom(
+            K,
+            S,
+            R,
+            native.f64(first),
+            native.f64(inner),
+            native.f64(last),
+            tol,
+            PEAK_GAIN,
+            ZOOM_STEP,
+            flags,
+            top,
+        )
+        return flags.astype(bool), top
     top = np.maximum(first, last)
     for j in range(inner.shape[1]):
         top = np.maximum(top, inner[:, j])
