@@ -33,6 +33,13 @@ static inline int sizes_ok(Py_ssize_t N, Py_ssize_t m) {
     return 1;
 }
 
+/* whether a * b doubles (a, b >= 0) fit a Py_ssize_t, computed without forming a * b: a
+   size that is a product of two arguments must be checked so before it is formed (a
+   wrapped product would let a tiny buffer through) */
+static inline int fits(Py_ssize_t a, Py_ssize_t b) {
+    return a >= 0 && b >= 0 && (a == 0 || b <= PY_SSIZE_T_MAX / 8 / a);
+}
+
 /* the buffers of a call, inputs first: those from first_out on are written */
 typedef struct {
     Py_buffer v[12];

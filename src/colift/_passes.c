@@ -373,7 +373,8 @@ static PyObject *envelope(PyObject *self, PyObject *args) {
     if (!PyArg_ParseTuple(args, "nnnnOOOOpOO", &P, &g, &N, &t, &o[0], &o[1], &o[2], &o[3],
                           &largest, &o[4], &o[5]))
         return NULL;
-    if (P < 1 || g < 1 || !sizes_ok(N, 3 * g) || !sizes_ok(P, 3 * g * N) || !sizes_ok(g, t)) {
+    if (P < 1 || g < 1 || !fits(g, 3) || !sizes_ok(N, 3 * g) || !sizes_ok(P, 3 * g * N) ||
+        !sizes_ok(g, t)) {
         if (!PyErr_Occurred())
             PyErr_Format(PyExc_ValueError, MODULE_NAME ": bad sizes P = %zd, g = %zd", P, g);
         return NULL;
@@ -462,8 +463,9 @@ static PyObject *cut_rows(PyObject *self, PyObject *args) {
     if (!PyArg_ParseTuple(args, "nnnnnOOOOOOOOO", &P, &g, &N, &F, &t, &o[0], &o[1], &o[2],
                           &o[3], &o[4], &o[5], &o[6], &o[7], &o[8]))
         return NULL;
-    if (P < 1 || g < 1 || F < 0 || t < 0 || !sizes_ok(N, 3 * g) || !sizes_ok(P, 3 * g * N) ||
-        !sizes_ok(N, F * g) || (t > 0 && !sizes_ok(t, g))) {
+    if (P < 1 || g < 1 || F < 0 || t < 0 || !fits(g, 3) || !sizes_ok(N, 3 * g) ||
+        !sizes_ok(P, 3 * g * N) || !fits(F, g) || !sizes_ok(N, F * g) ||
+        (t > 0 && !sizes_ok(t, g))) {
         if (!PyErr_Occurred())
             PyErr_Format(PyExc_ValueError, MODULE_NAME ": bad sizes P = %zd, g = %zd", P, g);
         return NULL;
@@ -551,7 +553,8 @@ static PyObject *conditions(PyObject *self, PyObject *args) {
                           &o[3], &o[4], &o[5], &o[6], &o[7], &o[8], &o[9]))
         return NULL;
     if (P < 1 || g < 1 || g > 256 || F < 0 || t < 0 || !sizes_ok(N, 3 * g) ||
-        !sizes_ok(P, 3 * g * N) || !sizes_ok(N, 2 * F * g) || (t > 0 && !sizes_ok(t, F + g))) {
+        !sizes_ok(P, 3 * g * N) || !fits(F, 2 * g) || !sizes_ok(N, 2 * F * g) ||
+        (t > 0 && !sizes_ok(t, F + g))) {
         if (!PyErr_Occurred())
             PyErr_Format(PyExc_ValueError, MODULE_NAME ": bad sizes P = %zd, g = %zd", P, g);
         return NULL;
@@ -659,7 +662,8 @@ static PyObject *conditions(PyObject *self, PyObject *args) {
  * where a row whose top exceeds (1 + tol/2)/2 has a parabola through three
  * neighbouring samples, concave with its vertex between the outer two, peaking above
  * both 1 + tol/2 and top + gain, or a step between neighbours above step_min with
- * top + step above 1 + tol/2: the same arithmetic as numpy's, the same decisions.
+ * top + step above 1 + tol/2: the same arithmetic as numpy's, the same decisions (a NaN
+ * estimate or step, from infinite or huge samples, propagates as in np.maximum).
  */
 static PyObject *zoom(PyObject *self, PyObject *args) {
     (void)self;
@@ -669,7 +673,7 @@ static PyObject *zoom(PyObject *self, PyObject *args) {
     if (!PyArg_ParseTuple(args, "nnnOOOdddOO", &K, &S, &R, &o[0], &o[1], &o[2], &tol, &gain,
                           &step_min, &o[3], &o[4]))
         return NULL;
-    if (K < 0 || S < 0 || S > 64 || !sizes_ok(K > 0 ? K : 1, R * (S + 2))) {
+    if (K < 0 || S < 0 || S > 64 || !fits(R, S + 2) || !sizes_ok(K > 0 ? K : 1, R * (S + 2))) {
         if (!PyErr_Occurred())
             PyErr_Format(PyExc_ValueError, MODULE_NAME ": bad sizes K = %zd, S = %zd", K, S);
         return NULL;
@@ -718,12 +722,13 @@ static PyObject *zoom(PyObject *self, PyObject *args) {
                     const double off = (a - c) / (2.0 * curv);
                     const double d = c - a;
                     const double peak = b - (d * d) / (8.0 * curv);
-                    if (curv < 0 && fabs(off) <= 1.0 && peak > est)
-                        est = peak;
+                    /* np.maximum's: a NaN (inf or huge samples) propagates */
+                    if (curv < 0 && fabs(off) <= 1.0)
+                        est = (isnan(est) || isnan(peak)) ? NAN : (peak > est ? peak : est);
                 }
                 for (Py_ssize_t j = 0; j + 1 < S + 2; j++) {
                     const double d = fabs(col[j + 1] - col[j]);
-                    step = d > step ? d : step;
+                    step = (isnan(step) || isnan(d)) ? NAN : (d > step ? d : step);
                 }
                 if ((est > lim && est > t + gain) || (step > step_min && t + step > lim))
                     flag = 1;

@@ -267,7 +267,7 @@ def sddot_bounds_at(
     where what depends on the rows alone (the signs of ``gu``, the tolerance of the
     rows without ``s̈``) is formed once; the same arithmetic, bitwise the same bounds
     (up to the sign of a zero bound)."""
-    if native.backend(backend, "sddot_bounds_at") == "c" and gu.ndim == 2:
+    if native.backend(backend, "sddot_bounds_at") == "c" and gu.ndim == 2 and gu.shape[0]:
         N, m = gu.shape
         rows = [native.f64(a) for a in (gu, gx, g0)]
         out = []

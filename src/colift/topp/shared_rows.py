@@ -60,19 +60,27 @@ class SharedRows:
     @property
     def by_stage(self) -> tuple[np.ndarray, np.ndarray]:
         """``lo`` and ``hi`` by stage, then member: (N, P, 3, g) each (contiguous: a
-        stage's coefficients side by side, for the compiled exact conditions)."""
+        stage's coefficients side by side, for the compiled exact conditions; float64, as
+        the compiled kernels take them)."""
         got = self.__dict__.get("_by_stage")
         if got is None:
-            got = tuple(np.ascontiguousarray(a.transpose(1, 3, 0, 2)) for a in (self.lo, self.hi))
+            got = tuple(
+                np.ascontiguousarray(a.transpose(1, 3, 0, 2), dtype=np.float64)
+                for a in (self.lo, self.hi)
+            )
             object.__setattr__(self, "_by_stage", got)
         return got  # type: ignore[no-any-return]
 
     @property
     def by_member(self) -> tuple[np.ndarray, np.ndarray]:
-        """``lo`` and ``hi`` by member, the stages last: (P, 3, g, N) each (contiguous)."""
+        """``lo`` and ``hi`` by member, the stages last: (P, 3, g, N) each (contiguous
+        float64)."""
         got = self.__dict__.get("_by_member")
         if got is None:
-            got = tuple(np.ascontiguousarray(a.transpose(3, 0, 2, 1)) for a in (self.lo, self.hi))
+            got = tuple(
+                np.ascontiguousarray(a.transpose(3, 0, 2, 1), dtype=np.float64)
+                for a in (self.lo, self.hi)
+            )
             object.__setattr__(self, "_by_member", got)
         return got  # type: ignore[no-any-return]
 
