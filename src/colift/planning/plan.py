@@ -233,7 +233,28 @@ def _result(
         controllable=(prof.K_lo, prof.K_hi),
         sddot_range=stages.u_range(prof.x),
     )
-    return replace(res, warnings=res.warnings + step_warnings(res))
+    extras, notes = _fallback_notes(stages, extras)
+    return replace(res, extras=extras, warnings=res.warnings + notes + step_warnings(res))
+
+
+def _fallback_notes(
+    stages: StageSolver, extras: dict[str, Any]
+) -> tuple[dict[str, Any], tuple[str, ...]]:
+    """What the cut solver reports: ``cut_fallbacks``, the questions its fallback (the
+    stage LPs, collocation only) answered; where any was under interpolation, the plan's
+    ``discretization`` is ``collocation`` (what then holds of every stage: its rows at
+    the grid points; the check covers the rest) and it says so in a warning."""
+    if getattr(stages, "name", None) != "cuts":
+        return extras, ()
+    n = int(getattr(stages, "fallbacks", 0))
+    extras = extras | {"cut_fallbacks": n}
+    if not n or extras.get("discretization") != "interpolation":
+        return extras, ()
+    note = (
+        f"the cutting planes did not settle {n} question(s) of the stages: the stage LPs "
+        "answered them, with collocation (every row at the grid points only)"
+    )
+    return extras | {"discretization": "collocation"}, (note,)
 
 
 def _plan_once(

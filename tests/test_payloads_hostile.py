@@ -1,0 +1,142 @@
+"""Hostile plans of payload sets under interpolation (issue 19): what the cut solver
+reports when its questions go to the stage LPs, and plans the reference cases do not
+cover. Each expectation is the plan's own guarantee, checked independently (the
+continuous-time check, the elimination listing every row) or by the definition of
+what is reported.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from importlib import resources
+
+import numpy as np
+import pytest
+
+from colift import plan, scenario_from_dict
+from colift.planning import continuous, robust
+from colift.topp import envelope
+
+
+def _three(name: str = "paper", grid: int = 41, **planner):
+    """``name`` with the mass interval's ends and the nominal: three payloads."""
+    d = tomllib.loads(resources.files("colift.scenarios").joinpath(f"{name}.toml").read_text())
+    d["grid"] = {"points": grid}
+    m = d["object"]["mass"]
+    d["object"]["uncertainty"] = {"mass": [0.85 * m, 1.3 * m]}
+    d.setdefault("planner", {}).update(planner)
+    return scenario_from_dict(d)
+
+
+@pytest.fixture(scope="module")
+def settled():
+    return plan(_three(), "optimal")
+
+
+def test_a_plan_whose_cuts_settle_reports_interpolation_and_no_fallback(settled):
+    assert settled.extras["optimal_method"] == "cuts"
+    assert settled.extras["discretization"] == "interpolation"
+    assert settled.extras["cut_fallbacks"] == 0
+    assert not any("cutting planes" in w for w in settled.warnings)
+
+
+def test_a_plan_whose_cuts_fall_back_does_not_claim_interpolation(monkeypatch, settled):
+    """One round allowed: the stage LPs answer (collocation: they have one η per stage),
+    so the plan must not report interpolation, nor "every row enforced at both ends of
+    every interval" (it did before the fix); it counts the questions, warns, and is
+    still checked between grid points. Catches: the requested scheme reported whatever
+    answered, or the count dropped."""
+    monkeypatch.setattr(envelope, "MAX_ROUNDS", 1)
+    res = plan(_three(), "optimal")
+    assert res.extras["optimal_method"] == "cuts"
+    assert res.extras["cut_fallbacks"] > 0
+    assert res.extras["discretization"] == "collocation"
+    assert any("stage LPs answered" in w for w in res.warnings)
+    assert res.continuous_check is not None and res.status == "ok"
+    # the LPs' collocation is not the cuts' interpolation: another profile
+    assert res.traversal_time != pytest.approx(settled.traversal_time, rel=1e-6)
+
+
+def _with_com(name: str, grid: int, **planner):
+    """``name`` with five payloads (the mass and an x-offset of the COM)."""
+    d = tomllib.loads(resources.files("colift.scenarios").joinpath(f"{name}.toml").read_text())
+    d["grid"] = {"points": grid}
+    m = d["object"]["mass"]
+    d["object"]["uncertainty"] = {"mass": [0.85 * m, 1.3 * m], "com": [[-0.05, 0.05], [0, 0]]}
+    d.setdefault("planner", {}).update(planner)
+    return scenario_from_dict(d)
+
+
+def _spy_prepare(monkeypatch) -> list[int]:
+    """Record each call of a check's ``prepare`` (the superset of the zoomed points):
+    the number of intervals it makes points for."""
+    calls: list[int] = []
+    original = continuous._sampled
+
+    def sampled(*args, **kwargs):
+        got = original(*args, **kwargs)
+        if got.prepare is not None:
+            inner = got.prepare
+
+            def prepare(ks, m):
+                calls.append(int(ks.size))
+                return inner(ks, m)
+
+            got.prepare = prepare
+        return got
+
+    monkeypatch.setattr(continuous, "_sampled", sampled)
+    return calls
+
+
+def test_the_superset_points_give_the_plan_of_points_made_alone(monkeypatch):
+    """A payload set refined by insertion (the grid changes between rounds, the check's
+    cache lives on): the plan with the zoomed points taken from one superset is, to
+    the bit, the plan with every payload's points made for it alone (the superset
+    refused). Catches: a per-point array of the points not cut, or cut at another
+    point's place, in ``points_subset`` / ``_from_superset``."""
+    sc = _with_com("paper", 121, refine_method="insert")
+    calls = _spy_prepare(monkeypatch)
+    a = plan(sc, "optimal")
+    assert calls and a.status == "ok" and a.continuous_check.refinements >= 1
+    monkeypatch.setattr(continuous, "_from_superset", lambda *args: None)
+    b = plan(sc, "optimal")
+    assert a.traversal_time == b.traversal_time
+    assert np.array_equal(a.sdot, b.sdot) and np.array_equal(a.s, b.s)
+    assert a.continuous_check.line() == b.continuous_check.line()
+
+
+def test_a_kind_whose_points_are_not_pointwise_makes_no_superset(monkeypatch):
+    """ur5-pair (numeric IK seeded from nearby points: points made together are not
+    those made alone) with payloads that zoom into different intervals in one check:
+    the check never makes a superset; the planar paper does. Catches: the kind's
+    ``pointwise`` not asked."""
+    calls = _spy_prepare(monkeypatch)
+    differ: list[bool] = []
+    original = robust.check_rows_many
+
+    def check_rows_many(*args, **kwargs):
+        masks: list[np.ndarray] = []
+        zoomed = continuous._Sampled.zoomed
+
+        def zoom(self, mask, top):
+            masks.append(mask.copy())
+            return zoomed(self, mask, top)
+
+        with monkeypatch.context() as m:
+            m.setattr(continuous._Sampled, "zoomed", zoom)
+            got = original(*args, **kwargs)
+        differ.append(any((k != masks[0]).any() for k in masks))
+        return got
+
+    monkeypatch.setattr(robust, "check_rows_many", check_rows_many)
+    d = tomllib.loads(resources.files("colift.scenarios").joinpath("ur5-pair.toml").read_text())
+    d["grid"] = {"points": 81}
+    m0 = d["object"]["mass"]
+    com = [[-0.15, 0.15], [0, 0], [0, 0]]
+    d["object"]["uncertainty"] = {"mass": [0.7 * m0, 1.3 * m0], "com": com}
+    res = plan(scenario_from_dict(d), "optimal")
+    assert res.status == "ok" and any(differ)  # the payloads zoom differently
+    assert calls == []
+    plan(_with_com("paper", 61), "optimal")
+    assert calls
