@@ -7,6 +7,7 @@ what is reported.
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 from importlib import resources
 
@@ -140,3 +141,34 @@ def test_a_kind_whose_points_are_not_pointwise_makes_no_superset(monkeypatch):
     assert calls == []
     plan(_with_com("paper", 61), "optimal")
     assert calls
+
+
+def _trio(grid: int, masses: list[float]):
+    d = tomllib.loads(resources.files("colift.scenarios").joinpath("trio.toml").read_text())
+    d["grid"] = {"points": grid}
+    d["object"]["uncertainty"] = {"mass": masses}
+    return scenario_from_dict(d)
+
+
+def test_a_large_payload_set_is_found_holdable_without_the_elimination(monkeypatch):
+    """trio with three payloads (27 torque rows, η of 6): the check at rest by one LP
+    per point, not by listing the rows' projection (it took 88 s of a 0.16 s plan at 31
+    points); a set with a panel too heavy for the cell is still refused, as the heavy
+    panel alone is (its 9 rows eliminated). Catches: the elimination taken whatever
+    the rows' count, or the LPs' verdict dropped."""
+    from colift import InfeasibleProblemError
+    from colift.planning import holdable
+
+    heavy = _trio(11, [45.0, 450.0])
+    alone = dataclasses.replace(heavy, mass=450.0, uncertainty=None, cases=())
+    with pytest.raises(InfeasibleProblemError, match="cannot hold the panel at rest"):
+        plan(alone, "optimal", check=False)
+
+    def boom(box):
+        raise AssertionError(f"eliminate_eta of {box.D.shape[1]} rows")
+
+    monkeypatch.setattr(holdable, "eliminate_eta", boom)
+    res = plan(_trio(11, [38.25, 58.5]), "optimal", check=False)
+    assert res.status == "ok" and len(res.payloads) == 3
+    with pytest.raises(InfeasibleProblemError, match="cannot hold the panel at rest"):
+        plan(heavy, "optimal", check=False)

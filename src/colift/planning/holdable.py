@@ -10,6 +10,7 @@ from ..errors import EliminationError, InfeasibleProblemError
 from ..problem.problem import Problem
 from ..topp.eliminate import eliminate_eta
 from ..topp.rows import BoxRows, fix_eta
+from ..topp.stages import choose_method
 
 __all__ = [
     "check_holdable",
@@ -20,17 +21,23 @@ def check_holdable(pb: Problem, box: BoxRows) -> None:
     """Raise if no load distribution at all holds the panel at rest somewhere.
 
     Static holding is ``|G + Jᵀ(W⁺C₀ + Bη)| ≤ U`` for some ``η``; with ``η`` eliminated
-    this is ``g0 ≤ 0`` of the projected rows at ``(s̈, ṡ²) = (0, 0)``.
+    this is ``g0 ≤ 0`` of the projected rows at ``(s̈, ṡ²) = (0, 0)``. Where the
+    elimination would be large (:func:`~colift.topp.stages.choose_method` takes the
+    LPs: a payload set's many rows, ``trio``'s three payloads took 88 s), one
+    feasibility LP in ``η`` per point instead.
     """
     tol = 1e-9 * float(np.max(pb.limits))
     if np.all(fix_eta(box, None).g0 <= tol):
         return  # the pseudo-inverse split already holds it everywhere
-    try:
-        viol = eliminate_eta(box).g0.max(axis=1)
-        bad = np.flatnonzero(viol > tol)
-    except EliminationError:
-        # η-coefficients of rank below k somewhere: one feasibility LP in η per point
-        # where the pseudo-inverse split fails (the only candidates)
+    bad = None
+    if choose_method(box) == "eliminate":
+        try:
+            bad = np.flatnonzero(eliminate_eta(box).g0.max(axis=1) > tol)
+        except EliminationError:
+            pass  # η-coefficients of rank below k somewhere
+    if bad is None:
+        # one feasibility LP in η per point where the pseudo-inverse split fails (the
+        # only candidates)
         bad = _not_holdable_by_lp(box, tol)
     if bad.size:
         i = int(bad[0])
