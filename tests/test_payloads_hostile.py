@@ -172,3 +172,55 @@ def test_a_large_payload_set_is_found_holdable_without_the_elimination(monkeypat
     assert res.status == "ok" and len(res.payloads) == 3
     with pytest.raises(InfeasibleProblemError, match="cannot hold the panel at rest"):
         plan(heavy, "optimal", check=False)
+
+
+ORACLE_CASES = {
+    "force limits": dict(limits={"internal_force": 150.0, "grasp_force": 400.0}),
+    "limits, joint rates, moving ends": dict(
+        limits={"internal_force": 150.0, "grasp_force": 400.0},
+        rates={"velocity_limits": [1.5, 1.5, 2.0]},
+        planner={"start_speed": 0.8, "end_speed": 0.5},
+    ),
+    "five payloads, joint accelerations": dict(
+        rates={"acceleration_limits": [6.0, 6.0, 10.0]},
+        uncertainty={"mass": [17.0, 26.0], "com": [[-0.06, 0.06], [0, 0]]},
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(ORACLE_CASES))
+def test_the_cuts_interpolate_with_limits_rates_and_moving_ends(case):
+    """Payload sets the reference cases do not cover, planned by the cuts with
+    interpolation (``check=False``: the stage solver's own optimum): T equals cvxpy's
+    with every payload's rows built for it alone, the ``[limits]`` and joint-rate rows,
+    the boundary speeds, and each point's rows held at both ends of its intervals with
+    an η of their own (measured: within 4.1e-5; asserted 2e-4). Catches: a fixed row
+    (joint rates, limits) or a boundary speed lost in the interpolated stages."""
+    from oracles import verscheure_time
+    from test_payloads import _oracle_box
+
+    from colift import build_problem
+
+    kw = ORACLE_CASES[case]
+    d = tomllib.loads(resources.files("colift.scenarios").joinpath("paper.toml").read_text())
+    d["grid"] = {"points": 41}
+    d["object"]["uncertainty"] = kw.get("uncertainty", {"mass": [17.0, 26.0]})
+    if "limits" in kw:
+        d["limits"] = kw["limits"]
+    for r in d["robots"]:
+        r.update(kw.get("rates", {}))
+    d.setdefault("planner", {}).update(kw.get("planner", {}))
+    sc = scenario_from_dict(d)
+    res = plan(sc, "optimal", check=False)
+    assert res.status == "ok" and res.extras["optimal_method"] == "cuts"
+    assert res.extras["discretization"] == "interpolation"
+    pb = build_problem(sc)
+    T = verscheure_time(
+        _oracle_box(sc, pb.s, True),
+        pb.s,
+        x_start=sc.planner.start_speed**2,
+        x_end=sc.planner.end_speed**2,
+        interpolation=True,
+    )
+    assert T is not None
+    assert res.traversal_time == pytest.approx(T, rel=2e-4)
