@@ -224,3 +224,30 @@ def test_the_cuts_interpolate_with_limits_rates_and_moving_ends(case):
     )
     assert T is not None
     assert res.traversal_time == pytest.approx(T, rel=2e-4)
+
+
+def test_a_tightening_replan_warmed_by_the_cuts_plans_as_a_cold_one(monkeypatch):
+    """The refinement by tightening replans with the cuts of the first plan
+    (``CutStages.warm``) under interpolation: the same plan as a replan from no cuts
+    (1e-9), and the warm start did add rows. Catches: a cut taken over at another
+    stage than its own (not implied there: a slower plan). Not caught, and harmless
+    here: a cut taken over unchanged where the tightened data changed (the tightening
+    makes it a weaker, still valid, cut), or the points known exact kept there (the
+    replan does not ask them again)."""
+    sc = _three(grid=61)
+    added: list[int] = []
+    warm = envelope.CutStages.warm
+
+    def spy(self, other):
+        added.append(warm(self, other))
+        return added[-1]
+
+    monkeypatch.setattr(envelope.CutStages, "warm", spy)
+    hot = plan(sc, "optimal")
+    assert hot.continuous_check.refinements >= 1 and added and max(added) > 0
+    assert hot.extras["discretization"] == "interpolation"
+    monkeypatch.setattr(envelope.CutStages, "warm", lambda self, other: 0)
+    cold = plan(sc, "optimal")
+    assert cold.status == hot.status == "ok"
+    assert hot.traversal_time == pytest.approx(cold.traversal_time, rel=1e-9)
+    np.testing.assert_allclose(hot.sdot, cold.sdot, rtol=1e-8, atol=1e-10)
