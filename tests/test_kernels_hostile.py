@@ -168,3 +168,26 @@ def test_the_robust_kernels_in_threads_give_the_serial_answers(paper_shared):
         assert np.array_equal(v, serial[k][0]) and np.array_equal(s, serial[k][1])
         assert np.array_equal(flags, serial_zoom[k][0])
         assert np.array_equal(top, serial_zoom[k][1], equal_nan=True)
+
+
+def test_a_check_denser_than_the_compiled_zoom_takes_goes_to_numpy(monkeypatch):
+    """``dense_check`` at 65 and 100 samples per interval (the compiled zoom holds 64):
+    the same answer as with no compiled kernel at all (it raised 'bad sizes K = 40,
+    S = 65' before the fix); and the zoom of 70 samples per interval asked of the
+    compiled kernels is answered, as numpy's. Catches: the compiled zoom called beyond
+    its scratch column."""
+    from colift import load_scenario, plan
+    from colift.planning.continuous import dense_check
+
+    res = plan(load_scenario("paper").with_grid(41), "none")
+    got = [dense_check(res, k) for k in (65, 100)]
+    monkeypatch.setattr(native, "PASSES", False)
+    assert got == [dense_check(res, k) for k in (65, 100)]
+    monkeypatch.setattr(native, "PASSES", True)
+    parts = _zoom_samples(1)
+    r = np.random.default_rng(2)
+    inner = r.uniform(0.0, 1.2, (parts[0].shape[0], 70, parts[0].shape[1]))
+    with np.errstate(all="ignore"):  # (the samples' huge values overflow in numpy's)
+        c = _zoom_of_parts(parts[0], inner, parts[2], 1e-3, "c")  # (answered by numpy)
+        py = _zoom_of_parts(parts[0], inner, parts[2], 1e-3, "python")
+    assert np.array_equal(c[0], py[0]) and np.array_equal(c[1], py[1])

@@ -265,6 +265,11 @@ def _zoom_intervals(
     return _zoom_of_parts(*parts, tol, backend)[0]
 
 
+#: the most samples inside an interval the compiled zoom takes (its scratch column);
+#: more (a denser check than the planner's, :func:`dense_check`) go to numpy
+ZOOM_MAX_COMPILED = 64
+
+
 def _zoom_of_parts(
     first: np.ndarray,
     inner: np.ndarray,
@@ -282,10 +287,11 @@ def _zoom_of_parts(
     samples ``≥ 0`` with its vertex between the outer two peaks at most ``9/8`` of their
     largest (its vertex is within half a spacing of a sample and within two of the
     farthest, which is ``≥ 0``). On a time-optimal plan that leaves about a fifth of the
-    rows to test. Compiled (:mod:`colift.native`: the same arithmetic and decisions) or
-    in numpy.
+    rows to test. Compiled (:mod:`colift.native`: the same arithmetic and decisions; up
+    to :data:`ZOOM_MAX_COMPILED` samples inside an interval) or in numpy.
     """
-    if native.backend(backend, "zoom") == "c" and first.shape[0] and first.shape[1]:
+    compiled = native.backend(backend, "zoom") == "c" and inner.shape[1] <= ZOOM_MAX_COMPILED
+    if compiled and first.shape[0] and first.shape[1]:
         K, R = first.shape
         S = inner.shape[1]
         flags, top = np.empty(K, dtype=np.int64), np.empty((K, R))
