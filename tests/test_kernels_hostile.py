@@ -191,3 +191,19 @@ def test_a_check_denser_than_the_compiled_zoom_takes_goes_to_numpy(monkeypatch):
         c = _zoom_of_parts(parts[0], inner, parts[2], 1e-3, "c")  # (answered by numpy)
         py = _zoom_of_parts(parts[0], inner, parts[2], 1e-3, "python")
     assert np.array_equal(c[0], py[0]) and np.array_equal(c[1], py[1])
+
+
+@needs_c
+def test_more_groups_than_the_compiled_conditions_take_go_to_numpy():
+    """300 groups (the compiled exact conditions hold 256): the compiled backend
+    answers, as numpy does (it raised 'bad sizes P = 2, g = 300'). Catches: the
+    compiled conditions called beyond their scratch row."""
+    rng = np.random.default_rng(6)
+    N, g, P, F = 3, 300, 2, 4
+    lo = rng.normal(size=(3, N, g, P))
+    sh = SharedRows(lo=lo, hi=lo + 1.0, nu=rng.normal(size=(N, F, g)))
+    n = np.array([0, 2, 1])
+    u, x = rng.normal(size=3), rng.uniform(0.0, 1.0, 3)
+    c = exact_conditions(sh, n, u, x, "c")
+    py = exact_conditions(sh, n, u, x, "python")
+    assert np.array_equal(c[0], py[0]) and np.array_equal(c[1], py[1])

@@ -50,6 +50,9 @@ log = logging.getLogger(__name__)
 CUT_RTOL = 1e-11
 #: cutting rounds per question before :class:`CutStages` hands it to its fallback
 MAX_ROUNDS = 60
+#: the most groups the compiled exact conditions take (their scratch row); more go
+#: to numpy's
+CONDITIONS_MAX_GROUPS = 256
 
 
 def exact_conditions(
@@ -71,9 +74,11 @@ def exact_conditions(
     few points at once), so each stage's normals are read once, not once per point (the
     same products, term by term, as point by point).
 
-    Compiled (:mod:`colift.native`) a point at a time: the same envelopes and members,
-    the facets' sums in another order (equal to round-off)."""
-    if native.backend(backend, "exact_conditions") == "c" and n.size:
+    Compiled (:mod:`colift.native`) a point at a time, up to
+    :data:`CONDITIONS_MAX_GROUPS` groups: the same envelopes and members, the facets'
+    sums in another order (equal to round-off)."""
+    compiled = native.backend(backend, "exact_conditions") == "c"
+    if compiled and n.size and sh.lo.shape[2] <= CONDITIONS_MAX_GROUPS:
         return _exact_compiled(sh, n, u, x)
     stages, at = np.unique(n, return_inverse=True)
     slot = slots(n)
