@@ -251,3 +251,25 @@ def test_a_tightening_replan_warmed_by_the_cuts_plans_as_a_cold_one(monkeypatch)
     assert cold.status == hot.status == "ok"
     assert hot.traversal_time == pytest.approx(cold.traversal_time, rel=1e-9)
     np.testing.assert_allclose(hot.sdot, cold.sdot, rtol=1e-8, atol=1e-10)
+
+
+def test_interpolation_asked_of_a_payload_set_beyond_the_cuts_says_why():
+    """A payload set under force and moment ``[limits]`` (more facets than the cutting
+    planes take: the stage LPs) with ``discretization = "interpolation"``: refused in
+    one line that says why and what to set (it told the user of this payload set to
+    use ``auto``, which they did). Catches: the reason or the remedy dropped."""
+    from colift import StrategyError
+
+    d = tomllib.loads(resources.files("colift.scenarios").joinpath("paper.toml").read_text())
+    d["grid"] = {"points": 21}
+    d["object"]["uncertainty"] = {"mass": [17.0, 26.0]}
+    d["limits"] = {"internal_force": 60.0, "internal_moment": 15.0}
+    d.setdefault("planner", {})["discretization"] = "interpolation"
+    with pytest.raises(StrategyError) as err:
+        plan(scenario_from_dict(d), "optimal")
+    msg = str(err.value)
+    assert msg.startswith("planner.discretization: 'interpolation'") and "\n" not in msg
+    assert "beyond the cutting planes (more than 500 facets" in msg
+    assert msg.endswith("use discretization = 'collocation'")
+    sc = scenario_from_dict(d).with_planner(discretization="collocation")
+    assert plan(sc, "optimal", check=False).extras["optimal_method"] == "lp"

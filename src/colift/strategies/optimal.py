@@ -350,10 +350,16 @@ class OptimalDistribution(Distribution):
                     "discretization": "interpolation" if ahead else "collocation",
                 }
             if discretization == "interpolation":
+                why = (
+                    "this payload set's rows are beyond the cutting planes (more than "
+                    f"{MAX_SHARED_FACETS} facets, or no shared η-coefficients)"
+                    if self.shared and method == "auto"
+                    else "this scenario uses the stage LPs"
+                )
                 raise StrategyError(
                     "planner.discretization: 'interpolation' needs optimal_method = "
                     "'eliminate' or, for a payload set, 'auto' (the stage LPs have one η "
-                    "per stage); this scenario uses the stage LPs"
+                    f"per stage); {why}: use discretization = 'collocation'"
                 )
             return LpStages(lp_box, x_max), {
                 "optimal_method": "lp",
