@@ -207,3 +207,51 @@ def test_more_groups_than_the_compiled_conditions_take_go_to_numpy():
     c = exact_conditions(sh, n, u, x, "c")
     py = exact_conditions(sh, n, u, x, "python")
     assert np.array_equal(c[0], py[0]) and np.array_equal(c[1], py[1])
+
+
+def _random_shared(seed: int) -> tuple[SharedRows, np.ndarray, np.ndarray, np.ndarray]:
+    """Random payload rows of every small shape (one stage, one member, one group, no
+    facet), rounded on some seeds so that members tie, and points of random stages."""
+    r = np.random.default_rng(seed)
+    N, g, P, F = (int(v) for v in (r.integers(1, 6), r.integers(1, 7), r.integers(1, 5),
+                                   r.integers(0, 9)))  # fmt: skip
+    lo = r.normal(size=(3, N, g, P))
+    lo = np.round(lo, 1) if seed % 4 == 0 else lo
+    nu = r.normal(size=(N, F, g)) * (r.random((N, F, g)) < 0.6)
+    sh = SharedRows(lo=lo, hi=lo + r.uniform(0.0, 2.0, lo.shape), nu=nu)
+    t = int(r.integers(1, 12))
+    n = r.integers(0, N, t)
+    return sh, n, np.round(r.normal(size=t), 1), np.round(r.uniform(0.0, 3.0, t), 1)
+
+
+@needs_c
+def test_the_compiled_conditions_and_cut_rows_are_numpys_on_every_small_shape():
+    """400 random payload sets of every small shape, no facet included (as many groups
+    as η has coordinates): the compiled exact conditions' spreads, scales and members
+    to the bit, facets to round-off, and the rows of every condition with its members
+    to the bit; where there is no facet a group's row is ``lo_j − hi_j`` of its
+    members. Before the fix numpy's rows of a set with no facet raised IndexError (the
+    compiled ones answered). Catches: a twin that differs on a shape (a tie, one
+    member, no facet)."""
+    no_facet = 0
+    for seed in range(400):
+        sh, n, u, x = _random_shared(seed)
+        vc, sc_, chc = exact_conditions(sh, n, u, x, "c")
+        vp, sp, chp = exact_conditions(sh, n, u, x, "python")
+        F = sh.nu_both.shape[1]
+        assert np.array_equal(vc[:, F:], vp[:, F:]) and np.array_equal(sc_, sp), seed
+        np.testing.assert_allclose(vc[:, :F], vp[:, :F], rtol=0, atol=1e-12 * (1 + sp.max()))
+        i, c = np.nonzero(np.ones(vp.shape, dtype=bool))
+        for a, b in zip(chc(i, c), chp(i, c), strict=True):
+            assert np.array_equal(a, b), seed
+        choice = chp(i, c)
+        rows = choice_rows(sh, choice, "python")
+        assert np.array_equal(choice_rows(sh, choice, "c"), rows), seed
+        if F == 0:
+            no_facet += 1
+            st, cc, pl, ph = choice
+            j = cc - F
+            k = np.arange(st.size)
+            want = sh.lo[:, st, j, pl[k, j]] - sh.hi[:, st, j, ph[k, j]]
+            assert np.array_equal(rows, want.T), seed
+    assert no_facet > 20

@@ -199,9 +199,12 @@ def choice_rows(
         cl, ch = (a[run] for a in _members(sh, st[first], pl[first], ph[first]))  # (t', g, 3)
     else:
         cl, ch = _members(sh, st, pl, ph)
-    f = np.minimum(c, F - 1)
-    facet = np.einsum("tg,tgc->tc", sh.nu_pos[st, f], cl)
-    facet += np.einsum("tg,tgc->tc", sh.nu_neg[st, f], ch)
+    if F:
+        f = np.minimum(c, F - 1)
+        facet = np.einsum("tg,tgc->tc", sh.nu_pos[st, f], cl)
+        facet += np.einsum("tg,tgc->tc", sh.nu_neg[st, f], ch)
+    else:  # no facets (as many groups as η has coordinates): the groups' own rows only
+        facet = np.zeros((st.size, 3))
     spread = np.flatnonzero(c >= F)  # the groups' own L_j − H_j ≤ 0
     if spread.size:
         j = c[spread] - F
