@@ -273,3 +273,21 @@ def test_interpolation_asked_of_a_payload_set_beyond_the_cuts_says_why():
     assert msg.endswith("use discretization = 'collocation'")
     sc = scenario_from_dict(d).with_planner(discretization="collocation")
     assert plan(sc, "optimal", check=False).extras["optimal_method"] == "lp"
+
+
+def test_a_smooth_plan_of_a_payload_set_is_refused_naming_the_tables_that_exist():
+    """ur5-pair-smooth with a mass interval: one line naming ``object.uncertainty``,
+    the tables to remove, and why (it named a ``[[payloads]]`` table no scenario has).
+    Catches: the message naming a field the schema does not know."""
+    from colift import ScenarioError
+
+    d = tomllib.loads(
+        resources.files("colift.scenarios").joinpath("ur5-pair-smooth.toml").read_text()
+    )
+    d["grid"] = {"points": 21}
+    d["object"]["uncertainty"] = {"mass": [3.0, 5.0]}
+    with pytest.raises(ScenarioError) as err:
+        plan(scenario_from_dict(d), "optimal")
+    msg = str(err.value)
+    assert msg.startswith("object.uncertainty: a smooth plan") and "\n" not in msg
+    assert "[[payloads]]" not in msg and "remove [object.uncertainty]" in msg

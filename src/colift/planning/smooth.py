@@ -69,7 +69,9 @@ def refuse_smooth(strat: Strategy, pb: Problem) -> None:
         )
     if pb.others:
         raise ScenarioError(
-            "payloads", "a smooth plan holds the nominal panel only; remove [[payloads]]"
+            "object.uncertainty",
+            "a smooth plan (jerk_limits, torque_rate_limits, planner.smooth_ends) holds the "
+            "nominal panel only; remove [object.uncertainty] and [[object.cases]]",
         )
 
 
