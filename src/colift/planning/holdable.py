@@ -23,7 +23,7 @@ def check_holdable(pb: Problem, box: BoxRows) -> None:
     Static holding is ``|G + Jᵀ(W⁺C₀ + Bη)| ≤ U`` for some ``η``; with ``η`` eliminated
     this is ``g0 ≤ 0`` of the projected rows at ``(s̈, ṡ²) = (0, 0)``. Where the
     elimination would be large (:func:`~colift.topp.stages.choose_method` takes the
-    LPs: a payload set's many rows, ``trio``'s three payloads took 88 s), one
+    LPs: a payload set's many rows; ``trio``'s three payloads took 88 s under load), one
     feasibility LP in ``η`` per point instead.
     """
     tol = 1e-9 * float(np.max(pb.limits))
