@@ -340,22 +340,6 @@ static PyObject *bounds_at(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
-/* an int64 buffer of exactly n values (numpy's intp on 64-bit platforms) */
-static int get_index(PyObject *obj, Py_buffer *view, Py_ssize_t n, int writable, const char *name) {
-    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
-    if (PyObject_GetBuffer(obj, view, flags) < 0)
-        return -1;
-    const char *f = view->format;
-    if (view->itemsize != 8 || f == NULL || !(strcmp(f, "l") == 0 || strcmp(f, "q") == 0) ||
-        view->len != n * 8) {
-        PyErr_Format(PyExc_ValueError, MODULE_NAME ": %s must be %zd contiguous int64 values",
-                     name, n);
-        PyBuffer_Release(view);
-        return -1;
-    }
-    return 0;
-}
-
 /*
  * envelope(P, g, N, t, coef, n, u, x, largest, out, which) -> None
  *
@@ -379,27 +363,17 @@ static PyObject *envelope(PyObject *self, PyObject *args) {
             PyErr_Format(PyExc_ValueError, MODULE_NAME ": bad sizes P = %zd, g = %zd", P, g);
         return NULL;
     }
-    Py_buffer vc, vn, vu, vx, vo, vw;
-    if (get(o[0], &vc, P * 3 * g * N, 0, "coef") < 0)
-        return NULL;
-    if (get_index(o[1], &vn, t, 0, "n") < 0) {
-        PyBuffer_Release(&vc);
-        return NULL;
-    }
-    int ok = get(o[2], &vu, t, 0, "u") == 0;
-    ok = ok && (get(o[3], &vx, t, 0, "x") == 0 || (PyBuffer_Release(&vu), 0));
-    ok = ok && (get(o[4], &vo, g * t, 1, "out") == 0 || (PyBuffer_Release(&vx), PyBuffer_Release(&vu), 0));
-    ok = ok && (get_index(o[5], &vw, g * t, 1, "which") == 0 ||
-                (PyBuffer_Release(&vo), PyBuffer_Release(&vx), PyBuffer_Release(&vu), 0));
-    if (!ok) {
-        PyBuffer_Release(&vn);
-        PyBuffer_Release(&vc);
+    const Py_ssize_t sizes[6] = {P * 3 * g * N, t, t, t, g * t, g * t};
+    const char *names[6] = {"coef", "n", "u", "x", "out", "which"};
+    Buffers b;
+    if (get_kinds(&b, o, sizes, names, "diddDI", 6) < 0) {
+        release(&b);
         return NULL;
     }
-    const double *coef = vc.buf, *u = vu.buf, *x = vx.buf;
-    const long long *n = vn.buf;
-    double *out = vo.buf;
-    long long *which = vw.buf;
+    const double *coef = b.v[0].buf, *u = b.v[2].buf, *x = b.v[3].buf;
+    const long long *n = b.v[1].buf;
+    double *out = b.v[4].buf;
+    long long *which = b.v[5].buf;
     Py_ssize_t bad = -1;
     for (Py_ssize_t i = 0; i < t; i++)
         if (n[i] < 0 || n[i] >= N) {
@@ -432,12 +406,7 @@ static PyObject *envelope(PyObject *self, PyObject *args) {
         }
         Py_END_ALLOW_THREADS
     }
-    PyBuffer_Release(&vw);
-    PyBuffer_Release(&vo);
-    PyBuffer_Release(&vx);
-    PyBuffer_Release(&vu);
-    PyBuffer_Release(&vn);
-    PyBuffer_Release(&vc);
+    release(&b);
     if (bad >= 0) {
         PyErr_Format(PyExc_ValueError, MODULE_NAME ": n[%zd] is not a stage of 0..%zd", bad, N - 1);
         return NULL;
@@ -470,25 +439,16 @@ static PyObject *cut_rows(PyObject *self, PyObject *args) {
             PyErr_Format(PyExc_ValueError, MODULE_NAME ": bad sizes P = %zd, g = %zd", P, g);
         return NULL;
     }
-    Py_buffer v[9];
-    int got = 0, fail = 0;
+    Buffers b;
     const Py_ssize_t sizes[9] = {P * 3 * g * N, P * 3 * g * N, N * F * g, N * F * g,
                                  t, t, t * g, t * g, 3 * t};
     const char *names[9] = {"lo", "hi", "nu_pos", "nu_neg", "st", "c", "pl", "ph", "out"};
-    const int index[9] = {0, 0, 0, 0, 1, 1, 1, 1, 0};
-    for (; got < 9; got++) {
-        const int r = index[got] ? get_index(o[got], &v[got], sizes[got], 0, names[got])
-                                 : get(o[got], &v[got], sizes[got], got == 8, names[got]);
-        if (r < 0) {
-            fail = 1;
-            break;
-        }
-    }
+    const int fail = get_kinds(&b, o, sizes, names, "ddddiiiiD", 9) < 0;
     Py_ssize_t bad = -1;
     if (!fail) {
-        const double *lo = v[0].buf, *hi = v[1].buf, *np_ = v[2].buf, *nn = v[3].buf;
-        const long long *st = v[4].buf, *c = v[5].buf, *pl = v[6].buf, *ph = v[7].buf;
-        double *out = v[8].buf;
+        const double *lo = b.v[0].buf, *hi = b.v[1].buf, *np_ = b.v[2].buf, *nn = b.v[3].buf;
+        const long long *st = b.v[4].buf, *c = b.v[5].buf, *pl = b.v[6].buf, *ph = b.v[7].buf;
+        double *out = b.v[8].buf;
         for (Py_ssize_t i = 0; i < t && bad < 0; i++) {
             if (st[i] < 0 || st[i] >= N || c[i] < 0 || c[i] >= F + g)
                 bad = i;
@@ -523,8 +483,7 @@ static PyObject *cut_rows(PyObject *self, PyObject *args) {
             Py_END_ALLOW_THREADS
         }
     }
-    for (int k = 0; k < got; k++)
-        PyBuffer_Release(&v[k]);
+    release(&b);
     if (fail)
         return NULL;
     if (bad >= 0) {
@@ -559,28 +518,18 @@ static PyObject *conditions(PyObject *self, PyObject *args) {
             PyErr_Format(PyExc_ValueError, MODULE_NAME ": bad sizes P = %zd, g = %zd", P, g);
         return NULL;
     }
-    Py_buffer v[10];
-    int got = 0, fail = 0;
+    Buffers b;
     const Py_ssize_t sizes[10] = {P * 3 * g * N, P * 3 * g * N, N * F * 2 * g, t, t, t,
                                   t * (F + g), t, g * t, g * t};
     const char *names[10] = {"lo", "hi", "nu", "n", "u", "x", "value", "scale", "pl", "ph"};
-    const int kinds[10] = {0, 0, 0, 1, 0, 0, 2, 2, 3, 3}; /* 1 index in, 2 out, 3 index out */
-    for (; got < 10; got++) {
-        const int k = kinds[got];
-        const int r = (k == 1 || k == 3)
-                          ? get_index(o[got], &v[got], sizes[got], k == 3, names[got])
-                          : get(o[got], &v[got], sizes[got], k == 2, names[got]);
-        if (r < 0) {
-            fail = 1;
-            break;
-        }
-    }
+    const int fail = get_kinds(&b, o, sizes, names, "dddiddDDII", 10) < 0;
     Py_ssize_t bad = -1;
     if (!fail) {
-        const double *lo = v[0].buf, *hi = v[1].buf, *nu = v[2].buf, *u = v[4].buf, *x = v[5].buf;
-        const long long *n = v[3].buf;
-        double *value = v[6].buf, *scale = v[7].buf;
-        long long *pl = v[8].buf, *ph = v[9].buf;
+        const double *lo = b.v[0].buf, *hi = b.v[1].buf, *nu = b.v[2].buf;
+        const double *u = b.v[4].buf, *x = b.v[5].buf;
+        const long long *n = b.v[3].buf;
+        double *value = b.v[6].buf, *scale = b.v[7].buf;
+        long long *pl = b.v[8].buf, *ph = b.v[9].buf;
         for (Py_ssize_t i = 0; i < t; i++)
             if (n[i] < 0 || n[i] >= N) {
                 bad = i;
@@ -643,8 +592,7 @@ static PyObject *conditions(PyObject *self, PyObject *args) {
             Py_END_ALLOW_THREADS
         }
     }
-    for (int k = 0; k < got; k++)
-        PyBuffer_Release(&v[k]);
+    release(&b);
     if (fail)
         return NULL;
     if (bad >= 0) {
@@ -678,22 +626,14 @@ static PyObject *zoom(PyObject *self, PyObject *args) {
             PyErr_Format(PyExc_ValueError, MODULE_NAME ": bad sizes K = %zd, S = %zd", K, S);
         return NULL;
     }
-    Py_buffer v[5];
-    int got = 0, fail = 0;
+    Buffers b;
     const Py_ssize_t sizes[5] = {K * R, K * S * R, K * R, K, K * R};
     const char *names[5] = {"first", "inner", "last", "out", "top"};
-    for (; got < 5; got++) {
-        const int r = got == 3 ? get_index(o[got], &v[got], sizes[got], 1, names[got])
-                               : get(o[got], &v[got], sizes[got], got == 4, names[got]);
-        if (r < 0) {
-            fail = 1;
-            break;
-        }
-    }
+    const int fail = get_kinds(&b, o, sizes, names, "dddID", 5) < 0;
     if (!fail) {
-        const double *first = v[0].buf, *inner = v[1].buf, *last = v[2].buf;
-        long long *out = v[3].buf;
-        double *top = v[4].buf;
+        const double *first = b.v[0].buf, *inner = b.v[1].buf, *last = b.v[2].buf;
+        long long *out = b.v[3].buf;
+        double *top = b.v[4].buf;
         const double lim = 1.0 + tol / 2, cut = 0.5 * (1.0 + tol / 2);
         Py_BEGIN_ALLOW_THREADS
         double col[66];
@@ -737,8 +677,7 @@ static PyObject *zoom(PyObject *self, PyObject *args) {
         }
         Py_END_ALLOW_THREADS
     }
-    for (int k = 0; k < got; k++)
-        PyBuffer_Release(&v[k]);
+    release(&b);
     if (fail)
         return NULL;
     Py_RETURN_NONE;

@@ -62,26 +62,22 @@ class SharedRows:
         """``lo`` and ``hi`` by stage, then member: (N, P, 3, g) each (contiguous: a
         stage's coefficients side by side, for the compiled exact conditions; float64, as
         the compiled kernels take them)."""
-        got = self.__dict__.get("_by_stage")
-        if got is None:
-            got = tuple(
-                np.ascontiguousarray(a.transpose(1, 3, 0, 2), dtype=np.float64)
-                for a in (self.lo, self.hi)
-            )
-            object.__setattr__(self, "_by_stage", got)
-        return got  # type: ignore[no-any-return]
+        return self._laid_out("_by_stage", (1, 3, 0, 2))
 
     @property
     def by_member(self) -> tuple[np.ndarray, np.ndarray]:
         """``lo`` and ``hi`` by member, the stages last: (P, 3, g, N) each (contiguous
         float64)."""
-        got = self.__dict__.get("_by_member")
+        return self._laid_out("_by_member", (3, 0, 2, 1))
+
+    def _laid_out(self, key: str, axes: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+        """``lo`` and ``hi`` with their axes in the order ``axes``, contiguous float64,
+        formed once and remembered under ``key``."""
+        got = self.__dict__.get(key)
         if got is None:
-            got = tuple(
-                np.ascontiguousarray(a.transpose(3, 0, 2, 1), dtype=np.float64)
-                for a in (self.lo, self.hi)
-            )
-            object.__setattr__(self, "_by_member", got)
+            pair = (self.lo, self.hi)
+            got = tuple(np.ascontiguousarray(a.transpose(axes), dtype=np.float64) for a in pair)
+            object.__setattr__(self, key, got)
         return got  # type: ignore[no-any-return]
 
     @property
