@@ -340,6 +340,20 @@ static PyObject *bounds_at(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/* the first i with n[i] outside [0, N), or -1 */
+static Py_ssize_t first_bad_stage(const long long *n, Py_ssize_t t, Py_ssize_t N) {
+    for (Py_ssize_t i = 0; i < t; i++)
+        if (n[i] < 0 || n[i] >= N)
+            return i;
+    return -1;
+}
+
+/* the ValueError of a stage out of range (NULL, for the caller to return) */
+static PyObject *bad_stage(Py_ssize_t i, Py_ssize_t N) {
+    PyErr_Format(PyExc_ValueError, MODULE_NAME ": n[%zd] is not a stage of 0..%zd", i, N - 1);
+    return NULL;
+}
+
 /*
  * envelope(P, g, N, t, coef, n, u, x, largest, out, which) -> None
  *
@@ -374,12 +388,7 @@ static PyObject *envelope(PyObject *self, PyObject *args) {
     const long long *n = b.v[1].buf;
     double *out = b.v[4].buf;
     long long *which = b.v[5].buf;
-    Py_ssize_t bad = -1;
-    for (Py_ssize_t i = 0; i < t; i++)
-        if (n[i] < 0 || n[i] >= N) {
-            bad = i;
-            break;
-        }
+    const Py_ssize_t bad = first_bad_stage(n, t, N);
     if (bad < 0) {
         Py_BEGIN_ALLOW_THREADS
         const Py_ssize_t stride_c = g * N, stride_p = 3 * g * N;
@@ -407,10 +416,8 @@ static PyObject *envelope(PyObject *self, PyObject *args) {
         Py_END_ALLOW_THREADS
     }
     release(&b);
-    if (bad >= 0) {
-        PyErr_Format(PyExc_ValueError, MODULE_NAME ": n[%zd] is not a stage of 0..%zd", bad, N - 1);
-        return NULL;
-    }
+    if (bad >= 0)
+        return bad_stage(bad, N);
     Py_RETURN_NONE;
 }
 
@@ -530,11 +537,7 @@ static PyObject *conditions(PyObject *self, PyObject *args) {
         const long long *n = b.v[3].buf;
         double *value = b.v[6].buf, *scale = b.v[7].buf;
         long long *pl = b.v[8].buf, *ph = b.v[9].buf;
-        for (Py_ssize_t i = 0; i < t; i++)
-            if (n[i] < 0 || n[i] >= N) {
-                bad = i;
-                break;
-            }
+        bad = first_bad_stage(n, t, N);
         if (bad < 0) {
             Py_BEGIN_ALLOW_THREADS
             const Py_ssize_t sk = g, sp = 3 * g;
@@ -595,10 +598,8 @@ static PyObject *conditions(PyObject *self, PyObject *args) {
     release(&b);
     if (fail)
         return NULL;
-    if (bad >= 0) {
-        PyErr_Format(PyExc_ValueError, MODULE_NAME ": n[%zd] is not a stage of 0..%zd", bad, N - 1);
-        return NULL;
-    }
+    if (bad >= 0)
+        return bad_stage(bad, N);
     Py_RETURN_NONE;
 }
 
